@@ -1,0 +1,50 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Typed views of the specimen sections of a stream (grains, bonds) with
+ * the physical checks every reader applies: radius > 0, grains inside the
+ * box, no overlaps (where forbidden), ids 0..n-1 in order, bonds naming
+ * existing grains or walls, no bond to itself, W > 0, L > 0.
+ * Units: millimetres for lengths (docs/FORMAT.md). */
+#ifndef DEM_MODEL_H
+#define DEM_MODEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "stream.h"
+
+/* Wall codes used in bonds.b for grain-to-wall (platen) bonds. */
+enum { WALL_BOTTOM = -1, WALL_TOP = -2, WALL_LEFT = -3, WALL_RIGHT = -4 };
+
+typedef struct {
+    size_t n;
+    double *x, *y, *r; /* centre and radius, mm */
+    double box_width, box_height; /* mm; the box is [0,W] x [0,H] */
+} grain_set;
+
+typedef struct {
+    size_t n;
+    int64_t *a, *b;     /* grain ids; b < 0 is a wall code */
+    double *width;      /* W: chord of the cement-layer overlap lens, mm */
+    double *length;     /* L: max(gap, l_min), the length used in Kn = E W / L, mm */
+    double *gap;        /* surface gap between the grains (or grain and wall), mm */
+} bond_set;
+
+void grain_set_alloc(grain_set *g, size_t n);
+void grain_set_free(grain_set *g);
+void bond_set_alloc(bond_set *b, size_t n);
+void bond_set_free(bond_set *b);
+
+/* Read "grains" and the box size from the header.  check_overlap: reject
+ * overlapping grains (tolerance 1e-12 relative to the radii).  Returns 0
+ * or -1 with "file:line: what" in err. */
+int grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
+                       size_t errlen);
+/* Write box_width/box_height header keys and the "grains" section. */
+void grains_to_stream(dem_stream *s, const grain_set *g);
+
+/* Read "bonds", checked against g. */
+int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
+                      size_t errlen);
+void bonds_to_stream(dem_stream *s, const bond_set *b);
+
+#endif

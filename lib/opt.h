@@ -1,0 +1,36 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* One option table per tool: each option is declared once with its type,
+ * default, range and one-line help, and --help is generated from it.
+ * Unknown options and bad values are usage errors (exit 2). */
+#ifndef DEM_OPT_H
+#define DEM_OPT_H
+
+typedef enum { OPT_FLAG, OPT_INT, OPT_DOUBLE, OPT_STRING, OPT_CHOICE } opt_kind;
+
+typedef struct {
+    const char *name;    /* long name without the leading "--" */
+    opt_kind kind;
+    void *dest;          /* int* (FLAG, INT, CHOICE index), double*, const char** */
+    const char *deflt;   /* default as text (NULL: none / flag off) */
+    const char *help;    /* one line */
+    double min, max;     /* inclusive range for INT and DOUBLE (min > max: no check) */
+    const char *choices; /* CHOICE: "a|b|c"; dest receives the index */
+} opt_spec;
+
+typedef struct {
+    const char *tool;
+    const char *synopsis; /* e.g. "[options] [FILE]" */
+    const char *purpose;  /* one paragraph printed by --help */
+    const opt_spec *opts; /* terminated by an entry with name == NULL */
+    int max_positional;   /* how many non-option arguments are allowed */
+} opt_table;
+
+/* Set defaults, parse argv, handle --help and --version (exit 0).  Returns
+ * the number of positional arguments, stored in pos[] (at most
+ * max_positional).  Dies with status 2 on any usage error. */
+int opt_parse(const opt_table *t, int argc, char **argv, char **pos);
+
+/* Print the generated help text. */
+void opt_help(const opt_table *t, FILE *f);
+
+#endif

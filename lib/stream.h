@@ -1,0 +1,106 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The one stream format every tool reads and writes (docs/FORMAT.md):
+ * a magic line with version and encoding, "key value" header lines, an
+ * end-of-header marker, then named sections.  A section is a table of
+ * named, typed columns (64-bit integers or doubles), held here row-major.
+ * Text and binary encodings carry the same content; converting between
+ * them is lossless.  Readers report precise errors as "file:line: what"
+ * (text) or "file: byte N: what" (binary) and never crash on bad input. */
+#ifndef DEM_STREAM_H
+#define DEM_STREAM_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#define DEM_MAGIC "DEMSTREAM"
+#define DEM_FORMAT_VERSION 1
+#define DEM_MAX_ROWS 2000000000LL /* cap on any row count (explained on error) */
+#define DEM_MAX_COLS 64
+
+typedef enum { DEM_TEXT = 0, DEM_BINARY = 1 } dem_encoding;
+
+typedef union {
+    double f;
+    int64_t i;
+} dem_cell;
+
+typedef struct {
+    char *name;
+    int ncol;
+    char **col;  /* column names */
+    char *type;  /* per column: 'i' (int64) or 'f' (double); NUL-terminated */
+    size_t nrow;
+    size_t cap;  /* allocated rows */
+    dem_cell *cell; /* nrow * ncol, row-major */
+    /* Where the rows came from, for messages about a row (0 / -1: made here) */
+    long first_line;         /* text: line number of row 0 */
+    long long data_offset;   /* binary: byte offset of row 0 */
+    const char *source;      /* file name used in messages */
+} dem_section;
+
+typedef struct {
+    char *key;
+    char *value;
+} dem_kv;
+
+typedef struct {
+    char *source;        /* "stdin" or the path, for messages */
+    dem_encoding encoding; /* encoding it was read in (output default) */
+    size_t nkv;
+    dem_kv *kv;          /* header lines in order; "history" may repeat */
+    size_t nsec;
+    dem_section **sec;   /* sections in stream order */
+} dem_stream;
+
+/* Cell access (row r, column c). */
+#define DEM_F(s, r, c) ((s)->cell[(size_t)(r) * (size_t)(s)->ncol + (size_t)(c)].f)
+#define DEM_I(s, r, c) ((s)->cell[(size_t)(r) * (size_t)(s)->ncol + (size_t)(c)].i)
+
+void dem_stream_init(dem_stream *s);
+void dem_stream_free(dem_stream *s);
+
+/* Read a whole stream.  path NULL or "-" means stdin.  Returns 0, or -1
+ * with a complete message ("file:line: what is wrong") in err. */
+int dem_read_path(dem_stream *s, const char *path, char *err, size_t errlen);
+int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t errlen);
+
+/* Write the stream in the given encoding.  Returns 0 or -1 (errno set). */
+int dem_write(const dem_stream *s, FILE *f, dem_encoding enc);
+
+/* Header.  dem_get returns the value of the first line with that key or
+ * NULL.  dem_set replaces the value of an existing key or appends one. */
+const char *dem_get(const dem_stream *s, const char *key);
+void dem_set(dem_stream *s, const char *key, const char *value);
+void dem_set_double(dem_stream *s, const char *key, double v);
+void dem_set_int(dem_stream *s, const char *key, long long v);
+/* Parse a header value as a finite double / integer; -1 with message if
+ * missing or malformed. */
+int dem_get_double(const dem_stream *s, const char *key, double *v, char *err, size_t errlen);
+int dem_get_int(const dem_stream *s, const char *key, long long *v, char *err, size_t errlen);
+/* Append "history TOOL VERSION ARGS..." (no time, user or host). */
+void dem_add_history(dem_stream *s, const char *tool, int argc, char **argv);
+
+/* Sections. */
+dem_section *dem_find(const dem_stream *s, const char *name);
+/* Find a section or fail with "source: missing section 'name' (needed by ...)". */
+dem_section *dem_require(const dem_stream *s, const char *name, char *err, size_t errlen);
+/* Create a section with columns given as "name:i name:f ..." and nrow
+ * zeroed rows.  An existing section of that name is replaced in place
+ * (keeping its position); otherwise the new one is appended. */
+dem_section *dem_new_section(dem_stream *s, const char *name, const char *columns, size_t nrow);
+void dem_remove_section(dem_stream *s, const char *name);
+/* Append one zeroed row and return its index (grows capacity). */
+size_t dem_add_row(dem_section *sec);
+
+/* Column index of name, or -1. */
+int dem_col(const dem_section *sec, const char *name);
+/* Column index of name with the given type, or -1 with a message. */
+int dem_need_col(const dem_section *sec, const char *name, char type, char *err, size_t errlen);
+/* "file:line" (text) or "file: byte N" (binary) for a row, for messages. */
+void dem_where(const dem_section *sec, size_t row, char *buf, size_t len);
+
+/* Parse an --format value ("text" / "binary") - helpers for tools. */
+#define DEM_FORMAT_CHOICES "text|binary"
+
+#endif

@@ -1,0 +1,23 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* What every tool's main() does around its work: read the input stream
+ * (file argument or stdin) or die with the reader's message, stamp the
+ * provenance line, and write the stream to stdout, checking the close. */
+#ifndef DEM_TOOL_H
+#define DEM_TOOL_H
+
+#include "stream.h"
+
+/* --format values: "auto" keeps the input's encoding (text when there is
+ * no input), or force one. */
+#define TOOL_FORMAT_CHOICES "auto|text|binary"
+enum { TOOL_FORMAT_AUTO = 0, TOOL_FORMAT_TEXT = 1, TOOL_FORMAT_BINARY = 2 };
+
+/* Read path (NULL or "-" = stdin); on error print the message and exit 1. */
+void tool_read(dem_stream *s, const char *path);
+/* Add the history line, write to stdout in the chosen encoding, close
+ * stdout with a check (exit 1 on failure). */
+void tool_write(dem_stream *s, int format_choice, int argc, char **argv);
+/* Die with status 1 and a message already formatted by a library call. */
+void tool_fail(const char *msg) __attribute__((noreturn));
+
+#endif

@@ -1,0 +1,112 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Messages, checked allocation and stdout closing shared by all tools. */
+#include "util.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+const char *dem_progname = "dem";
+
+void dem_set_progname(const char *argv0)
+{
+    const char *slash = strrchr(argv0, '/');
+    dem_progname = slash ? slash + 1 : argv0;
+}
+
+void die(int status, const char *fmt, ...)
+{
+    va_list ap;
+    fflush(stdout);
+    fprintf(stderr, "%s: ", dem_progname);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    exit(status);
+}
+
+void warn(const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "%s: warning: ", dem_progname);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+void *xmalloc(size_t n)
+{
+    void *p = malloc(n ? n : 1);
+    if (!p)
+        die(EXIT_DATA, "out of memory allocating %zu bytes", n);
+    return p;
+}
+
+void *xcalloc(size_t n, size_t size)
+{
+    void *p = calloc(n ? n : 1, size ? size : 1);
+    if (!p)
+        die(EXIT_DATA, "out of memory allocating %zu x %zu bytes", n, size);
+    return p;
+}
+
+void *xrealloc(void *p, size_t n)
+{
+    void *q = realloc(p, n ? n : 1);
+    if (!q)
+        die(EXIT_DATA, "out of memory allocating %zu bytes", n);
+    return q;
+}
+
+char *xstrdup(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *p = xmalloc(n);
+    memcpy(p, s, n);
+    return p;
+}
+
+void close_stdout_or_die(void)
+{
+    int bad = 0;
+    if (fflush(stdout) != 0 || ferror(stdout))
+        bad = errno ? errno : EIO;
+    if (fclose(stdout) != 0 && !bad)
+        bad = errno ? errno : EIO;
+    if (bad)
+        die(EXIT_DATA, "error writing standard output: %s", strerror(bad));
+}
+
+double dem_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int dem_stderr_is_tty(void) { return isatty(2); }
+
+void stat_int(const char *key, long long v) { fprintf(stderr, "%s\t%lld\n", key, v); }
+
+void stat_double(const char *key, double v)
+{
+    char b[32];
+    dem_fmt_double(b, v);
+    fprintf(stderr, "%s\t%s\n", key, b);
+}
+
+void stat_str(const char *key, const char *v) { fprintf(stderr, "%s\t%s\n", key, v); }
+
+void dem_fmt_double(char *buf, double v)
+{
+    for (int prec = 15; prec <= 17; prec++) {
+        snprintf(buf, 32, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v || prec == 17)
+            return;
+    }
+}

@@ -1,0 +1,53 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Shared plumbing for every tool: the one die()/warn() pair, checked
+ * allocation, exit codes, and closing stdout with an error check. */
+#ifndef DEM_UTIL_H
+#define DEM_UTIL_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#define DEM_VERSION "0.1.0"
+
+/* Exit statuses shared by every tool (docs/FORMAT.md, README). */
+enum {
+    EXIT_OK = 0,
+    EXIT_DATA = 1,     /* bad input data or a runtime failure */
+    EXIT_USAGE = 2,    /* bad command line */
+    EXIT_COLLAPSE = 3, /* the specimen can no longer carry load */
+    EXIT_SINGULAR = 4  /* a system is numerically singular */
+};
+
+/* Name used as the prefix of every message ("tool: ..."). */
+extern const char *dem_progname;
+
+void dem_set_progname(const char *argv0);
+void die(int status, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3), noreturn));
+void warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+void *xmalloc(size_t n);
+void *xcalloc(size_t n, size_t size);
+void *xrealloc(void *p, size_t n);
+char *xstrdup(const char *s);
+
+/* Flush and close stdout; die with status 1 if anything failed, so a full
+ * disk or a closed pipe fails the tool instead of leaving a truncated file. */
+void close_stdout_or_die(void);
+
+/* Wall-clock seconds from a monotonic clock, for --stats timings. */
+double dem_seconds(void);
+
+/* True when stderr is a terminal (progress lines are shown only then). */
+int dem_stderr_is_tty(void);
+
+/* Write a "key<TAB>value" statistics line to stderr. */
+void stat_int(const char *key, long long v);
+void stat_double(const char *key, double v);
+void stat_str(const char *key, const char *v);
+
+/* Format a double with the fewest significant digits (15..17) that parse
+ * back to the same bits; buf must hold at least 32 bytes. */
+void dem_fmt_double(char *buf, double v);
+
+#endif

@@ -1,0 +1,83 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+# The stream format: lossless round trips between encodings, and one check
+# per malformed-input case (exit 1, a message naming file and line or byte,
+# nothing on stdout).  Tool under test: dem-cat (the plain reader/converter).
+. "$TESTS/lib.sh"
+C="$BIN/dem-cat"
+good() {
+    printf 'DEMSTREAM 1 text\nbox_width 10\nbox_height 20\nend_header\n'
+    printf 'section grains 3\nid\tx\ty\tr\ni\tf\tf\tf\n'
+    printf '0\t1\t1\t0.25\n1\t2.5\t1.0000000000000002\t0.3\n2\t0.1\t4.94065645841247e-324\t0.2\n'
+    printf 'section bonds 1\nid\ta\tb\twidth\tlength\tgap\ni\ti\ti\tf\tf\tf\n0\t0\t1\t0.2\t0.01\t0.95\n'
+    printf 'end_stream\n'
+}
+good > g.dem
+"$C" g.dem > g1.dem
+check "text re-encoded as text is byte-identical" cmp -s g.dem g1.dem
+"$C" --format binary g.dem > g.bin
+"$C" --format text g.bin > g2.dem
+check "text -> binary -> text is byte-identical" cmp -s g.dem g2.dem
+"$C" --format binary g2.dem > g2.bin
+check "binary -> text -> binary is byte-identical" cmp -s g.bin g2.bin
+"$C" < g.bin > g3.bin
+check "binary from stdin passes through unchanged" cmp -s g.bin g3.bin
+check "section extraction is plain TSV" test "$("$C" --section grains g.bin | sed -n 3p)" = "$(printf '1\t2.5\t1.0000000000000002\t0.3')"
+
+# one file per malformed case: name, expected message substring, content
+bad() { # bad NAME MESSAGE  (content on stdin)
+    cat > "$1.dem"
+    expect_fail 1 "$2" "$C" "$1.dem"
+}
+good | sed '1s/.*/DEMSTREAN 1 text/' > m.dem; expect_fail 1 "m.dem:1: not a DEM stream" "$C" m.dem
+good | sed '1s/.*/DEMSTREAM 2 text/' | bad version "version.dem:1: unsupported format version 2"
+good | sed '1s/.*/DEMSTREAM 1 ascii/' | bad encoding "encoding.dem:1: unknown encoding 'ascii'"
+good | sed '/end_header/d' | bad no_end_header "no_end_header.dem:"
+good | sed '2a box_width 11' | bad dup_key "dup_key.dem:3: duplicate header key 'box_width'"
+good | sed '2a Box_width 11' | bad bad_key "bad_key.dem:3: bad header key"
+good | sed '2a lonely' | bad kv "kv.dem:3: header line is not 'key value'"
+{ good | sed '$d'; printf 'section grains 1\nid\ni\n0\nend_stream\n'; } | bad dup_section "dup_section.dem:15: duplicate section 'grains'"
+good | sed 's/^section grains 3/section grains 4/' | bad too_few_rows "too_few_rows.dem:11: section 'grains' declares 4 rows, got 3"
+good | sed 's/^section grains 3/section grains 2/' | bad too_many_rows "too_many_rows.dem:10: expected 'section NAME ROWS' or end_stream"
+good | sed 's/^1\t2.5/1\t2.5x/' | bad not_number "not_number.dem:9: section 'grains', column 'x': '2.5x' is not a number"
+good | sed 's/^1\t2.5/1\tnan/' | bad nan "nan.dem:9: section 'grains', column 'x': non-finite value 'nan'"
+good | sed 's/^1\t2.5/1\tinf/' | bad inf "inf.dem:9: section 'grains', column 'x': non-finite value 'inf'"
+good | sed 's/^1\t2.5/1\t1e999/' | bad overflow "overflow.dem:9: section 'grains', column 'x': '1e999' is not a number"
+good | sed 's/^1\t2.5/1.5\t2.5/' | bad not_int "not_int.dem:9: section 'grains', column 'id': '1.5' is not an integer"
+good | sed 's/^1\t2.5\t1.0000000000000002\t0.3/1\t2.5\t1/' | bad few_fields "few_fields.dem:9: section 'grains': 3 fields where 4 columns are declared"
+good | sed 's/^1\t2.5\t1.0000000000000002\t0.3/1\t2.5\t1\t0.3\t9/' | bad many_fields "many_fields.dem:9: section 'grains': 5 fields where 4 columns"
+good | sed 's/^1\t2.5\t1.0000000000000002\t0.3/1\t\t1\t0.3/' | bad empty_field "empty_field.dem:9: section 'grains', column 'x': empty field"
+good | sed '7s/.*/i\tf\tf\tq/' | bad bad_type "bad_type.dem:7: section 'grains': column 'r' has type 'q'"
+good | sed '7s/.*/i\tf\tf/' | bad type_count "type_count.dem:7: section 'grains': 3 column types for 4 columns"
+good | sed '6s/.*/id\tx\tx\tr/' | bad dup_col "dup_col.dem:6: section 'grains': duplicate column 'x'"
+good | sed '$d' | bad no_end "no_end.dem:14: truncated: stream has no end_stream line"
+{ good; echo junk; } | bad after_end "after_end.dem:16: data after end_stream"
+good | sed 's/^section grains 3/section grains three/' | bad section_line "section_line.dem:5: malformed section line"
+good | sed 's/^section grains 3/section Grains 3/' | bad section_name "section_name.dem:5: bad section name"
+good | sed 's/^section grains 3/sektion grains 3/' | bad not_section "not_section.dem:5: expected 'section NAME ROWS' or end_stream"
+: > empty.dem; expect_fail 1 "empty.dem:0: empty input" "$C" empty.dem
+expect_fail 1 "nosuch.dem: cannot open" "$C" nosuch.dem
+# binary damage
+size=$(wc -c < g.bin)
+for cut in 10 40 60 100 130 $((size - 30)) $((size - 5)) $((size - 1)); do
+    head -c "$cut" g.bin > cut.bin
+    expect_fail 1 "cut.bin:" "$C" cut.bin
+done
+data=$(( $(grep -abo "$(printf 'i\tf\tf\tf')" g.bin | head -1 | cut -d: -f1) + 8 ))
+head -c $((data + 42)) g.bin > cut42.bin
+expect_fail 1 "cut42.bin: byte $data: truncated: section 'grains' got 42 of 96 bytes" "$C" cut42.bin
+sed '0,/^section grains 3 4 96$/s//section grains 3 4 95/' g.bin > count.bin
+expect_fail 1 "count.bin:5: section 'grains': byte count 95 does not match 3 rows x 4 columns x 8" "$C" count.bin
+sed '0,/^section grains 3 4 96$/s//section grains 999999999 4 31999999968/' g.bin > huge.bin
+expect_fail 1 "truncated: section 'grains' got" "$C" huge.bin
+sed '0,/^section grains 3 4 96$/s//section grains 9999999999 4 319999999968/' g.bin > cap.bin
+expect_fail 1 "over the limit" "$C" cap.bin
+# a NaN planted in binary data: x of row 1 (offset of data + 1*32 + 8)
+off=$((data + 40))
+cp g.bin nan.bin; printf '\x00\x00\x00\x00\x00\x00\xf8\x7f' | dd of=nan.bin bs=1 seek="$off" conv=notrunc 2>/dev/null
+expect_fail 1 "nan.bin: byte $off: section 'grains', row 1, column 'x': non-finite value" "$C" nan.bin
+# output failures
+expect_fail 1 "error writing standard output" sh -c "\"$C\" g.dem > /dev/full"
+# usage
+expect_fail 2 "unknown option '--nope'" "$C" --nope g.dem
+expect_fail 2 "unexpected argument" "$C" g.dem g.dem
+expect_fail 2 "bad value for --format" "$C" --format xml g.dem

@@ -1,0 +1,76 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* dem-cat: check a stream, convert its encoding, or extract one section as
+ * a plain TSV table (names line, then rows) for awk, gnuplot or a spreadsheet. */
+#include <stdio.h>
+#include <string.h>
+
+#include "opt.h"
+#include "stream.h"
+#include "tool.h"
+#include "util.h"
+
+int main(int argc, char **argv)
+{
+    int format = 0, stats = 0;
+    const char *section = NULL, *key = NULL;
+    const opt_spec opts[] = {
+        {"format", OPT_CHOICE, &format, "auto", "output encoding", 0, -1, TOOL_FORMAT_CHOICES},
+        {"section", OPT_STRING, &section, NULL,
+         "write only this section as plain TSV (column names, then rows)", 0, -1, NULL},
+        {"header", OPT_STRING, &key, NULL, "write only the value of this header key", 0, -1,
+         NULL},
+        {"stats", OPT_FLAG, &stats, NULL, "write section row counts to stderr", 0, -1, NULL},
+        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}};
+    const opt_table table = {"dem-cat", "[options] [FILE]",
+                             "Read a stream (FILE or stdin), check it, and write it again in the "
+                             "chosen encoding, or extract one section or header value.",
+                             opts, 1};
+    char *pos[1] = {NULL};
+    opt_parse(&table, argc, argv, pos);
+    if (section && key)
+        die(EXIT_USAGE, "--section and --header exclude each other");
+
+    dem_stream s;
+    tool_read(&s, pos[0]);
+    if (stats)
+        for (size_t i = 0; i < s.nsec; i++)
+            stat_int(s.sec[i]->name, (long long)s.sec[i]->nrow);
+    if (key) {
+        const char *v = dem_get(&s, key);
+        if (!v)
+            die(EXIT_DATA, "%s: no header key '%s'", s.source, key);
+        printf("%s\n", v);
+    } else if (section) {
+        dem_section *sec = dem_find(&s, section);
+        if (!sec)
+            die(EXIT_DATA, "%s: no section '%s'", s.source, section);
+        for (int c = 0; c < sec->ncol; c++)
+            printf("%s%s", c ? "\t" : "", sec->col[c]);
+        putchar('\n');
+        char b[40];
+        for (size_t r = 0; r < sec->nrow; r++) {
+            for (int c = 0; c < sec->ncol; c++) {
+                if (c)
+                    putchar('\t');
+                if (sec->type[c] == 'i')
+                    printf("%lld", (long long)DEM_I(sec, r, c));
+                else {
+                    dem_fmt_double(b, DEM_F(sec, r, c));
+                    fputs(b, stdout);
+                }
+            }
+            putchar('\n');
+        }
+    } else {
+        /* A pure re-encoding adds no history line: the content is unchanged,
+         * so text -> binary -> text gives back the same bytes. */
+        dem_encoding enc = format == TOOL_FORMAT_TEXT     ? DEM_TEXT
+                           : format == TOOL_FORMAT_BINARY ? DEM_BINARY
+                                                          : s.encoding;
+        if (dem_write(&s, stdout, enc) != 0)
+            die(EXIT_DATA, "error writing standard output");
+    }
+    close_stdout_or_die();
+    dem_stream_free(&s);
+    return 0;
+}
