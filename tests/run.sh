@@ -8,7 +8,8 @@
 set -uo pipefail
 export LC_ALL=C
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-export ROOT BIN="$ROOT/bin" FIXTURES="$ROOT/fixtures" TESTS="$ROOT/tests"
+BUILD=${BUILD:-$ROOT/build}
+export ROOT BUILD BIN="${BIN:-$ROOT/bin}" FIXTURES="$ROOT/fixtures" TESTS="$ROOT/tests"
 export PYTHON=${PYTHON:-/usr/bin/python3} GNUPLOT=${GNUPLOT:-gnuplot}
 pat=${1:-}
 pass=0; fail=0; failed_tests=()
@@ -34,10 +35,10 @@ run_one() {
         rm -rf "$dir"
     fi
 }
-for u in "$ROOT"/build/tests/unit_*; do
+for u in "$BUILD"/tests/unit_*; do
     [ -x "$u" ] || continue
     n=$(basename "$u"); [[ -n "$pat" && "$n" != *"$pat"* ]] && continue
-    run_one "$n" "$u"
+    run_one "$n" ${DEM_WRAP:-} "$u"
 done
 for t in "$ROOT"/tests/t_*.sh; do
     [ -f "$t" ] || continue
