@@ -85,4 +85,5 @@ fuzz: deps
 clean:
 	rm -rf build build-asan bin
 
--include pipelines/experiments.mk
+include pipelines/experiments.mk
+-include pipelines/slurm.mk

@@ -1,49 +1,128 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # The experiments of the paper's section 5 as make rules (included by the
 # top-level Makefile).  Each specimen is one chain of tools, one rule per
-# step; tools are prerequisites of the steps that run them, so rebuilding a
-# tool reruns exactly what used it.  Seeds are explicit: SEEDS="1 2 3".
+# step; the tools are prerequisites of the steps that run them, so
+# rebuilding a tool reruns exactly the steps that use it.  Seeds are
+# explicit: SEEDS="1 2 3" or a range SEEDS=1-8.
 #
-#   make biaxial                  Figs. 7-12, ratio 4:1, Table 2
-#   make biaxial SEEDS="1 2 3 4"  an ensemble, in parallel under make -j
+#   make biaxial                 Figs. 7-12: ratio 4:1, Table 2, flow bottom to top
+#   make uniaxial-parallel       Figs. 15-16: Table 3, axial load (along the flow)
+#   make uniaxial-perpendicular  Figs. 15-16: Table 3, lateral load (across the flow)
+#   make stiffness-sweep         Fig. 13: K/K0 = 1.0, 0.8, 0.6, failure properties fixed
+#   make cementation             Fig. 14 analogue: strong, medium, weak cement presets
+#   make paper                   all of the above and results/REPORT.md
+#   make biaxial SEEDS=1-8 -j2   an ensemble, in parallel
 #
-# Results land in results/<case>/seed-<S>/ (streams, tables) and
-# results/<case>/ (ensemble tables and figures).
+# Per seed: results/<case>/seed-<S>/ (streams *.dem, tables *.tsv, *.stats);
+# per case: results/<case>/ensemble.tsv, summary.tsv and the figures.
 
-SEEDS     ?= 1 2 3
+SEEDS     ?= 1-3
 RESULTS   ?= results
-# Specimen: the paper's 10 x 20 mm box, 0.4-0.6 mm grains, density 0.64.
+SEED_LIST := $(shell bash pipelines/seeds.sh '$(SEEDS)')
+ifeq ($(strip $(SEED_LIST)),)
+$(error SEEDS='$(SEEDS)' names no seed: use e.g. SEEDS="1 2 3" or SEEDS=1-8)
+endif
+# Specimen size for every case (the paper's 10 x 20 mm box, 0.4-0.6 mm grains,
+# areal density 0.64); e.g. PACK_OPTS="--grains 1100" for the paper's 1100 grains.
 PACK_OPTS ?=
-CEMENT_OPTS ?=
-# Table 2 (biaxial) and the procedure: stop at 50 % of peak after the peak.
-BIAXIAL_ASSEMBLE ?= --loading biaxial --ratio 4 --E 200 --G 400 --Ct 10 --Cs 20 --Cg 80
-LOADSTEP_OPTS ?= --until-post-peak 0.5
-FIGURES   := bash pipelines/figures.sh
+# Stop each run when the load has fallen to this fraction of the peak after it.
+POST_PEAK ?= 0.5
+# Frame cadence (events between permeability evaluations) per scene.
+FRAMES    ?= 1
+PYTHON    ?= /usr/bin/python3
 
-P := $(RESULTS)
+TABLE2 := --E 200 --G 400 --Ct 10 --Cs 20 --Cg 80
+TABLE3 := --E 120 --G 120 --Ct 5 --Cs 20 --Cg 80
 
-.PHONY: biaxial experiments-help
-experiments-help:
-	@sed -n '2,14p' pipelines/experiments.mk
+# $(call specimen,DIR,CEMENT_OPTS,ASSEMBLE_OPTS,LOADSTEP_OPTS,FLOW)
+# Rules for every seed of one scene in DIR.  FLOW=yes computes permeability
+# (a scene whose figures need no permeability computes none).
+define specimen
+$(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
+	@mkdir -p $$(@D)
+	$(BIN)/pack --seed $$* $(PACK_OPTS) --format binary \
+	  | $(BIN)/cement $(2) --stats > $$@ 2> $$(@D)/cement.stats
+$(1)/seed-%/assembled.dem: $(1)/seed-%/cemented.dem $(BIN)/assemble
+	$(BIN)/assemble $(3) --stats $$< > $$@ 2> $$(@D)/assemble.stats
+$(1)/seed-%/loaded.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step
+	$(BIN)/load-step --until-post-peak $(POST_PEAK) --frames-every $(FRAMES) $(4) --stats $$< > $$@ 2> $$(@D)/load-step.stats \
+	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }
+ifeq ($(5),yes)
+$(1)/seed-%/flowed.dem: $(1)/seed-%/loaded.dem $(BIN)/flow
+	$(BIN)/flow --stats $$< > $$@ 2> $$(@D)/flow.stats
+$(1)/seed-%/curve.tsv: $(1)/seed-%/flowed.dem $(BIN)/crack-stats
+	$(BIN)/crack-stats --out $$(@D) --stats $$< > /dev/null 2> $$(@D)/crack-stats.stats
+else
+$(1)/seed-%/curve.tsv: $(1)/seed-%/loaded.dem $(BIN)/crack-stats
+	$(BIN)/crack-stats --out $$(@D) --stats $$< > /dev/null 2> $$(@D)/crack-stats.stats
+endif
+$(1)/ensemble.tsv: $(foreach s,$(SEED_LIST),$(1)/seed-$(s)/curve.tsv) pipelines/report.py
+	$(PYTHON) pipelines/report.py --ensemble $(1)
+endef
 
-# --- one specimen: pack -> cement (-> assemble -> load-step -> flow -> crack-stats)
-$(P)/%/cemented.dem: bin/pack bin/cement
+R := $(RESULTS)
+$(eval $(call specimen,$(R)/biaxial,,--loading biaxial --ratio 4 $(TABLE2),,yes))
+$(eval $(call specimen,$(R)/uniaxial-parallel,,--loading uniaxial-axial $(TABLE3),,yes))
+$(eval $(call specimen,$(R)/uniaxial-perpendicular,,--loading uniaxial-lateral $(TABLE3),,yes))
+SWEEP := 1.0 0.8 0.6
+$(foreach k,$(SWEEP),$(eval $(call specimen,$(R)/stiffness-sweep/k$(k),,--loading biaxial --ratio 4 $(TABLE2) --stiffness-scale $(k),,yes)))
+# Cementation presets (docs/MODEL.md): stronger, stiffer, thicker cement
+# against weaker, softer, thinner, with Table 2 as the medium case.
+CEMENT_strong   := --ratio 0.30
+ASSEMBLE_strong := --E 300 --G 600 --Ct 15 --Cs 30 --Cg 80
+CEMENT_medium   := --ratio 0.25
+ASSEMBLE_medium := $(TABLE2)
+CEMENT_weak     := --ratio 0.20
+ASSEMBLE_weak   := --E 100 --G 200 --Ct 5 --Cs 10 --Cg 80
+CEMENTS := strong medium weak
+$(foreach c,$(CEMENTS),$(eval $(call specimen,$(R)/cementation/$(c),$(CEMENT_$(c)),--loading biaxial --ratio 4 $(ASSEMBLE_$(c)),,yes)))
+
+# --- cases: the ensemble tables, then the figures of each scene.
+# For each case: CASE_SEEDS_<case> lists the per-seed final files (one job
+# each), CASE_DONE_<case> the aggregate it ends with (pipelines/slurm.mk
+# runs the first as a job array and the second as a dependent job).
+FIG := bash pipelines/figures.sh
+CASES := biaxial uniaxial stiffness-sweep cementation
+.PHONY: $(CASES) uniaxial-parallel uniaxial-perpendicular paper
+seeds_of = $(foreach s,$(SEED_LIST),$(R)/$(1)/seed-$(s)/curve.tsv)
+
+CASE_SEEDS_biaxial := $(call seeds_of,biaxial)
+CASE_DONE_biaxial  := $(R)/biaxial/figures.done
+$(R)/biaxial/figures.done: $(R)/biaxial/ensemble.tsv pipelines/figures.sh
+	$(FIG) biaxial $(R)/biaxial $(SEED_LIST)
+	@touch $@
+
+CASE_SEEDS_uniaxial := $(call seeds_of,uniaxial-parallel) $(call seeds_of,uniaxial-perpendicular)
+CASE_DONE_uniaxial  := $(R)/uniaxial/figures.done
+$(R)/uniaxial/figures.done: $(R)/uniaxial-parallel/ensemble.tsv $(R)/uniaxial-perpendicular/ensemble.tsv pipelines/figures.sh
 	@mkdir -p $(@D)
-	bin/pack --seed $(lastword $(subst -, ,$(notdir $*))) $(PACK_OPTS) --format binary \
-	  | bin/cement $(CEMENT_OPTS) --stats > $@ 2> $(@D)/cement.stats
+	$(FIG) uniaxial $(R) $(SEED_LIST)
+	@touch $@
 
-$(P)/biaxial/%/assembled.dem: $(P)/biaxial/%/cemented.dem bin/assemble
-	bin/assemble $(BIAXIAL_ASSEMBLE) $< > $@
+CASE_SEEDS_stiffness-sweep := $(foreach k,$(SWEEP),$(call seeds_of,stiffness-sweep/k$(k)))
+CASE_DONE_stiffness-sweep  := $(R)/stiffness-sweep/figures.done
+$(R)/stiffness-sweep/figures.done: $(foreach k,$(SWEEP),$(R)/stiffness-sweep/k$(k)/ensemble.tsv) pipelines/figures.sh
+	$(FIG) stiffness-sweep $(R)/stiffness-sweep $(SEED_LIST)
+	@touch $@
 
-$(P)/biaxial/%/loaded.dem: $(P)/biaxial/%/assembled.dem bin/load-step
-	bin/load-step $(LOADSTEP_OPTS) --stats $< > $@ 2> $(@D)/load-step.stats
+CASE_SEEDS_cementation := $(foreach c,$(CEMENTS),$(call seeds_of,cementation/$(c)))
+CASE_DONE_cementation  := $(R)/cementation/figures.done
+$(R)/cementation/figures.done: $(foreach c,$(CEMENTS),$(R)/cementation/$(c)/ensemble.tsv) pipelines/figures.sh
+	$(FIG) cementation $(R)/cementation $(SEED_LIST)
+	@touch $@
 
-$(P)/biaxial/%/flowed.dem: $(P)/biaxial/%/loaded.dem bin/flow
-	bin/flow --stats $< > $@ 2> $(@D)/flow.stats
+CASE_SEEDS_paper := $(foreach c,$(CASES),$(CASE_SEEDS_$(c)))
+CASE_DONE_paper  := $(R)/REPORT.md
 
-$(P)/biaxial/%/curve.tsv: $(P)/biaxial/%/flowed.dem bin/crack-stats
-	bin/crack-stats --out $(@D) --stats $< > /dev/null 2> $(@D)/crack-stats.stats
+RUNNER ?= local
+ifeq ($(RUNNER),local)
+$(foreach c,$(CASES) paper,$(eval $(c): deps $$(CASE_DONE_$(c)) ; @echo "$(c): results in $(R)/"))
+uniaxial-parallel: deps $(R)/uniaxial-parallel/ensemble.tsv
+uniaxial-perpendicular: deps $(R)/uniaxial-perpendicular/ensemble.tsv
+else ifneq ($(RUNNER),slurm)
+$(error RUNNER=$(RUNNER): use local or slurm)
+endif
 
-BIAXIAL_CURVES := $(foreach s,$(SEEDS),$(P)/biaxial/seed-$(s)/curve.tsv)
-biaxial: deps $(BIAXIAL_CURVES)
-	@echo "biaxial: results in $(P)/biaxial/"
+$(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
+		$(R)/stiffness-sweep/figures.done $(R)/cementation/figures.done pipelines/report.py
+	$(PYTHON) pipelines/report.py $(R)

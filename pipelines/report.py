@@ -1,0 +1,285 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Ensemble tables and results/REPORT.md from the per-seed tables.
+
+Reads results/<case>/seed-*/curve.tsv and the *.stats files written by the
+tools, writes results/<case>/ensemble.tsv (mean and spread of the curves on a
+common grid) and results/<case>/summary.tsv (per-seed numbers), and puts every
+claim of the paper (F1-F10) beside the measured number, from the ensemble.
+Nothing here is typed by hand: rerun it and the report follows the tables.
+
+usage: report.py RESULTS_DIR            (writes RESULTS_DIR/REPORT.md)
+       report.py --ensemble CASE_DIR    (only the ensemble tables of one case)
+"""
+import glob
+import math
+import os
+import sys
+
+import numpy as np
+
+
+def read_tsv(path):
+    with open(path) as f:
+        lines = [l.rstrip("\n") for l in f if l.strip() and not l.startswith("#")]
+    if not lines:
+        return {}
+    names = lines[0].split("\t")
+    cols = {n: [] for n in names}
+    for l in lines[1:]:
+        for n, v in zip(names, l.split("\t")):
+            cols[n].append(v)
+    out = {}
+    for n, v in cols.items():
+        try:
+            out[n] = np.array([float(x) if x not in ("", "nan", "-") else np.nan for x in v])
+        except ValueError:
+            out[n] = np.array(v)
+    return out
+
+
+def read_stats(path):
+    d = {}
+    if not os.path.exists(path):
+        return d
+    with open(path) as f:
+        for l in f:
+            p = l.rstrip("\n").split("\t")
+            if len(p) == 2:
+                try:
+                    d[p[0]] = float(p[1])
+                except ValueError:
+                    d[p[0]] = p[1]
+    return d
+
+
+def seeds_of(case_dir):
+    return sorted(glob.glob(os.path.join(case_dir, "seed-*")),
+                  key=lambda p: int(p.rsplit("-", 1)[1]) if p.rsplit("-", 1)[1].isdigit() else 0)
+
+
+class Seed:
+    """One specimen's curve and statistics."""
+
+    def __init__(self, d):
+        self.dir = d
+        self.name = os.path.basename(d)
+        self.curve = read_tsv(os.path.join(d, "curve.tsv"))
+        self.stats = {}
+        for s in glob.glob(os.path.join(d, "*.stats")):
+            self.stats.update(read_stats(s))
+        c = self.curve
+        self.n = len(c.get("event", []))
+        if self.n:
+            lf = c["load_factor"]
+            self.ipeak = int(np.argmax(lf))
+            self.peak = float(lf[self.ipeak])
+
+    def col(self, name):
+        return self.curve.get(name, np.full(self.n, np.nan))
+
+
+def mean_sd(vals):
+    v = np.array([x for x in vals if x is not None and np.isfinite(x)], dtype=float)
+    if v.size == 0:
+        return (math.nan, math.nan, 0)
+    return (float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0, int(v.size))
+
+
+def fmt(ms, digits=2, pct=False):
+    m, s, n = ms
+    if n == 0 or not np.isfinite(m):
+        return "n/a"
+    k = 100.0 if pct else 1.0
+    unit = " %" if pct else ""
+    if n == 1:
+        return f"{m * k:.{digits}f}{unit} (1 seed)"
+    return f"{m * k:.{digits}f} ± {s * k:.{digits}f}{unit} ({n} seeds)"
+
+
+def ensemble(case_dir):
+    """Mean and spread of load_rel and k/k0 on a grid of axial strain over
+    the strain at peak (0 .. largest common post-peak reach)."""
+    seeds = [Seed(d) for d in seeds_of(case_dir)]
+    seeds = [s for s in seeds if s.n > 1]
+    if not seeds:
+        return seeds
+    grids = []
+    for s in seeds:
+        e = s.col("axial_strain")
+        epk = e[s.ipeak] if e[s.ipeak] > 0 else np.nan
+        grids.append(e / epk)
+    top = min(float(np.nanmax(g)) for g in grids)
+    x = np.linspace(0.0, top, 101)
+    rows = {"strain_rel": x}
+    for name in ("load_rel", "kyy_rel", "kxx_rel", "volumetric_strain"):
+        ys = []
+        for s, g in zip(seeds, grids):
+            y = s.col(name)
+            ok = np.isfinite(g) & np.isfinite(y)
+            if ok.sum() < 2:
+                continue
+            # the curve is a sequence of critical states: interpolate along
+            # event order after making strain monotone (post-peak snap-back
+            # shows as a non-increasing strain; keep the running maximum)
+            gm = np.maximum.accumulate(g[ok])
+            ys.append(np.interp(x, gm, y[ok]))
+        if ys:
+            ys = np.array(ys)
+            rows[name + "_mean"] = ys.mean(axis=0)
+            rows[name + "_sd"] = ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros_like(x)
+    with open(os.path.join(case_dir, "ensemble.tsv"), "w") as f:
+        names = list(rows)
+        f.write("\t".join(names) + "\n")
+        for i in range(len(x)):
+            f.write("\t".join(f"{rows[n][i]:.10g}" for n in names) + "\n")
+    with open(os.path.join(case_dir, "summary.tsv"), "w") as f:
+        keys = ["peak_load_factor", "axial_strain_at_peak", "events", "onset_first_crack",
+                "onset_nonlinear", "crack_anisotropy", "interface_anisotropy",
+                "dominant_crack_angle", "band_angle", "localization", "coordination"]
+        f.write("seed\t" + "\t".join(keys) + "\n")
+        for s in seeds:
+            f.write(s.name + "\t" + "\t".join(str(s.stats.get(k, "")) for k in keys) + "\n")
+    return seeds
+
+
+def k_at_peak(s, col="kyy_rel"):
+    return float(s.col(col)[s.ipeak])
+
+
+def min_pre_peak(s, col="kyy_rel"):
+    k = s.col(col)[: s.ipeak + 1]
+    return float(np.nanmin(k)) if k.size else math.nan
+
+
+def flattening(s, col="kyy_rel"):
+    """Slope of k/k0 against load below the onset of damage over the slope
+    between onset and peak (< 1: the reduction flattens)."""
+    on = s.stats.get("onset_nonlinear", math.nan)
+    if not np.isfinite(on):
+        return math.nan
+    lr = s.col("load_rel")[: s.ipeak + 1]
+    k = s.col(col)[: s.ipeak + 1]
+    pre = lr <= on
+    post = lr > on
+    if pre.sum() < 2 or post.sum() < 2:
+        return math.nan
+    a = np.polyfit(lr[pre], k[pre], 1)[0]
+    b = np.polyfit(lr[post], k[post], 1)[0]
+    return b / a if a != 0 else math.nan
+
+
+def post_peak_fraction(s):
+    return float((s.n - 1 - s.ipeak) / max(s.n, 1))
+
+
+def crack_rate_near_peak(s):
+    """Cracks per unit axial strain within 10 % of the peak strain, over the
+    mean rate up to 90 % of the peak strain."""
+    e = s.col("axial_strain")
+    epk = e[s.ipeak]
+    if not (epk > 0):
+        return math.nan
+    near = np.abs(e - epk) <= 0.1 * epk
+    early = e <= 0.9 * epk
+    r_near = near.sum() / (0.2 * epk)
+    r_early = early.sum() / (0.9 * epk)
+    return r_near / r_early if r_early > 0 else math.nan
+
+
+def k_rise(s, col="kyy_rel"):
+    return float(s.col(col)[-1] - min_pre_peak(s, col))
+
+
+def dilatancy(s):
+    v = s.col("volumetric_strain")
+    if v.size < 3:
+        return math.nan
+    i = int(np.nanargmax(v))
+    return float(v[i] - v[-1]) / float(v[i]) if v[i] > 0 else math.nan
+
+
+def case(results, name):
+    d = os.path.join(results, name)
+    return ensemble(d) if os.path.isdir(d) else []
+
+
+def report(results):
+    out = []
+    w = out.append
+    bi = case(results, "biaxial")
+    w("# Results against the paper's claims\n")
+    w("Generated by `pipelines/report.py` from the tables in `results/`; every number is an "
+      "ensemble mean ± standard deviation over the seeds run. Rerun `make paper` to refresh. "
+      "Claims a case did not run for are marked n/a. Interpretations of the paper: "
+      "`docs/MODEL.md`.\n")
+    w("| claim | paper | measured | figure |")
+    w("| --- | --- | --- | --- |")
+    if bi:
+        f1a = fmt(mean_sd([s.stats.get("onset_first_crack") for s in bi]), pct=True, digits=0)
+        f1b = fmt(mean_sd([s.stats.get("onset_nonlinear") for s in bi]), pct=True, digits=0)
+        w(f"| F1 onset of damage | ~60 % of peak (60-80 %) | first crack at {f1a}; "
+          f"departure from linearity at {f1b} | biaxial/fig9 |")
+        w(f"| F2 k reduction flattens near onset | flattens near 60 % | slope of k/k0 vs load after "
+          f"onset over slope before: {fmt(mean_sd([flattening(s) for s in bi]))} (< 1 flattens) "
+          f"| biaxial/fig9 |")
+        w(f"| F3 k rises near and after peak | sharp rise | k/k0 at peak "
+          f"{fmt(mean_sd([k_at_peak(s) for s in bi]), 3)}, rise from pre-peak minimum to the last "
+          f"event {fmt(mean_sd([k_rise(s) for s in bi]), 3)} | biaxial/fig9 |")
+        w(f"| F4 cracking most frequent around the peak, mostly post-peak | most post-peak | "
+          f"fraction of events after the peak {fmt(mean_sd([post_peak_fraction(s) for s in bi]), 0, True)}; "
+          f"crack rate within ±10 % of peak strain over the early rate "
+          f"{fmt(mean_sd([crack_rate_near_peak(s) for s in bi]))} | biaxial/fig9 |")
+        w(f"| F5 cracks anisotropic, parallel to max load; interfaces isotropic | anisotropic vs "
+          f"isotropic | crack fabric eigenvalue ratio {fmt(mean_sd([s.stats.get('crack_anisotropy') for s in bi]))}, "
+          f"interfaces {fmt(mean_sd([s.stats.get('interface_anisotropy') for s in bi]))}; dominant crack angle "
+          f"{fmt(mean_sd([s.stats.get('dominant_crack_angle') for s in bi]), 0)} deg (90 = load axis) | biaxial/fig12 |")
+        w(f"| F6 shear band inclined to the max load | inclined band | band angle to the load axis "
+          f"{fmt(mean_sd([s.stats.get('band_angle') for s in bi]), 0)} deg; localization "
+          f"{fmt(mean_sd([s.stats.get('localization') for s in bi]))} | biaxial/fig11 |")
+        w(f"| F9 dilatant yield (volumetric strain reverses) | reverses | relative reversal of the "
+          f"volumetric strain from its maximum to the last event "
+          f"{fmt(mean_sd([dilatancy(s) for s in bi]))} (> 0 reverses) | biaxial/fig9 |")
+    else:
+        w("| F1-F6, F9 | | biaxial not run (n/a) | |")
+    sw = {k: case(results, f"stiffness-sweep/k{k}") for k in ("1.0", "0.8", "0.6")}
+    if sw["1.0"] and sw["0.6"]:
+        r1 = mean_sd([1 - min_pre_peak(s) for s in sw["1.0"]])
+        r6 = mean_sd([1 - min_pre_peak(s) for s in sw["0.6"]])
+        ratio = r6[0] / r1[0] if r1[0] > 0 else math.nan
+        w(f"| F7 40 % softer bonds nearly double the k reduction | ~2x | largest pre-peak reduction "
+          f"1 - k/k0: K/K0=1.0 {fmt(r1, 3)}, 0.6 {fmt(r6, 3)}; ratio {ratio:.2f} | stiffness-sweep/fig13 |")
+    else:
+        w("| F7 | ~2x | stiffness-sweep not run (n/a) | |")
+    par, per = case(results, "uniaxial-parallel"), case(results, "uniaxial-perpendicular")
+    if par and per:
+        rpar = mean_sd([1 - k_at_peak(s) for s in par])
+        rper = mean_sd([1 - k_at_peak(s) for s in per])
+        ratio = rper[0] / rpar[0] if rpar[0] > 0 else math.inf
+        w(f"| F8 load across flow reduces k > 4x more than along | > 4x | reduction at peak load: "
+          f"parallel {fmt(rpar, 4)}, perpendicular {fmt(rper, 4)}; ratio {ratio:.2f} | uniaxial/fig15 |")
+    else:
+        w("| F8 | > 4x | uniaxial cases not run (n/a) | |")
+    cem = {k: case(results, f"cementation/{k}") for k in ("strong", "medium", "weak")}
+    if all(cem.values()):
+        red = {k: mean_sd([1 - min_pre_peak(s) for s in v]) for k, v in cem.items()}
+        w(f"| F10 weaker cementation, larger k reduction | weak > strong | largest pre-peak reduction: "
+          f"strong {fmt(red['strong'], 3)}, medium {fmt(red['medium'], 3)}, weak {fmt(red['weak'], 3)} "
+          f"| cementation/fig14 |")
+    else:
+        w("| F10 | weak > strong | cementation not run (n/a) | |")
+    w("")
+    w("Per-case, per-seed numbers: `results/<case>/summary.tsv`; ensemble curves: "
+      "`results/<case>/ensemble.tsv`.")
+    with open(os.path.join(results, "REPORT.md"), "w") as f:
+        f.write("\n".join(out) + "\n")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "--ensemble":
+        ensemble(sys.argv[2])
+    elif len(sys.argv) == 2:
+        report(sys.argv[1])
+    else:
+        sys.stderr.write(__doc__)
+        sys.exit(2)
