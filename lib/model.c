@@ -1,0 +1,299 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Typed, checked views of the "grains" and "bonds" sections (model.h).
+ * Every rejection names the offending row as "file:line" (dem_where), so a
+ * user can find it; the overlap check uses a cell list and stays O(N). */
+#include "model.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cells.h"
+#include "util.h"
+
+/* Grains may touch the box walls within this tolerance (mm). */
+#define BOX_TOL_MM 1e-9
+/* Overlap tolerance, relative to r_a + r_b (model.h). */
+#define OVERLAP_REL_TOL 1e-12
+
+void grain_set_alloc(grain_set *g, size_t n)
+{
+    size_t m = n ? n : 1;
+    g->n = n;
+    g->x = xcalloc(m, sizeof *g->x);
+    g->y = xcalloc(m, sizeof *g->y);
+    g->r = xcalloc(m, sizeof *g->r);
+}
+
+void grain_set_free(grain_set *g)
+{
+    free(g->x);
+    free(g->y);
+    free(g->r);
+    memset(g, 0, sizeof *g);
+}
+
+void bond_set_alloc(bond_set *b, size_t n)
+{
+    size_t m = n ? n : 1;
+    b->n = n;
+    b->a = xcalloc(m, sizeof *b->a);
+    b->b = xcalloc(m, sizeof *b->b);
+    b->width = xcalloc(m, sizeof *b->width);
+    b->length = xcalloc(m, sizeof *b->length);
+    b->gap = xcalloc(m, sizeof *b->gap);
+}
+
+void bond_set_free(bond_set *b)
+{
+    free(b->a);
+    free(b->b);
+    free(b->width);
+    free(b->length);
+    free(b->gap);
+    memset(b, 0, sizeof *b);
+}
+
+/* "file:line: " + message about one row. */
+static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
+                    const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
+                    const char *fmt, ...)
+{
+    char where[512];
+    dem_where(sec, row, where, sizeof where);
+    int k = snprintf(err, errlen, "%s: ", where);
+    if (k < 0 || (size_t)k >= errlen)
+        return -1;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err + k, errlen - (size_t)k, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+/* ids must be 0..n-1 in row order. */
+static int check_id(const dem_section *sec, size_t row, int64_t id, const char *what, char *err,
+                    size_t errlen)
+{
+    if (id == (int64_t)row)
+        return 0;
+    if (id >= 0 && id < (int64_t)row) {
+        char first[512];
+        dem_where(sec, (size_t)id, first, sizeof first);
+        return row_fail(err, errlen, sec, row, "duplicate id %" PRId64 " in %s (first at %s)", id,
+                        what, first);
+    }
+    return row_fail(err, errlen, sec, row,
+                    "ids out of order in %s: expected %zu, got %" PRId64 " (ids are 0..n-1 in order)",
+                    what, row, id);
+}
+
+int grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
+                       size_t errlen)
+{
+    memset(g, 0, sizeof *g);
+    double bw, bh;
+    if (dem_get_double(s, "box_width", &bw, err, errlen) != 0 ||
+        dem_get_double(s, "box_height", &bh, err, errlen) != 0)
+        return -1;
+    if (!(bw > 0) || !(bh > 0)) {
+        snprintf(err, errlen, "%s: box_width %g and box_height %g must be > 0 (mm)",
+                 s->source ? s->source : "stream",
+                 bw, bh);
+        return -1;
+    }
+    dem_section *sec = dem_require(s, "grains", err, errlen);
+    if (!sec)
+        return -1;
+    int cid = dem_need_col(sec, "id", 'i', err, errlen);
+    int cx = cid < 0 ? -1 : dem_need_col(sec, "x", 'f', err, errlen);
+    int cy = cx < 0 ? -1 : dem_need_col(sec, "y", 'f', err, errlen);
+    int cr = cy < 0 ? -1 : dem_need_col(sec, "r", 'f', err, errlen);
+    if (cr < 0)
+        return -1;
+    grain_set_alloc(g, sec->nrow);
+    g->box_width = bw;
+    g->box_height = bh;
+    for (size_t k = 0; k < sec->nrow; k++) {
+        int64_t id = DEM_I(sec, k, cid);
+        double x = DEM_F(sec, k, cx), y = DEM_F(sec, k, cy), r = DEM_F(sec, k, cr);
+        if (check_id(sec, k, id, "grains", err, errlen) != 0)
+            goto fail;
+        if (!(r > 0)) {
+            row_fail(err, errlen, sec, k, "grain %zu: radius %.17g <= 0", k, r);
+            goto fail;
+        }
+        if (!isfinite(x) || !isfinite(y) || !isfinite(r)) {
+            row_fail(err, errlen, sec, k, "grain %zu: non-finite centre or radius", k);
+            goto fail;
+        }
+        if (x - r < -BOX_TOL_MM || x + r > bw + BOX_TOL_MM || y - r < -BOX_TOL_MM ||
+            y + r > bh + BOX_TOL_MM) {
+            row_fail(err, errlen, sec, k,
+                     "grain %zu outside the box [0,%.17g] x [0,%.17g] (x %.17g, y %.17g, r %.17g)",
+                     k, bw, bh, x, y, r);
+            goto fail;
+        }
+        g->x[k] = x;
+        g->y[k] = y;
+        g->r[k] = r;
+    }
+    if (check_overlap) {
+        size_t i, j;
+        if (cells_first_overlap(g->n, g->x, g->y, g->r, 0.0, OVERLAP_REL_TOL, &i, &j)) {
+            double d = hypot(g->x[j] - g->x[i], g->y[j] - g->y[i]);
+            char first[512];
+            dem_where(sec, i, first, sizeof first);
+            row_fail(err, errlen, sec, j,
+                     "grains %zu and %zu overlap: centre distance %.17g < r_%zu + r_%zu = %.17g mm"
+                     " (grain %zu at %s)",
+                     i, j, d, i, j, g->r[i] + g->r[j], i, first);
+            goto fail;
+        }
+    }
+    return 0;
+fail:
+    grain_set_free(g);
+    return -1;
+}
+
+void grains_to_stream(dem_stream *s, const grain_set *g)
+{
+    dem_set_double(s, "box_width", g->box_width);
+    dem_set_double(s, "box_height", g->box_height);
+    dem_section *sec = dem_new_section(s, "grains", "id:i x:f y:f r:f", g->n);
+    for (size_t k = 0; k < g->n; k++) {
+        DEM_I(sec, k, 0) = (int64_t)k;
+        DEM_F(sec, k, 1) = g->x[k];
+        DEM_F(sec, k, 2) = g->y[k];
+        DEM_F(sec, k, 3) = g->r[k];
+    }
+}
+
+typedef struct {
+    int64_t a, b;
+    size_t row;
+} bond_key;
+
+static int bond_key_cmp(const void *pa, const void *pb)
+{
+    const bond_key *p = pa, *q = pb;
+    if (p->a != q->a)
+        return p->a < q->a ? -1 : 1;
+    if (p->b != q->b)
+        return p->b < q->b ? -1 : 1;
+    return p->row < q->row ? -1 : p->row > q->row;
+}
+
+int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
+                      size_t errlen)
+{
+    memset(b, 0, sizeof *b);
+    dem_section *sec = dem_require(s, "bonds", err, errlen);
+    if (!sec)
+        return -1;
+    int col[6];
+    static const char *name[6] = {"id", "a", "b", "width", "length", "gap"};
+    static const char type[6] = {'i', 'i', 'i', 'f', 'f', 'f'};
+    for (int c = 0; c < 6; c++)
+        if ((col[c] = dem_need_col(sec, name[c], type[c], err, errlen)) < 0)
+            return -1;
+    const int64_t n = (int64_t)g->n;
+    bond_set_alloc(b, sec->nrow);
+    for (size_t k = 0; k < sec->nrow; k++) {
+        int64_t id = DEM_I(sec, k, col[0]), a = DEM_I(sec, k, col[1]), bb = DEM_I(sec, k, col[2]);
+        double w = DEM_F(sec, k, col[3]), len = DEM_F(sec, k, col[4]), gap = DEM_F(sec, k, col[5]);
+        if (check_id(sec, k, id, "bonds", err, errlen) != 0)
+            goto fail;
+        if (a < 0 || a >= n) {
+            row_fail(err, errlen, sec, k,
+                     "bond %zu names missing grain a = %" PRId64 " (grains are 0..%" PRId64 ")", k,
+                     a, n - 1);
+            goto fail;
+        }
+        if (bb == a) {
+            row_fail(err, errlen, sec, k, "bond to itself: bond %zu joins grain %" PRId64
+                     " to itself", k, a);
+            goto fail;
+        }
+        if (bb >= n) {
+            row_fail(err, errlen, sec, k,
+                     "bond %zu names missing grain b = %" PRId64 " (grains are 0..%" PRId64 ")", k,
+                     bb, n - 1);
+            goto fail;
+        }
+        if (bb < WALL_RIGHT) {
+            row_fail(err, errlen, sec, k,
+                     "bond %zu: b = %" PRId64 " is neither a grain nor a wall code (-1..-4)", k,
+                     bb);
+            goto fail;
+        }
+        if (bb >= 0 && bb < a) {
+            row_fail(err, errlen, sec, k,
+                     "bond %zu: b = %" PRId64 " < a = %" PRId64 " (grain pairs have b > a)", k,
+                     bb, a);
+            goto fail;
+        }
+        if (!(w > 0)) {
+            row_fail(err, errlen, sec, k, "bond %zu: width %.17g <= 0", k, w);
+            goto fail;
+        }
+        if (!(len > 0)) {
+            row_fail(err, errlen, sec, k, "bond %zu: length %.17g <= 0", k, len);
+            goto fail;
+        }
+        if (!isfinite(w) || !isfinite(len) || !isfinite(gap)) {
+            row_fail(err, errlen, sec, k, "bond %zu: non-finite width, length or gap", k);
+            goto fail;
+        }
+        b->a[k] = a;
+        b->b[k] = bb;
+        b->width[k] = w;
+        b->length[k] = len;
+        b->gap[k] = gap;
+    }
+    /* Duplicate pairs: sort (a, b, row) and report the earliest second row. */
+    if (b->n > 1) {
+        bond_key *key = xmalloc(b->n * sizeof *key);
+        for (size_t k = 0; k < b->n; k++)
+            key[k] = (bond_key){b->a[k], b->b[k], k};
+        qsort(key, b->n, sizeof *key, bond_key_cmp);
+        size_t dup = SIZE_MAX, first = 0;
+        for (size_t k = 1; k < b->n; k++)
+            if (key[k].a == key[k - 1].a && key[k].b == key[k - 1].b && key[k].row < dup) {
+                dup = key[k].row;
+                first = key[k - 1].row;
+            }
+        free(key);
+        if (dup != SIZE_MAX) {
+            char where[512];
+            dem_where(sec, first, where, sizeof where);
+            row_fail(err, errlen, sec, dup,
+                     "duplicate bond %zu between %" PRId64 " and %" PRId64
+                     " (same pair as bond %zu at %s)",
+                     dup, b->a[dup], b->b[dup], first, where);
+            goto fail;
+        }
+    }
+    return 0;
+fail:
+    bond_set_free(b);
+    return -1;
+}
+
+void bonds_to_stream(dem_stream *s, const bond_set *b)
+{
+    dem_section *sec = dem_new_section(s, "bonds", "id:i a:i b:i width:f length:f gap:f", b->n);
+    for (size_t k = 0; k < b->n; k++) {
+        DEM_I(sec, k, 0) = (int64_t)k;
+        DEM_I(sec, k, 1) = b->a[k];
+        DEM_I(sec, k, 2) = b->b[k];
+        DEM_F(sec, k, 3) = b->width[k];
+        DEM_F(sec, k, 4) = b->length[k];
+        DEM_F(sec, k, 5) = b->gap[k];
+    }
+}

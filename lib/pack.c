@@ -1,0 +1,602 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Random disc packings (pack.h): radii drawn to the target areal density,
+ * random placement, then FIRE minimisation of a soft overlap energy until
+ * no two discs overlap and every disc is inside the box.  Also the import
+ * of a packing from a TSV file.  Method and reasons: docs/MODEL-pack-cement.md. */
+#include "pack.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "cells.h"
+#include "util.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* The soft contact distance is inflated by this relative amount while the
+ * relaxation stops as soon as the true contact distance is free: the last
+ * overlaps then vanish in finitely many steps instead of decaying forever.
+ * Contacts end up with gaps between 0 and about 1e-5 (r_a + r_b). */
+#define RELAX_INFLATE 1e-5
+/* Reader tolerances (model.c) applied to imported packings too. */
+#define BOX_TOL_MM 1e-9
+#define OVERLAP_REL_TOL 1e-12
+
+static double draw_diameter(gsl_rng *rng, const pack_params *p)
+{
+    if (p->distribution == PACK_LOGNORMAL) {
+        /* ln d ~ N(ln sqrt(dmin dmax), sigma_ln), truncated to [dmin, dmax]
+         * by rejection; the median is inside, so acceptance is >= 8% even
+         * for sigma_ln = 2 and a 0.4-0.6 range. */
+        double zeta = 0.5 * (log(p->dmin) + log(p->dmax));
+        for (;;) {
+            double d = gsl_ran_lognormal(rng, zeta, p->sigma_ln);
+            if (d >= p->dmin && d <= p->dmax)
+                return d;
+        }
+    }
+    return p->dmin + (p->dmax - p->dmin) * gsl_rng_uniform(rng);
+}
+
+static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
+                      size_t errlen)
+{
+    memset(g, 0, sizeof *g);
+    if (!(p->dmin > 0) || !(p->dmax >= p->dmin)) {
+        snprintf(err, errlen, "need 0 < dmin <= dmax (got %g, %g)", p->dmin, p->dmax);
+        return -1;
+    }
+    if (!(p->density > 0 && p->density < 1)) {
+        snprintf(err, errlen, "density %g must be in (0, 1)", p->density);
+        return -1;
+    }
+    const double rmin = 0.5 * p->dmin, rmax = 0.5 * p->dmax;
+    size_t n = 0, cap = 1024;
+    double *r = xmalloc(cap * sizeof *r);
+    double sum = 0; /* sum of pi r^2, mm^2 */
+    if (p->grains > 0) {
+        /* N grains; the box takes the area sum / density at the aspect W:H. */
+        n = (size_t)p->grains;
+        r = xrealloc(r, n * sizeof *r);
+        for (size_t k = 0; k < n; k++) {
+            r[k] = 0.5 * draw_diameter(rng, p);
+            sum += M_PI * r[k] * r[k];
+        }
+        double area = sum / p->density, aspect = p->width / p->height;
+        g->box_width = sqrt(area * aspect);
+        g->box_height = area / g->box_width;
+    } else {
+        /* Fixed box: draw until the next grain would overshoot the target
+         * area A, then close the deficit D exactly: a last grain of area D
+         * if its radius is at least rmin, else grow the last grains (from
+         * the last backwards, each up to rmax).  Only equal-size grains
+         * (dmin = dmax) can leave a deficit; then the nearer of N and N+1
+         * grains is taken and must be within 0.001 of the target. */
+        g->box_width = p->width;
+        g->box_height = p->height;
+        const double target = p->density * p->width * p->height;
+        if (target / (M_PI * rmin * rmin) > (double)DEM_MAX_ROWS) {
+            free(r);
+            snprintf(err, errlen, "the box would hold more than %lld grains", DEM_MAX_ROWS);
+            return -1;
+        }
+        for (;;) {
+            double rk = 0.5 * draw_diameter(rng, p);
+            double ak = M_PI * rk * rk;
+            if (sum + ak <= target) {
+                if (n == cap)
+                    r = xrealloc(r, (cap *= 2) * sizeof *r);
+                r[n++] = rk;
+                sum += ak;
+                continue;
+            }
+            double deficit = target - sum;
+            if (deficit >= M_PI * rmin * rmin) {
+                if (n == cap)
+                    r = xrealloc(r, (cap *= 2) * sizeof *r);
+                r[n] = sqrt(deficit / M_PI);
+                sum += M_PI * r[n] * r[n];
+                n++;
+                break;
+            }
+            for (size_t k = n; k-- > 0 && deficit > 0;) {
+                double room = M_PI * (rmax * rmax - r[k] * r[k]);
+                if (room <= 0)
+                    continue;
+                if (room >= deficit) {
+                    r[k] = sqrt(r[k] * r[k] + deficit / M_PI);
+                    deficit = 0;
+                } else {
+                    r[k] = rmax;
+                    deficit -= room;
+                }
+            }
+            if (deficit > 0 && M_PI * rmax * rmax - deficit < deficit) {
+                if (n == cap)
+                    r = xrealloc(r, (cap *= 2) * sizeof *r);
+                r[n++] = rmax;
+            }
+            sum = 0;
+            for (size_t k = 0; k < n; k++)
+                sum += M_PI * r[k] * r[k];
+            break;
+        }
+    }
+    double dens = sum / (g->box_width * g->box_height);
+    if (n == 0 || fabs(dens - p->density) > 0.001) {
+        free(r);
+        snprintf(err, errlen,
+                 "cannot reach areal density %g within 0.001 with diameters %g-%g in a %g x %g mm"
+                 " box (best %.6f with %zu grains); use --grains or another size range",
+                 p->density, p->dmin, p->dmax, g->box_width, g->box_height, dens, n);
+        return -1;
+    }
+    g->n = n;
+    g->r = xrealloc(r, (n ? n : 1) * sizeof *r);
+    g->x = xcalloc(n ? n : 1, sizeof *g->x);
+    g->y = xcalloc(n ? n : 1, sizeof *g->y);
+    return 0;
+}
+
+int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen)
+{
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, p->seed);
+    int rc = draw_radii(p, rng, g, err, errlen);
+    gsl_rng_free(rng);
+    return rc;
+}
+
+double pack_areal_density(const grain_set *g)
+{
+    double sum = 0;
+    for (size_t k = 0; k < g->n; k++)
+        sum += M_PI * g->r[k] * g->r[k];
+    return sum / (g->box_width * g->box_height);
+}
+
+/* Reorder the grains by cell (rows of cells of width h, bottom to top, left
+ * to right, stable), so neighbours are close in memory and ids follow the
+ * position. */
+static void spatial_sort(grain_set *g, double h)
+{
+    size_t n = g->n;
+    if (n < 2)
+        return;
+    cell_grid c;
+    cells_build(&c, n, g->x, g->y, h);
+    double *t = xmalloc(n * sizeof *t);
+    double *arr[3] = {g->x, g->y, g->r};
+    for (int a = 0; a < 3; a++) {
+        for (size_t k = 0; k < n; k++)
+            t[k] = arr[a][c.item[k]];
+        memcpy(arr[a], t, n * sizeof *t);
+    }
+    free(t);
+    cells_free(&c);
+}
+
+typedef struct {
+    uint32_t *i, *j;
+    size_t n, cap;
+    const double *r;
+    double gap, skin;
+} pair_list;
+
+static int collect_pair(size_t i, size_t j, double d2, void *vctx)
+{
+    pair_list *pl = vctx;
+    double s = (pl->r[i] + pl->r[j] + pl->gap) * (1 + RELAX_INFLATE) + pl->skin;
+    if (d2 >= s * s)
+        return 0;
+    if (pl->n == pl->cap) {
+        pl->cap = pl->cap ? 2 * pl->cap : 4096;
+        pl->i = xrealloc(pl->i, pl->cap * sizeof *pl->i);
+        pl->j = xrealloc(pl->j, pl->cap * sizeof *pl->j);
+    }
+    pl->i[pl->n] = (uint32_t)i;
+    pl->j[pl->n] = (uint32_t)j;
+    pl->n++;
+    return 0;
+}
+
+/* FIRE (Bitzek et al. 2006, Phys. Rev. Lett. 97, 170201) on the energy
+ * sum over pairs of 1/2 (s_ij - d_ij)^2 for d_ij < s_ij, plus the same for
+ * grains crossing a wall, with unit masses and stiffnesses.  Stops when no
+ * pair is closer than r_i + r_j + min_gap and every grain is inside the box. */
+static int relax(const pack_params *p, grain_set *g, long long *iters, char *err, size_t errlen)
+{
+    const size_t n = g->n;
+    const double W = g->box_width, H = g->box_height, gap = p->min_gap;
+    double *x = g->x, *y = g->y, *r = g->r;
+    double rmax = 0, rmin = INFINITY;
+    for (size_t k = 0; k < n; k++) {
+        if (r[k] > rmax)
+            rmax = r[k];
+        if (r[k] < rmin)
+            rmin = r[k];
+    }
+    const double skin = 0.3 * rmax, step_cap = 0.1 * rmin;
+    double *vx = xcalloc(n, sizeof *vx), *vy = xcalloc(n, sizeof *vy);
+    double *fx = xmalloc(n * sizeof *fx), *fy = xmalloc(n * sizeof *fy);
+    double *xr = xmalloc(n * sizeof *xr), *yr = xmalloc(n * sizeof *yr);
+    pair_list pl = {.r = r, .gap = gap, .skin = skin};
+    int need_list = 1, ok = 0;
+    /* FIRE parameters (the published defaults; times in units of sqrt(m/k)). */
+    const double dt_max = 0.5, f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
+    const int n_min = 5;
+    double dt = 0.1, alpha = alpha0;
+    int n_pos = 0;
+    double t_last = dem_seconds();
+    long long it;
+    size_t bad_pairs = 0, bad_walls = 0;
+    double worst = 0;
+    for (it = 0; it < p->max_iter; it++) {
+        if (need_list) {
+            cell_grid c;
+            cells_build(&c, n, x, y, 2 * rmax * (1 + RELAX_INFLATE) + gap + skin);
+            pl.n = 0;
+            cells_for_each_pair(&c, c.h, collect_pair, &pl);
+            cells_free(&c);
+            memcpy(xr, x, n * sizeof *x);
+            memcpy(yr, y, n * sizeof *y);
+            need_list = 0;
+        }
+        /* Forces. */
+        memset(fx, 0, n * sizeof *fx);
+        memset(fy, 0, n * sizeof *fy);
+        bad_pairs = 0;
+        bad_walls = 0;
+        worst = 0;
+        for (size_t k = 0; k < pl.n; k++) {
+            size_t i = pl.i[k], j = pl.j[k];
+            double s0 = r[i] + r[j] + gap, s = s0 * (1 + RELAX_INFLATE);
+            double dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
+            if (d2 >= s * s)
+                continue;
+            double d = sqrt(d2), ux, uy;
+            if (d > 1e-12 * s) {
+                ux = dx / d;
+                uy = dy / d;
+            } else { /* coincident centres: separate along x, deterministically */
+                ux = 1;
+                uy = 0;
+            }
+            double f = s - d;
+            fx[i] -= f * ux;
+            fy[i] -= f * uy;
+            fx[j] += f * ux;
+            fy[j] += f * uy;
+            if (d2 < s0 * s0) {
+                bad_pairs++;
+                if (s0 - d > worst)
+                    worst = s0 - d;
+            }
+        }
+        for (size_t i = 0; i < n; i++) {
+            double lo = r[i] * (1 + RELAX_INFLATE);
+            if (x[i] < lo)
+                fx[i] += lo - x[i];
+            if (x[i] > W - lo)
+                fx[i] -= x[i] - (W - lo);
+            if (y[i] < lo)
+                fy[i] += lo - y[i];
+            if (y[i] > H - lo)
+                fy[i] -= y[i] - (H - lo);
+            if (x[i] - r[i] < 0 || x[i] + r[i] > W || y[i] - r[i] < 0 || y[i] + r[i] > H)
+                bad_walls++;
+        }
+        if (bad_pairs == 0 && bad_walls == 0) {
+            ok = 1;
+            break;
+        }
+        if (p->progress && dem_seconds() - t_last > 1) {
+            t_last = dem_seconds();
+            fprintf(stderr, "%s: relaxing: step %lld, %zu overlapping pairs (largest %.3g mm)\n",
+                    dem_progname, it, bad_pairs, worst);
+        }
+        /* FIRE step: P = F.v decides between accelerating and restarting. */
+        double P = 0, vv = 0, ff = 0;
+        for (size_t i = 0; i < n; i++) {
+            P += fx[i] * vx[i] + fy[i] * vy[i];
+            ff += fx[i] * fx[i] + fy[i] * fy[i];
+        }
+        if (P > 0) {
+            if (++n_pos > n_min) {
+                dt = dt * f_inc < dt_max ? dt * f_inc : dt_max;
+                alpha *= f_alpha;
+            }
+        } else {
+            n_pos = 0;
+            dt *= f_dec;
+            alpha = alpha0;
+            memset(vx, 0, n * sizeof *vx);
+            memset(vy, 0, n * sizeof *vy);
+        }
+        for (size_t i = 0; i < n; i++) {
+            vx[i] += dt * fx[i];
+            vy[i] += dt * fy[i];
+            vv += vx[i] * vx[i] + vy[i] * vy[i];
+        }
+        double mix = ff > 0 ? alpha * sqrt(vv / ff) : 0;
+        double moved2 = 0;
+        for (size_t i = 0; i < n; i++) {
+            vx[i] = (1 - alpha) * vx[i] + mix * fx[i];
+            vy[i] = (1 - alpha) * vy[i] + mix * fy[i];
+            double sx = dt * vx[i], sy = dt * vy[i], s2 = sx * sx + sy * sy;
+            if (s2 > step_cap * step_cap) { /* keeps the neighbour list valid */
+                double k = step_cap / sqrt(s2);
+                sx *= k;
+                sy *= k;
+            }
+            x[i] += sx;
+            y[i] += sy;
+            double ex = x[i] - xr[i], ey = y[i] - yr[i], e2 = ex * ex + ey * ey;
+            if (e2 > moved2)
+                moved2 = e2;
+        }
+        if (4 * moved2 > skin * skin)
+            need_list = 1;
+    }
+    *iters = it;
+    free(vx);
+    free(vy);
+    free(fx);
+    free(fy);
+    free(xr);
+    free(yr);
+    free(pl.i);
+    free(pl.j);
+    if (!ok) {
+        /* With a minimum gap the discs that must not overlap are r + gap/2. */
+        double eff = 0;
+        for (size_t i = 0; i < n; i++)
+            eff += M_PI * (r[i] + 0.5 * gap) * (r[i] + 0.5 * gap);
+        eff /= W * H;
+        snprintf(err, errlen,
+                 "overlaps did not relax away in %lld steps (%zu pairs overlap, largest %.3g mm;"
+                 " %zu grains cross a wall): the density %g (%.3g counting half the minimum gap"
+                 " around each grain) is probably above jamming for these sizes; lower --density"
+                 " or --min-gap, or raise --max-iter",
+                 it, bad_pairs, worst, bad_walls, p->density, eff);
+        return -1;
+    }
+    return 0;
+}
+
+int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
+                  size_t errlen)
+{
+    memset(rep, 0, sizeof *rep);
+    if (!(p->width > 0) || !(p->height > 0)) {
+        snprintf(err, errlen, "box %g x %g mm must have positive sides", p->width, p->height);
+        return -1;
+    }
+    if (p->grains > (long long)UINT32_MAX || p->grains > DEM_MAX_ROWS) {
+        snprintf(err, errlen, "at most %lld grains", DEM_MAX_ROWS);
+        return -1;
+    }
+    /* One mt19937 stream: first the radii, then the positions. */
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, p->seed);
+    if (draw_radii(p, rng, g, err, errlen) != 0) {
+        gsl_rng_free(rng);
+        return -1;
+    }
+    if (g->n > (size_t)UINT32_MAX) {
+        gsl_rng_free(rng);
+        grain_set_free(g);
+        snprintf(err, errlen, "too many grains (%zu)", g->n);
+        return -1;
+    }
+    const double W = g->box_width, H = g->box_height;
+    double rmax = 0;
+    for (size_t k = 0; k < g->n; k++)
+        if (g->r[k] > rmax)
+            rmax = g->r[k];
+    if (W < 2 * rmax * (1 + 10 * RELAX_INFLATE) || H < 2 * rmax * (1 + 10 * RELAX_INFLATE)) {
+        snprintf(err, errlen, "box %g x %g mm is smaller than the largest grain (d = %g mm)", W,
+                 H, 2 * rmax);
+        gsl_rng_free(rng);
+        grain_set_free(g);
+        return -1;
+    }
+    /* Random placement with the whole grain inside the box. */
+    for (size_t k = 0; k < g->n; k++) {
+        double rk = g->r[k];
+        g->x[k] = rk + (W - 2 * rk) * gsl_rng_uniform(rng);
+        g->y[k] = rk + (H - 2 * rk) * gsl_rng_uniform(rng);
+    }
+    gsl_rng_free(rng);
+    spatial_sort(g, 2 * rmax);
+    if (relax(p, g, &rep->iterations, err, errlen) != 0) {
+        grain_set_free(g);
+        return -1;
+    }
+    /* Independent check of the result with a fresh cell list. */
+    size_t i, j;
+    if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
+        snprintf(err, errlen, "internal error: grains %zu and %zu overlap after relaxation", i, j);
+        grain_set_free(g);
+        return -1;
+    }
+    spatial_sort(g, 2 * rmax);
+    rep->areal_density = pack_areal_density(g);
+    rep->min_gap = pack_min_gap(g);
+    return 0;
+}
+
+typedef struct {
+    const double *r;
+    double best;
+} gap_ctx;
+
+static int gap_pair(size_t i, size_t j, double d2, void *vctx)
+{
+    gap_ctx *c = vctx;
+    double gp = sqrt(d2) - c->r[i] - c->r[j];
+    if (gp < c->best)
+        c->best = gp;
+    return 0;
+}
+
+double pack_min_gap(const grain_set *g)
+{
+    if (g->n < 2)
+        return INFINITY;
+    double rmax = 0;
+    for (size_t k = 0; k < g->n; k++)
+        if (g->r[k] > rmax)
+            rmax = g->r[k];
+    /* Widen the search until some pair is found; the smallest gap among
+     * centres within cutoff is the global one once best <= cutoff - 2 rmax. */
+    for (double cutoff = 3 * rmax;; cutoff *= 2) {
+        cell_grid c;
+        cells_build(&c, g->n, g->x, g->y, cutoff);
+        gap_ctx ctx = {.r = g->r, .best = INFINITY};
+        cells_for_each_pair(&c, cutoff, gap_pair, &ctx);
+        cells_free(&c);
+        if (ctx.best <= cutoff - 2 * rmax)
+            return ctx.best;
+    }
+}
+
+int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
+                  char *err, size_t errlen)
+{
+    memset(g, 0, sizeof *g);
+    if (!(width > 0) || !(height > 0)) {
+        snprintf(err, errlen, "box %g x %g mm must have positive sides", width, height);
+        return -1;
+    }
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    size_t n = 0, cap = 1024;
+    double *x = xmalloc(cap * sizeof *x), *y = xmalloc(cap * sizeof *y),
+           *r = xmalloc(cap * sizeof *r);
+    long *line_of = xmalloc(cap * sizeof *line_of);
+    char *line = NULL;
+    size_t lcap = 0;
+    long lineno = 0;
+    int rc = -1;
+    while (getline(&line, &lcap, f) >= 0) {
+        lineno++;
+        char *hash = strchr(line, '#');
+        if (hash)
+            *hash = '\0';
+        double v[3];
+        int nv = 0;
+        char *p = line, *end;
+        for (;;) {
+            while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
+                p++;
+            if (!*p)
+                break;
+            if (nv == 3) {
+                snprintf(err, errlen, "%s:%ld: more than 3 fields (expected x y radius in mm)",
+                         path, lineno);
+                goto done;
+            }
+            errno = 0;
+            v[nv] = strtod(p, &end);
+            if (end == p || errno == ERANGE || !isfinite(v[nv]) ||
+                (*end && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n')) {
+                char *tok_end = p;
+                while (*tok_end && *tok_end != ' ' && *tok_end != '\t' && *tok_end != '\r' &&
+                       *tok_end != '\n')
+                    tok_end++;
+                snprintf(err, errlen, "%s:%ld: field %d '%.*s' is not a finite number", path,
+                         lineno, nv + 1, (int)(tok_end - p > 40 ? 40 : tok_end - p), p);
+                goto done;
+            }
+            nv++;
+            p = end;
+        }
+        if (nv == 0)
+            continue;
+        if (nv != 3) {
+            snprintf(err, errlen, "%s:%ld: %d fields, expected 3 (x y radius in mm)", path,
+                     lineno, nv);
+            goto done;
+        }
+        if (!(v[2] > 0)) {
+            snprintf(err, errlen, "%s:%ld: radius %.17g <= 0", path, lineno, v[2]);
+            goto done;
+        }
+        if (v[0] - v[2] < -BOX_TOL_MM || v[0] + v[2] > width + BOX_TOL_MM ||
+            v[1] - v[2] < -BOX_TOL_MM || v[1] + v[2] > height + BOX_TOL_MM) {
+            snprintf(err, errlen,
+                     "%s:%ld: grain outside the box [0,%.17g] x [0,%.17g] (x %.17g, y %.17g, r "
+                     "%.17g; set the box with --width/--height)",
+                     path, lineno, width, height, v[0], v[1], v[2]);
+            goto done;
+        }
+        if (n == cap) {
+            cap *= 2;
+            x = xrealloc(x, cap * sizeof *x);
+            y = xrealloc(y, cap * sizeof *y);
+            r = xrealloc(r, cap * sizeof *r);
+            line_of = xrealloc(line_of, cap * sizeof *line_of);
+        }
+        if (n >= (size_t)DEM_MAX_ROWS) {
+            snprintf(err, errlen, "%s:%ld: more than %lld grains", path, lineno, DEM_MAX_ROWS);
+            goto done;
+        }
+        x[n] = v[0];
+        y[n] = v[1];
+        r[n] = v[2];
+        line_of[n] = lineno;
+        n++;
+    }
+    if (ferror(f)) {
+        snprintf(err, errlen, "%s: read error: %s", path, strerror(errno));
+        goto done;
+    }
+    if (n == 0) {
+        snprintf(err, errlen, "%s: no grains (expected lines of x y radius in mm)", path);
+        goto done;
+    }
+    size_t i, j;
+    if (cells_first_overlap(n, x, y, r, min_gap, OVERLAP_REL_TOL, &i, &j)) {
+        double d = hypot(x[j] - x[i], y[j] - y[i]);
+        if (min_gap > 0)
+            snprintf(err, errlen,
+                     "%s:%ld: grains on lines %ld and %ld are closer than --min-gap %g: gap %.17g"
+                     " mm",
+                     path, line_of[j], line_of[i], line_of[j], min_gap, d - r[i] - r[j]);
+        else
+            snprintf(err, errlen,
+                     "%s:%ld: grains on lines %ld and %ld overlap: centre distance %.17g < r + r ="
+                     " %.17g mm",
+                     path, line_of[j], line_of[i], line_of[j], d, r[i] + r[j]);
+        goto done;
+    }
+    grain_set_alloc(g, n);
+    memcpy(g->x, x, n * sizeof *x);
+    memcpy(g->y, y, n * sizeof *y);
+    memcpy(g->r, r, n * sizeof *r);
+    g->box_width = width;
+    g->box_height = height;
+    rc = 0;
+done:
+    free(line);
+    free(x);
+    free(y);
+    free(r);
+    free(line_of);
+    if (f != stdin)
+        fclose(f);
+    return rc;
+}

@@ -1,0 +1,62 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Random packings of discs in a box [0,W] x [0,H] without overlaps
+ * (paper section 4.3.3), and import of packings made elsewhere.  The
+ * radii are drawn first so that their total area gives the target areal
+ * density, the discs are placed at random, and the overlaps are relaxed
+ * away by minimising a soft overlap energy (FIRE) over a cell-list
+ * neighbour list, so the cost is O(N).  docs/MODEL-pack-cement.md. */
+#ifndef DEM_PACK_H
+#define DEM_PACK_H
+
+#include <stddef.h>
+
+#include "model.h"
+
+typedef enum { PACK_UNIFORM = 0, PACK_LOGNORMAL = 1 } pack_distribution;
+#define PACK_DISTRIBUTION_CHOICES "uniform|lognormal"
+
+typedef struct {
+    double width, height;   /* box, mm (with grains > 0: the aspect ratio only) */
+    double dmin, dmax;      /* diameter range, mm */
+    int distribution;       /* pack_distribution */
+    double sigma_ln;        /* lognormal: standard deviation of ln d */
+    double density;         /* target areal density (grain area / box area) */
+    double min_gap;         /* smallest surface gap between grains, mm */
+    long long grains;       /* > 0: this many grains, box scaled to fit */
+    unsigned long seed;     /* GSL mt19937 seed */
+    long long max_iter;     /* relaxation step limit */
+    int progress;           /* progress lines on stderr */
+} pack_params;
+
+typedef struct {
+    double areal_density;   /* sum of pi r^2 / (W H) */
+    double min_gap;         /* smallest grain-grain surface gap achieved, mm */
+    long long iterations;   /* relaxation steps */
+} pack_report;
+
+/* Draw the radii for params (see docs for the density rule).  On return
+ * g->n, g->r, g->box_width, g->box_height are set.  Returns 0 or -1 with
+ * a message. */
+int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen);
+
+/* Make a packing: radii, random placement, relaxation.  Returns 0, or -1
+ * with a message when the parameters cannot be met (e.g. a density above
+ * jamming, where the overlaps do not relax away within max_iter steps). */
+int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
+                  size_t errlen);
+
+/* Read a TSV of "x y radius" (mm), one grain per line, '#' comments and
+ * blank lines allowed, into a box of the given size, checked: numbers,
+ * three fields, radius > 0, inside the box, no pair closer than min_gap
+ * (no overlaps when 0).  Errors read "path:line: what". */
+int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
+                  char *err, size_t errlen);
+
+/* Sum of grain areas over the box area. */
+double pack_areal_density(const grain_set *g);
+
+/* Smallest surface gap d - r_i - r_j over all pairs (cell list), mm;
+ * INFINITY with fewer than two grains. */
+double pack_min_gap(const grain_set *g);
+
+#endif

@@ -1,0 +1,210 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Unit tests of the packing (lib/pack.c): areal density within 0.001 of
+ * the target (0.5, 0.64, 0.75, 0.80), no overlaps and every grain inside the
+ * box (brute force O(N^2)), --min-gap honoured, determinism for a seed,
+ * different seeds differ, --grains N scaling, diameters in range for both
+ * distributions, the equal-size density rule, and pack_min_gap against
+ * brute force. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pack.h"
+#include "unit.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static pack_params defaults(void)
+{
+    return (pack_params){.width = 10, .height = 20, .dmin = 0.4, .dmax = 0.6, .density = 0.64,
+                         .sigma_ln = 0.2, .seed = 1, .max_iter = 100000};
+}
+
+/* Smallest gap over all pairs and the worst wall violation, brute force. */
+static void brute(const grain_set *g, double *min_gap, double *outside)
+{
+    double mg = INFINITY, out = -INFINITY;
+    for (size_t i = 0; i < g->n; i++) {
+        for (size_t j = i + 1; j < g->n; j++) {
+            double d = hypot(g->x[j] - g->x[i], g->y[j] - g->y[i]) - g->r[i] - g->r[j];
+            if (d < mg)
+                mg = d;
+        }
+        double o = fmax(fmax(g->r[i] - g->x[i], g->x[i] + g->r[i] - g->box_width),
+                        fmax(g->r[i] - g->y[i], g->y[i] + g->r[i] - g->box_height));
+        if (o > out)
+            out = o;
+    }
+    *min_gap = mg;
+    *outside = out;
+}
+
+static void test_densities(void)
+{
+    const double target[] = {0.5, 0.64, 0.75, 0.80};
+    for (int k = 0; k < 4; k++) {
+        pack_params p = defaults();
+        p.density = target[k];
+        grain_set g;
+        pack_report rep;
+        char err[512];
+        if (pack_generate(&p, &g, &rep, err, sizeof err) != 0) {
+            CHECK(0, "density %g: %s", target[k], err);
+            continue;
+        }
+        double dens = pack_areal_density(&g), mg, out;
+        CHECK(fabs(dens - target[k]) <= 0.001, "density %g: achieved %.6f (tol 0.001)", target[k],
+              dens);
+        CHECK(fabs(rep.areal_density - dens) < 1e-15, "density %g: reported = recomputed",
+              target[k]);
+        brute(&g, &mg, &out);
+        CHECK(mg >= 0, "density %g: no overlap, brute force over %zu grains (min gap %.3g mm)",
+              target[k], g.n, mg);
+        CHECK(out <= 0, "density %g: all grains inside the box (worst %.3g mm)", target[k], out);
+        /* sqrt(d2) there, hypot here: equal to rounding (1e-15 mm). */
+        CHECK(fabs(rep.min_gap - mg) <= 1e-15, "density %g: pack_min_gap %.17g = brute force %.17g",
+              target[k], rep.min_gap, mg);
+        size_t bad = 0;
+        for (size_t i = 0; i < g.n; i++)
+            bad += !(2 * g.r[i] >= p.dmin - 1e-15 && 2 * g.r[i] <= p.dmax + 1e-15);
+        CHECK(bad == 0, "density %g: diameters in [0.4, 0.6]", target[k]);
+        grain_set_free(&g);
+    }
+}
+
+static void test_min_gap(void)
+{
+    pack_params p = defaults();
+    p.width = 5;
+    p.height = 8;
+    p.min_gap = 0.02;
+    grain_set g;
+    pack_report rep;
+    char err[512];
+    if (pack_generate(&p, &g, &rep, err, sizeof err) != 0) {
+        CHECK(0, "min gap 0.02: %s", err);
+        return;
+    }
+    double mg, out;
+    brute(&g, &mg, &out);
+    CHECK(mg >= 0.02, "min gap 0.02 honoured (brute force %.17g)", mg);
+    CHECK(out <= 0, "min gap: inside the box");
+    CHECK(fabs(pack_areal_density(&g) - 0.64) <= 0.001, "min gap: density kept");
+    grain_set_free(&g);
+}
+
+static void test_determinism(void)
+{
+    pack_params p = defaults();
+    p.width = 6;
+    p.height = 6;
+    grain_set a, b, c;
+    pack_report rep;
+    char err[512];
+    int ok = pack_generate(&p, &a, &rep, err, sizeof err) == 0 &&
+             pack_generate(&p, &b, &rep, err, sizeof err) == 0;
+    p.seed = 2;
+    ok = ok && pack_generate(&p, &c, &rep, err, sizeof err) == 0;
+    CHECK(ok, "determinism: three packings made");
+    if (!ok)
+        return;
+    CHECK(a.n == b.n && memcmp(a.x, b.x, a.n * sizeof *a.x) == 0 &&
+              memcmp(a.y, b.y, a.n * sizeof *a.y) == 0 && memcmp(a.r, b.r, a.n * sizeof *a.r) == 0,
+          "same seed: bit-identical packings");
+    CHECK(a.n != c.n || memcmp(a.x, c.x, a.n * sizeof *a.x) != 0,
+          "seeds 1 and 2 give different packings");
+    grain_set_free(&a);
+    grain_set_free(&b);
+    grain_set_free(&c);
+}
+
+static void test_grains_n(void)
+{
+    pack_params p = defaults();
+    p.grains = 1100;
+    grain_set g;
+    pack_report rep;
+    char err[512];
+    if (pack_generate(&p, &g, &rep, err, sizeof err) != 0) {
+        CHECK(0, "--grains 1100: %s", err);
+        return;
+    }
+    CHECK(g.n == 1100, "--grains 1100 gives 1100 grains");
+    CHECK_REL(g.box_width / g.box_height, 0.5, 1e-14, "--grains keeps the aspect 10:20");
+    CHECK(fabs(pack_areal_density(&g) - 0.64) < 1e-12, "--grains: density exact (%.15f)",
+          pack_areal_density(&g));
+    /* E[d^2] = 0.25 + 0.2^2/12, mean area pi/4 x 0.253333 = 0.19897 mm^2;
+     * 1100 x 0.19897 / 0.64 = 342 mm^2: about 13.1 x 26.2 mm. */
+    CHECK(g.box_width > 12.6 && g.box_width < 13.5, "--grains 1100: width %.3f about 13 mm",
+          g.box_width);
+    double mg, out;
+    brute(&g, &mg, &out);
+    CHECK(mg >= 0 && out <= 0, "--grains 1100: no overlap, inside");
+    grain_set_free(&g);
+}
+
+static void test_lognormal(void)
+{
+    pack_params p = defaults();
+    p.distribution = PACK_LOGNORMAL;
+    p.sigma_ln = 0.3;
+    p.dmin = 0.2;
+    p.dmax = 0.8;
+    grain_set g;
+    pack_report rep;
+    char err[512];
+    if (pack_generate(&p, &g, &rep, err, sizeof err) != 0) {
+        CHECK(0, "lognormal: %s", err);
+        return;
+    }
+    size_t bad = 0;
+    double sl = 0;
+    for (size_t i = 0; i < g.n; i++) {
+        bad += !(2 * g.r[i] >= 0.2 && 2 * g.r[i] <= 0.8);
+        sl += log(2 * g.r[i]);
+    }
+    CHECK(bad == 0, "lognormal: diameters in [0.2, 0.8]");
+    /* Median sqrt(0.2 x 0.8) = 0.4: mean of ln d within 0.05 of ln 0.4
+     * (truncation at +-1.39 sigma on either side is symmetric in ln d). */
+    CHECK(fabs(sl / (double)g.n - log(0.4)) < 0.05, "lognormal: mean ln d %.4f near ln 0.4",
+          sl / (double)g.n);
+    CHECK(fabs(pack_areal_density(&g) - 0.64) <= 0.001, "lognormal: density");
+    double mg, out;
+    brute(&g, &mg, &out);
+    CHECK(mg >= 0 && out <= 0, "lognormal: no overlap, inside");
+    grain_set_free(&g);
+}
+
+static void test_equal_sizes(void)
+{
+    /* dmin = dmax = 0.5 in 10 x 20 at 0.64: 0.64 x 200 / (pi 0.0625) =
+     * 651.9 grains; 652 is nearer: density 652 pi 0.0625 / 200 = 0.640099. */
+    pack_params p = defaults();
+    p.dmin = p.dmax = 0.5;
+    grain_set g;
+    char err[512];
+    CHECK(pack_draw_radii(&p, &g, err, sizeof err) == 0 && g.n == 652,
+          "equal sizes: nearest count 652 (got %zu)", g.n);
+    CHECK_REL(pack_areal_density(&g), 652 * M_PI * 0.0625 / 200, 1e-12,
+              "equal sizes: density (sum of 652 terms, tol 1e-12)");
+    grain_set_free(&g);
+    /* In a 1 x 1 box one more or one less grain of d 0.5 moves the density
+     * by 0.196: the target cannot be met within 0.001 and that is an error. */
+    p.width = p.height = 1;
+    p.density = 0.3;
+    CHECK(pack_draw_radii(&p, &g, err, sizeof err) != 0 && strstr(err, "within 0.001"),
+          "equal sizes in a tiny box: refused (%s)", err);
+}
+
+int main(void)
+{
+    test_densities();
+    test_min_gap();
+    test_determinism();
+    test_grains_n();
+    test_lognormal();
+    test_equal_sizes();
+    UNIT_DONE();
+}

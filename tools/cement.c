@@ -1,0 +1,74 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* cement: add the cement/overgrowth layer to a packing and write the
+ * "bonds" section (grain-grain and grain-wall bonds, planar).  The
+ * geometry is in lib/cement.c. */
+#include <stdio.h>
+
+#include "cement.h"
+#include "model.h"
+#include "opt.h"
+#include "stream.h"
+#include "tool.h"
+#include "util.h"
+
+int main(int argc, char **argv)
+{
+    double ratio, l_min = -1;
+    int stats, format;
+    const opt_spec opts[] = {
+        {"ratio", OPT_DOUBLE, &ratio, "0.25",
+         "cement layer thickness / grain diameter (layer radius R = r + ratio x 2r)", 1e-6, 100,
+         NULL},
+        {"l-min", OPT_DOUBLE, &l_min, NULL,
+         "floor of the bond length L = max(gap, l_min), mm (default 0.01 x mean grain diameter)",
+         1e-12, 1e6, NULL},
+        {"stats", OPT_FLAG, &stats, NULL, "write a summary to stderr (key<TAB>value)", 0, -1,
+         NULL},
+        {"format", OPT_CHOICE, &format, "auto", "output encoding (auto = as the input)", 0, -1,
+         TOOL_FORMAT_CHOICES},
+        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL},
+    };
+    const opt_table table = {
+        "cement", "[options] [FILE]",
+        "Read a packing (grains), add a cement layer of thickness ratio x diameter to every "
+        "grain, and write a bond wherever two layers overlap or a layer reaches a wall: width "
+        "W = chord of the overlap, length L = max(surface gap, l_min); crossing bonds are "
+        "removed so the bond graph is planar.  Other sections pass through.",
+        opts, 1};
+    char *pos[1] = {NULL};
+    opt_parse(&table, argc, argv, pos);
+    double t0 = dem_seconds();
+
+    dem_stream s;
+    dem_stream_init(&s);
+    tool_read(&s, pos[0]);
+    char err[1024];
+    grain_set g;
+    if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0)
+        tool_fail(err);
+    cement_params p = {.ratio = ratio, .l_min = l_min};
+    bond_set b;
+    cement_report rep;
+    if (cement_build(&g, &p, &b, &rep, err, sizeof err) != 0)
+        tool_fail(err);
+    bonds_to_stream(&s, &b);
+    dem_set_double(&s, "cement_ratio", ratio);
+    dem_set_double(&s, "l_min", rep.l_min);
+    if (stats) {
+        stat_int("bonds", (long long)rep.bonds);
+        stat_int("wall_bonds", (long long)rep.wall_bonds);
+        stat_double("coordination", rep.coordination);
+        stat_int("rattlers", (long long)rep.rattlers);
+        stat_int("crossings_removed", (long long)rep.crossings_removed);
+        stat_double("stiffness_contrast", rep.stiffness_contrast);
+        stat_double("l_min", rep.l_min);
+        stat_int("floored", (long long)rep.floored);
+    }
+    tool_write(&s, format, argc, argv);
+    if (stats)
+        stat_double("seconds", dem_seconds() - t0);
+    bond_set_free(&b);
+    grain_set_free(&g);
+    dem_stream_free(&s);
+    return 0;
+}

@@ -1,0 +1,105 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* pack: a random packing of discs in a box without overlaps (paper
+ * section 4.3.3), or a packing imported from a TSV file; writes the
+ * "grains" section.  The method is in lib/pack.c. */
+#include <math.h>
+#include <stdio.h>
+
+#include "model.h"
+#include "opt.h"
+#include "pack.h"
+#include "stream.h"
+#include "tool.h"
+#include "util.h"
+
+int main(int argc, char **argv)
+{
+    double width, height, dmin, dmax, sigma_ln, density, min_gap;
+    int distribution, grains, seed, max_iter, stats, format;
+    const char *from;
+    const opt_spec opts[] = {
+        {"width", OPT_DOUBLE, &width, "10", "box width W, mm (with --grains: the aspect W:H)",
+         1e-6, 1e7, NULL},
+        {"height", OPT_DOUBLE, &height, "20", "box height H, mm", 1e-6, 1e7, NULL},
+        {"dmin", OPT_DOUBLE, &dmin, "0.4", "smallest grain diameter, mm", 1e-9, 1e6, NULL},
+        {"dmax", OPT_DOUBLE, &dmax, "0.6", "largest grain diameter, mm", 1e-9, 1e6, NULL},
+        {"distribution", OPT_CHOICE, &distribution, "uniform",
+         "diameter distribution: uniform in [dmin,dmax], or lognormal with median "
+         "sqrt(dmin dmax) truncated to [dmin,dmax]",
+         0, -1, PACK_DISTRIBUTION_CHOICES},
+        {"sigma-ln", OPT_DOUBLE, &sigma_ln, "0.2",
+         "lognormal: standard deviation of ln(diameter)", 1e-6, 2, NULL},
+        {"density", OPT_DOUBLE, &density, "0.64", "target areal density (grain area / box area)",
+         0.01, 0.9, NULL},
+        {"min-gap", OPT_DOUBLE, &min_gap, "0", "smallest surface gap between grains, mm", 0, 1e6,
+         NULL},
+        {"grains", OPT_INT, &grains, "0",
+         "number of grains; the box is scaled at the aspect W:H to hold them at the target "
+         "density (0: fill the given box)",
+         0, 100000000, NULL},
+        {"seed", OPT_INT, &seed, "1", "seed of GSL's mt19937 generator", 1, 2147483647, NULL},
+        {"max-iter", OPT_INT, &max_iter, "100000", "limit on relaxation steps", 1, 2000000000,
+         NULL},
+        {"from", OPT_STRING, &from, NULL,
+         "import grains from a TSV of x y radius (mm), '#' comments; box from --width/--height",
+         0, -1, NULL},
+        {"stats", OPT_FLAG, &stats, NULL, "write a summary to stderr (key<TAB>value)", 0, -1,
+         NULL},
+        {"format", OPT_CHOICE, &format, "auto", "output encoding (auto = text)", 0, -1,
+         TOOL_FORMAT_CHOICES},
+        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL},
+    };
+    const opt_table table = {
+        "pack", "[options]",
+        "Make a random packing of non-overlapping discs in the box [0,W] x [0,H] at a target "
+        "areal density (radii drawn to the density, random placement, overlaps relaxed away), "
+        "or import one with --from; write the grains section.",
+        opts, 0};
+    opt_parse(&table, argc, argv, NULL);
+    double t0 = dem_seconds();
+    if (dmax < dmin)
+        die(EXIT_USAGE, "--dmax %g is smaller than --dmin %g", dmax, dmin);
+    if (from && grains > 0)
+        die(EXIT_USAGE, "--from and --grains cannot be combined (the file fixes the grains)");
+
+    char err[1024];
+    grain_set g;
+    double achieved_gap;
+    dem_stream s;
+    dem_stream_init(&s);
+    if (from) {
+        if (pack_read_tsv(from, width, height, min_gap, &g, err, sizeof err) != 0)
+            tool_fail(err);
+        grains_to_stream(&s, &g);
+        dem_set(&s, "units", "mm");
+        achieved_gap = stats ? pack_min_gap(&g) : 0;
+    } else {
+        pack_params p = {.width = width, .height = height, .dmin = dmin, .dmax = dmax,
+                         .distribution = distribution, .sigma_ln = sigma_ln,
+                         .density = density, .min_gap = min_gap, .grains = grains,
+                         .seed = (unsigned long)seed, .max_iter = max_iter,
+                         .progress = dem_stderr_is_tty()};
+        pack_report rep;
+        if (pack_generate(&p, &g, &rep, err, sizeof err) != 0)
+            tool_fail(err);
+        grains_to_stream(&s, &g);
+        dem_set(&s, "units", "mm");
+        dem_set_int(&s, "seed", seed);
+        achieved_gap = rep.min_gap;
+        if (stats)
+            stat_int("relax_steps", rep.iterations);
+    }
+    if (stats) {
+        stat_int("grains", (long long)g.n);
+        stat_double("areal_density", pack_areal_density(&g));
+        stat_double("box_width", g.box_width);
+        stat_double("box_height", g.box_height);
+        stat_double("min_gap", achieved_gap);
+    }
+    tool_write(&s, format, argc, argv);
+    if (stats)
+        stat_double("seconds", dem_seconds() - t0);
+    grain_set_free(&g);
+    dem_stream_free(&s);
+    return 0;
+}
