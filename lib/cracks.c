@@ -1,0 +1,1412 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Microcrack statistics (cracks.h): reads the events, frames, displacements,
+ * permeability and pore-network sections, checks them row by row, and
+ * computes the curves, histograms, fabric tensors, damage onset and
+ * shear-band localization of the paper's section 5; writes the TSV tables
+ * the figure scripts read.  Definitions are in docs/MODEL-cracks.md. */
+#include "cracks.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+
+#include "util.h"
+
+#define DEG (M_PI / 180.0)
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* lambda_min below this fraction of lambda_max counts as zero (all planes
+ * parallel): the eigenvalue ratio is then undefined, not a huge number. */
+#define EIGEN_ZERO_REL 1e-9
+/* Angles this close below 180 degrees are 0 (the same plane). */
+#define WRAP_TOL_DEG 1e-9
+/* Cap on strain bins, so a tiny --strain-bin cannot exhaust memory. */
+#define MAX_STRAIN_BINS 1000000
+/* Band refinement keeps at least this fraction of the scan's count. */
+#define REFINE_KEEP 0.9
+/* Cap on --specimen-at entries. */
+#define MAX_SPECIMEN_AT 64
+
+const char *crack_mode_name(int mode)
+{
+    switch (mode) {
+    case CRACK_TENSILE: return "tensile";
+    case CRACK_SHEAR: return "shear";
+    case CRACK_GRAIN: return "grain";
+    default: return "none";
+    }
+}
+
+void crack_options_default(crack_options *o)
+{
+    o->strain_bin = 0;
+    o->angle_bin = 10;
+    o->nonlinear_tol = 0.02;
+    o->grid_nx = 10;
+    o->band_width = 0;
+    o->band_step = 0.25;
+    o->band_from = CRACK_BAND_POST;
+    o->load_axis = CRACK_AXIS_AUTO;
+}
+
+/* ---------------------------------------------------------------- reading */
+
+static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
+                    const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
+                    const char *fmt, ...)
+{
+    char where[512];
+    dem_where(sec, row, where, sizeof where);
+    int k = snprintf(err, errlen, "%s: ", where);
+    if (k < 0 || (size_t)k >= errlen)
+        return -1;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err + k, errlen - (size_t)k, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+/* Column indices for "name:t name:t ..."; -1 with message when one is missing. */
+static int need_cols(const dem_section *sec, const char *spec, int *col, char *err, size_t errlen)
+{
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", spec);
+    char *save = NULL;
+    int k = 0;
+    for (char *t = strtok_r(buf, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
+        char *colon = strchr(t, ':');
+        *colon = '\0';
+        col[k] = dem_need_col(sec, t, colon[1], err, errlen);
+        if (col[k] < 0)
+            return -1;
+        k++;
+    }
+    return 0;
+}
+
+/* Row of frame id f (frame ids strictly increasing), or -1. */
+static long frame_row(const crack_data *d, int64_t f)
+{
+    size_t lo = 0, hi = d->nf;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (d->frame_id[mid] < f)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < d->nf && d->frame_id[lo] == f ? (long)lo : -1;
+}
+
+/* Row of event number e (strictly increasing), or -1. */
+static long event_row(const crack_data *d, int64_t e)
+{
+    size_t lo = 0, hi = d->ne;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (d->event[mid] < e)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < d->ne && d->event[lo] == e ? (long)lo : -1;
+}
+
+static int read_events(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+{
+    const dem_section *sec = dem_require(s, "events", err, errlen);
+    if (!sec)
+        return -1;
+    int c[12];
+    if (need_cols(sec,
+                  "event:i load_factor:f axial_stress:f lateral_stress:f axial_strain:f "
+                  "lateral_strain:f volumetric_strain:f element:i mode:i x:f y:f angle:f",
+                  c, err, errlen) != 0)
+        return -1;
+    size_t n = sec->nrow, m = n ? n : 1;
+    d->events_sec = sec;
+    d->ne = n;
+    d->event = xcalloc(m, sizeof *d->event);
+    d->element = xcalloc(m, sizeof *d->element);
+    d->mode = xcalloc(m, sizeof *d->mode);
+    double **f[] = {&d->load_factor,    &d->axial_stress,      &d->lateral_stress,
+                    &d->axial_strain,   &d->lateral_strain,    &d->volumetric_strain,
+                    &d->x,              &d->y,                 &d->angle};
+    for (size_t k = 0; k < sizeof f / sizeof *f; k++)
+        *f[k] = xcalloc(m, sizeof(double));
+    for (size_t r = 0; r < n; r++) {
+        int64_t ev = DEM_I(sec, r, c[0]);
+        int64_t el = DEM_I(sec, r, c[7]);
+        int64_t mode = DEM_I(sec, r, c[8]);
+        double angle = DEM_F(sec, r, c[11]);
+        if (r == 0 && ev < 1)
+            return row_fail(err, errlen, sec, r, "event number %" PRId64 " (events count from 1)",
+                            ev);
+        if (r > 0 && ev <= d->event[r - 1])
+            return row_fail(err, errlen, sec, r,
+                            "event numbers must increase: %" PRId64 " after %" PRId64, ev,
+                            d->event[r - 1]);
+        if (mode < CRACK_TENSILE || mode > CRACK_GRAIN)
+            return row_fail(err, errlen, sec, r,
+                            "unknown failure mode %" PRId64 " (1 tensile, 2 shear, 3 grain)",
+                            mode);
+        if (mode == CRACK_GRAIN && (el < 0 || (uint64_t)el >= d->g.n))
+            return row_fail(err, errlen, sec, r,
+                            "grain fracture of grain %" PRId64 ", but grains are 0..%zu", el,
+                            d->g.n ? d->g.n - 1 : 0);
+        if (mode != CRACK_GRAIN && (el < 0 || (uint64_t)el >= d->b.n))
+            return row_fail(err, errlen, sec, r,
+                            "%s failure of bond %" PRId64 ", but bonds are 0..%zu",
+                            crack_mode_name((int)mode), el, d->b.n ? d->b.n - 1 : 0);
+        if (!(angle >= 0 && angle < 180))
+            return row_fail(err, errlen, sec, r,
+                            "crack angle %g outside [0, 180) degrees", angle);
+        if (DEM_F(sec, r, c[1]) < 0)
+            return row_fail(err, errlen, sec, r, "negative load factor %g",
+                            DEM_F(sec, r, c[1]));
+        d->event[r] = ev;
+        d->element[r] = el;
+        d->mode[r] = (int)mode;
+        for (size_t k = 0; k < 9; k++) {
+            int col = k < 6 ? c[1 + k] : c[9 + (k - 6)];
+            (*f[k])[r] = DEM_F(sec, r, col);
+        }
+    }
+    return 0;
+}
+
+static int read_frames(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+{
+    const dem_section *sec = dem_find(s, "frames");
+    if (!sec)
+        return 0;
+    int c[4];
+    if (need_cols(sec, "frame:i event:i load_factor:f axial_strain:f", c, err, errlen) != 0)
+        return -1;
+    size_t n = sec->nrow, m = n ? n : 1;
+    d->nf = n;
+    d->frame_id = xcalloc(m, sizeof *d->frame_id);
+    d->frame_event = xcalloc(m, sizeof *d->frame_event);
+    d->frame_load = xcalloc(m, sizeof *d->frame_load);
+    d->frame_strain = xcalloc(m, sizeof *d->frame_strain);
+    for (size_t r = 0; r < n; r++) {
+        int64_t f = DEM_I(sec, r, c[0]), e = DEM_I(sec, r, c[1]);
+        if (f < 0 || (r > 0 && f <= d->frame_id[r - 1]))
+            return row_fail(err, errlen, sec, r, "frame numbers must increase from 0: %" PRId64
+                            " after %" PRId64, f, r ? d->frame_id[r - 1] : -1);
+        if (r > 0 && e < d->frame_event[r - 1])
+            return row_fail(err, errlen, sec, r,
+                            "frame events must not decrease: %" PRId64 " after %" PRId64, e,
+                            d->frame_event[r - 1]);
+        if (e != 0 && event_row(d, e) < 0)
+            return row_fail(err, errlen, sec, r, "frame %" PRId64 " names event %" PRId64
+                            ", which is not in the events section", f, e);
+        d->frame_id[r] = f;
+        d->frame_event[r] = e;
+        d->frame_load[r] = DEM_F(sec, r, c[2]);
+        d->frame_strain[r] = DEM_F(sec, r, c[3]);
+    }
+    return 0;
+}
+
+static int read_displacements(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+{
+    const dem_section *sec = dem_find(s, "displacements");
+    if (!sec)
+        return 0;
+    if (!d->nf) {
+        snprintf(err, errlen, "%s: section 'displacements' without a 'frames' section",
+                 s->source);
+        return -1;
+    }
+    int c[5];
+    if (need_cols(sec, "frame:i grain:i ux:f uy:f rot:f", c, err, errlen) != 0)
+        return -1;
+    size_t cells = d->nf * (d->g.n ? d->g.n : 1);
+    d->ux = xcalloc(cells, sizeof *d->ux);
+    d->uy = xcalloc(cells, sizeof *d->uy);
+    d->rot = xcalloc(cells, sizeof *d->rot);
+    d->has_disp = 1;
+    for (size_t r = 0; r < sec->nrow; r++) {
+        int64_t f = DEM_I(sec, r, c[0]), gi = DEM_I(sec, r, c[1]);
+        long fr = frame_row(d, f);
+        if (fr < 0)
+            return row_fail(err, errlen, sec, r, "displacement of frame %" PRId64
+                            ", which is not in the frames section", f);
+        if (gi < 0 || (uint64_t)gi >= d->g.n)
+            return row_fail(err, errlen, sec, r, "displacement of grain %" PRId64
+                            ", but grains are 0..%zu", gi, d->g.n ? d->g.n - 1 : 0);
+        size_t k = (size_t)fr * d->g.n + (size_t)gi;
+        d->ux[k] = DEM_F(sec, r, c[2]);
+        d->uy[k] = DEM_F(sec, r, c[3]);
+        d->rot[k] = DEM_F(sec, r, c[4]);
+    }
+    return 0;
+}
+
+static int read_permeability(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+{
+    const dem_section *sec = dem_find(s, "permeability");
+    if (!sec)
+        return 0;
+    if (!d->nf) {
+        snprintf(err, errlen, "%s: section 'permeability' without a 'frames' section",
+                 s->source);
+        return -1;
+    }
+    int c[5];
+    if (need_cols(sec, "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f", c, err, errlen) != 0)
+        return -1;
+    size_t n = sec->nrow, m = n ? n : 1;
+    d->has_perm = 1;
+    d->np = n;
+    d->frame_perm = xmalloc(d->nf * sizeof *d->frame_perm);
+    for (size_t k = 0; k < d->nf; k++)
+        d->frame_perm[k] = -1;
+    d->perm_frame = xcalloc(m, sizeof *d->perm_frame);
+    d->kyy = xcalloc(m, sizeof *d->kyy);
+    d->kxx = xcalloc(m, sizeof *d->kxx);
+    d->kyy_rel = xcalloc(m, sizeof *d->kyy_rel);
+    d->kxx_rel = xcalloc(m, sizeof *d->kxx_rel);
+    for (size_t r = 0; r < n; r++) {
+        int64_t f = DEM_I(sec, r, c[0]);
+        long fr = frame_row(d, f);
+        if (fr < 0)
+            return row_fail(err, errlen, sec, r, "permeability of frame %" PRId64
+                            ", which is not in the frames section", f);
+        if (d->frame_perm[fr] >= 0)
+            return row_fail(err, errlen, sec, r, "second permeability row for frame %" PRId64,
+                            f);
+        d->frame_perm[fr] = (long)r;
+        d->perm_frame[r] = f;
+        d->kyy[r] = DEM_F(sec, r, c[1]);
+        d->kxx[r] = DEM_F(sec, r, c[2]);
+        d->kyy_rel[r] = DEM_F(sec, r, c[3]);
+        d->kxx_rel[r] = DEM_F(sec, r, c[4]);
+        if (d->kyy[r] < 0 || d->kxx[r] < 0 || d->kyy_rel[r] < 0 || d->kxx_rel[r] < 0)
+            return row_fail(err, errlen, sec, r, "negative permeability");
+    }
+    return 0;
+}
+
+static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+{
+    const dem_section *ps = dem_find(s, "pores"), *cs = dem_find(s, "conduits");
+    if (!ps && !cs)
+        return 0;
+    if (!ps || !cs) {
+        snprintf(err, errlen, "%s: section '%s' without section '%s'", s->source,
+                 ps ? "pores" : "conduits", ps ? "conduits" : "pores");
+        return -1;
+    }
+    int c[6];
+    if (need_cols(ps, "id:i x:f y:f area:f", c, err, errlen) != 0)
+        return -1;
+    size_t n = ps->nrow, m = n ? n : 1;
+    d->npore = n;
+    d->pore_x = xcalloc(m, sizeof(double));
+    d->pore_y = xcalloc(m, sizeof(double));
+    d->pore_area = xcalloc(m, sizeof(double));
+    for (size_t r = 0; r < n; r++) {
+        if (DEM_I(ps, r, c[0]) != (int64_t)r)
+            return row_fail(err, errlen, ps, r, "pore ids must be 0..n-1 in order (got %" PRId64
+                            ")", DEM_I(ps, r, c[0]));
+        d->pore_x[r] = DEM_F(ps, r, c[1]);
+        d->pore_y[r] = DEM_F(ps, r, c[2]);
+        d->pore_area[r] = DEM_F(ps, r, c[3]);
+    }
+    if (need_cols(cs, "id:i bond:i pore_a:i pore_b:i radius:f length:f", c, err, errlen) != 0)
+        return -1;
+    n = cs->nrow;
+    m = n ? n : 1;
+    d->ncond = n;
+    d->cond_bond = xcalloc(m, sizeof(int64_t));
+    d->cond_a = xcalloc(m, sizeof(int64_t));
+    d->cond_b = xcalloc(m, sizeof(int64_t));
+    d->cond_radius = xcalloc(m, sizeof(double));
+    d->cond_length = xcalloc(m, sizeof(double));
+    for (size_t r = 0; r < n; r++) {
+        int64_t a = DEM_I(cs, r, c[2]), b = DEM_I(cs, r, c[3]);
+        if (DEM_I(cs, r, c[0]) != (int64_t)r)
+            return row_fail(err, errlen, cs, r, "conduit ids must be 0..n-1 in order (got %"
+                            PRId64 ")", DEM_I(cs, r, c[0]));
+        if (a < 0 || (uint64_t)a >= d->npore)
+            return row_fail(err, errlen, cs, r, "pore_a %" PRId64 " is not a pore (0..%zu)", a,
+                            d->npore ? d->npore - 1 : 0);
+        if (b < WALL_RIGHT || (b >= 0 && (uint64_t)b >= d->npore))
+            return row_fail(err, errlen, cs, r,
+                            "pore_b %" PRId64 " is neither a pore nor a wall code (-1..-4)", b);
+        d->cond_bond[r] = DEM_I(cs, r, c[1]);
+        d->cond_a[r] = a;
+        d->cond_b[r] = b;
+        d->cond_radius[r] = DEM_F(cs, r, c[4]);
+        d->cond_length[r] = DEM_F(cs, r, c[5]);
+        if (!(d->cond_length[r] > 0) || d->cond_radius[r] < 0)
+            return row_fail(err, errlen, cs, r, "conduit radius %g / length %g (need r >= 0, l > 0)",
+                            d->cond_radius[r], d->cond_length[r]);
+    }
+    return 0;
+}
+
+int crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+{
+    memset(d, 0, sizeof *d);
+    if (grains_from_stream(s, &d->g, 0, err, errlen) != 0)
+        return -1;
+    if (bonds_from_stream(s, &d->g, &d->b, err, errlen) != 0)
+        return -1;
+    if (read_events(s, d, err, errlen) != 0 || read_frames(s, d, err, errlen) != 0 ||
+        read_displacements(s, d, err, errlen) != 0 || read_permeability(s, d, err, errlen) != 0 ||
+        read_pores(s, d, err, errlen) != 0)
+        return -1;
+    return 0;
+}
+
+void crack_data_free(crack_data *d)
+{
+    grain_set_free(&d->g);
+    bond_set_free(&d->b);
+    void *p[] = {d->event,      d->element,     d->mode,        d->load_factor, d->axial_stress,
+                 d->lateral_stress, d->axial_strain, d->lateral_strain, d->volumetric_strain,
+                 d->x,          d->y,           d->angle,       d->frame_id,    d->frame_event,
+                 d->frame_load, d->frame_strain, d->ux,         d->uy,          d->rot,
+                 d->frame_perm, d->perm_frame,  d->kyy,         d->kxx,         d->kyy_rel,
+                 d->kxx_rel,    d->pore_x,      d->pore_y,      d->pore_area,   d->cond_bond,
+                 d->cond_a,     d->cond_b,      d->cond_radius, d->cond_length};
+    for (size_t k = 0; k < sizeof p / sizeof *p; k++)
+        free(p[k]);
+    memset(d, 0, sizeof *d);
+}
+
+/* ------------------------------------------------------------- statistics */
+
+static double wrap180(double a)
+{
+    a = fmod(a, 180.0);
+    if (a < 0)
+        a += 180.0;
+    /* rounding can leave an angle a hair below 180 (a vertical axis plus
+     * 90 degrees): that is the same direction as 0 */
+    if (a >= 180.0 - WRAP_TOL_DEG)
+        a = 0;
+    return a;
+}
+
+double crack_acute_angle(double a, double b)
+{
+    double d = wrap180(a - b);
+    return d > 90 ? 180 - d : d;
+}
+
+void crack_fabric_of(const double *angle, size_t n, crack_fabric *f)
+{
+    memset(f, 0, sizeof *f);
+    f->n = n;
+    f->eigen_ratio = -1;
+    if (!n)
+        return;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (size_t i = 0; i < n; i++) {
+        double c = cos(angle[i] * DEG), s = sin(angle[i] * DEG);
+        sxx += c * c;
+        syy += s * s;
+        sxy += c * s;
+    }
+    f->nxx = sxx / (double)n;
+    f->nyy = syy / (double)n;
+    f->nxy = sxy / (double)n;
+    double mean = 0.5 * (f->nxx + f->nyy);
+    double half = 0.5 * (f->nxx - f->nyy);
+    double rad = sqrt(half * half + f->nxy * f->nxy);
+    f->lambda_max = mean + rad;
+    f->lambda_min = mean - rad;
+    f->anisotropy = (f->lambda_max - f->lambda_min) / (f->lambda_max + f->lambda_min);
+    f->eigen_ratio =
+        f->lambda_min > EIGEN_ZERO_REL * f->lambda_max ? f->lambda_max / f->lambda_min : -1;
+    f->dominant = wrap180(0.5 * atan2(2 * f->nxy, f->nxx - f->nyy) / DEG);
+}
+
+void crack_angle_histogram(const double *angle, size_t n, size_t nbin, size_t *count)
+{
+    memset(count, 0, nbin * sizeof *count);
+    double w = 180.0 / (double)nbin;
+    for (size_t i = 0; i < n; i++) {
+        size_t k = (size_t)(wrap180(angle[i]) / w);
+        count[k < nbin ? k : nbin - 1]++;
+    }
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+double crack_gini(const double *v, size_t n)
+{
+    if (!n)
+        return -1;
+    double *s = xmalloc(n * sizeof *s), sum = 0, wsum = 0;
+    memcpy(s, v, n * sizeof *s);
+    qsort(s, n, sizeof *s, cmp_double);
+    for (size_t i = 0; i < n; i++) {
+        sum += s[i];
+        wsum += (double)(i + 1) * s[i];
+    }
+    free(s);
+    if (!(sum > 0))
+        return -1;
+    return 2 * wsum / ((double)n * sum) - ((double)n + 1) / (double)n;
+}
+
+/* Best strip of width w at direction phi (degrees): most points with
+ * |rho - offset| <= w/2, rho = -sin(phi) x + cos(phi) y; ties go to the
+ * tightest window (smallest variance of rho). */
+typedef struct {
+    size_t count;
+    double var, offset;
+} strip_fit;
+
+static strip_fit best_strip(const double *x, const double *y, size_t n, double phi, double w,
+                            double *rho)
+{
+    double sn = sin(phi * DEG), cs = cos(phi * DEG);
+    for (size_t i = 0; i < n; i++)
+        rho[i] = -sn * x[i] + cs * y[i];
+    qsort(rho, n, sizeof *rho, cmp_double);
+    strip_fit best = {0, INFINITY, 0};
+    size_t j = 0;
+    double s1 = 0, s2 = 0; /* sums over the window [i, j) */
+    for (size_t i = 0; i < n; i++) {
+        while (j < n && rho[j] - rho[i] <= w) {
+            s1 += rho[j];
+            s2 += rho[j] * rho[j];
+            j++;
+        }
+        size_t k = j - i;
+        double mean = s1 / (double)k;
+        double var = s2 / (double)k - mean * mean;
+        if (var < 0)
+            var = 0;
+        if (k > best.count || (k == best.count && var < best.var)) {
+            best.count = k;
+            best.var = var;
+            best.offset = 0.5 * (rho[i] + rho[j - 1]);
+        }
+        s1 -= rho[i];
+        s2 -= rho[i] * rho[i];
+    }
+    return best;
+}
+
+/* Principal direction (degrees) of the points within the strip. */
+static int strip_axis(const double *x, const double *y, size_t n, double phi, double offset,
+                      double w, double *dir)
+{
+    double sn = sin(phi * DEG), cs = cos(phi * DEG);
+    double mx = 0, my = 0;
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++)
+        if (fabs(-sn * x[i] + cs * y[i] - offset) <= 0.5 * w + 1e-12) {
+            mx += x[i];
+            my += y[i];
+            k++;
+        }
+    if (k < 3)
+        return -1;
+    mx /= (double)k;
+    my /= (double)k;
+    double cxx = 0, cyy = 0, cxy = 0;
+    for (size_t i = 0; i < n; i++)
+        if (fabs(-sn * x[i] + cs * y[i] - offset) <= 0.5 * w + 1e-12) {
+            double dx = x[i] - mx, dy = y[i] - my;
+            cxx += dx * dx;
+            cyy += dy * dy;
+            cxy += dx * dy;
+        }
+    *dir = wrap180(0.5 * atan2(2 * cxy, cxx - cyy) / DEG);
+    return 0;
+}
+
+/* Area of the box [0,bw]x[0,bh] between the lines rho = lo and rho = hi. */
+static double clip_half(double (*p)[2], int n, double nx, double ny, double c, double sign,
+                        double (*out)[2])
+{
+    /* keep points with sign * (n.p - c) <= 0 */
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        const double *a = p[i], *b = p[(i + 1) % n];
+        double fa = sign * (nx * a[0] + ny * a[1] - c), fb = sign * (nx * b[0] + ny * b[1] - c);
+        if (fa <= 0) {
+            out[m][0] = a[0];
+            out[m][1] = a[1];
+            m++;
+        }
+        if ((fa < 0 && fb > 0) || (fa > 0 && fb < 0)) {
+            double t = fa / (fa - fb);
+            out[m][0] = a[0] + t * (b[0] - a[0]);
+            out[m][1] = a[1] + t * (b[1] - a[1]);
+            m++;
+        }
+    }
+    return (double)m;
+}
+
+static double strip_area(double bw, double bh, double phi, double lo, double hi)
+{
+    double p[12][2] = {{0, 0}, {bw, 0}, {bw, bh}, {0, bh}}, q[12][2];
+    double nx = -sin(phi * DEG), ny = cos(phi * DEG);
+    int n = (int)clip_half(p, 4, nx, ny, hi, 1, q);
+    n = (int)clip_half(q, n, nx, ny, lo, -1, p);
+    double a = 0;
+    for (int i = 0; i < n; i++) {
+        const double *u = p[i], *v = p[(i + 1) % n];
+        a += u[0] * v[1] - v[0] * u[1];
+    }
+    return 0.5 * fabs(a);
+}
+
+int crack_band_search(const double *x, const double *y, size_t n, double bw, double bh,
+                      double w, double step, crack_band *band)
+{
+    memset(band, 0, sizeof *band);
+    band->n_used = n;
+    if (n < 2)
+        return -1;
+    double *rho = xmalloc(n * sizeof *rho);
+    size_t nstep = (size_t)ceil(180.0 / step - 1e-9);
+    strip_fit best = {0, INFINITY, 0};
+    double best_phi = 0;
+    for (size_t k = 0; k < nstep; k++) { /* Hough-type scan over directions */
+        double phi = (double)k * 180.0 / (double)nstep;
+        strip_fit f = best_strip(x, y, n, phi, w, rho);
+        if (f.count > best.count || (f.count == best.count && f.var < best.var)) {
+            best = f;
+            best_phi = phi;
+        }
+    }
+    /* The count is flat over a range of directions when the strip is wider
+     * than the band, and its maximum is then set by a few background points
+     * at the strip's edges.  Refine the direction by the principal axis of
+     * the points in the strip (with the strip re-fitted), as long as the
+     * strip keeps at least REFINE_KEEP of the scan's count. */
+    size_t scan_count = best.count;
+    for (int it = 0; it < 10; it++) {
+        double dir;
+        if (strip_axis(x, y, n, best_phi, best.offset, w, &dir) != 0)
+            break;
+        strip_fit f = best_strip(x, y, n, dir, w, rho);
+        if ((double)f.count < REFINE_KEEP * (double)scan_count)
+            break;
+        double change = crack_acute_angle(dir, best_phi);
+        best = f;
+        best_phi = dir;
+        if (change < 1e-6)
+            break;
+    }
+    free(rho);
+    band->n_in = best.count;
+    band->direction = best_phi;
+    band->offset = best.offset;
+    band->fraction = (double)best.count / (double)n;
+    band->area_fraction =
+        strip_area(bw, bh, best_phi, best.offset - 0.5 * w, best.offset + 0.5 * w) / (bw * bh);
+    band->localization = band->area_fraction < 1
+                             ? (band->fraction - band->area_fraction) / (1 - band->area_fraction)
+                             : 0;
+    return 0;
+}
+
+size_t crack_interface_angles(const crack_data *d, double *angle)
+{
+    size_t n = 0;
+    for (size_t k = 0; k < d->b.n; k++)
+        if (d->b.b[k] >= 0) {
+            size_t a = (size_t)d->b.a[k], b = (size_t)d->b.b[k];
+            double axis = atan2(d->g.y[b] - d->g.y[a], d->g.x[b] - d->g.x[a]) / DEG;
+            angle[n++] = wrap180(axis + 90); /* the interface plane is normal to the axis */
+        }
+    return n;
+}
+
+void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r)
+{
+    memset(r, 0, sizeof *r);
+    r->peak = -1;
+    r->onset_first_crack = r->onset_nonlinear = -1;
+    r->onset_nonlinear_event = -1;
+    r->density_gini = -1;
+    r->box_width = d->g.box_width;
+    r->box_height = d->g.box_height;
+    for (size_t i = 0; i < d->ne; i++) {
+        r->cracks++;
+        r->tensile += d->mode[i] == CRACK_TENSILE;
+        r->shear += d->mode[i] == CRACK_SHEAR;
+        r->grain += d->mode[i] == CRACK_GRAIN;
+        if (r->peak < 0 || d->load_factor[i] > r->peak_load_factor) {
+            r->peak = (long)i;
+            r->peak_load_factor = d->load_factor[i];
+            r->peak_event = d->event[i];
+        }
+    }
+    /* load axis: the direction of the larger applied stress at the peak */
+    r->load_axis = o->load_axis;
+    if (r->load_axis == CRACK_AXIS_AUTO)
+        r->load_axis = r->peak >= 0 && fabs(d->lateral_stress[r->peak]) >
+                                           fabs(d->axial_stress[r->peak])
+                           ? CRACK_AXIS_X
+                           : CRACK_AXIS_Y;
+    const double *strain = r->load_axis == CRACK_AXIS_X ? d->lateral_strain : d->axial_strain;
+    if (d->ne && r->peak_load_factor > 0) {
+        r->onset_first_crack = d->load_factor[0] / r->peak_load_factor;
+        /* secant stiffness load / strain against its value at the first
+         * event (the elastic stiffness: nothing has failed before it) */
+        if (strain[0] > 0 && d->load_factor[0] > 0) {
+            double s0 = d->load_factor[0] / strain[0];
+            for (size_t i = 1; i < d->ne; i++)
+                if (strain[i] > 0 && d->load_factor[i] / strain[i] < (1 - o->nonlinear_tol) * s0) {
+                    r->onset_nonlinear = d->load_factor[i] / r->peak_load_factor;
+                    r->onset_nonlinear_event = (long)d->event[i];
+                    break;
+                }
+        }
+    }
+    /* fabric of crack planes and of all grain-grain interfaces */
+    crack_fabric_of(d->angle, d->ne, &r->crack_fab);
+    double *ia = xmalloc((d->b.n ? d->b.n : 1) * sizeof *ia);
+    size_t ni = crack_interface_angles(d, ia);
+    crack_fabric_of(ia, ni, &r->interface_fab);
+    r->interfaces = ni;
+    free(ia);
+    /* strain bins (Fig. 9b) */
+    double lo = 0, hi = 0;
+    for (size_t i = 0; i < d->ne; i++) {
+        if (d->axial_strain[i] < lo)
+            lo = d->axial_strain[i];
+        if (d->axial_strain[i] > hi)
+            hi = d->axial_strain[i];
+    }
+    r->strain_bin = o->strain_bin > 0 ? o->strain_bin : (hi - lo) / 20;
+    /* density map: Gini coefficient of the cell counts */
+    int nx = o->grid_nx;
+    int ny = (int)lround(nx * d->g.box_height / d->g.box_width);
+    if (ny < 1)
+        ny = 1;
+    if (d->ne) {
+        double *cnt = xcalloc((size_t)nx * (size_t)ny, sizeof *cnt);
+        for (size_t i = 0; i < d->ne; i++) {
+            long ix = (long)floor(d->x[i] / d->g.box_width * nx);
+            long iy = (long)floor(d->y[i] / d->g.box_height * ny);
+            ix = ix < 0 ? 0 : ix >= nx ? nx - 1 : ix;
+            iy = iy < 0 ? 0 : iy >= ny ? ny - 1 : iy;
+            cnt[iy * nx + ix] += 1;
+        }
+        r->density_gini = crack_gini(cnt, (size_t)nx * (size_t)ny);
+        free(cnt);
+    }
+    /* shear band (Fig. 11) */
+    double mean_r = 0;
+    for (size_t k = 0; k < d->g.n; k++)
+        mean_r += d->g.r[k];
+    mean_r = d->g.n ? mean_r / (double)d->g.n : 0;
+    r->band_width = o->band_width > 0 ? o->band_width
+                    : mean_r > 0      ? 8 * mean_r /* 4 mean grain diameters */
+                                      : d->g.box_width / 5;
+    size_t first = o->band_from == CRACK_BAND_ALL || r->peak < 0 ? 0 : (size_t)r->peak + 1;
+    if (d->ne > first) {
+        r->band_ok = crack_band_search(d->x + first, d->y + first, d->ne - first,
+                                       d->g.box_width, d->g.box_height, r->band_width,
+                                       o->band_step, &r->band) == 0;
+    } else {
+        r->band.n_used = 0;
+    }
+    if (r->band_ok)
+        r->band_angle = crack_acute_angle(r->band.direction,
+                                          r->load_axis == CRACK_AXIS_X ? 0.0 : 90.0);
+}
+
+/* ---------------------------------------------------------------- output */
+
+static void put_double(FILE *f, const char *key, double v, int defined)
+{
+    if (defined)
+        fprintf(f, "%s\t%.9g\n", key, v);
+    else
+        fprintf(f, "%s\t\n", key);
+}
+
+static void summary_emit(const crack_summary *r, FILE *f)
+{
+    fprintf(f, "cracks\t%zu\ntensile\t%zu\nshear\t%zu\ngrain\t%zu\n", r->cracks, r->tensile,
+            r->shear, r->grain);
+    put_double(f, "peak_load_factor", r->peak_load_factor, r->peak >= 0);
+    fprintf(f, "peak_event\t%" PRId64 "\n", r->peak_event);
+    put_double(f, "onset_first_crack", r->onset_first_crack, r->onset_first_crack >= 0);
+    put_double(f, "onset_nonlinear", r->onset_nonlinear, r->onset_nonlinear >= 0);
+    fprintf(f, "onset_nonlinear_event\t%ld\n", r->onset_nonlinear_event);
+    put_double(f, "crack_anisotropy", r->crack_fab.eigen_ratio, r->crack_fab.eigen_ratio > 0);
+    put_double(f, "crack_fabric_a", r->crack_fab.anisotropy, r->crack_fab.n > 0);
+    put_double(f, "dominant_crack_angle", r->crack_fab.dominant, r->crack_fab.n > 0);
+    fprintf(f, "interfaces\t%zu\n", r->interfaces);
+    put_double(f, "interface_anisotropy", r->interface_fab.eigen_ratio,
+               r->interface_fab.eigen_ratio > 0);
+    put_double(f, "interface_fabric_a", r->interface_fab.anisotropy, r->interface_fab.n > 0);
+    put_double(f, "dominant_interface_angle", r->interface_fab.dominant, r->interface_fab.n > 0);
+    fprintf(f, "load_axis\t%s\n", r->load_axis == CRACK_AXIS_X ? "x" : "y");
+    put_double(f, "band_width", r->band_width, 1);
+    fprintf(f, "band_cracks\t%zu\n", r->band.n_used);
+    put_double(f, "band_direction", r->band.direction, r->band_ok);
+    put_double(f, "band_angle", r->band_angle, r->band_ok);
+    put_double(f, "band_fraction", r->band.fraction, r->band_ok);
+    put_double(f, "band_area_fraction", r->band.area_fraction, r->band_ok);
+    put_double(f, "localization", r->band.localization, r->band_ok);
+    put_double(f, "density_gini", r->density_gini, r->density_gini >= 0);
+    put_double(f, "strain_bin", r->strain_bin, 1);
+    put_double(f, "box_width", r->box_width, 1);
+    put_double(f, "box_height", r->box_height, 1);
+}
+
+void crack_print_stats(const crack_summary *r) { summary_emit(r, stderr); }
+
+/* First event row at or before the peak with load_rel >= frac, or after
+ * the peak with load_rel <= frac. */
+static long event_at_fraction(const crack_data *d, const crack_summary *r, double frac, int post)
+{
+    if (r->peak < 0)
+        return -1;
+    size_t from = post ? (size_t)r->peak + 1 : 0, to = post ? d->ne : (size_t)r->peak + 1;
+    for (size_t i = from; i < to; i++) {
+        double rel = d->load_factor[i] / r->peak_load_factor;
+        if (post ? rel <= frac : rel >= frac)
+            return (long)i;
+    }
+    return -1;
+}
+
+int crack_parse_events(const crack_data *d, const crack_summary *r, const char *list,
+                       int64_t **events, char ***tokens, char *err, size_t errlen)
+{
+    *events = NULL;
+    *tokens = NULL;
+    if (!list || !*list)
+        return 0;
+    char *buf = xstrdup(list), *save = NULL;
+    int64_t *ev = xcalloc(MAX_SPECIMEN_AT, sizeof *ev);
+    char **tok = xcalloc(MAX_SPECIMEN_AT, sizeof *tok);
+    int n = 0;
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        if (n == MAX_SPECIMEN_AT) {
+            snprintf(err, errlen, "--specimen-at: more than %d entries", MAX_SPECIMEN_AT);
+            goto fail;
+        }
+        long row = -2;
+        char *end;
+        if (strcmp(t, "peak") == 0) {
+            row = r->peak;
+        } else if (strcmp(t, "last") == 0) {
+            row = (long)d->ne - 1;
+        } else if (strncmp(t, "pre:", 4) == 0 || strncmp(t, "post:", 5) == 0) {
+            int post = t[1] == 'o';
+            const char *v = t + (post ? 5 : 4);
+            errno = 0;
+            double frac = strtod(v, &end);
+            if (errno || end == v || *end || !(frac > 0 && frac <= 1)) {
+                snprintf(err, errlen, "--specimen-at: '%s': fraction of the peak must be in (0, 1]",
+                         t);
+                goto fail;
+            }
+            row = event_at_fraction(d, r, frac, post);
+            if (row < 0) {
+                snprintf(err, errlen, "--specimen-at: '%s': no %s-peak event with load %s %g of "
+                         "the peak", t, post ? "post" : "pre", post ? "<=" : ">=", frac);
+                goto fail;
+            }
+        } else {
+            errno = 0;
+            long long e = strtoll(t, &end, 10);
+            if (errno || end == t || *end) {
+                snprintf(err, errlen, "--specimen-at: '%s' is not an event number, peak, last, "
+                         "pre:F or post:F", t);
+                goto fail;
+            }
+            if (e == 0) {
+                ev[n] = 0;
+                tok[n++] = xstrdup(t);
+                continue;
+            }
+            row = event_row(d, e);
+            if (row < 0) {
+                snprintf(err, errlen, "--specimen-at: event %lld is not in the events section", e);
+                goto fail;
+            }
+        }
+        ev[n] = row < 0 ? 0 : d->event[row]; /* no events: the undeformed state */
+        tok[n++] = xstrdup(t);
+    }
+    free(buf);
+    *events = ev;
+    *tokens = tok;
+    return n;
+fail:
+    for (int k = 0; k < n; k++)
+        free(tok[k]);
+    free(tok);
+    free(ev);
+    free(buf);
+    return -1;
+}
+
+typedef struct {
+    FILE *f;
+    char path[4096];
+} tsv;
+
+static int tsv_open(tsv *t, const char *dir, const char *name, char *err, size_t errlen)
+{
+    snprintf(t->path, sizeof t->path, "%s/%s", dir, name);
+    t->f = fopen(t->path, "w");
+    if (!t->f) {
+        snprintf(err, errlen, "cannot write %s: %s", t->path, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+static int tsv_close(tsv *t, char *err, size_t errlen)
+{
+    int bad = ferror(t->f);
+    if (fclose(t->f) != 0 || bad) {
+        snprintf(err, errlen, "error writing %s: %s", t->path, strerror(errno ? errno : EIO));
+        return -1;
+    }
+    return 0;
+}
+
+/* A table cell: a number, or an empty field when undefined. */
+static void cell(FILE *f, double v, int defined, int last)
+{
+    if (defined)
+        fprintf(f, "%.9g", v);
+    fputc(last ? '\n' : '\t', f);
+}
+
+/* Frame row holding the state of event e: the last frame whose event is
+ * <= e (optionally only frames with a permeability row), or -1. */
+static long frame_for_event(const crack_data *d, int64_t e, int need_perm)
+{
+    long best = -1;
+    for (size_t k = 0; k < d->nf && d->frame_event[k] <= e; k++)
+        if (!need_perm || (d->has_perm && d->frame_perm[k] >= 0))
+            best = (long)k;
+    return best;
+}
+
+/* Endpoint of a bond's far side: grain b's centre or the wall point. */
+static void bond_far_point(const crack_data *d, size_t k, double *px, double *py)
+{
+    size_t a = (size_t)d->b.a[k];
+    int64_t b = d->b.b[k];
+    *px = d->g.x[a];
+    *py = d->g.y[a];
+    switch (b) {
+    case WALL_BOTTOM: *py = 0; break;
+    case WALL_TOP: *py = d->g.box_height; break;
+    case WALL_LEFT: *px = 0; break;
+    case WALL_RIGHT: *px = d->g.box_width; break;
+    default:
+        *px = d->g.x[b];
+        *py = d->g.y[b];
+    }
+}
+
+static void wall_point(const crack_data *d, int64_t wall, double x, double y, double *px,
+                       double *py)
+{
+    *px = x;
+    *py = y;
+    switch (wall) {
+    case WALL_BOTTOM: *py = 0; break;
+    case WALL_TOP: *py = d->g.box_height; break;
+    case WALL_LEFT: *px = 0; break;
+    default: *px = d->g.box_width; break;
+    }
+}
+
+static int write_curve(const crack_data *d, const crack_summary *r, const char *dir, char *err,
+                       size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "curve.tsv", err, errlen) != 0)
+        return -1;
+    FILE *f = t.f;
+    fprintf(f, "event\tload_factor\tload_rel\taxial_stress\tlateral_stress\taxial_strain\t"
+               "lateral_strain\tvolumetric_strain\tkyy_rel\tkxx_rel\tk_frame\tmode\tcracks\t"
+               "tensile\tshear\tgrain\n");
+    size_t cum[4] = {0, 0, 0, 0};
+    for (size_t i = 0; i <= d->ne; i++) {
+        int64_t e = i ? d->event[i - 1] : 0;
+        long fr = frame_for_event(d, e, 1);
+        long pr = fr >= 0 ? d->frame_perm[fr] : -1;
+        fprintf(f, "%" PRId64 "\t", e);
+        if (i) {
+            size_t j = i - 1;
+            cum[d->mode[j]]++;
+            cell(f, d->load_factor[j], 1, 0);
+            cell(f, d->load_factor[j] / r->peak_load_factor, r->peak_load_factor > 0, 0);
+            cell(f, d->axial_stress[j], 1, 0);
+            cell(f, d->lateral_stress[j], 1, 0);
+            cell(f, d->axial_strain[j], 1, 0);
+            cell(f, d->lateral_strain[j], 1, 0);
+            cell(f, d->volumetric_strain[j], 1, 0);
+        } else {
+            fprintf(f, "0\t0\t0\t0\t0\t0\t0\t");
+        }
+        cell(f, pr >= 0 ? d->kyy_rel[pr] : 0, pr >= 0, 0);
+        cell(f, pr >= 0 ? d->kxx_rel[pr] : 0, pr >= 0, 0);
+        fprintf(f, "%" PRId64 "\t%s\t%zu\t%zu\t%zu\t%zu\n", pr >= 0 ? d->frame_id[fr] : -1,
+                crack_mode_name(i ? d->mode[i - 1] : 0), cum[1] + cum[2] + cum[3], cum[1], cum[2],
+                cum[3]);
+    }
+    return tsv_close(&t, err, errlen);
+}
+
+static int write_perm(const crack_data *d, const crack_summary *r, const char *dir, char *err,
+                      size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "perm.tsv", err, errlen) != 0)
+        return -1;
+    FILE *f = t.f;
+    fprintf(f, "frame\tevent\tload_factor\tload_rel\taxial_strain\tkyy\tkxx\tkyy_rel\tkxx_rel\t"
+               "post_peak\n");
+    int64_t peak_event = r->peak >= 0 ? d->event[r->peak] : 0;
+    for (size_t k = 0; k < d->nf && d->has_perm; k++) {
+        long p = d->frame_perm[k];
+        if (p < 0)
+            continue;
+        fprintf(f, "%" PRId64 "\t%" PRId64 "\t", d->frame_id[k], d->frame_event[k]);
+        cell(f, d->frame_load[k], 1, 0);
+        cell(f, d->frame_load[k] / r->peak_load_factor, r->peak_load_factor > 0, 0);
+        cell(f, d->frame_strain[k], 1, 0);
+        cell(f, d->kyy[p], 1, 0);
+        cell(f, d->kxx[p], 1, 0);
+        cell(f, d->kyy_rel[p], 1, 0);
+        cell(f, d->kxx_rel[p], 1, 0);
+        fprintf(f, "%d\n", r->peak >= 0 && d->frame_event[k] > peak_event);
+    }
+    return tsv_close(&t, err, errlen);
+}
+
+static int write_counts(const crack_data *d, const crack_summary *r, const char *dir,
+                        size_t nbin, double lo, char *err, size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "counts.tsv", err, errlen) != 0)
+        return -1;
+    FILE *f = t.f;
+    fprintf(f, "bin\tstrain_lo\tstrain_hi\tstrain_mid\ttensile\tshear\tgrain\ttotal\tcumulative\n");
+    size_t *c = xcalloc(nbin * 4 + 4, sizeof *c);
+    double w = r->strain_bin;
+    for (size_t i = 0; i < d->ne; i++) {
+        long k = w > 0 ? (long)floor((d->axial_strain[i] - lo) / w) : 0;
+        k = k < 0 ? 0 : k >= (long)nbin ? (long)nbin - 1 : k;
+        c[4 * k + (size_t)d->mode[i]]++;
+    }
+    size_t cum = 0;
+    for (size_t k = 0; k < nbin && d->ne; k++) {
+        size_t tot = c[4 * k + 1] + c[4 * k + 2] + c[4 * k + 3];
+        cum += tot;
+        fprintf(f, "%zu\t%.9g\t%.9g\t%.9g\t%zu\t%zu\t%zu\t%zu\t%zu\n", k, lo + (double)k * w,
+                lo + (double)(k + 1) * w, lo + ((double)k + 0.5) * w, c[4 * k + 1], c[4 * k + 2],
+                c[4 * k + 3], tot, cum);
+    }
+    free(c);
+    return tsv_close(&t, err, errlen);
+}
+
+static int write_rose(const crack_data *d, const crack_options *o, const crack_summary *r,
+                      const char *dir, char *err, size_t errlen)
+{
+    size_t nbin = (size_t)lround(180.0 / o->angle_bin);
+    size_t n = d->ne;
+    size_t *all = xcalloc(nbin, sizeof *all), *sub[5], *itf = xcalloc(nbin, sizeof *itf);
+    double *a = xmalloc((n + d->b.n + 1) * sizeof *a);
+    crack_angle_histogram(d->angle, n, nbin, all);
+    /* by mode, then pre-peak and post-peak */
+    for (int s = 0; s < 5; s++) {
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++) {
+            int take = s < 3 ? d->mode[i] == s + 1
+                       : s == 3 ? (long)i <= r->peak
+                                : (long)i > r->peak;
+            if (take)
+                a[m++] = d->angle[i];
+        }
+        sub[s] = xcalloc(nbin, sizeof *sub[s]);
+        crack_angle_histogram(a, m, nbin, sub[s]);
+    }
+    size_t m = crack_interface_angles(d, a);
+    crack_angle_histogram(a, m, nbin, itf);
+    free(a);
+    tsv t;
+    int rc = tsv_open(&t, dir, "rose.tsv", err, errlen);
+    if (rc == 0) {
+        FILE *f = t.f;
+        fprintf(f, "bin\tangle_lo\tangle_hi\tangle_mid\tcracks\tcracks_err\tcracks_frac\t"
+                   "cracks_frac_err\ttensile\tshear\tgrain\tprepeak\tpostpeak\tinterfaces\t"
+                   "interfaces_err\tinterfaces_frac\tinterfaces_frac_err\n");
+        double w = 180.0 / (double)nbin, nc = (double)n, ni = (double)m;
+        for (size_t k = 0; k < nbin; k++) {
+            fprintf(f, "%zu\t%.9g\t%.9g\t%.9g\t%zu\t", k, k * w, (k + 1) * w, (k + 0.5) * w, all[k]);
+            cell(f, sqrt((double)all[k]), 1, 0);
+            cell(f, all[k] / nc, n > 0, 0);
+            cell(f, sqrt((double)all[k]) / nc, n > 0, 0);
+            fprintf(f, "%zu\t%zu\t%zu\t%zu\t%zu\t%zu\t", sub[0][k], sub[1][k], sub[2][k],
+                    sub[3][k], sub[4][k], itf[k]);
+            cell(f, sqrt((double)itf[k]), 1, 0);
+            cell(f, itf[k] / ni, m > 0, 0);
+            cell(f, sqrt((double)itf[k]) / ni, m > 0, 1);
+        }
+        rc = tsv_close(&t, err, errlen);
+    }
+    for (int s = 0; s < 5; s++)
+        free(sub[s]);
+    free(all);
+    free(itf);
+    return rc;
+}
+
+static void fabric_row(FILE *f, const char *name, const crack_fabric *fb)
+{
+    fprintf(f, "%s\t%zu\t", name, fb->n);
+    int ok = fb->n > 0;
+    cell(f, fb->nxx, ok, 0);
+    cell(f, fb->nyy, ok, 0);
+    cell(f, fb->nxy, ok, 0);
+    cell(f, fb->lambda_max, ok, 0);
+    cell(f, fb->lambda_min, ok, 0);
+    cell(f, fb->anisotropy, ok, 0);
+    cell(f, fb->eigen_ratio, fb->eigen_ratio > 0, 0);
+    cell(f, fb->dominant, ok, 1);
+}
+
+static int write_fabric(const crack_data *d, const crack_summary *r, const char *dir, char *err,
+                        size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "fabric.tsv", err, errlen) != 0)
+        return -1;
+    FILE *f = t.f;
+    fprintf(f, "set\tn\tn_xx\tn_yy\tn_xy\tlambda_max\tlambda_min\tanisotropy\teigen_ratio\t"
+               "dominant_angle\n");
+    fabric_row(f, "cracks", &r->crack_fab);
+    double *a = xmalloc((d->ne + 1) * sizeof *a);
+    const char *names[] = {"tensile", "shear", "grain", "prepeak", "postpeak"};
+    for (int s = 0; s < 5; s++) {
+        size_t m = 0;
+        for (size_t i = 0; i < d->ne; i++) {
+            int take = s < 3 ? d->mode[i] == s + 1
+                       : s == 3 ? (long)i <= r->peak
+                                : (long)i > r->peak;
+            if (take)
+                a[m++] = d->angle[i];
+        }
+        crack_fabric fb;
+        crack_fabric_of(a, m, &fb);
+        fabric_row(f, names[s], &fb);
+    }
+    free(a);
+    fabric_row(f, "interfaces", &r->interface_fab);
+    return tsv_close(&t, err, errlen);
+}
+
+static int write_density(const crack_data *d, const crack_options *o, const crack_summary *r,
+                         const char *dir, char *err, size_t errlen)
+{
+    int nx = o->grid_nx;
+    int ny = (int)lround(nx * d->g.box_height / d->g.box_width);
+    if (ny < 1)
+        ny = 1;
+    size_t nc = (size_t)nx * (size_t)ny;
+    size_t *all = xcalloc(nc, sizeof *all), *post = xcalloc(nc, sizeof *post);
+    for (size_t i = 0; i < d->ne; i++) {
+        long ix = (long)floor(d->x[i] / d->g.box_width * nx);
+        long iy = (long)floor(d->y[i] / d->g.box_height * ny);
+        ix = ix < 0 ? 0 : ix >= nx ? nx - 1 : ix;
+        iy = iy < 0 ? 0 : iy >= ny ? ny - 1 : iy;
+        all[iy * nx + ix]++;
+        post[iy * nx + ix] += (long)i > r->peak;
+    }
+    tsv t;
+    int rc = tsv_open(&t, dir, "density.tsv", err, errlen);
+    if (rc == 0) {
+        double dx = d->g.box_width / nx, dy = d->g.box_height / ny;
+        fprintf(t.f, "ix\tiy\tx_lo\tx_hi\ty_lo\ty_hi\tx\ty\tcracks\tpostpeak\tdensity\n");
+        for (int iy = 0; iy < ny; iy++)
+            for (int ix = 0; ix < nx; ix++) {
+                size_t k = (size_t)iy * (size_t)nx + (size_t)ix;
+                fprintf(t.f, "%d\t%d\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%zu\t%zu\t%.9g\n", ix,
+                        iy, ix * dx, (ix + 1) * dx, iy * dy, (iy + 1) * dy, (ix + 0.5) * dx,
+                        (iy + 0.5) * dy, all[k], post[k], all[k] / (dx * dy));
+            }
+        rc = tsv_close(&t, err, errlen);
+    }
+    free(all);
+    free(post);
+    return rc;
+}
+
+/* The band's centre line and edges, clipped to the box. */
+static int clip_line(double bw, double bh, double phi, double off, double p[2][2])
+{
+    double ux = cos(phi * DEG), uy = sin(phi * DEG), nx = -uy, ny = ux;
+    double cx = off * nx, cy = off * ny; /* a point on the line */
+    double t0 = -INFINITY, t1 = INFINITY;
+    double o[2] = {cx, cy}, u[2] = {ux, uy}, hi[2] = {bw, bh};
+    for (int k = 0; k < 2; k++) {
+        if (fabs(u[k]) < 1e-15) {
+            if (o[k] < 0 || o[k] > hi[k])
+                return -1;
+            continue;
+        }
+        double a = (0 - o[k]) / u[k], b = (hi[k] - o[k]) / u[k];
+        if (a > b) {
+            double s = a;
+            a = b;
+            b = s;
+        }
+        t0 = a > t0 ? a : t0;
+        t1 = b < t1 ? b : t1;
+    }
+    if (t0 > t1)
+        return -1;
+    p[0][0] = cx + t0 * ux;
+    p[0][1] = cy + t0 * uy;
+    p[1][0] = cx + t1 * ux;
+    p[1][1] = cy + t1 * uy;
+    return 0;
+}
+
+static int write_band(const crack_data *d, const crack_summary *r, const char *dir, char *err,
+                      size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "band.tsv", err, errlen) != 0)
+        return -1;
+    fprintf(t.f, "line\tx0\ty0\tdx\tdy\n");
+    const char *names[] = {"centre", "edge_low", "edge_high"};
+    for (int k = 0; k < 3 && r->band_ok; k++) {
+        double off = r->band.offset + (k == 0 ? 0 : k == 1 ? -0.5 : 0.5) * r->band_width, p[2][2];
+        if (clip_line(d->g.box_width, d->g.box_height, r->band.direction, off, p) != 0)
+            continue;
+        fprintf(t.f, "%s\t%.9g\t%.9g\t%.9g\t%.9g\n", names[k], p[0][0], p[0][1],
+                p[1][0] - p[0][0], p[1][1] - p[0][1]);
+    }
+    return tsv_close(&t, err, errlen);
+}
+
+/* Event number (and mode) that broke each bond: its own failure, or the
+ * fracture of one of its grains (mode 3), whichever came first; 0 intact. */
+static void bond_failures(const crack_data *d, int64_t *ev, int *mode)
+{
+    for (size_t k = 0; k < d->b.n; k++) {
+        ev[k] = 0;
+        mode[k] = 0;
+    }
+    int64_t *grain_ev = xcalloc(d->g.n ? d->g.n : 1, sizeof *grain_ev);
+    for (size_t i = 0; i < d->ne; i++) {
+        if (d->mode[i] == CRACK_GRAIN) {
+            if (!grain_ev[d->element[i]])
+                grain_ev[d->element[i]] = d->event[i];
+        } else if (!ev[d->element[i]] || mode[d->element[i]] == CRACK_SHEAR) {
+            /* a shear-failed bond may later fail in tension: keep the first
+             * event, but report the final mode */
+            if (!ev[d->element[i]])
+                ev[d->element[i]] = d->event[i];
+            mode[d->element[i]] = d->mode[i];
+        }
+    }
+    for (size_t k = 0; k < d->b.n; k++) {
+        int64_t ga = grain_ev[d->b.a[k]], gb = d->b.b[k] >= 0 ? grain_ev[d->b.b[k]] : 0;
+        int64_t g = ga && gb ? (ga < gb ? ga : gb) : ga ? ga : gb;
+        if (g && (!ev[k] || g < ev[k])) {
+            ev[k] = g;
+            mode[k] = CRACK_GRAIN;
+        }
+    }
+    free(grain_ev);
+}
+
+static int write_bonds(const crack_data *d, const char *dir, char *err, size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "bonds.tsv", err, errlen) != 0)
+        return -1;
+    int64_t *ev = xcalloc(d->b.n + 1, sizeof *ev);
+    int *mode = xcalloc(d->b.n + 1, sizeof *mode);
+    bond_failures(d, ev, mode);
+    fprintf(t.f, "id\ta\tb\tkind\tx0\ty0\tdx\tdy\twidth\tlength\tgap\tinterface_angle\t"
+                 "failed_event\tfailed_mode\n");
+    for (size_t k = 0; k < d->b.n; k++) {
+        size_t a = (size_t)d->b.a[k];
+        double px, py;
+        bond_far_point(d, k, &px, &py);
+        double dx = px - d->g.x[a], dy = py - d->g.y[a];
+        fprintf(t.f, "%zu\t%" PRId64 "\t%" PRId64 "\t%s\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t"
+                     "%.9g\t%" PRId64 "\t%s\n",
+                k, d->b.a[k], d->b.b[k], d->b.b[k] >= 0 ? "grain" : "wall", d->g.x[a], d->g.y[a],
+                dx, dy, d->b.width[k], d->b.length[k], d->b.gap[k],
+                wrap180(atan2(dy, dx) / DEG + 90), ev[k], crack_mode_name(mode[k]));
+    }
+    free(ev);
+    free(mode);
+    return tsv_close(&t, err, errlen);
+}
+
+static int write_pore_tables(const crack_data *d, const char *dir, char *err, size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "pores.tsv", err, errlen) != 0)
+        return -1;
+    fprintf(t.f, "id\tx\ty\tarea\n");
+    for (size_t k = 0; k < d->npore; k++)
+        fprintf(t.f, "%zu\t%.9g\t%.9g\t%.9g\n", k, d->pore_x[k], d->pore_y[k], d->pore_area[k]);
+    if (tsv_close(&t, err, errlen) != 0 || tsv_open(&t, dir, "conduits.tsv", err, errlen) != 0)
+        return -1;
+    fprintf(t.f, "id\tbond\tpore_a\tpore_b\tkind\tx0\ty0\tdx\tdy\tradius\tlength\tconductance\n");
+    for (size_t k = 0; k < d->ncond; k++) {
+        size_t a = (size_t)d->cond_a[k];
+        int64_t b = d->cond_b[k];
+        double px, py;
+        if (b >= 0) {
+            px = d->pore_x[b];
+            py = d->pore_y[b];
+        } else {
+            wall_point(d, b, d->pore_x[a], d->pore_y[a], &px, &py);
+        }
+        double r = d->cond_radius[k], l = d->cond_length[k];
+        fprintf(t.f, "%zu\t%" PRId64 "\t%zu\t%" PRId64 "\t%s\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t"
+                     "%.9g\n",
+                k, d->cond_bond[k], a, b, b >= 0 ? "internal" : "boundary", d->pore_x[a],
+                d->pore_y[a], px - d->pore_x[a], py - d->pore_y[a], r, l,
+                r * r * r * r / l /* Eq. 4: Q ~ r^4 / l dP */);
+    }
+    return tsv_close(&t, err, errlen);
+}
+
+static int write_specimen(const crack_data *d, const crack_summary *r, const char *dir,
+                          const int64_t *at, char *const *tokens, size_t nat, char *err,
+                          size_t errlen)
+{
+    tsv idx;
+    if (tsv_open(&idx, dir, "specimen_index.tsv", err, errlen) != 0)
+        return -1;
+    fprintf(idx.f, "name\tevent\tframe\tload_rel\taxial_strain\tcracks\tgrains_file\tcracks_file\n");
+    for (size_t s = 0; s < nat; s++) {
+        int64_t e = at[s];
+        long row = e ? event_row(d, e) : -1;
+        long fr = frame_for_event(d, e, 0);
+        if (fr >= 0 && !d->has_disp)
+            fr = -1;
+        char gname[64], cname[64];
+        snprintf(gname, sizeof gname, "grains_at_%" PRId64 ".tsv", e);
+        snprintf(cname, sizeof cname, "cracks_at_%" PRId64 ".tsv", e);
+        fprintf(idx.f, "%s\t%" PRId64 "\t%" PRId64 "\t", tokens[s], e,
+                fr >= 0 ? d->frame_id[fr] : -1);
+        cell(idx.f, row >= 0 ? d->load_factor[row] / r->peak_load_factor : 0,
+             row < 0 || r->peak_load_factor > 0, 0);
+        cell(idx.f, row >= 0 ? d->axial_strain[row] : 0, 1, 0);
+        fprintf(idx.f, "%ld\t%s\t%s\n", row + 1, gname, cname);
+        /* grains: broken when fractured at or before e */
+        tsv t;
+        if (tsv_open(&t, dir, gname, err, errlen) != 0)
+            goto fail;
+        char *broken = xcalloc(d->g.n + 1, 1);
+        for (long i = 0; i <= row; i++)
+            if (d->mode[i] == CRACK_GRAIN)
+                broken[d->element[i]] = 1;
+        fprintf(t.f, "id\tx\ty\tr\tux\tuy\trot\tbroken\n");
+        for (size_t k = 0; k < d->g.n; k++) {
+            size_t c = fr >= 0 ? (size_t)fr * d->g.n + k : 0;
+            fprintf(t.f, "%zu\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%d\n", k, d->g.x[k], d->g.y[k],
+                    d->g.r[k], fr >= 0 ? d->ux[c] : 0, fr >= 0 ? d->uy[c] : 0,
+                    fr >= 0 ? d->rot[c] : 0, broken[k]);
+        }
+        free(broken);
+        if (tsv_close(&t, err, errlen) != 0 || tsv_open(&t, dir, cname, err, errlen) != 0)
+            goto fail;
+        /* cracks up to e: a segment along the crack plane, as long as the
+         * bond width (bond cracks) or the grain diameter (grain fracture) */
+        fprintf(t.f, "event\tmode\tmode_name\telement\tx\ty\tangle\tlength\tx0\ty0\tdx\tdy\t"
+                     "post_peak\n");
+        for (long i = 0; i <= row; i++) {
+            double len = d->mode[i] == CRACK_GRAIN ? 2 * d->g.r[d->element[i]]
+                                                   : d->b.width[d->element[i]];
+            double ux = cos(d->angle[i] * DEG) * len, uy = sin(d->angle[i] * DEG) * len;
+            fprintf(t.f, "%" PRId64 "\t%d\t%s\t%" PRId64 "\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t"
+                         "%.9g\t%.9g\t%d\n",
+                    d->event[i], d->mode[i], crack_mode_name(d->mode[i]), d->element[i], d->x[i],
+                    d->y[i], d->angle[i], len, d->x[i] - 0.5 * ux, d->y[i] - 0.5 * uy, ux, uy,
+                    i > r->peak);
+        }
+        if (tsv_close(&t, err, errlen) != 0)
+            goto fail;
+    }
+    return tsv_close(&idx, err, errlen);
+fail:
+    fclose(idx.f);
+    return -1;
+}
+
+static int write_summary(const crack_summary *r, const char *dir, char *err, size_t errlen)
+{
+    tsv t;
+    if (tsv_open(&t, dir, "summary.tsv", err, errlen) != 0)
+        return -1;
+    fprintf(t.f, "key\tvalue\n");
+    summary_emit(r, t.f);
+    return tsv_close(&t, err, errlen);
+}
+
+int crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
+                       const char *dir, const int64_t *at, char *const *tokens, size_t nat,
+                       char *err, size_t errlen)
+{
+    /* check sizes before writing anything */
+    double lo = 0, hi = 0;
+    for (size_t i = 0; i < d->ne; i++) {
+        lo = d->axial_strain[i] < lo ? d->axial_strain[i] : lo;
+        hi = d->axial_strain[i] > hi ? d->axial_strain[i] : hi;
+    }
+    double nb = r->strain_bin > 0 ? ceil((hi - lo) / r->strain_bin) : 1;
+    if (nb < 1)
+        nb = 1;
+    if (nb > MAX_STRAIN_BINS) {
+        snprintf(err, errlen, "--strain-bin %g gives %.0f intervals over the strain range %g "
+                 "(at most %d)", r->strain_bin, nb, hi - lo, MAX_STRAIN_BINS);
+        return -1;
+    }
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        snprintf(err, errlen, "cannot create folder %s: %s", dir, strerror(errno));
+        return -1;
+    }
+    if (write_curve(d, r, dir, err, errlen) != 0 || write_perm(d, r, dir, err, errlen) != 0 ||
+        write_counts(d, r, dir, (size_t)nb, lo, err, errlen) != 0 ||
+        write_rose(d, o, r, dir, err, errlen) != 0 || write_fabric(d, r, dir, err, errlen) != 0 ||
+        write_density(d, o, r, dir, err, errlen) != 0 || write_band(d, r, dir, err, errlen) != 0 ||
+        write_bonds(d, dir, err, errlen) != 0 || write_pore_tables(d, dir, err, errlen) != 0 ||
+        write_specimen(d, r, dir, at, tokens, nat, err, errlen) != 0 ||
+        write_summary(r, dir, err, errlen) != 0)
+        return -1;
+    return 0;
+}

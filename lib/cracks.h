@@ -1,0 +1,157 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Microcrack statistics of the paper's section 5 (Figs. 9-16) computed from
+ * the events, frames and permeability records of a stream: the load,
+ * strain and permeability curve, crack counts per axial-strain interval by
+ * mode, orientation histograms of crack planes against all bond
+ * interfaces with fabric-tensor anisotropy, damage onset, a crack-density
+ * map with a shear-band search, and the tables the figure scripts and the
+ * specimen plots read.  Definitions: docs/MODEL-cracks.md. */
+#ifndef DEM_CRACKS_H
+#define DEM_CRACKS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "model.h"
+#include "stream.h"
+
+enum { CRACK_TENSILE = 1, CRACK_SHEAR = 2, CRACK_GRAIN = 3 };
+enum { CRACK_AXIS_AUTO = 0, CRACK_AXIS_Y = 1, CRACK_AXIS_X = 2 };
+enum { CRACK_BAND_POST = 0, CRACK_BAND_ALL = 1 };
+
+/* Name of a failure mode ("tensile", "shear", "grain"; "none" otherwise). */
+const char *crack_mode_name(int mode);
+
+typedef struct {
+    double strain_bin;    /* axial-strain interval width; <= 0: range / 20 */
+    double angle_bin;     /* orientation bin width, degrees; must divide 180 */
+    double nonlinear_tol; /* secant stiffness drop that marks nonlinearity */
+    int grid_nx;          /* density-map cells across the width */
+    double band_width;    /* shear-band search width, mm; <= 0: 4 mean grain diameters */
+    double band_step;     /* orientation step of the band search, degrees */
+    int band_from;        /* CRACK_BAND_POST or CRACK_BAND_ALL */
+    int load_axis;        /* CRACK_AXIS_* */
+} crack_options;
+
+void crack_options_default(crack_options *o);
+
+/* Everything crack-stats reads from a stream, checked. */
+typedef struct {
+    grain_set g;
+    bond_set b;
+    /* events (one row per failure) */
+    size_t ne;
+    int64_t *event, *element;
+    int *mode;
+    double *load_factor, *axial_stress, *lateral_stress;
+    double *axial_strain, *lateral_strain, *volumetric_strain;
+    double *x, *y, *angle;
+    const dem_section *events_sec;
+    /* frames (nf = 0 when absent) */
+    size_t nf;
+    int64_t *frame_id, *frame_event;
+    double *frame_load, *frame_strain;
+    /* displacements per frame: disp[frame row][grain] (NULL when absent) */
+    double *ux, *uy, *rot; /* nf * g.n, row-major, zero where not given */
+    int has_disp;
+    /* permeability per frame row (has_perm = 0 when absent); frame_perm[k]
+     * is the permeability row of frame row k, or -1 */
+    int has_perm;
+    long *frame_perm;
+    size_t np;
+    int64_t *perm_frame;
+    double *kyy, *kxx, *kyy_rel, *kxx_rel;
+    /* pore network (npore = 0 when absent) */
+    size_t npore, ncond;
+    double *pore_x, *pore_y, *pore_area;
+    int64_t *cond_bond, *cond_a, *cond_b;
+    double *cond_radius, *cond_length;
+} crack_data;
+
+/* Read and check; 0, or -1 with "file:line: what" in err. */
+int crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t errlen);
+void crack_data_free(crack_data *d);
+
+/* Fabric tensor N = mean(n n^T) of unit vectors n = (cos a, sin a) of
+ * plane angles a (degrees), its eigenvalues and the dominant direction. */
+typedef struct {
+    size_t n;
+    double nxx, nyy, nxy;
+    double lambda_max, lambda_min;
+    double anisotropy;   /* lambda_max - lambda_min (trace 1): 0 isotropic, 1 parallel */
+    double eigen_ratio;  /* lambda_max / lambda_min; < 0 when lambda_min is numerically 0 */
+    double dominant;     /* eigenvector of lambda_max, degrees in [0, 180) */
+} crack_fabric;
+
+void crack_fabric_of(const double *angle_deg, size_t n, crack_fabric *f);
+
+/* Interface-plane angles (degrees, [0, 180)) of the grain-grain bonds
+ * (the plane normal to the centre-to-centre axis); angle must hold b.n
+ * values.  Returns their number.  Wall bonds are left out. */
+size_t crack_interface_angles(const crack_data *d, double *angle);
+
+/* Histogram of angles in [0, 180) into nbin = 180 / bin bins. */
+void crack_angle_histogram(const double *angle_deg, size_t n, size_t nbin, size_t *count);
+
+/* Gini coefficient of non-negative values (0: equal, -> 1: concentrated);
+ * < 0 when the sum is 0. */
+double crack_gini(const double *v, size_t n);
+
+/* Shear-band search: the strip of the given width (mm) that contains the
+ * most points, over line directions 0..180 degrees in steps of step_deg
+ * (Hough-type), refined by the principal axis of the points in the strip. */
+typedef struct {
+    size_t n_used;      /* points searched */
+    size_t n_in;        /* points in the best strip */
+    double direction;   /* strip direction, degrees ccw from +x, [0, 180) */
+    double offset;      /* strip centre line: -sin(d) x + cos(d) y = offset (mm) */
+    double fraction;    /* n_in / n_used */
+    double area_fraction; /* area of strip within the box / box area */
+    double localization;  /* (fraction - area_fraction) / (1 - area_fraction) */
+} crack_band;
+
+/* 0, or -1 when fewer than 2 points. */
+int crack_band_search(const double *x, const double *y, size_t n, double box_w, double box_h,
+                      double width, double step_deg, crack_band *band);
+
+/* Acute angle (degrees, [0, 90]) between two directions given in degrees. */
+double crack_acute_angle(double a_deg, double b_deg);
+
+/* The scalar results (the --stats keys and summary.tsv). */
+typedef struct {
+    size_t cracks, tensile, shear, grain;
+    long peak;               /* event row of the peak load, -1 without events */
+    int64_t peak_event;      /* its event number (0 without events) */
+    double peak_load_factor;
+    double onset_first_crack;   /* load at event 1 / peak; < 0 undefined */
+    double onset_nonlinear;     /* < 0 undefined */
+    long onset_nonlinear_event; /* event number, -1 undefined */
+    crack_fabric crack_fab, interface_fab;
+    size_t interfaces;
+    int load_axis;              /* CRACK_AXIS_Y or CRACK_AXIS_X (resolved) */
+    double band_width;          /* resolved, mm */
+    int band_ok;
+    crack_band band;
+    double band_angle;          /* acute angle band - load axis, degrees */
+    double density_gini;        /* < 0 undefined */
+    double strain_bin;          /* resolved */
+    double box_width, box_height; /* mm, for the figure scripts */
+} crack_summary;
+
+void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r);
+
+/* Print the --stats lines (without "seconds"). */
+void crack_print_stats(const crack_summary *r);
+
+/* Resolve a --specimen-at list ("12,peak,last,pre:0.75,post:0.8") to event
+ * numbers (0 = undeformed).  Returns the count, or -1 with a message. */
+int crack_parse_events(const crack_data *d, const crack_summary *r, const char *list,
+                       int64_t **events, char ***tokens, char *err, size_t errlen);
+
+/* Write every table into dir (created if missing); specimen tables for the
+ * given events.  0, or -1 with a message. */
+int crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
+                       const char *dir, const int64_t *at, char *const *tokens, size_t nat,
+                       char *err, size_t errlen);
+
+#endif

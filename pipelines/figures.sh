@@ -1,0 +1,177 @@
+#!/bin/bash
+# SPDX-License-Identifier: GPL-2.0-or-later
+# Draw the paper's figures (Figs. 7-13, 15, 16) from crack-stats tables with
+# the gnuplot scripts in pipelines/figures/, as OUT.png and OUT.pdf (or
+# OUT.svg when gnuplot has no pdfcairo), and average several seeds' tables
+# into mean / standard-deviation tables for the ensemble figures.
+#
+#   figures.sh all STATS_DIR OUT_DIR          Figs. 7-12 of one run (crack-stats
+#                                             --out STATS_DIR --specimen-at 0,pre:0.75,peak,last)
+#   figures.sh fig09 OUT DIR [DIR ...]        load, k/k0, crack counts; several DIRs:
+#                                             mean and spread over seeds
+#   figures.sh fig13 OUT LABEL=DIR[,DIR...] ...   k/k0 against axial strain per case
+#   figures.sh fig15 OUT LABEL=DIR[,DIR...] ...   k reduction against load / peak (pre-peak)
+#   figures.sh fig16 OUT LABEL=DIR LABEL=DIR      crack roses of two runs
+#   figures.sh mean XCOL NBIN PREPEAK OUT_CURVE OUT_COUNTS CURVE.tsv ...
+#                                             the averaging step alone
+# Environment: GNUPLOT (default gnuplot), FIG_VECTOR (pdf or svg; default pdf
+# when available).
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+G="$HERE/figures"
+GNUPLOT=${GNUPLOT:-gnuplot}
+me=figures.sh
+die() { echo "$me: $*" >&2; exit 1; }
+usage() { echo "usage:" >&2; sed -n '/^#   figures.sh/,/^# Environment/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+
+vector_ext() {
+    if [ -n "${FIG_VECTOR:-}" ]; then echo "$FIG_VECTOR"; return; fi
+    if "$GNUPLOT" -e 'print GPVAL_TERMINALS' 2>&1 | grep -qw pdfcairo; then echo pdf; else echo svg; fi
+}
+
+# plot SCRIPT OUT ARGS...: OUT.png and OUT.<vector>
+plot() {
+    local script=$1 out=$2; shift 2
+    local ext; ext=$(vector_ext)
+    for f in "$out.png" "$out.$ext"; do
+        "$GNUPLOT" -c "$G/$script" "$f" "$@" || die "gnuplot $script failed for $f"
+        [ -s "$f" ] || die "gnuplot $script wrote no $f"
+    done
+}
+
+need() { for f in "$@"; do [ -s "$f" ] || die "missing table $f (run crack-stats --out first)"; done; }
+
+# Averaging over seeds.  Each curve.tsv (one row per event) is binned on a
+# common grid of XCOL (0 .. largest value over all runs, NBIN bins): a run's
+# value in a bin is the mean of its rows there, carried forward into empty
+# bins up to the run's last row; the table holds the mean and the sample
+# standard deviation over the runs that reach the bin.  Crack counts per bin
+# and mode are counted from the same rows (Fig. 9b).  PREPEAK=1 keeps only
+# the rows up to each run's first load_rel = 1 (the peak).
+mean_tables() {
+    local xcol=$1 nbin=$2 prepeak=$3 out_curve=$4 out_counts=$5; shift 5
+    [ $# -ge 1 ] || die "mean: no curve tables"
+    need "$@"
+    awk -F'\t' -v OFS='\t' -v xcol="$xcol" -v nbin="$nbin" -v prepeak="$prepeak" \
+        -v out_curve="$out_curve" -v out_counts="$out_counts" '
+    FNR == 1 {
+        run++; done = 0
+        for (i = 1; i <= NF; i++) h[$i] = i
+        if (!(xcol in h)) { print "figures.sh: " FILENAME ": no column " xcol > "/dev/stderr"; exit 1 }
+        next
+    }
+    done { next }
+    {
+        n[run]++; k = n[run]
+        x[run, k] = $h[xcol] + 0
+        v[run, k, 1] = $h["load_rel"]; v[run, k, 2] = $h["kyy_rel"]; v[run, k, 3] = $h["kxx_rel"]
+        m[run, k] = $h["mode"]
+        if (x[run, k] > xmax) xmax = x[run, k]
+        if (prepeak && $h["load_rel"] + 0 >= 1) done = 1
+    }
+    END {
+        if (!(xmax > 0)) { print "figures.sh: the largest " xcol " is not > 0" > "/dev/stderr"; exit 1 }
+        w = xmax / nbin
+        print "x", "n", "load_rel", "load_rel_sd", "kyy_rel", "kyy_rel_sd", "kxx_rel", "kxx_rel_sd" > out_curve
+        print "x_lo", "x_hi", "x", "n", "tensile", "tensile_sd", "shear", "shear_sd", "grain", "grain_sd", "total", "total_sd" > out_counts
+        for (r = 1; r <= run; r++) {
+            last[r] = -1
+            for (k = 1; k <= n[r]; k++) {
+                b = int(x[r, k] / w); if (b >= nbin) b = nbin - 1; if (b < 0) b = 0
+                if (b > last[r]) last[r] = b
+                for (j = 1; j <= 3; j++) if (v[r, k, j] != "") { s[r, b, j] += v[r, k, j]; c[r, b, j]++ }
+                if (m[r, k] != "none") cnt[r, b, m[r, k]]++
+            }
+        }
+        for (b = 0; b < nbin; b++) {
+            line = sprintf("%.9g", (b + 0.5) * w); nr = 0
+            for (j = 1; j <= 3; j++) { sum[j] = 0; sq[j] = 0; nn[j] = 0 }
+            for (r = 1; r <= run; r++) {
+                if (b > last[r]) continue
+                nr++
+                for (j = 1; j <= 3; j++) {
+                    if (c[r, b, j] > 0) cur[r, j] = s[r, b, j] / c[r, b, j]
+                    if ((r, j) in cur) { sum[j] += cur[r, j]; sq[j] += cur[r, j]^2; nn[j]++ }
+                }
+            }
+            line = line OFS nr
+            for (j = 1; j <= 3; j++) {
+                if (nn[j] == 0) { line = line OFS "" OFS ""; continue }
+                mu = sum[j] / nn[j]; var = nn[j] > 1 ? (sq[j] - nn[j] * mu^2) / (nn[j] - 1) : 0
+                line = line OFS sprintf("%.9g", mu) OFS sprintf("%.9g", var > 0 ? sqrt(var) : 0)
+            }
+            if (nr > 0) print line > out_curve
+            split("tensile shear grain", modes, " ")
+            cl = sprintf("%.9g\t%.9g\t%.9g\t%d", b * w, (b + 1) * w, (b + 0.5) * w, run)
+            for (t = 1; t <= 4; t++) {
+                cs = 0; cq = 0
+                for (r = 1; r <= run; r++) {
+                    val = t < 4 ? cnt[r, b, modes[t]] + 0 : cnt[r, b, "tensile"] + cnt[r, b, "shear"] + cnt[r, b, "grain"]
+                    cs += val; cq += val^2
+                }
+                mu = cs / run; var = run > 1 ? (cq - run * mu^2) / (run - 1) : 0
+                cl = cl OFS sprintf("%.9g", mu) OFS sprintf("%.9g", var > 0 ? sqrt(var) : 0)
+            }
+            print cl > out_counts
+        }
+    }' "$@"
+}
+
+# label=dir1,dir2 -> the curve tables of the dirs
+curves_of() { local IFS=,; for d in $1; do printf '%s/curve.tsv\n' "$d"; done; }
+
+cmd=${1:-}; [ -n "$cmd" ] || usage; shift
+case $cmd in
+all)
+    [ $# -eq 2 ] || usage
+    S=$1 O=$2; mkdir -p "$O"
+    need "$S/summary.tsv" "$S/curve.tsv" "$S/bonds.tsv" "$S/specimen_index.tsv" "$S/rose.tsv"
+    for tok in 0 pre:0.75 peak last; do
+        awk -F'\t' -v t="$tok" '$1==t{f=1} END{exit !f}' "$S/specimen_index.tsv" ||
+            die "$S/specimen_index.tsv has no '$tok' (run crack-stats --specimen-at 0,pre:0.75,peak,last)"
+    done
+    plot fig07.gp "$O/fig07" "$S" 0
+    plot fig08.gp "$O/fig08" "$S"
+    mean_tables axial_strain 50 0 "$O/fig09_curve.tsv" "$O/fig09_counts.tsv" "$S/curve.tsv"
+    plot fig09.gp "$O/fig09" "$O/fig09_curve.tsv" "$O/fig09_counts.tsv" "$S/curve.tsv"
+    plot fig10.gp "$O/fig10" "$S" pre:0.75 peak last
+    plot fig11.gp "$O/fig11" "$S" last
+    plot fig12.gp "$O/fig12" "$S/rose.tsv"
+    ;;
+fig09)
+    [ $# -ge 2 ] || usage
+    out=$1; shift
+    curves=(); for d in "$@"; do curves+=("$d/curve.tsv"); done
+    mean_tables axial_strain 50 0 "${out}_curve.tsv" "${out}_counts.tsv" "${curves[@]}"
+    plot fig09.gp "$out" "${out}_curve.tsv" "${out}_counts.tsv" "${curves[@]}"
+    ;;
+fig13 | fig15)
+    [ $# -ge 2 ] || usage
+    out=$1; shift
+    args=(); i=0
+    for spec in "$@"; do
+        [[ $spec == *=* ]] || die "$cmd: '$spec' is not LABEL=DIR[,DIR...]"
+        label=${spec%=*} dirs=${spec##*=}; i=$((i + 1))
+        mapfile -t cs < <(curves_of "$dirs")
+        if [ "$cmd" = fig13 ]; then
+            mean_tables axial_strain 40 0 "${out}_$i.tsv" "${out}_${i}_counts.tsv" "${cs[@]}"
+        else
+            mean_tables load_rel 20 1 "${out}_$i.tsv" "${out}_${i}_counts.tsv" "${cs[@]}"
+        fi
+        args+=("$label" "${out}_$i.tsv")
+    done
+    plot "$cmd.gp" "$out" "${args[@]}"
+    ;;
+fig16)
+    [ $# -eq 3 ] || usage
+    out=$1 a=$2 b=$3
+    [[ $a == *=* && $b == *=* ]] || die "fig16: give LABEL=DIR LABEL=DIR"
+    need "${a#*=}/rose.tsv" "${b#*=}/rose.tsv"
+    plot fig16.gp "$out" "${a#*=}/rose.tsv" "${a%%=*}" "${b#*=}/rose.tsv" "${b%%=*}"
+    ;;
+mean)
+    [ $# -ge 6 ] || usage
+    mean_tables "$@"
+    ;;
+*) usage ;;
+esac

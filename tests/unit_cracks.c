@@ -1,0 +1,278 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Unit tests of the crack statistics (lib/cracks.c): fabric tensor and
+ * histograms on angle sets with known answers, the Gini coefficient, the
+ * orientation histogram of an isotropic random bond set (flat within its
+ * statistical error, chi-square), and the shear-band search on synthetic
+ * bands at 30 and 60 degrees to the vertical (found within 3 degrees). */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cracks.h"
+#include "unit.h"
+#include "util.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* Deterministic uniform numbers in [0, 1) (xorshift64*). */
+static uint64_t rng_state = 88172645463325252ULL;
+static double urand(void)
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return (double)((rng_state * 2685821657736338717ULL) >> 11) / 9007199254740992.0;
+}
+
+static void test_fabric(void)
+{
+    crack_fabric f;
+    double same[5] = {30, 30, 30, 30, 30};
+    crack_fabric_of(same, 5, &f);
+    CHECK(fabs(f.dominant - 30) < 1e-9, "parallel planes at 30: dominant %.12g", f.dominant);
+    CHECK(fabs(f.anisotropy - 1) < 1e-12, "parallel planes: anisotropy %.12g = 1", f.anisotropy);
+    CHECK(f.eigen_ratio < 0, "parallel planes: eigenvalue ratio undefined (%g)", f.eigen_ratio);
+    double even[18];
+    for (int k = 0; k < 18; k++)
+        even[k] = 10.0 * k + 5;
+    crack_fabric_of(even, 18, &f);
+    CHECK(fabs(f.anisotropy) < 1e-12, "evenly spread planes: anisotropy %.3g = 0", f.anisotropy);
+    CHECK(fabs(f.eigen_ratio - 1) < 1e-12, "evenly spread planes: eigenvalue ratio %.15g = 1",
+          f.eigen_ratio);
+    CHECK(fabs(f.lambda_max + f.lambda_min - 1) < 1e-14, "trace of N is 1");
+    /* two planes 0 and 90 three times as often as 0: N = diag(1/4, 3/4) */
+    double two[4] = {0, 90, 90, 90};
+    crack_fabric_of(two, 4, &f);
+    CHECK_REL(f.lambda_max, 0.75, 1e-12, "lambda_max of {0, 90, 90, 90}");
+    CHECK_REL(f.eigen_ratio, 3.0, 1e-12, "eigenvalue ratio of {0, 90, 90, 90}");
+    CHECK(fabs(f.dominant - 90) < 1e-9, "dominant of {0, 90, 90, 90}: %.12g", f.dominant);
+    /* wrap-around: 175 and 5 average to 0, not 90 */
+    double wrap[2] = {175, 5};
+    crack_fabric_of(wrap, 2, &f);
+    CHECK(crack_acute_angle(f.dominant, 0) < 1e-9, "dominant of {175, 5} is 0: %.12g",
+          f.dominant);
+    CHECK(fabs(crack_acute_angle(170, 10) - 20) < 1e-12, "acute angle 170/10 is 20");
+    CHECK(fabs(crack_acute_angle(30, 90) - 60) < 1e-12, "acute angle 30/90 is 60");
+}
+
+static void test_histogram(void)
+{
+    double a[7] = {0, 9.999, 10, 95, 179.999, 180 - 1e-12, 45};
+    size_t c[18];
+    crack_angle_histogram(a, 7, 18, c);
+    CHECK(c[0] == 3, "bin 0-10 holds 0, 9.999 and 180-1e-12 (= 0): %zu", c[0]);
+    CHECK(c[1] == 1 && c[9] == 1 && c[17] == 1 && c[4] == 1, "bins 1, 4, 9, 17 hold one each");
+    size_t tot = 0;
+    for (int k = 0; k < 18; k++)
+        tot += c[k];
+    CHECK(tot == 7, "histogram total %zu = 7", tot);
+}
+
+static void test_gini(void)
+{
+    double eq[10], one[10] = {0};
+    for (int k = 0; k < 10; k++)
+        eq[k] = 3;
+    one[4] = 7;
+    CHECK(fabs(crack_gini(eq, 10)) < 1e-12, "Gini of equal cells is 0");
+    CHECK_REL(crack_gini(one, 10), 0.9, 1e-12, "Gini of one occupied cell of 10 is (n-1)/n");
+    double z[3] = {0, 0, 0};
+    CHECK(crack_gini(z, 3) < 0, "Gini of empty cells is undefined");
+}
+
+/* Random sequential addition of non-overlapping grains, bonds between
+ * grains closer than a gap cutoff: an isotropic bond set. */
+static void random_specimen(crack_data *d, double bw, double bh, size_t ngrain, double gap_cut)
+{
+    memset(d, 0, sizeof *d);
+    grain_set_alloc(&d->g, ngrain);
+    d->g.box_width = bw;
+    d->g.box_height = bh;
+    size_t n = 0;
+    for (long tries = 0; n < ngrain && tries < 2000000; tries++) {
+        double r = 0.2 + 0.1 * urand();
+        double x = r + (bw - 2 * r) * urand(), y = r + (bh - 2 * r) * urand();
+        int ok = 1;
+        for (size_t k = 0; k < n && ok; k++) {
+            double dx = x - d->g.x[k], dy = y - d->g.y[k];
+            ok = dx * dx + dy * dy >= (r + d->g.r[k]) * (r + d->g.r[k]);
+        }
+        if (ok) {
+            d->g.x[n] = x;
+            d->g.y[n] = y;
+            d->g.r[n] = r;
+            n++;
+        }
+    }
+    d->g.n = n;
+    size_t m = 0, cap = 8 * n;
+    bond_set_alloc(&d->b, cap);
+    for (size_t a = 0; a < n; a++)
+        for (size_t b = a + 1; b < n && m < cap; b++) {
+            double dx = d->g.x[b] - d->g.x[a], dy = d->g.y[b] - d->g.y[a];
+            double gap = sqrt(dx * dx + dy * dy) - d->g.r[a] - d->g.r[b];
+            if (gap < gap_cut) {
+                d->b.a[m] = (int64_t)a;
+                d->b.b[m] = (int64_t)b;
+                d->b.width[m] = 0.1;
+                d->b.length[m] = gap > 0.01 ? gap : 0.01;
+                d->b.gap[m] = gap;
+                m++;
+            }
+        }
+    d->b.n = m;
+}
+
+/* chi-square of a histogram against a flat one; worst |n - mean| / sqrt(mean) */
+static double chi_square(const size_t *c, size_t nbin, size_t total, double *worst_sigma)
+{
+    double mean = (double)total / (double)nbin, chi = 0;
+    *worst_sigma = 0;
+    for (size_t k = 0; k < nbin; k++) {
+        double z = ((double)c[k] - mean) / sqrt(mean);
+        chi += z * z;
+        if (fabs(z) > *worst_sigma)
+            *worst_sigma = fabs(z);
+    }
+    return chi;
+}
+
+static void test_isotropic_interfaces(void)
+{
+    crack_data d;
+    random_specimen(&d, 20, 40, 2600, 0.08);
+    double *a = xmalloc((d.b.n + 1) * sizeof *a);
+    size_t ni = crack_interface_angles(&d, a);
+    size_t c[18];
+    crack_angle_histogram(a, ni, 18, c);
+    double worst, chi = chi_square(c, 18, ni, &worst);
+    CHECK(ni > 2500, "random specimen: %zu grains, %zu interfaces (> 2500)", d.g.n, ni);
+    /* 17 degrees of freedom: P(chi2 > 40.79) = 0.001 */
+    CHECK(chi < 40.79, "isotropic interfaces: chi-square %.2f < 40.79 (17 dof, p = 0.001)", chi);
+    CHECK(worst < 4, "isotropic interfaces: every 10-degree bin within 4 sigma (worst %.2f)",
+          worst);
+    crack_fabric f;
+    crack_fabric_of(a, ni, &f);
+    /* for n isotropic planes, the anisotropy 2|N - I/2| is ~ 1/sqrt(n) */
+    CHECK(f.anisotropy < 4 / sqrt((double)ni),
+          "isotropic interfaces: fabric anisotropy %.4f < 4/sqrt(n) = %.4f", f.anisotropy,
+          4 / sqrt((double)ni));
+    free(a);
+    crack_data_free(&d);
+
+    /* negative control: a square lattice has interfaces only at 0 and 90 */
+    memset(&d, 0, sizeof d);
+    size_t nx = 40, ny = 80;
+    grain_set_alloc(&d.g, nx * ny);
+    d.g.box_width = 20;
+    d.g.box_height = 40;
+    for (size_t j = 0; j < ny; j++)
+        for (size_t i = 0; i < nx; i++) {
+            d.g.x[j * nx + i] = 0.25 + 0.5 * (double)i;
+            d.g.y[j * nx + i] = 0.25 + 0.5 * (double)j;
+            d.g.r[j * nx + i] = 0.24;
+        }
+    bond_set_alloc(&d.b, 2 * nx * ny);
+    size_t m = 0;
+    for (size_t j = 0; j < ny; j++)
+        for (size_t i = 0; i < nx; i++) {
+            if (i + 1 < nx) {
+                d.b.a[m] = (int64_t)(j * nx + i);
+                d.b.b[m++] = (int64_t)(j * nx + i + 1);
+            }
+            if (j + 1 < ny) {
+                d.b.a[m] = (int64_t)(j * nx + i);
+                d.b.b[m++] = (int64_t)((j + 1) * nx + i);
+            }
+        }
+    d.b.n = m;
+    a = xmalloc((m + 1) * sizeof *a);
+    ni = crack_interface_angles(&d, a);
+    crack_angle_histogram(a, ni, 18, c);
+    chi = chi_square(c, 18, ni, &worst);
+    CHECK(chi > 1000 && c[0] + c[9] == ni,
+          "square lattice: all interfaces at 0 and 90, chi-square %.0f fails flatness", chi);
+    crack_fabric_of(a, ni, &f);
+    CHECK(f.anisotropy < 0.01, "square lattice: the fabric tensor is isotropic (a = %.4f)",
+          f.anisotropy);
+    free(a);
+    crack_data_free(&d);
+}
+
+/* n_band points in a band of half-width hw along direction phi through
+ * the box centre, plus n_bg uniform background points. */
+static size_t synthetic_band(double *x, double *y, double bw, double bh, double phi, double hw,
+                             size_t n_band, size_t n_bg)
+{
+    double ux = cos(phi * M_PI / 180), uy = sin(phi * M_PI / 180);
+    size_t n = 0;
+    while (n < n_band) {
+        double t = (urand() - 0.5) * 2 * sqrt(bw * bw + bh * bh);
+        double s = (urand() - 0.5) * 2 * hw;
+        double px = 0.5 * bw + t * ux - s * uy, py = 0.5 * bh + t * uy + s * ux;
+        if (px >= 0 && px <= bw && py >= 0 && py <= bh) {
+            x[n] = px;
+            y[n] = py;
+            n++;
+        }
+    }
+    for (size_t k = 0; k < n_bg; k++) {
+        x[n] = bw * urand();
+        y[n] = bh * urand();
+        n++;
+    }
+    return n;
+}
+
+static void test_band(void)
+{
+    double x[1200], y[1200];
+    crack_band b;
+    /* 30 and 60 degrees to the vertical, both tilts */
+    const double to_vertical[4] = {30, 60, -30, -60};
+    for (int k = 0; k < 4; k++) {
+        double phi = 90 - to_vertical[k];
+        size_t n = synthetic_band(x, y, 10, 20, phi, 0.5, 300, 300);
+        int rc = crack_band_search(x, y, n, 10, 20, 1.5, 0.25, &b);
+        double err = crack_acute_angle(b.direction, phi);
+        double rel = crack_acute_angle(b.direction, 90);
+        CHECK(rc == 0 && err < 3, "band at %g deg to vertical (direction %g): found %.2f, error "
+              "%.2f < 3 deg", to_vertical[k], phi, b.direction, err);
+        CHECK(fabs(rel - fabs(to_vertical[k])) < 3, "band angle to the load axis %.2f ~ %g", rel,
+              fabs(to_vertical[k]));
+        CHECK(b.localization > 0.4 && b.n_in >= 290,
+              "band holds %zu of %zu points, localization %.3f > 0.4", b.n_in, n,
+              b.localization);
+    }
+    /* uniform points: no band, localization small */
+    size_t n = synthetic_band(x, y, 10, 20, 0, 0.5, 0, 600);
+    crack_band_search(x, y, n, 10, 20, 1.5, 0.25, &b);
+    CHECK(b.localization < 0.15, "uniform cracks: localization %.3f < 0.15", b.localization);
+    /* a vertical band x in [4.5, 5.5]: strip [4, 6] covers 1/5 of the box */
+    for (int k = 0; k < 100; k++) {
+        x[k] = 4.5 + fmod(0.37 * k, 1.0);
+        y[k] = 0.2 * k;
+    }
+    x[100] = 5.5;
+    y[100] = 3;
+    crack_band_search(x, y, 101, 10, 20, 2, 0.25, &b);
+    CHECK(crack_acute_angle(b.direction, 90) < 1, "vertical band: direction %.3f",
+          b.direction);
+    CHECK(b.n_in == 101, "vertical band holds all points (%zu)", b.n_in);
+    CHECK(fabs(b.area_fraction - 0.2) < 0.02, "vertical strip of width 2 in a 10 mm box: area "
+          "fraction %.4f ~ 0.2", b.area_fraction);
+    CHECK(crack_band_search(x, y, 1, 10, 20, 2, 0.25, &b) != 0, "one point: no band");
+}
+
+int main(void)
+{
+    test_fabric();
+    test_histogram();
+    test_gini();
+    test_isotropic_interfaces();
+    test_band();
+    UNIT_DONE();
+}

@@ -1,0 +1,95 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* crack-stats: microcrack statistics of a loaded specimen (paper section 5,
+ * Figs. 9-16) from the events, frames and permeability of a stream, written
+ * as TSV tables into a folder for the figure scripts.  The stream is copied
+ * to stdout only with --pass (the tables are the product; see
+ * docs/MODEL-cracks.md). */
+#include <math.h>
+#include <stdlib.h>
+
+#include "cracks.h"
+#include "opt.h"
+#include "tool.h"
+#include "util.h"
+
+int main(int argc, char **argv)
+{
+    crack_options co;
+    crack_options_default(&co);
+    const char *out = NULL, *specimen_at = NULL;
+    int stats = 0, pass = 0, format = 0, band_from = 0, load_axis = 0;
+    const opt_spec opts[] = {
+        {"out", OPT_STRING, &out, NULL, "write the TSV tables into this folder (created)", 1, 0,
+         NULL},
+        {"pass", OPT_FLAG, &pass, NULL, "copy the stream to stdout (history line added)", 1, 0,
+         NULL},
+        {"strain-bin", OPT_DOUBLE, &co.strain_bin, "0",
+         "axial-strain interval of the crack counts (0: strain range / 20)", 0, 1e300, NULL},
+        {"angle-bin", OPT_DOUBLE, &co.angle_bin, "10",
+         "orientation bin width in degrees (must divide 180)", 0.01, 90, NULL},
+        {"nonlinear-tol", OPT_DOUBLE, &co.nonlinear_tol, "0.02",
+         "relative drop of the secant stiffness that marks nonlinearity", 1e-9, 0.99, NULL},
+        {"grid", OPT_INT, &co.grid_nx, "10", "crack-density cells across the specimen width", 1,
+         10000, NULL},
+        {"band-width", OPT_DOUBLE, &co.band_width, "0",
+         "shear-band search width in mm (0: 4 mean grain diameters)", 0, 1e300, NULL},
+        {"band-step", OPT_DOUBLE, &co.band_step, "0.25",
+         "orientation step of the shear-band search, degrees", 0.01, 10, NULL},
+        {"band-from", OPT_CHOICE, &band_from, "post",
+         "cracks the shear band is searched in: after the peak, or all", 1, 0, "post|all"},
+        {"load-axis", OPT_CHOICE, &load_axis, "auto",
+         "maximum load direction (auto: the larger stress at the peak)", 1, 0, "auto|y|x"},
+        {"specimen-at", OPT_STRING, &specimen_at, NULL,
+         "events for specimen tables: comma list of N, peak, last, pre:F, post:F", 1, 0, NULL},
+        {"stats", OPT_FLAG, &stats, NULL, "print key<TAB>value statistics on stderr", 1, 0, NULL},
+        {"format", OPT_CHOICE, &format, "auto", "encoding of the --pass stream", 1, 0,
+         TOOL_FORMAT_CHOICES},
+        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}};
+    const opt_table table = {
+        "crack-stats", "[options] [FILE]",
+        "Microcrack statistics of a loaded specimen (paper section 5): load, strain and k/k0 "
+        "curves, crack counts per strain interval by mode, orientation histograms of cracks and "
+        "interfaces with fabric anisotropy, damage onset, crack density and the shear band. "
+        "Tables go to --out DIR; the stream is copied to stdout only with --pass.",
+        opts, 1};
+    char *pos[1] = {NULL};
+    int npos = opt_parse(&table, argc, argv, pos);
+    double t0 = dem_seconds();
+    if (!out && !pass && !stats)
+        die(EXIT_USAGE, "nothing to do: give --out DIR, --pass or --stats (try --help)");
+    double nbin = 180.0 / co.angle_bin;
+    if (fabs(nbin - round(nbin)) > 1e-9 * nbin)
+        die(EXIT_USAGE, "bad value for --angle-bin: %g does not divide 180", co.angle_bin);
+    co.band_from = band_from == 1 ? CRACK_BAND_ALL : CRACK_BAND_POST;
+    co.load_axis = load_axis == 1 ? CRACK_AXIS_Y : load_axis == 2 ? CRACK_AXIS_X : CRACK_AXIS_AUTO;
+
+    dem_stream s;
+    dem_stream_init(&s);
+    tool_read(&s, npos ? pos[0] : NULL);
+    char err[1024];
+    crack_data d;
+    if (crack_data_from_stream(&s, &d, err, sizeof err) != 0)
+        tool_fail(err);
+    crack_summary r;
+    crack_analyze(&d, &co, &r);
+    int64_t *at = NULL;
+    char **tokens = NULL;
+    int nat = crack_parse_events(&d, &r, specimen_at, &at, &tokens, err, sizeof err);
+    if (nat < 0)
+        die(EXIT_USAGE, "%s", err);
+    if (out && crack_write_tables(&d, &co, &r, out, at, tokens, (size_t)nat, err, sizeof err) != 0)
+        tool_fail(err);
+    if (pass)
+        tool_write(&s, format, argc, argv);
+    if (stats) {
+        crack_print_stats(&r);
+        stat_double("seconds", dem_seconds() - t0);
+    }
+    for (int k = 0; k < nat; k++)
+        free(tokens[k]);
+    free(tokens);
+    free(at);
+    crack_data_free(&d);
+    dem_stream_free(&s);
+    return 0;
+}
