@@ -30,6 +30,8 @@ POST_PEAK ?= 0.5
 # Frame cadence (events between permeability evaluations) per scene.
 FRAMES    ?= 1
 PYTHON    ?= /usr/bin/python3
+# Events at which crack-stats writes specimen tables (Figs. 7, 10, 11).
+SPECIMEN_AT ?= 0,pre:0.75,peak,last
 
 TABLE2 := --E 200 --G 400 --Ct 10 --Cs 20 --Cg 80
 TABLE3 := --E 120 --G 120 --Ct 5 --Cs 20 --Cg 80
@@ -51,10 +53,10 @@ ifeq ($(5),yes)
 $(1)/seed-%/flowed.dem: $(1)/seed-%/loaded.dem $(BIN)/flow
 	$(BIN)/flow --stats $$< > $$@ 2> $$(@D)/flow.stats
 $(1)/seed-%/curve.tsv: $(1)/seed-%/flowed.dem $(BIN)/crack-stats
-	$(BIN)/crack-stats --out $$(@D) --stats $$< > /dev/null 2> $$(@D)/crack-stats.stats
+	$(BIN)/crack-stats --out $$(@D) --specimen-at $(SPECIMEN_AT) --stats $$< 2> $$(@D)/crack-stats.stats
 else
 $(1)/seed-%/curve.tsv: $(1)/seed-%/loaded.dem $(BIN)/crack-stats
-	$(BIN)/crack-stats --out $$(@D) --stats $$< > /dev/null 2> $$(@D)/crack-stats.stats
+	$(BIN)/crack-stats --out $$(@D) --specimen-at $(SPECIMEN_AT) --stats $$< 2> $$(@D)/crack-stats.stats
 endif
 $(1)/ensemble.tsv: $(foreach s,$(SEED_LIST),$(1)/seed-$(s)/curve.tsv) pipelines/report.py
 	$(PYTHON) pipelines/report.py --ensemble $(1)
@@ -85,30 +87,38 @@ FIG := bash pipelines/figures.sh
 CASES := biaxial uniaxial stiffness-sweep cementation
 .PHONY: $(CASES) uniaxial-parallel uniaxial-perpendicular paper
 seeds_of = $(foreach s,$(SEED_LIST),$(R)/$(1)/seed-$(s)/curve.tsv)
+# comma-separated seed folders of a scene, for figures.sh LABEL=DIR,DIR
+comma := ,
+empty :=
+space := $(empty) $(empty)
+dirs_of = $(subst $(space),$(comma),$(foreach s,$(SEED_LIST),$(R)/$(1)/seed-$(s)))
+FIRST_SEED := $(firstword $(SEED_LIST))
 
 CASE_SEEDS_biaxial := $(call seeds_of,biaxial)
 CASE_DONE_biaxial  := $(R)/biaxial/figures.done
 $(R)/biaxial/figures.done: $(R)/biaxial/ensemble.tsv pipelines/figures.sh
-	$(FIG) biaxial $(R)/biaxial $(SEED_LIST)
+	$(FIG) all $(R)/biaxial/seed-$(FIRST_SEED) $(R)/biaxial
+	$(FIG) fig09 $(R)/biaxial/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial/seed-$(s))
 	@touch $@
 
 CASE_SEEDS_uniaxial := $(call seeds_of,uniaxial-parallel) $(call seeds_of,uniaxial-perpendicular)
 CASE_DONE_uniaxial  := $(R)/uniaxial/figures.done
 $(R)/uniaxial/figures.done: $(R)/uniaxial-parallel/ensemble.tsv $(R)/uniaxial-perpendicular/ensemble.tsv pipelines/figures.sh
 	@mkdir -p $(@D)
-	$(FIG) uniaxial $(R) $(SEED_LIST)
+	$(FIG) fig15 $(R)/uniaxial/fig15 parallel=$(call dirs_of,uniaxial-parallel) perpendicular=$(call dirs_of,uniaxial-perpendicular)
+	$(FIG) fig16 $(R)/uniaxial/fig16 parallel=$(R)/uniaxial-parallel/seed-$(FIRST_SEED) perpendicular=$(R)/uniaxial-perpendicular/seed-$(FIRST_SEED)
 	@touch $@
 
 CASE_SEEDS_stiffness-sweep := $(foreach k,$(SWEEP),$(call seeds_of,stiffness-sweep/k$(k)))
 CASE_DONE_stiffness-sweep  := $(R)/stiffness-sweep/figures.done
 $(R)/stiffness-sweep/figures.done: $(foreach k,$(SWEEP),$(R)/stiffness-sweep/k$(k)/ensemble.tsv) pipelines/figures.sh
-	$(FIG) stiffness-sweep $(R)/stiffness-sweep $(SEED_LIST)
+	$(FIG) fig13 $(R)/stiffness-sweep/fig13 $(foreach k,$(SWEEP),K/K0_$(k)=$(call dirs_of,stiffness-sweep/k$(k)))
 	@touch $@
 
 CASE_SEEDS_cementation := $(foreach c,$(CEMENTS),$(call seeds_of,cementation/$(c)))
 CASE_DONE_cementation  := $(R)/cementation/figures.done
 $(R)/cementation/figures.done: $(foreach c,$(CEMENTS),$(R)/cementation/$(c)/ensemble.tsv) pipelines/figures.sh
-	$(FIG) cementation $(R)/cementation $(SEED_LIST)
+	$(FIG) fig13 $(R)/cementation/fig14 $(foreach c,$(CEMENTS),$(c)=$(call dirs_of,cementation/$(c)))
 	@touch $@
 
 CASE_SEEDS_paper := $(foreach c,$(CASES),$(CASE_SEEDS_$(c)))
