@@ -1,0 +1,114 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The bond law (see bond.h): Eq. 2 stiffness, the Fig. 6 envelope and the
+ * load factor to reach it, Eq. 3 grain fracture, failure classes and the
+ * degradation rules of section 4.3.1.  docs/MODEL-mechanics.md explains the
+ * interpretation of each rule. */
+#include "bond.h"
+
+#include <math.h>
+#include <stddef.h>
+
+void bond_material_defaults(bond_material *m)
+{
+    /* Table 2 of the paper */
+    m->E = 200;
+    m->G = 400;
+    m->Ct = 10;
+    m->Cs = 20;
+    m->Cg = 80;
+    m->stiffness_scale = 1;
+    m->residual = 1e-3;      /* section 4.3.1: "0.001 times the initial values" */
+    m->shear_reduction = 0.7; /* section 4.3.1: "from 50% to 90%" */
+    m->friction_slope = 0;
+}
+
+const char *bond_material_check(const bond_material *m)
+{
+    if (!(m->E > 0 && isfinite(m->E)))
+        return "E must be positive";
+    if (!(m->G > 0 && isfinite(m->G)))
+        return "G must be positive";
+    if (!(m->Ct > 0 && isfinite(m->Ct)))
+        return "Ct must be positive";
+    if (!(m->Cs > 0 && isfinite(m->Cs)))
+        return "Cs must be positive";
+    if (!(m->Cg > 0 && isfinite(m->Cg)))
+        return "Cg must be positive";
+    if (!(m->stiffness_scale > 0 && isfinite(m->stiffness_scale)))
+        return "the stiffness scale must be positive";
+    if (!(m->residual >= 1e-12 && m->residual < 1))
+        return "the residual stiffness fraction must be in [1e-12, 1)";
+    if (!(m->shear_reduction >= 0 && m->shear_reduction < 1))
+        return "the shear reduction must be in [0, 1)";
+    if (!(m->friction_slope >= 0 && isfinite(m->friction_slope)))
+        return "the friction slope must be >= 0";
+    return NULL;
+}
+
+/* Eq. 2 */
+double bond_kn(const bond_material *m, double width, double length)
+{
+    return m->stiffness_scale * m->E * width / length;
+}
+
+/* Eq. 2 */
+double bond_ks(const bond_material *m, double width, double length)
+{
+    return m->stiffness_scale * m->G * width / length;
+}
+
+/* Fig. 6.  Tension side (sigma > 0): the straight line sigma/Ct + tau/Cs = 1
+ * from (Ct, 0) to (0, Cs).  Compression side: tau = Cs + mu (-sigma), a flat
+ * cap at Cs for mu = 0 (our reading of "bi-linear").  Along the ray
+ * (lambda a, lambda b):
+ *   a > 0:  lambda (a/Ct + b/Cs) = 1
+ *   a <= 0: lambda b = Cs - mu lambda a  ->  lambda = Cs / (b + mu a). */
+double bond_load_factor(const bond_material *m, double sigma1, double tau1, int wall)
+{
+    double a = sigma1, b = fabs(tau1);
+    if (wall)
+        return a > 0 ? m->Ct / a : INFINITY;
+    if (a > 0)
+        return 1.0 / (a / m->Ct + b / m->Cs);
+    double den = b + m->friction_slope * a;
+    return den > 0 ? m->Cs / den : INFINITY;
+}
+
+int bond_failure_mode(const bond_material *m, double sigma1, double tau1, int wall)
+{
+    if (wall)
+        return MODE_TENSILE;
+    if (sigma1 > 0 && sigma1 / m->Ct >= fabs(tau1) / m->Cs)
+        return MODE_TENSILE;
+    return MODE_SHEAR;
+}
+
+/* Eq. 3: f_n / (pi r_g) >= C_g with f_n = lambda fmax1. */
+double grain_load_factor(const bond_material *m, double radius, double fmax1)
+{
+    if (!(fmax1 > 0))
+        return INFINITY;
+    return m->Cg * 3.14159265358979323846 * radius / fmax1;
+}
+
+void bond_stiffness(const bond_material *m, int state, int tension_side, double kn0, double ks0,
+                    double *kn, double *ks)
+{
+    switch (state) {
+    case BOND_TENSILE:
+    case BOND_BROKEN:
+        *kn = m->residual * kn0;
+        *ks = m->residual * ks0;
+        break;
+    case BOND_SHEAR:
+        /* "eliminated for additional tensile displacement": a residual keeps
+         * K positive definite */
+        *kn = tension_side ? m->residual * kn0 : kn0;
+        *ks = (1 - m->shear_reduction) * ks0;
+        break;
+    default:
+        *kn = kn0;
+        *ks = ks0;
+        break;
+    }
+}

@@ -1,0 +1,67 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* THE bond law of the model (paper section 4.3.1): bond spring stiffness
+ * (Eq. 2), the bi-linear failure envelope of Fig. 6 and the load factor that
+ * brings a bond to it, the grain fracture criterion (Eq. 3), how a failure is
+ * classed, and how a failed bond is degraded.  Every other module asks this
+ * one; nothing else knows a strength or a degradation rule. */
+#ifndef DEM_BOND_H
+#define DEM_BOND_H
+
+/* Material and degradation parameters (Table 2 defaults). */
+typedef struct {
+    double E, G;            /* normal and shear stiffness factors (Eq. 2) */
+    double Ct, Cs, Cg;      /* bond tensile, bond shear, grain tensile strength */
+    double stiffness_scale; /* K/K0 of Fig. 13: multiplies E and G, not strengths */
+    double residual;        /* fraction of stiffness left after tensile failure */
+    double shear_reduction; /* fraction of Ks removed by a shear failure */
+    double friction_slope;  /* mu of the compressive branch tau = Cs + mu (-sigma) */
+} bond_material;
+
+/* Table 2: E 200, G 400, Ct 10, Cs 20, Cg 80; scale 1, residual 1e-3,
+ * shear reduction 0.7, friction slope 0. */
+void bond_material_defaults(bond_material *m);
+/* NULL if valid, else a message naming the bad parameter. */
+const char *bond_material_check(const bond_material *m);
+
+/* State of a bond (values are stable: they are written to streams). */
+enum {
+    BOND_INTACT = 0,  /* elastic, checked for failure */
+    BOND_TENSILE = 1, /* failed in tension: Kn, Ks at residual */
+    BOND_SHEAR = 2,   /* failed in shear: Ks reduced, Kn only in compression */
+    BOND_BROKEN = 3   /* broken by the fracture of one of its grains: as tensile */
+};
+
+/* Failure modes of an event (the events.mode column). */
+enum { MODE_TENSILE = 1, MODE_SHEAR = 2, MODE_GRAIN = 3 };
+
+/* Eq. 2: Kn = E W / L, Ks = G W / L, both times the stiffness scale. */
+double bond_kn(const bond_material *m, double width, double length);
+double bond_ks(const bond_material *m, double width, double length);
+
+/* Load factor that brings a bond to the envelope of Fig. 6, from its normal
+ * stress sigma1 = f_n / W (tension positive) and shear stress tau1 = |f_s| / W
+ * under the unit load.  Forces scale with the load factor, so the state at
+ * load factor lambda is (lambda sigma1, lambda tau1).  Returns INFINITY when
+ * the ray never reaches the envelope.  wall: a platen bond (normal spring
+ * only, frictionless), which fails only in tension at sigma = Ct. */
+double bond_load_factor(const bond_material *m, double sigma1, double tau1, int wall);
+
+/* Mode of a failure reached along the ray (sigma1, tau1): MODE_TENSILE when
+ * on the tension side with sigma/Ct >= tau/Cs, else MODE_SHEAR.  Wall bonds
+ * are always MODE_TENSILE. */
+int bond_failure_mode(const bond_material *m, double sigma1, double tau1, int wall);
+
+/* Eq. 3: load factor at which a grain of radius r fractures, given the
+ * largest compressive normal force fmax1 (> 0) on it under the unit load:
+ * lambda fmax1 / (pi r) = Cg.  INFINITY when fmax1 <= 0. */
+double grain_load_factor(const bond_material *m, double radius, double fmax1);
+
+/* Current spring stiffness of a bond from its initial values, its state and,
+ * for a shear-failed bond, which side of the normal law it is on
+ * (tension_side: normal displacement opening).  Tensile / broken: both at
+ * residual; shear: Ks (1 - shear_reduction), Kn unchanged in compression and
+ * at residual in tension. */
+void bond_stiffness(const bond_material *m, int state, int tension_side, double kn0, double ks0,
+                    double *kn, double *ks);
+
+#endif

@@ -1,0 +1,915 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Assembly and maintenance of the mechanical system (mech.h): pruning of
+ * rattlers and mechanisms, dof numbering, spring geometry and stiffness
+ * (Eq. 2), K = TM^T KM TM (Eq. 5), the unit load of each loading case,
+ * the CHOLMOD analysis / LDL' factor with pins on unloaded rigid modes, and
+ * low-rank update/downdate of the factor when a bond is degraded. */
+#include "mech.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "util.h"
+
+static const char *loading_names[] = {"biaxial", "uniaxial-axial", "uniaxial-lateral"};
+
+const char *mech_loading_name(int loading)
+{
+    return loading >= 0 && loading < 3 ? loading_names[loading] : "?";
+}
+
+int mech_loading_index(const char *name)
+{
+    for (int k = 0; k < 3; k++)
+        if (name && strcmp(name, loading_names[k]) == 0)
+            return k;
+    return -1;
+}
+
+static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+/* Is a platen bond to this wall part of the system for the loading case? */
+static int wall_active(int loading, int64_t wall)
+{
+    if (loading == LOADING_UNIAXIAL_AXIAL)
+        return wall == WALL_BOTTOM || wall == WALL_TOP;
+    return 1;
+}
+
+/* Position of entry (i, j), i <= j, in the upper-triangular K; -1 if absent. */
+static int64_t kpos(const cholmod_sparse *K, int64_t i, int64_t j)
+{
+    const SuiteSparse_long *Kp = K->p, *Ki = K->i;
+    SuiteSparse_long lo = Kp[j], hi = Kp[j + 1] - 1;
+    while (lo <= hi) {
+        SuiteSparse_long mid = lo + (hi - lo) / 2;
+        if (Ki[mid] == i)
+            return mid;
+        if (Ki[mid] < i)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+/* K += dkn bn^T bn + dks bs^T bs for spring s (values only). */
+static void add_spring_values(mech_system *m, size_t s, double dkn, double dks)
+{
+    double *Kx = m->K->x;
+    const int64_t *d = m->sdof + 6 * s;
+    const double *bn = m->bn + 6 * s, *bs = m->bs + 6 * s;
+    for (int p = 0; p < 6; p++) {
+        if (d[p] < 0)
+            continue;
+        for (int q = 0; q < 6; q++) {
+            if (d[q] < 0 || d[p] > d[q])
+                continue;
+            int64_t k = kpos(m->K, d[p], d[q]);
+            Kx[k] += dkn * bn[p] * bn[q] + dks * bs[p] * bs[q];
+        }
+    }
+}
+
+static double kdiag(const mech_system *m, int64_t j)
+{
+    return ((const double *)m->K->x)[kpos(m->K, j, j)];
+}
+
+/* Prune rattlers (no active bond) and, recursively, mechanisms (fewer than
+ * two active bonds: such a grain's bonds can carry no force). */
+static void prune(mech_system *m)
+{
+    size_t ng = m->ngrain, nb = m->nbond;
+    int *deg = xcalloc(ng ? ng : 1, sizeof *deg);
+    for (size_t k = 0; k < nb; k++) {
+        if (!m->active[k])
+            continue;
+        deg[m->ba[k]]++;
+        if (m->bb[k] >= 0)
+            deg[m->bb[k]]++;
+    }
+    /* incidence lists of active bonds */
+    size_t *start = xcalloc(ng + 1, sizeof *start);
+    for (size_t k = 0; k < nb; k++) {
+        if (!m->active[k])
+            continue;
+        start[m->ba[k] + 1]++;
+        if (m->bb[k] >= 0)
+            start[m->bb[k] + 1]++;
+    }
+    for (size_t g = 0; g < ng; g++)
+        start[g + 1] += start[g];
+    size_t *fill = xcalloc(ng ? ng : 1, sizeof *fill);
+    size_t *inc = xcalloc(start[ng] ? start[ng] : 1, sizeof *inc);
+    for (size_t k = 0; k < nb; k++) {
+        if (!m->active[k])
+            continue;
+        inc[start[m->ba[k]] + fill[m->ba[k]]++] = k;
+        if (m->bb[k] >= 0)
+            inc[start[m->bb[k]] + fill[m->bb[k]]++] = k;
+    }
+    size_t *stack = xcalloc(ng ? ng : 1, sizeof *stack);
+    size_t top = 0;
+    for (size_t g = 0; g < ng; g++) {
+        if (deg[g] == 0) {
+            m->gstatus[g] = GRAIN_RATTLER;
+            m->nrattler++;
+        } else if (deg[g] < 2) {
+            m->gstatus[g] = GRAIN_MECHANISM;
+            stack[top++] = g;
+        }
+    }
+    while (top > 0) {
+        size_t g = stack[--top];
+        m->nmechanism++;
+        for (size_t e = start[g]; e < start[g + 1]; e++) {
+            size_t k = inc[e];
+            if (!m->active[k])
+                continue;
+            m->active[k] = 0;
+            int64_t o = m->ba[k] == (int64_t)g ? m->bb[k] : m->ba[k];
+            if (o < 0)
+                continue;
+            deg[o]--;
+            if (m->gstatus[o] == GRAIN_LOADBEARING && deg[o] < 2) {
+                m->gstatus[o] = GRAIN_MECHANISM;
+                stack[top++] = (size_t)o;
+            }
+        }
+        deg[g] = 0;
+    }
+    free(deg);
+    free(start);
+    free(fill);
+    free(inc);
+    free(stack);
+}
+
+/* Spring geometry (section 4.3.1, Fig. 5): unit normal n from a to b,
+ * t = (-ny, nx); lever arms la = ra + gap/2, lb = rb + gap/2 with the
+ * geometric gap d - ra - rb, so la + lb = d;
+ *   dn = (ub - ua).n                         (opening positive)
+ *   ds = (ub - ua).t - (la theta_a + lb theta_b)
+ * which is zero for a rigid motion of the pair.  Wall bond: n from the
+ * grain to the wall, dn = (u_platen - u_grain).n, no shear spring. */
+static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *err, size_t errlen)
+{
+    int64_t a = m->ba[k], c = m->bb[k];
+    int64_t *d = m->sdof + 6 * k;
+    double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+    for (int p = 0; p < 6; p++) {
+        d[p] = -1;
+        bn[p] = bs[p] = 0;
+    }
+    double xa = m->gx[a], ya = m->gy[a], ra = m->gr[a];
+    m->kn0[k] = bond_kn(&m->mat, b->width[k], b->length[k]);
+    if (c >= 0) {
+        double dx = m->gx[c] - xa, dy = m->gy[c] - ya, dist = hypot(dx, dy);
+        if (!(dist > 0))
+            return fail(err, errlen, EXIT_DATA, "bond %zu: grains %lld and %lld coincide", k,
+                        (long long)a, (long long)c);
+        double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
+        double la = ra + 0.5 * (dist - ra - m->gr[c]), lb = dist - la;
+        m->ks0[k] = bond_ks(&m->mat, b->width[k], b->length[k]);
+        m->nx[k] = nx;
+        m->ny[k] = ny;
+        m->cx[k] = xa + la * nx;
+        m->cy[k] = ya + la * ny;
+        if (m->active[k]) {
+            for (int p = 0; p < 3; p++) {
+                d[p] = m->gdof[a] + p;
+                d[3 + p] = m->gdof[c] + p;
+            }
+        }
+        bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
+        bs[0] = -tx, bs[1] = -ty, bs[2] = -la, bs[3] = tx, bs[4] = ty, bs[5] = -lb;
+    } else {
+        double nx = 0, ny = 0, gap = 0;
+        int64_t pd = -1;
+        switch (c) {
+        case WALL_BOTTOM: ny = -1, gap = ya - ra, pd = -1; break;
+        case WALL_TOP: ny = 1, gap = m->box_height - ya - ra, pd = m->dof_top; break;
+        case WALL_LEFT: nx = -1, gap = xa - ra, pd = -1; break;
+        case WALL_RIGHT: nx = 1, gap = m->box_width - xa - ra, pd = m->dof_right; break;
+        default:
+            return fail(err, errlen, EXIT_DATA, "bond %zu: unknown wall code %lld", k,
+                        (long long)c);
+        }
+        m->ks0[k] = 0;
+        m->nx[k] = nx;
+        m->ny[k] = ny;
+        m->cx[k] = xa + (ra + 0.5 * gap) * nx;
+        m->cy[k] = ya + (ra + 0.5 * gap) * ny;
+        if (m->active[k]) {
+            d[0] = m->gdof[a];
+            d[1] = m->gdof[a] + 1;
+            d[2] = pd;
+        }
+        bn[0] = -nx, bn[1] = -ny;
+        bn[2] = (c == WALL_BOTTOM || c == WALL_TOP) ? ny : nx;
+    }
+    m->kn[k] = m->kn0[k];
+    m->ks[k] = m->ks0[k];
+    return 0;
+}
+
+static void set_ordering(mech_system *m)
+{
+    cholmod_common *c = &m->c;
+    c->supernodal = CHOLMOD_SIMPLICIAL; /* cholmod_updown needs simplicial LDL' */
+    c->final_ll = 0;
+    c->final_super = 0;
+    if (m->ordering == ORDERING_AMD) {
+        c->nmethods = 1;
+        c->method[0].ordering = CHOLMOD_AMD;
+        c->postorder = 1;
+    } else if (m->ordering == ORDERING_METIS) {
+        c->nmethods = 1;
+        c->method[0].ordering = CHOLMOD_METIS;
+        c->postorder = 1;
+    } else {
+        c->nmethods = 0;
+    }
+}
+
+static int factor_status(mech_system *m, char *err, size_t errlen)
+{
+    if (m->c.status < 0)
+        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
+                    m->c.status);
+    if (m->c.status == CHOLMOD_NOT_POSDEF || (size_t)m->L->minor < m->L->n)
+        return fail(err, errlen, EXIT_SINGULAR,
+                    "stiffness matrix is not positive definite (CHOLMOD minor %ld of %zu)",
+                    (long)m->L->minor, m->L->n);
+    return 0;
+}
+
+int mech_refactor(mech_system *m, char *err, size_t errlen)
+{
+    double t0 = dem_seconds();
+    if (!cholmod_l_factorize(m->K, m->L, &m->c) && m->c.status < 0)
+        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
+                    m->c.status);
+    int st = factor_status(m, err, errlen);
+    m->refactorizations++;
+    m->stale = 0;
+    m->rcond = cholmod_l_rcond(m->L, &m->c);
+    m->t_factor += dem_seconds() - t0;
+    if (st)
+        return st;
+    if (!(m->rcond > 0) || !isfinite(m->rcond))
+        return fail(err, errlen, EXIT_SINGULAR, "stiffness matrix is singular (rcond %g)",
+                    m->rcond);
+    return 0;
+}
+
+/* Pivots D_j of the simplicial LDL' factor that are tiny against the
+ * diagonal of K mark rigid modes of the skeleton (mechanisms, floating
+ * clusters, the free x-translation of the uniaxial case).  Pin each such
+ * dof with a spring of its own diagonal size.  A pin on an unloaded rigid
+ * mode carries exactly zero force (z^T F = 0); a loaded one would carry
+ * the load, which mech_pin_force detects. */
+static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
+{
+    double dscale = 0;
+    size_t npos = 0;
+    for (size_t j = 0; j < m->ndof; j++) {
+        double kd = kdiag(m, (int64_t)j);
+        if (kd > 0)
+            dscale += kd, npos++;
+    }
+    dscale = npos ? dscale / (double)npos : 1;
+    for (int round = 0; round < 8; round++) {
+        const SuiteSparse_long *Lp = m->L->p, *Perm = m->L->Perm;
+        const double *Lx = m->L->x;
+        /* an exactly zero pivot stops LDL' at L->minor: pin it, look no further */
+        size_t upto = (size_t)m->L->minor < m->ndof ? (size_t)m->L->minor + 1 : m->ndof;
+        size_t added = 0;
+        for (size_t j = 0; j < upto; j++) {
+            int64_t dof = Perm[j];
+            double kd = kdiag(m, dof), dj = Lx[Lp[j]];
+            if (j + 1 < upto || upto == m->ndof) {
+                if (dj > MECH_PIVOT_TOL * (kd > 0 ? kd : dscale))
+                    continue;
+            }
+            double kp = kd > 0 ? kd : dscale;
+            m->pin_dof = xrealloc(m->pin_dof, (m->npin + 1) * sizeof *m->pin_dof);
+            m->pin_k = xrealloc(m->pin_k, (m->npin + 1) * sizeof *m->pin_k);
+            m->pin_dof[m->npin] = dof;
+            m->pin_k[m->npin] = kp;
+            m->npin++;
+            added++;
+        }
+        if (!added)
+            return factor_status(m, err, errlen);
+        for (size_t p = m->npin - added; p < m->npin; p++)
+            ((double *)m->K->x)[kpos(m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+        double t0 = dem_seconds();
+        cholmod_l_factorize(m->K, m->L, &m->c);
+        m->t_factor += dem_seconds() - t0;
+        if (m->c.status < 0)
+            return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
+                        m->c.status);
+    }
+    return fail(err, errlen, EXIT_SINGULAR, "could not restrain the rigid modes of the skeleton");
+}
+
+static void inverse_perm(mech_system *m)
+{
+    const SuiteSparse_long *Perm = m->L->Perm;
+    for (size_t j = 0; j < m->ndof; j++)
+        m->pinv[Perm[j]] = (int64_t)j;
+}
+
+int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
+               const mech_options *o, char *err, size_t errlen)
+{
+    memset(m, 0, sizeof *m);
+    const char *bad = bond_material_check(mat);
+    if (bad)
+        return fail(err, errlen, EXIT_USAGE, "%s", bad);
+    if (!(o->ratio > 0) || !isfinite(o->ratio))
+        return fail(err, errlen, EXIT_USAGE, "the load ratio must be positive");
+    m->mat = *mat;
+    m->loading = o->loading;
+    m->ratio = o->ratio;
+    m->ordering = o->ordering;
+    m->ngrain = g->n;
+    m->nbond = b->n;
+    m->box_width = g->box_width;
+    m->box_height = g->box_height;
+    m->gx = g->x, m->gy = g->y, m->gr = g->r;
+    size_t ng1 = g->n ? g->n : 1, nb1 = b->n ? b->n : 1;
+    m->gstatus = xcalloc(ng1, sizeof *m->gstatus);
+    m->gdof = xcalloc(ng1, sizeof *m->gdof);
+    m->fractured = xcalloc(ng1, sizeof *m->fractured);
+    m->ba = xcalloc(nb1, sizeof *m->ba);
+    m->bb = xcalloc(nb1, sizeof *m->bb);
+    m->active = xcalloc(nb1, sizeof *m->active);
+    m->wall = xcalloc(nb1, sizeof *m->wall);
+    m->width = xcalloc(nb1, sizeof *m->width);
+    m->kn0 = xcalloc(nb1, sizeof(double));
+    m->ks0 = xcalloc(nb1, sizeof(double));
+    m->kn = xcalloc(nb1, sizeof(double));
+    m->ks = xcalloc(nb1, sizeof(double));
+    m->state = xcalloc(nb1, sizeof *m->state);
+    m->tension_side = xcalloc(nb1, sizeof *m->tension_side);
+    m->nx = xcalloc(nb1, sizeof(double));
+    m->ny = xcalloc(nb1, sizeof(double));
+    m->cx = xcalloc(nb1, sizeof(double));
+    m->cy = xcalloc(nb1, sizeof(double));
+    m->sdof = xcalloc(6 * nb1, sizeof *m->sdof);
+    m->bn = xcalloc(6 * nb1, sizeof(double));
+    m->bs = xcalloc(6 * nb1, sizeof(double));
+    m->dof_top = m->dof_right = -1;
+    cholmod_l_start(&m->c);
+    m->c.print = 0;
+    m->c.error_handler = NULL;
+
+    for (size_t k = 0; k < b->n; k++) {
+        m->ba[k] = b->a[k];
+        m->bb[k] = b->b[k];
+        m->wall[k] = b->b[k] < 0;
+        m->width[k] = b->width[k];
+        m->active[k] = b->b[k] >= 0 || wall_active(o->loading, b->b[k]);
+    }
+    prune(m);
+
+    /* dofs: kept grains in id order (ux, uy, rot), then the free platens */
+    size_t nd = 0;
+    for (size_t k = 0; k < g->n; k++) {
+        m->gdof[k] = m->gstatus[k] == GRAIN_LOADBEARING ? (int64_t)nd : -1;
+        if (m->gdof[k] >= 0)
+            nd += 3;
+    }
+    int top_free = o->loading != LOADING_UNIAXIAL_LATERAL;
+    int right_free = o->loading != LOADING_UNIAXIAL_AXIAL;
+    size_t ntop = 0, nright = 0, nbottom = 0, nleft = 0;
+    for (size_t k = 0; k < b->n; k++) {
+        if (!m->active[k] || b->b[k] >= 0)
+            continue;
+        ntop += b->b[k] == WALL_TOP;
+        nright += b->b[k] == WALL_RIGHT;
+        nbottom += b->b[k] == WALL_BOTTOM;
+        nleft += b->b[k] == WALL_LEFT;
+    }
+    if (top_free) {
+        if (!ntop || !nbottom)
+            return fail(err, errlen, EXIT_COLLAPSE,
+                        "no load path: no load-bearing grain is bonded to the %s platen",
+                        ntop ? "bottom" : "top");
+        m->dof_top = (int64_t)nd++;
+    }
+    if (right_free) {
+        if (!nright || !nleft)
+            return fail(err, errlen, EXIT_COLLAPSE,
+                        "no load path: no load-bearing grain is bonded to the %s platen",
+                        nright ? "left" : "right");
+        m->dof_right = (int64_t)nd++;
+    }
+    m->ndof = nd;
+    for (size_t k = 0; k < b->n; k++) {
+        int st = spring_geometry(m, k, b, err, errlen);
+        if (st)
+            return st;
+    }
+
+    /* Unit load pattern (load factor = axial force P, or the lateral force
+     * for uniaxial-lateral).  Biaxial: lateral force P H / (ratio W), so
+     * axial stress P / W over lateral stress is the ratio. */
+    m->F = xcalloc(nd, sizeof *m->F);
+    if (o->loading == LOADING_BIAXIAL) {
+        m->F[m->dof_top] = -1;
+        m->F[m->dof_right] = -m->box_height / (m->ratio * m->box_width);
+    } else if (o->loading == LOADING_UNIAXIAL_AXIAL) {
+        m->F[m->dof_top] = -1;
+    } else {
+        m->F[m->dof_right] = -1;
+    }
+    double f2 = 0;
+    for (size_t j = 0; j < nd; j++)
+        f2 += m->F[j] * m->F[j];
+    m->Fnorm = sqrt(f2);
+
+    /* Lateral strain gauge of the uniaxial-axial case: the grains bonded to
+     * the (inactive) side walls, else the extreme load-bearing grains. */
+    if (o->loading == LOADING_UNIAXIAL_AXIAL) {
+        m->have_lateral_gauge = 1;
+        m->gauge_left = xcalloc(ng1 + 1, sizeof *m->gauge_left);
+        m->gauge_right = xcalloc(ng1 + 1, sizeof *m->gauge_right);
+        size_t nl = 0, nr = 0;
+        for (size_t k = 0; k < b->n; k++) {
+            int64_t a = b->a[k];
+            if (m->gdof[a] < 0)
+                continue;
+            if (b->b[k] == WALL_LEFT)
+                m->gauge_left[nl++] = a;
+            else if (b->b[k] == WALL_RIGHT)
+                m->gauge_right[nr++] = a;
+        }
+        int64_t gl = -1, gr = -1;
+        for (size_t k = 0; k < g->n; k++) {
+            if (m->gdof[k] < 0)
+                continue;
+            if (gl < 0 || g->x[k] - g->r[k] < g->x[gl] - g->r[gl])
+                gl = (int64_t)k;
+            if (gr < 0 || g->x[k] + g->r[k] > g->x[gr] + g->r[gr])
+                gr = (int64_t)k;
+        }
+        if (!nl)
+            m->gauge_left[nl++] = gl;
+        if (!nr)
+            m->gauge_right[nr++] = gr;
+        m->gauge_left[nl] = m->gauge_right[nr] = -1;
+    }
+
+    /* K = TM^T KM TM (Eq. 5) as triplets; every structural entry is kept,
+     * even where it is zero now, so degraded bonds keep their place in the
+     * pattern and the analysis stays valid. */
+    size_t nt = nd;
+    for (size_t k = 0; k < b->n; k++)
+        nt += 21;
+    cholmod_triplet *T = cholmod_l_allocate_triplet(nd, nd, nt, 1, CHOLMOD_REAL, &m->c);
+    if (!T)
+        return fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
+    SuiteSparse_long *Ti = T->i, *Tj = T->j;
+    double *Tx = T->x;
+    size_t t = 0;
+    for (size_t j = 0; j < nd; j++)
+        Ti[t] = Tj[t] = (SuiteSparse_long)j, Tx[t++] = 0;
+    for (size_t k = 0; k < b->n; k++) {
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            for (int q = 0; q < 6; q++) {
+                if (d[q] < 0 || d[p] > d[q])
+                    continue;
+                Ti[t] = d[p], Tj[t] = d[q];
+                Tx[t++] = m->kn[k] * bn[p] * bn[q] + m->ks[k] * bs[p] * bs[q];
+            }
+        }
+    }
+    T->nnz = t;
+    m->K = cholmod_l_triplet_to_sparse(T, t, &m->c);
+    cholmod_l_free_triplet(&T, &m->c);
+    if (!m->K)
+        return fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
+
+    set_ordering(m);
+    double t0 = dem_seconds();
+    m->L = cholmod_l_analyze(m->K, &m->c);
+    if (!m->L)
+        return fail(err, errlen, m->c.status == CHOLMOD_NOT_INSTALLED ? EXIT_USAGE : EXIT_DATA,
+                    "CHOLMOD analysis failed (status %d%s)", m->c.status,
+                    m->c.status == CHOLMOD_NOT_INSTALLED ? ": ordering not installed" : "");
+    m->t_factor += dem_seconds() - t0;
+    m->pinv = xcalloc(nd ? nd : 1, sizeof *m->pinv);
+    /* first factorization: LDL' even if some rigid mode makes a pivot ~0 */
+    t0 = dem_seconds();
+    cholmod_l_factorize(m->K, m->L, &m->c);
+    m->t_factor += dem_seconds() - t0;
+    if (m->c.status < 0)
+        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
+                    m->c.status);
+    int st = pin_rigid_modes(m, err, errlen);
+    if (st)
+        return st;
+    m->rcond = cholmod_l_rcond(m->L, &m->c);
+    m->refactorizations = 0;
+    inverse_perm(m);
+    m->B = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, &m->c);
+    memcpy(m->B->x, m->F, nd * sizeof(double));
+    return 0;
+}
+
+void mech_free(mech_system *m)
+{
+    if (m->K)
+        cholmod_l_free_sparse(&m->K, &m->c);
+    if (m->L)
+        cholmod_l_free_factor(&m->L, &m->c);
+    if (m->X)
+        cholmod_l_free_dense(&m->X, &m->c);
+    if (m->B)
+        cholmod_l_free_dense(&m->B, &m->c);
+    if (m->Y)
+        cholmod_l_free_dense(&m->Y, &m->c);
+    if (m->E)
+        cholmod_l_free_dense(&m->E, &m->c);
+    cholmod_l_finish(&m->c);
+    free(m->gstatus), free(m->gdof), free(m->fractured);
+    free(m->ba), free(m->bb), free(m->active), free(m->wall), free(m->width);
+    free(m->kn0), free(m->ks0), free(m->kn), free(m->ks), free(m->state);
+    free(m->tension_side), free(m->nx), free(m->ny), free(m->cx), free(m->cy);
+    free(m->sdof), free(m->bn), free(m->bs), free(m->F);
+    free(m->gauge_left), free(m->gauge_right), free(m->pin_dof), free(m->pin_k), free(m->pinv);
+    memset(m, 0, sizeof *m);
+}
+
+void mech_spring_disp(const mech_system *m, size_t k, const double *u, double *dn, double *ds)
+{
+    const int64_t *d = m->sdof + 6 * k;
+    const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+    double n = 0, s = 0;
+    for (int p = 0; p < 6; p++) {
+        if (d[p] < 0)
+            continue;
+        n += bn[p] * u[d[p]];
+        s += bs[p] * u[d[p]];
+    }
+    *dn = n;
+    *ds = s;
+}
+
+/* One cholmod_updown call: L L' +/- C C' with the columns of C given as
+ * scale^2 times the coefficient vectors (rows permuted into the factor's
+ * order with the inverse of L->Perm, as cholmod_submatrix(C, L->Perm)
+ * would; each column sorted). */
+static int updown(mech_system *m, size_t k, int update, const double *scale2,
+                  const double *const *vec, int ncol, char *err, size_t errlen)
+{
+    const int64_t *d = m->sdof + 6 * k;
+    cholmod_sparse *C = cholmod_l_allocate_sparse(m->ndof, (size_t)ncol, 6 * (size_t)ncol, 1, 1,
+                                                  0, CHOLMOD_REAL, &m->c);
+    if (!C)
+        return fail(err, errlen, EXIT_DATA, "out of memory in the factor update");
+    SuiteSparse_long *Cp = C->p, *Ci = C->i;
+    double *Cx = C->x;
+    SuiteSparse_long nz = 0;
+    for (int col = 0; col < ncol; col++) {
+        Cp[col] = nz;
+        double sc = sqrt(scale2[col]);
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            SuiteSparse_long r = m->pinv[d[p]];
+            double v = sc * vec[col][p];
+            SuiteSparse_long q = nz++;
+            while (q > Cp[col] && Ci[q - 1] > r) { /* insertion sort */
+                Ci[q] = Ci[q - 1];
+                Cx[q] = Cx[q - 1];
+                q--;
+            }
+            Ci[q] = r;
+            Cx[q] = v;
+        }
+    }
+    Cp[ncol] = nz;
+    int ok = cholmod_l_updown(update, C, m->L, &m->c);
+    cholmod_l_free_sparse(&C, &m->c);
+    m->updown_calls++;
+    if (!ok || m->c.status < 0)
+        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD update/downdate failed (status %d)",
+                    m->c.status);
+    return 0;
+}
+
+int mech_set_spring(mech_system *m, size_t k, double kn, double ks, int update, char *err,
+                    size_t errlen)
+{
+    double dkn = kn - m->kn[k], dks = ks - m->ks[k];
+    m->kn[k] = kn;
+    m->ks[k] = ks;
+    if (!m->active[k] || (dkn == 0 && dks == 0))
+        return 0;
+    double t0 = dem_seconds();
+    add_spring_values(m, k, dkn, dks);
+    if (!update || m->stale) {
+        m->stale = 1;
+        m->t_update += dem_seconds() - t0;
+        return 0;
+    }
+    /* K_new = K + dkn bn bn' + dks bs bs': decreases as one downdate,
+     * increases as one update */
+    double s2[2];
+    const double *v[2];
+    int nc = 0, st = 0;
+    if (dkn < 0)
+        s2[nc] = -dkn, v[nc++] = m->bn + 6 * k;
+    if (dks < 0)
+        s2[nc] = -dks, v[nc++] = m->bs + 6 * k;
+    if (nc)
+        st = updown(m, k, 0, s2, v, nc, err, errlen);
+    nc = 0;
+    if (!st && dkn > 0)
+        s2[nc] = dkn, v[nc++] = m->bn + 6 * k;
+    if (!st && dks > 0)
+        s2[nc] = dks, v[nc++] = m->bs + 6 * k;
+    if (!st && nc)
+        st = updown(m, k, 1, s2, v, nc, err, errlen);
+    m->updates++;
+    m->t_update += dem_seconds() - t0;
+    return st;
+}
+
+/* A cholmod_dense view of a plain vector. */
+static cholmod_dense dense_view(double *x, size_t n)
+{
+    cholmod_dense d;
+    memset(&d, 0, sizeof d);
+    d.nrow = n;
+    d.ncol = 1;
+    d.nzmax = n;
+    d.d = n;
+    d.x = x;
+    d.xtype = CHOLMOD_REAL;
+    d.dtype = CHOLMOD_DOUBLE;
+    return d;
+}
+
+double mech_residual(mech_system *m, const double *u)
+{
+    size_t n = m->ndof;
+    double *r = xmalloc((n ? n : 1) * sizeof *r);
+    memcpy(r, m->F, n * sizeof *r);
+    cholmod_dense X = dense_view((double *)u, n), R = dense_view(r, n);
+    double one[2] = {1, 0}, mone[2] = {-1, 0};
+    cholmod_l_sdmult(m->K, 0, one, mone, &X, &R, &m->c);
+    double s = 0;
+    for (size_t j = 0; j < n; j++)
+        s += r[j] * r[j];
+    free(r);
+    return m->Fnorm > 0 ? sqrt(s) / m->Fnorm : sqrt(s);
+}
+
+int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen)
+{
+    if (m->stale) {
+        int st = mech_refactor(m, err, errlen);
+        if (st)
+            return st;
+    }
+    double t0 = dem_seconds();
+    if (!cholmod_l_solve2(CHOLMOD_A, m->L, m->B, NULL, &m->X, NULL, &m->Y, &m->E, &m->c))
+        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD solve failed (status %d)", m->c.status);
+    const double *x = m->X->x;
+    for (size_t j = 0; j < m->ndof; j++) {
+        if (!isfinite(x[j]))
+            return fail(err, errlen, EXIT_SINGULAR,
+                        "the solution is not finite: the stiffness matrix is singular");
+        u[j] = x[j];
+    }
+    m->t_solve += dem_seconds() - t0;
+    *resid = mech_residual(m, u);
+    return 0;
+}
+
+double mech_equilibrium(const mech_system *m, const double *u)
+{
+    size_t n = m->ndof;
+    double *R = xcalloc(n ? n : 1, sizeof *R);
+    double fscale = 0;
+    for (size_t j = 0; j < n; j++)
+        fscale = fmax(fscale, fabs(m->F[j]));
+    for (size_t k = 0; k < m->nbond; k++) {
+        if (!m->active[k])
+            continue;
+        double dn, ds;
+        mech_spring_disp(m, k, u, &dn, &ds);
+        double fn = m->kn[k] * dn, fs = m->ks[k] * ds;
+        fscale = fmax(fscale, fmax(fabs(fn), fabs(fs)));
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                R[d[p]] += bn[p] * fn + bs[p] * fs;
+    }
+    double worst = 0;
+    for (size_t j = 0; j < n; j++)
+        R[j] -= m->F[j];
+    for (size_t g = 0; g < m->ngrain; g++) {
+        if (m->gdof[g] < 0)
+            continue;
+        int64_t d = m->gdof[g];
+        worst = fmax(worst, fmax(fabs(R[d]), fabs(R[d + 1])));
+        worst = fmax(worst, fabs(R[d + 2]) / m->gr[g]);
+    }
+    if (m->dof_top >= 0)
+        worst = fmax(worst, fabs(R[m->dof_top]));
+    if (m->dof_right >= 0)
+        worst = fmax(worst, fabs(R[m->dof_right]));
+    free(R);
+    return fscale > 0 ? worst / fscale : worst;
+}
+
+double mech_pin_force(const mech_system *m, const double *u)
+{
+    double fsc = 0, worst = 0;
+    for (size_t j = 0; j < m->ndof; j++)
+        fsc = fmax(fsc, fabs(m->F[j]));
+    for (size_t p = 0; p < m->npin; p++)
+        worst = fmax(worst, fabs(m->pin_k[p] * u[m->pin_dof[p]]));
+    return fsc > 0 ? worst / fsc : worst;
+}
+
+int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)
+{
+    const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
+    const double *Kx = m->K->x;
+    size_t n = m->ndof;
+    char buf[32];
+    fprintf(fk, "%%%%MatrixMarket matrix coordinate real symmetric\n");
+    fprintf(fk, "%% K = TM^T KM TM (Eq. 5) of the intact specimen, pins included\n");
+    fprintf(fk, "%zu %zu %ld\n", n, n, (long)Kp[n]);
+    for (size_t j = 0; j < n; j++) {
+        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++) {
+            dem_fmt_double(buf, Kx[p]);
+            /* upper entry (i, j) written as the lower entry (j, i) */
+            fprintf(fk, "%zu %ld %s\n", j + 1, (long)Ki[p] + 1, buf);
+        }
+    }
+    fprintf(frhs, "%%%%MatrixMarket matrix array real general\n");
+    fprintf(frhs, "%% unit load pattern F\n%zu 1\n", n);
+    for (size_t j = 0; j < n; j++) {
+        dem_fmt_double(buf, m->F[j]);
+        fprintf(frhs, "%s\n", buf);
+    }
+    if (ferror(fk) || ferror(frhs)) {
+        if (!errno)
+            errno = EIO;
+        return -1;
+    }
+    return 0;
+}
+
+static const char *param_keys[] = {"material_e",
+                                   "material_g",
+                                   "material_ct",
+                                   "material_cs",
+                                   "material_cg",
+                                   "material_stiffness_scale",
+                                   "material_residual",
+                                   "material_shear_reduction",
+                                   "material_friction_slope",
+                                   "loading_ratio"};
+
+static double *param_slot(bond_material *mat, mech_options *o, int k)
+{
+    double *slots[] = {&mat->E,         &mat->G,
+                       &mat->Ct,        &mat->Cs,
+                       &mat->Cg,        &mat->stiffness_scale,
+                       &mat->residual,  &mat->shear_reduction,
+                       &mat->friction_slope, &o->ratio};
+    return slots[k];
+}
+
+void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_options *o)
+{
+    bond_material mm = *mat;
+    mech_options oo = *o;
+    for (int k = 0; k < 10; k++)
+        dem_set_double(s, param_keys[k], *param_slot(&mm, &oo, k));
+    dem_set(s, "loading", mech_loading_name(o->loading));
+}
+
+int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o, char *err,
+                            size_t errlen)
+{
+    for (int k = 0; k < 10; k++) {
+        if (!dem_get(s, param_keys[k])) {
+            snprintf(err, errlen, "%s: missing header key %s (run assemble first)", s->source,
+                     param_keys[k]);
+            return -1;
+        }
+        if (dem_get_double(s, param_keys[k], param_slot(mat, o, k), err, errlen) != 0)
+            return -1;
+    }
+    const char *ld = dem_get(s, "loading");
+    o->loading = mech_loading_index(ld);
+    if (o->loading < 0) {
+        snprintf(err, errlen, "%s: header key loading is '%s', not one of %s", s->source,
+                 ld ? ld : "(missing)", MECH_LOADING_CHOICES);
+        return -1;
+    }
+    const char *bad = bond_material_check(mat);
+    if (bad || !(o->ratio > 0)) {
+        snprintf(err, errlen, "%s: bad material header: %s", s->source,
+                 bad ? bad : "loading_ratio must be positive");
+        return -1;
+    }
+    return 0;
+}
+
+void mech_system_to_stream(dem_stream *s, const mech_system *m)
+{
+    dem_set_int(s, "dof_count", (long long)m->ndof);
+    dem_set_int(s, "dof_top", (long long)m->dof_top);
+    dem_set_int(s, "dof_right", (long long)m->dof_right);
+    dem_section *sp = dem_new_section(s, "springs", "bond:i active:i kn:f ks:f", m->nbond);
+    for (size_t k = 0; k < m->nbond; k++) {
+        DEM_I(sp, k, 0) = (int64_t)k;
+        DEM_I(sp, k, 1) = m->active[k];
+        DEM_F(sp, k, 2) = m->kn0[k];
+        DEM_F(sp, k, 3) = m->ks0[k];
+    }
+    dem_section *sk = dem_new_section(s, "skeleton", "grain:i dof:i status:i", m->ngrain);
+    for (size_t g = 0; g < m->ngrain; g++) {
+        DEM_I(sk, g, 0) = (int64_t)g;
+        DEM_I(sk, g, 1) = m->gdof[g];
+        DEM_I(sk, g, 2) = m->gstatus[g];
+    }
+    dem_section *pn = dem_new_section(s, "pins", "dof:i stiffness:f", m->npin);
+    for (size_t p = 0; p < m->npin; p++) {
+        DEM_I(pn, p, 0) = m->pin_dof[p];
+        DEM_F(pn, p, 1) = m->pin_k[p];
+    }
+}
+
+int mech_check_stream(const dem_stream *s, const mech_system *m, char *err, size_t errlen)
+{
+    dem_section *sp = dem_require(s, "springs", err, errlen);
+    dem_section *sk = sp ? dem_require(s, "skeleton", err, errlen) : NULL;
+    if (!sk)
+        return -1;
+    int ca = dem_need_col(sp, "active", 'i', err, errlen);
+    int cn = ca < 0 ? -1 : dem_need_col(sp, "kn", 'f', err, errlen);
+    int cs = cn < 0 ? -1 : dem_need_col(sp, "ks", 'f', err, errlen);
+    int cd = cs < 0 ? -1 : dem_need_col(sk, "dof", 'i', err, errlen);
+    if (cd < 0)
+        return -1;
+    char where[512];
+    if (sp->nrow != m->nbond || sk->nrow != m->ngrain) {
+        snprintf(err, errlen,
+                 "%s: springs/skeleton have %zu/%zu rows for %zu bonds and %zu grains: the "
+                 "stream changed after assemble (rerun assemble)",
+                 s->source, sp->nrow, sk->nrow, m->nbond, m->ngrain);
+        return -1;
+    }
+    for (size_t k = 0; k < m->nbond; k++) {
+        if (DEM_I(sp, k, ca) != m->active[k] || DEM_F(sp, k, cn) != m->kn0[k] ||
+            DEM_F(sp, k, cs) != m->ks0[k]) {
+            dem_where(sp, k, where, sizeof where);
+            snprintf(err, errlen,
+                     "%s: spring of bond %zu does not match the bonds and material header: the "
+                     "stream changed after assemble (rerun assemble)",
+                     where, k);
+            return -1;
+        }
+    }
+    for (size_t g = 0; g < m->ngrain; g++) {
+        if (DEM_I(sk, g, cd) != m->gdof[g]) {
+            dem_where(sk, g, where, sizeof where);
+            snprintf(err, errlen,
+                     "%s: dof of grain %zu does not match the rebuilt skeleton: the stream "
+                     "changed after assemble (rerun assemble)",
+                     where, g);
+            return -1;
+        }
+    }
+    return 0;
+}

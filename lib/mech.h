@@ -1,0 +1,154 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The mechanical system of section 4.3.3: degrees of freedom of the grains
+ * and platens, the spring matrix K = TM^T KM TM (Eq. 5) kept both as values
+ * and as a CHOLMOD factor, the unit load pattern of each loading case, and
+ * the operations the event loop needs: change one bond's springs (a rank-1
+ * or rank-2 update/downdate of the factor), solve, residual, equilibrium
+ * check, refactorization.  Pruning of rattlers and mechanisms and the
+ * harmless pins of unloaded rigid modes are done here (docs/MODEL-mechanics.md). */
+#ifndef DEM_MECH_H
+#define DEM_MECH_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include <cholmod.h>
+
+#include "bond.h"
+#include "model.h"
+
+/* Loading cases (assemble --loading); the index is the header value order. */
+enum { LOADING_BIAXIAL = 0, LOADING_UNIAXIAL_AXIAL = 1, LOADING_UNIAXIAL_LATERAL = 2 };
+#define MECH_LOADING_CHOICES "biaxial|uniaxial-axial|uniaxial-lateral"
+const char *mech_loading_name(int loading);
+int mech_loading_index(const char *name); /* -1 if unknown */
+
+/* Fill-reducing orderings (load-step --ordering). */
+enum { ORDERING_AMD = 0, ORDERING_METIS = 1, ORDERING_DEFAULT = 2 };
+#define MECH_ORDERING_CHOICES "amd|metis|default"
+
+/* Status of a grain in the skeleton (the skeleton.status column). */
+enum { GRAIN_LOADBEARING = 0, GRAIN_RATTLER = 1, GRAIN_MECHANISM = 2 };
+
+/* Pin detection: a pivot D_j <= MECH_PIVOT_TOL * K_jj of the first LDL'
+ * factorization marks a rigid mode of the intact skeleton. */
+#define MECH_PIVOT_TOL 1e-10
+
+typedef struct {
+    /* ---- specimen ---- */
+    size_t ngrain, nbond;
+    double box_width, box_height;
+    const double *gx, *gy, *gr; /* grain centres and radii (borrowed from the grain_set) */
+    int *gstatus;               /* GRAIN_* */
+    int64_t *gdof;              /* first dof (ux; uy = +1, rot = +2) or -1 */
+    int *fractured;             /* grain fractured (Eq. 3) */
+    size_t nrattler, nmechanism;
+
+    /* ---- springs, one per bond ---- */
+    int64_t *ba, *bb;   /* grain, grain or wall code */
+    int *active;        /* in the system (0: dropped by the loading case or pruned) */
+    int *wall;          /* platen bond: normal spring only */
+    double *width;      /* W (mm) */
+    double *kn0, *ks0;  /* initial stiffness (Eq. 2) */
+    double *kn, *ks;    /* current stiffness */
+    int *state;         /* BOND_* */
+    int *tension_side;  /* shear-failed bonds: Kn at residual (1) or full (0) */
+    double *nx, *ny;    /* unit normal, grain a -> grain b (or -> wall) */
+    double *cx, *cy;    /* contact point (mm) */
+    int64_t *sdof;      /* 6 local dofs per spring (-1: none) */
+    double *bn, *bs;    /* 6 coefficients per spring: dn = bn . u, ds = bs . u */
+
+    /* ---- loading ---- */
+    int loading;
+    double ratio;       /* axial over lateral stress (biaxial) */
+    int64_t dof_top, dof_right; /* platen dofs (-1: held or absent) */
+    size_t ndof;
+    double *F;          /* unit load pattern */
+    double Fnorm;       /* |F|_2 */
+    int have_lateral_gauge; /* uniaxial-axial: grains used for the lateral strain */
+    int64_t *gauge_left, *gauge_right; /* grain lists, -1 terminated */
+
+    /* ---- pins of unloaded rigid modes ---- */
+    size_t npin;
+    int64_t *pin_dof;
+    double *pin_k;
+
+    /* ---- linear algebra ---- */
+    bond_material mat;
+    int ordering;
+    cholmod_common c;
+    cholmod_sparse *K;  /* upper triangle, values maintained */
+    cholmod_factor *L;  /* simplicial LDL' (updatable) */
+    int64_t *pinv;      /* inverse of L->Perm */
+    int stale;          /* factor does not match K (refactor before the next solve) */
+    cholmod_dense *X, *B, *Y, *E; /* solve buffers */
+    long updates, refactorizations, updown_calls;
+    double rcond;
+    double t_update, t_solve, t_factor; /* seconds spent */
+} mech_system;
+
+typedef struct {
+    int loading;
+    double ratio;
+    int ordering;
+} mech_options;
+
+/* Build the system for a specimen: prune, number dofs, springs (Eq. 2),
+ * K (Eq. 5), unit load, analysis, first factorization and pins.  The
+ * grain_set must outlive the system.  Returns 0, or an exit status
+ * (EXIT_DATA, EXIT_COLLAPSE, EXIT_SINGULAR) with a message in err. */
+int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
+               const mech_options *o, char *err, size_t errlen);
+void mech_free(mech_system *m);
+
+/* Normal and shear displacement of a spring for the displacement vector u. */
+void mech_spring_disp(const mech_system *m, size_t bond, const double *u, double *dn, double *ds);
+
+/* Set a spring's stiffness (current values kn, ks).  K's values follow;
+ * the factor is updated (rank <= 2, cholmod_updown) when update is true,
+ * else marked stale.  Returns 0 or an exit status with a message. */
+int mech_set_spring(mech_system *m, size_t bond, double kn, double ks, int update, char *err,
+                    size_t errlen);
+
+/* Numeric refactorization with the kept analysis.  0 or EXIT_SINGULAR. */
+int mech_refactor(mech_system *m, char *err, size_t errlen);
+
+/* Solve K u = F (refactoring first if stale).  u has ndof entries.  On
+ * success returns 0 and the relative residual |K u - F| / |F| in *resid. */
+int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen);
+
+/* |K u - F|_2 / |F|_2 with the maintained values of K. */
+double mech_residual(mech_system *m, const double *u);
+
+/* Equilibrium of every grain and platen, recomputed from the spring forces
+ * (not from K): the largest out-of-balance force or moment (moments divided
+ * by the grain radius) over max(|F|_inf, largest spring force).  Pin forces
+ * count as out-of-balance. */
+double mech_equilibrium(const mech_system *m, const double *u);
+
+/* Largest pin force over |F|_inf (zero in exact arithmetic). */
+double mech_pin_force(const mech_system *m, const double *u);
+
+/* Header keys of the material and loading (written by assemble):
+ * material_e material_g material_ct material_cs material_cg
+ * material_stiffness_scale material_residual material_shear_reduction
+ * material_friction_slope loading loading_ratio. */
+void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_options *o);
+/* Read them back (o->ordering is left alone); 0 or -1 with a message. */
+int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o, char *err,
+                            size_t errlen);
+/* Sections springs (bond:i active:i kn:f ks:f), skeleton (grain:i dof:i
+ * status:i), pins (dof:i stiffness:f) and header keys dof_count, dof_top,
+ * dof_right. */
+void mech_system_to_stream(dem_stream *s, const mech_system *m);
+/* Verify that the springs and skeleton sections of an assembled stream
+ * match the system rebuilt from it (a stream edited after assemble is
+ * rejected).  0 or -1 with a message. */
+int mech_check_stream(const dem_stream *s, const mech_system *m, char *err, size_t errlen);
+
+/* Write K (coordinate real symmetric, lower triangle, 1-based) and the unit
+ * load (array real).  0 or -1 (errno). */
+int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs);
+
+#endif

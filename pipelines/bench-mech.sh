@@ -1,0 +1,49 @@
+#!/bin/bash
+# SPDX-License-Identifier: GPL-2.0-or-later
+# Benchmark of the mechanics (issue 3): the paper-size biaxial runs to 50 %
+# of the peak after the peak, and the per-event cost (update, solve,
+# search, refactorization) against one solve and against --exact, from
+# 1 000 to 100 000 grains.  Usage: pipelines/bench-mech.sh [MAX_GRAINS]
+# (default 100000).  Prints a table on stdout; results in docs/MODEL-mechanics.md.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+BIN=$ROOT/bin
+MAX=${1:-100000}
+T=$(mktemp -d "${TMPDIR:-/tmp}/bench-mech.XXXXXX")
+trap 'rm -rf "$T"' EXIT
+stat_of() { awk -F'\t' -v k="$1" '$1==k{print $2; exit}' "$2"; }
+
+echo "# paper-size biaxial runs to 50% post-peak (load-step wall time, s)"
+printf '%-22s %8s %8s %12s %12s %12s\n' specimen grains events binary,frames text,frames frames-off
+for spec in "default:--seed 1" "1100 grains:--grains 1100 --seed 1"; do
+    name=${spec%%:*}; args=${spec#*:}
+    # shellcheck disable=SC2086
+    "$BIN/pack" $args | "$BIN/cement" | "$BIN/assemble" >"$T/a.dem"
+    "$BIN/load-step" --stats --format binary --until-post-peak 0.5 "$T/a.dem" >/dev/null 2>"$T/s.txt"
+    "$BIN/load-step" --stats --until-post-peak 0.5 "$T/a.dem" >/dev/null 2>"$T/t.txt"
+    "$BIN/load-step" --stats --frames-every 0 --until-post-peak 0.5 "$T/a.dem" >/dev/null 2>"$T/f.txt"
+    printf '%-22s %8s %8s %12.3f %12.3f %12.3f\n' "$name" "$(awk '/^section grains/{print $3}' "$T/a.dem")" \
+        "$(stat_of events "$T/s.txt")" "$(stat_of seconds "$T/s.txt")" "$(stat_of seconds "$T/t.txt")" \
+        "$(stat_of seconds "$T/f.txt")"
+done
+
+echo
+echo "# per-event cost, ms (100 events, frames off; exact = one refactorization + solve)"
+printf '%8s %8s %8s %8s %8s %8s %8s %10s %8s %8s\n' grains dofs update solve search other \
+    event factor exact/event ev/solve
+for n in 1000 10000 100000; do
+    [ "$n" -le "$MAX" ] || continue
+    "$BIN/pack" --grains "$n" --seed 1 --format binary | "$BIN/cement" | "$BIN/assemble" >"$T/a.dem"
+    "$BIN/load-step" --events 100 --frames-every 0 --stats "$T/a.dem" >/dev/null 2>"$T/s.txt"
+    ev=$(stat_of events "$T/s.txt")
+    awk -F'\t' -v ev="$ev" -v n="$n" '
+        {s[$1]=$2}
+        END{
+            loop = s["seconds"] - s["seconds_build"]
+            up = 1000*s["seconds_update"]/ev; so = 1000*s["seconds_solve"]/(ev + s["status_iterations"])
+            se = 1000*s["seconds_search"]/ev; e = 1000*loop/ev
+            fa = 1000*s["seconds_factor"]   # the first factorization (pins included)
+            other = e - up - 1000*s["seconds_solve"]/ev - se
+            printf "%8d %8d %8.2f %8.2f %8.2f %8.2f %8.2f %8.1f %10.1f %8.2f\n", n, s["dofs"], up, so, se, other, e, fa, (fa + so)/e, e/so
+        }' "$T/s.txt"
+done

@@ -1,0 +1,128 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* assemble: turn a cemented specimen into a model stream: material and
+ * loading header keys, the springs of every bond (Eq. 2), the skeleton of
+ * load-bearing grains with their degrees of freedom, the pins of unloaded
+ * rigid modes; --matrix-market writes the initial K (Eq. 5) and the unit
+ * load for an outside solver.  The mechanics are in lib/mech.c. */
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "bond.h"
+#include "mech.h"
+#include "model.h"
+#include "opt.h"
+#include "stream.h"
+#include "tool.h"
+#include "util.h"
+
+int main(int argc, char **argv)
+{
+    bond_material mat;
+    mech_options mo = {0};
+    const char *mm_path = NULL, *rhs_path = NULL;
+    int stats, format;
+    const opt_spec opts[] = {
+        {"E", OPT_DOUBLE, &mat.E, "200", "normal stiffness factor of the bonds (Eq. 2, Table 2)",
+         1e-300, 1e300, NULL},
+        {"G", OPT_DOUBLE, &mat.G, "400", "shear stiffness factor of the bonds (Eq. 2, Table 2)",
+         1e-300, 1e300, NULL},
+        {"Ct", OPT_DOUBLE, &mat.Ct, "10", "bond tensile strength (Fig. 6, Table 2)", 1e-300,
+         1e300, NULL},
+        {"Cs", OPT_DOUBLE, &mat.Cs, "20", "bond pure-shear strength (Fig. 6, Table 2)", 1e-300,
+         1e300, NULL},
+        {"Cg", OPT_DOUBLE, &mat.Cg, "80", "grain tensile strength (Eq. 3, Table 2)", 1e-300,
+         1e300, NULL},
+        {"stiffness-scale", OPT_DOUBLE, &mat.stiffness_scale, "1",
+         "K/K0: factor on E and G, not on the strengths (Fig. 13)", 1e-6, 1e6, NULL},
+        {"residual", OPT_DOUBLE, &mat.residual, "1e-3",
+         "stiffness fraction left after a tensile failure (section 4.3.1)", 1e-12, 0.5, NULL},
+        {"shear-reduction", OPT_DOUBLE, &mat.shear_reduction, "0.7",
+         "fraction of Ks removed by a shear failure (section 4.3.1: 50-90%)", 0.5, 0.9, NULL},
+        {"friction-slope", OPT_DOUBLE, &mat.friction_slope, "0",
+         "slope mu of the compressive branch tau = Cs + mu (-sigma) of the envelope", 0, 100,
+         NULL},
+        {"loading", OPT_CHOICE, &mo.loading, "biaxial", "loading case", 0, -1,
+         MECH_LOADING_CHOICES},
+        {"ratio", OPT_DOUBLE, &mo.ratio, "4", "biaxial: axial over lateral stress", 1e-6, 1e6,
+         NULL},
+        {"matrix-market", OPT_STRING, &mm_path, NULL,
+         "write the initial K (real symmetric coordinate) to this file", 0, -1, NULL},
+        {"rhs", OPT_STRING, &rhs_path, NULL,
+         "write the unit load vector here (default: the --matrix-market name + .rhs)", 0, -1,
+         NULL},
+        {"stats", OPT_FLAG, &stats, NULL, "write a summary to stderr (key<TAB>value)", 0, -1,
+         NULL},
+        {"format", OPT_CHOICE, &format, "auto", "output encoding (auto = as the input)", 0, -1,
+         TOOL_FORMAT_CHOICES},
+        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL},
+    };
+    const opt_table table = {
+        "assemble", "[options] [FILE]",
+        "Read a cemented specimen (grains, bonds) and write the model stream load-step needs: "
+        "header keys material_* and loading*, sections springs (bond, active, kn, ks), "
+        "skeleton (grain, dof, status 0 load-bearing / 1 rattler / 2 mechanism) and pins "
+        "(dof, stiffness).  Platens are rigid and frictionless; the bottom and left ones are "
+        "held.  Other sections pass through.",
+        opts, 1};
+    bond_material_defaults(&mat);
+    char *pos[1] = {NULL};
+    opt_parse(&table, argc, argv, pos);
+    if (rhs_path && !mm_path)
+        die(EXIT_USAGE, "--rhs needs --matrix-market");
+    mo.ordering = ORDERING_AMD;
+    double t0 = dem_seconds();
+
+    dem_stream s;
+    dem_stream_init(&s);
+    tool_read(&s, pos[0]);
+    char err[1024];
+    grain_set g;
+    bond_set b;
+    if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0 ||
+        bonds_from_stream(&s, &g, &b, err, sizeof err) != 0)
+        tool_fail(err);
+    mech_system m;
+    int st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
+    if (st)
+        die(st, "%s", err);
+    if (mm_path) {
+        char rhs_buf[4096];
+        if (!rhs_path) {
+            snprintf(rhs_buf, sizeof rhs_buf, "%s.rhs", mm_path);
+            rhs_path = rhs_buf;
+        }
+        FILE *fk = fopen(mm_path, "w"), *fr = fk ? fopen(rhs_path, "w") : NULL;
+        if (!fk || !fr)
+            die(EXIT_DATA, "cannot write %s: %s", fk ? rhs_path : mm_path, strerror(errno));
+        int bad = mech_write_matrix_market(&m, fk, fr);
+        bad |= fclose(fk) != 0;
+        bad |= fclose(fr) != 0;
+        if (bad)
+            die(EXIT_DATA, "error writing %s: %s", mm_path, strerror(errno ? errno : EIO));
+    }
+    mech_params_to_stream(&s, &mat, &mo);
+    mech_system_to_stream(&s, &m);
+    if (stats) {
+        size_t active = 0;
+        for (size_t k = 0; k < m.nbond; k++)
+            active += (size_t)m.active[k];
+        stat_int("grains", (long long)m.ngrain);
+        stat_int("bonds", (long long)m.nbond);
+        stat_int("active_bonds", (long long)active);
+        stat_int("dofs", (long long)m.ndof);
+        stat_int("rattlers", (long long)m.nrattler);
+        stat_int("mechanisms", (long long)m.nmechanism);
+        stat_int("pins", (long long)m.npin);
+        stat_int("nnz_K", (long long)((const SuiteSparse_long *)m.K->p)[m.ndof]);
+        stat_double("rcond", m.rcond);
+    }
+    tool_write(&s, format, argc, argv);
+    if (stats)
+        stat_double("seconds", dem_seconds() - t0);
+    mech_free(&m);
+    bond_set_free(&b);
+    grain_set_free(&g);
+    dem_stream_free(&s);
+    return 0;
+}

@@ -1,0 +1,130 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* load-step: the event-driven loading of section 4.3.3 on an assembled
+ * stream: one event per failure (bond tensile / shear, grain fracture),
+ * frames of displacements at a cadence, the solver knobs of the CHOLMOD
+ * update/downdate scheme.  The loop is lib/events.c, the system lib/mech.c. */
+#include <stdio.h>
+#include <string.h>
+
+#include "events.h"
+#include "mech.h"
+#include "model.h"
+#include "opt.h"
+#include "stream.h"
+#include "tool.h"
+#include "util.h"
+
+int main(int argc, char **argv)
+{
+    event_options eo;
+    event_options_defaults(&eo);
+    int events = 0, refactor_every = 0, frames_every = 0, ordering = 0, stats, format;
+    const opt_spec opts[] = {
+        {"events", OPT_INT, &events, "0", "stop after this many events (0: no limit)", 0,
+         2000000000, NULL},
+        {"until-post-peak", OPT_DOUBLE, &eo.until_post_peak, "0",
+         "stop after the peak once the load factor is <= F x peak (0: off)", 0, 1, NULL},
+        {"refactor-every", OPT_INT, &refactor_every, "1000",
+         "refactor the stiffness matrix after this many factor updates", 1, 2000000000, NULL},
+        {"residual-tol", OPT_DOUBLE, &eo.residual_tol, "1e-10",
+         "refactor when |K u - F| / |F| exceeds this", 1e-16, 1, NULL},
+        {"exact", OPT_FLAG, &eo.exact, NULL, "refactor at every event (no updates)", 0, -1,
+         NULL},
+        {"frames-every", OPT_INT, &frames_every, "1",
+         "a displacement frame every K events (0: only the peak and the last; frame 0 always)",
+         0, 2000000000, NULL},
+        {"ordering", OPT_CHOICE, &ordering, "amd", "fill-reducing ordering of CHOLMOD", 0, -1,
+         MECH_ORDERING_CHOICES},
+        {"check", OPT_FLAG, &eo.check, NULL,
+         "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
+         NULL},
+        {"stats", OPT_FLAG, &stats, NULL, "write a summary to stderr (key<TAB>value)", 0, -1,
+         NULL},
+        {"format", OPT_CHOICE, &format, "auto", "output encoding (auto = as the input)", 0, -1,
+         TOOL_FORMAT_CHOICES},
+        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL},
+    };
+    const opt_table table = {
+        "load-step", "[options] [FILE]",
+        "Read an assembled stream and run the event-driven loading (section 4.3.3): solve "
+        "under the unit load, find the element with the smallest load factor to failure, "
+        "record it, degrade it, repeat.  Adds sections events, frames and displacements.  "
+        "Exit 3 when no load path is left (after writing every event), 4 when the system is "
+        "numerically singular.",
+        opts, 1};
+    char *pos[1] = {NULL};
+    opt_parse(&table, argc, argv, pos);
+    eo.max_events = events;
+    eo.refactor_every = refactor_every;
+    eo.frames_every = frames_every;
+    eo.progress = dem_stderr_is_tty();
+    double t0 = dem_seconds();
+
+    dem_stream s;
+    dem_stream_init(&s);
+    tool_read(&s, pos[0]);
+    char err[1024];
+    grain_set g;
+    bond_set b;
+    bond_material mat;
+    mech_options mo = {.ordering = ordering};
+    bond_material_defaults(&mat);
+    if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0 ||
+        bonds_from_stream(&s, &g, &b, err, sizeof err) != 0 ||
+        mech_params_from_stream(&s, &mat, &mo, err, sizeof err) != 0)
+        tool_fail(err);
+    mech_system m;
+    int st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
+    if (st)
+        die(st, "%s", err);
+    if (mech_check_stream(&s, &m, err, sizeof err) != 0)
+        tool_fail(err);
+    double t_build = dem_seconds() - t0;
+    event_stats es;
+    char msg[1024] = "";
+    st = events_run(&m, &eo, &s, &es, msg, sizeof msg);
+    if (st == 0 && msg[0])
+        warn("%s", msg);
+    if (st == 0 || st == EXIT_COLLAPSE || st == EXIT_SINGULAR)
+        tool_write(&s, format, argc, argv);
+    if (stats) {
+        stat_int("events", es.events);
+        stat_double("peak_load_factor", es.peak_load_factor);
+        stat_int("peak_event", es.peak_event);
+        stat_double("axial_strain_at_peak", es.axial_strain_at_peak);
+        stat_double("first_failure_load_fraction", es.first_failure_load_fraction);
+        stat_int("tensile", es.tensile);
+        stat_int("shear", es.shear);
+        stat_int("grain", es.grain);
+        stat_int("updates", m.updates);
+        stat_int("updown_calls", m.updown_calls);
+        stat_int("refactorizations", m.refactorizations);
+        stat_int("residual_refactorizations", es.residual_refactors);
+        stat_double("max_residual", es.max_residual);
+        if (eo.check)
+            stat_double("max_imbalance", es.max_imbalance);
+        stat_double("max_pin_force", es.max_pin_force);
+        stat_double("rcond", m.rcond);
+        stat_int("rattlers", (long long)m.nrattler);
+        stat_int("mechanisms", (long long)m.nmechanism);
+        stat_int("pins", (long long)m.npin);
+        stat_int("status_iterations", es.status_iterations);
+        stat_int("status_unresolved", es.status_unresolved);
+        stat_int("frames", es.frames);
+        stat_int("dofs", (long long)m.ndof);
+        stat_str("stop", es.stop_reason);
+        stat_double("seconds_build", t_build);
+        stat_double("seconds_update", m.t_update);
+        stat_double("seconds_solve", m.t_solve);
+        stat_double("seconds_factor", m.t_factor);
+        stat_double("seconds_search", es.t_search);
+        stat_double("seconds", dem_seconds() - t0);
+    }
+    if (st)
+        die(st, "%s", msg);
+    mech_free(&m);
+    bond_set_free(&b);
+    grain_set_free(&g);
+    dem_stream_free(&s);
+    return 0;
+}
