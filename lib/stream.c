@@ -697,6 +697,9 @@ const char *dem_get(const dem_stream *s, const char *key)
 
 void dem_set(dem_stream *s, const char *key, const char *value)
 {
+    /* the writer refuses what the reader would reject */
+    if (!valid_name(key, 0) || strchr(value, '\t') || strchr(value, '\n'))
+        die(EXIT_DATA, "internal error: bad header line '%s %s'", key, value);
     for (size_t i = 0; i < s->nkv; i++)
         if (strcmp(s->kv[i].key, key) == 0) {
             free(s->kv[i].value);

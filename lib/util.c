@@ -104,9 +104,16 @@ void stat_str(const char *key, const char *v) { fprintf(stderr, "%s\t%s\n", key,
 
 void dem_fmt_double(char *buf, double v)
 {
-    for (int prec = 15; prec <= 17; prec++) {
-        snprintf(buf, 32, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v || prec == 17)
-            return;
+    /* The nearest 16-digit decimal is at least as close to v as the nearest
+     * 15-digit one, so this gives the same string as trying 15, 16, 17 in
+     * turn, with at most two conversions each way. */
+    char b15[32];
+    snprintf(buf, 32, "%.16g", v);
+    if (strtod(buf, NULL) != v) {
+        snprintf(buf, 32, "%.17g", v);
+        return;
     }
+    snprintf(b15, sizeof b15, "%.15g", v);
+    if (strtod(b15, NULL) == v)
+        memcpy(buf, b15, strlen(b15) + 1);
 }
