@@ -1,0 +1,91 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* flow: the pore network of a cemented specimen and its permeability
+ * k_yy (bottom to top) and k_xx (left to right) for the undeformed state
+ * and every frame of load-step (paper section 4.3.2, Eqs. 4 and 6).
+ * Adds the pores, conduits and permeability sections; passes the rest of
+ * the stream through.  See docs/MODEL-flow.md. */
+#include <stdio.h>
+
+#include "flow.h"
+#include "opt.h"
+#include "stream.h"
+#include "tool.h"
+#include "util.h"
+
+int main(int argc, char **argv)
+{
+    int format = 0, stats = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT;
+    double pcg_tol = 1e-10, balance_tol = FLOW_BALANCE_TOL, radius_factor = 1,
+           length_factor = 1, thickness = 0;
+    const char *mm = NULL;
+    const opt_spec opts[] = {
+        {"direction", OPT_CHOICE, &direction, "both",
+         "flow direction: y (bottom to top), x (left to right) or both", 0, -1, "y|x|both"},
+        {"solver", OPT_CHOICE, &solver, "direct",
+         "direct (CHOLMOD factor every frame) or pcg (CG preconditioned by the last factor)", 0,
+         -1, "direct|pcg"},
+        {"pcg-tol", OPT_DOUBLE, &pcg_tol, "1e-10", "relative residual at which PCG stops", 1e-16,
+         1e-2, NULL},
+        {"balance-tol", OPT_DOUBLE, &balance_tol, "1e-10",
+         "largest accepted relative mismatch of inflow and outflow (else exit 4)", 1e-16, 1,
+         NULL},
+        {"radius-factor", OPT_DOUBLE, &radius_factor, "1",
+         "c_r in conduit radius r_p = c_r (L + dn)", 1e-6, 1e6, NULL},
+        {"length-factor", OPT_DOUBLE, &length_factor, "1",
+         "c_l in conduit path length l_p = c_l W", 1e-6, 1e6, NULL},
+        {"layer-thickness", OPT_DOUBLE, &thickness, "0",
+         "layer thickness t in mm for Darcy's law (0: the mean grain diameter)", 0, 1e6, NULL},
+        {"matrix-market", OPT_STRING, &mm, NULL,
+         "write the frame-0 system (y, or x with --direction x) to FILE and FILE.rhs", 0, -1,
+         NULL},
+        {"format", OPT_CHOICE, &format, "auto", "output encoding", 0, -1, TOOL_FORMAT_CHOICES},
+        {"stats", OPT_FLAG, &stats, NULL,
+         "write pores, conduits, kyy, kxx, anisotropy, flow_balance, frames, seconds to stderr",
+         0, -1, NULL},
+        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}};
+    const opt_table table = {
+        "flow", "[options] [FILE]",
+        "Build the pore network of a cemented specimen (pores = faces of the bond graph, one "
+        "Hagen-Poiseuille conduit across each bond) and compute the permeability k_yy and k_xx "
+        "(mm^2) of the undeformed state and of every frame, absolute and relative to frame 0. "
+        "Adds the sections pores, conduits and permeability.",
+        opts, 1};
+    char *pos[1] = {NULL};
+    opt_parse(&table, argc, argv, pos);
+
+    dem_stream s;
+    tool_read(&s, pos[0]);
+    double t0 = dem_seconds();
+    flow_options o = {direction, solver, pcg_tol, balance_tol, radius_factor, length_factor,
+                      thickness, mm};
+    flow_stats st;
+    char err[1024];
+    int rc = flow_stream(&s, &o, &st, err, sizeof err);
+    if (rc == -2)
+        die(EXIT_SINGULAR, "%s", err);
+    if (rc != 0)
+        tool_fail(err);
+    if (stats) {
+        stat_int("pores", (long long)st.pores);
+        stat_int("conduits", (long long)st.conduits);
+        stat_int("islands", (long long)st.islands);
+        stat_double("kyy", st.kyy);
+        stat_double("kxx", st.kxx);
+        stat_double("anisotropy", st.kxx > 0 ? st.kyy / st.kxx : 0);
+        stat_double("kyy_final", st.kyy_final);
+        stat_double("kxx_final", st.kxx_final);
+        stat_double("anisotropy_final", st.kxx_final > 0 ? st.kyy_final / st.kxx_final : 0);
+        stat_double("flow_balance", st.flow_balance);
+        stat_int("frames", (long long)st.frames);
+        stat_double("layer_thickness", st.layer_thickness);
+        stat_int("analyses", st.analyses);
+        stat_int("factorizations", st.factorizations);
+        stat_int("pcg_iterations", st.iterations);
+        stat_double("seconds_network", st.seconds_network);
+        stat_double("seconds_solve", st.seconds_solve);
+        stat_double("seconds", dem_seconds() - t0);
+    }
+    tool_write(&s, format, argc, argv);
+    dem_stream_free(&s);
+    return 0;
+}
