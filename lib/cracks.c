@@ -59,22 +59,6 @@ void crack_options_default(crack_options *o)
 
 /* ---------------------------------------------------------------- reading */
 
-static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
-                    const char *fmt, ...) __attribute__((format(printf, 5, 6)));
-static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
-                    const char *fmt, ...)
-{
-    char where[512];
-    dem_where(sec, row, where, sizeof where);
-    int k = snprintf(err, errlen, "%s: ", where);
-    if (k < 0 || (size_t)k >= errlen)
-        return -1;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err + k, errlen - (size_t)k, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 /* Column indices for "name:t name:t ..."; -1 with message when one is missing. */
 static int need_cols(const dem_section *sec, const char *spec, int *col, char *err, size_t errlen)
@@ -150,29 +134,29 @@ static int read_events(const dem_stream *s, crack_data *d, char *err, size_t err
         int64_t mode = DEM_I(sec, r, c[8]);
         double angle = DEM_F(sec, r, c[11]);
         if (r == 0 && ev < 1)
-            return row_fail(err, errlen, sec, r, "event number %" PRId64 " (events count from 1)",
+            return dem_row_error(err, errlen, sec, r, "event number %" PRId64 " (events count from 1)",
                             ev);
         if (r > 0 && ev <= d->event[r - 1])
-            return row_fail(err, errlen, sec, r,
+            return dem_row_error(err, errlen, sec, r,
                             "event numbers must increase: %" PRId64 " after %" PRId64, ev,
                             d->event[r - 1]);
         if (mode < CRACK_TENSILE || mode > CRACK_GRAIN)
-            return row_fail(err, errlen, sec, r,
+            return dem_row_error(err, errlen, sec, r,
                             "unknown failure mode %" PRId64 " (1 tensile, 2 shear, 3 grain)",
                             mode);
         if (mode == CRACK_GRAIN && (el < 0 || (uint64_t)el >= d->g.n))
-            return row_fail(err, errlen, sec, r,
+            return dem_row_error(err, errlen, sec, r,
                             "grain fracture of grain %" PRId64 ", but grains are 0..%zu", el,
                             d->g.n ? d->g.n - 1 : 0);
         if (mode != CRACK_GRAIN && (el < 0 || (uint64_t)el >= d->b.n))
-            return row_fail(err, errlen, sec, r,
+            return dem_row_error(err, errlen, sec, r,
                             "%s failure of bond %" PRId64 ", but bonds are 0..%zu",
                             crack_mode_name((int)mode), el, d->b.n ? d->b.n - 1 : 0);
         if (!(angle >= 0 && angle < 180))
-            return row_fail(err, errlen, sec, r,
+            return dem_row_error(err, errlen, sec, r,
                             "crack angle %g outside [0, 180) degrees", angle);
         if (DEM_F(sec, r, c[1]) < 0)
-            return row_fail(err, errlen, sec, r, "negative load factor %g",
+            return dem_row_error(err, errlen, sec, r, "negative load factor %g",
                             DEM_F(sec, r, c[1]));
         d->event[r] = ev;
         d->element[r] = el;
@@ -202,14 +186,14 @@ static int read_frames(const dem_stream *s, crack_data *d, char *err, size_t err
     for (size_t r = 0; r < n; r++) {
         int64_t f = DEM_I(sec, r, c[0]), e = DEM_I(sec, r, c[1]);
         if (f < 0 || (r > 0 && f <= d->frame_id[r - 1]))
-            return row_fail(err, errlen, sec, r, "frame numbers must increase from 0: %" PRId64
+            return dem_row_error(err, errlen, sec, r, "frame numbers must increase from 0: %" PRId64
                             " after %" PRId64, f, r ? d->frame_id[r - 1] : -1);
         if (r > 0 && e < d->frame_event[r - 1])
-            return row_fail(err, errlen, sec, r,
+            return dem_row_error(err, errlen, sec, r,
                             "frame events must not decrease: %" PRId64 " after %" PRId64, e,
                             d->frame_event[r - 1]);
         if (e != 0 && event_row(d, e) < 0)
-            return row_fail(err, errlen, sec, r, "frame %" PRId64 " names event %" PRId64
+            return dem_row_error(err, errlen, sec, r, "frame %" PRId64 " names event %" PRId64
                             ", which is not in the events section", f, e);
         d->frame_id[r] = f;
         d->frame_event[r] = e;
@@ -241,10 +225,10 @@ static int read_displacements(const dem_stream *s, crack_data *d, char *err, siz
         int64_t f = DEM_I(sec, r, c[0]), gi = DEM_I(sec, r, c[1]);
         long fr = frame_row(d, f);
         if (fr < 0)
-            return row_fail(err, errlen, sec, r, "displacement of frame %" PRId64
+            return dem_row_error(err, errlen, sec, r, "displacement of frame %" PRId64
                             ", which is not in the frames section", f);
         if (gi < 0 || (uint64_t)gi >= d->g.n)
-            return row_fail(err, errlen, sec, r, "displacement of grain %" PRId64
+            return dem_row_error(err, errlen, sec, r, "displacement of grain %" PRId64
                             ", but grains are 0..%zu", gi, d->g.n ? d->g.n - 1 : 0);
         size_t k = (size_t)fr * d->g.n + (size_t)gi;
         d->ux[k] = DEM_F(sec, r, c[2]);
@@ -282,10 +266,10 @@ static int read_permeability(const dem_stream *s, crack_data *d, char *err, size
         int64_t f = DEM_I(sec, r, c[0]);
         long fr = frame_row(d, f);
         if (fr < 0)
-            return row_fail(err, errlen, sec, r, "permeability of frame %" PRId64
+            return dem_row_error(err, errlen, sec, r, "permeability of frame %" PRId64
                             ", which is not in the frames section", f);
         if (d->frame_perm[fr] >= 0)
-            return row_fail(err, errlen, sec, r, "second permeability row for frame %" PRId64,
+            return dem_row_error(err, errlen, sec, r, "second permeability row for frame %" PRId64,
                             f);
         d->frame_perm[fr] = (long)r;
         d->perm_frame[r] = f;
@@ -294,7 +278,7 @@ static int read_permeability(const dem_stream *s, crack_data *d, char *err, size
         d->kyy_rel[r] = DEM_F(sec, r, c[3]);
         d->kxx_rel[r] = DEM_F(sec, r, c[4]);
         if (d->kyy[r] < 0 || d->kxx[r] < 0 || d->kyy_rel[r] < 0 || d->kxx_rel[r] < 0)
-            return row_fail(err, errlen, sec, r, "negative permeability");
+            return dem_row_error(err, errlen, sec, r, "negative permeability");
     }
     return 0;
 }
@@ -319,7 +303,7 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
     d->pore_area = xcalloc(m, sizeof(double));
     for (size_t r = 0; r < n; r++) {
         if (DEM_I(ps, r, c[0]) != (int64_t)r)
-            return row_fail(err, errlen, ps, r, "pore ids must be 0..n-1 in order (got %" PRId64
+            return dem_row_error(err, errlen, ps, r, "pore ids must be 0..n-1 in order (got %" PRId64
                             ")", DEM_I(ps, r, c[0]));
         d->pore_x[r] = DEM_F(ps, r, c[1]);
         d->pore_y[r] = DEM_F(ps, r, c[2]);
@@ -338,13 +322,13 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
     for (size_t r = 0; r < n; r++) {
         int64_t a = DEM_I(cs, r, c[2]), b = DEM_I(cs, r, c[3]);
         if (DEM_I(cs, r, c[0]) != (int64_t)r)
-            return row_fail(err, errlen, cs, r, "conduit ids must be 0..n-1 in order (got %"
+            return dem_row_error(err, errlen, cs, r, "conduit ids must be 0..n-1 in order (got %"
                             PRId64 ")", DEM_I(cs, r, c[0]));
         if (a < 0 || (uint64_t)a >= d->npore)
-            return row_fail(err, errlen, cs, r, "pore_a %" PRId64 " is not a pore (0..%zu)", a,
+            return dem_row_error(err, errlen, cs, r, "pore_a %" PRId64 " is not a pore (0..%zu)", a,
                             d->npore ? d->npore - 1 : 0);
         if (b < WALL_RIGHT || (b >= 0 && (uint64_t)b >= d->npore))
-            return row_fail(err, errlen, cs, r,
+            return dem_row_error(err, errlen, cs, r,
                             "pore_b %" PRId64 " is neither a pore nor a wall code (-1..-4)", b);
         d->cond_bond[r] = DEM_I(cs, r, c[1]);
         d->cond_a[r] = a;
@@ -352,7 +336,7 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
         d->cond_radius[r] = DEM_F(cs, r, c[4]);
         d->cond_length[r] = DEM_F(cs, r, c[5]);
         if (!(d->cond_length[r] > 0) || d->cond_radius[r] < 0)
-            return row_fail(err, errlen, cs, r, "conduit radius %g / length %g (need r >= 0, l > 0)",
+            return dem_row_error(err, errlen, cs, r, "conduit radius %g / length %g (need r >= 0, l > 0)",
                             d->cond_radius[r], d->cond_length[r]);
     }
     return 0;

@@ -716,22 +716,6 @@ static void frame_input_free(frame_input *fi)
     free(fi->frac_grain);
 }
 
-static int row_error(char *err, size_t errlen, const dem_section *sec, size_t row,
-                     const char *fmt, ...) __attribute__((format(printf, 5, 6)));
-static int row_error(char *err, size_t errlen, const dem_section *sec, size_t row,
-                     const char *fmt, ...)
-{
-    char where[512];
-    dem_where(sec, row, where, sizeof where);
-    int k = snprintf(err, errlen, "%s: ", where);
-    if (k < 0 || (size_t)k >= errlen)
-        return -1;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err + k, errlen - (size_t)k, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 typedef struct {
     int64_t event, grain;
@@ -789,12 +773,12 @@ static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char
     }
     for (size_t k = 0; k < nf; k++)
         if (DEM_I(fr, k, cf_frame) != (int64_t)k)
-            return row_error(err, errlen, fr, k,
+            return dem_row_error(err, errlen, fr, k,
                              "frame %lld out of order: frames are numbered 0..n-1 in order "
                              "(expected %zu)",
                              (long long)DEM_I(fr, k, cf_frame), k);
     if (DEM_I(fr, 0, fi->cf_event) != 0)
-        return row_error(err, errlen, fr, 0, "frame 0 (the undeformed state) has event %lld, not 0",
+        return dem_row_error(err, errlen, fr, 0, "frame 0 (the undeformed state) has event %lld, not 0",
                          (long long)DEM_I(fr, 0, fi->cf_event));
     fi->nframe = nf;
     /* Displacement rows grouped by frame, each grain once. */
@@ -802,11 +786,11 @@ static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char
     for (size_t r = 0; r < d->nrow; r++) {
         int64_t f = DEM_I(d, r, cd_frame), gr = DEM_I(d, r, fi->cd_grain);
         if (f < 0 || (size_t)f >= nf)
-            return row_error(err, errlen, d, r,
+            return dem_row_error(err, errlen, d, r,
                              "displacement of frame %lld, but the frames are 0..%zu", (long long)f,
                              nf - 1);
         if (gr < 0 || (size_t)gr >= ngrain)
-            return row_error(err, errlen, d, r,
+            return dem_row_error(err, errlen, d, r,
                              "displacement of missing grain %lld (grains are 0..%zu)",
                              (long long)gr, ngrain ? ngrain - 1 : 0);
         fi->disp_start[f + 1]++;
@@ -828,7 +812,7 @@ static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char
         if (cnt == 0 && f == 0)
             continue; /* the undeformed frame may leave its zero displacements out */
         if (cnt == 0) {
-            rc = row_error(err, errlen, fr, f, "frame %zu has no displacements", f);
+            rc = dem_row_error(err, errlen, fr, f, "frame %zu has no displacements", f);
             break;
         }
         for (int64_t k = fi->disp_start[f]; k < fi->disp_start[f + 1]; k++) {
@@ -837,7 +821,7 @@ static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char
             if (seen[gr] >= 0 && (size_t)DEM_I(d, (size_t)seen[gr], cd_frame) == f) {
                 char first[512];
                 dem_where(d, (size_t)seen[gr], first, sizeof first);
-                rc = row_error(err, errlen, d, r,
+                rc = dem_row_error(err, errlen, d, r,
                                "second displacement of grain %lld in frame %zu (first at %s)",
                                (long long)gr, f, first);
                 break;
@@ -845,7 +829,7 @@ static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char
             seen[gr] = (int64_t)r;
         }
         if (rc == 0 && cnt != ngrain)
-            rc = row_error(err, errlen, fr, f, "frame %zu has displacements for %zu of %zu grains",
+            rc = dem_row_error(err, errlen, fr, f, "frame %zu has displacements for %zu of %zu grains",
                            f, cnt, ngrain);
     }
     free(seen);
@@ -867,7 +851,7 @@ static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char
             int64_t gr = DEM_I(ev, r, cel);
             if (gr < 0 || (size_t)gr >= ngrain) {
                 free(fk);
-                return row_error(err, errlen, ev, r,
+                return dem_row_error(err, errlen, ev, r,
                                  "grain fracture (mode 3) of missing grain %lld (grains are "
                                  "0..%zu)",
                                  (long long)gr, ngrain ? ngrain - 1 : 0);
@@ -1009,7 +993,7 @@ int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
                 puy = uy;
             }
             if (!(Hh > 0) || !(W > 0)) {
-                row_error(err, errlen, fi.fr, f, "frame %zu: deformed box %g x %g is not positive",
+                dem_row_error(err, errlen, fi.fr, f, "frame %zu: deformed box %g x %g is not positive",
                           f, W, Hh);
                 goto out_frames;
             }

@@ -57,23 +57,6 @@ void bond_set_free(bond_set *b)
     memset(b, 0, sizeof *b);
 }
 
-/* "file:line: " + message about one row. */
-static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
-                    const char *fmt, ...) __attribute__((format(printf, 5, 6)));
-static int row_fail(char *err, size_t errlen, const dem_section *sec, size_t row,
-                    const char *fmt, ...)
-{
-    char where[512];
-    dem_where(sec, row, where, sizeof where);
-    int k = snprintf(err, errlen, "%s: ", where);
-    if (k < 0 || (size_t)k >= errlen)
-        return -1;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err + k, errlen - (size_t)k, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 /* ids must be 0..n-1 in row order. */
 static int check_id(const dem_section *sec, size_t row, int64_t id, const char *what, char *err,
@@ -84,10 +67,10 @@ static int check_id(const dem_section *sec, size_t row, int64_t id, const char *
     if (id >= 0 && id < (int64_t)row) {
         char first[512];
         dem_where(sec, (size_t)id, first, sizeof first);
-        return row_fail(err, errlen, sec, row, "duplicate id %" PRId64 " in %s (first at %s)", id,
+        return dem_row_error(err, errlen, sec, row, "duplicate id %" PRId64 " in %s (first at %s)", id,
                         what, first);
     }
-    return row_fail(err, errlen, sec, row,
+    return dem_row_error(err, errlen, sec, row,
                     "ids out of order in %s: expected %zu, got %" PRId64 " (ids are 0..n-1 in order)",
                     what, row, id);
 }
@@ -124,16 +107,16 @@ int grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, cha
         if (check_id(sec, k, id, "grains", err, errlen) != 0)
             goto fail;
         if (!(r > 0)) {
-            row_fail(err, errlen, sec, k, "grain %zu: radius %.17g <= 0", k, r);
+            dem_row_error(err, errlen, sec, k, "grain %zu: radius %.17g <= 0", k, r);
             goto fail;
         }
         if (!isfinite(x) || !isfinite(y) || !isfinite(r)) {
-            row_fail(err, errlen, sec, k, "grain %zu: non-finite centre or radius", k);
+            dem_row_error(err, errlen, sec, k, "grain %zu: non-finite centre or radius", k);
             goto fail;
         }
         if (x - r < -BOX_TOL_MM || x + r > bw + BOX_TOL_MM || y - r < -BOX_TOL_MM ||
             y + r > bh + BOX_TOL_MM) {
-            row_fail(err, errlen, sec, k,
+            dem_row_error(err, errlen, sec, k,
                      "grain %zu outside the box [0,%.17g] x [0,%.17g] (x %.17g, y %.17g, r %.17g)",
                      k, bw, bh, x, y, r);
             goto fail;
@@ -148,7 +131,7 @@ int grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, cha
             double d = hypot(g->x[j] - g->x[i], g->y[j] - g->y[i]);
             char first[512];
             dem_where(sec, i, first, sizeof first);
-            row_fail(err, errlen, sec, j,
+            dem_row_error(err, errlen, sec, j,
                      "grains %zu and %zu overlap: centre distance %.17g < r_%zu + r_%zu = %.17g mm"
                      " (grain %zu at %s)",
                      i, j, d, i, j, g->r[i] + g->r[j], i, first);
@@ -210,44 +193,44 @@ int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char
         if (check_id(sec, k, id, "bonds", err, errlen) != 0)
             goto fail;
         if (a < 0 || a >= n) {
-            row_fail(err, errlen, sec, k,
+            dem_row_error(err, errlen, sec, k,
                      "bond %zu names missing grain a = %" PRId64 " (grains are 0..%" PRId64 ")", k,
                      a, n - 1);
             goto fail;
         }
         if (bb == a) {
-            row_fail(err, errlen, sec, k, "bond to itself: bond %zu joins grain %" PRId64
+            dem_row_error(err, errlen, sec, k, "bond to itself: bond %zu joins grain %" PRId64
                      " to itself", k, a);
             goto fail;
         }
         if (bb >= n) {
-            row_fail(err, errlen, sec, k,
+            dem_row_error(err, errlen, sec, k,
                      "bond %zu names missing grain b = %" PRId64 " (grains are 0..%" PRId64 ")", k,
                      bb, n - 1);
             goto fail;
         }
         if (bb < WALL_RIGHT) {
-            row_fail(err, errlen, sec, k,
+            dem_row_error(err, errlen, sec, k,
                      "bond %zu: b = %" PRId64 " is neither a grain nor a wall code (-1..-4)", k,
                      bb);
             goto fail;
         }
         if (bb >= 0 && bb < a) {
-            row_fail(err, errlen, sec, k,
+            dem_row_error(err, errlen, sec, k,
                      "bond %zu: b = %" PRId64 " < a = %" PRId64 " (grain pairs have b > a)", k,
                      bb, a);
             goto fail;
         }
         if (!(w > 0)) {
-            row_fail(err, errlen, sec, k, "bond %zu: width %.17g <= 0", k, w);
+            dem_row_error(err, errlen, sec, k, "bond %zu: width %.17g <= 0", k, w);
             goto fail;
         }
         if (!(len > 0)) {
-            row_fail(err, errlen, sec, k, "bond %zu: length %.17g <= 0", k, len);
+            dem_row_error(err, errlen, sec, k, "bond %zu: length %.17g <= 0", k, len);
             goto fail;
         }
         if (!isfinite(w) || !isfinite(len) || !isfinite(gap)) {
-            row_fail(err, errlen, sec, k, "bond %zu: non-finite width, length or gap", k);
+            dem_row_error(err, errlen, sec, k, "bond %zu: non-finite width, length or gap", k);
             goto fail;
         }
         b->a[k] = a;
@@ -272,7 +255,7 @@ int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char
         if (dup != SIZE_MAX) {
             char where[512];
             dem_where(sec, first, where, sizeof where);
-            row_fail(err, errlen, sec, dup,
+            dem_row_error(err, errlen, sec, dup,
                      "duplicate bond %zu between %" PRId64 " and %" PRId64
                      " (same pair as bond %zu at %s)",
                      dup, b->a[dup], b->b[dup], first, where);

@@ -883,3 +883,18 @@ void dem_where(const dem_section *sec, size_t row, char *buf, size_t len)
     else
         snprintf(buf, len, "%s: section %s row %zu", source, sec->name, row);
 }
+
+int dem_row_error(char *err, size_t errlen, const dem_section *sec, size_t row, const char *fmt,
+                  ...)
+{
+    char where[512];
+    dem_where(sec, row, where, sizeof where);
+    int k = snprintf(err, errlen, "%s: ", where);
+    if (k < 0 || (size_t)k >= errlen)
+        return -1;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err + k, errlen - (size_t)k, fmt, ap);
+    va_end(ap);
+    return -1;
+}

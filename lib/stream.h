@@ -99,6 +99,10 @@ int dem_col(const dem_section *sec, const char *name);
 int dem_need_col(const dem_section *sec, const char *name, char type, char *err, size_t errlen);
 /* "file:line" (text) or "file: byte N" (binary) for a row, for messages. */
 void dem_where(const dem_section *sec, size_t row, char *buf, size_t len);
+/* Write "file:line: message" about one row into err; returns -1 (for
+ * "return dem_row_error(...)" in readers). */
+int dem_row_error(char *err, size_t errlen, const dem_section *sec, size_t row, const char *fmt,
+                  ...) __attribute__((format(printf, 5, 6)));
 
 /* Parse an --format value ("text" / "binary") - helpers for tools. */
 #define DEM_FORMAT_CHOICES "text|binary"
