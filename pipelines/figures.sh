@@ -37,6 +37,12 @@ plot() {
         "$GNUPLOT" -c "$G/$script" "$f" "$@" || die "gnuplot $script failed for $f"
         [ -s "$f" ] || die "gnuplot $script wrote no $f"
     done
+    # cairo stamps PDFs with the time (Debian 12's ignores SOURCE_DATE_EPOCH):
+    # blank it with the same number of bytes, so the xref table stays valid
+    # and the same tables give the same file.
+    if [ "$ext" = pdf ]; then
+        perl -pi -e 's{/CreationDate \(D:([0-9]+)Z\)}{"/CreationDate (D:" . ("0" x length($1)) . "Z)"}ge' "$out.pdf"
+    fi
 }
 
 need() { for f in "$@"; do [ -s "$f" ] || die "missing table $f (run crack-stats --out first)"; done; }
