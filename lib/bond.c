@@ -20,6 +20,9 @@ void bond_material_defaults(bond_material *m)
     m->residual = 1e-3;      /* section 4.3.1: "0.001 times the initial values" */
     m->shear_reduction = 0.7; /* section 4.3.1: "from 50% to 90%" */
     m->friction_slope = 0;
+    m->contact = 0;           /* the paper: broken bonds carry nothing */
+    m->contact_stiffness = 1;
+    m->shear_softening = 0;   /* the paper: a shear-failed bond is not checked again */
 }
 
 const char *bond_material_check(const bond_material *m)
@@ -42,6 +45,12 @@ const char *bond_material_check(const bond_material *m)
         return "the shear reduction must be in [0, 1)";
     if (!(m->friction_slope >= 0 && isfinite(m->friction_slope)))
         return "the friction slope must be >= 0";
+    if (m->contact != 0 && m->contact != 1)
+        return "contact must be 0 or 1";
+    if (!(m->contact_stiffness > 0 && m->contact_stiffness <= 1e6))
+        return "the contact stiffness must be in (0, 1e6]";
+    if (!(m->shear_softening >= 0 && m->shear_softening <= 1000))
+        return "shear softening must be in [0, 1000]";
     return NULL;
 }
 
@@ -94,21 +103,65 @@ double grain_load_factor(const bond_material *m, double radius, double fmax1)
 void bond_stiffness(const bond_material *m, int state, int tension_side, double kn0, double ks0,
                     double *kn, double *ks)
 {
+    bond_stiffness_n(m, state, tension_side, state == BOND_SHEAR ? 1 : 0, kn0, ks0, kn, ks);
+}
+
+void bond_stiffness_n(const bond_material *m, int state, int tension_side, int nshear, double kn0,
+                      double ks0, double *kn, double *ks)
+{
     switch (state) {
     case BOND_TENSILE:
     case BOND_BROKEN:
-        *kn = m->residual * kn0;
+    case BOND_SHEAR_BROKEN:
+        /* section 4.3.1: "0.001 times the initial values"; --contact: the
+         * grains still touch through the broken cement, so closing the gap
+         * below its initial width is resisted (no friction, no tension).
+         * The law stays homogeneous (f = K dn, kink at dn = 0), as the
+         * proportional load factor of section 4.3.3 needs. */
+        *kn = (m->contact && !tension_side ? m->contact_stiffness : m->residual) * kn0;
         *ks = m->residual * ks0;
         break;
     case BOND_SHEAR:
         /* "eliminated for additional tensile displacement": a residual keeps
          * K positive definite */
         *kn = tension_side ? m->residual * kn0 : kn0;
-        *ks = (1 - m->shear_reduction) * ks0;
+        *ks = ks0;
+        for (int i = 0; i < (nshear > 0 ? nshear : 1); i++)
+            *ks = (1 - m->shear_reduction) * *ks;
         break;
     default:
         *kn = kn0;
         *ks = ks0;
         break;
     }
+}
+
+int bond_side_dependent(const bond_material *m, int state)
+{
+    if (state == BOND_SHEAR)
+        return 1;
+    return m->contact && (state == BOND_TENSILE || state == BOND_BROKEN ||
+                          state == BOND_SHEAR_BROKEN);
+}
+
+int bond_checked(const bond_material *m, int state)
+{
+    return state == BOND_INTACT || (state == BOND_SHEAR && m->shear_softening > 0);
+}
+
+int bond_bears_compression(const bond_material *m, int state)
+{
+    return state == BOND_INTACT || state == BOND_SHEAR || m->contact;
+}
+
+int bond_after_failure(const bond_material *m, int state, int mode, int *nshear)
+{
+    if (mode != MODE_SHEAR)
+        return BOND_TENSILE;
+    if (state == BOND_INTACT)
+        *nshear = 0;
+    ++*nshear;
+    if (m->shear_softening > 0 && *nshear >= m->shear_softening)
+        return BOND_SHEAR_BROKEN;
+    return BOND_SHEAR;
 }

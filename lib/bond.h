@@ -15,10 +15,17 @@ typedef struct {
     double residual;        /* fraction of stiffness left after tensile failure */
     double shear_reduction; /* fraction of Ks removed by a shear failure */
     double friction_slope;  /* mu of the compressive branch tau = Cs + mu (-sigma) */
+    /* Options beyond the paper's rules (docs/MODEL-options.md); the defaults
+     * are the paper's rules. */
+    int contact;              /* a broken bond is a frictionless compression-only contact */
+    double contact_stiffness; /* its normal stiffness in compression, times Kn0 */
+    int shear_softening;      /* N > 0: a shear-failed bond is checked again; the N-th
+                               * shear failure breaks it.  0: never checked again. */
 } bond_material;
 
 /* Table 2: E 200, G 400, Ct 10, Cs 20, Cg 80; scale 1, residual 1e-3,
- * shear reduction 0.7, friction slope 0. */
+ * shear reduction 0.7, friction slope 0; no contact (contact stiffness 1),
+ * no shear softening. */
 void bond_material_defaults(bond_material *m);
 /* NULL if valid, else a message naming the bad parameter. */
 const char *bond_material_check(const bond_material *m);
@@ -28,7 +35,8 @@ enum {
     BOND_INTACT = 0,  /* elastic, checked for failure */
     BOND_TENSILE = 1, /* failed in tension: Kn, Ks at residual */
     BOND_SHEAR = 2,   /* failed in shear: Ks reduced, Kn only in compression */
-    BOND_BROKEN = 3   /* broken by the fracture of one of its grains: as tensile */
+    BOND_BROKEN = 3,  /* broken by the fracture of one of its grains: as tensile */
+    BOND_SHEAR_BROKEN = 4 /* --shear-softening N: failed in shear N times: as tensile */
 };
 
 /* Failure modes of an event (the events.mode column). */
@@ -63,5 +71,37 @@ double grain_load_factor(const bond_material *m, double radius, double fmax1);
  * at residual in tension. */
 void bond_stiffness(const bond_material *m, int state, int tension_side, double kn0, double ks0,
                     double *kn, double *ks);
+
+/* The same with the number of shear failures nshear of the bond (>= 1 for
+ * a shear-failed bond; bond_stiffness uses 1):
+ *   intact:                 Kn0, Ks0
+ *   shear-failed:           Kn0 in compression, residual Kn0 in tension;
+ *                           Ks0 (1 - shear_reduction)^nshear
+ *   tensile, broken, shear-broken: residual Kn0, residual Ks0, except with
+ *                           --contact in compression (tension_side 0):
+ *                           Kn = contact_stiffness Kn0 (frictionless contact). */
+void bond_stiffness_n(const bond_material *m, int state, int tension_side, int nshear, double kn0,
+                      double ks0, double *kn, double *ks);
+
+/* Does the stiffness of a bond in this state depend on the sign of its
+ * normal displacement (so the event loop must keep its side consistent)?
+ * Shear-failed bonds always; broken ones with --contact. */
+int bond_side_dependent(const bond_material *m, int state);
+
+/* Is a bond in this state checked for failure?  Intact bonds always;
+ * shear-failed ones with --shear-softening. */
+int bond_checked(const bond_material *m, int state);
+
+/* Can a bond in this state carry compression between its grains (so it
+ * bears on them in Eq. 3 and is part of a load path)?  Intact and
+ * shear-failed bonds; broken ones with --contact. */
+int bond_bears_compression(const bond_material *m, int state);
+
+/* State after a failure of the given mode (MODE_TENSILE or MODE_SHEAR) of a
+ * bond in state `state` with nshear shear failures so far; *nshear is
+ * updated.  Tensile: BOND_TENSILE.  Shear: BOND_SHEAR with one more shear
+ * failure, or BOND_SHEAR_BROKEN once --shear-softening N shear failures are
+ * reached. */
+int bond_after_failure(const bond_material *m, int state, int mode, int *nshear);
 
 #endif

@@ -19,6 +19,44 @@ void event_options_defaults(event_options *o)
     o->residual_tol = 1e-10;
     o->frames_every = 1;
     o->status_cap = 50;
+    o->post_peak_window = 1;
+    o->rcond_min = 1e-15;
+    o->rcond_drop = 1e-3;
+    o->refine_steps = 10;
+}
+
+int event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen)
+{
+    o->nframes_pre = o->nframes_post = 0;
+    if (!list || !*list)
+        return 0;
+    const char *p = list;
+    while (*p) {
+        int post = strncmp(p, "post:", 5) == 0;
+        const char *q = post ? p + 5 : p;
+        char *end;
+        double v = strtod(q, &end);
+        if (end == q || (*end && *end != ',') || !(v > 0) || !(post ? v < 1 : v <= 1)) {
+            snprintf(err, errlen,
+                     "--frames-at: bad entry at '%s' (want F in (0, 1] or post:G with G in "
+                     "(0, 1), comma separated)",
+                     p);
+            return -1;
+        }
+        int *n = post ? &o->nframes_post : &o->nframes_pre;
+        if (*n >= EVENT_FRAMES_AT_MAX) {
+            snprintf(err, errlen, "--frames-at: more than %d entries of one kind",
+                     EVENT_FRAMES_AT_MAX);
+            return -1;
+        }
+        (post ? o->frames_post : o->frames_pre)[(*n)++] = v;
+        p = *end ? end + 1 : end;
+        if (*end && !*p) {
+            snprintf(err, errlen, "--frames-at: trailing comma in '%s'", list);
+            return -1;
+        }
+    }
+    return 0;
 }
 
 double event_angle(double dx, double dy)
@@ -46,6 +84,8 @@ typedef struct {
     size_t *gstart, *ginc; /* grain -> active bond incidence */
     double *u, *lam_b, *lam_g;
     long updates_at_refactor;
+    double compliance0; /* F'u of the first solve */
+    double resid_limit; /* residual accepted for the last solve */
     char *msg;
     size_t msglen;
 } loop_ctx;
@@ -66,38 +106,97 @@ static int refactor(loop_ctx *x)
     return mech_refactor(x->m, x->msg, x->msglen);
 }
 
-/* Solve, refactoring when the update count or the residual says so. */
+/* Is the factor fresh (no update since the last numeric factorization)? */
+static int fresh_factor(const loop_ctx *x)
+{
+    return !x->m->stale && x->m->updates == x->updates_at_refactor;
+}
+
+static int singular(loop_ctx *x)
+{
+    return say(x, EXIT_SINGULAR,
+               "the stiffness matrix is numerically singular after %ld events: rcond %.3g "
+               "below --rcond-min %.3g (a grain or cluster held only by failed bonds of "
+               "residual stiffness %g; raise --residual or the l_min of cement)",
+               x->st->events, x->m->rcond_fresh, x->o->rcond_min, x->m->mat.residual);
+}
+
+/* Solve, refactoring when the update count, the condition estimate or the
+ * residual says so; after a fresh factorization, iterative refinement.
+ * A residual that stays above the tolerance, or a fresh factor whose
+ * rcond is below --rcond-min, is a numerically singular system. */
 static int solve(loop_ctx *x, double *resid)
 {
     mech_system *m = x->m;
+    const event_options *o = x->o;
     int st;
-    if (!m->stale && m->updates - x->updates_at_refactor >= x->o->refactor_every &&
+    if (!m->stale && m->updates - x->updates_at_refactor >= o->refactor_every &&
         (st = refactor(x)))
         return st;
+    if (!m->stale && !fresh_factor(x)) { /* updated factor: watch its condition */
+        double rc = mech_current_rcond(m);
+        if (!(rc >= o->rcond_drop * m->rcond_fresh) || !(rc >= o->rcond_min)) {
+            x->st->rcond_refactors++;
+            if ((st = refactor(x)))
+                return st;
+        }
+    }
     if (m->stale)
         x->updates_at_refactor = m->updates;
     if ((st = mech_solve(m, x->u, resid, x->msg, x->msglen)))
         return st;
-    if (*resid > x->o->residual_tol) {
-        x->st->residual_refactors++;
-        if ((st = refactor(x)) || (st = mech_solve(m, x->u, resid, x->msg, x->msglen)))
+    if (!fresh_factor(x) && *resid > x->st->max_update_residual)
+        x->st->max_update_residual = *resid;
+    if (fresh_factor(x) && !(m->rcond_fresh >= o->rcond_min))
+        return singular(x);
+    x->resid_limit = o->residual_tol;
+    for (int pass = 0; pass < 2 && !(*resid <= o->residual_tol); pass++) {
+        /* as good as double precision allows: accept (a soft, nearly free
+         * part of the specimen makes |K| |u| large; --max-compliance
+         * decides whether that is a collapse) */
+        double floor = EVENT_FLOOR_FACTOR * mech_residual_floor(m, x->u);
+        if (*resid <= floor) {
+            x->st->floor_accepts++;
+            x->resid_limit = floor;
+            break;
+        }
+        if (pass)
+            break;
+        if (!fresh_factor(x)) { /* drift of the updated factor */
+            x->st->residual_refactors++;
+            if ((st = refactor(x)) || (st = mech_solve(m, x->u, resid, x->msg, x->msglen)))
+                return st;
+            if (!(m->rcond_fresh >= o->rcond_min))
+                return singular(x);
+        }
+        if (*resid > o->residual_tol &&
+            (st = mech_refine(m, x->u, resid, o->residual_tol, o->refine_steps, x->msg,
+                              x->msglen)))
             return st;
     }
+    if (!(*resid <= x->resid_limit))
+        return say(x, EXIT_SINGULAR,
+                   "the stiffness matrix is numerically singular after %ld events: the "
+                   "residual |K u - F| / |F| = %.3g stays above --residual-tol %.3g after "
+                   "refactorization and %d refinement steps (rcond %.3g)",
+                   x->st->events, *resid, o->residual_tol, o->refine_steps, m->rcond_fresh);
     if (*resid > x->st->max_residual)
         x->st->max_residual = *resid;
     return 0;
 }
 
-/* Shear-failed bonds: Kn full in compression, residual in tension.  Flip
- * every bond whose normal displacement disagrees with its current side
- * (rank-1 change each), re-solve, until no bond changes side. */
+/* Shear-failed bonds: Kn full in compression, residual in tension (and,
+ * with --contact, broken bonds: contact in compression, residual in
+ * tension; bond_side_dependent).  Flip every bond whose normal displacement
+ * disagrees with its current side (rank-1 change each), re-solve, until no
+ * bond changes side. */
 static int consistent_status(loop_ctx *x, double *resid)
 {
     mech_system *m = x->m;
     for (int iter = 0;; iter++) {
         size_t nflip = 0;
         for (size_t k = 0; k < m->nbond; k++) {
-            if (!m->active[k] || m->state[k] != BOND_SHEAR)
+            if (!m->active[k] || !bond_side_dependent(&m->mat, m->state[k]))
                 continue;
             double dn, ds;
             mech_spring_disp(m, k, x->u, &dn, &ds);
@@ -114,7 +213,8 @@ static int consistent_status(loop_ctx *x, double *resid)
             }
             m->tension_side[k] = want;
             double kn, ks;
-            bond_stiffness(&m->mat, BOND_SHEAR, want, m->kn0[k], m->ks0[k], &kn, &ks);
+            bond_stiffness_n(&m->mat, m->state[k], want, m->shear_failures[k], m->kn0[k],
+                             m->ks0[k], &kn, &ks);
             int st = mech_set_spring(m, k, kn, ks, !x->o->exact, x->msg, x->msglen);
             if (st)
                 return st;
@@ -129,8 +229,25 @@ static int consistent_status(loop_ctx *x, double *resid)
     }
 }
 
-/* Is there a path of intact or shear-failed bonds from a grain bonded to
- * the loaded wall to a grain bonded to the resisting wall? */
+/* Side-dependent bonds whose side disagrees with the sign of their normal
+ * displacement (0 after consistent_status unless its cap was hit). */
+static size_t side_mismatches(const loop_ctx *x)
+{
+    const mech_system *m = x->m;
+    size_t n = 0;
+    for (size_t k = 0; k < m->nbond; k++) {
+        if (!m->active[k] || !bond_side_dependent(&m->mat, m->state[k]))
+            continue;
+        double dn, ds;
+        mech_spring_disp(m, k, x->u, &dn, &ds);
+        n += (dn > 0 && !m->tension_side[k]) || (dn < 0 && m->tension_side[k]);
+    }
+    return n;
+}
+
+/* Is there a path of intact or shear-failed bonds (with --contact, of any
+ * bonds: a contact carries compression; bond_bears_compression) from a
+ * grain bonded to the loaded wall to a grain bonded to the resisting wall? */
 static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen, size_t *queue)
 {
     mech_system *m = x->m;
@@ -139,7 +256,7 @@ static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen
     for (size_t k = 0; k < m->nbond; k++) {
         if (!m->active[k] || m->bb[k] != from_wall)
             continue;
-        if (m->state[k] != BOND_INTACT && m->state[k] != BOND_SHEAR)
+        if (!bond_bears_compression(&m->mat, m->state[k]))
             continue;
         if (!seen[m->ba[k]])
             seen[m->ba[k]] = 1, queue[tail++] = (size_t)m->ba[k];
@@ -148,7 +265,7 @@ static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen
         size_t g = queue[head++];
         for (size_t e = x->gstart[g]; e < x->gstart[g + 1]; e++) {
             size_t k = x->ginc[e];
-            if (m->state[k] != BOND_INTACT && m->state[k] != BOND_SHEAR)
+            if (!bond_bears_compression(&m->mat, m->state[k]))
                 continue;
             if (m->bb[k] == to_wall)
                 return 1;
@@ -213,8 +330,9 @@ static void stresses(const mech_system *m, const double *u, double lambda, event
     }
 }
 
-/* Step 4: load factor of every intact element; the smallest wins. */
-static int search(loop_ctx *x, event_rec *r, double *fmax, int64_t *fbond)
+/* Step 4: load factor of every intact element (x->lam_b, x->lam_g); the
+ * smallest in *lambda_min.  0 when no element can fail. */
+static int search(loop_ctx *x, double *lambda_min, double *fmax, int64_t *fbond)
 {
     mech_system *m = x->m;
     const bond_material *mat = &m->mat;
@@ -223,7 +341,7 @@ static int search(loop_ctx *x, event_rec *r, double *fmax, int64_t *fbond)
         fmax[g] = 0, fbond[g] = -1;
     for (size_t k = 0; k < m->nbond; k++) {
         x->lam_b[k] = INFINITY;
-        if (!m->active[k] || (m->state[k] != BOND_INTACT && m->state[k] != BOND_SHEAR))
+        if (!m->active[k] || !bond_bears_compression(mat, m->state[k]))
             continue;
         double dn, ds;
         mech_spring_disp(m, k, x->u, &dn, &ds);
@@ -234,8 +352,8 @@ static int search(loop_ctx *x, event_rec *r, double *fmax, int64_t *fbond)
                 if (ends[e] >= 0 && -fn > fmax[ends[e]])
                     fmax[ends[e]] = -fn, fbond[ends[e]] = (int64_t)k;
         }
-        if (m->state[k] != BOND_INTACT) /* a shear-failed bond is not checked again */
-            continue;
+        if (!bond_checked(mat, m->state[k])) /* the paper: a shear-failed bond is not */
+            continue;                          /* checked again (--shear-softening: it is) */
         double W = m->width[k];
         x->lam_b[k] = bond_load_factor(mat, fn / W, fabs(fs) / W, m->wall[k]);
         if (x->lam_b[k] < best)
@@ -251,37 +369,86 @@ static int search(loop_ctx *x, event_rec *r, double *fmax, int64_t *fbond)
     }
     if (!isfinite(best))
         return 0;
-    double cut = best * (1 + EVENT_TIE_REL);
-    r->kind = -1;
-    for (size_t k = 0; k < m->nbond && r->kind < 0; k++) {
-        if (x->lam_b[k] <= cut) {
-            double dn, ds;
-            mech_spring_disp(m, k, x->u, &dn, &ds);
-            double W = m->width[k];
-            r->kind = 0;
-            r->element = (long)k;
-            r->lambda = x->lam_b[k];
-            r->mode = bond_failure_mode(mat, m->kn[k] * dn / W, fabs(m->ks[k] * ds) / W,
-                                        m->wall[k]);
-            r->x = m->cx[k];
-            r->y = m->cy[k];
-            r->angle = event_angle(-m->ny[k], m->nx[k]); /* the crack plane: along t */
-        }
-    }
-    for (size_t g = 0; g < m->ngrain && r->kind < 0; g++) {
-        if (x->lam_g[g] <= cut) {
-            int64_t k = fbond[g];
-            r->kind = 1;
-            r->element = (long)g;
-            r->lambda = x->lam_g[g];
-            r->mode = MODE_GRAIN;
-            r->x = m->gx[g];
-            r->y = m->gy[g];
-            /* splitting parallel to the largest compressive force */
-            r->angle = event_angle(m->nx[k], m->ny[k]);
-        }
-    }
+    *lambda_min = best;
     return 1;
+}
+
+/* The critical state of element (kind, id) at its own load factor. */
+static void element_rec(loop_ctx *x, int kind, size_t id, const int64_t *fbond, event_rec *r)
+{
+    mech_system *m = x->m;
+    memset(r, 0, sizeof *r);
+    r->kind = kind;
+    r->element = (long)id;
+    if (kind == 0) {
+        double dn, ds;
+        mech_spring_disp(m, id, x->u, &dn, &ds);
+        double W = m->width[id];
+        r->lambda = x->lam_b[id];
+        r->mode = bond_failure_mode(&m->mat, m->kn[id] * dn / W, fabs(m->ks[id] * ds) / W,
+                                    m->wall[id]);
+        r->x = m->cx[id];
+        r->y = m->cy[id];
+        r->angle = event_angle(-m->ny[id], m->nx[id]); /* the crack plane: along t */
+    } else {
+        int64_t k = fbond[id];
+        r->lambda = x->lam_g[id];
+        r->mode = MODE_GRAIN;
+        r->x = m->gx[id];
+        r->y = m->gy[id];
+        /* splitting parallel to the largest compressive force */
+        r->angle = event_angle(m->nx[k], m->ny[k]);
+    }
+}
+
+typedef struct {
+    double lambda;
+    int kind;
+    size_t id;
+} candidate;
+
+static int candidate_cmp(const void *pa, const void *pb)
+{
+    const candidate *a = pa, *b = pb;
+    if (a->lambda != b->lambda)
+        return a->lambda < b->lambda ? -1 : 1;
+    if (a->kind != b->kind)
+        return a->kind - b->kind;
+    return (a->id > b->id) - (a->id < b->id);
+}
+
+/* The elements that fail in this step: the one with the smallest load
+ * factor (ties within EVENT_TIE_REL: the lowest kind, then id), and with
+ * --batch-tol every element within (1 + tol) of it, in order of load
+ * factor.  Returns the count; *list is reallocated as needed. */
+static size_t batch_collect(loop_ctx *x, double best, candidate **list, size_t *cap)
+{
+    mech_system *m = x->m;
+    double tol = x->o->batch_tol;
+    double cut = best * (1 + (tol > EVENT_TIE_REL ? tol : EVENT_TIE_REL));
+    size_t n = 0;
+    for (int kind = 0; kind < 2; kind++) {
+        size_t cnt = kind ? m->ngrain : m->nbond;
+        const double *lam = kind ? x->lam_g : x->lam_b;
+        for (size_t k = 0; k < cnt; k++) {
+            if (!(lam[k] <= cut))
+                continue;
+            if (n == *cap)
+                *list = xrealloc(*list, (*cap = 2 * *cap + 16) * sizeof **list);
+            (*list)[n++] = (candidate){lam[k], kind, k};
+        }
+    }
+    if (!(tol > 0)) { /* one element: a tie goes to the lowest kind, then id */
+        size_t w = 0;
+        for (size_t i = 1; i < n; i++)
+            if ((*list)[i].kind < (*list)[w].kind ||
+                ((*list)[i].kind == (*list)[w].kind && (*list)[i].id < (*list)[w].id))
+                w = i;
+        (*list)[0] = (*list)[w];
+        return n ? 1 : 0;
+    }
+    qsort(*list, n, sizeof **list, candidate_cmp);
+    return n;
 }
 
 /* Step 5: reduce the failed element's contribution. */
@@ -294,9 +461,10 @@ static int degrade(loop_ctx *x, const event_rec *r)
         size_t k = (size_t)r->element;
         double dn, ds;
         mech_spring_disp(m, k, x->u, &dn, &ds);
-        m->state[k] = r->mode == MODE_TENSILE ? BOND_TENSILE : BOND_SHEAR;
+        m->state[k] = bond_after_failure(&m->mat, m->state[k], r->mode, &m->shear_failures[k]);
         m->tension_side[k] = dn > 0;
-        bond_stiffness(&m->mat, m->state[k], m->tension_side[k], m->kn0[k], m->ks0[k], &kn, &ks);
+        bond_stiffness_n(&m->mat, m->state[k], m->tension_side[k], m->shear_failures[k],
+                         m->kn0[k], m->ks0[k], &kn, &ks);
         return mech_set_spring(m, k, kn, ks, upd, x->msg, x->msglen);
     }
     size_t g = (size_t)r->element;
@@ -305,8 +473,12 @@ static int degrade(loop_ctx *x, const event_rec *r)
         size_t k = x->ginc[e];
         if (m->state[k] != BOND_INTACT && m->state[k] != BOND_SHEAR)
             continue;
+        double dn, ds; /* the side matters with --contact */
+        mech_spring_disp(m, k, x->u, &dn, &ds);
         m->state[k] = BOND_BROKEN;
-        bond_stiffness(&m->mat, BOND_BROKEN, 0, m->kn0[k], m->ks0[k], &kn, &ks);
+        m->tension_side[k] = dn > 0;
+        bond_stiffness_n(&m->mat, BOND_BROKEN, m->tension_side[k], 0, m->kn0[k], m->ks0[k], &kn,
+                         &ks);
         int st = mech_set_spring(m, k, kn, ks, upd, x->msg, x->msglen);
         if (st)
             return st;
@@ -384,6 +556,96 @@ static frame make_frame(const mech_system *m, const event_rec *r, long event, co
     return f;
 }
 
+/* --frames-at.  Pre-peak fractions F: the frame of the first event whose
+ * load factor reaches F x the final peak.  That event is always a record
+ * of the running maximum, so the records are kept (with their
+ * displacements) while their load factor is >= min(F) x the running peak;
+ * the choice is made at the end.  Post-peak fractions G: the first event
+ * after the running peak at or below G x that peak; a new peak discards
+ * them. */
+typedef struct {
+    const event_options *o;
+    double fmin;
+    frame *rec;              /* records of the running maximum, in event order */
+    size_t nrec, reccap;
+    frame post[EVENT_FRAMES_AT_MAX];
+    int have_post[EVENT_FRAMES_AT_MAX];
+} frames_at;
+
+static void frames_at_init(frames_at *f, const event_options *o)
+{
+    memset(f, 0, sizeof *f);
+    f->o = o;
+    f->fmin = 1;
+    for (int i = 0; i < o->nframes_pre; i++)
+        if (o->frames_pre[i] < f->fmin)
+            f->fmin = o->frames_pre[i];
+}
+
+static void frames_at_event(frames_at *f, const mech_system *m, const event_rec *r, long e,
+                            const double *u, int is_peak, double peak)
+{
+    const event_options *o = f->o;
+    if (is_peak) {
+        for (int i = 0; i < o->nframes_post; i++)
+            if (f->have_post[i])
+                free(f->post[i].u), f->have_post[i] = 0;
+        if (o->nframes_pre) {
+            size_t keep = 0;
+            for (size_t i = 0; i < f->nrec; i++) {
+                if (f->rec[i].lambda >= f->fmin * peak)
+                    f->rec[keep++] = f->rec[i];
+                else
+                    free(f->rec[i].u);
+            }
+            f->nrec = keep;
+            if (f->nrec == f->reccap)
+                f->rec = xrealloc(f->rec, (f->reccap = 2 * f->reccap + 8) * sizeof *f->rec);
+            f->rec[f->nrec++] = make_frame(m, r, e, u);
+        }
+        return;
+    }
+    for (int i = 0; i < o->nframes_post; i++)
+        if (!f->have_post[i] && r->lambda <= o->frames_post[i] * peak)
+            f->post[i] = make_frame(m, r, e, u), f->have_post[i] = 1;
+}
+
+static void add_frame(frame **fr, size_t *nfr, size_t *cap, frame *f)
+{
+    for (size_t i = 0; i < *nfr; i++) {
+        if ((*fr)[i].event == f->event) { /* already there */
+            free(f->u);
+            f->u = NULL;
+            return;
+        }
+    }
+    if (*nfr == *cap)
+        *fr = xrealloc(*fr, (*cap *= 2) * sizeof **fr);
+    (*fr)[(*nfr)++] = *f;
+    f->u = NULL;
+}
+
+static void frames_at_finish(frames_at *f, const event_options *o, double peak, frame **fr,
+                             size_t *nfr, size_t *cap)
+{
+    for (int i = 0; i < o->nframes_pre; i++) {
+        for (size_t k = 0; k < f->nrec; k++) {
+            if (f->rec[k].lambda >= o->frames_pre[i] * peak) {
+                if (f->rec[k].u) {
+                    add_frame(fr, nfr, cap, &f->rec[k]);
+                }
+                break;
+            }
+        }
+    }
+    for (int i = 0; i < o->nframes_post; i++)
+        if (f->have_post[i])
+            add_frame(fr, nfr, cap, &f->post[i]);
+    for (size_t k = 0; k < f->nrec; k++)
+        free(f->rec[k].u);
+    free(f->rec);
+}
+
 int events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
                char *msg, size_t msglen)
 {
@@ -431,6 +693,11 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     double t_last_progress = dem_seconds();
     x.updates_at_refactor = m->updates;
     snprintf(st->stop_reason, sizeof st->stop_reason, "running");
+    candidate *batch = NULL;
+    size_t batch_cap = 0;
+    long below_peak = 0; /* consecutive events after the peak at or below F x peak */
+    frames_at fa;
+    frames_at_init(&fa, o);
 
     for (;;) {
         if (o->max_events > 0 && (long)nev >= o->max_events) {
@@ -439,10 +706,32 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
         }
         /* Step 3: unit load solve, with a consistent status */
         double resid;
+        long unresolved0 = st->status_unresolved;
         if (o->exact && nev > 0)
             m->stale = 1;
         if ((status = solve(&x, &resid)) || (status = consistent_status(&x, &resid)))
             break;
+        double compliance = 0; /* F'u under the unit load, over the intact specimen's */
+        for (size_t j = 0; j < m->ndof; j++)
+            compliance += m->F[j] * x.u[j];
+        if (nev == 0)
+            x.compliance0 = compliance;
+        compliance = x.compliance0 > 0 ? compliance / x.compliance0 : 1;
+        if (compliance > st->max_compliance_ratio)
+            st->max_compliance_ratio = compliance;
+        /* auto: 0.1 / residual (the load goes through failed bonds in series),
+         * at most 1e6 (beyond, the stiff springs' forces lose digits) */
+        double max_compliance = o->max_compliance > 0 ? o->max_compliance
+                                                      : fmin(0.1 / m->mat.residual, 1e6);
+        if (compliance > max_compliance) {
+            snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
+            status = say(&x, EXIT_COLLAPSE,
+                         "specimen collapsed after event %zu: no load path of intact bonds, "
+                         "the load is carried by failed bonds (compliance %.3g times the "
+                         "intact specimen's, above --max-compliance %.3g)",
+                         nev, compliance, max_compliance);
+            break;
+        }
         double pin = mech_pin_force(m, x.u);
         if (pin > st->max_pin_force)
             st->max_pin_force = pin;
@@ -456,67 +745,97 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
             double eq = mech_equilibrium(m, x.u);
             if (eq > st->max_imbalance)
                 st->max_imbalance = eq;
-            if (eq > EVENT_CHECK_EQUILIBRIUM || resid > o->residual_tol) {
+            double eq_tol = x.resid_limit > EVENT_CHECK_EQUILIBRIUM ? x.resid_limit
+                                                                  : EVENT_CHECK_EQUILIBRIUM;
+            if (eq > eq_tol || resid > x.resid_limit) {
                 status = say(&x, EXIT_DATA,
                              "check failed before event %zu: equilibrium %g (tol %g), residual %g "
                              "(tol %g)",
-                             nev + 1, eq, EVENT_CHECK_EQUILIBRIUM, resid, o->residual_tol);
+                             nev + 1, eq, eq_tol, resid, x.resid_limit);
+                break;
+            }
+            size_t bad = st->status_unresolved == unresolved0 ? side_mismatches(&x) : 0;
+            if (bad) {
+                status = say(&x, EXIT_DATA,
+                             "check failed before event %zu: %zu bonds on the wrong side of "
+                             "their normal law (tension / compression status)",
+                             nev + 1, bad);
                 break;
             }
         }
-        /* Step 4: the next failure */
-        double t0 = dem_seconds();
-        event_rec r;
-        memset(&r, 0, sizeof r);
-        int found = search(&x, &r, fmax, fbond);
+        /* Step 4: the next failure (with --batch-tol: every element near it) */
+        double t0 = dem_seconds(), lambda_min;
+        int found = search(&x, &lambda_min, fmax, fbond);
+        size_t nbatch = found ? batch_collect(&x, lambda_min, &batch, &batch_cap) : 0;
         st->t_search += dem_seconds() - t0;
         if (!found) {
             snprintf(st->stop_reason, sizeof st->stop_reason, "no-failure-possible");
             say(&x, 0, "no element can fail under this load pattern");
             break;
         }
-        kinematics(m, x.u, r.lambda, &r);
-        stresses(m, x.u, r.lambda, &r);
-        if (nev == cap)
-            ev = xrealloc(ev, (cap *= 2) * sizeof *ev);
-        ev[nev++] = r;
-        long e = (long)nev;
-        st->tensile += r.mode == MODE_TENSILE;
-        st->shear += r.mode == MODE_SHEAR;
-        st->grain += r.mode == MODE_GRAIN;
-        int is_peak = nev == 1 || r.lambda > st->peak_load_factor;
-        if (is_peak) {
-            st->peak_load_factor = r.lambda;
-            st->peak_event = e;
-            st->axial_strain_at_peak = r.eps_axial;
-            peak_rec = r;
-            memcpy(upeak, x.u, m->ndof * sizeof *upeak);
+        st->batches++;
+        int stop = 0;
+        for (size_t bi = 0; bi < nbatch && !stop && !status; bi++) {
+            const candidate *c = batch + bi;
+            /* a bond broken by a grain fracture earlier in this batch */
+            if (c->kind == 0 && !bond_checked(&m->mat, m->state[c->id]))
+                continue;
+            event_rec r;
+            element_rec(&x, c->kind, c->id, fbond, &r);
+            kinematics(m, x.u, r.lambda, &r);
+            stresses(m, x.u, r.lambda, &r);
+            if (nev == cap)
+                ev = xrealloc(ev, (cap *= 2) * sizeof *ev);
+            ev[nev++] = r;
+            st->events = (long)nev;
+            long e = (long)nev;
+            st->tensile += r.mode == MODE_TENSILE;
+            st->shear += r.mode == MODE_SHEAR;
+            st->grain += r.mode == MODE_GRAIN;
+            int is_peak = nev == 1 || r.lambda > st->peak_load_factor;
+            if (is_peak) {
+                st->peak_load_factor = r.lambda;
+                st->peak_event = e;
+                st->axial_strain_at_peak = r.eps_axial;
+                peak_rec = r;
+                memcpy(upeak, x.u, m->ndof * sizeof *upeak);
+            }
+            memcpy(ulast, x.u, m->ndof * sizeof *ulast);
+            last_rec = r;
+            if (o->frames_every > 0 && e % o->frames_every == 0) {
+                if (nfr == frcap)
+                    fr = xrealloc(fr, (frcap *= 2) * sizeof *fr);
+                fr[nfr++] = make_frame(m, &r, e, x.u);
+            }
+            frames_at_event(&fa, m, &r, e, x.u, is_peak, st->peak_load_factor);
+            if (o->progress && dem_seconds() - t_last_progress > 0.5) {
+                fprintf(stderr, "\r%s: event %ld load factor %.6g peak %.6g   ", dem_progname,
+                        e, r.lambda, st->peak_load_factor);
+                t_last_progress = dem_seconds();
+            }
+            /* the load stayed at or below F x peak for post_peak_window events */
+            int below = o->until_post_peak > 0 && e > st->peak_event &&
+                        r.lambda <= o->until_post_peak * st->peak_load_factor;
+            below_peak = below ? below_peak + 1 : 0;
+            int stop_post_peak = below_peak > 0 && below_peak >= o->post_peak_window;
+            if (stop_post_peak) {
+                snprintf(st->stop_reason, sizeof st->stop_reason, "post-peak");
+                stop = 1;
+            } else if (o->until_strain > 0 && r.eps_axial >= o->until_strain) {
+                snprintf(st->stop_reason, sizeof st->stop_reason, "strain");
+                stop = 1;
+            } else if (o->max_events > 0 && e >= o->max_events) {
+                stop = 2; /* the loop head stops */
+            } else {
+                status = degrade(&x, &r); /* Step 5: degrade */
+            }
         }
-        memcpy(ulast, x.u, m->ndof * sizeof *ulast);
-        last_rec = r;
-        if (o->frames_every > 0 && e % o->frames_every == 0) {
-            if (nfr == frcap)
-                fr = xrealloc(fr, (frcap *= 2) * sizeof *fr);
-            fr[nfr++] = make_frame(m, &r, e, x.u);
-        }
-        if (o->progress && dem_seconds() - t_last_progress > 0.5) {
-            fprintf(stderr, "\r%s: event %ld load factor %.6g peak %.6g   ", dem_progname, e,
-                    r.lambda, st->peak_load_factor);
-            t_last_progress = dem_seconds();
-        }
-        int stop_post_peak = o->until_post_peak > 0 && e > st->peak_event &&
-                             r.lambda <= o->until_post_peak * st->peak_load_factor;
-        /* Step 5: degrade */
-        if (!stop_post_peak && !(o->max_events > 0 && e >= o->max_events) &&
-            (status = degrade(&x, &r)))
+        if (status || stop == 1)
             break;
-        if (stop_post_peak) {
-            snprintf(st->stop_reason, sizeof st->stop_reason, "post-peak");
-            break;
-        }
-        if (o->max_events > 0 && e >= o->max_events)
-            continue; /* the loop head stops */
+        if (stop == 2)
+            continue;
         /* no load path left: collapse (section 4.3.3 stops; exit 3) */
+        long e = (long)nev;
         int axial = m->loading != LOADING_UNIAXIAL_LATERAL;
         int lateral = m->loading != LOADING_UNIAXIAL_AXIAL;
         int lost_axial = axial && !load_path(&x, WALL_TOP, WALL_BOTTOM, seen, queue);
@@ -547,6 +866,7 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
         fr[nfr++] = which ? make_frame(m, &last_rec, want, ulast)
                           : make_frame(m, &peak_rec, want, upeak);
     }
+    frames_at_finish(&fa, o, st->peak_load_factor, &fr, &nfr, &frcap);
     st->events = (long)nev;
     st->first_failure_load_fraction =
         nev && st->peak_load_factor > 0 ? ev[0].lambda / st->peak_load_factor : 0;
@@ -554,6 +874,6 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     for (size_t i = 0; i < nfr; i++)
         free(fr[i].u);
     free(fr), free(ev), free(upeak), free(ulast), free(queue), free(seen), free(fbond), free(fmax);
-    free(x.u), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc);
+    free(x.u), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     return status;
 }

@@ -19,10 +19,18 @@
 /* A pin force above this (relative to |F|_inf) means the load is carried
  * by a rigid mode: no load path. */
 #define EVENT_PIN_FORCE_TOL 1e-6
+/* Most entries of a --frames-at list (each kind). */
+#define EVENT_FRAMES_AT_MAX 64
+/* A residual within this factor of the rounding floor (mech_residual_floor)
+ * is accepted even when above --residual-tol. */
+#define EVENT_FLOOR_FACTOR 100
 
 typedef struct {
     long max_events;          /* 0: no limit */
     double until_post_peak;   /* 0: off; else stop after the peak once lambda <= F peak */
+    long post_peak_window;    /* ... for this many consecutive events after the peak (1: the
+                               * first fall below; docs/MODEL-options.md) */
+    double until_strain;      /* 0: off; else stop after the first event with axial strain >= it */
     long refactor_every;      /* refactor after this many factor updates */
     double residual_tol;      /* refactor when |K u - F| / |F| exceeds it */
     int exact;                /* refactor at every event (no updates) */
@@ -30,15 +38,34 @@ typedef struct {
     int check;                /* verify equilibrium and residual at every event */
     int status_cap;           /* iterations of the shear-failed status loop */
     int progress;             /* progress lines on stderr */
+    double batch_tol;         /* fail every element with lambda <= (1 + tol) lambda_min in one step (0: one) */
+    double rcond_min;         /* stop (EXIT_SINGULAR) when a fresh factor's rcond is below */
+    double rcond_drop;        /* refactor when the updated factor's rcond < this x the fresh one */
+    int refine_steps;         /* iterative refinement steps after a fresh factorization */
+    double max_compliance;    /* collapse when F'u exceeds this x the first solve's
+                               * (0: min(0.1 / residual, 1e6); 1e300: off) */
+    /* --frames-at: a frame at the first event reaching F x the (final) peak
+     * before it, and at the first event after the peak at or below G x peak */
+    int nframes_pre, nframes_post;
+    double frames_pre[EVENT_FRAMES_AT_MAX], frames_post[EVENT_FRAMES_AT_MAX];
 } event_options;
 
 void event_options_defaults(event_options *o);
+
+/* Parse a --frames-at list "F,F,...,post:G,..." (0 < F <= 1, 0 < G < 1)
+ * into o.  0, or -1 with a message. */
+int event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen);
 
 typedef struct {
     long events, peak_event, tensile, shear, grain;
     double peak_load_factor, axial_strain_at_peak, first_failure_load_fraction;
     double max_residual, max_imbalance, max_pin_force;
     long status_iterations, status_unresolved, residual_refactors, frames;
+    long rcond_refactors;       /* refactorizations because the rcond dropped */
+    long batches;               /* solves that failed elements (= events without --batch-tol) */
+    double max_update_residual; /* largest residual of a solve with an updated factor (drift) */
+    double max_compliance_ratio; /* largest F'u over that of the first solve */
+    long floor_accepts;          /* solves accepted at the rounding floor */
     double t_search;
     char stop_reason[64];
 } event_stats;

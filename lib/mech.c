@@ -257,16 +257,34 @@ static int factor_status(mech_system *m, char *err, size_t errlen)
     return 0;
 }
 
+/* K's values summed afresh from the current springs and pins.  The values
+ * maintained by add_spring_values carry the rounding of every change: a
+ * bond degraded to 1e-12 of its stiffness leaves a difference of two
+ * numbers 1e12 times larger, wrong in its leading digits. */
+static void reassemble_values(mech_system *m)
+{
+    memset(m->K->x, 0, ((const SuiteSparse_long *)m->K->p)[m->ndof] * sizeof(double));
+    for (size_t k = 0; k < m->nbond; k++)
+        if (m->active[k])
+            add_spring_values(m, k, m->kn[k], m->ks[k]);
+    for (size_t p = 0; p < m->npin; p++)
+        ((double *)m->K->x)[kpos(m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+}
+
 int mech_refactor(mech_system *m, char *err, size_t errlen)
 {
     double t0 = dem_seconds();
+    reassemble_values(m);
     if (!cholmod_l_factorize(m->K, m->L, &m->c) && m->c.status < 0)
         return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
                     m->c.status);
     int st = factor_status(m, err, errlen);
     m->refactorizations++;
     m->stale = 0;
-    m->rcond = cholmod_l_rcond(m->L, &m->c);
+    m->rcond = m->rcond_fresh = cholmod_l_rcond(m->L, &m->c);
+    m->rcond_at_updown = m->updown_calls;
+    if (m->rcond < m->rcond_min)
+        m->rcond_min = m->rcond;
     m->t_factor += dem_seconds() - t0;
     if (st)
         return st;
@@ -367,6 +385,7 @@ int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond
     m->ks = xcalloc(nb1, sizeof(double));
     m->state = xcalloc(nb1, sizeof *m->state);
     m->tension_side = xcalloc(nb1, sizeof *m->tension_side);
+    m->shear_failures = xcalloc(nb1, sizeof *m->shear_failures);
     m->nx = xcalloc(nb1, sizeof(double));
     m->ny = xcalloc(nb1, sizeof(double));
     m->cx = xcalloc(nb1, sizeof(double));
@@ -529,7 +548,8 @@ int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond
     int st = pin_rigid_modes(m, err, errlen);
     if (st)
         return st;
-    m->rcond = cholmod_l_rcond(m->L, &m->c);
+    m->rcond = m->rcond_fresh = m->rcond_min = cholmod_l_rcond(m->L, &m->c);
+    m->rcond_at_updown = m->updown_calls;
     m->refactorizations = 0;
     inverse_perm(m);
     m->B = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, &m->c);
@@ -555,7 +575,8 @@ void mech_free(mech_system *m)
     free(m->gstatus), free(m->gdof), free(m->fractured);
     free(m->ba), free(m->bb), free(m->active), free(m->wall), free(m->width);
     free(m->kn0), free(m->ks0), free(m->kn), free(m->ks), free(m->state);
-    free(m->tension_side), free(m->nx), free(m->ny), free(m->cx), free(m->cy);
+    free(m->tension_side), free(m->shear_failures), free(m->nx), free(m->ny);
+    free(m->cx), free(m->cy);
     free(m->sdof), free(m->bn), free(m->bs), free(m->F);
     free(m->gauge_left), free(m->gauge_right), free(m->pin_dof), free(m->pin_k), free(m->pinv);
     memset(m, 0, sizeof *m);
@@ -657,34 +678,62 @@ int mech_set_spring(mech_system *m, size_t k, double kn, double ks, int update, 
     return st;
 }
 
-/* A cholmod_dense view of a plain vector. */
-static cholmod_dense dense_view(double *x, size_t n)
+/* r = F - K u with K applied spring by spring (Eq. 5 from kn, ks and the
+ * pins), not from the maintained values of K, so the residual measures the
+ * model's equilibrium, drift of K's values included.  With abs, r is
+ * |B'| |KM| |B| |u| + |F| instead (the rounding scale). */
+static void spring_residual(const mech_system *m, const double *u, double *r, int abs)
 {
-    cholmod_dense d;
-    memset(&d, 0, sizeof d);
-    d.nrow = n;
-    d.ncol = 1;
-    d.nzmax = n;
-    d.d = n;
-    d.x = x;
-    d.xtype = CHOLMOD_REAL;
-    d.dtype = CHOLMOD_DOUBLE;
-    return d;
+    size_t n = m->ndof;
+    for (size_t j = 0; j < n; j++)
+        r[j] = abs ? fabs(m->F[j]) : m->F[j];
+    for (size_t k = 0; k < m->nbond; k++) {
+        if (!m->active[k])
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double dn = 0, ds = 0;
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            dn += (abs ? fabs(bn[p] * u[d[p]]) : bn[p] * u[d[p]]);
+            ds += (abs ? fabs(bs[p] * u[d[p]]) : bs[p] * u[d[p]]);
+        }
+        double fn = m->kn[k] * dn, fs = m->ks[k] * ds;
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            if (abs)
+                r[d[p]] += fabs(bn[p]) * fn + fabs(bs[p]) * fs;
+            else
+                r[d[p]] -= bn[p] * fn + bs[p] * fs;
+        }
+    }
+    for (size_t p = 0; p < m->npin; p++) {
+        double f = m->pin_k[p] * u[m->pin_dof[p]];
+        if (abs)
+            r[m->pin_dof[p]] += fabs(f);
+        else
+            r[m->pin_dof[p]] -= f;
+    }
+}
+
+static double norm2(const double *r, size_t n)
+{
+    double s = 0;
+    for (size_t j = 0; j < n; j++)
+        s += r[j] * r[j];
+    return sqrt(s);
 }
 
 double mech_residual(mech_system *m, const double *u)
 {
     size_t n = m->ndof;
     double *r = xmalloc((n ? n : 1) * sizeof *r);
-    memcpy(r, m->F, n * sizeof *r);
-    cholmod_dense X = dense_view((double *)u, n), R = dense_view(r, n);
-    double one[2] = {1, 0}, mone[2] = {-1, 0};
-    cholmod_l_sdmult(m->K, 0, one, mone, &X, &R, &m->c);
-    double s = 0;
-    for (size_t j = 0; j < n; j++)
-        s += r[j] * r[j];
+    spring_residual(m, u, r, 0);
+    double s = norm2(r, n);
     free(r);
-    return m->Fnorm > 0 ? sqrt(s) / m->Fnorm : sqrt(s);
+    return m->Fnorm > 0 ? s / m->Fnorm : s;
 }
 
 int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen)
@@ -707,6 +756,79 @@ int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errle
     m->t_solve += dem_seconds() - t0;
     *resid = mech_residual(m, u);
     return 0;
+}
+
+int mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
+                size_t errlen)
+{
+    size_t n = m->ndof;
+    if (m->stale || !n)
+        return 0;
+    double *r = xmalloc(n * sizeof *r), *best = xmalloc(n * sizeof *best);
+    memcpy(best, u, n * sizeof *best);
+    double best_res = *resid;
+    int st = 0;
+    cholmod_dense *D = NULL, *Y = NULL, *E = NULL, *R = NULL;
+    for (int step = 0; step < max_steps && best_res > tol; step++) {
+        double t0 = dem_seconds();
+        spring_residual(m, u, r, 0); /* r = F - K u */
+        if (!R)
+            R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &m->c);
+        if (!R) {
+            st = fail(err, errlen, EXIT_DATA, "out of memory in iterative refinement");
+            break;
+        }
+        memcpy(R->x, r, n * sizeof *r);
+        if (!cholmod_l_solve2(CHOLMOD_A, m->L, R, NULL, &D, NULL, &Y, &E, &m->c)) {
+            st = fail(err, errlen, EXIT_SINGULAR, "CHOLMOD solve failed (status %d)",
+                      m->c.status);
+            break;
+        }
+        const double *d = D->x;
+        for (size_t j = 0; j < n; j++)
+            u[j] += d[j];
+        m->refinements++;
+        m->t_solve += dem_seconds() - t0;
+        double res = mech_residual(m, u);
+        if (!(res < best_res)) /* no progress: eps * cond(K) >= 1 */
+            break;
+        best_res = res;
+        memcpy(best, u, n * sizeof *best);
+    }
+    memcpy(u, best, n * sizeof *best);
+    *resid = best_res;
+    for (size_t j = 0; j < n && !st; j++)
+        if (!isfinite(u[j]))
+            st = fail(err, errlen, EXIT_SINGULAR,
+                      "the solution is not finite: the stiffness matrix is singular");
+    cholmod_l_free_dense(&D, &m->c);
+    cholmod_l_free_dense(&Y, &m->c);
+    cholmod_l_free_dense(&E, &m->c);
+    cholmod_l_free_dense(&R, &m->c);
+    free(r);
+    free(best);
+    return st;
+}
+
+double mech_residual_floor(const mech_system *m, const double *u)
+{
+    size_t n = m->ndof;
+    double *a = xmalloc((n ? n : 1) * sizeof *a);
+    spring_residual(m, u, a, 1);
+    double s = norm2(a, n);
+    free(a);
+    return 2.220446049250313e-16 * s / (m->Fnorm > 0 ? m->Fnorm : 1);
+}
+
+double mech_current_rcond(mech_system *m)
+{
+    if (!m->stale && m->updown_calls != m->rcond_at_updown) {
+        m->rcond = cholmod_l_rcond(m->L, &m->c);
+        m->rcond_at_updown = m->updown_calls;
+        if (m->rcond < m->rcond_min)
+            m->rcond_min = m->rcond;
+    }
+    return m->rcond;
 }
 
 double mech_equilibrium(const mech_system *m, const double *u)
@@ -815,6 +937,13 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
     for (int k = 0; k < 10; k++)
         dem_set_double(s, param_keys[k], *param_slot(&mm, &oo, k));
     dem_set(s, "loading", mech_loading_name(o->loading));
+    /* options beyond the paper's rules: written only when on */
+    if (mat->contact) {
+        dem_set_int(s, "material_contact", 1);
+        dem_set_double(s, "material_contact_stiffness", mat->contact_stiffness);
+    }
+    if (mat->shear_softening > 0)
+        dem_set_int(s, "material_shear_softening", mat->shear_softening);
 }
 
 int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o, char *err,
@@ -829,6 +958,31 @@ int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_option
         if (dem_get_double(s, param_keys[k], param_slot(mat, o, k), err, errlen) != 0)
             return -1;
     }
+    /* optional keys (absent: the paper's rules) */
+    bond_material def;
+    bond_material_defaults(&def);
+    mat->contact = def.contact;
+    mat->contact_stiffness = def.contact_stiffness;
+    mat->shear_softening = def.shear_softening;
+    const char *opt_int[2] = {"material_contact", "material_shear_softening"};
+    int *opt_dst[2] = {&mat->contact, &mat->shear_softening};
+    for (int k = 0; k < 2; k++) {
+        long long v;
+        if (!dem_get(s, opt_int[k]))
+            continue;
+        if (dem_get_int(s, opt_int[k], &v, err, errlen) != 0)
+            return -1;
+        if (v < 0 || v > 1000) {
+            snprintf(err, errlen, "%s: header key %s is %lld, not in [0, 1000]", s->source,
+                     opt_int[k], v);
+            return -1;
+        }
+        *opt_dst[k] = (int)v;
+    }
+    if (dem_get(s, "material_contact_stiffness") &&
+        dem_get_double(s, "material_contact_stiffness", &mat->contact_stiffness, err, errlen) !=
+            0)
+        return -1;
     const char *ld = dem_get(s, "loading");
     o->loading = mech_loading_index(ld);
     if (o->loading < 0) {

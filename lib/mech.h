@@ -53,7 +53,8 @@ typedef struct {
     double *kn0, *ks0;  /* initial stiffness (Eq. 2) */
     double *kn, *ks;    /* current stiffness */
     int *state;         /* BOND_* */
-    int *tension_side;  /* shear-failed bonds: Kn at residual (1) or full (0) */
+    int *tension_side;  /* side-dependent bonds (bond_side_dependent): opening (1) or closing (0) */
+    int *shear_failures; /* shear failures of each bond so far (bond_stiffness_n) */
     double *nx, *ny;    /* unit normal, grain a -> grain b (or -> wall) */
     double *cx, *cy;    /* contact point (mm) */
     int64_t *sdof;      /* 6 local dofs per spring (-1: none) */
@@ -84,7 +85,11 @@ typedef struct {
     int stale;          /* factor does not match K (refactor before the next solve) */
     cholmod_dense *X, *B, *Y, *E; /* solve buffers */
     long updates, refactorizations, updown_calls;
-    double rcond;
+    double rcond;       /* cholmod_rcond of the current factor (updated or fresh) */
+    double rcond_fresh; /* ... of the last numeric factorization */
+    double rcond_min;   /* smallest rcond seen */
+    long rcond_at_updown; /* updown_calls when rcond was last computed */
+    long refinements;   /* iterative refinement steps (mech_refine) */
     double t_update, t_solve, t_factor; /* seconds spent */
 } mech_system;
 
@@ -118,7 +123,29 @@ int mech_refactor(mech_system *m, char *err, size_t errlen);
  * success returns 0 and the relative residual |K u - F| / |F| in *resid. */
 int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen);
 
-/* |K u - F|_2 / |F|_2 with the maintained values of K. */
+/* Iterative refinement (the paper's solver, IMSL LSAQS, is Cholesky with
+ * iterative refinement, section 4.3.3): u += K^-1 (F - K u) with the
+ * current factor, at most max_steps times, until the relative residual is
+ * <= tol or stops decreasing.  u holds the best iterate, *resid its
+ * residual.  0 or EXIT_SINGULAR. */
+int mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
+                size_t errlen);
+
+/* The rounding floor of the relative residual: eps | |K| |u| + |F| |_2 / |F|_2.
+ * A residual near it cannot be computed, nor reduced, in double precision. */
+double mech_residual_floor(const mech_system *m, const double *u);
+
+/* The rounding floor of the relative residual: eps | |K| |u| + |F| |_2 / |F|_2.
+ * A residual near it cannot be computed, nor reduced, in double precision. */
+double mech_residual_floor(const mech_system *m, const double *u);
+
+/* cholmod_rcond of the current factor (O(n): min/max of the LDL' pivots),
+ * recomputed only when the factor changed since the last call; also kept
+ * in m->rcond and m->rcond_min. */
+double mech_current_rcond(mech_system *m);
+
+/* |K u - F|_2 / |F|_2 with K applied spring by spring (the model's K, not
+ * the maintained values, whose rounding drift it therefore detects). */
 double mech_residual(mech_system *m, const double *u);
 
 /* Equilibrium of every grain and platen, recomputed from the spring forces
@@ -133,7 +160,10 @@ double mech_pin_force(const mech_system *m, const double *u);
 /* Header keys of the material and loading (written by assemble):
  * material_e material_g material_ct material_cs material_cg
  * material_stiffness_scale material_residual material_shear_reduction
- * material_friction_slope loading loading_ratio. */
+ * material_friction_slope loading loading_ratio, and, only when an option
+ * beyond the paper's rules is on, material_contact material_contact_stiffness
+ * (with --contact) and material_shear_softening (N > 0); absent keys are the
+ * paper's rules, so a default stream is unchanged. */
 void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_options *o);
 /* Read them back (o->ordering is left alone); 0 or -1 with a message. */
 int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o, char *err,

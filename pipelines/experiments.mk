@@ -10,6 +10,8 @@
 #   make uniaxial-perpendicular  Figs. 15-16: Table 3, lateral load (across the flow)
 #   make stiffness-sweep         Fig. 13: K/K0 = 1.0, 0.8, 0.6, failure properties fixed
 #   make cementation             Fig. 14 analogue: strong, medium, weak cement presets
+#   make biaxial-contact         biaxial with broken bonds as contacts (not the paper's
+#                                rule) and the paper's rules, both run past the peak
 #   make paper                   all of the above and results/REPORT.md
 #   make biaxial SEEDS=1-8 -j2   an ensemble, in parallel
 #
@@ -40,6 +42,7 @@ TABLE3 := --E 120 --G 120 --Ct 5 --Cs 20 --Cg 80
 # Rules for every seed of one scene in DIR.  FLOW=yes computes permeability
 # (a scene whose figures need no permeability computes none).
 define specimen
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(foreach f,cemented assembled loaded flowed,$(1)/seed-$(s)/$(f).dem))
 $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
 	@mkdir -p $$(@D)
 	$(BIN)/pack --seed $$* $(PACK_OPTS) --format binary \
@@ -78,6 +81,10 @@ CEMENT_weak     := --ratio 0.20
 ASSEMBLE_weak   := --E 100 --G 200 --Ct 5 --Cs 10 --Cg 80
 CEMENTS := strong medium weak
 $(foreach c,$(CEMENTS),$(eval $(call specimen,$(R)/cementation/$(c),$(CEMENT_$(c)),--loading biaxial --ratio 4 $(ASSEMBLE_$(c)),,yes)))
+
+# The streams between the steps are kept (not removed as intermediates),
+# while a missing table or figure is always remade.
+.SECONDARY: $(EXPERIMENT_INTERMEDIATES)
 
 # --- cases: the ensemble tables, then the figures of each scene.
 # For each case: CASE_SEEDS_<case> lists the per-seed final files (one job
@@ -120,6 +127,29 @@ CASE_DONE_cementation  := $(R)/cementation/figures.done
 $(R)/cementation/figures.done: $(foreach c,$(CEMENTS),$(R)/cementation/$(c)/ensemble.tsv) pipelines/figures.sh
 	$(FIG) fig13 $(R)/cementation/fig14 $(foreach c,$(CEMENTS),$(c)=$(call dirs_of,cementation/$(c)))
 	@touch $@
+
+# --- beyond the paper's rules (docs/MODEL-options.md): the biaxial case with
+# broken bonds as frictionless compression-only contacts (assemble --contact),
+# and the paper's rules with the same stopping rule, so the two differ only in
+# the contact.  The first fall of the saw-tooth below POST_PEAK x peak ends the
+# paper-rule run a few events after the peak; these runs continue until the
+# load stays below it for LONG_WINDOW events, or the axial strain reaches
+# LONG_STRAIN (ten times the strain at peak of the paper-rule runs).
+LONG_WINDOW ?= 25
+LONG_STRAIN ?= 0.05
+LONG_STOP := --post-peak-window $(LONG_WINDOW) --until-strain $(LONG_STRAIN)
+$(eval $(call specimen,$(R)/biaxial-contact,,--loading biaxial --ratio 4 $(TABLE2) --contact,$(LONG_STOP),yes))
+$(eval $(call specimen,$(R)/biaxial-long,,--loading biaxial --ratio 4 $(TABLE2),$(LONG_STOP),yes))
+CASES += biaxial-contact
+.PHONY: biaxial-contact
+CASE_SEEDS_biaxial-contact := $(call seeds_of,biaxial-contact) $(call seeds_of,biaxial-long)
+CASE_DONE_biaxial-contact  := $(R)/biaxial-contact/figures.done
+$(R)/biaxial-contact/figures.done: $(R)/biaxial-contact/ensemble.tsv $(R)/biaxial-long/ensemble.tsv pipelines/figures.sh
+	$(FIG) all $(R)/biaxial-contact/seed-$(FIRST_SEED) $(R)/biaxial-contact
+	$(FIG) fig09 $(R)/biaxial-contact/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-contact/seed-$(s))
+	$(FIG) fig09 $(R)/biaxial-long/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-long/seed-$(s))
+	@touch $@
+$(R)/REPORT.md: $(R)/biaxial-contact/figures.done
 
 CASE_SEEDS_paper := $(foreach c,$(CASES),$(CASE_SEEDS_$(c)))
 CASE_DONE_paper  := $(R)/REPORT.md

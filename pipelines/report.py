@@ -80,7 +80,8 @@ class Seed:
 
 
 def mean_sd(vals):
-    v = np.array([x for x in vals if x is not None and np.isfinite(x)], dtype=float)
+    v = np.array([x for x in vals if isinstance(x, (int, float, np.floating, np.integer))
+                  and np.isfinite(x)], dtype=float)  # stats may hold "n/a" text
     if v.size == 0:
         return (math.nan, math.nan, 0)
     return (float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0, int(v.size))
@@ -199,6 +200,97 @@ def dilatancy(s):
     return float(v[i] - v[-1]) / float(v[i]) if v[i] > 0 else math.nan
 
 
+def loading_dilatancy(s):
+    """Relative fall of the volumetric strain from its maximum along the
+    loading envelope (events that set a new largest axial strain), so an
+    elastic unloading of the saw-tooth is not counted as dilatancy."""
+    e, v = s.col("axial_strain"), s.col("volumetric_strain")
+    idx, top = [], -np.inf
+    for i in range(len(e)):
+        if np.isfinite(e[i]) and e[i] > top:
+            top = e[i]
+            idx.append(i)
+    if len(idx) < 3:
+        return math.nan
+    ve = v[idx]
+    j = int(np.nanargmax(ve))
+    return float(ve[j] - ve[-1]) / float(ve[j]) if ve[j] > 0 else math.nan
+
+
+def k_max_post_peak(s, col="kyy_rel"):
+    k = s.col(col)[s.ipeak:]
+    return float(np.nanmax(k)) if k.size else math.nan
+
+
+def holds(seeds, fn, test):
+    """'holds in k of n seeds' (bold when in fewer than half)."""
+    vals = [(fn(s), s) for s in seeds]
+    vals = [(v, s) for v, s in vals if isinstance(v, (int, float, np.floating)) and np.isfinite(v)]
+    if not vals:
+        return "n/a"
+    k = sum(1 for v, s in vals if test(v, s))
+    text = f"holds in {k} of {len(vals)}"
+    return text if 2 * k >= len(vals) else f"**{text}**"
+
+
+def options_table(results, w):
+    """The claims the paper's rules as written do not give, beside the
+    option beyond them (docs/MODEL-options.md): the same biaxial specimens
+    with the paper's rules stopped at the first fall below the post-peak
+    fraction (biaxial), the paper's rules run on (biaxial-long) and broken
+    bonds as compression-only contacts (biaxial-contact), both with the
+    same longer stopping rule."""
+    cols = [("paper's rules, first fall", case(results, "biaxial")),
+            ("paper's rules, run on", case(results, "biaxial-long")),
+            ("--contact, run on", case(results, "biaxial-contact"))]
+    if not cols[2][1]:
+        return
+    w("")
+    w("## The paper's rules against `--contact` (docs/MODEL-options.md)\n")
+    w("The same specimens (seeds) under three settings: the paper's rules stopped at the first "
+      "event below the post-peak fraction of the peak (the table above), the paper's rules run "
+      "on past the peak, and broken bonds as frictionless compression-only contacts "
+      "(`assemble --contact`, not the paper's rule); the last two stop when the load stays "
+      "below that fraction for a window of events or at an axial strain limit "
+      "(`load-step --post-peak-window`, `--until-strain`). Each cell: ensemble mean ± sd, then "
+      "in how many seeds the claim holds by the stated test.\n")
+    w("| claim | paper | test | " + " | ".join(c[0] for c in cols) + " |")
+    w("| --- | --- | --- | " + " | ".join("---" for _ in cols) + " |")
+    rows = [
+        ("peak load factor", "—", "—", lambda s: s.peak, 1, None),
+        ("events (cracks) in the run", "—", "—", lambda s: s.n - 1, 0, None),
+        ("F1 first crack / peak", "~60 % (60-80 %)", "in 0.6-0.8",
+         lambda s: s.stats.get("onset_first_crack"), 2, lambda m, s: 0.6 <= m <= 0.8),
+        ("F1 departure from linearity / peak", "~60 % (60-80 %)", "in 0.6-0.8",
+         lambda s: s.stats.get("onset_nonlinear"), 2, lambda m, s: 0.6 <= m <= 0.8),
+        ("F3 k/k0 at peak", "—", "—", k_at_peak, 3, None),
+        ("F3 largest k/k0 from the peak on", "sharp rise", "> 1.1 x k/k0 at peak and > 1",
+         k_max_post_peak, 3, None),
+        ("F4 fraction of events after the peak", "most", ">= 0.5", post_peak_fraction, 2,
+         lambda m, s: m >= 0.5),
+        ("F6 band angle to the load axis (deg)", "inclined", "in 15-75",
+         lambda s: s.stats.get("band_angle"), 0, lambda m, s: 15 <= m <= 75),
+        ("F9 fall of volumetric strain along the loading envelope", "reverses", "> 0.05",
+         loading_dilatancy, 3, lambda m, s: m > 0.05),
+        ("axial strain at the last event", "—", "—", lambda s: float(s.col("axial_strain")[-1]),
+         4, None),
+    ]
+    for name, paper, test, fn, digits, ok in rows:
+        cells = []
+        for _, seeds in cols:
+            ms = mean_sd([fn(s) for s in seeds]) if seeds else (math.nan, math.nan, 0)
+            cell = fmt(ms, digits)
+            if name.startswith("F3 largest"):
+                ok = lambda m, s: m > 1 and m > 1.1 * k_at_peak(s)
+            if ok:
+                cell += " — " + holds(seeds, fn, ok)
+            cells.append(cell)
+        w(f"| {name} | {paper} | {test} | " + " | ".join(cells) + " |")
+    w("")
+    w("Bold: the claim holds in fewer than half of the seeds, so this setting does not give it. Figures: `biaxial-contact/fig09*`, "
+      "`biaxial-long/fig09-ensemble*`; per-seed numbers: `<case>/summary.tsv`.")
+
+
 def case(results, name):
     d = os.path.join(results, name)
     return ensemble(d) if os.path.isdir(d) else []
@@ -268,6 +360,7 @@ def report(results):
           f"| cementation/fig14 |")
     else:
         w("| F10 | weak > strong | cementation not run (n/a) | |")
+    options_table(results, w)
     w("")
     w("Per-case, per-seed numbers: `results/<case>/summary.tsv`; ensemble curves: "
       "`results/<case>/ensemble.tsv`.")

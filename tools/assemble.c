@@ -42,6 +42,17 @@ int main(int argc, char **argv)
         {"friction-slope", OPT_DOUBLE, &mat.friction_slope, "0",
          "slope mu of the compressive branch tau = Cs + mu (-sigma) of the envelope", 0, 100,
          NULL},
+        {"contact", OPT_FLAG, &mat.contact, NULL,
+         "a broken bond is a frictionless contact: Kn in compression (not the paper's rule; "
+         "docs/MODEL-options.md)",
+         0, -1, NULL},
+        {"contact-stiffness", OPT_DOUBLE, &mat.contact_stiffness, "1",
+         "--contact: normal stiffness of a closed contact, times the bond's initial Kn", 1e-6,
+         1e6, NULL},
+        {"shear-softening", OPT_INT, &mat.shear_softening, "0",
+         "N > 0: a shear-failed bond is checked again, Ks x (1 - shear reduction) at each "
+         "shear failure, broken at the N-th (0: the paper's rule, never checked again)",
+         0, 1000, NULL},
         {"loading", OPT_CHOICE, &mo.loading, "biaxial", "loading case", 0, -1,
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo.ratio, "4", "biaxial: axial over lateral stress", 1e-6, 1e6,
@@ -63,13 +74,17 @@ int main(int argc, char **argv)
         "header keys material_* and loading*, sections springs (bond, active, kn, ks), "
         "skeleton (grain, dof, status 0 load-bearing / 1 rattler / 2 mechanism) and pins "
         "(dof, stiffness).  Platens are rigid and frictionless; the bottom and left ones are "
-        "held.  Other sections pass through.",
+        "held.  --contact and --shear-softening are options beyond the paper's rules "
+        "(header keys material_contact, material_contact_stiffness, material_shear_softening, "
+        "written only when on).  Other sections pass through.",
         opts, 1};
     bond_material_defaults(&mat);
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
     if (rhs_path && !mm_path)
         die(EXIT_USAGE, "--rhs needs --matrix-market");
+    if (!mat.contact && mat.contact_stiffness != 1)
+        die(EXIT_USAGE, "--contact-stiffness needs --contact");
     mo.ordering = ORDERING_AMD;
     double t0 = dem_seconds();
 

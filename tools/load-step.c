@@ -18,12 +18,18 @@ int main(int argc, char **argv)
 {
     event_options eo;
     event_options_defaults(&eo);
-    int events = 0, refactor_every = 0, frames_every = 0, ordering = 0, stats, format;
+    int events = 0, post_peak_window = 1, refactor_every = 0, frames_every = 0, ordering = 0, stats, format;
+    const char *frames_at = NULL;
     const opt_spec opts[] = {
         {"events", OPT_INT, &events, "0", "stop after this many events (0: no limit)", 0,
          2000000000, NULL},
         {"until-post-peak", OPT_DOUBLE, &eo.until_post_peak, "0",
          "stop after the peak once the load factor is <= F x peak (0: off)", 0, 1, NULL},
+        {"post-peak-window", OPT_INT, &post_peak_window, "1",
+         "--until-post-peak: ... for this many consecutive events (1: the first fall below)",
+         1, 2000000000, NULL},
+        {"until-strain", OPT_DOUBLE, &eo.until_strain, "0",
+         "stop after the first event whose axial strain is >= this (0: off)", 0, 1e300, NULL},
         {"refactor-every", OPT_INT, &refactor_every, "1000",
          "refactor the stiffness matrix after this many factor updates", 1, 2000000000, NULL},
         {"residual-tol", OPT_DOUBLE, &eo.residual_tol, "1e-10",
@@ -33,6 +39,22 @@ int main(int argc, char **argv)
         {"frames-every", OPT_INT, &frames_every, "1",
          "a displacement frame every K events (0: only the peak and the last; frame 0 always)",
          0, 2000000000, NULL},
+        {"frames-at", OPT_STRING, &frames_at, NULL,
+         "also frames at load fractions: F = first event reaching F x the peak, post:G = "
+         "first event after the peak at or below G x peak (comma list)", 0, -1, NULL},
+        {"batch-tol", OPT_DOUBLE, &eo.batch_tol, "0",
+         "fail in one step every element whose load factor is within (1 + TOL) of the "
+         "smallest (0: one element per step, exact)", 0, 1e300, NULL},
+        {"rcond-min", OPT_DOUBLE, &eo.rcond_min, "1e-15",
+         "stop (exit 4) when the condition estimate of a fresh factorization is below this",
+         0, 1, NULL},
+        {"rcond-drop", OPT_DOUBLE, &eo.rcond_drop, "1e-3",
+         "refactor when the updated factor's condition estimate falls below this x the "
+         "last fresh one", 0, 1, NULL},
+        {"max-compliance", OPT_DOUBLE, &eo.max_compliance, "0",
+         "collapse (exit 3) when F'u under the unit load exceeds this x the intact "
+         "specimen's: the load is carried by failed bonds (0: min(0.1/residual, 1e6))", 0, 1e300,
+         NULL},
         {"ordering", OPT_CHOICE, &ordering, "amd", "fill-reducing ordering of CHOLMOD", 0, -1,
          MECH_ORDERING_CHOICES},
         {"check", OPT_FLAG, &eo.check, NULL,
@@ -50,20 +72,24 @@ int main(int argc, char **argv)
         "under the unit load, find the element with the smallest load factor to failure, "
         "record it, degrade it, repeat.  Adds sections events, frames and displacements.  "
         "Exit 3 when no load path is left (after writing every event), 4 when the system is "
-        "numerically singular.",
+        "numerically singular (rcond below --rcond-min, or a residual above --residual-tol "
+        "after refactorization and iterative refinement; every event so far is written).",
         opts, 1};
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
     eo.max_events = events;
+    eo.post_peak_window = post_peak_window;
     eo.refactor_every = refactor_every;
     eo.frames_every = frames_every;
     eo.progress = dem_stderr_is_tty();
+    char err[1024];
+    if (event_parse_frames_at(&eo, frames_at, err, sizeof err) != 0)
+        die(EXIT_USAGE, "%s", err);
     double t0 = dem_seconds();
 
     dem_stream s;
     dem_stream_init(&s);
     tool_read(&s, pos[0]);
-    char err[1024];
     grain_set g;
     bond_set b;
     bond_material mat;
@@ -79,7 +105,7 @@ int main(int argc, char **argv)
         die(st, "%s", err);
     if (mech_check_stream(&s, &m, err, sizeof err) != 0)
         tool_fail(err);
-    double t_build = dem_seconds() - t0;
+    double t_build = dem_seconds() - t0, t_factor_build = m.t_factor;
     event_stats es;
     char msg[1024] = "";
     st = events_run(&m, &eo, &s, &es, msg, sizeof msg);
@@ -105,6 +131,13 @@ int main(int argc, char **argv)
             stat_double("max_imbalance", es.max_imbalance);
         stat_double("max_pin_force", es.max_pin_force);
         stat_double("rcond", m.rcond);
+        stat_double("rcond_min", m.rcond_min);
+        stat_int("rcond_refactorizations", es.rcond_refactors);
+        stat_int("refinements", m.refinements);
+        stat_double("max_update_residual", es.max_update_residual);
+        stat_int("batches", es.batches);
+        stat_double("max_compliance_ratio", es.max_compliance_ratio);
+        stat_int("residual_floor_accepts", es.floor_accepts);
         stat_int("rattlers", (long long)m.nrattler);
         stat_int("mechanisms", (long long)m.nmechanism);
         stat_int("pins", (long long)m.npin);
@@ -117,6 +150,7 @@ int main(int argc, char **argv)
         stat_double("seconds_update", m.t_update);
         stat_double("seconds_solve", m.t_solve);
         stat_double("seconds_factor", m.t_factor);
+        stat_double("seconds_factor_loop", m.t_factor - t_factor_build);
         stat_double("seconds_search", es.t_search);
         stat_double("seconds", dem_seconds() - t0);
     }
