@@ -1057,8 +1057,12 @@ int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
             kk[2 * f + (size_t)dir] = k;
             if (res.balance > bal[f])
                 bal[f] = res.balance;
-            if (res.balance > st->flow_balance)
+            if (res.balance > st->flow_balance) {
                 st->flow_balance = res.balance;
+                st->worst_balance_frame = f;
+            }
+            if (res.balance > o->balance_warn)
+                st->balance_warnings++;
             if (f == 0 && o->matrix_market &&
                 dir == (o->direction == FLOW_DIR_X ? FLOW_DIR_X : FLOW_DIR_Y)) {
                 double kf = dir == FLOW_DIR_Y ? Hh / (W * t) : W / (Hh * t);
@@ -1078,6 +1082,12 @@ int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
     }
     st->seconds_solve = dem_seconds() - t1;
     st->frames = nframe;
+    if (st->balance_warnings)
+        warn("%zu solve%s missed the flow-balance target %.0e (worst %.3g at frame %zu): the "
+             "conductances span too many decades for double precision; k is accurate to about "
+             "the balance, which the permeability section records per frame",
+             st->balance_warnings, st->balance_warnings > 1 ? "s" : "", o->balance_warn,
+             st->flow_balance, st->worst_balance_frame);
     dem_section *pm = dem_new_section(
         s, "permeability", "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f flow_balance:f", nframe);
     for (size_t f = 0; f < nframe; f++) {

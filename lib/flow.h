@@ -23,7 +23,13 @@ enum { FLOW_DIR_Y = 0, FLOW_DIR_X = 1 };
 enum { FLOW_DIRECT = 0, FLOW_PCG = 1 };
 
 /* Default bound on the relative mismatch of inflow and outflow. */
-#define FLOW_BALANCE_TOL 1e-10
+/* Flow balance: a solve whose inflow and outflow differ by more than
+ * FLOW_BALANCE_WARN (relative) is reported; more than FLOW_BALANCE_TOL stops
+ * the tool (exit 4).  Networks whose conductances span eight or more decades
+ * (r^4 of bond lengths from l_min up) can miss 1e-10 in double precision even
+ * with refinement; k is then still accurate to about the balance. */
+#define FLOW_BALANCE_WARN 1e-10
+#define FLOW_BALANCE_TOL 1e-6
 
 typedef struct {
     size_t nnode;
@@ -96,7 +102,8 @@ typedef struct {
     int direction;          /* FLOW_DIR_Y, FLOW_DIR_X or FLOW_BOTH */
     int method;             /* FLOW_DIRECT or FLOW_PCG */
     double pcg_tol;
-    double balance_tol;
+    double balance_tol;     /* fail above this (exit 4) */
+    double balance_warn;    /* report solves above this */
     double radius_factor;   /* c_r in r_p = c_r (L + dn) */
     double length_factor;   /* c_l in l_p = c_l W */
     double layer_thickness; /* mm; <= 0: the mean grain diameter */
@@ -108,6 +115,8 @@ typedef struct {
     double kyy, kxx;             /* frame 0 */
     double kyy_final, kxx_final; /* last frame */
     double flow_balance;         /* worst over all solves */
+    size_t balance_warnings;     /* solves above balance_warn */
+    size_t worst_balance_frame;
     long analyses, factorizations, iterations;
     double seconds_network;      /* building the pore network */
     double seconds_solve;        /* all frames */

@@ -15,7 +15,7 @@
 int main(int argc, char **argv)
 {
     int format = 0, stats = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT;
-    double pcg_tol = 1e-10, balance_tol = FLOW_BALANCE_TOL, radius_factor = 1,
+    double pcg_tol = 1e-10, balance_tol = FLOW_BALANCE_TOL, balance_warn = FLOW_BALANCE_WARN, radius_factor = 1,
            length_factor = 1, thickness = 0;
     const char *mm = NULL;
     const opt_spec opts[] = {
@@ -26,9 +26,11 @@ int main(int argc, char **argv)
          -1, "direct|pcg"},
         {"pcg-tol", OPT_DOUBLE, &pcg_tol, "1e-10", "relative residual at which PCG stops", 1e-16,
          1e-2, NULL},
-        {"balance-tol", OPT_DOUBLE, &balance_tol, "1e-10",
+        {"balance-tol", OPT_DOUBLE, &balance_tol, "1e-6",
          "largest accepted relative mismatch of inflow and outflow (else exit 4)", 1e-16, 1,
          NULL},
+        {"balance-warn", OPT_DOUBLE, &balance_warn, "1e-10",
+         "flow-balance target: solves that miss it are counted and reported", 1e-16, 1, NULL},
         {"radius-factor", OPT_DOUBLE, &radius_factor, "1",
          "c_r in conduit radius r_p = c_r (L + dn)", 1e-6, 1e6, NULL},
         {"length-factor", OPT_DOUBLE, &length_factor, "1",
@@ -56,8 +58,8 @@ int main(int argc, char **argv)
     dem_stream s;
     tool_read(&s, pos[0]);
     double t0 = dem_seconds();
-    flow_options o = {direction, solver, pcg_tol, balance_tol, radius_factor, length_factor,
-                      thickness, mm};
+    flow_options o = {direction, solver, pcg_tol, balance_tol, balance_warn, radius_factor,
+                      length_factor, thickness, mm};
     flow_stats st;
     char err[1024];
     int rc = flow_stream(&s, &o, &st, err, sizeof err);
@@ -76,6 +78,7 @@ int main(int argc, char **argv)
         stat_double("kxx_final", st.kxx_final);
         stat_double("anisotropy_final", st.kxx_final > 0 ? st.kyy_final / st.kxx_final : 0);
         stat_double("flow_balance", st.flow_balance);
+        stat_int("balance_warnings", (long long)st.balance_warnings);
         stat_int("frames", (long long)st.frames);
         stat_double("layer_thickness", st.layer_thickness);
         stat_int("analyses", st.analyses);
