@@ -8,8 +8,6 @@ include config.mk
 SHELL := /bin/bash
 .SHELLFLAGS := -o pipefail -ec
 .DELETE_ON_ERROR:
-# Keep every intermediate stream of the experiment chains (no auto-removal).
-.SECONDARY:
 .SUFFIXES:
 
 # BUILD and BIN can point elsewhere (the sanitizer build uses its own).

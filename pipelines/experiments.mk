@@ -82,10 +82,6 @@ ASSEMBLE_weak   := --E 100 --G 200 --Ct 5 --Cs 10 --Cg 80
 CEMENTS := strong medium weak
 $(foreach c,$(CEMENTS),$(eval $(call specimen,$(R)/cementation/$(c),$(CEMENT_$(c)),--loading biaxial --ratio 4 $(ASSEMBLE_$(c)),,yes)))
 
-# The streams between the steps are kept (not removed as intermediates),
-# while a missing table or figure is always remade.
-.SECONDARY: $(EXPERIMENT_INTERMEDIATES)
-
 # --- cases: the ensemble tables, then the figures of each scene.
 # For each case: CASE_SEEDS_<case> lists the per-seed final files (one job
 # each), CASE_DONE_<case> the aggregate it ends with (pipelines/slurm.mk
@@ -166,3 +162,8 @@ endif
 $(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
 		$(R)/stiffness-sweep/figures.done $(R)/cementation/figures.done pipelines/report.py
 	$(PYTHON) pipelines/report.py $(R)
+
+# The streams between the steps are kept (not removed as intermediates),
+# while a missing table or figure is always remade.  Last, so every scene
+# defined above is in the list.
+.SECONDARY: $(EXPERIMENT_INTERMEDIATES)

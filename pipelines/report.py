@@ -98,18 +98,30 @@ def fmt(ms, digits=2, pct=False):
     return f"{m * k:.{digits}f} ± {s * k:.{digits}f}{unit} ({n} seeds)"
 
 
+def load_seeds(case_dir):
+    seeds = [Seed(d) for d in seeds_of(case_dir)]
+    return [s for s in seeds if s.n > 1]
+
+
 def ensemble(case_dir):
     """Mean and spread of load_rel and k/k0 on a grid of axial strain over
-    the strain at peak (0 .. largest common post-peak reach)."""
-    seeds = [Seed(d) for d in seeds_of(case_dir)]
-    seeds = [s for s in seeds if s.n > 1]
+    the strain at peak (0 .. largest common post-peak reach), written to
+    ensemble.tsv and summary.tsv of the case."""
+    seeds = load_seeds(case_dir)
     if not seeds:
         return seeds
     grids = []
     for s in seeds:
+        # strain along the loading axis: axial, or lateral for uniaxial-lateral
+        # loading (its top platen is held, so the axial strain stays 0)
         e = s.col("axial_strain")
+        lat = s.col("lateral_strain")
+        if abs(lat[s.ipeak]) > abs(e[s.ipeak]):
+            e = lat
         epk = e[s.ipeak] if e[s.ipeak] > 0 else np.nan
         grids.append(e / epk)
+    if all(not np.isfinite(g).any() for g in grids):
+        return seeds
     top = min(float(np.nanmax(g)) for g in grids)
     x = np.linspace(0.0, top, 101)
     rows = {"strain_rel": x}
@@ -293,7 +305,8 @@ def options_table(results, w):
 
 def case(results, name):
     d = os.path.join(results, name)
-    return ensemble(d) if os.path.isdir(d) else []
+    # read only: the ensemble tables are make targets of their own
+    return load_seeds(d) if os.path.isdir(d) else []
 
 
 def report(results):

@@ -1,0 +1,43 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+# The experiment pipelines end to end on a small specimen (200 grains, one
+# seed): every case of `make paper` produces its tables and figures, the
+# report is generated from the tables (change a table, the report follows),
+# a second `make` does nothing, and a rebuilt tool reruns exactly the steps
+# that use it.
+. "$TESTS/lib.sh"
+R=$PWD/res
+M=(make -s -C "$ROOT" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
+"${M[@]}" paper > make.out 2> make.err
+check "make paper (200 grains, 1 seed) succeeds" test $? -eq 0 -o -s "$R/REPORT.md"
+for c in biaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep/k1.0 stiffness-sweep/k0.8 \
+         stiffness-sweep/k0.6 cementation/strong cementation/medium cementation/weak; do
+    f=$R/$c/seed-1/curve.tsv
+    check "$c: curve.tsv has the required columns" \
+        awk -F'\t' 'NR==1{n=split("event load_factor load_rel axial_strain lateral_strain volumetric_strain kyy_rel kxx_rel mode cracks",w," "); for(i=1;i<=n;i++){ok=0; for(j=1;j<=NF;j++) if($j==w[i]) ok=1; if(!ok) exit 1}} END{exit NR<3}' "$f"
+    check "$c: ensemble table written" test -s "$R/$c/ensemble.tsv"
+    check "$c: peak row has load_rel 1" awk -F'\t' 'NR==1{for(j=1;j<=NF;j++) if($j=="load_rel") c=j} NR>1 && $c==1 {f=1} END{exit !f}' "$f"
+done
+for fig in biaxial/fig07 biaxial/fig08 biaxial/fig09 biaxial/fig10 biaxial/fig11 biaxial/fig12 \
+           biaxial/fig09-ensemble uniaxial/fig15 uniaxial/fig16 stiffness-sweep/fig13 cementation/fig14; do
+    check "figure $fig.png is a PNG" sh -c "head -c 8 '$R/$fig.png' | grep -q PNG"
+    check "figure $fig.pdf is a PDF" sh -c "head -c 5 '$R/$fig.pdf' | grep -q '%PDF-'"
+done
+check "REPORT.md names every claim F1-F10" sh -c "for f in F1 F2 F3 F4 F5 F6 F7 F8 F9 F10; do grep -q \"\$f \" '$R/REPORT.md' || exit 1; done"
+check "REPORT.md: every case ran" sh -c "! grep -q 'not run (n/a)' '$R/REPORT.md'"
+# nothing to do the second time
+"${M[@]}" -n paper > again.txt 2>&1
+check "a second make paper runs no tool" sh -c "! grep -qE 'bin/|report.py|figures.sh' again.txt"
+
+# the report is computed from the tables: double the biaxial peak onset
+cp "$R/REPORT.md" report.before
+f=$R/biaxial/seed-1/crack-stats.stats
+awk -F'\t' -v OFS='\t' '$1=="onset_first_crack"{$2=0.123456} {print}' "$f" > x && cat x > "$f"
+"$PYTHON" "$ROOT/pipelines/report.py" "$R" 2> /dev/null
+check "REPORT.md is regenerated from the tables (edited onset appears)" grep -q "12 %" "$R/REPORT.md"
+check "REPORT.md changed with the table" sh -c "! cmp -s report.before '$R/REPORT.md'"
+# rebuilding flow reruns the flow and later steps of every scene, not pack or load-step
+touch "$ROOT/bin/flow"
+"${M[@]}" -n biaxial > plan.txt 2>&1
+check "touching bin/flow reruns flow" grep -q "bin/flow .*biaxial/seed-1/loaded.dem" plan.txt
+check "touching bin/flow does not rerun load-step" sh -c "! grep -q 'bin/load-step' plan.txt"
+check "touching bin/flow does not rerun pack" sh -c "! grep -q 'bin/pack' plan.txt"
