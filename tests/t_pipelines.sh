@@ -6,9 +6,9 @@
 # that use it.
 . "$TESTS/lib.sh"
 R=$PWD/res
-M=(make -s -C "$ROOT" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
+M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
 "${M[@]}" paper > make.out 2> make.err
-check "make paper (200 grains, 1 seed) succeeds" test $? -eq 0 -o -s "$R/REPORT.md"
+check "make paper (200 grains, 1 seed) succeeds" test $? -eq 0
 for c in biaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep/k1.0 stiffness-sweep/k0.8 \
          stiffness-sweep/k0.6 cementation/strong cementation/medium cementation/weak; do
     f=$R/$c/seed-1/curve.tsv
@@ -26,7 +26,7 @@ check "REPORT.md names every claim F1-F10" sh -c "for f in F1 F2 F3 F4 F5 F6 F7 
 check "REPORT.md: every case ran" sh -c "! grep -q 'not run (n/a)' '$R/REPORT.md'"
 # nothing to do the second time
 "${M[@]}" -n paper > again.txt 2>&1
-check "a second make paper runs no tool" sh -c "! grep -qE 'bin/|report.py|figures.sh' again.txt"
+check "a second make paper runs no tool" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh' again.txt"
 
 # the report is computed from the tables: double the biaxial peak onset
 cp "$R/REPORT.md" report.before
@@ -36,8 +36,8 @@ awk -F'\t' -v OFS='\t' '$1=="onset_first_crack"{$2=0.123456} {print}' "$f" > x &
 check "REPORT.md is regenerated from the tables (edited onset appears)" grep -q "12 %" "$R/REPORT.md"
 check "REPORT.md changed with the table" sh -c "! cmp -s report.before '$R/REPORT.md'"
 # rebuilding flow reruns the flow and later steps of every scene, not pack or load-step
-touch "$ROOT/bin/flow"
+touch "$BIN/flow"
 "${M[@]}" -n biaxial > plan.txt 2>&1
-check "touching bin/flow reruns flow" grep -q "bin/flow .*biaxial/seed-1/loaded.dem" plan.txt
-check "touching bin/flow does not rerun load-step" sh -c "! grep -q 'bin/load-step' plan.txt"
-check "touching bin/flow does not rerun pack" sh -c "! grep -q 'bin/pack' plan.txt"
+check "touching bin/flow reruns flow" grep -q "/flow .*biaxial/seed-1/loaded.dem" plan.txt
+check "touching bin/flow does not rerun load-step" sh -c "! grep -q '/load-step ' plan.txt"
+check "touching bin/flow does not rerun pack" sh -c "! grep -q '/pack ' plan.txt"

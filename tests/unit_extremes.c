@@ -171,6 +171,8 @@ static void loop_limits(void)
     CHECK(ev && ev->nrow == 0, "loop: the events section is written (empty)");
     dem_stream_free(&out);
     mech_free(&m);
+    grain_set_free(&g);
+    bond_set_free(&b);
 
     CHECK(column(&m, &g, &b, 0.05, 0.15, 0.1, 0.4) == 0, "loop: rebuild");
     event_options_defaults(&o);
