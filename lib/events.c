@@ -709,8 +709,16 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
         long unresolved0 = st->status_unresolved;
         if (o->exact && nev > 0)
             m->stale = 1;
-        if ((status = solve(&x, &resid)) || (status = consistent_status(&x, &resid)))
+        if ((status = solve(&x, &resid)) || (status = consistent_status(&x, &resid))) {
+            if (status == EXIT_COLLAPSE) { /* a factorization found a zero pivot */
+                snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
+                say(&x, EXIT_COLLAPSE,
+                    "the specimen can no longer carry load: K not positive definite at event "
+                    "%zu (CHOLMOD minor %ld of %zu: a zero pivot; every event so far written)",
+                    nev, (long)m->L->minor, m->L->n);
+            }
             break;
+        }
         double compliance = 0; /* F'u under the unit load, over the intact specimen's */
         for (size_t j = 0; j < m->ndof; j++)
             compliance += m->F[j] * x.u[j];

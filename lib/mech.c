@@ -250,9 +250,11 @@ static int factor_status(mech_system *m, char *err, size_t errlen)
     if (m->c.status < 0)
         return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
                     m->c.status);
+    /* a zero (or NaN) pivot of LDL': the specimen can carry no load (issue 3: exit 3) */
     if (m->c.status == CHOLMOD_NOT_POSDEF || (size_t)m->L->minor < m->L->n)
-        return fail(err, errlen, EXIT_SINGULAR,
-                    "stiffness matrix is not positive definite (CHOLMOD minor %ld of %zu)",
+        return fail(err, errlen, EXIT_COLLAPSE,
+                    "the specimen can no longer carry load: K not positive definite "
+                    "(CHOLMOD minor %ld of %zu: a zero pivot)",
                     (long)m->L->minor, m->L->n);
     return 0;
 }
@@ -536,12 +538,17 @@ int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond
         return fail(err, errlen, m->c.status == CHOLMOD_NOT_INSTALLED ? EXIT_USAGE : EXIT_DATA,
                     "CHOLMOD analysis failed (status %d%s)", m->c.status,
                     m->c.status == CHOLMOD_NOT_INSTALLED ? ": ordering not installed" : "");
-    m->t_factor += dem_seconds() - t0;
+    m->t_analyze = dem_seconds() - t0;
+    m->t_factor += m->t_analyze;
+    m->analyze_lnz = m->c.lnz;
+    m->analyze_flops = m->c.fl;
+    m->analyze_ordering = m->L->ordering;
     m->pinv = xcalloc(nd ? nd : 1, sizeof *m->pinv);
     /* first factorization: LDL' even if some rigid mode makes a pivot ~0 */
     t0 = dem_seconds();
     cholmod_l_factorize(m->K, m->L, &m->c);
-    m->t_factor += dem_seconds() - t0;
+    m->t_first_factor = dem_seconds() - t0;
+    m->t_factor += m->t_first_factor;
     if (m->c.status < 0)
         return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
                     m->c.status);

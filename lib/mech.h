@@ -91,6 +91,9 @@ typedef struct {
     long rcond_at_updown; /* updown_calls when rcond was last computed */
     long refinements;   /* iterative refinement steps (mech_refine) */
     double t_update, t_solve, t_factor; /* seconds spent */
+    double t_analyze, t_first_factor;   /* cholmod_analyze, the first numeric factorization */
+    double analyze_lnz, analyze_flops;  /* nnz(L) and flops of the chosen ordering */
+    int analyze_ordering;               /* CHOLMOD_AMD, CHOLMOD_METIS, ... (the chosen one) */
 } mech_system;
 
 typedef struct {
@@ -130,10 +133,6 @@ int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errle
  * residual.  0 or EXIT_SINGULAR. */
 int mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
                 size_t errlen);
-
-/* The rounding floor of the relative residual: eps | |K| |u| + |F| |_2 / |F|_2.
- * A residual near it cannot be computed, nor reduced, in double precision. */
-double mech_residual_floor(const mech_system *m, const double *u);
 
 /* The rounding floor of the relative residual: eps | |K| |u| + |F| |_2 / |F|_2.
  * A residual near it cannot be computed, nor reduced, in double precision. */

@@ -4,7 +4,7 @@
 # of the peak after the peak, and the per-event cost (update, solve,
 # search, refactorization) against one solve and against --exact, from
 # 1 000 to 100 000 grains.  Usage: pipelines/bench-mech.sh [MAX_GRAINS]
-# (default 100000).  Prints a table on stdout; results in docs/MODEL-mechanics.md.
+# (default 100000).  Prints a table on stdout; results in docs/PERFORMANCE.md.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=$ROOT/bin
@@ -46,4 +46,25 @@ for n in 1000 10000 100000; do
             other = e - up - 1000*s["seconds_solve"]/ev - se
             printf "%8d %8d %8.2f %8.2f %8.2f %8.2f %8.2f %8.1f %10.1f %8.2f\n", n, s["dofs"], up, so, se, other, e, fa, (fa + so)/e, e/so
         }' "$T/s.txt"
+done
+
+echo
+echo "# fill-reducing ordering (50 events, frames off, binary): analysis and first"
+echo "# factorization (s), nnz(L) and LL' flops of the analysis, solve per event (ms)"
+printf '%8s %8s %8s %10s %10s %8s %8s %10s %10s\n' grains ordering chosen nnz_L flops \
+    analyze factor solve_ms event_ms
+for n in 10000 100000; do
+    [ "$n" -le "$MAX" ] || continue
+    "$BIN/pack" --grains "$n" --seed 1 --format binary | "$BIN/cement" | "$BIN/assemble" >"$T/a.dem"
+    for ord in amd metis default; do
+        "$BIN/load-step" --events 50 --frames-every 0 --format binary --ordering "$ord" --stats \
+            "$T/a.dem" >/dev/null 2>"$T/s.txt"
+        awk -F'\t' -v n="$n" -v ord="$ord" '
+            {s[$1]=$2}
+            END{
+                so = 1000*s["seconds_solve"]/(s["events"] + s["status_iterations"])
+                e = 1000*(s["seconds"] - s["seconds_build"])/s["events"]
+                printf "%8d %8s %8s %10.4g %10.4g %8.3f %8.3f %10.2f %10.2f\n", n, ord, s["ordering"], s["factor_nnz"], s["factor_flops"], s["seconds_analyze"], s["seconds_first_factor"], so, e
+            }' "$T/s.txt"
+    done
 done

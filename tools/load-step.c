@@ -71,9 +71,12 @@ int main(int argc, char **argv)
         "Read an assembled stream and run the event-driven loading (section 4.3.3): solve "
         "under the unit load, find the element with the smallest load factor to failure, "
         "record it, degrade it, repeat.  Adds sections events, frames and displacements.  "
-        "Exit 3 when no load path is left (after writing every event), 4 when the system is "
-        "numerically singular (rcond below --rcond-min, or a residual above --residual-tol "
-        "after refactorization and iterative refinement; every event so far is written).",
+        "Exit 3 when the specimen can no longer carry load: no load path between the "
+        "platens, a pin carrying load, a compliance above --max-compliance, or K not "
+        "positive definite (a zero pivot at a factorization).  Exit 4 when the system is "
+        "numerically singular (rcond below --rcond-min, a non-finite solution, or a residual "
+        "above --residual-tol after refactorization and iterative refinement).  Every event "
+        "so far is written in both cases.",
         opts, 1};
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
@@ -145,6 +148,14 @@ int main(int argc, char **argv)
         stat_int("status_unresolved", es.status_unresolved);
         stat_int("frames", es.frames);
         stat_int("dofs", (long long)m.ndof);
+        stat_str("ordering", m.analyze_ordering == CHOLMOD_AMD     ? "amd"
+                             : m.analyze_ordering == CHOLMOD_METIS ? "metis"
+                             : m.analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
+                                                                   : "other");
+        stat_double("factor_nnz", m.analyze_lnz);
+        stat_double("factor_flops", m.analyze_flops);
+        stat_double("seconds_analyze", m.t_analyze);
+        stat_double("seconds_first_factor", m.t_first_factor);
         stat_str("stop", es.stop_reason);
         stat_double("seconds_build", t_build);
         stat_double("seconds_update", m.t_update);
