@@ -890,6 +890,12 @@ static void *solve_job_run(void *p)
 int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
                 size_t errlen)
 {
+    return flow_stream_pressures(s, o, 0, st, err, errlen);
+}
+
+int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, flow_stats *st,
+                          char *err, size_t errlen)
+{
     memset(st, 0, sizeof *st);
     const char *src = s->source ? s->source : "stream";
     grain_set g;
@@ -971,6 +977,13 @@ int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
     broken = xcalloc(g.n, 1);
     size_t nmerged = pore_coalesce(&pn, &b, NULL, map), applied = 0;
     double *kk = xmalloc(nframe * 2 * sizeof *kk), *bal = xcalloc(nframe, sizeof *bal);
+    /* --pressures: per frame, pore and direction (frame-major); -1 for a
+     * pore left out of the solve or a direction not computed. */
+    double *pp = NULL, *pnode = NULL;
+    if (pressures) {
+        pp = xmalloc((nframe * pn.npore > 0 ? 2 * nframe * pn.npore : 1) * sizeof *pp);
+        pnode = xmalloc((pn.npore ? pn.npore : 1) * sizeof *pnode);
+    }
     double t1 = dem_seconds();
     int warned_rel[2] = {0, 0}, mm_written = 0;
     for (size_t f = 0; f < nframe; f++) {
@@ -1035,6 +1048,15 @@ int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
             solve_job_run(&job[1]);
         for (int dir = 0; dir < 2; dir++) {
             kk[2 * f + (size_t)dir] = 0;
+            if (pp) {
+                /* Pressures of the coalesced pores (network nodes), -1 when
+                 * left out; every pore of a coalesced pore gets its value. */
+                if (want[dir] && job[dir].rc == 0)
+                    flow_solver_pressures(solver[dir], nmerged, pnode);
+                for (size_t p = 0; p < pn.npore; p++)
+                    pp[2 * (f * pn.npore + p) + (size_t)dir] =
+                        want[dir] && job[dir].rc == 0 ? pnode[map[p]] : -1;
+            }
             if (!want[dir])
                 continue;
             flow_result res = job[dir].res;
@@ -1107,6 +1129,19 @@ int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
         }
         DEM_F(pm, f, 5) = bal[f];
     }
+    if (pp) {
+        dem_section *sp = dem_new_section(s, "pressures", "frame:i pore:i p_y:f p_x:f",
+                                          nframe * pn.npore);
+        for (size_t f = 0, r = 0; f < nframe; f++)
+            for (size_t p = 0; p < pn.npore; p++, r++) {
+                DEM_I(sp, r, 0) = (int64_t)f;
+                DEM_I(sp, r, 1) = (int64_t)p;
+                DEM_F(sp, r, 2) = pp[2 * r];
+                DEM_F(sp, r, 3) = pp[2 * r + 1];
+            }
+    } else {
+        dem_remove_section(s, "pressures"); /* stale: of an earlier run */
+    }
     st->kyy = kk[0];
     st->kxx = kk[1];
     st->kyy_final = kk[2 * (nframe - 1)];
@@ -1129,6 +1164,8 @@ out_frames_rc:
         }
     free(kk);
     free(bal);
+    free(pp);
+    free(pnode);
 out:
     for (int dir = 0; dir < 2; dir++)
         flow_solver_free(solver[dir]);

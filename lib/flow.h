@@ -130,4 +130,13 @@ typedef struct {
 int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
                 size_t errlen);
 
+/* The same; pressures != 0 adds the section pressures (frame:i pore:i
+ * p_y:f p_x:f): for every frame and pore, the pore pressure of the y solve
+ * (bottom 1, top 0) and of the x solve (left 1, right 0), -1 for a pore
+ * left out of the solve (not connected to both reservoirs) or a direction
+ * not computed.  Without it, a pressures section of the input (of an
+ * earlier run) is removed. */
+int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, flow_stats *st,
+                          char *err, size_t errlen);
+
 #endif

@@ -2,18 +2,31 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Convert a DEM stream (text or binary encoding, docs/FORMAT.md) into a
 time series ParaView opens directly: three .pvd collections of .vtu files,
-one time step per frame of the stream:
+one time step per frame of the stream.  Every file has its points at the
+reference positions and a point-data vector `displacement` (mm) of the
+frame: "Warp By Vector" shows the deformed specimen (scale it up to see
+strains of 1e-3).
 
-  NAME_grains.pvd  grains as points (vertex cells): radius, displacement
-                   (vector, mm), rotation (rad), broken (grain fractured)
+  NAME_grains.pvd  grains as points (vertex cells): radius, displacement,
+                   rotation (rad), broken (grain fractured), id
   NAME_bonds.pvd   bonds as lines between grain centres (or to the platen):
-                   width, length, gap, state (0 intact, 1 tensile, 2 shear,
-                   3 broken by a grain fracture), failed_event; point data
-                   displacement so "Warp By Vector" deforms the lines
-  NAME_pores.pvd   pores (points: area) and conduits (lines between pore
-                   centroids, or to the reservoir wall): radius, length,
-                   conductance r^4/l (Eq. 4); the pore network is written
-                   once and shown at every time step
+                   width, length, gap, id; state (0 intact, 1 tensile,
+                   2 shear, 3 broken by a grain fracture, 4 shear-broken
+                   with --shear-softening), mode of the latest failure
+                   (0 none, 1 tensile, 2 shear, 3 grain), failed_event,
+                   shear_failures; dn, ds (normal and shear displacement,
+                   mm) and, with a springs section, active, the current
+                   stiffness kn, ks (degraded as in lib/bond.c), the forces
+                   fn = kn dn, fs = ks ds and contact (a broken bond in
+                   compression with --contact)
+  NAME_pores.pvd   pores (points: area, pressures p_y, p_x, coalesced) and conduits
+                   (lines between pore centroids, or to the reservoir
+                   wall): per frame radius r = c_r (L + dn), length
+                   l = c_l W, conductance pi r^4 / (8 l) (Eq. 4) and, with
+                   a pressures section (flow --pressures), the pressure at
+                   both ends and the flow rate a -> b in each direction.
+                   A pore moves with the mean displacement of the grains
+                   of the bonds its conduits cross.
 
 The state at the frame of event e is the one of that frame's solution: the
 failures of events 1..e-1 applied, e not yet (docs/FORMAT.md).  A stream
@@ -137,31 +150,101 @@ def need(sections, name, cols, source):
     return sections[name]
 
 
-def bond_states(bonds, grains_n, events, upto_event):
-    """State and failing event of each bond after the events < upto_event."""
-    nb = len(bonds["id"])
-    state = np.zeros(nb, dtype=np.int64)
-    failed = np.zeros(nb, dtype=np.int64)
-    grain_event = np.zeros(grains_n, dtype=np.int64)
-    if events is not None:
-        for ev, el, mode in zip(events["event"], events["element"], events["mode"]):
-            if ev >= upto_event:
-                break
-            if mode == 3:
-                if grain_event[el] == 0:
-                    grain_event[el] = ev
-            elif failed[el] == 0 or state[el] == 2:
-                if failed[el] == 0:
-                    failed[el] = ev
-                state[el] = mode
-    a, b = bonds["a"], bonds["b"]
-    for k in range(nb):
-        ge = [grain_event[a[k]]] + ([grain_event[b[k]]] if b[k] >= 0 else [])
-        ge = [g for g in ge if g > 0]
-        if ge and (failed[k] == 0 or min(ge) < failed[k]):
-            failed[k] = min(ge)
-            state[k] = 3
-    return state, failed
+# Bond states and failure modes: the values of lib/bond.h.
+BOND_INTACT, BOND_TENSILE, BOND_SHEAR, BOND_BROKEN, BOND_SHEAR_BROKEN = 0, 1, 2, 3, 4
+MODE_TENSILE, MODE_SHEAR, MODE_GRAIN = 1, 2, 3
+
+
+class BondHistory:
+    """The bond states after the events before a frame's event, replayed as
+    lib/events.c applies them (bond_after_failure, degrade): a tensile
+    failure makes a bond tensile; a shear failure makes it shear-failed (the
+    N-th, with material_shear_softening N, shear-broken); a grain fracture
+    breaks the intact and shear-failed bonds of the grain."""
+
+    def __init__(self, bonds, ng, events, softening):
+        self.a, self.b = bonds["a"], bonds["b"]
+        self.nb, self.ng = len(self.a), ng
+        self.softening = softening
+        self.incident = [[] for _ in range(ng)]
+        for k in range(self.nb):
+            self.incident[self.a[k]].append(k)
+            if self.b[k] >= 0:
+                self.incident[self.b[k]].append(k)
+        if events is not None and len(events["event"]):
+            order = np.argsort(events["event"], kind="stable")
+            self.ev = [(int(events["event"][i]), int(events["element"][i]), int(events["mode"][i])) for i in order]
+        else:
+            self.ev = []
+        for e, el, mode in self.ev:
+            if mode not in (MODE_TENSILE, MODE_SHEAR, MODE_GRAIN):
+                raise StreamError("event %d: mode %d is not 1, 2 or 3" % (e, mode))
+            if not 0 <= el < (ng if mode == MODE_GRAIN else self.nb):
+                raise StreamError("event %d: element %d is not a %s" % (e, el, "grain" if mode == MODE_GRAIN else "bond"))
+        self.reset()
+
+    def reset(self):
+        self.state = np.zeros(self.nb, dtype=np.int64)
+        self.mode = np.zeros(self.nb, dtype=np.int64)
+        self.failed = np.zeros(self.nb, dtype=np.int64)
+        self.nshear = np.zeros(self.nb, dtype=np.int64)
+        self.broken = np.zeros(self.ng, dtype=np.int64)
+        self.applied = 0  # events applied, in event order
+
+    def upto(self, event):
+        """Apply the events with a number below `event`."""
+        if self.applied and self.ev[self.applied - 1][0] >= event:
+            self.reset()
+        while self.applied < len(self.ev) and self.ev[self.applied][0] < event:
+            e, el, mode = self.ev[self.applied]
+            self.applied += 1
+            if mode == MODE_GRAIN:
+                self.broken[el] = 1
+                for k in self.incident[el]:
+                    if self.state[k] in (BOND_INTACT, BOND_SHEAR):
+                        self.state[k] = BOND_BROKEN
+                        self.mode[k] = MODE_GRAIN
+                        if not self.failed[k]:
+                            self.failed[k] = e
+                continue
+            if not self.failed[el]:
+                self.failed[el] = e
+            self.mode[el] = mode
+            if mode == MODE_TENSILE:
+                self.state[el] = BOND_TENSILE
+            else:
+                if self.state[el] == BOND_INTACT:
+                    self.nshear[el] = 0
+                self.nshear[el] += 1
+                self.state[el] = BOND_SHEAR_BROKEN if 0 < self.softening <= self.nshear[el] else BOND_SHEAR
+        return self.state
+
+
+def bond_stiffness(state, nshear, dn, kn0, ks0, mat):
+    """Current spring stiffness, as bond_stiffness_n in lib/bond.c; the side
+    of a shear-failed or contact bond is the sign of the frame's dn."""
+    tension = dn > 0
+    kn, ks = kn0.copy(), ks0.copy()
+    res = mat["residual"]
+    gone = np.isin(state, (BOND_TENSILE, BOND_BROKEN, BOND_SHEAR_BROKEN))
+    kn_gone = np.where(~tension & (mat["contact"] != 0), mat["contact_stiffness"], res) * kn0
+    kn = np.where(gone, kn_gone, kn)
+    ks = np.where(gone, res * ks0, ks)
+    shear = state == BOND_SHEAR
+    kn = np.where(shear & tension, res * kn0, kn)
+    ks = np.where(shear, ks0 * (1 - mat["shear_reduction"]) ** np.maximum(nshear, 1), ks)
+    return kn, ks
+
+
+def header_float(header, key, source, default=None):
+    if key not in header:
+        if default is not None:
+            return default
+        raise StreamError("%s: header has no key '%s'" % (source, key))
+    try:
+        return float(header[key])
+    except ValueError:
+        raise StreamError("%s: header key %s: '%s' is not a number" % (source, key, header[key]))
 
 
 def write_pvd(path, entries):
@@ -173,15 +256,22 @@ def write_pvd(path, entries):
         f.write("  </Collection>\n</VTKFile>\n")
 
 
+def wall_point(x, y, w, W, H):
+    if w == WALL_BOTTOM:
+        return x, 0.0
+    if w == WALL_TOP:
+        return x, H
+    if w == WALL_LEFT:
+        return 0.0, y
+    return W, y
+
+
 def convert(data, source, outdir, name):
     import meshio
 
     header, sec = read_stream(data, source)
-    try:
-        W = float(header["box_width"])
-        H = float(header["box_height"])
-    except (KeyError, ValueError):
-        raise StreamError("%s: header needs box_width and box_height" % source)
+    W = header_float(header, "box_width", source)
+    H = header_float(header, "box_height", source)
     grains = need(sec, "grains", ["id", "x", "y", "r"], source)
     bonds = need(sec, "bonds", ["id", "a", "b", "width", "length", "gap"], source)
     ng, nb = len(grains["id"]), len(bonds["id"])
@@ -193,6 +283,8 @@ def convert(data, source, outdir, name):
     frames = sec.get("frames")
     if frames is None:
         frames = {"frame": np.zeros(1, dtype=np.int64), "event": np.zeros(1, dtype=np.int64)}
+    else:
+        need(sec, "frames", ["frame", "event"], source)
     nf = len(frames["frame"])
     disp = sec.get("displacements")
     frame_row = {int(f): k for k, f in enumerate(frames["frame"])}
@@ -210,95 +302,126 @@ def convert(data, source, outdir, name):
     for w, col in ((WALL_BOTTOM, "u_bottom"), (WALL_TOP, "u_top"), (WALL_LEFT, "u_left"), (WALL_RIGHT, "u_right")):
         if col in frames:
             platen[w] = frames[col]
-    os.makedirs(outdir, exist_ok=True)
+
+    # Material of the degradation rules (lib/bond.c); the keys that
+    # assemble writes only when they differ from the paper's rule default
+    # to that rule (no contact, no shear softening).
+    springs = sec.get("springs")
+    mat = None
+    if springs is not None:
+        need(sec, "springs", ["bond", "active", "kn", "ks"], source)
+        if len(springs["bond"]) != nb or np.any(springs["bond"] != np.arange(nb)):
+            raise StreamError("%s: section 'springs' does not have one row per bond in order" % source)
+        mat = {"residual": header_float(header, "material_residual", source),
+               "shear_reduction": header_float(header, "material_shear_reduction", source),
+               "contact": header_float(header, "material_contact", source, 0.0),
+               "contact_stiffness": header_float(header, "material_contact_stiffness", source, 1.0)}
+    softening = int(header_float(header, "material_shear_softening", source, 0.0))
+    history = BondHistory(bonds, ng, events, softening)
+
+    # Spring geometry as in lib/mech.c (spring_geometry): n from a to b
+    # (undeformed centres), t = (-ny, nx), lever arms la = ra + gap/2,
+    # lb = d - la with the geometric gap d - ra - rb; a wall bond's n points
+    # from the grain to the wall, and it has no shear spring.
+    gx, gy, gr = grains["x"], grains["y"], grains["r"]
+    ba, bb = bonds["a"], bonds["b"]
+    gb = bb >= 0
+    bbg = np.where(gb, bb, 0)
+    dx, dy = gx[bbg] - gx[ba], gy[bbg] - gy[ba]
+    dist = np.hypot(dx, dy)
+    if np.any(gb & ~(dist > 0)):
+        raise StreamError("%s: a bond joins coincident grain centres" % source)
+    dist = np.where(gb, dist, 1.0)
+    nx, ny = np.where(gb, dx / dist, 0.0), np.where(gb, dy / dist, 0.0)
+    nx = np.where(bb == WALL_LEFT, -1.0, np.where(bb == WALL_RIGHT, 1.0, nx))
+    ny = np.where(bb == WALL_BOTTOM, -1.0, np.where(bb == WALL_TOP, 1.0, ny))
+    la = gr[ba] + 0.5 * (dist - gr[ba] - gr[bbg])
+    lb = dist - la
+
+    def spring_disp(k):
+        """dn, ds of every bond at frame row k (lib/mech.c)."""
+        dux, duy = ux[k, bbg] - ux[k, ba], uy[k, bbg] - uy[k, ba]
+        dn = dux * nx + duy * ny
+        ds = dux * (-ny) + duy * nx - (la * rot[k, ba] + lb * rot[k, bbg])
+        # wall bonds: dn = (u_platen - u_grain).n
+        for w, comp in ((WALL_BOTTOM, 1), (WALL_TOP, 1), (WALL_LEFT, 0), (WALL_RIGHT, 0)):
+            on = bb == w
+            ug = (uy if comp else ux)[k, ba[on]]
+            dn[on] = (platen[w][k] - ug) * (ny[on] if comp else nx[on])
+        ds[~gb] = 0.0
+        return dn, ds
 
     # bond geometry: grain centres, then one point per wall bond on its wall
-    gx, gy = grains["x"], grains["y"]
-    wall_bonds = [k for k in range(nb) if bonds["b"][k] < 0]
+    wall_bonds = [k for k in range(nb) if bb[k] < 0]
     pts = np.zeros((ng + len(wall_bonds), 3))
     pts[:ng, 0], pts[:ng, 1] = gx, gy
     lines = np.zeros((nb, 2), dtype=np.int64)
-    lines[:, 0] = bonds["a"]
+    lines[:, 0] = ba
     wall_of_point = []
     for j, k in enumerate(wall_bonds):
-        a, w = bonds["a"][k], bonds["b"][k]
-        x, y = gx[a], gy[a]
-        if w == WALL_BOTTOM:
-            y = 0.0
-        elif w == WALL_TOP:
-            y = H
-        elif w == WALL_LEFT:
-            x = 0.0
-        else:
-            x = W
-        pts[ng + j] = (x, y, 0)
-        wall_of_point.append(w)
-    grain_bonds = bonds["b"] >= 0
-    lines[grain_bonds, 1] = bonds["b"][grain_bonds]
-    for j, k in enumerate(wall_bonds):
+        pts[ng + j, :2] = wall_point(gx[ba[k]], gy[ba[k]], bb[k], W, H)
+        wall_of_point.append(bb[k])
         lines[k, 1] = ng + j
+    lines[gb, 1] = bb[gb]
 
-    grain_pts = np.zeros((ng, 3))
-    grain_pts[:, 0], grain_pts[:, 1] = gx, gy
-    entries = {"grains": [], "bonds": [], "pores": []}
-    pores_file = None
+    # The pore network, per frame (flow's sections and header keys).
+    pn = None
     if "pores" in sec and "conduits" in sec:
         pores = need(sec, "pores", ["id", "x", "y", "area"], source)
-        cond = need(sec, "conduits", ["id", "bond", "pore_a", "pore_b", "radius", "length"], source)
+        cond = need(sec, "conduits", ["id", "bond", "pore_a", "pore_b"], source)
         npore, nc = len(pores["id"]), len(cond["id"])
-        boundary = [k for k in range(nc) if cond["pore_b"][k] < 0]
+        ca, cb, cbond = cond["pore_a"], cond["pore_b"], cond["bond"]
+        if nc and (ca.min() < 0 or ca.max() >= npore or cb.max() >= npore or cb.min() < -4):
+            raise StreamError("%s: conduits name pores outside 0..%d or unknown walls" % (source, npore - 1))
+        if nc and (cbond.min() < 0 or cbond.max() >= nb or np.any(bb[cbond] < 0)):
+            raise StreamError("%s: conduits cross bonds that are not grain-grain bonds" % source)
+        c_r = header_float(header, "flow_radius_factor", source)
+        c_l = header_float(header, "flow_length_factor", source)
+        boundary = [k for k in range(nc) if cb[k] < 0]
         ppts = np.zeros((npore + len(boundary), 3))
         ppts[:npore, 0], ppts[:npore, 1] = pores["x"], pores["y"]
         plines = np.zeros((nc, 2), dtype=np.int64)
-        plines[:, 0] = cond["pore_a"]
-        inner = cond["pore_b"] >= 0
-        plines[inner, 1] = cond["pore_b"][inner]
-        if nc and (cond["pore_a"].max() >= npore or cond["pore_b"].max() >= npore or cond["pore_b"].min() < -4):
-            raise StreamError("%s: conduits name pores outside 0..%d or unknown walls" % (source, npore - 1))
+        plines[:, 0] = ca
+        inner = cb >= 0
+        plines[inner, 1] = cb[inner]
         for j, k in enumerate(boundary):
-            a, w = cond["pore_a"][k], cond["pore_b"][k]
-            x, y = pores["x"][a], pores["y"][a]
-            if w == WALL_BOTTOM:
-                y = 0.0
-            elif w == WALL_TOP:
-                y = H
-            elif w == WALL_LEFT:
-                x = 0.0
-            else:
-                x = W
-            ppts[npore + j] = (x, y, 0)
+            ppts[npore + j, :2] = wall_point(pores["x"][ca[k]], pores["y"][ca[k]], cb[k], W, H)
             plines[k, 1] = npore + j
-        area = np.concatenate([pores["area"], np.zeros(len(boundary))])
-        is_reservoir = np.concatenate([np.zeros(npore, dtype=np.int64), np.ones(len(boundary), dtype=np.int64)])
-        r, l = cond["radius"], cond["length"]
-        mesh = meshio.Mesh(ppts, [("line", plines)],
-                           point_data={"area": area, "reservoir": is_reservoir},
-                           cell_data={"radius": [r], "length": [l],
-                                      "conductance": [r ** 4 / l],  # Eq. 4
-                                      "bond": [cond["bond"]],
-                                      "boundary": [(cond["pore_b"] < 0).astype(np.int64)]})
-        pores_file = "%s_pores.vtu" % name
-        meshio.write(os.path.join(outdir, pores_file), mesh, file_format="vtu")
+        # grains around each pore: the ends of the bonds its conduits cross
+        around = [set() for _ in range(npore)]
+        for k in range(nc):
+            for p in (ca[k],) + ((cb[k],) if cb[k] >= 0 else ()):
+                around[p].update((int(ba[cbond[k]]), int(bb[cbond[k]])))
+        around = [np.array(sorted(s_), dtype=np.int64) for s_ in around]
+        press = None
+        if "pressures" in sec:
+            pr = need(sec, "pressures", ["frame", "pore", "p_y", "p_x"], source)
+            press = {"p_y": -np.ones((nf, npore)), "p_x": -np.ones((nf, npore))}
+            for f, p, py, px in zip(pr["frame"], pr["pore"], pr["p_y"], pr["p_x"]):
+                if int(f) not in frame_row or not 0 <= p < npore:
+                    raise StreamError("%s: pressure of frame %d pore %d: no such frame or pore" % (source, f, p))
+                press["p_y"][frame_row[int(f)], p] = py
+                press["p_x"][frame_row[int(f)], p] = px
+        pn = dict(npore=npore, nc=nc, ca=ca, cb=cb, cbond=cbond, c_r=c_r, c_l=c_l, pts=ppts,
+                  lines=plines, around=around, boundary=boundary, press=press, area=pores["area"])
 
+    os.makedirs(outdir, exist_ok=True)
+    entries = {"grains": [], "bonds": [], "pores": []}
+    grain_pts = np.zeros((ng, 3))
+    grain_pts[:, 0], grain_pts[:, 1] = gx, gy
     for k in range(nf):
         t = int(frames["frame"][k])
-        upto = int(frames["event"][k])
-        broken = np.zeros(ng, dtype=np.int64)
-        if events is not None:
-            for ev, el, mode in zip(events["event"], events["element"], events["mode"]):
-                if ev >= upto:
-                    break
-                if mode == 3:
-                    broken[el] = 1
+        state = history.upto(int(frames["event"][k]))
         du = np.zeros((ng, 3))
         du[:, 0], du[:, 1] = ux[k], uy[k]
         gmesh = meshio.Mesh(grain_pts, [("vertex", np.arange(ng, dtype=np.int64).reshape(-1, 1))],
-                            point_data={"radius": grains["r"], "displacement": du,
-                                        "rotation": rot[k], "broken": broken,
+                            point_data={"radius": gr, "displacement": du,
+                                        "rotation": rot[k], "broken": history.broken.copy(),
                                         "id": grains["id"]})
         gname = "%s_grains_%04d.vtu" % (name, t)
         meshio.write(os.path.join(outdir, gname), gmesh, file_format="vtu")
-        state, failed = bond_states(bonds, ng, events, upto)
+
+        dn, ds = spring_disp(k)
         bdu = np.zeros((len(pts), 3))
         bdu[:ng] = du
         for j, w in enumerate(wall_of_point):
@@ -306,16 +429,81 @@ def convert(data, source, outdir, name):
                 bdu[ng + j, 1] = platen[w][k]
             else:
                 bdu[ng + j, 0] = platen[w][k]
-        bmesh = meshio.Mesh(pts, [("line", lines)], point_data={"displacement": bdu},
-                            cell_data={"width": [bonds["width"]], "length": [bonds["length"]],
-                                       "gap": [bonds["gap"]], "state": [state],
-                                       "failed_event": [failed], "id": [bonds["id"]]})
+        cdata = {"width": [bonds["width"]], "length": [bonds["length"]], "gap": [bonds["gap"]],
+                 "id": [bonds["id"]], "state": [state.copy()], "mode": [history.mode.copy()],
+                 "failed_event": [history.failed.copy()], "shear_failures": [history.nshear.copy()],
+                 "dn": [dn], "ds": [ds]}
+        gone = np.isin(state, (BOND_TENSILE, BOND_BROKEN, BOND_SHEAR_BROKEN))
+        if mat is not None:
+            kn, ks = bond_stiffness(state, history.nshear, dn, springs["kn"], springs["ks"], mat)
+            active = springs["active"] != 0
+            kn, ks = np.where(active, kn, 0.0), np.where(active, ks, 0.0)
+            cdata.update({"active": [active.astype(np.int64)], "kn": [kn], "ks": [ks],
+                          "fn": [kn * dn], "fs": [ks * ds],
+                          "contact": [(gone & (mat["contact"] != 0) & ~(dn > 0) & active).astype(np.int64)]})
+        bmesh = meshio.Mesh(pts, [("line", lines)], point_data={"displacement": bdu}, cell_data=cdata)
         bname = "%s_bonds_%04d.vtu" % (name, t)
         meshio.write(os.path.join(outdir, bname), bmesh, file_format="vtu")
         entries["grains"].append((t, gname))
         entries["bonds"].append((t, bname))
-        if pores_file:
-            entries["pores"].append((t, pores_file))
+
+        if pn is None:
+            continue
+        npore, nc, ca, cb = pn["npore"], pn["nc"], pn["ca"], pn["cb"]
+        cbond = pn["cbond"]
+        # conduits on the deformed bonds (docs/MODEL-flow.md, Eq. 4)
+        r = pn["c_r"] * (bonds["length"][cbond] + dn[cbond])
+        r = np.where(r > 0, r, 0.0)
+        ln = pn["c_l"] * bonds["width"][cbond]
+        g = np.pi * r ** 4 / (8 * ln)
+        pdu = np.zeros((len(pn["pts"]), 3))
+        for p in range(npore):
+            if len(pn["around"][p]):
+                pdu[p, 0] = ux[k, pn["around"][p]].mean()
+                pdu[p, 1] = uy[k, pn["around"][p]].mean()
+        for j, c in enumerate(pn["boundary"]):
+            w = cb[c]
+            pdu[npore + j, :2] = pdu[ca[c], :2]
+            pdu[npore + j, 1 if w in (WALL_BOTTOM, WALL_TOP) else 0] = platen[w][k]
+        # pores coalesced around the fractured grains (docs/MODEL-flow.md):
+        # one node of the frame's solve, named by its smallest pore id
+        parent = list(range(npore))
+
+        def find(x):
+            while parent[x] != x:
+                parent[x] = parent[parent[x]]
+                x = parent[x]
+            return x
+        for c in range(nc):
+            kb = cbond[c]
+            if cb[c] >= 0 and (history.broken[ba[kb]] or history.broken[bb[kb]]):
+                x, y = find(ca[c]), find(cb[c])
+                if x != y:
+                    parent[max(x, y)] = min(x, y)
+        coalesced = np.array([find(p) for p in range(npore)] + [-1] * len(pn["boundary"]), dtype=np.int64)
+        pdata = {"area": np.concatenate([pn["area"], np.zeros(len(pn["boundary"]))]),
+                 "coalesced": coalesced,
+                 "reservoir": np.concatenate([np.zeros(npore, dtype=np.int64), np.ones(len(pn["boundary"]), dtype=np.int64)]),
+                 "displacement": pdu}
+        ccdata = {"radius": [r], "length": [ln], "conductance": [g], "bond": [cbond],
+                  "boundary": [(cb < 0).astype(np.int64)]}
+        if pn["press"] is not None:
+            for col, inlet, outlet in (("p_y", WALL_BOTTOM, WALL_TOP), ("p_x", WALL_LEFT, WALL_RIGHT)):
+                pp = pn["press"][col][k]
+                # reservoir points: inlet 1, outlet 0, closed walls -1
+                rp = np.array([1.0 if cb[c] == inlet else 0.0 if cb[c] == outlet else -1.0 for c in pn["boundary"]])
+                pdata[col] = np.concatenate([pp, rp])
+                pa = pp[ca]
+                pb = pdata[col][pn["lines"][:, 1]]
+                q = np.where((pa >= 0) & (pb >= 0), g * (pa - pb), 0.0)
+                d = col[2:]
+                ccdata["p_a_" + d] = [pa]
+                ccdata["p_b_" + d] = [pb]
+                ccdata["flow_" + d] = [q]
+        pmesh = meshio.Mesh(pn["pts"], [("line", pn["lines"])], point_data=pdata, cell_data=ccdata)
+        pname = "%s_pores_%04d.vtu" % (name, t)
+        meshio.write(os.path.join(outdir, pname), pmesh, file_format="vtu")
+        entries["pores"].append((t, pname))
     for part in ("grains", "bonds", "pores"):
         if entries[part]:
             write_pvd(os.path.join(outdir, "%s_%s.pvd" % (name, part)), entries[part])

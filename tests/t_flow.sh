@@ -227,3 +227,137 @@ if [ -x "$BIN/pack" ] && [ -x "$BIN/cement" ]; then
         echo "# pack/cement failed; cemented-specimen check not run"
     fi
 fi
+
+# --pressures: the pore pressures of every frame's solves.  Checked from the
+# written numbers alone: 0 <= p <= 1 (or -1: left out), inlet-side pores
+# near 1 and outlet-side near 0, flow conservation at every solved pore
+# with conductances recomputed here from the frame's displacements and the
+# header's c_r, c_l (coalesced pores of a broken grain as one node), the
+# outflow from the pressures = k of the permeability section, no open
+# conduit between a solved and a left-out pore.
+"$BIN/flow" --pressures --radius-factor 1.3 --length-factor 0.7 frames.dem >pres.dem 2>/dev/null
+check "--pressures: runs" test -s pres.dem
+"$BIN/flow" --radius-factor 1.3 --length-factor 0.7 frames.dem >nopres.dem 2>/dev/null
+check "--pressures adds only the pressures section (and its history argument)" cmp -s \
+    <(awk '/^section pressures /{s=1} /^end_stream$/{s=0} !s && !/^history flow /' pres.dem) \
+    <(grep -v '^history flow ' nopres.dem)
+check "without --pressures: no pressures section" bash -c "! grep -q '^section pressures ' nopres.dem"
+"$BIN/flow" pres.dem >rerun.dem 2>/dev/null
+check "flow without --pressures drops a stale pressures section" bash -c "! grep -q '^section pressures ' rerun.dem"
+"$BIN/flow" --pressures --format binary --radius-factor 1.3 --length-factor 0.7 frames.dem 2>/dev/null |
+    "$BIN/dem-cat" --section pressures >presbin.tsv
+check "--pressures, binary output: the same pressures" cmp -s presbin.tsv <("$BIN/dem-cat" --section pressures pres.dem)
+"$BIN/flow" --pressures --direction y holes.dem >hpres.dem 2>/dev/null
+cat >checkp.py <<'EOF'
+import math, sys
+def read(path):
+    head, sec, lines = {}, {}, open(path).read().split("\n")
+    i = 1
+    while lines[i] != "end_header":
+        k, _, v = lines[i].partition(" "); head[k] = v; i += 1
+    i += 1
+    while lines[i] != "end_stream":
+        _, name, n = lines[i].split(" "); n = int(n)
+        cols, types = lines[i + 1].split("\t"), lines[i + 2].split("\t")
+        rows = [l.split("\t") for l in lines[i + 3:i + 3 + n]]
+        sec[name] = {c: [(int if t == "i" else float)(r[j]) for r in rows] for j, (c, t) in enumerate(zip(cols, types))}
+        i += 3 + n
+    return head, sec
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+path, tag = sys.argv[1], sys.argv[2]
+head, s = read(path)
+cr, cl = float(head["flow_radius_factor"]), float(head["flow_length_factor"])
+t = float(head["flow_layer_thickness"])
+W0, H0 = float(head["box_width"]), float(head["box_height"])
+G, B, C, P, K = s["grains"], s["bonds"], s["conduits"], s["pressures"], s["permeability"]
+npore, ng = len(s["pores"]["id"]), len(G["id"])
+nf = len(K["frame"])
+check(len(P["frame"]) == nf * npore and P["frame"] == [f for f in range(nf) for _ in range(npore)]
+      and P["pore"] == list(range(npore)) * nf, "%s: pressures: one row per frame and pore, in order" % tag)
+fr = s.get("frames")
+ev = s.get("events")
+disp = s.get("displacements")
+u = [[(0.0, 0.0)] * ng for _ in range(nf)]
+if disp:
+    for f, g, x, y in zip(disp["frame"], disp["grain"], disp["ux"], disp["uy"]):
+        u[f][g] = (x, y)
+inlet_pos = {"p_y": -1, "p_x": -3}
+outlet_pos = {"p_y": -2, "p_x": -4}
+worst, nchecked, rng_ok, minus1, worst_q, cut_ok = 0.0, 0, True, 0, 0.0, True
+near = {"p_y": [], "p_x": []}
+for f in range(nf):
+    # conductances of the frame (Eq. 4), recomputed: r = c_r (L + dn), l = c_l W
+    g = []
+    for c in range(len(C["id"])):
+        k = C["bond"][c]; a, b = B["a"][k], B["b"][k]
+        dx, dy = G["x"][b] - G["x"][a], G["y"][b] - G["y"][a]; d = math.hypot(dx, dy)
+        dn = ((u[f][b][0] - u[f][a][0]) * dx + (u[f][b][1] - u[f][a][1]) * dy) / d
+        r = cr * (B["length"][k] + dn)
+        g.append(math.pi * r ** 4 / (8 * cl * B["width"][k]) if r > 0 else 0.0)
+    # pores coalesced by the grain fractures of events before this frame's
+    event = fr["event"][f] if fr else 0
+    broken = {el for e, el, m in zip(ev["event"], ev["element"], ev["mode"]) if m == 3 and e < event} if ev else set()
+    parent = list(range(npore))
+    def find(x):
+        while parent[x] != x:
+            x = parent[x]
+        return x
+    for c in range(len(C["id"])):
+        k = C["bond"][c]
+        if C["pore_b"][c] >= 0 and (B["a"][k] in broken or B["b"][k] in broken):
+            parent[find(C["pore_a"][c])] = find(C["pore_b"][c])
+    for col in ("p_y", "p_x"):
+        p = P[col][f * npore:(f + 1) * npore]
+        if all(v == -1 for v in p):
+            continue
+        rng_ok &= all(v == -1 or 0 <= v <= 1 for v in p)
+        minus1 += sum(1 for v in p if v == -1)
+        net, tot = {}, {}
+        qout = 0.0
+        for c in range(len(C["id"])):
+            a, b = C["pore_a"][c], C["pore_b"][c]
+            if b >= 0:
+                if (p[a] == -1) != (p[b] == -1) and g[c] > 0:
+                    cut_ok = False
+                if p[a] == -1 or p[b] == -1 or find(a) == find(b):
+                    continue
+                q = g[c] * (p[a] - p[b])
+                for v, sg in ((find(a), 1), (find(b), -1)):
+                    net[v] = net.get(v, 0.0) + sg * q; tot[v] = tot.get(v, 0.0) + abs(q)
+            elif p[a] != -1 and b in (inlet_pos[col], outlet_pos[col]):
+                pb = 1.0 if b == inlet_pos[col] else 0.0
+                q = g[c] * (p[a] - pb)
+                v = find(a)
+                net[v] = net.get(v, 0.0) + q; tot[v] = tot.get(v, 0.0) + abs(q)
+                near[col].append((p[a], b == inlet_pos[col]))
+                if b == outlet_pos[col]:
+                    qout += q
+        for v in net:
+            if tot[v] > 0:
+                worst = max(worst, abs(net[v]) / tot[v]); nchecked += 1
+        W = W0 + (fr["u_right"][f] - fr["u_left"][f] if fr else 0)
+        H = H0 + (fr["u_top"][f] - fr["u_bottom"][f] if fr else 0)
+        kk = qout * (H / (W * t) if col == "p_y" else W / (H * t))
+        kw = K["kyy" if col == "p_y" else "kxx"][f]
+        worst_q = max(worst_q, abs(kk - kw) / kw)
+check(rng_ok, "%s: pressures in [0, 1] or -1" % tag)
+check(nchecked > 0 and worst <= 1e-8, "%s: flow conservation at %d solved pores, worst %.2g <= 1e-8 (relative to the flows through the pore)" % (tag, nchecked, worst))
+check(worst_q <= 1e-8, "%s: k from the outflow of the written pressures = the permeability section (worst %.2g <= 1e-8)" % (tag, worst_q))
+check(cut_ok, "%s: no open conduit joins a solved pore and a left-out pore" % tag)
+for col in ("p_y", "p_x"):
+    pin = [v for v, i in near[col] if i]; pout = [v for v, i in near[col] if not i]
+    if pin:
+        check(min(pin) > 0.5 and sum(pin) / len(pin) > 0.9 and max(pout) < 0.5 and sum(pout) / len(pout) < 0.1,
+              "%s: %s: inlet-adjacent pores near 1 (mean %.3f, min %.3f), outlet-adjacent near 0 (mean %.3f, max %.3f)"
+              % (tag, col, sum(pin) / len(pin), min(pin), sum(pout) / len(pout), max(pout)))
+if len(sys.argv) > 3:
+    want = sys.argv[3]
+    if want == "closed":
+        last = P["p_y"][(nf - 1) * npore:] + P["p_x"][(nf - 1) * npore:]
+        check(K["kyy"][nf - 1] == 0 and all(v == -1 for v in last), "%s: closed frame (k = 0): every pressure -1" % tag)
+    if want == "holes":
+        check(minus1 > 0 and all(v == -1 for v in P["p_x"]), "%s: %d pores left out get -1; --direction y: p_x all -1" % (tag, minus1))
+EOF
+"$PYTHON" checkp.py pres.dem frames closed
+"$PYTHON" checkp.py hpres.dem holes holes

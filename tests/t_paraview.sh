@@ -1,21 +1,33 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-# pipelines/paraview.py: the ParaView time series of fixtures/cracks_small.dem
-# read back with meshio (counts, radii, displacements, bond states per
-# frame, conductances), text and binary input giving the same files, and
-# clear errors on bad input.
+# pipelines/paraview.py: the ParaView time series read back with meshio.
+# 1. fixtures/cracks_small.dem (hand-made): counts, radii, displacements,
+#    bond states and modes per frame (frame semantics), conduit geometry;
+#    text and binary input giving the same files; clear errors.
+# 2. pack | cement | assemble | load-step | flow --pressures: bond dn, ds,
+#    fn = kn dn, fs = ks ds of intact bonds computed here independently;
+#    a tensile-failed bond before and after its event; force balance on
+#    every grain at every frame (the degraded stiffness of every state);
+#    pore pressures = the stream's; flow conservation at the pores.
+# 3. a synthetic grid specimen with frames and a grain fracture
+#    (fixtures/flow_grid.awk): conservation at every solved pore 1e-8.
 . "$TESTS/lib.sh"
 PV="$ROOT/pipelines/paraview.py"
-cp "$FIXTURES/cracks_small.dem" small.dem
+# the fixture's conduit 1 is moved onto a grain-grain bond (4) and the
+# header gets flow's conduit factors
+sed -e 's/^units mm$/units mm\nflow_radius_factor 1\nflow_length_factor 1/' \
+    -e 's/^1\t5\t1\t-1\t/1\t4\t1\t-1\t/' "$FIXTURES/cracks_small.dem" > small.dem
 "$PYTHON" "$PV" --out pv small.dem
 check "converter exits 0" test $? -eq 0
-check "three .pvd collections and 4 frames x 2 + 1 .vtu files" test "$(ls pv/*.pvd | wc -l) $(ls pv/*.vtu | wc -l)" = "3 9"
+check "three .pvd collections and 4 frames x 3 .vtu files" test "$(ls pv/*.pvd | wc -l) $(ls pv/*.vtu | wc -l)" = "3 12"
 "$PYTHON" - <<'PY'
 import re, meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
-pvd = open("pv/specimen_grains.pvd").read()
-steps = re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd)
-check([float(t) for t, _ in steps] == [0, 1, 2, 3], "grains.pvd: time steps 0..3 (one per frame)")
+for part in ("grains", "bonds", "pores"):
+    pvd = open("pv/specimen_%s.pvd" % part).read()
+    steps = re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd)
+    check([float(t) for t, _ in steps] == [0, 1, 2, 3] and steps[2][1] == "specimen_%s_0002.vtu" % part,
+          "%s.pvd: time steps 0..3 (one file per frame)" % part)
 g = meshio.read("pv/specimen_grains_0002.vtu")
 check(g.points.shape == (4, 3) and len(g.cells_dict["vertex"]) == 4, "grains: 4 points, 4 vertex cells")
 check(np.allclose(g.point_data["radius"], 0.9, rtol=0, atol=1e-15), "grains: radius 0.9 mm")
@@ -26,18 +38,37 @@ g3 = meshio.read("pv/specimen_grains_0003.vtu")
 check(list(g3.point_data["broken"]) == [1, 0, 0, 0], "grains: grain 0 broken at frame 3 (event 6; fractured at event 4)")
 check(list(g.point_data["broken"]) == [0, 0, 0, 0], "grains: nothing broken at frame 2 (event 4 not yet applied)")
 b1 = meshio.read("pv/specimen_bonds_0001.vtu")
+b2 = meshio.read("pv/specimen_bonds_0002.vtu")
 b3 = meshio.read("pv/specimen_bonds_0003.vtu")
 check(len(b3.cells_dict["line"]) == 7 and b3.points.shape[0] == 6, "bonds: 7 lines, 4 grain + 2 wall points")
 check(list(b1.cell_data["state"][0]) == [1, 0, 0, 0, 0, 0, 0], "bonds at frame 1 (event 2): bond 0 tensile")
-check(list(b3.cell_data["state"][0]) == [1, 1, 3, 0, 2, 3, 1], "bonds at frame 3 (event 6): tensile, tensile, grain, intact, shear, grain, tensile")
-check(list(b3.cell_data["failed_event"][0]) == [1, 2, 4, 0, 3, 4, 5], "bonds: failing events")
+check(list(b2.cell_data["state"][0]) == [1, 1, 0, 0, 2, 0, 0] and list(b2.cell_data["mode"][0]) == [1, 1, 0, 0, 2, 0, 0],
+      "bonds at frame 2 (event 4): states and modes tensile, tensile, shear (bond 4)")
+check(list(b3.cell_data["state"][0]) == [1, 1, 3, 0, 3, 3, 1],
+      "bonds at frame 3 (event 6): grain 0's fracture breaks its intact and shear-failed bonds, not the tensile one")
+check(list(b3.cell_data["mode"][0]) == [1, 1, 3, 0, 3, 3, 1], "bonds at frame 3: mode of the latest failure")
+check(list(b3.cell_data["failed_event"][0]) == [1, 2, 4, 0, 3, 4, 5], "bonds: first failing events")
 check(np.allclose(b3.cell_data["width"][0], [0.4, 0.4, 0.4, 0.4, 0.3, 0.35, 0.35], rtol=0, atol=1e-15), "bonds: widths")
+# bond 0 (grains 0, 1 along x) at frame 2: dn = 0.004, ds = -(1 * 0.0002 + 1 * 0.0002)
+check(abs(b2.cell_data["dn"][0][0] - 0.004) < 1e-15 and abs(b2.cell_data["ds"][0][0] + 0.0004) < 1e-15,
+      "bonds: dn, ds of bond 0 at frame 2 (0.004, -0.0004)")
+check("fn" not in b2.cell_data, "bonds: no springs section, no forces")
 top = b3.cells_dict["line"][6][1]
 check(abs(b3.points[top][1] - 4) < 1e-15 and abs(b3.point_data["displacement"][top][1] + 0.014) < 1e-15, "bonds: top wall point on y = 4 moves with u_top of frame 3")
-p = meshio.read("pv/specimen_pores.vtu")
+check(abs(b3.cell_data["dn"][0][6] - (-0.014 + 0.006)) < 1e-15, "bonds: wall bond dn = u_top - uy of frame 3")
+p = meshio.read("pv/specimen_pores_0002.vtu")
 check(len(p.cells_dict["line"]) == 3 and p.points.shape[0] == 4, "pores: 3 conduits, 2 pores + 2 reservoir points")
-check(np.allclose(p.cell_data["conductance"][0], np.array([0.05, 0.04, 0.05])**4 / np.array([0.4, 0.35, 0.4]), rtol=1e-14, atol=0), "conduits: conductance r^4/l (Eq. 4)")
+# conduits across bonds 0, 4, 1 at frame 2: L + dn = 0.2 + 0.004, 0.9 + dn(0-3), 0.2 + 0.004; l = W
+d = np.array([1.0, 1.0]) / np.sqrt(2)
+dn4 = (np.array([0.002, -0.004]) - np.array([-0.002, 0])) @ d
+r = np.array([0.204, 0.9 + dn4, 0.204])
+check(np.allclose(p.cell_data["radius"][0], r, rtol=1e-14, atol=0), "conduits: radius c_r (L + dn) of frame 2")
+check(np.allclose(p.cell_data["conductance"][0], np.pi * r**4 / (8 * np.array([0.4, 0.3, 0.4])), rtol=1e-14, atol=0), "conduits: conductance pi r^4 / (8 l) (Eq. 4)")
 check(list(p.cell_data["boundary"][0]) == [0, 1, 1], "conduits: two boundary conduits")
+# pore 1 is crossed by conduits of bonds 0 and 4: grains 0, 1, 3
+check(np.allclose(p.point_data["displacement"][1], [(-0.002 + 0.002 + 0.002) / 3, -0.004 / 3, 0], rtol=0, atol=1e-15),
+      "pores: displacement = mean of the grains of its conduits' bonds")
+check("p_y" not in p.point_data, "pores: no pressures section, no pressures")
 PY
 "$BIN/dem-cat" --format binary small.dem > small.bin
 "$PYTHON" "$PV" --out pvb --name specimen < small.bin
@@ -53,3 +84,213 @@ expect_fail 1 "nosuch.dem: cannot open" "$PYTHON" "$PV" --out x nosuch.dem
 sed 's/^section grains 4/section grains 5/' small.dem > short.dem
 expect_fail 1 "short.dem:" "$PYTHON" "$PV" --out x short.dem
 expect_fail 2 "unknown option '--frames'" "$PYTHON" "$PV" --frames 3 small.dem
+grep -v '^flow_radius_factor' small.dem > nokey.dem
+expect_fail 1 "header has no key 'flow_radius_factor'" "$PYTHON" "$PV" --out x nokey.dem
+
+# 2. A loaded specimen.
+"$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" |
+    "$BIN/load-step" --events 40 | "$BIN/flow" --pressures >run.dem 2>/dev/null
+check "pack | cement | assemble | load-step | flow --pressures" grep -q '^section pressures ' run.dem
+"$PYTHON" "$PV" --out pvr run.dem
+check "converter on the loaded specimen exits 0" test $? -eq 0
+"$BIN/dem-cat" --format binary run.dem | "$PYTHON" "$PV" --out pvrb
+same=1; for f in pvr/*; do cmp -s "$f" "pvrb/${f#pvr/}" || same=0; done
+check "loaded specimen: binary input gives the same files" test "$same" = 1
+cat >checkrun.py <<'PY'
+import math, sys, meshio, numpy as np
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+def read(path):  # text streams, independent of the converter's reader
+    head, sec, lines = {}, {}, open(path).read().split("\n")
+    i = 1
+    while lines[i] != "end_header":
+        k, _, v = lines[i].partition(" "); head[k] = v; i += 1
+    i += 1
+    while lines[i] != "end_stream":
+        _, name, n = lines[i].split(" "); n = int(n)
+        cols, types = lines[i + 1].split("\t"), lines[i + 2].split("\t")
+        rows = [l.split("\t") for l in lines[i + 3:i + 3 + n]]
+        sec[name] = {c: [(int if t == "i" else float)(r[j]) for r in rows] for j, (c, t) in enumerate(zip(cols, types))}
+        i += 3 + n
+    return head, sec
+path, out, tol_cons = sys.argv[1], sys.argv[2], float(sys.argv[3])
+head, s = read(path)
+G, B, F = s["grains"], s["bonds"], s["frames"]
+ng, nb, nf = len(G["id"]), len(B["id"]), len(F["frame"])
+npore, nc = len(s["pores"]["id"]), len(s["conduits"]["id"])
+nbound = sum(1 for v in s["conduits"]["pore_b"] if v < 0)
+u = {}
+for f, g, x, y, r in zip(*(s["displacements"][c] for c in ("frame", "grain", "ux", "uy", "rot"))):
+    u[f, g] = (x, y, r)
+def disp(f, g):
+    return u.get((f, g), (0.0, 0.0, 0.0))
+b = [meshio.read("%s/specimen_bonds_%04d.vtu" % (out, f)) for f in range(nf)]
+p = [meshio.read("%s/specimen_pores_%04d.vtu" % (out, f)) for f in range(nf)]
+gm = meshio.read("%s/specimen_grains_%04d.vtu" % (out, nf - 1))
+check(gm.points.shape[0] == ng and len(b[0].cells_dict["line"]) == nb and b[0].points.shape[0] == ng + sum(1 for v in B["b"] if v < 0)
+      and p[0].points.shape[0] == npore + nbound and len(p[0].cells_dict["line"]) == nc,
+      "counts: %d grains, %d bond lines, %d pores + %d reservoir points, %d conduits" % (ng, nb, npore, nbound, nc))
+sp = s.get("springs")
+if sp:
+    # intact grain-grain bonds: dn, ds (lib/mech.c geometry) and fn = kn dn, fs = ks ds
+    worst, n, exact = 0.0, 0, 0
+    for f in (nf // 2, nf - 1):
+        st = b[f].cell_data["state"][0]
+        for k in range(nb):
+            i, j = B["a"][k], B["b"][k]
+            if j < 0 or st[k] != 0 or not sp["active"][k]:
+                continue
+            # np.hypot is the C library's hypot, as in lib/mech.c (math.hypot
+            # may differ in the last bit)
+            dx, dy = G["x"][j] - G["x"][i], G["y"][j] - G["y"][i]; d = float(np.hypot(dx, dy))
+            nx, ny = dx / d, dy / d
+            ua, ub = disp(f, i), disp(f, j)
+            la = G["r"][i] + (d - G["r"][i] - G["r"][j]) / 2
+            dn = (ub[0] - ua[0]) * nx + (ub[1] - ua[1]) * ny
+            ds = -(ub[0] - ua[0]) * ny + (ub[1] - ua[1]) * nx - (la * ua[2] + (d - la) * ub[2])
+            fn, fs = sp["kn"][k] * dn, sp["ks"][k] * ds
+            exact += b[f].cell_data["fn"][0][k] == fn and b[f].cell_data["dn"][0][k] == dn
+            for got, want in ((b[f].cell_data["fn"][0][k], fn), (b[f].cell_data["fs"][0][k], fs)):
+                worst = max(worst, abs(got - want) / max(abs(want), 1e-300))
+            n += 1
+    check(n > 0 and exact == n, "intact bonds at frames %d, %d: dn and fn = kn dn exactly as computed here (%d of %d bonds)" % (nf // 2, nf - 1, exact, n))
+    check(n > 0 and worst <= 1e-12, "intact bonds: fn, fs = ks ds (with rotations) as computed here within 1e-12 (worst %.2g)" % worst)
+    # the first tensile failure of a grain-grain bond
+    ev = s["events"]
+    hit = [(e, el) for e, el, m in zip(ev["event"], ev["element"], ev["mode"]) if m == 1 and B["b"][el] >= 0]
+    if hit:
+        e, k = hit[0]
+        fe = F["event"].index(e); fa = fe + 1
+        if fa < nf:
+            res = float(head["material_residual"])
+            dn = b[fa].cell_data["dn"][0][k]
+            check(b[fe].cell_data["state"][0][k] == 0 and b[fe].cell_data["mode"][0][k] == 0,
+                  "bond %d at the frame of its own event %d: still intact (frame semantics)" % (k, e))
+            check(b[fa].cell_data["state"][0][k] == 1 and b[fa].cell_data["mode"][0][k] == 1 and b[fa].cell_data["failed_event"][0][k] == e,
+                  "bond %d at the next frame: state 1, mode 1 (tensile), failed_event %d" % (k, e))
+            check(abs(b[fa].cell_data["kn"][0][k] - res * sp["kn"][k]) <= 1e-15 * sp["kn"][k] and
+                  abs(b[fa].cell_data["fn"][0][k] - res * sp["kn"][k] * dn) <= 1e-14 * abs(res * sp["kn"][k] * dn),
+                  "bond %d after tension failure: kn = residual kn0, fn = residual kn0 dn" % k)
+    else:
+        check(False, "the run has a tensile failure of a grain-grain bond")
+    # force balance on every grain at every frame: the springs' forces with
+    # the stiffness of every state (tensile, shear, grain-broken) cancel
+    worst, nmodes = 0.0, set()
+    for f in range(1, nf):
+        fn, fs = b[f].cell_data["fn"][0], b[f].cell_data["fs"][0]
+        nmodes |= set(int(v) for v in b[f].cell_data["state"][0])
+        Fx, Fy, S = np.zeros(ng), np.zeros(ng), np.zeros(ng)
+        for k in range(nb):
+            i, j = B["a"][k], B["b"][k]
+            if j >= 0:
+                dx, dy = G["x"][j] - G["x"][i], G["y"][j] - G["y"][i]; d = math.hypot(dx, dy)
+                nx, ny = dx / d, dy / d
+                fx, fy = fn[k] * nx - fs[k] * ny, fn[k] * ny + fs[k] * nx
+                Fx[i] += fx; Fy[i] += fy; Fx[j] -= fx; Fy[j] -= fy
+                S[i] += abs(fx) + abs(fy); S[j] += abs(fx) + abs(fy)
+            else:
+                nx, ny = {-1: (0, -1), -2: (0, 1), -3: (-1, 0), -4: (1, 0)}[j]
+                Fx[i] += fn[k] * nx; Fy[i] += fn[k] * ny; S[i] += abs(fn[k])
+        m = S > 0
+        worst = max(worst, float(((np.abs(Fx) + np.abs(Fy))[m] / S[m]).max()))
+    check(worst <= 1e-10 and {1, 2}.issubset(nmodes), "force balance on every grain at every frame, states %s: worst %.2g <= 1e-10" % (sorted(nmodes), worst))
+if "pressures" not in s:
+    sys.exit(0)
+# pressures: the stream's, on the pore points and conduit ends
+P = s["pressures"]
+same = True
+for f in range(nf):
+    for col in ("p_y", "p_x"):
+        same &= list(p[f].point_data[col][:npore]) == P[col][f * npore:(f + 1) * npore]
+check(same, "pores: p_y, p_x of every frame = the pressures section")
+# conduit flow conservation at every solved (coalesced) pore of every frame
+worst, nchk = 0.0, 0
+for f in range(nf):
+    lines = p[f].cells_dict["line"]
+    co = p[f].point_data["coalesced"]
+    for d, col in (("y", "p_y"), ("x", "p_x")):
+        q = p[f].cell_data["flow_" + d][0]
+        pa, pb = p[f].cell_data["p_a_" + d][0], p[f].cell_data["p_b_" + d][0]
+        pres = p[f].point_data[col]
+        check_end = np.where(co[lines[:, 1]] >= 0, co[lines[:, 1]], -1)
+        net = np.zeros(npore); tot = np.zeros(npore)
+        for c in range(nc):
+            A, Bn = co[lines[c, 0]], check_end[c]
+            if Bn == A:
+                continue
+            net[A] += q[c]; tot[A] += abs(q[c])
+            if Bn >= 0:
+                net[Bn] -= q[c]; tot[Bn] += abs(q[c])
+        Q = sum(q[c] for c in range(nc) if pb[c] == 0 and check_end[c] < 0)
+        for v in range(npore):
+            if co[v] == v and pres[v] >= 0 and tot[v] > 0:
+                worst = max(worst, abs(net[v]) / (tot[v] if tol_cons < 1e-7 else Q)); nchk += 1
+what = "relative to the flows through the pore" if tol_cons < 1e-7 else "relative to the network flow Q (this specimen's conductances span too many decades for a local 1e-8, docs/MODEL-flow.md)"
+check(nchk > 0 and worst <= tol_cons, "conduit flows g (p_a - p_b) balance at %d solved pores: worst %.2g <= %g, %s" % (nchk, worst, tol_cons, what))
+PY
+"$PYTHON" checkrun.py run.dem pvr 1e-6
+
+# The options beyond the paper's rules: --contact (a broken bond in
+# compression has Kn = contact stiffness x Kn0) and --shear-softening 2
+# (state 4 at the second shear failure, as tensile); no pressures section.
+"$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" |
+    "$BIN/assemble" --contact --contact-stiffness 0.5 --shear-softening 2 |
+    "$BIN/load-step" --events 40 | "$BIN/flow" >opt.dem 2>/dev/null
+"$PYTHON" "$PV" --out pvo opt.dem
+check "--contact --shear-softening 2: converter exits 0" test $? -eq 0
+"$PYTHON" checkrun.py opt.dem pvo 1e-6
+"$PYTHON" - <<'PY'
+import meshio, numpy as np
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+b0, b = meshio.read("pvo/specimen_bonds_0000.vtu"), meshio.read("pvo/specimen_bonds_0040.vtu")
+kn0, ks0 = b0.cell_data["kn"][0], b0.cell_data["ks"][0]
+st, ct, kn, ks, dn = (b.cell_data[c][0] for c in ("state", "contact", "kn", "ks", "dn"))
+c = ct == 1
+check(c.sum() > 0 and np.all(dn[c] <= 0) and np.all(kn[c] == 0.5 * kn0[c]),
+      "--contact: %d broken bonds in compression with kn = 0.5 kn0" % c.sum())
+s4 = st == 4
+check(s4.sum() > 0 and np.all(b.cell_data["shear_failures"][0][s4] == 2) and np.allclose(ks[s4], 1e-3 * ks0[s4], rtol=1e-15, atol=0),
+      "--shear-softening 2: %d bonds shear-broken (state 4) at the 2nd shear failure, ks = residual ks0" % s4.sum())
+check("p_y" not in meshio.read("pvo/specimen_pores_0040.vtu").point_data, "no pressures section: pores without pressures")
+PY
+
+# 3. A well-conditioned grid with frames, a grain fracture and closure.
+awk -v nx=8 -v ny=10 -v seed=3 -f "$FIXTURES/flow_grid.awk" >grid.dem
+n=$(awk '/^section grains /{print $3}' grid.dem)
+awk -v n="$n" -F'\t' '
+    /^section grains /{g=1; k=0; print; next}
+    g && ++k>2 && NF==4 {X[$1]=$2; Y[$1]=$3} g && k==n+2 {g=0}
+    /^end_stream$/{
+        print "section events 1"
+        print "event\tload_factor\taxial_stress\tlateral_stress\taxial_strain\tlateral_strain\tvolumetric_strain\telement\tmode\tx\ty\tangle"
+        print "i\tf\tf\tf\tf\tf\tf\ti\ti\tf\tf\tf"
+        print "1\t1\t1\t0\t0\t0\t0\t35\t3\t" X[35] "\t" Y[35] "\t90"
+        print "section frames 3"
+        print "frame\tevent\tload_factor\taxial_strain\tu_bottom\tu_top\tu_left\tu_right"
+        print "i\ti\tf\tf\tf\tf\tf\tf"
+        print "0\t0\t0\t0\t0\t0\t0\t0"
+        print "1\t1\t1\t0.01\t0\t-0.05\t0\t0"
+        print "2\t2\t1\t0.01\t0\t-0.05\t0\t0"
+        print "section displacements " 3 * n
+        print "frame\tgrain\tux\tuy\trot"
+        print "i\ti\tf\tf\tf"
+        for (f = 0; f < 3; f++) for (i = 0; i < n; i++)
+            printf "%d\t%d\t%.17g\t%.17g\t0\n", f, i, (f ? 0.002 * X[i] : 0), (f ? -0.01 * Y[i] : 0)
+    }
+    {print}' grid.dem | "$BIN/flow" --pressures --radius-factor 1.2 --length-factor 0.8 >gridp.dem 2>/dev/null
+"$PYTHON" "$PV" --out pvg gridp.dem
+check "grid specimen: converter exits 0" test $? -eq 0
+"$PYTHON" checkrun.py gridp.dem pvg 1e-8
+"$PYTHON" - <<'PY'
+import meshio, numpy as np
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+p1, p2 = meshio.read("pvg/specimen_pores_0001.vtu"), meshio.read("pvg/specimen_pores_0002.vtu")
+co1, co2 = p1.point_data["coalesced"], p2.point_data["coalesced"]
+res = p2.point_data["reservoir"] == 0
+merged = [v for v in range(int(res.sum())) if co2[v] != v]
+check(np.all(co1[res] == np.arange(int(res.sum()))) and len(merged) > 0,
+      "grid: the fracture of grain 35 (event 1) coalesces %d pores from frame 2 on, none at frame 1" % len(merged))
+check(all(p2.point_data["p_y"][v] == p2.point_data["p_y"][co2[v]] for v in merged), "grid: coalesced pores share one pressure")
+PY

@@ -2,7 +2,8 @@
 /* flow: the pore network of a cemented specimen and its permeability
  * k_yy (bottom to top) and k_xx (left to right) for the undeformed state
  * and every frame of load-step (paper section 4.3.2, Eqs. 4 and 6).
- * Adds the pores, conduits and permeability sections; passes the rest of
+ * Adds the pores, conduits and permeability sections (and, with
+ * --pressures, the pore pressures of every solve); passes the rest of
  * the stream through.  See docs/MODEL-flow.md. */
 #include <stdio.h>
 
@@ -14,7 +15,7 @@
 
 int main(int argc, char **argv)
 {
-    int format = 0, stats = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT;
+    int format = 0, stats = 0, pressures = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT;
     double pcg_tol = 1e-10, balance_tol = FLOW_BALANCE_TOL, balance_warn = FLOW_BALANCE_WARN, radius_factor = 1,
            length_factor = 1, thickness = 0;
     const char *mm = NULL;
@@ -40,6 +41,9 @@ int main(int argc, char **argv)
         {"matrix-market", OPT_STRING, &mm, NULL,
          "write the frame-0 system (y, or x with --direction x) to FILE and FILE.rhs", 0, -1,
          NULL},
+        {"pressures", OPT_FLAG, &pressures, NULL,
+         "add the section pressures: every pore's pressure in every frame's solves", 0, -1,
+         NULL},
         {"format", OPT_CHOICE, &format, "auto", "output encoding", 0, -1, TOOL_FORMAT_CHOICES},
         {"stats", OPT_FLAG, &stats, NULL,
          "write pores, conduits, kyy, kxx, anisotropy, flow_balance, frames, seconds to stderr",
@@ -50,7 +54,7 @@ int main(int argc, char **argv)
         "Build the pore network of a cemented specimen (pores = faces of the bond graph, one "
         "Hagen-Poiseuille conduit across each bond) and compute the permeability k_yy and k_xx "
         "(mm^2) of the undeformed state and of every frame, absolute and relative to frame 0. "
-        "Adds the sections pores, conduits and permeability.",
+        "Adds the sections pores, conduits and permeability (and, with --pressures, pressures).",
         opts, 1};
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
@@ -62,7 +66,7 @@ int main(int argc, char **argv)
                       length_factor, thickness, mm};
     flow_stats st;
     char err[1024];
-    int rc = flow_stream(&s, &o, &st, err, sizeof err);
+    int rc = flow_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
     if (rc == -2)
         die(EXIT_SINGULAR, "%s", err);
     if (rc != 0)
