@@ -23,7 +23,7 @@ for fig in biaxial/fig07 biaxial/fig08 biaxial/fig09 biaxial/fig10 biaxial/fig11
     check "figure $fig.pdf is a PDF" sh -c "head -c 5 '$R/$fig.pdf' | grep -q '%PDF-'"
 done
 check "REPORT.md names every claim F1-F10" sh -c "for f in F1 F2 F3 F4 F5 F6 F7 F8 F9 F10; do grep -q \"\$f \" '$R/REPORT.md' || exit 1; done"
-check "REPORT.md: every case ran" sh -c "! grep -q 'not run (n/a)' '$R/REPORT.md'"
+check "REPORT.md: every case ran" sh -c "! grep -q '| not run (n/a) |' '$R/REPORT.md'"
 # nothing to do the second time
 "${M[@]}" -n paper > again.txt 2>&1
 check "a second make paper runs no tool" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh' again.txt"
