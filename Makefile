@@ -71,16 +71,42 @@ check-valgrind: all unit
 bench: all
 	@bash pipelines/bench.sh
 
-# Fuzz the stream reader (libFuzzer + ASan, clang) for FUZZ_SECONDS; the
-# corpus starts from fixtures/fuzz-stream and crashes are kept there.
+# Fuzzing (libFuzzer + ASan + UBSan, clang): one harness per tests/fuzz_NAME.c,
+# seed corpus fixtures/fuzz-NAME/, kept crashing inputs fixtures/regress-NAME/.
+# `make fuzz` runs each for FUZZ_SECONDS (new corpus entries and crashes go to
+# build/fuzz/); `make fuzz-short` is the quick run for CI.  The same harnesses
+# are built as plain replay programs ($(BUILD)/tests/fuzz_NAME, with
+# tests/fuzz_main.c) that `make test` runs on the corpora (t_fuzz_regress).
 FUZZ_SECONDS ?= 60
-FUZZ_SRC := lib/stream.c lib/util.c
-fuzz: deps
-	@mkdir -p build/fuzz build/fuzz/corpus
-	clang -g -O1 -std=c11 -D_POSIX_C_SOURCE=200809L -Ilib -fsanitize=fuzzer,address,undefined \
-	  -o build/fuzz/fuzz_stream tests/fuzz_stream.c $(FUZZ_SRC) -lm
-	build/fuzz/fuzz_stream -max_total_time=$(FUZZ_SECONDS) -max_len=4096 \
-	  -artifact_prefix=build/fuzz/ build/fuzz/corpus fixtures/fuzz-stream
+FUZZ_SHORT_SECONDS ?= 8
+FUZZ_NAMES := $(sort $(patsubst tests/fuzz_%.c,%,$(filter-out tests/fuzz_main.c,$(wildcard tests/fuzz_*.c))))
+FUZZ_REPLAY := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz_%)
+FUZZ_BIN := $(FUZZ_NAMES:%=build/fuzz/fuzz_%)
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
+FUZZ_CFLAGS := -g -O1 -std=c11 -D_POSIX_C_SOURCE=200809L -Ilib -I/usr/include/suitesparse $(FUZZ_SAN)
+.PHONY: fuzz-short
+unit: $(FUZZ_REPLAY)
+$(BUILD)/tests/fuzz_%: tests/fuzz_%.c tests/fuzz_main.c tests/fuzz.h $(BUILD)/libdem.a $(wildcard lib/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -Itests -o $@ $< tests/fuzz_main.c $(BUILD)/libdem.a $(LDLIBS)
+build/fuzz/lib/%.o: lib/%.c $(wildcard lib/*.h) | deps
+	@mkdir -p $(@D)
+	clang $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
+build/fuzz/libdem.a: $(LIB_SRC:lib/%.c=build/fuzz/lib/%.o)
+	@rm -f $@
+	ar rcs $@ $^
+build/fuzz/fuzz_%: tests/fuzz_%.c tests/fuzz.h build/fuzz/libdem.a
+	clang $(FUZZ_CFLAGS) -fsanitize=fuzzer -Itests -o $@ $< build/fuzz/libdem.a $(LDLIBS)
+fuzz: $(FUZZ_BIN)
+	@for n in $(FUZZ_NAMES); do mkdir -p build/fuzz/corpus-$$n fixtures/fuzz-$$n; \
+	  echo "fuzz_$$n: $(FUZZ_SECONDS) s"; \
+	  build/fuzz/fuzz_$$n -max_total_time=$(FUZZ_SECONDS) -max_len=16384 -timeout=10 \
+	    -rss_limit_mb=2048 -print_final_stats=0 -artifact_prefix=build/fuzz/$$n- \
+	    build/fuzz/corpus-$$n fixtures/fuzz-$$n 2> build/fuzz/$$n.log \
+	    || { tail -40 build/fuzz/$$n.log; echo "fuzz_$$n found a failure: build/fuzz/$$n-*"; exit 1; }; \
+	  grep -E '^#[0-9]+.*DONE' build/fuzz/$$n.log | tail -1; done
+fuzz-short:
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_SHORT_SECONDS)
 
 clean:
 	rm -rf build build-asan bin

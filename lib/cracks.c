@@ -345,14 +345,14 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
 int crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t errlen)
 {
     memset(d, 0, sizeof *d);
-    if (grains_from_stream(s, &d->g, 0, err, errlen) != 0)
-        return -1;
-    if (bonds_from_stream(s, &d->g, &d->b, err, errlen) != 0)
-        return -1;
-    if (read_events(s, d, err, errlen) != 0 || read_frames(s, d, err, errlen) != 0 ||
+    if (grains_from_stream(s, &d->g, 0, err, errlen) != 0 ||
+        bonds_from_stream(s, &d->g, &d->b, err, errlen) != 0 ||
+        read_events(s, d, err, errlen) != 0 || read_frames(s, d, err, errlen) != 0 ||
         read_displacements(s, d, err, errlen) != 0 || read_permeability(s, d, err, errlen) != 0 ||
-        read_pores(s, d, err, errlen) != 0)
+        read_pores(s, d, err, errlen) != 0) {
+        crack_data_free(d); /* a rejected stream leaves nothing allocated */
         return -1;
+    }
     return 0;
 }
 
@@ -418,6 +418,24 @@ void crack_fabric_of(const double *angle, size_t n, crack_fabric *f)
     f->eigen_ratio =
         f->lambda_min > EIGEN_ZERO_REL * f->lambda_max ? f->lambda_max / f->lambda_min : -1;
     f->dominant = wrap180(0.5 * atan2(2 * f->nxy, f->nxx - f->nyy) / DEG);
+}
+
+/* Rows of the crack-density grid: nx cells across, square cells, at
+ * most CRACK_GRID_MAX rows whatever the box's aspect (a box of 1e-300 x
+ * 1e300 mm must not ask for 1e600 cells). */
+#define CRACK_GRID_MAX 10000
+static int grid_rows(int nx, double box_w, double box_h)
+{
+    double ny = round(nx * (box_h / box_w));
+    return !(ny >= 1) ? 1 : ny > CRACK_GRID_MAX ? CRACK_GRID_MAX : (int)ny;
+}
+
+/* Cell index of coordinate v in [0, size) split into n cells, clamped to
+ * 0..n-1 before converting (a point far outside the box is no overflow). */
+static long grid_cell(double v, double size, int n)
+{
+    double k = floor(v / size * n);
+    return !(k >= 0) ? 0 : k >= n ? n - 1 : (long)k;
 }
 
 void crack_angle_histogram(const double *angle, size_t n, size_t nbin, size_t *count)
@@ -683,16 +701,12 @@ void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r
     r->strain_bin = o->strain_bin > 0 ? o->strain_bin : (hi - lo) / 20;
     /* density map: Gini coefficient of the cell counts */
     int nx = o->grid_nx;
-    int ny = (int)lround(nx * d->g.box_height / d->g.box_width);
-    if (ny < 1)
-        ny = 1;
+    int ny = grid_rows(nx, d->g.box_width, d->g.box_height);
     if (d->ne) {
         double *cnt = xcalloc((size_t)nx * (size_t)ny, sizeof *cnt);
         for (size_t i = 0; i < d->ne; i++) {
-            long ix = (long)floor(d->x[i] / d->g.box_width * nx);
-            long iy = (long)floor(d->y[i] / d->g.box_height * ny);
-            ix = ix < 0 ? 0 : ix >= nx ? nx - 1 : ix;
-            iy = iy < 0 ? 0 : iy >= ny ? ny - 1 : iy;
+            long ix = grid_cell(d->x[i], d->g.box_width, nx);
+            long iy = grid_cell(d->y[i], d->g.box_height, ny);
             cnt[iy * nx + ix] += 1;
         }
         r->density_gini = crack_gini(cnt, (size_t)nx * (size_t)ny);
@@ -850,15 +864,19 @@ fail:
     return -1;
 }
 
+/* Each table is written to NAME.tmp and renamed to NAME once complete, so
+ * a crack-stats that dies or runs out of disk leaves no table that looks
+ * finished (curve.tsv, the make target, is written last). */
 typedef struct {
     FILE *f;
-    char path[4096];
+    char path[4096], tmp[4100];
 } tsv;
 
 static int tsv_open(tsv *t, const char *dir, const char *name, char *err, size_t errlen)
 {
     snprintf(t->path, sizeof t->path, "%s/%s", dir, name);
-    t->f = fopen(t->path, "w");
+    snprintf(t->tmp, sizeof t->tmp, "%s.tmp", t->path);
+    t->f = fopen(t->tmp, "w");
     if (!t->f) {
         snprintf(err, errlen, "cannot write %s: %s", t->path, strerror(errno));
         return -1;
@@ -871,9 +889,22 @@ static int tsv_close(tsv *t, char *err, size_t errlen)
     int bad = ferror(t->f);
     if (fclose(t->f) != 0 || bad) {
         snprintf(err, errlen, "error writing %s: %s", t->path, strerror(errno ? errno : EIO));
+        remove(t->tmp);
+        return -1;
+    }
+    if (rename(t->tmp, t->path) != 0) {
+        snprintf(err, errlen, "cannot rename %s to %s: %s", t->tmp, t->path, strerror(errno));
+        remove(t->tmp);
         return -1;
     }
     return 0;
+}
+
+/* A table given up half-written (another write failed first). */
+static void tsv_abandon(tsv *t)
+{
+    fclose(t->f);
+    remove(t->tmp);
 }
 
 /* A table cell: a number, or an empty field when undefined. */
@@ -1118,16 +1149,12 @@ static int write_density(const crack_data *d, const crack_options *o, const crac
                          const char *dir, char *err, size_t errlen)
 {
     int nx = o->grid_nx;
-    int ny = (int)lround(nx * d->g.box_height / d->g.box_width);
-    if (ny < 1)
-        ny = 1;
+    int ny = grid_rows(nx, d->g.box_width, d->g.box_height);
     size_t nc = (size_t)nx * (size_t)ny;
     size_t *all = xcalloc(nc, sizeof *all), *post = xcalloc(nc, sizeof *post);
     for (size_t i = 0; i < d->ne; i++) {
-        long ix = (long)floor(d->x[i] / d->g.box_width * nx);
-        long iy = (long)floor(d->y[i] / d->g.box_height * ny);
-        ix = ix < 0 ? 0 : ix >= nx ? nx - 1 : ix;
-        iy = iy < 0 ? 0 : iy >= ny ? ny - 1 : iy;
+        long ix = grid_cell(d->x[i], d->g.box_width, nx);
+        long iy = grid_cell(d->y[i], d->g.box_height, ny);
         all[iy * nx + ix]++;
         post[iy * nx + ix] += (long)i > r->peak;
     }
@@ -1348,7 +1375,7 @@ static int write_specimen(const crack_data *d, const crack_summary *r, const cha
     }
     return tsv_close(&idx, err, errlen);
 fail:
-    fclose(idx.f);
+    tsv_abandon(&idx);
     return -1;
 }
 
@@ -1373,7 +1400,7 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
         hi = d->axial_strain[i] > hi ? d->axial_strain[i] : hi;
     }
     double nb = r->strain_bin > 0 ? ceil((hi - lo) / r->strain_bin) : 1;
-    if (nb < 1)
+    if (!(nb >= 1)) /* also NaN: an infinite strain range over an infinite bin */
         nb = 1;
     if (nb > MAX_STRAIN_BINS) {
         snprintf(err, errlen, "--strain-bin %g gives %.0f intervals over the strain range %g "
@@ -1384,13 +1411,15 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
         snprintf(err, errlen, "cannot create folder %s: %s", dir, strerror(errno));
         return -1;
     }
-    if (write_curve(d, r, dir, err, errlen) != 0 || write_perm(d, r, dir, err, errlen) != 0 ||
+    /* curve.tsv last: it is the experiment's make target, so it exists only
+     * when every other table is complete */
+    if (write_perm(d, r, dir, err, errlen) != 0 ||
         write_counts(d, r, dir, (size_t)nb, lo, err, errlen) != 0 ||
         write_rose(d, o, r, dir, err, errlen) != 0 || write_fabric(d, r, dir, err, errlen) != 0 ||
         write_density(d, o, r, dir, err, errlen) != 0 || write_band(d, r, dir, err, errlen) != 0 ||
         write_bonds(d, dir, err, errlen) != 0 || write_pore_tables(d, dir, err, errlen) != 0 ||
         write_specimen(d, r, dir, at, tokens, nat, err, errlen) != 0 ||
-        write_summary(r, dir, err, errlen) != 0)
+        write_summary(r, dir, err, errlen) != 0 || write_curve(d, r, dir, err, errlen) != 0)
         return -1;
     return 0;
 }

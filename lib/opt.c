@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* Option parsing and --help generation from a tool's option table. */
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,7 +28,9 @@ static int choice_index(const char *choices, const char *v)
     return -1;
 }
 
-static void set_value(const opt_spec *o, const char *v, int from_default)
+/* Store v into o's destination; 0, or -1 with the message in err. */
+static int set_value(const opt_spec *o, const char *v, int from_default, char *err,
+                     size_t errlen)
 {
     const char *what = from_default ? "default of" : "value for";
     char *end;
@@ -38,22 +41,36 @@ static void set_value(const opt_spec *o, const char *v, int from_default)
     case OPT_INT: {
         errno = 0;
         long long x = strtoll(v, &end, 10);
-        if (errno || end == v || *end)
-            die(EXIT_USAGE, "bad %s --%s: '%s' is not an integer", what, o->name, v);
-        if (o->min <= o->max && (x < o->min || x > o->max))
-            die(EXIT_USAGE, "bad %s --%s: %s is outside [%g, %g]", what, o->name, v, o->min,
-                o->max);
+        if (errno || end == v || *end) {
+            snprintf(err, errlen, "bad %s --%s: '%s' is not an integer", what, o->name, v);
+            return -1;
+        }
+        if (o->min <= o->max && (x < o->min || x > o->max)) {
+            snprintf(err, errlen, "bad %s --%s: %s is outside [%g, %g]", what, o->name, v,
+                     o->min, o->max);
+            return -1;
+        }
+        /* the destination is an int: never truncate silently */
+        if (x < INT_MIN || x > INT_MAX) {
+            snprintf(err, errlen, "bad %s --%s: %s is outside [%d, %d]", what, o->name, v,
+                     INT_MIN, INT_MAX);
+            return -1;
+        }
         *(int *)o->dest = (int)x;
         break;
     }
     case OPT_DOUBLE: {
         errno = 0;
         double x = strtod(v, &end);
-        if (errno || end == v || *end || !isfinite(x))
-            die(EXIT_USAGE, "bad %s --%s: '%s' is not a finite number", what, o->name, v);
-        if (o->min <= o->max && (x < o->min || x > o->max))
-            die(EXIT_USAGE, "bad %s --%s: %s is outside [%g, %g]", what, o->name, v, o->min,
-                o->max);
+        if (errno || end == v || *end || !isfinite(x)) {
+            snprintf(err, errlen, "bad %s --%s: '%s' is not a finite number", what, o->name, v);
+            return -1;
+        }
+        if (o->min <= o->max && (x < o->min || x > o->max)) {
+            snprintf(err, errlen, "bad %s --%s: %s is outside [%g, %g]", what, o->name, v,
+                     o->min, o->max);
+            return -1;
+        }
         *(double *)o->dest = x;
         break;
     }
@@ -62,12 +79,16 @@ static void set_value(const opt_spec *o, const char *v, int from_default)
         break;
     case OPT_CHOICE: {
         int i = choice_index(o->choices, v);
-        if (i < 0)
-            die(EXIT_USAGE, "bad %s --%s: '%s' is not one of %s", what, o->name, v, o->choices);
+        if (i < 0) {
+            snprintf(err, errlen, "bad %s --%s: '%s' is not one of %s", what, o->name, v,
+                     o->choices);
+            return -1;
+        }
         *(int *)o->dest = i;
         break;
     }
     }
+    return 0;
 }
 
 void opt_help(const opt_table *t, FILE *f)
@@ -94,23 +115,28 @@ void opt_help(const opt_table *t, FILE *f)
             "print the version and exit");
 }
 
-int opt_parse(const opt_table *t, int argc, char **argv, char **pos)
+/* The parser itself never exits or prints, so the fuzzer (tests/fuzz_opt.c)
+ * and tests can call it on any argv; opt_parse below is the tools' wrapper. */
+int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err,
+                size_t errlen)
 {
     int npos = 0, only_pos = 0;
-    dem_set_progname(t->tool);
     for (const opt_spec *o = t->opts; o->name; o++) {
         if (o->kind == OPT_FLAG)
             *(int *)o->dest = 0;
-        else if (o->deflt)
-            set_value(o, o->deflt, 1);
-        else if (o->kind == OPT_STRING)
+        else if (o->deflt) {
+            if (set_value(o, o->deflt, 1, err, errlen) != 0)
+                return OPT_ERROR;
+        } else if (o->kind == OPT_STRING)
             *(const char **)o->dest = NULL;
     }
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (only_pos || a[0] != '-' || a[1] == '\0') {
-            if (npos >= t->max_positional)
-                die(EXIT_USAGE, "unexpected argument '%s' (try --help)", a);
+            if (npos >= t->max_positional) {
+                snprintf(err, errlen, "unexpected argument '%s' (try --help)", a);
+                return OPT_ERROR;
+            }
             pos[npos++] = argv[i];
             continue;
         }
@@ -118,31 +144,31 @@ int opt_parse(const opt_table *t, int argc, char **argv, char **pos)
             only_pos = 1;
             continue;
         }
-        if (strncmp(a, "--", 2) != 0)
-            die(EXIT_USAGE, "unknown option '%s' (options are long: try --help)", a);
+        if (strncmp(a, "--", 2) != 0) {
+            snprintf(err, errlen, "unknown option '%s' (options are long: try --help)", a);
+            return OPT_ERROR;
+        }
         const char *name = a + 2;
         const char *eq = strchr(name, '=');
         size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
-        if (nlen == 4 && strncmp(name, "help", 4) == 0) {
-            opt_help(t, stdout);
-            close_stdout_or_die();
-            exit(0);
-        }
-        if (nlen == 7 && strncmp(name, "version", 7) == 0) {
-            printf("%s %s\n", t->tool, DEM_VERSION);
-            close_stdout_or_die();
-            exit(0);
-        }
+        if (nlen == 4 && strncmp(name, "help", 4) == 0)
+            return OPT_HELP;
+        if (nlen == 7 && strncmp(name, "version", 7) == 0)
+            return OPT_VERSION;
         const opt_spec *o = t->opts;
         for (; o->name; o++)
             if (strlen(o->name) == nlen && strncmp(o->name, name, nlen) == 0)
                 break;
-        if (!o->name)
-            die(EXIT_USAGE, "unknown option '--%.*s' (try --help)", (int)nlen, name);
+        if (!o->name) {
+            snprintf(err, errlen, "unknown option '--%.*s' (try --help)", (int)nlen, name);
+            return OPT_ERROR;
+        }
         if (o->kind == OPT_FLAG) {
-            if (eq)
-                die(EXIT_USAGE, "option --%s takes no value", o->name);
-            set_value(o, NULL, 0);
+            if (eq) {
+                snprintf(err, errlen, "option --%s takes no value", o->name);
+                return OPT_ERROR;
+            }
+            set_value(o, NULL, 0, err, errlen);
             continue;
         }
         const char *v;
@@ -150,9 +176,32 @@ int opt_parse(const opt_table *t, int argc, char **argv, char **pos)
             v = eq + 1;
         else if (i + 1 < argc)
             v = argv[++i];
-        else
-            die(EXIT_USAGE, "option --%s needs a value", o->name);
-        set_value(o, v, 0);
+        else {
+            snprintf(err, errlen, "option --%s needs a value", o->name);
+            return OPT_ERROR;
+        }
+        if (set_value(o, v, 0, err, errlen) != 0)
+            return OPT_ERROR;
     }
     return npos;
+}
+
+int opt_parse(const opt_table *t, int argc, char **argv, char **pos)
+{
+    char err[1024];
+    dem_set_progname(t->tool);
+    int n = opt_parse_r(t, argc, argv, pos, err, sizeof err);
+    if (n == OPT_HELP) {
+        opt_help(t, stdout);
+        close_stdout_or_die();
+        exit(0);
+    }
+    if (n == OPT_VERSION) {
+        printf("%s %s\n", t->tool, DEM_VERSION);
+        close_stdout_or_die();
+        exit(0);
+    }
+    if (n == OPT_ERROR)
+        die(EXIT_USAGE, "%s", err);
+    return n;
 }

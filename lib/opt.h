@@ -5,6 +5,9 @@
 #ifndef DEM_OPT_H
 #define DEM_OPT_H
 
+#include <stddef.h>
+#include <stdio.h>
+
 typedef enum { OPT_FLAG, OPT_INT, OPT_DOUBLE, OPT_STRING, OPT_CHOICE } opt_kind;
 
 typedef struct {
@@ -29,6 +32,15 @@ typedef struct {
  * the number of positional arguments, stored in pos[] (at most
  * max_positional).  Dies with status 2 on any usage error. */
 int opt_parse(const opt_table *t, int argc, char **argv, char **pos);
+
+/* The same parser without side effects beyond the destinations: never
+ * exits, prints or sets the program name.  Returns the number of
+ * positional arguments (>= 0), OPT_HELP or OPT_VERSION when --help or
+ * --version was given (nothing printed), or OPT_ERROR with the usage
+ * message in err.  opt_parse is this plus the printing and exiting. */
+enum { OPT_ERROR = -1, OPT_HELP = -2, OPT_VERSION = -3 };
+int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err,
+                size_t errlen);
 
 /* Print the generated help text. */
 void opt_help(const opt_table *t, FILE *f);

@@ -566,6 +566,7 @@ bad:
     if (!err[0])
         snprintf(err, errlen, "%s: unreadable stream", source);
     free(r.line);
+    dem_stream_free(s); /* a rejected stream holds nothing (freeing it again is harmless) */
     return -1;
 }
 

@@ -61,7 +61,8 @@ void dem_stream_init(dem_stream *s);
 void dem_stream_free(dem_stream *s);
 
 /* Read a whole stream.  path NULL or "-" means stdin.  Returns 0, or -1
- * with a complete message ("file:line: what is wrong") in err. */
+ * with a complete message ("file:line: what is wrong") in err and s left
+ * empty (nothing to free). */
 int dem_read_path(dem_stream *s, const char *path, char *err, size_t errlen);
 int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t errlen);
 

@@ -3,6 +3,7 @@
 #include "tool.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <string.h>
 
 #include "util.h"
@@ -21,6 +22,9 @@ void tool_write(dem_stream *s, int format_choice, int argc, char **argv)
     dem_encoding enc = format_choice == TOOL_FORMAT_TEXT     ? DEM_TEXT
                        : format_choice == TOOL_FORMAT_BINARY ? DEM_BINARY
                                                              : s->encoding;
+    /* A closed pipe must fail with a message like a full disk does, not
+     * kill the tool silently: take EPIPE from write() instead of SIGPIPE. */
+    signal(SIGPIPE, SIG_IGN);
     dem_add_history(s, dem_progname, argc, argv);
     if (dem_write(s, stdout, enc) != 0)
         die(EXIT_DATA, "error writing standard output: %s", strerror(errno ? errno : EIO));

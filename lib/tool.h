@@ -15,7 +15,9 @@ enum { TOOL_FORMAT_AUTO = 0, TOOL_FORMAT_TEXT = 1, TOOL_FORMAT_BINARY = 2 };
 /* Read path (NULL or "-" = stdin); on error print the message and exit 1. */
 void tool_read(dem_stream *s, const char *path);
 /* Add the history line, write to stdout in the chosen encoding, close
- * stdout with a check (exit 1 on failure). */
+ * stdout with a check (exit 1 on failure).  SIGPIPE is ignored from here
+ * on, so a closed pipe is reported ("error writing standard output:
+ * Broken pipe", exit 1) rather than killing the tool without a word. */
 void tool_write(dem_stream *s, int format_choice, int argc, char **argv);
 /* Die with status 1 and a message already formatted by a library call. */
 void tool_fail(const char *msg) __attribute__((noreturn));

@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* dem-cat: check a stream, convert its encoding, or extract one section as
  * a plain TSV table (names line, then rows) for awk, gnuplot or a spreadsheet. */
+#include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -35,6 +37,8 @@ int main(int argc, char **argv)
     if (stats)
         for (size_t i = 0; i < s.nsec; i++)
             stat_int(s.sec[i]->name, (long long)s.sec[i]->nrow);
+    /* a closed pipe is reported like a full disk (as in tool_write) */
+    signal(SIGPIPE, SIG_IGN);
     if (key) {
         const char *v = dem_get(&s, key);
         if (!v)
@@ -68,7 +72,7 @@ int main(int argc, char **argv)
                            : format == TOOL_FORMAT_BINARY ? DEM_BINARY
                                                           : s.encoding;
         if (dem_write(&s, stdout, enc) != 0)
-            die(EXIT_DATA, "error writing standard output");
+            die(EXIT_DATA, "error writing standard output: %s", strerror(errno ? errno : EIO));
     }
     close_stdout_or_die();
     dem_stream_free(&s);

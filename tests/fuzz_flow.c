@@ -1,0 +1,31 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Fuzz harness for flow's whole input path as a library call
+ * (flow_stream: typed readers, frames and displacements, the pore network,
+ * the solves): any stream gives 0 with finite permeabilities, -1 with a
+ * message naming the input, or -2 (numerical failure) with a message. */
+#include <math.h>
+
+#include "flow.h"
+#include "fuzz.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    dem_stream s;
+    char err[1024] = "";
+    if (fuzz_read(data, size, &s) != 0)
+        return 0;
+    flow_options o = {FLOW_BOTH, (int)(size & 1) ? FLOW_PCG : FLOW_DIRECT, 1e-10,
+                      FLOW_BALANCE_TOL, FLOW_BALANCE_WARN, 1, 1, 0, NULL};
+    flow_stats st;
+    int rc = flow_stream(&s, &o, &st, err, sizeof err);
+    FUZZ_ASSERT(rc == 0 || rc == -1 || rc == -2, "flow_stream returned %d", rc);
+    if (rc == -1)
+        fuzz_names_input(err);
+    else if (rc == -2)
+        FUZZ_ASSERT(err[0] != '\0', "numerical failure without a message");
+    else
+        FUZZ_ASSERT(isfinite(st.kyy) && isfinite(st.kxx) && st.kyy >= 0 && st.kxx >= 0,
+                    "k_yy %g k_xx %g", st.kyy, st.kxx);
+    dem_stream_free(&s);
+    return 0;
+}
