@@ -20,13 +20,15 @@ TOOLS     := $(TOOL_SRC:tools/%.c=$(BIN)/%)
 UNIT_SRC  := $(sort $(wildcard tests/unit_*.c))
 UNITS     := $(UNIT_SRC:tests/%.c=$(BUILD)/tests/%)
 
-.PHONY: all deps test unit clean bench check-asan check-valgrind fuzz
+.PHONY: all deps deps-dev test unit clean bench check-asan check-valgrind fuzz
 all: $(TOOLS)
 
 # Installs the Debian packages when missing (apt-get as root, else a
 # message naming them).  Cheap when everything is there.
 deps:
 	@DEB_PACKAGES="$(DEB_PACKAGES)" bash pipelines/ensure-deps.sh
+deps-dev: deps
+	@DEB_PACKAGES="$(DEV_PACKAGES)" bash pipelines/ensure-deps.sh
 
 $(BUILD)/lib/%.o: lib/%.c $(wildcard lib/*.h) config.mk | deps
 	@mkdir -p $(@D)
@@ -52,7 +54,7 @@ test: deps all unit
 	  bash tests/run.sh $(T)
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build tree.
-check-asan:
+check-asan: deps-dev
 	$(MAKE) BUILD=build-asan BIN=build-asan/bin \
 	  OPT="-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
 	  LDFLAGS="-fsanitize=address,undefined" test
@@ -60,7 +62,7 @@ check-asan:
 # The whole suite with every tool and unit test run under valgrind memcheck
 # (wrapper scripts in build/valgrind-bin stand in for bin/).
 VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite
-check-valgrind: all unit
+check-valgrind: deps-dev all unit
 	@rm -rf $(BUILD)/valgrind-bin && mkdir -p $(BUILD)/valgrind-bin
 	@for t in $(TOOLS); do n=$$(basename $$t); \
 	  printf '#!/bin/sh\nexec $(VALGRIND) %s "$$@"\n' "$(abspath $(BIN))/$$n" > $(BUILD)/valgrind-bin/$$n; \
@@ -89,7 +91,7 @@ unit: $(FUZZ_REPLAY)
 $(BUILD)/tests/fuzz_%: tests/fuzz_%.c tests/fuzz_main.c tests/fuzz.h $(BUILD)/libdem.a $(wildcard lib/*.h)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -Itests -o $@ $< tests/fuzz_main.c $(BUILD)/libdem.a $(LDLIBS)
-build/fuzz/lib/%.o: lib/%.c $(wildcard lib/*.h) | deps
+build/fuzz/lib/%.o: lib/%.c $(wildcard lib/*.h) | deps-dev
 	@mkdir -p $(@D)
 	clang $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
 build/fuzz/libdem.a: $(LIB_SRC:lib/%.c=build/fuzz/lib/%.o)
@@ -97,7 +99,7 @@ build/fuzz/libdem.a: $(LIB_SRC:lib/%.c=build/fuzz/lib/%.o)
 	ar rcs $@ $^
 build/fuzz/fuzz_%: tests/fuzz_%.c tests/fuzz.h build/fuzz/libdem.a
 	clang $(FUZZ_CFLAGS) -fsanitize=fuzzer -Itests -o $@ $< build/fuzz/libdem.a $(LDLIBS)
-fuzz: $(FUZZ_BIN)
+fuzz: deps-dev $(FUZZ_BIN)
 	@for n in $(FUZZ_NAMES); do mkdir -p build/fuzz/corpus-$$n fixtures/fuzz-$$n; \
 	  echo "fuzz_$$n: $(FUZZ_SECONDS) s"; \
 	  build/fuzz/fuzz_$$n -max_total_time=$(FUZZ_SECONDS) -max_len=16384 -timeout=10 \

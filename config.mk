@@ -11,3 +11,5 @@ PYTHON  ?= /usr/bin/python3
 GNUPLOT ?= gnuplot
 # Debian packages the build, tests and experiments need.
 DEB_PACKAGES = libsuitesparse-dev libgsl-dev gnuplot-nox python3-meshio
+# ... and those the sanitizer, valgrind and fuzzing targets need.
+DEV_PACKAGES = clang libclang-rt-14-dev valgrind

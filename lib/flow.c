@@ -986,6 +986,10 @@ int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, f
     }
     double t1 = dem_seconds();
     int warned_rel[2] = {0, 0}, mm_written = 0;
+    /* Frames whose platens have passed through each other (a collapsed
+     * specimen's last critical state) have no permeability: no row. */
+    char *collapsed = xcalloc(nframe, 1);
+    size_t ncollapsed = 0;
     for (size_t f = 0; f < nframe; f++) {
         double W = g.box_width, Hh = g.box_height;
         const double *pux = NULL, *puy = NULL;
@@ -1006,9 +1010,16 @@ int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, f
                 puy = uy;
             }
             if (!(Hh > 0) || !(W > 0)) {
-                dem_row_error(err, errlen, fi.fr, f, "frame %zu: deformed box %g x %g is not positive",
-                          f, W, Hh);
-                goto out_frames;
+                char where[512];
+                dem_where(fi.fr, f, where, sizeof where);
+                warn("%s: frame %zu: deformed box %g x %g is not positive (the specimen has "
+                     "collapsed): no permeability row for this frame", where, f, W, Hh);
+                collapsed[f] = 1;
+                ncollapsed++;
+                if (pp)
+                    for (size_t q = 0; q < 2 * pn.npore; q++)
+                        pp[2 * f * pn.npore + q] = -1;
+                continue;
             }
         }
         /* Grain fractures of events before this frame's event have been
@@ -1111,12 +1122,16 @@ int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, f
              st->balance_warnings, st->balance_warnings > 1 ? "s" : "", o->balance_warn,
              st->flow_balance, st->worst_balance_frame);
     dem_section *pm = dem_new_section(
-        s, "permeability", "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f flow_balance:f", nframe);
-    for (size_t f = 0; f < nframe; f++) {
-        DEM_I(pm, f, 0) = (int64_t)f;
+        s, "permeability", "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f flow_balance:f",
+        nframe - ncollapsed);
+    for (size_t f = 0, row = 0; f < nframe; f++) {
+        if (collapsed[f])
+            continue;
+        size_t rw = row++;
+        DEM_I(pm, rw, 0) = (int64_t)f;
         for (int dir = 0; dir < 2; dir++) {
             double k = kk[2 * f + (size_t)dir], k0 = kk[(size_t)dir];
-            DEM_F(pm, f, 1 + dir) = k;
+            DEM_F(pm, rw, 1 + dir) = k;
             double rel = 0;
             if (k0 > 0)
                 rel = k / k0;
@@ -1125,10 +1140,12 @@ int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, f
                      dir ? "xx" : "yy");
                 warned_rel[dir] = 1;
             }
-            DEM_F(pm, f, 3 + dir) = rel;
+            DEM_F(pm, rw, 3 + dir) = rel;
         }
-        DEM_F(pm, f, 5) = bal[f];
+        DEM_F(pm, rw, 5) = bal[f];
     }
+    free(collapsed);
+    collapsed = NULL;
     if (pp) {
         dem_section *sp = dem_new_section(s, "pressures", "frame:i pore:i p_y:f p_x:f",
                                           nframe * pn.npore);
@@ -1156,6 +1173,7 @@ int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, f
 out_frames:
     rc = -1;
 out_frames_rc:
+    free(collapsed);
     for (int dir = 0; dir < 2; dir++)
         if (solver[dir]) {
             st->analyses += flow_solver_analyses(solver[dir]);

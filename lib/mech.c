@@ -1045,10 +1045,15 @@ int mech_check_stream(const dem_stream *s, const mech_system *m, char *err, size
         return -1;
     char where[512];
     if (sp->nrow != m->nbond || sk->nrow != m->ngrain) {
+        const dem_section *bad = sp->nrow != m->nbond ? sp : sk;
+        if (bad->nrow > 0)
+            dem_where(bad, 0, where, sizeof where);
+        else
+            snprintf(where, sizeof where, "%s", s->source);
         snprintf(err, errlen,
                  "%s: springs/skeleton have %zu/%zu rows for %zu bonds and %zu grains: the "
                  "stream changed after assemble (rerun assemble)",
-                 s->source, sp->nrow, sk->nrow, m->nbond, m->ngrain);
+                 where, sp->nrow, sk->nrow, m->nbond, m->ngrain);
         return -1;
     }
     for (size_t k = 0; k < m->nbond; k++) {

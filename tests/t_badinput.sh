@@ -173,8 +173,7 @@ for tp in assemble:c load-step:a flow:l crack-stats:f; do
     expect_bad "$t: bond to wall code -7" bond-wall.dem "-7" run_tool "$t" bond-wall.dem
 done
 sed 's/^section springs 26$/section springs 25/' a.dem | awk '/^section springs/{s=1} s&&/^25\t/{s=0; next} {print}' > springs.dem
-# (names the file but no line: the check is lib/mech.c's mech_check_stream)
-expect_bad "load-step: springs for 25 of 26 bonds" springs.dem "=springs/skeleton have 25/10 rows" "$BIN/load-step" springs.dem
+expect_bad "load-step: springs for 25 of 26 bonds" springs.dem "springs/skeleton have 25/10 rows" "$BIN/load-step" springs.dem
 edit l.dem displacements 3 grain 99 > disp.dem
 expect_bad "flow: displacement of grain 99 of 10" disp.dem "99" "$BIN/flow" disp.dem
 expect_bad "crack-stats: displacement of grain 99 of 10" disp.dem "99" "$BIN/crack-stats" --pass disp.dem
