@@ -12,6 +12,15 @@
 #define TOOL_FORMAT_CHOICES "auto|text|binary"
 enum { TOOL_FORMAT_AUTO = 0, TOOL_FORMAT_TEXT = 1, TOOL_FORMAT_BINARY = 2 };
 
+/* The option-table entries every tool shares (lib/opt.h), and the end of a
+ * table.  TOOL_OPT_FORMAT's help names what "auto" means for the tool. */
+#define TOOL_OPT_STATS(dest)                                                                   \
+    {"stats", OPT_FLAG, (dest), NULL, "write a summary to stderr (key<TAB>value)", 0, -1, NULL}
+#define TOOL_OPT_FORMAT(dest, auto_means)                                                      \
+    {"format", OPT_CHOICE, (dest), "auto", "output encoding (auto = " auto_means ")", 0, -1,    \
+     TOOL_FORMAT_CHOICES}
+#define TOOL_OPT_END {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}
+
 /* Read path (NULL or "-" = stdin); on error print the message and exit 1. */
 void tool_read(dem_stream *s, const char *path);
 /* Add the history line, write to stdout in the chosen encoding, close

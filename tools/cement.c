@@ -22,11 +22,9 @@ int main(int argc, char **argv)
         {"l-min", OPT_DOUBLE, &l_min, NULL,
          "floor of the bond length L = max(gap, l_min), mm (default 0.01 x mean grain diameter)",
          1e-12, 1e6, NULL},
-        {"stats", OPT_FLAG, &stats, NULL, "write a summary to stderr (key<TAB>value)", 0, -1,
-         NULL},
-        {"format", OPT_CHOICE, &format, "auto", "output encoding (auto = as the input)", 0, -1,
-         TOOL_FORMAT_CHOICES},
-        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL},
+        TOOL_OPT_STATS(&stats),
+        TOOL_OPT_FORMAT(&format, "as the input"),
+        TOOL_OPT_END,
     };
     const opt_table table = {
         "cement", "[options] [FILE]",

@@ -60,11 +60,9 @@ int main(int argc, char **argv)
         {"check", OPT_FLAG, &eo.check, NULL,
          "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
          NULL},
-        {"stats", OPT_FLAG, &stats, NULL, "write a summary to stderr (key<TAB>value)", 0, -1,
-         NULL},
-        {"format", OPT_CHOICE, &format, "auto", "output encoding (auto = as the input)", 0, -1,
-         TOOL_FORMAT_CHOICES},
-        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL},
+        TOOL_OPT_STATS(&stats),
+        TOOL_OPT_FORMAT(&format, "as the input"),
+        TOOL_OPT_END,
     };
     const opt_table table = {
         "load-step", "[options] [FILE]",

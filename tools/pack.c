@@ -43,11 +43,9 @@ int main(int argc, char **argv)
         {"from", OPT_STRING, &from, NULL,
          "import grains from a TSV of x y radius (mm), '#' comments; box from --width/--height",
          0, -1, NULL},
-        {"stats", OPT_FLAG, &stats, NULL, "write a summary to stderr (key<TAB>value)", 0, -1,
-         NULL},
-        {"format", OPT_CHOICE, &format, "auto", "output encoding (auto = text)", 0, -1,
-         TOOL_FORMAT_CHOICES},
-        {NULL, 0, NULL, NULL, NULL, 0, 0, NULL},
+        TOOL_OPT_STATS(&stats),
+        TOOL_OPT_FORMAT(&format, "text"),
+        TOOL_OPT_END,
     };
     const opt_table table = {
         "pack", "[options]",
