@@ -75,6 +75,7 @@ typedef struct {
     long event;
     double lambda, axial_strain, ub, ut, ul, ur;
     double *u; /* unit-load displacements (ndof), NULL for frame 0 */
+    int *state; /* bond states (BOND_*) at the frame, stored after u in u's block */
 } frame;
 
 typedef struct {
@@ -522,6 +523,15 @@ static void write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size
         "frame:i event:i load_factor:f axial_strain:f u_bottom:f u_top:f u_left:f u_right:f", nfr);
     dem_section *sd = dem_new_section(out, "displacements", "frame:i grain:i ux:f uy:f rot:f",
                                       nfr * m->ngrain);
+    dem_section *sb = dem_new_section(out, "bond_states", "frame:i bond:i state:i",
+                                      nfr * m->nbond);
+    for (size_t i = 0, rb = 0; i < nfr; i++)
+        for (size_t k = 0; k < m->nbond; k++, rb++) {
+            DEM_I(sb, rb, 0) = (int64_t)i;
+            DEM_I(sb, rb, 1) = (int64_t)k;
+            /* frame 0 (u == NULL) is the intact specimen */
+            DEM_I(sb, rb, 2) = fr[i].u ? fr[i].state[k] : BOND_INTACT;
+        }
     size_t row = 0;
     for (size_t i = 0; i < nfr; i++) {
         const frame *f = fr + i;
@@ -544,16 +554,27 @@ static void write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size
     x->st->frames = (long)nfr;
 }
 
-static frame make_frame(const mech_system *m, const event_rec *r, long event, const double *u)
+/* A frame of event `event`: its critical state, with the bond states of
+ * that moment (events 1..e-1 applied): `state` (m->state when the frame is
+ * taken as the event is recorded, or a snapshot kept from that moment). */
+static frame make_frame_state(const mech_system *m, const event_rec *r, long event,
+                              const double *u, const int *state)
 {
     frame f;
     f.event = event;
     f.lambda = r->lambda;
     f.axial_strain = r->eps_axial;
     f.ub = r->ub, f.ut = r->ut, f.ul = r->ul, f.ur = r->ur;
-    f.u = xmalloc((m->ndof ? m->ndof : 1) * sizeof *f.u);
+    f.u = xmalloc((m->ndof ? m->ndof : 1) * sizeof *f.u + (m->nbond ? m->nbond : 1) * sizeof(int));
     memcpy(f.u, u, m->ndof * sizeof *f.u);
+    f.state = (int *)(f.u + (m->ndof ? m->ndof : 1));
+    memcpy(f.state, state, m->nbond * sizeof(int));
     return f;
+}
+
+static frame make_frame(const mech_system *m, const event_rec *r, long event, const double *u)
+{
+    return make_frame_state(m, r, event, u, m->state);
 }
 
 /* --frames-at.  Pre-peak fractions F: the frame of the first event whose
@@ -690,6 +711,8 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     memset(&peak_rec, 0, sizeof peak_rec);
     memset(&last_rec, 0, sizeof last_rec);
     double *ulast = xcalloc(m->ndof ? m->ndof : 1, sizeof *ulast);
+    int *speak = xcalloc(m->nbond ? m->nbond : 1, sizeof *speak);
+    int *slast = xcalloc(m->nbond ? m->nbond : 1, sizeof *slast);
     double t_last_progress = dem_seconds();
     x.updates_at_refactor = m->updates;
     snprintf(st->stop_reason, sizeof st->stop_reason, "running");
@@ -807,8 +830,10 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
                 st->axial_strain_at_peak = r.eps_axial;
                 peak_rec = r;
                 memcpy(upeak, x.u, m->ndof * sizeof *upeak);
+                memcpy(speak, m->state, m->nbond * sizeof *speak);
             }
             memcpy(ulast, x.u, m->ndof * sizeof *ulast);
+            memcpy(slast, m->state, m->nbond * sizeof *slast);
             last_rec = r;
             if (o->frames_every > 0 && e % o->frames_every == 0) {
                 if (nfr == frcap)
@@ -871,8 +896,8 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
             continue;
         if (nfr == frcap)
             fr = xrealloc(fr, (frcap *= 2) * sizeof *fr);
-        fr[nfr++] = which ? make_frame(m, &last_rec, want, ulast)
-                          : make_frame(m, &peak_rec, want, upeak);
+        fr[nfr++] = which ? make_frame_state(m, &last_rec, want, ulast, slast)
+                          : make_frame_state(m, &peak_rec, want, upeak, speak);
     }
     frames_at_finish(&fa, o, st->peak_load_factor, &fr, &nfr, &frcap);
     st->events = (long)nev;
@@ -881,6 +906,7 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     write_output(&x, out, ev, nev, fr, nfr);
     for (size_t i = 0; i < nfr; i++)
         free(fr[i].u);
+    free(speak), free(slast);
     free(fr), free(ev), free(upeak), free(ulast), free(queue), free(seen), free(fbond), free(fmax);
     free(x.u), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     return status;
