@@ -102,6 +102,7 @@ CASE_DONE_biaxial  := $(R)/biaxial/figures.done
 $(R)/biaxial/figures.done: $(R)/biaxial/ensemble.tsv pipelines/figures.sh
 	$(FIG) all $(R)/biaxial/seed-$(FIRST_SEED) $(R)/biaxial
 	$(FIG) fig09 $(R)/biaxial/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial/seed-$(s))
+	$(FIG) fig12 $(R)/biaxial/fig12-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial/seed-$(s))
 	@touch $@
 
 CASE_SEEDS_uniaxial := $(call seeds_of,uniaxial-parallel) $(call seeds_of,uniaxial-perpendicular)
@@ -109,7 +110,7 @@ CASE_DONE_uniaxial  := $(R)/uniaxial/figures.done
 $(R)/uniaxial/figures.done: $(R)/uniaxial-parallel/ensemble.tsv $(R)/uniaxial-perpendicular/ensemble.tsv pipelines/figures.sh
 	@mkdir -p $(@D)
 	$(FIG) fig15 $(R)/uniaxial/fig15 parallel=$(call dirs_of,uniaxial-parallel) perpendicular=$(call dirs_of,uniaxial-perpendicular)
-	$(FIG) fig16 $(R)/uniaxial/fig16 parallel=$(R)/uniaxial-parallel/seed-$(FIRST_SEED) perpendicular=$(R)/uniaxial-perpendicular/seed-$(FIRST_SEED)
+	$(FIG) fig16 $(R)/uniaxial/fig16 parallel=$(call dirs_of,uniaxial-parallel) perpendicular=$(call dirs_of,uniaxial-perpendicular)
 	@touch $@
 
 CASE_SEEDS_stiffness-sweep := $(foreach k,$(SWEEP),$(call seeds_of,stiffness-sweep/k$(k)))

@@ -11,7 +11,9 @@
 #                                             mean and spread over seeds
 #   figures.sh fig13 OUT LABEL=DIR[,DIR...] ...   k/k0 against axial strain per case
 #   figures.sh fig15 OUT LABEL=DIR[,DIR...] ...   k reduction against load / peak (pre-peak)
-#   figures.sh fig16 OUT LABEL=DIR LABEL=DIR      crack roses of two runs
+#   figures.sh fig12 OUT DIR [DIR ...]           crack and interface roses, seeds pooled
+#   figures.sh fig16 OUT LABEL=DIR[,DIR...] LABEL=DIR[,DIR...]
+#                                             crack roses of two cases, seeds pooled
 #   figures.sh mean XCOL NBIN PREPEAK OUT_CURVE OUT_COUNTS CURVE.tsv ...
 #                                             the averaging step alone
 # Environment: GNUPLOT (default gnuplot), FIG_VECTOR (pdf or svg; default pdf
@@ -123,6 +125,32 @@ mean_tables() {
     }' "$@"
 }
 
+# pool_roses OUT ROSE.tsv...: the orientation histograms of several seeds
+# pooled into one (counts summed per bin; fractions and their sqrt(n)/N
+# errors recomputed from the pooled counts), same columns as rose.tsv.
+pool_roses() {
+    local out=$1; shift
+    need "$@"
+    awk -F'\t' -v OFS='\t' -v out="$out" '
+    FNR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; if (NR == 1) header = $0; next }
+    {   b = $h["bin"]; lo[b] = $h["angle_lo"]; hi[b] = $h["angle_hi"]; mid[b] = $h["angle_mid"]
+        if (b + 1 > nb) nb = b + 1
+        split("cracks tensile shear grain prepeak postpeak interfaces", cols, " ")
+        for (k in cols) sum[b, cols[k]] += $h[cols[k]]
+        ncr += $h["cracks"]; nif += $h["interfaces"] }
+    END {
+        print header > out
+        for (b = 0; b < nb; b++) {
+            c = sum[b, "cracks"]; f = sum[b, "interfaces"]
+            print b, lo[b], hi[b], mid[b], c, sqrt(c), ncr ? c / ncr : 0, ncr ? sqrt(c) / ncr : 0,
+                  sum[b, "tensile"], sum[b, "shear"], sum[b, "grain"], sum[b, "prepeak"],
+                  sum[b, "postpeak"], f, sqrt(f), nif ? f / nif : 0, nif ? sqrt(f) / nif : 0 > out
+        }
+    }' "$@"
+}
+# roses_of LABEL=DIR[,DIR...] OUT_TSV: the pooled rose of the dirs
+roses_of() { local IFS=, dirs=() d; for d in $1; do dirs+=("$d/rose.tsv"); done; pool_roses "$2" "${dirs[@]}"; }
+
 # label=dir1,dir2 -> the curve tables of the dirs
 curves_of() { local IFS=,; for d in $1; do printf '%s/curve.tsv\n' "$d"; done; }
 
@@ -168,12 +196,20 @@ fig13 | fig15)
     done
     plot "$cmd.gp" "$out" "${args[@]}"
     ;;
+fig12)
+    [ $# -ge 2 ] || usage
+    out=$1; shift
+    roses=(); for d in "$@"; do roses+=("$d/rose.tsv"); done
+    pool_roses "${out}_rose.tsv" "${roses[@]}"
+    plot fig12.gp "$out" "${out}_rose.tsv"
+    ;;
 fig16)
     [ $# -eq 3 ] || usage
     out=$1 a=$2 b=$3
-    [[ $a == *=* && $b == *=* ]] || die "fig16: give LABEL=DIR LABEL=DIR"
-    need "${a#*=}/rose.tsv" "${b#*=}/rose.tsv"
-    plot fig16.gp "$out" "${a#*=}/rose.tsv" "${a%%=*}" "${b#*=}/rose.tsv" "${b%%=*}"
+    [[ $a == *=* && $b == *=* ]] || die "fig16: give LABEL=DIR[,DIR...] LABEL=DIR[,DIR...]"
+    roses_of "${a#*=}" "${out}_a.tsv"
+    roses_of "${b#*=}" "${out}_b.tsv"
+    plot fig16.gp "$out" "${out}_a.tsv" "${a%%=*}" "${out}_b.tsv" "${b%%=*}"
     ;;
 mean)
     [ $# -ge 6 ] || usage

@@ -50,3 +50,15 @@ expect_fail 1 "has no '0'" bash "$FIG" all r0 figs0
 expect_fail 1 "missing table nosuch/curve.tsv" bash "$FIG" fig09 x nosuch
 expect_fail 1 "is not LABEL=DIR" bash "$FIG" fig13 x r1
 expect_fail 2 "usage" bash "$FIG" frobnicate
+
+# Seeds pooled for the ensemble roses (figures.sh fig12 / fig16): counts add
+# per bin, fractions and sqrt(n)/N errors come from the pooled counts.
+mkdir -p ra rb
+printf 'bin\tangle_lo\tangle_hi\tangle_mid\tcracks\tcracks_err\tcracks_frac\tcracks_frac_err\ttensile\tshear\tgrain\tprepeak\tpostpeak\tinterfaces\tinterfaces_err\tinterfaces_frac\tinterfaces_frac_err\n0\t0\t90\t45\t1\t1\t0.25\t0.25\t1\t0\t0\t1\t0\t10\t3.1\t0.5\t0.15\n1\t90\t180\t135\t3\t1.7\t0.75\t0.43\t2\t1\t0\t2\t1\t10\t3.1\t0.5\t0.15\n' > ra/rose.tsv
+printf 'bin\tangle_lo\tangle_hi\tangle_mid\tcracks\tcracks_err\tcracks_frac\tcracks_frac_err\ttensile\tshear\tgrain\tprepeak\tpostpeak\tinterfaces\tinterfaces_err\tinterfaces_frac\tinterfaces_frac_err\n0\t0\t90\t45\t3\t1.7\t0.75\t0.43\t3\t0\t0\t3\t0\t30\t5.5\t0.6\t0.11\n1\t90\t180\t135\t1\t1\t0.25\t0.25\t0\t1\t0\t0\t1\t20\t4.5\t0.4\t0.09\n' > rb/rose.tsv
+bash "$ROOT/pipelines/figures.sh" fig12 pooled ra rb 2> pool.err
+check "fig12 over two seeds writes a PNG" sh -c "head -c 8 pooled.png | grep -q PNG"
+check "pooled rose: counts add (4 and 4 cracks, 40 and 30 interfaces)" \
+    awk -F'\t' 'NR==2{ok=($5==4 && $14==40)} NR==3{ok=ok && ($5==4 && $14==30 && $10==2)} END{exit !ok}' pooled_rose.tsv
+check "pooled rose: fractions and errors from the pooled counts (0.5, sqrt(4)/8; 40/70)" \
+    awk -F'\t' 'NR==2{d=($7-0.5)^2+($8-0.25)^2+($16-40/70)^2; exit !(d<1e-10)}' pooled_rose.tsv
