@@ -122,7 +122,8 @@ def ensemble(case_dir):
         grids.append(e / epk)
     if all(not np.isfinite(g).any() for g in grids):
         return seeds
-    top = min(float(np.nanmax(g)) for g in grids)
+    # seeds whose strain at peak is not positive have no grid (all NaN)
+    top = min(float(np.nanmax(g)) for g in grids if np.isfinite(g).any())
     x = np.linspace(0.0, top, 101)
     rows = {"strain_rel": x}
     for name in ("load_rel", "kyy_rel", "kxx_rel", "volumetric_strain"):
