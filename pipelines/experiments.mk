@@ -32,6 +32,8 @@ POST_PEAK ?= 0.5
 # Frame cadence (events between permeability evaluations) per scene.
 FRAMES    ?= 1
 PYTHON    ?= /usr/bin/python3
+# Extra options of every flow step (e.g. --balance-tol).
+FLOW_OPTS ?=
 # Events at which crack-stats writes specimen tables (Figs. 7, 10, 11).
 SPECIMEN_AT ?= 0,pre:0.75,peak,last
 
@@ -54,7 +56,7 @@ $(1)/seed-%/loaded.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }
 ifeq ($(5),yes)
 $(1)/seed-%/flowed.dem: $(1)/seed-%/loaded.dem $(BIN)/flow
-	$(BIN)/flow --stats $$< > $$@ 2> $$(@D)/flow.stats
+	$(BIN)/flow $(FLOW_OPTS) --stats $$< > $$@ 2> $$(@D)/flow.stats
 $(1)/seed-%/curve.tsv: $(1)/seed-%/flowed.dem $(BIN)/crack-stats
 	$(BIN)/crack-stats --out $$(@D) --specimen-at $(SPECIMEN_AT) --stats $$< 2> $$(@D)/crack-stats.stats
 else

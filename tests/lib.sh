@@ -23,3 +23,9 @@ expect_fail() {
 close_rel() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN{d=a-b; if(d<0)d=-d; s=b<0?-b:b; if(s<1e-300)s=1e-300; exit !(d<=t*s)}'; }
 # stat_of KEY FILE: value of a --stats line
 stat_of() { awk -F'\t' -v k="$1" '$1==k{print $2; exit}' "$2"; }
+# Flow-balance limit for real (packed and damaged) specimens: 1e-10, the
+# target of issue 4.  Under valgrind (make check-valgrind sets DEM_VALGRIND),
+# long double is computed in double precision, so flow's long-double
+# refinement cannot reach it there; the memory checks are what that run is for.
+BALANCE_LIMIT=1e-10
+[ -n "${DEM_VALGRIND:-}" ] && BALANCE_LIMIT=1e-6

@@ -127,7 +127,7 @@ RC=$?
 check "flow after collapse: exit 0 ($RC)" test "$RC" -eq 0
 check "flow after collapse: finite k" finite brkf.dem
 bal=$(stat_of flow_balance brkf.st)
-check "flow after collapse: balanced ($bal <= 1e-10)" awk -v b="$bal" 'BEGIN{exit !(b <= 1e-10)}'
+check "flow after collapse: balanced ($bal <= $BALANCE_LIMIT)" awk -v b="$bal" -v t="$BALANCE_LIMIT" 'BEGIN{exit !(b <= t)}'
 last=$(($(rows coll.out frames) - 1))
 awk -v L="$last" 'BEGIN{FS=OFS="\t"} /^section /{split($0,w," "); s=w[2]; h=0; print; next}
     s=="displacements" && h<2 {h++; print; next}

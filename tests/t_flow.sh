@@ -221,8 +221,8 @@ check "specimen with dropped bonds: balance <= 1e-10, k finite" \
 if [ -x "$BIN/pack" ] && [ -x "$BIN/cement" ]; then
     if "$BIN/pack" --seed 3 >packed.dem 2>/dev/null && "$BIN/cement" packed.dem >cemented.dem 2>/dev/null; then
         "$BIN/flow" --stats cemented.dem >/dev/null 2>cstats.txt
-        check "pack | cement | flow: k_yy > 0, balance <= 1e-10" \
-            awk -v b="$(stat_of flow_balance cstats.txt)" -v k="$(stat_of kyy cstats.txt)" 'BEGIN{exit !(b<=1e-10 && k>0)}'
+        check "pack | cement | flow: k_yy > 0, balance <= $BALANCE_LIMIT" \
+            awk -v b="$(stat_of flow_balance cstats.txt)" -v k="$(stat_of kyy cstats.txt)" -v t="$BALANCE_LIMIT" 'BEGIN{exit !(b<=t && k>0)}'
     else
         echo "# pack/cement failed; cemented-specimen check not run"
     fi
