@@ -43,15 +43,16 @@ double flow_permeability(double q, double length, double width, double thickness
  * solve, and a fresh factor for later solves when a solve needed more
  * than PCG_REFRESH iterations. */
 #define PCG_MAXIT 200
-#define PCG_REFRESH 60 /* both right-hand sides together */
+#define PCG_REFRESH 60 /* the solve and its refinement together */
 /* Iterative refinement of a direct solve: at most MAX_REFINE steps, until
  * a step changes the flow rates by less than REFINE_TOL (relative). */
-#define MAX_REFINE 4
+#define MAX_REFINE 6
 #define REFINE_TOL 1e-13
+#define REFINE_PCG_TOL 1e-6 /* PCG on a correction: relative to its residual */
 
 struct flow_solver {
     cholmod_common c;
-    int method;
+    int method, ordering;
     double pcg_tol, balance_tol;
     /* Pattern of the reduced system: the network's conduit endpoints and
      * the set of solved nodes it was built for. */
@@ -68,8 +69,9 @@ struct flow_solver {
     int have_numeric;  /* L holds a numeric factor of a matrix with this pattern */
     cholmod_dense *B, *B2, *X, *Y, *E, *R;
     /* B: right-hand side for inlet 1, outlet 0 (solution p); B2: for inlet
-     * 0, outlet 1 (solution q = 1 - p in exact arithmetic). */
-    double *p, *q;     /* the last solutions (reduced) */
+     * 0, outlet 1 (written by --matrix-market only). */
+    double *p, *plo;   /* the last solution (reduced), as p + plo: plo holds
+                        * the refinement's corrections below p's last bit */
     int have_solution; /* p belongs to the current pattern */
     int dir;           /* direction of the last solve */
     long analyses, factorizations, iterations;
@@ -87,9 +89,26 @@ flow_solver *flow_solver_new(int method, double pcg_tol, double balance_tol)
      * (docs/MODEL-flow.md, Performance). */
     s->c.supernodal_switch = 300;
     s->method = method;
+    s->ordering = FLOW_ORDERING_AMD;
     s->pcg_tol = pcg_tol;
     s->balance_tol = balance_tol;
     return s;
+}
+
+void flow_solver_set_ordering(flow_solver *s, int ordering) { s->ordering = ordering; }
+
+static void set_ordering(flow_solver *s)
+{
+    int ord = s->ordering;
+    if (ord == FLOW_ORDERING_AUTO)
+        ord = s->n >= FLOW_AUTO_METIS_ROWS ? FLOW_ORDERING_METIS : FLOW_ORDERING_AMD;
+    if (ord == FLOW_ORDERING_DEFAULT) {
+        s->c.nmethods = 0;
+        return;
+    }
+    s->c.nmethods = 1;
+    s->c.method[0].ordering = ord == FLOW_ORDERING_METIS ? CHOLMOD_METIS : CHOLMOD_AMD;
+    s->c.postorder = 1;
 }
 
 static void free_pattern(flow_solver *s)
@@ -109,8 +128,8 @@ static void free_pattern(flow_solver *s)
     free(s->slot);
     free(s->diag);
     free(s->p);
-    free(s->q);
-    s->q = NULL;
+    free(s->plo);
+    s->plo = NULL;
     s->pat_a = s->pat_b = NULL;
     s->pat_kept = NULL;
     s->row = s->slot = NULL;
@@ -244,7 +263,7 @@ static void build_pattern(flow_solver *s, const flow_network *net, const unsigne
     s->B2 = cholmod_zeros(n, 1, CHOLMOD_REAL, &s->c);
     s->R = cholmod_zeros(n, 1, CHOLMOD_REAL, &s->c);
     s->p = xcalloc(n ? n : 1, sizeof *s->p);
-    s->q = xcalloc(n ? n : 1, sizeof *s->q);
+    s->plo = xcalloc(n ? n : 1, sizeof *s->plo);
     if (!s->B || !s->B2 || !s->R)
         die(EXIT_DATA, "out of memory for the flow right-hand side");
     s->have_pattern = 1;
@@ -269,15 +288,11 @@ static void sym_matvec(const cholmod_sparse *A, const double *x, double *y)
     }
 }
 
-/* Inflow from the inlet and outflow into the outlet.  Each is computed
- * from the solution referenced to its own reservoir: q_in = sum g q_i
- * over the inlet conduits (q: inlet 0, outlet 1) and q_out = sum g p_i
- * over the outlet conduits (p: inlet 1, outlet 0).  By superposition
- * p + q = 1, so both are the flow of the same field, but neither forms
- * 1 - p_i, which loses digits next to wide inlet conduits (the pressure
- * drop across them is tiny).  For an M-matrix with a non-negative
- * right-hand side the triangular solves add non-negative terms only, so
- * p and q are accurate component by component. */
+/* Inflow from the inlet and outflow into the outlet of the solution
+ * p + plo: Q_in = sum g (1 - p_i - plo_i) over the inlet conduits, Q_out =
+ * sum g (p_i + plo_i) over the outlet ones.  1 - p_i is exact where it
+ * matters (p_i in [1/2, 2], Sterbenz), so a wide inlet conduit with a tiny
+ * pressure drop keeps its digits. */
 static void boundary_flows(const flow_solver *s, const flow_network *net, int64_t inlet,
                            int64_t outlet, double *qin, double *qout)
 {
@@ -290,12 +305,46 @@ static void boundary_flows(const flow_solver *s, const flow_network *net, int64_
         if (r < 0)
             continue;
         if (b == inlet)
-            in += net->g[c] * s->q[r];
+            in += net->g[c] * ((1 - s->p[r]) - s->plo[r]);
         else
-            out += net->g[c] * s->p[r];
+            out += net->g[c] * (s->p[r] + s->plo[r]);
     }
     *qin = in;
     *qout = out;
+}
+
+/* The residual of Eq. 6 as the net flow into each solved node, summed
+ * conduit by conduit: r_i = sum_c g_c (P_other - P_i) with P = p + plo and
+ * the reservoirs at 1 (inlet) and 0 (outlet).  The pressure difference
+ * across a conduit is formed first, and exactly where the two pressures are
+ * close (Sterbenz), so each term is its conduit's flow to a relative eps:
+ * the rounding of r is eps x the conduit flows (at most the total flow),
+ * not eps x g_max x P as in b - A x.  sum_i r_i = Q_in - Q_out, so driving
+ * r to rounding level is what makes inflow and outflow agree to 1e-10 on
+ * networks whose conductances span more decades than double resolves. */
+static void flux_residual(const flow_solver *s, const flow_network *net, int64_t inlet,
+                          int64_t outlet, double *r)
+{
+    const double *p = s->p, *lo = s->plo;
+    memset(r, 0, s->n * sizeof *r);
+    for (size_t c = 0; c < net->ncond; c++) {
+        double g = net->g[c];
+        int64_t b = net->b[c], ra = s->row[net->a[c]];
+        if (ra < 0 || !(g > 0))
+            continue;
+        if (b >= 0) {
+            int64_t rb = s->row[b];
+            if (rb < 0 || rb == ra)
+                continue;
+            double f = g * ((p[rb] - p[ra]) + (lo[rb] - lo[ra]));
+            r[ra] += f;
+            r[rb] -= f;
+        } else if (b == inlet) {
+            r[ra] += g * ((1 - p[ra]) - lo[ra]);
+        } else if (b == outlet) {
+            r[ra] -= g * (p[ra] + lo[ra]);
+        }
+    }
 }
 
 static double balance_of(double qin, double qout)
@@ -307,6 +356,7 @@ static double balance_of(double qin, double qout)
 static int factorize(flow_solver *s, char *err, size_t errlen)
 {
     if (!s->L) {
+        set_ordering(s);
         s->L = cholmod_analyze(s->A, &s->c);
         if (!s->L) {
             snprintf(err, errlen, "CHOLMOD analysis failed (status %d)", s->c.status);
@@ -394,23 +444,46 @@ static int pcg(flow_solver *s, const double *b, double *x, double tol)
     return done ? it : -1;
 }
 
-/* PCG for both right-hand sides, tightening the tolerance (down to 1e-16)
- * until the flow balance is met.  Returns the iterations or -1. */
-static int pcg_both(flow_solver *s, const flow_network *net, int64_t inlet, int64_t outlet)
+/* Correction of the solution p + plo from its flux residual:
+ * dz = A^-1 r by the factor (direct) or by PCG preconditioned with it
+ * (fast mode; relative tolerance REFINE_PCG_TOL), added to plo.  Steps until
+ * one changes both flow rates by less than REFINE_TOL (relative), at most
+ * MAX_REFINE.  Returns the steps, or -1 if a solve failed. */
+static int refine(flow_solver *s, const flow_network *net, int64_t inlet, int64_t outlet,
+                  int use_pcg, long *iterations)
 {
-    int total = 0;
-    for (double tol = s->pcg_tol;; tol *= 1e-2) {
-        int a = pcg(s, s->B->x, s->p, tol), b = a < 0 ? -1 : pcg(s, s->B2->x, s->q, tol);
-        if (a < 0 || b < 0)
-            return -1;
-        total += a + b;
-        double qin, qout;
-        boundary_flows(s, net, inlet, outlet, &qin, &qout);
-        if (balance_of(qin, qout) <= s->balance_tol)
-            return total;
-        if (tol < 1e-15)
-            return -1;
+    double *r = xmalloc(s->n * sizeof *r), *dz = xmalloc(s->n * sizeof *dz);
+    double qin, qout;
+    boundary_flows(s, net, inlet, outlet, &qin, &qout);
+    int k = 0, bad = 0;
+    while (k < MAX_REFINE) {
+        flux_residual(s, net, inlet, outlet, r);
+        int it = -1;
+        if (use_pcg) {
+            memset(dz, 0, s->n * sizeof *dz);
+            it = pcg(s, r, dz, REFINE_PCG_TOL);
+            if (it >= 0 && iterations)
+                *iterations += it;
+        }
+        if (it < 0 && precond(s, r, dz) != 0) {
+            bad = 1;
+            break;
+        }
+        for (size_t i = 0; i < s->n; i++)
+            s->plo[i] += dz[i];
+        k++;
+        double qin1, qout1;
+        boundary_flows(s, net, inlet, outlet, &qin1, &qout1);
+        int done = fabs(qin1 - qin) <= REFINE_TOL * fabs(qin1) &&
+                   fabs(qout1 - qout) <= REFINE_TOL * fabs(qout1);
+        qin = qin1;
+        qout = qout1;
+        if (done)
+            break;
     }
+    free(r);
+    free(dz);
+    return bad ? -1 : k;
 }
 
 static int solve_rhs(flow_solver *s, cholmod_dense *B, double *x, char *err, size_t errlen)
@@ -423,30 +496,6 @@ static int solve_rhs(flow_solver *s, cholmod_dense *B, double *x, char *err, siz
     return 0;
 }
 
-/* r = b - A x with the products and sums in long double: the residual
- * of a nearly singular system is a small difference of large terms. */
-static void residual_ld(const cholmod_sparse *A, const double *b, const double *x, double *r,
-                        long double *acc)
-{
-    const int *Ap = A->p, *Ai = A->i;
-    const double *Ax = A->x;
-    size_t n = A->ncol;
-    for (size_t i = 0; i < n; i++)
-        acc[i] = b[i];
-    for (size_t j = 0; j < n; j++) {
-        long double xj = x[j], sj = 0;
-        for (int k = Ap[j]; k < Ap[j + 1]; k++) {
-            int i = Ai[k];
-            acc[i] -= (long double)Ax[k] * xj;
-            if ((size_t)i != j)
-                sj += (long double)Ax[k] * x[i];
-        }
-        acc[j] -= sj;
-    }
-    for (size_t i = 0; i < n; i++)
-        r[i] = (double)acc[i];
-}
-
 static int direct_solve(flow_solver *s, const flow_network *net, int64_t inlet, int64_t outlet,
                         flow_result *res, char *err, size_t errlen)
 {
@@ -454,40 +503,20 @@ static int direct_solve(flow_solver *s, const flow_network *net, int64_t inlet, 
     if (rc != 0)
         return rc;
     res->factorized = 1;
-    if ((rc = solve_rhs(s, s->B, s->p, err, errlen)) != 0 ||
-        (rc = solve_rhs(s, s->B2, s->q, err, errlen)) != 0)
+    if ((rc = solve_rhs(s, s->B, s->p, err, errlen)) != 0)
         return rc;
-    /* Iterative refinement with long-double residuals: the factor of a
-     * network whose conductances span many decades (r^4 of bond lengths
-     * from l_min up) carries errors of order eps x cond(A), which the two
-     * solves share, so their balance does not reveal them.  Refine until
-     * the flow rates change by less than REFINE_TOL. */
-    double *r = xmalloc(s->n * sizeof *r), *dz = xmalloc(s->n * sizeof *dz);
-    long double *acc = xmalloc(s->n * sizeof *acc);
-    double qin, qout;
-    boundary_flows(s, net, inlet, outlet, &qin, &qout);
-    for (int k = 0; k < MAX_REFINE; k++) {
-        for (int w = 0; w < 2; w++) {
-            double *x = w ? s->q : s->p;
-            residual_ld(s->A, (w ? s->B2 : s->B)->x, x, r, acc);
-            if (precond(s, r, dz) != 0)
-                break;
-            for (size_t i = 0; i < s->n; i++)
-                x[i] += dz[i];
-        }
-        res->refinements++;
-        double qin1, qout1;
-        boundary_flows(s, net, inlet, outlet, &qin1, &qout1);
-        int done = fabs(qin1 - qin) <= REFINE_TOL * fabs(qin1) &&
-                   fabs(qout1 - qout) <= REFINE_TOL * fabs(qout1);
-        qin = qin1;
-        qout = qout1;
-        if (done)
-            break;
+    memset(s->plo, 0, s->n * sizeof *s->plo);
+    /* Iterative refinement on the flux residual: the factor of a network
+     * whose conductances span many decades (r^4 of bond lengths from l_min
+     * up) carries errors of order eps x cond(A), and p in double cannot
+     * resolve the pressure drop across the widest conduits; plo carries
+     * what p cannot. */
+    int k = refine(s, net, inlet, outlet, 0, NULL);
+    if (k < 0) {
+        snprintf(err, errlen, "CHOLMOD solve failed in refinement (status %d)", s->c.status);
+        return -2;
     }
-    free(r);
-    free(dz);
-    free(acc);
+    res->refinements = k;
     return 0;
 }
 
@@ -594,8 +623,13 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
     int rc = 0;
     int solved = 0;
     if (s->method == FLOW_PCG && s->have_numeric && same && s->have_solution) {
-        int it = pcg_both(s, net, inlet, outlet);
-        if (it >= 0) {
+        /* warm start from the last solution, folded into double */
+        for (size_t i = 0; i < s->n; i++)
+            s->p[i] += s->plo[i], s->plo[i] = 0;
+        long it = pcg(s, s->B->x, s->p, s->pcg_tol);
+        int k = it < 0 ? -1 : refine(s, net, inlet, outlet, 1, &it);
+        if (k >= 0) {
+            res->refinements = k;
             res->iterations = it;
             solved = 1;
             if (it > PCG_REFRESH) {
@@ -605,7 +639,7 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
         } else {
             res->iterations = PCG_MAXIT;
             memset(s->p, 0, s->n * sizeof *s->p);
-            memset(s->q, 0, s->n * sizeof *s->q);
+            memset(s->plo, 0, s->n * sizeof *s->plo);
         }
     }
     if (!solved)
@@ -631,8 +665,9 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
 void flow_solver_pressures(const flow_solver *s, size_t nnode, double *p)
 {
     for (size_t v = 0; v < nnode; v++)
-        p[v] = (s->have_solution && s->row && v < s->net_nnode && s->row[v] >= 0) ? s->p[s->row[v]]
-                                                                                 : -1;
+        p[v] = (s->have_solution && s->row && v < s->net_nnode && s->row[v] >= 0)
+                   ? s->p[s->row[v]] + s->plo[s->row[v]]
+                   : -1;
 }
 
 int flow_write_matrix_market(const flow_solver *s, const char *path, double k_factor,
@@ -968,8 +1003,10 @@ int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, f
 
     int want[2] = {o->direction != FLOW_DIR_X, o->direction != FLOW_DIR_Y};
     for (int dir = 0; dir < 2; dir++)
-        if (want[dir])
+        if (want[dir]) {
             solver[dir] = flow_solver_new(o->method, o->pcg_tol, o->balance_tol);
+            flow_solver_set_ordering(solver[dir], o->ordering);
+        }
     size_t nframe = fi.fr ? fi.nframe : 1;
     ux = xmalloc(g.n * sizeof *ux);
     uy = xmalloc(g.n * sizeof *uy);

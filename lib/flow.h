@@ -60,6 +60,15 @@ typedef struct flow_solver flow_solver;
 /* method FLOW_DIRECT or FLOW_PCG; pcg_tol: relative residual of PCG;
  * balance_tol: the largest accepted flow balance. */
 flow_solver *flow_solver_new(int method, double pcg_tol, double balance_tol);
+/* Fill-reducing ordering of the factor: AUTO is AMD below
+ * FLOW_AUTO_METIS_ROWS unknowns and METIS from there (fewer nonzeros in L,
+ * so cheaper PCG iterations and factorizations on large networks; see
+ * docs/MODEL-flow.md, Performance).  Set before the first solve. */
+enum { FLOW_ORDERING_AMD = 0, FLOW_ORDERING_METIS = 1, FLOW_ORDERING_DEFAULT = 2,
+       FLOW_ORDERING_AUTO = 3 };
+#define FLOW_ORDERING_CHOICES "amd|metis|default|auto"
+#define FLOW_AUTO_METIS_ROWS 200000
+void flow_solver_set_ordering(flow_solver *s, int ordering);
 void flow_solver_free(flow_solver *s);
 /* Counters since creation. */
 long flow_solver_analyses(const flow_solver *s);
@@ -101,6 +110,7 @@ enum { FLOW_BOTH = 2 }; /* with FLOW_DIR_Y, FLOW_DIR_X as --direction values */
 typedef struct {
     int direction;          /* FLOW_DIR_Y, FLOW_DIR_X or FLOW_BOTH */
     int method;             /* FLOW_DIRECT or FLOW_PCG */
+    int ordering;           /* FLOW_ORDERING_* (--ordering) */
     double pcg_tol;
     double balance_tol;     /* fail above this (exit 4) */
     double balance_warn;    /* report solves above this */

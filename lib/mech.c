@@ -232,11 +232,14 @@ static void set_ordering(mech_system *m)
     c->supernodal = CHOLMOD_SIMPLICIAL; /* cholmod_updown needs simplicial LDL' */
     c->final_ll = 0;
     c->final_super = 0;
-    if (m->ordering == ORDERING_AMD) {
+    int ord = m->ordering;
+    if (ord == ORDERING_AUTO)
+        ord = m->ndof >= MECH_AUTO_METIS_DOFS ? ORDERING_METIS : ORDERING_AMD;
+    if (ord == ORDERING_AMD) {
         c->nmethods = 1;
         c->method[0].ordering = CHOLMOD_AMD;
         c->postorder = 1;
-    } else if (m->ordering == ORDERING_METIS) {
+    } else if (ord == ORDERING_METIS) {
         c->nmethods = 1;
         c->method[0].ordering = CHOLMOD_METIS;
         c->postorder = 1;
@@ -296,6 +299,36 @@ int mech_refactor(mech_system *m, char *err, size_t errlen)
     return 0;
 }
 
+/* Is pivot j of the current LDL' factor a rigid mode (MECH_MODE_TOL)?
+ * z = P' L^-T e_j satisfies z'Kz = D_j in exact arithmetic; evaluated from
+ * K's entries it is free of the factor's rounding. */
+int mech_pivot_is_rigid(mech_system *m, size_t j)
+{
+    cholmod_dense *E = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
+    if (!E)
+        return 0;
+    ((double *)E->x)[j] = 1;
+    cholmod_dense *Zp = cholmod_l_solve(CHOLMOD_Lt, m->L, E, &m->c);
+    cholmod_dense *Z = Zp ? cholmod_l_solve(CHOLMOD_Pt, m->L, Zp, &m->c) : NULL;
+    int rigid = 0;
+    if (Z) {
+        const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
+        const double *Kx = m->K->x, *z = Z->x;
+        double q = 0, qa = 0;
+        for (size_t col = 0; col < m->ndof; col++)
+            for (SuiteSparse_long p = Kp[col]; p < Kp[col + 1]; p++) {
+                size_t i = (size_t)Ki[p];
+                double v = Kx[p] * z[i] * z[col] * (i == col ? 1 : 2);
+                q += v, qa += fabs(v);
+            }
+        rigid = qa > 0 && isfinite(q) && fabs(q) < MECH_MODE_TOL * qa;
+    }
+    cholmod_l_free_dense(&E, &m->c);
+    cholmod_l_free_dense(&Zp, &m->c);
+    cholmod_l_free_dense(&Z, &m->c);
+    return rigid;
+}
+
 /* Pivots D_j of the simplicial LDL' factor that are tiny against the
  * diagonal of K mark rigid modes of the skeleton (mechanisms, floating
  * clusters, the free x-translation of the uniaxial case).  Pin each such
@@ -317,13 +350,22 @@ static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
         const double *Lx = m->L->x;
         /* an exactly zero pivot stops LDL' at L->minor: pin it, look no further */
         size_t upto = (size_t)m->L->minor < m->ndof ? (size_t)m->L->minor + 1 : m->ndof;
-        size_t added = 0;
+        size_t added = 0, tested = 0;
         for (size_t j = 0; j < upto; j++) {
             int64_t dof = Perm[j];
             double kd = kdiag(m, dof), dj = Lx[Lp[j]];
             if (j + 1 < upto || upto == m->ndof) {
-                if (dj > MECH_PIVOT_TOL * (kd > 0 ? kd : dscale))
+                double scale = kd > 0 ? kd : dscale;
+                if (dj > MECH_PIVOT_SUSPECT * scale)
                     continue;
+                if (dj > MECH_PIVOT_TOL * scale) {
+                    if (tested++ >= MECH_SUSPECTS_MAX)
+                        continue;
+                    m->pin_suspects++;
+                    if (!mech_pivot_is_rigid(m, j))
+                        continue;
+                    m->pin_suspects_rigid++;
+                }
             }
             double kp = kd > 0 ? kd : dscale;
             m->pin_dof = xrealloc(m->pin_dof, (m->npin + 1) * sizeof *m->pin_dof);
@@ -340,6 +382,7 @@ static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
         double t0 = dem_seconds();
         cholmod_l_factorize(m->K, m->L, &m->c);
         m->t_factor += dem_seconds() - t0;
+        m->pin_rounds++;
         if (m->c.status < 0)
             return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
                         m->c.status);

@@ -24,16 +24,29 @@ enum { LOADING_BIAXIAL = 0, LOADING_UNIAXIAL_AXIAL = 1, LOADING_UNIAXIAL_LATERAL
 const char *mech_loading_name(int loading);
 int mech_loading_index(const char *name); /* -1 if unknown */
 
-/* Fill-reducing orderings (load-step --ordering). */
-enum { ORDERING_AMD = 0, ORDERING_METIS = 1, ORDERING_DEFAULT = 2 };
-#define MECH_ORDERING_CHOICES "amd|metis|default"
+/* Fill-reducing orderings (assemble and load-step --ordering).  AUTO is AMD
+ * below MECH_AUTO_METIS_DOFS dofs and METIS from there: at 3 x 10^5 dofs
+ * METIS factorizes 2.4x faster than AMD with the same solve cost, at 3 x 10^4
+ * the two are equal (docs/PERFORMANCE.md, CHOLMOD ordering). */
+enum { ORDERING_AMD = 0, ORDERING_METIS = 1, ORDERING_DEFAULT = 2, ORDERING_AUTO = 3 };
+#define MECH_ORDERING_CHOICES "amd|metis|default|auto"
+#define MECH_AUTO_METIS_DOFS 200000
 
 /* Status of a grain in the skeleton (the skeleton.status column). */
 enum { GRAIN_LOADBEARING = 0, GRAIN_RATTLER = 1, GRAIN_MECHANISM = 2 };
 
 /* Pin detection: a pivot D_j <= MECH_PIVOT_TOL * K_jj of the first LDL'
- * factorization marks a rigid mode of the intact skeleton. */
+ * factorization marks a rigid mode of the intact skeleton.  Rounding can
+ * lift the pivot of a true rigid mode above that (1.6e-10 K_jj was seen
+ * with METIS at 10^5 grains), so a pivot up to MECH_PIVOT_SUSPECT * K_jj is
+ * tested on K itself: z = P' L^-T e_j is the mode that pivot belongs to
+ * (z'Kz = D_j exactly), and z'Kz computed from K's entries, against
+ * z'|K|z, is rounding-level (< MECH_MODE_TOL) for a rigid mode and >= 3e-9
+ * for the softest real modes measured. */
 #define MECH_PIVOT_TOL 1e-10
+#define MECH_PIVOT_SUSPECT 1e-6
+#define MECH_MODE_TOL 1e-12
+#define MECH_SUSPECTS_MAX 256 /* suspects tested per round (one solve each) */
 
 typedef struct {
     /* ---- specimen ---- */
@@ -92,6 +105,8 @@ typedef struct {
     long refinements;   /* iterative refinement steps (mech_refine) */
     double t_update, t_solve, t_factor; /* seconds spent */
     double t_analyze, t_first_factor;   /* cholmod_analyze, the first numeric factorization */
+    int pin_rounds;                     /* refactorizations of the rigid-mode detection */
+    int pin_suspects, pin_suspects_rigid; /* pivots tested on K (MECH_PIVOT_SUSPECT), found rigid */
     double analyze_lnz, analyze_flops;  /* nnz(L) and flops of the chosen ordering */
     int analyze_ordering;               /* CHOLMOD_AMD, CHOLMOD_METIS, ... (the chosen one) */
 } mech_system;
@@ -109,6 +124,10 @@ typedef struct {
 int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
                const mech_options *o, char *err, size_t errlen);
 void mech_free(mech_system *m);
+/* 1 if pivot j (in the factor's order) of the current LDL' factor belongs
+ * to a rigid mode: z = P' L^-T e_j has z'Kz < MECH_MODE_TOL z'|K|z with
+ * z'Kz evaluated from K's entries.  Used by the pin detection. */
+int mech_pivot_is_rigid(mech_system *m, size_t j);
 
 /* Normal and shear displacement of a spring for the displacement vector u. */
 void mech_spring_disp(const mech_system *m, size_t bond, const double *u, double *dn, double *ds);

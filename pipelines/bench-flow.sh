@@ -15,6 +15,7 @@ BIN=$ROOT/bin
 MAX=${1:-1000000}
 FRAMES=${FRAMES:-4}
 REPEAT=${REPEAT:-3}
+ORDERING=${ORDERING:-auto}   # flow --ordering
 for t in flow dem-cat; do
     [ -x "$BIN/$t" ] || { echo "bench-flow: $BIN/$t missing: run make" >&2; exit 1; }
 done
@@ -25,7 +26,7 @@ best() { # best (smallest) of REPEAT runs of: flow ARGS, for stat KEY
     local key=$1; shift
     local b=""
     for ((r = 0; r < REPEAT; r++)); do
-        "$BIN/flow" --stats "$@" >/dev/null 2>"$work/st"
+        "$BIN/flow" --ordering "$ORDERING" --stats "$@" >/dev/null 2>"$work/st"
         local v; v=$(stat_of "$key" "$work/st")
         b=$(awk -v a="$b" -v v="$v" 'BEGIN{print (a=="" || v<a) ? v : a}')
     done
@@ -65,8 +66,8 @@ for N in 27 83 259 817; do
     pores=$(stat_of pores "$work/st0"); conduits=$(stat_of conduits "$work/st0")
     d=$(best seconds_solve "$work/frames.dem")
     p=$(best seconds_solve --solver pcg "$work/frames.dem")
-    "$BIN/flow" "$work/frames.dem" | "$BIN/dem-cat" --section permeability >"$work/kd"
-    "$BIN/flow" --stats --solver pcg "$work/frames.dem" 2>"$work/stp" | "$BIN/dem-cat" --section permeability >"$work/kp"
+    "$BIN/flow" --ordering "$ORDERING" "$work/frames.dem" | "$BIN/dem-cat" --section permeability >"$work/kd"
+    "$BIN/flow" --ordering "$ORDERING" --stats --solver pcg "$work/frames.dem" 2>"$work/stp" | "$BIN/dem-cat" --section permeability >"$work/kp"
     it=$(stat_of pcg_iterations "$work/stp")
     err=$(paste "$work/kd" "$work/kp" | awk -F'\t' 'NR>1{for(c=2;c<=3;c++){d=$c-$(c+6); if(d<0)d=-d; if(d/$c>w)w=d/$c}} END{printf "%.2g", w+0}')
     # The frame-0 solve includes the symbolic analyses; the frames after

@@ -14,8 +14,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char err[1024] = "";
     if (fuzz_read(data, size, &s) != 0)
         return 0;
-    flow_options o = {FLOW_BOTH, (int)(size & 1) ? FLOW_PCG : FLOW_DIRECT, 1e-10,
-                      FLOW_BALANCE_TOL, FLOW_BALANCE_WARN, 1, 1, 0, NULL};
+    flow_options o = {.direction = FLOW_BOTH,
+                      .method = (int)(size & 1) ? FLOW_PCG : FLOW_DIRECT,
+                      .ordering = FLOW_ORDERING_AUTO,
+                      .pcg_tol = 1e-10,
+                      .balance_tol = FLOW_BALANCE_TOL,
+                      .balance_warn = FLOW_BALANCE_WARN,
+                      .radius_factor = 1,
+                      .length_factor = 1};
     flow_stats st;
     int rc = flow_stream(&s, &o, &st, err, sizeof err);
     FUZZ_ASSERT(rc == 0 || rc == -1 || rc == -2, "flow_stream returned %d", rc);

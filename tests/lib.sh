@@ -24,8 +24,6 @@ close_rel() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN{d=a-b; if(d<0)d=-d; s=b<0
 # stat_of KEY FILE: value of a --stats line
 stat_of() { awk -F'\t' -v k="$1" '$1==k{print $2; exit}' "$2"; }
 # Flow-balance limit for real (packed and damaged) specimens: 1e-10, the
-# target of issue 4.  Under valgrind (make check-valgrind sets DEM_VALGRIND),
-# long double is computed in double precision, so flow's long-double
-# refinement cannot reach it there; the memory checks are what that run is for.
+# target of issue 4, under valgrind too (flow's refinement is plain double
+# arithmetic since it refines on the flux residual, docs/MODEL-flow.md).
 BALANCE_LIMIT=1e-10
-[ -n "${DEM_VALGRIND:-}" ] && BALANCE_LIMIT=1e-6

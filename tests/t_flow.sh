@@ -226,6 +226,29 @@ if [ -x "$BIN/pack" ] && [ -x "$BIN/cement" ]; then
     else
         echo "# pack/cement failed; cemented-specimen check not run"
     fi
+    # A damaged specimen of the weak-cementation preset run past its peak
+    # (200 grains, seed 1): its conductances span more decades than double
+    # resolves in the reservoir flows; with b - A x residuals and p in
+    # double its worst balance was 2.1e-7 in 31 of 292 solves.  Refinement
+    # on the flux residual with p + plo meets 1e-10 on every solve, direct
+    # and PCG, and the two agree on k.
+    if [ -x "$BIN/assemble" ] && [ -x "$BIN/load-step" ] &&
+        "$BIN/pack" --seed 1 --grains 200 | "$BIN/cement" --ratio 0.20 |
+        "$BIN/assemble" --E 100 --G 200 --Ct 5 --Cs 10 --Cg 80 |
+            "$BIN/load-step" --until-post-peak 0.5 --format binary >weak.dem 2>/dev/null; then
+        "$BIN/flow" --stats weak.dem >weakd.dem 2>weakd.st
+        "$BIN/flow" --stats --solver pcg weak.dem >weakp.dem 2>weakp.st
+        check "damaged weak specimen: > 100 frames" test "$(stat_of frames weakd.st)" -gt 100
+        for m in d p; do
+            check "damaged weak specimen ($m): every solve balanced to $BALANCE_LIMIT ($(stat_of flow_balance weak$m.st))" \
+                awk -v b="$(stat_of flow_balance weak$m.st)" -v t="$BALANCE_LIMIT" 'BEGIN{exit !(b<=t)}'
+            check "damaged weak specimen ($m): no balance warning" test "$(stat_of balance_warnings weak$m.st)" = 0
+        done
+        check "damaged weak specimen: PCG k_yy of the last frame = direct (1e-8)" \
+            close_rel "$(stat_of kyy_final weakp.st)" "$(stat_of kyy_final weakd.st)" 1e-8
+    else
+        echo "# weak-specimen pipeline failed; check not run"
+    fi
 fi
 
 # --pressures: the pore pressures of every frame's solves.  Checked from the

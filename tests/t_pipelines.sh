@@ -7,8 +7,6 @@
 . "$TESTS/lib.sh"
 R=$PWD/res
 M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
-# under valgrind long double is double: let flow accept the balance it can reach there
-[ -n "${DEM_VALGRIND:-}" ] && M+=(FLOW_OPTS="--balance-tol 1e-3")
 "${M[@]}" paper > make.out 2> make.err
 check "make paper (200 grains, 1 seed) succeeds" test $? -eq 0
 for c in biaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep/k1.0 stiffness-sweep/k0.8 \

@@ -21,7 +21,7 @@ int main(int argc, char **argv)
     bond_material mat;
     mech_options mo = {0};
     const char *mm_path = NULL, *rhs_path = NULL;
-    int stats, format;
+    int stats, format, ordering = 0;
     const opt_spec opts[] = {
         {"E", OPT_DOUBLE, &mat.E, "200", "normal stiffness factor of the bonds (Eq. 2, Table 2)",
          1e-300, 1e300, NULL},
@@ -57,6 +57,9 @@ int main(int argc, char **argv)
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo.ratio, "4", "biaxial: axial over lateral stress", 1e-6, 1e6,
          NULL},
+        {"ordering", OPT_CHOICE, &ordering, "auto",
+         "fill-reducing ordering of CHOLMOD for the rigid-mode detection (auto: amd below "
+         "200000 dofs, metis from there)", 0, -1, MECH_ORDERING_CHOICES},
         {"matrix-market", OPT_STRING, &mm_path, NULL,
          "write the initial K (real symmetric coordinate) to this file", 0, -1, NULL},
         {"rhs", OPT_STRING, &rhs_path, NULL,
@@ -83,7 +86,7 @@ int main(int argc, char **argv)
         die(EXIT_USAGE, "--rhs needs --matrix-market");
     if (!mat.contact && mat.contact_stiffness != 1)
         die(EXIT_USAGE, "--contact-stiffness needs --contact");
-    mo.ordering = ORDERING_AMD;
+    mo.ordering = ordering;
     double t0 = dem_seconds();
 
     dem_stream s;
@@ -129,6 +132,16 @@ int main(int argc, char **argv)
         stat_int("pins", (long long)m.npin);
         stat_int("nnz_K", (long long)((const SuiteSparse_long *)m.K->p)[m.ndof]);
         stat_double("rcond", m.rcond);
+        stat_str("ordering", m.analyze_ordering == CHOLMOD_METIS ? "metis"
+                             : m.analyze_ordering == CHOLMOD_AMD ? "amd" : "other");
+        stat_double("factor_nnz", m.analyze_lnz);
+        stat_double("factor_flops", m.analyze_flops);
+        stat_double("seconds_analyze", m.t_analyze);
+        stat_double("seconds_first_factor", m.t_first_factor);
+        stat_int("pin_rounds", m.pin_rounds);
+        stat_int("pin_suspects", m.pin_suspects);
+        stat_int("pin_suspects_rigid", m.pin_suspects_rigid);
+        stat_double("seconds_factor", m.t_factor);
     }
     tool_write(&s, format, argc, argv);
     if (stats)

@@ -15,7 +15,8 @@
 
 int main(int argc, char **argv)
 {
-    int format = 0, stats = 0, pressures = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT;
+    int format = 0, stats = 0, pressures = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT,
+        ordering = FLOW_ORDERING_AUTO;
     double pcg_tol = 1e-10, balance_tol = FLOW_BALANCE_TOL, balance_warn = FLOW_BALANCE_WARN, radius_factor = 1,
            length_factor = 1, thickness = 0;
     const char *mm = NULL;
@@ -25,6 +26,9 @@ int main(int argc, char **argv)
         {"solver", OPT_CHOICE, &solver, "direct",
          "direct (CHOLMOD factor every frame) or pcg (CG preconditioned by the last factor)", 0,
          -1, "direct|pcg"},
+        {"ordering", OPT_CHOICE, &ordering, "auto",
+         "fill-reducing ordering of CHOLMOD (auto: amd below 200000 pores, metis from there)", 0,
+         -1, FLOW_ORDERING_CHOICES},
         {"pcg-tol", OPT_DOUBLE, &pcg_tol, "1e-10", "relative residual at which PCG stops", 1e-16,
          1e-2, NULL},
         {"balance-tol", OPT_DOUBLE, &balance_tol, "1e-6",
@@ -62,8 +66,16 @@ int main(int argc, char **argv)
     dem_stream s;
     tool_read(&s, pos[0]);
     double t0 = dem_seconds();
-    flow_options o = {direction, solver, pcg_tol, balance_tol, balance_warn, radius_factor,
-                      length_factor, thickness, mm};
+    flow_options o = {.direction = direction,
+                      .method = solver,
+                      .ordering = ordering,
+                      .pcg_tol = pcg_tol,
+                      .balance_tol = balance_tol,
+                      .balance_warn = balance_warn,
+                      .radius_factor = radius_factor,
+                      .length_factor = length_factor,
+                      .layer_thickness = thickness,
+                      .matrix_market = mm};
     flow_stats st;
     char err[1024];
     int rc = flow_stream_pressures(&s, &o, pressures, &st, err, sizeof err);

@@ -55,7 +55,8 @@ int main(int argc, char **argv)
          "collapse (exit 3) when F'u under the unit load exceeds this x the intact "
          "specimen's: the load is carried by failed bonds (0: min(0.1/residual, 1e6))", 0, 1e300,
          NULL},
-        {"ordering", OPT_CHOICE, &ordering, "amd", "fill-reducing ordering of CHOLMOD", 0, -1,
+        {"ordering", OPT_CHOICE, &ordering, "auto",
+         "fill-reducing ordering of CHOLMOD (auto: amd below 200000 dofs, metis from there)", 0, -1,
          MECH_ORDERING_CHOICES},
         {"check", OPT_FLAG, &eo.check, NULL,
          "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
