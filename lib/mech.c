@@ -574,6 +574,19 @@ int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond
     if (!m->K)
         return fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
 
+    for (size_t p = 0; p < o->npin; p++) {
+        if (o->pin_dof[p] < 0 || (size_t)o->pin_dof[p] >= nd)
+            return fail(err, errlen, EXIT_DATA,
+                        "pin %zu: dof %lld is not one of the %zu dofs: the stream changed after "
+                        "assemble (rerun assemble)",
+                        p, (long long)o->pin_dof[p], nd);
+        m->pin_dof = xrealloc(m->pin_dof, (m->npin + 1) * sizeof *m->pin_dof);
+        m->pin_k = xrealloc(m->pin_k, (m->npin + 1) * sizeof *m->pin_k);
+        m->pin_dof[m->npin] = o->pin_dof[p];
+        m->pin_k[m->npin] = o->pin_k[p];
+        m->npin++;
+        ((double *)m->K->x)[kpos(m->K, o->pin_dof[p], o->pin_dof[p])] += o->pin_k[p];
+    }
     set_ordering(m);
     double t0 = dem_seconds();
     m->L = cholmod_l_analyze(m->K, &m->c);
@@ -1046,6 +1059,37 @@ int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_option
                  bad ? bad : "loading_ratio must be positive");
         return -1;
     }
+    return 0;
+}
+
+int mech_pins_from_stream(const dem_stream *s, mech_options *o, char *err, size_t errlen)
+{
+    o->npin = 0;
+    o->pin_dof = NULL;
+    o->pin_k = NULL;
+    dem_section *pn = dem_find(s, "pins");
+    if (!pn)
+        return 0;
+    int cd = dem_need_col(pn, "dof", 'i', err, errlen);
+    int ck = cd < 0 ? -1 : dem_need_col(pn, "stiffness", 'f', err, errlen);
+    if (ck < 0)
+        return -1;
+    int64_t *dof = xmalloc((pn->nrow ? pn->nrow : 1) * sizeof *dof);
+    double *k = xmalloc((pn->nrow ? pn->nrow : 1) * sizeof *k);
+    for (size_t r = 0; r < pn->nrow; r++) {
+        dof[r] = DEM_I(pn, r, cd);
+        k[r] = DEM_F(pn, r, ck);
+        if (dof[r] < 0 || !(k[r] > 0) || !isfinite(k[r])) {
+            free(dof);
+            free(k);
+            return dem_row_error(err, errlen, pn, r,
+                                 "pin: dof %lld must be >= 0 and stiffness %g finite and > 0",
+                                 (long long)DEM_I(pn, r, cd), DEM_F(pn, r, ck));
+        }
+    }
+    o->npin = pn->nrow;
+    o->pin_dof = dof;
+    o->pin_k = k;
     return 0;
 }
 

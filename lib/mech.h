@@ -115,6 +115,12 @@ typedef struct {
     int loading;
     double ratio;
     int ordering;
+    /* Pins known from an earlier build (assemble's pins section): added to
+     * K before the first factorization, so the rigid-mode detection has
+     * nothing left to find and needs no refactorization (it still looks). */
+    size_t npin;
+    const int64_t *pin_dof;
+    const double *pin_k;
 } mech_options;
 
 /* Build the system for a specimen: prune, number dofs, springs (Eq. 2),
@@ -183,6 +189,10 @@ double mech_pin_force(const mech_system *m, const double *u);
  * (with --contact) and material_shear_softening (N > 0); absent keys are the
  * paper's rules, so a default stream is unchanged. */
 void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_options *o);
+/* The pins section of a stream (assemble's) into o->npin, o->pin_dof,
+ * o->pin_k (malloc'ed; the caller frees them); absent: none.  0, or -1 with
+ * a message naming the row for a bad dof or stiffness. */
+int mech_pins_from_stream(const dem_stream *s, mech_options *o, char *err, size_t errlen);
 /* Read them back (o->ordering is left alone); 0 or -1 with a message. */
 int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o, char *err,
                             size_t errlen);

@@ -9,12 +9,13 @@
 # least squares on log(time) against log(grains).
 #
 # load-step runs the paper's curve (--until-post-peak 0.5) up to PEAK_MAX
-# grains (default 10000); the time to the peak is the loop time times
+# grains (default 100000); the time to the peak is the loop time times
 # peak_event / events (the cost per event is nearly constant).  Above
 # PEAK_MAX the events to the peak times the per-event cost are too long for
 # one sitting, so it runs LIMIT_EVENTS events (default 100) and the time to
-# the peak is extrapolated with the events to the peak per grain of the
-# largest measured size; the to_peak column says which.  --exact runs EXACT_EVENTS events (default 3; 1 above 100 000).
+# the peak is extrapolated: events to the peak from a power law fitted
+# through the measured sizes, times the measured cost per event; the
+# to_peak column says which.  --exact runs EXACT_EVENTS events (default 3; 1 above 100 000).
 # usage: pipelines/bench-scaling.sh [MAX_GRAINS]   (default 1000000)
 # Writes results/bench/scaling.tsv and results/bench/scaling-fit.tsv.
 set -euo pipefail
@@ -22,7 +23,7 @@ export LC_ALL=C
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=$ROOT/bin
 MAX=${1:-1000000}
-PEAK_MAX=${PEAK_MAX:-10000}
+PEAK_MAX=${PEAK_MAX:-100000}
 LIMIT_EVENTS=${LIMIT_EVENTS:-100}
 EXACT_EVENTS=${EXACT_EVENTS:-3}
 OUT=${OUT:-$ROOT/results/bench}
@@ -65,7 +66,7 @@ for n in 1000 10000 100000 1000000; do
     [ "$n" -le 100000 ] || ne=1
     "$BIN/load-step" --frames-every 0 --exact --events "$ne" --stats "$work/a.dem" >/dev/null 2>"$work/x.st" || true
     timed flow "$BIN/flow" --stats "$work/l.dem" >/dev/null 2>"$work/f.st"
-    awk -F'\t' -v n="$n" -v tp="$to_peak" -v ppg="${PEAK_PER_GRAIN:-0}" \
+    awk -F'\t' -v n="$n" -v tp="$to_peak" -v pa="${PEAK_A:-0}" -v pb="${PEAK_B:-1}" \
         -v tpk="$T_pack" -v mpk="$M_pack" -v tce="$T_cement" -v mce="$M_cement" \
         -v tas="$T_assemble" -v mas="$M_assemble" -v mlo="$M_load" -v mfl="$M_flow" \
         -v xf="$work/x.st" -v ff="$work/f.st" '
@@ -80,14 +81,18 @@ for n in 1000 10000 100000 1000000; do
             other = e - up - so - se - fa
             exact = 1000*(x["seconds"] - x["seconds_build"])/x["events"]
             if (tp == "measured") { pe = s["peak_event"]; tpeak = loop*pe/ev }
-            else { pe = int(ppg*n + 0.5); tpeak = pe*e/1000 }
+            else { pe = int(pa*exp(pb*log(n)) + 0.5); tpeak = pe*e/1000 }
             printf "%d\t%d\t%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%s\t%d\t%s\t%d\t%.2f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.1f\t%.1f\t%d\t%.4f\t%s\n",
                 n, s["dofs"], tpk, mpk, tce, mce, tas, mas, s["seconds_build"], mlo, ev, tp, pe, tpeak,
                 up, so, fa, se, other, e, exact, exact/e, f["frames"], f["seconds_solve"]/f["frames"], mfl
         }' "$work/x.st" "$work/f.st" "$work/l.st" >>"$tsv"
-    # events to the peak per grain, from the largest measured size
+    # events to the peak against grains: a power law a n^b fitted (least
+    # squares on logs) through the sizes measured so far, for the larger ones
     if [ "$to_peak" = measured ]; then
-        PEAK_PER_GRAIN=$(awk -v p="$(stat_of peak_event "$work/l.st")" -v n="$n" 'BEGIN{printf "%.6g", p/n}')
+        printf '%s\t%s\n' "$n" "$(stat_of peak_event "$work/l.st")" >>"$work/peaks"
+        read -r PEAK_A PEAK_B < <(awk -F'\t' '{x=log($1); y=log($2); k++; sx+=x; sy+=y; sxx+=x*x; sxy+=x*y}
+            END{ if (k < 2) { printf "%.6g 1\n", exp(sy - sx); exit }
+                 b=(k*sxy-sx*sy)/(k*sxx-sx*sx); a=exp((sy-b*sx)/k); printf "%.6g %.6g\n", a, b }' "$work/peaks")
     fi
     tail -n 1 "$tsv"
 done

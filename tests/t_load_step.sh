@@ -93,6 +93,22 @@ expect_fail 1 "run assemble first" "$BIN/load-step" raw.dem
 "$BIN/assemble" raw.dem | sed 's/^material_e 200$/material_e 100/' >edited.dem
 expect_fail 1 "changed after assemble" "$BIN/load-step" edited.dem
 expect_fail 2 "--ordering" "$BIN/load-step" --ordering nd asm.dem
+# assemble's pins are read back: no refactorization in the build, the same
+# run as when load-step finds them itself (pins section emptied)
+"$BIN/pack" --seed 4 --grains 300 | "$BIN/cement" | "$BIN/assemble" --loading uniaxial-axial >upin.dem
+"$BIN/load-step" --events 40 --stats upin.dem >upin.out 2>upin.st
+awk '/^section pins /{n=$3; print "section pins 0"; getline; print; getline; print; for (i = 0; i < n; i++) getline; next} {print}' upin.dem >upin0.dem
+"$BIN/load-step" --events 40 --stats upin0.dem >upin0.out 2>upin0.st
+check "pins read from the stream: $(stat_of pins upin.st) pins, none found again (pin_rounds 0)" \
+    test "$(stat_of pins upin.st)" -ge 1 -a "$(stat_of pin_rounds upin.st)" = 0
+check "pins found again without the section: as many, >= 1 refactorization" \
+    test "$(stat_of pins upin0.st)" = "$(stat_of pins upin.st)" -a "$(stat_of pin_rounds upin0.st)" -ge 1
+check "pins read or found: the same events and frames" \
+    cmp -s <(grep -v '^history' upin.out | sed '/^section pins/,/^section /d') <(grep -v '^history' upin0.out | sed '/^section pins/,/^section /d')
+awk '/^section pins /{print; getline; print; getline; print; getline; sub(/\t[^\t]*$/, "\t-1"); print; next} {print}' upin.dem >pinneg.dem
+expect_fail 1 "stiffness -1 finite and > 0" "$BIN/load-step" pinneg.dem
+awk '/^section pins /{print; getline; print; getline; print; getline; sub(/^[0-9]+/, "99999999"); print; next} {print}' upin.dem >pinrange.dem
+expect_fail 1 "is not one of the" "$BIN/load-step" pinrange.dem
 expect_fail 2 "--until-post-peak" "$BIN/load-step" --until-post-peak 2 asm.dem
 expect_fail 2 "--refactor-every" "$BIN/load-step" --refactor-every 0 asm.dem
 expect_fail 2 "unknown option" "$BIN/load-step" --bogus asm.dem

@@ -99,10 +99,13 @@ int main(int argc, char **argv)
     bond_material_defaults(&mat);
     if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0 ||
         bonds_from_stream(&s, &g, &b, err, sizeof err) != 0 ||
-        mech_params_from_stream(&s, &mat, &mo, err, sizeof err) != 0)
+        mech_params_from_stream(&s, &mat, &mo, err, sizeof err) != 0 ||
+        mech_pins_from_stream(&s, &mo, err, sizeof err) != 0)
         tool_fail(err);
     mech_system m;
     int st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
+    free((void *)mo.pin_dof);
+    free((void *)mo.pin_k);
     if (st)
         die(st, "%s", err);
     if (mech_check_stream(&s, &m, err, sizeof err) != 0)
@@ -147,6 +150,8 @@ int main(int argc, char **argv)
         stat_int("status_unresolved", es.status_unresolved);
         stat_int("frames", es.frames);
         stat_int("dofs", (long long)m.ndof);
+        stat_int("pins", (long long)m.npin);
+        stat_int("pin_rounds", m.pin_rounds);
         stat_str("ordering", m.analyze_ordering == CHOLMOD_AMD     ? "amd"
                              : m.analyze_ordering == CHOLMOD_METIS ? "metis"
                              : m.analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
