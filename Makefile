@@ -68,7 +68,7 @@ check-valgrind: deps-dev all unit
 	  printf '#!/bin/sh\nexec $(VALGRIND) %s "$$@"\n' "$(abspath $(BIN))/$$n" > $(BUILD)/valgrind-bin/$$n; \
 	  chmod +x $(BUILD)/valgrind-bin/$$n; done
 	@BUILD=$(abspath $(BUILD)) BIN=$(abspath $(BUILD)/valgrind-bin) PYTHON=$(PYTHON) GNUPLOT=$(GNUPLOT) \
-	  DEM_WRAP="$(VALGRIND)" DEM_VALGRIND=1 bash tests/run.sh $(T)
+	  DEM_WRAP="$(VALGRIND)" bash tests/run.sh $(T)
 
 bench: all
 	@bash pipelines/bench.sh

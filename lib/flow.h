@@ -22,12 +22,12 @@
 enum { FLOW_DIR_Y = 0, FLOW_DIR_X = 1 };
 enum { FLOW_DIRECT = 0, FLOW_PCG = 1 };
 
-/* Default bound on the relative mismatch of inflow and outflow. */
 /* Flow balance: a solve whose inflow and outflow differ by more than
  * FLOW_BALANCE_WARN (relative) is reported; more than FLOW_BALANCE_TOL stops
- * the tool (exit 4).  Networks whose conductances span eight or more decades
- * (r^4 of bond lengths from l_min up) can miss 1e-10 in double precision even
- * with refinement; k is then still accurate to about the balance. */
+ * the tool (exit 4).  The refinement on the flux residual (flow.c) brings
+ * networks whose conductances span eight or more decades (r^4 of bond
+ * lengths from l_min up) to about 1e-15; the two levels remain for a network
+ * the refinement cannot fix. */
 #define FLOW_BALANCE_WARN 1e-10
 #define FLOW_BALANCE_TOL 1e-6
 

@@ -74,6 +74,6 @@ for N in 27 83 259 817; do
     # it are what one more load step costs.
     awk -v p="$pores" -v c="$conduits" -v b="$build" -v e="$eval_s" -v d="$d" -v q="$p" -v it="$it" \
         -v F="$FRAMES" -v err="$err" 'BEGIN{
-        printf "%-9d %-9d %-9.3f %-9.3f %-10.3f %-10.3f %-10.1f %-9s\n", p, c, b, e,
+        printf "%-9d %-9d %-9.4g %-9.4g %-10.4g %-10.4g %-10.1f %-9s\n", p, c, b, e,
             (d - e) / F, (q - e) / F, it / (2 * F), err }'
 done

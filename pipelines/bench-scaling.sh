@@ -15,7 +15,10 @@
 # one sitting, so it runs LIMIT_EVENTS events (default 100) and the time to
 # the peak is extrapolated: events to the peak from a power law fitted
 # through the measured sizes, times the measured cost per event; the
-# to_peak column says which.  --exact runs EXACT_EVENTS events (default 3; 1 above 100 000).
+# to_peak column says which.  --exact runs EXACT_EVENTS events (default 3,
+# at least 2): its first event solves with the build's factor, every later
+# one refactors, so the cost of an exact event is the loop time less one
+# update-mode event, over events - 1.
 # usage: pipelines/bench-scaling.sh [MAX_GRAINS]   (default 1000000)
 # Writes results/bench/scaling.tsv and results/bench/scaling-fit.tsv.
 set -euo pipefail
@@ -63,7 +66,7 @@ for n in 1000 10000 100000 1000000; do
         to_peak=extrapolated
     fi
     ne=$EXACT_EVENTS
-    [ "$n" -le 100000 ] || ne=1
+    [ "$ne" -ge 2 ] || ne=2
     "$BIN/load-step" --frames-every 0 --exact --events "$ne" --stats "$work/a.dem" >/dev/null 2>"$work/x.st" || true
     timed flow "$BIN/flow" --stats "$work/l.dem" >/dev/null 2>"$work/f.st"
     awk -F'\t' -v n="$n" -v tp="$to_peak" -v pa="${PEAK_A:-0}" -v pb="${PEAK_B:-1}" \
@@ -79,7 +82,7 @@ for n in 1000 10000 100000 1000000; do
             se = 1000*s["seconds_search"]/ev; e = 1000*loop/ev
             fa = 1000*s["seconds_factor_loop"]/ev   # refactorizations in the loop
             other = e - up - so - se - fa
-            exact = 1000*(x["seconds"] - x["seconds_build"])/x["events"]
+            exact = (1000*(x["seconds"] - x["seconds_build"]) - e)/(x["events"] - 1)
             if (tp == "measured") { pe = s["peak_event"]; tpeak = loop*pe/ev }
             else { pe = int(pa*exp(pb*log(n)) + 0.5); tpeak = pe*e/1000 }
             printf "%d\t%d\t%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%s\t%d\t%s\t%d\t%.2f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.1f\t%.1f\t%d\t%.4f\t%s\n",
