@@ -90,6 +90,13 @@ expect_fail 1 "assemble:" "$BIN/assemble" bad.dem
 "$BIN/pack" --width 4 --height 8 --seed 5 >nobonds.dem
 expect_fail 1 "bonds" "$BIN/assemble" nobonds.dem
 expect_fail 2 "--loading" "$BIN/assemble" --loading sideways spec.dem
+expect_fail 2 "--ordering" "$BIN/assemble" --ordering nd spec.dem
+# the rigid-mode detection does not depend on the ordering
+for o in amd metis; do "$BIN/assemble" --ordering $o --stats spec.dem >/dev/null 2>ord_$o.st; done
+check "--ordering metis: as many pins as amd ($(stat_of pins ord_metis.st) / $(stat_of pins ord_amd.st))" \
+    test "$(stat_of pins ord_metis.st)" = "$(stat_of pins ord_amd.st)"
+check "--stats: ordering, pin_rounds, pin_suspects reported" \
+    sh -c "grep -q '^ordering	metis' ord_metis.st && grep -q '^pin_rounds	' ord_metis.st && grep -q '^pin_suspects	' ord_metis.st"
 expect_fail 2 "--shear-reduction" "$BIN/assemble" --shear-reduction 0.95 spec.dem
 expect_fail 2 "--residual" "$BIN/assemble" --residual 0 spec.dem
 expect_fail 2 "unknown option" "$BIN/assemble" --bogus spec.dem

@@ -199,6 +199,18 @@ expect_fail 1 "no grains" "$BIN/flow" \
     <(printf 'DEMSTREAM 1 text\nbox_width 1\nbox_height 1\nend_header\nsection grains 0\nid\tx\ty\tr\ni\tf\tf\tf\nsection bonds 0\nid\ta\tb\twidth\tlength\tgap\ni\ti\ti\tf\tf\tf\nend_stream\n')
 expect_fail 2 "direction" "$BIN/flow" --direction z spec.dem
 expect_fail 2 "pcg-tol" "$BIN/flow" --pcg-tol -1 spec.dem
+expect_fail 2 "--ordering" "$BIN/flow" --ordering nd spec.dem
+grid 30 30 5 0.5 0.3 >holes.dem
+# the fill-reducing ordering changes the rounding only: k to 1e-12, balance 1e-10
+for o in amd metis default; do
+    "$BIN/flow" --ordering $o --stats holes.dem >/dev/null 2>ord_$o.st
+done
+for o in metis default; do
+    check "--ordering $o: k_yy, k_xx as with amd (1e-12)" \
+        sh -c "$(declare -f close_rel); close_rel $(stat_of kyy ord_$o.st) $(stat_of kyy ord_amd.st) 1e-12 && close_rel $(stat_of kxx ord_$o.st) $(stat_of kxx ord_amd.st) 1e-12"
+    check "--ordering $o: balanced ($(stat_of flow_balance ord_$o.st))" \
+        awk -v b="$(stat_of flow_balance ord_$o.st)" 'BEGIN{exit !(b<=1e-10)}'
+done
 
 # One triangular pore whose conduits reach only the bottom and left walls:
 # no inlet-outlet path in either direction.
