@@ -15,7 +15,8 @@
 # one sitting, so it runs LIMIT_EVENTS events (default 100) and the time to
 # the peak is extrapolated: events to the peak from a power law fitted
 # through the measured sizes, times the measured cost per event; the
-# to_peak column says which.  --exact runs EXACT_EVENTS events (default 3,
+# to_peak column says which (at 10^6 grains the fit underestimated the events
+# to the peak more than 8-fold: docs/PERFORMANCE.md).  --exact runs EXACT_EVENTS events (default 3,
 # at least 2): its first event solves with the build's factor, every later
 # one refactors, so the cost of an exact event is the loop time less one
 # update-mode event, over events - 1.
