@@ -288,6 +288,27 @@ static void sym_matvec(const cholmod_sparse *A, const double *x, double *y)
     }
 }
 
+/* The role of conduit c in the reduced system of the current pattern:
+ * CONDUIT_INNER between solved rows *ra and *rb, CONDUIT_INLET /
+ * CONDUIT_OUTLET from solved row *ra to that reservoir, CONDUIT_NONE
+ * otherwise (closed, a side wall, inside a merged pore, or touching a pore
+ * left out).  The matrix, the residual and the reservoir flows all use it,
+ * so they count the same conduits. */
+enum { CONDUIT_NONE, CONDUIT_INNER, CONDUIT_INLET, CONDUIT_OUTLET };
+static int conduit_rows(const flow_solver *s, const flow_network *net, size_t c, int64_t inlet,
+                        int64_t outlet, int64_t *ra, int64_t *rb)
+{
+    int64_t b = net->b[c];
+    *ra = s->row[net->a[c]];
+    if (*ra < 0 || !(net->g[c] > 0))
+        return CONDUIT_NONE;
+    if (b >= 0) {
+        *rb = s->row[b];
+        return *rb < 0 || *rb == *ra ? CONDUIT_NONE : CONDUIT_INNER;
+    }
+    return b == inlet ? CONDUIT_INLET : b == outlet ? CONDUIT_OUTLET : CONDUIT_NONE;
+}
+
 /* Inflow from the inlet and outflow into the outlet of the solution
  * p + plo: Q_in = sum g (1 - p_i - plo_i) over the inlet conduits, Q_out =
  * sum g (p_i + plo_i) over the outlet ones.  1 - p_i is exact where it
@@ -298,15 +319,11 @@ static void boundary_flows(const flow_solver *s, const flow_network *net, int64_
 {
     double in = 0, out = 0;
     for (size_t c = 0; c < net->ncond; c++) {
-        int64_t b = net->b[c];
-        if ((b != inlet && b != outlet) || !(net->g[c] > 0))
-            continue;
-        int64_t r = s->row[net->a[c]];
-        if (r < 0)
-            continue;
-        if (b == inlet)
+        int64_t r, rb;
+        int kind = conduit_rows(s, net, c, inlet, outlet, &r, &rb);
+        if (kind == CONDUIT_INLET)
             in += net->g[c] * ((1 - s->p[r]) - s->plo[r]);
-        else
+        else if (kind == CONDUIT_OUTLET)
             out += net->g[c] * (s->p[r] + s->plo[r]);
     }
     *qin = in;
@@ -329,20 +346,20 @@ static void flux_residual(const flow_solver *s, const flow_network *net, int64_t
     memset(r, 0, s->n * sizeof *r);
     for (size_t c = 0; c < net->ncond; c++) {
         double g = net->g[c];
-        int64_t b = net->b[c], ra = s->row[net->a[c]];
-        if (ra < 0 || !(g > 0))
-            continue;
-        if (b >= 0) {
-            int64_t rb = s->row[b];
-            if (rb < 0 || rb == ra)
-                continue;
+        int64_t ra, rb;
+        switch (conduit_rows(s, net, c, inlet, outlet, &ra, &rb)) {
+        case CONDUIT_INNER: {
             double f = g * ((p[rb] - p[ra]) + (lo[rb] - lo[ra]));
             r[ra] += f;
             r[rb] -= f;
-        } else if (b == inlet) {
+            break;
+        }
+        case CONDUIT_INLET:
             r[ra] += g * ((1 - p[ra]) - lo[ra]);
-        } else if (b == outlet) {
+            break;
+        case CONDUIT_OUTLET:
             r[ra] -= g * (p[ra] + lo[ra]);
+            break;
         }
     }
 }
@@ -599,20 +616,16 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
     memset(bx2, 0, s->n * sizeof *bx2);
     for (size_t c = 0; c < nc; c++) {
         double g = net->g[c];
-        int64_t b = net->b[c], ra = s->row[net->a[c]];
-        if (ra < 0 || !(g > 0))
-            continue;
-        if (b >= 0) {
-            int64_t rb = s->row[b];
-            if (rb < 0 || rb == ra)
-                continue;
+        int64_t ra, rb;
+        int kind = conduit_rows(s, net, c, inlet, outlet, &ra, &rb);
+        if (kind == CONDUIT_INNER) {
             Ax[s->slot[c]] -= g;
             Ax[s->diag[ra]] += g;
             Ax[s->diag[rb]] += g;
             res->conduits++;
-        } else if (b == inlet || b == outlet) {
+        } else if (kind != CONDUIT_NONE) {
             Ax[s->diag[ra]] += g;
-            if (b == inlet)
+            if (kind == CONDUIT_INLET)
                 bx[ra] += g; /* g * P_in, P_in = 1 */
             else
                 bx2[ra] += g; /* the reversed problem: P_out = 1 */
