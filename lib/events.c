@@ -246,12 +246,58 @@ static size_t side_mismatches(const loop_ctx *x)
     return n;
 }
 
+/* The bonds of the last load path found between two walls: while every one
+ * of them still bears compression the path stands and no search is needed
+ * (a failure away from it cannot cut it).  At 10^6 grains the search over
+ * the whole specimen after every event was a fifth of the event's time. */
+typedef struct {
+    size_t *bond; /* wall bond, grain bonds..., wall bond (reversed) */
+    size_t n;
+    int have;
+} load_path_witness;
+
+static int witness_holds(const mech_system *m, const load_path_witness *w)
+{
+    if (!w->have)
+        return 0;
+    for (size_t i = 0; i < w->n; i++) {
+        size_t k = w->bond[i];
+        if (!m->active[k] || !bond_bears_compression(&m->mat, m->state[k]))
+            return 0;
+    }
+    return 1;
+}
+
+/* --check: is the witness a chain of bonds from to_wall back to from_wall,
+ * each sharing a grain with the next? */
+static int witness_connected(const mech_system *m, const load_path_witness *w, int64_t from_wall,
+                             int64_t to_wall)
+{
+    if (w->n < 2 || m->bb[w->bond[0]] != to_wall || m->bb[w->bond[w->n - 1]] != from_wall)
+        return 0;
+    int64_t c = m->ba[w->bond[0]]; /* the grain the walk is at */
+    for (size_t i = 1; i < w->n; i++) {
+        size_t k = w->bond[i];
+        if (m->ba[k] != c && m->bb[k] != c)
+            return 0;
+        c = m->ba[k] == c ? m->bb[k] : m->ba[k];
+    }
+    return c == from_wall;
+}
+
 /* Is there a path of intact or shear-failed bonds (with --contact, of any
  * bonds: a contact carries compression; bond_bears_compression) from a
- * grain bonded to the loaded wall to a grain bonded to the resisting wall? */
-static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen, size_t *queue)
+ * grain bonded to the loaded wall to a grain bonded to the resisting wall?
+ * A breadth-first search when the witness (the path found last time) is
+ * cut; pbond[g] is the bond the search reached grain g by. */
+static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen, size_t *queue,
+                     size_t *pbond, load_path_witness *w)
 {
     mech_system *m = x->m;
+    if (witness_holds(m, w))
+        return 1;
+    w->have = 0;
+    x->st->path_searches++;
     size_t head = 0, tail = 0;
     memset(seen, 0, m->ngrain ? m->ngrain : 1);
     for (size_t k = 0; k < m->nbond; k++) {
@@ -260,7 +306,7 @@ static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen
         if (!bond_bears_compression(&m->mat, m->state[k]))
             continue;
         if (!seen[m->ba[k]])
-            seen[m->ba[k]] = 1, queue[tail++] = (size_t)m->ba[k];
+            seen[m->ba[k]] = 1, pbond[m->ba[k]] = k, queue[tail++] = (size_t)m->ba[k];
     }
     while (head < tail) {
         size_t g = queue[head++];
@@ -268,11 +314,24 @@ static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen
             size_t k = x->ginc[e];
             if (!bond_bears_compression(&m->mat, m->state[k]))
                 continue;
-            if (m->bb[k] == to_wall)
+            if (m->bb[k] == to_wall) { /* found: keep it as the witness */
+                w->n = 0;
+                w->bond[w->n++] = k;
+                for (size_t c = g;;) {
+                    size_t kb = pbond[c];
+                    w->bond[w->n++] = kb;
+                    if (m->bb[kb] < 0) /* the wall bond the search started from */
+                        break;
+                    c = m->ba[kb] == (int64_t)c ? (size_t)m->bb[kb] : (size_t)m->ba[kb];
+                }
+                w->have = 1;
+                if (x->o->check && !witness_connected(m, w, from_wall, to_wall))
+                    return -1;
                 return 1;
+            }
             int64_t o = m->ba[k] == (int64_t)g ? m->bb[k] : m->ba[k];
             if (o >= 0 && !seen[o])
-                seen[o] = 1, queue[tail++] = (size_t)o;
+                seen[o] = 1, pbond[o] = k, queue[tail++] = (size_t)o;
         }
     }
     return 0;
@@ -700,6 +759,9 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     int64_t *fbond = xcalloc(ng1, sizeof *fbond);
     char *seen = xcalloc(ng1, 1);
     size_t *queue = xcalloc(ng1, sizeof *queue);
+    size_t *pbond = xcalloc(ng1, sizeof *pbond);
+    load_path_witness w_axial = {.bond = xcalloc(ng + 2, sizeof(size_t))};
+    load_path_witness w_lateral = {.bond = xcalloc(ng + 2, sizeof(size_t))};
     double *upeak = xcalloc(m->ndof ? m->ndof : 1, sizeof *upeak);
     size_t nev = 0, cap = 64, nfr = 0, frcap = 16;
     event_rec *ev = xmalloc(cap * sizeof *ev);
@@ -871,8 +933,18 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
         long e = (long)nev;
         int axial = m->loading != LOADING_UNIAXIAL_LATERAL;
         int lateral = m->loading != LOADING_UNIAXIAL_AXIAL;
-        int lost_axial = axial && !load_path(&x, WALL_TOP, WALL_BOTTOM, seen, queue);
-        int lost_lateral = lateral && !load_path(&x, WALL_RIGHT, WALL_LEFT, seen, queue);
+        int path_axial =
+            axial ? load_path(&x, WALL_TOP, WALL_BOTTOM, seen, queue, pbond, &w_axial) : 1;
+        int path_lateral =
+            lateral ? load_path(&x, WALL_RIGHT, WALL_LEFT, seen, queue, pbond, &w_lateral) : 1;
+        if (path_axial < 0 || path_lateral < 0) {
+            status = say(&x, EXIT_DATA,
+                         "check failed after event %ld: the load path found is not a chain of "
+                         "bonds between the platens",
+                         e);
+            break;
+        }
+        int lost_axial = !path_axial, lost_lateral = !path_lateral;
         if (lost_axial || lost_lateral) {
             snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
             status = say(&x, EXIT_COLLAPSE,
@@ -908,6 +980,7 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
         free(fr[i].u);
     free(speak), free(slast);
     free(fr), free(ev), free(upeak), free(ulast), free(queue), free(seen), free(fbond), free(fmax);
+    free(pbond), free(w_axial.bond), free(w_lateral.bond);
     free(x.u), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     return status;
 }

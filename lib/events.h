@@ -66,6 +66,7 @@ typedef struct {
     double max_update_residual; /* largest residual of a solve with an updated factor (drift) */
     double max_compliance_ratio; /* largest F'u over that of the first solve */
     long floor_accepts;          /* solves accepted at the rounding floor */
+    long path_searches;          /* load-path searches (the last path found was cut) */
     double t_search;
     char stop_reason[64];
 } event_stats;

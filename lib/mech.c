@@ -914,6 +914,10 @@ double mech_equilibrium(const mech_system *m, const double *u)
             if (d[p] >= 0)
                 R[d[p]] += bn[p] * fn + bs[p] * fs;
     }
+    /* the pins' reactions balance too: a pin carrying load is judged by
+     * mech_pin_force against its own tolerance, not here */
+    for (size_t p = 0; p < m->npin; p++)
+        R[m->pin_dof[p]] += m->pin_k[p] * u[m->pin_dof[p]];
     double worst = 0;
     for (size_t j = 0; j < n; j++)
         R[j] -= m->F[j];

@@ -174,8 +174,9 @@ double mech_residual(mech_system *m, const double *u);
 
 /* Equilibrium of every grain and platen, recomputed from the spring forces
  * (not from K): the largest out-of-balance force or moment (moments divided
- * by the grain radius) over max(|F|_inf, largest spring force).  Pin forces
- * count as out-of-balance. */
+ * by the grain radius) over max(|F|_inf, largest spring force).  Pin
+ * reactions are forces like the springs' (mech_pin_force judges whether a
+ * pin carries load: EVENT_PIN_FORCE_TOL). */
 double mech_equilibrium(const mech_system *m, const double *u);
 
 /* Largest pin force over |F|_inf (zero in exact arithmetic). */

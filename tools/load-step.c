@@ -143,6 +143,7 @@ int main(int argc, char **argv)
         stat_int("batches", es.batches);
         stat_double("max_compliance_ratio", es.max_compliance_ratio);
         stat_int("residual_floor_accepts", es.floor_accepts);
+        stat_int("load_path_searches", es.path_searches);
         stat_int("rattlers", (long long)m.nrattler);
         stat_int("mechanisms", (long long)m.nmechanism);
         stat_int("pins", (long long)m.npin);
