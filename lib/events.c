@@ -775,7 +775,7 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     double *ulast = xcalloc(m->ndof ? m->ndof : 1, sizeof *ulast);
     int *speak = xcalloc(m->nbond ? m->nbond : 1, sizeof *speak);
     int *slast = xcalloc(m->nbond ? m->nbond : 1, sizeof *slast);
-    double t_last_progress = dem_seconds();
+    double t_last_progress = dem_seconds(), t_start = t_last_progress;
     x.updates_at_refactor = m->updates;
     snprintf(st->stop_reason, sizeof st->stop_reason, "running");
     candidate *batch = NULL;
@@ -903,9 +903,17 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
                 fr[nfr++] = make_frame(m, &r, e, x.u);
             }
             frames_at_event(&fa, m, &r, e, x.u, is_peak, st->peak_load_factor);
-            if (o->progress && dem_seconds() - t_last_progress > 0.5) {
+            if (o->progress == 1 && dem_seconds() - t_last_progress > 0.5) {
                 fprintf(stderr, "\r%s: event %ld load factor %.6g peak %.6g   ", dem_progname,
                         e, r.lambda, st->peak_load_factor);
+                t_last_progress = dem_seconds();
+            } else if (o->progress == 2 && dem_seconds() - t_last_progress >= o->progress_seconds) {
+                fprintf(stderr,
+                        "%s: progress: event %ld load factor %.9g peak %.9g at event %ld axial "
+                        "strain %.6g seconds %.1f\n",
+                        dem_progname, e, r.lambda, st->peak_load_factor, st->peak_event,
+                        r.eps_axial, dem_seconds() - t_start);
+                fflush(stderr);
                 t_last_progress = dem_seconds();
             }
             /* the load stayed at or below F x peak for post_peak_window events */
@@ -956,7 +964,7 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     }
     if (status && status != EXIT_COLLAPSE)
         snprintf(st->stop_reason, sizeof st->stop_reason, "error");
-    if (o->progress && nev)
+    if (o->progress == 1 && nev)
         fputc('\n', stderr);
     /* the peak and the last event always have a frame */
     for (int which = 0; which < 2 && nev; which++) {

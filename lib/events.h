@@ -37,7 +37,9 @@ typedef struct {
     long frames_every;        /* frame cadence in events (0: peak and last only) */
     int check;                /* verify equilibrium and residual at every event */
     int status_cap;           /* iterations of the shear-failed status loop */
-    int progress;             /* progress lines on stderr */
+    int progress;             /* progress on stderr: 0 none, 1 a line redrawn on a terminal
+                               * every 0.5 s, 2 a line every progress_seconds (logs) */
+    double progress_seconds;
     double batch_tol;         /* fail every element with lambda <= (1 + tol) lambda_min in one step (0: one) */
     double rcond_min;         /* stop (EXIT_SINGULAR) when a fresh factor's rcond is below */
     double rcond_drop;        /* refactor when the updated factor's rcond < this x the fresh one */

@@ -97,6 +97,17 @@ check "the load path is searched again when cut, not at every event ($ns searche
     test "$ns" -gt 2 -a "$ns" -lt "$(stat_of events colc.txt)"
 check "run to collapse with --check: the same events" \
     cmp <("$BIN/dem-cat" --section events col.dem) <("$BIN/dem-cat" --section events colc.dem)
+# --progress: a line per interval on stderr (logs of batch jobs); the stream is unchanged
+"$BIN/load-step" --events 40 --frames-every 0 --progress 1e-9 big.dem >prog.dem 2>prog.txt
+"$BIN/load-step" --events 40 --frames-every 0 big.dem >noprog.dem 2>noprog.txt
+check "--progress: a line per event at a tiny interval ($(grep -c ': progress: event' prog.txt))" \
+    test "$(grep -c '^load-step: progress: event [0-9]* load factor .* peak .* at event [0-9]* axial strain .* seconds ' prog.txt)" -eq 40
+check "--progress: the last line is event 40" sh -c "grep ': progress:' prog.txt | tail -1 | grep -q 'event 40 '"
+check "--progress: the stream is identical but for its history line" \
+    cmp -s <(grep -v '^history load-step' prog.dem) <(grep -v '^history load-step' noprog.dem)
+check "no progress lines without --progress off a terminal" test ! -s noprog.txt
+expect_fail 2 "--progress" "$BIN/load-step" --progress -1 big.dem
+expect_fail 2 "--progress" "$BIN/load-step" --progress soon big.dem
 # bad input and usage
 printf 'garbage\n' >bad.dem
 expect_fail 1 "load-step:" "$BIN/load-step" bad.dem

@@ -61,6 +61,9 @@ int main(int argc, char **argv)
         {"check", OPT_FLAG, &eo.check, NULL,
          "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
          NULL},
+        {"progress", OPT_DOUBLE, &eo.progress_seconds, "0",
+         "a progress line on stderr every this many seconds: event, load factor, peak, strain, "
+         "time (0: only on a terminal, redrawn)", 0, 1e300, NULL},
         TOOL_OPT_STATS(&stats),
         TOOL_OPT_FORMAT(&format, "as the input"),
         TOOL_OPT_END,
@@ -83,7 +86,7 @@ int main(int argc, char **argv)
     eo.post_peak_window = post_peak_window;
     eo.refactor_every = refactor_every;
     eo.frames_every = frames_every;
-    eo.progress = dem_stderr_is_tty();
+    eo.progress = eo.progress_seconds > 0 ? 2 : dem_stderr_is_tty();
     char err[1024];
     if (event_parse_frames_at(&eo, frames_at, err, sizeof err) != 0)
         die(EXIT_USAGE, "%s", err);
