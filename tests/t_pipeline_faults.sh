@@ -125,6 +125,9 @@ pid=$!
 for i in $(seq 1 500); do [ -e "$r/biaxial/seed-1/loaded.dem" ] && break; sleep 0.01; done
 sleep 0.2
 kill -TERM -- -"$pid" 2>/dev/null; wait "$pid"; rc=$?
+# the bash around make dies at once; make itself may still be deleting its
+# target: wait until no process of the group is left (at most 10 s)
+for i in $(seq 1 200); do kill -0 -- -"$pid" 2>/dev/null || break; sleep 0.05; done
 check "interrupted make exits non-zero (exit $rc)" test "$rc" -ne 0
 check "interrupted make deleted the stream it was making" test ! -e "$r/biaxial/seed-1/loaded.dem"
 check "interrupted make left no curve.tsv" test ! -e "$r/$target"
