@@ -16,7 +16,8 @@
 # the peak is extrapolated: events to the peak from a power law fitted
 # through the measured sizes, times the measured cost per event; the
 # to_peak column says which (at 10^6 grains the fit underestimated the events
-# to the peak more than 8-fold: docs/PERFORMANCE.md).  --exact runs EXACT_EVENTS events (default 3,
+# to the peak 8.5-fold, 368 against 3 114 measured: docs/PERFORMANCE.md;
+# PEAK_MAX=1000000 measures it, about 50 minutes).  --exact runs EXACT_EVENTS events (default 3,
 # at least 2): its first event solves with the build's factor, every later
 # one refactors, so the cost of an exact event is the loop time less one
 # update-mode event, over events - 1.
