@@ -422,6 +422,17 @@ static void degenerate(void)
     g.box_height = g.y[1] + 1.1;
     b.n = 3;
     CHECK(build(&m, &g, &b, LOADING_UNIAXIAL_AXIAL, 4) == 0, "inclined: build");
+    {
+        /* the toppling mode is pinned and the pin takes the load: mech_pin_force
+         * says so (the loop stops on it, EVENT_PIN_FORCE_TOL), while the balance
+         * of every dof, the pin's reaction counted, holds */
+        double ui[8] = {0};
+        CHECK(m.npin > 0 && m.ndof <= 8 && solve(&m, ui) == 0, "inclined: solve (%zu pins)",
+              m.npin);
+        double pf = mech_pin_force(&m, ui), eq = mech_equilibrium(&m, ui);
+        CHECK(pf > EVENT_PIN_FORCE_TOL, "inclined: the pin carries load (%g of |F|)", pf);
+        CHECK(eq < 1e-12, "inclined: equilibrium with the pin's reaction (%g)", eq);
+    }
     dem_stream out;
     dem_stream_init(&out);
     event_stats st;
