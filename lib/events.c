@@ -731,6 +731,9 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
 {
     memset(st, 0, sizeof *st);
     loop_ctx x = {.m = m, .o = o, .st = st, .msg = msg, .msglen = msglen};
+    /* the correction solve after factor updates (not with --exact: its
+     * reference is a full solve with a fresh factor every event) */
+    m->correction_tol = o->exact || o->full_solve ? 0 : o->residual_tol;
     size_t ng = m->ngrain, nb = m->nbond, ng1 = ng ? ng : 1;
     x.u = xcalloc(m->ndof ? m->ndof : 1, sizeof *x.u);
     x.lam_b = xcalloc(nb ? nb : 1, sizeof *x.lam_b);

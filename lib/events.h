@@ -44,6 +44,7 @@ typedef struct {
     double rcond_min;         /* stop (EXIT_SINGULAR) when a fresh factor's rcond is below */
     double rcond_drop;        /* refactor when the updated factor's rcond < this x the fresh one */
     int refine_steps;         /* iterative refinement steps after a fresh factorization */
+    int full_solve;           /* 1: a full solve every event (no correction solve) */
     double max_compliance;    /* collapse when F'u exceeds this x the first solve's
                                * (0: min(0.1 / residual, 1e6); 1e300: off) */
     /* --frames-at: a frame at the first event reaching F x the (final) peak

@@ -286,6 +286,8 @@ int mech_refactor(mech_system *m, char *err, size_t errlen)
     int st = factor_status(m, err, errlen);
     m->refactorizations++;
     m->stale = 0;
+    m->have_u0 = 0; /* a fresh factor: the next solve is a full one */
+    m->npend = 0;
     m->rcond = m->rcond_fresh = cholmod_l_rcond(m->L, &m->c);
     m->rcond_at_updown = m->updown_calls;
     if (m->rcond < m->rcond_min)
@@ -634,7 +636,16 @@ void mech_free(mech_system *m)
         cholmod_l_free_dense(&m->Y, &m->c);
     if (m->E)
         cholmod_l_free_dense(&m->E, &m->c);
+    cholmod_dense **cd[] = {&m->Rc, &m->Zc, &m->Xc, &m->Yc, &m->Ec, &m->Y2, &m->E2};
+    for (size_t i = 0; i < sizeof cd / sizeof *cd; i++)
+        if (*cd[i])
+            cholmod_l_free_dense(cd[i], &m->c);
+    if (m->Bset)
+        cholmod_l_free_sparse(&m->Bset, &m->c);
+    if (m->Xset)
+        cholmod_l_free_sparse(&m->Xset, &m->c);
     cholmod_l_finish(&m->c);
+    free(m->u0), free(m->pend_k), free(m->pend_dkn), free(m->pend_dks), free(m->cmark);
     free(m->gstatus), free(m->gdof), free(m->fractured);
     free(m->ba), free(m->bb), free(m->active), free(m->wall), free(m->width);
     free(m->kn0), free(m->ks0), free(m->kn), free(m->ks), free(m->state);
@@ -712,6 +723,16 @@ int mech_set_spring(mech_system *m, size_t k, double kn, double ks, int update, 
     if (!m->active[k] || (dkn == 0 && dks == 0))
         return 0;
     double t0 = dem_seconds();
+    if (m->have_u0) {
+        if (m->npend == m->pend_cap) {
+            m->pend_cap = m->pend_cap ? 2 * m->pend_cap : 16;
+            m->pend_k = xrealloc(m->pend_k, m->pend_cap * sizeof *m->pend_k);
+            m->pend_dkn = xrealloc(m->pend_dkn, m->pend_cap * sizeof *m->pend_dkn);
+            m->pend_dks = xrealloc(m->pend_dks, m->pend_cap * sizeof *m->pend_dks);
+        }
+        m->pend_k[m->npend] = k, m->pend_dkn[m->npend] = dkn, m->pend_dks[m->npend] = dks;
+        m->npend++;
+    }
     add_spring_values(m, k, dkn, dks);
     if (!update || m->stale) {
         m->stale = 1;
@@ -799,12 +820,125 @@ double mech_residual(mech_system *m, const double *u)
     return m->Fnorm > 0 ? s / m->Fnorm : s;
 }
 
+static void remember_solution(mech_system *m, const double *u)
+{
+    if (m->correction_tol <= 0)
+        return;
+    if (!m->u0)
+        m->u0 = xmalloc((m->ndof ? m->ndof : 1) * sizeof *m->u0);
+    memcpy(m->u0, u, m->ndof * sizeof *u);
+    m->have_u0 = 1;
+    m->npend = 0;
+}
+
+/* u = u0 + K^-1 r, r = F - K u0 = -sum over the pending changes of
+ * b (dk b'u0) (normal and shear parts), nonzero only at their dofs.  In
+ * the factor's order: P r is sparse, L y = P r visits only the elimination
+ * tree above its rows (cholmod_solve2 with Bset), then D L' z = y (dense)
+ * and u = u0 + P' z.  0 when accepted (finite, residual <= correction_tol),
+ * else 1: the caller solves in full. */
+static int correction_solve(mech_system *m, double *u, double *resid)
+{
+    size_t n = m->ndof;
+    double t0 = dem_seconds();
+    cholmod_common *c = &m->c;
+    if (!m->Rc) {
+        m->Rc = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
+        m->Zc = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
+        m->cmark = xcalloc(n ? n : 1, 1);
+        if (!m->Rc || !m->Zc)
+            return 1;
+    }
+    size_t cap = 6 * m->npend;
+    if (!m->Bset || m->Bset->nzmax < cap) {
+        if (m->Bset)
+            cholmod_l_free_sparse(&m->Bset, c);
+        m->Bset = cholmod_l_allocate_sparse(n, 1, cap < 64 ? 64 : 2 * cap, 1, 1, 0, CHOLMOD_PATTERN, c);
+        if (!m->Bset)
+            return 1;
+    }
+    double *R = m->Rc->x;
+    SuiteSparse_long *Bi = m->Bset->i, *Bp = m->Bset->p;
+    size_t nz = 0;
+    for (size_t q = 0; q < m->npend; q++) {
+        size_t k = m->pend_k[q];
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double dn = 0, ds = 0;
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                dn += bn[p] * m->u0[d[p]], ds += bs[p] * m->u0[d[p]];
+        double fn = m->pend_dkn[q] * dn, fs = m->pend_dks[q] * ds;
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            SuiteSparse_long i = m->pinv[d[p]];
+            R[i] -= bn[p] * fn + bs[p] * fs;
+            if (!m->cmark[i])
+                m->cmark[i] = 1, Bi[nz++] = i;
+        }
+    }
+    /* a sorted pattern */
+    for (size_t a = 1; a < nz; a++) {
+        SuiteSparse_long v = Bi[a];
+        size_t b = a;
+        for (; b > 0 && Bi[b - 1] > v; b--)
+            Bi[b] = Bi[b - 1];
+        Bi[b] = v;
+    }
+    Bp[0] = 0, Bp[1] = (SuiteSparse_long)nz;
+    int ok = cholmod_l_solve2(CHOLMOD_L, m->L, m->Rc, m->Bset, &m->Xc, &m->Xset, &m->Y2, &m->E2, c);
+    for (size_t a = 0; a < nz; a++) /* Rc and the marks back to zero */
+        R[Bi[a]] = 0, m->cmark[Bi[a]] = 0;
+    if (!ok) {
+        m->t_solve += dem_seconds() - t0;
+        return 1;
+    }
+    /* y on its pattern only (the rest of Xc is not defined), in Zc */
+    double *Z = m->Zc->x;
+    const double *Xv = m->Xc->x;
+    const SuiteSparse_long *Xi = m->Xset->i, *Xp = m->Xset->p;
+    for (SuiteSparse_long a = Xp[0]; a < Xp[1]; a++)
+        Z[Xi[a]] = Xv[Xi[a]];
+    ok = cholmod_l_solve2(CHOLMOD_DLt, m->L, m->Zc, NULL, &m->X, NULL, &m->Yc, &m->Ec, c);
+    for (SuiteSparse_long a = Xp[0]; a < Xp[1]; a++)
+        Z[Xi[a]] = 0;
+    if (!ok) {
+        m->t_solve += dem_seconds() - t0;
+        return 1;
+    }
+    const double *z = m->X->x;
+    const SuiteSparse_long *Perm = m->L->Perm;
+    int finite = 1;
+    for (size_t i = 0; i < n; i++) {
+        size_t j = (size_t)Perm[i];
+        u[j] = m->u0[j] + z[i];
+        finite &= isfinite(u[j]) != 0;
+    }
+    m->t_solve += dem_seconds() - t0;
+    if (!finite)
+        return 1;
+    *resid = mech_residual(m, u);
+    if (!(*resid <= m->correction_tol))
+        return 1;
+    m->corrections++;
+    return 0;
+}
+
 int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen)
 {
     if (m->stale) {
         int st = mech_refactor(m, err, errlen);
         if (st)
             return st;
+    }
+    if (m->correction_tol > 0 && m->have_u0 && m->npend > 0 && m->npend <= MECH_CORRECTION_MAX) {
+        int st = correction_solve(m, u, resid);
+        if (st == 0) {
+            remember_solution(m, u);
+            return 0;
+        }
+        m->correction_fallbacks++;
     }
     double t0 = dem_seconds();
     if (!cholmod_l_solve2(CHOLMOD_A, m->L, m->B, NULL, &m->X, NULL, &m->Y, &m->E, &m->c))
@@ -818,6 +952,7 @@ int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errle
     }
     m->t_solve += dem_seconds() - t0;
     *resid = mech_residual(m, u);
+    remember_solution(m, u);
     return 0;
 }
 
@@ -860,6 +995,8 @@ int mech_refine(mech_system *m, double *u, double *resid, double tol, int max_st
     }
     memcpy(u, best, n * sizeof *best);
     *resid = best_res;
+    if (m->have_u0)
+        remember_solution(m, u);
     for (size_t j = 0; j < n && !st; j++)
         if (!isfinite(u[j]))
             st = fail(err, errlen, EXIT_SINGULAR,

@@ -103,6 +103,21 @@ typedef struct {
     double rcond_min;   /* smallest rcond seen */
     long rcond_at_updown; /* updown_calls when rcond was last computed */
     long refinements;   /* iterative refinement steps (mech_refine) */
+    /* ---- the correction solve (mech_solve): after a few spring changes
+     * b b' since the last solution u0, u = u0 + K^-1 (F - K u0) where the
+     * residual F - K u0 = -sum dk b (b'u0) is nonzero only at the changed
+     * springs' dofs: a sparse forward solve and a dense back solve ---- */
+    double correction_tol; /* 0: off; else accept a correction whose residual is <= this */
+    double *u0;            /* the last solution (ndof) */
+    int have_u0;           /* u0 solves the K before the pending changes (no refactor since) */
+    size_t npend, pend_cap;
+    size_t *pend_k;        /* the pending spring changes: bond, dkn, dks */
+    double *pend_dkn, *pend_dks;
+    cholmod_dense *Rc, *Zc, *Xc, *Yc, *Ec, *Y2, *E2; /* correction buffers (permuted order) */
+    cholmod_sparse *Bset, *Xset;
+    char *cmark;           /* touched rows of Rc */
+    long corrections, correction_fallbacks;
+#define MECH_CORRECTION_MAX 64 /* more pending changes than this: a full solve */
     double t_update, t_solve, t_factor; /* seconds spent */
     double t_analyze, t_first_factor;   /* cholmod_analyze, the first numeric factorization */
     int pin_rounds;                     /* refactorizations of the rigid-mode detection */

@@ -41,6 +41,7 @@ now() { date +%s.%N; }
 settings=(
     "exact|--exact"
     "update (default)|"
+    "update, full solves|--solve full"
     "refactor-every 10|--refactor-every 10"
     "refactor-every 1e9|--refactor-every 2000000000"
     "refactor-every 1e9, tol 1e-6|--refactor-every 2000000000 --residual-tol 1e-6"

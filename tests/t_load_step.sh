@@ -52,6 +52,20 @@ check "exact: 1000 events" test "$(wc -l <x.tsv)" -eq 1000
 check "update vs exact: same elements and modes" test "$(cut -f1,8,9 u.tsv | md5sum)" = "$(cut -f1,8,9 x.tsv | md5sum)"
 worst=$(paste u.tsv x.tsv | awk -F'\t' '{d=($2-$14)/$14; if(d<0)d=-d; if(d>w)w=d} END{printf "%.3g", w}')
 check "update vs exact: load factors agree ($worst <= 1e-8)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-8)}'
+# the correction solve (default) against a full solve after every update
+# (lib/mech.c, correction_solve): the same events, load factors to 1e-9
+"$BIN/load-step" --events 1000 --frames-every 0 --solve full --stats big.dem >full.dem 2>full.txt
+events full.dem >f.tsv
+nc=$(stat_of correction_solves upd.txt)
+check "update mode solves by correction ($nc of 1000 events, $(stat_of correction_fallbacks upd.txt) fell back)" \
+    test "$nc" -ge 900
+check "--solve full: no correction solves" test "$(stat_of correction_solves full.txt)" -eq 0
+check "correction vs full solve: same elements and modes" test "$(cut -f1,8,9 u.tsv | md5sum)" = "$(cut -f1,8,9 f.tsv | md5sum)"
+worst=$(paste u.tsv f.tsv | awk -F'\t' '{d=($2-$14)/$14; if(d<0)d=-d; if(d>w)w=d} END{printf "%.3g", w}')
+check "correction vs full solve: load factors agree ($worst <= 1e-9)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-9)}'
+check "correction solves: residual within --residual-tol ($(stat_of max_residual upd.txt))" \
+    awk -v r="$(stat_of max_residual upd.txt)" 'BEGIN{exit !(r <= 1e-10)}'
+expect_fail 2 "--solve" "$BIN/load-step" --solve sparse big.dem
 
 # 5. mirrored about x = y (bottom <-> left, top <-> right; held stay held):
 # biaxial ratio r on the specimen = ratio 1/r on the mirror, lambda' =

@@ -18,7 +18,8 @@ int main(int argc, char **argv)
 {
     event_options eo;
     event_options_defaults(&eo);
-    int events = 0, post_peak_window = 1, refactor_every = 0, frames_every = 0, ordering = 0, stats, format;
+    int events = 0, post_peak_window = 1, refactor_every = 0, frames_every = 0, ordering = 0, solve_mode = 0, stats,
+        format;
     const char *frames_at = NULL;
     const opt_spec opts[] = {
         {"events", OPT_INT, &events, "0", "stop after this many events (0: no limit)", 0,
@@ -58,6 +59,10 @@ int main(int argc, char **argv)
         {"ordering", OPT_CHOICE, &ordering, "auto",
          "fill-reducing ordering of CHOLMOD (auto: amd below 200000 dofs, metis from there)", 0, -1,
          MECH_ORDERING_CHOICES},
+        {"solve", OPT_CHOICE, &solve_mode, "correction",
+         "after factor updates: correction = u0 + K^-1 (F - K u0), the residual nonzero only at "
+         "the changed springs (a sparse forward and a dense back solve); full = a full solve",
+         0, -1, "correction|full"},
         {"check", OPT_FLAG, &eo.check, NULL,
          "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
          NULL},
@@ -86,6 +91,7 @@ int main(int argc, char **argv)
     eo.post_peak_window = post_peak_window;
     eo.refactor_every = refactor_every;
     eo.frames_every = frames_every;
+    eo.full_solve = solve_mode == 1;
     eo.progress = eo.progress_seconds > 0 ? 2 : dem_stderr_is_tty();
     char err[1024];
     if (event_parse_frames_at(&eo, frames_at, err, sizeof err) != 0)
@@ -142,6 +148,8 @@ int main(int argc, char **argv)
         stat_double("rcond_min", m.rcond_min);
         stat_int("rcond_refactorizations", es.rcond_refactors);
         stat_int("refinements", m.refinements);
+        stat_int("correction_solves", m.corrections);
+        stat_int("correction_fallbacks", m.correction_fallbacks);
         stat_double("max_update_residual", es.max_update_residual);
         stat_int("batches", es.batches);
         stat_double("max_compliance_ratio", es.max_compliance_ratio);
