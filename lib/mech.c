@@ -853,7 +853,8 @@ static int correction_solve(mech_system *m, double *u, double *resid)
     if (!m->Bset || m->Bset->nzmax < cap) {
         if (m->Bset)
             cholmod_l_free_sparse(&m->Bset, c);
-        m->Bset = cholmod_l_allocate_sparse(n, 1, cap < 64 ? 64 : 2 * cap, 1, 1, 0, CHOLMOD_PATTERN, c);
+        m->Bset =
+            cholmod_l_allocate_sparse(n, 1, cap < 64 ? 64 : 2 * cap, 1, 1, 0, CHOLMOD_PATTERN, c);
         if (!m->Bset)
             return 1;
     }
@@ -864,10 +865,8 @@ static int correction_solve(mech_system *m, double *u, double *resid)
         size_t k = m->pend_k[q];
         const int64_t *d = m->sdof + 6 * k;
         const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        double dn = 0, ds = 0;
-        for (int p = 0; p < 6; p++)
-            if (d[p] >= 0)
-                dn += bn[p] * m->u0[d[p]], ds += bs[p] * m->u0[d[p]];
+        double dn, ds;
+        mech_spring_disp(m, k, m->u0, &dn, &ds);
         double fn = m->pend_dkn[q] * dn, fs = m->pend_dks[q] * ds;
         for (int p = 0; p < 6; p++) {
             if (d[p] < 0)

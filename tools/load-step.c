@@ -18,8 +18,8 @@ int main(int argc, char **argv)
 {
     event_options eo;
     event_options_defaults(&eo);
-    int events = 0, post_peak_window = 1, refactor_every = 0, frames_every = 0, ordering = 0, solve_mode = 0, stats,
-        format;
+    int events = 0, post_peak_window = 1, refactor_every = 0, frames_every = 0, ordering = 0;
+    int solve_mode = 0, stats, format;
     const char *frames_at = NULL;
     const opt_spec opts[] = {
         {"events", OPT_INT, &events, "0", "stop after this many events (0: no limit)", 0,
