@@ -59,6 +59,27 @@ int event_parse_frames_at(event_options *o, const char *list, char *err, size_t 
     return 0;
 }
 
+/* Keep the largest grain motion of the run (mech_grain_motion). */
+static void motion_fold(mech_motion *acc, const mech_motion *mo)
+{
+    if (mo->disp_ratio > acc->disp_ratio)
+        acc->disp_ratio = mo->disp_ratio, acc->disp_grain = mo->disp_grain;
+    if (mo->turn_ratio > acc->turn_ratio)
+        acc->turn_ratio = mo->turn_ratio, acc->turn_grain = mo->turn_grain;
+    if (mo->rotation > acc->rotation)
+        acc->rotation = mo->rotation, acc->rot_grain = mo->rot_grain;
+}
+
+static void grain_motion(const mech_system *m, const double *u, double lambda, long event,
+                         event_stats *st)
+{
+    mech_motion mo;
+    mech_grain_motion(m, u, lambda, &mo);
+    if (event == 1)
+        st->motion_first = mo;
+    motion_fold(&st->motion_max, &mo);
+}
+
 double event_angle(double dx, double dy)
 {
     double a = atan2(dy, dx) * (180.0 / 3.14159265358979323846);
@@ -880,6 +901,7 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
             element_rec(&x, c->kind, c->id, fbond, &r);
             kinematics(m, x.u, r.lambda, &r);
             stresses(m, x.u, r.lambda, &r);
+            grain_motion(m, x.u, r.lambda, (long)nev + 1, st);
             if (nev == cap)
                 ev = xrealloc(ev, (cap *= 2) * sizeof *ev);
             ev[nev++] = r;
@@ -893,6 +915,7 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
                 st->peak_load_factor = r.lambda;
                 st->peak_event = e;
                 st->axial_strain_at_peak = r.eps_axial;
+                st->motion_to_peak = st->motion_max;
                 peak_rec = r;
                 memcpy(upeak, x.u, m->ndof * sizeof *upeak);
                 memcpy(speak, m->state, m->nbond * sizeof *speak);

@@ -71,6 +71,10 @@ typedef struct {
     long floor_accepts;          /* solves accepted at the rounding floor */
     long path_searches;          /* load-path searches (the last path found was cut) */
     double t_search;
+    /* grain motion (mech_grain_motion), each entry the largest of its kind */
+    mech_motion motion_first;   /* at the first event: the intact skeleton */
+    mech_motion motion_to_peak; /* over the events up to the peak */
+    mech_motion motion_max;     /* over the run */
     char stop_reason[64];
 } event_stats;
 

@@ -88,74 +88,229 @@ static double kdiag(const mech_system *m, int64_t j)
     return ((const double *)m->K->x)[kpos(m->K, j, j)];
 }
 
-/* Prune rattlers (no active bond) and, recursively, mechanisms (fewer than
- * two active bonds: such a grain's bonds can carry no force). */
-static void prune(mech_system *m)
+/* Smallest over largest eigenvalue of a symmetric 3 x 3 matrix (a00 a01 a02
+ * a11 a12 a22), by the trigonometric closed form (O. K. Smith, Comm. ACM 4,
+ * 168, 1961); 1 for a multiple of the identity, 0 for a zero matrix. */
+static double sym3_condition(const double a[6])
 {
-    size_t ng = m->ngrain, nb = m->nbond;
-    int *deg = xcalloc(ng ? ng : 1, sizeof *deg);
-    for (size_t k = 0; k < nb; k++) {
+    double p1 = a[1] * a[1] + a[2] * a[2] + a[4] * a[4];
+    double q = (a[0] + a[3] + a[5]) / 3;
+    double d0 = a[0] - q, d1 = a[3] - q, d2 = a[5] - q;
+    double p = sqrt((d0 * d0 + d1 * d1 + d2 * d2 + 2 * p1) / 6);
+    if (!(q > 0))
+        return 0;
+    if (p <= 1e-15 * q)
+        return 1;
+    double b0 = d0 / p, b1 = a[1] / p, b2 = a[2] / p, b3 = d1 / p, b4 = a[4] / p, b5 = d2 / p;
+    double detb = b0 * (b3 * b5 - b4 * b4) - b1 * (b1 * b5 - b4 * b2) + b2 * (b1 * b4 - b3 * b2);
+    double r = fmax(-1, fmin(1, detb / 2));
+    double phi = acos(r) / 3;
+    double emax = q + 2 * p * cos(phi), emin = q + 2 * p * cos(phi + 2.0943951023931957);
+    return emax > 0 ? fmax(0, emin) / emax : 0;
+}
+
+/* The geometric conditioning of a grain's support: smallest over largest
+ * eigenvalue of sum v v' over its active springs with unit stiffness, v the
+ * spring's coefficients on the grain's (ux, uy, r theta): (n, 0) for a
+ * normal spring (a wall bond has only this one), (t, -l/r) for a shear
+ * spring of lever arm l.  It depends on directions only, not on E, G, W or
+ * L.  0 when the springs leave a motion of the grain free (one bond), near
+ * 0 when they nearly do: a grain on a platen held by one bond nearly along
+ * the platen's normal (a ratio of 1e-2 is that bond within about 19 deg of
+ * the normal) moves and spins on the small transverse stiffness of the
+ * misalignment (docs/MODEL-mechanics.md, Pruning). */
+static double support_condition(const mech_system *m, size_t g, const size_t *inc, size_t ninc)
+{
+    double a[6] = {0, 0, 0, 0, 0, 0};
+    for (size_t e = 0; e < ninc; e++) {
+        size_t k = inc[e];
         if (!m->active[k])
             continue;
-        deg[m->ba[k]]++;
-        if (m->bb[k] >= 0)
-            deg[m->bb[k]]++;
-    }
-    /* incidence lists of active bonds */
-    size_t *start = xcalloc(ng + 1, sizeof *start);
-    for (size_t k = 0; k < nb; k++) {
-        if (!m->active[k])
-            continue;
-        start[m->ba[k] + 1]++;
-        if (m->bb[k] >= 0)
-            start[m->bb[k] + 1]++;
-    }
-    for (size_t g = 0; g < ng; g++)
-        start[g + 1] += start[g];
-    size_t *fill = xcalloc(ng ? ng : 1, sizeof *fill);
-    size_t *inc = xcalloc(start[ng] ? start[ng] : 1, sizeof *inc);
-    for (size_t k = 0; k < nb; k++) {
-        if (!m->active[k])
-            continue;
-        inc[start[m->ba[k]] + fill[m->ba[k]]++] = k;
-        if (m->bb[k] >= 0)
-            inc[start[m->bb[k]] + fill[m->bb[k]]++] = k;
-    }
-    size_t *stack = xcalloc(ng ? ng : 1, sizeof *stack);
-    size_t top = 0;
-    for (size_t g = 0; g < ng; g++) {
-        if (deg[g] == 0) {
-            m->gstatus[g] = GRAIN_RATTLER;
-            m->nrattler++;
-        } else if (deg[g] < 2) {
-            m->gstatus[g] = GRAIN_MECHANISM;
-            stack[top++] = g;
+        int64_t o = m->ba[k] == (int64_t)g ? m->bb[k] : m->ba[k];
+        double v[2][3];
+        int nv = 1;
+        if (o >= 0) {
+            double dx = m->gx[o] - m->gx[g], dy = m->gy[o] - m->gy[g], d = hypot(dx, dy);
+            if (!(d > 0))
+                continue; /* coincident grains are an error later (spring_geometry) */
+            double nx = dx / d, ny = dy / d;
+            double l = m->gr[g] + 0.5 * (d - m->gr[g] - m->gr[o]);
+            v[0][0] = nx, v[0][1] = ny, v[0][2] = 0;
+            v[1][0] = -ny, v[1][1] = nx, v[1][2] = -l / m->gr[g];
+            nv = 2;
+        } else {
+            v[0][0] = o == WALL_LEFT ? -1 : o == WALL_RIGHT ? 1 : 0;
+            v[0][1] = o == WALL_BOTTOM ? -1 : o == WALL_TOP ? 1 : 0;
+            v[0][2] = 0;
+        }
+        for (int i = 0; i < nv; i++) {
+            a[0] += v[i][0] * v[i][0], a[1] += v[i][0] * v[i][1], a[2] += v[i][0] * v[i][2];
+            a[3] += v[i][1] * v[i][1], a[4] += v[i][1] * v[i][2], a[5] += v[i][2] * v[i][2];
         }
     }
-    while (top > 0) {
-        size_t g = stack[--top];
+    return sym3_condition(a);
+}
+
+/* The state of the pruning: incidence lists of the active bonds, each
+ * grain's active bonds (deg) and springs (2 per grain bond, 1 per wall
+ * bond), and the stack of grains marked but not yet removed. */
+typedef struct {
+    mech_system *m;
+    double tol;
+    int *deg, *nspring;
+    size_t *start, *inc, *stack, top;
+} prune_state;
+
+static int weak_support(const prune_state *p, size_t g)
+{
+    return p->tol > 0 &&
+           support_condition(p->m, g, p->inc + p->start[g], p->start[g + 1] - p->start[g]) <
+               p->tol;
+}
+
+/* Remove the marked grains with their bonds; a neighbour left with fewer
+ * than two bonds, or a weak support, is marked in turn. */
+static void prune_drain(prune_state *p)
+{
+    mech_system *m = p->m;
+    while (p->top > 0) {
+        size_t g = p->stack[--p->top];
         m->nmechanism++;
-        for (size_t e = start[g]; e < start[g + 1]; e++) {
-            size_t k = inc[e];
+        for (size_t e = p->start[g]; e < p->start[g + 1]; e++) {
+            size_t k = p->inc[e];
             if (!m->active[k])
                 continue;
             m->active[k] = 0;
             int64_t o = m->ba[k] == (int64_t)g ? m->bb[k] : m->ba[k];
             if (o < 0)
                 continue;
-            deg[o]--;
-            if (m->gstatus[o] == GRAIN_LOADBEARING && deg[o] < 2) {
+            p->deg[o]--;
+            p->nspring[o] -= 2;
+            if (m->gstatus[o] != GRAIN_LOADBEARING)
+                continue;
+            if (p->deg[o] < 2 || weak_support(p, (size_t)o)) {
+                m->nmechanism_conditioning += p->deg[o] >= 2;
                 m->gstatus[o] = GRAIN_MECHANISM;
-                stack[top++] = (size_t)o;
+                p->stack[p->top++] = (size_t)o;
             }
         }
-        deg[g] = 0;
+        p->deg[g] = 0;
+        p->nspring[g] = 0;
     }
-    free(deg);
-    free(start);
+}
+
+/* Linkages: a connected group of k minimally supported grains (at most
+ * four springs each: two grain bonds, or one bond and walls) held by c
+ * springs in all (each bond touching the group once: 2 for a grain bond,
+ * 1 for a wall bond) has c - 3k redundant constraints.  At c - 3k <= 0 it
+ * is statically determinate or a mechanism: a single grain on a platen
+ * with one bond (3 springs), two two-bond grains in series (6 springs on
+ * 6 dofs, whose counter-rotation is restrained by the geometry alone), a
+ * longer chain (a rigid mode, pinned otherwise).  Those groups are marked.
+ * Returns the number of grains marked. */
+static size_t prune_linkages(prune_state *p, int *seen, size_t *group)
+{
+    mech_system *m = p->m;
+    size_t marked = 0;
+    memset(seen, 0, m->ngrain * sizeof *seen);
+    for (size_t g0 = 0; g0 < m->ngrain; g0++) {
+        if (seen[g0] || m->gstatus[g0] != GRAIN_LOADBEARING || p->nspring[g0] > 4)
+            continue;
+        size_t k = 0, head = 0;
+        long springs = 0;
+        group[k++] = g0;
+        seen[g0] = 1;
+        while (head < k) {
+            size_t g = group[head++];
+            for (size_t e = p->start[g]; e < p->start[g + 1]; e++) {
+                size_t b = p->inc[e];
+                if (!m->active[b])
+                    continue;
+                int64_t o = m->ba[b] == (int64_t)g ? m->bb[b] : m->ba[b];
+                if (o < 0) {
+                    springs += 1;
+                    continue;
+                }
+                int inside = m->gstatus[o] == GRAIN_LOADBEARING && p->nspring[o] <= 4;
+                springs += inside ? 1 : 2; /* an inner bond is met from both ends */
+                if (inside && !seen[o]) {
+                    seen[o] = 1;
+                    group[k++] = (size_t)o;
+                }
+            }
+        }
+        if (springs - 3 * (long)k > 0)
+            continue;
+        for (size_t i = 0; i < k; i++) {
+            m->gstatus[group[i]] = GRAIN_MECHANISM;
+            p->stack[p->top++] = group[i];
+        }
+        m->nmechanism_linkage += k;
+        marked += k;
+    }
+    return marked;
+}
+
+/* Prune rattlers (no active bond) and, recursively, mechanisms: fewer than
+ * two active bonds (such a grain's bonds can carry no force), and, with
+ * mechanism_tol > 0, a support whose geometric conditioning
+ * (support_condition) is below it and the linkages of prune_linkages. */
+static void prune(mech_system *m, double mechanism_tol)
+{
+    size_t ng = m->ngrain, nb = m->nbond, ng1 = ng ? ng : 1;
+    prune_state p = {.m = m, .tol = mechanism_tol};
+    p.deg = xcalloc(ng1, sizeof *p.deg);
+    p.nspring = xcalloc(ng1, sizeof *p.nspring);
+    p.start = xcalloc(ng + 1, sizeof *p.start);
+    for (size_t k = 0; k < nb; k++) {
+        if (!m->active[k])
+            continue;
+        p.deg[m->ba[k]]++;
+        p.nspring[m->ba[k]] += m->bb[k] >= 0 ? 2 : 1;
+        p.start[m->ba[k] + 1]++;
+        if (m->bb[k] >= 0) {
+            p.deg[m->bb[k]]++;
+            p.nspring[m->bb[k]] += 2;
+            p.start[m->bb[k] + 1]++;
+        }
+    }
+    for (size_t g = 0; g < ng; g++)
+        p.start[g + 1] += p.start[g];
+    size_t *fill = xcalloc(ng1, sizeof *fill);
+    p.inc = xcalloc(p.start[ng] ? p.start[ng] : 1, sizeof *p.inc);
+    for (size_t k = 0; k < nb; k++) {
+        if (!m->active[k])
+            continue;
+        p.inc[p.start[m->ba[k]] + fill[m->ba[k]]++] = k;
+        if (m->bb[k] >= 0)
+            p.inc[p.start[m->bb[k]] + fill[m->bb[k]]++] = k;
+    }
+    p.stack = xcalloc(ng1, sizeof *p.stack);
+    for (size_t g = 0; g < ng; g++) {
+        if (p.deg[g] == 0) {
+            m->gstatus[g] = GRAIN_RATTLER;
+            m->nrattler++;
+        } else if (p.deg[g] < 2 || weak_support(&p, g)) {
+            m->nmechanism_conditioning += p.deg[g] >= 2;
+            m->gstatus[g] = GRAIN_MECHANISM;
+            p.stack[p.top++] = g;
+        }
+    }
+    prune_drain(&p);
+    if (mechanism_tol > 0) {
+        int *seen = xcalloc(ng1, sizeof *seen);
+        size_t *group = xcalloc(ng1, sizeof *group);
+        while (prune_linkages(&p, seen, group) > 0)
+            prune_drain(&p);
+        free(seen);
+        free(group);
+    }
+    free(p.deg);
+    free(p.nspring);
+    free(p.start);
     free(fill);
-    free(inc);
-    free(stack);
+    free(p.inc);
+    free(p.stack);
 }
 
 /* Spring geometry (section 4.3.1, Fig. 5): unit normal n from a to b,
@@ -408,6 +563,8 @@ int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond
         return fail(err, errlen, EXIT_USAGE, "%s", bad);
     if (!(o->ratio > 0) || !isfinite(o->ratio))
         return fail(err, errlen, EXIT_USAGE, "the load ratio must be positive");
+    if (!(o->mechanism_tol >= 0 && o->mechanism_tol < 1))
+        return fail(err, errlen, EXIT_USAGE, "the mechanism tolerance must be in [0, 1)");
     m->mat = *mat;
     m->loading = o->loading;
     m->ratio = o->ratio;
@@ -452,7 +609,8 @@ int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond
         m->width[k] = b->width[k];
         m->active[k] = b->b[k] >= 0 || wall_active(o->loading, b->b[k]);
     }
-    prune(m);
+    m->mechanism_tol = o->mechanism_tol;
+    prune(m, o->mechanism_tol);
 
     /* dofs: kept grains in id order (ux, uy, rot), then the free platens */
     size_t nd = 0;
@@ -1082,6 +1240,37 @@ double mech_pin_force(const mech_system *m, const double *u)
     return fsc > 0 ? worst / fsc : worst;
 }
 
+void mech_grain_motion(const mech_system *m, const double *u, double scale, mech_motion *mo)
+{
+    mo->disp_ratio = mo->turn_ratio = mo->rotation = 0;
+    mo->disp_grain = mo->turn_grain = mo->rot_grain = -1;
+    double platen = 0, dmax = 0, tmax = 0;
+    if (m->dof_top >= 0)
+        platen = fabs(u[m->dof_top]);
+    if (m->dof_right >= 0)
+        platen = fmax(platen, fabs(u[m->dof_right]));
+    for (size_t g = 0; g < m->ngrain; g++) {
+        int64_t d = m->gdof[g];
+        if (d < 0)
+            continue;
+        double disp = hypot(u[d], u[d + 1]), rot = fabs(scale * u[d + 2]);
+        if (disp > dmax) {
+            dmax = disp;
+            mo->disp_grain = (int64_t)g;
+        }
+        if (rot > mo->rotation) {
+            mo->rotation = rot;
+            mo->rot_grain = (int64_t)g;
+        }
+        if (m->gr[g] * fabs(u[d + 2]) > tmax) {
+            tmax = m->gr[g] * fabs(u[d + 2]);
+            mo->turn_grain = (int64_t)g;
+        }
+    }
+    mo->disp_ratio = platen > 0 ? dmax / platen : 0;
+    mo->turn_ratio = platen > 0 ? tmax / platen : 0;
+}
+
 int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)
 {
     const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
@@ -1147,6 +1336,10 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
     }
     if (mat->shear_softening > 0)
         dem_set_int(s, "material_shear_softening", mat->shear_softening);
+    /* written when on (absent: the fewer-than-two-bonds rule alone, as in
+     * streams assembled before it existed) */
+    if (o->mechanism_tol > 0)
+        dem_set_double(s, "mechanism_tol", o->mechanism_tol);
 }
 
 int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o, char *err,
@@ -1186,6 +1379,16 @@ int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_option
         dem_get_double(s, "material_contact_stiffness", &mat->contact_stiffness, err, errlen) !=
             0)
         return -1;
+    o->mechanism_tol = 0;
+    if (dem_get(s, "mechanism_tol")) {
+        if (dem_get_double(s, "mechanism_tol", &o->mechanism_tol, err, errlen) != 0)
+            return -1;
+        if (!(o->mechanism_tol >= 0 && o->mechanism_tol < 1)) {
+            snprintf(err, errlen, "%s: header key mechanism_tol is %g, not in [0, 1)", s->source,
+                     o->mechanism_tol);
+            return -1;
+        }
+    }
     const char *ld = dem_get(s, "loading");
     o->loading = mech_loading_index(ld);
     if (o->loading < 0) {

@@ -57,6 +57,9 @@ typedef struct {
     int64_t *gdof;              /* first dof (ux; uy = +1, rot = +2) or -1 */
     int *fractured;             /* grain fractured (Eq. 3) */
     size_t nrattler, nmechanism;
+    size_t nmechanism_conditioning; /* of those, pruned for a weak support (mechanism_tol) */
+    size_t nmechanism_linkage;      /* ... as part of a linkage (mechanism_tol > 0) */
+    double mechanism_tol;
 
     /* ---- springs, one per bond ---- */
     int64_t *ba, *bb;   /* grain, grain or wall code */
@@ -130,6 +133,11 @@ typedef struct {
     int loading;
     double ratio;
     int ordering;
+    /* A grain whose support's geometric conditioning (smallest over largest
+     * eigenvalue of its springs' unit-stiffness matrix) is below this is a
+     * mechanism and pruned (0: only the fewer-than-two-bonds rule, as
+     * before; assemble --mechanism-tol). */
+    double mechanism_tol;
     /* Pins known from an earlier build (assemble's pins section): added to
      * K before the first factorization, so the rigid-mode detection has
      * nothing left to find and needs no refactorization (it still looks). */
@@ -196,6 +204,25 @@ double mech_equilibrium(const mech_system *m, const double *u);
 
 /* Largest pin force over |F|_inf (zero in exact arithmetic). */
 double mech_pin_force(const mech_system *m, const double *u);
+
+/* How far the grains move against the platens in the state scale x u (u a
+ * solution, scale the load factor): the largest displacement |(ux, uy)| of
+ * a load-bearing grain over the largest platen displacement (a ratio, so
+ * free of the scale), and the largest |rotation| in radians.  A grain far
+ * above the platens' displacement, or turned by more than a small angle,
+ * is on a soft mode that the small-displacement model cannot describe
+ * (the bounds below; load-step warns above them). */
+typedef struct {
+    double disp_ratio;  /* largest |(ux, uy)| over the largest platen displacement */
+    double turn_ratio;  /* largest r |theta| (the grain surface's travel) over the same */
+    double rotation;    /* largest |theta| (rad) */
+    int64_t disp_grain, turn_grain, rot_grain; /* the grains (-1: none) */
+} mech_motion;
+/* Bound of disp_ratio and turn_ratio: a grain of the intact skeleton that
+ * travels more than twice as far as the platens that load it (in the
+ * measured specimens 0.999-1.6 without a soft mode, 5-6 with one) */
+#define MECH_MOTION_WARN 2.0
+void mech_grain_motion(const mech_system *m, const double *u, double scale, mech_motion *mo);
 
 /* Header keys of the material and loading (written by assemble):
  * material_e material_g material_ct material_cs material_cg

@@ -72,8 +72,10 @@ tie() { # $1 $2: x of grains 0 and 1
 }
 tie 1 3 >tie.dem
 tie 3 1 >tie_swapped.dem
-"$BIN/assemble" --loading uniaxial-axial tie.dem >tie.a.dem
-"$BIN/assemble" --loading uniaxial-axial tie_swapped.dem >tie_s.a.dem
+# The two grains are a statically determinate group (6 springs on 6 dofs),
+# which the default linkage rule prunes: the rule before is asked for.
+"$BIN/assemble" --mechanism-tol 0 --loading uniaxial-axial tie.dem >tie.a.dem
+"$BIN/assemble" --mechanism-tol 0 --loading uniaxial-axial tie_swapped.dem >tie_s.a.dem
 for run in 1 2 3; do "$BIN/load-step" --frames-every 0 tie.a.dem >tie.$run.dem 2>/dev/null; done
 "$BIN/load-step" --frames-every 0 tie_s.a.dem >tie_s.dem 2>/dev/null
 events tie.1.dem >t.tsv; events tie_s.dem >ts.tsv

@@ -57,6 +57,11 @@ int main(int argc, char **argv)
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo.ratio, "4", "biaxial: axial over lateral stress", 1e-6, 1e6,
          NULL},
+        {"mechanism-tol", OPT_DOUBLE, &mo.mechanism_tol, "1e-2",
+         "prune as mechanisms the grains whose springs' geometric conditioning (smallest over "
+         "largest eigenvalue, unit stiffness) is below this, and statically determinate linkages "
+         "of minimally supported grains (Maxwell count; 0: only grains with fewer than two "
+         "bonds, the rule before; docs/MODEL-mechanics.md)", 0, 0.5, NULL},
         {"ordering", OPT_CHOICE, &ordering, "auto",
          "fill-reducing ordering of CHOLMOD for the rigid-mode detection (auto: amd below "
          "200000 dofs, metis from there)", 0, -1, MECH_ORDERING_CHOICES},
@@ -129,6 +134,8 @@ int main(int argc, char **argv)
         stat_int("dofs", (long long)m.ndof);
         stat_int("rattlers", (long long)m.nrattler);
         stat_int("mechanisms", (long long)m.nmechanism);
+        stat_int("mechanisms_conditioning", (long long)m.nmechanism_conditioning);
+        stat_int("mechanisms_linkage", (long long)m.nmechanism_linkage);
         stat_int("pins", (long long)m.npin);
         stat_int("nnz_K", (long long)((const SuiteSparse_long *)m.K->p)[m.ndof]);
         stat_double("rcond", m.rcond);

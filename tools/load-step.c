@@ -125,6 +125,22 @@ int main(int argc, char **argv)
     st = events_run(&m, &eo, &s, &es, msg, sizeof msg);
     if (st == 0 && msg[0])
         warn("%s", msg);
+    /* a soft mode of the intact skeleton (docs/MODEL-mechanics.md, Pruning) */
+    const mech_motion *mf = &es.motion_first;
+    if (mf->disp_ratio > MECH_MOTION_WARN || mf->turn_ratio > MECH_MOTION_WARN)
+        warn("at the first event grain %lld travels %.3g times the platen displacement and "
+             "grain %lld turns its surface by %.3g times it (bound %g): a soft mode of the "
+             "intact skeleton (try assemble --mechanism-tol; stats *_grain_*)",
+             (long long)mf->disp_grain, mf->disp_ratio, (long long)mf->turn_grain,
+             mf->turn_ratio, MECH_MOTION_WARN);
+    else if (es.motion_to_peak.disp_ratio > MECH_MOTION_WARN ||
+             es.motion_to_peak.turn_ratio > MECH_MOTION_WARN)
+        warn("up to the peak grain %lld travels %.3g times the platen displacement and grain "
+             "%lld turns its surface by %.3g times it (bound %g): a soft mode of the damaged "
+             "skeleton (stats *_grain_*)",
+             (long long)es.motion_to_peak.disp_grain, es.motion_to_peak.disp_ratio,
+             (long long)es.motion_to_peak.turn_grain, es.motion_to_peak.turn_ratio,
+             MECH_MOTION_WARN);
     if (st == 0 || st == EXIT_COLLAPSE || st == EXIT_SINGULAR)
         tool_write(&s, format, argc, argv);
     if (stats) {
@@ -153,6 +169,17 @@ int main(int argc, char **argv)
         stat_double("max_update_residual", es.max_update_residual);
         stat_int("batches", es.batches);
         stat_double("max_compliance_ratio", es.max_compliance_ratio);
+        const char *mname[3] = {"first", "peak", "max"};
+        const mech_motion *mm[3] = {&es.motion_first, &es.motion_to_peak, &es.motion_max};
+        for (int k = 0; k < 3; k++) {
+            char key[64];
+            snprintf(key, sizeof key, "%s_grain_displacement_ratio", mname[k]);
+            stat_double(key, mm[k]->disp_ratio);
+            snprintf(key, sizeof key, "%s_grain_turn_ratio", mname[k]);
+            stat_double(key, mm[k]->turn_ratio);
+            snprintf(key, sizeof key, "%s_grain_rotation", mname[k]);
+            stat_double(key, mm[k]->rotation);
+        }
         stat_int("residual_floor_accepts", es.floor_accepts);
         stat_int("load_path_searches", es.path_searches);
         stat_int("rattlers", (long long)m.nrattler);
