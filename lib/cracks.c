@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include "tmpfiles.h"
 #include "util.h"
 
 #define DEG (M_PI / 180.0)
@@ -428,6 +429,36 @@ static int grid_rows(int nx, double box_w, double box_h)
 {
     double ny = round(nx * (box_h / box_w));
     return !(ny >= 1) ? 1 : ny > CRACK_GRID_MAX ? CRACK_GRID_MAX : (int)ny;
+}
+
+/* The density map is bounded by the specimen: at most
+ * max(CRACK_CELLS_MIN, CRACK_CELLS_PER_GRAIN N) cells for N grains.  At a
+ * packing density near 0.64 that is cells of about half the mean grain
+ * diameter in a large specimen (finer cells only split a grain's cracks
+ * between empty neighbours), and a 100 x 100 map for any specimen. */
+#define CRACK_CELLS_MIN 10000
+#define CRACK_CELLS_PER_GRAIN 4
+
+int crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen)
+{
+    double W = d->g.box_width, H = d->g.box_height;
+    double cap = CRACK_CELLS_PER_GRAIN * (double)d->g.n;
+    if (cap < CRACK_CELLS_MIN)
+        cap = CRACK_CELLS_MIN;
+    double cells = (double)nx * grid_rows(nx, W, H);
+    if (cells <= cap)
+        return 0;
+    int best = nx; /* the largest allowed --grid, for the message */
+    while (best > 1 && (double)best * grid_rows(best, W, H) > cap)
+        best = best > 64 && (double)(best / 2) * grid_rows(best / 2, W, H) > cap ? best / 2
+                                                                                : best - 1;
+    snprintf(err, errlen,
+             "--grid %d gives %.0f density cells (%d x %d); at most max(%d, %d per grain) = %.0f "
+             "for this specimen of %zu grains (cells of about half a grain diameter): use --grid "
+             "%d or less",
+             nx, cells, nx, grid_rows(nx, W, H), CRACK_CELLS_MIN, CRACK_CELLS_PER_GRAIN, cap,
+             d->g.n, best);
+    return -1;
 }
 
 /* Cell index of coordinate v in [0, size) split into n cells, clamped to
@@ -864,9 +895,11 @@ fail:
     return -1;
 }
 
-/* Each table is written to NAME.tmp and renamed to NAME once complete, so
- * a crack-stats that dies or runs out of disk leaves no table that looks
- * finished (curve.tsv, the make target, is written last). */
+/* Each table is written to NAME.tmp, registered (lib/tmpfiles.h), and
+ * renamed to NAME by crack_commit_tables only once the whole run went well
+ * (stdout's close included), so a crack-stats that fails, dies or is
+ * interrupted leaves no table that looks finished and no .tmp (curve.tsv,
+ * the make target, is written and renamed last). */
 typedef struct {
     FILE *f;
     char path[4096], tmp[4100];
@@ -881,6 +914,11 @@ static int tsv_open(tsv *t, const char *dir, const char *name, char *err, size_t
         snprintf(err, errlen, "cannot write %s: %s", t->path, strerror(errno));
         return -1;
     }
+    if (tmpfiles_add(t->tmp, t->path, err, errlen) != 0) {
+        fclose(t->f);
+        remove(t->tmp);
+        return -1;
+    }
     return 0;
 }
 
@@ -889,22 +927,17 @@ static int tsv_close(tsv *t, char *err, size_t errlen)
     int bad = ferror(t->f);
     if (fclose(t->f) != 0 || bad) {
         snprintf(err, errlen, "error writing %s: %s", t->path, strerror(errno ? errno : EIO));
-        remove(t->tmp);
+        tmpfiles_drop(t->tmp);
         return -1;
     }
-    if (rename(t->tmp, t->path) != 0) {
-        snprintf(err, errlen, "cannot rename %s to %s: %s", t->tmp, t->path, strerror(errno));
-        remove(t->tmp);
-        return -1;
-    }
-    return 0;
+    return 0; /* renamed by crack_commit_tables */
 }
 
 /* A table given up half-written (another write failed first). */
 static void tsv_abandon(tsv *t)
 {
     fclose(t->f);
-    remove(t->tmp);
+    tmpfiles_drop(t->tmp);
 }
 
 /* A table cell: a number, or an empty field when undefined. */
@@ -1423,3 +1456,5 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
         return -1;
     return 0;
 }
+
+int crack_commit_tables(char *err, size_t errlen) { return tmpfiles_commit(err, errlen); }

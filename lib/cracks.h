@@ -149,10 +149,21 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
                        int64_t **events, char ***tokens, char *err, size_t errlen);
 
 /* Write every table into dir (created if missing); specimen tables for the
- * given events.  Each table is written as NAME.tmp and renamed when
- * complete; curve.tsv comes last.  0, or -1 with a message. */
+ * given events.  Each table is written as NAME.tmp and registered
+ * (lib/tmpfiles.h): it gets its name only at crack_commit_tables, and is
+ * removed if the process exits or is killed before; curve.tsv comes last.
+ * 0, or -1 with a message. */
 int crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
                        const char *dir, const int64_t *at, char *const *tokens, size_t nat,
                        char *err, size_t errlen);
+
+/* The --grid bound (docs/MODEL-cracks.md): nx cells across give at most
+ * max(10^4, 4 N) density cells for N grains.  0, or -1 with a message
+ * naming the largest nx allowed. */
+int crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen);
+
+/* Rename the tables written to their names, once everything else (the
+ * --pass stream and stdout's close) succeeded.  0, or -1 with a message. */
+int crack_commit_tables(char *err, size_t errlen);
 
 #endif

@@ -153,3 +153,53 @@ sed '/^section bonds/,/^section events/{s/^4\t0\t3/4\t0\t9/}' small.dem | bad bo
 gen_band 30 3 > band.dem
 "$CS" --stats --out big band.dem 2>big.txt
 check "650-event stream analysed in $(stat_of seconds big.txt) s (< 5 s)" awk -v s="$(stat_of seconds big.txt)" 'BEGIN{exit !(s<5)}'
+
+# ---- issue 18 item 6: a run that fails, stdout's close included, leaves no
+# table in --out looking complete (tables are renamed only after the close)
+"$CS" --pass --out full small.dem >/dev/full 2>full.err; rc=$?
+check "--pass --out d > /dev/full: exit 1 and the message (exit $rc)" \
+    sh -c "test $rc -eq 1 && grep -q 'error writing standard output: No space left on device' full.err"
+check "--pass --out d > /dev/full: no table in d (not even curve.tsv), no .tmp" \
+    test -z "$(ls full 2>/dev/null)"
+"$CS" --pass --out closed small.dem >&- 2>closed.err; rc=$?
+check "--pass --out d with stdout closed: exit 1, no table, no .tmp (exit $rc)" \
+    sh -c "test $rc -eq 1 && test -z \"\$(ls closed 2>/dev/null)\""
+"$CS" --pass --out fine small.dem >fine.dem
+"$CS" --out nopass small.dem
+check "--pass --out d that succeeds: the 12 tables of a run without --pass, no .tmp" \
+    sh -c 'test "$(ls fine | grep -c "\.tsv$")" -eq 12 && diff -r -q fine nopass'
+
+# ---- issue 18 item 8: --grid bounded by the specimen (max(10^4, 4 N) cells),
+# temporaries removed on a signal
+expect_fail 2 "--grid 3000 gives 9000000 density cells (3000 x 3000); at most max(10000, 4 per grain) = 10000 for this specimen of 4 grains" \
+    "$CS" --grid 3000 --out g3000 small.dem
+check "--grid 3000 refused: no folder made" test ! -e g3000
+expect_fail 2 "use --grid 100 or less" "$CS" --grid 101 --stats small.dem
+"$CS" --grid 100 --out g100 small.dem
+check "--grid 100 on 4 grains (10^4 cells, the floor) is allowed: 10000 cells" \
+    test "$(awk 'END{print NR-1}' g100/density.tsv)" = 10000
+# a specimen of 3000 grains: the per-grain part rules (12000 cells, 77 x 154)
+"$BIN/pack" --grains 3000 --seed 3 | "$BIN/cement" | "$BIN/assemble" | "$BIN/load-step" --events 2 >g3k.dem
+"$CS" --grid 77 --out g77 g3k.dem
+check "3000 grains: --grid 77 (11858 cells <= 4 x 3000) allowed" test "$(awk 'END{print NR-1}' g77/density.tsv)" = 11858
+expect_fail 2 "--grid 78 gives 12168 density cells (78 x 156); at most max(10000, 4 per grain) = 12000 for this specimen of 3000 grains" \
+    "$CS" --grid 78 --out g78 g3k.dem
+# SIGINT while the 5th table is being written (test hook): no .tmp, no table
+DEM_TEST_SIGNAL_AFTER_TMP=5 "$CS" --out sig --pass small.dem >sig.dem 2>sig.err; rc=$?
+check "SIGINT while writing tables: killed by the signal (exit $rc = 130)" test "$rc" -eq 130
+check "SIGINT while writing tables: no .tmp and no table left in --out" test -z "$(ls sig 2>/dev/null)"
+check "SIGINT while writing tables: stdout empty" test ! -s sig.dem
+# a real SIGTERM while --pass blocks on a full pipe (the tables are written,
+# not yet renamed): none left, no .tmp (a background job ignores SIGINT, so
+# TERM stands for both here; the handler is the same)
+rm -f blk.fifo; mkfifo blk.fifo
+"$CS" --pass --out blk g3k.dem >blk.fifo 2>blk.err &
+pid=$!
+exec 3<blk.fifo
+for i in $(seq 100); do [ -e blk/curve.tsv.tmp ] || [ -e blk/curve.tsv ] && break; sleep 0.1; done
+sleep 0.3
+kill -TERM "$pid"; wait "$pid"; rc=$?
+exec 3<&-
+check "SIGTERM while --pass blocks: killed by the signal (exit $rc = 143)" test "$rc" -eq 143
+check "SIGTERM while --pass blocks: no table and no .tmp left in --out ($(ls blk 2>/dev/null | head -3 | tr '\n' ' '))" \
+    test -z "$(ls blk 2>/dev/null)"

@@ -29,8 +29,8 @@ int main(int argc, char **argv)
          "orientation bin width in degrees (must divide 180)", 0.01, 90, NULL},
         {"nonlinear-tol", OPT_DOUBLE, &co.nonlinear_tol, "0.02",
          "relative drop of the secant stiffness that marks nonlinearity", 1e-9, 0.99, NULL},
-        {"grid", OPT_INT, &co.grid_nx, "10", "crack-density cells across the specimen width", 1,
-         10000, NULL},
+        {"grid", OPT_INT, &co.grid_nx, "10", "crack-density cells across the specimen width (at most max(10^4, 4 per grain) "
+         "cells in all)", 1, 10000, NULL},
         {"band-width", OPT_DOUBLE, &co.band_width, "0",
          "shear-band search width in mm (0: 4 mean grain diameters)", 0, 1e300, NULL},
         {"band-step", OPT_DOUBLE, &co.band_step, "0.25",
@@ -70,6 +70,8 @@ int main(int argc, char **argv)
     crack_data d;
     if (crack_data_from_stream(&s, &d, err, sizeof err) != 0)
         tool_fail(err);
+    if (crack_check_grid(&d, co.grid_nx, err, sizeof err) != 0)
+        die(EXIT_USAGE, "%s", err);
     crack_summary r;
     crack_analyze(&d, &co, &r);
     int64_t *at = NULL;
@@ -81,6 +83,10 @@ int main(int argc, char **argv)
         tool_fail(err);
     if (pass)
         tool_write(&s, format, argc, argv);
+    /* the tables get their names only now: a failed stream or close above
+     * has already removed them (exit) */
+    if (out && crack_commit_tables(err, sizeof err) != 0)
+        tool_fail(err);
     if (stats) {
         crack_print_stats(&r);
         stat_double("seconds", dem_seconds() - t0);
