@@ -10,6 +10,8 @@
 #include "opt.h"
 #include "util.h"
 
+const char *opt_stats_file;
+
 static int choice_index(const char *choices, const char *v)
 {
     size_t n = strlen(v);
@@ -36,6 +38,7 @@ static int set_value(const opt_spec *o, const char *v, int from_default, char *e
     char *end;
     switch (o->kind) {
     case OPT_FLAG:
+    case OPT_STATS:
         *(int *)o->dest = 1;
         break;
     case OPT_INT: {
@@ -97,6 +100,7 @@ void opt_help(const opt_table *t, FILE *f)
     for (const opt_spec *o = t->opts; o->name; o++) {
         char lhs[96];
         const char *arg = o->kind == OPT_FLAG     ? ""
+                          : o->kind == OPT_STATS  ? "[=FILE]"
                           : o->kind == OPT_INT    ? " N"
                           : o->kind == OPT_DOUBLE ? " X"
                           : o->kind == OPT_CHOICE ? " WHICH"
@@ -105,6 +109,8 @@ void opt_help(const opt_table *t, FILE *f)
         fprintf(f, "  %-26s %s", lhs, o->help);
         if (o->kind == OPT_CHOICE)
             fprintf(f, " (%s)", o->choices);
+        if (o->kind == OPT_STATS)
+            fprintf(f, " (=FILE: to FILE instead)");
         if (o->deflt && o->kind != OPT_FLAG)
             fprintf(f, " [default %s]", o->deflt);
         if ((o->kind == OPT_INT || o->kind == OPT_DOUBLE) && o->min <= o->max)
@@ -121,8 +127,10 @@ int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err
                 size_t errlen)
 {
     int npos = 0, only_pos = 0;
+    const char *prev_stats = NULL; /* "--stats FILE" gets a hint */
+    opt_stats_file = NULL;
     for (const opt_spec *o = t->opts; o->name; o++) {
-        if (o->kind == OPT_FLAG)
+        if (o->kind == OPT_FLAG || o->kind == OPT_STATS)
             *(int *)o->dest = 0;
         else if (o->deflt) {
             if (set_value(o, o->deflt, 1, err, errlen) != 0)
@@ -134,7 +142,12 @@ int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err
         const char *a = argv[i];
         if (only_pos || a[0] != '-' || a[1] == '\0') {
             if (npos >= t->max_positional) {
-                snprintf(err, errlen, "unexpected argument '%s' (try --help)", a);
+                if (prev_stats && i > 1 && argv[i - 1] == prev_stats)
+                    snprintf(err, errlen,
+                             "unexpected argument '%s' (to write the stats to a file: %s=%s)", a,
+                             prev_stats, a);
+                else
+                    snprintf(err, errlen, "unexpected argument '%s' (try --help)", a);
                 return OPT_ERROR;
             }
             pos[npos++] = argv[i];
@@ -171,6 +184,19 @@ int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err
             set_value(o, NULL, 0, err, errlen);
             continue;
         }
+        if (o->kind == OPT_STATS) {
+            set_value(o, NULL, 0, err, errlen);
+            if (!eq) {
+                prev_stats = a;
+                continue;
+            }
+            if (!eq[1]) {
+                snprintf(err, errlen, "option --%s=FILE needs a file name after '='", o->name);
+                return OPT_ERROR;
+            }
+            opt_stats_file = eq + 1;
+            continue;
+        }
         const char *v;
         if (eq)
             v = eq + 1;
@@ -203,5 +229,7 @@ int opt_parse(const opt_table *t, int argc, char **argv, char **pos)
     }
     if (n == OPT_ERROR)
         die(EXIT_USAGE, "%s", err);
+    if (opt_stats_file)
+        dem_stats_to_file(opt_stats_file);
     return n;
 }

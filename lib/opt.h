@@ -8,7 +8,10 @@
 #include <stddef.h>
 #include <stdio.h>
 
-typedef enum { OPT_FLAG, OPT_INT, OPT_DOUBLE, OPT_STRING, OPT_CHOICE } opt_kind;
+/* OPT_STATS: a flag (int*) that may also be given as --NAME=FILE; the FILE
+ * is left in opt_stats_file (tool.h's TOOL_OPT_STATS, and opt_parse sends
+ * the stats there). */
+typedef enum { OPT_FLAG, OPT_INT, OPT_DOUBLE, OPT_STRING, OPT_CHOICE, OPT_STATS } opt_kind;
 
 typedef struct {
     const char *name;    /* long name without the leading "--" */
@@ -28,9 +31,14 @@ typedef struct {
     int max_positional;   /* how many non-option arguments are allowed */
 } opt_table;
 
+/* The FILE of an OPT_STATS option given as --stats=FILE in the last parse
+ * (NULL: none, the stats go to stderr). */
+extern const char *opt_stats_file;
+
 /* Set defaults, parse argv, handle --help and --version (exit 0).  Returns
  * the number of positional arguments, stored in pos[] (at most
- * max_positional).  Dies with status 2 on any usage error. */
+ * max_positional).  Dies with status 2 on any usage error.  With
+ * --stats=FILE, FILE is opened for the stats (exit 1 if it cannot be). */
 int opt_parse(const opt_table *t, int argc, char **argv, char **pos);
 
 /* The same parser without side effects beyond the destinations: never

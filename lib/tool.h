@@ -14,8 +14,10 @@ enum { TOOL_FORMAT_AUTO = 0, TOOL_FORMAT_TEXT = 1, TOOL_FORMAT_BINARY = 2 };
 
 /* The option-table entries every tool shares (lib/opt.h), and the end of a
  * table.  TOOL_OPT_FORMAT's help names what "auto" means for the tool. */
-#define TOOL_OPT_STATS(dest)                                                                   \
-    {"stats", OPT_FLAG, (dest), NULL, "write a summary to stderr (key<TAB>value)", 0, -1, NULL}
+#define TOOL_OPT_STATS(dest) TOOL_OPT_STATS_HELP(dest, "write a summary to stderr (key<TAB>value)")
+/* The same with the tool's own description of the summary.  --stats=FILE
+ * writes it to FILE instead (lib/opt.h, OPT_STATS). */
+#define TOOL_OPT_STATS_HELP(dest, help) {"stats", OPT_STATS, (dest), NULL, help, 0, -1, NULL}
 #define TOOL_OPT_FORMAT(dest, auto_means)                                                      \
     {"format", OPT_CHOICE, (dest), "auto", "output encoding (auto = " auto_means ")", 0, -1,    \
      TOOL_FORMAT_CHOICES}

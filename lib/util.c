@@ -91,16 +91,51 @@ double dem_seconds(void)
 
 int dem_stderr_is_tty(void) { return isatty(2); }
 
-void stat_int(const char *key, long long v) { fprintf(stderr, "%s\t%lld\n", key, v); }
+/* --stats=FILE: the file and its name (NULL: stderr). */
+static FILE *stats_file;
+static const char *stats_path;
+
+void dem_stats_to_file(const char *path)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        die(EXIT_DATA, "cannot write the stats file %s: %s", path, strerror(errno));
+    stats_file = f;
+    stats_path = path;
+}
+
+FILE *dem_stats_stream(void) { return stats_file ? stats_file : stderr; }
+
+void dem_stats_flush(void)
+{
+    if (!stats_file)
+        return;
+    if (fflush(stats_file) != 0 || ferror(stats_file)) {
+        int e = errno ? errno : EIO;
+        stats_file = NULL; /* the message goes to stderr */
+        die(EXIT_DATA, "error writing the stats file %s: %s", stats_path, strerror(e));
+    }
+}
+
+void stat_int(const char *key, long long v)
+{
+    fprintf(dem_stats_stream(), "%s\t%lld\n", key, v);
+    dem_stats_flush();
+}
 
 void stat_double(const char *key, double v)
 {
     char b[32];
     dem_fmt_double(b, v);
-    fprintf(stderr, "%s\t%s\n", key, b);
+    fprintf(dem_stats_stream(), "%s\t%s\n", key, b);
+    dem_stats_flush();
 }
 
-void stat_str(const char *key, const char *v) { fprintf(stderr, "%s\t%s\n", key, v); }
+void stat_str(const char *key, const char *v)
+{
+    fprintf(dem_stats_stream(), "%s\t%s\n", key, v);
+    dem_stats_flush();
+}
 
 void dem_fmt_double(char *buf, double v)
 {

@@ -41,10 +41,18 @@ double dem_seconds(void);
 /* True when stderr is a terminal (progress lines are shown only then). */
 int dem_stderr_is_tty(void);
 
-/* Write a "key<TAB>value" statistics line to stderr. */
+/* Write a "key<TAB>value" statistics line to the stats stream: stderr, or
+ * the file of --stats=FILE.  A write error on the file is fatal (exit 1). */
 void stat_int(const char *key, long long v);
 void stat_double(const char *key, double v);
 void stat_str(const char *key, const char *v);
+/* Send the stats to path instead of stderr (truncated; opt_parse calls it
+ * for --stats=FILE).  Dies with status 1 when the file cannot be opened. */
+void dem_stats_to_file(const char *path);
+/* The stats stream, for lines written directly; call dem_stats_flush()
+ * after them (flushes a file and dies with status 1 on a write error). */
+FILE *dem_stats_stream(void);
+void dem_stats_flush(void);
 
 /* Format a double with the fewest significant digits (15..17) that parse
  * back to the same bits; buf must hold at least 32 bytes. */

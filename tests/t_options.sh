@@ -89,3 +89,44 @@ if [ "$(stat_of stop pw.st)" = post-peak ]; then
 else
     notok "--post-peak-window 5: run stopped by $(stat_of stop pw.st), not post-peak"
 fi
+
+# 7. --stats=FILE (issue 18 item 16): each tool's stats in its own file,
+# nothing on stderr, stdout unchanged; plain --stats still on stderr
+"$BIN/pack" --width 5 --height 10 --seed 2 --stats=s.pack | "$BIN/cement" --stats=s.cement |
+    "$BIN/assemble" --stats=s.assemble >sf.dem 2>sf.err
+check "3 tools with --stats=FILE: exit 0, stderr empty" test $? -eq 0 -a ! -s sf.err
+check "--stats=FILE: pack's file has pack's keys (relax_steps, areal_density, grains as assemble's)" \
+    test -n "$(stat_of relax_steps s.pack)" -a -n "$(stat_of areal_density s.pack)" -a \
+    "$(stat_of grains s.pack)" = "$(stat_of grains s.assemble)"
+check "--stats=FILE: cement's file has cement's keys only (coordination; no grains, relax_steps)" \
+    test -n "$(stat_of coordination s.cement)" -a -z "$(stat_of grains s.cement)" -a -z "$(stat_of relax_steps s.cement)"
+check "--stats=FILE: assemble's file has assemble's keys only (dofs, nnz_K; no coordination)" \
+    test -n "$(stat_of dofs s.assemble)" -a -n "$(stat_of nnz_K s.assemble)" -a -z "$(stat_of coordination s.assemble)"
+check "--stats=FILE: every line key<TAB>value, seconds once per file" \
+    awk -F'\t' 'NF!=2{exit 1} $1=="seconds"{n[FILENAME]++} END{exit !(n["s.pack"]==1 && n["s.cement"]==1 && n["s.assemble"]==1)}' s.pack s.cement s.assemble
+grep -v '^history' sf.dem >sf.nh
+check "--stats=FILE: the stream is the one without it (history aside)" cmp -s sf.nh paper.nh
+"$BIN/pack" --width 5 --height 10 --seed 2 --stats >/dev/null 2>plain.err
+check "plain --stats unchanged: the same keys on stderr" test "$(cut -f1 plain.err)" = "$(cut -f1 s.pack)"
+for t in load-step flow crack-stats dem-cat; do
+    case $t in
+        load-step) a="--events 3" ;; flow) a="" ;; crack-stats) a="" ;; dem-cat) a="" ;;
+    esac
+    in=sf.dem; [ "$t" = flow ] || [ "$t" = crack-stats ] && in=l3.dem
+    [ "$t" = load-step ] && { "$BIN/load-step" --events 3 sf.dem >l3.dem; }
+    # shellcheck disable=SC2086
+    "$BIN/$t" $a --stats="s.$t" "$in" >/dev/null 2>e.$t
+    check "$t --stats=FILE: exit 0, stats in the file ($(wc -l <s.$t) lines), stderr empty" \
+        test $? -eq 0 -a -s "s.$t" -a ! -s "e.$t"
+done
+expect_fail 1 "pack: cannot write the stats file nodir/s.txt: No such file or directory" \
+    "$BIN/pack" --stats=nodir/s.txt
+expect_fail 1 "pack: error writing the stats file /dev/full: No space left on device" \
+    "$BIN/pack" --stats=/dev/full
+expect_fail 2 "option --stats=FILE needs a file name after '='" "$BIN/pack" --stats=
+expect_fail 2 "unexpected argument 's.txt' (to write the stats to a file: --stats=s.txt)" \
+    "$BIN/pack" --stats s.txt
+"$BIN/load-step" --help >ls.help
+check "load-step --help: --frames-every N says every N events" grep -q -- '--frames-every N .*every N events' ls.help
+check "--help shows --stats[=FILE] for every tool" \
+    sh -c 'for t in pack cement assemble load-step flow crack-stats dem-cat; do "$BIN/$t" --help | grep -q -- "--stats\[=FILE\]" || exit 1; done'

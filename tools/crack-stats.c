@@ -41,7 +41,7 @@ int main(int argc, char **argv)
          "maximum load direction (auto: the larger stress at the peak)", 1, 0, "auto|y|x"},
         {"specimen-at", OPT_STRING, &specimen_at, NULL,
          "events for specimen tables: comma list of N, peak, last, pre:F, post:F", 1, 0, NULL},
-        {"stats", OPT_FLAG, &stats, NULL, "print key<TAB>value statistics on stderr", 1, 0, NULL},
+        TOOL_OPT_STATS_HELP(&stats, "print key<TAB>value statistics on stderr"),
         {"format", OPT_CHOICE, &format, "auto", "encoding of the --pass stream", 1, 0,
          TOOL_FORMAT_CHOICES},
         {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}};

@@ -21,7 +21,7 @@ int main(int argc, char **argv)
          "write only this section as plain TSV (column names, then rows)", 0, -1, NULL},
         {"header", OPT_STRING, &key, NULL, "write only the value of this header key", 0, -1,
          NULL},
-        {"stats", OPT_FLAG, &stats, NULL, "write section row counts to stderr", 0, -1, NULL},
+        TOOL_OPT_STATS_HELP(&stats, "write section row counts to stderr"),
         {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}};
     const opt_table table = {"dem-cat", "[options] [FILE]",
                              "Read a stream (FILE or stdin), check it, and write it again in the "

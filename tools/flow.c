@@ -49,9 +49,8 @@ int main(int argc, char **argv)
          "add the section pressures: every pore's pressure in every frame's solves", 0, -1,
          NULL},
         {"format", OPT_CHOICE, &format, "auto", "output encoding", 0, -1, TOOL_FORMAT_CHOICES},
-        {"stats", OPT_FLAG, &stats, NULL,
-         "write pores, conduits, kyy, kxx, anisotropy, flow_balance, frames, seconds to stderr",
-         0, -1, NULL},
+        TOOL_OPT_STATS_HELP(&stats, "write pores, conduits, kyy, kxx, anisotropy, flow_balance, "
+                                    "frames, seconds to stderr"),
         {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}};
     const opt_table table = {
         "flow", "[options] [FILE]",

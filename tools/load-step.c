@@ -38,7 +38,7 @@ int main(int argc, char **argv)
         {"exact", OPT_FLAG, &eo.exact, NULL, "refactor at every event (no updates)", 0, -1,
          NULL},
         {"frames-every", OPT_INT, &frames_every, "1",
-         "a displacement frame every K events (0: only the peak and the last; frame 0 always)",
+         "a displacement frame every N events (0: only the peak and the last; frame 0 always)",
          0, 2000000000, NULL},
         {"frames-at", OPT_STRING, &frames_at, NULL,
          "also frames at load fractions: F = first event reaching F x the peak, post:G = "
