@@ -27,9 +27,9 @@
  * overlaps then vanish in finitely many steps instead of decaying forever.
  * Contacts end up with gaps between 0 and about 1e-5 (r_a + r_b). */
 #define RELAX_INFLATE 1e-5
-/* Reader tolerances (model.c) applied to imported packings too. */
+/* The reader's box tolerance (model.c) applied to imported packings too;
+ * their overlaps have their own tolerance (--overlap-tol, pack.h). */
 #define BOX_TOL_MM 1e-9
-#define OVERLAP_REL_TOL 1e-12
 
 static double draw_diameter(gsl_rng *rng, const pack_params *p)
 {
@@ -470,10 +470,57 @@ double pack_min_gap(const grain_set *g)
     }
 }
 
+/* Pairs of an imported packing closer than r_i + r_j + gap: the largest
+ * shortfall ratio, the first pair (smallest j, then i) beyond the
+ * tolerance, and the shrink each grain needs for the pairs within it. */
+typedef struct {
+    const double *r;
+    double gap, tol, max_ratio;
+    double *shrink;    /* per grain, mm */
+    size_t bad_i, bad_j; /* SIZE_MAX: none */
+} import_ctx;
+
+static int import_pair(size_t i, size_t j, double d2, void *vctx)
+{
+    import_ctx *c = vctx;
+    double s = c->r[i] + c->r[j] + c->gap;
+    if (d2 >= s * s)
+        return 0;
+    double shortfall = s - sqrt(d2);
+    double rmin = c->r[i] < c->r[j] ? c->r[i] : c->r[j];
+    double ratio = shortfall / rmin;
+    if (ratio > c->max_ratio)
+        c->max_ratio = ratio;
+    if (ratio > c->tol) {
+        if (c->bad_j == SIZE_MAX || j < c->bad_j || (j == c->bad_j && i < c->bad_i)) {
+            c->bad_i = i;
+            c->bad_j = j;
+        }
+        return 0;
+    }
+    double w = c->r[i] + c->r[j];
+    double si = shortfall * c->r[i] / w, sj = shortfall * c->r[j] / w;
+    if (si > c->shrink[i])
+        c->shrink[i] = si;
+    if (sj > c->shrink[j])
+        c->shrink[j] = sj;
+    return 0;
+}
+
 int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
                   char *err, size_t errlen)
 {
+    return pack_read_tsv_tol(path, width, height, min_gap, PACK_OVERLAP_TOL, g, NULL, err,
+                             errlen);
+}
+
+int pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
+                      double overlap_tol, grain_set *g, pack_import_report *rep, char *err,
+                      size_t errlen)
+{
     memset(g, 0, sizeof *g);
+    if (rep)
+        memset(rep, 0, sizeof *rep);
     if (!(width > 0) || !(height > 0)) {
         snprintf(err, errlen, "box %g x %g mm must have positive sides", width, height);
         return -1;
@@ -568,20 +615,51 @@ int pack_read_tsv(const char *path, double width, double height, double min_gap,
         snprintf(err, errlen, "%s: no grains (expected lines of x y radius in mm)", path);
         goto done;
     }
-    size_t i, j;
-    if (cells_first_overlap(n, x, y, r, min_gap, OVERLAP_REL_TOL, &i, &j)) {
+    double rmax = 0;
+    for (size_t k = 0; k < n; k++)
+        if (r[k] > rmax)
+            rmax = r[k];
+    import_ctx ic = {.r = r, .gap = min_gap, .tol = overlap_tol, .bad_i = SIZE_MAX,
+                     .bad_j = SIZE_MAX};
+    ic.shrink = xcalloc(n, sizeof *ic.shrink);
+    {
+        double cutoff = 2 * rmax + min_gap;
+        cell_grid c;
+        cells_build(&c, n, x, y, cutoff);
+        cells_for_each_pair(&c, cutoff, import_pair, &ic);
+        cells_free(&c);
+    }
+    if (ic.bad_j != SIZE_MAX) {
+        size_t i = ic.bad_i, j = ic.bad_j;
         double d = hypot(x[j] - x[i], y[j] - y[i]);
+        double ratio = (r[i] + r[j] + min_gap - d) / (r[i] < r[j] ? r[i] : r[j]);
         if (min_gap > 0)
             snprintf(err, errlen,
                      "%s:%ld: grains on lines %ld and %ld are closer than --min-gap %g: gap %.17g"
-                     " mm",
-                     path, line_of[j], line_of[i], line_of[j], min_gap, d - r[i] - r[j]);
+                     " mm (short by %.3g of the smaller radius, above --overlap-tol %g: a larger"
+                     " --overlap-tol accepts it and shrinks the two grains)",
+                     path, line_of[j], line_of[i], line_of[j], min_gap, d - r[i] - r[j], ratio,
+                     overlap_tol);
         else
             snprintf(err, errlen,
                      "%s:%ld: grains on lines %ld and %ld overlap: centre distance %.17g < r + r ="
-                     " %.17g mm",
-                     path, line_of[j], line_of[i], line_of[j], d, r[i] + r[j]);
+                     " %.17g mm (overlap %.3g of the smaller radius, above --overlap-tol %g: a "
+                     "larger --overlap-tol accepts it and shrinks the two grains to touch)",
+                     path, line_of[j], line_of[i], line_of[j], d, r[i] + r[j], ratio,
+                     overlap_tol);
+        free(ic.shrink);
         goto done;
+    }
+    size_t shrunk = 0;
+    for (size_t k = 0; k < n; k++)
+        if (ic.shrink[k] > 0) {
+            r[k] -= ic.shrink[k];
+            shrunk++;
+        }
+    free(ic.shrink);
+    if (rep) {
+        rep->max_overlap_ratio = ic.max_ratio;
+        rep->shrunk = shrunk;
     }
     grain_set_alloc(g, n);
     memcpy(g->x, x, n * sizeof *x);

@@ -45,10 +45,27 @@ int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen
 int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
                   size_t errlen);
 
+/* Default of --overlap-tol: overlaps of imported packings up to this
+ * fraction of the smaller radius are rounding (another code's export). */
+#define PACK_OVERLAP_TOL 1e-9
+
+typedef struct {
+    double max_overlap_ratio; /* largest (r_i + r_j + min_gap - d) / min(r_i, r_j), 0 if none */
+    size_t shrunk;            /* grains whose radius was reduced to remove such overlaps */
+} pack_import_report;
+
 /* Read a TSV of "x y radius" (mm), one grain per line, '#' comments and
  * blank lines allowed, into a box of the given size, checked: numbers,
  * three fields, radius > 0, inside the box, no pair closer than min_gap
- * (no overlaps when 0).  Errors read "path:line: what". */
+ * (no overlaps when 0) by more than overlap_tol times the smaller radius.
+ * Overlaps within the tolerance are removed by shrinking both radii (in
+ * proportion to the radii; each by at most overlap_tol of itself), so the
+ * grains section passes the readers' 1e-12 check.  rep may be NULL.
+ * Errors read "path:line: what". */
+int pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
+                      double overlap_tol, grain_set *g, pack_import_report *rep, char *err,
+                      size_t errlen);
+/* The same with the default tolerance PACK_OVERLAP_TOL and no report. */
 int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
                   char *err, size_t errlen);
 

@@ -100,6 +100,37 @@ bad "3 3";         expect_fail 1 "bad.tsv:3: 2 fields, expected 3" $P --from bad
 bad "3 x3 0.5";    expect_fail 1 "bad.tsv:3: field 2 'x3' is not a finite number" $P --from bad.tsv
 bad "3 3 nan";     expect_fail 1 "bad.tsv:3: field 3 'nan' is not a finite number" $P --from bad.tsv
 bad "3 3 0.5";     expect_fail 1 "bad.tsv:3: grains on lines 2 and 3 are closer than --min-gap" $P --from bad.tsv --min-gap 2
+check "--from: no overlap: max_overlap_ratio 0, shrunk_grains 0" test "$(stat_of max_overlap_ratio f.err) $(stat_of shrunk_grains f.err)" = "0 0"
+# issue 18 item 10: a packing exported by another DEM code, whose touching
+# discs overlap by 1e-12 mm (rounding): accepted within --overlap-tol (default
+# 1e-9 of the smaller radius), the two grains shrunk to touch, downstream ok
+printf '1 1 0.5\n1.999999999999 1 0.5\n1.5 3 0.4\n' >yade.tsv
+$P --from yade.tsv --width 4 --height 5 --stats >y.dem 2>y.err; rc=$?
+check "--from: overlap 1e-12 mm (2e-12 of r) accepted by default (exit $rc)" test "$rc" -eq 0
+check "--from: max_overlap_ratio $(stat_of max_overlap_ratio y.err) = 2e-12 within 1e-3 (the file's rounding)" \
+    close_rel "$(stat_of max_overlap_ratio y.err)" 2e-12 1e-3
+check "--from: shrunk_grains 2 (the pair), the third untouched" test "$(stat_of shrunk_grains y.err) $(rows grains y.dem | awk 'NR==3{print $4}')" = "2 0.4"
+check "--from: the pair shrunk by the overlap split by radius: r = 0.5 - 5e-13 within 1e-15 mm, touching" \
+    awk -v a="$(rows grains y.dem | awk 'NR==1{print $4}')" -v b="$(rows grains y.dem | awk 'NR==2{print $4}')" \
+    'BEGIN{d=0.999999999999; ea=a-(0.5-5e-13); eb=b-(0.5-5e-13); if(ea<0)ea=-ea; if(eb<0)eb=-eb; exit !(ea<=1e-15 && eb<=1e-15 && a+b<=d*(1+1e-15))}'
+"$BIN/cement" y.dem >yc.dem 2>yc.err
+check "--from: the shrunk packing passes cement (exit $?)" test -s yc.dem
+expect_fail 1 "yade.tsv:2: grains on lines 1 and 2 overlap: centre distance 0.99999999999899991 < r + r = 1 mm (overlap 2e-12 of the smaller radius, above --overlap-tol 0: a larger --overlap-tol accepts it" \
+    $P --from yade.tsv --width 4 --height 5 --overlap-tol 0
+printf '1 1 0.5\n1.99999 1 0.5\n1.5 3 0.4\n' >y5.tsv
+expect_fail 1 "(overlap 2e-05 of the smaller radius, above --overlap-tol 1e-09: a larger --overlap-tol accepts it" \
+    $P --from y5.tsv --width 4 --height 5
+$P --from y5.tsv --width 4 --height 5 --overlap-tol 1e-4 --stats >y5.dem 2>y5.err
+check "--overlap-tol 1e-4: overlap 2e-5 accepted, max_overlap_ratio $(stat_of max_overlap_ratio y5.err) = 2e-5 within 1e-6" \
+    close_rel "$(stat_of max_overlap_ratio y5.err)" 2e-5 1e-6
+check "--overlap-tol 1e-4: the two grains touch (min_gap $(stat_of min_gap y5.err) within 1e-15 mm of 0)" \
+    awk -v g="$(stat_of min_gap y5.err)" 'BEGIN{exit !(g >= -1e-15 && g <= 1e-15)}'
+printf '1 1 0.5\n2.1999999999995 1 0.5\n' >yg.tsv
+$P --from yg.tsv --width 4 --height 5 --min-gap 0.2 --stats >yg.dem 2>yg.err
+check "--min-gap 0.2: a gap short by 5e-13 mm accepted, min_gap $(stat_of min_gap yg.err) = 0.2 within 1e-12" \
+    close_rel "$(stat_of min_gap yg.err)" 0.2 1e-12
+expect_fail 2 "bad value for --overlap-tol: 0.02 is outside [0, 0.01]" $P --from yade.tsv --overlap-tol 0.02
+expect_fail 2 "bad value for --overlap-tol: -1 is outside" $P --from yade.tsv --overlap-tol -1
 printf '# nothing\n\n' >empty.tsv
 expect_fail 1 "empty.tsv: no grains" $P --from empty.tsv
 expect_fail 1 "missing.tsv: cannot open" $P --from missing.tsv

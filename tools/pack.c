@@ -14,7 +14,7 @@
 
 int main(int argc, char **argv)
 {
-    double width, height, dmin, dmax, sigma_ln, density, min_gap;
+    double width, height, dmin, dmax, sigma_ln, density, min_gap, overlap_tol;
     int distribution, grains, seed, max_iter, stats, format;
     const char *from;
     const opt_spec opts[] = {
@@ -43,6 +43,11 @@ int main(int argc, char **argv)
         {"from", OPT_STRING, &from, NULL,
          "import grains from a TSV of x y radius (mm), '#' comments; box from --width/--height",
          0, -1, NULL},
+        {"overlap-tol", OPT_DOUBLE, &overlap_tol, "1e-9",
+         "--from: accept overlaps (or gaps short of --min-gap) up to this fraction of the "
+         "smaller radius, and shrink the two grains to remove them (stats max_overlap_ratio, "
+         "shrunk_grains)",
+         0, 0.01, NULL},
         TOOL_OPT_STATS(&stats),
         TOOL_OPT_FORMAT(&format, "text"),
         TOOL_OPT_END,
@@ -66,8 +71,14 @@ int main(int argc, char **argv)
     dem_stream s;
     dem_stream_init(&s);
     if (from) {
-        if (pack_read_tsv(from, width, height, min_gap, &g, err, sizeof err) != 0)
+        pack_import_report irep;
+        if (pack_read_tsv_tol(from, width, height, min_gap, overlap_tol, &g, &irep, err,
+                              sizeof err) != 0)
             tool_fail(err);
+        if (stats) {
+            stat_double("max_overlap_ratio", irep.max_overlap_ratio);
+            stat_int("shrunk_grains", (long long)irep.shrunk);
+        }
         grains_to_stream(&s, &g);
         dem_set(&s, "units", "mm");
         achieved_gap = stats ? pack_min_gap(&g) : 0;
