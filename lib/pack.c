@@ -47,6 +47,33 @@ static double draw_diameter(gsl_rng *rng, const pack_params *p)
     return p->dmin + (p->dmax - p->dmin) * gsl_rng_uniform(rng);
 }
 
+/* Mean of d^2 over the diameter distribution: uniform in [dmin, dmax], or
+ * the lognormal truncated to it (Simpson's rule in ln d, 2000 steps). */
+static double mean_d2(const pack_params *p)
+{
+    if (p->distribution != PACK_LOGNORMAL || !(p->dmax > p->dmin))
+        return (p->dmin * p->dmin + p->dmin * p->dmax + p->dmax * p->dmax) / 3;
+    const int m = 2000;
+    double a = log(p->dmin), b = log(p->dmax), zeta = 0.5 * (a + b), h = (b - a) / m;
+    double num = 0, den = 0;
+    for (int k = 0; k <= m; k++) {
+        double u = a + k * h, z = (u - zeta) / p->sigma_ln, w = exp(-0.5 * z * z);
+        double c = (k == 0 || k == m) ? 1 : (k % 2 ? 4 : 2);
+        num += c * w * exp(2 * u);
+        den += c * w;
+    }
+    return num / den;
+}
+
+double pack_expected_grains(const pack_params *p)
+{
+    if (p->grains > 0)
+        return (double)p->grains;
+    return p->density * p->width * p->height / (0.25 * M_PI * mean_d2(p));
+}
+
+double pack_memory_needed(double n) { return PACK_BYTES_BASE + PACK_BYTES_PER_GRAIN * n; }
+
 static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
                       size_t errlen)
 {
@@ -93,6 +120,12 @@ static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *er
             double rk = 0.5 * draw_diameter(rng, p);
             double ak = M_PI * rk * rk;
             if (sum + ak <= target) {
+                if (n >= (size_t)PACK_MAX_GRAINS) { /* the expected count was near the cap */
+                    free(r);
+                    snprintf(err, errlen, "the box holds more than %lld grains (the maximum)",
+                             PACK_MAX_GRAINS);
+                    return -1;
+                }
                 if (n == cap)
                     r = xrealloc(r, (cap *= 2) * sizeof *r);
                 r[n++] = rk;
@@ -236,7 +269,8 @@ static int relax(const pack_params *p, grain_set *g, long long *iters, char *err
     const int n_min = 5;
     double dt = 0.1, alpha = alpha0;
     int n_pos = 0;
-    double t_last = dem_seconds();
+    double t_start = dem_seconds(), t_last = t_start;
+    const double every = p->progress_seconds > 0 ? p->progress_seconds : 1;
     long long it;
     size_t bad_pairs = 0, bad_walls = 0;
     double worst = 0;
@@ -299,10 +333,11 @@ static int relax(const pack_params *p, grain_set *g, long long *iters, char *err
             ok = 1;
             break;
         }
-        if (p->progress && dem_seconds() - t_last > 1) {
+        if (p->progress && dem_seconds() - t_last >= every) {
             t_last = dem_seconds();
-            fprintf(stderr, "%s: relaxing: step %lld, %zu overlapping pairs (largest %.3g mm)\n",
-                    dem_progname, it, bad_pairs, worst);
+            fprintf(stderr,
+                    "%s: relaxing: step %lld, %zu overlapping pairs (largest %.3g mm), %.0f s\n",
+                    dem_progname, it, bad_pairs, worst, t_last - t_start);
         }
         /* FIRE step: P = F.v decides between accelerating and restarting. */
         double P = 0, vv = 0, ff = 0;
@@ -381,8 +416,8 @@ int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *er
         snprintf(err, errlen, "box %g x %g mm must have positive sides", p->width, p->height);
         return -1;
     }
-    if (p->grains > (long long)UINT32_MAX || p->grains > DEM_MAX_ROWS) {
-        snprintf(err, errlen, "at most %lld grains", DEM_MAX_ROWS);
+    if (p->grains > PACK_MAX_GRAINS) {
+        snprintf(err, errlen, "at most %lld grains", PACK_MAX_GRAINS);
         return -1;
     }
     /* One mt19937 stream: first the radii, then the positions. */

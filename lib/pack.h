@@ -26,7 +26,27 @@ typedef struct {
     unsigned long seed;     /* GSL mt19937 seed */
     long long max_iter;     /* relaxation step limit */
     int progress;           /* progress lines on stderr */
+    double progress_seconds; /* seconds between progress lines (0: 1 s) */
 } pack_params;
+
+/* Largest packing pack makes (--grains, and the count a box holds). */
+#define PACK_MAX_GRAINS 100000000LL
+
+/* Peak memory of pack_generate, measured with /usr/bin/time (maximum
+ * resident set): 14 MB at 10^5 grains, 49 MB at 4 10^5, 222 MB at 2 10^6,
+ * i.e. 111-119 bytes per grain (coordinates, FIRE velocities and forces,
+ * the neighbour pairs and the cell list during the relaxation); counted
+ * as 128 bytes per grain plus 8 MB. */
+#define PACK_BYTES_PER_GRAIN 128.0
+#define PACK_BYTES_BASE 8e6
+
+/* The number of grains the parameters ask for: p->grains, or the expected
+ * count of a filled box (target area over the mean grain area of the
+ * diameter distribution), before anything is drawn. */
+double pack_expected_grains(const pack_params *p);
+
+/* Memory pack_generate needs for n grains, bytes. */
+double pack_memory_needed(double n);
 
 typedef struct {
     double areal_density;   /* sum of pi r^2 / (W H) */

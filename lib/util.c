@@ -89,6 +89,12 @@ double dem_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+double dem_physical_memory(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    return pages > 0 && size > 0 ? (double)pages * (double)size : 0;
+}
+
 int dem_stderr_is_tty(void) { return isatty(2); }
 
 /* --stats=FILE: the file and its name (NULL: stderr). */

@@ -38,6 +38,9 @@ void close_stdout_or_die(void);
 /* Wall-clock seconds from a monotonic clock, for --stats timings. */
 double dem_seconds(void);
 
+/* Physical memory of the machine, bytes (sysconf; 0 if unknown). */
+double dem_physical_memory(void);
+
 /* True when stderr is a terminal (progress lines are shown only then). */
 int dem_stderr_is_tty(void);
 

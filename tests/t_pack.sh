@@ -145,6 +145,37 @@ expect_fail 2 "--distribution" $P --distribution gamma
 expect_fail 2 "--seed" $P --seed 0
 expect_fail 2 "unexpected argument" $P file.dem
 
+# issue 18 item 7: the memory a request needs, stated and checked up front
+# (128 bytes per grain + 8 MB); the grains cap applies to a box too
+t0=$(date +%s.%N)
+expect_fail 1 "pack: --grains 100000000 needs about 12.8 GB of memory, more than the limit of 4 GB (--max-memory; this machine has" \
+    $P --grains 100000000 --max-memory 4
+expect_fail 2 "pack: a 1e+07 x 20 mm box at density 0.64 holds about 6.43e+08 grains, more than the maximum 100000000 (the limit of --grains); it would need about 82.4 GB of memory" \
+    $P --width 1e7
+# the default limit is half the physical memory: refused on this machine, or started
+half=$(awk '/^MemTotal:/{printf "%.0f", $2 * 1024 / 2}' /proc/meminfo)
+if awk -v h="$half" 'BEGIN{exit !(h < 8e6 + 128 * 1e8)}'; then
+    expect_fail 1 "pack: --grains 100000000 needs about 12.8 GB of memory, more than the limit of" \
+        $P --grains 100000000
+else
+    timeout 3 $P --grains 100000000 --progress 100 >/dev/null 2>g8.err; rc=$?
+    check "--grains 1e8 on a machine with $((half / 500000000)) GB: started, the need stated (exit $rc of timeout)" \
+        sh -c "test $rc -eq 124 && grep -q '100000000 grains, about 12.8 GB of memory' g8.err"
+fi
+t1=$(date +%s.%N)
+check "the refusals take under 2 s in all ($(echo "$t1 - $t0" | bc) s)" awk -v s="$(echo "$t1 - $t0" | bc)" 'BEGIN{exit !(s < 2)}'
+expect_fail 1 "pack: a 10 x 20 mm box of about 643 grains needs about 0.00808 GB of memory, more than the limit of 0.001 GB" \
+    $P --max-memory 0.001
+# a normal pack is unchanged by the limit and the progress lines
+$P --width 5 --height 10 --seed 2 >n0.dem
+$P --width 5 --height 10 --seed 2 --max-memory 1 --progress 1e-9 >n1.dem 2>n1.err
+grep -v '^history' n0.dem >n0.nh; grep -v '^history' n1.dem >n1.nh
+check "--max-memory 1 --progress: the same packing (history aside)" cmp -s n0.nh n1.nh
+check "--progress: the need stated first ($(head -1 n1.err))" grep -q '^pack: 161 grains, about 0.00802 GB of memory (limit 1 GB)$' n1.err
+check "--progress: relaxation lines with step, pairs and time" grep -q '^pack: relaxing: step [0-9]*, [0-9]* overlapping pairs (largest .* mm), [0-9]* s$' n1.err
+expect_fail 2 "bad value for --max-memory" $P --max-memory -1
+expect_fail 2 "bad value for --progress" $P --progress x
+
 # Golden packing: fixtures/pack_small.dem was written once by
 # "pack --width 3 --height 4 --seed 7"; compare every number with
 # |a - b| <= 1e-12 max(|b|, 1) (relative 1e-12, absolute 1e-12 mm below 1 mm).

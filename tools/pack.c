@@ -14,7 +14,8 @@
 
 int main(int argc, char **argv)
 {
-    double width, height, dmin, dmax, sigma_ln, density, min_gap, overlap_tol;
+    double width, height, dmin, dmax, sigma_ln, density, min_gap, overlap_tol, max_memory,
+        progress;
     int distribution, grains, seed, max_iter, stats, format;
     const char *from;
     const opt_spec opts[] = {
@@ -36,7 +37,7 @@ int main(int argc, char **argv)
         {"grains", OPT_INT, &grains, "0",
          "number of grains; the box is scaled at the aspect W:H to hold them at the target "
          "density (0: fill the given box)",
-         0, 100000000, NULL},
+         0, (double)PACK_MAX_GRAINS, NULL},
         {"seed", OPT_INT, &seed, "1", "seed of GSL's mt19937 generator", 1, 2147483647, NULL},
         {"max-iter", OPT_INT, &max_iter, "100000", "limit on relaxation steps", 1, 2000000000,
          NULL},
@@ -48,6 +49,13 @@ int main(int argc, char **argv)
          "smaller radius, and shrink the two grains to remove them (stats max_overlap_ratio, "
          "shrunk_grains)",
          0, 0.01, NULL},
+        {"max-memory", OPT_DOUBLE, &max_memory, "0",
+         "refuse a packing that needs more memory than this, GB (10^9 bytes; 0: half the "
+         "physical memory; the need is 128 bytes per grain, docs/MODEL-pack-cement.md)",
+         0, 1e9, NULL},
+        {"progress", OPT_DOUBLE, &progress, "0",
+         "a progress line on stderr every this many seconds: relaxation step, overlapping "
+         "pairs, time (0: every second, only on a terminal)", 0, 1e300, NULL},
         TOOL_OPT_STATS(&stats),
         TOOL_OPT_FORMAT(&format, "text"),
         TOOL_OPT_END,
@@ -87,7 +95,33 @@ int main(int argc, char **argv)
                          .distribution = distribution, .sigma_ln = sigma_ln,
                          .density = density, .min_gap = min_gap, .grains = grains,
                          .seed = (unsigned long)seed, .max_iter = max_iter,
-                         .progress = dem_stderr_is_tty()};
+                         .progress = progress > 0 || dem_stderr_is_tty(),
+                         .progress_seconds = progress};
+        /* what the request needs, before anything is allocated */
+        double n = pack_expected_grains(&p), need = pack_memory_needed(n);
+        double phys = dem_physical_memory();
+        double limit = max_memory > 0 ? max_memory * 1e9 : 0.5 * phys;
+        if (n > (double)PACK_MAX_GRAINS)
+            die(EXIT_USAGE,
+                "a %g x %g mm box at density %g holds about %.3g grains, more than the maximum "
+                "%lld (the limit of --grains); it would need about %.3g GB of memory",
+                width, height, density, n, PACK_MAX_GRAINS, need / 1e9);
+        if (limit > 0 && need > limit) {
+            char what[96];
+            if (grains > 0)
+                snprintf(what, sizeof what, "--grains %d needs", grains);
+            else
+                snprintf(what, sizeof what, "a %g x %g mm box of about %.3g grains needs", width,
+                         height, n);
+            die(EXIT_DATA,
+                "%s about %.3g GB of memory, more than the limit of %.3g GB (--max-memory%s; "
+                "this machine has %.3g GB)",
+                what, need / 1e9, limit / 1e9,
+                max_memory > 0 ? "" : ", default half the physical memory", phys / 1e9);
+        }
+        if (p.progress)
+            fprintf(stderr, "%s: %.0f grains, about %.3g GB of memory (limit %.3g GB)\n",
+                    dem_progname, n, need / 1e9, limit / 1e9);
         pack_report rep;
         if (pack_generate(&p, &g, &rep, err, sizeof err) != 0)
             tool_fail(err);
