@@ -146,17 +146,18 @@ expect_fail 2 "--seed" $P --seed 0
 expect_fail 2 "unexpected argument" $P file.dem
 
 # issue 18 item 7: the memory a request needs, stated and checked up front
-# (128 bytes per grain + 8 MB); the grains cap applies to a box too
+# (128 bytes per grain + 8 MB); the grains cap applies to a box too.
+# (timeout 10: before the fix these ran for minutes, into gigabytes)
 t0=$(date +%s.%N)
 expect_fail 1 "pack: --grains 100000000 needs about 12.8 GB of memory, more than the limit of 4 GB (--max-memory; this machine has" \
-    $P --grains 100000000 --max-memory 4
+    timeout 10 $P --grains 100000000 --max-memory 4
 expect_fail 2 "pack: a 1e+07 x 20 mm box at density 0.64 holds about 6.43e+08 grains, more than the maximum 100000000 (the limit of --grains); it would need about 82.4 GB of memory" \
-    $P --width 1e7
+    timeout 10 $P --width 1e7
 # the default limit is half the physical memory: refused on this machine, or started
 half=$(awk '/^MemTotal:/{printf "%.0f", $2 * 1024 / 2}' /proc/meminfo)
 if awk -v h="$half" 'BEGIN{exit !(h < 8e6 + 128 * 1e8)}'; then
     expect_fail 1 "pack: --grains 100000000 needs about 12.8 GB of memory, more than the limit of" \
-        $P --grains 100000000
+        timeout 10 $P --grains 100000000
 else
     timeout 3 $P --grains 100000000 --progress 100 >/dev/null 2>g8.err; rc=$?
     check "--grains 1e8 on a machine with $((half / 500000000)) GB: started, the need stated (exit $rc of timeout)" \
