@@ -68,6 +68,11 @@ int tmpfiles_add(const char *tmp, const char *final, char *err, size_t errlen)
 {
     if (!installed)
         install();
+    /* the same file written again (two --specimen-at entries naming one
+     * event): it is already registered */
+    for (sig_atomic_t k = 0; k < n_tmp; k++)
+        if (tmp_path[k] && strcmp(tmp_path[k], tmp) == 0)
+            return 0;
     if ((size_t)n_tmp >= 1000000) {
         snprintf(err, errlen, "too many output files (%ld)", (long)n_tmp);
         return -1;

@@ -12,8 +12,9 @@
 
 #include <stddef.h>
 
-/* Register tmp, to become final at commit (in registration order).  The
- * first call installs the exit and signal handlers.  0, or -1 with a
+/* Register tmp, to become final at commit (in registration order; a tmp
+ * already registered stays where it is).  The first call installs the
+ * exit and signal handlers.  0, or -1 with a
  * message (too many files).  For tests: when the environment variable
  * DEM_TEST_SIGNAL_AFTER_TMP is N (> 0), the process raises SIGINT on itself
  * right after registering its N-th temporary, while that file is open. */

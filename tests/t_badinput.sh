@@ -301,7 +301,7 @@ for t in pack cement assemble load-step flow crack-stats dem-cat; do
     expect_fail 2 "unknown option '--nope'" "$BIN/$t" --nope
     expect_fail 2 "option --format needs a value" "$BIN/$t" --format
     expect_fail 2 "is not one of auto|text|binary" "$BIN/$t" --format xml
-    expect_fail 2 "option --stats takes no value" "$BIN/$t" --stats=1
+    expect_fail 2 "option --stats=FILE needs a file name after '='" "$BIN/$t" --stats=
     expect_fail 2 "options are long" "$BIN/$t" -x
 done
 for t in cement assemble load-step flow crack-stats; do

@@ -189,6 +189,11 @@ DEM_TEST_SIGNAL_AFTER_TMP=5 "$CS" --out sig --pass small.dem >sig.dem 2>sig.err;
 check "SIGINT while writing tables: killed by the signal (exit $rc = 130)" test "$rc" -eq 130
 check "SIGINT while writing tables: no .tmp and no table left in --out" test -z "$(ls sig 2>/dev/null)"
 check "SIGINT while writing tables: stdout empty" test ! -s sig.dem
+# two --specimen-at entries naming one event write one table twice: renamed once
+"$CS" --out twice --specimen-at peak,3,last,6 small.dem 2>twice.err; rc=$?
+check "--specimen-at peak,3: the same event twice, exit $rc, one grains_at_3.tsv, no .tmp ($(head -c 100 twice.err))" \
+    sh -c "test $rc -eq 0 -a -s twice/grains_at_3.tsv -a -z \"\$(ls twice | grep '\.tmp\$')\" -a ! -s twice.err"
+
 # a real SIGTERM while --pass blocks on a full pipe (the tables are written,
 # not yet renamed): none left, no .tmp (a background job ignores SIGINT, so
 # TERM stands for both here; the handler is the same)
