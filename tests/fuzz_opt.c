@@ -31,7 +31,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     double x = NAN, unbounded = NAN;
     const char *str = "unset", *str2 = "unset";
     const opt_spec opts[] = {
-        {"stats", OPT_FLAG, &flag, NULL, "a flag", 0, -1, NULL},
+        {"stats", OPT_STATS, &flag, NULL, "a flag that may take =FILE", 0, -1, NULL},
         {"n", OPT_INT, &n, "3", "int in a range", -5, 1000, NULL},
         {"any-int", OPT_INT, &bounded, "0", "int without a range", 0, -1, NULL},
         {"x", OPT_DOUBLE, &x, "0.5", "double in a range", 1e-9, 1e6, NULL},
@@ -51,6 +51,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FUZZ_ASSERT(rc == 0 || rc == 1, "%d positional arguments", rc);
         FUZZ_ASSERT(rc == 0 || pos[0] != NULL, "positional argument not stored");
         FUZZ_ASSERT(flag == 0 || flag == 1, "flag %d", flag);
+        FUZZ_ASSERT(!opt_stats_file || (flag == 1 && opt_stats_file[0] &&
+                                        opt_stats_file > buf && opt_stats_file < buf + size + 1),
+                    "--stats=FILE '%s' with flag %d", opt_stats_file ? opt_stats_file : "", flag);
         FUZZ_ASSERT(n >= -5 && n <= 1000, "--n %d", n);
         FUZZ_ASSERT(x >= 1e-9 && x <= 1e6, "--x %g", x);
         FUZZ_ASSERT(isfinite(unbounded), "--y %g", unbounded);
