@@ -26,7 +26,27 @@ typedef struct {
     unsigned long seed;     /* GSL mt19937 seed */
     long long max_iter;     /* relaxation step limit */
     int progress;           /* progress lines on stderr */
+    double progress_seconds; /* seconds between progress lines (0: 1 s) */
 } pack_params;
+
+/* Largest packing pack makes (--grains, and the count a box holds). */
+#define PACK_MAX_GRAINS 100000000LL
+
+/* Peak memory of pack_generate, measured with /usr/bin/time (maximum
+ * resident set): 14 MB at 10^5 grains, 49 MB at 4 10^5, 222 MB at 2 10^6,
+ * i.e. 111-119 bytes per grain (coordinates, FIRE velocities and forces,
+ * the neighbour pairs and the cell list during the relaxation); counted
+ * as 128 bytes per grain plus 8 MB. */
+#define PACK_BYTES_PER_GRAIN 128.0
+#define PACK_BYTES_BASE 8e6
+
+/* The number of grains the parameters ask for: p->grains, or the expected
+ * count of a filled box (target area over the mean grain area of the
+ * diameter distribution), before anything is drawn. */
+double pack_expected_grains(const pack_params *p);
+
+/* Memory pack_generate needs for n grains, bytes. */
+double pack_memory_needed(double n);
 
 typedef struct {
     double areal_density;   /* sum of pi r^2 / (W H) */
@@ -45,10 +65,27 @@ int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen
 int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
                   size_t errlen);
 
+/* Default of --overlap-tol: overlaps of imported packings up to this
+ * fraction of the smaller radius are rounding (another code's export). */
+#define PACK_OVERLAP_TOL 1e-9
+
+typedef struct {
+    double max_overlap_ratio; /* largest (r_i + r_j + min_gap - d) / min(r_i, r_j), 0 if none */
+    size_t shrunk;            /* grains whose radius was reduced to remove such overlaps */
+} pack_import_report;
+
 /* Read a TSV of "x y radius" (mm), one grain per line, '#' comments and
  * blank lines allowed, into a box of the given size, checked: numbers,
  * three fields, radius > 0, inside the box, no pair closer than min_gap
- * (no overlaps when 0).  Errors read "path:line: what". */
+ * (no overlaps when 0) by more than overlap_tol times the smaller radius.
+ * Overlaps within the tolerance are removed by shrinking both radii (in
+ * proportion to the radii; each by at most overlap_tol of itself), so the
+ * grains section passes the readers' 1e-12 check.  rep may be NULL.
+ * Errors read "path:line: what". */
+int pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
+                      double overlap_tol, grain_set *g, pack_import_report *rep, char *err,
+                      size_t errlen);
+/* The same with the default tolerance PACK_OVERLAP_TOL and no report. */
 int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
                   char *err, size_t errlen);
 

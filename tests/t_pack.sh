@@ -100,6 +100,37 @@ bad "3 3";         expect_fail 1 "bad.tsv:3: 2 fields, expected 3" $P --from bad
 bad "3 x3 0.5";    expect_fail 1 "bad.tsv:3: field 2 'x3' is not a finite number" $P --from bad.tsv
 bad "3 3 nan";     expect_fail 1 "bad.tsv:3: field 3 'nan' is not a finite number" $P --from bad.tsv
 bad "3 3 0.5";     expect_fail 1 "bad.tsv:3: grains on lines 2 and 3 are closer than --min-gap" $P --from bad.tsv --min-gap 2
+check "--from: no overlap: max_overlap_ratio 0, shrunk_grains 0" test "$(stat_of max_overlap_ratio f.err) $(stat_of shrunk_grains f.err)" = "0 0"
+# issue 18 item 10: a packing exported by another DEM code, whose touching
+# discs overlap by 1e-12 mm (rounding): accepted within --overlap-tol (default
+# 1e-9 of the smaller radius), the two grains shrunk to touch, downstream ok
+printf '1 1 0.5\n1.999999999999 1 0.5\n1.5 3 0.4\n' >yade.tsv
+$P --from yade.tsv --width 4 --height 5 --stats >y.dem 2>y.err; rc=$?
+check "--from: overlap 1e-12 mm (2e-12 of r) accepted by default (exit $rc)" test "$rc" -eq 0
+check "--from: max_overlap_ratio $(stat_of max_overlap_ratio y.err) = 2e-12 within 1e-3 (the file's rounding)" \
+    close_rel "$(stat_of max_overlap_ratio y.err)" 2e-12 1e-3
+check "--from: shrunk_grains 2 (the pair), the third untouched" test "$(stat_of shrunk_grains y.err) $(rows grains y.dem | awk 'NR==3{print $4}')" = "2 0.4"
+check "--from: the pair shrunk by the overlap split by radius: r = 0.5 - 5e-13 within 1e-15 mm, touching" \
+    awk -v a="$(rows grains y.dem | awk 'NR==1{print $4}')" -v b="$(rows grains y.dem | awk 'NR==2{print $4}')" \
+    'BEGIN{d=0.999999999999; ea=a-(0.5-5e-13); eb=b-(0.5-5e-13); if(ea<0)ea=-ea; if(eb<0)eb=-eb; exit !(ea<=1e-15 && eb<=1e-15 && a+b<=d*(1+1e-15))}'
+"$BIN/cement" y.dem >yc.dem 2>yc.err
+check "--from: the shrunk packing passes cement (exit $?)" test -s yc.dem
+expect_fail 1 "yade.tsv:2: grains on lines 1 and 2 overlap: centre distance 0.99999999999899991 < r + r = 1 mm (overlap 2e-12 of the smaller radius, above --overlap-tol 0: a larger --overlap-tol accepts it" \
+    $P --from yade.tsv --width 4 --height 5 --overlap-tol 0
+printf '1 1 0.5\n1.99999 1 0.5\n1.5 3 0.4\n' >y5.tsv
+expect_fail 1 "(overlap 2e-05 of the smaller radius, above --overlap-tol 1e-09: a larger --overlap-tol accepts it" \
+    $P --from y5.tsv --width 4 --height 5
+$P --from y5.tsv --width 4 --height 5 --overlap-tol 1e-4 --stats >y5.dem 2>y5.err
+check "--overlap-tol 1e-4: overlap 2e-5 accepted, max_overlap_ratio $(stat_of max_overlap_ratio y5.err) = 2e-5 within 1e-6" \
+    close_rel "$(stat_of max_overlap_ratio y5.err)" 2e-5 1e-6
+check "--overlap-tol 1e-4: the two grains touch (min_gap $(stat_of min_gap y5.err) within 1e-15 mm of 0)" \
+    awk -v g="$(stat_of min_gap y5.err)" 'BEGIN{exit !(g >= -1e-15 && g <= 1e-15)}'
+printf '1 1 0.5\n2.1999999999995 1 0.5\n' >yg.tsv
+$P --from yg.tsv --width 4 --height 5 --min-gap 0.2 --stats >yg.dem 2>yg.err
+check "--min-gap 0.2: a gap short by 5e-13 mm accepted, min_gap $(stat_of min_gap yg.err) = 0.2 within 1e-12" \
+    close_rel "$(stat_of min_gap yg.err)" 0.2 1e-12
+expect_fail 2 "bad value for --overlap-tol: 0.02 is outside [0, 0.01]" $P --from yade.tsv --overlap-tol 0.02
+expect_fail 2 "bad value for --overlap-tol: -1 is outside" $P --from yade.tsv --overlap-tol -1
 printf '# nothing\n\n' >empty.tsv
 expect_fail 1 "empty.tsv: no grains" $P --from empty.tsv
 expect_fail 1 "missing.tsv: cannot open" $P --from missing.tsv
@@ -113,6 +144,38 @@ expect_fail 2 "cannot be combined" $P --from good.tsv --grains 10
 expect_fail 2 "--distribution" $P --distribution gamma
 expect_fail 2 "--seed" $P --seed 0
 expect_fail 2 "unexpected argument" $P file.dem
+
+# issue 18 item 7: the memory a request needs, stated and checked up front
+# (128 bytes per grain + 8 MB); the grains cap applies to a box too.
+# (timeout 10: before the fix these ran for minutes, into gigabytes)
+t0=$(date +%s.%N)
+expect_fail 1 "pack: --grains 100000000 needs about 12.8 GB of memory, more than the limit of 4 GB (--max-memory; this machine has" \
+    timeout 10 $P --grains 100000000 --max-memory 4
+expect_fail 2 "pack: a 1e+07 x 20 mm box at density 0.64 holds about 6.43e+08 grains, more than the maximum 100000000 (the limit of --grains); it would need about 82.4 GB of memory" \
+    timeout 10 $P --width 1e7
+# the default limit is half the physical memory: refused on this machine, or started
+half=$(awk '/^MemTotal:/{printf "%.0f", $2 * 1024 / 2}' /proc/meminfo)
+if awk -v h="$half" 'BEGIN{exit !(h < 8e6 + 128 * 1e8)}'; then
+    expect_fail 1 "pack: --grains 100000000 needs about 12.8 GB of memory, more than the limit of" \
+        timeout 10 $P --grains 100000000
+else
+    timeout 3 $P --grains 100000000 --progress 100 >/dev/null 2>g8.err; rc=$?
+    check "--grains 1e8 on a machine with $((half / 500000000)) GB: started, the need stated (exit $rc of timeout)" \
+        sh -c "test $rc -eq 124 && grep -q '100000000 grains, about 12.8 GB of memory' g8.err"
+fi
+t1=$(date +%s.%N)
+check "the refusals take under 2 s in all ($(echo "$t1 - $t0" | bc) s)" awk -v s="$(echo "$t1 - $t0" | bc)" 'BEGIN{exit !(s < 2)}'
+expect_fail 1 "pack: a 10 x 20 mm box of about 643 grains needs about 0.00808 GB of memory, more than the limit of 0.001 GB" \
+    $P --max-memory 0.001
+# a normal pack is unchanged by the limit and the progress lines
+$P --width 5 --height 10 --seed 2 >n0.dem
+$P --width 5 --height 10 --seed 2 --max-memory 1 --progress 1e-9 >n1.dem 2>n1.err
+grep -v '^history' n0.dem >n0.nh; grep -v '^history' n1.dem >n1.nh
+check "--max-memory 1 --progress: the same packing (history aside)" cmp -s n0.nh n1.nh
+check "--progress: the need stated first ($(head -1 n1.err))" grep -q '^pack: 161 grains, about 0.00802 GB of memory (limit 1 GB)$' n1.err
+check "--progress: relaxation lines with step, pairs and time" grep -q '^pack: relaxing: step [0-9]*, [0-9]* overlapping pairs (largest .* mm), [0-9]* s$' n1.err
+expect_fail 2 "bad value for --max-memory" $P --max-memory -1
+expect_fail 2 "bad value for --progress" $P --progress x
 
 # Golden packing: fixtures/pack_small.dem was written once by
 # "pack --width 3 --height 4 --seed 7"; compare every number with
