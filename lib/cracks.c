@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include "pore.h"
 #include "util.h"
 
 #define DEG (M_PI / 180.0)
@@ -1310,7 +1311,7 @@ static int write_pore_tables(const crack_data *d, const char *dir, char *err, si
                      "%.9g\n",
                 k, d->cond_bond[k], a, b, b >= 0 ? "internal" : "boundary", d->pore_x[a],
                 d->pore_y[a], px - d->pore_x[a], py - d->pore_y[a], r, l,
-                r * r * r * r / l /* Eq. 4: Q ~ r^4 / l dP */);
+                pore_conductance(r, l) /* Eq. 4: pi r^4 / (8 mu l), the flow's */);
     }
     return tsv_close(&t, err, errlen);
 }

@@ -18,6 +18,16 @@
 #                                             the averaging step alone
 # Environment: GNUPLOT (default gnuplot), FIG_VECTOR (pdf or svg; default pdf
 # when available).
+#
+# Every file (figure or table) is written under a temporary name in its
+# folder and renamed onto its final name only when complete, the vector
+# file before the PNG: an interrupted run (Ctrl-C, SIGTERM) leaves no
+# truncated or empty figure behind, and a PNG implies its vector file
+# (make's targets are the PNGs).  gnuplot runs as a child the traps wait
+# for and stop, so none is left running.
+# Beside each figure: the tables it plots (OUT_*.tsv) and, for Figs. 8, 9
+# and 11, OUT_layout.tsv (the PNG's plot box in pixels and its axis ranges)
+# for the tests' pixel checks.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 G="$HERE/figures"
@@ -26,44 +36,93 @@ me=figures.sh
 die() { echo "$me: $*" >&2; exit 1; }
 usage() { echo "usage:" >&2; sed -n '/^#   figures.sh/,/^# Environment/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
+# --- atomic outputs
+tmps=()
+child=
+# tmp_of FINAL: T = a temporary name beside FINAL with FINAL's extension
+# (gnuplot chooses its terminal from it), removed on exit unless renamed
+tmp_of() {
+    local d=${1%/*} b=${1##*/}
+    [ "$d" = "$1" ] && d=.
+    T="$d/.${b%.*}.tmp$$.${b##*.}"
+    tmps+=("$T")
+}
+cleanup() {
+    if [ -n "$child" ]; then kill -TERM "$child" 2>/dev/null || true; wait "$child" 2>/dev/null || true; child=; fi
+    [ ${#tmps[@]} -eq 0 ] || rm -f "${tmps[@]}"
+}
+on_signal() { # stop gnuplot, remove the temporaries, die of the same signal
+    trap - "$1" EXIT
+    cleanup
+    kill -"$1" $$
+}
+trap cleanup EXIT
+for sig in INT TERM HUP; do trap "on_signal $sig" $sig; done
+# gp ARGS...: gnuplot as a background child, so a signal reaches the trap
+# at once (bash waits for a foreground child first) and the trap stops it
+gp() {
+    local rc=0
+    "$GNUPLOT" "$@" &
+    child=$!
+    wait "$child" || rc=$?
+    child=
+    return $rc
+}
+
 vector_ext() {
     if [ -n "${FIG_VECTOR:-}" ]; then echo "$FIG_VECTOR"; return; fi
     if "$GNUPLOT" -e 'print GPVAL_TERMINALS' 2>&1 | grep -qw pdfcairo; then echo pdf; else echo svg; fi
 }
 
-# plot SCRIPT OUT ARGS...: OUT.png and OUT.<vector>
+# plot SCRIPT OUT ARGS...: OUT.png and OUT.<vector> (and OUT_layout.tsv
+# when the script writes one)
 plot() {
     local script=$1 out=$2; shift 2
     local ext; ext=$(vector_ext)
-    for f in "$out.png" "$out.$ext"; do
-        "$GNUPLOT" -c "$G/$script" "$f" "$@" || die "gnuplot $script failed for $f"
-        [ -s "$f" ] || die "gnuplot $script wrote no $f"
-    done
+    local tp tv tl
+    tmp_of "$out.png"; tp=$T
+    tmp_of "$out.$ext"; tv=$T
+    tmp_of "${out}_layout.tsv"; tl=$T
+    gp -e "layout='$tl'" -c "$G/$script" "$tp" "$@" || die "gnuplot $script failed for $out.png"
+    [ -s "$tp" ] || die "gnuplot $script wrote no $out.png"
+    gp -c "$G/$script" "$tv" "$@" || die "gnuplot $script failed for $out.$ext"
+    [ -s "$tv" ] || die "gnuplot $script wrote no $out.$ext"
     # cairo stamps PDFs with the time (Debian 12's ignores SOURCE_DATE_EPOCH):
     # blank it with the same number of bytes, so the xref table stays valid
     # and the same tables give the same file.
     if [ "$ext" = pdf ]; then
-        perl -pi -e 's{/CreationDate \(D:([0-9]+)Z\)}{"/CreationDate (D:" . ("0" x length($1)) . "Z)"}ge' "$out.pdf"
+        perl -pi -e 's{/CreationDate \(D:([0-9]+)Z\)}{"/CreationDate (D:" . ("0" x length($1)) . "Z)"}ge' "$tv"
     fi
+    if [ -s "$tl" ]; then mv -f "$tl" "${out}_layout.tsv"; fi
+    mv -f "$tv" "$out.$ext"
+    mv -f "$tp" "$out.png"
 }
 
 need() { for f in "$@"; do [ -s "$f" ] || die "missing table $f (run crack-stats --out first)"; done; }
 
-# Averaging over seeds.  Each curve.tsv (one row per event) is binned on a
-# common grid of XCOL (0 .. largest value over all runs, NBIN bins): a run's
-# value in a bin is the mean of its rows there, carried forward into empty
-# bins up to the run's last row; the table holds the mean and the sample
-# standard deviation over the runs that reach the bin.  Crack counts per bin
-# and mode are counted from the same rows (Fig. 9b).  PREPEAK=1 keeps only
-# the rows up to each run's first load_rel = 1 (the peak).
+# Averaging over seeds.  Each curve.tsv (one row per event, the critical
+# state of the event) is reduced to its loading envelope, the rows that set
+# a new largest XCOL (a snap-back, where XCOL falls after an event, is not a
+# state the envelope passes through), and its values are interpolated
+# linearly along the envelope at the grid points 0, w, 2w, .. XMAX (NBIN
+# intervals, XMAX the largest value over all runs).  A run counts at a grid
+# point up to the end of its envelope; the curve table holds, per point,
+# the number of runs n averaged and their mean and sample standard
+# deviation, and stops where fewer than half of the runs remain.  Crack
+# counts per bin (NBIN bins on the same range) and mode are counted from
+# all rows (Fig. 9b).  PREPEAK=1 keeps only the rows up to each run's
+# first load_rel = 1 (the peak).
 mean_tables() {
     local xcol=$1 nbin=$2 prepeak=$3 out_curve=$4 out_counts=$5; shift 5
     [ $# -ge 1 ] || die "mean: no curve tables"
     need "$@"
+    local tc tn
+    tmp_of "$out_curve"; tc=$T
+    tmp_of "$out_counts"; tn=$T
     awk -F'\t' -v OFS='\t' -v xcol="$xcol" -v nbin="$nbin" -v prepeak="$prepeak" \
-        -v out_curve="$out_curve" -v out_counts="$out_counts" '
+        -v out_curve="$tc" -v out_counts="$tn" '
     FNR == 1 {
-        run++; done = 0
+        run++; done = 0; ne[run] = 0
         for (i = 1; i <= NF; i++) h[$i] = i
         if (!(xcol in h)) { print "figures.sh: " FILENAME ": no column " xcol > "/dev/stderr"; exit 1 }
         next
@@ -72,9 +131,12 @@ mean_tables() {
     {
         n[run]++; k = n[run]
         x[run, k] = $h[xcol] + 0
-        v[run, k, 1] = $h["load_rel"]; v[run, k, 2] = $h["kyy_rel"]; v[run, k, 3] = $h["kxx_rel"]
         m[run, k] = $h["mode"]
         if (x[run, k] > xmax) xmax = x[run, k]
+        if (ne[run] == 0 || x[run, k] > ex[run, ne[run]]) {   # a new largest x: on the envelope
+            e = ++ne[run]; ex[run, e] = x[run, k]
+            ev[run, e, 1] = $h["load_rel"]; ev[run, e, 2] = $h["kyy_rel"]; ev[run, e, 3] = $h["kxx_rel"]
+        }
         if (prepeak && $h["load_rel"] + 0 >= 1) done = 1
     }
     END {
@@ -83,33 +145,39 @@ mean_tables() {
         print "x", "n", "load_rel", "load_rel_sd", "kyy_rel", "kyy_rel_sd", "kxx_rel", "kxx_rel_sd" > out_curve
         print "x_lo", "x_hi", "x", "n", "tensile", "tensile_sd", "shear", "shear_sd", "grain", "grain_sd", "total", "total_sd" > out_counts
         for (r = 1; r <= run; r++) {
-            last[r] = -1
+            p[r] = 1
             for (k = 1; k <= n[r]; k++) {
                 b = int(x[r, k] / w); if (b >= nbin) b = nbin - 1; if (b < 0) b = 0
-                if (b > last[r]) last[r] = b
-                for (j = 1; j <= 3; j++) if (v[r, k, j] != "") { s[r, b, j] += v[r, k, j]; c[r, b, j]++ }
                 if (m[r, k] != "none") cnt[r, b, m[r, k]]++
             }
         }
-        for (b = 0; b < nbin; b++) {
-            line = sprintf("%.9g", (b + 0.5) * w); nr = 0
+        for (g = 0; g <= nbin; g++) {
+            xg = g < nbin ? g * w : xmax; nr = 0
             for (j = 1; j <= 3; j++) { sum[j] = 0; sq[j] = 0; nn[j] = 0 }
             for (r = 1; r <= run; r++) {
-                if (b > last[r]) continue
+                if (ne[r] == 0 || xg > ex[r, ne[r]]) continue   # beyond the end of this run
                 nr++
+                while (p[r] < ne[r] && ex[r, p[r] + 1] < xg) p[r]++
+                i0 = p[r]; i1 = p[r] < ne[r] ? p[r] + 1 : p[r]
+                t = (i1 > i0 && ex[r, i1] > ex[r, i0]) ? (xg - ex[r, i0]) / (ex[r, i1] - ex[r, i0]) : 0
+                if (t < 0) t = 0
                 for (j = 1; j <= 3; j++) {
-                    if (c[r, b, j] > 0) cur[r, j] = s[r, b, j] / c[r, b, j]
-                    if ((r, j) in cur) { sum[j] += cur[r, j]; sq[j] += cur[r, j]^2; nn[j]++ }
+                    if (ev[r, i0, j] == "" || ev[r, i1, j] == "") continue
+                    val = ev[r, i0, j] + t * (ev[r, i1, j] - ev[r, i0, j])
+                    sum[j] += val; sq[j] += val^2; nn[j]++
                 }
             }
-            line = line OFS nr
+            if (2 * nr < run) break        # fewer than half of the runs reach this point
+            line = sprintf("%.9g", xg) OFS nr
             for (j = 1; j <= 3; j++) {
                 if (nn[j] == 0) { line = line OFS "" OFS ""; continue }
                 mu = sum[j] / nn[j]; var = nn[j] > 1 ? (sq[j] - nn[j] * mu^2) / (nn[j] - 1) : 0
                 line = line OFS sprintf("%.9g", mu) OFS sprintf("%.9g", var > 0 ? sqrt(var) : 0)
             }
-            if (nr > 0) print line > out_curve
-            split("tensile shear grain", modes, " ")
+            print line > out_curve
+        }
+        split("tensile shear grain", modes, " ")
+        for (b = 0; b < nbin; b++) {
             cl = sprintf("%.9g\t%.9g\t%.9g\t%d", b * w, (b + 1) * w, (b + 0.5) * w, run)
             for (t = 1; t <= 4; t++) {
                 cs = 0; cq = 0
@@ -123,14 +191,39 @@ mean_tables() {
             print cl > out_counts
         }
     }' "$@"
+    mv -f "$tc" "$out_curve"
+    mv -f "$tn" "$out_counts"
+}
+
+# states_table CURVE OUT_STATES OUT_ENVELOPE: the critical states of one run
+# (Fig. 9a): every event's axial strain, load / peak and k/k0, with the
+# flags envelope (the event sets a new largest strain: the loading
+# envelope; the others are snap-backs of the saw-tooth) and peak (the
+# first load_rel = 1); OUT_ENVELOPE holds the envelope rows alone.
+states_table() {
+    local curve=$1 out=$2 env=$3 ts te
+    need "$curve"
+    tmp_of "$out"; ts=$T
+    tmp_of "$env"; te=$T
+    awk -F'\t' -v OFS='\t' -v out="$ts" -v env="$te" '
+    FNR == 1 { for (i = 1; i <= NF; i++) h[$i] = i
+               head = "event" OFS "axial_strain" OFS "load_rel" OFS "kyy_rel" OFS "kxx_rel" OFS "envelope" OFS "peak"
+               print head > out; print head > env; next }
+    {   e = (NR == 2 || $h["axial_strain"] + 0 > top); if (e) top = $h["axial_strain"] + 0
+        pk = !seen && $h["load_rel"] + 0 >= 1; if (pk) seen = 1
+        line = $h["event"] OFS $h["axial_strain"] OFS $h["load_rel"] OFS $h["kyy_rel"] OFS $h["kxx_rel"] OFS e OFS pk
+        print line > out; if (e) print line > env }' "$curve"
+    mv -f "$ts" "$out"
+    mv -f "$te" "$env"
 }
 
 # pool_roses OUT ROSE.tsv...: the orientation histograms of several seeds
 # pooled into one (counts summed per bin; fractions and their sqrt(n)/N
 # errors recomputed from the pooled counts), same columns as rose.tsv.
 pool_roses() {
-    local out=$1; shift
+    local final=$1 out; shift
     need "$@"
+    tmp_of "$final"; out=$T
     awk -F'\t' -v OFS='\t' -v out="$out" '
     FNR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; if (NR == 1) header = $0; next }
     {   b = $h["bin"]; lo[b] = $h["angle_lo"]; hi[b] = $h["angle_hi"]; mid[b] = $h["angle_mid"]
@@ -147,6 +240,7 @@ pool_roses() {
                   sum[b, "postpeak"], f, sqrt(f), nif ? f / nif : 0, nif ? sqrt(f) / nif : 0 > out
         }
     }' "$@"
+    mv -f "$out" "$final"
 }
 # roses_of LABEL=DIR[,DIR...] OUT_TSV: the pooled rose of the dirs
 roses_of() { local IFS=, dirs=() d; for d in $1; do dirs+=("$d/rose.tsv"); done; pool_roses "$2" "${dirs[@]}"; }
@@ -167,7 +261,8 @@ all)
     plot fig07.gp "$O/fig07" "$S" 0
     plot fig08.gp "$O/fig08" "$S"
     mean_tables axial_strain 50 0 "$O/fig09_curve.tsv" "$O/fig09_counts.tsv" "$S/curve.tsv"
-    plot fig09.gp "$O/fig09" "$O/fig09_curve.tsv" "$O/fig09_counts.tsv" "$S/curve.tsv"
+    states_table "$S/curve.tsv" "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
+    plot fig09.gp "$O/fig09" "$O/fig09_counts.tsv" run "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
     plot fig10.gp "$O/fig10" "$S" pre:0.75 peak last
     plot fig11.gp "$O/fig11" "$S" last
     plot fig12.gp "$O/fig12" "$S/rose.tsv"
@@ -177,7 +272,12 @@ fig09)
     out=$1; shift
     curves=(); for d in "$@"; do curves+=("$d/curve.tsv"); done
     mean_tables axial_strain 50 0 "${out}_curve.tsv" "${out}_counts.tsv" "${curves[@]}"
-    plot fig09.gp "$out" "${out}_curve.tsv" "${out}_counts.tsv" "${curves[@]}"
+    if [ ${#curves[@]} -eq 1 ]; then
+        states_table "${curves[0]}" "${out}_states.tsv" "${out}_envelope.tsv"
+        plot fig09.gp "$out" "${out}_counts.tsv" run "${out}_states.tsv" "${out}_envelope.tsv"
+    else
+        plot fig09.gp "$out" "${out}_counts.tsv" mean "${out}_curve.tsv" "${curves[@]}"
+    fi
     ;;
 fig13 | fig15)
     [ $# -ge 2 ] || usage

@@ -60,7 +60,7 @@ check "grains_at_4: grain 0 broken, displacements of frame 2" test "$(col t/grai
 check "grains_at_0: undeformed, nothing broken" test "$(awk -F'\t' 'NR>1{s+=$5^2+$6^2+$8} END{print s}' t/grains_at_0.tsv)" = 0
 check "bonds.tsv: bond 2 broken by the grain fracture (event 4)" test "$(col t/bonds.tsv failed_event id 2) $(col t/bonds.tsv failed_mode id 2)" = "4 grain"
 check "bonds.tsv: wall bond to the top ends on the wall" test "$(col t/bonds.tsv dy id 6)" = 1
-check "conduits.tsv: conductance r^4/l (Eq. 4)" close_rel "$(col t/conduits.tsv conductance id 1)" "$(awk 'BEGIN{printf "%.12g", 0.04^4/0.35}')" 1e-8
+check "conduits.tsv: conductance pi r^4 / (8 l) (Eq. 4, mu = 1: the flow's and the ParaView export's)" close_rel "$(col t/conduits.tsv conductance id 1)" "$(awk 'BEGIN{printf "%.12g", atan2(0, -1) * 0.04^4 / (8 * 0.35)}')" 1e-8
 check "conduits.tsv: boundary conduit to the bottom ends at y = 0" test "$(awk -F'\t' '$1==1{print $7+$9}' t/conduits.tsv)" = 0
 check "density.tsv: 10 x 10 cells hold the 6 cracks" test "$(awk -F'\t' 'NR>1{n++; s+=$9} END{print n, s}' t/density.tsv)" = "100 6"
 

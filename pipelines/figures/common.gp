@@ -43,6 +43,9 @@ c_grain = "#2ca02c"
 c_grains = "#b0b0b0"
 # mode word -> colour index for "lc variable"
 mode_rgb(m) = m == 1 ? 0xd62728 : m == 2 ? 0x1f77b4 : 0x2ca02c
-set style fill transparent solid 0.25 noborder
+# opaque fills by default: the colour box of a map (Figs. 8, 11) is drawn with
+# the current fill style, so a transparent default fades it against the map;
+# the +- s.d. bands ask for transparency themselves
+set style fill solid 1 noborder
 # fail with a clear message when an input table is missing
 need(f) = system(sprintf("test -s '%s' && echo 1 || echo 0", f)) + 0

@@ -1,54 +1,88 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # Fig. 9: (a) axial load / peak load and permeability k/k0 (both directions)
 # against axial strain, (b) microcracks per axial-strain interval by mode.
-# Usage: gnuplot -c fig09.gp OUT MEAN_CURVE MEAN_COUNTS CURVE [CURVE ...]
-# MEAN_* are the tables of `figures.sh mean`; each CURVE a crack-stats
-# curve.tsv (one run: drawn as is; several: thin lines under the mean with
-# a band of +- one standard deviation over the runs).
+# Usage: gnuplot -c fig09.gp OUT COUNTS run STATES ENVELOPE
+#        gnuplot -c fig09.gp OUT COUNTS mean MEAN CURVE [CURVE ...]
+# COUNTS and MEAN are tables of `figures.sh mean`.  One run (`run`): the
+# critical states of its events (STATES, ENVELOPE of `figures.sh`'s
+# states_table) as points, the loading envelope through those that set a
+# new largest strain as lines, and the saw-tooth in event order (its
+# snap-backs included) faint behind.  Several (`mean`): each CURVE (a
+# crack-stats curve.tsv) faint, the mean over the runs with a +- one
+# standard deviation band, and the number of runs averaged marked where it
+# changes (the mean table stops where fewer than half remain).
+# The legend sits above the panel, outside the data.  With `layout`
+# defined (gnuplot -e "layout='FILE'"), panel (a)'s plot box in pixels and
+# its axis ranges are written to FILE (the tests' pixel checks).
 d = ARG0; i = strlen(d); while (i > 0 && d[i:i] ne "/") { i = i - 1 }
 here = i > 0 ? d[1:i] : ""
 load here."funcs.gp"
-fig_w = 6.5; fig_h = 6.5
+fig_w = 6.5; fig_h = 7.0
 out = ARG1
 load here."common.gp"
-mean = ARG2; counts = ARG3
-nrun = ARGC - 3
-if (nrun < 1) { print "fig09.gp: usage: OUT MEAN_CURVE MEAN_COUNTS CURVE..."; exit status 2 }
+counts = ARG2; kind = ARG3
+if (ARGC < 5 || (kind ne "run" && kind ne "mean") || (kind eq "run" && ARGC != 5)) {
+    print "fig09.gp: usage: OUT COUNTS run STATES ENVELOPE | OUT COUNTS mean MEAN CURVE..."; exit status 2
+}
+nrun = kind eq "run" ? 1 : ARGC - 4
 stats counts using 2 nooutput
 xmax = STATS_max * 100
 bin = STATS_max / STATS_records * 100
-set xrange [0:xmax]
-set multiplot layout 2,1 margins 0.12, 0.86, 0.09, 0.95 spacing 0, 0.09
-# (a) load and k/k0
-set title "(a) load and permeability against axial strain"
+c_peak = "#ff7f0e"
+set xrange [0:xmax*1.03]
+set multiplot layout 2,1 margins 0.12, 0.86, 0.08, 0.89 spacing 0, 0.08
+# (a) load and k/k0; the key above the panel, where it hides no data
+unset title
+set label 1 "(a)" at graph 0, graph 1.03 left
 unset xlabel
 set ylabel "axial load / peak load"
 set y2label "permeability k / k_0" offset -1,0
-set yrange [0:1.15]
+set yrange [0:1.1]
 set ytics 0.2 nomirror
 set y2tics
-set key top left Left reverse opaque box width 1 samplen 2
+set key at screen 0.5, screen 0.995 center top horizontal maxcols 3 Left reverse noopaque nobox samplen 2 spacing 1.1 width -2 font font_small
 set grid xtics ytics lc "#dddddd"
-if (nrun == 1) {
-    plot ARG4 using ($6*100):3 with lines lc "black" lw 1.5 title "load / peak", \
-         ARG4 using ($6*100):9 axes x1y2 with lines lc rgb c_shear lw 1.5 title "k_{yy}/k_0 (along the load)", \
-         ARG4 using ($6*100):10 axes x1y2 with lines lc rgb c_tensile lw 1.5 dt 2 title "k_{xx}/k_0 (across)"
+if (kind eq "run") {
+    states = ARGV[4]; env = ARGV[5]
+    plot states using (100*column("axial_strain")):"load_rel" with lines lc "#c8c8c8" lw 0.6 title "saw-tooth (event order)", \
+         states using (100*column("axial_strain")):"kyy_rel" axes x1y2 with lines lc "#bcd3e8" lw 0.6 notitle, \
+         states using (100*column("axial_strain")):"kxx_rel" axes x1y2 with lines lc "#efc0c0" lw 0.6 notitle, \
+         env using (100*column("axial_strain")):"load_rel" with lines lc "black" lw 1.2 title "loading envelope", \
+         states using (100*column("axial_strain")):"load_rel" with points pt 7 ps 0.45 lc "black" title "critical states: load / peak", \
+         env using (100*column("axial_strain")):"kyy_rel" axes x1y2 with lines lc rgb c_shear lw 1.2 notitle, \
+         states using (100*column("axial_strain")):"kyy_rel" axes x1y2 with points pt 7 ps 0.35 lc rgb c_shear title "k_{yy}/k_0 (along the load)", \
+         env using (100*column("axial_strain")):"kxx_rel" axes x1y2 with lines lc rgb c_tensile lw 1.2 dt 2 notitle, \
+         states using (100*column("axial_strain")):"kxx_rel" axes x1y2 with points pt 5 ps 0.35 lc rgb c_tensile title "k_{xx}/k_0 (across)", \
+         states using (100*column("axial_strain")):(column("peak") > 0 ? column("load_rel") : NaN) with points pt 13 ps 1.6 lc rgb c_peak title "peak"
 } else {
-    plot mean using ($1*100):($3-$4):($3+$4) with filledcurves fc "black" notitle, \
-         for [j=4:ARGC] ARGV[j] using ($6*100):3 with lines lc "#999999" lw 0.5 notitle, \
-         mean using ($1*100):3 with lines lc "black" lw 2 title sprintf("load / peak (mean of %d ± s.d.)", nrun), \
-         mean using ($1*100):($5-$6):($5+$6) axes x1y2 with filledcurves fc rgb c_shear notitle, \
+    mean = ARGV[4]
+    # the points where the number of runs averaged changes (and the first)
+    prev_n = -1
+    nchanged(n) = (changed = (n != prev_n), prev_n = n, changed)
+    plot for [j=5:ARGC] ARGV[j] using (100*column("axial_strain")):"load_rel" with lines lc "#b0b0b0" lw 0.4 notitle, \
+         mean using ($1*100):($3-$4):($3+$4) with filledcurves fc "black" fs transparent solid 0.25 noborder notitle, \
+         mean using ($1*100):3 with lines lc "black" lw 2 title sprintf("load / peak: mean ± s.d. of the %d runs, where ≥ half reach", nrun), \
+         mean using ($1*100):($5-$6):($5+$6) axes x1y2 with filledcurves fc rgb c_shear fs transparent solid 0.25 noborder notitle, \
          mean using ($1*100):5 axes x1y2 with lines lc rgb c_shear lw 2 title "k_{yy}/k_0 (along the load)", \
-         mean using ($1*100):($7-$8):($7+$8) axes x1y2 with filledcurves fc rgb c_tensile notitle, \
-         mean using ($1*100):7 axes x1y2 with lines lc rgb c_tensile lw 2 dt 2 title "k_{xx}/k_0 (across)"
+         mean using ($1*100):($7-$8):($7+$8) axes x1y2 with filledcurves fc rgb c_tensile fs transparent solid 0.25 noborder notitle, \
+         mean using ($1*100):7 axes x1y2 with lines lc rgb c_tensile lw 2 dt 2 title "k_{xx}/k_0 (across)", \
+         mean using ($1*100):(nchanged($2) ? 0.03 : NaN):(sprintf("%d runs", $2)) with labels left offset 0.3,0 point pt 2 ps 0.8 lc "#555555" tc "#555555" font font_small title "runs averaged from here on"
 }
+if (exists("layout")) {
+    set print layout
+    print "width_px\theight_px\tterm_xmin\tterm_xmax\tterm_ymin\tterm_ymax\tx_min\tx_max\ty_min\ty_max"
+    print sprintf("%d\t%d\t%.6g\t%.6g\t%.6g\t%.6g\t%.9g\t%.9g\t%.9g\t%.9g", fig_w*200, fig_h*200, \
+        GPVAL_TERM_XMIN, GPVAL_TERM_XMAX, GPVAL_TERM_YMIN, GPVAL_TERM_YMAX, GPVAL_X_MIN, GPVAL_X_MAX, GPVAL_Y_MIN, GPVAL_Y_MAX)
+    unset print
+}
+unset label 1
 # (b) microcracks per strain interval, stacked by mode
 unset y2label; unset y2tics; set ytics mirror autofreq
-set title "(b) microcracks per strain interval"
+set label 2 "(b)" at graph 0, graph 1.03 left
 set xlabel "axial strain ε_a (%)"
 set ylabel sprintf("microcracks per Δε_a = %.2g %%", bin)
 set yrange [0:*]
-set key top left Left reverse opaque box width 1 samplen 2
+set key inside top left Left reverse opaque box width 1 samplen 2 vertical maxcols 1 font ""
 set style fill solid 0.8 border lc "black"
 set boxwidth 0.9 relative
 plot counts using ($3*100):($5+$7+$9) with boxes fc rgb c_tensile title "tensile", \

@@ -21,6 +21,10 @@ set title (ba ne "" ? sprintf("shear band at %.1f° to the maximum load,\nlocali
 set cblabel "crack density (cracks / mm^2)"
 set palette defined (0 "white", 0.3 "#fdd49e", 0.7 "#fc8d59", 1 "#b30000")
 set cbrange [0:*]
+# the colour box beside the map, opaque (common.gp's fill style) so that
+# its colours are the map's; placed in graph coordinates, so the layout
+# file locates it for the tests
+set colorbox user origin graph 1.04, graph 0 size graph 0.06, graph 1
 set key off
 set label 101 "━ pre-peak crack" at screen 0.04, 0.025 left tc "#888888" font font_small
 set label 102 "━ post-peak crack" at screen 0.37, 0.025 left tc "black" font font_small
@@ -30,3 +34,11 @@ plot dir."/density.tsv" using 7:8:($4-$3)/2:($6-$5)/2:11 with boxxyerror fs soli
      cfile using 9:10:11:12 with vectors nohead lw 1 lc "#888888" notitle, \
      cfile using 9:10:11:($13 > 0 ? $12 : NaN) with vectors nohead lw 1.6 lc "black" notitle, \
      dir."/band.tsv" using 2:3:4:5 with vectors nohead lw 2.5 dt 2 lc rgb c_shear notitle
+if (exists("layout")) {
+    set print layout
+    print "width_px\theight_px\tterm_xmin\tterm_xmax\tterm_ymin\tterm_ymax\tx_min\tx_max\ty_min\ty_max\tcb_min\tcb_max"
+    print sprintf("%d\t%d\t%.6g\t%.6g\t%.6g\t%.6g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g", fig_w*200, fig_h*200, \
+        GPVAL_TERM_XMIN, GPVAL_TERM_XMAX, GPVAL_TERM_YMIN, GPVAL_TERM_YMAX, GPVAL_X_MIN, GPVAL_X_MAX, GPVAL_Y_MIN, GPVAL_Y_MAX, \
+        GPVAL_CB_MIN, GPVAL_CB_MAX)
+    unset print
+}

@@ -17,5 +17,5 @@ set title "permeability against strain for several bond stiffness ratios"
 set key bottom left opaque box
 set grid lc "#dddddd"
 set colorsequence default
-plot for [j=1:ncase] ARGV[2*j+1] using ($1*100):($5-$6):($5+$6) with filledcurves lc j notitle, \
+plot for [j=1:ncase] ARGV[2*j+1] using ($1*100):($5-$6):($5+$6) with filledcurves lc j fs transparent solid 0.25 noborder notitle, \
      for [j=1:ncase] ARGV[2*j+1] using ($1*100):5 with lines lc j lw 2 dt j title ARGV[2*j]

@@ -18,5 +18,5 @@ set title "permeability reduction against normalized load"
 set xrange [0:1]
 set key top left opaque box
 set grid lc "#dddddd"
-plot for [j=1:ncase] ARGV[2*j+1] using 1:(100*(1-$5-$6)):(100*(1-$5+$6)) with filledcurves lc j notitle, \
+plot for [j=1:ncase] ARGV[2*j+1] using 1:(100*(1-$5-$6)):(100*(1-$5+$6)) with filledcurves lc j fs transparent solid 0.25 noborder notitle, \
      for [j=1:ncase] ARGV[2*j+1] using 1:(100*(1-$5)) with linespoints lc j lw 2 pt 7 ps 0.6 dt j title ARGV[2*j]
