@@ -14,6 +14,9 @@
 #                                rule) and the paper's rules, both run past the peak
 #   make paper                   all of the above and results/REPORT.md
 #   make biaxial SEEDS=1-8 -j2   an ensemble, in parallel
+#   make paraview CASE=biaxial SEEDS=1   ParaView series of each seed's run
+#                                (results/<case>/seed-<S>/paraview/)
+#   make help                    these targets and their knobs
 #
 # Per seed: results/<case>/seed-<S>/ (streams *.dem, tables *.tsv, *.stats);
 # per case: results/<case>/ensemble.tsv, summary.tsv and the figures.
@@ -99,32 +102,48 @@ space := $(empty) $(empty)
 dirs_of = $(subst $(space),$(comma),$(foreach s,$(SEED_LIST),$(R)/$(1)/seed-$(s)))
 FIRST_SEED := $(firstword $(SEED_LIST))
 
+# The figures are the targets (their PNGs; figures.sh writes each vector
+# file before its PNG, both by renaming a completed temporary), so a missing
+# or interrupted figure is remade; figures.done (the aggregate of a case)
+# follows them.  Every figure depends on the scripts that draw it.
+FIG_SCRIPTS := pipelines/figures.sh $(wildcard pipelines/figures/*.gp)
+run_figs = $(foreach f,07 08 09 10 11 12,$(1)/fig$(f).png)
 CASE_SEEDS_biaxial := $(call seeds_of,biaxial)
 CASE_DONE_biaxial  := $(R)/biaxial/figures.done
-$(R)/biaxial/figures.done: $(R)/biaxial/ensemble.tsv pipelines/figures.sh
+$(call run_figs,$(R)/biaxial) &: $(R)/biaxial/seed-$(FIRST_SEED)/curve.tsv $(FIG_SCRIPTS)
 	$(FIG) all $(R)/biaxial/seed-$(FIRST_SEED) $(R)/biaxial
+$(R)/biaxial/fig09-ensemble.png: $(CASE_SEEDS_biaxial) $(FIG_SCRIPTS)
 	$(FIG) fig09 $(R)/biaxial/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial/seed-$(s))
+$(R)/biaxial/fig12-ensemble.png: $(CASE_SEEDS_biaxial) $(FIG_SCRIPTS)
 	$(FIG) fig12 $(R)/biaxial/fig12-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial/seed-$(s))
+$(R)/biaxial/figures.done: $(R)/biaxial/ensemble.tsv $(call run_figs,$(R)/biaxial) \
+		$(R)/biaxial/fig09-ensemble.png $(R)/biaxial/fig12-ensemble.png
 	@touch $@
 
 CASE_SEEDS_uniaxial := $(call seeds_of,uniaxial-parallel) $(call seeds_of,uniaxial-perpendicular)
 CASE_DONE_uniaxial  := $(R)/uniaxial/figures.done
-$(R)/uniaxial/figures.done: $(R)/uniaxial-parallel/ensemble.tsv $(R)/uniaxial-perpendicular/ensemble.tsv pipelines/figures.sh
+$(R)/uniaxial/fig15.png: $(CASE_SEEDS_uniaxial) $(FIG_SCRIPTS)
 	@mkdir -p $(@D)
 	$(FIG) fig15 $(R)/uniaxial/fig15 parallel=$(call dirs_of,uniaxial-parallel) perpendicular=$(call dirs_of,uniaxial-perpendicular)
+$(R)/uniaxial/fig16.png: $(CASE_SEEDS_uniaxial) $(FIG_SCRIPTS)
+	@mkdir -p $(@D)
 	$(FIG) fig16 $(R)/uniaxial/fig16 parallel=$(call dirs_of,uniaxial-parallel) perpendicular=$(call dirs_of,uniaxial-perpendicular)
+$(R)/uniaxial/figures.done: $(R)/uniaxial-parallel/ensemble.tsv $(R)/uniaxial-perpendicular/ensemble.tsv \
+		$(R)/uniaxial/fig15.png $(R)/uniaxial/fig16.png
 	@touch $@
 
 CASE_SEEDS_stiffness-sweep := $(foreach k,$(SWEEP),$(call seeds_of,stiffness-sweep/k$(k)))
 CASE_DONE_stiffness-sweep  := $(R)/stiffness-sweep/figures.done
-$(R)/stiffness-sweep/figures.done: $(foreach k,$(SWEEP),$(R)/stiffness-sweep/k$(k)/ensemble.tsv) pipelines/figures.sh
+$(R)/stiffness-sweep/fig13.png: $(CASE_SEEDS_stiffness-sweep) $(FIG_SCRIPTS)
 	$(FIG) fig13 $(R)/stiffness-sweep/fig13 $(foreach k,$(SWEEP),K/K0_$(k)=$(call dirs_of,stiffness-sweep/k$(k)))
+$(R)/stiffness-sweep/figures.done: $(foreach k,$(SWEEP),$(R)/stiffness-sweep/k$(k)/ensemble.tsv) $(R)/stiffness-sweep/fig13.png
 	@touch $@
 
 CASE_SEEDS_cementation := $(foreach c,$(CEMENTS),$(call seeds_of,cementation/$(c)))
 CASE_DONE_cementation  := $(R)/cementation/figures.done
-$(R)/cementation/figures.done: $(foreach c,$(CEMENTS),$(R)/cementation/$(c)/ensemble.tsv) pipelines/figures.sh
+$(R)/cementation/fig14.png: $(CASE_SEEDS_cementation) $(FIG_SCRIPTS)
 	$(FIG) fig13 $(R)/cementation/fig14 $(foreach c,$(CEMENTS),$(c)=$(call dirs_of,cementation/$(c)))
+$(R)/cementation/figures.done: $(foreach c,$(CEMENTS),$(R)/cementation/$(c)/ensemble.tsv) $(R)/cementation/fig14.png
 	@touch $@
 
 # --- beyond the paper's rules (docs/MODEL-options.md): the biaxial case with
@@ -143,10 +162,15 @@ CASES += biaxial-contact
 .PHONY: biaxial-contact
 CASE_SEEDS_biaxial-contact := $(call seeds_of,biaxial-contact) $(call seeds_of,biaxial-long)
 CASE_DONE_biaxial-contact  := $(R)/biaxial-contact/figures.done
-$(R)/biaxial-contact/figures.done: $(R)/biaxial-contact/ensemble.tsv $(R)/biaxial-long/ensemble.tsv pipelines/figures.sh
+$(call run_figs,$(R)/biaxial-contact) &: $(R)/biaxial-contact/seed-$(FIRST_SEED)/curve.tsv $(FIG_SCRIPTS)
 	$(FIG) all $(R)/biaxial-contact/seed-$(FIRST_SEED) $(R)/biaxial-contact
+$(R)/biaxial-contact/fig09-ensemble.png: $(call seeds_of,biaxial-contact) $(FIG_SCRIPTS)
 	$(FIG) fig09 $(R)/biaxial-contact/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-contact/seed-$(s))
+$(R)/biaxial-long/fig09-ensemble.png: $(call seeds_of,biaxial-long) $(FIG_SCRIPTS)
 	$(FIG) fig09 $(R)/biaxial-long/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-long/seed-$(s))
+$(R)/biaxial-contact/figures.done: $(R)/biaxial-contact/ensemble.tsv $(R)/biaxial-long/ensemble.tsv \
+		$(call run_figs,$(R)/biaxial-contact) $(R)/biaxial-contact/fig09-ensemble.png \
+		$(R)/biaxial-long/fig09-ensemble.png
 	@touch $@
 $(R)/REPORT.md: $(R)/biaxial-contact/figures.done
 
@@ -165,6 +189,53 @@ endif
 $(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
 		$(R)/stiffness-sweep/figures.done $(R)/cementation/figures.done pipelines/report.py
 	$(PYTHON) pipelines/report.py $(R)
+
+# --- ParaView: `make paraview CASE=<scene> SEEDS=...` converts each seed's
+# last stream (flowed.dem: the frames with their permeability) into the
+# .pvd / .vtu series of pipelines/paraview.py under
+# results/<scene>/seed-<S>/paraview/, running the pipeline up to it first.
+# The series is written to a temporary folder and renamed when complete.
+SCENES := biaxial uniaxial-parallel uniaxial-perpendicular $(foreach k,$(SWEEP),stiffness-sweep/k$(k)) \
+	$(foreach c,$(CEMENTS),cementation/$(c)) biaxial-contact biaxial-long
+.PHONY: paraview help
+ifneq ($(filter paraview,$(MAKECMDGOALS)),)
+ifeq ($(filter $(CASE),$(SCENES)),)
+$(error make paraview: CASE='$(CASE)' is not a scene: use CASE=one of $(SCENES))
+endif
+endif
+paraview: deps $(foreach s,$(SEED_LIST),$(R)/$(CASE)/seed-$(s)/paraview/specimen_grains.pvd)
+	@echo "paraview: series in $(foreach s,$(SEED_LIST),$(R)/$(CASE)/seed-$(s)/paraview/)"
+$(R)/%/paraview/specimen_grains.pvd: $(R)/%/flowed.dem pipelines/paraview.py
+	rm -rf $(@D).tmp
+	$(PYTHON) pipelines/paraview.py --out $(@D).tmp $<
+	rm -rf $(@D) && mv $(@D).tmp $(@D)
+
+# --- make help: the experiment targets above and their knobs (keep this
+# list in step with the rules).
+define HELP_TEXT
+Build and test:
+  make                         the tools (bin/)
+  make test [T=name]           every test (or those whose name contains name)
+  make check-asan | check-valgrind | fuzz | bench | clean
+Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
+  make biaxial                 Figs. 7-12: ratio 4:1, Table 2, flow bottom to top
+  make uniaxial                Figs. 15-16: both uniaxial cases and their figures
+  make uniaxial-parallel       Table 3, axial load (along the flow): tables only
+  make uniaxial-perpendicular  Table 3, lateral load (across the flow): tables only
+  make stiffness-sweep         Fig. 13: K/K0 = $(SWEEP)
+  make cementation             Fig. 14 analogue: $(CEMENTS) cement presets
+  make biaxial-contact         broken bonds as contacts against the paper's rules, run past the peak
+  make paper                   all of the above and $(R)/REPORT.md
+  make paraview CASE=<scene>   ParaView series of each seed: $(R)/<scene>/seed-<S>/paraview/
+                               scenes: $(SCENES)
+  make help                    this list
+Knobs: PACK_OPTS (e.g. "--grains 1100"), POST_PEAK ($(POST_PEAK)), FRAMES ($(FRAMES)),
+  FLOW_OPTS, SPECIMEN_AT ($(SPECIMEN_AT)), RESULTS ($(RESULTS)), RUNNER (local or slurm),
+  -j2 for parallel seeds
+endef
+export HELP_TEXT
+help:
+	@printf '%s\n' "$$HELP_TEXT"
 
 # The streams between the steps are kept (not removed as intermediates),
 # while a missing table or figure is always remade.  Last, so every scene

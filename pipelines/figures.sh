@@ -58,11 +58,14 @@ on_signal() { # stop gnuplot, remove the temporaries, die of the same signal
 }
 trap cleanup EXIT
 for sig in INT TERM HUP; do trap "on_signal $sig" $sig; done
-# gp ARGS...: gnuplot as a background child, so a signal reaches the trap
-# at once (bash waits for a foreground child first) and the trap stops it
+# gp ARGS...: gnuplot as a background child in a session of its own: a
+# signal reaches the trap at once (bash waits for a foreground child
+# first), the trap stops gnuplot with SIGTERM, and the terminal's SIGINT
+# does not reach gnuplot, whose own Ctrl-C handler, entered in the middle
+# of a cairo page, aborts on an assertion or deadlocks.
 gp() {
     local rc=0
-    "$GNUPLOT" "$@" &
+    setsid "$GNUPLOT" "$@" < /dev/null &
     child=$!
     wait "$child" || rc=$?
     child=
@@ -73,13 +76,13 @@ vector_ext() {
     if [ -n "${FIG_VECTOR:-}" ]; then echo "$FIG_VECTOR"; return; fi
     if "$GNUPLOT" -e 'print GPVAL_TERMINALS' 2>&1 | grep -qw pdfcairo; then echo pdf; else echo svg; fi
 }
+VECTOR=$(vector_ext)
 
 # plot SCRIPT OUT ARGS...: OUT.png and OUT.<vector> (and OUT_layout.tsv
 # when the script writes one)
 plot() {
     local script=$1 out=$2; shift 2
-    local ext; ext=$(vector_ext)
-    local tp tv tl
+    local ext=$VECTOR tp tv tl
     tmp_of "$out.png"; tp=$T
     tmp_of "$out.$ext"; tv=$T
     tmp_of "${out}_layout.tsv"; tl=$T
@@ -217,6 +220,37 @@ states_table() {
     mv -f "$te" "$env"
 }
 
+# band_table SUMMARY OUT: the shear band crack-stats found (Fig. 11) and
+# whether it is one by the F6 test of pipelines/report.py (band angle to
+# the load axis in F6_LO..F6_HI degrees): key / value rows band_angle,
+# band_cracks, localization, inclined (yes / no / none) and title, the
+# figure's title, which says when the densest strip is not an inclined band.
+F6_LO=15 F6_HI=75
+band_table() {
+    local t
+    need "$1"
+    tmp_of "$2"; t=$T
+    awk -F'\t' -v OFS='\t' -v lo=$F6_LO -v hi=$F6_HI '
+    { v[$1] = $2 }
+    END {
+        a = v["band_angle"]; n = v["band_cracks"] + 0; loc = v["localization"]
+        if (a == "" || a == "n/a") {
+            inc = "none"; title = "no shear band found"
+        } else if (a + 0 >= lo && a + 0 <= hi) {
+            inc = "yes"
+            title = sprintf("shear band at %.1f° to the maximum load,\nlocalization %.2f (%d post-peak cracks)", a, loc, n)
+        } else {
+            inc = "no"
+            title = sprintf("no inclined shear band: the densest strip\n(%d post-peak cracks) lies at %.1f° to the load,\noutside the F6 test'"'"'s %d-%d°", n, a, lo, hi)
+        }
+        print "key", "value"
+        print "band_angle", a; print "band_cracks", n; print "localization", loc
+        print "f6_range", lo "-" hi; print "inclined", inc
+        gsub(/\n/, "\\n", title); print "title", title
+    }' "$1" > "$t"
+    mv -f "$t" "$2"
+}
+
 # pool_roses OUT ROSE.tsv...: the orientation histograms of several seeds
 # pooled into one (counts summed per bin; fractions and their sqrt(n)/N
 # errors recomputed from the pooled counts), same columns as rose.tsv.
@@ -264,7 +298,9 @@ all)
     states_table "$S/curve.tsv" "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
     plot fig09.gp "$O/fig09" "$O/fig09_counts.tsv" run "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
     plot fig10.gp "$O/fig10" "$S" pre:0.75 peak last
-    plot fig11.gp "$O/fig11" "$S" last
+    band_table "$S/summary.tsv" "$O/fig11_band.tsv"
+    title=$(awk -F'\t' '$1=="title"{print $2}' "$O/fig11_band.tsv"); title=${title//\\n/$'\n'}
+    plot fig11.gp "$O/fig11" "$S" last "$title"
     plot fig12.gp "$O/fig12" "$S/rose.tsv"
     ;;
 fig09)
@@ -292,6 +328,7 @@ fig13 | fig15)
         else
             mean_tables load_rel 20 1 "${out}_$i.tsv" "${out}_${i}_counts.tsv" "${cs[@]}"
         fi
+        if [ "$cmd" = fig15 ]; then label="$label (${#cs[@]} seed$([ ${#cs[@]} -eq 1 ] || echo s))"; fi
         args+=("$label" "${out}_$i.tsv")
     done
     plot "$cmd.gp" "$out" "${args[@]}"

@@ -370,6 +370,7 @@ def report(results):
             fmt(mean_sd([dom(s) for s in bi]), 0) + " deg", "dominant crack angle in 60-120 deg",
             bi, dom, lambda v: 60 <= v <= 120, "biaxial/fig12")
         band = lambda s: s.stats.get("band_angle")
+        # the same test titles Fig. 11 (figures.sh band_table, F6_LO / F6_HI)
         row("F6 cracks coalesce into an inclined shear band", "inclined band",
             f"band angle {fmt(mean_sd([band(s) for s in bi]), 0)} deg; localization "
             f"{fmt(mean_sd([s.stats.get('localization') for s in bi]))}",

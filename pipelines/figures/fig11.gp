@@ -2,7 +2,7 @@
 # Fig. 11: localization of the microcracks into a shear band after the
 # peak: the crack-density map, the cracks (post-peak ones dark), and the
 # band crack-stats found (its direction and angle to the maximum load).
-# Usage: gnuplot -c fig11.gp OUT STATS_DIR [NAME]  (default: last)
+# Usage: gnuplot -c fig11.gp OUT STATS_DIR [NAME [TITLE]]  (default: last)
 d = ARG0; i = strlen(d); while (i > 0 && d[i:i] ne "/") { i = i - 1 }
 here = i > 0 ? d[1:i] : ""
 load here."funcs.gp"
@@ -17,7 +17,11 @@ ba = summary_value(dir, "band_angle"); loc = summary_value(dir, "localization")
 set size ratio -1
 set xrange [0:W]; set yrange [0:H]
 set xlabel "x (mm)"; set ylabel "y (mm)"
-set title (ba ne "" ? sprintf("shear band at %.1f° to the maximum load,\nlocalization %.2f", real(ba), real(loc)) : "no shear band found")
+# the title (ARG4, from figures.sh's band_table) says whether the band
+# passes REPORT.md's F6 test; without it, the band as crack-stats found it
+if (ARGC >= 4) { set title ARG4 noenhanced } else {
+    set title (ba ne "" ? sprintf("shear band at %.1f° to the maximum load,\nlocalization %.2f", real(ba), real(loc)) : "no shear band found")
+}
 set cblabel "crack density (cracks / mm^2)"
 set palette defined (0 "white", 0.3 "#fdd49e", 0.7 "#fc8d59", 1 "#b30000")
 set cbrange [0:*]
@@ -28,7 +32,7 @@ set colorbox user origin graph 1.04, graph 0 size graph 0.06, graph 1
 set key off
 set label 101 "━ pre-peak crack" at screen 0.04, 0.025 left tc "#888888" font font_small
 set label 102 "━ post-peak crack" at screen 0.37, 0.025 left tc "black" font font_small
-set label 103 "╍ shear band" at screen 0.72, 0.025 left tc rgb c_shear font font_small
+set label 103 "╍ densest strip" at screen 0.72, 0.025 left tc rgb c_shear font font_small
 set bmargin 5
 plot dir."/density.tsv" using 7:8:($4-$3)/2:($6-$5)/2:11 with boxxyerror fs solid 1 noborder fc palette notitle, \
      cfile using 9:10:11:12 with vectors nohead lw 1 lc "#888888" notitle, \
