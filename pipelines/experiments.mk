@@ -106,15 +106,18 @@ FIRST_SEED := $(firstword $(SEED_LIST))
 # file before its PNG, both by renaming a completed temporary), so a missing
 # or interrupted figure is remade; figures.done (the aggregate of a case)
 # follows them.  Every figure depends on the scripts that draw it.
-FIG_SCRIPTS := pipelines/figures.sh $(wildcard pipelines/figures/*.gp)
+# $(call gp_of,SCRIPT...): figures.sh, the shared gnuplot files and SCRIPT.gp
+FIG_COMMON := pipelines/figures.sh pipelines/figures/common.gp pipelines/figures/funcs.gp
+gp_of = $(FIG_COMMON) $(foreach n,$(1),pipelines/figures/$(n).gp)
+RUN_GP := $(call gp_of,fig07 fig08 fig09 fig10 fig11 fig12 rose_panel)
 run_figs = $(foreach f,07 08 09 10 11 12,$(1)/fig$(f).png)
 CASE_SEEDS_biaxial := $(call seeds_of,biaxial)
 CASE_DONE_biaxial  := $(R)/biaxial/figures.done
-$(call run_figs,$(R)/biaxial) &: $(R)/biaxial/seed-$(FIRST_SEED)/curve.tsv $(FIG_SCRIPTS)
+$(call run_figs,$(R)/biaxial) &: $(R)/biaxial/seed-$(FIRST_SEED)/curve.tsv $(RUN_GP)
 	$(FIG) all $(R)/biaxial/seed-$(FIRST_SEED) $(R)/biaxial
-$(R)/biaxial/fig09-ensemble.png: $(CASE_SEEDS_biaxial) $(FIG_SCRIPTS)
+$(R)/biaxial/fig09-ensemble.png: $(CASE_SEEDS_biaxial) $(call gp_of,fig09)
 	$(FIG) fig09 $(R)/biaxial/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial/seed-$(s))
-$(R)/biaxial/fig12-ensemble.png: $(CASE_SEEDS_biaxial) $(FIG_SCRIPTS)
+$(R)/biaxial/fig12-ensemble.png: $(CASE_SEEDS_biaxial) $(call gp_of,fig12 rose_panel)
 	$(FIG) fig12 $(R)/biaxial/fig12-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial/seed-$(s))
 $(R)/biaxial/figures.done: $(R)/biaxial/ensemble.tsv $(call run_figs,$(R)/biaxial) \
 		$(R)/biaxial/fig09-ensemble.png $(R)/biaxial/fig12-ensemble.png
@@ -122,10 +125,10 @@ $(R)/biaxial/figures.done: $(R)/biaxial/ensemble.tsv $(call run_figs,$(R)/biaxia
 
 CASE_SEEDS_uniaxial := $(call seeds_of,uniaxial-parallel) $(call seeds_of,uniaxial-perpendicular)
 CASE_DONE_uniaxial  := $(R)/uniaxial/figures.done
-$(R)/uniaxial/fig15.png: $(CASE_SEEDS_uniaxial) $(FIG_SCRIPTS)
+$(R)/uniaxial/fig15.png: $(CASE_SEEDS_uniaxial) $(call gp_of,fig15)
 	@mkdir -p $(@D)
 	$(FIG) fig15 $(R)/uniaxial/fig15 parallel=$(call dirs_of,uniaxial-parallel) perpendicular=$(call dirs_of,uniaxial-perpendicular)
-$(R)/uniaxial/fig16.png: $(CASE_SEEDS_uniaxial) $(FIG_SCRIPTS)
+$(R)/uniaxial/fig16.png: $(CASE_SEEDS_uniaxial) $(call gp_of,fig16 rose_panel)
 	@mkdir -p $(@D)
 	$(FIG) fig16 $(R)/uniaxial/fig16 parallel=$(call dirs_of,uniaxial-parallel) perpendicular=$(call dirs_of,uniaxial-perpendicular)
 $(R)/uniaxial/figures.done: $(R)/uniaxial-parallel/ensemble.tsv $(R)/uniaxial-perpendicular/ensemble.tsv \
@@ -134,14 +137,14 @@ $(R)/uniaxial/figures.done: $(R)/uniaxial-parallel/ensemble.tsv $(R)/uniaxial-pe
 
 CASE_SEEDS_stiffness-sweep := $(foreach k,$(SWEEP),$(call seeds_of,stiffness-sweep/k$(k)))
 CASE_DONE_stiffness-sweep  := $(R)/stiffness-sweep/figures.done
-$(R)/stiffness-sweep/fig13.png: $(CASE_SEEDS_stiffness-sweep) $(FIG_SCRIPTS)
+$(R)/stiffness-sweep/fig13.png: $(CASE_SEEDS_stiffness-sweep) $(call gp_of,fig13)
 	$(FIG) fig13 $(R)/stiffness-sweep/fig13 $(foreach k,$(SWEEP),K/K0_$(k)=$(call dirs_of,stiffness-sweep/k$(k)))
 $(R)/stiffness-sweep/figures.done: $(foreach k,$(SWEEP),$(R)/stiffness-sweep/k$(k)/ensemble.tsv) $(R)/stiffness-sweep/fig13.png
 	@touch $@
 
 CASE_SEEDS_cementation := $(foreach c,$(CEMENTS),$(call seeds_of,cementation/$(c)))
 CASE_DONE_cementation  := $(R)/cementation/figures.done
-$(R)/cementation/fig14.png: $(CASE_SEEDS_cementation) $(FIG_SCRIPTS)
+$(R)/cementation/fig14.png: $(CASE_SEEDS_cementation) $(call gp_of,fig13)
 	$(FIG) fig13 $(R)/cementation/fig14 $(foreach c,$(CEMENTS),$(c)=$(call dirs_of,cementation/$(c)))
 $(R)/cementation/figures.done: $(foreach c,$(CEMENTS),$(R)/cementation/$(c)/ensemble.tsv) $(R)/cementation/fig14.png
 	@touch $@
@@ -162,11 +165,11 @@ CASES += biaxial-contact
 .PHONY: biaxial-contact
 CASE_SEEDS_biaxial-contact := $(call seeds_of,biaxial-contact) $(call seeds_of,biaxial-long)
 CASE_DONE_biaxial-contact  := $(R)/biaxial-contact/figures.done
-$(call run_figs,$(R)/biaxial-contact) &: $(R)/biaxial-contact/seed-$(FIRST_SEED)/curve.tsv $(FIG_SCRIPTS)
+$(call run_figs,$(R)/biaxial-contact) &: $(R)/biaxial-contact/seed-$(FIRST_SEED)/curve.tsv $(RUN_GP)
 	$(FIG) all $(R)/biaxial-contact/seed-$(FIRST_SEED) $(R)/biaxial-contact
-$(R)/biaxial-contact/fig09-ensemble.png: $(call seeds_of,biaxial-contact) $(FIG_SCRIPTS)
+$(R)/biaxial-contact/fig09-ensemble.png: $(call seeds_of,biaxial-contact) $(call gp_of,fig09)
 	$(FIG) fig09 $(R)/biaxial-contact/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-contact/seed-$(s))
-$(R)/biaxial-long/fig09-ensemble.png: $(call seeds_of,biaxial-long) $(FIG_SCRIPTS)
+$(R)/biaxial-long/fig09-ensemble.png: $(call seeds_of,biaxial-long) $(call gp_of,fig09)
 	$(FIG) fig09 $(R)/biaxial-long/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-long/seed-$(s))
 $(R)/biaxial-contact/figures.done: $(R)/biaxial-contact/ensemble.tsv $(R)/biaxial-long/ensemble.tsv \
 		$(call run_figs,$(R)/biaxial-contact) $(R)/biaxial-contact/fig09-ensemble.png \

@@ -39,10 +39,10 @@ check "the same run twice: same mean, spread 0" test "$(cut -f1,3,5,7 m11.tsv | 
 printf 'event\taxial_strain\tload_rel\tkyy_rel\tkxx_rel\tmode\n0\t0\t0\t1\t1\tnone\n1\t0.001\t1\t1\t1\ttensile\n2\t0.002\t0.5\t1\t1\tshear\n' > a.tsv
 sed 's/\t1\t1\t\(none\|tensile\|shear\)$/\t0.8\t1\t\1/' a.tsv > b.tsv
 bash "$FIG" mean axial_strain 2 0 mab.tsv cab.tsv a.tsv b.tsv
-check "two runs, k 1 and 0.8: mean 0.9, s.d. sqrt(0.02)" test "$(awk -F'\t' 'NR>1{printf "%s/%.6f ", $5, $6}' mab.tsv)" = "0.9/0.141421 0.9/0.141421 "
+check "two runs, k 1 and 0.8: mean 0.9, s.d. sqrt(0.02) at the grid points 0, 0.001, 0.002" test "$(awk -F'\t' 'NR>1{printf "%s/%.6f ", $5, $6}' mab.tsv)" = "0.9/0.141421 0.9/0.141421 0.9/0.141421 "
 check "two runs: crack counts per bin, mean of both" test "$(awk -F'\t' 'NR>1{printf "%s/%s/%s ", $5, $7, $11}' cab.tsv)" = "0/0/0 1/1/2 "
 bash "$FIG" mean load_rel 2 1 mpp.tsv cpp.tsv a.tsv
-check "PREPEAK=1 stops at the peak (load_rel 1)" test "$(awk -F'\t' 'NR>1{n+=$2} END{print n}' mpp.tsv) $(awk -F'\t' 'NR>1{s+=$11} END{print s}' cpp.tsv)" = "2 1"
+check "PREPEAK=1 stops at the peak (load_rel 1: grid 0, 0.5, 1 of one run; one crack)" test "$(awk -F'\t' 'NR>1{n+=$2} END{print n}' mpp.tsv) $(awk -F'\t' 'NR>1{s+=$11} END{print s}' cpp.tsv)" = "3 1"
 
 # errors
 "$CS" --out r0 s1.dem
@@ -62,3 +62,119 @@ check "pooled rose: counts add (4 and 4 cracks, 40 and 30 interfaces)" \
     awk -F'\t' 'NR==2{ok=($5==4 && $14==40)} NR==3{ok=ok && ($5==4 && $14==30 && $10==2)} END{exit !ok}' pooled_rose.tsv
 check "pooled rose: fractions and errors from the pooled counts (0.5, sqrt(4)/8; 40/70)" \
     awk -F'\t' 'NR==2{d=($7-0.5)^2+($8-0.25)^2+($16-40/70)^2; exit !(d<1e-10)}' pooled_rose.tsv
+
+# ---- issue 18, item 12: the ensemble mean (fig09-ensemble, Figs. 13, 15)
+# interpolates each run along its loading envelope on the grid, counts the
+# runs per point, and stops where fewer than half remain.  Three made-up
+# runs: A with a snap-back (strain 0.001 -> 0.0008) and reaching 0.002,
+# B and C ending at 0.001; 4 intervals on 0..0.002.
+hdr='event\taxial_strain\tload_rel\tkyy_rel\tkxx_rel\tmode'
+printf "$hdr"'\n0\t0\t0\t1\t1\tnone\n1\t0.001\t0.8\t0.9\t0.9\ttensile\n2\t0.0008\t0.5\t0.9\t0.9\tshear\n3\t0.002\t1\t0.8\t0.8\ttensile\n' > ra.tsv
+printf "$hdr"'\n0\t0\t0\t1\t1\tnone\n1\t0.001\t0.6\t0.9\t0.9\ttensile\n' > rb.tsv
+printf "$hdr"'\n0\t0\t0\t1\t1\tnone\n1\t0.001\t1\t0.9\t0.9\ttensile\n' > rc.tsv
+bash "$FIG" mean axial_strain 4 0 m3.tsv c3.tsv ra.tsv rb.tsv rc.tsv
+check "ensemble mean: load rises linearly from 0 to the first crack (x = 0.0005: mean of 0.4, 0.3, 0.5; not 0 carried from event 0)" \
+    awk -F'\t' '$1==0.0005{ok=($2==3 && ($3-0.4)^2<1e-18 && ($5-0.95)^2<1e-18)} END{exit !ok}' m3.tsv
+check "ensemble mean: n = runs averaged (3 at 0, 0.0005, 0.001)" test "$(awk -F'\t' 'NR>1{printf "%s:%s ", $1, $2}' m3.tsv)" = "0:3 0.0005:3 0.001:3 "
+check "ensemble mean: stops where fewer than half of the runs remain (1 of 3 beyond 0.001)" test "$(awk 'END{print NR}' m3.tsv)" = 4
+bash "$FIG" mean axial_strain 4 0 m2.tsv c2.tsv ra.tsv rb.tsv
+check "ensemble mean: 1 of 2 runs is half, kept; A interpolated along its envelope past the snap-back (0.0015: 0.9, not 0.79)" \
+    awk -F'\t' '$1==0.0015{ok=($2==1 && ($3-0.9)^2<1e-18 && $4==0)} END{exit !ok}' m2.tsv
+check "ensemble mean of the three fixture runs: load > 0 at every strain > 0, and every point averages at least half of the runs" \
+    awk -F'\t' 'NR>1 && $1>0 && !($3>0) {bad=1} NR>1 && 2*$2<3 {bad=1} END{exit bad || NR<10}' e09_curve.tsv
+
+# ---- issue 18, item 11: Fig. 9 of one run draws its critical states as
+# points, the loading envelope through the states that set a new largest
+# strain, and the saw-tooth (event order) faint; the legend hides no data.
+check "fig09_states.tsv: one state per event of curve.tsv, in event order" test \
+    "$(awk -F'\t' 'NR>1{printf "%s ", $1}' figs/fig09_states.tsv)" = "$(awk -F'\t' 'NR>1{printf "%s ", $1}' r1/curve.tsv)"
+# a run with snap-backs: strain falls at events 3 and 5; the peak (event 4)
+# at small strain, top left of the panel
+mkdir -p sb
+printf 'event\tload_factor\tload_rel\taxial_strain\tkyy_rel\tkxx_rel\tmode\n0\t0\t0\t0\t1\t1\tnone\n1\t5\t0.5\t0.0004\t0.99\t0.98\ttensile\n2\t8\t0.8\t0.0006\t0.97\t0.96\ttensile\n3\t7\t0.7\t0.0005\t0.97\t0.95\tshear\n4\t10\t1\t0.0007\t0.96\t0.94\ttensile\n5\t4\t0.4\t0.0003\t0.99\t0.93\tshear\n6\t6\t0.6\t0.004\t0.9\t0.9\ttensile\n' > sb/curve.tsv
+bash "$FIG" fig09 sb9 sb 2> sb9.err
+check "fig09 of one run with snap-backs: exit 0, PNG and $vec" is_image sb9
+check "states: envelope flags the events that set a new largest strain (0 1 2 4 6), peak the first load_rel 1 (event 4)" test \
+    "$(awk -F'\t' 'NR>1 && $6==1{printf "%s ", $1} NR>1 && $7==1{p=p $1} END{print "peak " p}' sb9_states.tsv)" = "0 1 2 4 6 peak 4"
+check "envelope table: strain strictly increasing, the flagged states" awk -F'\t' \
+    'NR>1{if (NR>2 && !($2>x)) bad=1; x=$2; s=s $1 " "} END{exit bad || s!="0 1 2 4 6 "}' sb9_envelope.tsv
+# rendered check: the peak marker (orange) is drawn where the layout puts
+# the peak (axes in pixels from gnuplot), i.e. not under the legend
+peak_visible() { # peak_visible BASE: orange pixels within 6 px of the peak's place in BASE.png
+    local L=$1_layout.tsv pts
+    [ -s "$L" ] || return 1
+    pts=$(awk -F'\t' -v OFS=' ' 'FNR==1{next} FILENAME==ARGV[1]{W=$1;H=$2;x0=$3;x1=$4;y0=$5;y1=$6;a=$7;b=$8;c=$9;d=$10;next}
+          $7==1{px=x0+($2*100-a)/(b-a)*(x1-x0); py=H-(y0+($3-c)/(d-c)*(y1-y0))
+                for(i=-6;i<=6;i+=2) for(j=-6;j<=6;j+=2) printf "%d %d ", px+i, py+j}' "$L" "$1_states.tsv")
+    [ -n "$pts" ] || return 1
+    # shellcheck disable=SC2086
+    "$PYTHON" "$TESTS/png_pixel.py" "$1.png" $pts | awk '($1-255)^2+($2-127)^2+($3-14)^2 < 40^2 {n++} END{exit !(n >= 3)}'
+}
+check "fig09 (one run): the peak marker is visible at the peak (legend above the panel)" peak_visible sb9
+check "fig09 of the fixture run: the peak marker is visible" peak_visible figs/fig09
+
+# ---- issue 18, item 13: the colour bars of Figs. 8 and 11 are opaque, in
+# the colours of the map (rendered-pixel check at 45 % of the bar, palettes
+# as in fig08.gp / fig11.gp; at 25 % opacity they were washed out).
+cbar_colour() { # cbar_colour BASE R G B: the bar's pixel at 45 % of its height is R G B within 8
+    local L=$1_layout.tsv xy
+    [ -s "$L" ] || return 1
+    xy=$(awk -F'\t' 'NR==2{printf "%d %d", $3+1.07*($4-$3), $2-($5+0.45*($6-$5))}' "$L")
+    "$PYTHON" "$TESTS/png_pixel.py" "$1.png" $xy | awk -v r=$2 -v g=$3 -v b=$4 \
+        '{d=($1-r)^2; if(($2-g)^2>d)d=($2-g)^2; if(($3-b)^2>d)d=($3-b)^2; exit !(d <= 64)}'
+}
+# fig08: 0 #fde725, 0.5 #21918c -> 0.45: 253+0.9*(33-253), ...; fig11: 0.3 #fdd49e, 0.7 #fc8d59 -> t = 0.375
+check "fig08: colour bar at 45 % is the palette's (55, 154, 130), opaque" cbar_colour figs/fig08 55 154 130
+check "fig11: colour bar at 45 % is the palette's (253, 185, 132), opaque" cbar_colour figs/fig11 253 185 132
+
+# ---- issue 18, item 15: Fig. 11's title says when the band fails the F6
+# test of REPORT.md (band angle to the load in 15-75 deg); Fig. 15 says
+# what it plots (the signed change k/k0 - 1), the seeds and pre-peak.
+check "figures.sh's F6 range is report.py's (15 <= v <= 75)" sh -c \
+    "grep -q '^F6_LO=15 F6_HI=75' '$FIG' && grep -q 'bi, band, lambda v: 15 <= v <= 75' '$ROOT/pipelines/report.py'"
+for a in 76.39 45; do
+    rm -rf b$a; cp -r r1 b$a
+    awk -F'\t' -v OFS='\t' -v a=$a '$1=="band_angle"{$2=a} $1=="band_cracks"{$2=6} {print}' r1/summary.tsv > b$a/summary.tsv
+    FIG_VECTOR=svg bash "$FIG" all b$a fb$a 2> fb$a.err
+done
+check "band at 76.4 deg: fig11_band.tsv says not inclined" awk -F'\t' '$1=="inclined"{ok=($2=="no")} END{exit !ok}' fb76.39/fig11_band.tsv
+check "band at 76.4 deg: the rendered title says no inclined band, at 76.4 deg, 6 cracks, the F6 range" sh -c \
+    "grep -q 'no inclined shear band' fb76.39/fig11.svg && grep -q '(6 post-peak cracks) lies at 76.4' fb76.39/fig11.svg && grep -q '15-75' fb76.39/fig11.svg"
+check "band at 45 deg: inclined, the title names the band" sh -c \
+    "awk -F'\t' '\$1==\"inclined\"{ok=(\$2==\"yes\")} END{exit !ok}' fb45/fig11_band.tsv && grep -q 'shear band at 45.0' fb45/fig11.svg && ! grep -q 'no inclined' fb45/fig11.svg"
+FIG_VECTOR=svg bash "$FIG" fig15 s15 "axial=r1,r2,r3" "lateral=r2"
+check "fig15: the rendered key names the seeds per case (3 seeds, 1 seed)" sh -c "grep -q 'axial (3 seeds)' s15.svg && grep -q 'lateral (1 seed)' s15.svg"
+check "fig15: the rendered labels say pre-peak and a signed change (< 0: reduction), not a reduction axis" sh -c \
+    "grep -q 'pre-peak' s15.svg && grep -q 'permeability change' s15.svg && grep -q '0: reduction' s15.svg && ! grep -q 'permeability reduction' s15.svg"
+
+# ---- issue 18, item 5: Ctrl-C (SIGINT to the process group, as a
+# terminal sends it) or SIGTERM in the middle of `figures.sh all` leaves
+# no truncated or empty figure, no temporary and no gnuplot behind.
+complete_figures() { # every figure in DIR is whole: PNG to its IEND, PDF to %%EOF, SVG to </svg>
+    local f
+    for f in "$1"/*.png; do [ -e "$f" ] || continue; "$PYTHON" "$TESTS/png_pixel.py" "$f" || return 1; done
+    for f in "$1"/*.pdf; do [ -e "$f" ] || continue; head -c 5 "$f" | grep -q '%PDF-' && tail -c 8 "$f" | grep -q '%%EOF' || return 1; done
+    for f in "$1"/*.svg; do [ -e "$f" ] || continue; tail -c 10 "$f" | grep -q '</svg>' || return 1; done
+}
+no_gnuplot_in() { ! pgrep -f "gnuplot .*$1/" > /dev/null; }
+set -m   # each background job in a process group of its own, SIGINT not ignored
+for how in INT:0 INT:0.15 INT:0.4 TERM:0.2; do
+    sig=${how%:*} delay=${how#*:} o=$PWD/int-$sig-$delay
+    rm -rf "$o"; mkdir -p "$o"
+    bash "$FIG" all r1 "$o" 2> "$o.err" &
+    pid=$!
+    # mid-way: once Fig. 8 is written (Figs. 9-12 follow), plus a delay
+    for i in $(seq 400); do [ -e "$o/fig08.png" ] && break; sleep 0.025; done
+    sleep "$delay"
+    if [ "$sig" = INT ]; then kill -INT -- -"$pid"; else kill -TERM "$pid"; fi
+    wait "$pid"; rc=$?
+    sleep 0.3
+    check "SIG$sig after fig08 + ${delay} s: figures.sh dies of the signal (exit $((128 + $(kill -l $sig))))" test "$rc" -eq $((128 + $(kill -l $sig)))
+    check "SIG$sig after fig08 + ${delay} s: every figure left is complete" complete_figures "$o"
+    check "SIG$sig after fig08 + ${delay} s: no temporary left" test -z "$(ls -A "$o" | grep '\.tmp' || true)"
+    check "SIG$sig after fig08 + ${delay} s: no gnuplot left running" no_gnuplot_in "$o"
+done 2> /dev/null
+set +m
+bash "$FIG" all r1 "$o" 2> /dev/null
+check "after the interruption, figures.sh all completes the folder" sh -c "ls '$o'/fig1[0-2].png > /dev/null && for f in 07 08 09 10 11 12; do test -s '$o'/fig\$f.png || exit 1; done"
+check "after the interruption: every figure complete" complete_figures "$o"

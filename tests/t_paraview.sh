@@ -294,3 +294,34 @@ check(np.all(co1[res] == np.arange(int(res.sum()))) and len(merged) > 0,
       "grid: the fracture of grain 35 (event 1) coalesces %d pores from frame 2 on, none at frame 1" % len(merged))
 check(all(p2.point_data["p_y"][v] == p2.point_data["p_y"][co2[v]] for v in merged), "grid: coalesced pores share one pressure")
 PY
+
+# 4. `make paraview CASE=<scene> SEEDS=...` (issue 18, item 16): the series
+# of each seed's flowed stream under results/<scene>/seed-<S>/paraview/,
+# running the pipeline up to it first (200 grains, one seed).
+R=$PWD/res
+M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
+"${M[@]}" paraview CASE=biaxial > mpv.out 2> mpv.err
+check "make paraview CASE=biaxial SEEDS=1: exit 0" test $? -eq 0
+P=$R/biaxial/seed-1/paraview
+check "make paraview: three .pvd collections in results/biaxial/seed-1/paraview/" test "$(ls "$P"/*.pvd 2>/dev/null | wc -l)" = 3
+nev=$(awk 'END{print NR-1}' "$R/biaxial/seed-1/curve.tsv" 2>/dev/null)
+"${M[@]}" -n paraview CASE=biaxial > mpv2.out 2>&1
+check "make paraview: a second run converts nothing" sh -c "! grep -q paraview.py mpv2.out"
+"$PYTHON" - "$P" "$nev" <<'PY'
+import os, re, sys, meshio
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+d, nev = sys.argv[1], int(sys.argv[2])
+files = {}
+for part in ("grains", "bonds", "pores"):
+    pvd = open(os.path.join(d, "specimen_%s.pvd" % part)).read()
+    files[part] = re.findall(r'file="([^"]+)"', pvd)
+n = len(files["grains"])
+check(n > 1 and all(len(f) == n for f in files.values()), "make paraview: %d time steps in each collection" % n)
+check(n == nev, "make paraview: one time step per event of curve.tsv (--frames-every 1): %d = %d" % (n, nev))
+check(all(os.path.exists(os.path.join(d, f)) for fs in files.values() for f in fs), "make paraview: every .vtu of the collections exists")
+g = meshio.read(os.path.join(d, files["grains"][-1]))
+check(g.points.shape[0] == 200, "make paraview: the last grains file holds the 200 grains")
+PY
+check "make paraview: no temporary folder left" test ! -e "$P.tmp"
+expect_fail 2 "CASE='nosuch' is not a scene" "${M[@]}" paraview CASE=nosuch

@@ -28,6 +28,23 @@ check "REPORT.md: every case ran" sh -c "! grep -q '| not run (n/a) |' '$R/REPOR
 "${M[@]}" -n paper > again.txt 2>&1
 check "a second make paper runs no tool" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh' again.txt"
 
+# the figures are make targets (issue 18, item 5): a figure removed, or
+# left behind by an interrupted run, is remade; a changed script redraws
+rm "$R/biaxial/fig10.png"
+"${M[@]}" -n biaxial > refig.txt 2>&1
+check "a removed biaxial/fig10.png: make biaxial reruns figures.sh all" grep -q "figures.sh all .*biaxial/seed-1 .*biaxial" refig.txt
+check "a removed biaxial/fig10.png: no tool reruns" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) ' refig.txt"
+"${M[@]}" biaxial > /dev/null 2>&1
+check "make biaxial remakes fig10.png" sh -c "head -c 8 '$R/biaxial/fig10.png' | grep -q PNG"
+"${M[@]}" -n -W pipelines/figures/fig15.gp uniaxial > refig15.txt 2>&1   # as if fig15.gp had changed
+check "a changed pipelines/figures/fig15.gp: make uniaxial redraws fig15 (and not fig16)" sh -c "grep -q 'figures.sh fig15 ' refig15.txt && ! grep -q 'figures.sh fig16 ' refig15.txt"
+
+# make help lists every experiment target (issue 18, item 16)
+make -s -C "$ROOT" help > help.txt 2> help.err
+check "make help: exit 0, no messages" test $? -eq 0 -a ! -s help.err
+check "make help lists every experiment target and paraview" sh -c \
+    "for t in biaxial uniaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep cementation biaxial-contact paper paraview help; do grep -qE \"^  make \$t( |\$)\" help.txt || { echo missing \$t; exit 1; }; done"
+
 # the report is computed from the tables: double the biaxial peak onset
 cp "$R/REPORT.md" report.before
 f=$R/biaxial/seed-1/crack-stats.stats
