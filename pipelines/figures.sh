@@ -9,6 +9,7 @@
 #                                             --out STATS_DIR --specimen-at 0,pre:0.75,peak,last)
 #   figures.sh fig09 OUT DIR [DIR ...]        load, k/k0, crack counts; several DIRs:
 #                                             mean and spread over seeds
+#   figures.sh fig11 OUT STATS_DIR            Fig. 11 alone (the last specimen table)
 #   figures.sh fig13 OUT LABEL=DIR[,DIR...] ...   k/k0 against axial strain per case
 #   figures.sh fig15 OUT LABEL=DIR[,DIR...] ...   k reduction against load / peak (pre-peak)
 #   figures.sh fig12 OUT DIR [DIR ...]           crack and interface roses, seeds pooled
@@ -65,7 +66,7 @@ for sig in INT TERM HUP; do trap "on_signal $sig" $sig; done
 # of a cairo page, aborts on an assertion or deadlocks.
 gp() {
     local rc=0
-    setsid "$GNUPLOT" "$@" < /dev/null &
+    setsid -w "$GNUPLOT" "$@" < /dev/null &
     child=$!
     wait "$child" || rc=$?
     child=
@@ -282,6 +283,14 @@ roses_of() { local IFS=, dirs=() d; for d in $1; do dirs+=("$d/rose.tsv"); done;
 # label=dir1,dir2 -> the curve tables of the dirs
 curves_of() { local IFS=,; for d in $1; do printf '%s/curve.tsv\n' "$d"; done; }
 
+# fig11 OUT STATS_DIR: Fig. 11 with the title of band_table
+fig11() {
+    band_table "$2/summary.tsv" "${1}_band.tsv"
+    local title
+    title=$(awk -F'\t' '$1=="title"{print $2}' "${1}_band.tsv"); title=${title//\\n/$'\n'}
+    plot fig11.gp "$1" "$2" last "$title"
+}
+
 cmd=${1:-}; [ -n "$cmd" ] || usage; shift
 case $cmd in
 all)
@@ -298,10 +307,13 @@ all)
     states_table "$S/curve.tsv" "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
     plot fig09.gp "$O/fig09" "$O/fig09_counts.tsv" run "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
     plot fig10.gp "$O/fig10" "$S" pre:0.75 peak last
-    band_table "$S/summary.tsv" "$O/fig11_band.tsv"
-    title=$(awk -F'\t' '$1=="title"{print $2}' "$O/fig11_band.tsv"); title=${title//\\n/$'\n'}
-    plot fig11.gp "$O/fig11" "$S" last "$title"
+    fig11 "$O/fig11" "$S"
     plot fig12.gp "$O/fig12" "$S/rose.tsv"
+    ;;
+fig11)
+    [ $# -eq 2 ] || usage
+    need "$2/summary.tsv" "$2/specimen_index.tsv" "$2/density.tsv" "$2/band.tsv"
+    fig11 "$1" "$2"
     ;;
 fig09)
     [ $# -ge 2 ] || usage

@@ -6,7 +6,9 @@ whether the file is complete (its IEND chunk present, every chunk whole).
 
 usage: png_pixel.py FILE [X Y ...]   (X from the left, Y from the top, pixels)
 Prints one 'R G B' line per point; exit 1 if the file is not a complete
-8-bit RGB or RGBA PNG.  Only numpy and zlib: no imaging library needed.
+8-bit RGB or RGBA PNG (every chunk whole with its CRC, the image data
+inflating to its full size, the IEND chunk).  Without points only that
+check (fast: no unfiltering).  Only numpy and zlib: no imaging library needed.
 """
 import struct
 import sys
@@ -15,7 +17,9 @@ import zlib
 import numpy as np
 
 
-def read_png(path):
+def read_png(path, pixels=True, rows=None):
+    """The image as an (h, w, 3) array (rows past `rows` left 0: filters
+    run top-down, so the rows above the last one wanted are enough)."""
     d = open(path, "rb").read()
     if d[:8] != b"\x89PNG\r\n\x1a\n":
         raise ValueError("not a PNG")
@@ -44,9 +48,13 @@ def read_png(path):
     ch = 3 if ctype == 2 else 4
     raw = zlib.decompress(b"".join(idat))
     st = w * ch
+    if len(raw) != h * (st + 1):
+        raise ValueError("image data %d bytes, want %d" % (len(raw), h * (st + 1)))
+    if not pixels:
+        return None
     img = np.zeros((h, st), dtype=np.int64)
     prev = np.zeros(st, dtype=np.int64)
-    for y in range(h):
+    for y in range(h if rows is None else min(h, rows)):
         f = raw[y * (st + 1)]
         line = np.frombuffer(raw, np.uint8, st, y * (st + 1) + 1).astype(np.int64)
         if f == 0:
@@ -79,7 +87,8 @@ def main(argv):
         sys.stderr.write(__doc__)
         return 2
     try:
-        img = read_png(argv[1])
+        ys = [int(round(float(v))) for v in argv[3::2]]
+        img = read_png(argv[1], len(argv) > 2, max(ys) + 1 if ys else None)
     except (OSError, ValueError, zlib.error) as e:
         sys.stderr.write("png_pixel.py: %s: %s\n" % (argv[1], e))
         return 1

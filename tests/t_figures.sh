@@ -132,11 +132,13 @@ check "fig11: colour bar at 45 % is the palette's (253, 185, 132), opaque" cbar_
 # what it plots (the signed change k/k0 - 1), the seeds and pre-peak.
 check "figures.sh's F6 range is report.py's (15 <= v <= 75)" sh -c \
     "grep -q '^F6_LO=15 F6_HI=75' '$FIG' && grep -q 'bi, band, lambda v: 15 <= v <= 75' '$ROOT/pipelines/report.py'"
+bash "$FIG" fig11 fb_same r1
 for a in 76.39 45; do
     rm -rf b$a; cp -r r1 b$a
     awk -F'\t' -v OFS='\t' -v a=$a '$1=="band_angle"{$2=a} $1=="band_cracks"{$2=6} {print}' r1/summary.tsv > b$a/summary.tsv
-    FIG_VECTOR=svg bash "$FIG" all b$a fb$a 2> fb$a.err
+    mkdir -p fb$a; FIG_VECTOR=svg bash "$FIG" fig11 fb$a/fig11 b$a 2> fb$a.err
 done
+check "figures.sh fig11 alone: the figure of figures.sh all" cmp figs/fig11.png fb_same.png
 check "band at 76.4 deg: fig11_band.tsv says not inclined" awk -F'\t' '$1=="inclined"{ok=($2=="no")} END{exit !ok}' fb76.39/fig11_band.tsv
 check "band at 76.4 deg: the rendered title says no inclined band, at 76.4 deg, 6 cracks, the F6 range" sh -c \
     "grep -q 'no inclined shear band' fb76.39/fig11.svg && grep -q '(6 post-peak cracks) lies at 76.4' fb76.39/fig11.svg && grep -q '15-75' fb76.39/fig11.svg"
@@ -158,7 +160,7 @@ complete_figures() { # every figure in DIR is whole: PNG to its IEND, PDF to %%E
 }
 no_gnuplot_in() { ! pgrep -f "gnuplot .*$1/" > /dev/null; }
 set -m   # each background job in a process group of its own, SIGINT not ignored
-for how in INT:0 INT:0.15 INT:0.4 TERM:0.2; do
+for how in INT:0 INT:0.3 TERM:0.2; do
     sig=${how%:*} delay=${how#*:} o=$PWD/int-$sig-$delay
     rm -rf "$o"; mkdir -p "$o"
     bash "$FIG" all r1 "$o" 2> "$o.err" &

@@ -323,5 +323,6 @@ check(all(os.path.exists(os.path.join(d, f)) for fs in files.values() for f in f
 g = meshio.read(os.path.join(d, files["grains"][-1]))
 check(g.points.shape[0] == 200, "make paraview: the last grains file holds the 200 grains")
 PY
+[ $? -eq 0 ] || notok "make paraview: the series reads back with meshio"
 check "make paraview: no temporary folder left" test ! -e "$P.tmp"
 expect_fail 2 "CASE='nosuch' is not a scene" "${M[@]}" paraview CASE=nosuch
