@@ -240,6 +240,14 @@ export HELP_TEXT
 help:
 	@printf '%s\n' "$$HELP_TEXT"
 
+# figures.sh replaces a figure only by renaming a complete one onto it, so
+# make need not delete the figures of an interrupted or failed run: the
+# ones left are complete (old or new), and a group with one left older than
+# its inputs is redrawn by the next make.
+.PRECIOUS: $(foreach c,biaxial biaxial-contact,$(call run_figs,$(R)/$(c))) \
+	$(foreach c,biaxial biaxial-contact biaxial-long,$(R)/$(c)/fig09-ensemble.png) $(R)/biaxial/fig12-ensemble.png \
+	$(R)/uniaxial/fig15.png $(R)/uniaxial/fig16.png $(R)/stiffness-sweep/fig13.png $(R)/cementation/fig14.png
+
 # The streams between the steps are kept (not removed as intermediates),
 # while a missing table or figure is always remade.  Last, so every scene
 # defined above is in the list.

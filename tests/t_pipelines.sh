@@ -39,6 +39,24 @@ check "make biaxial remakes fig10.png" sh -c "head -c 8 '$R/biaxial/fig10.png' |
 "${M[@]}" -n -W pipelines/figures/fig15.gp uniaxial > refig15.txt 2>&1   # as if fig15.gp had changed
 check "a changed pipelines/figures/fig15.gp: make uniaxial redraws fig15 (and not fig16)" sh -c "grep -q 'figures.sh fig15 ' refig15.txt && ! grep -q 'figures.sh fig16 ' refig15.txt"
 
+# Ctrl-C during the figure stage of make biaxial (SIGINT to make's process
+# group): every figure left is complete, and the next make redraws
+set -m
+"${M[@]}" -W pipelines/figures/fig07.gp biaxial > /dev/null 2>&1 &
+pid=$!
+for i in $(seq 400); do ls "$R"/biaxial/.fig0*tmp* > /dev/null 2>&1 && break; sleep 0.025; done
+kill -INT -- -"$pid" 2> /dev/null; wait "$pid" 2> /dev/null; rc=$?
+set +m
+sleep 0.3
+whole() { for f in "$R"/biaxial/*.png; do "$PYTHON" "$TESTS/png_pixel.py" "$f" || return 1; done
+          for f in "$R"/biaxial/*.pdf; do tail -c 8 "$f" | grep -q '%%EOF' || return 1; done; }
+stopped_clean() { test "$rc" -ne 0 && ! ls "$R"/biaxial/.*tmp* > /dev/null 2>&1 && ! pgrep -f "gnuplot .*$R/biaxial/" > /dev/null; }
+check "Ctrl-C in make biaxial's figures: make stops (exit $rc), no temporaries, no gnuplot left" stopped_clean
+check "Ctrl-C in make biaxial's figures: every figure left is complete" whole
+"${M[@]}" biaxial > /dev/null 2>&1
+check "the next make biaxial redraws: all eight biaxial figures complete" sh -c "test \$(ls '$R'/biaxial/*.png | wc -l) = 8"
+check "the next make biaxial: every figure complete" whole
+
 # make help lists every experiment target (issue 18, item 16)
 make -s -C "$ROOT" help > help.txt 2> help.err
 check "make help: exit 0, no messages" test $? -eq 0 -a ! -s help.err
