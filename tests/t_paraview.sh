@@ -304,7 +304,7 @@ M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="
 check "make paraview CASE=biaxial SEEDS=1: exit 0" test $? -eq 0
 P=$R/biaxial/seed-1/paraview
 check "make paraview: three .pvd collections in results/biaxial/seed-1/paraview/" test "$(ls "$P"/*.pvd 2>/dev/null | wc -l)" = 3
-nev=$(awk 'END{print NR-1}' "$R/biaxial/seed-1/curve.tsv" 2>/dev/null)
+nev=$("$BIN/dem-cat" --section frames "$R/biaxial/seed-1/flowed.dem" | awk 'END{print NR-1}')
 "${M[@]}" -n paraview CASE=biaxial > mpv2.out 2>&1
 check "make paraview: a second run converts nothing" sh -c "! grep -q paraview.py mpv2.out"
 "$PYTHON" - "$P" "$nev" <<'PY'
@@ -318,7 +318,7 @@ for part in ("grains", "bonds", "pores"):
     files[part] = re.findall(r'file="([^"]+)"', pvd)
 n = len(files["grains"])
 check(n > 1 and all(len(f) == n for f in files.values()), "make paraview: %d time steps in each collection" % n)
-check(n == nev, "make paraview: one time step per event of curve.tsv (--frames-every 1): %d = %d" % (n, nev))
+check(n == nev, "make paraview: one time step per frame of flowed.dem: %d = %d" % (n, nev))
 check(all(os.path.exists(os.path.join(d, f)) for fs in files.values() for f in fs), "make paraview: every .vtu of the collections exists")
 g = meshio.read(os.path.join(d, files["grains"][-1]))
 check(g.points.shape[0] == 200, "make paraview: the last grains file holds the 200 grains")
