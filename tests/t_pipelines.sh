@@ -28,6 +28,41 @@ check "REPORT.md: every case ran" sh -c "! grep -q '| not run (n/a) |' '$R/REPOR
 "${M[@]}" -n paper > again.txt 2>&1
 check "a second make paper runs no tool" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh' again.txt"
 
+# the figures are make targets (issue 18, item 5): a figure removed, or
+# left behind by an interrupted run, is remade; a changed script redraws
+rm "$R/biaxial/fig10.png"
+"${M[@]}" -n biaxial > refig.txt 2>&1
+check "a removed biaxial/fig10.png: make biaxial reruns figures.sh all" grep -q "figures.sh all .*biaxial/seed-1 .*biaxial" refig.txt
+check "a removed biaxial/fig10.png: no tool reruns" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) ' refig.txt"
+"${M[@]}" biaxial > /dev/null 2>&1
+check "make biaxial remakes fig10.png" sh -c "head -c 8 '$R/biaxial/fig10.png' | grep -q PNG"
+"${M[@]}" -n -W pipelines/figures/fig15.gp uniaxial > refig15.txt 2>&1   # as if fig15.gp had changed
+check "a changed pipelines/figures/fig15.gp: make uniaxial redraws fig15 (and not fig16)" sh -c "grep -q 'figures.sh fig15 ' refig15.txt && ! grep -q 'figures.sh fig16 ' refig15.txt"
+
+# Ctrl-C during the figure stage of make biaxial (SIGINT to make's process
+# group): every figure left is complete, and the next make redraws
+set -m
+"${M[@]}" -W pipelines/figures/fig07.gp biaxial > /dev/null 2>&1 &
+pid=$!
+for i in $(seq 400); do ls "$R"/biaxial/.fig0*tmp* > /dev/null 2>&1 && break; sleep 0.025; done
+kill -INT -- -"$pid" 2> /dev/null; wait "$pid" 2> /dev/null; rc=$?
+set +m
+sleep 0.3
+whole() { for f in "$R"/biaxial/*.png; do "$PYTHON" "$TESTS/png_pixel.py" "$f" || return 1; done
+          for f in "$R"/biaxial/*.pdf; do tail -c 8 "$f" | grep -q '%%EOF' || return 1; done; }
+stopped_clean() { test "$rc" -ne 0 && ! ls "$R"/biaxial/.*tmp* > /dev/null 2>&1 && ! pgrep -f "gnuplot .*$R/biaxial/" > /dev/null; }
+check "Ctrl-C in make biaxial's figures: make stops (exit $rc), no temporaries, no gnuplot left" stopped_clean
+check "Ctrl-C in make biaxial's figures: every figure left is complete" whole
+"${M[@]}" biaxial > /dev/null 2>&1
+check "the next make biaxial redraws: all eight biaxial figures complete" sh -c "test \$(ls '$R'/biaxial/*.png | wc -l) = 8"
+check "the next make biaxial: every figure complete" whole
+
+# make help lists every experiment target (issue 18, item 16)
+make -s -C "$ROOT" help > help.txt 2> help.err
+check "make help: exit 0, no messages" test $? -eq 0 -a ! -s help.err
+check "make help lists every experiment target and paraview" sh -c \
+    "for t in biaxial uniaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep cementation biaxial-contact paper paraview help; do grep -qE \"^  make \$t( |\$)\" help.txt || { echo missing \$t; exit 1; }; done"
+
 # the report is computed from the tables: double the biaxial peak onset
 cp "$R/REPORT.md" report.before
 f=$R/biaxial/seed-1/crack-stats.stats
