@@ -366,9 +366,20 @@ static int read_binary_rows(reader *r, dem_section *sec, long long rows, long lo
     return 0;
 }
 
+/* Room for element n of an array of n: capacity doubles at each power of
+ * two, so n appends cost O(n) copies, not O(n^2) (issue 18, item 3). */
+static void *grow_for(void *p, size_t n, size_t elt)
+{
+    if (n == 0)
+        return xrealloc(p, 4 * elt);
+    if (n >= 4 && (n & (n - 1)) == 0)
+        return xrealloc(p, 2 * n * elt);
+    return p;
+}
+
 static int add_kv(dem_stream *s, const char *key, const char *value)
 {
-    s->kv = xrealloc(s->kv, (s->nkv + 1) * sizeof *s->kv);
+    s->kv = grow_for(s->kv, s->nkv, sizeof *s->kv);
     s->kv[s->nkv].key = xstrdup(key);
     s->kv[s->nkv].value = xstrdup(value);
     s->nkv++;
@@ -377,8 +388,45 @@ static int add_kv(dem_stream *s, const char *key, const char *value)
 
 static void add_section(dem_stream *s, dem_section *sec)
 {
-    s->sec = xrealloc(s->sec, (s->nsec + 1) * sizeof *s->sec);
+    s->sec = grow_for(s->sec, s->nsec, sizeof *s->sec);
     s->sec[s->nsec++] = sec;
+}
+
+/* The names seen so far (sections, header keys), for the duplicate checks
+ * of the reader: open addressing on an FNV-1a hash, so reading n sections
+ * is O(n), where a scan of the list per section was O(n^2) (100 000 empty
+ * sections: 51 s before, docs/PERFORMANCE.md).  Keys point into the stream. */
+typedef struct {
+    const char **slot;
+    size_t cap, n; /* cap a power of two, n < cap / 2 */
+} name_set;
+
+static size_t name_hash(const char *k)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (; *k; k++)
+        h = (h ^ (unsigned char)*k) * 1099511628211ull;
+    return (size_t)h;
+}
+
+/* Add k; returns 1 if it was there already. */
+static int name_set_add(name_set *t, const char *k)
+{
+    if (2 * (t->n + 1) > t->cap) {
+        name_set u = {xcalloc(t->cap ? 2 * t->cap : 64, sizeof *u.slot), t->cap ? 2 * t->cap : 64, 0};
+        for (size_t i = 0; i < t->cap; i++)
+            if (t->slot[i])
+                name_set_add(&u, t->slot[i]);
+        free(t->slot);
+        *t = u;
+    }
+    size_t i = name_hash(k) & (t->cap - 1);
+    for (; t->slot[i]; i = (i + 1) & (t->cap - 1))
+        if (strcmp(t->slot[i], k) == 0)
+            return 1;
+    t->slot[i] = k;
+    t->n++;
+    return 0;
 }
 
 /* Messages after binary data cannot name a line; use the byte offset. */
@@ -387,6 +435,7 @@ static int fail_here(reader *r, const char *msg) { return fail_at(r, "%s", msg);
 int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t errlen)
 {
     reader r = {.f = f, .source = source, .err = err, .errlen = errlen};
+    name_set keys = {0}, names = {0};
     char buf[64], msg[256];
     int rc;
     dem_stream_init(s);
@@ -450,11 +499,11 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
             fail_at(&r, "header value of '%s' contains a tab", r.line);
             goto bad;
         }
-        if (strcmp(r.line, "history") != 0 && dem_get(s, r.line)) {
+        add_kv(s, r.line, sp + 1);
+        if (strcmp(r.line, "history") != 0 && name_set_add(&keys, s->kv[s->nkv - 1].key)) {
             fail_at(&r, "duplicate header key '%s'", r.line);
             goto bad;
         }
-        add_kv(s, r.line, sp + 1);
     }
     for (;;) {
         rc = next_line(&r);
@@ -508,11 +557,6 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
             goto bad;
         }
         strcpy(name, f[1]);
-        if (dem_find(s, name)) {
-            snprintf(msg, sizeof msg, "duplicate section '%s'", name);
-            fail_here(&r, msg);
-            goto bad;
-        }
         if (rows > DEM_MAX_ROWS) {
             snprintf(msg, sizeof msg, "section '%s' declares %lld rows, over the limit of %lld",
                      name, rows, DEM_MAX_ROWS);
@@ -536,6 +580,11 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
         dem_section *sec = section_alloc(name);
         sec->source = s->source;
         add_section(s, sec);
+        if (name_set_add(&names, sec->name)) {
+            snprintf(msg, sizeof msg, "duplicate section '%s'", name);
+            fail_here(&r, msg);
+            goto bad;
+        }
         if (read_columns(&r, sec) != 0)
             goto bad;
         if (want == 5 && cols != sec->ncol) {
@@ -561,11 +610,15 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
         }
     }
     free(r.line);
+    free(keys.slot);
+    free(names.slot);
     return 0;
 bad:
     if (!err[0])
         snprintf(err, errlen, "%s: unreadable stream", source);
     free(r.line);
+    free(keys.slot);
+    free(names.slot);
     dem_stream_free(s); /* a rejected stream holds nothing (freeing it again is harmless) */
     return -1;
 }

@@ -22,11 +22,31 @@ void tool_write(dem_stream *s, int format_choice, int argc, char **argv)
     dem_encoding enc = format_choice == TOOL_FORMAT_TEXT     ? DEM_TEXT
                        : format_choice == TOOL_FORMAT_BINARY ? DEM_BINARY
                                                              : s->encoding;
-    /* A closed pipe must fail with a message like a full disk does, not
-     * kill the tool silently: take EPIPE from write() instead of SIGPIPE. */
-    signal(SIGPIPE, SIG_IGN);
+    tool_ignore_sigpipe();
     dem_add_history(s, dem_progname, argc, argv);
-    if (dem_write(s, stdout, enc) != 0)
-        die(EXIT_DATA, "error writing standard output: %s", strerror(errno ? errno : EIO));
+    if (dem_write(s, stdout, enc) != 0) {
+        tool_write_failed(errno);
+        return;
+    }
     close_stdout_or_die();
+}
+
+void tool_ignore_sigpipe(void)
+{
+    /* Take EPIPE from write() instead of being killed by SIGPIPE, so the
+     * tool can tell a reader that has gone (not an error) from a failed
+     * write (an error), and finish its work, --stats and exit status. */
+    signal(SIGPIPE, SIG_IGN);
+}
+
+void tool_write_failed(int err)
+{
+    if (err == EPIPE) {
+        /* The reader closed early (`| head`): what it read is what it
+         * wanted.  Close stdout quietly so nothing is retried at exit
+         * (the caller does not close it again). */
+        fclose(stdout);
+        return;
+    }
+    die(EXIT_DATA, "error writing standard output: %s", strerror(err ? err : EIO));
 }

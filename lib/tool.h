@@ -24,10 +24,18 @@ enum { TOOL_FORMAT_AUTO = 0, TOOL_FORMAT_TEXT = 1, TOOL_FORMAT_BINARY = 2 };
 /* Read path (NULL or "-" = stdin); on error print the message and exit 1. */
 void tool_read(dem_stream *s, const char *path);
 /* Add the history line, write to stdout in the chosen encoding, close
- * stdout with a check (exit 1 on failure).  SIGPIPE is ignored from here
- * on, so a closed pipe is reported ("error writing standard output:
- * Broken pipe", exit 1) rather than killing the tool without a word. */
+ * stdout with a check (exit 1 on failure: a full disk, a closed stdout, a
+ * file size limit).  SIGPIPE is ignored from here on; a reader that has
+ * gone (EPIPE: `tool | head`) is not an error, as for coreutils and
+ * netpbm consumers: the write stops quietly and the tool goes on to its
+ * --stats and its own exit status (issue 18, item 4). */
 void tool_write(dem_stream *s, int format_choice, int argc, char **argv);
+/* The two halves of that policy for tools that write stdout themselves
+ * (dem-cat): ignore SIGPIPE; after a failed write with errno err, return
+ * quietly on EPIPE with stdout closed (do not close it again), else die
+ * with status 1 and the reason. */
+void tool_ignore_sigpipe(void);
+void tool_write_failed(int err);
 /* Die with status 1 and a message already formatted by a library call. */
 void tool_fail(const char *msg) __attribute__((noreturn));
 

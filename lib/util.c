@@ -78,7 +78,8 @@ void close_stdout_or_die(void)
         bad = errno ? errno : EIO;
     if (fclose(stdout) != 0 && !bad)
         bad = errno ? errno : EIO;
-    if (bad)
+    /* EPIPE: the reader closed early (`| head`), not an error (tool.h) */
+    if (bad && bad != EPIPE)
         die(EXIT_DATA, "error writing standard output: %s", strerror(bad));
 }
 

@@ -81,3 +81,41 @@ expect_fail 1 "error writing standard output" sh -c "\"$C\" g.dem > /dev/full"
 expect_fail 2 "unknown option '--nope'" "$C" --nope g.dem
 expect_fail 2 "unexpected argument" "$C" g.dem g.dem
 expect_fail 2 "bad value for --format" "$C" --format xml g.dem
+
+# --- issue 18, item 4: a reader that closes early is not an error ---------
+# 60 000 events (0.6 MB of TSV, ten times what a pipe holds): under pipefail,
+# `dem-cat --section events big.dem | head -1` exits 0 with nothing on
+# stderr, every time (before: "Broken pipe", exit 1, in most runs).
+awk 'BEGIN { print "DEMSTREAM 1 text"; print "end_header"; print "section events 60000"
+             print "event\tload_factor"; print "i\tf"
+             for (i = 1; i <= 60000; i++) printf "%d\t%.6f\n", i, i * 0.001; print "end_stream" }' > big.dem
+for what in "--section events" "--format binary" ""; do
+    n=0
+    for i in $(seq 20); do
+        (set -o pipefail; "$C" $what big.dem 2> epipe.err | head -1 > /dev/null) && [ ! -s epipe.err ] && n=$((n + 1))
+    done
+    check "dem-cat $what big.dem | head -1 under pipefail: exit 0, stderr empty in $n of 20 runs" test "$n" -eq 20
+done
+expect_fail 1 "error writing standard output: No space left on device" sh -c "\"$C\" --section events big.dem > /dev/full"
+
+# --- issue 18, item 3: reading is linear in the number of sections --------
+# 100 000 empty sections: 51 s before (a scan of the section list per
+# section), 0.2-0.5 s after; the bound leaves a factor of 10 for a busy machine.
+awk 'BEGIN { print "DEMSTREAM 1 text"; print "end_header"
+             for (i = 0; i < 100000; i++) printf "section s%d 0\nx\ni\n", i; print "end_stream" }' > many.dem
+limit=5; [ -n "${DEM_WRAP:-}" ] && limit=300
+t0=$(date +%s.%N)
+timeout "$limit" "$C" many.dem > many.out; rc=$?
+t1=$(date +%s.%N)
+check "dem-cat on 100 000 empty sections: exit 0 within ${limit} s (took $(echo "$t1 - $t0" | bc) s, exit $rc)" test "$rc" -eq 0
+check "dem-cat on 100 000 empty sections: output identical" cmp -s many.dem many.out
+# ... and a duplicate among them is still found, at its line
+sed '$d' many.dem > dup.dem; printf 'section s77777 0\nx\ni\nend_stream\n' >> dup.dem
+expect_fail 1 "dup.dem:300003: duplicate section 's77777'" "$C" dup.dem
+# 100 000 header keys: the same for the duplicate-key check
+awk 'BEGIN { print "DEMSTREAM 1 text"; for (i = 0; i < 100000; i++) printf "k%d %d\n", i, i
+             print "end_header"; print "end_stream" }' > keys.dem
+timeout "$limit" "$C" keys.dem > keys.out; rc=$?
+check "dem-cat on 100 000 header keys: exit 0 within ${limit} s, identical (exit $rc)" cmp -s keys.dem keys.out
+awk 'NR == 50001 { print "k3 again" } { print }' keys.dem > dupkey.dem
+expect_fail 1 "dupkey.dem:50001: duplicate header key 'k3'" "$C" dupkey.dem

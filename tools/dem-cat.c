@@ -2,7 +2,6 @@
 /* dem-cat: check a stream, convert its encoding, or extract one section as
  * a plain TSV table (names line, then rows) for awk, gnuplot or a spreadsheet. */
 #include <errno.h>
-#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -37,8 +36,8 @@ int main(int argc, char **argv)
     if (stats)
         for (size_t i = 0; i < s.nsec; i++)
             stat_int(s.sec[i]->name, (long long)s.sec[i]->nrow);
-    /* a closed pipe is reported like a full disk (as in tool_write) */
-    signal(SIGPIPE, SIG_IGN);
+    /* a reader that has gone is not an error, a full disk is (tool.h) */
+    tool_ignore_sigpipe();
     if (key) {
         const char *v = dem_get(&s, key);
         if (!v)
@@ -64,6 +63,11 @@ int main(int argc, char **argv)
                 }
             }
             putchar('\n');
+            if (ferror(stdout)) {
+                tool_write_failed(errno); /* returns only on EPIPE, stdout closed */
+                dem_stream_free(&s);
+                return 0;
+            }
         }
     } else {
         /* A pure re-encoding adds no history line: the content is unchanged,
@@ -71,8 +75,11 @@ int main(int argc, char **argv)
         dem_encoding enc = format == TOOL_FORMAT_TEXT     ? DEM_TEXT
                            : format == TOOL_FORMAT_BINARY ? DEM_BINARY
                                                           : s.encoding;
-        if (dem_write(&s, stdout, enc) != 0)
-            die(EXIT_DATA, "error writing standard output: %s", strerror(errno ? errno : EIO));
+        if (dem_write(&s, stdout, enc) != 0) {
+            tool_write_failed(errno);
+            dem_stream_free(&s);
+            return 0;
+        }
     }
     close_stdout_or_die();
     dem_stream_free(&s);
