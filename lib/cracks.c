@@ -1403,9 +1403,9 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
     if (!(nb >= 1)) /* also NaN: an infinite strain range over an infinite bin */
         nb = 1;
     if (nb > MAX_STRAIN_BINS) {
-        snprintf(err, errlen, "--strain-bin %g gives %.0f intervals over the strain range %g "
-                 "(at most %d)", r->strain_bin, nb, hi - lo, MAX_STRAIN_BINS);
-        return -1;
+        snprintf(err, errlen, "bad value for --strain-bin: %g gives %.3g intervals over the "
+                 "strain range %g (at most %d)", r->strain_bin, nb, hi - lo, MAX_STRAIN_BINS);
+        return -2; /* a usage error (exit 2) */
     }
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "cannot create folder %s: %s", dir, strerror(errno));

@@ -150,7 +150,8 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
 
 /* Write every table into dir (created if missing); specimen tables for the
  * given events.  Each table is written as NAME.tmp and renamed when
- * complete; curve.tsv comes last.  0, or -1 with a message. */
+ * complete; curve.tsv comes last.  0, or -1 with a message, or -2 when an
+ * option does not fit the data (--strain-bin: too many intervals; exit 2). */
 int crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
                        const char *dir, const int64_t *at, char *const *tokens, size_t nat,
                        char *err, size_t errlen);

@@ -186,6 +186,22 @@ int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char
         if ((col[c] = dem_need_col(sec, name[c], type[c], err, errlen)) < 0)
             return -1;
     const int64_t n = (int64_t)g->n;
+    /* Range of W and L (issue 18, item 9): what cement can make.  The layer
+     * radius is R = r (1 + 2 ratio), and a lens or wall chord is at most 2R
+     * of the smaller layer; L = max(gap, l_min) with a gap below the layers'
+     * reach 2 ratio (r_a + r_b).  Without the cement_ratio / l_min keys (a
+     * stream made by hand): cement's own limits, ratio 100, l_min 1e-12 mm. */
+    double ratio = 100, l_min = 1e-12;
+    if (dem_get(s, "cement_ratio") && dem_get_double(s, "cement_ratio", &ratio, err, errlen) != 0)
+        return -1;
+    if (dem_get(s, "l_min") && dem_get_double(s, "l_min", &l_min, err, errlen) != 0)
+        return -1;
+    if (!(ratio > 0) || !(l_min > 0)) {
+        snprintf(err, errlen, "%s: header cement_ratio %g / l_min %g must be > 0",
+                 s->source ? s->source : "stream", ratio, l_min);
+        return -1;
+    }
+    const double rtol = 1e-9; /* rounding of W, L and the radii in text */
     bond_set_alloc(b, sec->nrow);
     for (size_t k = 0; k < sec->nrow; k++) {
         int64_t id = DEM_I(sec, k, col[0]), a = DEM_I(sec, k, col[1]), bb = DEM_I(sec, k, col[2]);
@@ -231,6 +247,28 @@ int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char
         }
         if (!isfinite(w) || !isfinite(len) || !isfinite(gap)) {
             dem_row_error(err, errlen, sec, k, "bond %zu: non-finite width, length or gap", k);
+            goto fail;
+        }
+        double rmin = bb >= 0 && g->r[bb] < g->r[a] ? g->r[bb] : g->r[a];
+        double rsum = g->r[a] + (bb >= 0 ? g->r[bb] : 0);
+        double wmax = 2 * rmin * (1 + 2 * ratio), lmax = 2 * ratio * rsum;
+        if (lmax < l_min)
+            lmax = l_min;
+        if (w > wmax * (1 + rtol)) {
+            dem_row_error(err, errlen, sec, k,
+                          "bond %zu: width %g is wider than the cement layers allow (2 R = %g mm "
+                          "for radius %g, cement_ratio %g)", k, w, wmax, rmin, ratio);
+            goto fail;
+        }
+        if (len < l_min * (1 - rtol)) {
+            dem_row_error(err, errlen, sec, k, "bond %zu: length %g is below l_min %g mm", k,
+                          len, l_min);
+            goto fail;
+        }
+        if (len > lmax * (1 + rtol)) {
+            dem_row_error(err, errlen, sec, k,
+                          "bond %zu: length %g is longer than the cement layers reach (%g mm "
+                          "for cement_ratio %g)", k, len, lmax, ratio);
             goto fail;
         }
         b->a[k] = a;

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "opt.h"
+#include "stream.h"
 #include "util.h"
 
 static int choice_index(const char *choices, const char *v)
@@ -33,41 +34,47 @@ static int set_value(const opt_spec *o, const char *v, int from_default, char *e
                      size_t errlen)
 {
     const char *what = from_default ? "default of" : "value for";
-    char *end;
     switch (o->kind) {
     case OPT_FLAG:
         *(int *)o->dest = 1;
         break;
     case OPT_INT: {
-        errno = 0;
-        long long x = strtoll(v, &end, 10);
-        if (errno || end == v || *end) {
-            snprintf(err, errlen, "bad %s --%s: '%s' is not an integer", what, o->name, v);
+        long long x = 0;
+        /* the number rule of the streams (dem_parse_int, docs/FORMAT.md) */
+        int why = dem_parse_int(v, DEM_NUL, &x);
+        if (why == DEM_NUM_SYNTAX) {
+            snprintf(err, errlen, "bad %s --%s: '%.40s%s' is not an integer", what, o->name, v,
+                     strlen(v) > 40 ? "..." : "");
             return -1;
         }
+        if (why == DEM_NUM_RANGE) /* beyond int64: outside any range below */
+            x = v[0] == '-' ? LLONG_MIN : LLONG_MAX;
         if (o->min <= o->max && (x < o->min || x > o->max)) {
-            snprintf(err, errlen, "bad %s --%s: %s is outside [%g, %g]", what, o->name, v,
-                     o->min, o->max);
+            snprintf(err, errlen, "bad %s --%s: %.40s%s is outside [%g, %g]", what, o->name, v,
+                     strlen(v) > 40 ? "..." : "", o->min, o->max);
             return -1;
         }
-        /* the destination is an int: never truncate silently */
+        /* the destination is an int: never truncate silently (nor wrap: a
+         * value beyond int64 is out of range too) */
         if (x < INT_MIN || x > INT_MAX) {
-            snprintf(err, errlen, "bad %s --%s: %s is outside [%d, %d]", what, o->name, v,
-                     INT_MIN, INT_MAX);
+            snprintf(err, errlen, "bad %s --%s: %.40s%s is outside [%d, %d]", what, o->name, v,
+                     strlen(v) > 40 ? "..." : "", INT_MIN, INT_MAX);
             return -1;
         }
         *(int *)o->dest = (int)x;
         break;
     }
     case OPT_DOUBLE: {
-        errno = 0;
-        double x = strtod(v, &end);
-        if (errno || end == v || *end || !isfinite(x)) {
-            snprintf(err, errlen, "bad %s --%s: '%s' is not a finite number", what, o->name, v);
+        double x;
+        int why = dem_parse_double(v, DEM_NUL, &x);
+        if (why) {
+            snprintf(err, errlen, "bad %s --%s: '%.40s%s' is not a finite number (%s)", what,
+                     o->name, v, strlen(v) > 40 ? "..." : "", dem_number_why(why));
             return -1;
         }
+        /* the value as parsed, with %g: never a 300-digit echo */
         if (o->min <= o->max && (x < o->min || x > o->max)) {
-            snprintf(err, errlen, "bad %s --%s: %s is outside [%g, %g]", what, o->name, v,
+            snprintf(err, errlen, "bad %s --%s: %g is outside [%g, %g]", what, o->name, x,
                      o->min, o->max);
             return -1;
         }

@@ -509,16 +509,15 @@ int pack_read_tsv(const char *path, double width, double height, double min_gap,
                          path, lineno);
                 goto done;
             }
-            errno = 0;
-            v[nv] = strtod(p, &end);
-            if (end == p || errno == ERANGE || !isfinite(v[nv]) ||
-                (*end && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n')) {
-                char *tok_end = p;
-                while (*tok_end && *tok_end != ' ' && *tok_end != '\t' && *tok_end != '\r' &&
-                       *tok_end != '\n')
-                    tok_end++;
-                snprintf(err, errlen, "%s:%ld: field %d '%.*s' is not a finite number", path,
-                         lineno, nv + 1, (int)(tok_end - p > 40 ? 40 : tok_end - p), p);
+            end = p;
+            while (*end && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n')
+                end++;
+            /* the number rule of the streams (dem_parse_double, docs/FORMAT.md) */
+            int why = dem_parse_double(p, (size_t)(end - p), &v[nv]);
+            if (why) {
+                snprintf(err, errlen, "%s:%ld: field %d '%.*s' is not a finite number (%s)", path,
+                         lineno, nv + 1, (int)(end - p > 40 ? 40 : end - p), p,
+                         dem_number_why(why));
                 goto done;
             }
             nv++;

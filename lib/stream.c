@@ -14,6 +14,121 @@
 
 #include "util.h"
 
+/* ---- numbers ---------------------------------------------------------- */
+
+/* Length of the decimal-number syntax at s (0: none); *integer set when
+ * it has neither a point nor an exponent. */
+static size_t decimal_syntax(const char *s, size_t len, int *integer)
+{
+    size_t i = 0, digits = 0;
+    *integer = 1;
+    if (i < len && (s[i] == '+' || s[i] == '-'))
+        i++;
+    while (i < len && isdigit((unsigned char)s[i]))
+        i++, digits++;
+    if (i < len && s[i] == '.') {
+        *integer = 0;
+        i++;
+        while (i < len && isdigit((unsigned char)s[i]))
+            i++, digits++;
+    }
+    if (!digits)
+        return 0;
+    if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+        size_t j = i + 1, ed = 0;
+        if (j < len && (s[j] == '+' || s[j] == '-'))
+            j++;
+        while (j < len && isdigit((unsigned char)s[j]))
+            j++, ed++;
+        if (!ed)
+            return 0;
+        *integer = 0;
+        i = j;
+    }
+    return i;
+}
+
+/* Copy s[0..len) NUL-terminated into buf (or a heap copy when long). */
+static char *terminated(const char *s, size_t len, char *buf, size_t cap)
+{
+    char *t = len < cap ? buf : xmalloc(len + 1);
+    memcpy(t, s, len);
+    t[len] = '\0';
+    return t;
+}
+
+/* inf, infinity, nan, nan(...) in any case: named in messages as such */
+static int nonfinite_word(const char *s, size_t len)
+{
+    if (len && (*s == '+' || *s == '-'))
+        s++, len--;
+    char w[4] = "";
+    for (size_t k = 0; k < 3 && k < len; k++)
+        w[k] = (char)tolower((unsigned char)s[k]);
+    return len >= 3 && (strcmp(w, "inf") == 0 || strcmp(w, "nan") == 0);
+}
+
+int dem_parse_double(const char *s, size_t len, double *v)
+{
+    int integer;
+    if (len == DEM_NUL)
+        len = strlen(s);
+    if (decimal_syntax(s, len, &integer) != len || len == 0)
+        return nonfinite_word(s, len) ? DEM_NUM_NONFINITE : DEM_NUM_SYNTAX;
+    char buf[128];
+    char *t = terminated(s, len, buf, sizeof buf);
+    errno = 0;
+    double x = strtod(t, NULL);
+    int range = errno == ERANGE;
+    int zero_digits = 1; /* all digits of the significand zero */
+    for (const char *p = t; *p && *p != 'e' && *p != 'E'; p++)
+        if (*p >= '1' && *p <= '9')
+            zero_digits = 0;
+    if (t != buf)
+        free(t);
+    if (!isfinite(x))
+        return DEM_NUM_RANGE;
+    if (range && x == 0 && !zero_digits)
+        return DEM_NUM_TINY;
+    *v = x;
+    return DEM_NUM_OK;
+}
+
+int dem_parse_int(const char *s, size_t len, long long *v)
+{
+    int integer;
+    if (len == DEM_NUL)
+        len = strlen(s);
+    if (len == 0 || decimal_syntax(s, len, &integer) != len || !integer)
+        return DEM_NUM_SYNTAX;
+    char buf[128];
+    char *t = terminated(s, len, buf, sizeof buf);
+    errno = 0;
+    long long x = strtoll(t, NULL, 10);
+    int range = errno == ERANGE;
+    if (t != buf)
+        free(t);
+    if (range)
+        return DEM_NUM_RANGE;
+    *v = x;
+    return DEM_NUM_OK;
+}
+
+const char *dem_number_why(int code)
+{
+    switch (code) {
+    case DEM_NUM_SYNTAX:
+        return "not a decimal number";
+    case DEM_NUM_NONFINITE:
+        return "not finite";
+    case DEM_NUM_RANGE:
+        return "beyond the largest double, 1.8e308";
+    case DEM_NUM_TINY:
+        return "nonzero but below the smallest double, 4.9e-324";
+    }
+    return "a number";
+}
+
 /* ---- reading ---------------------------------------------------------- */
 
 typedef struct {
@@ -237,24 +352,27 @@ static void reserve_rows(dem_section *sec, size_t rows)
 static int parse_cell(reader *r, dem_section *sec, int c, const char *s, dem_cell *out)
 {
     char buf[64];
-    char *end;
     if (!*s)
         return fail_at(r, "section '%s', column '%s': empty field", sec->name, sec->col[c]);
-    errno = 0;
     if (sec->type[c] == 'i') {
-        long long x = strtoll(s, &end, 10);
-        if (errno || *end)
+        long long x;
+        int why = dem_parse_int(s, DEM_NUL, &x);
+        if (why == DEM_NUM_RANGE)
+            return fail_at(r, "section '%s', column '%s': '%s' is not an integer (out of the "
+                           "range of int64)", sec->name, sec->col[c], shown(s, buf, sizeof buf));
+        if (why)
             return fail_at(r, "section '%s', column '%s': '%s' is not an integer", sec->name,
                            sec->col[c], shown(s, buf, sizeof buf));
         out->i = x;
     } else {
-        double x = strtod(s, &end);
-        if (end == s || *end || (errno == ERANGE && fabs(x) > 1.0))
-            return fail_at(r, "section '%s', column '%s': '%s' is not a number", sec->name,
-                           sec->col[c], shown(s, buf, sizeof buf));
-        if (!isfinite(x))
+        double x;
+        int why = dem_parse_double(s, DEM_NUL, &x);
+        if (why == DEM_NUM_NONFINITE)
             return fail_at(r, "section '%s', column '%s': non-finite value '%s'", sec->name,
                            sec->col[c], shown(s, buf, sizeof buf));
+        if (why)
+            return fail_at(r, "section '%s', column '%s': '%s' is not a number (%s)", sec->name,
+                           sec->col[c], shown(s, buf, sizeof buf), dem_number_why(why));
         out->f = x;
     }
     return 0;
@@ -782,16 +900,15 @@ static const char *src(const dem_stream *s) { return s->source ? s->source : "st
 int dem_get_double(const dem_stream *s, const char *key, double *v, char *err, size_t errlen)
 {
     const char *t = dem_get(s, key);
-    char *end;
     if (!t) {
         snprintf(err, errlen, "%s: missing header key '%s'", src(s), key);
         return -1;
     }
-    errno = 0;
-    double x = strtod(t, &end);
-    if (end == t || *end || errno || !isfinite(x)) {
-        snprintf(err, errlen, "%s: header key '%s': '%.40s' is not a finite number", src(s), key,
-                 t);
+    double x;
+    int why = dem_parse_double(t, DEM_NUL, &x);
+    if (why) {
+        snprintf(err, errlen, "%s: header key '%s': '%.40s' is not a finite number (%s)", src(s),
+                 key, t, dem_number_why(why));
         return -1;
     }
     *v = x;
@@ -801,14 +918,12 @@ int dem_get_double(const dem_stream *s, const char *key, double *v, char *err, s
 int dem_get_int(const dem_stream *s, const char *key, long long *v, char *err, size_t errlen)
 {
     const char *t = dem_get(s, key);
-    char *end;
     if (!t) {
         snprintf(err, errlen, "%s: missing header key '%s'", src(s), key);
         return -1;
     }
-    errno = 0;
-    long long x = strtoll(t, &end, 10);
-    if (end == t || *end || errno) {
+    long long x;
+    if (dem_parse_int(t, DEM_NUL, &x)) {
         snprintf(err, errlen, "%s: header key '%s': '%.40s' is not an integer", src(s), key, t);
         return -1;
     }

@@ -105,6 +105,23 @@ void dem_where(const dem_section *sec, size_t row, char *buf, size_t len);
 int dem_row_error(char *err, size_t errlen, const dem_section *sec, size_t row, const char *fmt,
                   ...) __attribute__((format(printf, 5, 6)));
 
+/* The number rule of every reader: stream cells and header values, option
+ * values (lib/opt.c) and pack --from's TSV (docs/FORMAT.md, "Numbers").
+ * A double is decimal: [+-] digits [. digits] [e|E [+-] digits] (at least
+ * one digit before the exponent), nothing before or after; it is rounded
+ * to the nearest double.  Rejected: hexadecimal (0x10), inf and nan in any
+ * spelling, a magnitude beyond DBL_MAX, and a nonzero number that rounds
+ * to 0 (below half the smallest subnormal, 2.5e-324).  Subnormals (1e-320)
+ * are accepted: the writer writes every finite double.  An integer is
+ * [+-] digits within int64.  s[0..len) is parsed (len DEM_NUL: up to the
+ * NUL).  Returns DEM_NUM_OK or the reason it is not a number. */
+enum { DEM_NUM_OK = 0, DEM_NUM_SYNTAX, DEM_NUM_NONFINITE, DEM_NUM_RANGE, DEM_NUM_TINY };
+#define DEM_NUL ((size_t)-1)
+int dem_parse_double(const char *s, size_t len, double *v);
+int dem_parse_int(const char *s, size_t len, long long *v);
+/* A short reason for messages: "not a decimal number", ... */
+const char *dem_number_why(int code);
+
 /* Parse an --format value ("text" / "binary") - helpers for tools. */
 #define DEM_FORMAT_CHOICES "text|binary"
 

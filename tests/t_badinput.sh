@@ -319,3 +319,61 @@ expect_fail 2 "0 is outside" "$BIN/flow" --pcg-tol 0
 expect_fail 2 "0 is outside" "$BIN/crack-stats" --grid 0 --stats f.dem
 expect_fail 2 "does not divide 180" "$BIN/crack-stats" --angle-bin 7 --stats f.dem
 expect_fail 2 "specimen-at" "$BIN/crack-stats" --specimen-at bogus --stats f.dem
+
+# --- issue 18, item 9: one number rule, ranges that name file, row, bond ----
+# The rule (docs/FORMAT.md "Numbers", dem_parse_double in lib/stream.c):
+# decimal only, no hex, no inf/nan, subnormals accepted, for the stream
+# reader, the option parser and pack --from alike.
+# A bond wider than the cement layers allow (before: exit 4 "could not
+# restrain the rigid modes of the skeleton", no file or bond named).
+edit a.dem bonds 2 width 1e308 > wbig.dem
+expect_bad "load-step: bond width 1e308" wbig.dem "bond 2: width 1e+308 is wider than the cement layers allow" \
+    "$BIN/load-step" wbig.dem
+edit c.dem bonds 2 width 1e308 > cwbig.dem
+expect_bad "assemble: bond width 1e308" cwbig.dem "bond 2: width 1e+308 is wider than the cement layers allow" \
+    "$BIN/assemble" cwbig.dem
+# ... a length below cement's l_min (a subnormal: a number, but no bond length)
+edit a.dem bonds 2 length 1e-320 > ltiny.dem
+expect_bad "load-step: bond length 1e-320" ltiny.dem "bond 2: length 9.99989e-321 is below l_min" \
+    "$BIN/load-step" ltiny.dem
+edit c.dem bonds 2 length 1e-320 > cltiny.dem
+expect_bad "assemble: bond length 1e-320" cltiny.dem "bond 2: length 9.99989e-321 is below l_min" \
+    "$BIN/assemble" cltiny.dem
+edit c.dem bonds 2 length 1e300 > clbig.dem
+expect_bad "assemble: bond length 1e300" clbig.dem "bond 2: length 1e+300 is longer than the cement layers reach" \
+    "$BIN/assemble" clbig.dem
+# crack-stats: a strain bin that gives too many intervals is a usage error
+# (exit 2), its numbers in %g (before: exit 1 and a 300-digit number)
+expect_fail 2 "bad value for --strain-bin: 1e-300 gives " "$BIN/crack-stats" --strain-bin 1e-300 --out sb f.dem
+"$BIN/crack-stats" --strain-bin 1e-300 --out sb f.dem 2> sb.err
+check "crack-stats --strain-bin 1e-300: no number longer than 20 digits in the message" \
+    test -z "$(grep -oE '[0-9]{21,}' sb.err)"
+# hexadecimal is not a number: stream cells, header values, options, pack --from
+edit p.dem grains 1 x 0x1p0 > hex.dem
+expect_bad "cement: hex float in a stream cell" hex.dem "column 'x': '0x1p0' is not a number (not a decimal number)" \
+    "$BIN/cement" hex.dem
+edit_key p.dem box_width 0x10 > hexkey.dem
+expect_bad "cement: hex header value" hexkey.dem "=header key 'box_width': '0x10' is not a finite number" \
+    "$BIN/cement" hexkey.dem
+expect_fail 2 "bad value for --ratio: '0x1p-2' is not a finite number (not a decimal number)" "$BIN/cement" --ratio 0x1p-2 p.dem
+printf '1\t0x1\t0.3\n' > hex.tsv
+expect_bad "pack --from: hex float" hex.tsv "hex.tsv:1: field 2 '0x1' is not a finite number (not a decimal number)" \
+    "$BIN/pack" --from hex.tsv
+# a subnormal is a number everywhere: the stream reader and pack --from
+# accept it, and an option takes it to its range check (before: pack --from
+# and the options called 1e-320 "not a finite number")
+printf '1\t1\t1e-320\n' > sub.tsv
+"$BIN/pack" --from sub.tsv --width 2 --height 2 > sub.dem 2> sub.err; rc=$?
+check "pack --from: radius 1e-320 is read (exit $rc, $(head -c 100 sub.err))" test "$rc" -eq 0
+check "pack --from: radius 1e-320 is written and read back by the stream reader" \
+    test "$("$BIN/dem-cat" --section grains sub.dem | awk 'NR == 2 { print $4 }')" = "9.99988867182683e-321"
+expect_fail 2 "bad value for --ratio: 9.99989e-321 is outside [1e-06, 100]" "$BIN/cement" --ratio 1e-320 p.dem
+# a nonzero number that rounds to 0 is not taken as 0
+edit p.dem grains 1 x 1e-400 > tiny.dem
+expect_bad "cement: 1e-400 in a stream cell" tiny.dem "'1e-400' is not a number (nonzero but below the smallest double" \
+    "$BIN/cement" tiny.dem
+expect_fail 2 "'1e-400' is not a finite number (nonzero but below the smallest double" "$BIN/cement" --ratio 1e-400 p.dem
+# integers: decimal digits, no leading space (strtoll took ' 5')
+edit p.dem grains 1 id ' 1' > spint.dem
+expect_bad "cement: ' 1' in an integer column" spint.dem "column 'id': ' 1' is not an integer" "$BIN/cement" spint.dem
+expect_fail 2 "' 5' is not an integer" "$BIN/pack" --grains ' 5'
