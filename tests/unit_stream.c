@@ -78,5 +78,42 @@ int main(void)
     CHECK(dem_get_double(&s, "nokey", &v, err, sizeof err) != 0 && strstr(err, "missing header key"),
           "missing key message: %s", err);
     dem_stream_free(&s);
+    /* the number rule (docs/FORMAT.md "Numbers"), issue 18 item 9 */
+    {
+        static const struct { const char *s; int want; double v; } dc[] = {
+            {"1.5", DEM_NUM_OK, 1.5},         {"-0", DEM_NUM_OK, -0.0},
+            {"1.", DEM_NUM_OK, 1.0},          {".5", DEM_NUM_OK, 0.5},
+            {"+2e3", DEM_NUM_OK, 2000},       {"1e-320", DEM_NUM_OK, 1e-320},
+            {"4.9e-324", DEM_NUM_OK, 5e-324}, {"0e-999", DEM_NUM_OK, 0},
+            {"0x10", DEM_NUM_SYNTAX, 0},      {"0x1p-2", DEM_NUM_SYNTAX, 0},
+            {" 1", DEM_NUM_SYNTAX, 0},        {"1 ", DEM_NUM_SYNTAX, 0},
+            {".", DEM_NUM_SYNTAX, 0},         {"1e", DEM_NUM_SYNTAX, 0},
+            {"", DEM_NUM_SYNTAX, 0},          {"1e+", DEM_NUM_SYNTAX, 0},
+            {"inf", DEM_NUM_NONFINITE, 0},    {"-Infinity", DEM_NUM_NONFINITE, 0},
+            {"NaN", DEM_NUM_NONFINITE, 0},    {"1e999", DEM_NUM_RANGE, 0},
+            {"-1e309", DEM_NUM_RANGE, 0},     {"1e-400", DEM_NUM_TINY, 0},
+        };
+        for (size_t k = 0; k < sizeof dc / sizeof dc[0]; k++) {
+            double v = 12345;
+            int got = dem_parse_double(dc[k].s, DEM_NUL, &v);
+            CHECK(got == dc[k].want && (got != DEM_NUM_OK || memcmp(&v, &dc[k].v, 8) == 0),
+                  "dem_parse_double('%s') = %d (want %d), %.17g", dc[k].s, got, dc[k].want, v);
+        }
+        double v = 0;
+        CHECK(dem_parse_double("2.5x", 3, &v) == DEM_NUM_OK && v == 2.5,
+              "dem_parse_double parses only the given length");
+        static const struct { const char *s; int want; long long v; } ic[] = {
+            {"12", DEM_NUM_OK, 12}, {"-9223372036854775808", DEM_NUM_OK, INT64_MIN},
+            {"+5", DEM_NUM_OK, 5},  {"9223372036854775808", DEM_NUM_RANGE, 0},
+            {"1.0", DEM_NUM_SYNTAX, 0}, {"1e3", DEM_NUM_SYNTAX, 0}, {" 5", DEM_NUM_SYNTAX, 0},
+            {"0x10", DEM_NUM_SYNTAX, 0},
+        };
+        for (size_t k = 0; k < sizeof ic / sizeof ic[0]; k++) {
+            long long x = 12345;
+            int got = dem_parse_int(ic[k].s, DEM_NUL, &x);
+            CHECK(got == ic[k].want && (got != DEM_NUM_OK || x == ic[k].v),
+                  "dem_parse_int('%s') = %d (want %d), %lld", ic[k].s, got, ic[k].want, x);
+        }
+    }
     UNIT_DONE();
 }
