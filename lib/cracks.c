@@ -808,7 +808,6 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
             goto fail;
         }
         long row = -2;
-        char *end;
         if (strcmp(t, "peak") == 0) {
             row = r->peak;
         } else if (strcmp(t, "last") == 0) {
@@ -816,9 +815,8 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
         } else if (strncmp(t, "pre:", 4) == 0 || strncmp(t, "post:", 5) == 0) {
             int post = t[1] == 'o';
             const char *v = t + (post ? 5 : 4);
-            errno = 0;
-            double frac = strtod(v, &end);
-            if (errno || end == v || *end || !(frac > 0 && frac <= 1)) {
+            double frac = 0; /* the number rule (dem_parse_double, docs/FORMAT.md) */
+            if (dem_parse_double(v, DEM_NUL, &frac) != DEM_NUM_OK || !(frac > 0 && frac <= 1)) {
                 snprintf(err, errlen, "--specimen-at: '%s': fraction of the peak must be in (0, 1]",
                          t);
                 goto fail;
@@ -830,9 +828,8 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
                 goto fail;
             }
         } else {
-            errno = 0;
-            long long e = strtoll(t, &end, 10);
-            if (errno || end == t || *end) {
+            long long e = 0;
+            if (dem_parse_int(t, DEM_NUL, &e) != DEM_NUM_OK) {
                 snprintf(err, errlen, "--specimen-at: '%s' is not an event number, peak, last, "
                          "pre:F or post:F", t);
                 goto fail;

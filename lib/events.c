@@ -34,9 +34,11 @@ int event_parse_frames_at(event_options *o, const char *list, char *err, size_t 
     while (*p) {
         int post = strncmp(p, "post:", 5) == 0;
         const char *q = post ? p + 5 : p;
-        char *end;
-        double v = strtod(q, &end);
-        if (end == q || (*end && *end != ',') || !(v > 0) || !(post ? v < 1 : v <= 1)) {
+        /* the number rule of the streams (dem_parse_double, docs/FORMAT.md) */
+        const char *end = q + strcspn(q, ",");
+        double v = 0;
+        if (dem_parse_double(q, (size_t)(end - q), &v) != DEM_NUM_OK || !(v > 0) ||
+            !(post ? v < 1 : v <= 1)) {
             snprintf(err, errlen,
                      "--frames-at: bad entry at '%s' (want F in (0, 1] or post:G with G in "
                      "(0, 1), comma separated)",

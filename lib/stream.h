@@ -122,6 +122,23 @@ int dem_parse_int(const char *s, size_t len, long long *v);
 /* A short reason for messages: "not a decimal number", ... */
 const char *dem_number_why(int code);
 
+/* Lineage of the sections the tools write (docs/FORMAT.md, "Lineage"):
+ * which tool writes each and what it is computed from.  After a tool has
+ * written its sections, dem_drop_downstream removes every section present
+ * that was computed, directly or through another present section, from
+ * one the tool has just rewritten, with the header keys that describe the
+ * dropped sections (material_* with springs, flow_* with flow's sections).
+ * Sections the table does not know pass through.  Returns the number of
+ * sections dropped; their names, comma-separated, go into names (may be
+ * NULL). */
+size_t dem_drop_downstream(dem_stream *s, const char *tool, char *names, size_t len);
+/* The reader's check that the sections of a stream belong together: row
+ * counts of springs/skeleton/conduits against bonds and grains,
+ * displacements and bond_states against frames x grains / bonds,
+ * permeability and pressures against frames and pores.  0, or -1 with
+ * "source: section 'x' has N rows ...: computed from another stream". */
+int dem_check_lineage(const dem_stream *s, char *err, size_t errlen);
+
 /* Parse an --format value ("text" / "binary") - helpers for tools. */
 #define DEM_FORMAT_CHOICES "text|binary"
 

@@ -377,3 +377,7 @@ expect_fail 2 "'1e-400' is not a finite number (nonzero but below the smallest d
 edit p.dem grains 1 id ' 1' > spint.dem
 expect_bad "cement: ' 1' in an integer column" spint.dem "column 'id': ' 1' is not an integer" "$BIN/cement" spint.dem
 expect_fail 2 "' 5' is not an integer" "$BIN/pack" --grains ' 5'
+# the options parsed by the tools themselves follow the rule too
+expect_fail 2 "--frames-at: bad entry at '0x.8'" "$BIN/load-step" --frames-at 0x.8 a.dem
+expect_fail 2 "--specimen-at: 'pre:0x1': fraction of the peak" "$BIN/crack-stats" --specimen-at pre:0x1 --stats f.dem
+expect_fail 2 "--specimen-at: '0x1' is not an event number" "$BIN/crack-stats" --specimen-at 0x1 --stats f.dem

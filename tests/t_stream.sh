@@ -100,10 +100,10 @@ expect_fail 1 "error writing standard output: No space left on device" sh -c "\"
 
 # --- issue 18, item 3: reading is linear in the number of sections --------
 # 100 000 empty sections: 51 s before (a scan of the section list per
-# section), 0.2-0.5 s after; the bound leaves a factor of 10 for a busy machine.
+# section), 0.2-1.7 s after (idle to busy machine); the quadratic code needs 51 s or more.
 awk 'BEGIN { print "DEMSTREAM 1 text"; print "end_header"
              for (i = 0; i < 100000; i++) printf "section s%d 0\nx\ni\n", i; print "end_stream" }' > many.dem
-limit=5; [ -n "${DEM_WRAP:-}" ] && limit=300
+limit=10; [ -n "${DEM_WRAP:-}" ] && limit=300
 t0=$(date +%s.%N)
 timeout "$limit" "$C" many.dem > many.out; rc=$?
 t1=$(date +%s.%N)
@@ -119,3 +119,94 @@ timeout "$limit" "$C" keys.dem > keys.out; rc=$?
 check "dem-cat on 100 000 header keys: exit 0 within ${limit} s, identical (exit $rc)" cmp -s keys.dem keys.out
 awk 'NR == 50001 { print "k3 again" } { print }' keys.dem > dupkey.dem
 expect_fail 1 "dupkey.dem:50001: duplicate header key 'k3'" "$C" dupkey.dem
+
+# --- issue 18, item 2: a tool that rewrites what later sections were
+# computed from drops them (docs/FORMAT.md "Lineage"); readers check that
+# the sections belong together ---------------------------------------------
+# section_of FILE NAME: the section NAME of a text stream (its lines)
+section_of() { awk -v n="$2" '/^section / { split($0, h, " "); on = (h[2] == n) } /^end_stream$/ { on = 0 } on' "$1"; }
+# splice A B NAME > OUT: A with its section NAME replaced by B's (as the
+# tools before issue 18 left a stream after rerunning an upstream tool)
+splice() {
+    section_of "$2" "$3" > splice.sec
+    awk -v n="$3" -v f=splice.sec '/^section / { split($0, h, " "); if (on) on = 0; if (h[2] == n) { on = 1; while ((getline l < f) > 0) print l; next } }
+        /^end_stream$/ { on = 0 } !on' "$1"
+}
+# drop_row FILE NAME > OUT: the last row of section NAME removed, its count lowered
+drop_row() {
+    awk -v n="$2" '/^section / { split($0, h, " "); if (h[2] == n) { rows = h[3]; print "section " n " " rows - 1; on = 1; k = -2; next } else on = 0 }
+        on { k++; if (k == rows) next } { print }' "$1"
+}
+has_section() { grep -q "^section $2 " "$1"; }
+P="$BIN/pack"; CE="$BIN/cement"; A="$BIN/assemble"; L="$BIN/load-step"; F="$BIN/flow"; CS="$BIN/crack-stats"
+"$P" --grains 60 --seed 3 | "$CE" | "$A" | "$L" --until-post-peak 0.5 > loaded.dem
+check "60-grain specimen loaded" has_section loaded.dem bond_states
+# The issue's first command: cement again on a loaded stream.  Before: exit 0
+# with 170 bonds against 160 springs.  Now cement drops the 7 sections
+# computed from the old bonds and crack-stats finds no events.
+(set -o pipefail; "$P" --grains 60 --seed 3 | "$CE" | "$A" | "$L" --until-post-peak 0.5 | "$CE" --ratio 0.35 \
+    | "$F" | "$CS" --out out/) 2> repro1.err; rc=$?
+check "pack|cement|assemble|load-step|cement --ratio 0.35|flow|crack-stats fails (exit $rc), crack-stats: missing section 'events'" \
+    sh -c "[ $rc -eq 1 ] && grep -q \"crack-stats: stdin: missing section 'events'\" repro1.err"
+"$CE" --ratio 0.35 --stats loaded.dem > recem.dem 2> recem.st
+check "cement on a loaded stream: --stats dropped_sections 7" test "$(stat_of dropped_sections recem.st)" = 7
+check "cement on a loaded stream: --stats names them" \
+    test "$(stat_of dropped recem.st)" = "springs,skeleton,pins,events,frames,displacements,bond_states"
+check "cement on a loaded stream: only grains and bonds left, 170 bonds" \
+    test "$(grep '^section' recem.dem | tr '\n' ' ')" = "section grains 60 section bonds 170 "
+check "cement on a loaded stream: material_*, loading*, dof_* keys gone, cement_ratio 0.35" \
+    sh -c "! grep -qE '^(material_|loading|dof_)' recem.dem && grep -qx 'cement_ratio 0.35' recem.dem"
+check "cement on a loaded stream: history lines kept" test "$(grep -c '^history' recem.dem)" = 5
+# The second: assemble --E 50 on a loaded stream, then flow.  Before: the
+# events of E = 200 under material_e 50.  Now the 4 load-step sections go.
+"$A" --E 50 --stats loaded.dem 2> reas.st | "$F" > reas.dem; rc=$?
+check "assemble --E 50 loaded.dem | flow: exit $rc" test "$rc" -eq 0
+check "assemble --E 50 on a loaded stream: --stats dropped_sections 4" test "$(stat_of dropped_sections reas.st)" = 4
+check "assemble --E 50 | flow: no events, frames, displacements, bond_states; permeability of frame 0 only" \
+    sh -c "! grep -qE '^section (events|frames|displacements|bond_states) ' reas.dem && grep -qx 'section permeability 1' reas.dem"
+# load-step again on a flowed stream: the permeability and pressures of the
+# old frames go, the pores and conduits (of grains and bonds) stay
+"$F" --pressures loaded.dem > flowed.dem
+"$L" --events 3 --stats flowed.dem > reload.dem 2> reload.st
+check "load-step on a flowed stream: dropped permeability,pressures" test "$(stat_of dropped reload.st)" = "permeability,pressures"
+check "load-step on a flowed stream: pores and conduits kept, flow_radius_factor kept, flow_direction gone" \
+    sh -c "has() { grep -q \"^section \$1 \" reload.dem; }; has pores && has conduits && grep -q '^flow_radius_factor ' reload.dem && ! grep -q '^flow_direction ' reload.dem"
+# ... but what was not computed from a rewritten section stays: flow before
+# assemble (no frames) keeps its sections when assemble runs
+"$P" --grains 60 --seed 3 | "$CE" | "$F" | "$A" --stats > early.dem 2> early.st
+check "assemble after flow on an unloaded specimen: dropped_sections 0, permeability kept" \
+    sh -c "[ \"\$(awk -F'\t' '\$1==\"dropped_sections\"{print \$2}' early.st)\" = 0 ] && grep -q '^section permeability 1\$' early.dem"
+"$P" --grains 60 --seed 3 | "$CE" --stats 2> d1.st | "$A" --stats 2> d2.st | "$L" --events 2 --stats 2> d3.st > /dev/null
+check "the default pipeline drops nothing: dropped_sections 0 0 0" \
+    test "$(stat_of dropped_sections d1.st) $(stat_of dropped_sections d2.st) $(stat_of dropped_sections d3.st)" = "0 0 0"
+# Readers check that the sections agree: streams as the old tools left them.
+"$P" --grains 60 --seed 3 | "$CE" --ratio 0.35 > c35.dem
+splice loaded.dem c35.dem bonds | sed 's/^cement_ratio 0.25$/cement_ratio 0.35/' > stale-bonds.dem
+for t in flow crack-stats; do
+    case $t in crack-stats) args="--stats" ;; *) args="" ;; esac
+    expect_fail 1 "section 'springs' has 160 rows, expected 170 (one per bond): it was computed from another stream (rerun assemble" \
+        "$BIN/$t" $args stale-bonds.dem
+done
+# (load-step rebuilds the springs and says so first)
+expect_fail 1 "springs/skeleton have 160/60 rows for 170 bonds and 60 grains: the stream changed after assemble (rerun assemble)" \
+    "$L" --events 2 stale-bonds.dem
+# the message names the file and the line of the section's first row
+"$F" stale-bonds.dem 2>&1 >/dev/null | grep -qE "^flow: stale-bonds.dem:[0-9]+: section 'springs'"
+check "flow: the lineage message names file and line" test $? -eq 0
+drop_row loaded.dem frames > stale-frames.dem
+n=$(section_of loaded.dem frames | head -1 | cut -d' ' -f3)
+for t in flow crack-stats; do
+    case $t in crack-stats) args="--stats" ;; *) args="" ;; esac
+    expect_fail 1 "section 'displacements' has $((n * 60)) rows, expected $((n * 60 - 60)) ($((n - 1)) frames x 60 grains)" \
+        "$BIN/$t" $args stale-frames.dem
+done
+drop_row flowed.dem bond_states > stale-states.dem
+expect_fail 1 "section 'bond_states' has" "$CS" --stats stale-states.dem
+drop_row flowed.dem pressures > stale-press.dem
+np=$(section_of flowed.dem pores | head -1 | cut -d' ' -f3)
+expect_fail 1 "section 'pressures' has $((n * np - 1)) rows, expected $((n * np)) ($n frames x $np pores)" \
+    "$CS" --stats stale-press.dem
+"$F" reload.dem > reflow.dem
+splice reflow.dem flowed.dem permeability > stale-perm.dem
+expect_fail 1 "section 'permeability' has $n rows, more than the 4 (frames, at most one row each)" \
+    "$CS" --stats stale-perm.dem

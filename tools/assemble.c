@@ -119,6 +119,9 @@ int main(int argc, char **argv)
     }
     mech_params_to_stream(&s, &mat, &mo);
     mech_system_to_stream(&s, &m);
+    /* new springs and material: what was computed from the old goes */
+    char dropped_names[256];
+    size_t dropped = dem_drop_downstream(&s, "assemble", dropped_names, sizeof dropped_names);
     if (stats) {
         size_t active = 0;
         for (size_t k = 0; k < m.nbond; k++)
@@ -142,6 +145,9 @@ int main(int argc, char **argv)
         stat_int("pin_suspects", m.pin_suspects);
         stat_int("pin_suspects_rigid", m.pin_suspects_rigid);
         stat_double("seconds_factor", m.t_factor);
+        stat_int("dropped_sections", (long long)dropped);
+        if (dropped)
+            stat_str("dropped", dropped_names);
     }
     tool_write(&s, format, argc, argv);
     if (stats)

@@ -52,6 +52,9 @@ int main(int argc, char **argv)
     bonds_to_stream(&s, &b);
     dem_set_double(&s, "cement_ratio", ratio);
     dem_set_double(&s, "l_min", rep.l_min);
+    /* new bonds: what was computed from the old ones goes (docs/FORMAT.md) */
+    char dropped_names[256];
+    size_t dropped = dem_drop_downstream(&s, "cement", dropped_names, sizeof dropped_names);
     if (stats) {
         stat_int("bonds", (long long)rep.bonds);
         stat_int("wall_bonds", (long long)rep.wall_bonds);
@@ -61,6 +64,9 @@ int main(int argc, char **argv)
         stat_double("stiffness_contrast", rep.stiffness_contrast);
         stat_double("l_min", rep.l_min);
         stat_int("floored", (long long)rep.floored);
+        stat_int("dropped_sections", (long long)dropped);
+        if (dropped)
+            stat_str("dropped", dropped_names);
     }
     tool_write(&s, format, argc, argv);
     if (stats)

@@ -68,7 +68,8 @@ int main(int argc, char **argv)
     tool_read(&s, npos ? pos[0] : NULL);
     char err[1024];
     crack_data d;
-    if (crack_data_from_stream(&s, &d, err, sizeof err) != 0)
+    if (dem_check_lineage(&s, err, sizeof err) != 0 ||
+        crack_data_from_stream(&s, &d, err, sizeof err) != 0)
         tool_fail(err);
     crack_summary r;
     crack_analyze(&d, &co, &r);

@@ -78,6 +78,8 @@ int main(int argc, char **argv)
                       .matrix_market = mm};
     flow_stats st;
     char err[1024];
+    if (dem_check_lineage(&s, err, sizeof err) != 0)
+        tool_fail(err);
     int rc = flow_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
     if (rc == -2)
         die(EXIT_SINGULAR, "%s", err);

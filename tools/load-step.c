@@ -117,7 +117,8 @@ int main(int argc, char **argv)
     free((void *)mo.pin_k);
     if (st)
         die(st, "%s", err);
-    if (mech_check_stream(&s, &m, err, sizeof err) != 0)
+    if (mech_check_stream(&s, &m, err, sizeof err) != 0 ||
+        dem_check_lineage(&s, err, sizeof err) != 0)
         tool_fail(err);
     double t_build = dem_seconds() - t0, t_factor_build = m.t_factor;
     event_stats es;
@@ -125,6 +126,9 @@ int main(int argc, char **argv)
     st = events_run(&m, &eo, &s, &es, msg, sizeof msg);
     if (st == 0 && msg[0])
         warn("%s", msg);
+    /* new frames: a permeability computed from the old ones goes */
+    char dropped_names[256];
+    size_t dropped = dem_drop_downstream(&s, "load-step", dropped_names, sizeof dropped_names);
     if (st == 0 || st == EXIT_COLLAPSE || st == EXIT_SINGULAR)
         tool_write(&s, format, argc, argv);
     if (stats) {
@@ -180,6 +184,9 @@ int main(int argc, char **argv)
         stat_double("seconds_factor_loop", m.t_factor - t_factor_build);
         stat_double("seconds_search", es.t_search);
         stat_double("seconds", dem_seconds() - t0);
+        stat_int("dropped_sections", (long long)dropped);
+        if (dropped)
+            stat_str("dropped", dropped_names);
     }
     if (st)
         die(st, "%s", msg);
