@@ -111,14 +111,14 @@ check "dem-cat on 100 000 empty sections: exit 0 within ${limit} s (took $(echo 
 check "dem-cat on 100 000 empty sections: output identical" cmp -s many.dem many.out
 # ... and a duplicate among them is still found, at its line
 sed '$d' many.dem > dup.dem; printf 'section s77777 0\nx\ni\nend_stream\n' >> dup.dem
-expect_fail 1 "dup.dem:300003: duplicate section 's77777'" "$C" dup.dem
+expect_fail 1 "dup.dem:300003: duplicate section 's77777'" timeout "$limit" "$C" dup.dem
 # 100 000 header keys: the same for the duplicate-key check
 awk 'BEGIN { print "DEMSTREAM 1 text"; for (i = 0; i < 100000; i++) printf "k%d %d\n", i, i
              print "end_header"; print "end_stream" }' > keys.dem
 timeout "$limit" "$C" keys.dem > keys.out; rc=$?
 check "dem-cat on 100 000 header keys: exit 0 within ${limit} s, identical (exit $rc)" cmp -s keys.dem keys.out
 awk 'NR == 50001 { print "k3 again" } { print }' keys.dem > dupkey.dem
-expect_fail 1 "dupkey.dem:50001: duplicate header key 'k3'" "$C" dupkey.dem
+expect_fail 1 "dupkey.dem:50001: duplicate header key 'k3'" timeout "$limit" "$C" dupkey.dem
 
 # --- issue 18, item 2: a tool that rewrites what later sections were
 # computed from drops them (docs/FORMAT.md "Lineage"); readers check that
