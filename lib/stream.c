@@ -1224,7 +1224,31 @@ int dem_check_lineage(const dem_stream *s, char *err, size_t errlen)
         return lineage_error(s, x, grains->nrow, "expected", "one per grain", err, errlen);
     if (grains && frames && (x = dem_find(s, "displacements")) &&
         x->nrow != frames->nrow * grains->nrow) {
-        snprintf(what, sizeof what, "%zu frames x %zu grains", frames->nrow, grains->nrow);
+        /* name the first frame that is short, as flow does, when the ids allow */
+        int cf = dem_col(frames, "frame"), cd = dem_col(x, "frame");
+        size_t first = SIZE_MAX, got = 0;
+        if (cf >= 0 && cd >= 0 && frames->type[cf] == 'i' && x->type[cd] == 'i') {
+            size_t *count = xcalloc(frames->nrow ? frames->nrow : 1, sizeof *count);
+            for (size_t r = 0; r < x->nrow; r++) {
+                int64_t f = DEM_I(x, r, cd);
+                if (f >= 0 && (uint64_t)f < frames->nrow)
+                    count[f]++;
+            }
+            for (size_t r = 0; r < frames->nrow && first == SIZE_MAX; r++) {
+                int64_t f = DEM_I(frames, r, cf);
+                if (f >= 0 && (uint64_t)f < frames->nrow && count[f] != grains->nrow)
+                    first = (size_t)f, got = count[f];
+            }
+            free(count);
+        }
+        if (first != SIZE_MAX && got == 0)
+            snprintf(what, sizeof what, "%zu frames x %zu grains; frame %zu has no displacements",
+                     frames->nrow, grains->nrow, first);
+        else if (first != SIZE_MAX)
+            snprintf(what, sizeof what, "%zu frames x %zu grains; frame %zu has %zu", frames->nrow,
+                     grains->nrow, first, got);
+        else
+            snprintf(what, sizeof what, "%zu frames x %zu grains", frames->nrow, grains->nrow);
         return lineage_error(s, x, frames->nrow * grains->nrow, "expected", what, err, errlen);
     }
     if (bonds && frames && (x = dem_find(s, "bond_states")) &&
@@ -1232,9 +1256,19 @@ int dem_check_lineage(const dem_stream *s, char *err, size_t errlen)
         snprintf(what, sizeof what, "%zu frames x %zu bonds", frames->nrow, bonds->nrow);
         return lineage_error(s, x, frames->nrow * bonds->nrow, "expected", what, err, errlen);
     }
-    if (bonds && (x = dem_find(s, "conduits")) && x->nrow > bonds->nrow)
-        return lineage_error(s, x, bonds->nrow, "more than the", "bonds, at most one conduit each",
-                             err, errlen);
+    int cb;
+    if (bonds && (x = dem_find(s, "conduits")) && (cb = dem_col(x, "bond")) >= 0 &&
+        x->type[cb] == 'i')
+        for (size_t r = 0; r < x->nrow; r++)
+            if (DEM_I(x, r, cb) < 0 || (uint64_t)DEM_I(x, r, cb) >= bonds->nrow) {
+                char where[512];
+                dem_where(x, r, where, sizeof where);
+                snprintf(err, errlen,
+                         "%s: conduit %zu crosses bond %lld, but there are %zu bonds: it was "
+                         "computed from another stream (rerun flow on this one)",
+                         where, r, (long long)DEM_I(x, r, cb), bonds->nrow);
+                return -1;
+            }
     if ((x = dem_find(s, "permeability")) && x->nrow > nf)
         return lineage_error(s, x, nf, "more than the",
                              frames ? "frames, at most one row each" : "frame of a stream without frames",

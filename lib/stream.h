@@ -133,7 +133,8 @@ const char *dem_number_why(int code);
  * NULL). */
 size_t dem_drop_downstream(dem_stream *s, const char *tool, char *names, size_t len);
 /* The reader's check that the sections of a stream belong together: row
- * counts of springs/skeleton/conduits against bonds and grains,
+ * counts of springs/skeleton against bonds and grains, the bond of each
+ * conduit within the bonds,
  * displacements and bond_states against frames x grains / bonds,
  * permeability and pressures against frames and pores.  0, or -1 with
  * "source: section 'x' has N rows ...: computed from another stream". */

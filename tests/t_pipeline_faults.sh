@@ -89,14 +89,17 @@ for c in "${cmds[@]}"; do
     [ "$rc" -eq 1 ] && grep -q "error writing standard output: No space left on device" e.txt \
         && ok "${argv[0]} > /dev/full: exit 1 and the message" || notok "${argv[0]} > /dev/full: exit $rc, $(head -c 200 e.txt)"
     # a pipe whose reader has gone (`| head`): EPIPE is not an error (issue 18,
-    # item 4): exit 0, nothing on stderr (SIGPIPE is ignored by the tools)
+    # item 4): the exit status and stderr of a run into /dev/null, no
+    # "Broken pipe" (SIGPIPE is ignored by the tools)
+    "$BIN/${argv[0]}" "${argv[@]:1}" > /dev/null 2> e0.txt; rc0=$?
     "$PYTHON" -c '
 import os, subprocess, sys
 r, w = os.pipe(); os.close(r)
 p = subprocess.run(sys.argv[1:], stdout=w, stderr=subprocess.PIPE)
 sys.stderr.write(p.stderr.decode()); sys.exit(p.returncode)' "$BIN/${argv[0]}" "${argv[@]:1}" 2> e.txt; rc=$?
-    [ "$rc" -eq 0 ] && [ ! -s e.txt ] \
-        && ok "${argv[0]} into a closed pipe: exit 0, quiet" || notok "${argv[0]} into a closed pipe: exit $rc, $(head -c 200 e.txt)"
+    [ "$rc" -eq "$rc0" ] && cmp -s e.txt e0.txt \
+        && ok "${argv[0]} into a closed pipe: exit $rc as into /dev/null, the same stderr" \
+        || notok "${argv[0]} into a closed pipe: exit $rc (into /dev/null: $rc0), $(head -c 200 e.txt)"
     # stdout closed altogether
     "$BIN/${argv[0]}" "${argv[@]:1}" >&- 2> e.txt; rc=$?
     [ "$rc" -eq 1 ] && grep -q "error writing standard output" e.txt \

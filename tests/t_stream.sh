@@ -210,3 +210,9 @@ expect_fail 1 "section 'pressures' has $((n * np - 1)) rows, expected $((n * np)
 splice reflow.dem flowed.dem permeability > stale-perm.dem
 expect_fail 1 "section 'permeability' has $n rows, more than the 4 (frames, at most one row each)" \
     "$CS" --stats stale-perm.dem
+# conduits over bonds that are not there (flow's sections under fewer bonds)
+"$P" --grains 60 --seed 3 | "$CE" | "$F" > cf.dem
+"$P" --grains 60 --seed 3 | "$CE" --ratio 0.15 > c15.dem
+splice cf.dem c15.dem bonds | sed 's/^cement_ratio 0.25$/cement_ratio 0.15/' > stale-cond.dem
+expect_fail 1 "but there are $(section_of c15.dem bonds | head -1 | cut -d' ' -f3) bonds: it was computed from another stream (rerun flow" \
+    "$F" stale-cond.dem
