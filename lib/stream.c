@@ -531,7 +531,8 @@ static size_t name_hash(const char *k)
 static int name_set_add(name_set *t, const char *k)
 {
     if (2 * (t->n + 1) > t->cap) {
-        name_set u = {xcalloc(t->cap ? 2 * t->cap : 64, sizeof *u.slot), t->cap ? 2 * t->cap : 64, 0};
+        size_t cap = t->cap ? 2 * t->cap : 64;
+        name_set u = {xcalloc(cap, sizeof *u.slot), cap, 0};
         for (size_t i = 0; i < t->cap; i++)
             if (t->slot[i])
                 name_set_add(&u, t->slot[i]);
@@ -1271,7 +1272,8 @@ int dem_check_lineage(const dem_stream *s, char *err, size_t errlen)
             }
     if ((x = dem_find(s, "permeability")) && x->nrow > nf)
         return lineage_error(s, x, nf, "more than the",
-                             frames ? "frames, at most one row each" : "frame of a stream without frames",
+                             frames ? "frames, at most one row each"
+                                    : "frame of a stream without frames",
                              err, errlen);
     if (pores && (x = dem_find(s, "pressures")) && x->nrow != nf * pores->nrow) {
         snprintf(what, sizeof what, "%zu frames x %zu pores", nf, pores->nrow);

@@ -78,7 +78,8 @@ int main(int argc, char **argv)
     int nat = crack_parse_events(&d, &r, specimen_at, &at, &tokens, err, sizeof err);
     if (nat < 0)
         die(EXIT_USAGE, "%s", err);
-    int wrc = out ? crack_write_tables(&d, &co, &r, out, at, tokens, (size_t)nat, err, sizeof err) : 0;
+    int wrc =
+        out ? crack_write_tables(&d, &co, &r, out, at, tokens, (size_t)nat, err, sizeof err) : 0;
     if (wrc == -2)
         die(EXIT_USAGE, "%s", err);
     if (wrc != 0)
