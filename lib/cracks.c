@@ -844,7 +844,6 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
             goto fail;
         }
         long row = -2;
-        char *end;
         if (strcmp(t, "peak") == 0) {
             row = r->peak;
         } else if (strcmp(t, "last") == 0) {
@@ -852,9 +851,8 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
         } else if (strncmp(t, "pre:", 4) == 0 || strncmp(t, "post:", 5) == 0) {
             int post = t[1] == 'o';
             const char *v = t + (post ? 5 : 4);
-            errno = 0;
-            double frac = strtod(v, &end);
-            if (errno || end == v || *end || !(frac > 0 && frac <= 1)) {
+            double frac = 0; /* the number rule (dem_parse_double, docs/FORMAT.md) */
+            if (dem_parse_double(v, DEM_NUL, &frac) != DEM_NUM_OK || !(frac > 0 && frac <= 1)) {
                 snprintf(err, errlen, "--specimen-at: '%s': fraction of the peak must be in (0, 1]",
                          t);
                 goto fail;
@@ -866,9 +864,8 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
                 goto fail;
             }
         } else {
-            errno = 0;
-            long long e = strtoll(t, &end, 10);
-            if (errno || end == t || *end) {
+            long long e = 0;
+            if (dem_parse_int(t, DEM_NUL, &e) != DEM_NUM_OK) {
                 snprintf(err, errlen, "--specimen-at: '%s' is not an event number, peak, last, "
                          "pre:F or post:F", t);
                 goto fail;
@@ -1441,9 +1438,9 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
     if (!(nb >= 1)) /* also NaN: an infinite strain range over an infinite bin */
         nb = 1;
     if (nb > MAX_STRAIN_BINS) {
-        snprintf(err, errlen, "--strain-bin %g gives %.0f intervals over the strain range %g "
-                 "(at most %d)", r->strain_bin, nb, hi - lo, MAX_STRAIN_BINS);
-        return -1;
+        snprintf(err, errlen, "bad value for --strain-bin: %g gives %.3g intervals over the "
+                 "strain range %g (at most %d)", r->strain_bin, nb, hi - lo, MAX_STRAIN_BINS);
+        return -2; /* a usage error (exit 2) */
     }
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "cannot create folder %s: %s", dir, strerror(errno));

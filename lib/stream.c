@@ -14,6 +14,121 @@
 
 #include "util.h"
 
+/* ---- numbers ---------------------------------------------------------- */
+
+/* Length of the decimal-number syntax at s (0: none); *integer set when
+ * it has neither a point nor an exponent. */
+static size_t decimal_syntax(const char *s, size_t len, int *integer)
+{
+    size_t i = 0, digits = 0;
+    *integer = 1;
+    if (i < len && (s[i] == '+' || s[i] == '-'))
+        i++;
+    while (i < len && isdigit((unsigned char)s[i]))
+        i++, digits++;
+    if (i < len && s[i] == '.') {
+        *integer = 0;
+        i++;
+        while (i < len && isdigit((unsigned char)s[i]))
+            i++, digits++;
+    }
+    if (!digits)
+        return 0;
+    if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+        size_t j = i + 1, ed = 0;
+        if (j < len && (s[j] == '+' || s[j] == '-'))
+            j++;
+        while (j < len && isdigit((unsigned char)s[j]))
+            j++, ed++;
+        if (!ed)
+            return 0;
+        *integer = 0;
+        i = j;
+    }
+    return i;
+}
+
+/* Copy s[0..len) NUL-terminated into buf (or a heap copy when long). */
+static char *terminated(const char *s, size_t len, char *buf, size_t cap)
+{
+    char *t = len < cap ? buf : xmalloc(len + 1);
+    memcpy(t, s, len);
+    t[len] = '\0';
+    return t;
+}
+
+/* inf, infinity, nan, nan(...) in any case: named in messages as such */
+static int nonfinite_word(const char *s, size_t len)
+{
+    if (len && (*s == '+' || *s == '-'))
+        s++, len--;
+    char w[4] = "";
+    for (size_t k = 0; k < 3 && k < len; k++)
+        w[k] = (char)tolower((unsigned char)s[k]);
+    return len >= 3 && (strcmp(w, "inf") == 0 || strcmp(w, "nan") == 0);
+}
+
+int dem_parse_double(const char *s, size_t len, double *v)
+{
+    int integer;
+    if (len == DEM_NUL)
+        len = strlen(s);
+    if (decimal_syntax(s, len, &integer) != len || len == 0)
+        return nonfinite_word(s, len) ? DEM_NUM_NONFINITE : DEM_NUM_SYNTAX;
+    char buf[128];
+    char *t = terminated(s, len, buf, sizeof buf);
+    errno = 0;
+    double x = strtod(t, NULL);
+    int range = errno == ERANGE;
+    int zero_digits = 1; /* all digits of the significand zero */
+    for (const char *p = t; *p && *p != 'e' && *p != 'E'; p++)
+        if (*p >= '1' && *p <= '9')
+            zero_digits = 0;
+    if (t != buf)
+        free(t);
+    if (!isfinite(x))
+        return DEM_NUM_RANGE;
+    if (range && x == 0 && !zero_digits)
+        return DEM_NUM_TINY;
+    *v = x;
+    return DEM_NUM_OK;
+}
+
+int dem_parse_int(const char *s, size_t len, long long *v)
+{
+    int integer;
+    if (len == DEM_NUL)
+        len = strlen(s);
+    if (len == 0 || decimal_syntax(s, len, &integer) != len || !integer)
+        return DEM_NUM_SYNTAX;
+    char buf[128];
+    char *t = terminated(s, len, buf, sizeof buf);
+    errno = 0;
+    long long x = strtoll(t, NULL, 10);
+    int range = errno == ERANGE;
+    if (t != buf)
+        free(t);
+    if (range)
+        return DEM_NUM_RANGE;
+    *v = x;
+    return DEM_NUM_OK;
+}
+
+const char *dem_number_why(int code)
+{
+    switch (code) {
+    case DEM_NUM_SYNTAX:
+        return "not a decimal number";
+    case DEM_NUM_NONFINITE:
+        return "not finite";
+    case DEM_NUM_RANGE:
+        return "beyond the largest double, 1.8e308";
+    case DEM_NUM_TINY:
+        return "nonzero but below the smallest double, 4.9e-324";
+    }
+    return "a number";
+}
+
 /* ---- reading ---------------------------------------------------------- */
 
 typedef struct {
@@ -237,24 +352,27 @@ static void reserve_rows(dem_section *sec, size_t rows)
 static int parse_cell(reader *r, dem_section *sec, int c, const char *s, dem_cell *out)
 {
     char buf[64];
-    char *end;
     if (!*s)
         return fail_at(r, "section '%s', column '%s': empty field", sec->name, sec->col[c]);
-    errno = 0;
     if (sec->type[c] == 'i') {
-        long long x = strtoll(s, &end, 10);
-        if (errno || *end)
+        long long x;
+        int why = dem_parse_int(s, DEM_NUL, &x);
+        if (why == DEM_NUM_RANGE)
+            return fail_at(r, "section '%s', column '%s': '%s' is not an integer (out of the "
+                           "range of int64)", sec->name, sec->col[c], shown(s, buf, sizeof buf));
+        if (why)
             return fail_at(r, "section '%s', column '%s': '%s' is not an integer", sec->name,
                            sec->col[c], shown(s, buf, sizeof buf));
         out->i = x;
     } else {
-        double x = strtod(s, &end);
-        if (end == s || *end || (errno == ERANGE && fabs(x) > 1.0))
-            return fail_at(r, "section '%s', column '%s': '%s' is not a number", sec->name,
-                           sec->col[c], shown(s, buf, sizeof buf));
-        if (!isfinite(x))
+        double x;
+        int why = dem_parse_double(s, DEM_NUL, &x);
+        if (why == DEM_NUM_NONFINITE)
             return fail_at(r, "section '%s', column '%s': non-finite value '%s'", sec->name,
                            sec->col[c], shown(s, buf, sizeof buf));
+        if (why)
+            return fail_at(r, "section '%s', column '%s': '%s' is not a number (%s)", sec->name,
+                           sec->col[c], shown(s, buf, sizeof buf), dem_number_why(why));
         out->f = x;
     }
     return 0;
@@ -366,9 +484,20 @@ static int read_binary_rows(reader *r, dem_section *sec, long long rows, long lo
     return 0;
 }
 
+/* Room for element n of an array of n: capacity doubles at each power of
+ * two, so n appends cost O(n) copies, not O(n^2) (issue 18, item 3). */
+static void *grow_for(void *p, size_t n, size_t elt)
+{
+    if (n == 0)
+        return xrealloc(p, 4 * elt);
+    if (n >= 4 && (n & (n - 1)) == 0)
+        return xrealloc(p, 2 * n * elt);
+    return p;
+}
+
 static int add_kv(dem_stream *s, const char *key, const char *value)
 {
-    s->kv = xrealloc(s->kv, (s->nkv + 1) * sizeof *s->kv);
+    s->kv = grow_for(s->kv, s->nkv, sizeof *s->kv);
     s->kv[s->nkv].key = xstrdup(key);
     s->kv[s->nkv].value = xstrdup(value);
     s->nkv++;
@@ -377,8 +506,46 @@ static int add_kv(dem_stream *s, const char *key, const char *value)
 
 static void add_section(dem_stream *s, dem_section *sec)
 {
-    s->sec = xrealloc(s->sec, (s->nsec + 1) * sizeof *s->sec);
+    s->sec = grow_for(s->sec, s->nsec, sizeof *s->sec);
     s->sec[s->nsec++] = sec;
+}
+
+/* The names seen so far (sections, header keys), for the duplicate checks
+ * of the reader: open addressing on an FNV-1a hash, so reading n sections
+ * is O(n), where a scan of the list per section was O(n^2) (100 000 empty
+ * sections: 51 s before, docs/PERFORMANCE.md).  Keys point into the stream. */
+typedef struct {
+    const char **slot;
+    size_t cap, n; /* cap a power of two, n < cap / 2 */
+} name_set;
+
+static size_t name_hash(const char *k)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (; *k; k++)
+        h = (h ^ (unsigned char)*k) * 1099511628211ull;
+    return (size_t)h;
+}
+
+/* Add k; returns 1 if it was there already. */
+static int name_set_add(name_set *t, const char *k)
+{
+    if (2 * (t->n + 1) > t->cap) {
+        size_t cap = t->cap ? 2 * t->cap : 64;
+        name_set u = {xcalloc(cap, sizeof *u.slot), cap, 0};
+        for (size_t i = 0; i < t->cap; i++)
+            if (t->slot[i])
+                name_set_add(&u, t->slot[i]);
+        free(t->slot);
+        *t = u;
+    }
+    size_t i = name_hash(k) & (t->cap - 1);
+    for (; t->slot[i]; i = (i + 1) & (t->cap - 1))
+        if (strcmp(t->slot[i], k) == 0)
+            return 1;
+    t->slot[i] = k;
+    t->n++;
+    return 0;
 }
 
 /* Messages after binary data cannot name a line; use the byte offset. */
@@ -387,6 +554,7 @@ static int fail_here(reader *r, const char *msg) { return fail_at(r, "%s", msg);
 int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t errlen)
 {
     reader r = {.f = f, .source = source, .err = err, .errlen = errlen};
+    name_set keys = {0}, names = {0};
     char buf[64], msg[256];
     int rc;
     dem_stream_init(s);
@@ -450,11 +618,11 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
             fail_at(&r, "header value of '%s' contains a tab", r.line);
             goto bad;
         }
-        if (strcmp(r.line, "history") != 0 && dem_get(s, r.line)) {
+        add_kv(s, r.line, sp + 1);
+        if (strcmp(r.line, "history") != 0 && name_set_add(&keys, s->kv[s->nkv - 1].key)) {
             fail_at(&r, "duplicate header key '%s'", r.line);
             goto bad;
         }
-        add_kv(s, r.line, sp + 1);
     }
     for (;;) {
         rc = next_line(&r);
@@ -508,11 +676,6 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
             goto bad;
         }
         strcpy(name, f[1]);
-        if (dem_find(s, name)) {
-            snprintf(msg, sizeof msg, "duplicate section '%s'", name);
-            fail_here(&r, msg);
-            goto bad;
-        }
         if (rows > DEM_MAX_ROWS) {
             snprintf(msg, sizeof msg, "section '%s' declares %lld rows, over the limit of %lld",
                      name, rows, DEM_MAX_ROWS);
@@ -536,6 +699,11 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
         dem_section *sec = section_alloc(name);
         sec->source = s->source;
         add_section(s, sec);
+        if (name_set_add(&names, sec->name)) {
+            snprintf(msg, sizeof msg, "duplicate section '%s'", name);
+            fail_here(&r, msg);
+            goto bad;
+        }
         if (read_columns(&r, sec) != 0)
             goto bad;
         if (want == 5 && cols != sec->ncol) {
@@ -561,11 +729,15 @@ int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t 
         }
     }
     free(r.line);
+    free(keys.slot);
+    free(names.slot);
     return 0;
 bad:
     if (!err[0])
         snprintf(err, errlen, "%s: unreadable stream", source);
     free(r.line);
+    free(keys.slot);
+    free(names.slot);
     dem_stream_free(s); /* a rejected stream holds nothing (freeing it again is harmless) */
     return -1;
 }
@@ -729,16 +901,15 @@ static const char *src(const dem_stream *s) { return s->source ? s->source : "st
 int dem_get_double(const dem_stream *s, const char *key, double *v, char *err, size_t errlen)
 {
     const char *t = dem_get(s, key);
-    char *end;
     if (!t) {
         snprintf(err, errlen, "%s: missing header key '%s'", src(s), key);
         return -1;
     }
-    errno = 0;
-    double x = strtod(t, &end);
-    if (end == t || *end || errno || !isfinite(x)) {
-        snprintf(err, errlen, "%s: header key '%s': '%.40s' is not a finite number", src(s), key,
-                 t);
+    double x;
+    int why = dem_parse_double(t, DEM_NUL, &x);
+    if (why) {
+        snprintf(err, errlen, "%s: header key '%s': '%.40s' is not a finite number (%s)", src(s),
+                 key, t, dem_number_why(why));
         return -1;
     }
     *v = x;
@@ -748,14 +919,12 @@ int dem_get_double(const dem_stream *s, const char *key, double *v, char *err, s
 int dem_get_int(const dem_stream *s, const char *key, long long *v, char *err, size_t errlen)
 {
     const char *t = dem_get(s, key);
-    char *end;
     if (!t) {
         snprintf(err, errlen, "%s: missing header key '%s'", src(s), key);
         return -1;
     }
-    errno = 0;
-    long long x = strtoll(t, &end, 10);
-    if (end == t || *end || errno) {
+    long long x;
+    if (dem_parse_int(t, DEM_NUL, &x)) {
         snprintf(err, errlen, "%s: header key '%s': '%.40s' is not an integer", src(s), key, t);
         return -1;
     }
@@ -898,4 +1067,217 @@ int dem_row_error(char *err, size_t errlen, const dem_section *sec, size_t row, 
     vsnprintf(err + k, errlen - (size_t)k, fmt, ap);
     va_end(ap);
     return -1;
+}
+
+/* ---- lineage ---------------------------------------------------------- */
+
+/* Every section a tool writes, with the sections it is computed from
+ * (docs/FORMAT.md).  Flow reads events for the grain fractures and frames,
+ * displacements and bond_states for the deformed conduits. */
+static const struct {
+    const char *section, *tool, *from;
+} lineage[] = {
+    {"grains", "pack", ""},
+    {"bonds", "cement", "grains"},
+    {"springs", "assemble", "grains bonds"},
+    {"skeleton", "assemble", "grains bonds"},
+    {"pins", "assemble", "grains bonds"},
+    {"events", "load-step", "grains bonds springs skeleton pins"},
+    {"frames", "load-step", "grains bonds springs skeleton pins"},
+    {"displacements", "load-step", "grains bonds springs skeleton pins"},
+    {"bond_states", "load-step", "grains bonds springs skeleton pins"},
+    {"pores", "flow", "grains bonds"},
+    {"conduits", "flow", "grains bonds"},
+    {"permeability", "flow", "grains bonds events frames displacements bond_states"},
+    {"pressures", "flow", "grains bonds events frames displacements bond_states"},
+};
+#define NLINEAGE (sizeof lineage / sizeof lineage[0])
+
+/* Header keys that describe a section (a key ending in '_' is a prefix):
+ * dropped with it.  The material keys are what the springs and therefore
+ * the events were computed with. */
+static const struct {
+    const char *key, *section;
+} key_owner[] = {
+    {"cement_ratio", "bonds"},       {"l_min", "bonds"},
+    {"material_", "springs"},        {"loading", "springs"},
+    {"loading_ratio", "springs"},    {"dof_count", "springs"},
+    {"dof_top", "springs"},          {"dof_right", "springs"},
+    {"flow_radius_factor", "conduits"}, {"flow_length_factor", "conduits"},
+    {"flow_direction", "permeability"}, {"flow_layer_thickness", "permeability"},
+    {"flow_units", "permeability"},
+};
+
+static int word_in(const char *word, const char *list)
+{
+    size_t n = strlen(word);
+    for (const char *p = list; (p = strstr(p, word)) != NULL; p += n)
+        if ((p == list || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0'))
+            return 1;
+    return 0;
+}
+
+static const char *key_section(const char *key)
+{
+    for (size_t k = 0; k < sizeof key_owner / sizeof key_owner[0]; k++) {
+        size_t n = strlen(key_owner[k].key);
+        if (key_owner[k].key[n - 1] == '_' ? strncmp(key, key_owner[k].key, n) == 0
+                                           : strcmp(key, key_owner[k].key) == 0)
+            return key_owner[k].section;
+    }
+    return NULL;
+}
+
+size_t dem_drop_downstream(dem_stream *s, const char *tool, char *names, size_t len)
+{
+    /* changed: the sections rewritten now, then those dropped in turn */
+    char changed[1024] = "";
+    int stale[NLINEAGE] = {0};
+    size_t dropped = 0;
+    for (size_t k = 0; k < NLINEAGE; k++)
+        if (strcmp(lineage[k].tool, tool) == 0) {
+            strcat(changed, " ");
+            strcat(changed, lineage[k].section);
+        }
+    if (names && len)
+        names[0] = '\0';
+    for (int again = 1; again;) {
+        again = 0;
+        for (size_t k = 0; k < NLINEAGE; k++) {
+            if (stale[k] || strcmp(lineage[k].tool, tool) == 0 || !dem_find(s, lineage[k].section))
+                continue;
+            for (const char *p = lineage[k].from; *p;) {
+                char w[32];
+                size_t n = strcspn(p, " ");
+                snprintf(w, sizeof w, "%.*s", (int)n, p);
+                if (word_in(w, changed)) {
+                    stale[k] = again = 1;
+                    strcat(changed, " ");
+                    strcat(changed, lineage[k].section);
+                    break;
+                }
+                p += n;
+                p += *p == ' ';
+            }
+        }
+    }
+    for (size_t k = 0; k < NLINEAGE; k++) {
+        if (!stale[k])
+            continue;
+        dem_remove_section(s, lineage[k].section);
+        if (names && len) {
+            size_t u = strlen(names);
+            snprintf(names + u, len - u, "%s%s", u ? "," : "", lineage[k].section);
+        }
+        dropped++;
+    }
+    /* the header keys of what is gone (history lines stay: provenance) */
+    size_t o = 0;
+    for (size_t i = 0; i < s->nkv; i++) {
+        const char *sec = key_section(s->kv[i].key);
+        int gone = 0;
+        for (size_t k = 0; sec && k < NLINEAGE; k++)
+            if (stale[k] && strcmp(lineage[k].section, sec) == 0)
+                gone = 1;
+        if (gone) {
+            free(s->kv[i].key);
+            free(s->kv[i].value);
+        } else {
+            s->kv[o++] = s->kv[i];
+        }
+    }
+    s->nkv = o;
+    return dropped;
+}
+
+static const char *writer_of(const char *section)
+{
+    for (size_t k = 0; k < NLINEAGE; k++)
+        if (strcmp(lineage[k].section, section) == 0)
+            return lineage[k].tool;
+    return "its tool";
+}
+
+static int lineage_error(const dem_stream *s, const dem_section *sec, size_t want,
+                         const char *rel, const char *what, char *err, size_t errlen)
+{
+    char where[512];
+    if (sec->nrow > 0)
+        dem_where(sec, 0, where, sizeof where); /* the first row: file:line or byte */
+    else
+        snprintf(where, sizeof where, "%s", src(s));
+    snprintf(err, errlen,
+             "%s: section '%s' has %zu rows, %s %zu (%s): it was computed from another "
+             "stream (rerun %s on this one)",
+             where, sec->name, sec->nrow, rel, want, what, writer_of(sec->name));
+    return -1;
+}
+
+int dem_check_lineage(const dem_stream *s, char *err, size_t errlen)
+{
+    const dem_section *grains = dem_find(s, "grains"), *bonds = dem_find(s, "bonds"),
+                      *frames = dem_find(s, "frames"), *pores = dem_find(s, "pores"), *x;
+    char what[160];
+    size_t nf = frames ? frames->nrow : 1;
+    if (bonds && (x = dem_find(s, "springs")) && x->nrow != bonds->nrow)
+        return lineage_error(s, x, bonds->nrow, "expected", "one per bond", err, errlen);
+    if (grains && (x = dem_find(s, "skeleton")) && x->nrow != grains->nrow)
+        return lineage_error(s, x, grains->nrow, "expected", "one per grain", err, errlen);
+    if (grains && frames && (x = dem_find(s, "displacements")) &&
+        x->nrow != frames->nrow * grains->nrow) {
+        /* name the first frame that is short, as flow does, when the ids allow */
+        int cf = dem_col(frames, "frame"), cd = dem_col(x, "frame");
+        size_t first = SIZE_MAX, got = 0;
+        if (cf >= 0 && cd >= 0 && frames->type[cf] == 'i' && x->type[cd] == 'i') {
+            size_t *count = xcalloc(frames->nrow ? frames->nrow : 1, sizeof *count);
+            for (size_t r = 0; r < x->nrow; r++) {
+                int64_t f = DEM_I(x, r, cd);
+                if (f >= 0 && (uint64_t)f < frames->nrow)
+                    count[f]++;
+            }
+            for (size_t r = 0; r < frames->nrow && first == SIZE_MAX; r++) {
+                int64_t f = DEM_I(frames, r, cf);
+                if (f >= 0 && (uint64_t)f < frames->nrow && count[f] != grains->nrow)
+                    first = (size_t)f, got = count[f];
+            }
+            free(count);
+        }
+        if (first != SIZE_MAX && got == 0)
+            snprintf(what, sizeof what, "%zu frames x %zu grains; frame %zu has no displacements",
+                     frames->nrow, grains->nrow, first);
+        else if (first != SIZE_MAX)
+            snprintf(what, sizeof what, "%zu frames x %zu grains; frame %zu has %zu", frames->nrow,
+                     grains->nrow, first, got);
+        else
+            snprintf(what, sizeof what, "%zu frames x %zu grains", frames->nrow, grains->nrow);
+        return lineage_error(s, x, frames->nrow * grains->nrow, "expected", what, err, errlen);
+    }
+    if (bonds && frames && (x = dem_find(s, "bond_states")) &&
+        x->nrow != frames->nrow * bonds->nrow) {
+        snprintf(what, sizeof what, "%zu frames x %zu bonds", frames->nrow, bonds->nrow);
+        return lineage_error(s, x, frames->nrow * bonds->nrow, "expected", what, err, errlen);
+    }
+    int cb;
+    if (bonds && (x = dem_find(s, "conduits")) && (cb = dem_col(x, "bond")) >= 0 &&
+        x->type[cb] == 'i')
+        for (size_t r = 0; r < x->nrow; r++)
+            if (DEM_I(x, r, cb) < 0 || (uint64_t)DEM_I(x, r, cb) >= bonds->nrow) {
+                char where[512];
+                dem_where(x, r, where, sizeof where);
+                snprintf(err, errlen,
+                         "%s: conduit %zu crosses bond %lld, but there are %zu bonds: it was "
+                         "computed from another stream (rerun flow on this one)",
+                         where, r, (long long)DEM_I(x, r, cb), bonds->nrow);
+                return -1;
+            }
+    if ((x = dem_find(s, "permeability")) && x->nrow > nf)
+        return lineage_error(s, x, nf, "more than the",
+                             frames ? "frames, at most one row each"
+                                    : "frame of a stream without frames",
+                             err, errlen);
+    if (pores && (x = dem_find(s, "pressures")) && x->nrow != nf * pores->nrow) {
+        snprintf(what, sizeof what, "%zu frames x %zu pores", nf, pores->nrow);
+        return lineage_error(s, x, nf * pores->nrow, "expected", what, err, errlen);
+    }
+    return 0;
 }

@@ -105,6 +105,41 @@ void dem_where(const dem_section *sec, size_t row, char *buf, size_t len);
 int dem_row_error(char *err, size_t errlen, const dem_section *sec, size_t row, const char *fmt,
                   ...) __attribute__((format(printf, 5, 6)));
 
+/* The number rule of every reader: stream cells and header values, option
+ * values (lib/opt.c) and pack --from's TSV (docs/FORMAT.md, "Numbers").
+ * A double is decimal: [+-] digits [. digits] [e|E [+-] digits] (at least
+ * one digit before the exponent), nothing before or after; it is rounded
+ * to the nearest double.  Rejected: hexadecimal (0x10), inf and nan in any
+ * spelling, a magnitude beyond DBL_MAX, and a nonzero number that rounds
+ * to 0 (below half the smallest subnormal, 2.5e-324).  Subnormals (1e-320)
+ * are accepted: the writer writes every finite double.  An integer is
+ * [+-] digits within int64.  s[0..len) is parsed (len DEM_NUL: up to the
+ * NUL).  Returns DEM_NUM_OK or the reason it is not a number. */
+enum { DEM_NUM_OK = 0, DEM_NUM_SYNTAX, DEM_NUM_NONFINITE, DEM_NUM_RANGE, DEM_NUM_TINY };
+#define DEM_NUL ((size_t)-1)
+int dem_parse_double(const char *s, size_t len, double *v);
+int dem_parse_int(const char *s, size_t len, long long *v);
+/* A short reason for messages: "not a decimal number", ... */
+const char *dem_number_why(int code);
+
+/* Lineage of the sections the tools write (docs/FORMAT.md, "Lineage"):
+ * which tool writes each and what it is computed from.  After a tool has
+ * written its sections, dem_drop_downstream removes every section present
+ * that was computed, directly or through another present section, from
+ * one the tool has just rewritten, with the header keys that describe the
+ * dropped sections (material_* with springs, flow_* with flow's sections).
+ * Sections the table does not know pass through.  Returns the number of
+ * sections dropped; their names, comma-separated, go into names (may be
+ * NULL). */
+size_t dem_drop_downstream(dem_stream *s, const char *tool, char *names, size_t len);
+/* The reader's check that the sections of a stream belong together: row
+ * counts of springs/skeleton against bonds and grains, the bond of each
+ * conduit within the bonds,
+ * displacements and bond_states against frames x grains / bonds,
+ * permeability and pressures against frames and pores.  0, or -1 with
+ * "source: section 'x' has N rows ...: computed from another stream". */
+int dem_check_lineage(const dem_stream *s, char *err, size_t errlen);
+
 /* Parse an --format value ("text" / "binary") - helpers for tools. */
 #define DEM_FORMAT_CHOICES "text|binary"
 

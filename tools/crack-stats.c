@@ -68,7 +68,8 @@ int main(int argc, char **argv)
     tool_read(&s, npos ? pos[0] : NULL);
     char err[1024];
     crack_data d;
-    if (crack_data_from_stream(&s, &d, err, sizeof err) != 0)
+    if (dem_check_lineage(&s, err, sizeof err) != 0 ||
+        crack_data_from_stream(&s, &d, err, sizeof err) != 0)
         tool_fail(err);
     if (crack_check_grid(&d, co.grid_nx, err, sizeof err) != 0)
         die(EXIT_USAGE, "%s", err);
@@ -79,7 +80,11 @@ int main(int argc, char **argv)
     int nat = crack_parse_events(&d, &r, specimen_at, &at, &tokens, err, sizeof err);
     if (nat < 0)
         die(EXIT_USAGE, "%s", err);
-    if (out && crack_write_tables(&d, &co, &r, out, at, tokens, (size_t)nat, err, sizeof err) != 0)
+    int wrc =
+        out ? crack_write_tables(&d, &co, &r, out, at, tokens, (size_t)nat, err, sizeof err) : 0;
+    if (wrc == -2)
+        die(EXIT_USAGE, "%s", err);
+    if (wrc != 0)
         tool_fail(err);
     if (pass)
         tool_write(&s, format, argc, argv);
