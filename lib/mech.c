@@ -1330,16 +1330,24 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
         dem_set_double(s, param_keys[k], *param_slot(&mm, &oo, k));
     dem_set(s, "loading", mech_loading_name(o->loading));
     /* options beyond the paper's rules: written only when on */
+    /* (and removed when off: a stream assembled again without them) */
     if (mat->contact) {
         dem_set_int(s, "material_contact", 1);
         dem_set_double(s, "material_contact_stiffness", mat->contact_stiffness);
+    } else {
+        dem_unset(s, "material_contact");
+        dem_unset(s, "material_contact_stiffness");
     }
     if (mat->shear_softening > 0)
         dem_set_int(s, "material_shear_softening", mat->shear_softening);
+    else
+        dem_unset(s, "material_shear_softening");
     /* written when on (absent: the fewer-than-two-bonds rule alone, as in
      * streams assembled before it existed) */
     if (o->mechanism_tol > 0)
         dem_set_double(s, "mechanism_tol", o->mechanism_tol);
+    else
+        dem_unset(s, "mechanism_tol");
 }
 
 int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o, char *err,

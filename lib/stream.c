@@ -882,6 +882,20 @@ void dem_set(dem_stream *s, const char *key, const char *value)
     add_kv(s, key, value);
 }
 
+void dem_unset(dem_stream *s, const char *key)
+{
+    size_t o = 0;
+    for (size_t i = 0; i < s->nkv; i++) {
+        if (strcmp(s->kv[i].key, key) == 0) {
+            free(s->kv[i].key);
+            free(s->kv[i].value);
+        } else {
+            s->kv[o++] = s->kv[i];
+        }
+    }
+    s->nkv = o;
+}
+
 void dem_set_double(dem_stream *s, const char *key, double v)
 {
     char b[40];
@@ -1102,6 +1116,7 @@ static const struct {
     {"cement_ratio", "bonds"},       {"l_min", "bonds"},
     {"material_", "springs"},        {"loading", "springs"},
     {"loading_ratio", "springs"},    {"dof_count", "springs"},
+    {"mechanism_tol", "springs"},
     {"dof_top", "springs"},          {"dof_right", "springs"},
     {"flow_radius_factor", "conduits"}, {"flow_length_factor", "conduits"},
     {"flow_direction", "permeability"}, {"flow_layer_thickness", "permeability"},

@@ -73,6 +73,8 @@ int dem_write(const dem_stream *s, FILE *f, dem_encoding enc);
  * NULL.  dem_set replaces the value of an existing key or appends one. */
 const char *dem_get(const dem_stream *s, const char *key);
 void dem_set(dem_stream *s, const char *key, const char *value);
+/* Remove a header key (nothing if absent); the order of the others is kept. */
+void dem_unset(dem_stream *s, const char *key);
 void dem_set_double(dem_stream *s, const char *key, double v);
 void dem_set_int(dem_stream *s, const char *key, long long v);
 /* Parse a header value as a finite double / integer; -1 with message if

@@ -80,3 +80,12 @@ expect_fail 2 "mechanism-tol" "$BIN/assemble" --mechanism-tol x c7.dem
 # A stream whose key is out of range is bad data (exit 1), naming the key.
 sed 's/^mechanism_tol .*/mechanism_tol 2/' a7.dem >bad.dem
 expect_fail 1 "mechanism_tol" "$BIN/load-step" bad.dem
+
+# Assembled again with the rule (or --contact) off, the stream loses the
+# key it no longer means: load-step then rebuilds the same system.
+"$BIN/assemble" <c7.dem | "$BIN/assemble" --mechanism-tol 0 >re.dem
+check "re-assembled with --mechanism-tol 0: no mechanism_tol key" sh -c "! \"$BIN/dem-cat\" --format text re.dem | grep -q '^mechanism_tol '"
+check "re-assembled with --mechanism-tol 0: load-step accepts it" sh -c "\"$BIN/load-step\" --events 2 re.dem >/dev/null"
+"$BIN/assemble" --contact <c7.dem | "$BIN/assemble" >rc.dem
+check "re-assembled without --contact: no material_contact key" sh -c "! \"$BIN/dem-cat\" --format text rc.dem | grep -q '^material_contact'"
+check "re-assembled without --contact: load-step accepts it" sh -c "\"$BIN/load-step\" --events 2 rc.dem >/dev/null"
