@@ -23,6 +23,7 @@ void bond_material_defaults(bond_material *m)
     m->contact = 0;           /* the paper: broken bonds carry nothing */
     m->contact_stiffness = 1;
     m->shear_softening = 0;   /* the paper: a shear-failed bond is not checked again */
+    m->stiffness_length = BOND_LENGTH_GAP; /* the paper: L is the gap (floored at l_min) */
 }
 
 const char *bond_material_check(const bond_material *m)
@@ -51,7 +52,14 @@ const char *bond_material_check(const bond_material *m)
         return "the contact stiffness must be in (0, 1e6]";
     if (!(m->shear_softening >= 0 && m->shear_softening <= 1000))
         return "shear softening must be in [0, 1000]";
+    if (m->stiffness_length != BOND_LENGTH_GAP && m->stiffness_length != BOND_LENGTH_CENTRE)
+        return "the stiffness length must be gap or centre";
     return NULL;
+}
+
+double bond_stiffness_length(const bond_material *m, double length, double centre_distance)
+{
+    return m->stiffness_length == BOND_LENGTH_CENTRE ? centre_distance : length;
 }
 
 /* Eq. 2 */

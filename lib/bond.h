@@ -21,7 +21,24 @@ typedef struct {
     double contact_stiffness; /* its normal stiffness in compression, times Kn0 */
     int shear_softening;      /* N > 0: a shear-failed bond is checked again; the N-th
                                * shear failure breaks it.  0: never checked again. */
+    int stiffness_length;     /* BOND_LENGTH_*: the L of Eq. 2 (the paper: the gap) */
 } bond_material;
+
+/* The length L in Kn = E W / L, Ks = G W / L (Eq. 2).  GAP: the bonds
+ * section's length max(gap, l_min), the paper's rule (the default);
+ * CENTRE: the distance between the grain centres (grain bonds) or from the
+ * centre to the wall (wall bonds), as PFC's parallel bond and YADE use, so
+ * the stiffness stays finite as the grains touch.  The strength rule
+ * (sigma = f_n / W against Ct, tau = |f_s| / W against Cs) is the same for
+ * both: a bond fails at the strain dn / L = Ct / E of its own L.
+ * docs/MODEL.md, docs/MODEL-pack-cement.md. */
+enum { BOND_LENGTH_GAP = 0, BOND_LENGTH_CENTRE = 1 };
+#define BOND_LENGTH_CHOICES "gap|centre"
+
+/* The L of Eq. 2 for a bond of bonds-section length `length` whose centre
+ * distance (grain bond) or centre-to-wall distance (wall bond) is
+ * `centre_distance`, under m->stiffness_length. */
+double bond_stiffness_length(const bond_material *m, double length, double centre_distance);
 
 /* Table 2: E 200, G 400, Ct 10, Cs 20, Cg 80; scale 1, residual 1e-3,
  * shear reduction 0.7, friction slope 0; no contact (contact stiffness 1),

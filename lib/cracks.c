@@ -56,6 +56,8 @@ void crack_options_default(crack_options *o)
     o->band_step = 0.25;
     o->band_from = CRACK_BAND_POST;
     o->load_axis = CRACK_AXIS_AUTO;
+    o->onset_fraction = 0.01;
+    o->onset_tables = 0;
 }
 
 /* ---------------------------------------------------------------- reading */
@@ -672,6 +674,36 @@ size_t crack_interface_angles(const crack_data *d, double *angle)
     return n;
 }
 
+/* Onset measures beside the first crack (docs/MODEL-cracks.md): crack
+ * initiation, the first event e at which e / bonds >= fraction (every event
+ * is one crack: a bond failure or a grain fracture), and crack damage, the
+ * event of the largest volumetric strain (compaction positive) at or before
+ * the peak.  Needs r->peak and r->peak_load_factor. */
+void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r)
+{
+    r->onset_fraction = fraction;
+    r->bonds = d->b.n;
+    r->onset_initiation = r->onset_damage = -1;
+    r->onset_initiation_event = r->onset_damage_event = -1;
+    if (!d->ne || !(r->peak_load_factor > 0) || r->peak < 0)
+        return;
+    if (d->b.n > 0 && fraction > 0) {
+        double need = fraction * (double)d->b.n;
+        for (size_t i = 0; i < d->ne; i++)
+            if ((double)(i + 1) >= need * (1 - 1e-12)) {
+                r->onset_initiation = d->load_factor[i] / r->peak_load_factor;
+                r->onset_initiation_event = (long)d->event[i];
+                break;
+            }
+    }
+    size_t best = 0;
+    for (size_t i = 1; i <= (size_t)r->peak; i++)
+        if (d->volumetric_strain[i] > d->volumetric_strain[best])
+            best = i;
+    r->onset_damage = d->load_factor[best] / r->peak_load_factor;
+    r->onset_damage_event = (long)d->event[best];
+}
+
 void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r)
 {
     memset(r, 0, sizeof *r);
@@ -714,6 +746,7 @@ void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r
                 }
         }
     }
+    crack_onset_measures(d, o->onset_fraction, r);
     /* fabric of crack planes and of all grain-grain interfaces */
     crack_fabric_of(d->angle, d->ne, &r->crack_fab);
     double *ia = xmalloc((d->b.n ? d->b.n : 1) * sizeof *ia);
@@ -805,9 +838,22 @@ static void summary_emit(const crack_summary *r, FILE *f)
     put_double(f, "box_height", r->box_height, 1);
 }
 
+/* The onset measures beyond first crack and nonlinearity: in --stats
+ * always, in summary.tsv only with crack_options.onset_tables. */
+static void onset_emit(const crack_summary *r, FILE *f)
+{
+    put_double(f, "onset_fraction", r->onset_fraction, 1);
+    fprintf(f, "bonds\t%zu\n", r->bonds);
+    put_double(f, "onset_initiation", r->onset_initiation, r->onset_initiation >= 0);
+    fprintf(f, "onset_initiation_event\t%ld\n", r->onset_initiation_event);
+    put_double(f, "onset_damage", r->onset_damage, r->onset_damage >= 0);
+    fprintf(f, "onset_damage_event\t%ld\n", r->onset_damage_event);
+}
+
 void crack_print_stats(const crack_summary *r)
 {
     summary_emit(r, dem_stats_stream());
+    onset_emit(r, dem_stats_stream());
     dem_stats_flush();
 }
 
@@ -994,8 +1040,8 @@ static void wall_point(const crack_data *d, int64_t wall, double x, double y, do
     }
 }
 
-static int write_curve(const crack_data *d, const crack_summary *r, const char *dir, char *err,
-                       size_t errlen)
+static int write_curve(const crack_data *d, const crack_summary *r, int onset, const char *dir,
+                       char *err, size_t errlen)
 {
     tsv t;
     if (tsv_open(&t, dir, "curve.tsv", err, errlen) != 0)
@@ -1003,7 +1049,7 @@ static int write_curve(const crack_data *d, const crack_summary *r, const char *
     FILE *f = t.f;
     fprintf(f, "event\tload_factor\tload_rel\taxial_stress\tlateral_stress\taxial_strain\t"
                "lateral_strain\tvolumetric_strain\tkyy_rel\tkxx_rel\tk_frame\tmode\tcracks\t"
-               "tensile\tshear\tgrain\n");
+               "tensile\tshear\tgrain%s\n", onset ? "\tcrack_fraction" : "");
     size_t cum[4] = {0, 0, 0, 0};
     for (size_t i = 0; i <= d->ne; i++) {
         int64_t e = i ? d->event[i - 1] : 0;
@@ -1025,9 +1071,13 @@ static int write_curve(const crack_data *d, const crack_summary *r, const char *
         }
         cell(f, pr >= 0 ? d->kyy_rel[pr] : 0, pr >= 0, 0);
         cell(f, pr >= 0 ? d->kxx_rel[pr] : 0, pr >= 0, 0);
-        fprintf(f, "%" PRId64 "\t%s\t%zu\t%zu\t%zu\t%zu\n", pr >= 0 ? d->frame_id[fr] : -1,
+        fprintf(f, "%" PRId64 "\t%s\t%zu\t%zu\t%zu\t%zu", pr >= 0 ? d->frame_id[fr] : -1,
                 crack_mode_name(i ? d->mode[i - 1] : 0), cum[1] + cum[2] + cum[3], cum[1], cum[2],
                 cum[3]);
+        if (onset) /* cracks so far over the bonds: the crack initiation measure */
+            fprintf(f, "\t%.9g", r->bonds ? (double)(cum[1] + cum[2] + cum[3]) / (double)r->bonds
+                                           : 0.0);
+        fputc('\n', f);
     }
     return tsv_close(&t, err, errlen);
 }
@@ -1416,13 +1466,16 @@ fail:
     return -1;
 }
 
-static int write_summary(const crack_summary *r, const char *dir, char *err, size_t errlen)
+static int write_summary(const crack_summary *r, int onset, const char *dir, char *err,
+                         size_t errlen)
 {
     tsv t;
     if (tsv_open(&t, dir, "summary.tsv", err, errlen) != 0)
         return -1;
     fprintf(t.f, "key\tvalue\n");
     summary_emit(r, t.f);
+    if (onset)
+        onset_emit(r, t.f);
     return tsv_close(&t, err, errlen);
 }
 
@@ -1456,7 +1509,8 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
         write_density(d, o, r, dir, err, errlen) != 0 || write_band(d, r, dir, err, errlen) != 0 ||
         write_bonds(d, dir, err, errlen) != 0 || write_pore_tables(d, dir, err, errlen) != 0 ||
         write_specimen(d, r, dir, at, tokens, nat, err, errlen) != 0 ||
-        write_summary(r, dir, err, errlen) != 0 || write_curve(d, r, dir, err, errlen) != 0)
+        write_summary(r, o->onset_tables, dir, err, errlen) != 0 ||
+        write_curve(d, r, o->onset_tables, dir, err, errlen) != 0)
         return -1;
     return 0;
 }

@@ -31,6 +31,10 @@ typedef struct {
     double band_step;     /* orientation step of the band search, degrees */
     int band_from;        /* CRACK_BAND_POST or CRACK_BAND_ALL */
     int load_axis;        /* CRACK_AXIS_* */
+    double onset_fraction; /* crack initiation: fraction of the bonds failed (0.01) */
+    int onset_tables;     /* also write the onset measures into summary.tsv and the
+                           * crack_fraction column of curve.tsv (crack-stats
+                           * --onset-fraction given; off keeps the tables as before) */
 } crack_options;
 
 void crack_options_default(crack_options *o);
@@ -126,6 +130,16 @@ typedef struct {
     double onset_first_crack;   /* load at event 1 / peak; < 0 undefined */
     double onset_nonlinear;     /* < 0 undefined */
     long onset_nonlinear_event; /* event number, -1 undefined */
+    /* crack initiation: load / peak at the first event at which the cracks
+     * so far reach onset_fraction of the bonds (docs/MODEL-cracks.md) */
+    double onset_fraction;      /* the fraction asked for */
+    double onset_initiation;    /* < 0 undefined (never reached, or no bonds) */
+    long onset_initiation_event; /* event number, -1 undefined */
+    /* crack damage: load / peak at the largest volumetric compaction up to
+     * the peak (the volumetric strain reversal of rock tests) */
+    double onset_damage;        /* < 0 undefined */
+    long onset_damage_event;    /* event number, -1 undefined */
+    size_t bonds;               /* bonds of the specimen (the fraction's denominator) */
     crack_fabric crack_fab, interface_fab;
     size_t interfaces;
     int load_axis;              /* CRACK_AXIS_Y or CRACK_AXIS_X (resolved) */
@@ -139,6 +153,10 @@ typedef struct {
 } crack_summary;
 
 void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r);
+
+/* The crack-initiation and crack-damage fields of r (part of crack_analyze;
+ * needs r->peak and r->peak_load_factor set). */
+void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r);
 
 /* Print the --stats lines (without "seconds"). */
 void crack_print_stats(const crack_summary *r);

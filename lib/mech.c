@@ -330,7 +330,6 @@ static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *er
         bn[p] = bs[p] = 0;
     }
     double xa = m->gx[a], ya = m->gy[a], ra = m->gr[a];
-    m->kn0[k] = bond_kn(&m->mat, b->width[k], b->length[k]);
     if (c >= 0) {
         double dx = m->gx[c] - xa, dy = m->gy[c] - ya, dist = hypot(dx, dy);
         if (!(dist > 0))
@@ -338,7 +337,9 @@ static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *er
                         (long long)a, (long long)c);
         double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
         double la = ra + 0.5 * (dist - ra - m->gr[c]), lb = dist - la;
-        m->ks0[k] = bond_ks(&m->mat, b->width[k], b->length[k]);
+        double L = bond_stiffness_length(&m->mat, b->length[k], dist); /* Eq. 2 */
+        m->kn0[k] = bond_kn(&m->mat, b->width[k], L);
+        m->ks0[k] = bond_ks(&m->mat, b->width[k], L);
         m->nx[k] = nx;
         m->ny[k] = ny;
         m->cx[k] = xa + la * nx;
@@ -363,6 +364,9 @@ static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *er
             return fail(err, errlen, EXIT_DATA, "bond %zu: unknown wall code %lld", k,
                         (long long)c);
         }
+        /* centre length of a wall bond: centre to wall, r + gap */
+        m->kn0[k] = bond_kn(&m->mat, b->width[k],
+                            bond_stiffness_length(&m->mat, b->length[k], ra + gap));
         m->ks0[k] = 0;
         m->nx[k] = nx;
         m->ny[k] = ny;
@@ -1336,6 +1340,8 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
     }
     if (mat->shear_softening > 0)
         dem_set_int(s, "material_shear_softening", mat->shear_softening);
+    if (mat->stiffness_length == BOND_LENGTH_CENTRE)
+        dem_set(s, "material_stiffness_length", "centre");
     /* written when on (absent: the fewer-than-two-bonds rule alone, as in
      * streams assembled before it existed) */
     if (o->mechanism_tol > 0)
@@ -1379,6 +1385,19 @@ int mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_option
         dem_get_double(s, "material_contact_stiffness", &mat->contact_stiffness, err, errlen) !=
             0)
         return -1;
+    mat->stiffness_length = def.stiffness_length;
+    const char *sl = dem_get(s, "material_stiffness_length");
+    if (sl) {
+        if (strcmp(sl, "gap") == 0)
+            mat->stiffness_length = BOND_LENGTH_GAP;
+        else if (strcmp(sl, "centre") == 0)
+            mat->stiffness_length = BOND_LENGTH_CENTRE;
+        else {
+            snprintf(err, errlen, "%s: header key material_stiffness_length is '%s', not one of "
+                     "%s", s->source, sl, BOND_LENGTH_CHOICES);
+            return -1;
+        }
+    }
     o->mechanism_tol = 0;
     if (dem_get(s, "mechanism_tol")) {
         if (dem_get_double(s, "mechanism_tol", &o->mechanism_tol, err, errlen) != 0)

@@ -408,6 +408,102 @@ static int relax(const pack_params *p, grain_set *g, long long *iters, char *err
     return 0;
 }
 
+/* Random sequential addition (pack.h, PACK_RSA): grains in the order drawn,
+ * each at uniform random positions with the whole grain inside the box,
+ * accepted at the first position where no placed grain is closer than
+ * r_i + r_j + min_gap.  Placed grains are kept in a bucket grid of cells
+ * of width >= 2 rmax + min_gap (head/next lists), so a test looks at the
+ * 3 x 3 cells around the position.  Stops when a grain fails rsa_attempts
+ * times in a row (jammed): then g->n is the number placed. */
+static int rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pack_report *rep,
+                     char *err, size_t errlen)
+{
+    const size_t n = g->n;
+    const double W = g->box_width, H = g->box_height, gap = p->min_gap;
+    const long long limit = p->rsa_attempts > 0 ? p->rsa_attempts : PACK_RSA_ATTEMPTS;
+    double rmax = 0;
+    for (size_t k = 0; k < n; k++)
+        if (g->r[k] > rmax)
+            rmax = g->r[k];
+    double h = 2 * rmax + gap;
+    size_t nx = (size_t)(W / h) + 1, ny = (size_t)(H / h) + 1;
+    /* keep the grid O(n) for a large min_gap */
+    while ((double)nx * (double)ny > 4.0 * (double)n + 64) {
+        h *= 2;
+        nx = (size_t)(W / h) + 1;
+        ny = (size_t)(H / h) + 1;
+    }
+    long *head = xmalloc(nx * ny * sizeof *head), *next = xmalloc((n ? n : 1) * sizeof *next);
+    for (size_t c = 0; c < nx * ny; c++)
+        head[c] = -1;
+    size_t placed = 0;
+    long long attempts = 0;
+    int jammed = 0;
+    for (size_t k = 0; k < n && !jammed; k++) {
+        double rk = g->r[k];
+        long long fails = 0;
+        for (;;) {
+            double x = rk + (W - 2 * rk) * gsl_rng_uniform(rng);
+            double y = rk + (H - 2 * rk) * gsl_rng_uniform(rng);
+            attempts++;
+            size_t cx = (size_t)(x / h), cy = (size_t)(y / h);
+            if (cx >= nx)
+                cx = nx - 1;
+            if (cy >= ny)
+                cy = ny - 1;
+            int free_here = 1;
+            for (size_t jy = cy ? cy - 1 : 0; jy <= cy + 1 && jy < ny && free_here; jy++)
+                for (size_t jx = cx ? cx - 1 : 0; jx <= cx + 1 && jx < nx && free_here; jx++)
+                    for (long j = head[jy * nx + jx]; j >= 0; j = next[j]) {
+                        double dx = g->x[j] - x, dy = g->y[j] - y, s0 = rk + g->r[j] + gap;
+                        if (dx * dx + dy * dy < s0 * s0) {
+                            free_here = 0;
+                            break;
+                        }
+                    }
+            if (free_here) {
+                /* grains are placed in index order, so k == placed */
+                g->x[k] = x;
+                g->y[k] = y;
+                next[k] = head[cy * nx + cx];
+                head[cy * nx + cx] = (long)k;
+                placed++;
+                break;
+            }
+            if (++fails >= limit) {
+                jammed = 1;
+                break;
+            }
+        }
+    }
+    free(head);
+    free(next);
+    rep->drawn = n;
+    rep->placed = placed;
+    rep->attempts = attempts;
+    rep->jammed = jammed;
+    if (jammed) {
+        double sum = 0, want = 0;
+        for (size_t k = 0; k < n; k++) {
+            want += M_PI * g->r[k] * g->r[k];
+            if (k < placed)
+                sum += M_PI * g->r[k] * g->r[k];
+        }
+        double reached = sum / (W * H), target = want / (W * H);
+        if (!p->accept_jamming) {
+            snprintf(err, errlen,
+                     "random sequential addition jammed at areal density %.4f (%zu of %zu grains "
+                     "placed; grain %zu found no free place in %lld consecutive attempts), below "
+                     "the target %.4g: lower --density to at most %.4f, or give --accept-jamming "
+                     "to keep the jammed packing",
+                     reached, placed, n, placed + 1, limit, target, reached);
+            return -1;
+        }
+        g->n = placed;
+    }
+    return 0;
+}
+
 int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
                   size_t errlen)
 {
@@ -444,6 +540,26 @@ int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *er
         gsl_rng_free(rng);
         grain_set_free(g);
         return -1;
+    }
+    if (p->method == PACK_RSA) {
+        int rc = rsa_place(p, g, rng, rep, err, errlen);
+        gsl_rng_free(rng);
+        if (rc != 0 || g->n == 0) {
+            if (rc == 0)
+                snprintf(err, errlen, "random sequential addition placed no grain");
+            grain_set_free(g);
+            return -1;
+        }
+        size_t i, j;
+        if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
+            snprintf(err, errlen, "internal error: grains %zu and %zu overlap after RSA", i, j);
+            grain_set_free(g);
+            return -1;
+        }
+        spatial_sort(g, 2 * rmax);
+        rep->areal_density = pack_areal_density(g);
+        rep->min_gap = pack_min_gap(g);
+        return 0;
     }
     /* Random placement with the whole grain inside the box. */
     for (size_t k = 0; k < g->n; k++) {

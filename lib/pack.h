@@ -15,6 +15,20 @@
 typedef enum { PACK_UNIFORM = 0, PACK_LOGNORMAL = 1 } pack_distribution;
 #define PACK_DISTRIBUTION_CHOICES "uniform|lognormal"
 
+/* How the drawn grains are placed.  RELAX: at random, overlaps allowed,
+ * then relaxed apart (FIRE), so that many grains end up touching.  RSA:
+ * random sequential addition, the paper's wording (section 4.3.3: placed at
+ * random "until a specified areal density is achieved ... need not be
+ * touching, but are not allowed to overlap"): each grain in the order drawn
+ * is put at uniformly random positions until one is free (no grain closer
+ * than r_i + r_j + min_gap, inside the box); after PACK_RSA_ATTEMPTS (or
+ * rsa_attempts) consecutive failed positions the packing is jammed and
+ * placement stops.  RSA of discs jams near an areal density of 0.55 (0.547
+ * for equal discs), below the paper's 0.64. */
+typedef enum { PACK_RELAX = 0, PACK_RSA = 1 } pack_method;
+#define PACK_METHOD_CHOICES "relax|rsa"
+#define PACK_RSA_ATTEMPTS 100000
+
 typedef struct {
     double width, height;   /* box, mm (with grains > 0: the aspect ratio only) */
     double dmin, dmax;      /* diameter range, mm */
@@ -27,6 +41,9 @@ typedef struct {
     long long max_iter;     /* relaxation step limit */
     int progress;           /* progress lines on stderr */
     double progress_seconds; /* seconds between progress lines (0: 1 s) */
+    int method;             /* pack_method (0: relax, the default) */
+    long long rsa_attempts; /* RSA: consecutive failed positions that mean jammed (0: default) */
+    int accept_jamming;     /* RSA: keep the jammed packing below the target density */
 } pack_params;
 
 /* Largest packing pack makes (--grains, and the count a box holds). */
@@ -52,6 +69,10 @@ typedef struct {
     double areal_density;   /* sum of pi r^2 / (W H) */
     double min_gap;         /* smallest grain-grain surface gap achieved, mm */
     long long iterations;   /* relaxation steps */
+    /* RSA only */
+    int jammed;             /* placement stopped at jamming (then placed < drawn) */
+    size_t drawn, placed;   /* grains drawn for the target density, grains placed */
+    long long attempts;     /* positions tried in all */
 } pack_report;
 
 /* Draw the radii for params (see docs for the density rule).  On return
@@ -59,9 +80,12 @@ typedef struct {
  * a message. */
 int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen);
 
-/* Make a packing: radii, random placement, relaxation.  Returns 0, or -1
- * with a message when the parameters cannot be met (e.g. a density above
- * jamming, where the overlaps do not relax away within max_iter steps). */
+/* Make a packing: radii, random placement, relaxation (or random sequential
+ * addition with p->method PACK_RSA).  Returns 0, or -1 with a message when
+ * the parameters cannot be met (e.g. a density above jamming, where the
+ * overlaps do not relax away within max_iter steps, or where RSA jams:
+ * the message names the density reached; with accept_jamming the jammed
+ * packing is returned instead, rep->jammed set). */
 int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
                   size_t errlen);
 

@@ -53,6 +53,11 @@ int main(int argc, char **argv)
          "N > 0: a shear-failed bond is checked again, Ks x (1 - shear reduction) at each "
          "shear failure, broken at the N-th (0: the paper's rule, never checked again)",
          0, 1000, NULL},
+        {"stiffness-length", OPT_CHOICE, &mat.stiffness_length, "gap",
+         "the L in Kn = E W / L, Ks = G W / L (Eq. 2): gap = the bond's length max(gap, l_min), "
+         "the paper's rule; centre = the centre distance (centre to wall for wall bonds), finite "
+         "as grains touch, as PFC and YADE use (header key material_stiffness_length, written "
+         "only for centre; docs/MODEL.md)", 0, -1, BOND_LENGTH_CHOICES},
         {"loading", OPT_CHOICE, &mo.loading, "biaxial", "loading case", 0, -1,
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo.ratio, "4", "biaxial: axial over lateral stress", 1e-6, 1e6,
@@ -82,7 +87,7 @@ int main(int argc, char **argv)
         "(dof, stiffness).  Platens are rigid and frictionless; the bottom and left ones are "
         "held.  --contact and --shear-softening are options beyond the paper's rules "
         "(header keys material_contact, material_contact_stiffness, material_shear_softening, "
-        "written only when on).  Other sections pass through.",
+        "material_stiffness_length, written only when on).  Other sections pass through.",
         opts, 1};
     bond_material_defaults(&mat);
     char *pos[1] = {NULL};

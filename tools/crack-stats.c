@@ -29,6 +29,10 @@ int main(int argc, char **argv)
          "orientation bin width in degrees (must divide 180)", 0.01, 90, NULL},
         {"nonlinear-tol", OPT_DOUBLE, &co.nonlinear_tol, "0.02",
          "relative drop of the secant stiffness that marks nonlinearity", 1e-9, 0.99, NULL},
+        {"onset-fraction", OPT_DOUBLE, &co.onset_fraction, NULL,
+         "crack initiation = the load at which this fraction of the bonds has cracked "
+         "(stat onset_initiation; default 0.01; given: also in summary.tsv and as curve.tsv's "
+         "crack_fraction column)", 1e-9, 1, NULL},
         {"grid", OPT_INT, &co.grid_nx, "10", "crack-density cells across the specimen width (at most max(10^4, 4 per grain) "
          "cells in all)", 1, 10000, NULL},
         {"band-width", OPT_DOUBLE, &co.band_width, "0",
@@ -53,7 +57,11 @@ int main(int argc, char **argv)
         "Tables go to --out DIR; the stream is copied to stdout only with --pass.",
         opts, 1};
     char *pos[1] = {NULL};
+    co.onset_fraction = -1; /* not given: the default, tables as before */
     int npos = opt_parse(&table, argc, argv, pos);
+    co.onset_tables = co.onset_fraction > 0;
+    if (!co.onset_tables)
+        co.onset_fraction = 0.01;
     double t0 = dem_seconds();
     if (!out && !pass && !stats)
         die(EXIT_USAGE, "nothing to do: give --out DIR, --pass or --stats (try --help)");

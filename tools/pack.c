@@ -16,7 +16,8 @@ int main(int argc, char **argv)
 {
     double width, height, dmin, dmax, sigma_ln, density, min_gap, overlap_tol, max_memory,
         progress;
-    int distribution, grains, seed, max_iter, stats, format;
+    int distribution, grains, seed, max_iter, stats, format, method, rsa_attempts,
+        accept_jamming;
     const char *from;
     const opt_spec opts[] = {
         {"width", OPT_DOUBLE, &width, "10", "box width W, mm (with --grains: the aspect W:H)",
@@ -39,6 +40,17 @@ int main(int argc, char **argv)
          "density (0: fill the given box)",
          0, (double)PACK_MAX_GRAINS, NULL},
         {"seed", OPT_INT, &seed, "1", "seed of GSL's mt19937 generator", 1, 2147483647, NULL},
+        {"method", OPT_CHOICE, &method, "relax",
+         "placement: relax = random positions, overlaps relaxed apart (many grains touch); "
+         "rsa = random sequential addition, each grain at random free positions, no overlaps, "
+         "grains need not touch (the paper's wording, section 4.3.3; jams near density 0.55)",
+         0, -1, PACK_METHOD_CHOICES},
+        {"rsa-attempts", OPT_INT, &rsa_attempts, "100000",
+         "rsa: consecutive failed positions of one grain that mean the packing is jammed "
+         "(placement stops; stat density_reached)", 1, 2000000000, NULL},
+        {"accept-jamming", OPT_FLAG, &accept_jamming, NULL,
+         "rsa: keep the jammed packing when the target density is above jamming (otherwise "
+         "exit 1 naming the density reached)", 0, -1, NULL},
         {"max-iter", OPT_INT, &max_iter, "100000", "limit on relaxation steps", 1, 2000000000,
          NULL},
         {"from", OPT_STRING, &from, NULL,
@@ -64,6 +76,7 @@ int main(int argc, char **argv)
         "pack", "[options]",
         "Make a random packing of non-overlapping discs in the box [0,W] x [0,H] at a target "
         "areal density (radii drawn to the density, random placement, overlaps relaxed away), "
+        "or place grains by random sequential addition (--method rsa, stops at jamming), "
         "or import one with --from; write the grains section.",
         opts, 0};
     opt_parse(&table, argc, argv, NULL);
@@ -72,6 +85,12 @@ int main(int argc, char **argv)
         die(EXIT_USAGE, "--dmax %g is smaller than --dmin %g", dmax, dmin);
     if (from && grains > 0)
         die(EXIT_USAGE, "--from and --grains cannot be combined (the file fixes the grains)");
+    if (from && method == PACK_RSA)
+        die(EXIT_USAGE, "--from and --method rsa cannot be combined (the file fixes the grains)");
+    if (method != PACK_RSA && accept_jamming)
+        die(EXIT_USAGE, "--accept-jamming needs --method rsa");
+    if (method != PACK_RSA && rsa_attempts != PACK_RSA_ATTEMPTS)
+        die(EXIT_USAGE, "--rsa-attempts needs --method rsa");
 
     char err[1024];
     grain_set g;
@@ -96,7 +115,8 @@ int main(int argc, char **argv)
                          .density = density, .min_gap = min_gap, .grains = grains,
                          .seed = (unsigned long)seed, .max_iter = max_iter,
                          .progress = progress > 0 || dem_stderr_is_tty(),
-                         .progress_seconds = progress};
+                         .progress_seconds = progress, .method = method,
+                         .rsa_attempts = rsa_attempts, .accept_jamming = accept_jamming};
         /* what the request needs, before anything is allocated */
         double n = pack_expected_grains(&p), need = pack_memory_needed(n);
         double phys = dem_physical_memory();
@@ -129,8 +149,15 @@ int main(int argc, char **argv)
         dem_set(&s, "units", "mm");
         dem_set_int(&s, "seed", seed);
         achieved_gap = rep.min_gap;
-        if (stats)
+        if (stats && method == PACK_RSA) {
+            stat_double("density_reached", rep.areal_density);
+            stat_int("rsa_jammed", rep.jammed);
+            stat_int("rsa_drawn", (long long)rep.drawn);
+            stat_int("rsa_placed", (long long)rep.placed);
+            stat_int("rsa_attempts", rep.attempts);
+        } else if (stats) {
             stat_int("relax_steps", rep.iterations);
+        }
     }
     if (stats) {
         stat_int("grains", (long long)g.n);
