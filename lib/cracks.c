@@ -676,7 +676,8 @@ size_t crack_interface_angles(const crack_data *d, double *angle)
 
 /* Onset measures beside the first crack (docs/MODEL-cracks.md): crack
  * initiation, the first event e at which e / bonds >= fraction (every event
- * is one crack: a bond failure or a grain fracture), and crack damage, the
+ * is one crack: a bond failure or a grain fracture), at or before the peak
+ * (undefined when the fraction is reached only after it), and crack damage, the
  * event of the largest volumetric strain (compaction positive) at or before
  * the peak.  Needs r->peak and r->peak_load_factor. */
 void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r)
@@ -689,7 +690,7 @@ void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r
         return;
     if (d->b.n > 0 && fraction > 0) {
         double need = fraction * (double)d->b.n;
-        for (size_t i = 0; i < d->ne; i++)
+        for (size_t i = 0; i <= (size_t)r->peak; i++)
             if ((double)(i + 1) >= need * (1 - 1e-12)) {
                 r->onset_initiation = d->load_factor[i] / r->peak_load_factor;
                 r->onset_initiation_event = (long)d->event[i];

@@ -130,10 +130,11 @@ typedef struct {
     double onset_first_crack;   /* load at event 1 / peak; < 0 undefined */
     double onset_nonlinear;     /* < 0 undefined */
     long onset_nonlinear_event; /* event number, -1 undefined */
-    /* crack initiation: load / peak at the first event at which the cracks
-     * so far reach onset_fraction of the bonds (docs/MODEL-cracks.md) */
+    /* crack initiation: load / peak at the first event at or before the
+     * peak at which the cracks so far reach onset_fraction of the bonds
+     * (docs/MODEL-cracks.md) */
     double onset_fraction;      /* the fraction asked for */
-    double onset_initiation;    /* < 0 undefined (never reached, or no bonds) */
+    double onset_initiation;    /* < 0 undefined (not reached by the peak, or no bonds) */
     long onset_initiation_event; /* event number, -1 undefined */
     /* crack damage: load / peak at the largest volumetric compaction up to
      * the peak (the volumetric strain reversal of rock tests) */

@@ -3,14 +3,17 @@
 # What sets the onset of damage (issue 15): the onset measures, peak,
 # modulus, coordination and the bond-length (gap) distribution of default
 # 645-grain specimens (10 x 20 mm, density 0.64, biaxial 4:1) under each
-# packing method, minimum gap, l_min and stiffness length, 8 seeds each.
+# packing method, minimum gap, l_min and stiffness length, 8 seeds each
+# (relax-0.49: the relaxed packing at the density RSA jams at, to separate
+# the method from the density).
 # Measured, not tuned: every variant changes one thing against the default.
 # Writes one row per variant and seed (TSV) to stdout; the means and
 # standard deviations are in docs/MODEL-pack-cement.md.
 #
 # usage: pipelines/study-onset.sh [SEEDS] > onset-study.tsv
 #        (SEEDS: how many, default 8; BIN: the tools, default ./bin;
-#         STUDY_KEEP=DIR keeps the per-run files there)
+#         STUDY_KEEP=DIR keeps the per-run files there; STUDY_ONLY=NAME runs
+#         only the variants whose name matches this extended regex)
 set -euo pipefail
 nseed=${1:-8}
 BIN=${BIN:-$(cd "$(dirname "$0")/.." && pwd)/bin}
@@ -22,6 +25,7 @@ mkdir -p "$work"
 variants=(
     "default|||"
     "rsa|--method rsa --accept-jamming||"
+    "relax-0.49|--density 0.49||"
     "min-gap-0.01|--min-gap 0.01||"
     "min-gap-0.05|--min-gap 0.05||"
     "l-min-0.05||--l-min 0.05|"
@@ -31,9 +35,10 @@ variants=(
 )
 
 printf 'variant\tseed\tgrains\tdensity\tbonds\tcoordination\tfloored_fraction\tgap_p10\tgap_median\tgap_p90\tgap_over_d_median\t'
-printf 'peak_load_factor\tpeak_axial_stress\tmodulus\tevents\tonset_first_crack\tonset_initiation\tonset_nonlinear\tonset_damage\n'
+printf 'peak_load_factor\tpeak_axial_stress\tmodulus\tevents\tonset_first_crack\tonset_initiation\tonset_nonlinear\tonset_damage\tstatus\n'
 for v in "${variants[@]}"; do
     IFS='|' read -r name popt copt aopt <<<"$v"
+    if [ -n "${STUDY_ONLY:-}" ] && ! [[ $name =~ ^(${STUDY_ONLY})$ ]]; then continue; fi
     for seed in $(seq 1 "$nseed"); do
         d="$work/$name-$seed"
         mkdir -p "$d"
@@ -41,9 +46,15 @@ for v in "${variants[@]}"; do
         "$BIN/pack" --seed "$seed" $popt --stats 2>"$d/pack.stats" |
             "$BIN/cement" $copt --stats 2>"$d/cement.stats" >"$d/cemented.dem"
         # shellcheck disable=SC2086
-        "$BIN/assemble" $aopt "$d/cemented.dem" |
-            "$BIN/load-step" --until-post-peak 0.5 |
-            "$BIN/crack-stats" --out "$d/o" --onset-fraction 0.01 --stats 2>"$d/crack.stats"
+        if ! { "$BIN/assemble" $aopt "$d/cemented.dem" 2>"$d/assemble.err" |
+            "$BIN/load-step" --until-post-peak 0.5 2>"$d/load-step.err" |
+            "$BIN/crack-stats" --out "$d/o" --onset-fraction 0.01 --stats 2>"$d/crack.stats"; }; then
+            # a specimen that carries no load is a result too: a row of
+            # empty numbers, the message in the status column
+            why=$(cat "$d/assemble.err" "$d/load-step.err" | grep -v warning | head -1 | tr '\t' ' ')
+            printf '%s\t%s%s\t%s\n' "$name" "$seed" "$(printf '\t%.0s' $(seq 17))" "failed: $why"
+            continue
+        fi
         st() { awk -F'\t' -v k="$1" '$1==k{print $2; exit}' "$2"; }
         # gap distribution of the grain-grain bonds (mm), and gap over the
         # mean diameter of the pair
@@ -63,7 +74,7 @@ for v in "${variants[@]}"; do
         pk=$(awk -F'\t' 'NR>1 && $2+0 > m {m=$2+0; s=$4} END{print s}' "$d/o/curve.tsv")
         bonds=$(st bonds "$d/cement.stats")
         floored=$(st floored "$d/cement.stats")
-        printf '%s\t%s\t%s\t%.5f\t%s\t%.4f\t%.4f\t%s\t%.6g\t%.6g\t%s\t%s\t%s\t%s\t%s\t%s\n' \
+        printf '%s\t%s\t%s\t%.5f\t%s\t%.4f\t%.4f\t%s\t%.6g\t%.6g\t%s\t%s\t%s\t%s\t%s\t%s\tok\n' \
             "$name" "$seed" "$(st grains "$d/pack.stats")" "$(st areal_density "$d/pack.stats")" \
             "$bonds" "$(st coordination "$d/cement.stats")" \
             "$(awk -v a="$floored" -v b="$bonds" 'BEGIN{print a/b}')" "$gaps" \

@@ -33,6 +33,7 @@ check "rsa 0.4: no overlaps, all inside the box (pairwise check)" no_overlap rsa
 check "rsa 0.4: smallest gap larger than the relaxed packing's (grains need not touch)" \
     awk -v a="$(stat_of min_gap rsa.st)" -v b="$(stat_of min_gap relax.st)" 'BEGIN{exit !(a > 10 * b && a > 1e-6)}'
 "$P" --method rsa --density 0.4 --seed 3 --stats >rsa2.dem 2>/dev/null
+check "rsa: same seed, same bytes" test -s rsa.dem -a -s rsa2.dem
 check "rsa: same seed, same bytes" cmp -s rsa.dem rsa2.dem
 "$P" --method rsa --density 0.35 --min-gap 0.05 --seed 4 --stats >gap.dem 2>gap.st
 check "rsa --min-gap 0.05: every pair at least 0.05 mm apart" no_overlap gap.dem 0.05
@@ -48,6 +49,7 @@ reached=$(sed -n 's/.*jammed at areal density \([0-9.]*\).*/\1/p' jam.err)
 check "jamming message names the target and the way out" grep -q "below the target 0.64: lower --density to at most $reached, or give --accept-jamming" jam.err
 "$P" --method rsa --accept-jamming --seed 5 --stats >jam.dem 2>jam.st
 check "--accept-jamming: exit 0, jammed" test $? -eq 0 -a "$(stat_of rsa_jammed jam.st)" = 1
+check "--accept-jamming: density_reached is the density the error named" test -n "$reached"
 check "--accept-jamming: density_reached is the density the error named" close_rel "$(stat_of density_reached jam.st)" "$reached" 1e-3
 check "--accept-jamming: jammed between 0.40 and 0.56 (RSA of discs: 0.547 at infinite attempts)" \
     awk -v a="$(stat_of density_reached jam.st)" 'BEGIN{exit !(a > 0.40 && a < 0.56)}'
@@ -57,9 +59,9 @@ check "--accept-jamming: no overlaps" no_overlap jam.dem 0
 check "fewer attempts jam earlier (--rsa-attempts 100)" awk -v a="$(stat_of density_reached few.st)" -v b="$(stat_of density_reached jam.st)" 'BEGIN{exit !(a < b)}'
 
 # ---- pack usage errors
-expect_fail 2 "--method" "$P" --method fire
-expect_fail 2 "--rsa-attempts" "$P" --method rsa --rsa-attempts 0
-expect_fail 2 "--rsa-attempts" "$P" --method rsa --rsa-attempts x
+expect_fail 2 "bad value for --method: 'fire' is not one of relax|rsa" "$P" --method fire
+expect_fail 2 "bad value for --rsa-attempts: 0 is outside" "$P" --method rsa --rsa-attempts 0
+expect_fail 2 "bad value for --rsa-attempts" "$P" --method rsa --rsa-attempts x
 expect_fail 2 "--accept-jamming needs --method rsa" "$P" --accept-jamming
 expect_fail 2 "--rsa-attempts needs --method rsa" "$P" --rsa-attempts 10
 printf '1 1 0.25\n' >one.tsv
@@ -76,6 +78,7 @@ check "assemble --stiffness-length centre: exit 0" test $? -eq 0 -a -s centre.as
 spring_of() { awk -F'\t' -v b="$2" -v c="$3" '/^section springs /{s=1; next} /^section /{s=0} s && $1==b {print $c}' "$1"; }
 bond_of() { awk -F'\t' -v b="$2" -v c="$3" '/^section bonds /{s=1; next} /^section /{s=0} s && $1==b {print $c}' "$1"; }
 W=$(bond_of two.dem 0 4); L=$(bond_of two.dem 0 5)
+check "the column: 7 bonds (the pair and 6 wall bonds), one spring each" grep -qx 'section springs 7' centre.asm
 check "the pair's bond: gap 0, length at the floor l_min" test "$(bond_of two.dem 0 6) $L" = "0 $(awk '/^l_min /{print $2}' two.dem)"
 check "default (gap): Kn = E W / l_min (paper's rule unchanged)" close_rel "$(spring_of gap.asm 0 3)" "$(awk -v w="$W" -v l="$L" 'BEGIN{printf "%.17g", 200*w/l}')" 1e-14
 check "centre: Kn of the touching pair finite, = E W / d (d = 0.5 mm)" close_rel "$(spring_of centre.asm 0 3)" "$(awk -v w="$W" 'BEGIN{printf "%.17g", 200*w/0.5}')" 1e-14
@@ -89,7 +92,7 @@ sed '/^material_stiffness_length/d' centre.asm >nokey.asm
 expect_fail 1 "spring of bond 0 does not match the bonds and material header" "$BIN/load-step" --events 1 nokey.asm
 sed 's/^material_stiffness_length centre/material_stiffness_length middle/' centre.asm >badkey.asm
 expect_fail 1 "header key material_stiffness_length is 'middle', not one of gap|centre" "$BIN/load-step" --events 1 badkey.asm
-expect_fail 2 "--stiffness-length" "$BIN/assemble" --stiffness-length middle two.dem
+expect_fail 2 "bad value for --stiffness-length: 'middle' is not one of gap|centre" "$BIN/assemble" --stiffness-length middle two.dem
 # a relaxed packing: every grain bond's Kn = E W / (centre distance), all finite
 "$P" --seed 2 --width 4 --height 8 | "$BIN/cement" >spec.dem
 "$BIN/assemble" --stiffness-length centre spec.dem >spec.asm
@@ -110,7 +113,7 @@ check "fraction 0.01 (default): 1 crack of 7 -> event 1, 0.6" test "$(ini 0.01)"
 check "fraction 1/7 exactly: event 1" test "$(ini 0.142857142857142857)" = "0.6 1"
 check "fraction 0.25: 1.75 cracks -> event 2, 0.8" test "$(ini 0.25)" = "0.8 2"
 check "fraction 0.3: 2.1 cracks -> event 3, 1" test "$(ini 0.3)" = "1 3"
-check "fraction 0.5: 3.5 cracks -> event 4 (after the peak), 0.9" test "$(ini 0.5)" = "0.9 4"
+check "fraction 0.5: 3.5 cracks, reached only after the peak (event 4): empty, event -1" test "$(ini 0.5)" = " -1"
 check "fraction 0.9: 6.3 cracks, never reached: empty, event -1" test "$(ini 0.9)" = " -1"
 "$CS" --stats "$F" 2>def.txt
 check "without the option: --stats has onset_initiation at 0.01" test "$(stat_of onset_fraction def.txt) $(stat_of onset_initiation def.txt) $(stat_of bonds def.txt)" = "0.01 0.6 7"
@@ -120,11 +123,13 @@ awk -F'\t' -v OFS='\t' '/^section events/{s=1} /^section frames/{s=0} s && $1==2
 check "crack damage: volumetric reversal at event 2 -> 0.8" test "$(stat_of onset_damage vol.txt) $(stat_of onset_damage_event vol.txt)" = "0.8 2"
 "$CS" --out plain "$F"
 "$CS" --out with --onset-fraction 0.25 "$F"
+"$CS" --out with5 --onset-fraction 0.5 "$F"
+check "with --onset-fraction 0.5: summary.tsv onset_initiation empty (after the peak)" test "$(awk -F'\t' '$1=="onset_initiation"{print "[" $2 "]"}' with5/summary.tsv)" = "[]"
 check "without --onset-fraction: summary.tsv and curve.tsv as before (no onset keys, no column)" \
     test "$(grep -c onset_initiation plain/summary.tsv) $(head -1 plain/curve.tsv | grep -c crack_fraction)" = "0 0"
 check "with --onset-fraction: summary.tsv holds onset_initiation" test "$(awk -F'\t' '$1=="onset_initiation"{print $2}' with/summary.tsv)" = 0.8
 check "with --onset-fraction: curve.tsv crack_fraction = cracks / 7" test "$(awk -F'\t' 'NR>1{printf "%s ", $17}' with/curve.tsv)" = "0 0.142857143 0.285714286 0.428571429 0.571428571 0.714285714 0.857142857 "
 check "with --onset-fraction: the other tables unchanged" cmp -s plain/rose.tsv with/rose.tsv
 for bad in 0 -0.1 1.5 x 1e-10; do
-    expect_fail 2 "--onset-fraction" "$CS" --stats --onset-fraction "$bad" "$F"
+    expect_fail 2 "bad value for --onset-fraction" "$CS" --stats --onset-fraction "$bad" "$F"
 done

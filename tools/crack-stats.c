@@ -30,7 +30,8 @@ int main(int argc, char **argv)
         {"nonlinear-tol", OPT_DOUBLE, &co.nonlinear_tol, "0.02",
          "relative drop of the secant stiffness that marks nonlinearity", 1e-9, 0.99, NULL},
         {"onset-fraction", OPT_DOUBLE, &co.onset_fraction, NULL,
-         "crack initiation = the load at which this fraction of the bonds has cracked "
+         "crack initiation = the load at which this fraction of the bonds has cracked, at or "
+         "before the peak "
          "(stat onset_initiation; default 0.01; given: also in summary.tsv and as curve.tsv's "
          "crack_fraction column)", 1e-9, 1, NULL},
         {"grid", OPT_INT, &co.grid_nx, "10", "crack-density cells across the specimen width (at most max(10^4, 4 per grain) "
