@@ -149,7 +149,7 @@ def ensemble(case_dir):
             f.write("\t".join(f"{rows[n][i]:.10g}" for n in names) + "\n")
     with open(os.path.join(case_dir, "summary.tsv"), "w") as f:
         keys = ["peak_load_factor", "axial_strain_at_peak", "events", "onset_first_crack",
-                "onset_nonlinear", "crack_anisotropy", "interface_anisotropy",
+                "onset_nonlinear", "onset_initiation", "onset_damage", "crack_anisotropy", "interface_anisotropy",
                 "dominant_crack_angle", "band_angle", "localization", "coordination"]
         f.write("seed\t" + "\t".join(keys) + "\n")
         for s in seeds:
@@ -276,6 +276,8 @@ def options_table(results, w):
          lambda s: s.stats.get("onset_first_crack"), 2, lambda m, s: 0.6 <= m <= 0.8),
         ("F1 departure from linearity / peak", "~60 % (60-80 %)", "in 0.6-0.8",
          lambda s: s.stats.get("onset_nonlinear"), 2, lambda m, s: 0.6 <= m <= 0.8),
+        ("F1 crack initiation (1 % of the bonds cracked) / peak", "~60 % (60-80 %)", "in 0.6-0.8",
+         lambda s: s.stats.get("onset_initiation"), 2, lambda m, s: 0.6 <= m <= 0.8),
         ("F3 k/k0 at peak", "—", "—", k_at_peak, 3, None),
         ("F3 largest k/k0 from the peak on", "sharp rise", "> 1.1 x k/k0 at peak and > 1",
          k_max_post_peak, 3, None),
@@ -344,6 +346,21 @@ def report(results):
         row("F1 departure from linearity", "~60 % of peak (60-80 %)",
             fmt(mean_sd([fn_(s) for s in bi]), pct=True, digits=0), "at 55-80 % of peak",
             bi, fn_, lambda v: 0.55 <= v <= 0.80, "biaxial/fig09")
+        # onset measures beside the first crack (docs/MODEL-cracks.md); rock tests put
+        # crack initiation at 42-54 % and crack damage near 70-80 % of the peak
+        # (Nicksiar & Martin 2013); the study of what sets them: docs/MODEL-pack-cement.md
+        fi = lambda s: s.stats.get("onset_initiation")
+        fd = lambda s: s.stats.get("onset_damage")
+        frac = mean_sd([s.stats.get("onset_fraction") for s in bi])[0]
+        frac_txt = f"{frac * 100:g} %" if np.isfinite(frac) else "a fraction"
+        row(f"F1 crack initiation ({frac_txt} of the bonds cracked, `--onset-fraction`)",
+            "~60 % of peak (60-80 %); rock: 42-54 %",
+            fmt(mean_sd([fi(s) for s in bi]), pct=True, digits=0), "at 55-80 % of peak",
+            bi, fi, lambda v: 0.55 <= v <= 0.80, "biaxial/fig09")
+        row("F1 crack damage (largest volumetric compaction up to the peak)",
+            "— (rock: 70-80 %)",
+            fmt(mean_sd([fd(s) for s in bi]), pct=True, digits=0), "below 95 % of peak",
+            bi, fd, lambda v: v < 0.95, "biaxial/fig09")
         row("F2 k reduction flattens near the onset", "flattens near 60 %",
             fmt(mean_sd([flattening(s) for s in bi])),
             "slope of k_yy/k0 against load after the onset over the slope before < 1",
