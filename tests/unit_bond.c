@@ -22,6 +22,18 @@ int main(void)
     CHECK_REL(bond_kn(&m, 0.1, 0.02), 600.0, 1e-12, "Kn x K/K0");
     CHECK_REL(bond_ks(&m, 0.1, 0.02), 1200.0, 1e-12, "Ks x K/K0");
     m.stiffness_scale = 1;
+    /* the stiffness length: the bond's length (the gap, default) or the
+     * centre distance, finite for touching grains (gap 0, length l_min) */
+    CHECK(m.stiffness_length == BOND_LENGTH_GAP, "default stiffness length is the gap");
+    CHECK(bond_stiffness_length(&m, 0.005, 0.5) == 0.005, "gap: L = the bond's length");
+    m.stiffness_length = BOND_LENGTH_CENTRE;
+    CHECK(bond_stiffness_length(&m, 0.005, 0.5) == 0.5, "centre: L = the centre distance");
+    CHECK_REL(bond_kn(&m, 0.4, bond_stiffness_length(&m, 0.005, 0.5)), 160.0, 1e-12,
+              "centre, touching pair: Kn = E W / d = 200 * 0.4 / 0.5");
+    CHECK(bond_material_check(&m) == NULL, "centre is valid");
+    m.stiffness_length = 2;
+    CHECK(bond_material_check(&m) != NULL, "stiffness length 2 is refused");
+    m.stiffness_length = BOND_LENGTH_GAP;
 
     /* Tension side: lambda (a/Ct + b/Cs) = 1.  a = 2, b = 4: 1/(0.2 + 0.2) = 2.5 */
     CHECK_REL(bond_load_factor(&m, 2, 4, 0), 2.5, 1e-12, "tension-shear ray");

@@ -198,6 +198,58 @@ static void test_equal_sizes(void)
           "equal sizes in a tiny box: refused (%s)", err);
 }
 
+/* Random sequential addition: below jamming every grain is placed at the
+ * target density with no overlap and the min gap kept; above it the call
+ * fails naming the density reached, or with accept_jamming returns the
+ * jammed packing at that density. */
+static void test_rsa(void)
+{
+    pack_params p = defaults();
+    p.method = PACK_RSA;
+    p.density = 0.35;
+    p.min_gap = 0.02;
+    grain_set g;
+    pack_report rep;
+    char err[512];
+    if (pack_generate(&p, &g, &rep, err, sizeof err) != 0) {
+        CHECK(0, "rsa 0.35: %s", err);
+    } else {
+        double mg, out;
+        brute(&g, &mg, &out);
+        CHECK(!rep.jammed && rep.placed == rep.drawn && g.n == rep.drawn,
+              "rsa 0.35: all %zu grains placed", g.n);
+        CHECK(fabs(pack_areal_density(&g) - 0.35) <= 0.001, "rsa 0.35: density %.6f (tol 0.001)",
+              pack_areal_density(&g));
+        CHECK(mg >= 0.02 - 1e-12, "rsa: min gap %.6g >= 0.02 (brute force)", mg);
+        CHECK(out <= 1e-12, "rsa: every grain inside the box (worst %.3g)", out);
+        grain_set_free(&g);
+    }
+    p.density = 0.64;
+    p.min_gap = 0;
+    int rc = pack_generate(&p, &g, &rep, err, sizeof err);
+    CHECK(rc != 0 && strstr(err, "jammed at areal density") && strstr(err, "--accept-jamming"),
+          "rsa 0.64: fails naming the jamming density: %s", rc ? err : "(no error)");
+    char jam_err[512];
+    snprintf(jam_err, sizeof jam_err, "%s", err);
+    p.accept_jamming = 1;
+    if (pack_generate(&p, &g, &rep, err, sizeof err) != 0) {
+        CHECK(0, "rsa 0.64 accept: %s", err);
+        return;
+    }
+    double mg, out, dens = pack_areal_density(&g);
+    brute(&g, &mg, &out);
+    char want[64];
+    snprintf(want, sizeof want, "%.4f", dens);
+    CHECK(rep.jammed && rep.placed == g.n && g.n < rep.drawn, "accept: jammed, %zu of %zu placed",
+          g.n, rep.drawn);
+    CHECK(strstr(jam_err, want) != NULL, "the error named the density the jammed packing has (%s)",
+          want);
+    CHECK(dens > 0.40 && dens < 0.56, "jammed density %.4f in (0.40, 0.56)", dens);
+    CHECK(mg >= -1e-12 && out <= 1e-12, "jammed packing: no overlap (%.3g), inside (%.3g)", mg,
+          out);
+    grain_set_free(&g);
+}
+
 int main(void)
 {
     test_densities();
@@ -206,5 +258,6 @@ int main(void)
     test_grains_n();
     test_lognormal();
     test_equal_sizes();
+    test_rsa();
     UNIT_DONE();
 }
