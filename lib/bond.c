@@ -165,3 +165,14 @@ int bond_after_failure(const bond_material *m, int state, int mode, int *nshear)
         return BOND_SHEAR_BROKEN;
     return BOND_SHEAR;
 }
+
+const char *bond_mode_name(int mode)
+{
+    static const char *const name[] = {"none", "tensile", "shear", "grain"};
+    return mode >= MODE_TENSILE && mode <= MODE_GRAIN ? name[mode] : name[0];
+}
+
+int bond_after_grain_fracture(int state)
+{
+    return state == BOND_INTACT || state == BOND_SHEAR ? BOND_BROKEN : state;
+}

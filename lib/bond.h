@@ -41,6 +41,19 @@ enum {
 
 /* Failure modes of an event (the events.mode column). */
 enum { MODE_TENSILE = 1, MODE_SHEAR = 2, MODE_GRAIN = 3 };
+/* Name of a failure mode ("tensile", "shear", "grain"; "none" otherwise). */
+const char *bond_mode_name(int mode);
+
+/* Wall codes: the other end of a grain-to-wall (platen) bond in bonds.b, and
+ * of a boundary conduit of the pore network (values are stable: they are
+ * written to streams). */
+enum { WALL_BOTTOM = -1, WALL_TOP = -2, WALL_LEFT = -3, WALL_RIGHT = -4 };
+
+/* The grain fracture rule (section 4.3.3): when a grain fractures, each of
+ * its bonds that is intact or shear-failed becomes BOND_BROKEN; a bond
+ * failed in tension or broken stays as it is.  Returns the state after the
+ * fracture of one of the grains of a bond in state `state`. */
+int bond_after_grain_fracture(int state);
 
 /* Eq. 2: Kn = E W / L, Ks = G W / L, both times the stiffness scale. */
 double bond_kn(const bond_material *m, double width, double length);

@@ -42,8 +42,8 @@ void cells_build(cell_grid *c, size_t n, const double *x, const double *y, doubl
     c->ny = (size_t)floor(wy / h) + 1;
     size_t nc = c->nx * c->ny;
     c->start = xcalloc(nc + 1, sizeof *c->start);
-    c->item = xmalloc((n ? n : 1) * sizeof *c->item);
-    size_t *cell_of = xmalloc((n ? n : 1) * sizeof *cell_of);
+    c->item = xmalloc_array(n, sizeof *c->item);
+    size_t *cell_of = xmalloc_array(n, sizeof *cell_of);
     for (size_t i = 0; i < n; i++) {
         size_t ix, iy;
         cells_locate(c, x[i], y[i], &ix, &iy);
@@ -52,7 +52,7 @@ void cells_build(cell_grid *c, size_t n, const double *x, const double *y, doubl
     }
     for (size_t k = 0; k < nc; k++)
         c->start[k + 1] += c->start[k];
-    size_t *fill = xmalloc((nc ? nc : 1) * sizeof *fill);
+    size_t *fill = xmalloc_array(nc, sizeof *fill);
     memcpy(fill, c->start, nc * sizeof *fill);
     for (size_t i = 0; i < n; i++) /* stable: items in a cell keep index order */
         c->item[fill[cell_of[i]]++] = i;

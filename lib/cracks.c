@@ -35,16 +35,6 @@
 /* Cap on --specimen-at entries. */
 #define MAX_SPECIMEN_AT 64
 
-const char *crack_mode_name(int mode)
-{
-    switch (mode) {
-    case CRACK_TENSILE: return "tensile";
-    case CRACK_SHEAR: return "shear";
-    case CRACK_GRAIN: return "grain";
-    default: return "none";
-    }
-}
-
 void crack_options_default(crack_options *o)
 {
     o->strain_bin = 0;
@@ -140,18 +130,18 @@ static int read_events(const dem_stream *s, crack_data *d, char *err, size_t err
             return dem_row_error(err, errlen, sec, r,
                             "event numbers must increase: %" PRId64 " after %" PRId64, ev,
                             d->event[r - 1]);
-        if (mode < CRACK_TENSILE || mode > CRACK_GRAIN)
+        if (mode < MODE_TENSILE || mode > MODE_GRAIN)
             return dem_row_error(err, errlen, sec, r,
                             "unknown failure mode %" PRId64 " (1 tensile, 2 shear, 3 grain)",
                             mode);
-        if (mode == CRACK_GRAIN && (el < 0 || (uint64_t)el >= d->g.n))
+        if (mode == MODE_GRAIN && (el < 0 || (uint64_t)el >= d->g.n))
             return dem_row_error(err, errlen, sec, r,
                             "grain fracture of grain %" PRId64 ", but grains are 0..%zu", el,
                             d->g.n ? d->g.n - 1 : 0);
-        if (mode != CRACK_GRAIN && (el < 0 || (uint64_t)el >= d->b.n))
+        if (mode != MODE_GRAIN && (el < 0 || (uint64_t)el >= d->b.n))
             return dem_row_error(err, errlen, sec, r,
                             "%s failure of bond %" PRId64 ", but bonds are 0..%zu",
-                            crack_mode_name((int)mode), el, d->b.n ? d->b.n - 1 : 0);
+                            bond_mode_name((int)mode), el, d->b.n ? d->b.n - 1 : 0);
         if (!(angle >= 0 && angle < 180))
             return dem_row_error(err, errlen, sec, r,
                             "crack angle %g outside [0, 180) degrees", angle);
@@ -652,9 +642,9 @@ void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r
     r->box_height = d->g.box_height;
     for (size_t i = 0; i < d->ne; i++) {
         r->cracks++;
-        r->tensile += d->mode[i] == CRACK_TENSILE;
-        r->shear += d->mode[i] == CRACK_SHEAR;
-        r->grain += d->mode[i] == CRACK_GRAIN;
+        r->tensile += d->mode[i] == MODE_TENSILE;
+        r->shear += d->mode[i] == MODE_SHEAR;
+        r->grain += d->mode[i] == MODE_GRAIN;
         if (r->peak < 0 || d->load_factor[i] > r->peak_load_factor) {
             r->peak = (long)i;
             r->peak_load_factor = d->load_factor[i];
@@ -685,7 +675,7 @@ void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r
     }
     /* fabric of crack planes and of all grain-grain interfaces */
     crack_fabric_of(d->angle, d->ne, &r->crack_fab);
-    double *ia = xmalloc((d->b.n ? d->b.n : 1) * sizeof *ia);
+    double *ia = xmalloc_array(d->b.n, sizeof *ia);
     size_t ni = crack_interface_angles(d, ia);
     crack_fabric_of(ia, ni, &r->interface_fab);
     r->interfaces = ni;
@@ -989,7 +979,7 @@ static int write_curve(const crack_data *d, const crack_summary *r, const char *
         cell(f, pr >= 0 ? d->kyy_rel[pr] : 0, pr >= 0, 0);
         cell(f, pr >= 0 ? d->kxx_rel[pr] : 0, pr >= 0, 0);
         fprintf(f, "%" PRId64 "\t%s\t%zu\t%zu\t%zu\t%zu\n", pr >= 0 ? d->frame_id[fr] : -1,
-                crack_mode_name(i ? d->mode[i - 1] : 0), cum[1] + cum[2] + cum[3], cum[1], cum[2],
+                bond_mode_name(i ? d->mode[i - 1] : 0), cum[1] + cum[2] + cum[3], cum[1], cum[2],
                 cum[3]);
     }
     return tsv_close(&t, err, errlen);
@@ -1126,7 +1116,7 @@ static int write_fabric(const crack_data *d, const crack_summary *r, const char 
                "dominant_angle\n");
     fabric_row(f, "cracks", &r->crack_fab);
     double *a = xmalloc((d->ne + 1) * sizeof *a);
-    const char *names[] = {"tensile", "shear", "grain", "prepeak", "postpeak"};
+    static const char *const names[] = {"tensile", "shear", "grain", "prepeak", "postpeak"};
     for (int s = 0; s < 5; s++) {
         size_t m = 0;
         for (size_t i = 0; i < d->ne; i++) {
@@ -1215,7 +1205,7 @@ static int write_band(const crack_data *d, const crack_summary *r, const char *d
     if (tsv_open(&t, dir, "band.tsv", err, errlen) != 0)
         return -1;
     fprintf(t.f, "line\tx0\ty0\tdx\tdy\n");
-    const char *names[] = {"centre", "edge_low", "edge_high"};
+    static const char *const names[] = {"centre", "edge_low", "edge_high"};
     for (int k = 0; k < 3 && r->band_ok; k++) {
         double off = r->band.offset + (k == 0 ? 0 : k == 1 ? -0.5 : 0.5) * r->band_width, p[2][2];
         if (clip_line(d->g.box_width, d->g.box_height, r->band.direction, off, p) != 0)
@@ -1236,10 +1226,10 @@ static void bond_failures(const crack_data *d, int64_t *ev, int *mode)
     }
     int64_t *grain_ev = xcalloc(d->g.n ? d->g.n : 1, sizeof *grain_ev);
     for (size_t i = 0; i < d->ne; i++) {
-        if (d->mode[i] == CRACK_GRAIN) {
+        if (d->mode[i] == MODE_GRAIN) {
             if (!grain_ev[d->element[i]])
                 grain_ev[d->element[i]] = d->event[i];
-        } else if (!ev[d->element[i]] || mode[d->element[i]] == CRACK_SHEAR) {
+        } else if (!ev[d->element[i]] || mode[d->element[i]] == MODE_SHEAR) {
             /* a shear-failed bond may later fail in tension: keep the first
              * event, but report the final mode */
             if (!ev[d->element[i]])
@@ -1252,7 +1242,7 @@ static void bond_failures(const crack_data *d, int64_t *ev, int *mode)
         int64_t g = ga && gb ? (ga < gb ? ga : gb) : ga ? ga : gb;
         if (g && (!ev[k] || g < ev[k])) {
             ev[k] = g;
-            mode[k] = CRACK_GRAIN;
+            mode[k] = MODE_GRAIN;
         }
     }
     free(grain_ev);
@@ -1277,7 +1267,7 @@ static int write_bonds(const crack_data *d, const char *dir, char *err, size_t e
                      "%.9g\t%" PRId64 "\t%s\n",
                 k, d->b.a[k], d->b.b[k], d->b.b[k] >= 0 ? "grain" : "wall", d->g.x[a], d->g.y[a],
                 dx, dy, d->b.width[k], d->b.length[k], d->b.gap[k],
-                wrap180(atan2(dy, dx) / DEG + 90), ev[k], crack_mode_name(mode[k]));
+                wrap180(atan2(dy, dx) / DEG + 90), ev[k], bond_mode_name(mode[k]));
     }
     free(ev);
     free(mode);
@@ -1344,7 +1334,7 @@ static int write_specimen(const crack_data *d, const crack_summary *r, const cha
             goto fail;
         char *broken = xcalloc(d->g.n + 1, 1);
         for (long i = 0; i <= row; i++)
-            if (d->mode[i] == CRACK_GRAIN)
+            if (d->mode[i] == MODE_GRAIN)
                 broken[d->element[i]] = 1;
         fprintf(t.f, "id\tx\ty\tr\tux\tuy\trot\tbroken\n");
         for (size_t k = 0; k < d->g.n; k++) {
@@ -1361,12 +1351,12 @@ static int write_specimen(const crack_data *d, const crack_summary *r, const cha
         fprintf(t.f, "event\tmode\tmode_name\telement\tx\ty\tangle\tlength\tx0\ty0\tdx\tdy\t"
                      "post_peak\n");
         for (long i = 0; i <= row; i++) {
-            double len = d->mode[i] == CRACK_GRAIN ? 2 * d->g.r[d->element[i]]
+            double len = d->mode[i] == MODE_GRAIN ? 2 * d->g.r[d->element[i]]
                                                    : d->b.width[d->element[i]];
             double ux = cos(d->angle[i] * DEG) * len, uy = sin(d->angle[i] * DEG) * len;
             fprintf(t.f, "%" PRId64 "\t%d\t%s\t%" PRId64 "\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\t"
                          "%.9g\t%.9g\t%d\n",
-                    d->event[i], d->mode[i], crack_mode_name(d->mode[i]), d->element[i], d->x[i],
+                    d->event[i], d->mode[i], bond_mode_name(d->mode[i]), d->element[i], d->x[i],
                     d->y[i], d->angle[i], len, d->x[i] - 0.5 * ux, d->y[i] - 0.5 * uy, ux, uy,
                     i > r->peak);
         }

@@ -15,12 +15,11 @@
 #include "model.h"
 #include "stream.h"
 
-enum { CRACK_TENSILE = 1, CRACK_SHEAR = 2, CRACK_GRAIN = 3 };
 enum { CRACK_AXIS_AUTO = 0, CRACK_AXIS_Y = 1, CRACK_AXIS_X = 2 };
 enum { CRACK_BAND_POST = 0, CRACK_BAND_ALL = 1 };
 
-/* Name of a failure mode ("tensile", "shear", "grain"; "none" otherwise). */
-const char *crack_mode_name(int mode);
+/* Failure modes, bond states and wall codes are the bond law's (bond.h,
+ * through model.h): MODE_TENSILE, MODE_SHEAR, MODE_GRAIN, bond_mode_name. */
 
 typedef struct {
     double strain_bin;    /* axial-strain interval width; <= 0: range / 20 */

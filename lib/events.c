@@ -110,7 +110,7 @@ static int refactor(loop_ctx *x)
 /* Is the factor fresh (no update since the last numeric factorization)? */
 static int fresh_factor(const loop_ctx *x)
 {
-    return !x->m->stale && x->m->updates == x->updates_at_refactor;
+    return !mech_factor_stale(x->m) && x->m->updates == x->updates_at_refactor;
 }
 
 static int singular(loop_ctx *x)
@@ -131,10 +131,10 @@ static int solve(loop_ctx *x, double *resid)
     mech_system *m = x->m;
     const event_options *o = x->o;
     int st;
-    if (!m->stale && m->updates - x->updates_at_refactor >= o->refactor_every &&
+    if (!mech_factor_stale(m) && m->updates - x->updates_at_refactor >= o->refactor_every &&
         (st = refactor(x)))
         return st;
-    if (!m->stale && !fresh_factor(x)) { /* updated factor: watch its condition */
+    if (!mech_factor_stale(m) && !fresh_factor(x)) { /* updated factor: watch its condition */
         double rc = mech_current_rcond(m);
         if (!(rc >= o->rcond_drop * m->rcond_fresh) || !(rc >= o->rcond_min)) {
             x->st->rcond_refactors++;
@@ -142,7 +142,7 @@ static int solve(loop_ctx *x, double *resid)
                 return st;
         }
     }
-    if (m->stale)
+    if (mech_factor_stale(m))
         x->updates_at_refactor = m->updates;
     if ((st = mech_solve(m, x->u, resid, x->msg, x->msglen)))
         return st;
@@ -531,14 +531,14 @@ static int degrade(loop_ctx *x, const event_rec *r)
     m->fractured[g] = 1;
     for (size_t e = x->gstart[g]; e < x->gstart[g + 1]; e++) {
         size_t k = x->ginc[e];
-        if (m->state[k] != BOND_INTACT && m->state[k] != BOND_SHEAR)
+        int after = bond_after_grain_fracture(m->state[k]);
+        if (after == m->state[k])
             continue;
         double dn, ds; /* the side matters with --contact */
         mech_spring_disp(m, k, x->u, &dn, &ds);
-        m->state[k] = BOND_BROKEN;
+        m->state[k] = after;
         m->tension_side[k] = dn > 0;
-        bond_stiffness_n(&m->mat, BOND_BROKEN, m->tension_side[k], 0, m->kn0[k], m->ks0[k], &kn,
-                         &ks);
+        bond_stiffness_n(&m->mat, after, m->tension_side[k], 0, m->kn0[k], m->ks0[k], &kn, &ks);
         int st = mech_set_spring(m, k, kn, ks, upd, x->msg, x->msglen);
         if (st)
             return st;
@@ -796,14 +796,16 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
         double resid;
         long unresolved0 = st->status_unresolved;
         if (o->exact && nev > 0)
-            m->stale = 1;
+            mech_factor_invalidate(m);
         if ((status = solve(&x, &resid)) || (status = consistent_status(&x, &resid))) {
             if (status == EXIT_COLLAPSE) { /* a factorization found a zero pivot */
                 snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
+                size_t order;
+                long minor = mech_factor_minor(m, &order);
                 say(&x, EXIT_COLLAPSE,
                     "the specimen can no longer carry load: K not positive definite at event "
                     "%zu (CHOLMOD minor %ld of %zu: a zero pivot; every event so far written)",
-                    nev, (long)m->L->minor, m->L->n);
+                    nev, minor, order);
             }
             break;
         }

@@ -8,16 +8,15 @@
  * The Laplacian with the reservoirs eliminated is SPD and is factored by
  * CHOLMOD: one symbolic analysis per sparsity pattern, one numeric
  * factorization per solve; or, in PCG mode, conjugate gradients
- * preconditioned by the last factor.  Also here: the `flow` tool's
- * stream driver (frames, displacements, grain-fracture events).  See
- * docs/MODEL-flow.md. */
+ * preconditioned by the last factor.  The `flow` tool's per-frame driver
+ * is lib/permeability.h.  See docs/MODEL-flow.md. */
 #ifndef DEM_FLOW_H
 #define DEM_FLOW_H
 
 #include <stddef.h>
 #include <stdint.h>
 
-#include "stream.h"
+#include "ordering.h"
 
 enum { FLOW_DIR_Y = 0, FLOW_DIR_X = 1 };
 enum { FLOW_DIRECT = 0, FLOW_PCG = 1 };
@@ -35,7 +34,7 @@ typedef struct {
     size_t nnode;
     size_t ncond;
     int64_t *a; /* node of each conduit */
-    int64_t *b; /* other node, or a wall code (-1 bottom, -2 top, -3 left, -4 right) */
+    int64_t *b; /* other node, or a wall code (WALL_BOTTOM, WALL_TOP, WALL_LEFT, WALL_RIGHT: bond.h) */
     double *g;  /* conductance >= 0 (0: closed) */
 } flow_network;
 
@@ -60,14 +59,8 @@ typedef struct flow_solver flow_solver;
 /* method FLOW_DIRECT or FLOW_PCG; pcg_tol: relative residual of PCG;
  * balance_tol: the largest accepted flow balance. */
 flow_solver *flow_solver_new(int method, double pcg_tol, double balance_tol);
-/* Fill-reducing ordering of the factor: AUTO is AMD below
- * FLOW_AUTO_METIS_ROWS unknowns and METIS from there (fewer nonzeros in L,
- * so cheaper PCG iterations and factorizations on large networks; see
- * docs/MODEL-flow.md, Performance).  Set before the first solve. */
-enum { FLOW_ORDERING_AMD = 0, FLOW_ORDERING_METIS = 1, FLOW_ORDERING_DEFAULT = 2,
-       FLOW_ORDERING_AUTO = 3 };
-#define FLOW_ORDERING_CHOICES "amd|metis|default|auto"
-#define FLOW_AUTO_METIS_ROWS 200000
+/* Fill-reducing ordering of the factor (ORDERING_*, ordering.h); set
+ * before the first solve. */
 void flow_solver_set_ordering(flow_solver *s, int ordering);
 void flow_solver_free(flow_solver *s);
 /* Counters since creation. */
@@ -102,51 +95,5 @@ int flow_write_matrix_market(const flow_solver *s, const char *path, double k_fa
  * width the extent across it, thickness the layer thickness (mm):
  * k = q * length / (width * thickness). */
 double flow_permeability(double q, double length, double width, double thickness);
-
-/* ---- the `flow` tool ---- */
-
-enum { FLOW_BOTH = 2 }; /* with FLOW_DIR_Y, FLOW_DIR_X as --direction values */
-
-typedef struct {
-    int direction;          /* FLOW_DIR_Y, FLOW_DIR_X or FLOW_BOTH */
-    int method;             /* FLOW_DIRECT or FLOW_PCG */
-    int ordering;           /* FLOW_ORDERING_* (--ordering) */
-    double pcg_tol;
-    double balance_tol;     /* fail above this (exit 4) */
-    double balance_warn;    /* report solves above this */
-    double radius_factor;   /* c_r in r_p = c_r (L + dn) */
-    double length_factor;   /* c_l in l_p = c_l W */
-    double layer_thickness; /* mm; <= 0: the mean grain diameter */
-    const char *matrix_market; /* NULL or the path for the frame-0 y system */
-} flow_options;
-
-typedef struct {
-    size_t pores, conduits, frames, islands;
-    double kyy, kxx;             /* frame 0 */
-    double kyy_final, kxx_final; /* last frame */
-    double flow_balance;         /* worst over all solves */
-    size_t balance_warnings;     /* solves above balance_warn */
-    size_t worst_balance_frame;
-    long analyses, factorizations, iterations;
-    double seconds_network;      /* building the pore network */
-    double seconds_solve;        /* all frames */
-    double layer_thickness;
-} flow_stats;
-
-/* Compute the pore network and permeabilities of stream s (in place: adds
- * the pores, conduits and permeability sections and the flow_* header
- * keys, leaves everything else untouched).  Returns 0; -1 with a message
- * for bad input (exit 1); -2 for a numerical failure (exit 4). */
-int flow_stream(dem_stream *s, const flow_options *o, flow_stats *st, char *err,
-                size_t errlen);
-
-/* The same; pressures != 0 adds the section pressures (frame:i pore:i
- * p_y:f p_x:f): for every frame and pore, the pore pressure of the y solve
- * (bottom 1, top 0) and of the x solve (left 1, right 0), -1 for a pore
- * left out of the solve (not connected to both reservoirs) or a direction
- * not computed.  Without it, a pressures section of the input (of an
- * earlier run) is removed. */
-int flow_stream_pressures(dem_stream *s, const flow_options *o, int pressures, flow_stats *st,
-                          char *err, size_t errlen);
 
 #endif

@@ -14,7 +14,7 @@
 
 #include "util.h"
 
-static const char *loading_names[] = {"biaxial", "uniaxial-axial", "uniaxial-lateral"};
+static const char *const loading_names[] = {"biaxial", "uniaxial-axial", "uniaxial-lateral"};
 
 const char *mech_loading_name(int loading)
 {
@@ -232,20 +232,7 @@ static void set_ordering(mech_system *m)
     c->supernodal = CHOLMOD_SIMPLICIAL; /* cholmod_updown needs simplicial LDL' */
     c->final_ll = 0;
     c->final_super = 0;
-    int ord = m->ordering;
-    if (ord == ORDERING_AUTO)
-        ord = m->ndof >= MECH_AUTO_METIS_DOFS ? ORDERING_METIS : ORDERING_AMD;
-    if (ord == ORDERING_AMD) {
-        c->nmethods = 1;
-        c->method[0].ordering = CHOLMOD_AMD;
-        c->postorder = 1;
-    } else if (ord == ORDERING_METIS) {
-        c->nmethods = 1;
-        c->method[0].ordering = CHOLMOD_METIS;
-        c->postorder = 1;
-    } else {
-        c->nmethods = 0;
-    }
+    ordering_apply(c, m->ordering, m->ndof);
 }
 
 static int factor_status(mech_system *m, char *err, size_t errlen)
@@ -274,6 +261,16 @@ static void reassemble_values(mech_system *m)
             add_spring_values(m, k, m->kn[k], m->ks[k]);
     for (size_t p = 0; p < m->npin; p++)
         ((double *)m->K->x)[kpos(m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+}
+
+void mech_factor_invalidate(mech_system *m) { m->stale = 1; }
+
+int mech_factor_stale(const mech_system *m) { return m->stale; }
+
+long mech_factor_minor(const mech_system *m, size_t *order)
+{
+    *order = m->L->n;
+    return (long)m->L->minor;
 }
 
 int mech_refactor(mech_system *m, char *err, size_t errlen)
@@ -813,7 +810,7 @@ static double norm2(const double *r, size_t n)
 double mech_residual(mech_system *m, const double *u)
 {
     size_t n = m->ndof;
-    double *r = xmalloc((n ? n : 1) * sizeof *r);
+    double *r = xmalloc_array(n, sizeof *r);
     spring_residual(m, u, r, 0);
     double s = norm2(r, n);
     free(r);
@@ -825,7 +822,7 @@ static void remember_solution(mech_system *m, const double *u)
     if (m->correction_tol <= 0)
         return;
     if (!m->u0)
-        m->u0 = xmalloc((m->ndof ? m->ndof : 1) * sizeof *m->u0);
+        m->u0 = xmalloc_array(m->ndof, sizeof *m->u0);
     memcpy(m->u0, u, m->ndof * sizeof *u);
     m->have_u0 = 1;
     m->npend = 0;
@@ -1012,7 +1009,7 @@ int mech_refine(mech_system *m, double *u, double *resid, double tol, int max_st
 double mech_residual_floor(const mech_system *m, const double *u)
 {
     size_t n = m->ndof;
-    double *a = xmalloc((n ? n : 1) * sizeof *a);
+    double *a = xmalloc_array(n, sizeof *a);
     spring_residual(m, u, a, 1);
     double s = norm2(a, n);
     free(a);
@@ -1112,7 +1109,7 @@ int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)
     return 0;
 }
 
-static const char *param_keys[] = {"material_e",
+static const char *const param_keys[] = {"material_e",
                                    "material_g",
                                    "material_ct",
                                    "material_cs",
@@ -1214,8 +1211,8 @@ int mech_pins_from_stream(const dem_stream *s, mech_options *o, char *err, size_
     int ck = cd < 0 ? -1 : dem_need_col(pn, "stiffness", 'f', err, errlen);
     if (ck < 0)
         return -1;
-    int64_t *dof = xmalloc((pn->nrow ? pn->nrow : 1) * sizeof *dof);
-    double *k = xmalloc((pn->nrow ? pn->nrow : 1) * sizeof *k);
+    int64_t *dof = xmalloc_array(pn->nrow, sizeof *dof);
+    double *k = xmalloc_array(pn->nrow, sizeof *k);
     for (size_t r = 0; r < pn->nrow; r++) {
         dof[r] = DEM_I(pn, r, cd);
         k[r] = DEM_F(pn, r, ck);

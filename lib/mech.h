@@ -17,20 +17,13 @@
 
 #include "bond.h"
 #include "model.h"
+#include "ordering.h"
 
 /* Loading cases (assemble --loading); the index is the header value order. */
 enum { LOADING_BIAXIAL = 0, LOADING_UNIAXIAL_AXIAL = 1, LOADING_UNIAXIAL_LATERAL = 2 };
 #define MECH_LOADING_CHOICES "biaxial|uniaxial-axial|uniaxial-lateral"
 const char *mech_loading_name(int loading);
 int mech_loading_index(const char *name); /* -1 if unknown */
-
-/* Fill-reducing orderings (assemble and load-step --ordering).  AUTO is AMD
- * below MECH_AUTO_METIS_DOFS dofs and METIS from there: at 3 x 10^5 dofs
- * METIS factorizes 2.4x faster than AMD with the same solve cost, at 3 x 10^4
- * the two are equal (docs/PERFORMANCE.md, CHOLMOD ordering). */
-enum { ORDERING_AMD = 0, ORDERING_METIS = 1, ORDERING_DEFAULT = 2, ORDERING_AUTO = 3 };
-#define MECH_ORDERING_CHOICES "amd|metis|default|auto"
-#define MECH_AUTO_METIS_DOFS 200000
 
 /* Status of a grain in the skeleton (the skeleton.status column). */
 enum { GRAIN_LOADBEARING = 0, GRAIN_RATTLER = 1, GRAIN_MECHANISM = 2 };
@@ -161,6 +154,16 @@ int mech_set_spring(mech_system *m, size_t bond, double kn, double ks, int updat
 
 /* Numeric refactorization with the kept analysis.  0 or EXIT_SINGULAR. */
 int mech_refactor(mech_system *m, char *err, size_t errlen);
+
+/* The factor out of date with K: mech_factor_invalidate marks it so (the
+ * next mech_solve refactors; load-step --exact does this at every event),
+ * mech_factor_stale says whether a refactorization is pending. */
+void mech_factor_invalidate(mech_system *m);
+int mech_factor_stale(const mech_system *m);
+/* The column of the zero pivot of the last factorization that failed
+ * (CHOLMOD's minor; the order of the factor when none) and, in *order,
+ * the order of the factor. */
+long mech_factor_minor(const mech_system *m, size_t *order);
 
 /* Solve K u = F (refactoring first if stale).  u has ndof entries.  On
  * success returns 0 and the relative residual |K u - F| / |F| in *resid. */

@@ -180,7 +180,7 @@ int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char
     if (!sec)
         return -1;
     int col[6];
-    static const char *name[6] = {"id", "a", "b", "width", "length", "gap"};
+    static const char *const name[6] = {"id", "a", "b", "width", "length", "gap"};
     static const char type[6] = {'i', 'i', 'i', 'f', 'f', 'f'};
     for (int c = 0; c < 6; c++)
         if ((col[c] = dem_need_col(sec, name[c], type[c], err, errlen)) < 0)

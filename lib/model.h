@@ -10,10 +10,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "bond.h" /* the wall codes of bonds.b (WALL_*) */
 #include "stream.h"
-
-/* Wall codes used in bonds.b for grain-to-wall (platen) bonds. */
-enum { WALL_BOTTOM = -1, WALL_TOP = -2, WALL_LEFT = -3, WALL_RIGHT = -4 };
 
 typedef struct {
     size_t n;

@@ -11,28 +11,6 @@
 
 #include "util.h"
 
-static int64_t uf_find(int64_t *parent, int64_t x)
-{
-    while (parent[x] != x) {
-        parent[x] = parent[parent[x]];
-        x = parent[x];
-    }
-    return x;
-}
-
-/* Union keeping the smaller index as the root. */
-static void uf_union(int64_t *parent, int64_t a, int64_t b)
-{
-    a = uf_find(parent, a);
-    b = uf_find(parent, b);
-    if (a == b)
-        return;
-    if (a < b)
-        parent[b] = a;
-    else
-        parent[a] = b;
-}
-
 typedef struct {
     int64_t lo, hi, bond;
 } pair_key;
@@ -70,11 +48,19 @@ static int64_t he_next(const halfedges *H, int64_t h)
     return H->rot[H->start[v] + (i + d - 1) % d];
 }
 
-static double *sort_angle; /* qsort context (rotation sort is single-threaded) */
+/* A half-edge with its direction, for the rotation sort around a vertex:
+ * by angle, ties by half-edge (the order in which they are filled in). */
+typedef struct {
+    double angle;
+    int64_t h;
+} angle_key;
+
 static int cmp_angle(const void *p, const void *q)
 {
-    double a = sort_angle[*(const int64_t *)p], b = sort_angle[*(const int64_t *)q];
-    return (a > b) - (a < b);
+    const angle_key *a = p, *b = q;
+    if (a->angle != b->angle)
+        return (a->angle > b->angle) - (a->angle < b->angle);
+    return (a->h > b->h) - (a->h < b->h);
 }
 
 /* Ray-casting test of (px,py) against the closed polyline of cycle
@@ -120,7 +106,7 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
     int rc = -1;
 
     /* Edges: the grain-grain bonds. */
-    H.edge_bond = xmalloc((nb ? nb : 1) * sizeof *H.edge_bond);
+    H.edge_bond = xmalloc_array(nb, sizeof *H.edge_bond);
     for (size_t i = 0; i < nb; i++)
         if (b->b[i] >= 0)
             H.edge_bond[H.ne++] = (int64_t)i;
@@ -129,7 +115,7 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
     /* Consistency: no bond between coincident centres, no two bonds
      * between the same grains (either would make the rotation order
      * ambiguous). */
-    pair_key *pk = xmalloc((ne ? ne : 1) * sizeof *pk);
+    pair_key *pk = xmalloc_array(ne, sizeof *pk);
     for (size_t e = 0; e < ne; e++) {
         int64_t i = H.edge_bond[e], a = b->a[i], c = b->b[i];
         if (g->x[a] == g->x[c] && g->y[a] == g->y[c]) {
@@ -154,8 +140,8 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
     free(pk);
 
     /* Half-edges and the counter-clockwise rotation at every grain. */
-    H.tail = xmalloc((nh ? nh : 1) * sizeof *H.tail);
-    double *ang = xmalloc((nh ? nh : 1) * sizeof *ang);
+    H.tail = xmalloc_array(nh, sizeof *H.tail);
+    double *ang = xmalloc_array(nh, sizeof *ang);
     H.start = xcalloc(ng + 1, sizeof *H.start);
     for (size_t e = 0; e < ne; e++) {
         int64_t i = H.edge_bond[e], a = b->a[i], c = b->b[i];
@@ -168,27 +154,34 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
     }
     for (size_t v = 0; v < ng; v++)
         H.start[v + 1] += H.start[v];
-    H.rot = xmalloc((nh ? nh : 1) * sizeof *H.rot);
-    int64_t *fill = xmalloc((ng ? ng : 1) * sizeof *fill);
+    H.rot = xmalloc_array(nh, sizeof *H.rot);
+    int64_t *fill = xmalloc_array(ng, sizeof *fill);
     memcpy(fill, H.start, ng * sizeof *fill);
     for (size_t h = 0; h < nh; h++)
         H.rot[fill[H.tail[h]]++] = (int64_t)h;
     free(fill);
-    sort_angle = ang;
+    angle_key *key = xmalloc_array(nh, sizeof *key);
     for (size_t v = 0; v < ng; v++) {
         int64_t s0 = H.start[v], d = H.start[v + 1] - s0;
-        if (d > 1)
-            qsort(H.rot + s0, (size_t)d, sizeof *H.rot, cmp_angle);
+        if (d < 2)
+            continue;
+        for (int64_t k = 0; k < d; k++) {
+            key[k].h = H.rot[s0 + k];
+            key[k].angle = ang[key[k].h];
+        }
+        qsort(key, (size_t)d, sizeof *key, cmp_angle);
+        for (int64_t k = 0; k < d; k++)
+            H.rot[s0 + k] = key[k].h;
     }
-    sort_angle = NULL;
+    free(key);
     free(ang);
-    H.pos = xmalloc((nh ? nh : 1) * sizeof *H.pos);
+    H.pos = xmalloc_array(nh, sizeof *H.pos);
     for (size_t v = 0; v < ng; v++)
         for (int64_t k = H.start[v]; k < H.start[v + 1]; k++)
             H.pos[H.rot[k]] = k - H.start[v];
 
     /* Face cycles: signed area and first moments about a local origin. */
-    int64_t *cyc = xmalloc((nh ? nh : 1) * sizeof *cyc);
+    int64_t *cyc = xmalloc_array(nh, sizeof *cyc);
     for (size_t h = 0; h < nh; h++)
         cyc[h] = -1;
     size_t ncyc = 0, cap = 16;
@@ -240,12 +233,12 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
     }
 
     /* Connected components of the bond graph. */
-    int64_t *parent = xmalloc((ng ? ng : 1) * sizeof *parent);
+    int64_t *parent = xmalloc_array(ng, sizeof *parent);
     for (size_t v = 0; v < ng; v++)
         parent[v] = (int64_t)v;
     for (size_t e = 0; e < ne; e++)
         uf_union(parent, H.tail[2 * e], H.tail[2 * e + 1]);
-    int64_t *comp_of = xmalloc((ng ? ng : 1) * sizeof *comp_of);
+    int64_t *comp_of = xmalloc_array(ng, sizeof *comp_of);
     size_t ncomp = 0, nvert = 0;
     for (size_t v = 0; v < ng; v++)
         comp_of[v] = -1;
@@ -263,7 +256,7 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
      * of smallest signed area: bounded faces are counter-clockwise with
      * positive area, the outer boundary clockwise or of zero area). */
     int64_t *cv = xcalloc(ncomp ? ncomp : 1, sizeof *cv), *cedge = xcalloc(ncomp ? ncomp : 1, sizeof *cedge),
-            *cf = xcalloc(ncomp ? ncomp : 1, sizeof *cf), *outer = xmalloc((ncomp ? ncomp : 1) * sizeof *outer);
+            *cf = xcalloc(ncomp ? ncomp : 1, sizeof *cf), *outer = xmalloc_array(ncomp, sizeof *outer);
     for (size_t k = 0; k < ncomp; k++)
         outer[k] = -1;
     for (size_t v = 0; v < ng; v++)
@@ -271,7 +264,7 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
             cv[comp_of[v]]++;
     for (size_t e = 0; e < ne; e++)
         cedge[comp_of[H.tail[2 * e]]]++;
-    int64_t *cyc_comp = xmalloc((ncyc ? ncyc : 1) * sizeof *cyc_comp);
+    int64_t *cyc_comp = xmalloc_array(ncyc, sizeof *cyc_comp);
     for (size_t c = 0; c < ncyc; c++) {
         int64_t k = comp_of[H.tail[cstart[c]]];
         cyc_comp[c] = k;
@@ -291,7 +284,7 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
                      (long long)H.tail[cstart[c]], (long long)(cv[k] - cedge[k] + cf[k]));
             goto out_cycles;
         }
-    int64_t *cyc_pore = xmalloc((ncyc ? ncyc : 1) * sizeof *cyc_pore);
+    int64_t *cyc_pore = xmalloc_array(ncyc, sizeof *cyc_pore);
     size_t npore = 0;
     for (size_t c = 0; c < ncyc; c++) {
         if (outer[cyc_comp[c]] == (int64_t)c) {
@@ -308,15 +301,15 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
         }
         cyc_pore[c] = (int64_t)npore++;
     }
-    int64_t *pore_cyc = xmalloc((npore ? npore : 1) * sizeof *pore_cyc);
+    int64_t *pore_cyc = xmalloc_array(npore, sizeof *pore_cyc);
     for (size_t c = 0; c < ncyc; c++)
         if (cyc_pore[c] >= 0)
             pore_cyc[cyc_pore[c]] = (int64_t)c;
     pn->npore = npore;
-    pn->x = xmalloc((npore ? npore : 1) * sizeof *pn->x);
-    pn->y = xmalloc((npore ? npore : 1) * sizeof *pn->y);
-    pn->area = xmalloc((npore ? npore : 1) * sizeof *pn->area);
-    double *mxs = xmalloc((npore ? npore : 1) * sizeof *mxs), *mys = xmalloc((npore ? npore : 1) * sizeof *mys);
+    pn->x = xmalloc_array(npore, sizeof *pn->x);
+    pn->y = xmalloc_array(npore, sizeof *pn->y);
+    pn->area = xmalloc_array(npore, sizeof *pn->area);
+    double *mxs = xmalloc_array(npore, sizeof *mxs), *mys = xmalloc_array(npore, sizeof *mys);
     for (size_t p = 0; p < npore; p++) {
         int64_t c = pore_cyc[p];
         pn->area[p] = carea[c];
@@ -413,16 +406,16 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
 
     /* Faces on both sides of every bond, and the conduits. */
     pn->nbond = nb;
-    pn->face_left = xmalloc((nb ? nb : 1) * sizeof *pn->face_left);
-    pn->face_right = xmalloc((nb ? nb : 1) * sizeof *pn->face_right);
-    pn->bond_conduit = xmalloc((nb ? nb : 1) * sizeof *pn->bond_conduit);
+    pn->face_left = xmalloc_array(nb, sizeof *pn->face_left);
+    pn->face_right = xmalloc_array(nb, sizeof *pn->face_right);
+    pn->bond_conduit = xmalloc_array(nb, sizeof *pn->bond_conduit);
     for (size_t i = 0; i < nb; i++) {
         pn->face_left[i] = pn->face_right[i] = PORE_NOT_A_FACE;
         pn->bond_conduit[i] = -1;
     }
-    pn->bond = xmalloc((ne ? ne : 1) * sizeof *pn->bond);
-    pn->pore_a = xmalloc((ne ? ne : 1) * sizeof *pn->pore_a);
-    pn->pore_b = xmalloc((ne ? ne : 1) * sizeof *pn->pore_b);
+    pn->bond = xmalloc_array(ne, sizeof *pn->bond);
+    pn->pore_a = xmalloc_array(ne, sizeof *pn->pore_a);
+    pn->pore_b = xmalloc_array(ne, sizeof *pn->pore_b);
     for (size_t e = 0; e < ne; e++) {
         int64_t i = H.edge_bond[e];
         int64_t fl = cyc_pore[cyc[2 * e]], fr = cyc_pore[cyc[2 * e + 1]];
@@ -525,7 +518,7 @@ size_t pore_coalesce(const pore_network *pn, const bond_set *b, const unsigned c
             map[p] = (int64_t)p;
         return np;
     }
-    int64_t *parent = xmalloc((np ? np : 1) * sizeof *parent);
+    int64_t *parent = xmalloc_array(np, sizeof *parent);
     for (size_t p = 0; p < np; p++)
         parent[p] = (int64_t)p;
     for (size_t i = 0; i < pn->nbond; i++) {

@@ -63,6 +63,36 @@ void *xrealloc(void *p, size_t n)
     return q;
 }
 
+void *xmalloc_array(size_t n, size_t size)
+{
+    if (n == 0)
+        n = 1;
+    if (size && n > SIZE_MAX / size)
+        die(EXIT_DATA, "out of memory: %zu x %zu bytes overflows", n, size);
+    return xmalloc(n * size);
+}
+
+int64_t uf_find(int64_t *parent, int64_t x)
+{
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+void uf_union(int64_t *parent, int64_t a, int64_t b)
+{
+    a = uf_find(parent, a);
+    b = uf_find(parent, b);
+    if (a == b)
+        return;
+    if (a < b)
+        parent[b] = a;
+    else
+        parent[a] = b;
+}
+
 char *xstrdup(const char *s)
 {
     size_t n = strlen(s) + 1;

@@ -5,6 +5,7 @@
 #define DEM_UTIL_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #define DEM_VERSION "0.1.0"
@@ -29,6 +30,14 @@ void warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void *xmalloc(size_t n);
 void *xcalloc(size_t n, size_t size);
 void *xrealloc(void *p, size_t n);
+/* n elements of size bytes (at least one, so a zero count is a valid
+ * pointer); dies when n * size overflows, as xmalloc does out of memory. */
+void *xmalloc_array(size_t n, size_t size);
+
+/* Union-find over parent[] (parent[x] == x for a root): the root of x, with
+ * path halving; the union of the sets of a and b, the smaller root kept. */
+int64_t uf_find(int64_t *parent, int64_t x);
+void uf_union(int64_t *parent, int64_t a, int64_t b);
 char *xstrdup(const char *s);
 
 /* Flush and close stdout; die with status 1 if anything failed, so a full

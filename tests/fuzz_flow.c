@@ -1,11 +1,11 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* Fuzz harness for flow's whole input path as a library call
- * (flow_stream: typed readers, frames and displacements, the pore network,
+ * (permeability_stream: typed readers, frames and displacements, the pore network,
  * the solves): any stream gives 0 with finite permeabilities, -1 with a
  * message naming the input, or -2 (numerical failure) with a message. */
 #include <math.h>
 
-#include "flow.h"
+#include "permeability.h"
 #include "fuzz.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -14,17 +14,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char err[1024] = "";
     if (fuzz_read(data, size, &s) != 0)
         return 0;
-    flow_options o = {.direction = FLOW_BOTH,
+    permeability_options o = {.direction = FLOW_BOTH,
                       .method = (int)(size & 1) ? FLOW_PCG : FLOW_DIRECT,
-                      .ordering = FLOW_ORDERING_AUTO,
+                      .ordering = ORDERING_AUTO,
                       .pcg_tol = 1e-10,
                       .balance_tol = FLOW_BALANCE_TOL,
                       .balance_warn = FLOW_BALANCE_WARN,
                       .radius_factor = 1,
                       .length_factor = 1};
-    flow_stats st;
-    int rc = flow_stream(&s, &o, &st, err, sizeof err);
-    FUZZ_ASSERT(rc == 0 || rc == -1 || rc == -2, "flow_stream returned %d", rc);
+    permeability_stats st;
+    int rc = permeability_stream(&s, &o, &st, err, sizeof err);
+    FUZZ_ASSERT(rc == 0 || rc == -1 || rc == -2, "permeability_stream returned %d", rc);
     if (rc == -1)
         fuzz_names_input(err);
     else if (rc == -2)

@@ -59,7 +59,7 @@ int main(int argc, char **argv)
          NULL},
         {"ordering", OPT_CHOICE, &ordering, "auto",
          "fill-reducing ordering of CHOLMOD for the rigid-mode detection (auto: amd below "
-         "200000 dofs, metis from there)", 0, -1, MECH_ORDERING_CHOICES},
+         "200000 dofs, metis from there)", 0, -1, ORDERING_CHOICES},
         {"matrix-market", OPT_STRING, &mm_path, NULL,
          "write the initial K (real symmetric coordinate) to this file", 0, -1, NULL},
         {"rhs", OPT_STRING, &rhs_path, NULL,

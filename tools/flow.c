@@ -7,7 +7,7 @@
  * the stream through.  See docs/MODEL-flow.md. */
 #include <stdio.h>
 
-#include "flow.h"
+#include "permeability.h"
 #include "opt.h"
 #include "stream.h"
 #include "tool.h"
@@ -16,7 +16,7 @@
 int main(int argc, char **argv)
 {
     int format = 0, stats = 0, pressures = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT,
-        ordering = FLOW_ORDERING_AUTO;
+        ordering = ORDERING_AUTO;
     double pcg_tol = 1e-10, balance_tol = FLOW_BALANCE_TOL, balance_warn = FLOW_BALANCE_WARN, radius_factor = 1,
            length_factor = 1, thickness = 0;
     const char *mm = NULL;
@@ -28,7 +28,7 @@ int main(int argc, char **argv)
          -1, "direct|pcg"},
         {"ordering", OPT_CHOICE, &ordering, "auto",
          "fill-reducing ordering of CHOLMOD (auto: amd below 200000 pores, metis from there)", 0,
-         -1, FLOW_ORDERING_CHOICES},
+         -1, ORDERING_CHOICES},
         {"pcg-tol", OPT_DOUBLE, &pcg_tol, "1e-10", "relative residual at which PCG stops", 1e-16,
          1e-2, NULL},
         {"balance-tol", OPT_DOUBLE, &balance_tol, "1e-6",
@@ -66,7 +66,7 @@ int main(int argc, char **argv)
     dem_stream s;
     tool_read(&s, pos[0]);
     double t0 = dem_seconds();
-    flow_options o = {.direction = direction,
+    permeability_options o = {.direction = direction,
                       .method = solver,
                       .ordering = ordering,
                       .pcg_tol = pcg_tol,
@@ -76,9 +76,9 @@ int main(int argc, char **argv)
                       .length_factor = length_factor,
                       .layer_thickness = thickness,
                       .matrix_market = mm};
-    flow_stats st;
+    permeability_stats st;
     char err[1024];
-    int rc = flow_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
+    int rc = permeability_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
     if (rc == -2)
         die(EXIT_SINGULAR, "%s", err);
     if (rc != 0)

@@ -58,7 +58,7 @@ int main(int argc, char **argv)
          NULL},
         {"ordering", OPT_CHOICE, &ordering, "auto",
          "fill-reducing ordering of CHOLMOD (auto: amd below 200000 dofs, metis from there)", 0, -1,
-         MECH_ORDERING_CHOICES},
+         ORDERING_CHOICES},
         {"solve", OPT_CHOICE, &solve_mode, "correction",
          "after factor updates: correction = u0 + K^-1 (F - K u0), the residual nonzero only at "
          "the changed springs (a sparse forward and a dense back solve); full = a full solve",
@@ -162,7 +162,6 @@ int main(int argc, char **argv)
         stat_int("status_unresolved", es.status_unresolved);
         stat_int("frames", es.frames);
         stat_int("dofs", (long long)m.ndof);
-        stat_int("pins", (long long)m.npin);
         stat_int("pin_rounds", m.pin_rounds);
         stat_str("ordering", m.analyze_ordering == CHOLMOD_AMD     ? "amd"
                              : m.analyze_ordering == CHOLMOD_METIS ? "metis"

@@ -1,0 +1,526 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The per-frame permeability driver of the `flow` tool (permeability.h):
+ * reads the frames, displacements and grain fractures of a stream, builds
+ * the pore network (pore.h), coalesces it and deforms its conduits frame
+ * by frame, solves both directions (flow.h) and writes the pores,
+ * conduits, permeability and pressures sections.  See docs/MODEL-flow.md. */
+#include "permeability.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bond.h"
+#include "flow.h"
+#include "model.h"
+#include "pore.h"
+#include "util.h"
+
+typedef struct {
+    dem_section *fr, *disp;
+    size_t nframe;
+    int cf_event, cf_ub, cf_ut, cf_ul, cf_ur;
+    int cd_ux, cd_uy, cd_grain;
+    int64_t *disp_start; /* per frame: rows of that frame in disp_rows (nframe+1) */
+    int64_t *disp_rows;
+    int64_t *frac_event; /* grain-fracture events sorted by event number */
+    int64_t *frac_grain;
+    size_t nfrac;
+} frame_input;
+
+static void frame_input_free(frame_input *fi)
+{
+    free(fi->disp_start);
+    free(fi->disp_rows);
+    free(fi->frac_event);
+    free(fi->frac_grain);
+}
+
+
+typedef struct {
+    int64_t event, grain;
+} frac_key;
+
+static int cmp_frac(const void *p, const void *q)
+{
+    const frac_key *a = p, *b = q;
+    if (a->event != b->event)
+        return a->event < b->event ? -1 : 1;
+    return (a->grain > b->grain) - (a->grain < b->grain);
+}
+
+/* Read and check frames, displacements and grain-fracture events. */
+static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char *err,
+                       size_t errlen)
+{
+    memset(fi, 0, sizeof *fi);
+    const char *src = s->source ? s->source : "stream";
+    fi->fr = dem_find(s, "frames");
+    fi->disp = dem_find(s, "displacements");
+    if (fi->disp && !fi->fr) {
+        snprintf(err, errlen, "%s: section 'displacements' without a 'frames' section", src);
+        return -1;
+    }
+    if (!fi->fr)
+        return 0;
+    if (!fi->disp) {
+        snprintf(err, errlen,
+                 "%s: missing section 'displacements' (the frames section needs the grain "
+                 "displacements of every frame)",
+                 src);
+        return -1;
+    }
+    dem_section *fr = fi->fr, *d = fi->disp;
+    int cf_frame;
+    if ((cf_frame = dem_need_col(fr, "frame", 'i', err, errlen)) < 0 ||
+        (fi->cf_event = dem_need_col(fr, "event", 'i', err, errlen)) < 0 ||
+        (fi->cf_ub = dem_need_col(fr, "u_bottom", 'f', err, errlen)) < 0 ||
+        (fi->cf_ut = dem_need_col(fr, "u_top", 'f', err, errlen)) < 0 ||
+        (fi->cf_ul = dem_need_col(fr, "u_left", 'f', err, errlen)) < 0 ||
+        (fi->cf_ur = dem_need_col(fr, "u_right", 'f', err, errlen)) < 0)
+        return -1;
+    int cd_frame;
+    if ((cd_frame = dem_need_col(d, "frame", 'i', err, errlen)) < 0 ||
+        (fi->cd_grain = dem_need_col(d, "grain", 'i', err, errlen)) < 0 ||
+        (fi->cd_ux = dem_need_col(d, "ux", 'f', err, errlen)) < 0 ||
+        (fi->cd_uy = dem_need_col(d, "uy", 'f', err, errlen)) < 0)
+        return -1;
+    size_t nf = fr->nrow;
+    if (nf == 0) {
+        snprintf(err, errlen, "%s: section 'frames' has no rows (frame 0, the undeformed state, is "
+                 "required)", src);
+        return -1;
+    }
+    for (size_t k = 0; k < nf; k++)
+        if (DEM_I(fr, k, cf_frame) != (int64_t)k)
+            return dem_row_error(err, errlen, fr, k,
+                             "frame %lld out of order: frames are numbered 0..n-1 in order "
+                             "(expected %zu)",
+                             (long long)DEM_I(fr, k, cf_frame), k);
+    if (DEM_I(fr, 0, fi->cf_event) != 0)
+        return dem_row_error(err, errlen, fr, 0, "frame 0 (the undeformed state) has event %lld, not 0",
+                         (long long)DEM_I(fr, 0, fi->cf_event));
+    fi->nframe = nf;
+    /* Displacement rows grouped by frame, each grain once. */
+    fi->disp_start = xcalloc(nf + 1, sizeof *fi->disp_start);
+    for (size_t r = 0; r < d->nrow; r++) {
+        int64_t f = DEM_I(d, r, cd_frame), gr = DEM_I(d, r, fi->cd_grain);
+        if (f < 0 || (size_t)f >= nf)
+            return dem_row_error(err, errlen, d, r,
+                             "displacement of frame %lld, but the frames are 0..%zu", (long long)f,
+                             nf - 1);
+        if (gr < 0 || (size_t)gr >= ngrain)
+            return dem_row_error(err, errlen, d, r,
+                             "displacement of missing grain %lld (grains are 0..%zu)",
+                             (long long)gr, ngrain ? ngrain - 1 : 0);
+        fi->disp_start[f + 1]++;
+    }
+    for (size_t f = 0; f < nf; f++)
+        fi->disp_start[f + 1] += fi->disp_start[f];
+    fi->disp_rows = xmalloc_array(d->nrow, sizeof *fi->disp_rows);
+    int64_t *fill = xmalloc(nf * sizeof *fill);
+    memcpy(fill, fi->disp_start, nf * sizeof *fill);
+    for (size_t r = 0; r < d->nrow; r++)
+        fi->disp_rows[fill[DEM_I(d, r, cd_frame)]++] = (int64_t)r;
+    free(fill);
+    int64_t *seen = xmalloc_array(ngrain, sizeof *seen);
+    for (size_t v = 0; v < ngrain; v++)
+        seen[v] = -1;
+    int rc = 0;
+    for (size_t f = 0; f < nf && rc == 0; f++) {
+        size_t cnt = (size_t)(fi->disp_start[f + 1] - fi->disp_start[f]);
+        if (cnt == 0 && f == 0)
+            continue; /* the undeformed frame may leave its zero displacements out */
+        if (cnt == 0) {
+            rc = dem_row_error(err, errlen, fr, f, "frame %zu has no displacements", f);
+            break;
+        }
+        for (int64_t k = fi->disp_start[f]; k < fi->disp_start[f + 1]; k++) {
+            size_t r = (size_t)fi->disp_rows[k];
+            int64_t gr = DEM_I(d, r, fi->cd_grain);
+            if (seen[gr] >= 0 && (size_t)DEM_I(d, (size_t)seen[gr], cd_frame) == f) {
+                char first[512];
+                dem_where(d, (size_t)seen[gr], first, sizeof first);
+                rc = dem_row_error(err, errlen, d, r,
+                               "second displacement of grain %lld in frame %zu (first at %s)",
+                               (long long)gr, f, first);
+                break;
+            }
+            seen[gr] = (int64_t)r;
+        }
+        if (rc == 0 && cnt != ngrain)
+            rc = dem_row_error(err, errlen, fr, f, "frame %zu has displacements for %zu of %zu grains",
+                           f, cnt, ngrain);
+    }
+    free(seen);
+    if (rc != 0)
+        return rc;
+    /* Grain fractures (mode 3): they coalesce pores from the frames of
+     * later events on. */
+    dem_section *ev = dem_find(s, "events");
+    if (ev) {
+        int ce, cel, cm;
+        if ((ce = dem_need_col(ev, "event", 'i', err, errlen)) < 0 ||
+            (cel = dem_need_col(ev, "element", 'i', err, errlen)) < 0 ||
+            (cm = dem_need_col(ev, "mode", 'i', err, errlen)) < 0)
+            return -1;
+        frac_key *fk = xmalloc_array(ev->nrow, sizeof *fk);
+        for (size_t r = 0; r < ev->nrow; r++) {
+            if (DEM_I(ev, r, cm) != MODE_GRAIN)
+                continue;
+            int64_t gr = DEM_I(ev, r, cel);
+            if (gr < 0 || (size_t)gr >= ngrain) {
+                free(fk);
+                return dem_row_error(err, errlen, ev, r,
+                                 "grain fracture (mode 3) of missing grain %lld (grains are "
+                                 "0..%zu)",
+                                 (long long)gr, ngrain ? ngrain - 1 : 0);
+            }
+            fk[fi->nfrac].event = DEM_I(ev, r, ce);
+            fk[fi->nfrac].grain = gr;
+            fi->nfrac++;
+        }
+        qsort(fk, fi->nfrac, sizeof *fk, cmp_frac);
+        fi->frac_event = xmalloc_array(fi->nfrac, sizeof *fi->frac_event);
+        fi->frac_grain = xmalloc_array(fi->nfrac, sizeof *fi->frac_grain);
+        for (size_t k = 0; k < fi->nfrac; k++) {
+            fi->frac_event[k] = fk[k].event;
+            fi->frac_grain[k] = fk[k].grain;
+        }
+        free(fk);
+    }
+    return 0;
+}
+
+typedef struct {
+    flow_solver *s;
+    const flow_network *net;
+    int dir, rc;
+    flow_result res;
+    char err[700];
+} solve_job;
+
+static void *solve_job_run(void *p)
+{
+    solve_job *j = p;
+    j->rc = flow_solve(j->s, j->net, j->dir, &j->res, j->err, sizeof j->err);
+    return NULL;
+}
+
+int permeability_stream(dem_stream *s, const permeability_options *o, permeability_stats *st, char *err,
+                size_t errlen)
+{
+    return permeability_stream_pressures(s, o, 0, st, err, errlen);
+}
+
+int permeability_stream_pressures(dem_stream *s, const permeability_options *o, int pressures, permeability_stats *st,
+                          char *err, size_t errlen)
+{
+    memset(st, 0, sizeof *st);
+    const char *src = s->source ? s->source : "stream";
+    grain_set g;
+    bond_set b;
+    if (grains_from_stream(s, &g, 0, err, errlen) != 0)
+        return -1;
+    if (bonds_from_stream(s, &g, &b, err, errlen) != 0) {
+        grain_set_free(&g);
+        return -1;
+    }
+    int rc = -1;
+    frame_input fi;
+    pore_network pn;
+    memset(&pn, 0, sizeof pn);
+    flow_solver *solver[2] = {NULL, NULL};
+    double *radius = NULL, *length = NULL, *ux = NULL, *uy = NULL;
+    int64_t *map = NULL;
+    unsigned char *broken = NULL;
+    flow_network net;
+    memset(&net, 0, sizeof net);
+    if (read_frames(s, g.n, &fi, err, errlen) != 0)
+        goto out;
+    if (g.n == 0) {
+        snprintf(err, errlen, "%s: no grains", src);
+        goto out;
+    }
+    double t = o->layer_thickness;
+    if (!(t > 0)) {
+        double sr = 0;
+        for (size_t k = 0; k < g.n; k++)
+            sr += g.r[k];
+        t = 2 * sr / (double)g.n; /* one mean grain diameter */
+    }
+    st->layer_thickness = t;
+
+    double t0 = dem_seconds();
+    char perr[900];
+    if (pore_network_build(&pn, &g, &b, perr, sizeof perr) != 0) {
+        snprintf(err, errlen, "%s: bonds: %s", src, perr);
+        goto out;
+    }
+    st->seconds_network = dem_seconds() - t0;
+    st->pores = pn.npore;
+    st->conduits = pn.nconduit;
+    st->islands = pn.nisland;
+
+    /* The undeformed pore network, for plots (Fig. 8) and export. */
+    size_t nc = pn.nconduit;
+    radius = xmalloc_array(nc, sizeof *radius);
+    length = xmalloc_array(nc, sizeof *length);
+    pore_conduit_geometry(&pn, &g, &b, NULL, NULL, o->radius_factor, o->length_factor, radius,
+                          length);
+    dem_section *ps = dem_new_section(s, "pores", "id:i x:f y:f area:f", pn.npore);
+    for (size_t p = 0; p < pn.npore; p++) {
+        DEM_I(ps, p, 0) = (int64_t)p;
+        DEM_F(ps, p, 1) = pn.x[p];
+        DEM_F(ps, p, 2) = pn.y[p];
+        DEM_F(ps, p, 3) = pn.area[p];
+    }
+    dem_section *cs =
+        dem_new_section(s, "conduits", "id:i bond:i pore_a:i pore_b:i radius:f length:f", nc);
+    for (size_t c = 0; c < nc; c++) {
+        DEM_I(cs, c, 0) = (int64_t)c;
+        DEM_I(cs, c, 1) = pn.bond[c];
+        DEM_I(cs, c, 2) = pn.pore_a[c];
+        DEM_I(cs, c, 3) = pn.pore_b[c];
+        DEM_F(cs, c, 4) = radius[c];
+        DEM_F(cs, c, 5) = length[c];
+    }
+
+    int want[2] = {o->direction != FLOW_DIR_X, o->direction != FLOW_DIR_Y};
+    for (int dir = 0; dir < 2; dir++)
+        if (want[dir]) {
+            solver[dir] = flow_solver_new(o->method, o->pcg_tol, o->balance_tol);
+            flow_solver_set_ordering(solver[dir], o->ordering);
+        }
+    size_t nframe = fi.fr ? fi.nframe : 1;
+    ux = xmalloc(g.n * sizeof *ux);
+    uy = xmalloc(g.n * sizeof *uy);
+    map = xmalloc_array(pn.npore, sizeof *map);
+    broken = xcalloc(g.n, 1);
+    size_t nmerged = pore_coalesce(&pn, &b, NULL, map), applied = 0;
+    double *kk = xmalloc(nframe * 2 * sizeof *kk), *bal = xcalloc(nframe, sizeof *bal);
+    /* --pressures: per frame, pore and direction (frame-major); -1 for a
+     * pore left out of the solve or a direction not computed. */
+    double *pp = NULL, *pnode = NULL;
+    if (pressures) {
+        pp = xmalloc((nframe * pn.npore > 0 ? 2 * nframe * pn.npore : 1) * sizeof *pp);
+        pnode = xmalloc_array(pn.npore, sizeof *pnode);
+    }
+    double t1 = dem_seconds();
+    int warned_rel[2] = {0, 0}, mm_written = 0;
+    /* Frames whose platens have passed through each other (a collapsed
+     * specimen's last critical state) have no permeability: no row. */
+    char *collapsed = xcalloc(nframe, 1);
+    size_t ncollapsed = 0;
+    for (size_t f = 0; f < nframe; f++) {
+        double W = g.box_width, Hh = g.box_height;
+        const double *pux = NULL, *puy = NULL;
+        int64_t event = 0;
+        if (fi.fr) {
+            event = DEM_I(fi.fr, f, fi.cf_event);
+            /* Deformed box from the platen displacements. */
+            Hh += DEM_F(fi.fr, f, fi.cf_ut) - DEM_F(fi.fr, f, fi.cf_ub);
+            W += DEM_F(fi.fr, f, fi.cf_ur) - DEM_F(fi.fr, f, fi.cf_ul);
+            if (fi.disp_start[f + 1] > fi.disp_start[f]) {
+                for (int64_t k = fi.disp_start[f]; k < fi.disp_start[f + 1]; k++) {
+                    size_t r = (size_t)fi.disp_rows[k];
+                    int64_t gr = DEM_I(fi.disp, r, fi.cd_grain);
+                    ux[gr] = DEM_F(fi.disp, r, fi.cd_ux);
+                    uy[gr] = DEM_F(fi.disp, r, fi.cd_uy);
+                }
+                pux = ux;
+                puy = uy;
+            }
+            if (!(Hh > 0) || !(W > 0)) {
+                char where[512];
+                dem_where(fi.fr, f, where, sizeof where);
+                warn("%s: frame %zu: deformed box %g x %g is not positive (the specimen has "
+                     "collapsed): no permeability row for this frame", where, f, W, Hh);
+                collapsed[f] = 1;
+                ncollapsed++;
+                if (pp)
+                    for (size_t q = 0; q < 2 * pn.npore; q++)
+                        pp[2 * f * pn.npore + q] = -1;
+                continue;
+            }
+        }
+        /* Grain fractures of events before this frame's event have been
+         * applied at its critical state (docs/FORMAT.md, frame semantics). */
+        size_t upto = 0;
+        while (upto < fi.nfrac && fi.frac_event[upto] < event)
+            upto++;
+        if (upto != applied) {
+            memset(broken, 0, g.n);
+            for (size_t k = 0; k < upto; k++)
+                broken[fi.frac_grain[k]] = 1;
+            nmerged = pore_coalesce(&pn, &b, broken, map);
+            applied = upto;
+        }
+        pore_conduit_geometry(&pn, &g, &b, pux, puy, o->radius_factor, o->length_factor, radius,
+                              length);
+        flow_network_free(&net);
+        pore_flow_network(&pn, map, nmerged, radius, length, &net);
+        /* The two directions are independent systems: solve them on two
+         * threads (each solver has its own CHOLMOD context). */
+        solve_job job[2];
+        pthread_t th;
+        int threaded = 0;
+        for (int dir = 0; dir < 2; dir++) {
+            job[dir].s = solver[dir];
+            job[dir].net = &net;
+            job[dir].dir = dir;
+            job[dir].rc = 0;
+        }
+        if (want[0] && want[1] && pthread_create(&th, NULL, solve_job_run, &job[1]) == 0)
+            threaded = 1;
+        if (want[0])
+            solve_job_run(&job[0]);
+        if (threaded)
+            pthread_join(th, NULL);
+        else if (want[1])
+            solve_job_run(&job[1]);
+        for (int dir = 0; dir < 2; dir++) {
+            kk[2 * f + (size_t)dir] = 0;
+            if (pp) {
+                /* Pressures of the coalesced pores (network nodes), -1 when
+                 * left out; every pore of a coalesced pore gets its value. */
+                if (want[dir] && job[dir].rc == 0)
+                    flow_solver_pressures(solver[dir], nmerged, pnode);
+                for (size_t p = 0; p < pn.npore; p++)
+                    pp[2 * (f * pn.npore + p) + (size_t)dir] =
+                        want[dir] && job[dir].rc == 0 ? pnode[map[p]] : -1;
+            }
+            if (!want[dir])
+                continue;
+            flow_result res = job[dir].res;
+            char serr[700];
+            int r = job[dir].rc;
+            if (r != 0) {
+                snprintf(err, errlen, "%s: frame %zu, %s direction: %s", src, f,
+                         dir == FLOW_DIR_Y ? "y" : "x", job[dir].err);
+                rc = r;
+                goto out_frames_rc;
+            }
+            if (!res.connected) {
+                warn("frame %zu: no open path from %s: k_%s = 0", f,
+                     dir == FLOW_DIR_Y ? "bottom to top" : "left to right",
+                     dir == FLOW_DIR_Y ? "yy" : "xx");
+                continue;
+            }
+            double k = dir == FLOW_DIR_Y ? flow_permeability(res.q, Hh, W, t)
+                                         : flow_permeability(res.q, W, Hh, t);
+            kk[2 * f + (size_t)dir] = k;
+            if (res.balance > bal[f])
+                bal[f] = res.balance;
+            if (res.balance > st->flow_balance) {
+                st->flow_balance = res.balance;
+                st->worst_balance_frame = f;
+            }
+            if (res.balance > o->balance_warn)
+                st->balance_warnings++;
+            if (f == 0 && o->matrix_market &&
+                dir == (o->direction == FLOW_DIR_X ? FLOW_DIR_X : FLOW_DIR_Y)) {
+                double kf = dir == FLOW_DIR_Y ? Hh / (W * t) : W / (Hh * t);
+                if (flow_write_matrix_market(solver[dir], o->matrix_market, kf, serr,
+                                             sizeof serr) != 0) {
+                    snprintf(err, errlen, "%s", serr);
+                    goto out_frames;
+                }
+                mm_written = 1;
+            }
+        }
+    }
+    if (o->matrix_market && !mm_written) {
+        snprintf(err, errlen, "%s: --matrix-market %s: frame 0 has no inlet-outlet path, no "
+                 "system to write", src, o->matrix_market);
+        goto out_frames;
+    }
+    st->seconds_solve = dem_seconds() - t1;
+    st->frames = nframe;
+    if (st->balance_warnings)
+        warn("%zu solve%s missed the flow-balance target %.0e (worst %.3g at frame %zu): the "
+             "conductances span too many decades for double precision; k is accurate to about "
+             "the balance, which the permeability section records per frame",
+             st->balance_warnings, st->balance_warnings > 1 ? "s" : "", o->balance_warn,
+             st->flow_balance, st->worst_balance_frame);
+    dem_section *pm = dem_new_section(
+        s, "permeability", "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f flow_balance:f",
+        nframe - ncollapsed);
+    for (size_t f = 0, row = 0; f < nframe; f++) {
+        if (collapsed[f])
+            continue;
+        size_t rw = row++;
+        DEM_I(pm, rw, 0) = (int64_t)f;
+        for (int dir = 0; dir < 2; dir++) {
+            double k = kk[2 * f + (size_t)dir], k0 = kk[(size_t)dir];
+            DEM_F(pm, rw, 1 + dir) = k;
+            double rel = 0;
+            if (k0 > 0)
+                rel = k / k0;
+            else if (want[dir] && !warned_rel[dir]) {
+                warn("k_%s of frame 0 is 0: relative k_%s written as 0", dir ? "xx" : "yy",
+                     dir ? "xx" : "yy");
+                warned_rel[dir] = 1;
+            }
+            DEM_F(pm, rw, 3 + dir) = rel;
+        }
+        DEM_F(pm, rw, 5) = bal[f];
+    }
+    free(collapsed);
+    collapsed = NULL;
+    if (pp) {
+        dem_section *sp = dem_new_section(s, "pressures", "frame:i pore:i p_y:f p_x:f",
+                                          nframe * pn.npore);
+        for (size_t f = 0, r = 0; f < nframe; f++)
+            for (size_t p = 0; p < pn.npore; p++, r++) {
+                DEM_I(sp, r, 0) = (int64_t)f;
+                DEM_I(sp, r, 1) = (int64_t)p;
+                DEM_F(sp, r, 2) = pp[2 * r];
+                DEM_F(sp, r, 3) = pp[2 * r + 1];
+            }
+    } else {
+        dem_remove_section(s, "pressures"); /* stale: of an earlier run */
+    }
+    st->kyy = kk[0];
+    st->kxx = kk[1];
+    st->kyy_final = kk[2 * (nframe - 1)];
+    st->kxx_final = kk[2 * (nframe - 1) + 1];
+    dem_set(s, "flow_direction", o->direction == FLOW_DIR_Y ? "y" : o->direction == FLOW_DIR_X ? "x" : "both");
+    dem_set_double(s, "flow_layer_thickness", t);
+    dem_set(s, "flow_units", "mm^2");
+    dem_set_double(s, "flow_radius_factor", o->radius_factor);
+    dem_set_double(s, "flow_length_factor", o->length_factor);
+    rc = 0;
+    goto out_frames_rc;
+out_frames:
+    rc = -1;
+out_frames_rc:
+    free(collapsed);
+    for (int dir = 0; dir < 2; dir++)
+        if (solver[dir]) {
+            st->analyses += flow_solver_analyses(solver[dir]);
+            st->factorizations += flow_solver_factorizations(solver[dir]);
+            st->iterations += flow_solver_iterations(solver[dir]);
+        }
+    free(kk);
+    free(bal);
+    free(pp);
+    free(pnode);
+out:
+    for (int dir = 0; dir < 2; dir++)
+        flow_solver_free(solver[dir]);
+    flow_network_free(&net);
+    free(radius);
+    free(length);
+    free(ux);
+    free(uy);
+    free(map);
+    free(broken);
+    pore_network_free(&pn);
+    frame_input_free(&fi);
+    grain_set_free(&g);
+    bond_set_free(&b);
+    return rc;
+}

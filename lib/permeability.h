@@ -1,0 +1,60 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Permeability of every frame of a stream (paper section 4.3.2): the
+ * `flow` tool's driver.  It reads the frames, displacements and grain
+ * fractures load-step wrote, builds the pore network of the cemented
+ * specimen (pore.h), and for each frame coalesces the pores around the
+ * grains fractured so far, deforms the conduits and solves the network
+ * (flow.h) bottom to top and left to right.  See docs/MODEL-flow.md. */
+#ifndef DEM_PERMEABILITY_H
+#define DEM_PERMEABILITY_H
+
+#include <stddef.h>
+
+#include "flow.h"
+#include "stream.h"
+
+enum { FLOW_BOTH = 2 }; /* with FLOW_DIR_Y, FLOW_DIR_X as --direction values */
+
+typedef struct {
+    int direction;          /* FLOW_DIR_Y, FLOW_DIR_X or FLOW_BOTH */
+    int method;             /* FLOW_DIRECT or FLOW_PCG */
+    int ordering;           /* ORDERING_* (--ordering) */
+    double pcg_tol;
+    double balance_tol;     /* fail above this (exit 4) */
+    double balance_warn;    /* report solves above this */
+    double radius_factor;   /* c_r in r_p = c_r (L + dn) */
+    double length_factor;   /* c_l in l_p = c_l W */
+    double layer_thickness; /* mm; <= 0: the mean grain diameter */
+    const char *matrix_market; /* NULL or the path for the frame-0 y system */
+} permeability_options;
+
+typedef struct {
+    size_t pores, conduits, frames, islands;
+    double kyy, kxx;             /* frame 0 */
+    double kyy_final, kxx_final; /* last frame */
+    double flow_balance;         /* worst over all solves */
+    size_t balance_warnings;     /* solves above balance_warn */
+    size_t worst_balance_frame;
+    long analyses, factorizations, iterations;
+    double seconds_network;      /* building the pore network */
+    double seconds_solve;        /* all frames */
+    double layer_thickness;
+} permeability_stats;
+
+/* Compute the pore network and permeabilities of stream s (in place: adds
+ * the pores, conduits and permeability sections and the flow_* header
+ * keys, leaves everything else untouched).  Returns 0; -1 with a message
+ * for bad input (exit 1); -2 for a numerical failure (exit 4). */
+int permeability_stream(dem_stream *s, const permeability_options *o, permeability_stats *st, char *err,
+                size_t errlen);
+
+/* The same; pressures != 0 adds the section pressures (frame:i pore:i
+ * p_y:f p_x:f): for every frame and pore, the pore pressure of the y solve
+ * (bottom 1, top 0) and of the x solve (left 1, right 0), -1 for a pore
+ * left out of the solve (not connected to both reservoirs) or a direction
+ * not computed.  Without it, a pressures section of the input (of an
+ * earlier run) is removed. */
+int permeability_stream_pressures(dem_stream *s, const permeability_options *o, int pressures, permeability_stats *st,
+                          char *err, size_t errlen);
+
+#endif
