@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include "records.h"
 #include "util.h"
 
 #define DEG (M_PI / 180.0)
@@ -50,24 +51,6 @@ void crack_options_default(crack_options *o)
 /* ---------------------------------------------------------------- reading */
 
 
-/* Column indices for "name:t name:t ..."; -1 with message when one is missing. */
-static int need_cols(const dem_section *sec, const char *spec, int *col, char *err, size_t errlen)
-{
-    char buf[512];
-    snprintf(buf, sizeof buf, "%s", spec);
-    char *save = NULL;
-    int k = 0;
-    for (char *t = strtok_r(buf, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
-        char *colon = strchr(t, ':');
-        *colon = '\0';
-        col[k] = dem_need_col(sec, t, colon[1], err, errlen);
-        if (col[k] < 0)
-            return -1;
-        k++;
-    }
-    return 0;
-}
-
 /* Row of frame id f (frame ids strictly increasing), or -1. */
 static long frame_row(const crack_data *d, int64_t f)
 {
@@ -96,136 +79,75 @@ static long event_row(const crack_data *d, int64_t e)
     return lo < d->ne && d->event[lo] == e ? (long)lo : -1;
 }
 
-static int read_events(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+/* Events, frames and displacements: load-step's records (records.h),
+ * copied into the arrays the statistics use. */
+static int read_records(const dem_stream *s, crack_data *d, char *err, size_t errlen)
 {
-    const dem_section *sec = dem_require(s, "events", err, errlen);
-    if (!sec)
-        return -1;
-    int c[12];
-    if (need_cols(sec,
-                  "event:i load_factor:f axial_stress:f lateral_stress:f axial_strain:f "
-                  "lateral_strain:f volumetric_strain:f element:i mode:i x:f y:f angle:f",
-                  c, err, errlen) != 0)
-        return -1;
-    size_t n = sec->nrow, m = n ? n : 1;
-    d->events_sec = sec;
+    event_records ev;
+    frame_records fr;
+    displacement_records dp;
+    memset(&fr, 0, sizeof fr);
+    memset(&dp, 0, sizeof dp);
+    int rc = -1;
+    if (records_read_events(s, d->g.n, d->b.n, 1, &ev, err, errlen) != 0 ||
+        records_read_frames(s, &ev, &fr, err, errlen) != 0 ||
+        records_read_displacements(s, &fr, d->g.n, 0, &dp, err, errlen) != 0)
+        goto out;
+    size_t n = ev.n, m = n ? n : 1;
+    d->events_sec = ev.sec;
     d->ne = n;
     d->event = xcalloc(m, sizeof *d->event);
     d->element = xcalloc(m, sizeof *d->element);
     d->mode = xcalloc(m, sizeof *d->mode);
-    double **f[] = {&d->load_factor,    &d->axial_stress,      &d->lateral_stress,
-                    &d->axial_strain,   &d->lateral_strain,    &d->volumetric_strain,
-                    &d->x,              &d->y,                 &d->angle};
+    double **f[] = {&d->load_factor,  &d->axial_stress,   &d->lateral_stress,
+                    &d->axial_strain, &d->lateral_strain, &d->volumetric_strain,
+                    &d->x,            &d->y,              &d->angle};
     for (size_t k = 0; k < sizeof f / sizeof *f; k++)
         *f[k] = xcalloc(m, sizeof(double));
     for (size_t r = 0; r < n; r++) {
-        int64_t ev = DEM_I(sec, r, c[0]);
-        int64_t el = DEM_I(sec, r, c[7]);
-        int64_t mode = DEM_I(sec, r, c[8]);
-        double angle = DEM_F(sec, r, c[11]);
-        if (r == 0 && ev < 1)
-            return dem_row_error(err, errlen, sec, r, "event number %" PRId64 " (events count from 1)",
-                            ev);
-        if (r > 0 && ev <= d->event[r - 1])
-            return dem_row_error(err, errlen, sec, r,
-                            "event numbers must increase: %" PRId64 " after %" PRId64, ev,
-                            d->event[r - 1]);
-        if (mode < MODE_TENSILE || mode > MODE_GRAIN)
-            return dem_row_error(err, errlen, sec, r,
-                            "unknown failure mode %" PRId64 " (1 tensile, 2 shear, 3 grain)",
-                            mode);
-        if (mode == MODE_GRAIN && (el < 0 || (uint64_t)el >= d->g.n))
-            return dem_row_error(err, errlen, sec, r,
-                            "grain fracture of grain %" PRId64 ", but grains are 0..%zu", el,
-                            d->g.n ? d->g.n - 1 : 0);
-        if (mode != MODE_GRAIN && (el < 0 || (uint64_t)el >= d->b.n))
-            return dem_row_error(err, errlen, sec, r,
-                            "%s failure of bond %" PRId64 ", but bonds are 0..%zu",
-                            bond_mode_name((int)mode), el, d->b.n ? d->b.n - 1 : 0);
-        if (!(angle >= 0 && angle < 180))
-            return dem_row_error(err, errlen, sec, r,
-                            "crack angle %g outside [0, 180) degrees", angle);
-        if (DEM_F(sec, r, c[1]) < 0)
-            return dem_row_error(err, errlen, sec, r, "negative load factor %g",
-                            DEM_F(sec, r, c[1]));
-        d->event[r] = ev;
-        d->element[r] = el;
-        d->mode[r] = (int)mode;
-        for (size_t k = 0; k < 9; k++) {
-            int col = k < 6 ? c[1 + k] : c[9 + (k - 6)];
-            (*f[k])[r] = DEM_F(sec, r, col);
+        const event_record *e = ev.row + r;
+        d->event[r] = e->event;
+        d->element[r] = e->element;
+        d->mode[r] = e->mode;
+        d->load_factor[r] = e->load_factor;
+        d->axial_stress[r] = e->axial_stress;
+        d->lateral_stress[r] = e->lateral_stress;
+        d->axial_strain[r] = e->axial_strain;
+        d->lateral_strain[r] = e->lateral_strain;
+        d->volumetric_strain[r] = e->volumetric_strain;
+        d->x[r] = e->x;
+        d->y[r] = e->y;
+        d->angle[r] = e->angle;
+    }
+    if (fr.n) {
+        d->nf = fr.n;
+        d->frame_id = xcalloc(fr.n, sizeof *d->frame_id);
+        d->frame_event = xcalloc(fr.n, sizeof *d->frame_event);
+        d->frame_load = xcalloc(fr.n, sizeof *d->frame_load);
+        d->frame_strain = xcalloc(fr.n, sizeof *d->frame_strain);
+        for (size_t k = 0; k < fr.n; k++) {
+            d->frame_id[k] = (int64_t)k;
+            d->frame_event[k] = fr.row[k].event;
+            d->frame_load[k] = fr.row[k].load_factor;
+            d->frame_strain[k] = fr.row[k].axial_strain;
         }
     }
-    return 0;
-}
-
-static int read_frames(const dem_stream *s, crack_data *d, char *err, size_t errlen)
-{
-    const dem_section *sec = dem_find(s, "frames");
-    if (!sec)
-        return 0;
-    int c[4];
-    if (need_cols(sec, "frame:i event:i load_factor:f axial_strain:f", c, err, errlen) != 0)
-        return -1;
-    size_t n = sec->nrow, m = n ? n : 1;
-    d->nf = n;
-    d->frame_id = xcalloc(m, sizeof *d->frame_id);
-    d->frame_event = xcalloc(m, sizeof *d->frame_event);
-    d->frame_load = xcalloc(m, sizeof *d->frame_load);
-    d->frame_strain = xcalloc(m, sizeof *d->frame_strain);
-    for (size_t r = 0; r < n; r++) {
-        int64_t f = DEM_I(sec, r, c[0]), e = DEM_I(sec, r, c[1]);
-        if (f < 0 || (r > 0 && f <= d->frame_id[r - 1]))
-            return dem_row_error(err, errlen, sec, r, "frame numbers must increase from 0: %" PRId64
-                            " after %" PRId64, f, r ? d->frame_id[r - 1] : -1);
-        if (r > 0 && e < d->frame_event[r - 1])
-            return dem_row_error(err, errlen, sec, r,
-                            "frame events must not decrease: %" PRId64 " after %" PRId64, e,
-                            d->frame_event[r - 1]);
-        if (e != 0 && event_row(d, e) < 0)
-            return dem_row_error(err, errlen, sec, r, "frame %" PRId64 " names event %" PRId64
-                            ", which is not in the events section", f, e);
-        d->frame_id[r] = f;
-        d->frame_event[r] = e;
-        d->frame_load[r] = DEM_F(sec, r, c[2]);
-        d->frame_strain[r] = DEM_F(sec, r, c[3]);
+    if (dp.sec) {
+        size_t ng = d->g.n ? d->g.n : 1, cells = d->nf * ng;
+        d->ux = xcalloc(cells, sizeof *d->ux);
+        d->uy = xcalloc(cells, sizeof *d->uy);
+        d->rot = xcalloc(cells, sizeof *d->rot);
+        d->has_disp = 1;
+        for (size_t k = 0; k < d->nf; k++)
+            records_frame_displacements(&dp, k, d->ux + k * d->g.n, d->uy + k * d->g.n,
+                                        d->rot + k * d->g.n);
     }
-    return 0;
-}
-
-static int read_displacements(const dem_stream *s, crack_data *d, char *err, size_t errlen)
-{
-    const dem_section *sec = dem_find(s, "displacements");
-    if (!sec)
-        return 0;
-    if (!d->nf) {
-        snprintf(err, errlen, "%s: section 'displacements' without a 'frames' section",
-                 s->source);
-        return -1;
-    }
-    int c[5];
-    if (need_cols(sec, "frame:i grain:i ux:f uy:f rot:f", c, err, errlen) != 0)
-        return -1;
-    size_t cells = d->nf * (d->g.n ? d->g.n : 1);
-    d->ux = xcalloc(cells, sizeof *d->ux);
-    d->uy = xcalloc(cells, sizeof *d->uy);
-    d->rot = xcalloc(cells, sizeof *d->rot);
-    d->has_disp = 1;
-    for (size_t r = 0; r < sec->nrow; r++) {
-        int64_t f = DEM_I(sec, r, c[0]), gi = DEM_I(sec, r, c[1]);
-        long fr = frame_row(d, f);
-        if (fr < 0)
-            return dem_row_error(err, errlen, sec, r, "displacement of frame %" PRId64
-                            ", which is not in the frames section", f);
-        if (gi < 0 || (uint64_t)gi >= d->g.n)
-            return dem_row_error(err, errlen, sec, r, "displacement of grain %" PRId64
-                            ", but grains are 0..%zu", gi, d->g.n ? d->g.n - 1 : 0);
-        size_t k = (size_t)fr * d->g.n + (size_t)gi;
-        d->ux[k] = DEM_F(sec, r, c[2]);
-        d->uy[k] = DEM_F(sec, r, c[3]);
-        d->rot[k] = DEM_F(sec, r, c[4]);
-    }
-    return 0;
+    rc = 0;
+out:
+    event_records_free(&ev);
+    frame_records_free(&fr);
+    displacement_records_free(&dp);
+    return rc;
 }
 
 static int read_permeability(const dem_stream *s, crack_data *d, char *err, size_t errlen)
@@ -239,7 +161,7 @@ static int read_permeability(const dem_stream *s, crack_data *d, char *err, size
         return -1;
     }
     int c[5];
-    if (need_cols(sec, "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f", c, err, errlen) != 0)
+    if (records_need_cols(sec, "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f", c, err, errlen) != 0)
         return -1;
     size_t n = sec->nrow, m = n ? n : 1;
     d->has_perm = 1;
@@ -284,7 +206,7 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
         return -1;
     }
     int c[6];
-    if (need_cols(ps, "id:i x:f y:f area:f", c, err, errlen) != 0)
+    if (records_need_cols(ps, "id:i x:f y:f area:f", c, err, errlen) != 0)
         return -1;
     size_t n = ps->nrow, m = n ? n : 1;
     d->npore = n;
@@ -299,7 +221,7 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
         d->pore_y[r] = DEM_F(ps, r, c[2]);
         d->pore_area[r] = DEM_F(ps, r, c[3]);
     }
-    if (need_cols(cs, "id:i bond:i pore_a:i pore_b:i radius:f length:f", c, err, errlen) != 0)
+    if (records_need_cols(cs, "id:i bond:i pore_a:i pore_b:i radius:f length:f", c, err, errlen) != 0)
         return -1;
     n = cs->nrow;
     m = n ? n : 1;
@@ -337,8 +259,7 @@ int crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t
     memset(d, 0, sizeof *d);
     if (grains_from_stream(s, &d->g, 0, err, errlen) != 0 ||
         bonds_from_stream(s, &d->g, &d->b, err, errlen) != 0 ||
-        read_events(s, d, err, errlen) != 0 || read_frames(s, d, err, errlen) != 0 ||
-        read_displacements(s, d, err, errlen) != 0 || read_permeability(s, d, err, errlen) != 0 ||
+        read_records(s, d, err, errlen) != 0 || read_permeability(s, d, err, errlen) != 0 ||
         read_pores(s, d, err, errlen) != 0) {
         crack_data_free(d); /* a rejected stream leaves nothing allocated */
         return -1;
@@ -1216,38 +1137,6 @@ static int write_band(const crack_data *d, const crack_summary *r, const char *d
     return tsv_close(&t, err, errlen);
 }
 
-/* Event number (and mode) that broke each bond: its own failure, or the
- * fracture of one of its grains (mode 3), whichever came first; 0 intact. */
-static void bond_failures(const crack_data *d, int64_t *ev, int *mode)
-{
-    for (size_t k = 0; k < d->b.n; k++) {
-        ev[k] = 0;
-        mode[k] = 0;
-    }
-    int64_t *grain_ev = xcalloc(d->g.n ? d->g.n : 1, sizeof *grain_ev);
-    for (size_t i = 0; i < d->ne; i++) {
-        if (d->mode[i] == MODE_GRAIN) {
-            if (!grain_ev[d->element[i]])
-                grain_ev[d->element[i]] = d->event[i];
-        } else if (!ev[d->element[i]] || mode[d->element[i]] == MODE_SHEAR) {
-            /* a shear-failed bond may later fail in tension: keep the first
-             * event, but report the final mode */
-            if (!ev[d->element[i]])
-                ev[d->element[i]] = d->event[i];
-            mode[d->element[i]] = d->mode[i];
-        }
-    }
-    for (size_t k = 0; k < d->b.n; k++) {
-        int64_t ga = grain_ev[d->b.a[k]], gb = d->b.b[k] >= 0 ? grain_ev[d->b.b[k]] : 0;
-        int64_t g = ga && gb ? (ga < gb ? ga : gb) : ga ? ga : gb;
-        if (g && (!ev[k] || g < ev[k])) {
-            ev[k] = g;
-            mode[k] = MODE_GRAIN;
-        }
-    }
-    free(grain_ev);
-}
-
 static int write_bonds(const crack_data *d, const char *dir, char *err, size_t errlen)
 {
     tsv t;
@@ -1255,7 +1144,14 @@ static int write_bonds(const crack_data *d, const char *dir, char *err, size_t e
         return -1;
     int64_t *ev = xcalloc(d->b.n + 1, sizeof *ev);
     int *mode = xcalloc(d->b.n + 1, sizeof *mode);
-    bond_failures(d, ev, mode);
+    event_records er = {.n = d->ne, .row = xcalloc(d->ne ? d->ne : 1, sizeof *er.row)};
+    for (size_t i = 0; i < d->ne; i++) {
+        er.row[i].event = d->event[i];
+        er.row[i].element = d->element[i];
+        er.row[i].mode = d->mode[i];
+    }
+    records_bond_failures(&er, d->b.a, d->b.b, d->b.n, d->g.n, ev, mode);
+    event_records_free(&er);
     fprintf(t.f, "id\ta\tb\tkind\tx0\ty0\tdx\tdy\twidth\tlength\tgap\tinterface_angle\t"
                  "failed_event\tfailed_mode\n");
     for (size_t k = 0; k < d->b.n; k++) {

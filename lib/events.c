@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "records.h"
 #include "util.h"
 
 void event_options_defaults(event_options *o)
@@ -556,58 +557,48 @@ static void write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size
                          frame *fr, size_t nfr)
 {
     mech_system *m = x->m;
-    dem_section *se =
-        dem_new_section(out, "events",
-                        "event:i load_factor:f axial_stress:f lateral_stress:f axial_strain:f "
-                        "lateral_strain:f volumetric_strain:f element:i mode:i x:f y:f angle:f",
-                        nev);
+    dem_section *se = records_new_events(out, nev);
     for (size_t i = 0; i < nev; i++) {
         const event_rec *r = ev + i;
-        DEM_I(se, i, 0) = (int64_t)(i + 1);
-        DEM_F(se, i, 1) = r->lambda;
-        DEM_F(se, i, 2) = r->sigma_axial;
-        DEM_F(se, i, 3) = r->sigma_lateral;
-        DEM_F(se, i, 4) = r->eps_axial;
-        DEM_F(se, i, 5) = r->eps_lateral;
-        DEM_F(se, i, 6) = r->eps_axial + r->eps_lateral;
-        DEM_I(se, i, 7) = r->element;
-        DEM_I(se, i, 8) = r->mode;
-        DEM_F(se, i, 9) = r->x;
-        DEM_F(se, i, 10) = r->y;
-        DEM_F(se, i, 11) = r->angle;
+        event_record row = {.event = (int64_t)(i + 1),
+                            .load_factor = r->lambda,
+                            .axial_stress = r->sigma_axial,
+                            .lateral_stress = r->sigma_lateral,
+                            .axial_strain = r->eps_axial,
+                            .lateral_strain = r->eps_lateral,
+                            .volumetric_strain = r->eps_axial + r->eps_lateral,
+                            .element = r->element,
+                            .mode = r->mode,
+                            .x = r->x,
+                            .y = r->y,
+                            .angle = r->angle};
+        records_put_event(se, i, &row);
     }
     qsort(fr, nfr, sizeof *fr, frame_cmp);
-    dem_section *sf = dem_new_section(
-        out, "frames",
-        "frame:i event:i load_factor:f axial_strain:f u_bottom:f u_top:f u_left:f u_right:f", nfr);
-    dem_section *sd = dem_new_section(out, "displacements", "frame:i grain:i ux:f uy:f rot:f",
-                                      nfr * m->ngrain);
-    dem_section *sb = dem_new_section(out, "bond_states", "frame:i bond:i state:i",
-                                      nfr * m->nbond);
+    dem_section *sf = records_new_frames(out, nfr);
+    dem_section *sd = records_new_displacements(out, nfr * m->ngrain);
+    dem_section *sb = records_new_bond_states(out, nfr * m->nbond);
     for (size_t i = 0, rb = 0; i < nfr; i++)
-        for (size_t k = 0; k < m->nbond; k++, rb++) {
-            DEM_I(sb, rb, 0) = (int64_t)i;
-            DEM_I(sb, rb, 1) = (int64_t)k;
-            /* frame 0 (u == NULL) is the intact specimen */
-            DEM_I(sb, rb, 2) = fr[i].u ? fr[i].state[k] : BOND_INTACT;
-        }
+        for (size_t k = 0; k < m->nbond; k++, rb++) /* frame 0 (u == NULL): the intact specimen */
+            records_put_bond_state(sb, rb, (int64_t)i, (int64_t)k,
+                                   fr[i].u ? fr[i].state[k] : BOND_INTACT);
     size_t row = 0;
     for (size_t i = 0; i < nfr; i++) {
         const frame *f = fr + i;
-        DEM_I(sf, i, 0) = (int64_t)i;
-        DEM_I(sf, i, 1) = f->event;
-        DEM_F(sf, i, 2) = f->lambda;
-        DEM_F(sf, i, 3) = f->axial_strain;
-        DEM_F(sf, i, 4) = f->ub;
-        DEM_F(sf, i, 5) = f->ut;
-        DEM_F(sf, i, 6) = f->ul;
-        DEM_F(sf, i, 7) = f->ur;
+        frame_record fw = {.event = f->event,
+                           .load_factor = f->lambda,
+                           .axial_strain = f->axial_strain,
+                           .u_bottom = f->ub,
+                           .u_top = f->ut,
+                           .u_left = f->ul,
+                           .u_right = f->ur};
+        records_put_frame(sf, i, &fw);
         for (size_t g = 0; g < m->ngrain; g++, row++) {
-            DEM_I(sd, row, 0) = (int64_t)i;
-            DEM_I(sd, row, 1) = (int64_t)g;
             int64_t d = m->gdof[g];
+            double u[3];
             for (int c = 0; c < 3; c++) /* pruned grains and frame 0: zero */
-                DEM_F(sd, row, 2 + c) = (f->u && d >= 0) ? f->lambda * f->u[d + c] : 0.0;
+                u[c] = (f->u && d >= 0) ? f->lambda * f->u[d + c] : 0.0;
+            records_put_displacement(sd, row, (int64_t)i, (int64_t)g, u[0], u[1], u[2]);
         }
     }
     x->st->frames = (long)nfr;

@@ -16,181 +16,41 @@
 #include "flow.h"
 #include "model.h"
 #include "pore.h"
+#include "records.h"
 #include "util.h"
 
+/* The records flow reads (records.h): frames, their displacements and
+ * the grain fractures of the events, in event order. */
 typedef struct {
-    dem_section *fr, *disp;
-    size_t nframe;
-    int cf_event, cf_ub, cf_ut, cf_ul, cf_ur;
-    int cd_ux, cd_uy, cd_grain;
-    int64_t *disp_start; /* per frame: rows of that frame in disp_rows (nframe+1) */
-    int64_t *disp_rows;
-    int64_t *frac_event; /* grain-fracture events sorted by event number */
-    int64_t *frac_grain;
+    frame_records fr;
+    displacement_records disp;
+    int64_t *frac_event, *frac_grain;
     size_t nfrac;
 } frame_input;
 
 static void frame_input_free(frame_input *fi)
 {
-    free(fi->disp_start);
-    free(fi->disp_rows);
+    frame_records_free(&fi->fr);
+    displacement_records_free(&fi->disp);
     free(fi->frac_event);
     free(fi->frac_grain);
 }
 
-
-typedef struct {
-    int64_t event, grain;
-} frac_key;
-
-static int cmp_frac(const void *p, const void *q)
-{
-    const frac_key *a = p, *b = q;
-    if (a->event != b->event)
-        return a->event < b->event ? -1 : 1;
-    return (a->grain > b->grain) - (a->grain < b->grain);
-}
-
-/* Read and check frames, displacements and grain-fracture events. */
-static int read_frames(const dem_stream *s, size_t ngrain, frame_input *fi, char *err,
-                       size_t errlen)
+static int read_frames(const dem_stream *s, size_t ngrain, size_t nbond, frame_input *fi,
+                       char *err, size_t errlen)
 {
     memset(fi, 0, sizeof *fi);
-    const char *src = s->source ? s->source : "stream";
-    fi->fr = dem_find(s, "frames");
-    fi->disp = dem_find(s, "displacements");
-    if (fi->disp && !fi->fr) {
-        snprintf(err, errlen, "%s: section 'displacements' without a 'frames' section", src);
+    event_records ev;
+    if (records_read_frames(s, NULL, &fi->fr, err, errlen) != 0 ||
+        records_read_displacements(s, &fi->fr, ngrain, 1, &fi->disp, err, errlen) != 0)
+        return -1;
+    if (records_read_events(s, ngrain, nbond, 0, &ev, err, errlen) != 0) {
+        event_records_free(&ev);
         return -1;
     }
-    if (!fi->fr)
-        return 0;
-    if (!fi->disp) {
-        snprintf(err, errlen,
-                 "%s: missing section 'displacements' (the frames section needs the grain "
-                 "displacements of every frame)",
-                 src);
-        return -1;
-    }
-    dem_section *fr = fi->fr, *d = fi->disp;
-    int cf_frame;
-    if ((cf_frame = dem_need_col(fr, "frame", 'i', err, errlen)) < 0 ||
-        (fi->cf_event = dem_need_col(fr, "event", 'i', err, errlen)) < 0 ||
-        (fi->cf_ub = dem_need_col(fr, "u_bottom", 'f', err, errlen)) < 0 ||
-        (fi->cf_ut = dem_need_col(fr, "u_top", 'f', err, errlen)) < 0 ||
-        (fi->cf_ul = dem_need_col(fr, "u_left", 'f', err, errlen)) < 0 ||
-        (fi->cf_ur = dem_need_col(fr, "u_right", 'f', err, errlen)) < 0)
-        return -1;
-    int cd_frame;
-    if ((cd_frame = dem_need_col(d, "frame", 'i', err, errlen)) < 0 ||
-        (fi->cd_grain = dem_need_col(d, "grain", 'i', err, errlen)) < 0 ||
-        (fi->cd_ux = dem_need_col(d, "ux", 'f', err, errlen)) < 0 ||
-        (fi->cd_uy = dem_need_col(d, "uy", 'f', err, errlen)) < 0)
-        return -1;
-    size_t nf = fr->nrow;
-    if (nf == 0) {
-        snprintf(err, errlen, "%s: section 'frames' has no rows (frame 0, the undeformed state, is "
-                 "required)", src);
-        return -1;
-    }
-    for (size_t k = 0; k < nf; k++)
-        if (DEM_I(fr, k, cf_frame) != (int64_t)k)
-            return dem_row_error(err, errlen, fr, k,
-                             "frame %lld out of order: frames are numbered 0..n-1 in order "
-                             "(expected %zu)",
-                             (long long)DEM_I(fr, k, cf_frame), k);
-    if (DEM_I(fr, 0, fi->cf_event) != 0)
-        return dem_row_error(err, errlen, fr, 0, "frame 0 (the undeformed state) has event %lld, not 0",
-                         (long long)DEM_I(fr, 0, fi->cf_event));
-    fi->nframe = nf;
-    /* Displacement rows grouped by frame, each grain once. */
-    fi->disp_start = xcalloc(nf + 1, sizeof *fi->disp_start);
-    for (size_t r = 0; r < d->nrow; r++) {
-        int64_t f = DEM_I(d, r, cd_frame), gr = DEM_I(d, r, fi->cd_grain);
-        if (f < 0 || (size_t)f >= nf)
-            return dem_row_error(err, errlen, d, r,
-                             "displacement of frame %lld, but the frames are 0..%zu", (long long)f,
-                             nf - 1);
-        if (gr < 0 || (size_t)gr >= ngrain)
-            return dem_row_error(err, errlen, d, r,
-                             "displacement of missing grain %lld (grains are 0..%zu)",
-                             (long long)gr, ngrain ? ngrain - 1 : 0);
-        fi->disp_start[f + 1]++;
-    }
-    for (size_t f = 0; f < nf; f++)
-        fi->disp_start[f + 1] += fi->disp_start[f];
-    fi->disp_rows = xmalloc_array(d->nrow, sizeof *fi->disp_rows);
-    int64_t *fill = xmalloc(nf * sizeof *fill);
-    memcpy(fill, fi->disp_start, nf * sizeof *fill);
-    for (size_t r = 0; r < d->nrow; r++)
-        fi->disp_rows[fill[DEM_I(d, r, cd_frame)]++] = (int64_t)r;
-    free(fill);
-    int64_t *seen = xmalloc_array(ngrain, sizeof *seen);
-    for (size_t v = 0; v < ngrain; v++)
-        seen[v] = -1;
-    int rc = 0;
-    for (size_t f = 0; f < nf && rc == 0; f++) {
-        size_t cnt = (size_t)(fi->disp_start[f + 1] - fi->disp_start[f]);
-        if (cnt == 0 && f == 0)
-            continue; /* the undeformed frame may leave its zero displacements out */
-        if (cnt == 0) {
-            rc = dem_row_error(err, errlen, fr, f, "frame %zu has no displacements", f);
-            break;
-        }
-        for (int64_t k = fi->disp_start[f]; k < fi->disp_start[f + 1]; k++) {
-            size_t r = (size_t)fi->disp_rows[k];
-            int64_t gr = DEM_I(d, r, fi->cd_grain);
-            if (seen[gr] >= 0 && (size_t)DEM_I(d, (size_t)seen[gr], cd_frame) == f) {
-                char first[512];
-                dem_where(d, (size_t)seen[gr], first, sizeof first);
-                rc = dem_row_error(err, errlen, d, r,
-                               "second displacement of grain %lld in frame %zu (first at %s)",
-                               (long long)gr, f, first);
-                break;
-            }
-            seen[gr] = (int64_t)r;
-        }
-        if (rc == 0 && cnt != ngrain)
-            rc = dem_row_error(err, errlen, fr, f, "frame %zu has displacements for %zu of %zu grains",
-                           f, cnt, ngrain);
-    }
-    free(seen);
-    if (rc != 0)
-        return rc;
-    /* Grain fractures (mode 3): they coalesce pores from the frames of
-     * later events on. */
-    dem_section *ev = dem_find(s, "events");
-    if (ev) {
-        int ce, cel, cm;
-        if ((ce = dem_need_col(ev, "event", 'i', err, errlen)) < 0 ||
-            (cel = dem_need_col(ev, "element", 'i', err, errlen)) < 0 ||
-            (cm = dem_need_col(ev, "mode", 'i', err, errlen)) < 0)
-            return -1;
-        frac_key *fk = xmalloc_array(ev->nrow, sizeof *fk);
-        for (size_t r = 0; r < ev->nrow; r++) {
-            if (DEM_I(ev, r, cm) != MODE_GRAIN)
-                continue;
-            int64_t gr = DEM_I(ev, r, cel);
-            if (gr < 0 || (size_t)gr >= ngrain) {
-                free(fk);
-                return dem_row_error(err, errlen, ev, r,
-                                 "grain fracture (mode 3) of missing grain %lld (grains are "
-                                 "0..%zu)",
-                                 (long long)gr, ngrain ? ngrain - 1 : 0);
-            }
-            fk[fi->nfrac].event = DEM_I(ev, r, ce);
-            fk[fi->nfrac].grain = gr;
-            fi->nfrac++;
-        }
-        qsort(fk, fi->nfrac, sizeof *fk, cmp_frac);
-        fi->frac_event = xmalloc_array(fi->nfrac, sizeof *fi->frac_event);
-        fi->frac_grain = xmalloc_array(fi->nfrac, sizeof *fi->frac_grain);
-        for (size_t k = 0; k < fi->nfrac; k++) {
-            fi->frac_event[k] = fk[k].event;
-            fi->frac_grain[k] = fk[k].grain;
-        }
-        free(fk);
-    }
+    /* Grain fractures coalesce pores from the frames of later events on. */
+    fi->nfrac = records_grain_fractures(&ev, &fi->frac_event, &fi->frac_grain);
+    event_records_free(&ev);
     return 0;
 }
 
@@ -238,7 +98,7 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
     unsigned char *broken = NULL;
     flow_network net;
     memset(&net, 0, sizeof net);
-    if (read_frames(s, g.n, &fi, err, errlen) != 0)
+    if (read_frames(s, g.n, b.n, &fi, err, errlen) != 0)
         goto out;
     if (g.n == 0) {
         snprintf(err, errlen, "%s: no grains", src);
@@ -294,7 +154,7 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
             solver[dir] = flow_solver_new(o->method, o->pcg_tol, o->balance_tol);
             flow_solver_set_ordering(solver[dir], o->ordering);
         }
-    size_t nframe = fi.fr ? fi.nframe : 1;
+    size_t nframe = fi.fr.n ? fi.fr.n : 1;
     ux = xmalloc(g.n * sizeof *ux);
     uy = xmalloc(g.n * sizeof *uy);
     map = xmalloc_array(pn.npore, sizeof *map);
@@ -318,24 +178,19 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
         double W = g.box_width, Hh = g.box_height;
         const double *pux = NULL, *puy = NULL;
         int64_t event = 0;
-        if (fi.fr) {
-            event = DEM_I(fi.fr, f, fi.cf_event);
+        if (fi.fr.n) {
+            const frame_record *fw = fi.fr.row + f;
+            event = fw->event;
             /* Deformed box from the platen displacements. */
-            Hh += DEM_F(fi.fr, f, fi.cf_ut) - DEM_F(fi.fr, f, fi.cf_ub);
-            W += DEM_F(fi.fr, f, fi.cf_ur) - DEM_F(fi.fr, f, fi.cf_ul);
-            if (fi.disp_start[f + 1] > fi.disp_start[f]) {
-                for (int64_t k = fi.disp_start[f]; k < fi.disp_start[f + 1]; k++) {
-                    size_t r = (size_t)fi.disp_rows[k];
-                    int64_t gr = DEM_I(fi.disp, r, fi.cd_grain);
-                    ux[gr] = DEM_F(fi.disp, r, fi.cd_ux);
-                    uy[gr] = DEM_F(fi.disp, r, fi.cd_uy);
-                }
+            Hh += fw->u_top - fw->u_bottom;
+            W += fw->u_right - fw->u_left;
+            if (records_frame_displacements(&fi.disp, f, ux, uy, NULL) > 0) {
                 pux = ux;
                 puy = uy;
             }
             if (!(Hh > 0) || !(W > 0)) {
                 char where[512];
-                dem_where(fi.fr, f, where, sizeof where);
+                dem_where(fi.fr.sec, f, where, sizeof where);
                 warn("%s: frame %zu: deformed box %g x %g is not positive (the specimen has "
                      "collapsed): no permeability row for this frame", where, f, W, Hh);
                 collapsed[f] = 1;

@@ -220,6 +220,25 @@ class BondHistory:
         return self.state
 
 
+def frame_bond_states(sec, frame_row, nb, source):
+    """load-step's bond_states section (lib/records.h) as an (nframe, nbond)
+    array: the state of every bond in every frame, as the event loop had it.
+    None without the section (streams of older runs: the states are then
+    replayed from the events by BondHistory)."""
+    bs = sec.get("bond_states")
+    if bs is None:
+        return None
+    need(sec, "bond_states", ["frame", "bond", "state"], source)
+    out = np.full((len(frame_row), nb), -1, dtype=np.int64)
+    for f, k, s in zip(bs["frame"], bs["bond"], bs["state"]):
+        if int(f) not in frame_row or not 0 <= k < nb or not BOND_INTACT <= s <= BOND_SHEAR_BROKEN:
+            raise StreamError("%s: bond state %d of frame %d bond %d: no such frame, bond or state" % (source, s, f, k))
+        out[frame_row[int(f)], k] = s
+    if (out < 0).any():
+        raise StreamError("%s: section 'bond_states' lacks some bond of some frame" % source)
+    return out
+
+
 def bond_stiffness(state, nshear, dn, kn0, ks0, mat):
     """Current spring stiffness, as bond_stiffness_n in lib/bond.c; the side
     of a shear-failed or contact bond is the sign of the frame's dn."""
@@ -318,6 +337,7 @@ def convert(data, source, outdir, name):
                "contact_stiffness": header_float(header, "material_contact_stiffness", source, 1.0)}
     softening = int(header_float(header, "material_shear_softening", source, 0.0))
     history = BondHistory(bonds, ng, events, softening)
+    states = frame_bond_states(sec, frame_row, nb, source)
 
     # Spring geometry as in lib/mech.c (spring_geometry): n from a to b
     # (undeformed centres), t = (-ny, nx), lever arms la = ra + gap/2,
@@ -412,6 +432,8 @@ def convert(data, source, outdir, name):
     for k in range(nf):
         t = int(frames["frame"][k])
         state = history.upto(int(frames["event"][k]))
+        if states is not None:
+            state = states[k]  # as load-step had it; the history gives modes and counts
         du = np.zeros((ng, 3))
         du[:, 0], du[:, 1] = ux[k], uy[k]
         gmesh = meshio.Mesh(grain_pts, [("vertex", np.arange(ng, dtype=np.int64).reshape(-1, 1))],

@@ -173,7 +173,7 @@ expect_fail 1 "missing section 'grains'" "$BIN/flow" <(awk '/^section grains /{s
 expect_fail 1 "missing section 'displacements'" "$BIN/flow" <(awk '/^section displacements /{s=1} /^end_stream$/{s=0} !s' frames.dem)
 expect_fail 1 "'displacements' without a 'frames' section" "$BIN/flow" \
     <(awk '/^section frames /{s=1} /^section displacements /{s=0} !s' frames.dem)
-expect_fail 1 "missing grain 9999" "$BIN/flow" \
+expect_fail 1 "displacement of grain 9999, but grains are" "$BIN/flow" \
     <(awk -F'\t' -v OFS='\t' '/^section displacements /{d=1} d && $1=="2" && $2=="3"{$2=9999} {print}' frames.dem)
 expect_fail 1 "displacement of frame 7" "$BIN/flow" \
     <(awk -F'\t' -v OFS='\t' '/^section displacements /{d=1} d && $1=="2" && $2=="3"{$1=7} {print}' frames.dem)
@@ -183,7 +183,7 @@ expect_fail 1 "second displacement of grain 4 in frame 1" "$BIN/flow" \
     <(awk -F'\t' -v OFS='\t' '/^section displacements /{d=1} d && $1=="1" && $2=="5"{$2=4} {print}' frames.dem)
 expect_fail 1 "frames are numbered 0..n-1" "$BIN/flow" \
     <(awk -F'\t' -v OFS='\t' '/^section frames /{f=1} /^section displacements /{f=0} f && $1=="3"{$1=9} {print}' frames.dem)
-expect_fail 1 "grain fracture (mode 3) of missing grain" "$BIN/flow" \
+expect_fail 1 "grain fracture of grain 100000, but grains are" "$BIN/flow" \
     <(awk -F'\t' -v OFS='\t' '/^section events /{e=1} /^section frames /{e=0} e && $9=="3"{$8=100000} {print}' frames.dem)
 cross() { printf 'DEMSTREAM 1 text\nbox_width 2\nbox_height 2\nend_header\n'
     printf 'section grains 4\nid\tx\ty\tr\ni\tf\tf\tf\n0\t0.5\t0.5\t0.2\n1\t1.5\t0.5\t0.2\n2\t1.5\t1.5\t0.2\n3\t0.5\t1.5\t0.2\n'
