@@ -685,7 +685,7 @@ static void summary_emit(const crack_summary *r, FILE *f)
     put_double(f, "box_height", r->box_height, 1);
 }
 
-void crack_print_stats(const crack_summary *r) { summary_emit(r, stderr); }
+void crack_print_stats(FILE *f, const crack_summary *r) { summary_emit(r, f); }
 
 /* First event row at or before the peak with load_rel >= frac, or after
  * the peak with load_rel <= frac. */

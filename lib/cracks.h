@@ -10,6 +10,7 @@
 #define DEM_CRACKS_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 
 #include "model.h"
@@ -139,8 +140,8 @@ typedef struct {
 
 void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r);
 
-/* Print the --stats lines (without "seconds"). */
-void crack_print_stats(const crack_summary *r);
+/* Print the --stats lines to f (without "seconds"). */
+void crack_print_stats(FILE *f, const crack_summary *r);
 
 /* Resolve a --specimen-at list ("12,peak,last,pre:0.75,post:0.8") to event
  * numbers (0 = undeformed).  Returns the count, or -1 with a message. */

@@ -988,3 +988,58 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     free(x.u), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     return status;
 }
+
+void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, int check,
+                        double seconds_build, double seconds_factor_loop)
+{
+    stat_fint(f, "events", es->events);
+    stat_fdouble(f, "peak_load_factor", es->peak_load_factor);
+    stat_fint(f, "peak_event", es->peak_event);
+    stat_fdouble(f, "axial_strain_at_peak", es->axial_strain_at_peak);
+    stat_fdouble(f, "first_failure_load_fraction", es->first_failure_load_fraction);
+    stat_fint(f, "tensile", es->tensile);
+    stat_fint(f, "shear", es->shear);
+    stat_fint(f, "grain", es->grain);
+    stat_fint(f, "updates", m->updates);
+    stat_fint(f, "updown_calls", m->updown_calls);
+    stat_fint(f, "refactorizations", m->refactorizations);
+    stat_fint(f, "residual_refactorizations", es->residual_refactors);
+    stat_fdouble(f, "max_residual", es->max_residual);
+    if (check)
+        stat_fdouble(f, "max_imbalance", es->max_imbalance);
+    stat_fdouble(f, "max_pin_force", es->max_pin_force);
+    stat_fdouble(f, "rcond", m->rcond);
+    stat_fdouble(f, "rcond_min", m->rcond_min);
+    stat_fint(f, "rcond_refactorizations", es->rcond_refactors);
+    stat_fint(f, "refinements", m->refinements);
+    stat_fint(f, "correction_solves", m->corrections);
+    stat_fint(f, "correction_fallbacks", m->correction_fallbacks);
+    stat_fdouble(f, "max_update_residual", es->max_update_residual);
+    stat_fint(f, "batches", es->batches);
+    stat_fdouble(f, "max_compliance_ratio", es->max_compliance_ratio);
+    stat_fint(f, "residual_floor_accepts", es->floor_accepts);
+    stat_fint(f, "load_path_searches", es->path_searches);
+    stat_fint(f, "rattlers", (long long)m->nrattler);
+    stat_fint(f, "mechanisms", (long long)m->nmechanism);
+    stat_fint(f, "pins", (long long)m->npin);
+    stat_fint(f, "status_iterations", es->status_iterations);
+    stat_fint(f, "status_unresolved", es->status_unresolved);
+    stat_fint(f, "frames", es->frames);
+    stat_fint(f, "dofs", (long long)m->ndof);
+    stat_fint(f, "pin_rounds", m->pin_rounds);
+    stat_fstr(f, "ordering", m->analyze_ordering == CHOLMOD_AMD     ? "amd"
+                         : m->analyze_ordering == CHOLMOD_METIS ? "metis"
+                         : m->analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
+                                                               : "other");
+    stat_fdouble(f, "factor_nnz", m->analyze_lnz);
+    stat_fdouble(f, "factor_flops", m->analyze_flops);
+    stat_fdouble(f, "seconds_analyze", m->t_analyze);
+    stat_fdouble(f, "seconds_first_factor", m->t_first_factor);
+    stat_fstr(f, "stop", es->stop_reason);
+    stat_fdouble(f, "seconds_build", seconds_build);
+    stat_fdouble(f, "seconds_update", m->t_update);
+    stat_fdouble(f, "seconds_solve", m->t_solve);
+    stat_fdouble(f, "seconds_factor", m->t_factor);
+    stat_fdouble(f, "seconds_factor_loop", seconds_factor_loop);
+    stat_fdouble(f, "seconds_search", es->t_search);
+}

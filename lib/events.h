@@ -81,6 +81,13 @@ typedef struct {
 int events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
                char *msg, size_t msglen);
 
+/* The --stats lines of load-step (key<TAB>value) to f, without "seconds":
+ * the loop's stats, the system's counters and timings (m), max_imbalance
+ * only with check (--check); seconds_build and seconds_factor_loop are the
+ * tool's timings of the build and of the factorizations in the loop. */
+void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, int check,
+                        double seconds_build, double seconds_factor_loop);
+
 /* Crack-plane angle in degrees in [0, 180) of the direction (dx, dy). */
 double event_angle(double dx, double dy);
 

@@ -10,6 +10,47 @@
 #include "opt.h"
 #include "util.h"
 
+const char opt_dest_default[] = "(the destination's value)";
+
+/* The n-th name of choices "a|b|c" into buf. */
+static void choice_name(const char *choices, int n, char *buf, size_t len)
+{
+    const char *p = choices;
+    for (int i = 0; i < n && p; i++) {
+        p = strchr(p, '|');
+        if (p)
+            p++;
+    }
+    size_t k = p ? strcspn(p, "|") : 0;
+    snprintf(buf, len, "%.*s", (int)k, p ? p : "");
+}
+
+/* The default shown by --help: the text of the table, or with OPT_DEST the
+ * value in the destination.  NULL: none to show. */
+static const char *default_text(const opt_spec *o, char *buf, size_t len)
+{
+    if (o->deflt != OPT_DEST)
+        return o->deflt;
+    switch (o->kind) {
+    case OPT_INT: snprintf(buf, len, "%d", *(const int *)o->dest); break;
+    case OPT_DOUBLE: {
+        snprintf(buf, len, "%g", *(const double *)o->dest);
+        char *e = strchr(buf, 'e'); /* 1e-06 as written in a table: 1e-6 */
+        if (e && (e[1] == '-' || e[1] == '+') && e[2] == '0' && e[3])
+            memmove(e + 2, e + 3, strlen(e + 3) + 1);
+        break;
+    }
+    case OPT_CHOICE: choice_name(o->choices, *(const int *)o->dest, buf, len); break;
+    case OPT_STRING:
+        if (!*(const char *const *)o->dest)
+            return NULL;
+        snprintf(buf, len, "%s", *(const char *const *)o->dest);
+        break;
+    case OPT_FLAG: return NULL;
+    }
+    return buf;
+}
+
 static int choice_index(const char *choices, const char *v)
 {
     size_t n = strlen(v);
@@ -105,8 +146,10 @@ void opt_help(const opt_table *t, FILE *f)
         fprintf(f, "  %-26s %s", lhs, o->help);
         if (o->kind == OPT_CHOICE)
             fprintf(f, " (%s)", o->choices);
-        if (o->deflt && o->kind != OPT_FLAG)
-            fprintf(f, " [default %s]", o->deflt);
+        char dbuf[64];
+        const char *d = default_text(o, dbuf, sizeof dbuf);
+        if (d && o->kind != OPT_FLAG)
+            fprintf(f, " [default %s]", d);
         if ((o->kind == OPT_INT || o->kind == OPT_DOUBLE) && o->min <= o->max)
             fprintf(f, " {%g..%g}", o->min, o->max);
         fputc('\n', f);
@@ -124,6 +167,8 @@ int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err
     for (const opt_spec *o = t->opts; o->name; o++) {
         if (o->kind == OPT_FLAG)
             *(int *)o->dest = 0;
+        else if (o->deflt == OPT_DEST)
+            continue; /* the library's default, already there */
         else if (o->deflt) {
             if (set_value(o, o->deflt, 1, err, errlen) != 0)
                 return OPT_ERROR;

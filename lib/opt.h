@@ -14,11 +14,18 @@ typedef struct {
     const char *name;    /* long name without the leading "--" */
     opt_kind kind;
     void *dest;          /* int* (FLAG, INT, CHOICE index), double*, const char** */
-    const char *deflt;   /* default as text (NULL: none / flag off) */
+    const char *deflt;   /* default as text (NULL: none / flag off; OPT_DEST: the value
+                          * already in dest, set by the library's *_defaults) */
     const char *help;    /* one line */
     double min, max;     /* inclusive range for INT and DOUBLE (min > max: no check) */
     const char *choices; /* CHOICE: "a|b|c"; dest receives the index */
 } opt_spec;
+
+/* deflt of an option whose default is the value its destination holds
+ * before opt_parse (a library's *_defaults function): stated once, there,
+ * and shown by --help from the destination. */
+extern const char opt_dest_default[];
+#define OPT_DEST opt_dest_default
 
 typedef struct {
     const char *tool;

@@ -19,6 +19,20 @@
 #include "records.h"
 #include "util.h"
 
+void permeability_options_defaults(permeability_options *o)
+{
+    *o = (permeability_options){.direction = FLOW_BOTH,
+                                .method = FLOW_DIRECT,
+                                .ordering = ORDERING_AUTO,
+                                .pcg_tol = 1e-10,
+                                .balance_tol = FLOW_BALANCE_TOL,
+                                .balance_warn = FLOW_BALANCE_WARN,
+                                .radius_factor = 1,
+                                .length_factor = 1,
+                                .layer_thickness = 0,
+                                .matrix_market = NULL};
+}
+
 /* The records flow reads (records.h): frames, their displacements and
  * the grain fractures of the events, in event order. */
 typedef struct {
@@ -378,4 +392,26 @@ out:
     grain_set_free(&g);
     bond_set_free(&b);
     return rc;
+}
+
+void permeability_print_stats(FILE *f, const permeability_stats *st)
+{
+    stat_fint(f, "pores", (long long)st->pores);
+    stat_fint(f, "conduits", (long long)st->conduits);
+    stat_fint(f, "islands", (long long)st->islands);
+    stat_fdouble(f, "kyy", st->kyy);
+    stat_fdouble(f, "kxx", st->kxx);
+    stat_fdouble(f, "anisotropy", st->kxx > 0 ? st->kyy / st->kxx : 0);
+    stat_fdouble(f, "kyy_final", st->kyy_final);
+    stat_fdouble(f, "kxx_final", st->kxx_final);
+    stat_fdouble(f, "anisotropy_final", st->kxx_final > 0 ? st->kyy_final / st->kxx_final : 0);
+    stat_fdouble(f, "flow_balance", st->flow_balance);
+    stat_fint(f, "balance_warnings", (long long)st->balance_warnings);
+    stat_fint(f, "frames", (long long)st->frames);
+    stat_fdouble(f, "layer_thickness", st->layer_thickness);
+    stat_fint(f, "analyses", st->analyses);
+    stat_fint(f, "factorizations", st->factorizations);
+    stat_fint(f, "pcg_iterations", st->iterations);
+    stat_fdouble(f, "seconds_network", st->seconds_network);
+    stat_fdouble(f, "seconds_solve", st->seconds_solve);
 }

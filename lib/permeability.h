@@ -9,6 +9,7 @@
 #define DEM_PERMEABILITY_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "flow.h"
 #include "stream.h"
@@ -27,6 +28,11 @@ typedef struct {
     double layer_thickness; /* mm; <= 0: the mean grain diameter */
     const char *matrix_market; /* NULL or the path for the frame-0 y system */
 } permeability_options;
+
+/* Defaults: both directions, direct solves, auto ordering, pcg_tol 1e-10,
+ * balance_tol FLOW_BALANCE_TOL, balance_warn FLOW_BALANCE_WARN, c_r = c_l = 1,
+ * layer thickness 0 (the mean grain diameter), no Matrix Market file. */
+void permeability_options_defaults(permeability_options *o);
 
 typedef struct {
     size_t pores, conduits, frames, islands;
@@ -56,5 +62,8 @@ int permeability_stream(dem_stream *s, const permeability_options *o, permeabili
  * earlier run) is removed. */
 int permeability_stream_pressures(dem_stream *s, const permeability_options *o, int pressures, permeability_stats *st,
                           char *err, size_t errlen);
+
+/* The --stats lines of flow (key<TAB>value) to f, without "seconds". */
+void permeability_print_stats(FILE *f, const permeability_stats *st);
 
 #endif

@@ -121,16 +121,20 @@ double dem_seconds(void)
 
 int dem_stderr_is_tty(void) { return isatty(2); }
 
-void stat_int(const char *key, long long v) { fprintf(stderr, "%s\t%lld\n", key, v); }
+void stat_fint(FILE *f, const char *key, long long v) { fprintf(f, "%s\t%lld\n", key, v); }
 
-void stat_double(const char *key, double v)
+void stat_fdouble(FILE *f, const char *key, double v)
 {
     char b[32];
     dem_fmt_double(b, v);
-    fprintf(stderr, "%s\t%s\n", key, b);
+    fprintf(f, "%s\t%s\n", key, b);
 }
 
-void stat_str(const char *key, const char *v) { fprintf(stderr, "%s\t%s\n", key, v); }
+void stat_fstr(FILE *f, const char *key, const char *v) { fprintf(f, "%s\t%s\n", key, v); }
+
+void stat_int(const char *key, long long v) { stat_fint(stderr, key, v); }
+void stat_double(const char *key, double v) { stat_fdouble(stderr, key, v); }
+void stat_str(const char *key, const char *v) { stat_fstr(stderr, key, v); }
 
 void dem_fmt_double(char *buf, double v)
 {

@@ -54,6 +54,10 @@ int dem_stderr_is_tty(void);
 void stat_int(const char *key, long long v);
 void stat_double(const char *key, double v);
 void stat_str(const char *key, const char *v);
+/* The same to f (the modules' *_print_stats functions take the stream). */
+void stat_fint(FILE *f, const char *key, long long v);
+void stat_fdouble(FILE *f, const char *key, double v);
+void stat_fstr(FILE *f, const char *key, const char *v);
 
 /* Format a double with the fewest significant digits (15..17) that parse
  * back to the same bits; buf must hold at least 32 bytes. */

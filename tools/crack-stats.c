@@ -82,7 +82,7 @@ int main(int argc, char **argv)
     if (pass)
         tool_write(&s, format, argc, argv);
     if (stats) {
-        crack_print_stats(&r);
+        crack_print_stats(stderr, &r);
         stat_double("seconds", dem_seconds() - t0);
     }
     for (int k = 0; k < nat; k++)

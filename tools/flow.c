@@ -15,34 +15,32 @@
 
 int main(int argc, char **argv)
 {
-    int format = 0, stats = 0, pressures = 0, direction = FLOW_BOTH, solver = FLOW_DIRECT,
-        ordering = ORDERING_AUTO;
-    double pcg_tol = 1e-10, balance_tol = FLOW_BALANCE_TOL, balance_warn = FLOW_BALANCE_WARN, radius_factor = 1,
-           length_factor = 1, thickness = 0;
-    const char *mm = NULL;
+    int format = 0, stats = 0, pressures = 0;
+    permeability_options o;
+    permeability_options_defaults(&o);
     const opt_spec opts[] = {
-        {"direction", OPT_CHOICE, &direction, "both",
+        {"direction", OPT_CHOICE, &o.direction, OPT_DEST,
          "flow direction: y (bottom to top), x (left to right) or both", 0, -1, "y|x|both"},
-        {"solver", OPT_CHOICE, &solver, "direct",
+        {"solver", OPT_CHOICE, &o.method, OPT_DEST,
          "direct (CHOLMOD factor every frame) or pcg (CG preconditioned by the last factor)", 0,
          -1, "direct|pcg"},
-        {"ordering", OPT_CHOICE, &ordering, "auto",
+        {"ordering", OPT_CHOICE, &o.ordering, OPT_DEST,
          "fill-reducing ordering of CHOLMOD (auto: amd below 200000 pores, metis from there)", 0,
          -1, ORDERING_CHOICES},
-        {"pcg-tol", OPT_DOUBLE, &pcg_tol, "1e-10", "relative residual at which PCG stops", 1e-16,
+        {"pcg-tol", OPT_DOUBLE, &o.pcg_tol, OPT_DEST, "relative residual at which PCG stops", 1e-16,
          1e-2, NULL},
-        {"balance-tol", OPT_DOUBLE, &balance_tol, "1e-6",
+        {"balance-tol", OPT_DOUBLE, &o.balance_tol, OPT_DEST,
          "largest accepted relative mismatch of inflow and outflow (else exit 4)", 1e-16, 1,
          NULL},
-        {"balance-warn", OPT_DOUBLE, &balance_warn, "1e-10",
+        {"balance-warn", OPT_DOUBLE, &o.balance_warn, OPT_DEST,
          "flow-balance target: solves that miss it are counted and reported", 1e-16, 1, NULL},
-        {"radius-factor", OPT_DOUBLE, &radius_factor, "1",
+        {"radius-factor", OPT_DOUBLE, &o.radius_factor, OPT_DEST,
          "c_r in conduit radius r_p = c_r (L + dn)", 1e-6, 1e6, NULL},
-        {"length-factor", OPT_DOUBLE, &length_factor, "1",
+        {"length-factor", OPT_DOUBLE, &o.length_factor, OPT_DEST,
          "c_l in conduit path length l_p = c_l W", 1e-6, 1e6, NULL},
-        {"layer-thickness", OPT_DOUBLE, &thickness, "0",
+        {"layer-thickness", OPT_DOUBLE, &o.layer_thickness, OPT_DEST,
          "layer thickness t in mm for Darcy's law (0: the mean grain diameter)", 0, 1e6, NULL},
-        {"matrix-market", OPT_STRING, &mm, NULL,
+        {"matrix-market", OPT_STRING, &o.matrix_market, NULL,
          "write the frame-0 system (y, or x with --direction x) to FILE and FILE.rhs", 0, -1,
          NULL},
         {"pressures", OPT_FLAG, &pressures, NULL,
@@ -66,16 +64,6 @@ int main(int argc, char **argv)
     dem_stream s;
     tool_read(&s, pos[0]);
     double t0 = dem_seconds();
-    permeability_options o = {.direction = direction,
-                      .method = solver,
-                      .ordering = ordering,
-                      .pcg_tol = pcg_tol,
-                      .balance_tol = balance_tol,
-                      .balance_warn = balance_warn,
-                      .radius_factor = radius_factor,
-                      .length_factor = length_factor,
-                      .layer_thickness = thickness,
-                      .matrix_market = mm};
     permeability_stats st;
     char err[1024];
     int rc = permeability_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
@@ -84,24 +72,7 @@ int main(int argc, char **argv)
     if (rc != 0)
         tool_fail(err);
     if (stats) {
-        stat_int("pores", (long long)st.pores);
-        stat_int("conduits", (long long)st.conduits);
-        stat_int("islands", (long long)st.islands);
-        stat_double("kyy", st.kyy);
-        stat_double("kxx", st.kxx);
-        stat_double("anisotropy", st.kxx > 0 ? st.kyy / st.kxx : 0);
-        stat_double("kyy_final", st.kyy_final);
-        stat_double("kxx_final", st.kxx_final);
-        stat_double("anisotropy_final", st.kxx_final > 0 ? st.kyy_final / st.kxx_final : 0);
-        stat_double("flow_balance", st.flow_balance);
-        stat_int("balance_warnings", (long long)st.balance_warnings);
-        stat_int("frames", (long long)st.frames);
-        stat_double("layer_thickness", st.layer_thickness);
-        stat_int("analyses", st.analyses);
-        stat_int("factorizations", st.factorizations);
-        stat_int("pcg_iterations", st.iterations);
-        stat_double("seconds_network", st.seconds_network);
-        stat_double("seconds_solve", st.seconds_solve);
+        permeability_print_stats(stderr, &st);
         stat_double("seconds", dem_seconds() - t0);
     }
     tool_write(&s, format, argc, argv);

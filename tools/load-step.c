@@ -18,41 +18,44 @@ int main(int argc, char **argv)
 {
     event_options eo;
     event_options_defaults(&eo);
-    int events = 0, post_peak_window = 1, refactor_every = 0, frames_every = 0, ordering = 0;
+    /* the int views of event_options' long fields, for the option table */
+    int events = (int)eo.max_events, post_peak_window = (int)eo.post_peak_window,
+        refactor_every = (int)eo.refactor_every, frames_every = (int)eo.frames_every,
+        ordering = 0;
     int solve_mode = 0, stats, format;
     const char *frames_at = NULL;
     const opt_spec opts[] = {
-        {"events", OPT_INT, &events, "0", "stop after this many events (0: no limit)", 0,
+        {"events", OPT_INT, &events, OPT_DEST, "stop after this many events (0: no limit)", 0,
          2000000000, NULL},
-        {"until-post-peak", OPT_DOUBLE, &eo.until_post_peak, "0",
+        {"until-post-peak", OPT_DOUBLE, &eo.until_post_peak, OPT_DEST,
          "stop after the peak once the load factor is <= F x peak (0: off)", 0, 1, NULL},
-        {"post-peak-window", OPT_INT, &post_peak_window, "1",
+        {"post-peak-window", OPT_INT, &post_peak_window, OPT_DEST,
          "--until-post-peak: ... for this many consecutive events (1: the first fall below)",
          1, 2000000000, NULL},
-        {"until-strain", OPT_DOUBLE, &eo.until_strain, "0",
+        {"until-strain", OPT_DOUBLE, &eo.until_strain, OPT_DEST,
          "stop after the first event whose axial strain is >= this (0: off)", 0, 1e300, NULL},
-        {"refactor-every", OPT_INT, &refactor_every, "1000",
+        {"refactor-every", OPT_INT, &refactor_every, OPT_DEST,
          "refactor the stiffness matrix after this many factor updates", 1, 2000000000, NULL},
-        {"residual-tol", OPT_DOUBLE, &eo.residual_tol, "1e-10",
+        {"residual-tol", OPT_DOUBLE, &eo.residual_tol, OPT_DEST,
          "refactor when |K u - F| / |F| exceeds this", 1e-16, 1, NULL},
         {"exact", OPT_FLAG, &eo.exact, NULL, "refactor at every event (no updates)", 0, -1,
          NULL},
-        {"frames-every", OPT_INT, &frames_every, "1",
+        {"frames-every", OPT_INT, &frames_every, OPT_DEST,
          "a displacement frame every K events (0: only the peak and the last; frame 0 always)",
          0, 2000000000, NULL},
         {"frames-at", OPT_STRING, &frames_at, NULL,
          "also frames at load fractions: F = first event reaching F x the peak, post:G = "
          "first event after the peak at or below G x peak (comma list)", 0, -1, NULL},
-        {"batch-tol", OPT_DOUBLE, &eo.batch_tol, "0",
+        {"batch-tol", OPT_DOUBLE, &eo.batch_tol, OPT_DEST,
          "fail in one step every element whose load factor is within (1 + TOL) of the "
          "smallest (0: one element per step, exact)", 0, 1e300, NULL},
-        {"rcond-min", OPT_DOUBLE, &eo.rcond_min, "1e-15",
+        {"rcond-min", OPT_DOUBLE, &eo.rcond_min, OPT_DEST,
          "stop (exit 4) when the condition estimate of a fresh factorization is below this",
          0, 1, NULL},
-        {"rcond-drop", OPT_DOUBLE, &eo.rcond_drop, "1e-3",
+        {"rcond-drop", OPT_DOUBLE, &eo.rcond_drop, OPT_DEST,
          "refactor when the updated factor's condition estimate falls below this x the "
          "last fresh one", 0, 1, NULL},
-        {"max-compliance", OPT_DOUBLE, &eo.max_compliance, "0",
+        {"max-compliance", OPT_DOUBLE, &eo.max_compliance, OPT_DEST,
          "collapse (exit 3) when F'u under the unit load exceeds this x the intact "
          "specimen's: the load is carried by failed bonds (0: min(0.1/residual, 1e6))", 0, 1e300,
          NULL},
@@ -66,7 +69,7 @@ int main(int argc, char **argv)
         {"check", OPT_FLAG, &eo.check, NULL,
          "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
          NULL},
-        {"progress", OPT_DOUBLE, &eo.progress_seconds, "0",
+        {"progress", OPT_DOUBLE, &eo.progress_seconds, OPT_DEST,
          "a progress line on stderr every this many seconds: event, load factor, peak, strain, "
          "time (0: only on a terminal, redrawn)", 0, 1e300, NULL},
         TOOL_OPT_STATS(&stats),
@@ -128,56 +131,7 @@ int main(int argc, char **argv)
     if (st == 0 || st == EXIT_COLLAPSE || st == EXIT_SINGULAR)
         tool_write(&s, format, argc, argv);
     if (stats) {
-        stat_int("events", es.events);
-        stat_double("peak_load_factor", es.peak_load_factor);
-        stat_int("peak_event", es.peak_event);
-        stat_double("axial_strain_at_peak", es.axial_strain_at_peak);
-        stat_double("first_failure_load_fraction", es.first_failure_load_fraction);
-        stat_int("tensile", es.tensile);
-        stat_int("shear", es.shear);
-        stat_int("grain", es.grain);
-        stat_int("updates", m.updates);
-        stat_int("updown_calls", m.updown_calls);
-        stat_int("refactorizations", m.refactorizations);
-        stat_int("residual_refactorizations", es.residual_refactors);
-        stat_double("max_residual", es.max_residual);
-        if (eo.check)
-            stat_double("max_imbalance", es.max_imbalance);
-        stat_double("max_pin_force", es.max_pin_force);
-        stat_double("rcond", m.rcond);
-        stat_double("rcond_min", m.rcond_min);
-        stat_int("rcond_refactorizations", es.rcond_refactors);
-        stat_int("refinements", m.refinements);
-        stat_int("correction_solves", m.corrections);
-        stat_int("correction_fallbacks", m.correction_fallbacks);
-        stat_double("max_update_residual", es.max_update_residual);
-        stat_int("batches", es.batches);
-        stat_double("max_compliance_ratio", es.max_compliance_ratio);
-        stat_int("residual_floor_accepts", es.floor_accepts);
-        stat_int("load_path_searches", es.path_searches);
-        stat_int("rattlers", (long long)m.nrattler);
-        stat_int("mechanisms", (long long)m.nmechanism);
-        stat_int("pins", (long long)m.npin);
-        stat_int("status_iterations", es.status_iterations);
-        stat_int("status_unresolved", es.status_unresolved);
-        stat_int("frames", es.frames);
-        stat_int("dofs", (long long)m.ndof);
-        stat_int("pin_rounds", m.pin_rounds);
-        stat_str("ordering", m.analyze_ordering == CHOLMOD_AMD     ? "amd"
-                             : m.analyze_ordering == CHOLMOD_METIS ? "metis"
-                             : m.analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
-                                                                   : "other");
-        stat_double("factor_nnz", m.analyze_lnz);
-        stat_double("factor_flops", m.analyze_flops);
-        stat_double("seconds_analyze", m.t_analyze);
-        stat_double("seconds_first_factor", m.t_first_factor);
-        stat_str("stop", es.stop_reason);
-        stat_double("seconds_build", t_build);
-        stat_double("seconds_update", m.t_update);
-        stat_double("seconds_solve", m.t_solve);
-        stat_double("seconds_factor", m.t_factor);
-        stat_double("seconds_factor_loop", m.t_factor - t_factor_build);
-        stat_double("seconds_search", es.t_search);
+        events_print_stats(stderr, &es, &m, eo.check, t_build, m.t_factor - t_factor_build);
         stat_double("seconds", dem_seconds() - t0);
     }
     if (st)
