@@ -153,7 +153,8 @@ static int cmp_col_entry(const void *p, const void *q)
  * kept nodes: one entry per pair of kept nodes joined by any conduit
  * (whatever its conductance, so that closing a conduit keeps the
  * pattern), and the diagonal. */
-static void build_pattern(flow_solver *s, const flow_network *net, const unsigned char *kept)
+static dem_status build_pattern(flow_solver *s, const flow_network *net, const unsigned char *kept,
+                                char *err, size_t errlen)
 {
     free_pattern(s);
     size_t nn = net->nnode, nc = net->ncond;
@@ -212,8 +213,12 @@ static void build_pattern(flow_solver *s, const flow_network *net, const unsigne
                 nz++;
     }
     s->A = cholmod_l_allocate_sparse(n, n, nz, 1, 1, 1, CHOLMOD_REAL, &s->c);
-    if (!s->A)
-        die(EXIT_DATA, "out of memory for a %zu x %zu flow matrix", n, n);
+    if (!s->A) {
+        free(ent);
+        free(cnt);
+        snprintf(err, errlen, "out of memory for a %zu x %zu flow matrix", n, n);
+        return DEM_EDATA;
+    }
     SuiteSparse_long *Ap = s->A->p, *Ai = s->A->i;
     s->slot = xmalloc_array(nc, sizeof *s->slot);
     for (size_t c = 0; c < nc; c++)
@@ -240,9 +245,12 @@ static void build_pattern(flow_solver *s, const flow_network *net, const unsigne
     s->R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &s->c);
     s->p = xcalloc(n ? n : 1, sizeof *s->p);
     s->plo = xcalloc(n ? n : 1, sizeof *s->plo);
-    if (!s->B || !s->B2 || !s->R)
-        die(EXIT_DATA, "out of memory for the flow right-hand side");
+    if (!s->B || !s->B2 || !s->R) {
+        snprintf(err, errlen, "out of memory for the flow right-hand side");
+        return DEM_EDATA;
+    }
     s->have_pattern = 1;
+    return DEM_OK;
 }
 
 /* y = A x for the symmetric A stored as its upper triangle. */
@@ -346,14 +354,14 @@ static double balance_of(double qin, double qout)
     return m > 0 ? fabs(qin - qout) / m : 0;
 }
 
-static int factorize(flow_solver *s, char *err, size_t errlen)
+static dem_status factorize(flow_solver *s, char *err, size_t errlen)
 {
     if (!s->L) {
         ordering_apply(&s->c, s->ordering, s->n);
         s->L = cholmod_l_analyze(s->A, &s->c);
         if (!s->L) {
             snprintf(err, errlen, "CHOLMOD analysis failed (status %d)", s->c.status);
-            return -2;
+            return DEM_ESINGULAR;
         }
         s->analyses++;
     }
@@ -362,11 +370,11 @@ static int factorize(flow_solver *s, char *err, size_t errlen)
                  "flow matrix is not positive definite (CHOLMOD status %d, column %ld of %zu)",
                  s->c.status, (long)s->L->minor, s->n);
         s->have_numeric = 0;
-        return -2;
+        return DEM_ESINGULAR;
     }
     s->factorizations++;
     s->have_numeric = 1;
-    return 0;
+    return DEM_OK;
 }
 
 /* z = M^{-1} r with the current factor; r and z are n-vectors. */
@@ -479,24 +487,24 @@ static int refine(flow_solver *s, const flow_network *net, int64_t inlet, int64_
     return bad ? -1 : k;
 }
 
-static int solve_rhs(flow_solver *s, cholmod_dense *B, double *x, char *err, size_t errlen)
+static dem_status solve_rhs(flow_solver *s, cholmod_dense *B, double *x, char *err, size_t errlen)
 {
     if (!cholmod_l_solve2(CHOLMOD_A, s->L, B, NULL, &s->X, NULL, &s->Y, &s->E, &s->c)) {
         snprintf(err, errlen, "CHOLMOD solve failed (status %d)", s->c.status);
-        return -2;
+        return DEM_ESINGULAR;
     }
     memcpy(x, s->X->x, s->n * sizeof *x);
-    return 0;
+    return DEM_OK;
 }
 
-static int direct_solve(flow_solver *s, const flow_network *net, int64_t inlet, int64_t outlet,
+static dem_status direct_solve(flow_solver *s, const flow_network *net, int64_t inlet, int64_t outlet,
                         flow_result *res, char *err, size_t errlen)
 {
-    int rc = factorize(s, err, errlen);
+    dem_status rc = factorize(s, err, errlen);
     if (rc != 0)
         return rc;
     res->factorized = 1;
-    if ((rc = solve_rhs(s, s->B, s->p, err, errlen)) != 0)
+    if ((rc = solve_rhs(s, s->B, s->p, err, errlen)) != DEM_OK)
         return rc;
     memset(s->plo, 0, s->n * sizeof *s->plo);
     /* Iterative refinement on the flux residual: the factor of a network
@@ -507,14 +515,14 @@ static int direct_solve(flow_solver *s, const flow_network *net, int64_t inlet, 
     int k = refine(s, net, inlet, outlet, 0, NULL);
     if (k < 0) {
         snprintf(err, errlen, "CHOLMOD solve failed in refinement (status %d)", s->c.status);
-        return -2;
+        return DEM_ESINGULAR;
     }
     res->refinements = k;
-    return 0;
+    return DEM_OK;
 }
 
-int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_result *res,
-               char *err, size_t errlen)
+dem_status flow_solve(flow_solver *s, const flow_network *net, int direction, flow_result *res,
+                      char *err, size_t errlen)
 {
     memset(res, 0, sizeof *res);
     size_t nn = net->nnode, nc = net->ncond;
@@ -524,17 +532,17 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
         if (net->a[c] < 0 || (size_t)net->a[c] >= nn) {
             snprintf(err, errlen, "conduit %zu: node %lld is not one of the %zu nodes", c,
                      (long long)net->a[c], nn);
-            return -1;
+            return DEM_EDATA;
         }
         if (net->b[c] < WALL_RIGHT || (net->b[c] >= 0 && (size_t)net->b[c] >= nn)) {
             snprintf(err, errlen, "conduit %zu: end %lld is neither a node (0..%zu) nor a wall (-1..-4)",
                      c, (long long)net->b[c], nn ? nn - 1 : 0);
-            return -1;
+            return DEM_EDATA;
         }
         if (!isfinite(net->g[c]) || net->g[c] < 0) {
             snprintf(err, errlen, "conduit %zu: conductance %g is not a finite value >= 0", c,
                      net->g[c]);
-            return -1;
+            return DEM_EDATA;
         }
     }
     /* Nodes connected through open conduits to both reservoirs. */
@@ -567,7 +575,7 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
         free(kept);
         s->have_solution = 0;
         res->connected = 0;
-        return 0;
+        return DEM_OK;
     }
     res->connected = 1;
     int same = s->have_pattern && s->net_nnode == nn && s->net_ncond == nc &&
@@ -575,7 +583,12 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
                memcmp(s->pat_b, net->b, nc * sizeof *net->b) == 0 &&
                memcmp(s->pat_kept, kept, nn) == 0;
     if (!same) {
-        build_pattern(s, net, kept);
+        dem_status st = build_pattern(s, net, kept, err, errlen);
+        if (st != DEM_OK) {
+            free(kept);
+            s->have_solution = 0;
+            return st;
+        }
         res->analyzed = 1;
     }
     free(kept);
@@ -608,7 +621,7 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
         }
     }
 
-    int rc = 0;
+    dem_status rc = DEM_OK;
     int solved = 0;
     if (s->method == FLOW_PCG && s->have_numeric && same && s->have_solution) {
         /* warm start from the last solution, folded into double */
@@ -645,9 +658,9 @@ int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_resu
                  "flow balance %.3g exceeds %.3g (inflow %.17g, outflow %.17g): the conductances "
                  "are too disparate for double precision (see --balance-tol)",
                  res->balance, s->balance_tol, res->q_in, res->q_out);
-        return -2;
+        return DEM_ESINGULAR;
     }
-    return 0;
+    return DEM_OK;
 }
 
 void flow_solver_pressures(const flow_solver *s, size_t nnode, double *p)
@@ -658,18 +671,18 @@ void flow_solver_pressures(const flow_solver *s, size_t nnode, double *p)
                    : -1;
 }
 
-int flow_write_matrix_market(const flow_solver *s, const char *path, double k_factor,
-                             char *err, size_t errlen)
+dem_status flow_write_matrix_market(const flow_solver *s, const char *path, double k_factor,
+                                    char *err, size_t errlen)
 {
     if (!s->have_solution) {
         snprintf(err, errlen, "%s: no system to write (no inlet-outlet path)", path);
-        return -1;
+        return DEM_EDATA;
     }
     char fmt[32];
     FILE *f = fopen(path, "w");
     if (!f) {
         snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-        return -1;
+        return DEM_EDATA;
     }
     const SuiteSparse_long *Ap = s->A->p, *Ai = s->A->i;
     const double *Ax = s->A->x;
@@ -694,7 +707,7 @@ int flow_write_matrix_market(const flow_solver *s, const char *path, double k_fa
     if (!f) {
         snprintf(err, errlen, "%s: cannot create: %s", rpath, strerror(errno));
         free(rpath);
-        return -1;
+        return DEM_EDATA;
     }
     fprintf(f, "%%%%MatrixMarket matrix array real general\n");
     fprintf(f, "%% column 1: b_in (inlet conductances x P_in = 1), column 2: b_out (outlet "
@@ -711,8 +724,8 @@ int flow_write_matrix_market(const flow_solver *s, const char *path, double k_fa
     if (bad) {
         snprintf(err, errlen, "%s: write error", path);
         free(rpath);
-        return -1;
+        return DEM_EDATA;
     }
     free(rpath);
-    return 0;
+    return DEM_OK;
 }

@@ -17,6 +17,7 @@
 #include <stdint.h>
 
 #include "ordering.h"
+#include "util.h" /* dem_status */
 
 enum { FLOW_DIR_Y = 0, FLOW_DIR_X = 1 };
 enum { FLOW_DIRECT = 0, FLOW_PCG = 1 };
@@ -70,12 +71,12 @@ long flow_solver_iterations(const flow_solver *s);
 
 /* Solve for the given direction with inlet pressure 1 and outlet 0.
  * Nodes not connected (through conduits with g > 0) to both the inlet and
- * the outlet are left out.  Returns 0; -1 with a message for a malformed
- * network (bad node index, negative or non-finite conductance); -2 when
- * the system is numerically singular or the flow balance exceeds
- * balance_tol. */
-int flow_solve(flow_solver *s, const flow_network *net, int direction, flow_result *res,
-               char *err, size_t errlen);
+ * the outlet are left out.  Returns DEM_OK; DEM_EDATA with a message for a
+ * malformed network (bad node index, negative or non-finite conductance)
+ * or no memory; DEM_ESINGULAR when the system is numerically singular or
+ * the flow balance exceeds balance_tol. */
+dem_status flow_solve(flow_solver *s, const flow_network *net, int direction, flow_result *res,
+                      char *err, size_t errlen);
 
 /* Pressures of the last solve, per network node (NAN-free: nodes left out
  * get -1).  p must hold net->nnode values. */
@@ -86,9 +87,9 @@ void flow_solver_pressures(const flow_solver *s, size_t nnode, double *p);
  * inlet conductances of each node, times the inlet pressure 1) and b_out
  * (the outlet conductances).  With A p = b_in the flow rate is
  * q = b_out' p and k = q * k_factor (written as a comment).
- * Returns 0 or -1 with a message. */
-int flow_write_matrix_market(const flow_solver *s, const char *path, double k_factor,
-                             char *err, size_t errlen);
+ * Returns DEM_OK or DEM_EDATA with a message. */
+dem_status flow_write_matrix_market(const flow_solver *s, const char *path, double k_factor,
+                                    char *err, size_t errlen);
 
 /* Darcy permeability (mm^2) of a 2-D layer: q is the flow rate per unit
  * pressure drop with viscosity 1, length the extent along the flow,

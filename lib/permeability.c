@@ -71,7 +71,8 @@ static int read_frames(const dem_stream *s, size_t ngrain, size_t nbond, frame_i
 typedef struct {
     flow_solver *s;
     const flow_network *net;
-    int dir, rc;
+    int dir;
+    dem_status rc;
     flow_result res;
     char err[700];
 } solve_job;
@@ -83,13 +84,13 @@ static void *solve_job_run(void *p)
     return NULL;
 }
 
-int permeability_stream(dem_stream *s, const permeability_options *o, permeability_stats *st, char *err,
+dem_status permeability_stream(dem_stream *s, const permeability_options *o, permeability_stats *st, char *err,
                 size_t errlen)
 {
     return permeability_stream_pressures(s, o, 0, st, err, errlen);
 }
 
-int permeability_stream_pressures(dem_stream *s, const permeability_options *o, int pressures, permeability_stats *st,
+dem_status permeability_stream_pressures(dem_stream *s, const permeability_options *o, int pressures, permeability_stats *st,
                           char *err, size_t errlen)
 {
     memset(st, 0, sizeof *st);
@@ -97,12 +98,12 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
     grain_set g;
     bond_set b;
     if (grains_from_stream(s, &g, 0, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     if (bonds_from_stream(s, &g, &b, err, errlen) != 0) {
         grain_set_free(&g);
-        return -1;
+        return DEM_EDATA;
     }
-    int rc = -1;
+    dem_status rc = DEM_EDATA;
     frame_input fi;
     pore_network pn;
     memset(&pn, 0, sizeof pn);
@@ -183,7 +184,7 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
         pnode = xmalloc_array(pn.npore, sizeof *pnode);
     }
     double t1 = dem_seconds();
-    int warned_rel[2] = {0, 0}, mm_written = 0;
+    int mm_written = 0;
     /* Frames whose platens have passed through each other (a collapsed
      * specimen's last critical state) have no permeability: no row. */
     char *collapsed = xcalloc(nframe, 1);
@@ -203,10 +204,12 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
                 puy = uy;
             }
             if (!(Hh > 0) || !(W > 0)) {
-                char where[512];
-                dem_where(fi.fr.sec, f, where, sizeof where);
-                warn("%s: frame %zu: deformed box %g x %g is not positive (the specimen has "
-                     "collapsed): no permeability row for this frame", where, f, W, Hh);
+                if (st->collapsed_frames++ == 0) {
+                    st->collapsed_first = f;
+                    st->collapsed_width = W;
+                    st->collapsed_height = Hh;
+                    dem_where(fi.fr.sec, f, st->collapsed_where, sizeof st->collapsed_where);
+                }
                 collapsed[f] = 1;
                 ncollapsed++;
                 if (pp)
@@ -240,7 +243,7 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
             job[dir].s = solver[dir];
             job[dir].net = &net;
             job[dir].dir = dir;
-            job[dir].rc = 0;
+            job[dir].rc = DEM_OK;
         }
         if (want[0] && want[1] && pthread_create(&th, NULL, solve_job_run, &job[1]) == 0)
             threaded = 1;
@@ -265,17 +268,16 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
                 continue;
             flow_result res = job[dir].res;
             char serr[700];
-            int r = job[dir].rc;
-            if (r != 0) {
+            dem_status r = job[dir].rc;
+            if (r != DEM_OK) {
                 snprintf(err, errlen, "%s: frame %zu, %s direction: %s", src, f,
                          dir == FLOW_DIR_Y ? "y" : "x", job[dir].err);
                 rc = r;
                 goto out_frames_rc;
             }
             if (!res.connected) {
-                warn("frame %zu: no open path from %s: k_%s = 0", f,
-                     dir == FLOW_DIR_Y ? "bottom to top" : "left to right",
-                     dir == FLOW_DIR_Y ? "yy" : "xx");
+                if (st->disconnected[dir]++ == 0)
+                    st->disconnected_first[dir] = f;
                 continue;
             }
             double k = dir == FLOW_DIR_Y ? flow_permeability(res.q, Hh, W, t)
@@ -293,7 +295,7 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
                 dir == (o->direction == FLOW_DIR_X ? FLOW_DIR_X : FLOW_DIR_Y)) {
                 double kf = dir == FLOW_DIR_Y ? Hh / (W * t) : W / (Hh * t);
                 if (flow_write_matrix_market(solver[dir], o->matrix_market, kf, serr,
-                                             sizeof serr) != 0) {
+                                             sizeof serr) != DEM_OK) {
                     snprintf(err, errlen, "%s", serr);
                     goto out_frames;
                 }
@@ -308,12 +310,6 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
     }
     st->seconds_solve = dem_seconds() - t1;
     st->frames = nframe;
-    if (st->balance_warnings)
-        warn("%zu solve%s missed the flow-balance target %.0e (worst %.3g at frame %zu): the "
-             "conductances span too many decades for double precision; k is accurate to about "
-             "the balance, which the permeability section records per frame",
-             st->balance_warnings, st->balance_warnings > 1 ? "s" : "", o->balance_warn,
-             st->flow_balance, st->worst_balance_frame);
     dem_section *pm = dem_new_section(
         s, "permeability", "frame:i kyy:f kxx:f kyy_rel:f kxx_rel:f flow_balance:f",
         nframe - ncollapsed);
@@ -328,11 +324,8 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
             double rel = 0;
             if (k0 > 0)
                 rel = k / k0;
-            else if (want[dir] && !warned_rel[dir]) {
-                warn("k_%s of frame 0 is 0: relative k_%s written as 0", dir ? "xx" : "yy",
-                     dir ? "xx" : "yy");
-                warned_rel[dir] = 1;
-            }
+            else if (want[dir])
+                st->zero_k0[dir] = 1;
             DEM_F(pm, rw, 3 + dir) = rel;
         }
         DEM_F(pm, rw, 5) = bal[f];
@@ -361,10 +354,10 @@ int permeability_stream_pressures(dem_stream *s, const permeability_options *o, 
     dem_set(s, "flow_units", "mm^2");
     dem_set_double(s, "flow_radius_factor", o->radius_factor);
     dem_set_double(s, "flow_length_factor", o->length_factor);
-    rc = 0;
+    rc = DEM_OK;
     goto out_frames_rc;
 out_frames:
-    rc = -1;
+    rc = DEM_EDATA;
 out_frames_rc:
     free(collapsed);
     for (int dir = 0; dir < 2; dir++)
@@ -414,4 +407,43 @@ void permeability_print_stats(FILE *f, const permeability_stats *st)
     stat_fint(f, "pcg_iterations", st->iterations);
     stat_fdouble(f, "seconds_network", st->seconds_network);
     stat_fdouble(f, "seconds_solve", st->seconds_solve);
+}
+
+int permeability_warning(const permeability_stats *st, const permeability_options *o, size_t k,
+                         char *buf, size_t len)
+{
+    char more[64];
+    if (st->collapsed_frames && k-- == 0) {
+        snprintf(more, sizeof more, " (%zu frames in all)", st->collapsed_frames);
+        snprintf(buf, len,
+                 "%s: frame %zu: deformed box %g x %g is not positive (the specimen has "
+                 "collapsed): no permeability row for this frame%s",
+                 st->collapsed_where, st->collapsed_first, st->collapsed_width,
+                 st->collapsed_height, st->collapsed_frames > 1 ? more : "");
+        return 1;
+    }
+    for (int dir = 0; dir < 2; dir++)
+        if (st->disconnected[dir] && k-- == 0) {
+            snprintf(more, sizeof more, " (%zu frames in all)", st->disconnected[dir]);
+            snprintf(buf, len, "frame %zu: no open path from %s: k_%s = 0%s",
+                     st->disconnected_first[dir], dir == FLOW_DIR_Y ? "bottom to top" : "left to right",
+                     dir == FLOW_DIR_Y ? "yy" : "xx", st->disconnected[dir] > 1 ? more : "");
+            return 1;
+        }
+    if (st->balance_warnings && k-- == 0) {
+        snprintf(buf, len,
+                 "%zu solve%s missed the flow-balance target %.0e (worst %.3g at frame %zu): the "
+                 "conductances span too many decades for double precision; k is accurate to "
+                 "about the balance, which the permeability section records per frame",
+                 st->balance_warnings, st->balance_warnings > 1 ? "s" : "", o->balance_warn,
+                 st->flow_balance, st->worst_balance_frame);
+        return 1;
+    }
+    for (int dir = 0; dir < 2; dir++)
+        if (st->zero_k0[dir] && k-- == 0) {
+            snprintf(buf, len, "k_%s of frame 0 is 0: relative k_%s written as 0",
+                     dir ? "xx" : "yy", dir ? "xx" : "yy");
+            return 1;
+        }
+    return 0;
 }

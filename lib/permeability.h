@@ -45,14 +45,24 @@ typedef struct {
     double seconds_network;      /* building the pore network */
     double seconds_solve;        /* all frames */
     double layer_thickness;
+    /* What the tool reports as warnings (permeability_warning): */
+    size_t collapsed_frames;       /* frames whose deformed box is not positive: no row */
+    size_t collapsed_first;        /* the first of them, its box and its row in the input */
+    double collapsed_width, collapsed_height;
+    char collapsed_where[256];
+    size_t disconnected[2];        /* solves without an inlet-outlet path (k = 0), per direction */
+    size_t disconnected_first[2];  /* the first frame of each */
+    int zero_k0[2];                /* k of frame 0 is 0: relative k written as 0 */
 } permeability_stats;
 
 /* Compute the pore network and permeabilities of stream s (in place: adds
  * the pores, conduits and permeability sections and the flow_* header
- * keys, leaves everything else untouched).  Returns 0; -1 with a message
- * for bad input (exit 1); -2 for a numerical failure (exit 4). */
-int permeability_stream(dem_stream *s, const permeability_options *o, permeability_stats *st, char *err,
-                size_t errlen);
+ * keys, leaves everything else untouched).  Returns DEM_OK; DEM_EDATA with
+ * a message for bad input; DEM_ESINGULAR for a numerical failure.  Nothing
+ * is printed: what went wrong in single frames is counted in st
+ * (permeability_warning words it). */
+dem_status permeability_stream(dem_stream *s, const permeability_options *o,
+                               permeability_stats *st, char *err, size_t errlen);
 
 /* The same; pressures != 0 adds the section pressures (frame:i pore:i
  * p_y:f p_x:f): for every frame and pore, the pore pressure of the y solve
@@ -60,8 +70,15 @@ int permeability_stream(dem_stream *s, const permeability_options *o, permeabili
  * left out of the solve (not connected to both reservoirs) or a direction
  * not computed.  Without it, a pressures section of the input (of an
  * earlier run) is removed. */
-int permeability_stream_pressures(dem_stream *s, const permeability_options *o, int pressures, permeability_stats *st,
-                          char *err, size_t errlen);
+dem_status permeability_stream_pressures(dem_stream *s, const permeability_options *o,
+                                         int pressures, permeability_stats *st, char *err,
+                                         size_t errlen);
+
+/* The k-th warning of a run (0, 1, ...) into buf: a collapsed frame, solves
+ * without an inlet-outlet path, solves that missed the balance target, a
+ * zero k at frame 0.  1, or 0 when there are fewer than k + 1. */
+int permeability_warning(const permeability_stats *st, const permeability_options *o, size_t k,
+                         char *buf, size_t len);
 
 /* The --stats lines of flow (key<TAB>value) to f, without "seconds". */
 void permeability_print_stats(FILE *f, const permeability_stats *st);

@@ -10,6 +10,12 @@
 
 void tool_fail(const char *msg) { die(EXIT_DATA, "%s", msg); }
 
+void tool_exit_on(dem_status st, const char *msg)
+{
+    if (st != DEM_OK)
+        die((int)st, "%s", msg);
+}
+
 void tool_read(dem_stream *s, const char *path)
 {
     char err[1024];

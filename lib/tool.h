@@ -6,6 +6,7 @@
 #define DEM_TOOL_H
 
 #include "stream.h"
+#include "util.h" /* dem_status */
 
 /* --format values: "auto" keeps the input's encoding (text when there is
  * no input), or force one. */
@@ -28,6 +29,9 @@ void tool_read(dem_stream *s, const char *path);
  * on, so a closed pipe is reported ("error writing standard output:
  * Broken pipe", exit 1) rather than killing the tool without a word. */
 void tool_write(dem_stream *s, int format_choice, int argc, char **argv);
+/* A library call's status to the tool's exit: nothing for DEM_OK, else the
+ * message and exit with the status (its value is the exit code). */
+void tool_exit_on(dem_status st, const char *msg);
 /* Die with status 1 and a message already formatted by a library call. */
 void tool_fail(const char *msg) __attribute__((noreturn));
 

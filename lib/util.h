@@ -19,6 +19,16 @@ enum {
     EXIT_SINGULAR = 4  /* a system is numerically singular */
 };
 
+/* The status library functions return, the message in the caller's
+ * buffer: its values are the exit statuses above, so that a tool maps a
+ * status to its exit code once (tool_exit_on in tool.h). */
+typedef enum {
+    DEM_OK = EXIT_OK,
+    DEM_EDATA = EXIT_DATA,         /* bad input data or a runtime failure */
+    DEM_ECOLLAPSE = EXIT_COLLAPSE, /* the specimen can no longer carry load */
+    DEM_ESINGULAR = EXIT_SINGULAR  /* a system is numerically singular */
+} dem_status;
+
 /* Name used as the prefix of every message ("tool: ..."). */
 extern const char *dem_progname;
 

@@ -24,7 +24,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                       .length_factor = 1};
     permeability_stats st;
     int rc = permeability_stream(&s, &o, &st, err, sizeof err);
-    FUZZ_ASSERT(rc == 0 || rc == -1 || rc == -2, "permeability_stream returned %d", rc);
+    FUZZ_ASSERT(rc == DEM_OK || rc == DEM_EDATA || rc == DEM_ESINGULAR,
+                "permeability_stream returned %d", (int)rc);
     if (rc == -1)
         fuzz_names_input(err);
     else if (rc == -2)

@@ -404,17 +404,17 @@ static void test_reuse_and_pcg(void)
     flow_result rr;
     double keep = net.g[3];
     net.g[3] = -1;
-    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == -1 && strstr(err, "conductance"),
+    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == DEM_EDATA && strstr(err, "conductance"),
           "negative conductance rejected: %s", err);
     net.g[3] = NAN;
-    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == -1, "NaN conductance rejected");
+    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == DEM_EDATA, "NaN conductance rejected");
     net.g[3] = keep;
     int64_t kb = net.b[5];
     net.b[5] = (int64_t)net.nnode;
-    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == -1 && strstr(err, "neither"),
+    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == DEM_EDATA && strstr(err, "neither"),
           "conduit to a missing node rejected: %s", err);
     net.b[5] = -7;
-    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == -1,
+    CHECK(flow_solve(d, &net, FLOW_DIR_Y, &rr, err, sizeof err) == DEM_EDATA,
           "conduit to an unknown wall code rejected");
     net.b[5] = kb;
     flow_solver_free(d);

@@ -66,11 +66,11 @@ int main(int argc, char **argv)
     double t0 = dem_seconds();
     permeability_stats st;
     char err[1024];
-    int rc = permeability_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
-    if (rc == -2)
-        die(EXIT_SINGULAR, "%s", err);
-    if (rc != 0)
-        tool_fail(err);
+    dem_status rc = permeability_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
+    char msg[1024];
+    for (size_t k = 0; permeability_warning(&st, &o, k, msg, sizeof msg); k++)
+        warn("%s", msg);
+    tool_exit_on(rc, err);
     if (stats) {
         permeability_print_stats(stderr, &st);
         stat_double("seconds", dem_seconds() - t0);
