@@ -221,7 +221,8 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
         d->pore_y[r] = DEM_F(ps, r, c[2]);
         d->pore_area[r] = DEM_F(ps, r, c[3]);
     }
-    if (records_need_cols(cs, "id:i bond:i pore_a:i pore_b:i radius:f length:f", c, err, errlen) != 0)
+    if (records_need_cols(cs, "id:i bond:i pore_a:i pore_b:i radius:f length:f", c, err,
+                          errlen) != 0)
         return -1;
     n = cs->nrow;
     m = n ? n : 1;

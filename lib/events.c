@@ -717,6 +717,274 @@ static void frames_at_finish(frames_at *f, const event_options *o, double peak, 
     free(f->rec);
 }
 
+const char *event_stop_name(int stop)
+{
+    static const char *const name[] = {"running", "events", "collapse", "no-failure-possible",
+                                       "post-peak", "strain", "error"};
+    return stop >= EVENT_STOP_RUNNING && stop <= EVENT_STOP_ERROR ? name[stop] : "unknown";
+}
+
+/* Step 1 of the loop's set-up: the active bonds of every grain (x->gstart,
+ * x->ginc), for grain fractures (Eq. 3) and the load paths. */
+static void build_incidence(loop_ctx *x)
+{
+    const mech_system *m = x->m;
+    size_t ng = m->ngrain, nb = m->nbond;
+    x->gstart = xcalloc(ng + 1, sizeof *x->gstart);
+    for (size_t k = 0; k < nb; k++) {
+        if (!m->active[k])
+            continue;
+        x->gstart[m->ba[k] + 1]++;
+        if (m->bb[k] >= 0)
+            x->gstart[m->bb[k] + 1]++;
+    }
+    for (size_t g = 0; g < ng; g++)
+        x->gstart[g + 1] += x->gstart[g];
+    x->ginc = xcalloc(x->gstart[ng] ? x->gstart[ng] : 1, sizeof *x->ginc);
+    size_t *fill = xcalloc(ng ? ng : 1, sizeof *fill);
+    for (size_t k = 0; k < nb; k++) {
+        if (!m->active[k])
+            continue;
+        x->ginc[x->gstart[m->ba[k]] + fill[m->ba[k]]++] = k;
+        if (m->bb[k] >= 0)
+            x->ginc[x->gstart[m->bb[k]] + fill[m->bb[k]]++] = k;
+    }
+    free(fill);
+}
+
+/* What the loop has recorded: the events, the frames, and the states at
+ * the peak and at the last event (for their frames). */
+typedef struct {
+    event_rec *ev;
+    size_t nev, cap;
+    frame *fr;
+    size_t nfr, frcap;
+    event_rec peak_rec, last_rec;
+    double *upeak, *ulast;
+    int *speak, *slast;
+    long below_peak; /* consecutive events after the peak at or below F x peak */
+    frames_at fa;
+    double t_last_progress, t_start;
+} run_record;
+
+static void run_record_init(run_record *rr, const mech_system *m, const event_options *o)
+{
+    memset(rr, 0, sizeof *rr);
+    rr->cap = 64;
+    rr->frcap = 16;
+    rr->ev = xmalloc(rr->cap * sizeof *rr->ev);
+    rr->fr = xmalloc(rr->frcap * sizeof *rr->fr);
+    memset(rr->fr, 0, sizeof *rr->fr); /* frame 0: undeformed, event 0 */
+    rr->nfr = 1;
+    rr->upeak = xcalloc(m->ndof ? m->ndof : 1, sizeof *rr->upeak);
+    rr->ulast = xcalloc(m->ndof ? m->ndof : 1, sizeof *rr->ulast);
+    rr->speak = xcalloc(m->nbond ? m->nbond : 1, sizeof *rr->speak);
+    rr->slast = xcalloc(m->nbond ? m->nbond : 1, sizeof *rr->slast);
+    rr->t_last_progress = rr->t_start = dem_seconds();
+    frames_at_init(&rr->fa, o);
+}
+
+static void run_record_free(run_record *rr)
+{
+    for (size_t i = 0; i < rr->nfr; i++)
+        free(rr->fr[i].u);
+    free(rr->fr), free(rr->ev), free(rr->upeak), free(rr->ulast), free(rr->speak),
+        free(rr->slast);
+}
+
+static void push_frame(run_record *rr, frame f)
+{
+    if (rr->nfr == rr->frcap)
+        rr->fr = xrealloc(rr->fr, (rr->frcap *= 2) * sizeof *rr->fr);
+    rr->fr[rr->nfr++] = f;
+}
+
+/* The checks after a solve that stop the loop when the specimen has
+ * collapsed (compliance, pin force) or, with --check, when equilibrium or
+ * the normal-law sides fail.  0 to go on, else the status (message set). */
+static int collapse_checks(loop_ctx *x, size_t nev, double resid, long unresolved0)
+{
+    mech_system *m = x->m;
+    const event_options *o = x->o;
+    event_stats *st = x->st;
+    double compliance = 0; /* F'u under the unit load, over the intact specimen's */
+    for (size_t j = 0; j < m->ndof; j++)
+        compliance += m->F[j] * x->u[j];
+    if (nev == 0)
+        x->compliance0 = compliance;
+    compliance = x->compliance0 > 0 ? compliance / x->compliance0 : 1;
+    if (compliance > st->max_compliance_ratio)
+        st->max_compliance_ratio = compliance;
+    /* auto: 0.1 / residual (the load goes through failed bonds in series),
+     * at most 1e6 (beyond, the stiff springs' forces lose digits) */
+    double max_compliance = o->max_compliance > 0 ? o->max_compliance
+                                                  : fmin(0.1 / m->mat.residual, 1e6);
+    if (compliance > max_compliance) {
+        st->stop = EVENT_STOP_COLLAPSE;
+        return say(x, EXIT_COLLAPSE,
+                   "specimen collapsed after event %zu: no load path of intact bonds, "
+                   "the load is carried by failed bonds (compliance %.3g times the "
+                   "intact specimen's, above --max-compliance %.3g)",
+                   nev, compliance, max_compliance);
+    }
+    double pin = mech_pin_force(m, x->u);
+    if (pin > st->max_pin_force)
+        st->max_pin_force = pin;
+    if (pin > EVENT_PIN_FORCE_TOL) {
+        st->stop = EVENT_STOP_COLLAPSE;
+        return say(x, EXIT_COLLAPSE,
+                   "no load path: the load is carried by a rigid mode (pin force %g)", pin);
+    }
+    if (!o->check)
+        return 0;
+    double eq = mech_equilibrium(m, x->u);
+    if (eq > st->max_imbalance)
+        st->max_imbalance = eq;
+    double eq_tol = x->resid_limit > EVENT_CHECK_EQUILIBRIUM ? x->resid_limit
+                                                           : EVENT_CHECK_EQUILIBRIUM;
+    if (eq > eq_tol || resid > x->resid_limit)
+        return say(x, EXIT_DATA,
+                   "check failed before event %zu: equilibrium %g (tol %g), residual %g "
+                   "(tol %g)",
+                   nev + 1, eq, eq_tol, resid, x->resid_limit);
+    size_t bad = st->status_unresolved == unresolved0 ? side_mismatches(x) : 0;
+    if (bad)
+        return say(x, EXIT_DATA,
+                   "check failed before event %zu: %zu bonds on the wrong side of "
+                   "their normal law (tension / compression status)",
+                   nev + 1, bad);
+    return 0;
+}
+
+/* Record event r (its number is returned): the event, the counts, the peak
+ * and last states, and the frames due at it. */
+static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
+{
+    mech_system *m = x->m;
+    event_stats *st = x->st;
+    if (rr->nev == rr->cap)
+        rr->ev = xrealloc(rr->ev, (rr->cap *= 2) * sizeof *rr->ev);
+    rr->ev[rr->nev++] = *r;
+    st->events = (long)rr->nev;
+    long e = (long)rr->nev;
+    st->tensile += r->mode == MODE_TENSILE;
+    st->shear += r->mode == MODE_SHEAR;
+    st->grain += r->mode == MODE_GRAIN;
+    int is_peak = rr->nev == 1 || r->lambda > st->peak_load_factor;
+    if (is_peak) {
+        st->peak_load_factor = r->lambda;
+        st->peak_event = e;
+        st->axial_strain_at_peak = r->eps_axial;
+        rr->peak_rec = *r;
+        memcpy(rr->upeak, x->u, m->ndof * sizeof *rr->upeak);
+        memcpy(rr->speak, m->state, m->nbond * sizeof *rr->speak);
+    }
+    memcpy(rr->ulast, x->u, m->ndof * sizeof *rr->ulast);
+    memcpy(rr->slast, m->state, m->nbond * sizeof *rr->slast);
+    rr->last_rec = *r;
+    if (x->o->frames_every > 0 && e % x->o->frames_every == 0)
+        push_frame(rr, make_frame(m, r, e, x->u));
+    frames_at_event(&rr->fa, m, r, e, x->u, is_peak, st->peak_load_factor);
+    return e;
+}
+
+/* The progress line on stderr (--progress, or a terminal). */
+static void show_progress(loop_ctx *x, run_record *rr, long e, const event_rec *r)
+{
+    const event_options *o = x->o;
+    const event_stats *st = x->st;
+    if (o->progress == 1 && dem_seconds() - rr->t_last_progress > 0.5) {
+        fprintf(stderr, "\r%s: event %ld load factor %.6g peak %.6g   ", dem_progname, e,
+                r->lambda, st->peak_load_factor);
+        rr->t_last_progress = dem_seconds();
+    } else if (o->progress == 2 && dem_seconds() - rr->t_last_progress >= o->progress_seconds) {
+        fprintf(stderr,
+                "%s: progress: event %ld load factor %.9g peak %.9g at event %ld axial "
+                "strain %.6g seconds %.1f\n",
+                dem_progname, e, r->lambda, st->peak_load_factor, st->peak_event, r->eps_axial,
+                dem_seconds() - rr->t_start);
+        fflush(stderr);
+        rr->t_last_progress = dem_seconds();
+    }
+}
+
+/* The stop rules after event e: 1 stop (st->stop set), 2 the event limit
+ * (the loop head stops), 0 go on. */
+static int stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
+{
+    const event_options *o = x->o;
+    event_stats *st = x->st;
+    /* the load stayed at or below F x peak for post_peak_window events */
+    int below = o->until_post_peak > 0 && e > st->peak_event &&
+                r->lambda <= o->until_post_peak * st->peak_load_factor;
+    rr->below_peak = below ? rr->below_peak + 1 : 0;
+    if (rr->below_peak > 0 && rr->below_peak >= o->post_peak_window) {
+        st->stop = EVENT_STOP_POST_PEAK;
+        return 1;
+    }
+    if (o->until_strain > 0 && r->eps_axial >= o->until_strain) {
+        st->stop = EVENT_STOP_STRAIN;
+        return 1;
+    }
+    if (o->max_events > 0 && e >= o->max_events)
+        return 2;
+    return 0;
+}
+
+/* Scratch of the load-path searches. */
+typedef struct {
+    char *seen;
+    size_t *queue, *pbond;
+    load_path_witness axial, lateral;
+} path_scratch;
+
+/* No load path left between the platens of the loading: collapse (section
+ * 4.3.3 stops; exit 3).  0, or the status with the message. */
+static int check_load_paths(loop_ctx *x, long e, path_scratch *ps)
+{
+    const mech_system *m = x->m;
+    int axial = m->loading != LOADING_UNIAXIAL_LATERAL;
+    int lateral = m->loading != LOADING_UNIAXIAL_AXIAL;
+    int path_axial = axial ? load_path(x, WALL_TOP, WALL_BOTTOM, ps->seen, ps->queue, ps->pbond,
+                                       &ps->axial)
+                           : 1;
+    int path_lateral = lateral ? load_path(x, WALL_RIGHT, WALL_LEFT, ps->seen, ps->queue,
+                                           ps->pbond, &ps->lateral)
+                               : 1;
+    if (path_axial < 0 || path_lateral < 0)
+        return say(x, EXIT_DATA,
+                   "check failed after event %ld: the load path found is not a chain of "
+                   "bonds between the platens",
+                   e);
+    int lost_axial = !path_axial, lost_lateral = !path_lateral;
+    if (lost_axial || lost_lateral) {
+        x->st->stop = EVENT_STOP_COLLAPSE;
+        return say(x, EXIT_COLLAPSE,
+                   "specimen collapsed after event %ld: no load path between the %s "
+                   "platens",
+                   e, lost_axial ? "top and bottom" : "left and right");
+    }
+    return 0;
+}
+
+/* The peak and the last event always have a frame; then the --frames-at ones. */
+static void final_frames(loop_ctx *x, run_record *rr)
+{
+    const mech_system *m = x->m;
+    const event_stats *st = x->st;
+    for (int which = 0; which < 2 && rr->nev; which++) {
+        long want = which ? (long)rr->nev : st->peak_event;
+        int have = 0;
+        for (size_t i = 0; i < rr->nfr; i++)
+            have |= rr->fr[i].event == want;
+        if (have)
+            continue;
+        push_frame(rr, which ? make_frame_state(m, &rr->last_rec, want, rr->ulast, rr->slast)
+                            : make_frame_state(m, &rr->peak_rec, want, rr->upeak, rr->speak));
+    }
+    frames_at_finish(&rr->fa, x->o, st->peak_load_factor, &rr->fr, &rr->nfr, &rr->frcap);
+}
+
 int events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
                char *msg, size_t msglen)
 {
@@ -729,136 +997,53 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     x.u = xcalloc(m->ndof ? m->ndof : 1, sizeof *x.u);
     x.lam_b = xcalloc(nb ? nb : 1, sizeof *x.lam_b);
     x.lam_g = xcalloc(ng1, sizeof *x.lam_g);
-    x.gstart = xcalloc(ng + 1, sizeof *x.gstart);
-    for (size_t k = 0; k < nb; k++) {
-        if (!m->active[k])
-            continue;
-        x.gstart[m->ba[k] + 1]++;
-        if (m->bb[k] >= 0)
-            x.gstart[m->bb[k] + 1]++;
-    }
-    for (size_t g = 0; g < ng; g++)
-        x.gstart[g + 1] += x.gstart[g];
-    x.ginc = xcalloc(x.gstart[ng] ? x.gstart[ng] : 1, sizeof *x.ginc);
-    size_t *fill = xcalloc(ng1, sizeof *fill);
-    for (size_t k = 0; k < nb; k++) {
-        if (!m->active[k])
-            continue;
-        x.ginc[x.gstart[m->ba[k]] + fill[m->ba[k]]++] = k;
-        if (m->bb[k] >= 0)
-            x.ginc[x.gstart[m->bb[k]] + fill[m->bb[k]]++] = k;
-    }
-    free(fill);
+    build_incidence(&x);
     double *fmax = xcalloc(ng1, sizeof *fmax);
     int64_t *fbond = xcalloc(ng1, sizeof *fbond);
-    char *seen = xcalloc(ng1, 1);
-    size_t *queue = xcalloc(ng1, sizeof *queue);
-    size_t *pbond = xcalloc(ng1, sizeof *pbond);
-    load_path_witness w_axial = {.bond = xcalloc(ng + 2, sizeof(size_t))};
-    load_path_witness w_lateral = {.bond = xcalloc(ng + 2, sizeof(size_t))};
-    double *upeak = xcalloc(m->ndof ? m->ndof : 1, sizeof *upeak);
-    size_t nev = 0, cap = 64, nfr = 0, frcap = 16;
-    event_rec *ev = xmalloc(cap * sizeof *ev);
-    frame *fr = xmalloc(frcap * sizeof *fr);
-    memset(fr, 0, sizeof *fr); /* frame 0: undeformed, event 0 */
-    nfr = 1;
+    path_scratch ps = {.seen = xcalloc(ng1, 1),
+                       .queue = xcalloc(ng1, sizeof *ps.queue),
+                       .pbond = xcalloc(ng1, sizeof *ps.pbond),
+                       .axial = {.bond = xcalloc(ng + 2, sizeof(size_t))},
+                       .lateral = {.bond = xcalloc(ng + 2, sizeof(size_t))}};
+    run_record rr;
+    run_record_init(&rr, m, o);
     int status = 0;
-    event_rec peak_rec, last_rec;
-    memset(&peak_rec, 0, sizeof peak_rec);
-    memset(&last_rec, 0, sizeof last_rec);
-    double *ulast = xcalloc(m->ndof ? m->ndof : 1, sizeof *ulast);
-    int *speak = xcalloc(m->nbond ? m->nbond : 1, sizeof *speak);
-    int *slast = xcalloc(m->nbond ? m->nbond : 1, sizeof *slast);
-    double t_last_progress = dem_seconds(), t_start = t_last_progress;
     x.updates_at_refactor = m->updates;
-    snprintf(st->stop_reason, sizeof st->stop_reason, "running");
+    st->stop = EVENT_STOP_RUNNING;
     candidate *batch = NULL;
     size_t batch_cap = 0;
-    long below_peak = 0; /* consecutive events after the peak at or below F x peak */
-    frames_at fa;
-    frames_at_init(&fa, o);
 
     for (;;) {
-        if (o->max_events > 0 && (long)nev >= o->max_events) {
-            snprintf(st->stop_reason, sizeof st->stop_reason, "events");
+        if (o->max_events > 0 && (long)rr.nev >= o->max_events) {
+            st->stop = EVENT_STOP_EVENTS;
             break;
         }
         /* Step 3: unit load solve, with a consistent status */
         double resid;
         long unresolved0 = st->status_unresolved;
-        if (o->exact && nev > 0)
+        if (o->exact && rr.nev > 0)
             mech_factor_invalidate(m);
         if ((status = solve(&x, &resid)) || (status = consistent_status(&x, &resid))) {
             if (status == EXIT_COLLAPSE) { /* a factorization found a zero pivot */
-                snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
+                st->stop = EVENT_STOP_COLLAPSE;
                 size_t order;
                 long minor = mech_factor_minor(m, &order);
                 say(&x, EXIT_COLLAPSE,
                     "the specimen can no longer carry load: K not positive definite at event "
                     "%zu (CHOLMOD minor %ld of %zu: a zero pivot; every event so far written)",
-                    nev, minor, order);
+                    rr.nev, minor, order);
             }
             break;
         }
-        double compliance = 0; /* F'u under the unit load, over the intact specimen's */
-        for (size_t j = 0; j < m->ndof; j++)
-            compliance += m->F[j] * x.u[j];
-        if (nev == 0)
-            x.compliance0 = compliance;
-        compliance = x.compliance0 > 0 ? compliance / x.compliance0 : 1;
-        if (compliance > st->max_compliance_ratio)
-            st->max_compliance_ratio = compliance;
-        /* auto: 0.1 / residual (the load goes through failed bonds in series),
-         * at most 1e6 (beyond, the stiff springs' forces lose digits) */
-        double max_compliance = o->max_compliance > 0 ? o->max_compliance
-                                                      : fmin(0.1 / m->mat.residual, 1e6);
-        if (compliance > max_compliance) {
-            snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
-            status = say(&x, EXIT_COLLAPSE,
-                         "specimen collapsed after event %zu: no load path of intact bonds, "
-                         "the load is carried by failed bonds (compliance %.3g times the "
-                         "intact specimen's, above --max-compliance %.3g)",
-                         nev, compliance, max_compliance);
+        if ((status = collapse_checks(&x, rr.nev, resid, unresolved0)))
             break;
-        }
-        double pin = mech_pin_force(m, x.u);
-        if (pin > st->max_pin_force)
-            st->max_pin_force = pin;
-        if (pin > EVENT_PIN_FORCE_TOL) {
-            snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
-            status = say(&x, EXIT_COLLAPSE,
-                         "no load path: the load is carried by a rigid mode (pin force %g)", pin);
-            break;
-        }
-        if (o->check) {
-            double eq = mech_equilibrium(m, x.u);
-            if (eq > st->max_imbalance)
-                st->max_imbalance = eq;
-            double eq_tol = x.resid_limit > EVENT_CHECK_EQUILIBRIUM ? x.resid_limit
-                                                                  : EVENT_CHECK_EQUILIBRIUM;
-            if (eq > eq_tol || resid > x.resid_limit) {
-                status = say(&x, EXIT_DATA,
-                             "check failed before event %zu: equilibrium %g (tol %g), residual %g "
-                             "(tol %g)",
-                             nev + 1, eq, eq_tol, resid, x.resid_limit);
-                break;
-            }
-            size_t bad = st->status_unresolved == unresolved0 ? side_mismatches(&x) : 0;
-            if (bad) {
-                status = say(&x, EXIT_DATA,
-                             "check failed before event %zu: %zu bonds on the wrong side of "
-                             "their normal law (tension / compression status)",
-                             nev + 1, bad);
-                break;
-            }
-        }
         /* Step 4: the next failure (with --batch-tol: every element near it) */
         double t0 = dem_seconds(), lambda_min;
         int found = search(&x, &lambda_min, fmax, fbond);
         size_t nbatch = found ? batch_collect(&x, lambda_min, &batch, &batch_cap) : 0;
         st->t_search += dem_seconds() - t0;
         if (!found) {
-            snprintf(st->stop_reason, sizeof st->stop_reason, "no-failure-possible");
+            st->stop = EVENT_STOP_NO_FAILURE;
             say(&x, 0, "no element can fail under this load pattern");
             break;
         }
@@ -873,118 +1058,31 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
             element_rec(&x, c->kind, c->id, fbond, &r);
             kinematics(m, x.u, r.lambda, &r);
             stresses(m, x.u, r.lambda, &r);
-            if (nev == cap)
-                ev = xrealloc(ev, (cap *= 2) * sizeof *ev);
-            ev[nev++] = r;
-            st->events = (long)nev;
-            long e = (long)nev;
-            st->tensile += r.mode == MODE_TENSILE;
-            st->shear += r.mode == MODE_SHEAR;
-            st->grain += r.mode == MODE_GRAIN;
-            int is_peak = nev == 1 || r.lambda > st->peak_load_factor;
-            if (is_peak) {
-                st->peak_load_factor = r.lambda;
-                st->peak_event = e;
-                st->axial_strain_at_peak = r.eps_axial;
-                peak_rec = r;
-                memcpy(upeak, x.u, m->ndof * sizeof *upeak);
-                memcpy(speak, m->state, m->nbond * sizeof *speak);
-            }
-            memcpy(ulast, x.u, m->ndof * sizeof *ulast);
-            memcpy(slast, m->state, m->nbond * sizeof *slast);
-            last_rec = r;
-            if (o->frames_every > 0 && e % o->frames_every == 0) {
-                if (nfr == frcap)
-                    fr = xrealloc(fr, (frcap *= 2) * sizeof *fr);
-                fr[nfr++] = make_frame(m, &r, e, x.u);
-            }
-            frames_at_event(&fa, m, &r, e, x.u, is_peak, st->peak_load_factor);
-            if (o->progress == 1 && dem_seconds() - t_last_progress > 0.5) {
-                fprintf(stderr, "\r%s: event %ld load factor %.6g peak %.6g   ", dem_progname,
-                        e, r.lambda, st->peak_load_factor);
-                t_last_progress = dem_seconds();
-            } else if (o->progress == 2 && dem_seconds() - t_last_progress >= o->progress_seconds) {
-                fprintf(stderr,
-                        "%s: progress: event %ld load factor %.9g peak %.9g at event %ld axial "
-                        "strain %.6g seconds %.1f\n",
-                        dem_progname, e, r.lambda, st->peak_load_factor, st->peak_event,
-                        r.eps_axial, dem_seconds() - t_start);
-                fflush(stderr);
-                t_last_progress = dem_seconds();
-            }
-            /* the load stayed at or below F x peak for post_peak_window events */
-            int below = o->until_post_peak > 0 && e > st->peak_event &&
-                        r.lambda <= o->until_post_peak * st->peak_load_factor;
-            below_peak = below ? below_peak + 1 : 0;
-            int stop_post_peak = below_peak > 0 && below_peak >= o->post_peak_window;
-            if (stop_post_peak) {
-                snprintf(st->stop_reason, sizeof st->stop_reason, "post-peak");
-                stop = 1;
-            } else if (o->until_strain > 0 && r.eps_axial >= o->until_strain) {
-                snprintf(st->stop_reason, sizeof st->stop_reason, "strain");
-                stop = 1;
-            } else if (o->max_events > 0 && e >= o->max_events) {
-                stop = 2; /* the loop head stops */
-            } else {
+            long e = record_event(&x, &rr, &r);
+            show_progress(&x, &rr, e, &r);
+            stop = stop_rule(&x, &rr, e, &r);
+            if (!stop)
                 status = degrade(&x, &r); /* Step 5: degrade */
-            }
         }
         if (status || stop == 1)
             break;
         if (stop == 2)
             continue;
-        /* no load path left: collapse (section 4.3.3 stops; exit 3) */
-        long e = (long)nev;
-        int axial = m->loading != LOADING_UNIAXIAL_LATERAL;
-        int lateral = m->loading != LOADING_UNIAXIAL_AXIAL;
-        int path_axial =
-            axial ? load_path(&x, WALL_TOP, WALL_BOTTOM, seen, queue, pbond, &w_axial) : 1;
-        int path_lateral =
-            lateral ? load_path(&x, WALL_RIGHT, WALL_LEFT, seen, queue, pbond, &w_lateral) : 1;
-        if (path_axial < 0 || path_lateral < 0) {
-            status = say(&x, EXIT_DATA,
-                         "check failed after event %ld: the load path found is not a chain of "
-                         "bonds between the platens",
-                         e);
+        if ((status = check_load_paths(&x, (long)rr.nev, &ps)))
             break;
-        }
-        int lost_axial = !path_axial, lost_lateral = !path_lateral;
-        if (lost_axial || lost_lateral) {
-            snprintf(st->stop_reason, sizeof st->stop_reason, "collapse");
-            status = say(&x, EXIT_COLLAPSE,
-                         "specimen collapsed after event %ld: no load path between the %s "
-                         "platens",
-                         e, lost_axial ? "top and bottom" : "left and right");
-            break;
-        }
     }
     if (status && status != EXIT_COLLAPSE)
-        snprintf(st->stop_reason, sizeof st->stop_reason, "error");
-    if (o->progress == 1 && nev)
+        st->stop = EVENT_STOP_ERROR;
+    if (o->progress == 1 && rr.nev)
         fputc('\n', stderr);
-    /* the peak and the last event always have a frame */
-    for (int which = 0; which < 2 && nev; which++) {
-        long want = which ? (long)nev : st->peak_event;
-        int have = 0;
-        for (size_t i = 0; i < nfr; i++)
-            have |= fr[i].event == want;
-        if (have)
-            continue;
-        if (nfr == frcap)
-            fr = xrealloc(fr, (frcap *= 2) * sizeof *fr);
-        fr[nfr++] = which ? make_frame_state(m, &last_rec, want, ulast, slast)
-                          : make_frame_state(m, &peak_rec, want, upeak, speak);
-    }
-    frames_at_finish(&fa, o, st->peak_load_factor, &fr, &nfr, &frcap);
-    st->events = (long)nev;
+    final_frames(&x, &rr);
+    st->events = (long)rr.nev;
     st->first_failure_load_fraction =
-        nev && st->peak_load_factor > 0 ? ev[0].lambda / st->peak_load_factor : 0;
-    write_output(&x, out, ev, nev, fr, nfr);
-    for (size_t i = 0; i < nfr; i++)
-        free(fr[i].u);
-    free(speak), free(slast);
-    free(fr), free(ev), free(upeak), free(ulast), free(queue), free(seen), free(fbond), free(fmax);
-    free(pbond), free(w_axial.bond), free(w_lateral.bond);
+        rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
+    write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
+    run_record_free(&rr);
+    free(ps.queue), free(ps.seen), free(ps.pbond), free(ps.axial.bond), free(ps.lateral.bond);
+    free(fbond), free(fmax);
     free(x.u), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     return status;
 }
@@ -1035,7 +1133,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
     stat_fdouble(f, "factor_flops", m->analyze_flops);
     stat_fdouble(f, "seconds_analyze", m->t_analyze);
     stat_fdouble(f, "seconds_first_factor", m->t_first_factor);
-    stat_fstr(f, "stop", es->stop_reason);
+    stat_fstr(f, "stop", event_stop_name(es->stop));
     stat_fdouble(f, "seconds_build", seconds_build);
     stat_fdouble(f, "seconds_update", m->t_update);
     stat_fdouble(f, "seconds_solve", m->t_solve);

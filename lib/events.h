@@ -59,6 +59,18 @@ void event_options_defaults(event_options *o);
  * into o.  0, or -1 with a message. */
 int event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen);
 
+/* Why the event loop stopped (the --stats key "stop": event_stop_name). */
+enum {
+    EVENT_STOP_RUNNING = 0,   /* not stopped (never reported) */
+    EVENT_STOP_EVENTS,        /* --events reached */
+    EVENT_STOP_COLLAPSE,      /* no load path, pin force, compliance, zero pivot (exit 3) */
+    EVENT_STOP_NO_FAILURE,    /* no element can fail under the load pattern */
+    EVENT_STOP_POST_PEAK,     /* --until-post-peak */
+    EVENT_STOP_STRAIN,        /* --until-strain */
+    EVENT_STOP_ERROR          /* another failure (status not 0 or 3) */
+};
+const char *event_stop_name(int stop);
+
 typedef struct {
     long events, peak_event, tensile, shear, grain;
     double peak_load_factor, axial_strain_at_peak, first_failure_load_fraction;
@@ -71,7 +83,7 @@ typedef struct {
     long floor_accepts;          /* solves accepted at the rounding floor */
     long path_searches;          /* load-path searches (the last path found was cut) */
     double t_search;
-    char stop_reason[64];
+    int stop;                    /* why the loop stopped (EVENT_STOP_*) */
 } event_stats;
 
 /* Run the event loop on a built system and add the events, frames and

@@ -84,6 +84,89 @@ static void *solve_job_run(void *p)
     return NULL;
 }
 
+/* Step: the sections pores and conduits of the undeformed network. */
+static void write_network(dem_stream *s, const pore_network *pn, const double *radius,
+                          const double *length)
+{
+    dem_section *ps = dem_new_section(s, "pores", "id:i x:f y:f area:f", pn->npore);
+    for (size_t p = 0; p < pn->npore; p++) {
+        DEM_I(ps, p, 0) = (int64_t)p;
+        DEM_F(ps, p, 1) = pn->x[p];
+        DEM_F(ps, p, 2) = pn->y[p];
+        DEM_F(ps, p, 3) = pn->area[p];
+    }
+    dem_section *cs =
+        dem_new_section(s, "conduits", "id:i bond:i pore_a:i pore_b:i radius:f length:f",
+                        pn->nconduit);
+    for (size_t c = 0; c < pn->nconduit; c++) {
+        DEM_I(cs, c, 0) = (int64_t)c;
+        DEM_I(cs, c, 1) = pn->bond[c];
+        DEM_I(cs, c, 2) = pn->pore_a[c];
+        DEM_I(cs, c, 3) = pn->pore_b[c];
+        DEM_F(cs, c, 4) = radius[c];
+        DEM_F(cs, c, 5) = length[c];
+    }
+
+}
+
+/* The layer thickness of Darcy's law: the option, or one mean grain
+ * diameter (g->n > 0). */
+static double layer_thickness(const permeability_options *o, const grain_set *g)
+{
+    double t = o->layer_thickness;
+    if (!(t > 0)) {
+        double sr = 0;
+        for (size_t k = 0; k < g->n; k++)
+            sr += g->r[k];
+        t = 2 * sr / (double)g->n; /* one mean grain diameter */
+    }
+    return t;
+}
+
+/* Step: the solves of the wanted directions of one frame's network.  The
+ * two directions are independent systems: they run on two threads (each
+ * solver has its own CHOLMOD context). */
+static void solve_both(flow_solver *const solver[2], const int want[2], const flow_network *net,
+                       solve_job job[2])
+{
+    pthread_t th;
+    int threaded = 0;
+    for (int dir = 0; dir < 2; dir++) {
+        job[dir].s = solver[dir];
+        job[dir].net = net;
+        job[dir].dir = dir;
+        job[dir].rc = DEM_OK;
+    }
+    if (want[0] && want[1] && pthread_create(&th, NULL, solve_job_run, &job[1]) == 0)
+        threaded = 1;
+    if (want[0])
+        solve_job_run(&job[0]);
+    if (threaded)
+        pthread_join(th, NULL);
+    else if (want[1])
+        solve_job_run(&job[1]);
+}
+
+/* Step: the section pressures (frame-major, pp[2 (f npore + p) + dir]),
+ * or, without --pressures (pp NULL), the removal of a stale one of an
+ * earlier run. */
+static void write_pressures(dem_stream *s, const double *pp, size_t nframe, size_t npore)
+{
+    if (!pp) {
+        dem_remove_section(s, "pressures");
+        return;
+    }
+    dem_section *sp =
+        dem_new_section(s, "pressures", "frame:i pore:i p_y:f p_x:f", nframe * npore);
+    for (size_t f = 0, r = 0; f < nframe; f++)
+        for (size_t p = 0; p < npore; p++, r++) {
+            DEM_I(sp, r, 0) = (int64_t)f;
+            DEM_I(sp, r, 1) = (int64_t)p;
+            DEM_F(sp, r, 2) = pp[2 * r];
+            DEM_F(sp, r, 3) = pp[2 * r + 1];
+        }
+}
+
 dem_status permeability_stream(dem_stream *s, const permeability_options *o, permeability_stats *st, char *err,
                 size_t errlen)
 {
@@ -119,13 +202,7 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
         snprintf(err, errlen, "%s: no grains", src);
         goto out;
     }
-    double t = o->layer_thickness;
-    if (!(t > 0)) {
-        double sr = 0;
-        for (size_t k = 0; k < g.n; k++)
-            sr += g.r[k];
-        t = 2 * sr / (double)g.n; /* one mean grain diameter */
-    }
+    double t = layer_thickness(o, &g);
     st->layer_thickness = t;
 
     double t0 = dem_seconds();
@@ -145,23 +222,7 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
     length = xmalloc_array(nc, sizeof *length);
     pore_conduit_geometry(&pn, &g, &b, NULL, NULL, o->radius_factor, o->length_factor, radius,
                           length);
-    dem_section *ps = dem_new_section(s, "pores", "id:i x:f y:f area:f", pn.npore);
-    for (size_t p = 0; p < pn.npore; p++) {
-        DEM_I(ps, p, 0) = (int64_t)p;
-        DEM_F(ps, p, 1) = pn.x[p];
-        DEM_F(ps, p, 2) = pn.y[p];
-        DEM_F(ps, p, 3) = pn.area[p];
-    }
-    dem_section *cs =
-        dem_new_section(s, "conduits", "id:i bond:i pore_a:i pore_b:i radius:f length:f", nc);
-    for (size_t c = 0; c < nc; c++) {
-        DEM_I(cs, c, 0) = (int64_t)c;
-        DEM_I(cs, c, 1) = pn.bond[c];
-        DEM_I(cs, c, 2) = pn.pore_a[c];
-        DEM_I(cs, c, 3) = pn.pore_b[c];
-        DEM_F(cs, c, 4) = radius[c];
-        DEM_F(cs, c, 5) = length[c];
-    }
+    write_network(s, &pn, radius, length);
 
     int want[2] = {o->direction != FLOW_DIR_X, o->direction != FLOW_DIR_Y};
     for (int dir = 0; dir < 2; dir++)
@@ -234,25 +295,8 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
                               length);
         flow_network_free(&net);
         pore_flow_network(&pn, map, nmerged, radius, length, &net);
-        /* The two directions are independent systems: solve them on two
-         * threads (each solver has its own CHOLMOD context). */
         solve_job job[2];
-        pthread_t th;
-        int threaded = 0;
-        for (int dir = 0; dir < 2; dir++) {
-            job[dir].s = solver[dir];
-            job[dir].net = &net;
-            job[dir].dir = dir;
-            job[dir].rc = DEM_OK;
-        }
-        if (want[0] && want[1] && pthread_create(&th, NULL, solve_job_run, &job[1]) == 0)
-            threaded = 1;
-        if (want[0])
-            solve_job_run(&job[0]);
-        if (threaded)
-            pthread_join(th, NULL);
-        else if (want[1])
-            solve_job_run(&job[1]);
+        solve_both(solver, want, &net, job);
         for (int dir = 0; dir < 2; dir++) {
             kk[2 * f + (size_t)dir] = 0;
             if (pp) {
@@ -332,19 +376,7 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
     }
     free(collapsed);
     collapsed = NULL;
-    if (pp) {
-        dem_section *sp = dem_new_section(s, "pressures", "frame:i pore:i p_y:f p_x:f",
-                                          nframe * pn.npore);
-        for (size_t f = 0, r = 0; f < nframe; f++)
-            for (size_t p = 0; p < pn.npore; p++, r++) {
-                DEM_I(sp, r, 0) = (int64_t)f;
-                DEM_I(sp, r, 1) = (int64_t)p;
-                DEM_F(sp, r, 2) = pp[2 * r];
-                DEM_F(sp, r, 3) = pp[2 * r + 1];
-            }
-    } else {
-        dem_remove_section(s, "pressures"); /* stale: of an earlier run */
-    }
+    write_pressures(s, pp, nframe, pn.npore);
     st->kyy = kk[0];
     st->kxx = kk[1];
     st->kyy_final = kk[2 * (nframe - 1)];

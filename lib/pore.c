@@ -96,33 +96,21 @@ static int64_t nearest_wall(double x, double y, double W, double Hb)
     return code[best];
 }
 
-int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, char *err,
+/* Step: consistency of the bond graph's edges: no bond between coincident
+ * centres, no two bonds between the same grains (either would make the
+ * rotation order ambiguous).  0, or -1 with the message. */
+static int check_edges(const halfedges *H, const grain_set *g, const bond_set *b, char *err,
                        size_t errlen)
 {
-    memset(pn, 0, sizeof *pn);
-    size_t ng = g->n, nb = b->n;
-    halfedges H;
-    memset(&H, 0, sizeof H);
-    int rc = -1;
-
-    /* Edges: the grain-grain bonds. */
-    H.edge_bond = xmalloc_array(nb, sizeof *H.edge_bond);
-    for (size_t i = 0; i < nb; i++)
-        if (b->b[i] >= 0)
-            H.edge_bond[H.ne++] = (int64_t)i;
-    size_t ne = H.ne, nh = 2 * ne;
-
-    /* Consistency: no bond between coincident centres, no two bonds
-     * between the same grains (either would make the rotation order
-     * ambiguous). */
+    size_t ne = H->ne;
     pair_key *pk = xmalloc_array(ne, sizeof *pk);
     for (size_t e = 0; e < ne; e++) {
-        int64_t i = H.edge_bond[e], a = b->a[i], c = b->b[i];
+        int64_t i = H->edge_bond[e], a = b->a[i], c = b->b[i];
         if (g->x[a] == g->x[c] && g->y[a] == g->y[c]) {
             snprintf(err, errlen, "bond %lld joins grains %lld and %lld whose centres coincide",
                      (long long)i, (long long)a, (long long)c);
             free(pk);
-            goto out;
+            return -1;
         }
         pk[e].lo = a < c ? a : c;
         pk[e].hi = a < c ? c : a;
@@ -135,52 +123,75 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
                      (long long)pk[e - 1].bond, (long long)pk[e].bond, (long long)pk[e].lo,
                      (long long)pk[e].hi);
             free(pk);
-            goto out;
+            return -1;
         }
     free(pk);
 
-    /* Half-edges and the counter-clockwise rotation at every grain. */
-    H.tail = xmalloc_array(nh, sizeof *H.tail);
+    return 0;
+}
+
+/* Step: the half-edges (2e from a to b, 2e+1 back) and the
+ * counter-clockwise rotation of the half-edges at every grain. */
+static void build_rotation(halfedges *H, const grain_set *g, const bond_set *b)
+{
+    size_t ng = g->n, ne = H->ne, nh = 2 * ne;
+    H->tail = xmalloc_array(nh, sizeof *H->tail);
     double *ang = xmalloc_array(nh, sizeof *ang);
-    H.start = xcalloc(ng + 1, sizeof *H.start);
+    H->start = xcalloc(ng + 1, sizeof *H->start);
     for (size_t e = 0; e < ne; e++) {
-        int64_t i = H.edge_bond[e], a = b->a[i], c = b->b[i];
-        H.tail[2 * e] = a;
-        H.tail[2 * e + 1] = c;
+        int64_t i = H->edge_bond[e], a = b->a[i], c = b->b[i];
+        H->tail[2 * e] = a;
+        H->tail[2 * e + 1] = c;
         ang[2 * e] = atan2(g->y[c] - g->y[a], g->x[c] - g->x[a]);
         ang[2 * e + 1] = atan2(g->y[a] - g->y[c], g->x[a] - g->x[c]);
-        H.start[a + 1]++;
-        H.start[c + 1]++;
+        H->start[a + 1]++;
+        H->start[c + 1]++;
     }
     for (size_t v = 0; v < ng; v++)
-        H.start[v + 1] += H.start[v];
-    H.rot = xmalloc_array(nh, sizeof *H.rot);
+        H->start[v + 1] += H->start[v];
+    H->rot = xmalloc_array(nh, sizeof *H->rot);
     int64_t *fill = xmalloc_array(ng, sizeof *fill);
-    memcpy(fill, H.start, ng * sizeof *fill);
+    memcpy(fill, H->start, ng * sizeof *fill);
     for (size_t h = 0; h < nh; h++)
-        H.rot[fill[H.tail[h]]++] = (int64_t)h;
+        H->rot[fill[H->tail[h]]++] = (int64_t)h;
     free(fill);
     angle_key *key = xmalloc_array(nh, sizeof *key);
     for (size_t v = 0; v < ng; v++) {
-        int64_t s0 = H.start[v], d = H.start[v + 1] - s0;
+        int64_t s0 = H->start[v], d = H->start[v + 1] - s0;
         if (d < 2)
             continue;
         for (int64_t k = 0; k < d; k++) {
-            key[k].h = H.rot[s0 + k];
+            key[k].h = H->rot[s0 + k];
             key[k].angle = ang[key[k].h];
         }
         qsort(key, (size_t)d, sizeof *key, cmp_angle);
         for (int64_t k = 0; k < d; k++)
-            H.rot[s0 + k] = key[k].h;
+            H->rot[s0 + k] = key[k].h;
     }
     free(key);
     free(ang);
-    H.pos = xmalloc_array(nh, sizeof *H.pos);
+    H->pos = xmalloc_array(nh, sizeof *H->pos);
     for (size_t v = 0; v < ng; v++)
-        for (int64_t k = H.start[v]; k < H.start[v + 1]; k++)
-            H.pos[H.rot[k]] = k - H.start[v];
+        for (int64_t k = H->start[v]; k < H->start[v + 1]; k++)
+            H->pos[H->rot[k]] = k - H->start[v];
 
-    /* Face cycles: signed area and first moments about a local origin. */
+}
+
+/* The face cycles of the rotation system: per cycle its first half-edge,
+ * length, signed area, centroid and bounding box; per half-edge its cycle. */
+typedef struct {
+    size_t n;
+    int64_t *of; /* half-edge -> cycle */
+    int64_t *start, *len;
+    double *area, *cx, *cy, *box; /* box: x0 x1 y0 y1 per cycle */
+} face_cycles;
+
+/* Step: the face cycles, with signed area and first moments about a local
+ * origin. */
+static void trace_faces(const halfedges *Hp, const grain_set *g, face_cycles *fc)
+{
+    const halfedges H = *Hp;
+    size_t nh = 2 * H.ne;
     int64_t *cyc = xmalloc_array(nh, sizeof *cyc);
     for (size_t h = 0; h < nh; h++)
         cyc[h] = -1;
@@ -231,6 +242,40 @@ int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, 
         cbox[4 * ncyc + 3] = y1;
         ncyc++;
     }
+    fc->n = ncyc;
+    fc->of = cyc;
+    fc->start = cstart;
+    fc->len = clen;
+    fc->area = carea;
+    fc->cx = ccx;
+    fc->cy = ccy;
+    fc->box = cbox;
+}
+
+int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, char *err,
+                       size_t errlen)
+{
+    memset(pn, 0, sizeof *pn);
+    size_t ng = g->n, nb = b->n;
+    halfedges H;
+    memset(&H, 0, sizeof H);
+    int rc = -1;
+
+    /* Edges: the grain-grain bonds. */
+    H.edge_bond = xmalloc_array(nb, sizeof *H.edge_bond);
+    for (size_t i = 0; i < nb; i++)
+        if (b->b[i] >= 0)
+            H.edge_bond[H.ne++] = (int64_t)i;
+    size_t ne = H.ne;
+
+    if (check_edges(&H, g, b, err, errlen) != 0)
+        goto out;
+    build_rotation(&H, g, b);
+    face_cycles fc;
+    trace_faces(&H, g, &fc);
+    size_t ncyc = fc.n;
+    int64_t *cyc = fc.of, *cstart = fc.start, *clen = fc.len;
+    double *carea = fc.area, *ccx = fc.cx, *ccy = fc.cy, *cbox = fc.box;
 
     /* Connected components of the bond graph. */
     int64_t *parent = xmalloc_array(ng, sizeof *parent);

@@ -196,7 +196,7 @@ static void not_posdef(void)
     m.stale = 1;
     st = events_run(&m, &o, &out, &es, msg, sizeof msg);
     CHECK(st == EXIT_COLLAPSE && strstr(msg, "K not positive definite at event 0") &&
-              strcmp(es.stop_reason, "collapse") == 0,
+              es.stop == EVENT_STOP_COLLAPSE,
           "events_run: exit 3, 'K not positive definite at event 0', stop collapse (%d: %s)", st,
           msg);
     CHECK(dem_find(&out, "events") && dem_find(&out, "events")->nrow == 0,
