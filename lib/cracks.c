@@ -51,18 +51,10 @@ void crack_options_default(crack_options *o)
 /* ---------------------------------------------------------------- reading */
 
 
-/* Row of frame id f (frame ids strictly increasing), or -1. */
+/* Row of frame id f, or -1: frames are numbered 0..n-1 (records.h). */
 static long frame_row(const crack_data *d, int64_t f)
 {
-    size_t lo = 0, hi = d->nf;
-    while (lo < hi) {
-        size_t mid = (lo + hi) / 2;
-        if (d->frame_id[mid] < f)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo < d->nf && d->frame_id[lo] == f ? (long)lo : -1;
+    return f >= 0 && (uint64_t)f < d->nf ? (long)f : -1;
 }
 
 /* Row of event number e (strictly increasing), or -1. */

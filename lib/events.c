@@ -888,22 +888,27 @@ static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
     return e;
 }
 
-/* The progress line on stderr (--progress, or a terminal). */
+/* The progress report (--progress, or a terminal), through the caller's
+ * o->progress_fn (the library does not print). */
 static void show_progress(loop_ctx *x, run_record *rr, long e, const event_rec *r)
 {
     const event_options *o = x->o;
     const event_stats *st = x->st;
+    char line[256];
+    if (!o->progress_fn)
+        return;
     if (o->progress == 1 && dem_seconds() - rr->t_last_progress > 0.5) {
-        fprintf(stderr, "\r%s: event %ld load factor %.6g peak %.6g   ", dem_progname, e,
-                r->lambda, st->peak_load_factor);
+        snprintf(line, sizeof line, "event %ld load factor %.6g peak %.6g   ", e, r->lambda,
+                 st->peak_load_factor);
+        o->progress_fn(o->progress_arg, line, EVENT_PROGRESS_REDRAW);
         rr->t_last_progress = dem_seconds();
     } else if (o->progress == 2 && dem_seconds() - rr->t_last_progress >= o->progress_seconds) {
-        fprintf(stderr,
-                "%s: progress: event %ld load factor %.9g peak %.9g at event %ld axial "
-                "strain %.6g seconds %.1f\n",
-                dem_progname, e, r->lambda, st->peak_load_factor, st->peak_event, r->eps_axial,
-                dem_seconds() - rr->t_start);
-        fflush(stderr);
+        snprintf(line, sizeof line,
+                 "progress: event %ld load factor %.9g peak %.9g at event %ld axial "
+                 "strain %.6g seconds %.1f",
+                 e, r->lambda, st->peak_load_factor, st->peak_event, r->eps_axial,
+                 dem_seconds() - rr->t_start);
+        o->progress_fn(o->progress_arg, line, EVENT_PROGRESS_LINE);
         rr->t_last_progress = dem_seconds();
     }
 }
@@ -1073,8 +1078,8 @@ int events_run(mech_system *m, const event_options *o, dem_stream *out, event_st
     }
     if (status && status != EXIT_COLLAPSE)
         st->stop = EVENT_STOP_ERROR;
-    if (o->progress == 1 && rr.nev)
-        fputc('\n', stderr);
+    if (o->progress == 1 && rr.nev && o->progress_fn)
+        o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
     final_frames(&x, &rr);
     st->events = (long)rr.nev;
     st->first_failure_load_fraction =

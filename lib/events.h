@@ -25,6 +25,11 @@
  * is accepted even when above --residual-tol. */
 #define EVENT_FLOOR_FACTOR 100
 
+/* A progress report of the loop: a line redrawn in place (a terminal), a
+ * line of a log, or the end of the redrawn line. */
+enum { EVENT_PROGRESS_REDRAW = 1, EVENT_PROGRESS_LINE = 2, EVENT_PROGRESS_END = 3 };
+typedef void event_progress_fn(void *arg, const char *line, int kind);
+
 typedef struct {
     long max_events;          /* 0: no limit */
     double until_post_peak;   /* 0: off; else stop after the peak once lambda <= F peak */
@@ -40,6 +45,8 @@ typedef struct {
     int progress;             /* progress on stderr: 0 none, 1 a line redrawn on a terminal
                                * every 0.5 s, 2 a line every progress_seconds (logs) */
     double progress_seconds;
+    event_progress_fn *progress_fn; /* where progress reports go (NULL: nowhere) */
+    void *progress_arg;
     double batch_tol;         /* fail every element with lambda <= (1 + tol) lambda_min in one step (0: one) */
     double rcond_min;         /* stop (EXIT_SINGULAR) when a fresh factor's rcond is below */
     double rcond_drop;        /* refactor when the updated factor's rcond < this x the fresh one */

@@ -14,6 +14,19 @@
 #include "tool.h"
 #include "util.h"
 
+/* The loop's progress reports on stderr, "load-step: ..." (events.h). */
+static void progress_to_stderr(void *arg, const char *line, int kind)
+{
+    (void)arg;
+    if (kind == EVENT_PROGRESS_REDRAW)
+        fprintf(stderr, "\r%s: %s", dem_progname, line);
+    else if (kind == EVENT_PROGRESS_LINE) {
+        fprintf(stderr, "%s: %s\n", dem_progname, line);
+        fflush(stderr);
+    } else
+        fputc('\n', stderr);
+}
+
 int main(int argc, char **argv)
 {
     event_options eo;
@@ -96,6 +109,7 @@ int main(int argc, char **argv)
     eo.frames_every = frames_every;
     eo.full_solve = solve_mode == 1;
     eo.progress = eo.progress_seconds > 0 ? 2 : dem_stderr_is_tty();
+    eo.progress_fn = progress_to_stderr;
     char err[1024];
     if (event_parse_frames_at(&eo, frames_at, err, sizeof err) != 0)
         die(EXIT_USAGE, "%s", err);
