@@ -990,8 +990,8 @@ static void final_frames(loop_ctx *x, run_record *rr)
     frames_at_finish(&rr->fa, x->o, st->peak_load_factor, &rr->fr, &rr->nfr, &rr->frcap);
 }
 
-int events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
-               char *msg, size_t msglen)
+dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
+                      char *msg, size_t msglen)
 {
     memset(st, 0, sizeof *st);
     loop_ctx x = {.m = m, .o = o, .st = st, .msg = msg, .msglen = msglen};

@@ -97,8 +97,8 @@ typedef struct {
  * displacements sections to out.  Returns 0 (stopped by a rule), or
  * EXIT_COLLAPSE / EXIT_SINGULAR / EXIT_DATA with a message; the sections
  * hold every event up to that point in all cases. */
-int events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
-               char *msg, size_t msglen);
+dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
+                      char *msg, size_t msglen);
 
 /* The --stats lines of load-step (key<TAB>value) to f, without "seconds":
  * the loop's stats, the system's counters and timings (m), max_imbalance

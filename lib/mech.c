@@ -273,7 +273,7 @@ long mech_factor_minor(const mech_system *m, size_t *order)
     return (long)m->L->minor;
 }
 
-int mech_refactor(mech_system *m, char *err, size_t errlen)
+dem_status mech_refactor(mech_system *m, char *err, size_t errlen)
 {
     double t0 = dem_seconds();
     reassemble_values(m);
@@ -396,8 +396,8 @@ static void inverse_perm(mech_system *m)
         m->pinv[Perm[j]] = (int64_t)j;
 }
 
-int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
-               const mech_options *o, char *err, size_t errlen)
+dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
+                      const mech_options *o, char *err, size_t errlen)
 {
     memset(m, 0, sizeof *m);
     const char *bad = bond_material_check(mat);
@@ -711,8 +711,8 @@ static int updown(mech_system *m, size_t k, int update, const double *scale2,
     return 0;
 }
 
-int mech_set_spring(mech_system *m, size_t k, double kn, double ks, int update, char *err,
-                    size_t errlen)
+dem_status mech_set_spring(mech_system *m, size_t k, double kn, double ks, int update, char *err,
+                           size_t errlen)
 {
     double dkn = kn - m->kn[k], dks = ks - m->ks[k];
     m->kn[k] = kn;
@@ -921,7 +921,7 @@ static int correction_solve(mech_system *m, double *u, double *resid)
     return 0;
 }
 
-int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen)
+dem_status mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen)
 {
     if (m->stale) {
         int st = mech_refactor(m, err, errlen);
@@ -952,8 +952,8 @@ int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errle
     return 0;
 }
 
-int mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
-                size_t errlen)
+dem_status mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
+                       size_t errlen)
 {
     size_t n = m->ndof;
     if (m->stale || !n)

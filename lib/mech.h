@@ -18,6 +18,7 @@
 #include "bond.h"
 #include "model.h"
 #include "ordering.h"
+#include "util.h" /* dem_status */
 
 /* Loading cases (assemble --loading); the index is the header value order. */
 enum { LOADING_BIAXIAL = 0, LOADING_UNIAXIAL_AXIAL = 1, LOADING_UNIAXIAL_LATERAL = 2 };
@@ -133,10 +134,10 @@ typedef struct {
 
 /* Build the system for a specimen: prune, number dofs, springs (Eq. 2),
  * K (Eq. 5), unit load, analysis, first factorization and pins.  The
- * grain_set must outlive the system.  Returns 0, or an exit status
- * (EXIT_DATA, EXIT_COLLAPSE, EXIT_SINGULAR) with a message in err. */
-int mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
-               const mech_options *o, char *err, size_t errlen);
+ * grain_set must outlive the system.  Returns DEM_OK, or DEM_EDATA,
+ * DEM_ECOLLAPSE, DEM_ESINGULAR (util.h) with a message in err. */
+dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
+                      const mech_options *o, char *err, size_t errlen);
 void mech_free(mech_system *m);
 /* 1 if pivot j (in the factor's order) of the current LDL' factor belongs
  * to a rigid mode: z = P' L^-T e_j has z'Kz < MECH_MODE_TOL z'|K|z with
@@ -148,12 +149,12 @@ void mech_spring_disp(const mech_system *m, size_t bond, const double *u, double
 
 /* Set a spring's stiffness (current values kn, ks).  K's values follow;
  * the factor is updated (rank <= 2, cholmod_updown) when update is true,
- * else marked stale.  Returns 0 or an exit status with a message. */
-int mech_set_spring(mech_system *m, size_t bond, double kn, double ks, int update, char *err,
-                    size_t errlen);
+ * else marked stale.  Returns DEM_OK or a status with a message. */
+dem_status mech_set_spring(mech_system *m, size_t bond, double kn, double ks, int update, char *err,
+                           size_t errlen);
 
-/* Numeric refactorization with the kept analysis.  0 or EXIT_SINGULAR. */
-int mech_refactor(mech_system *m, char *err, size_t errlen);
+/* Numeric refactorization with the kept analysis.  DEM_OK or DEM_ESINGULAR. */
+dem_status mech_refactor(mech_system *m, char *err, size_t errlen);
 
 /* The factor out of date with K: mech_factor_invalidate marks it so (the
  * next mech_solve refactors; load-step --exact does this at every event),
@@ -167,15 +168,15 @@ long mech_factor_minor(const mech_system *m, size_t *order);
 
 /* Solve K u = F (refactoring first if stale).  u has ndof entries.  On
  * success returns 0 and the relative residual |K u - F| / |F| in *resid. */
-int mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen);
+dem_status mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen);
 
 /* Iterative refinement (the paper's solver, IMSL LSAQS, is Cholesky with
  * iterative refinement, section 4.3.3): u += K^-1 (F - K u) with the
  * current factor, at most max_steps times, until the relative residual is
  * <= tol or stops decreasing.  u holds the best iterate, *resid its
  * residual.  0 or EXIT_SINGULAR. */
-int mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
-                size_t errlen);
+dem_status mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
+                       size_t errlen);
 
 /* The rounding floor of the relative residual: eps | |K| |u| + |F| |_2 / |F|_2.
  * A residual near it cannot be computed, nor reduced, in double precision. */

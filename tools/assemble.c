@@ -99,9 +99,7 @@ int main(int argc, char **argv)
         bonds_from_stream(&s, &g, &b, err, sizeof err) != 0)
         tool_fail(err);
     mech_system m;
-    int st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
-    if (st)
-        die(st, "%s", err);
+    tool_exit_on(mech_build(&m, &g, &b, &mat, &mo, err, sizeof err), err);
     if (mm_path) {
         char rhs_buf[4096];
         if (!rhs_path) {

@@ -129,27 +129,25 @@ int main(int argc, char **argv)
         mech_pins_from_stream(&s, &mo, err, sizeof err) != 0)
         tool_fail(err);
     mech_system m;
-    int st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
+    dem_status st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
     free((void *)mo.pin_dof);
     free((void *)mo.pin_k);
-    if (st)
-        die(st, "%s", err);
+    tool_exit_on(st, err);
     if (mech_check_stream(&s, &m, err, sizeof err) != 0)
         tool_fail(err);
     double t_build = dem_seconds() - t0, t_factor_build = m.t_factor;
     event_stats es;
     char msg[1024] = "";
     st = events_run(&m, &eo, &s, &es, msg, sizeof msg);
-    if (st == 0 && msg[0])
+    if (st == DEM_OK && msg[0])
         warn("%s", msg);
-    if (st == 0 || st == EXIT_COLLAPSE || st == EXIT_SINGULAR)
+    if (st == DEM_OK || st == DEM_ECOLLAPSE || st == DEM_ESINGULAR)
         tool_write(&s, format, argc, argv);
     if (stats) {
         events_print_stats(stderr, &es, &m, eo.check, t_build, m.t_factor - t_factor_build);
         stat_double("seconds", dem_seconds() - t0);
     }
-    if (st)
-        die(st, "%s", msg);
+    tool_exit_on(st, msg);
     mech_free(&m);
     bond_set_free(&b);
     grain_set_free(&g);
