@@ -10,17 +10,17 @@
 #define DEM_CRACKS_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 
 #include "model.h"
 #include "stream.h"
 
-enum { CRACK_TENSILE = 1, CRACK_SHEAR = 2, CRACK_GRAIN = 3 };
 enum { CRACK_AXIS_AUTO = 0, CRACK_AXIS_Y = 1, CRACK_AXIS_X = 2 };
 enum { CRACK_BAND_POST = 0, CRACK_BAND_ALL = 1 };
 
-/* Name of a failure mode ("tensile", "shear", "grain"; "none" otherwise). */
-const char *crack_mode_name(int mode);
+/* Failure modes, bond states and wall codes are the bond law's (bond.h,
+ * through model.h): MODE_TENSILE, MODE_SHEAR, MODE_GRAIN, bond_mode_name. */
 
 typedef struct {
     double strain_bin;    /* axial-strain interval width; <= 0: range / 20 */
@@ -159,8 +159,8 @@ void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r
  * needs r->peak and r->peak_load_factor set). */
 void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r);
 
-/* Print the --stats lines (without "seconds"). */
-void crack_print_stats(const crack_summary *r);
+/* Print the --stats lines to f (without "seconds"). */
+void crack_print_stats(FILE *f, const crack_summary *r);
 
 /* Resolve a --specimen-at list ("12,peak,last,pre:0.75,post:0.8") to event
  * numbers (0 = undeformed).  Returns the count, or -1 with a message. */

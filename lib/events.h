@@ -25,6 +25,11 @@
  * is accepted even when above --residual-tol. */
 #define EVENT_FLOOR_FACTOR 100
 
+/* A progress report of the loop: a line redrawn in place (a terminal), a
+ * line of a log, or the end of the redrawn line. */
+enum { EVENT_PROGRESS_REDRAW = 1, EVENT_PROGRESS_LINE = 2, EVENT_PROGRESS_END = 3 };
+typedef void event_progress_fn(void *arg, const char *line, int kind);
+
 typedef struct {
     long max_events;          /* 0: no limit */
     double until_post_peak;   /* 0: off; else stop after the peak once lambda <= F peak */
@@ -40,6 +45,8 @@ typedef struct {
     int progress;             /* progress on stderr: 0 none, 1 a line redrawn on a terminal
                                * every 0.5 s, 2 a line every progress_seconds (logs) */
     double progress_seconds;
+    event_progress_fn *progress_fn; /* where progress reports go (NULL: nowhere) */
+    void *progress_arg;
     double batch_tol;         /* fail every element with lambda <= (1 + tol) lambda_min in one step (0: one) */
     double rcond_min;         /* stop (EXIT_SINGULAR) when a fresh factor's rcond is below */
     double rcond_drop;        /* refactor when the updated factor's rcond < this x the fresh one */
@@ -59,6 +66,18 @@ void event_options_defaults(event_options *o);
  * into o.  0, or -1 with a message. */
 int event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen);
 
+/* Why the event loop stopped (the --stats key "stop": event_stop_name). */
+enum {
+    EVENT_STOP_RUNNING = 0,   /* not stopped (never reported) */
+    EVENT_STOP_EVENTS,        /* --events reached */
+    EVENT_STOP_COLLAPSE,      /* no load path, pin force, compliance, zero pivot (exit 3) */
+    EVENT_STOP_NO_FAILURE,    /* no element can fail under the load pattern */
+    EVENT_STOP_POST_PEAK,     /* --until-post-peak */
+    EVENT_STOP_STRAIN,        /* --until-strain */
+    EVENT_STOP_ERROR          /* another failure (status not 0 or 3) */
+};
+const char *event_stop_name(int stop);
+
 typedef struct {
     long events, peak_event, tensile, shear, grain;
     double peak_load_factor, axial_strain_at_peak, first_failure_load_fraction;
@@ -75,15 +94,22 @@ typedef struct {
     mech_motion motion_first;   /* at the first event: the intact skeleton */
     mech_motion motion_to_peak; /* over the events up to the peak */
     mech_motion motion_max;     /* over the run */
-    char stop_reason[64];
+    int stop;                    /* why the loop stopped (EVENT_STOP_*) */
 } event_stats;
 
 /* Run the event loop on a built system and add the events, frames and
  * displacements sections to out.  Returns 0 (stopped by a rule), or
  * EXIT_COLLAPSE / EXIT_SINGULAR / EXIT_DATA with a message; the sections
  * hold every event up to that point in all cases. */
-int events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
-               char *msg, size_t msglen);
+dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
+                      char *msg, size_t msglen);
+
+/* The --stats lines of load-step (key<TAB>value) to f, without "seconds":
+ * the loop's stats, the system's counters and timings (m), max_imbalance
+ * only with check (--check); seconds_build and seconds_factor_loop are the
+ * tool's timings of the build and of the factorizations in the loop. */
+void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, int check,
+                        double seconds_build, double seconds_factor_loop);
 
 /* Crack-plane angle in degrees in [0, 180) of the direction (dx, dy). */
 double event_angle(double dx, double dy);

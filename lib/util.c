@@ -63,6 +63,36 @@ void *xrealloc(void *p, size_t n)
     return q;
 }
 
+void *xmalloc_array(size_t n, size_t size)
+{
+    if (n == 0)
+        n = 1;
+    if (size && n > SIZE_MAX / size)
+        die(EXIT_DATA, "out of memory: %zu x %zu bytes overflows", n, size);
+    return xmalloc(n * size);
+}
+
+int64_t uf_find(int64_t *parent, int64_t x)
+{
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+void uf_union(int64_t *parent, int64_t a, int64_t b)
+{
+    a = uf_find(parent, a);
+    b = uf_find(parent, b);
+    if (a == b)
+        return;
+    if (a < b)
+        parent[b] = a;
+    else
+        parent[a] = b;
+}
+
 char *xstrdup(const char *s)
 {
     size_t n = strlen(s) + 1;
@@ -124,25 +154,33 @@ void dem_stats_flush(void)
     }
 }
 
-void stat_int(const char *key, long long v)
+/* A line to f; to the --stats=FILE file, checked at once. */
+void stat_fint(FILE *f, const char *key, long long v)
 {
-    fprintf(dem_stats_stream(), "%s\t%lld\n", key, v);
-    dem_stats_flush();
+    fprintf(f, "%s\t%lld\n", key, v);
+    if (f == stats_file)
+        dem_stats_flush();
 }
 
-void stat_double(const char *key, double v)
+void stat_fdouble(FILE *f, const char *key, double v)
 {
     char b[32];
     dem_fmt_double(b, v);
-    fprintf(dem_stats_stream(), "%s\t%s\n", key, b);
-    dem_stats_flush();
+    fprintf(f, "%s\t%s\n", key, b);
+    if (f == stats_file)
+        dem_stats_flush();
 }
 
-void stat_str(const char *key, const char *v)
+void stat_fstr(FILE *f, const char *key, const char *v)
 {
-    fprintf(dem_stats_stream(), "%s\t%s\n", key, v);
-    dem_stats_flush();
+    fprintf(f, "%s\t%s\n", key, v);
+    if (f == stats_file)
+        dem_stats_flush();
 }
+
+void stat_int(const char *key, long long v) { stat_fint(dem_stats_stream(), key, v); }
+void stat_double(const char *key, double v) { stat_fdouble(dem_stats_stream(), key, v); }
+void stat_str(const char *key, const char *v) { stat_fstr(dem_stats_stream(), key, v); }
 
 void dem_fmt_double(char *buf, double v)
 {

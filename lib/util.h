@@ -5,6 +5,7 @@
 #define DEM_UTIL_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #define DEM_VERSION "0.1.0"
@@ -18,6 +19,16 @@ enum {
     EXIT_SINGULAR = 4  /* a system is numerically singular */
 };
 
+/* The status library functions return, the message in the caller's
+ * buffer: its values are the exit statuses above, so that a tool maps a
+ * status to its exit code once (tool_exit_on in tool.h). */
+typedef enum {
+    DEM_OK = EXIT_OK,
+    DEM_EDATA = EXIT_DATA,         /* bad input data or a runtime failure */
+    DEM_ECOLLAPSE = EXIT_COLLAPSE, /* the specimen can no longer carry load */
+    DEM_ESINGULAR = EXIT_SINGULAR  /* a system is numerically singular */
+} dem_status;
+
 /* Name used as the prefix of every message ("tool: ..."). */
 extern const char *dem_progname;
 
@@ -29,6 +40,14 @@ void warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void *xmalloc(size_t n);
 void *xcalloc(size_t n, size_t size);
 void *xrealloc(void *p, size_t n);
+/* n elements of size bytes (at least one, so a zero count is a valid
+ * pointer); dies when n * size overflows, as xmalloc does out of memory. */
+void *xmalloc_array(size_t n, size_t size);
+
+/* Union-find over parent[] (parent[x] == x for a root): the root of x, with
+ * path halving; the union of the sets of a and b, the smaller root kept. */
+int64_t uf_find(int64_t *parent, int64_t x);
+void uf_union(int64_t *parent, int64_t a, int64_t b);
 char *xstrdup(const char *s);
 
 /* Flush and close stdout; die with status 1 if anything failed, so a full
@@ -56,6 +75,10 @@ void dem_stats_to_file(const char *path);
  * after them (flushes a file and dies with status 1 on a write error). */
 FILE *dem_stats_stream(void);
 void dem_stats_flush(void);
+/* The same to f (the modules' *_print_stats functions take the stream). */
+void stat_fint(FILE *f, const char *key, long long v);
+void stat_fdouble(FILE *f, const char *key, double v);
+void stat_fstr(FILE *f, const char *key, const char *v);
 
 /* Format a double with the fewest significant digits (15..17) that parse
  * back to the same bits; buf must hold at least 32 bytes. */

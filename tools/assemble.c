@@ -23,33 +23,33 @@ int main(int argc, char **argv)
     const char *mm_path = NULL, *rhs_path = NULL;
     int stats, format, ordering = 0;
     const opt_spec opts[] = {
-        {"E", OPT_DOUBLE, &mat.E, "200", "normal stiffness factor of the bonds (Eq. 2, Table 2)",
+        {"E", OPT_DOUBLE, &mat.E, OPT_DEST, "normal stiffness factor of the bonds (Eq. 2, Table 2)",
          1e-300, 1e300, NULL},
-        {"G", OPT_DOUBLE, &mat.G, "400", "shear stiffness factor of the bonds (Eq. 2, Table 2)",
+        {"G", OPT_DOUBLE, &mat.G, OPT_DEST, "shear stiffness factor of the bonds (Eq. 2, Table 2)",
          1e-300, 1e300, NULL},
-        {"Ct", OPT_DOUBLE, &mat.Ct, "10", "bond tensile strength (Fig. 6, Table 2)", 1e-300,
+        {"Ct", OPT_DOUBLE, &mat.Ct, OPT_DEST, "bond tensile strength (Fig. 6, Table 2)", 1e-300,
          1e300, NULL},
-        {"Cs", OPT_DOUBLE, &mat.Cs, "20", "bond pure-shear strength (Fig. 6, Table 2)", 1e-300,
+        {"Cs", OPT_DOUBLE, &mat.Cs, OPT_DEST, "bond pure-shear strength (Fig. 6, Table 2)", 1e-300,
          1e300, NULL},
-        {"Cg", OPT_DOUBLE, &mat.Cg, "80", "grain tensile strength (Eq. 3, Table 2)", 1e-300,
+        {"Cg", OPT_DOUBLE, &mat.Cg, OPT_DEST, "grain tensile strength (Eq. 3, Table 2)", 1e-300,
          1e300, NULL},
-        {"stiffness-scale", OPT_DOUBLE, &mat.stiffness_scale, "1",
+        {"stiffness-scale", OPT_DOUBLE, &mat.stiffness_scale, OPT_DEST,
          "K/K0: factor on E and G, not on the strengths (Fig. 13)", 1e-6, 1e6, NULL},
-        {"residual", OPT_DOUBLE, &mat.residual, "1e-3",
+        {"residual", OPT_DOUBLE, &mat.residual, OPT_DEST,
          "stiffness fraction left after a tensile failure (section 4.3.1)", 1e-12, 0.5, NULL},
-        {"shear-reduction", OPT_DOUBLE, &mat.shear_reduction, "0.7",
+        {"shear-reduction", OPT_DOUBLE, &mat.shear_reduction, OPT_DEST,
          "fraction of Ks removed by a shear failure (section 4.3.1: 50-90%)", 0.5, 0.9, NULL},
-        {"friction-slope", OPT_DOUBLE, &mat.friction_slope, "0",
+        {"friction-slope", OPT_DOUBLE, &mat.friction_slope, OPT_DEST,
          "slope mu of the compressive branch tau = Cs + mu (-sigma) of the envelope", 0, 100,
          NULL},
         {"contact", OPT_FLAG, &mat.contact, NULL,
          "a broken bond is a frictionless contact: Kn in compression (not the paper's rule; "
          "docs/MODEL-options.md)",
          0, -1, NULL},
-        {"contact-stiffness", OPT_DOUBLE, &mat.contact_stiffness, "1",
+        {"contact-stiffness", OPT_DOUBLE, &mat.contact_stiffness, OPT_DEST,
          "--contact: normal stiffness of a closed contact, times the bond's initial Kn", 1e-6,
          1e6, NULL},
-        {"shear-softening", OPT_INT, &mat.shear_softening, "0",
+        {"shear-softening", OPT_INT, &mat.shear_softening, OPT_DEST,
          "N > 0: a shear-failed bond is checked again, Ks x (1 - shear reduction) at each "
          "shear failure, broken at the N-th (0: the paper's rule, never checked again)",
          0, 1000, NULL},
@@ -69,7 +69,7 @@ int main(int argc, char **argv)
          "bonds, the rule before; docs/MODEL-mechanics.md)", 0, 0.5, NULL},
         {"ordering", OPT_CHOICE, &ordering, "auto",
          "fill-reducing ordering of CHOLMOD for the rigid-mode detection (auto: amd below "
-         "200000 dofs, metis from there)", 0, -1, MECH_ORDERING_CHOICES},
+         "200000 dofs, metis from there)", 0, -1, ORDERING_CHOICES},
         {"matrix-market", OPT_STRING, &mm_path, NULL,
          "write the initial K (real symmetric coordinate) to this file", 0, -1, NULL},
         {"rhs", OPT_STRING, &rhs_path, NULL,
@@ -109,9 +109,7 @@ int main(int argc, char **argv)
         bonds_from_stream(&s, &g, &b, err, sizeof err) != 0)
         tool_fail(err);
     mech_system m;
-    int st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
-    if (st)
-        die(st, "%s", err);
+    tool_exit_on(mech_build(&m, &g, &b, &mat, &mo, err, sizeof err), err);
     if (mm_path) {
         char rhs_buf[4096];
         if (!rhs_path) {

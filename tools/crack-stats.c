@@ -102,7 +102,7 @@ int main(int argc, char **argv)
     if (out && crack_commit_tables(err, sizeof err) != 0)
         tool_fail(err);
     if (stats) {
-        crack_print_stats(&r);
+        crack_print_stats(dem_stats_stream(), &r);
         stat_double("seconds", dem_seconds() - t0);
     }
     for (int k = 0; k < nat; k++)
