@@ -30,6 +30,7 @@ void permeability_options_defaults(permeability_options *o)
                                 .radius_factor = 1,
                                 .length_factor = 1,
                                 .layer_thickness = 0,
+                                .darcy_section = FLOW_SECTION_SPAN,
                                 .matrix_market = NULL};
 }
 
@@ -111,6 +112,32 @@ static void write_network(dem_stream *s, const pore_network *pn, const double *r
 
 /* The layer thickness of Darcy's law: the option, or one mean grain
  * diameter (g->n > 0). */
+/* The span of the centres of the grains in the pore network (those with a
+ * grain-grain bond) along x and y, at the displacements ux, uy (NULL: the
+ * undeformed specimen): the cross-section of Darcy's law across the flow
+ * (FLOW_SECTION_SPAN).  The channels of a network lie between its outer
+ * grain centres: an isotropic lattice of n x m grains at spacing a carries
+ * n - 1 channels along y over the span (n - 1) a, and m - 1 along x over
+ * (m - 1) a, so k_yy = k_xx in any box, where the box (n a + margins)
+ * counted one channel too many across. */
+static void network_span(const grain_set *g, const bond_set *b, const double *ux,
+                         const double *uy, double *span_x, double *span_y)
+{
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (size_t k = 0; k < b->n; k++) {
+        if (b->b[k] < 0)
+            continue;
+        int64_t ends[2] = {b->a[k], b->b[k]};
+        for (int e = 0; e < 2; e++) {
+            size_t i = (size_t)ends[e];
+            double x = g->x[i] + (ux ? ux[i] : 0), y = g->y[i] + (uy ? uy[i] : 0);
+            x0 = fmin(x0, x), x1 = fmax(x1, x), y0 = fmin(y0, y), y1 = fmax(y1, y);
+        }
+    }
+    *span_x = x1 > x0 ? x1 - x0 : 0;
+    *span_y = y1 > y0 ? y1 - y0 : 0;
+}
+
 static double layer_thickness(const permeability_options *o, const grain_set *g)
 {
     double t = o->layer_thickness;
@@ -211,6 +238,8 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
         snprintf(err, errlen, "%s: bonds: %s", src, perr);
         goto out;
     }
+    if (o->darcy_section == FLOW_SECTION_SPAN)
+        pore_walls_by_span(&pn, &g, &b);
     st->seconds_network = dem_seconds() - t0;
     st->pores = pn.npore;
     st->conduits = pn.nconduit;
@@ -324,8 +353,12 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
                     st->disconnected_first[dir] = f;
                 continue;
             }
-            double k = dir == FLOW_DIR_Y ? flow_permeability(res.q, Hh, W, t)
-                                         : flow_permeability(res.q, W, Hh, t);
+            /* Darcy: k = Q L / (A t); A across the flow (darcy_section) */
+            double ax = W, ay = Hh;
+            if (o->darcy_section == FLOW_SECTION_SPAN)
+                network_span(&g, &b, pux, puy, &ax, &ay);
+            double k = dir == FLOW_DIR_Y ? flow_permeability(res.q, Hh, ax, t)
+                                         : flow_permeability(res.q, W, ay, t);
             kk[2 * f + (size_t)dir] = k;
             if (res.balance > bal[f])
                 bal[f] = res.balance;
@@ -337,7 +370,7 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
                 st->balance_warnings++;
             if (f == 0 && o->matrix_market &&
                 dir == (o->direction == FLOW_DIR_X ? FLOW_DIR_X : FLOW_DIR_Y)) {
-                double kf = dir == FLOW_DIR_Y ? Hh / (W * t) : W / (Hh * t);
+                double kf = dir == FLOW_DIR_Y ? Hh / (ax * t) : W / (ay * t);
                 if (flow_write_matrix_market(solver[dir], o->matrix_market, kf, serr,
                                              sizeof serr) != DEM_OK) {
                     snprintf(err, errlen, "%s", serr);
@@ -383,6 +416,7 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
     st->kxx_final = kk[2 * (nframe - 1) + 1];
     dem_set(s, "flow_direction", o->direction == FLOW_DIR_Y ? "y" : o->direction == FLOW_DIR_X ? "x" : "both");
     dem_set_double(s, "flow_layer_thickness", t);
+    dem_set(s, "flow_darcy_section", o->darcy_section == FLOW_SECTION_BOX ? "box" : "span");
     dem_set(s, "flow_units", "mm^2");
     dem_set_double(s, "flow_radius_factor", o->radius_factor);
     dem_set_double(s, "flow_length_factor", o->length_factor);

@@ -15,6 +15,13 @@
 #include "stream.h"
 
 enum { FLOW_BOTH = 2 }; /* with FLOW_DIR_Y, FLOW_DIR_X as --direction values */
+/* The cross-section of Darcy's law (--darcy-section): the span of the
+ * network's grain centres across the flow (the default), or the box (the
+ * rule before; a lattice of n columns carries n - 1 channels across a box
+ * that holds n spacings, so k along the longer side came out low by
+ * (n - 1)/n: docs/MODEL-flow.md, Permeability). */
+enum { FLOW_SECTION_SPAN = 0, FLOW_SECTION_BOX = 1 };
+#define FLOW_SECTION_CHOICES "span|box"
 
 typedef struct {
     int direction;          /* FLOW_DIR_Y, FLOW_DIR_X or FLOW_BOTH */
@@ -26,6 +33,7 @@ typedef struct {
     double radius_factor;   /* c_r in r_p = c_r (L + dn) */
     double length_factor;   /* c_l in l_p = c_l W */
     double layer_thickness; /* mm; <= 0: the mean grain diameter */
+    int darcy_section;      /* FLOW_SECTION_SPAN or FLOW_SECTION_BOX */
     const char *matrix_market; /* NULL or the path for the frame-0 y system */
 } permeability_options;
 

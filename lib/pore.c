@@ -96,6 +96,28 @@ static int64_t nearest_wall(double x, double y, double W, double Hb)
     return code[best];
 }
 
+void pore_walls_by_span(pore_network *pn, const grain_set *g, const bond_set *b)
+{
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (size_t k = 0; k < b->n; k++) {
+        if (b->b[k] < 0)
+            continue;
+        int64_t ends[2] = {b->a[k], b->b[k]};
+        for (int e = 0; e < 2; e++) {
+            x0 = fmin(x0, g->x[ends[e]]), x1 = fmax(x1, g->x[ends[e]]);
+            y0 = fmin(y0, g->y[ends[e]]), y1 = fmax(y1, g->y[ends[e]]);
+        }
+    }
+    for (size_t c = 0; c < pn->nconduit; c++) {
+        if (pn->pore_b[c] >= 0)
+            continue;
+        size_t i = (size_t)pn->bond[c];
+        int64_t a = b->a[i], bb = b->b[i];
+        double mx = 0.5 * (g->x[a] + g->x[bb]), my = 0.5 * (g->y[a] + g->y[bb]);
+        pn->pore_b[c] = nearest_wall(mx - x0, my - y0, x1 - x0, y1 - y0);
+    }
+}
+
 /* Step: consistency of the bond graph's edges: no bond between coincident
  * centres, no two bonds between the same grains (either would make the
  * rotation order ambiguous).  0, or -1 with the message. */

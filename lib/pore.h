@@ -47,6 +47,14 @@ typedef struct {
 /* Build the pore network of grains g and bonds b.  Fails (returns -1 with
  * a message in err) on inconsistent geometry: a bond joining coincident
  * centres, two bonds joining the same grains, crossing bonds. */
+/* Reassign every boundary conduit (pore_b < 0) to the side nearest to its
+ * bond's midpoint of the network's span (the bounding box of the centres of
+ * the grains with a grain-grain bond) instead of the box's (ties in the
+ * same order).  Where the last row of grains stands back from a wall, the
+ * box's nearest wall of a corner bond can be the side one: on a lattice in
+ * a 20 x 40 mm box the top row's first bond, 0.55 mm from the left wall and
+ * 0.68 mm below the top, was a left conduit (docs/MODEL-flow.md). */
+void pore_walls_by_span(pore_network *pn, const grain_set *g, const bond_set *b);
 int pore_network_build(pore_network *pn, const grain_set *g, const bond_set *b, char *err,
                        size_t errlen);
 void pore_network_free(pore_network *pn);

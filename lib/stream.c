@@ -1120,7 +1120,7 @@ static const struct {
     {"dof_top", "springs"},          {"dof_right", "springs"},
     {"flow_radius_factor", "conduits"}, {"flow_length_factor", "conduits"},
     {"flow_direction", "permeability"}, {"flow_layer_thickness", "permeability"},
-    {"flow_units", "permeability"},
+    {"flow_units", "permeability"},  {"flow_darcy_section", "permeability"},
 };
 
 static int word_in(const char *word, const char *list)
