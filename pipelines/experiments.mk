@@ -13,6 +13,7 @@
 #   make biaxial-contact         biaxial with broken bonds as contacts (not the paper's
 #                                rule) and the paper's rules, both run past the peak
 #   make paper                   all of the above and results/REPORT.md
+#   make size-effect             the claims against the specimen size (SIZES, GRAINS)
 #   make biaxial SEEDS=1-8 -j2   an ensemble, in parallel
 #   make paraview CASE=biaxial SEEDS=1   ParaView series of each seed's run
 #                                (results/<case>/seed-<S>/paraview/)
@@ -27,9 +28,20 @@ SEED_LIST := $(shell bash pipelines/seeds.sh '$(SEEDS)')
 ifeq ($(strip $(SEED_LIST)),)
 $(error SEEDS='$(SEEDS)' names no seed: use e.g. SEEDS="1 2 3" or SEEDS=1-8)
 endif
-# Specimen size for every case (the paper's 10 x 20 mm box, 0.4-0.6 mm grains,
-# areal density 0.64); e.g. PACK_OPTS="--grains 1100" for the paper's 1100 grains.
+# Specimen size for every case: GRAINS=N packs N grains in a box of the
+# paper's aspect 1:2 (empty: the paper's 10 x 20 mm box, 0.4-0.6 mm grains,
+# areal density 0.64, about 650 grains).  `make size-effect` measures what
+# the size does to the claims and names the smallest size whose seed-to-seed
+# scatter of the undeformed anisotropy log10(k_yy/k_xx) is below 0.1
+# (results/size-effect/REPORT.md).  PACK_OPTS: further pack options (e.g.
+# "--grains 1100"; a GRAINS given as well wins).
+GRAINS    ?=
 PACK_OPTS ?=
+ifneq ($(GRAINS),)
+ifeq ($(shell [[ '$(GRAINS)' =~ ^[1-9][0-9]*$$ ]] && echo ok),)
+$(error GRAINS='$(GRAINS)' is not a number of grains: use e.g. GRAINS=10000)
+endif
+endif
 # Stop each run when the load has fallen to this fraction of the peak after it.
 POST_PEAK ?= 0.5
 # Frame cadence (events between permeability evaluations) per scene.
@@ -50,7 +62,7 @@ define specimen
 EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(foreach f,cemented assembled loaded flowed,$(1)/seed-$(s)/$(f).dem))
 $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
 	@mkdir -p $$(@D)
-	$(BIN)/pack --seed $$* $(PACK_OPTS) --format binary \
+	$(BIN)/pack --seed $$* $(PACK_OPTS) $(if $(GRAINS),--grains $(GRAINS)) --format binary \
 	  | $(BIN)/cement $(2) --stats > $$@ 2> $$(@D)/cement.stats
 $(1)/seed-%/assembled.dem: $(1)/seed-%/cemented.dem $(BIN)/assemble
 	$(BIN)/assemble $(3) --stats $$< > $$@ 2> $$(@D)/assemble.stats
@@ -177,6 +189,76 @@ $(R)/biaxial-contact/figures.done: $(R)/biaxial-contact/ensemble.tsv $(R)/biaxia
 	@touch $@
 $(R)/REPORT.md: $(R)/biaxial-contact/figures.done
 
+# --- size effect (issue 15): the claims against the specimen size.  Four
+# scenes of the same specimens (seeds) at each size in SIZES (grains, box
+# of aspect 1:2): biaxial (Table 2; F1, F2, F5, F7), biaxial with K/K0 = 0.6
+# (F7), uniaxial-parallel and uniaxial-perpendicular (Table 3; F8).  Per size
+# and seed, results/size-effect/n<N>/specimens/seed-<S>/ holds the cemented
+# specimen (one for the four scenes) and top-flow.tsv, the share of the flow
+# in the top 1 % of conduits of the undeformed specimen (`flow --pressures`,
+# pipelines/top_flow.py); results/size-effect/n<N>/<scene>/seed-<S>/ the
+# assembled stream and crack-stats' tables of the run, whose load-step, flow
+# and crack-stats steps are one pipe (at 40 000 grains a run's stream is
+# ~300 MB; none is kept).  The frame cadence grows with the size: a frame
+# every max(1, N / SIZE_FRAME_GRAINS) events (~50-300 frames a run), plus
+# frames at the pre-peak loads SIZE_FRAMES_AT.  report.py --size-effect
+# writes size-effect.tsv (one row per size), seeds.tsv (one per size and
+# seed) and REPORT.md; figures.sh draws size-effect.png.
+SIZES ?= 650 2600 10000 40000
+SIZE_LIST := $(strip $(SIZES))
+ifneq ($(filter size-effect,$(MAKECMDGOALS)),)
+ifeq ($(SIZE_LIST),)
+$(error SIZES is empty: use e.g. SIZES="650 2600 10000 40000")
+endif
+ifneq ($(shell for n in $(SIZE_LIST); do [[ $$n =~ ^[1-9][0-9]*$$ ]] || echo bad; done),)
+$(error SIZES='$(SIZES)': give numbers of grains, e.g. SIZES="650 2600 10000 40000")
+endif
+endif
+SIZE_FRAME_GRAINS ?= 2000
+SIZE_FRAMES_AT ?= 0.25,0.5,0.6,0.7,0.8,0.9,0.95
+SE := $(R)/size-effect
+SIZE_SCENES := biaxial biaxial-k0.6 uniaxial-parallel uniaxial-perpendicular
+SIZE_ASSEMBLE_biaxial                := --loading biaxial --ratio 4 $(TABLE2)
+SIZE_ASSEMBLE_biaxial-k0.6           := --loading biaxial --ratio 4 $(TABLE2) --stiffness-scale 0.6
+SIZE_ASSEMBLE_uniaxial-parallel      := --loading uniaxial-axial $(TABLE3)
+SIZE_ASSEMBLE_uniaxial-perpendicular := --loading uniaxial-lateral $(TABLE3)
+size_every = $(shell echo $$(( $(1) / $(SIZE_FRAME_GRAINS) > 1 ? $(1) / $(SIZE_FRAME_GRAINS) : 1 )))
+# $(call size_specimen,N): the rules of every scene and seed of size N
+define size_specimen
+$(SE)/n$(1)/specimens/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
+	@mkdir -p $$(@D)
+	$(BIN)/pack --seed $$* $(PACK_OPTS) --grains $(1) --format binary \
+	  | $(BIN)/cement --stats > $$@ 2> $$(@D)/cement.stats
+$(SE)/n$(1)/specimens/seed-%/top-flow.tsv: $(SE)/n$(1)/specimens/seed-%/cemented.dem $(BIN)/flow pipelines/top_flow.py pipelines/paraview.py
+	$(BIN)/flow $(FLOW_OPTS) --pressures --format binary $$< | $(PYTHON) pipelines/top_flow.py - $$@
+$(foreach c,$(SIZE_SCENES),
+$(SE)/n$(1)/$(c)/seed-%/assembled.dem: $(SE)/n$(1)/specimens/seed-%/cemented.dem $(BIN)/assemble
+	@mkdir -p $$(@D)
+	$(BIN)/assemble $(SIZE_ASSEMBLE_$(c)) --stats $$< > $$@ 2> $$(@D)/assemble.stats
+$(SE)/n$(1)/$(c)/seed-%/curve.tsv: $(SE)/n$(1)/$(c)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(BIN)/crack-stats
+	{ $(BIN)/load-step --until-post-peak $(POST_PEAK) --frames-every $(call size_every,$(1)) \
+	    --frames-at $(SIZE_FRAMES_AT) --format binary --stats=$$(@D)/load-step.stats $$< \
+	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$(@D): specimen collapsed (exit 3), events kept" >&2; }; } \
+	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
+	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
+)
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SE)/n$(1)/specimens/seed-$(s)/cemented.dem \
+	$(foreach c,$(SIZE_SCENES),$(SE)/n$(1)/$(c)/seed-$(s)/assembled.dem))
+endef
+$(foreach n,$(SIZE_LIST),$(eval $(call size_specimen,$(n))))
+SIZE_SEEDS := $(foreach n,$(SIZE_LIST),$(foreach s,$(SEED_LIST),$(SE)/n$(n)/specimens/seed-$(s)/top-flow.tsv \
+	$(foreach c,$(SIZE_SCENES),$(SE)/n$(n)/$(c)/seed-$(s)/curve.tsv)))
+comma_list = $(subst $(space),$(comma),$(strip $(1)))
+$(SE)/size-effect.tsv: $(SIZE_SEEDS) pipelines/report.py
+	$(PYTHON) pipelines/report.py --size-effect $(SE) $(call comma_list,$(SIZE_LIST)) $(call comma_list,$(SEED_LIST))
+$(SE)/size-effect.png: $(SE)/size-effect.tsv $(call gp_of,size-effect)
+	$(FIG) size-effect $(SE)/size-effect $(SE)/size-effect.tsv
+.PHONY: size-effect
+size-effect: deps $(SE)/size-effect.tsv $(SE)/size-effect.png
+	@echo "size-effect: $(SE)/REPORT.md, $(SE)/size-effect.tsv, $(SE)/size-effect.png"
+# the size-effect section of results/REPORT.md, when it was run
+$(R)/REPORT.md: $(wildcard $(SE)/size-effect.tsv)
+
 CASE_SEEDS_paper := $(foreach c,$(CASES),$(CASE_SEEDS_$(c)))
 CASE_DONE_paper  := $(R)/REPORT.md
 
@@ -229,12 +311,18 @@ Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
   make cementation             Fig. 14 analogue: $(CEMENTS) cement presets
   make biaxial-contact         broken bonds as contacts against the paper's rules, run past the peak
   make paper                   all of the above and $(R)/REPORT.md
+  make size-effect             the claims against the specimen size: biaxial (K/K0 1.0, 0.6) and
+                               both uniaxial cases at SIZES grains ($(SIZES)), table, figure and
+                               recommended size in $(R)/size-effect/ (REPORT.md)
   make paraview CASE=<scene>   ParaView series of each seed: $(R)/<scene>/seed-<S>/paraview/
                                scenes: $(SCENES)
   make help                    this list
-Knobs: PACK_OPTS (e.g. "--grains 1100"), POST_PEAK ($(POST_PEAK)), FRAMES ($(FRAMES)),
-  FLOW_OPTS, SPECIMEN_AT ($(SPECIMEN_AT)), RESULTS ($(RESULTS)), RUNNER (local or slurm),
-  -j2 for parallel seeds
+Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the paper's
+  10 x 20 mm box, ~650 grains; make size-effect names the recommended size), PACK_OPTS
+  (further pack options), POST_PEAK ($(POST_PEAK)), FRAMES ($(FRAMES)), FLOW_OPTS,
+  SPECIMEN_AT ($(SPECIMEN_AT)), RESULTS ($(RESULTS)), RUNNER (local or slurm),
+  SIZES and SIZE_FRAME_GRAINS ($(SIZE_FRAME_GRAINS): a frame every N / this events) of
+  make size-effect, -j2 for parallel seeds
 endef
 export HELP_TEXT
 help:
@@ -246,7 +334,8 @@ help:
 # its inputs is redrawn by the next make.
 .PRECIOUS: $(foreach c,biaxial biaxial-contact,$(call run_figs,$(R)/$(c))) \
 	$(foreach c,biaxial biaxial-contact biaxial-long,$(R)/$(c)/fig09-ensemble.png) $(R)/biaxial/fig12-ensemble.png \
-	$(R)/uniaxial/fig15.png $(R)/uniaxial/fig16.png $(R)/stiffness-sweep/fig13.png $(R)/cementation/fig14.png
+	$(R)/uniaxial/fig15.png $(R)/uniaxial/fig16.png $(R)/stiffness-sweep/fig13.png $(R)/cementation/fig14.png \
+	$(SE)/size-effect.png
 
 # The streams between the steps are kept (not removed as intermediates),
 # while a missing table or figure is always remade.  Last, so every scene

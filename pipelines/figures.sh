@@ -15,6 +15,8 @@
 #   figures.sh fig12 OUT DIR [DIR ...]           crack and interface roses, seeds pooled
 #   figures.sh fig16 OUT LABEL=DIR[,DIR...] LABEL=DIR[,DIR...]
 #                                             crack roses of two cases, seeds pooled
+#   figures.sh size-effect OUT SIZE_EFFECT.tsv   the claims against the specimen size
+#                                             (report.py --size-effect's table)
 #   figures.sh mean XCOL NBIN PREPEAK OUT_CURVE OUT_COUNTS CURVE.tsv ...
 #                                             the averaging step alone
 # Environment: GNUPLOT (default gnuplot), FIG_VECTOR (pdf or svg; default pdf
@@ -359,6 +361,11 @@ fig16)
     roses_of "${a#*=}" "${out}_a.tsv"
     roses_of "${b#*=}" "${out}_b.tsv"
     plot fig16.gp "$out" "${out}_a.tsv" "${a%%=*}" "${out}_b.tsv" "${b%%=*}"
+    ;;
+size-effect)
+    [ $# -eq 2 ] || usage
+    need "$2"
+    plot size-effect.gp "$1" "$2"
     ;;
 mean)
     [ $# -ge 6 ] || usage

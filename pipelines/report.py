@@ -10,6 +10,10 @@ Nothing here is typed by hand: rerun it and the report follows the tables.
 
 usage: report.py RESULTS_DIR            (writes RESULTS_DIR/REPORT.md)
        report.py --ensemble CASE_DIR    (only the ensemble tables of one case)
+       report.py --size-effect DIR SIZES SEEDS
+                                        (DIR/size-effect.tsv, seeds.tsv, REPORT.md from
+                                         DIR/n<N>/<scene>/seed-<S>/; SIZES and SEEDS
+                                         comma-separated)
 """
 import glob
 import math
@@ -329,70 +333,80 @@ def report(results):
       "is marked 'not run (n/a)'. The model is the paper's rules as written "
       "(interpretations: `docs/MODEL.md`); the options beyond them are compared in the second "
       "table.\n")
-    w("| claim | paper | measured | test | verdict | figure |")
-    w("| --- | --- | --- | --- | --- | --- |")
+    w("Seed scatter against the effect, at the size run (" + size_run_text(bi) + "): each "
+      "claim's test is an interval for a per-seed quantity; the margin is the signed distance of "
+      "the mean from its nearest bound (> 0: the mean passes). **scatter > effect** when the "
+      "seed sd is at least |margin| (one specimen of this size can fall on either side, so a "
+      "single run does not decide the claim); 'mean resolved' when |margin| > 2 sd / sqrt(n). "
+      "F7, F8 and F10 pair the seeds of their cases (the same specimens). How the scatter "
+      "changes with the size: the size-effect section below (`make size-effect`).\n")
+    w("| claim | paper | measured | test | verdict | seed scatter against the effect | figure |")
+    w("| --- | --- | --- | --- | --- | --- | --- |")
 
-    def row(claim, paper, measured, test, seeds, fn, ok, fig):
-        w(f"| {claim} | {paper} | {measured} | {test} | {verdict(seeds, fn, ok)} | {fig} |")
+    def row(claim, paper, measured, test, seeds, fn, ok, fig, lo, hi):
+        sc = scatter_cell(mean_sd([fn(s) for s in seeds]), lo, hi)
+        w(f"| {claim} | {paper} | {measured} | {test} | {verdict(seeds, fn, ok)} | {sc} | {fig} |")
 
     if bi:
         fc = lambda s: s.stats.get("onset_first_crack")
         fn_ = lambda s: s.stats.get("onset_nonlinear")
         row("F1 onset of microcracking", "~60 % of peak (60-80 %)",
             fmt(mean_sd([fc(s) for s in bi]), pct=True, digits=0), "first crack at 55-80 % of peak",
-            bi, fc, lambda v: 0.55 <= v <= 0.80, "biaxial/fig09")
+            bi, fc, lambda v: 0.55 <= v <= 0.80, "biaxial/fig09", 0.55, 0.80)
         row("F1 departure from linearity", "~60 % of peak (60-80 %)",
             fmt(mean_sd([fn_(s) for s in bi]), pct=True, digits=0), "at 55-80 % of peak",
-            bi, fn_, lambda v: 0.55 <= v <= 0.80, "biaxial/fig09")
+            bi, fn_, lambda v: 0.55 <= v <= 0.80, "biaxial/fig09", 0.55, 0.80)
         row("F2 k reduction flattens near the onset", "flattens near 60 %",
             fmt(mean_sd([flattening(s) for s in bi])),
             "slope of k_yy/k0 against load after the onset over the slope before < 1",
-            bi, flattening, lambda v: v < 1, "biaxial/fig09")
+            bi, flattening, lambda v: v < 1, "biaxial/fig09", -math.inf, 1.0)
         row("F3 k rises sharply near and after the peak", "sharp rise",
             f"k/k0 at peak {fmt(mean_sd([k_at_peak(s) for s in bi]), 3)}; rise from the pre-peak "
             f"minimum to the last event {fmt(mean_sd([k_rise(s) for s in bi]), 3)}",
-            "rise >= 0.1 k0", bi, k_rise, lambda v: v >= 0.1, "biaxial/fig09")
+            "rise >= 0.1 k0", bi, k_rise, lambda v: v >= 0.1, "biaxial/fig09", 0.1, math.inf)
         row("F4 most microcracking in the post-peak branch", "most post-peak",
             fmt(mean_sd([post_peak_fraction(s) for s in bi]), 0, True)
             + f" of events after the peak; crack rate within ±10 % of the peak strain over the "
             f"early rate {fmt(mean_sd([crack_rate_near_peak(s) for s in bi]))}",
             "fraction after the peak >= 50 %", bi, post_peak_fraction, lambda v: v >= 0.5,
-            "biaxial/fig09")
+            "biaxial/fig09", 0.5, math.inf)
         aniso = lambda s: (s.stats.get("crack_anisotropy") / s.stats.get("interface_anisotropy")
                            if isinstance(s.stats.get("crack_anisotropy"), float)
                            and isinstance(s.stats.get("interface_anisotropy"), float) else math.nan)
         row("F5 cracks anisotropic, interfaces isotropic", "anisotropic vs isotropic",
             f"fabric eigenvalue ratio: cracks {fmt(mean_sd([s.stats.get('crack_anisotropy') for s in bi]))}, "
             f"interfaces {fmt(mean_sd([s.stats.get('interface_anisotropy') for s in bi]))}",
-            "crack ratio > 1.5 x interface ratio", bi, aniso, lambda v: v > 1.5, "biaxial/fig12")
+            "crack ratio > 1.5 x interface ratio", bi, aniso, lambda v: v > 1.5, "biaxial/fig12", 1.5, math.inf)
         dom = lambda s: s.stats.get("dominant_crack_angle")
         row("F5 cracks mostly parallel to the maximum load", "parallel (90°)",
             fmt(mean_sd([dom(s) for s in bi]), 0) + " deg", "dominant crack angle in 60-120 deg",
-            bi, dom, lambda v: 60 <= v <= 120, "biaxial/fig12")
+            bi, dom, lambda v: 60 <= v <= 120, "biaxial/fig12", 60, 120)
         band = lambda s: s.stats.get("band_angle")
         # the same test titles Fig. 11 (figures.sh band_table, F6_LO / F6_HI)
         row("F6 cracks coalesce into an inclined shear band", "inclined band",
             f"band angle {fmt(mean_sd([band(s) for s in bi]), 0)} deg; localization "
             f"{fmt(mean_sd([s.stats.get('localization') for s in bi]))}",
             "band angle to the load axis in 15-75 deg", bi, band, lambda v: 15 <= v <= 75,
-            "biaxial/fig11")
+            "biaxial/fig11", 15, 75)
         row("F9 dilatant yield", "volumetric strain reverses",
             fmt(mean_sd([loading_dilatancy(s) for s in bi]), 3),
             "fall of the volumetric strain from its maximum along the loading envelope > 0.05",
-            bi, loading_dilatancy, lambda v: v > 0.05, "biaxial/fig09")
+            bi, loading_dilatancy, lambda v: v > 0.05, "biaxial/fig09", 0.05, math.inf)
     else:
-        w("| F1-F6, F9 | | not run (n/a) | | | |")
+        w("| F1-F6, F9 | | not run (n/a) | | | | |")
     sw = {k: case(results, f"stiffness-sweep/k{k}") for k in ("1.0", "0.8", "0.6")}
     if sw["1.0"] and sw["0.6"]:
         r1 = mean_sd([1 - min_pre_peak(s) for s in sw["1.0"]])
         r6 = mean_sd([1 - min_pre_peak(s) for s in sw["0.6"]])
         ratio = r6[0] / r1[0] if r1[0] > 0 else math.nan
         ok = "holds (ensemble)" if 1.5 <= ratio <= 2.5 else "**does not hold (ensemble)**"
+        sc = scatter_cell(mean_sd(paired(sw["0.6"], sw["1.0"], lambda a, b: safe_ratio(
+            1 - min_pre_peak(a), 1 - min_pre_peak(b)))), 1.5, 2.5)
         w(f"| F7 40 % softer bonds nearly double the k reduction | ~2x | largest pre-peak "
           f"reduction 1 - k_yy/k0: K/K0 = 1.0 {fmt(r1, 3)}, 0.6 {fmt(r6, 3)}; ratio {ratio:.2f} "
-          f"| ratio of the ensemble means in 1.5-2.5 | {ok} | stiffness-sweep/fig13 |")
+          f"| ratio of the ensemble means in 1.5-2.5 | {ok} | per-seed ratio: {sc} | stiffness-sweep/fig13 |")
     else:
-        w("| F7 | ~2x | not run (n/a) | | | |")
+        w("| F7 | ~2x | not run (n/a) | | | | |")
     par, per = case(results, "uniaxial-parallel"), case(results, "uniaxial-perpendicular")
     if par and per:
         rpar = mean_sd([1 - k_at_peak(s) for s in par])
@@ -404,21 +418,34 @@ def report(results):
                     f"load across it lowered k_yy by {100 * rper[0]:.1f} %")
         good = rper[0] > 0 and rper[0] > 4 * max(rpar[0], 0.0)
         ok = "holds (ensemble)" if good else "**does not hold (ensemble)**"
+        sc = scatter_cell(mean_sd(paired(per, par, lambda a, b: (1 - k_at_peak(a))
+                                         - 4 * max(1 - k_at_peak(b), 0.0))), 0.0, math.inf)
         w(f"| F8 load across the flow reduces k > 4x more than load along it | > 4x | reduction "
           f"1 - k_yy/k0 at the peak: along {fmt(rpar, 4)}, across {fmt(rper, 4)}; {rtxt} | "
-          f"across > 0 and > 4 x max(along, 0) | {ok} | uniaxial/fig15 |")
+          f"across > 0 and > 4 x max(along, 0) | {ok} | per seed, across - 4 max(along, 0): {sc} "
+          f"| uniaxial/fig15 |")
     else:
-        w("| F8 | > 4x | not run (n/a) | | | |")
+        w("| F8 | > 4x | not run (n/a) | | | | |")
     cem = {k: case(results, f"cementation/{k}") for k in ("strong", "medium", "weak")}
     if all(cem.values()):
         red = {k: mean_sd([1 - min_pre_peak(s) for s in v]) for k, v in cem.items()}
         good = red["weak"][0] > red["medium"][0] > red["strong"][0]
         ok = "holds (ensemble)" if good else "**does not hold (ensemble)**"
+        rd = lambda s: 1 - min_pre_peak(s)
+        med = {s.name: s for s in cem["medium"]}
+        x10 = paired(cem["weak"], cem["strong"], lambda a, b: min(
+            rd(a) - rd(med[a.name]), rd(med[a.name]) - rd(b)) if a.name in med else math.nan)
+        sc = scatter_cell(mean_sd(x10), 0.0, math.inf)
         w(f"| F10 weaker cementation, larger k reduction | weak > strong | largest pre-peak "
           f"reduction 1 - k_yy/k0: strong {fmt(red['strong'], 3)}, medium {fmt(red['medium'], 3)}, "
-          f"weak {fmt(red['weak'], 3)} | weak > medium > strong | {ok} | cementation/fig14 |")
+          f"weak {fmt(red['weak'], 3)} | weak > medium > strong | {ok} | per seed, "
+          f"min(weak - medium, medium - strong): {sc} | cementation/fig14 |")
     else:
-        w("| F10 | weak > strong | not run (n/a) | | | |")
+        w("| F10 | weak > strong | not run (n/a) | | | | |")
+    se = size_effect_from(results)
+    if se is not None:
+        w("")
+        out.extend(size_effect_section(se, level=2))
     options_table(results, w)
     w("")
     w("Per-case, per-seed numbers: `results/<case>/summary.tsv`; ensemble curves: "
@@ -427,9 +454,312 @@ def report(results):
         f.write("\n".join(out) + "\n")
 
 
+# --- seed scatter against the effect (issue 15, item 7) ---------------------
+# A claim's test is an interval [lo, hi] for a per-seed quantity X (either
+# bound may be infinite).  The margin is the signed distance of the
+# ensemble mean of X from the nearest bound (> 0: the mean passes the test).
+# The seed scatter exceeds the effect when the sample standard deviation of
+# X over the seeds is at least |margin|: a single specimen of that size can
+# fall on either side of the test, so one run does not decide the claim.
+# The mean is resolved by the n seeds when |margin| > 2 sd / sqrt(n).
+def margin(mean, lo, hi):
+    if not np.isfinite(mean):
+        return math.nan
+    return float(min(mean - lo, hi - mean))
+
+
+def scatter_of(ms, lo, hi):
+    """(margin, scatter exceeds the effect, mean resolved) of mean_sd ms."""
+    m, sd, n = ms
+    mg = margin(m, lo, hi)
+    if n < 2 or not np.isfinite(mg):
+        return (mg, None, None)
+    return (mg, bool(sd >= abs(mg)), bool(abs(mg) > 2 * sd / math.sqrt(n)))
+
+
+def g3(x):
+    return f"{x:.3g}" if np.isfinite(x) else "n/a"
+
+
+def scatter_cell(ms, lo, hi):
+    mg, exceeds, resolved = scatter_of(ms, lo, hi)
+    if exceeds is None:
+        return "n/a (fewer than 2 seeds)"
+    word = "**scatter > effect**" if exceeds else "effect > scatter"
+    res = "mean resolved" if resolved else "mean not resolved"
+    return f"{word} (sd {g3(ms[1])}, margin {g3(mg)}; {res})"
+
+
+def paired(a, b, fn):
+    """fn(seed of a, seed of b) for the seeds (by name) in both cases."""
+    bb = {s.name: s for s in b}
+    return [fn(s, bb[s.name]) for s in a if s.name in bb]
+
+
+def safe_ratio(x, y):
+    return x / y if np.isfinite(x) and np.isfinite(y) and y != 0 else math.nan
+
+
+# --- the size effect ---------------------------------------------------------
+SIZE_SCENES = ("biaxial", "biaxial-k0.6", "uniaxial-parallel", "uniaxial-perpendicular")
+# per-seed quantities: (key, label, digits)
+SIZE_METRICS = [
+    ("log10_kyy", "log10 k_yy (mm²), undeformed", 2),
+    ("log10_kxx", "log10 k_xx (mm²), undeformed", 2),
+    ("log10_aniso", "log10(k_yy/k_xx), undeformed", 2),
+    ("top1_y", "share of the y flow in the top 1 % of conduits", 3),
+    ("top1_x", "share of the x flow in the top 1 % of conduits", 3),
+    ("top10_y", "share of the y flow in the top 10 % of conduits", 3),
+    ("peak_stress", "peak axial stress (biaxial)", 2),
+    ("modulus", "modulus: axial stress / axial strain at the first event (biaxial)", 0),
+    ("f1_crack", "F1 first crack / peak", 2),
+    ("f1_nonlinear", "F1 departure from linearity / peak", 2),
+    ("f2", "F2 slope of k_yy/k0 on load after the onset / before", 2),
+    ("f5_ratio", "F5 crack / interface fabric eigenvalue ratio", 2),
+    ("f5_angle", "F5 dominant crack angle (deg)", 0),
+    ("f7_red_1", "F7 largest pre-peak reduction 1 - k_yy/k0, K/K0 = 1.0", 3),
+    ("f7_red_06", "F7 largest pre-peak reduction 1 - k_yy/k0, K/K0 = 0.6", 3),
+    ("f7_ratio", "F7 per-seed ratio of the reductions, 0.6 over 1.0", 2),
+    ("f8_along", "F8 reduction 1 - k_yy/k0 at the peak, load along the flow", 3),
+    ("f8_across", "F8 reduction 1 - k_yy/k0 at the peak, load across the flow", 3),
+    ("f8_margin", "F8 across - 4 max(along, 0), per seed", 3),
+    ("seconds", "tool time per specimen, four scenes (s)", 1),
+]
+# the claims of the size table: (key, claim, test text, lo, hi); the same
+# tests as the main table of REPORT.md
+INF = math.inf
+SIZE_CLAIMS = [
+    ("f1_crack", "F1 first crack / peak", "in 0.55-0.80", 0.55, 0.80),
+    ("f1_nonlinear", "F1 departure from linearity / peak", "in 0.55-0.80", 0.55, 0.80),
+    ("f2", "F2 k reduction flattens", "slope ratio < 1", -INF, 1.0),
+    ("f5_ratio", "F5 cracks anisotropic, interfaces isotropic", "ratio > 1.5", 1.5, INF),
+    ("f5_angle", "F5 cracks parallel to the load", "angle in 60-120", 60.0, 120.0),
+    ("f7_ratio", "F7 softer bonds nearly double the k reduction", "ratio in 1.5-2.5", 1.5, 2.5),
+    ("f8_margin", "F8 load across the flow reduces k > 4x more", "across - 4 max(along, 0) > 0",
+     0.0, INF),
+]
+ANISO_SD_TARGET = 0.1
+
+
+def modulus(s):
+    e, sg = s.col("axial_strain"), s.col("axial_stress")
+    return float(sg[1] / e[1]) if s.n > 1 and e[1] > 0 else math.nan
+
+
+def peak_stress(s):
+    return float(s.col("axial_stress")[s.ipeak])
+
+
+def seconds_of(d):
+    t = 0.0
+    for f in ("cement", "assemble", "load-step", "flow", "crack-stats"):
+        v = read_stats(os.path.join(d, f + ".stats")).get("seconds")
+        t += v if isinstance(v, float) else 0.0
+    return t
+
+
+def size_effect_seed(base, n, seed):
+    """Every per-seed quantity of one size and seed (NaN where missing)."""
+    sc = {}
+    for c in SIZE_SCENES:
+        d = os.path.join(base, f"n{n}", c, f"seed-{seed}")
+        s = Seed(d) if os.path.isdir(d) else None
+        sc[c] = s if s is not None and s.n > 1 else None
+    r = {k: math.nan for k, _, _ in SIZE_METRICS}
+    tf = read_stats(os.path.join(base, f"n{n}", "specimens", f"seed-{seed}", "top-flow.tsv"))
+    r["grains"] = tf.get("grains", math.nan)
+    for k in ("top1_y", "top1_x", "top10_y"):
+        r[k] = tf.get(k, math.nan)
+    num = lambda v: v if isinstance(v, float) else math.nan
+    bi = sc["biaxial"]
+    if bi:
+        kyy, kxx = num(bi.stats.get("kyy")), num(bi.stats.get("kxx"))
+        r["log10_kyy"] = math.log10(kyy) if kyy > 0 else math.nan
+        r["log10_kxx"] = math.log10(kxx) if kxx > 0 else math.nan
+        r["log10_aniso"] = r["log10_kyy"] - r["log10_kxx"]
+        r["peak_stress"] = peak_stress(bi)
+        r["modulus"] = modulus(bi)
+        r["f1_crack"] = num(bi.stats.get("onset_first_crack"))
+        r["f1_nonlinear"] = num(bi.stats.get("onset_nonlinear"))
+        r["f2"] = flattening(bi)
+        r["f5_ratio"] = safe_ratio(num(bi.stats.get("crack_anisotropy")),
+                                   num(bi.stats.get("interface_anisotropy")))
+        r["f5_angle"] = num(bi.stats.get("dominant_crack_angle"))
+        r["f7_red_1"] = 1 - min_pre_peak(bi)
+    if sc["biaxial-k0.6"]:
+        r["f7_red_06"] = 1 - min_pre_peak(sc["biaxial-k0.6"])
+    r["f7_ratio"] = safe_ratio(r["f7_red_06"], r["f7_red_1"])
+    if sc["uniaxial-parallel"]:
+        r["f8_along"] = 1 - k_at_peak(sc["uniaxial-parallel"])
+    if sc["uniaxial-perpendicular"]:
+        r["f8_across"] = 1 - k_at_peak(sc["uniaxial-perpendicular"])
+    r["f8_margin"] = r["f8_across"] - 4 * max(r["f8_along"], 0.0)
+    if all(sc.values()):
+        r["seconds"] = sum(seconds_of(s.dir) for s in sc.values())
+    return r
+
+
+def write_table(path, names, rows):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("\t".join(names) + "\n")
+        for row in rows:
+            f.write("\t".join(v if isinstance(v, str) else f"{v:.10g}" for v in row) + "\n")
+    os.replace(tmp, path)
+
+
+def size_effect(base, sizes, seeds):
+    """size-effect.tsv (one row per size: mean, sd and n of every quantity,
+    the ensemble ratios of F7 and F8), seeds.tsv (every seed) and
+    REPORT.md of the size-effect runs in base."""
+    keys = [k for k, _, _ in SIZE_METRICS]
+    seed_rows, rows = [], []
+    for n in sizes:
+        per = [size_effect_seed(base, n, s) for s in seeds]
+        for s, r in zip(seeds, per):
+            seed_rows.append([str(n), str(s), r["grains"]] + [r[k] for k in keys])
+        row = [str(n), mean_sd([r["grains"] for r in per])[0]]
+        row.append(float(sum(1 for r in per if np.isfinite(r["log10_aniso"]))))
+        for k in keys:
+            row.extend(mean_sd([r[k] for r in per]))
+        m1, m6 = mean_sd([r["f7_red_1"] for r in per])[0], mean_sd([r["f7_red_06"] for r in per])[0]
+        row.append(safe_ratio(m6, m1))
+        ma, mc = mean_sd([r["f8_along"] for r in per])[0], mean_sd([r["f8_across"] for r in per])[0]
+        row.append(safe_ratio(mc, ma))
+        rows.append(row)
+    names = ["grains", "grains_actual", "seeds"]
+    for k in keys:
+        names += [k + "_mean", k + "_sd", k + "_n"]
+    names += ["f7_ensemble_ratio", "f8_ensemble_ratio"]
+    write_table(os.path.join(base, "seeds.tsv"), ["grains", "seed", "grains_actual"] + keys, seed_rows)
+    text = size_effect_section(names_rows_to_table(names, rows), level=1)
+    tmp = os.path.join(base, "REPORT.md.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(text) + "\n")
+    os.replace(tmp, os.path.join(base, "REPORT.md"))
+    # the make target last
+    write_table(os.path.join(base, "size-effect.tsv"), names, rows)
+
+
+def names_rows_to_table(names, rows):
+    return {n: np.array([float(r[i]) for r in rows]) for i, n in enumerate(names)}
+
+
+def recommended_size(t):
+    """The smallest size whose seed sd of log10(k_yy/k_xx) is below the
+    target (with at least 2 seeds), or None; and the text line."""
+    ok = [i for i in range(len(t["grains"]))
+          if t["log10_aniso_n"][i] >= 2 and t["log10_aniso_sd"][i] < ANISO_SD_TARGET]
+    if ok:
+        i = min(ok, key=lambda j: t["grains"][j])
+        return int(t["grains"][i]), (
+            f"**Recommended specimen size: {int(t['grains'][i])} grains** (`GRAINS={int(t['grains'][i])}`), "
+            f"the smallest size run whose seed standard deviation of log10(k_yy/k_xx) of the undeformed "
+            f"specimen is below {ANISO_SD_TARGET} ({t['log10_aniso_sd'][i]:.3f} over "
+            f"{int(t['log10_aniso_n'][i])} seeds).")
+    j = int(np.argmax(t["grains"]))
+    return None, (f"**No size run reaches the target**: the seed standard deviation of "
+                  f"log10(k_yy/k_xx) is {t['log10_aniso_sd'][j]:.3f} at the largest size run, "
+                  f"{int(t['grains'][j])} grains (target below {ANISO_SD_TARGET}); run larger "
+                  f"`SIZES`.")
+
+
+def ms_of(t, k, i):
+    return (float(t[k + "_mean"][i]), float(t[k + "_sd"][i]), int(t[k + "_n"][i]))
+
+
+def size_effect_section(t, level=2):
+    h = "#" * level
+    out = []
+    w = out.append
+    sizes = [int(x) for x in t["grains"]]
+    w(f"{h} The claims against the specimen size (`make size-effect`)\n")
+    w("The same specimens (seeds) at each size: `pack --grains N` in a box of the paper's aspect "
+      "1:2, biaxial (Table 2; F1, F2, F5, F7 at K/K0 = 1.0) and biaxial with K/K0 = 0.6 (F7), "
+      "uniaxial-parallel and uniaxial-perpendicular (Table 3; F8). The undeformed permeabilities "
+      "are those of frame 0 of the biaxial run; the flow shares come from the undeformed "
+      "specimen solved with `flow --pressures`: the conduit flow q = g (p_a - p_b), "
+      "g = pi r^4 / (8 l), and the share is the sum of the largest 1 % of |q| over the sum of all "
+      "|q| (a uniform network in which half the conduits carry the flow equally gives 0.02). "
+      "Each cell: mean ± sample sd over the seeds (n). Tables: `size-effect/size-effect.tsv`, "
+      "per seed `size-effect/seeds.tsv`; figure `size-effect/size-effect.png`.\n")
+    w("| quantity | " + " | ".join(f"{n} grains" for n in sizes) + " |")
+    w("| --- | " + " | ".join("---:" for _ in sizes) + " |")
+    w("| grains packed (mean) | " + " | ".join(f"{x:.0f}" for x in t["grains_actual"]) + " |")
+    w("| seeds | " + " | ".join(f"{int(x)}" for x in t["seeds"]) + " |")
+    for k, lbl, dg in SIZE_METRICS:
+        cells = []
+        for i in range(len(sizes)):
+            m, sd, nn = ms_of(t, k, i)
+            cells.append("n/a" if nn == 0 else (f"{m:.{dg}f}" if nn == 1 else f"{m:.{dg}f} ± {sd:.{dg}f}"))
+        w(f"| {lbl} | " + " | ".join(cells) + " |")
+    w("")
+    w("Ensemble ratios (as in the main table): F7 ratio of the mean reductions "
+      + ", ".join(f"{n}: {g3(t['f7_ensemble_ratio'][i])}" for i, n in enumerate(sizes))
+      + "; F8 across over along "
+      + ", ".join(f"{n}: {g3(t['f8_ensemble_ratio'][i])}" for i, n in enumerate(sizes)) + ".\n")
+    w(f"{h}# Seed scatter against the effect, per size\n")
+    w("For each claim's test (an interval for a per-seed quantity, the tests of the main table), "
+      "the margin is the signed distance of the mean over the seeds from the nearest bound of the "
+      "interval (> 0: the mean passes). **scatter > effect** when the seed sd is at least |margin|: "
+      "one specimen of that size can fall on either side of the test, so a single run does not "
+      "decide the claim. 'mean resolved' when |margin| > 2 sd / sqrt(n): the n seeds decide it.\n")
+    w("| claim | test | " + " | ".join(f"{n} grains" for n in sizes) + " |")
+    w("| --- | --- | " + " | ".join("---" for _ in sizes) + " |")
+    for k, claim, test, lo, hi in SIZE_CLAIMS:
+        cells = []
+        for i in range(len(sizes)):
+            ms = ms_of(t, k, i)
+            cells.append("n/a" if ms[2] == 0 else f"{g3(ms[0])} ± {g3(ms[1])}: " + scatter_cell(ms, lo, hi))
+        w(f"| {claim} | {test} | " + " | ".join(cells) + " |")
+    w("")
+    w("Seed sd of log10(k_yy/k_xx) of the undeformed specimen: "
+      + ", ".join(f"{n} grains {g3(t['log10_aniso_sd'][i])}" for i, n in enumerate(sizes)) + ".\n")
+    w(recommended_size(t)[1])
+    return out
+
+
+def grains_of(s):
+    """Grains of a run: the rows of its undeformed specimen table
+    (crack-stats --specimen-at 0), or NaN."""
+    idx = read_tsv(os.path.join(s.dir, "specimen_index.tsv"))
+    if not idx or "grains_file" not in idx:
+        return math.nan
+    for name, gf in zip(idx["name"], idx["grains_file"]):
+        if str(name) in ("0", "0.0"):
+            p = os.path.join(s.dir, str(gf))
+            if os.path.exists(p):
+                with open(p) as f:
+                    return float(sum(1 for l in f if l.strip() and not l.startswith("#")) - 1)
+    return math.nan
+
+
+def size_run_text(seeds):
+    if not seeds:
+        return "not run"
+    g = mean_sd([grains_of(s) for s in seeds])
+    gtxt = f"{g[0]:.0f} grains" if g[2] else "size unknown"
+    return f"{gtxt}, {len(seeds)} seed{'s' if len(seeds) != 1 else ''}"
+
+
+def size_effect_from(results):
+    p = os.path.join(results, "size-effect", "size-effect.tsv")
+    if not os.path.exists(p):
+        return None
+    return read_tsv(p)
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "--ensemble":
         ensemble(sys.argv[2])
+    elif len(sys.argv) == 5 and sys.argv[1] == "--size-effect":
+        try:
+            sizes = [int(x) for x in sys.argv[3].split(",")]
+            seeds = [int(x) for x in sys.argv[4].split(",")]
+        except ValueError:
+            sys.stderr.write(__doc__)
+            sys.exit(2)
+        size_effect(sys.argv[2], sizes, seeds)
     elif len(sys.argv) == 2:
         report(sys.argv[1])
     else:
