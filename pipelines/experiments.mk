@@ -204,14 +204,22 @@ $(R)/REPORT.md: $(R)/biaxial-contact/figures.done
 # frames at the pre-peak loads SIZE_FRAMES_AT.  report.py --size-effect
 # writes size-effect.tsv (one row per size), seeds.tsv (one per size and
 # seed) and REPORT.md; figures.sh draws size-effect.png.
+# SIZES_UNDEFORMED: further sizes of which only the undeformed specimen is
+# made and solved (anisotropy and flow shares, for the recommended size:
+# cheap where the loaded runs are not).
 SIZES ?= 650 2600 10000 40000
+SIZES_UNDEFORMED ?= 100000 200000
 SIZE_LIST := $(strip $(SIZES))
+SIZE_UNDEFORMED_LIST := $(filter-out $(SIZE_LIST),$(strip $(SIZES_UNDEFORMED)))
 ifneq ($(filter size-effect,$(MAKECMDGOALS)),)
 ifeq ($(SIZE_LIST),)
 $(error SIZES is empty: use e.g. SIZES="650 2600 10000 40000")
 endif
 ifneq ($(shell for n in $(SIZE_LIST); do [[ $$n =~ ^[1-9][0-9]*$$ ]] || echo bad; done),)
 $(error SIZES='$(SIZES)': give numbers of grains, e.g. SIZES="650 2600 10000 40000")
+endif
+ifneq ($(shell for n in $(SIZE_UNDEFORMED_LIST); do [[ $$n =~ ^[1-9][0-9]*$$ ]] || echo bad; done),)
+$(error SIZES_UNDEFORMED='$(SIZES_UNDEFORMED)': give numbers of grains (or nothing), e.g. SIZES_UNDEFORMED=100000)
 endif
 endif
 SIZE_FRAME_GRAINS ?= 2000
@@ -223,14 +231,19 @@ SIZE_ASSEMBLE_biaxial-k0.6           := --loading biaxial --ratio 4 $(TABLE2) --
 SIZE_ASSEMBLE_uniaxial-parallel      := --loading uniaxial-axial $(TABLE3)
 SIZE_ASSEMBLE_uniaxial-perpendicular := --loading uniaxial-lateral $(TABLE3)
 size_every = $(shell echo $$(( $(1) / $(SIZE_FRAME_GRAINS) > 1 ? $(1) / $(SIZE_FRAME_GRAINS) : 1 )))
-# $(call size_specimen,N): the rules of every scene and seed of size N
-define size_specimen
+# $(call size_undeformed,N): the cemented specimen and its conduit flows
+define size_undeformed
 $(SE)/n$(1)/specimens/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
 	@mkdir -p $$(@D)
 	$(BIN)/pack --seed $$* $(PACK_OPTS) --grains $(1) --format binary \
 	  | $(BIN)/cement --stats > $$@ 2> $$(@D)/cement.stats
 $(SE)/n$(1)/specimens/seed-%/top-flow.tsv: $(SE)/n$(1)/specimens/seed-%/cemented.dem $(BIN)/flow pipelines/top_flow.py pipelines/paraview.py
 	$(BIN)/flow $(FLOW_OPTS) --pressures --format binary $$< | $(PYTHON) pipelines/top_flow.py - $$@
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SE)/n$(1)/specimens/seed-$(s)/cemented.dem)
+endef
+# $(call size_specimen,N): the rules of every scene and seed of size N
+define size_specimen
+$(call size_undeformed,$(1))
 $(foreach c,$(SIZE_SCENES),
 $(SE)/n$(1)/$(c)/seed-%/assembled.dem: $(SE)/n$(1)/specimens/seed-%/cemented.dem $(BIN)/assemble
 	@mkdir -p $$(@D)
@@ -242,15 +255,17 @@ $(SE)/n$(1)/$(c)/seed-%/curve.tsv: $(SE)/n$(1)/$(c)/seed-%/assembled.dem $(BIN)/
 	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
 	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
 )
-EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SE)/n$(1)/specimens/seed-$(s)/cemented.dem \
-	$(foreach c,$(SIZE_SCENES),$(SE)/n$(1)/$(c)/seed-$(s)/assembled.dem))
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(foreach c,$(SIZE_SCENES),$(SE)/n$(1)/$(c)/seed-$(s)/assembled.dem))
 endef
 $(foreach n,$(SIZE_LIST),$(eval $(call size_specimen,$(n))))
+$(foreach n,$(SIZE_UNDEFORMED_LIST),$(eval $(call size_undeformed,$(n))))
 SIZE_SEEDS := $(foreach n,$(SIZE_LIST),$(foreach s,$(SEED_LIST),$(SE)/n$(n)/specimens/seed-$(s)/top-flow.tsv \
-	$(foreach c,$(SIZE_SCENES),$(SE)/n$(n)/$(c)/seed-$(s)/curve.tsv)))
+	$(foreach c,$(SIZE_SCENES),$(SE)/n$(n)/$(c)/seed-$(s)/curve.tsv))) \
+	$(foreach n,$(SIZE_UNDEFORMED_LIST),$(foreach s,$(SEED_LIST),$(SE)/n$(n)/specimens/seed-$(s)/top-flow.tsv))
 comma_list = $(subst $(space),$(comma),$(strip $(1)))
 $(SE)/size-effect.tsv: $(SIZE_SEEDS) pipelines/report.py
-	$(PYTHON) pipelines/report.py --size-effect $(SE) $(call comma_list,$(SIZE_LIST)) $(call comma_list,$(SEED_LIST))
+	$(PYTHON) pipelines/report.py --size-effect $(SE) $(call comma_list,$(SIZE_LIST)) $(call comma_list,$(SEED_LIST)) \
+	  $(or $(call comma_list,$(SIZE_UNDEFORMED_LIST)),-)
 $(SE)/size-effect.png: $(SE)/size-effect.tsv $(call gp_of,size-effect)
 	$(FIG) size-effect $(SE)/size-effect $(SE)/size-effect.tsv
 .PHONY: size-effect
@@ -321,8 +336,9 @@ Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the 
   10 x 20 mm box, ~650 grains; make size-effect names the recommended size), PACK_OPTS
   (further pack options), POST_PEAK ($(POST_PEAK)), FRAMES ($(FRAMES)), FLOW_OPTS,
   SPECIMEN_AT ($(SPECIMEN_AT)), RESULTS ($(RESULTS)), RUNNER (local or slurm),
-  SIZES and SIZE_FRAME_GRAINS ($(SIZE_FRAME_GRAINS): a frame every N / this events) of
-  make size-effect, -j2 for parallel seeds
+  SIZES, SIZES_UNDEFORMED ($(SIZES_UNDEFORMED): undeformed specimen only) and
+  SIZE_FRAME_GRAINS ($(SIZE_FRAME_GRAINS): a frame every N / this events) of make size-effect,
+  -j2 for parallel seeds
 endef
 export HELP_TEXT
 help:

@@ -10,10 +10,10 @@ Nothing here is typed by hand: rerun it and the report follows the tables.
 
 usage: report.py RESULTS_DIR            (writes RESULTS_DIR/REPORT.md)
        report.py --ensemble CASE_DIR    (only the ensemble tables of one case)
-       report.py --size-effect DIR SIZES SEEDS
+       report.py --size-effect DIR SIZES SEEDS [UNDEFORMED]
                                         (DIR/size-effect.tsv, seeds.tsv, REPORT.md from
-                                         DIR/n<N>/<scene>/seed-<S>/; SIZES and SEEDS
-                                         comma-separated)
+                                         DIR/n<N>/<scene>/seed-<S>/; SIZES, SEEDS and the
+                                         sizes run undeformed only comma-separated, '-' none)
 """
 import glob
 import math
@@ -523,7 +523,7 @@ SIZE_METRICS = [
     ("f8_along", "F8 reduction 1 - k_yy/k0 at the peak, load along the flow", 3),
     ("f8_across", "F8 reduction 1 - k_yy/k0 at the peak, load across the flow", 3),
     ("f8_margin", "F8 across - 4 max(along, 0), per seed", 3),
-    ("seconds", "tool time per specimen, four scenes (s)", 1),
+    ("seconds", "wall time of the tools per specimen, four scenes (s; assemble to crack-stats)", 1),
 ]
 # the claims of the size table: (key, claim, test text, lo, hi); the same
 # tests as the main table of REPORT.md
@@ -571,12 +571,13 @@ def size_effect_seed(base, n, seed):
     for k in ("top1_y", "top1_x", "top10_y"):
         r[k] = tf.get(k, math.nan)
     num = lambda v: v if isinstance(v, float) else math.nan
+    # the undeformed specimen's k (= frame 0 of every scene's run)
+    kyy, kxx = num(tf.get("kyy")), num(tf.get("kxx"))
+    r["log10_kyy"] = math.log10(kyy) if kyy > 0 else math.nan
+    r["log10_kxx"] = math.log10(kxx) if kxx > 0 else math.nan
+    r["log10_aniso"] = r["log10_kyy"] - r["log10_kxx"]
     bi = sc["biaxial"]
     if bi:
-        kyy, kxx = num(bi.stats.get("kyy")), num(bi.stats.get("kxx"))
-        r["log10_kyy"] = math.log10(kyy) if kyy > 0 else math.nan
-        r["log10_kxx"] = math.log10(kxx) if kxx > 0 else math.nan
-        r["log10_aniso"] = r["log10_kyy"] - r["log10_kxx"]
         r["peak_stress"] = peak_stress(bi)
         r["modulus"] = modulus(bi)
         r["f1_crack"] = num(bi.stats.get("onset_first_crack"))
@@ -608,13 +609,14 @@ def write_table(path, names, rows):
     os.replace(tmp, path)
 
 
-def size_effect(base, sizes, seeds):
+def size_effect(base, sizes, seeds, undeformed=()):
     """size-effect.tsv (one row per size: mean, sd and n of every quantity,
     the ensemble ratios of F7 and F8), seeds.tsv (every seed) and
-    REPORT.md of the size-effect runs in base."""
+    REPORT.md of the size-effect runs in base; sizes in undeformed have
+    only the undeformed specimen (the loaded quantities are NaN, n 0)."""
     keys = [k for k, _, _ in SIZE_METRICS]
     seed_rows, rows = [], []
-    for n in sizes:
+    for n in sorted(set(sizes) | set(undeformed)):
         per = [size_effect_seed(base, n, s) for s in seeds]
         for s, r in zip(seeds, per):
             seed_rows.append([str(n), str(s), r["grains"]] + [r[k] for k in keys])
@@ -676,9 +678,10 @@ def size_effect_section(t, level=2):
     w(f"{h} The claims against the specimen size (`make size-effect`)\n")
     w("The same specimens (seeds) at each size: `pack --grains N` in a box of the paper's aspect "
       "1:2, biaxial (Table 2; F1, F2, F5, F7 at K/K0 = 1.0) and biaxial with K/K0 = 0.6 (F7), "
-      "uniaxial-parallel and uniaxial-perpendicular (Table 3; F8). The undeformed permeabilities "
-      "are those of frame 0 of the biaxial run; the flow shares come from the undeformed "
-      "specimen solved with `flow --pressures`: the conduit flow q = g (p_a - p_b), "
+      "uniaxial-parallel and uniaxial-perpendicular (Table 3; F8); at the sizes of "
+      "`SIZES_UNDEFORMED` only the undeformed specimen (n/a: not run). The undeformed "
+      "permeabilities and flow shares come from the undeformed specimen solved with "
+      "`flow --pressures` (its k is frame 0 of every run): the conduit flow q = g (p_a - p_b), "
       "g = pi r^4 / (8 l), and the share is the sum of the largest 1 % of |q| over the sum of all "
       "|q| (a uniform network in which half the conduits carry the flow equally gives 0.02). "
       "Each cell: mean ± sample sd over the seeds (n). Tables: `size-effect/size-effect.tsv`, "
@@ -752,14 +755,16 @@ def size_effect_from(results):
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "--ensemble":
         ensemble(sys.argv[2])
-    elif len(sys.argv) == 5 and sys.argv[1] == "--size-effect":
+    elif len(sys.argv) in (5, 6) and sys.argv[1] == "--size-effect":
         try:
             sizes = [int(x) for x in sys.argv[3].split(",")]
             seeds = [int(x) for x in sys.argv[4].split(",")]
+            u = sys.argv[5] if len(sys.argv) == 6 else "-"
+            undeformed = [] if u == "-" else [int(x) for x in u.split(",")]
         except ValueError:
             sys.stderr.write(__doc__)
             sys.exit(2)
-        size_effect(sys.argv[2], sizes, seeds)
+        size_effect(sys.argv[2], sizes, seeds, undeformed)
     elif len(sys.argv) == 2:
         report(sys.argv[1])
     else:

@@ -8,17 +8,17 @@
 # SIZES and GRAINS are usage errors.
 . "$TESTS/lib.sh"
 R=$PWD/results
-M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1-2 SIZES="100 200")
+M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1-2 SIZES="100 200" SIZES_UNDEFORMED="300 200")
 "${M[@]}" size-effect > make.out 2> make.err
-check "make size-effect SIZES='100 200' SEEDS=1-2 succeeds" test $? -eq 0
+check "make size-effect SIZES='100 200' SIZES_UNDEFORMED='300 200' SEEDS=1-2 succeeds" test $? -eq 0
 SE=$R/size-effect
 T=$SE/size-effect.tsv
 check "size-effect.tsv, seeds.tsv, REPORT.md exist" test -s "$T" -a -s "$SE/seeds.tsv" -a -s "$SE/REPORT.md"
-check "size-effect.tsv: one row per size, 100 then 200" \
-    sh -c "test \"\$(awk -F'\t' 'NR>1{printf \"%s \", \$1}' '$T')\" = '100 200 '"
+check "size-effect.tsv: one row per size, 100, 200, then 300 (undeformed only)" \
+    sh -c "test \"\$(awk -F'\t' 'NR>1{printf \"%s \", \$1}' '$T')\" = '100 200 300 '"
 check "size-effect.tsv: 2 seeds per size, 100 and 200 grains packed" \
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++)h[$i]=i; next}
-        { if ($h["seeds"] != 2 || $h["grains_actual"] != $h["grains"]) bad=1 } END { exit bad || NR != 3 }' "$T"
+        { if ($h["seeds"] != 2 || $h["grains_actual"] != $h["grains"]) bad=1 } END { exit bad || NR != 4 }' "$T"
 # every quantity the runs always give: mean finite, sd finite and >= 0, n = 2
 ALWAYS="log10_kyy log10_kxx log10_aniso top1_y top1_x top10_y peak_stress modulus f1_crack f1_nonlinear
         f5_ratio f5_angle f7_red_1 f7_red_06 f7_ratio f8_along f8_across f8_margin seconds"
@@ -29,9 +29,14 @@ check "size-effect.tsv: means finite, sds finite and >= 0, n = 2 (19 quantities 
     awk -F'\t' -v q="$ALWAYS" '
     function fin(x) { return x ~ /^-?[0-9.]+([eE][-+]?[0-9]+)?$/ }
     NR==1 { for (i = 1; i <= NF; i++) h[$i] = i; nq = split(q, a, " "); next }
-    { for (j = 1; j <= nq; j++) { m = $h[a[j] "_mean"]; s = $h[a[j] "_sd"]; n = $h[a[j] "_n"]
+    $1 != 300 { for (j = 1; j <= nq; j++) { m = $h[a[j] "_mean"]; s = $h[a[j] "_sd"]; n = $h[a[j] "_n"]
         if (!fin(m) || !fin(s) || s + 0 < 0 || n != 2) { print a[j], m, s, n > "/dev/stderr"; bad = 1 }; c++ } }
     END { exit bad || c != 38 }' "$T"
+check "size-effect.tsv: 300 grains (undeformed only): anisotropy and flow shares of 2 seeds, no loaded quantity" \
+    awk -F'\t' 'NR==1{for(i=1;i<=NF;i++)h[$i]=i; next} $1==300 { c++
+        if ($h["log10_aniso_n"] != 2 || $h["top1_y_n"] != 2 || !($h["log10_aniso_sd"] >= 0)) bad=1
+        if ($h["peak_stress_n"] != 0 || $h["f7_ratio_n"] != 0 || $h["f8_margin_n"] != 0 || $h["seconds_n"] != 0) bad=1 }
+        END { exit bad || c != 1 }' "$T"
 check "size-effect.tsv: the flow shares lie in (0, 1], top 10 % >= top 1 %" \
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++)h[$i]=i; next}
         { y=$h["top1_y_mean"]; x=$h["top1_x_mean"]; t=$h["top10_y_mean"]
@@ -42,19 +47,19 @@ check "size-effect.tsv: log10 anisotropy mean and sd are those of seeds.tsv (1e-
         FILENAME==ARGV[1]{ g=$h[ARGV[1],"grains"]; v=$h[ARGV[1],"log10_aniso"]; n[g]++; s[g]+=v; q[g]+=v*v; next }
         { g=$1; mu=s[g]/n[g]; sd=sqrt((q[g]-n[g]*mu*mu)/(n[g]-1)); c++
           if (n[g]!=2 || (mu-$h[FILENAME,"log10_aniso_mean"])^2 > 1e-18 || (sd-$h[FILENAME,"log10_aniso_sd"])^2 > 1e-18) bad=1 }
-        END{exit bad || c != 2}' "$SE/seeds.tsv" "$T"
+        END{exit bad || c != 3}' "$SE/seeds.tsv" "$T"
 # the recommended size line follows the table
 want=$(awk -F'\t' 'NR==1{for(i=1;i<=NF;i++)h[$i]=i; next}
     $h["log10_aniso_n"]>=2 && $h["log10_aniso_sd"]<0.1 && (best=="" || $1<best) {best=$1}
     END{print best==""?"none":best}' "$T")
 if [ "$want" = none ]; then
     check "REPORT.md: no size reaches sd < 0.1, and it says so, naming 200 grains" \
-        grep -q '^\*\*No size run reaches the target\*\*.* at the largest size run, 200 grains' "$SE/REPORT.md"
+        grep -q '^\*\*No size run reaches the target\*\*.* at the largest size run, 300 grains' "$SE/REPORT.md"
 else
     check "REPORT.md: the recommended size is $want grains" grep -q "^\*\*Recommended specimen size: $want grains\*\*" "$SE/REPORT.md"
 fi
 check "REPORT.md: a table column per size and a scatter verdict per claim and size" sh -c \
-    "grep -q '^| quantity | 100 grains | 200 grains |' '$SE/REPORT.md' &&
+    "grep -q '^| quantity | 100 grains | 200 grains | 300 grains |' '$SE/REPORT.md' &&
      test \$(grep -c '^| F[0-9].*\(scatter > effect\|effect > scatter\).*\(scatter > effect\|effect > scatter\)' '$SE/REPORT.md') -ge 7"
 check "the figure: size-effect.png (a PNG) and its vector file" sh -c \
     "head -c 8 '$SE/size-effect.png' | grep -q PNG && { test -s '$SE/size-effect.pdf' || test -s '$SE/size-effect.svg'; }"
@@ -92,6 +97,7 @@ expect_fail 1 "truncated" "$PYTHON" "$ROOT/pipelines/top_flow.py" cut.dem cut.tf
 expect_fail 2 "usage" "$PYTHON" "$ROOT/pipelines/top_flow.py" grid.dem
 # bad knobs
 expect_fail 2 "SIZES='100 abc': give numbers of grains" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES="100 abc" size-effect
+expect_fail 2 "SIZES_UNDEFORMED='1e5': give numbers of grains" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES_UNDEFORMED=1e5 size-effect
 expect_fail 2 "SIZES is empty" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES=" " size-effect
 expect_fail 2 "GRAINS='12x' is not a number of grains" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" GRAINS=12x biaxial
 # make help names the target and the knobs
