@@ -63,8 +63,8 @@ check "REPORT.md: a table column per size and a scatter verdict per claim and si
      test \$(grep -c '^| F[0-9].*\(scatter > effect\|effect > scatter\).*\(scatter > effect\|effect > scatter\)' '$SE/REPORT.md') -ge 7"
 check "the figure: size-effect.png (a PNG) and its vector file" sh -c \
     "head -c 8 '$SE/size-effect.png' | grep -q PNG && { test -s '$SE/size-effect.pdf' || test -s '$SE/size-effect.svg'; }"
-check "no stream of the runs is kept (load-step | flow | crack-stats is one pipe)" \
-    sh -c "! ls '$SE'/n100/*/seed-1/loaded.dem '$SE'/n100/*/seed-1/flowed.dem 2>/dev/null | grep -q ."
+check "no stream of the runs is kept (load-step | flow | crack-stats is one pipe), the tables are" \
+    sh -c "test \$(ls '$SE'/n100/*/seed-1/curve.tsv | wc -l) = 4 && ! ls '$SE'/n100/*/seed-1/loaded.dem '$SE'/n100/*/seed-1/flowed.dem 2>/dev/null | grep -q ."
 # the size run's k is the frame-0 k of the biaxial run; top-flow's k is flow's on the same specimen
 check "top-flow.tsv k_yy, k_xx = the biaxial run's frame 0 (1e-9)" sh -c "
     for s in 1 2; do for n in 100 200; do
@@ -73,7 +73,7 @@ check "top-flow.tsv k_yy, k_xx = the biaxial run's frame 0 (1e-9)" sh -c "
     done; done"
 # a second make runs nothing
 "${M[@]}" -n size-effect > again.out 2> again.err
-check "a second make size-effect runs no tool" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh|top_flow.py' again.out"
+check "a second make size-effect runs no tool" sh -c "test $? -eq 0 && ! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh|top_flow.py' again.out"
 
 # top_flow.py on a uniform square lattice (11 x 21 grains, every bond the same
 # width and length): the y flow runs in the 21 x 10 conduits across the
