@@ -37,7 +37,8 @@ def top_flow(stream, out):
         c = paraview.need(sec, "conduits", ("pore_a", "pore_b", "radius", "length"), src)
         pr = paraview.need(sec, "pressures", ("frame", "pore", "p_y", "p_x"), src)
         pm = paraview.need(sec, "permeability", ("frame", "kyy", "kxx"), src)
-        gr = paraview.need(sec, "grains", ("id",), src)
+        gr = paraview.need(sec, "grains", ("id", "x", "y"), src)
+        bd = paraview.need(sec, "bonds", ("a", "b"), src)
     except (paraview.StreamError, OSError) as e:
         sys.stderr.write(f"top_flow.py: {e}\n")
         sys.exit(1)
@@ -47,9 +48,17 @@ def top_flow(stream, out):
     a, b = c["pore_a"], c["pore_b"]
     W, H = float(hdr["box_width"]), float(hdr["box_height"])
     t = float(hdr["flow_layer_thickness"])
+    # Darcy's cross-section (docs/MODEL-flow.md): the span of the centres of
+    # the grains with a grain-grain bond (undeformed: frame 0), or the box
+    SX, SY = W, H
+    if hdr.get("flow_darcy_section", "box") == "span":
+        gg = bd["b"] >= 0
+        ids = np.unique(np.concatenate([bd["a"][gg], bd["b"][gg]])).astype(int)
+        SX = float(np.ptp(gr["x"][ids])) if len(ids) else W
+        SY = float(np.ptp(gr["y"][ids])) if len(ids) else H
     res = {"grains": len(gr["id"]), "pores": npore, "conduits": len(g)}
-    for d, col, inlet, outlet, kcol, kfac in (("y", "p_y", -1, -2, "kyy", H / (W * t)),
-                                             ("x", "p_x", -3, -4, "kxx", W / (H * t))):
+    for d, col, inlet, outlet, kcol, kfac in (("y", "p_y", -1, -2, "kyy", H / (SX * t)),
+                                             ("x", "p_x", -3, -4, "kxx", W / (SY * t))):
         p = np.full(npore, -1.0)
         p[pr["pore"][f0]] = pr[col][f0]
         pa = p[a]
