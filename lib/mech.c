@@ -555,10 +555,13 @@ static void inverse_perm(mech_system *m)
         m->pinv[Perm[j]] = (int64_t)j;
 }
 
-dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
-                      const mech_options *o, char *err, size_t errlen)
+/* mech_build's steps, in order. */
+
+/* Copy the material and options, allocate the per-grain and per-spring
+ * arrays and start CHOLMOD. */
+static int build_start(mech_system *m, const grain_set *g, const bond_set *b,
+                       const bond_material *mat, const mech_options *o, char *err, size_t errlen)
 {
-    memset(m, 0, sizeof *m);
     const char *bad = bond_material_check(mat);
     if (bad)
         return fail(err, errlen, EXIT_USAGE, "%s", bad);
@@ -602,7 +605,12 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     cholmod_l_start(&m->c);
     m->c.print = 0;
     m->c.error_handler = NULL;
+    return 0;
+}
 
+/* The bonds as springs, those of the loading case active, then pruning. */
+static void build_springs_and_prune(mech_system *m, const bond_set *b, const mech_options *o)
+{
     for (size_t k = 0; k < b->n; k++) {
         m->ba[k] = b->a[k];
         m->bb[k] = b->b[k];
@@ -612,8 +620,13 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     }
     m->mechanism_tol = o->mechanism_tol;
     prune(m, o->mechanism_tol);
+}
 
-    /* dofs: kept grains in id order (ux, uy, rot), then the free platens */
+/* dofs: kept grains in id order (ux, uy, rot), then the free platens, each
+ * with a load path (bonds to it and to the opposite platen). */
+static int number_dofs(mech_system *m, const grain_set *g, const bond_set *b, const mech_options *o,
+                       char *err, size_t errlen)
+{
     size_t nd = 0;
     for (size_t k = 0; k < g->n; k++) {
         m->gdof[k] = m->gstatus[k] == GRAIN_LOADBEARING ? (int64_t)nd : -1;
@@ -646,15 +659,15 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
         m->dof_right = (int64_t)nd++;
     }
     m->ndof = nd;
-    for (size_t k = 0; k < b->n; k++) {
-        int st = spring_geometry(m, k, b, err, errlen);
-        if (st)
-            return st;
-    }
+    return 0;
+}
 
-    /* Unit load pattern (load factor = axial force P, or the lateral force
-     * for uniaxial-lateral).  Biaxial: lateral force P H / (ratio W), so
-     * axial stress P / W over lateral stress is the ratio. */
+/* Unit load pattern (load factor = axial force P, or the lateral force
+ * for uniaxial-lateral).  Biaxial: lateral force P H / (ratio W), so
+ * axial stress P / W over lateral stress is the ratio. */
+static void unit_load(mech_system *m, const mech_options *o)
+{
+    size_t nd = m->ndof;
     m->F = xcalloc(nd, sizeof *m->F);
     if (o->loading == LOADING_BIAXIAL) {
         m->F[m->dof_top] = -1;
@@ -668,44 +681,50 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     for (size_t j = 0; j < nd; j++)
         f2 += m->F[j] * m->F[j];
     m->Fnorm = sqrt(f2);
+}
 
-    /* Lateral strain gauge of the uniaxial-axial case: the grains bonded to
-     * the (inactive) side walls, else the extreme load-bearing grains. */
-    if (o->loading == LOADING_UNIAXIAL_AXIAL) {
-        m->have_lateral_gauge = 1;
-        m->gauge_left = xcalloc(ng1 + 1, sizeof *m->gauge_left);
-        m->gauge_right = xcalloc(ng1 + 1, sizeof *m->gauge_right);
-        size_t nl = 0, nr = 0;
-        for (size_t k = 0; k < b->n; k++) {
-            int64_t a = b->a[k];
-            if (m->gdof[a] < 0)
-                continue;
-            if (b->b[k] == WALL_LEFT)
-                m->gauge_left[nl++] = a;
-            else if (b->b[k] == WALL_RIGHT)
-                m->gauge_right[nr++] = a;
-        }
-        int64_t gl = -1, gr = -1;
-        for (size_t k = 0; k < g->n; k++) {
-            if (m->gdof[k] < 0)
-                continue;
-            if (gl < 0 || g->x[k] - g->r[k] < g->x[gl] - g->r[gl])
-                gl = (int64_t)k;
-            if (gr < 0 || g->x[k] + g->r[k] > g->x[gr] + g->r[gr])
-                gr = (int64_t)k;
-        }
-        if (!nl)
-            m->gauge_left[nl++] = gl;
-        if (!nr)
-            m->gauge_right[nr++] = gr;
-        m->gauge_left[nl] = m->gauge_right[nr] = -1;
+/* Lateral strain gauge of the uniaxial-axial case: the grains bonded to
+ * the (inactive) side walls, else the extreme load-bearing grains. */
+static void lateral_gauge(mech_system *m, const grain_set *g, const bond_set *b)
+{
+    size_t ng1 = g->n ? g->n : 1;
+    m->have_lateral_gauge = 1;
+    m->gauge_left = xcalloc(ng1 + 1, sizeof *m->gauge_left);
+    m->gauge_right = xcalloc(ng1 + 1, sizeof *m->gauge_right);
+    size_t nl = 0, nr = 0;
+    for (size_t k = 0; k < b->n; k++) {
+        int64_t a = b->a[k];
+        if (m->gdof[a] < 0)
+            continue;
+        if (b->b[k] == WALL_LEFT)
+            m->gauge_left[nl++] = a;
+        else if (b->b[k] == WALL_RIGHT)
+            m->gauge_right[nr++] = a;
     }
+    int64_t gl = -1, gr = -1;
+    for (size_t k = 0; k < g->n; k++) {
+        if (m->gdof[k] < 0)
+            continue;
+        if (gl < 0 || g->x[k] - g->r[k] < g->x[gl] - g->r[gl])
+            gl = (int64_t)k;
+        if (gr < 0 || g->x[k] + g->r[k] > g->x[gr] + g->r[gr])
+            gr = (int64_t)k;
+    }
+    if (!nl)
+        m->gauge_left[nl++] = gl;
+    if (!nr)
+        m->gauge_right[nr++] = gr;
+    m->gauge_left[nl] = m->gauge_right[nr] = -1;
+}
 
-    /* K = TM^T KM TM (Eq. 5) as triplets; every structural entry is kept,
-     * even where it is zero now, so degraded bonds keep their place in the
-     * pattern and the analysis stays valid. */
+/* K = TM^T KM TM (Eq. 5) as triplets; every structural entry is kept,
+ * even where it is zero now, so degraded bonds keep their place in the
+ * pattern and the analysis stays valid. */
+static int assemble_K(mech_system *m, char *err, size_t errlen)
+{
+    size_t nd = m->ndof;
     size_t nt = nd;
-    for (size_t k = 0; k < b->n; k++)
+    for (size_t k = 0; k < m->nbond; k++)
         nt += 21;
     cholmod_triplet *T = cholmod_l_allocate_triplet(nd, nd, nt, 1, CHOLMOD_REAL, &m->c);
     if (!T)
@@ -715,7 +734,7 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     size_t t = 0;
     for (size_t j = 0; j < nd; j++)
         Ti[t] = Tj[t] = (SuiteSparse_long)j, Tx[t++] = 0;
-    for (size_t k = 0; k < b->n; k++) {
+    for (size_t k = 0; k < m->nbond; k++) {
         const int64_t *d = m->sdof + 6 * k;
         const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
         for (int p = 0; p < 6; p++) {
@@ -734,7 +753,13 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     cholmod_l_free_triplet(&T, &m->c);
     if (!m->K)
         return fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
+    return 0;
+}
 
+/* The pins known from an earlier build, added to K's diagonal. */
+static int add_known_pins(mech_system *m, const mech_options *o, char *err, size_t errlen)
+{
+    size_t nd = m->ndof;
     for (size_t p = 0; p < o->npin; p++) {
         if (o->pin_dof[p] < 0 || (size_t)o->pin_dof[p] >= nd)
             return fail(err, errlen, EXIT_DATA,
@@ -748,6 +773,12 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
         m->npin++;
         ((double *)m->K->x)[kpos(m->K, o->pin_dof[p], o->pin_dof[p])] += o->pin_k[p];
     }
+    return 0;
+}
+
+/* The CHOLMOD analysis (fill-reducing ordering, symbolic factor). */
+static int analyze_K(mech_system *m, char *err, size_t errlen)
+{
     set_ordering(m);
     double t0 = dem_seconds();
     m->L = cholmod_l_analyze(m->K, &m->c);
@@ -760,9 +791,17 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     m->analyze_lnz = m->c.lnz;
     m->analyze_flops = m->c.fl;
     m->analyze_ordering = m->L->ordering;
+    return 0;
+}
+
+/* The first factorization (LDL' even if some rigid mode makes a pivot ~0),
+ * the pins of the unloaded rigid modes, the factor's rcond, the solve's
+ * right-hand side. */
+static int first_factor(mech_system *m, char *err, size_t errlen)
+{
+    size_t nd = m->ndof;
     m->pinv = xcalloc(nd ? nd : 1, sizeof *m->pinv);
-    /* first factorization: LDL' even if some rigid mode makes a pivot ~0 */
-    t0 = dem_seconds();
+    double t0 = dem_seconds();
     cholmod_l_factorize(m->K, m->L, &m->c);
     m->t_first_factor = dem_seconds() - t0;
     m->t_factor += m->t_first_factor;
@@ -778,6 +817,28 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     inverse_perm(m);
     m->B = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, &m->c);
     memcpy(m->B->x, m->F, nd * sizeof(double));
+    return 0;
+}
+
+dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
+                      const mech_options *o, char *err, size_t errlen)
+{
+    memset(m, 0, sizeof *m);
+    int st = build_start(m, g, b, mat, o, err, errlen);
+    if (st)
+        return st;
+    build_springs_and_prune(m, b, o);
+    if ((st = number_dofs(m, g, b, o, err, errlen)))
+        return st;
+    for (size_t k = 0; k < b->n; k++)
+        if ((st = spring_geometry(m, k, b, err, errlen)))
+            return st;
+    unit_load(m, o);
+    if (o->loading == LOADING_UNIAXIAL_AXIAL)
+        lateral_gauge(m, g, b);
+    if ((st = assemble_K(m, err, errlen)) || (st = add_known_pins(m, o, err, errlen)) ||
+        (st = analyze_K(m, err, errlen)) || (st = first_factor(m, err, errlen)))
+        return st;
     return 0;
 }
 

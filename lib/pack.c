@@ -244,92 +244,219 @@ static int collect_pair(size_t i, size_t j, double d2, void *vctx)
 
 /* FIRE (Bitzek et al. 2006, Phys. Rev. Lett. 97, 170201) on the energy
  * sum over pairs of 1/2 (s_ij - d_ij)^2 for d_ij < s_ij, plus the same for
- * grains crossing a wall, with unit masses and stiffnesses.  Stops when no
- * pair is closer than r_i + r_j + min_gap and every grain is inside the box. */
+ * grains crossing a wall, with unit masses and stiffnesses.  relax() stops
+ * when no pair is closer than r_i + r_j + min_gap and every grain is inside
+ * the box.  Its steps are the functions fire_* below. */
+
+/* FIRE parameters (the published defaults; times in units of sqrt(m/k)). */
+#define FIRE_DT_MAX 0.5
+#define FIRE_F_INC 1.1
+#define FIRE_F_DEC 0.5
+#define FIRE_ALPHA0 0.1
+#define FIRE_F_ALPHA 0.99
+#define FIRE_N_MIN 5
+#define FIRE_DT0 0.1
+
+typedef struct {
+    size_t n;
+    double W, H, gap;
+    double *x, *y, *r;        /* the grain_set's arrays */
+    double rmax, skin, step_cap;
+    double *vx, *vy, *fx, *fy;
+    double *xr, *yr;          /* positions when the neighbour list was built */
+    pair_list pl;             /* the neighbour list */
+    double dt, alpha;
+    int n_pos;                /* steps in a row with P > 0 */
+    size_t bad_pairs, bad_walls; /* of the last forces: pairs too close, grains out */
+    double worst;             /* ... the largest overlap, mm */
+} fire_state;
+
+static void fire_start(fire_state *s, const pack_params *p, grain_set *g)
+{
+    memset(s, 0, sizeof *s);
+    s->n = g->n;
+    s->W = g->box_width, s->H = g->box_height, s->gap = p->min_gap;
+    s->x = g->x, s->y = g->y, s->r = g->r;
+    double rmax = 0, rmin = INFINITY;
+    for (size_t k = 0; k < s->n; k++) {
+        if (s->r[k] > rmax)
+            rmax = s->r[k];
+        if (s->r[k] < rmin)
+            rmin = s->r[k];
+    }
+    s->rmax = rmax;
+    s->skin = 0.3 * rmax, s->step_cap = 0.1 * rmin;
+    size_t n = s->n;
+    s->vx = xcalloc(n, sizeof *s->vx), s->vy = xcalloc(n, sizeof *s->vy);
+    s->fx = xmalloc(n * sizeof *s->fx), s->fy = xmalloc(n * sizeof *s->fy);
+    s->xr = xmalloc(n * sizeof *s->xr), s->yr = xmalloc(n * sizeof *s->yr);
+    s->pl = (pair_list){.r = s->r, .gap = s->gap, .skin = s->skin};
+    s->dt = FIRE_DT0, s->alpha = FIRE_ALPHA0;
+}
+
+static void fire_free(fire_state *s)
+{
+    free(s->vx);
+    free(s->vy);
+    free(s->fx);
+    free(s->fy);
+    free(s->xr);
+    free(s->yr);
+    free(s->pl.i);
+    free(s->pl.j);
+}
+
+/* The pairs closer than the inflated contact distance plus the skin. */
+static void fire_neighbours(fire_state *s)
+{
+    size_t n = s->n;
+    cell_grid c;
+    cells_build(&c, n, s->x, s->y, 2 * s->rmax * (1 + RELAX_INFLATE) + s->gap + s->skin);
+    s->pl.n = 0;
+    cells_for_each_pair(&c, c.h, collect_pair, &s->pl);
+    cells_free(&c);
+    memcpy(s->xr, s->x, n * sizeof *s->x);
+    memcpy(s->yr, s->y, n * sizeof *s->y);
+}
+
+/* Forces of the soft pair and wall contacts; counts the pairs closer than
+ * r_i + r_j + gap and the grains crossing a wall. */
+static void fire_forces(fire_state *s)
+{
+    const size_t n = s->n;
+    const double W = s->W, H = s->H, gap = s->gap;
+    const double *x = s->x, *y = s->y, *r = s->r;
+    double *fx = s->fx, *fy = s->fy;
+    memset(fx, 0, n * sizeof *fx);
+    memset(fy, 0, n * sizeof *fy);
+    size_t bad_pairs = 0, bad_walls = 0;
+    double worst = 0;
+    for (size_t k = 0; k < s->pl.n; k++) {
+        size_t i = s->pl.i[k], j = s->pl.j[k];
+        double s0 = r[i] + r[j] + gap, sc = s0 * (1 + RELAX_INFLATE);
+        double dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
+        if (d2 >= sc * sc)
+            continue;
+        double d = sqrt(d2), ux, uy;
+        if (d > 1e-12 * sc) {
+            ux = dx / d;
+            uy = dy / d;
+        } else { /* coincident centres: separate along x, deterministically */
+            ux = 1;
+            uy = 0;
+        }
+        double f = sc - d;
+        fx[i] -= f * ux;
+        fy[i] -= f * uy;
+        fx[j] += f * ux;
+        fy[j] += f * uy;
+        if (d2 < s0 * s0) {
+            bad_pairs++;
+            if (s0 - d > worst)
+                worst = s0 - d;
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        double lo = r[i] * (1 + RELAX_INFLATE);
+        if (x[i] < lo)
+            fx[i] += lo - x[i];
+        if (x[i] > W - lo)
+            fx[i] -= x[i] - (W - lo);
+        if (y[i] < lo)
+            fy[i] += lo - y[i];
+        if (y[i] > H - lo)
+            fy[i] -= y[i] - (H - lo);
+        if (x[i] - r[i] < 0 || x[i] + r[i] > W || y[i] - r[i] < 0 || y[i] + r[i] > H)
+            bad_walls++;
+    }
+    s->bad_pairs = bad_pairs, s->bad_walls = bad_walls, s->worst = worst;
+}
+
+/* One FIRE step: P = F.v decides between accelerating and restarting, then
+ * the velocities mix toward the force and the grains move (each at most
+ * step_cap).  Returns 1 when a grain moved far enough from its position at
+ * the last neighbour list that the list must be rebuilt. */
+static int fire_step(fire_state *s)
+{
+    const size_t n = s->n;
+    double *x = s->x, *y = s->y, *vx = s->vx, *vy = s->vy;
+    const double *fx = s->fx, *fy = s->fy, step_cap = s->step_cap;
+    double P = 0, vv = 0, ff = 0;
+    for (size_t i = 0; i < n; i++) {
+        P += fx[i] * vx[i] + fy[i] * vy[i];
+        ff += fx[i] * fx[i] + fy[i] * fy[i];
+    }
+    if (P > 0) {
+        if (++s->n_pos > FIRE_N_MIN) {
+            s->dt = s->dt * FIRE_F_INC < FIRE_DT_MAX ? s->dt * FIRE_F_INC : FIRE_DT_MAX;
+            s->alpha *= FIRE_F_ALPHA;
+        }
+    } else {
+        s->n_pos = 0;
+        s->dt *= FIRE_F_DEC;
+        s->alpha = FIRE_ALPHA0;
+        memset(vx, 0, n * sizeof *vx);
+        memset(vy, 0, n * sizeof *vy);
+    }
+    const double dt = s->dt, alpha = s->alpha;
+    for (size_t i = 0; i < n; i++) {
+        vx[i] += dt * fx[i];
+        vy[i] += dt * fy[i];
+        vv += vx[i] * vx[i] + vy[i] * vy[i];
+    }
+    double mix = ff > 0 ? alpha * sqrt(vv / ff) : 0;
+    double moved2 = 0;
+    for (size_t i = 0; i < n; i++) {
+        vx[i] = (1 - alpha) * vx[i] + mix * fx[i];
+        vy[i] = (1 - alpha) * vy[i] + mix * fy[i];
+        double sx = dt * vx[i], sy = dt * vy[i], s2 = sx * sx + sy * sy;
+        if (s2 > step_cap * step_cap) { /* keeps the neighbour list valid */
+            double k = step_cap / sqrt(s2);
+            sx *= k;
+            sy *= k;
+        }
+        x[i] += sx;
+        y[i] += sy;
+        double ex = x[i] - s->xr[i], ey = y[i] - s->yr[i], e2 = ex * ex + ey * ey;
+        if (e2 > moved2)
+            moved2 = e2;
+    }
+    return 4 * moved2 > s->skin * s->skin;
+}
+
+/* The message of a relaxation that ran out of steps. */
+static int relax_failure(const fire_state *s, const pack_params *p, long long steps, char *err,
+                         size_t errlen)
+{
+    /* With a minimum gap the discs that must not overlap are r + gap/2. */
+    double eff = 0;
+    for (size_t i = 0; i < s->n; i++)
+        eff += M_PI * (s->r[i] + 0.5 * s->gap) * (s->r[i] + 0.5 * s->gap);
+    eff /= s->W * s->H;
+    snprintf(err, errlen,
+             "overlaps did not relax away in %lld steps (%zu pairs overlap, largest %.3g mm;"
+             " %zu grains cross a wall): the density %g (%.3g counting half the minimum gap"
+             " around each grain) is probably above jamming for these sizes; lower --density"
+             " or --min-gap, or raise --max-iter",
+             steps, s->bad_pairs, s->worst, s->bad_walls, p->density, eff);
+    return -1;
+}
+
 static int relax(const pack_params *p, grain_set *g, long long *iters, char *err, size_t errlen)
 {
-    const size_t n = g->n;
-    const double W = g->box_width, H = g->box_height, gap = p->min_gap;
-    double *x = g->x, *y = g->y, *r = g->r;
-    double rmax = 0, rmin = INFINITY;
-    for (size_t k = 0; k < n; k++) {
-        if (r[k] > rmax)
-            rmax = r[k];
-        if (r[k] < rmin)
-            rmin = r[k];
-    }
-    const double skin = 0.3 * rmax, step_cap = 0.1 * rmin;
-    double *vx = xcalloc(n, sizeof *vx), *vy = xcalloc(n, sizeof *vy);
-    double *fx = xmalloc(n * sizeof *fx), *fy = xmalloc(n * sizeof *fy);
-    double *xr = xmalloc(n * sizeof *xr), *yr = xmalloc(n * sizeof *yr);
-    pair_list pl = {.r = r, .gap = gap, .skin = skin};
+    fire_state s;
+    fire_start(&s, p, g);
     int need_list = 1, ok = 0;
-    /* FIRE parameters (the published defaults; times in units of sqrt(m/k)). */
-    const double dt_max = 0.5, f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
-    const int n_min = 5;
-    double dt = 0.1, alpha = alpha0;
-    int n_pos = 0;
     double t_start = dem_seconds(), t_last = t_start;
     const double every = p->progress_seconds > 0 ? p->progress_seconds : 1;
     long long it;
-    size_t bad_pairs = 0, bad_walls = 0;
-    double worst = 0;
     for (it = 0; it < p->max_iter; it++) {
         if (need_list) {
-            cell_grid c;
-            cells_build(&c, n, x, y, 2 * rmax * (1 + RELAX_INFLATE) + gap + skin);
-            pl.n = 0;
-            cells_for_each_pair(&c, c.h, collect_pair, &pl);
-            cells_free(&c);
-            memcpy(xr, x, n * sizeof *x);
-            memcpy(yr, y, n * sizeof *y);
+            fire_neighbours(&s);
             need_list = 0;
         }
-        /* Forces. */
-        memset(fx, 0, n * sizeof *fx);
-        memset(fy, 0, n * sizeof *fy);
-        bad_pairs = 0;
-        bad_walls = 0;
-        worst = 0;
-        for (size_t k = 0; k < pl.n; k++) {
-            size_t i = pl.i[k], j = pl.j[k];
-            double s0 = r[i] + r[j] + gap, s = s0 * (1 + RELAX_INFLATE);
-            double dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
-            if (d2 >= s * s)
-                continue;
-            double d = sqrt(d2), ux, uy;
-            if (d > 1e-12 * s) {
-                ux = dx / d;
-                uy = dy / d;
-            } else { /* coincident centres: separate along x, deterministically */
-                ux = 1;
-                uy = 0;
-            }
-            double f = s - d;
-            fx[i] -= f * ux;
-            fy[i] -= f * uy;
-            fx[j] += f * ux;
-            fy[j] += f * uy;
-            if (d2 < s0 * s0) {
-                bad_pairs++;
-                if (s0 - d > worst)
-                    worst = s0 - d;
-            }
-        }
-        for (size_t i = 0; i < n; i++) {
-            double lo = r[i] * (1 + RELAX_INFLATE);
-            if (x[i] < lo)
-                fx[i] += lo - x[i];
-            if (x[i] > W - lo)
-                fx[i] -= x[i] - (W - lo);
-            if (y[i] < lo)
-                fy[i] += lo - y[i];
-            if (y[i] > H - lo)
-                fy[i] -= y[i] - (H - lo);
-            if (x[i] - r[i] < 0 || x[i] + r[i] > W || y[i] - r[i] < 0 || y[i] + r[i] > H)
-                bad_walls++;
-        }
-        if (bad_pairs == 0 && bad_walls == 0) {
+        fire_forces(&s);
+        if (s.bad_pairs == 0 && s.bad_walls == 0) {
             ok = 1;
             break;
         }
@@ -337,75 +464,15 @@ static int relax(const pack_params *p, grain_set *g, long long *iters, char *err
             t_last = dem_seconds();
             fprintf(stderr,
                     "%s: relaxing: step %lld, %zu overlapping pairs (largest %.3g mm), %.0f s\n",
-                    dem_progname, it, bad_pairs, worst, t_last - t_start);
+                    dem_progname, it, s.bad_pairs, s.worst, t_last - t_start);
         }
-        /* FIRE step: P = F.v decides between accelerating and restarting. */
-        double P = 0, vv = 0, ff = 0;
-        for (size_t i = 0; i < n; i++) {
-            P += fx[i] * vx[i] + fy[i] * vy[i];
-            ff += fx[i] * fx[i] + fy[i] * fy[i];
-        }
-        if (P > 0) {
-            if (++n_pos > n_min) {
-                dt = dt * f_inc < dt_max ? dt * f_inc : dt_max;
-                alpha *= f_alpha;
-            }
-        } else {
-            n_pos = 0;
-            dt *= f_dec;
-            alpha = alpha0;
-            memset(vx, 0, n * sizeof *vx);
-            memset(vy, 0, n * sizeof *vy);
-        }
-        for (size_t i = 0; i < n; i++) {
-            vx[i] += dt * fx[i];
-            vy[i] += dt * fy[i];
-            vv += vx[i] * vx[i] + vy[i] * vy[i];
-        }
-        double mix = ff > 0 ? alpha * sqrt(vv / ff) : 0;
-        double moved2 = 0;
-        for (size_t i = 0; i < n; i++) {
-            vx[i] = (1 - alpha) * vx[i] + mix * fx[i];
-            vy[i] = (1 - alpha) * vy[i] + mix * fy[i];
-            double sx = dt * vx[i], sy = dt * vy[i], s2 = sx * sx + sy * sy;
-            if (s2 > step_cap * step_cap) { /* keeps the neighbour list valid */
-                double k = step_cap / sqrt(s2);
-                sx *= k;
-                sy *= k;
-            }
-            x[i] += sx;
-            y[i] += sy;
-            double ex = x[i] - xr[i], ey = y[i] - yr[i], e2 = ex * ex + ey * ey;
-            if (e2 > moved2)
-                moved2 = e2;
-        }
-        if (4 * moved2 > skin * skin)
+        if (fire_step(&s))
             need_list = 1;
     }
     *iters = it;
-    free(vx);
-    free(vy);
-    free(fx);
-    free(fy);
-    free(xr);
-    free(yr);
-    free(pl.i);
-    free(pl.j);
-    if (!ok) {
-        /* With a minimum gap the discs that must not overlap are r + gap/2. */
-        double eff = 0;
-        for (size_t i = 0; i < n; i++)
-            eff += M_PI * (r[i] + 0.5 * gap) * (r[i] + 0.5 * gap);
-        eff /= W * H;
-        snprintf(err, errlen,
-                 "overlaps did not relax away in %lld steps (%zu pairs overlap, largest %.3g mm;"
-                 " %zu grains cross a wall): the density %g (%.3g counting half the minimum gap"
-                 " around each grain) is probably above jamming for these sizes; lower --density"
-                 " or --min-gap, or raise --max-iter",
-                 it, bad_pairs, worst, bad_walls, p->density, eff);
-        return -1;
-    }
-    return 0;
+    int rc = ok ? 0 : relax_failure(&s, p, it, err, errlen);
+    fire_free(&s);
+    return rc;
 }
 
 /* Random sequential addition (pack.h, PACK_RSA): grains in the order drawn,

@@ -551,193 +551,202 @@ static int name_set_add(name_set *t, const char *k)
 /* Messages after binary data cannot name a line; use the byte offset. */
 static int fail_here(reader *r, const char *msg) { return fail_at(r, "%s", msg); }
 
+/* dem_read_file's steps, in order; each returns 0, or -1 with the message
+ * in r->err. */
+
+/* The magic line: "DEM VERSION text|binary". */
+static int read_magic(reader *r, dem_stream *s)
+{
+    char buf[64];
+    int rc = next_line(r);
+    if (rc < 0)
+        return -1;
+    if (rc == 0)
+        return fail_at(r, "empty input (expected a stream starting with '%s %d text|binary')",
+                       DEM_MAGIC, DEM_FORMAT_VERSION);
+    char magic[16] = "", enc[16] = "";
+    int ver = 0, used = 0;
+    if (sscanf(r->line, "%15s %d %15s%n", magic, &ver, enc, &used) != 3 ||
+        strcmp(magic, DEM_MAGIC) != 0 || r->line[used] != '\0')
+        return fail_at(r, "not a DEM stream: expected '%s %d text|binary', got '%s'", DEM_MAGIC,
+                       DEM_FORMAT_VERSION, shown(r->line, buf, sizeof buf));
+    if (ver != DEM_FORMAT_VERSION)
+        return fail_at(r, "unsupported format version %d (this reader knows version %d)", ver,
+                       DEM_FORMAT_VERSION);
+    if (strcmp(enc, "text") == 0)
+        s->encoding = DEM_TEXT;
+    else if (strcmp(enc, "binary") == 0)
+        s->encoding = DEM_BINARY;
+    else
+        return fail_at(r, "unknown encoding '%s' (expected text or binary)",
+                       shown(enc, buf, sizeof buf));
+    return 0;
+}
+
+/* The header's "key value" lines up to end_header; keys other than
+ * history at most once. */
+static int read_header(reader *r, dem_stream *s, name_set *keys)
+{
+    char buf[64];
+    for (;;) {
+        int rc = next_line(r);
+        if (rc < 0)
+            return -1;
+        if (rc == 0)
+            return fail_at(r, "truncated: header has no end_header line");
+        if (strcmp(r->line, "end_header") == 0)
+            return 0;
+        char *sp = strchr(r->line, ' ');
+        if (!sp || sp == r->line)
+            return fail_at(r, "header line is not 'key value': '%s'",
+                           shown(r->line, buf, sizeof buf));
+        *sp = '\0';
+        if (!valid_name(r->line, 0))
+            return fail_at(r, "bad header key '%s' (letters a-z, digits, _)",
+                           shown(r->line, buf, sizeof buf));
+        if (strchr(sp + 1, '\t'))
+            return fail_at(r, "header value of '%s' contains a tab", r->line);
+        add_kv(s, r->line, sp + 1);
+        if (strcmp(r->line, "history") != 0 && name_set_add(keys, s->kv[s->nkv - 1].key))
+            return fail_at(r, "duplicate header key '%s'", r->line);
+    }
+}
+
+/* A section line (the current line): "section NAME ROWS" in text, "section
+ * NAME ROWS COLS BYTES" in binary, fields separated by single spaces; the
+ * counts within the limits and consistent.  cols and bytes are -1 in text. */
+static int parse_section_line(reader *r, const dem_stream *s, char *name, size_t namelen,
+                              long long *rows, long long *cols, long long *bytes)
+{
+    char buf[64], msg[256];
+    *rows = *cols = *bytes = -1;
+    char *f[8];
+    int n = split_tabs(r->line, f, 8);
+    if (n == 1) {
+        /* fields are space separated on the section line */
+        char *p = r->line, *save;
+        n = 0;
+        for (char *t = strtok_r(p, " ", &save); t && n < 8; t = strtok_r(NULL, " ", &save))
+            f[n++] = t;
+        if (strtok_r(NULL, " ", &save))
+            n = 99;
+    } else {
+        n = 99;
+    }
+    int want = s->encoding == DEM_TEXT ? 3 : 5;
+    if (n < 1 || strcmp(f[0], "section") != 0) {
+        snprintf(msg, sizeof msg, "expected 'section NAME ROWS%s' or end_stream, got '%s'",
+                 s->encoding == DEM_TEXT ? "" : " COLS BYTES", shown(r->line, buf, sizeof buf));
+        return fail_here(r, msg);
+    }
+    if (n != want || parse_count(f[2], rows) != 0 ||
+        (want == 5 && (parse_count(f[3], cols) != 0 || parse_count(f[4], bytes) != 0))) {
+        snprintf(msg, sizeof msg, "malformed section line (expected 'section NAME ROWS%s')",
+                 s->encoding == DEM_TEXT ? "" : " COLS BYTES");
+        return fail_here(r, msg);
+    }
+    if (!valid_name(f[1], 0) || strlen(f[1]) >= namelen) {
+        snprintf(msg, sizeof msg, "bad section name '%s'", shown(f[1], buf, sizeof buf));
+        return fail_here(r, msg);
+    }
+    strcpy(name, f[1]);
+    if (*rows > DEM_MAX_ROWS) {
+        snprintf(msg, sizeof msg, "section '%s' declares %lld rows, over the limit of %lld", name,
+                 *rows, DEM_MAX_ROWS);
+        return fail_here(r, msg);
+    }
+    if (want == 5 && *cols > DEM_MAX_COLS) {
+        snprintf(msg, sizeof msg, "section '%s' declares %lld columns, over the limit of %d",
+                 name, *cols, DEM_MAX_COLS);
+        return fail_here(r, msg);
+    }
+    if (want == 5 && *bytes != *rows * *cols * 8) {
+        snprintf(msg, sizeof msg,
+                 "section '%s': byte count %lld does not match %lld rows x %lld columns x 8", name,
+                 *bytes, *rows, *cols);
+        return fail_here(r, msg);
+    }
+    return 0;
+}
+
+/* One section after its section line: a new name, its columns line, its
+ * rows (text or binary). */
+static int read_section(reader *r, dem_stream *s, name_set *names)
+{
+    char name[128], msg[256];
+    long long rows, cols, bytes;
+    if (parse_section_line(r, s, name, sizeof name, &rows, &cols, &bytes) != 0)
+        return -1;
+    long long section_off = r->line_start;
+    dem_section *sec = section_alloc(name);
+    sec->source = s->source;
+    add_section(s, sec);
+    if (name_set_add(names, sec->name)) {
+        snprintf(msg, sizeof msg, "duplicate section '%s'", name);
+        return fail_here(r, msg);
+    }
+    if (read_columns(r, sec) != 0)
+        return -1;
+    if (s->encoding == DEM_BINARY && cols != sec->ncol) {
+        r->line_start = section_off;
+        return fail_at(r, "section '%s' declares %lld columns but names %d", name, cols,
+                       sec->ncol);
+    }
+    if (s->encoding == DEM_TEXT)
+        return read_text_rows(r, sec, rows);
+    return read_binary_rows(r, sec, rows, bytes);
+}
+
+/* The sections up to end_stream (with its newline in binary). */
+static int read_sections(reader *r, dem_stream *s, name_set *names)
+{
+    for (;;) {
+        int rc = next_line(r);
+        if (rc < 0)
+            return -1;
+        if (rc == 0) {
+            r->line_start = r->pos;
+            return fail_at(r, "truncated: stream has no end_stream line");
+        }
+        if (strcmp(r->line, "end_stream") == 0) {
+            if (s->encoding == DEM_BINARY && !r->had_newline)
+                return fail_at(r, "truncated: end_stream line has no newline");
+            return 0;
+        }
+        if (read_section(r, s, names) != 0)
+            return -1;
+    }
+}
+
+/* Nothing after end_stream. */
+static int read_end(reader *r)
+{
+    if (getc(r->f) != EOF) {
+        r->lineno++;
+        r->line_start = r->pos;
+        return fail_at(r, "data after end_stream");
+    }
+    return 0;
+}
+
 int dem_read_file(dem_stream *s, FILE *f, const char *source, char *err, size_t errlen)
 {
     reader r = {.f = f, .source = source, .err = err, .errlen = errlen};
     name_set keys = {0}, names = {0};
-    char buf[64], msg[256];
-    int rc;
     dem_stream_init(s);
     s->source = xstrdup(source);
     err[0] = '\0';
-
-    rc = next_line(&r);
-    if (rc < 0)
-        goto bad;
-    if (rc == 0) {
-        fail_at(&r, "empty input (expected a stream starting with '%s %d text|binary')",
-                DEM_MAGIC, DEM_FORMAT_VERSION);
-        goto bad;
-    }
-    {
-        char magic[16] = "", enc[16] = "";
-        int ver = 0, used = 0;
-        if (sscanf(r.line, "%15s %d %15s%n", magic, &ver, enc, &used) != 3 ||
-            strcmp(magic, DEM_MAGIC) != 0 || r.line[used] != '\0') {
-            fail_at(&r, "not a DEM stream: expected '%s %d text|binary', got '%s'", DEM_MAGIC,
-                    DEM_FORMAT_VERSION, shown(r.line, buf, sizeof buf));
-            goto bad;
-        }
-        if (ver != DEM_FORMAT_VERSION) {
-            fail_at(&r, "unsupported format version %d (this reader knows version %d)", ver,
-                    DEM_FORMAT_VERSION);
-            goto bad;
-        }
-        if (strcmp(enc, "text") == 0)
-            s->encoding = DEM_TEXT;
-        else if (strcmp(enc, "binary") == 0)
-            s->encoding = DEM_BINARY;
-        else {
-            fail_at(&r, "unknown encoding '%s' (expected text or binary)",
-                    shown(enc, buf, sizeof buf));
-            goto bad;
-        }
-    }
-    for (;;) {
-        rc = next_line(&r);
-        if (rc < 0)
-            goto bad;
-        if (rc == 0) {
-            fail_at(&r, "truncated: header has no end_header line");
-            goto bad;
-        }
-        if (strcmp(r.line, "end_header") == 0)
-            break;
-        char *sp = strchr(r.line, ' ');
-        if (!sp || sp == r.line) {
-            fail_at(&r, "header line is not 'key value': '%s'", shown(r.line, buf, sizeof buf));
-            goto bad;
-        }
-        *sp = '\0';
-        if (!valid_name(r.line, 0)) {
-            fail_at(&r, "bad header key '%s' (letters a-z, digits, _)",
-                    shown(r.line, buf, sizeof buf));
-            goto bad;
-        }
-        if (strchr(sp + 1, '\t')) {
-            fail_at(&r, "header value of '%s' contains a tab", r.line);
-            goto bad;
-        }
-        add_kv(s, r.line, sp + 1);
-        if (strcmp(r.line, "history") != 0 && name_set_add(&keys, s->kv[s->nkv - 1].key)) {
-            fail_at(&r, "duplicate header key '%s'", r.line);
-            goto bad;
-        }
-    }
-    for (;;) {
-        rc = next_line(&r);
-        if (rc < 0)
-            goto bad;
-        if (rc == 0) {
-            r.line_start = r.pos;
-            fail_at(&r, "truncated: stream has no end_stream line");
-            goto bad;
-        }
-        if (strcmp(r.line, "end_stream") == 0) {
-            if (s->encoding == DEM_BINARY && !r.had_newline) {
-                fail_at(&r, "truncated: end_stream line has no newline");
-                goto bad;
-            }
-            break;
-        }
-        char name[128];
-        long long rows = -1, cols = -1, bytes = -1;
-        char *f[8];
-        int n = split_tabs(r.line, f, 8);
-        if (n == 1) {
-            /* fields are space separated on the section line */
-            char *p = r.line, *save;
-            n = 0;
-            for (char *t = strtok_r(p, " ", &save); t && n < 8; t = strtok_r(NULL, " ", &save))
-                f[n++] = t;
-            if (strtok_r(NULL, " ", &save))
-                n = 99;
-        } else {
-            n = 99;
-        }
-        int want = s->encoding == DEM_TEXT ? 3 : 5;
-        if (n < 1 || strcmp(f[0], "section") != 0) {
-            snprintf(msg, sizeof msg, "expected 'section NAME ROWS%s' or end_stream, got '%s'",
-                     s->encoding == DEM_TEXT ? "" : " COLS BYTES",
-                     shown(r.line, buf, sizeof buf));
-            fail_here(&r, msg);
-            goto bad;
-        }
-        if (n != want || parse_count(f[2], &rows) != 0 ||
-            (want == 5 && (parse_count(f[3], &cols) != 0 || parse_count(f[4], &bytes) != 0))) {
-            snprintf(msg, sizeof msg, "malformed section line (expected 'section NAME ROWS%s')",
-                     s->encoding == DEM_TEXT ? "" : " COLS BYTES");
-            fail_here(&r, msg);
-            goto bad;
-        }
-        if (!valid_name(f[1], 0) || strlen(f[1]) >= sizeof name) {
-            snprintf(msg, sizeof msg, "bad section name '%s'", shown(f[1], buf, sizeof buf));
-            fail_here(&r, msg);
-            goto bad;
-        }
-        strcpy(name, f[1]);
-        if (rows > DEM_MAX_ROWS) {
-            snprintf(msg, sizeof msg, "section '%s' declares %lld rows, over the limit of %lld",
-                     name, rows, DEM_MAX_ROWS);
-            fail_here(&r, msg);
-            goto bad;
-        }
-        if (want == 5 && cols > DEM_MAX_COLS) {
-            snprintf(msg, sizeof msg, "section '%s' declares %lld columns, over the limit of %d",
-                     name, cols, DEM_MAX_COLS);
-            fail_here(&r, msg);
-            goto bad;
-        }
-        if (want == 5 && bytes != rows * cols * 8) {
-            snprintf(msg, sizeof msg,
-                     "section '%s': byte count %lld does not match %lld rows x %lld columns x 8",
-                     name, bytes, rows, cols);
-            fail_here(&r, msg);
-            goto bad;
-        }
-        long long section_off = r.line_start;
-        dem_section *sec = section_alloc(name);
-        sec->source = s->source;
-        add_section(s, sec);
-        if (name_set_add(&names, sec->name)) {
-            snprintf(msg, sizeof msg, "duplicate section '%s'", name);
-            fail_here(&r, msg);
-            goto bad;
-        }
-        if (read_columns(&r, sec) != 0)
-            goto bad;
-        if (want == 5 && cols != sec->ncol) {
-            r.line_start = section_off;
-            fail_at(&r, "section '%s' declares %lld columns but names %d", name, cols, sec->ncol);
-            goto bad;
-        }
-        if (s->encoding == DEM_TEXT) {
-            if (read_text_rows(&r, sec, rows) != 0)
-                goto bad;
-        } else {
-            if (read_binary_rows(&r, sec, rows, bytes) != 0)
-                goto bad;
-        }
-    }
-    {
-        int c = getc(f);
-        if (c != EOF) {
-            r.lineno++;
-            r.line_start = r.pos;
-            fail_at(&r, "data after end_stream");
-            goto bad;
-        }
-    }
+    int rc = read_magic(&r, s) != 0 || read_header(&r, s, &keys) != 0 ||
+                     read_sections(&r, s, &names) != 0 || read_end(&r) != 0
+                 ? -1
+                 : 0;
     free(r.line);
     free(keys.slot);
     free(names.slot);
-    return 0;
-bad:
+    if (rc == 0)
+        return 0;
     if (!err[0])
         snprintf(err, errlen, "%s: unreadable stream", source);
-    free(r.line);
-    free(keys.slot);
-    free(names.slot);
     dem_stream_free(s); /* a rejected stream holds nothing (freeing it again is harmless) */
     return -1;
 }
