@@ -398,3 +398,15 @@ int cement_build(const grain_set *g, const cement_params *p, bond_set *out, ceme
     rep->crossings_removed = m - nkept;
     return 0;
 }
+
+void cement_print_stats(FILE *f, const cement_report *rep)
+{
+    stat_fint(f, "bonds", (long long)rep->bonds);
+    stat_fint(f, "wall_bonds", (long long)rep->wall_bonds);
+    stat_fdouble(f, "coordination", rep->coordination);
+    stat_fint(f, "rattlers", (long long)rep->rattlers);
+    stat_fint(f, "crossings_removed", (long long)rep->crossings_removed);
+    stat_fdouble(f, "stiffness_contrast", rep->stiffness_contrast);
+    stat_fdouble(f, "l_min", rep->l_min);
+    stat_fint(f, "floored", (long long)rep->floored);
+}

@@ -10,6 +10,7 @@
 #define DEM_CEMENT_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "model.h"
 
@@ -61,5 +62,9 @@ int cement_build(const grain_set *g, const cement_params *p, bond_set *out, ceme
 /* Recompute the report figures (coordination, rattlers, contrast) of a
  * bond set. */
 void cement_summary(const grain_set *g, const bond_set *b, cement_report *rep);
+
+/* The --stats lines of cement (key<TAB>value) to f: the report's figures,
+ * without dropped_sections and seconds (the tool's). */
+void cement_print_stats(FILE *f, const cement_report *rep);
 
 #endif

@@ -842,6 +842,34 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
     return 0;
 }
 
+void mech_print_build_stats(FILE *f, const mech_system *m)
+{
+    size_t active = 0;
+    for (size_t k = 0; k < m->nbond; k++)
+        active += (size_t)m->active[k];
+    stat_fint(f, "grains", (long long)m->ngrain);
+    stat_fint(f, "bonds", (long long)m->nbond);
+    stat_fint(f, "active_bonds", (long long)active);
+    stat_fint(f, "dofs", (long long)m->ndof);
+    stat_fint(f, "rattlers", (long long)m->nrattler);
+    stat_fint(f, "mechanisms", (long long)m->nmechanism);
+    stat_fint(f, "mechanisms_conditioning", (long long)m->nmechanism_conditioning);
+    stat_fint(f, "mechanisms_linkage", (long long)m->nmechanism_linkage);
+    stat_fint(f, "pins", (long long)m->npin);
+    stat_fint(f, "nnz_K", (long long)((const SuiteSparse_long *)m->K->p)[m->ndof]);
+    stat_fdouble(f, "rcond", m->rcond);
+    stat_fstr(f, "ordering", m->analyze_ordering == CHOLMOD_METIS ? "metis"
+                             : m->analyze_ordering == CHOLMOD_AMD ? "amd" : "other");
+    stat_fdouble(f, "factor_nnz", m->analyze_lnz);
+    stat_fdouble(f, "factor_flops", m->analyze_flops);
+    stat_fdouble(f, "seconds_analyze", m->t_analyze);
+    stat_fdouble(f, "seconds_first_factor", m->t_first_factor);
+    stat_fint(f, "pin_rounds", m->pin_rounds);
+    stat_fint(f, "pin_suspects", m->pin_suspects);
+    stat_fint(f, "pin_suspects_rigid", m->pin_suspects_rigid);
+    stat_fdouble(f, "seconds_factor", m->t_factor);
+}
+
 void mech_free(mech_system *m)
 {
     if (m->K)

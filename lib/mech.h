@@ -147,6 +147,10 @@ typedef struct {
 dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
                       const mech_options *o, char *err, size_t errlen);
 void mech_free(mech_system *m);
+/* The --stats lines of assemble (key<TAB>value) to f: the built system's
+ * sizes, pruning, pins, factor and timings, without dropped_sections and
+ * seconds (the tool's). */
+void mech_print_build_stats(FILE *f, const mech_system *m);
 /* 1 if pivot j (in the factor's order) of the current LDL' factor belongs
  * to a rigid mode: z = P' L^-T e_j has z'Kz < MECH_MODE_TOL z'|K|z with
  * z'Kz evaluated from K's entries.  Used by the pin detection. */

@@ -895,3 +895,34 @@ done:
         fclose(f);
     return rc;
 }
+
+/* The figures of the grains common to both pack_print_* functions. */
+static void print_grain_stats(FILE *f, const grain_set *g, double min_gap)
+{
+    stat_fint(f, "grains", (long long)g->n);
+    stat_fdouble(f, "areal_density", pack_areal_density(g));
+    stat_fdouble(f, "box_width", g->box_width);
+    stat_fdouble(f, "box_height", g->box_height);
+    stat_fdouble(f, "min_gap", min_gap);
+}
+
+void pack_print_stats(FILE *f, int method, const pack_report *rep, const grain_set *g)
+{
+    if (method == PACK_RSA) {
+        stat_fdouble(f, "density_reached", rep->areal_density);
+        stat_fint(f, "rsa_jammed", rep->jammed);
+        stat_fint(f, "rsa_drawn", (long long)rep->drawn);
+        stat_fint(f, "rsa_placed", (long long)rep->placed);
+        stat_fint(f, "rsa_attempts", rep->attempts);
+    } else {
+        stat_fint(f, "relax_steps", rep->iterations);
+    }
+    print_grain_stats(f, g, rep->min_gap);
+}
+
+void pack_print_import_stats(FILE *f, const pack_import_report *rep, const grain_set *g)
+{
+    stat_fdouble(f, "max_overlap_ratio", rep->max_overlap_ratio);
+    stat_fint(f, "shrunk_grains", (long long)rep->shrunk);
+    print_grain_stats(f, g, pack_min_gap(g));
+}

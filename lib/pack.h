@@ -9,6 +9,7 @@
 #define DEM_PACK_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "model.h"
 
@@ -112,6 +113,16 @@ int pack_read_tsv_tol(const char *path, double width, double height, double min_
 /* The same with the default tolerance PACK_OVERLAP_TOL and no report. */
 int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
                   char *err, size_t errlen);
+
+/* The --stats lines of pack (key<TAB>value) to f, without seconds (the
+ * tool's): of a made packing (method, its report rep and the grains g):
+ * the method's figures (rsa: density_reached, rsa_jammed, rsa_drawn,
+ * rsa_placed, rsa_attempts; relax: relax_steps), then grains,
+ * areal_density, box_width, box_height, min_gap (the report's). */
+void pack_print_stats(FILE *f, int method, const pack_report *rep, const grain_set *g);
+/* ... of an imported packing: max_overlap_ratio, shrunk_grains, then the
+ * same grain figures, min_gap measured on g. */
+void pack_print_import_stats(FILE *f, const pack_import_report *rep, const grain_set *g);
 
 /* Sum of grain areas over the box area. */
 double pack_areal_density(const grain_set *g);

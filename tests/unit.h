@@ -29,6 +29,22 @@ static int unit_failures;
               d_ / s_, (double)(tol));                                                         \
     } while (0)
 
+/* What a function wrote to f = tmpfile() (for the *_print_stats
+ * functions): read back, closed, as a NUL-terminated static buffer ("" if
+ * f is NULL). */
+static inline const char *unit_file_text(FILE *f)
+{
+    static char buf[8192];
+    size_t n = 0;
+    if (f) {
+        rewind(f);
+        n = fread(buf, 1, sizeof buf - 1, f);
+        fclose(f);
+    }
+    buf[n] = '\0';
+    return buf;
+}
+
 #define UNIT_DONE() return unit_failures ? 1 : 0
 
 #endif

@@ -286,6 +286,22 @@ static void test_random_planarity(void)
     }
 }
 
+/* cement --stats: the report's figures, these keys in this order. */
+static void test_print_stats(void)
+{
+    cement_report rep = {.bonds = 5, .grain_bonds = 3, .wall_bonds = 2, .rattlers = 1,
+                         .crossings_removed = 4, .coordination = 1.5,
+                         .stiffness_contrast = 3.25, .l_min = 0.005, .floored = 2};
+    FILE *f = tmpfile();
+    if (f)
+        cement_print_stats(f, &rep);
+    const char *want = "bonds\t5\nwall_bonds\t2\ncoordination\t1.5\nrattlers\t1\n"
+                       "crossings_removed\t4\nstiffness_contrast\t3.25\nl_min\t0.005\n"
+                       "floored\t2\n";
+    const char *got = unit_file_text(f);
+    CHECK(strcmp(got, want) == 0, "cement_print_stats: keys, order, values (got:\n%s)", got);
+}
+
 int main(void)
 {
     test_lens();
@@ -293,5 +309,6 @@ int main(void)
     test_three_grains();
     test_crossing_rule();
     test_random_planarity();
+    test_print_stats();
     UNIT_DONE();
 }

@@ -458,6 +458,50 @@ static void degenerate(void)
     bond_set_free(&b);
 }
 
+/* assemble --stats: these keys in this order, the counts of the column. */
+static void print_build_stats(void)
+{
+    grain_set g;
+    grain_set_alloc(&g, 2);
+    g.box_width = 2, g.box_height = 4.1;
+    g.x[0] = 1, g.y[0] = 0.95, g.r[0] = 0.9;
+    g.x[1] = 1, g.y[1] = 3.0, g.r[1] = 1.0;
+    bond_set b;
+    bond_set_alloc(&b, 3);
+    add_bond(&b, 0, 0, WALL_BOTTOM, 0.2, 0.05, 0.05);
+    add_bond(&b, 1, 0, 1, 0.3, 0.15, 0.15);
+    add_bond(&b, 2, 1, WALL_TOP, 0.4, 0.1, 0.1);
+    mech_system m;
+    CHECK(build(&m, &g, &b, LOADING_UNIAXIAL_AXIAL, 4) == 0, "stats column: build");
+    FILE *f = tmpfile();
+    if (f)
+        mech_print_build_stats(f, &m);
+    const char *got = unit_file_text(f);
+    const char *keys[] = {"grains", "bonds", "active_bonds", "dofs", "rattlers", "mechanisms",
+                          "mechanisms_conditioning", "mechanisms_linkage", "pins", "nnz_K",
+                          "rcond", "ordering", "factor_nnz", "factor_flops", "seconds_analyze",
+                          "seconds_first_factor", "pin_rounds", "pin_suspects",
+                          "pin_suspects_rigid", "seconds_factor"};
+    size_t nk = sizeof keys / sizeof *keys, k = 0;
+    const char *p = got;
+    for (; k < nk && *p; k++) {
+        size_t len = strlen(keys[k]);
+        if (strncmp(p, keys[k], len) != 0 || p[len] != '\t')
+            break;
+        p = strchr(p, '\n');
+        p = p ? p + 1 : "";
+    }
+    CHECK(k == nk && *p == '\0', "mech_print_build_stats: %zu keys in order, nothing else "
+          "(matched %zu; got:\n%s)", nk, k, got);
+    const char *head = "grains\t2\nbonds\t3\nactive_bonds\t3\ndofs\t7\nrattlers\t0\n";
+    CHECK(strncmp(got, head, strlen(head)) == 0,
+          "mech_print_build_stats: grains 2, bonds 3, active 3, dofs 7, rattlers 0");
+    CHECK(strstr(got, "\nordering\tamd\n") != NULL, "mech_print_build_stats: ordering amd");
+    mech_free(&m);
+    grain_set_free(&g);
+    bond_set_free(&b);
+}
+
 int main(void)
 {
     bond_material_defaults(&mat);
@@ -465,5 +509,6 @@ int main(void)
     three_grain_truss();
     hex_lattice();
     degenerate();
+    print_build_stats();
     UNIT_DONE();
 }

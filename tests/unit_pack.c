@@ -250,6 +250,44 @@ static void test_rsa(void)
     grain_set_free(&g);
 }
 
+/* pack --stats: the method's figures, then the grains'; these keys in
+ * this order. */
+static void test_print_stats(void)
+{
+    grain_set g;
+    grain_set_alloc(&g, 2);
+    g.box_width = 4, g.box_height = 2;
+    g.x[0] = 1, g.y[0] = 1, g.r[0] = 0.5;
+    g.x[1] = 3, g.y[1] = 1, g.r[1] = 0.5; /* gap 1, density pi/16 */
+    pack_report rep = {.areal_density = 0.25, .min_gap = 0.125, .iterations = 17,
+                       .jammed = 1, .drawn = 9, .placed = 2, .attempts = 1234};
+    FILE *f = tmpfile();
+    if (f)
+        pack_print_stats(f, PACK_RELAX, &rep, &g);
+    const char *got = unit_file_text(f);
+    const char *want = "relax_steps\t17\ngrains\t2\nareal_density\t0.19634954084936207\n"
+                       "box_width\t4\nbox_height\t2\nmin_gap\t0.125\n";
+    CHECK(strcmp(got, want) == 0, "pack_print_stats relax: keys, order, values (got:\n%s)", got);
+    f = tmpfile();
+    if (f)
+        pack_print_stats(f, PACK_RSA, &rep, &g);
+    got = unit_file_text(f);
+    want = "density_reached\t0.25\nrsa_jammed\t1\nrsa_drawn\t9\nrsa_placed\t2\n"
+           "rsa_attempts\t1234\ngrains\t2\nareal_density\t0.19634954084936207\n"
+           "box_width\t4\nbox_height\t2\nmin_gap\t0.125\n";
+    CHECK(strcmp(got, want) == 0, "pack_print_stats rsa: keys, order, values (got:\n%s)", got);
+    pack_import_report irep = {.max_overlap_ratio = 5e-10, .shrunk = 2};
+    f = tmpfile();
+    if (f)
+        pack_print_import_stats(f, &irep, &g);
+    got = unit_file_text(f);
+    want = "max_overlap_ratio\t5e-10\nshrunk_grains\t2\ngrains\t2\n"
+           "areal_density\t0.19634954084936207\nbox_width\t4\nbox_height\t2\nmin_gap\t1\n";
+    CHECK(strcmp(got, want) == 0,
+          "pack_print_import_stats: keys, order, min_gap measured on the grains (got:\n%s)", got);
+    grain_set_free(&g);
+}
+
 int main(void)
 {
     test_densities();
@@ -259,5 +297,6 @@ int main(void)
     test_lognormal();
     test_equal_sizes();
     test_rsa();
+    test_print_stats();
     UNIT_DONE();
 }

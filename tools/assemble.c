@@ -131,30 +131,7 @@ int main(int argc, char **argv)
     char dropped_names[256];
     size_t dropped = dem_drop_downstream(&s, "assemble", dropped_names, sizeof dropped_names);
     if (stats) {
-        size_t active = 0;
-        for (size_t k = 0; k < m.nbond; k++)
-            active += (size_t)m.active[k];
-        stat_int("grains", (long long)m.ngrain);
-        stat_int("bonds", (long long)m.nbond);
-        stat_int("active_bonds", (long long)active);
-        stat_int("dofs", (long long)m.ndof);
-        stat_int("rattlers", (long long)m.nrattler);
-        stat_int("mechanisms", (long long)m.nmechanism);
-        stat_int("mechanisms_conditioning", (long long)m.nmechanism_conditioning);
-        stat_int("mechanisms_linkage", (long long)m.nmechanism_linkage);
-        stat_int("pins", (long long)m.npin);
-        stat_int("nnz_K", (long long)((const SuiteSparse_long *)m.K->p)[m.ndof]);
-        stat_double("rcond", m.rcond);
-        stat_str("ordering", m.analyze_ordering == CHOLMOD_METIS ? "metis"
-                             : m.analyze_ordering == CHOLMOD_AMD ? "amd" : "other");
-        stat_double("factor_nnz", m.analyze_lnz);
-        stat_double("factor_flops", m.analyze_flops);
-        stat_double("seconds_analyze", m.t_analyze);
-        stat_double("seconds_first_factor", m.t_first_factor);
-        stat_int("pin_rounds", m.pin_rounds);
-        stat_int("pin_suspects", m.pin_suspects);
-        stat_int("pin_suspects_rigid", m.pin_suspects_rigid);
-        stat_double("seconds_factor", m.t_factor);
+        mech_print_build_stats(dem_stats_stream(), &m);
         stat_int("dropped_sections", (long long)dropped);
         if (dropped)
             stat_str("dropped", dropped_names);

@@ -56,14 +56,7 @@ int main(int argc, char **argv)
     char dropped_names[256];
     size_t dropped = dem_drop_downstream(&s, "cement", dropped_names, sizeof dropped_names);
     if (stats) {
-        stat_int("bonds", (long long)rep.bonds);
-        stat_int("wall_bonds", (long long)rep.wall_bonds);
-        stat_double("coordination", rep.coordination);
-        stat_int("rattlers", (long long)rep.rattlers);
-        stat_int("crossings_removed", (long long)rep.crossings_removed);
-        stat_double("stiffness_contrast", rep.stiffness_contrast);
-        stat_double("l_min", rep.l_min);
-        stat_int("floored", (long long)rep.floored);
+        cement_print_stats(dem_stats_stream(), &rep);
         stat_int("dropped_sections", (long long)dropped);
         if (dropped)
             stat_str("dropped", dropped_names);

@@ -94,7 +94,6 @@ int main(int argc, char **argv)
 
     char err[1024];
     grain_set g;
-    double achieved_gap;
     dem_stream s;
     dem_stream_init(&s);
     if (from) {
@@ -102,13 +101,10 @@ int main(int argc, char **argv)
         if (pack_read_tsv_tol(from, width, height, min_gap, overlap_tol, &g, &irep, err,
                               sizeof err) != 0)
             tool_fail(err);
-        if (stats) {
-            stat_double("max_overlap_ratio", irep.max_overlap_ratio);
-            stat_int("shrunk_grains", (long long)irep.shrunk);
-        }
         grains_to_stream(&s, &g);
         dem_set(&s, "units", "mm");
-        achieved_gap = stats ? pack_min_gap(&g) : 0;
+        if (stats)
+            pack_print_import_stats(dem_stats_stream(), &irep, &g);
     } else {
         pack_params p = {.width = width, .height = height, .dmin = dmin, .dmax = dmax,
                          .distribution = distribution, .sigma_ln = sigma_ln,
@@ -148,23 +144,8 @@ int main(int argc, char **argv)
         grains_to_stream(&s, &g);
         dem_set(&s, "units", "mm");
         dem_set_int(&s, "seed", seed);
-        achieved_gap = rep.min_gap;
-        if (stats && method == PACK_RSA) {
-            stat_double("density_reached", rep.areal_density);
-            stat_int("rsa_jammed", rep.jammed);
-            stat_int("rsa_drawn", (long long)rep.drawn);
-            stat_int("rsa_placed", (long long)rep.placed);
-            stat_int("rsa_attempts", rep.attempts);
-        } else if (stats) {
-            stat_int("relax_steps", rep.iterations);
-        }
-    }
-    if (stats) {
-        stat_int("grains", (long long)g.n);
-        stat_double("areal_density", pack_areal_density(&g));
-        stat_double("box_width", g.box_width);
-        stat_double("box_height", g.box_height);
-        stat_double("min_gap", achieved_gap);
+        if (stats)
+            pack_print_stats(dem_stats_stream(), method, &rep, &g);
     }
     tool_write(&s, format, argc, argv);
     if (stats)
