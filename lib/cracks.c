@@ -251,7 +251,7 @@ static int read_pores(const dem_stream *s, crack_data *d, char *err, size_t errl
     return 0;
 }
 
-int crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t errlen)
+dem_status crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t errlen)
 {
     memset(d, 0, sizeof *d);
     if (grains_from_stream(s, &d->g, 0, err, errlen) != 0 ||
@@ -259,9 +259,9 @@ int crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t
         read_records(s, d, err, errlen) != 0 || read_permeability(s, d, err, errlen) != 0 ||
         read_pores(s, d, err, errlen) != 0) {
         crack_data_free(d); /* a rejected stream leaves nothing allocated */
-        return -1;
+        return DEM_EDATA;
     }
-    return 0;
+    return DEM_OK;
 }
 
 void crack_data_free(crack_data *d)
@@ -346,7 +346,7 @@ static int grid_rows(int nx, double box_w, double box_h)
 #define CRACK_CELLS_MIN 10000
 #define CRACK_CELLS_PER_GRAIN 4
 
-int crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen)
+dem_status crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen)
 {
     double W = d->g.box_width, H = d->g.box_height;
     double cap = CRACK_CELLS_PER_GRAIN * (double)d->g.n;
@@ -354,7 +354,7 @@ int crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen)
         cap = CRACK_CELLS_MIN;
     double cells = (double)nx * grid_rows(nx, W, H);
     if (cells <= cap)
-        return 0;
+        return DEM_OK;
     int best = nx; /* the largest allowed --grid, for the message */
     while (best > 1 && (double)best * grid_rows(best, W, H) > cap)
         best = best > 64 && (double)(best / 2) * grid_rows(best / 2, W, H) > cap ? best / 2
@@ -365,7 +365,7 @@ int crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen)
              "%d or less",
              nx, cells, nx, grid_rows(nx, W, H), CRACK_CELLS_MIN, CRACK_CELLS_PER_GRAIN, cap,
              d->g.n, best);
-    return -1;
+    return DEM_EUSAGE;
 }
 
 /* Cell index of coordinate v in [0, size) split into n cells, clamped to
@@ -779,13 +779,15 @@ static long event_at_fraction(const crack_data *d, const crack_summary *r, doubl
     return -1;
 }
 
-int crack_parse_events(const crack_data *d, const crack_summary *r, const char *list,
-                       int64_t **events, char ***tokens, char *err, size_t errlen)
+dem_status crack_parse_events(const crack_data *d, const crack_summary *r, const char *list,
+                              int64_t **events, char ***tokens, size_t *count, char *err,
+                              size_t errlen)
 {
     *events = NULL;
     *tokens = NULL;
+    *count = 0;
     if (!list || !*list)
-        return 0;
+        return DEM_OK;
     char *buf = xstrdup(list), *save = NULL;
     int64_t *ev = xcalloc(MAX_SPECIMEN_AT, sizeof *ev);
     char **tok = xcalloc(MAX_SPECIMEN_AT, sizeof *tok);
@@ -839,14 +841,15 @@ int crack_parse_events(const crack_data *d, const crack_summary *r, const char *
     free(buf);
     *events = ev;
     *tokens = tok;
-    return n;
+    *count = (size_t)n;
+    return DEM_OK;
 fail:
     for (int k = 0; k < n; k++)
         free(tok[k]);
     free(tok);
     free(ev);
     free(buf);
-    return -1;
+    return DEM_EUSAGE;
 }
 
 /* Each table is written to NAME.tmp, registered (lib/tmpfiles.h), and
@@ -1358,9 +1361,9 @@ static int write_summary(const crack_summary *r, int onset, const char *dir, cha
     return tsv_close(&t, err, errlen);
 }
 
-int crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
-                       const char *dir, const int64_t *at, char *const *tokens, size_t nat,
-                       char *err, size_t errlen)
+dem_status crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
+                              const char *dir, const int64_t *at, char *const *tokens, size_t nat,
+                              char *err, size_t errlen)
 {
     /* check sizes before writing anything */
     double lo = 0, hi = 0;
@@ -1374,11 +1377,11 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
     if (nb > MAX_STRAIN_BINS) {
         snprintf(err, errlen, "bad value for --strain-bin: %g gives %.3g intervals over the "
                  "strain range %g (at most %d)", r->strain_bin, nb, hi - lo, MAX_STRAIN_BINS);
-        return -2; /* a usage error (exit 2) */
+        return DEM_EUSAGE;
     }
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "cannot create folder %s: %s", dir, strerror(errno));
-        return -1;
+        return DEM_EDATA;
     }
     /* curve.tsv last: it is the experiment's make target, so it exists only
      * when every other table is complete */
@@ -1390,8 +1393,11 @@ int crack_write_tables(const crack_data *d, const crack_options *o, const crack_
         write_specimen(d, r, dir, at, tokens, nat, err, errlen) != 0 ||
         write_summary(r, o->onset_tables, dir, err, errlen) != 0 ||
         write_curve(d, r, o->onset_tables, dir, err, errlen) != 0)
-        return -1;
-    return 0;
+        return DEM_EDATA;
+    return DEM_OK;
 }
 
-int crack_commit_tables(char *err, size_t errlen) { return tmpfiles_commit(err, errlen); }
+dem_status crack_commit_tables(char *err, size_t errlen)
+{
+    return tmpfiles_commit(err, errlen) != 0 ? DEM_EDATA : DEM_OK;
+}

@@ -15,6 +15,7 @@
 
 #include "model.h"
 #include "stream.h"
+#include "util.h" /* dem_status */
 
 enum { CRACK_AXIS_AUTO = 0, CRACK_AXIS_Y = 1, CRACK_AXIS_X = 2 };
 enum { CRACK_BAND_POST = 0, CRACK_BAND_ALL = 1 };
@@ -72,8 +73,8 @@ typedef struct {
     double *cond_radius, *cond_length;
 } crack_data;
 
-/* Read and check; 0, or -1 with "file:line: what" in err. */
-int crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t errlen);
+/* Read and check; DEM_OK, or DEM_EDATA with "file:line: what" in err. */
+dem_status crack_data_from_stream(const dem_stream *s, crack_data *d, char *err, size_t errlen);
 void crack_data_free(crack_data *d);
 
 /* Fabric tensor N = mean(n n^T) of unit vectors n = (cos a, sin a) of
@@ -163,27 +164,30 @@ void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r
 void crack_print_stats(FILE *f, const crack_summary *r);
 
 /* Resolve a --specimen-at list ("12,peak,last,pre:0.75,post:0.8") to event
- * numbers (0 = undeformed).  Returns the count, or -1 with a message. */
-int crack_parse_events(const crack_data *d, const crack_summary *r, const char *list,
-                       int64_t **events, char ***tokens, char *err, size_t errlen);
+ * numbers (0 = undeformed), *count of them.  Returns DEM_OK, or DEM_EUSAGE
+ * with a message. */
+dem_status crack_parse_events(const crack_data *d, const crack_summary *r, const char *list,
+                              int64_t **events, char ***tokens, size_t *count, char *err,
+                              size_t errlen);
 
 /* Write every table into dir (created if missing); specimen tables for the
  * given events.  Each table is written as NAME.tmp and registered
  * (lib/tmpfiles.h): it gets its name only at crack_commit_tables, and is
  * removed if the process exits or is killed before; curve.tsv comes last.
- * 0, or -1 with a message, or -2 when an option does not fit the data
- * (--strain-bin: too many intervals; exit 2). */
-int crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
-                       const char *dir, const int64_t *at, char *const *tokens, size_t nat,
-                       char *err, size_t errlen);
+ * DEM_OK, or DEM_EDATA with a message, or DEM_EUSAGE when an option does
+ * not fit the data (--strain-bin: too many intervals; exit 2). */
+dem_status crack_write_tables(const crack_data *d, const crack_options *o, const crack_summary *r,
+                              const char *dir, const int64_t *at, char *const *tokens, size_t nat,
+                              char *err, size_t errlen);
 
 /* The --grid bound (docs/MODEL-cracks.md): nx cells across give at most
- * max(10^4, 4 N) density cells for N grains.  0, or -1 with a message
- * naming the largest nx allowed. */
-int crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen);
+ * max(10^4, 4 N) density cells for N grains.  DEM_OK, or DEM_EUSAGE with
+ * a message naming the largest nx allowed. */
+dem_status crack_check_grid(const crack_data *d, int nx, char *err, size_t errlen);
 
 /* Rename the tables written to their names, once everything else (the
- * --pass stream and stdout's close) succeeded.  0, or -1 with a message. */
-int crack_commit_tables(char *err, size_t errlen);
+ * --pass stream and stdout's close) succeeded.  DEM_OK, or DEM_EDATA with
+ * a message. */
+dem_status crack_commit_tables(char *err, size_t errlen);
 
 #endif

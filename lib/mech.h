@@ -143,7 +143,9 @@ typedef struct {
 /* Build the system for a specimen: prune, number dofs, springs (Eq. 2),
  * K (Eq. 5), unit load, analysis, first factorization and pins.  The
  * grain_set must outlive the system.  Returns DEM_OK, or DEM_EDATA,
- * DEM_ECOLLAPSE, DEM_ESINGULAR (util.h) with a message in err. */
+ * DEM_ECOLLAPSE, DEM_ESINGULAR (util.h) with a message in err, or
+ * DEM_EUSAGE for a material, ratio, tolerance or ordering that is not
+ * allowed. */
 dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
                       const mech_options *o, char *err, size_t errlen);
 void mech_free(mech_system *m);

@@ -75,29 +75,29 @@ static int check_id(const dem_section *sec, size_t row, int64_t id, const char *
                     what, row, id);
 }
 
-int grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
-                       size_t errlen)
+dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
+                              size_t errlen)
 {
     memset(g, 0, sizeof *g);
     double bw, bh;
     if (dem_get_double(s, "box_width", &bw, err, errlen) != 0 ||
         dem_get_double(s, "box_height", &bh, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     if (!(bw > 0) || !(bh > 0)) {
         snprintf(err, errlen, "%s: box_width %g and box_height %g must be > 0 (mm)",
                  s->source ? s->source : "stream",
                  bw, bh);
-        return -1;
+        return DEM_EDATA;
     }
     dem_section *sec = dem_require(s, "grains", err, errlen);
     if (!sec)
-        return -1;
+        return DEM_EDATA;
     int cid = dem_need_col(sec, "id", 'i', err, errlen);
     int cx = cid < 0 ? -1 : dem_need_col(sec, "x", 'f', err, errlen);
     int cy = cx < 0 ? -1 : dem_need_col(sec, "y", 'f', err, errlen);
     int cr = cy < 0 ? -1 : dem_need_col(sec, "r", 'f', err, errlen);
     if (cr < 0)
-        return -1;
+        return DEM_EDATA;
     grain_set_alloc(g, sec->nrow);
     g->box_width = bw;
     g->box_height = bh;
@@ -138,10 +138,10 @@ int grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, cha
             goto fail;
         }
     }
-    return 0;
+    return DEM_OK;
 fail:
     grain_set_free(g);
-    return -1;
+    return DEM_EDATA;
 }
 
 void grains_to_stream(dem_stream *s, const grain_set *g)
@@ -172,19 +172,19 @@ static int bond_key_cmp(const void *pa, const void *pb)
     return p->row < q->row ? -1 : p->row > q->row;
 }
 
-int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
-                      size_t errlen)
+dem_status bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
+                             size_t errlen)
 {
     memset(b, 0, sizeof *b);
     dem_section *sec = dem_require(s, "bonds", err, errlen);
     if (!sec)
-        return -1;
+        return DEM_EDATA;
     int col[6];
     static const char *const name[6] = {"id", "a", "b", "width", "length", "gap"};
     static const char type[6] = {'i', 'i', 'i', 'f', 'f', 'f'};
     for (int c = 0; c < 6; c++)
         if ((col[c] = dem_need_col(sec, name[c], type[c], err, errlen)) < 0)
-            return -1;
+            return DEM_EDATA;
     const int64_t n = (int64_t)g->n;
     /* Range of W and L (issue 18, item 9): what cement can make.  The layer
      * radius is R = r (1 + 2 ratio), and a lens or wall chord is at most 2R
@@ -193,13 +193,13 @@ int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char
      * stream made by hand): cement's own limits, ratio 100, l_min 1e-12 mm. */
     double ratio = 100, l_min = 1e-12;
     if (dem_get(s, "cement_ratio") && dem_get_double(s, "cement_ratio", &ratio, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     if (dem_get(s, "l_min") && dem_get_double(s, "l_min", &l_min, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     if (!(ratio > 0) || !(l_min > 0)) {
         snprintf(err, errlen, "%s: header cement_ratio %g / l_min %g must be > 0",
                  s->source ? s->source : "stream", ratio, l_min);
-        return -1;
+        return DEM_EDATA;
     }
     const double rtol = 1e-9; /* rounding of W, L and the radii in text */
     bond_set_alloc(b, sec->nrow);
@@ -300,10 +300,10 @@ int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char
             goto fail;
         }
     }
-    return 0;
+    return DEM_OK;
 fail:
     bond_set_free(b);
-    return -1;
+    return DEM_EDATA;
 }
 
 void bonds_to_stream(dem_stream *s, const bond_set *b)

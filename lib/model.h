@@ -12,6 +12,7 @@
 
 #include "bond.h" /* the wall codes of bonds.b (WALL_*) */
 #include "stream.h"
+#include "util.h" /* dem_status */
 
 typedef struct {
     size_t n;
@@ -33,16 +34,16 @@ void bond_set_alloc(bond_set *b, size_t n);
 void bond_set_free(bond_set *b);
 
 /* Read "grains" and the box size from the header.  check_overlap: reject
- * overlapping grains (tolerance 1e-12 relative to the radii).  Returns 0
- * or -1 with "file:line: what" in err. */
-int grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
-                       size_t errlen);
+ * overlapping grains (tolerance 1e-12 relative to the radii).  Returns
+ * DEM_OK, or DEM_EDATA with "file:line: what" in err. */
+dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
+                              size_t errlen);
 /* Write box_width/box_height header keys and the "grains" section. */
 void grains_to_stream(dem_stream *s, const grain_set *g);
 
-/* Read "bonds", checked against g. */
-int bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
-                      size_t errlen);
+/* Read "bonds", checked against g (the same status and messages). */
+dem_status bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
+                             size_t errlen);
 void bonds_to_stream(dem_stream *s, const bond_set *b);
 
 #endif

@@ -74,17 +74,17 @@ double pack_expected_grains(const pack_params *p)
 
 double pack_memory_needed(double n) { return PACK_BYTES_BASE + PACK_BYTES_PER_GRAIN * n; }
 
-static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
-                      size_t errlen)
+static dem_status draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
+                             size_t errlen)
 {
     memset(g, 0, sizeof *g);
     if (!(p->dmin > 0) || !(p->dmax >= p->dmin)) {
         snprintf(err, errlen, "need 0 < dmin <= dmax (got %g, %g)", p->dmin, p->dmax);
-        return -1;
+        return DEM_EDATA;
     }
     if (!(p->density > 0 && p->density < 1)) {
         snprintf(err, errlen, "density %g must be in (0, 1)", p->density);
-        return -1;
+        return DEM_EDATA;
     }
     const double rmin = 0.5 * p->dmin, rmax = 0.5 * p->dmax;
     size_t n = 0, cap = 1024;
@@ -114,7 +114,7 @@ static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *er
         if (target / (M_PI * rmin * rmin) > (double)DEM_MAX_ROWS) {
             free(r);
             snprintf(err, errlen, "the box would hold more than %lld grains", DEM_MAX_ROWS);
-            return -1;
+            return DEM_EDATA;
         }
         for (;;) {
             double rk = 0.5 * draw_diameter(rng, p);
@@ -124,7 +124,7 @@ static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *er
                     free(r);
                     snprintf(err, errlen, "the box holds more than %lld grains (the maximum)",
                              PACK_MAX_GRAINS);
-                    return -1;
+                    return DEM_EDATA;
                 }
                 if (n == cap)
                     r = xrealloc(r, (cap *= 2) * sizeof *r);
@@ -171,20 +171,20 @@ static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *er
                  "cannot reach areal density %g within 0.001 with diameters %g-%g in a %g x %g mm"
                  " box (best %.6f with %zu grains); use --grains or another size range",
                  p->density, p->dmin, p->dmax, g->box_width, g->box_height, dens, n);
-        return -1;
+        return DEM_EDATA;
     }
     g->n = n;
     g->r = xrealloc(r, (n ? n : 1) * sizeof *r);
     g->x = xcalloc(n ? n : 1, sizeof *g->x);
     g->y = xcalloc(n ? n : 1, sizeof *g->y);
-    return 0;
+    return DEM_OK;
 }
 
-int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen)
+dem_status pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen)
 {
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, p->seed);
-    int rc = draw_radii(p, rng, g, err, errlen);
+    dem_status rc = draw_radii(p, rng, g, err, errlen);
     gsl_rng_free(rng);
     return rc;
 }
@@ -425,8 +425,8 @@ static int fire_step(fire_state *s)
 }
 
 /* The message of a relaxation that ran out of steps. */
-static int relax_failure(const fire_state *s, const pack_params *p, long long steps, char *err,
-                         size_t errlen)
+static dem_status relax_failure(const fire_state *s, const pack_params *p, long long steps,
+                                char *err, size_t errlen)
 {
     /* With a minimum gap the discs that must not overlap are r + gap/2. */
     double eff = 0;
@@ -439,10 +439,11 @@ static int relax_failure(const fire_state *s, const pack_params *p, long long st
              " around each grain) is probably above jamming for these sizes; lower --density"
              " or --min-gap, or raise --max-iter",
              steps, s->bad_pairs, s->worst, s->bad_walls, p->density, eff);
-    return -1;
+    return DEM_EDATA;
 }
 
-static int relax(const pack_params *p, grain_set *g, long long *iters, char *err, size_t errlen)
+static dem_status relax(const pack_params *p, grain_set *g, long long *iters, char *err,
+                        size_t errlen)
 {
     fire_state s;
     fire_start(&s, p, g);
@@ -460,17 +461,19 @@ static int relax(const pack_params *p, grain_set *g, long long *iters, char *err
             ok = 1;
             break;
         }
-        if (p->progress && dem_seconds() - t_last >= every) {
+        if (p->progress && p->progress_fn && dem_seconds() - t_last >= every) {
             t_last = dem_seconds();
-            fprintf(stderr,
-                    "%s: relaxing: step %lld, %zu overlapping pairs (largest %.3g mm), %.0f s\n",
-                    dem_progname, it, s.bad_pairs, s.worst, t_last - t_start);
+            char line[160];
+            snprintf(line, sizeof line,
+                     "relaxing: step %lld, %zu overlapping pairs (largest %.3g mm), %.0f s", it,
+                     s.bad_pairs, s.worst, t_last - t_start);
+            p->progress_fn(p->progress_arg, line);
         }
         if (fire_step(&s))
             need_list = 1;
     }
     *iters = it;
-    int rc = ok ? 0 : relax_failure(&s, p, it, err, errlen);
+    dem_status rc = ok ? DEM_OK : relax_failure(&s, p, it, err, errlen);
     fire_free(&s);
     return rc;
 }
@@ -482,8 +485,8 @@ static int relax(const pack_params *p, grain_set *g, long long *iters, char *err
  * of width >= 2 rmax + min_gap (head/next lists), so a test looks at the
  * 3 x 3 cells around the position.  Stops when a grain fails rsa_attempts
  * times in a row (jammed): then g->n is the number placed. */
-static int rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pack_report *rep,
-                     char *err, size_t errlen)
+static dem_status rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pack_report *rep,
+                            char *err, size_t errlen)
 {
     const size_t n = g->n;
     const double W = g->box_width, H = g->box_height, gap = p->min_gap;
@@ -564,37 +567,37 @@ static int rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pack_repo
                      "the target %.4g: lower --density to at most %.4f, or give --accept-jamming "
                      "to keep the jammed packing",
                      reached, placed, n, placed + 1, limit, target, reached);
-            return -1;
+            return DEM_EDATA;
         }
         g->n = placed;
     }
-    return 0;
+    return DEM_OK;
 }
 
-int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
-                  size_t errlen)
+dem_status pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
+                         size_t errlen)
 {
     memset(rep, 0, sizeof *rep);
     if (!(p->width > 0) || !(p->height > 0)) {
         snprintf(err, errlen, "box %g x %g mm must have positive sides", p->width, p->height);
-        return -1;
+        return DEM_EDATA;
     }
     if (p->grains > PACK_MAX_GRAINS) {
         snprintf(err, errlen, "at most %lld grains", PACK_MAX_GRAINS);
-        return -1;
+        return DEM_EDATA;
     }
     /* One mt19937 stream: first the radii, then the positions. */
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, p->seed);
     if (draw_radii(p, rng, g, err, errlen) != 0) {
         gsl_rng_free(rng);
-        return -1;
+        return DEM_EDATA;
     }
     if (g->n > (size_t)UINT32_MAX) {
         gsl_rng_free(rng);
         grain_set_free(g);
         snprintf(err, errlen, "too many grains (%zu)", g->n);
-        return -1;
+        return DEM_EDATA;
     }
     const double W = g->box_width, H = g->box_height;
     double rmax = 0;
@@ -606,27 +609,27 @@ int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *er
                  H, 2 * rmax);
         gsl_rng_free(rng);
         grain_set_free(g);
-        return -1;
+        return DEM_EDATA;
     }
     if (p->method == PACK_RSA) {
-        int rc = rsa_place(p, g, rng, rep, err, errlen);
+        dem_status rc = rsa_place(p, g, rng, rep, err, errlen);
         gsl_rng_free(rng);
         if (rc != 0 || g->n == 0) {
             if (rc == 0)
                 snprintf(err, errlen, "random sequential addition placed no grain");
             grain_set_free(g);
-            return -1;
+            return DEM_EDATA;
         }
         size_t i, j;
         if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
             snprintf(err, errlen, "internal error: grains %zu and %zu overlap after RSA", i, j);
             grain_set_free(g);
-            return -1;
+            return DEM_EDATA;
         }
         spatial_sort(g, 2 * rmax);
         rep->areal_density = pack_areal_density(g);
         rep->min_gap = pack_min_gap(g);
-        return 0;
+        return DEM_OK;
     }
     /* Random placement with the whole grain inside the box. */
     for (size_t k = 0; k < g->n; k++) {
@@ -638,19 +641,19 @@ int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *er
     spatial_sort(g, 2 * rmax);
     if (relax(p, g, &rep->iterations, err, errlen) != 0) {
         grain_set_free(g);
-        return -1;
+        return DEM_EDATA;
     }
     /* Independent check of the result with a fresh cell list. */
     size_t i, j;
     if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
         snprintf(err, errlen, "internal error: grains %zu and %zu overlap after relaxation", i, j);
         grain_set_free(g);
-        return -1;
+        return DEM_EDATA;
     }
     spatial_sort(g, 2 * rmax);
     rep->areal_density = pack_areal_density(g);
     rep->min_gap = pack_min_gap(g);
-    return 0;
+    return DEM_OK;
 }
 
 typedef struct {
@@ -725,28 +728,28 @@ static int import_pair(size_t i, size_t j, double d2, void *vctx)
     return 0;
 }
 
-int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
-                  char *err, size_t errlen)
+dem_status pack_read_tsv(const char *path, double width, double height, double min_gap,
+                         grain_set *g, char *err, size_t errlen)
 {
     return pack_read_tsv_tol(path, width, height, min_gap, PACK_OVERLAP_TOL, g, NULL, err,
                              errlen);
 }
 
-int pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
-                      double overlap_tol, grain_set *g, pack_import_report *rep, char *err,
-                      size_t errlen)
+dem_status pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
+                             double overlap_tol, grain_set *g, pack_import_report *rep,
+                             char *err, size_t errlen)
 {
     memset(g, 0, sizeof *g);
     if (rep)
         memset(rep, 0, sizeof *rep);
     if (!(width > 0) || !(height > 0)) {
         snprintf(err, errlen, "box %g x %g mm must have positive sides", width, height);
-        return -1;
+        return DEM_EDATA;
     }
     FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
     if (!f) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        return -1;
+        return DEM_EDATA;
     }
     size_t n = 0, cap = 1024;
     double *x = xmalloc(cap * sizeof *x), *y = xmalloc(cap * sizeof *y),
@@ -755,7 +758,7 @@ int pack_read_tsv_tol(const char *path, double width, double height, double min_
     char *line = NULL;
     size_t lcap = 0;
     long lineno = 0;
-    int rc = -1;
+    dem_status rc = DEM_EDATA;
     while (getline(&line, &lcap, f) >= 0) {
         lineno++;
         char *hash = strchr(line, '#');
@@ -884,7 +887,7 @@ int pack_read_tsv_tol(const char *path, double width, double height, double min_
     memcpy(g->r, r, n * sizeof *r);
     g->box_width = width;
     g->box_height = height;
-    rc = 0;
+    rc = DEM_OK;
 done:
     free(line);
     free(x);

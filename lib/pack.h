@@ -12,6 +12,7 @@
 #include <stdio.h>
 
 #include "model.h"
+#include "util.h" /* dem_status */
 
 typedef enum { PACK_UNIFORM = 0, PACK_LOGNORMAL = 1 } pack_distribution;
 #define PACK_DISTRIBUTION_CHOICES "uniform|lognormal"
@@ -30,6 +31,10 @@ typedef enum { PACK_RELAX = 0, PACK_RSA = 1 } pack_method;
 #define PACK_METHOD_CHOICES "relax|rsa"
 #define PACK_RSA_ATTEMPTS 100000
 
+/* A progress report of the relaxation ("relaxing: step ..."), through the
+ * caller's function: the library does not print. */
+typedef void pack_progress_fn(void *arg, const char *line);
+
 typedef struct {
     double width, height;   /* box, mm (with grains > 0: the aspect ratio only) */
     double dmin, dmax;      /* diameter range, mm */
@@ -40,8 +45,10 @@ typedef struct {
     long long grains;       /* > 0: this many grains, box scaled to fit */
     unsigned long seed;     /* GSL mt19937 seed */
     long long max_iter;     /* relaxation step limit */
-    int progress;           /* progress lines on stderr */
-    double progress_seconds; /* seconds between progress lines (0: 1 s) */
+    int progress;           /* progress reports (to progress_fn) */
+    double progress_seconds; /* seconds between progress reports (0: 1 s) */
+    pack_progress_fn *progress_fn; /* where progress reports go (NULL: nowhere) */
+    void *progress_arg;
     int method;             /* pack_method (0: relax, the default) */
     long long rsa_attempts; /* RSA: consecutive failed positions that mean jammed (0: default) */
     int accept_jamming;     /* RSA: keep the jammed packing below the target density */
@@ -77,18 +84,18 @@ typedef struct {
 } pack_report;
 
 /* Draw the radii for params (see docs for the density rule).  On return
- * g->n, g->r, g->box_width, g->box_height are set.  Returns 0 or -1 with
- * a message. */
-int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen);
+ * g->n, g->r, g->box_width, g->box_height are set.  Returns DEM_OK, or
+ * DEM_EDATA with a message. */
+dem_status pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen);
 
 /* Make a packing: radii, random placement, relaxation (or random sequential
- * addition with p->method PACK_RSA).  Returns 0, or -1 with a message when
- * the parameters cannot be met (e.g. a density above jamming, where the
- * overlaps do not relax away within max_iter steps, or where RSA jams:
- * the message names the density reached; with accept_jamming the jammed
- * packing is returned instead, rep->jammed set). */
-int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
-                  size_t errlen);
+ * addition with p->method PACK_RSA).  Returns DEM_OK, or DEM_EDATA with a
+ * message when the parameters cannot be met (e.g. a density above jamming,
+ * where the overlaps do not relax away within max_iter steps, or where RSA
+ * jams: the message names the density reached; with accept_jamming the
+ * jammed packing is returned instead, rep->jammed set). */
+dem_status pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
+                         size_t errlen);
 
 /* Default of --overlap-tol: overlaps of imported packings up to this
  * fraction of the smaller radius are rounding (another code's export). */
@@ -106,13 +113,13 @@ typedef struct {
  * Overlaps within the tolerance are removed by shrinking both radii (in
  * proportion to the radii; each by at most overlap_tol of itself), so the
  * grains section passes the readers' 1e-12 check.  rep may be NULL.
- * Errors read "path:line: what". */
-int pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
-                      double overlap_tol, grain_set *g, pack_import_report *rep, char *err,
-                      size_t errlen);
+ * Returns DEM_OK, or DEM_EDATA with "path:line: what" in err. */
+dem_status pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
+                             double overlap_tol, grain_set *g, pack_import_report *rep,
+                             char *err, size_t errlen);
 /* The same with the default tolerance PACK_OVERLAP_TOL and no report. */
-int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
-                  char *err, size_t errlen);
+dem_status pack_read_tsv(const char *path, double width, double height, double min_gap,
+                         grain_set *g, char *err, size_t errlen);
 
 /* The --stats lines of pack (key<TAB>value) to f, without seconds (the
  * tool's): of a made packing (method, its report rep and the grains g):

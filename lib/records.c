@@ -18,10 +18,13 @@
 #define DISPLACEMENT_COLUMNS "frame:i grain:i ux:f uy:f rot:f"
 #define BOND_STATE_COLUMNS "frame:i bond:i state:i"
 
+/* dem_row_error's "file:line: what" in err, and the status DEM_EDATA. */
+#define records_error(...) (dem_row_error(__VA_ARGS__), DEM_EDATA)
+
 static const char *source_of(const dem_stream *s) { return s->source ? s->source : "stream"; }
 
-int records_need_cols(const dem_section *sec, const char *spec, int *col, char *err,
-                      size_t errlen)
+dem_status records_need_cols(const dem_section *sec, const char *spec, int *col, char *err,
+                             size_t errlen)
 {
     char buf[512];
     snprintf(buf, sizeof buf, "%s", spec);
@@ -32,10 +35,10 @@ int records_need_cols(const dem_section *sec, const char *spec, int *col, char *
         *colon = '\0';
         col[k] = dem_need_col(sec, t, colon[1], err, errlen);
         if (col[k] < 0)
-            return -1;
+            return DEM_EDATA;
         k++;
     }
-    return 0;
+    return DEM_OK;
 }
 
 /* ------------------------------------------------------------------ events */
@@ -61,17 +64,17 @@ void records_put_event(dem_section *sec, size_t i, const event_record *r)
     DEM_F(sec, i, 11) = r->angle;
 }
 
-int records_read_events(const dem_stream *s, size_t ngrain, size_t nbond, int required,
-                        event_records *ev, char *err, size_t errlen)
+dem_status records_read_events(const dem_stream *s, size_t ngrain, size_t nbond, int required,
+                               event_records *ev, char *err, size_t errlen)
 {
     memset(ev, 0, sizeof *ev);
     const dem_section *sec = required ? dem_require(s, "events", err, errlen)
                                       : dem_find(s, "events");
     if (!sec)
-        return required ? -1 : 0;
+        return required ? DEM_EDATA : DEM_OK;
     int c[12];
     if (records_need_cols(sec, EVENT_COLUMNS, c, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     size_t n = sec->nrow;
     ev->sec = sec;
     ev->row = xcalloc(n ? n : 1, sizeof *ev->row);
@@ -91,33 +94,33 @@ int records_read_events(const dem_stream *s, size_t ngrain, size_t nbond, int re
         e->angle = DEM_F(sec, r, c[11]);
         int64_t el = e->element;
         if (r == 0 && e->event < 1)
-            return dem_row_error(err, errlen, sec, r,
+            return records_error(err, errlen, sec, r,
                                  "event number %" PRId64 " (events count from 1)", e->event);
         if (r > 0 && e->event <= ev->row[r - 1].event)
-            return dem_row_error(err, errlen, sec, r,
+            return records_error(err, errlen, sec, r,
                                  "event numbers must increase: %" PRId64 " after %" PRId64,
                                  e->event, ev->row[r - 1].event);
         if (mode < MODE_TENSILE || mode > MODE_GRAIN)
-            return dem_row_error(err, errlen, sec, r,
+            return records_error(err, errlen, sec, r,
                                  "unknown failure mode %" PRId64 " (1 tensile, 2 shear, 3 grain)",
                                  mode);
         e->mode = (int)mode;
         if (mode == MODE_GRAIN && (el < 0 || (uint64_t)el >= ngrain))
-            return dem_row_error(err, errlen, sec, r,
+            return records_error(err, errlen, sec, r,
                                  "grain fracture of grain %" PRId64 ", but grains are 0..%zu", el,
                                  ngrain ? ngrain - 1 : 0);
         if (mode != MODE_GRAIN && (el < 0 || (uint64_t)el >= nbond))
-            return dem_row_error(err, errlen, sec, r,
+            return records_error(err, errlen, sec, r,
                                  "%s failure of bond %" PRId64 ", but bonds are 0..%zu",
                                  bond_mode_name((int)mode), el, nbond ? nbond - 1 : 0);
         if (!(e->angle >= 0 && e->angle < 180))
-            return dem_row_error(err, errlen, sec, r, "crack angle %g outside [0, 180) degrees",
+            return records_error(err, errlen, sec, r, "crack angle %g outside [0, 180) degrees",
                                  e->angle);
         if (e->load_factor < 0)
-            return dem_row_error(err, errlen, sec, r, "negative load factor %g", e->load_factor);
+            return records_error(err, errlen, sec, r, "negative load factor %g", e->load_factor);
     }
     ev->n = n;
-    return 0;
+    return DEM_OK;
 }
 
 void event_records_free(event_records *ev)
@@ -208,22 +211,22 @@ static int has_event(const event_records *ev, int64_t e)
     return lo < ev->n && ev->row[lo].event == e;
 }
 
-int records_read_frames(const dem_stream *s, const event_records *ev, frame_records *fr,
-                        char *err, size_t errlen)
+dem_status records_read_frames(const dem_stream *s, const event_records *ev, frame_records *fr,
+                               char *err, size_t errlen)
 {
     memset(fr, 0, sizeof *fr);
     const dem_section *sec = dem_find(s, "frames");
     if (!sec)
-        return 0;
+        return DEM_OK;
     int c[8];
     if (records_need_cols(sec, FRAME_COLUMNS, c, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     size_t n = sec->nrow;
     if (n == 0) {
         snprintf(err, errlen,
                  "%s: section 'frames' has no rows (frame 0, the undeformed state, is required)",
                  source_of(s));
-        return -1;
+        return DEM_EDATA;
     }
     fr->row = xcalloc(n, sizeof *fr->row);
     fr->sec = sec;
@@ -238,26 +241,26 @@ int records_read_frames(const dem_stream *s, const event_records *ev, frame_reco
         f->u_left = DEM_F(sec, k, c[6]);
         f->u_right = DEM_F(sec, k, c[7]);
         if (id != (int64_t)k)
-            return dem_row_error(err, errlen, sec, k,
+            return records_error(err, errlen, sec, k,
                                  "frame %" PRId64 " out of order: frames are numbered 0..n-1 in "
                                  "order (expected %zu)",
                                  id, k);
         if (k == 0 && f->event != 0)
-            return dem_row_error(err, errlen, sec, 0,
+            return records_error(err, errlen, sec, 0,
                                  "frame 0 (the undeformed state) has event %" PRId64 ", not 0",
                                  f->event);
         if (k > 0 && f->event < fr->row[k - 1].event)
-            return dem_row_error(err, errlen, sec, k,
+            return records_error(err, errlen, sec, k,
                                  "frame events must not decrease: %" PRId64 " after %" PRId64,
                                  f->event, fr->row[k - 1].event);
         if (ev && f->event != 0 && !has_event(ev, f->event))
-            return dem_row_error(err, errlen, sec, k,
+            return records_error(err, errlen, sec, k,
                                  "frame %zu names event %" PRId64
                                  ", which is not in the events section",
                                  k, f->event);
     }
     fr->n = n;
-    return 0;
+    return DEM_OK;
 }
 
 void frame_records_free(frame_records *fr)
@@ -284,19 +287,19 @@ void records_put_displacement(dem_section *sec, size_t row, int64_t frame, int64
 }
 
 /* Every frame but frame 0 has every grain, each once. */
-static int check_frame_rows(const displacement_records *d, const frame_records *fr, int cd_frame,
-                            int cd_grain, char *err, size_t errlen)
+static dem_status check_frame_rows(const displacement_records *d, const frame_records *fr,
+                                   int cd_frame, int cd_grain, char *err, size_t errlen)
 {
     int64_t *seen = xmalloc_array(d->ngrain, sizeof *seen);
     for (size_t v = 0; v < d->ngrain; v++)
         seen[v] = -1;
-    int rc = 0;
+    dem_status rc = DEM_OK;
     for (size_t f = 0; f < d->nframe && rc == 0; f++) {
         size_t cnt = (size_t)(d->start[f + 1] - d->start[f]);
         if (cnt == 0 && f == 0)
             continue; /* the undeformed frame may leave its zero displacements out */
         if (cnt == 0) {
-            rc = dem_row_error(err, errlen, fr->sec, f, "frame %zu has no displacements", f);
+            rc = records_error(err, errlen, fr->sec, f, "frame %zu has no displacements", f);
             break;
         }
         for (int64_t k = d->start[f]; k < d->start[f + 1]; k++) {
@@ -305,7 +308,7 @@ static int check_frame_rows(const displacement_records *d, const frame_records *
             if (seen[gr] >= 0 && (size_t)DEM_I(d->sec, (size_t)seen[gr], cd_frame) == f) {
                 char first[512];
                 dem_where(d->sec, (size_t)seen[gr], first, sizeof first);
-                rc = dem_row_error(err, errlen, d->sec, r,
+                rc = records_error(err, errlen, d->sec, r,
                                    "second displacement of grain %" PRId64
                                    " in frame %zu (first at %s)",
                                    gr, f, first);
@@ -314,7 +317,7 @@ static int check_frame_rows(const displacement_records *d, const frame_records *
             seen[gr] = (int64_t)r;
         }
         if (rc == 0 && cnt != d->ngrain)
-            rc = dem_row_error(err, errlen, fr->sec, f,
+            rc = records_error(err, errlen, fr->sec, f,
                                "frame %zu has displacements for %zu of %zu grains", f, cnt,
                                d->ngrain);
     }
@@ -322,15 +325,16 @@ static int check_frame_rows(const displacement_records *d, const frame_records *
     return rc;
 }
 
-int records_read_displacements(const dem_stream *s, const frame_records *fr, size_t ngrain,
-                               int required, displacement_records *d, char *err, size_t errlen)
+dem_status records_read_displacements(const dem_stream *s, const frame_records *fr,
+                                      size_t ngrain, int required, displacement_records *d,
+                                      char *err, size_t errlen)
 {
     memset(d, 0, sizeof *d);
     const dem_section *sec = dem_find(s, "displacements");
     if (sec && !fr->n) {
         snprintf(err, errlen, "%s: section 'displacements' without a 'frames' section",
                  source_of(s));
-        return -1;
+        return DEM_EDATA;
     }
     if (!sec) {
         if (fr->n && required) {
@@ -338,13 +342,13 @@ int records_read_displacements(const dem_stream *s, const frame_records *fr, siz
                      "%s: missing section 'displacements' (the frames section needs the grain "
                      "displacements of every frame)",
                      source_of(s));
-            return -1;
+            return DEM_EDATA;
         }
-        return 0;
+        return DEM_OK;
     }
     int c[5];
     if (records_need_cols(sec, DISPLACEMENT_COLUMNS, c, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     size_t nf = fr->n;
     d->sec = sec;
     d->nframe = nf;
@@ -358,11 +362,11 @@ int records_read_displacements(const dem_stream *s, const frame_records *fr, siz
     for (size_t r = 0; r < sec->nrow; r++) {
         int64_t f = DEM_I(sec, r, c[0]), gr = DEM_I(sec, r, c[1]);
         if (f < 0 || (size_t)f >= nf)
-            return dem_row_error(err, errlen, sec, r,
+            return records_error(err, errlen, sec, r,
                                  "displacement of frame %" PRId64 ", but the frames are 0..%zu", f,
                                  nf - 1);
         if (gr < 0 || (size_t)gr >= ngrain)
-            return dem_row_error(err, errlen, sec, r,
+            return records_error(err, errlen, sec, r,
                                  "displacement of grain %" PRId64 ", but grains are 0..%zu", gr,
                                  ngrain ? ngrain - 1 : 0);
         d->start[f + 1]++;
@@ -418,52 +422,52 @@ void records_put_bond_state(dem_section *sec, size_t row, int64_t frame, int64_t
     DEM_I(sec, row, 2) = state;
 }
 
-int records_read_bond_states(const dem_stream *s, const frame_records *fr, size_t nbond,
-                             bond_state_records *bs, char *err, size_t errlen)
+dem_status records_read_bond_states(const dem_stream *s, const frame_records *fr, size_t nbond,
+                                    bond_state_records *bs, char *err, size_t errlen)
 {
     memset(bs, 0, sizeof *bs);
     const dem_section *sec = dem_find(s, "bond_states");
     if (!sec)
-        return 0;
+        return DEM_OK;
     if (!fr->n) {
         snprintf(err, errlen, "%s: section 'bond_states' without a 'frames' section",
                  source_of(s));
-        return -1;
+        return DEM_EDATA;
     }
     int c[3];
     if (records_need_cols(sec, BOND_STATE_COLUMNS, c, err, errlen) != 0)
-        return -1;
+        return DEM_EDATA;
     size_t nf = fr->n, cells = nf * nbond;
     if (nbond && cells / nbond != nf) {
         snprintf(err, errlen, "%s: bond_states: %zu frames x %zu bonds overflows", source_of(s),
                  nf, nbond);
-        return -1;
+        return DEM_EDATA;
     }
     /* 255: not given yet */
     unsigned char *st = xmalloc_array(cells, 1);
     memset(st, 255, cells);
-    int rc = 0;
+    dem_status rc = DEM_OK;
     for (size_t r = 0; r < sec->nrow && rc == 0; r++) {
         int64_t f = DEM_I(sec, r, c[0]), k = DEM_I(sec, r, c[1]), v = DEM_I(sec, r, c[2]);
         if (f < 0 || (size_t)f >= nf)
-            rc = dem_row_error(err, errlen, sec, r,
+            rc = records_error(err, errlen, sec, r,
                                "bond state of frame %" PRId64 ", but the frames are 0..%zu", f,
                                nf - 1);
         else if (k < 0 || (size_t)k >= nbond)
-            rc = dem_row_error(err, errlen, sec, r,
+            rc = records_error(err, errlen, sec, r,
                                "bond state of bond %" PRId64 ", but bonds are 0..%zu", k,
                                nbond ? nbond - 1 : 0);
         else if (v < BOND_INTACT || v > BOND_SHEAR_BROKEN)
-            rc = dem_row_error(err, errlen, sec, r, "unknown bond state %" PRId64 " (0..%d)", v,
+            rc = records_error(err, errlen, sec, r, "unknown bond state %" PRId64 " (0..%d)", v,
                                BOND_SHEAR_BROKEN);
         else if (st[(size_t)f * nbond + (size_t)k] != 255)
-            rc = dem_row_error(err, errlen, sec, r,
+            rc = records_error(err, errlen, sec, r,
                                "second state of bond %" PRId64 " in frame %" PRId64, k, f);
         else
             st[(size_t)f * nbond + (size_t)k] = (unsigned char)v;
     }
     if (rc == 0 && sec->nrow != cells)
-        rc = dem_row_error(err, errlen, sec, 0,
+        rc = records_error(err, errlen, sec, 0,
                            "section 'bond_states' has %zu rows, not one per frame and bond "
                            "(%zu x %zu)",
                            sec->nrow, nf, nbond);
@@ -474,7 +478,7 @@ int records_read_bond_states(const dem_stream *s, const frame_records *fr, size_
     bs->nframe = nf;
     bs->nbond = nbond;
     bs->state = st;
-    return 0;
+    return DEM_OK;
 }
 
 void bond_state_records_free(bond_state_records *bs)

@@ -5,8 +5,8 @@
  * Each has one column layout, one typed writer and one typed reader with
  * one set of checks, used by load-step (lib/events.c), flow
  * (lib/permeability.c) and crack-stats (lib/cracks.c); the bond law's
- * vocabulary (modes, states) is bond.h's.  Readers return 0, or -1 with
- * "file:line: what" in err. */
+ * vocabulary (modes, states) is bond.h's.  Readers return DEM_OK, or
+ * DEM_EDATA with "file:line: what" in err (util.h's status). */
 #ifndef DEM_RECORDS_H
 #define DEM_RECORDS_H
 
@@ -15,6 +15,7 @@
 
 #include "bond.h"
 #include "stream.h"
+#include "util.h" /* dem_status */
 
 /* ---- events: one row per failure, numbered 1, 2, ... ---- */
 
@@ -41,8 +42,8 @@ void records_put_event(dem_section *sec, size_t row, const event_record *r);
  * element a grain (< ngrain) for MODE_GRAIN, else a bond (< nbond); angle in
  * [0, 180); load factor >= 0.  required: a missing section is an error,
  * else it reads as no events. */
-int records_read_events(const dem_stream *s, size_t ngrain, size_t nbond, int required,
-                        event_records *ev, char *err, size_t errlen);
+dem_status records_read_events(const dem_stream *s, size_t ngrain, size_t nbond, int required,
+                               event_records *ev, char *err, size_t errlen);
 void event_records_free(event_records *ev);
 
 /* The grain fractures (MODE_GRAIN) in event order: their number, and in
@@ -77,8 +78,8 @@ void records_put_frame(dem_section *sec, size_t row, const frame_record *r);
 /* Checks: at least frame 0; frames numbered 0..n-1 in order; frame 0 has
  * event 0; frame events do not decrease; with ev (NULL: not checked), every
  * frame's event other than 0 is a row of ev.  No section: n = 0. */
-int records_read_frames(const dem_stream *s, const event_records *ev, frame_records *fr,
-                        char *err, size_t errlen);
+dem_status records_read_frames(const dem_stream *s, const event_records *ev, frame_records *fr,
+                               char *err, size_t errlen);
 void frame_records_free(frame_records *fr);
 
 /* ---- displacements: per frame, the displacement of every grain ---- */
@@ -99,8 +100,9 @@ void records_put_displacement(dem_section *sec, size_t row, int64_t frame, int64
  * and a grain < ngrain; each grain at most once per frame; every frame but
  * frame 0 (which may leave its zeros out) has every grain.  required: a
  * frames section without displacements is an error. */
-int records_read_displacements(const dem_stream *s, const frame_records *fr, size_t ngrain,
-                               int required, displacement_records *d, char *err, size_t errlen);
+dem_status records_read_displacements(const dem_stream *s, const frame_records *fr,
+                                      size_t ngrain, int required, displacement_records *d,
+                                      char *err, size_t errlen);
 /* The displacements given for frame f into ux, uy and rot (NULL: not
  * wanted), indexed by grain; grains not given are left as they are.
  * Returns the number of rows of frame f. */
@@ -121,13 +123,13 @@ void records_put_bond_state(dem_section *sec, size_t row, int64_t frame, int64_t
 /* Checks: rows name a frame of fr and a bond < nbond, a known state
  * (BOND_INTACT..BOND_SHEAR_BROKEN), each (frame, bond) once, every bond in
  * every frame.  No section: state NULL. */
-int records_read_bond_states(const dem_stream *s, const frame_records *fr, size_t nbond,
-                             bond_state_records *bs, char *err, size_t errlen);
+dem_status records_read_bond_states(const dem_stream *s, const frame_records *fr, size_t nbond,
+                                    bond_state_records *bs, char *err, size_t errlen);
 void bond_state_records_free(bond_state_records *bs);
 
-/* Column indices for "name:t name:t ..." of sec (at most 16 columns); 0,
- * or -1 with the message of the first one missing. */
-int records_need_cols(const dem_section *sec, const char *spec, int *col, char *err,
-                      size_t errlen);
+/* Column indices for "name:t name:t ..." of sec (at most 16 columns);
+ * DEM_OK, or DEM_EDATA with the message of the first one missing. */
+dem_status records_need_cols(const dem_section *sec, const char *spec, int *col, char *err,
+                             size_t errlen);
 
 #endif

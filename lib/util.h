@@ -25,6 +25,7 @@ enum {
 typedef enum {
     DEM_OK = EXIT_OK,
     DEM_EDATA = EXIT_DATA,         /* bad input data or a runtime failure */
+    DEM_EUSAGE = EXIT_USAGE,       /* a parameter that does not fit (an option of the tool) */
     DEM_ECOLLAPSE = EXIT_COLLAPSE, /* the specimen can no longer carry load */
     DEM_ESINGULAR = EXIT_SINGULAR  /* a system is numerically singular */
 } dem_status;

@@ -23,9 +23,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     crack_analyze(&d, &co, &r);
     int64_t *at = NULL;
     char **tokens = NULL;
-    int nat = crack_parse_events(&d, &r, "0,peak,last,pre:0.75,post:0.5,1", &at, &tokens, err,
-                                 sizeof err);
-    for (int k = 0; k < nat; k++)
+    size_t nat = 0;
+    crack_parse_events(&d, &r, "0,peak,last,pre:0.75,post:0.5,1", &at, &tokens, &nat, err,
+                       sizeof err);
+    for (size_t k = 0; k < nat; k++)
         free(tokens[k]);
     free(tokens);
     free(at);

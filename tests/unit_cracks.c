@@ -267,6 +267,38 @@ static void test_band(void)
     CHECK(crack_band_search(x, y, 1, 10, 20, 2, 0.25, &b) != 0, "one point: no band");
 }
 
+/* The statuses (util.h): a --grid or --specimen-at that does not fit is
+ * DEM_EUSAGE (exit 2), with its message. */
+static void test_status(void)
+{
+    crack_data d;
+    random_specimen(&d, 10, 20, 50, 0.08);
+    char err[512] = "";
+    CHECK(crack_check_grid(&d, 10, err, sizeof err) == DEM_OK, "grid 10 x 20 fits (%s)", err);
+    int st = crack_check_grid(&d, 100, err, sizeof err);
+    CHECK(st == DEM_EUSAGE && strstr(err, "--grid 100 gives 20000 density cells"),
+          "grid 100 x 200 over 10^4 cells: DEM_EUSAGE (got %d): %s", st, err);
+    crack_options co;
+    crack_options_default(&co);
+    crack_summary r;
+    crack_analyze(&d, &co, &r);
+    int64_t *at = NULL;
+    char **tokens = NULL;
+    size_t n = 99;
+    st = crack_parse_events(&d, &r, "0,last", &at, &tokens, &n, err, sizeof err);
+    CHECK(st == DEM_OK && n == 2 && at[0] == 0 && at[1] == 0 && strcmp(tokens[1], "last") == 0,
+          "specimen-at 0,last without events: DEM_OK, 2 entries, both the undeformed state");
+    for (size_t k = 0; st == DEM_OK && k < n; k++)
+        free(tokens[k]);
+    free(tokens);
+    free(at);
+    n = 99;
+    st = crack_parse_events(&d, &r, "0,bogus", &at, &tokens, &n, err, sizeof err);
+    CHECK(st == DEM_EUSAGE && n == 0 && at == NULL && strstr(err, "'bogus' is not an event"),
+          "specimen-at bogus: DEM_EUSAGE (got %d), no entries: %s", st, err);
+    crack_data_free(&d);
+}
+
 int main(void)
 {
     test_fabric();
@@ -274,5 +306,6 @@ int main(void)
     test_gini();
     test_isotropic_interfaces();
     test_band();
+    test_status();
     UNIT_DONE();
 }

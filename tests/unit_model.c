@@ -57,8 +57,9 @@ static void expect_grains_error(const char *what, const char *row1, const char *
     grain_set g;
     char err[1024] = "";
     int rc = read_grains("bad.dem", 1, &g, err, sizeof err);
-    CHECK(rc != 0 && strstr(err, want) && strncmp(err, where, strlen(where)) == 0,
-          "%s: rejected with '%s' at %s (got: %s)", what, want, where, err);
+    CHECK(rc == DEM_EDATA && strstr(err, want) && strncmp(err, where, strlen(where)) == 0,
+          "%s: rejected (DEM_EDATA, got %d) with '%s' at %s (got: %s)", what, rc, want, where,
+          err);
 }
 
 static void test_grains(void)
@@ -131,9 +132,10 @@ static void expect_bonds_error(const char *what, const char *row1, const char *w
         rc = grains_from_stream(&s, &g, 1, err, sizeof err);
     if (rc == 0) {
         /* The bonds section starts on line 11 + 3: row 1 is line 15. */
-        rc = bonds_from_stream(&s, &g, &b, err, sizeof err) == 0 ? 0 : 1;
-        CHECK(rc == 1 && strstr(err, want) && strncmp(err, "badb.dem:15: ", 13) == 0,
-              "%s: rejected with '%s' at badb.dem:15 (got: %s)", what, want, err);
+        rc = bonds_from_stream(&s, &g, &b, err, sizeof err);
+        CHECK(rc == DEM_EDATA && strstr(err, want) && strncmp(err, "badb.dem:15: ", 13) == 0,
+              "%s: rejected (DEM_EDATA, got %d) with '%s' at badb.dem:15 (got: %s)", what, rc,
+              want, err);
         if (rc == 0)
             bond_set_free(&b);
         grain_set_free(&g);

@@ -227,8 +227,10 @@ static void test_rsa(void)
     p.density = 0.64;
     p.min_gap = 0;
     int rc = pack_generate(&p, &g, &rep, err, sizeof err);
-    CHECK(rc != 0 && strstr(err, "jammed at areal density") && strstr(err, "--accept-jamming"),
-          "rsa 0.64: fails naming the jamming density: %s", rc ? err : "(no error)");
+    CHECK(rc == DEM_EDATA && strstr(err, "jammed at areal density") &&
+              strstr(err, "--accept-jamming"),
+          "rsa 0.64: DEM_EDATA (got %d) naming the jamming density: %s", rc,
+          rc ? err : "(no error)");
     char jam_err[512];
     snprintf(jam_err, sizeof jam_err, "%s", err);
     p.accept_jamming = 1;
@@ -248,6 +250,52 @@ static void test_rsa(void)
     CHECK(mg >= -1e-12 && out <= 1e-12, "jammed packing: no overlap (%.3g), inside (%.3g)", mg,
           out);
     grain_set_free(&g);
+}
+
+/* The relaxation's progress goes to the caller's function (the library
+ * prints nothing): every step's report with progress_seconds tiny. */
+typedef struct {
+    int calls;
+    char first[160];
+} progress_log;
+
+static void log_progress(void *arg, const char *line)
+{
+    progress_log *l = arg;
+    if (l->calls++ == 0)
+        snprintf(l->first, sizeof l->first, "%s", line);
+}
+
+static void test_progress(void)
+{
+    pack_params p = defaults();
+    p.width = 5;
+    p.height = 5;
+    progress_log log = {0};
+    p.progress = 1;
+    p.progress_seconds = 1e-300;
+    p.progress_fn = log_progress;
+    p.progress_arg = &log;
+    grain_set g;
+    pack_report rep;
+    char err[512];
+    int rc = pack_generate(&p, &g, &rep, err, sizeof err);
+    CHECK(rc == DEM_OK, "progress: packing made (%s)", rc ? err : "ok");
+    if (rc)
+        return;
+    CHECK(log.calls >= 1 && log.calls <= rep.iterations,
+          "progress: reports through the callback, at most one per step (%d for %lld steps)",
+          log.calls, rep.iterations);
+    CHECK(strncmp(log.first, "relaxing: step 0, ", 18) == 0 &&
+              strstr(log.first, "overlapping pairs"),
+          "progress: the first report is step 0's line (got '%s')", log.first);
+    grain_set_free(&g);
+    p.progress = 0;
+    log.calls = 0;
+    rc = pack_generate(&p, &g, &rep, err, sizeof err);
+    CHECK(rc == DEM_OK && log.calls == 0, "progress off: no report (%d)", log.calls);
+    if (rc == DEM_OK)
+        grain_set_free(&g);
 }
 
 /* pack --stats: the method's figures, then the grains'; these keys in
@@ -298,5 +346,6 @@ int main(void)
     test_equal_sizes();
     test_rsa();
     test_print_stats();
+    test_progress();
     UNIT_DONE();
 }

@@ -37,16 +37,20 @@ static void build(dem_stream *s)
     records_put_bond_state(sb, 3, 1, 1, BOND_BROKEN);
 }
 
-static int read_all(const dem_stream *s, event_records *ev, frame_records *fr,
-                    displacement_records *dp, bond_state_records *bs, char *err, size_t len)
+/* The status of the first reader that fails, DEM_OK if none. */
+static dem_status read_all(const dem_stream *s, event_records *ev, frame_records *fr,
+                           displacement_records *dp, bond_state_records *bs, char *err,
+                           size_t len)
 {
     memset(fr, 0, sizeof *fr);
     memset(dp, 0, sizeof *dp);
     memset(bs, 0, sizeof *bs);
-    return records_read_events(s, 3, 2, 1, ev, err, len) ||
-           records_read_frames(s, ev, fr, err, len) ||
-           records_read_displacements(s, fr, 3, 1, dp, err, len) ||
-           records_read_bond_states(s, fr, 2, bs, err, len);
+    dem_status st;
+    if ((st = records_read_events(s, 3, 2, 1, ev, err, len)) ||
+        (st = records_read_frames(s, ev, fr, err, len)) ||
+        (st = records_read_displacements(s, fr, 3, 1, dp, err, len)))
+        return st;
+    return records_read_bond_states(s, fr, 2, bs, err, len);
 }
 
 static void free_all(event_records *ev, frame_records *fr, displacement_records *dp,
@@ -70,7 +74,8 @@ static void expect_error(const char *what, void (*edit)(dem_stream *), const cha
     bond_state_records bs;
     char err[512] = "";
     int rc = read_all(&s, &ev, &fr, &dp, &bs, err, sizeof err);
-    CHECK(rc != 0 && strstr(err, want), "%s: rejected with '%s' (got '%s')", what, want, err);
+    CHECK(rc == DEM_EDATA && strstr(err, want), "%s: rejected (DEM_EDATA, got %d) with '%s' "
+          "(got '%s')", what, rc, want, err);
     free_all(&ev, &fr, &dp, &bs);
     dem_stream_free(&s);
 }

@@ -105,9 +105,8 @@ int main(int argc, char **argv)
     char err[1024];
     grain_set g;
     bond_set b;
-    if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0 ||
-        bonds_from_stream(&s, &g, &b, err, sizeof err) != 0)
-        tool_fail(err);
+    tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
+    tool_exit_on(bonds_from_stream(&s, &g, &b, err, sizeof err), err);
     mech_system m;
     tool_exit_on(mech_build(&m, &g, &b, &mat, &mo, err, sizeof err), err);
     if (mm_path) {

@@ -42,8 +42,7 @@ int main(int argc, char **argv)
     tool_read(&s, pos[0]);
     char err[1024];
     grain_set g;
-    if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0)
-        tool_fail(err);
+    tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
     cement_params p = {.ratio = ratio, .l_min = l_min};
     bond_set b;
     cement_report rep;

@@ -77,35 +77,30 @@ int main(int argc, char **argv)
     tool_read(&s, npos ? pos[0] : NULL);
     char err[1024];
     crack_data d;
-    if (dem_check_lineage(&s, err, sizeof err) != 0 ||
-        crack_data_from_stream(&s, &d, err, sizeof err) != 0)
+    if (dem_check_lineage(&s, err, sizeof err) != 0)
         tool_fail(err);
-    if (crack_check_grid(&d, co.grid_nx, err, sizeof err) != 0)
-        die(EXIT_USAGE, "%s", err);
+    tool_exit_on(crack_data_from_stream(&s, &d, err, sizeof err), err);
+    tool_exit_on(crack_check_grid(&d, co.grid_nx, err, sizeof err), err);
     crack_summary r;
     crack_analyze(&d, &co, &r);
     int64_t *at = NULL;
     char **tokens = NULL;
-    int nat = crack_parse_events(&d, &r, specimen_at, &at, &tokens, err, sizeof err);
-    if (nat < 0)
-        die(EXIT_USAGE, "%s", err);
-    int wrc =
-        out ? crack_write_tables(&d, &co, &r, out, at, tokens, (size_t)nat, err, sizeof err) : 0;
-    if (wrc == -2)
-        die(EXIT_USAGE, "%s", err);
-    if (wrc != 0)
-        tool_fail(err);
+    size_t nat = 0;
+    tool_exit_on(crack_parse_events(&d, &r, specimen_at, &at, &tokens, &nat, err, sizeof err),
+                 err);
+    if (out)
+        tool_exit_on(crack_write_tables(&d, &co, &r, out, at, tokens, nat, err, sizeof err), err);
     if (pass)
         tool_write(&s, format, argc, argv);
     /* the tables get their names only now: a failed stream or close above
      * has already removed them (exit) */
-    if (out && crack_commit_tables(err, sizeof err) != 0)
-        tool_fail(err);
+    if (out)
+        tool_exit_on(crack_commit_tables(err, sizeof err), err);
     if (stats) {
         crack_print_stats(dem_stats_stream(), &r);
         stat_double("seconds", dem_seconds() - t0);
     }
-    for (int k = 0; k < nat; k++)
+    for (size_t k = 0; k < nat; k++)
         free(tokens[k]);
     free(tokens);
     free(at);

@@ -123,9 +123,9 @@ int main(int argc, char **argv)
     bond_material mat;
     mech_options mo = {.ordering = ordering};
     bond_material_defaults(&mat);
-    if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0 ||
-        bonds_from_stream(&s, &g, &b, err, sizeof err) != 0 ||
-        mech_params_from_stream(&s, &mat, &mo, err, sizeof err) != 0 ||
+    tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
+    tool_exit_on(bonds_from_stream(&s, &g, &b, err, sizeof err), err);
+    if (mech_params_from_stream(&s, &mat, &mo, err, sizeof err) != 0 ||
         mech_pins_from_stream(&s, &mo, err, sizeof err) != 0)
         tool_fail(err);
     mech_system m;

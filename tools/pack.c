@@ -12,6 +12,13 @@
 #include "tool.h"
 #include "util.h"
 
+/* The relaxation's progress reports on stderr, "pack: ..." (pack.h). */
+static void progress_to_stderr(void *arg, const char *line)
+{
+    (void)arg;
+    fprintf(stderr, "%s: %s\n", dem_progname, line);
+}
+
 int main(int argc, char **argv)
 {
     double width, height, dmin, dmax, sigma_ln, density, min_gap, overlap_tol, max_memory,
@@ -98,9 +105,9 @@ int main(int argc, char **argv)
     dem_stream_init(&s);
     if (from) {
         pack_import_report irep;
-        if (pack_read_tsv_tol(from, width, height, min_gap, overlap_tol, &g, &irep, err,
-                              sizeof err) != 0)
-            tool_fail(err);
+        tool_exit_on(pack_read_tsv_tol(from, width, height, min_gap, overlap_tol, &g, &irep, err,
+                                       sizeof err),
+                     err);
         grains_to_stream(&s, &g);
         dem_set(&s, "units", "mm");
         if (stats)
@@ -111,7 +118,8 @@ int main(int argc, char **argv)
                          .density = density, .min_gap = min_gap, .grains = grains,
                          .seed = (unsigned long)seed, .max_iter = max_iter,
                          .progress = progress > 0 || dem_stderr_is_tty(),
-                         .progress_seconds = progress, .method = method,
+                         .progress_seconds = progress, .progress_fn = progress_to_stderr,
+                         .method = method,
                          .rsa_attempts = rsa_attempts, .accept_jamming = accept_jamming};
         /* what the request needs, before anything is allocated */
         double n = pack_expected_grains(&p), need = pack_memory_needed(n);
@@ -139,8 +147,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "%s: %.0f grains, about %.3g GB of memory (limit %.3g GB)\n",
                     dem_progname, n, need / 1e9, limit / 1e9);
         pack_report rep;
-        if (pack_generate(&p, &g, &rep, err, sizeof err) != 0)
-            tool_fail(err);
+        tool_exit_on(pack_generate(&p, &g, &rep, err, sizeof err), err);
         grains_to_stream(&s, &g);
         dem_set(&s, "units", "mm");
         dem_set_int(&s, "seed", seed);
