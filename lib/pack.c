@@ -74,17 +74,17 @@ double pack_expected_grains(const pack_params *p)
 
 double pack_memory_needed(double n) { return PACK_BYTES_BASE + PACK_BYTES_PER_GRAIN * n; }
 
-static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
-                      size_t errlen)
+static dem_status draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
+                             size_t errlen)
 {
     memset(g, 0, sizeof *g);
     if (!(p->dmin > 0) || !(p->dmax >= p->dmin)) {
         snprintf(err, errlen, "need 0 < dmin <= dmax (got %g, %g)", p->dmin, p->dmax);
-        return -1;
+        return DEM_EDATA;
     }
     if (!(p->density > 0 && p->density < 1)) {
         snprintf(err, errlen, "density %g must be in (0, 1)", p->density);
-        return -1;
+        return DEM_EDATA;
     }
     const double rmin = 0.5 * p->dmin, rmax = 0.5 * p->dmax;
     size_t n = 0, cap = 1024;
@@ -114,7 +114,7 @@ static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *er
         if (target / (M_PI * rmin * rmin) > (double)DEM_MAX_ROWS) {
             free(r);
             snprintf(err, errlen, "the box would hold more than %lld grains", DEM_MAX_ROWS);
-            return -1;
+            return DEM_EDATA;
         }
         for (;;) {
             double rk = 0.5 * draw_diameter(rng, p);
@@ -124,7 +124,7 @@ static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *er
                     free(r);
                     snprintf(err, errlen, "the box holds more than %lld grains (the maximum)",
                              PACK_MAX_GRAINS);
-                    return -1;
+                    return DEM_EDATA;
                 }
                 if (n == cap)
                     r = xrealloc(r, (cap *= 2) * sizeof *r);
@@ -171,20 +171,20 @@ static int draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *er
                  "cannot reach areal density %g within 0.001 with diameters %g-%g in a %g x %g mm"
                  " box (best %.6f with %zu grains); use --grains or another size range",
                  p->density, p->dmin, p->dmax, g->box_width, g->box_height, dens, n);
-        return -1;
+        return DEM_EDATA;
     }
     g->n = n;
     g->r = xrealloc(r, (n ? n : 1) * sizeof *r);
     g->x = xcalloc(n ? n : 1, sizeof *g->x);
     g->y = xcalloc(n ? n : 1, sizeof *g->y);
-    return 0;
+    return DEM_OK;
 }
 
-int pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen)
+dem_status pack_draw_radii(const pack_params *p, grain_set *g, char *err, size_t errlen)
 {
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, p->seed);
-    int rc = draw_radii(p, rng, g, err, errlen);
+    dem_status rc = draw_radii(p, rng, g, err, errlen);
     gsl_rng_free(rng);
     return rc;
 }
@@ -244,168 +244,238 @@ static int collect_pair(size_t i, size_t j, double d2, void *vctx)
 
 /* FIRE (Bitzek et al. 2006, Phys. Rev. Lett. 97, 170201) on the energy
  * sum over pairs of 1/2 (s_ij - d_ij)^2 for d_ij < s_ij, plus the same for
- * grains crossing a wall, with unit masses and stiffnesses.  Stops when no
- * pair is closer than r_i + r_j + min_gap and every grain is inside the box. */
-static int relax(const pack_params *p, grain_set *g, long long *iters, char *err, size_t errlen)
+ * grains crossing a wall, with unit masses and stiffnesses.  relax() stops
+ * when no pair is closer than r_i + r_j + min_gap and every grain is inside
+ * the box.  Its steps are the functions fire_* below. */
+
+/* FIRE parameters (the published defaults; times in units of sqrt(m/k)). */
+#define FIRE_DT_MAX 0.5
+#define FIRE_F_INC 1.1
+#define FIRE_F_DEC 0.5
+#define FIRE_ALPHA0 0.1
+#define FIRE_F_ALPHA 0.99
+#define FIRE_N_MIN 5
+#define FIRE_DT0 0.1
+
+typedef struct {
+    size_t n;
+    double W, H, gap;
+    double *x, *y, *r;        /* the grain_set's arrays */
+    double rmax, skin, step_cap;
+    double *vx, *vy, *fx, *fy;
+    double *xr, *yr;          /* positions when the neighbour list was built */
+    pair_list pl;             /* the neighbour list */
+    double dt, alpha;
+    int n_pos;                /* steps in a row with P > 0 */
+    size_t bad_pairs, bad_walls; /* of the last forces: pairs too close, grains out */
+    double worst;             /* ... the largest overlap, mm */
+} fire_state;
+
+static void fire_start(fire_state *s, const pack_params *p, grain_set *g)
 {
-    const size_t n = g->n;
-    const double W = g->box_width, H = g->box_height, gap = p->min_gap;
-    double *x = g->x, *y = g->y, *r = g->r;
+    memset(s, 0, sizeof *s);
+    s->n = g->n;
+    s->W = g->box_width, s->H = g->box_height, s->gap = p->min_gap;
+    s->x = g->x, s->y = g->y, s->r = g->r;
     double rmax = 0, rmin = INFINITY;
-    for (size_t k = 0; k < n; k++) {
-        if (r[k] > rmax)
-            rmax = r[k];
-        if (r[k] < rmin)
-            rmin = r[k];
+    for (size_t k = 0; k < s->n; k++) {
+        if (s->r[k] > rmax)
+            rmax = s->r[k];
+        if (s->r[k] < rmin)
+            rmin = s->r[k];
     }
-    const double skin = 0.3 * rmax, step_cap = 0.1 * rmin;
-    double *vx = xcalloc(n, sizeof *vx), *vy = xcalloc(n, sizeof *vy);
-    double *fx = xmalloc(n * sizeof *fx), *fy = xmalloc(n * sizeof *fy);
-    double *xr = xmalloc(n * sizeof *xr), *yr = xmalloc(n * sizeof *yr);
-    pair_list pl = {.r = r, .gap = gap, .skin = skin};
+    s->rmax = rmax;
+    s->skin = 0.3 * rmax, s->step_cap = 0.1 * rmin;
+    size_t n = s->n;
+    s->vx = xcalloc(n, sizeof *s->vx), s->vy = xcalloc(n, sizeof *s->vy);
+    s->fx = xmalloc(n * sizeof *s->fx), s->fy = xmalloc(n * sizeof *s->fy);
+    s->xr = xmalloc(n * sizeof *s->xr), s->yr = xmalloc(n * sizeof *s->yr);
+    s->pl = (pair_list){.r = s->r, .gap = s->gap, .skin = s->skin};
+    s->dt = FIRE_DT0, s->alpha = FIRE_ALPHA0;
+}
+
+static void fire_free(fire_state *s)
+{
+    free(s->vx);
+    free(s->vy);
+    free(s->fx);
+    free(s->fy);
+    free(s->xr);
+    free(s->yr);
+    free(s->pl.i);
+    free(s->pl.j);
+}
+
+/* The pairs closer than the inflated contact distance plus the skin. */
+static void fire_neighbours(fire_state *s)
+{
+    size_t n = s->n;
+    cell_grid c;
+    cells_build(&c, n, s->x, s->y, 2 * s->rmax * (1 + RELAX_INFLATE) + s->gap + s->skin);
+    s->pl.n = 0;
+    cells_for_each_pair(&c, c.h, collect_pair, &s->pl);
+    cells_free(&c);
+    memcpy(s->xr, s->x, n * sizeof *s->x);
+    memcpy(s->yr, s->y, n * sizeof *s->y);
+}
+
+/* Forces of the soft pair and wall contacts; counts the pairs closer than
+ * r_i + r_j + gap and the grains crossing a wall. */
+static void fire_forces(fire_state *s)
+{
+    const size_t n = s->n;
+    const double W = s->W, H = s->H, gap = s->gap;
+    const double *x = s->x, *y = s->y, *r = s->r;
+    double *fx = s->fx, *fy = s->fy;
+    memset(fx, 0, n * sizeof *fx);
+    memset(fy, 0, n * sizeof *fy);
+    size_t bad_pairs = 0, bad_walls = 0;
+    double worst = 0;
+    for (size_t k = 0; k < s->pl.n; k++) {
+        size_t i = s->pl.i[k], j = s->pl.j[k];
+        double s0 = r[i] + r[j] + gap, sc = s0 * (1 + RELAX_INFLATE);
+        double dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
+        if (d2 >= sc * sc)
+            continue;
+        double d = sqrt(d2), ux, uy;
+        if (d > 1e-12 * sc) {
+            ux = dx / d;
+            uy = dy / d;
+        } else { /* coincident centres: separate along x, deterministically */
+            ux = 1;
+            uy = 0;
+        }
+        double f = sc - d;
+        fx[i] -= f * ux;
+        fy[i] -= f * uy;
+        fx[j] += f * ux;
+        fy[j] += f * uy;
+        if (d2 < s0 * s0) {
+            bad_pairs++;
+            if (s0 - d > worst)
+                worst = s0 - d;
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        double lo = r[i] * (1 + RELAX_INFLATE);
+        if (x[i] < lo)
+            fx[i] += lo - x[i];
+        if (x[i] > W - lo)
+            fx[i] -= x[i] - (W - lo);
+        if (y[i] < lo)
+            fy[i] += lo - y[i];
+        if (y[i] > H - lo)
+            fy[i] -= y[i] - (H - lo);
+        if (x[i] - r[i] < 0 || x[i] + r[i] > W || y[i] - r[i] < 0 || y[i] + r[i] > H)
+            bad_walls++;
+    }
+    s->bad_pairs = bad_pairs, s->bad_walls = bad_walls, s->worst = worst;
+}
+
+/* One FIRE step: P = F.v decides between accelerating and restarting, then
+ * the velocities mix toward the force and the grains move (each at most
+ * step_cap).  Returns 1 when a grain moved far enough from its position at
+ * the last neighbour list that the list must be rebuilt. */
+static int fire_step(fire_state *s)
+{
+    const size_t n = s->n;
+    double *x = s->x, *y = s->y, *vx = s->vx, *vy = s->vy;
+    const double *fx = s->fx, *fy = s->fy, step_cap = s->step_cap;
+    double P = 0, vv = 0, ff = 0;
+    for (size_t i = 0; i < n; i++) {
+        P += fx[i] * vx[i] + fy[i] * vy[i];
+        ff += fx[i] * fx[i] + fy[i] * fy[i];
+    }
+    if (P > 0) {
+        if (++s->n_pos > FIRE_N_MIN) {
+            s->dt = s->dt * FIRE_F_INC < FIRE_DT_MAX ? s->dt * FIRE_F_INC : FIRE_DT_MAX;
+            s->alpha *= FIRE_F_ALPHA;
+        }
+    } else {
+        s->n_pos = 0;
+        s->dt *= FIRE_F_DEC;
+        s->alpha = FIRE_ALPHA0;
+        memset(vx, 0, n * sizeof *vx);
+        memset(vy, 0, n * sizeof *vy);
+    }
+    const double dt = s->dt, alpha = s->alpha;
+    for (size_t i = 0; i < n; i++) {
+        vx[i] += dt * fx[i];
+        vy[i] += dt * fy[i];
+        vv += vx[i] * vx[i] + vy[i] * vy[i];
+    }
+    double mix = ff > 0 ? alpha * sqrt(vv / ff) : 0;
+    double moved2 = 0;
+    for (size_t i = 0; i < n; i++) {
+        vx[i] = (1 - alpha) * vx[i] + mix * fx[i];
+        vy[i] = (1 - alpha) * vy[i] + mix * fy[i];
+        double sx = dt * vx[i], sy = dt * vy[i], s2 = sx * sx + sy * sy;
+        if (s2 > step_cap * step_cap) { /* keeps the neighbour list valid */
+            double k = step_cap / sqrt(s2);
+            sx *= k;
+            sy *= k;
+        }
+        x[i] += sx;
+        y[i] += sy;
+        double ex = x[i] - s->xr[i], ey = y[i] - s->yr[i], e2 = ex * ex + ey * ey;
+        if (e2 > moved2)
+            moved2 = e2;
+    }
+    return 4 * moved2 > s->skin * s->skin;
+}
+
+/* The message of a relaxation that ran out of steps. */
+static dem_status relax_failure(const fire_state *s, const pack_params *p, long long steps,
+                                char *err, size_t errlen)
+{
+    /* With a minimum gap the discs that must not overlap are r + gap/2. */
+    double eff = 0;
+    for (size_t i = 0; i < s->n; i++)
+        eff += M_PI * (s->r[i] + 0.5 * s->gap) * (s->r[i] + 0.5 * s->gap);
+    eff /= s->W * s->H;
+    snprintf(err, errlen,
+             "overlaps did not relax away in %lld steps (%zu pairs overlap, largest %.3g mm;"
+             " %zu grains cross a wall): the density %g (%.3g counting half the minimum gap"
+             " around each grain) is probably above jamming for these sizes; lower --density"
+             " or --min-gap, or raise --max-iter",
+             steps, s->bad_pairs, s->worst, s->bad_walls, p->density, eff);
+    return DEM_EDATA;
+}
+
+static dem_status relax(const pack_params *p, grain_set *g, long long *iters, char *err,
+                        size_t errlen)
+{
+    fire_state s;
+    fire_start(&s, p, g);
     int need_list = 1, ok = 0;
-    /* FIRE parameters (the published defaults; times in units of sqrt(m/k)). */
-    const double dt_max = 0.5, f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
-    const int n_min = 5;
-    double dt = 0.1, alpha = alpha0;
-    int n_pos = 0;
     double t_start = dem_seconds(), t_last = t_start;
     const double every = p->progress_seconds > 0 ? p->progress_seconds : 1;
     long long it;
-    size_t bad_pairs = 0, bad_walls = 0;
-    double worst = 0;
     for (it = 0; it < p->max_iter; it++) {
         if (need_list) {
-            cell_grid c;
-            cells_build(&c, n, x, y, 2 * rmax * (1 + RELAX_INFLATE) + gap + skin);
-            pl.n = 0;
-            cells_for_each_pair(&c, c.h, collect_pair, &pl);
-            cells_free(&c);
-            memcpy(xr, x, n * sizeof *x);
-            memcpy(yr, y, n * sizeof *y);
+            fire_neighbours(&s);
             need_list = 0;
         }
-        /* Forces. */
-        memset(fx, 0, n * sizeof *fx);
-        memset(fy, 0, n * sizeof *fy);
-        bad_pairs = 0;
-        bad_walls = 0;
-        worst = 0;
-        for (size_t k = 0; k < pl.n; k++) {
-            size_t i = pl.i[k], j = pl.j[k];
-            double s0 = r[i] + r[j] + gap, s = s0 * (1 + RELAX_INFLATE);
-            double dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
-            if (d2 >= s * s)
-                continue;
-            double d = sqrt(d2), ux, uy;
-            if (d > 1e-12 * s) {
-                ux = dx / d;
-                uy = dy / d;
-            } else { /* coincident centres: separate along x, deterministically */
-                ux = 1;
-                uy = 0;
-            }
-            double f = s - d;
-            fx[i] -= f * ux;
-            fy[i] -= f * uy;
-            fx[j] += f * ux;
-            fy[j] += f * uy;
-            if (d2 < s0 * s0) {
-                bad_pairs++;
-                if (s0 - d > worst)
-                    worst = s0 - d;
-            }
-        }
-        for (size_t i = 0; i < n; i++) {
-            double lo = r[i] * (1 + RELAX_INFLATE);
-            if (x[i] < lo)
-                fx[i] += lo - x[i];
-            if (x[i] > W - lo)
-                fx[i] -= x[i] - (W - lo);
-            if (y[i] < lo)
-                fy[i] += lo - y[i];
-            if (y[i] > H - lo)
-                fy[i] -= y[i] - (H - lo);
-            if (x[i] - r[i] < 0 || x[i] + r[i] > W || y[i] - r[i] < 0 || y[i] + r[i] > H)
-                bad_walls++;
-        }
-        if (bad_pairs == 0 && bad_walls == 0) {
+        fire_forces(&s);
+        if (s.bad_pairs == 0 && s.bad_walls == 0) {
             ok = 1;
             break;
         }
-        if (p->progress && dem_seconds() - t_last >= every) {
+        if (p->progress && p->progress_fn && dem_seconds() - t_last >= every) {
             t_last = dem_seconds();
-            fprintf(stderr,
-                    "%s: relaxing: step %lld, %zu overlapping pairs (largest %.3g mm), %.0f s\n",
-                    dem_progname, it, bad_pairs, worst, t_last - t_start);
+            char line[160];
+            snprintf(line, sizeof line,
+                     "relaxing: step %lld, %zu overlapping pairs (largest %.3g mm), %.0f s", it,
+                     s.bad_pairs, s.worst, t_last - t_start);
+            p->progress_fn(p->progress_arg, line);
         }
-        /* FIRE step: P = F.v decides between accelerating and restarting. */
-        double P = 0, vv = 0, ff = 0;
-        for (size_t i = 0; i < n; i++) {
-            P += fx[i] * vx[i] + fy[i] * vy[i];
-            ff += fx[i] * fx[i] + fy[i] * fy[i];
-        }
-        if (P > 0) {
-            if (++n_pos > n_min) {
-                dt = dt * f_inc < dt_max ? dt * f_inc : dt_max;
-                alpha *= f_alpha;
-            }
-        } else {
-            n_pos = 0;
-            dt *= f_dec;
-            alpha = alpha0;
-            memset(vx, 0, n * sizeof *vx);
-            memset(vy, 0, n * sizeof *vy);
-        }
-        for (size_t i = 0; i < n; i++) {
-            vx[i] += dt * fx[i];
-            vy[i] += dt * fy[i];
-            vv += vx[i] * vx[i] + vy[i] * vy[i];
-        }
-        double mix = ff > 0 ? alpha * sqrt(vv / ff) : 0;
-        double moved2 = 0;
-        for (size_t i = 0; i < n; i++) {
-            vx[i] = (1 - alpha) * vx[i] + mix * fx[i];
-            vy[i] = (1 - alpha) * vy[i] + mix * fy[i];
-            double sx = dt * vx[i], sy = dt * vy[i], s2 = sx * sx + sy * sy;
-            if (s2 > step_cap * step_cap) { /* keeps the neighbour list valid */
-                double k = step_cap / sqrt(s2);
-                sx *= k;
-                sy *= k;
-            }
-            x[i] += sx;
-            y[i] += sy;
-            double ex = x[i] - xr[i], ey = y[i] - yr[i], e2 = ex * ex + ey * ey;
-            if (e2 > moved2)
-                moved2 = e2;
-        }
-        if (4 * moved2 > skin * skin)
+        if (fire_step(&s))
             need_list = 1;
     }
     *iters = it;
-    free(vx);
-    free(vy);
-    free(fx);
-    free(fy);
-    free(xr);
-    free(yr);
-    free(pl.i);
-    free(pl.j);
-    if (!ok) {
-        /* With a minimum gap the discs that must not overlap are r + gap/2. */
-        double eff = 0;
-        for (size_t i = 0; i < n; i++)
-            eff += M_PI * (r[i] + 0.5 * gap) * (r[i] + 0.5 * gap);
-        eff /= W * H;
-        snprintf(err, errlen,
-                 "overlaps did not relax away in %lld steps (%zu pairs overlap, largest %.3g mm;"
-                 " %zu grains cross a wall): the density %g (%.3g counting half the minimum gap"
-                 " around each grain) is probably above jamming for these sizes; lower --density"
-                 " or --min-gap, or raise --max-iter",
-                 it, bad_pairs, worst, bad_walls, p->density, eff);
-        return -1;
-    }
-    return 0;
+    dem_status rc = ok ? DEM_OK : relax_failure(&s, p, it, err, errlen);
+    fire_free(&s);
+    return rc;
 }
 
 /* Random sequential addition (pack.h, PACK_RSA): grains in the order drawn,
@@ -415,8 +485,8 @@ static int relax(const pack_params *p, grain_set *g, long long *iters, char *err
  * of width >= 2 rmax + min_gap (head/next lists), so a test looks at the
  * 3 x 3 cells around the position.  Stops when a grain fails rsa_attempts
  * times in a row (jammed): then g->n is the number placed. */
-static int rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pack_report *rep,
-                     char *err, size_t errlen)
+static dem_status rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pack_report *rep,
+                            char *err, size_t errlen)
 {
     const size_t n = g->n;
     const double W = g->box_width, H = g->box_height, gap = p->min_gap;
@@ -497,37 +567,37 @@ static int rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pack_repo
                      "the target %.4g: lower --density to at most %.4f, or give --accept-jamming "
                      "to keep the jammed packing",
                      reached, placed, n, placed + 1, limit, target, reached);
-            return -1;
+            return DEM_EDATA;
         }
         g->n = placed;
     }
-    return 0;
+    return DEM_OK;
 }
 
-int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
-                  size_t errlen)
+dem_status pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
+                         size_t errlen)
 {
     memset(rep, 0, sizeof *rep);
     if (!(p->width > 0) || !(p->height > 0)) {
         snprintf(err, errlen, "box %g x %g mm must have positive sides", p->width, p->height);
-        return -1;
+        return DEM_EDATA;
     }
     if (p->grains > PACK_MAX_GRAINS) {
         snprintf(err, errlen, "at most %lld grains", PACK_MAX_GRAINS);
-        return -1;
+        return DEM_EDATA;
     }
     /* One mt19937 stream: first the radii, then the positions. */
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, p->seed);
     if (draw_radii(p, rng, g, err, errlen) != 0) {
         gsl_rng_free(rng);
-        return -1;
+        return DEM_EDATA;
     }
     if (g->n > (size_t)UINT32_MAX) {
         gsl_rng_free(rng);
         grain_set_free(g);
         snprintf(err, errlen, "too many grains (%zu)", g->n);
-        return -1;
+        return DEM_EDATA;
     }
     const double W = g->box_width, H = g->box_height;
     double rmax = 0;
@@ -539,27 +609,27 @@ int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *er
                  H, 2 * rmax);
         gsl_rng_free(rng);
         grain_set_free(g);
-        return -1;
+        return DEM_EDATA;
     }
     if (p->method == PACK_RSA) {
-        int rc = rsa_place(p, g, rng, rep, err, errlen);
+        dem_status rc = rsa_place(p, g, rng, rep, err, errlen);
         gsl_rng_free(rng);
         if (rc != 0 || g->n == 0) {
             if (rc == 0)
                 snprintf(err, errlen, "random sequential addition placed no grain");
             grain_set_free(g);
-            return -1;
+            return DEM_EDATA;
         }
         size_t i, j;
         if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
             snprintf(err, errlen, "internal error: grains %zu and %zu overlap after RSA", i, j);
             grain_set_free(g);
-            return -1;
+            return DEM_EDATA;
         }
         spatial_sort(g, 2 * rmax);
         rep->areal_density = pack_areal_density(g);
         rep->min_gap = pack_min_gap(g);
-        return 0;
+        return DEM_OK;
     }
     /* Random placement with the whole grain inside the box. */
     for (size_t k = 0; k < g->n; k++) {
@@ -571,19 +641,19 @@ int pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *er
     spatial_sort(g, 2 * rmax);
     if (relax(p, g, &rep->iterations, err, errlen) != 0) {
         grain_set_free(g);
-        return -1;
+        return DEM_EDATA;
     }
     /* Independent check of the result with a fresh cell list. */
     size_t i, j;
     if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
         snprintf(err, errlen, "internal error: grains %zu and %zu overlap after relaxation", i, j);
         grain_set_free(g);
-        return -1;
+        return DEM_EDATA;
     }
     spatial_sort(g, 2 * rmax);
     rep->areal_density = pack_areal_density(g);
     rep->min_gap = pack_min_gap(g);
-    return 0;
+    return DEM_OK;
 }
 
 typedef struct {
@@ -658,28 +728,28 @@ static int import_pair(size_t i, size_t j, double d2, void *vctx)
     return 0;
 }
 
-int pack_read_tsv(const char *path, double width, double height, double min_gap, grain_set *g,
-                  char *err, size_t errlen)
+dem_status pack_read_tsv(const char *path, double width, double height, double min_gap,
+                         grain_set *g, char *err, size_t errlen)
 {
     return pack_read_tsv_tol(path, width, height, min_gap, PACK_OVERLAP_TOL, g, NULL, err,
                              errlen);
 }
 
-int pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
-                      double overlap_tol, grain_set *g, pack_import_report *rep, char *err,
-                      size_t errlen)
+dem_status pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
+                             double overlap_tol, grain_set *g, pack_import_report *rep,
+                             char *err, size_t errlen)
 {
     memset(g, 0, sizeof *g);
     if (rep)
         memset(rep, 0, sizeof *rep);
     if (!(width > 0) || !(height > 0)) {
         snprintf(err, errlen, "box %g x %g mm must have positive sides", width, height);
-        return -1;
+        return DEM_EDATA;
     }
     FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
     if (!f) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        return -1;
+        return DEM_EDATA;
     }
     size_t n = 0, cap = 1024;
     double *x = xmalloc(cap * sizeof *x), *y = xmalloc(cap * sizeof *y),
@@ -688,7 +758,7 @@ int pack_read_tsv_tol(const char *path, double width, double height, double min_
     char *line = NULL;
     size_t lcap = 0;
     long lineno = 0;
-    int rc = -1;
+    dem_status rc = DEM_EDATA;
     while (getline(&line, &lcap, f) >= 0) {
         lineno++;
         char *hash = strchr(line, '#');
@@ -817,7 +887,7 @@ int pack_read_tsv_tol(const char *path, double width, double height, double min_
     memcpy(g->r, r, n * sizeof *r);
     g->box_width = width;
     g->box_height = height;
-    rc = 0;
+    rc = DEM_OK;
 done:
     free(line);
     free(x);
@@ -827,4 +897,35 @@ done:
     if (f != stdin)
         fclose(f);
     return rc;
+}
+
+/* The figures of the grains common to both pack_print_* functions. */
+static void print_grain_stats(FILE *f, const grain_set *g, double min_gap)
+{
+    stat_fint(f, "grains", (long long)g->n);
+    stat_fdouble(f, "areal_density", pack_areal_density(g));
+    stat_fdouble(f, "box_width", g->box_width);
+    stat_fdouble(f, "box_height", g->box_height);
+    stat_fdouble(f, "min_gap", min_gap);
+}
+
+void pack_print_stats(FILE *f, int method, const pack_report *rep, const grain_set *g)
+{
+    if (method == PACK_RSA) {
+        stat_fdouble(f, "density_reached", rep->areal_density);
+        stat_fint(f, "rsa_jammed", rep->jammed);
+        stat_fint(f, "rsa_drawn", (long long)rep->drawn);
+        stat_fint(f, "rsa_placed", (long long)rep->placed);
+        stat_fint(f, "rsa_attempts", rep->attempts);
+    } else {
+        stat_fint(f, "relax_steps", rep->iterations);
+    }
+    print_grain_stats(f, g, rep->min_gap);
+}
+
+void pack_print_import_stats(FILE *f, const pack_import_report *rep, const grain_set *g)
+{
+    stat_fdouble(f, "max_overlap_ratio", rep->max_overlap_ratio);
+    stat_fint(f, "shrunk_grains", (long long)rep->shrunk);
+    print_grain_stats(f, g, pack_min_gap(g));
 }

@@ -42,8 +42,7 @@ int main(int argc, char **argv)
     tool_read(&s, pos[0]);
     char err[1024];
     grain_set g;
-    if (grains_from_stream(&s, &g, 1, err, sizeof err) != 0)
-        tool_fail(err);
+    tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
     cement_params p = {.ratio = ratio, .l_min = l_min};
     bond_set b;
     cement_report rep;
@@ -56,14 +55,7 @@ int main(int argc, char **argv)
     char dropped_names[256];
     size_t dropped = dem_drop_downstream(&s, "cement", dropped_names, sizeof dropped_names);
     if (stats) {
-        stat_int("bonds", (long long)rep.bonds);
-        stat_int("wall_bonds", (long long)rep.wall_bonds);
-        stat_double("coordination", rep.coordination);
-        stat_int("rattlers", (long long)rep.rattlers);
-        stat_int("crossings_removed", (long long)rep.crossings_removed);
-        stat_double("stiffness_contrast", rep.stiffness_contrast);
-        stat_double("l_min", rep.l_min);
-        stat_int("floored", (long long)rep.floored);
+        cement_print_stats(dem_stats_stream(), &rep);
         stat_int("dropped_sections", (long long)dropped);
         if (dropped)
             stat_str("dropped", dropped_names);

@@ -12,6 +12,13 @@
 #include "tool.h"
 #include "util.h"
 
+/* The relaxation's progress reports on stderr, "pack: ..." (pack.h). */
+static void progress_to_stderr(void *arg, const char *line)
+{
+    (void)arg;
+    fprintf(stderr, "%s: %s\n", dem_progname, line);
+}
+
 int main(int argc, char **argv)
 {
     double width, height, dmin, dmax, sigma_ln, density, min_gap, overlap_tol, max_memory,
@@ -94,28 +101,25 @@ int main(int argc, char **argv)
 
     char err[1024];
     grain_set g;
-    double achieved_gap;
     dem_stream s;
     dem_stream_init(&s);
     if (from) {
         pack_import_report irep;
-        if (pack_read_tsv_tol(from, width, height, min_gap, overlap_tol, &g, &irep, err,
-                              sizeof err) != 0)
-            tool_fail(err);
-        if (stats) {
-            stat_double("max_overlap_ratio", irep.max_overlap_ratio);
-            stat_int("shrunk_grains", (long long)irep.shrunk);
-        }
+        tool_exit_on(pack_read_tsv_tol(from, width, height, min_gap, overlap_tol, &g, &irep, err,
+                                       sizeof err),
+                     err);
         grains_to_stream(&s, &g);
         dem_set(&s, "units", "mm");
-        achieved_gap = stats ? pack_min_gap(&g) : 0;
+        if (stats)
+            pack_print_import_stats(dem_stats_stream(), &irep, &g);
     } else {
         pack_params p = {.width = width, .height = height, .dmin = dmin, .dmax = dmax,
                          .distribution = distribution, .sigma_ln = sigma_ln,
                          .density = density, .min_gap = min_gap, .grains = grains,
                          .seed = (unsigned long)seed, .max_iter = max_iter,
                          .progress = progress > 0 || dem_stderr_is_tty(),
-                         .progress_seconds = progress, .method = method,
+                         .progress_seconds = progress, .progress_fn = progress_to_stderr,
+                         .method = method,
                          .rsa_attempts = rsa_attempts, .accept_jamming = accept_jamming};
         /* what the request needs, before anything is allocated */
         double n = pack_expected_grains(&p), need = pack_memory_needed(n);
@@ -143,28 +147,12 @@ int main(int argc, char **argv)
             fprintf(stderr, "%s: %.0f grains, about %.3g GB of memory (limit %.3g GB)\n",
                     dem_progname, n, need / 1e9, limit / 1e9);
         pack_report rep;
-        if (pack_generate(&p, &g, &rep, err, sizeof err) != 0)
-            tool_fail(err);
+        tool_exit_on(pack_generate(&p, &g, &rep, err, sizeof err), err);
         grains_to_stream(&s, &g);
         dem_set(&s, "units", "mm");
         dem_set_int(&s, "seed", seed);
-        achieved_gap = rep.min_gap;
-        if (stats && method == PACK_RSA) {
-            stat_double("density_reached", rep.areal_density);
-            stat_int("rsa_jammed", rep.jammed);
-            stat_int("rsa_drawn", (long long)rep.drawn);
-            stat_int("rsa_placed", (long long)rep.placed);
-            stat_int("rsa_attempts", rep.attempts);
-        } else if (stats) {
-            stat_int("relax_steps", rep.iterations);
-        }
-    }
-    if (stats) {
-        stat_int("grains", (long long)g.n);
-        stat_double("areal_density", pack_areal_density(&g));
-        stat_double("box_width", g.box_width);
-        stat_double("box_height", g.box_height);
-        stat_double("min_gap", achieved_gap);
+        if (stats)
+            pack_print_stats(dem_stats_stream(), method, &rep, &g);
     }
     tool_write(&s, format, argc, argv);
     if (stats)
