@@ -573,6 +573,24 @@ static dem_status rsa_place(const pack_params *p, grain_set *g, gsl_rng *rng, pa
     }
     return DEM_OK;
 }
+/* The end of a packing: an independent check of the result with a fresh
+ * cell list (no overlap, the minimum gap kept), the spatial order, and the
+ * report's density and gap.  `how` names the method in the message. */
+static dem_status pack_finish(const pack_params *p, grain_set *g, double rmax, const char *how,
+                              pack_report *rep, char *err, size_t errlen)
+{
+    size_t i, j;
+    if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
+        snprintf(err, errlen, "internal error: grains %zu and %zu overlap after %s", i, j, how);
+        grain_set_free(g);
+        return DEM_EDATA;
+    }
+    spatial_sort(g, 2 * rmax);
+    rep->areal_density = pack_areal_density(g);
+    rep->min_gap = pack_min_gap(g);
+    return DEM_OK;
+}
+
 
 dem_status pack_generate(const pack_params *p, grain_set *g, pack_report *rep, char *err,
                          size_t errlen)
@@ -620,16 +638,7 @@ dem_status pack_generate(const pack_params *p, grain_set *g, pack_report *rep, c
             grain_set_free(g);
             return DEM_EDATA;
         }
-        size_t i, j;
-        if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
-            snprintf(err, errlen, "internal error: grains %zu and %zu overlap after RSA", i, j);
-            grain_set_free(g);
-            return DEM_EDATA;
-        }
-        spatial_sort(g, 2 * rmax);
-        rep->areal_density = pack_areal_density(g);
-        rep->min_gap = pack_min_gap(g);
-        return DEM_OK;
+        return pack_finish(p, g, rmax, "RSA", rep, err, errlen);
     }
     /* Random placement with the whole grain inside the box. */
     for (size_t k = 0; k < g->n; k++) {
@@ -643,17 +652,7 @@ dem_status pack_generate(const pack_params *p, grain_set *g, pack_report *rep, c
         grain_set_free(g);
         return DEM_EDATA;
     }
-    /* Independent check of the result with a fresh cell list. */
-    size_t i, j;
-    if (cells_first_overlap(g->n, g->x, g->y, g->r, p->min_gap, 0.0, &i, &j)) {
-        snprintf(err, errlen, "internal error: grains %zu and %zu overlap after relaxation", i, j);
-        grain_set_free(g);
-        return DEM_EDATA;
-    }
-    spatial_sort(g, 2 * rmax);
-    rep->areal_density = pack_areal_density(g);
-    rep->min_gap = pack_min_gap(g);
-    return DEM_OK;
+    return pack_finish(p, g, rmax, "relaxation", rep, err, errlen);
 }
 
 typedef struct {

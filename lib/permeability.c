@@ -123,19 +123,10 @@ static void write_network(dem_stream *s, const pore_network *pn, const double *r
 static void network_span(const grain_set *g, const bond_set *b, const double *ux,
                          const double *uy, double *span_x, double *span_y)
 {
-    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-    for (size_t k = 0; k < b->n; k++) {
-        if (b->b[k] < 0)
-            continue;
-        int64_t ends[2] = {b->a[k], b->b[k]};
-        for (int e = 0; e < 2; e++) {
-            size_t i = (size_t)ends[e];
-            double x = g->x[i] + (ux ? ux[i] : 0), y = g->y[i] + (uy ? uy[i] : 0);
-            x0 = fmin(x0, x), x1 = fmax(x1, x), y0 = fmin(y0, y), y1 = fmax(y1, y);
-        }
-    }
-    *span_x = x1 > x0 ? x1 - x0 : 0;
-    *span_y = y1 > y0 ? y1 - y0 : 0;
+    double box[4];
+    pore_network_span(g, b, ux, uy, box);
+    *span_x = box[1] > box[0] ? box[1] - box[0] : 0;
+    *span_y = box[3] > box[2] ? box[3] - box[2] : 0;
 }
 
 static double layer_thickness(const permeability_options *o, const grain_set *g)

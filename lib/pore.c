@@ -96,7 +96,8 @@ static int64_t nearest_wall(double x, double y, double W, double Hb)
     return code[best];
 }
 
-void pore_walls_by_span(pore_network *pn, const grain_set *g, const bond_set *b)
+void pore_network_span(const grain_set *g, const bond_set *b, const double *ux, const double *uy,
+                       double box[4])
 {
     double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
     for (size_t k = 0; k < b->n; k++) {
@@ -104,10 +105,19 @@ void pore_walls_by_span(pore_network *pn, const grain_set *g, const bond_set *b)
             continue;
         int64_t ends[2] = {b->a[k], b->b[k]};
         for (int e = 0; e < 2; e++) {
-            x0 = fmin(x0, g->x[ends[e]]), x1 = fmax(x1, g->x[ends[e]]);
-            y0 = fmin(y0, g->y[ends[e]]), y1 = fmax(y1, g->y[ends[e]]);
+            size_t i = (size_t)ends[e];
+            double x = g->x[i] + (ux ? ux[i] : 0), y = g->y[i] + (uy ? uy[i] : 0);
+            x0 = fmin(x0, x), x1 = fmax(x1, x), y0 = fmin(y0, y), y1 = fmax(y1, y);
         }
     }
+    box[0] = x0, box[1] = x1, box[2] = y0, box[3] = y1;
+}
+
+void pore_walls_by_span(pore_network *pn, const grain_set *g, const bond_set *b)
+{
+    double box[4];
+    pore_network_span(g, b, NULL, NULL, box);
+    double x0 = box[0], x1 = box[1], y0 = box[2], y1 = box[3];
     for (size_t c = 0; c < pn->nconduit; c++) {
         if (pn->pore_b[c] >= 0)
             continue;

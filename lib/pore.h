@@ -47,6 +47,11 @@ typedef struct {
 /* Build the pore network of grains g and bonds b.  Fails (returns -1 with
  * a message in err) on inconsistent geometry: a bond joining coincident
  * centres, two bonds joining the same grains, crossing bonds. */
+/* The bounding box {x0, x1, y0, y1} of the centres of the grains with a
+ * grain-grain bond (the pore network's grains), at the displacements ux,
+ * uy (NULL: undeformed); +-INFINITY when there is none. */
+void pore_network_span(const grain_set *g, const bond_set *b, const double *ux, const double *uy,
+                       double box[4]);
 /* Reassign every boundary conduit (pore_b < 0) to the side nearest to its
  * bond's midpoint of the network's span (the bounding box of the centres of
  * the grains with a grain-grain bond) instead of the box's (ties in the
