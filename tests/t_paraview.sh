@@ -299,7 +299,7 @@ PY
 # of each seed's flowed stream under results/<scene>/seed-<S>/paraview/,
 # running the pipeline up to it first (200 grains, one seed).
 R=$PWD/res
-M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
+M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
 "${M[@]}" paraview CASE=biaxial > mpv.out 2> mpv.err
 check "make paraview CASE=biaxial SEEDS=1: exit 0" test $? -eq 0
 P=$R/biaxial/seed-1/paraview

@@ -6,7 +6,7 @@
 # that use it.
 . "$TESTS/lib.sh"
 R=$PWD/res
-M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
+M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
 "${M[@]}" paper > make.out 2> make.err
 check "make paper (200 grains, 1 seed) succeeds" test $? -eq 0
 for c in biaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep/k1.0 stiffness-sweep/k0.8 \
@@ -58,7 +58,7 @@ check "the next make biaxial redraws: all eight biaxial figures complete" sh -c 
 check "the next make biaxial: every figure complete" whole
 
 # make help lists every experiment target (issue 18, item 16)
-make -s -C "$ROOT" help > help.txt 2> help.err
+make -s --no-print-directory -C "$ROOT" help > help.txt 2> help.err
 check "make help: exit 0, no messages" test $? -eq 0 -a ! -s help.err
 check "make help lists every experiment target and paraview" sh -c \
     "for t in biaxial uniaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep cementation biaxial-contact paper paraview help; do grep -qE \"^  make \$t( |\$)\" help.txt || { echo missing \$t; exit 1; }; done"

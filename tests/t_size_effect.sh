@@ -8,7 +8,7 @@
 # SIZES and GRAINS are usage errors.
 . "$TESTS/lib.sh"
 R=$PWD/results
-M=(make -s -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1-2 SIZES="100 200" SIZES_UNDEFORMED="300 200")
+M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1-2 SIZES="100 200" SIZES_UNDEFORMED="300 200")
 "${M[@]}" size-effect > make.out 2> make.err
 check "make size-effect SIZES='100 200' SIZES_UNDEFORMED='300 200' SEEDS=1-2 succeeds" test $? -eq 0
 SE=$R/size-effect
@@ -96,11 +96,11 @@ head -c 2000 nopress.dem > cut.dem
 expect_fail 1 "truncated" "$PYTHON" "$ROOT/pipelines/top_flow.py" cut.dem cut.tf
 expect_fail 2 "usage" "$PYTHON" "$ROOT/pipelines/top_flow.py" grid.dem
 # bad knobs
-expect_fail 2 "SIZES='100 abc': give numbers of grains" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES="100 abc" size-effect
-expect_fail 2 "SIZES_UNDEFORMED='1e5': give numbers of grains" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES_UNDEFORMED=1e5 size-effect
-expect_fail 2 "SIZES is empty" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES=" " size-effect
-expect_fail 2 "GRAINS='12x' is not a number of grains" make -s -C "$ROOT" BIN="$BIN" RESULTS="$R" GRAINS=12x biaxial
+expect_fail 2 "SIZES='100 abc': give numbers of grains" make -s --no-print-directory -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES="100 abc" size-effect
+expect_fail 2 "SIZES_UNDEFORMED='1e5': give numbers of grains" make -s --no-print-directory -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES_UNDEFORMED=1e5 size-effect
+expect_fail 2 "SIZES is empty" make -s --no-print-directory -C "$ROOT" BIN="$BIN" RESULTS="$R" SIZES=" " size-effect
+expect_fail 2 "GRAINS='12x' is not a number of grains" make -s --no-print-directory -C "$ROOT" BIN="$BIN" RESULTS="$R" GRAINS=12x biaxial
 # make help names the target and the knobs
-make -s -C "$ROOT" help > help.txt 2>&1
+make -s --no-print-directory -C "$ROOT" help > help.txt 2>&1
 check "make help lists size-effect, SIZES and GRAINS" sh -c \
     "grep -qE '^  make size-effect( |\$)' help.txt && grep -q 'SIZES' help.txt && grep -q 'GRAINS' help.txt"
