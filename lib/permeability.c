@@ -317,6 +317,10 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
         pore_flow_network(&pn, map, nmerged, radius, length, &net);
         solve_job job[2];
         solve_both(solver, want, &net, job);
+        /* Darcy: k = Q L / (A t); A across the flow (darcy_section), one per frame */
+        double ax = W, ay = Hh;
+        if (o->darcy_section == FLOW_SECTION_SPAN)
+            network_span(&g, &b, pux, puy, &ax, &ay);
         for (int dir = 0; dir < 2; dir++) {
             kk[2 * f + (size_t)dir] = 0;
             if (pp) {
@@ -344,10 +348,6 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
                     st->disconnected_first[dir] = f;
                 continue;
             }
-            /* Darcy: k = Q L / (A t); A across the flow (darcy_section) */
-            double ax = W, ay = Hh;
-            if (o->darcy_section == FLOW_SECTION_SPAN)
-                network_span(&g, &b, pux, puy, &ax, &ay);
             double k = dir == FLOW_DIR_Y ? flow_permeability(res.q, Hh, ax, t)
                                          : flow_permeability(res.q, W, ay, t);
             kk[2 * f + (size_t)dir] = k;
