@@ -110,25 +110,27 @@ static void write_network(dem_stream *s, const pore_network *pn, const double *r
 
 }
 
-/* The layer thickness of Darcy's law: the option, or one mean grain
- * diameter (g->n > 0). */
 /* The span of the centres of the grains in the pore network (those with a
- * grain-grain bond) along x and y, at the displacements ux, uy (NULL: the
- * undeformed specimen): the cross-section of Darcy's law across the flow
- * (FLOW_SECTION_SPAN).  The channels of a network lie between its outer
- * grain centres: an isotropic lattice of n x m grains at spacing a carries
- * n - 1 channels along y over the span (n - 1) a, and m - 1 along x over
- * (m - 1) a, so k_yy = k_xx in any box, where the box (n a + margins)
- * counted one channel too many across. */
-static void network_span(const grain_set *g, const bond_set *b, const double *ux,
-                         const double *uy, double *span_x, double *span_y)
+ * grain-grain bond) along x and y, undeformed: the cross-section of
+ * Darcy's law across the flow (FLOW_SECTION_SPAN).  The channels of a
+ * network lie between its outer grain centres: an isotropic lattice of
+ * n x m grains at spacing a carries n - 1 channels along y over the span
+ * (n - 1) a, and m - 1 along x over (m - 1) a, so k_yy = k_xx in any box,
+ * where the box (n a + margins) counted one channel too many across.  A
+ * frame's span is this one changed by the platens' displacements, as the
+ * box is: the extreme grains themselves can travel far on a soft mode of
+ * a damaged skeleton (a weak-cement specimen's grain moved 4 mm, 50 x the
+ * platen, and their span took k/k0 from 0.87 to 0.57). */
+static void network_span(const grain_set *g, const bond_set *b, double *span_x, double *span_y)
 {
     double box[4];
-    pore_network_span(g, b, ux, uy, box);
+    pore_network_span(g, b, NULL, NULL, box);
     *span_x = box[1] > box[0] ? box[1] - box[0] : 0;
     *span_y = box[3] > box[2] ? box[3] - box[2] : 0;
 }
 
+/* The layer thickness of Darcy's law: the option, or one mean grain
+ * diameter (g->n > 0). */
 static double layer_thickness(const permeability_options *o, const grain_set *g)
 {
     double t = o->layer_thickness;
@@ -270,6 +272,9 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
      * specimen's last critical state) have no permeability: no row. */
     char *collapsed = xcalloc(nframe, 1);
     size_t ncollapsed = 0;
+    double span_x0 = g.box_width, span_y0 = g.box_height;
+    if (o->darcy_section == FLOW_SECTION_SPAN)
+        network_span(&g, &b, &span_x0, &span_y0);
     for (size_t f = 0; f < nframe; f++) {
         double W = g.box_width, Hh = g.box_height;
         const double *pux = NULL, *puy = NULL;
@@ -317,10 +322,9 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
         pore_flow_network(&pn, map, nmerged, radius, length, &net);
         solve_job job[2];
         solve_both(solver, want, &net, job);
-        /* Darcy: k = Q L / (A t); A across the flow (darcy_section), one per frame */
-        double ax = W, ay = Hh;
-        if (o->darcy_section == FLOW_SECTION_SPAN)
-            network_span(&g, &b, pux, puy, &ax, &ay);
+        /* Darcy: k = Q L / (A t); A across the flow (darcy_section), deformed
+         * with the box */
+        double ax = span_x0 + (W - g.box_width), ay = span_y0 + (Hh - g.box_height);
         for (int dir = 0; dir < 2; dir++) {
             kk[2 * f + (size_t)dir] = 0;
             if (pp) {

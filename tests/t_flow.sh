@@ -373,13 +373,14 @@ for f in range(nf):
                 worst = max(worst, abs(net[v]) / tot[v]); nchecked += 1
         W = W0 + (fr["u_right"][f] - fr["u_left"][f] if fr else 0)
         H = H0 + (fr["u_top"][f] - fr["u_bottom"][f] if fr else 0)
-        # cross-section (docs/MODEL-flow.md): the span of the centres of the
-        # grains with a grain-grain bond at the frame's displacements, or the box
+        # cross-section (docs/MODEL-flow.md): the undeformed span of the centres
+        # of the grains with a grain-grain bond, changed by the platens' displacements
+        # as the box is; or the box
         SX, SY = W, H
         if head.get("flow_darcy_section", "box") == "span":
             net_g = {e for k in range(len(B["id"])) if B["b"][k] >= 0 for e in (B["a"][k], B["b"][k])}
-            xs = [G["x"][i] + u[f][i][0] for i in net_g]; ys = [G["y"][i] + u[f][i][1] for i in net_g]
-            SX, SY = max(xs) - min(xs), max(ys) - min(ys)
+            xs = [G["x"][i] for i in net_g]; ys = [G["y"][i] for i in net_g]
+            SX, SY = max(xs) - min(xs) + (W - W0), max(ys) - min(ys) + (H - H0)
         kk = qout * (H / (SX * t) if col == "p_y" else W / (SY * t))
         kw = K["kyy" if col == "p_y" else "kxx"][f]
         worst_q = max(worst_q, abs(kk - kw) / kw)
