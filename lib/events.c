@@ -101,6 +101,8 @@ typedef struct {
     double lambda, axial_strain, ub, ut, ul, ur;
     double *u; /* unit-load displacements (ndof), NULL for frame 0 */
     int *state; /* bond states (BOND_*) at the frame, stored after u in u's block */
+    double *kn, *ks; /* --frame-bonds stiffness: every bond's stiffness at the frame, in u's
+                      * block after u; NULL without */
     int total;  /* u is the displacement itself (non-proportional loading), not per unit load */
 } frame;
 
@@ -931,11 +933,18 @@ static void write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size
     qsort(fr, nfr, sizeof *fr, frame_cmp);
     dem_section *sf = records_new_frames(out, nfr);
     dem_section *sd = records_new_displacements(out, nfr * m->ngrain);
-    dem_section *sb = records_new_bond_states(out, nfr * m->nbond);
+    int stiff = x->o->frame_stiffness;
+    dem_section *sb = stiff ? records_new_bond_stiffness(out, nfr * m->nbond)
+                            : records_new_bond_states(out, nfr * m->nbond);
     for (size_t i = 0, rb = 0; i < nfr; i++)
-        for (size_t k = 0; k < m->nbond; k++, rb++) /* frame 0 (u == NULL): the intact specimen */
+        for (size_t k = 0; k < m->nbond; k++, rb++) { /* frame 0 (u == NULL): the intact specimen */
             records_put_bond_state(sb, rb, (int64_t)i, (int64_t)k,
                                    fr[i].u ? fr[i].state[k] : BOND_INTACT);
+            if (stiff) /* the stiffness in K: none for a bond not in the system */
+                records_put_bond_stiffness(
+                    sb, rb, !m->active[k] ? 0.0 : fr[i].u ? fr[i].kn[k] : m->kn0[k],
+                    !m->active[k] ? 0.0 : fr[i].u ? fr[i].ks[k] : m->ks0[k]);
+        }
     size_t row = 0;
     for (size_t i = 0; i < nfr; i++) {
         const frame *f = fr + i;
@@ -961,26 +970,40 @@ static void write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size
 
 /* A frame of event `event`: its critical state, with the bond states of
  * that moment (events 1..e-1 applied): `state` (m->state when the frame is
- * taken as the event is recorded, or a snapshot kept from that moment). */
+ * taken as the event is recorded, or a snapshot kept from that moment) and,
+ * with --frame-bonds stiffness, the bond stiffness kn, ks of that moment
+ * (m->kn, m->ks as the solve of u had them, or a snapshot; NULL: not kept). */
 static frame make_frame_state(const mech_system *m, const event_rec *r, long event,
-                              const double *u, const int *state)
+                              const double *u, const int *state, const double *kn,
+                              const double *ks)
 {
     frame f;
+    size_t nd1 = m->ndof ? m->ndof : 1, nk = kn ? 2 * m->nbond : 0;
     f.event = event;
     f.lambda = r->lambda;
     f.axial_strain = r->eps_axial;
     f.ub = r->ub, f.ut = r->ut, f.ul = r->ul, f.ur = r->ur;
-    f.u = xmalloc((m->ndof ? m->ndof : 1) * sizeof *f.u + (m->nbond ? m->nbond : 1) * sizeof(int));
+    f.u = xmalloc((nd1 + nk) * sizeof *f.u + (m->nbond ? m->nbond : 1) * sizeof(int));
     memcpy(f.u, u, m->ndof * sizeof *f.u);
-    f.state = (int *)(f.u + (m->ndof ? m->ndof : 1));
+    f.kn = f.ks = NULL;
+    if (kn) {
+        f.kn = f.u + nd1;
+        f.ks = f.kn + m->nbond;
+        memcpy(f.kn, kn, m->nbond * sizeof *f.kn);
+        memcpy(f.ks, ks, m->nbond * sizeof *f.ks);
+    }
+    f.state = (int *)(f.u + nd1 + nk);
     memcpy(f.state, state, m->nbond * sizeof(int));
     f.total = r->total;
     return f;
 }
 
-static frame make_frame(const mech_system *m, const event_rec *r, long event, const double *u)
+/* A frame of the system as it is (stiff: with m->kn, m->ks). */
+static frame make_frame(const mech_system *m, const event_rec *r, long event, const double *u,
+                        int stiff)
 {
-    return make_frame_state(m, r, event, u, m->state);
+    return make_frame_state(m, r, event, u, m->state, stiff ? m->kn : NULL,
+                            stiff ? m->ks : NULL);
 }
 
 /* --frames-at.  Pre-peak fractions F: the frame of the first event whose
@@ -1028,13 +1051,13 @@ static void frames_at_event(frames_at *f, const mech_system *m, const event_rec 
             f->nrec = keep;
             if (f->nrec == f->reccap)
                 f->rec = xrealloc(f->rec, (f->reccap = 2 * f->reccap + 8) * sizeof *f->rec);
-            f->rec[f->nrec++] = make_frame(m, r, e, u);
+            f->rec[f->nrec++] = make_frame(m, r, e, u, o->frame_stiffness);
         }
         return;
     }
     for (int i = 0; i < o->nframes_post; i++)
         if (!f->have_post[i] && r->lambda <= o->frames_post[i] * peak)
-            f->post[i] = make_frame(m, r, e, u), f->have_post[i] = 1;
+            f->post[i] = make_frame(m, r, e, u, o->frame_stiffness), f->have_post[i] = 1;
 }
 
 static void add_frame(frame **fr, size_t *nfr, size_t *cap, frame *f)
@@ -1118,6 +1141,7 @@ typedef struct {
     event_rec peak_rec, last_rec;
     double *upeak, *ulast;
     int *speak, *slast;
+    double *kpeak, *klast; /* --frame-bonds stiffness: kn then ks of every bond; else NULL */
     long below_peak; /* consecutive events after the peak at or below F x peak */
     frames_at fa;
     double t_last_progress, t_start;
@@ -1136,6 +1160,10 @@ static void run_record_init(run_record *rr, const mech_system *m, const event_op
     rr->ulast = xcalloc(m->ndof ? m->ndof : 1, sizeof *rr->ulast);
     rr->speak = xcalloc(m->nbond ? m->nbond : 1, sizeof *rr->speak);
     rr->slast = xcalloc(m->nbond ? m->nbond : 1, sizeof *rr->slast);
+    if (o->frame_stiffness) {
+        rr->kpeak = xcalloc(2 * m->nbond + 1, sizeof *rr->kpeak);
+        rr->klast = xcalloc(2 * m->nbond + 1, sizeof *rr->klast);
+    }
     rr->t_last_progress = rr->t_start = dem_seconds();
     frames_at_init(&rr->fa, o);
 }
@@ -1145,7 +1173,7 @@ static void run_record_free(run_record *rr)
     for (size_t i = 0; i < rr->nfr; i++)
         free(rr->fr[i].u);
     free(rr->fr), free(rr->ev), free(rr->upeak), free(rr->ulast), free(rr->speak),
-        free(rr->slast);
+        free(rr->slast), free(rr->kpeak), free(rr->klast);
 }
 
 static void push_frame(run_record *rr, frame f)
@@ -1212,6 +1240,15 @@ static int collapse_checks(loop_ctx *x, size_t nev, double resid, long unresolve
     return 0;
 }
 
+/* m->kn, m->ks into k (kn then ks; NULL: not kept). */
+static void keep_stiffness(const mech_system *m, double *k)
+{
+    if (k) {
+        memcpy(k, m->kn, m->nbond * sizeof *k);
+        memcpy(k + m->nbond, m->ks, m->nbond * sizeof *k);
+    }
+}
+
 /* Record event r (its number is returned): the event, the counts, the peak
  * and last states, and the frames due at it. */
 static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
@@ -1237,12 +1274,14 @@ static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
         rr->peak_rec = *r;
         memcpy(rr->upeak, x->u, m->ndof * sizeof *rr->upeak);
         memcpy(rr->speak, m->state, m->nbond * sizeof *rr->speak);
+        keep_stiffness(m, rr->kpeak);
     }
     memcpy(rr->ulast, x->u, m->ndof * sizeof *rr->ulast);
     memcpy(rr->slast, m->state, m->nbond * sizeof *rr->slast);
+    keep_stiffness(m, rr->klast);
     rr->last_rec = *r;
     if (x->o->frames_every > 0 && e % x->o->frames_every == 0)
-        push_frame(rr, make_frame(m, r, e, x->u));
+        push_frame(rr, make_frame(m, r, e, x->u, x->o->frame_stiffness));
     frames_at_event(&rr->fa, m, r, e, x->u, is_peak, st->peak_load_factor);
     return e;
 }
@@ -1343,8 +1382,11 @@ static void final_frames(loop_ctx *x, run_record *rr)
             have |= rr->fr[i].event == want;
         if (have)
             continue;
-        push_frame(rr, which ? make_frame_state(m, &rr->last_rec, want, rr->ulast, rr->slast)
-                            : make_frame_state(m, &rr->peak_rec, want, rr->upeak, rr->speak));
+        const double *k = which ? rr->klast : rr->kpeak;
+        push_frame(rr, which ? make_frame_state(m, &rr->last_rec, want, rr->ulast, rr->slast, k,
+                                                k ? k + m->nbond : NULL)
+                            : make_frame_state(m, &rr->peak_rec, want, rr->upeak, rr->speak, k,
+                                               k ? k + m->nbond : NULL));
     }
     frames_at_finish(&rr->fa, x->o, st->peak_load_factor, &rr->fr, &rr->nfr, &rr->frcap);
 }

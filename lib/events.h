@@ -97,7 +97,13 @@ typedef struct {
     int stability_multiplier; /* 1: the multiplier at every check, also beyond the next
                                * failure (measurement; stats stability_*_mu) */
     int stability_next;       /* EVENT_STABILITY_NEXT_*: the damage after a loss of stability */
+    /* --frame-bonds stiffness: the bond_states section gains each bond's kn,
+     * ks at every frame (records.h; 0: the states only, the default) */
+    int frame_stiffness;
 } event_options;
+/* --frame-bonds: what the bond_states section holds per frame and bond
+ * (the index is event_options.frame_stiffness). */
+#define EVENT_FRAME_BONDS_CHOICES "state|stiffness"
 
 /* The damage after a loss of stability (load-step --stability-next): the
  * element nearest failure under the unit load, or the element the buckling

@@ -4,6 +4,7 @@
 #include "records.h"
 
 #include <inttypes.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@
     "frame:i event:i load_factor:f axial_strain:f u_bottom:f u_top:f u_left:f u_right:f"
 #define DISPLACEMENT_COLUMNS "frame:i grain:i ux:f uy:f rot:f"
 #define BOND_STATE_COLUMNS "frame:i bond:i state:i"
+#define BOND_STIFFNESS_COLUMNS "kn:f ks:f" /* after BOND_STATE_COLUMNS */
 
 /* dem_row_error's "file:line: what" in err, and the status DEM_EDATA. */
 #define records_error(...) (dem_row_error(__VA_ARGS__), DEM_EDATA)
@@ -430,6 +432,50 @@ void records_put_bond_state(dem_section *sec, size_t row, int64_t frame, int64_t
     DEM_I(sec, row, 2) = state;
 }
 
+dem_section *records_new_bond_stiffness(dem_stream *out, size_t n)
+{
+    return dem_new_section(out, "bond_states", BOND_STATE_COLUMNS " " BOND_STIFFNESS_COLUMNS, n);
+}
+
+void records_put_bond_stiffness(dem_section *sec, size_t row, double kn, double ks)
+{
+    DEM_F(sec, row, 3) = kn;
+    DEM_F(sec, row, 4) = ks;
+}
+
+/* The kn, ks columns of a bond_states section (rows already checked) into
+ * bs->kn, bs->ks; none: left NULL. */
+static dem_status read_bond_stiffness(const dem_section *sec, const int *c3, bond_state_records *bs,
+                                      char *err, size_t errlen)
+{
+    if (dem_col(sec, "kn") < 0 && dem_col(sec, "ks") < 0)
+        return DEM_OK;
+    int c[2];
+    if (records_need_cols(sec, BOND_STIFFNESS_COLUMNS, c, err, errlen) != 0)
+        return DEM_EDATA;
+    size_t cells = bs->nframe * bs->nbond;
+    double *kn = xmalloc_array(cells ? cells : 1, sizeof *kn);
+    double *ks = xmalloc_array(cells ? cells : 1, sizeof *ks);
+    for (size_t r = 0; r < sec->nrow; r++) {
+        double vn = DEM_F(sec, r, c[0]), vs = DEM_F(sec, r, c[1]);
+        if (!(isfinite(vn) && vn >= 0) || !(isfinite(vs) && vs >= 0)) {
+            free(kn), free(ks);
+            int n_bad = !(isfinite(vn) && vn >= 0);
+            return records_error(err, errlen, sec, r,
+                                 "bond %" PRId64 " in frame %" PRId64
+                                 ": stiffness %s = %g (finite and >= 0 expected)",
+                                 DEM_I(sec, r, c3[1]), DEM_I(sec, r, c3[0]), n_bad ? "kn" : "ks",
+                                 n_bad ? vn : vs);
+        }
+        size_t at = (size_t)DEM_I(sec, r, c3[0]) * bs->nbond + (size_t)DEM_I(sec, r, c3[1]);
+        kn[at] = vn;
+        ks[at] = vs;
+    }
+    bs->kn = kn;
+    bs->ks = ks;
+    return DEM_OK;
+}
+
 dem_status records_read_bond_states(const dem_stream *s, const frame_records *fr, size_t nbond,
                                     bond_state_records *bs, char *err, size_t errlen)
 {
@@ -486,11 +532,15 @@ dem_status records_read_bond_states(const dem_stream *s, const frame_records *fr
     bs->nframe = nf;
     bs->nbond = nbond;
     bs->state = st;
-    return DEM_OK;
+    if ((rc = read_bond_stiffness(sec, c, bs, err, errlen)) != DEM_OK)
+        bond_state_records_free(bs);
+    return rc;
 }
 
 void bond_state_records_free(bond_state_records *bs)
 {
     free(bs->state);
+    free(bs->kn);
+    free(bs->ks);
     memset(bs, 0, sizeof *bs);
 }

@@ -115,14 +115,25 @@ void displacement_records_free(displacement_records *d);
 typedef struct {
     size_t nframe, nbond;
     unsigned char *state; /* nframe x nbond, frame-major; NULL: no section */
+    /* load-step --frame-bonds stiffness: the normal and shear stiffness
+     * (N/mm) of every bond in every frame as the frame's solve has it in K
+     * (0: a bond not in the system), nframe x nbond as state; NULL: the
+     * section has no kn, ks columns */
+    double *kn, *ks;
 } bond_state_records;
 
 dem_section *records_new_bond_states(dem_stream *out, size_t n);
 void records_put_bond_state(dem_section *sec, size_t row, int64_t frame, int64_t bond, int state);
+/* The section with the columns kn, ks as well (load-step --frame-bonds
+ * stiffness); its rows are put with records_put_bond_state, then
+ * records_put_bond_stiffness. */
+dem_section *records_new_bond_stiffness(dem_stream *out, size_t n);
+void records_put_bond_stiffness(dem_section *sec, size_t row, double kn, double ks);
 
 /* Checks: rows name a frame of fr and a bond < nbond, a known state
- * (BOND_INTACT..BOND_SHEAR_BROKEN), each (frame, bond) once, every bond in
- * every frame.  No section: state NULL. */
+ * (BOND_INTACT..BOND_CONTACT), each (frame, bond) once, every bond in
+ * every frame; a kn or ks column: both, of type f, every value finite and
+ * >= 0.  No section: state NULL. */
 dem_status records_read_bond_states(const dem_stream *s, const frame_records *fr, size_t nbond,
                                     bond_state_records *bs, char *err, size_t errlen);
 void bond_state_records_free(bond_state_records *bs);

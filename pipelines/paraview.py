@@ -10,15 +10,21 @@ strains of 1e-3).
   NAME_grains.pvd  grains as points (vertex cells): radius, displacement,
                    rotation (rad), broken (grain fractured), id
   NAME_bonds.pvd   bonds as lines between grain centres (or to the platen):
-                   width, length, gap, id; state (0 intact, 1 tensile,
-                   2 shear, 3 broken by a grain fracture, 4 shear-broken
-                   with --shear-softening), mode of the latest failure
-                   (0 none, 1 tensile, 2 shear, 3 grain), failed_event,
+                   width, length, gap, id; state (load-step's bond_states:
+                   0 intact, 1 tensile, 2 shear, 3 broken by a grain
+                   fracture, 4 shear-broken with --shear-softening,
+                   5 contact of --model frictional), mode of the failure
+                   that brought it there (0 none, 1 tensile, 2 shear,
+                   3 grain; a contact: its latest failure), failed_event,
                    shear_failures; dn, ds (normal and shear displacement,
-                   mm) and, with a springs section, active, the current
-                   stiffness kn, ks (degraded as in lib/bond.c), the forces
-                   fn = kn dn, fs = ks ds and contact (a broken bond in
-                   compression with --contact)
+                   mm); with a springs section, active; and with the kn, ks
+                   columns of bond_states (load-step --frame-bonds
+                   stiffness) the stiffness kn, ks of the frame's solve
+                   (N/mm, as the stream has them) and the forces fn = kn dn,
+                   fs = ks ds (N).  Without those columns the bonds are
+                   exported without kn, ks, fn, fs, and a note on stderr
+                   says so: the converter does not apply the bond law
+                   itself.
   NAME_pores.pvd   pores (points: area, pressures p_y, p_x, coalesced) and conduits
                    (lines between pore centroids, or to the reservoir
                    wall): per frame radius r = c_r (L + dn), length
@@ -49,6 +55,24 @@ WALL_BOTTOM, WALL_TOP, WALL_LEFT, WALL_RIGHT = -1, -2, -3, -4
 
 class StreamError(Exception):
     pass
+
+
+class Section(dict):
+    """A section's columns (name -> numpy array), their types ('i', 'f')
+    and where its rows are, for messages (as dem_where in lib/stream.c):
+    'file:line' of a text row, 'file: byte N' of a binary one."""
+
+    def __init__(self, source, name, types, first_line=0, data_offset=-1):
+        super().__init__()
+        self.source, self.name, self.types = source, name, types
+        self.first_line, self.data_offset = first_line, data_offset
+
+    def where(self, row):
+        if self.first_line > 0:
+            return "%s:%d" % (self.source, self.first_line + row)
+        if self.data_offset >= 0:
+            return "%s: byte %d" % (self.source, self.data_offset + row * len(self.types) * 8)
+        return "%s: section %s row %d" % (self.source, self.name, row)
 
 
 def fail(msg, status=1):
@@ -109,11 +133,11 @@ def read_stream(data, source):
             if pos + nbytes > len(data):
                 raise StreamError("%s: section %s: got %d of %d bytes" % (source, name, len(data) - pos, nbytes))
             raw = data[pos:pos + nbytes]
+            table = Section(source, name, dict(zip(cols, types)), data_offset=pos)
             pos += nbytes
             if data[pos:pos + 1] != b"\n":  # the data block ends with a newline
                 raise StreamError("%s: byte %d: section '%s' data not followed by a newline" % (source, pos, name))
             pos += 1
-            table = {}
             ints = np.frombuffer(raw, dtype="<i8").reshape(rows, len(cols)) if rows else None
             flts = np.frombuffer(raw, dtype="<f8").reshape(rows, len(cols)) if rows else None
             for c, (cname, t) in enumerate(zip(cols, types)):
@@ -123,13 +147,13 @@ def read_stream(data, source):
                     table[cname] = (ints if t == "i" else flts)[:, c].copy()
         else:
             cells = []
+            table = Section(source, name, dict(zip(cols, types)), first_line=line_no + 1 if rows else 0)
             for r in range(rows):
                 fields = next_line().split("\t")
                 if len(fields) != len(cols):
                     raise StreamError("%s:%d: section '%s': %d fields where %d columns are declared"
                                       % (source, line_no, name, len(fields), len(cols)))
                 cells.append(fields)
-            table = {}
             for c, (cname, t) in enumerate(zip(cols, types)):
                 try:
                     vals = [row[c] for row in cells]
@@ -157,8 +181,9 @@ MODE_TENSILE, MODE_SHEAR, MODE_GRAIN = 1, 2, 3
 
 
 # The failure that brought a bond to each state (lib/bond.h; docs/FORMAT.md,
-# bond_states): the bond's "mode of the latest failure".
-STATE_MODE = np.array([0, MODE_TENSILE, MODE_SHEAR, MODE_GRAIN, MODE_SHEAR], dtype=np.int64)
+# bond_states); a contact (BOND_CONTACT) may come from any: its latest
+# failure (EventCounts.upto).
+STATE_MODE = np.array([0, MODE_TENSILE, MODE_SHEAR, MODE_GRAIN, MODE_SHEAR, 0], dtype=np.int64)
 
 
 class EventCounts:
@@ -197,9 +222,10 @@ class EventCounts:
         first = np.where(b >= 0, np.minimum(first, first_grain[np.where(b >= 0, b, 0)]), first)
         self.first = first
 
-    def upto(self, event):
-        """failed_event, shear failures and fractured grains from the events
-        with a number below `event`."""
+    def upto(self, event, a, b):
+        """failed_event, shear failures, fractured grains and the mode of
+        each bond's latest failure (its own or a fracture of one of its
+        grains a, b) from the events with a number below `event`."""
         before = self.ev < event
         failed = np.where(self.first < event, self.first, 0)
         shear = before & (self.mode == MODE_SHEAR)
@@ -207,7 +233,17 @@ class EventCounts:
         grain = before & (self.mode == MODE_GRAIN)
         broken = np.zeros(self.ng, dtype=np.int64)
         broken[self.el[grain]] = 1
-        return failed, nshear, broken
+        # events increase, so a later assignment is a later event
+        latest_ev = np.zeros(self.nb, dtype=np.int64)
+        latest_mode = np.zeros(self.nb, dtype=np.int64)
+        own = before & np.isin(self.mode, (MODE_TENSILE, MODE_SHEAR))
+        latest_ev[self.el[own]] = self.ev[own]
+        latest_mode[self.el[own]] = self.mode[own]
+        grain_ev = np.zeros(self.ng, dtype=np.int64)
+        grain_ev[self.el[grain]] = self.ev[grain]
+        g_ev = np.maximum(grain_ev[a], np.where(b >= 0, grain_ev[np.where(b >= 0, b, 0)], 0))
+        latest_mode = np.where(g_ev > latest_ev, MODE_GRAIN, latest_mode)
+        return failed, nshear, broken, latest_mode
 
 
 def check_frames(frames, events, source):
@@ -251,50 +287,63 @@ def check_displacements(disp, nf, ng, source):
             raise StreamError("%s: frame %d has displacements for %d of %d grains" % (source, f, per[f], ng))
 
 
-def frame_bond_states(sec, frame_row, nb, source):
-    """load-step's bond_states section (lib/records.h) as an (nframe, nbond)
-    array: the state of every bond in every frame, as the event loop had it.
-    A stream without frames: one frame, every bond intact."""
+def read_bond_states(sec, nf, nb, source):
+    """load-step's bond_states section with the one rule of lib/records.c
+    (records_read_bond_states), as (state, kn, ks), each an (nframe, nbond)
+    array; kn, ks None when the section has no such columns.  A stream
+    without frames: one frame, every bond intact, no stiffness."""
     if "frames" not in sec:
-        return np.zeros((1, nb), dtype=np.int64)
-    need(sec, "bond_states", ["frame", "bond", "state"], source)
-    bs = sec["bond_states"]
-    out = np.full((len(frame_row), nb), -1, dtype=np.int64)
-    for f, k, s in zip(bs["frame"], bs["bond"], bs["state"]):
-        if int(f) not in frame_row or not 0 <= k < nb or not BOND_INTACT <= s <= BOND_CONTACT:
-            raise StreamError("%s: bond state %d of frame %d bond %d: no such frame, bond or state" % (source, s, f, k))
-        out[frame_row[int(f)], k] = s
-    if (out < 0).any():
-        raise StreamError("%s: section 'bond_states' lacks some bond of some frame" % source)
-    return out
+        return np.zeros((1, nb), dtype=np.int64), None, None
+    bs = need(sec, "bond_states", ["frame", "bond", "state"], source)
+    f, k, s = (np.asarray(bs[c], dtype=np.int64) for c in ("frame", "bond", "state"))
+    bad_f = (f < 0) | (f >= nf)
+    bad_k = ~bad_f & ((k < 0) | (k >= nb))
+    bad_s = ~bad_f & ~bad_k & ((s < BOND_INTACT) | (s > BOND_CONTACT))
+    ok = ~(bad_f | bad_k | bad_s)
+    cell = np.where(ok, f * nb + k, -1 - np.arange(len(f)))  # bad rows: unique cells
+    order = np.argsort(cell, kind="stable")
+    dup = np.zeros(len(f), dtype=bool)
+    dup[order[1:]] = cell[order[1:]] == cell[order[:-1]]
+    bad = ~ok | dup
+    if bad.any():
+        r = int(np.argmax(bad))
+        if bad_f[r]:
+            what = "bond state of frame %d, but the frames are 0..%d" % (f[r], nf - 1)
+        elif bad_k[r]:
+            what = "bond state of bond %d, but bonds are 0..%d" % (k[r], max(nb - 1, 0))
+        elif bad_s[r]:
+            what = "unknown bond state %d (0..%d)" % (s[r], BOND_CONTACT)
+        else:
+            what = "second state of bond %d in frame %d" % (k[r], f[r])
+        raise StreamError("%s: %s" % (bs.where(r), what))
+    if len(f) != nf * nb:
+        raise StreamError("%s: section 'bond_states' has %d rows, not one per frame and bond (%d x %d)"
+                          % (bs.where(0), len(f), nf, nb))
+    state = np.zeros((nf, nb), dtype=np.int64)
+    state[f, k] = s
+    if "kn" not in bs and "ks" not in bs:
+        return state, None, None
+    stiff = []
+    for c in ("kn", "ks"):
+        if c not in bs:
+            raise StreamError("%s: section 'bond_states' has no column '%s'" % (source, c))
+        if bs.types[c] != "f":
+            raise StreamError("%s: section 'bond_states', column '%s' has type %s (expected f)"
+                              % (source, c, bs.types[c]))
+        stiff.append(np.asarray(bs[c], dtype=float))
+    bad = ~(np.isfinite(stiff[0]) & (stiff[0] >= 0)) | ~(np.isfinite(stiff[1]) & (stiff[1] >= 0))
+    if bad.any():
+        r = int(np.argmax(bad))
+        c = 0 if not (np.isfinite(stiff[0][r]) and stiff[0][r] >= 0) else 1
+        raise StreamError("%s: bond %d in frame %d: stiffness %s = %s (finite and >= 0 expected)"
+                          % (bs.where(r), k[r], f[r], ("kn", "ks")[c], "%g" % stiff[c][r]))
+    kn, ks = np.zeros((nf, nb)), np.zeros((nf, nb))
+    kn[f, k], ks[f, k] = stiff
+    return state, kn, ks
 
 
-def bond_stiffness(state, nshear, dn, kn0, ks0, mat):
-    """Current spring stiffness, as bond_stiffness_n in lib/bond.c; the side
-    of a shear-failed or contact bond is the sign of the frame's dn."""
-    tension = dn > 0
-    kn, ks = kn0.copy(), ks0.copy()
-    res = mat["residual"]
-    gone = np.isin(state, (BOND_TENSILE, BOND_BROKEN, BOND_SHEAR_BROKEN))
-    kn_gone = np.where(~tension & (mat["contact"] != 0), mat["contact_stiffness"], res) * kn0
-    kn = np.where(gone, kn_gone, kn)
-    ks = np.where(gone, res * ks0, ks)
-    shear = state == BOND_SHEAR
-    kn = np.where(shear & tension, res * kn0, kn)
-    ks = np.where(shear, ks0 * (1 - mat["shear_reduction"]) ** np.maximum(nshear, 1), ks)
-    # a frictional contact: closed contact_stiffness x (Kn0, Ks0) sticking (the
-    # sliding secant and the crushed grains' factor are not in the stream),
-    # open residual
-    contact = state == BOND_CONTACT
-    kn = np.where(contact, np.where(tension, res, mat["contact_stiffness"]) * kn0, kn)
-    ks = np.where(contact, np.where(tension, res, mat["contact_stiffness"]) * ks0, ks)
-    return kn, ks
-
-
-def header_float(header, key, source, default=None):
+def header_float(header, key, source):
     if key not in header:
-        if default is not None:
-            return default
         raise StreamError("%s: header has no key '%s'" % (source, key))
     try:
         return float(header[key])
@@ -358,21 +407,18 @@ def convert(data, source, outdir, name):
         if col in frames:
             platen[w] = frames[col]
 
-    # Material of the degradation rules (lib/bond.c); the keys that
-    # assemble writes only when they differ from the paper's rule default
-    # to that rule (no contact, no shear softening).
+    # which bonds are in the system (assemble's springs section)
     springs = sec.get("springs")
-    mat = None
     if springs is not None:
-        need(sec, "springs", ["bond", "active", "kn", "ks"], source)
+        need(sec, "springs", ["bond", "active"], source)
         if len(springs["bond"]) != nb or np.any(springs["bond"] != np.arange(nb)):
             raise StreamError("%s: section 'springs' does not have one row per bond in order" % source)
-        mat = {"residual": header_float(header, "material_residual", source),
-               "shear_reduction": header_float(header, "material_shear_reduction", source),
-               "contact": header_float(header, "material_contact", source, 0.0),
-               "contact_stiffness": header_float(header, "material_contact_stiffness", source, 1.0)}
     history = EventCounts(bonds, ng, events, source)
-    states = frame_bond_states(sec, frame_row, nb, source)
+    # the states and stiffness are load-step's (never the bond law applied here)
+    states, stiff_n, stiff_s = read_bond_states(sec, nf, nb, source)
+    if stiff_n is None:
+        sys.stderr.write("%s: %s: no kn, ks columns in bond_states (load-step --frame-bonds "
+                         "stiffness writes them): bonds exported without kn, ks, fn, fs\n" % (PROG, source))
 
     # Spring geometry as in lib/mech.c (spring_geometry): n from a to b
     # (undeformed centres), t = (-ny, nx), lever arms la = ra + gap/2,
@@ -467,7 +513,7 @@ def convert(data, source, outdir, name):
     for k in range(nf):
         t = int(frames["frame"][k])
         state = states[k]  # as load-step had it
-        failed, nshear, broken = history.upto(int(frames["event"][k]))
+        failed, nshear, broken, latest = history.upto(int(frames["event"][k]), ba, bb)
         du = np.zeros((ng, 3))
         du[:, 0], du[:, 1] = ux[k], uy[k]
         gmesh = meshio.Mesh(grain_pts, [("vertex", np.arange(ng, dtype=np.int64).reshape(-1, 1))],
@@ -486,17 +532,15 @@ def convert(data, source, outdir, name):
             else:
                 bdu[ng + j, 0] = platen[w][k]
         cdata = {"width": [bonds["width"]], "length": [bonds["length"]], "gap": [bonds["gap"]],
-                 "id": [bonds["id"]], "state": [state.copy()], "mode": [STATE_MODE[state]],
+                 "id": [bonds["id"]], "state": [state.copy()],
+                 "mode": [np.where(state == BOND_CONTACT, latest, STATE_MODE[state])],
                  "failed_event": [failed], "shear_failures": [nshear],
                  "dn": [dn], "ds": [ds]}
-        gone = np.isin(state, (BOND_TENSILE, BOND_BROKEN, BOND_SHEAR_BROKEN))
-        if mat is not None:
-            kn, ks = bond_stiffness(state, nshear, dn, springs["kn"], springs["ks"], mat)
-            active = springs["active"] != 0
-            kn, ks = np.where(active, kn, 0.0), np.where(active, ks, 0.0)
-            cdata.update({"active": [active.astype(np.int64)], "kn": [kn], "ks": [ks],
-                          "fn": [kn * dn], "fs": [ks * ds],
-                          "contact": [(gone & (mat["contact"] != 0) & ~(dn > 0) & active).astype(np.int64)]})
+        if springs is not None:
+            cdata["active"] = [(springs["active"] != 0).astype(np.int64)]
+        if stiff_n is not None:
+            kn, ks = stiff_n[k], stiff_s[k]
+            cdata.update({"kn": [kn.copy()], "ks": [ks.copy()], "fn": [kn * dn], "fs": [ks * ds]})
         bmesh = meshio.Mesh(pts, [("line", lines)], point_data={"displacement": bdu}, cell_data=cdata)
         bname = "%s_bonds_%04d.vtu" % (name, t)
         meshio.write(os.path.join(outdir, bname), bmesh, file_format="vtu")

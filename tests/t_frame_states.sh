@@ -39,3 +39,108 @@ for loading in biaxial uniaxial-axial; do
         END { print n " rows checked, " bad + 0 " mismatches"; exit bad > 0 }' bonds.tsv ev.tsv fr.tsv bs.tsv > cmp.txt
     check "$loading: every frame's bond states follow from the events before it ($(tail -1 cmp.txt))" test $? -eq 0
 done
+
+# load-step --frame-bonds stiffness: bond_states gains kn, ks, the stiffness
+# each bond has in K at the frame's solve.  Checked against the bond law
+# written out here (docs/MODEL-mechanics.md; lib/bond.c is not used):
+# intact Kn0, Ks0 (assemble's springs); tensile / grain-broken residual x
+# Kn0, Ks0; shear-failed Ks0 (1 - r)^n after n shear failures and Kn0 or
+# residual Kn0 (its side); not in the system 0.  Exact (tolerance 0): the
+# same products in the same order.  Frames from every path that keeps them:
+# --frames-at (records of the running peak, post-peak), the peak and the
+# last event (snapshots), frame 0.
+"$BIN/assemble" --loading biaxial c.dem > a.dem
+"$BIN/load-step" --until-post-peak 0.5 --frames-every 0 --frames-at 0.5,post:0.9 --format text a.dem > d.dem
+"$BIN/load-step" --until-post-peak 0.5 --frames-every 0 --frames-at 0.5,post:0.9 --frame-bonds stiffness --format text a.dem > s.dem
+for sec in events frames displacements; do
+    check "--frame-bonds stiffness: section $sec as without it (byte-identical)" \
+        cmp -s <("$BIN/dem-cat" --section $sec d.dem) <("$BIN/dem-cat" --section $sec s.dem)
+done
+check "--frame-bonds stiffness: bond_states' frame, bond, state as without it" \
+    cmp -s <("$BIN/dem-cat" --section bond_states d.dem | tr -d '\r') <("$BIN/dem-cat" --section bond_states s.dem | cut -f1-3)
+check "--frame-bonds stiffness: the columns frame bond state kn ks" \
+    test "$("$BIN/dem-cat" --section bond_states s.dem | head -1)" = "$(printf 'frame\tbond\tstate\tkn\tks')"
+"$BIN/dem-cat" --format binary s.dem > s.bin
+check "--frame-bonds stiffness: text -> binary -> text round trip exact" \
+    cmp -s s.dem <("$BIN/dem-cat" --format text s.bin)
+"$BIN/load-step" --until-post-peak 0.5 --frames-every 0 --frames-at 0.5,post:0.9 --frame-bonds stiffness --format binary a.dem > s2.bin
+check "--frame-bonds stiffness: binary output = text output (history line aside)" \
+    cmp -s <("$BIN/dem-cat" --format text s2.bin | grep -v '^history') <(grep -v '^history' s.dem)
+cat > law.py <<'PY'
+import sys
+def read(path):  # a text stream, independent of the tools' readers
+    head, sec, lines = {}, {}, open(path).read().split("\n")
+    i = 1
+    while lines[i] != "end_header":
+        k, _, v = lines[i].partition(" "); head[k] = v; i += 1
+    i += 1
+    while lines[i] != "end_stream":
+        _, name, n = lines[i].split(" "); n = int(n)
+        cols, types = lines[i + 1].split("\t"), lines[i + 2].split("\t")
+        rows = [l.split("\t") for l in lines[i + 3:i + 3 + n]]
+        sec[name] = {c: [(int if t == "i" else float)(r[j]) for r in rows] for j, (c, t) in enumerate(zip(cols, types))}
+        i += 3 + n
+    return head, sec
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+path, model = sys.argv[1], sys.argv[2]
+head, s = read(path)
+sp, B, ev, fr, bs = s["springs"], s["bonds"], s["events"], s["frames"], s["bond_states"]
+nb, nf = len(B["id"]), len(fr["frame"])
+res = float(head["material_residual"])
+check(len(bs["kn"]) == nf * nb and nf >= 4, "%s: %d frames x %d bonds with kn, ks" % (model, nf, nb))
+bad, seen = [], {}
+for f in range(nf):
+    e = fr["event"][f]
+    nshear = [0] * nb
+    crush = {}
+    for x, el, m in zip(ev["event"], ev["element"], ev["mode"]):
+        if x < e and m == 2:
+            nshear[el] += 1
+        if x < e and m == 3:
+            crush[el] = crush.get(el, 0) + 1
+    for k in range(nb):
+        r = f * nb + k
+        st, kn, ks = bs["state"][r], bs["kn"][r], bs["ks"][r]
+        kn0, ks0 = sp["kn"][k], sp["ks"][k]
+        if not sp["active"][k]:
+            ok, kind = kn == 0 and ks == 0, "inactive"
+        elif st == 0:
+            ok, kind = kn == kn0 and ks == ks0, "intact"
+        elif st in (1, 3, 4) and model == "paper":
+            ok, kind = kn == res * kn0 and ks == res * ks0, "broken"
+        elif st == 2:
+            want = ks0
+            for i in range(max(nshear[k], 1)):
+                want = (1 - float(head["material_shear_reduction"])) * want
+            ok, kind = ks == want and kn in (kn0, res * kn0), "shear"
+            kind += "-closed" if kn == kn0 else "-open"
+        elif st == 5 and model == "frictional":
+            a, b = B["a"][k], B["b"][k]
+            c = 0.5 ** (crush.get(a, 0) + (crush.get(b, 0) if b >= 0 else 0))
+            cs = float(head.get("material_contact_stiffness", "1"))
+            floor = res * ks0
+            if kn == res * kn0:
+                ok, kind = ks == floor, "contact-open"
+            else:
+                stick = max(cs * c * ks0, floor)
+                ok = kn == cs * c * kn0 and floor <= ks <= stick
+                kind = "contact-stick" if ks == stick else "contact-slip"
+        else:
+            ok, kind = False, "state %d" % st
+        seen[kind] = seen.get(kind, 0) + 1
+        if not ok:
+            bad.append("frame %d bond %d state %d: kn %r ks %r (kn0 %r ks0 %r)" % (f, k, st, kn, ks, kn0, ks0))
+check(not bad, "%s: every bond's kn, ks at every frame as the law gives (%s)%s"
+      % (model, ", ".join("%s %d" % kv for kv in sorted(seen.items())), "; " + "; ".join(bad[:3]) if bad else ""))
+need = ["intact", "broken", "shear-closed", "shear-open"] if model == "paper" else ["intact", "contact-open", "contact-stick", "contact-slip"]
+check(all(seen.get(n, 0) for n in need), "%s: the run has bonds of every kind checked (%s)" % (model, ", ".join(need)))
+PY
+"$PYTHON" law.py s.dem paper
+# the frictional model: a contact's kn is contact_stiffness x c Kn0 closed
+# (c = 0.5^crushes of its grains), residual Kn0 open; its ks the slip loop's
+# secant between the residual floor and the sticking c Ks0
+"$BIN/assemble" --loading biaxial --model frictional c.dem > af.dem
+"$BIN/load-step" --events 60 --frame-bonds stiffness --format text af.dem > sf.dem 2>/dev/null
+"$PYTHON" law.py sf.dem frictional
+expect_fail 2 "bad value for --frame-bonds: 'kn' is not one of state|stiffness" "$BIN/load-step" --frame-bonds kn a.dem

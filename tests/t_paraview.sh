@@ -2,12 +2,15 @@
 # pipelines/paraview.py: the ParaView time series read back with meshio.
 # 1. fixtures/cracks_small.dem (hand-made): counts, radii, displacements,
 #    bond states and modes per frame (frame semantics), conduit geometry;
-#    text and binary input giving the same files; clear errors.
-# 2. pack | cement | assemble | load-step | flow --pressures: bond dn, ds,
+#    text and binary input giving the same files; clear errors; kn, ks
+#    taken from bond_states as they are, each bad kn, ks case refused.
+# 2. pack | cement | assemble | load-step --frame-bonds stiffness | flow
+#    --pressures: kn, ks = the stream's (tolerance 0); bond dn, ds,
 #    fn = kn dn, fs = ks ds of intact bonds computed here independently;
 #    a tensile-failed bond before and after its event; force balance on
-#    every grain at every frame (the degraded stiffness of every state);
+#    every grain at every frame (the stream's stiffness of every state);
 #    pore pressures = the stream's; flow conservation at the pores.
+#    Without --frame-bonds stiffness: no kn, ks, fn, fs, one note.
 # 3. a synthetic grid specimen with frames and a grain fracture
 #    (fixtures/flow_grid.awk): conservation at every solved pore 1e-8.
 . "$TESTS/lib.sh"
@@ -29,6 +32,9 @@ sed -e 's/^units mm$/units mm\nflow_radius_factor 1\nflow_length_factor 1/' \
 } >> small.dem
 "$PYTHON" "$PV" --out pv small.dem
 check "converter exits 0" test $? -eq 0
+"$PYTHON" "$PV" --out pv small.dem 2> note.err
+check "no kn, ks columns: one note on stderr naming load-step --frame-bonds stiffness" \
+    test "$(grep -c 'no kn, ks columns in bond_states (load-step --frame-bonds stiffness writes them)' note.err) $(wc -l < note.err)" = "1 1"
 check "three .pvd collections and 4 frames x 3 .vtu files" test "$(ls pv/*.pvd | wc -l) $(ls pv/*.vtu | wc -l)" = "3 12"
 "$PYTHON" - <<'PY'
 import re, meshio, numpy as np
@@ -63,7 +69,7 @@ check(np.allclose(b3.cell_data["width"][0], [0.4, 0.4, 0.4, 0.4, 0.3, 0.35, 0.35
 # bond 0 (grains 0, 1 along x) at frame 2: dn = 0.004, ds = -(1 * 0.0002 + 1 * 0.0002)
 check(abs(b2.cell_data["dn"][0][0] - 0.004) < 1e-15 and abs(b2.cell_data["ds"][0][0] + 0.0004) < 1e-15,
       "bonds: dn, ds of bond 0 at frame 2 (0.004, -0.0004)")
-check("fn" not in b2.cell_data, "bonds: no springs section, no forces")
+check(not {"kn", "ks", "fn", "fs"} & set(b2.cell_data), "bonds: no kn, ks columns in bond_states, no kn, ks, fn, fs")
 top = b3.cells_dict["line"][6][1]
 check(abs(b3.points[top][1] - 4) < 1e-15 and abs(b3.point_data["displacement"][top][1] + 0.014) < 1e-15, "bonds: top wall point on y = 4 moves with u_top of frame 3")
 check(abs(b3.cell_data["dn"][0][6] - (-0.014 + 0.006)) < 1e-15, "bonds: wall bond dn = u_top - uy of frame 3")
@@ -95,7 +101,36 @@ check "no frames: no bond_states section given" sh -c "! grep -q '^section bond_
 awk '/^section bond_states/{skip=1} /^end_stream/{skip=0} !skip' small.dem > nostates.dem
 expect_fail 1 "nostates.dem: missing section 'bond_states'" "$PYTHON" "$PV" --out x nostates.dem
 sed 's/^3\t6\t1$/3\t6\t9/' small.dem > badstate.dem
-expect_fail 1 "bond state 9 of frame 3 bond 6" "$PYTHON" "$PV" --out x badstate.dem
+expect_fail 1 "badstate.dem:$(grep -n "$(printf '^3\t6\t9$')" badstate.dem | cut -d: -f1): unknown bond state 9 (0..5)" "$PYTHON" "$PV" --out x badstate.dem
+# kn, ks columns (load-step --frame-bonds stiffness) are exported as they
+# are; each bad case is refused at its row, as lib/records.c does
+awk -F'\t' -v OFS='\t' '/^section bond_states/{on=1; print; next} on==1{print $0, "kn", "ks"; on=2; next}
+    on==2{print $0, "f", "f"; on=3; next} on==3 && NF==3{print $0, 1000 * $1 + $2 + 0.5, 0.25 * $2; next} {print}' small.dem > smallk.dem
+"$PYTHON" "$PV" --out pvk smallk.dem 2> note.err
+check "kn, ks columns: converter exits 0, no note" test $? -eq 0 -a ! -s note.err
+"$PYTHON" - <<'PY'
+import meshio, numpy as np
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+b = meshio.read("pvk/specimen_bonds_0002.vtu")
+k = np.arange(7)
+kn, ks, dn, ds = (b.cell_data[c][0] for c in ("kn", "ks", "dn", "ds"))
+check(np.array_equal(kn, 2000 + k + 0.5) and np.array_equal(ks, 0.25 * k), "kn, ks of frame 2: the stream's bond_states columns (exact)")
+check(np.array_equal(b.cell_data["fn"][0], kn * dn) and np.array_equal(b.cell_data["fs"][0], ks * ds), "fn = kn dn, fs = ks ds (exact)")
+PY
+row3_6=$(grep -n "$(printf '^3\t6\t1\t')" smallk.dem | cut -d: -f1)
+sed "$(printf 's/^3\t6\t1\t3006.5\t/3\t6\t1\t-3006.5\t/')" smallk.dem > kneg.dem
+expect_fail 1 "kneg.dem:$row3_6: bond 6 in frame 3: stiffness kn = -3006.5 (finite and >= 0 expected)" "$PYTHON" "$PV" --out x kneg.dem
+sed "$(printf 's/^3\t6\t1\t3006.5\t1.5$/3\t6\t1\t3006.5\tnan/')" smallk.dem > knan.dem
+expect_fail 1 "knan.dem:$row3_6: bond 6 in frame 3: stiffness ks = nan (finite and >= 0 expected)" "$PYTHON" "$PV" --out x knan.dem
+sed -e "$(printf '/^3\t6\t1\t3006.5\t1.5$/d')" -e 's/^section bond_states 28$/section bond_states 27/' smallk.dem > krows.dem
+expect_fail 1 "krows.dem:$(grep -n "$(printf '^0\t0\t0\t')" krows.dem | cut -d: -f1): section 'bond_states' has 27 rows, not one per frame and bond (4 x 7)" "$PYTHON" "$PV" --out x krows.dem
+awk -F'\t' -v OFS='\t' '/^section bond_states/{on=1; print; next} on==1{print $1, $2, $3, $4; on=2; next}
+    on==2{print $1, $2, $3, $4; on=3; next} on==3 && NF==5{print $1, $2, $3, $4; next} {print}' smallk.dem > knoks.dem
+expect_fail 1 "knoks.dem: section 'bond_states' has no column 'ks'" "$PYTHON" "$PV" --out x knoks.dem
+# binary: the row's byte offset (dem_where's "file: byte N")
+"$BIN/dem-cat" --format binary kneg.dem > kneg.bin 2>/dev/null
+expect_fail 1 "kneg.bin: byte" "$PYTHON" "$PV" --out x kneg.bin
 # the records' one rule (lib/records.c), each case refused with its message
 sed 's/^2\t4\t9\t0.0025\t/5\t4\t9\t0.0025\t/' small.dem > fr-order.dem
 expect_fail 1 "row 2: frame 5 out of order: frames are numbered 0..n-1" "$PYTHON" "$PV" --out x fr-order.dem
@@ -124,8 +159,8 @@ expect_fail 1 "header has no key 'flow_radius_factor'" "$PYTHON" "$PV" --out x n
 
 # 2. A loaded specimen.
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" |
-    "$BIN/load-step" --events 40 | "$BIN/flow" --pressures >run.dem 2>/dev/null
-check "pack | cement | assemble | load-step | flow --pressures" grep -q '^section pressures ' run.dem
+    "$BIN/load-step" --events 40 --frame-bonds stiffness | "$BIN/flow" --pressures >run.dem 2>/dev/null
+check "pack | cement | assemble | load-step --frame-bonds stiffness | flow --pressures" grep -q '^section pressures ' run.dem
 "$PYTHON" "$PV" --out pvr run.dem
 check "converter on the loaded specimen exits 0" test $? -eq 0
 "$BIN/dem-cat" --format binary run.dem | "$PYTHON" "$PV" --out pvrb
@@ -149,6 +184,7 @@ def read(path):  # text streams, independent of the converter's reader
         i += 3 + n
     return head, sec
 path, out, tol_cons = sys.argv[1], sys.argv[2], float(sys.argv[3])
+want_states = set(int(v) for v in (sys.argv[4] if len(sys.argv) > 4 else "1,2").split(","))
 head, s = read(path)
 G, B, F = s["grains"], s["bonds"], s["frames"]
 ng, nb, nf = len(G["id"]), len(B["id"]), len(F["frame"])
@@ -166,6 +202,12 @@ check(gm.points.shape[0] == ng and len(b[0].cells_dict["line"]) == nb and b[0].p
       and p[0].points.shape[0] == npore + nbound and len(p[0].cells_dict["line"]) == nc,
       "counts: %d grains, %d bond lines, %d pores + %d reservoir points, %d conduits" % (ng, nb, npore, nbound, nc))
 sp = s.get("springs")
+BS = s["bond_states"]
+same = all(np.array_equal(b[f].cell_data[c][0], np.array(BS[c][f * nb:(f + 1) * nb])) for f in range(nf) for c in ("kn", "ks"))
+check(same, "kn, ks of every bond at every frame: the stream's bond_states columns (tolerance 0)")
+same = all(np.array_equal(b[f].cell_data["fn"][0], b[f].cell_data["kn"][0] * b[f].cell_data["dn"][0]) and
+           np.array_equal(b[f].cell_data["fs"][0], b[f].cell_data["ks"][0] * b[f].cell_data["ds"][0]) for f in range(nf))
+check(same, "fn = kn dn, fs = ks ds at every frame (exact)")
 if sp:
     # intact grain-grain bonds: dn, ds (lib/mech.c geometry) and fn = kn dn, fs = ks ds
     worst, n, exact = 0.0, 0, 0
@@ -193,7 +235,9 @@ if sp:
     # the first tensile failure of a grain-grain bond
     ev = s["events"]
     hit = [(e, el) for e, el, m in zip(ev["event"], ev["element"], ev["mode"]) if m == 1 and B["b"][el] >= 0]
-    if hit:
+    if 1 not in want_states:
+        pass  # the frictional model: a tensile failure makes a contact (state 5)
+    elif hit:
         e, k = hit[0]
         fe = F["event"].index(e); fa = fe + 1
         if fa < nf:
@@ -228,7 +272,7 @@ if sp:
                 Fx[i] += fn[k] * nx; Fy[i] += fn[k] * ny; S[i] += abs(fn[k])
         m = S > 0
         worst = max(worst, float(((np.abs(Fx) + np.abs(Fy))[m] / S[m]).max()))
-    check(worst <= 1e-10 and {1, 2}.issubset(nmodes), "force balance on every grain at every frame, states %s: worst %.2g <= 1e-10" % (sorted(nmodes), worst))
+    check(worst <= 1e-10 and want_states.issubset(nmodes), "force balance on every grain at every frame, states %s: worst %.2g <= 1e-10" % (sorted(nmodes), worst))
 if "pressures" not in s:
     sys.exit(0)
 # pressures: the stream's, on the pore points and conduit ends
@@ -264,13 +308,27 @@ what = "relative to the flows through the pore" if tol_cons < 1e-7 else "relativ
 check(nchk > 0 and worst <= tol_cons, "conduit flows g (p_a - p_b) balance at %d solved pores: worst %.2g <= %g, %s" % (nchk, worst, tol_cons, what))
 PY
 "$PYTHON" checkrun.py run.dem pvr 1e-6
+# the same run without --frame-bonds stiffness: everything but kn, ks, fn, fs
+"$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" |
+    "$BIN/load-step" --events 40 | "$BIN/flow" --pressures >run0.dem 2>/dev/null
+"$PYTHON" "$PV" --out pvr0 run0.dem 2> note0.err
+check "without --frame-bonds stiffness: converter exits 0 with one note" test $? -eq 0 -a "$(wc -l < note0.err)" = 1
+"$PYTHON" - <<'PY'
+import meshio, numpy as np
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+a, b = meshio.read("pvr/specimen_bonds_0040.vtu"), meshio.read("pvr0/specimen_bonds_0040.vtu")
+check(set(a.cell_data) - set(b.cell_data) == {"kn", "ks", "fn", "fs"} and
+      all(np.array_equal(a.cell_data[c][0], b.cell_data[c][0]) for c in b.cell_data),
+      "without --frame-bonds stiffness: the same bond data but kn, ks, fn, fs (not guessed)")
+PY
 
 # The options beyond the paper's rules: --contact (a broken bond in
 # compression has Kn = contact stiffness x Kn0) and --shear-softening 2
 # (state 4 at the second shear failure, as tensile); no pressures section.
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" |
     "$BIN/assemble" --contact --contact-stiffness 0.5 --shear-softening 2 |
-    "$BIN/load-step" --events 40 | "$BIN/flow" >opt.dem 2>/dev/null
+    "$BIN/load-step" --events 40 --frame-bonds stiffness | "$BIN/flow" >opt.dem 2>/dev/null
 "$PYTHON" "$PV" --out pvo opt.dem
 check "--contact --shear-softening 2: converter exits 0" test $? -eq 0
 "$PYTHON" checkrun.py opt.dem pvo 1e-6
@@ -280,14 +338,31 @@ def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
 b0, b = meshio.read("pvo/specimen_bonds_0000.vtu"), meshio.read("pvo/specimen_bonds_0040.vtu")
 kn0, ks0 = b0.cell_data["kn"][0], b0.cell_data["ks"][0]
-st, ct, kn, ks, dn = (b.cell_data[c][0] for c in ("state", "contact", "kn", "ks", "dn"))
-c = ct == 1
-check(c.sum() > 0 and np.all(dn[c] <= 0) and np.all(kn[c] == 0.5 * kn0[c]),
-      "--contact: %d broken bonds in compression with kn = 0.5 kn0" % c.sum())
+st, kn, ks, dn, act = (b.cell_data[c][0] for c in ("state", "kn", "ks", "dn", "active"))
+gone = np.isin(st, (1, 3, 4)) & (act == 1)
+c, o = gone & (dn < 0), gone & (dn > 0)
+check(c.sum() > 0 and np.all(kn[c] == 0.5 * kn0[c]) and o.sum() > 0 and np.all(kn[o] == 1e-3 * kn0[o]),
+      "--contact: %d broken bonds in compression with kn = 0.5 kn0, %d in tension with the residual 1e-3 kn0" % (c.sum(), o.sum()))
 s4 = st == 4
 check(s4.sum() > 0 and np.all(b.cell_data["shear_failures"][0][s4] == 2) and np.allclose(ks[s4], 1e-3 * ks0[s4], rtol=1e-15, atol=0),
       "--shear-softening 2: %d bonds shear-broken (state 4) at the 2nd shear failure, ks = residual ks0" % s4.sum())
 check("p_y" not in meshio.read("pvo/specimen_pores_0040.vtu").point_data, "no pressures section: pores without pressures")
+PY
+# the frictional model: contacts (state 5) with the slip loop's secant ks;
+# their mode is their latest failure; kn, ks the stream's, force balance
+"$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" --model frictional |
+    "$BIN/load-step" --events 60 --frame-bonds stiffness | "$BIN/flow" >fric.dem 2>/dev/null
+"$PYTHON" "$PV" --out pvf fric.dem
+check "--model frictional: converter exits 0" test $? -eq 0
+"$PYTHON" checkrun.py fric.dem pvf 1e-6 2,5
+"$PYTHON" - <<'PY'
+import meshio, numpy as np
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+b = meshio.read("pvf/specimen_bonds_0060.vtu")
+st, mode = b.cell_data["state"][0], b.cell_data["mode"][0]
+c = st == 5
+check(c.sum() > 0 and np.all(np.isin(mode[c], (1, 2, 3))), "--model frictional: %d contacts, each with the mode of its latest failure" % c.sum())
 PY
 
 # 3. A well-conditioned grid with frames, a grain fracture and closure.

@@ -62,6 +62,10 @@ int main(int argc, char **argv)
         {"frames-at", OPT_STRING, &frames_at, NULL,
          "also frames at load fractions: F = first event reaching F x the peak, post:G = "
          "first event after the peak at or below G x peak (comma list)", 0, -1, NULL},
+        {"frame-bonds", OPT_CHOICE, &eo.frame_stiffness, "state",
+         "the bond_states section of the frames: state = each bond's state; stiffness = also "
+         "its kn, ks as the frame's solve has them in K (docs/FORMAT.md; for "
+         "pipelines/paraview.py's kn, ks, fn, fs)", 0, -1, EVENT_FRAME_BONDS_CHOICES},
         {"batch-tol", OPT_DOUBLE, &eo.batch_tol, OPT_DEST,
          "fail in one step every element whose load factor is within (1 + TOL) of the "
          "smallest (0: one element per step, exact)", 0, 1e300, NULL},
@@ -119,7 +123,8 @@ int main(int argc, char **argv)
         "load-step", "[options] [FILE]",
         "Read an assembled stream and run the event-driven loading (section 4.3.3): solve "
         "under the unit load, find the element with the smallest load factor to failure, "
-        "record it, degrade it, repeat.  Adds sections events, frames and displacements.  "
+        "record it, degrade it, repeat.  Adds sections events, frames, displacements and "
+        "bond_states.  "
         "Exit 3 when the specimen can no longer carry load: no load path between the "
         "platens, a pin carrying load, a compliance above --max-compliance, or K not "
         "positive definite (a zero pivot at a factorization).  Exit 4 when the system is "
