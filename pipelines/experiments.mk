@@ -59,7 +59,12 @@ TABLE3 := --E 120 --G 120 --Ct 5 --Cs 20 --Cg 80
 
 # $(call specimen,DIR,CEMENT_OPTS,ASSEMBLE_OPTS,LOADSTEP_OPTS,FLOW)
 # Rules for every seed of one scene in DIR.  FLOW=yes computes permeability
-# (a scene whose figures need no permeability computes none).
+# (a scene whose figures need no permeability computes none) and has the
+# stream of `make paraview`: the same load-step run with the bonds'
+# stiffness in its frames (--frame-bonds stiffness; paraview.py's kn, ks,
+# fn, fs), flowed (paraview.dem, made only for make paraview, so loaded.dem
+# and flowed.dem stay as they are).
+SCENE_LOADSTEP = --until-post-peak $(POST_PEAK) --frames-every $(FRAMES)
 define specimen
 EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(foreach f,cemented assembled loaded flowed,$(1)/seed-$(s)/$(f).dem))
 $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
@@ -69,13 +74,18 @@ $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
 $(1)/seed-%/assembled.dem: $(1)/seed-%/cemented.dem $(BIN)/assemble
 	$(BIN)/assemble $(3) --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(1)/seed-%/loaded.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step
-	$(BIN)/load-step --until-post-peak $(POST_PEAK) --frames-every $(FRAMES) $(4) --stats $$< > $$@ 2> $$(@D)/load-step.stats \
+	$(BIN)/load-step $(SCENE_LOADSTEP) $(4) --stats $$< > $$@ 2> $$(@D)/load-step.stats \
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }
 ifeq ($(5),yes)
 $(1)/seed-%/flowed.dem: $(1)/seed-%/loaded.dem $(BIN)/flow
 	$(BIN)/flow $(FLOW_OPTS) --stats $$< > $$@ 2> $$(@D)/flow.stats
 $(1)/seed-%/curve.tsv: $(1)/seed-%/flowed.dem $(BIN)/crack-stats
 	$(BIN)/crack-stats --out $$(@D) --specimen-at $(SPECIMEN_AT) --stats $$< 2> $$(@D)/crack-stats.stats
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(1)/seed-$(s)/paraview.dem)
+$(1)/seed-%/paraview.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow
+	{ $(BIN)/load-step $(SCENE_LOADSTEP) $(4) --frame-bonds stiffness $$< \
+	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  | $(BIN)/flow $(FLOW_OPTS) > $$@
 else
 $(1)/seed-%/curve.tsv: $(1)/seed-%/loaded.dem $(BIN)/crack-stats
 	$(BIN)/crack-stats --out $$(@D) --specimen-at $(SPECIMEN_AT) --stats $$< 2> $$(@D)/crack-stats.stats
@@ -471,7 +481,8 @@ $(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
 	$(PYTHON) pipelines/report.py $(R)
 
 # --- ParaView: `make paraview CASE=<scene> SEEDS=...` converts each seed's
-# last stream (flowed.dem: the frames with their permeability) into the
+# run (paraview.dem: flowed.dem's frames with their permeability and the
+# bonds' kn, ks, from load-step --frame-bonds stiffness) into the
 # .pvd / .vtu series of pipelines/paraview.py under
 # results/<scene>/seed-<S>/paraview/, running the pipeline up to it first.
 # The series is written to a temporary folder and renamed when complete.
@@ -485,7 +496,7 @@ endif
 endif
 paraview: deps $(foreach s,$(SEED_LIST),$(R)/$(CASE)/seed-$(s)/paraview/specimen_grains.pvd)
 	@echo "paraview: series in $(foreach s,$(SEED_LIST),$(R)/$(CASE)/seed-$(s)/paraview/)"
-$(R)/%/paraview/specimen_grains.pvd: $(R)/%/flowed.dem pipelines/paraview.py
+$(R)/%/paraview/specimen_grains.pvd: $(R)/%/paraview.dem pipelines/paraview.py
 	rm -rf $(@D).tmp
 	$(PYTHON) pipelines/paraview.py --out $(@D).tmp $<
 	rm -rf $(@D) && mv $(@D).tmp $(@D)

@@ -418,15 +418,20 @@ check(all(p2.point_data["p_y"][v] == p2.point_data["p_y"][co2[v]] for v in merge
 PY
 
 # 4. `make paraview CASE=<scene> SEEDS=...` (issue 18, item 16): the series
-# of each seed's flowed stream under results/<scene>/seed-<S>/paraview/,
-# running the pipeline up to it first (200 grains, one seed).
+# of each seed's run under results/<scene>/seed-<S>/paraview/, running the
+# pipeline up to it first (200 grains, one seed): paraview.dem, the scene's
+# load-step run with --frame-bonds stiffness, flowed; kn, ks its own.
 R=$PWD/res
 M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
 "${M[@]}" paraview CASE=biaxial > mpv.out 2> mpv.err
 check "make paraview CASE=biaxial SEEDS=1: exit 0" test $? -eq 0
 P=$R/biaxial/seed-1/paraview
 check "make paraview: three .pvd collections in results/biaxial/seed-1/paraview/" test "$(ls "$P"/*.pvd 2>/dev/null | wc -l)" = 3
-nev=$("$BIN/dem-cat" --section frames "$R/biaxial/seed-1/flowed.dem" | awk 'END{print NR-1}')
+nev=$("$BIN/dem-cat" --section frames "$R/biaxial/seed-1/paraview.dem" | awk 'END{print NR-1}')
+"$BIN/dem-cat" --section bond_states "$R/biaxial/seed-1/paraview.dem" > mpv-bs.tsv
+check "make paraview: paraview.dem's bond_states has kn, ks (load-step --frame-bonds stiffness)" \
+    test "$(head -1 mpv-bs.tsv)" = "$(printf 'frame\tbond\tstate\tkn\tks')"
+check "make paraview: paraview.dem has permeability (flowed)" sh -c "'$BIN/dem-cat' --section permeability '$R/biaxial/seed-1/paraview.dem' | head -1 | grep -q kyy"
 "${M[@]}" -n paraview CASE=biaxial > mpv2.out 2>&1
 check "make paraview: a second run converts nothing" sh -c "! grep -q paraview.py mpv2.out"
 "$PYTHON" - "$P" "$nev" <<'PY'
@@ -440,10 +445,16 @@ for part in ("grains", "bonds", "pores"):
     files[part] = re.findall(r'file="([^"]+)"', pvd)
 n = len(files["grains"])
 check(n > 1 and all(len(f) == n for f in files.values()), "make paraview: %d time steps in each collection" % n)
-check(n == nev, "make paraview: one time step per frame of flowed.dem: %d = %d" % (n, nev))
+check(n == nev, "make paraview: one time step per frame of paraview.dem: %d = %d" % (n, nev))
 check(all(os.path.exists(os.path.join(d, f)) for fs in files.values() for f in fs), "make paraview: every .vtu of the collections exists")
 g = meshio.read(os.path.join(d, files["grains"][-1]))
 check(g.points.shape[0] == 200, "make paraview: the last grains file holds the 200 grains")
+import numpy as np
+rows = [l.split("\t") for l in open("mpv-bs.tsv").read().split("\n")[1:] if l]
+nb = len(meshio.read(os.path.join(d, files["bonds"][0])).cells_dict["line"])
+last = meshio.read(os.path.join(d, files["bonds"][-1]))
+want = np.array([float(r[3]) for r in rows[(n - 1) * nb:n * nb]])
+check(np.array_equal(last.cell_data["kn"][0], want), "make paraview: the last frame's kn = paraview.dem's (%d bonds, exact)" % nb)
 PY
 [ $? -eq 0 ] || notok "make paraview: the series reads back with meshio"
 check "make paraview: no temporary folder left" test ! -e "$P.tmp"

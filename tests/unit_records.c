@@ -3,6 +3,8 @@
  * back by the typed readers unchanged, one rule for each bad record (the
  * same message whichever tool reads it), and the two derived views: the
  * grain fractures in event order and the event that first broke each bond. */
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -97,6 +99,41 @@ static void state_unknown(dem_stream *s) { DEM_I(dem_find(s, "bond_states"), 3, 
 static void state_twice(dem_stream *s) { DEM_I(dem_find(s, "bond_states"), 3, 1) = 0; }
 static void no_displacements(dem_stream *s) { dem_remove_section(s, "displacements"); }
 
+/* bond_states with kn, ks (load-step --frame-bonds stiffness): the states
+ * of build(), kn = 100 f + 10 k + 0.5, ks = kn / 4 (nrow rows). */
+static void stiffness_rows(dem_stream *s, size_t nrow)
+{
+    dem_remove_section(s, "bond_states");
+    dem_section *sb = records_new_bond_stiffness(s, nrow);
+    const int state[4] = {BOND_INTACT, BOND_INTACT, BOND_TENSILE, BOND_BROKEN};
+    for (size_t r = 0; r < nrow; r++) {
+        double kn = 100.0 * (double)(r / 2) + 10.0 * (double)(r % 2) + 0.5;
+        records_put_bond_state(sb, r, (int64_t)(r / 2), (int64_t)(r % 2), state[r]);
+        records_put_bond_stiffness(sb, r, kn, kn / 4);
+    }
+}
+static void stiffness(dem_stream *s) { stiffness_rows(s, 4); }
+static void stiffness_short(dem_stream *s) { stiffness_rows(s, 3); }
+static void stiffness_negative(dem_stream *s)
+{
+    stiffness(s);
+    DEM_F(dem_find(s, "bond_states"), 3, 3) = -1;
+}
+static void stiffness_nan(dem_stream *s)
+{
+    stiffness(s);
+    DEM_F(dem_find(s, "bond_states"), 2, 4) = NAN;
+}
+static void stiffness_no_ks(dem_stream *s)
+{
+    dem_remove_section(s, "bond_states");
+    dem_section *sb = dem_new_section(s, "bond_states", "frame:i bond:i state:i kn:f", 4);
+    for (size_t r = 0; r < 4; r++) {
+        records_put_bond_state(sb, r, (int64_t)(r / 2), (int64_t)(r % 2), BOND_INTACT);
+        DEM_F(sb, r, 3) = 1;
+    }
+}
+
 int main(void)
 {
     dem_stream s;
@@ -142,6 +179,44 @@ int main(void)
     free_all(&ev, &fr, &dp, &bs);
     dem_stream_free(&s);
 
+    /* kn, ks: absent without the columns; with them, every value as put,
+     * through the text and the binary encoding (exact) */
+    build(&s);
+    rc = read_all(&s, &ev, &fr, &dp, &bs, err, sizeof err);
+    CHECK(rc == 0 && bs.state && !bs.kn && !bs.ks, "bond_states without kn, ks: kn, ks NULL");
+    free_all(&ev, &fr, &dp, &bs);
+    stiffness(&s);
+    for (int enc = 0; enc < 3; enc++) { /* in memory, text, binary */
+        dem_stream t;
+        dem_stream *in = &s;
+        char *buf = NULL;
+        size_t len = 0;
+        if (enc > 0) {
+            FILE *f = open_memstream(&buf, &len);
+            dem_write(&s, f, enc == 1 ? DEM_TEXT : DEM_BINARY);
+            fclose(f);
+            f = fmemopen(buf, len, "r");
+            dem_stream_init(&t);
+            CHECK(dem_read_file(&t, f, "mem", err, sizeof err) == 0, "stream read back (%s)", err);
+            fclose(f);
+            in = &t;
+        }
+        rc = read_all(in, &ev, &fr, &dp, &bs, err, sizeof err);
+        int same = rc == 0 && bs.kn && bs.ks && bs.state[3] == BOND_BROKEN;
+        for (size_t r = 0; same && r < 4; r++) {
+            double kn = 100.0 * (double)(r / 2) + 10.0 * (double)(r % 2) + 0.5;
+            same = bs.kn[r] == kn && bs.ks[r] == kn / 4;
+        }
+        CHECK(same, "bond_states kn, ks (%s): every value as put, frame-major (%s)",
+              enc == 0 ? "in memory" : enc == 1 ? "text" : "binary", err);
+        free_all(&ev, &fr, &dp, &bs);
+        if (enc > 0) {
+            dem_stream_free(&t);
+            free(buf);
+        }
+    }
+    dem_stream_free(&s);
+
     expect_error("frame ids with a gap", frame_gap, "frames are numbered 0..n-1");
     expect_error("frame 0 not at event 0", frame0_event, "has event 1, not 0");
     expect_error("a frame naming a missing event", frame_event_missing,
@@ -157,6 +232,14 @@ int main(void)
                  "displacement of grain 7, but grains are 0..2");
     expect_error("unknown bond state", state_unknown, "unknown bond state 10");
     expect_error("a bond twice in a frame", state_twice, "second state of bond 0 in frame 1");
+    expect_error("kn, ks with a row short", stiffness_short,
+                 "mem: section bond_states row 0: section 'bond_states' has 3 rows, not one per "
+                 "frame and bond (2 x 2)");
+    expect_error("a negative kn", stiffness_negative,
+                 "bond 1 in frame 1: stiffness kn = -1 (finite and >= 0 expected)");
+    expect_error("a NaN ks", stiffness_nan,
+                 "bond 0 in frame 1: stiffness ks = nan (finite and >= 0 expected)");
+    expect_error("kn without ks", stiffness_no_ks, "section 'bond_states' has no column 'ks'");
     expect_error("frames without displacements", no_displacements,
                  "missing section 'displacements'");
     UNIT_DONE();
