@@ -284,22 +284,9 @@ check "flow without --pressures drops a stale pressures section" bash -c "! grep
 check "--pressures, binary output: the same pressures" cmp -s presbin.tsv <("$BIN/dem-cat" --section pressures pres.dem)
 "$BIN/flow" --pressures --direction y holes.dem >hpres.dem 2>/dev/null
 cat >checkp.py <<'EOF'
-import math, sys
-def read(path):
-    head, sec, lines = {}, {}, open(path).read().split("\n")
-    i = 1
-    while lines[i] != "end_header":
-        k, _, v = lines[i].partition(" "); head[k] = v; i += 1
-    i += 1
-    while lines[i] != "end_stream":
-        _, name, n = lines[i].split(" "); n = int(n)
-        cols, types = lines[i + 1].split("\t"), lines[i + 2].split("\t")
-        rows = [l.split("\t") for l in lines[i + 3:i + 3 + n]]
-        sec[name] = {c: [(int if t == "i" else float)(r[j]) for r in rows] for j, (c, t) in enumerate(zip(cols, types))}
-        i += 3 + n
-    return head, sec
-def check(ok, what):
-    print(("ok - " if ok else "not ok - ") + what)
+import math, os, sys
+sys.path.insert(0, os.environ["TESTS"])
+from text_stream import read, check  # the tests' own reader of a text stream
 path, tag = sys.argv[1], sys.argv[2]
 head, s = read(path)
 cr, cl = float(head["flow_radius_factor"]), float(head["flow_length_factor"])

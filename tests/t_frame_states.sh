@@ -67,22 +67,9 @@ check "--frame-bonds stiffness: text -> binary -> text round trip exact" \
 check "--frame-bonds stiffness: binary output = text output (history line aside)" \
     cmp -s <("$BIN/dem-cat" --format text s2.bin | grep -v '^history') <(grep -v '^history' s.dem)
 cat > law.py <<'PY'
-import sys
-def read(path):  # a text stream, independent of the tools' readers
-    head, sec, lines = {}, {}, open(path).read().split("\n")
-    i = 1
-    while lines[i] != "end_header":
-        k, _, v = lines[i].partition(" "); head[k] = v; i += 1
-    i += 1
-    while lines[i] != "end_stream":
-        _, name, n = lines[i].split(" "); n = int(n)
-        cols, types = lines[i + 1].split("\t"), lines[i + 2].split("\t")
-        rows = [l.split("\t") for l in lines[i + 3:i + 3 + n]]
-        sec[name] = {c: [(int if t == "i" else float)(r[j]) for r in rows] for j, (c, t) in enumerate(zip(cols, types))}
-        i += 3 + n
-    return head, sec
-def check(ok, what):
-    print(("ok - " if ok else "not ok - ") + what)
+import os, sys
+sys.path.insert(0, os.environ["TESTS"])
+from text_stream import read, check  # the tests' own reader
 path, model = sys.argv[1], sys.argv[2]
 head, s = read(path)
 sp, B, ev, fr, bs = s["springs"], s["bonds"], s["events"], s["frames"], s["bond_states"]

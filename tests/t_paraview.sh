@@ -167,22 +167,9 @@ check "converter on the loaded specimen exits 0" test $? -eq 0
 same=1; for f in pvr/*; do cmp -s "$f" "pvrb/${f#pvr/}" || same=0; done
 check "loaded specimen: binary input gives the same files" test "$same" = 1
 cat >checkrun.py <<'PY'
-import math, sys, meshio, numpy as np
-def check(ok, what):
-    print(("ok - " if ok else "not ok - ") + what)
-def read(path):  # text streams, independent of the converter's reader
-    head, sec, lines = {}, {}, open(path).read().split("\n")
-    i = 1
-    while lines[i] != "end_header":
-        k, _, v = lines[i].partition(" "); head[k] = v; i += 1
-    i += 1
-    while lines[i] != "end_stream":
-        _, name, n = lines[i].split(" "); n = int(n)
-        cols, types = lines[i + 1].split("\t"), lines[i + 2].split("\t")
-        rows = [l.split("\t") for l in lines[i + 3:i + 3 + n]]
-        sec[name] = {c: [(int if t == "i" else float)(r[j]) for r in rows] for j, (c, t) in enumerate(zip(cols, types))}
-        i += 3 + n
-    return head, sec
+import math, os, sys, meshio, numpy as np
+sys.path.insert(0, os.environ["TESTS"])
+from text_stream import read, check  # text streams, independent of the converter's reader
 path, out, tol_cons = sys.argv[1], sys.argv[2], float(sys.argv[3])
 want_states = set(int(v) for v in (sys.argv[4] if len(sys.argv) > 4 else "1,2").split(","))
 head, s = read(path)
