@@ -178,6 +178,8 @@ def need(sections, name, cols, source):
 BOND_INTACT, BOND_TENSILE, BOND_SHEAR, BOND_BROKEN, BOND_SHEAR_BROKEN = 0, 1, 2, 3, 4
 BOND_CONTACT = 5  # the frictional model (assemble --model frictional)
 MODE_TENSILE, MODE_SHEAR, MODE_GRAIN = 1, 2, 3
+MODE_STABILITY, MODE_CONTACT = 4, 5  # events that are not cracks
+MODE_NAME = {MODE_TENSILE: "tensile", MODE_SHEAR: "shear", MODE_CONTACT: "contact"}
 
 
 # The failure that brought a bond to each state (lib/bond.h; docs/FORMAT.md,
@@ -207,10 +209,18 @@ class EventCounts:
                 raise StreamError("%s: event number %d (events count from 1)" % (source, e))
             if r > 0 and e <= ev[r - 1]:
                 raise StreamError("%s: event numbers must increase: %d after %d" % (source, e, ev[r - 1]))
-            if m not in (MODE_TENSILE, MODE_SHEAR, MODE_GRAIN):
-                raise StreamError("%s: event %d: mode %d is not 1, 2 or 3" % (source, e, m))
-            if not 0 <= x < (ng if m == MODE_GRAIN else self.nb):
-                raise StreamError("%s: event %d: element %d is not a %s" % (source, e, x, "grain" if m == MODE_GRAIN else "bond"))
+            if not MODE_TENSILE <= m <= MODE_CONTACT:
+                raise StreamError("%s: event %d: unknown failure mode %d (1 tensile, 2 shear, 3 grain, "
+                                  "4 stability, 5 contact)" % (source, e, m))
+            if m == MODE_STABILITY and not -1 <= x < ng:
+                raise StreamError("%s: event %d: stability event at grain %d, but grains are -1..%d" % (source, e, x, ng - 1))
+            if m == MODE_GRAIN and not 0 <= x < ng:
+                raise StreamError("%s: event %d: grain fracture of grain %d, but grains are 0..%d" % (source, e, x, ng - 1))
+            if m in MODE_NAME and not 0 <= x < self.nb:
+                raise StreamError("%s: event %d: %s failure of bond %d, but bonds are 0..%d" % (source, e, MODE_NAME[m], x, self.nb - 1))
+        # stability and contact events are not failures (records_bond_failures)
+        crack = np.isin(mode, (MODE_TENSILE, MODE_SHEAR, MODE_GRAIN))
+        ev, el, mode = ev[crack], el[crack], mode[crack]
         self.ev, self.el, self.mode = ev, el, mode
         never = np.iinfo(np.int64).max
         grain = mode == MODE_GRAIN

@@ -351,6 +351,14 @@ st, mode = b.cell_data["state"][0], b.cell_data["mode"][0]
 c = st == 5
 check(c.sum() > 0 and np.all(np.isin(mode[c], (1, 2, 3))), "--model frictional: %d contacts, each with the mode of its latest failure" % c.sum())
 PY
+# non-proportional loading (--loading confined): its contact events (mode
+# 5, a side-dependent bond crossing dn = 0) are no failures (refused on main)
+"$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" --loading confined --confinement 5 |
+    "$BIN/load-step" --until-post-peak 0.5 --frame-bonds stiffness | "$BIN/flow" >conf.dem 2>/dev/null
+check "--loading confined: the run has a contact event (mode 5)" sh -c "'$BIN/dem-cat' --section events conf.dem | awk -F'\t' 'NR>1 && \$9==5{f=1} END{exit !f}'"
+"$PYTHON" "$PV" --out pvc conf.dem
+check "--loading confined: converter exits 0" test $? -eq 0
+"$PYTHON" checkrun.py conf.dem pvc 1e-6
 
 # 3. A well-conditioned grid with frames, a grain fracture and closure.
 awk -v nx=8 -v ny=10 -v seed=3 -f "$FIXTURES/flow_grid.awk" >grid.dem
