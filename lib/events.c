@@ -1843,12 +1843,46 @@ static size_t side_mismatches_affine(const loop_ctx *x, const affine_ctx *a)
     return n;
 }
 
+/* Is bond_load_factor_affine(s0, t0, s1, t1, wall, lo) surely above
+ * lambda = c?  The distance past the envelope of Fig. 6, g = |tau| -
+ * h(sigma) (h = Cs (1 - sigma/Ct) for sigma > 0, Cs + mu (-sigma) below;
+ * a wall bond: sigma - Ct), is convex in lambda on each side of sigma = 0
+ * (|tau| convex, h linear), so it stays below 0 on [lo, c] when it does
+ * at lo, at c and at the crossing of sigma = 0 between them.  Those are
+ * checked with a margin of 1e-9 of the terms' size against rounding. */
+static int bond_fails_not_before(const bond_material *mat, double s0, double t0, double s1,
+                                 double t1, int wall, double lo, double c)
+{
+    if (!(c > lo) || !(c < INFINITY))
+        return 0;
+    double at[3] = {lo, c, 0};
+    int n = 2;
+    if (s1 != 0 && -s0 / s1 > lo && -s0 / s1 < c)
+        at[n++] = -s0 / s1;
+    double fs = mat->friction_slope, tol = 1e-9 * (mat->Cs + mat->Ct);
+    for (int i = 0; i < n; i++) {
+        double sg = s0 + at[i] * s1, ta = fabs(t0 + at[i] * t1), g;
+        if (wall)
+            g = sg - mat->Ct;
+        else
+            g = ta - (sg > 0 ? mat->Cs - mat->Cs * sg / mat->Ct : mat->Cs - fs * sg);
+        if (!(g < -tol * (1 + fabs(sg) + ta)))
+            return 0;
+    }
+    return 1;
+}
+
 /* The next event of the trace from a->lo: every element's factor
  * (x->lam_b, x->lam_g, >= lo), each side-dependent bond's crossing
  * (a->lam_s), and at a restart the cascade: the element with the smallest
  * proportional factor <= 1 under the held part alone (*ckind, *cid; -1
  * when none).  *lam_f: the smallest factor, *lam_x and *kx: the first
- * crossing. */
+ * crossing.  One pass over the bonds; a bond whose factor is surely above
+ * the smallest so far (bond_fails_not_before) gets INFINITY in x->lam_b
+ * instead (batch_collect reads only those near the smallest), and a grain
+ * factor is computed only where a bond's force grows (c1 > 0) or already
+ * crushes the grain: the same numbers as grain_load_factor_affine and
+ * bond_load_factor_affine for every element that can be the event. */
 static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fmaxc,
                           int64_t *fbondc, double *lam_f, double *lam_x, size_t *kx, int *ckind,
                           size_t *cid)
@@ -1856,7 +1890,14 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
     mech_system *m = x->m;
     const bond_material *mat = &m->mat;
     double lo = a->lo, best = INFINITY, bestx = INFINITY, bests = INFINITY;
+    double tie = x->o->batch_tol > EVENT_TIE_REL ? x->o->batch_tol : EVENT_TIE_REL;
     int cascade = lo == 0;
+    /* the state rules of bond.c, once per search (states 0..7) */
+    unsigned char side_dep[8], bears[8], checked[8];
+    for (int s = 0; s < 8; s++)
+        side_dep[s] = (unsigned char)bond_side_dependent(mat, s),
+        bears[s] = (unsigned char)bond_bears_compression(mat, s),
+        checked[s] = (unsigned char)bond_checked(mat, s);
     *ckind = -1;
     *cid = 0;
     *kx = 0;
@@ -1867,9 +1908,11 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
         a->lam_s[k] = INFINITY;
         if (!m->active[k])
             continue;
+        int s = m->state[k];
+        int in8 = s >= 0 && s < 8;
         double dnv, dsv, dnc, dsc;
         mech_spring_disp_pair(m, k, x->u, a->uc, &dnv, &dsv, &dnc, &dsc);
-        if (!a->no_crossings && bond_side_dependent(mat, m->state[k])) {
+        if (!a->no_crossings && (in8 ? side_dep[s] : bond_side_dependent(mat, s))) {
             /* dn = dnc + lambda dnv leaving the bond's side */
             int out = m->tension_side[k] ? dnv < 0 : dnv > 0;
             if (out) {
@@ -1878,7 +1921,7 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
                     bestx = a->lam_s[k], *kx = k;
             }
         }
-        if (!bond_bears_compression(mat, m->state[k]))
+        if (!(in8 ? bears[s] : bond_bears_compression(mat, s)))
             continue;
         double fnv = m->kn[k] * dnv, fsv = m->ks[k] * dsv;
         double fnc = m->kn[k] * dnc, fsc = m->ks[k] * dsc;
@@ -1887,21 +1930,30 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
             int64_t g = ends[e];
             if (g < 0)
                 continue;
+            if (cascade && -fnc > fmaxc[g])
+                fmaxc[g] = -fnc, fbondc[g] = (int64_t)k;
+            /* grain_load_factor_affine is INFINITY for a force not growing
+             * (c1 <= 0) below the limit at lo, and (limit - c0) / c1 when it
+             * grows: skipped when surely above 2 x the smallest so far */
+            double c0 = -fnc, c1 = -fnv, lim = mat->Cg * 3.14159265358979323846 * m->gr[g];
+            if (c1 > 0 ? lim - c0 > 2 * best * (1 + tie) * c1 * (1 + 1e-9)
+                       : !(c0 + lo * c1 >= lim))
+                continue;
             double lg = grain_load_factor_affine(mat, m->gr[g], -fnc, -fnv, lo);
             if (lg < x->lam_g[g])
                 x->lam_g[g] = lg, fbond[g] = (int64_t)k;
-            if (cascade && -fnc > fmaxc[g])
-                fmaxc[g] = -fnc, fbondc[g] = (int64_t)k;
         }
-        if (!bond_checked(mat, m->state[k]))
+        if (!(in8 ? checked[s] : bond_checked(mat, s)))
             continue;
         double W = m->width[k];
-        x->lam_b[k] =
-            bond_load_factor_affine(mat, fnc / W, fsc / W, fnv / W, fsv / W, m->wall[k], lo);
+        double s0 = fnc / W, t0 = fsc / W, s1 = fnv / W, t1 = fsv / W;
+        if (bond_fails_not_before(mat, s0, t0, s1, t1, m->wall[k], lo, 2 * best * (1 + tie)))
+            continue;
+        x->lam_b[k] = bond_load_factor_affine(mat, s0, t0, s1, t1, m->wall[k], lo);
         if (x->lam_b[k] < best)
             best = x->lam_b[k];
         if (cascade && x->lam_b[k] == 0) { /* beyond the envelope under the held part */
-            double sfac = bond_load_factor(mat, fnc / W, fabs(fsc) / W, m->wall[k]);
+            double sfac = bond_load_factor(mat, s0, fabs(fsc) / W, m->wall[k]);
             if (sfac <= 1 && sfac < bests)
                 bests = sfac, *ckind = 0, *cid = k;
         }
