@@ -1666,6 +1666,10 @@ typedef struct {
     double lo;        /* the trace's lower end: 0 at a restart, else the last crossing */
     long crossings;   /* contact events in this trace (capped) */
     int no_crossings; /* the cap was hit: crossings ignored until the restart */
+    /* the bonds flipped by this trace's contact events and their sides at
+     * its start (flipped_back puts them back before the restart's solve) */
+    size_t *flipped, nflipped;
+    unsigned char *side0, *in_flipped;
     /* the stages (a path file, or one stage of the stream's loading) */
     const stress_path *path;
     size_t stage;
@@ -1776,6 +1780,38 @@ static int solve_pair(loop_ctx *x, affine_ctx *a, double *resid)
     if (*resid > x->st->max_residual)
         x->st->max_residual = *resid;
     return 0;
+}
+
+/* A contact event flips bond k: remember its side at the trace's start. */
+static void note_flip(affine_ctx *a, const mech_system *m, size_t k)
+{
+    if (a->in_flipped[k])
+        return;
+    a->in_flipped[k] = 1;
+    a->side0[k] = (unsigned char)m->tension_side[k];
+    a->flipped[a->nflipped++] = k;
+}
+
+/* Before a restart's solve: the bonds this trace's contact events flipped
+ * go back to their sides at the trace's start, in the factor updates of
+ * the restart's one solve (the release of the ramped part; without it
+ * consistent_status_affine flips them back after that solve, and every
+ * crossing costs a solve more).  consistent_status_affine then checks
+ * every side against dn under the held part, these included (a bond that
+ * stays crossed, say after the failure, flips again there). */
+static int flip_back(loop_ctx *x, affine_ctx *a)
+{
+    mech_system *m = x->m;
+    int st = 0;
+    for (size_t i = 0; i < a->nflipped; i++) {
+        size_t k = a->flipped[i];
+        a->in_flipped[k] = 0;
+        if (!st && m->active[k] && bond_side_dependent(&m->mat, m->state[k]) &&
+            m->tension_side[k] != a->side0[k])
+            st = set_side(x, k, a->side0[k]);
+    }
+    a->nflipped = 0;
+    return st;
 }
 
 /* The side of a side-dependent bond at a restart (lambda = 0): the sign of
@@ -2054,6 +2090,9 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
     affine_ctx a = {.uc = xcalloc(nd1, sizeof(double)),
                     .ut = xcalloc(nd1, sizeof(double)),
                     .lam_s = xcalloc(nb ? nb : 1, sizeof(double)),
+                    .flipped = xcalloc(nb ? nb : 1, sizeof(size_t)),
+                    .side0 = xcalloc(nb ? nb : 1, 1),
+                    .in_flipped = xcalloc(nb ? nb : 1, 1),
                     .path = o->path};
     double *fmaxc = xcalloc(ng1, sizeof *fmaxc);
     int64_t *fbond = xcalloc(ng1, sizeof *fbond), *fbondc = xcalloc(ng1, sizeof *fbondc);
@@ -2093,7 +2132,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
         a.lo = 0;
         a.crossings = 0;
         a.no_crossings = 0;
-        if ((status = solve_pair(&x, &a, &resid)) ||
+        if ((status = flip_back(&x, &a)) || (status = solve_pair(&x, &a, &resid)) ||
             (status = consistent_status_affine(&x, &a, &resid))) {
             if (status == EXIT_COLLAPSE) {
                 st->stop = EVENT_STOP_COLLAPSE;
@@ -2182,6 +2221,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
                 stop = affine_stop_rule(&x, &a, &rr, e, &r);
                 if (stop)
                     break;
+                note_flip(&a, m, kx);
                 m->tension_side[kx] = !m->tension_side[kx];
                 double kn, ks;
                 bond_stiffness_n(&m->mat, m->state[kx], m->tension_side[kx],
@@ -2293,7 +2333,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
     run_record_free(&rr);
     free(ps.queue), free(ps.seen), free(ps.pbond), free(ps.axial.bond), free(ps.lateral.bond);
     free(fbond), free(fbondc), free(fmaxc);
-    free(a.uc), free(a.ut), free(a.lam_s);
+    free(a.uc), free(a.ut), free(a.lam_s), free(a.flipped), free(a.side0), free(a.in_flipped);
     free(uv), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     return status;
 }

@@ -66,6 +66,16 @@ worst=$(paste u.tsv x.tsv | awk -F'\t' '{d=$2-$14; if(d<0)d=-d; s=$14<0?-$14:$14
 check "update vs exact: load factors agree ($worst <= 1e-8)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-8)}'
 check "update run used the correction solve ($(stat_of correction_solves upd.txt))" test "$(stat_of correction_solves upd.txt)" -gt 100
 check "...with contact events among them ($(stat_of contact upd.txt): the one-vector correction of both loads)" test "$(stat_of contact upd.txt)" -gt 10
+# the bonds a trace's contact events flipped go back to their sides before
+# the restart's solve (flip_back): the sides still consistent at lambda 0
+# after every restart (--check), the same events, and a restart that needs
+# no second solve in most traces (main: 83 status iterations in 105
+# restarts with 195 contact events; now 9)
+"$BIN/load-step" --events 300 --frames-every 0 --check --stats big.dem >chk.dem 2>chk.txt
+check "confined --check over 300 events (sides consistent at every restart): exit 0" test $? -eq 0
+check "...the events of the run without --check" cmp -s <(events chk.dem) u.tsv
+si=$(stat_of status_iterations chk.txt); nb=$(stat_of batches chk.txt)
+check "a restart is one solve: status iterations ($si) <= restarts ($nb) / 4" test "$si" -le $((nb / 4))
 
 # 5. --check on a confined run with a cascade and on a multi-stage path
 "$BIN/load-step" --check --stats --until-post-peak 0.5 conf.dem >ck.dem 2>ck.txt
