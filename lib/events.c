@@ -1879,42 +1879,13 @@ static size_t side_mismatches_affine(const loop_ctx *x, const affine_ctx *a)
     return n;
 }
 
-/* Is bond_load_factor_affine(s0, t0, s1, t1, wall, lo) surely above
- * lambda = c?  The distance past the envelope of Fig. 6, g = |tau| -
- * h(sigma) (h = Cs (1 - sigma/Ct) for sigma > 0, Cs + mu (-sigma) below;
- * a wall bond: sigma - Ct), is convex in lambda on each side of sigma = 0
- * (|tau| convex, h linear), so it stays below 0 on [lo, c] when it does
- * at lo, at c and at the crossing of sigma = 0 between them.  Those are
- * checked with a margin of 1e-9 of the terms' size against rounding. */
-static int bond_fails_not_before(const bond_material *mat, double s0, double t0, double s1,
-                                 double t1, int wall, double lo, double c)
-{
-    if (!(c > lo) || !(c < INFINITY))
-        return 0;
-    double at[3] = {lo, c, 0};
-    int n = 2;
-    if (s1 != 0 && -s0 / s1 > lo && -s0 / s1 < c)
-        at[n++] = -s0 / s1;
-    double fs = mat->friction_slope, tol = 1e-9 * (mat->Cs + mat->Ct);
-    for (int i = 0; i < n; i++) {
-        double sg = s0 + at[i] * s1, ta = fabs(t0 + at[i] * t1), g;
-        if (wall)
-            g = sg - mat->Ct;
-        else
-            g = ta - (sg > 0 ? mat->Cs - mat->Cs * sg / mat->Ct : mat->Cs - fs * sg);
-        if (!(g < -tol * (1 + fabs(sg) + ta)))
-            return 0;
-    }
-    return 1;
-}
-
 /* The next event of the trace from a->lo: every element's factor
  * (x->lam_b, x->lam_g, >= lo), each side-dependent bond's crossing
  * (a->lam_s), and at a restart the cascade: the element with the smallest
  * proportional factor <= 1 under the held part alone (*ckind, *cid; -1
  * when none).  *lam_f: the smallest factor, *lam_x and *kx: the first
  * crossing.  One pass over the bonds; a bond whose factor is surely above
- * the smallest so far (bond_fails_not_before) gets INFINITY in x->lam_b
+ * the smallest so far (mech_envelope_clear) gets INFINITY in x->lam_b
  * instead (batch_collect reads only those near the smallest), and a grain
  * factor is computed only where a bond's force grows (c1 > 0) or already
  * crushes the grain: the same numbers as grain_load_factor_affine and
@@ -1983,7 +1954,7 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
             continue;
         double W = m->width[k];
         double s0 = fnc / W, t0 = fsc / W, s1 = fnv / W, t1 = fsv / W;
-        if (bond_fails_not_before(mat, s0, t0, s1, t1, m->wall[k], lo, 2 * best * (1 + tie)))
+        if (mech_envelope_clear(mat, s0, t0, s1, t1, m->wall[k], lo, 2 * best * (1 + tie)))
             continue;
         x->lam_b[k] = bond_load_factor_affine(mat, s0, t0, s1, t1, m->wall[k], lo);
         if (x->lam_b[k] < best)

@@ -980,6 +980,35 @@ void mech_spring_disp(const mech_system *m, size_t k, const double *u, double *d
     *ds = s;
 }
 
+/* Is bond_load_factor_affine(s0, t0, s1, t1, wall, lo) surely above
+ * lambda = c?  The distance past the envelope of Fig. 6, g = |tau| -
+ * h(sigma) (h = Cs (1 - sigma/Ct) for sigma > 0, Cs + mu (-sigma) below;
+ * a wall bond: sigma - Ct), is convex in lambda on each side of sigma = 0
+ * (|tau| convex, h linear), so it stays below 0 on [lo, c] when it does
+ * at lo, at c and at the crossing of sigma = 0 between them.  Those are
+ * checked with a margin of 1e-9 of the terms' size against rounding. */
+int mech_envelope_clear(const bond_material *mat, double s0, double t0, double s1, double t1,
+                        int wall, double lo, double c)
+{
+    if (!(c > lo) || !(c < INFINITY))
+        return 0;
+    double at[3] = {lo, c, 0};
+    int n = 2;
+    if (s1 != 0 && -s0 / s1 > lo && -s0 / s1 < c)
+        at[n++] = -s0 / s1;
+    double fs = mat->friction_slope, tol = 1e-9 * (mat->Cs + mat->Ct);
+    for (int i = 0; i < n; i++) {
+        double sg = s0 + at[i] * s1, ta = fabs(t0 + at[i] * t1), g;
+        if (wall)
+            g = sg - mat->Ct;
+        else
+            g = ta - (sg > 0 ? mat->Cs - mat->Cs * sg / mat->Ct : mat->Cs - fs * sg);
+        if (!(g < -tol * (1 + fabs(sg) + ta)))
+            return 0;
+    }
+    return 1;
+}
+
 void mech_spring_disp_pair(const mech_system *m, size_t k, const double *u, const double *uc,
                            double *dn, double *ds, double *dnc, double *dsc)
 {

@@ -194,6 +194,13 @@ int64_t mech_sparse_pos(const cholmod_sparse *K, int64_t i, int64_t j);
 /* Normal and shear displacement of a spring for the displacement vector u. */
 void mech_spring_disp(const mech_system *m, size_t bond, const double *u, double *dn, double *ds);
 
+/* 1 when bond_load_factor_affine(mat, s0, t0, s1, t1, wall, lo) is surely
+ * above c > lo (the bond stays inside Fig. 6's envelope on [lo, c]; a
+ * cheap test that lets the non-proportional search skip the exact factor
+ * of a bond that cannot be the next event); 0 when it may not be. */
+int mech_envelope_clear(const bond_material *mat, double s0, double t0, double s1, double t1,
+                        int wall, double lo, double c);
+
 /* The same for two displacement vectors at once (u: dn, ds; uc: dnc, dsc). */
 void mech_spring_disp_pair(const mech_system *m, size_t bond, const double *u, const double *uc,
                            double *dn, double *ds, double *dnc, double *dsc);

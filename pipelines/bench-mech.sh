@@ -70,18 +70,33 @@ for n in 10000 100000; do
 done
 
 echo
-echo "# non-proportional loading (issue 17): an event of a confined run (two right-hand"
-echo "# sides, u_c + lambda u, on one factor) against an event of the proportional biaxial"
-echo "# run of the same specimen, ms (100 events, frames off, binary)"
-printf '%8s %12s %12s %8s\n' grains proportional confined ratio
+echo "# non-proportional loading (issue 17): an event of a confined run at S = 0.5 (two"
+echo "# right-hand sides, u_c + lambda u, on one factor) against an event of the proportional"
+echo "# biaxial run of the same specimen, ms (150 events, frames off, binary; contact events"
+echo "# included: each a solve and a search of its own), with the confined run's solves and"
+echo "# searches per event and the ms of each against the proportional run's"
+printf '%8s %12s %12s %8s %8s %10s %10s %10s %10s\n' grains proportional confined ratio contact \
+    solves/ev searches/ev solve_ratio search_ratio
 for n in 10000 100000; do
     [ "$n" -le "$MAX" ] || continue
     "$BIN/pack" --grains "$n" --seed 1 --format binary | "$BIN/cement" >"$T/c.dem"
     "$BIN/assemble" --format binary "$T/c.dem" >"$T/a.dem"
     "$BIN/assemble" --format binary --loading confined --confinement 0.5 "$T/c.dem" >"$T/b.dem"
-    "$BIN/load-step" --events 100 --frames-every 0 --format binary --stats "$T/a.dem" >/dev/null 2>"$T/p.txt"
-    "$BIN/load-step" --events 100 --frames-every 0 --format binary --stats "$T/b.dem" >/dev/null 2>"$T/q.txt"
-    ep=$(awk -F'\t' '{s[$1]=$2} END{printf "%.3f", 1000*(s["seconds"] - s["seconds_build"])/s["events"]}' "$T/p.txt")
-    eq=$(awk -F'\t' '{s[$1]=$2} END{printf "%.3f", 1000*(s["seconds"] - s["seconds_build"])/s["events"]}' "$T/q.txt")
-    printf '%8d %12s %12s %8.2f\n' "$n" "$ep" "$eq" "$(awk -v a="$eq" -v b="$ep" 'BEGIN{print a/b}')"
+    "$BIN/load-step" --events 150 --frames-every 0 --format binary --stats "$T/a.dem" >/dev/null 2>"$T/p.txt"
+    "$BIN/load-step" --events 150 --frames-every 0 --format binary --stats "$T/b.dem" >/dev/null 2>"$T/q.txt"
+    awk -F'\t' -v n="$n" '
+        FNR == 1 {f++}
+        {s[f, $1] = $2}
+        END{
+            for (i = 1; i <= 2; i++) {
+                ev[i] = 1000*(s[i, "seconds"] - s[i, "seconds_build"])/s[i, "events"]
+                # solves: one per restart and per status iteration, one per contact event
+                ns[i] = s[i, "batches"] + s[i, "status_iterations"] + s[i, "contact"]
+                so[i] = 1000*s[i, "seconds_solve"]/ns[i]
+                se[i] = 1000*s[i, "seconds_search"]/(s[i, "batches"] + s[i, "contact"])
+            }
+            printf "%8d %12.3f %12.3f %8.2f %8d %10.2f %10.2f %10.2f %10.2f\n", n, ev[1], ev[2], ev[2]/ev[1],
+                s[2, "contact"], ns[2]/s[2, "events"], (s[2, "batches"] + s[2, "contact"])/s[2, "events"],
+                so[2]/so[1], se[2]/se[1]
+        }' "$T/p.txt" "$T/q.txt"
 done

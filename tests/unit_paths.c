@@ -106,6 +106,51 @@ static void affine_factors(void)
           "held: grain_load_factor");
 }
 
+/* mech_envelope_clear (the search's skip of a bond that cannot be the next
+ * event): never says clear below the exact factor, and says it for most
+ * paths whose factor is above 2 c (not a test that cannot fail) */
+static void envelope_clear(void)
+{
+    bond_material m;
+    bond_material_defaults(&m);
+    unsigned seed = 11;
+    int wrong = 0, far = 0, cleared_far = 0, cleared = 0;
+    /* friction slopes 0, 0.5 and 3 (above Cs / Ct = 2: h is not concave,
+     * the crossing of sigma = 0 is where g peaks) */
+    for (int fs = 0; fs < 3; fs++) {
+        m.friction_slope = fs == 2 ? 3 : fs ? 0.5 : 0;
+        for (int i = 0; i < 3000; i++) {
+            double s0 = 16 * (rnd(&seed) - 0.6), t0 = 16 * (rnd(&seed) - 0.5);
+            double s1 = 4 * (rnd(&seed) - 0.5), t1 = 4 * (rnd(&seed) - 0.5);
+            double lo = i % 3 ? 0 : 2 * rnd(&seed), c = lo + 10 * rnd(&seed);
+            int wall = i % 7 == 0;
+            double l = bond_load_factor_affine(&m, s0, t0, s1, t1, wall, lo);
+            int clear = mech_envelope_clear(&m, s0, t0, s1, t1, wall, lo, c);
+            cleared += clear;
+            wrong += clear && !(l > c);
+            if (l > 2 * c && c > lo)
+                far++, cleared_far += clear;
+        }
+    }
+    /* by hand, friction slope 3: sigma -1 -> 1 and |tau| 22.6 -> 17.6 on [0, 2]; g =
+     * -0.4 at both ends, +0.1 at sigma = 0 (lambda 1): fails at 0.8 */
+    double lk = bond_load_factor_affine(&m, -1, 22.6, 1, -2.5, 0, 0);
+    int kink = !mech_envelope_clear(&m, -1, 22.6, 1, -2.5, 0, 0, 2) && fabs(lk - 0.8) < 1e-12;
+    m.friction_slope = 0;
+    CHECK(kink, "mech_envelope_clear: not clear on [0, 2] for a path inside the envelope at both "
+                "ends and beyond it at sigma = 0 (factor %.15g = 0.8)", lk);
+    CHECK(wrong == 0 && cleared > 500 && cleared_far > far / 2,
+          "mech_envelope_clear: never below the exact factor over 9000 paths (%d wrong), clear "
+          "for %d, and for %d of the %d with a factor above 2 c", wrong, cleared, cleared_far,
+          far);
+    CHECK(!mech_envelope_clear(&m, 4, 0, 2, 0, 1, 0, 3) &&
+              mech_envelope_clear(&m, 4, 0, 2, 0, 1, 0, 2.9) &&
+              !mech_envelope_clear(&m, 0, 0, 1, 1, 0, 1, 1) &&
+              !mech_envelope_clear(&m, 0, 0, 1, 1, 0, 0, INFINITY),
+          "mech_envelope_clear: a wall bond of factor 3 is clear below 3, not at it; no "
+          "interval (c <= lo) or an infinite c: not clear");
+}
+
 static void parse_ok(void)
 {
     stress_path p;
@@ -265,6 +310,7 @@ static void concatenation(void)
 int main(void)
 {
     affine_factors();
+    envelope_clear();
     parse_ok();
     const char *H = "kind\tuntil\ttarget\n";
     char t[512];
