@@ -1667,7 +1667,7 @@ typedef struct {
     long crossings;   /* contact events in this trace (capped) */
     int no_crossings; /* the cap was hit: crossings ignored until the restart */
     /* the bonds flipped by this trace's contact events and their sides at
-     * its start (flipped_back puts them back before the restart's solve) */
+     * its start (flip_back puts them back before the restart's solve) */
     size_t *flipped, nflipped;
     unsigned char *side0, *in_flipped;
     /* the stages (a path file, or one stage of the stream's loading) */
@@ -1887,9 +1887,10 @@ static size_t side_mismatches_affine(const loop_ctx *x, const affine_ctx *a)
  * crossing.  One pass over the bonds; a bond whose factor is surely above
  * the smallest so far (mech_envelope_clear) gets INFINITY in x->lam_b
  * instead (batch_collect reads only those near the smallest), and a grain
- * factor is computed only where a bond's force grows (c1 > 0) or already
- * crushes the grain: the same numbers as grain_load_factor_affine and
- * bond_load_factor_affine for every element that can be the event. */
+ * factor through a bond end only where the force already crushes the grain
+ * at lo or grows (c1 > 0) to the limit below 2 x the smallest so far: the
+ * same numbers as grain_load_factor_affine and bond_load_factor_affine for
+ * every element that can be the event. */
 static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fmaxc,
                           int64_t *fbondc, double *lam_f, double *lam_x, size_t *kx, int *ckind,
                           size_t *cid)
