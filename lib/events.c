@@ -1708,6 +1708,10 @@ typedef struct {
     double lo;        /* the trace's lower end: 0 at a restart, else the last crossing */
     long crossings;   /* contact events in this trace (capped) */
     int no_crossings; /* the cap was hit: crossings ignored until the restart */
+    /* the bonds flipped by this trace's contact events and their sides at
+     * its start (flip_back puts them back before the restart's solve) */
+    size_t *flipped, nflipped;
+    unsigned char *side0, *in_flipped;
     /* the stages (a path file, or one stage of the stream's loading) */
     const stress_path *path;
     size_t stage;
@@ -1820,6 +1824,38 @@ static int solve_pair(loop_ctx *x, affine_ctx *a, double *resid)
     return 0;
 }
 
+/* A contact event flips bond k: remember its side at the trace's start. */
+static void note_flip(affine_ctx *a, const mech_system *m, size_t k)
+{
+    if (a->in_flipped[k])
+        return;
+    a->in_flipped[k] = 1;
+    a->side0[k] = (unsigned char)m->tension_side[k];
+    a->flipped[a->nflipped++] = k;
+}
+
+/* Before a restart's solve: the bonds this trace's contact events flipped
+ * go back to their sides at the trace's start, in the factor updates of
+ * the restart's one solve (the release of the ramped part; without it
+ * consistent_status_affine flips them back after that solve, and every
+ * crossing costs a solve more).  consistent_status_affine then checks
+ * every side against dn under the held part, these included (a bond that
+ * stays crossed, say after the failure, flips again there). */
+static int flip_back(loop_ctx *x, affine_ctx *a)
+{
+    mech_system *m = x->m;
+    int st = 0;
+    for (size_t i = 0; i < a->nflipped; i++) {
+        size_t k = a->flipped[i];
+        a->in_flipped[k] = 0;
+        if (!st && m->active[k] && bond_side_dependent(&m->mat, m->state[k]) &&
+            m->tension_side[k] != a->side0[k])
+            st = set_side(x, k, a->side0[k]);
+    }
+    a->nflipped = 0;
+    return st;
+}
+
 /* The side of a side-dependent bond at a restart (lambda = 0): the sign of
  * its dn under the held part, a tie (dn_c = 0, e.g. nothing held yet) by
  * the sign under the ramped part, as the proportional consistent_status.
@@ -1890,7 +1926,13 @@ static size_t side_mismatches_affine(const loop_ctx *x, const affine_ctx *a)
  * (a->lam_s), and at a restart the cascade: the element with the smallest
  * proportional factor <= 1 under the held part alone (*ckind, *cid; -1
  * when none).  *lam_f: the smallest factor, *lam_x and *kx: the first
- * crossing. */
+ * crossing.  One pass over the bonds; a bond whose factor is surely above
+ * the smallest so far (mech_envelope_clear) gets INFINITY in x->lam_b
+ * instead (batch_collect reads only those near the smallest), and a grain
+ * factor through a bond end only where the force already crushes the grain
+ * at lo or grows (c1 > 0) to the limit below 2 x the smallest so far: the
+ * same numbers as grain_load_factor_affine and bond_load_factor_affine for
+ * every element that can be the event. */
 static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fmaxc,
                           int64_t *fbondc, double *lam_f, double *lam_x, size_t *kx, int *ckind,
                           size_t *cid)
@@ -1898,7 +1940,14 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
     mech_system *m = x->m;
     const bond_material *mat = &m->mat;
     double lo = a->lo, best = INFINITY, bestx = INFINITY, bests = INFINITY;
+    double tie = x->o->batch_tol > EVENT_TIE_REL ? x->o->batch_tol : EVENT_TIE_REL;
     int cascade = lo == 0;
+    /* the state rules of bond.c, once per search (states 0..7) */
+    unsigned char side_dep[8], bears[8], checked[8];
+    for (int s = 0; s < 8; s++)
+        side_dep[s] = (unsigned char)bond_side_dependent(mat, s),
+        bears[s] = (unsigned char)bond_bears_compression(mat, s),
+        checked[s] = (unsigned char)bond_checked(mat, s);
     *ckind = -1;
     *cid = 0;
     *kx = 0;
@@ -1909,9 +1958,11 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
         a->lam_s[k] = INFINITY;
         if (!m->active[k])
             continue;
+        int s = m->state[k];
+        int in8 = s >= 0 && s < 8;
         double dnv, dsv, dnc, dsc;
         mech_spring_disp_pair(m, k, x->u, a->uc, &dnv, &dsv, &dnc, &dsc);
-        if (!a->no_crossings && bond_side_dependent(mat, m->state[k])) {
+        if (!a->no_crossings && (in8 ? side_dep[s] : bond_side_dependent(mat, s))) {
             /* dn = dnc + lambda dnv leaving the bond's side */
             int out = m->tension_side[k] ? dnv < 0 : dnv > 0;
             if (out) {
@@ -1920,7 +1971,7 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
                     bestx = a->lam_s[k], *kx = k;
             }
         }
-        if (!bond_bears_compression(mat, m->state[k]))
+        if (!(in8 ? bears[s] : bond_bears_compression(mat, s)))
             continue;
         double fnv = m->kn[k] * dnv, fsv = m->ks[k] * dsv;
         double fnc = m->kn[k] * dnc, fsc = m->ks[k] * dsc;
@@ -1929,21 +1980,30 @@ static void affine_search(loop_ctx *x, affine_ctx *a, int64_t *fbond, double *fm
             int64_t g = ends[e];
             if (g < 0)
                 continue;
+            if (cascade && -fnc > fmaxc[g])
+                fmaxc[g] = -fnc, fbondc[g] = (int64_t)k;
+            /* grain_load_factor_affine is INFINITY for a force not growing
+             * (c1 <= 0) below the limit at lo, and (limit - c0) / c1 when it
+             * grows: skipped when surely above 2 x the smallest so far */
+            double c0 = -fnc, c1 = -fnv, lim = mat->Cg * 3.14159265358979323846 * m->gr[g];
+            if (c1 > 0 ? lim - c0 > 2 * best * (1 + tie) * c1 * (1 + 1e-9)
+                       : !(c0 + lo * c1 >= lim))
+                continue;
             double lg = grain_load_factor_affine(mat, m->gr[g], -fnc, -fnv, lo);
             if (lg < x->lam_g[g])
                 x->lam_g[g] = lg, fbond[g] = (int64_t)k;
-            if (cascade && -fnc > fmaxc[g])
-                fmaxc[g] = -fnc, fbondc[g] = (int64_t)k;
         }
-        if (!bond_checked(mat, m->state[k]))
+        if (!(in8 ? checked[s] : bond_checked(mat, s)))
             continue;
         double W = m->width[k];
-        x->lam_b[k] =
-            bond_load_factor_affine(mat, fnc / W, fsc / W, fnv / W, fsv / W, m->wall[k], lo);
+        double s0 = fnc / W, t0 = fsc / W, s1 = fnv / W, t1 = fsv / W;
+        if (mech_envelope_clear(mat, s0, t0, s1, t1, m->wall[k], lo, 2 * best * (1 + tie)))
+            continue;
+        x->lam_b[k] = bond_load_factor_affine(mat, s0, t0, s1, t1, m->wall[k], lo);
         if (x->lam_b[k] < best)
             best = x->lam_b[k];
         if (cascade && x->lam_b[k] == 0) { /* beyond the envelope under the held part */
-            double sfac = bond_load_factor(mat, fnc / W, fabs(fsc) / W, m->wall[k]);
+            double sfac = bond_load_factor(mat, s0, fabs(fsc) / W, m->wall[k]);
             if (sfac <= 1 && sfac < bests)
                 bests = sfac, *ckind = 0, *cid = k;
         }
@@ -2044,6 +2104,9 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
     affine_ctx a = {.uc = xcalloc(nd1, sizeof(double)),
                     .ut = xcalloc(nd1, sizeof(double)),
                     .lam_s = xcalloc(nb ? nb : 1, sizeof(double)),
+                    .flipped = xcalloc(nb ? nb : 1, sizeof(size_t)),
+                    .side0 = xcalloc(nb ? nb : 1, 1),
+                    .in_flipped = xcalloc(nb ? nb : 1, 1),
                     .path = o->path};
     double *fmaxc = xcalloc(ng1, sizeof *fmaxc);
     int64_t *fbond = xcalloc(ng1, sizeof *fbond), *fbondc = xcalloc(ng1, sizeof *fbondc);
@@ -2083,7 +2146,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
         a.lo = 0;
         a.crossings = 0;
         a.no_crossings = 0;
-        if ((status = solve_pair(&x, &a, &resid)) ||
+        if ((status = flip_back(&x, &a)) || (status = solve_pair(&x, &a, &resid)) ||
             (status = consistent_status_affine(&x, &a, &resid))) {
             if (status == EXIT_COLLAPSE) {
                 st->stop = EVENT_STOP_COLLAPSE;
@@ -2172,6 +2235,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
                 stop = affine_stop_rule(&x, &a, &rr, e, &r);
                 if (stop)
                     break;
+                note_flip(&a, m, kx);
                 m->tension_side[kx] = !m->tension_side[kx];
                 double kn, ks;
                 bond_stiffness_n(&m->mat, m->state[kx], m->tension_side[kx],
@@ -2283,7 +2347,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
     run_record_free(&rr);
     free(ps.queue), free(ps.seen), free(ps.pbond), free(ps.axial.bond), free(ps.lateral.bond);
     free(fbond), free(fbondc), free(fmaxc);
-    free(a.uc), free(a.ut), free(a.lam_s);
+    free(a.uc), free(a.ut), free(a.lam_s), free(a.flipped), free(a.side0), free(a.in_flipped);
     free(uv), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     return status;
 }
