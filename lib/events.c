@@ -114,6 +114,9 @@ typedef struct {
     size_t *chg;  /* the frictional slip loop: bonds changed in a pass */
     double *chg_kn, *chg_ks;
     int *chg_side;
+    size_t *cand;     /* ... its candidates: the side-dependent bonds at the event */
+    double *slip_x, *slip_d; /* ... per bond, its secant and T(secant) - secant at the */
+    int *slip_pass;          /* ... last pass that changed it (-1: none; fast loop) */
     long updates_at_refactor;
     double compliance0; /* F'u of the first solve */
     double resid_limit; /* residual accepted for the last solve */
@@ -400,22 +403,72 @@ static double floor_work(const loop_ctx *x)
  * solved once more.  Then a frictional mechanism (floor_work above
  * EVENT_SLIP_FLOOR_WORK) is a collapse (exit 3); contacts still off their
  * law count the event in slip_unsettled. */
+/* The fast slip loop's acceleration (docs/MODEL-options.md, "The slip
+ * loop"): a secant method on each closed contact's fixed-point equation
+ * T(ks) = ks, T the plain target min(stick, mu |fn| / |ds|) (in
+ * x->chg_ks[i]).  In pass `iter` of the raising passes, a contact changed
+ * in the last pass, at ks_prev with residual g_prev = T(ks_prev) - ks_prev,
+ * has now g = T(ks) - ks; the line through the two points has slope
+ * r = 1 + (g - g_prev) / (ks - ks_prev) of T, and the step goes to its zero
+ * ks + g / (1 - r) when |r| < EVENT_SLIP_ACCEL_QMAX (a contraction) and
+ * both |g| and |ks - ks_prev| are above EVENT_SLIP_ACCEL_MIN of ks (far
+ * above the rounding of update against --exact), within [floor, stick];
+ * else the plain step ks = T(ks).  The last EVENT_SLIP_PLAIN_PASSES
+ * raising passes and the later (lowering) passes are plain steps, so the
+ * loop ends on the reference loop's test: no plain step above the
+ * tolerance. */
+static void slip_accelerate(loop_ctx *x, size_t i, int iter)
+{
+    mech_system *m = x->m;
+    size_t k = x->chg[i];
+    double cur = m->ks[k], g = x->chg_ks[i] - cur;
+    int chain = x->slip_pass[k] == iter - 1;
+    double xp = x->slip_x[k], gp = x->slip_d[k];
+    x->slip_pass[k] = iter, x->slip_x[k] = cur, x->slip_d[k] = g;
+    if (!chain || m->state[k] != BOND_CONTACT || x->chg_side[i] ||
+        x->chg_side[i] != m->tension_side[k] ||
+        iter >= EVENT_SLIP_RAISE_PASSES - EVENT_SLIP_PLAIN_PASSES)
+        return;
+    double dx = cur - xp;
+    if (!(fabs(g) > EVENT_SLIP_ACCEL_MIN * cur) || !(fabs(dx) > EVENT_SLIP_ACCEL_MIN * cur))
+        return;
+    double r = 1 + (g - gp) / dx;
+    if (!(fabs(r) < EVENT_SLIP_ACCEL_QMAX))
+        return;
+    double kn, stick, floor;
+    bond_contact_stiffness(&m->mat, 0, contact_crushes(m, k), m->kn0[k], m->ks0[k], &kn, &stick,
+                           &floor);
+    if (!(x->chg_ks[i] < stick) || !(x->chg_ks[i] > floor)) /* at a kink of T: plain */
+        return;
+    x->chg_ks[i] = fmin(stick, fmax(floor, cur + g / (1 - r)));
+    x->st->slip_extrapolations++;
+}
+
 static int frictional_status(loop_ctx *x, double *resid)
 {
     mech_system *m = x->m;
     event_stats *st = x->st;
     size_t limit = EVENT_SLIP_REFACTOR_MIN + m->ndof / EVENT_SLIP_REFACTOR_DOFS;
-    int capped = 0;
+    int capped = 0, fast = x->o->slip_loop != EVENT_SLIP_LOOP_REFERENCE;
+    int secant = x->o->slip_loop == EVENT_SLIP_LOOP_SECANT;
+    /* the candidates: a bond's state does not change within the loop */
+    size_t ncand = 0;
+    for (size_t k = 0; k < m->nbond; k++)
+        if (m->active[k] && bond_side_dependent(&m->mat, m->state[k])) {
+            x->cand[ncand++] = k;
+            x->slip_pass[k] = -1;
+        }
     for (int iter = 0;; iter++) {
         size_t n = 0;
-        for (size_t k = 0; k < m->nbond; k++) {
-            if (!m->active[k] || !bond_side_dependent(&m->mat, m->state[k]))
-                continue;
+        for (size_t c = 0; c < ncand; c++) {
+            size_t k = x->cand[c];
             int side;
             double kn, ks;
             if (!slip_target(x, k, iter < EVENT_SLIP_RAISE_PASSES, &side, &kn, &ks))
                 continue;
             x->chg[n] = k, x->chg_side[n] = side, x->chg_kn[n] = kn, x->chg_ks[n] = ks;
+            if (secant)
+                slip_accelerate(x, n, iter);
             n++;
         }
         if (n && !capped && iter >= x->o->status_cap) {
@@ -459,9 +512,15 @@ static int frictional_status(loop_ctx *x, double *resid)
         int upd = !x->o->exact && n <= limit;
         if (!upd && !x->o->exact)
             st->slip_refactors++;
-        for (size_t i = 0; i < n; i++) {
+        for (size_t i = 0; i < n; i++)
+            m->tension_side[x->chg[i]] = x->chg_side[i];
+        if (fast) { /* one combined update (rank <= 2 n) of the factor */
+            int rc = mech_set_springs(m, n, x->chg, x->chg_kn, x->chg_ks, upd, x->msg, x->msglen);
+            if (rc)
+                return rc;
+        }
+        for (size_t i = 0; i < n && !fast; i++) {
             size_t k = x->chg[i];
-            m->tension_side[k] = x->chg_side[i];
             int rc = mech_set_spring(m, k, x->chg_kn[i], x->chg_ks[i], upd, x->msg, x->msglen);
             if (rc)
                 return rc;
@@ -491,6 +550,10 @@ static void frictional_init(loop_ctx *x)
     x->chg_kn = xcalloc(nb1, sizeof *x->chg_kn);
     x->chg_ks = xcalloc(nb1, sizeof *x->chg_ks);
     x->chg_side = xcalloc(nb1, sizeof *x->chg_side);
+    x->cand = xcalloc(nb1, sizeof *x->cand);
+    x->slip_d = xcalloc(nb1, sizeof *x->slip_d);
+    x->slip_x = xcalloc(nb1, sizeof *x->slip_x);
+    x->slip_pass = xcalloc(nb1, sizeof *x->slip_pass);
 }
 
 /* The largest overlap of two grains at load factor lambda (any bond
@@ -1551,6 +1614,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
         st->contacts += m->active[k] && m->state[k] == BOND_CONTACT;
     free(x.u), free(x.lam_b), free(x.lam_g), free(x.gstart), free(x.ginc), free(batch);
     free(x.gap0), free(x.chg), free(x.chg_kn), free(x.chg_ks), free(x.chg_side);
+    free(x.cand), free(x.slip_d), free(x.slip_x), free(x.slip_pass);
     return status;
 }
 
@@ -1609,6 +1673,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "slip_iterations", es->slip_iterations);
         stat_fint(f, "slip_changes", es->slip_changes);
         stat_fint(f, "slip_refactorizations", es->slip_refactors);
+        stat_fint(f, "slip_extrapolations", es->slip_extrapolations);
         stat_fint(f, "slip_capped", es->slip_capped);
         stat_fint(f, "slip_unsettled", es->slip_unsettled);
         stat_fdouble(f, "max_slip_violation", es->max_slip_violation);

@@ -47,6 +47,25 @@
  * contacts: a frictional mechanism (exit 3). */
 #define EVENT_SLIP_FLOOR_WORK 0.5
 #define EVENT_SLIP_FREF 1e-3
+/* The slip loop (load-step --slip-loop): combined (the default: the
+ * plain fixed-point passes, the candidates listed once per event, one
+ * combined factor update per pass), secant (combined, and a secant
+ * method on each contact's secant in the raising passes), or reference
+ * (the loop as first built, one factor update per spring; the test
+ * reference). */
+enum { EVENT_SLIP_LOOP_COMBINED = 0, EVENT_SLIP_LOOP_SECANT = 1, EVENT_SLIP_LOOP_REFERENCE = 2 };
+#define EVENT_SLIP_LOOP_CHOICES "combined|secant|reference"
+/* Fast loop: extrapolate a secant whose last two plain steps shrink by a
+ * ratio |q| below QMAX and whose step is above MIN of itself (far above the
+ * rounding of update against --exact), and not in the last PLAIN_PASSES
+ * raising passes, which stay plain steps towards the same fixed point. */
+#ifndef EVENT_SLIP_ACCEL_QMAX
+#define EVENT_SLIP_ACCEL_QMAX 0.9
+#endif
+#define EVENT_SLIP_ACCEL_MIN 1e-10
+#ifndef EVENT_SLIP_PLAIN_PASSES
+#define EVENT_SLIP_PLAIN_PASSES 2
+#endif
 #define EVENT_SLIP_REFACTOR_MIN 64
 #define EVENT_SLIP_REFACTOR_DOFS 50
 
@@ -97,6 +116,7 @@ typedef struct {
     int stability_multiplier; /* 1: the multiplier at every check, also beyond the next
                                * failure (measurement; stats stability_*_mu) */
     int stability_next;       /* EVENT_STABILITY_NEXT_*: the damage after a loss of stability */
+    int slip_loop;            /* EVENT_SLIP_LOOP_*: the frictional model's slip loop */
 } event_options;
 
 /* The damage after a loss of stability (load-step --stability-next): the
@@ -153,6 +173,7 @@ typedef struct {
     long slip_iterations;        /* re-solves of the slip / side loop */
     long slip_changes;           /* contact and tooth stiffness changes in it */
     long slip_refactors;         /* passes that refactored instead of updating */
+    long slip_extrapolations;    /* secants set by the fast loop's extrapolation */
     long slip_capped;            /* events whose loop reached --status-cap */
     long slip_unsettled;         /* events whose loop ended with a contact off its law */
     double max_slip_violation;   /* largest ||fs|/|fn| - mu| off the law at an event (settled state) */

@@ -1102,6 +1102,107 @@ dem_status mech_set_spring_kr(mech_system *m, size_t k, double kn, double ks, do
     return st;
 }
 
+/* One cholmod_updown call for many springs: L L' + C C' (update) or
+ * L L' - C C' with a column sqrt(|dk|) b for each entry of the list whose
+ * change dk has that sign (rows in the factor's order, each column sorted,
+ * as updown does for one spring).  CHOLMOD takes the columns up to 8 at a
+ * time along the union of their paths: one traversal for a pass of the
+ * slip loop instead of one per spring. */
+static int updown_many(mech_system *m, int update, size_t n, const size_t *bond,
+                       const double *dkn, const double *dks, char *err, size_t errlen)
+{
+    size_t ncol = 0;
+    for (size_t i = 0; i < n; i++)
+        ncol += (update ? dkn[i] > 0 : dkn[i] < 0) + (update ? dks[i] > 0 : dks[i] < 0);
+    if (!ncol)
+        return 0;
+    cholmod_sparse *C = cholmod_l_allocate_sparse(m->ndof, ncol, 6 * ncol, 1, 1, 0, CHOLMOD_REAL,
+                                                  &m->c);
+    if (!C)
+        return fail(err, errlen, EXIT_DATA, "out of memory in the factor update");
+    SuiteSparse_long *Cp = C->p, *Ci = C->i;
+    double *Cx = C->x;
+    SuiteSparse_long nz = 0;
+    size_t col = 0;
+    for (size_t i = 0; i < n; i++) {
+        const int64_t *d = m->sdof + 6 * bond[i];
+        for (int w = 0; w < 2; w++) {
+            double dk = w ? dks[i] : dkn[i];
+            if (!(update ? dk > 0 : dk < 0))
+                continue;
+            const double *vec = (w ? m->bs : m->bn) + 6 * bond[i];
+            double sc = sqrt(fabs(dk));
+            Cp[col] = nz;
+            for (int p = 0; p < 6; p++) {
+                if (d[p] < 0)
+                    continue;
+                SuiteSparse_long r = m->pinv[d[p]];
+                SuiteSparse_long q = nz++;
+                while (q > Cp[col] && Ci[q - 1] > r) { /* insertion sort */
+                    Ci[q] = Ci[q - 1];
+                    Cx[q] = Cx[q - 1];
+                    q--;
+                }
+                Ci[q] = r;
+                Cx[q] = sc * vec[p];
+            }
+            col++;
+        }
+    }
+    Cp[ncol] = nz;
+    int ok = cholmod_l_updown(update, C, m->L, &m->c);
+    cholmod_l_free_sparse(&C, &m->c);
+    m->updown_calls++;
+    if (!ok || m->c.status < 0)
+        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD update/downdate failed (status %d)",
+                    m->c.status);
+    return 0;
+}
+
+dem_status mech_set_springs(mech_system *m, size_t n, const size_t *bond, const double *kn,
+                            const double *ks, int update, char *err, size_t errlen)
+{
+    double t0 = dem_seconds();
+    double *dkn = xmalloc_array(n ? n : 1, sizeof *dkn), *dks = xmalloc_array(n ? n : 1, sizeof *dks);
+    size_t *kept = xmalloc_array(n ? n : 1, sizeof *kept), nk = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t k = bond[i];
+        double a = kn[i] - m->kn[k], b = ks[i] - m->ks[k];
+        m->kn[k] = kn[i];
+        m->ks[k] = ks[i];
+        if (!m->active[k] || (a == 0 && b == 0))
+            continue;
+        if (m->have_u0) {
+            if (m->npend == m->pend_cap) {
+                m->pend_cap = m->pend_cap ? 2 * m->pend_cap : 16;
+                m->pend_k = xrealloc(m->pend_k, m->pend_cap * sizeof *m->pend_k);
+                m->pend_dkn = xrealloc(m->pend_dkn, m->pend_cap * sizeof *m->pend_dkn);
+                m->pend_dks = xrealloc(m->pend_dks, m->pend_cap * sizeof *m->pend_dks);
+                m->pend_dkr = xrealloc(m->pend_dkr, m->pend_cap * sizeof *m->pend_dkr);
+            }
+            m->pend_k[m->npend] = k, m->pend_dkn[m->npend] = a, m->pend_dks[m->npend] = b;
+            m->pend_dkr[m->npend] = 0;
+            m->npend++;
+        }
+        add_spring_values(m, k, a, b);
+        kept[nk] = k, dkn[nk] = a, dks[nk] = b, nk++;
+    }
+    int st = 0;
+    if (nk && (!update || m->stale)) {
+        m->stale = 1;
+    } else if (nk) {
+        /* increases first: K plus them is positive definite whenever the
+         * old K is, so only the last call can meet the new K's pivots */
+        st = updown_many(m, 1, nk, kept, dkn, dks, err, errlen);
+        if (!st)
+            st = updown_many(m, 0, nk, kept, dkn, dks, err, errlen);
+        m->updates += (long)nk;
+    }
+    free(dkn), free(dks), free(kept);
+    m->t_update += dem_seconds() - t0;
+    return st;
+}
+
 /* r = F - K u with K applied spring by spring (Eq. 5 from kn, ks and the
  * pins), not from the maintained values of K, so the residual measures the
  * model's equilibrium, drift of K's values included.  With abs, r is

@@ -209,6 +209,14 @@ dem_status mech_set_spring(mech_system *m, size_t bond, double kn, double ks, in
 dem_status mech_set_spring_kr(mech_system *m, size_t bond, double kn, double ks, double kr,
                               int update, char *err, size_t errlen);
 
+/* mech_set_spring for n springs at once (kr kept): K's values follow,
+ * and with update the factor takes all the increases in one
+ * cholmod_updown call and all the decreases in a second (the slip loop's
+ * pass), else it is marked stale.  m->updates counts each spring.
+ * DEM_OK or a status with a message. */
+dem_status mech_set_springs(mech_system *m, size_t n, const size_t *bond, const double *kn,
+                            const double *ks, int update, char *err, size_t errlen);
+
 /* Relative rotation theta_b - theta_a of a grain-grain bond's grains (0 for
  * a wall bond or a dropped spring); its moment is m->kr[bond] times this. */
 double mech_spring_rot(const mech_system *m, size_t bond, const double *u);

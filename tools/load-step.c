@@ -111,6 +111,12 @@ int main(int argc, char **argv)
         {"stability-multiplier", OPT_FLAG, &eo.stability_multiplier, NULL,
          "--stability-every: compute the multiplier at every check, also above the next "
          "failure (stats stability_min_mu, stability_last_mu; slower)", 0, -1, NULL},
+        {"slip-loop", OPT_CHOICE, &eo.slip_loop, "combined",
+         "a --model frictional stream's slip loop: combined = one factor update per pass; "
+         "secant = that and a secant method on each sliding contact's secant stiffness (fewer "
+         "passes, another path to the tolerance); reference = one update per spring "
+         "(docs/MODEL-options.md, The slip loop)", 0, -1,
+         EVENT_SLIP_LOOP_CHOICES},
         TOOL_OPT_STATS(&stats),
         TOOL_OPT_FORMAT(&format, "as the input"),
         TOOL_OPT_END,
