@@ -429,16 +429,16 @@ static void slip_accelerate(loop_ctx *x, size_t i, int iter)
         x->chg_side[i] != m->tension_side[k] ||
         iter >= EVENT_SLIP_RAISE_PASSES - EVENT_SLIP_PLAIN_PASSES)
         return;
-    double dx = cur - xp;
+    double dx = cur - xp, t = x->chg_ks[i];
+    double kn, stick, floor;
+    bond_contact_stiffness(&m->mat, 0, contact_crushes(m, k), m->kn0[k], m->ks0[k], &kn, &stick,
+                           &floor);
     if (!(fabs(g) > EVENT_SLIP_ACCEL_MIN * cur) || !(fabs(dx) > EVENT_SLIP_ACCEL_MIN * cur))
         return;
     double r = 1 + (g - gp) / dx;
     if (!(fabs(r) < EVENT_SLIP_ACCEL_QMAX))
         return;
-    double kn, stick, floor;
-    bond_contact_stiffness(&m->mat, 0, contact_crushes(m, k), m->kn0[k], m->ks0[k], &kn, &stick,
-                           &floor);
-    if (!(x->chg_ks[i] < stick) || !(x->chg_ks[i] > floor)) /* at a kink of T: plain */
+    if (!(t < stick) || !(t > floor)) /* at a kink of T: plain */
         return;
     x->chg_ks[i] = fmin(stick, fmax(floor, cur + g / (1 - r)));
     x->st->slip_extrapolations++;
