@@ -73,8 +73,8 @@ check "frictional: contacts slid (slip changes $(stat_of slip_changes fr.st) > 0
 check "frictional: contacts at the end ($(stat_of contacts fr.st) > 0)" test "$(stat_of contacts fr.st)" -gt 0
 n5=$(events fr.run | awk -F'\t' '$9==2' | wc -l)
 check "frictional: shear teeth fail ($n5 shear events)" test "$n5" -gt 0
-for k in slip_iterations slip_changes slip_refactorizations slip_capped slip_unsettled \
-         max_slip_violation contacts max_overlap_ratio; do
+for k in slip_iterations slip_changes slip_refactorizations slip_extrapolations slip_capped \
+         slip_unsettled max_slip_violation contacts max_overlap_ratio; do
     check "stat $k present" test -n "$(stat_of $k fr.st)"
 done
 "$BIN/load-step" --check --events 300 --frames-every 0 --exact fr.dem >frx.run
@@ -82,6 +82,27 @@ check "frictional: update/downdate = --exact (same elements and modes)" \
     test "$(events fr.run | cut -f1,8,9 | md5sum)" = "$(events frx.run | cut -f1,8,9 | md5sum)"
 worst=$(paste <(events fr.run) <(events frx.run) | awk -F'\t' '{d=($2-$14)/$14; if(d<0)d=-d; if(d>w)w=d} END{printf "%.3g", w}')
 check "frictional: update vs exact load factors ($worst <= 1e-8)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-8)}'
+
+# 3b. the slip loops (load-step --slip-loop; docs/MODEL-options.md, "The slip loop"):
+# combined (the default) runs the reference loop's passes with one factor update per pass,
+# so its events are the reference's (3.5e-11 measured); secant takes another path to the
+# same tolerance and must still agree with --exact
+"$BIN/load-step" --check --events 300 --frames-every 0 --slip-loop reference fr.dem >frr.run
+check "frictional: --slip-loop combined (default) = reference (same elements and modes)" \
+    test "$(events fr.run | cut -f1,8,9 | md5sum)" = "$(events frr.run | cut -f1,8,9 | md5sum)"
+worst=$(paste <(events fr.run) <(events frr.run) | awk -F'\t' '{d=($2-$14)/$14; if(d<0)d=-d; if(d>w)w=d} END{printf "%.3g", w}')
+check "frictional: combined vs reference load factors ($worst <= 1e-9)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-9)}'
+check "frictional: combined: no secant steps" test "$(stat_of slip_extrapolations fr.st)" -eq 0
+"$BIN/load-step" --check --events 300 --frames-every 0 --stats --slip-loop secant fr.dem >frs.run 2>frs.st
+"$BIN/load-step" --check --events 300 --frames-every 0 --exact --slip-loop secant fr.dem >frsx.run
+check "frictional: secant: $(stat_of slip_extrapolations frs.st) secant steps > 0" \
+    test "$(stat_of slip_extrapolations frs.st)" -gt 0
+check "frictional: secant: update/downdate = --exact (same elements and modes)" \
+    test "$(events frs.run | cut -f1,8,9 | md5sum)" = "$(events frsx.run | cut -f1,8,9 | md5sum)"
+worst=$(paste <(events frs.run) <(events frsx.run) | awk -F'\t' '{d=($2-$14)/$14; if(d<0)d=-d; if(d>w)w=d} END{printf "%.3g", w}')
+check "frictional: secant: update vs exact load factors ($worst <= 1e-8)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-8)}'
+expect_fail 2 "slip-loop" "$BIN/load-step" --slip-loop plain fr.dem
+expect_fail 2 "slip-loop" "$BIN/load-step" --slip-loop fr.dem
 
 # 4. deterministic; the overlap stat under the paper's rules too
 "$BIN/load-step" --events 100 --frames-every 10 fr.dem >d1.run

@@ -160,6 +160,8 @@ static void done(blocks *s)
 
 /* One event; the settled unit solution in u (re-solved with the final
  * springs), the status in *rc, the stats in *st, lambda of event 1. */
+static int run_slip_loop = EVENT_SLIP_LOOP_COMBINED; /* the loop run1 runs */
+
 static double run1(blocks *s, double scale, double *u, event_stats *st, int *rc, char *msg,
                    size_t msglen)
 {
@@ -171,6 +173,7 @@ static double run1(blocks *s, double scale, double *u, event_stats *st, int *rc,
     event_options_defaults(&eo);
     eo.max_events = 1;
     eo.check = 1;
+    eo.slip_loop = run_slip_loop;
     dem_stream out;
     dem_stream_init(&out);
     msg[0] = 0;
@@ -275,6 +278,61 @@ static void slide(void)
     done(&s1), done(&s7);
 }
 
+/* The three slip loops (load-step --slip-loop) from the same state: the
+ * combined and the secant loop settle the sliding contacts of the slide
+ * case at the reference loop's secants (to the loop's tolerance), sides
+ * and load factor; the secant loop in no more passes. */
+static void loops(void)
+{
+    static const int which[3] = {EVENT_SLIP_LOOP_REFERENCE, EVENT_SLIP_LOOP_COMBINED,
+                                 EVENT_SLIP_LOOP_SECANT};
+    static const char *name[3] = {"reference", "combined", "secant"};
+    blocks s[3];
+    double u[3][64], lam[3];
+    event_stats st[3];
+    int rc[3];
+    char msg[512];
+    for (int i = 0; i < 3; i++) {
+        if (build(&s[i], 1, 4, 0.05, 0) != 0) {
+            CHECK(0, "loops: built");
+            for (int j = 0; j <= i; j++)
+                done(&s[j]);
+            return;
+        }
+        run_slip_loop = which[i];
+        lam[i] = run1(&s[i], 1, u[i], &st[i], &rc[i], msg, sizeof msg);
+        CHECK(rc[i] == 0 && st[i].events == 1 && st[i].slip_unsettled == 0,
+              "loops: %s: one event, settled (exit %d, %ld passes: %s)", name[i], rc[i],
+              st[i].slip_iterations, msg);
+    }
+    run_slip_loop = EVENT_SLIP_LOOP_COMBINED;
+    for (int i = 1; i < 3; i++) {
+        char what[128];
+        snprintf(what, sizeof what, "loops: %s: the reference's load factor", name[i]);
+        CHECK_REL(lam[i], lam[0], 1e-8, what);
+        for (int c = 0; c < 2; c++) {
+            size_t k = c ? K_RB : K_LB;
+            CHECK(s[0].m.ks[k] < s[0].m.ks0[k], "loops: contact %zu slides", k);
+            snprintf(what, sizeof what, "loops: %s: contact %zu at the reference's secant",
+                     name[i], k);
+            CHECK_REL(s[i].m.ks[k], s[0].m.ks[k], 2 * EVENT_SLIP_TOL, what);
+        }
+        int same = 1;
+        for (size_t k = 0; k < s[0].m.nbond; k++)
+            same &= s[i].m.state[k] == s[0].m.state[k] &&
+                    s[i].m.tension_side[k] == s[0].m.tension_side[k];
+        CHECK(same, "loops: %s: every bond in the reference's state and side", name[i]);
+    }
+    CHECK(st[1].slip_iterations == st[0].slip_iterations && st[1].slip_extrapolations == 0,
+          "loops: combined: the reference's passes (%ld, %ld), no extrapolation",
+          st[1].slip_iterations, st[0].slip_iterations);
+    CHECK(st[2].slip_iterations < st[0].slip_iterations && st[2].slip_extrapolations > 0,
+          "loops: secant: fewer passes (%ld < %ld; %ld secant steps)", st[2].slip_iterations,
+          st[0].slip_iterations, st[2].slip_extrapolations);
+    for (int i = 0; i < 3; i++)
+        done(&s[i]);
+}
+
 /* Every platen bond and the two contacts start as closed contacts; the
  * platen bonds of the rigid blocks that the load lifts open. */
 static void opening(void)
@@ -316,6 +374,7 @@ int main(void)
     law();
     column();
     slide();
+    loops();
     opening();
     UNIT_DONE();
 }
