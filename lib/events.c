@@ -116,7 +116,7 @@ typedef struct {
     int *chg_side;
     size_t *cand;     /* ... its candidates: the side-dependent bonds at the event */
     double *slip_x, *slip_d; /* ... per bond, its secant and T(secant) - secant at the */
-    int *slip_pass;          /* ... last pass that changed it (-1: none; fast loop) */
+    int *slip_pass;          /* ... last pass that changed it (-1: none; secant loop) */
     long updates_at_refactor;
     double compliance0; /* F'u of the first solve */
     double resid_limit; /* residual accepted for the last solve */
@@ -392,18 +392,7 @@ static double floor_work(const loop_ctx *x)
     return fu > 0 ? w / fu : 0;
 }
 
-/* The frictional model's status loop (in place of consistent_status):
- * shear teeth and contacts brought to the side of their normal
- * displacement, closed contacts' secant tangential stiffness to
- * min(stick, mu |fn| / |ds|), re-solving after each pass.  Only the first
- * pass of an event may raise a secant; later ones lower it (or flip a
- * side), so the loop ends at the floor at worst.  A pass with few changes
- * updates the factor (rank <= 2 each), one with many refactors.  At the
- * cap (--status-cap) the secants still falling are set to the floor and
- * solved once more.  Then a frictional mechanism (floor_work above
- * EVENT_SLIP_FLOOR_WORK) is a collapse (exit 3); contacts still off their
- * law count the event in slip_unsettled. */
-/* The fast slip loop's acceleration (docs/MODEL-options.md, "The slip
+/* The secant slip loop's acceleration (docs/MODEL-options.md, "The slip
  * loop"): a secant method on each closed contact's fixed-point equation
  * T(ks) = ks, T the plain target min(stick, mu |fn| / |ds|) (in
  * x->chg_ks[i]).  In pass `iter` of the raising passes, a contact changed
@@ -444,6 +433,19 @@ static void slip_accelerate(loop_ctx *x, size_t i, int iter)
     x->st->slip_extrapolations++;
 }
 
+/* The frictional model's status loop (in place of consistent_status):
+ * shear teeth and contacts brought to the side of their normal
+ * displacement, closed contacts' secant tangential stiffness to
+ * min(stick, mu |fn| / |ds|), re-solving after each pass.  Only the first
+ * pass of an event may raise a secant; later ones lower it (or flip a
+ * side), so the loop ends at the floor at worst.  A pass with few changes
+ * updates the factor (rank <= 2 each: all in one combined update, or one
+ * update per spring with --slip-loop reference), one with many refactors;
+ * --slip-loop secant accelerates the raising passes (slip_accelerate).  At the
+ * cap (--status-cap) the secants still falling are set to the floor and
+ * solved once more.  Then a frictional mechanism (floor_work above
+ * EVENT_SLIP_FLOOR_WORK) is a collapse (exit 3); contacts still off their
+ * law count the event in slip_unsettled. */
 static int frictional_status(loop_ctx *x, double *resid)
 {
     mech_system *m = x->m;
