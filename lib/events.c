@@ -1383,8 +1383,11 @@ static int stability_step(loop_ctx *x, run_record *rr, stability_system *s, doub
         st->stability_mode_triggers++;
     }
     int status;
-    if (!s->A && (status = stability_init(s, m, o->stability_terms, x->msg, x->msglen)))
-        return status;
+    if (!s->A) {
+        if ((status = stability_init(s, m, o->stability_terms, x->msg, x->msglen)))
+            return status;
+        s->test = o->stability_test;
+    }
     double mu;
     long f0 = s->factorizations;
     status = stability_multiplier(s, m, x->u, lambda_min, o->stability_multiplier, &mu, x->msg,

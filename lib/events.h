@@ -97,6 +97,7 @@ typedef struct {
     int stability_multiplier; /* 1: the multiplier at every check, also beyond the next
                                * failure (measurement; stats stability_*_mu) */
     int stability_next;       /* EVENT_STABILITY_NEXT_*: the damage after a loss of stability */
+    int stability_test;       /* STABILITY_TEST_*: how a check decides positive definiteness */
 } event_options;
 
 /* The damage after a loss of stability (load-step --stability-next): the

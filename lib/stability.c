@@ -58,14 +58,14 @@ dem_status stability_init(stability_system *s, mech_system *m, int terms, char *
 {
     memset(s, 0, sizeof *s);
     s->mode_grain = -1;
+    s->test = STABILITY_TEST_CHOLESKY;
     if (terms < STABILITY_TERMS_FULL || terms > STABILITY_TERMS_TRANSVERSE)
         return fail(err, errlen, DEM_EUSAGE, "unknown stability terms %d", terms);
     s->terms = terms;
     s->Ksig = cholmod_l_copy_sparse(m->K, &m->c);
     s->A = cholmod_l_copy_sparse(m->K, &m->c);
-    s->L = cholmod_l_copy_factor(m->L, &m->c);
     s->mode = xcalloc(m->ndof ? m->ndof : 1, sizeof *s->mode);
-    if (!s->Ksig || !s->A || !s->L) {
+    if (!s->Ksig || !s->A) {
         stability_free(s, m);
         return fail(err, errlen, DEM_EDATA, "out of memory setting up the stability check");
     }
@@ -77,6 +77,7 @@ void stability_free(stability_system *s, mech_system *m)
     cholmod_l_free_sparse(&s->Ksig, &m->c);
     cholmod_l_free_sparse(&s->A, &m->c);
     cholmod_l_free_factor(&s->L, &m->c);
+    cholmod_l_free_factor(&s->LL, &m->c);
     free(s->mode);
     s->mode = NULL;
 }
@@ -102,14 +103,24 @@ void stability_assemble(stability_system *s, const mech_system *m, const double 
     }
 }
 
-long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
-                               size_t errlen)
+/* A = K + mu K_sigma */
+static void form_A(stability_system *s, const mech_system *m, double mu)
 {
     size_t nz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
     const double *Kx = m->K->x, *Sx = s->Ksig->x;
     double *Ax = s->A->x;
     for (size_t i = 0; i < nz; i++)
         Ax[i] = Kx[i] + mu * Sx[i];
+}
+
+long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
+                               size_t errlen)
+{
+    if (!s->L && !(s->L = cholmod_l_copy_factor(m->L, &m->c))) {
+        fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
+        return -1;
+    }
+    form_A(s, m, mu);
     cholmod_l_factorize(s->A, s->L, &m->c);
     s->factorizations++;
     if (m->c.status < 0) {
@@ -125,6 +136,49 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
     for (size_t j = 0; j < upto; j++)
         neg += !(Lx[Lp[j]] > 0);
     return neg;
+}
+
+/* The symbolic analysis of s->LL: simplicial, K's pattern, the permutation
+ * of K's factor (given, postordered), with m->c's settings saved and
+ * restored (mech.c's factor stays simplicial LDL').  Simplicial, not
+ * supernodal: with this machine's reference BLAS the supernodal LL' took
+ * 1.7 x as long on the 10 000-grain K (docs/PERFORMANCE.md). */
+static int analyze_ll(stability_system *s, mech_system *m, char *err, size_t errlen)
+{
+    cholmod_common *c = &m->c;
+    int supernodal = c->supernodal, nmethods = c->nmethods, ordering = c->method[0].ordering,
+        postorder = c->postorder;
+    c->supernodal = CHOLMOD_SIMPLICIAL;
+    c->nmethods = 1;
+    c->method[0].ordering = CHOLMOD_GIVEN;
+    c->postorder = 1;
+    s->LL = cholmod_l_analyze_p(s->A, m->L->Perm, NULL, 0, c);
+    c->supernodal = supernodal, c->nmethods = nmethods, c->method[0].ordering = ordering;
+    c->postorder = postorder;
+    if (!s->LL)
+        return fail(err, errlen, DEM_EDATA,
+                    "CHOLMOD analysis failed in the stability check (status %d)", c->status);
+    return 0;
+}
+
+int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, size_t errlen)
+{
+    if (!s->LL && analyze_ll(s, m, err, errlen))
+        return -1;
+    form_A(s, m, mu);
+    cholmod_common *c = &m->c;
+    int final_ll = c->final_ll;
+    c->final_ll = 1; /* LL': stops at the first non-positive pivot (LDL' does not) */
+    cholmod_l_factorize(s->A, s->LL, c);
+    c->final_ll = final_ll;
+    s->factorizations++;
+    if (c->status < 0) {
+        fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
+                                         "(status %d)",
+             c->status);
+        return -1;
+    }
+    return c->status != CHOLMOD_NOT_POSDEF && (size_t)s->LL->minor >= s->LL->n;
 }
 
 /* y = A x for an upper-triangular symmetric A. */
@@ -160,7 +214,7 @@ static double rayleigh(const stability_system *s, const mech_system *m, const do
 }
 
 /* The buckling mode by inverse iteration with the factor of K + mu K_sigma
- * (current in s->L; started from the last mode when there is one), and its
+ * (current in s->LL or s->L, by s->test; started from the last mode when there is one), and its
  * Rayleigh quotient. */
 static int inverse_iteration(stability_system *s, mech_system *m, double *rq, char *err,
                              size_t errlen)
@@ -177,7 +231,8 @@ static int inverse_iteration(stability_system *s, mech_system *m, double *rq, ch
         sym_mult(s->Ksig, phi, b, n);
         for (size_t j = 0; j < n; j++)
             b[j] = -b[j];
-        cholmod_dense *X = cholmod_l_solve(CHOLMOD_A, s->L, B, &m->c);
+        cholmod_dense *X = cholmod_l_solve(
+            CHOLMOD_A, s->test == STABILITY_TEST_INERTIA ? s->L : s->LL, B, &m->c);
         if (!X) {
             cholmod_l_free_dense(&B, &m->c);
             return fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
@@ -205,10 +260,17 @@ static int inverse_iteration(stability_system *s, mech_system *m, double *rq, ch
     return 0;
 }
 
-/* negative pivots at mu, remembering where the factor is */
+/* 0 if K + mu K_sigma is positive definite (no negative pivot), > 0 if
+ * not, -1 on failure; by s->test, remembering where the factor is */
 static long inertia(stability_system *s, mech_system *m, double mu, char *err, size_t errlen)
 {
-    long neg = stability_negative_pivots(s, m, mu, err, errlen);
+    long neg;
+    if (s->test == STABILITY_TEST_INERTIA)
+        neg = stability_negative_pivots(s, m, mu, err, errlen);
+    else {
+        int pd = stability_posdef(s, m, mu, err, errlen);
+        neg = pd < 0 ? -1 : !pd;
+    }
     s->factored_mu = mu;
     return neg;
 }

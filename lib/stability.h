@@ -4,8 +4,11 @@
  * of the springs under the unit load's forces, a CHOLMOD matrix with K's
  * pattern, and the stability multiplier of the current damage state: the
  * smallest mu > 0 at which K + mu K_sigma is singular (the load factor at
- * which that state buckles), found by inertia counts of LDL' factorizations
- * that reuse K's symbolic analysis. */
+ * which that state buckles), found by tests of positive definiteness: an
+ * LL' factorization of its own (K's pattern and fill-reducing
+ * permutation), which stops at the first non-positive pivot, or, the
+ * reference, inertia counts of LDL' factorizations that reuse K's symbolic
+ * analysis (STABILITY_TEST_INERTIA). */
 #ifndef DEM_STABILITY_H
 #define DEM_STABILITY_H
 
@@ -28,6 +31,15 @@
  *       of issue 14). */
 enum { STABILITY_TERMS_FULL = 0, STABILITY_TERMS_BRANCH = 1, STABILITY_TERMS_TRANSVERSE = 2 };
 #define STABILITY_TERMS_CHOICES "full|branch|transverse"
+
+/* How a check decides "K + mu K_sigma positive definite" (load-step
+ * --stability-test): CHOLESKY, an LL' factorization that stops
+ * at the first non-positive pivot (the inverse iterations then solve with
+ * it); INERTIA, no negative pivot of a simplicial LDL' factorization (a
+ * copy of K's factor refactored: the reference, slower).  In exact
+ * arithmetic the two decide alike at every mu. */
+enum { STABILITY_TEST_CHOLESKY = 0, STABILITY_TEST_INERTIA = 1 };
+#define STABILITY_TEST_CHOICES "cholesky|inertia"
 
 /* The multiplier is bracketed to this relative width: [lo, hi] with no
  * negative pivot at lo and hi a Rayleigh quotient or a point with one
@@ -52,19 +64,25 @@ void stability_spring_ksigma(const mech_system *m, size_t k, double fn, double f
 
 typedef struct {
     int terms;            /* STABILITY_TERMS_* */
+    int test;             /* STABILITY_TEST_*: how the multiplier's factorizations decide */
     cholmod_sparse *Ksig; /* K_sigma, upper triangle, K's pattern */
     cholmod_sparse *A;    /* K + mu K_sigma (K's pattern) */
-    cholmod_factor *L;    /* a copy of K's factor: its symbolic analysis, refactored */
+    cholmod_factor *L;    /* a copy of K's factor: its symbolic analysis, refactored
+                           * (stability_negative_pivots; made at its first call) */
+    cholmod_factor *LL;   /* LL' of A (stability_posdef; its own analysis
+                           * with K's permutation, made at its first call) */
     double *mode;         /* the last buckling mode (ndof), unit inf-norm */
     int64_t mode_grain;   /* load-bearing grain of the mode's largest |(ux, uy)| (-1: none) */
     int have_mode;        /* mode holds a buckling mode (the warm start of the next check) */
-    double factored_mu;   /* the mu of the factorization now in L */
+    double factored_mu;   /* the mu of the multiplier's factorization (L or LL, by test) */
     long factorizations;  /* numeric factorizations so far */
     double seconds;       /* spent in stability_multiplier */
 } stability_system;
 
-/* Set up for the system m (after mech_build).  DEM_OK, or DEM_EDATA
- * (out of memory) or DEM_EUSAGE (bad terms) with a message. */
+/* Set up for the system m (after mech_build), deciding with
+ * STABILITY_TEST_CHOLESKY (set s->test after this for the reference).
+ * DEM_OK, or DEM_EDATA (out of memory) or DEM_EUSAGE (bad terms) with a
+ * message. */
 dem_status stability_init(stability_system *s, mech_system *m, int terms, char *err,
                           size_t errlen);
 void stability_free(stability_system *s, mech_system *m);
@@ -78,6 +96,13 @@ void stability_assemble(stability_system *s, const mech_system *m, const double 
  * A zero pivot counts as one.  -1 if CHOLMOD failed (message in err). */
 long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
                                size_t errlen);
+
+/* Is K + mu K_sigma positive definite?  Its LL' factorization into s->LL
+ * (simplicial; analysed at the first call: K's pattern, the permutation of
+ * K's factor; m->c's own settings restored), which stops at the first
+ * non-positive (or NaN) pivot.  1 positive definite (s->LL then factors
+ * it), 0 not, -1 if CHOLMOD failed (message in err). */
+int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, size_t errlen);
 
 /* An upper bound of the multiplier of the state u without a factorization:
  * the Rayleigh quotient of the last buckling mode under K_sigma(u)
@@ -95,7 +120,9 @@ double stability_mode_bound(stability_system *s, mech_system *m, const double *u
  * with the factor there (s->mode, s->mode_grain; warm-started from the last
  * mode), whose Rayleigh quotient is the new upper end, and a factorization
  * certifying the lower end to STABILITY_REL_TOL (bisection if it does
- * not).  DEM_OK or a status with a message. */
+ * not).  Each factorization is a test of positive definiteness, by s->test
+ * (stability_posdef, or no negative pivot of stability_negative_pivots).
+ * DEM_OK or a status with a message. */
 dem_status stability_multiplier(stability_system *s, mech_system *m, const double *u,
                                 double ceiling, int beyond, double *mu, char *err,
                                 size_t errlen);

@@ -96,6 +96,30 @@ for p in "102 370" "139 63"; do
         close_rel "$mu" "$2" 0.005
 done
 
+# The check's default test of positive definiteness (LL', stopped at the
+# first non-positive pivot) against the reference (no negative pivot of
+# LDL'): in exact arithmetic they decide alike, so seed 1 gives the same
+# events (elements and modes identical, load factors to 1e-6 relative, the
+# bracket of the multiplier) with stability events among them.
+for t in cholesky inertia; do
+    "$BIN/load-step" --stability-every 1 --stability-test $t --events 300 --frames-every 0 \
+        --stats a1.dem >pd$t.dem 2>pd$t.txt
+    check "seed 1, --stability-test $t: exits 0" test $? -eq 0
+    "$BIN/dem-cat" --section events pd$t.dem >pd$t.tsv
+done
+check "seed 1: the same number of events either way" \
+    test "$(wc -l <pdcholesky.tsv)" = "$(wc -l <pdinertia.tsv)"
+nst=$(stat_of stability_events pdcholesky.txt)
+check "seed 1: stability events among them ($nst)" test "$nst" -gt 10
+cmpres=$(paste pdcholesky.tsv pdinertia.tsv | awk -F'\t' 'NR > 1 {
+    if ($8 != $20 || $9 != $21) bad++
+    r = ($2 - $14) / $14; if (r < 0) r = -r; if (r > w) w = r }
+    END { printf "%d %.3g", bad, w }')
+check "seed 1: elements and modes identical (differences, worst load factor: $cmpres)" \
+    test "${cmpres%% *}" = 0
+check "seed 1: load factors equal to 1e-6 relative ($cmpres)" \
+    awk -v w="${cmpres#* }" 'BEGIN{exit !(w <= 1e-6)}'
+
 # crack-stats and flow read a run with stability events; those are no cracks.
 "$BIN/load-step" --stability-every 1 --until-post-peak 0.3 --stats a3.dem >s3.dem 2>s3.txt
 ns=$(stat_of stability_events s3.txt)
@@ -118,6 +142,8 @@ expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-terms branch
 expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-multiplier a3.dem
 expect_fail 2 "--stability-next" "$BIN/load-step" --stability-every 1 --stability-next first a3.dem
 expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-next mode a3.dem
+expect_fail 2 "--stability-test" "$BIN/load-step" --stability-every 1 --stability-test lu a3.dem
+expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-test inertia a3.dem
 
 # --stability-next mode: the column's pendulum mode fails an element of its own (the soft
 # wall spring or the hinge bond 7), at the stability load

@@ -4,6 +4,7 @@
  * the assembled K_sigma and its inertia on a small built system.  Each
  * block says how its expected numbers are computed. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -198,8 +199,54 @@ static void ksigma_vs_finite_differences(void)
         CHECK(stability_multiplier(&s, &m, u, 10 * mu, 0, &mu2, err, sizeof err) == 0,
               "ceiling above it: found by bisection");
         CHECK_REL(mu2, mu, 1e-9, "the same multiplier from either side");
+        CHECK(stability_posdef(&s, &m, mu * (1 - 1e-6), err, sizeof err) == 1 &&
+                  stability_posdef(&s, &m, mu * (1 + 1e-6), err, sizeof err) == 0,
+              "LL': positive definite just below the multiplier, not just above");
     }
     stability_free(&s, &m);
+
+    /* 4. The two tests of positive definiteness (STABILITY_TEST_CHOLESKY, the
+     * default, and the inertia count of LDL') give the same multiplier, to
+     * 1e-6 relative (the bracket's width), for the three K_sigma of the
+     * unit load (full, branch, transverse terms), a scaled load (x 3: mu /
+     * 3) and a damaged state (bond 2, B-C, at 1e-3 of its stiffness), each
+     * from the ceiling 10 x mu (bisection) and from a warm mode. */
+    for (int state = 0; state < 5; state++) {
+        int terms = state < 3 ? state : STABILITY_TERMS_FULL;
+        double *v = xcalloc(m.ndof, sizeof *v), got[2][2] = {{0}};
+        if (state == 4) {
+            m.kn[2] *= 1e-3, m.ks[2] *= 1e-3;
+            mech_factor_invalidate(&m);
+            CHECK(mech_refactor(&m, err, sizeof err) == 0, "damaged state: refactor");
+        }
+        CHECK(mech_solve(&m, v, &resid, err, sizeof err) == 0, "state %d: solve", state);
+        for (size_t j = 0; state == 3 && j < m.ndof; j++)
+            v[j] *= 3;
+        for (int test = 0; test < 2; test++) {
+            stability_system t;
+            CHECK(stability_init(&t, &m, terms, err, sizeof err) == 0, "stability_init");
+            t.test = test ? STABILITY_TEST_INERTIA : STABILITY_TEST_CHOLESKY;
+            double m0 = 0;
+            CHECK(stability_multiplier(&t, &m, v, 1, 1, &m0, err, sizeof err) == 0 &&
+                      isfinite(m0),
+                  "state %d, test %d: a multiplier (%g)", state, test, m0);
+            CHECK(stability_multiplier(&t, &m, v, 10 * m0, 0, &got[test][0], err, sizeof err) == 0,
+                  "state %d, test %d: warm", state, test);
+            t.have_mode = 0;
+            CHECK(stability_multiplier(&t, &m, v, 10 * m0, 0, &got[test][1], err, sizeof err) == 0,
+                  "state %d, test %d: cold", state, test);
+            stability_free(&t, &m);
+        }
+        for (int w = 0; w < 2; w++) {
+            char what[96];
+            snprintf(what, sizeof what, "state %d (%s): LL' and inertia give the same multiplier",
+                     state, w ? "cold" : "warm");
+            CHECK_REL(got[0][w], got[1][w], 1e-6, what);
+        }
+        if (state == 3)
+            CHECK_REL(got[0][0], mu / 3, 1e-6, "the load x 3: mu / 3");
+        free(v);
+    }
     free(u), free(x);
     mech_free(&m);
     grain_set_free(&g);

@@ -108,6 +108,11 @@ int main(int argc, char **argv)
          "--stability-every: the damage after a loss of stability, recorded at its load "
          "(nearest: the element nearest failure; mode: the element the buckling mode fails "
          "first)", 0, -1, EVENT_STABILITY_NEXT_CHOICES},
+        {"stability-test", OPT_CHOICE, &eo.stability_test, "cholesky",
+         "--stability-every: how a check decides that K + mu K_sigma is positive definite "
+         "(cholesky: an LL' factorization, stopped at the first non-positive "
+         "pivot; inertia: no negative pivot of LDL', the reference, slower)", 0, -1,
+         STABILITY_TEST_CHOICES},
         {"stability-multiplier", OPT_FLAG, &eo.stability_multiplier, NULL,
          "--stability-every: compute the multiplier at every check, also above the next "
          "failure (stats stability_min_mu, stability_last_mu; slower)", 0, -1, NULL},
@@ -135,10 +140,11 @@ int main(int argc, char **argv)
     eo.frames_every = frames_every;
     eo.stability_every = stability_every;
     if ((eo.stability_multiplier || eo.stability_terms != STABILITY_TERMS_FULL ||
-         eo.stability_next != EVENT_STABILITY_NEXT_NEAREST) &&
+         eo.stability_next != EVENT_STABILITY_NEXT_NEAREST ||
+         eo.stability_test != STABILITY_TEST_CHOLESKY) &&
         !eo.stability_every)
-        die(EXIT_USAGE, "--stability-terms, --stability-next and --stability-multiplier need "
-                        "--stability-every");
+        die(EXIT_USAGE, "--stability-terms, --stability-next, --stability-test and "
+                        "--stability-multiplier need --stability-every");
     eo.full_solve = solve_mode == 1;
     eo.progress = eo.progress_seconds > 0 ? 2 : dem_stderr_is_tty();
     eo.progress_fn = progress_to_stderr;
