@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_eigen.h>
+
 static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
@@ -213,6 +215,162 @@ static double rayleigh(const stability_system *s, const mech_system *m, const do
     return den > 0 && num > 0 ? num / den : INFINITY;
 }
 
+/* s->mode is a buckling mode: its load-bearing grain of largest |(ux, uy)| */
+static void set_mode_grain(stability_system *s, const mech_system *m)
+{
+    const double *phi = s->mode;
+    double best = -1;
+    s->have_mode = 1;
+    s->mode_grain = -1;
+    for (size_t g = 0; g < m->ngrain; g++) {
+        if (m->gdof[g] < 0)
+            continue;
+        double a = hypot(phi[m->gdof[g]], phi[m->gdof[g] + 1]);
+        if (a > best)
+            best = a, s->mode_grain = (int64_t)g;
+    }
+}
+
+static double dot(const double *a, const double *b, size_t n)
+{
+    double t = 0;
+    for (size_t j = 0; j < n; j++)
+        t += a[j] * b[j];
+    return t;
+}
+
+/* The buckling mode of the current state from the last one, without a
+ * factorization of K + mu K_sigma: LOBPCG (one vector; Knyazev 2001) for
+ * the largest theta of (-K_sigma) x = theta K x, preconditioned with K's
+ * own factor (m->L, current), until theta changes by less than
+ * STABILITY_LOBPCG_TOL relative or STABILITY_LOBPCG_ITERATIONS.  The
+ * result in s->mode (the sign of the last mode, unit inf-norm; s->mode_grain)
+ * and its Rayleigh quotient phi'K phi / (-phi'K_sigma phi), recomputed
+ * afresh, in *rq: an upper bound of the multiplier whatever the
+ * convergence (INFINITY if none).  0, or DEM_ESINGULAR / DEM_EDATA. */
+static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *err,
+                       size_t errlen)
+{
+    size_t n = m->ndof;
+    cholmod_dense *R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &m->c);
+    gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc(3);
+    if (!R || !ws) {
+        cholmod_l_free_dense(&R, &m->c);
+        if (ws)
+            gsl_eigen_symmv_free(ws);
+        return fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
+    }
+    /* the basis [x, w, p] and its images under K and B = -K_sigma */
+    double *buf = xcalloc(9 * n, sizeof *buf), *r = R->x;
+    double *V[3] = {buf, buf + n, buf + 2 * n}, *KV[3] = {buf + 3 * n, buf + 4 * n, buf + 5 * n},
+           *BV[3] = {buf + 6 * n, buf + 7 * n, buf + 8 * n};
+    double *x0 = xcalloc(n, sizeof *x0), *tmp = xcalloc(n, sizeof *tmp);
+    memcpy(x0, s->mode, n * sizeof *x0);
+    memcpy(V[0], s->mode, n * sizeof *V[0]);
+    int st = 0, np = 0; /* np: p is in the basis */
+    double theta = 0;
+    /* images of basis vector i, K-normalized; 0 if it vanished */
+    for (int it = 0; it <= STABILITY_LOBPCG_ITERATIONS && !st; it++) {
+        if (it == 0) {
+            sym_mult(m->K, V[0], KV[0], n);
+            sym_mult(s->Ksig, V[0], BV[0], n);
+            double nk = sqrt(dot(V[0], KV[0], n));
+            for (size_t j = 0; j < n; j++)
+                V[0][j] /= nk, KV[0][j] /= nk, BV[0][j] = -BV[0][j] / nk;
+            theta = dot(V[0], BV[0], n);
+        }
+        /* w = K^-1 (B x - theta K x), K-orthonormalized against x and p */
+        for (size_t j = 0; j < n; j++)
+            r[j] = BV[0][j] - theta * KV[0][j];
+        cholmod_dense *W = cholmod_l_solve(CHOLMOD_A, m->L, R, &m->c);
+        if (!W) {
+            st = fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
+            break;
+        }
+        memcpy(V[1], W->x, n * sizeof *V[1]);
+        cholmod_l_free_dense(&W, &m->c);
+        sym_mult(m->K, V[1], KV[1], n);
+        sym_mult(s->Ksig, V[1], BV[1], n);
+        for (size_t j = 0; j < n; j++)
+            BV[1][j] = -BV[1][j];
+        int nb = 1;
+        for (int q = 1; q < 2 + np; q++) { /* w (q 1), then p (q 2) */
+            for (int i = 0; i < q; i++) {
+                if (i >= nb)
+                    break;
+                double c = dot(V[i], KV[q], n);
+                for (size_t j = 0; j < n; j++)
+                    V[q][j] -= c * V[i][j], KV[q][j] -= c * KV[i][j], BV[q][j] -= c * BV[i][j];
+            }
+            double nk2 = dot(V[q], KV[q], n);
+            if (!(nk2 > 1e-24)) /* gone: dependent on the basis */
+                continue;
+            double nk = sqrt(nk2);
+            if (q != nb) { /* close the gap left by a vanished vector */
+                double *t;
+                t = V[nb], V[nb] = V[q], V[q] = t;
+                t = KV[nb], KV[nb] = KV[q], KV[q] = t;
+                t = BV[nb], BV[nb] = BV[q], BV[q] = t;
+            }
+            for (size_t j = 0; j < n; j++)
+                V[nb][j] /= nk, KV[nb][j] /= nk, BV[nb][j] /= nk;
+            nb++;
+        }
+        if (nb == 1)
+            break; /* x is an eigenvector to rounding */
+        /* Rayleigh-Ritz: the largest eigenpair of H = V'BV (V'KV = I) */
+        double H[9], ev[3];
+        for (int i = 0; i < nb; i++)
+            for (int k = 0; k <= i; k++)
+                H[nb * i + k] = H[nb * k + i] = dot(V[i], BV[k], n);
+        gsl_matrix_view hv = gsl_matrix_view_array(H, (size_t)nb, (size_t)nb);
+        gsl_vector_view evv = gsl_vector_view_array(ev, (size_t)nb);
+        double Y[9];
+        gsl_matrix_view yv = gsl_matrix_view_array(Y, (size_t)nb, (size_t)nb);
+        gsl_eigen_symmv(&hv.matrix, &evv.vector, &yv.matrix, ws);
+        int top = 0;
+        for (int i = 1; i < nb; i++)
+            if (ev[i] > ev[top])
+                top = i;
+        double c[3] = {0, 0, 0};
+        for (int i = 0; i < nb; i++)
+            c[i] = Y[nb * i + top];
+        /* x = V c; p = the part of x outside the old x */
+        for (int img = 0; img < 3; img++) {
+            double **S = img == 0 ? V : img == 1 ? KV : BV;
+            for (size_t j = 0; j < n; j++) {
+                double pj = 0;
+                for (int i = 1; i < nb; i++)
+                    pj += c[i] * S[i][j];
+                tmp[j] = pj;
+                S[0][j] = c[0] * S[0][j] + pj;
+            }
+            memcpy(S[2], tmp, n * sizeof *tmp);
+        }
+        np = 1;
+        double prev = theta;
+        theta = ev[top];
+        if (it > 0 && fabs(theta - prev) <= STABILITY_LOBPCG_TOL * fabs(theta))
+            break;
+    }
+    if (!st) {
+        double big = 0, sg = dot(V[0], x0, n) < 0 ? -1 : 1;
+        for (size_t j = 0; j < n; j++)
+            big = fmax(big, fabs(V[0][j]));
+        if (big > 0) {
+            for (size_t j = 0; j < n; j++)
+                s->mode[j] = sg * V[0][j] / big;
+            *rq = rayleigh(s, m, s->mode, tmp);
+            set_mode_grain(s, m);
+        } else
+            *rq = INFINITY;
+    }
+    free(buf), free(x0), free(tmp);
+    cholmod_l_free_dense(&R, &m->c);
+    gsl_eigen_symmv_free(ws);
+    return st;
+}
+
 /* The buckling mode by inverse iteration with the factor of K + mu K_sigma
  * (current in s->LL or s->L, by s->test; started from the last mode when there is one), and its
  * Rayleigh quotient. */
@@ -247,16 +405,7 @@ static int inverse_iteration(stability_system *s, mech_system *m, double *rq, ch
     }
     *rq = rayleigh(s, m, phi, b);
     cholmod_l_free_dense(&B, &m->c);
-    s->have_mode = 1;
-    double best = -1;
-    s->mode_grain = -1;
-    for (size_t g = 0; g < m->ngrain; g++) {
-        if (m->gdof[g] < 0)
-            continue;
-        double a = hypot(phi[m->gdof[g]], phi[m->gdof[g] + 1]);
-        if (a > best)
-            best = a, s->mode_grain = (int64_t)g;
-    }
+    set_mode_grain(s, m);
     return 0;
 }
 
@@ -344,7 +493,34 @@ dem_status stability_multiplier(stability_system *s, mech_system *m, const doubl
                 }
             }
     }
-    if (!st && isfinite(hi)) {
+    int certified = 0;
+    if (!st && isfinite(hi) && s->test == STABILITY_TEST_CHOLESKY && s->have_mode &&
+        !mech_factor_stale(m)) {
+        /* the mode from the last one by LOBPCG with K's factor (no new
+         * factorization), its Rayleigh quotient the upper end, and one
+         * factorization certifying the lower end at hi (1 - STABILITY_REL_TOL);
+         * if that one is not positive definite, the steps below from there */
+        double rq = INFINITY;
+        st = lobpcg_mode(s, m, &rq, err, errlen);
+        if (!st && rq < hi && rq > lo)
+            hi = rq;
+        double g2 = hi * (1 - STABILITY_REL_TOL);
+        if (!st && g2 <= lo)
+            certified = 1;
+        else if (!st) {
+            if ((neg = inertia(s, m, g2, err, errlen)) < 0)
+                st = DEM_ESINGULAR;
+            else if (neg == 0)
+                lo = g2, certified = 1;
+            else
+                hi = g2;
+        }
+        s->fast_checks++;
+        s->fast_certified += certified;
+    }
+    if (!st && isfinite(hi) && certified)
+        *mu = hi;
+    else if (!st && isfinite(hi)) {
         /* a lower end near hi, else bisection to STABILITY_BRACKET_TOL */
         double guess = hi * (1 - STABILITY_BRACKET_TOL);
         if (guess > lo) {

@@ -50,6 +50,11 @@ enum { STABILITY_TEST_CHOLESKY = 0, STABILITY_TEST_INERTIA = 1 };
 #define STABILITY_BRACKET_TOL 2e-2
 /* Inverse iterations for the buckling mode (with the factor at lo). */
 #define STABILITY_MODE_ITERATIONS 4
+/* LOBPCG for the mode with K's factor (stability_multiplier's first try):
+ * at most this many iterations, stopped when theta = 1/mu changes by less
+ * than STABILITY_LOBPCG_TOL relative. */
+#define STABILITY_LOBPCG_ITERATIONS 20
+#define STABILITY_LOBPCG_TOL 1e-9
 /* Without a sign change up to this times the ceiling, the multiplier is
  * reported as INFINITY (stability_multiplier with a search beyond). */
 #define STABILITY_SEARCH_MAX 1e6
@@ -76,6 +81,8 @@ typedef struct {
     int have_mode;        /* mode holds a buckling mode (the warm start of the next check) */
     double factored_mu;   /* the mu of the multiplier's factorization (L or LL, by test) */
     long factorizations;  /* numeric factorizations so far */
+    long fast_checks;     /* multipliers tried by LOBPCG with K's factor (STABILITY_TEST_CHOLESKY) */
+    long fast_certified;  /* ... and certified by its one factorization */
     double seconds;       /* spent in stability_multiplier */
 } stability_system;
 

@@ -119,6 +119,10 @@ check "seed 1: elements and modes identical (differences, worst load factor: $cm
     test "${cmpres%% *}" = 0
 check "seed 1: load factors equal to 1e-6 relative ($cmpres)" \
     awk -v w="${cmpres#* }" 'BEGIN{exit !(w <= 1e-6)}'
+fc=$(stat_of stability_factorizations pdcholesky.txt)
+fi=$(stat_of stability_factorizations pdinertia.txt)
+check "seed 1: LL' with the modes by LOBPCG needs fewer factorizations ($fc) than the reference ($fi)" \
+    test "$fc" -lt "$fi"
 
 # crack-stats and flow read a run with stability events; those are no cracks.
 "$BIN/load-step" --stability-every 1 --until-post-peak 0.3 --stats a3.dem >s3.dem 2>s3.txt

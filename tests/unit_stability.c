@@ -210,7 +210,8 @@ static void ksigma_vs_finite_differences(void)
      * 1e-6 relative (the bracket's width), for the three K_sigma of the
      * unit load (full, branch, transverse terms), a scaled load (x 3: mu /
      * 3) and a damaged state (bond 2, B-C, at 1e-3 of its stiffness), each
-     * from the ceiling 10 x mu (bisection) and from a warm mode. */
+     * from the ceiling 10 x mu (bisection) and from a warm mode (LL': the
+     * mode by LOBPCG with K's factor, one factorization to certify it). */
     for (int state = 0; state < 5; state++) {
         int terms = state < 3 ? state : STABILITY_TERMS_FULL;
         double *v = xcalloc(m.ndof, sizeof *v), got[2][2] = {{0}};
@@ -230,8 +231,13 @@ static void ksigma_vs_finite_differences(void)
             CHECK(stability_multiplier(&t, &m, v, 1, 1, &m0, err, sizeof err) == 0 &&
                       isfinite(m0),
                   "state %d, test %d: a multiplier (%g)", state, test, m0);
+            long f0 = t.factorizations;
             CHECK(stability_multiplier(&t, &m, v, 10 * m0, 0, &got[test][0], err, sizeof err) == 0,
                   "state %d, test %d: warm", state, test);
+            if (test == 0) /* the mode by LOBPCG with K's factor, one factorization certifies */
+                CHECK(t.factorizations - f0 == 1 && t.fast_certified == 1,
+                      "state %d: warm, LL': one factorization (%ld), certified (%ld)", state,
+                      t.factorizations - f0, t.fast_certified);
             t.have_mode = 0;
             CHECK(stability_multiplier(&t, &m, v, 10 * m0, 0, &got[test][1], err, sizeof err) == 0,
                   "state %d, test %d: cold", state, test);
