@@ -275,6 +275,8 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
             sym_mult(m->K, V[0], KV[0], n);
             sym_mult(s->Ksig, V[0], BV[0], n);
             double nk = sqrt(dot(V[0], KV[0], n));
+            if (!(nk > 0) || !isfinite(nk))
+                break; /* no start: *rq INFINITY below */
             for (size_t j = 0; j < n; j++)
                 V[0][j] /= nk, KV[0][j] /= nk, BV[0][j] = -BV[0][j] / nk;
             theta = dot(V[0], BV[0], n);
@@ -295,6 +297,9 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
             BV[1][j] = -BV[1][j];
         int nb = 1;
         for (int q = 1; q < 2 + np; q++) { /* w (q 1), then p (q 2) */
+            /* dependent on the basis, to rounding: w below 1e-13 theta (the
+             * residual's scale), p cancelled to 1e-8 of its K-norm */
+            double floor2 = q == 1 ? 1e-26 * theta * theta : 1e-16 * dot(V[q], KV[q], n);
             for (int i = 0; i < q; i++) {
                 if (i >= nb)
                     break;
@@ -303,7 +308,7 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
                     V[q][j] -= c * V[i][j], KV[q][j] -= c * KV[i][j], BV[q][j] -= c * BV[i][j];
             }
             double nk2 = dot(V[q], KV[q], n);
-            if (!(nk2 > 1e-24)) /* gone: dependent on the basis */
+            if (!(nk2 > floor2) || !isfinite(nk2))
                 continue;
             double nk = sqrt(nk2);
             if (q != nb) { /* close the gap left by a vanished vector */
@@ -353,6 +358,7 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
         if (it > 0 && fabs(theta - prev) <= STABILITY_LOBPCG_TOL * fabs(theta))
             break;
     }
+    *rq = INFINITY;
     if (!st) {
         double big = 0, sg = dot(V[0], x0, n) < 0 ? -1 : 1;
         for (size_t j = 0; j < n; j++)
@@ -362,8 +368,7 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
                 s->mode[j] = sg * V[0][j] / big;
             *rq = rayleigh(s, m, s->mode, tmp);
             set_mode_grain(s, m);
-        } else
-            *rq = INFINITY;
+        }
     }
     free(buf), free(x0), free(tmp);
     cholmod_l_free_dense(&R, &m->c);

@@ -58,12 +58,13 @@ for cfg in "$@"; do
         t0=$(date +%s.%N)
         rc=0
         # shellcheck disable=SC2086
-        nice "$BIN/load-step" $STOP --frames-every 0 $lopt --stats "$d/assembled.dem" \
-            >"$d/loaded.dem" 2>"$d/load-step.stats" || rc=$?
+        /usr/bin/time -f "%U %S" -o "$d/cpu.txt" nice "$BIN/load-step" $STOP --frames-every 0 $lopt \
+            --stats "$d/assembled.dem" >"$d/loaded.dem" 2>"$d/load-step.stats" || rc=$?
         t1=$(date +%s.%N)
         [ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || { echo "$d: load-step exit $rc" >&2; continue; }
         echo "exit_code	$rc" >>"$d/load-step.stats"
         echo "wall_seconds	$(awk -v a="$t0" -v b="$t1" 'BEGIN{print b-a}')" >>"$d/load-step.stats"
+        echo "cpu_seconds	$(awk 'END{print $1+$2}' "$d/cpu.txt")" >>"$d/load-step.stats"
         nice "$BIN/flow" "$d/loaded.dem" >"$d/flowed.dem" 2>"$d/flow.stats"
         # the band: 6 mean grain diameters wide
         dmean=$("$BIN/dem-cat" --section grains "$d/flowed.dem" |
@@ -139,14 +140,15 @@ def seed_row(d):
     return dict(events=n - 1, peak=peak, eps_peak=ep, reach=reach, stop=stop, soft=soft,
                 min_post=(np.nanmin(lf[ip:]) / peak), ovl=ovl, f9=f9, f3=f3, f4=f4,
                 band_angle=ang, band_frac=frac, f6=f6,
-                secs=num(st.get("wall_seconds", "nan")), exit=st.get("exit_code", "?"),
+                secs=num(st.get("wall_seconds", "nan")), cpu=num(st.get("cpu_seconds", "nan")),
+                exit=st.get("exit_code", "?"),
                 stab=int(num(st.get("stability_events", "0")) if st.get("stability_events") else 0))
 
 tests = [("soft", lambda r: r["soft"]), ("ovl<0.05", lambda r: r["ovl"] < 0.05),
          ("F9>0.05", lambda r: r["f9"] > 0.05), ("F3>=0.1", lambda r: r["f3"] >= 0.1),
          ("F4>=0.5", lambda r: r["f4"] >= 0.5), ("F6", lambda r: r["f6"])]
 cols = ["events", "stab", "peak", "eps_peak", "reach", "stop", "min_post", "ovl", "f9", "f3", "f4",
-        "band_angle", "band_frac", "secs"]
+        "band_angle", "band_frac", "secs", "cpu"]
 md = []
 for cfg in cfgs:
     rows = []
@@ -179,7 +181,7 @@ for cfg in cfgs:
               f"{ms('band_angle')} / {ms('band_frac')} | |")
     md.append("| seeds meeting | " + ", ".join(f"{t}: {sum(1 for _, r in rows if fn(r))}/{len(rows)}"
                                            for t, fn in tests) + " |" + " |" * 12)
-    md.append(f"\nwall seconds per run: {ms('secs')}")
+    md.append(f"\nwall seconds per run: {ms('secs')}; cpu seconds (user + sys) per run: {ms('cpu')}")
 with open(os.path.join(base, "table.md"), "w") as f:
     f.write("\n".join(md) + "\n")
 print("\n".join(md))
