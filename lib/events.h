@@ -122,6 +122,7 @@ typedef struct {
      * ks at every frame (records.h; 0: the states only, the default) */
     int frame_stiffness;
     int slip_loop;            /* EVENT_SLIP_LOOP_*: the frictional model's slip loop */
+    int stability_test;       /* STABILITY_TEST_*: how a check decides positive definiteness */
 } event_options;
 /* --frame-bonds: what the bond_states section holds per frame and bond
  * (the index is event_options.frame_stiffness). */

@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_eigen.h>
+
 static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
@@ -58,14 +60,14 @@ dem_status stability_init(stability_system *s, mech_system *m, int terms, char *
 {
     memset(s, 0, sizeof *s);
     s->mode_grain = -1;
+    s->test = STABILITY_TEST_CHOLESKY;
     if (terms < STABILITY_TERMS_FULL || terms > STABILITY_TERMS_TRANSVERSE)
         return fail(err, errlen, DEM_EUSAGE, "unknown stability terms %d", terms);
     s->terms = terms;
     s->Ksig = cholmod_l_copy_sparse(m->K, &m->c);
     s->A = cholmod_l_copy_sparse(m->K, &m->c);
-    s->L = cholmod_l_copy_factor(m->L, &m->c);
     s->mode = xcalloc(m->ndof ? m->ndof : 1, sizeof *s->mode);
-    if (!s->Ksig || !s->A || !s->L) {
+    if (!s->Ksig || !s->A) {
         stability_free(s, m);
         return fail(err, errlen, DEM_EDATA, "out of memory setting up the stability check");
     }
@@ -77,6 +79,7 @@ void stability_free(stability_system *s, mech_system *m)
     cholmod_l_free_sparse(&s->Ksig, &m->c);
     cholmod_l_free_sparse(&s->A, &m->c);
     cholmod_l_free_factor(&s->L, &m->c);
+    cholmod_l_free_factor(&s->LL, &m->c);
     free(s->mode);
     s->mode = NULL;
 }
@@ -102,14 +105,24 @@ void stability_assemble(stability_system *s, const mech_system *m, const double 
     }
 }
 
-long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
-                               size_t errlen)
+/* A = K + mu K_sigma */
+static void form_A(stability_system *s, const mech_system *m, double mu)
 {
     size_t nz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
     const double *Kx = m->K->x, *Sx = s->Ksig->x;
     double *Ax = s->A->x;
     for (size_t i = 0; i < nz; i++)
         Ax[i] = Kx[i] + mu * Sx[i];
+}
+
+long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
+                               size_t errlen)
+{
+    if (!s->L && !(s->L = cholmod_l_copy_factor(m->L, &m->c))) {
+        fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
+        return -1;
+    }
+    form_A(s, m, mu);
     cholmod_l_factorize(s->A, s->L, &m->c);
     s->factorizations++;
     if (m->c.status < 0) {
@@ -125,6 +138,49 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
     for (size_t j = 0; j < upto; j++)
         neg += !(Lx[Lp[j]] > 0);
     return neg;
+}
+
+/* The symbolic analysis of s->LL: simplicial, K's pattern, the permutation
+ * of K's factor (given, postordered), with m->c's settings saved and
+ * restored (mech.c's factor stays simplicial LDL').  Simplicial, not
+ * supernodal: with this machine's reference BLAS the supernodal LL' took
+ * 1.7 x as long on the 10 000-grain K (docs/PERFORMANCE.md). */
+static int analyze_ll(stability_system *s, mech_system *m, char *err, size_t errlen)
+{
+    cholmod_common *c = &m->c;
+    int supernodal = c->supernodal, nmethods = c->nmethods, ordering = c->method[0].ordering,
+        postorder = c->postorder;
+    c->supernodal = CHOLMOD_SIMPLICIAL;
+    c->nmethods = 1;
+    c->method[0].ordering = CHOLMOD_GIVEN;
+    c->postorder = 1;
+    s->LL = cholmod_l_analyze_p(s->A, m->L->Perm, NULL, 0, c);
+    c->supernodal = supernodal, c->nmethods = nmethods, c->method[0].ordering = ordering;
+    c->postorder = postorder;
+    if (!s->LL)
+        return fail(err, errlen, DEM_EDATA,
+                    "CHOLMOD analysis failed in the stability check (status %d)", c->status);
+    return 0;
+}
+
+int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, size_t errlen)
+{
+    if (!s->LL && analyze_ll(s, m, err, errlen))
+        return -1;
+    form_A(s, m, mu);
+    cholmod_common *c = &m->c;
+    int final_ll = c->final_ll;
+    c->final_ll = 1; /* LL': stops at the first non-positive pivot (LDL' does not) */
+    cholmod_l_factorize(s->A, s->LL, c);
+    c->final_ll = final_ll;
+    s->factorizations++;
+    if (c->status < 0) {
+        fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
+                                         "(status %d)",
+             c->status);
+        return -1;
+    }
+    return c->status != CHOLMOD_NOT_POSDEF && (size_t)s->LL->minor >= s->LL->n;
 }
 
 /* y = A x for an upper-triangular symmetric A. */
@@ -159,8 +215,169 @@ static double rayleigh(const stability_system *s, const mech_system *m, const do
     return den > 0 && num > 0 ? num / den : INFINITY;
 }
 
+/* s->mode is a buckling mode: its load-bearing grain of largest |(ux, uy)| */
+static void set_mode_grain(stability_system *s, const mech_system *m)
+{
+    const double *phi = s->mode;
+    double best = -1;
+    s->have_mode = 1;
+    s->mode_grain = -1;
+    for (size_t g = 0; g < m->ngrain; g++) {
+        if (m->gdof[g] < 0)
+            continue;
+        double a = hypot(phi[m->gdof[g]], phi[m->gdof[g] + 1]);
+        if (a > best)
+            best = a, s->mode_grain = (int64_t)g;
+    }
+}
+
+static double dot(const double *a, const double *b, size_t n)
+{
+    double t = 0;
+    for (size_t j = 0; j < n; j++)
+        t += a[j] * b[j];
+    return t;
+}
+
+/* The buckling mode of the current state from the last one, without a
+ * factorization of K + mu K_sigma: LOBPCG (one vector; Knyazev 2001) for
+ * the largest theta of (-K_sigma) x = theta K x, preconditioned with K's
+ * own factor (m->L, current), until theta changes by less than
+ * STABILITY_LOBPCG_TOL relative or STABILITY_LOBPCG_ITERATIONS.  The
+ * result in s->mode (the sign of the last mode, unit inf-norm; s->mode_grain)
+ * and its Rayleigh quotient phi'K phi / (-phi'K_sigma phi), recomputed
+ * afresh, in *rq: an upper bound of the multiplier whatever the
+ * convergence (INFINITY if none).  0, or DEM_ESINGULAR / DEM_EDATA. */
+static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *err,
+                       size_t errlen)
+{
+    size_t n = m->ndof;
+    cholmod_dense *R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &m->c);
+    gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc(3);
+    if (!R || !ws) {
+        cholmod_l_free_dense(&R, &m->c);
+        if (ws)
+            gsl_eigen_symmv_free(ws);
+        return fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
+    }
+    /* the basis [x, w, p] and its images under K and B = -K_sigma */
+    double *buf = xcalloc(9 * n, sizeof *buf), *r = R->x;
+    double *V[3] = {buf, buf + n, buf + 2 * n}, *KV[3] = {buf + 3 * n, buf + 4 * n, buf + 5 * n},
+           *BV[3] = {buf + 6 * n, buf + 7 * n, buf + 8 * n};
+    double *x0 = xcalloc(n, sizeof *x0), *tmp = xcalloc(n, sizeof *tmp);
+    memcpy(x0, s->mode, n * sizeof *x0);
+    memcpy(V[0], s->mode, n * sizeof *V[0]);
+    int st = 0, np = 0; /* np: p is in the basis */
+    double theta = 0;
+    /* images of basis vector i, K-normalized; 0 if it vanished */
+    for (int it = 0; it <= STABILITY_LOBPCG_ITERATIONS && !st; it++) {
+        if (it == 0) {
+            sym_mult(m->K, V[0], KV[0], n);
+            sym_mult(s->Ksig, V[0], BV[0], n);
+            double nk = sqrt(dot(V[0], KV[0], n));
+            if (!(nk > 0) || !isfinite(nk))
+                break; /* no start: *rq INFINITY below */
+            for (size_t j = 0; j < n; j++)
+                V[0][j] /= nk, KV[0][j] /= nk, BV[0][j] = -BV[0][j] / nk;
+            theta = dot(V[0], BV[0], n);
+        }
+        /* w = K^-1 (B x - theta K x), K-orthonormalized against x and p */
+        for (size_t j = 0; j < n; j++)
+            r[j] = BV[0][j] - theta * KV[0][j];
+        cholmod_dense *W = cholmod_l_solve(CHOLMOD_A, m->L, R, &m->c);
+        if (!W) {
+            st = fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
+            break;
+        }
+        memcpy(V[1], W->x, n * sizeof *V[1]);
+        cholmod_l_free_dense(&W, &m->c);
+        sym_mult(m->K, V[1], KV[1], n);
+        sym_mult(s->Ksig, V[1], BV[1], n);
+        for (size_t j = 0; j < n; j++)
+            BV[1][j] = -BV[1][j];
+        int nb = 1;
+        for (int q = 1; q < 2 + np; q++) { /* w (q 1), then p (q 2) */
+            /* dependent on the basis, to rounding: w below 1e-13 theta (the
+             * residual's scale), p cancelled to 1e-8 of its K-norm */
+            double floor2 = q == 1 ? 1e-26 * theta * theta : 1e-16 * dot(V[q], KV[q], n);
+            for (int i = 0; i < q; i++) {
+                if (i >= nb)
+                    break;
+                double c = dot(V[i], KV[q], n);
+                for (size_t j = 0; j < n; j++)
+                    V[q][j] -= c * V[i][j], KV[q][j] -= c * KV[i][j], BV[q][j] -= c * BV[i][j];
+            }
+            double nk2 = dot(V[q], KV[q], n);
+            if (!(nk2 > floor2) || !isfinite(nk2))
+                continue;
+            double nk = sqrt(nk2);
+            if (q != nb) { /* close the gap left by a vanished vector */
+                double *t;
+                t = V[nb], V[nb] = V[q], V[q] = t;
+                t = KV[nb], KV[nb] = KV[q], KV[q] = t;
+                t = BV[nb], BV[nb] = BV[q], BV[q] = t;
+            }
+            for (size_t j = 0; j < n; j++)
+                V[nb][j] /= nk, KV[nb][j] /= nk, BV[nb][j] /= nk;
+            nb++;
+        }
+        if (nb == 1)
+            break; /* x is an eigenvector to rounding */
+        /* Rayleigh-Ritz: the largest eigenpair of H = V'BV (V'KV = I) */
+        double H[9], ev[3];
+        for (int i = 0; i < nb; i++)
+            for (int k = 0; k <= i; k++)
+                H[nb * i + k] = H[nb * k + i] = dot(V[i], BV[k], n);
+        gsl_matrix_view hv = gsl_matrix_view_array(H, (size_t)nb, (size_t)nb);
+        gsl_vector_view evv = gsl_vector_view_array(ev, (size_t)nb);
+        double Y[9];
+        gsl_matrix_view yv = gsl_matrix_view_array(Y, (size_t)nb, (size_t)nb);
+        gsl_eigen_symmv(&hv.matrix, &evv.vector, &yv.matrix, ws);
+        int top = 0;
+        for (int i = 1; i < nb; i++)
+            if (ev[i] > ev[top])
+                top = i;
+        double c[3] = {0, 0, 0};
+        for (int i = 0; i < nb; i++)
+            c[i] = Y[nb * i + top];
+        /* x = V c; p = the part of x outside the old x */
+        for (int img = 0; img < 3; img++) {
+            double **S = img == 0 ? V : img == 1 ? KV : BV;
+            for (size_t j = 0; j < n; j++) {
+                double pj = 0;
+                for (int i = 1; i < nb; i++)
+                    pj += c[i] * S[i][j];
+                tmp[j] = pj;
+                S[0][j] = c[0] * S[0][j] + pj;
+            }
+            memcpy(S[2], tmp, n * sizeof *tmp);
+        }
+        np = 1;
+        double prev = theta;
+        theta = ev[top];
+        if (it > 0 && fabs(theta - prev) <= STABILITY_LOBPCG_TOL * fabs(theta))
+            break;
+    }
+    *rq = INFINITY;
+    if (!st) {
+        double big = 0, sg = dot(V[0], x0, n) < 0 ? -1 : 1;
+        for (size_t j = 0; j < n; j++)
+            big = fmax(big, fabs(V[0][j]));
+        if (big > 0) {
+            for (size_t j = 0; j < n; j++)
+                s->mode[j] = sg * V[0][j] / big;
+            *rq = rayleigh(s, m, s->mode, tmp);
+            set_mode_grain(s, m);
+        }
+    }
+    free(buf), free(x0), free(tmp);
+    cholmod_l_free_dense(&R, &m->c);
+    gsl_eigen_symmv_free(ws);
+    return st;
+}
+
 /* The buckling mode by inverse iteration with the factor of K + mu K_sigma
- * (current in s->L; started from the last mode when there is one), and its
+ * (current in s->LL or s->L, by s->test; started from the last mode when there is one), and its
  * Rayleigh quotient. */
 static int inverse_iteration(stability_system *s, mech_system *m, double *rq, char *err,
                              size_t errlen)
@@ -177,7 +394,8 @@ static int inverse_iteration(stability_system *s, mech_system *m, double *rq, ch
         sym_mult(s->Ksig, phi, b, n);
         for (size_t j = 0; j < n; j++)
             b[j] = -b[j];
-        cholmod_dense *X = cholmod_l_solve(CHOLMOD_A, s->L, B, &m->c);
+        cholmod_dense *X = cholmod_l_solve(
+            CHOLMOD_A, s->test == STABILITY_TEST_INERTIA ? s->L : s->LL, B, &m->c);
         if (!X) {
             cholmod_l_free_dense(&B, &m->c);
             return fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
@@ -192,23 +410,21 @@ static int inverse_iteration(stability_system *s, mech_system *m, double *rq, ch
     }
     *rq = rayleigh(s, m, phi, b);
     cholmod_l_free_dense(&B, &m->c);
-    s->have_mode = 1;
-    double best = -1;
-    s->mode_grain = -1;
-    for (size_t g = 0; g < m->ngrain; g++) {
-        if (m->gdof[g] < 0)
-            continue;
-        double a = hypot(phi[m->gdof[g]], phi[m->gdof[g] + 1]);
-        if (a > best)
-            best = a, s->mode_grain = (int64_t)g;
-    }
+    set_mode_grain(s, m);
     return 0;
 }
 
-/* negative pivots at mu, remembering where the factor is */
+/* 0 if K + mu K_sigma is positive definite (no negative pivot), > 0 if
+ * not, -1 on failure; by s->test, remembering where the factor is */
 static long inertia(stability_system *s, mech_system *m, double mu, char *err, size_t errlen)
 {
-    long neg = stability_negative_pivots(s, m, mu, err, errlen);
+    long neg;
+    if (s->test == STABILITY_TEST_INERTIA)
+        neg = stability_negative_pivots(s, m, mu, err, errlen);
+    else {
+        int pd = stability_posdef(s, m, mu, err, errlen);
+        neg = pd < 0 ? -1 : !pd;
+    }
     s->factored_mu = mu;
     return neg;
 }
@@ -282,7 +498,34 @@ dem_status stability_multiplier(stability_system *s, mech_system *m, const doubl
                 }
             }
     }
-    if (!st && isfinite(hi)) {
+    int certified = 0;
+    if (!st && isfinite(hi) && s->test == STABILITY_TEST_CHOLESKY && s->have_mode &&
+        !mech_factor_stale(m)) {
+        /* the mode from the last one by LOBPCG with K's factor (no new
+         * factorization), its Rayleigh quotient the upper end, and one
+         * factorization certifying the lower end at hi (1 - STABILITY_REL_TOL);
+         * if that one is not positive definite, the steps below from there */
+        double rq = INFINITY;
+        st = lobpcg_mode(s, m, &rq, err, errlen);
+        if (!st && rq < hi && rq > lo)
+            hi = rq;
+        double g2 = hi * (1 - STABILITY_REL_TOL);
+        if (!st && g2 <= lo)
+            certified = 1;
+        else if (!st) {
+            if ((neg = inertia(s, m, g2, err, errlen)) < 0)
+                st = DEM_ESINGULAR;
+            else if (neg == 0)
+                lo = g2, certified = 1;
+            else
+                hi = g2;
+        }
+        s->fast_checks++;
+        s->fast_certified += certified;
+    }
+    if (!st && isfinite(hi) && certified)
+        *mu = hi;
+    else if (!st && isfinite(hi)) {
         /* a lower end near hi, else bisection to STABILITY_BRACKET_TOL */
         double guess = hi * (1 - STABILITY_BRACKET_TOL);
         if (guess > lo) {
