@@ -1030,6 +1030,43 @@ void mech_spring_disp_pair(const mech_system *m, size_t k, const double *u, cons
  * scale^2 times the coefficient vectors (rows permuted into the factor's
  * order with the inverse of L->Perm, as cholmod_submatrix(C, L->Perm)
  * would; each column sorted). */
+
+/* Apply the update (update 1) or downdate (0) of the columns C to K's
+ * factor, and free C.  0, or EXIT_SINGULAR with a message. */
+static int updown_apply(mech_system *m, int update, cholmod_sparse *C, char *err, size_t errlen)
+{
+    int ok = cholmod_l_updown(update, C, m->L, &m->c);
+    cholmod_l_free_sparse(&C, &m->c);
+    m->updown_calls++;
+    if (!ok || m->c.status < 0)
+        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD update/downdate failed (status %d)",
+                    m->c.status);
+    return 0;
+}
+
+/* Append the column sc vec of a spring's 6 local dofs d (rows in the
+ * factor's order, sorted) to C's arrays from entry nz, the column starting
+ * at start; the new nz. */
+static SuiteSparse_long column_append(const mech_system *m, const int64_t *d, double sc,
+                                      const double *vec, SuiteSparse_long start,
+                                      SuiteSparse_long nz, SuiteSparse_long *Ci, double *Cx)
+{
+    for (int p = 0; p < 6; p++) {
+        if (d[p] < 0)
+            continue;
+        SuiteSparse_long r = m->pinv[d[p]];
+        SuiteSparse_long q = nz++;
+        while (q > start && Ci[q - 1] > r) { /* insertion sort */
+            Ci[q] = Ci[q - 1];
+            Cx[q] = Cx[q - 1];
+            q--;
+        }
+        Ci[q] = r;
+        Cx[q] = sc * vec[p];
+    }
+    return nz;
+}
+
 static int updown(mech_system *m, size_t k, int update, const double *scale2,
                   const double *const *vec, int ncol, char *err, size_t errlen)
 {
@@ -1044,35 +1081,34 @@ static int updown(mech_system *m, size_t k, int update, const double *scale2,
     for (int col = 0; col < ncol; col++) {
         Cp[col] = nz;
         double sc = sqrt(scale2[col]);
-        for (int p = 0; p < 6; p++) {
-            if (d[p] < 0)
-                continue;
-            SuiteSparse_long r = m->pinv[d[p]];
-            double v = sc * vec[col][p];
-            SuiteSparse_long q = nz++;
-            while (q > Cp[col] && Ci[q - 1] > r) { /* insertion sort */
-                Ci[q] = Ci[q - 1];
-                Cx[q] = Cx[q - 1];
-                q--;
-            }
-            Ci[q] = r;
-            Cx[q] = v;
-        }
+        nz = column_append(m, d, sc, vec[col], Cp[col], nz, Ci, Cx);
     }
     Cp[ncol] = nz;
-    int ok = cholmod_l_updown(update, C, m->L, &m->c);
-    cholmod_l_free_sparse(&C, &m->c);
-    m->updown_calls++;
-    if (!ok || m->c.status < 0)
-        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD update/downdate failed (status %d)",
-                    m->c.status);
-    return 0;
+    return updown_apply(m, update, C, err, errlen);
 }
 
 dem_status mech_set_spring(mech_system *m, size_t k, double kn, double ks, int update, char *err,
                            size_t errlen)
 {
     return mech_set_spring_kr(m, k, kn, ks, m->kr[k], update, err, errlen);
+}
+
+/* Record a stiffness change of spring k as pending (the correction solve's
+ * low-rank term), when the system keeps a base solution u0. */
+static void pend_push(mech_system *m, size_t k, double dkn, double dks, double dkr)
+{
+    if (!m->have_u0)
+        return;
+    if (m->npend == m->pend_cap) {
+        m->pend_cap = m->pend_cap ? 2 * m->pend_cap : 16;
+        m->pend_k = xrealloc(m->pend_k, m->pend_cap * sizeof *m->pend_k);
+        m->pend_dkn = xrealloc(m->pend_dkn, m->pend_cap * sizeof *m->pend_dkn);
+        m->pend_dks = xrealloc(m->pend_dks, m->pend_cap * sizeof *m->pend_dks);
+        m->pend_dkr = xrealloc(m->pend_dkr, m->pend_cap * sizeof *m->pend_dkr);
+    }
+    m->pend_k[m->npend] = k, m->pend_dkn[m->npend] = dkn, m->pend_dks[m->npend] = dks;
+    m->pend_dkr[m->npend] = dkr;
+    m->npend++;
 }
 
 dem_status mech_set_spring_kr(mech_system *m, size_t k, double kn, double ks, double kr,
@@ -1085,18 +1121,7 @@ dem_status mech_set_spring_kr(mech_system *m, size_t k, double kn, double ks, do
     if (!m->active[k] || (dkn == 0 && dks == 0 && dkr == 0))
         return 0;
     double t0 = dem_seconds();
-    if (m->have_u0) {
-        if (m->npend == m->pend_cap) {
-            m->pend_cap = m->pend_cap ? 2 * m->pend_cap : 16;
-            m->pend_k = xrealloc(m->pend_k, m->pend_cap * sizeof *m->pend_k);
-            m->pend_dkn = xrealloc(m->pend_dkn, m->pend_cap * sizeof *m->pend_dkn);
-            m->pend_dks = xrealloc(m->pend_dks, m->pend_cap * sizeof *m->pend_dks);
-            m->pend_dkr = xrealloc(m->pend_dkr, m->pend_cap * sizeof *m->pend_dkr);
-        }
-        m->pend_k[m->npend] = k, m->pend_dkn[m->npend] = dkn, m->pend_dks[m->npend] = dks;
-        m->pend_dkr[m->npend] = dkr;
-        m->npend++;
-    }
+    pend_push(m, k, dkn, dks, dkr);
     add_spring_values(m, k, dkn, dks);
     add_bending_values(m, k, dkr);
     if (!update || m->stale) {
@@ -1162,30 +1187,12 @@ static int updown_many(mech_system *m, int update, size_t n, const size_t *bond,
             const double *vec = (w ? m->bs : m->bn) + 6 * bond[i];
             double sc = sqrt(fabs(dk));
             Cp[col] = nz;
-            for (int p = 0; p < 6; p++) {
-                if (d[p] < 0)
-                    continue;
-                SuiteSparse_long r = m->pinv[d[p]];
-                SuiteSparse_long q = nz++;
-                while (q > Cp[col] && Ci[q - 1] > r) { /* insertion sort */
-                    Ci[q] = Ci[q - 1];
-                    Cx[q] = Cx[q - 1];
-                    q--;
-                }
-                Ci[q] = r;
-                Cx[q] = sc * vec[p];
-            }
+            nz = column_append(m, d, sc, vec, Cp[col], nz, Ci, Cx);
             col++;
         }
     }
     Cp[ncol] = nz;
-    int ok = cholmod_l_updown(update, C, m->L, &m->c);
-    cholmod_l_free_sparse(&C, &m->c);
-    m->updown_calls++;
-    if (!ok || m->c.status < 0)
-        return fail(err, errlen, EXIT_SINGULAR, "CHOLMOD update/downdate failed (status %d)",
-                    m->c.status);
-    return 0;
+    return updown_apply(m, update, C, err, errlen);
 }
 
 dem_status mech_set_springs(mech_system *m, size_t n, const size_t *bond, const double *kn,
@@ -1201,18 +1208,7 @@ dem_status mech_set_springs(mech_system *m, size_t n, const size_t *bond, const 
         m->ks[k] = ks[i];
         if (!m->active[k] || (a == 0 && b == 0))
             continue;
-        if (m->have_u0) {
-            if (m->npend == m->pend_cap) {
-                m->pend_cap = m->pend_cap ? 2 * m->pend_cap : 16;
-                m->pend_k = xrealloc(m->pend_k, m->pend_cap * sizeof *m->pend_k);
-                m->pend_dkn = xrealloc(m->pend_dkn, m->pend_cap * sizeof *m->pend_dkn);
-                m->pend_dks = xrealloc(m->pend_dks, m->pend_cap * sizeof *m->pend_dks);
-                m->pend_dkr = xrealloc(m->pend_dkr, m->pend_cap * sizeof *m->pend_dkr);
-            }
-            m->pend_k[m->npend] = k, m->pend_dkn[m->npend] = a, m->pend_dks[m->npend] = b;
-            m->pend_dkr[m->npend] = 0;
-            m->npend++;
-        }
+        pend_push(m, k, a, b, 0);
         add_spring_values(m, k, a, b);
         kept[nk] = k, dkn[nk] = a, dks[nk] = b, nk++;
     }
