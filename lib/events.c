@@ -161,7 +161,10 @@ static int singular(loop_ctx *x)
  * residual says so; after a fresh factorization, iterative refinement.
  * A residual that stays above the tolerance, or a fresh factor whose
  * rcond is below --rcond-min, is a numerically singular system. */
-static int solve(loop_ctx *x, double *resid)
+/* Before a solve: refactor after --refactor-every updates, or when the
+ * updated factor's condition estimate drops (--rcond-drop, --rcond-min);
+ * a stale factor is refactored by the solve, which resets the count. */
+static int factor_due(loop_ctx *x)
 {
     mech_system *m = x->m;
     const event_options *o = x->o;
@@ -179,6 +182,16 @@ static int solve(loop_ctx *x, double *resid)
     }
     if (mech_factor_stale(m))
         x->updates_at_refactor = m->updates;
+    return 0;
+}
+
+static int solve(loop_ctx *x, double *resid)
+{
+    mech_system *m = x->m;
+    const event_options *o = x->o;
+    int st;
+    if ((st = factor_due(x)))
+        return st;
     if ((st = mech_solve(m, x->u, resid, x->msg, x->msglen)))
         return st;
     if (!fresh_factor(x) && *resid > x->st->max_update_residual)
@@ -234,12 +247,12 @@ static int set_side(loop_ctx *x, size_t k, int want)
     return mech_set_spring(m, k, kn, ks, !x->o->exact, x->msg, x->msglen);
 }
 
-/* Shear-failed bonds: Kn full in compression, residual in tension (and,
- * with --contact, broken bonds: contact in compression, residual in
- * tension; bond_side_dependent).  Flip every bond whose normal displacement
- * disagrees with its current side (rank-1 change each), re-solve, until no
- * bond changes side. */
-static int consistent_status(loop_ctx *x, double *resid)
+/* The loop of consistent_status and consistent_status_affine: each side
+ * from the sign of dn under uc (x->u when uc is NULL), a tie under uc by the
+ * sign under x->u; flip, re-solve with resolve(x, arg, resid), until no bond
+ * changes side or the --status-cap (cycling: the current sides kept). */
+static int settle_sides(loop_ctx *x, const double *uc,
+                        int (*resolve)(loop_ctx *, void *, double *), void *arg, double *resid)
 {
     mech_system *m = x->m;
     for (int iter = 0;; iter++) {
@@ -248,12 +261,20 @@ static int consistent_status(loop_ctx *x, double *resid)
             if (!m->active[k] || !bond_side_dependent(&m->mat, m->state[k]))
                 continue;
             double dn, ds;
-            mech_spring_disp(m, k, x->u, &dn, &ds);
+            mech_spring_disp(m, k, uc ? uc : x->u, &dn, &ds);
             int want = m->tension_side[k];
             if (dn > 0)
                 want = 1;
             else if (dn < 0)
                 want = 0;
+            else if (uc) {
+                double dv, dsv;
+                mech_spring_disp(m, k, x->u, &dv, &dsv);
+                if (dv > 0)
+                    want = 1;
+                else if (dv < 0)
+                    want = 0;
+            }
             if (want == m->tension_side[k])
                 continue;
             if (iter >= x->o->status_cap) { /* cycling: keep the current sides */
@@ -268,10 +289,26 @@ static int consistent_status(loop_ctx *x, double *resid)
         if (!nflip)
             return 0;
         x->st->status_iterations++;
-        int st = solve(x, resid);
+        int st = resolve(x, arg, resid);
         if (st)
             return st;
     }
+}
+
+static int resolve_plain(loop_ctx *x, void *arg, double *resid)
+{
+    (void)arg;
+    return solve(x, resid);
+}
+
+/* Shear-failed bonds: Kn full in compression, residual in tension (and,
+ * with --contact, broken bonds: contact in compression, residual in
+ * tension; bond_side_dependent).  Flip every bond whose normal displacement
+ * disagrees with its current side (rank-1 change each), re-solve, until no
+ * bond changes side. */
+static int consistent_status(loop_ctx *x, double *resid)
+{
+    return settle_sides(x, NULL, resolve_plain, NULL, resid);
 }
 
 /* ---- the frictional model (assemble --model frictional) ---- */
@@ -1835,19 +1872,8 @@ static int solve_pair(loop_ctx *x, affine_ctx *a, double *resid)
     const event_options *o = x->o;
     int st;
     double residc = 0;
-    if (!mech_factor_stale(m) && m->updates - x->updates_at_refactor >= o->refactor_every &&
-        (st = refactor(x)))
+    if ((st = factor_due(x)))
         return st;
-    if (!mech_factor_stale(m) && !fresh_factor(x)) {
-        double rc = mech_current_rcond(m);
-        if (!(rc >= o->rcond_drop * m->rcond_fresh) || !(rc >= o->rcond_min)) {
-            x->st->rcond_refactors++;
-            if ((st = refactor(x)))
-                return st;
-        }
-    }
-    if (mech_factor_stale(m))
-        x->updates_at_refactor = m->updates;
     if ((st = mech_solve_pair(m, x->u, a->uc, resid, &residc, x->msg, x->msglen)))
         return st;
     if (!fresh_factor(x) && fmax(*resid, residc) > x->st->max_update_residual)
@@ -1926,6 +1952,11 @@ static int flip_back(loop_ctx *x, affine_ctx *a)
     return st;
 }
 
+static int resolve_pair(loop_ctx *x, void *a, double *resid)
+{
+    return solve_pair(x, a, resid);
+}
+
 /* The side of a side-dependent bond at a restart (lambda = 0): the sign of
  * its dn under the held part, a tie (dn_c = 0, e.g. nothing held yet) by
  * the sign under the ramped part, as the proportional consistent_status.
@@ -1934,42 +1965,7 @@ static int flip_back(loop_ctx *x, affine_ctx *a)
  * consistent here and have their crossings found in affine_search.) */
 static int consistent_status_affine(loop_ctx *x, affine_ctx *a, double *resid)
 {
-    mech_system *m = x->m;
-    for (int iter = 0;; iter++) {
-        size_t nflip = 0;
-        for (size_t k = 0; k < m->nbond; k++) {
-            if (!m->active[k] || !bond_side_dependent(&m->mat, m->state[k]))
-                continue;
-            double dn, ds, dv, dsv;
-            mech_spring_disp(m, k, a->uc, &dn, &ds);
-            mech_spring_disp(m, k, x->u, &dv, &dsv);
-            int want = m->tension_side[k];
-            if (dn > 0)
-                want = 1;
-            else if (dn < 0)
-                want = 0;
-            else if (dv > 0)
-                want = 1;
-            else if (dv < 0)
-                want = 0;
-            if (want == m->tension_side[k])
-                continue;
-            if (iter >= x->o->status_cap) {
-                x->st->status_unresolved++;
-                return 0;
-            }
-            int st = set_side(x, k, want);
-            if (st)
-                return st;
-            nflip++;
-        }
-        if (!nflip)
-            return 0;
-        x->st->status_iterations++;
-        int st = solve_pair(x, a, resid);
-        if (st)
-            return st;
-    }
+    return settle_sides(x, a->uc, resolve_pair, a, resid);
 }
 
 /* --check: side-dependent bonds whose side disagrees with dn at lambda 0

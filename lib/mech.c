@@ -1529,6 +1529,22 @@ static int correction_forward(mech_system *m, const double *u0, double *zcol)
     return 0;
 }
 
+/* The end of a corrected pair solve: accept (0) when both are finite and
+ * their residuals within the correction tolerance, else 1 (the caller
+ * solves with the factor). */
+static int pair_accept(mech_system *m, double t0, int finite, const double *u, const double *uc,
+                       double *resid, double *residc)
+{
+    m->t_solve += dem_seconds() - t0;
+    if (!finite)
+        return 1;
+    residual_pair(m, u, uc, resid, residc);
+    if (!(*resid <= m->correction_tol) || !(*residc <= m->correction_tol))
+        return 1;
+    m->corrections++;
+    return 0;
+}
+
 /* The correction solve of both right-hand sides: two sparse forward
  * solves, then one two-column dense back solve D L' z = y (L is read once
  * for both).  0 when both are accepted, else 1. */
@@ -1581,14 +1597,7 @@ static int correction_solve_pair(mech_system *m, double *u, double *uc, double *
             uc[j] = m->u0c[j] + f * z[i];
             finite &= isfinite(u[j]) && isfinite(uc[j]);
         }
-        m->t_solve += dem_seconds() - t0;
-        if (!finite)
-            return 1;
-        residual_pair(m, u, uc, resid, residc);
-        if (!(*resid <= m->correction_tol) || !(*residc <= m->correction_tol))
-            return 1;
-        m->corrections++;
-        return 0;
+        return pair_accept(m, t0, finite, u, uc, resid, residc);
     }
     if (!m->Z2c) {
         m->Z2c = cholmod_l_zeros(n, 2, CHOLMOD_REAL, c);
@@ -1613,14 +1622,7 @@ static int correction_solve_pair(mech_system *m, double *u, double *uc, double *
         uc[j] = m->u0c[j] + z[n + i];
         finite &= isfinite(u[j]) && isfinite(uc[j]);
     }
-    m->t_solve += dem_seconds() - t0;
-    if (!finite)
-        return 1;
-    residual_pair(m, u, uc, resid, residc);
-    if (!(*resid <= m->correction_tol) || !(*residc <= m->correction_tol))
-        return 1;
-    m->corrections++;
-    return 0;
+    return pair_accept(m, t0, finite, u, uc, resid, residc);
 }
 
 static void remember_pair(mech_system *m, const double *u, const double *uc)
