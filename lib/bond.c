@@ -200,8 +200,9 @@ int bond_after_failure(const bond_material *m, int state, int mode, int *nshear)
 
 const char *bond_mode_name(int mode)
 {
-    static const char *const name[] = {"none", "tensile", "shear", "grain", "stability", "contact"};
-    return mode >= MODE_TENSILE && mode <= MODE_CONTACT ? name[mode] : name[0];
+    static const char *const name[] = {"none", "tensile", "shear", "grain", "stability", "contact",
+                                       "instability"};
+    return mode >= MODE_TENSILE && mode <= MODE_INSTABILITY ? name[mode] : name[0];
 }
 
 int bond_mode_is_crack(int mode)

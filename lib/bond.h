@@ -93,6 +93,10 @@ enum { MODE_STABILITY = 4 };
 /* A side-dependent bond crossing dn = 0 under non-proportional loading
  * (docs/MODEL-mechanics.md, Non-proportional loading): an event, not a crack. */
 #define MODE_CONTACT 5
+/* load-step --geometry updated: the state moved at a fixed control to the
+ * next stable equilibrium (docs/MODEL-mechanics.md, "Large displacements");
+ * not a crack: element is the grain that moved most. */
+#define MODE_INSTABILITY 6
 /* Name of a failure mode ("tensile", "shear", "grain", "stability",
  * "contact"; "none" otherwise). */
 const char *bond_mode_name(int mode);

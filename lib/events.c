@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "events_loop.h"
 #include "records.h"
 #include "stability.h"
 #include "util.h"
@@ -25,6 +26,8 @@ void event_options_defaults(event_options *o)
     o->rcond_min = 1e-15;
     o->rcond_drop = 1e-3;
     o->refine_steps = 10;
+    o->geometry_tol = EVENT_GEOMETRY_TOL_DEFAULT;
+    o->max_increment = EVENT_MAX_INCREMENT_DEFAULT;
 }
 
 dem_status event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen)
@@ -74,7 +77,7 @@ static void motion_fold(mech_motion *acc, const mech_motion *mo)
         acc->rotation = mo->rotation, acc->rot_grain = mo->rot_grain;
 }
 
-static void grain_motion(const mech_system *m, const double *u, double lambda, long event,
+void loop_grain_motion(const mech_system *m, const double *u, double lambda, long event,
                          event_stats *st)
 {
     mech_motion mo;
@@ -96,35 +99,7 @@ double event_angle(double dx, double dy)
     return a;
 }
 
-typedef struct {
-    long event;
-    double lambda, axial_strain, ub, ut, ul, ur;
-    double *u; /* unit-load displacements (ndof), NULL for frame 0 */
-    int *state; /* bond states (BOND_*) at the frame, stored after u in u's block */
-    double *kn, *ks; /* --frame-bonds stiffness: every bond's stiffness at the frame, in u's
-                      * block after u; NULL without */
-    int total;  /* u is the displacement itself (non-proportional loading), not per unit load */
-} frame;
 
-typedef struct {
-    mech_system *m;
-    const event_options *o;
-    event_stats *st;
-    size_t *gstart, *ginc; /* grain -> active bond incidence */
-    double *u, *lam_b, *lam_g;
-    double *gap0; /* initial surface gap of each grain-grain bond (overlap stat) */
-    size_t *chg;  /* the frictional slip loop: bonds changed in a pass */
-    double *chg_kn, *chg_ks;
-    int *chg_side;
-    size_t *cand;     /* ... its candidates: the side-dependent bonds at the event */
-    double *slip_x, *slip_d; /* ... per bond, its secant and T(secant) - secant at the */
-    int *slip_pass;          /* ... last pass that changed it (-1: none; secant loop) */
-    long updates_at_refactor;
-    double compliance0; /* F'u of the first solve */
-    double resid_limit; /* residual accepted for the last solve */
-    char *msg;
-    size_t msglen;
-} loop_ctx;
 
 static int say(loop_ctx *x, int status, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static int say(loop_ctx *x, int status, const char *fmt, ...)
@@ -599,7 +574,7 @@ static void frictional_init(loop_ctx *x)
 
 /* The largest overlap of two grains at load factor lambda (any bond
  * state): -(gap0 + lambda dn) / min(r_a, r_b), into the stats. */
-static void overlap_stat(loop_ctx *x, double lambda)
+void loop_overlap_stat(loop_ctx *x, double lambda)
 {
     const mech_system *m = x->m;
     double worst = x->st->max_overlap_ratio;
@@ -722,17 +697,9 @@ static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen
     return 0;
 }
 
-typedef struct {
-    double lambda, sigma_axial, sigma_lateral, eps_axial, eps_lateral;
-    double ub, ut, ul, ur;
-    long element;
-    int mode, kind; /* kind 0 bond, 1 grain, 2 loss of stability */
-    double x, y, angle;
-    int total; /* recorded with the total displacement (non-proportional loading) */
-} event_rec;
 
 /* Platen (or gauge) displacements and strains at load factor lambda. */
-static void kinematics(const mech_system *m, const double *u, double lambda, event_rec *r)
+void loop_kinematics(const mech_system *m, const double *u, double lambda, event_rec *r)
 {
     r->ub = 0;
     r->ut = m->dof_top >= 0 ? lambda * u[m->dof_top] : 0;
@@ -966,7 +933,7 @@ static int frictional_degrade(loop_ctx *x, const event_rec *r)
 }
 
 /* Step 5: reduce the failed element's contribution. */
-static int degrade(loop_ctx *x, const event_rec *r)
+int loop_degrade(loop_ctx *x, const event_rec *r)
 {
     mech_system *m = x->m;
     if (m->mat.model == BOND_MODEL_FRICTIONAL)
@@ -1011,7 +978,7 @@ static int frame_cmp(const void *pa, const void *pb)
     return (a->event > b->event) - (a->event < b->event);
 }
 
-static void write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size_t nev,
+void loop_write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size_t nev,
                          frame *fr, size_t nfr)
 {
     mech_system *m = x->m;
@@ -1108,21 +1075,6 @@ static frame make_frame(const mech_system *m, const event_rec *r, long event, co
                             stiff ? m->ks : NULL);
 }
 
-/* --frames-at.  Pre-peak fractions F: the frame of the first event whose
- * load factor reaches F x the final peak.  That event is always a record
- * of the running maximum, so the records are kept (with their
- * displacements) while their load factor is >= min(F) x the running peak;
- * the choice is made at the end.  Post-peak fractions G: the first event
- * after the running peak at or below G x that peak; a new peak discards
- * them. */
-typedef struct {
-    const event_options *o;
-    double fmin;
-    frame *rec;              /* records of the running maximum, in event order */
-    size_t nrec, reccap;
-    frame post[EVENT_FRAMES_AT_MAX];
-    int have_post[EVENT_FRAMES_AT_MAX];
-} frames_at;
 
 static void frames_at_init(frames_at *f, const event_options *o)
 {
@@ -1207,7 +1159,7 @@ const char *event_stop_name(int stop)
 
 /* Step 1 of the loop's set-up: the active bonds of every grain (x->gstart,
  * x->ginc), for grain fractures (Eq. 3) and the load paths. */
-static void build_incidence(loop_ctx *x)
+void loop_incidence(loop_ctx *x)
 {
     const mech_system *m = x->m;
     size_t ng = m->ngrain, nb = m->nbond;
@@ -1233,23 +1185,8 @@ static void build_incidence(loop_ctx *x)
     free(fill);
 }
 
-/* What the loop has recorded: the events, the frames, and the states at
- * the peak and at the last event (for their frames). */
-typedef struct {
-    event_rec *ev;
-    size_t nev, cap;
-    frame *fr;
-    size_t nfr, frcap;
-    event_rec peak_rec, last_rec;
-    double *upeak, *ulast;
-    int *speak, *slast;
-    double *kpeak, *klast; /* --frame-bonds stiffness: kn then ks of every bond; else NULL */
-    long below_peak; /* consecutive events after the peak at or below F x peak */
-    frames_at fa;
-    double t_last_progress, t_start;
-} run_record;
 
-static void run_record_init(run_record *rr, const mech_system *m, const event_options *o)
+void loop_record_init(run_record *rr, const mech_system *m, const event_options *o)
 {
     memset(rr, 0, sizeof *rr);
     rr->cap = 64;
@@ -1270,7 +1207,7 @@ static void run_record_init(run_record *rr, const mech_system *m, const event_op
     frames_at_init(&rr->fa, o);
 }
 
-static void run_record_free(run_record *rr)
+void loop_record_free(run_record *rr)
 {
     for (size_t i = 0; i < rr->nfr; i++)
         free(rr->fr[i].u);
@@ -1353,7 +1290,7 @@ static void keep_stiffness(const mech_system *m, double *k)
 
 /* Record event r (its number is returned): the event, the counts, the peak
  * and last states, and the frames due at it. */
-static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
+long loop_record_event(loop_ctx *x, run_record *rr, const event_rec *r)
 {
     mech_system *m = x->m;
     event_stats *st = x->st;
@@ -1366,7 +1303,7 @@ static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
     st->shear += r->mode == MODE_SHEAR;
     st->grain += r->mode == MODE_GRAIN;
     st->contact += r->mode == MODE_CONTACT;
-    grain_motion(m, x->u, r->total ? 1.0 : r->lambda, e, st);
+    loop_grain_motion(m, x->u, r->total ? 1.0 : r->lambda, e, st);
     int is_peak = rr->nev == 1 || r->lambda > st->peak_load_factor;
     if (is_peak) {
         st->peak_load_factor = r->lambda;
@@ -1390,7 +1327,7 @@ static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
 
 /* The progress report (--progress, or a terminal), through the caller's
  * o->progress_fn (the library does not print). */
-static void show_progress(loop_ctx *x, run_record *rr, long e, const event_rec *r)
+void loop_progress(loop_ctx *x, run_record *rr, long e, const event_rec *r)
 {
     const event_options *o = x->o;
     const event_stats *st = x->st;
@@ -1415,7 +1352,7 @@ static void show_progress(loop_ctx *x, run_record *rr, long e, const event_rec *
 
 /* The stop rules after event e: 1 stop (st->stop set), 2 the event limit
  * (the loop head stops), 0 go on. */
-static int stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
+int loop_stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
 {
     const event_options *o = x->o;
     event_stats *st = x->st;
@@ -1473,7 +1410,7 @@ static int check_load_paths(loop_ctx *x, long e, path_scratch *ps)
 }
 
 /* The peak and the last event always have a frame; then the --frames-at ones. */
-static void final_frames(loop_ctx *x, run_record *rr)
+void loop_final_frames(loop_ctx *x, run_record *rr)
 {
     const mech_system *m = x->m;
     const event_stats *st = x->st;
@@ -1507,7 +1444,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
  * --stability-next mode the element the mode fails first, then in *pick
  * with its failure mode in *pick_mode), else INFINITY.  Between the every-N
  * checks, a check is made when the last mode's Rayleigh quotient falls
- * below lambda_min.  *stop is stop_rule's verdict on the stability event.
+ * below lambda_min.  *stop is loop_stop_rule's verdict on the stability event.
  * 0 or a status with the message. */
 static int stability_step(loop_ctx *x, run_record *rr, stability_system *s, double lambda_min,
                           double *cap, int *stop, candidate *pick, int *pick_mode)
@@ -1558,12 +1495,12 @@ static int stability_step(loop_ctx *x, run_record *rr, stability_system *s, doub
         r.y = m->gy[g];
         r.angle = event_angle(s->mode[d], s->mode[d + 1]); /* the grain's buckling motion */
     }
-    kinematics(m, x->u, mu, &r);
+    loop_kinematics(m, x->u, mu, &r);
     stresses(m, x->u, mu, &r);
-    long e = record_event(x, rr, &r);
+    long e = loop_record_event(x, rr, &r);
     st->stability_events++;
-    show_progress(x, rr, e, &r);
-    *stop = stop_rule(x, rr, e, &r);
+    loop_progress(x, rr, e, &r);
+    *stop = loop_stop_rule(x, rr, e, &r);
     *cap = mu;
     int kind;
     size_t id;
@@ -1577,6 +1514,8 @@ static int stability_step(loop_ctx *x, run_record *rr, stability_system *s, doub
 dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
                       char *msg, size_t msglen)
 {
+    if (o->geometry == EVENT_GEOMETRY_UPDATED) /* the incremental loop (lib/large.c) */
+        return events_run_updated(m, o, out, st, msg, msglen);
     if (m->Fc || o->path) /* non-proportional loading */
         return events_run_affine(m, o, out, st, msg, msglen);
     memset(st, 0, sizeof *st);
@@ -1591,7 +1530,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
     x.u = xcalloc(m->ndof ? m->ndof : 1, sizeof *x.u);
     x.lam_b = xcalloc(nb ? nb : 1, sizeof *x.lam_b);
     x.lam_g = xcalloc(ng1, sizeof *x.lam_g);
-    build_incidence(&x);
+    loop_incidence(&x);
     frictional_init(&x);
     double *fmax = xcalloc(ng1, sizeof *fmax);
     int64_t *fbond = xcalloc(ng1, sizeof *fbond);
@@ -1601,7 +1540,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
                        .axial = {.bond = xcalloc(ng + 2, sizeof(size_t))},
                        .lateral = {.bond = xcalloc(ng + 2, sizeof(size_t))}};
     run_record rr;
-    run_record_init(&rr, m, o);
+    loop_record_init(&rr, m, o);
     int status = 0;
     x.updates_at_refactor = m->updates;
     st->stop = EVENT_STOP_RUNNING;
@@ -1664,14 +1603,14 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
                 r.lambda = cap;
             if (pick_mode)
                 r.mode = pick_mode;
-            kinematics(m, x.u, r.lambda, &r);
+            loop_kinematics(m, x.u, r.lambda, &r);
             stresses(m, x.u, r.lambda, &r);
-            long e = record_event(&x, &rr, &r);
-            overlap_stat(&x, r.lambda);
-            show_progress(&x, &rr, e, &r);
-            stop = stop_rule(&x, &rr, e, &r);
+            long e = loop_record_event(&x, &rr, &r);
+            loop_overlap_stat(&x, r.lambda);
+            loop_progress(&x, &rr, e, &r);
+            stop = loop_stop_rule(&x, &rr, e, &r);
             if (!stop)
-                status = degrade(&x, &r); /* Step 5: degrade */
+                status = loop_degrade(&x, &r); /* Step 5: loop_degrade */
         }
         if (status || stop == 1)
             break;
@@ -1684,12 +1623,12 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
         st->stop = EVENT_STOP_ERROR;
     if (o->progress == 1 && rr.nev && o->progress_fn)
         o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
-    final_frames(&x, &rr);
+    loop_final_frames(&x, &rr);
     st->events = (long)rr.nev;
     st->first_failure_load_fraction =
         rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
-    write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
-    run_record_free(&rr);
+    loop_write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
+    loop_record_free(&rr);
     st->t_stability = stab.seconds;
     stability_free(&stab, m);
     free(ps.queue), free(ps.seen), free(ps.pbond), free(ps.axial.bond), free(ps.lateral.bond);
@@ -1784,6 +1723,23 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
     stat_fdouble(f, "seconds_factor", m->t_factor);
     stat_fdouble(f, "seconds_factor_loop", seconds_factor_loop);
     stat_fdouble(f, "seconds_search", es->t_search);
+    if (es->updated) { /* --geometry updated only: a default run's stats unchanged */
+        stat_fint(f, "geometry_updates", es->geometry_updates);
+        stat_fint(f, "geometry_refactors", es->geometry_refactors);
+        stat_fint(f, "tangent_indefinite", es->tangent_indefinite);
+        stat_fint(f, "equilibrium_iterations", es->equilibrium_iterations);
+        stat_fdouble(f, "max_equilibrium_residual", es->max_equilibrium_residual);
+        stat_fint(f, "unsettled", es->unsettled);
+        stat_fint(f, "stick_restores", es->stick_restores);
+        stat_fint(f, "relaxations", es->relaxations);
+        stat_fint(f, "relaxation_steps", es->relaxation_steps);
+        stat_fint(f, "contacts_formed", es->contacts_formed);
+        stat_fint(f, "cascade_events", es->cascade_events);
+        stat_fint(f, "increments", es->increments);
+        stat_fint(f, "instability_events", es->instability_events);
+        stat_fdouble(f, "instability_max_grain_share", es->instability_max_grain_share);
+        stat_fdouble(f, "energy_released", es->energy_released);
+    }
     if (es->stability_checks > 0) { /* --stability-every only: a default run's stats unchanged */
         stat_fint(f, "stability_checks", es->stability_checks);
         stat_fint(f, "stability_events", es->stability_events);
@@ -1833,14 +1789,14 @@ typedef struct {
     size_t nends, ends_cap;
 } affine_ctx;
 
-/* The stop rules of a path run: those of stop_rule with --until-post-peak
+/* The stop rules of a path run: those of loop_stop_rule with --until-post-peak
  * against the stage's own peak of load factor (the load factor starts
  * from 0 in every stage). */
 static int affine_stop_rule(loop_ctx *x, affine_ctx *a, run_record *rr, long e,
                             const event_rec *r)
 {
     if (!a->path)
-        return stop_rule(x, rr, e, r);
+        return loop_stop_rule(x, rr, e, r);
     const event_options *o = x->o;
     if (r->lambda > a->stage_peak || !a->stage_peak_event)
         a->stage_peak = r->lambda, a->stage_peak_event = e;
@@ -1854,7 +1810,7 @@ static int affine_stop_rule(loop_ctx *x, affine_ctx *a, run_record *rr, long e,
     event_options no_peak = *o;
     no_peak.until_post_peak = 0;
     x->o = &no_peak;
-    int stop = stop_rule(x, rr, e, r);
+    int stop = loop_stop_rule(x, rr, e, r);
     x->o = o;
     return stop;
 }
@@ -2122,7 +2078,7 @@ static void affine_element_rec(loop_ctx *x, affine_ctx *a, int kind, size_t id,
     }
     for (size_t j = 0; j < m->ndof; j++)
         a->ut[j] = a->uc[j] + lambda * x->u[j];
-    kinematics(m, a->ut, 1.0, r);
+    loop_kinematics(m, a->ut, 1.0, r);
     r->sigma_axial = m->held_axial + lambda * m->ramp_axial / m->box_width;
     r->sigma_lateral = m->held_lateral + lambda * m->ramp_lateral / m->box_width;
 }
@@ -2166,7 +2122,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
     x.u = uv;
     x.lam_b = xcalloc(nb ? nb : 1, sizeof *x.lam_b);
     x.lam_g = xcalloc(ng1, sizeof *x.lam_g);
-    build_incidence(&x);
+    loop_incidence(&x);
     affine_ctx a = {.uc = xcalloc(nd1, sizeof(double)),
                     .ut = xcalloc(nd1, sizeof(double)),
                     .lam_s = xcalloc(nb ? nb : 1, sizeof(double)),
@@ -2182,7 +2138,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
                        .axial = {.bond = xcalloc(ng + 2, sizeof(size_t))},
                        .lateral = {.bond = xcalloc(ng + 2, sizeof(size_t))}};
     run_record rr;
-    run_record_init(&rr, m, o);
+    loop_record_init(&rr, m, o);
     int status = 0, new_stage = 1;
     x.updates_at_refactor = m->updates;
     st->stop = EVENT_STOP_RUNNING;
@@ -2295,9 +2251,9 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
                 event_rec r;
                 affine_element_rec(&x, &a, 2, kx, fbond, lam_x, &r);
                 x.u = a.ut;
-                long e = record_event(&x, &rr, &r);
+                long e = loop_record_event(&x, &rr, &r);
                 x.u = uv;
-                show_progress(&x, &rr, e, &r);
+                loop_progress(&x, &rr, e, &r);
                 stop = affine_stop_rule(&x, &a, &rr, e, &r);
                 if (stop)
                     break;
@@ -2342,11 +2298,11 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
                 affine_element_rec(&x, &a, c->kind, c->id, ckind >= 0 ? fbondc : fbond,
                                    c->lambda, &r);
                 x.u = a.ut;
-                long e = record_event(&x, &rr, &r);
-                show_progress(&x, &rr, e, &r);
+                long e = loop_record_event(&x, &rr, &r);
+                loop_progress(&x, &rr, e, &r);
                 stop = affine_stop_rule(&x, &a, &rr, e, &r);
                 if (!stop)
-                    status = degrade(&x, &r);
+                    status = loop_degrade(&x, &r);
                 x.u = uv;
                 lam_done = r.lambda;
                 a.stage_failures++;
@@ -2371,7 +2327,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
             event_rec er;
             for (size_t j = 0; j < m->ndof; j++)
                 a.ut[j] = a.uc[j] + lam_done * x.u[j];
-            kinematics(m, a.ut, 1.0, &er);
+            loop_kinematics(m, a.ut, 1.0, &er);
             a.ends[a.nends++] = (struct stage_end){(long)a.stage + 1,
                                                    a.path ? a.path->stage[a.stage].line : 0,
                                                    (long)rr.nev, sa, sl, er.eps_axial,
@@ -2389,11 +2345,11 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
         st->stop = EVENT_STOP_ERROR;
     if (o->progress == 1 && rr.nev && o->progress_fn)
         o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
-    final_frames(&x, &rr);
+    loop_final_frames(&x, &rr);
     st->events = (long)rr.nev;
     st->first_failure_load_fraction =
         rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
-    write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
+    loop_write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
     if (o->path) { /* where each stage ended: the states between the events */
         dem_section *sg = dem_new_section(out, "stages",
                                           "stage:i line:i event:i axial_stress:f lateral_stress:f "
@@ -2410,7 +2366,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
         }
     }
     free(a.ends);
-    run_record_free(&rr);
+    loop_record_free(&rr);
     free(ps.queue), free(ps.seen), free(ps.pbond), free(ps.axial.bond), free(ps.lateral.bond);
     free(fbond), free(fbondc), free(fmaxc);
     free(a.uc), free(a.ut), free(a.lam_s), free(a.flipped), free(a.side0), free(a.in_flipped);

@@ -123,7 +123,26 @@ typedef struct {
     int frame_stiffness;
     int slip_loop;            /* EVENT_SLIP_LOOP_*: the frictional model's slip loop */
     int stability_test;       /* STABILITY_TEST_*: how a check decides positive definiteness */
+    /* Large displacements (lib/large.c; docs/MODEL-mechanics.md, "Large
+     * displacements"): the geometry the loop solves on (frozen: the
+     * packed one, the paper's and the default; updated: the deformed one,
+     * an incremental loop), the control (force: the load factor;
+     * displacement: the top platen's compression, never decreasing), the
+     * normals' turn since the last factorization that makes a fresh one
+     * (radians; 0: at every geometry update) and the largest axial strain
+     * increment between geometry updates (0: none). */
+    int geometry;             /* EVENT_GEOMETRY_* */
+    int control;              /* EVENT_CONTROL_* */
+    double geometry_tol;
+    double max_increment;
 } event_options;
+enum { EVENT_GEOMETRY_FROZEN = 0, EVENT_GEOMETRY_UPDATED = 1 };
+#define EVENT_GEOMETRY_CHOICES "frozen|updated"
+enum { EVENT_CONTROL_FORCE = 0, EVENT_CONTROL_DISPLACEMENT = 1 };
+#define EVENT_CONTROL_CHOICES "force|displacement"
+/* The defaults of --geometry-tol and --max-increment (docs/PERFORMANCE.md). */
+#define EVENT_GEOMETRY_TOL_DEFAULT 0.01
+#define EVENT_MAX_INCREMENT_DEFAULT 1e-3
 /* --frame-bonds: what the bond_states section holds per frame and bond
  * (the index is event_options.frame_stiffness). */
 #define EVENT_FRAME_BONDS_CHOICES "state|stiffness"
@@ -196,6 +215,22 @@ typedef struct {
     long stability_checks, stability_events, stability_factorizations;
     long stability_mode_triggers; /* checks between the every-N ones, by the last mode's bound */
     double stability_min_mu, stability_last_mu, t_stability;
+    /* --geometry updated (lib/large.c) */
+    int updated;                 /* the run was on the deformed geometry */
+    long geometry_updates;       /* states whose geometry the springs were put on */
+    long geometry_refactors;     /* fresh factorizations for a turned geometry */
+    long tangent_indefinite;     /* ... where K + K_sigma was not positive definite */
+    long equilibrium_iterations; /* tangent solves restoring equilibrium */
+    long unsettled;              /* restorations ended at their best state (a status cycle) */
+    long relaxations, relaxation_steps; /* dynamic relaxations and their steps */
+    long stick_restores;         /* restorations that stalled and went on with sticking tangents */
+    double max_equilibrium_residual; /* largest |R| / |F_ext| accepted */
+    long contacts_formed;        /* grain pairs not bonded that came into contact */
+    long instability_events;     /* MODE_INSTABILITY events */
+    double instability_max_grain_share; /* largest share of them one grain moved most in */
+    double energy_released;      /* by the instability events */
+    long cascade_events;         /* failures at a fixed control after a redistribution */
+    long increments;             /* control increments without a failure (--max-increment) */
 } event_stats;
 
 /* Run the event loop on a built system and add the events, frames and
@@ -204,6 +239,11 @@ typedef struct {
  * hold every event up to that point in all cases. */
 dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
                       char *msg, size_t msglen);
+
+/* The incremental loop on the deformed geometry (lib/large.c): the same
+ * contract as events_run. */
+dem_status events_run_updated(mech_system *m, const event_options *o, dem_stream *out,
+                              event_stats *st, char *msg, size_t msglen);
 
 /* The --stats lines of load-step (key<TAB>value) to f, without "seconds":
  * the loop's stats, the system's counters and timings (m), max_imbalance

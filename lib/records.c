@@ -102,14 +102,15 @@ dem_status records_read_events(const dem_stream *s, size_t ngrain, size_t nbond,
             return records_error(err, errlen, sec, r,
                                  "event numbers must increase: %" PRId64 " after %" PRId64,
                                  e->event, ev->row[r - 1].event);
-        if (mode < MODE_TENSILE || mode > MODE_CONTACT)
+        if (mode < MODE_TENSILE || mode > MODE_INSTABILITY)
             return records_error(err, errlen, sec, r,
                                  "unknown failure mode %" PRId64
-                                 " (1 tensile, 2 shear, 3 grain, 4 stability, 5 contact)",
+                                 " (1 tensile, 2 shear, 3 grain, 4 stability, 5 contact, "
+                                 "6 instability)",
                                  mode);
         e->mode = (int)mode;
         /* loss of stability: no crack; the buckling mode's largest-amplitude grain or -1 */
-        if (mode == MODE_STABILITY && (el < -1 || el >= (int64_t)ngrain))
+        if ((mode == MODE_STABILITY || mode == MODE_INSTABILITY) && (el < -1 || el >= (int64_t)ngrain))
             return records_error(err, errlen, sec, r,
                                  "stability event at grain %" PRId64 ", but grains are -1..%zu",
                                  el, ngrain ? ngrain - 1 : 0);
@@ -117,7 +118,7 @@ dem_status records_read_events(const dem_stream *s, size_t ngrain, size_t nbond,
             return records_error(err, errlen, sec, r,
                                  "grain fracture of grain %" PRId64 ", but grains are 0..%zu", el,
                                  ngrain ? ngrain - 1 : 0);
-        if (mode != MODE_GRAIN && mode != MODE_STABILITY && (el < 0 || (uint64_t)el >= nbond))
+        if (mode != MODE_GRAIN && mode != MODE_STABILITY && mode != MODE_INSTABILITY && (el < 0 || (uint64_t)el >= nbond))
             return records_error(err, errlen, sec, r,
                                  "%s failure of bond %" PRId64 ", but bonds are 0..%zu",
                                  bond_mode_name((int)mode), el, nbond ? nbond - 1 : 0);

@@ -126,6 +126,20 @@ int main(int argc, char **argv)
          "passes, another path to the tolerance); reference = one update per spring "
          "(docs/MODEL-options.md, The slip loop)", 0, -1,
          EVENT_SLIP_LOOP_CHOICES},
+        {"geometry", OPT_CHOICE, &eo.geometry, "frozen",
+         "the geometry of the solves: frozen = the packed one (the paper's); updated = the "
+         "deformed one, an incremental loop (docs/MODEL-mechanics.md, Large displacements)", 0,
+         -1, EVENT_GEOMETRY_CHOICES},
+        {"control", OPT_CHOICE, &eo.control, "force",
+         "--geometry updated: what increases, the load factor (force) or the top platen's "
+         "compression (displacement; the axial stress is its reaction over W)", 0, -1,
+         EVENT_CONTROL_CHOICES},
+        {"geometry-tol", OPT_DOUBLE, &eo.geometry_tol, OPT_DEST,
+         "--geometry updated: refactor once a spring normal turned by this (rad) since the "
+         "last factorization (0: at every geometry update)", 0, 1, NULL},
+        {"max-increment", OPT_DOUBLE, &eo.max_increment, OPT_DEST,
+         "--control displacement: the largest axial strain increment between geometry "
+         "updates (0: up to the next failure)", 0, 1, NULL},
         TOOL_OPT_STATS(&stats),
         TOOL_OPT_FORMAT(&format, "as the input"),
         TOOL_OPT_END,
@@ -188,13 +202,22 @@ int main(int argc, char **argv)
                 "(this one: %s)", mech_loading_name(mo.loading));
         mo.confinement = confinement;
     }
-    if (mat.model == BOND_MODEL_FRICTIONAL && (path_file || mo.loading == LOADING_CONFINED))
+    int updated = eo.geometry == EVENT_GEOMETRY_UPDATED;
+    if (!updated && (opt_given(argc, argv, "control") || opt_given(argc, argv, "geometry-tol") ||
+                     opt_given(argc, argv, "max-increment")))
+        die(EXIT_USAGE, "--control, --geometry-tol and --max-increment need --geometry updated");
+    if (updated && (opt_given(argc, argv, "stability-every") || path_file || mat.bending > 0))
+        die(EXIT_USAGE, "--geometry updated: an instability is a motion of the grains, not a "
+            "check (no --stability-every); --path and --bending are not on the updated loop "
+            "yet (docs/MODEL-mechanics.md, Large displacements)");
+    if (!updated && mat.model == BOND_MODEL_FRICTIONAL &&
+        (path_file || mo.loading == LOADING_CONFINED))
         die(EXIT_USAGE, "--model frictional runs under proportional loading only (its slip "
             "statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
             "docs/MODEL-options.md): not with --path or --loading confined");
     /* the frictional model runs with the stability check on unless
      * --stability-every is given (0: off; docs/MODEL-options.md) */
-    if (mat.model == BOND_MODEL_FRICTIONAL && !opt_given(argc, argv, "stability-every"))
+    if (!updated && mat.model == BOND_MODEL_FRICTIONAL && !opt_given(argc, argv, "stability-every"))
         eo.stability_every = EVENT_STABILITY_RECOMMENDED;
     if (eo.stability_every && (path_file || mo.loading == LOADING_CONFINED))
         die(EXIT_USAGE, "--stability-every works under proportional loading only (the "

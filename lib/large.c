@@ -1,0 +1,1337 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Large displacements: the incremental event loop on the deformed geometry
+ * (load-step --geometry updated; docs/MODEL-mechanics.md, "Large
+ * displacements").
+ *
+ * State carried from event to event: the total displacement U of every
+ * grain (ux, uy, theta) and platen from the packed positions, the load
+ * factor lambda of the ramped load F (F_ext = F_c + lambda F), and every
+ * spring's status (and, for a Coulomb contact, its tangential force).
+ *
+ * Spring deformation, total and objective, from the current positions:
+ *   grain-grain:  dn = |d| - |d0|,  d = d0 + (u_b - u_a)  (computed as
+ *                 (2 d0.D + D.D) / (|d| + |d0|), free of cancellation);
+ *                 ds = (l_a + l_b) dalpha - l_a theta_a - l_b theta_b,
+ *                 dalpha the turn of the line of centres, l_a, l_b the
+ *                 lever arms (Eq. 2's springs at the contact point): 0 for
+ *                 any rigid motion, bs . u to first order;
+ *   wall:         dn = the change of the grain-platen gap.
+ * Forces fn = kn dn, fs = ks ds (the secant springs of the paper's rules);
+ * a Coulomb contact (frictional model, and grains that meet) carries
+ * fs_trial = fs_0 + ks (ds - ds_0) returned to |fs| <= mu |fn|.  The
+ * internal force is sum fn bn + fs bs with bn, bs of the current geometry
+ * (the forces act along the current normal and tangent at the current
+ * contact point).  Equilibrium, R = F_ext - f_int(U) = 0, is restored by
+ * modified Newton on the material tangent K (PD by construction, so its
+ * CHOLMOD factor is updated with low rank as springs change and rebuilt
+ * only when the normals have turned by --geometry-tol), each step a
+ * descent step limited to LARGE_STEP_FRACTION of the smallest radius.
+ *
+ * An event: from an equilibrium, the unit solve u_v = K^-1 F gives every
+ * element's stress rate; bond_load_factor_affine / grain_load_factor_affine
+ * (the two-right-hand-side machinery: current state plus t times the rate)
+ * give the increment t of the control to its envelope.  The smallest t is
+ * taken (force control: t = dlambda; displacement control: t = the top
+ * platen's compression increment, dlambda = t / (-u_v[top])), the state
+ * moves there, equilibrium is restored on the deformed geometry, the
+ * element fails and is degraded; every element then beyond its envelope at
+ * the same control fails too (a cascade), and an equilibrium that needs
+ * the limited steps or more than LARGE_PLAIN_ITER iterations is an
+ * instability event (MODE_INSTABILITY): the state moved at the same
+ * control to the next stable equilibrium. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cells.h"
+#include "events.h"
+#include "events_loop.h"
+#include "records.h"
+#include "util.h"
+
+/* The largest grain translation of one equilibrium step, times the
+ * smallest radius (the relaxation's step; contacts are looked for between
+ * steps). */
+#define LARGE_STEP_FRACTION 0.05
+/* Iterations of a plain equilibrium restoration; more is an instability. */
+#define LARGE_PLAIN_ITER 30
+/* Iterations of one restoration at most (then: equilibrium lost, exit 3). */
+#define LARGE_MAX_ITER 1000
+/* Halvings of a step whose residual grew (then it is taken as it is: the
+ * residual of a relaxation need not fall at every step). */
+#define LARGE_HALVINGS 3
+/* Tangent changes of a spring in one restoration after which it only
+ * stiffens (apply_tangent). */
+#define LARGE_FLIPS 2
+/* Dynamic relaxation (relax_dynamic): steps at most, local damping. */
+#define LARGE_DR_STEPS 20000
+#define LARGE_DR_DAMPING 0.7
+/* A restoration whose best residual has not fallen for LARGE_STALL
+ * iterations ends at that best state when it is at most LARGE_ACCEPT (a
+ * cycle of contact statuses at a kink of their laws; stat unsettled). */
+#define LARGE_STALL 60
+#define LARGE_ACCEPT 1e-5
+/* A step that leaves more than this of the residual asks for a fresh tangent. */
+#define LARGE_SLOW 0.5
+/* A fresh tangent after this many iterations of one restoration. */
+#define LARGE_REFRESH_ITER 8
+/* Pairs within this gap (times the smaller radius) are candidate contacts. */
+#define LARGE_CONTACT_MARGIN 0.3
+/* A grain that moves more than this (times its radius) in an instability
+ * counts as moved. */
+#define LARGE_MOVED 0.1
+/* An element at a proportional factor below 1 - this is beyond its
+ * envelope (a cascade failure). */
+#define LARGE_BEYOND 1e-9
+
+typedef struct {
+    loop_ctx x;
+    mech_system *m;
+    const event_options *o;
+    event_stats *st;
+    size_t nd, ng, nb0, nb;      /* dofs, grains, springs of the stream, all springs */
+    const double *gx0, *gy0;     /* packed centres */
+    double *xc, *yc;             /* current centres (m->gx, m->gy point here) */
+    double *U, *Ut, *R, *du, *uv, *Fext, *Ubest;
+    double lambda, lambda_t;     /* load factor: accepted, trial */
+    double H, W, rmin;
+    /* per spring (nb) */
+    double *d0x, *d0y, *c0;      /* grain-grain: packed centre vector and its length */
+    double *len0;                /* rest length: |d0| (contacts: ra + rb) */
+    double *dn, *ds, *fn, *fs;   /* at the trial state */
+    double *ds_c, *fs_c;         /* contacts: ds and fs at the last accepted state */
+    double *kn_t, *ks_t;         /* the tangent each spring should have at the trial state */
+    double *ks_e;                /* Coulomb contacts: the sticking stiffness (elastic energy) */
+    double *nxf, *nyf;           /* normal at the last factorization */
+    unsigned char *coulomb;      /* the spring is a Coulomb contact now */
+    unsigned char *flips;        /* tangent changes of the spring in this restoration */
+    double kn_contact, ks_contact; /* a new contact's stiffness */
+    int uv_ok;                   /* uv solves the current factor */
+    double energy;               /* elastic energy of the trial state */
+    double floor;                /* rounding floor of |R| at the trial state */
+    /* the pairs linked by a spring, sorted keys a * ng + b (a < b) */
+    uint64_t *pairs;
+    size_t npairs;
+    double *lam_b, *lam_g;
+    double *ksig;                /* K_sigma's values (refresh_tangent) */
+    int no_ksig;                 /* this restoration: the material tangent only */
+    int stick;                   /* this restoration: sliding contacts on their elastic
+                                  * tangent (after a stall) */
+    double *gnx, *gny, *gdist, *gcx, *gcy; /* per spring at the last eval: normal, centre
+                                            * distance, contact point */
+} large_ctx;
+
+static int fail_at(large_ctx *L, int status, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int fail_at(large_ctx *L, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(L->x.msg, L->x.msglen, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+static double norm2(const double *v, size_t n)
+{
+    double s = 0;
+    for (size_t j = 0; j < n; j++)
+        s += v[j] * v[j];
+    return sqrt(s);
+}
+
+/* ---- positions and spring deformation ---- */
+
+static void grain_pos(const large_ctx *L, const double *U, size_t g, double *x, double *y,
+                      double *th)
+{
+    int64_t d = L->m->gdof[g];
+    *x = L->gx0[g] + (d >= 0 ? U[d] : 0);
+    *y = L->gy0[g] + (d >= 0 ? U[d + 1] : 0);
+    *th = d >= 0 ? U[d + 2] : 0;
+}
+
+/* Relative centre displacement D = u_b - u_a of a grain pair. */
+static void pair_rel(const large_ctx *L, const double *U, size_t k, double *Dx, double *Dy)
+{
+    const mech_system *m = L->m;
+    int64_t da = m->gdof[m->ba[k]], db = m->gdof[m->bb[k]];
+    *Dx = (db >= 0 ? U[db] : 0) - (da >= 0 ? U[da] : 0);
+    *Dy = (db >= 0 ? U[db + 1] : 0) - (da >= 0 ? U[da + 1] : 0);
+}
+
+/* dn of a wall spring: the change of the grain-platen gap. */
+static double wall_dn(const large_ctx *L, const double *U, size_t k)
+{
+    const mech_system *m = L->m;
+    int64_t d = m->gdof[m->ba[k]];
+    double ux = d >= 0 ? U[d] : 0, uy = d >= 0 ? U[d + 1] : 0;
+    double ut = m->dof_top >= 0 ? U[m->dof_top] : 0, ur = m->dof_right >= 0 ? U[m->dof_right] : 0;
+    switch (m->bb[k]) {
+    case WALL_BOTTOM: return uy;
+    case WALL_TOP: return ut - uy;
+    case WALL_LEFT: return ux;
+    default: return ur - ux;
+    }
+}
+
+/* The tangent and forces of spring k at dn, ds (trial state). */
+static void spring_law(large_ctx *L, size_t k)
+{
+    mech_system *m = L->m;
+    const bond_material *mat = &m->mat;
+    double dn = L->dn[k], ds = L->ds[k], kn, ks;
+    int contact = k >= L->nb0 || (m->state[k] == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL);
+    L->coulomb[k] = (unsigned char)contact;
+    if (contact) {
+        double ks_stick, ks_floor, mu = mat->model == BOND_MODEL_FRICTIONAL ? mat->friction : 0;
+        if (k >= L->nb0) {
+            kn = dn < 0 ? L->kn_contact : 0;
+            ks_stick = dn < 0 ? L->ks_contact : 0;
+            ks_floor = 0;
+        } else {
+            int crushes = m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
+            bond_contact_stiffness(mat, dn > 0, crushes, m->kn0[k], m->ks0[k], &kn, &ks_stick,
+                                   &ks_floor);
+        }
+        double fn = kn * dn;
+        double ft = L->fs_c[k] + ks_stick * (ds - L->ds_c[k]);
+        double lim = fn < 0 ? mu * -fn : 0;
+        ks = ks_stick;
+        if (fabs(ft) > lim) { /* sliding (or open): on the Coulomb limit, the secant of
+                               * the elastic trial (the frictional model's secant,
+                               * min(stick, mu |fn| / |ds|), floored) as its tangent */
+            ks = L->stick && fn < 0 ? ks_stick : ks_floor;
+            ft = ft > 0 ? lim : -lim;
+        }
+        L->fn[k] = fn, L->fs[k] = ft;
+        L->ks_e[k] = ks_stick;
+    } else {
+        kn = m->kn[k], ks = m->ks[k];
+        if (bond_side_dependent(mat, m->state[k])) {
+            int side = dn > 0 ? 1 : dn < 0 ? 0 : m->tension_side[k];
+            bond_stiffness_n(mat, m->state[k], side, m->shear_failures[k], m->kn0[k], m->ks0[k],
+                             &kn, &ks);
+        }
+        L->fn[k] = kn * dn, L->fs[k] = ks * ds;
+    }
+    L->kn_t[k] = kn, L->ks_t[k] = ks;
+}
+
+static void fext(large_ctx *L, double lambda, double *f)
+{
+    const mech_system *m = L->m;
+    for (size_t j = 0; j < L->nd; j++)
+        f[j] = lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
+}
+
+/* The trial state U, lambda: centres, every spring's deformation, forces
+ * and wanted tangent, the residual R = F_ext - f_int, the elastic energy
+ * and the residual's rounding floor.  Returns |R| / |F_ext|. */
+static double eval(large_ctx *L, const double *U, double lambda)
+{
+    mech_system *m = L->m;
+    for (size_t g = 0; g < L->ng; g++) {
+        double th;
+        grain_pos(L, U, g, &L->xc[g], &L->yc[g], &th);
+    }
+    fext(L, lambda, L->Fext);
+    double *R = L->R, mag = 0, energy = 0;
+    memcpy(R, L->Fext, L->nd * sizeof *R);
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        int64_t a = m->ba[k], b = m->bb[k];
+        const int64_t *d = m->sdof + 6 * k;
+        double bn[6] = {0}, bs[6] = {0};
+        if (b >= 0) {
+            double Dx, Dy;
+            pair_rel(L, U, k, &Dx, &Dy);
+            double dx = L->d0x[k] + Dx, dy = L->d0y[k] + Dy, dist = sqrt(dx * dx + dy * dy);
+            double c0 = L->c0[k];
+            /* |d| - |d0| without cancellation, then against the rest length */
+            double ddist = (2 * (L->d0x[k] * Dx + L->d0y[k] * Dy) + Dx * Dx + Dy * Dy) /
+                           (dist + c0);
+            L->dn[k] = ddist + (c0 - L->len0[k]);
+            double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
+            double ra = m->gr[a], rb = m->gr[b];
+            double la0 = ra + 0.5 * (c0 - ra - rb), lb0 = c0 - la0, sc = c0 / dist;
+            double turn = atan2(L->d0x[k] * Dy - L->d0y[k] * Dx,
+                                c0 * c0 + L->d0x[k] * Dx + L->d0y[k] * Dy);
+            double tha = m->gdof[a] >= 0 ? U[m->gdof[a] + 2] : 0;
+            double thb = m->gdof[b] >= 0 ? U[m->gdof[b] + 2] : 0;
+            /* the slip at the contact: the turn of the line of centres
+             * against the grains' own rotations, on the packed lever arms
+             * (0 for a rigid motion and for rolling without slip; its
+             * gradient is bs below, exactly) */
+            L->ds[k] = c0 * turn - la0 * tha - lb0 * thb;
+            bn[0] = -nx, bn[1] = -ny, bn[3] = nx, bn[4] = ny;
+            bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
+            bs[5] = -lb0;
+            L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = dist;
+            L->gcx[k] = L->xc[a] + (ra + 0.5 * (dist - ra - rb)) * nx;
+            L->gcy[k] = L->yc[a] + (ra + 0.5 * (dist - ra - rb)) * ny;
+        } else {
+            L->dn[k] = wall_dn(L, U, k);
+            L->ds[k] = 0;
+            double nx = m->nx[k], ny = m->ny[k];
+            bn[0] = -nx, bn[1] = -ny;
+            bn[2] = (b == WALL_BOTTOM || b == WALL_TOP) ? ny : nx;
+            L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = 0;
+            L->gcx[k] = L->xc[a] + m->gr[a] * nx, L->gcy[k] = L->yc[a] + m->gr[a] * ny;
+        }
+        spring_law(L, k);
+        double fn = L->fn[k], fs = L->fs[k];
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                R[d[p]] -= fn * bn[p] + fs * bs[p];
+        if (m->kr[k] != 0 && d[2] >= 0 && d[5] >= 0) { /* --bending: M = kr dtheta */
+            double M = m->kr[k] * (U[d[5]] - U[d[2]]);
+            R[d[2]] += M, R[d[5]] -= M;
+            energy += 0.5 * M * (U[d[5]] - U[d[2]]);
+        }
+        mag += fabs(fn) + fabs(fs);
+        energy += 0.5 * fn * L->dn[k];
+        if (L->coulomb[k])
+            energy += L->ks_e[k] > 0 ? 0.5 * fs * fs / L->ks_e[k] : 0;
+        else
+            energy += 0.5 * fs * L->ds[k];
+    }
+    for (size_t p = 0; p < m->npin; p++) {
+        R[m->pin_dof[p]] -= m->pin_k[p] * U[m->pin_dof[p]];
+        energy += 0.5 * m->pin_k[p] * U[m->pin_dof[p]] * U[m->pin_dof[p]];
+    }
+    double fnorm = norm2(L->Fext, L->nd);
+    if (!(fnorm > 0))
+        fnorm = m->Fnorm > 0 ? m->Fnorm * fmax(fabs(lambda), 1e-300) : 1;
+    L->energy = energy;
+    L->floor = 1e3 * 2.220446049250313e-16 * (mag + norm2(L->Fext, L->nd)) / fnorm;
+    return norm2(R, L->nd) / fnorm;
+}
+
+/* Put the wanted tangents into K (low-rank factor updates, or a fresh
+ * factorization when many change).  stiffen: within a restoration, a
+ * spring whose tangent changed LARGE_FLIPS times already only rises (a
+ * bilinear contact or a stick-slip switch whose tangent flips at every
+ * iteration makes modified Newton cycle between two states; with the
+ * stiffer of the two it converges, as the initial-stiffness method does;
+ * the other springs keep their exact tangent, and the pinned ones get it
+ * back at every fresh tangent, so that a contact pinned stiff does not
+ * slow the iteration down to the ratio of its two stiffnesses). */
+static int apply_tangent(large_ctx *L, int stiffen)
+{
+    mech_system *m = L->m;
+    size_t n = 0;
+    size_t *idx = (size_t *)L->x.chg;
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        double kn = L->kn_t[k], ks = L->ks_t[k];
+        if (stiffen && L->flips[k] >= LARGE_FLIPS)
+            kn = fmax(kn, m->kn[k]), ks = fmax(ks, m->ks[k]);
+        if (kn != m->kn[k] || ks != m->ks[k]) {
+            if (stiffen && L->flips[k] < 255)
+                L->flips[k]++;
+            idx[n] = k;
+            L->x.chg_kn[n] = kn;
+            L->x.chg_ks[n] = ks;
+            n++;
+        }
+        if (!L->coulomb[k] && bond_side_dependent(&m->mat, m->state[k]))
+            m->tension_side[k] = L->dn[k] > 0 ? 1 : L->dn[k] < 0 ? 0 : m->tension_side[k];
+    }
+    if (!n)
+        return 0;
+    L->uv_ok = 0;
+    int upd = n <= EVENT_SLIP_REFACTOR_MIN + L->nd / EVENT_SLIP_REFACTOR_DOFS && !L->o->exact;
+    return mech_set_springs(m, n, idx, L->x.chg_kn, L->x.chg_ks, upd, L->x.msg, L->x.msglen);
+}
+
+/* The springs of K on the geometry of the last eval: normals, contact
+ * points and bn, bs (the gradients of dn and ds there), then K's values
+ * afresh (the factor is left as it is). */
+static void put_geometry(large_ctx *L)
+{
+    mech_system *m = L->m;
+    for (size_t k = 0; k < L->nb; k++) {
+        int64_t a = m->ba[k], b = m->bb[k];
+        m->nx[k] = L->gnx[k], m->ny[k] = L->gny[k];
+        m->cx[k] = L->gcx[k], m->cy[k] = L->gcy[k];
+        if (b < 0)
+            continue;
+        double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double nx = L->gnx[k], ny = L->gny[k], tx = -ny, ty = nx, c0 = L->c0[k];
+        double sc = L->gdist[k] > 0 ? c0 / L->gdist[k] : 1;
+        double la0 = m->gr[a] + 0.5 * (c0 - m->gr[a] - m->gr[b]), lb0 = c0 - la0;
+        bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
+        bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
+        bs[5] = -lb0;
+    }
+    mech_reassemble(m);
+}
+
+/* The initial-stress stiffness K_sigma of the forces of the last eval
+ * in K's pattern: with K's springs on bn, bs it is the Hessian of the
+ * springs' energy, Newton's tangent (Coulomb contacts: their secant). */
+static void ksigma_values(large_ctx *L, double *x)
+{
+    mech_system *m = L->m;
+    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+    memset(x, 0, nnz * sizeof *x);
+    double ks[36];
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k] || m->bb[k] < 0 || (L->fn[k] == 0 && L->fs[k] == 0))
+            continue;
+        /* the second derivatives of dn = |d| - |d0| and ds = c0 turn(d)
+         * on the relative translation D: fn (I - n n') / |d| and
+         * -fs c0 (t n' + n t') / |d|^2, on [u_a; u_b] as [H -H; -H H] */
+        double nx = L->gnx[k], ny = L->gny[k], tx = -ny, ty = nx, dist = L->gdist[k];
+        double a = L->fn[k] / dist, c = -L->fs[k] * L->c0[k] / (dist * dist);
+        double H[2][2] = {{a * tx * tx + c * 2 * tx * nx, a * tx * ty + c * (tx * ny + nx * ty)},
+                          {a * ty * tx + c * (ty * nx + ny * tx), a * ty * ty + c * 2 * ty * ny}};
+        memset(ks, 0, sizeof ks);
+        const int pos[2][2] = {{0, 1}, {3, 4}};
+        for (int i = 0; i < 2; i++)
+            for (int j = 0; j < 2; j++)
+                for (int p = 0; p < 2; p++)
+                    for (int q = 0; q < 2; q++)
+                        ks[6 * pos[i][p] + pos[j][q]] = (i == j ? 1 : -1) * H[p][q];
+        const int64_t *d = m->sdof + 6 * k;
+        for (int p = 0; p < 6; p++)
+            for (int q = 0; q < 6; q++)
+                if (d[p] >= 0 && d[q] >= 0 && d[p] <= d[q])
+                    x[mech_sparse_pos(m->K, d[p], d[q])] += ks[6 * p + q];
+    }
+}
+
+/* A fresh tangent on the current geometry (normals, lever arms): the
+ * factor of K + K_sigma (Newton's tangent), or of K alone where that is
+ * not positive definite (a buckling mode: the restoration's limited steps
+ * follow it). */
+static int refresh_tangent(large_ctx *L)
+{
+    mech_system *m = L->m;
+    put_geometry(L);
+    for (size_t k = 0; k < L->nb; k++)
+        L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
+    L->uv_ok = 0;
+    L->st->geometry_refactors++;
+    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+    L->ksig = xrealloc(L->ksig, (nnz ? nnz : 1) * sizeof *L->ksig);
+    ksigma_values(L, L->ksig);
+    int st = L->no_ksig ? EXIT_COLLAPSE : mech_refactor_extra(m, L->ksig, L->x.msg, L->x.msglen);
+    if (st == EXIT_COLLAPSE || st == EXIT_SINGULAR || (!st && mech_factor_negative_pivots(m))) {
+        L->st->tangent_indefinite += !L->no_ksig;
+        st = mech_refactor(m, L->x.msg, L->x.msglen);
+    }
+    return st;
+}
+
+/* Largest turn (radians) of a spring normal since the last factorization. */
+static double turn_since_factor(const large_ctx *L)
+{
+    const mech_system *m = L->m;
+    double worst = 0;
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k] || m->bb[k] < 0)
+            continue;
+        double c = m->nx[k] * L->nxf[k] + m->ny[k] * L->nyf[k];
+        double s = m->nx[k] * L->nyf[k] - m->ny[k] * L->nxf[k];
+        double t = fabs(atan2(s, c));
+        if (t > worst)
+            worst = t;
+    }
+    return worst;
+}
+
+/* The factor after low-rank changes: K_sigma of the forces before a
+ * spring softened may leave it indefinite; then a fresh tangent. */
+static int tangent_check(large_ctx *L)
+{
+    if (!mech_factor_negative_pivots(L->m))
+        return 0;
+    return refresh_tangent(L);
+}
+
+static int unit_solve(large_ctx *L)
+{
+    if (L->uv_ok)
+        return 0;
+    int st = tangent_check(L);
+    if (!st)
+        st = mech_solve_rhs(L->m, L->m->F, L->uv, L->x.msg, L->x.msglen);
+    if (st)
+        return st;
+    L->uv_ok = 1;
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT && !(-L->uv[L->m->dof_top] > 0))
+        return fail_at(L, EXIT_COLLAPSE,
+                       "the top platen does not move under its load (compliance %g): no axial "
+                       "load path",
+                       -L->uv[L->m->dof_top]);
+    return 0;
+}
+
+/* The Coulomb contacts' state of the accepted U becomes their reference. */
+static void accept_contacts(large_ctx *L)
+{
+    for (size_t k = 0; k < L->nb; k++)
+        L->ds_c[k] = L->ds[k], L->fs_c[k] = L->fs[k];
+}
+
+/* ---- contacts between grains that meet ---- */
+
+static int key_cmp(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
+
+static uint64_t pair_key(const large_ctx *L, int64_t a, int64_t b)
+{
+    return a < b ? (uint64_t)a * L->ng + (uint64_t)b : (uint64_t)b * L->ng + (uint64_t)a;
+}
+
+static void index_pairs(large_ctx *L)
+{
+    const mech_system *m = L->m;
+    free(L->pairs);
+    L->pairs = xcalloc(L->nb + 1, sizeof *L->pairs);
+    L->npairs = 0;
+    for (size_t k = 0; k < L->nb; k++)
+        if (m->bb[k] >= 0)
+            L->pairs[L->npairs++] = pair_key(L, m->ba[k], m->bb[k]);
+    qsort(L->pairs, L->npairs, sizeof *L->pairs, key_cmp);
+}
+
+typedef struct {
+    large_ctx *L;
+    double margin;
+    int64_t *a, *b;
+    size_t n, cap;
+} scan_ctx;
+
+static int scan_pair(size_t i, size_t j, double d2, void *vc)
+{
+    scan_ctx *c = vc;
+    large_ctx *L = c->L;
+    const mech_system *m = L->m;
+    if (m->gdof[i] < 0 || m->gdof[j] < 0)
+        return 0;
+    double ri = m->gr[i], rj = m->gr[j];
+    if (sqrt(d2) > ri + rj + c->margin * fmin(ri, rj))
+        return 0;
+    uint64_t key = pair_key(L, (int64_t)i, (int64_t)j);
+    if (bsearch(&key, L->pairs, L->npairs, sizeof key, key_cmp))
+        return 0;
+    if (c->n == c->cap) {
+        c->cap = 2 * c->cap + 64;
+        c->a = xrealloc(c->a, c->cap * sizeof *c->a);
+        c->b = xrealloc(c->b, c->cap * sizeof *c->b);
+    }
+    c->a[c->n] = (int64_t)i, c->b[c->n] = (int64_t)j;
+    c->n++;
+    return 0;
+}
+
+static void grow_arrays(large_ctx *L, size_t nb)
+{
+#define G(p) (p) = xrealloc((p), (nb ? nb : 1) * sizeof *(p))
+    G(L->d0x), G(L->d0y), G(L->c0), G(L->len0), G(L->dn), G(L->ds), G(L->fn), G(L->fs), G(L->ds_c);
+    G(L->fs_c), G(L->kn_t), G(L->ks_t), G(L->ks_e), G(L->nxf), G(L->nyf), G(L->coulomb), G(L->flips);
+    G(L->gnx), G(L->gny), G(L->gdist), G(L->gcx), G(L->gcy);
+    G(L->x.chg), G(L->x.chg_kn), G(L->x.chg_ks);
+#undef G
+}
+
+/* Candidate contacts: the pairs of load-bearing grains closer than
+ * `margin` times the smaller radius that no spring links yet become
+ * contact springs (open: no stiffness until they touch).  Their rest
+ * length is ra + rb.  *added: how many. */
+static int scan_contacts(large_ctx *L, double margin, size_t *added)
+{
+    mech_system *m = L->m;
+    double rmax = 0;
+    for (size_t g = 0; g < L->ng; g++)
+        rmax = fmax(rmax, m->gr[g]);
+    cell_grid cg;
+    double cut = 2 * rmax * (1 + margin);
+    cells_build(&cg, L->ng, L->xc, L->yc, cut);
+    scan_ctx c = {.L = L, .margin = margin};
+    cells_for_each_pair(&cg, cut, scan_pair, &c);
+    cells_free(&cg);
+    *added = c.n;
+    if (!c.n)
+        return 0;
+    double *kn0 = xcalloc(c.n, sizeof *kn0), *ks0 = xcalloc(c.n, sizeof *ks0);
+    double *w = xcalloc(c.n, sizeof *w);
+    for (size_t i = 0; i < c.n; i++) {
+        kn0[i] = L->kn_contact, ks0[i] = L->ks_contact;
+        w[i] = fmin(m->gr[c.a[i]], m->gr[c.b[i]]);
+    }
+    size_t nb_old = L->nb;
+    int st = mech_add_springs(m, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT, L->x.msg, L->x.msglen);
+    free(kn0), free(ks0), free(w);
+    if (!st) {
+        L->nb = m->nbond;
+        grow_arrays(L, L->nb);
+        for (size_t k = nb_old; k < L->nb; k++) {
+            int64_t a = m->ba[k], b = m->bb[k];
+            L->d0x[k] = L->gx0[b] - L->gx0[a], L->d0y[k] = L->gy0[b] - L->gy0[a];
+            L->c0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
+            L->len0[k] = m->gr[a] + m->gr[b];
+            L->ds_c[k] = L->fs_c[k] = 0;
+            L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
+        }
+        /* the contact's ds counts from the state where it was found */
+        eval(L, L->U, L->lambda);
+        for (size_t k = nb_old; k < L->nb; k++)
+            L->ds_c[k] = L->ds[k];
+        index_pairs(L);
+        L->uv_ok = 0;
+    }
+    free(c.a), free(c.b);
+    return st;
+}
+
+/* Contacts formed since the last look: touching pairs that are not yet
+ * springs trigger a scan of the candidate margin around the deformed
+ * positions (a new pattern, analysis and factorization). */
+static int look_for_contacts(large_ctx *L)
+{
+    size_t added = 0;
+    int st = scan_contacts(L, LARGE_CONTACT_MARGIN, &added);
+    if (!st && added)
+        L->st->contacts_formed += (long)added;
+    return st;
+}
+
+/* ---- equilibrium at a fixed control ---- */
+
+typedef struct {
+    int iterations, limited;   /* iterations; steps limited in length */
+    int halved;                /* steps halved (the residual grew) */
+    double work;               /* work of the external loads over the restoration */
+} restore_info;
+
+/* Dynamic relaxation (the explicit scheme of PFC and YADE: central
+ * differences with density scaling, unit time step, Cundall's local
+ * damping 0.7), the last resort of a restoration whose Newton iteration
+ * stalls among the kinks of sliding contacts: from L->U, at most
+ * LARGE_DR_STEPS steps, until |R| / |F| <= tol.  Masses: each dof's
+ * Gershgorin row sum of the springs' stiffness (stable at unit step).
+ * Under displacement control the top platen stays and lambda is its
+ * reaction.  Returns the residual reached. */
+static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
+{
+    mech_system *m = L->m;
+    size_t nd = L->nd;
+    double *mass = L->Ut, *v = L->du; /* scratch */
+    memset(mass, 0, nd * sizeof *mass);
+    memset(v, 0, nd * sizeof *v);
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
+        double sn = 0, ss = 0;
+        for (int q = 0; q < 6; q++)
+            if (d[q] >= 0)
+                sn += fabs(bn[q]), ss += fabs(bs[q]);
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
+    }
+    for (size_t p = 0; p < m->npin; p++)
+        mass[m->pin_dof[p]] += m->pin_k[p];
+    int disp = L->o->control == EVENT_CONTROL_DISPLACEMENT;
+    int64_t top = m->dof_top;
+    double res = eval(L, L->U, L->lambda);
+    for (long step = 0; step < LARGE_DR_STEPS; step++) {
+        if (disp) { /* the reaction: R[top] = 0 */
+            double dl = -L->R[top] / m->F[top];
+            L->lambda += dl;
+            for (size_t j = 0; j < nd; j++)
+                L->R[j] += dl * m->F[j];
+            res = norm2(L->R, nd) / fmax(norm2(L->Fext, nd), 1e-300);
+        }
+        if (res <= tol)
+            break;
+        double w = 0;
+        for (size_t j = 0; j < nd; j++) {
+            if ((disp && (int64_t)j == top) || !(mass[j] > 0))
+                continue;
+            double f = L->R[j];
+            f -= LARGE_DR_DAMPING * fabs(f) * (v[j] > 0 ? 1 : v[j] < 0 ? -1 : 0);
+            v[j] += f / mass[j];
+            L->U[j] += v[j];
+            w += L->Fext[j] * v[j];
+        }
+        ri->work += w;
+        res = eval(L, L->U, L->lambda);
+        L->st->relaxation_steps++;
+    }
+    return res;
+}
+
+/* Restore equilibrium at the current control (force: lambda fixed;
+ * displacement: the top platen fixed, lambda the reaction).  Starting from
+ * L->U, L->lambda (already evaluated by eval). */
+static int restore(large_ctx *L, restore_info *ri)
+{
+    mech_system *m = L->m;
+    const event_options *o = L->o;
+    double tol = o->residual_tol;
+    double res = eval(L, L->U, L->lambda);
+    memset(ri, 0, sizeof *ri);
+    memset(L->flips, 0, L->nb);
+    int disp = o->control == EVENT_CONTROL_DISPLACEMENT;
+    int slow = 0, last_refresh = 0, it_best = 0;
+    double best = res, lam_best = L->lambda, e_cur = L->energy;
+    L->no_ksig = 0;
+    L->stick = 0;
+    memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+    for (int it = 0;; it++) {
+        if (res < best)
+            best = res, lam_best = L->lambda, it_best = it,
+            memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+        if (it - it_best >= LARGE_STALL && !L->stick) {
+            /* stalled (modified Newton cycling between two states of
+             * sliding contacts, whose tangent lacks the coupling mu kn of
+             * their shear force to their normal motion): their elastic
+             * tangent from here on, the return mapping's own iteration */
+            L->stick = 1, it_best = it;
+            slow = 1;
+            res = eval(L, L->U, L->lambda);
+            e_cur = L->energy;
+            L->st->stick_restores++;
+        }
+        int stalled = it - it_best >= LARGE_STALL && best <= LARGE_ACCEPT;
+        if (stalled) { /* a cycle of statuses at a kink: the best state it reached */
+            memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
+            L->lambda = lam_best;
+            res = eval(L, L->U, L->lambda);
+            L->st->unsettled++;
+        }
+        if (stalled || res <= fmax(tol, L->floor)) {
+            if (res > L->st->max_equilibrium_residual)
+                L->st->max_equilibrium_residual = res;
+            ri->iterations = it;
+            accept_contacts(L);
+            return apply_tangent(L, 0); /* the exact tangent of the equilibrium */
+        }
+        if ((L->stick && it - it_best >= LARGE_STALL) || it >= LARGE_MAX_ITER) {
+            /* Newton stalled with sticking tangents too: dynamic relaxation */
+            if (res > best) {
+                memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
+                L->lambda = lam_best;
+            }
+            double rd = relax_dynamic(L, fmax(tol, L->floor), ri);
+            L->st->relaxations++;
+            if (rd < best)
+                best = rd, lam_best = L->lambda, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+            it = LARGE_MAX_ITER;
+            res = rd;
+            if (res <= fmax(tol, L->floor)) {
+                ri->iterations = it, ri->limited++;
+                accept_contacts(L);
+                return apply_tangent(L, 0);
+            }
+        }
+        if (it >= LARGE_MAX_ITER && best <= LARGE_ACCEPT) { /* slow to the end: the best */
+            memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
+            L->lambda = lam_best;
+            res = eval(L, L->U, L->lambda);
+            L->st->unsettled++;
+            if (res > L->st->max_equilibrium_residual)
+                L->st->max_equilibrium_residual = res;
+            ri->iterations = it;
+            accept_contacts(L);
+            return apply_tangent(L, 0);
+        }
+        if (it >= LARGE_MAX_ITER)
+            return fail_at(L, EXIT_COLLAPSE,
+                           "equilibrium not restored after %d iterations (|R| / |F| = %.3g): the "
+                           "specimen can no longer carry load at this control (every event so "
+                           "far written)",
+                           it, res);
+        int st;
+        int stiffen = 1;
+        if ((st = apply_tangent(L, stiffen)))
+            return st;
+        /* a fresh tangent when the last step did not halve the residual
+         * (the factor's geometry or statuses are too far from this state),
+         * and at least every LARGE_REFRESH_ITER iterations */
+        if (it > 0 && (slow || it - last_refresh >= LARGE_REFRESH_ITER)) {
+            last_refresh = it;
+            if (it % (2 * LARGE_REFRESH_ITER) == 0)
+                memset(L->flips, 0, L->nb); /* the pinned tangents are exact again */
+            if ((st = refresh_tangent(L)))
+                return st;
+            if ((st = look_for_contacts(L)))
+                return st;
+            res = eval(L, L->U, L->lambda);
+            e_cur = L->energy;
+            if ((st = apply_tangent(L, stiffen)))
+                return st;
+        }
+        if ((st = tangent_check(L)) || (st = mech_solve_rhs(m, L->R, L->du, L->x.msg, L->x.msglen)))
+            return st;
+        L->st->equilibrium_iterations++;
+        double dlam = 0;
+        if (disp) { /* keep the platen: remove the du's platen motion with u_v */
+            if ((st = unit_solve(L)))
+                return st;
+            double c = L->du[m->dof_top] / L->uv[m->dof_top];
+            for (size_t j = 0; j < L->nd; j++)
+                L->du[j] -= c * L->uv[j];
+            dlam = -c;
+        }
+        double big = 0;
+        for (size_t g = 0; g < L->ng; g++) {
+            int64_t d = m->gdof[g];
+            if (d >= 0)
+                big = fmax(big, hypot(L->du[d], L->du[d + 1]));
+        }
+        double alpha = 1, cap = LARGE_STEP_FRACTION * L->rmin;
+        if (big > cap)
+            alpha = cap / big, ri->limited++;
+        /* a step of the relaxation: it lowers the energy, E_el - work of
+         * the loads (trapezoid), or the residual; halved until it does;
+         * when no halving does, the direction is not one of descent (an
+         * indefinite K + K_sigma): the material tangent alone (positive
+         * definite, so K^-1 R descends for the springs' energy) */
+        double rt = INFINITY, w = 0;
+        int descent = 0;
+        for (int half = 0; half <= LARGE_HALVINGS; half++) {
+            for (size_t j = 0; j < L->nd; j++)
+                L->Ut[j] = L->U[j] + alpha * L->du[j];
+            L->lambda_t = L->lambda + alpha * dlam;
+            rt = eval(L, L->Ut, L->lambda_t);
+            w = 0;
+            for (size_t j = 0; j < L->nd; j++) {
+                double f0 = L->lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
+                w += 0.5 * (f0 + L->Fext[j]) * (L->Ut[j] - L->U[j]);
+            }
+            if (rt < res || L->energy - w < e_cur) {
+                descent = 1;
+                break;
+            }
+            alpha *= 0.5;
+            ri->halved++;
+        }
+        if (!descent && !L->no_ksig) {
+            L->no_ksig = 1;
+            slow = 1;
+            res = eval(L, L->U, L->lambda);
+            continue;
+        }
+        ri->work += w;
+        e_cur = L->energy;
+        memcpy(L->U, L->Ut, L->nd * sizeof *L->U);
+        L->lambda = L->lambda_t;
+        slow = !(rt < LARGE_SLOW * res);
+        res = rt;
+    }
+}
+
+/* ---- elements: state, proportional factor, rates ---- */
+
+static int bond_is_checked(const large_ctx *L, size_t k)
+{
+    const mech_system *m = L->m;
+    return k < L->nb0 && m->active[k] && !L->coulomb[k] && bond_checked(&m->mat, m->state[k]);
+}
+
+static int bears(const large_ctx *L, size_t k)
+{
+    const mech_system *m = L->m;
+    if (!m->active[k])
+        return 0;
+    if (L->coulomb[k])
+        return L->fn[k] < 0;
+    return bond_bears_compression(&m->mat, m->state[k]);
+}
+
+/* Each grain's largest compressive bond force at the trial state into
+ * fmax (and its bond in fbond). */
+static void grain_forces(large_ctx *L, double *fmax, int64_t *fbond)
+{
+    const mech_system *m = L->m;
+    for (size_t g = 0; g < L->ng; g++)
+        fmax[g] = 0, fbond[g] = -1;
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!bears(L, k) || !(L->fn[k] < 0))
+            continue;
+        int64_t e[2] = {m->ba[k], m->bb[k]};
+        for (int i = 0; i < 2; i++)
+            if (e[i] >= 0 && -L->fn[k] > fmax[e[i]])
+                fmax[e[i]] = -L->fn[k], fbond[e[i]] = (int64_t)k;
+    }
+}
+
+static double grain_factor(const large_ctx *L, size_t g, double fmax)
+{
+    const mech_system *m = L->m;
+    if (m->gdof[g] < 0 || !grain_checked(&m->mat, m->fractured[g]))
+        return INFINITY;
+    double f = grain_load_factor(&m->mat, m->gr[g], fmax);
+    return m->fractured[g] ? f * grain_strength_factor(&m->mat, m->fractured[g]) : f;
+}
+
+static double bond_factor(const large_ctx *L, size_t k)
+{
+    const mech_system *m = L->m;
+    double W = m->width[k];
+    return bond_load_factor_n(&m->mat, L->fn[k] / W, fabs(L->fs[k]) / W, m->wall[k],
+                              m->state[k] == BOND_SHEAR ? m->shear_failures[k] : 0);
+}
+
+/* The most overloaded element at the trial state (proportional factor
+ * below 1 - LARGE_BEYOND): *kind 0 bond, 1 grain; 0 when none. */
+static int beyond(large_ctx *L, double *fmax, int64_t *fbond, int *kind, size_t *id)
+{
+    double best = 1 - LARGE_BEYOND;
+    int found = 0;
+    for (size_t k = 0; k < L->nb0; k++) {
+        if (!bond_is_checked(L, k))
+            continue;
+        double f = bond_factor(L, k);
+        if (f < best)
+            best = f, *kind = 0, *id = k, found = 1;
+    }
+    grain_forces(L, fmax, fbond);
+    for (size_t g = 0; g < L->ng; g++) {
+        double f = grain_factor(L, g, fmax[g]);
+        if (f < best)
+            best = f, *kind = 1, *id = g, found = 1;
+    }
+    return found;
+}
+
+/* The increment t >= 0 of the control that brings the next element to
+ * its envelope along the unit rate (L->uv scaled to the control):
+ * *kind, *id; INFINITY when none can fail. */
+static double next_failure(large_ctx *L, double scale, int *kind, size_t *id)
+{
+    mech_system *m = L->m;
+    const bond_material *mat = &m->mat;
+    double best = INFINITY;
+    for (size_t g = 0; g < L->ng; g++)
+        L->lam_g[g] = INFINITY;
+    for (size_t k = 0; k < L->nb; k++) {
+        if (k < L->nb0)
+            L->lam_b[k] = INFINITY;
+        if (!m->active[k])
+            continue;
+        double dnv, dsv;
+        mech_spring_disp(m, k, L->uv, &dnv, &dsv);
+        dnv *= scale, dsv *= scale;
+        double fnv = L->kn_t[k] * dnv, fsv = L->ks_t[k] * dsv;
+        if (bears(L, k)) { /* Eq. 3 along the increment */
+            int64_t e[2] = {m->ba[k], m->bb[k]};
+            for (int i = 0; i < 2; i++) {
+                int64_t g = e[i];
+                if (g < 0 || m->gdof[g] < 0 || !grain_checked(mat, m->fractured[g]))
+                    continue;
+                double sf = m->fractured[g] ? grain_strength_factor(mat, m->fractured[g]) : 1;
+                double lg = grain_load_factor_affine(mat, m->gr[g], -L->fn[k] / sf, -fnv / sf, 0);
+                if (lg < L->lam_g[g])
+                    L->lam_g[g] = lg;
+            }
+        }
+        if (!bond_is_checked(L, k))
+            continue;
+        double W = m->width[k];
+        L->lam_b[k] = bond_load_factor_affine(mat, L->fn[k] / W, L->fs[k] / W, fnv / W, fsv / W,
+                                              m->wall[k], 0);
+        if (L->lam_b[k] < best)
+            best = L->lam_b[k], *kind = 0, *id = k;
+    }
+    for (size_t g = 0; g < L->ng; g++)
+        if (L->lam_g[g] < best)
+            best = L->lam_g[g], *kind = 1, *id = g;
+    return best;
+}
+
+/* ---- records ---- */
+
+/* The stream's springs only, for the record keeping of events.c. */
+static void stream_bonds(large_ctx *L) { L->m->nbond = L->nb0; }
+static void all_bonds(large_ctx *L) { L->m->nbond = L->nb; }
+
+static void state_rec(large_ctx *L, event_rec *r)
+{
+    const mech_system *m = L->m;
+    r->lambda = L->lambda;
+    r->total = 1;
+    loop_kinematics(m, L->U, 1.0, r);
+    double fa = m->dof_top >= 0 ? -(L->lambda * m->F[m->dof_top] + (m->Fc ? m->Fc[m->dof_top] : 0))
+                                : 0;
+    double fl = m->dof_right >= 0
+                    ? -(L->lambda * m->F[m->dof_right] + (m->Fc ? m->Fc[m->dof_right] : 0))
+                    : 0;
+    r->sigma_axial = fa / L->W;
+    r->sigma_lateral = fl / L->H;
+}
+
+static void element_state(large_ctx *L, int kind, size_t id, const int64_t *fbond, event_rec *r)
+{
+    const mech_system *m = L->m;
+    memset(r, 0, sizeof *r);
+    state_rec(L, r);
+    r->kind = kind;
+    r->element = (long)id;
+    if (kind == 0) {
+        double W = m->width[id];
+        r->mode = bond_failure_mode(&m->mat, L->fn[id] / W, fabs(L->fs[id]) / W, m->wall[id]);
+        r->x = m->cx[id], r->y = m->cy[id];
+        r->angle = event_angle(-m->ny[id], m->nx[id]);
+    } else {
+        int64_t k = fbond[id];
+        r->mode = MODE_GRAIN;
+        r->x = L->xc[id], r->y = L->yc[id];
+        r->angle = k >= 0 ? event_angle(m->nx[k], m->ny[k]) : 0;
+    }
+}
+
+static void overlap(large_ctx *L)
+{
+    const mech_system *m = L->m;
+    double worst = L->st->max_overlap_ratio;
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k] || m->bb[k] < 0)
+            continue;
+        int64_t a = m->ba[k], b = m->bb[k];
+        double dist = hypot(L->xc[b] - L->xc[a], L->yc[b] - L->yc[a]);
+        double ov = (m->gr[a] + m->gr[b] - dist) / fmin(m->gr[a], m->gr[b]);
+        if (ov > worst)
+            worst = ov;
+    }
+    L->st->max_overlap_ratio = worst;
+}
+
+/* Record r; 1 when a stop rule fired (or the event limit: 2). */
+static int record(large_ctx *L, run_record *rr, event_rec *r)
+{
+    put_geometry(L); /* contact points and normals of this state (K's values only) */
+    if (r->kind == 0 && r->mode != MODE_INSTABILITY)
+        r->x = L->m->cx[r->element], r->y = L->m->cy[r->element],
+        r->angle = event_angle(-L->m->ny[r->element], L->m->nx[r->element]);
+    L->x.u = L->U;
+    stream_bonds(L);
+    long e = loop_record_event(&L->x, rr, r);
+    loop_progress(&L->x, rr, e, r);
+    int stop = loop_stop_rule(&L->x, rr, e, r);
+    all_bonds(L);
+    overlap(L);
+    return stop;
+}
+
+/* ---- the instability record ---- */
+
+typedef struct {
+    int64_t *event, *grain, *moved;
+    double *energy, *drop;
+    size_t n, cap;
+    long *share; /* per grain: instability events it moved most in */
+} instab_log;
+
+static void instab_push(instab_log *g, long event, int64_t grain, double energy, double drop,
+                        int64_t moved)
+{
+    if (g->n == g->cap) {
+        g->cap = 2 * g->cap + 16;
+        g->event = xrealloc(g->event, g->cap * sizeof *g->event);
+        g->grain = xrealloc(g->grain, g->cap * sizeof *g->grain);
+        g->moved = xrealloc(g->moved, g->cap * sizeof *g->moved);
+        g->energy = xrealloc(g->energy, g->cap * sizeof *g->energy);
+        g->drop = xrealloc(g->drop, g->cap * sizeof *g->drop);
+    }
+    g->event[g->n] = event, g->grain[g->n] = grain, g->moved[g->n] = moved;
+    g->energy[g->n] = energy, g->drop[g->n] = drop;
+    g->n++;
+}
+
+/* Restore equilibrium after a change at a fixed control; an instability
+ * (limited steps, or more than LARGE_PLAIN_ITER iterations) is recorded as
+ * its own event.  *stop from the stop rules. */
+static int settle(large_ctx *L, run_record *rr, instab_log *il, double *U0, int *stop)
+{
+    const mech_system *m = L->m;
+    memcpy(U0, L->U, L->nd * sizeof *U0);
+    double lam0 = L->lambda, e0 = (eval(L, L->U, L->lambda), L->energy);
+    restore_info ri;
+    int st = restore(L, &ri);
+    if (st)
+        return st;
+    *stop = 0;
+    if (!ri.limited && ri.iterations <= LARGE_PLAIN_ITER)
+        return 0;
+    /* the motion at this control: grains moved, the one that moved most */
+    int64_t most = -1, moved = 0;
+    double far = 0;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d < 0)
+            continue;
+        double s = hypot(L->U[d] - U0[d], L->U[d + 1] - U0[d + 1]);
+        moved += s > LARGE_MOVED * m->gr[g];
+        if (s > far)
+            far = s, most = (int64_t)g;
+    }
+    double released = e0 + ri.work - L->energy;
+    event_rec r;
+    memset(&r, 0, sizeof r);
+    state_rec(L, &r);
+    r.kind = 2;
+    r.mode = MODE_INSTABILITY;
+    r.element = (long)most;
+    r.x = most >= 0 ? L->xc[most] : 0, r.y = most >= 0 ? L->yc[most] : 0;
+    r.angle = 0;
+    L->st->instability_events++;
+    L->st->energy_released += released;
+    *stop = record(L, rr, &r);
+    instab_push(il, (long)rr->nev, most, released, lam0 - L->lambda, moved);
+    return 0;
+}
+
+static void write_instabilities(dem_stream *out, const instab_log *il)
+{
+    dem_section *s = dem_new_section(out, "instabilities",
+                                     "event:i grain:i energy:f force_drop:f grains_moved:i", il->n);
+    for (size_t i = 0; i < il->n; i++) {
+        DEM_I(s, i, 0) = il->event[i];
+        DEM_I(s, i, 1) = il->grain[i];
+        DEM_F(s, i, 2) = il->energy[i];
+        DEM_F(s, i, 3) = il->drop[i];
+        DEM_I(s, i, 4) = il->moved[i];
+    }
+}
+
+/* ---- the loop ---- */
+
+static int double_cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median_kn0(const mech_system *m, size_t nb)
+{
+    double *v = xcalloc(nb ? nb : 1, sizeof *v);
+    size_t n = 0;
+    for (size_t k = 0; k < nb; k++)
+        if (m->active[k] && m->bb[k] >= 0)
+            v[n++] = m->kn0[k];
+    double med = 0;
+    if (n) {
+        qsort(v, n, sizeof *v, double_cmp);
+        med = v[n / 2];
+    }
+    free(v);
+    return med;
+}
+
+static int large_init(large_ctx *L)
+{
+    mech_system *m = L->m;
+    L->nd = m->ndof, L->ng = m->ngrain, L->nb0 = L->nb = m->nbond;
+    L->H = m->box_height, L->W = m->box_width;
+    L->gx0 = m->gx, L->gy0 = m->gy;
+    size_t ng1 = L->ng ? L->ng : 1, nd1 = L->nd ? L->nd : 1;
+    L->xc = xcalloc(ng1, sizeof *L->xc), L->yc = xcalloc(ng1, sizeof *L->yc);
+    memcpy(L->xc, L->gx0, L->ng * sizeof *L->xc);
+    memcpy(L->yc, L->gy0, L->ng * sizeof *L->yc);
+    m->gx = L->xc, m->gy = L->yc;
+    L->U = xcalloc(nd1, sizeof *L->U), L->Ut = xcalloc(nd1, sizeof *L->Ut);
+    L->Ubest = xcalloc(nd1, sizeof *L->Ubest);
+    L->R = xcalloc(nd1, sizeof *L->R), L->du = xcalloc(nd1, sizeof *L->du);
+    L->uv = xcalloc(nd1, sizeof *L->uv), L->Fext = xcalloc(nd1, sizeof *L->Fext);
+    L->lam_b = xcalloc(L->nb0 ? L->nb0 : 1, sizeof *L->lam_b);
+    L->lam_g = xcalloc(ng1, sizeof *L->lam_g);
+    grow_arrays(L, L->nb);
+    L->rmin = INFINITY;
+    for (size_t g = 0; g < L->ng; g++)
+        if (m->gdof[g] >= 0)
+            L->rmin = fmin(L->rmin, m->gr[g]);
+    for (size_t k = 0; k < L->nb; k++) {
+        int64_t a = m->ba[k], b = m->bb[k];
+        L->d0x[k] = b >= 0 ? L->gx0[b] - L->gx0[a] : 0;
+        L->d0y[k] = b >= 0 ? L->gy0[b] - L->gy0[a] : 0;
+        L->c0[k] = L->len0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
+        L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
+    }
+    /* a contact between grains that meet: the median grain bond's Kn0
+     * times the contact stiffness; frictional: Ks = Kn G / E, mu; the
+     * paper's rules: frictionless */
+    L->kn_contact = m->mat.contact_stiffness * median_kn0(m, L->nb);
+    L->ks_contact = m->mat.model == BOND_MODEL_FRICTIONAL ? L->kn_contact * m->mat.G / m->mat.E : 0;
+    index_pairs(L);
+    eval(L, L->U, 0);
+    size_t added;
+    int st = scan_contacts(L, LARGE_CONTACT_MARGIN, &added);
+    L->st->contacts_formed = 0; /* the candidates of the packed state are not contacts formed */
+    return st;
+}
+
+static void large_free(large_ctx *L)
+{
+    free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Ut), free(L->R), free(L->du), free(L->uv);
+    free(L->Fext), free(L->lam_b), free(L->lam_g), free(L->d0x), free(L->d0y), free(L->c0), free(L->len0);
+    free(L->dn), free(L->ds), free(L->fn), free(L->fs), free(L->ds_c), free(L->fs_c);
+    free(L->kn_t), free(L->ks_t), free(L->ks_e), free(L->nxf), free(L->nyf), free(L->coulomb), free(L->flips), free(L->pairs), free(L->ksig);
+    free(L->gnx), free(L->gny), free(L->gdist), free(L->gcx), free(L->gcy);
+    free(L->x.chg), free(L->x.chg_kn), free(L->x.chg_ks), free(L->x.gstart), free(L->x.ginc);
+}
+
+/* One failure and its cascade at the control reached: record, degrade,
+ * restore (instabilities recorded), then every element beyond its
+ * envelope in turn.  *stop from the stop rules. */
+static int fail_and_cascade(large_ctx *L, run_record *rr, instab_log *il, double *U0,
+                            double *fmax, int64_t *fbond, int kind, size_t id, int *stop)
+{
+    int st = 0, first = 1;
+    while (!*stop) {
+        event_rec r;
+        grain_forces(L, fmax, fbond);
+        element_state(L, kind, id, fbond, &r);
+        *stop = record(L, rr, &r);
+        L->st->cascade_events += !first;
+        if (*stop)
+            break;
+        L->x.u = L->U;
+        stream_bonds(L);
+        st = loop_degrade(&L->x, &r);
+        all_bonds(L);
+        if (st)
+            return st;
+        L->uv_ok = 0;
+        if ((st = settle(L, rr, il, U0, stop)) || *stop)
+            break;
+        first = 0;
+        if (!beyond(L, fmax, fbond, &kind, &id))
+            break;
+    }
+    return st;
+}
+
+dem_status events_run_updated(mech_system *m, const event_options *o, dem_stream *out,
+                              event_stats *st, char *msg, size_t msglen)
+{
+    memset(st, 0, sizeof *st);
+    st->updated = 1;
+    st->stability_min_mu = st->stability_last_mu = INFINITY;
+    st->affine = m->Fc != NULL;
+    large_ctx L = {.m = m, .o = o, .st = st};
+    L.x = (loop_ctx){.m = m, .o = o, .st = st, .msg = msg, .msglen = msglen};
+    m->correction_tol = 0; /* every solve a full one on the current factor */
+    const double *gx0 = m->gx, *gy0 = m->gy;
+    int status = 0;
+    if (o->control == EVENT_CONTROL_DISPLACEMENT && m->dof_top < 0)
+        status = fail_at(&L, EXIT_USAGE,
+                         "--control displacement drives the top platen, which is held under "
+                         "--loading %s",
+                         mech_loading_name(m->loading));
+    if (!status)
+        status = large_init(&L);
+    stream_bonds(&L);
+    loop_incidence(&L.x); /* the stream's springs: grain fractures */
+    all_bonds(&L);
+    size_t ng1 = L.ng ? L.ng : 1;
+    double *fmax = xcalloc(ng1, sizeof *fmax), *U0 = xcalloc(L.nd ? L.nd : 1, sizeof *U0);
+    int64_t *fbond = xcalloc(ng1, sizeof *fbond);
+    instab_log il = {0};
+    run_record rr;
+    stream_bonds(&L);
+    loop_record_init(&rr, m, o);
+    all_bonds(&L);
+    st->stop = EVENT_STOP_RUNNING;
+    int stop = 0, disp = o->control == EVENT_CONTROL_DISPLACEMENT;
+    /* the held part first (confined): equilibrium under F_c at lambda 0,
+     * the platens free (the laboratory's confinement before the axial
+     * drive), its cascade; then the control */
+    event_options o_held = *o;
+    o_held.control = EVENT_CONTROL_FORCE;
+    L.o = &o_held;
+    if (!status)
+        status = settle(&L, &rr, &il, U0, &stop);
+    L.o = o;
+    while (!status && !stop) {
+        if (o->max_events > 0 && (long)rr.nev >= o->max_events) {
+            st->stop = EVENT_STOP_EVENTS;
+            break;
+        }
+        int kind;
+        size_t id;
+        if (beyond(&L, fmax, fbond, &kind, &id)) { /* a failure at this control */
+            status = fail_and_cascade(&L, &rr, &il, U0, fmax, fbond, kind, id, &stop);
+            continue;
+        }
+        /* a fresh tangent once the normals turned by --geometry-tol */
+        put_geometry(&L);
+        st->geometry_updates++;
+        if ((o->geometry_tol <= 0 || turn_since_factor(&L) > o->geometry_tol) &&
+            (status = refresh_tangent(&L)))
+            break;
+        if ((status = look_for_contacts(&L)) || (status = unit_solve(&L)))
+            break;
+        eval(&L, L.U, L.lambda);
+        if ((status = apply_tangent(&L, 0)) || (status = unit_solve(&L)))
+            break;
+        double scale = disp ? 1 / -L.uv[m->dof_top] : 1; /* rates per unit of the control */
+        double t0 = dem_seconds();
+        double t = next_failure(&L, scale, &kind, &id);
+        st->t_search += dem_seconds() - t0;
+        double cap = disp && o->max_increment > 0 ? o->max_increment * L.H : INFINITY;
+        if (!isfinite(t) && !isfinite(cap)) {
+            st->stop = EVENT_STOP_NO_FAILURE;
+            fail_at(&L, 0, "no element can fail under this load pattern");
+            break;
+        }
+        int step_only = t > cap;
+        if (step_only)
+            t = cap, st->increments++;
+        for (size_t j = 0; j < L.nd; j++)
+            L.U[j] += t * scale * L.uv[j];
+        L.lambda += t * scale;
+        if ((status = settle(&L, &rr, &il, U0, &stop)) || stop)
+            break;
+        if (!step_only)
+            status = fail_and_cascade(&L, &rr, &il, U0, fmax, fbond, kind, id, &stop);
+    }
+    if (stop == 2)
+        st->stop = EVENT_STOP_EVENTS;
+    if (status && status != EXIT_COLLAPSE)
+        st->stop = EVENT_STOP_ERROR;
+    else if (status == EXIT_COLLAPSE)
+        st->stop = EVENT_STOP_COLLAPSE;
+    if (o->progress == 1 && rr.nev && o->progress_fn)
+        o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
+    stream_bonds(&L);
+    loop_final_frames(&L.x, &rr);
+    st->events = (long)rr.nev;
+    st->first_failure_load_fraction =
+        rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
+    loop_write_output(&L.x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
+    write_instabilities(out, &il);
+    /* the largest share of instability events one grain moved most in */
+    if (il.n) {
+        long *cnt = xcalloc(ng1, sizeof *cnt), best = 0;
+        for (size_t i = 0; i < il.n; i++)
+            if (il.grain[i] >= 0 && ++cnt[il.grain[i]] > best)
+                best = cnt[il.grain[i]];
+        st->instability_max_grain_share = (double)best / (double)il.n;
+        free(cnt);
+    }
+    for (size_t k = 0; k < L.nb; k++)
+        st->contacts += m->active[k] && (k >= L.nb0 ? L.dn[k] < 0 : m->state[k] == BOND_CONTACT);
+    loop_record_free(&rr);
+    m->gx = gx0, m->gy = gy0;
+    free(il.event), free(il.grain), free(il.moved), free(il.energy), free(il.drop);
+    free(fmax), free(fbond), free(U0);
+    large_free(&L);
+    return status;
+}
