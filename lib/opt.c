@@ -35,6 +35,7 @@ static const char *default_text(const opt_spec *o, char *buf, size_t len)
         return o->deflt;
     switch (o->kind) {
     case OPT_INT: snprintf(buf, len, "%d", *(const int *)o->dest); break;
+    case OPT_LONG: snprintf(buf, len, "%ld", *(const long *)o->dest); break;
     case OPT_DOUBLE: {
         snprintf(buf, len, "%g", *(const double *)o->dest);
         char *e = strchr(buf, 'e'); /* 1e-06 as written in a table: 1e-6 */
@@ -82,7 +83,8 @@ static int set_value(const opt_spec *o, const char *v, int from_default, char *e
     case OPT_STATS:
         *(int *)o->dest = 1;
         break;
-    case OPT_INT: {
+    case OPT_INT:
+    case OPT_LONG: {
         long long x = 0;
         /* the number rule of the streams (dem_parse_int, docs/FORMAT.md) */
         int why = dem_parse_int(v, DEM_NUL, &x);
@@ -97,6 +99,15 @@ static int set_value(const opt_spec *o, const char *v, int from_default, char *e
             snprintf(err, errlen, "bad %s --%s: %.40s%s is outside [%g, %g]", what, o->name, v,
                      strlen(v) > 40 ? "..." : "", o->min, o->max);
             return -1;
+        }
+        if (o->kind == OPT_LONG) {
+            if (x < LONG_MIN || x > LONG_MAX) {
+                snprintf(err, errlen, "bad %s --%s: %.40s%s is outside [%ld, %ld]", what,
+                         o->name, v, strlen(v) > 40 ? "..." : "", LONG_MIN, LONG_MAX);
+                return -1;
+            }
+            *(long *)o->dest = (long)x;
+            break;
         }
         /* the destination is an int: never truncate silently (nor wrap: a
          * value beyond int64 is out of range too) */
@@ -150,6 +161,7 @@ void opt_help(const opt_table *t, FILE *f)
         const char *arg = o->kind == OPT_FLAG     ? ""
                           : o->kind == OPT_STATS  ? "[=FILE]"
                           : o->kind == OPT_INT    ? " N"
+                          : o->kind == OPT_LONG   ? " N"
                           : o->kind == OPT_DOUBLE ? " X"
                           : o->kind == OPT_CHOICE ? " WHICH"
                                                   : " S";
@@ -163,7 +175,8 @@ void opt_help(const opt_table *t, FILE *f)
         const char *d = default_text(o, dbuf, sizeof dbuf);
         if (d && o->kind != OPT_FLAG)
             fprintf(f, " [default %s]", d);
-        if ((o->kind == OPT_INT || o->kind == OPT_DOUBLE) && o->min <= o->max)
+        if ((o->kind == OPT_INT || o->kind == OPT_LONG || o->kind == OPT_DOUBLE) &&
+            o->min <= o->max)
             fprintf(f, " {%g..%g}", o->min, o->max);
         fputc('\n', f);
     }

@@ -11,16 +11,19 @@
 /* OPT_STATS: a flag (int*) that may also be given as --NAME=FILE; the FILE
  * is left in opt_stats_file (tool.h's TOOL_OPT_STATS, and opt_parse sends
  * the stats there). */
-typedef enum { OPT_FLAG, OPT_INT, OPT_DOUBLE, OPT_STRING, OPT_CHOICE, OPT_STATS } opt_kind;
+/* OPT_LONG: an integer into a long (the library's counts: events, grains),
+ * so no tool keeps an int copy of a long field. */
+typedef enum { OPT_FLAG, OPT_INT, OPT_DOUBLE, OPT_STRING, OPT_CHOICE, OPT_STATS, OPT_LONG } opt_kind;
 
 typedef struct {
     const char *name;    /* long name without the leading "--" */
     opt_kind kind;
-    void *dest;          /* int* (FLAG, INT, CHOICE index), double*, const char** */
+    void *dest;          /* int* (FLAG, INT, CHOICE index), long* (LONG), double*,
+                          * const char** */
     const char *deflt;   /* default as text (NULL: none / flag off; OPT_DEST: the value
                           * already in dest, set by the library's *_defaults) */
     const char *help;    /* one line */
-    double min, max;     /* inclusive range for INT and DOUBLE (min > max: no check) */
+    double min, max;     /* inclusive range for INT, LONG and DOUBLE (min > max: no check) */
     const char *choices; /* CHOICE: "a|b|c"; dest receives the index */
 } opt_spec;
 

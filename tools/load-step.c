@@ -33,30 +33,26 @@ int main(int argc, char **argv)
 {
     event_options eo;
     event_options_defaults(&eo);
-    /* the int views of event_options' long fields, for the option table */
-    int events = (int)eo.max_events, post_peak_window = (int)eo.post_peak_window,
-        refactor_every = (int)eo.refactor_every, frames_every = (int)eo.frames_every,
-        ordering = 0, stability_every = (int)eo.stability_every;
-    int solve_mode = 0, stats, format;
+    int ordering = 0, solve_mode = 0, stats, format;
     const char *frames_at = NULL, *path_file = NULL;
     double confinement = -1; /* -1: the stream's loading_confinement */
     const opt_spec opts[] = {
-        {"events", OPT_INT, &events, OPT_DEST, "stop after this many events (0: no limit)", 0,
+        {"events", OPT_LONG, &eo.max_events, OPT_DEST, "stop after this many events (0: no limit)", 0,
          2000000000, NULL},
         {"until-post-peak", OPT_DOUBLE, &eo.until_post_peak, OPT_DEST,
          "stop after the peak once the load factor is <= F x peak (0: off)", 0, 1, NULL},
-        {"post-peak-window", OPT_INT, &post_peak_window, OPT_DEST,
+        {"post-peak-window", OPT_LONG, &eo.post_peak_window, OPT_DEST,
          "--until-post-peak: ... for this many consecutive events (1: the first fall below)",
          1, 2000000000, NULL},
         {"until-strain", OPT_DOUBLE, &eo.until_strain, OPT_DEST,
          "stop after the first event whose axial strain is >= this (0: off)", 0, 1e300, NULL},
-        {"refactor-every", OPT_INT, &refactor_every, OPT_DEST,
+        {"refactor-every", OPT_LONG, &eo.refactor_every, OPT_DEST,
          "refactor the stiffness matrix after this many factor updates", 1, 2000000000, NULL},
         {"residual-tol", OPT_DOUBLE, &eo.residual_tol, OPT_DEST,
          "refactor when |K u - F| / |F| exceeds this", 1e-16, 1, NULL},
         {"exact", OPT_FLAG, &eo.exact, NULL, "refactor at every event (no updates)", 0, -1,
          NULL},
-        {"frames-every", OPT_INT, &frames_every, OPT_DEST,
+        {"frames-every", OPT_LONG, &eo.frames_every, OPT_DEST,
          "a displacement frame every N events (0: only the peak and the last; frame 0 always)",
          0, 2000000000, NULL},
         {"frames-at", OPT_STRING, &frames_at, NULL,
@@ -99,7 +95,7 @@ int main(int argc, char **argv)
          "a load path file (docs/FORMAT.md, Path files): stages, each holding the stress it "
          "starts from and ramping one direction to a target stress or a failure count "
          "(needs --loading biaxial, hydrostatic or confined at assemble)", 0, -1, NULL},
-        {"stability-every", OPT_INT, &stability_every, OPT_DEST,
+        {"stability-every", OPT_LONG, &eo.stability_every, OPT_DEST,
          "check the stability of the damage state (K + mu K_sigma, the initial-stress "
          "stiffness) every N events; its loss is an event of mode stability (0: off; "
          "a --model frictional stream: on at every event unless given)", 0,
@@ -145,11 +141,6 @@ int main(int argc, char **argv)
         opts, 1};
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
-    eo.max_events = events;
-    eo.post_peak_window = post_peak_window;
-    eo.refactor_every = refactor_every;
-    eo.frames_every = frames_every;
-    eo.stability_every = stability_every;
     if ((eo.stability_multiplier || eo.stability_terms != STABILITY_TERMS_FULL ||
          eo.stability_next != EVENT_STABILITY_NEXT_NEAREST ||
          eo.stability_test != STABILITY_TEST_CHOLESKY) &&
