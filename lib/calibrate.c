@@ -60,7 +60,9 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
     memset(r, 0, sizeof *r);
     snprintf(r->path, sizeof r->path, "%s", path);
     units_defaults(&r->units);
-    r->cement_ratio = 0.25;
+    cement_params cp;
+    cement_params_defaults(&cp);
+    r->cement_ratio = cp.ratio;
     r->start_g_over_e = 2, r->start_cs_over_ct = 2, r->cg_over_ct = 8; /* Table 2's ratios */
     FILE *f = fopen(path, "r");
     if (!f) {
@@ -303,15 +305,16 @@ static dem_status make_specimens(lab *L)
     L->nsp = L->o->nseed;
     L->sp = xcalloc((size_t)L->nsp, sizeof *L->sp);
     for (int i = 0; i < L->nsp; i++) {
-        pack_params p = {.width = 10, .height = 20, .dmin = 0.4, .dmax = 0.6,
-                         .distribution = PACK_UNIFORM, .sigma_ln = 0.2, .density = 0.64,
-                         .grains = L->o->grains, .seed = L->o->seed[i], .max_iter = 100000,
-                         .method = PACK_RELAX, .rsa_attempts = PACK_RSA_ATTEMPTS};
+        pack_params p;
+        pack_params_defaults(&p);
+        p.grains = L->o->grains, p.seed = (long)L->o->seed[i];
         pack_report rep;
         dem_status st = pack_generate(&p, &L->sp[i].g, &rep, L->err, L->errlen);
         if (st != DEM_OK)
             return st;
-        cement_params cp = {.ratio = L->cement_ratio, .l_min = 0};
+        cement_params cp;
+        cement_params_defaults(&cp);
+        cp.ratio = L->cement_ratio;
         cement_report crep;
         if (cement_build(&L->sp[i].g, &cp, &L->sp[i].b, &crep, L->err, L->errlen) != 0)
             return DEM_EDATA;
@@ -350,8 +353,10 @@ static dem_status run_gen(lab *L, specimen *sp, const bond_material *mat, int te
                           int with_flow, event_records *ev, unsigned long seed, int loading,
                           double confinement, long max_events, double **kframe)
 {
-    mech_options mo = {.loading = loading, .ratio = loading == LOADING_UNIAXIAL_AXIAL ? 4 : 1,
-                       .confinement = confinement, .mechanism_tol = 1e-2};
+    mech_options mo;
+    mech_options_defaults(&mo);
+    mo.loading = loading, mo.ratio = loading == LOADING_UNIAXIAL_AXIAL ? 4 : 1;
+    mo.confinement = confinement;
     mech_system m;
     double t0 = dem_seconds();
     /* tension: end caps glued stronger than the rock (the platen bonds
@@ -1014,7 +1019,9 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
     double t0 = dem_seconds();
     memset(res, 0, sizeof *res);
     res->mat = *m;
-    lab L = {.o = o, .cement_ratio = m->cement_ratio > 0 ? m->cement_ratio : 0.25,
+    cement_params cp;
+    cement_params_defaults(&cp);
+    lab L = {.o = o, .cement_ratio = m->cement_ratio > 0 ? m->cement_ratio : cp.ratio,
              .err = err, .errlen = errlen};
     if (m->have_units)
         L.units = m->units;

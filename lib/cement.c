@@ -261,6 +261,8 @@ void cement_summary(const grain_set *g, const bond_set *b, cement_report *rep)
     rep->stiffness_contrast = b->n ? qmax / qmin : 0;
 }
 
+void cement_params_defaults(cement_params *p) { *p = (cement_params){.ratio = 0.25, .l_min = 0}; }
+
 dem_status cement_build(const grain_set *g, const cement_params *p, bond_set *out,
                         cement_report *rep, char *err, size_t errlen)
 {

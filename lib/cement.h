@@ -19,6 +19,12 @@ typedef struct {
     double l_min; /* floor of L, mm; <= 0: 0.01 x mean grain diameter */
 } cement_params;
 
+/* cement's defaults, stated once in lib/cement.c (tools/cement.c and
+ * calibrate take them): the ratio of the paper's medium cementation
+ * (docs/MODEL-pack-cement.md), and l_min 0 (0.01 x the mean grain
+ * diameter). */
+void cement_params_defaults(cement_params *p);
+
 typedef struct {
     size_t bonds;             /* all bonds written */
     size_t grain_bonds;       /* grain-grain */

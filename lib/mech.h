@@ -168,6 +168,10 @@ typedef struct {
     const int64_t *pin_dof;
     const double *pin_k;
 } mech_options;
+/* assemble's defaults, stated once (defined in lib/assembly.c): biaxial,
+ * ratio 4, no confinement, ordering auto, the mechanism tolerance of
+ * docs/MODEL-mechanics.md, no pins. */
+void mech_options_defaults(mech_options *o);
 
 /* Build the system for a specimen: prune, number dofs, springs (Eq. 2),
  * K (Eq. 5), unit load, analysis, first factorization and pins.  The

@@ -74,6 +74,62 @@ double pack_expected_grains(const pack_params *p)
 
 double pack_memory_needed(double n) { return PACK_BYTES_BASE + PACK_BYTES_PER_GRAIN * n; }
 
+void pack_params_defaults(pack_params *p)
+{
+    *p = (pack_params){.width = 10, .height = 20, .dmin = 0.4, .dmax = 0.6,
+                       .distribution = PACK_UNIFORM, .sigma_ln = 0.2, .density = 0.64,
+                       .min_gap = 0, .grains = 0, .seed = 1, .max_iter = 100000,
+                       .method = PACK_RELAX, .rsa_attempts = PACK_RSA_ATTEMPTS};
+}
+
+dem_status pack_params_check(const pack_params *p, const char *from, char *err, size_t errlen)
+{
+    if (p->dmax < p->dmin)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--dmax %g is smaller than --dmin %g", p->dmax,
+                        p->dmin);
+    if (from && p->grains > 0)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--from and --grains cannot be combined (the file fixes the grains)");
+    if (from && p->method == PACK_RSA)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--from and --method rsa cannot be combined "
+                                                 "(the file fixes the grains)");
+    if (p->method != PACK_RSA && p->accept_jamming)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--accept-jamming needs --method rsa");
+    if (p->method != PACK_RSA && p->rsa_attempts != PACK_RSA_ATTEMPTS)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--rsa-attempts needs --method rsa");
+    return DEM_OK;
+}
+
+dem_status pack_memory_check(const pack_params *p, double max_memory_gb, double *grains,
+                             double *limit, char *err, size_t errlen)
+{
+    double n = pack_expected_grains(p), need = pack_memory_needed(n);
+    double phys = dem_physical_memory();
+    *grains = n;
+    *limit = max_memory_gb > 0 ? max_memory_gb * 1e9 : 0.5 * phys;
+    if (n > (double)PACK_MAX_GRAINS)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "a %g x %g mm box at density %g holds about %.3g grains, more than the "
+                        "maximum %lld (the limit of --grains); it would need about %.3g GB of "
+                        "memory",
+                        p->width, p->height, p->density, n, PACK_MAX_GRAINS, need / 1e9);
+    if (*limit > 0 && need > *limit) {
+        char what[96];
+        if (p->grains > 0)
+            snprintf(what, sizeof what, "--grains %ld needs", p->grains);
+        else
+            snprintf(what, sizeof what, "a %g x %g mm box of about %.3g grains needs", p->width,
+                     p->height, n);
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s about %.3g GB of memory, more than the limit of %.3g GB "
+                        "(--max-memory%s; this machine has %.3g GB)",
+                        what, need / 1e9, *limit / 1e9,
+                        max_memory_gb > 0 ? "" : ", default half the physical memory",
+                        phys / 1e9);
+    }
+    return DEM_OK;
+}
+
 static dem_status draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
                              size_t errlen)
 {

@@ -42,17 +42,35 @@ typedef struct {
     double sigma_ln;        /* lognormal: standard deviation of ln d */
     double density;         /* target areal density (grain area / box area) */
     double min_gap;         /* smallest surface gap between grains, mm */
-    long long grains;       /* > 0: this many grains, box scaled to fit */
-    unsigned long seed;     /* GSL mt19937 seed */
-    long long max_iter;     /* relaxation step limit */
+    long grains;            /* > 0: this many grains, box scaled to fit */
+    long seed;              /* GSL mt19937 seed (>= 1) */
+    long max_iter;          /* relaxation step limit */
     int progress;           /* progress reports (to progress_fn) */
     double progress_seconds; /* seconds between progress reports (0: 1 s) */
     pack_progress_fn *progress_fn; /* where progress reports go (NULL: nowhere) */
     void *progress_arg;
     int method;             /* pack_method (0: relax, the default) */
-    long long rsa_attempts; /* RSA: consecutive failed positions that mean jammed (0: default) */
+    long rsa_attempts;      /* RSA: consecutive failed positions that mean jammed (0: default) */
     int accept_jamming;     /* RSA: keep the jammed packing below the target density */
 } pack_params;
+
+/* pack's defaults, stated once in lib/pack.c (tools/pack.c and calibrate
+ * take them): the paper's box, diameter range and areal density (section
+ * 4.3.3), uniform diameters, no gap, seed 1, relax placement, no progress. */
+void pack_params_defaults(pack_params *p);
+
+/* The rules between pack's options (from: --from FILE, NULL for none):
+ * dmax >= dmin, --from fixes the grains (no --grains, no --method rsa),
+ * --accept-jamming and --rsa-attempts only with --method rsa.  DEM_OK, or
+ * DEM_EUSAGE with the message. */
+dem_status pack_params_check(const pack_params *p, const char *from, char *err, size_t errlen);
+
+/* Refuse a request before anything is allocated: more grains than
+ * PACK_MAX_GRAINS (DEM_EUSAGE), or more memory than max_memory_gb (0: half
+ * the physical memory; DEM_EDATA).  *grains and *limit (bytes) get what
+ * the request needs and the limit applied. */
+dem_status pack_memory_check(const pack_params *p, double max_memory_gb, double *grains,
+                             double *limit, char *err, size_t errlen);
 
 /* Largest packing pack makes (--grains, and the count a box holds). */
 #define PACK_MAX_GRAINS 100000000LL

@@ -36,6 +36,23 @@ void tool_write(dem_stream *s, int format_choice, int argc, char **argv)
     close_stdout_or_die();
 }
 
+void tool_finish(dem_stream *s, int format_choice, int argc, char **argv, int stats,
+                 tool_stats_fn *print_stats, const void *arg, double t0)
+{
+    char dropped_names[256];
+    size_t dropped = dem_drop_downstream(s, dem_progname, dropped_names, sizeof dropped_names);
+    if (stats) {
+        if (print_stats)
+            print_stats(dem_stats_stream(), arg);
+        stat_int("dropped_sections", (long long)dropped);
+        if (dropped)
+            stat_str("dropped", dropped_names);
+    }
+    tool_write(s, format_choice, argc, argv);
+    if (stats)
+        stat_double("seconds", dem_seconds() - t0);
+}
+
 void tool_ignore_sigpipe(void)
 {
     /* Take EPIPE from write() instead of being killed by SIGPIPE, so the

@@ -33,6 +33,14 @@ void tool_read(dem_stream *s, const char *path);
  * netpbm consumers: the write stops quietly and the tool goes on to its
  * --stats and its own exit status (issue 18, item 4). */
 void tool_write(dem_stream *s, int format_choice, int argc, char **argv);
+/* The end a tool shares that replaces part of a stream: drop the sections
+ * computed from the parts it replaced (dem_drop_downstream, by the tool's
+ * name), write the stream (tool_write), and with stats: the tool's own
+ * (print_stats(f, arg), NULL: none), dropped_sections and dropped, then
+ * seconds since t0. */
+typedef void tool_stats_fn(FILE *f, const void *arg);
+void tool_finish(dem_stream *s, int format_choice, int argc, char **argv, int stats,
+                 tool_stats_fn *print_stats, const void *arg, double t0);
 /* The two halves of that policy for tools that write stdout themselves
  * (dem-cat): ignore SIGPIPE; after a failed write with errno err, return
  * quietly on EPIPE with stdout closed (do not close it again), else die

@@ -39,6 +39,16 @@ void warn(const char *fmt, ...)
     fputc('\n', stderr);
 }
 
+dem_status dem_fail(char *err, size_t errlen, dem_status status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    if (err && errlen)
+        vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
 void *xmalloc(size_t n)
 {
     void *p = malloc(n ? n : 1);

@@ -30,6 +30,12 @@ typedef enum {
     DEM_ESINGULAR = EXIT_SINGULAR  /* a system is numerically singular */
 } dem_status;
 
+/* A library function's failure: the message formatted into err (errlen
+ * bytes, truncated if longer) and the status returned, so a caller writes
+ * `return dem_fail(err, errlen, DEM_EDATA, "%s:%ld: ...", path, line);`. */
+dem_status dem_fail(char *err, size_t errlen, dem_status status, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
 /* Name used as the prefix of every message ("tool: ..."). */
 extern const char *dem_progname;
 

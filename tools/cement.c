@@ -11,15 +11,18 @@
 #include "tool.h"
 #include "util.h"
 
+static void print_stats(FILE *f, const void *rep) { cement_print_stats(f, rep); }
+
 int main(int argc, char **argv)
 {
-    double ratio, l_min = -1;
+    cement_params p;
+    cement_params_defaults(&p);
     int stats, format;
     const opt_spec opts[] = {
-        {"ratio", OPT_DOUBLE, &ratio, "0.25",
+        {"ratio", OPT_DOUBLE, &p.ratio, OPT_DEST,
          "cement layer thickness / grain diameter (layer radius R = r + ratio x 2r)", 1e-6, 100,
          NULL},
-        {"l-min", OPT_DOUBLE, &l_min, NULL,
+        {"l-min", OPT_DOUBLE, &p.l_min, NULL,
          "floor of the bond length L = max(gap, l_min), mm (default 0.01 x mean grain diameter)",
          1e-12, 1e6, NULL},
         TOOL_OPT_STATS(&stats),
@@ -43,25 +46,14 @@ int main(int argc, char **argv)
     char err[1024];
     grain_set g;
     tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
-    cement_params p = {.ratio = ratio, .l_min = l_min};
     bond_set b;
     cement_report rep;
     tool_exit_on(cement_build(&g, &p, &b, &rep, err, sizeof err), err);
     bonds_to_stream(&s, &b);
-    dem_set_double(&s, "cement_ratio", ratio);
+    dem_set_double(&s, "cement_ratio", p.ratio);
     dem_set_double(&s, "l_min", rep.l_min);
     /* new bonds: what was computed from the old ones goes (docs/FORMAT.md) */
-    char dropped_names[256];
-    size_t dropped = dem_drop_downstream(&s, "cement", dropped_names, sizeof dropped_names);
-    if (stats) {
-        cement_print_stats(dem_stats_stream(), &rep);
-        stat_int("dropped_sections", (long long)dropped);
-        if (dropped)
-            stat_str("dropped", dropped_names);
-    }
-    tool_write(&s, format, argc, argv);
-    if (stats)
-        stat_double("seconds", dem_seconds() - t0);
+    tool_finish(&s, format, argc, argv, stats, print_stats, &rep, t0);
     bond_set_free(&b);
     grain_set_free(&g);
     dem_stream_free(&s);
