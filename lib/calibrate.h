@@ -82,7 +82,7 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen);
 typedef struct {
     int nseed;
     unsigned long seed[256];
-    long long grains;          /* per specimen (pack --grains); 0: the paper's 10 x 20 mm box */
+    long grains;               /* per specimen (pack --grains); 0: the paper's 10 x 20 mm box */
     double until_post_peak;    /* stop rule of each test */
     int max_evals;             /* shape evaluations of the search */
     double simplex_tol;        /* stop when the simplex size (in log of the shape) is below */

@@ -198,3 +198,38 @@ long double units_convert(const dem_units *u, int kind, double x)
            : kind == UNITS_LENGTH ? units_length_to_mm(u, x)
                                   : (long double)x;
 }
+
+int units_write_section_tsv(FILE *f, const dem_section *sec, const dem_units *u)
+{
+    int kind[64] = {0};
+    for (int c = 0; c < sec->ncol; c++) {
+        fprintf(f, "%s%s", c ? "\t" : "", sec->col[c]);
+        if (u && sec->type[c] == 'f')
+            kind[c] = units_column_kind(sec->col[c]);
+    }
+    for (int c = 0; c < sec->ncol; c++)
+        if (kind[c])
+            fprintf(f, "\t%s_%s", sec->col[c], units_kind_suffix(kind[c]));
+    fputc('\n', f);
+    char b[40];
+    for (size_t r = 0; r < sec->nrow; r++) {
+        for (int c = 0; c < sec->ncol; c++) {
+            if (c)
+                fputc('\t', f);
+            if (sec->type[c] == 'i')
+                fprintf(f, "%lld", (long long)DEM_I(sec, r, c));
+            else {
+                dem_fmt_double(b, DEM_F(sec, r, c));
+                fputs(b, f);
+            }
+        }
+        for (int c = 0; c < sec->ncol; c++)
+            if (kind[c])
+                fprintf(f, "\t%.*Lg", UNITS_DIGITS,
+                        units_convert(u, kind[c], DEM_F(sec, r, c)));
+        fputc('\n', f);
+        if (ferror(f))
+            return -1;
+    }
+    return 0;
+}

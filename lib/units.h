@@ -11,6 +11,7 @@
 #define DEM_UNITS_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "stream.h"
 #include "util.h" /* dem_status */
@@ -43,6 +44,13 @@ int units_parse_key(dem_units *u, const char *key, const char *value, const char
  * has none); read back: 1 if present (u filled), 0 absent, -1 bad. */
 void units_to_stream(dem_stream *s, const dem_units *u);
 int units_from_stream(const dem_stream *s, dem_units *u, char *err, size_t errlen);
+
+/* One section as a plain TSV table to f (dem-cat --section): a names
+ * line, then the rows (integers as %lld, doubles round-trip exact); with
+ * u (NULL: none), a column NAME_MPa, NAME_mD or NAME_mm after the others
+ * for each stress, permeability and length column (--physical).  0, or -1
+ * when a write failed (errno set). */
+int units_write_section_tsv(FILE *f, const dem_section *sec, const dem_units *u);
 
 /* Stress (and stiffness) in model units <-> MPa. */
 long double units_stress_to_mpa(const dem_units *u, double x);

@@ -45,42 +45,45 @@ static void finish_table(FILE *f, const char *tmp)
         die(EXIT_DATA, "error writing %s: %s", final, strerror(errno ? errno : EIO));
 }
 
-int main(int argc, char **argv)
+/* What calibrate is told besides the search's options. */
+typedef struct {
+    const char *seeds, *out_dir, *material_out, *predict, *rock_out;
+    char *rock_path; /* the positional ROCKFILE (NULL with --predict) */
+} cal_args;
+
+static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
 {
-    cal_options co;
-    cal_options_defaults(&co);
-    const char *seeds = "1-8", *out_dir = NULL, *material_out = NULL, *predict = NULL,
-               *rock_out = NULL;
-    int grains = (int)co.grains, max_evals = co.max_evals;
+    cal_options_defaults(co);
+    *a = (cal_args){.seeds = "1-8"};
     const opt_spec opts[] = {
-        {"seeds", OPT_STRING, &seeds, OPT_DEST, "the ensemble's packing seeds (1-8, 1,3,5, 2-4,9)",
+        {"seeds", OPT_STRING, &a->seeds, OPT_DEST, "the ensemble's packing seeds (1-8, 1,3,5, 2-4,9)",
          0, -1, NULL},
-        {"grains", OPT_INT, &grains, OPT_DEST,
+        {"grains", OPT_LONG, &co->grains, OPT_DEST,
          "grains per specimen (pack --grains; 0: the paper's 10 x 20 mm box)", 0, 10000000,
          NULL},
-        {"until-post-peak", OPT_DOUBLE, &co.until_post_peak, OPT_DEST,
+        {"until-post-peak", OPT_DOUBLE, &co->until_post_peak, OPT_DEST,
          "each test stops at the first fall below this fraction of its peak (load-step's rule)",
          0.01, 0.99, NULL},
-        {"max-evals", OPT_INT, &max_evals, OPT_DEST,
+        {"max-evals", OPT_INT, &co->max_evals, OPT_DEST,
          "most ensemble evaluations of the shape search (Nelder-Mead, GSL nmsimplex2)", 1,
          100000, NULL},
-        {"simplex-tol", OPT_DOUBLE, &co.simplex_tol, OPT_DEST,
+        {"simplex-tol", OPT_DOUBLE, &co->simplex_tol, OPT_DEST,
          "stop the search when the simplex is smaller than this (in log G/E, log Cs/Ct)", 1e-6,
          1, NULL},
-        {"material", OPT_STRING, &material_out, NULL,
+        {"material", OPT_STRING, &a->material_out, NULL,
          "write the calibrated material file here (assemble --material reads it)", 0, -1, NULL},
-        {"out", OPT_STRING, &out_dir, NULL,
-         "write achieved.tsv, seeds.tsv, curves.tsv, k-pressure.tsv (predicted k against hydrostatic pressure) and search.tsv (calibration) here", 0, -1,
+        {"out", OPT_STRING, &a->out_dir, NULL,
+         "write the tables achieved, seeds, curves, k-pressure and search (.tsv) here", 0, -1,
          NULL},
-        {"predict", OPT_STRING, &predict, NULL,
+        {"predict", OPT_STRING, &a->predict, NULL,
          "no calibration: run the standard tests with this material file", 0, -1, NULL},
-        {"confined", OPT_FLAG, &co.confined, NULL,
+        {"confined", OPT_FLAG, &co->confined, NULL,
          "--predict: also the confined test (friction angle, cohesion; a target of each in "
          "--rock-out)", 0, 0, NULL},
-        {"hydrostatic-pressure", OPT_DOUBLE, &co.hydro_mpa, NULL,
+        {"hydrostatic-pressure", OPT_DOUBLE, &co->hydro_mpa, NULL,
          "--predict: also k at this hydrostatic pressure, MPa (k_hydrostatic@P in --rock-out)",
          1e-300, 1e300, NULL},
-        {"rock-out", OPT_STRING, &rock_out, NULL,
+        {"rock-out", OPT_STRING, &a->rock_out, NULL,
          "--predict: also write the achieved means as a rock file (uncertainty: the standard "
          "error of the mean, seed sd / sqrt(seeds))",
          0, -1, NULL},
@@ -89,7 +92,8 @@ int main(int argc, char **argv)
     const opt_table table = {
         "calibrate", "[options] ROCKFILE | --predict MATERIAL [options]",
         "Calibrate the micro-parameters to a rock file's targets (UCS, E at 50 % UCS, Poisson's "
-        "ratio, tensile strength, k0, friction angle, cohesion, k at a hydrostatic pressure; docs/FORMAT.md 'Rock files') over an ensemble of "
+        "ratio, tensile strength, k0, friction angle, cohesion, k at a hydrostatic pressure; "
+        "docs/FORMAT.md 'Rock files') over an ensemble of "
         "specimens: the shape ratios G/E and Cs/Ct are searched (Nelder-Mead), the stiffness "
         "and strength scales and c_r follow in closed form, and the found parameters are run "
         "once more as a check.  Writes the material file (--material), the tables (--out) and "
@@ -99,53 +103,108 @@ int main(int argc, char **argv)
         opts, 1};
     char *pos[1] = {NULL};
     int npos = opt_parse(&table, argc, argv, pos);
+    a->rock_path = npos ? pos[0] : NULL;
     char err[2048];
-    if (cal_parse_seeds(&co, seeds, err, sizeof err) != 0)
+    if (cal_parse_seeds(co, a->seeds, err, sizeof err) != 0)
         die(EXIT_USAGE, "%s", err);
-    co.grains = grains;
-    co.max_evals = max_evals;
-    co.progress = dem_stderr_is_tty();
-    co.k_pressure = out_dir != NULL; /* k-pressure.tsv */
-    co.progress_fn = progress_to_stderr;
-    if (predict && npos)
+    co->progress = dem_stderr_is_tty();
+    co->k_pressure = a->out_dir != NULL; /* k-pressure.tsv */
+    co->progress_fn = progress_to_stderr;
+    if (a->predict && npos)
         die(EXIT_USAGE, "--predict runs a material file: no rock file with it");
-    if (!predict && !npos)
+    if (!a->predict && !npos)
         die(EXIT_USAGE, "a rock file is needed (or --predict MATERIAL); see --help");
-    if ((co.confined || co.hydro_mpa > 0) && !predict)
+    if ((co->confined || co->hydro_mpa > 0) && !a->predict)
         die(EXIT_USAGE, "--confined and --hydrostatic-pressure need --predict (a rock file names "
             "its own tests)");
-    if (rock_out && !predict)
+    if (a->rock_out && !a->predict)
         die(EXIT_USAGE, "--rock-out needs --predict");
-    if (predict && material_out)
+    if (a->predict && a->material_out)
         die(EXIT_USAGE, "--material writes a calibrated material: not with --predict");
-    if (out_dir) {
+    if (a->out_dir) {
         struct stat sb;
-        if (stat(out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-            die(EXIT_DATA, "--out %s: not a folder", out_dir);
+        if (stat(a->out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+            die(EXIT_DATA, "--out %s: not a folder", a->out_dir);
     }
-    char tmp_c[4200] = "", tmp_s[4200] = "";
+}
+
+/* The tables of --out that follow the run: seeds, k-pressure, achieved. */
+static void write_tables(const char *out_dir, const rock_file *rock, const cal_result *res)
+{
+    char tmp[4200];
+    FILE *f = open_table(out_dir, "seeds.tsv", tmp, sizeof tmp);
+    cal_write_seeds(f, res);
+    finish_table(f, tmp);
+    f = open_table(out_dir, "k-pressure.tsv", tmp, sizeof tmp);
+    cal_write_k_pressure(f, res);
+    finish_table(f, tmp);
+    if (rock) {
+        f = open_table(out_dir, "achieved.tsv", tmp, sizeof tmp);
+        cal_write_achieved(f, rock, res);
+        finish_table(f, tmp);
+    }
+}
+
+/* --material and --rock-out: each file written under FILE.tmp, renamed. */
+static void write_files(const cal_args *a, const cal_options *co, const rock_file *rock,
+                        const cal_result *res)
+{
+    if (a->material_out) {
+        char tmp[4200], comment[1024];
+        snprintf(tmp, sizeof tmp, "%s.tmp", a->material_out);
+        FILE *f = fopen(tmp, "w");
+        if (!f)
+            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+        snprintf(comment, sizeof comment,
+                 "calibrated by calibrate to %s (rock %s): misfit %.4g over %d targets, %d "
+                 "seeds of %ld grains, %ld specimen runs",
+                 a->rock_path, rock->name, res->misfit, res->ntarget, res->nseed, co->grains,
+                 res->runs);
+        if (material_write(f, &res->mat, comment) != 0 || fclose(f) != 0 ||
+            rename(tmp, a->material_out) != 0)
+            die(EXIT_DATA, "error writing %s: %s", a->material_out,
+                strerror(errno ? errno : EIO));
+    }
+    if (a->rock_out) {
+        char tmp[4200];
+        snprintf(tmp, sizeof tmp, "%s.tmp", a->rock_out);
+        FILE *f = fopen(tmp, "w");
+        if (!f)
+            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+        cal_write_rock(f, res, "predicted");
+        if (ferror(f) | (fclose(f) != 0) || rename(tmp, a->rock_out) != 0)
+            die(EXIT_DATA, "error writing %s: %s", a->rock_out, strerror(errno ? errno : EIO));
+    }
+}
+
+int main(int argc, char **argv)
+{
+    cal_options co;
+    cal_args a;
+    parse_options(argc, argv, &co, &a);
+    char err[2048], tmp_c[4200] = "", tmp_s[4200] = "";
     FILE *curves = NULL, *search = NULL;
     cal_result *res = xcalloc(1, sizeof *res);
     rock_file *rock = NULL;
     dem_status st;
-    if (predict) {
+    if (a.predict) {
         material_params mp;
-        if (material_read(predict, &mp, err, sizeof err) != DEM_OK)
+        if (material_read(a.predict, &mp, err, sizeof err) != DEM_OK)
             die(EXIT_DATA, "%s", err);
-        if (out_dir)
-            curves = open_table(out_dir, "curves.tsv", tmp_c, sizeof tmp_c);
+        if (a.out_dir)
+            curves = open_table(a.out_dir, "curves.tsv", tmp_c, sizeof tmp_c);
         st = cal_predict(&mp, &co, res, curves, err, sizeof err);
     } else {
         rock = xcalloc(1, sizeof *rock);
-        if (rock_read(pos[0], rock, err, sizeof err) != DEM_OK)
+        if (rock_read(a.rock_path, rock, err, sizeof err) != DEM_OK)
             die(EXIT_DATA, "%s", err);
-        if (out_dir) {
-            curves = open_table(out_dir, "curves.tsv", tmp_c, sizeof tmp_c);
-            search = open_table(out_dir, "search.tsv", tmp_s, sizeof tmp_s);
+        if (a.out_dir) {
+            curves = open_table(a.out_dir, "curves.tsv", tmp_c, sizeof tmp_c);
+            search = open_table(a.out_dir, "search.tsv", tmp_s, sizeof tmp_s);
         }
         st = cal_calibrate(rock, &co, res, curves, search, err, sizeof err);
     }
-    if (co.progress && !predict)
+    if (co.progress && !a.predict)
         progress_to_stderr(NULL, "", 1);
     if (st != DEM_OK) {
         if (curves)
@@ -159,45 +218,9 @@ int main(int argc, char **argv)
         finish_table(curves, tmp_c);
     if (search)
         finish_table(search, tmp_s);
-    if (out_dir) {
-        char tmp[4200];
-        FILE *f = open_table(out_dir, "seeds.tsv", tmp, sizeof tmp);
-        cal_write_seeds(f, res);
-        finish_table(f, tmp);
-        f = open_table(out_dir, "k-pressure.tsv", tmp, sizeof tmp);
-        cal_write_k_pressure(f, res);
-        finish_table(f, tmp);
-        if (rock) {
-            f = open_table(out_dir, "achieved.tsv", tmp, sizeof tmp);
-            cal_write_achieved(f, rock, res);
-            finish_table(f, tmp);
-        }
-    }
-    if (material_out) {
-        char tmp[4200], comment[1024];
-        snprintf(tmp, sizeof tmp, "%s.tmp", material_out);
-        FILE *f = fopen(tmp, "w");
-        if (!f)
-            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
-        snprintf(comment, sizeof comment,
-                 "calibrated by calibrate to %s (rock %s): misfit %.4g over %d targets, %d "
-                 "seeds of %lld grains, %ld specimen runs",
-                 pos[0], rock->name, res->misfit, res->ntarget, res->nseed, co.grains,
-                 res->runs);
-        if (material_write(f, &res->mat, comment) != 0 || fclose(f) != 0 ||
-            rename(tmp, material_out) != 0)
-            die(EXIT_DATA, "error writing %s: %s", material_out, strerror(errno ? errno : EIO));
-    }
-    if (rock_out) {
-        char tmp[4200];
-        snprintf(tmp, sizeof tmp, "%s.tmp", rock_out);
-        FILE *f = fopen(tmp, "w");
-        if (!f)
-            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
-        cal_write_rock(f, res, "predicted");
-        if (ferror(f) | (fclose(f) != 0) || rename(tmp, rock_out) != 0)
-            die(EXIT_DATA, "error writing %s: %s", rock_out, strerror(errno ? errno : EIO));
-    }
+    if (a.out_dir)
+        write_tables(a.out_dir, rock, res);
+    write_files(&a, &co, rock, res);
     cal_print_summary(stdout, rock, res);
     close_stdout_or_die();
     free(res);

@@ -11,14 +11,18 @@
 #include "tool.h"
 #include "util.h"
 
-int main(int argc, char **argv)
+/* What crack-stats is told besides the analysis' options. */
+typedef struct {
+    const char *out, *specimen_at, *input;
+    int stats, pass, format;
+} crack_args;
+
+static void parse_options(int argc, char **argv, crack_options *co, crack_args *a)
 {
-    crack_options co;
-    crack_options_default(&co);
-    const char *out = NULL, *specimen_at = NULL;
-    int stats = 0, pass = 0, format = 0;
+    crack_options_default(co);
+    *a = (crack_args){0};
     /* --onset-fraction given or not: the default stays crack_options_default's */
-    const double onset_default = co.onset_fraction;
+    const double onset_default = co->onset_fraction;
     char onset_help[320];
     snprintf(onset_help, sizeof onset_help,
              "crack initiation = the load at which this fraction of the bonds has cracked, at or "
@@ -26,33 +30,34 @@ int main(int argc, char **argv)
              "as curve.tsv's crack_fraction column)",
              onset_default);
     const opt_spec opts[] = {
-        {"out", OPT_STRING, &out, NULL, "write the TSV tables into this folder (created)", 1, 0,
+        {"out", OPT_STRING, &a->out, NULL, "write the TSV tables into this folder (created)", 1, 0,
          NULL},
-        {"pass", OPT_FLAG, &pass, NULL, "copy the stream to stdout (history line added)", 1, 0,
+        {"pass", OPT_FLAG, &a->pass, NULL, "copy the stream to stdout (history line added)", 1, 0,
          NULL},
-        {"strain-bin", OPT_DOUBLE, &co.strain_bin, OPT_DEST,
+        {"strain-bin", OPT_DOUBLE, &co->strain_bin, OPT_DEST,
          "axial-strain interval of the crack counts (0: strain range / 20)", 0, 1e300, NULL},
-        {"angle-bin", OPT_DOUBLE, &co.angle_bin, OPT_DEST,
+        {"angle-bin", OPT_DOUBLE, &co->angle_bin, OPT_DEST,
          "orientation bin width in degrees (must divide 180)", 0.01, 90, NULL},
-        {"nonlinear-tol", OPT_DOUBLE, &co.nonlinear_tol, OPT_DEST,
+        {"nonlinear-tol", OPT_DOUBLE, &co->nonlinear_tol, OPT_DEST,
          "relative drop of the secant stiffness that marks nonlinearity", 1e-9, 0.99, NULL},
-        {"onset-fraction", OPT_DOUBLE, &co.onset_fraction, NULL, onset_help, 1e-9, 1, NULL},
-        {"grid", OPT_INT, &co.grid_nx, OPT_DEST, "crack-density cells across the specimen width (at most max(10^4, 4 per grain) "
+        {"onset-fraction", OPT_DOUBLE, &co->onset_fraction, NULL, onset_help, 1e-9, 1, NULL},
+        {"grid", OPT_INT, &co->grid_nx, OPT_DEST,
+         "crack-density cells across the specimen width (at most max(10^4, 4 per grain) "
          "cells in all)", 1, 10000, NULL},
-        {"band-width", OPT_DOUBLE, &co.band_width, OPT_DEST,
+        {"band-width", OPT_DOUBLE, &co->band_width, OPT_DEST,
          "shear-band search width in mm (0: 4 mean grain diameters)", 0, 1e300, NULL},
-        {"band-step", OPT_DOUBLE, &co.band_step, OPT_DEST,
+        {"band-step", OPT_DOUBLE, &co->band_step, OPT_DEST,
          "orientation step of the shear-band search, degrees", 0.01, 10, NULL},
-        {"band-from", OPT_CHOICE, &co.band_from, OPT_DEST,
+        {"band-from", OPT_CHOICE, &co->band_from, OPT_DEST,
          "cracks the shear band is searched in: after the peak, or all", 1, 0,
          CRACK_BAND_CHOICES},
-        {"load-axis", OPT_CHOICE, &co.load_axis, OPT_DEST,
+        {"load-axis", OPT_CHOICE, &co->load_axis, OPT_DEST,
          "maximum load direction (auto: the larger stress at the peak)", 1, 0,
          CRACK_AXIS_CHOICES},
-        {"specimen-at", OPT_STRING, &specimen_at, NULL,
+        {"specimen-at", OPT_STRING, &a->specimen_at, NULL,
          "events for specimen tables: comma list of N, peak, last, pre:F, post:F", 1, 0, NULL},
-        TOOL_OPT_STATS_HELP(&stats, "print key<TAB>value statistics on stderr"),
-        {"format", OPT_CHOICE, &format, "auto", "encoding of the --pass stream", 1, 0,
+        TOOL_OPT_STATS_HELP(&a->stats, "print key<TAB>value statistics on stderr"),
+        {"format", OPT_CHOICE, &a->format, "auto", "encoding of the --pass stream", 1, 0,
          TOOL_FORMAT_CHOICES},
         {NULL, 0, NULL, NULL, NULL, 0, 0, NULL}};
     const opt_table table = {
@@ -63,20 +68,28 @@ int main(int argc, char **argv)
         "Tables go to --out DIR; the stream is copied to stdout only with --pass.",
         opts, 1};
     char *pos[1] = {NULL};
-    co.onset_fraction = -1; /* not given: the default, tables as before */
+    co->onset_fraction = -1; /* not given: the default, tables as before */
     int npos = opt_parse(&table, argc, argv, pos);
-    co.onset_tables = co.onset_fraction > 0;
-    if (!co.onset_tables)
-        co.onset_fraction = onset_default;
-    double t0 = dem_seconds();
-    if (!out && !pass && !stats)
+    a->input = npos ? pos[0] : NULL;
+    co->onset_tables = co->onset_fraction > 0;
+    if (!co->onset_tables)
+        co->onset_fraction = onset_default;
+    if (!a->out && !a->pass && !a->stats)
         die(EXIT_USAGE, "nothing to do: give --out DIR, --pass or --stats (try --help)");
+}
+
+int main(int argc, char **argv)
+{
+    crack_options co;
+    crack_args a;
+    parse_options(argc, argv, &co, &a);
+    double t0 = dem_seconds();
     char err[1024];
     tool_exit_on(crack_check_options(&co, err, sizeof err), err);
 
     dem_stream s;
     dem_stream_init(&s);
-    tool_read(&s, npos ? pos[0] : NULL);
+    tool_read(&s, a.input);
     crack_data d;
     tool_exit_on(dem_check_lineage(&s, err, sizeof err), err);
     tool_exit_on(crack_data_from_stream(&s, &d, err, sizeof err), err);
@@ -86,17 +99,17 @@ int main(int argc, char **argv)
     int64_t *at = NULL;
     char **tokens = NULL;
     size_t nat = 0;
-    tool_exit_on(crack_parse_events(&d, &r, specimen_at, &at, &tokens, &nat, err, sizeof err),
+    tool_exit_on(crack_parse_events(&d, &r, a.specimen_at, &at, &tokens, &nat, err, sizeof err),
                  err);
-    if (out)
-        tool_exit_on(crack_write_tables(&d, &co, &r, out, at, tokens, nat, err, sizeof err), err);
-    if (pass)
-        tool_write(&s, format, argc, argv);
+    if (a.out)
+        tool_exit_on(crack_write_tables(&d, &co, &r, a.out, at, tokens, nat, err, sizeof err), err);
+    if (a.pass)
+        tool_write(&s, a.format, argc, argv);
     /* the tables get their names only now: a failed stream or close above
      * has already removed them (exit) */
-    if (out)
+    if (a.out)
         tool_exit_on(crack_commit_tables(err, sizeof err), err);
-    if (stats) {
+    if (a.stats) {
         crack_print_stats(dem_stats_stream(), &r);
         stat_double("seconds", dem_seconds() - t0);
     }

@@ -3,7 +3,6 @@
  * a plain TSV table (names line, then rows) for awk, gnuplot or a spreadsheet. */
 #include <errno.h>
 #include <stdio.h>
-#include <string.h>
 
 #include "opt.h"
 #include "stream.h"
@@ -71,37 +70,10 @@ int main(int argc, char **argv)
         dem_section *sec = dem_find(&s, section);
         if (!sec)
             die(EXIT_DATA, "%s: no section '%s'", s.source, section);
-        int kind[64] = {0};
-        for (int c = 0; c < sec->ncol; c++) {
-            printf("%s%s", c ? "\t" : "", sec->col[c]);
-            if (physical && sec->type[c] == 'f')
-                kind[c] = units_column_kind(sec->col[c]);
-        }
-        for (int c = 0; c < sec->ncol; c++)
-            if (kind[c])
-                printf("\t%s_%s", sec->col[c], units_kind_suffix(kind[c]));
-        putchar('\n');
-        char b[40];
-        for (size_t r = 0; r < sec->nrow; r++) {
-            for (int c = 0; c < sec->ncol; c++) {
-                if (c)
-                    putchar('\t');
-                if (sec->type[c] == 'i')
-                    printf("%lld", (long long)DEM_I(sec, r, c));
-                else {
-                    dem_fmt_double(b, DEM_F(sec, r, c));
-                    fputs(b, stdout);
-                }
-            }
-            for (int c = 0; c < sec->ncol; c++)
-                if (kind[c])
-                    printf("\t%.*Lg", UNITS_DIGITS, units_convert(&units, kind[c], DEM_F(sec, r, c)));
-            putchar('\n');
-            if (ferror(stdout)) {
-                tool_write_failed(errno); /* returns only on EPIPE, stdout closed */
-                dem_stream_free(&s);
-                return 0;
-            }
+        if (units_write_section_tsv(stdout, sec, physical ? &units : NULL) != 0) {
+            tool_write_failed(errno); /* returns only on EPIPE, stdout closed */
+            dem_stream_free(&s);
+            return 0;
         }
     } else {
         /* A pure re-encoding adds no history line: the content is unchanged,
