@@ -9,7 +9,7 @@
 #define DEM_EVENTS_H
 
 #include "mech.h"
-#include "paths.h"
+#include "stress_path.h"
 #include "stream.h"
 
 /* Relative tolerance under which two load factors are a tie; ties go to

@@ -1,27 +1,15 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* The initial-stress stiffness of the springs and the stability multiplier
  * of a damage state (stability.h; the derivation is in
- * docs/MODEL-options.md, "Stability of the damaged skeleton"). */
+ * docs/MODEL-stability.md). */
 #include "stability.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_eigen.h>
-
-static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-    return status;
-}
 
 void stability_spring_ksigma(const mech_system *m, size_t k, double fn, double fs, int terms,
                              double out[36])
@@ -62,14 +50,14 @@ dem_status stability_init(stability_system *s, mech_system *m, int terms, char *
     s->mode_grain = -1;
     s->test = STABILITY_TEST_CHOLESKY;
     if (terms < STABILITY_TERMS_FULL || terms > STABILITY_TERMS_TRANSVERSE)
-        return fail(err, errlen, DEM_EUSAGE, "unknown stability terms %d", terms);
+        return dem_fail(err, errlen, DEM_EUSAGE, "unknown stability terms %d", terms);
     s->terms = terms;
     s->Ksig = cholmod_l_copy_sparse(m->K, &m->c);
     s->A = cholmod_l_copy_sparse(m->K, &m->c);
     s->mode = xcalloc(m->ndof ? m->ndof : 1, sizeof *s->mode);
     if (!s->Ksig || !s->A) {
         stability_free(s, m);
-        return fail(err, errlen, DEM_EDATA, "out of memory setting up the stability check");
+        return dem_fail(err, errlen, DEM_EDATA, "out of memory setting up the stability check");
     }
     return DEM_OK;
 }
@@ -119,14 +107,14 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
                                size_t errlen)
 {
     if (!s->L && !(s->L = cholmod_l_copy_factor(m->L, &m->c))) {
-        fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
+        dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
         return -1;
     }
     form_A(s, m, mu);
     cholmod_l_factorize(s->A, s->L, &m->c);
     s->factorizations++;
     if (m->c.status < 0) {
-        fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
+        dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
                                          "(status %d)",
              m->c.status);
         return -1;
@@ -145,7 +133,7 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
  * restored (mech.c's factor stays simplicial LDL').  Simplicial, not
  * supernodal: with this machine's reference BLAS the supernodal LL' took
  * 1.7 x as long on the 10 000-grain K (docs/PERFORMANCE.md). */
-static int analyze_ll(stability_system *s, mech_system *m, char *err, size_t errlen)
+static dem_status analyze_ll(stability_system *s, mech_system *m, char *err, size_t errlen)
 {
     cholmod_common *c = &m->c;
     int supernodal = c->supernodal, nmethods = c->nmethods, ordering = c->method[0].ordering,
@@ -158,9 +146,9 @@ static int analyze_ll(stability_system *s, mech_system *m, char *err, size_t err
     c->supernodal = supernodal, c->nmethods = nmethods, c->method[0].ordering = ordering;
     c->postorder = postorder;
     if (!s->LL)
-        return fail(err, errlen, DEM_EDATA,
+        return dem_fail(err, errlen, DEM_EDATA,
                     "CHOLMOD analysis failed in the stability check (status %d)", c->status);
-    return 0;
+    return DEM_OK;
 }
 
 int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, size_t errlen)
@@ -175,7 +163,7 @@ int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, 
     c->final_ll = final_ll;
     s->factorizations++;
     if (c->status < 0) {
-        fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
+        dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
                                          "(status %d)",
              c->status);
         return -1;
@@ -239,6 +227,40 @@ static double dot(const double *a, const double *b, size_t n)
     return t;
 }
 
+/* LOBPCG's basis [x, w, p] (x K-normalized in V[0]): w (q 1) and, with np,
+ * p (q 2) K-orthonormalized against the vectors before them, a vector
+ * dependent on the basis to rounding dropped.  Returns the basis size. */
+static int lobpcg_basis(double **V, double **KV, double **BV, int np, double theta, size_t n)
+{
+    int nb = 1;
+    for (int q = 1; q < 2 + np; q++) { /* w (q 1), then p (q 2) */
+        /* dependent on the basis, to rounding: w below 1e-13 theta (the
+         * residual's scale), p cancelled to 1e-8 of its K-norm */
+        double floor2 = q == 1 ? 1e-26 * theta * theta : 1e-16 * dot(V[q], KV[q], n);
+        for (int i = 0; i < q; i++) {
+            if (i >= nb)
+                break;
+            double c = dot(V[i], KV[q], n);
+            for (size_t j = 0; j < n; j++)
+                V[q][j] -= c * V[i][j], KV[q][j] -= c * KV[i][j], BV[q][j] -= c * BV[i][j];
+        }
+        double nk2 = dot(V[q], KV[q], n);
+        if (!(nk2 > floor2) || !isfinite(nk2))
+            continue;
+        double nk = sqrt(nk2);
+        if (q != nb) { /* close the gap left by a vanished vector */
+            double *t;
+            t = V[nb], V[nb] = V[q], V[q] = t;
+            t = KV[nb], KV[nb] = KV[q], KV[q] = t;
+            t = BV[nb], BV[nb] = BV[q], BV[q] = t;
+        }
+        for (size_t j = 0; j < n; j++)
+            V[nb][j] /= nk, KV[nb][j] /= nk, BV[nb][j] /= nk;
+        nb++;
+    }
+    return nb;
+}
+
 /* The buckling mode of the current state from the last one, without a
  * factorization of K + mu K_sigma: LOBPCG (one vector; Knyazev 2001) for
  * the largest theta of (-K_sigma) x = theta K x, preconditioned with K's
@@ -248,7 +270,7 @@ static double dot(const double *a, const double *b, size_t n)
  * and its Rayleigh quotient phi'K phi / (-phi'K_sigma phi), recomputed
  * afresh, in *rq: an upper bound of the multiplier whatever the
  * convergence (INFINITY if none).  0, or DEM_ESINGULAR / DEM_EDATA. */
-static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *err,
+static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *err,
                        size_t errlen)
 {
     size_t n = m->ndof;
@@ -258,7 +280,7 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
         cholmod_l_free_dense(&R, &m->c);
         if (ws)
             gsl_eigen_symmv_free(ws);
-        return fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
+        return dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
     }
     /* the basis [x, w, p] and its images under K and B = -K_sigma */
     double *buf = xcalloc(9 * n, sizeof *buf), *r = R->x;
@@ -267,7 +289,8 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
     double *x0 = xcalloc(n, sizeof *x0), *tmp = xcalloc(n, sizeof *tmp);
     memcpy(x0, s->mode, n * sizeof *x0);
     memcpy(V[0], s->mode, n * sizeof *V[0]);
-    int st = 0, np = 0; /* np: p is in the basis */
+    dem_status st = DEM_OK;
+    int np = 0; /* np: p is in the basis */
     double theta = 0;
     /* images of basis vector i, K-normalized; 0 if it vanished */
     for (int it = 0; it <= STABILITY_LOBPCG_ITERATIONS && !st; it++) {
@@ -286,7 +309,7 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
             r[j] = BV[0][j] - theta * KV[0][j];
         cholmod_dense *W = cholmod_l_solve(CHOLMOD_A, m->L, R, &m->c);
         if (!W) {
-            st = fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
+            st = dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
             break;
         }
         memcpy(V[1], W->x, n * sizeof *V[1]);
@@ -295,32 +318,7 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
         sym_mult(s->Ksig, V[1], BV[1], n);
         for (size_t j = 0; j < n; j++)
             BV[1][j] = -BV[1][j];
-        int nb = 1;
-        for (int q = 1; q < 2 + np; q++) { /* w (q 1), then p (q 2) */
-            /* dependent on the basis, to rounding: w below 1e-13 theta (the
-             * residual's scale), p cancelled to 1e-8 of its K-norm */
-            double floor2 = q == 1 ? 1e-26 * theta * theta : 1e-16 * dot(V[q], KV[q], n);
-            for (int i = 0; i < q; i++) {
-                if (i >= nb)
-                    break;
-                double c = dot(V[i], KV[q], n);
-                for (size_t j = 0; j < n; j++)
-                    V[q][j] -= c * V[i][j], KV[q][j] -= c * KV[i][j], BV[q][j] -= c * BV[i][j];
-            }
-            double nk2 = dot(V[q], KV[q], n);
-            if (!(nk2 > floor2) || !isfinite(nk2))
-                continue;
-            double nk = sqrt(nk2);
-            if (q != nb) { /* close the gap left by a vanished vector */
-                double *t;
-                t = V[nb], V[nb] = V[q], V[q] = t;
-                t = KV[nb], KV[nb] = KV[q], KV[q] = t;
-                t = BV[nb], BV[nb] = BV[q], BV[q] = t;
-            }
-            for (size_t j = 0; j < n; j++)
-                V[nb][j] /= nk, KV[nb][j] /= nk, BV[nb][j] /= nk;
-            nb++;
-        }
+        int nb = lobpcg_basis(V, KV, BV, np, theta, n);
         if (nb == 1)
             break; /* x is an eigenvector to rounding */
         /* Rayleigh-Ritz: the largest eigenpair of H = V'BV (V'KV = I) */
@@ -379,13 +377,13 @@ static int lobpcg_mode(stability_system *s, mech_system *m, double *rq, char *er
 /* The buckling mode by inverse iteration with the factor of K + mu K_sigma
  * (current in s->LL or s->L, by s->test; started from the last mode when there is one), and its
  * Rayleigh quotient. */
-static int inverse_iteration(stability_system *s, mech_system *m, double *rq, char *err,
+static dem_status inverse_iteration(stability_system *s, mech_system *m, double *rq, char *err,
                              size_t errlen)
 {
     size_t n = m->ndof;
     cholmod_dense *B = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &m->c);
     if (!B)
-        return fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
+        return dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
     double *phi = s->mode, *b = B->x;
     if (!s->have_mode)
         for (size_t j = 0; j < n; j++)
@@ -398,7 +396,7 @@ static int inverse_iteration(stability_system *s, mech_system *m, double *rq, ch
             CHOLMOD_A, s->test == STABILITY_TEST_INERTIA ? s->L : s->LL, B, &m->c);
         if (!X) {
             cholmod_l_free_dense(&B, &m->c);
-            return fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
+            return dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
         }
         const double *x = X->x;
         double big = 0;
@@ -411,7 +409,7 @@ static int inverse_iteration(stability_system *s, mech_system *m, double *rq, ch
     *rq = rayleigh(s, m, phi, b);
     cholmod_l_free_dense(&B, &m->c);
     set_mode_grain(s, m);
-    return 0;
+    return DEM_OK;
 }
 
 /* 0 if K + mu K_sigma is positive definite (no negative pivot), > 0 if
@@ -431,7 +429,7 @@ static long inertia(stability_system *s, mech_system *m, double mu, char *err, s
 
 /* Bisection of [*lo, *hi] (no negative pivot at lo, some at hi) until
  * hi - lo <= tol hi.  0, or DEM_ESINGULAR. */
-static int bisect(stability_system *s, mech_system *m, double *lo, double *hi, double tol,
+static dem_status bisect(stability_system *s, mech_system *m, double *lo, double *hi, double tol,
                   char *err, size_t errlen)
 {
     for (int it = 0; it < 200 && *hi - *lo > tol * *hi * (1 + 1e-9); it++) {
@@ -445,10 +443,10 @@ static int bisect(stability_system *s, mech_system *m, double *lo, double *hi, d
             *lo = mid;
     }
     if (!(*lo > 0))
-        return fail(err, errlen, DEM_ESINGULAR,
+        return dem_fail(err, errlen, DEM_ESINGULAR,
                     "the stability check found K + mu K_sigma singular for every mu > 0 "
                     "(K itself is not positive definite)");
-    return 0;
+    return DEM_OK;
 }
 
 double stability_mode_bound(stability_system *s, mech_system *m, const double *u)
@@ -469,7 +467,7 @@ dem_status stability_multiplier(stability_system *s, mech_system *m, const doubl
                                 size_t errlen)
 {
     double t0 = dem_seconds();
-    int st = 0;
+    dem_status st = DEM_OK;
     long neg;
     *mu = INFINITY;
     stability_assemble(s, m, u);
@@ -542,7 +540,7 @@ dem_status stability_multiplier(stability_system *s, mech_system *m, const doubl
         double rq = INFINITY;
         if (!st && s->factored_mu != lo && (neg = inertia(s, m, lo, err, errlen)) != 0)
             st = neg < 0 ? DEM_ESINGULAR
-                         : fail(err, errlen, DEM_ESINGULAR,
+                         : dem_fail(err, errlen, DEM_ESINGULAR,
                                 "the stability check: inertia not reproducible at mu %.17g", lo);
         if (!st)
             st = inverse_iteration(s, m, &rq, err, errlen);

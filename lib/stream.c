@@ -244,8 +244,7 @@ static int valid_name(const char *s, int allow_upper)
     return 1;
 }
 
-/* Split line in place on tabs; returns field count (up to max). */
-static int split_tabs(char *line, char **field, int max)
+int dem_split_tabs(char *line, char **field, int max)
 {
     int n = 0;
     char *p = line;
@@ -306,7 +305,7 @@ static int read_columns(reader *r, dem_section *sec)
         return rc < 0 ? -1
                       : fail_at(r, "truncated: section '%s' ends before its column names",
                                 sec->name);
-    int n = split_tabs(r->line, f, DEM_MAX_COLS + 1);
+    int n = dem_split_tabs(r->line, f, DEM_MAX_COLS + 1);
     if (n > DEM_MAX_COLS)
         return fail_at(r, "section '%s' has %d columns (limit %d)", sec->name, n, DEM_MAX_COLS);
     sec->ncol = n;
@@ -325,7 +324,7 @@ static int read_columns(reader *r, dem_section *sec)
         return rc < 0 ? -1
                       : fail_at(r, "truncated: section '%s' ends before its column types",
                                 sec->name);
-    int m = split_tabs(r->line, f, DEM_MAX_COLS + 1);
+    int m = dem_split_tabs(r->line, f, DEM_MAX_COLS + 1);
     if (m != n)
         return fail_at(r, "section '%s': %d column types for %d columns", sec->name, m, n);
     sec->type = xcalloc((size_t)n + 1, 1);
@@ -394,7 +393,7 @@ static int read_text_rows(reader *r, dem_section *sec, long long rows)
             sec->first_line = r->lineno;
         if (strncmp(r->line, "section ", 8) == 0 || strcmp(r->line, "end_stream") == 0)
             return fail_at(r, "section '%s' declares %lld rows, got %lld", sec->name, rows, k);
-        int n = split_tabs(r->line, f, DEM_MAX_COLS + 1);
+        int n = dem_split_tabs(r->line, f, DEM_MAX_COLS + 1);
         if (n != sec->ncol)
             return fail_at(r, "section '%s': %d fields where %d columns are declared", sec->name,
                            n, sec->ncol);
@@ -621,7 +620,7 @@ static int parse_section_line(reader *r, const dem_stream *s, char *name, size_t
     char buf[64], msg[256];
     *rows = *cols = *bytes = -1;
     char *f[8];
-    int n = split_tabs(r->line, f, 8);
+    int n = dem_split_tabs(r->line, f, 8);
     if (n == 1) {
         /* fields are space separated on the section line */
         char *p = r->line, *save;

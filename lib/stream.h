@@ -129,6 +129,10 @@ int dem_parse_int(const char *s, size_t len, long long *v);
 /* A short reason for messages: "not a decimal number", ... */
 const char *dem_number_why(int code);
 
+/* Split line in place at tabs into fields; returns the number of fields
+ * (field[] gets at most max of them). */
+int dem_split_tabs(char *line, char **field, int max);
+
 /* Lineage of the sections the tools write (docs/FORMAT.md, "Lineage"):
  * which tool writes each and what it is computed from.  After a tool has
  * written its sections, dem_drop_downstream removes every section present

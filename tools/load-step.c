@@ -10,7 +10,7 @@
 #include "mech.h"
 #include "model.h"
 #include "opt.h"
-#include "paths.h"
+#include "stress_path.h"
 #include "stability.h"
 #include "stream.h"
 #include "tool.h"

@@ -16,7 +16,7 @@
 #include "events.h"
 #include "mech.h"
 #include "model.h"
-#include "paths.h"
+#include "stress_path.h"
 #include "records.h"
 #include "stream.h"
 #include "unit.h"

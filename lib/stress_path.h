@@ -1,12 +1,12 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* Load paths of the laboratory (load-step --path FILE): a list of stages,
+/* Stress paths of the laboratory (load-step --path FILE): a list of stages,
  * each holding the stress it starts from and ramping one direction until a
  * target stress or a number of failures, so loading, partial unloading and
  * re-loading at another confinement run in one stream.  The file format is
  * docs/FORMAT.md "Path files"; the mechanics docs/MODEL-mechanics.md
  * "Non-proportional loading". */
-#ifndef DEM_PATHS_H
-#define DEM_PATHS_H
+#ifndef DEM_STRESS_PATH_H
+#define DEM_STRESS_PATH_H
 
 #include <stddef.h>
 
