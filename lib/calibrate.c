@@ -18,6 +18,7 @@
 #include "bond.h"
 #include "cement.h"
 #include "events.h"
+#include "kvfile.h"
 #include "mech.h"
 #include "model.h"
 #include "pack.h"
@@ -55,6 +56,110 @@ static int parse_pos(const char *s, double *v)
     return s && dem_parse_double(s, strlen(s), v) == 0 && isfinite(*v);
 }
 
+/* A target line, target NAME VALUE UNCERTAINTY UNIT SOURCE, at k->where. */
+static dem_status rock_target(rock_file *r, kv_file *k, int *nt, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *name = kv_word(k), *val = kv_word(k), *sd = kv_word(k), *unit = kv_word(k);
+    char *src = kv_rest(k);
+    /* NAME@P: at a confining / hydrostatic pressure P (MPa); required by
+     * k_hydrostatic (k against pressure, one line per pressure), refused
+     * by the others */
+    char *at = name ? strchr(name, '@') : NULL;
+    double pressure = 0;
+    if (at)
+        *at = 0;
+    int p = 0;
+    while (name && p < CAL_NPROP && strcmp(name, prop_names[p]) != 0)
+        p++;
+    double v, s;
+    if (!name || p == CAL_NPROP)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown target '%s' (known: ucs e50 poisson tensile k0 "
+                        "friction_angle cohesion k_hydrostatic@P)", w, name ? name : "");
+    if (p == CAL_K_HYDRO && (!at || !parse_pos(at + 1, &pressure) || !(pressure > 0)))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target k_hydrostatic needs its pressure: k_hydrostatic@P with P in "
+                        "MPa, > 0 (e.g. k_hydrostatic@10)", w);
+    if (p != CAL_K_HYDRO && at)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s takes no @pressure", w, name);
+    cal_target *t = &r->t[p];
+    if (t->set && p == CAL_K_HYDRO)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target k_hydrostatic given twice (first at line %ld, @%g): one "
+                        "pressure per rock file (the k against pressure of the others is "
+                        "predicted in k-pressure.tsv)", w, t->line, t->pressure_mpa);
+    if (t->set)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s given twice (first at line %ld)",
+                        w, name, t->line);
+    if (!parse_pos(val, &v))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: value '%s' is not a number", w,
+                        name, val ? val : "");
+    if (!sd || !parse_pos(sd, &s))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s: uncertainty missing or not a number ('%s'; the line is "
+                        "target NAME VALUE UNCERTAINTY UNIT SOURCE)", w, name, sd ? sd : "");
+    if (!(s > 0))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: uncertainty %g must be positive",
+                        w, name, s);
+    if (!unit || strcmp(unit, prop_units[p]) != 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: unit '%s', expected %s", w, name,
+                        unit ? unit : "", prop_units[p]);
+    if (!src || strspn(src, " \t") == strlen(src))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s: no source (cite where the value comes from)", w, name);
+    if ((p == CAL_POISSON && !(v > -1 && v < 0.5)) || (p == CAL_FRICTION && !(v > 0 && v < 90)) ||
+        (p != CAL_POISSON && p != CAL_FRICTION && !(v > 0)))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: impossible value %g %s", w, name,
+                        v, prop_units[p]);
+    t->set = 1, t->value = v, t->sd = s, t->line = k->line, t->pressure_mpa = pressure;
+    src += strspn(src, " \t");
+    snprintf(t->source, sizeof t->source, "%s", src);
+    (*nt)++;
+    return DEM_OK;
+}
+
+/* A key line of a rock file other than target and missing, at k->where. */
+static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_key, char *err,
+                           size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    static const char *const keys[] = {"name", "cement_ratio", "start_g_over_e",
+                                       "start_cs_over_ct", "cg_over_ct"};
+    int i = 0;
+    while (i < 5 && strcmp(key, keys[i]) != 0)
+        i++;
+    if (i < 5 && seen_key[i]++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", w, key);
+    if (i < 5 && extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: one value expected after %s, found '%s' too",
+                        w, key, extra);
+    double v;
+    dem_status st = DEM_OK;
+    if (i == 0) {
+        if (!val)
+            return dem_fail(err, errlen, DEM_EDATA, "%s: name needs a value", w);
+        snprintf(r->name, sizeof r->name, "%s", val);
+    } else if (i < 5) {
+        double *dest[] = {NULL, &r->cement_ratio, &r->start_g_over_e, &r->start_cs_over_ct,
+                          &r->cg_over_ct};
+        if (!parse_pos(val, &v) || !(v > 0) || (i == 1 && !(v < 1)))
+            return dem_fail(err, errlen, DEM_EDATA, "%s: %s: impossible value '%s'", w, key,
+                            val ? val : "");
+        *dest[i] = v;
+    } else if (units_parse_key(&r->units, key, val, w, &st, err, errlen)) {
+        if (st == DEM_OK && extra)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: one value expected after %s, found '%s' too", w, key, extra);
+    } else
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown key '%s' (known: name target missing cement_ratio "
+                        "start_g_over_e start_cs_over_ct cg_over_ct stiffness_unit_gpa "
+                        "length_unit_mm viscosity_mpa_s layer_thickness_mm)", w, key);
+    return st;
+}
+
 dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
 {
     memset(r, 0, sizeof *r);
@@ -64,160 +169,36 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
     cement_params_defaults(&cp);
     r->cement_ratio = cp.ratio;
     r->start_g_over_e = 2, r->start_cs_over_ct = 2, r->cg_over_ct = 8; /* Table 2's ratios */
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return DEM_EDATA;
-    }
-    char line[2048], where[600];
-    long ln = 0;
-    int magic = 0, nt = 0, seen_key[8] = {0};
-    dem_status st = DEM_OK;
-#define FAIL(...)                                                                              \
-    do {                                                                                       \
-        int n_ = snprintf(err, errlen, "%s: ", where);                                         \
-        if (n_ >= 0 && (size_t)n_ < errlen)                                                    \
-            snprintf(err + n_, errlen - (size_t)n_, __VA_ARGS__);                              \
-        st = DEM_EDATA;                                                                        \
-    } while (0)
-    while (st == DEM_OK && fgets(line, sizeof line, f)) {
-        ln++;
-        snprintf(where, sizeof where, "%s:%ld", path, ln);
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = 0;
-        char *save, *key = strtok_r(line, " \t\r\n", &save);
-        if (!key)
-            continue;
-        if (!magic) {
-            char *v = strtok_r(NULL, " \t\r\n", &save);
-            if (strcmp(key, "demrock-rock") != 0 || !v || strcmp(v, "1") != 0)
-                FAIL("not a rock file (first line must be 'demrock-rock 1')");
-            magic = 1;
-            continue;
-        }
-        if (strcmp(key, "target") == 0) {
-            char *name = strtok_r(NULL, " \t\r\n", &save);
-            char *val = strtok_r(NULL, " \t\r\n", &save);
-            char *sd = strtok_r(NULL, " \t\r\n", &save);
-            char *unit = strtok_r(NULL, " \t\r\n", &save);
-            char *src = strtok_r(NULL, "\r\n", &save);
-            /* NAME@P: at a confining / hydrostatic pressure P (MPa); required by
-             * k_hydrostatic (k against pressure, one line per pressure), refused
-             * by the others */
-            char *at = name ? strchr(name, '@') : NULL;
-            double pressure = 0;
-            if (at)
-                *at = 0;
-            int p = 0;
-            while (name && p < CAL_NPROP && strcmp(name, prop_names[p]) != 0)
-                p++;
-            double v, s;
-            if (!name || p == CAL_NPROP) {
-                FAIL("unknown target '%s' (known: ucs e50 poisson tensile k0 friction_angle "
-                     "cohesion k_hydrostatic@P)", name ? name : "");
-                break;
-            }
-            if (p == CAL_K_HYDRO && (!at || !parse_pos(at + 1, &pressure) || !(pressure > 0))) {
-                FAIL("target k_hydrostatic needs its pressure: k_hydrostatic@P with P in MPa, "
-                     "> 0 (e.g. k_hydrostatic@10)");
-                break;
-            }
-            if (p != CAL_K_HYDRO && at) {
-                FAIL("target %s takes no @pressure", name);
-                break;
-            }
-            cal_target *t = &r->t[p];
-            if (t->set && p == CAL_K_HYDRO)
-                FAIL("target k_hydrostatic given twice (first at line %ld, @%g): one pressure "
-                     "per rock file (the k against pressure of the others is predicted in "
-                     "k-pressure.tsv)", t->line, t->pressure_mpa);
-            else if (t->set)
-                FAIL("target %s given twice (first at line %ld)", name, t->line);
-            else if (!parse_pos(val, &v))
-                FAIL("target %s: value '%s' is not a number", name, val ? val : "");
-            else if (!sd || !parse_pos(sd, &s))
-                FAIL("target %s: uncertainty missing or not a number ('%s'; the line is "
-                     "target NAME VALUE UNCERTAINTY UNIT SOURCE)", name, sd ? sd : "");
-            else if (!(s > 0))
-                FAIL("target %s: uncertainty %g must be positive", name, s);
-            else if (!unit || strcmp(unit, prop_units[p]) != 0)
-                FAIL("target %s: unit '%s', expected %s", name, unit ? unit : "", prop_units[p]);
-            else if (!src || strspn(src, " \t") == strlen(src))
-                FAIL("target %s: no source (cite where the value comes from)", name);
-            else if ((p == CAL_POISSON && !(v > -1 && v < 0.5)) ||
-                     (p == CAL_FRICTION && !(v > 0 && v < 90)) ||
-                     (p != CAL_POISSON && p != CAL_FRICTION && !(v > 0)))
-                FAIL("target %s: impossible value %g %s", name, v, prop_units[p]);
-            else {
-                t->set = 1, t->value = v, t->sd = s, t->line = ln, t->pressure_mpa = pressure;
-                src += strspn(src, " \t");
-                snprintf(t->source, sizeof t->source, "%s", src);
-                nt++;
-            }
-            continue;
-        }
-        if (strcmp(key, "missing") == 0) {
-            char *rest = strtok_r(NULL, "\r\n", &save);
+    kv_file k;
+    dem_status st = kv_open(&k, path, "demrock-rock", err, errlen);
+    if (st != DEM_OK)
+        return st;
+    int nt = 0, seen_key[8] = {0};
+    for (char *key; (key = kv_next(&k, "rock", &st, err, errlen));) {
+        if (strcmp(key, "target") == 0)
+            st = rock_target(r, &k, &nt, err, errlen);
+        else if (strcmp(key, "missing") == 0) {
+            char *rest = kv_rest(&k);
             if (!rest)
-                FAIL("missing: name the value and why it is missing");
+                st = dem_fail(err, errlen, DEM_EDATA,
+                              "%s: missing: name the value and why it is missing", k.where);
             else if (r->nmissing < CAL_MISSING_MAX)
                 snprintf(r->missing[r->nmissing++], sizeof r->missing[0], "%s", rest);
-            continue;
-        }
-        char *val = strtok_r(NULL, " \t\r\n", &save), *extra = strtok_r(NULL, " \t\r\n", &save);
-        static const char *const keys[] = {"name", "cement_ratio", "start_g_over_e",
-                                           "start_cs_over_ct", "cg_over_ct"};
-        int k = 0;
-        while (k < 5 && strcmp(key, keys[k]) != 0)
-            k++;
-        if (k < 5 && seen_key[k]++) {
-            FAIL("key %s given twice", key);
-            break;
-        }
-        if (k < 5 && extra) {
-            FAIL("one value expected after %s, found '%s' too", key, extra);
-            break;
-        }
-        double v;
-        if (k == 0) {
-            if (!val)
-                FAIL("name needs a value");
-            else
-                snprintf(r->name, sizeof r->name, "%s", val);
-        } else if (k < 5) {
-            double *dest[] = {NULL, &r->cement_ratio, &r->start_g_over_e, &r->start_cs_over_ct,
-                              &r->cg_over_ct};
-            if (!parse_pos(val, &v) || !(v > 0) || (k == 1 && !(v < 1)))
-                FAIL("%s: impossible value '%s'", key, val ? val : "");
-            else
-                *dest[k] = v;
-        } else if (units_parse_key(&r->units, key, val, where, &st, err, errlen)) {
-            if (st == DEM_OK && extra)
-                FAIL("one value expected after %s, found '%s' too", key, extra);
         } else
-            FAIL("unknown key '%s' (known: name target missing cement_ratio start_g_over_e "
-                 "start_cs_over_ct cg_over_ct stiffness_unit_gpa length_unit_mm "
-                 "viscosity_mpa_s layer_thickness_mm)", key);
+            st = rock_key(r, &k, key, seen_key, err, errlen);
     }
-    fclose(f);
-    if (st == DEM_OK && !magic) {
-        snprintf(err, errlen, "%s: empty (first line must be 'demrock-rock 1')", path);
-        st = DEM_EDATA;
-    }
-    if (st == DEM_OK && nt == 0) {
-        snprintf(err, errlen, "%s:%ld: no target: nothing to calibrate", path, ln);
-        st = DEM_EDATA;
-    }
+    st = kv_close(&k, st, err, errlen);
+    if (st == DEM_OK && nt == 0)
+        st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: no target: nothing to calibrate", path,
+                      k.line);
     if (st == DEM_OK && r->t[CAL_UCS].set && r->t[CAL_TENSILE].set &&
-        !(r->t[CAL_TENSILE].value < r->t[CAL_UCS].value)) {
-        snprintf(where, sizeof where, "%s:%ld", path, r->t[CAL_TENSILE].line);
-        FAIL("impossible: tensile strength %g MPa is not below the UCS %g MPa (line %ld)",
-             r->t[CAL_TENSILE].value, r->t[CAL_UCS].value, r->t[CAL_UCS].line);
-    }
+        !(r->t[CAL_TENSILE].value < r->t[CAL_UCS].value))
+        st = dem_fail(err, errlen, DEM_EDATA,
+                      "%s:%ld: impossible: tensile strength %g MPa is not below the UCS %g MPa "
+                      "(line %ld)", path, r->t[CAL_TENSILE].line, r->t[CAL_TENSILE].value,
+                      r->t[CAL_UCS].value, r->t[CAL_UCS].line);
     if (!r->name[0])
         snprintf(r->name, sizeof r->name, "rock");
-#undef FAIL
     return st;
 }
 

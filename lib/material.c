@@ -2,10 +2,10 @@
 /* Material files: reader and writer (material.h). */
 #include "material.h"
 
-#include <errno.h>
 #include <math.h>
 #include <string.h>
 
+#include "kvfile.h"
 #include "stream.h"
 
 void material_defaults(material_params *p)
@@ -25,89 +25,66 @@ static const char *const keys[K_N] = {"E",            "G",             "Ct",    
                                       "Cg",           "cement_ratio",  "radius_factor",
                                       "length_factor"};
 
-dem_status material_read(const char *path, material_params *p, char *err, size_t errlen)
+/* One key of a material file (the bond factors, cement_ratio, flow's
+ * factors, the units keys) at k->where. */
+static dem_status material_key(material_params *p, kv_file *k, const char *key, int *seen,
+                               char *err, size_t errlen)
 {
-    material_defaults(p);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return DEM_EDATA;
-    }
     double *dest[K_N] = {&p->E,           &p->G,           &p->Ct,
                          &p->Cs,          &p->Cg,          &p->cement_ratio,
                          &p->radius_factor, &p->length_factor};
-    int seen[K_N] = {0}, magic = 0;
-    char line[1024], where[1100];
-    long ln = 0;
+    const char *where = k->where;
+    char *value = kv_word(k), *extra = kv_word(k);
+    if (extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: one value expected after %s, found '%s' too",
+                        where, key, extra);
+    int i = 0;
+    while (i < K_N && strcmp(key, keys[i]) != 0)
+        i++;
     dem_status st = DEM_OK;
-    while (st == DEM_OK && fgets(line, sizeof line, f)) {
-        ln++;
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = 0;
-        char *save, *key = strtok_r(line, " \t\r\n", &save);
-        if (!key)
-            continue;
-        char *value = strtok_r(NULL, " \t\r\n", &save), *extra = strtok_r(NULL, " \t\r\n", &save);
-        snprintf(where, sizeof where, "%s:%ld", path, ln);
-        if (!magic) {
-            if (strcmp(key, MATERIAL_MAGIC) != 0 || !value || strcmp(value, "1") != 0 || extra) {
-                snprintf(err, errlen, "%s: not a material file (first line must be '%s 1')",
-                         where, MATERIAL_MAGIC);
-                st = DEM_EDATA;
-            }
-            magic = 1;
-            continue;
-        }
-        if (extra) {
-            snprintf(err, errlen, "%s: one value expected after %s, found '%s' too", where, key,
-                     extra);
-            st = DEM_EDATA;
-            break;
-        }
-        int k = 0;
-        while (k < K_N && strcmp(key, keys[k]) != 0)
-            k++;
-        if (k < K_N) {
-            double v;
-            if (seen[k]++) {
-                snprintf(err, errlen, "%s: key %s given twice", where, key);
-                st = DEM_EDATA;
-            } else if (!value || dem_parse_double(value, strlen(value), &v) != 0 ||
-                       !isfinite(v) || v <= 0) {
-                snprintf(err, errlen, "%s: %s must be a positive number, not '%s'", where, key,
-                         value ? value : "");
-                st = DEM_EDATA;
-            } else if (k == K_RATIO && v >= 1) {
-                snprintf(err, errlen, "%s: cement_ratio %g is not below 1 (a layer thinner than "
-                                      "the grain diameter)", where, v);
-                st = DEM_EDATA;
-            } else {
-                *dest[k] = v;
-                if (k == K_RATIO)
-                    p->cement_ratio_line = ln;
-            }
-        } else if (units_parse_key(&p->units, key, value, where, &st, err, errlen)) {
+    if (i == K_N) {
+        if (units_parse_key(&p->units, key, value, where, &st, err, errlen)) {
             p->have_units = 1;
-        } else {
-            snprintf(err, errlen, "%s: unknown key '%s' (known: E G Ct Cs Cg cement_ratio "
-                                  "radius_factor length_factor stiffness_unit_gpa "
-                                  "length_unit_mm viscosity_mpa_s layer_thickness_mm)",
-                     where, key);
-            st = DEM_EDATA;
+            return st;
         }
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown key '%s' (known: E G Ct Cs Cg cement_ratio radius_factor "
+                        "length_factor stiffness_unit_gpa length_unit_mm viscosity_mpa_s "
+                        "layer_thickness_mm)",
+                        where, key);
     }
-    if (st == DEM_OK && !magic) {
-        snprintf(err, errlen, "%s: empty (first line must be '%s 1')", path, MATERIAL_MAGIC);
-        st = DEM_EDATA;
-    }
-    for (int k = 0; st == DEM_OK && k <= K_CG; k++)
-        if (!seen[k]) {
-            snprintf(err, errlen, "%s:%ld: required key %s missing", path, ln, keys[k]);
-            st = DEM_EDATA;
-        }
-    fclose(f);
-    return st;
+    double v;
+    if (seen[i]++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", where, key);
+    if (!value || dem_parse_double(value, strlen(value), &v) != 0 || !isfinite(v) || v <= 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: %s must be a positive number, not '%s'",
+                        where, key, value ? value : "");
+    if (i == K_RATIO && v >= 1)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: cement_ratio %g is not below 1 (a layer thinner than the grain "
+                        "diameter)",
+                        where, v);
+    *dest[i] = v;
+    if (i == K_RATIO)
+        p->cement_ratio_line = k->line;
+    return DEM_OK;
+}
+
+dem_status material_read(const char *path, material_params *p, char *err, size_t errlen)
+{
+    material_defaults(p);
+    kv_file k;
+    dem_status st = kv_open(&k, path, MATERIAL_MAGIC, err, errlen);
+    if (st != DEM_OK)
+        return st;
+    int seen[K_N] = {0};
+    for (char *key; (key = kv_next(&k, "material", &st, err, errlen));)
+        st = material_key(p, &k, key, seen, err, errlen);
+    for (int i = 0; st == DEM_OK && k.have_magic && i <= K_CG; i++)
+        if (!seen[i])
+            st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: required key %s missing", path, k.line,
+                          keys[i]);
+    return kv_close(&k, st, err, errlen);
 }
 
 int material_write(FILE *f, const material_params *p, const char *comment)

@@ -3,12 +3,13 @@
  * Strain, Poisson's ratio and angles are dimensionless in both. */
 #include "units.h"
 
-#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "kvfile.h"
 
 /* the exact round trip needs a significand wider than a double's by a few
  * bits (x86-64's 80-bit long double has 64) */
@@ -50,48 +51,31 @@ int units_parse_key(dem_units *u, const char *key, const char *value, const char
 dem_status units_read(const char *path, dem_units *u, char *err, size_t errlen)
 {
     units_defaults(u);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return DEM_EDATA;
-    }
-    char line[1024], where[1100];
+    kv_file kf;
+    dem_status st = kv_open(&kf, path, NULL, err, errlen);
+    if (st != DEM_OK)
+        return st;
     int seen[4] = {0};
-    long ln = 0;
-    dem_status st = DEM_OK;
-    while (st == DEM_OK && fgets(line, sizeof line, f)) {
-        ln++;
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = 0;
-        char *save, *key = strtok_r(line, " \t\r\n", &save);
-        if (!key)
-            continue;
-        char *value = strtok_r(NULL, " \t\r\n", &save), *extra = strtok_r(NULL, " \t\r\n", &save);
-        snprintf(where, sizeof where, "%s:%ld", path, ln);
+    for (char *key; (key = kv_next(&kf, "units", &st, err, errlen));) {
+        char *value = kv_word(&kf), *extra = kv_word(&kf);
+        const char *where = kf.where;
         int k = 0;
         while (k < 4 && strcmp(key, unit_keys[k]) != 0)
             k++;
-        if (k == 4) {
-            snprintf(err, errlen, "%s: unknown key '%s' (known: stiffness_unit_gpa length_unit_mm "
-                                  "viscosity_mpa_s layer_thickness_mm)", where, key);
-            st = DEM_EDATA;
-        } else if (seen[k]++) {
-            snprintf(err, errlen, "%s: key %s given twice", where, key);
-            st = DEM_EDATA;
-        } else if (extra) {
-            snprintf(err, errlen, "%s: one value expected after %s, found '%s' too", where, key,
-                     extra);
-            st = DEM_EDATA;
-        } else
+        if (k == 4)
+            st = dem_fail(err, errlen, DEM_EDATA,
+                          "%s: unknown key '%s' (known: stiffness_unit_gpa length_unit_mm "
+                          "viscosity_mpa_s layer_thickness_mm)",
+                          where, key);
+        else if (seen[k]++)
+            st = dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", where, key);
+        else if (extra)
+            st = dem_fail(err, errlen, DEM_EDATA,
+                          "%s: one value expected after %s, found '%s' too", where, key, extra);
+        else
             units_parse_key(u, key, value, where, &st, err, errlen);
     }
-    if (st == DEM_OK && ferror(f)) {
-        snprintf(err, errlen, "%s: read error", path);
-        st = DEM_EDATA;
-    }
-    fclose(f);
-    return st;
+    return kv_close(&kf, st, err, errlen);
 }
 
 static const char *const header_keys[] = {"units_stiffness_gpa", "units_length_mm",

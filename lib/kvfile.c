@@ -1,0 +1,61 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The key-value file reader (kvfile.h) of material.c, units.c and
+ * calibrate.c's rock files. */
+#include "kvfile.h"
+
+#include <errno.h>
+#include <string.h>
+
+#define KV_SPACE " \t\r\n"
+
+dem_status kv_open(kv_file *k, const char *path, const char *magic, char *err, size_t errlen)
+{
+    memset(k, 0, sizeof *k);
+    k->path = path;
+    k->magic = magic;
+    k->f = fopen(path, "r");
+    if (!k->f)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: %s", path, strerror(errno));
+    return DEM_OK;
+}
+
+char *kv_next(kv_file *k, const char *what, dem_status *st, char *err, size_t errlen)
+{
+    while (*st == DEM_OK && fgets(k->buf, sizeof k->buf, k->f)) {
+        k->line++;
+        snprintf(k->where, sizeof k->where, "%s:%ld", k->path, k->line);
+        char *hash = strchr(k->buf, '#');
+        if (hash)
+            *hash = 0;
+        char *key = strtok_r(k->buf, KV_SPACE, &k->save);
+        if (!key)
+            continue;
+        if (k->magic && !k->have_magic) {
+            const char *v = kv_word(k), *extra = kv_word(k);
+            if (strcmp(key, k->magic) != 0 || !v || strcmp(v, "1") != 0 || extra)
+                *st = dem_fail(err, errlen, DEM_EDATA,
+                               "%s: not a %s file (first line must be '%s 1')", k->where, what,
+                               k->magic);
+            k->have_magic = 1;
+            continue;
+        }
+        return key;
+    }
+    return NULL;
+}
+
+char *kv_word(kv_file *k) { return strtok_r(NULL, KV_SPACE, &k->save); }
+
+char *kv_rest(kv_file *k) { return strtok_r(NULL, "\r\n", &k->save); }
+
+dem_status kv_close(kv_file *k, dem_status st, char *err, size_t errlen)
+{
+    if (st == DEM_OK && ferror(k->f))
+        st = dem_fail(err, errlen, DEM_EDATA, "%s: read error", k->path);
+    if (st == DEM_OK && k->magic && !k->have_magic)
+        st = dem_fail(err, errlen, DEM_EDATA, "%s: empty (first line must be '%s 1')", k->path,
+                      k->magic);
+    fclose(k->f);
+    k->f = NULL;
+    return st;
+}
