@@ -261,6 +261,39 @@ void cement_summary(const grain_set *g, const bond_set *b, cement_report *rep)
     rep->stiffness_contrast = b->n ? qmax / qmin : 0;
 }
 
+/* The crossing pairs of the m candidate bonds c (xc->pi, xc->pj, xc->n). */
+static void find_crossings(const grain_set *g, const candidate *c, size_t m, cross_ctx *xc)
+{
+    /* Crossing pairs.  Two crossing segments have midpoints at most
+     * (len_i + len_j) / 2 apart, so a cell list over the midpoints with
+     * cells as wide as the longest segment finds them all. */
+    double *seg = xmalloc((m ? m : 1) * 4 * sizeof *seg);
+    double *half = xmalloc((m ? m : 1) * sizeof *half);
+    double *mx = xmalloc((m ? m : 1) * sizeof *mx), *my = xmalloc((m ? m : 1) * sizeof *my);
+    double longest = 0;
+    for (size_t k = 0; k < m; k++) {
+        double *s = seg + 4 * k;
+        segment_of(g, c[k].a, c[k].b, s);
+        mx[k] = 0.5 * (s[0] + s[2]);
+        my[k] = 0.5 * (s[1] + s[3]);
+        half[k] = 0.5 * hypot(s[2] - s[0], s[3] - s[1]);
+        if (2 * half[k] > longest)
+            longest = 2 * half[k];
+    }
+    xc->seg = seg, xc->half = half;
+    if (m > 1 && longest > 0) {
+        cell_grid cg;
+        cells_build(&cg, m, mx, my, longest);
+        cells_for_each_pair(&cg, longest, cross_pair, xc);
+        cells_free(&cg);
+    }
+    free(mx);
+    free(my);
+    free(seg);
+    free(half);
+    xc->seg = xc->half = NULL;
+}
+
 void cement_params_defaults(cement_params *p) { *p = (cement_params){.ratio = 0.25, .l_min = 0}; }
 
 dem_status cement_build(const grain_set *g, const cement_params *p, bond_set *out,
@@ -312,33 +345,8 @@ dem_status cement_build(const grain_set *g, const cement_params *p, bond_set *ou
     if (m > 1)
         qsort(cl.c, m, sizeof *cl.c, cand_cmp);
 
-    /* Crossing pairs.  Two crossing segments have midpoints at most
-     * (len_i + len_j) / 2 apart, so a cell list over the midpoints with
-     * cells as wide as the longest segment finds them all. */
-    double *seg = xmalloc((m ? m : 1) * 4 * sizeof *seg);
-    double *half = xmalloc((m ? m : 1) * sizeof *half);
-    double *mx = xmalloc((m ? m : 1) * sizeof *mx), *my = xmalloc((m ? m : 1) * sizeof *my);
-    double longest = 0;
-    for (size_t k = 0; k < m; k++) {
-        double *s = seg + 4 * k;
-        segment_of(g, cl.c[k].a, cl.c[k].b, s);
-        mx[k] = 0.5 * (s[0] + s[2]);
-        my[k] = 0.5 * (s[1] + s[3]);
-        half[k] = 0.5 * hypot(s[2] - s[0], s[3] - s[1]);
-        if (2 * half[k] > longest)
-            longest = 2 * half[k];
-    }
-    cross_ctx xc = {.c = cl.c, .seg = seg, .half = half};
-    if (m > 1 && longest > 0) {
-        cell_grid c;
-        cells_build(&c, m, mx, my, longest);
-        cells_for_each_pair(&c, longest, cross_pair, &xc);
-        cells_free(&c);
-    }
-    free(mx);
-    free(my);
-    free(seg);
-    free(half);
+    cross_ctx xc = {.c = cl.c};
+    find_crossings(g, cl.c, m, &xc);
 
     /* Greedy planar selection: bonds in order of preference; each is kept
      * unless it crosses a bond already kept. */

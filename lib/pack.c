@@ -790,6 +790,77 @@ dem_status pack_read_tsv(const char *path, double width, double height, double m
                              errlen);
 }
 
+/* The fields of one line of an imported packing (comment already cut):
+ * *nv numbers into v (at most 3), or DEM_EDATA with "path:line: ...". */
+static dem_status tsv_fields(char *line, const char *path, long lineno, double v[3], int *nv,
+                             char *err, size_t errlen)
+{
+    char *p = line, *end;
+    *nv = 0;
+    for (;;) {
+        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
+            p++;
+        if (!*p)
+            return DEM_OK;
+        if (*nv == 3)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s:%ld: more than 3 fields (expected x y radius in mm)", path,
+                            lineno);
+        end = p;
+        while (*end && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n')
+            end++;
+        /* the number rule of the streams (dem_parse_double, docs/FORMAT.md) */
+        int why = dem_parse_double(p, (size_t)(end - p), &v[*nv]);
+        if (why)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s:%ld: field %d '%.*s' is not a finite number (%s)", path, lineno,
+                            *nv + 1, (int)(end - p > 40 ? 40 : end - p), p, dem_number_why(why));
+        (*nv)++;
+        p = end;
+    }
+}
+
+/* An imported grain (x, y, radius in v): a positive radius, inside the
+ * box to BOX_TOL_MM.  DEM_OK, or DEM_EDATA with "path:line: ...". */
+static dem_status import_grain_check(const double v[3], double width, double height,
+                                     const char *path, long lineno, char *err, size_t errlen)
+{
+    if (!(v[2] > 0))
+        return dem_fail(err, errlen, DEM_EDATA, "%s:%ld: radius %.17g <= 0", path, lineno, v[2]);
+    if (v[0] - v[2] < -BOX_TOL_MM || v[0] + v[2] > width + BOX_TOL_MM ||
+        v[1] - v[2] < -BOX_TOL_MM || v[1] + v[2] > height + BOX_TOL_MM)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s:%ld: grain outside the box [0,%.17g] x [0,%.17g] (x %.17g, y %.17g, "
+                        "r %.17g; set the box with --width/--height)",
+                        path, lineno, width, height, v[0], v[1], v[2]);
+    return DEM_OK;
+}
+
+/* The message of the first pair of imported grains closer than the gap
+ * beyond --overlap-tol (ic->bad_i, ic->bad_j). */
+static void import_refusal(const import_ctx *ic, const double *x, const double *y,
+                           const long *line_of, const char *path, double min_gap,
+                           double overlap_tol, char *err, size_t errlen)
+{
+    const double *r = ic->r;
+    size_t i = ic->bad_i, j = ic->bad_j;
+    double d = hypot(x[j] - x[i], y[j] - y[i]);
+    double ratio = (r[i] + r[j] + min_gap - d) / (r[i] < r[j] ? r[i] : r[j]);
+    if (min_gap > 0)
+        snprintf(err, errlen,
+                 "%s:%ld: grains on lines %ld and %ld are closer than --min-gap %g: gap %.17g"
+                 " mm (short by %.3g of the smaller radius, above --overlap-tol %g: a larger"
+                 " --overlap-tol accepts it and shrinks the two grains)",
+                 path, line_of[j], line_of[i], line_of[j], min_gap, d - r[i] - r[j], ratio,
+                 overlap_tol);
+    else
+        snprintf(err, errlen,
+                 "%s:%ld: grains on lines %ld and %ld overlap: centre distance %.17g < r + r ="
+                 " %.17g mm (overlap %.3g of the smaller radius, above --overlap-tol %g: a "
+                 "larger --overlap-tol accepts it and shrinks the two grains to touch)",
+                 path, line_of[j], line_of[i], line_of[j], d, r[i] + r[j], ratio, overlap_tol);
+}
+
 dem_status pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
                              double overlap_tol, grain_set *g, pack_import_report *rep,
                              char *err, size_t errlen)
@@ -820,32 +891,9 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
         if (hash)
             *hash = '\0';
         double v[3];
-        int nv = 0;
-        char *p = line, *end;
-        for (;;) {
-            while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
-                p++;
-            if (!*p)
-                break;
-            if (nv == 3) {
-                snprintf(err, errlen, "%s:%ld: more than 3 fields (expected x y radius in mm)",
-                         path, lineno);
-                goto done;
-            }
-            end = p;
-            while (*end && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n')
-                end++;
-            /* the number rule of the streams (dem_parse_double, docs/FORMAT.md) */
-            int why = dem_parse_double(p, (size_t)(end - p), &v[nv]);
-            if (why) {
-                snprintf(err, errlen, "%s:%ld: field %d '%.*s' is not a finite number (%s)", path,
-                         lineno, nv + 1, (int)(end - p > 40 ? 40 : end - p), p,
-                         dem_number_why(why));
-                goto done;
-            }
-            nv++;
-            p = end;
-        }
+        int nv;
+        if (tsv_fields(line, path, lineno, v, &nv, err, errlen) != DEM_OK)
+            goto done;
         if (nv == 0)
             continue;
         if (nv != 3) {
@@ -853,18 +901,8 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
                      lineno, nv);
             goto done;
         }
-        if (!(v[2] > 0)) {
-            snprintf(err, errlen, "%s:%ld: radius %.17g <= 0", path, lineno, v[2]);
+        if (import_grain_check(v, width, height, path, lineno, err, errlen) != DEM_OK)
             goto done;
-        }
-        if (v[0] - v[2] < -BOX_TOL_MM || v[0] + v[2] > width + BOX_TOL_MM ||
-            v[1] - v[2] < -BOX_TOL_MM || v[1] + v[2] > height + BOX_TOL_MM) {
-            snprintf(err, errlen,
-                     "%s:%ld: grain outside the box [0,%.17g] x [0,%.17g] (x %.17g, y %.17g, r "
-                     "%.17g; set the box with --width/--height)",
-                     path, lineno, width, height, v[0], v[1], v[2]);
-            goto done;
-        }
         if (n == cap) {
             cap *= 2;
             x = xrealloc(x, cap * sizeof *x);
@@ -905,23 +943,7 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
         cells_free(&c);
     }
     if (ic.bad_j != SIZE_MAX) {
-        size_t i = ic.bad_i, j = ic.bad_j;
-        double d = hypot(x[j] - x[i], y[j] - y[i]);
-        double ratio = (r[i] + r[j] + min_gap - d) / (r[i] < r[j] ? r[i] : r[j]);
-        if (min_gap > 0)
-            snprintf(err, errlen,
-                     "%s:%ld: grains on lines %ld and %ld are closer than --min-gap %g: gap %.17g"
-                     " mm (short by %.3g of the smaller radius, above --overlap-tol %g: a larger"
-                     " --overlap-tol accepts it and shrinks the two grains)",
-                     path, line_of[j], line_of[i], line_of[j], min_gap, d - r[i] - r[j], ratio,
-                     overlap_tol);
-        else
-            snprintf(err, errlen,
-                     "%s:%ld: grains on lines %ld and %ld overlap: centre distance %.17g < r + r ="
-                     " %.17g mm (overlap %.3g of the smaller radius, above --overlap-tol %g: a "
-                     "larger --overlap-tol accepts it and shrinks the two grains to touch)",
-                     path, line_of[j], line_of[i], line_of[j], d, r[i] + r[j], ratio,
-                     overlap_tol);
+        import_refusal(&ic, x, y, line_of, path, min_gap, overlap_tol, err, errlen);
         free(ic.shrink);
         goto done;
     }
