@@ -49,9 +49,13 @@ $(BUILD)/tests/%: tests/%.c tests/unit.h $(BUILD)/libdem.a $(wildcard lib/*.h)
 unit: $(UNITS)
 
 # Every test: C unit tests and shell tests, each in a fresh folder.
+# TEST_JOBS: tests run at once (tests/run.sh -j); TEST_TIMEOUT: seconds a
+# test may take before it is killed and counted failed (0: no limit).
+TEST_JOBS    ?= 1
+TEST_TIMEOUT ?= 600
 test: deps all unit
 	@BUILD=$(abspath $(BUILD)) BIN=$(abspath $(BIN)) PYTHON=$(PYTHON) GNUPLOT=$(GNUPLOT) \
-	  bash tests/run.sh $(T)
+	  bash tests/run.sh -j $(TEST_JOBS) -t $(TEST_TIMEOUT) $(T)
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build tree.
 check-asan: deps-dev
@@ -61,6 +65,7 @@ check-asan: deps-dev
 
 # The whole suite with every tool and unit test run under valgrind memcheck
 # (wrapper scripts in build/valgrind-bin stand in for bin/).
+VALGRIND_TIMEOUT ?= 7200
 VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite
 check-valgrind: deps-dev all unit
 	@rm -rf $(BUILD)/valgrind-bin && mkdir -p $(BUILD)/valgrind-bin
@@ -68,7 +73,7 @@ check-valgrind: deps-dev all unit
 	  printf '#!/bin/sh\nexec $(VALGRIND) %s "$$@"\n' "$(abspath $(BIN))/$$n" > $(BUILD)/valgrind-bin/$$n; \
 	  chmod +x $(BUILD)/valgrind-bin/$$n; done
 	@BUILD=$(abspath $(BUILD)) BIN=$(abspath $(BUILD)/valgrind-bin) PYTHON=$(PYTHON) GNUPLOT=$(GNUPLOT) \
-	  DEM_WRAP="$(VALGRIND)" bash tests/run.sh $(T)
+	  DEM_WRAP="$(VALGRIND)" bash tests/run.sh -j $(TEST_JOBS) -t $(VALGRIND_TIMEOUT) $(T)
 
 bench: all
 	@bash pipelines/bench.sh

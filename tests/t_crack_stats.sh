@@ -202,8 +202,10 @@ rm -f blk.fifo; mkfifo blk.fifo
 "$CS" --pass --out blk g3k.dem >blk.fifo 2>blk.err &
 pid=$!
 exec 3<blk.fifo
-for i in $(seq 100); do [ -e blk/curve.tsv.tmp ] || [ -e blk/curve.tsv ] && break; sleep 0.1; done
-sleep 0.3
+# the state the test is about: every table written (curve.tsv, the last,
+# under its .tmp name) and the tool blocked writing the stream into the pipe
+blocked() { [ -e blk/curve.tsv.tmp ] && grep -q pipe_write "/proc/$pid/wchan" 2>/dev/null; }
+for i in $(seq 500); do blocked && break; sleep 0.02; done
 kill -TERM "$pid"; wait "$pid"; rc=$?
 exec 3<&-
 check "SIGTERM while --pass blocks: killed by the signal (exit $rc = 143)" test "$rc" -eq 143

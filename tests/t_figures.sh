@@ -160,21 +160,21 @@ complete_figures() { # every figure in DIR is whole: PNG to its IEND, PDF to %%E
 }
 no_gnuplot_in() { ! pgrep -f "gnuplot .*$1/" > /dev/null; }
 set -m   # each background job in a process group of its own, SIGINT not ignored
-for how in INT:0 INT:0.3 TERM:0.2; do
-    sig=${how%:*} delay=${how#*:} o=$PWD/int-$sig-$delay
+for how in INT:fig08 INT:fig09 TERM:fig10; do
+    sig=${how%:*} at=${how#*:} o=$PWD/int-$sig-$at
     rm -rf "$o"; mkdir -p "$o"
     bash "$FIG" all r1 "$o" 2> "$o.err" &
     pid=$!
-    # mid-way: once Fig. 8 is written (Figs. 9-12 follow), plus a delay
-    for i in $(seq 400); do [ -e "$o/fig08.png" ] && break; sleep 0.025; done
-    sleep "$delay"
+    # mid-way: once Fig. 8, 9 or 10 is written (the figures up to 12 follow)
+    for i in $(seq 1000); do [ -e "$o/$at.png" ] && break; sleep 0.01; done
     if [ "$sig" = INT ]; then kill -INT -- -"$pid"; else kill -TERM "$pid"; fi
     wait "$pid"; rc=$?
-    sleep 0.3
-    check "SIG$sig after fig08 + ${delay} s: figures.sh dies of the signal (exit $((128 + $(kill -l $sig))))" test "$rc" -eq $((128 + $(kill -l $sig)))
-    check "SIG$sig after fig08 + ${delay} s: every figure left is complete" complete_figures "$o"
-    check "SIG$sig after fig08 + ${delay} s: no temporary left" test -z "$(ls -A "$o" | grep '\.tmp' || true)"
-    check "SIG$sig after fig08 + ${delay} s: no gnuplot left running" no_gnuplot_in "$o"
+    # the killed gnuplots and their temporaries go after figures.sh itself
+    for i in $(seq 250); do no_gnuplot_in "$o" && [ -z "$(ls -A "$o" | grep '\.tmp' || true)" ] && break; sleep 0.02; done
+    check "SIG$sig after $at: figures.sh dies of the signal (exit $((128 + $(kill -l $sig))))" test "$rc" -eq $((128 + $(kill -l $sig)))
+    check "SIG$sig after $at: every figure left is complete" complete_figures "$o"
+    check "SIG$sig after $at: no temporary left" test -z "$(ls -A "$o" | grep '\.tmp' || true)"
+    check "SIG$sig after $at: no gnuplot left running" no_gnuplot_in "$o"
 done 2> /dev/null
 set +m
 bash "$FIG" all r1 "$o" 2> /dev/null
