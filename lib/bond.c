@@ -288,7 +288,7 @@ int bond_after_grain_fracture(int state)
     return state == BOND_INTACT || state == BOND_SHEAR ? BOND_BROKEN : state;
 }
 
-/* ---- the frictional model (docs/MODEL-options.md, "The frictional model") ---- */
+/* ---- the frictional model (docs/MODEL-frictional.md, "The frictional model") ---- */
 
 double bond_cohesion_factor(const bond_material *m, int nshear)
 {

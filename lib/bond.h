@@ -15,20 +15,20 @@ typedef struct {
     double residual;        /* fraction of stiffness left after tensile failure */
     double shear_reduction; /* fraction of Ks removed by a shear failure */
     double friction_slope;  /* mu of the compressive branch tau = Cs + mu (-sigma) */
-    /* Options beyond the paper's rules (docs/MODEL-options.md); the defaults
+    /* Options beyond the paper's rules (docs/MODEL-frictional.md); the defaults
      * are the paper's rules. */
     int contact;              /* a broken bond is a frictionless compression-only contact */
     double contact_stiffness; /* its normal stiffness in compression, times Kn0 */
     int shear_softening;      /* N > 0: a shear-failed bond is checked again; the N-th
                                * shear failure breaks it.  0: never checked again. */
     int stiffness_length;     /* BOND_LENGTH_*: the L of Eq. 2 (the paper: the gap) */
-    /* assemble --model frictional (docs/MODEL-options.md, "The frictional
+    /* assemble --model frictional (docs/MODEL-frictional.md, "The frictional
      * model"): broken elements are unilateral Coulomb contacts, shear
      * failure in teeth, crushed grains crush again. */
     int model;                /* BOND_MODEL_* */
     double friction;          /* mu of the contacts: |fs| <= mu |fn| */
     int shear_teeth;          /* shear failures that remove the cohesion (the last: a contact) */
-    /* assemble --bending F (docs/MODEL-options.md, "Bond rotational
+    /* assemble --bending F (docs/MODEL-bending.md, "Bond rotational
      * resistance"): each intact grain-grain bond has a rotational spring
      * Kr = F Kn0 W^2 / 12 (Potyondy & Cundall 2004's parallel bond); 0 (the
      * default): none. */
@@ -41,7 +41,7 @@ enum { BOND_MODEL_PAPER = 0, BOND_MODEL_FRICTIONAL = 1 };
 #define BOND_MODEL_CHOICES "paper|frictional"
 /* Frictional model: the default slope mu_b of the intact bonds' compressive
  * branch (the contacts' mu, so the frictional part of the strength is the
- * same before and after the cohesion is gone; docs/MODEL-options.md). */
+ * same before and after the cohesion is gone; docs/MODEL-frictional.md). */
 #define BOND_FRICTIONAL_SLOPE_DEFAULT 0.5
 /* Frictional model: each fracture of a grain multiplies the stiffness of
  * its contacts by this; a crushed grain's strength is this x Cg (not

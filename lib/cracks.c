@@ -92,7 +92,7 @@ static int read_records(const dem_stream *s, crack_data *d, char *err, size_t er
     /* contact events (MODE_CONTACT, non-proportional loading) and losses of
      * stability (MODE_STABILITY: the failure that follows is recorded at the
      * same load factor and strains, so the load curve keeps its point;
-     * docs/MODEL-options.md) are not cracks */
+     * docs/MODEL-stability.md) are not cracks */
     size_t n = 0;
     for (size_t r = 0; r < ev.n; r++)
         n += bond_mode_is_crack(ev.row[r].mode);

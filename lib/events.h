@@ -26,7 +26,7 @@
  * is accepted even when above --residual-tol. */
 #define EVENT_FLOOR_FACTOR 100
 
-/* The frictional model's slip statuses (docs/MODEL-options.md, "The
+/* The frictional model's slip statuses (docs/MODEL-frictional.md, "The
  * frictional model"): a closed contact's secant tangential stiffness is
  * min(stick, mu |fn| / |ds|), changed when it moves by more than
  * EVENT_SLIP_TOL of itself; the law's violations are measured in units of
@@ -80,7 +80,7 @@ typedef struct {
     long max_events;          /* 0: no limit */
     double until_post_peak;   /* 0: off; else stop after the peak once lambda <= F peak */
     long post_peak_window;    /* ... for this many consecutive events after the peak (1: the
-                               * first fall below; docs/MODEL-options.md) */
+                               * first fall below; docs/MODEL-frictional.md) */
     double until_strain;      /* 0: off; else stop after the first event with axial strain >= it */
     long refactor_every;      /* refactor after this many factor updates */
     double residual_tol;      /* refactor when |K u - F| / |F| exceeds it */
@@ -107,7 +107,7 @@ typedef struct {
     /* --path: the stages of a load path (NULL: the loading of the stream;
      * docs/MODEL-mechanics.md, Non-proportional loading) */
     const stress_path *path;
-    /* Stability of the damaged skeleton (stability.h, docs/MODEL-options.md):
+    /* Stability of the damaged skeleton (stability.h, docs/MODEL-stability.md):
      * check every this many events (an inertia count, one factorization or
      * more), and at the events between whenever the last buckling mode's
      * Rayleigh quotient (no factorization) falls below the next failure

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* Stability of the damaged skeleton (docs/MODEL-options.md, "Stability of
+/* Stability of the damaged skeleton (docs/MODEL-stability.md, "Stability of
  * the damaged skeleton"): the initial-stress (geometric) stiffness K_sigma
  * of the springs under the unit load's forces, a CHOLMOD matrix with K's
  * pattern, and the stability multiplier of the current damage state: the

@@ -173,7 +173,7 @@ $(R)/cementation/fig14.png: $(CASE_SEEDS_cementation) $(call gp_of,fig13)
 $(R)/cementation/figures.done: $(foreach c,$(CEMENTS),$(R)/cementation/$(c)/ensemble.tsv) $(R)/cementation/fig14.png
 	@touch $@
 
-# --- beyond the paper's rules (docs/MODEL-options.md): the biaxial case with
+# --- beyond the paper's rules (docs/MODEL-frictional.md): the biaxial case with
 # broken bonds as frictionless compression-only contacts (assemble --contact),
 # and the paper's rules with the same stopping rule, so the two differ only in
 # the contact.  The first fall of the saw-tooth below POST_PEAK x peak ends the
@@ -201,7 +201,7 @@ $(R)/biaxial-contact/figures.done: $(R)/biaxial-contact/ensemble.tsv $(R)/biaxia
 	@touch $@
 $(R)/REPORT.md: $(R)/biaxial-contact/figures.done
 
-# --- the frictional model (assemble --model frictional, docs/MODEL-options.md
+# --- the frictional model (assemble --model frictional, docs/MODEL-frictional.md
 # "The frictional model"; the stability check is on by default for its
 # streams): the same biaxial specimens with the same longer stopping rule as
 # biaxial-contact and biaxial-long, so the three differ only in the model.
@@ -359,7 +359,7 @@ $(foreach c,$(CEMENTS),$(eval $(call sp_scene,hydrostatic/$(c),$(c),--loading hy
 $(foreach k,$(CONFINEMENTS),$(eval $(call sp_scene,confined/s$(k),medium,--loading confined --confinement $(k) $(TABLE2) $(CONFINED_OPTS),$(SP_STOP),)))
 $(foreach r,$(RATIOS),$(eval $(call sp_scene,ratio-sweep/r$(r),medium,--loading biaxial --ratio $(r) $(TABLE2),$(SP_STOP),)))
 # the frictional model's variant of the proportional scenes (issue 17 item 4;
-# docs/MODEL-options.md "The frictional model"): the same specimens, seeds and
+# docs/MODEL-frictional.md "The frictional model"): the same specimens, seeds and
 # stop rule, assembled with --model frictional (load-step turns the stability
 # check on for its streams), under $(SP)/frictional/; the medium preset only
 # (F11, F12). SP_FRICTIONAL=no leaves them out of make hydrostatic / ratio-sweep.

@@ -256,7 +256,7 @@ def holds(seeds, fn, test):
 
 def options_table(results, w):
     """The claims the paper's rules as written do not give, beside the
-    option beyond them (docs/MODEL-options.md): the same biaxial specimens
+    option beyond them (docs/MODEL-frictional.md): the same biaxial specimens
     with the paper's rules stopped at the first fall below the post-peak
     fraction (biaxial), the paper's rules run on (biaxial-long) and broken
     bonds as compression-only contacts (biaxial-contact), both with the
@@ -270,7 +270,7 @@ def options_table(results, w):
     if fric:
         cols.append(("--model frictional, run on", fric))
     w("")
-    w("## The paper's rules against `--contact` and the frictional model (docs/MODEL-options.md)\n")
+    w("## The paper's rules against `--contact` and the frictional model (docs/MODEL-frictional.md)\n")
     w("The same specimens (seeds) under up to four settings: the paper's rules stopped at the first "
       "event below the post-peak fraction of the peak (the table above), the paper's rules run "
       "on past the peak, broken bonds as frictionless compression-only contacts "

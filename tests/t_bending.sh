@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-# Bond rotational resistance (assemble --bending F; docs/MODEL-options.md
+# Bond rotational resistance (assemble --bending F; docs/MODEL-bending.md
 # "Bond rotational resistance"): the default stream has no material_bending
 # key and is byte-identical to --bending 0; bad values exit 2 with a message
 # and empty stdout, a bad header key exits 1; with bending on, 300 events of

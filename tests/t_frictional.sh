@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-# The frictional model (assemble --model frictional; docs/MODEL-options.md
+# The frictional model (assemble --model frictional; docs/MODEL-frictional.md
 # "The frictional model"): the default stream is unchanged by --model
 # paper; the model's header keys; bad values of every new option exit 2
 # with a message and empty stdout, bad header keys exit 1; 300 events with
@@ -83,7 +83,7 @@ check "frictional: update/downdate = --exact (same elements and modes)" \
 worst=$(paste <(events fr.run) <(events frx.run) | awk -F'\t' '{d=($2-$14)/$14; if(d<0)d=-d; if(d>w)w=d} END{printf "%.3g", w}')
 check "frictional: update vs exact load factors ($worst <= 1e-8)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-8)}'
 
-# 3b. the slip loops (load-step --slip-loop; docs/MODEL-options.md, "The slip loop"):
+# 3b. the slip loops (load-step --slip-loop; docs/MODEL-frictional.md, "The slip loop"):
 # combined (the default) runs the reference loop's passes with one factor update per pass,
 # so its events are the reference's (3.5e-11 measured); secant takes another path to the
 # same tolerance and must still agree with --exact

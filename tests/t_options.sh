@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-# Options beyond the paper's rules (docs/MODEL-options.md): assemble
+# Options beyond the paper's rules (docs/MODEL-frictional.md): assemble
 # --contact / --contact-stiffness / --shear-softening and the load-step stop
 # rules --post-peak-window / --until-strain.  The default stream is unchanged
 # by them; --contact keeps the specimen stiff where the paper's rules let

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-# load-step --stability-every (issue 14 item 0; docs/MODEL-options.md,
+# load-step --stability-every (issue 14 item 0; docs/MODEL-stability.md,
 # "Stability of the damaged skeleton").  A column built by hand: a pyramid
 # of three bonded grains (the base, stiff: Kn 1e4) carries a fourth grain
 # on its top, loaded by the top platen and held sideways only by a soft

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The options beyond the paper's rules (lib/bond.c, docs/MODEL-options.md)
+/* The options beyond the paper's rules (lib/bond.c, docs/MODEL-frictional.md)
  * against hand-computed values: --contact (a broken bond is a frictionless
  * compression-only contact), --shear-softening N (a shear-failed bond is
  * checked again and broken at its N-th shear failure), and the status

@@ -52,7 +52,7 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
          NULL},
         {"contact", OPT_FLAG, &mat->contact, NULL,
          "a broken bond is a frictionless contact: Kn in compression (not the paper's rule; "
-         "docs/MODEL-options.md)",
+         "docs/MODEL-frictional.md)",
          0, -1, NULL},
         {"contact-stiffness", OPT_DOUBLE, &mat->contact_stiffness, OPT_DEST,
          "--contact: normal stiffness of a closed contact, times the bond's initial Kn", 1e-6,
@@ -79,7 +79,7 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
          "elements are unilateral Coulomb contacts, intact bonds have the Coulomb compressive "
          "branch (--friction-slope, default 0.5 for this model), shear failure in --shear-teeth "
          "teeth, crushed grains crush again (header keys material_model, material_friction, "
-         "material_shear_teeth, written only for frictional; docs/MODEL-options.md)",
+         "material_shear_teeth, written only for frictional; docs/MODEL-frictional.md)",
          0, -1, BOND_MODEL_CHOICES},
         {"friction", OPT_DOUBLE, &mat->friction, OPT_DEST,
          "--model frictional: friction coefficient mu of the contacts, |fs| <= mu |fn|", 0, 10,
@@ -93,7 +93,7 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
          "relative rotation of the two grains, the parallel-bond tensile stress f_n / W + "
          "6 |M| / W^2 in the tensile check, Kr at residual after any failure (Potyondy & "
          "Cundall 2004; 0: none, the paper's rules; header key material_bending, written only "
-         "when nonzero; docs/MODEL-options.md)", 0, 1e6, NULL},
+         "when nonzero; docs/MODEL-bending.md)", 0, 1e6, NULL},
         {"loading", OPT_CHOICE, &mo->loading, OPT_DEST, "loading case", 0, -1,
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo->ratio, OPT_DEST, "biaxial: axial over lateral stress", 1e-6, 1e6,
