@@ -58,54 +58,42 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
          "--contact: normal stiffness of a closed contact, times the bond's initial Kn", 1e-6,
          1e6, NULL},
         {"shear-softening", OPT_INT, &mat->shear_softening, OPT_DEST,
-         "N > 0: a shear-failed bond is checked again, Ks x (1 - shear reduction) at each "
-         "shear failure, broken at the N-th (0: the paper's rule, never checked again)",
+         "N > 0: a shear-failed bond is checked again, Ks x (1 - shear reduction) each time, "
+         "broken at the N-th (0: the paper's rule)",
          0, 1000, NULL},
         {"stiffness-length", OPT_CHOICE, &mat->stiffness_length, "gap",
-         "the L in Kn = E W / L, Ks = G W / L (Eq. 2): gap = the bond's length max(gap, l_min), "
-         "the paper's rule; centre = the centre distance (centre to wall for wall bonds), finite "
-         "as grains touch, as PFC and YADE use (header key material_stiffness_length, written "
-         "only for centre; docs/MODEL.md)", 0, -1, BOND_LENGTH_CHOICES},
+         "the L of Kn = E W / L, Ks = G W / L (Eq. 2): gap (the paper's) or centre distance "
+         "(docs/MODEL.md)", 0, -1, BOND_LENGTH_CHOICES},
         {"material", OPT_STRING, &a->given.material_path, NULL,
-         "material file (calibrate's; docs/FORMAT.md): its E G Ct Cs Cg replace --E --G --Ct "
-         "--Cs --Cg and --stiffness-scale, its cement_ratio must match the stream's, its units "
-         "keys are written as with --units", 0, -1, NULL},
+         "material file (calibrate's, docs/FORMAT.md): its E G Ct Cs Cg and units instead of "
+         "the options; its cement_ratio must match the stream's", 0, -1, NULL},
         {"units", OPT_STRING, &a->given.units_path, NULL,
          "units file (docs/MODEL-units.md): write the header keys units_* that map the "
          "dimensionless values to GPa, MPa, mm and millidarcy (absent: dimensionless only)",
          0, -1, NULL},
         {"model", OPT_CHOICE, &mat->model, "paper",
-         "material model: paper = the paper's rules (section 4.3.1); frictional = broken "
-         "elements are unilateral Coulomb contacts, intact bonds have the Coulomb compressive "
-         "branch (--friction-slope, default 0.5 for this model), shear failure in --shear-teeth "
-         "teeth, crushed grains crush again (header keys material_model, material_friction, "
-         "material_shear_teeth, written only for frictional; docs/MODEL-frictional.md)",
+         "material model: paper (section 4.3.1) or frictional (Coulomb contacts, shear teeth; "
+         "docs/MODEL-frictional.md)",
          0, -1, BOND_MODEL_CHOICES},
         {"friction", OPT_DOUBLE, &mat->friction, OPT_DEST,
          "--model frictional: friction coefficient mu of the contacts, |fs| <= mu |fn|", 0, 10,
          NULL},
         {"shear-teeth", OPT_INT, &mat->shear_teeth, OPT_DEST,
-         "--model frictional: shear failures that remove a bond's cohesion, Ct and Cs x "
-         "(N - n) / N and Ks x (1 - shear reduction) after the n-th; the N-th leaves a "
+         "--model frictional: shear failures that remove a bond's cohesion, the N-th leaving a "
          "frictional contact", 1, 1000, NULL},
         {"bending", OPT_DOUBLE, &mat->bending, OPT_DEST,
-         "rotational resistance of the intact grain-grain bonds: Kr = F Kn W^2 / 12 on the "
-         "relative rotation of the two grains, the parallel-bond tensile stress f_n / W + "
-         "6 |M| / W^2 in the tensile check, Kr at residual after any failure (Potyondy & "
-         "Cundall 2004; 0: none, the paper's rules; header key material_bending, written only "
-         "when nonzero; docs/MODEL-bending.md)", 0, 1e6, NULL},
+         "rotational stiffness Kr = F Kn W^2 / 12 of the intact grain-grain bonds and their "
+         "bending stress in the tensile check (0: none; docs/MODEL-bending.md)", 0, 1e6, NULL},
         {"loading", OPT_CHOICE, &mo->loading, OPT_DEST, "loading case", 0, -1,
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo->ratio, OPT_DEST, "biaxial: axial over lateral stress", 1e-6, 1e6,
          NULL},
         {"confinement", OPT_DOUBLE, &mo->confinement, OPT_DEST,
-         "confined: the confining stress held on both platens while the axial load is raised "
-         "(the stream's stress units; header key loading_confinement)", 0, 1e300, NULL},
+         "confined: the confining stress held on both platens while the axial load rises (the "
+         "stream's stress units)", 0, 1e300, NULL},
         {"mechanism-tol", OPT_DOUBLE, &mo->mechanism_tol, OPT_DEST,
-         "prune as mechanisms the grains whose springs' geometric conditioning (smallest over "
-         "largest eigenvalue, unit stiffness) is below this, and statically determinate linkages "
-         "of minimally supported grains (Maxwell count; 0: only grains with fewer than two "
-         "bonds, the rule before; docs/MODEL-mechanics.md)", 0, 0.5, NULL},
+         "prune as mechanisms the grains whose springs' geometric conditioning is below this "
+         "(0: only grains with fewer than two bonds; docs/MODEL-mechanics.md)", 0, 0.5, NULL},
         {"ordering", OPT_CHOICE, &mo->ordering, OPT_DEST,
          "fill-reducing ordering of CHOLMOD for the rigid-mode detection (auto: amd below "
          "200000 dofs, metis from there)", 0, -1, ORDERING_CHOICES},

@@ -25,9 +25,8 @@ static void parse_options(int argc, char **argv, crack_options *co, crack_args *
     const double onset_default = co->onset_fraction;
     char onset_help[320];
     snprintf(onset_help, sizeof onset_help,
-             "crack initiation = the load at which this fraction of the bonds has cracked, at or "
-             "before the peak (stat onset_initiation; default %g; given: also in summary.tsv and "
-             "as curve.tsv's crack_fraction column)",
+             "crack initiation: the load at which this fraction of the bonds has cracked "
+             "(default %g; given: also in summary.tsv and curve.tsv)",
              onset_default);
     const opt_spec opts[] = {
         {"out", OPT_STRING, &a->out, NULL, "write the TSV tables into this folder (created)", 1, 0,

@@ -22,9 +22,8 @@ int main(int argc, char **argv)
         {"header", OPT_STRING, &key, NULL, "write only the value of this header key", 0, -1,
          NULL},
         {"physical", OPT_FLAG, &physical, NULL,
-         "--section: add a column NAME_MPa, NAME_mD or NAME_mm beside each stress, "
-         "permeability and length column, from the stream's units_* header keys (assemble "
-         "--units) or --units (docs/MODEL-units.md)", 0, -1, NULL},
+         "--section: add NAME_MPa, NAME_mD or NAME_mm columns from the units_* keys or --units "
+         "(docs/MODEL-units.md)", 0, -1, NULL},
         {"units", OPT_STRING, &units_path, NULL,
          "--physical: the units file to use instead of the stream's units_* keys", 0, -1, NULL},
         TOOL_OPT_STATS_HELP(&stats, "write section row counts to stderr"),

@@ -41,9 +41,8 @@ int main(int argc, char **argv)
         {"layer-thickness", OPT_DOUBLE, &o.layer_thickness, OPT_DEST,
          "layer thickness t in mm for Darcy's law (0: the mean grain diameter)", 0, 1e6, NULL},
         {"darcy-section", OPT_CHOICE, &o.darcy_section, OPT_DEST,
-         "cross-section of Darcy's law across the flow: span (of the network's grain centres) "
-         "or box (the box side, the rule before, biased low along the longer side)", 0, -1,
-         FLOW_SECTION_CHOICES},
+         "cross-section of Darcy's law: span of the network's grain centres, or box side "
+         "(docs/MODEL-flow.md)", 0, -1, FLOW_SECTION_CHOICES},
         {"matrix-market", OPT_STRING, &o.matrix_market, NULL,
          "write the frame-0 system (y, or x with --direction x) to FILE and FILE.rhs", 0, -1,
          NULL},
