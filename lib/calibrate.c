@@ -120,8 +120,8 @@ static dem_status rock_target(rock_file *r, kv_file *k, int *nt, char *err, size
 }
 
 /* A key line of a rock file other than target and missing, at k->where. */
-static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_key, char *err,
-                           size_t errlen)
+static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_key,
+                           char *err, size_t errlen)
 {
     const char *w = k->where;
     char *val = kv_word(k), *extra = kv_word(k);
@@ -160,6 +160,29 @@ static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_
     return st;
 }
 
+typedef struct {
+    rock_file *r;
+    int nt, seen_key[8];
+} rock_ctx;
+
+/* One line of a rock file: target, missing, or a key. */
+static dem_status rock_line(void *vctx, kv_file *k, const char *key, char *err, size_t errlen)
+{
+    rock_ctx *c = vctx;
+    if (strcmp(key, "target") == 0)
+        return rock_target(c->r, k, &c->nt, err, errlen);
+    if (strcmp(key, "missing") == 0) {
+        char *rest = kv_rest(k);
+        if (!rest)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: missing: name the value and why it is missing", k->where);
+        if (c->r->nmissing < CAL_MISSING_MAX)
+            snprintf(c->r->missing[c->r->nmissing++], sizeof c->r->missing[0], "%s", rest);
+        return DEM_OK;
+    }
+    return rock_key(c->r, k, key, c->seen_key, err, errlen);
+}
+
 dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
 {
     memset(r, 0, sizeof *r);
@@ -169,28 +192,12 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
     cement_params_defaults(&cp);
     r->cement_ratio = cp.ratio;
     r->start_g_over_e = 2, r->start_cs_over_ct = 2, r->cg_over_ct = 8; /* Table 2's ratios */
-    kv_file k;
-    dem_status st = kv_open(&k, path, "demrock-rock", err, errlen);
-    if (st != DEM_OK)
-        return st;
-    int nt = 0, seen_key[8] = {0};
-    for (char *key; (key = kv_next(&k, "rock", &st, err, errlen));) {
-        if (strcmp(key, "target") == 0)
-            st = rock_target(r, &k, &nt, err, errlen);
-        else if (strcmp(key, "missing") == 0) {
-            char *rest = kv_rest(&k);
-            if (!rest)
-                st = dem_fail(err, errlen, DEM_EDATA,
-                              "%s: missing: name the value and why it is missing", k.where);
-            else if (r->nmissing < CAL_MISSING_MAX)
-                snprintf(r->missing[r->nmissing++], sizeof r->missing[0], "%s", rest);
-        } else
-            st = rock_key(r, &k, key, seen_key, err, errlen);
-    }
-    st = kv_close(&k, st, err, errlen);
-    if (st == DEM_OK && nt == 0)
+    rock_ctx c = {.r = r};
+    long lines;
+    dem_status st = kv_read(path, "demrock-rock", "rock", rock_line, &c, &lines, err, errlen);
+    if (st == DEM_OK && c.nt == 0)
         st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: no target: nothing to calibrate", path,
-                      k.line);
+                      lines);
     if (st == DEM_OK && r->t[CAL_UCS].set && r->t[CAL_TENSILE].set &&
         !(r->t[CAL_TENSILE].value < r->t[CAL_UCS].value))
         st = dem_fail(err, errlen, DEM_EDATA,

@@ -8,7 +8,7 @@
 
 #define KV_SPACE " \t\r\n"
 
-dem_status kv_open(kv_file *k, const char *path, const char *magic, char *err, size_t errlen)
+static dem_status kv_open(kv_file *k, const char *path, const char *magic, char *err, size_t errlen)
 {
     memset(k, 0, sizeof *k);
     k->path = path;
@@ -19,7 +19,7 @@ dem_status kv_open(kv_file *k, const char *path, const char *magic, char *err, s
     return DEM_OK;
 }
 
-char *kv_next(kv_file *k, const char *what, dem_status *st, char *err, size_t errlen)
+static char *kv_next(kv_file *k, const char *what, dem_status *st, char *err, size_t errlen)
 {
     while (*st == DEM_OK && fgets(k->buf, sizeof k->buf, k->f)) {
         k->line++;
@@ -48,7 +48,7 @@ char *kv_word(kv_file *k) { return strtok_r(NULL, KV_SPACE, &k->save); }
 
 char *kv_rest(kv_file *k) { return strtok_r(NULL, "\r\n", &k->save); }
 
-dem_status kv_close(kv_file *k, dem_status st, char *err, size_t errlen)
+static dem_status kv_close(kv_file *k, dem_status st, char *err, size_t errlen)
 {
     if (st == DEM_OK && ferror(k->f))
         st = dem_fail(err, errlen, DEM_EDATA, "%s: read error", k->path);
@@ -58,4 +58,18 @@ dem_status kv_close(kv_file *k, dem_status st, char *err, size_t errlen)
     fclose(k->f);
     k->f = NULL;
     return st;
+}
+
+dem_status kv_read(const char *path, const char *magic, const char *what, kv_line_fn *fn,
+                   void *ctx, long *lines, char *err, size_t errlen)
+{
+    kv_file k;
+    dem_status st = kv_open(&k, path, magic, err, errlen);
+    if (st != DEM_OK)
+        return st;
+    for (char *key; (key = kv_next(&k, what, &st, err, errlen));)
+        st = fn(ctx, &k, key, err, errlen);
+    if (lines)
+        *lines = k.line;
+    return kv_close(&k, st, err, errlen);
 }

@@ -22,19 +22,18 @@ typedef struct {
     int have_magic;
 } kv_file;
 
-/* Open path; magic: the first line "MAGIC 1" is required (NULL: none).
- * DEM_OK, or DEM_EDATA with "path: reason". */
-dem_status kv_open(kv_file *k, const char *path, const char *magic, char *err, size_t errlen);
-/* The first word of the next line with one (its first line checked
- * against the magic: "path:line: not a WHAT file ..." in err and *st
- * DEM_EDATA); NULL at the end of the file or after an error. */
-char *kv_next(kv_file *k, const char *what, dem_status *st, char *err, size_t errlen);
 /* The next word of the current line (NULL: none), or all the rest of it
  * up to the line end (NULL: nothing). */
 char *kv_word(kv_file *k);
 char *kv_rest(kv_file *k);
-/* Close; with st DEM_OK, a read error or a file without its first line
- * ("path: empty (first line must be 'MAGIC 1')") is DEM_EDATA. */
-dem_status kv_close(kv_file *k, dem_status st, char *err, size_t errlen);
+/* Read path: fn(ctx, k, key, ...) for the first word of every line after
+ * the first ("MAGIC 1" when magic is not NULL, else none), with k->where
+ * its place and kv_word, kv_rest the rest of it, until fn returns other
+ * than DEM_OK.  DEM_EDATA with "path: ..." or "path:line: ..." for a file
+ * that cannot be opened or read, or a bad or missing first line ("not a
+ * WHAT file", "empty").  *lines (may be NULL): the last line's number. */
+typedef dem_status kv_line_fn(void *ctx, kv_file *k, const char *key, char *err, size_t errlen);
+dem_status kv_read(const char *path, const char *magic, const char *what, kv_line_fn *fn,
+                   void *ctx, long *lines, char *err, size_t errlen);
 
 #endif

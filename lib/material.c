@@ -27,9 +27,17 @@ static const char *const keys[K_N] = {"E",            "G",             "Ct",    
 
 /* One key of a material file (the bond factors, cement_ratio, flow's
  * factors, the units keys) at k->where. */
-static dem_status material_key(material_params *p, kv_file *k, const char *key, int *seen,
-                               char *err, size_t errlen)
+typedef struct {
+    material_params *p;
+    int seen[K_N];
+} material_ctx;
+
+static dem_status material_key(void *vctx, kv_file *k, const char *key, char *err,
+                               size_t errlen)
 {
+    material_ctx *c = vctx;
+    material_params *p = c->p;
+    int *seen = c->seen;
     double *dest[K_N] = {&p->E,           &p->G,           &p->Ct,
                          &p->Cs,          &p->Cg,          &p->cement_ratio,
                          &p->radius_factor, &p->length_factor};
@@ -73,18 +81,15 @@ static dem_status material_key(material_params *p, kv_file *k, const char *key, 
 dem_status material_read(const char *path, material_params *p, char *err, size_t errlen)
 {
     material_defaults(p);
-    kv_file k;
-    dem_status st = kv_open(&k, path, MATERIAL_MAGIC, err, errlen);
-    if (st != DEM_OK)
-        return st;
-    int seen[K_N] = {0};
-    for (char *key; (key = kv_next(&k, "material", &st, err, errlen));)
-        st = material_key(p, &k, key, seen, err, errlen);
-    for (int i = 0; st == DEM_OK && k.have_magic && i <= K_CG; i++)
-        if (!seen[i])
-            st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: required key %s missing", path, k.line,
+    material_ctx c = {.p = p};
+    long lines;
+    dem_status st =
+        kv_read(path, MATERIAL_MAGIC, "material", material_key, &c, &lines, err, errlen);
+    for (int i = 0; st == DEM_OK && i <= K_CG; i++)
+        if (!c.seen[i])
+            st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: required key %s missing", path, lines,
                           keys[i]);
-    return kv_close(&k, st, err, errlen);
+    return st;
 }
 
 int material_write(FILE *f, const material_params *p, const char *comment)

@@ -48,34 +48,41 @@ int units_parse_key(dem_units *u, const char *key, const char *value, const char
     return 0;
 }
 
+typedef struct {
+    dem_units *u;
+    int seen[4];
+} units_ctx;
+
+/* One line of a units file, at k->where. */
+static dem_status units_line(void *vctx, kv_file *kf, const char *key, char *err,
+                             size_t errlen)
+{
+    units_ctx *c = vctx;
+    char *value = kv_word(kf), *extra = kv_word(kf);
+    const char *where = kf->where;
+    int k = 0;
+    while (k < 4 && strcmp(key, unit_keys[k]) != 0)
+        k++;
+    if (k == 4)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown key '%s' (known: stiffness_unit_gpa length_unit_mm "
+                        "viscosity_mpa_s layer_thickness_mm)",
+                        where, key);
+    if (c->seen[k]++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", where, key);
+    if (extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: one value expected after %s, found '%s' too",
+                        where, key, extra);
+    dem_status st = DEM_OK;
+    units_parse_key(c->u, key, value, where, &st, err, errlen);
+    return st;
+}
+
 dem_status units_read(const char *path, dem_units *u, char *err, size_t errlen)
 {
     units_defaults(u);
-    kv_file kf;
-    dem_status st = kv_open(&kf, path, NULL, err, errlen);
-    if (st != DEM_OK)
-        return st;
-    int seen[4] = {0};
-    for (char *key; (key = kv_next(&kf, "units", &st, err, errlen));) {
-        char *value = kv_word(&kf), *extra = kv_word(&kf);
-        const char *where = kf.where;
-        int k = 0;
-        while (k < 4 && strcmp(key, unit_keys[k]) != 0)
-            k++;
-        if (k == 4)
-            st = dem_fail(err, errlen, DEM_EDATA,
-                          "%s: unknown key '%s' (known: stiffness_unit_gpa length_unit_mm "
-                          "viscosity_mpa_s layer_thickness_mm)",
-                          where, key);
-        else if (seen[k]++)
-            st = dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", where, key);
-        else if (extra)
-            st = dem_fail(err, errlen, DEM_EDATA,
-                          "%s: one value expected after %s, found '%s' too", where, key, extra);
-        else
-            units_parse_key(u, key, value, where, &st, err, errlen);
-    }
-    return kv_close(&kf, st, err, errlen);
+    units_ctx c = {.u = u};
+    return kv_read(path, NULL, "units", units_line, &c, NULL, err, errlen);
 }
 
 static const char *const header_keys[] = {"units_stiffness_gpa", "units_length_mm",
