@@ -9,25 +9,25 @@ cp "$TESTS/run.sh" tree/tests/run.sh
 printf 'echo "ok - fast"\n' > tree/tests/t_fast.sh
 printf 'sleep 30; echo "ok - slow"\n' > tree/tests/t_slow.sh
 for k in 1 2 3; do
-    printf '#!/bin/sh\nsleep 1\necho "ok - nap %s"\n' "$k" > tree/build/tests/unit_nap$k
+    printf '#!/bin/sh\nsleep 0.4\necho "ok - nap %s"\n' "$k" > tree/build/tests/unit_nap$k
     chmod +x tree/build/tests/unit_nap$k
 done
 runner() { env -u TEST_JOBS -u TEST_TIMEOUT BUILD="$PWD/tree/build" TMPDIR="$PWD" bash tree/tests/run.sh "$@"; }
 
 t0=$(date +%s)
-runner -t 2 > to.out 2>&1; rc=$?
+runner -t 1 > to.out 2>&1; rc=$?
 t1=$(date +%s)
-check "a test past -t 2 fails the run (exit $rc)" test "$rc" -eq 1
-check "... named as timed out" grep -q 'not ok - t_slow timed out after 2 s' to.out
-check "... killed, not waited for ($((t1 - t0)) s)" test $((t1 - t0)) -lt 15
+check "a test past -t 1 fails the run (exit $rc)" test "$rc" -eq 1
+check "... named as timed out" grep -q 'not ok - t_slow timed out after 1 s' to.out
+check "... killed, not waited for ($((t1 - t0)) s)" test $((t1 - t0)) -lt 10
 check "... the other tests still count (4 passed, 1 failed)" grep -q '^4 passed, 1 failed$' to.out
 check "... each test reported once" test "$(grep -c ' ok .* failed ' to.out)" -eq 5
 
 t0=$(date +%s.%N)
 runner -j 3 unit_nap > j.out 2>&1; rc=$?
 t1=$(date +%s.%N)
-check "-j 3: three 1 s tests pass (exit $rc)" test "$rc" -eq 0
+check "-j 3: three 0.4 s tests pass (exit $rc)" test "$rc" -eq 0
 check "-j 3: all counted (3 passed, 0 failed)" grep -q '^3 passed, 0 failed$' j.out
 check "-j 3: each reported once" test "$(grep -c '^unit_nap' j.out)" -eq 3
-check "-j 3: at once, in under 2.5 s ($(echo "$t1 - $t0" | bc) s)" sh -c "echo '$t1 - $t0 < 2.5' | bc | grep -q 1"
+check "-j 3: at once, in under 1 s (1.2 s one after another) ($(echo "$t1 - $t0" | bc) s)" sh -c "echo '$t1 - $t0 < 1.0' | bc | grep -q 1"
 expect_fail 2 "not a number of jobs" runner -j 0
