@@ -99,7 +99,7 @@ check "collapse message" grep -q "no load path" col.txt
 check "collapse: every event written" test "$(rows col.dem events)" -eq "$(stat_of events col.txt)" -a "$(stat_of events col.txt)" -gt 1000
 check "collapse: stream complete" test "$(tail -1 col.dem)" = "end_stream"
 check "no NaN anywhere" sh -c '! grep -qi "nan\|inf" col.dem'
-# the load path is searched again only when the last path found is cut
+# the load-bearing path is searched again only when the last path found is cut
 # (lib/events.c, load_path_witness); --check verifies every path found is a
 # chain of bonds between the platens, and the collapse comes at the same event
 "$BIN/load-step" --frames-every 0 --check --stats big.dem >colc.dem 2>colc.txt
@@ -107,7 +107,7 @@ rc=$?
 check "run to collapse with --check: exit 3 at the same event ($(stat_of events colc.txt))" \
     test "$rc" -eq 3 -a "$(stat_of events colc.txt)" = "$(stat_of events col.txt)"
 ns=$(stat_of load_path_searches colc.txt)
-check "the load path is searched again when cut, not at every event ($ns searches, $(stat_of events colc.txt) events)" \
+check "the load-bearing path is searched again when cut, not at every event ($ns searches, $(stat_of events colc.txt) events)" \
     test "$ns" -gt 2 -a "$ns" -lt "$(stat_of events colc.txt)"
 check "run to collapse with --check: the same events" \
     cmp <("$BIN/dem-cat" --section events col.dem) <("$BIN/dem-cat" --section events colc.dem)

@@ -386,7 +386,7 @@ static void hex_lattice(void)
 }
 
 /* 4. Degenerate specimens: a rattler, a dangling chain, an inclined column
- * (a loaded mechanism: no load path), and a specimen missing a platen. */
+ * (a loaded mechanism: no load-bearing path), and a specimen missing a platen. */
 static void degenerate(void)
 {
     /* the column of test 1 plus a rattler and a dangling 2-grain chain on A */
@@ -416,7 +416,7 @@ static void degenerate(void)
               "degenerate: pruned grains change nothing");
     mech_free(&m);
 
-    /* inclined column: B off-axis, the pair topples -> no load path */
+    /* inclined column: B off-axis, the pair topples -> no load-bearing path */
     g.x[1] = 1.6;
     g.y[1] = 0.95 + sqrt(2.05 * 2.05 - 0.6 * 0.6);
     g.box_height = g.y[1] + 1.1;
