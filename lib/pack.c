@@ -74,6 +74,62 @@ double pack_expected_grains(const pack_params *p)
 
 double pack_memory_needed(double n) { return PACK_BYTES_BASE + PACK_BYTES_PER_GRAIN * n; }
 
+void pack_params_defaults(pack_params *p)
+{
+    *p = (pack_params){.width = 10, .height = 20, .dmin = 0.4, .dmax = 0.6,
+                       .distribution = PACK_UNIFORM, .sigma_ln = 0.2, .density = 0.64,
+                       .min_gap = 0, .grains = 0, .seed = 1, .max_iter = 100000,
+                       .method = PACK_RELAX, .rsa_attempts = PACK_RSA_ATTEMPTS};
+}
+
+dem_status pack_params_check(const pack_params *p, const char *from, char *err, size_t errlen)
+{
+    if (p->dmax < p->dmin)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--dmax %g is smaller than --dmin %g", p->dmax,
+                        p->dmin);
+    if (from && p->grains > 0)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--from and --grains cannot be combined (the file fixes the grains)");
+    if (from && p->method == PACK_RSA)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--from and --method rsa cannot be combined "
+                                                 "(the file fixes the grains)");
+    if (p->method != PACK_RSA && p->accept_jamming)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--accept-jamming needs --method rsa");
+    if (p->method != PACK_RSA && p->rsa_attempts != PACK_RSA_ATTEMPTS)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--rsa-attempts needs --method rsa");
+    return DEM_OK;
+}
+
+dem_status pack_memory_check(const pack_params *p, double max_memory_gb, double *grains,
+                             double *limit, char *err, size_t errlen)
+{
+    double n = pack_expected_grains(p), need = pack_memory_needed(n);
+    double phys = dem_physical_memory();
+    *grains = n;
+    *limit = max_memory_gb > 0 ? max_memory_gb * 1e9 : 0.5 * phys;
+    if (n > (double)PACK_MAX_GRAINS)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "a %g x %g mm box at density %g holds about %.3g grains, more than the "
+                        "maximum %lld (the limit of --grains); it would need about %.3g GB of "
+                        "memory",
+                        p->width, p->height, p->density, n, PACK_MAX_GRAINS, need / 1e9);
+    if (*limit > 0 && need > *limit) {
+        char what[96];
+        if (p->grains > 0)
+            snprintf(what, sizeof what, "--grains %ld needs", p->grains);
+        else
+            snprintf(what, sizeof what, "a %g x %g mm box of about %.3g grains needs", p->width,
+                     p->height, n);
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s about %.3g GB of memory, more than the limit of %.3g GB "
+                        "(--max-memory%s; this machine has %.3g GB)",
+                        what, need / 1e9, *limit / 1e9,
+                        max_memory_gb > 0 ? "" : ", default half the physical memory",
+                        phys / 1e9);
+    }
+    return DEM_OK;
+}
+
 static dem_status draw_radii(const pack_params *p, gsl_rng *rng, grain_set *g, char *err,
                              size_t errlen)
 {
@@ -734,6 +790,77 @@ dem_status pack_read_tsv(const char *path, double width, double height, double m
                              errlen);
 }
 
+/* The fields of one line of an imported packing (comment already cut):
+ * *nv numbers into v (at most 3), or DEM_EDATA with "path:line: ...". */
+static dem_status tsv_fields(char *line, const char *path, long lineno, double v[3], int *nv,
+                             char *err, size_t errlen)
+{
+    char *p = line, *end;
+    *nv = 0;
+    for (;;) {
+        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
+            p++;
+        if (!*p)
+            return DEM_OK;
+        if (*nv == 3)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s:%ld: more than 3 fields (expected x y radius in mm)", path,
+                            lineno);
+        end = p;
+        while (*end && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n')
+            end++;
+        /* the number rule of the streams (dem_parse_double, docs/FORMAT.md) */
+        int why = dem_parse_double(p, (size_t)(end - p), &v[*nv]);
+        if (why)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s:%ld: field %d '%.*s' is not a finite number (%s)", path, lineno,
+                            *nv + 1, (int)(end - p > 40 ? 40 : end - p), p, dem_number_why(why));
+        (*nv)++;
+        p = end;
+    }
+}
+
+/* An imported grain (x, y, radius in v): a positive radius, inside the
+ * box to BOX_TOL_MM.  DEM_OK, or DEM_EDATA with "path:line: ...". */
+static dem_status import_grain_check(const double v[3], double width, double height,
+                                     const char *path, long lineno, char *err, size_t errlen)
+{
+    if (!(v[2] > 0))
+        return dem_fail(err, errlen, DEM_EDATA, "%s:%ld: radius %.17g <= 0", path, lineno, v[2]);
+    if (v[0] - v[2] < -BOX_TOL_MM || v[0] + v[2] > width + BOX_TOL_MM ||
+        v[1] - v[2] < -BOX_TOL_MM || v[1] + v[2] > height + BOX_TOL_MM)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s:%ld: grain outside the box [0,%.17g] x [0,%.17g] (x %.17g, y %.17g, "
+                        "r %.17g; set the box with --width/--height)",
+                        path, lineno, width, height, v[0], v[1], v[2]);
+    return DEM_OK;
+}
+
+/* The message of the first pair of imported grains closer than the gap
+ * beyond --overlap-tol (ic->bad_i, ic->bad_j). */
+static void import_refusal(const import_ctx *ic, const double *x, const double *y,
+                           const long *line_of, const char *path, double min_gap,
+                           double overlap_tol, char *err, size_t errlen)
+{
+    const double *r = ic->r;
+    size_t i = ic->bad_i, j = ic->bad_j;
+    double d = hypot(x[j] - x[i], y[j] - y[i]);
+    double ratio = (r[i] + r[j] + min_gap - d) / (r[i] < r[j] ? r[i] : r[j]);
+    if (min_gap > 0)
+        snprintf(err, errlen,
+                 "%s:%ld: grains on lines %ld and %ld are closer than --min-gap %g: gap %.17g"
+                 " mm (short by %.3g of the smaller radius, above --overlap-tol %g: a larger"
+                 " --overlap-tol accepts it and shrinks the two grains)",
+                 path, line_of[j], line_of[i], line_of[j], min_gap, d - r[i] - r[j], ratio,
+                 overlap_tol);
+    else
+        snprintf(err, errlen,
+                 "%s:%ld: grains on lines %ld and %ld overlap: centre distance %.17g < r + r ="
+                 " %.17g mm (overlap %.3g of the smaller radius, above --overlap-tol %g: a "
+                 "larger --overlap-tol accepts it and shrinks the two grains to touch)",
+                 path, line_of[j], line_of[i], line_of[j], d, r[i] + r[j], ratio, overlap_tol);
+}
+
 dem_status pack_read_tsv_tol(const char *path, double width, double height, double min_gap,
                              double overlap_tol, grain_set *g, pack_import_report *rep,
                              char *err, size_t errlen)
@@ -764,32 +891,9 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
         if (hash)
             *hash = '\0';
         double v[3];
-        int nv = 0;
-        char *p = line, *end;
-        for (;;) {
-            while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
-                p++;
-            if (!*p)
-                break;
-            if (nv == 3) {
-                snprintf(err, errlen, "%s:%ld: more than 3 fields (expected x y radius in mm)",
-                         path, lineno);
-                goto done;
-            }
-            end = p;
-            while (*end && *end != ' ' && *end != '\t' && *end != '\r' && *end != '\n')
-                end++;
-            /* the number rule of the streams (dem_parse_double, docs/FORMAT.md) */
-            int why = dem_parse_double(p, (size_t)(end - p), &v[nv]);
-            if (why) {
-                snprintf(err, errlen, "%s:%ld: field %d '%.*s' is not a finite number (%s)", path,
-                         lineno, nv + 1, (int)(end - p > 40 ? 40 : end - p), p,
-                         dem_number_why(why));
-                goto done;
-            }
-            nv++;
-            p = end;
-        }
+        int nv;
+        if (tsv_fields(line, path, lineno, v, &nv, err, errlen) != DEM_OK)
+            goto done;
         if (nv == 0)
             continue;
         if (nv != 3) {
@@ -797,18 +901,8 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
                      lineno, nv);
             goto done;
         }
-        if (!(v[2] > 0)) {
-            snprintf(err, errlen, "%s:%ld: radius %.17g <= 0", path, lineno, v[2]);
+        if (import_grain_check(v, width, height, path, lineno, err, errlen) != DEM_OK)
             goto done;
-        }
-        if (v[0] - v[2] < -BOX_TOL_MM || v[0] + v[2] > width + BOX_TOL_MM ||
-            v[1] - v[2] < -BOX_TOL_MM || v[1] + v[2] > height + BOX_TOL_MM) {
-            snprintf(err, errlen,
-                     "%s:%ld: grain outside the box [0,%.17g] x [0,%.17g] (x %.17g, y %.17g, r "
-                     "%.17g; set the box with --width/--height)",
-                     path, lineno, width, height, v[0], v[1], v[2]);
-            goto done;
-        }
         if (n == cap) {
             cap *= 2;
             x = xrealloc(x, cap * sizeof *x);
@@ -849,23 +943,7 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
         cells_free(&c);
     }
     if (ic.bad_j != SIZE_MAX) {
-        size_t i = ic.bad_i, j = ic.bad_j;
-        double d = hypot(x[j] - x[i], y[j] - y[i]);
-        double ratio = (r[i] + r[j] + min_gap - d) / (r[i] < r[j] ? r[i] : r[j]);
-        if (min_gap > 0)
-            snprintf(err, errlen,
-                     "%s:%ld: grains on lines %ld and %ld are closer than --min-gap %g: gap %.17g"
-                     " mm (short by %.3g of the smaller radius, above --overlap-tol %g: a larger"
-                     " --overlap-tol accepts it and shrinks the two grains)",
-                     path, line_of[j], line_of[i], line_of[j], min_gap, d - r[i] - r[j], ratio,
-                     overlap_tol);
-        else
-            snprintf(err, errlen,
-                     "%s:%ld: grains on lines %ld and %ld overlap: centre distance %.17g < r + r ="
-                     " %.17g mm (overlap %.3g of the smaller radius, above --overlap-tol %g: a "
-                     "larger --overlap-tol accepts it and shrinks the two grains to touch)",
-                     path, line_of[j], line_of[i], line_of[j], d, r[i] + r[j], ratio,
-                     overlap_tol);
+        import_refusal(&ic, x, y, line_of, path, min_gap, overlap_tol, err, errlen);
         free(ic.shrink);
         goto done;
     }

@@ -3,12 +3,13 @@
  * Strain, Poisson's ratio and angles are dimensionless in both. */
 #include "units.h"
 
-#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "kvfile.h"
 
 /* the exact round trip needs a significand wider than a double's by a few
  * bits (x86-64's 80-bit long double has 64) */
@@ -47,51 +48,41 @@ int units_parse_key(dem_units *u, const char *key, const char *value, const char
     return 0;
 }
 
+typedef struct {
+    dem_units *u;
+    int seen[4];
+} units_ctx;
+
+/* One line of a units file, at k->where. */
+static dem_status units_line(void *vctx, kv_file *kf, const char *key, char *err,
+                             size_t errlen)
+{
+    units_ctx *c = vctx;
+    char *value = kv_word(kf), *extra = kv_word(kf);
+    const char *where = kf->where;
+    int k = 0;
+    while (k < 4 && strcmp(key, unit_keys[k]) != 0)
+        k++;
+    if (k == 4)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown key '%s' (known: stiffness_unit_gpa length_unit_mm "
+                        "viscosity_mpa_s layer_thickness_mm)",
+                        where, key);
+    if (c->seen[k]++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", where, key);
+    if (extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: one value expected after %s, found '%s' too",
+                        where, key, extra);
+    dem_status st = DEM_OK;
+    units_parse_key(c->u, key, value, where, &st, err, errlen);
+    return st;
+}
+
 dem_status units_read(const char *path, dem_units *u, char *err, size_t errlen)
 {
     units_defaults(u);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return DEM_EDATA;
-    }
-    char line[1024], where[1100];
-    int seen[4] = {0};
-    long ln = 0;
-    dem_status st = DEM_OK;
-    while (st == DEM_OK && fgets(line, sizeof line, f)) {
-        ln++;
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = 0;
-        char *save, *key = strtok_r(line, " \t\r\n", &save);
-        if (!key)
-            continue;
-        char *value = strtok_r(NULL, " \t\r\n", &save), *extra = strtok_r(NULL, " \t\r\n", &save);
-        snprintf(where, sizeof where, "%s:%ld", path, ln);
-        int k = 0;
-        while (k < 4 && strcmp(key, unit_keys[k]) != 0)
-            k++;
-        if (k == 4) {
-            snprintf(err, errlen, "%s: unknown key '%s' (known: stiffness_unit_gpa length_unit_mm "
-                                  "viscosity_mpa_s layer_thickness_mm)", where, key);
-            st = DEM_EDATA;
-        } else if (seen[k]++) {
-            snprintf(err, errlen, "%s: key %s given twice", where, key);
-            st = DEM_EDATA;
-        } else if (extra) {
-            snprintf(err, errlen, "%s: one value expected after %s, found '%s' too", where, key,
-                     extra);
-            st = DEM_EDATA;
-        } else
-            units_parse_key(u, key, value, where, &st, err, errlen);
-    }
-    if (st == DEM_OK && ferror(f)) {
-        snprintf(err, errlen, "%s: read error", path);
-        st = DEM_EDATA;
-    }
-    fclose(f);
-    return st;
+    units_ctx c = {.u = u};
+    return kv_read(path, NULL, "units", units_line, &c, NULL, err, errlen);
 }
 
 static const char *const header_keys[] = {"units_stiffness_gpa", "units_length_mm",
@@ -197,4 +188,39 @@ long double units_convert(const dem_units *u, int kind, double x)
            : kind == UNITS_PERM ? units_perm_to_md(u, x)
            : kind == UNITS_LENGTH ? units_length_to_mm(u, x)
                                   : (long double)x;
+}
+
+int units_write_section_tsv(FILE *f, const dem_section *sec, const dem_units *u)
+{
+    int kind[64] = {0};
+    for (int c = 0; c < sec->ncol; c++) {
+        fprintf(f, "%s%s", c ? "\t" : "", sec->col[c]);
+        if (u && sec->type[c] == 'f')
+            kind[c] = units_column_kind(sec->col[c]);
+    }
+    for (int c = 0; c < sec->ncol; c++)
+        if (kind[c])
+            fprintf(f, "\t%s_%s", sec->col[c], units_kind_suffix(kind[c]));
+    fputc('\n', f);
+    char b[40];
+    for (size_t r = 0; r < sec->nrow; r++) {
+        for (int c = 0; c < sec->ncol; c++) {
+            if (c)
+                fputc('\t', f);
+            if (sec->type[c] == 'i')
+                fprintf(f, "%lld", (long long)DEM_I(sec, r, c));
+            else {
+                dem_fmt_double(b, DEM_F(sec, r, c));
+                fputs(b, f);
+            }
+        }
+        for (int c = 0; c < sec->ncol; c++)
+            if (kind[c])
+                fprintf(f, "\t%.*Lg", UNITS_DIGITS,
+                        units_convert(u, kind[c], DEM_F(sec, r, c)));
+        fputc('\n', f);
+        if (ferror(f))
+            return -1;
+    }
+    return 0;
 }
