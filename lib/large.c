@@ -676,90 +676,147 @@ static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
     return res;
 }
 
-/* Restore equilibrium at the current control (force: lambda fixed;
- * displacement: the top platen fixed, lambda the reaction).  Starting from
- * L->U, L->lambda (already evaluated by eval). */
-static int restore(large_ctx *L, restore_info *ri)
+/* The end of a restoration at the state L->U (its residual res): the
+ * stats, the contacts' reference, the exact tangent of the equilibrium. */
+static int restored(large_ctx *L, restore_info *ri, int it, double res)
+{
+    if (res > L->st->max_equilibrium_residual)
+        L->st->max_equilibrium_residual = res;
+    ri->iterations = it;
+    accept_contacts(L);
+    return apply_tangent(L, 0);
+}
+
+/* The best state of a restoration (U, lambda, its residual). */
+typedef struct {
+    double res, lambda;
+    int it;
+} restore_best;
+
+static double back_to_best(large_ctx *L, const restore_best *b)
+{
+    memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
+    L->lambda = b->lambda;
+    return eval(L, L->U, L->lambda);
+}
+
+/* The Newton direction of the residual L->R into L->du (and *dlam, the
+ * reaction's change under displacement control), its step length capped
+ * at LARGE_STEP_FRACTION r_min of grain translation (*alpha). */
+static int newton_direction(large_ctx *L, restore_info *ri, double *dlam, double *alpha)
 {
     mech_system *m = L->m;
-    const event_options *o = L->o;
-    double tol = o->residual_tol;
-    double res = eval(L, L->U, L->lambda);
+    int st;
+    if ((st = tangent_check(L)) || (st = mech_solve_rhs(m, L->R, L->du, L->x.msg, L->x.msglen)))
+        return st;
+    L->st->equilibrium_iterations++;
+    *dlam = 0;
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT) { /* keep the platen: du - c u_v */
+        if ((st = unit_solve(L)))
+            return st;
+        double c = L->du[m->dof_top] / L->uv[m->dof_top];
+        for (size_t j = 0; j < L->nd; j++)
+            L->du[j] -= c * L->uv[j];
+        *dlam = -c;
+    }
+    double big = 0, cap = LARGE_STEP_FRACTION * L->rmin;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d >= 0)
+            big = fmax(big, hypot(L->du[d], L->du[d + 1]));
+    }
+    *alpha = 1;
+    if (big > cap)
+        *alpha = cap / big, ri->limited++;
+    return 0;
+}
+
+/* A step of the relaxation along L->du: it lowers the energy (E_el less
+ * the loads' work, trapezoid) or the residual; halved until it does.
+ * The trial state is in L->Ut, L->lambda_t; *rt its residual, *w the
+ * work.  1 when a step descends. */
+static int descent_step(large_ctx *L, restore_info *ri, double res, double e_cur, double alpha,
+                        double dlam, double *rt, double *w)
+{
+    const mech_system *m = L->m;
+    for (int half = 0; half <= LARGE_HALVINGS; half++) {
+        for (size_t j = 0; j < L->nd; j++)
+            L->Ut[j] = L->U[j] + alpha * L->du[j];
+        L->lambda_t = L->lambda + alpha * dlam;
+        *rt = eval(L, L->Ut, L->lambda_t);
+        *w = 0;
+        for (size_t j = 0; j < L->nd; j++) {
+            double f0 = L->lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
+            *w += 0.5 * (f0 + L->Fext[j]) * (L->Ut[j] - L->U[j]);
+        }
+        if (*rt < res || L->energy - *w < e_cur)
+            return 1;
+        alpha *= 0.5;
+        ri->halved++;
+    }
+    return 0;
+}
+
+/* Restore equilibrium at the current control (force: lambda fixed;
+ * displacement: the top platen fixed, lambda its reaction) from L->U,
+ * L->lambda: Newton steps of descent (newton_direction, descent_step),
+ * a fresh tangent when a step leaves more than LARGE_SLOW of the residual
+ * (and every LARGE_REFRESH_ITER steps), the material tangent alone when
+ * K + K_sigma gives no descent, sticking tangents after LARGE_STALL
+ * steps without a new best, then dynamic relaxation. */
+static int restore(large_ctx *L, restore_info *ri)
+{
+    double tol = L->o->residual_tol;
+    double res = eval(L, L->U, L->lambda), e_cur = L->energy;
     memset(ri, 0, sizeof *ri);
     memset(L->flips, 0, L->nb);
-    int disp = o->control == EVENT_CONTROL_DISPLACEMENT;
-    int slow = 0, last_refresh = 0, it_best = 0;
-    double best = res, lam_best = L->lambda, e_cur = L->energy;
+    int slow = 0, last_refresh = 0, st;
+    restore_best b = {res, L->lambda, 0};
     L->no_ksig = 0;
     L->stick = 0;
     memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
     for (int it = 0;; it++) {
-        if (res < best)
-            best = res, lam_best = L->lambda, it_best = it,
-            memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
-        if (it - it_best >= LARGE_STALL && !L->stick) {
+        if (res < b.res)
+            b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+        if (it - b.it >= LARGE_STALL && !L->stick) {
             /* stalled (modified Newton cycling between two states of
              * sliding contacts, whose tangent lacks the coupling mu kn of
              * their shear force to their normal motion): their elastic
              * tangent from here on, the return mapping's own iteration */
-            L->stick = 1, it_best = it;
-            slow = 1;
+            L->stick = 1, b.it = it, slow = 1;
             res = eval(L, L->U, L->lambda);
             e_cur = L->energy;
             L->st->stick_restores++;
         }
-        int stalled = it - it_best >= LARGE_STALL && best <= LARGE_ACCEPT;
-        if (stalled) { /* a cycle of statuses at a kink: the best state it reached */
-            memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
-            L->lambda = lam_best;
-            res = eval(L, L->U, L->lambda);
+        if (it - b.it >= LARGE_STALL && b.res <= LARGE_ACCEPT) {
+            /* a cycle of statuses at a kink: the best state it reached */
             L->st->unsettled++;
+            return restored(L, ri, it, back_to_best(L, &b));
         }
-        if (stalled || res <= fmax(tol, L->floor)) {
-            if (res > L->st->max_equilibrium_residual)
-                L->st->max_equilibrium_residual = res;
-            ri->iterations = it;
-            accept_contacts(L);
-            return apply_tangent(L, 0); /* the exact tangent of the equilibrium */
-        }
-        if ((L->stick && it - it_best >= LARGE_STALL) || it >= LARGE_MAX_ITER) {
+        if (res <= fmax(tol, L->floor))
+            return restored(L, ri, it, res);
+        if ((L->stick && it - b.it >= LARGE_STALL) || it >= LARGE_MAX_ITER) {
             /* Newton stalled with sticking tangents too: dynamic relaxation */
-            if (res > best) {
-                memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
-                L->lambda = lam_best;
-            }
-            double rd = relax_dynamic(L, fmax(tol, L->floor), ri);
+            if (res > b.res)
+                back_to_best(L, &b);
+            res = relax_dynamic(L, fmax(tol, L->floor), ri);
             L->st->relaxations++;
-            if (rd < best)
-                best = rd, lam_best = L->lambda, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+            if (res < b.res)
+                b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
             it = LARGE_MAX_ITER;
-            res = rd;
-            if (res <= fmax(tol, L->floor)) {
-                ri->iterations = it, ri->limited++;
-                accept_contacts(L);
-                return apply_tangent(L, 0);
+            if (res <= fmax(tol, L->floor))
+                return ri->limited++, restored(L, ri, it, res);
+            if (b.res <= LARGE_ACCEPT) { /* slow to the end: the best */
+                L->st->unsettled++;
+                return restored(L, ri, it, back_to_best(L, &b));
             }
-        }
-        if (it >= LARGE_MAX_ITER && best <= LARGE_ACCEPT) { /* slow to the end: the best */
-            memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
-            L->lambda = lam_best;
-            res = eval(L, L->U, L->lambda);
-            L->st->unsettled++;
-            if (res > L->st->max_equilibrium_residual)
-                L->st->max_equilibrium_residual = res;
-            ri->iterations = it;
-            accept_contacts(L);
-            return apply_tangent(L, 0);
-        }
-        if (it >= LARGE_MAX_ITER)
             return fail_at(L, EXIT_COLLAPSE,
                            "equilibrium not restored after %d iterations (|R| / |F| = %.3g): the "
                            "specimen can no longer carry load at this control (every event so "
                            "far written)",
                            it, res);
-        int st;
-        int stiffen = 1;
-        if ((st = apply_tangent(L, stiffen)))
+        }
+        if ((st = apply_tangent(L, 1)))
             return st;
         /* a fresh tangent when the last step did not halve the residual
          * (the factor's geometry or statuses are too far from this state),
@@ -768,63 +825,20 @@ static int restore(large_ctx *L, restore_info *ri)
             last_refresh = it;
             if (it % (2 * LARGE_REFRESH_ITER) == 0)
                 memset(L->flips, 0, L->nb); /* the pinned tangents are exact again */
-            if ((st = refresh_tangent(L)))
-                return st;
-            if ((st = look_for_contacts(L)))
+            if ((st = refresh_tangent(L)) || (st = look_for_contacts(L)))
                 return st;
             res = eval(L, L->U, L->lambda);
             e_cur = L->energy;
-            if ((st = apply_tangent(L, stiffen)))
+            if ((st = apply_tangent(L, 1)))
                 return st;
         }
-        if ((st = tangent_check(L)) || (st = mech_solve_rhs(m, L->R, L->du, L->x.msg, L->x.msglen)))
+        double dlam, alpha, rt, w;
+        if ((st = newton_direction(L, ri, &dlam, &alpha)))
             return st;
-        L->st->equilibrium_iterations++;
-        double dlam = 0;
-        if (disp) { /* keep the platen: remove the du's platen motion with u_v */
-            if ((st = unit_solve(L)))
-                return st;
-            double c = L->du[m->dof_top] / L->uv[m->dof_top];
-            for (size_t j = 0; j < L->nd; j++)
-                L->du[j] -= c * L->uv[j];
-            dlam = -c;
-        }
-        double big = 0;
-        for (size_t g = 0; g < L->ng; g++) {
-            int64_t d = m->gdof[g];
-            if (d >= 0)
-                big = fmax(big, hypot(L->du[d], L->du[d + 1]));
-        }
-        double alpha = 1, cap = LARGE_STEP_FRACTION * L->rmin;
-        if (big > cap)
-            alpha = cap / big, ri->limited++;
-        /* a step of the relaxation: it lowers the energy, E_el - work of
-         * the loads (trapezoid), or the residual; halved until it does;
-         * when no halving does, the direction is not one of descent (an
-         * indefinite K + K_sigma): the material tangent alone (positive
-         * definite, so K^-1 R descends for the springs' energy) */
-        double rt = INFINITY, w = 0;
-        int descent = 0;
-        for (int half = 0; half <= LARGE_HALVINGS; half++) {
-            for (size_t j = 0; j < L->nd; j++)
-                L->Ut[j] = L->U[j] + alpha * L->du[j];
-            L->lambda_t = L->lambda + alpha * dlam;
-            rt = eval(L, L->Ut, L->lambda_t);
-            w = 0;
-            for (size_t j = 0; j < L->nd; j++) {
-                double f0 = L->lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
-                w += 0.5 * (f0 + L->Fext[j]) * (L->Ut[j] - L->U[j]);
-            }
-            if (rt < res || L->energy - w < e_cur) {
-                descent = 1;
-                break;
-            }
-            alpha *= 0.5;
-            ri->halved++;
-        }
-        if (!descent && !L->no_ksig) {
-            L->no_ksig = 1;
-            slow = 1;
+        if (!descent_step(L, ri, res, e_cur, alpha, dlam, &rt, &w) && !L->no_ksig) {
+            /* no descent along (K + K_sigma)^-1 R: K alone (positive
+             * definite, so K^-1 R descends the springs' energy) */
+            L->no_ksig = 1, slow = 1;
             res = eval(L, L->U, L->lambda);
             continue;
         }
