@@ -1367,7 +1367,9 @@ static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
     st->grain += r->mode == MODE_GRAIN;
     st->contact += r->mode == MODE_CONTACT;
     grain_motion(m, x->u, r->total ? 1.0 : r->lambda, e, st);
-    int is_peak = rr->nev == 1 || r->lambda > st->peak_load_factor;
+    /* the peak is a failure's (bond_mode_is_crack, the rule of records.c and
+     * crack-stats): a contact or stability event is not one */
+    int is_peak = bond_mode_is_crack(r->mode) && (!st->peak_event || r->lambda > st->peak_load_factor);
     if (is_peak) {
         st->peak_load_factor = r->lambda;
         st->peak_event = e;
@@ -1413,6 +1415,16 @@ static void show_progress(loop_ctx *x, run_record *rr, long e, const event_rec *
     }
 }
 
+/* The load factor of the first failure (bond_mode_is_crack) over the peak's
+ * (0: none). */
+static double first_failure_fraction(const run_record *rr, const event_stats *st)
+{
+    for (size_t i = 0; i < rr->nev && st->peak_load_factor > 0; i++)
+        if (bond_mode_is_crack(rr->ev[i].mode))
+            return rr->ev[i].lambda / st->peak_load_factor;
+    return 0;
+}
+
 /* The stop rules after event e: 1 stop (st->stop set), 2 the event limit
  * (the loop head stops), 0 go on. */
 static int stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
@@ -1422,7 +1434,8 @@ static int stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
     /* the load stayed at or below F x peak for post_peak_window events */
     int below = o->until_post_peak > 0 && e > st->peak_event && st->peak_load_factor > 0 &&
                 r->lambda <= o->until_post_peak * st->peak_load_factor;
-    rr->below_peak = below ? rr->below_peak + 1 : 0;
+    if (bond_mode_is_crack(r->mode)) /* only failures count (record_event's peak) */
+        rr->below_peak = below ? rr->below_peak + 1 : 0;
     if (rr->below_peak > 0 && rr->below_peak >= o->post_peak_window) {
         st->stop = EVENT_STOP_POST_PEAK;
         return 1;
@@ -1686,8 +1699,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
         o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
     final_frames(&x, &rr);
     st->events = (long)rr.nev;
-    st->first_failure_load_fraction =
-        rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
+    st->first_failure_load_fraction = first_failure_fraction(&rr, st);
     write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
     run_record_free(&rr);
     st->t_stability = stab.seconds;
@@ -1842,11 +1854,13 @@ static int affine_stop_rule(loop_ctx *x, affine_ctx *a, run_record *rr, long e,
     if (!a->path)
         return stop_rule(x, rr, e, r);
     const event_options *o = x->o;
-    if (r->lambda > a->stage_peak || !a->stage_peak_event)
+    int failure = bond_mode_is_crack(r->mode); /* as stop_rule: only failures count */
+    if (failure && (r->lambda > a->stage_peak || !a->stage_peak_event))
         a->stage_peak = r->lambda, a->stage_peak_event = e;
     int below = o->until_post_peak > 0 && e > a->stage_peak_event && a->stage_peak > 0 &&
                 r->lambda <= o->until_post_peak * a->stage_peak;
-    a->stage_below = below ? a->stage_below + 1 : 0;
+    if (failure)
+        a->stage_below = below ? a->stage_below + 1 : 0;
     if (a->stage_below > 0 && a->stage_below >= o->post_peak_window) {
         x->st->stop = EVENT_STOP_POST_PEAK;
         return 1;
@@ -2391,8 +2405,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
         o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
     final_frames(&x, &rr);
     st->events = (long)rr.nev;
-    st->first_failure_load_fraction =
-        rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
+    st->first_failure_load_fraction = first_failure_fraction(&rr, st);
     write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
     if (o->path) { /* where each stage ended: the states between the events */
         dem_section *sg = dem_new_section(out, "stages",
