@@ -142,12 +142,12 @@ expect_fail 2 "--stability-every" "$BIN/load-step" --stability-every -1 a3.dem
 expect_fail 2 "--stability-every" "$BIN/load-step" --stability-every often a3.dem
 expect_fail 2 "--stability-every" "$BIN/load-step" --stability-every 1.5 a3.dem
 expect_fail 2 "--stability-terms" "$BIN/load-step" --stability-every 1 --stability-terms all a3.dem
-expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-terms branch a3.dem
-expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-multiplier a3.dem
+expect_fail 2 "need the stability check" "$BIN/load-step" --stability-terms branch a3.dem
+expect_fail 2 "need the stability check" "$BIN/load-step" --stability-multiplier a3.dem
 expect_fail 2 "--stability-next" "$BIN/load-step" --stability-every 1 --stability-next first a3.dem
-expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-next mode a3.dem
+expect_fail 2 "need the stability check" "$BIN/load-step" --stability-next mode a3.dem
 expect_fail 2 "--stability-test" "$BIN/load-step" --stability-every 1 --stability-test lu a3.dem
-expect_fail 2 "need --stability-every" "$BIN/load-step" --stability-test inertia a3.dem
+expect_fail 2 "need the stability check" "$BIN/load-step" --stability-test inertia a3.dem
 
 # --stability-next mode: the column's pendulum mode fails an element of its own (the soft
 # wall spring or the hinge bond 7), at the stability load

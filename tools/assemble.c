@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "bond.h"
+#include "event_options.h"
 #include "material.h"
 #include "mech.h"
 #include "model.h"
@@ -48,6 +49,7 @@ int main(int argc, char **argv)
     bond_material mat;
     mech_options mo = {0};
     const char *mm_path = NULL, *rhs_path = NULL, *material_path = NULL, *units_path = NULL;
+    const char *confinement = "0";
     int stats, format, ordering = 0;
     const opt_spec opts[] = {
         {"E", OPT_DOUBLE, &mat.E, OPT_DEST, "normal stiffness factor of the bonds (Eq. 2, Table 2)",
@@ -117,9 +119,10 @@ int main(int argc, char **argv)
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo.ratio, "4", "biaxial: axial over lateral stress", 1e-6, 1e6,
          NULL},
-        {"confinement", OPT_DOUBLE, &mo.confinement, "0",
+        {"confinement", OPT_STRING, &confinement, "0",
          "confined: the confining stress held on both platens while the axial load is raised "
-         "(the stream's stress units; header key loading_confinement)", 0, 1e300, NULL},
+         "(the stream's stress units, or a number and MPa with --units or --material, e.g. 5MPa; "
+         "header key loading_confinement)", 0, -1, NULL},
         {"mechanism-tol", OPT_DOUBLE, &mo.mechanism_tol, "1e-2",
          "prune as mechanisms the grains whose springs' geometric conditioning (smallest over "
          "largest eigenvalue, unit stiffness) is below this, and statically determinate linkages "
@@ -153,8 +156,6 @@ int main(int argc, char **argv)
     if (rhs_path && !mm_path)
         die(EXIT_USAGE, "--rhs needs --matrix-market");
     model_options(&mat, argc, argv);
-    if (mo.confinement != 0 && mo.loading != LOADING_CONFINED)
-        die(EXIT_USAGE, "--confinement needs --loading confined");
     mo.ordering = ordering;
     char uerr[1200];
     material_params mp;
@@ -178,6 +179,10 @@ int main(int argc, char **argv)
             die(EXIT_DATA, "%s", uerr);
         have_units = 1;
     }
+    tool_exit_on(event_confinement_parse(confinement, have_units ? &units : NULL,
+                                         &mo.confinement, uerr, sizeof uerr), uerr);
+    if (mo.confinement != 0 && mo.loading != LOADING_CONFINED)
+        die(EXIT_USAGE, "--confinement needs --loading confined");
     double t0 = dem_seconds();
 
     dem_stream s;

@@ -4,14 +4,17 @@
  * frames of displacements at a cadence, the solver knobs of the CHOLMOD
  * update/downdate scheme.  The loop is lib/events.c, the system lib/mech.c. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "event_options.h"
 #include "events.h"
 #include "mech.h"
 #include "model.h"
 #include "opt.h"
 #include "paths.h"
 #include "stability.h"
+#include "units.h"
 #include "stream.h"
 #include "tool.h"
 #include "util.h"
@@ -29,105 +32,113 @@ static void progress_to_stderr(void *arg, const char *line, int kind)
         fputc('\n', stderr);
 }
 
-int main(int argc, char **argv)
-{
+/* The options as given. */
+typedef struct {
     event_options eo;
-    event_options_defaults(&eo);
     /* the int views of event_options' long fields, for the option table */
-    int events = (int)eo.max_events, post_peak_window = (int)eo.post_peak_window,
-        refactor_every = (int)eo.refactor_every, frames_every = (int)eo.frames_every,
-        ordering = 0, stability_every = (int)eo.stability_every;
-    int solve_mode = 0, stats, format;
-    const char *frames_at = NULL, *path_file = NULL;
-    double confinement = -1; /* -1: the stream's loading_confinement */
+    int events, post_peak_window, refactor_every, frames_every, ordering, stability_every;
+    int solve_mode, stats, format;
+    const char *frames_at, *path_file, *confinement, *input;
+} args;
+
+/* The option table (--help is generated from it), parsed into a. */
+static void parse_args(int argc, char **argv, args *a)
+{
+    memset(a, 0, sizeof *a);
+    event_options_defaults(&a->eo);
+    a->events = (int)a->eo.max_events, a->post_peak_window = (int)a->eo.post_peak_window;
+    a->refactor_every = (int)a->eo.refactor_every, a->frames_every = (int)a->eo.frames_every;
+    a->stability_every = (int)a->eo.stability_every;
     const opt_spec opts[] = {
-        {"events", OPT_INT, &events, OPT_DEST, "stop after this many events (0: no limit)", 0,
+        {"events", OPT_INT, &a->events, OPT_DEST, "stop after this many events (0: no limit)", 0,
          2000000000, NULL},
-        {"until-post-peak", OPT_DOUBLE, &eo.until_post_peak, OPT_DEST,
+        {"until-post-peak", OPT_DOUBLE, &a->eo.until_post_peak, OPT_DEST,
          "stop after the peak once the load factor is <= F x peak (0: off)", 0, 1, NULL},
-        {"post-peak-window", OPT_INT, &post_peak_window, OPT_DEST,
+        {"post-peak-window", OPT_INT, &a->post_peak_window, OPT_DEST,
          "--until-post-peak: ... for this many consecutive events (1: the first fall below)",
          1, 2000000000, NULL},
-        {"until-strain", OPT_DOUBLE, &eo.until_strain, OPT_DEST,
+        {"until-strain", OPT_DOUBLE, &a->eo.until_strain, OPT_DEST,
          "stop after the first event whose axial strain is >= this (0: off)", 0, 1e300, NULL},
-        {"refactor-every", OPT_INT, &refactor_every, OPT_DEST,
+        {"refactor-every", OPT_INT, &a->refactor_every, OPT_DEST,
          "refactor the stiffness matrix after this many factor updates", 1, 2000000000, NULL},
-        {"residual-tol", OPT_DOUBLE, &eo.residual_tol, OPT_DEST,
+        {"residual-tol", OPT_DOUBLE, &a->eo.residual_tol, OPT_DEST,
          "refactor when |K u - F| / |F| exceeds this", 1e-16, 1, NULL},
-        {"exact", OPT_FLAG, &eo.exact, NULL, "refactor at every event (no updates)", 0, -1,
+        {"exact", OPT_FLAG, &a->eo.exact, NULL, "refactor at every event (no updates)", 0, -1,
          NULL},
-        {"frames-every", OPT_INT, &frames_every, OPT_DEST,
+        {"frames-every", OPT_INT, &a->frames_every, OPT_DEST,
          "a displacement frame every N events (0: only the peak and the last; frame 0 always)",
          0, 2000000000, NULL},
-        {"frames-at", OPT_STRING, &frames_at, NULL,
+        {"frames-at", OPT_STRING, &a->frames_at, NULL,
          "also frames at load fractions: F = first event reaching F x the peak, post:G = "
          "first event after the peak at or below G x peak (comma list)", 0, -1, NULL},
-        {"frame-bonds", OPT_CHOICE, &eo.frame_stiffness, "state",
+        {"frame-bonds", OPT_CHOICE, &a->eo.frame_stiffness, "state",
          "the bond_states section of the frames: state = each bond's state; stiffness = also "
          "its kn, ks as the frame's solve has them in K (docs/FORMAT.md; for "
          "pipelines/paraview.py's kn, ks, fn, fs)", 0, -1, EVENT_FRAME_BONDS_CHOICES},
-        {"batch-tol", OPT_DOUBLE, &eo.batch_tol, OPT_DEST,
+        {"batch-tol", OPT_DOUBLE, &a->eo.batch_tol, OPT_DEST,
          "fail in one step every element whose load factor is within (1 + TOL) of the "
          "smallest (0: one element per step, exact)", 0, 1e300, NULL},
-        {"rcond-min", OPT_DOUBLE, &eo.rcond_min, OPT_DEST,
+        {"rcond-min", OPT_DOUBLE, &a->eo.rcond_min, OPT_DEST,
          "stop (exit 4) when the condition estimate of a fresh factorization is below this",
          0, 1, NULL},
-        {"rcond-drop", OPT_DOUBLE, &eo.rcond_drop, OPT_DEST,
+        {"rcond-drop", OPT_DOUBLE, &a->eo.rcond_drop, OPT_DEST,
          "refactor when the updated factor's condition estimate falls below this x the "
          "last fresh one", 0, 1, NULL},
-        {"max-compliance", OPT_DOUBLE, &eo.max_compliance, OPT_DEST,
+        {"max-compliance", OPT_DOUBLE, &a->eo.max_compliance, OPT_DEST,
          "collapse (exit 3) when F'u under the unit load exceeds this x the intact "
          "specimen's: the load is carried by failed bonds (0: min(0.1/residual, 1e6))", 0, 1e300,
          NULL},
-        {"ordering", OPT_CHOICE, &ordering, "auto",
+        {"ordering", OPT_CHOICE, &a->ordering, "auto",
          "fill-reducing ordering of CHOLMOD (auto: amd below 200000 dofs, metis from there)", 0, -1,
          ORDERING_CHOICES},
-        {"solve", OPT_CHOICE, &solve_mode, "correction",
+        {"solve", OPT_CHOICE, &a->solve_mode, "correction",
          "after factor updates: correction = u0 + K^-1 (F - K u0), the residual nonzero only at "
          "the changed springs (a sparse forward and a dense back solve); full = a full solve",
          0, -1, "correction|full"},
-        {"check", OPT_FLAG, &eo.check, NULL,
+        {"check", OPT_FLAG, &a->eo.check, NULL,
          "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
          NULL},
-        {"progress", OPT_DOUBLE, &eo.progress_seconds, OPT_DEST,
+        {"progress", OPT_DOUBLE, &a->eo.progress_seconds, OPT_DEST,
          "a progress line on stderr every this many seconds: event, load factor, peak, strain, "
          "time (0: only on a terminal, redrawn)", 0, 1e300, NULL},
-        {"confinement", OPT_DOUBLE, &confinement, NULL,
+        {"confinement", OPT_STRING, &a->confinement, NULL,
          "a stream assembled with --loading confined: run it at this confining stress instead "
-         "of the header's loading_confinement", 0, 1e300, NULL},
-        {"path", OPT_STRING, &path_file, NULL,
+         "of the header's loading_confinement (the stream's stress units, or a number and MPa "
+         "when the stream has units, e.g. 5MPa)", 0, -1, NULL},
+        {"path", OPT_STRING, &a->path_file, NULL,
          "a load path file (docs/FORMAT.md, Path files): stages, each holding the stress it "
          "starts from and ramping one direction to a target stress or a failure count "
-         "(needs --loading biaxial, hydrostatic or confined at assemble)", 0, -1, NULL},
-        {"stability-every", OPT_INT, &stability_every, OPT_DEST,
+         "(needs --loading biaxial, hydrostatic or confined at assemble; on a confined stream the "
+         "path starts with the row hold C C, C its confinement)", 0, -1, NULL},
+        {"stability-every", OPT_INT, &a->stability_every, OPT_DEST,
          "check the stability of the damage state (K + mu K_sigma, the initial-stress "
          "stiffness) every N events; its loss is an event of mode stability (0: off; "
          "a --model frictional stream: on at every event unless given)", 0,
          2000000000, NULL},
-        {"stability-terms", OPT_CHOICE, &eo.stability_terms, "full",
+        {"stability-terms", OPT_CHOICE, &a->eo.stability_terms, "full",
          "--stability-every: the second-order terms of K_sigma (full: contact points and "
          "rotations; branch: branch rotation only; transverse: (N/D) t t' only)", 0, -1,
          STABILITY_TERMS_CHOICES},
-        {"stability-next", OPT_CHOICE, &eo.stability_next, "nearest",
+        {"stability-next", OPT_CHOICE, &a->eo.stability_next, "nearest",
          "--stability-every: the damage after a loss of stability, recorded at its load "
          "(nearest: the element nearest failure; mode: the element the buckling mode fails "
          "first)", 0, -1, EVENT_STABILITY_NEXT_CHOICES},
-        {"stability-test", OPT_CHOICE, &eo.stability_test, "cholesky",
+        {"stability-test", OPT_CHOICE, &a->eo.stability_test, "cholesky",
          "--stability-every: how a check decides that K + mu K_sigma is positive definite "
          "(cholesky: an LL' factorization, stopped at the first non-positive "
          "pivot; inertia: no negative pivot of LDL', the reference, slower)", 0, -1,
          STABILITY_TEST_CHOICES},
-        {"stability-multiplier", OPT_FLAG, &eo.stability_multiplier, NULL,
+        {"stability-multiplier", OPT_FLAG, &a->eo.stability_multiplier, NULL,
          "--stability-every: compute the multiplier at every check, also above the next "
          "failure (stats stability_min_mu, stability_last_mu; slower)", 0, -1, NULL},
-        {"slip-loop", OPT_CHOICE, &eo.slip_loop, "combined",
+        {"slip-loop", OPT_CHOICE, &a->eo.slip_loop, "combined",
          "a --model frictional stream's slip loop: combined = one factor update per pass; "
          "secant = that and a secant method on each sliding contact's secant stiffness (fewer "
          "passes, another path to the tolerance); reference = one update per spring "
          "(docs/MODEL-options.md, The slip loop)", 0, -1,
          EVENT_SLIP_LOOP_CHOICES},
-        TOOL_OPT_STATS(&stats),
-        TOOL_OPT_FORMAT(&format, "as the input"),
+        TOOL_OPT_STATS(&a->stats),
+        TOOL_OPT_FORMAT(&a->format, "as the input"),
         TOOL_OPT_END,
     };
     const opt_table table = {
@@ -145,64 +156,78 @@ int main(int argc, char **argv)
         opts, 1};
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
-    eo.max_events = events;
-    eo.post_peak_window = post_peak_window;
-    eo.refactor_every = refactor_every;
-    eo.frames_every = frames_every;
-    eo.stability_every = stability_every;
-    if ((eo.stability_multiplier || eo.stability_terms != STABILITY_TERMS_FULL ||
-         eo.stability_next != EVENT_STABILITY_NEXT_NEAREST ||
-         eo.stability_test != STABILITY_TEST_CHOLESKY) &&
-        !eo.stability_every)
-        die(EXIT_USAGE, "--stability-terms, --stability-next, --stability-test and "
-                        "--stability-multiplier need --stability-every");
-    eo.full_solve = solve_mode == 1;
-    eo.progress = eo.progress_seconds > 0 ? 2 : dem_stderr_is_tty();
-    eo.progress_fn = progress_to_stderr;
+    a->input = pos[0];
+    event_options *eo = &a->eo;
+    eo->max_events = a->events;
+    eo->post_peak_window = a->post_peak_window;
+    eo->refactor_every = a->refactor_every;
+    eo->frames_every = a->frames_every;
+    eo->stability_every = a->stability_every;
+    eo->full_solve = a->solve_mode == 1;
+    eo->progress = eo->progress_seconds > 0 ? 2 : dem_stderr_is_tty();
+    eo->progress_fn = progress_to_stderr;
     char err[1024];
-    tool_exit_on(event_parse_frames_at(&eo, frames_at, err, sizeof err), err);
-    if (path_file && confinement >= 0)
-        die(EXIT_USAGE, "--confinement and --path exclude each other (a path sets the stresses)");
+    tool_exit_on(event_parse_frames_at(eo, a->frames_at, err, sizeof err), err);
+}
+
+/* What the run says on stderr beyond its status: an unsettled slip loop,
+ * a soft mode of the skeleton. */
+static void run_warnings(const event_stats *es)
+{
+    /* the frictional model: a slip loop that did not settle is said */
+    if (es->slip_unsettled)
+        warn("the slip statuses did not settle at %ld of %ld events: contacts off the Coulomb "
+             "law by up to %.3g |fn| (at the floor of their secant, or at the --status-cap; "
+             "stats slip_*)",
+             es->slip_unsettled, es->events, es->max_slip_violation);
+    /* a soft mode of the intact skeleton (docs/MODEL-mechanics.md, Pruning) */
+    const mech_motion *mf = &es->motion_first, *mp = &es->motion_to_peak;
+    if (mf->disp_ratio > MECH_MOTION_WARN || mf->turn_ratio > MECH_MOTION_WARN)
+        warn("at the first event grain %lld travels %.3g times the platen displacement and "
+             "grain %lld turns its surface by %.3g times it (bound %g): a soft mode of the "
+             "intact skeleton (try assemble --mechanism-tol; stats *_grain_*)",
+             (long long)mf->disp_grain, mf->disp_ratio, (long long)mf->turn_grain,
+             mf->turn_ratio, MECH_MOTION_WARN);
+    else if (mp->disp_ratio > MECH_MOTION_WARN || mp->turn_ratio > MECH_MOTION_WARN)
+        warn("up to the peak grain %lld travels %.3g times the platen displacement and grain "
+             "%lld turns its surface by %.3g times it (bound %g): a soft mode of the damaged "
+             "skeleton (stats *_grain_*)",
+             (long long)mp->disp_grain, mp->disp_ratio, (long long)mp->turn_grain,
+             mp->turn_ratio, MECH_MOTION_WARN);
+}
+
+int main(int argc, char **argv)
+{
+    args a;
+    parse_args(argc, argv, &a);
+    char err[1024];
     stress_path path = {0};
-    if (path_file) {
-        tool_exit_on(path_read(&path, path_file, err, sizeof err), err);
-        eo.path = &path;
+    if (a.path_file) {
+        tool_exit_on(path_read(&path, a.path_file, err, sizeof err), err);
+        a.eo.path = &path;
     }
     double t0 = dem_seconds();
-
     dem_stream s;
     dem_stream_init(&s);
-    tool_read(&s, pos[0]);
+    tool_read(&s, a.input);
     grain_set g;
     bond_set b;
     bond_material mat;
-    mech_options mo = {.ordering = ordering};
+    mech_options mo = {.ordering = a.ordering};
     bond_material_defaults(&mat);
     tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
     tool_exit_on(bonds_from_stream(&s, &g, &b, err, sizeof err), err);
     tool_exit_on(mech_params_from_stream(&s, &mat, &mo, err, sizeof err), err);
     tool_exit_on(mech_pins_from_stream(&s, &mo, err, sizeof err), err);
-    if (confinement >= 0) {
-        if (mo.loading != LOADING_CONFINED)
-            die(EXIT_USAGE, "--confinement needs a stream assembled with --loading confined "
-                "(this one: %s)", mech_loading_name(mo.loading));
-        mo.confinement = confinement;
+    event_run_choices rc = {opt_given(argc, argv, "stability-every"), -1};
+    if (a.confinement) {
+        dem_units u;
+        int have = units_from_stream(&s, &u, err, sizeof err);
+        tool_exit_on(have < 0 ? DEM_EDATA : DEM_OK, err);
+        tool_exit_on(event_confinement_parse(a.confinement, have ? &u : NULL, &rc.confinement,
+                                             err, sizeof err), err);
     }
-    if (mat.model == BOND_MODEL_FRICTIONAL && (path_file || mo.loading == LOADING_CONFINED))
-        die(EXIT_USAGE, "--model frictional runs under proportional loading only (its slip "
-            "statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
-            "docs/MODEL-options.md): not with --path or --loading confined");
-    /* the frictional model runs with the stability check on unless
-     * --stability-every is given (0: off; docs/MODEL-options.md) */
-    if (mat.model == BOND_MODEL_FRICTIONAL && !opt_given(argc, argv, "stability-every"))
-        eo.stability_every = EVENT_STABILITY_RECOMMENDED;
-    if (eo.stability_every && (path_file || mo.loading == LOADING_CONFINED))
-        die(EXIT_USAGE, "--stability-every works under proportional loading only (the "
-            "initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-options.md): "
-            "not with --path or --loading confined");
-    if (path_file && !mech_loading_both_platens(mo.loading))
-        die(EXIT_USAGE, "--path needs a stream assembled with --loading biaxial, hydrostatic "
-            "or confined (both platens free; this one: %s)", mech_loading_name(mo.loading));
+    tool_exit_on(event_options_check(&a.eo, &mat, &mo, &rc, err, sizeof err), err);
     mech_system m;
     dem_status st = mech_build(&m, &g, &b, &mat, &mo, err, sizeof err);
     free((void *)mo.pin_dof);
@@ -213,58 +238,18 @@ int main(int argc, char **argv)
     double t_build = dem_seconds() - t0, t_factor_build = m.t_factor;
     event_stats es;
     char msg[1024] = "";
-    st = events_run(&m, &eo, &s, &es, msg, sizeof msg);
+    st = events_run(&m, &a.eo, &s, &es, msg, sizeof msg);
     if (st == DEM_OK && msg[0])
         warn("%s", msg);
-    /* the frictional model: a slip loop that did not settle is said */
-    if (es.slip_unsettled)
-        warn("the slip statuses did not settle at %ld of %ld events: contacts off the Coulomb "
-             "law by up to %.3g |fn| (at the floor of their secant, or at the --status-cap; "
-             "stats slip_*)",
-             es.slip_unsettled, es.events, es.max_slip_violation);
-    /* a soft mode of the intact skeleton (docs/MODEL-mechanics.md, Pruning) */
-    const mech_motion *mf = &es.motion_first;
-    if (mf->disp_ratio > MECH_MOTION_WARN || mf->turn_ratio > MECH_MOTION_WARN)
-        warn("at the first event grain %lld travels %.3g times the platen displacement and "
-             "grain %lld turns its surface by %.3g times it (bound %g): a soft mode of the "
-             "intact skeleton (try assemble --mechanism-tol; stats *_grain_*)",
-             (long long)mf->disp_grain, mf->disp_ratio, (long long)mf->turn_grain,
-             mf->turn_ratio, MECH_MOTION_WARN);
-    else if (es.motion_to_peak.disp_ratio > MECH_MOTION_WARN ||
-             es.motion_to_peak.turn_ratio > MECH_MOTION_WARN)
-        warn("up to the peak grain %lld travels %.3g times the platen displacement and grain "
-             "%lld turns its surface by %.3g times it (bound %g): a soft mode of the damaged "
-             "skeleton (stats *_grain_*)",
-             (long long)es.motion_to_peak.disp_grain, es.motion_to_peak.disp_ratio,
-             (long long)es.motion_to_peak.turn_grain, es.motion_to_peak.turn_ratio,
-             MECH_MOTION_WARN);
-    /* a path run records its stages (the file is not part of the stream);
-     * written only with --path, so other streams are unchanged */
-    if (path_file) {
-        char desc[4096];
-        size_t n = (size_t)snprintf(desc, sizeof desc, "hold:%.17g:%.17g", path.start_axial,
-                                    path.start_lateral);
-        for (size_t i = 0; i < path.n && n < sizeof desc; i++) {
-            const path_stage *g = path.stage + i;
-            n += (size_t)snprintf(desc + n, sizeof desc - n, ";%s:%s:%.17g",
-                                  path_kind_name(g->kind),
-                                  g->until == UNTIL_STRESS     ? "stress"
-                                  : g->until == UNTIL_FAILURES ? "failures"
-                                                               : "none",
-                                  g->until == UNTIL_NONE ? 0.0 : g->target);
-        }
-        dem_set(&s, "load_path", desc);
-    } else
-        dem_unset(&s, "load_path");
-    if (confinement >= 0)
-        dem_set_double(&s, "loading_confinement", confinement);
+    run_warnings(&es);
+    event_run_header(&s, a.eo.path, &mo, rc.confinement >= 0);
     /* new frames: a permeability computed from the old ones goes */
     char dropped_names[256];
     size_t dropped = dem_drop_downstream(&s, "load-step", dropped_names, sizeof dropped_names);
     if (st == DEM_OK || st == DEM_ECOLLAPSE || st == DEM_ESINGULAR)
-        tool_write(&s, format, argc, argv);
-    if (stats) {
-        events_print_stats(dem_stats_stream(), &es, &m, eo.check, t_build,
+        tool_write(&s, a.format, argc, argv);
+    if (a.stats) {
+        events_print_stats(dem_stats_stream(), &es, &m, a.eo.check, t_build,
                            m.t_factor - t_factor_build);
         stat_double("seconds", dem_seconds() - t0);
         stat_int("dropped_sections", (long long)dropped);
