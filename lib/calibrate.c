@@ -17,6 +17,7 @@
 
 #include "bond.h"
 #include "cement.h"
+#include "event_options.h"
 #include "events.h"
 #include "mech.h"
 #include "model.h"
@@ -379,6 +380,13 @@ static dem_status run_gen(lab *L, specimen *sp, const bond_material *mat, int te
         eo.max_events = 1;
     if (kframe && max_events > 0)
         eo.max_events = max_events, eo.frames_every = 1;
+    /* load-step's rules for the material and the loading (its model's
+     * stability check, proportional loading for the frictional model) */
+    const event_run_choices given = {0, -1};
+    if ((st = event_options_check(&eo, mat, &mo, &given, L->err, L->errlen)) != DEM_OK) {
+        mech_free(&m);
+        return st;
+    }
     dem_stream s;
     dem_stream_init(&s);
     if (with_flow) {
