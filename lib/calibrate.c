@@ -573,9 +573,10 @@ static dem_status confined_props(lab *L, int i, const bond_material *mat, cal_sp
                                 s3, 0, NULL);
         if (st != DEM_OK)
             return st;
-        double peak = -INFINITY;
+        double peak = -INFINITY; /* of the failures (a contact event is not one) */
         for (size_t e = 0; e < ev.n; e++)
-            peak = fmax(peak, ev.row[e].axial_stress);
+            if (bond_mode_is_crack(ev.row[e].mode))
+                peak = fmax(peak, ev.row[e].axial_stress);
         char name[32];
         snprintf(name, sizeof name, "confined@%.3g", fr[k]);
         write_curve(curves, &L->units, L->o->seed[i], name, &ev, 1, 1);
@@ -1059,6 +1060,15 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
 
 /* ------------------------------------------------------------------ output */
 
+/* The seeds with a friction angle (q > 1; docs/MODEL-units.md). */
+static int seeds_with_friction(const cal_result *res)
+{
+    int n = 0;
+    for (int i = 0; i < res->nseed; i++)
+        n += isfinite(res->spec[i].friction);
+    return n;
+}
+
 void cal_write_rock(FILE *f, const cal_result *res, const char *name)
 {
     fprintf(f, "demrock-rock 1\n# targets made by calibrate --predict from a material file: "
@@ -1078,12 +1088,14 @@ void cal_write_rock(FILE *f, const cal_result *res, const char *name)
         dem_fmt_double(b, m->units.length_unit_mm);
         fprintf(f, "length_unit_mm %s\n", b);
     }
+    int confined_ran = 0; /* a fitted q on some seed: the confined tests ran */
+    for (int i = 0; i < res->nseed; i++)
+        confined_ran |= isfinite(res->spec[i].q);
     for (int p = 0; p < CAL_NPROP; p++) {
-        if (!isfinite(res->mean[p]))
+        if (!isfinite(res->mean[p]) && !(confined_ran && (p == CAL_FRICTION || p == CAL_COHESION)))
             continue;
-        int nf = 0; /* seeds with a value (friction angle, cohesion: those with q > 1) */
-        for (int i = 0; i < res->nseed; i++)
-            nf += p == CAL_FRICTION || p == CAL_COHESION ? isfinite(res->spec[i].friction) : 1;
+        /* seeds with a value (friction angle, cohesion: those with q > 1) */
+        int nf = p == CAL_FRICTION || p == CAL_COHESION ? seeds_with_friction(res) : res->nseed;
         if (nf < 2) {
             fprintf(f, "# %s: only %d of %d seeds have one (q > 1): no target\n", prop_names[p],
                     nf, res->nseed);
@@ -1167,10 +1179,19 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
         char k[64];
         if (p > CAL_K0 && !(r && r->t[p].set) && !isfinite(res->mean[p]))
             continue;
+        /* a friction angle (and its cohesion) only where q > 1: say from how
+         * many seeds, and no scatter from fewer than two */
+        int conf = p == CAL_FRICTION || p == CAL_COHESION, nf = seeds_with_friction(res);
         snprintf(k, sizeof k, "%s_%s", prop_names[p], prop_units[p]);
         stat_fdouble(f, k, res->mean[p]);
         snprintf(k, sizeof k, "%s_seed_sd", prop_names[p]);
-        stat_fdouble(f, k, res->sd[p]);
+        stat_fdouble(f, k, conf && nf < 2 ? NAN : res->sd[p]);
+        if (conf) {
+            snprintf(k, sizeof k, "%s_seeds", prop_names[p]);
+            stat_fint(f, k, nf);
+            snprintf(k, sizeof k, "%s_seeds_none", prop_names[p]);
+            stat_fint(f, k, res->nseed - nf);
+        }
         if (r && r->t[p].set) {
             snprintf(k, sizeof k, "%s_target", prop_names[p]);
             stat_fdouble(f, k, r->t[p].value);
@@ -1185,12 +1206,8 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
     stat_fdouble(f, "Cs", m->Cs);
     stat_fdouble(f, "Cg", m->Cg);
     stat_fdouble(f, "radius_factor", m->radius_factor);
-    if (r && (r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set)) {
-        int nf = 0;
-        for (int i = 0; i < res->nseed; i++)
-            nf += !isfinite(res->spec[i].friction);
-        stat_fint(f, "seeds_no_friction_angle", nf);
-    }
+    if (r && (r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set))
+        stat_fint(f, "seeds_no_friction_angle", res->nseed - seeds_with_friction(res));
     if (r) {
         char ids[512] = "", un[512] = "";
         for (int k = 0; k < CALP_N; k++) {

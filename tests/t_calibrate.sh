@@ -71,18 +71,31 @@ expect_fail 1 "berea.rock:14: no target: nothing to calibrate" "$C" "$ROOT/fixtu
 # ---- confined and hydrostatic targets: friction angle, cohesion, k at a pressure ----
 SM3="--grains 300 --seeds 1-3"
 "$C" --predict table2.txt $SM3 --confined --hydrostatic-pressure 2000 --rock-out known3.rock --out . > p3.tsv
-check "--predict --confined --hydrostatic-pressure 2000: exit 0, 8 targets with k_hydrostatic@2000" \
-    test $? -eq 0 -a "$(grep -c '^target ' known3.rock)" -eq 8 -a "$(grep -c '^target k_hydrostatic@2000 ' known3.rock)" -eq 1
+# Under the paper's rules no seed of these three has q > 1 (the confined peak
+# grows less than the confinement: issue 28 item 1, the envelope of make
+# confined): no friction angle nor cohesion, and the rock file says why
+check "--predict --confined --hydrostatic-pressure 2000: exit 0, 6 targets with k_hydrostatic@2000" \
+    test $? -eq 0 -a "$(grep -c '^target ' known3.rock)" -eq 6 -a "$(grep -c '^target k_hydrostatic@2000 ' known3.rock)" -eq 1
+check "--rock-out: no friction_angle, cohesion target from fewer than 2 seeds with q > 1, and says so" \
+    test "$(grep -c '^# friction_angle: only 0 of 3 seeds have one (q > 1): no target' known3.rock)" = 1 -a \
+    "$(grep -c '^# cohesion: only 0 of 3 seeds have one (q > 1): no target' known3.rock)" = 1
 check "--predict: 3 specimens x (k0, unconfined, tension, 3 confined, 2 hydrostatic) = 24 runs" \
     test "$(stat_of specimen_runs p3.tsv)" = 24
 # Mohr-Coulomb: phi = asin((q - 1)/(q + 1)) from each seed's fitted slope q (seeds.tsv)
-check "seeds.tsv: friction_deg = asin((q-1)/(q+1)) where q > 1, nan where q <= 1 (rel 1e-12)" \
+asin_check() {
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++){if($i=="q")cq=i; if($i=="friction_deg")cf=i}; next}
-        {q=$cq; f=$cf; if (q>1) { s=(q-1)/(q+1); p=atan2(s,sqrt(1-s*s))*45/atan2(1,1); d=p-f; if(d<0)d=-d; if(d>1e-12*p) bad=1 } else if (f!="nan" && f!="-nan") bad=1 }
-        END{exit bad || !cq || NR!=4}' seeds.tsv
-check "--rock-out: friction_angle's uncertainty is the seed sd over sqrt(seeds with q > 1) (rel 1e-9)" \
-    close_rel "$(awk '$2=="friction_angle"{print $4}' known3.rock)" \
-        "$(awk -F'\t' 'NR==1{for(i=1;i<=NF;i++) if($i=="friction_deg") c=i; next} $c!="nan" && $c!="-nan" {n++; s+=$c; s2+=$c*$c} END{m=s/n; printf "%.17g", sqrt((s2-n*m*m)/(n-1))/sqrt(n)}' seeds.tsv)" 1e-9
+        {q=$cq; f=$cf; if (q>1) { s=(q-1)/(q+1); p=atan2(s,sqrt(1-s*s))*45/atan2(1,1); d=p-f; if(d<0)d=-d; if(d>1e-12*p) bad=1; nq++ } else if (f!="nan" && f!="-nan") bad=1 }
+        END{exit bad || !cq || NR!=n+1 || nq!=w}' n="$2" w="$3" "$1"
+}
+check "seeds.tsv: friction_deg nan where q <= 1 (all three seeds)" asin_check seeds.tsv 3 0
+# seeds 5 and 6: one with q > 1 (item 12: a friction angle from 1 of 2 seeds
+# has no scatter, and the summary says how many seeds had none)
+mkdir -p s56
+"$C" --predict table2.txt --grains 300 --seeds 5,6 --confined --out s56 > p56.tsv
+check "seeds 5, 6: friction_deg = asin((q-1)/(q+1)) on the one seed with q > 1 (rel 1e-12)" asin_check s56/seeds.tsv 2 1
+check "seeds 5, 6: friction angle from 1 seed, 1 without, no seed sd (nan)" \
+    test "$(stat_of friction_angle_seeds p56.tsv) $(stat_of friction_angle_seeds_none p56.tsv) $(stat_of friction_angle_seed_sd p56.tsv)" = "1 1 nan" -a \
+    "$(stat_of cohesion_seeds p56.tsv) $(stat_of cohesion_seed_sd p56.tsv)" = "1 nan"
 check "seeds.tsv: k at 2000 MPa below k0 on every seed (compression closes the conduits)" \
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++){if($i=="k0_mD")a=i; if($i=="k_hydrostatic_mD")b=i}; next} !($b>0 && $b<$a){bad=1} END{exit bad || !b}' seeds.tsv
 check "k-pressure.tsv: 6 pressures, increasing, 0 < k/k0 < 1, k falls from the first to the last" \
@@ -90,15 +103,15 @@ check "k-pressure.tsv: 6 pressures, increasing, 0 < k/k0 < 1, k falls from the f
 # recovery of all three from a different start (poisson left out: 300-grain seeds scatter it past 0.5)
 grep -v '^target poisson' known3.rock | sed 's/^cg_over_ct .*/&\nstart_g_over_e 0.8\nstart_cs_over_ct 5/' > start3.rock
 "$C" start3.rock $SM3 --out . > cal3.tsv
-check "calibrate start3.rock (friction_angle, cohesion, k_hydrostatic@2000 among the targets): exit 0" test $? -eq 0
-for p in ucs e50 tensile k0 friction_angle cohesion k_hydrostatic; do
+check "calibrate start3.rock (k_hydrostatic@2000 among the targets): exit 0" test $? -eq 0
+for p in ucs e50 tensile k0 k_hydrostatic; do
     t=$(awk -v p=$p '$1=="target" && ($2==p || index($2, p "@")==1) {print $3}' known3.rock)
     a=$(awk -F'\t' -v p=$p '$1==p {print $6}' achieved.tsv)
     sd=$(awk -F'\t' -v p=$p '$1==p {print $7}' achieved.tsv)
     check "recovered $p $a reproduces the target $t within the seed sd $sd" \
         awk -v a="$a" -v t="$t" -v s="$sd" 'BEGIN{d=a-t; if(d<0)d=-d; exit !(a!="" && d <= s)}'
 done
-for p in cohesion_MPa friction_angle_deg k_hydrostatic_mD; do
+for p in k_hydrostatic_mD; do
     check "closed form = check run for $p (rel 1e-9)" \
         close_rel "$(stat_of ${p%_*}_closed_form cal3.tsv)" "$(stat_of $p cal3.tsv)" 1e-9
 done
