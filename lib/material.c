@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "stream.h"
@@ -150,4 +151,58 @@ void material_apply(const material_params *p, bond_material *mat)
 {
     mat->E = p->E, mat->G = p->G, mat->Ct = p->Ct, mat->Cs = p->Cs, mat->Cg = p->Cg;
     mat->stiffness_scale = 1;
+}
+
+void material_to_stream(dem_stream *s, const material_params *p, const dem_units *u)
+{
+    dem_unset(s, "material_radius_factor");
+    dem_unset(s, "material_length_factor");
+    units_unset_stream(s);
+    if (p && p->radius_factor != 1)
+        dem_set_double(s, "material_radius_factor", p->radius_factor);
+    if (p && p->length_factor != 1)
+        dem_set_double(s, "material_length_factor", p->length_factor);
+    if (u)
+        units_to_stream(s, u);
+}
+
+int material_flow_from_stream(const dem_stream *s, double *radius_factor, double *length_factor,
+                              double *layer_thickness, char *err, size_t errlen)
+{
+    const char *key[2] = {"material_radius_factor", "material_length_factor"};
+    double *dest[2] = {radius_factor, length_factor};
+    for (int k = 0; k < 2; k++)
+        if (dest[k] && dem_get(s, key[k])) {
+            if (dem_get_double(s, key[k], dest[k], err, errlen) != 0)
+                return -1;
+            if (!(*dest[k] > 0)) {
+                snprintf(err, errlen, "%s: header key %s must be positive", s->source, key[k]);
+                return -1;
+            }
+        }
+    dem_units u;
+    int have = units_from_stream(s, &u, err, errlen);
+    if (have < 0)
+        return -1;
+    if (have && layer_thickness && u.layer_thickness_mm > 0)
+        *layer_thickness = u.layer_thickness_mm;
+    return 0;
+}
+
+int material_check_layer(const dem_stream *s, const dem_units *u, char *err, size_t errlen)
+{
+    double t;
+    if (!(u->layer_thickness_mm > 0) || !dem_get(s, "flow_layer_thickness"))
+        return 0;
+    if (dem_get_double(s, "flow_layer_thickness", &t, err, errlen) != 0)
+        return -1;
+    if (t == u->layer_thickness_mm)
+        return 0;
+    char a[40], b[40];
+    dem_fmt_double(a, t);
+    dem_fmt_double(b, u->layer_thickness_mm);
+    snprintf(err, errlen, "%s: flow computed the permeability with layer thickness %s "
+             "(flow_layer_thickness), the units give %s: run flow on a stream with these units "
+             "(assemble --units or --material) or with --layer-thickness %s", s->source, a, b, b);
+    return -1;
 }

@@ -13,6 +13,7 @@
 #include <stdio.h>
 
 #include "bond.h"
+#include "stream.h"
 #include "units.h"
 #include "util.h" /* dem_status */
 
@@ -36,5 +37,20 @@ dem_status material_read(const char *path, material_params *p, char *err, size_t
 int material_write(FILE *f, const material_params *p, const char *comment);
 /* E G Ct Cs Cg into a bond_material (stiffness scale 1: E, G are already scaled). */
 void material_apply(const material_params *p, bond_material *mat);
+/* The material's keys of a stream beyond the bond factors, in one place
+ * (assemble writes them, flow and dem-cat --physical read them): flow's
+ * c_r, c_l (material_radius_factor, material_length_factor, written when
+ * not 1) of p and the units (units_*, units.h) of u; NULL: none.  The keys
+ * of an earlier material go first, so a second assemble never keeps them. */
+void material_to_stream(dem_stream *s, const material_params *p, const dem_units *u);
+/* Flow's c_r, c_l and layer thickness (model mm) from those keys, each
+ * into its pointer where the stream has it (a NULL pointer: not wanted,
+ * e.g. given as an option); 0, or -1 with the message. */
+int material_flow_from_stream(const dem_stream *s, double *radius_factor, double *length_factor,
+                              double *layer_thickness, char *err, size_t errlen);
+/* Units u for the permeability of s (dem-cat --physical): -1 with the
+ * message when u's layer thickness (> 0) is not the one flow computed k
+ * with (flow_layer_thickness), else 0. */
+int material_check_layer(const dem_stream *s, const dem_units *u, char *err, size_t errlen);
 
 #endif

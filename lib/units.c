@@ -105,6 +105,12 @@ void units_to_stream(dem_stream *s, const dem_units *u)
     dem_set_double(s, header_keys[3], u->layer_thickness_mm);
 }
 
+void units_unset_stream(dem_stream *s)
+{
+    for (int k = 0; k < 4; k++)
+        dem_unset(s, header_keys[k]);
+}
+
 int units_from_stream(const dem_stream *s, dem_units *u, char *err, size_t errlen)
 {
     units_defaults(u);

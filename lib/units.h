@@ -43,6 +43,8 @@ int units_parse_key(dem_units *u, const char *key, const char *value, const char
  * has none); read back: 1 if present (u filled), 0 absent, -1 bad. */
 void units_to_stream(dem_stream *s, const dem_units *u);
 int units_from_stream(const dem_stream *s, dem_units *u, char *err, size_t errlen);
+/* Remove those keys (a new material at assemble: the old one's units go). */
+void units_unset_stream(dem_stream *s);
 
 /* Stress (and stiffness) in model units <-> MPa. */
 long double units_stress_to_mpa(const dem_units *u, double x);

@@ -221,8 +221,7 @@ int main(int argc, char **argv)
             die(EXIT_DATA, "error writing %s: %s", mm_path, strerror(errno ? errno : EIO));
     }
     mech_params_to_stream(&s, &mat, &mo);
-    if (have_units)
-        units_to_stream(&s, &units);
+    material_to_stream(&s, material_path ? &mp : NULL, have_units ? &units : NULL);
     mech_system_to_stream(&s, &m);
     /* new springs and material: what was computed from the old goes */
     char dropped_names[256];

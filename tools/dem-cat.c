@@ -8,6 +8,7 @@
 #include "opt.h"
 #include "stream.h"
 #include "tool.h"
+#include "material.h"
 #include "units.h"
 #include "util.h"
 
@@ -57,6 +58,8 @@ int main(int argc, char **argv)
             die(EXIT_DATA, "%s: no units_* header keys for --physical (assemble --units FILE, "
                            "or dem-cat --units FILE)", s.source);
     }
+    if (physical && material_check_layer(&s, &units, uerr, sizeof uerr) != 0)
+        die(EXIT_DATA, "%s", uerr);
     if (stats)
         for (size_t i = 0; i < s.nsec; i++)
             stat_int(s.sec[i]->name, (long long)s.sec[i]->nrow);

@@ -8,6 +8,7 @@
 #include <stdio.h>
 
 #include "permeability.h"
+#include "material.h"
 #include "opt.h"
 #include "stream.h"
 #include "tool.h"
@@ -70,6 +71,14 @@ int main(int argc, char **argv)
     permeability_stats st;
     char err[1024];
     tool_exit_on(dem_check_lineage(&s, err, sizeof err), err);
+    /* the material's c_r, c_l and layer thickness (assemble --material,
+     * --units), where no option gives them */
+    int cr = !opt_given(argc, argv, "radius-factor"), cl = !opt_given(argc, argv, "length-factor"),
+        t = !opt_given(argc, argv, "layer-thickness");
+    tool_exit_on(material_flow_from_stream(&s, cr ? &o.radius_factor : NULL,
+                                           cl ? &o.length_factor : NULL,
+                                           t ? &o.layer_thickness : NULL, err, sizeof err)
+                     ? DEM_EDATA : DEM_OK, err);
     dem_status rc = permeability_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
     char msg[1024];
     for (size_t k = 0; permeability_warning(&st, &o, k, msg, sizeof msg); k++)
