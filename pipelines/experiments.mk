@@ -332,6 +332,17 @@ LAB_S1       ?= 1
 LAB_S2       ?= 2
 LAB_FRACTION ?= 0.7
 SP := $(R)/stress-paths
+# the stress-path knobs are numbers: checked before any folder is made (a
+# scene named after a bad value, e.g. sabc/, would stay behind)
+SP_GOALS := hydrostatic confined ratio-sweep lab-path paper
+ifneq ($(filter $(SP_GOALS),$(MAKECMDGOALS)),)
+sp_bad = $(shell for v in $(2); do [[ $$v =~ ^[0-9]+([.][0-9]+)?$$ ]] || echo "$(1)='$(2)'"; done | head -1)
+SP_BAD := $(strip $(call sp_bad,CONFINEMENTS,$(CONFINEMENTS)) $(call sp_bad,RATIOS,$(RATIOS)) \
+	$(call sp_bad,LAB_S1,$(LAB_S1)) $(call sp_bad,LAB_S2,$(LAB_S2)) $(call sp_bad,LAB_FRACTION,$(LAB_FRACTION)))
+ifneq ($(SP_BAD),)
+$(error $(firstword $(SP_BAD)) is not a list of numbers (e.g. CONFINEMENTS="0 0.5 1 2 3"))
+endif
+endif
 # $(call sp_cemented,PRESET): the cemented specimens of a cement preset
 define sp_cemented
 $(SP)/specimens/$(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
@@ -356,17 +367,21 @@ EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/$(1)/seed-$(s)/assemb
 endef
 SP_STOP := --until-post-peak $(POST_PEAK)
 $(foreach c,$(CEMENTS),$(eval $(call sp_scene,hydrostatic/$(c),$(c),--loading hydrostatic $(ASSEMBLE_$(c)),$(SP_STOP),)))
-$(foreach k,$(CONFINEMENTS),$(eval $(call sp_scene,confined/s$(k),medium,--loading confined --confinement $(k) $(TABLE2) $(CONFINED_OPTS),$(SP_STOP),)))
+# (and at LAB_S1, the confined run make lab-path takes its axial target from)
+$(foreach k,$(sort $(CONFINEMENTS) $(LAB_S1)),$(eval $(call sp_scene,confined/s$(k),medium,--loading confined --confinement $(k) $(TABLE2) $(CONFINED_OPTS),$(SP_STOP),)))
 $(foreach r,$(RATIOS),$(eval $(call sp_scene,ratio-sweep/r$(r),medium,--loading biaxial --ratio $(r) $(TABLE2),$(SP_STOP),)))
 # the frictional model's variant of the proportional scenes (issue 17 item 4;
 # docs/MODEL-options.md "The frictional model"): the same specimens, seeds and
 # stop rule, assembled with --model frictional (load-step turns the stability
 # check on for its streams), under $(SP)/frictional/; the medium preset only
 # (F11, F12). SP_FRICTIONAL=no leaves them out of make hydrostatic / ratio-sweep.
-# The confined and lab-path scenes are non-proportional: assemble refuses the
+# The confined and lab-path scenes are non-proportional: load-step refuses the
 # frictional model there (exit 2).
 SP_FRICTIONAL ?= yes
-$(eval $(call sp_scene,frictional/hydrostatic/medium,medium,--loading hydrostatic $(ASSEMBLE_medium) --model frictional,$(SP_STOP),))
+# F11's frictional scene runs on past the first fall like biaxial-frictional
+# (LONG_STOP): stopped at the first fall it ended after a few shear teeth of
+# one bond, before any grain crushed (issue 28 item 6)
+$(eval $(call sp_scene,frictional/hydrostatic/medium,medium,--loading hydrostatic $(ASSEMBLE_medium) --model frictional,$(SP_STOP) $(LONG_STOP),))
 $(foreach r,$(RATIOS),$(eval $(call sp_scene,frictional/ratio-sweep/r$(r),medium,--loading biaxial --ratio $(r) $(TABLE2) --model frictional,$(SP_STOP),)))
 # the lab path of each seed: the axial target from that seed's confined run at LAB_S1
 $(SP)/lab-path/seed-%/path.tsv: $(SP)/confined/s$(LAB_S1)/seed-%/curve.tsv
@@ -421,7 +436,7 @@ $(SP)/lab-path/k-stress.png: $(SP_SEEDS_lab-path) $(call gp_of,paths_k)
 # report.py --paths writes the tables (and REPORT.md); the figures of the
 # tables follow them
 $(SP)/%/paths.done: pipelines/report.py
-	for d in $(SP)/$*/ $(SP)/$*/*/; do [ -z "$$(ls -d $$d/seed-* 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
+	for d in $(SP)/$*/ $(SP)/$*/*/; do [ -z "$$(ls $$d/seed-*/curve.tsv 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
 	$(SP_REPORT) $* '$(call comma_list,$(SEED_LIST))' '$(call comma_list,$(CONFINEMENTS))' '$(call comma_list,$(RATIOS))'
 	@touch $@
 $(SP)/hydrostatic/paths.done: $(SP_SEEDS_hydrostatic)
@@ -433,7 +448,7 @@ $(SP)/frictional/ratio-sweep/paths.done: $(SP_SEEDS_frictional/ratio-sweep)
 # the frictional tables: report.py --paths on $(SP)/frictional (its own
 # REPORT.md); the paper's REPORT.md gives F11 and F12 a frictional row from them
 $(SP)/frictional/%/paths.done: pipelines/report.py
-	for d in $(SP)/frictional/$*/ $(SP)/frictional/$*/*/; do [ -z "$$(ls -d $$d/seed-* 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
+	for d in $(SP)/frictional/$*/ $(SP)/frictional/$*/*/; do [ -z "$$(ls $$d/seed-*/curve.tsv 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
 	$(PYTHON) pipelines/report.py --paths $(SP)/frictional $* '$(call comma_list,$(SEED_LIST))' '$(call comma_list,$(CONFINEMENTS))' '$(call comma_list,$(RATIOS))'
 	@touch $@
 $(SP)/frictional/hydrostatic/k-stress.png: $(SP_SEEDS_frictional/hydrostatic) $(call sp_seeds,hydrostatic/medium) $(call gp_of,paths_k)

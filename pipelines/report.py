@@ -683,6 +683,14 @@ def names_rows_to_table(names, rows):
     return {n: np.array([float(r[i]) for r in rows]) for i, n in enumerate(names)}
 
 
+def aniso_sd_text(t, i):
+    """The seed sd of log10(k_yy/k_xx) at size i: n/a from fewer than 2 seeds
+    (one seed has no scatter to compare with the target)."""
+    if t["log10_aniso_n"][i] < 2:
+        return "n/a (fewer than 2 seeds)"
+    return f"{t['log10_aniso_sd'][i]:.3f}"
+
+
 def recommended_size(t):
     """The smallest size whose seed sd of log10(k_yy/k_xx) is below the
     target (with at least 2 seeds), or None; and the text line."""
@@ -697,7 +705,7 @@ def recommended_size(t):
             f"{int(t['log10_aniso_n'][i])} seeds).")
     j = int(np.argmax(t["grains"]))
     return None, (f"**No size run reaches the target**: the seed standard deviation of "
-                  f"log10(k_yy/k_xx) is {t['log10_aniso_sd'][j]:.3f} at the largest size run, "
+                  f"log10(k_yy/k_xx) is {aniso_sd_text(t, j)} at the largest size run, "
                   f"{int(t['grains'][j])} grains (target below {ANISO_SD_TARGET}); run larger "
                   f"`SIZES`.")
 
@@ -753,7 +761,7 @@ def size_effect_section(t, level=2):
         w(f"| {claim} | {test} | " + " | ".join(cells) + " |")
     w("")
     w("Seed sd of log10(k_yy/k_xx) of the undeformed specimen: "
-      + ", ".join(f"{n} grains {g3(t['log10_aniso_sd'][i])}" for i, n in enumerate(sizes)) + ".\n")
+      + ", ".join(f"{n} grains {aniso_sd_text(t, i)}" for i, n in enumerate(sizes)) + ".\n")
     w(recommended_size(t)[1])
     return out
 
@@ -803,11 +811,22 @@ def envelope_idx(x):
     return idx
 
 
-def crushing_end(s):
-    """Index of the first grain crushing (Eq. 3), or of the peak if earlier."""
+def first_crushing(s):
+    """Index of the first grain crushing (Eq. 3), or None."""
     m = s.curve.get("mode", np.array([]))
-    g = [i for i, v in enumerate(m) if v == "grain"]
-    return min(g[0], s.ipeak) if g else s.ipeak
+    return next((i for i, v in enumerate(m) if v == "grain"), None)
+
+
+def crushed_first(s):
+    """A grain crushed at or before the peak."""
+    g = first_crushing(s)
+    return g is not None and g <= s.ipeak
+
+
+def crushing_end(s):
+    """Index of the first grain crushing, or of the peak if earlier."""
+    g = first_crushing(s)
+    return min(g, s.ipeak) if g is not None else s.ipeak
 
 
 def mean_stress(s):
@@ -981,15 +1000,21 @@ def f11_row(base, seeds, w, label="F11 near-hydrostatic loading: k decreases mon
     if hy:
         curves = [(s.name, hydro_curve(s)) for s in hy]
         kc = mean_sd([float(c[1][-1]) for _, c in curves])
-        tol = kc[1] if kc[2] > 1 else 0.0
+        # the seed sd is the tolerance: from fewer than 2 seeds there is none (n/a)
+        tol = kc[1] if kc[2] > 1 else None
         rises = mean_sd([k_rise_along(c[1]) for _, c in curves])
+        # what the end of the envelope is: a grain crushing, or the peak where none came first
+        crushed = sum(1 for s in hy if crushed_first(s))
+        end = ("crushing" if crushed == len(hy) else "the peak (no grain crushed)" if crushed == 0
+               else f"crushing or the peak (crushing in {crushed} of {len(hy)} seeds)")
         w(f"| {label} | "
           f"\"for near-hydrostatic loading permeability continues to decrease\" | k_yy/k0 at "
-          f"crushing (mean stress {fmt(mean_sd([float(c[0][-1]) for _, c in curves]))}) "
+          f"{end} (mean stress {fmt(mean_sd([float(c[0][-1]) for _, c in curves]))}) "
           f"{fmt(kc, 3)}; largest rise above the running minimum {fmt(rises, 4)} | k_yy/k0 "
           f"non-increasing in mean stress along the envelope up to the first grain crushing "
-          f"(or the peak): largest rise <= the seed sd of k_yy/k0 at crushing ({tol:.3g}) | "
-          f"{verdict_list([(n, k_rise_along(c[1]) <= tol) for n, c in curves])} | "
+          f"(or the peak): largest rise <= the seed sd of k_yy/k0 at that end "
+          f"({'n/a: fewer than 2 seeds' if tol is None else f'{tol:.3g}'}) | "
+          f"{verdict_list([(n, None if tol is None else k_rise_along(c[1]) <= tol) for n, c in curves])} | "
           f"{fig} |")
         return True
     return False
@@ -1018,8 +1043,9 @@ def f12_row(base, seeds, w, label="F12 at increasing deviatoric stress the reduc
 
 FRICTIONAL_REFUSED = ("The frictional model (`assemble --model frictional`, rows \"frictional model\"; "
                       "same specimens, seeds and stop rule, results/stress-paths/frictional/) runs "
-                      "the proportional paths only: assemble refuses it under non-proportional loading "
-                      "(exit 2), so the confined and lab-path scenes have no frictional variant.")
+                      "the proportional paths only: load-step refuses it under non-proportional loading "
+                      "(`--loading confined`, `--path`: exit 2; assemble accepts the stream), so the "
+                      "confined and lab-path scenes have no frictional variant.")
 
 
 def paths_claims(base, seeds, w):

@@ -83,10 +83,19 @@ check "touching bin/flow does not rerun pack" sh -c "! grep -q '/pack ' plan.txt
 "${M[@]}" hydrostatic ratio-sweep > sp.out 2> sp.err
 check "make hydrostatic ratio-sweep (200 grains, 1 seed) succeeds" test $? -eq 0
 SPR=$R/stress-paths/REPORT.md
-for c in F11 F12; do
-    check "stress-paths REPORT.md: $c has a frictional-model row with a per-seed verdict" \
-        grep -qE "^\| $c, frictional model \|.*\| \**holds in [01] of 1 \(s1 (yes|no)\)\** \|" "$SPR"
+check "stress-paths REPORT.md: F12 has a frictional-model row with a per-seed verdict" \
+    grep -qE "^\| F12, frictional model \|.*\| \**holds in [01] of 1 \(s1 (yes|no)\)\** \|" "$SPR"
+# F11's tolerance is the seed sd: from one seed there is none (issue 28 item 13)
+for c in "F11 near-hydrostatic" "F11, frictional model"; do
+    check "stress-paths REPORT.md: $c with one seed: verdict n/a, tolerance n/a" \
+        grep -qE "^\| $c.*\(n/a: fewer than 2 seeds\) \| n/a \|" "$SPR"
 done
+# what the F11 number is (issue 28 item 6): the end of the envelope, crushing or the peak
+check "stress-paths REPORT.md: F11 rows say whether their end is a crushing or the peak" \
+    test "$(grep -cE '^\| F11.*\| k_yy/k0 at (crushing|the peak \(no grain crushed\)|crushing or the peak \(crushing in [0-9]+ of [0-9]+ seeds\)) \(mean stress' "$SPR")" = 2
+# the frictional model is refused by load-step, not assemble (issue 28 item 14)
+check "stress-paths REPORT.md: load-step (not assemble) refuses the frictional model under non-proportional loading" \
+    sh -c "grep -q 'load-step refuses it under non-proportional loading' '$SPR' && ! grep -q 'assemble refuses' '$SPR'" 
 check "stress-paths REPORT.md: the paper-rule rows of F11 and F12 stay" sh -c \
     "grep -q '^| F11 near-hydrostatic loading' '$SPR' && grep -q '^| F12 at increasing deviatoric' '$SPR'"
 check "stress-paths REPORT.md says the confined and lab-path scenes have no frictional variant" \
@@ -98,6 +107,20 @@ check "the frictional scenes are assembled with --model frictional, the paper's 
      grep -q -- 'assemble .*stress-paths/ratio-sweep/r8/seed-1/assembled.dem' plan-sp.txt && \
      ! grep -E -- '--model frictional .*stress-paths/(hydrostatic|ratio-sweep)/' plan-sp.txt"
 "${M[@]}" -n SP_FRICTIONAL=no RESULTS="$PWD/res-nofric" hydrostatic ratio-sweep confined lab-path > nofric.txt 2>&1
+check "the frictional F11 scene runs on past the first fall (the stop rule of biaxial-frictional)" \
+    grep -q -- 'load-step .*--until-post-peak 0.5 --post-peak-window 25 --until-strain 0.05 .*frictional/hydrostatic/medium/seed-1/assembled.dem' plan-sp.txt
+# a bad stress-path knob is refused before any folder is made (issue 28 item 8), and a
+# stale scene folder of an earlier failure (sabc/, no tables) does not break make confined
+"${M[@]}" RESULTS="$PWD/res-abc" confined CONFINEMENTS=abc > abc.out 2> abc.err
+check "make confined CONFINEMENTS=abc: exit 2, says why, makes no folder" \
+    sh -c "test $? -eq 2 && grep -q \"CONFINEMENTS='abc' is not a list of numbers\" abc.err && test ! -e res-abc"
+mkdir -p "$R/stress-paths/confined/sabc/seed-1"
+"${M[@]}" confined CONFINEMENTS="0 1" > conf.out 2> conf.err
+check "make confined with a stale sabc/ scene folder succeeds" test $? -eq 0
+# LAB_S1 outside CONFINEMENTS: its confined run is made for the lab path (issue 28 item 16)
+"${M[@]}" -n RESULTS="$PWD/res-lab" lab-path LAB_S1=20 LAB_S2=30 > lab20.txt 2> lab20.err
+check "make lab-path LAB_S1=20: planned, with the confined run at 20" \
+    sh -c "test $? -eq 0 && grep -q -- '--confinement 20 .*confined/s20/seed-1/assembled.dem' lab20.txt"
 check "SP_FRICTIONAL=no (and confined, lab-path): no frictional scene planned" sh -c "! grep -q -- '--model frictional' nofric.txt"
 # without the frictional scenes the report has no frictional row (the paper's report unchanged)
 mkdir -p nofric && cp -r "$R/stress-paths/hydrostatic" "$R/stress-paths/ratio-sweep" nofric/

@@ -71,6 +71,12 @@ check "top-flow.tsv k_yy, k_xx = the biaxial run's frame 0 (1e-9)" sh -c "
       tf='$SE'/n\$n/specimens/seed-\$s/top-flow.tsv fs='$SE'/n\$n/biaxial/seed-\$s/flow.stats
       for k in kyy kxx; do awk -F'\t' -v k=\$k 'FNR==1{f++} \$1==k{v[f]=\$2} END{d=v[1]-v[2]; exit !(v[2]>0 && d*d <= 1e-18*v[2]*v[2])}' \$tf \$fs || exit 1; done
     done; done"
+# one seed (issue 28 item 13): no scatter to compare with the target, so n/a, not "sd 0.000"
+cp -r "$SE" se1
+"$PYTHON" "$ROOT/pipelines/report.py" --size-effect se1 100,200 1 300,200 2> se1.err
+check "one seed: the seed sd of log10(k_yy/k_xx) is n/a at every size, never 0.000" sh -c \
+    "grep -q '^Seed sd of log10(k_yy/k_xx) of the undeformed specimen: 100 grains n/a (fewer than 2 seeds), 200 grains n/a (fewer than 2 seeds), 300 grains n/a (fewer than 2 seeds)' se1/REPORT.md &&
+     grep -q 'is n/a (fewer than 2 seeds) at the largest size run' se1/REPORT.md && ! grep -q '0\.000' se1/REPORT.md"
 # a second make runs nothing
 "${M[@]}" -n size-effect > again.out 2> again.err
 check "a second make size-effect runs no tool" sh -c "test $? -eq 0 && ! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh|top_flow.py' again.out"
