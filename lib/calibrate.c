@@ -259,6 +259,11 @@ int cal_parse_seeds(cal_options *o, const char *list, char *err, size_t errlen)
                 snprintf(err, errlen, "--seeds '%s': more than 256 seeds", list);
                 return -1;
             }
+            for (int k = 0; k < n; k++)
+                if (o->seed[k] == (unsigned long)s) { /* one specimen counted twice */
+                    snprintf(err, errlen, "--seeds '%s': seed %ld given twice", list, s);
+                    return -1;
+                }
             o->seed[n++] = (unsigned long)s;
         }
         if (*end == ',')
@@ -310,8 +315,16 @@ static dem_status make_specimens(lab *L)
                          .method = PACK_RELAX, .rsa_attempts = PACK_RSA_ATTEMPTS};
         pack_report rep;
         dem_status st = pack_generate(&p, &L->sp[i].g, &rep, L->err, L->errlen);
-        if (st != DEM_OK)
+        if (st != DEM_OK) { /* pack's advice names its own options: say calibrate's */
+            char why[1024], *advice;
+            snprintf(why, sizeof why, "%s", L->err);
+            if ((advice = strstr(why, ": the density")) != NULL)
+                *advice = 0; /* pack's --density advice: not an option here */
+            snprintf(L->err, L->errlen, "seed %lu: no specimen of %lld grains at calibrate's "
+                     "areal density 0.64 (calibrate has no --density): give more --grains "
+                     "(pack: %s)", L->o->seed[i], L->o->grains, why);
             return st;
+        }
         cement_params cp = {.ratio = L->cement_ratio, .l_min = 0};
         cement_report crep;
         if (cement_build(&L->sp[i].g, &cp, &L->sp[i].b, &crep, L->err, L->errlen) != 0)

@@ -183,6 +183,9 @@ int main(int argc, char **argv)
                                          &mo.confinement, uerr, sizeof uerr), uerr);
     if (mo.confinement != 0 && mo.loading != LOADING_CONFINED)
         die(EXIT_USAGE, "--confinement needs --loading confined");
+    if (opt_given(argc, argv, "ratio") && mo.loading != LOADING_BIAXIAL)
+        die(EXIT_USAGE, "--ratio is the biaxial loading's (axial over lateral stress): not with "
+                        "--loading %s", mech_loading_name(mo.loading));
     double t0 = dem_seconds();
 
     dem_stream s;

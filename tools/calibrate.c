@@ -14,6 +14,7 @@
 #include "calibrate.h"
 #include "material.h"
 #include "opt.h"
+#include "tmpfiles.h"
 #include "tool.h"
 #include "util.h"
 
@@ -27,22 +28,46 @@ static void progress_to_stderr(void *arg, const char *line, int end)
     fflush(stderr);
 }
 
-/* DIR/name written under DIR/name.tmp, renamed by finish_table. */
+/* DIR/name (dir NULL: name) written under its name + .tmp and registered
+ * (tmpfiles.h): renamed together by tmpfiles_commit once the whole run
+ * succeeded, removed on a failure, SIGINT or SIGTERM. */
 static FILE *open_table(const char *dir, const char *name, char *tmp, size_t len)
 {
-    snprintf(tmp, len, "%s/%s.tmp", dir, name);
+    char final[4096], err[256];
+    if ((size_t)snprintf(final, sizeof final, "%s%s%s", dir ? dir : "", dir ? "/" : "", name) >=
+            sizeof final ||
+        (size_t)snprintf(tmp, len, "%.4090s.tmp", final) >= len)
+        die(EXIT_USAGE, "%s%s%s: the path is too long", dir ? dir : "", dir ? "/" : "", name);
     FILE *f = fopen(tmp, "w");
     if (!f)
         die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+    tool_exit_on(tmpfiles_add(tmp, final, err, sizeof err), err);
     return f;
 }
 
 static void finish_table(FILE *f, const char *tmp)
 {
-    char final[4200];
-    snprintf(final, sizeof final, "%.*s", (int)(strlen(tmp) - 4), tmp);
-    if (ferror(f) | (fclose(f) != 0) || rename(tmp, final) != 0)
-        die(EXIT_DATA, "error writing %s: %s", final, strerror(errno ? errno : EIO));
+    if (ferror(f) | (fclose(f) != 0))
+        die(EXIT_DATA, "error writing %s: %s", tmp, strerror(errno ? errno : EIO));
+}
+
+/* --out DIR: made when missing (with its parents, as mkdir -p). */
+static void make_folder(const char *dir)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s", dir);
+    for (char *p = path + 1;; p++)
+        if (*p == '/' || !*p) {
+            char c = *p;
+            *p = 0;
+            if (mkdir(path, 0777) != 0 && errno != EEXIST)
+                die(EXIT_DATA, "--out %s: cannot make %s: %s", dir, path, strerror(errno));
+            if (!(*p = c))
+                break;
+        }
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        die(EXIT_DATA, "--out %s: not a folder", dir);
 }
 
 int main(int argc, char **argv)
@@ -118,11 +143,8 @@ int main(int argc, char **argv)
         die(EXIT_USAGE, "--rock-out needs --predict");
     if (predict && material_out)
         die(EXIT_USAGE, "--material writes a calibrated material: not with --predict");
-    if (out_dir) {
-        struct stat sb;
-        if (stat(out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-            die(EXIT_DATA, "--out %s: not a folder", out_dir);
-    }
+    if (out_dir)
+        make_folder(out_dir);
     char tmp_c[4200] = "", tmp_s[4200] = "";
     FILE *curves = NULL, *search = NULL;
     cal_result *res = xcalloc(1, sizeof *res);
@@ -147,11 +169,7 @@ int main(int argc, char **argv)
     }
     if (co.progress && !predict)
         progress_to_stderr(NULL, "", 1);
-    if (st != DEM_OK) {
-        if (curves)
-            fclose(curves), remove(tmp_c);
-        if (search)
-            fclose(search), remove(tmp_s);
+    if (st != DEM_OK) { /* the registered temporaries go at exit */
         tool_exit_on(st, err);
         return (int)st;
     }
@@ -175,31 +193,25 @@ int main(int argc, char **argv)
     }
     if (material_out) {
         char tmp[4200], comment[1024];
-        snprintf(tmp, sizeof tmp, "%s.tmp", material_out);
-        FILE *f = fopen(tmp, "w");
-        if (!f)
-            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+        FILE *f = open_table(NULL, material_out, tmp, sizeof tmp);
         snprintf(comment, sizeof comment,
                  "calibrated by calibrate to %s (rock %s): misfit %.4g over %d targets, %d "
                  "seeds of %lld grains, %ld specimen runs",
                  pos[0], rock->name, res->misfit, res->ntarget, res->nseed, co.grains,
                  res->runs);
-        if (material_write(f, &res->mat, comment) != 0 || fclose(f) != 0 ||
-            rename(tmp, material_out) != 0)
-            die(EXIT_DATA, "error writing %s: %s", material_out, strerror(errno ? errno : EIO));
+        if (material_write(f, &res->mat, comment) != 0)
+            die(EXIT_DATA, "error writing %s: %s", tmp, strerror(errno ? errno : EIO));
+        finish_table(f, tmp);
     }
     if (rock_out) {
         char tmp[4200];
-        snprintf(tmp, sizeof tmp, "%s.tmp", rock_out);
-        FILE *f = fopen(tmp, "w");
-        if (!f)
-            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+        FILE *f = open_table(NULL, rock_out, tmp, sizeof tmp);
         cal_write_rock(f, res, "predicted");
-        if (ferror(f) | (fclose(f) != 0) || rename(tmp, rock_out) != 0)
-            die(EXIT_DATA, "error writing %s: %s", rock_out, strerror(errno ? errno : EIO));
+        finish_table(f, tmp);
     }
     cal_print_summary(stdout, rock, res);
     close_stdout_or_die();
+    tool_exit_on(tmpfiles_commit(err, sizeof err), err); /* every file, or none */
     free(res);
     free(rock);
     return 0;
