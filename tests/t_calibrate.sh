@@ -172,7 +172,8 @@ expect_fail 2 "a rock file is needed" "$C"
 expect_fail 2 "--predict runs a material file: no rock file with it" "$C" --predict table2.txt known.rock
 expect_fail 2 "--rock-out needs --predict" "$C" --rock-out x.rock known.rock
 expect_fail 2 "--material writes a calibrated material: not with --predict" "$C" --predict table2.txt --material x.txt
-expect_fail 1 "--out nosuchdir: not a folder" "$C" --out nosuchdir known.rock
+: > afile.txt
+expect_fail 1 "--out afile.txt: not a folder" "$C" --out afile.txt known.rock
 expect_fail 2 "grains" "$C" --grains -1 known.rock
 expect_fail 2 "until-post-peak" "$C" --until-post-peak 2 known.rock
 expect_fail 2 "max-evals" "$C" --max-evals 0 known.rock
