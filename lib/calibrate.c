@@ -490,8 +490,10 @@ static void write_curve(FILE *f, const dem_units *u, unsigned long seed, const c
         const event_record *r = &ev->row[i];
         double s = r->axial_stress * stress_scale, ea = r->axial_strain * strain_scale,
                el = r->lateral_strain * strain_scale;
-        fprintf(f, "%lu\t%s\t%lld\t%.17g\t%.17g\t%.17g\t%.*Lg\n", seed, test,
-                (long long)r->event, s, ea, el, UNITS_DIGITS, units_stress_to_mpa(u, s));
+        char mpa[40];
+        units_fmt(mpa, sizeof mpa, u, UNITS_STRESS, s);
+        fprintf(f, "%lu\t%s\t%lld\t%.17g\t%.17g\t%.17g\t%s\n", seed, test,
+                (long long)r->event, s, ea, el, mpa);
     }
 }
 
@@ -1160,13 +1162,17 @@ void cal_write_seeds(FILE *f, const cal_result *res)
                "cohesion_MPa\tk_hydrostatic_mD\n");
     for (int i = 0; i < res->nseed; i++) {
         const cal_specimen *c = &res->spec[i];
-        fprintf(f, "%d\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.*Lg\t%.*Lg\t%.*Lg\t%.*Lg\t%ld\t%ld\t%ld",
-                i, c->ucs, c->e50, c->poisson, c->tensile, c->k0, UNITS_DIGITS,
-                units_stress_to_mpa(u, c->ucs), UNITS_DIGITS, units_modulus_to_gpa(u, c->e50),
-                UNITS_DIGITS, units_stress_to_mpa(u, c->tensile), UNITS_DIGITS,
-                units_perm_to_md(u, c->k0), c->events_c, c->events_t, c->platen_failures_t);
-        fprintf(f, "\t%.17g\t%.17g\t%.*Lg\t%.*Lg\n", c->q, c->friction, UNITS_DIGITS,
-                units_stress_to_mpa(u, c->cohesion), UNITS_DIGITS, units_perm_to_md(u, c->khydro));
+        /* the physical columns with the digits their doubles support (units_fmt) */
+        const int kind[6] = {UNITS_STRESS, UNITS_MODULUS, UNITS_STRESS,
+                             UNITS_PERM,   UNITS_STRESS,  UNITS_PERM};
+        const double v[6] = {c->ucs, c->e50, c->tensile, c->k0, c->cohesion, c->khydro};
+        char ph[6][40];
+        for (int k = 0; k < 6; k++)
+            units_fmt(ph[k], sizeof ph[k], u, kind[k], v[k]);
+        fprintf(f, "%d\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%s\t%s\t%s\t%s\t%ld\t%ld\t%ld", i,
+                c->ucs, c->e50, c->poisson, c->tensile, c->k0, ph[0], ph[1], ph[2], ph[3],
+                c->events_c, c->events_t, c->platen_failures_t);
+        fprintf(f, "\t%.17g\t%.17g\t%s\t%s\n", c->q, c->friction, ph[4], ph[5]);
     }
 }
 

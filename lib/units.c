@@ -204,3 +204,19 @@ long double units_convert(const dem_units *u, int kind, double x)
            : kind == UNITS_LENGTH ? units_length_to_mm(u, x)
                                   : (long double)x;
 }
+
+void units_fmt(char *buf, size_t len, const dem_units *u, int kind, double x)
+{
+    long double y = kind == UNITS_MODULUS ? units_modulus_to_gpa(u, x) : units_convert(u, kind, x);
+    for (int d = 1; d <= UNITS_DIGITS; d++) {
+        snprintf(buf, len, "%.*Lg", d, y);
+        long double back = strtold(buf, NULL);
+        double m = kind == UNITS_STRESS    ? units_stress_from_mpa(u, back)
+                   : kind == UNITS_PERM    ? units_perm_from_md(u, back)
+                   : kind == UNITS_LENGTH  ? units_length_from_mm(u, back)
+                   : kind == UNITS_MODULUS ? units_modulus_from_gpa(u, back)
+                                           : (double)back;
+        if (m == x || !isfinite(y)) /* the shortest that reads back exactly */
+            return;
+    }
+}

@@ -69,5 +69,12 @@ enum { UNITS_NONE = 0, UNITS_STRESS, UNITS_PERM, UNITS_LENGTH };
 int units_column_kind(const char *name);
 const char *units_kind_suffix(int kind); /* "MPa", "mD", "mm" */
 long double units_convert(const dem_units *u, int kind, double x);
+/* A modulus in GPa (calibrate's e50_GPa): a kind for units_fmt only. */
+#define UNITS_MODULUS 4
+/* x (model units) as its physical value of this kind in buf: the fewest
+ * significant digits (up to UNITS_DIGITS) that convert back to x exactly,
+ * so 1 MPa prints as 1, not 1.00000000000000002082, and the round trip
+ * stays exact. */
+void units_fmt(char *buf, size_t len, const dem_units *u, int kind, double x);
 
 #endif

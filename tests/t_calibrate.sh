@@ -189,7 +189,9 @@ printf 'stiffness_unit_gpa 0.05\nlength_unit_mm 0.19\n' > u.txt
 check "--physical: axial_stress_MPa, x_mm columns beside events; kyy_mD beside permeability" \
     sh -c "head -1 ev.tsv | grep -q 'axial_stress_MPa' && head -1 ev.tsv | grep -q 'x_mm' && head -1 k.tsv | grep -q 'kyy_mD'"
 # dimensionless -> physical (table) -> dimensionless: the same double, read exactly with
-# Python's decimal (the table's 21 digits hold it; tests/unit_units.c checks the library)
+# Python's decimal and divided by the stream's factors (the doubles nearest 0.05 GPa and
+# 0.19 mm): the table prints the fewest digits that do it (units_fmt; tests/unit_units.c
+# checks the library), so 1 MPa is 1, not 1.00000000000000002082
 if [ -n "${DEM_WRAP:-}" ]; then ok "# SKIP round trip through the table under $DEM_WRAP (x87 emulated in 53 bits)"; else
 check "round trip through the table: stress (x 50 MPa) and k (x 0.19^2 mm^2 -> mD) exact" \
     "$PYTHON" -c "
@@ -202,9 +204,12 @@ def trip(path, col, phys, f):
     for r in rows:
         back = float(Decimal(r[phys]) / f)
         if back != float(r[col]): sys.exit('%s %s: %r != %r' % (path, col, back, r[col]))
-trip('ev.tsv', 'axial_stress', 'axial_stress_MPa', Decimal('0.05') * 1000)
-trip('k.tsv', 'kyy', 'kyy_mD', (Decimal('0.19') * Decimal('1e-3'))**2 / Decimal('9.869233e-16'))
-trip('ev.tsv', 'x', 'x_mm', Decimal('0.19'))
+trip('ev.tsv', 'axial_stress', 'axial_stress_MPa', Decimal(0.05) * 1000)
+trip('k.tsv', 'kyy', 'kyy_mD', (Decimal(0.19) * Decimal('1e-3'))**2 / Decimal('9.869233e-16'))
+trip('ev.tsv', 'x', 'x_mm', Decimal(0.19))
+digits = max(len(r['axial_stress_MPa'].replace('-', '').replace('.', '').split('e')[0].lstrip('0'))
+             for r in csv.DictReader(open('ev.tsv'), delimiter='\t'))
+if digits > 17: sys.exit('axial_stress_MPa printed with %d digits' % digits)
 "
 fi
 "$BIN/dem-cat" --section events --physical --units u.txt sp.dem >/dev/null 2>&1

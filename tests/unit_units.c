@@ -90,6 +90,30 @@ int main(void)
     } else
         printf("ok - # SKIP exact round trip: long double arithmetic is not extended here "
                "(valgrind's emulation); %ld and %ld of %ld differ\n", bad_mem, bad_text, 4 * n);
+    /* units_fmt: the fewest digits that read back to the same double (issue
+     * 28 item 17: 1 MPa printed as 1.00000000000000002082) */
+    char buf[64];
+    u.stiffness_unit_gpa = 0.001, u.length_unit_mm = 0.19;
+    units_fmt(buf, sizeof buf, &u, UNITS_STRESS, units_stress_from_mpa(&u, 1.0L));
+    CHECK(strcmp(buf, "1") == 0, "units_fmt: 1 MPa at 0.001 GPa a unit prints as '%s'", buf);
+    long bad_fmt = 0, long_fmt = 0;
+    const int kinds[4] = {UNITS_STRESS, UNITS_MODULUS, UNITS_PERM, UNITS_LENGTH};
+    for (int i = 0; i < 100000; i++) {
+        double x = next_double();
+        int k = kinds[i % 4];
+        units_fmt(buf, sizeof buf, &u, k, x);
+        long double t = strtold(buf, NULL);
+        double back = k == UNITS_STRESS    ? units_stress_from_mpa(&u, t)
+                      : k == UNITS_MODULUS ? units_modulus_from_gpa(&u, t)
+                      : k == UNITS_PERM    ? units_perm_from_md(&u, t)
+                                           : units_length_from_mm(&u, t);
+        bad_fmt += back != x;
+        long_fmt += strlen(buf) > 24; /* 17 digits, a point, an exponent */
+    }
+    if (extended_arithmetic())
+        CHECK(bad_fmt == 0 && long_fmt == 0,
+              "units_fmt: 100000 values read back exactly (%ld differ), none longer than 17 "
+              "digits (%ld)", bad_fmt, long_fmt);
     /* the same through plain double arithmetic would not hold: count it, so
      * the test shows why long double is used (not an assertion on libm) */
     long bad_double = 0;

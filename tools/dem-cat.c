@@ -98,7 +98,7 @@ int main(int argc, char **argv)
             }
             for (int c = 0; c < sec->ncol; c++)
                 if (kind[c])
-                    printf("\t%.*Lg", UNITS_DIGITS, units_convert(&units, kind[c], DEM_F(sec, r, c)));
+                    units_fmt(b, sizeof b, &units, kind[c], DEM_F(sec, r, c)), printf("\t%s", b);
             putchar('\n');
             if (ferror(stdout)) {
                 tool_write_failed(errno); /* returns only on EPIPE, stdout closed */
