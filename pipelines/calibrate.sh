@@ -8,6 +8,7 @@
 #   OUTDIR/achieved.tsv, seeds.tsv, curves.tsv, search.tsv, k-pressure.tsv  its tables
 #   OUTDIR/k-pressure.png  the predicted k (k/k0 and mD) against hydrostatic
 #     pressure of the calibrated material, with a k_hydrostatic@P target
+#   OUTDIR/calibration-targets.tsv  the rows of achieved.tsv with a target (the z panel)
 #   OUTDIR/calibration.png (+ .pdf)  stress-strain curves (MPa) of every seed
 #     with the UCS and tensile targets and their uncertainty, and the achieved
 #     against the target of every property (z = (achieved - target) / uncertainty)
@@ -22,26 +23,32 @@ mv -f "$OUT/summary.tsv.part" "$OUT/summary.tsv"
 # the targets as gnuplot variables (NaN when the rock file has none)
 tv() { awk -F"\t" -v p="$1" -v c="$2" '$1==p{v=$c; if(v=="nan") v="NaN"; print v; f=1} END{if(!f) print "NaN"}' "$OUT/achieved.tsv"; }
 ucs=$(tv ucs 4) ucs_sd=$(tv ucs 5) ten=$(tv tensile 4) ten_sd=$(tv tensile 5)
+# the properties with a target (the z panel; calibration-targets.tsv beside the figure)
+awk -F'\t' 'NR > 1 && $4 != "nan"' "$OUT/achieved.tsv" > "$OUT/calibration-targets.tsv"
+# a target line and its key entry only for the targets the rock file has
+targets=""
+[ "$ucs" != NaN ] && targets+=", ucs with lines lw 2 lc rgb '#1f77b4' title 'UCS target'"
+[ "$ten" != NaN ] && targets+=", -ten with lines lw 2 lc rgb '#d62728' title 'tensile target'"
+
 tmp="$OUT/calibration.tmp.png"; tmpv="$OUT/calibration.tmp.pdf"
 for term in "pngcairo size 1200,500" "pdfcairo size 12in,5in"; do
     t=$tmp; [[ $term == pdf* ]] && t=$tmpv
     cat > "$OUT/calibration.gp" <<GP
 set terminal $term; set output '$t'
-set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock), seeds $SEEDS, $GRAINS grains'
+set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock), seeds $SEEDS, $GRAINS grains' noenhanced
+set tmargin 4  # the panel titles below the figure's, not under it
 set datafile separator '\t'; set key top left
 set xlabel 'axial strain'; set ylabel 'axial stress (MPa)'
-set title 'unconfined compression (+) and direct tension (-), every seed'
+set title 'compression (+) and tension (-), every seed'
 ucs=$ucs; ucs_sd=$ucs_sd; ten=$ten; ten_sd=$ten_sd
 set style fill transparent solid 0.2 noborder
 plot '$OUT/curves.tsv' using (strcol(2) eq 'unconfined' ? \$5 : NaN):7 every ::1 with points pt 7 ps 0.3 lc rgb '#1f77b4' title 'unconfined: events', \
-     '' using (strcol(2) eq 'tension' ? \$5 : NaN):(-\$7) every ::1 with points pt 7 ps 0.3 lc rgb '#d62728' title 'tension: events', \
-     ucs with lines lw 2 lc rgb '#1f77b4' title 'UCS target', \
-     -ten with lines lw 2 lc rgb '#d62728' title 'tensile target'
-set title 'achieved (mean +- seed sd) against the target, in target uncertainties'
+     '' using (strcol(2) eq 'tension' ? \$5 : NaN):(-\$7) every ::1 with points pt 7 ps 0.3 lc rgb '#d62728' title 'tension: events'$targets
+set title 'achieved against target, in uncertainties'
 set xlabel ''; set ylabel 'z = (achieved - target) / uncertainty'
 set style data histogram; set boxwidth 0.5; set style fill solid 0.6
-set xtics rotate by 0; set yrange [*:*]; set key off
-plot '$OUT/achieved.tsv' every ::1 using (\$4==\$4 ? \$8 : 0):xtic(1) with boxes lc rgb '#2ca02c', 0 with lines lc rgb 'black'
+set xtics rotate by 0; set yrange [*<-2:2<*]; set key off  # at least z in -2..2
+plot '$OUT/calibration-targets.tsv' using 0:8:xtic(1) with boxes lc rgb '#2ca02c', 0 with lines lc rgb 'black'
 unset multiplot
 GP
     "$GNUPLOT" "$OUT/calibration.gp" 2>"$OUT/gnuplot.log" || { cat "$OUT/gnuplot.log" >&2; rm -f "$tmp" "$tmpv"; exit 1; }
@@ -52,18 +59,24 @@ done
 kp=$(awk -F"\t" '$1=="k_hydrostatic"{print $4; exit}' "$OUT/achieved.tsv")
 kpsd=$(awk -F"\t" '$1=="k_hydrostatic"{print $5; exit}' "$OUT/achieved.tsv")
 pat=$(awk '$1=="target" && $2 ~ /^k_hydrostatic@/ {sub(/^k_hydrostatic@/, "", $2); print $2; exit}' "$ROCK")
-[ -n "$kp" ] && [ "$kp" != nan ] && [ -n "$pat" ] || { kp=NaN; kpsd=NaN; pat=NaN; }
+ktarget=""  # the target and its key entry only when the rock file has one
+[ -n "$kp" ] && [ "$kp" != nan ] && [ -n "$pat" ] &&
+    ktarget=", '+' using ($pat):($kp):(lo($kp, $kpsd)):($kp+$kpsd) every ::0::0 with yerrorbars pt 5 ps 1.5 lc rgb '#d62728' title 'k_hydrostatic target' noenhanced"
+
 ktmp="$OUT/k-pressure.tmp.png"
 cat > "$OUT/k-pressure.gp" <<GP
 set terminal pngcairo size 1200,500; set output '$ktmp'
 set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock), predicted k against hydrostatic pressure (geometric mean of seeds $SEEDS, $GRAINS grains)'
+set tmargin 4
 set datafile separator '\t'; set key top right
 set xlabel 'hydrostatic pressure (MPa)'; set ylabel 'k_{yy} / k_0'
 set title 'relative permeability'
 plot '$OUT/k-pressure.tsv' every ::1 using 2:5 with linespoints pt 7 lc rgb '#1f77b4' title 'predicted'
-set ylabel 'k_{yy} (mD)'; set title 'permeability (seed spread)'
-plot '$OUT/k-pressure.tsv' every ::1 using 2:3:(\$3-\$4 > 0 ? \$3-\$4 : \$3):(\$3+\$4) with yerrorlines pt 7 lc rgb '#1f77b4' title 'predicted', \
-     '+' using ($pat):($kp):($kp-$kpsd):($kp+$kpsd) every ::0::0 with yerrorbars pt 5 ps 1.5 lc rgb '#d62728' title 'k_hydrostatic target' noenhanced
+# k on a log axis, the spread k +- sd drawn down to k^2 / (k + sd) where k - sd
+# would be <= 0 (the same factor as the upper bar: no bar below zero, none clipped)
+set ylabel 'k_{yy} (mD)'; set title 'permeability (seed spread)'; set logscale y
+lo(k, s) = k - s > 0 ? k - s : k * k / (k + s)
+plot '$OUT/k-pressure.tsv' every ::1 using 2:3:(lo(\$3, \$4)):(\$3+\$4) with yerrorlines pt 7 lc rgb '#1f77b4' title 'predicted'$ktarget
 unset multiplot
 GP
 "$GNUPLOT" "$OUT/k-pressure.gp" 2>"$OUT/gnuplot.log" || { cat "$OUT/gnuplot.log" >&2; rm -f "$ktmp" "$tmp" "$tmpv"; exit 1; }

@@ -237,8 +237,16 @@ $(R)/REPORT.md: $(R)/biaxial-frictional/figures.done
 # SIZES_UNDEFORMED: further sizes of which only the undeformed specimen is
 # made and solved (anisotropy and flow shares, for the recommended size:
 # cheap where the loaded runs are not).
-SIZES ?= 650 2600 10000 40000
+# SIZES_UNDEFORMED follows SIZES: its default (100000 200000) goes with the
+# default SIZES only, so SIZES=650 packs no 100 000-grain specimen (give
+# SIZES_UNDEFORMED as well to have both; issue 28)
+SIZES_DEFAULT := 650 2600 10000 40000
+SIZES ?= $(SIZES_DEFAULT)
+ifeq ($(strip $(SIZES)),$(SIZES_DEFAULT))
 SIZES_UNDEFORMED ?= 100000 200000
+else
+SIZES_UNDEFORMED ?=
+endif
 SIZE_LIST := $(strip $(SIZES))
 SIZE_UNDEFORMED_LIST := $(filter-out $(SIZE_LIST),$(strip $(SIZES_UNDEFORMED)))
 ifneq ($(filter size-effect,$(MAKECMDGOALS)),)
@@ -363,7 +371,14 @@ $(SP)/$(1)/seed-%/curve.tsv: $(SP)/$(1)/seed-%/assembled.dem $(BIN)/load-step $(
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$(@D): specimen collapsed (exit 3), events kept" >&2; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
 	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
-EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/$(1)/seed-$(s)/assembled.dem)
+# the stream of make paraview CASE=stress-paths/SCENE: the same run with the
+# bonds' stiffness in its frames, flowed (made only for make paraview)
+$(SP)/$(1)/seed-%/paraview.dem: $(SP)/$(1)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(5)
+	{ $(BIN)/load-step --frames-every $(FRAMES) $(4) --frame-bonds stiffness $$< \
+	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  | $(BIN)/flow $(FLOW_OPTS) > $$@
+SP_SCENES += stress-paths/$(1)
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/$(1)/seed-$(s)/assembled.dem $(SP)/$(1)/seed-$(s)/paraview.dem)
 endef
 SP_STOP := --until-post-peak $(POST_PEAK)
 $(foreach c,$(CEMENTS),$(eval $(call sp_scene,hydrostatic/$(c),$(c),--loading hydrostatic $(ASSEMBLE_$(c)),$(SP_STOP),)))
@@ -401,6 +416,12 @@ $(SP)/lab-path/seed-%/assembled.dem: $(SP)/specimens/medium/seed-%/cemented.dem 
 $(SP)/lab-path/seed-%/loaded.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step
 	$(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) --format binary --stats=$(@D)/load-step.stats $< > $@ \
 	  || { rc=$$?; [ $$rc -eq 3 ] || exit $$rc; echo "$(@D): specimen collapsed (exit 3), events kept" >&2; }
+$(SP)/lab-path/seed-%/paraview.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step $(BIN)/flow
+	{ $(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) --frame-bonds stiffness $< \
+	  || { rc=$$?; [ $$rc -eq 3 ] || exit $$rc; echo "$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  | $(BIN)/flow $(FLOW_OPTS) > $@
+SP_SCENES += stress-paths/lab-path
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/lab-path/seed-$(s)/paraview.dem)
 $(SP)/lab-path/seed-%/curve.tsv: $(SP)/lab-path/seed-%/loaded.dem $(BIN)/flow $(BIN)/crack-stats $(BIN)/dem-cat
 	$(BIN)/dem-cat --section stages $< > $(@D)/stages.tsv
 	$(BIN)/flow $(FLOW_OPTS) --format binary --stats=$(@D)/flow.stats $< \
@@ -502,7 +523,8 @@ $(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
 # results/<scene>/seed-<S>/paraview/, running the pipeline up to it first.
 # The series is written to a temporary folder and renamed when complete.
 SCENES := biaxial uniaxial-parallel uniaxial-perpendicular $(foreach k,$(SWEEP),stiffness-sweep/k$(k)) \
-	$(foreach c,$(CEMENTS),cementation/$(c)) biaxial-contact biaxial-long biaxial-frictional
+	$(foreach c,$(CEMENTS),cementation/$(c)) biaxial-contact biaxial-long biaxial-frictional \
+	$(SP_SCENES)
 .PHONY: paraview help
 ifneq ($(filter paraview,$(MAKECMDGOALS)),)
 ifeq ($(filter $(CASE),$(SCENES)),)
@@ -554,7 +576,8 @@ Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the 
   10 x 20 mm box, ~650 grains; make size-effect names the recommended size), PACK_OPTS
   (further pack options), POST_PEAK ($(POST_PEAK)), FRAMES ($(FRAMES)), FLOW_OPTS,
   SPECIMEN_AT ($(SPECIMEN_AT)), RESULTS ($(RESULTS)), RUNNER (local or slurm),
-  SIZES, SIZES_UNDEFORMED ($(SIZES_UNDEFORMED): undeformed specimen only) and
+  SIZES, SIZES_UNDEFORMED ($(SIZES_UNDEFORMED): undeformed specimen only; default 100000 200000
+  with the default SIZES, none when SIZES is given) and
   SIZE_FRAME_GRAINS ($(SIZE_FRAME_GRAINS): a frame every N / this events) of make size-effect,
   -j2 for parallel seeds
 endef

@@ -232,6 +232,12 @@ check "make calibrate: material, summary, tables and a complete figure" \
     sh -c "test -s '$D/material.txt' -a -s '$D/summary.tsv' -a -s '$D/achieved.tsv' -a -s '$D/curves.tsv' && '$PYTHON' '$TESTS/png_pixel.py' '$D/calibration.png' && test -s '$D/calibration.pdf'"
 check "make calibrate: k-pressure.tsv (6 pressures, k/k0 in (0,1)) and a complete k-pressure.png, without a k_hydrostatic target" \
     sh -c "awk -F'\t' 'NR>1 && !(\$5>0 && \$5<1){bad=1} END{exit bad || NR!=7}' '$D/k-pressure.tsv' && '$PYTHON' '$TESTS/png_pixel.py' '$D/k-pressure.png'"
+# issue 28 item 17: only the targets the rock has are drawn and named; no bar below zero
+check "make calibrate: castlegate has only k0: the z panel plots that row, no UCS or tensile target line" \
+    sh -c "test \"\$(cut -f1 '$D/calibration-targets.tsv')\" = k0 && ! grep -q 'UCS target\|tensile target' '$D/calibration.gp'"
+check "make calibrate: no k_hydrostatic target in k-pressure.gp without one; k on a log axis, bars above zero" \
+    sh -c "! grep -q 'k_hydrostatic target' '$D/k-pressure.gp' && grep -q 'set logscale y' '$D/k-pressure.gp' &&
+           grep -q 'lo(k, s) = k - s > 0 ? k - s : k \* k / (k + s)' '$D/k-pressure.gp'"
 check "make calibrate: k0 of the summary is the target 900 mD" close_rel "$(stat_of k0_mD "$D/summary.tsv")" 900 1e-9
 check "make calibrate: no temporary left" sh -c "! ls '$D' | grep -q 'tmp\|part'"
 "${M[@]}" -n calibrate ROCK=castlegate > plan.txt 2>&1

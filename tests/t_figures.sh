@@ -180,3 +180,10 @@ set +m
 bash "$FIG" all r1 "$o" 2> /dev/null
 check "after the interruption, figures.sh all completes the folder" sh -c "ls '$o'/fig1[0-2].png > /dev/null && for f in 07 08 09 10 11 12; do test -s '$o'/fig\$f.png || exit 1; done"
 check "after the interruption: every figure complete" complete_figures "$o"
+# the keys of the stress-path and size-effect figures sit below the axes, where they hide no
+# curve or point (issue 28 item 17: inside, the whole weak curve of hydrostatic/k-stress and
+# points of ratio.png and size-effect.png were under them)
+for g in paths_k ratio size-effect; do
+    check "$g.gp: every key below the axes" sh -c \
+        "grep -q '^set key below' '$ROOT/pipelines/figures/$g.gp' && ! grep -E '^set key (top|bottom|center|left|right|inside)' '$ROOT/pipelines/figures/$g.gp'"
+done

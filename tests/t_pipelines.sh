@@ -126,3 +126,18 @@ check "SP_FRICTIONAL=no (and confined, lab-path): no frictional scene planned" s
 mkdir -p nofric && cp -r "$R/stress-paths/hydrostatic" "$R/stress-paths/ratio-sweep" nofric/
 "$PYTHON" "$ROOT/pipelines/report.py" --paths nofric ratio-sweep 1 0 1,2,4,8 2> /dev/null
 check "no frictional scenes: no frictional row, no sentence" sh -c "! grep -q frictional nofric/REPORT.md && grep -q '^| F12 at increasing' nofric/REPORT.md"
+
+# make paraview exports the stress-path scenes too (issue 28 item 17): a
+# confined scene and the lab path, their series read by paraview.py's layout
+for c in stress-paths/confined/s1 stress-paths/lab-path; do
+    "${M[@]}" paraview CASE=$c > pv.out 2> pv.err
+    check "make paraview CASE=$c: exit 0, a .pvd series with frames" \
+        sh -c "test $? -eq 0 && test -s '$R/$c/seed-1/paraview/specimen_grains.pvd' && test \$(ls '$R/$c/seed-1/paraview/' | grep -c '^specimen_grains_.*\.vtu$') -gt 1"
+done
+expect_fail 2 "is not a scene" "${M[@]}" paraview CASE=stress-paths/nosuch
+# SIZES_UNDEFORMED follows SIZES (issue 28 item 17): SIZES=650 packs no 100 000-grain specimen
+"${M[@]}" -n RESULTS="$PWD/res-se" size-effect SIZES=650 > se650.txt 2>&1
+check "make size-effect SIZES=650: no undeformed 100000 or 200000-grain specimen planned" \
+    sh -c "grep -q 'n650/specimens/seed-1/cemented.dem' se650.txt && ! grep -q 'n100000\|n200000' se650.txt"
+"${M[@]}" -n RESULTS="$PWD/res-se" size-effect SIZES=650 SIZES_UNDEFORMED=1000 > se1000.txt 2>&1
+check "...and with SIZES_UNDEFORMED=1000 given, that one" grep -q 'n1000/specimens/seed-1/top-flow.tsv' se1000.txt

@@ -19,7 +19,9 @@ load here."common.gp"
 set xlabel ARG2
 set ylabel "permeability k / k_0"
 set title ARG3
-set key top left opaque box font font_small
+# the key below the axes: inside it hid whole curves (the weak preset of
+# hydrostatic/k-stress)
+set key below horizontal font font_small
 set logscale y
 lo(m, sd) = m - sd > 0.02 ? m - sd : 0.02
 set grid lc "#dddddd"

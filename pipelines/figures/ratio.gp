@@ -15,7 +15,7 @@ set xrange [0.8:10]
 set xlabel "stress ratio σ_{axial} / σ_{lateral}"
 set ylabel "k_{yy} / k_0"
 set title "permeability against the deviatoric ratio (F12)"
-set key center right opaque box
+set key below horizontal  # inside it hid points
 set grid lc "#dddddd"
 plot ARG2 using 1:(1-$2):3 with yerrorlines pt 7 lw 2 lc rgb "#1f77b4" title "smallest pre-peak k_{yy}/k_0", \
      ARG2 using 1:4:5 with yerrorlines pt 5 lw 2 lc rgb "#d62728" title "k_{yy}/k_0 at the peak"

@@ -34,7 +34,8 @@ set logscale x
 set xrange [xlo:xhi]
 set format x "10^{%T}"
 set grid lc "#dddddd"
-set key top right noopaque nobox font font_small
+# keys below each panel: inside they hid points
+set key below horizontal noopaque nobox font font_small
 set multiplot layout 2, 3 title "the claims against the specimen size, mean ± s.d. over the seeds"
 set xlabel "grains N"
 set title "(a) undeformed anisotropy"
@@ -47,12 +48,10 @@ unset label 1; set autoscale y
 set title "(b) seed s.d. of the anisotropy"
 set logscale y
 set ylabel "s.d. of log_{10}(k_{yy} / k_{xx})"
-set key bottom left
 # a zero s.d. (one seed) cannot be drawn on the log axis: left out
 plot t using "grains":(s("log10_aniso") > 0 ? s("log10_aniso") : NaN) with linespoints lc 1 pt 7 ps 0.8 notitle, \
      0.1 with lines lc "#888888" dt 2 title "target 0.1"
 unset logscale y
-set key top right
 set autoscale y
 unset label 1
 set title "(c) F7: softer bonds"
