@@ -229,6 +229,8 @@ done
 column -t -s"$(printf '\t')" "$size"
 
 if command -v gnuplot >/dev/null; then
-    gnuplot -c "$ROOT/pipelines/figures/bench-pareto.gp" "$OUT/accuracy-pareto.png" "$agg"
+    # with bench-stability.sh's table when it is there (the stability interval's trade)
+    gnuplot -c "$ROOT/pipelines/figures/bench-pareto.gp" "$OUT/accuracy-pareto.png" "$agg" \
+        $([ -s "$OUT/stability.tsv" ] && echo "$OUT/stability.tsv")
     echo "figure: $OUT/accuracy-pareto.png"
 fi
