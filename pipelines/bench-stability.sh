@@ -9,7 +9,10 @@
 # cpu time over the reference's.  A size "paper" is pack's default box
 # (10 x 20 mm, about 650 grains), the others pack --grains N.
 # Usage: pipelines/bench-stability.sh   (env: STAB_SIZES="paper 2600 10000",
-# STAB_SEEDS="1 2 3 4 5 6 7 8", STAB_INTERVALS="10 50", OUT=results/bench)
+# STAB_SEEDS="1 2 3 4 5 6 7 8", STAB_INTERVALS="10 50", OUT=results/bench,
+# STAB_STOP: the stop rule, default make biaxial-frictional's; at 2 600
+# grains and more a run to it costs minutes at N = 1: "--until-post-peak
+# 0.5" stops at the first fall, which is enough for the peak)
 # Writes OUT/stability-runs.tsv (every run), OUT/stability.tsv (per size and
 # interval) and, when bench-accuracy.sh's OUT/accuracy.tsv is there, redraws
 # the trade figure OUT/accuracy-pareto.png with these points in it.
@@ -20,6 +23,7 @@ BIN=$ROOT/bin
 SIZES=${STAB_SIZES:-paper 2600 10000}
 SEEDS=${STAB_SEEDS:-1 2 3 4 5 6 7 8}
 INTERVALS=${STAB_INTERVALS:-10 50}
+STOP=${STAB_STOP:---until-post-peak 0.5 --post-peak-window 25 --until-strain 0.05}
 OUT=${OUT:-$ROOT/results/bench}
 mkdir -p "$OUT"
 work=$(mktemp -d "${TMPDIR:-/tmp}/bench-stability.XXXXXX")
@@ -27,8 +31,8 @@ trap 'rm -rf "$work"' EXIT
 stat_of() { awk -F'\t' -v k="$1" '$1==k{print $2; exit}' "$2"; }
 # the cpu seconds (user + sys) and the stats of one run
 run() { # SPEC EVERY -> "cpu peak events"
-    /usr/bin/time -f '%U %S' -o "$work/t" "$BIN/load-step" --until-post-peak 0.5 \
-        --post-peak-window 25 --until-strain 0.05 --frames-every 0 --format binary \
+    # shellcheck disable=SC2086
+    /usr/bin/time -f '%U %S' -o "$work/t" "$BIN/load-step" $STOP --frames-every 0 --format binary \
         --stability-every "$2" --stats "$1" >/dev/null 2>"$work/s" || true
     printf '%s\t%s\t%s\n' "$(awk '{printf "%.3f", $1 + $2}' "$work/t")" \
         "$(stat_of peak_load_factor "$work/s")" "$(stat_of events "$work/s")"
