@@ -1369,7 +1369,8 @@ static long record_event(loop_ctx *x, run_record *rr, const event_rec *r)
     grain_motion(m, x->u, r->total ? 1.0 : r->lambda, e, st);
     /* the peak is a failure's (bond_mode_is_crack, the rule of records.c and
      * crack-stats): a contact or stability event is not one */
-    int is_peak = bond_mode_is_crack(r->mode) && (!st->peak_event || r->lambda > st->peak_load_factor);
+    int is_peak = bond_mode_is_crack(r->mode) &&
+                  (!st->peak_event || r->lambda > st->peak_load_factor);
     if (is_peak) {
         st->peak_load_factor = r->lambda;
         st->peak_event = e;
