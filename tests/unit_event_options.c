@@ -22,6 +22,19 @@ static dem_status run(event_options *o, int model, int loading, const stress_pat
     return event_options_check(o, &mat, &mo, &c, err, 512);
 }
 
+/* One rule's case: the options changed from the defaults (an --stability-*
+ * option, a stability interval), the model and loading, a path (0: none,
+ * 1: from 0, 2: from hold 1 1), --stability-every given, --confinement
+ * (< 0: not given); the status wanted and a piece of its message. */
+typedef struct {
+    const char *what;
+    int option, model, loading, path, given;
+    double conf;
+    dem_status want;
+    const char *msg;
+} rule_case;
+enum { OPT_NONE, OPT_NEXT_MODE, OPT_MULTIPLIER, OPT_EVERY_5 };
+
 int main(void)
 {
     event_options o;
@@ -33,46 +46,40 @@ int main(void)
     CHECK(run(&o, BOND_MODEL_FRICTIONAL, LOADING_BIAXIAL, NULL, 0, -1, err) == DEM_OK &&
               o.stability_every == EVENT_STABILITY_RECOMMENDED,
           "frictional: the stability check on by default (every %ld)", o.stability_every);
-    event_options_defaults(&o);
-    o.stability_next = EVENT_STABILITY_NEXT_MODE;
-    CHECK(run(&o, BOND_MODEL_FRICTIONAL, LOADING_BIAXIAL, NULL, 0, -1, err) == DEM_OK,
-          "frictional: --stability-next mode accepted with the default check (%s)", err);
-    event_options_defaults(&o);
-    o.stability_next = EVENT_STABILITY_NEXT_MODE;
-    CHECK(run(&o, BOND_MODEL_FRICTIONAL, LOADING_BIAXIAL, NULL, 1, -1, err) == DEM_EUSAGE &&
-              strstr(err, "need the stability check"),
-          "frictional with --stability-every 0: --stability-next refused (%s)", err);
-    event_options_defaults(&o);
-    o.stability_multiplier = 1;
-    CHECK(run(&o, BOND_MODEL_PAPER, LOADING_BIAXIAL, NULL, 0, -1, err) == DEM_EUSAGE,
-          "paper model: --stability-multiplier without the check refused");
-    event_options_defaults(&o);
-    CHECK(run(&o, BOND_MODEL_FRICTIONAL, LOADING_CONFINED, NULL, 0, -1, err) == DEM_EUSAGE &&
-              strstr(err, "proportional loading only"),
-          "frictional under confinement refused (%s)", err);
-    event_options_defaults(&o);
-    o.stability_every = 5;
-    CHECK(run(&o, BOND_MODEL_PAPER, LOADING_CONFINED, NULL, 1, -1, err) == DEM_EUSAGE,
-          "the stability check under confinement refused");
-    stress_path p = {.source = "p.tsv", .n = 0};
-    event_options_defaults(&o);
-    CHECK(run(&o, BOND_MODEL_PAPER, LOADING_CONFINED, &p, 0, -1, err) == DEM_EUSAGE &&
-              strstr(err, "hold 1 1"),
-          "a path from 0 on a stream confined at 1 refused (%s)", err);
-    p.start_axial = p.start_lateral = 1;
-    event_options_defaults(&o);
-    CHECK(run(&o, BOND_MODEL_PAPER, LOADING_CONFINED, &p, 0, -1, err) == DEM_OK,
-          "a path from hold 1 1 on a stream confined at 1 accepted");
-    event_options_defaults(&o);
-    CHECK(run(&o, BOND_MODEL_PAPER, LOADING_UNIAXIAL_AXIAL, &p, 0, -1, err) == DEM_EUSAGE,
-          "a path on a uniaxial stream refused");
-    event_options_defaults(&o);
-    CHECK(run(&o, BOND_MODEL_PAPER, LOADING_CONFINED, &p, 0, 2, err) == DEM_EUSAGE &&
-              strstr(err, "exclude each other"),
-          "--confinement with --path refused");
-    event_options_defaults(&o);
-    CHECK(run(&o, BOND_MODEL_PAPER, LOADING_BIAXIAL, NULL, 0, 2, err) == DEM_EUSAGE,
-          "--confinement on a biaxial stream refused");
+    const int P = BOND_MODEL_PAPER, F = BOND_MODEL_FRICTIONAL;
+    const rule_case cases[] = {
+        {"frictional: --stability-next mode with the default check", OPT_NEXT_MODE, F,
+         LOADING_BIAXIAL, 0, 0, -1, DEM_OK, ""},
+        {"frictional, --stability-every 0: --stability-next refused", OPT_NEXT_MODE, F,
+         LOADING_BIAXIAL, 0, 1, -1, DEM_EUSAGE, "need the stability check"},
+        {"paper model: --stability-multiplier without the check refused", OPT_MULTIPLIER, P,
+         LOADING_BIAXIAL, 0, 0, -1, DEM_EUSAGE, "need the stability check"},
+        {"frictional under confinement refused", OPT_NONE, F, LOADING_CONFINED, 0, 0, -1,
+         DEM_EUSAGE, "proportional loading only"},
+        {"the stability check under confinement refused", OPT_EVERY_5, P, LOADING_CONFINED, 0,
+         1, -1, DEM_EUSAGE, "works under proportional loading only"},
+        {"a path from 0 on a stream confined at 1 refused", OPT_NONE, P, LOADING_CONFINED, 1, 0,
+         -1, DEM_EUSAGE, "hold 1 1"},
+        {"a path from hold 1 1 on a stream confined at 1 accepted", OPT_NONE, P,
+         LOADING_CONFINED, 2, 0, -1, DEM_OK, ""},
+        {"a path on a uniaxial stream refused", OPT_NONE, P, LOADING_UNIAXIAL_AXIAL, 2, 0, -1,
+         DEM_EUSAGE, "both platens free"},
+        {"--confinement with --path refused", OPT_NONE, P, LOADING_CONFINED, 2, 0, 2, DEM_EUSAGE,
+         "exclude each other"},
+        {"--confinement on a biaxial stream refused", OPT_NONE, P, LOADING_BIAXIAL, 0, 0, 2,
+         DEM_EUSAGE, "needs a stream assembled with --loading confined"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        const rule_case *c = cases + k;
+        stress_path p = {.source = "p.tsv", .n = 0};
+        p.start_axial = p.start_lateral = c->path == 2 ? 1 : 0;
+        event_options_defaults(&o);
+        o.stability_next = c->option == OPT_NEXT_MODE ? EVENT_STABILITY_NEXT_MODE : o.stability_next;
+        o.stability_multiplier = c->option == OPT_MULTIPLIER;
+        o.stability_every = c->option == OPT_EVERY_5 ? 5 : 0;
+        dem_status st = run(&o, c->model, c->loading, c->path ? &p : NULL, c->given, c->conf, err);
+        CHECK(st == c->want && strstr(err, c->msg), "%s (status %d, '%s')", c->what, (int)st, err);
+    }
 
     dem_units u;
     units_defaults(&u);
