@@ -74,10 +74,12 @@ int main(void)
         stress_path p = {.source = "p.tsv", .n = 0};
         p.start_axial = p.start_lateral = c->path == 2 ? 1 : 0;
         event_options_defaults(&o);
-        o.stability_next = c->option == OPT_NEXT_MODE ? EVENT_STABILITY_NEXT_MODE : o.stability_next;
+        if (c->option == OPT_NEXT_MODE)
+            o.stability_next = EVENT_STABILITY_NEXT_MODE;
         o.stability_multiplier = c->option == OPT_MULTIPLIER;
         o.stability_every = c->option == OPT_EVERY_5 ? 5 : 0;
-        dem_status st = run(&o, c->model, c->loading, c->path ? &p : NULL, c->given, c->conf, err);
+        dem_status st =
+            run(&o, c->model, c->loading, c->path ? &p : NULL, c->given, c->conf, err);
         CHECK(st == c->want && strstr(err, c->msg), "%s (status %d, '%s')", c->what, (int)st, err);
     }
 
