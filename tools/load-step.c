@@ -116,7 +116,8 @@ static void parse_args(int argc, char **argv, args *a)
          "a --model frictional stream: on at every event unless given).  Safe at N = 1 only: "
          "N > 1 finds a loss up to N - 1 events late and moves the frictional peak (paper "
          "size, seeds 1-8: N = 10 by more than 1 % on 6 of 8 seeds, up to 2.1 x, for 18 % "
-         "less cpu; per size in docs/PERFORMANCE.md and bench-stability.sh)", 0,
+         "less cpu; 10 000 grains: on 3 of 4, up to 1.7 x; per size in docs/PERFORMANCE.md "
+         "and bench-stability.sh)", 0,
          2000000000, NULL},
         {"stability-terms", OPT_CHOICE, &a->eo.stability_terms, "full",
          "--stability-every: the second-order terms of K_sigma (full: contact points and "
