@@ -3,6 +3,8 @@
  * that a tool and a test reach them through one call. */
 #include "assembly.h"
 
+#include "event_options.h"
+
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
@@ -45,15 +47,13 @@ static dem_status model_options(bond_material *mat, const assembly_given *given,
     return DEM_OK;
 }
 
-dem_status bond_material_finish(bond_material *mat, const mech_options *mo,
+dem_status bond_material_finish(bond_material *mat, mech_options *mo,
                                 const assembly_given *given, assembly_files *files, char *err,
                                 size_t errlen)
 {
     dem_status st = model_options(mat, given, err, errlen);
     if (st != DEM_OK)
         return st;
-    if (mo->confinement != 0 && mo->loading != LOADING_CONFINED)
-        return dem_fail(err, errlen, DEM_EUSAGE, "--confinement needs --loading confined");
     files->have_units = 0;
     if (given->material_path) {
         bond_material def;
@@ -74,6 +74,16 @@ dem_status bond_material_finish(bond_material *mat, const mech_options *mo,
             return DEM_EDATA;
         files->have_units = 1;
     }
+    if (given->confinement &&
+        (st = event_confinement_parse(given->confinement, files->have_units ? &files->units : NULL,
+                                      &mo->confinement, err, errlen)) != DEM_OK)
+        return st;
+    if (mo->confinement != 0 && mo->loading != LOADING_CONFINED)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--confinement needs --loading confined");
+    if (given->ratio && mo->loading != LOADING_BIAXIAL)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--ratio is the biaxial loading's (axial over lateral stress): not with "
+                        "--loading %s", mech_loading_name(mo->loading));
     return DEM_OK;
 }
 

@@ -19,6 +19,8 @@
 typedef struct {
     const char *material_path, *units_path; /* --material, --units (NULL: none) */
     int friction, shear_teeth, friction_slope; /* --friction, --shear-teeth, --friction-slope */
+    int ratio;                                 /* --ratio given */
+    const char *confinement; /* --confinement as given (model units or "5MPa"; NULL: 0) */
 } assembly_given;
 
 /* The files read by bond_material_finish. */
@@ -32,8 +34,10 @@ typedef struct {
  * of the other model, --confinement without --loading confined, --material
  * with explicit bond factors), the frictional model's friction slope, then
  * the material file's E G Ct Cs Cg into mat and the units (DEM_EDATA with
- * "file:line: ..." from the readers). */
-dem_status bond_material_finish(bond_material *mat, const mech_options *mo,
+ * "file:line: ..." from the readers), then --confinement into mo (in MPa
+ * with units: event_confinement_parse) and --ratio for biaxial loading
+ * only. */
+dem_status bond_material_finish(bond_material *mat, mech_options *mo,
                                 const assembly_given *given, assembly_files *files, char *err,
                                 size_t errlen);
 

@@ -17,6 +17,7 @@
 
 #include "bond.h"
 #include "cement.h"
+#include "event_options.h"
 #include "events.h"
 #include "kvfile.h"
 #include "mech.h"
@@ -248,6 +249,11 @@ int cal_parse_seeds(cal_options *o, const char *list, char *err, size_t errlen)
                 snprintf(err, errlen, "--seeds '%s': more than 256 seeds", list);
                 return -1;
             }
+            for (int k = 0; k < n; k++)
+                if (o->seed[k] == (unsigned long)s) { /* one specimen counted twice */
+                    snprintf(err, errlen, "--seeds '%s': seed %ld given twice", list, s);
+                    return -1;
+                }
             o->seed[n++] = (unsigned long)s;
         }
         if (*end == ',')
@@ -298,8 +304,16 @@ static dem_status make_specimens(lab *L)
         p.grains = L->o->grains, p.seed = (long)L->o->seed[i];
         pack_report rep;
         dem_status st = pack_generate(&p, &L->sp[i].g, &rep, L->err, L->errlen);
-        if (st != DEM_OK)
+        if (st != DEM_OK) { /* pack's advice names its own options: say calibrate's */
+            char why[1024], *advice;
+            snprintf(why, sizeof why, "%s", L->err);
+            if ((advice = strstr(why, ": the density")) != NULL)
+                *advice = 0; /* pack's --density advice: not an option here */
+            snprintf(L->err, L->errlen, "seed %lu: no specimen of %ld grains at calibrate's "
+                     "areal density 0.64 (calibrate has no --density): give more --grains "
+                     "(pack: %s)", L->o->seed[i], L->o->grains, why);
             return st;
+        }
         cement_params cp;
         cement_params_defaults(&cp);
         cp.ratio = L->cement_ratio;
@@ -372,6 +386,13 @@ static dem_status run_gen(lab *L, specimen *sp, const bond_material *mat, int te
         eo.max_events = 1;
     if (kframe && max_events > 0)
         eo.max_events = max_events, eo.frames_every = 1;
+    /* load-step's rules for the material and the loading (its model's
+     * stability check, proportional loading for the frictional model) */
+    const event_run_choices given = {0, -1, 0};
+    if ((st = event_options_check(&eo, mat, &mo, &given, L->err, L->errlen)) != DEM_OK) {
+        mech_free(&m);
+        return st;
+    }
     dem_stream s;
     dem_stream_init(&s);
     if (with_flow) {
@@ -462,8 +483,10 @@ static void write_curve(FILE *f, const dem_units *u, unsigned long seed, const c
         const event_record *r = &ev->row[i];
         double s = r->axial_stress * stress_scale, ea = r->axial_strain * strain_scale,
                el = r->lateral_strain * strain_scale;
-        fprintf(f, "%lu\t%s\t%lld\t%.17g\t%.17g\t%.17g\t%.*Lg\n", seed, test,
-                (long long)r->event, s, ea, el, UNITS_DIGITS, units_stress_to_mpa(u, s));
+        char mpa[40];
+        units_fmt(mpa, sizeof mpa, u, UNITS_STRESS, s);
+        fprintf(f, "%lu\t%s\t%lld\t%.17g\t%.17g\t%.17g\t%s\n", seed, test,
+                (long long)r->event, s, ea, el, mpa);
     }
 }
 
@@ -558,9 +581,10 @@ static dem_status confined_props(lab *L, int i, const bond_material *mat, cal_sp
                                 s3, 0, NULL);
         if (st != DEM_OK)
             return st;
-        double peak = -INFINITY;
+        double peak = -INFINITY; /* of the failures (a contact event is not one) */
         for (size_t e = 0; e < ev.n; e++)
-            peak = fmax(peak, ev.row[e].axial_stress);
+            if (bond_mode_is_crack(ev.row[e].mode))
+                peak = fmax(peak, ev.row[e].axial_stress);
         char name[32];
         snprintf(name, sizeof name, "confined@%.3g", fr[k]);
         write_curve(curves, &L->units, L->o->seed[i], name, &ev, 1, 1);
@@ -1046,6 +1070,15 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
 
 /* ------------------------------------------------------------------ output */
 
+/* The seeds with a friction angle (q > 1; docs/MODEL-units.md). */
+static int seeds_with_friction(const cal_result *res)
+{
+    int n = 0;
+    for (int i = 0; i < res->nseed; i++)
+        n += isfinite(res->spec[i].friction);
+    return n;
+}
+
 void cal_write_rock(FILE *f, const cal_result *res, const char *name)
 {
     fprintf(f, "demrock-rock 1\n# targets made by calibrate --predict from a material file: "
@@ -1065,12 +1098,14 @@ void cal_write_rock(FILE *f, const cal_result *res, const char *name)
         dem_fmt_double(b, m->units.length_unit_mm);
         fprintf(f, "length_unit_mm %s\n", b);
     }
+    int confined_ran = 0; /* a fitted q on some seed: the confined tests ran */
+    for (int i = 0; i < res->nseed; i++)
+        confined_ran |= isfinite(res->spec[i].q);
     for (int p = 0; p < CAL_NPROP; p++) {
-        if (!isfinite(res->mean[p]))
+        if (!isfinite(res->mean[p]) && !(confined_ran && (p == CAL_FRICTION || p == CAL_COHESION)))
             continue;
-        int nf = 0; /* seeds with a value (friction angle, cohesion: those with q > 1) */
-        for (int i = 0; i < res->nseed; i++)
-            nf += p == CAL_FRICTION || p == CAL_COHESION ? isfinite(res->spec[i].friction) : 1;
+        /* seeds with a value (friction angle, cohesion: those with q > 1) */
+        int nf = p == CAL_FRICTION || p == CAL_COHESION ? seeds_with_friction(res) : res->nseed;
         if (nf < 2) {
             fprintf(f, "# %s: only %d of %d seeds have one (q > 1): no target\n", prop_names[p],
                     nf, res->nseed);
@@ -1122,13 +1157,17 @@ void cal_write_seeds(FILE *f, const cal_result *res)
                "cohesion_MPa\tk_hydrostatic_mD\n");
     for (int i = 0; i < res->nseed; i++) {
         const cal_specimen *c = &res->spec[i];
-        fprintf(f, "%d\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.*Lg\t%.*Lg\t%.*Lg\t%.*Lg\t%ld\t%ld\t%ld",
-                i, c->ucs, c->e50, c->poisson, c->tensile, c->k0, UNITS_DIGITS,
-                units_stress_to_mpa(u, c->ucs), UNITS_DIGITS, units_modulus_to_gpa(u, c->e50),
-                UNITS_DIGITS, units_stress_to_mpa(u, c->tensile), UNITS_DIGITS,
-                units_perm_to_md(u, c->k0), c->events_c, c->events_t, c->platen_failures_t);
-        fprintf(f, "\t%.17g\t%.17g\t%.*Lg\t%.*Lg\n", c->q, c->friction, UNITS_DIGITS,
-                units_stress_to_mpa(u, c->cohesion), UNITS_DIGITS, units_perm_to_md(u, c->khydro));
+        /* the physical columns with the digits their doubles support (units_fmt) */
+        const int kind[6] = {UNITS_STRESS, UNITS_MODULUS, UNITS_STRESS,
+                             UNITS_PERM,   UNITS_STRESS,  UNITS_PERM};
+        const double v[6] = {c->ucs, c->e50, c->tensile, c->k0, c->cohesion, c->khydro};
+        char ph[6][40];
+        for (int k = 0; k < 6; k++)
+            units_fmt(ph[k], sizeof ph[k], u, kind[k], v[k]);
+        fprintf(f, "%d\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%s\t%s\t%s\t%s\t%ld\t%ld\t%ld", i,
+                c->ucs, c->e50, c->poisson, c->tensile, c->k0, ph[0], ph[1], ph[2], ph[3],
+                c->events_c, c->events_t, c->platen_failures_t);
+        fprintf(f, "\t%.17g\t%.17g\t%s\t%s\n", c->q, c->friction, ph[4], ph[5]);
     }
 }
 
@@ -1154,10 +1193,19 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
         char k[64];
         if (p > CAL_K0 && !(r && r->t[p].set) && !isfinite(res->mean[p]))
             continue;
+        /* a friction angle (and its cohesion) only where q > 1: say from how
+         * many seeds, and no scatter from fewer than two */
+        int conf = p == CAL_FRICTION || p == CAL_COHESION, nf = seeds_with_friction(res);
         snprintf(k, sizeof k, "%s_%s", prop_names[p], prop_units[p]);
         stat_fdouble(f, k, res->mean[p]);
         snprintf(k, sizeof k, "%s_seed_sd", prop_names[p]);
-        stat_fdouble(f, k, res->sd[p]);
+        stat_fdouble(f, k, conf && nf < 2 ? NAN : res->sd[p]);
+        if (conf) {
+            snprintf(k, sizeof k, "%s_seeds", prop_names[p]);
+            stat_fint(f, k, nf);
+            snprintf(k, sizeof k, "%s_seeds_none", prop_names[p]);
+            stat_fint(f, k, res->nseed - nf);
+        }
         if (r && r->t[p].set) {
             snprintf(k, sizeof k, "%s_target", prop_names[p]);
             stat_fdouble(f, k, r->t[p].value);
@@ -1172,12 +1220,8 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
     stat_fdouble(f, "Cs", m->Cs);
     stat_fdouble(f, "Cg", m->Cg);
     stat_fdouble(f, "radius_factor", m->radius_factor);
-    if (r && (r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set)) {
-        int nf = 0;
-        for (int i = 0; i < res->nseed; i++)
-            nf += !isfinite(res->spec[i].friction);
-        stat_fint(f, "seeds_no_friction_angle", nf);
-    }
+    if (r && (r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set))
+        stat_fint(f, "seeds_no_friction_angle", res->nseed - seeds_with_friction(res));
     if (r) {
         char ids[512] = "", un[512] = "";
         for (int k = 0; k < CALP_N; k++) {

@@ -406,7 +406,7 @@ static double floor_work(const loop_ctx *x)
     return fu > 0 ? w / fu : 0;
 }
 
-/* The secant slip loop's acceleration (docs/MODEL-options.md, "The slip
+/* The secant slip loop's acceleration (docs/MODEL-frictional.md, "The slip
  * loop"): a secant method on each closed contact's fixed-point equation
  * T(ks) = ks, T the plain target min(stick, mu |fn| / |ds|) (in
  * x->chg_ks[i]).  In pass `iter` of the raising passes, a contact changed
@@ -1304,7 +1304,10 @@ long loop_record_event(loop_ctx *x, run_record *rr, const event_rec *r)
     st->grain += r->mode == MODE_GRAIN;
     st->contact += r->mode == MODE_CONTACT;
     loop_grain_motion(m, x->u, r->total ? 1.0 : r->lambda, e, st);
-    int is_peak = rr->nev == 1 || r->lambda > st->peak_load_factor;
+    /* the peak is a failure's (bond_mode_is_crack, the rule of records.c and
+     * crack-stats): a contact or stability event is not one */
+    int is_peak = bond_mode_is_crack(r->mode) &&
+                  (!st->peak_event || r->lambda > st->peak_load_factor);
     if (is_peak) {
         st->peak_load_factor = r->lambda;
         st->peak_event = e;
@@ -1350,6 +1353,16 @@ void loop_progress(loop_ctx *x, run_record *rr, long e, const event_rec *r)
     }
 }
 
+/* The load factor of the first failure (bond_mode_is_crack) over the peak's
+ * (0: none). */
+double loop_first_failure_fraction(const run_record *rr, const event_stats *st)
+{
+    for (size_t i = 0; i < rr->nev && st->peak_load_factor > 0; i++)
+        if (bond_mode_is_crack(rr->ev[i].mode))
+            return rr->ev[i].lambda / st->peak_load_factor;
+    return 0;
+}
+
 /* The stop rules after event e: 1 stop (st->stop set), 2 the event limit
  * (the loop head stops), 0 go on. */
 int loop_stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
@@ -1359,7 +1372,8 @@ int loop_stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
     /* the load stayed at or below F x peak for post_peak_window events */
     int below = o->until_post_peak > 0 && e > st->peak_event && st->peak_load_factor > 0 &&
                 r->lambda <= o->until_post_peak * st->peak_load_factor;
-    rr->below_peak = below ? rr->below_peak + 1 : 0;
+    if (bond_mode_is_crack(r->mode)) /* only failures count (record_event's peak) */
+        rr->below_peak = below ? rr->below_peak + 1 : 0;
     if (rr->below_peak > 0 && rr->below_peak >= o->post_peak_window) {
         st->stop = EVENT_STOP_POST_PEAK;
         return 1;
@@ -1433,7 +1447,7 @@ void loop_final_frames(loop_ctx *x, run_record *rr)
 static dem_status events_run_affine(mech_system *m, const event_options *o, dem_stream *out,
                                     event_stats *st, char *msg, size_t msglen);
 
-/* Stability of the damage state (stability.h; docs/MODEL-options.md,
+/* Stability of the damage state (stability.h; docs/MODEL-stability.md,
  * "Stability of the damaged skeleton"), every o->stability_every events
  * (s NULL: off): the multiplier mu of K + mu K_sigma(u1) below the next
  * failure's load factor lambda_min is the capacity of this damage state,
@@ -1625,8 +1639,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
         o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
     loop_final_frames(&x, &rr);
     st->events = (long)rr.nev;
-    st->first_failure_load_fraction =
-        rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
+    st->first_failure_load_fraction = loop_first_failure_fraction(&rr, st);
     loop_write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
     loop_record_free(&rr);
     st->t_stability = stab.seconds;
@@ -1798,11 +1811,13 @@ static int affine_stop_rule(loop_ctx *x, affine_ctx *a, run_record *rr, long e,
     if (!a->path)
         return loop_stop_rule(x, rr, e, r);
     const event_options *o = x->o;
-    if (r->lambda > a->stage_peak || !a->stage_peak_event)
+    int failure = bond_mode_is_crack(r->mode); /* as stop_rule: only failures count */
+    if (failure && (r->lambda > a->stage_peak || !a->stage_peak_event))
         a->stage_peak = r->lambda, a->stage_peak_event = e;
     int below = o->until_post_peak > 0 && e > a->stage_peak_event && a->stage_peak > 0 &&
                 r->lambda <= o->until_post_peak * a->stage_peak;
-    a->stage_below = below ? a->stage_below + 1 : 0;
+    if (failure)
+        a->stage_below = below ? a->stage_below + 1 : 0;
     if (a->stage_below > 0 && a->stage_below >= o->post_peak_window) {
         x->st->stop = EVENT_STOP_POST_PEAK;
         return 1;
@@ -2347,8 +2362,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
         o->progress_fn(o->progress_arg, "", EVENT_PROGRESS_END);
     loop_final_frames(&x, &rr);
     st->events = (long)rr.nev;
-    st->first_failure_load_fraction =
-        rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
+    st->first_failure_load_fraction = loop_first_failure_fraction(&rr, st);
     loop_write_output(&x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
     if (o->path) { /* where each stage ended: the states between the events */
         dem_section *sg = dem_new_section(out, "stages",

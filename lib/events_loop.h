@@ -7,7 +7,9 @@
 #ifndef DEM_EVENTS_LOOP_H
 #define DEM_EVENTS_LOOP_H
 
-#include "events.h"
+#include "event_types.h"
+#include "mech.h"
+#include "stream.h"
 
 typedef struct {
     long event;
@@ -96,6 +98,9 @@ int loop_stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r);
 int loop_degrade(loop_ctx *x, const event_rec *r);
 /* Platen (or gauge) displacements and strains of lambda x u into r. */
 void loop_kinematics(const mech_system *m, const double *u, double lambda, event_rec *r);
+/* The load factor of the first failure (bond_mode_is_crack) over the
+ * peak's (0: none). */
+double loop_first_failure_fraction(const run_record *rr, const event_stats *st);
 void loop_final_frames(loop_ctx *x, run_record *rr);
 void loop_write_output(loop_ctx *x, dem_stream *out, const event_rec *ev, size_t nev, frame *fr,
                        size_t nfr);

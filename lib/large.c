@@ -1327,8 +1327,7 @@ dem_status events_run_updated(mech_system *m, const event_options *o, dem_stream
     stream_bonds(&L);
     loop_final_frames(&L.x, &rr);
     st->events = (long)rr.nev;
-    st->first_failure_load_fraction =
-        rr.nev && st->peak_load_factor > 0 ? rr.ev[0].lambda / st->peak_load_factor : 0;
+    st->first_failure_load_fraction = loop_first_failure_fraction(&rr, st);
     loop_write_output(&L.x, out, rr.ev, rr.nev, rr.fr, rr.nfr);
     write_instabilities(out, &il);
     /* the largest share of instability events one grain moved most in */

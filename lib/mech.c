@@ -2038,7 +2038,7 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
         dem_set(s, "material_stiffness_length", "centre");
     else
         dem_unset(s, "material_stiffness_length");
-    if (mat->bending > 0) /* --bending (docs/MODEL-options.md) */
+    if (mat->bending > 0) /* --bending (docs/MODEL-bending.md) */
         dem_set_double(s, "material_bending", mat->bending);
     else
         dem_unset(s, "material_bending");

@@ -96,6 +96,12 @@ void units_to_stream(dem_stream *s, const dem_units *u)
     dem_set_double(s, header_keys[3], u->layer_thickness_mm);
 }
 
+void units_unset_stream(dem_stream *s)
+{
+    for (int k = 0; k < 4; k++)
+        dem_unset(s, header_keys[k]);
+}
+
 int units_from_stream(const dem_stream *s, dem_units *u, char *err, size_t errlen)
 {
     units_defaults(u);
@@ -216,11 +222,26 @@ int units_write_section_tsv(FILE *f, const dem_section *sec, const dem_units *u)
         }
         for (int c = 0; c < sec->ncol; c++)
             if (kind[c])
-                fprintf(f, "\t%.*Lg", UNITS_DIGITS,
-                        units_convert(u, kind[c], DEM_F(sec, r, c)));
+                units_fmt(b, sizeof b, u, kind[c], DEM_F(sec, r, c)), fprintf(f, "\t%s", b);
         fputc('\n', f);
         if (ferror(f))
             return -1;
     }
     return 0;
+}
+
+void units_fmt(char *buf, size_t len, const dem_units *u, int kind, double x)
+{
+    long double y = kind == UNITS_MODULUS ? units_modulus_to_gpa(u, x) : units_convert(u, kind, x);
+    for (int d = 1; d <= UNITS_DIGITS; d++) {
+        snprintf(buf, len, "%.*Lg", d, y);
+        long double back = strtold(buf, NULL);
+        double m = kind == UNITS_STRESS    ? units_stress_from_mpa(u, back)
+                   : kind == UNITS_PERM    ? units_perm_from_md(u, back)
+                   : kind == UNITS_LENGTH  ? units_length_from_mm(u, back)
+                   : kind == UNITS_MODULUS ? units_modulus_from_gpa(u, back)
+                                           : (double)back;
+        if (m == x || !isfinite(y)) /* the shortest that reads back exactly */
+            return;
+    }
 }

@@ -44,6 +44,8 @@ int units_parse_key(dem_units *u, const char *key, const char *value, const char
  * has none); read back: 1 if present (u filled), 0 absent, -1 bad. */
 void units_to_stream(dem_stream *s, const dem_units *u);
 int units_from_stream(const dem_stream *s, dem_units *u, char *err, size_t errlen);
+/* Remove those keys (a new material at assemble: the old one's units go). */
+void units_unset_stream(dem_stream *s);
 
 /* One section as a plain TSV table to f (dem-cat --section): a names
  * line, then the rows (integers as %lld, doubles round-trip exact); with
@@ -75,5 +77,12 @@ enum { UNITS_NONE = 0, UNITS_STRESS, UNITS_PERM, UNITS_LENGTH };
 int units_column_kind(const char *name);
 const char *units_kind_suffix(int kind); /* "MPa", "mD", "mm" */
 long double units_convert(const dem_units *u, int kind, double x);
+/* A modulus in GPa (calibrate's e50_GPa): a kind for units_fmt only. */
+#define UNITS_MODULUS 4
+/* x (model units) as its physical value of this kind in buf: the fewest
+ * significant digits (up to UNITS_DIGITS) that convert back to x exactly,
+ * so 1 MPa prints as 1, not 1.00000000000000002082, and the round trip
+ * stays exact. */
+void units_fmt(char *buf, size_t len, const dem_units *u, int kind, double x);
 
 #endif

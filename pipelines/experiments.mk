@@ -237,8 +237,16 @@ $(R)/REPORT.md: $(R)/biaxial-frictional/figures.done
 # SIZES_UNDEFORMED: further sizes of which only the undeformed specimen is
 # made and solved (anisotropy and flow shares, for the recommended size:
 # cheap where the loaded runs are not).
-SIZES ?= 650 2600 10000 40000
+# SIZES_UNDEFORMED follows SIZES: its default (100000 200000) goes with the
+# default SIZES only, so SIZES=650 packs no 100 000-grain specimen (give
+# SIZES_UNDEFORMED as well to have both; issue 28)
+SIZES_DEFAULT := 650 2600 10000 40000
+SIZES ?= $(SIZES_DEFAULT)
+ifeq ($(strip $(SIZES)),$(SIZES_DEFAULT))
 SIZES_UNDEFORMED ?= 100000 200000
+else
+SIZES_UNDEFORMED ?=
+endif
 SIZE_LIST := $(strip $(SIZES))
 SIZE_UNDEFORMED_LIST := $(filter-out $(SIZE_LIST),$(strip $(SIZES_UNDEFORMED)))
 ifneq ($(filter size-effect,$(MAKECMDGOALS)),)
@@ -332,6 +340,17 @@ LAB_S1       ?= 1
 LAB_S2       ?= 2
 LAB_FRACTION ?= 0.7
 SP := $(R)/stress-paths
+# the stress-path knobs are numbers: checked before any folder is made (a
+# scene named after a bad value, e.g. sabc/, would stay behind)
+SP_GOALS := hydrostatic confined ratio-sweep lab-path paper
+ifneq ($(filter $(SP_GOALS),$(MAKECMDGOALS)),)
+sp_bad = $(shell for v in $(2); do [[ $$v =~ ^[0-9]+([.][0-9]+)?$$ ]] || echo "$(1)='$(2)'"; done | head -1)
+SP_BAD := $(strip $(call sp_bad,CONFINEMENTS,$(CONFINEMENTS)) $(call sp_bad,RATIOS,$(RATIOS)) \
+	$(call sp_bad,LAB_S1,$(LAB_S1)) $(call sp_bad,LAB_S2,$(LAB_S2)) $(call sp_bad,LAB_FRACTION,$(LAB_FRACTION)))
+ifneq ($(SP_BAD),)
+$(error $(firstword $(SP_BAD)) is not a list of numbers (e.g. CONFINEMENTS="0 0.5 1 2 3"))
+endif
+endif
 # $(call sp_cemented,PRESET): the cemented specimens of a cement preset
 define sp_cemented
 $(SP)/specimens/$(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
@@ -352,21 +371,32 @@ $(SP)/$(1)/seed-%/curve.tsv: $(SP)/$(1)/seed-%/assembled.dem $(BIN)/load-step $(
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$(@D): specimen collapsed (exit 3), events kept" >&2; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
 	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
-EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/$(1)/seed-$(s)/assembled.dem)
+# the stream of make paraview CASE=stress-paths/SCENE: the same run with the
+# bonds' stiffness in its frames, flowed (made only for make paraview)
+$(SP)/$(1)/seed-%/paraview.dem: $(SP)/$(1)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(5)
+	{ $(BIN)/load-step --frames-every $(FRAMES) $(4) --frame-bonds stiffness $$< \
+	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  | $(BIN)/flow $(FLOW_OPTS) > $$@
+SP_SCENES += stress-paths/$(1)
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/$(1)/seed-$(s)/assembled.dem $(SP)/$(1)/seed-$(s)/paraview.dem)
 endef
 SP_STOP := --until-post-peak $(POST_PEAK)
 $(foreach c,$(CEMENTS),$(eval $(call sp_scene,hydrostatic/$(c),$(c),--loading hydrostatic $(ASSEMBLE_$(c)),$(SP_STOP),)))
-$(foreach k,$(CONFINEMENTS),$(eval $(call sp_scene,confined/s$(k),medium,--loading confined --confinement $(k) $(TABLE2) $(CONFINED_OPTS),$(SP_STOP),)))
+# (and at LAB_S1, the confined run make lab-path takes its axial target from)
+$(foreach k,$(sort $(CONFINEMENTS) $(LAB_S1)),$(eval $(call sp_scene,confined/s$(k),medium,--loading confined --confinement $(k) $(TABLE2) $(CONFINED_OPTS),$(SP_STOP),)))
 $(foreach r,$(RATIOS),$(eval $(call sp_scene,ratio-sweep/r$(r),medium,--loading biaxial --ratio $(r) $(TABLE2),$(SP_STOP),)))
 # the frictional model's variant of the proportional scenes (issue 17 item 4;
 # docs/MODEL-frictional.md "The frictional model"): the same specimens, seeds and
 # stop rule, assembled with --model frictional (load-step turns the stability
 # check on for its streams), under $(SP)/frictional/; the medium preset only
 # (F11, F12). SP_FRICTIONAL=no leaves them out of make hydrostatic / ratio-sweep.
-# The confined and lab-path scenes are non-proportional: assemble refuses the
+# The confined and lab-path scenes are non-proportional: load-step refuses the
 # frictional model there (exit 2).
 SP_FRICTIONAL ?= yes
-$(eval $(call sp_scene,frictional/hydrostatic/medium,medium,--loading hydrostatic $(ASSEMBLE_medium) --model frictional,$(SP_STOP),))
+# F11's frictional scene runs on past the first fall like biaxial-frictional
+# (LONG_STOP): stopped at the first fall it ended after a few shear teeth of
+# one bond, before any grain crushed (issue 28 item 6)
+$(eval $(call sp_scene,frictional/hydrostatic/medium,medium,--loading hydrostatic $(ASSEMBLE_medium) --model frictional,$(SP_STOP) $(LONG_STOP),))
 $(foreach r,$(RATIOS),$(eval $(call sp_scene,frictional/ratio-sweep/r$(r),medium,--loading biaxial --ratio $(r) $(TABLE2) --model frictional,$(SP_STOP),)))
 # the lab path of each seed: the axial target from that seed's confined run at LAB_S1
 $(SP)/lab-path/seed-%/path.tsv: $(SP)/confined/s$(LAB_S1)/seed-%/curve.tsv
@@ -386,6 +416,12 @@ $(SP)/lab-path/seed-%/assembled.dem: $(SP)/specimens/medium/seed-%/cemented.dem 
 $(SP)/lab-path/seed-%/loaded.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step
 	$(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) --format binary --stats=$(@D)/load-step.stats $< > $@ \
 	  || { rc=$$?; [ $$rc -eq 3 ] || exit $$rc; echo "$(@D): specimen collapsed (exit 3), events kept" >&2; }
+$(SP)/lab-path/seed-%/paraview.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step $(BIN)/flow
+	{ $(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) --frame-bonds stiffness $< \
+	  || { rc=$$?; [ $$rc -eq 3 ] || exit $$rc; echo "$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  | $(BIN)/flow $(FLOW_OPTS) > $@
+SP_SCENES += stress-paths/lab-path
+EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/lab-path/seed-$(s)/paraview.dem)
 $(SP)/lab-path/seed-%/curve.tsv: $(SP)/lab-path/seed-%/loaded.dem $(BIN)/flow $(BIN)/crack-stats $(BIN)/dem-cat
 	$(BIN)/dem-cat --section stages $< > $(@D)/stages.tsv
 	$(BIN)/flow $(FLOW_OPTS) --format binary --stats=$(@D)/flow.stats $< \
@@ -421,7 +457,7 @@ $(SP)/lab-path/k-stress.png: $(SP_SEEDS_lab-path) $(call gp_of,paths_k)
 # report.py --paths writes the tables (and REPORT.md); the figures of the
 # tables follow them
 $(SP)/%/paths.done: pipelines/report.py
-	for d in $(SP)/$*/ $(SP)/$*/*/; do [ -z "$$(ls -d $$d/seed-* 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
+	for d in $(SP)/$*/ $(SP)/$*/*/; do [ -z "$$(ls $$d/seed-*/curve.tsv 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
 	$(SP_REPORT) $* '$(call comma_list,$(SEED_LIST))' '$(call comma_list,$(CONFINEMENTS))' '$(call comma_list,$(RATIOS))'
 	@touch $@
 $(SP)/hydrostatic/paths.done: $(SP_SEEDS_hydrostatic)
@@ -433,7 +469,7 @@ $(SP)/frictional/ratio-sweep/paths.done: $(SP_SEEDS_frictional/ratio-sweep)
 # the frictional tables: report.py --paths on $(SP)/frictional (its own
 # REPORT.md); the paper's REPORT.md gives F11 and F12 a frictional row from them
 $(SP)/frictional/%/paths.done: pipelines/report.py
-	for d in $(SP)/frictional/$*/ $(SP)/frictional/$*/*/; do [ -z "$$(ls -d $$d/seed-* 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
+	for d in $(SP)/frictional/$*/ $(SP)/frictional/$*/*/; do [ -z "$$(ls $$d/seed-*/curve.tsv 2>/dev/null)" ] || $(PYTHON) pipelines/report.py --ensemble $$d; done
 	$(PYTHON) pipelines/report.py --paths $(SP)/frictional $* '$(call comma_list,$(SEED_LIST))' '$(call comma_list,$(CONFINEMENTS))' '$(call comma_list,$(RATIOS))'
 	@touch $@
 $(SP)/frictional/hydrostatic/k-stress.png: $(SP_SEEDS_frictional/hydrostatic) $(call sp_seeds,hydrostatic/medium) $(call gp_of,paths_k)
@@ -487,7 +523,8 @@ $(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
 # results/<scene>/seed-<S>/paraview/, running the pipeline up to it first.
 # The series is written to a temporary folder and renamed when complete.
 SCENES := biaxial uniaxial-parallel uniaxial-perpendicular $(foreach k,$(SWEEP),stiffness-sweep/k$(k)) \
-	$(foreach c,$(CEMENTS),cementation/$(c)) biaxial-contact biaxial-long biaxial-frictional
+	$(foreach c,$(CEMENTS),cementation/$(c)) biaxial-contact biaxial-long biaxial-frictional \
+	$(SP_SCENES)
 .PHONY: paraview help
 ifneq ($(filter paraview,$(MAKECMDGOALS)),)
 ifeq ($(filter $(CASE),$(SCENES)),)
@@ -539,7 +576,8 @@ Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the 
   10 x 20 mm box, ~650 grains; make size-effect names the recommended size), PACK_OPTS
   (further pack options), POST_PEAK ($(POST_PEAK)), FRAMES ($(FRAMES)), FLOW_OPTS,
   SPECIMEN_AT ($(SPECIMEN_AT)), RESULTS ($(RESULTS)), RUNNER (local or slurm),
-  SIZES, SIZES_UNDEFORMED ($(SIZES_UNDEFORMED): undeformed specimen only) and
+  SIZES, SIZES_UNDEFORMED ($(SIZES_UNDEFORMED): undeformed specimen only; default 100000 200000
+  with the default SIZES, none when SIZES is given) and
   SIZE_FRAME_GRAINS ($(SIZE_FRAME_GRAINS): a frame every N / this events) of make size-effect,
   -j2 for parallel seeds
 endef

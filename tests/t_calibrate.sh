@@ -71,18 +71,31 @@ expect_fail 1 "berea.rock:14: no target: nothing to calibrate" "$C" "$ROOT/fixtu
 # ---- confined and hydrostatic targets: friction angle, cohesion, k at a pressure ----
 SM3="--grains 300 --seeds 1-3"
 "$C" --predict table2.txt $SM3 --confined --hydrostatic-pressure 2000 --rock-out known3.rock --out . > p3.tsv
-check "--predict --confined --hydrostatic-pressure 2000: exit 0, 8 targets with k_hydrostatic@2000" \
-    test $? -eq 0 -a "$(grep -c '^target ' known3.rock)" -eq 8 -a "$(grep -c '^target k_hydrostatic@2000 ' known3.rock)" -eq 1
+# Under the paper's rules no seed of these three has q > 1 (the confined peak
+# grows less than the confinement: issue 28 item 1, the envelope of make
+# confined): no friction angle nor cohesion, and the rock file says why
+check "--predict --confined --hydrostatic-pressure 2000: exit 0, 6 targets with k_hydrostatic@2000" \
+    test $? -eq 0 -a "$(grep -c '^target ' known3.rock)" -eq 6 -a "$(grep -c '^target k_hydrostatic@2000 ' known3.rock)" -eq 1
+check "--rock-out: no friction_angle, cohesion target from fewer than 2 seeds with q > 1, and says so" \
+    test "$(grep -c '^# friction_angle: only 0 of 3 seeds have one (q > 1): no target' known3.rock)" = 1 -a \
+    "$(grep -c '^# cohesion: only 0 of 3 seeds have one (q > 1): no target' known3.rock)" = 1
 check "--predict: 3 specimens x (k0, unconfined, tension, 3 confined, 2 hydrostatic) = 24 runs" \
     test "$(stat_of specimen_runs p3.tsv)" = 24
 # Mohr-Coulomb: phi = asin((q - 1)/(q + 1)) from each seed's fitted slope q (seeds.tsv)
-check "seeds.tsv: friction_deg = asin((q-1)/(q+1)) where q > 1, nan where q <= 1 (rel 1e-12)" \
+asin_check() {
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++){if($i=="q")cq=i; if($i=="friction_deg")cf=i}; next}
-        {q=$cq; f=$cf; if (q>1) { s=(q-1)/(q+1); p=atan2(s,sqrt(1-s*s))*45/atan2(1,1); d=p-f; if(d<0)d=-d; if(d>1e-12*p) bad=1 } else if (f!="nan" && f!="-nan") bad=1 }
-        END{exit bad || !cq || NR!=4}' seeds.tsv
-check "--rock-out: friction_angle's uncertainty is the seed sd over sqrt(seeds with q > 1) (rel 1e-9)" \
-    close_rel "$(awk '$2=="friction_angle"{print $4}' known3.rock)" \
-        "$(awk -F'\t' 'NR==1{for(i=1;i<=NF;i++) if($i=="friction_deg") c=i; next} $c!="nan" && $c!="-nan" {n++; s+=$c; s2+=$c*$c} END{m=s/n; printf "%.17g", sqrt((s2-n*m*m)/(n-1))/sqrt(n)}' seeds.tsv)" 1e-9
+        {q=$cq; f=$cf; if (q>1) { s=(q-1)/(q+1); p=atan2(s,sqrt(1-s*s))*45/atan2(1,1); d=p-f; if(d<0)d=-d; if(d>1e-12*p) bad=1; nq++ } else if (f!="nan" && f!="-nan") bad=1 }
+        END{exit bad || !cq || NR!=n+1 || nq!=w}' n="$2" w="$3" "$1"
+}
+check "seeds.tsv: friction_deg nan where q <= 1 (all three seeds)" asin_check seeds.tsv 3 0
+# seeds 5 and 6: one with q > 1 (item 12: a friction angle from 1 of 2 seeds
+# has no scatter, and the summary says how many seeds had none)
+mkdir -p s56
+"$C" --predict table2.txt --grains 300 --seeds 5,6 --confined --out s56 > p56.tsv
+check "seeds 5, 6: friction_deg = asin((q-1)/(q+1)) on the one seed with q > 1 (rel 1e-12)" asin_check s56/seeds.tsv 2 1
+check "seeds 5, 6: friction angle from 1 seed, 1 without, no seed sd (nan)" \
+    test "$(stat_of friction_angle_seeds p56.tsv) $(stat_of friction_angle_seeds_none p56.tsv) $(stat_of friction_angle_seed_sd p56.tsv)" = "1 1 nan" -a \
+    "$(stat_of cohesion_seeds p56.tsv) $(stat_of cohesion_seed_sd p56.tsv)" = "1 nan"
 check "seeds.tsv: k at 2000 MPa below k0 on every seed (compression closes the conduits)" \
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++){if($i=="k0_mD")a=i; if($i=="k_hydrostatic_mD")b=i}; next} !($b>0 && $b<$a){bad=1} END{exit bad || !b}' seeds.tsv
 check "k-pressure.tsv: 6 pressures, increasing, 0 < k/k0 < 1, k falls from the first to the last" \
@@ -90,15 +103,15 @@ check "k-pressure.tsv: 6 pressures, increasing, 0 < k/k0 < 1, k falls from the f
 # recovery of all three from a different start (poisson left out: 300-grain seeds scatter it past 0.5)
 grep -v '^target poisson' known3.rock | sed 's/^cg_over_ct .*/&\nstart_g_over_e 0.8\nstart_cs_over_ct 5/' > start3.rock
 "$C" start3.rock $SM3 --out . > cal3.tsv
-check "calibrate start3.rock (friction_angle, cohesion, k_hydrostatic@2000 among the targets): exit 0" test $? -eq 0
-for p in ucs e50 tensile k0 friction_angle cohesion k_hydrostatic; do
+check "calibrate start3.rock (k_hydrostatic@2000 among the targets): exit 0" test $? -eq 0
+for p in ucs e50 tensile k0 k_hydrostatic; do
     t=$(awk -v p=$p '$1=="target" && ($2==p || index($2, p "@")==1) {print $3}' known3.rock)
     a=$(awk -F'\t' -v p=$p '$1==p {print $6}' achieved.tsv)
     sd=$(awk -F'\t' -v p=$p '$1==p {print $7}' achieved.tsv)
     check "recovered $p $a reproduces the target $t within the seed sd $sd" \
         awk -v a="$a" -v t="$t" -v s="$sd" 'BEGIN{d=a-t; if(d<0)d=-d; exit !(a!="" && d <= s)}'
 done
-for p in cohesion_MPa friction_angle_deg k_hydrostatic_mD; do
+for p in k_hydrostatic_mD; do
     check "closed form = check run for $p (rel 1e-9)" \
         close_rel "$(stat_of ${p%_*}_closed_form cal3.tsv)" "$(stat_of $p cal3.tsv)" 1e-9
 done
@@ -159,7 +172,8 @@ expect_fail 2 "a rock file is needed" "$C"
 expect_fail 2 "--predict runs a material file: no rock file with it" "$C" --predict table2.txt known.rock
 expect_fail 2 "--rock-out needs --predict" "$C" --rock-out x.rock known.rock
 expect_fail 2 "--material writes a calibrated material: not with --predict" "$C" --predict table2.txt --material x.txt
-expect_fail 1 "--out nosuchdir: not a folder" "$C" --out nosuchdir known.rock
+: > afile.txt
+expect_fail 1 "--out afile.txt: not a folder" "$C" --out afile.txt known.rock
 expect_fail 2 "grains" "$C" --grains -1 known.rock
 expect_fail 2 "until-post-peak" "$C" --until-post-peak 2 known.rock
 expect_fail 2 "max-evals" "$C" --max-evals 0 known.rock
@@ -175,7 +189,9 @@ printf 'stiffness_unit_gpa 0.05\nlength_unit_mm 0.19\n' > u.txt
 check "--physical: axial_stress_MPa, x_mm columns beside events; kyy_mD beside permeability" \
     sh -c "head -1 ev.tsv | grep -q 'axial_stress_MPa' && head -1 ev.tsv | grep -q 'x_mm' && head -1 k.tsv | grep -q 'kyy_mD'"
 # dimensionless -> physical (table) -> dimensionless: the same double, read exactly with
-# Python's decimal (the table's 21 digits hold it; tests/unit_units.c checks the library)
+# Python's decimal and divided by the stream's factors (the doubles nearest 0.05 GPa and
+# 0.19 mm): the table prints the fewest digits that do it (units_fmt; tests/unit_units.c
+# checks the library), so 1 MPa is 1, not 1.00000000000000002082
 if [ -n "${DEM_WRAP:-}" ]; then ok "# SKIP round trip through the table under $DEM_WRAP (x87 emulated in 53 bits)"; else
 check "round trip through the table: stress (x 50 MPa) and k (x 0.19^2 mm^2 -> mD) exact" \
     "$PYTHON" -c "
@@ -188,9 +204,12 @@ def trip(path, col, phys, f):
     for r in rows:
         back = float(Decimal(r[phys]) / f)
         if back != float(r[col]): sys.exit('%s %s: %r != %r' % (path, col, back, r[col]))
-trip('ev.tsv', 'axial_stress', 'axial_stress_MPa', Decimal('0.05') * 1000)
-trip('k.tsv', 'kyy', 'kyy_mD', (Decimal('0.19') * Decimal('1e-3'))**2 / Decimal('9.869233e-16'))
-trip('ev.tsv', 'x', 'x_mm', Decimal('0.19'))
+trip('ev.tsv', 'axial_stress', 'axial_stress_MPa', Decimal(0.05) * 1000)
+trip('k.tsv', 'kyy', 'kyy_mD', (Decimal(0.19) * Decimal('1e-3'))**2 / Decimal('9.869233e-16'))
+trip('ev.tsv', 'x', 'x_mm', Decimal(0.19))
+digits = max(len(r['axial_stress_MPa'].replace('-', '').replace('.', '').split('e')[0].lstrip('0'))
+             for r in csv.DictReader(open('ev.tsv'), delimiter='\t'))
+if digits > 17: sys.exit('axial_stress_MPa printed with %d digits' % digits)
 "
 fi
 "$BIN/dem-cat" --section events --physical --units u.txt sp.dem >/dev/null 2>&1
@@ -213,6 +232,12 @@ check "make calibrate: material, summary, tables and a complete figure" \
     sh -c "test -s '$D/material.txt' -a -s '$D/summary.tsv' -a -s '$D/achieved.tsv' -a -s '$D/curves.tsv' && '$PYTHON' '$TESTS/png_pixel.py' '$D/calibration.png' && test -s '$D/calibration.pdf'"
 check "make calibrate: k-pressure.tsv (6 pressures, k/k0 in (0,1)) and a complete k-pressure.png, without a k_hydrostatic target" \
     sh -c "awk -F'\t' 'NR>1 && !(\$5>0 && \$5<1){bad=1} END{exit bad || NR!=7}' '$D/k-pressure.tsv' && '$PYTHON' '$TESTS/png_pixel.py' '$D/k-pressure.png'"
+# issue 28 item 17: only the targets the rock has are drawn and named; no bar below zero
+check "make calibrate: castlegate has only k0: the z panel plots that row, no UCS or tensile target line" \
+    sh -c "test \"\$(cut -f1 '$D/calibration-targets.tsv')\" = k0 && ! grep -q 'UCS target\|tensile target' '$D/calibration.gp'"
+check "make calibrate: no k_hydrostatic target in k-pressure.gp without one; k on a log axis, bars above zero" \
+    sh -c "! grep -q 'k_hydrostatic target' '$D/k-pressure.gp' && grep -q 'set logscale y' '$D/k-pressure.gp' &&
+           grep -q 'lo(k, s) = k - s > 0 ? k - s : k \* k / (k + s)' '$D/k-pressure.gp'"
 check "make calibrate: k0 of the summary is the target 900 mD" close_rel "$(stat_of k0_mD "$D/summary.tsv")" 900 1e-9
 check "make calibrate: no temporary left" sh -c "! ls '$D' | grep -q 'tmp\|part'"
 "${M[@]}" -n calibrate ROCK=castlegate > plan.txt 2>&1

@@ -88,9 +88,9 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo->ratio, OPT_DEST, "biaxial: axial over lateral stress", 1e-6, 1e6,
          NULL},
-        {"confinement", OPT_DOUBLE, &mo->confinement, OPT_DEST,
-         "confined: the confining stress held on both platens while the axial load rises (the "
-         "stream's stress units)", 0, 1e300, NULL},
+        {"confinement", OPT_STRING, &a->given.confinement, NULL,
+         "confined: the confining stress held on both platens (the stream's stress units, or "
+         "a number and MPa with --units or --material, e.g. 5MPa) [default 0]", 0, -1, NULL},
         {"mechanism-tol", OPT_DOUBLE, &mo->mechanism_tol, OPT_DEST,
          "prune as mechanisms the grains whose springs' geometric conditioning is below this "
          "(0: only grains with fewer than two bonds; docs/MODEL-mechanics.md)", 0, 0.5, NULL},
@@ -122,6 +122,7 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
     a->given.friction = opt_given(argc, argv, "friction");
     a->given.shear_teeth = opt_given(argc, argv, "shear-teeth");
     a->given.friction_slope = opt_given(argc, argv, "friction-slope");
+    a->given.ratio = opt_given(argc, argv, "ratio");
 }
 
 /* The --stats lines of the build. */
@@ -154,8 +155,8 @@ int main(int argc, char **argv)
         tool_exit_on(assembly_write_matrix_market(&m, a.mm_path, a.rhs_path, err, sizeof err),
                      err);
     mech_params_to_stream(&s, &mat, &mo);
-    if (files.have_units)
-        units_to_stream(&s, &files.units);
+    material_to_stream(&s, a.given.material_path ? &files.mp : NULL,
+                       files.have_units ? &files.units : NULL);
     mech_system_to_stream(&s, &m);
     /* new springs and material: what was computed from the old goes */
     tool_finish(&s, a.format, argc, argv, a.stats, print_stats, &m, t0);

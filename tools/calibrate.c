@@ -14,6 +14,7 @@
 #include "calibrate.h"
 #include "material.h"
 #include "opt.h"
+#include "tmpfiles.h"
 #include "tool.h"
 #include "util.h"
 
@@ -27,22 +28,46 @@ static void progress_to_stderr(void *arg, const char *line, int end)
     fflush(stderr);
 }
 
-/* DIR/name written under DIR/name.tmp, renamed by finish_table. */
+/* DIR/name (dir NULL: name) written under its name + .tmp and registered
+ * (tmpfiles.h): renamed together by tmpfiles_commit once the whole run
+ * succeeded, removed on a failure, SIGINT or SIGTERM. */
 static FILE *open_table(const char *dir, const char *name, char *tmp, size_t len)
 {
-    snprintf(tmp, len, "%s/%s.tmp", dir, name);
+    char final[4096], err[256];
+    if ((size_t)snprintf(final, sizeof final, "%s%s%s", dir ? dir : "", dir ? "/" : "", name) >=
+            sizeof final ||
+        (size_t)snprintf(tmp, len, "%.4090s.tmp", final) >= len)
+        die(EXIT_USAGE, "%s%s%s: the path is too long", dir ? dir : "", dir ? "/" : "", name);
     FILE *f = fopen(tmp, "w");
     if (!f)
         die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+    tool_exit_on(tmpfiles_add(tmp, final, err, sizeof err), err);
     return f;
 }
 
 static void finish_table(FILE *f, const char *tmp)
 {
-    char final[4200];
-    snprintf(final, sizeof final, "%.*s", (int)(strlen(tmp) - 4), tmp);
-    if (ferror(f) | (fclose(f) != 0) || rename(tmp, final) != 0)
-        die(EXIT_DATA, "error writing %s: %s", final, strerror(errno ? errno : EIO));
+    if (ferror(f) | (fclose(f) != 0))
+        die(EXIT_DATA, "error writing %s: %s", tmp, strerror(errno ? errno : EIO));
+}
+
+/* --out DIR: made when missing (with its parents, as mkdir -p). */
+static void make_folder(const char *dir)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s", dir);
+    for (char *p = path + 1;; p++)
+        if (*p == '/' || !*p) {
+            char c = *p;
+            *p = 0;
+            if (mkdir(path, 0777) != 0 && errno != EEXIST)
+                die(EXIT_DATA, "--out %s: cannot make %s: %s", dir, path, strerror(errno));
+            if (!(*p = c))
+                break;
+        }
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        die(EXIT_DATA, "--out %s: not a folder", dir);
 }
 
 /* What calibrate is told besides the search's options. */
@@ -121,11 +146,8 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         die(EXIT_USAGE, "--rock-out needs --predict");
     if (a->predict && a->material_out)
         die(EXIT_USAGE, "--material writes a calibrated material: not with --predict");
-    if (a->out_dir) {
-        struct stat sb;
-        if (stat(a->out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-            die(EXIT_DATA, "--out %s: not a folder", a->out_dir);
-    }
+    if (a->out_dir)
+        make_folder(a->out_dir);
 }
 
 /* The tables of --out that follow the run: seeds, k-pressure, achieved. */
@@ -145,35 +167,28 @@ static void write_tables(const char *out_dir, const rock_file *rock, const cal_r
     }
 }
 
-/* --material and --rock-out: each file written under FILE.tmp, renamed. */
+/* --material and --rock-out: each written under a registered temporary
+ * (removed on a signal), renamed when complete. */
 static void write_files(const cal_args *a, const cal_options *co, const rock_file *rock,
                         const cal_result *res)
 {
     if (a->material_out) {
         char tmp[4200], comment[1024];
-        snprintf(tmp, sizeof tmp, "%s.tmp", a->material_out);
-        FILE *f = fopen(tmp, "w");
-        if (!f)
-            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+        FILE *f = open_table(NULL, a->material_out, tmp, sizeof tmp);
         snprintf(comment, sizeof comment,
                  "calibrated by calibrate to %s (rock %s): misfit %.4g over %d targets, %d "
                  "seeds of %ld grains, %ld specimen runs",
                  a->rock_path, rock->name, res->misfit, res->ntarget, res->nseed, co->grains,
                  res->runs);
-        if (material_write(f, &res->mat, comment) != 0 || fclose(f) != 0 ||
-            rename(tmp, a->material_out) != 0)
-            die(EXIT_DATA, "error writing %s: %s", a->material_out,
-                strerror(errno ? errno : EIO));
+        if (material_write(f, &res->mat, comment) != 0)
+            die(EXIT_DATA, "error writing %s: %s", tmp, strerror(errno ? errno : EIO));
+        finish_table(f, tmp);
     }
     if (a->rock_out) {
         char tmp[4200];
-        snprintf(tmp, sizeof tmp, "%s.tmp", a->rock_out);
-        FILE *f = fopen(tmp, "w");
-        if (!f)
-            die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
+        FILE *f = open_table(NULL, a->rock_out, tmp, sizeof tmp);
         cal_write_rock(f, res, "predicted");
-        if (ferror(f) | (fclose(f) != 0) || rename(tmp, a->rock_out) != 0)
-            die(EXIT_DATA, "error writing %s: %s", a->rock_out, strerror(errno ? errno : EIO));
+        finish_table(f, tmp);
     }
 }
 
@@ -206,11 +221,7 @@ int main(int argc, char **argv)
     }
     if (co.progress && !a.predict)
         progress_to_stderr(NULL, "", 1);
-    if (st != DEM_OK) {
-        if (curves)
-            fclose(curves), remove(tmp_c);
-        if (search)
-            fclose(search), remove(tmp_s);
+    if (st != DEM_OK) { /* the registered temporaries go at exit */
         tool_exit_on(st, err);
         return (int)st;
     }
@@ -223,6 +234,7 @@ int main(int argc, char **argv)
     write_files(&a, &co, rock, res);
     cal_print_summary(stdout, rock, res);
     close_stdout_or_die();
+    tool_exit_on(tmpfiles_commit(err, sizeof err), err); /* every file, or none */
     free(res);
     free(rock);
     return 0;
