@@ -14,6 +14,8 @@
 #   share  no grain takes more than 10 % of the instability events;
 #   dil    the volumetric strain falls from its maximum by more than 5 % of it.
 # Usage: study-large.sh OUT_DIR SEEDS [GRAINS] [S]   (SEEDS: "201 202 ..." or 201-208)
+# Environment: BIN (the tools, default ./bin), JOBS (runs at once, 2), TIMEOUT (seconds per run,
+# 0: none; a run killed by it has rc 124).
 # Writes OUT_DIR/seed-S/{a.dem,r.dem,ls.stats,ls.err,rc} and OUT_DIR/large.tsv.
 set -uo pipefail
 out=${1:?usage: study-large.sh OUT_DIR SEEDS [GRAINS] [S]}
@@ -31,12 +33,12 @@ run_one() {
     [ "$grains" -gt 0 ] && pk=(--grains "$grains")
     "$bin/pack" --seed "$s" "${pk[@]}" | "$bin/cement" |
         "$bin/assemble" --model frictional --loading confined --confinement "$conf" >"$d/a.dem" || return
-    "$bin/load-step" --geometry updated --control displacement --until-strain 0.03 \
+    timeout "${TIMEOUT:-0}" "$bin/load-step" --geometry updated --control displacement --until-strain 0.03 \
         --frames-every 50 --stats="$d/ls.stats" "$d/a.dem" >"$d/r.dem" 2>"$d/ls.err"
     echo $? >"$d/rc"
 }
 export -f run_one
-export out grains conf bin
+export out grains conf bin TIMEOUT
 for s in $seeds; do [ -s "$out/seed-$s/rc" ] || echo "$s"; done | xargs -r -P "$jobs" -I{} bash -c 'run_one {}'
 {
     printf 'seed\trc\tevents\tpeak_stress\tpeak_strain\tlast_strain\tstrain_ratio\tmin_after_peak\tmax_2_3\tmax_overlap\tinstab\tmax_share\tdilatancy\tcpu_s\treach\tfall\tresid\tovl\tshare\tdil\n'
