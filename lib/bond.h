@@ -186,7 +186,7 @@ int bond_side_dependent(const bond_material *m, int state);
 int bond_checked(const bond_material *m, int state);
 
 /* Can a bond in this state carry compression between its grains (so it
- * bears on them in Eq. 3 and is part of a load path)?  Intact and
+ * bears on them in Eq. 3 and is part of a load-bearing path)?  Intact and
  * shear-failed bonds; broken ones with --contact. */
 int bond_bears_compression(const bond_material *m, int state);
 

@@ -15,7 +15,7 @@
 /* Equilibrium tolerance of --check (mech_equilibrium). */
 #define EVENT_CHECK_EQUILIBRIUM 1e-9
 /* A pin force above this (relative to |F|_inf) means the load is carried
- * by a rigid mode: no load path. */
+ * by a rigid mode: no load-bearing path. */
 #define EVENT_PIN_FORCE_TOL 1e-6
 /* Most entries of a --frames-at list (each kind). */
 #define EVENT_FRAMES_AT_MAX 64
@@ -101,7 +101,7 @@ typedef struct {
      * before it, and at the first event after the peak at or below G x peak */
     int nframes_pre, nframes_post;
     double frames_pre[EVENT_FRAMES_AT_MAX], frames_post[EVENT_FRAMES_AT_MAX];
-    /* --path: the stages of a load path (NULL: the loading of the stream;
+    /* --path: the stages of a stress path (NULL: the loading of the stream;
      * docs/MODEL-mechanics.md, Non-proportional loading) */
     const stress_path *path;
     /* Stability of the damaged skeleton (stability.h, docs/MODEL-stability.md):
@@ -156,12 +156,12 @@ enum { EVENT_STABILITY_NEXT_NEAREST = 0, EVENT_STABILITY_NEXT_MODE = 1 };
 enum {
     EVENT_STOP_RUNNING = 0,   /* not stopped (never reported) */
     EVENT_STOP_EVENTS,        /* --events reached */
-    EVENT_STOP_COLLAPSE,      /* no load path, pin force, compliance, zero pivot (exit 3) */
+    EVENT_STOP_COLLAPSE,      /* no load-bearing path, pin force, compliance, zero pivot (exit 3) */
     EVENT_STOP_NO_FAILURE,    /* no element can fail under the load pattern */
     EVENT_STOP_POST_PEAK,     /* --until-post-peak */
     EVENT_STOP_STRAIN,        /* --until-strain */
     EVENT_STOP_ERROR,         /* another failure (status not 0 or 3) */
-    EVENT_STOP_PATH_END       /* the last stage of a load path reached its target */
+    EVENT_STOP_PATH_END       /* the last stage of a stress path reached its target */
 };
 typedef struct {
     long events, peak_event, tensile, shear, grain;
@@ -173,7 +173,7 @@ typedef struct {
     double max_update_residual; /* largest residual of a solve with an updated factor (drift) */
     double max_compliance_ratio; /* largest F'u over that of the first solve */
     long floor_accepts;          /* solves accepted at the rounding floor */
-    long path_searches;          /* load-path searches (the last path found was cut) */
+    long bearing_path_searches;  /* load-bearing path searches (the last path found was cut) */
     double t_search;
     /* grain motion (mech_grain_motion), each entry the largest of its kind */
     mech_motion motion_first;   /* at the first event: the intact skeleton */

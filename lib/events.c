@@ -2,7 +2,7 @@
 /* The event loop of section 4.3.3 (events.h): one failure per event, the
  * critical state recorded as load factor, stresses, strains, element, mode
  * and crack geometry; frames of displacements at a cadence; stop rules
- * (event count, post-peak fraction, no load path, singular system). */
+ * (event count, post-peak fraction, no load-bearing path, singular system). */
 #include "events.h"
 
 #include <math.h>
@@ -606,7 +606,7 @@ static size_t side_mismatches(const loop_ctx *x)
     return n;
 }
 
-/* The bonds of the last load path found between two walls: while every one
+/* The bonds of the last load-bearing path found between two walls: while every one
  * of them still bears compression the path stands and no search is needed
  * (a failure away from it cannot cut it).  At 10^6 grains the search over
  * the whole specimen after every event was a fifth of the event's time. */
@@ -614,9 +614,9 @@ typedef struct {
     size_t *bond; /* wall bond, grain bonds..., wall bond (reversed) */
     size_t n;
     int have;
-} load_path_witness;
+} bearing_path_witness;
 
-static int witness_holds(const mech_system *m, const load_path_witness *w)
+static int witness_holds(const mech_system *m, const bearing_path_witness *w)
 {
     if (!w->have)
         return 0;
@@ -630,7 +630,7 @@ static int witness_holds(const mech_system *m, const load_path_witness *w)
 
 /* --check: is the witness a chain of bonds from to_wall back to from_wall,
  * each sharing a grain with the next? */
-static int witness_connected(const mech_system *m, const load_path_witness *w, int64_t from_wall,
+static int witness_connected(const mech_system *m, const bearing_path_witness *w, int64_t from_wall,
                              int64_t to_wall)
 {
     if (w->n < 2 || m->bb[w->bond[0]] != to_wall || m->bb[w->bond[w->n - 1]] != from_wall)
@@ -650,14 +650,14 @@ static int witness_connected(const mech_system *m, const load_path_witness *w, i
  * grain bonded to the loaded wall to a grain bonded to the resisting wall?
  * A breadth-first search when the witness (the path found last time) is
  * cut; pbond[g] is the bond the search reached grain g by. */
-static int load_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen, size_t *queue,
-                     size_t *pbond, load_path_witness *w)
+static int bearing_path(loop_ctx *x, int64_t from_wall, int64_t to_wall, char *seen, size_t *queue,
+                     size_t *pbond, bearing_path_witness *w)
 {
     mech_system *m = x->m;
     if (witness_holds(m, w))
         return 1;
     w->have = 0;
-    x->st->path_searches++;
+    x->st->bearing_path_searches++;
     size_t head = 0, tail = 0;
     memset(seen, 0, m->ngrain ? m->ngrain : 1);
     for (size_t k = 0; k < m->nbond; k++) {
@@ -1158,7 +1158,7 @@ const char *event_stop_name(int stop)
 }
 
 /* Step 1 of the loop's set-up: the active bonds of every grain (x->gstart,
- * x->ginc), for grain fractures (Eq. 3) and the load paths. */
+ * x->ginc), for grain fractures (Eq. 3) and the load-bearing paths. */
 void loop_incidence(loop_ctx *x)
 {
     const mech_system *m = x->m;
@@ -1245,7 +1245,7 @@ static int collapse_checks(loop_ctx *x, size_t nev, double resid, long unresolve
     if (compliance > max_compliance) {
         st->stop = EVENT_STOP_COLLAPSE;
         return say(x, EXIT_COLLAPSE,
-                   "specimen collapsed after event %zu: no load path of intact bonds, "
+                   "specimen collapsed after event %zu: no load-bearing path of intact bonds, "
                    "the load is carried by failed bonds (compliance %.3g times the "
                    "intact specimen's, above --max-compliance %.3g)",
                    nev, compliance, max_compliance);
@@ -1256,7 +1256,7 @@ static int collapse_checks(loop_ctx *x, size_t nev, double resid, long unresolve
     if (pin > EVENT_PIN_FORCE_TOL) {
         st->stop = EVENT_STOP_COLLAPSE;
         return say(x, EXIT_COLLAPSE,
-                   "no load path: the load is carried by a rigid mode (pin force %g)", pin);
+                   "no load-bearing path: the load is carried by a rigid mode (pin force %g)", pin);
     }
     if (!o->check)
         return 0;
@@ -1391,32 +1391,32 @@ int loop_stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
 typedef struct {
     char *seen;
     size_t *queue, *pbond;
-    load_path_witness axial, lateral;
-} path_scratch;
+    bearing_path_witness axial, lateral;
+} bearing_scratch;
 
-/* No load path left between the platens of the loading: collapse (section
+/* No load-bearing path left between the platens of the loading: collapse (section
  * 4.3.3 stops; exit 3).  0, or the status with the message. */
-static int check_load_paths(loop_ctx *x, long e, path_scratch *ps)
+static int check_bearing_paths(loop_ctx *x, long e, bearing_scratch *ps)
 {
     const mech_system *m = x->m;
     int axial = m->loading != LOADING_UNIAXIAL_LATERAL;
     int lateral = m->loading != LOADING_UNIAXIAL_AXIAL;
-    int path_axial = axial ? load_path(x, WALL_TOP, WALL_BOTTOM, ps->seen, ps->queue, ps->pbond,
+    int bearing_axial = axial ? bearing_path(x, WALL_TOP, WALL_BOTTOM, ps->seen, ps->queue, ps->pbond,
                                        &ps->axial)
                            : 1;
-    int path_lateral = lateral ? load_path(x, WALL_RIGHT, WALL_LEFT, ps->seen, ps->queue,
+    int bearing_lateral = lateral ? bearing_path(x, WALL_RIGHT, WALL_LEFT, ps->seen, ps->queue,
                                            ps->pbond, &ps->lateral)
                                : 1;
-    if (path_axial < 0 || path_lateral < 0)
+    if (bearing_axial < 0 || bearing_lateral < 0)
         return say(x, EXIT_DATA,
-                   "check failed after event %ld: the load path found is not a chain of "
+                   "check failed after event %ld: the load-bearing path found is not a chain of "
                    "bonds between the platens",
                    e);
-    int lost_axial = !path_axial, lost_lateral = !path_lateral;
+    int lost_axial = !bearing_axial, lost_lateral = !bearing_lateral;
     if (lost_axial || lost_lateral) {
         x->st->stop = EVENT_STOP_COLLAPSE;
         return say(x, EXIT_COLLAPSE,
-                   "specimen collapsed after event %ld: no load path between the %s "
+                   "specimen collapsed after event %ld: no load-bearing path between the %s "
                    "platens",
                    e, lost_axial ? "top and bottom" : "left and right");
     }
@@ -1548,7 +1548,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
     frictional_init(&x);
     double *fmax = xcalloc(ng1, sizeof *fmax);
     int64_t *fbond = xcalloc(ng1, sizeof *fbond);
-    path_scratch ps = {.seen = xcalloc(ng1, 1),
+    bearing_scratch ps = {.seen = xcalloc(ng1, 1),
                        .queue = xcalloc(ng1, sizeof *ps.queue),
                        .pbond = xcalloc(ng1, sizeof *ps.pbond),
                        .axial = {.bond = xcalloc(ng + 2, sizeof(size_t))},
@@ -1630,7 +1630,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
             break;
         if (stop == 2)
             continue;
-        if ((status = check_load_paths(&x, (long)rr.nev, &ps)))
+        if ((status = check_bearing_paths(&x, (long)rr.nev, &ps)))
             break;
     }
     if (status && status != EXIT_COLLAPSE)
@@ -1699,7 +1699,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fdouble(f, key, mm[k]->rotation);
     }
     stat_fint(f, "residual_floor_accepts", es->floor_accepts);
-    stat_fint(f, "load_path_searches", es->path_searches);
+    stat_fint(f, "load_path_searches", es->bearing_path_searches);
     stat_fint(f, "rattlers", (long long)m->nrattler);
     stat_fint(f, "mechanisms", (long long)m->nmechanism);
     stat_fint(f, "pins", (long long)m->npin);
@@ -2147,7 +2147,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
                     .path = o->path};
     double *fmaxc = xcalloc(ng1, sizeof *fmaxc);
     int64_t *fbond = xcalloc(ng1, sizeof *fbond), *fbondc = xcalloc(ng1, sizeof *fbondc);
-    path_scratch ps = {.seen = xcalloc(ng1, 1),
+    bearing_scratch ps = {.seen = xcalloc(ng1, 1),
                        .queue = xcalloc(ng1, sizeof *ps.queue),
                        .pbond = xcalloc(ng1, sizeof *ps.pbond),
                        .axial = {.bond = xcalloc(ng + 2, sizeof(size_t))},
@@ -2232,7 +2232,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
         if (pinc > EVENT_PIN_FORCE_TOL) {
             st->stop = EVENT_STOP_COLLAPSE;
             status = say(&x, EXIT_COLLAPSE,
-                         "no load path: the held load is carried by a rigid mode (pin force %g)",
+                         "no load-bearing path: the held load is carried by a rigid mode (pin force %g)",
                          pinc);
             break;
         }
@@ -2328,7 +2328,7 @@ static dem_status events_run_affine(mech_system *m, const event_options *o, dem_
             break;
         if (stop == 2)
             continue;
-        if (failed && (status = check_load_paths(&x, (long)rr.nev, &ps)))
+        if (failed && (status = check_bearing_paths(&x, (long)rr.nev, &ps)))
             break;
         const path_stage *g = a.path ? a.path->stage + a.stage : NULL;
         if (g && g->until == UNTIL_FAILURES && a.stage_failures >= (long)g->target)

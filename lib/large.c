@@ -468,7 +468,7 @@ static int unit_solve(large_ctx *L)
     if (L->o->control == EVENT_CONTROL_DISPLACEMENT && !(-L->uv[L->m->dof_top] > 0))
         return fail_at(L, EXIT_COLLAPSE,
                        "the top platen does not move under its load (compliance %g): no axial "
-                       "load path",
+                       "load-bearing path",
                        -L->uv[L->m->dof_top]);
     return 0;
 }

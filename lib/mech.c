@@ -688,7 +688,7 @@ static void build_springs_and_prune(mech_system *m, const bond_set *b, const mec
 }
 
 /* dofs: kept grains in id order (ux, uy, rot), then the free platens, each
- * with a load path (bonds to it and to the opposite platen). */
+ * with a load-bearing path (bonds to it and to the opposite platen). */
 static int number_dofs(mech_system *m, const grain_set *g, const bond_set *b, const mech_options *o,
                        char *err, size_t errlen)
 {
@@ -712,14 +712,14 @@ static int number_dofs(mech_system *m, const grain_set *g, const bond_set *b, co
     if (top_free) {
         if (!ntop || !nbottom)
             return fail(err, errlen, EXIT_COLLAPSE,
-                        "no load path: no load-bearing grain is bonded to the %s platen",
+                        "no load-bearing path: no load-bearing grain is bonded to the %s platen",
                         ntop ? "bottom" : "top");
         m->dof_top = (int64_t)nd++;
     }
     if (right_free) {
         if (!nright || !nleft)
             return fail(err, errlen, EXIT_COLLAPSE,
-                        "no load path: no load-bearing grain is bonded to the %s platen",
+                        "no load-bearing path: no load-bearing grain is bonded to the %s platen",
                         nright ? "left" : "right");
         m->dof_right = (int64_t)nd++;
     }

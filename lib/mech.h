@@ -29,7 +29,7 @@ enum { LOADING_BIAXIAL = 0, LOADING_UNIAXIAL_AXIAL = 1, LOADING_UNIAXIAL_LATERAL
         * docs/MODEL-mechanics.md, Non-proportional loading) */
        LOADING_CONFINED = 4 };
 #define MECH_LOADING_CHOICES "biaxial|uniaxial-axial|uniaxial-lateral|hydrostatic|confined"
-/* Both platens free (biaxial, hydrostatic, confined): a load path file
+/* Both platens free (biaxial, hydrostatic, confined): a stress path file
  * (load-step --path) can drive them. */
 int mech_loading_both_platens(int loading);
 const char *mech_loading_name(int loading);

@@ -102,6 +102,6 @@ expect_fail 2 "--residual" "$BIN/assemble" --residual 0 spec.dem
 expect_fail 2 "unknown option" "$BIN/assemble" --bogus spec.dem
 expect_fail 2 "--rhs needs" "$BIN/assemble" --rhs x spec.dem
 expect_fail 1 "cannot write" "$BIN/assemble" --matrix-market /nonexistent/dir/K.mtx spec.dem
-# no load-bearing path ("no load path"): cement too thin to reach the platens
+# no load-bearing path ("no load-bearing path"): cement too thin to reach the platens
 "$BIN/pack" --width 4 --height 8 --seed 5 --min-gap 0.05 | "$BIN/cement" --ratio 0.001 >thin.dem
-expect_fail 3 "no load path" "$BIN/assemble" thin.dem
+expect_fail 3 "no load-bearing path" "$BIN/assemble" thin.dem

@@ -7,7 +7,7 @@
 . "$TESTS/lib.sh"
 "$BIN/load-step" "$FIXTURES/regress-load-step-collapse.dem" > loaded.dem 2> ls.err
 check "load-step on the 6-grain specimen exits 3 (collapse)" test $? -eq 3
-check "the collapse is explained" grep -q "can no longer carry load\|collapse\|no load path" ls.err
+check "the collapse is explained" grep -q "can no longer carry load\|collapse\|no load-bearing path" ls.err
 check "the events up to the collapse are written" sh -c "test \$('$BIN/dem-cat' --section events loaded.dem | wc -l) -ge 2"
 "$BIN/flow" loaded.dem > flowed.dem 2> flow.err
 check "flow accepts the collapsed stream (exit 0)" test $? -eq 0

@@ -19,7 +19,7 @@ ls_run() {
 status_ok() { # RC in {0, 3, 4}; non-zero with a message
     case $RC in
     0) return 0 ;;
-    3) grep -q "collapsed\|no load path" "$1.st" ;;
+    3) grep -q "collapsed\|no load-bearing path" "$1.st" ;;
     4) grep -q "numerically singular" "$1.st" ;;
     *) return 1 ;;
     esac
@@ -100,7 +100,7 @@ if [ $RC -eq 0 ]; then
         check "one grain wide: finite output" finite colr.out
     else
         check "one grain wide: assemble refuses with exit 3 and a message ($RC)" \
-            sh -c "test $RC -eq 3 && grep -q 'no load path' cola.st"
+            sh -c "test $RC -eq 3 && grep -q 'no load-bearing path' cola.st"
     fi
 else
     notok "one grain wide: pack failed ($(cat col.err))"

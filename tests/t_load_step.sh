@@ -91,16 +91,16 @@ check "mirror: lambda' = lambda H/(rW) ($worst <= 1e-9)" awk -v w="$worst" 'BEGI
 worst=$(paste o.tsv m.tsv | awk -F'\t' '{a=90-$12; if(a<0)a+=180; d=a-$24; if(d<0)d=-d; if(d>90)d=180-d; if(d>w)w=d} END{printf "%.3g", w}')
 check "mirror: angle' = 90 - angle ($worst degrees)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-6)}'
 
-# 6. collapse: run until no load path is left: exit 3, every event written
+# 6. collapse: run until no load-bearing path is left: exit 3, every event written
 "$BIN/load-step" --frames-every 0 --stats big.dem >col.dem 2>col.txt
 rc=$?
 check "run to collapse: exit 3" test "$rc" -eq 3
-check "collapse message" grep -q "no load path" col.txt
+check "collapse message" grep -q "no load-bearing path" col.txt
 check "collapse: every event written" test "$(rows col.dem events)" -eq "$(stat_of events col.txt)" -a "$(stat_of events col.txt)" -gt 1000
 check "collapse: stream complete" test "$(tail -1 col.dem)" = "end_stream"
 check "no NaN anywhere" sh -c '! grep -qi "nan\|inf" col.dem'
 # the load-bearing path is searched again only when the last path found is cut
-# (lib/events.c, load_path_witness); --check verifies every path found is a
+# (lib/events.c, bearing_path_witness); --check verifies every path found is a
 # chain of bonds between the platens, and the collapse comes at the same event
 "$BIN/load-step" --frames-every 0 --check --stats big.dem >colc.dem 2>colc.txt
 rc=$?

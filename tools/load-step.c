@@ -101,7 +101,7 @@ static void parse_args(int argc, char **argv, args *a)
          "of the header's loading_confinement (the stream's stress units, or a number and MPa "
          "when the stream has units, e.g. 5MPa)", 0, -1, NULL},
         {"path", OPT_STRING, &a->path_file, NULL,
-         "a load path file (docs/FORMAT.md, Path files): stages, each holding the stress it "
+         "a stress path file (docs/FORMAT.md, Path files): stages, each holding the stress it "
          "starts from and ramping one direction to a target stress or a failure count "
          "(needs --loading biaxial, hydrostatic or confined at assemble; on a confined stream the "
          "path starts with the row hold C C, C its confinement)", 0, -1, NULL},
@@ -160,7 +160,7 @@ static void parse_args(int argc, char **argv, args *a)
         "under the unit load, find the element with the smallest load factor to failure, "
         "record it, degrade it, repeat.  Adds sections events, frames, displacements and "
         "bond_states.  "
-        "Exit 3 when the specimen can no longer carry load: no load path between the "
+        "Exit 3 when the specimen can no longer carry load: no load-bearing path between the "
         "platens, a pin carrying load, a compliance above --max-compliance, or K not "
         "positive definite (a zero pivot at a factorization).  Exit 4 when the system is "
         "numerically singular (rcond below --rcond-min, a non-finite solution, or a residual "
