@@ -18,4 +18,4 @@ check "stability.tsv: one row for size 300, N = 10, 2 seeds, largest change >= m
 check "the trade figure is redrawn with the stability points (a PNG)" \
     "$PYTHON" "$TESTS/png_pixel.py" accuracy-pareto.png
 check "load-step --help says where --stability-every is safe" \
-    sh -c '"$0" --help | grep -q "Safe at N = 1 only: N > 1 finds a loss up to N - 1 events late and moves the frictional peak"' "$BIN/load-step"
+    sh -c '"$0" --help | grep -q "safe at N = 1 only (docs/MODEL-stability.md)"' "$BIN/load-step"

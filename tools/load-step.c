@@ -67,9 +67,8 @@ static void parse_args(int argc, char **argv, args *a)
          "also frames at load fractions: F = first event reaching F x the peak, post:G = "
          "first event after the peak at or below G x peak (comma list)", 0, -1, NULL},
         {"frame-bonds", OPT_CHOICE, &a->eo.frame_stiffness, "state",
-         "the bond_states section of the frames: state = each bond's state; stiffness = also "
-         "its kn, ks as the frame's solve has them in K (docs/FORMAT.md; for "
-         "pipelines/paraview.py's kn, ks, fn, fs)", 0, -1, EVENT_FRAME_BONDS_CHOICES},
+         "bond_states of the frames: state, or stiffness (also each bond's kn, ks in K; "
+         "docs/FORMAT.md)", 0, -1, EVENT_FRAME_BONDS_CHOICES},
         {"batch-tol", OPT_DOUBLE, &a->eo.batch_tol, OPT_DEST,
          "fail in one step every element whose load factor is within (1 + TOL) of the "
          "smallest (0: one element per step, exact)", 0, 1e300, NULL},
@@ -80,16 +79,14 @@ static void parse_args(int argc, char **argv, args *a)
          "refactor when the updated factor's condition estimate falls below this x the "
          "last fresh one", 0, 1, NULL},
         {"max-compliance", OPT_DOUBLE, &a->eo.max_compliance, OPT_DEST,
-         "collapse (exit 3) when F'u under the unit load exceeds this x the intact "
-         "specimen's: the load is carried by failed bonds (0: min(0.1/residual, 1e6))", 0, 1e300,
-         NULL},
+         "collapse (exit 3) when F'u exceeds this x the intact specimen's (0: "
+         "min(0.1/residual, 1e6))", 0, 1e300, NULL},
         {"ordering", OPT_CHOICE, &a->ordering, "auto",
          "fill-reducing ordering of CHOLMOD (auto: amd below 200000 dofs, metis from there)", 0, -1,
          ORDERING_CHOICES},
         {"solve", OPT_CHOICE, &a->solve_mode, "correction",
-         "after factor updates: correction = u0 + K^-1 (F - K u0), the residual nonzero only at "
-         "the changed springs (a sparse forward and a dense back solve); full = a full solve",
-         0, -1, "correction|full"},
+         "after factor updates: correction = u0 + K^-1 (F - K u0) from the changed springs "
+         "only; full = a full solve", 0, -1, "correction|full"},
         {"check", OPT_FLAG, &a->eo.check, NULL,
          "verify equilibrium (1e-9) and the residual at every event; exit 1 if violated", 0, -1,
          NULL},
@@ -97,45 +94,31 @@ static void parse_args(int argc, char **argv, args *a)
          "a progress line on stderr every this many seconds: event, load factor, peak, strain, "
          "time (0: only on a terminal, redrawn)", 0, 1e300, NULL},
         {"confinement", OPT_STRING, &a->confinement, NULL,
-         "a stream assembled with --loading confined: run it at this confining stress instead "
-         "of the header's loading_confinement (the stream's stress units, or a number and MPa "
-         "when the stream has units, e.g. 5MPa)", 0, -1, NULL},
+         "--loading confined: run at this confining stress instead of the header's (the "
+         "stream's stress units, or a number and MPa when the stream has units)", 0, -1, NULL},
         {"path", OPT_STRING, &a->path_file, NULL,
-         "a stress path file (docs/FORMAT.md, Path files): stages, each holding the stress it "
-         "starts from and ramping one direction to a target stress or a failure count "
-         "(needs --loading biaxial, hydrostatic or confined at assemble; on a confined stream the "
-         "path starts with the row hold C C, C its confinement)", 0, -1, NULL},
+         "a stress path file of stages (docs/FORMAT.md, Path files; both platens free; on a "
+         "confined stream it starts with the row hold C C)", 0, -1, NULL},
         {"stability-every", OPT_LONG, &a->eo.stability_every, OPT_DEST,
-         "check the stability of the damage state (K + mu K_sigma, the initial-stress "
-         "stiffness) every N events; its loss is an event of mode stability (0: off; "
-         "a --model frictional stream: on at every event unless given).  Safe at N = 1 only: "
-         "N > 1 finds a loss up to N - 1 events late and moves the frictional peak (paper "
-         "size, seeds 1-8: N = 10 by more than 1 % on 6 of 8 seeds, up to 2.1 x, for 18 % "
-         "less cpu; 10 000 grains: on 3 of 4, up to 1.7 x; per size in docs/PERFORMANCE.md "
-         "and bench-stability.sh)", 0,
-         2000000000, NULL},
+         "check the stability of the damage state every N events (0: off; on at every event for "
+         "--model frictional); safe at N = 1 only (docs/MODEL-stability.md)", 0, 2000000000, NULL},
         {"stability-terms", OPT_CHOICE, &a->eo.stability_terms, "full",
-         "--stability-every: the second-order terms of K_sigma (full: contact points and "
-         "rotations; branch: branch rotation only; transverse: (N/D) t t' only)", 0, -1,
+         "--stability-every: the second-order terms of K_sigma (docs/MODEL-stability.md)", 0, -1,
          STABILITY_TERMS_CHOICES},
         {"stability-next", OPT_CHOICE, &a->eo.stability_next, "nearest",
          "--stability-every: the damage after a loss of stability, recorded at its load "
          "(nearest: the element nearest failure; mode: the element the buckling mode fails "
          "first)", 0, -1, EVENT_STABILITY_NEXT_CHOICES},
         {"stability-test", OPT_CHOICE, &a->eo.stability_test, "cholesky",
-         "--stability-every: how a check decides that K + mu K_sigma is positive definite "
-         "(cholesky: an LL' factorization, stopped at the first non-positive "
-         "pivot; inertia: no negative pivot of LDL', the reference, slower)", 0, -1,
+         "--stability-every: how a check decides K + mu K_sigma positive definite (cholesky: "
+         "LL', stopped at a non-positive pivot; inertia: LDL', the reference)", 0, -1,
          STABILITY_TEST_CHOICES},
         {"stability-multiplier", OPT_FLAG, &a->eo.stability_multiplier, NULL,
          "--stability-every: compute the multiplier at every check, also above the next "
          "failure (stats stability_min_mu, stability_last_mu; slower)", 0, -1, NULL},
         {"slip-loop", OPT_CHOICE, &a->eo.slip_loop, "combined",
-         "a --model frictional stream's slip loop: combined = one factor update per pass; "
-         "secant = that and a secant method on each sliding contact's secant stiffness (fewer "
-         "passes, another path to the tolerance); reference = one update per spring "
-         "(docs/MODEL-frictional.md, The slip loop)", 0, -1,
-         EVENT_SLIP_LOOP_CHOICES},
+         "--model frictional's slip loop: combined, secant, or reference "
+         "(docs/MODEL-frictional.md, The slip loop)", 0, -1, EVENT_SLIP_LOOP_CHOICES},
         {"geometry", OPT_CHOICE, &a->eo.geometry, "frozen",
          "the geometry of the solves: frozen = the packed one (the paper's); updated = the "
          "deformed one, an incremental loop (docs/MODEL-large.md)", 0, -1,
