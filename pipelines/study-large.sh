@@ -41,7 +41,7 @@ export -f run_one
 export out grains conf bin TIMEOUT
 for s in $seeds; do [ -s "$out/seed-$s/rc" ] || echo "$s"; done | xargs -r -P "$jobs" -I{} bash -c 'run_one {}'
 {
-    printf 'seed\trc\tevents\tpeak_stress\tpeak_strain\tlast_strain\tstrain_ratio\tmin_after_peak\tmax_2_3\tmax_overlap\tinstab\tmax_share\tdilatancy\tcpu_s\treach\tfall\tresid\tovl\tshare\tdil\n'
+    printf 'seed\trc\tevents\tpeak_stress\tpeak_strain\tlast_strain\tstrain_ratio\tmin_after_peak\tmax_2_3\tmax_overlap\tinstab\tmax_share\tdilatancy\twall_s\treach\tfall\tresid\tovl\tshare\tdil\n'
     for s in $seeds; do
         d="$out/seed-$s"
         [ -s "$d/rc" ] || continue
