@@ -611,7 +611,6 @@ static int look_for_contacts(large_ctx *L)
 
 typedef struct {
     int iterations, limited;   /* iterations; steps limited in length */
-    int halved;                /* steps halved (the residual grew) */
     double work;               /* work of the external loads over the restoration */
 } restore_info;
 
@@ -735,7 +734,7 @@ static int newton_direction(large_ctx *L, restore_info *ri, double *dlam, double
  * the loads' work, trapezoid) or the residual; halved until it does.
  * The trial state is in L->Ut, L->lambda_t; *rt its residual, *w the
  * work.  1 when a step descends. */
-static int descent_step(large_ctx *L, restore_info *ri, double res, double e_cur, double alpha,
+static int descent_step(large_ctx *L, double res, double e_cur, double alpha,
                         double dlam, double *rt, double *w)
 {
     const mech_system *m = L->m;
@@ -752,7 +751,6 @@ static int descent_step(large_ctx *L, restore_info *ri, double res, double e_cur
         if (*rt < res || L->energy - *w < e_cur)
             return 1;
         alpha *= 0.5;
-        ri->halved++;
     }
     return 0;
 }
@@ -835,7 +833,7 @@ static int restore(large_ctx *L, restore_info *ri)
         double dlam, alpha, rt, w;
         if ((st = newton_direction(L, ri, &dlam, &alpha)))
             return st;
-        if (!descent_step(L, ri, res, e_cur, alpha, dlam, &rt, &w) && !L->no_ksig) {
+        if (!descent_step(L, res, e_cur, alpha, dlam, &rt, &w) && !L->no_ksig) {
             /* no descent along (K + K_sigma)^-1 R: K alone (positive
              * definite, so K^-1 R descends the springs' energy) */
             L->no_ksig = 1, slow = 1;
@@ -1050,7 +1048,6 @@ typedef struct {
     int64_t *event, *grain, *moved;
     double *energy, *drop;
     size_t n, cap;
-    long *share; /* per grain: instability events it moved most in */
 } instab_log;
 
 static void instab_push(instab_log *g, long event, int64_t grain, double energy, double drop,
