@@ -47,6 +47,12 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
         }
         return DEM_OK;
     }
+    if (mo->platen_friction > 0) {
+        snprintf(err, errlen, "a stream assembled with --platen-friction runs on --geometry "
+                 "updated only (a platen contact's slip is followed there, as a Coulomb "
+                 "contact; docs/MODEL-boundaries.md)");
+        return DEM_EUSAGE;
+    }
     if (mat->model == BOND_MODEL_FRICTIONAL && nonproportional) {
         snprintf(err, errlen, "--model frictional runs under proportional loading only (its "
                  "slip statuses are settled for u = lambda u1, not for u_c + lambda u_v; "

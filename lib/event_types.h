@@ -219,6 +219,11 @@ typedef struct {
     double energy_released;      /* by the instability events */
     long cascade_events;         /* failures at a fixed control after a redistribution */
     long increments;             /* control increments without a failure (--max-increment) */
+    /* laboratory boundaries (assemble --sides, --platen-friction) */
+    int platen_friction;         /* the run had platen friction */
+    long platen_contacts;        /* closed platen contacts at the last state */
+    long platen_sliding;         /* ... of them sliding (|fs| = mu |fn|) */
+    double max_platen_friction_ratio; /* largest |fs| / (mu |fn|) of a closed platen contact */
 } event_stats;
 
 #endif

@@ -1400,7 +1400,7 @@ static int check_bearing_paths(loop_ctx *x, long e, bearing_scratch *ps)
 {
     const mech_system *m = x->m;
     int axial = m->loading != LOADING_UNIAXIAL_LATERAL;
-    int lateral = m->loading != LOADING_UNIAXIAL_AXIAL;
+    int lateral = m->loading != LOADING_UNIAXIAL_AXIAL && m->sides == SIDES_PLATEN;
     int bearing_axial = axial ? bearing_path(x, WALL_TOP, WALL_BOTTOM, ps->seen, ps->queue, ps->pbond,
                                        &ps->axial)
                            : 1;
@@ -1752,6 +1752,18 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "instability_events", es->instability_events);
         stat_fdouble(f, "instability_max_grain_share", es->instability_max_grain_share);
         stat_fdouble(f, "energy_released", es->energy_released);
+    }
+    if (m->sides == SIDES_MEMBRANE) { /* assemble --sides membrane only: at the last state */
+        long grains;
+        double length;
+        mech_membrane_stats(m, &grains, &length);
+        stat_fint(f, "membrane_grains", grains);
+        stat_fdouble(f, "membrane_resultant_length", length);
+    }
+    if (es->platen_friction) { /* assemble --platen-friction only */
+        stat_fint(f, "platen_contacts", es->platen_contacts);
+        stat_fint(f, "platen_sliding", es->platen_sliding);
+        stat_fdouble(f, "max_platen_friction_ratio", es->max_platen_friction_ratio);
     }
     if (es->stability_checks > 0) { /* --stability-every only: a default run's stats unchanged */
         stat_fint(f, "stability_checks", es->stability_checks);

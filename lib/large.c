@@ -97,6 +97,7 @@ typedef struct {
     double *U, *Ut, *R, *du, *uv, *Fext, *Ubest;
     double lambda, lambda_t;     /* load factor: accepted, trial */
     double H, W, rmin;
+    double ytop;                 /* the top platen's position at the last eval */
     /* per spring (nb) */
     double *d0x, *d0y, *c0;      /* grain-grain: packed centre vector and its length */
     double *len0;                /* rest length: |d0| (contacts: ra + rb) */
@@ -177,11 +178,42 @@ static double wall_dn(const large_ctx *L, const double *U, size_t k)
     }
 }
 
+/* A platen contact under assemble --platen-friction (docs/MODEL-boundaries.md):
+ * intact, its bond's normal spring (tension and compression) and a shear
+ * spring Ks0 whose force fs_c + Ks0 (ds - ds_c) is returned to
+ * |fs| <= mu max(0, -fn); once its bond has failed it lifts off: a
+ * Coulomb contact with the platen, closed at contact stiffness x Kn0, open
+ * at the residual, friction mu (coulomb[k] set: no longer checked). */
+static void platen_law(large_ctx *L, size_t k)
+{
+    mech_system *m = L->m;
+    const bond_material *mat = &m->mat;
+    double dn = L->dn[k], ks = m->ks0[k], kn;
+    int intact = m->state[k] == BOND_INTACT;
+    if (intact)
+        kn = m->kn0[k];
+    else
+        kn = (dn < 0 ? mat->contact_stiffness : mat->residual) * m->kn0[k];
+    L->coulomb[k] = (unsigned char)!intact;
+    double fn, ft, kt;
+    if (boundary_platen_force(m->platen_friction, kn, ks, mat->residual * ks, dn, L->ds[k],
+                              L->fs_c[k], L->ds_c[k], &fn, &ft, &kt) &&
+        L->stick && fn < 0)
+        kt = ks; /* after a stall: sliding contacts on their elastic tangent */
+    L->fn[k] = fn, L->fs[k] = ft;
+    L->ks_e[k] = ks;
+    L->kn_t[k] = kn, L->ks_t[k] = kt;
+}
+
 /* The tangent and forces of spring k at dn, ds (trial state). */
 static void spring_law(large_ctx *L, size_t k)
 {
     mech_system *m = L->m;
     const bond_material *mat = &m->mat;
+    if (m->wall[k] && m->platen_friction > 0) {
+        platen_law(L, k);
+        return;
+    }
     double dn = L->dn[k], ds = L->ds[k], kn, ks;
     int contact = k >= L->nb0 || (m->state[k] == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL);
     L->coulomb[k] = (unsigned char)contact;
@@ -237,6 +269,7 @@ static double eval(large_ctx *L, const double *U, double lambda)
         double th;
         grain_pos(L, U, g, &L->xc[g], &L->yc[g], &th);
     }
+    L->ytop = L->H + (m->dof_top >= 0 ? U[m->dof_top] : 0);
     fext(L, lambda, L->Fext);
     double *R = L->R, mag = 0, energy = 0;
     memcpy(R, L->Fext, L->nd * sizeof *R);
@@ -279,6 +312,11 @@ static double eval(large_ctx *L, const double *U, double lambda)
             double nx = m->nx[k], ny = m->ny[k];
             bn[0] = -nx, bn[1] = -ny;
             bn[2] = (b == WALL_BOTTOM || b == WALL_TOP) ? ny : nx;
+            if (m->platen_friction > 0) /* the platen's shear spring: ds = bs . U, exact on
+                                         * a straight platen (mech.c, spring_geometry) */
+                for (int p = 0; p < 6; p++)
+                    if ((bs[p] = m->bs[6 * k + p]) != 0 && d[p] >= 0)
+                        L->ds[k] += bs[p] * U[d[p]];
             L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = 0;
             L->gcx[k] = L->xc[a] + m->gr[a] * nx, L->gcy[k] = L->yc[a] + m->gr[a] * ny;
         }
@@ -294,7 +332,7 @@ static double eval(large_ctx *L, const double *U, double lambda)
         }
         mag += fabs(fn) + fabs(fs);
         energy += 0.5 * fn * L->dn[k];
-        if (L->coulomb[k])
+        if (L->coulomb[k] || (b < 0 && m->platen_friction > 0))
             energy += L->ks_e[k] > 0 ? 0.5 * fs * fs / L->ks_e[k] : 0;
         else
             energy += 0.5 * fs * L->ds[k];
@@ -986,7 +1024,9 @@ static void state_rec(large_ctx *L, event_rec *r)
                     ? -(L->lambda * m->F[m->dof_right] + (m->Fc ? m->Fc[m->dof_right] : 0))
                     : 0;
     r->sigma_axial = fa / L->W;
-    r->sigma_lateral = fl / L->H;
+    /* a membrane: its pressure (assemble --sides membrane) */
+    r->sigma_lateral = m->sides == SIDES_MEMBRANE ? L->lambda * m->mem_ramp + m->mem_held
+                                                  : fl / L->H;
 }
 
 static void element_state(large_ctx *L, int kind, size_t id, const int64_t *fbond, event_rec *r)
@@ -1188,6 +1228,25 @@ static int large_init(large_ctx *L)
     return st;
 }
 
+/* The platen contacts' stats at the last state (event_stats). */
+static void platen_stats(large_ctx *L)
+{
+    mech_system *m = L->m;
+    event_stats *st = L->st;
+    st->platen_friction = m->platen_friction > 0;
+    if (!st->platen_friction)
+        return;
+    eval(L, L->U, L->lambda);
+    for (size_t k = 0; k < L->nb0; k++) {
+        if (!m->active[k] || !m->wall[k] || !(L->fn[k] < 0))
+            continue;
+        double r = fabs(L->fs[k]) / (m->platen_friction * -L->fn[k]);
+        st->platen_contacts++;
+        st->platen_sliding += r >= 1 - 1e-12;
+        st->max_platen_friction_ratio = fmax(st->max_platen_friction_ratio, r);
+    }
+}
+
 static void large_free(large_ctx *L)
 {
     free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Ut), free(L->R), free(L->du), free(L->uv);
@@ -1284,6 +1343,11 @@ dem_status events_run_updated(mech_system *m, const event_options *o, dem_stream
         /* a fresh tangent once the normals turned by --geometry-tol */
         put_geometry(&L);
         st->geometry_updates++;
+        if (m->sides == SIDES_MEMBRANE) { /* the membrane on the deformed boundary */
+            if ((status = mech_membrane_update(m, L.xc, L.yc, L.ytop, L.x.msg, L.x.msglen)))
+                break;
+            L.uv_ok = 0;
+        }
         if ((o->geometry_tol <= 0 || turn_since_factor(&L) > o->geometry_tol) &&
             (status = refresh_tangent(&L)))
             break;
@@ -1338,6 +1402,7 @@ dem_status events_run_updated(mech_system *m, const event_options *o, dem_stream
     }
     for (size_t k = 0; k < L.nb; k++)
         st->contacts += m->active[k] && (k >= L.nb0 ? L.dn[k] < 0 : m->state[k] == BOND_CONTACT);
+    platen_stats(&L);
     loop_record_free(&rr);
     m->gx = gx0, m->gy = gy0;
     free(il.event), free(il.grain), free(il.moved), free(il.energy), free(il.drop);

@@ -47,10 +47,11 @@ static int fail(char *err, size_t errlen, int status, const char *fmt, ...)
     return status;
 }
 
-/* Is a platen bond to this wall part of the system for the loading case? */
-static int wall_active(int loading, int64_t wall)
+/* Is a platen bond to this wall part of the system for the loading case
+ * and sides?  (A membrane replaces the side platens.) */
+static int wall_active(int loading, int sides, int64_t wall)
 {
-    if (loading == LOADING_UNIAXIAL_AXIAL)
+    if (loading == LOADING_UNIAXIAL_AXIAL || sides == SIDES_MEMBRANE)
         return wall == WALL_BOTTOM || wall == WALL_TOP;
     return 1;
 }
@@ -409,6 +410,17 @@ static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *er
         }
         bn[0] = -nx, bn[1] = -ny;
         bn[2] = (c == WALL_BOTTOM || c == WALL_TOP) ? ny : nx;
+        if (m->platen_friction > 0) {
+            /* assemble --platen-friction: the platen contact's shear spring,
+             * ds = -u.t - la theta (the platen moves along n only; zero for
+             * rolling without slip), Ks = G W / L (Eq. 2) */
+            double tx = -ny, ty = nx;
+            m->ks0[k] = bond_ks(&m->mat, b->width[k],
+                                bond_stiffness_length(&m->mat, b->length[k], ra + gap));
+            if (m->active[k])
+                d[3] = m->gdof[a] + 2;
+            bs[0] = -tx, bs[1] = -ty, bs[3] = -(ra + 0.5 * gap);
+        }
     }
     m->kn[k] = m->kn0[k];
     m->ks[k] = m->ks0[k];
@@ -631,7 +643,13 @@ static int build_start(mech_system *m, const grain_set *g, const bond_set *b,
         return fail(err, errlen, EXIT_USAGE, "the mechanism tolerance must be in [0, 1)");
     if (!(o->confinement >= 0 && o->confinement < 1e300))
         return fail(err, errlen, EXIT_USAGE, "the confinement must be >= 0 and finite");
+    if (o->sides != SIDES_PLATEN && o->sides != SIDES_MEMBRANE)
+        return fail(err, errlen, EXIT_USAGE, "unknown sides %d", o->sides);
+    if (!(o->platen_friction >= 0 && o->platen_friction <= 10))
+        return fail(err, errlen, EXIT_USAGE, "the platen friction must be in [0, 10]");
     m->mat = *mat;
+    m->sides = o->sides;
+    m->platen_friction = o->platen_friction;
     m->confinement = o->loading == LOADING_CONFINED ? o->confinement : 0;
     m->loading = o->loading;
     m->ratio = o->ratio;
@@ -681,7 +699,7 @@ static void build_springs_and_prune(mech_system *m, const bond_set *b, const mec
         m->bb[k] = b->b[k];
         m->wall[k] = b->b[k] < 0;
         m->width[k] = b->width[k];
-        m->active[k] = b->b[k] >= 0 || wall_active(o->loading, b->b[k]);
+        m->active[k] = b->b[k] >= 0 || wall_active(o->loading, o->sides, b->b[k]);
     }
     m->mechanism_tol = o->mechanism_tol;
     prune(m, o->mechanism_tol);
@@ -699,7 +717,7 @@ static int number_dofs(mech_system *m, const grain_set *g, const bond_set *b, co
             nd += 3;
     }
     int top_free = o->loading != LOADING_UNIAXIAL_LATERAL;
-    int right_free = o->loading != LOADING_UNIAXIAL_AXIAL;
+    int right_free = o->loading != LOADING_UNIAXIAL_AXIAL && o->sides == SIDES_PLATEN;
     size_t ntop = 0, nright = 0, nbottom = 0, nleft = 0;
     for (size_t k = 0; k < b->n; k++) {
         if (!m->active[k] || b->b[k] >= 0)
@@ -727,6 +745,122 @@ static int number_dofs(mech_system *m, const grain_set *g, const bond_set *b, co
     return 0;
 }
 
+/* ---- the membrane (assemble --sides membrane; docs/MODEL-boundaries.md) ---- */
+
+/* F (and Fc) without the membrane's forces: zero them at its grains' ux. */
+static void membrane_clear(mech_system *m)
+{
+    for (int s = 0; s < 2; s++)
+        for (size_t q = 0; q < m->nmem[s]; q++) {
+            int64_t d = m->gdof[m->mem_grain[s][q]];
+            m->F[d] = 0;
+            if (m->Fc)
+                m->Fc[d] = 0;
+        }
+}
+
+/* The membrane's forces into F and Fc: the pressure times each grain's
+ * tributary length, inward (+x on the left side, -x on the right), then
+ * the norms and the solve buffer. */
+static void membrane_forces(mech_system *m)
+{
+    size_t nd = m->ndof;
+    for (int s = 0; s < 2; s++) {
+        double sign = s ? -1 : 1;
+        for (size_t q = 0; q < m->nmem[s]; q++) {
+            int64_t d = m->gdof[m->mem_grain[s][q]];
+            if (m->mem_ramp != 0)
+                m->F[d] = sign * m->mem_ramp * m->mem_trib[s][q];
+            if (m->Fc && m->mem_held != 0)
+                m->Fc[d] = sign * m->mem_held * m->mem_trib[s][q];
+        }
+    }
+    double f2 = 0, c2 = 0;
+    for (size_t j = 0; j < nd; j++)
+        f2 += m->F[j] * m->F[j], c2 += m->Fc ? m->Fc[j] * m->Fc[j] : 0;
+    m->Fnorm = sqrt(f2);
+    m->Fcnorm = sqrt(c2);
+    if (m->B)
+        memcpy(m->B->x, m->F, nd * sizeof(double));
+    m->have_u0 = m->have_u0c = 0;
+    m->npend = 0;
+}
+
+dem_status mech_membrane_update(mech_system *m, const double *x, const double *y, double yhi,
+                                char *err, size_t errlen)
+{
+    if (m->sides != SIDES_MEMBRANE)
+        return DEM_OK;
+    size_t ng = m->ngrain, ng1 = ng ? ng : 1;
+    unsigned char *use = xcalloc(ng1, 1);
+    for (size_t g = 0; g < ng; g++)
+        use[g] = m->gdof[g] >= 0;
+    membrane_clear(m);
+    for (int s = 0; s < 2; s++) {
+        if (!m->mem_grain[s]) {
+            m->mem_grain[s] = xcalloc(ng1, sizeof *m->mem_grain[s]);
+            m->mem_trib[s] = xcalloc(ng1, sizeof *m->mem_trib[s]);
+        }
+        m->nmem[s] = boundary_membrane(x, y, m->gr, use, ng, 0, yhi, s, m->mem_grain[s],
+                                       m->mem_trib[s]);
+    }
+    free(use);
+    if (!m->nmem[0] || !m->nmem[1])
+        return fail(err, errlen, EXIT_COLLAPSE, "the membrane touches no load-bearing grain on "
+                    "the %s side", m->nmem[0] ? "right" : "left");
+    if (!m->gauge_left) {
+        m->gauge_left = xcalloc(ng1 + 1, sizeof *m->gauge_left);
+        m->gauge_right = xcalloc(ng1 + 1, sizeof *m->gauge_right);
+    }
+    m->have_lateral_gauge = 1;
+    memcpy(m->gauge_left, m->mem_grain[0], m->nmem[0] * sizeof *m->gauge_left);
+    memcpy(m->gauge_right, m->mem_grain[1], m->nmem[1] * sizeof *m->gauge_right);
+    m->gauge_left[m->nmem[0]] = m->gauge_right[m->nmem[1]] = -1;
+    membrane_forces(m);
+    return DEM_OK;
+}
+
+void mech_membrane_stats(const mech_system *m, long *grains, double *length)
+{
+    *grains = 0, *length = 0;
+    if (m->sides != SIDES_MEMBRANE)
+        return;
+    *grains = (long)(m->nmem[0] + m->nmem[1]);
+    const double *f = m->mem_ramp != 0 ? m->F : m->Fc;
+    double p = m->mem_ramp != 0 ? m->mem_ramp : m->mem_held;
+    if (!f || p == 0)
+        return;
+    double sum = 0;
+    for (size_t q = 0; q < m->nmem[1]; q++)
+        sum -= f[m->gdof[m->mem_grain[1][q]]];
+    *length = sum / p;
+}
+
+/* The unit load with a membrane: the axial force on the top platen as
+ * with platens, the lateral stress as the membrane's pressure (biaxial:
+ * 1 / (ratio W) per unit lambda; hydrostatic 1 / W; uniaxial-lateral:
+ * 1 / H, the load factor the lateral force; uniaxial-axial: none, the
+ * membrane the lateral gauge; confined: the confinement held on both). */
+static void membrane_unit_load(mech_system *m, const mech_options *o)
+{
+    double W = m->box_width, H = m->box_height;
+    m->mem_ramp = m->mem_held = 0;
+    if (m->dof_top >= 0)
+        m->F[m->dof_top] = -1;
+    if (o->loading == LOADING_BIAXIAL)
+        m->mem_ramp = 1 / (m->ratio * W);
+    else if (o->loading == LOADING_HYDROSTATIC)
+        m->mem_ramp = 1 / W;
+    else if (o->loading == LOADING_UNIAXIAL_LATERAL)
+        m->mem_ramp = 1 / H;
+    if (o->loading == LOADING_CONFINED) {
+        m->Fc = xcalloc(m->ndof ? m->ndof : 1, sizeof *m->Fc);
+        m->Fc[m->dof_top] = o->confinement != 0 ? -o->confinement * W : 0;
+        m->held_axial = m->held_lateral = m->mem_held = o->confinement;
+        m->ramp_axial = 1, m->ramp_lateral = 0;
+    }
+}
+
 /* Unit load pattern (load factor = axial force P, or the lateral force
  * for uniaxial-lateral).  Biaxial: lateral force P H / (ratio W), so
  * axial stress P / W over lateral stress is the ratio. */
@@ -734,6 +868,10 @@ static void unit_load(mech_system *m, const mech_options *o)
 {
     size_t nd = m->ndof;
     m->F = xcalloc(nd, sizeof *m->F);
+    if (m->sides == SIDES_MEMBRANE) {
+        membrane_unit_load(m, o);
+        return;
+    }
     if (o->loading == LOADING_BIAXIAL) {
         m->F[m->dof_top] = -1;
         m->F[m->dof_right] = -m->box_height / (m->ratio * m->box_width);
@@ -918,8 +1056,12 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, con
         if ((st = spring_geometry(m, k, b, err, errlen)))
             return st;
     unit_load(m, o);
-    if (o->loading == LOADING_UNIAXIAL_AXIAL)
+    if (m->sides == SIDES_MEMBRANE) {
+        if ((st = mech_membrane_update(m, g->x, g->y, g->box_height, err, errlen)))
+            return st;
+    } else if (o->loading == LOADING_UNIAXIAL_AXIAL) {
         lateral_gauge(m, g, b);
+    }
     if ((st = assemble_K(m, err, errlen)) || (st = add_bending_K(m)) ||
         (st = add_known_pins(m, o, err, errlen)) ||
         (st = analyze_K(m, err, errlen)) || (st = first_factor(m, err, errlen)))
@@ -988,6 +1130,7 @@ void mech_free(mech_system *m)
     free(m->tension_side), free(m->shear_failures), free(m->nx), free(m->ny);
     free(m->cx), free(m->cy);
     free(m->sdof), free(m->bn), free(m->bs), free(m->F), free(m->Fc), free(m->u0c);
+    free(m->mem_grain[0]), free(m->mem_grain[1]), free(m->mem_trib[0]), free(m->mem_trib[1]);
     free(m->gauge_left), free(m->gauge_right), free(m->pin_dof), free(m->pin_k), free(m->pinv);
     memset(m, 0, sizeof *m);
 }
@@ -1424,7 +1567,8 @@ static dem_status refine_rhs(mech_system *m, int which, double *u, double *resid
 dem_status mech_set_affine_load(mech_system *m, double sa, double sl, double da, double dl,
                                 char *err, size_t errlen)
 {
-    if (m->dof_top < 0 || m->dof_right < 0)
+    if (m->dof_top < 0 || (m->dof_right < 0 && m->sides == SIDES_PLATEN) ||
+        (m->sides == SIDES_MEMBRANE && !mech_loading_both_platens(m->loading)))
         return fail(err, errlen, EXIT_USAGE,
                     "a non-proportional load needs both platens free (loading biaxial, "
                     "hydrostatic or confined, not %s)", mech_loading_name(m->loading));
@@ -1437,6 +1581,14 @@ dem_status mech_set_affine_load(mech_system *m, double sa, double sl, double da,
     double W = m->box_width, H = m->box_height;
     memset(m->F, 0, nd * sizeof *m->F);
     memset(m->Fc, 0, nd * sizeof *m->Fc);
+    if (m->sides == SIDES_MEMBRANE) { /* the lateral stresses as the membrane's pressure */
+        m->F[m->dof_top] = da != 0 ? -da : 0;
+        m->Fc[m->dof_top] = sa != 0 ? -sa * W : 0;
+        m->mem_ramp = dl / W, m->mem_held = sl;
+        m->held_axial = sa, m->held_lateral = sl, m->ramp_axial = da, m->ramp_lateral = dl;
+        membrane_forces(m);
+        return 0;
+    }
     /* (no negative zeros: a zero entry stays +0) */
     m->F[m->dof_top] = da != 0 ? -da : 0;
     m->F[m->dof_right] = dl != 0 ? -dl * H / W : 0;
@@ -2048,11 +2200,45 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
         dem_set_double(s, "mechanism_tol", o->mechanism_tol);
     else
         dem_unset(s, "mechanism_tol");
+    /* laboratory boundaries: written when not the paper's rigid, frictionless platens */
+    if (o->sides == SIDES_MEMBRANE)
+        dem_set(s, "loading_sides", boundary_sides_name(o->sides));
+    else
+        dem_unset(s, "loading_sides");
+    if (o->platen_friction > 0)
+        dem_set_double(s, "loading_platen_friction", o->platen_friction);
+    else
+        dem_unset(s, "loading_platen_friction");
+}
+
+/* The laboratory boundaries' header keys (absent: rigid, frictionless platens). */
+static dem_status boundary_from_stream(const dem_stream *s, mech_options *o, char *err,
+                                       size_t errlen)
+{
+    o->sides = SIDES_PLATEN;
+    o->platen_friction = 0;
+    const char *sd = dem_get(s, "loading_sides");
+    if (sd && (o->sides = boundary_sides_index(sd)) < 0) {
+        snprintf(err, errlen, "%s: header key loading_sides is '%s', not one of %s", s->source,
+                 sd, SIDES_CHOICES);
+        return DEM_EDATA;
+    }
+    if (dem_get(s, "loading_platen_friction")) {
+        if (dem_get_double(s, "loading_platen_friction", &o->platen_friction, err, errlen) != 0)
+            return DEM_EDATA;
+        if (!(o->platen_friction >= 0 && o->platen_friction <= 10)) {
+            snprintf(err, errlen, "%s: header key loading_platen_friction is %g, not in [0, 10]",
+                     s->source, o->platen_friction);
+            return DEM_EDATA;
+        }
+    }
+    return DEM_OK;
 }
 
 dem_status mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o,
                                    char *err, size_t errlen)
 {
+    dem_status bad_status;
     for (int k = 0; k < 10; k++) {
         if (!dem_get(s, param_keys[k])) {
             snprintf(err, errlen, "%s: missing header key %s (run assemble first)", s->source,
@@ -2138,6 +2324,8 @@ dem_status mech_params_from_stream(const dem_stream *s, bond_material *mat, mech
             return DEM_EDATA;
         }
     }
+    if ((bad_status = boundary_from_stream(s, o, err, errlen)) != DEM_OK)
+        return bad_status;
     const char *bad = bond_material_check(mat);
     if (bad || !(o->ratio > 0)) {
         snprintf(err, errlen, "%s: bad material header: %s", s->source,

@@ -16,6 +16,7 @@
 #include <cholmod.h>
 
 #include "bond.h"
+#include "boundary.h"
 #include "model.h"
 #include "ordering.h"
 #include "util.h" /* dem_status */
@@ -104,8 +105,16 @@ typedef struct {
     cholmod_dense *B2, *X2, *Y2s, *E2s; /* two-column solve buffers */
     cholmod_dense *Z2c, *X2c, *Y2c, *E2c; /* the two-column correction solve */
     cholmod_dense *Zc2;                  /* ... its one-vector case */
-    int have_lateral_gauge; /* uniaxial-axial: grains used for the lateral strain */
+    int have_lateral_gauge; /* uniaxial-axial, membrane: grains used for the lateral strain */
     int64_t *gauge_left, *gauge_right; /* grain lists, -1 terminated */
+    /* ---- laboratory boundaries (assemble --sides, --platen-friction;
+     * docs/MODEL-boundaries.md) ---- */
+    int sides;               /* SIDES_PLATEN or SIDES_MEMBRANE (boundary.h) */
+    double platen_friction;  /* mu of the platen contacts (0: frictionless, no lift-off) */
+    size_t nmem[2];          /* membrane grains, left (0) and right (1) */
+    int64_t *mem_grain[2];   /* ... their grain ids, by y */
+    double *mem_trib[2];     /* ... their tributary lengths (mm) */
+    double mem_ramp, mem_held; /* membrane pressure per unit lambda, and held */
 
     /* ---- pins of unloaded rigid modes ---- */
     size_t npin;
@@ -155,6 +164,8 @@ typedef struct {
     int loading;
     double ratio;
     double confinement; /* LOADING_CONFINED: the held stress (stream units) */
+    int sides;              /* SIDES_PLATEN (rigid, frictionless side platens) or SIDES_MEMBRANE */
+    double platen_friction; /* Coulomb friction of the platen contacts (0: frictionless) */
     int ordering;
     /* A grain whose support's geometric conditioning (smallest over largest
      * eigenvalue of its springs' unit-stiffness matrix) is below this is a
@@ -248,6 +259,19 @@ long mech_factor_minor(const mech_system *m, size_t *order);
 /* Solve K u = F (refactoring first if stale).  u has ndof entries.  On
  * success returns 0 and the relative residual |K u - F| / |F| in *resid. */
 dem_status mech_solve(mech_system *m, double *u, double *resid, char *err, size_t errlen);
+
+/* The membrane (m->sides SIDES_MEMBRANE) on the centres x, y with the top
+ * platen at yhi: its grains, tributary lengths and the lateral strain
+ * gauge found again (boundary_membrane), and the membrane's forces in F
+ * and Fc made again from m->mem_ramp, m->mem_held (the next solve is a
+ * full one).  No-op for platen sides.  DEM_OK, or DEM_ECOLLAPSE when a
+ * side touches no load-bearing grain. */
+dem_status mech_membrane_update(mech_system *m, const double *x, const double *y, double yhi,
+                                char *err, size_t errlen);
+/* The membrane's grains (both sides) and its right side's resultant over
+ * its pressure (-sum of F's or Fc's membrane entries there, over the
+ * pressure: the side's length).  0, 0 without a membrane. */
+void mech_membrane_stats(const mech_system *m, long *grains, double *length);
 
 /* Non-proportional loading: set the held part to the stresses (sa, sl)
  * (compression positive: forces sa W on the top platen, sl H on the right

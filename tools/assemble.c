@@ -91,6 +91,12 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
         {"confinement", OPT_STRING, &a->given.confinement, NULL,
          "confined: the confining stress held on both platens (the stream's stress units, or "
          "a number and MPa with --units or --material, e.g. 5MPa) [default 0]", 0, -1, NULL},
+        {"sides", OPT_CHOICE, &mo->sides, OPT_DEST,
+         "lateral boundary: rigid frictionless platens (the paper's), or a membrane, a uniform "
+         "pressure on the boundary grains (docs/MODEL-boundaries.md)", 0, -1, SIDES_CHOICES},
+        {"platen-friction", OPT_DOUBLE, &mo->platen_friction, OPT_DEST,
+         "Coulomb friction mu of every platen contact, whose failed bonds then lift off in "
+         "tension (0: frictionless; needs load-step --geometry updated)", 0, 10, NULL},
         {"mechanism-tol", OPT_DOUBLE, &mo->mechanism_tol, OPT_DEST,
          "prune as mechanisms the grains whose springs' geometric conditioning is below this "
          "(0: only grains with fewer than two bonds; docs/MODEL-mechanics.md)", 0, 0.5, NULL},
