@@ -196,10 +196,13 @@ static void platen_law(large_ctx *L, size_t k)
         kn = (dn < 0 ? mat->contact_stiffness : mat->residual) * m->kn0[k];
     L->coulomb[k] = (unsigned char)!intact;
     double fn, ft, kt;
-    if (boundary_platen_force(m->platen_friction, kn, ks, mat->residual * ks, dn, L->ds[k],
-                              L->fs_c[k], L->ds_c[k], &fn, &ft, &kt) &&
-        L->stick && fn < 0)
-        kt = ks; /* after a stall: sliding contacts on their elastic tangent */
+    /* the tangent is the elastic Ks0, sliding or not (the initial-stiffness
+     * method): a sliding platen contact's own tangent, zero, leaves the
+     * specimen's sideways translation free when most of them slide (a
+     * membrane holds none of it), and Newton then stalls at the first
+     * state (seen on a 5 x 10 mm specimen at mu 0.05-5) */
+    boundary_platen_force(m->platen_friction, kn, ks, ks, dn, L->ds[k], L->fs_c[k], L->ds_c[k],
+                          &fn, &ft, &kt);
     L->fn[k] = fn, L->fs[k] = ft;
     L->ks_e[k] = ks;
     L->kn_t[k] = kn, L->ks_t[k] = kt;
@@ -793,6 +796,64 @@ static int descent_step(large_ctx *L, double res, double e_cur, double alpha,
     return 0;
 }
 
+/* The net sideways force on the specimen after a rigid translation delta
+ * of every grain along x: only the platen contacts' Coulomb forces change
+ * (grain-grain springs and the platens' normal springs are blind to it,
+ * the membrane's forces are fixed), each clamped to its limit. */
+static double shifted_force(const large_ctx *L, double fx, double delta)
+{
+    const mech_system *m = L->m;
+    for (size_t k = 0; k < L->nb0; k++) {
+        if (!m->active[k] || !m->wall[k])
+            continue;
+        double b0 = m->bs[6 * k], lim = m->platen_friction * fmax(0, -L->fn[k]);
+        double ft = L->fs_c[k] + m->ks0[k] * (L->ds[k] + b0 * delta - L->ds_c[k]);
+        fx -= fmax(-lim, fmin(lim, ft)) * b0;
+    }
+    return fx;
+}
+
+/* A membrane with platen friction (docs/MODEL-boundaries.md): nothing but
+ * the platen contacts holds the specimen sideways, and once most of them
+ * slide (the specimen's lateral strain slips every contact but those near
+ * the middle) Newton's step barely moves that mode, whose stiffness is the
+ * few sticking contacts'.  The net sideways force is a monotone, piecewise
+ * linear function of a rigid translation delta (shifted_force), so its root
+ * is found by bisection and the grains moved by it, the mode solved
+ * exactly; the rest is left to Newton.  At the last eval (L->U).  1 when
+ * it moved the grains. */
+static int platen_shift(large_ctx *L)
+{
+    const mech_system *m = L->m;
+    if (m->sides != SIDES_MEMBRANE || !(m->platen_friction > 0))
+        return 0;
+    double fx = 0, span = 0;
+    for (size_t g = 0; g < L->ng; g++)
+        if (m->gdof[g] >= 0)
+            fx += L->Fext[m->gdof[g]];
+    for (size_t k = 0; k < L->nb0; k++)
+        if (m->active[k] && m->wall[k] && m->ks0[k] > 0) /* every contact past its limit */
+            span = fmax(span, (fabs(L->fs_c[k] + m->ks0[k] * (L->ds[k] - L->ds_c[k])) +
+                               m->platen_friction * fabs(L->fn[k])) / m->ks0[k]);
+    double lo = -2 * span - LARGE_STEP_FRACTION * L->rmin, hi = -lo;
+    double flo = shifted_force(L, fx, lo), fhi = shifted_force(L, fx, hi);
+    double f0 = shifted_force(L, fx, 0);
+    if (!(flo > 0 && fhi < 0) || f0 == 0) /* no root in reach: a sideways mechanism */
+        return 0;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * (span + L->rmin); it++) {
+        double mid = 0.5 * (lo + hi);
+        if (shifted_force(L, fx, mid) > 0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double delta = 0.5 * (lo + hi);
+    for (size_t g = 0; g < L->ng; g++)
+        if (m->gdof[g] >= 0)
+            L->U[m->gdof[g]] += delta;
+    return 1;
+}
+
 /* Restore equilibrium at the current control (force: lambda fixed;
  * displacement: the top platen fixed, lambda its reaction) from L->U,
  * L->lambda: Newton steps of descent (newton_direction, descent_step),
@@ -882,6 +943,8 @@ static int restore(large_ctx *L, restore_info *ri)
         e_cur = L->energy;
         memcpy(L->U, L->Ut, L->nd * sizeof *L->U);
         L->lambda = L->lambda_t;
+        if (platen_shift(L)) /* the membrane specimen's sideways translation */
+            rt = eval(L, L->U, L->lambda), e_cur = L->energy;
         slow = !(rt < LARGE_SLOW * res);
         res = rt;
     }
@@ -1204,6 +1267,9 @@ static int large_init(large_ctx *L)
     L->lam_b = xcalloc(L->nb0 ? L->nb0 : 1, sizeof *L->lam_b);
     L->lam_g = xcalloc(ng1, sizeof *L->lam_g);
     grow_arrays(L, L->nb);
+    /* the accepted state's Coulomb forces start at zero (the packed state) */
+    memset(L->ds_c, 0, L->nb * sizeof *L->ds_c);
+    memset(L->fs_c, 0, L->nb * sizeof *L->fs_c);
     L->rmin = INFINITY;
     for (size_t g = 0; g < L->ng; g++)
         if (m->gdof[g] >= 0)

@@ -1131,6 +1131,7 @@ static const struct {
     {"material_", "springs"},        {"loading", "springs"},
     {"loading_ratio", "springs"},    {"dof_count", "springs"},
     {"mechanism_tol", "springs"},
+    {"loading_sides", "springs"},    {"loading_platen_friction", "springs"},
     {"dof_top", "springs"},          {"dof_right", "springs"},
     {"flow_radius_factor", "conduits"}, {"flow_length_factor", "conduits"},
     {"flow_direction", "permeability"}, {"flow_layer_thickness", "permeability"},
