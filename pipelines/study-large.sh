@@ -15,7 +15,8 @@
 #   dil    the volumetric strain falls from its maximum by more than 5 % of it.
 # Usage: study-large.sh OUT_DIR SEEDS [GRAINS] [S]   (SEEDS: "201 202 ..." or 201-208)
 # Environment: BIN (the tools, default ./bin), JOBS (runs at once, 2), TIMEOUT (seconds per run,
-# 0: none; a run killed by it has rc 124).
+# 0: none; a run killed by it has rc 124), ASSEMBLE_OPTS (more assemble options, e.g. the
+# laboratory boundaries "--sides membrane --platen-friction 0.5"; docs/MODEL-boundaries.md).
 # Writes OUT_DIR/seed-S/{a.dem,r.dem,ls.stats,ls.err,rc} and OUT_DIR/large.tsv.
 set -uo pipefail
 out=${1:?usage: study-large.sh OUT_DIR SEEDS [GRAINS] [S]}
@@ -32,13 +33,14 @@ run_one() {
     local pk=()
     [ "$grains" -gt 0 ] && pk=(--grains "$grains")
     "$bin/pack" --seed "$s" "${pk[@]}" | "$bin/cement" |
-        "$bin/assemble" --model frictional --loading confined --confinement "$conf" >"$d/a.dem" || return
+        "$bin/assemble" --model frictional --loading confined --confinement "$conf" \
+            ${ASSEMBLE_OPTS:-} >"$d/a.dem" || return
     timeout "${TIMEOUT:-0}" "$bin/load-step" --geometry updated --control displacement --until-strain 0.03 \
         --frames-every 50 --stats="$d/ls.stats" "$d/a.dem" >"$d/r.dem" 2>"$d/ls.err"
     echo $? >"$d/rc"
 }
 export -f run_one
-export out grains conf bin TIMEOUT
+export out grains conf bin TIMEOUT ASSEMBLE_OPTS
 for s in $seeds; do [ -s "$out/seed-$s/rc" ] || echo "$s"; done | xargs -r -P "$jobs" -I{} bash -c 'run_one {}'
 {
     printf 'seed\trc\tevents\tpeak_stress\tpeak_strain\tlast_strain\tstrain_ratio\tmin_after_peak\tmax_2_3\tmax_overlap\tinstab\tmax_share\tdilatancy\twall_s\treach\tfall\tresid\tovl\tshare\tdil\n'
