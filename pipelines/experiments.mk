@@ -14,6 +14,8 @@
 #                                Coulomb contacts, shear teeth, the stability check)
 #   make biaxial-contact         biaxial with broken bonds as contacts (not the paper's
 #                                rule) and the paper's rules, both run past the peak
+#   make biaxial-lab             the laboratory's test: frictional model, constant
+#                                confinement, membrane, rough platens, updated geometry
 #   make paper                   all of the above and results/REPORT.md
 #   make size-effect             the claims against the specimen size (SIZES, GRAINS)
 #   make biaxial SEEDS=1-8 -j2   an ensemble, in parallel
@@ -218,6 +220,33 @@ $(R)/biaxial-frictional/figures.done: $(R)/biaxial-frictional/ensemble.tsv \
 		$(call run_figs,$(R)/biaxial-frictional) $(R)/biaxial-frictional/fig09-ensemble.png
 	@touch $@
 $(R)/REPORT.md: $(R)/biaxial-frictional/figures.done
+
+# --- the laboratory's test (issue 25; docs/MODEL-boundaries.md, docs/MODEL-large.md):
+# the frictional model at a constant confinement LAB_CONFINEMENT, its lateral
+# stress a membrane's pressure, the platens rough (LAB_PLATEN_FRICTION), on the
+# deformed geometry under displacement control to LAB_STRAIN: the shear band's
+# configuration, beside the paper's rules.  Updated runs are slow (minutes a
+# seed at the default size); collapse (exit 3) keeps the events.
+LAB_CONFINEMENT     ?= 3
+LAB_SIDES           ?= membrane
+LAB_PLATEN_FRICTION ?= 0.5
+LAB_STRAIN          ?= 0.03
+LAB_ASSEMBLE := --loading confined --confinement $(LAB_CONFINEMENT) $(TABLE2) --model frictional \
+  --sides $(LAB_SIDES) --platen-friction $(LAB_PLATEN_FRICTION)
+LAB_LOADSTEP := --geometry updated --control displacement --post-peak-window $(LONG_WINDOW) \
+  --until-strain $(LAB_STRAIN)
+$(eval $(call specimen,$(R)/biaxial-lab,,$(LAB_ASSEMBLE),$(LAB_LOADSTEP),yes))
+CASES += biaxial-lab
+.PHONY: biaxial-lab
+CASE_SEEDS_biaxial-lab := $(call seeds_of,biaxial-lab)
+CASE_DONE_biaxial-lab  := $(R)/biaxial-lab/figures.done
+$(call run_figs,$(R)/biaxial-lab) &: $(R)/biaxial-lab/seed-$(FIRST_SEED)/curve.tsv $(RUN_GP)
+	$(FIG) all $(R)/biaxial-lab/seed-$(FIRST_SEED) $(R)/biaxial-lab
+$(R)/biaxial-lab/fig09-ensemble.png: $(call seeds_of,biaxial-lab) $(call gp_of,fig09)
+	$(FIG) fig09 $(R)/biaxial-lab/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-lab/seed-$(s))
+$(R)/biaxial-lab/figures.done: $(R)/biaxial-lab/ensemble.tsv \
+		$(call run_figs,$(R)/biaxial-lab) $(R)/biaxial-lab/fig09-ensemble.png
+	@touch $@
 
 # --- size effect (issue 15): the claims against the specimen size.  Four
 # scenes of the same specimens (seeds) at each size in SIZES (grains, box
