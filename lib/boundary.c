@@ -104,3 +104,11 @@ int boundary_platen_force(double mu, double kn, double ks, double floor, double 
     *kt = floor;
     return 1;
 }
+
+double boundary_platen_kn(int intact, double dn, double kn0, double contact_stiffness,
+                          double residual)
+{
+    if (intact)
+        return kn0;
+    return (dn < 0 ? contact_stiffness : residual) * kn0;
+}

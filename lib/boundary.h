@@ -41,4 +41,11 @@ size_t boundary_membrane(const double *x, const double *y, const double *r,
 int boundary_platen_force(double mu, double kn, double ks, double floor, double dn, double ds,
                           double fs_c, double ds_c, double *fn, double *fs, double *kt);
 
+/* The normal stiffness of a platen contact under --platen-friction: its
+ * bond's Kn0 in tension and compression while intact; once the bond has
+ * failed it lifts off, closed (dn < 0) at contact_stiffness x Kn0, open at
+ * residual x Kn0. */
+double boundary_platen_kn(int intact, double dn, double kn0, double contact_stiffness,
+                          double residual);
+
 #endif

@@ -188,12 +188,9 @@ static void platen_law(large_ctx *L, size_t k)
 {
     mech_system *m = L->m;
     const bond_material *mat = &m->mat;
-    double dn = L->dn[k], ks = m->ks0[k], kn;
+    double dn = L->dn[k], ks = m->ks0[k];
     int intact = m->state[k] == BOND_INTACT;
-    if (intact)
-        kn = m->kn0[k];
-    else
-        kn = (dn < 0 ? mat->contact_stiffness : mat->residual) * m->kn0[k];
+    double kn = boundary_platen_kn(intact, dn, m->kn0[k], mat->contact_stiffness, mat->residual);
     L->coulomb[k] = (unsigned char)!intact;
     double fn, ft, kt;
     /* the tangent is the elastic Ks0, sliding or not (the initial-stiffness

@@ -13,7 +13,9 @@
  * sideways by 2 %, shortened by 3 %, the top platen at 0.97 H): its
  * resultant is the pressure times the deformed length 0.97 H to 1e-10.
  * (4) The platen contact's Coulomb law: sticking below mu |fn|, sliding at
- * exactly mu |fn| above it, no friction when open. */
+ * exactly mu |fn| above it, no friction when open.  (5) Lift-off: an intact
+ * platen bond is Kn0 both ways; failed, it is a contact, closed at the
+ * contact stiffness, open at the residual and without friction. */
 #include <math.h>
 #include <stdio.h>
 #include <stdint.h>
@@ -144,6 +146,19 @@ static void platen_law(void)
     CHECK(sl && fs == 0 && fn == 10, "open: no friction");
 }
 
+static void lift_off(void)
+{
+    CHECK(boundary_platen_kn(1, 0.01, 50, 1, 1e-3) == 50 && boundary_platen_kn(1, -0.01, 50, 1, 1e-3) == 50,
+          "intact platen bond: Kn0 in tension and compression");
+    CHECK(boundary_platen_kn(0, -0.01, 50, 2, 1e-3) == 100, "failed, closed: contact stiffness x Kn0");
+    CHECK(boundary_platen_kn(0, 0.01, 50, 2, 1e-3) == 50 * 1e-3, "failed, open: lifted off (residual)");
+    double fn, fs, kt;
+    /* a lifted-off contact carries no friction: open, fn > 0 */
+    int sl = boundary_platen_force(0.5, boundary_platen_kn(0, 0.02, 50, 1, 1e-3), 100, 0.1, 0.02, 0.3,
+                                   2, 0.1, &fn, &fs, &kt);
+    CHECK(sl && fs == 0 && fn > 0 && fn < 1e-2, "lifted off: no shear force, the residual's tension");
+}
+
 int main(void)
 {
     hand_discs();
@@ -162,5 +177,6 @@ int main(void)
     }
     specimen(&g, &b);
     platen_law();
+    lift_off();
     UNIT_DONE();
 }
