@@ -16,6 +16,8 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include <gsl/gsl_rng.h>
+
 #include "pore.h"
 #include "records.h"
 #include "tmpfiles.h"
@@ -50,6 +52,9 @@ void crack_options_default(crack_options *o)
     o->load_axis = CRACK_AXIS_AUTO;
     o->onset_fraction = 0.01;
     o->onset_tables = 0;
+    o->band_trials = 199;
+    o->band_seed = 1;
+    o->band_alpha = 0.01;
 }
 
 /* ---------------------------------------------------------------- reading */
@@ -635,6 +640,9 @@ void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r
     r->onset_damage_event = (long)d->event[best];
 }
 
+static void band_kinematics(const crack_data *d, const crack_options *o, size_t first,
+                            crack_summary *r);
+
 void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r)
 {
     memset(r, 0, sizeof *r);
@@ -726,6 +734,7 @@ void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r
     if (r->band_ok)
         r->band_angle = crack_acute_angle(r->band.direction,
                                           r->load_axis == CRACK_AXIS_X ? 0.0 : 90.0);
+    band_kinematics(d, o, first, r);
 }
 
 /* ---------------------------------------------------------------- output */
@@ -781,10 +790,44 @@ static void onset_emit(const crack_summary *r, FILE *f)
     fprintf(f, "onset_damage_event\t%ld\n", r->onset_damage_event);
 }
 
+/* The band's kinematics (docs/MODEL-cracks.md): after every other key in
+ * --stats and summary.tsv, so that the keys before stay as they were. */
+static void band_emit(const crack_summary *r, FILE *f)
+{
+    static const char *const side[] = {"bottom", "left", "right", "top"};
+    const crack_band_sig *s = &r->sig;
+    const crack_band_cross *c = &r->cross;
+    const crack_band_motion *m = &r->motion;
+    int ok = r->band_ok, tested = s->p_value >= 0, mv = r->motion_frame_from >= 0;
+    fprintf(f, "band_trials\t%zu\nband_seed\t%lu\n", s->trials, s->seed);
+    put_double(f, "band_alpha", r->band_alpha, 1);
+    put_double(f, "band_strip_max", (double)s->count, ok);
+    put_double(f, "band_p_value", s->p_value, tested);
+    put_double(f, "band_significant", s->p_value <= r->band_alpha, tested);
+    put_double(f, "band_chord", c->chord, ok && c->ok);
+    put_double(f, "band_coverage", c->coverage, ok && c->segments > 0);
+    put_double(f, "band_crosses", c->crosses, ok && c->segments > 0);
+    if (ok && c->ok)
+        fprintf(f, "band_ends\t%s-%s\n", side[c->end_side[0]], side[c->end_side[1]]);
+    else
+        fprintf(f, "band_ends\t\n");
+    fprintf(f, "band_motion_frame_from\t%ld\nband_motion_frame_to\t%ld\n", r->motion_frame_from,
+            r->motion_frame_to);
+    put_double(f, "band_side_from", m->side_in, mv);
+    put_double(f, "band_side_to", m->side_out, mv);
+    put_double(f, "band_side_grains_pos", (double)m->n_pos, mv);
+    put_double(f, "band_side_grains_neg", (double)m->n_neg, mv);
+    put_double(f, "band_slip", m->slip, m->ok);
+    put_double(f, "band_opening", m->opening, m->ok);
+    put_double(f, "band_slip_ratio", m->slip_ratio, m->ok && m->slip_ratio >= 0);
+    fprintf(f, "band_class\t%s\n", r->band_class ? r->band_class : "none");
+}
+
 void crack_print_stats(FILE *f, const crack_summary *r)
 {
     summary_emit(r, f);
     onset_emit(r, f);
+    band_emit(r, f);
     if (f == dem_stats_stream())
         dem_stats_flush();
 }
@@ -1373,6 +1416,7 @@ static int write_summary(const crack_summary *r, int onset, const char *dir, cha
     summary_emit(r, t.f);
     if (onset)
         onset_emit(r, t.f);
+    band_emit(r, t.f);
     return tsv_close(&t, err, errlen);
 }
 
@@ -1415,4 +1459,227 @@ dem_status crack_write_tables(const crack_data *d, const crack_options *o, const
 dem_status crack_commit_tables(char *err, size_t errlen)
 {
     return tmpfiles_commit(err, errlen);
+}
+
+/* ------------------------------------------------- the band's kinematics */
+
+/* The side strips of the motion lie from max(3 D, w / 2) to 3 D beyond
+ * that from the band's centre line (D the mean grain diameter, w the band
+ * width): 3-6 D with the default w = 4 D, always outside the band. */
+#define BAND_SIDE_IN_D 3.0
+#define BAND_SIDE_SPAN_D 3.0
+/* Cap on the chord's segments (a --band-width far below a grain). */
+#define BAND_MAX_SEGMENTS 100000
+
+int crack_band_motion_of(const grain_set *g, const double *ux0, const double *uy0,
+                         const double *ux1, const double *uy1, double direction, double offset,
+                         double side_in, double side_out, crack_band_motion *m)
+{
+    memset(m, 0, sizeof *m);
+    m->side_in = side_in;
+    m->side_out = side_out;
+    m->slip_ratio = -1;
+    double sn = sin(direction * DEG), cs = cos(direction * DEG);
+    double sum[2][2] = {{0, 0}, {0, 0}}; /* [side + / -][x, y] */
+    for (size_t k = 0; k < g->n; k++) {
+        double s = -sn * g->x[k] + cs * g->y[k] - offset, a = fabs(s);
+        if (!(a >= side_in && a <= side_out))
+            continue;
+        int side = s < 0;
+        sum[side][0] += ux1[k] - ux0[k];
+        sum[side][1] += uy1[k] - uy0[k];
+        if (side)
+            m->n_neg++;
+        else
+            m->n_pos++;
+    }
+    if (!m->n_pos || !m->n_neg)
+        return -1;
+    double np = (double)m->n_pos, nn = (double)m->n_neg;
+    double dx = sum[0][0] / np - sum[1][0] / nn, dy = sum[0][1] / np - sum[1][1] / nn;
+    m->slip = cs * dx + sn * dy;
+    m->opening = -sn * dx + cs * dy;
+    m->ok = 1;
+    double as = fabs(m->slip), ao = fabs(m->opening);
+    m->slip_ratio = ao > 0 ? as / ao : as > 0 ? INFINITY : -1;
+    return 0;
+}
+
+/* Largest count of points in a strip of width w over the directions 0, 1,
+ * .., 179 degrees.  With stop_at > 0 only whether some direction reaches
+ * stop_at is asked: the result is >= stop_at exactly when one does.  A
+ * direction is then first bounded by binning rho into cells of width w
+ * (a strip of width w lies in two neighbouring cells), and only a
+ * direction whose bound reaches stop_at is counted exactly; bin holds at
+ * least 4 n + 2 cells. */
+static size_t strip_max_count(const double *x, const double *y, size_t n, double w, double *rho,
+                              size_t *bin, size_t stop_at)
+{
+    size_t best = 0, nstep = (size_t)lround(180.0 / CRACK_BAND_SIG_STEP), nbin_max = 4 * n + 2;
+    for (size_t k = 0; k < nstep && !(stop_at && best >= stop_at); k++) {
+        double phi = (double)k * CRACK_BAND_SIG_STEP;
+        if (stop_at) {
+            double sn = sin(phi * DEG), cs = cos(phi * DEG), lo = INFINITY, hi = -INFINITY;
+            for (size_t i = 0; i < n; i++) {
+                rho[i] = -sn * x[i] + cs * y[i];
+                lo = rho[i] < lo ? rho[i] : lo;
+                hi = rho[i] > hi ? rho[i] : hi;
+            }
+            double cells = floor((hi - lo) / w) + 2;
+            if (cells <= (double)nbin_max) {
+                size_t nb = (size_t)cells, bound = 0;
+                memset(bin, 0, nb * sizeof *bin);
+                for (size_t i = 0; i < n; i++) {
+                    size_t j = (size_t)((rho[i] - lo) / w);
+                    bin[j < nb ? j : nb - 1]++;
+                }
+                for (size_t j = 0; j + 1 < nb; j++)
+                    bound = bin[j] + bin[j + 1] > bound ? bin[j] + bin[j + 1] : bound;
+                if (bound < stop_at)
+                    continue;
+            }
+        }
+        strip_fit f = best_strip(x, y, n, phi, w, rho);
+        best = f.count > best ? f.count : best;
+    }
+    return best;
+}
+
+void crack_band_significance(const double *x, const double *y, size_t n, double bw, double bh,
+                             double width, size_t trials, unsigned long seed, crack_band_sig *s)
+{
+    memset(s, 0, sizeof *s);
+    s->trials = trials;
+    s->seed = seed;
+    s->p_value = -1;
+    if (n < 2)
+        return;
+    double *rho = xmalloc_array(n, sizeof *rho);
+    size_t *bin = xmalloc_array(4 * n + 2, sizeof *bin);
+    s->count = strip_max_count(x, y, n, width, rho, bin, 0);
+    if (trials) {
+        double *rx = xmalloc_array(n, sizeof *rx), *ry = xmalloc_array(n, sizeof *ry);
+        gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+        if (!g)
+            die(1, "out of memory (GSL random number generator)");
+        gsl_rng_set(g, seed);
+        for (size_t t = 0; t < trials; t++) {
+            /* the points first, then the scan: its early stop draws no number */
+            for (size_t i = 0; i < n; i++) {
+                rx[i] = bw * gsl_rng_uniform(g);
+                ry[i] = bh * gsl_rng_uniform(g);
+            }
+            s->exceed += strip_max_count(rx, ry, n, width, rho, bin, s->count) >= s->count;
+        }
+        gsl_rng_free(g);
+        free(rx);
+        free(ry);
+        s->p_value = (1.0 + (double)s->exceed) / (1.0 + (double)trials);
+    }
+    free(bin);
+    free(rho);
+}
+
+/* The side of the box a point of its boundary lies on (the nearest). */
+static int box_side(double bw, double bh, const double *p)
+{
+    double dist[4] = {fabs(p[1]), fabs(p[0]), fabs(p[0] - bw), fabs(p[1] - bh)};
+    int best = 0;
+    for (int k = 1; k < 4; k++)
+        if (dist[k] < dist[best])
+            best = k;
+    return best;
+}
+
+void crack_band_crossing(const double *x, const double *y, size_t n, double bw, double bh,
+                         double direction, double offset, double width, crack_band_cross *c)
+{
+    memset(c, 0, sizeof *c);
+    c->end_side[0] = c->end_side[1] = -1;
+    double p[2][2];
+    if (clip_line(bw, bh, direction, offset, p) != 0)
+        return;
+    c->ok = 1;
+    int s0 = box_side(bw, bh, p[0]), s1 = box_side(bw, bh, p[1]);
+    c->end_side[0] = s0 < s1 ? s0 : s1;
+    c->end_side[1] = s0 < s1 ? s1 : s0;
+    double ux = cos(direction * DEG), uy = sin(direction * DEG);
+    c->chord = hypot(p[1][0] - p[0][0], p[1][1] - p[0][1]);
+    if (!(c->chord > 0) || !(width > 0))
+        return;
+    double m = round(c->chord / width);
+    c->segments = m < 1 ? 1 : m > BAND_MAX_SEGMENTS ? BAND_MAX_SEGMENTS : (size_t)m;
+    char *hit = xcalloc(c->segments, 1);
+    for (size_t i = 0; i < n; i++) {
+        if (!(fabs(-uy * x[i] + ux * y[i] - offset) <= 0.5 * width + 1e-12))
+            continue;
+        double t = ((x[i] - p[0][0]) * ux + (y[i] - p[0][1]) * uy) / c->chord;
+        double k = floor(t * (double)c->segments);
+        size_t j = !(k >= 0) ? 0 : k >= (double)c->segments ? c->segments - 1 : (size_t)k;
+        c->covered += !hit[j];
+        hit[j] = 1;
+    }
+    free(hit);
+    c->coverage = (double)c->covered / (double)c->segments;
+    c->crosses = c->coverage >= CRACK_BAND_COVER_MIN;
+}
+
+const char *crack_band_class(int band_ok, double p_value, double alpha, double angle,
+                             double slip_ratio, int crosses)
+{
+    if (!band_ok || (p_value >= 0 && !(p_value <= alpha)))
+        return "none";
+    if (angle < CRACK_SPLIT_ANGLE || (slip_ratio >= 0 && slip_ratio < 1))
+        return "split";
+    if (slip_ratio < 0)
+        return "undetermined";
+    return crosses ? "band" : "partial";
+}
+
+/* Significance, crossing and motion of the band found by crack_analyze in
+ * the cracks first.. (docs/MODEL-cracks.md "The band's kinematics"). */
+static void band_kinematics(const crack_data *d, const crack_options *o, size_t first,
+                            crack_summary *r)
+{
+    r->motion_frame_from = r->motion_frame_to = -1;
+    memset(&r->motion, 0, sizeof r->motion);
+    r->motion.slip_ratio = -1;
+    memset(&r->sig, 0, sizeof r->sig);
+    r->sig.trials = (size_t)o->band_trials;
+    r->sig.seed = (unsigned long)o->band_seed;
+    r->sig.p_value = -1;
+    r->band_alpha = o->band_alpha;
+    memset(&r->cross, 0, sizeof r->cross);
+    r->cross.end_side[0] = r->cross.end_side[1] = -1;
+    r->band_class = "none";
+    if (!r->band_ok)
+        return;
+    double W = d->g.box_width, H = d->g.box_height, w = r->band_width;
+    const double *x = d->x + first, *y = d->y + first;
+    size_t n = d->ne - first;
+    crack_band_significance(x, y, n, W, H, w, (size_t)o->band_trials,
+                            (unsigned long)o->band_seed, &r->sig);
+    crack_band_crossing(x, y, n, W, H, r->band.direction, r->band.offset, w, &r->cross);
+    /* the motion from the frame of the peak (all cracks: the undeformed
+     * frame 0) to the last frame */
+    long f0 = o->band_from == CRACK_BAND_ALL || r->peak < 0 ? 0
+                                                            : frame_for_event(d, r->peak_event, 0);
+    long f1 = (long)d->nf - 1;
+    if (d->has_disp && f0 >= 0 && f1 > f0) {
+        double mean_r = 0;
+        for (size_t k = 0; k < d->g.n; k++)
+            mean_r += d->g.r[k];
+        double D = d->g.n ? 2 * mean_r / (double)d->g.n : 0;
+        if (!(D > 0))
+            D = w / 4;
+        double in = fmax(BAND_SIDE_IN_D * D, 0.5 * w), out = in + BAND_SIDE_SPAN_D * D;
+        size_t ng = d->g.n, a = (size_t)f0 * ng, b = (size_t)f1 * ng;
+        crack_band_motion_of(&d->g, d->ux + a, d->uy + a, d->ux + b, d->uy + b,
+                             r->band.direction, r->band.offset, in, out, &r->motion);
+        r->motion_frame_from = (long)d->frame_id[f0];
+        r->motion_frame_to = (long)d->frame_id[f1];
+    }
+    r->band_class = crack_band_class(1, r->sig.p_value, o->band_alpha, r->band_angle,
+                                     r->motion.ok ? r->motion.slip_ratio : -1,
+                                     r->cross.crosses);
 }

@@ -38,6 +38,10 @@ typedef struct {
     int onset_tables;     /* also write the onset measures into summary.tsv and the
                            * crack_fraction column of curve.tsv (crack-stats
                            * --onset-fraction given; off keeps the tables as before) */
+    /* the band's significance (docs/MODEL-cracks.md "The band's kinematics") */
+    long band_trials;     /* Monte-Carlo sets of uniform cracks (0: not tested) */
+    long band_seed;       /* GSL mt19937 seed of those sets */
+    double band_alpha;    /* significant when the p-value is <= this */
 } crack_options;
 
 void crack_options_default(crack_options *o);
@@ -125,6 +129,73 @@ typedef struct {
 int crack_band_search(const double *x, const double *y, size_t n, double box_w, double box_h,
                       double width, double step_deg, crack_band *band);
 
+/* The band's kinematics (docs/MODEL-cracks.md "The band's kinematics").
+ * Relative motion of the grains on the two sides of the band's centre line
+ * rho = -sin(d) x + cos(d) y = offset: the mean displacement increment
+ * (frame 1 minus frame 0) of the grains whose reference centres lie at
+ * rho - offset in [side_in, side_out], minus that of the grains at
+ * rho - offset in [-side_out, -side_in], projected on t = (cos d, sin d)
+ * (slip) and n = (-sin d, cos d) (opening: > 0 the sides move apart). */
+typedef struct {
+    int ok;                  /* both sides hold grains */
+    size_t n_pos, n_neg;     /* grains in the side strips */
+    double side_in, side_out; /* the strips' distances from the centre line, mm */
+    double slip, opening;    /* mm */
+    double slip_ratio;       /* |slip| / |opening|; INFINITY when only the opening
+                              * is 0; < 0 undefined (no motion at all, or !ok) */
+} crack_band_motion;
+
+int crack_band_motion_of(const grain_set *g, const double *ux0, const double *uy0,
+                         const double *ux1, const double *uy1, double direction, double offset,
+                         double side_in, double side_out, crack_band_motion *m);
+
+/* Significance of the densest strip: the statistic T is the largest number
+ * of points in a strip of the width over the directions 0, 1, .., 179
+ * degrees (CRACK_BAND_SIG_STEP); the same T of `trials` sets of as many
+ * points uniform in the box (GSL mt19937 seeded with `seed`) gives the
+ * Monte-Carlo p-value (1 + #{T_k >= T}) / (trials + 1). */
+#define CRACK_BAND_SIG_STEP 1.0
+typedef struct {
+    size_t trials;
+    unsigned long seed;
+    size_t count;        /* T of the points */
+    size_t exceed;       /* sets with T_k >= T */
+    double p_value;      /* < 0: not tested (trials 0 or fewer than 2 points) */
+} crack_band_sig;
+
+void crack_band_significance(const double *x, const double *y, size_t n, double box_w,
+                             double box_h, double width, size_t trials, unsigned long seed,
+                             crack_band_sig *s);
+
+/* Whether the band crosses the specimen: its centre line clipped to the
+ * box is the chord (ends on two sides of the box); split into
+ * max(1, round(chord / width)) equal segments, the coverage is the fraction
+ * of segments holding at least one point of the strip; it crosses when the
+ * coverage is >= CRACK_BAND_COVER_MIN. */
+#define CRACK_BAND_COVER_MIN 0.8
+enum { CRACK_SIDE_BOTTOM = 0, CRACK_SIDE_LEFT = 1, CRACK_SIDE_RIGHT = 2, CRACK_SIDE_TOP = 3 };
+typedef struct {
+    int ok;               /* the centre line meets the box */
+    double chord;         /* mm */
+    size_t segments, covered;
+    double coverage;
+    int crosses;
+    int end_side[2];      /* CRACK_SIDE_* of the chord's ends, smaller first */
+} crack_band_cross;
+
+void crack_band_crossing(const double *x, const double *y, size_t n, double box_w, double box_h,
+                         double direction, double offset, double width, crack_band_cross *c);
+
+/* The band's class: "none" (no band searched, or not significant),
+ * "split" (at less than CRACK_SPLIT_ANGLE degrees to the load axis, or a
+ * slip ratio below 1), "undetermined" (inclined and significant, but no
+ * motion measured), "partial" (inclined, sliding, but not crossing the
+ * specimen) or "band".  p < 0: significance not tested (not required);
+ * ratio < 0: no motion. */
+#define CRACK_SPLIT_ANGLE 15.0
+const char *crack_band_class(int band_ok, double p_value, double alpha, double angle,
+                             double slip_ratio, int crosses);
+
 /* Acute angle (degrees, [0, 90]) between two directions given in degrees. */
 double crack_acute_angle(double a_deg, double b_deg);
 
@@ -155,6 +226,13 @@ typedef struct {
     int band_ok;
     crack_band band;
     double band_angle;          /* acute angle band - load axis, degrees */
+    /* the band's kinematics (docs/MODEL-cracks.md) */
+    long motion_frame_from, motion_frame_to; /* frame ids of the motion; -1 none */
+    crack_band_motion motion;   /* ok = 0 without two frames with displacements */
+    crack_band_sig sig;
+    double band_alpha;
+    crack_band_cross cross;
+    const char *band_class;
     double density_gini;        /* < 0 undefined */
     double strain_bin;          /* resolved */
     double box_width, box_height; /* mm, for the figure scripts */

@@ -2,8 +2,11 @@
 /* Unit tests of the crack statistics (lib/cracks.c): fabric tensor and
  * histograms on angle sets with known answers, the Gini coefficient, the
  * orientation histogram of an isotropic random bond set (flat within its
- * statistical error, chi-square), and the shear-band search on synthetic
- * bands at 30 and 60 degrees to the vertical (found within 3 degrees). */
+ * statistical error, chi-square), the shear-band search on synthetic
+ * bands at 30 and 60 degrees to the vertical (found within 3 degrees), and
+ * the band's kinematics (docs/MODEL-cracks.md): slip and opening of a
+ * rigid-block motion across a band of cracks at 30 degrees to the load,
+ * band or split, the Monte-Carlo significance and the crossing. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -267,6 +270,249 @@ static void test_band(void)
     CHECK(crack_band_search(x, y, 1, 10, 20, 2, 0.25, &b) != 0, "one point: no band");
 }
 
+/* A 20 x 40 lattice of grains (r 0.24 mm, box 10 x 20 mm), 40 uniform
+ * cracks up to the peak (event 40), then npost cracks exactly on the line
+ * through the box centre at phi degrees from +x (the whole chord, or its
+ * half t < 0), or uniform; frames 0 (undeformed), 1 (peak: a homogeneous
+ * strain field) and 2 (last event: frame 1 plus a rigid-block motion, the
+ * side rho > offset moved by +D/2 and the other by -D/2, D = slip t +
+ * open n).  The C twin of fixtures/band_blocks_gen.awk. */
+static void block_specimen(crack_data *d, double phi, double slip, double open, int half,
+                           int uniform, size_t npost)
+{
+    memset(d, 0, sizeof *d);
+    size_t nx = 20, ny = 40, ng = nx * ny, npre = 40, n = npre + npost;
+    double W = 10, H = 20, a = phi * M_PI / 180, tx = cos(a), ty = sin(a);
+    double cx = W / 2, cy = H / 2, off = -ty * cx + tx * cy;
+    grain_set_alloc(&d->g, ng);
+    d->g.box_width = W;
+    d->g.box_height = H;
+    for (size_t j = 0; j < ny; j++)
+        for (size_t i = 0; i < nx; i++) {
+            d->g.x[j * nx + i] = 0.25 + 0.5 * (double)i;
+            d->g.y[j * nx + i] = 0.25 + 0.5 * (double)j;
+            d->g.r[j * nx + i] = 0.24;
+        }
+    d->ne = n;
+    d->event = xcalloc(n, sizeof *d->event);
+    d->element = xcalloc(n, sizeof *d->element);
+    d->mode = xcalloc(n, sizeof *d->mode);
+    double **f[] = {&d->load_factor,  &d->axial_stress,   &d->lateral_stress,
+                    &d->axial_strain, &d->lateral_strain, &d->volumetric_strain,
+                    &d->x,            &d->y,              &d->angle};
+    for (size_t k = 0; k < sizeof f / sizeof *f; k++)
+        *f[k] = xcalloc(n, sizeof(double));
+    double T = fmin(fabs(tx) > 0 ? cx / fabs(tx) : INFINITY, fabs(ty) > 0 ? cy / fabs(ty) : INFINITY);
+    for (size_t e = 0; e < n; e++) {
+        double lf, q = (double)(e - npre) + 0.5;
+        if (e < npre) {
+            lf = 5 + 5 * (double)(e + 1) / (double)npre;
+            d->x[e] = W * urand();
+            d->y[e] = H * urand();
+        } else {
+            lf = 10 - 4 * (double)(e + 1 - npre) / (double)npost;
+            double t = half ? -T + q * T / (double)npost : -T + q * 2 * T / (double)npost;
+            d->x[e] = uniform ? W * urand() : cx + t * tx;
+            d->y[e] = uniform ? H * urand() : cy + t * ty;
+        }
+        d->event[e] = (int64_t)e + 1;
+        d->mode[e] = 1 + (int)(e % 2);
+        d->load_factor[e] = d->axial_stress[e] = lf;
+        d->lateral_stress[e] = lf / 4;
+        d->axial_strain[e] = 0.001 * (double)(e + 1) / (double)n;
+        d->angle[e] = 90;
+    }
+    d->nf = 3;
+    d->frame_id = xcalloc(3, sizeof *d->frame_id);
+    d->frame_event = xcalloc(3, sizeof *d->frame_event);
+    d->frame_load = xcalloc(3, sizeof *d->frame_load);
+    d->frame_strain = xcalloc(3, sizeof *d->frame_strain);
+    for (int k = 0; k < 3; k++)
+        d->frame_id[k] = k;
+    d->frame_event[1] = (int64_t)npre;
+    d->frame_event[2] = (int64_t)n;
+    d->ux = xcalloc(3 * ng, sizeof *d->ux);
+    d->uy = xcalloc(3 * ng, sizeof *d->uy);
+    d->rot = xcalloc(3 * ng, sizeof *d->rot);
+    d->has_disp = 1;
+    double dx = slip * tx - open * ty, dy = slip * ty + open * tx;
+    for (size_t k = 0; k < ng; k++) {
+        double hx = 0.0003 * (d->g.x[k] - cx), hy = -0.001 * d->g.y[k];
+        double s = -ty * d->g.x[k] + tx * d->g.y[k] - off, h = s > 0 ? 0.5 : s < 0 ? -0.5 : 0;
+        d->ux[ng + k] = hx;
+        d->uy[ng + k] = hy;
+        d->ux[2 * ng + k] = hx + h * dx;
+        d->uy[2 * ng + k] = hy + h * dy;
+    }
+}
+
+/* The issue's test: a band of cracks at 30 degrees to the load axis with
+ * a rigid-block motion across it; the same cracks with the blocks moved
+ * apart across the band (opening, no slip); an axial split. */
+static void test_band_kinematics(void)
+{
+    crack_data d;
+    crack_options co;
+    crack_options_default(&co);
+    crack_summary r;
+    /* slip 0.002 mm along the band, opening 0.0005 mm: ratio 4 */
+    block_specimen(&d, 60, 0.002, 0.0005, 0, 0, 60);
+    crack_analyze(&d, &co, &r);
+    CHECK(r.band_ok && fabs(r.band_angle - 30) < 1e-9,
+          "band of cracks at 30 deg to the load: band_angle %.12g (1e-9)", r.band_angle);
+    CHECK(r.motion.ok && r.motion_frame_from == 1 && r.motion_frame_to == 2,
+          "motion between the peak frame and the last (%ld -> %ld)", r.motion_frame_from,
+          r.motion_frame_to);
+    CHECK_REL(r.motion.slip, 0.002, 1e-9, "slip of the rigid blocks (1e-9)");
+    CHECK_REL(r.motion.opening, 0.0005, 1e-9, "opening of the rigid blocks (1e-9)");
+    CHECK_REL(r.motion.slip_ratio, 4, 1e-9, "band_slip_ratio of the imposed motion (1e-9)");
+    /* side strips 3-6 D = 1.44-2.88 mm from the line, the same grains each side */
+    CHECK_REL(r.motion.side_in, 1.44, 1e-12, "side strips from 3 D");
+    CHECK_REL(r.motion.side_out, 2.88, 1e-12, "side strips to 6 D");
+    CHECK(r.motion.n_pos > 50 && r.motion.n_pos == r.motion.n_neg,
+          "side strips: %zu and %zu grains", r.motion.n_pos, r.motion.n_neg);
+    CHECK(r.sig.p_value == 1.0 / 200 && r.sig.count == 60,
+          "significance: all 60 cracks in the densest strip, p = 1/200 (%g)", r.sig.p_value);
+    CHECK(r.cross.crosses && r.cross.coverage == 1 && r.cross.end_side[0] == CRACK_SIDE_LEFT &&
+              r.cross.end_side[1] == CRACK_SIDE_RIGHT,
+          "crosses the specimen (coverage %g, left to right)", r.cross.coverage);
+    CHECK(strcmp(r.band_class, "band") == 0, "class '%s' = band", r.band_class);
+    crack_data_free(&d);
+
+    /* the same cracks, the blocks moved apart across the band */
+    block_specimen(&d, 60, 0, 0.001, 0, 0, 60);
+    crack_analyze(&d, &co, &r);
+    CHECK(fabs(r.motion.slip) < 1e-15 && fabs(r.motion.opening - 0.001) < 1e-15 &&
+              r.motion.slip_ratio < 1e-9,
+          "opening without slip: slip %.3g, opening %.17g, ratio %.3g (< 1e-9)", r.motion.slip,
+          r.motion.opening, r.motion.slip_ratio);
+    CHECK(strcmp(r.band_class, "split") == 0, "opening without slip: class '%s' = split",
+          r.band_class);
+    crack_data_free(&d);
+
+    /* an axial split: cracks along the load axis, the sides pulled apart laterally */
+    block_specimen(&d, 90, 0, 0.001, 0, 0, 60);
+    crack_analyze(&d, &co, &r);
+    CHECK(r.band_angle < 1e-9 && strcmp(r.band_class, "split") == 0 &&
+              r.cross.end_side[0] == CRACK_SIDE_BOTTOM && r.cross.end_side[1] == CRACK_SIDE_TOP,
+          "axial split: angle %.3g, class '%s' = split, bottom to top", r.band_angle,
+          r.band_class);
+    crack_data_free(&d);
+
+    /* the band on half of the chord: significant, sliding, not crossing */
+    block_specimen(&d, 60, 0.002, 0.0005, 1, 0, 60);
+    crack_analyze(&d, &co, &r);
+    CHECK(fabs(r.cross.coverage - 0.5) < 0.06 && !r.cross.crosses &&
+              strcmp(r.band_class, "partial") == 0,
+          "half a band: coverage %.3f, class '%s' = partial", r.cross.coverage, r.band_class);
+    crack_data_free(&d);
+
+    /* no frames: the motion is undefined, an inclined band undetermined */
+    block_specimen(&d, 60, 0.002, 0.0005, 0, 0, 60);
+    d.has_disp = 0;
+    crack_analyze(&d, &co, &r);
+    CHECK(!r.motion.ok && r.motion_frame_from == -1 && strcmp(r.band_class, "undetermined") == 0,
+          "without displacements: no motion, class '%s' = undetermined", r.band_class);
+    crack_data_free(&d);
+}
+
+/* The rigid-block motion straight through crack_band_motion_of: the sides
+ * chosen by the reference centres, the increment from frame 0 to frame 1. */
+static void test_band_motion(void)
+{
+    grain_set g;
+    grain_set_alloc(&g, 4);
+    double x[4] = {0, 0, 0, 0}, y[4] = {2, 3, -2.5, 10}, u0[4] = {1, 1, 1, 1};
+    double ux1[4] = {1.3, 1.3, 1.1, 9}, uy1[4] = {0.2, 0.2, -0.1, 9};
+    for (int k = 0; k < 4; k++) {
+        g.x[k] = x[k];
+        g.y[k] = y[k];
+        g.r[k] = 0.1;
+    }
+    double uy0[4] = {0, 0, 0, 0};
+    crack_band_motion m;
+    /* direction 0 (the x axis), offset 0: sides y in [2, 3] and [-3, -2] */
+    crack_band_motion_of(&g, u0, uy0, ux1, uy1, 0, 0, 2, 3, &m);
+    CHECK(m.ok && m.n_pos == 2 && m.n_neg == 1, "grains per side: %zu, %zu (2, 1; y = 10 left out)",
+          m.n_pos, m.n_neg);
+    CHECK(fabs(m.slip - 0.2) < 1e-15 && fabs(m.opening - 0.3) < 1e-15,
+          "slip %.17g = 0.3 - 0.1, opening %.17g = 0.2 + 0.1", m.slip, m.opening);
+    CHECK_REL(m.slip_ratio, 2.0 / 3, 1e-14, "slip ratio 0.2 / 0.3");
+    crack_band_motion_of(&g, u0, uy0, ux1, uy1, 0, 0, 4, 5, &m);
+    CHECK(!m.ok && m.slip_ratio < 0, "empty side strips: no motion");
+    grain_set_free(&g);
+}
+
+static void test_band_significance(void)
+{
+    double x[600], y[600];
+    crack_band_sig s, s2;
+    /* a band: none of 199 uniform sets reaches its densest strip */
+    size_t n = synthetic_band(x, y, 10, 20, 60, 0.5, 150, 50);
+    crack_band_significance(x, y, n, 10, 20, 1.92, 199, 1, &s);
+    CHECK(s.exceed == 0 && s.p_value == 1.0 / 200, "band of 150 + 50 uniform: p = 1/200 (%g, "
+          "T = %zu)", s.p_value, s.count);
+    crack_band_significance(x, y, n, 10, 20, 1.92, 199, 1, &s2);
+    CHECK(s2.p_value == s.p_value && s2.count == s.count, "the same seed, the same p-value");
+    /* uniform cracks: p-values of 20 sets spread over (0, 1], few below 0.01 */
+    int below = 0;
+    double mean = 0;
+    for (int k = 0; k < 20; k++) {
+        n = synthetic_band(x, y, 10, 20, 0, 0.5, 0, 200);
+        crack_band_significance(x, y, n, 10, 20, 1.92, 99, (unsigned long)k + 1, &s);
+        below += s.p_value <= 0.01;
+        mean += s.p_value / 20;
+    }
+    /* P(>= 3 of 20 below 0.01) = 0.001 for a p-value uniform on {0.01, .., 1} */
+    CHECK(below <= 2, "uniform cracks: %d of 20 sets significant at 0.01 (<= 2)", below);
+    /* the mean of 20 uniform p-values: 0.5 +- 0.065 */
+    CHECK(mean > 0.3 && mean < 0.7, "uniform cracks: mean p-value %.3f in 0.3-0.7", mean);
+    crack_band_significance(x, y, 1, 10, 20, 1.92, 99, 1, &s);
+    CHECK(s.p_value < 0, "one crack: not tested");
+    crack_band_significance(x, y, 200, 10, 20, 1.92, 0, 1, &s);
+    CHECK(s.p_value < 0 && s.count > 0, "0 trials: the statistic, no p-value");
+}
+
+static void test_band_crossing(void)
+{
+    double x[100], y[100];
+    crack_band_cross c;
+    /* 10 points on the diagonal of a 10 x 10 box, segments of width 2: 7 */
+    for (int k = 0; k < 10; k++)
+        x[k] = y[k] = 0.5 + k;
+    double off = 0; /* direction 45: rho = (y - x) / sqrt 2 */
+    crack_band_crossing(x, y, 10, 10, 10, 45, off, 2, &c);
+    CHECK(c.ok && fabs(c.chord - 10 * sqrt(2)) < 1e-12 && c.segments == 7 && c.covered == 7 &&
+              c.crosses,
+          "diagonal: chord %.6f, %zu of %zu segments, crosses", c.chord, c.covered, c.segments);
+    CHECK(c.end_side[0] == CRACK_SIDE_BOTTOM || c.end_side[0] == CRACK_SIDE_LEFT,
+          "diagonal ends at a corner: side %d", c.end_side[0]);
+    crack_band_crossing(x, y, 5, 10, 10, 45, off, 2, &c);
+    CHECK(c.covered == 4 && !c.crosses, "half the diagonal: %zu of 7 segments, no crossing",
+          c.covered);
+    crack_band_crossing(x, y, 10, 10, 10, 0, 50, 2, &c);
+    CHECK(!c.ok && !c.crosses, "a line outside the box: no chord");
+}
+
+static void test_band_class(void)
+{
+    CHECK(strcmp(crack_band_class(0, 0.005, 0.01, 30, 4, 1), "none") == 0, "no band: none");
+    CHECK(strcmp(crack_band_class(1, 0.02, 0.01, 30, 4, 1), "none") == 0, "p > alpha: none");
+    CHECK(strcmp(crack_band_class(1, 0.01, 0.01, 30, 4, 1), "band") == 0, "p = alpha: band");
+    CHECK(strcmp(crack_band_class(1, 0.005, 0.01, 14.9, 4, 1), "split") == 0,
+          "angle below 15: split");
+    CHECK(strcmp(crack_band_class(1, 0.005, 0.01, 30, 0.99, 1), "split") == 0,
+          "slip ratio below 1: split");
+    CHECK(strcmp(crack_band_class(1, 0.005, 0.01, 30, INFINITY, 1), "band") == 0,
+          "pure slip (ratio inf): band");
+    CHECK(strcmp(crack_band_class(1, 0.005, 0.01, 30, 4, 0), "partial") == 0,
+          "not crossing: partial");
+    CHECK(strcmp(crack_band_class(1, 0.005, 0.01, 30, -1, 1), "undetermined") == 0,
+          "no motion: undetermined");
+    CHECK(strcmp(crack_band_class(1, -1, 0.01, 30, 4, 1), "band") == 0,
+          "significance not tested (0 trials): not required");
+}
+
 /* The statuses (util.h): a --grid or --specimen-at that does not fit is
  * DEM_EUSAGE (exit 2), with its message. */
 static void test_status(void)
@@ -306,6 +552,11 @@ int main(void)
     test_gini();
     test_isotropic_interfaces();
     test_band();
+    test_band_kinematics();
+    test_band_motion();
+    test_band_significance();
+    test_band_crossing();
+    test_band_class();
     test_status();
     UNIT_DONE();
 }

@@ -50,6 +50,14 @@ static void parse_options(int argc, char **argv, crack_options *co, crack_args *
         {"band-from", OPT_CHOICE, &co->band_from, OPT_DEST,
          "cracks the shear band is searched in: after the peak, or all", 1, 0,
          CRACK_BAND_CHOICES},
+        {"band-trials", OPT_LONG, &co->band_trials, OPT_DEST,
+         "sets of uniform random cracks for the band's Monte-Carlo p-value (0: not tested)", 0,
+         100000, NULL},
+        {"band-seed", OPT_LONG, &co->band_seed, OPT_DEST,
+         "seed of those sets (GSL mt19937; the same seed, the same p-value)", 0, 1e9,
+         NULL},
+        {"band-alpha", OPT_DOUBLE, &co->band_alpha, OPT_DEST,
+         "the band is significant when its p-value is at most this", 1e-9, 0.5, NULL},
         {"load-axis", OPT_CHOICE, &co->load_axis, OPT_DEST,
          "maximum load direction (auto: the larger stress at the peak)", 1, 0,
          CRACK_AXIS_CHOICES},
@@ -63,7 +71,8 @@ static void parse_options(int argc, char **argv, crack_options *co, crack_args *
         "crack-stats", "[options] [FILE]",
         "Microcrack statistics of a loaded specimen (paper section 5): load, strain and k/k0 "
         "curves, crack counts per strain interval by mode, orientation histograms of cracks and "
-        "interfaces with fabric anisotropy, damage onset, crack density and the shear band. "
+        "interfaces with fabric anisotropy, damage onset, crack density and the shear band with its "
+        "kinematics (slip and opening across it, significance, crossing, band or split). "
         "Tables go to --out DIR; the stream is copied to stdout only with --pass.",
         opts, 1};
     char *pos[1] = {NULL};
