@@ -1505,42 +1505,84 @@ int crack_band_motion_of(const grain_set *g, const double *ux0, const double *uy
     return 0;
 }
 
+/* Most values of the sorted r[0..n) within a window of width w (the
+ * count of best_strip). */
+static size_t window_max(const double *r, size_t n, double w)
+{
+    size_t best = 0, j = 0;
+    for (size_t i = 0; i < n; i++) {
+        while (j < n && r[j] - r[i] <= w)
+            j++;
+        best = j - i > best ? j - i : best;
+    }
+    return best;
+}
+
+/* Sort a short run by insertion, a long one by qsort. */
+static void sort_run(double *v, size_t n)
+{
+    if (n > 32) {
+        qsort(v, n, sizeof *v, cmp_double);
+        return;
+    }
+    for (size_t i = 1; i < n; i++) {
+        double t = v[i];
+        size_t j = i;
+        for (; j > 0 && v[j - 1] > t; j--)
+            v[j] = v[j - 1];
+        v[j] = t;
+    }
+}
+
 /* Largest count of points in a strip of width w over the directions 0, 1,
- * .., 179 degrees.  With stop_at > 0 only whether some direction reaches
- * stop_at is asked: the result is >= stop_at exactly when one does.  A
- * direction is then first bounded by binning rho into cells of width w
- * (a strip of width w lies in two neighbouring cells), and only a
- * direction whose bound reaches stop_at is counted exactly; bin holds at
- * least 4 n + 2 cells. */
+ * .., 179 degrees.  rho and tmp hold n values, bin 4 n + 2.  The values
+ * rho = -sin(phi) x + cos(phi) y are binned in cells of width w and sorted
+ * cell by cell (a bucket sort; a plain sort when the cells would be too
+ * many).  With stop_at > 0 only whether some direction reaches stop_at is
+ * asked (the result is >= stop_at exactly when one does): a strip of width
+ * w lies in two neighbouring cells, so a direction whose largest pair of
+ * neighbouring cells holds fewer is not counted, and the scan stops at the
+ * first direction that reaches it. */
 static size_t strip_max_count(const double *x, const double *y, size_t n, double w, double *rho,
-                              size_t *bin, size_t stop_at)
+                              double *tmp, size_t *bin, size_t stop_at)
 {
     size_t best = 0, nstep = (size_t)lround(180.0 / CRACK_BAND_SIG_STEP), nbin_max = 4 * n + 2;
     for (size_t k = 0; k < nstep && !(stop_at && best >= stop_at); k++) {
         double phi = (double)k * CRACK_BAND_SIG_STEP;
-        if (stop_at) {
-            double sn = sin(phi * DEG), cs = cos(phi * DEG), lo = INFINITY, hi = -INFINITY;
-            for (size_t i = 0; i < n; i++) {
-                rho[i] = -sn * x[i] + cs * y[i];
-                lo = rho[i] < lo ? rho[i] : lo;
-                hi = rho[i] > hi ? rho[i] : hi;
-            }
-            double cells = floor((hi - lo) / w) + 2;
-            if (cells <= (double)nbin_max) {
-                size_t nb = (size_t)cells, bound = 0;
-                memset(bin, 0, nb * sizeof *bin);
-                for (size_t i = 0; i < n; i++) {
-                    size_t j = (size_t)((rho[i] - lo) / w);
-                    bin[j < nb ? j : nb - 1]++;
-                }
-                for (size_t j = 0; j + 1 < nb; j++)
-                    bound = bin[j] + bin[j + 1] > bound ? bin[j] + bin[j + 1] : bound;
-                if (bound < stop_at)
-                    continue;
-            }
+        double sn = sin(phi * DEG), cs = cos(phi * DEG), lo = INFINITY, hi = -INFINITY;
+        for (size_t i = 0; i < n; i++) {
+            rho[i] = -sn * x[i] + cs * y[i];
+            lo = rho[i] < lo ? rho[i] : lo;
+            hi = rho[i] > hi ? rho[i] : hi;
         }
-        strip_fit f = best_strip(x, y, n, phi, w, rho);
-        best = f.count > best ? f.count : best;
+        double cells = floor((hi - lo) / w) + 2;
+        if (!(cells <= (double)nbin_max)) {
+            qsort(rho, n, sizeof *rho, cmp_double);
+            size_t c = window_max(rho, n, w);
+            best = c > best ? c : best;
+            continue;
+        }
+        size_t nb = (size_t)cells, bound = 0;
+        memset(bin, 0, nb * sizeof *bin);
+#define CELL_OF(v) ((size_t)(((v) - lo) / w) < nb ? (size_t)(((v) - lo) / w) : nb - 1)
+        for (size_t i = 0; i < n; i++)
+            bin[CELL_OF(rho[i])]++;
+        for (size_t j = 0; j + 1 < nb; j++)
+            bound = bin[j] + bin[j + 1] > bound ? bin[j] + bin[j + 1] : bound;
+        if (stop_at && bound < stop_at)
+            continue;
+        for (size_t j = 0, acc = 0; j < nb; j++) { /* counts -> starts */
+            size_t c = bin[j];
+            bin[j] = acc;
+            acc += c;
+        }
+        for (size_t i = 0; i < n; i++) /* bin[j] becomes the end of cell j */
+            tmp[bin[CELL_OF(rho[i])]++] = rho[i];
+#undef CELL_OF
+        for (size_t j = 0; j < nb; j++)
+            sort_run(tmp + (j ? bin[j - 1] : 0), bin[j] - (j ? bin[j - 1] : 0));
+        size_t c = window_max(tmp, n, w);
+        best = c > best ? c : best;
     }
     return best;
 }
@@ -1555,8 +1597,9 @@ void crack_band_significance(const double *x, const double *y, size_t n, double 
     if (n < 2)
         return;
     double *rho = xmalloc_array(n, sizeof *rho);
+    double *tmp = xmalloc_array(n, sizeof *tmp);
     size_t *bin = xmalloc_array(4 * n + 2, sizeof *bin);
-    s->count = strip_max_count(x, y, n, width, rho, bin, 0);
+    s->count = strip_max_count(x, y, n, width, rho, tmp, bin, 0);
     if (trials) {
         double *rx = xmalloc_array(n, sizeof *rx), *ry = xmalloc_array(n, sizeof *ry);
         gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
@@ -1569,7 +1612,7 @@ void crack_band_significance(const double *x, const double *y, size_t n, double 
                 rx[i] = bw * gsl_rng_uniform(g);
                 ry[i] = bh * gsl_rng_uniform(g);
             }
-            s->exceed += strip_max_count(rx, ry, n, width, rho, bin, s->count) >= s->count;
+            s->exceed += strip_max_count(rx, ry, n, width, rho, tmp, bin, s->count) >= s->count;
         }
         gsl_rng_free(g);
         free(rx);
@@ -1577,6 +1620,7 @@ void crack_band_significance(const double *x, const double *y, size_t n, double 
         s->p_value = (1.0 + (double)s->exceed) / (1.0 + (double)trials);
     }
     free(bin);
+    free(tmp);
     free(rho);
 }
 
