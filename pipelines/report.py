@@ -158,7 +158,8 @@ def ensemble(case_dir):
     with open(os.path.join(case_dir, "summary.tsv"), "w") as f:
         keys = ["peak_load_factor", "axial_strain_at_peak", "events", "onset_first_crack",
                 "onset_nonlinear", "onset_initiation", "onset_damage", "crack_anisotropy", "interface_anisotropy",
-                "dominant_crack_angle", "band_angle", "localization", "coordination"]
+                "dominant_crack_angle", "band_angle", "localization", "coordination",
+                "band_slip_ratio", "band_p_value", "band_class"]
         f.write("seed\t" + "\t".join(keys) + "\n")
         for s in seeds:
             f.write(s.name + "\t" + "\t".join(str(s.stats.get(k, "")) for k in keys) + "\n")
@@ -243,6 +244,37 @@ def k_max_post_peak(s, col="kyy_rel"):
     return float(np.nanmax(k)) if k.size else math.nan
 
 
+# F6 by the band's kinematics (issue 25; docs/MODEL-cracks.md "The band's
+# kinematics"): crack-stats' band_class is "band" (the densest strip of the
+# post-peak cracks is significant against uniform cracks, crosses the
+# specimen, lies at >= 15 deg to the load axis, and its two sides slide
+# more than they open: band_slip_ratio >= 1), and the band angle is at most
+# F6_HI.  F6_LO / F6_HI are figures.sh's (Fig. 11's title tests the angle).
+F6_LO, F6_HI = 15, 75
+
+
+def f6_angle(s):
+    """The band angle of a seed whose crack-stats wrote band_class (nan
+    otherwise: tables from before the band's kinematics are not judged)."""
+    return s.stats.get("band_angle") if "band_class" in s.stats else math.nan
+
+
+def f6_band(v, s):
+    """F6 holds in seed s (v its f6_angle): a band by its kinematics, in
+    F6_LO..F6_HI degrees to the load axis."""
+    return s.stats.get("band_class") == "band" and F6_LO <= v <= F6_HI
+
+
+def f6_classes(seeds):
+    """'band 2, split 5, none 1' over the seeds that have a class."""
+    n = {}
+    for s in seeds:
+        c = s.stats.get("band_class")
+        if isinstance(c, str):
+            n[c] = n.get(c, 0) + 1
+    return ", ".join(f"{c} {k}" for c, k in sorted(n.items())) or "n/a"
+
+
 def holds(seeds, fn, test):
     """'holds in k of n seeds' (bold when in fewer than half)."""
     vals = [(fn(s), s) for s in seeds]
@@ -296,8 +328,8 @@ def options_table(results, w):
          k_max_post_peak, 3, None),
         ("F4 fraction of events after the peak", "most", ">= 0.5", post_peak_fraction, 2,
          lambda m, s: m >= 0.5),
-        ("F6 band angle to the load axis (deg)", "inclined", "in 15-75",
-         lambda s: s.stats.get("band_angle"), 0, lambda m, s: 15 <= m <= 75),
+        ("F6 band angle to the load axis (deg); a band by its kinematics", "inclined band",
+         "band_class band, angle in 15-75", f6_angle, 0, f6_band),
         ("F9 fall of volumetric strain along the loading envelope", "reverses", "> 0.05",
          loading_dilatancy, 3, lambda m, s: m > 0.05),
         ("axial strain at the last event", "—", "—", lambda s: float(s.col("axial_strain")[-1]),
@@ -408,13 +440,17 @@ def report(results):
         row("F5 cracks mostly parallel to the maximum load", "parallel (90°)",
             fmt(mean_sd([dom(s) for s in bi]), 0) + " deg", "dominant crack angle in 60-120 deg",
             bi, dom, lambda v: 60 <= v <= 120, "biaxial/fig12", 60, 120)
-        band = lambda s: s.stats.get("band_angle")
-        # the same test titles Fig. 11 (figures.sh band_table, F6_LO / F6_HI)
-        row("F6 cracks coalesce into an inclined shear band", "inclined band",
-            f"band angle {fmt(mean_sd([band(s) for s in bi]), 0)} deg; localization "
-            f"{fmt(mean_sd([s.stats.get('localization') for s in bi]))}",
-            "band angle to the load axis in 15-75 deg", bi, band, lambda v: 15 <= v <= 75,
-            "biaxial/fig11", 15, 75)
+        # the kinematic criterion (f6_band); Fig. 11's title tests the angle only
+        # (figures.sh band_table, F6_LO / F6_HI)
+        ratio = lambda s: s.stats.get("band_slip_ratio") if "band_class" in s.stats else math.nan
+        sc = scatter_cell(mean_sd([ratio(s) for s in bi]), 1, math.inf)
+        w(f"| F6 cracks coalesce into an inclined shear band | inclined band | band angle "
+          f"{fmt(mean_sd([f6_angle(s) for s in bi]), 0)} deg; slip / opening across it "
+          f"{fmt(mean_sd([ratio(s) for s in bi]))}; classes: {f6_classes(bi)}; localization "
+          f"{fmt(mean_sd([s.stats.get('localization') for s in bi]))} | crack-stats' band_class "
+          f"'band' (significant at p <= 0.01 against uniform cracks, crossing the specimen, at "
+          f">= 15 deg to the load axis, slip / opening >= 1) and band angle in {F6_LO}-{F6_HI} deg "
+          f"| {holds(bi, f6_angle, f6_band)} | slip / opening: {sc} | biaxial/fig11 |")
         row("F9 dilatant yield", "volumetric strain reverses",
             fmt(mean_sd([loading_dilatancy(s) for s in bi]), 3),
             "fall of the volumetric strain from its maximum along the loading envelope > 0.05",

@@ -130,8 +130,8 @@ check "fig11: colour bar at 45 % is the palette's (253, 185, 132), opaque" cbar_
 # ---- issue 18, item 15: Fig. 11's title says when the band fails the F6
 # test of REPORT.md (band angle to the load in 15-75 deg); Fig. 15 says
 # what it plots (the signed change k/k0 - 1), the seeds and pre-peak.
-check "figures.sh's F6 range is report.py's (15 <= v <= 75)" sh -c \
-    "grep -q '^F6_LO=15 F6_HI=75' '$FIG' && grep -q 'bi, band, lambda v: 15 <= v <= 75' '$ROOT/pipelines/report.py'"
+check "figures.sh's F6 range is report.py's (15-75; report.py adds the band's kinematics)" sh -c \
+    "grep -q '^F6_LO=15 F6_HI=75' '$FIG' && grep -q '^F6_LO, F6_HI = 15, 75' '$ROOT/pipelines/report.py'"
 bash "$FIG" fig11 fb_same r1
 for a in 76.39 45; do
     rm -rf b$a; cp -r r1 b$a
