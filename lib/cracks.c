@@ -1513,7 +1513,8 @@ static size_t window_max(const double *r, size_t n, double w)
     for (size_t i = 0; i < n; i++) {
         while (j < n && r[j] - r[i] <= w)
             j++;
-        best = j - i > best ? j - i : best;
+        size_t c = j > i ? j - i : 0; /* j may lag only if a difference is NaN */
+        best = c > best ? c : best;
     }
     return best;
 }
