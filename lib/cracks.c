@@ -799,7 +799,8 @@ static void band_emit(const crack_summary *r, FILE *f)
     const crack_band_cross *c = &r->cross;
     const crack_band_motion *m = &r->motion;
     int ok = r->band_ok, tested = s->p_value >= 0, mv = r->motion_frame_from >= 0;
-    fprintf(f, "band_trials\t%zu\nband_seed\t%lu\n", s->trials, s->seed);
+    fprintf(f, "band_trials\t%zu\nband_trials_run\t%zu\nband_seed\t%lu\n", s->trials, s->sets,
+            s->seed);
     put_double(f, "band_alpha", r->band_alpha, 1);
     put_double(f, "band_strip_max", (double)s->count, ok);
     put_double(f, "band_p_value", s->p_value, tested);
@@ -1607,18 +1608,22 @@ void crack_band_significance(const double *x, const double *y, size_t n, double 
         if (!g)
             die(1, "out of memory (GSL random number generator)");
         gsl_rng_set(g, seed);
-        for (size_t t = 0; t < trials; t++) {
+        while (s->sets < trials && s->exceed < CRACK_BAND_SIG_STOP) {
             /* the points first, then the scan: its early stop draws no number */
             for (size_t i = 0; i < n; i++) {
                 rx[i] = bw * gsl_rng_uniform(g);
                 ry[i] = bh * gsl_rng_uniform(g);
             }
             s->exceed += strip_max_count(rx, ry, n, width, rho, tmp, bin, s->count) >= s->count;
+            s->sets++;
         }
         gsl_rng_free(g);
         free(rx);
         free(ry);
-        s->p_value = (1.0 + (double)s->exceed) / (1.0 + (double)trials);
+        /* Besag & Clifford's sequential p-value when stopped early */
+        s->p_value = s->exceed == CRACK_BAND_SIG_STOP && s->sets < trials
+                         ? (double)CRACK_BAND_SIG_STOP / (double)s->sets
+                         : (1.0 + (double)s->exceed) / (1.0 + (double)trials);
     }
     free(bin);
     free(tmp);

@@ -151,12 +151,19 @@ int crack_band_motion_of(const grain_set *g, const double *ux0, const double *uy
 
 /* Significance of the densest strip: the statistic T is the largest number
  * of points in a strip of the width over the directions 0, 1, .., 179
- * degrees (CRACK_BAND_SIG_STEP); the same T of `trials` sets of as many
- * points uniform in the box (GSL mt19937 seeded with `seed`) gives the
- * Monte-Carlo p-value (1 + #{T_k >= T}) / (trials + 1). */
+ * degrees (CRACK_BAND_SIG_STEP); the same T of up to `trials` sets of as
+ * many points uniform in the box (GSL mt19937 seeded with `seed`) gives the
+ * Monte-Carlo p-value (1 + #{T_k >= T}) / (trials + 1), sequential
+ * (Besag & Clifford 1991): the sets stop at the CRACK_BAND_SIG_STOP-th
+ * one with T_k >= T, after L sets, and then p = CRACK_BAND_SIG_STOP / L
+ * (> the full test's smallest p for that count, so significance at any
+ * alpha < (CRACK_BAND_SIG_STOP + 1) / (trials + 1) is decided as by the
+ * full test). */
 #define CRACK_BAND_SIG_STEP 1.0
+#define CRACK_BAND_SIG_STOP 10
 typedef struct {
     size_t trials;
+    size_t sets;         /* sets drawn (< trials when stopped early) */
     unsigned long seed;
     size_t count;        /* T of the points */
     size_t exceed;       /* sets with T_k >= T */

@@ -67,8 +67,9 @@ check "uniform cracks: p-value $(stat_of band_p_value su.txt) > 0.01, not signif
 "$CS" --stats uniform.dem 2>su2.txt
 check "the same seed, the same p-value" test "$(stat_of band_p_value su.txt)" = "$(stat_of band_p_value su2.txt)"
 "$CS" --stats --band-trials 399 --band-seed 7 uniform.dem 2>su3.txt
-check "399 trials, seed 7: p-value $(stat_of band_p_value su3.txt) > 0.01 too, in steps of 1/400" \
-    awk -v p="$(stat_of band_p_value su3.txt)" 'BEGIN{k = p * 400; exit !(p > 0.01 && k - int(k + 0.5) < 1e-6 && int(k + 0.5) - k < 1e-6)}'
+check "399 trials, seed 7: stopped at the 10th set as dense, after $(stat_of band_trials_run su3.txt): p = 10 / that = $(stat_of band_p_value su3.txt) > 0.01" \
+    awk -v p="$(stat_of band_p_value su3.txt)" -v l="$(stat_of band_trials_run su3.txt)" 'BEGIN{exit !(l < 399 && p > 0.01 && p - 10 / l < 1e-8 && 10 / l - p < 1e-8)}'
+check "the band: all 199 sets drawn (none as dense), p = 1/200" test "$(stat_of band_trials_run st.txt) $(stat_of band_p_value st.txt)" = "199 0.005"
 "$CS" --stats --band-trials 0 band.dem 2>s0.txt
 check "--band-trials 0: no p-value, significance empty, the class without it (band)" \
     test "[$(stat_of band_p_value s0.txt)][$(stat_of band_significant s0.txt)] $(stat_of band_class s0.txt)" = "[][] band"

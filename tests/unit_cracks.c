@@ -454,12 +454,17 @@ static void test_band_significance(void)
           "T = %zu)", s.p_value, s.count);
     crack_band_significance(x, y, n, 10, 20, 1.92, 199, 1, &s2);
     CHECK(s2.p_value == s.p_value && s2.count == s.count, "the same seed, the same p-value");
+    CHECK(s.sets == 199, "no set as dense as the band: all 199 drawn (%zu)", s.sets);
     /* uniform cracks: p-values of 20 sets spread over (0, 1], few below 0.01 */
     int below = 0;
     double mean = 0;
     for (int k = 0; k < 20; k++) {
         n = synthetic_band(x, y, 10, 20, 0, 0.5, 0, 200);
         crack_band_significance(x, y, n, 10, 20, 1.92, 99, (unsigned long)k + 1, &s);
+        /* the sequential p-value: 10 / sets when the 10th dense set came first */
+        if (s.exceed == CRACK_BAND_SIG_STOP && s.sets < 99 &&
+            fabs(s.p_value - 10.0 / (double)s.sets) > 1e-15)
+            below += 100;
         below += s.p_value <= 0.01;
         mean += s.p_value / 20;
     }
