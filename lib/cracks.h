@@ -155,10 +155,10 @@ int crack_band_motion_of(const grain_set *g, const double *ux0, const double *uy
  * many points uniform in the box (GSL mt19937 seeded with `seed`) gives the
  * Monte-Carlo p-value (1 + #{T_k >= T}) / (trials + 1), sequential
  * (Besag & Clifford 1991): the sets stop at the CRACK_BAND_SIG_STOP-th
- * one with T_k >= T, after L sets, and then p = CRACK_BAND_SIG_STOP / L
- * (> the full test's smallest p for that count, so significance at any
- * alpha < (CRACK_BAND_SIG_STOP + 1) / (trials + 1) is decided as by the
- * full test). */
+ * one with T_k >= T, after L < trials sets, and then p = CRACK_BAND_SIG_STOP
+ * / L.  It stops only when the full test's p would be >= (STOP + 1) /
+ * (trials + 1), and then p >= STOP / trials, so significance at any alpha
+ * below STOP / trials (0.05 at 199 trials) is decided as by the full test. */
 #define CRACK_BAND_SIG_STEP 1.0
 #define CRACK_BAND_SIG_STOP 10
 typedef struct {
