@@ -80,6 +80,8 @@ dem_status records_read_events(const dem_stream *s, size_t ngrain, size_t nbond,
     size_t n = sec->nrow;
     ev->sec = sec;
     ev->row = xcalloc(n ? n : 1, sizeof *ev->row);
+    const char *ld = dem_get(s, "loading");
+    int held = ld && strcmp(ld, "confined") == 0; /* an affine load: F_c + lambda F */
     for (size_t r = 0; r < n; r++) {
         event_record *e = ev->row + r;
         e->event = DEM_I(sec, r, c[0]);
@@ -125,7 +127,10 @@ dem_status records_read_events(const dem_stream *s, size_t ngrain, size_t nbond,
         if (!(e->angle >= 0 && e->angle < 180))
             return records_error(err, errlen, sec, r, "crack angle %g outside [0, 180) degrees",
                                  e->angle);
-        if (e->load_factor < 0)
+        /* confined: lambda is the axial force over the held confinement's, and
+         * under displacement control past a peak the axial stress can fall
+         * below the confinement (lambda < 0); proportional loads start at 0 */
+        if (e->load_factor < 0 && !held)
             return records_error(err, errlen, sec, r, "negative load factor %g", e->load_factor);
     }
     ev->n = n;

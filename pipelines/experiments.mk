@@ -247,6 +247,12 @@ $(R)/biaxial-lab/fig09-ensemble.png: $(call seeds_of,biaxial-lab) $(call gp_of,f
 $(R)/biaxial-lab/figures.done: $(R)/biaxial-lab/ensemble.tsv \
 		$(call run_figs,$(R)/biaxial-lab) $(R)/biaxial-lab/fig09-ensemble.png
 	@touch $@
+# make paper runs it beside the paper's rules (LAB=no leaves it out: the
+# updated loop takes minutes a seed)
+LAB ?= yes
+ifeq ($(LAB),yes)
+$(R)/REPORT.md: $(R)/biaxial-lab/figures.done
+endif
 
 # --- size effect (issue 15): the claims against the specimen size.  Four
 # scenes of the same specimens (seeds) at each size in SIZES (grains, box
@@ -584,7 +590,11 @@ Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
   make biaxial-contact         broken bonds as contacts against the paper's rules, run past the peak
   make biaxial-frictional      the frictional model (--model frictional, stability check on), run
                                past the peak like biaxial-contact
-  make paper                   all of the above and $(R)/REPORT.md
+  make biaxial-lab             the laboratory's test: frictional model at confinement
+                               LAB_CONFINEMENT ($(LAB_CONFINEMENT)), --sides LAB_SIDES ($(LAB_SIDES)),
+                               LAB_PLATEN_FRICTION ($(LAB_PLATEN_FRICTION)), updated geometry,
+                               displacement control to LAB_STRAIN ($(LAB_STRAIN))
+  make paper                   all of the above and $(R)/REPORT.md (LAB=no: without biaxial-lab)
   make size-effect             the claims against the specimen size: biaxial (K/K0 1.0, 0.6) and
                                both uniaxial cases at SIZES grains ($(SIZES)), table, figure and
                                recommended size in $(R)/size-effect/ (REPORT.md)
@@ -618,8 +628,8 @@ help:
 # make need not delete the figures of an interrupted or failed run: the
 # ones left are complete (old or new), and a group with one left older than
 # its inputs is redrawn by the next make.
-.PRECIOUS: $(foreach c,biaxial biaxial-contact biaxial-frictional,$(call run_figs,$(R)/$(c))) \
-	$(foreach c,biaxial biaxial-contact biaxial-long biaxial-frictional,$(R)/$(c)/fig09-ensemble.png) $(R)/biaxial/fig12-ensemble.png \
+.PRECIOUS: $(foreach c,biaxial biaxial-contact biaxial-frictional biaxial-lab,$(call run_figs,$(R)/$(c))) \
+	$(foreach c,biaxial biaxial-contact biaxial-long biaxial-frictional biaxial-lab,$(R)/$(c)/fig09-ensemble.png) $(R)/biaxial/fig12-ensemble.png \
 	$(R)/uniaxial/fig15.png $(R)/uniaxial/fig16.png $(R)/stiffness-sweep/fig13.png $(R)/cementation/fig14.png \
 	$(SE)/size-effect.png
 

@@ -301,6 +301,10 @@ def options_table(results, w):
     fric = case(results, "biaxial-frictional")
     if fric:
         cols.append(("--model frictional, run on", fric))
+    lab = case(results, "biaxial-lab")
+    if lab:  # issue 25: the laboratory's test (docs/MODEL-boundaries.md)
+        cols.append(("laboratory test (frictional, confined, membrane, rough platens, updated "
+                     "geometry)", lab))
     w("")
     w("## The paper's rules against `--contact` and the frictional model (docs/MODEL-frictional.md)\n")
     w("The same specimens (seeds) under up to four settings: the paper's rules stopped at the first "
@@ -308,7 +312,10 @@ def options_table(results, w):
       "on past the peak, broken bonds as frictionless compression-only contacts "
       "(`assemble --contact`, not the paper's rule) and the frictional model (`assemble --model "
       "frictional`: Coulomb contacts, shear teeth, crushed grains that crush again, the stability "
-      "check on; not the paper's rules); the last three stop when the load stays "
+      "check on; not the paper's rules) and, when `make biaxial-lab` has run, the laboratory's "
+      "test (the frictional model at constant confinement with a membrane and rough platens on "
+      "the deformed geometry under displacement control, docs/MODEL-boundaries.md); the others "
+      "but the first stop when the load stays "
       "below that fraction for a window of events or at an axial strain limit "
       "(`load-step --post-peak-window`, `--until-strain`) or when the specimen collapses. Each "
       "cell: ensemble mean ± sd, then in how many seeds the claim holds by the stated test.\n")
@@ -349,6 +356,7 @@ def options_table(results, w):
     w("")
     w("Bold: the claim holds in fewer than half of the seeds, so this setting does not give it. Figures: `biaxial-contact/fig09*`, "
       "`biaxial-long/fig09-ensemble*`" + (", `biaxial-frictional/fig09*`, `biaxial-frictional/fig11*`" if fric else "") +
+      (", `biaxial-lab/fig09*`, `biaxial-lab/fig11*`" if lab else "") +
       "; per-seed numbers: `<case>/summary.tsv`.")
 
 

@@ -6,11 +6,12 @@
 # that use it.
 . "$TESTS/lib.sh"
 R=$PWD/res
-M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200")
+# (the laboratory's test, updated geometry, to 0.8 % strain: its pipeline, not its band)
+M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" SEEDS=1 PACK_OPTS="--grains 200" LAB_STRAIN=0.008)
 "${M[@]}" paper > make.out 2> make.err
 check "make paper (200 grains, 1 seed) succeeds" test $? -eq 0
 for c in biaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep/k1.0 stiffness-sweep/k0.8 \
-         stiffness-sweep/k0.6 cementation/strong cementation/medium cementation/weak; do
+         stiffness-sweep/k0.6 cementation/strong cementation/medium cementation/weak biaxial-lab; do
     f=$R/$c/seed-1/curve.tsv
     check "$c: curve.tsv has the required columns" \
         awk -F'\t' 'NR==1{n=split("event load_factor load_rel axial_strain lateral_strain volumetric_strain kyy_rel kxx_rel mode cracks",w," "); for(i=1;i<=n;i++){ok=0; for(j=1;j<=NF;j++) if($j==w[i]) ok=1; if(!ok) exit 1}} END{exit NR<3}' "$f"
@@ -24,6 +25,11 @@ for fig in biaxial/fig07 biaxial/fig08 biaxial/fig09 biaxial/fig10 biaxial/fig11
 done
 check "REPORT.md names every claim F1-F10" sh -c "for f in F1 F2 F3 F4 F5 F6 F7 F8 F9 F10; do grep -q \"\$f \" '$R/REPORT.md' || exit 1; done"
 check "REPORT.md: every case ran" sh -c "! grep -q '| not run (n/a) |' '$R/REPORT.md'"
+check "REPORT.md: the laboratory's test is a column beside the paper's rules" \
+    grep -q "laboratory test (frictional, confined, membrane" "$R/REPORT.md"
+check "the laboratory's test: assembled with the membrane and platen friction, run on the updated geometry" \
+    sh -c "grep -q '^loading_sides membrane' '$R/biaxial-lab/seed-1/assembled.dem' 2>/dev/null || \
+           $BIN/dem-cat '$R/biaxial-lab/seed-1/assembled.dem' 2>/dev/null | grep -q '^loading_sides membrane'"
 # nothing to do the second time
 "${M[@]}" -n paper > again.txt 2>&1
 check "a second make paper runs no tool" sh -c "! grep -qE '/(pack|cement|assemble|load-step|flow|crack-stats) |report.py|figures.sh' again.txt"
@@ -61,7 +67,7 @@ check "the next make biaxial: every figure complete" whole
 make -s --no-print-directory -C "$ROOT" help > help.txt 2> help.err
 check "make help: exit 0, no messages" test $? -eq 0 -a ! -s help.err
 check "make help lists every experiment target and paraview" sh -c \
-    "for t in biaxial uniaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep cementation biaxial-contact paper paraview help; do grep -qE \"^  make \$t( |\$)\" help.txt || { echo missing \$t; exit 1; }; done"
+    "for t in biaxial uniaxial uniaxial-parallel uniaxial-perpendicular stiffness-sweep cementation biaxial-contact biaxial-lab paper paraview help; do grep -qE \"^  make \$t( |\$)\" help.txt || { echo missing \$t; exit 1; }; done"
 
 # the report is computed from the tables: double the biaxial peak onset
 cp "$R/REPORT.md" report.before
