@@ -57,6 +57,31 @@ static int parse_pos(const char *s, double *v)
     return s && dem_parse_double(s, strlen(s), v) == 0 && isfinite(*v);
 }
 
+/* Fjaer et al., Petroleum Related Rock Mechanics, 2nd ed., App. A, Table
+ * A.1, sandstones (../shared/ROCK-DATA.md "sandstones in general"): the
+ * ranges a rock file gets without a range line.  Density 2.0-2.65 g/cm3 is
+ * in the table too, but the model predicts no density. */
+int cal_default_range(int p, double *lo, double *hi)
+{
+    switch (p) {
+    case CAL_UCS: *lo = 1, *hi = 250; return 1;
+    case CAL_E50: *lo = 0.1, *hi = 30; return 1;
+    case CAL_POISSON: *lo = 0, *hi = 0.45; return 1;
+    default: return 0;
+    }
+}
+#define CAL_DEFAULT_RANGE_SOURCE "sandstones, Fjaer et al. 2008, Table A.1 (default)"
+
+static int prop_index(const char *name)
+{
+    int p = 0;
+    while (name && p < CAL_NPROP && strcmp(name, prop_names[p]) != 0)
+        p++;
+    return name ? p : CAL_NPROP;
+}
+
+static int blank(const char *s) { return !s || strspn(s, " \t") == strlen(s); }
+
 /* A target line, target NAME VALUE UNCERTAINTY UNIT SOURCE, at k->where. */
 static dem_status rock_target(rock_file *r, kv_file *k, int *nt, char *err, size_t errlen)
 {
@@ -64,32 +89,44 @@ static dem_status rock_target(rock_file *r, kv_file *k, int *nt, char *err, size
     char *name = kv_word(k), *val = kv_word(k), *sd = kv_word(k), *unit = kv_word(k);
     char *src = kv_rest(k);
     /* NAME@P: at a confining / hydrostatic pressure P (MPa); required by
-     * k_hydrostatic (k against pressure, one line per pressure), refused
-     * by the others */
+     * k_hydrostatic (k against pressure, one line per pressure) and
+     * k_ratio_hydrostatic (k / k0, one line per pressure), refused by the others */
     char *at = name ? strchr(name, '@') : NULL;
     double pressure = 0;
     if (at)
         *at = 0;
-    int p = 0;
-    while (name && p < CAL_NPROP && strcmp(name, prop_names[p]) != 0)
-        p++;
+    int ratio = name && strcmp(name, "k_ratio_hydrostatic") == 0;
+    int p = ratio ? -1 : prop_index(name);
     double v, s;
     if (!name || p == CAL_NPROP)
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: unknown target '%s' (known: ucs e50 poisson tensile k0 "
-                        "friction_angle cohesion k_hydrostatic@P)", w, name ? name : "");
-    if (p == CAL_K_HYDRO && (!at || !parse_pos(at + 1, &pressure) || !(pressure > 0)))
+                        "friction_angle cohesion k_hydrostatic@P k_ratio_hydrostatic@P)", w,
+                        name ? name : "");
+    if ((ratio || p == CAL_K_HYDRO) &&
+        (!at || !parse_pos(at + 1, &pressure) || !(pressure > 0)))
         return dem_fail(err, errlen, DEM_EDATA,
-                        "%s: target k_hydrostatic needs its pressure: k_hydrostatic@P with P in "
-                        "MPa, > 0 (e.g. k_hydrostatic@10)", w);
-    if (p != CAL_K_HYDRO && at)
+                        "%s: target %s needs its pressure: %s@P with P in MPa, > 0 (e.g. "
+                        "%s@10)", w, name, name, name);
+    if (!ratio && p != CAL_K_HYDRO && at)
         return dem_fail(err, errlen, DEM_EDATA, "%s: target %s takes no @pressure", w, name);
-    cal_target *t = &r->t[p];
+    cal_target *t = ratio ? NULL : &r->t[p];
+    if (ratio) {
+        for (int j = 0; j < r->nkr; j++)
+            if (r->kr[j].pressure_mpa == pressure)
+                return dem_fail(err, errlen, DEM_EDATA,
+                                "%s: target k_ratio_hydrostatic@%g given twice (first at line "
+                                "%ld)", w, pressure, r->kr[j].line);
+        if (r->nkr == CAL_NKR)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: more than %d k_ratio_hydrostatic lines", w, CAL_NKR);
+        t = &r->kr[r->nkr];
+    }
     if (t->set && p == CAL_K_HYDRO)
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: target k_hydrostatic given twice (first at line %ld, @%g): one "
-                        "pressure per rock file (the k against pressure of the others is "
-                        "predicted in k-pressure.tsv)", w, t->line, t->pressure_mpa);
+                        "pressure per rock file (k against pressure: k_ratio_hydrostatic@P, "
+                        "one line per pressure)", w, t->line, t->pressure_mpa);
     if (t->set)
         return dem_fail(err, errlen, DEM_EDATA, "%s: target %s given twice (first at line %ld)",
                         w, name, t->line);
@@ -103,20 +140,82 @@ static dem_status rock_target(rock_file *r, kv_file *k, int *nt, char *err, size
     if (!(s > 0))
         return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: uncertainty %g must be positive",
                         w, name, s);
-    if (!unit || strcmp(unit, prop_units[p]) != 0)
+    const char *want = ratio ? "1" : prop_units[p];
+    if (!unit || strcmp(unit, want) != 0)
         return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: unit '%s', expected %s", w, name,
-                        unit ? unit : "", prop_units[p]);
-    if (!src || strspn(src, " \t") == strlen(src))
+                        unit ? unit : "", want);
+    if (blank(src))
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: target %s: no source (cite where the value comes from)", w, name);
-    if ((p == CAL_POISSON && !(v > -1 && v < 0.5)) || (p == CAL_FRICTION && !(v > 0 && v < 90)) ||
-        (p != CAL_POISSON && p != CAL_FRICTION && !(v > 0)))
+    if (ratio ? !(v > 0 && v < 100)
+              : (p == CAL_POISSON && !(v > -1 && v < 0.5)) ||
+                    (p == CAL_FRICTION && !(v > 0 && v < 90)) ||
+                    (p != CAL_POISSON && p != CAL_FRICTION && !(v > 0)))
         return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: impossible value %g %s", w, name,
-                        v, prop_units[p]);
+                        v, want);
     t->set = 1, t->value = v, t->sd = s, t->line = k->line, t->pressure_mpa = pressure;
     src += strspn(src, " \t");
     snprintf(t->source, sizeof t->source, "%s", src);
+    if (ratio)
+        r->nkr++;
     (*nt)++;
+    return DEM_OK;
+}
+
+/* A range line, range NAME LO HI UNIT SOURCE, at k->where. */
+static dem_status rock_range(rock_file *r, kv_file *k, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *name = kv_word(k), *lo = kv_word(k), *hi = kv_word(k), *unit = kv_word(k);
+    char *src = kv_rest(k);
+    int p = prop_index(name);
+    double a, b;
+    if (!name || p == CAL_NPROP)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range of an unknown property '%s' (known: ucs e50 poisson tensile "
+                        "k0 friction_angle cohesion k_hydrostatic; the line is range NAME LO HI "
+                        "UNIT SOURCE)", w, name ? name : "");
+    cal_range *g = &r->range[p];
+    if (g->set)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s given twice (first at line %ld)",
+                        w, name, g->line);
+    if (!parse_pos(lo, &a) || !parse_pos(hi, &b))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range %s: LO '%s' and HI '%s' must be numbers (range NAME LO HI "
+                        "UNIT SOURCE)", w, name, lo ? lo : "", hi ? hi : "");
+    if (!(a < b))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s: LO %g is not below HI %g", w,
+                        name, a, b);
+    if (!unit || strcmp(unit, prop_units[p]) != 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s: unit '%s', expected %s", w, name,
+                        unit ? unit : "", prop_units[p]);
+    if (blank(src))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range %s: no source (cite where the range comes from)", w, name);
+    g->set = 1, g->lo = a, g->hi = b, g->line = k->line;
+    src += strspn(src, " \t");
+    snprintf(g->source, sizeof g->source, "%s", src);
+    return DEM_OK;
+}
+
+/* model paper|frictional, confined_path constant|proportional, at k->where. */
+static dem_status rock_choice(rock_file *r, kv_file *k, const char *key, int *seen, char *err,
+                              size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    int is_model = strcmp(key, "model") == 0;
+    const char *a = is_model ? "paper" : "constant", *b = is_model ? "frictional" : "proportional";
+    if ((*seen)++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", w, key);
+    if (!val || (strcmp(val, a) != 0 && strcmp(val, b) != 0) || extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: %s: '%s%s%s' is not %s or %s", w, key,
+                        val ? val : "", extra ? " " : "", extra ? extra : "", a, b);
+    int v = strcmp(val, b) == 0;
+    if (is_model)
+        r->model = v ? BOND_MODEL_FRICTIONAL : BOND_MODEL_PAPER;
+    else
+        r->confined_path = v ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
     return DEM_OK;
 }
 
@@ -155,23 +254,33 @@ static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_
                             "%s: one value expected after %s, found '%s' too", w, key, extra);
     } else
         return dem_fail(err, errlen, DEM_EDATA,
-                        "%s: unknown key '%s' (known: name target missing cement_ratio "
-                        "start_g_over_e start_cs_over_ct cg_over_ct stiffness_unit_gpa "
-                        "length_unit_mm viscosity_mpa_s layer_thickness_mm)", w, key);
+                        "%s: unknown key '%s' (known: name target missing range model "
+                        "confined_path cement_ratio start_g_over_e start_cs_over_ct cg_over_ct "
+                        "stiffness_unit_gpa length_unit_mm viscosity_mpa_s layer_thickness_mm)",
+                        w, key);
     return st;
 }
 
 typedef struct {
     rock_file *r;
-    int nt, seen_key[8];
+    int nt, seen_key[8], seen_model, seen_path;
+    long path_line;
 } rock_ctx;
 
-/* One line of a rock file: target, missing, or a key. */
+/* One line of a rock file: target, missing, range, model, confined_path or a key. */
 static dem_status rock_line(void *vctx, kv_file *k, const char *key, char *err, size_t errlen)
 {
     rock_ctx *c = vctx;
     if (strcmp(key, "target") == 0)
         return rock_target(c->r, k, &c->nt, err, errlen);
+    if (strcmp(key, "range") == 0)
+        return rock_range(c->r, k, err, errlen);
+    if (strcmp(key, "model") == 0)
+        return rock_choice(c->r, k, key, &c->seen_model, err, errlen);
+    if (strcmp(key, "confined_path") == 0) {
+        c->path_line = k->line;
+        return rock_choice(c->r, k, key, &c->seen_path, err, errlen);
+    }
     if (strcmp(key, "missing") == 0) {
         char *rest = kv_rest(k);
         if (!rest)
@@ -193,6 +302,7 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
     cement_params_defaults(&cp);
     r->cement_ratio = cp.ratio;
     r->start_g_over_e = 2, r->start_cs_over_ct = 2, r->cg_over_ct = 8; /* Table 2's ratios */
+    r->model = BOND_MODEL_PAPER, r->confined_path = -1;
     rock_ctx c = {.r = r};
     long lines;
     dem_status st = kv_read(path, "demrock-rock", "rock", rock_line, &c, &lines, err, errlen);
@@ -205,6 +315,24 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
                       "%s:%ld: impossible: tensile strength %g MPa is not below the UCS %g MPa "
                       "(line %ld)", path, r->t[CAL_TENSILE].line, r->t[CAL_TENSILE].value,
                       r->t[CAL_UCS].value, r->t[CAL_UCS].line);
+    /* the frozen-geometry frictional model runs proportional loading only
+     * (event_options_check): its confined tests hold sigma1 / sigma3 */
+    if (r->confined_path < 0)
+        r->confined_path =
+            r->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
+    else if (st == DEM_OK && r->model == BOND_MODEL_FRICTIONAL &&
+             r->confined_path == CAL_PATH_CONSTANT)
+        st = dem_fail(err, errlen, DEM_EDATA,
+                      "%s:%ld: confined_path constant: the frictional model runs under "
+                      "proportional loading only in the frozen geometry (docs/MODEL-frictional.md; "
+                      "the updated loop is not used for calibration): confined_path proportional",
+                      path, c.path_line);
+    for (int p = 0; p < CAL_NPROP; p++)
+        if (!r->range[p].set && cal_default_range(p, &r->range[p].lo, &r->range[p].hi)) {
+            r->range[p].set = 1, r->range[p].line = 0;
+            snprintf(r->range[p].source, sizeof r->range[p].source, "%s",
+                     CAL_DEFAULT_RANGE_SOURCE);
+        }
     if (!r->name[0])
         snprintf(r->name, sizeof r->name, "rock");
     return st;
@@ -283,6 +411,7 @@ typedef struct {
 typedef struct {
     const cal_options *o;
     double cement_ratio;
+    int model, confined_path; /* BOND_MODEL_*, CAL_PATH_* */
     dem_units units;
     specimen *sp;
     int nsp;
@@ -325,6 +454,16 @@ static dem_status make_specimens(lab *L)
     return DEM_OK;
 }
 
+/* Table 2's bond material under the lab's model (the frictional model's
+ * intact-bond friction slope, as assemble --model frictional sets it). */
+static void lab_material(const lab *L, bond_material *mat)
+{
+    bond_material_defaults(mat);
+    mat->model = L->model;
+    if (L->model == BOND_MODEL_FRICTIONAL)
+        mat->friction_slope = BOND_FRICTIONAL_SLOPE_DEFAULT;
+}
+
 static void free_specimens(lab *L)
 {
     for (int i = 0; i < L->nsp; i++) {
@@ -339,7 +478,8 @@ static void free_specimens(lab *L)
  * unit load reversed), into ev.  with_flow: the full stream, then k of
  * frame 0 (one event is enough for it). */
 /* The general run: loading (LOADING_UNIAXIAL_AXIAL, _HYDROSTATIC,
- * _CONFINED at confinement, model units); max_events > 0 with with_flow: k_yy
+ * _CONFINED at confinement, model units; _BIAXIAL at the ratio sigma1 /
+ * sigma3 given as confinement); max_events > 0 with with_flow: k_yy
  * of every frame (one a event) into kframe[0..max_events] (allocated). */
 static dem_status run_gen(lab *L, specimen *sp, const bond_material *mat, int tension,
                           int with_flow, event_records *ev, unsigned long seed, int loading,
@@ -359,6 +499,8 @@ static dem_status run_gen(lab *L, specimen *sp, const bond_material *mat, int te
     mech_options_defaults(&mo);
     mo.loading = loading, mo.ratio = loading == LOADING_UNIAXIAL_AXIAL ? 4 : 1;
     mo.confinement = confinement;
+    if (loading == LOADING_BIAXIAL)
+        mo.ratio = confinement, mo.confinement = 0;
     mech_system m;
     double t0 = dem_seconds();
     /* tension: end caps glued stronger than the rock (the platen bonds
@@ -417,6 +559,7 @@ static dem_status run_gen(lab *L, specimen *sp, const bond_material *mat, int te
                  tension                             ? "tension"
                  : loading == LOADING_HYDROSTATIC    ? "hydrostatic"
                  : loading == LOADING_CONFINED       ? "confined"
+                 : loading == LOADING_BIAXIAL        ? "proportional confined"
                                                      : "unconfined",
                  msg);
     if (st == DEM_OK)
@@ -565,41 +708,68 @@ static dem_status hydrostatic_prop(lab *L, int i, const bond_material *mat, doub
     return hydrostatic_curve(L, i, mat, 1, &p, &c->khydro, &c->crush_h, curves, pressure_mpa);
 }
 
-/* Confined: the peak axial stress at confinements CAL_CONF_FRACTIONS x ucs
- * (the specimen's own UCS, model units), fitted by least squares with
- * sigma1 = q sigma3 + C0; phi = asin((q - 1)/(q + 1)),
- * c = C0 (1 - sin phi) / (2 cos phi); q <= 1: no friction angle (NaN). */
+/* The Mohr-Coulomb line sigma1 = q sigma3 + C0 through n points by least
+ * squares; phi = asin((q - 1)/(q + 1)), c = C0 (1 - sin phi) / (2 cos phi)
+ * for any q > 0 (phi < 0: strength falls with confinement), NaN for q <= 0. */
+static void mohr_coulomb(int n, const double *s3, const double *s1, double *q, double *c0,
+                         double *phi_deg, double *cohesion)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int k = 0; k < n; k++)
+        sx += s3[k], sy += s1[k], sxx += s3[k] * s3[k], sxy += s3[k] * s1[k];
+    double den = n * sxx - sx * sx;
+    *q = den > 0 ? (n * sxy - sx * sy) / den : NAN;
+    *c0 = (sy - *q * sx) / n;
+    *phi_deg = *cohesion = NAN;
+    if (*q > 0) {
+        double sphi = (*q - 1) / (*q + 1), phi = asin(sphi);
+        *phi_deg = phi * 180 / M_PI;
+        *cohesion = *c0 * (1 - sphi) / (2 * cos(phi));
+    }
+}
+
+/* Confined: the peak axial stress at CAL_NCONF confinements, fitted with
+ * sigma1 = q sigma3 + C0 (mohr_coulomb).  Constant path: sigma3 held at
+ * CAL_CONF_FRACTIONS x ucs (the specimen's own UCS, model units), the peak
+ * the failures' (a contact event is not one).  Proportional path: sigma1 /
+ * sigma3 held at CAL_CONF_RATIOS (biaxial loading), the peak the largest
+ * axial stress of the run (a stability event is the skeleton's capacity)
+ * and sigma3 its lateral stress.  friction, cohesion: NaN when q <= 1 ("no
+ * friction angle"); friction_signed: the angle for any q > 0. */
 static dem_status confined_props(lab *L, int i, const bond_material *mat, cal_specimen *c,
                                  FILE *curves)
 {
-    static const double fr[CAL_NCONF] = CAL_CONF_FRACTIONS;
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    static const double fr[CAL_NCONF] = CAL_CONF_FRACTIONS, ra[CAL_NCONF] = CAL_CONF_RATIOS;
+    int prop = L->confined_path == CAL_PATH_PROPORTIONAL;
     for (int k = 0; k < CAL_NCONF; k++) {
         double s3 = fr[k] * c->ucs;
         event_records ev = {0};
-        dem_status st = run_gen(L, &L->sp[i], mat, 0, 0, &ev, L->o->seed[i], LOADING_CONFINED,
-                                s3, 0, NULL);
+        dem_status st = run_gen(L, &L->sp[i], mat, 0, 0, &ev, L->o->seed[i],
+                                prop ? LOADING_BIAXIAL : LOADING_CONFINED, prop ? ra[k] : s3, 0,
+                                NULL);
         if (st != DEM_OK)
             return st;
-        double peak = -INFINITY; /* of the failures (a contact event is not one) */
+        double peak = -INFINITY, lat = prop ? NAN : s3;
         for (size_t e = 0; e < ev.n; e++)
-            if (bond_mode_is_crack(ev.row[e].mode))
-                peak = fmax(peak, ev.row[e].axial_stress);
+            if (prop ? ev.row[e].mode != MODE_CONTACT : bond_mode_is_crack(ev.row[e].mode))
+                if (ev.row[e].axial_stress > peak) {
+                    peak = ev.row[e].axial_stress;
+                    if (prop)
+                        lat = ev.row[e].lateral_stress;
+                }
         char name[32];
-        snprintf(name, sizeof name, "confined@%.3g", fr[k]);
+        if (prop)
+            snprintf(name, sizeof name, "ratio@%g", ra[k]);
+        else
+            snprintf(name, sizeof name, "confined@%.3g", fr[k]);
         write_curve(curves, &L->units, L->o->seed[i], name, &ev, 1, 1);
         event_records_free(&ev);
-        sx += s3, sy += peak, sxx += s3 * s3, sxy += s3 * peak;
+        c->conf_s3[k] = lat, c->conf_s1[k] = peak;
     }
-    double n = CAL_NCONF, den = n * sxx - sx * sx;
-    c->q = den > 0 ? (n * sxy - sx * sy) / den : NAN;
-    c->c0 = (sy - c->q * sx) / n;
-    c->friction = c->cohesion = NAN;
-    if (c->q > 1) {
-        double sphi = (c->q - 1) / (c->q + 1), phi = asin(sphi);
-        c->friction = phi * 180 / M_PI;
-        c->cohesion = c->c0 * (1 - sphi) / (2 * cos(phi));
-    }
+    mohr_coulomb(CAL_NCONF, c->conf_s3, c->conf_s1, &c->q, &c->c0, &c->friction_signed,
+                 &c->cohesion_signed);
+    c->friction = c->q > 1 ? c->friction_signed : NAN;
+    c->cohesion = c->q > 1 ? c->cohesion_signed : NAN;
     return DEM_OK;
 }
 
@@ -621,6 +791,11 @@ static dem_status ensemble_x(lab *L, const bond_material *mat, int need_c, int n
         cal_specimen *c = &spec[i];
         c->ucs = c->e50 = c->poisson = c->tensile = NAN;
         c->q = c->c0 = c->friction = c->cohesion = c->khydro = c->crush_h = NAN;
+        c->friction_signed = c->cohesion_signed = NAN;
+        for (int k = 0; k < CAL_NCONF; k++)
+            c->conf_s3[k] = c->conf_s1[k] = NAN;
+        for (int k = 0; k < CAL_NKR; k++)
+            c->kr[k] = NAN;
         event_records ev = {0};
         dem_status st;
         if (need_k && !(L->sp[i].k0 > 0)) {
@@ -682,8 +857,8 @@ static void stats_of(const cal_specimen *spec, int n, int p, double *mean, doubl
                    : p == CAL_E50      ? spec[i].e50
                    : p == CAL_POISSON  ? spec[i].poisson
                    : p == CAL_TENSILE  ? spec[i].tensile
-                   : p == CAL_FRICTION ? spec[i].friction
-                   : p == CAL_COHESION ? spec[i].cohesion
+                   : p == CAL_FRICTION ? spec[i].friction_signed
+                   : p == CAL_COHESION ? spec[i].cohesion_signed
                    : p == CAL_K_HYDRO  ? spec[i].khydro
                                        : spec[i].k0;
         if (p == CAL_K0 || p == CAL_K_HYDRO)
@@ -715,7 +890,7 @@ static void physical_stats(const dem_units *u, const cal_specimen *spec, int n, 
         *mean = mu, *sd = s;
 }
 
-static double misfit_of(const rock_file *r, const double *pred)
+static double misfit_of(const rock_file *r, const double *pred, const double *kr)
 {
     double m = 0;
     for (int p = 0; p < CAL_NPROP; p++)
@@ -723,7 +898,65 @@ static double misfit_of(const rock_file *r, const double *pred)
             double z = (pred[p] - r->t[p].value) / r->t[p].sd;
             m += z * z;
         }
+    for (int j = 0; kr && j < r->nkr; j++)
+        if (isfinite(kr[j])) {
+            double z = (kr[j] - r->kr[j].value) / r->kr[j].sd;
+            m += z * z;
+        }
     return m;
+}
+
+/* k_ratio_hydrostatic@P: k_yy / k0 of every seed at the rock file's
+ * pressures (MPa, converted with the material's units: mat carries the
+ * real scales), into spec[i].kr; a pressure a seed never carries names the
+ * target's line. */
+static dem_status kr_props(lab *L, const rock_file *r, const bond_material *mat,
+                           cal_specimen *spec)
+{
+    if (r->nkr == 0)
+        return DEM_OK;
+    int ord[CAL_NKR];
+    double p[CAL_NKR], k[CAL_NKR];
+    for (int j = 0; j < r->nkr; j++)
+        ord[j] = j;
+    for (int a = 1; a < r->nkr; a++) /* by pressure: hydrostatic_curve wants them increasing */
+        for (int b = a; b > 0 && r->kr[ord[b]].pressure_mpa < r->kr[ord[b - 1]].pressure_mpa; b--) {
+            int t = ord[b];
+            ord[b] = ord[b - 1], ord[b - 1] = t;
+        }
+    for (int j = 0; j < r->nkr; j++)
+        p[j] = units_stress_from_mpa(&L->units, r->kr[ord[j]].pressure_mpa);
+    for (int i = 0; i < L->nsp; i++) {
+        double crush;
+        const cal_target *last = &r->kr[ord[r->nkr - 1]];
+        dem_status st = hydrostatic_curve(L, i, mat, r->nkr, p, k, &crush, NULL,
+                                          last->pressure_mpa);
+        if (st != DEM_OK) {
+            char *m = xstrdup(L->err);
+            if (strncmp(m, "k_hydrostatic@", 14) == 0)
+                snprintf(L->err, L->errlen, "%s:%ld: k_ratio_hydrostatic@%s", r->path, last->line,
+                         m + 14);
+            else
+                snprintf(L->err, L->errlen, "%s:%ld: %s", r->path, last->line, m);
+            free(m);
+            return st;
+        }
+        for (int j = 0; j < r->nkr; j++)
+            spec[i].kr[ord[j]] = k[j] / L->sp[i].k0;
+    }
+    return DEM_OK;
+}
+
+/* Mean and sample sd of k_ratio j over the seeds. */
+static void kr_stats(const cal_specimen *spec, int n, int j, double *mean, double *sd)
+{
+    double s = 0, s2 = 0;
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (isfinite(spec[i].kr[j]))
+            s += spec[i].kr[j], s2 += spec[i].kr[j] * spec[i].kr[j], m++;
+    *mean = m ? s / m : NAN;
+    *sd = m > 1 ? sqrt(fmax((s2 - m * *mean * *mean) / (m - 1), 0)) : 0;
 }
 
 /* The predicted k against hydrostatic pressure (cal_result kp_*): at
@@ -782,7 +1015,7 @@ typedef struct {
     int need_c, need_t, need_k, need_conf;
     /* result of the last evaluation */
     double b, a, cr;     /* stiffness scale, strength scale, c_r */
-    double pred[CAL_NPROP];
+    double pred[CAL_NPROP], kr_pred[CAL_NKR];
     long evals;
     double best, best_g, best_s; /* the best shape evaluated (misfit, G/E, Cs/Ct) */
     FILE *search;
@@ -796,7 +1029,7 @@ static double evaluate(search_ctx *x, double g_over_e, double cs_over_ct)
     if (L->st != DEM_OK)
         return 1e300;
     bond_material mat;
-    bond_material_defaults(&mat);
+    lab_material(L, &mat);
     mat.E = x->E0, mat.G = g_over_e * x->E0;
     mat.Ct = x->Ct0, mat.Cs = cs_over_ct * x->Ct0, mat.Cg = r->cg_over_ct * x->Ct0;
     L->st = ensemble_x(L, &mat, x->need_c, x->need_t, x->need_k, x->need_conf, 0, 0, x->spec,
@@ -844,6 +1077,20 @@ static double evaluate(search_ctx *x, double g_over_e, double cs_over_ct)
         }
         physical_stats(&L->units, x->spec, n, CAL_K_HYDRO, &mu[CAL_K_HYDRO], &sd[CAL_K_HYDRO]);
     }
+    /* k / k0 at the k_ratio_hydrostatic pressures: run with the scales, as
+     * k_hydrostatic (independent of c_r) */
+    for (int j = 0; j < CAL_NKR; j++)
+        x->kr_pred[j] = NAN;
+    if (r->nkr > 0) {
+        bond_material real = mat;
+        real.E *= x->b, real.G *= x->b, real.Ct *= x->a, real.Cs *= x->a, real.Cg *= x->a;
+        if ((L->st = kr_props(L, r, &real, x->spec)) != DEM_OK)
+            return 1e300;
+        for (int j = 0; j < r->nkr; j++) {
+            double sdj;
+            kr_stats(x->spec, n, j, &x->kr_pred[j], &sdj);
+        }
+    }
     /* c_r: every k proportional to c_r^4 (c_l = 1): from k0, else from k_hydrostatic */
     x->cr = r->t[CAL_K0].set       ? pow(r->t[CAL_K0].value / mu[CAL_K0], 0.25)
             : r->t[CAL_K_HYDRO].set ? pow(r->t[CAL_K_HYDRO].value / mu[CAL_K_HYDRO], 0.25)
@@ -855,22 +1102,27 @@ static double evaluate(search_ctx *x, double g_over_e, double cs_over_ct)
     x->pred[CAL_E50] = x->b * mu[CAL_E50];
     x->pred[CAL_POISSON] = mu[CAL_POISSON];
     x->pred[CAL_K0] = pow(x->cr, 4) * mu[CAL_K0];
-    /* friction angle: a shape target (no friction angle, q <= 1: scored as 0 deg) */
-    x->pred[CAL_FRICTION] = isfinite(mu[CAL_FRICTION]) ? mu[CAL_FRICTION] : 0;
+    /* friction angle: a shape target, the seeds' mean of asin((q-1)/(q+1))
+     * (negative where q < 1: continuous for the search; -90 deg when no seed
+     * has q > 0) */
+    x->pred[CAL_FRICTION] = isfinite(mu[CAL_FRICTION]) ? mu[CAL_FRICTION] : -90;
     x->pred[CAL_COHESION] = x->a * (isfinite(mu[CAL_COHESION]) ? mu[CAL_COHESION] : 0);
     x->pred[CAL_K_HYDRO] = pow(x->cr, 4) * mu[CAL_K_HYDRO];
-    double mf = misfit_of(r, x->pred);
+    double mf = misfit_of(r, x->pred, x->kr_pred);
     if (x->evals == 1 || mf < x->best)
         x->best = mf, x->best_g = g_over_e, x->best_s = cs_over_ct;
     if (x->search)
-        fprintf(x->search, "%ld\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\n",
+        fprintf(x->search,
+                "%ld\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\n",
                 x->evals, g_over_e, cs_over_ct, mf, x->pred[CAL_UCS], x->pred[CAL_E50],
-                x->pred[CAL_POISSON], x->pred[CAL_TENSILE], x->pred[CAL_K0]);
+                x->pred[CAL_POISSON], x->pred[CAL_TENSILE], x->pred[CAL_K0],
+                x->need_conf ? x->pred[CAL_FRICTION] : NAN);
     if (L->o->progress && L->o->progress_fn) {
         char line[256];
         snprintf(line, sizeof line,
-                 "evaluation %ld: G/E %.4g Cs/Ct %.4g misfit %.4g, %ld specimen runs, %.1f s",
-                 x->evals, g_over_e, cs_over_ct, mf, L->runs, dem_seconds() - x->t_start);
+                 "evaluation %ld: G/E %.4g Cs/Ct %.4g misfit %.4g, friction %.3g deg, %ld "
+                 "specimen runs, %.1f s", x->evals, g_over_e, cs_over_ct, mf,
+                 x->pred[CAL_FRICTION], L->runs, dem_seconds() - x->t_start);
         L->o->progress_fn(L->o->progress_arg, line, 0);
     }
     return mf;
@@ -904,8 +1156,29 @@ static double nm_f(const gsl_vector *v, void *arg)
     return evaluate(a->x, g, s);
 }
 
+/* The envelope of the seeds' mean confined peaks (q_mean, C0 in MPa). */
+static void envelope_of_means(const lab *L, cal_result *res)
+{
+    double s3[CAL_NCONF], s1[CAL_NCONF], c0, phi, c;
+    res->q_mean = res->c0_mean_mpa = NAN;
+    for (int k = 0; k < CAL_NCONF; k++) {
+        double a = 0, b = 0;
+        int m = 0;
+        for (int i = 0; i < res->nseed; i++)
+            if (isfinite(res->spec[i].conf_s1[k]) && isfinite(res->spec[i].conf_s3[k]))
+                a += res->spec[i].conf_s3[k], b += res->spec[i].conf_s1[k], m++;
+        if (m == 0)
+            return;
+        s3[k] = a / m, s1[k] = b / m;
+    }
+    mohr_coulomb(CAL_NCONF, s3, s1, &res->q_mean, &c0, &phi, &c);
+    res->c0_mean_mpa = (double)units_stress_to_mpa(&L->units, c0);
+}
+
 static void result_common(lab *L, cal_result *res, double t0)
 {
+    res->model = L->model, res->confined_path = L->confined_path;
+    envelope_of_means(L, res);
     res->runs = L->runs;
     res->seconds = dem_seconds() - t0;
     res->t_specimens = L->t_specimens, res->t_build = L->t_build, res->t_events = L->t_events;
@@ -918,7 +1191,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
     double t0 = dem_seconds();
     memset(res, 0, sizeof *res);
     lab L = {.o = o, .cement_ratio = r->cement_ratio, .units = r->units, .err = err,
-             .errlen = errlen};
+             .errlen = errlen, .model = r->model, .confined_path = r->confined_path};
     dem_status st = make_specimens(&L);
     if (st != DEM_OK) {
         free_specimens(&L);
@@ -931,10 +1204,10 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
     x->need_conf = r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set;
     x->need_c = r->t[CAL_UCS].set || r->t[CAL_E50].set || r->t[CAL_POISSON].set || x->need_conf;
     x->need_t = r->t[CAL_TENSILE].set;
-    x->need_k = r->t[CAL_K0].set;
+    x->need_k = r->t[CAL_K0].set || r->nkr > 0;
     if (search)
         fprintf(search, "evaluation\tg_over_e\tcs_over_ct\tmisfit\tucs_MPa\te50_GPa\tpoisson\t"
-                        "tensile_MPa\tk0_mD\n");
+                        "tensile_MPa\tk0_mD\tfriction_angle_deg\n");
     double g = r->start_g_over_e, s = r->start_cs_over_ct;
     int dim = searched_g(r) + searched_s(r);
     if (dim > 0) {
@@ -970,6 +1243,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
     st = L.st;
     if (st == DEM_OK) {
         memcpy(res->predicted, x->pred, sizeof res->predicted);
+        memcpy(res->kr_predicted, x->kr_pred, sizeof res->kr_predicted);
         res->evals = x->evals;
         material_params *m = &res->mat;
         material_defaults(m);
@@ -988,7 +1262,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         res->identified[CALP_CEMENT] = 0;
         /* the check: the found parameters run for real (not the closed form) */
         bond_material mat;
-        bond_material_defaults(&mat);
+        lab_material(&L, &mat);
         material_apply(m, &mat);
         if (curves)
             fprintf(curves, "seed\ttest\tevent\tstress\taxial_strain\tlateral_strain\t"
@@ -1003,6 +1277,11 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
             snprintf(err, errlen, "%s:%ld: %s", r->path, r->t[CAL_K_HYDRO].line, m);
             free(m);
         }
+        if (st == DEM_OK)
+            st = kr_props(&L, r, &mat, res->spec);
+        res->nkr = r->nkr;
+        for (int j = 0; j < r->nkr; j++)
+            kr_stats(res->spec, L.nsp, j, &res->kr_mean[j], &res->kr_sd[j]);
         for (int i = 0; i < L.nsp; i++) /* k with the found c_r: exact scaling (c_l = 1) */
             res->spec[i].k0 = L.sp[i].k0 * pow(x->cr, 4), res->spec[i].khydro *= pow(x->cr, 4);
         if (st == DEM_OK && o->k_pressure)
@@ -1015,9 +1294,10 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         double pm[CAL_NPROP];
         for (int p = 0; p < CAL_NPROP; p++)
             pm[p] = res->mean[p];
-        res->misfit = misfit_of(r, pm);
+        res->misfit = misfit_of(r, pm, res->kr_mean);
         for (int p = 0; p < CAL_NPROP; p++)
             res->ntarget += r->t[p].set;
+        res->ntarget += r->nkr;
     }
     result_common(&L, res, t0);
     free(x);
@@ -1034,7 +1314,10 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
     cement_params cp;
     cement_params_defaults(&cp);
     lab L = {.o = o, .cement_ratio = m->cement_ratio > 0 ? m->cement_ratio : cp.ratio,
-             .err = err, .errlen = errlen};
+             .err = err, .errlen = errlen, .model = o->model,
+             .confined_path = o->confined_path >= 0 ? o->confined_path
+                              : o->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL
+                                                                 : CAL_PATH_CONSTANT};
     if (m->have_units)
         L.units = m->units;
     else
@@ -1042,7 +1325,7 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
     dem_status st = make_specimens(&L);
     if (st == DEM_OK) {
         bond_material mat;
-        bond_material_defaults(&mat);
+        lab_material(&L, &mat);
         material_apply(m, &mat);
         if (curves)
             fprintf(curves, "seed\ttest\tevent\tstress\taxial_strain\tlateral_strain\t"
@@ -1098,16 +1381,26 @@ void cal_write_rock(FILE *f, const cal_result *res, const char *name)
         dem_fmt_double(b, m->units.length_unit_mm);
         fprintf(f, "length_unit_mm %s\n", b);
     }
+    if (res->model == BOND_MODEL_FRICTIONAL)
+        fprintf(f, "model frictional\n");
+    if (res->confined_path == CAL_PATH_PROPORTIONAL && res->model != BOND_MODEL_FRICTIONAL)
+        fprintf(f, "confined_path proportional\n");
     int confined_ran = 0; /* a fitted q on some seed: the confined tests ran */
     for (int i = 0; i < res->nseed; i++)
         confined_ran |= isfinite(res->spec[i].q);
     for (int p = 0; p < CAL_NPROP; p++) {
         if (!isfinite(res->mean[p]) && !(confined_ran && (p == CAL_FRICTION || p == CAL_COHESION)))
             continue;
-        /* seeds with a value (friction angle, cohesion: those with q > 1) */
-        int nf = p == CAL_FRICTION || p == CAL_COHESION ? seeds_with_friction(res) : res->nseed;
+        /* seeds with a value (friction angle, cohesion: those with q > 0, the
+         * angle negative where q < 1) */
+        int nf = res->nseed;
+        if (p == CAL_FRICTION || p == CAL_COHESION) {
+            nf = 0;
+            for (int i = 0; i < res->nseed; i++)
+                nf += isfinite(res->spec[i].friction_signed);
+        }
         if (nf < 2) {
-            fprintf(f, "# %s: only %d of %d seeds have one (q > 1): no target\n", prop_names[p],
+            fprintf(f, "# %s: only %d of %d seeds have one (q > 0): no target\n", prop_names[p],
                     nf, res->nseed);
             continue;
         }
@@ -1122,19 +1415,178 @@ void cal_write_rock(FILE *f, const cal_result *res, const char *name)
     }
 }
 
+/* What each property depends on beyond its own target (the parameters that
+ * set it, docs/MODEL-calibration.md "Identified"): the stress scale
+ * (strength), the modulus scale (stiffness), G/E, Cs/Ct and c_r. */
+static int strength_fixed(const rock_file *r)
+{
+    return r->t[CAL_UCS].set || r->t[CAL_TENSILE].set || r->t[CAL_COHESION].set;
+}
+
+int cal_identified(const rock_file *r, const cal_result *res, int p, char *why, size_t len)
+{
+    (void)res;
+    const char *need = NULL;
+    if (r->t[p].set)
+        return 1; /* a target: calibrated to it (its z says how well) */
+    int strength = strength_fixed(r), stiff = r->t[CAL_E50].set, ge = searched_g(r),
+        cs = searched_s(r), cr = r->t[CAL_K0].set || r->t[CAL_K_HYDRO].set;
+    switch (p) {
+    case CAL_UCS:
+        if (!strength)
+            need = "strength_scale (Ct, Cs, Cg) held at Table 2: a ucs, tensile or cohesion "
+                   "target fixes it";
+        break;
+    case CAL_TENSILE:
+    case CAL_COHESION:
+        if (!strength)
+            need = "strength_scale (Ct, Cs, Cg) held at Table 2: a ucs, tensile or cohesion "
+                   "target fixes it";
+        else if (!cs)
+            need = "Cs/Ct held (UCS over it is a shape of the model): a tensile target with "
+                   "the ucs, or a friction_angle target, fixes it";
+        break;
+    case CAL_E50:
+        if (!stiff)
+            need = "stiffness_scale (E, G) held at Table 2: an e50 target fixes it";
+        break;
+    case CAL_POISSON:
+        if (!ge)
+            need = "G/E held at Table 2's 2: a poisson target fixes it";
+        break;
+    case CAL_K0:
+        if (!cr)
+            need = "radius_factor c_r held at 1: a k0 or k_hydrostatic target fixes it";
+        break;
+    case CAL_FRICTION:
+        if (!cs)
+            need = "Cs/Ct held: a friction_angle target (or ucs with tensile) fixes it";
+        break;
+    case CAL_K_HYDRO:
+        if (!cr)
+            need = "radius_factor c_r held at 1: a k0 target fixes it";
+        else if (!strength || !stiff)
+            need = "the stress and strain of a pressure in MPa need the strength_scale and "
+                   "stiffness_scale: ucs (or tensile) and e50 targets fix them";
+        break;
+    }
+    if (need)
+        snprintf(why, len, "not identified: %s", need);
+    return !need;
+}
+
+/* A k_ratio_hydrostatic target's pressure in model units needs both scales. */
+static int kr_identified(const rock_file *r, char *why, size_t len)
+{
+    if (strength_fixed(r) && r->t[CAL_E50].set)
+        return 1;
+    snprintf(why, len, "not reproducible: the pressure in MPa is a model stress only through "
+             "the strength_scale and stiffness_scale, %s%s%s held at Table 2 (no %s target); "
+             "the value is the held scales'",
+             strength_fixed(r) ? "" : "strength_scale",
+             !strength_fixed(r) && !r->t[CAL_E50].set ? " and " : "",
+             r->t[CAL_E50].set ? "" : "stiffness_scale",
+             !strength_fixed(r) && !r->t[CAL_E50].set ? "ucs/tensile nor e50"
+             : !strength_fixed(r)                      ? "ucs/tensile"
+                                                       : "e50");
+    return 0;
+}
+
+/* The range flag of a value: "ok", "out of range", or "no range". */
+static const char *range_flag(const rock_file *r, int p, double v)
+{
+    if (!r->range[p].set || !isfinite(v))
+        return "no range";
+    return v >= r->range[p].lo && v <= r->range[p].hi ? "in range" : "OUT OF RANGE";
+}
+
+static void range_cols(FILE *f, const rock_file *r, int p)
+{
+    if (r->range[p].set)
+        fprintf(f, "\t%.17g\t%.17g\t%s", r->range[p].lo, r->range[p].hi, r->range[p].source);
+    else
+        fprintf(f, "\tnan\tnan\t");
+}
+
 void cal_write_achieved(FILE *f, const rock_file *r, const cal_result *res)
 {
-    fprintf(f, "property\tunit\ttest\ttarget\tuncertainty\tachieved\tseed_sd\tz\tsource\n");
+    fprintf(f, "property\tunit\ttest\ttarget\tuncertainty\tachieved\tseed_sd\tz\tsource\t"
+               "range_lo\trange_hi\trange_source\tflag\n");
     for (int p = 0; p < CAL_NPROP; p++) {
         if (!r->t[p].set && !(p <= CAL_K0) && !isfinite(res->mean[p]))
             continue;
+        char why[400];
+        int id = cal_identified(r, res, p, why, sizeof why);
         if (r->t[p].set)
-            fprintf(f, "%s\t%s\t%s\t%.17g\t%.17g\t%.17g\t%.17g\t%.6g\t%s\n", prop_names[p],
+            fprintf(f, "%s\t%s\t%s\t%.17g\t%.17g\t%.17g\t%.17g\t%.6g\t%s", prop_names[p],
                     prop_units[p], prop_tests[p], r->t[p].value, r->t[p].sd, res->mean[p],
                     res->sd[p], (res->mean[p] - r->t[p].value) / r->t[p].sd, r->t[p].source);
-        else if (isfinite(res->mean[p]))
-            fprintf(f, "%s\t%s\t%s\tnan\tnan\t%.17g\t%.17g\tnan\t(no target: predicted)\n",
+        else if (id && isfinite(res->mean[p]))
+            fprintf(f, "%s\t%s\t%s\tnan\tnan\t%.17g\t%.17g\tnan\t(no target: predicted)",
                     prop_names[p], prop_units[p], prop_tests[p], res->mean[p], res->sd[p]);
+        else if (!id) /* no number: the held parameter decides it */
+            fprintf(f, "%s\t%s\t%s\tnan\tnan\tnan\tnan\tnan\t(no target)", prop_names[p],
+                    prop_units[p], prop_tests[p]);
+        else
+            continue;
+        range_cols(f, r, p);
+        fprintf(f, "\t%s\n", id ? range_flag(r, p, res->mean[p]) : why);
+    }
+    for (int j = 0; j < res->nkr; j++) {
+        const cal_target *t = &r->kr[j];
+        char why[400];
+        int id = kr_identified(r, why, sizeof why);
+        fprintf(f, "k_ratio_hydrostatic@%g\t1\thydrostatic\t%.17g\t%.17g\t%.17g\t%.17g\t%.6g\t%s"
+                   "\tnan\tnan\t\t%s\n", t->pressure_mpa, t->value, t->sd, res->kr_mean[j],
+                res->kr_sd[j], (res->kr_mean[j] - t->value) / t->sd, t->source,
+                id ? "no range" : why);
+    }
+}
+
+int cal_range_warnings(FILE *f, const char *tool, const rock_file *r, const cal_result *res)
+{
+    int n = 0;
+    for (int p = 0; p < CAL_NPROP; p++) {
+        char why[400];
+        double v = res->mean[p];
+        if (!r->range[p].set || !isfinite(v) || !cal_identified(r, res, p, why, sizeof why) ||
+            (v >= r->range[p].lo && v <= r->range[p].hi))
+            continue;
+        char where[600];
+        if (r->range[p].line > 0)
+            snprintf(where, sizeof where, "%s:%ld", r->path, r->range[p].line);
+        else
+            snprintf(where, sizeof where, "%s", r->path);
+        fprintf(f, "%s: %s: %s %s %.4g %s is outside the range %g-%g %s (%s)\n", tool, where,
+                r->t[p].set ? "achieved" : "predicted", prop_names[p], v, prop_units[p],
+                r->range[p].lo, r->range[p].hi, prop_units[p], r->range[p].source);
+        n++;
+    }
+    return n;
+}
+
+void cal_write_confined(FILE *f, const cal_result *res)
+{
+    static const double fr[CAL_NCONF] = CAL_CONF_FRACTIONS, ra[CAL_NCONF] = CAL_CONF_RATIOS;
+    const dem_units *u = &res->mat.units;
+    dem_units d;
+    if (!res->mat.have_units)
+        units_defaults(&d), u = &d;
+    int prop = res->confined_path == CAL_PATH_PROPORTIONAL;
+    fprintf(f, "specimen\ttest\tpath\tsetting\tsigma3\tsigma1\tsigma3_MPa\tsigma1_MPa\tq\t"
+               "friction_deg\tcohesion_MPa\n");
+    for (int i = 0; i < res->nseed; i++) {
+        const cal_specimen *c = &res->spec[i];
+        for (int k = 0; k < CAL_NCONF; k++) {
+            if (!isfinite(c->conf_s1[k]))
+                continue;
+            fprintf(f, "%d\t%d\t%s\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\n",
+                    i, k, prop ? "ratio" : "sigma3_over_ucs", prop ? ra[k] : fr[k],
+                    c->conf_s3[k], c->conf_s1[k],
+                    (double)units_stress_to_mpa(u, c->conf_s3[k]),
+                    (double)units_stress_to_mpa(u, c->conf_s1[k]), c->q, c->friction_signed,
+                    (double)units_stress_to_mpa(u, c->cohesion_signed));
+        }
     }
 }
 
@@ -1197,6 +1649,11 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
          * many seeds, and no scatter from fewer than two */
         int conf = p == CAL_FRICTION || p == CAL_COHESION, nf = seeds_with_friction(res);
         snprintf(k, sizeof k, "%s_%s", prop_names[p], prop_units[p]);
+        char why[400];
+        if (r && !cal_identified(r, res, p, why, sizeof why)) { /* not a number */
+            stat_fstr(f, k, why);
+            continue;
+        }
         stat_fdouble(f, k, res->mean[p]);
         snprintf(k, sizeof k, "%s_seed_sd", prop_names[p]);
         stat_fdouble(f, k, conf && nf < 2 ? NAN : res->sd[p]);
@@ -1212,6 +1669,22 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
             snprintf(k, sizeof k, "%s_closed_form", prop_names[p]);
             stat_fdouble(f, k, res->predicted[p]);
         }
+    }
+    for (int j = 0; r && j < res->nkr; j++) {
+        char k[64];
+        snprintf(k, sizeof k, "k_ratio_hydrostatic@%g", r->kr[j].pressure_mpa);
+        stat_fdouble(f, k, res->kr_mean[j]);
+        snprintf(k, sizeof k, "k_ratio_hydrostatic@%g_seed_sd", r->kr[j].pressure_mpa);
+        stat_fdouble(f, k, res->kr_sd[j]);
+        snprintf(k, sizeof k, "k_ratio_hydrostatic@%g_target", r->kr[j].pressure_mpa);
+        stat_fdouble(f, k, r->kr[j].value);
+    }
+    stat_fstr(f, "model", res->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
+    if (isfinite(res->q_mean)) {
+        stat_fstr(f, "confined_path",
+                  res->confined_path == CAL_PATH_PROPORTIONAL ? "proportional" : "constant");
+        stat_fdouble(f, "q_of_mean_peaks", res->q_mean);
+        stat_fdouble(f, "c0_of_mean_peaks_MPa", res->c0_mean_mpa);
     }
     const material_params *m = &res->mat;
     stat_fdouble(f, "E", m->E);

@@ -32,6 +32,13 @@
 #define CAL_NCONF 3
 #define CAL_NKP 6 /* pressures of the predicted k against hydrostatic pressure */
 #define CAL_CONF_FRACTIONS {0.05, 0.15, 0.3}
+/* the proportional confined paths (rock file "confined_path proportional",
+ * the default of "model frictional"): sigma1 / sigma3 held at these ratios
+ * to the peak (biaxial loading); each peak is one point (sigma3, sigma1) of
+ * the envelope.  A ratio below q never reaches the envelope (sigma1 =
+ * C0 / (1 - q / R)), so the ratios bound the reachable q at 6 (45.6 deg). */
+#define CAL_CONF_RATIOS {20.0, 10.0, 6.0}
+#define CAL_NKR 8 /* k_ratio_hydrostatic@P lines of a rock file, at most */
 
 /* The properties a rock file can name, the test each comes from. */
 enum {
@@ -60,6 +67,22 @@ typedef struct {
     char source[400];
 } cal_target;
 
+/* A range line, range NAME LO HI UNIT SOURCE: the values the rock type can
+ * have; a prediction outside is flagged (achieved.tsv, stderr).  Without a
+ * line: the sandstone ranges of Fjaer et al., Petroleum Related Rock
+ * Mechanics, 2nd ed., App. A, Table A.1 (ucs 1-250 MPa, e50 0.1-30 GPa,
+ * poisson 0-0.45; ../shared/ROCK-DATA.md), line 0. */
+typedef struct {
+    int set;
+    double lo, hi;
+    long line;
+    char source[400];
+} cal_range;
+
+/* The path of the confined tests (rock file "confined_path"): sigma3 held
+ * (CAL_CONF_FRACTIONS of the UCS), or sigma1 / sigma3 held (CAL_CONF_RATIOS). */
+enum { CAL_PATH_CONSTANT = 0, CAL_PATH_PROPORTIONAL = 1 };
+
 #define CAL_MISSING_MAX 16
 typedef struct {
     char path[512];
@@ -70,7 +93,16 @@ typedef struct {
     double start_g_over_e, start_cs_over_ct, cg_over_ct; /* start of the search; Cg/Ct held */
     int nmissing;
     char missing[CAL_MISSING_MAX][200]; /* "name: why" of the values the literature lacks */
+    int model;             /* BOND_MODEL_* (rock file "model paper|frictional") */
+    int confined_path;     /* CAL_PATH_* of the confined tests */
+    cal_range range[CAL_NPROP];
+    /* k_ratio_hydrostatic@P: k / k0 at hydrostatic pressure P (MPa), one line
+     * per pressure, increasing order not required */
+    int nkr;
+    cal_target kr[CAL_NKR];
 } rock_file;
+/* The default range of property p (0: none). */
+int cal_default_range(int p, double *lo, double *hi);
 
 /* Read a rock file (docs/FORMAT.md, "Rock files").  DEM_OK, or DEM_EDATA
  * with "path:line: what" for unknown keys, a target without an uncertainty,
@@ -90,6 +122,8 @@ typedef struct {
     int k_pressure;            /* also the predicted k against hydrostatic pressure (kp_*) */
     int confined;              /* cal_predict: also the confined test (friction, cohesion) */
     double hydro_mpa;          /* cal_predict: > 0, also k at this hydrostatic pressure, MPa */
+    int model;                 /* cal_predict: BOND_MODEL_* (calibrate --model) */
+    int confined_path;         /* cal_predict: CAL_PATH_* (-1: the model's default) */
     void (*progress_fn)(void *arg, const char *line, int end);
     void *progress_arg;
 } cal_options;
@@ -104,7 +138,10 @@ typedef struct {
      * stresses at CAL_NCONF confinements (fractions CAL_CONF_FRACTIONS of the
      * specimen's UCS); friction NaN when q <= 1 ("no friction angle") */
     double q, c0, friction, cohesion;
+    double friction_signed, cohesion_signed; /* the same for any q > 0 (phi < 0 when q < 1) */
     double khydro;   /* k_yy at the hydrostatic pressure of the target, mm^2 (c_r = 1) */
+    double kr[CAL_NKR]; /* k_yy / k0 at the k_ratio_hydrostatic pressures */
+    double conf_s3[CAL_NCONF], conf_s1[CAL_NCONF]; /* the confined peaks (model units) */
     double crush_h;  /* the largest hydrostatic stress of the run (model units) */
     long events_c, events_t;
     long platen_failures_t; /* tension: platen-bond failures up to the peak (0 with glued caps) */
@@ -131,6 +168,10 @@ typedef struct {
     int nkp;
     double kp_stress[CAL_NKP], kp_mpa[CAL_NKP], kp_md[CAL_NKP], kp_md_sd[CAL_NKP],
         kp_rel[CAL_NKP];
+    int nkr;                         /* k_ratio_hydrostatic targets run */
+    double kr_mean[CAL_NKR], kr_sd[CAL_NKR], kr_predicted[CAL_NKR];
+    int model, confined_path;        /* what ran */
+    double q_mean, c0_mean_mpa;      /* the envelope fitted to the seeds' mean peaks */
 } cal_result;
 /* Parameters in cal_result.identified. */
 enum { CALP_STIFFNESS = 0, CALP_G_OVER_E, CALP_STRENGTH, CALP_CS_OVER_CT, CALP_CG_OVER_CT,
@@ -151,8 +192,16 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
 /* A rock file of the result's means with the seed sd as uncertainties
  * (the recovery test's targets). */
 void cal_write_rock(FILE *f, const cal_result *res, const char *name);
-/* The achieved-properties table (TSV) and the key<TAB>value summary. */
+/* Is property p of the result identified by the rock file's targets?  1,
+ * or 0 with why[] naming the held parameter and the target that fixes it. */
+int cal_identified(const rock_file *r, const cal_result *res, int p, char *why, size_t len);
+/* The achieved-properties table (TSV: a range and a flag column) and the
+ * key<TAB>value summary.  cal_range_warnings: one stderr line per
+ * identified prediction outside its range (tool: path:line: ...); the count. */
 void cal_write_achieved(FILE *f, const rock_file *r, const cal_result *res);
+int cal_range_warnings(FILE *f, const char *tool, const rock_file *r, const cal_result *res);
+/* confined.tsv: every seed's confined peaks (sigma3, sigma1, MPa) and its fit. */
+void cal_write_confined(FILE *f, const cal_result *res);
 void cal_write_seeds(FILE *f, const cal_result *res);
 /* k-pressure.tsv: the predicted k against hydrostatic pressure (kp_*). */
 void cal_write_k_pressure(FILE *f, const cal_result *res);

@@ -73,6 +73,7 @@ static void make_folder(const char *dir)
 /* What calibrate is told besides the search's options. */
 typedef struct {
     const char *seeds, *out_dir, *material_out, *predict, *rock_out;
+    int confined_path; /* 0 default, 1 constant, 2 proportional */
     char *rock_path; /* the positional ROCKFILE (NULL with --predict) */
 } cal_args;
 
@@ -108,6 +109,13 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         {"hydrostatic-pressure", OPT_DOUBLE, &co->hydro_mpa, NULL,
          "--predict: also k at this hydrostatic pressure, MPa (k_hydrostatic@P in --rock-out)",
          1e-300, 1e300, NULL},
+        {"model", OPT_CHOICE, &co->model, "paper",
+         "--predict: the material model (assemble --model; a rock file names its own with a "
+         "model line)", 0, -1, BOND_MODEL_CHOICES},
+        {"confined-path", OPT_CHOICE, &a->confined_path, "default",
+         "--predict --confined: sigma3 held (constant) or sigma1/sigma3 held (proportional; "
+         "default: proportional for the frictional model, constant for the paper's)", 0, -1,
+         "default|constant|proportional"},
         {"rock-out", OPT_STRING, &a->rock_out, NULL,
          "--predict: also write the achieved means as a rock file (uncertainty: the standard "
          "error of the mean, seed sd / sqrt(seeds))",
@@ -146,6 +154,17 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         die(EXIT_USAGE, "--rock-out needs --predict");
     if (a->predict && a->material_out)
         die(EXIT_USAGE, "--material writes a calibrated material: not with --predict");
+    co->confined_path = a->confined_path == 0 ? -1
+                        : a->confined_path == 1 ? CAL_PATH_CONSTANT
+                                                : CAL_PATH_PROPORTIONAL;
+    if (!a->predict && (opt_given(argc, argv, "model") || opt_given(argc, argv, "confined-path")))
+        die(EXIT_USAGE, "--model and --confined-path need --predict (a rock file names its "
+            "own: model, confined_path lines)");
+    if (a->confined_path && !co->confined)
+        die(EXIT_USAGE, "--confined-path needs --confined");
+    if (co->model == BOND_MODEL_FRICTIONAL && co->confined_path == CAL_PATH_CONSTANT)
+        die(EXIT_USAGE, "--confined-path constant: the frictional model runs under proportional "
+            "loading only in the frozen geometry (docs/MODEL-frictional.md)");
     if (a->out_dir)
         make_folder(a->out_dir);
 }
@@ -159,6 +178,9 @@ static void write_tables(const char *out_dir, const rock_file *rock, const cal_r
     finish_table(f, tmp);
     f = open_table(out_dir, "k-pressure.tsv", tmp, sizeof tmp);
     cal_write_k_pressure(f, res);
+    finish_table(f, tmp);
+    f = open_table(out_dir, "confined.tsv", tmp, sizeof tmp);
+    cal_write_confined(f, res);
     finish_table(f, tmp);
     if (rock) {
         f = open_table(out_dir, "achieved.tsv", tmp, sizeof tmp);
@@ -177,9 +199,12 @@ static void write_files(const cal_args *a, const cal_options *co, const rock_fil
         FILE *f = open_table(NULL, a->material_out, tmp, sizeof tmp);
         snprintf(comment, sizeof comment,
                  "calibrated by calibrate to %s (rock %s): misfit %.4g over %d targets, %d "
-                 "seeds of %ld grains, %ld specimen runs",
+                 "seeds of %ld grains, %ld specimen runs%s",
                  a->rock_path, rock->name, res->misfit, res->ntarget, res->nseed, co->grains,
-                 res->runs);
+                 res->runs,
+                 rock->model == BOND_MODEL_FRICTIONAL
+                     ? "\nmodel frictional: assemble --model frictional --material FILE"
+                     : "");
         if (material_write(f, &res->mat, comment) != 0)
             die(EXIT_DATA, "error writing %s: %s", tmp, strerror(errno ? errno : EIO));
         finish_table(f, tmp);
@@ -232,6 +257,8 @@ int main(int argc, char **argv)
     if (a.out_dir)
         write_tables(a.out_dir, rock, res);
     write_files(&a, &co, rock, res);
+    if (rock)
+        cal_range_warnings(stderr, dem_progname, rock, res);
     cal_print_summary(stdout, rock, res);
     close_stdout_or_die();
     tool_exit_on(tmpfiles_commit(err, sizeof err), err); /* every file, or none */
