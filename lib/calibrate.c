@@ -1391,18 +1391,25 @@ void cal_write_rock(FILE *f, const cal_result *res, const char *name)
     for (int p = 0; p < CAL_NPROP; p++) {
         if (!isfinite(res->mean[p]) && !(confined_ran && (p == CAL_FRICTION || p == CAL_COHESION)))
             continue;
-        /* seeds with a value (friction angle, cohesion: those with q > 0, the
-         * angle negative where q < 1) */
-        int nf = res->nseed;
-        if (p == CAL_FRICTION || p == CAL_COHESION) {
+        /* seeds with a friction angle (q > 1); the target is the mean of the
+         * signed angles of the seeds with q > 0 (as the search scores it),
+         * written only when it is a friction angle (> 0) */
+        int nf = p == CAL_FRICTION || p == CAL_COHESION ? seeds_with_friction(res) : res->nseed;
+        if (nf < 2) {
+            fprintf(f, "# %s: only %d of %d seeds have one (q > 1): no target\n", prop_names[p],
+                    nf, res->nseed);
+            continue;
+        }
+        if ((p == CAL_FRICTION || p == CAL_COHESION) && !(res->mean[CAL_FRICTION] > 0)) {
+            fprintf(f, "# %s: the seeds' mean friction angle is %.4g deg (the strength falls "
+                       "with confinement on average): no target\n", prop_names[p],
+                    res->mean[CAL_FRICTION]);
+            continue;
+        }
+        if (p == CAL_FRICTION || p == CAL_COHESION) { /* over the seeds with q > 0 */
             nf = 0;
             for (int i = 0; i < res->nseed; i++)
                 nf += isfinite(res->spec[i].friction_signed);
-        }
-        if (nf < 2) {
-            fprintf(f, "# %s: only %d of %d seeds have one (q > 0): no target\n", prop_names[p],
-                    nf, res->nseed);
-            continue;
         }
         /* the standard error of the ensemble mean: the mean is the target */
         double sd = res->sd[p] > 0 ? res->sd[p] / sqrt((double)nf) : fabs(res->mean[p]) * 1e-3;
@@ -1480,15 +1487,12 @@ static int kr_identified(const rock_file *r, char *why, size_t len)
 {
     if (strength_fixed(r) && r->t[CAL_E50].set)
         return 1;
-    snprintf(why, len, "not reproducible: the pressure in MPa is a model stress only through "
-             "the strength_scale and stiffness_scale, %s%s%s held at Table 2 (no %s target); "
-             "the value is the held scales'",
-             strength_fixed(r) ? "" : "strength_scale",
-             !strength_fixed(r) && !r->t[CAL_E50].set ? " and " : "",
-             r->t[CAL_E50].set ? "" : "stiffness_scale",
-             !strength_fixed(r) && !r->t[CAL_E50].set ? "ucs/tensile nor e50"
-             : !strength_fixed(r)                      ? "ucs/tensile"
-                                                       : "e50");
+    int sf = strength_fixed(r), ef = r->t[CAL_E50].set;
+    snprintf(why, len, "not reproducible: a pressure in MPa is a model stress only through the "
+             "strength and stiffness scales; %s held at Table 2 (no %s target), so the value "
+             "is the held scales'",
+             !sf && !ef ? "both are" : !sf ? "the strength scale is" : "the stiffness scale is",
+             !sf && !ef ? "ucs, tensile nor e50" : !sf ? "ucs or tensile" : "e50");
     return 0;
 }
 

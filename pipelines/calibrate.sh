@@ -12,13 +12,21 @@
 #   OUTDIR/calibration.png (+ .pdf)  stress-strain curves (MPa) of every seed
 #     with the UCS and tensile targets and their uncertainty, and the achieved
 #     against the target of every property (z = (achieved - target) / uncertainty)
+#   OUTDIR/envelope.png  the confined peaks (sigma3, sigma1) of every seed, the
+#     envelope of their means and the measured friction line sigma1 = UCS + q sigma3
+#     (q = (1 + sin phi)/(1 - sin phi) of the friction_angle target); only
+#     when the rock file has a friction_angle or cohesion target
+#   OUTDIR/REPORT.md  the report (calibrate-report.sh): measured, achieved,
+#     seed sd, z and flag per target, the parameters, the unidentified ones
 # Files are written under temporary names and renamed when complete.
 set -euo pipefail
 BIN=$1 ROCK=$2 OUT=$3 SEEDS=$4 GRAINS=$5
 GNUPLOT=${GNUPLOT:-gnuplot}
 mkdir -p "$OUT"
 "$BIN/calibrate" --seeds "$SEEDS" --grains "$GRAINS" --out "$OUT" \
-    --material "$OUT/material.txt.part" "$ROCK" > "$OUT/summary.tsv.part"
+    --material "$OUT/material.txt.part" "$ROCK" > "$OUT/summary.tsv.part" 2> "$OUT/warnings.txt" ||
+    { cat "$OUT/warnings.txt" >&2; exit 1; }
+cat "$OUT/warnings.txt" >&2  # the range flags (calibrate: ROCK:LINE: ... outside the range)
 mv -f "$OUT/summary.tsv.part" "$OUT/summary.tsv"
 # the targets as gnuplot variables (NaN when the rock file has none)
 tv() { awk -F"\t" -v p="$1" -v c="$2" '$1==p{v=$c; if(v=="nan") v="NaN"; print v; f=1} END{if(!f) print "NaN"}' "$OUT/achieved.tsv"; }
@@ -81,7 +89,42 @@ unset multiplot
 GP
 "$GNUPLOT" "$OUT/k-pressure.gp" 2>"$OUT/gnuplot.log" || { cat "$OUT/gnuplot.log" >&2; rm -f "$ktmp" "$tmp" "$tmpv"; exit 1; }
 [ -s "$ktmp" ] || { echo "calibrate.sh: gnuplot wrote no k-pressure figure" >&2; exit 1; }
+# the k_ratio_hydrostatic targets over the predicted k/k0 (left panel)
+awk -F'\t' '$1 ~ /^k_ratio_hydrostatic@/ {p=$1; sub(/^k_ratio_hydrostatic@/, "", p); print p "\t" $4 "\t" $5 "\t" $6 "\t" $7}' \
+    "$OUT/achieved.tsv" > "$OUT/k-ratio-targets.tsv"
+if [ -s "$OUT/k-ratio-targets.tsv" ]; then
+    sed -i "s|^plot '$OUT/k-pressure.tsv' every ::1 using 2:5 with linespoints pt 7 lc rgb '#1f77b4' title 'predicted'\$|&, '$OUT/k-ratio-targets.tsv' using 1:2:3 with yerrorbars pt 5 ps 1.5 lc rgb '#d62728' title 'measured k/k0 (target)', '' using 1:4:5 with yerrorbars pt 7 ps 1.2 lc rgb '#2ca02c' title 'achieved at the target pressure'|" "$OUT/k-pressure.gp"
+    "$GNUPLOT" "$OUT/k-pressure.gp" 2>"$OUT/gnuplot.log" || { cat "$OUT/gnuplot.log" >&2; rm -f "$ktmp" "$tmp" "$tmpv"; exit 1; }
+fi
 mv -f "$ktmp" "$OUT/k-pressure.png"
+# the envelope: confined peaks of every seed, the fit of the means, the measured line
+if [ "$(awk -F'\t' '$1=="friction_angle" || $1=="cohesion"' "$OUT/achieved.tsv" | wc -l)" -gt 0 ] &&
+   [ "$(wc -l < "$OUT/confined.tsv")" -gt 1 ]; then
+    q=$(awk -F'\t' '$1=="q_of_mean_peaks"{print $2}' "$OUT/summary.tsv")
+    c0=$(awk -F'\t' '$1=="c0_of_mean_peaks_MPa"{print $2}' "$OUT/summary.tsv")
+    phi=$(tv friction_angle 4); phisd=$(tv friction_angle 5)
+    meas=""
+    [ "$phi" != NaN ] && [ "$ucs" != NaN ] &&
+        meas=", qm(phi)*x + ucs with lines lw 2 lc rgb '#d62728' title sprintf('measured: UCS %g MPa, phi %g deg', ucs, phi), qm(phi-phisd)*x + ucs with lines dt 2 lc rgb '#d62728' title sprintf('phi %g +- %g deg', phi, phisd), qm(phi+phisd)*x + ucs with lines dt 2 lc rgb '#d62728' notitle"
+    etmp="$OUT/envelope.tmp.png"
+    cat > "$OUT/envelope.gp" <<GP
+set terminal pngcairo size 800,600; set output '$etmp'
+set datafile separator '\t'; set key top left
+set title 'calibrate: $(basename "$ROCK" .rock), confined peaks (seeds $SEEDS, $GRAINS grains)' noenhanced
+set xlabel 'sigma_3 at the peak (MPa)'; set ylabel 'sigma_1 at the peak (MPa)'
+ucs=$ucs; phi=$phi; phisd=$phisd
+qm(p) = (1 + sin(p*pi/180)) / (1 - sin(p*pi/180))
+set xrange [0:*]; set yrange [0:*]
+plot '$OUT/confined.tsv' every ::1 using 7:8 with points pt 7 lc rgb '#1f77b4' title 'peaks of every seed', \
+     $q*x + $c0 with lines lw 2 lc rgb '#1f77b4' title sprintf('envelope of the means: q = %.3g, phi = %.3g deg', $q, $q > 0 ? asin(($q-1)/($q+1))*180/pi : -90)$meas
+GP
+    "$GNUPLOT" "$OUT/envelope.gp" 2>"$OUT/gnuplot.log" || { cat "$OUT/gnuplot.log" >&2; rm -f "$etmp" "$tmp" "$tmpv"; exit 1; }
+    [ -s "$etmp" ] || { echo "calibrate.sh: gnuplot wrote no envelope figure" >&2; exit 1; }
+    mv -f "$etmp" "$OUT/envelope.png"
+fi
+bash "$(dirname "$0")/calibrate-report.sh" "$ROCK" "$OUT" "$SEEDS" "$GRAINS" "$OUT/material.txt.part" \
+    > "$OUT/REPORT.md.part"
+mv -f "$OUT/REPORT.md.part" "$OUT/REPORT.md"
 mv -f "$tmpv" "$OUT/calibration.pdf"
-mv -f "$tmp" "$OUT/calibration.png"
 mv -f "$OUT/material.txt.part" "$OUT/material.txt"
+mv -f "$tmp" "$OUT/calibration.png"  # last: make's target

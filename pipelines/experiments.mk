@@ -568,8 +568,9 @@ Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
   make paraview CASE=<scene>   ParaView series of each seed: $(R)/<scene>/seed-<S>/paraview/
                                scenes: $(SCENES)
   make calibrate ROCK=<name>   calibrate to fixtures/rocks/<name>.rock (CAL_SEEDS $(CAL_SEEDS),
-                               CAL_GRAINS $(CAL_GRAINS)): material file, tables, figure in
-                               $(R)/calibrate/<name>/
+                               CAL_GRAINS $(CAL_GRAINS)): material file, tables, figures and
+                               REPORT.md in $(R)/calibrate/<name>/ (rocks: berea castlegate
+                               bentheimer excavation kernriver saltwash)
   make lab-tests [MATERIAL=f]  unconfined compression, direct tension, k0 with a material file
   make help                    this list
 Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the paper's
@@ -603,8 +604,9 @@ help:
 # make calibrate ROCK=castlegate: calibrate to fixtures/rocks/$(ROCK).rock on
 # CAL_SEEDS specimens of CAL_GRAINS grains; $(R)/calibrate/$(ROCK)/:
 # material.txt (assemble --material), summary.tsv, achieved.tsv, seeds.tsv,
-# curves.tsv, search.tsv, calibration.png, k-pressure.tsv and k-pressure.png
-# (the predicted k against hydrostatic pressure, for the paper's Figs. 1-3).
+# curves.tsv, search.tsv, confined.tsv, calibration.png, envelope.png (with a
+# friction-angle target), k-pressure.tsv and k-pressure.png (the predicted k
+# against hydrostatic pressure over the measured k/k0), and REPORT.md.
 # make lab-tests MATERIAL=FILE: the standard tests (unconfined compression,
 # direct tension, k0) with a material file (default: Table 2) in $(R)/lab-tests/.
 ROCK       ?= castlegate
@@ -614,7 +616,9 @@ MATERIAL   ?=
 CAL_DIR    := $(R)/calibrate/$(ROCK)
 .PHONY: calibrate lab-tests
 calibrate: $(CAL_DIR)/calibration.png
-$(CAL_DIR)/calibration.png: fixtures/rocks/$(ROCK).rock $(BIN)/calibrate pipelines/calibrate.sh
+	@echo "calibrate: the report is $(CAL_DIR)/REPORT.md"
+$(CAL_DIR)/calibration.png: fixtures/rocks/$(ROCK).rock $(BIN)/calibrate pipelines/calibrate.sh \
+		pipelines/calibrate-report.sh
 	bash pipelines/calibrate.sh $(BIN) $< $(CAL_DIR) '$(CAL_SEEDS)' $(CAL_GRAINS)
 lab-tests: $(BIN)/calibrate
 	@mkdir -p $(R)/lab-tests

@@ -66,7 +66,11 @@ check "ucs and k0 only: G/E, Cs/Ct and the stiffness scale unidentifiable, no se
 "$C" "$ROOT/fixtures/rocks/castlegate.rock" --grains 300 --seeds 1-3 > cg.tsv
 check "castlegate.rock: k0 900 mD matched exactly by c_r (closed form)" close_rel "$(stat_of k0_mD cg.tsv)" 900 1e-9
 check "castlegate.rock: its missing values are listed" test "$(grep -c '^missing	' cg.tsv)" -ge 4
-expect_fail 1 "berea.rock:14: no target: nothing to calibrate" "$C" "$ROOT/fixtures/rocks/berea.rock"
+# issue 26: every target of the shipped rock files cites its row of ROCK-DATA.md (or the paper's Table 1)
+for r in berea castlegate bentheimer excavation; do
+    check "$r.rock: every target line cites ROCK-DATA.md or the paper's Table 1" \
+        awk '$1=="target" { n++; if ($0 !~ /ROCK-DATA\.md|Table 1/) bad=1 } END{exit bad || !n}' "$ROOT/fixtures/rocks/$r.rock"
+done
 
 # ---- confined and hydrostatic targets: friction angle, cohesion, k at a pressure ----
 SM3="--grains 300 --seeds 1-3"
@@ -233,8 +237,8 @@ check "make calibrate: material, summary, tables and a complete figure" \
 check "make calibrate: k-pressure.tsv (6 pressures, k/k0 in (0,1)) and a complete k-pressure.png, without a k_hydrostatic target" \
     sh -c "awk -F'\t' 'NR>1 && !(\$5>0 && \$5<1){bad=1} END{exit bad || NR!=7}' '$D/k-pressure.tsv' && '$PYTHON' '$TESTS/png_pixel.py' '$D/k-pressure.png'"
 # issue 28 item 17: only the targets the rock has are drawn and named; no bar below zero
-check "make calibrate: castlegate has only k0: the z panel plots that row, no UCS or tensile target line" \
-    sh -c "test \"\$(cut -f1 '$D/calibration-targets.tsv')\" = k0 && ! grep -q 'UCS target\|tensile target' '$D/calibration.gp'"
+check "make calibrate: castlegate has k0 and k/k0 at 20.68 MPa: the z panel plots those rows, no UCS or tensile target line" \
+    sh -c "test \"\$(cut -f1 '$D/calibration-targets.tsv' | tr '\n' ' ')\" = 'k0 k_ratio_hydrostatic@20.68 ' && ! grep -q 'UCS target\|tensile target' '$D/calibration.gp'"
 check "make calibrate: no k_hydrostatic target in k-pressure.gp without one; k on a log axis, bars above zero" \
     sh -c "! grep -q 'k_hydrostatic target' '$D/k-pressure.gp' && grep -q 'set logscale y' '$D/k-pressure.gp' &&
            grep -q 'lo(k, s) = k - s > 0 ? k - s : k \* k / (k + s)' '$D/k-pressure.gp'"

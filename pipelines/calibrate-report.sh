@@ -1,0 +1,75 @@
+#!/bin/bash
+# SPDX-License-Identifier: GPL-2.0-or-later
+# REPORT.md of a calibration (make calibrate; pipelines/calibrate.sh): the
+# rock file's targets with the measured value, its uncertainty, the achieved
+# ensemble mean, its seed sd, z and the flag (range, not identified) of
+# achieved.tsv; the parameters of material.txt; the identified and the
+# unidentified ones; the range warnings; the figures.  Everything is read
+# from the run's tables: the report states no number of its own.
+# usage: calibrate-report.sh ROCKFILE OUTDIR SEEDS GRAINS [MATERIAL] > REPORT.md
+set -euo pipefail
+export LC_ALL=C
+ROCK=$1 OUT=$2 SEEDS=$3 GRAINS=$4 MAT=${5:-$2/material.txt}
+S=$OUT/summary.tsv A=$OUT/achieved.tsv
+sv() { awk -F'\t' -v k="$1" '$1==k{print $2; exit}' "$S"; }
+name=$(sv rock)
+echo "# Calibration of $name"
+echo
+echo "Rock file \`$ROCK\`; $(sv seeds) specimens (seeds $SEEDS) of $GRAINS grains; model $(sv model)$( [ -n "$(sv confined_path)" ] && echo ", confined tests on the $(sv confined_path) path"); $(sv evaluations) evaluations of the search, $(sv specimen_runs) specimen runs, $(printf '%.1f' "$(sv seconds)") s."
+echo "Misfit $(printf '%.4g' "$(sv misfit)") over $(sv targets) targets (sum of z^2)."
+echo
+echo "## Targets: measured against achieved"
+echo
+echo "z = (achieved - measured) / uncertainty; the achieved value is the mean over the seeds, the seed sd their sample standard deviation. |z| <= 2 is a match within the rock file's uncertainty."
+echo
+echo "| property | unit | measured | uncertainty | achieved | seed sd | z | flag | source |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+awk -F'\t' 'NR>1 && $4!="nan" {
+    z=$8+0; m=(z<=2 && z>=-2) ? "" : " **|z| > 2**"
+    printf "| %s | %s | %.4g | %.4g | %.4g | %.4g | %.3g%s | %s | %s |\n", $1, $2, $4, $5, $6, $7, $8, m, $13, $9 }' "$A"
+echo
+echo "## Properties without a target"
+echo
+echo "| property | unit | predicted | seed sd | flag |"
+echo "| --- | --- | --- | --- | --- |"
+awk -F'\t' 'NR>1 && $4=="nan" {
+    if ($6=="nan") printf "| %s | %s | (no number) | | %s |\n", $1, $2, $13
+    else printf "| %s | %s | %.4g | %.4g | %s |\n", $1, $2, $6, $7, $13 }' "$A"
+echo
+echo "A property \"not identified\" depends on a parameter no target fixes; the table names the parameter and the target that would fix it, and gives no number for it. A range is that of the rock file's \`range\` line, else the sandstone range of Fjaer et al. (2008), Table A.1."
+if [ -s "$OUT/warnings.txt" ]; then
+    echo
+    echo "Warnings of the run:"
+    echo
+    sed 's/^/    /' "$OUT/warnings.txt"
+fi
+if [ -n "$(sv q_of_mean_peaks)" ]; then
+    echo
+    echo "## Confined tests"
+    echo
+    echo "Envelope of the seeds' mean peaks: sigma1 = $(printf '%.4g' "$(sv c0_of_mean_peaks_MPa)") MPa + $(printf '%.4g' "$(sv q_of_mean_peaks)") sigma3 ($(sv confined_path) path; per seed in confined.tsv). Seeds with q > 1 (a friction angle in the usual sense): $(sv friction_angle_seeds) of $(sv seeds); the achieved friction angle is the mean of asin((q-1)/(q+1)) over the seeds with q > 0, negative where the strength falls with confinement."
+fi
+echo
+echo "## Parameters"
+echo
+echo "| parameter | value |"
+echo "| --- | --- |"
+grep -v '^#' "$MAT" | awk 'NF==2 && $1!="demrock-material" {printf "| %s | %s |\n", $1, $2}'
+echo
+echo "Identified by the targets: $(sv identified)."
+echo
+echo "Not identified (held at the rock file's or Table 2's values): $(sv unidentifiable)."
+missing=$(awk -F'\t' '$1=="missing"{print "- " $2}' "$S")
+if [ -n "$missing" ]; then
+    echo
+    echo "Values the sources lack (the rock file's \`missing\` lines):"
+    echo
+    echo "$missing"
+fi
+echo
+echo "## Figures"
+echo
+echo "- [calibration.png](calibration.png): stress-strain curves of every seed over the measured UCS and tensile strength, and z of every target."
+[ -e "$OUT/envelope.png" ] && echo "- [envelope.png](envelope.png): the confined peaks and their envelope over the measured friction line."
+echo "- [k-pressure.png](k-pressure.png): the predicted k against hydrostatic pressure$( [ -s "$OUT/k-ratio-targets.tsv" ] && echo ", over the measured k/k0 points")."
+exit 0

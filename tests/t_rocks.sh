@@ -1,0 +1,76 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+# Rock files (issue 26; docs/MODEL-calibration.md): every line type added for
+# the sourced rocks has a file:line error for a bad value (one case each:
+# exit 1, the message, empty stdout), a target without a source is refused,
+# a prediction outside the rock's range is flagged in achieved.tsv and on
+# stderr, a property no target constrains is "not identified" (no number),
+# and the shipped rock files read.
+. "$TESTS/lib.sh"
+C="$BIN/calibrate"
+bad() { # bad NAME MESSAGE LINES...
+    local n=$1 m=$2; shift 2; printf '%s\n' "$@" > $n.rock
+    expect_fail 1 "$n.rock:$m" "$C" --grains 100 --seeds 1 $n.rock
+}
+T='target ucs 20 2 MPa lab'
+# ---- range NAME LO HI UNIT SOURCE ----
+bad rname "2: range of an unknown property 'strength'" 'demrock-rock 1' 'range strength 1 2 MPa x' "$T"
+bad rnum "2: range ucs: LO 'one' and HI '250' must be numbers" 'demrock-rock 1' 'range ucs one 250 MPa x' "$T"
+bad rhi "2: range ucs: LO 'MPa' and HI '' must be numbers" 'demrock-rock 1' 'range ucs MPa' "$T"
+bad rorder "2: range ucs: LO 250 is not below HI 1" 'demrock-rock 1' 'range ucs 250 1 MPa x' "$T"
+bad runit "2: range e50: unit 'MPa', expected GPa" 'demrock-rock 1' 'range e50 0.1 30 MPa x' "$T"
+bad rsource "2: range ucs: no source (cite where the range comes from)" 'demrock-rock 1' 'range ucs 1 250 MPa' "$T"
+bad rtwice "3: range ucs given twice (first at line 2)" 'demrock-rock 1' 'range ucs 1 250 MPa x' 'range ucs 1 200 MPa y' "$T"
+# ---- model paper|frictional, confined_path constant|proportional ----
+bad model "2: model: 'plastic' is not paper or frictional" 'demrock-rock 1' 'model plastic' "$T"
+bad model2 "2: model: 'paper frictional' is not paper or frictional" 'demrock-rock 1' 'model paper frictional' "$T"
+bad modeltwice "3: key model given twice" 'demrock-rock 1' 'model paper' 'model frictional' "$T"
+bad path "2: confined_path: 'held' is not constant or proportional" 'demrock-rock 1' 'confined_path held' "$T"
+bad pathfric "3: confined_path constant: the frictional model runs under proportional loading only" \
+    'demrock-rock 1' 'model frictional' 'confined_path constant' "$T"
+# ---- target k_ratio_hydrostatic@P VALUE UNCERTAINTY 1 SOURCE ----
+bad krp "2: target k_ratio_hydrostatic needs its pressure: k_ratio_hydrostatic@P" 'demrock-rock 1' 'target k_ratio_hydrostatic 0.65 0.1 1 lab'
+bad krp0 "2: target k_ratio_hydrostatic needs its pressure" 'demrock-rock 1' 'target k_ratio_hydrostatic@0 0.65 0.1 1 lab'
+bad krunit "2: target k_ratio_hydrostatic: unit 'mD', expected 1" 'demrock-rock 1' 'target k_ratio_hydrostatic@20 0.65 0.1 mD lab'
+bad krval "2: target k_ratio_hydrostatic: impossible value -0.5" 'demrock-rock 1' 'target k_ratio_hydrostatic@20 -0.5 0.1 1 lab'
+bad krtwice "3: target k_ratio_hydrostatic@20 given twice (first at line 2)" 'demrock-rock 1' \
+    'target k_ratio_hydrostatic@20 0.65 0.1 1 a' 'target k_ratio_hydrostatic@20 0.6 0.1 1 b'
+lines=('demrock-rock 1'); for p in 1 2 3 4 5 6 7 8 9; do lines+=("target k_ratio_hydrostatic@$p 0.9 0.1 1 lab"); done
+bad krmany "10: more than 8 k_ratio_hydrostatic lines" "${lines[@]}"
+# a target without a source is refused, whatever its kind
+bad nosrc_kr "2: target k_ratio_hydrostatic: no source" 'demrock-rock 1' 'target k_ratio_hydrostatic@20 0.65 0.1 1'
+bad nosrc_phi "2: target friction_angle: no source" 'demrock-rock 1' 'target friction_angle 50 6 deg   '
+bad nosrc_ucs "2: target ucs: no source" 'demrock-rock 1' 'target ucs 78 16 MPa'
+
+# ---- the shipped rock files read (a bad line would fail here; 1 seed of 100 grains is enough) ----
+for r in berea castlegate bentheimer excavation kernriver saltwash; do
+    "$C" --grains 100 --seeds 1 --max-evals 1 "$FIXTURES/rocks/$r.rock" > $r.tsv 2> $r.err
+    check "fixtures/rocks/$r.rock: read and run (exit 0)" test $? -eq 0
+done
+check "berea.rock: ucs, tensile and friction_angle targets" \
+    test "$(awk '$1=="target"{print $2}' "$FIXTURES/rocks/berea.rock" | tr '\n' ' ')" = "ucs tensile friction_angle "
+check "castlegate.rock: k0 and k_ratio_hydrostatic@20.68 (-35 %) targets" \
+    test "$(awk '$1=="target"{print $2 ":" $3}' "$FIXTURES/rocks/castlegate.rock" | tr '\n' ' ')" = "k0:900 k_ratio_hydrostatic@20.68:0.65 "
+
+# ---- out of range: flagged in achieved.tsv and on stderr, with the range's line ----
+printf 'demrock-rock 1\n%s\ntarget tensile 2 0.5 MPa lab\nrange tensile 0.1 0.5 MPa a test range\n' "$T" > rg.rock
+mkdir -p rg
+"$C" --grains 100 --seeds 1-2 --max-evals 3 --out rg rg.rock > rg.tsv 2> rg.err
+check "range: exit 0 (a flag, not a failure)" test $? -eq 0
+check "range: stderr names the rock file's range line: 'rg.rock:4: achieved tensile ... outside the range 0.1-0.5 MPa (a test range)'" \
+    grep -q "^calibrate: rg.rock:4: achieved tensile .* MPa is outside the range 0.1-0.5 MPa (a test range)$" rg.err
+check "range: achieved.tsv flags the tensile row OUT OF RANGE, the ucs row (default 1-250 MPa) in range" \
+    awk -F'\t' '$1=="tensile"{t=$13} $1=="ucs"{u=$13; lo=$10; hi=$11} END{exit !(t=="OUT OF RANGE" && u=="in range" && lo==1 && hi==250)}' rg/achieved.tsv
+# not identified: no e50 target, so no E50 number (and no range flag), with the parameter that fixes it
+check "not identified: achieved.tsv e50 row has no number and names the stiffness scale and an e50 target" \
+    awk -F'\t' '$1=="e50"{f=1; if ($6!="nan" || $13 !~ /^not identified: stiffness_scale .*an e50 target fixes it/) bad=1} END{exit bad || !f}' rg/achieved.tsv
+check "not identified: the summary prints no number for e50_GPa" \
+    sh -c "grep -q '^e50_GPa	not identified: stiffness_scale' rg.tsv && ! grep -q '^e50_seed_sd' rg.tsv"
+# the default ranges (Fjaer et al., Table A.1) flag the Table-2 strengths in the default 1 GPa unit
+printf 'demrock-material 1\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > t2.txt
+"$C" --predict t2.txt --grains 100 --seeds 1-2 --rock-out t2.rock > /dev/null
+sed -i '/^target e50/d; /^target poisson/d; /^target k0/d' t2.rock
+"$C" --grains 100 --seeds 1-2 --max-evals 2 --out t2o t2.rock > t2.tsv 2> t2.err
+check "default range: ucs of Table 2 at 1 GPa per unit (~10 GPa) flagged 'outside the range 1-250 MPa (sandstones, Fjaer'" \
+    grep -q "^calibrate: t2.rock: achieved ucs .* MPa is outside the range 1-250 MPa (sandstones, Fjaer et al. 2008, Table A.1 (default))$" t2.err
+check "castlegate: the k reduction at 20.68 MPa says why it cannot be reproduced (no strength or e50 target)" \
+    sh -c "$C --grains 100 --seeds 1 --out cg '$FIXTURES/rocks/castlegate.rock' >/dev/null 2>&1 && awk -F'\t' '\$1==\"k_ratio_hydrostatic@20.68\" && \$13 ~ /^not reproducible: .*both are held at Table 2/ {f=1} END{exit !f}' cg/achieved.tsv"
