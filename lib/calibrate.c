@@ -708,11 +708,8 @@ static dem_status hydrostatic_prop(lab *L, int i, const bond_material *mat, doub
     return hydrostatic_curve(L, i, mat, 1, &p, &c->khydro, &c->crush_h, curves, pressure_mpa);
 }
 
-/* The Mohr-Coulomb line sigma1 = q sigma3 + C0 through n points by least
- * squares; phi = asin((q - 1)/(q + 1)), c = C0 (1 - sin phi) / (2 cos phi)
- * for any q > 0 (phi < 0: strength falls with confinement), NaN for q <= 0. */
-static void mohr_coulomb(int n, const double *s3, const double *s1, double *q, double *c0,
-                         double *phi_deg, double *cohesion)
+void cal_mohr_coulomb(int n, const double *s3, const double *s1, double *q, double *c0,
+                      double *phi_deg, double *cohesion)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (int k = 0; k < n; k++)
@@ -766,7 +763,7 @@ static dem_status confined_props(lab *L, int i, const bond_material *mat, cal_sp
         event_records_free(&ev);
         c->conf_s3[k] = lat, c->conf_s1[k] = peak;
     }
-    mohr_coulomb(CAL_NCONF, c->conf_s3, c->conf_s1, &c->q, &c->c0, &c->friction_signed,
+    cal_mohr_coulomb(CAL_NCONF, c->conf_s3, c->conf_s1, &c->q, &c->c0, &c->friction_signed,
                  &c->cohesion_signed);
     c->friction = c->q > 1 ? c->friction_signed : NAN;
     c->cohesion = c->q > 1 ? c->cohesion_signed : NAN;
@@ -1171,7 +1168,7 @@ static void envelope_of_means(const lab *L, cal_result *res)
             return;
         s3[k] = a / m, s1[k] = b / m;
     }
-    mohr_coulomb(CAL_NCONF, s3, s1, &res->q_mean, &c0, &phi, &c);
+    cal_mohr_coulomb(CAL_NCONF, s3, s1, &res->q_mean, &c0, &phi, &c);
     res->c0_mean_mpa = (double)units_stress_to_mpa(&L->units, c0);
 }
 

@@ -173,6 +173,13 @@ typedef struct {
     int model, confined_path;        /* what ran */
     double q_mean, c0_mean_mpa;      /* the envelope fitted to the seeds' mean peaks */
 } cal_result;
+/* The Mohr-Coulomb line sigma1 = q sigma3 + C0 through n points (s3, s1)
+ * by least squares; phi = asin((q - 1)/(q + 1)) in degrees and the cohesion
+ * c = C0 (1 - sin phi) / (2 cos phi) for any q > 0 (phi < 0: the strength
+ * falls with confinement), NaN for q <= 0. */
+void cal_mohr_coulomb(int n, const double *s3, const double *s1, double *q, double *c0,
+                      double *phi_deg, double *cohesion);
+
 /* Parameters in cal_result.identified. */
 enum { CALP_STIFFNESS = 0, CALP_G_OVER_E, CALP_STRENGTH, CALP_CS_OVER_CT, CALP_CG_OVER_CT,
        CALP_RADIUS, CALP_LENGTH, CALP_CEMENT, CALP_N };
