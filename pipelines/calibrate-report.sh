@@ -25,7 +25,7 @@ echo
 echo "| property | unit | measured | uncertainty | achieved | seed sd | z | flag | source |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 awk -F'\t' 'NR>1 && $4!="nan" {
-    z=$8+0; m=(z<=2 && z>=-2) ? "" : " **|z| > 2**"
+    z=$8+0; m=(z<=2 && z>=-2) ? "" : " (beyond 2)"
     printf "| %s | %s | %.4g | %.4g | %.4g | %.4g | %.3g%s | %s | %s |\n", $1, $2, $4, $5, $6, $7, $8, m, $13, $9 }' "$A"
 echo
 echo "## Properties without a target"

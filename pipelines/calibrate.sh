@@ -25,7 +25,7 @@ GNUPLOT=${GNUPLOT:-gnuplot}
 mkdir -p "$OUT"
 "$BIN/calibrate" --seeds "$SEEDS" --grains "$GRAINS" --out "$OUT" \
     --material "$OUT/material.txt.part" "$ROCK" > "$OUT/summary.tsv.part" 2> "$OUT/warnings.txt" ||
-    { cat "$OUT/warnings.txt" >&2; exit 1; }
+    { cat "$OUT/warnings.txt" >&2; rm -f "$OUT/summary.tsv.part" "$OUT/material.txt.part"; exit 1; }
 cat "$OUT/warnings.txt" >&2  # the range flags (calibrate: ROCK:LINE: ... outside the range)
 mv -f "$OUT/summary.tsv.part" "$OUT/summary.tsv"
 # the targets as gnuplot variables (NaN when the rock file has none)

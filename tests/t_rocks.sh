@@ -74,3 +74,40 @@ check "default range: ucs of Table 2 at 1 GPa per unit (~10 GPa) flagged 'outsid
     grep -q "^calibrate: t2.rock: achieved ucs .* MPa is outside the range 1-250 MPa (sandstones, Fjaer et al. 2008, Table A.1 (default))$" t2.err
 check "castlegate: the k reduction at 20.68 MPa says why it cannot be reproduced (no strength or e50 target)" \
     sh -c "$C --grains 100 --seeds 1 --out cg '$FIXTURES/rocks/castlegate.rock' >/dev/null 2>&1 && awk -F'\t' '\$1==\"k_ratio_hydrostatic@20.68\" && \$13 ~ /^not reproducible: .*both are held at Table 2/ {f=1} END{exit !f}' cg/achieved.tsv"
+
+# ---- the frictional model's confined tests on proportional paths ----
+"$C" --predict t2.txt --model frictional --confined --grains 200 --seeds 1-2 --out fr --rock-out fr.rock > fr.tsv
+check "--predict --model frictional --confined: exit 0, model frictional, proportional path" \
+    sh -c "test $? -eq 0 && grep -q '^model	frictional' fr.tsv && grep -q '^confined_path	proportional' fr.tsv && grep -q '^model frictional$' fr.rock"
+check "confined.tsv: 3 peaks per seed at sigma1/sigma3 = 20, 10, 6 (rel 1e-12)" \
+    awk -F'\t' 'NR>1{ n++; r=$6/$5; d=r-$4; if (d<0) d=-d; if ($3!="ratio" || d > 1e-12*$4) bad=1 } END{exit bad || n!=6}' fr/confined.tsv
+# each seed's q is the least-squares slope of its 3 peaks, and its signed angle asin((q-1)/(q+1))
+check "confined.tsv: q = least-squares slope of the seed's peaks, friction_deg = asin((q-1)/(q+1)) (rel 1e-9)" \
+    awk -F'\t' 'NR>1{ i=$1; x[i]+=$5; y[i]+=$6; xx[i]+=$5*$5; xy[i]+=$5*$6; n[i]++; q[i]=$9; f[i]=$10 }
+        END{ for (i in n) { Q=(n[i]*xy[i]-x[i]*y[i])/(n[i]*xx[i]-x[i]^2); d=Q-q[i]; if (d<0) d=-d; if (d > 1e-9*(Q<0?-Q:Q)) bad=1
+             if (Q > 0) { s=(Q-1)/(Q+1); p=atan2(s, sqrt(1-s*s))*45/atan2(1,1); d=p-f[i]; if (d<0) d=-d; if (d > 1e-9*(p<0?-p:p)+1e-12) bad=1 } }
+             exit bad || length(n)!=2 }' fr/confined.tsv
+expect_fail 2 "--confined-path constant: the frictional model runs under proportional loading only" \
+    "$C" --predict t2.txt --model frictional --confined --confined-path constant --seeds 1
+expect_fail 2 "--model and --confined-path need --predict" "$C" --model frictional "$FIXTURES/rocks/berea.rock"
+expect_fail 2 "--confined-path needs --confined" "$C" --predict t2.txt --confined-path proportional --seeds 1
+# a friction-angle target the model cannot reach is reported with its z, not hidden
+printf 'demrock-rock 1\ntarget ucs 78.4 16 MPa lab\ntarget tensile 6.7 3.4 MPa lab\ntarget friction_angle 50 6 deg lab\n' > phi.rock
+"$C" --grains 200 --seeds 1-2 --max-evals 2 --out phi phi.rock > phi.tsv 2>/dev/null
+check "friction_angle 50 deg target: exit 0, an achieved row with a number and z, and the envelope of the means" \
+    sh -c "test $? -eq 0 && awk -F'\t' '\$1==\"friction_angle\" && \$6!=\"nan\" && \$8!=\"nan\"{f=1} END{exit !f}' phi/achieved.tsv && grep -q '^q_of_mean_peaks	' phi.tsv"
+
+# ---- make calibrate ROCK=berea (2 seeds of 200 grains): REPORT.md and the three figures ----
+R=$PWD/res
+make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$R" CAL_SEEDS=1-2 CAL_GRAINS=200 \
+    calibrate ROCK=berea > mk.out 2> mk.err
+check "make calibrate ROCK=berea: exit 0 and prints where the report is" \
+    sh -c "test $? -eq 0 && grep -qx 'calibrate: the report is $R/calibrate/berea/REPORT.md' mk.out"
+D=$R/calibrate/berea
+check "REPORT.md: a row per target with measured, achieved, z; the parameters; the unidentified ones" \
+    sh -c "grep -q '^| ucs | MPa | 78.4 | 16 |' '$D/REPORT.md' && grep -q '^| friction_angle | deg | 50 | 6 |' '$D/REPORT.md' &&
+           grep -q '^| e50 | GPa | (no number) | | not identified: stiffness_scale' '$D/REPORT.md' && grep -q '^Not identified (held' '$D/REPORT.md' && grep -q '^| Ct | ' '$D/REPORT.md'"
+check "make calibrate ROCK=berea: calibration.png, envelope.png (friction target) and k-pressure.png complete" \
+    sh -c "for f in calibration envelope k-pressure; do '$PYTHON' '$TESTS/png_pixel.py' '$D/'\$f.png || exit 1; done"
+check "envelope.gp: the measured friction line of the target (UCS 78.4, phi 50 +- 6 deg)" \
+    sh -c "grep -q '^ucs=78.4[0-9]*; phi=50; phisd=6' '$D/envelope.gp' && grep -q 'measured: UCS' '$D/envelope.gp'"
