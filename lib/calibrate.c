@@ -1686,6 +1686,15 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
                   res->confined_path == CAL_PATH_PROPORTIONAL ? "proportional" : "constant");
         stat_fdouble(f, "q_of_mean_peaks", res->q_mean);
         stat_fdouble(f, "c0_of_mean_peaks_MPa", res->c0_mean_mpa);
+        /* the angle of the means' envelope, and how many seeds the achieved
+         * mean leaves out (q <= 0: no angle at all) */
+        stat_fdouble(f, "friction_angle_of_mean_peaks_deg",
+                     res->q_mean > 0 ? asin((res->q_mean - 1) / (res->q_mean + 1)) * 180 / M_PI
+                                     : NAN);
+        int np = 0;
+        for (int i = 0; i < res->nseed; i++)
+            np += isfinite(res->spec[i].friction_signed);
+        stat_fint(f, "seeds_q_not_positive", res->nseed - np);
     }
     const material_params *m = &res->mat;
     stat_fdouble(f, "E", m->E);

@@ -47,7 +47,7 @@ if [ -n "$(sv q_of_mean_peaks)" ]; then
     echo
     echo "## Confined tests"
     echo
-    echo "Envelope of the seeds' mean peaks: sigma1 = $(printf '%.4g' "$(sv c0_of_mean_peaks_MPa)") MPa + $(printf '%.4g' "$(sv q_of_mean_peaks)") sigma3 ($(sv confined_path) path; per seed in confined.tsv). Seeds with q > 1 (a friction angle in the usual sense): $(sv friction_angle_seeds) of $(sv seeds); the achieved friction angle is the mean of asin((q-1)/(q+1)) over the seeds with q > 0, negative where the strength falls with confinement."
+    echo "Envelope of the seeds' mean peaks: sigma1 = $(printf '%.4g' "$(sv c0_of_mean_peaks_MPa)") MPa + $(printf '%.4g' "$(sv q_of_mean_peaks)") sigma3 ($(sv confined_path) path; per seed in confined.tsv). Its angle: $(printf '%.3g' "$(sv friction_angle_of_mean_peaks_deg)") deg. Seeds with q > 1 (a friction angle in the usual sense): $(sv friction_angle_seeds) of $(sv seeds); the achieved friction angle of the targets table is the mean of asin((q-1)/(q+1)) over the seeds with q > 0 (negative where the strength falls with confinement), which leaves out the $(sv seeds_q_not_positive) seeds with q <= 0 (no angle at all): it is an upper estimate, the envelope's angle the ensemble's."
 fi
 echo
 echo "## Parameters"
