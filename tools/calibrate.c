@@ -99,7 +99,7 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         {"material", OPT_STRING, &a->material_out, NULL,
          "write the calibrated material file here (assemble --material reads it)", 0, -1, NULL},
         {"out", OPT_STRING, &a->out_dir, NULL,
-         "write the tables achieved, seeds, curves, k-pressure and search (.tsv) here", 0, -1,
+         "write the tables achieved, seeds, curves, confined, k-pressure and search (.tsv) here", 0, -1,
          NULL},
         {"predict", OPT_STRING, &a->predict, NULL,
          "no calibration: run the standard tests with this material file", 0, -1, NULL},
@@ -131,8 +131,10 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         "and strength scales and c_r follow in closed form, and the found parameters are run "
         "once more as a check.  Writes the material file (--material), the tables (--out) and "
         "a key<TAB>value summary on stdout: achieved properties with their seed spread, the "
-        "misfit, specimen runs, time, identified and unidentifiable parameters.  Progress on "
-        "a terminal.",
+        "misfit, specimen runs, time, identified and unidentifiable parameters (a property no "
+        "target constrains is 'not identified', without a number; a value outside the rock "
+        "file's range is flagged on stderr and in achieved.tsv; docs/MODEL-calibration.md).  "
+        "Progress on a terminal.",
         opts, 1};
     char *pos[1] = {NULL};
     int npos = opt_parse(&table, argc, argv, pos);
