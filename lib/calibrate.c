@@ -1599,7 +1599,7 @@ void cal_write_k_pressure(FILE *f, const cal_result *res)
                 res->kp_md[q], res->kp_md_sd[q], res->kp_rel[q]);
 }
 
-void cal_write_seeds(FILE *f, const cal_result *res)
+void cal_write_seeds(FILE *f, const rock_file *r, const cal_result *res)
 {
     const dem_units *u = &res->mat.units;
     dem_units d;
@@ -1614,9 +1614,16 @@ void cal_write_seeds(FILE *f, const cal_result *res)
         const int kind[6] = {UNITS_STRESS, UNITS_MODULUS, UNITS_STRESS,
                              UNITS_PERM,   UNITS_STRESS,  UNITS_PERM};
         const double v[6] = {c->ucs, c->e50, c->tensile, c->k0, c->cohesion, c->khydro};
-        char ph[6][40];
-        for (int k = 0; k < 6; k++)
-            units_fmt(ph[k], sizeof ph[k], u, kind[k], v[k]);
+        /* a calibration's property no target identifies: no physical number
+         * (the dimensionless columns stay: they are the held parameters') */
+        const int prop[6] = {CAL_UCS, CAL_E50, CAL_TENSILE, CAL_K0, CAL_COHESION, CAL_K_HYDRO};
+        char ph[6][40], why[400];
+        for (int k = 0; k < 6; k++) {
+            if (r && !cal_identified(r, res, prop[k], why, sizeof why))
+                snprintf(ph[k], sizeof ph[k], "nan");
+            else
+                units_fmt(ph[k], sizeof ph[k], u, kind[k], v[k]);
+        }
         fprintf(f, "%d\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%s\t%s\t%s\t%s\t%ld\t%ld\t%ld", i,
                 c->ucs, c->e50, c->poisson, c->tensile, c->k0, ph[0], ph[1], ph[2], ph[3],
                 c->events_c, c->events_t, c->platen_failures_t);

@@ -209,7 +209,9 @@ void cal_write_achieved(FILE *f, const rock_file *r, const cal_result *res);
 int cal_range_warnings(FILE *f, const char *tool, const rock_file *r, const cal_result *res);
 /* confined.tsv: every seed's confined peaks (sigma3, sigma1, MPa) and its fit. */
 void cal_write_confined(FILE *f, const cal_result *res);
-void cal_write_seeds(FILE *f, const cal_result *res);
+/* seeds.tsv: every specimen's properties; with a rock file (NULL: --predict),
+ * the physical columns of a property it does not identify are nan. */
+void cal_write_seeds(FILE *f, const rock_file *r, const cal_result *res);
 /* k-pressure.tsv: the predicted k against hydrostatic pressure (kp_*). */
 void cal_write_k_pressure(FILE *f, const cal_result *res);
 void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res);

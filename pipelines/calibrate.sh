@@ -38,6 +38,12 @@ targets=""
 [ "$ucs" != NaN ] && targets+=", ucs with lines lw 2 lc rgb '#1f77b4' title 'UCS target'"
 [ "$ten" != NaN ] && targets+=", -ten with lines lw 2 lc rgb '#d62728' title 'tensile target'"
 
+# the curves in MPa only when a target fixes the strength scale; else in
+# model units, so the figure prints no impossible stress (issue 26 item 4)
+scol=7 ylab='axial stress (MPa)'
+if awk -F'\t' '$1=="ucs" && $13 ~ /^not identified/ {f=1} END{exit !f}' "$OUT/achieved.tsv"; then
+    scol=4 ylab='axial stress (model units: the strength scale is not identified)'
+fi
 tmp="$OUT/calibration.tmp.png"; tmpv="$OUT/calibration.tmp.pdf"
 for term in "pngcairo size 1200,500" "pdfcairo size 12in,5in"; do
     t=$tmp; [[ $term == pdf* ]] && t=$tmpv
@@ -46,12 +52,12 @@ set terminal $term; set output '$t'
 set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock), seeds $SEEDS, $GRAINS grains' noenhanced
 set tmargin 4  # the panel titles below the figure's, not under it
 set datafile separator '\t'; set key top left
-set xlabel 'axial strain'; set ylabel 'axial stress (MPa)'
+set xlabel 'axial strain'; set ylabel '$ylab'
 set title 'compression (+) and tension (-), every seed'
 ucs=$ucs; ucs_sd=$ucs_sd; ten=$ten; ten_sd=$ten_sd
 set style fill transparent solid 0.2 noborder
-plot '$OUT/curves.tsv' using (strcol(2) eq 'unconfined' ? \$5 : NaN):7 every ::1 with points pt 7 ps 0.3 lc rgb '#1f77b4' title 'unconfined: events', \
-     '' using (strcol(2) eq 'tension' ? \$5 : NaN):(-\$7) every ::1 with points pt 7 ps 0.3 lc rgb '#d62728' title 'tension: events'$targets
+plot '$OUT/curves.tsv' using (strcol(2) eq 'unconfined' ? \$5 : NaN):$scol every ::1 with points pt 7 ps 0.3 lc rgb '#1f77b4' title 'unconfined: events', \
+     '' using (strcol(2) eq 'tension' ? \$5 : NaN):(-\$$scol) every ::1 with points pt 7 ps 0.3 lc rgb '#d62728' title 'tension: events'$targets
 set title 'achieved against target, in uncertainties'
 set xlabel ''; set ylabel 'z = (achieved - target) / uncertainty'
 set style data histogram; set boxwidth 0.5; set style fill solid 0.6

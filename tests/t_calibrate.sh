@@ -242,6 +242,8 @@ check "make calibrate: castlegate has k0 and k/k0 at 20.68 MPa: the z panel plot
 check "make calibrate: no k_hydrostatic target in k-pressure.gp without one; k on a log axis, bars above zero" \
     sh -c "! grep -q 'k_hydrostatic target' '$D/k-pressure.gp' && grep -q 'set logscale y' '$D/k-pressure.gp' &&
            grep -q 'lo(k, s) = k - s > 0 ? k - s : k \* k / (k + s)' '$D/k-pressure.gp'"
+check "make calibrate: castlegate's strength scale is not identified: its curves are drawn in model units, not MPa" \
+    grep -q "set ylabel 'axial stress (model units: the strength scale is not identified)'" "$D/calibration.gp"
 check "make calibrate: k0 of the summary is the target 900 mD" close_rel "$(stat_of k0_mD "$D/summary.tsv")" 900 1e-9
 check "make calibrate: no temporary left" sh -c "! ls '$D' | grep -q 'tmp\|part'"
 "${M[@]}" -n calibrate ROCK=castlegate > plan.txt 2>&1

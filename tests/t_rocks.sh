@@ -111,3 +111,5 @@ check "make calibrate ROCK=berea: calibration.png, envelope.png (friction target
     sh -c "for f in calibration envelope k-pressure; do '$PYTHON' '$TESTS/png_pixel.py' '$D/'\$f.png || exit 1; done"
 check "envelope.gp: the measured friction line of the target (UCS 78.4, phi 50 +- 6 deg)" \
     sh -c "grep -q '^ucs=78.4[0-9]*; phi=50; phisd=6' '$D/envelope.gp' && grep -q 'measured: UCS' '$D/envelope.gp'"
+check "castlegate seeds.tsv: no physical number for the unidentified ucs_MPa, e50_GPa, tensile_MPa; k0_mD a number" \
+    awk -F'\t' 'NR==1{for(i=1;i<=NF;i++) c[$i]=i; next} { if ($c["ucs_MPa"]!="nan" || $c["e50_GPa"]!="nan" || $c["tensile_MPa"]!="nan" || !($c["k0_mD"] > 0)) bad=1 } END{exit bad || NR<2}' cg/seeds.tsv

@@ -176,7 +176,7 @@ static void write_tables(const char *out_dir, const rock_file *rock, const cal_r
 {
     char tmp[4200];
     FILE *f = open_table(out_dir, "seeds.tsv", tmp, sizeof tmp);
-    cal_write_seeds(f, res);
+    cal_write_seeds(f, rock, res);
     finish_table(f, tmp);
     f = open_table(out_dir, "k-pressure.tsv", tmp, sizeof tmp);
     cal_write_k_pressure(f, res);
