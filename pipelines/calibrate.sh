@@ -78,12 +78,14 @@ ktarget=""  # the target and its key entry only when the rock file has one
     ktarget=", '+' using ($pat):($kp):(lo($kp, $kpsd)):($kp+$kpsd) every ::0::0 with yerrorbars pt 5 ps 1.5 lc rgb '#d62728' title 'k_hydrostatic target' noenhanced"
 
 ktmp="$OUT/k-pressure.tmp.png"
+kxlab='hydrostatic pressure (MPa)'
+[ "$scol" = 4 ] && kxlab='hydrostatic pressure (MPa of the held Table-2 scales: not identified)'
 cat > "$OUT/k-pressure.gp" <<GP
 set terminal pngcairo size 1200,500; set output '$ktmp'
 set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock), predicted k against hydrostatic pressure (geometric mean of seeds $SEEDS, $GRAINS grains)'
 set tmargin 4
 set datafile separator '\t'; set key top right
-set xlabel 'hydrostatic pressure (MPa)'; set ylabel 'k_{yy} / k_0'
+set xlabel '$kxlab'; set ylabel 'k_{yy} / k_0'
 set title 'relative permeability'
 plot '$OUT/k-pressure.tsv' every ::1 using 2:5 with linespoints pt 7 lc rgb '#1f77b4' title 'predicted'
 # k on a log axis, the spread k +- sd drawn down to k^2 / (k + sd) where k - sd
