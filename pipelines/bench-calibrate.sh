@@ -7,14 +7,14 @@
 # cpu time, the evaluations, the specimen runs, the time split (building the
 # systems, the event loops) and the z of every target; the tables go to
 # results/bench/calibrate-berea/.
-# usage: pipelines/bench-calibrate.sh   (SEEDS, GRAINS to change the ensemble)
+# usage: pipelines/bench-calibrate.sh   (SEEDS, GRAINS to change the ensemble, OUT the folder)
 set -euo pipefail
 export LC_ALL=C
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=$ROOT/bin
 SEEDS=${SEEDS:-1-8} GRAINS=${GRAINS:-650}
 [ -x "$BIN/calibrate" ] || { echo "bench-calibrate: $BIN/calibrate missing: run make" >&2; exit 1; }
-OUT=$ROOT/results/bench/calibrate-berea
+OUT=${OUT:-$ROOT/results/bench/calibrate-berea}
 mkdir -p "$OUT"
 t0=$(date +%s.%N)
 /usr/bin/time -f '%U %S' -o "$OUT/cpu.txt" "$BIN/calibrate" --seeds "$SEEDS" --grains "$GRAINS" \

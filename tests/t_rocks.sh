@@ -113,3 +113,8 @@ check "envelope.gp: the measured friction line of the target (UCS 78.4, phi 50 +
     sh -c "grep -q '^ucs=78.4[0-9]*; phi=50; phisd=6' '$D/envelope.gp' && grep -q 'measured: UCS' '$D/envelope.gp'"
 check "castlegate seeds.tsv: no physical number for the unidentified ucs_MPa, e50_GPa, tensile_MPa; k0_mD a number" \
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++) c[$i]=i; next} { if ($c["ucs_MPa"]!="nan" || $c["e50_GPa"]!="nan" || $c["tensile_MPa"]!="nan" || !($c["k0_mD"] > 0)) bad=1 } END{exit bad || NR<2}' cg/seeds.tsv
+
+# ---- make bench's Berea calibration (pipelines/bench-calibrate.sh), at a tiny size ----
+SEEDS=1-2 GRAINS=200 OUT=$PWD/bench bash "$ROOT/pipelines/bench-calibrate.sh" > bench.out 2> bench.err
+check "bench-calibrate.sh: exit 0, the wall time and a z per Berea target" \
+    sh -c "test $? -eq 0 && grep -q '^calibrate berea: seeds 1-2, 200 grains: wall [0-9.]* s, cpu' bench.out && test \$(grep -c ' z [-+]' bench.out) -eq 3"
