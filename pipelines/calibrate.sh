@@ -44,6 +44,10 @@ scol=7 ylab='axial stress (MPa)'
 if awk -F'\t' '$1=="ucs" && $13 ~ /^not identified/ {f=1} END{exit !f}' "$OUT/achieved.tsv"; then
     scol=4 ylab='axial stress (model units: the strength scale is not identified)'
 fi
+xlab='axial strain'
+if awk -F'\t' '$1=="e50" && $13 ~ /^not identified/ {f=1} END{exit !f}' "$OUT/achieved.tsv"; then
+    xlab='axial strain (of the held Table-2 stiffness: the stiffness scale is not identified)'
+fi
 tmp="$OUT/calibration.tmp.png"; tmpv="$OUT/calibration.tmp.pdf"
 for term in "pngcairo size 1200,500" "pdfcairo size 12in,5in"; do
     t=$tmp; [[ $term == pdf* ]] && t=$tmpv
@@ -52,7 +56,7 @@ set terminal $term; set output '$t'
 set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock), seeds $SEEDS, $GRAINS grains' noenhanced
 set tmargin 4  # the panel titles below the figure's, not under it
 set datafile separator '\t'; set key top left
-set xlabel 'axial strain'; set ylabel '$ylab'
+set xlabel '$xlab'; set ylabel '$ylab'
 set title 'compression (+) and tension (-), every seed'
 ucs=$ucs; ucs_sd=$ucs_sd; ten=$ten; ten_sd=$ten_sd
 set style fill transparent solid 0.2 noborder
@@ -62,6 +66,7 @@ set title 'achieved against target, in uncertainties'
 set xlabel ''; set ylabel 'z = (achieved - target) / uncertainty'
 set style data histogram; set boxwidth 0.5; set style fill solid 0.6
 set xtics rotate by 0; set yrange [*<-2:2<*]; set key off  # at least z in -2..2
+set xtics noenhanced
 plot '$OUT/calibration-targets.tsv' using 0:8:xtic(1) with boxes lc rgb '#2ca02c', 0 with lines lc rgb 'black'
 unset multiplot
 GP
