@@ -89,3 +89,16 @@ check "platen friction 0.05: some closed platen contacts slide ($(stat_of platen
 check "platen friction 0.05: no contact above mu |fn| (largest ratio $(stat_of max_platen_friction_ratio pl.stats))" \
     awk -v r="$(stat_of max_platen_friction_ratio pl.stats)" 'BEGIN { exit !(r <= 1 + 1e-12 && r >= 1 - 1e-12) }'
 check "platen friction: stats only when on" sh -c "! grep -q '^platen_' cm.stats"
+
+# 8. a confined run's events may carry a negative load factor (the axial
+#    stress below the confinement past a peak under displacement control):
+#    read by flow and crack-stats; a proportional run's are refused (t_crack_stats)
+awk '$1=="section"{on=($2=="events"); skip=2; print; next}
+     on && skip>0 {skip--; print; next}
+     on && !done {$2 = -0.25; done=1; OFS="\t"; $1=$1; print; next} {print}' cm.out >neg.dem
+check "confined: the edited stream has a negative load factor" \
+    sh -c "$(declare -f section_rows); section_rows events neg.dem | head -1 | awk '{ exit !(\$2 < 0) }'"
+"$BIN/crack-stats" --stats neg.dem >/dev/null 2>neg.err
+check "confined: crack-stats reads a negative load factor (exit 0)" test $? -eq 0
+"$BIN/flow" neg.dem >/dev/null 2>negf.err
+check "confined: flow reads a negative load factor (exit 0)" test $? -eq 0
