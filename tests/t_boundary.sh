@@ -102,3 +102,20 @@ check "confined: the edited stream has a negative load factor" \
 check "confined: crack-stats reads a negative load factor (exit 0)" test $? -eq 0
 "$BIN/flow" neg.dem >/dev/null 2>negf.err
 check "confined: flow reads a negative load factor (exit 0)" test $? -eq 0
+
+# 9. every loading, both models, with a membrane: the frozen loop's events
+#    pass --check (exit 0, or 3 for a collapse, which is a result); the
+#    paper's rules on the updated loop with platen friction too
+bad=""
+for L in biaxial uniaxial-axial uniaxial-lateral hydrostatic; do
+    for model in paper frictional; do
+        "$BIN/assemble" --model $model --loading $L --sides membrane sp.dem >lm.dem &&
+            "$BIN/load-step" --events 20 --check lm.dem >/dev/null 2>lm.err
+        rc=$?
+        { [ $rc -eq 0 ] || [ $rc -eq 3 ]; } && ! grep -q "check failed" lm.err || bad="$bad $L/$model:$rc"
+    done
+done
+check "membrane: every loading under both models, 20 events with --check (bad:${bad:- none})" test -z "$bad"
+"$BIN/assemble" --loading biaxial --sides membrane --platen-friction 0.3 sp.dem >lp.dem
+"$BIN/load-step" --geometry updated --events 20 --check --stats=lp.stats lp.dem >/dev/null 2>lp.err
+check "paper's rules, membrane and platen friction, updated loop: 20 events with --check" test $? -eq 0
