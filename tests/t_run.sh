@@ -29,5 +29,12 @@ t1=$(date +%s.%N)
 check "-j 3: three 0.4 s tests pass (exit $rc)" test "$rc" -eq 0
 check "-j 3: all counted (3 passed, 0 failed)" grep -q '^3 passed, 0 failed$' j.out
 check "-j 3: each reported once" test "$(grep -c '^unit_nap' j.out)" -eq 3
-check "-j 3: at once, in under 1 s (1.2 s one after another) ($(echo "$t1 - $t0" | bc) s)" sh -c "echo '$t1 - $t0 < 1.0' | bc | grep -q 1"
+# at once: against the same three run one after another, measured alike (a
+# loaded machine slows both; three 0.4 s naps overlap by 0.8 s, so the -j 3
+# run must save at least half of that)
+t2=$(date +%s.%N)
+runner -j 1 unit_nap > j1.out 2>&1
+t3=$(date +%s.%N)
+check "-j 3: at once, at least 0.4 s faster than -j 1 ($(echo "$t1 - $t0" | bc) s against $(echo "$t3 - $t2" | bc) s)" \
+    sh -c "echo '($t3 - $t2) - ($t1 - $t0) >= 0.4' | bc | grep -q 1"
 expect_fail 2 "not a number of jobs" runner -j 0
