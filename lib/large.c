@@ -45,6 +45,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <umfpack.h>
+
 #include "cells.h"
 #include "events.h"
 #include "events_loop.h"
@@ -77,6 +79,15 @@
 #define LARGE_SLOW 0.5
 /* A fresh tangent after this many iterations of one restoration. */
 #define LARGE_REFRESH_ITER 8
+/* Halvings of a step on the consistent tangent (lu_descent) before it
+ * gives way to the symmetric one. */
+#define LARGE_LU_HALVINGS 12
+/* Iterations without halving the residual after which the consistent
+ * tangent (lu_tangent) gives way to the symmetric one; symmetric
+ * iterations before it is tried again; tries in one restoration. */
+#define LARGE_LU_STALL 10
+#define LARGE_LU_RETRY 8
+#define LARGE_LU_TRIES 8
 /* Pairs within this gap (times the smaller radius) are candidate contacts. */
 #define LARGE_CONTACT_MARGIN 0.3
 /* A grain that moves more than this (times its radius) in an instability
@@ -85,6 +96,19 @@
 /* An element at a proportional factor below 1 - this is beyond its
  * envelope (a cascade failure). */
 #define LARGE_BEYOND 1e-9
+
+/* The consistent tangent of the restoration with sliding contacts:
+ * d f_int / dU including the coupling of a sliding contact's shear force
+ * to its normal motion (not symmetric), in the full (both triangles)
+ * pattern of K, factored by UMFPACK. */
+typedef struct {
+    SuiteSparse_long n, *Ap, *Ai;
+    double *Ax;
+    const cholmod_sparse *K;     /* the K whose pattern this is */
+    size_t nnz_K;
+    void *symbolic, *numeric;
+    double *uf;                  /* A^-1 F (displacement control) */
+} lu_tangent;
 
 typedef struct {
     loop_ctx x;
@@ -107,6 +131,14 @@ typedef struct {
     double *nxf, *nyf;           /* normal at the last factorization */
     unsigned char *coulomb;      /* the spring is a Coulomb contact now */
     unsigned char *flips;        /* tangent changes of the spring in this restoration */
+    signed char *slide;          /* Coulomb contacts on the limit: sliding under
+                                  * compression (mu > 0), the sign of fs; 2 open or
+                                  * frictionless (fs = 0); 0 sticking, or not a contact */
+    lu_tangent lu;               /* the consistent tangent (sliding contacts) */
+    int lu_on;                   /* this restoration: Newton on lu now */
+    int lu_tries, lu_off_it;     /* ... turns on so far, the iteration it last went off */
+    int lu_best_it;              /* ... the iteration its residual last halved */
+    double lu_best;              /* ... that residual */
     double kn_contact, ks_contact; /* a new contact's stiffness */
     int uv_ok;                   /* uv solves the current factor */
     double energy;               /* elastic energy of the trial state */
@@ -185,6 +217,7 @@ static void spring_law(large_ctx *L, size_t k)
     double dn = L->dn[k], ds = L->ds[k], kn, ks;
     int contact = k >= L->nb0 || (m->state[k] == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL);
     L->coulomb[k] = (unsigned char)contact;
+    L->slide[k] = 0;
     if (contact) {
         double ks_stick, ks_floor, mu = mat->model == BOND_MODEL_FRICTIONAL ? mat->friction : 0;
         if (k >= L->nb0) {
@@ -204,8 +237,11 @@ static void spring_law(large_ctx *L, size_t k)
                                * the elastic trial (the frictional model's secant,
                                * min(stick, mu |fn| / |ds|), floored) as its tangent */
             ks = L->stick && fn < 0 ? ks_stick : ks_floor;
+            L->slide[k] = lim > 0 ? (ft > 0 ? 1 : -1) : 2;
             ft = ft > 0 ? lim : -lim;
         }
+        if (!(lim > 0)) /* open or frictionless: fs = 0 whatever ds does */
+            L->slide[k] = 2;
         L->fn[k] = fn, L->fs[k] = ft;
         L->ks_e[k] = ks_stick;
     } else {
@@ -372,6 +408,30 @@ static void put_geometry(large_ctx *L)
     mech_reassemble(m);
 }
 
+/* The 6 x 6 initial-stress block of grain-grain spring k on its local
+ * dofs, from the forces of the last eval: the second derivatives of
+ * dn = |d| - |d0| and ds = c0 turn(d) on the relative translation D,
+ * fn (I - n n') / |d| and -fs c0 (t n' + n t') / |d|^2, on [u_a; u_b] as
+ * [H -H; -H H].  0 when the spring has none. */
+static int ksigma_block(const large_ctx *L, size_t k, double ks[36])
+{
+    const mech_system *m = L->m;
+    if (!m->active[k] || m->bb[k] < 0 || (L->fn[k] == 0 && L->fs[k] == 0))
+        return 0;
+    double nx = L->gnx[k], ny = L->gny[k], tx = -ny, ty = nx, dist = L->gdist[k];
+    double a = L->fn[k] / dist, c = -L->fs[k] * L->c0[k] / (dist * dist);
+    double H[2][2] = {{a * tx * tx + c * 2 * tx * nx, a * tx * ty + c * (tx * ny + nx * ty)},
+                      {a * ty * tx + c * (ty * nx + ny * tx), a * ty * ty + c * 2 * ty * ny}};
+    memset(ks, 0, 36 * sizeof *ks);
+    const int pos[2][2] = {{0, 1}, {3, 4}};
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++)
+            for (int p = 0; p < 2; p++)
+                for (int q = 0; q < 2; q++)
+                    ks[6 * pos[i][p] + pos[j][q]] = (i == j ? 1 : -1) * H[p][q];
+    return 1;
+}
+
 /* The initial-stress stiffness K_sigma of the forces of the last eval
  * in K's pattern: with K's springs on bn, bs it is the Hessian of the
  * springs' energy, Newton's tangent (Coulomb contacts: their secant). */
@@ -382,28 +442,231 @@ static void ksigma_values(large_ctx *L, double *x)
     memset(x, 0, nnz * sizeof *x);
     double ks[36];
     for (size_t k = 0; k < L->nb; k++) {
-        if (!m->active[k] || m->bb[k] < 0 || (L->fn[k] == 0 && L->fs[k] == 0))
+        if (!ksigma_block(L, k, ks))
             continue;
-        /* the second derivatives of dn = |d| - |d0| and ds = c0 turn(d)
-         * on the relative translation D: fn (I - n n') / |d| and
-         * -fs c0 (t n' + n t') / |d|^2, on [u_a; u_b] as [H -H; -H H] */
-        double nx = L->gnx[k], ny = L->gny[k], tx = -ny, ty = nx, dist = L->gdist[k];
-        double a = L->fn[k] / dist, c = -L->fs[k] * L->c0[k] / (dist * dist);
-        double H[2][2] = {{a * tx * tx + c * 2 * tx * nx, a * tx * ty + c * (tx * ny + nx * ty)},
-                          {a * ty * tx + c * (ty * nx + ny * tx), a * ty * ty + c * 2 * ty * ny}};
-        memset(ks, 0, sizeof ks);
-        const int pos[2][2] = {{0, 1}, {3, 4}};
-        for (int i = 0; i < 2; i++)
-            for (int j = 0; j < 2; j++)
-                for (int p = 0; p < 2; p++)
-                    for (int q = 0; q < 2; q++)
-                        ks[6 * pos[i][p] + pos[j][q]] = (i == j ? 1 : -1) * H[p][q];
         const int64_t *d = m->sdof + 6 * k;
         for (int p = 0; p < 6; p++)
             for (int q = 0; q < 6; q++)
                 if (d[p] >= 0 && d[q] >= 0 && d[p] <= d[q])
                     x[mech_sparse_pos(m->K, d[p], d[q])] += ks[6 * p + q];
     }
+}
+
+/* ---- the consistent tangent of sliding contacts (UMFPACK) ----
+ * A sliding Coulomb contact carries fs = sign(fs) mu |fn| = -sign(fs) mu
+ * kn dn: its shear force follows its normal motion, d fs = -sign(fs) mu kn
+ * d dn, and d f_int holds bs (-sign(fs) mu kn) bn' beside the springs'
+ * kn bn bn' + ks bs bs' and K_sigma.  That term has no symmetric
+ * counterpart (friction is not associated), so this tangent is factored
+ * by LU: the exact Jacobian of R on the piecewise smooth return mapping
+ * (a semi-smooth Newton on the contact statuses of the trial state). */
+
+/* The gradients bn, bs of spring k's dn, ds at the last eval (eval's). */
+static void spring_grads(const large_ctx *L, size_t k, double bn[6], double bs[6])
+{
+    const mech_system *m = L->m;
+    int64_t a = m->ba[k], b = m->bb[k];
+    memset(bn, 0, 6 * sizeof *bn);
+    memset(bs, 0, 6 * sizeof *bs);
+    double nx = L->gnx[k], ny = L->gny[k];
+    if (b < 0) {
+        bn[0] = -nx, bn[1] = -ny;
+        bn[2] = (b == WALL_BOTTOM || b == WALL_TOP) ? ny : nx;
+        return;
+    }
+    double tx = -ny, ty = nx, c0 = L->c0[k], sc = c0 / L->gdist[k];
+    double la0 = m->gr[a] + 0.5 * (c0 - m->gr[a] - m->gr[b]), lb0 = c0 - la0;
+    bn[0] = -nx, bn[1] = -ny, bn[3] = nx, bn[4] = ny;
+    bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
+    bs[5] = -lb0;
+}
+
+static void lu_drop(lu_tangent *T)
+{
+    if (T->numeric)
+        umfpack_dl_free_numeric(&T->numeric);
+    if (T->symbolic)
+        umfpack_dl_free_symbolic(&T->symbolic);
+    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf);
+    memset(T, 0, sizeof *T);
+}
+
+/* The full pattern of K (both triangles, rows sorted in each column),
+ * rebuilt when K's pattern changed (contacts added). */
+static void lu_pattern(large_ctx *L)
+{
+    lu_tangent *T = &L->lu;
+    const cholmod_sparse *K = L->m->K;
+    const SuiteSparse_long *Kp = K->p, *Ki = K->i;
+    SuiteSparse_long n = (SuiteSparse_long)K->ncol, nz = Kp[n];
+    if (T->Ap && T->K == K && T->nnz_K == (size_t)nz && T->n == n)
+        return;
+    lu_drop(T);
+    T->n = n, T->K = K, T->nnz_K = (size_t)nz;
+    T->Ap = xcalloc((size_t)n + 1, sizeof *T->Ap);
+    SuiteSparse_long *next = xcalloc((size_t)n + 1, sizeof *next);
+    for (SuiteSparse_long j = 0; j < n; j++)
+        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+            T->Ap[j + 1]++, T->Ap[Ki[p] + 1] += Ki[p] != j;
+    for (SuiteSparse_long j = 0; j < n; j++)
+        T->Ap[j + 1] += T->Ap[j];
+    size_t nfull = (size_t)T->Ap[n];
+    T->Ai = xcalloc(nfull ? nfull : 1, sizeof *T->Ai);
+    T->Ax = xcalloc(nfull ? nfull : 1, sizeof *T->Ax);
+    T->uf = xcalloc(n ? (size_t)n : 1, sizeof *T->uf);
+    memcpy(next, T->Ap, (size_t)n * sizeof *next);
+    for (SuiteSparse_long j = 0; j < n; j++) /* the upper part: rows <= j */
+        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+            T->Ai[next[j]++] = Ki[p];
+    for (SuiteSparse_long j = 0; j < n; j++) /* the lower part: rows > i, ascending */
+        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+            if (Ki[p] != j)
+                T->Ai[next[Ki[p]]++] = j;
+    free(next);
+}
+
+/* Position of (row i, column j) in the full pattern; -1 if absent. */
+static SuiteSparse_long lu_pos(const lu_tangent *T, int64_t i, int64_t j)
+{
+    SuiteSparse_long lo = T->Ap[j], hi = T->Ap[j + 1] - 1;
+    while (lo <= hi) {
+        SuiteSparse_long mid = lo + (hi - lo) / 2;
+        if (T->Ai[mid] == i)
+            return mid;
+        if (T->Ai[mid] < i)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+/* A = d f_int / dU at the last eval (the wanted tangents kn_t, ks_t, the
+ * sliding coupling, K_sigma, bending, pins) into L->lu.Ax; consistent 0:
+ * the symmetric tangent instead (each contact on the limit with its
+ * floored secant ks_t and no coupling, as the CHOLMOD factor has it). */
+static void lu_assemble(large_ctx *L, int consistent)
+{
+    const mech_system *m = L->m;
+    lu_tangent *T = &L->lu;
+    memset(T->Ax, 0, (size_t)T->Ap[T->n] * sizeof *T->Ax);
+    double bn[6], bs[6], kg[36];
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        spring_grads(L, k, bn, bs);
+        double kn = L->kn_t[k], ks = L->ks_t[k], kr = m->kr[k], c = 0;
+        if (consistent && L->slide[k] && !L->stick) /* on the limit: fs follows fn, not ds */
+            ks = 0, c = L->slide[k] == 2 ? 0 : -L->slide[k] * m->mat.friction * kn;
+        int geo = ksigma_block(L, k, kg);
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            for (int q = 0; q < 6; q++) {
+                if (d[q] < 0)
+                    continue;
+                double v = kn * bn[p] * bn[q] + ks * bs[p] * bs[q] + c * bs[p] * bn[q];
+                if (geo)
+                    v += kg[6 * p + q];
+                if (kr != 0 && (p == 2 || p == 5) && (q == 2 || q == 5))
+                    v += p == q ? kr : -kr;
+                SuiteSparse_long at = v != 0 ? lu_pos(T, d[p], d[q]) : -1;
+                if (at >= 0) /* every spring's block is in K's pattern */
+                    T->Ax[at] += v;
+            }
+        }
+    }
+    for (size_t p = 0; p < m->npin; p++)
+        T->Ax[lu_pos(T, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+}
+
+/* Factor the consistent tangent of the last eval.  0, or -1 when UMFPACK
+ * finds it singular (or fails). */
+static int lu_factor(large_ctx *L)
+{
+    lu_tangent *T = &L->lu;
+    lu_pattern(L);
+    lu_assemble(L, 1);
+    double t0 = dem_seconds();
+    SuiteSparse_long s = UMFPACK_OK;
+    if (!T->symbolic)
+        s = umfpack_dl_symbolic(T->n, T->n, T->Ap, T->Ai, T->Ax, &T->symbolic, NULL, NULL);
+    if (T->numeric)
+        umfpack_dl_free_numeric(&T->numeric);
+    if (s == UMFPACK_OK)
+        s = umfpack_dl_numeric(T->Ap, T->Ai, T->Ax, T->symbolic, &T->numeric, NULL, NULL);
+    L->m->t_factor += dem_seconds() - t0;
+    if (s != UMFPACK_OK && T->numeric)
+        umfpack_dl_free_numeric(&T->numeric);
+    return s == UMFPACK_OK ? 0 : -1;
+}
+
+/* x = A^-1 b with the LU factor; -1 when not finite. */
+static int lu_solve(large_ctx *L, const double *b, double *x)
+{
+    lu_tangent *T = &L->lu;
+    double t0 = dem_seconds();
+    SuiteSparse_long s =
+        umfpack_dl_solve(UMFPACK_A, T->Ap, T->Ai, T->Ax, x, b, T->numeric, NULL, NULL);
+    L->m->t_solve += dem_seconds() - t0;
+    if (s != UMFPACK_OK)
+        return -1;
+    for (SuiteSparse_long j = 0; j < T->n; j++)
+        if (!isfinite(x[j]))
+            return -1;
+    return 0;
+}
+
+/* The tangent of lu_assemble against central differences of the residual
+ * at L->U, L->lambda along a pseudo-random direction v (entries in [-1, 1],
+ * the driven platen's 0 under displacement control), step s = h r_min:
+ * |A v - (R(U - s v) - R(U + s v)) / 2s| / |A v|.  The state's eval is
+ * redone at the end.  For tests/unit_large.c. */
+__attribute__((unused)) static double lu_fd_error(large_ctx *L, double h, int consistent)
+{
+    size_t nd = L->nd;
+    double *v = xcalloc(nd, sizeof *v), *Rp = xcalloc(nd, sizeof *Rp), *Up = xcalloc(nd, sizeof *Up);
+    double *Av = xcalloc(nd, sizeof *Av);
+    uint64_t x = 88172645463325252ull;
+    for (size_t j = 0; j < nd; j++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        v[j] = ((double)(x >> 11) / 9007199254740992.0 - 0.5) * 2;
+    }
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT && L->m->dof_top >= 0)
+        v[L->m->dof_top] = 0;
+    eval(L, L->U, L->lambda);
+    lu_pattern(L);
+    lu_assemble(L, consistent);
+    const lu_tangent *T = &L->lu;
+    for (SuiteSparse_long j = 0; j < T->n; j++)
+        for (SuiteSparse_long p = T->Ap[j]; p < T->Ap[j + 1]; p++)
+            Av[T->Ai[p]] += T->Ax[p] * v[j];
+    double step = h * L->rmin;
+    for (size_t j = 0; j < nd; j++)
+        Up[j] = L->U[j] + step * v[j];
+    eval(L, Up, L->lambda);
+    memcpy(Rp, L->R, nd * sizeof *Rp);
+    for (size_t j = 0; j < nd; j++)
+        Up[j] = L->U[j] - step * v[j];
+    eval(L, Up, L->lambda);
+    double e = 0, a = 0;
+    for (size_t j = 0; j < nd; j++) {
+        double fd = (L->R[j] - Rp[j]) / (2 * step);
+        e += (fd - Av[j]) * (fd - Av[j]), a += Av[j] * Av[j];
+    }
+    eval(L, L->U, L->lambda);
+    free(v), free(Rp), free(Up), free(Av);
+    return sqrt(e / a);
+}
+
+/* Sliding contacts at the last eval (frictional model only). */
+static size_t sliding_contacts(const large_ctx *L)
+{
+    size_t n = 0;
+    for (size_t k = 0; k < L->nb; k++)
+        n += L->m->active[k] && (L->slide[k] == 1 || L->slide[k] == -1);
+    return n;
 }
 
 /* A fresh tangent on the current geometry (normals, lever arms): the
@@ -540,6 +803,7 @@ static void grow_arrays(large_ctx *L, size_t nb)
 #define G(p) (p) = xrealloc((p), (nb ? nb : 1) * sizeof *(p))
     G(L->d0x), G(L->d0y), G(L->c0), G(L->len0), G(L->dn), G(L->ds), G(L->fn), G(L->fs), G(L->ds_c);
     G(L->fs_c), G(L->kn_t), G(L->ks_t), G(L->ks_e), G(L->nxf), G(L->nyf), G(L->coulomb), G(L->flips);
+    G(L->slide);
     G(L->gnx), G(L->gny), G(L->gdist), G(L->gcx), G(L->gcy);
     G(L->x.chg), G(L->x.chg_kn), G(L->x.chg_ks);
 #undef G
@@ -699,9 +963,25 @@ static double back_to_best(large_ctx *L, const restore_best *b)
     return eval(L, L->U, L->lambda);
 }
 
+/* The step length of L->du capped at LARGE_STEP_FRACTION r_min of grain
+ * translation. */
+static double step_cap(large_ctx *L, restore_info *ri)
+{
+    const mech_system *m = L->m;
+    double big = 0, cap = LARGE_STEP_FRACTION * L->rmin;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d >= 0)
+            big = fmax(big, hypot(L->du[d], L->du[d + 1]));
+    }
+    if (big > cap)
+        return ri->limited++, cap / big;
+    return 1;
+}
+
 /* The Newton direction of the residual L->R into L->du (and *dlam, the
  * reaction's change under displacement control), its step length capped
- * at LARGE_STEP_FRACTION r_min of grain translation (*alpha). */
+ * (*alpha). */
 static int newton_direction(large_ctx *L, restore_info *ri, double *dlam, double *alpha)
 {
     mech_system *m = L->m;
@@ -718,15 +998,29 @@ static int newton_direction(large_ctx *L, restore_info *ri, double *dlam, double
             L->du[j] -= c * L->uv[j];
         *dlam = -c;
     }
-    double big = 0, cap = LARGE_STEP_FRACTION * L->rmin;
-    for (size_t g = 0; g < L->ng; g++) {
-        int64_t d = m->gdof[g];
-        if (d >= 0)
-            big = fmax(big, hypot(L->du[d], L->du[d + 1]));
+    *alpha = step_cap(L, ri);
+    return 0;
+}
+
+/* The same on the consistent tangent (a fresh LU factor of the state of
+ * the last eval, at L->U); -1 when it is singular. */
+static int lu_direction(large_ctx *L, restore_info *ri, double *dlam, double *alpha)
+{
+    const mech_system *m = L->m;
+    if (lu_factor(L) || lu_solve(L, L->R, L->du))
+        return -1;
+    L->st->equilibrium_iterations++;
+    *dlam = 0;
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT) {
+        double *uf = L->lu.uf;
+        if (lu_solve(L, m->F, uf) || !(fabs(uf[m->dof_top]) > 0))
+            return -1;
+        double c = L->du[m->dof_top] / uf[m->dof_top];
+        for (size_t j = 0; j < L->nd; j++)
+            L->du[j] -= c * uf[j];
+        *dlam = -c;
     }
-    *alpha = 1;
-    if (big > cap)
-        *alpha = cap / big, ri->limited++;
+    *alpha = step_cap(L, ri);
     return 0;
 }
 
@@ -755,6 +1049,97 @@ static int descent_step(large_ctx *L, double res, double e_cur, double alpha,
     return 0;
 }
 
+/* The trial state of descent_step becomes the state. */
+static void take_step(large_ctx *L, restore_info *ri, double w, double rt, double *res,
+                      double *e_cur, int *slow)
+{
+    ri->work += w;
+    *e_cur = L->energy;
+    memcpy(L->U, L->Ut, L->nd * sizeof *L->U);
+    L->lambda = L->lambda_t;
+    *slow = !(rt < LARGE_SLOW * *res);
+    *res = rt;
+}
+
+/* A step along the Newton direction L->du of the consistent tangent:
+ * backtracking until the residual falls by a fraction of the step
+ * (Armijo's rule on |R|, for which the Newton direction of the exact
+ * Jacobian is a descent direction; the elastic energy is not a merit
+ * function of a non-associated friction law).  As descent_step: the trial
+ * in L->Ut, L->lambda_t, *rt, *w; 1 when it descends. */
+static int lu_descent(large_ctx *L, double res, double alpha, double dlam, double *rt, double *w)
+{
+    const mech_system *m = L->m;
+    for (int half = 0; half <= LARGE_LU_HALVINGS; half++) {
+        for (size_t j = 0; j < L->nd; j++)
+            L->Ut[j] = L->U[j] + alpha * L->du[j];
+        L->lambda_t = L->lambda + alpha * dlam;
+        *rt = eval(L, L->Ut, L->lambda_t);
+        if (*rt <= (1 - 1e-4 * alpha) * res) {
+            *w = 0;
+            for (size_t j = 0; j < L->nd; j++) {
+                double f0 = L->lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
+                *w += 0.5 * (f0 + L->Fext[j]) * (L->Ut[j] - L->U[j]);
+            }
+            return 1;
+        }
+        alpha *= 0.5;
+    }
+    return 0;
+}
+
+static void lu_off(large_ctx *L, int it)
+{
+    L->lu_on = 0;
+    L->lu_off_it = it;
+}
+
+/* Newton on the consistent tangent from iteration it, when sliding
+ * contacts exist: at once at the start of a restoration, then again
+ * LARGE_LU_RETRY iterations after it went off (the symmetric tangent's
+ * steps of descent carried the state through an instability, or past the
+ * statuses that cycled), LARGE_LU_TRIES times at most. */
+static void lu_maybe_on(large_ctx *L, int it, double res)
+{
+    if (L->lu_on || L->stick || L->lu_tries >= LARGE_LU_TRIES ||
+        (L->lu_tries && it - L->lu_off_it < LARGE_LU_RETRY) || !sliding_contacts(L))
+        return;
+    L->lu_on = 1, L->lu_tries++;
+    L->lu_best = res, L->lu_best_it = it;
+}
+
+/* One Newton iteration of restore on the consistent tangent (sliding
+ * contacts): contacts looked for every LARGE_REFRESH_ITER iterations, a
+ * fresh LU factor, a descent step.  A singular tangent or a step that
+ * does not descend hands the restoration to the symmetric tangent
+ * (lu_off, *slow set so that it starts with a fresh factor). */
+static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, double *e_cur,
+                        int *slow)
+{
+    int st;
+    if (it > 0 && it % LARGE_REFRESH_ITER == 0) {
+        size_t nb = L->nb;
+        if ((st = look_for_contacts(L)))
+            return st;
+        if (L->nb != nb)
+            *res = eval(L, L->U, L->lambda), *e_cur = L->energy;
+    }
+    double dlam, alpha, rt, w;
+    if (lu_direction(L, ri, &dlam, &alpha)) {
+        lu_off(L, it), *slow = 1;
+        return 0;
+    }
+    if (!lu_descent(L, *res, alpha, dlam, &rt, &w)) {
+        lu_off(L, it), *slow = 1;
+        *res = eval(L, L->U, L->lambda), *e_cur = L->energy;
+        return 0;
+    }
+    take_step(L, ri, w, rt, res, e_cur, slow);
+    if (rt < 0.5 * L->lu_best)
+        L->lu_best = rt, L->lu_best_it = it;
+    return 0;
+}
+
 /* Restore equilibrium at the current control (force: lambda fixed;
  * displacement: the top platen fixed, lambda its reaction) from L->U,
  * L->lambda: Newton steps of descent (newton_direction, descent_step),
@@ -772,10 +1157,13 @@ static int restore(large_ctx *L, restore_info *ri)
     restore_best b = {res, L->lambda, 0};
     L->no_ksig = 0;
     L->stick = 0;
+    L->lu_on = L->lu_tries = 0;
     memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
     for (int it = 0;; it++) {
         if (res < b.res)
             b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+        if (L->lu_on && it - L->lu_best_it >= LARGE_LU_STALL) /* LU stalled: symmetric */
+            lu_off(L, it), slow = 1;
         if (it - b.it >= LARGE_STALL && !L->stick) {
             /* stalled (modified Newton cycling between two states of
              * sliding contacts, whose tangent lacks the coupling mu kn of
@@ -814,6 +1202,12 @@ static int restore(large_ctx *L, restore_info *ri)
                            "far written)",
                            it, res);
         }
+        lu_maybe_on(L, it, res); /* sliding contacts: Newton on the consistent tangent */
+        if (L->lu_on) {
+            if ((st = lu_iteration(L, ri, it, &res, &e_cur, &slow)))
+                return st;
+            continue;
+        }
         if ((st = apply_tangent(L, 1)))
             return st;
         /* a fresh tangent when the last step did not halve the residual
@@ -840,12 +1234,7 @@ static int restore(large_ctx *L, restore_info *ri)
             res = eval(L, L->U, L->lambda);
             continue;
         }
-        ri->work += w;
-        e_cur = L->energy;
-        memcpy(L->U, L->Ut, L->nd * sizeof *L->U);
-        L->lambda = L->lambda_t;
-        slow = !(rt < LARGE_SLOW * res);
-        res = rt;
+        take_step(L, ri, w, rt, &res, &e_cur, &slow);
     }
 }
 
@@ -1193,8 +1582,9 @@ static void large_free(large_ctx *L)
     free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Ut), free(L->R), free(L->du), free(L->uv);
     free(L->Fext), free(L->lam_b), free(L->lam_g), free(L->d0x), free(L->d0y), free(L->c0), free(L->len0);
     free(L->dn), free(L->ds), free(L->fn), free(L->fs), free(L->ds_c), free(L->fs_c);
-    free(L->kn_t), free(L->ks_t), free(L->ks_e), free(L->nxf), free(L->nyf), free(L->coulomb), free(L->flips), free(L->pairs), free(L->ksig);
+    free(L->kn_t), free(L->ks_t), free(L->ks_e), free(L->nxf), free(L->nyf), free(L->coulomb), free(L->flips), free(L->slide), free(L->pairs), free(L->ksig);
     free(L->gnx), free(L->gny), free(L->gdist), free(L->gcx), free(L->gcy);
+    lu_drop(&L->lu);
     free(L->x.chg), free(L->x.chg_kn), free(L->x.chg_ks), free(L->x.gstart), free(L->x.ginc);
 }
 
