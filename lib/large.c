@@ -70,6 +70,8 @@
 /* Dynamic relaxation (relax_dynamic): steps at most, local damping. */
 #define LARGE_DR_STEPS 20000
 #define LARGE_DR_DAMPING 0.7
+/* Relaxations of one restoration at most (Newton again after each). */
+#define LARGE_DR_ROUNDS 3
 /* A restoration whose best residual has not fallen for LARGE_STALL
  * iterations ends at that best state when it is at most LARGE_ACCEPT (a
  * cycle of contact statuses at a kink of their laws; stat unsettled). */
@@ -1153,7 +1155,7 @@ static int restore(large_ctx *L, restore_info *ri)
     double res = eval(L, L->U, L->lambda), e_cur = L->energy;
     memset(ri, 0, sizeof *ri);
     memset(L->flips, 0, L->nb);
-    int slow = 0, last_refresh = 0, st;
+    int slow = 0, last_refresh = 0, relaxed = 0, st;
     restore_best b = {res, L->lambda, 0};
     L->no_ksig = 0;
     L->stick = 0;
@@ -1187,11 +1189,20 @@ static int restore(large_ctx *L, restore_info *ri)
                 back_to_best(L, &b);
             res = relax_dynamic(L, fmax(tol, L->floor), ri);
             L->st->relaxations++;
-            if (res < b.res)
+            int better = res < b.res;
+            if (better)
                 b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
-            it = LARGE_MAX_ITER;
             if (res <= fmax(tol, L->floor))
-                return ri->limited++, restored(L, ri, it, res);
+                return ri->limited++, restored(L, ri, LARGE_MAX_ITER, res);
+            if (better && ++relaxed < LARGE_DR_ROUNDS && it < LARGE_MAX_ITER) {
+                /* the relaxation carried the state through a long motion:
+                 * Newton again from there (it ends quadratically where the
+                 * relaxation creeps) */
+                L->stick = 0, L->lu_tries = 0, b.it = it, slow = 1;
+                res = eval(L, L->U, L->lambda), e_cur = L->energy;
+                continue;
+            }
+            it = LARGE_MAX_ITER;
             if (b.res <= LARGE_ACCEPT) { /* slow to the end: the best */
                 L->st->unsettled++;
                 return restored(L, ri, it, back_to_best(L, &b));

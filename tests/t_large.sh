@@ -111,3 +111,21 @@ check "crack-stats reads an updated run (instability events are not cracks)" tes
 nin=$(stat_of instability_events fc.stats)
 check "instability events: as many rows in the instabilities section as the stat ($nin)" \
     test "$(section_count fc.run instabilities)" = "$nin"
+
+# 7. sliding contacts (the frictional run of 6 to 1.5 % strain): Newton on the
+# consistent tangent (UMFPACK LU, the mu kn coupling of sliding contacts)
+# brings every restoration to --residual-tol, with no sticking tangents, no
+# dynamic relaxation and none unsettled; the symmetric tangent alone needed 8
+# sticking restorations, 7 relaxations and 24 951 iterations here (939 now)
+"$BIN/load-step" --geometry updated --control displacement --until-strain 0.015 --frames-every 0 \
+    --stats=sl.stats fc.dem >sl.run
+rc=$?
+check "sliding contacts: exit 0, stopped at the strain" \
+    test "$rc" = 0 -a "$(stat_of stop sl.stats)" = strain
+check "sliding contacts: every restoration to 1e-10 (max $(stat_of max_equilibrium_residual sl.stats)), none unsettled" \
+    awk -v r="$(stat_of max_equilibrium_residual sl.stats)" -v u="$(stat_of unsettled sl.stats)" \
+        'BEGIN{exit !(r <= 1e-10 && u == 0)}'
+check "sliding contacts: no sticking tangents, no dynamic relaxation" \
+    test "$(stat_of stick_restores sl.stats)" = 0 -a "$(stat_of relaxations sl.stats)" = 0
+check "sliding contacts: fewer than 2000 Newton iterations ($(stat_of equilibrium_iterations sl.stats))" \
+    test "$(stat_of equilibrium_iterations sl.stats)" -lt 2000
