@@ -22,10 +22,12 @@
  * internal force is sum fn bn + fs bs with bn, bs of the current geometry
  * (the forces act along the current normal and tangent at the current
  * contact point).  Equilibrium, R = F_ext - f_int(U) = 0, is restored by
- * modified Newton on the material tangent K (PD by construction, so its
- * CHOLMOD factor is updated with low rank as springs change and rebuilt
- * only when the normals have turned by --geometry-tol), each step a
- * descent step limited to LARGE_STEP_FRACTION of the smallest radius.
+ * Newton on K + K_sigma (CHOLMOD, updated with low rank as springs change,
+ * refreshed when a step is slow or the normals turned by --geometry-tol)
+ * and, while Coulomb contacts slide, on the consistent tangent that holds
+ * their mu kn coupling (not symmetric: UMFPACK LU, afresh every step);
+ * each step a descent step limited to LARGE_STEP_FRACTION of the smallest
+ * radius (docs/MODEL-large.md, "Equilibrium on the deformed geometry").
  *
  * An event: from an equilibrium, the unit solve u_v = K^-1 F gives every
  * element's stress rate; bond_load_factor_affine / grain_load_factor_affine
@@ -1144,11 +1146,15 @@ static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, dou
 
 /* Restore equilibrium at the current control (force: lambda fixed;
  * displacement: the top platen fixed, lambda its reaction) from L->U,
- * L->lambda: Newton steps of descent (newton_direction, descent_step),
+ * L->lambda: while contacts slide, Newton on the consistent tangent
+ * (lu_iteration: LU, Armijo on |R|) until it stalls, again every
+ * LARGE_LU_RETRY symmetric iterations (LARGE_LU_TRIES times); otherwise
+ * Newton steps of descent on K + K_sigma (newton_direction, descent_step),
  * a fresh tangent when a step leaves more than LARGE_SLOW of the residual
  * (and every LARGE_REFRESH_ITER steps), the material tangent alone when
  * K + K_sigma gives no descent, sticking tangents after LARGE_STALL
- * steps without a new best, then dynamic relaxation. */
+ * steps without a new best, then dynamic relaxation, after which Newton
+ * resumes when the relaxation lowered the residual (LARGE_DR_ROUNDS). */
 static int restore(large_ctx *L, restore_info *ri)
 {
     double tol = L->o->residual_tol;
