@@ -92,9 +92,6 @@
 #define LARGE_LU_STALL 10
 #define LARGE_LU_RETRY 8
 #define LARGE_LU_TRIES 8
-/* A capped step on the consistent tangent that takes this share off the
- * residual is progress (a long motion), even if it did not halve it. */
-#define LARGE_LU_MOTION 0.01
 /* Pairs within this gap (times the smaller radius) are candidate contacts. */
 #define LARGE_CONTACT_MARGIN 0.3
 /* A grain that moves more than this (times its radius) in an instability
@@ -1141,11 +1138,8 @@ static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, dou
         *res = eval(L, L->U, L->lambda), *e_cur = L->energy;
         return 0;
     }
-    /* progress: the residual halved since the last progress, or a capped
-     * step (a long motion) that took LARGE_LU_MOTION of it off */
-    int moving = alpha < 1 && rt < (1 - LARGE_LU_MOTION) * *res;
     take_step(L, ri, w, rt, res, e_cur, slow);
-    if (rt < 0.5 * L->lu_best || moving)
+    if (rt < 0.5 * L->lu_best)
         L->lu_best = rt, L->lu_best_it = it;
     return 0;
 }
