@@ -1570,6 +1570,10 @@ static int large_init(large_ctx *L)
     L->lam_b = xcalloc(L->nb0 ? L->nb0 : 1, sizeof *L->lam_b);
     L->lam_g = xcalloc(ng1, sizeof *L->lam_g);
     grow_arrays(L, L->nb);
+    /* the Coulomb contacts' reference: none yet (a stream whose springs
+     * are contacts already starts from fs = 0 at the packed state) */
+    memset(L->ds_c, 0, L->nb * sizeof *L->ds_c);
+    memset(L->fs_c, 0, L->nb * sizeof *L->fs_c);
     L->rmin = INFINITY;
     for (size_t g = 0; g < L->ng; g++)
         if (m->gdof[g] >= 0)
