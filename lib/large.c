@@ -1200,10 +1200,11 @@ static int restore(large_ctx *L, restore_info *ri)
                 b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
             if (res <= fmax(tol, L->floor))
                 return ri->limited++, restored(L, ri, LARGE_MAX_ITER, res);
-            if (better && ++relaxed < LARGE_DR_ROUNDS && it < LARGE_MAX_ITER) {
-                /* the relaxation carried the state through a long motion:
-                 * Newton again from there (it ends quadratically where the
-                 * relaxation creeps) */
+            if (++relaxed < LARGE_DR_ROUNDS && it < LARGE_MAX_ITER) {
+                /* the relaxation carried the state along a long motion
+                 * (lower residual or not): Newton again from there (it
+                 * ends quadratically where the relaxation creeps); the
+                 * best state is kept for the acceptance */
                 L->stick = 0, L->lu_tries = 0, b.it = it, slow = 1;
                 res = eval(L, L->U, L->lambda), e_cur = L->energy;
                 continue;
