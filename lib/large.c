@@ -1154,7 +1154,7 @@ static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, dou
  * (and every LARGE_REFRESH_ITER steps), the material tangent alone when
  * K + K_sigma gives no descent, sticking tangents after LARGE_STALL
  * steps without a new best, then dynamic relaxation, after which Newton
- * resumes when the relaxation lowered the residual (LARGE_DR_ROUNDS). */
+ * resumes from the relaxed state (LARGE_DR_ROUNDS relaxations at most). */
 static int restore(large_ctx *L, restore_info *ri)
 {
     double tol = L->o->residual_tol;
