@@ -1702,6 +1702,18 @@ static int large_init(large_ctx *L)
     return st;
 }
 
+/* A membrane (assemble --sides membrane) put on the deformed boundary of
+ * the last eval: its grains, tributary lengths and forces found again
+ * (mech_membrane_update), the unit solve stale.  0 without a membrane. */
+static int membrane_on_boundary(large_ctx *L)
+{
+    mech_system *m = L->m;
+    if (m->sides != SIDES_MEMBRANE)
+        return 0;
+    L->uv_ok = 0;
+    return mech_membrane_update(m, L->xc, L->yc, L->ytop, L->x.msg, L->x.msglen);
+}
+
 /* The platen contacts' stats at the last state (event_stats). */
 static void platen_stats(large_ctx *L)
 {
@@ -1818,11 +1830,8 @@ dem_status events_run_updated(mech_system *m, const event_options *o, dem_stream
         /* a fresh tangent once the normals turned by --geometry-tol */
         put_geometry(&L);
         st->geometry_updates++;
-        if (m->sides == SIDES_MEMBRANE) { /* the membrane on the deformed boundary */
-            if ((status = mech_membrane_update(m, L.xc, L.yc, L.ytop, L.x.msg, L.x.msglen)))
-                break;
-            L.uv_ok = 0;
-        }
+        if ((status = membrane_on_boundary(&L)))
+            break;
         if ((o->geometry_tol <= 0 || turn_since_factor(&L) > o->geometry_tol) &&
             (status = refresh_tangent(&L)))
             break;

@@ -2449,7 +2449,8 @@ dem_status mech_check_stream(const dem_stream *s, const mech_system *m, char *er
  * current centres m->gx, m->gy (the caller's arrays); wall springs: the
  * contact point (a platen's normal does not turn).  Then K's values afresh;
  * the factor is left as it is (the caller decides when to refactor). */
-void mech_update_geometry(mech_system *m)
+/* mech_update_geometry's normals, contact points, bn and bs, without K's values. */
+static void spring_geometry_current(mech_system *m)
 {
     for (size_t k = 0; k < m->nbond; k++) {
         int64_t a = m->ba[k], c = m->bb[k];
@@ -2470,6 +2471,11 @@ void mech_update_geometry(mech_system *m)
             m->cy[k] = ya + ra * m->ny[k];
         }
     }
+}
+
+void mech_update_geometry(mech_system *m)
+{
+    spring_geometry_current(m);
     reassemble_values(m);
 }
 
@@ -2536,7 +2542,9 @@ dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const in
         m->nx[k] = 1, m->ny[k] = 0;
     }
     m->nbond = nb;
-    mech_update_geometry(m); /* the new springs' geometry (values reassembled below) */
+    /* the new springs' geometry; K's values come with the new pattern below
+     * (reassembling into the old pattern would miss the new springs' entries) */
+    spring_geometry_current(m);
     cholmod_l_free_sparse(&m->K, &m->c);
     cholmod_l_free_factor(&m->L, &m->c);
     int st;
