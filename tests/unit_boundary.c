@@ -176,6 +176,9 @@ int main(void)
         UNIT_DONE();
     }
     specimen(&g, &b);
+    bond_set_free(&b);
+    grain_set_free(&g);
+    dem_stream_free(&s);
     platen_law();
     lift_off();
     UNIT_DONE();
