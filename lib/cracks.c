@@ -935,14 +935,14 @@ static int tsv_open(tsv *t, const char *dir, const char *name, char *err, size_t
 {
     snprintf(t->path, sizeof t->path, "%s/%s", dir, name);
     snprintf(t->tmp, sizeof t->tmp, "%s.tmp", t->path);
+    /* registered before it exists, so that a signal between the two
+     * cannot leave the .tmp behind */
+    if (tmpfiles_add(t->tmp, t->path, err, errlen) != 0)
+        return -1;
     t->f = fopen(t->tmp, "w");
     if (!t->f) {
         snprintf(err, errlen, "cannot write %s: %s", t->path, strerror(errno));
-        return -1;
-    }
-    if (tmpfiles_add(t->tmp, t->path, err, errlen) != 0) {
-        fclose(t->f);
-        remove(t->tmp);
+        tmpfiles_drop(t->tmp);
         return -1;
     }
     return 0;

@@ -38,10 +38,12 @@ static FILE *open_table(const char *dir, const char *name, char *tmp, size_t len
             sizeof final ||
         (size_t)snprintf(tmp, len, "%.4090s.tmp", final) >= len)
         die(EXIT_USAGE, "%s%s%s: the path is too long", dir ? dir : "", dir ? "/" : "", name);
+    /* registered before it exists: a signal between the two would
+     * otherwise leave the .tmp behind (t_calibrate_out's SIGTERM, seen) */
+    tool_exit_on(tmpfiles_add(tmp, final, err, sizeof err), err);
     FILE *f = fopen(tmp, "w");
     if (!f)
         die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
-    tool_exit_on(tmpfiles_add(tmp, final, err, sizeof err), err);
     return f;
 }
 
