@@ -22,17 +22,13 @@ dem_status event_parse_frames_at(event_options *o, const char *list, char *err,
 
 const char *event_stop_name(int stop);
 
-/* Run the event loop on a built system and add the events, frames and
- * displacements sections to out.  Returns 0 (stopped by a rule), or
+/* Run the event loop on a built system (the geometry o->geometry, the
+ * control from o->control, o->path and the stream's held part) and add the
+ * events, frames and displacements sections to out.  Returns 0 (stopped by a rule), or
  * EXIT_COLLAPSE / EXIT_SINGULAR / EXIT_DATA with a message; the sections
  * hold every event up to that point in all cases. */
 dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
                       char *msg, size_t msglen);
-
-/* The incremental loop on the deformed geometry (lib/large.c): the same
- * contract as events_run. */
-dem_status events_run_updated(mech_system *m, const event_options *o, dem_stream *out,
-                              event_stats *st, char *msg, size_t msglen);
 
 /* The --stats lines of load-step (key<TAB>value) to f, without "seconds":
  * the loop's stats, the system's counters and timings (m), max_imbalance

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The consistent tangent of the updated loop's restoration (lib/large.c,
+/* The consistent tangent of the updated loop's restoration (lib/updated_restore.c,
  * docs/MODEL-large.md "Equilibrium on the deformed geometry"), on the
  * frictional blocks of unit_frictional.c: grain B between two blocks
  * through two Coulomb contacts with vertical tangents, on an intact bond to
@@ -9,10 +9,11 @@
  *   bs bn', the contacts on the limit with ks = 0) matches central
  *   differences of the residual to 1e-6 (h = 1e-7 r_min), where the
  *   symmetric tangent of the CHOLMOD factor misses by more than 1e-3;
- * - restore() from that state converges to the tolerance 1e-10 on the LU
+ * - large_restore() from that state converges to the tolerance 1e-10 on the LU
  *   tangent with no sticking tangents and no dynamic relaxation.
- * The file includes lib/large.c to reach its static functions. */
-#include "large.c"
+ * The file includes lib/updated.c to reach its static functions (large_init,
+ * large_free). */
+#include "updated.c"
 
 #include "unit.h"
 
@@ -37,8 +38,51 @@ typedef struct {
     event_options o;
     event_stats st;
     large_ctx L;
+    loop_ctx x;
     char msg[512];
 } blocks;
+
+/* The tangent of lu_assemble against central differences of the residual
+ * at L->U, L->lambda along a pseudo-random direction v (entries in [-1, 1],
+ * the driven platen's 0 under displacement control), step s = h r_min:
+ * |A v - (R(U - s v) - R(U + s v)) / 2s| / |A v|.  The state's eval is
+ * redone at the end.  For tests/unit_large.c. */
+static double lu_fd_error(large_ctx *L, double h, int consistent)
+{
+    size_t nd = L->nd;
+    double *v = xcalloc(nd, sizeof *v), *Rp = xcalloc(nd, sizeof *Rp), *Up = xcalloc(nd, sizeof *Up);
+    double *Av = xcalloc(nd, sizeof *Av);
+    uint64_t x = 88172645463325252ull;
+    for (size_t j = 0; j < nd; j++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        v[j] = ((double)(x >> 11) / 9007199254740992.0 - 0.5) * 2;
+    }
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT && L->m->dof_top >= 0)
+        v[L->m->dof_top] = 0;
+    large_eval(L, L->U, L->lambda);
+    large_lu_pattern(L);
+    large_lu_assemble(L, consistent);
+    const lu_tangent *T = &L->lu;
+    for (SuiteSparse_long j = 0; j < T->n; j++)
+        for (SuiteSparse_long p = T->Ap[j]; p < T->Ap[j + 1]; p++)
+            Av[T->Ai[p]] += T->Ax[p] * v[j];
+    double step = h * L->rmin;
+    for (size_t j = 0; j < nd; j++)
+        Up[j] = L->U[j] + step * v[j];
+    large_eval(L, Up, L->lambda);
+    memcpy(Rp, L->R, nd * sizeof *Rp);
+    for (size_t j = 0; j < nd; j++)
+        Up[j] = L->U[j] - step * v[j];
+    large_eval(L, Up, L->lambda);
+    double e = 0, a = 0;
+    for (size_t j = 0; j < nd; j++) {
+        double fd = (L->R[j] - Rp[j]) / (2 * step);
+        e += (fd - Av[j]) * (fd - Av[j]), a += Av[j] * Av[j];
+    }
+    large_eval(L, L->U, L->lambda);
+    free(v), free(Rp), free(Up), free(Av);
+    return sqrt(e / a);
+}
 
 /* The specimen, the two contacts in BOND_CONTACT, the updated loop's
  * context (large_init); 0 on success. */
@@ -75,8 +119,9 @@ static int build(blocks *s)
     }
     event_options_defaults(&s->o);
     s->L = (large_ctx){.m = &s->m, .o = &s->o, .st = &s->st};
-    s->L.x = (loop_ctx){.m = &s->m, .o = &s->o, .st = &s->st, .msg = s->msg,
-                        .msglen = sizeof s->msg};
+    s->x = (loop_ctx){.m = &s->m, .o = &s->o, .st = &s->st, .msg = s->msg,
+                      .msglen = sizeof s->msg};
+    s->L.x = &s->x;
     s->m.correction_tol = 0;
     return large_init(&s->L);
 }
@@ -112,10 +157,10 @@ int main(void)
     CHECK(s.m.gdof[G_LEFT] >= 0 && s.m.gdof[G_B] >= 0 && s.m.gdof[G_RIGHT] >= 0,
           "blocks: B and the blocks' inner grains have dofs");
     press_and_drag(&s, 1e-3, 1e-2);
-    eval(L, L->U, L->lambda);
-    CHECK(sliding_contacts(L) == 2 && L->fn[K_LB] < 0 && L->fn[K_RB] < 0,
+    large_eval(L, L->U, L->lambda);
+    CHECK(large_sliding_contacts(L) == 2 && L->fn[K_LB] < 0 && L->fn[K_RB] < 0,
           "both contacts slide under compression (%zu sliding; fn %.4g, %.4g)",
-          sliding_contacts(L), L->fn[K_LB], L->fn[K_RB]);
+          large_sliding_contacts(L), L->fn[K_LB], L->fn[K_RB]);
     CHECK_REL(fabs(L->fs[K_LB]), 0.5 * fabs(L->fn[K_LB]), 1e-15,
               "a sliding contact carries mu |fn|");
     double e_lu = lu_fd_error(L, 1e-7, 1), e_sym = lu_fd_error(L, 1e-7, 0);
@@ -125,8 +170,8 @@ int main(void)
     /* Newton on it: from the dragged state to equilibrium under the load */
     restore_info ri;
     long relax0 = s.st.relaxations, stick0 = s.st.stick_restores;
-    int st = restore(L, &ri);
-    double res = eval(L, L->U, L->lambda);
+    int st = large_restore(L, &ri);
+    double res = large_eval(L, L->U, L->lambda);
     CHECK(st == 0 && res <= 1e-10, "restore converges to 1e-10 (exit %d, |R|/|F| %.3g, %d "
           "iterations)", st, res, ri.iterations);
     CHECK(s.st.relaxations == relax0 && s.st.stick_restores == stick0 && s.st.unsettled == 0,

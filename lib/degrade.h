@@ -1,0 +1,14 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Step 5 of section 4.3.3: degrade the failed element (lib/degrade.c). */
+#ifndef DEM_DEGRADE_H
+#define DEM_DEGRADE_H
+
+#include "run.h"
+
+/* Reduce the failed element of r (the paper's rules or the frictional
+ * model); the side of a side-dependent bond from x->u.  0 or a status. */
+int loop_degrade(loop_ctx *x, const event_rec *r);
+/* Fractures of the grains of bond k (their contacts' stiffness factor). */
+int degrade_contact_crushes(const mech_system *m, size_t k);
+
+#endif

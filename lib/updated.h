@@ -1,0 +1,194 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The updated geometry of the event engine: the incremental loop on the deformed geometry
+ * (load-step --geometry updated; docs/MODEL-mechanics.md, "Large
+ * displacements").
+ *
+ * State carried from event to event: the total displacement U of every
+ * grain (ux, uy, theta) and platen from the packed positions, the load
+ * factor lambda of the ramped load F (F_ext = F_c + lambda F), and every
+ * spring's status (and, for a Coulomb contact, its tangential force).
+ *
+ * Spring deformation, total and objective, from the current positions:
+ *   grain-grain:  dn = |d| - |d0|,  d = d0 + (u_b - u_a)  (computed as
+ *                 (2 d0.D + D.D) / (|d| + |d0|), free of cancellation);
+ *                 ds = (l_a + l_b) dalpha - l_a theta_a - l_b theta_b,
+ *                 dalpha the turn of the line of centres, l_a, l_b the
+ *                 lever arms (Eq. 2's springs at the contact point): 0 for
+ *                 any rigid motion, bs . u to first order;
+ *   wall:         dn = the change of the grain-platen gap.
+ * Forces fn = kn dn, fs = ks ds (the secant springs of the paper's rules);
+ * a Coulomb contact (frictional model, and grains that meet) carries
+ * fs_trial = fs_0 + ks (ds - ds_0) returned to |fs| <= mu |fn|.  The
+ * internal force is sum fn bn + fs bs with bn, bs of the current geometry
+ * (the forces act along the current normal and tangent at the current
+ * contact point).  Equilibrium, R = F_ext - f_int(U) = 0, is restored by
+ * Newton on K + K_sigma (CHOLMOD, updated with low rank as springs change,
+ * refreshed when a step is slow or the normals turned by --geometry-tol)
+ * and, while Coulomb contacts slide, on the consistent tangent that holds
+ * their mu kn coupling (not symmetric: UMFPACK LU, afresh every step);
+ * each step a descent step limited to LARGE_STEP_FRACTION of the smallest
+ * radius (docs/MODEL-large.md, "Equilibrium on the deformed geometry").
+ *
+ * An event: from an equilibrium, the unit solve u_v = K^-1 F gives every
+ * element's stress rate; bond_load_factor_affine / grain_load_factor_affine
+ * (the two-right-hand-side machinery: current state plus t times the rate)
+ * give the increment t of the control to its envelope.  The smallest t is
+ * taken (force control: t = dlambda; displacement control: t = the top
+ * platen's compression increment, dlambda = t / (-u_v[top])), the state
+ * moves there, equilibrium is restored on the deformed geometry, the
+ * element fails and is degraded; every element then beyond its envelope at
+ * the same control fails too (a cascade), and an equilibrium that needs
+ * the limited steps or more than LARGE_PLAIN_ITER iterations is an
+ * instability event (MODE_INSTABILITY): the state moved at the same
+ * control to the next stable equilibrium.
+ *
+ * Internal to lib/updated*.c:
+ *   lib/updated_springs.c  the springs on the deformed geometry (forces,
+ *                          tangent, K_sigma, the consistent tangent's LU),
+ *                          the contacts that form;
+ *   lib/updated_restore.c  the restoration of equilibrium at a fixed
+ *                          control (Newton, the consistent tangent, dynamic
+ *                          relaxation);
+ *   lib/updated.c          the strategy table: steps of the control, the
+ *                          elements' rates and failures, instabilities. */
+#ifndef DEM_UPDATED_H
+#define DEM_UPDATED_H
+
+#include <umfpack.h>
+
+#include "run.h"
+
+
+/* The largest grain translation of one equilibrium step, times the
+ * smallest radius (the relaxation's step; contacts are looked for between
+ * steps). */
+#define LARGE_STEP_FRACTION 0.05
+/* Iterations of a plain equilibrium restoration; more is an instability. */
+#define LARGE_PLAIN_ITER 30
+/* Iterations of one restoration at most (then: equilibrium lost, exit 3). */
+#define LARGE_MAX_ITER 1000
+/* Halvings of a step whose residual grew (then it is taken as it is: the
+ * residual of a relaxation need not fall at every step). */
+#define LARGE_HALVINGS 3
+/* Tangent changes of a spring in one restoration after which it only
+ * stiffens (apply_tangent). */
+#define LARGE_FLIPS 2
+/* Dynamic relaxation (relax_dynamic): steps at most, local damping. */
+#define LARGE_DR_STEPS 20000
+#define LARGE_DR_DAMPING 0.7
+/* Relaxations of one restoration at most (Newton again after each). */
+#define LARGE_DR_ROUNDS 3
+/* A restoration whose best residual has not fallen for LARGE_STALL
+ * iterations ends at that best state when it is at most LARGE_ACCEPT (a
+ * cycle of contact statuses at a kink of their laws; stat unsettled). */
+#define LARGE_STALL 60
+#define LARGE_ACCEPT 1e-5
+/* A step that leaves more than this of the residual asks for a fresh tangent. */
+#define LARGE_SLOW 0.5
+/* A fresh tangent after this many iterations of one restoration. */
+#define LARGE_REFRESH_ITER 8
+/* Halvings of a step on the consistent tangent (lu_descent) before it
+ * gives way to the symmetric one. */
+#define LARGE_LU_HALVINGS 12
+/* Iterations without halving the residual after which the consistent
+ * tangent (lu_tangent) gives way to the symmetric one; symmetric
+ * iterations before it is tried again; tries in one restoration. */
+#define LARGE_LU_STALL 10
+#define LARGE_LU_RETRY 8
+#define LARGE_LU_TRIES 8
+/* Pairs within this gap (times the smaller radius) are candidate contacts. */
+#define LARGE_CONTACT_MARGIN 0.3
+/* A grain that moves more than this (times its radius) in an instability
+ * counts as moved. */
+#define LARGE_MOVED 0.1
+/* An element at a proportional factor below 1 - this is beyond its
+ * envelope (a cascade failure). */
+#define LARGE_BEYOND 1e-9
+
+/* The consistent tangent of the restoration with sliding contacts:
+ * d f_int / dU including the coupling of a sliding contact's shear force
+ * to its normal motion (not symmetric), in the full (both triangles)
+ * pattern of K, factored by UMFPACK. */
+typedef struct {
+    SuiteSparse_long n, *Ap, *Ai;
+    double *Ax;
+    const cholmod_sparse *K;     /* the K whose pattern this is */
+    size_t nnz_K;
+    void *symbolic, *numeric;
+    double *uf;                  /* A^-1 F (displacement control) */
+} lu_tangent;
+
+typedef struct {
+    loop_ctx *x;
+    mech_system *m;
+    const event_options *o;
+    event_stats *st;
+    size_t nd, ng, nb0, nb;      /* dofs, grains, springs of the stream, all springs */
+    const double *gx0, *gy0;     /* packed centres */
+    double *xc, *yc;             /* current centres (m->gx, m->gy point here) */
+    double *U, *Ut, *R, *du, *uv, *Fext, *Ubest;
+    double lambda, lambda_t;     /* load factor: accepted, trial */
+    double H, W, rmin;
+    double ytop;                 /* the top platen's position at the last eval */
+    /* per spring (nb) */
+    double *d0x, *d0y, *c0;      /* grain-grain: packed centre vector and its length */
+    double *len0;                /* rest length: |d0| (contacts: ra + rb) */
+    double *dn, *ds, *fn, *fs;   /* at the trial state */
+    double *ds_c, *fs_c;         /* contacts: ds and fs at the last accepted state */
+    double *kn_t, *ks_t;         /* the tangent each spring should have at the trial state */
+    double *ks_e;                /* Coulomb contacts: the sticking stiffness (elastic energy) */
+    double *nxf, *nyf;           /* normal at the last factorization */
+    unsigned char *coulomb;      /* the spring is a Coulomb contact now */
+    unsigned char *flips;        /* tangent changes of the spring in this restoration */
+    signed char *slide;          /* Coulomb contacts on the limit: sliding under
+                                  * compression (mu > 0), the sign of fs; 2 open or
+                                  * frictionless (fs = 0); 0 sticking, or not a contact */
+    lu_tangent lu;               /* the consistent tangent (sliding contacts) */
+    int lu_on;                   /* this restoration: Newton on lu now */
+    int lu_tries, lu_off_it;     /* ... turns on so far, the iteration it last went off */
+    int lu_best_it;              /* ... the iteration its residual last halved */
+    double lu_best;              /* ... that residual */
+    double kn_contact, ks_contact; /* a new contact's stiffness */
+    int uv_ok;                   /* uv solves the current factor */
+    double energy;               /* elastic energy of the trial state */
+    double floor;                /* rounding floor of |R| at the trial state */
+    /* the pairs linked by a spring, sorted keys a * ng + b (a < b) */
+    uint64_t *pairs;
+    size_t npairs;
+    double *lam_b, *lam_g;
+    double *ksig;                /* K_sigma's values (refresh_tangent) */
+    int no_ksig;                 /* this restoration: the material tangent only */
+    int stick;                   /* this restoration: sliding contacts on their elastic
+                                  * tangent (after a stall) */
+    double *gnx, *gny, *gdist, *gcx, *gcy; /* per spring at the last eval: normal, centre
+                                            * distance, contact point */
+} large_ctx;
+
+typedef struct {
+    int iterations, limited;   /* iterations; steps limited in length */
+    double work;               /* work of the external loads over the restoration */
+} restore_info;
+
+void large_accept_contacts(large_ctx *L);
+int large_apply_tangent(large_ctx *L, int stiffen);
+double large_eval(large_ctx *L, const double *U, double lambda);
+void large_grow_arrays(large_ctx *L, size_t nb);
+void large_index_pairs(large_ctx *L);
+int large_look_for_contacts(large_ctx *L);
+void large_lu_drop(lu_tangent *T);
+void large_lu_pattern(large_ctx *L);
+void large_lu_assemble(large_ctx *L, int consistent);
+int large_lu_factor(large_ctx *L);
+int large_lu_solve(large_ctx *L, const double *b, double *x);
+double large_norm2(const double *v, size_t n);
+void large_put_geometry(large_ctx *L);
+int large_refresh_tangent(large_ctx *L);
+int large_scan_contacts(large_ctx *L, double margin, size_t *added);
+size_t large_sliding_contacts(const large_ctx *L);
+int large_tangent_check(large_ctx *L);
+double large_turn_since_factor(const large_ctx *L);
+int large_unit_solve(large_ctx *L);
+int large_restore(large_ctx *L, restore_info *ri);
+int large_fail_at(large_ctx *L, int status, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
+#endif

@@ -1,0 +1,452 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Equilibrium on the deformed geometry at a fixed control (updated.h):
+ * R = F_ext - f_int(U) = 0 by Newton on K + K_sigma, on the consistent
+ * tangent while Coulomb contacts slide, with limited and backtracked steps,
+ * the platen's sideways shift, and dynamic relaxation when Newton stalls
+ * (docs/MODEL-large.md, "Equilibrium on the deformed geometry"). */
+#include "updated.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "util.h"
+
+/* ---- equilibrium at a fixed control ---- */
+
+
+/* Dynamic relaxation (the explicit scheme of PFC and YADE: central
+ * differences with density scaling, unit time step, Cundall's local
+ * damping 0.7), the last resort of a restoration whose Newton iteration
+ * stalls among the kinks of sliding contacts: from L->U, at most
+ * LARGE_DR_STEPS steps, until |R| / |F| <= tol.  Masses: each dof's
+ * Gershgorin row sum of the springs' stiffness (stable at unit step).
+ * Under displacement control the top platen stays and lambda is its
+ * reaction.  Returns the residual reached. */
+static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
+{
+    mech_system *m = L->m;
+    size_t nd = L->nd;
+    double *mass = L->Ut, *v = L->du; /* scratch */
+    memset(mass, 0, nd * sizeof *mass);
+    memset(v, 0, nd * sizeof *v);
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
+        double sn = 0, ss = 0;
+        for (int q = 0; q < 6; q++)
+            if (d[q] >= 0)
+                sn += fabs(bn[q]), ss += fabs(bs[q]);
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
+    }
+    for (size_t p = 0; p < m->npin; p++)
+        mass[m->pin_dof[p]] += m->pin_k[p];
+    int disp = L->o->control == EVENT_CONTROL_DISPLACEMENT;
+    int64_t top = m->dof_top;
+    double res = large_eval(L, L->U, L->lambda);
+    for (long step = 0; step < LARGE_DR_STEPS; step++) {
+        if (disp) { /* the reaction: R[top] = 0 */
+            double dl = -L->R[top] / m->F[top];
+            L->lambda += dl;
+            for (size_t j = 0; j < nd; j++)
+                L->R[j] += dl * m->F[j];
+            res = large_norm2(L->R, nd) / fmax(large_norm2(L->Fext, nd), 1e-300);
+        }
+        if (res <= tol)
+            break;
+        double w = 0;
+        for (size_t j = 0; j < nd; j++) {
+            if ((disp && (int64_t)j == top) || !(mass[j] > 0))
+                continue;
+            double f = L->R[j];
+            f -= LARGE_DR_DAMPING * fabs(f) * (v[j] > 0 ? 1 : v[j] < 0 ? -1 : 0);
+            v[j] += f / mass[j];
+            L->U[j] += v[j];
+            w += L->Fext[j] * v[j];
+        }
+        ri->work += w;
+        res = large_eval(L, L->U, L->lambda);
+        L->st->relaxation_steps++;
+    }
+    return res;
+}
+
+/* The end of a restoration at the state L->U (its residual res): the
+ * stats, the contacts' reference, the exact tangent of the equilibrium. */
+static int restored(large_ctx *L, restore_info *ri, int it, double res)
+{
+    if (res > L->st->max_equilibrium_residual)
+        L->st->max_equilibrium_residual = res;
+    ri->iterations = it;
+    large_accept_contacts(L);
+    return large_apply_tangent(L, 0);
+}
+
+/* The best state of a restoration (U, lambda, its residual). */
+typedef struct {
+    double res, lambda;
+    int it;
+} restore_best;
+
+static double back_to_best(large_ctx *L, const restore_best *b)
+{
+    memcpy(L->U, L->Ubest, L->nd * sizeof *L->U);
+    L->lambda = b->lambda;
+    return large_eval(L, L->U, L->lambda);
+}
+
+/* The step length of L->du capped at LARGE_STEP_FRACTION r_min of grain
+ * translation. */
+static double step_cap(large_ctx *L, restore_info *ri)
+{
+    const mech_system *m = L->m;
+    double big = 0, cap = LARGE_STEP_FRACTION * L->rmin;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d >= 0)
+            big = fmax(big, hypot(L->du[d], L->du[d + 1]));
+    }
+    if (big > cap)
+        return ri->limited++, cap / big;
+    return 1;
+}
+
+/* The Newton direction of the residual L->R into L->du (and *dlam, the
+ * reaction's change under displacement control), its step length capped
+ * (*alpha). */
+static int newton_direction(large_ctx *L, restore_info *ri, double *dlam, double *alpha)
+{
+    mech_system *m = L->m;
+    int st;
+    if ((st = large_tangent_check(L)) || (st = mech_solve_rhs(m, L->R, L->du, L->x->msg, L->x->msglen)))
+        return st;
+    L->st->equilibrium_iterations++;
+    *dlam = 0;
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT) { /* keep the platen: du - c u_v */
+        if ((st = large_unit_solve(L)))
+            return st;
+        double c = L->du[m->dof_top] / L->uv[m->dof_top];
+        for (size_t j = 0; j < L->nd; j++)
+            L->du[j] -= c * L->uv[j];
+        *dlam = -c;
+    }
+    *alpha = step_cap(L, ri);
+    return 0;
+}
+
+/* The same on the consistent tangent (a fresh LU factor of the state of
+ * the last eval, at L->U); -1 when it is singular. */
+static int lu_direction(large_ctx *L, restore_info *ri, double *dlam, double *alpha)
+{
+    const mech_system *m = L->m;
+    if (large_lu_factor(L) || large_lu_solve(L, L->R, L->du))
+        return -1;
+    L->st->equilibrium_iterations++;
+    *dlam = 0;
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT) {
+        double *uf = L->lu.uf;
+        if (large_lu_solve(L, m->F, uf) || !(fabs(uf[m->dof_top]) > 0))
+            return -1;
+        double c = L->du[m->dof_top] / uf[m->dof_top];
+        for (size_t j = 0; j < L->nd; j++)
+            L->du[j] -= c * uf[j];
+        *dlam = -c;
+    }
+    *alpha = step_cap(L, ri);
+    return 0;
+}
+
+/* A step of the relaxation along L->du: it lowers the energy (E_el less
+ * the loads' work, trapezoid) or the residual; halved until it does.
+ * The trial state is in L->Ut, L->lambda_t; *rt its residual, *w the
+ * work.  1 when a step descends. */
+static int descent_step(large_ctx *L, double res, double e_cur, double alpha,
+                        double dlam, double *rt, double *w)
+{
+    const mech_system *m = L->m;
+    for (int half = 0; half <= LARGE_HALVINGS; half++) {
+        for (size_t j = 0; j < L->nd; j++)
+            L->Ut[j] = L->U[j] + alpha * L->du[j];
+        L->lambda_t = L->lambda + alpha * dlam;
+        *rt = large_eval(L, L->Ut, L->lambda_t);
+        *w = 0;
+        for (size_t j = 0; j < L->nd; j++) {
+            double f0 = L->lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
+            *w += 0.5 * (f0 + L->Fext[j]) * (L->Ut[j] - L->U[j]);
+        }
+        if (*rt < res || L->energy - *w < e_cur)
+            return 1;
+        alpha *= 0.5;
+    }
+    return 0;
+}
+
+/* The net sideways force on the specimen after a rigid translation delta
+ * of every grain along x: only the platen contacts' Coulomb forces change
+ * (grain-grain springs and the platens' normal springs are blind to it,
+ * the membrane's forces are fixed), each clamped to its limit. */
+static double shifted_force(const large_ctx *L, double fx, double delta)
+{
+    const mech_system *m = L->m;
+    for (size_t k = 0; k < L->nb0; k++) {
+        if (!m->active[k] || !m->wall[k])
+            continue;
+        double b0 = m->bs[6 * k], lim = m->platen_friction * fmax(0, -L->fn[k]);
+        double ft = L->fs_c[k] + m->ks0[k] * (L->ds[k] + b0 * delta - L->ds_c[k]);
+        fx -= fmax(-lim, fmin(lim, ft)) * b0;
+    }
+    return fx;
+}
+
+/* A membrane with platen friction (docs/MODEL-boundaries.md): nothing but
+ * the platen contacts holds the specimen sideways, and once most of them
+ * slide (the specimen's lateral strain slips every contact but those near
+ * the middle) Newton's step barely moves that mode, whose stiffness is the
+ * few sticking contacts'.  The net sideways force is a monotone, piecewise
+ * linear function of a rigid translation delta (shifted_force), so its root
+ * is found by bisection and the grains moved by it, the mode solved
+ * exactly; the rest is left to Newton.  At the last eval (L->U).  1 when
+ * it moved the grains. */
+static int platen_shift(large_ctx *L)
+{
+    const mech_system *m = L->m;
+    if (m->sides != SIDES_MEMBRANE || !(m->platen_friction > 0))
+        return 0;
+    double fx = 0, span = 0;
+    for (size_t g = 0; g < L->ng; g++)
+        if (m->gdof[g] >= 0)
+            fx += L->Fext[m->gdof[g]];
+    for (size_t k = 0; k < L->nb0; k++)
+        if (m->active[k] && m->wall[k] && m->ks0[k] > 0) /* every contact past its limit */
+            span = fmax(span, (fabs(L->fs_c[k] + m->ks0[k] * (L->ds[k] - L->ds_c[k])) +
+                               m->platen_friction * fabs(L->fn[k])) / m->ks0[k]);
+    double lo = -2 * span - LARGE_STEP_FRACTION * L->rmin, hi = -lo;
+    double flo = shifted_force(L, fx, lo), fhi = shifted_force(L, fx, hi);
+    double f0 = shifted_force(L, fx, 0);
+    if (!(flo > 0 && fhi < 0) || f0 == 0) /* no root in reach: a sideways mechanism */
+        return 0;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * (span + L->rmin); it++) {
+        double mid = 0.5 * (lo + hi);
+        if (shifted_force(L, fx, mid) > 0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double delta = 0.5 * (lo + hi);
+    for (size_t g = 0; g < L->ng; g++)
+        if (m->gdof[g] >= 0)
+            L->U[m->gdof[g]] += delta;
+    return 1;
+}
+
+/* The trial state of descent_step becomes the state. */
+static void take_step(large_ctx *L, restore_info *ri, double w, double rt, double *res,
+                      double *e_cur, int *slow)
+{
+    ri->work += w;
+    *e_cur = L->energy;
+    memcpy(L->U, L->Ut, L->nd * sizeof *L->U);
+    L->lambda = L->lambda_t;
+    if (platen_shift(L)) /* the membrane specimen's sideways translation */
+        rt = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
+    *slow = !(rt < LARGE_SLOW * *res);
+    *res = rt;
+}
+
+/* A step along the Newton direction L->du of the consistent tangent:
+ * backtracking until the residual falls by a fraction of the step
+ * (Armijo's rule on |R|, for which the Newton direction of the exact
+ * Jacobian is a descent direction; the elastic energy is not a merit
+ * function of a non-associated friction law).  As descent_step: the trial
+ * in L->Ut, L->lambda_t, *rt, *w; 1 when it descends. */
+static int lu_descent(large_ctx *L, double res, double alpha, double dlam, double *rt, double *w)
+{
+    const mech_system *m = L->m;
+    for (int half = 0; half <= LARGE_LU_HALVINGS; half++) {
+        for (size_t j = 0; j < L->nd; j++)
+            L->Ut[j] = L->U[j] + alpha * L->du[j];
+        L->lambda_t = L->lambda + alpha * dlam;
+        *rt = large_eval(L, L->Ut, L->lambda_t);
+        if (*rt <= (1 - 1e-4 * alpha) * res) {
+            *w = 0;
+            for (size_t j = 0; j < L->nd; j++) {
+                double f0 = L->lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
+                *w += 0.5 * (f0 + L->Fext[j]) * (L->Ut[j] - L->U[j]);
+            }
+            return 1;
+        }
+        alpha *= 0.5;
+    }
+    return 0;
+}
+
+static void lu_off(large_ctx *L, int it)
+{
+    L->lu_on = 0;
+    L->lu_off_it = it;
+}
+
+/* Newton on the consistent tangent from iteration it, when sliding
+ * contacts exist: at once at the start of a restoration, then again
+ * LARGE_LU_RETRY iterations after it went off (the symmetric tangent's
+ * steps of descent carried the state through an instability, or past the
+ * statuses that cycled), LARGE_LU_TRIES times at most. */
+static void lu_maybe_on(large_ctx *L, int it, double res)
+{
+    if (L->lu_on || L->stick || L->lu_tries >= LARGE_LU_TRIES ||
+        (L->lu_tries && it - L->lu_off_it < LARGE_LU_RETRY) || !large_sliding_contacts(L))
+        return;
+    L->lu_on = 1, L->lu_tries++;
+    L->lu_best = res, L->lu_best_it = it;
+}
+
+/* One Newton iteration of restore on the consistent tangent (sliding
+ * contacts): contacts looked for every LARGE_REFRESH_ITER iterations, a
+ * fresh LU factor, a descent step.  A singular tangent or a step that
+ * does not descend hands the restoration to the symmetric tangent
+ * (lu_off, *slow set so that it starts with a fresh factor). */
+static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, double *e_cur,
+                        int *slow)
+{
+    int st;
+    if (it > 0 && it % LARGE_REFRESH_ITER == 0) {
+        size_t nb = L->nb;
+        if ((st = large_look_for_contacts(L)))
+            return st;
+        if (L->nb != nb)
+            *res = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
+    }
+    double dlam, alpha, rt, w;
+    if (lu_direction(L, ri, &dlam, &alpha)) {
+        lu_off(L, it), *slow = 1;
+        return 0;
+    }
+    if (!lu_descent(L, *res, alpha, dlam, &rt, &w)) {
+        lu_off(L, it), *slow = 1;
+        *res = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
+        return 0;
+    }
+    take_step(L, ri, w, rt, res, e_cur, slow);
+    if (rt < 0.5 * L->lu_best)
+        L->lu_best = rt, L->lu_best_it = it;
+    return 0;
+}
+
+/* Restore equilibrium at the current control (force: lambda fixed;
+ * displacement: the top platen fixed, lambda its reaction) from L->U,
+ * L->lambda: while contacts slide, Newton on the consistent tangent
+ * (lu_iteration: LU, Armijo on |R|) until it stalls, again every
+ * LARGE_LU_RETRY symmetric iterations (LARGE_LU_TRIES times); otherwise
+ * Newton steps of descent on K + K_sigma (newton_direction, descent_step),
+ * a fresh tangent when a step leaves more than LARGE_SLOW of the residual
+ * (and every LARGE_REFRESH_ITER steps), the material tangent alone when
+ * K + K_sigma gives no descent, sticking tangents after LARGE_STALL
+ * steps without a new best, then dynamic relaxation, after which Newton
+ * resumes from the relaxed state (LARGE_DR_ROUNDS relaxations at most). */
+int large_restore(large_ctx *L, restore_info *ri)
+{
+    double tol = L->o->residual_tol;
+    double res = large_eval(L, L->U, L->lambda), e_cur = L->energy;
+    memset(ri, 0, sizeof *ri);
+    memset(L->flips, 0, L->nb);
+    int slow = 0, last_refresh = 0, relaxed = 0, st;
+    restore_best b = {res, L->lambda, 0};
+    L->no_ksig = 0;
+    L->stick = 0;
+    L->lu_on = L->lu_tries = 0;
+    memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+    for (int it = 0;; it++) {
+        if (res < b.res)
+            b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+        if (L->lu_on && it - L->lu_best_it >= LARGE_LU_STALL) /* LU stalled: symmetric */
+            lu_off(L, it), slow = 1;
+        if (it - b.it >= LARGE_STALL && !L->stick) {
+            /* stalled (modified Newton cycling between two states of
+             * sliding contacts, whose tangent lacks the coupling mu kn of
+             * their shear force to their normal motion): their elastic
+             * tangent from here on, the return mapping's own iteration */
+            L->stick = 1, b.it = it, slow = 1;
+            res = large_eval(L, L->U, L->lambda);
+            e_cur = L->energy;
+            L->st->stick_restores++;
+        }
+        if (it - b.it >= LARGE_STALL && b.res <= LARGE_ACCEPT) {
+            /* a cycle of statuses at a kink: the best state it reached */
+            L->st->unsettled++;
+            return restored(L, ri, it, back_to_best(L, &b));
+        }
+        if (res <= fmax(tol, L->floor))
+            return restored(L, ri, it, res);
+        if ((L->stick && it - b.it >= LARGE_STALL) || it >= LARGE_MAX_ITER) {
+            /* Newton stalled with sticking tangents too: dynamic relaxation */
+            if (res > b.res)
+                back_to_best(L, &b);
+            res = relax_dynamic(L, fmax(tol, L->floor), ri);
+            L->st->relaxations++;
+            int better = res < b.res;
+            if (better)
+                b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
+            if (res <= fmax(tol, L->floor))
+                return ri->limited++, restored(L, ri, LARGE_MAX_ITER, res);
+            if (++relaxed < LARGE_DR_ROUNDS && it < LARGE_MAX_ITER) {
+                /* the relaxation carried the state along a long motion
+                 * (lower residual or not): Newton again from there (it
+                 * ends quadratically where the relaxation creeps); the
+                 * best state is kept for the acceptance */
+                L->stick = 0, L->lu_tries = 0, b.it = it, slow = 1;
+                res = large_eval(L, L->U, L->lambda), e_cur = L->energy;
+                continue;
+            }
+            it = LARGE_MAX_ITER;
+            if (b.res <= LARGE_ACCEPT) { /* slow to the end: the best */
+                L->st->unsettled++;
+                return restored(L, ri, it, back_to_best(L, &b));
+            }
+            return large_fail_at(L, EXIT_COLLAPSE,
+                           "equilibrium not restored after %d iterations (|R| / |F| = %.3g): the "
+                           "specimen can no longer carry load at this control (every event so "
+                           "far written)",
+                           it, res);
+        }
+        lu_maybe_on(L, it, res); /* sliding contacts: Newton on the consistent tangent */
+        if (L->lu_on) {
+            if ((st = lu_iteration(L, ri, it, &res, &e_cur, &slow)))
+                return st;
+            continue;
+        }
+        if ((st = large_apply_tangent(L, 1)))
+            return st;
+        /* a fresh tangent when the last step did not halve the residual
+         * (the factor's geometry or statuses are too far from this state),
+         * and at least every LARGE_REFRESH_ITER iterations */
+        if (it > 0 && (slow || it - last_refresh >= LARGE_REFRESH_ITER)) {
+            last_refresh = it;
+            if (it % (2 * LARGE_REFRESH_ITER) == 0)
+                memset(L->flips, 0, L->nb); /* the pinned tangents are exact again */
+            if ((st = large_refresh_tangent(L)) || (st = large_look_for_contacts(L)))
+                return st;
+            res = large_eval(L, L->U, L->lambda);
+            e_cur = L->energy;
+            if ((st = large_apply_tangent(L, 1)))
+                return st;
+        }
+        double dlam, alpha, rt, w;
+        if ((st = newton_direction(L, ri, &dlam, &alpha)))
+            return st;
+        if (!descent_step(L, res, e_cur, alpha, dlam, &rt, &w) && !L->no_ksig) {
+            /* no descent along (K + K_sigma)^-1 R: K alone (positive
+             * definite, so K^-1 R descends the springs' energy) */
+            L->no_ksig = 1, slow = 1;
+            res = large_eval(L, L->U, L->lambda);
+            continue;
+        }
+        take_step(L, ri, w, rt, &res, &e_cur, &slow);
+    }
+}

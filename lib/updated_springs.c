@@ -1,0 +1,732 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The springs of the updated geometry (updated.h): each spring's
+ * deformation, force and tangent on the deformed geometry (objective and
+ * total from the packed positions), the platen contacts, the tangent
+ * K + K_sigma in the factor, the consistent tangent of sliding contacts
+ * (UMFPACK LU), and the contacts between grains that meet (cell list). */
+#include "updated.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cells.h"
+#include "util.h"
+
+int large_fail_at(large_ctx *L, int status, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+int large_fail_at(large_ctx *L, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(L->x->msg, L->x->msglen, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+double large_norm2(const double *v, size_t n)
+{
+    double s = 0;
+    for (size_t j = 0; j < n; j++)
+        s += v[j] * v[j];
+    return sqrt(s);
+}
+
+/* ---- positions and spring deformation ---- */
+
+static void grain_pos(const large_ctx *L, const double *U, size_t g, double *x, double *y,
+                      double *th)
+{
+    int64_t d = L->m->gdof[g];
+    *x = L->gx0[g] + (d >= 0 ? U[d] : 0);
+    *y = L->gy0[g] + (d >= 0 ? U[d + 1] : 0);
+    *th = d >= 0 ? U[d + 2] : 0;
+}
+
+/* Relative centre displacement D = u_b - u_a of a grain pair. */
+static void pair_rel(const large_ctx *L, const double *U, size_t k, double *Dx, double *Dy)
+{
+    const mech_system *m = L->m;
+    int64_t da = m->gdof[m->ba[k]], db = m->gdof[m->bb[k]];
+    *Dx = (db >= 0 ? U[db] : 0) - (da >= 0 ? U[da] : 0);
+    *Dy = (db >= 0 ? U[db + 1] : 0) - (da >= 0 ? U[da + 1] : 0);
+}
+
+/* dn of a wall spring: the change of the grain-platen gap. */
+static double wall_dn(const large_ctx *L, const double *U, size_t k)
+{
+    const mech_system *m = L->m;
+    int64_t d = m->gdof[m->ba[k]];
+    double ux = d >= 0 ? U[d] : 0, uy = d >= 0 ? U[d + 1] : 0;
+    double ut = m->dof_top >= 0 ? U[m->dof_top] : 0, ur = m->dof_right >= 0 ? U[m->dof_right] : 0;
+    switch (m->bb[k]) {
+    case WALL_BOTTOM: return uy;
+    case WALL_TOP: return ut - uy;
+    case WALL_LEFT: return ux;
+    default: return ur - ux;
+    }
+}
+
+/* A platen contact under assemble --platen-friction (docs/MODEL-boundaries.md):
+ * intact, its bond's normal spring (tension and compression) and a shear
+ * spring Ks0 whose force fs_c + Ks0 (ds - ds_c) is returned to
+ * |fs| <= mu max(0, -fn); once its bond has failed it lifts off: a
+ * Coulomb contact with the platen, closed at contact stiffness x Kn0, open
+ * at the residual, friction mu (coulomb[k] set: no longer checked). */
+static void platen_law(large_ctx *L, size_t k)
+{
+    mech_system *m = L->m;
+    const bond_material *mat = &m->mat;
+    double dn = L->dn[k], ks = m->ks0[k];
+    int intact = m->state[k] == BOND_INTACT;
+    double kn = boundary_platen_kn(intact, dn, m->kn0[k], mat->contact_stiffness, mat->residual);
+    L->coulomb[k] = (unsigned char)!intact;
+    L->slide[k] = 0; /* the elastic tangent in the LU too: no sliding coupling */
+    double fn, ft, kt;
+    /* the tangent is the elastic Ks0, sliding or not (the initial-stiffness
+     * method): a sliding platen contact's own tangent, zero, leaves the
+     * specimen's sideways translation free when most of them slide (a
+     * membrane holds none of it), and Newton then stalls at the first
+     * state (seen on a 5 x 10 mm specimen at mu 0.05-5) */
+    boundary_platen_force(m->platen_friction, kn, ks, ks, dn, L->ds[k], L->fs_c[k], L->ds_c[k],
+                          &fn, &ft, &kt);
+    L->fn[k] = fn, L->fs[k] = ft;
+    L->ks_e[k] = ks;
+    L->kn_t[k] = kn, L->ks_t[k] = kt;
+}
+
+/* The tangent and forces of spring k at dn, ds (trial state). */
+static void spring_law(large_ctx *L, size_t k)
+{
+    mech_system *m = L->m;
+    const bond_material *mat = &m->mat;
+    if (m->wall[k] && m->platen_friction > 0) {
+        platen_law(L, k);
+        return;
+    }
+    double dn = L->dn[k], ds = L->ds[k], kn, ks;
+    int contact = k >= L->nb0 || (m->state[k] == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL);
+    L->coulomb[k] = (unsigned char)contact;
+    L->slide[k] = 0;
+    if (contact) {
+        double ks_stick, ks_floor, mu = mat->model == BOND_MODEL_FRICTIONAL ? mat->friction : 0;
+        if (k >= L->nb0) {
+            kn = dn < 0 ? L->kn_contact : 0;
+            ks_stick = dn < 0 ? L->ks_contact : 0;
+            ks_floor = 0;
+        } else {
+            int crushes = m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
+            bond_contact_stiffness(mat, dn > 0, crushes, m->kn0[k], m->ks0[k], &kn, &ks_stick,
+                                   &ks_floor);
+        }
+        double fn = kn * dn;
+        double ft = L->fs_c[k] + ks_stick * (ds - L->ds_c[k]);
+        double lim = fn < 0 ? mu * -fn : 0;
+        ks = ks_stick;
+        if (fabs(ft) > lim) { /* sliding (or open): on the Coulomb limit, the secant of
+                               * the elastic trial (the frictional model's secant,
+                               * min(stick, mu |fn| / |ds|), floored) as its tangent */
+            ks = L->stick && fn < 0 ? ks_stick : ks_floor;
+            L->slide[k] = lim > 0 ? (ft > 0 ? 1 : -1) : 2;
+            ft = ft > 0 ? lim : -lim;
+        }
+        if (!(lim > 0)) /* open or frictionless: fs = 0 whatever ds does */
+            L->slide[k] = 2;
+        L->fn[k] = fn, L->fs[k] = ft;
+        L->ks_e[k] = ks_stick;
+    } else {
+        kn = m->kn[k], ks = m->ks[k];
+        if (bond_side_dependent(mat, m->state[k])) {
+            int side = dn > 0 ? 1 : dn < 0 ? 0 : m->tension_side[k];
+            bond_stiffness_n(mat, m->state[k], side, m->shear_failures[k], m->kn0[k], m->ks0[k],
+                             &kn, &ks);
+        }
+        L->fn[k] = kn * dn, L->fs[k] = ks * ds;
+        L->ks_e[k] = 0; /* not a Coulomb contact: its tangent is its elastic stiffness */
+    }
+    L->kn_t[k] = kn, L->ks_t[k] = ks;
+}
+
+static void fext(large_ctx *L, double lambda, double *f)
+{
+    const mech_system *m = L->m;
+    for (size_t j = 0; j < L->nd; j++)
+        f[j] = lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
+}
+
+/* The trial state U, lambda: centres, every spring's deformation, forces
+ * and wanted tangent, the residual R = F_ext - f_int, the elastic energy
+ * and the residual's rounding floor.  Returns |R| / |F_ext|. */
+double large_eval(large_ctx *L, const double *U, double lambda)
+{
+    mech_system *m = L->m;
+    for (size_t g = 0; g < L->ng; g++) {
+        double th;
+        grain_pos(L, U, g, &L->xc[g], &L->yc[g], &th);
+    }
+    L->ytop = L->H + (m->dof_top >= 0 ? U[m->dof_top] : 0);
+    fext(L, lambda, L->Fext);
+    double *R = L->R, mag = 0, energy = 0;
+    memcpy(R, L->Fext, L->nd * sizeof *R);
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        int64_t a = m->ba[k], b = m->bb[k];
+        const int64_t *d = m->sdof + 6 * k;
+        double bn[6] = {0}, bs[6] = {0};
+        if (b >= 0) {
+            double Dx, Dy;
+            pair_rel(L, U, k, &Dx, &Dy);
+            double dx = L->d0x[k] + Dx, dy = L->d0y[k] + Dy, dist = sqrt(dx * dx + dy * dy);
+            double c0 = L->c0[k];
+            /* |d| - |d0| without cancellation, then against the rest length */
+            double ddist = (2 * (L->d0x[k] * Dx + L->d0y[k] * Dy) + Dx * Dx + Dy * Dy) /
+                           (dist + c0);
+            L->dn[k] = ddist + (c0 - L->len0[k]);
+            double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
+            double ra = m->gr[a], rb = m->gr[b];
+            double la0 = ra + 0.5 * (c0 - ra - rb), lb0 = c0 - la0, sc = c0 / dist;
+            double turn = atan2(L->d0x[k] * Dy - L->d0y[k] * Dx,
+                                c0 * c0 + L->d0x[k] * Dx + L->d0y[k] * Dy);
+            double tha = m->gdof[a] >= 0 ? U[m->gdof[a] + 2] : 0;
+            double thb = m->gdof[b] >= 0 ? U[m->gdof[b] + 2] : 0;
+            /* the slip at the contact: the turn of the line of centres
+             * against the grains' own rotations, on the packed lever arms
+             * (0 for a rigid motion and for rolling without slip; its
+             * gradient is bs below, exactly) */
+            L->ds[k] = c0 * turn - la0 * tha - lb0 * thb;
+            bn[0] = -nx, bn[1] = -ny, bn[3] = nx, bn[4] = ny;
+            bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
+            bs[5] = -lb0;
+            L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = dist;
+            L->gcx[k] = L->xc[a] + (ra + 0.5 * (dist - ra - rb)) * nx;
+            L->gcy[k] = L->yc[a] + (ra + 0.5 * (dist - ra - rb)) * ny;
+        } else {
+            L->dn[k] = wall_dn(L, U, k);
+            L->ds[k] = 0;
+            double nx = m->nx[k], ny = m->ny[k];
+            bn[0] = -nx, bn[1] = -ny;
+            bn[2] = (b == WALL_BOTTOM || b == WALL_TOP) ? ny : nx;
+            if (m->platen_friction > 0) /* the platen's shear spring: ds = bs . U, exact on
+                                         * a straight platen (mech.c, spring_geometry) */
+                for (int p = 0; p < 6; p++)
+                    if ((bs[p] = m->bs[6 * k + p]) != 0 && d[p] >= 0)
+                        L->ds[k] += bs[p] * U[d[p]];
+            L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = 0;
+            L->gcx[k] = L->xc[a] + m->gr[a] * nx, L->gcy[k] = L->yc[a] + m->gr[a] * ny;
+        }
+        spring_law(L, k);
+        double fn = L->fn[k], fs = L->fs[k];
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                R[d[p]] -= fn * bn[p] + fs * bs[p];
+        if (m->kr[k] != 0 && d[2] >= 0 && d[5] >= 0) { /* --bending: M = kr dtheta */
+            double M = m->kr[k] * (U[d[5]] - U[d[2]]);
+            R[d[2]] += M, R[d[5]] -= M;
+            energy += 0.5 * M * (U[d[5]] - U[d[2]]);
+        }
+        mag += fabs(fn) + fabs(fs);
+        energy += 0.5 * fn * L->dn[k];
+        if (L->coulomb[k] || (b < 0 && m->platen_friction > 0))
+            energy += L->ks_e[k] > 0 ? 0.5 * fs * fs / L->ks_e[k] : 0;
+        else
+            energy += 0.5 * fs * L->ds[k];
+    }
+    for (size_t p = 0; p < m->npin; p++) {
+        R[m->pin_dof[p]] -= m->pin_k[p] * U[m->pin_dof[p]];
+        energy += 0.5 * m->pin_k[p] * U[m->pin_dof[p]] * U[m->pin_dof[p]];
+    }
+    double fnorm = large_norm2(L->Fext, L->nd);
+    if (!(fnorm > 0))
+        fnorm = m->Fnorm > 0 ? m->Fnorm * fmax(fabs(lambda), 1e-300) : 1;
+    L->energy = energy;
+    L->floor = 1e3 * 2.220446049250313e-16 * (mag + large_norm2(L->Fext, L->nd)) / fnorm;
+    return large_norm2(R, L->nd) / fnorm;
+}
+
+/* Put the wanted tangents into K (low-rank factor updates, or a fresh
+ * factorization when many change).  stiffen: within a restoration, a
+ * spring whose tangent changed LARGE_FLIPS times already only rises (a
+ * bilinear contact or a stick-slip switch whose tangent flips at every
+ * iteration makes modified Newton cycle between two states; with the
+ * stiffer of the two it converges, as the initial-stiffness method does;
+ * the other springs keep their exact tangent, and the pinned ones get it
+ * back at every fresh tangent, so that a contact pinned stiff does not
+ * slow the iteration down to the ratio of its two stiffnesses). */
+int large_apply_tangent(large_ctx *L, int stiffen)
+{
+    mech_system *m = L->m;
+    size_t n = 0;
+    size_t *idx = (size_t *)L->x->chg;
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        double kn = L->kn_t[k], ks = L->ks_t[k];
+        if (stiffen && L->flips[k] >= LARGE_FLIPS)
+            kn = fmax(kn, m->kn[k]), ks = fmax(ks, m->ks[k]);
+        if (kn != m->kn[k] || ks != m->ks[k]) {
+            if (stiffen && L->flips[k] < 255)
+                L->flips[k]++;
+            idx[n] = k;
+            L->x->chg_kn[n] = kn;
+            L->x->chg_ks[n] = ks;
+            n++;
+        }
+        if (!L->coulomb[k] && bond_side_dependent(&m->mat, m->state[k]))
+            m->tension_side[k] = L->dn[k] > 0 ? 1 : L->dn[k] < 0 ? 0 : m->tension_side[k];
+    }
+    if (!n)
+        return 0;
+    L->uv_ok = 0;
+    int upd = n <= EVENT_SLIP_REFACTOR_MIN + L->nd / EVENT_SLIP_REFACTOR_DOFS && !L->o->exact;
+    return mech_set_springs(m, n, idx, L->x->chg_kn, L->x->chg_ks, upd, L->x->msg, L->x->msglen);
+}
+
+/* The springs of K on the geometry of the last eval: normals, contact
+ * points and bn, bs (the gradients of dn and ds there), then K's values
+ * afresh (the factor is left as it is). */
+void large_put_geometry(large_ctx *L)
+{
+    mech_system *m = L->m;
+    for (size_t k = 0; k < L->nb; k++) {
+        int64_t a = m->ba[k], b = m->bb[k];
+        m->nx[k] = L->gnx[k], m->ny[k] = L->gny[k];
+        m->cx[k] = L->gcx[k], m->cy[k] = L->gcy[k];
+        if (b < 0)
+            continue;
+        double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double nx = L->gnx[k], ny = L->gny[k], tx = -ny, ty = nx, c0 = L->c0[k];
+        double sc = L->gdist[k] > 0 ? c0 / L->gdist[k] : 1;
+        double la0 = m->gr[a] + 0.5 * (c0 - m->gr[a] - m->gr[b]), lb0 = c0 - la0;
+        bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
+        bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
+        bs[5] = -lb0;
+    }
+    mech_reassemble(m);
+}
+
+/* The 6 x 6 initial-stress block of grain-grain spring k on its local
+ * dofs, from the forces of the last eval: the second derivatives of
+ * dn = |d| - |d0| and ds = c0 turn(d) on the relative translation D,
+ * fn (I - n n') / |d| and -fs c0 (t n' + n t') / |d|^2, on [u_a; u_b] as
+ * [H -H; -H H].  0 when the spring has none. */
+static int ksigma_block(const large_ctx *L, size_t k, double ks[36])
+{
+    const mech_system *m = L->m;
+    if (!m->active[k] || m->bb[k] < 0 || (L->fn[k] == 0 && L->fs[k] == 0))
+        return 0;
+    double nx = L->gnx[k], ny = L->gny[k], tx = -ny, ty = nx, dist = L->gdist[k];
+    double a = L->fn[k] / dist, c = -L->fs[k] * L->c0[k] / (dist * dist);
+    double H[2][2] = {{a * tx * tx + c * 2 * tx * nx, a * tx * ty + c * (tx * ny + nx * ty)},
+                      {a * ty * tx + c * (ty * nx + ny * tx), a * ty * ty + c * 2 * ty * ny}};
+    memset(ks, 0, 36 * sizeof *ks);
+    const int pos[2][2] = {{0, 1}, {3, 4}};
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++)
+            for (int p = 0; p < 2; p++)
+                for (int q = 0; q < 2; q++)
+                    ks[6 * pos[i][p] + pos[j][q]] = (i == j ? 1 : -1) * H[p][q];
+    return 1;
+}
+
+/* The initial-stress stiffness K_sigma of the forces of the last eval
+ * in K's pattern: with K's springs on bn, bs it is the Hessian of the
+ * springs' energy, Newton's tangent (Coulomb contacts: their secant). */
+static void ksigma_values(large_ctx *L, double *x)
+{
+    mech_system *m = L->m;
+    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+    memset(x, 0, nnz * sizeof *x);
+    double ks[36];
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!ksigma_block(L, k, ks))
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        for (int p = 0; p < 6; p++)
+            for (int q = 0; q < 6; q++)
+                if (d[p] >= 0 && d[q] >= 0 && d[p] <= d[q])
+                    x[mech_sparse_pos(m->K, d[p], d[q])] += ks[6 * p + q];
+    }
+}
+
+/* ---- the consistent tangent of sliding contacts (UMFPACK) ----
+ * A sliding Coulomb contact carries fs = sign(fs) mu |fn| = -sign(fs) mu
+ * kn dn: its shear force follows its normal motion, d fs = -sign(fs) mu kn
+ * d dn, and d f_int holds bs (-sign(fs) mu kn) bn' beside the springs'
+ * kn bn bn' + ks bs bs' and K_sigma.  That term has no symmetric
+ * counterpart (friction is not associated), so this tangent is factored
+ * by LU: the exact Jacobian of R on the piecewise smooth return mapping
+ * (a semi-smooth Newton on the contact statuses of the trial state). */
+
+/* The gradients bn, bs of spring k's dn, ds at the last eval (eval's). */
+static void spring_grads(const large_ctx *L, size_t k, double bn[6], double bs[6])
+{
+    const mech_system *m = L->m;
+    int64_t a = m->ba[k], b = m->bb[k];
+    memset(bn, 0, 6 * sizeof *bn);
+    memset(bs, 0, 6 * sizeof *bs);
+    double nx = L->gnx[k], ny = L->gny[k];
+    if (b < 0) {
+        bn[0] = -nx, bn[1] = -ny;
+        bn[2] = (b == WALL_BOTTOM || b == WALL_TOP) ? ny : nx;
+        if (m->platen_friction > 0) /* the platen's shear spring (spring_geometry) */
+            memcpy(bs, m->bs + 6 * k, 6 * sizeof *bs);
+        return;
+    }
+    double tx = -ny, ty = nx, c0 = L->c0[k], sc = c0 / L->gdist[k];
+    double la0 = m->gr[a] + 0.5 * (c0 - m->gr[a] - m->gr[b]), lb0 = c0 - la0;
+    bn[0] = -nx, bn[1] = -ny, bn[3] = nx, bn[4] = ny;
+    bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
+    bs[5] = -lb0;
+}
+
+void large_lu_drop(lu_tangent *T)
+{
+    if (T->numeric)
+        umfpack_dl_free_numeric(&T->numeric);
+    if (T->symbolic)
+        umfpack_dl_free_symbolic(&T->symbolic);
+    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf);
+    memset(T, 0, sizeof *T);
+}
+
+/* The full pattern of K (both triangles, rows sorted in each column),
+ * rebuilt when K's pattern changed (contacts added). */
+void large_lu_pattern(large_ctx *L)
+{
+    lu_tangent *T = &L->lu;
+    const cholmod_sparse *K = L->m->K;
+    const SuiteSparse_long *Kp = K->p, *Ki = K->i;
+    SuiteSparse_long n = (SuiteSparse_long)K->ncol, nz = Kp[n];
+    if (T->Ap && T->K == K && T->nnz_K == (size_t)nz && T->n == n)
+        return;
+    large_lu_drop(T);
+    T->n = n, T->K = K, T->nnz_K = (size_t)nz;
+    T->Ap = xcalloc((size_t)n + 1, sizeof *T->Ap);
+    SuiteSparse_long *next = xcalloc((size_t)n + 1, sizeof *next);
+    for (SuiteSparse_long j = 0; j < n; j++)
+        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+            T->Ap[j + 1]++, T->Ap[Ki[p] + 1] += Ki[p] != j;
+    for (SuiteSparse_long j = 0; j < n; j++)
+        T->Ap[j + 1] += T->Ap[j];
+    size_t nfull = (size_t)T->Ap[n];
+    T->Ai = xcalloc(nfull ? nfull : 1, sizeof *T->Ai);
+    T->Ax = xcalloc(nfull ? nfull : 1, sizeof *T->Ax);
+    T->uf = xcalloc(n ? (size_t)n : 1, sizeof *T->uf);
+    memcpy(next, T->Ap, (size_t)n * sizeof *next);
+    for (SuiteSparse_long j = 0; j < n; j++) /* the upper part: rows <= j */
+        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+            T->Ai[next[j]++] = Ki[p];
+    for (SuiteSparse_long j = 0; j < n; j++) /* the lower part: rows > i, ascending */
+        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+            if (Ki[p] != j)
+                T->Ai[next[Ki[p]]++] = j;
+    free(next);
+}
+
+/* Position of (row i, column j) in the full pattern; -1 if absent. */
+static SuiteSparse_long lu_pos(const lu_tangent *T, int64_t i, int64_t j)
+{
+    SuiteSparse_long lo = T->Ap[j], hi = T->Ap[j + 1] - 1;
+    while (lo <= hi) {
+        SuiteSparse_long mid = lo + (hi - lo) / 2;
+        if (T->Ai[mid] == i)
+            return mid;
+        if (T->Ai[mid] < i)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+/* A = d f_int / dU at the last eval (the wanted tangents kn_t, ks_t, the
+ * sliding coupling, K_sigma, bending, pins) into L->lu.Ax; consistent 0:
+ * the symmetric tangent instead (each contact on the limit with its
+ * floored secant ks_t and no coupling, as the CHOLMOD factor has it). */
+void large_lu_assemble(large_ctx *L, int consistent)
+{
+    const mech_system *m = L->m;
+    lu_tangent *T = &L->lu;
+    memset(T->Ax, 0, (size_t)T->Ap[T->n] * sizeof *T->Ax);
+    double bn[6], bs[6], kg[36];
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        spring_grads(L, k, bn, bs);
+        double kn = L->kn_t[k], ks = L->ks_t[k], kr = m->kr[k], c = 0;
+        if (consistent && L->slide[k] && !L->stick) /* on the limit: fs follows fn, not ds */
+            ks = 0, c = L->slide[k] == 2 ? 0 : -L->slide[k] * m->mat.friction * kn;
+        int geo = ksigma_block(L, k, kg);
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            for (int q = 0; q < 6; q++) {
+                if (d[q] < 0)
+                    continue;
+                double v = kn * bn[p] * bn[q] + ks * bs[p] * bs[q] + c * bs[p] * bn[q];
+                if (geo)
+                    v += kg[6 * p + q];
+                if (kr != 0 && (p == 2 || p == 5) && (q == 2 || q == 5))
+                    v += p == q ? kr : -kr;
+                SuiteSparse_long at = v != 0 ? lu_pos(T, d[p], d[q]) : -1;
+                if (at >= 0) /* every spring's block is in K's pattern */
+                    T->Ax[at] += v;
+            }
+        }
+    }
+    for (size_t p = 0; p < m->npin; p++)
+        T->Ax[lu_pos(T, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+}
+
+/* Factor the consistent tangent of the last eval.  0, or -1 when UMFPACK
+ * finds it singular (or fails). */
+int large_lu_factor(large_ctx *L)
+{
+    lu_tangent *T = &L->lu;
+    large_lu_pattern(L);
+    large_lu_assemble(L, 1);
+    double t0 = dem_seconds();
+    SuiteSparse_long s = UMFPACK_OK;
+    if (!T->symbolic)
+        s = umfpack_dl_symbolic(T->n, T->n, T->Ap, T->Ai, T->Ax, &T->symbolic, NULL, NULL);
+    if (T->numeric)
+        umfpack_dl_free_numeric(&T->numeric);
+    if (s == UMFPACK_OK)
+        s = umfpack_dl_numeric(T->Ap, T->Ai, T->Ax, T->symbolic, &T->numeric, NULL, NULL);
+    L->m->t_factor += dem_seconds() - t0;
+    if (s != UMFPACK_OK && T->numeric)
+        umfpack_dl_free_numeric(&T->numeric);
+    return s == UMFPACK_OK ? 0 : -1;
+}
+
+/* x = A^-1 b with the LU factor; -1 when not finite. */
+int large_lu_solve(large_ctx *L, const double *b, double *x)
+{
+    lu_tangent *T = &L->lu;
+    double t0 = dem_seconds();
+    SuiteSparse_long s =
+        umfpack_dl_solve(UMFPACK_A, T->Ap, T->Ai, T->Ax, x, b, T->numeric, NULL, NULL);
+    L->m->t_solve += dem_seconds() - t0;
+    if (s != UMFPACK_OK)
+        return -1;
+    for (SuiteSparse_long j = 0; j < T->n; j++)
+        if (!isfinite(x[j]))
+            return -1;
+    return 0;
+}
+
+
+/* Sliding contacts at the last eval (frictional model only). */
+size_t large_sliding_contacts(const large_ctx *L)
+{
+    size_t n = 0;
+    for (size_t k = 0; k < L->nb; k++)
+        n += L->m->active[k] && (L->slide[k] == 1 || L->slide[k] == -1);
+    return n;
+}
+
+/* A fresh tangent on the current geometry (normals, lever arms): the
+ * factor of K + K_sigma (Newton's tangent), or of K alone where that is
+ * not positive definite (a buckling mode: the restoration's limited steps
+ * follow it). */
+int large_refresh_tangent(large_ctx *L)
+{
+    mech_system *m = L->m;
+    large_put_geometry(L);
+    for (size_t k = 0; k < L->nb; k++)
+        L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
+    L->uv_ok = 0;
+    L->st->geometry_refactors++;
+    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+    L->ksig = xrealloc(L->ksig, (nnz ? nnz : 1) * sizeof *L->ksig);
+    ksigma_values(L, L->ksig);
+    int st = L->no_ksig ? EXIT_COLLAPSE : mech_refactor_extra(m, L->ksig, L->x->msg, L->x->msglen);
+    if (st == EXIT_COLLAPSE || st == EXIT_SINGULAR || (!st && mech_factor_negative_pivots(m))) {
+        L->st->tangent_indefinite += !L->no_ksig;
+        st = mech_refactor(m, L->x->msg, L->x->msglen);
+    }
+    return st;
+}
+
+/* Largest turn (radians) of a spring normal since the last factorization. */
+double large_turn_since_factor(const large_ctx *L)
+{
+    const mech_system *m = L->m;
+    double worst = 0;
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k] || m->bb[k] < 0)
+            continue;
+        double c = m->nx[k] * L->nxf[k] + m->ny[k] * L->nyf[k];
+        double s = m->nx[k] * L->nyf[k] - m->ny[k] * L->nxf[k];
+        double t = fabs(atan2(s, c));
+        if (t > worst)
+            worst = t;
+    }
+    return worst;
+}
+
+/* The factor after low-rank changes: K_sigma of the forces before a
+ * spring softened may leave it indefinite; then a fresh tangent. */
+int large_tangent_check(large_ctx *L)
+{
+    if (!mech_factor_negative_pivots(L->m))
+        return 0;
+    return large_refresh_tangent(L);
+}
+
+int large_unit_solve(large_ctx *L)
+{
+    if (L->uv_ok)
+        return 0;
+    int st = large_tangent_check(L);
+    if (!st)
+        st = mech_solve_rhs(L->m, L->m->F, L->uv, L->x->msg, L->x->msglen);
+    if (st)
+        return st;
+    L->uv_ok = 1;
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT && !(-L->uv[L->m->dof_top] > 0))
+        return large_fail_at(L, EXIT_COLLAPSE,
+                       "the top platen does not move under its load (compliance %g): no axial "
+                       "load-bearing path",
+                       -L->uv[L->m->dof_top]);
+    return 0;
+}
+
+/* The Coulomb contacts' state of the accepted U becomes their reference. */
+void large_accept_contacts(large_ctx *L)
+{
+    for (size_t k = 0; k < L->nb; k++)
+        L->ds_c[k] = L->ds[k], L->fs_c[k] = L->fs[k];
+}
+
+/* ---- contacts between grains that meet ---- */
+
+static int key_cmp(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
+
+static uint64_t pair_key(const large_ctx *L, int64_t a, int64_t b)
+{
+    return a < b ? (uint64_t)a * L->ng + (uint64_t)b : (uint64_t)b * L->ng + (uint64_t)a;
+}
+
+void large_index_pairs(large_ctx *L)
+{
+    const mech_system *m = L->m;
+    free(L->pairs);
+    L->pairs = xcalloc(L->nb + 1, sizeof *L->pairs);
+    L->npairs = 0;
+    for (size_t k = 0; k < L->nb; k++)
+        if (m->bb[k] >= 0)
+            L->pairs[L->npairs++] = pair_key(L, m->ba[k], m->bb[k]);
+    qsort(L->pairs, L->npairs, sizeof *L->pairs, key_cmp);
+}
+
+typedef struct {
+    large_ctx *L;
+    double margin;
+    int64_t *a, *b;
+    size_t n, cap;
+} scan_ctx;
+
+static int scan_pair(size_t i, size_t j, double d2, void *vc)
+{
+    scan_ctx *c = vc;
+    large_ctx *L = c->L;
+    const mech_system *m = L->m;
+    if (m->gdof[i] < 0 || m->gdof[j] < 0)
+        return 0;
+    double ri = m->gr[i], rj = m->gr[j];
+    if (sqrt(d2) > ri + rj + c->margin * fmin(ri, rj))
+        return 0;
+    uint64_t key = pair_key(L, (int64_t)i, (int64_t)j);
+    if (bsearch(&key, L->pairs, L->npairs, sizeof key, key_cmp))
+        return 0;
+    if (c->n == c->cap) {
+        c->cap = 2 * c->cap + 64;
+        c->a = xrealloc(c->a, c->cap * sizeof *c->a);
+        c->b = xrealloc(c->b, c->cap * sizeof *c->b);
+    }
+    c->a[c->n] = (int64_t)i, c->b[c->n] = (int64_t)j;
+    c->n++;
+    return 0;
+}
+
+void large_grow_arrays(large_ctx *L, size_t nb)
+{
+#define G(p) (p) = xrealloc((p), (nb ? nb : 1) * sizeof *(p))
+    G(L->d0x), G(L->d0y), G(L->c0), G(L->len0), G(L->dn), G(L->ds), G(L->fn), G(L->fs), G(L->ds_c);
+    G(L->fs_c), G(L->kn_t), G(L->ks_t), G(L->ks_e), G(L->nxf), G(L->nyf), G(L->coulomb), G(L->flips);
+    G(L->slide);
+    G(L->gnx), G(L->gny), G(L->gdist), G(L->gcx), G(L->gcy);
+    G(L->x->chg), G(L->x->chg_kn), G(L->x->chg_ks);
+#undef G
+}
+
+/* Candidate contacts: the pairs of load-bearing grains closer than
+ * `margin` times the smaller radius that no spring links yet become
+ * contact springs (open: no stiffness until they touch).  Their rest
+ * length is ra + rb.  *added: how many. */
+int large_scan_contacts(large_ctx *L, double margin, size_t *added)
+{
+    mech_system *m = L->m;
+    double rmax = 0;
+    for (size_t g = 0; g < L->ng; g++)
+        rmax = fmax(rmax, m->gr[g]);
+    cell_grid cg;
+    double cut = 2 * rmax * (1 + margin);
+    cells_build(&cg, L->ng, L->xc, L->yc, cut);
+    scan_ctx c = {.L = L, .margin = margin};
+    cells_for_each_pair(&cg, cut, scan_pair, &c);
+    cells_free(&cg);
+    *added = c.n;
+    if (!c.n)
+        return 0;
+    double *kn0 = xcalloc(c.n, sizeof *kn0), *ks0 = xcalloc(c.n, sizeof *ks0);
+    double *w = xcalloc(c.n, sizeof *w);
+    for (size_t i = 0; i < c.n; i++) {
+        kn0[i] = L->kn_contact, ks0[i] = L->ks_contact;
+        w[i] = fmin(m->gr[c.a[i]], m->gr[c.b[i]]);
+    }
+    size_t nb_old = L->nb;
+    int st = mech_add_springs(m, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT, L->x->msg, L->x->msglen);
+    free(kn0), free(ks0), free(w);
+    if (!st) {
+        L->nb = m->nbond;
+        large_grow_arrays(L, L->nb);
+        for (size_t k = nb_old; k < L->nb; k++) {
+            int64_t a = m->ba[k], b = m->bb[k];
+            L->d0x[k] = L->gx0[b] - L->gx0[a], L->d0y[k] = L->gy0[b] - L->gy0[a];
+            L->c0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
+            L->len0[k] = m->gr[a] + m->gr[b];
+            L->ds_c[k] = L->fs_c[k] = 0;
+            L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
+        }
+        /* the contact's ds counts from the state where it was found */
+        large_eval(L, L->U, L->lambda);
+        for (size_t k = nb_old; k < L->nb; k++)
+            L->ds_c[k] = L->ds[k];
+        large_index_pairs(L);
+        L->uv_ok = 0;
+    }
+    free(c.a), free(c.b);
+    return st;
+}
+
+/* Contacts formed since the last look: touching pairs that are not yet
+ * springs trigger a scan of the candidate margin around the deformed
+ * positions (a new pattern, analysis and factorization). */
+int large_look_for_contacts(large_ctx *L)
+{
+    size_t added = 0;
+    int st = large_scan_contacts(L, LARGE_CONTACT_MARGIN, &added);
+    if (!st && added)
+        L->st->contacts_formed += (long)added;
+    return st;
+}
