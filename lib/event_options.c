@@ -28,6 +28,11 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
     }
     int nonproportional = path || mo->loading == LOADING_CONFINED;
     int updated = o->geometry == EVENT_GEOMETRY_UPDATED;
+    if (!updated && !solver_is_default(&o->solver)) {
+        snprintf(err, errlen, "the --solver-* options need --geometry updated (they steer its "
+                              "restoration of equilibrium)");
+        return DEM_EUSAGE;
+    }
     if (!updated && c->updated_given) {
         snprintf(err, errlen, "--control, --geometry-tol and --max-increment need --geometry "
                               "updated");

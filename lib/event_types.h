@@ -7,6 +7,7 @@
 
 #include "mech.h"
 #include "stress_path.h"
+#include "solver.h"
 #include "stream.h"
 
 /* Relative tolerance under which two load factors are a tie; ties go to
@@ -132,6 +133,7 @@ typedef struct {
     int control;              /* EVENT_CONTROL_* */
     double geometry_tol;
     double max_increment;
+    solver_params solver;     /* the restoration of equilibrium (--solver-*; solver.h) */
 } event_options;
 enum { EVENT_GEOMETRY_FROZEN = 0, EVENT_GEOMETRY_UPDATED = 1 };
 #define EVENT_GEOMETRY_CHOICES "frozen|updated"
@@ -219,6 +221,8 @@ typedef struct {
     double energy_released;      /* by the instability events */
     long cascade_events;         /* failures at a fixed control after a redistribution */
     long increments;             /* control increments without a failure (--max-increment) */
+    long restore_reasons[SOLVER_NREASONS]; /* restorations by the reason they ended */
+    int restore_last;            /* ... the last one's */
     /* laboratory boundaries (assemble --sides, --platen-friction) */
     int platen_friction;         /* the run had platen friction */
     long platen_contacts;        /* closed platen contacts at the last state */

@@ -33,6 +33,7 @@ void event_options_defaults(event_options *o)
     o->refine_steps = 10;
     o->geometry_tol = EVENT_GEOMETRY_TOL_DEFAULT;
     o->max_increment = EVENT_MAX_INCREMENT_DEFAULT;
+    solver_defaults(&o->solver);
 }
 
 dem_status event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen)
@@ -297,6 +298,12 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "instability_events", es->instability_events);
         stat_fdouble(f, "instability_max_grain_share", es->instability_max_grain_share);
         stat_fdouble(f, "energy_released", es->energy_released);
+        for (int r = 0; r < SOLVER_NREASONS; r++) { /* the restorations' convergence reasons */
+            char key[48];
+            snprintf(key, sizeof key, "restore_%s", solver_reason_name(r));
+            stat_fint(f, key, es->restore_reasons[r]);
+        }
+        stat_fstr(f, "restore_reason", solver_reason_name(es->restore_last));
     }
     if (m->sides == SIDES_MEMBRANE) { /* assemble --sides membrane only: at the last state */
         long grains;

@@ -70,10 +70,10 @@ static double bond_factor(const large_ctx *L, size_t k)
 }
 
 /* The most overloaded element at the trial state (proportional factor
- * below 1 - LARGE_BEYOND): *kind 0 bond, 1 grain; 0 when none. */
+ * below 1 - --solver-beyond): *kind 0 bond, 1 grain; 0 when none. */
 static int beyond(large_ctx *L, double *fmax, int64_t *fbond, int *kind, size_t *id)
 {
-    double best = 1 - LARGE_BEYOND;
+    double best = 1 - L->o->solver.beyond;
     int found = 0;
     for (size_t k = 0; k < L->nb0; k++) {
         if (!bond_is_checked(L, k))
@@ -242,7 +242,7 @@ static void instab_push(instab_log *g, long event, int64_t grain, double energy,
 }
 
 /* Restore equilibrium after a change at a fixed control; an instability
- * (limited steps, or more than LARGE_PLAIN_ITER iterations) is recorded as
+ * (limited steps, or more than --solver-plain-iter iterations) is recorded as
  * its own event.  *stop from the stop rules. */
 static int settle(large_ctx *L, instab_log *il, double *U0, int *stop)
 {
@@ -254,7 +254,7 @@ static int settle(large_ctx *L, instab_log *il, double *U0, int *stop)
     if (st)
         return st;
     *stop = 0;
-    if (!ri.limited && ri.iterations <= LARGE_PLAIN_ITER)
+    if (!ri.limited && ri.iterations <= L->o->solver.plain_iter)
         return 0;
     /* the motion at this control: grains moved, the one that moved most */
     int64_t most = -1, moved = 0;
@@ -264,7 +264,7 @@ static int settle(large_ctx *L, instab_log *il, double *U0, int *stop)
         if (d < 0)
             continue;
         double s = hypot(L->U[d] - U0[d], L->U[d + 1] - U0[d + 1]);
-        moved += s > LARGE_MOVED * m->gr[g];
+        moved += s > L->o->solver.moved * m->gr[g];
         if (s > far)
             far = s, most = (int64_t)g;
     }
@@ -362,7 +362,7 @@ static int large_init(large_ctx *L)
     large_index_pairs(L);
     large_eval(L, L->U, 0);
     size_t added;
-    int st = large_scan_contacts(L, LARGE_CONTACT_MARGIN, &added);
+    int st = large_scan_contacts(L, L->o->solver.contact_margin, &added);
     L->st->contacts_formed = 0; /* the candidates of the packed state are not contacts formed */
     return st;
 }
@@ -433,6 +433,7 @@ static int updated_init(loop_ctx *x, int *stop)
     *stop = 0;
     st->updated = 1;
     st->affine = m->Fc != NULL;
+    st->restore_last = -1; /* none yet */
     L->m = m, L->o = o, L->st = st, L->x = x;
     m->correction_tol = 0; /* every solve a full one on the current factor */
     R->gx0 = m->gx, R->gy0 = m->gy;
@@ -573,6 +574,7 @@ static void updated_finish(loop_ctx *x, dem_stream *out)
     event_stats *st = x->st;
     instab_log *il = &R->il;
     write_instabilities(out, il);
+    solver_header(out, &x->o->solver); /* the knobs given, where not the defaults */
     if (il->n) {
         long *cnt = xcalloc(L->ng ? L->ng : 1, sizeof *cnt), best = 0;
         for (size_t i = 0; i < il->n; i++)

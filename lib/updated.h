@@ -26,7 +26,7 @@
  * refreshed when a step is slow or the normals turned by --geometry-tol)
  * and, while Coulomb contacts slide, on the consistent tangent that holds
  * their mu kn coupling (not symmetric: UMFPACK LU, afresh every step);
- * each step a descent step limited to LARGE_STEP_FRACTION of the smallest
+ * each step a descent step limited to --solver-step-fraction of the smallest
  * radius (docs/MODEL-large.md, "Equilibrium on the deformed geometry").
  *
  * An event: from an equilibrium, the unit solve u_v = K^-1 F gives every
@@ -38,7 +38,7 @@
  * moves there, equilibrium is restored on the deformed geometry, the
  * element fails and is degraded; every element then beyond its envelope at
  * the same control fails too (a cascade), and an equilibrium that needs
- * the limited steps or more than LARGE_PLAIN_ITER iterations is an
+ * the limited steps or more than --solver-plain-iter iterations is an
  * instability event (MODE_INSTABILITY): the state moved at the same
  * control to the next stable equilibrium.
  *
@@ -57,53 +57,10 @@
 #include <umfpack.h>
 
 #include "run.h"
+#include "solver.h"
 
 
-/* The largest grain translation of one equilibrium step, times the
- * smallest radius (the relaxation's step; contacts are looked for between
- * steps). */
-#define LARGE_STEP_FRACTION 0.05
-/* Iterations of a plain equilibrium restoration; more is an instability. */
-#define LARGE_PLAIN_ITER 30
-/* Iterations of one restoration at most (then: equilibrium lost, exit 3). */
-#define LARGE_MAX_ITER 1000
-/* Halvings of a step whose residual grew (then it is taken as it is: the
- * residual of a relaxation need not fall at every step). */
-#define LARGE_HALVINGS 3
-/* Tangent changes of a spring in one restoration after which it only
- * stiffens (apply_tangent). */
-#define LARGE_FLIPS 2
-/* Dynamic relaxation (relax_dynamic): steps at most, local damping. */
-#define LARGE_DR_STEPS 20000
-#define LARGE_DR_DAMPING 0.7
-/* Relaxations of one restoration at most (Newton again after each). */
-#define LARGE_DR_ROUNDS 3
-/* A restoration whose best residual has not fallen for LARGE_STALL
- * iterations ends at that best state when it is at most LARGE_ACCEPT (a
- * cycle of contact statuses at a kink of their laws; stat unsettled). */
-#define LARGE_STALL 60
-#define LARGE_ACCEPT 1e-5
-/* A step that leaves more than this of the residual asks for a fresh tangent. */
-#define LARGE_SLOW 0.5
-/* A fresh tangent after this many iterations of one restoration. */
-#define LARGE_REFRESH_ITER 8
-/* Halvings of a step on the consistent tangent (lu_descent) before it
- * gives way to the symmetric one. */
-#define LARGE_LU_HALVINGS 12
-/* Iterations without halving the residual after which the consistent
- * tangent (lu_tangent) gives way to the symmetric one; symmetric
- * iterations before it is tried again; tries in one restoration. */
-#define LARGE_LU_STALL 10
-#define LARGE_LU_RETRY 8
-#define LARGE_LU_TRIES 8
-/* Pairs within this gap (times the smaller radius) are candidate contacts. */
-#define LARGE_CONTACT_MARGIN 0.3
-/* A grain that moves more than this (times its radius) in an instability
- * counts as moved. */
-#define LARGE_MOVED 0.1
-/* An element at a proportional factor below 1 - this is beyond its
- * envelope (a cascade failure). */
-#define LARGE_BEYOND 1e-9
+/* The knobs of the restoration: solver.h (o->solver). */
 
 /* The consistent tangent of the restoration with sliding contacts:
  * d f_int / dU including the coupling of a sliding contact's shear force

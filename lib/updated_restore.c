@@ -21,7 +21,7 @@
  * differences with density scaling, unit time step, Cundall's local
  * damping 0.7), the last resort of a restoration whose Newton iteration
  * stalls among the kinks of sliding contacts: from L->U, at most
- * LARGE_DR_STEPS steps, until |R| / |F| <= tol.  Masses: each dof's
+ * --solver-relax-steps steps, until |R| / |F| <= tol.  Masses: each dof's
  * Gershgorin row sum of the springs' stiffness (stable at unit step).
  * Under displacement control the top platen stays and lambda is its
  * reaction.  Returns the residual reached. */
@@ -51,7 +51,7 @@ static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
     int disp = L->o->control == EVENT_CONTROL_DISPLACEMENT;
     int64_t top = m->dof_top;
     double res = large_eval(L, L->U, L->lambda);
-    for (long step = 0; step < LARGE_DR_STEPS; step++) {
+    for (long step = 0; step < L->o->solver.relax_steps; step++) {
         if (disp) { /* the reaction: R[top] = 0 */
             double dl = -L->R[top] / m->F[top];
             L->lambda += dl;
@@ -66,7 +66,7 @@ static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
             if ((disp && (int64_t)j == top) || !(mass[j] > 0))
                 continue;
             double f = L->R[j];
-            f -= LARGE_DR_DAMPING * fabs(f) * (v[j] > 0 ? 1 : v[j] < 0 ? -1 : 0);
+            f -= L->o->solver.relax_damping * fabs(f) * (v[j] > 0 ? 1 : v[j] < 0 ? -1 : 0);
             v[j] += f / mass[j];
             L->U[j] += v[j];
             w += L->Fext[j] * v[j];
@@ -80,8 +80,10 @@ static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
 
 /* The end of a restoration at the state L->U (its residual res): the
  * stats, the contacts' reference, the exact tangent of the equilibrium. */
-static int restored(large_ctx *L, restore_info *ri, int it, double res)
+static int restored(large_ctx *L, restore_info *ri, int it, double res, int reason)
 {
+    L->st->restore_reasons[reason]++;
+    L->st->restore_last = reason;
     if (res > L->st->max_equilibrium_residual)
         L->st->max_equilibrium_residual = res;
     ri->iterations = it;
@@ -102,12 +104,12 @@ static double back_to_best(large_ctx *L, const restore_best *b)
     return large_eval(L, L->U, L->lambda);
 }
 
-/* The step length of L->du capped at LARGE_STEP_FRACTION r_min of grain
+/* The step length of L->du capped at --solver-step-fraction r_min of grain
  * translation. */
 static double step_cap(large_ctx *L, restore_info *ri)
 {
     const mech_system *m = L->m;
-    double big = 0, cap = LARGE_STEP_FRACTION * L->rmin;
+    double big = 0, cap = L->o->solver.step_fraction * L->rmin;
     for (size_t g = 0; g < L->ng; g++) {
         int64_t d = m->gdof[g];
         if (d >= 0)
@@ -171,7 +173,7 @@ static int descent_step(large_ctx *L, double res, double e_cur, double alpha,
                         double dlam, double *rt, double *w)
 {
     const mech_system *m = L->m;
-    for (int half = 0; half <= LARGE_HALVINGS; half++) {
+    for (int half = 0; half <= L->o->solver.halvings; half++) {
         for (size_t j = 0; j < L->nd; j++)
             L->Ut[j] = L->U[j] + alpha * L->du[j];
         L->lambda_t = L->lambda + alpha * dlam;
@@ -227,7 +229,7 @@ static int platen_shift(large_ctx *L)
         if (m->active[k] && m->wall[k] && m->ks0[k] > 0) /* every contact past its limit */
             span = fmax(span, (fabs(L->fs_c[k] + m->ks0[k] * (L->ds[k] - L->ds_c[k])) +
                                m->platen_friction * fabs(L->fn[k])) / m->ks0[k]);
-    double lo = -2 * span - LARGE_STEP_FRACTION * L->rmin, hi = -lo;
+    double lo = -2 * span - L->o->solver.step_fraction * L->rmin, hi = -lo;
     double flo = shifted_force(L, fx, lo), fhi = shifted_force(L, fx, hi);
     double f0 = shifted_force(L, fx, 0);
     if (!(flo > 0 && fhi < 0) || f0 == 0) /* no root in reach: a sideways mechanism */
@@ -256,7 +258,7 @@ static void take_step(large_ctx *L, restore_info *ri, double w, double rt, doubl
     L->lambda = L->lambda_t;
     if (platen_shift(L)) /* the membrane specimen's sideways translation */
         rt = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
-    *slow = !(rt < LARGE_SLOW * *res);
+    *slow = !(rt < --solver-slow * *res);
     *res = rt;
 }
 
@@ -269,7 +271,7 @@ static void take_step(large_ctx *L, restore_info *ri, double w, double rt, doubl
 static int lu_descent(large_ctx *L, double res, double alpha, double dlam, double *rt, double *w)
 {
     const mech_system *m = L->m;
-    for (int half = 0; half <= LARGE_LU_HALVINGS; half++) {
+    for (int half = 0; half <= L->o->solver.lu_halvings; half++) {
         for (size_t j = 0; j < L->nd; j++)
             L->Ut[j] = L->U[j] + alpha * L->du[j];
         L->lambda_t = L->lambda + alpha * dlam;
@@ -295,20 +297,20 @@ static void lu_off(large_ctx *L, int it)
 
 /* Newton on the consistent tangent from iteration it, when sliding
  * contacts exist: at once at the start of a restoration, then again
- * LARGE_LU_RETRY iterations after it went off (the symmetric tangent's
+ * --solver-lu-retry iterations after it went off (the symmetric tangent's
  * steps of descent carried the state through an instability, or past the
- * statuses that cycled), LARGE_LU_TRIES times at most. */
+ * statuses that cycled), --solver-lu-tries times at most. */
 static void lu_maybe_on(large_ctx *L, int it, double res)
 {
-    if (L->lu_on || L->stick || L->lu_tries >= LARGE_LU_TRIES ||
-        (L->lu_tries && it - L->lu_off_it < LARGE_LU_RETRY) || !large_sliding_contacts(L))
+    if (L->lu_on || L->stick || L->lu_tries >= L->o->solver.lu_tries ||
+        (L->lu_tries && it - L->lu_off_it < L->o->solver.lu_retry) || !large_sliding_contacts(L))
         return;
     L->lu_on = 1, L->lu_tries++;
     L->lu_best = res, L->lu_best_it = it;
 }
 
 /* One Newton iteration of restore on the consistent tangent (sliding
- * contacts): contacts looked for every LARGE_REFRESH_ITER iterations, a
+ * contacts): contacts looked for every --solver-refresh-iter iterations, a
  * fresh LU factor, a descent step.  A singular tangent or a step that
  * does not descend hands the restoration to the symmetric tangent
  * (lu_off, *slow set so that it starts with a fresh factor). */
@@ -316,7 +318,7 @@ static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, dou
                         int *slow)
 {
     int st;
-    if (it > 0 && it % LARGE_REFRESH_ITER == 0) {
+    if (it > 0 && it % L->o->solver.refresh_iter == 0) {
         size_t nb = L->nb;
         if ((st = large_look_for_contacts(L)))
             return st;
@@ -343,13 +345,13 @@ static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, dou
  * displacement: the top platen fixed, lambda its reaction) from L->U,
  * L->lambda: while contacts slide, Newton on the consistent tangent
  * (lu_iteration: LU, Armijo on |R|) until it stalls, again every
- * LARGE_LU_RETRY symmetric iterations (LARGE_LU_TRIES times); otherwise
+ * --solver-lu-retry symmetric iterations (--solver-lu-tries times); otherwise
  * Newton steps of descent on K + K_sigma (newton_direction, descent_step),
- * a fresh tangent when a step leaves more than LARGE_SLOW of the residual
- * (and every LARGE_REFRESH_ITER steps), the material tangent alone when
- * K + K_sigma gives no descent, sticking tangents after LARGE_STALL
+ * a fresh tangent when a step leaves more than --solver-slow of the residual
+ * (and every --solver-refresh-iter steps), the material tangent alone when
+ * K + K_sigma gives no descent, sticking tangents after --solver-stall
  * steps without a new best, then dynamic relaxation, after which Newton
- * resumes from the relaxed state (LARGE_DR_ROUNDS relaxations at most). */
+ * resumes from the relaxed state (--solver-relax-rounds relaxations at most). */
 int large_restore(large_ctx *L, restore_info *ri)
 {
     double tol = L->o->residual_tol;
@@ -365,9 +367,9 @@ int large_restore(large_ctx *L, restore_info *ri)
     for (int it = 0;; it++) {
         if (res < b.res)
             b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
-        if (L->lu_on && it - L->lu_best_it >= LARGE_LU_STALL) /* LU stalled: symmetric */
+        if (L->lu_on && it - L->lu_best_it >= L->o->solver.lu_stall) /* LU stalled: symmetric */
             lu_off(L, it), slow = 1;
-        if (it - b.it >= LARGE_STALL && !L->stick) {
+        if (it - b.it >= L->o->solver.stall && !L->stick) {
             /* stalled (modified Newton cycling between two states of
              * sliding contacts, whose tangent lacks the coupling mu kn of
              * their shear force to their normal motion): their elastic
@@ -377,14 +379,14 @@ int large_restore(large_ctx *L, restore_info *ri)
             e_cur = L->energy;
             L->st->stick_restores++;
         }
-        if (it - b.it >= LARGE_STALL && b.res <= LARGE_ACCEPT) {
+        if (it - b.it >= L->o->solver.stall && b.res <= L->o->solver.accept) {
             /* a cycle of statuses at a kink: the best state it reached */
             L->st->unsettled++;
-            return restored(L, ri, it, back_to_best(L, &b));
+            return restored(L, ri, it, back_to_best(L, &b), SOLVER_ACCEPTED);
         }
         if (res <= fmax(tol, L->floor))
-            return restored(L, ri, it, res);
-        if ((L->stick && it - b.it >= LARGE_STALL) || it >= LARGE_MAX_ITER) {
+            return restored(L, ri, it, res, SOLVER_CONVERGED);
+        if ((L->stick && it - b.it >= L->o->solver.stall) || it >= L->o->solver.max_iter) {
             /* Newton stalled with sticking tangents too: dynamic relaxation */
             if (res > b.res)
                 back_to_best(L, &b);
@@ -394,8 +396,8 @@ int large_restore(large_ctx *L, restore_info *ri)
             if (better)
                 b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
             if (res <= fmax(tol, L->floor))
-                return ri->limited++, restored(L, ri, LARGE_MAX_ITER, res);
-            if (++relaxed < LARGE_DR_ROUNDS && it < LARGE_MAX_ITER) {
+                return ri->limited++, restored(L, ri, L->o->solver.max_iter, res, SOLVER_RELAXED);
+            if (++relaxed < L->o->solver.relax_rounds && it < L->o->solver.max_iter) {
                 /* the relaxation carried the state along a long motion
                  * (lower residual or not): Newton again from there (it
                  * ends quadratically where the relaxation creeps); the
@@ -404,11 +406,13 @@ int large_restore(large_ctx *L, restore_info *ri)
                 res = large_eval(L, L->U, L->lambda), e_cur = L->energy;
                 continue;
             }
-            it = LARGE_MAX_ITER;
-            if (b.res <= LARGE_ACCEPT) { /* slow to the end: the best */
+            it = L->o->solver.max_iter;
+            if (b.res <= L->o->solver.accept) { /* slow to the end: the best */
                 L->st->unsettled++;
-                return restored(L, ri, it, back_to_best(L, &b));
+                return restored(L, ri, it, back_to_best(L, &b), SOLVER_ACCEPTED);
             }
+            L->st->restore_reasons[SOLVER_FAILED]++;
+            L->st->restore_last = SOLVER_FAILED;
             return large_fail_at(L, EXIT_COLLAPSE,
                            "equilibrium not restored after %d iterations (|R| / |F| = %.3g): the "
                            "specimen can no longer carry load at this control (every event so "
@@ -425,10 +429,10 @@ int large_restore(large_ctx *L, restore_info *ri)
             return st;
         /* a fresh tangent when the last step did not halve the residual
          * (the factor's geometry or statuses are too far from this state),
-         * and at least every LARGE_REFRESH_ITER iterations */
-        if (it > 0 && (slow || it - last_refresh >= LARGE_REFRESH_ITER)) {
+         * and at least every --solver-refresh-iter iterations */
+        if (it > 0 && (slow || it - last_refresh >= L->o->solver.refresh_iter)) {
             last_refresh = it;
-            if (it % (2 * LARGE_REFRESH_ITER) == 0)
+            if (it % (2 * L->o->solver.refresh_iter) == 0)
                 memset(L->flips, 0, L->nb); /* the pinned tangents are exact again */
             if ((st = large_refresh_tangent(L)) || (st = large_look_for_contacts(L)))
                 return st;

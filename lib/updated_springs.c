@@ -248,7 +248,7 @@ double large_eval(large_ctx *L, const double *U, double lambda)
 
 /* Put the wanted tangents into K (low-rank factor updates, or a fresh
  * factorization when many change).  stiffen: within a restoration, a
- * spring whose tangent changed LARGE_FLIPS times already only rises (a
+ * spring whose tangent changed --solver-flips times already only rises (a
  * bilinear contact or a stick-slip switch whose tangent flips at every
  * iteration makes modified Newton cycle between two states; with the
  * stiffer of the two it converges, as the initial-stiffness method does;
@@ -264,7 +264,7 @@ int large_apply_tangent(large_ctx *L, int stiffen)
         if (!m->active[k])
             continue;
         double kn = L->kn_t[k], ks = L->ks_t[k];
-        if (stiffen && L->flips[k] >= LARGE_FLIPS)
+        if (stiffen && L->flips[k] >= L->o->solver.flips)
             kn = fmax(kn, m->kn[k]), ks = fmax(ks, m->ks[k]);
         if (kn != m->kn[k] || ks != m->ks[k]) {
             if (stiffen && L->flips[k] < 255)
@@ -725,7 +725,7 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
 int large_look_for_contacts(large_ctx *L)
 {
     size_t added = 0;
-    int st = large_scan_contacts(L, LARGE_CONTACT_MARGIN, &added);
+    int st = large_scan_contacts(L, L->o->solver.contact_margin, &added);
     if (!st && added)
         L->st->contacts_formed += (long)added;
     return st;

@@ -12,6 +12,7 @@
 #include "mech.h"
 #include "model.h"
 #include "opt.h"
+#include "solver.h"
 #include "stability.h"
 #include "stress_path.h"
 #include "units.h"
@@ -133,6 +134,7 @@ static void parse_args(int argc, char **argv, args *a)
         {"max-increment", OPT_DOUBLE, &a->eo.max_increment, OPT_DEST,
          "--control displacement: the largest axial strain increment between geometry "
          "updates (0: up to the next failure)", 0, 1, NULL},
+        SOLVER_OPTS(&a->eo.solver),
         TOOL_OPT_STATS(&a->stats),
         TOOL_OPT_FORMAT(&a->format, "as the input"),
         TOOL_OPT_END,
