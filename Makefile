@@ -23,6 +23,20 @@ UNITS     := $(UNIT_SRC:tests/%.c=$(BUILD)/tests/%)
 .PHONY: all deps deps-dev test unit clean bench check-asan check-valgrind fuzz
 all: $(TOOLS)
 
+# Manual pages: man/TOOL.1 from each tool's option table (`TOOL --help=man`,
+# lib/opt.c), so a page says what --help says; `man -l man/load-step.1`.
+# Generated like bin/ (not committed: .gitignore), and cheap, so `all` makes them.
+MAN_PAGES := $(TOOL_SRC:tools/%.c=man/%.1)
+.PHONY: man man-clean
+all: man
+man: $(MAN_PAGES)
+man/%.1: $(BIN)/%
+	@mkdir -p $(@D)
+	$< --help=man > $@
+clean: man-clean
+man-clean:
+	rm -rf man
+
 # Installs the Debian packages when missing (apt-get as root, else a
 # message naming them).  Cheap when everything is there.
 deps:

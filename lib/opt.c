@@ -12,6 +12,9 @@
 #include "util.h"
 
 const char *opt_stats_file;
+/* The value of the --help that ended the last parse ("man" for --help=man;
+ * NULL for a plain --help): opt_parse prints the manual page for "man". */
+static const char *help_value;
 const char opt_dest_default[] = "(the destination's value)";
 
 /* The n-th name of choices "a|b|c" into buf. */
@@ -153,35 +156,205 @@ static int set_value(const opt_spec *o, const char *v, int from_default, char *e
     return 0;
 }
 
+/* The left column of an option's --help line: --name and its argument. */
+static void option_lhs(const opt_spec *o, char *buf, size_t len)
+{
+    const char *arg = o->kind == OPT_FLAG     ? ""
+                      : o->kind == OPT_STATS  ? "[=FILE]"
+                      : o->kind == OPT_INT    ? " N"
+                      : o->kind == OPT_LONG   ? " N"
+                      : o->kind == OPT_DOUBLE ? " X"
+                      : o->kind == OPT_CHOICE ? " WHICH"
+                                              : " S";
+    snprintf(buf, len, "--%s%s", o->name, arg);
+}
+
+/* The right column of an option's --help line: its help, choices, default
+ * and range.  --help and the manual page (opt_man) both print this, so the
+ * page says exactly what --help says. */
+static void option_desc(const opt_spec *o, FILE *f)
+{
+    fprintf(f, "%s", o->help);
+    if (o->kind == OPT_CHOICE)
+        fprintf(f, " (%s)", o->choices);
+    if (o->kind == OPT_STATS)
+        fprintf(f, " (=FILE: to FILE instead)");
+    char dbuf[64];
+    const char *d = default_text(o, dbuf, sizeof dbuf);
+    if (d && o->kind != OPT_FLAG)
+        fprintf(f, " [default %s]", d);
+    if ((o->kind == OPT_INT || o->kind == OPT_LONG || o->kind == OPT_DOUBLE) && o->min <= o->max)
+        fprintf(f, " {%g..%g}", o->min, o->max);
+}
+
+static const char help_help[] = "print this help and exit";
+static const char version_help[] = "print the version and exit";
+
 void opt_help(const opt_table *t, FILE *f)
 {
     fprintf(f, "usage: %s %s\n\n%s\n\noptions:\n", t->tool, t->synopsis, t->purpose);
     for (const opt_spec *o = t->opts; o->name; o++) {
         char lhs[96];
-        const char *arg = o->kind == OPT_FLAG     ? ""
-                          : o->kind == OPT_STATS  ? "[=FILE]"
-                          : o->kind == OPT_INT    ? " N"
-                          : o->kind == OPT_LONG   ? " N"
-                          : o->kind == OPT_DOUBLE ? " X"
-                          : o->kind == OPT_CHOICE ? " WHICH"
-                                                  : " S";
-        snprintf(lhs, sizeof lhs, "--%s%s", o->name, arg);
-        fprintf(f, "  %-26s %s", lhs, o->help);
-        if (o->kind == OPT_CHOICE)
-            fprintf(f, " (%s)", o->choices);
-        if (o->kind == OPT_STATS)
-            fprintf(f, " (=FILE: to FILE instead)");
-        char dbuf[64];
-        const char *d = default_text(o, dbuf, sizeof dbuf);
-        if (d && o->kind != OPT_FLAG)
-            fprintf(f, " [default %s]", d);
-        if ((o->kind == OPT_INT || o->kind == OPT_LONG || o->kind == OPT_DOUBLE) &&
-            o->min <= o->max)
-            fprintf(f, " {%g..%g}", o->min, o->max);
+        option_lhs(o, lhs, sizeof lhs);
+        fprintf(f, "  %-26s ", lhs);
+        option_desc(o, f);
         fputc('\n', f);
     }
-    fprintf(f, "  %-26s %s\n  %-26s %s\n", "--help", "print this help and exit", "--version",
-            "print the version and exit");
+    fprintf(f, "  %-26s %s\n  %-26s %s\n", "--help", help_help, "--version", version_help);
+}
+
+/* ---- the manual page: the same table as roff (man(7) macros) ---- */
+
+/* s as roff text: backslashes as \e, every '-' as \- (options and ranges
+ * copy as typed), and a line that would start with '.' or '\'' (a request)
+ * behind \&; after a '|' (the choices a|b|c) a break point \: so a narrow
+ * terminal can break a long list of choices. */
+static void man_text(FILE *f, const char *s)
+{
+    int line_start = 1;
+    for (; *s; s++) {
+        if (line_start && (*s == '.' || *s == '\''))
+            fputs("\\&", f);
+        line_start = 0;
+        if (*s == '\\')
+            fputs("\\e", f);
+        else if (*s == '-')
+            fputs("\\-", f);
+        else if (*s == '|')
+            fputs("|\\:", f);
+        else {
+            fputc(*s, f);
+            line_start = *s == '\n';
+        }
+    }
+}
+
+/* The tag line of an option: \fB--name\fR and its argument in italics. */
+static void man_option_tag(FILE *f, const opt_spec *o)
+{
+    char lhs[96];
+    option_lhs(o, lhs, sizeof lhs);
+    size_t n = 2 + strlen(o->name);
+    fputs("\\fB", f);
+    char name[96];
+    snprintf(name, sizeof name, "%.*s", (int)n, lhs);
+    man_text(f, name);
+    fputs("\\fR", f);
+    const char *arg = lhs + n;
+    if (*arg == ' ') {
+        fputs(" \\fI", f);
+        man_text(f, arg + 1);
+        fputs("\\fR", f);
+    } else if (*arg) { /* [=FILE] */
+        fputs("[=\\fI", f);
+        man_text(f, arg + 2);
+        fputs("\\fR", f);
+    }
+    fputc('\n', f);
+}
+
+/* The NAME line: the purpose's first clause (up to the first ':' or '.'
+ * followed by a blank, outside parentheses), first letter in lower case. */
+static void man_name_line(FILE *f, const opt_table *t)
+{
+    const char *p = t->purpose;
+    int depth = 0;
+    size_t n = 0;
+    for (; p[n]; n++) {
+        if (p[n] == '(')
+            depth++;
+        else if (p[n] == ')' && depth > 0)
+            depth--;
+        else if (depth == 0 && (p[n] == ':' || p[n] == '.') && (p[n + 1] == ' ' || !p[n + 1]))
+            break;
+    }
+    char *first = xmalloc(n + 1);
+    memcpy(first, p, n);
+    first[n] = '\0';
+    if (first[0] >= 'A' && first[0] <= 'Z' && first[1] >= 'a' && first[1] <= 'z')
+        first[0] = (char)(first[0] - 'A' + 'a');
+    man_text(f, t->tool);
+    fputs(" \\- ", f);
+    man_text(f, first);
+    fputc('\n', f);
+    free(first);
+}
+
+/* The tools of the suite, for SEE ALSO (tests/t_man.sh checks that every
+ * tools/NAME.c is here). */
+static const char *const suite_tools[] = {"pack", "cement", "assemble", "load-step", "flow",
+                                          "crack-stats", "dem-cat", "calibrate"};
+
+/* The exit codes of every tool (util.h's enum, README.md). */
+static const struct {
+    int code;
+    const char *meaning;
+} exit_codes[] = {
+    {EXIT_OK, "success"},
+    {EXIT_DATA, "bad data or a runtime failure"},
+    {EXIT_USAGE, "bad usage (an unknown option, a bad value)"},
+    {EXIT_COLLAPSE, "the specimen can no longer carry load"},
+    {EXIT_SINGULAR, "a system is numerically singular"},
+};
+
+void opt_man(const opt_table *t, FILE *f)
+{
+    fputs(".\\\" Generated from the tool's option table by '", f);
+    man_text(f, t->tool);
+    fputs(" \\-\\-help=man' (lib/opt.c); do not edit.\n", f);
+    char title[64];
+    snprintf(title, sizeof title, "%s", t->tool);
+    for (char *c = title; *c; c++)
+        if (*c >= 'a' && *c <= 'z')
+            *c = (char)(*c - 'a' + 'A');
+    fputs(".TH ", f);
+    man_text(f, title);
+    fputs(" 1 \"\" \"demrock " DEM_VERSION "\" \"demrock manual\"\n.nh\n.ad l\n", f);
+    fputs(".SH NAME\n", f);
+    man_name_line(f, t);
+    fputs(".SH SYNOPSIS\n.B ", f);
+    man_text(f, t->tool);
+    fputc('\n', f);
+    man_text(f, t->synopsis);
+    fputs("\n.SH DESCRIPTION\n", f);
+    man_text(f, t->purpose);
+    fputs("\n.SH OPTIONS\n", f);
+    for (const opt_spec *o = t->opts; o->name; o++) {
+        fputs(".TP\n", f);
+        man_option_tag(f, o);
+        char *desc = NULL;
+        size_t len = 0;
+        FILE *m = open_memstream(&desc, &len);
+        if (!m)
+            die(EXIT_DATA, "out of memory");
+        option_desc(o, m);
+        if (fclose(m) != 0)
+            die(EXIT_DATA, "out of memory");
+        man_text(f, desc);
+        fputc('\n', f);
+        free(desc);
+    }
+    fputs(".TP\n\\fB\\-\\-help\\fR\n", f);
+    man_text(f, help_help);
+    fputs("\n.TP\n\\fB\\-\\-version\\fR\n", f);
+    man_text(f, version_help);
+    fputs("\n.SH EXIT STATUS\nEvery tool of the suite exits with:\n", f);
+    for (size_t i = 0; i < sizeof exit_codes / sizeof exit_codes[0]; i++)
+        fprintf(f, ".TP\n.B %d\n%s\n", exit_codes[i].code, exit_codes[i].meaning);
+    fputs(".SH SEE ALSO\n", f);
+    size_t nt = sizeof suite_tools / sizeof suite_tools[0], shown = 0;
+    for (size_t i = 0; i < nt; i++) {
+        if (strcmp(suite_tools[i], t->tool) == 0)
+            continue;
+        fputs(".BR ", f);
+        man_text(f, suite_tools[i]);
+        fputs(shown + 2 < nt ? " (1),\n" : " (1)\n", f);
+        shown++;
+    }
+    fputs(".PP\n"
+          "The stream the tools exchange: docs/FORMAT.md; the model and its options:\n"
+          "docs/MODEL.md; both in the source tree.\n",
+          f);
 }
 
 /* The parser itself never exits or prints, so the fuzzer (tests/fuzz_opt.c)
@@ -192,6 +365,7 @@ int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err
     int npos = 0, only_pos = 0;
     const char *prev_stats = NULL; /* "--stats FILE" gets a hint */
     opt_stats_file = NULL;
+    help_value = NULL;
     for (const opt_spec *o = t->opts; o->name; o++) {
         if (o->kind == OPT_FLAG || o->kind == OPT_STATS)
             *(int *)o->dest = 0;
@@ -229,8 +403,10 @@ int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err
         const char *name = a + 2;
         const char *eq = strchr(name, '=');
         size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
-        if (nlen == 4 && strncmp(name, "help", 4) == 0)
+        if (nlen == 4 && strncmp(name, "help", 4) == 0) {
+            help_value = eq ? eq + 1 : NULL;
             return OPT_HELP;
+        }
         if (nlen == 7 && strncmp(name, "version", 7) == 0)
             return OPT_VERSION;
         const opt_spec *o = t->opts;
@@ -283,7 +459,12 @@ int opt_parse(const opt_table *t, int argc, char **argv, char **pos)
     dem_set_progname(t->tool);
     int n = opt_parse_r(t, argc, argv, pos, err, sizeof err);
     if (n == OPT_HELP) {
-        opt_help(t, stdout);
+        /* --help=man: the manual page (make man); any other value, as
+         * before, the help */
+        if (help_value && strcmp(help_value, "man") == 0)
+            opt_man(t, stdout);
+        else
+            opt_help(t, stdout);
         close_stdout_or_die();
         exit(0);
     }

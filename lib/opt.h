@@ -45,7 +45,7 @@ typedef struct {
  * (NULL: none, the stats go to stderr). */
 extern const char *opt_stats_file;
 
-/* Set defaults, parse argv, handle --help and --version (exit 0).  Returns
+/* Set defaults, parse argv, handle --help, --help=man and --version (exit 0).  Returns
  * the number of positional arguments, stored in pos[] (at most
  * max_positional).  Dies with status 2 on any usage error.  With
  * --stats=FILE, FILE is opened for the stats (exit 1 if it cannot be). */
@@ -62,6 +62,10 @@ int opt_parse_r(const opt_table *t, int argc, char **argv, char **pos, char *err
 
 /* Print the generated help text. */
 void opt_help(const opt_table *t, FILE *f);
+/* Print the manual page (roff, man(7)) generated from the same table: NAME,
+ * SYNOPSIS, DESCRIPTION (the purpose), OPTIONS (each option's line of
+ * --help), EXIT STATUS, SEE ALSO.  A tool prints it for --help=man. */
+void opt_man(const opt_table *t, FILE *f);
 /* Was option --name given on the command line (as --name V or --name=V,
  * before a "--")?  For defaults that depend on another option (a model's
  * own default of a shared option). */
