@@ -254,23 +254,27 @@ static void man_option_tag(FILE *f, const opt_spec *o)
 }
 
 /* The NAME line: the purpose's first clause (up to the first ':' or '.'
- * followed by a blank, outside parentheses), first letter in lower case. */
+ * followed by a blank, outside parentheses) without its parenthesized
+ * asides, first letter in lower case: a whatis line, not the paragraph. */
 static void man_name_line(FILE *f, const opt_table *t)
 {
     const char *p = t->purpose;
+    char *first = xmalloc(strlen(p) + 1);
+    size_t k = 0;
     int depth = 0;
-    size_t n = 0;
-    for (; p[n]; n++) {
-        if (p[n] == '(')
-            depth++;
-        else if (p[n] == ')' && depth > 0)
-            depth--;
-        else if (depth == 0 && (p[n] == ':' || p[n] == '.') && (p[n + 1] == ' ' || !p[n + 1]))
+    for (size_t n = 0; p[n]; n++) {
+        if (depth == 0 && (p[n] == ':' || p[n] == '.') && (p[n + 1] == ' ' || !p[n + 1]))
             break;
+        if (p[n] == '(') {
+            depth++;
+            while (k > 0 && first[k - 1] == ' ') /* the blank before the aside */
+                k--;
+        } else if (p[n] == ')' && depth > 0)
+            depth--;
+        else if (depth == 0)
+            first[k++] = p[n];
     }
-    char *first = xmalloc(n + 1);
-    memcpy(first, p, n);
-    first[n] = '\0';
+    first[k] = '\0';
     if (first[0] >= 'A' && first[0] <= 'Z' && first[1] >= 'a' && first[1] <= 'z')
         first[0] = (char)(first[0] - 'A' + 'a');
     man_text(f, t->tool);
