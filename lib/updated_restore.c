@@ -258,7 +258,7 @@ static void take_step(large_ctx *L, restore_info *ri, double w, double rt, doubl
     L->lambda = L->lambda_t;
     if (platen_shift(L)) /* the membrane specimen's sideways translation */
         rt = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
-    *slow = !(rt < --solver-slow * *res);
+    *slow = !(rt < L->o->solver.slow * *res);
     *res = rt;
 }
 
