@@ -441,7 +441,7 @@ int large_restore(large_ctx *L, restore_info *ri)
             if ((st = large_apply_tangent(L, 1)))
                 return st;
         }
-        double dlam, alpha, rt, w;
+        double dlam, alpha, rt = 0, w = 0; /* set by descent_step (--solver-halvings >= 0) */
         if ((st = newton_direction(L, ri, &dlam, &alpha)))
             return st;
         if (!descent_step(L, res, e_cur, alpha, dlam, &rt, &w) && !L->no_ksig) {
