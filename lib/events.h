@@ -9,6 +9,7 @@
 #define DEM_EVENTS_H
 
 #include "event_types.h"
+#include "run.h" /* event_stop_name, event_angle */
 #include "mech.h"
 #include "stress_path.h"
 #include "stream.h"
@@ -19,8 +20,6 @@ void event_options_defaults(event_options *o);
  * into o.  DEM_OK, or DEM_EUSAGE with a message. */
 dem_status event_parse_frames_at(event_options *o, const char *list, char *err,
                                  size_t errlen);
-
-const char *event_stop_name(int stop);
 
 /* Run the event loop on a built system (the geometry o->geometry, the
  * control from o->control, o->path and the stream's held part) and add the
@@ -37,7 +36,5 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
 void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, int check,
                         double seconds_build, double seconds_factor_loop);
 
-/* Crack-plane angle in degrees in [0, 180) of the direction (dx, dy). */
-double event_angle(double dx, double dy);
 
 #endif

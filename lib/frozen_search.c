@@ -12,7 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "events.h"
 #include "util.h"
 
 /* --bending: the load factor at which the parallel-bond tensile stress

@@ -12,7 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "events.h"
 #include "records.h"
 #include "util.h"
 

@@ -185,6 +185,11 @@ extern const geometry_ops frozen_geometry, updated_geometry;
 extern const control_ops proportional_control, held_ramp_control, path_control,
     displacement_control;
 
+/* The name of a stop (EVENT_STOP_*), as --stats writes it. */
+const char *event_stop_name(int stop);
+/* Crack-plane angle in degrees in [0, 180) of the direction (dx, dy). */
+double event_angle(double dx, double dy);
+
 /* The message of a status (x->msg); returns status. */
 int loop_say(loop_ctx *x, int status, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 /* Record event r through the geometry's hooks: the event, its frames, the

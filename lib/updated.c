@@ -14,7 +14,6 @@
 #include <string.h>
 
 #include "degrade.h"
-#include "events.h"
 #include "util.h"
 
 /* ---- elements: state, proportional factor, rates ---- */
