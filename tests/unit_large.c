@@ -15,6 +15,8 @@
  * large_free). */
 #include "updated.c"
 
+#include "events.h"
+
 #include "unit.h"
 
 #define R0 0.5
