@@ -74,8 +74,9 @@ check "membrane biaxial: the lateral strain is measured ($lat)" awk -v v="$lat" 
 check "membrane confined, updated: exit 0 with --check" test $? -eq 0
 check "membrane confined, updated: lateral stress 3 at every event" \
     sh -c "$(declare -f section_rows); section_rows events cm.out | awk '{ if (\$4 != 3) bad++; n++ } END { exit !(n > 0 && bad == 0) }'"
-check "membrane confined, updated: accepted residuals at most 1e-5" \
-    awk -v r="$(stat_of max_equilibrium_residual cm.stats)" 'BEGIN { exit !(r <= 1e-5) }'
+acc=$("$BIN/load-step" --help | sed -n 's/.*--solver-accept X.*\[default \([^]]*\)\].*/\1/p')
+check "membrane confined, updated: accepted residuals at most --solver-accept's default ($acc)" \
+    awk -v r="$(stat_of max_equilibrium_residual cm.stats)" -v a="$acc" 'BEGIN { exit !(a > 0 && r <= a) }'
 
 # 7. platen friction on the updated loop: contacts slide at exactly mu,
 #    none above it (mu 0.05: a lubricated platen)
