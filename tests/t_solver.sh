@@ -35,7 +35,7 @@ run --solver-accept 1e-6 --solver-relax-rounds 5 --stats=c.stats >c.dem
 check "no solver_* key at the defaults" test "$(grep -c '^solver_' d.dem)" -eq 0
 check "no solver_* key for a knob given at its default" test "$(grep -c '^solver_' d2.dem)" -eq 0
 check "solver_accept and solver_relax_rounds written when given" \
-    test "$(grep -E '^solver_(accept|relax_rounds) ' c.dem | cut -d' ' -f1 | tr '\n' ' ')" = "solver_accept solver_relax_rounds "
+    test "$(grep -E '^solver_(accept|relax_rounds) ' c.dem | cut -d' ' -f1 | sort | tr '\n' ' ')" = "solver_accept solver_relax_rounds "
 check "... with their values" test "$(awk '$1 == "solver_relax_rounds" { print $2 }' c.dem)" = 5
 
 # 3. the convergence reasons
