@@ -3,6 +3,8 @@
  * (boundary.h; docs/MODEL-boundaries.md). */
 #include "boundary.h"
 
+#include "laws.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -95,14 +97,9 @@ int boundary_platen_force(double mu, double kn, double ks, double floor, double 
 {
     *fn = kn * dn;
     double lim = mu * fmax(0, -*fn), ft = fs_c + ks * (ds - ds_c);
-    *kt = ks;
-    if (fabs(ft) <= lim) {
-        *fs = ft;
-        return 0;
-    }
-    *fs = copysign(lim, ft); /* on the cone: exactly mu |fn| */
-    *kt = floor;
-    return 1;
+    int sliding = law_coulomb_return(ft, lim, fs);
+    *kt = sliding ? floor : ks;
+    return sliding;
 }
 
 double boundary_platen_kn(int intact, double dn, double kn0, double contact_stiffness,

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "cells.h"
+#include "laws.h"
 #include "util.h"
 
 int large_fail_at(large_ctx *L, int status, const char *fmt, ...)
@@ -125,13 +126,15 @@ static void spring_law(large_ctx *L, size_t k)
         double ft = L->fs_c[k] + ks_stick * (ds - L->ds_c[k]);
         double lim = fn < 0 ? mu * -fn : 0;
         ks = ks_stick;
-        if (fabs(ft) > lim) { /* sliding (or open): on the Coulomb limit, the secant of
-                               * the elastic trial (the frictional model's secant,
-                               * min(stick, mu |fn| / |ds|), floored) as its tangent */
+        double fs;
+        if (law_coulomb_return(ft, lim, &fs)) { /* sliding (or open): on the Coulomb limit,
+                                                 * the secant of the elastic trial (the
+                                                 * frictional model's secant, min(stick,
+                                                 * mu |fn| / |ds|), floored) as its tangent */
             ks = L->stick && fn < 0 ? ks_stick : ks_floor;
             L->slide[k] = lim > 0 ? (ft > 0 ? 1 : -1) : 2;
-            ft = ft > 0 ? lim : -lim;
         }
+        ft = fs;
         if (!(lim > 0)) /* open or frictionless: fs = 0 whatever ds does */
             L->slide[k] = 2;
         L->fn[k] = fn, L->fs[k] = ft;
@@ -187,7 +190,7 @@ double large_eval(large_ctx *L, const double *U, double lambda)
             L->dn[k] = ddist + (c0 - L->len0[k]);
             double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
             double ra = m->gr[a], rb = m->gr[b];
-            double la0 = ra + 0.5 * (c0 - ra - rb), lb0 = c0 - la0, sc = c0 / dist;
+            double la0 = law_lever_arm(ra, rb, c0), lb0 = c0 - la0, sc = c0 / dist;
             double turn = atan2(L->d0x[k] * Dy - L->d0y[k] * Dx,
                                 c0 * c0 + L->d0x[k] * Dx + L->d0y[k] * Dy);
             double tha = m->gdof[a] >= 0 ? U[m->gdof[a] + 2] : 0;
@@ -299,7 +302,7 @@ void large_put_geometry(large_ctx *L)
         double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
         double nx = L->gnx[k], ny = L->gny[k], tx = -ny, ty = nx, c0 = L->c0[k];
         double sc = L->gdist[k] > 0 ? c0 / L->gdist[k] : 1;
-        double la0 = m->gr[a] + 0.5 * (c0 - m->gr[a] - m->gr[b]), lb0 = c0 - la0;
+        double la0 = law_lever_arm(m->gr[a], m->gr[b], c0), lb0 = c0 - la0;
         bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
         bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
         bs[5] = -lb0;
@@ -376,7 +379,7 @@ static void spring_grads(const large_ctx *L, size_t k, double bn[6], double bs[6
         return;
     }
     double tx = -ny, ty = nx, c0 = L->c0[k], sc = c0 / L->gdist[k];
-    double la0 = m->gr[a] + 0.5 * (c0 - m->gr[a] - m->gr[b]), lb0 = c0 - la0;
+    double la0 = law_lever_arm(m->gr[a], m->gr[b], c0), lb0 = c0 - la0;
     bn[0] = -nx, bn[1] = -ny, bn[3] = nx, bn[4] = ny;
     bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
     bs[5] = -lb0;
