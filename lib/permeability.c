@@ -34,6 +34,36 @@ void permeability_options_defaults(permeability_options *o)
                                 .matrix_market = NULL};
 }
 
+/* Is token p[0..n) the word w? */
+static int word_is(const char *p, size_t n, const char *w)
+{
+    return strlen(w) == n && strncmp(p, w, n) == 0;
+}
+
+int permeability_geometry_updated(const dem_stream *s)
+{
+    const char *last = NULL;
+    for (size_t k = 0; k < s->nkv; k++)
+        if (strcmp(s->kv[k].key, "history") == 0 && strncmp(s->kv[k].value, "load-step ", 10) == 0)
+            last = s->kv[k].value;
+    /* the arguments of that run, separated by single spaces
+     * (dem_add_history); the last --geometry given counts */
+    int updated = 0;
+    size_t prevn = 0;
+    for (const char *p = last, *prev = NULL; p && *p;) {
+        size_t n = strcspn(p, " ");
+        if (word_is(p, n, "--geometry=updated") || word_is(p, n, "--geometry=frozen"))
+            updated = p[11] == 'u';
+        else if (prev && word_is(prev, prevn, "--geometry"))
+            updated = word_is(p, n, "updated");
+        prev = p;
+        prevn = n;
+        p += n;
+        p += *p == ' ';
+    }
+    return updated;
+}
+
 /* The records flow reads (records.h): frames, their displacements and
  * the grain fractures of the events, in event order. */
 typedef struct {
@@ -203,6 +233,7 @@ typedef struct {
     frame_input fi;
     pore_network pn;
     double t;                /* layer thickness (mm) */
+    int updated;             /* frames of the deformed geometry (--geometry updated) */
     double span_x0, span_y0; /* Darcy's undeformed cross-section along x, y */
     int want[2];             /* directions solved */
     flow_solver *solver[2];
@@ -263,6 +294,7 @@ static dem_status perm_read(const dem_stream *s, perm_run *r, permeability_stats
     }
     r->t = layer_thickness(r->o, &r->g);
     st->layer_thickness = r->t;
+    r->updated = permeability_geometry_updated(s);
     return DEM_OK;
 }
 
@@ -454,8 +486,10 @@ static dem_status perm_frame(perm_run *r, size_t f, permeability_stats *st, char
     if (perm_frame_box(r, f, &W, &Hh, &event, &pux, &puy, st))
         return DEM_OK;
     perm_frame_fractures(r, event);
-    pore_conduit_geometry(&r->pn, &r->g, &r->b, pux, puy, o->radius_factor, o->length_factor,
-                          r->radius, r->length);
+    /* the frames of --geometry updated hold large total displacements: the
+     * conduits open along the deformed line of centres (docs/MODEL-flow.md) */
+    (r->updated ? pore_conduit_geometry_updated : pore_conduit_geometry)(
+        &r->pn, &r->g, &r->b, pux, puy, o->radius_factor, o->length_factor, r->radius, r->length);
     flow_network_free(&r->net);
     pore_flow_network(&r->pn, r->map, r->nmerged, r->radius, r->length, &r->net);
     solve_job job[2];
@@ -497,7 +531,7 @@ static void write_permeability(dem_stream *s, perm_run *r, permeability_stats *s
 }
 
 /* Step: the header keys that describe flow's sections. */
-static void write_flow_keys(dem_stream *s, const permeability_options *o, double t)
+static void write_flow_keys(dem_stream *s, const permeability_options *o, double t, int updated)
 {
     dem_set(s, "flow_direction",
             o->direction == FLOW_DIR_Y ? "y" : o->direction == FLOW_DIR_X ? "x" : "both");
@@ -506,6 +540,13 @@ static void write_flow_keys(dem_stream *s, const permeability_options *o, double
     dem_set(s, "flow_units", "mm^2");
     dem_set_double(s, "flow_radius_factor", o->radius_factor);
     dem_set_double(s, "flow_length_factor", o->length_factor);
+    /* written on the deformed geometry only, so that a frozen run's
+     * header is what it was; a stale one (the stream reflowed after a
+     * frozen load-step) is removed */
+    if (updated)
+        dem_set(s, "flow_geometry", "updated");
+    else
+        dem_unset(s, "flow_geometry");
 }
 
 dem_status permeability_stream_pressures(dem_stream *s, const permeability_options *o,
@@ -534,7 +575,7 @@ dem_status permeability_stream_pressures(dem_stream *s, const permeability_optio
             st->frames = r.nframe;
             write_permeability(s, &r, st);
             write_pressures(s, r.pp, r.nframe, r.pn.npore);
-            write_flow_keys(s, o, r.t);
+            write_flow_keys(s, o, r.t, r.updated);
         }
     }
     perm_run_free(&r, st);

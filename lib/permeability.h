@@ -63,6 +63,15 @@ typedef struct {
     int zero_k0[2];                /* k of frame 0 is 0: relative k written as 0 */
 } permeability_stats;
 
+/* Do the frames of s come from the deformed geometry?  1 when the last
+ * load-step of the stream's history ran with --geometry updated (its
+ * frames hold large total displacements from the packed positions,
+ * docs/MODEL-large.md), 0 otherwise (the frozen loop, or no load-step).
+ * Their conduits open along the deformed line of centres
+ * (pore_conduit_geometry_updated), and flow writes the header key
+ * flow_geometry updated. */
+int permeability_geometry_updated(const dem_stream *s);
+
 /* Compute the pore network and permeabilities of stream s (in place: adds
  * the pores, conduits and permeability sections and the flow_* header
  * keys, leaves everything else untouched).  Returns DEM_OK; DEM_EDATA with

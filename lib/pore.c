@@ -649,6 +649,30 @@ void pore_conduit_geometry(const pore_network *pn, const grain_set *g, const bon
     }
 }
 
+void pore_conduit_geometry_updated(const pore_network *pn, const grain_set *g, const bond_set *b,
+                                   const double *ux, const double *uy, double radius_factor,
+                                   double length_factor, double *radius, double *length)
+{
+    for (size_t c = 0; c < pn->nconduit; c++) {
+        int64_t i = pn->bond[c], a = b->a[i], bb = b->b[i];
+        double dn = 0;
+        if (ux) {
+            /* d0 the packed line of centres, D = u_b - u_a, d = d0 + D the
+             * deformed one: dn = |d| - |d0|, the change of the centre
+             * distance along the deformed direction d / |d|, written as
+             * (2 d0.D + D.D) / (|d| + |d0|) so that a small change keeps
+             * its digits (as lib/large.c's spring length). */
+            double d0x = g->x[bb] - g->x[a], d0y = g->y[bb] - g->y[a];
+            double Dx = ux[bb] - ux[a], Dy = uy[bb] - uy[a];
+            double c0 = hypot(d0x, d0y), d = hypot(d0x + Dx, d0y + Dy);
+            dn = (2 * (d0x * Dx + d0y * Dy) + Dx * Dx + Dy * Dy) / (d + c0);
+        }
+        double lp = b->length[i] + dn; /* deformed bond length L + dn */
+        radius[c] = lp > 0 ? radius_factor * lp : 0;
+        length[c] = length_factor * b->width[i];
+    }
+}
+
 double pore_conductance(double radius, double length)
 {
     if (!(radius > 0))

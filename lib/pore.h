@@ -74,6 +74,18 @@ void pore_conduit_geometry(const pore_network *pn, const grain_set *g, const bon
                            const double *ux, const double *uy, double radius_factor,
                            double length_factor, double *radius, double *length);
 
+/* The same on the deformed geometry (frames of load-step --geometry
+ * updated, whose displacements are total ones from the packed positions
+ * and large): dn = |d0 + u_b - u_a| - |d0|, the change of the centre
+ * distance measured along the deformed line of centres (d0 = x_b - x_a),
+ * instead of its projection on the packed direction n.  The two agree to
+ * first order in the displacements (pore_conduit_geometry is that first
+ * order, the frozen loop's small-displacement kinematics); a rigid
+ * rotation of a pair leaves this dn at 0 (docs/MODEL-flow.md). */
+void pore_conduit_geometry_updated(const pore_network *pn, const grain_set *g, const bond_set *b,
+                                   const double *ux, const double *uy, double radius_factor,
+                                   double length_factor, double *radius, double *length);
+
 /* Hagen-Poiseuille conductance of a circular conduit, pi r^4 / (8 l)
  * (Eq. 4; viscosity 1, it cancels in the permeability).  0 for r <= 0. */
 double pore_conductance(double radius, double length);

@@ -28,7 +28,9 @@ strains of 1e-3).
   NAME_pores.pvd   pores (points: area, pressures p_y, p_x, coalesced) and conduits
                    (lines between pore centroids, or to the reservoir
                    wall): per frame radius r = c_r (L + dn), length
-                   l = c_l W, conductance pi r^4 / (8 l) (Eq. 4) and, with
+                   l = c_l W, conductance pi r^4 / (8 l) (Eq. 4; dn along
+                   the deformed line of centres when flow wrote
+                   flow_geometry updated, as flow computed it) and, with
                    a pressures section (flow --pressures), the pressure at
                    both ends and the flow rate a -> b in each direction.
                    A pore moves with the mean displacement of the grains
@@ -514,6 +516,7 @@ def convert(data, source, outdir, name):
                 press["p_y"][frame_row[int(f)], p] = py
                 press["p_x"][frame_row[int(f)], p] = px
         pn = dict(npore=npore, nc=nc, ca=ca, cb=cb, cbond=cbond, c_r=c_r, c_l=c_l, pts=ppts,
+                  updated=header.get("flow_geometry") == "updated",
                   lines=plines, around=around, boundary=boundary, press=press, area=pores["area"])
 
     os.makedirs(outdir, exist_ok=True)
@@ -561,8 +564,15 @@ def convert(data, source, outdir, name):
             continue
         npore, nc, ca, cb = pn["npore"], pn["nc"], pn["ca"], pn["cb"]
         cbond = pn["cbond"]
-        # conduits on the deformed bonds (docs/MODEL-flow.md, Eq. 4)
-        r = pn["c_r"] * (bonds["length"][cbond] + dn[cbond])
+        # conduits on the deformed bonds (docs/MODEL-flow.md, Eq. 4); on the
+        # deformed geometry (flow_geometry updated) the opening is the change
+        # of the centre distance along the deformed line of centres, as flow
+        # computed it
+        dnc = dn[cbond]
+        if pn["updated"]:
+            ca_, cb_ = ba[cbond], bbg[cbond]
+            dnc = np.hypot(dx[cbond] + ux[k, cb_] - ux[k, ca_], dy[cbond] + uy[k, cb_] - uy[k, ca_]) - dist[cbond]
+        r = pn["c_r"] * (bonds["length"][cbond] + dnc)
         r = np.where(r > 0, r, 0.0)
         ln = pn["c_l"] * bonds["width"][cbond]
         g = np.pi * r ** 4 / (8 * ln)

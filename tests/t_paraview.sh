@@ -87,6 +87,23 @@ check(np.allclose(p.point_data["displacement"][1], [(-0.002 + 0.002 + 0.002) / 3
       "pores: displacement = mean of the grains of its conduits' bonds")
 check("p_y" not in p.point_data, "pores: no pressures section, no pressures")
 PY
+# the deformed geometry (flow wrote flow_geometry updated): the conduit
+# opens by |d0 + D| - |d0| along the deformed line of centres, as flow
+# computed it; bond 4's grains move across it (D.d0 = 0), so the rules differ
+sed 's/^units mm$/units mm\nflow_geometry updated/' small.dem > small_upd.dem
+"$PYTHON" "$PV" --out pvu small_upd.dem 2>/dev/null
+"$PYTHON" - <<'PY'
+import meshio, numpy as np
+def check(ok, what):
+    print(("ok - " if ok else "not ok - ") + what)
+p = meshio.read("pvu/specimen_pores_0002.vtu")
+dn4 = np.hypot(2 + 0.004, 2 - 0.004) - np.sqrt(8)  # grains 0 (1, 1) and 3 (3, 3)
+r = np.array([0.204, 0.9 + dn4, 0.204])
+check(np.allclose(p.cell_data["radius"][0], r, rtol=1e-14, atol=0) and dn4 > 5e-6,
+      "flow_geometry updated: conduit radius c_r (L + |d0 + D| - |d0|) of frame 2 (bond 4 opens by %.3g)" % dn4)
+q = meshio.read("pv/specimen_pores_0002.vtu")
+check(abs(q.cell_data["radius"][0][1] - 0.9) < 1e-15, "without the key: bond 4 moved across itself keeps L = 0.9")
+PY
 "$BIN/dem-cat" --format binary small.dem > small.bin
 "$PYTHON" "$PV" --out pvb --name specimen < small.bin
 same=1; for f in pv/*; do cmp -s "$f" "pvb/${f#pv/}" || same=0; done

@@ -47,8 +47,58 @@ static void square(dem_stream *s)
         records_put_displacement(d, (size_t)k, 1, k, 0, 0, 0);
 }
 
+/* Which load-step made the frames: the last load-step history line, its
+ * last --geometry (separate value or =value); other tools' lines do not
+ * count. */
+static void test_geometry_marker(void)
+{
+    static const struct {
+        const char *lines[3];
+        int want;
+    } cases[] = {
+        {{"pack 0.1.0 --seed 1", NULL, NULL}, 0},
+        {{"load-step 0.1.0 --until-post-peak 0.5", NULL, NULL}, 0},
+        {{"load-step 0.1.0 --geometry updated --control displacement", NULL, NULL}, 1},
+        {{"load-step 0.1.0 --geometry=updated", NULL, NULL}, 1},
+        {{"load-step 0.1.0 --geometry updated --geometry frozen", NULL, NULL}, 0},
+        {{"load-step 0.1.0 --geometry=frozen --geometry=updated", NULL, NULL}, 1},
+        {{"load-step 0.1.0 --geometry updated", "load-step 0.1.0 --until-strain 0.01", NULL}, 0},
+        {{"load-step 0.1.0 --geometry updated", "flow 0.1.0 --geometry frozen", NULL}, 1},
+        {{"load-step 0.1.0 --geometry-tol 0.1 updated", NULL, NULL}, 0},
+        {{"load-step 0.1.0 --geometry updatedx", NULL, NULL}, 0},
+    };
+    int ok = 1;
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        dem_stream s;
+        dem_stream_init(&s);
+        for (int j = 0; j < 3 && cases[k].lines[j]; j++) {
+            /* a history line as dem_add_history writes it: "TOOL VERSION ARGS" */
+            const char *line = cases[k].lines[j];
+            const char *sp = strchr(line, ' ');
+            char tool[32];
+            snprintf(tool, sizeof tool, "%.*s", (int)(sp - line), line);
+            char *rest = xstrdup(sp + 1 + strcspn(sp + 1, " ") + 1);
+            char *av[16] = {tool};
+            int ac = 1;
+            for (char *w = strtok(rest, " "); w && ac < 16; w = strtok(NULL, " "))
+                av[ac++] = w;
+            dem_add_history(&s, tool, ac, av);
+            free(rest);
+        }
+        int got = permeability_geometry_updated(&s);
+        if (got != cases[k].want) {
+            ok = 0;
+            printf("# case %zu: got %d, want %d\n", k, got, cases[k].want);
+        }
+        dem_stream_free(&s);
+    }
+    CHECK(ok, "the frames' geometry from the last load-step's --geometry (%zu cases)",
+          sizeof cases / sizeof cases[0]);
+}
+
 int main(void)
 {
+    test_geometry_marker();
     dem_stream s;
     square(&s);
     permeability_options o;

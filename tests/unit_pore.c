@@ -428,6 +428,67 @@ static void test_geometry(void)
     spec_free(&s);
 }
 
+/* The deformed geometry (--geometry updated frames): dn = |d0 + D| - |d0|
+ * along the deformed line of centres.  A rigid rotation of the square by
+ * 30 degrees about grain 0 leaves every conduit as packed, where the
+ * small-displacement rule shortens every bond by c0 (1 - cos 30) = 0.134,
+ * more than L = 0.05, and closes them all; a shear of
+ * grain 1 across its bond opens that conduit by sqrt(c0^2 + s^2) - c0,
+ * where the projection on the packed direction gives 0. */
+static void test_geometry_updated(void)
+{
+    specimen s;
+    spec_init(&s, 4, 4, 3, 3);
+    grain(&s, 0.5, 0.5);
+    grain(&s, 1.5, 0.5);
+    grain(&s, 1.5, 1.5);
+    grain(&s, 0.5, 1.5);
+    bond(&s, 0, 1);
+    bond(&s, 1, 2);
+    bond(&s, 2, 3);
+    bond(&s, 0, 3);
+    pore_network pn;
+    char err[512];
+    pore_network_build(&pn, &s.g, &s.b, err, sizeof err);
+    double ux[4], uy[4], rad[4], len[4], rlin[4];
+    double ca = cos(3.14159265358979323846 / 6), sa = 0.5;
+    for (int k = 0; k < 4; k++) {
+        double x = s.g.x[k] - 0.5, y = s.g.y[k] - 0.5;
+        ux[k] = ca * x - sa * y - x;
+        uy[k] = sa * x + ca * y - y;
+    }
+    pore_conduit_geometry_updated(&pn, &s.g, &s.b, ux, uy, 2.0, 3.0, rad, len);
+    pore_conduit_geometry(&pn, &s.g, &s.b, ux, uy, 2.0, 3.0, rlin, len);
+    double worst = 0, worst_lin = 0;
+    for (size_t c = 0; c < 4; c++) {
+        worst = fmax(worst, fabs(rad[c] - 2 * 0.05));
+        worst_lin = fmax(worst_lin, rlin[c]); /* 0.05 - (1 - cos 30) < 0: closed */
+    }
+    CHECK(worst < 1e-15, "rigid rotation by 30 deg: deformed conduits as packed (worst %.3g)",
+          worst);
+    CHECK(worst_lin < 1e-15 && pn.nconduit == 4,
+          "the same rotation, small-displacement rule: L - c0 (1 - cos 30) < 0 closes all four (largest r %.3g)",
+          worst_lin);
+    double zx[4] = {0, 0, 0, 0}, zy[4] = {0, 0.3, 0, 0};
+    pore_conduit_geometry_updated(&pn, &s.g, &s.b, zx, zy, 1.0, 1.0, rad, len);
+    pore_conduit_geometry(&pn, &s.g, &s.b, zx, zy, 1.0, 1.0, rlin, len);
+    double r_b0 = -1, rl_b0 = -1, r_b1 = -1;
+    for (size_t c = 0; c < 4; c++) {
+        if (pn.bond[c] == 0)
+            r_b0 = rad[c], rl_b0 = rlin[c];
+        if (pn.bond[c] == 1)
+            r_b1 = rad[c];
+    }
+    /* grain 1 moves up by 0.3: bond 0 (0->1) is sheared across its packed
+     * direction; bond 1 (1->2) shortens to 0.7, dn = -0.3 < -L: closed */
+    CHECK_REL(r_b0, 0.05 + sqrt(1 + 0.09) - 1, 1e-14,
+              "shear across a bond opens it by sqrt(c0^2 + s^2) - c0");
+    CHECK(rl_b0 == 0.05, "the small-displacement rule: the same shear leaves it at L");
+    CHECK(r_b1 == 0, "a bond shortened by more than L closes");
+    pore_network_free(&pn);
+    spec_free(&s);
+}
+
 int main(void)
 {
     test_square();
@@ -437,5 +498,6 @@ int main(void)
     test_bad();
     test_random();
     test_geometry();
+    test_geometry_updated();
     UNIT_DONE();
 }
