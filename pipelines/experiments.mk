@@ -53,6 +53,14 @@ FRAMES    ?= 1
 PYTHON    ?= /usr/bin/python3
 # Extra options of every flow step (e.g. --balance-tol).
 FLOW_OPTS ?=
+# The long runs (biaxial-lab, the stress paths, size-effect) write a progress
+# line on stderr every PROGRESS seconds, so make shows them under way
+# (load-step --progress: event, load factor, the peak so far and its event,
+# axial strain, elapsed seconds); a run shorter than PROGRESS prints none.
+# PROGRESS=0: silent.  (It is an argument of the run: the streams' history
+# line records it.)
+PROGRESS ?= 30
+LONG_PROGRESS = $(if $(filter-out 0,$(PROGRESS)),--progress $(PROGRESS))
 # Events at which crack-stats writes specimen tables (Figs. 7, 10, 11).
 SPECIMEN_AT ?= 0,pre:0.75,peak,last
 
@@ -76,7 +84,7 @@ $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
 $(1)/seed-%/assembled.dem: $(1)/seed-%/cemented.dem $(BIN)/assemble
 	$(BIN)/assemble $(3) --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(1)/seed-%/loaded.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step
-	$(BIN)/load-step $(SCENE_LOADSTEP) $(4) --stats $$< > $$@ 2> $$(@D)/load-step.stats \
+	$(BIN)/load-step $(SCENE_LOADSTEP) $(4) --stats=$$(@D)/load-step.stats $$< > $$@ \
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }
 ifeq ($(5),yes)
 $(1)/seed-%/flowed.dem: $(1)/seed-%/loaded.dem $(BIN)/flow
@@ -234,7 +242,7 @@ LAB_STRAIN          ?= 0.03
 LAB_ASSEMBLE := --loading confined --confinement $(LAB_CONFINEMENT) $(TABLE2) --model frictional \
   --sides $(LAB_SIDES) --platen-friction $(LAB_PLATEN_FRICTION)
 LAB_LOADSTEP := --geometry updated --control displacement --post-peak-window $(LONG_WINDOW) \
-  --until-strain $(LAB_STRAIN)
+  --until-strain $(LAB_STRAIN) $(LONG_PROGRESS)
 $(eval $(call specimen,$(R)/biaxial-lab,,$(LAB_ASSEMBLE),$(LAB_LOADSTEP),yes))
 CASES += biaxial-lab
 .PHONY: biaxial-lab
@@ -323,7 +331,7 @@ $(SE)/n$(1)/$(c)/seed-%/assembled.dem: $(SE)/n$(1)/specimens/seed-%/cemented.dem
 	$(BIN)/assemble $(SIZE_ASSEMBLE_$(c)) --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(SE)/n$(1)/$(c)/seed-%/curve.tsv: $(SE)/n$(1)/$(c)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(BIN)/crack-stats
 	{ $(BIN)/load-step --until-post-peak $(POST_PEAK) --frames-every $(call size_every,$(1)) \
-	    --frames-at $(SIZE_FRAMES_AT) --format binary --stats=$$(@D)/load-step.stats $$< \
+	    --frames-at $(SIZE_FRAMES_AT) $(LONG_PROGRESS) --format binary --stats=$$(@D)/load-step.stats $$< \
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$(@D): specimen collapsed (exit 3), events kept" >&2; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
 	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
@@ -402,7 +410,7 @@ $(SP)/$(1)/seed-%/assembled.dem: $(SP)/specimens/$(2)/seed-%/cemented.dem $(BIN)
 	@mkdir -p $$(@D)
 	$(BIN)/assemble $(3) --format binary --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(SP)/$(1)/seed-%/curve.tsv: $(SP)/$(1)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(BIN)/crack-stats $(5)
-	{ $(BIN)/load-step --frames-every $(FRAMES) $(4) --format binary --stats=$$(@D)/load-step.stats $$< \
+	{ $(BIN)/load-step --frames-every $(FRAMES) $(4) $(LONG_PROGRESS) --format binary --stats=$$(@D)/load-step.stats $$< \
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$(@D): specimen collapsed (exit 3), events kept" >&2; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
 	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
@@ -449,7 +457,7 @@ $(SP)/lab-path/seed-%/assembled.dem: $(SP)/specimens/medium/seed-%/cemented.dem 
 	@mkdir -p $(@D)
 	$(BIN)/assemble --loading biaxial $(TABLE2) --format binary --stats $< > $@ 2> $(@D)/assemble.stats
 $(SP)/lab-path/seed-%/loaded.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step
-	$(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) --format binary --stats=$(@D)/load-step.stats $< > $@ \
+	$(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) $(LONG_PROGRESS) --format binary --stats=$(@D)/load-step.stats $< > $@ \
 	  || { rc=$$?; [ $$rc -eq 3 ] || exit $$rc; echo "$(@D): specimen collapsed (exit 3), events kept" >&2; }
 $(SP)/lab-path/seed-%/paraview.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step $(BIN)/flow
 	{ $(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) --frame-bonds stiffness $< \
@@ -558,7 +566,7 @@ $(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
 # results/<scene>/seed-<S>/paraview/, running the pipeline up to it first.
 # The series is written to a temporary folder and renamed when complete.
 SCENES := biaxial uniaxial-parallel uniaxial-perpendicular $(foreach k,$(SWEEP),stiffness-sweep/k$(k)) \
-	$(foreach c,$(CEMENTS),cementation/$(c)) biaxial-contact biaxial-long biaxial-frictional \
+	$(foreach c,$(CEMENTS),cementation/$(c)) biaxial-contact biaxial-long biaxial-frictional biaxial-lab \
 	$(SP_SCENES)
 .PHONY: paraview help
 ifneq ($(filter paraview,$(MAKECMDGOALS)),)
@@ -615,6 +623,7 @@ Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
 Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the paper's
   10 x 20 mm box, ~650 grains; make size-effect names the recommended size), PACK_OPTS
   (further pack options), POST_PEAK ($(POST_PEAK)), FRAMES ($(FRAMES)), FLOW_OPTS,
+  PROGRESS ($(PROGRESS): seconds between the progress lines of the long runs, 0 silent),
   SPECIMEN_AT ($(SPECIMEN_AT)), RESULTS ($(RESULTS)), RUNNER (local or slurm),
   SIZES, SIZES_UNDEFORMED ($(SIZES_UNDEFORMED): undeformed specimen only; default 100000 200000
   with the default SIZES, none when SIZES is given) and
