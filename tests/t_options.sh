@@ -128,5 +128,10 @@ expect_fail 2 "unexpected argument 's.txt' (to write the stats to a file: --stat
     "$BIN/pack" --stats s.txt
 "$BIN/load-step" --help >ls.help
 check "load-step --help: --frames-every N says every N events" grep -q -- '--frames-every N .*every N events' ls.help
+check "load-step --help: --until-post-peak X defines its factor (X x peak)" \
+    grep -q -- '--until-post-peak X .*<= X x peak, X this option' ls.help
+"$BIN/assemble" --help >as.help
+check "assemble --help: platens frictional with --platen-friction, not 'rigid and frictionless'" \
+    sh -c "grep -q 'frictionless unless --platen-friction makes their contacts frictional' as.help && ! grep -q 'rigid and frictionless' as.help"
 check "--help shows --stats[=FILE] for every tool" \
     sh -c 'for t in pack cement assemble load-step flow crack-stats dem-cat; do "$BIN/$t" --help | grep -q -- "--stats\[=FILE\]" || exit 1; done'

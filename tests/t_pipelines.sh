@@ -141,6 +141,13 @@ for c in stress-paths/confined/s1 stress-paths/lab-path; do
         sh -c "test $? -eq 0 && test -s '$R/$c/seed-1/paraview/specimen_grains.pvd' && test \$(ls '$R/$c/seed-1/paraview/' | grep -c '^specimen_grains_.*\.vtu$') -gt 1"
 done
 expect_fail 2 "is not a scene" "${M[@]}" paraview CASE=stress-paths/nosuch
+# and the laboratory's test (issue 35 item 10): a scene of make paraview,
+# named in make help's scene list
+"${M[@]}" -n paraview CASE=biaxial-lab > pvlab.n 2>&1
+check "make paraview CASE=biaxial-lab: a scene (its paraview.py step planned)" \
+    grep -q "paraview.py --out $R/biaxial-lab/seed-1/paraview.tmp" pvlab.n
+check "make help: biaxial-lab in the paraview scene list" \
+    sh -c "make -s --no-print-directory -C '$ROOT' help | grep -A1 'scenes:' | grep -qw biaxial-lab"
 # SIZES_UNDEFORMED follows SIZES (issue 28 item 17): SIZES=650 packs no 100 000-grain specimen
 "${M[@]}" -n RESULTS="$PWD/res-se" size-effect SIZES=650 > se650.txt 2>&1
 check "make size-effect SIZES=650: no undeformed 100000 or 200000-grain specimen planned" \

@@ -79,6 +79,10 @@ expect_fail 1 "nan.bin: byte $off: section 'grains', row 1, column 'x': non-fini
 expect_fail 1 "error writing standard output" sh -c "\"$C\" g.dem > /dev/full"
 # usage
 expect_fail 2 "unknown option '--nope'" "$C" --nope g.dem
+# a section the stream does not have: the message lists those it has, in order
+expect_fail 1 "cement_small.dem: no section 'nosuch' (its sections: grains, bonds)" "$C" --section nosuch "$FIXTURES/cement_small.dem"
+printf 'DEMSTREAM 1 text\nbox_width 1\nend_header\nend_stream\n' > nosec.dem
+expect_fail 1 "nosec.dem: no section 'grains' (its sections: none)" "$C" --section grains nosec.dem
 expect_fail 2 "unexpected argument" "$C" g.dem g.dem
 expect_fail 2 "bad value for --format" "$C" --format xml g.dem
 

@@ -117,8 +117,9 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
         "Read a cemented specimen (grains, bonds) and write the model stream load-step needs: "
         "header keys material_* and loading*, sections springs (bond, active, kn, ks), "
         "skeleton (grain, dof, status 0 load-bearing / 1 rattler / 2 mechanism) and pins "
-        "(dof, stiffness).  Platens are rigid and frictionless; the bottom and left ones are "
-        "held.  --contact and --shear-softening are options beyond the paper's rules "
+        "(dof, stiffness).  Platens are rigid, frictionless unless --platen-friction makes their "
+        "contacts frictional (--sides membrane: the lateral ones a membrane); the bottom and "
+        "left ones are held.  --contact and --shear-softening are options beyond the paper's rules "
         "(header keys material_contact, material_contact_stiffness, material_shear_softening, "
         "material_stiffness_length, written only when on).  Other sections pass through.",
         opts, 1};

@@ -11,6 +11,24 @@
 #include "units.h"
 #include "util.h"
 
+/* "a, b, c" of the stream's sections in stream order (for the message of a
+ * --section the stream does not have), or "none". */
+static void section_names(const dem_stream *s, char *buf, size_t len)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < s->nsec && n + 1 < len; i++) {
+        int w = snprintf(buf + n, len - n, "%s%s", i ? ", " : "", s->sec[i]->name);
+        if (w < 0 || (size_t)w >= len - n) {
+            snprintf(buf + (len > 5 ? len - 5 : 0), len > 5 ? 5 : len, "...");
+            return;
+        }
+        n += (size_t)w;
+    }
+    if (s->nsec == 0)
+        snprintf(buf, len, "none");
+}
+
 int main(int argc, char **argv)
 {
     int format = 0, stats = 0;
@@ -70,8 +88,11 @@ int main(int argc, char **argv)
         printf("%s\n", v);
     } else if (section) {
         dem_section *sec = dem_find(&s, section);
-        if (!sec)
-            die(EXIT_DATA, "%s: no section '%s'", s.source, section);
+        if (!sec) {
+            char names[1024];
+            section_names(&s, names, sizeof names);
+            die(EXIT_DATA, "%s: no section '%s' (its sections: %s)", s.source, section, names);
+        }
         if (units_write_section_tsv(stdout, sec, physical ? &units : NULL) != 0) {
             tool_write_failed(errno); /* returns only on EPIPE, stdout closed */
             dem_stream_free(&s);

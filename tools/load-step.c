@@ -48,7 +48,8 @@ static void parse_args(int argc, char **argv, args *a)
         {"events", OPT_LONG, &a->eo.max_events, OPT_DEST, "stop after this many events (0: no limit)", 0,
          2000000000, NULL},
         {"until-post-peak", OPT_DOUBLE, &a->eo.until_post_peak, OPT_DEST,
-         "stop after the peak once the load factor is <= F x peak (0: off)", 0, 1, NULL},
+         "stop after the peak once the load factor is <= X x peak, X this option's value "
+         "(0.5: half the peak; 0: off)", 0, 1, NULL},
         {"post-peak-window", OPT_LONG, &a->eo.post_peak_window, OPT_DEST,
          "--until-post-peak: ... for this many consecutive events (1: the first fall below)",
          1, 2000000000, NULL},
