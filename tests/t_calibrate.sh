@@ -66,10 +66,10 @@ check "ucs and k0 only: G/E, Cs/Ct and the stiffness scale unidentifiable, no se
 "$C" "$ROOT/fixtures/rocks/castlegate.rock" --grains 300 --seeds 1-3 > cg.tsv
 check "castlegate.rock: k0 900 mD matched exactly by c_r (closed form)" close_rel "$(stat_of k0_mD cg.tsv)" 900 1e-9
 check "castlegate.rock: its missing values are listed" test "$(grep -c '^missing	' cg.tsv)" -ge 4
-# issue 26: every target of the shipped rock files cites its row of ROCK-DATA.md (or the paper's Table 1)
+# issue 26: every target of the shipped rock files cites its row of SOURCES.md (or the paper's Table 1)
 for r in berea castlegate bentheimer excavation; do
-    check "$r.rock: every target line cites ROCK-DATA.md or the paper's Table 1" \
-        awk '$1=="target" { n++; if ($0 !~ /ROCK-DATA\.md|Table 1/) bad=1 } END{exit bad || !n}' "$ROOT/fixtures/rocks/$r.rock"
+    check "$r.rock: every target line cites SOURCES.md or the paper's Table 1" \
+        awk '$1=="target" { n++; if ($0 !~ /SOURCES\.md|Table 1/) bad=1 } END{exit bad || !n}' "$ROOT/fixtures/rocks/$r.rock"
 done
 
 # ---- confined and hydrostatic targets: friction angle, cohesion, k at a pressure ----

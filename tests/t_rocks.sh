@@ -51,6 +51,38 @@ check "berea.rock: ucs, tensile and friction_angle targets" \
 check "castlegate.rock: k0 and k_ratio_hydrostatic@20.68 (-35 %) targets" \
     test "$(awk '$1=="target"{print $2 ":" $3}' "$FIXTURES/rocks/castlegate.rock" | tr '\n' ' ')" = "k0:900 k_ratio_hydrostatic@20.68:0.65 "
 
+# ---- the sources travel with the repository (issue 35 item 9) ----
+# fixtures/rocks/SOURCES.md holds them; no rock file, doc, README line or
+# pipeline cites a file outside the repository; every target that cites
+# SOURCES.md names a rock it has a section or row of, and every number of
+# the citation (before its reference in parentheses) is in SOURCES.md
+S=$FIXTURES/rocks/SOURCES.md
+check "fixtures/rocks/SOURCES.md: the sources, with the Castlegate, Berea and other sandstones' tables" \
+    sh -c "grep -q '^### Castlegate sandstone' '$S' && grep -q '^### Berea sandstone' '$S' && grep -q '^### Other sandstones' '$S' && test \$(grep -c '^|' '$S') -ge 20"
+check "no rock file, doc, README or pipeline cites ../shared or ROCK-DATA.md" \
+    sh -c "! grep -l '\.\./shared\|ROCK-DATA' '$ROOT'/fixtures/rocks/*.rock '$ROOT'/docs/*.md '$ROOT'/README.md '$ROOT'/pipelines/*.sh '$ROOT'/pipelines/*.py"
+"$PYTHON" - "$S" "$FIXTURES"/rocks/*.rock <<'PY'
+import re, sys
+src = open(sys.argv[1]).read()
+n, bad = 0, []
+for path in sys.argv[2:]:
+    for line in open(path):
+        w = line.split()
+        if not w or w[0] != "target" or "SOURCES.md" not in line:
+            continue
+        n += 1
+        cit = line.split("SOURCES.md", 1)[1]
+        rock = cit.split()[0].rstrip(",")
+        # a heading or the first cell of a row names the rock
+        if not re.search(r"^(###[^\n]*|\|[^|\n]*)\b%s\b" % re.escape(rock), src, re.I | re.M):
+            bad.append("%s: %s: no section or row of '%s'" % (path, w[1], rock))
+        for num in re.findall(r"\d+(?:\.\d+)?", cit.split("(")[0]):
+            if not re.search(r"(?<![\d.])%s(?![\d])" % re.escape(num), src):
+                bad.append("%s: %s: %s not in SOURCES.md" % (path, w[1], num))
+print(("ok - " if n >= 9 and not bad else "not ok - ") +
+      "%d targets citing SOURCES.md: their rock and numbers are in it%s" % (n, "; " + "; ".join(bad) if bad else ""))
+PY
+
 # ---- out of range: flagged in achieved.tsv and on stderr, with the range's line ----
 printf 'demrock-rock 1\n%s\ntarget tensile 2 0.5 MPa lab\nrange tensile 0.1 0.5 MPa a test range\n' "$T" > rg.rock
 mkdir -p rg
