@@ -69,7 +69,7 @@ fi
 echo
 echo "## Figures"
 echo
-echo "- [calibration.png](calibration.png): stress-strain curves of every seed over the measured UCS and tensile strength, and z of every target."
+echo "- [calibration.png](calibration.png): stress-strain curves of every seed over the measured UCS and tensile strength (strain in %), and z of every target (red, with its value, beyond 2)."
 [ -e "$OUT/envelope.png" ] && echo "- [envelope.png](envelope.png): the confined peaks and their envelope over the measured friction line."
 echo "- [k-pressure.png](k-pressure.png): the predicted k against hydrostatic pressure$( [ -s "$OUT/k-ratio-targets.tsv" ] && echo ", over the measured k/k0 points")."
 exit 0

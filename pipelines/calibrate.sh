@@ -44,9 +44,10 @@ scol=7 ylab='axial stress (MPa)'
 if awk -F'\t' '$1=="ucs" && $13 ~ /^not identified/ {f=1} END{exit !f}' "$OUT/achieved.tsv"; then
     scol=4 ylab='axial stress (model units: the strength scale is not identified)'
 fi
-xlab='axial strain'
+# the strain in per cent (a tick reads 0.2 %, not 0.002 or 2e-03)
+xlab='axial strain (%)'
 if awk -F'\t' '$1=="e50" && $13 ~ /^not identified/ {f=1} END{exit !f}' "$OUT/achieved.tsv"; then
-    xlab='axial strain (of the held Table-2 stiffness: the stiffness scale is not identified)'
+    xlab='axial strain (%; of the held Table-2 stiffness: the stiffness scale is not identified)'
 fi
 tmp="$OUT/calibration.tmp.png"; tmpv="$OUT/calibration.tmp.pdf"
 for term in "pngcairo size 1200,500" "pdfcairo size 12in,5in"; do
@@ -60,14 +61,22 @@ set xlabel '$xlab'; set ylabel '$ylab'
 set title 'compression (+) and tension (-), every seed'
 ucs=$ucs; ucs_sd=$ucs_sd; ten=$ten; ten_sd=$ten_sd
 set style fill transparent solid 0.2 noborder
-plot '$OUT/curves.tsv' using (strcol(2) eq 'unconfined' ? \$5 : NaN):$scol every ::1 with points pt 7 ps 0.3 lc rgb '#1f77b4' title 'unconfined: events', \
-     '' using (strcol(2) eq 'tension' ? \$5 : NaN):(-\$$scol) every ::1 with points pt 7 ps 0.3 lc rgb '#d62728' title 'tension: events'$targets
+set format x '%g'
+plot '$OUT/curves.tsv' using (strcol(2) eq 'unconfined' ? 100*\$5 : NaN):$scol every ::1 with points pt 7 ps 0.3 lc rgb '#1f77b4' title 'unconfined: events', \
+     '' using (strcol(2) eq 'tension' ? 100*\$5 : NaN):(-\$$scol) every ::1 with points pt 7 ps 0.3 lc rgb '#d62728' title 'tension: events'$targets
+set format x '% h'
 set title 'achieved against target, in uncertainties'
 set xlabel ''; set ylabel 'z = (achieved - target) / uncertainty'
 set style data histogram; set boxwidth 0.5; set style fill solid 0.6
-set xtics rotate by 0; set yrange [*<-2:2<*]; set key off  # at least z in -2..2
+set xtics rotate by 0; set yrange [*<-2.5:2.5<*]; set key top right  # at least z in -2.5..2.5
 set xtics noenhanced
-plot '$OUT/calibration-targets.tsv' using 0:8:xtic(1) with boxes lc rgb '#2ca02c', 0 with lines lc rgb 'black'
+# a z beyond +-2 (no match within the rock file's uncertainty) in red, with
+# its value on the bar; the band |z| <= 2 dashed
+zbad(z) = abs(z) > 2
+plot '$OUT/calibration-targets.tsv' using 0:(zbad(\$8) ? NaN : \$8):xtic(1) with boxes lc rgb '#2ca02c' title '|z| <= 2', \
+     '' using 0:(zbad(\$8) ? \$8 : NaN) with boxes lc rgb '#d62728' title 'beyond 2', \
+     '' using 0:(zbad(\$8) ? \$8 / 2 : NaN):(sprintf('z = %.1f', \$8)) with labels tc rgb 'black' notitle, \
+     0 with lines lc rgb 'black' notitle, 2 with lines dt 2 lc rgb '#888888' notitle, -2 with lines dt 2 lc rgb '#888888' notitle
 unset multiplot
 GP
     "$GNUPLOT" "$OUT/calibration.gp" 2>"$OUT/gnuplot.log" || { cat "$OUT/gnuplot.log" >&2; rm -f "$tmp" "$tmpv"; exit 1; }

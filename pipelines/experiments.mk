@@ -252,8 +252,15 @@ $(call run_figs,$(R)/biaxial-lab) &: $(R)/biaxial-lab/seed-$(FIRST_SEED)/curve.t
 	$(FIG) all $(R)/biaxial-lab/seed-$(FIRST_SEED) $(R)/biaxial-lab
 $(R)/biaxial-lab/fig09-ensemble.png: $(call seeds_of,biaxial-lab) $(call gp_of,fig09)
 	$(FIG) fig09 $(R)/biaxial-lab/fig09-ensemble $(foreach s,$(SEED_LIST),$(R)/biaxial-lab/seed-$(s))
+# the stress-strain curve of every seed with its volumetric strain beside it
+# (compaction positive: where it turns down the specimen dilates)
+$(R)/biaxial-lab/stress-strain.png: $(call seeds_of,biaxial-lab) $(call gp_of,stress_strain)
+	$(FIG) stress-strain $(R)/biaxial-lab/stress-strain \
+	  "laboratory test, confinement σ_3 = $(LAB_CONFINEMENT) held: stress-strain and volumetric strain" \
+	  $(foreach s,$(SEED_LIST),seed-$(s)=$(R)/biaxial-lab/seed-$(s))
 $(R)/biaxial-lab/figures.done: $(R)/biaxial-lab/ensemble.tsv \
-		$(call run_figs,$(R)/biaxial-lab) $(R)/biaxial-lab/fig09-ensemble.png
+		$(call run_figs,$(R)/biaxial-lab) $(R)/biaxial-lab/fig09-ensemble.png \
+		$(R)/biaxial-lab/stress-strain.png
 	@touch $@
 # make paper runs it beside the paper's rules (LAB=no leaves it out: the
 # updated loop takes minutes a seed)
@@ -640,6 +647,7 @@ help:
 # its inputs is redrawn by the next make.
 .PRECIOUS: $(foreach c,biaxial biaxial-contact biaxial-frictional biaxial-lab,$(call run_figs,$(R)/$(c))) \
 	$(foreach c,biaxial biaxial-contact biaxial-long biaxial-frictional biaxial-lab,$(R)/$(c)/fig09-ensemble.png) $(R)/biaxial/fig12-ensemble.png \
+	$(R)/biaxial-lab/stress-strain.png \
 	$(R)/uniaxial/fig15.png $(R)/uniaxial/fig16.png $(R)/stiffness-sweep/fig13.png $(R)/cementation/fig14.png \
 	$(SE)/size-effect.png
 

@@ -20,7 +20,9 @@
 #   figures.sh paths-k OUT XCOL XLABEL TITLE LABEL=DIR[,DIR...] ...
 #                                             stress paths: k/k0 against XCOL of the envelope
 #   figures.sh stress-strain OUT TITLE LABEL=DIR|TABLE ...   axial stress against strain
-#                                             (DIR/curve.tsv, or TABLE.tsv of the same columns)
+#                                             (DIR/curve.tsv, or TABLE.tsv of the same columns),
+#                                             and the volumetric strain beside it when the
+#                                             tables have it (OUT_dilatancy.tsv)
 #   figures.sh envelope OUT TABLE SIGMA_C Q PHI COHESION   peak stress against confinement
 #   figures.sh ratio OUT TABLE                   k reduction and k at peak against the ratio
 #   figures.sh mean XCOL NBIN PREPEAK OUT_CURVE OUT_COUNTS CURVE.tsv ...
@@ -211,7 +213,8 @@ mean_tables() {
 # (Fig. 9a): every event's axial strain, load / peak and k/k0, with the
 # flags envelope (the event sets a new largest strain: the loading
 # envelope; the others are snap-backs of the saw-tooth) and peak (the
-# first load_rel = 1); OUT_ENVELOPE holds the envelope rows alone.
+# first load_rel = 1), and the axial stress (empty when the curve has no
+# such column); OUT_ENVELOPE holds the envelope rows alone.
 states_table() {
     local curve=$1 out=$2 env=$3 ts te
     need "$curve"
@@ -219,32 +222,75 @@ states_table() {
     tmp_of "$env"; te=$T
     awk -F'\t' -v OFS='\t' -v out="$ts" -v env="$te" '
     FNR == 1 { for (i = 1; i <= NF; i++) h[$i] = i
-               head = "event" OFS "axial_strain" OFS "load_rel" OFS "kyy_rel" OFS "kxx_rel" OFS "envelope" OFS "peak"
+               head = "event" OFS "axial_strain" OFS "load_rel" OFS "kyy_rel" OFS "kxx_rel" OFS "envelope" OFS "peak" OFS "axial_stress"
                print head > out; print head > env; next }
     {   e = (NR == 2 || $h["axial_strain"] + 0 > top); if (e) top = $h["axial_strain"] + 0
         pk = !seen && $h["load_rel"] + 0 >= 1; if (pk) seen = 1
         line = $h["event"] OFS $h["axial_strain"] OFS $h["load_rel"] OFS $h["kyy_rel"] OFS $h["kxx_rel"] OFS e OFS pk
-        print line > out; if (e) print line > env }' "$curve"
+        print line OFS ("axial_stress" in h ? $h["axial_stress"] : "") > out
+        if (e) print line OFS ("axial_stress" in h ? $h["axial_stress"] : "") > env }' "$curve"
     mv -f "$ts" "$out"
     mv -f "$te" "$env"
 }
 
+# panel_table CURVE STATES OUT: what Fig. 9a of one run plots, as key / value
+# rows.  confinement: the lateral stress when every event holds the same one
+# (> 0: a test at constant confinement, the laboratory's), else empty;
+# ordinate: axial_stress there (the stress in the stream's units, with the
+# confinement named), else load_rel (load / peak); sawtooth: yes when a
+# state lies off the loading envelope (a snap-back: the strain fell after
+# an event), no when the run only advanced (displacement control), and
+# then the saw-tooth line, which would be the envelope, is not drawn.
+panel_table() {
+    local t
+    need "$1" "$2"
+    tmp_of "$3"; t=$T
+    awk -F'\t' -v OFS='\t' -v states="$2" '
+    FILENAME != states && FNR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; next }
+    FILENAME != states && $h["event"] + 0 > 0 {
+        if (!("lateral_stress" in h)) { varies = 1; next }
+        l = $h["lateral_stress"] + 0
+        if (!n++) l0 = l
+        else if ((l - l0) ^ 2 > 1e-18 * l0 ^ 2) varies = 1 }
+    FILENAME == states && FNR > 1 && $6 == 0 { snap = 1 }
+    END {
+        conf = (!varies && n > 0 && l0 > 0) ? l0 : ""
+        print "key", "value"
+        print "confinement", conf
+        print "ordinate", conf != "" ? "axial_stress" : "load_rel"
+        print "sawtooth", snap ? "yes" : "no"
+    }' "$1" "$2" > "$t"
+    mv -f "$t" "$3"
+}
+
 # band_table SUMMARY OUT: the shear band crack-stats found (Fig. 11) and
-# whether it is one by the F6 test of pipelines/report.py (band angle to
-# the load axis in F6_LO..F6_HI degrees): key / value rows band_angle,
-# band_cracks, localization, inclined (yes / no / none) and title, the
-# figure's title, which says when the densest strip is not an inclined band.
+# whether it is one by the F6 test of pipelines/report.py (band_class band,
+# at F6_LO..F6_HI degrees to the load axis): key / value rows band_angle,
+# band_cracks, localization, class (crack-stats' band_class; "" in tables
+# from before it), inclined (yes / no / none) and title, the figure's
+# title, which names the class when the densest strip is not a band: a
+# split, a partial band, one whose kinematics are undetermined, or not
+# significant.  Tables without band_class: the angle test alone.
 F6_LO=15 F6_HI=75
 band_table() {
     local t
     need "$1"
     tmp_of "$2"; t=$T
     awk -F'\t' -v OFS='\t' -v lo=$F6_LO -v hi=$F6_HI '
-    { v[$1] = $2 }
+    { v[$1] = $2; if ($1 == "band_class") has_class = 1 }
     END {
-        a = v["band_angle"]; n = v["band_cracks"] + 0; loc = v["localization"]
+        a = v["band_angle"]; n = v["band_cracks"] + 0; loc = v["localization"]; c = v["band_class"]
+        strip = sprintf("the densest strip\n(%d post-peak cracks, %.1f° to the load)", n, a)
         if (a == "" || a == "n/a") {
             inc = "none"; title = "no shear band found"
+        } else if (has_class && c == "split") {
+            inc = "no"; title = "no shear band: " strip " is an axial split:\nits sides open more than they slide"
+        } else if (has_class && c == "partial") {
+            inc = "no"; title = "no shear band: " strip " is a partial band:\nit does not cross the specimen"
+        } else if (has_class && c == "undetermined") {
+            inc = "no"; title = "band or split? " strip ":\nno frames with displacements to tell"
+        } else if (has_class && c != "band") {
+            inc = "none"; title = "no shear band: " strip " is not\nsignificant (band class " c ")"
         } else if (a + 0 >= lo && a + 0 <= hi) {
             inc = "yes"
             title = sprintf("shear band at %.1f° to the maximum load,\nlocalization %.2f (%d post-peak cracks)", a, loc, n)
@@ -254,10 +300,84 @@ band_table() {
         }
         print "key", "value"
         print "band_angle", a; print "band_cracks", n; print "localization", loc
-        print "f6_range", lo "-" hi; print "inclined", inc
+        print "f6_range", lo "-" hi; print "class", c; print "inclined", inc
         gsub(/\n/, "\\n", title); print "title", title
     }' "$1" > "$t"
     mv -f "$t" "$2"
+}
+
+# geometry_of STATS_DIR: "deformed" when the run was on the updated
+# geometry (load-step writes the stat geometry_updates only with
+# --geometry updated: docs/MODEL-large.md, Records), else "packed".
+geometry_of() {
+    if [ -f "$1/load-step.stats" ] && awk -F'\t' '$1=="geometry_updates"{f=1} END{exit !f}' "$1/load-step.stats"; then
+        echo deformed
+    else
+        echo packed
+    fi
+}
+
+# deformed_tables STATS_DIR NAME OUT_PREFIX: the grains and cracks of the
+# specimen table NAME at their deformed positions, OUT_PREFIX_grains.tsv
+# (id x y r, x = packed x + ux of the frame) and OUT_PREFIX_cracks.tsv (the
+# cracks table's columns, x, y, x0, y0 moved by the mean displacement of
+# the bond's two grains, or of the grain of a grain fracture): Fig. 10 of
+# a run on the updated geometry, whose displacements are large.
+deformed_tables() {
+    local dir=$1 name=$2 out=$3 gf cf tg tc
+    gf=$dir/$(awk -F'\t' -v t="$name" '$1==t{print $7; exit}' "$dir/specimen_index.tsv")
+    cf=$dir/$(awk -F'\t' -v t="$name" '$1==t{print $8; exit}' "$dir/specimen_index.tsv")
+    need "$gf" "$cf" "$dir/bonds.tsv"
+    tmp_of "${out}_grains.tsv"; tg=$T
+    tmp_of "${out}_cracks.tsv"; tc=$T
+    awk -F'\t' -v OFS='\t' -v CONVFMT=%.12g -v OFMT=%.12g -v og="$tg" -v oc="$tc" '
+    FNR == 1 { f++; delete h; for (i = 1; i <= NF; i++) h[$i] = i
+               if (f == 1) print "id", "x", "y", "r" > og
+               if (f == 3) print > oc
+               next }
+    f == 1 { id = $h["id"]; ux[id] = $h["ux"]; uy[id] = $h["uy"]
+             print id, $h["x"] + $h["ux"], $h["y"] + $h["uy"], $h["r"] > og; next }
+    f == 2 { ba[$h["id"]] = $h["a"]; bb[$h["id"]] = $h["b"]; next }
+    f == 3 { e = $h["element"]
+             if ($h["mode"] == 3) { dx = ux[e]; dy = uy[e] }
+             else if (bb[e] >= 0) { dx = (ux[ba[e]] + ux[bb[e]]) / 2; dy = (uy[ba[e]] + uy[bb[e]]) / 2 }
+             else { dx = ux[ba[e]]; dy = uy[ba[e]] }
+             $h["x"] += dx; $h["y"] += dy; $h["x0"] += dx; $h["y0"] += dy
+             print > oc }' "$gf" "$dir/bonds.tsv" "$cf"
+    mv -f "$tg" "${out}_grains.tsv"
+    mv -f "$tc" "${out}_cracks.tsv"
+}
+
+# fig10 OUT STATS_DIR NAME...: Fig. 10, the grains at their deformed
+# positions on a run of the updated geometry (tables OUT_<j>_grains.tsv,
+# OUT_<j>_cracks.tsv per panel j), at their packed ones otherwise
+fig10() {
+    local out=$1 dir=$2 j=0 name; shift 2
+    if [ "$(geometry_of "$dir")" = deformed ]; then
+        for name in "$@"; do j=$((j + 1)); deformed_tables "$dir" "$name" "${out}_$j"; done
+        plot fig10.gp "$out" "$dir" "deformed:$out" "$@"
+    else
+        plot fig10.gp "$out" "$dir" packed "$@"
+    fi
+}
+
+# dilatancy_table OUT "LABEL ..." CURVE...: per curve (crack-stats
+# curve.tsv, compaction positive) the largest volumetric strain, the axial
+# strain where it is reached (the reversal of the volumetric strain) and the
+# last one; dilatancy = largest - last, > 0 when the specimen expanded
+# after the reversal (the volumetric panel of the stress-strain figure).
+dilatancy_table() {
+    local final=$1 labels=$2 t; shift 2
+    tmp_of "$final"; t=$T
+    awk -F'\t' -v OFS='\t' -v labels="$labels" '
+    BEGIN { split(labels, lab, " "); print "label", "largest_volumetric_strain", "axial_strain_at_largest", "last_volumetric_strain", "last_axial_strain", "dilatancy" }
+    FNR == 1 { if (k) out(); k++; for (i = 1; i <= NF; i++) h[$i] = i; n = 0; next }
+    { v = $h["volumetric_strain"] + 0; a = $h["axial_strain"] + 0
+      if (!n++ || v > vmax) { vmax = v; amax = a }
+      vlast = v; alast = a }
+    function out() { printf "%s\t%.9g\t%.9g\t%.9g\t%.9g\t%.9g\n", lab[k], vmax, amax, vlast, alast, vmax - vlast }
+    END { if (k) out() }' "$@" > "$t"
+    mv -f "$t" "$final"
 }
 
 # pool_roses OUT ROSE.tsv...: the orientation histograms of several seeds
@@ -313,8 +433,9 @@ all)
     plot fig08.gp "$O/fig08" "$S"
     mean_tables axial_strain 50 0 "$O/fig09_curve.tsv" "$O/fig09_counts.tsv" "$S/curve.tsv"
     states_table "$S/curve.tsv" "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
-    plot fig09.gp "$O/fig09" "$O/fig09_counts.tsv" run "$O/fig09_states.tsv" "$O/fig09_envelope.tsv"
-    plot fig10.gp "$O/fig10" "$S" pre:0.75 peak last
+    panel_table "$S/curve.tsv" "$O/fig09_states.tsv" "$O/fig09_panel.tsv"
+    plot fig09.gp "$O/fig09" "$O/fig09_counts.tsv" run "$O/fig09_states.tsv" "$O/fig09_envelope.tsv" "$O/fig09_panel.tsv"
+    fig10 "$O/fig10" "$S" pre:0.75 peak last
     fig11 "$O/fig11" "$S"
     plot fig12.gp "$O/fig12" "$S/rose.tsv"
     ;;
@@ -330,7 +451,8 @@ fig09)
     mean_tables axial_strain 50 0 "${out}_curve.tsv" "${out}_counts.tsv" "${curves[@]}"
     if [ ${#curves[@]} -eq 1 ]; then
         states_table "${curves[0]}" "${out}_states.tsv" "${out}_envelope.tsv"
-        plot fig09.gp "$out" "${out}_counts.tsv" run "${out}_states.tsv" "${out}_envelope.tsv"
+        panel_table "${curves[0]}" "${out}_states.tsv" "${out}_panel.tsv"
+        plot fig09.gp "$out" "${out}_counts.tsv" run "${out}_states.tsv" "${out}_envelope.tsv" "${out}_panel.tsv"
     else
         plot fig09.gp "$out" "${out}_counts.tsv" mean "${out}_curve.tsv" "${curves[@]}"
     fi
@@ -399,7 +521,12 @@ stress-strain)
         [[ $label != *" "* && $t != *" "* ]] || die "$cmd: no spaces in labels or paths ('$label')"
         labels+="${labels:+ }$label"; curves+="${curves:+ }$t"
     done
-    plot stress_strain.gp "$out" "$title" "$labels" "$curves"
+    # the volumetric strain beside it, when every curve has one (crack-stats
+    # curve.tsv does; the lab path's path-curve.tsv does not)
+    vol=volumetric
+    for t in $curves; do head -1 "$t" | tr '\t' '\n' | grep -qx volumetric_strain || vol=; done
+    [ -z "$vol" ] || dilatancy_table "${out}_dilatancy.tsv" "$labels" $curves
+    plot stress_strain.gp "$out" "$title" "$labels" "$curves" $vol
     ;;
 envelope)
     [ $# -eq 6 ] || usage

@@ -187,3 +187,77 @@ for g in paths_k ratio size-effect; do
     check "$g.gp: every key below the axes" sh -c \
         "grep -q '^set key below' '$ROOT/pipelines/figures/$g.gp' && ! grep -E '^set key (top|bottom|center|left|right|inside)' '$ROOT/pipelines/figures/$g.gp'"
 done
+
+# ---- issue 35 item 6: figures that show the test ----
+# (a) Fig. 11's title follows crack-stats' band_class: a split, a partial
+# band, an undetermined one or a strip that is not significant is not
+# called a shear band, whatever its angle
+for c in split partial undetermined none band; do
+    rm -rf bc$c; cp -r r1 bc$c
+    awk -F'\t' -v OFS='\t' -v c=$c '$1=="band_angle"{$2=29.2} $1=="band_class"{$2=c} {print}' r1/summary.tsv > bc$c/summary.tsv
+    FIG_VECTOR=svg bash "$FIG" fig11 bc$c/fig11 bc$c 2> bc$c.err
+done
+check "band_class split at 29.2 deg: class split, not inclined, the title says an axial split and no shear band" sh -c \
+    "awk -F'\t' '\$1==\"class\"{c=\$2} \$1==\"inclined\"{i=\$2} END{exit !(c==\"split\" && i==\"no\")}' bcsplit/fig11_band.tsv &&
+     grep -q 'is an axial split' bcsplit/fig11.svg && grep -q 'no shear band' bcsplit/fig11.svg && ! grep -q 'shear band at' bcsplit/fig11.svg"
+check "band_class partial: 'is a partial band', not inclined" sh -c \
+    "grep -q 'is a partial band' bcpartial/fig11.svg && awk -F'\t' '\$1==\"inclined\"{exit !(\$2==\"no\")}' bcpartial/fig11_band.tsv"
+check "band_class undetermined: 'band or split?', no frames to tell" sh -c \
+    "grep -q 'band or split?' bcundetermined/fig11.svg && grep -q 'no frames with displacements' bcundetermined/fig11.svg"
+check "band_class none with an angle: not significant, no band (inclined none)" sh -c \
+    "grep -q 'significant (band class none)' bcnone/fig11.svg && awk -F'\t' '\$1==\"inclined\"{exit !(\$2==\"none\")}' bcnone/fig11_band.tsv"
+check "band_class band at 29.2 deg: the shear band at 29.2 deg" sh -c \
+    "grep -q 'shear band at 29.2' bcband/fig11.svg && awk -F'\t' '\$1==\"inclined\"{exit !(\$2==\"yes\")}' bcband/fig11_band.tsv"
+
+# (b) Fig. 10 of a run on the updated geometry (load-step.stats has
+# geometry_updates) draws the grains at packed + displacement, the cracks
+# moved with their bond's grains; a frozen run's at the packed positions
+rm -rf up; cp -r r1 up; printf 'events\t300\ngeometry_updates\t12\n' > up/load-step.stats
+FIG_VECTOR=svg bash "$FIG" all up figup 2> figup.err
+check "updated run: figures.sh all exit 0, no messages" test $? -eq 0 -a ! -s figup.err
+gpk=$(awk -F'\t' '$1=="peak"{print $7}' r1/specimen_index.tsv); cpk=$(awk -F'\t' '$1=="peak"{print $8}' r1/specimen_index.tsv)
+check "updated run: fig10 panel (b) (peak) grains at x + ux, y + uy of crack-stats' $gpk (1e-8 mm), radius kept" \
+    awk -F'\t' 'FNR==1{next} FILENAME==ARGV[1]{x[$1]=$2+$5; y[$1]=$3+$6; r[$1]=$4; n++; next}
+        { m++; d=($2-x[$1])^2+($3-y[$1])^2; if (d > 1e-16 || $4 != r[$1]) bad=1 } END{exit bad || m != n || n < 10}' r1/$gpk figup/fig10_2_grains.tsv
+check "updated run: the grains moved (the largest displacement at the peak > 0.01 mm)" \
+    awk -F'\t' 'NR>1{d=$5*$5+$6*$6; if (d>m) m=d} END{exit !(m > 1e-4)}' r1/$gpk
+check "updated run: each crack moved by the mean displacement of its bond's grains (or its fractured grain's)" \
+    awk -F'\t' 'FNR==1{f++; next} f==1{ux[$1]=$5; uy[$1]=$6; next} f==2{a[$1]=$2; b[$1]=$3; next}
+        f==3{x0[FNR]=$9; y0[FNR]=$10; e[FNR]=$4; mo[FNR]=$2; next}
+        { k=FNR; if (mo[k]==3) {dx=ux[e[k]]; dy=uy[e[k]]} else if (b[e[k]]>=0) {dx=(ux[a[e[k]]]+ux[b[e[k]]])/2; dy=(uy[a[e[k]]]+uy[b[e[k]]])/2} else {dx=ux[a[e[k]]]; dy=uy[a[e[k]]]}
+          n++; if (($9-x0[k]-dx)^2+($10-y0[k]-dy)^2 > 1e-16) bad=1 } END{exit bad || n < 10}' \
+        r1/$gpk r1/bonds.tsv r1/$cpk figup/fig10_2_cracks.tsv
+check "updated run: fig10 says the grains are at their deformed positions" grep -q 'grains at their deformed positions' figup/fig10.svg
+FIG_VECTOR=svg bash "$FIG" all r1 figpk 2> /dev/null
+check "frozen run (no geometry_updates): no deformed tables, fig10 says packed positions" sh -c \
+    "! ls figpk/fig10_*_grains.tsv > /dev/null 2>&1 && grep -q 'grains at their packed positions' figpk/fig10.svg"
+
+# (c) the volumetric strain beside the stress-strain curve: a made-up run
+# compacting to 0.3 % at 0.2 % axial strain, then dilating to 0.1 %
+mkdir -p vs
+printf 'event\tload_factor\tload_rel\taxial_stress\tlateral_stress\taxial_strain\tlateral_strain\tvolumetric_strain\n0\t0\t0\t0\t0\t0\t0\t0\n1\t5\t0.5\t5\t3\t0.001\t0.0005\t0.0015\n2\t10\t1\t10\t3\t0.002\t0.001\t0.003\n3\t8\t0.8\t8\t3\t0.003\t-0.001\t0.002\n4\t6\t0.6\t6\t3\t0.004\t-0.003\t0.001\n' > vs/curve.tsv
+FIG_VECTOR=svg bash "$FIG" stress-strain vsf "dilatant run" run=vs 2> vs.err
+check "stress-strain with a volumetric strain: exit 0, the panel (b) drawn" sh -c \
+    "test $? -eq 0 && grep -q 'volumetric strain' vsf.svg && grep -q 'a fall is dilatancy' vsf.svg"
+check "dilatancy table: largest 0.003 at 0.002 axial strain, last 0.001, dilatancy 0.002" \
+    test "$(awk -F'\t' 'NR==2{print $1, $2, $3, $4, $6}' vsf_dilatancy.tsv)" = "run 0.003 0.002 0.001 0.002"
+cut -f1-6 vs/curve.tsv > nov.tsv
+FIG_VECTOR=svg bash "$FIG" stress-strain novf "no volumetric column" run=nov 2> /dev/null
+check "a table without volumetric_strain: one panel, no dilatancy table" sh -c \
+    "test -s novf.svg && ! test -e novf_dilatancy.tsv && ! grep -q 'a fall is dilatancy' novf.svg"
+
+# (d) Fig. 9 of a test at constant confinement (the laboratory's): the axial
+# stress with the confinement named; no saw-tooth legend when the run never
+# snapped back (displacement control); the paper's load / peak otherwise
+awk -F'\t' -v OFS='\t' 'NR==1{print $0, "kyy_rel", "kxx_rel", "mode"; next} {print $0, 1, 1, (NR > 2 ? "shear" : "none")}' vs/curve.tsv > vs/c.tsv && mv vs/c.tsv vs/curve.tsv
+FIG_VECTOR=svg bash "$FIG" fig09 vs9 vs 2> vs9.err
+check "fig09 at constant confinement: panel table confinement 3, ordinate axial_stress, no saw-tooth" \
+    test "$(awk -F'\t' 'NR>1{printf "%s=%s ", $1, $2}' vs9_panel.tsv)" = "confinement=3 ordinate=axial_stress sawtooth=no "
+check "fig09 at constant confinement: the rendered axis names σ_3 = 3 held, no 'saw-tooth (event order)' legend" sh -c \
+    "grep -q 'confinement' vs9.svg && grep -q '= 3 held' vs9.svg && ! grep -q 'saw-tooth' vs9.svg && ! grep -q 'axial load / peak load' vs9.svg"
+check "fig09 states carry the axial stress (peak 10 at event 2)" \
+    awk -F'\t' '$7==1{ok=($1==2 && $8==10)} END{exit !ok}' vs9_states.tsv
+FIG_VECTOR=svg bash "$FIG" fig09 sb9s sb 2> /dev/null
+check "fig09 of a run with snap-backs and no lateral stress: load / peak, the saw-tooth legend" sh -c \
+    "awk -F'\t' '\$1==\"sawtooth\"{s=\$2} \$1==\"ordinate\"{o=\$2} END{exit !(s==\"yes\" && o==\"load_rel\")}' sb9s_panel.tsv &&
+     grep -q 'saw-tooth (event order)' sb9s.svg && grep -q 'axial load / peak load' sb9s.svg"

@@ -141,6 +141,12 @@ check "REPORT.md: a row per target with measured, achieved, z; the parameters; t
            grep -q '^| e50 | GPa | (no number) | | not identified: stiffness_scale' '$D/REPORT.md' && grep -q '^Not identified (held' '$D/REPORT.md' && grep -q '^| Ct | ' '$D/REPORT.md'"
 check "make calibrate ROCK=berea: calibration.png, envelope.png (friction target) and k-pressure.png complete" \
     sh -c "for f in calibration envelope k-pressure; do '$PYTHON' '$TESTS/png_pixel.py' '$D/'\$f.png || exit 1; done"
+check "calibration.gp: a z beyond 2 in its own red series with its value, the band |z| <= 2 dashed (issue 35 item 6)" \
+    sh -c "grep -q \"zbad(z) = abs(z) > 2\" '$D/calibration.gp' && grep -q \"(zbad(\\\$8) ? \\\$8 : NaN) with boxes lc rgb '#d62728' title 'beyond 2'\" '$D/calibration.gp' &&
+           grep -q \"sprintf('z = %.1f'\" '$D/calibration.gp' && grep -q '2 with lines dt 2' '$D/calibration.gp'"
+check "calibration.gp: the strain axis in per cent (100 x the strain, label '(%')" \
+    sh -c "grep -q \"^set xlabel 'axial strain (%\" '$D/calibration.gp' && grep -q '100\*\\\$5 : NaN' '$D/calibration.gp'"
+check "REPORT.md says the red bars are the z beyond 2" grep -q 'z of every target (red, with its value, beyond 2)' "$D/REPORT.md"
 check "envelope.gp: the measured friction line of the target (UCS 78.4, phi 50 +- 6 deg)" \
     sh -c "grep -q '^ucs=78.4[0-9]*; phi=50; phisd=6' '$D/envelope.gp' && grep -q 'measured: UCS' '$D/envelope.gp'"
 check "castlegate seeds.tsv: no physical number for the unidentified ucs_MPa, e50_GPa, tensile_MPa; k0_mD a number" \

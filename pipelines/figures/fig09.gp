@@ -1,13 +1,16 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # Fig. 9: (a) axial load / peak load and permeability k/k0 (both directions)
 # against axial strain, (b) microcracks per axial-strain interval by mode.
-# Usage: gnuplot -c fig09.gp OUT COUNTS run STATES ENVELOPE
+# Usage: gnuplot -c fig09.gp OUT COUNTS run STATES ENVELOPE [PANEL]
 #        gnuplot -c fig09.gp OUT COUNTS mean MEAN CURVE [CURVE ...]
 # COUNTS and MEAN are tables of `figures.sh mean`.  One run (`run`): the
 # critical states of its events (STATES, ENVELOPE of `figures.sh`'s
 # states_table) as points, the loading envelope through those that set a
 # new largest strain as lines, and the saw-tooth in event order (its
-# snap-backs included) faint behind.  Several (`mean`): each CURVE (a
+# snap-backs included) faint behind.  PANEL (figures.sh's panel_table): at
+# a constant confinement the ordinate is the axial stress in the stream's
+# units with the confinement named, and a run with no snap-back (under
+# displacement control) has no saw-tooth line or legend.  Several (`mean`): each CURVE (a
 # crack-stats curve.tsv) faint, the mean over the runs with a +- one
 # standard deviation band, and the number of runs averaged marked where it
 # changes (the mean table stops where fewer than half remain).
@@ -21,9 +24,15 @@ fig_w = 6.5; fig_h = 7.0
 out = ARG1
 load here."common.gp"
 counts = ARG2; kind = ARG3
-if (ARGC < 5 || (kind ne "run" && kind ne "mean") || (kind eq "run" && ARGC != 5)) {
-    print "fig09.gp: usage: OUT COUNTS run STATES ENVELOPE | OUT COUNTS mean MEAN CURVE..."; exit status 2
+if (ARGC < 5 || (kind ne "run" && kind ne "mean") || (kind eq "run" && ARGC != 5 && ARGC != 6)) {
+    print "fig09.gp: usage: OUT COUNTS run STATES ENVELOPE [PANEL] | OUT COUNTS mean MEAN CURVE..."; exit status 2
 }
+# the panel's keys (run mode with PANEL), else the paper's load / peak with the saw-tooth
+panel = (kind eq "run" && ARGC == 6) ? ARGV[6] : ""
+pv(k) = panel eq "" ? "" : system(sprintf("awk -F'\t' -v k='%s' '$1==k{print $2; exit}' '%s'", k, panel))
+stress = pv("ordinate") eq "axial_stress"
+conf = pv("confinement")
+sawtooth = panel eq "" || pv("sawtooth") eq "yes"
 nrun = kind eq "run" ? 1 : ARGC - 4
 stats counts using 2 nooutput
 xmax = STATS_max * 100
@@ -35,25 +44,31 @@ set multiplot layout 2,1 margins 0.12, 0.86, 0.08, 0.89 spacing 0, 0.08
 unset title
 set label 1 "(a)" at graph 0, graph 1.03 left
 unset xlabel
-set ylabel "axial load / peak load"
 set y2label "permeability k / k_0" offset -1,0
-set yrange [0:1.1]
-set ytics 0.2 nomirror
+if (stress) {
+    set ylabel sprintf("axial stress σ_1 (the stream's stress units),\nconfinement σ_3 = %s held", conf)
+    set yrange [0:*]; set ytics autofreq nomirror
+} else {
+    set ylabel "axial load / peak load"
+    set yrange [0:1.1]; set ytics 0.2 nomirror
+}
 set y2tics
 set key at screen 0.5, screen 0.995 center top horizontal maxcols 3 Left reverse noopaque nobox samplen 2 spacing 1.1 width -2 font font_small
 set grid xtics ytics lc "#dddddd"
 if (kind eq "run") {
     states = ARGV[4]; env = ARGV[5]
-    plot states using (100*column("axial_strain")):"load_rel" with lines lc "#c8c8c8" lw 0.6 title "saw-tooth (event order)", \
-         states using (100*column("axial_strain")):"kyy_rel" axes x1y2 with lines lc "#bcd3e8" lw 0.6 notitle, \
-         states using (100*column("axial_strain")):"kxx_rel" axes x1y2 with lines lc "#efc0c0" lw 0.6 notitle, \
-         env using (100*column("axial_strain")):"load_rel" with lines lc "black" lw 1.2 title "loading envelope", \
-         states using (100*column("axial_strain")):"load_rel" with points pt 7 ps 0.45 lc "black" title "critical states: load / peak", \
+    ycol = stress ? "axial_stress" : "load_rel"
+    # the saw-tooth in event order, faint: only where it differs from the envelope
+    plot states using (sawtooth ? 100*column("axial_strain") : NaN):ycol with lines lc "#c8c8c8" lw 0.6 title (sawtooth ? "saw-tooth (event order)" : ""), \
+         states using (sawtooth ? 100*column("axial_strain") : NaN):"kyy_rel" axes x1y2 with lines lc "#bcd3e8" lw 0.6 notitle, \
+         states using (sawtooth ? 100*column("axial_strain") : NaN):"kxx_rel" axes x1y2 with lines lc "#efc0c0" lw 0.6 notitle, \
+         env using (100*column("axial_strain")):ycol with lines lc "black" lw 1.2 title "loading envelope", \
+         states using (100*column("axial_strain")):ycol with points pt 7 ps 0.45 lc "black" title (stress ? "critical states: σ_1" : "critical states: load / peak"), \
          env using (100*column("axial_strain")):"kyy_rel" axes x1y2 with lines lc rgb c_shear lw 1.2 notitle, \
          states using (100*column("axial_strain")):"kyy_rel" axes x1y2 with points pt 7 ps 0.35 lc rgb c_shear title "k_{yy}/k_0 (along the load)", \
          env using (100*column("axial_strain")):"kxx_rel" axes x1y2 with lines lc rgb c_tensile lw 1.2 dt 2 notitle, \
          states using (100*column("axial_strain")):"kxx_rel" axes x1y2 with points pt 5 ps 0.35 lc rgb c_tensile title "k_{xx}/k_0 (across)", \
-         states using (100*column("axial_strain")):(column("peak") > 0 ? column("load_rel") : NaN) with points pt 13 ps 1.6 lc rgb c_peak title "peak"
+         states using (100*column("axial_strain")):(column("peak") > 0 ? column(ycol) : NaN) with points pt 13 ps 1.6 lc rgb c_peak title "peak"
 } else {
     mean = ARGV[4]
     # the points where the number of runs averaged changes (and the first)
