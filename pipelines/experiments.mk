@@ -263,7 +263,8 @@ $(R)/biaxial-lab/figures.done: $(R)/biaxial-lab/ensemble.tsv \
 		$(R)/biaxial-lab/stress-strain.png
 	@touch $@
 # make paper runs it beside the paper's rules (LAB=no leaves it out: the
-# updated loop takes minutes a seed)
+# updated loop takes minutes a seed; a laboratory column left from an
+# earlier run is then marked with the date of that run)
 LAB ?= yes
 ifeq ($(LAB),yes)
 $(R)/REPORT.md: $(R)/biaxial-lab/figures.done
@@ -564,7 +565,7 @@ endif
 
 $(R)/REPORT.md: $(R)/biaxial/figures.done $(R)/uniaxial/figures.done \
 		$(R)/stiffness-sweep/figures.done $(R)/cementation/figures.done pipelines/report.py
-	$(PYTHON) pipelines/report.py $(R)
+	$(PYTHON) pipelines/report.py $(if $(filter yes,$(LAB)),,--earlier biaxial-lab) $(R)
 
 # --- ParaView: `make paraview CASE=<scene> SEEDS=...` converts each seed's
 # run (paraview.dem: flowed.dem's frames with their permeability and the

@@ -8,7 +8,11 @@ common grid) and results/<case>/summary.tsv (per-seed numbers), and puts every
 claim of the paper (F1-F10) beside the measured number, from the ensemble.
 Nothing here is typed by hand: rerun it and the report follows the tables.
 
-usage: report.py RESULTS_DIR            (writes RESULTS_DIR/REPORT.md)
+usage: report.py [--earlier CASE[,CASE...]] RESULTS_DIR
+                                        (writes RESULTS_DIR/REPORT.md; the cases named
+                                         were not remade by this run, e.g. biaxial-lab under
+                                         make paper LAB=no: their column says the date of
+                                         their run)
        report.py --ensemble CASE_DIR    (only the ensemble tables of one case)
        report.py --paths DIR CASE SEEDS CONFINEMENTS RATIOS
                                         (stress paths, issue 17: the tables of CASE in
@@ -286,7 +290,7 @@ def holds(seeds, fn, test):
     return text if 2 * k >= len(vals) else f"**{text}**"
 
 
-def options_table(results, w):
+def options_table(results, w, earlier=()):
     """The claims the paper's rules as written do not give, beside the
     option beyond them (docs/MODEL-frictional.md): the same biaxial specimens
     with the paper's rules stopped at the first fall below the post-peak
@@ -304,15 +308,17 @@ def options_table(results, w):
     lab = case(results, "biaxial-lab")
     if lab:  # issue 25: the laboratory's test (docs/MODEL-boundaries.md)
         cols.append(("laboratory test (frictional, confined, membrane, rough platens, updated "
-                     "geometry)", lab))
+                     "geometry)" + earlier_note(results, "biaxial-lab", earlier), lab))
     w("")
     w("## The paper's rules against `--contact` and the frictional model (docs/MODEL-frictional.md)\n")
-    w("The same specimens (seeds) under up to four settings: the paper's rules stopped at the first "
+    w(f"The same specimens (seeds) under {NUMBER_WORDS.get(len(cols), len(cols))} settings, one "
+      "column each: the paper's rules stopped at the first "
       "event below the post-peak fraction of the peak (the table above), the paper's rules run "
       "on past the peak, broken bonds as frictionless compression-only contacts "
       "(`assemble --contact`, not the paper's rule) and the frictional model (`assemble --model "
       "frictional`: Coulomb contacts, shear teeth, crushed grains that crush again, the stability "
-      "check on; not the paper's rules) and, when `make biaxial-lab` has run, the laboratory's "
+      "check on; not the paper's rules; when `make biaxial-frictional` has run) and, when `make "
+      "biaxial-lab` has run, the laboratory's "
       "test (the frictional model at constant confinement with a membrane and rough platens on "
       "the deformed geometry under displacement control, docs/MODEL-boundaries.md); the others "
       "but the first stop when the load stays "
@@ -350,7 +356,13 @@ def options_table(results, w):
             if name.startswith("F3 largest"):
                 ok = lambda m, s: m > 1 and m > 1.1 * k_at_peak(s)
             if ok:
-                cell += " — " + holds(seeds, fn, ok)
+                v = holds(seeds, fn, ok)
+                # no seed has the quantity (e.g. no departure from linearity
+                # found): say so rather than "n/a — n/a"
+                if v == "n/a":
+                    v = ("not run" if not seeds else "not measured in the seed" if len(seeds) == 1
+                         else f"not measured in any of the {len(seeds)} seeds")
+                cell += " — " + v
             cells.append(cell)
         w(f"| {name} | {paper} | {test} | " + " | ".join(cells) + " |")
     w("")
@@ -358,6 +370,33 @@ def options_table(results, w):
       "`biaxial-long/fig09-ensemble*`" + (", `biaxial-frictional/fig09*`, `biaxial-frictional/fig11*`" if fric else "") +
       (", `biaxial-lab/fig09*`, `biaxial-lab/fig11*`" if lab else "") +
       "; per-seed numbers: `<case>/summary.tsv`.")
+
+
+def run_date(paths):
+    """'YYYY-MM-DD HH:MM UTC' of the newest of the files (the run that made
+    them), or '' when there is none."""
+    t = [os.path.getmtime(p) for p in paths if os.path.exists(p)]
+    if not t:
+        return ""
+    import datetime
+    return datetime.datetime.fromtimestamp(max(t), datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+
+def case_date(results, name):
+    """The date of the run of a case: its newest seed curve.tsv."""
+    return run_date(glob.glob(os.path.join(results, name, "seed-*", "curve.tsv")))
+
+
+def earlier_note(results, name, earlier):
+    """' (an earlier run: DATE, not remade by this make)' for a case of the
+    report that this run did not make (report.py --earlier), else ''."""
+    if name not in earlier:
+        return ""
+    d = case_date(results, name)
+    return f" (an earlier run, {d}: not remade by this make)" if d else " (an earlier run: not remade by this make)"
+
+
+NUMBER_WORDS = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
 
 
 def case(results, name):
@@ -372,7 +411,7 @@ def verdict(seeds, fn, test):
     return holds(seeds, fn, lambda v, s: test(v)) if seeds else "n/a"
 
 
-def report(results):
+def report(results, earlier=()):
     out = []
     w = out.append
     bi = case(results, "biaxial")
@@ -513,20 +552,30 @@ def report(results):
           f"min(weak - medium, medium - strong): {sc} | cementation/fig14 |")
     else:
         w("| F10 | weak > strong | not run (n/a) | | | | |")
+    # the stress paths and the size effect are not made by make paper: their
+    # rows come from the run of the date given, or are "not run (n/a)"
     sp = os.path.join(results, "stress-paths")
-    if os.path.isdir(sp):
-        w("")
-        w("Stress paths (issue 17; `make hydrostatic confined ratio-sweep lab-path`, details in "
-          "`results/stress-paths/REPORT.md`):\n")
-        sp_seeds = sorted({int(p.rsplit("-", 1)[1]) for p in glob.glob(os.path.join(sp, "*", "*", "seed-*"))
-                           + glob.glob(os.path.join(sp, "lab-path", "seed-*"))
-                           if p.rsplit("-", 1)[1].isdigit()})
-        paths_claims(sp, sp_seeds, w)
+    sp_curves = glob.glob(os.path.join(sp, "*", "*", "seed-*", "curve.tsv")) + glob.glob(
+        os.path.join(sp, "*", "*", "*", "seed-*", "curve.tsv")) + glob.glob(
+        os.path.join(sp, "lab-path", "seed-*", "curve.tsv"))
+    w("")
+    w("Stress paths (issue 17; `make hydrostatic confined ratio-sweep lab-path`, details in "
+      "`results/stress-paths/REPORT.md`; " + (f"from their run of {run_date(sp_curves)}, not remade "
+      "by make paper" if sp_curves else "not run") + "):\n")
+    sp_seeds = sorted({int(p.rsplit("-", 1)[1]) for p in glob.glob(os.path.join(sp, "*", "*", "seed-*"))
+                       + glob.glob(os.path.join(sp, "lab-path", "seed-*"))
+                       if p.rsplit("-", 1)[1].isdigit()})
+    paths_claims(sp, sp_seeds, w)
     se = size_effect_from(results)
+    w("")
     if se is not None:
-        w("")
-        out.extend(size_effect_section(se, level=2))
-    options_table(results, w)
+        out.extend(size_effect_section(se, level=2, date=run_date(
+            [os.path.join(results, "size-effect", "size-effect.tsv")])))
+    else:
+        w("## The claims against the specimen size (`make size-effect`)\n")
+        w("not run (n/a): `make size-effect` writes `size-effect/size-effect.tsv`, and this "
+          "section follows it.")
+    options_table(results, w, earlier)
     w("")
     w("Per-case, per-seed numbers: `results/<case>/summary.tsv`; ensemble curves: "
       "`results/<case>/ensemble.tsv`.")
@@ -758,12 +807,14 @@ def ms_of(t, k, i):
     return (float(t[k + "_mean"][i]), float(t[k + "_sd"][i]), int(t[k + "_n"][i]))
 
 
-def size_effect_section(t, level=2):
+def size_effect_section(t, level=2, date=""):
     h = "#" * level
     out = []
     w = out.append
     sizes = [int(x) for x in t["grains"]]
     w(f"{h} The claims against the specimen size (`make size-effect`)\n")
+    if date:
+        w(f"From the run of {date} (`make size-effect`; make paper does not remake it).\n")
     w("The same specimens (seeds) at each size: `pack --grains N` in a box of the paper's aspect "
       "1:2, biaxial (Table 2; F1, F2, F5, F7 at K/K0 = 1.0) and biaxial with K/K0 = 0.6 (F7), "
       "uniaxial-parallel and uniaxial-perpendicular (Table 3; F8); at the sizes of "
@@ -1185,8 +1236,10 @@ if __name__ == "__main__":
     elif len(sys.argv) == 7 and sys.argv[1] == "--paths":
         paths_report(sys.argv[2], sys.argv[3], [int(x) for x in sys.argv[4].split(",")],
                      sys.argv[5].split(","), sys.argv[6].split(","))
-    elif len(sys.argv) == 2:
+    elif len(sys.argv) == 2 and not sys.argv[1].startswith("-"):
         report(sys.argv[1])
+    elif len(sys.argv) == 4 and sys.argv[1] == "--earlier" and not sys.argv[3].startswith("-"):
+        report(sys.argv[3], [c for c in sys.argv[2].split(",") if c])
     else:
         sys.stderr.write(__doc__)
         sys.exit(2)

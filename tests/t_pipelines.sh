@@ -24,7 +24,10 @@ for fig in biaxial/fig07 biaxial/fig08 biaxial/fig09 biaxial/fig10 biaxial/fig11
     check "figure $fig.pdf is a PDF" sh -c "head -c 5 '$R/$fig.pdf' | grep -q '%PDF-'"
 done
 check "REPORT.md names every claim F1-F10" sh -c "for f in F1 F2 F3 F4 F5 F6 F7 F8 F9 F10; do grep -q \"\$f \" '$R/REPORT.md' || exit 1; done"
-check "REPORT.md: every case ran" sh -c "! grep -q '| not run (n/a) |' '$R/REPORT.md'"
+check "REPORT.md: every case of make paper ran (F1-F10 have numbers)" sh -c "! grep -qE '^\| (F1-F6, F9|F7|F8|F10) \|.*not run \(n/a\)' '$R/REPORT.md'"
+check "REPORT.md: the stress paths and the size effect, not run by make paper, say 'not run (n/a)'" sh -c \
+    "grep -q '^| F11 | k decreases with pressure | not run (n/a) |' '$R/REPORT.md' && grep -q '^not run (n/a): \`make size-effect\`' '$R/REPORT.md'"
+check "REPORT.md: the laboratory column of this run carries no date" sh -c "grep -q '| laboratory test (frictional' '$R/REPORT.md' && ! grep -q 'an earlier run' '$R/REPORT.md'"
 check "REPORT.md: the laboratory's test is a column beside the paper's rules" \
     grep -q "laboratory test (frictional, confined, membrane" "$R/REPORT.md"
 check "the laboratory's test: assembled with the membrane and platen friction, run on the updated geometry" \
