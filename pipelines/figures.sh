@@ -237,10 +237,11 @@ states_table() {
 # rows.  confinement: the lateral stress when every event holds the same one
 # (> 0: a test at constant confinement, the laboratory's), else empty;
 # ordinate: axial_stress there (the stress in the stream's units, with the
-# confinement named), else load_rel (load / peak); sawtooth: yes when a
-# state lies off the loading envelope (a snap-back: the strain fell after
-# an event), no when the run only advanced (displacement control), and
-# then the saw-tooth line, which would be the envelope, is not drawn.
+# confinement named), else load_rel (load / peak); sawtooth: yes when the
+# strain fell after an event (a snap-back of the saw-tooth), no when it
+# never fell (displacement control; drops of the stress at a fixed strain
+# are no snap-back): then the run in event order is the curve, and no
+# saw-tooth line or envelope is drawn beside it.
 panel_table() {
     local t
     need "$1" "$2"
@@ -252,7 +253,7 @@ panel_table() {
         l = $h["lateral_stress"] + 0
         if (!n++) l0 = l
         else if ((l - l0) ^ 2 > 1e-18 * l0 ^ 2) varies = 1 }
-    FILENAME == states && FNR > 1 && $6 == 0 { snap = 1 }
+    FILENAME == states && FNR > 1 { e = $2 + 0; if (FNR > 2 && e < top) snap = 1; if (FNR == 2 || e > top) top = e }
     END {
         conf = (!varies && n > 0 && l0 > 0) ? l0 : ""
         print "key", "value"

@@ -257,6 +257,11 @@ check "fig09 at constant confinement: the rendered axis names σ_3 = 3 held, no 
     "grep -q 'confinement' vs9.svg && grep -q '= 3 held' vs9.svg && ! grep -q 'saw-tooth' vs9.svg && ! grep -q 'axial load / peak load' vs9.svg"
 check "fig09 states carry the axial stress (peak 10 at event 2)" \
     awk -F'\t' '$7==1{ok=($1==2 && $8==10)} END{exit !ok}' vs9_states.tsv
+# a stress drop at a fixed strain (an instability under displacement control) is no snap-back
+mkdir -p vd; cp vs/curve.tsv vd/; printf '5\t5\t0.5\t5\t3\t0.004\t-0.003\t0.001\t1\t1\tshear\n' >> vd/curve.tsv
+FIG_VECTOR=svg bash "$FIG" fig09 vd9 vd 2> /dev/null
+check "fig09, a stress drop at a fixed strain: no saw-tooth, the run drawn event by event" sh -c \
+    "awk -F'\t' '\$1==\"sawtooth\"{exit !(\$2==\"no\")}' vd9_panel.tsv && grep -q 'the run, event by event' vd9.svg && ! grep -q 'saw-tooth' vd9.svg"
 FIG_VECTOR=svg bash "$FIG" fig09 sb9s sb 2> /dev/null
 check "fig09 of a run with snap-backs and no lateral stress: load / peak, the saw-tooth legend" sh -c \
     "awk -F'\t' '\$1==\"sawtooth\"{s=\$2} \$1==\"ordinate\"{o=\$2} END{exit !(s==\"yes\" && o==\"load_rel\")}' sb9s_panel.tsv &&

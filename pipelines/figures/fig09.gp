@@ -58,15 +58,19 @@ set grid xtics ytics lc "#dddddd"
 if (kind eq "run") {
     states = ARGV[4]; env = ARGV[5]
     ycol = stress ? "axial_stress" : "load_rel"
+    # without a snap-back (displacement control: the strain never falls) the
+    # run in event order is the curve, its stress drops at a fixed strain
+    # included; with snap-backs, the envelope through the new largest strains
+    main = sawtooth ? env : states
     # the saw-tooth in event order, faint: only where it differs from the envelope
     plot states using (sawtooth ? 100*column("axial_strain") : NaN):ycol with lines lc "#c8c8c8" lw 0.6 title (sawtooth ? "saw-tooth (event order)" : ""), \
          states using (sawtooth ? 100*column("axial_strain") : NaN):"kyy_rel" axes x1y2 with lines lc "#bcd3e8" lw 0.6 notitle, \
          states using (sawtooth ? 100*column("axial_strain") : NaN):"kxx_rel" axes x1y2 with lines lc "#efc0c0" lw 0.6 notitle, \
-         env using (100*column("axial_strain")):ycol with lines lc "black" lw 1.2 title "loading envelope", \
+         main using (100*column("axial_strain")):ycol with lines lc "black" lw 1.2 title (sawtooth ? "loading envelope" : "the run, event by event (no snap-back)"), \
          states using (100*column("axial_strain")):ycol with points pt 7 ps 0.45 lc "black" title (stress ? "critical states: σ_1" : "critical states: load / peak"), \
-         env using (100*column("axial_strain")):"kyy_rel" axes x1y2 with lines lc rgb c_shear lw 1.2 notitle, \
+         main using (100*column("axial_strain")):"kyy_rel" axes x1y2 with lines lc rgb c_shear lw 1.2 notitle, \
          states using (100*column("axial_strain")):"kyy_rel" axes x1y2 with points pt 7 ps 0.35 lc rgb c_shear title "k_{yy}/k_0 (along the load)", \
-         env using (100*column("axial_strain")):"kxx_rel" axes x1y2 with lines lc rgb c_tensile lw 1.2 dt 2 notitle, \
+         main using (100*column("axial_strain")):"kxx_rel" axes x1y2 with lines lc rgb c_tensile lw 1.2 dt 2 notitle, \
          states using (100*column("axial_strain")):"kxx_rel" axes x1y2 with points pt 5 ps 0.35 lc rgb c_tensile title "k_{xx}/k_0 (across)", \
          states using (100*column("axial_strain")):(column("peak") > 0 ? column(ycol) : NaN) with points pt 13 ps 1.6 lc rgb c_peak title "peak"
 } else {

@@ -27,7 +27,7 @@ set key bottom right opaque box font font_small
 set grid lc "#dddddd"
 set colorsequence default
 if (vol) {
-    set multiplot layout 1, 2 title ARG2 noenhanced
+    set multiplot layout 1, 2 title ARG2
     set title "(a) stress-strain"
 } else {
     set title ARG2
