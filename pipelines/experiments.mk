@@ -75,6 +75,12 @@ TABLE3 := --E 120 --G 120 --Ct 5 --Cs 20 --Cg 80
 # fn, fs), flowed (paraview.dem, made only for make paraview, so loaded.dem
 # and flowed.dem stay as they are).
 SCENE_LOADSTEP = --until-post-peak $(POST_PEAK) --frames-every $(FRAMES)
+# a run with --progress (the long ones) writes its stats with --stats=FILE
+# and leaves its stderr (progress, warnings) to make; the others write the
+# stats and warnings to the file through stderr, as before (their streams'
+# history lines unchanged)
+stats_to  = $(if $(findstring --progress,$(1)),--stats=$(2),--stats)
+stderr_to = $(if $(findstring --progress,$(1)),,2> $(2))
 define specimen
 EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(foreach f,cemented assembled loaded flowed,$(1)/seed-$(s)/$(f).dem))
 $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
@@ -84,7 +90,7 @@ $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
 $(1)/seed-%/assembled.dem: $(1)/seed-%/cemented.dem $(BIN)/assemble
 	$(BIN)/assemble $(3) --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(1)/seed-%/loaded.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step
-	$(BIN)/load-step $(SCENE_LOADSTEP) $(4) --stats=$$(@D)/load-step.stats $$< > $$@ \
+	$(BIN)/load-step $(SCENE_LOADSTEP) $(4) $(call stats_to,$(4),$$(@D)/load-step.stats) $$< > $$@ $(call stderr_to,$(4),$$(@D)/load-step.stats) \
 	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }
 ifeq ($(5),yes)
 $(1)/seed-%/flowed.dem: $(1)/seed-%/loaded.dem $(BIN)/flow
