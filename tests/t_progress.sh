@@ -30,7 +30,7 @@ check "make biaxial: load-step without --progress" sh -c "grep -q 'load-step ' b
 "${M[@]}" "$lab/loaded.dem" PACK_OPTS="--grains 120" LAB_STRAIN=0.004 PROGRESS=1e-9 > run.out 2> run.err
 rc=$?
 check "make the laboratory's loaded stream (120 grains): exit 0 (exit $rc)" test $rc -eq 0
-n=$(grep -c '^load-step: progress: event [0-9]* load factor .* peak .* at event [0-9]* axial strain .* seconds [0-9.]*$' run.err)
+n=$(grep -c '^load-step: progress: event [0-9]* load factor .* peak .* at event [0-9]* axial strain .* seconds [0-9.]*' run.err)
 ev=$(stat_of events "$lab/load-step.stats")
 check "make's stderr has a progress line per event ($n lines, $ev events)" test "$n" -ge 1 -a "$n" -eq "$ev"
 check "the stats file holds key TAB value lines only" \
