@@ -24,7 +24,10 @@ for fig in biaxial/fig07 biaxial/fig08 biaxial/fig09 biaxial/fig10 biaxial/fig11
     check "figure $fig.pdf is a PDF" sh -c "head -c 5 '$R/$fig.pdf' | grep -q '%PDF-'"
 done
 check "REPORT.md names every claim F1-F10" sh -c "for f in F1 F2 F3 F4 F5 F6 F7 F8 F9 F10; do grep -q \"\$f \" '$R/REPORT.md' || exit 1; done"
-check "REPORT.md: every case ran" sh -c "! grep -q '| not run (n/a) |' '$R/REPORT.md'"
+check "REPORT.md: every case of make paper ran (F1-F10 have numbers)" sh -c "! grep -qE '^\| (F1-F6, F9|F7|F8|F10) \|.*not run \(n/a\)' '$R/REPORT.md'"
+check "REPORT.md: the stress paths and the size effect, not run by make paper, say 'not run (n/a)'" sh -c \
+    "grep -q '^| F11 | k decreases with pressure | not run (n/a) |' '$R/REPORT.md' && grep -q '^not run (n/a): \`make size-effect\`' '$R/REPORT.md'"
+check "REPORT.md: the laboratory column of this run carries no date" sh -c "grep -q '| laboratory test (frictional' '$R/REPORT.md' && ! grep -q 'an earlier run' '$R/REPORT.md'"
 check "REPORT.md: the laboratory's test is a column beside the paper's rules" \
     grep -q "laboratory test (frictional, confined, membrane" "$R/REPORT.md"
 check "the laboratory's test: assembled with the membrane and platen friction, run on the updated geometry" \
@@ -141,6 +144,13 @@ for c in stress-paths/confined/s1 stress-paths/lab-path; do
         sh -c "test $? -eq 0 && test -s '$R/$c/seed-1/paraview/specimen_grains.pvd' && test \$(ls '$R/$c/seed-1/paraview/' | grep -c '^specimen_grains_.*\.vtu$') -gt 1"
 done
 expect_fail 2 "is not a scene" "${M[@]}" paraview CASE=stress-paths/nosuch
+# and the laboratory's test (issue 35 item 10): a scene of make paraview,
+# named in make help's scene list
+"${M[@]}" -n paraview CASE=biaxial-lab > pvlab.n 2>&1
+check "make paraview CASE=biaxial-lab: a scene (its paraview.py step planned)" \
+    grep -q "paraview.py --out $R/biaxial-lab/seed-1/paraview.tmp" pvlab.n
+check "make help: biaxial-lab in the paraview scene list" \
+    sh -c "make -s --no-print-directory -C '$ROOT' help | grep -A1 'scenes:' | grep -qw biaxial-lab"
 # SIZES_UNDEFORMED follows SIZES (issue 28 item 17): SIZES=650 packs no 100 000-grain specimen
 "${M[@]}" -n RESULTS="$PWD/res-se" size-effect SIZES=650 > se650.txt 2>&1
 check "make size-effect SIZES=650: no undeformed 100000 or 200000-grain specimen planned" \
