@@ -3,32 +3,29 @@
  * loading header keys, the springs of every bond (Eq. 2), the skeleton of
  * load-bearing grains with their degrees of freedom, the pins of unloaded
  * rigid modes; --matrix-market writes the initial K (Eq. 5) and the unit
- * load for an outside solver.  The mechanics are in lib/mech.c. */
+ * load for an outside solver.  The body is the assemble module (lib/tool_assemble.c), the
+ * mechanics lib/mech.c. */
 #include <stdio.h>
 
 #include "assembly.h"
 #include "bond.h"
-#include "material.h"
 #include "mech.h"
-#include "model.h"
+#include "modules.h"
 #include "opt.h"
-#include "stream.h"
 #include "tool.h"
-#include "units.h"
 #include "util.h"
 
-/* What assemble is told besides the material and the loading. */
+/* What assemble is told besides the request. */
 typedef struct {
-    const char *mm_path, *rhs_path;
     int stats, format;
-    assembly_given given;
 } assemble_args;
 
-static void parse_options(int argc, char **argv, bond_material *mat, mech_options *mo,
-                          assemble_args *a, char **pos)
+static void parse_options(int argc, char **argv, assemble_request *rq, assemble_args *a,
+                          char **pos)
 {
-    bond_material_defaults(mat);
-    mech_options_defaults(mo);
+    assemble_request_defaults(rq);
+    bond_material *mat = &rq->mat;
+    mech_options *mo = &rq->mo;
     *a = (assemble_args){0};
     const opt_spec opts[] = {
         {"E", OPT_DOUBLE, &mat->E, OPT_DEST, "normal stiffness factor of the bonds (Eq. 2, Table 2)",
@@ -64,10 +61,10 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
         {"stiffness-length", OPT_CHOICE, &mat->stiffness_length, "gap",
          "the L of Kn = E W / L, Ks = G W / L (Eq. 2): gap (the paper's) or centre distance "
          "(docs/MODEL.md)", 0, -1, BOND_LENGTH_CHOICES},
-        {"material", OPT_STRING, &a->given.material_path, NULL,
+        {"material", OPT_STRING, &rq->given.material_path, NULL,
          "material file (calibrate's, docs/FORMAT.md): its E G Ct Cs Cg and units instead of "
          "the options; its cement_ratio must match the stream's", 0, -1, NULL},
-        {"units", OPT_STRING, &a->given.units_path, NULL,
+        {"units", OPT_STRING, &rq->given.units_path, NULL,
          "units file (docs/MODEL-units.md): write the header keys units_* that map the "
          "dimensionless values to GPa, MPa, mm and millidarcy (absent: dimensionless only)",
          0, -1, NULL},
@@ -88,7 +85,7 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo->ratio, OPT_DEST, "biaxial: axial over lateral stress", 1e-6, 1e6,
          NULL},
-        {"confinement", OPT_STRING, &a->given.confinement, NULL,
+        {"confinement", OPT_STRING, &rq->given.confinement, NULL,
          "confined: the confining stress held on both platens (the stream's stress units, or "
          "a number and MPa with --units or --material, e.g. 5MPa) [default 0]", 0, -1, NULL},
         {"sides", OPT_CHOICE, &mo->sides, OPT_DEST,
@@ -103,9 +100,9 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
         {"ordering", OPT_CHOICE, &mo->ordering, OPT_DEST,
          "fill-reducing ordering of CHOLMOD for the rigid-mode detection (auto: amd below "
          "200000 dofs, metis from there)", 0, -1, ORDERING_CHOICES},
-        {"matrix-market", OPT_STRING, &a->mm_path, NULL,
+        {"matrix-market", OPT_STRING, &rq->mm_path, NULL,
          "write the initial K (real symmetric coordinate) to this file", 0, -1, NULL},
-        {"rhs", OPT_STRING, &a->rhs_path, NULL,
+        {"rhs", OPT_STRING, &rq->rhs_path, NULL,
          "write the unit load vector here (default: the --matrix-market name + .rhs)", 0, -1,
          NULL},
         TOOL_OPT_STATS(&a->stats),
@@ -123,52 +120,22 @@ static void parse_options(int argc, char **argv, bond_material *mat, mech_option
         "material_stiffness_length, written only when on).  Other sections pass through.",
         opts, 1};
     opt_parse(&table, argc, argv, pos);
-    if (a->rhs_path && !a->mm_path)
+    if (rq->rhs_path && !rq->mm_path)
         die(EXIT_USAGE, "--rhs needs --matrix-market");
-    a->given.friction = opt_given(argc, argv, "friction");
-    a->given.shear_teeth = opt_given(argc, argv, "shear-teeth");
-    a->given.friction_slope = opt_given(argc, argv, "friction-slope");
-    a->given.ratio = opt_given(argc, argv, "ratio");
+    rq->given.friction = opt_given(argc, argv, "friction");
+    rq->given.shear_teeth = opt_given(argc, argv, "shear-teeth");
+    rq->given.friction_slope = opt_given(argc, argv, "friction-slope");
+    rq->given.ratio = opt_given(argc, argv, "ratio");
 }
-
-/* The --stats lines of the build. */
-static void print_stats(FILE *f, const void *m) { mech_print_build_stats(f, m); }
 
 int main(int argc, char **argv)
 {
-    bond_material mat;
-    mech_options mo;
+    assemble_request rq;
     assemble_args a;
     char *pos[1] = {NULL};
-    parse_options(argc, argv, &mat, &mo, &a, pos);
+    parse_options(argc, argv, &rq, &a, pos);
+    const module_io io = {pos[0], a.format, a.stats, argc, argv};
     char err[1200];
-    assembly_files files;
-    tool_exit_on(bond_material_finish(&mat, &mo, &a.given, &files, err, sizeof err), err);
-    double t0 = dem_seconds();
-
-    dem_stream s;
-    dem_stream_init(&s);
-    tool_read(&s, pos[0]);
-    grain_set g;
-    bond_set b;
-    tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
-    tool_exit_on(bonds_from_stream(&s, &g, &b, err, sizeof err), err);
-    tool_exit_on(assembly_check_cement_ratio(&files, a.given.material_path, &s, err, sizeof err),
-                 err);
-    mech_system m;
-    tool_exit_on(mech_build(&m, &g, &b, &mat, &mo, err, sizeof err), err);
-    if (a.mm_path)
-        tool_exit_on(assembly_write_matrix_market(&m, a.mm_path, a.rhs_path, err, sizeof err),
-                     err);
-    mech_params_to_stream(&s, &mat, &mo);
-    material_to_stream(&s, a.given.material_path ? &files.mp : NULL,
-                       files.have_units ? &files.units : NULL);
-    mech_system_to_stream(&s, &m);
-    /* new springs and material: what was computed from the old goes */
-    tool_finish(&s, a.format, argc, argv, a.stats, print_stats, &m, t0);
-    mech_free(&m);
-    bond_set_free(&b);
-    grain_set_free(&g);
-    dem_stream_free(&s);
+    tool_exit_on(assemble_module(&rq, &io, NULL, NULL, err, sizeof err), err);
     return 0;
 }

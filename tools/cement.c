@@ -1,17 +1,14 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* cement: add the cement/overgrowth layer to a packing and write the
- * "bonds" section (grain-grain and grain-wall bonds, planar).  The
- * geometry is in lib/cement.c. */
+ * "bonds" section (grain-grain and grain-wall bonds, planar).  The body
+ * is the cement module (lib/tool_cement.c), the geometry lib/cement.c. */
 #include <stdio.h>
 
 #include "cement.h"
-#include "model.h"
+#include "modules.h"
 #include "opt.h"
-#include "stream.h"
 #include "tool.h"
 #include "util.h"
-
-static void print_stats(FILE *f, const void *rep) { cement_print_stats(f, rep); }
 
 int main(int argc, char **argv)
 {
@@ -38,24 +35,8 @@ int main(int argc, char **argv)
         opts, 1};
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
-    double t0 = dem_seconds();
-
-    dem_stream s;
-    dem_stream_init(&s);
-    tool_read(&s, pos[0]);
+    const module_io io = {pos[0], format, stats, argc, argv};
     char err[1024];
-    grain_set g;
-    tool_exit_on(grains_from_stream(&s, &g, 1, err, sizeof err), err);
-    bond_set b;
-    cement_report rep;
-    tool_exit_on(cement_build(&g, &p, &b, &rep, err, sizeof err), err);
-    bonds_to_stream(&s, &b);
-    dem_set_double(&s, "cement_ratio", p.ratio);
-    dem_set_double(&s, "l_min", rep.l_min);
-    /* new bonds: what was computed from the old ones goes (docs/FORMAT.md) */
-    tool_finish(&s, format, argc, argv, stats, print_stats, &rep, t0);
-    bond_set_free(&b);
-    grain_set_free(&g);
-    dem_stream_free(&s);
+    tool_exit_on(cement_module(&p, &io, NULL, err, sizeof err), err);
     return 0;
 }

@@ -3,22 +3,26 @@
  * Figs. 9-16) from the events, frames and permeability of a stream, written
  * as TSV tables into a folder for the figure scripts.  The stream is copied
  * to stdout only with --pass (the tables are the product; see
- * docs/MODEL-cracks.md). */
-#include <stdlib.h>
+ * docs/MODEL-cracks.md).  The body is the crack-stats module
+ * (lib/tool_crack_stats.c). */
+#include <stdio.h>
 
 #include "cracks.h"
+#include "modules.h"
 #include "opt.h"
 #include "tool.h"
 #include "util.h"
 
-/* What crack-stats is told besides the analysis' options. */
+/* What crack-stats is told besides the request. */
 typedef struct {
-    const char *out, *specimen_at, *input;
-    int stats, pass, format;
+    const char *input;
+    int stats, format;
 } crack_args;
 
-static void parse_options(int argc, char **argv, crack_options *co, crack_args *a)
+static void parse_options(int argc, char **argv, crack_stats_request *rq, crack_args *a)
 {
+    *rq = (crack_stats_request){0};
+    crack_options *co = &rq->co;
     crack_options_default(co);
     *a = (crack_args){0};
     /* --onset-fraction given or not: the default stays crack_options_default's */
@@ -29,9 +33,9 @@ static void parse_options(int argc, char **argv, crack_options *co, crack_args *
              "(default %g; given: also in summary.tsv and curve.tsv)",
              onset_default);
     const opt_spec opts[] = {
-        {"out", OPT_STRING, &a->out, NULL, "write the TSV tables into this folder (created)", 1, 0,
+        {"out", OPT_STRING, &rq->out, NULL, "write the TSV tables into this folder (created)", 1, 0,
          NULL},
-        {"pass", OPT_FLAG, &a->pass, NULL, "copy the stream to stdout (history line added)", 1, 0,
+        {"pass", OPT_FLAG, &rq->pass, NULL, "copy the stream to stdout (history line added)", 1, 0,
          NULL},
         {"strain-bin", OPT_DOUBLE, &co->strain_bin, OPT_DEST,
          "axial-strain interval of the crack counts (0: strain range / 20)", 0, 1e300, NULL},
@@ -61,7 +65,7 @@ static void parse_options(int argc, char **argv, crack_options *co, crack_args *
         {"load-axis", OPT_CHOICE, &co->load_axis, OPT_DEST,
          "maximum load direction (auto: the larger stress at the peak)", 1, 0,
          CRACK_AXIS_CHOICES},
-        {"specimen-at", OPT_STRING, &a->specimen_at, NULL,
+        {"specimen-at", OPT_STRING, &rq->specimen_at, NULL,
          "events for specimen tables: comma list of N, peak, last, pre:F, post:F", 1, 0, NULL},
         TOOL_OPT_STATS_HELP(&a->stats, "print key<TAB>value statistics on stderr"),
         {"format", OPT_CHOICE, &a->format, "auto", "encoding of the --pass stream", 1, 0,
@@ -82,50 +86,17 @@ static void parse_options(int argc, char **argv, crack_options *co, crack_args *
     co->onset_tables = co->onset_fraction > 0;
     if (!co->onset_tables)
         co->onset_fraction = onset_default;
-    if (!a->out && !a->pass && !a->stats)
+    if (!rq->out && !rq->pass && !a->stats)
         die(EXIT_USAGE, "nothing to do: give --out DIR, --pass or --stats (try --help)");
 }
 
 int main(int argc, char **argv)
 {
-    crack_options co;
+    crack_stats_request rq;
     crack_args a;
-    parse_options(argc, argv, &co, &a);
-    double t0 = dem_seconds();
+    parse_options(argc, argv, &rq, &a);
+    const module_io io = {a.input, a.format, a.stats, argc, argv};
     char err[1024];
-    tool_exit_on(crack_check_options(&co, err, sizeof err), err);
-
-    dem_stream s;
-    dem_stream_init(&s);
-    tool_read(&s, a.input);
-    crack_data d;
-    tool_exit_on(dem_check_lineage(&s, err, sizeof err), err);
-    tool_exit_on(crack_data_from_stream(&s, &d, err, sizeof err), err);
-    tool_exit_on(crack_check_grid(&d, co.grid_nx, err, sizeof err), err);
-    crack_summary r;
-    crack_analyze(&d, &co, &r);
-    int64_t *at = NULL;
-    char **tokens = NULL;
-    size_t nat = 0;
-    tool_exit_on(crack_parse_events(&d, &r, a.specimen_at, &at, &tokens, &nat, err, sizeof err),
-                 err);
-    if (a.out)
-        tool_exit_on(crack_write_tables(&d, &co, &r, a.out, at, tokens, nat, err, sizeof err), err);
-    if (a.pass)
-        tool_write(&s, a.format, argc, argv);
-    /* the tables get their names only now: a failed stream or close above
-     * has already removed them (exit) */
-    if (a.out)
-        tool_exit_on(crack_commit_tables(err, sizeof err), err);
-    if (a.stats) {
-        crack_print_stats(dem_stats_stream(), &r);
-        stat_double("seconds", dem_seconds() - t0);
-    }
-    for (size_t k = 0; k < nat; k++)
-        free(tokens[k]);
-    free(tokens);
-    free(at);
-    crack_data_free(&d);
-    dem_stream_free(&s);
+    tool_exit_on(crack_stats_module(&rq, &io, err, sizeof err), err);
     return 0;
 }

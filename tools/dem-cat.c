@@ -1,14 +1,12 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* dem-cat: check a stream, convert its encoding, or extract one section as
- * a plain TSV table (names line, then rows) for awk, gnuplot or a spreadsheet. */
-#include <errno.h>
+ * a plain TSV table (names line, then rows) for awk, gnuplot or a spreadsheet.
+ * The body is the dem-cat module (lib/tool_dem_cat.c). */
 #include <stdio.h>
 
+#include "modules.h"
 #include "opt.h"
-#include "stream.h"
 #include "tool.h"
-#include "material.h"
-#include "units.h"
 #include "util.h"
 
 int main(int argc, char **argv)
@@ -42,54 +40,9 @@ int main(int argc, char **argv)
     if (units_path && !physical)
         die(EXIT_USAGE, "--units needs --physical");
 
-    dem_units units;
-    char uerr[1200];
-    if (units_path && units_read(units_path, &units, uerr, sizeof uerr) != DEM_OK)
-        die(EXIT_DATA, "%s", uerr);
-    dem_stream s;
-    tool_read(&s, pos[0]);
-    if (physical && !units_path) {
-        int have = units_from_stream(&s, &units, uerr, sizeof uerr);
-        if (have < 0)
-            die(EXIT_DATA, "%s", uerr);
-        if (have == 0)
-            die(EXIT_DATA, "%s: no units_* header keys for --physical (assemble --units FILE, "
-                           "or dem-cat --units FILE)", s.source);
-    }
-    if (physical && material_check_layer(&s, &units, uerr, sizeof uerr) != 0)
-        die(EXIT_DATA, "%s", uerr);
-    if (stats)
-        for (size_t i = 0; i < s.nsec; i++)
-            stat_int(s.sec[i]->name, (long long)s.sec[i]->nrow);
-    /* a reader that has gone is not an error, a full disk is (tool.h) */
-    tool_ignore_sigpipe();
-    if (key) {
-        const char *v = dem_get(&s, key);
-        if (!v)
-            die(EXIT_DATA, "%s: no header key '%s'", s.source, key);
-        printf("%s\n", v);
-    } else if (section) {
-        dem_section *sec = dem_find(&s, section);
-        if (!sec)
-            die(EXIT_DATA, "%s: no section '%s'", s.source, section);
-        if (units_write_section_tsv(stdout, sec, physical ? &units : NULL) != 0) {
-            tool_write_failed(errno); /* returns only on EPIPE, stdout closed */
-            dem_stream_free(&s);
-            return 0;
-        }
-    } else {
-        /* A pure re-encoding adds no history line: the content is unchanged,
-         * so text -> binary -> text gives back the same bytes. */
-        dem_encoding enc = format == TOOL_FORMAT_TEXT     ? DEM_TEXT
-                           : format == TOOL_FORMAT_BINARY ? DEM_BINARY
-                                                          : s.encoding;
-        if (dem_write(&s, stdout, enc) != 0) {
-            tool_write_failed(errno);
-            dem_stream_free(&s);
-            return 0;
-        }
-    }
-    close_stdout_or_die();
-    dem_stream_free(&s);
+    const dem_cat_request rq = {section, key, units_path, physical};
+    const module_io io = {pos[0], format, stats, argc, argv};
+    char err[1200];
+    tool_exit_on(dem_cat_module(&rq, &io, err, sizeof err), err);
     return 0;
 }

@@ -4,50 +4,50 @@
  * and every frame of load-step (paper section 4.3.2, Eqs. 4 and 6).
  * Adds the pores, conduits and permeability sections (and, with
  * --pressures, the pore pressures of every solve); passes the rest of
- * the stream through.  See docs/MODEL-flow.md. */
+ * the stream through.  The body is the flow module (lib/tool_flow.c);
+ * see docs/MODEL-flow.md. */
 #include <stdio.h>
 
-#include "permeability.h"
-#include "material.h"
+#include "modules.h"
 #include "opt.h"
-#include "stream.h"
+#include "permeability.h"
 #include "tool.h"
 #include "util.h"
 
 int main(int argc, char **argv)
 {
-    int format = 0, stats = 0, pressures = 0;
-    permeability_options o;
-    permeability_options_defaults(&o);
+    int format = 0, stats = 0;
+    flow_request rq;
+    flow_request_defaults(&rq);
     const opt_spec opts[] = {
-        {"direction", OPT_CHOICE, &o.direction, OPT_DEST,
+        {"direction", OPT_CHOICE, &rq.o.direction, OPT_DEST,
          "flow direction: y (bottom to top), x (left to right) or both", 0, -1, "y|x|both"},
-        {"solver", OPT_CHOICE, &o.method, OPT_DEST,
+        {"solver", OPT_CHOICE, &rq.o.method, OPT_DEST,
          "direct (CHOLMOD factor every frame) or pcg (CG preconditioned by the last factor)", 0,
          -1, "direct|pcg"},
-        {"ordering", OPT_CHOICE, &o.ordering, OPT_DEST,
+        {"ordering", OPT_CHOICE, &rq.o.ordering, OPT_DEST,
          "fill-reducing ordering of CHOLMOD (auto: amd below 200000 pores, metis from there)", 0,
          -1, ORDERING_CHOICES},
-        {"pcg-tol", OPT_DOUBLE, &o.pcg_tol, OPT_DEST, "relative residual at which PCG stops", 1e-16,
+        {"pcg-tol", OPT_DOUBLE, &rq.o.pcg_tol, OPT_DEST, "relative residual at which PCG stops", 1e-16,
          1e-2, NULL},
-        {"balance-tol", OPT_DOUBLE, &o.balance_tol, OPT_DEST,
+        {"balance-tol", OPT_DOUBLE, &rq.o.balance_tol, OPT_DEST,
          "largest accepted relative mismatch of inflow and outflow (else exit 4)", 1e-16, 1,
          NULL},
-        {"balance-warn", OPT_DOUBLE, &o.balance_warn, OPT_DEST,
+        {"balance-warn", OPT_DOUBLE, &rq.o.balance_warn, OPT_DEST,
          "flow-balance target: solves that miss it are counted and reported", 1e-16, 1, NULL},
-        {"radius-factor", OPT_DOUBLE, &o.radius_factor, OPT_DEST,
+        {"radius-factor", OPT_DOUBLE, &rq.o.radius_factor, OPT_DEST,
          "c_r in conduit radius r_p = c_r (L + dn)", 1e-6, 1e6, NULL},
-        {"length-factor", OPT_DOUBLE, &o.length_factor, OPT_DEST,
+        {"length-factor", OPT_DOUBLE, &rq.o.length_factor, OPT_DEST,
          "c_l in conduit path length l_p = c_l W", 1e-6, 1e6, NULL},
-        {"layer-thickness", OPT_DOUBLE, &o.layer_thickness, OPT_DEST,
+        {"layer-thickness", OPT_DOUBLE, &rq.o.layer_thickness, OPT_DEST,
          "layer thickness t in mm for Darcy's law (0: the mean grain diameter)", 0, 1e6, NULL},
-        {"darcy-section", OPT_CHOICE, &o.darcy_section, OPT_DEST,
+        {"darcy-section", OPT_CHOICE, &rq.o.darcy_section, OPT_DEST,
          "cross-section of Darcy's law: span of the network's grain centres, or box side "
          "(docs/MODEL-flow.md)", 0, -1, FLOW_SECTION_CHOICES},
-        {"matrix-market", OPT_STRING, &o.matrix_market, NULL,
+        {"matrix-market", OPT_STRING, &rq.o.matrix_market, NULL,
          "write the frame-0 system (y, or x with --direction x) to FILE and FILE.rhs", 0, -1,
          NULL},
-        {"pressures", OPT_FLAG, &pressures, NULL,
+        {"pressures", OPT_FLAG, &rq.pressures, NULL,
          "add the section pressures: every pore's pressure in every frame's solves", 0, -1,
          NULL},
         {"format", OPT_CHOICE, &format, "auto", "output encoding", 0, -1, TOOL_FORMAT_CHOICES},
@@ -64,30 +64,11 @@ int main(int argc, char **argv)
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
 
-    dem_stream s;
-    tool_read(&s, pos[0]);
-    double t0 = dem_seconds();
-    permeability_stats st;
+    rq.radius_given = opt_given(argc, argv, "radius-factor");
+    rq.length_given = opt_given(argc, argv, "length-factor");
+    rq.layer_given = opt_given(argc, argv, "layer-thickness");
+    const module_io io = {pos[0], format, stats, argc, argv};
     char err[1024];
-    tool_exit_on(dem_check_lineage(&s, err, sizeof err), err);
-    /* the material's c_r, c_l and layer thickness (assemble --material,
-     * --units), where no option gives them */
-    int cr = !opt_given(argc, argv, "radius-factor"), cl = !opt_given(argc, argv, "length-factor"),
-        t = !opt_given(argc, argv, "layer-thickness");
-    tool_exit_on(material_flow_from_stream(&s, cr ? &o.radius_factor : NULL,
-                                           cl ? &o.length_factor : NULL,
-                                           t ? &o.layer_thickness : NULL, err, sizeof err)
-                     ? DEM_EDATA : DEM_OK, err);
-    dem_status rc = permeability_stream_pressures(&s, &o, pressures, &st, err, sizeof err);
-    char msg[1024];
-    for (size_t k = 0; permeability_warning(&st, &o, k, msg, sizeof msg); k++)
-        warn("%s", msg);
-    tool_exit_on(rc, err);
-    if (stats) {
-        permeability_print_stats(dem_stats_stream(), &st);
-        stat_double("seconds", dem_seconds() - t0);
-    }
-    tool_write(&s, format, argc, argv);
-    dem_stream_free(&s);
+    tool_exit_on(flow_module(&rq, &io, NULL, NULL, NULL, err, sizeof err), err);
     return 0;
 }

@@ -1,14 +1,13 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* pack: a random packing of discs in a box without overlaps (paper
  * section 4.3.3), or a packing imported from a TSV file; writes the
- * "grains" section.  The method is in lib/pack.c. */
-#include <math.h>
+ * "grains" section.  The body is the pack module (lib/tool_pack.c), the
+ * method lib/pack.c. */
 #include <stdio.h>
 
-#include "model.h"
+#include "modules.h"
 #include "opt.h"
 #include "pack.h"
-#include "stream.h"
 #include "tool.h"
 #include "util.h"
 
@@ -19,17 +18,15 @@ static void progress_to_stderr(void *arg, const char *line)
     fprintf(stderr, "%s: %s\n", dem_progname, line);
 }
 
-/* What pack is told besides the packing's parameters. */
+/* What pack is told besides the request. */
 typedef struct {
-    const char *from;
-    double overlap_tol, max_memory;
     int stats, format;
 } pack_args;
 
-static void parse_options(int argc, char **argv, pack_params *p, pack_args *a)
+static void parse_options(int argc, char **argv, pack_request *rq, pack_args *a)
 {
-    pack_params_defaults(p);
-    a->overlap_tol = PACK_OVERLAP_TOL;
+    pack_request_defaults(rq);
+    pack_params *p = &rq->p;
     const opt_spec opts[] = {
         {"width", OPT_DOUBLE, &p->width, OPT_DEST,
          "box width W, mm (with --grains: the aspect W:H)", 1e-6, 1e7, NULL},
@@ -60,13 +57,13 @@ static void parse_options(int argc, char **argv, pack_params *p, pack_args *a)
          "rsa: keep a jammed packing below the target density (else exit 1)", 0, -1, NULL},
         {"max-iter", OPT_LONG, &p->max_iter, OPT_DEST, "limit on relaxation steps", 1,
          2000000000, NULL},
-        {"from", OPT_STRING, &a->from, NULL,
+        {"from", OPT_STRING, &rq->from, NULL,
          "import grains from a TSV of x y radius (mm), '#' comments; box from --width/--height",
          0, -1, NULL},
-        {"overlap-tol", OPT_DOUBLE, &a->overlap_tol, OPT_DEST,
+        {"overlap-tol", OPT_DOUBLE, &rq->overlap_tol, OPT_DEST,
          "--from: overlaps up to this fraction of the smaller radius are shrunk away", 0, 0.01,
          NULL},
-        {"max-memory", OPT_DOUBLE, &a->max_memory, "0",
+        {"max-memory", OPT_DOUBLE, &rq->max_memory, "0",
          "refuse a packing that needs more memory than this, GB (0: half the physical memory)",
          0, 1e9, NULL},
         {"progress", OPT_DOUBLE, &p->progress_seconds, OPT_DEST,
@@ -88,42 +85,11 @@ static void parse_options(int argc, char **argv, pack_params *p, pack_args *a)
 
 int main(int argc, char **argv)
 {
-    pack_params p;
+    pack_request rq;
     pack_args a;
-    parse_options(argc, argv, &p, &a);
-    double t0 = dem_seconds();
+    parse_options(argc, argv, &rq, &a);
+    const module_io io = {NULL, a.format, a.stats, argc, argv};
     char err[1024];
-    tool_exit_on(pack_params_check(&p, a.from, err, sizeof err), err);
-    grain_set g;
-    dem_stream s;
-    dem_stream_init(&s);
-    if (a.from) {
-        pack_import_report irep;
-        tool_exit_on(pack_read_tsv_tol(a.from, p.width, p.height, p.min_gap, a.overlap_tol, &g,
-                                       &irep, err, sizeof err),
-                     err);
-        grains_to_stream(&s, &g);
-        dem_set(&s, "units", "mm");
-        if (a.stats)
-            pack_print_import_stats(dem_stats_stream(), &irep, &g);
-    } else {
-        double n, limit;
-        tool_exit_on(pack_memory_check(&p, a.max_memory, &n, &limit, err, sizeof err), err);
-        if (p.progress)
-            fprintf(stderr, "%s: %.0f grains, about %.3g GB of memory (limit %.3g GB)\n",
-                    dem_progname, n, pack_memory_needed(n) / 1e9, limit / 1e9);
-        pack_report rep;
-        tool_exit_on(pack_generate(&p, &g, &rep, err, sizeof err), err);
-        grains_to_stream(&s, &g);
-        dem_set(&s, "units", "mm");
-        dem_set_int(&s, "seed", p.seed);
-        if (a.stats)
-            pack_print_stats(dem_stats_stream(), p.method, &rep, &g);
-    }
-    tool_write(&s, a.format, argc, argv);
-    if (a.stats)
-        stat_double("seconds", dem_seconds() - t0);
-    grain_set_free(&g);
-    dem_stream_free(&s);
+    tool_exit_on(pack_module(&rq, &io, err, sizeof err), err);
     return 0;
 }

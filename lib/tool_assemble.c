@@ -1,0 +1,93 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The assemble module (modules.h): the rules of the options and the
+ * material files (bond_material_finish), the stream's grains and bonds,
+ * the material file's cement ratio against the stream's, the build of K
+ * (lib/mech.c), the Matrix Market export, and the model stream: header
+ * keys material_* and loading*, sections springs, skeleton, pins.
+ * assemble's main() and calibrate's tests both run it. */
+#include "modules.h"
+
+#include <string.h>
+
+#include "material.h"
+#include "model.h"
+#include "tool.h"
+
+void assemble_request_defaults(assemble_request *rq)
+{
+    memset(rq, 0, sizeof *rq);
+    bond_material_defaults(&rq->mat);
+    mech_options_defaults(&rq->mo);
+    rq->platen_bond_scale = 1;
+}
+
+/* The --stats lines of the build. */
+static void print_stats(FILE *f, const void *m) { mech_print_build_stats(f, m); }
+
+/* platen_bond_scale: the platen bonds (b < 0: a wall) that many times
+ * wider, in the bond set the build reads and in the stream's bonds
+ * section, so that load-step's build from the stream is the same. */
+static void scale_platen_bonds(dem_stream *s, bond_set *b, double scale)
+{
+    for (size_t k = 0; k < b->n; k++)
+        if (b->b[k] < 0)
+            b->width[k] *= scale;
+    bonds_to_stream(s, b);
+    dem_set_double(s, "platen_bond_scale", scale);
+}
+
+dem_status assemble_module(const assemble_request *rq, const module_io *io, dem_stream *mem,
+                           double *t_build, char *err, size_t errlen)
+{
+    bond_material mat = rq->mat;
+    mech_options mo = rq->mo;
+    assembly_files files;
+    dem_status st = bond_material_finish(&mat, &mo, &rq->given, &files, err, errlen);
+    if (st != DEM_OK)
+        return st;
+    double t0 = dem_seconds();
+    dem_stream own, *s = mem;
+    if (io) {
+        s = &own;
+        if ((st = dem_read_path(s, io->input, err, errlen)) != DEM_OK)
+            return st;
+    }
+    grain_set g = {0};
+    bond_set b = {0};
+    mech_system m;
+    int built = 0;
+    if ((st = grains_from_stream(s, &g, 1, err, errlen)) != DEM_OK ||
+        (st = bonds_from_stream(s, &g, &b, err, errlen)) != DEM_OK ||
+        (st = assembly_check_cement_ratio(&files, rq->given.material_path, s, err, errlen)) !=
+            DEM_OK)
+        goto done;
+    if (rq->platen_bond_scale != 1)
+        scale_platen_bonds(s, &b, rq->platen_bond_scale);
+    double tb = dem_seconds();
+    st = mech_build(&m, &g, &b, &mat, &mo, err, errlen);
+    if (t_build)
+        *t_build = dem_seconds() - tb;
+    if (st != DEM_OK)
+        goto done;
+    built = 1;
+    if (rq->mm_path &&
+        (st = assembly_write_matrix_market(&m, rq->mm_path, rq->rhs_path, err, errlen)) != DEM_OK)
+        goto done;
+    mech_params_to_stream(s, &mat, &mo);
+    material_to_stream(s, rq->given.material_path ? &files.mp : NULL,
+                       files.have_units ? &files.units : NULL);
+    mech_system_to_stream(s, &m);
+    /* new springs and material: what was computed from the old goes */
+    if (io)
+        tool_finish(s, io->format, io->argc, io->argv, io->stats, print_stats, &m, t0);
+    else
+        dem_drop_downstream(s, "assemble", NULL, 0);
+done:
+    if (built)
+        mech_free(&m);
+    bond_set_free(&b);
+    grain_set_free(&g);
+    if (io)
+        dem_stream_free(s);
+    return st;
+}
