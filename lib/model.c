@@ -179,6 +179,7 @@ static int bond_key_cmp(const void *pa, const void *pb)
  * made by hand): cement's own limits, ratio 100, l_min 1e-12 mm. */
 typedef struct {
     double ratio, l_min;
+    double platen_scale; /* header platen_bond_scale: glued end caps (1: as cemented) */
 } bond_limits;
 
 /* Step: the limits from the header. */
@@ -195,6 +196,16 @@ static dem_status read_bond_limits(const dem_stream *s, bond_limits *lim, char *
     if (!(lim->ratio > 0) || !(lim->l_min > 0)) {
         snprintf(err, errlen, "%s: header cement_ratio %g / l_min %g must be > 0",
                  s->source ? s->source : "stream", lim->ratio, lim->l_min);
+        return DEM_EDATA;
+    }
+    lim->platen_scale = 1;
+    if (dem_get(s, MODEL_PLATEN_BOND_SCALE) &&
+        dem_get_double(s, MODEL_PLATEN_BOND_SCALE, &lim->platen_scale, err, errlen) != DEM_OK)
+        return DEM_EDATA;
+    if (!(lim->platen_scale >= 1 && lim->platen_scale <= MODEL_PLATEN_BOND_SCALE_MAX)) {
+        snprintf(err, errlen, "%s: header %s %g is not in [1, %g]",
+                 s->source ? s->source : "stream", MODEL_PLATEN_BOND_SCALE, lim->platen_scale,
+                 MODEL_PLATEN_BOND_SCALE_MAX);
         return DEM_EDATA;
     }
     return DEM_OK;
@@ -243,6 +254,8 @@ static dem_status check_bond_row(const dem_section *sec, size_t k, const int *co
     double rmin = bb >= 0 && g->r[bb] < g->r[a] ? g->r[bb] : g->r[a];
     double rsum = g->r[a] + (bb >= 0 ? g->r[bb] : 0);
     double wmax = 2 * rmin * (1 + 2 * ratio), lmax = 2 * ratio * rsum;
+    if (bb < 0) /* a platen bond of glued end caps (platen_bond_scale) */
+        wmax *= lim->platen_scale;
     if (lmax < l_min)
         lmax = l_min;
     if (w > wmax * (1 + rtol))

@@ -41,6 +41,12 @@ dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overl
 /* Write box_width/box_height header keys and the "grains" section. */
 void grains_to_stream(dem_stream *s, const grain_set *g);
 
+/* The header key of a stream whose platen bonds are this many times wider
+ * than cement makes them (glued end caps: calibrate's direct tension,
+ * assemble_request.platen_bond_scale); the width check of a platen bond
+ * allows that much more.  Absent: 1. */
+#define MODEL_PLATEN_BOND_SCALE "platen_bond_scale"
+#define MODEL_PLATEN_BOND_SCALE_MAX 1024.0
 /* Read "bonds", checked against g (the same status and messages). */
 dem_status bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
                              size_t errlen);

@@ -25,15 +25,32 @@ void assemble_request_defaults(assemble_request *rq)
 static void print_stats(FILE *f, const void *m) { mech_print_build_stats(f, m); }
 
 /* platen_bond_scale: the platen bonds (b < 0: a wall) that many times
- * wider, in the bond set the build reads and in the stream's bonds
- * section, so that load-step's build from the stream is the same. */
-static void scale_platen_bonds(dem_stream *s, bond_set *b, double scale)
+ * wider than cement made them, in the bond set the build reads and in the
+ * stream's bonds section (header key platen_bond_scale, which the bonds'
+ * reader checks the widths against), so that load-step's build from the
+ * stream is the same.  Relative to the stream's key: assembling again
+ * never widens twice, and scale 1 gives the cement's widths back. */
+static dem_status scale_platen_bonds(dem_stream *s, bond_set *b, double scale, char *err,
+                                     size_t errlen)
 {
+    double now = 1;
+    if (dem_get(s, MODEL_PLATEN_BOND_SCALE) &&
+        dem_get_double(s, MODEL_PLATEN_BOND_SCALE, &now, err, errlen) != DEM_OK)
+        return DEM_EDATA;
+    if (scale == now)
+        return DEM_OK;
+    if (!(scale >= 1 && scale <= MODEL_PLATEN_BOND_SCALE_MAX))
+        return dem_fail(err, errlen, DEM_EUSAGE, "platen bond scale %g is not in [1, %g]",
+                        scale, MODEL_PLATEN_BOND_SCALE_MAX);
     for (size_t k = 0; k < b->n; k++)
         if (b->b[k] < 0)
-            b->width[k] *= scale;
+            b->width[k] *= scale / now; /* powers of 2 (CAL_GLUE_FACTOR): exact */
     bonds_to_stream(s, b);
-    dem_set_double(s, "platen_bond_scale", scale);
+    if (scale == 1)
+        dem_unset(s, MODEL_PLATEN_BOND_SCALE);
+    else
+        dem_set_double(s, MODEL_PLATEN_BOND_SCALE, scale);
+    return DEM_OK;
 }
 
 dem_status assemble_module(const assemble_request *rq, const module_io *io, dem_stream *mem,
@@ -61,8 +78,8 @@ dem_status assemble_module(const assemble_request *rq, const module_io *io, dem_
         (st = assembly_check_cement_ratio(&files, rq->given.material_path, s, err, errlen)) !=
             DEM_OK)
         goto done;
-    if (rq->platen_bond_scale != 1)
-        scale_platen_bonds(s, &b, rq->platen_bond_scale);
+    if ((st = scale_platen_bonds(s, &b, rq->platen_bond_scale, err, errlen)) != DEM_OK)
+        goto done;
     double tb = dem_seconds();
     st = mech_build(&m, &g, &b, &mat, &mo, err, errlen);
     if (t_build)

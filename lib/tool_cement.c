@@ -30,6 +30,7 @@ dem_status cement_module(const cement_params *p, const module_io *io, dem_stream
         bonds_to_stream(s, &b);
         dem_set_double(s, "cement_ratio", p->ratio);
         dem_set_double(s, "l_min", rep.l_min);
+        dem_unset(s, MODEL_PLATEN_BOND_SCALE); /* the new bonds are the cement's own */
         /* new bonds: what was computed from the old ones goes (docs/FORMAT.md) */
         if (io)
             tool_finish(s, io->format, io->argc, io->argv, io->stats, print_stats, &rep, t0);

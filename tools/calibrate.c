@@ -3,18 +3,14 @@
  * ensemble of specimens reproduce a rock's laboratory properties (a rock
  * file), and write them as a material file for `assemble --material`; or,
  * with --predict MATERIAL, run the standard tests (unconfined compression,
- * direct tension, undeformed k) with a given material.  The work is in
- * lib/calibrate.c; docs/MODEL-units.md explains the method. */
-#include <errno.h>
+ * direct tension, undeformed k) with a given material.  The body is the
+ * calibrate module (lib/tool_calibrate.c), the work lib/calibrate*.c;
+ * docs/MODEL-units.md explains the method. */
 #include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <sys/stat.h>
 
 #include "calibrate.h"
-#include "material.h"
+#include "modules.h"
 #include "opt.h"
-#include "tmpfiles.h"
 #include "tool.h"
 #include "util.h"
 
@@ -26,50 +22,6 @@ static void progress_to_stderr(void *arg, const char *line, int end)
     else
         fprintf(stderr, "\r%s: %s\033[K", dem_progname, line);
     fflush(stderr);
-}
-
-/* DIR/name (dir NULL: name) written under its name + .tmp and registered
- * (tmpfiles.h): renamed together by tmpfiles_commit once the whole run
- * succeeded, removed on a failure, SIGINT or SIGTERM. */
-static FILE *open_table(const char *dir, const char *name, char *tmp, size_t len)
-{
-    char final[4096], err[256];
-    if ((size_t)snprintf(final, sizeof final, "%s%s%s", dir ? dir : "", dir ? "/" : "", name) >=
-            sizeof final ||
-        (size_t)snprintf(tmp, len, "%.4090s.tmp", final) >= len)
-        die(EXIT_USAGE, "%s%s%s: the path is too long", dir ? dir : "", dir ? "/" : "", name);
-    /* registered before it exists: a signal between the two would
-     * otherwise leave the .tmp behind (t_calibrate_out's SIGTERM, seen) */
-    tool_exit_on(tmpfiles_add(tmp, final, err, sizeof err), err);
-    FILE *f = fopen(tmp, "w");
-    if (!f)
-        die(EXIT_DATA, "cannot write %s: %s", tmp, strerror(errno));
-    return f;
-}
-
-static void finish_table(FILE *f, const char *tmp)
-{
-    if (ferror(f) | (fclose(f) != 0))
-        die(EXIT_DATA, "error writing %s: %s", tmp, strerror(errno ? errno : EIO));
-}
-
-/* --out DIR: made when missing (with its parents, as mkdir -p). */
-static void make_folder(const char *dir)
-{
-    char path[4096];
-    snprintf(path, sizeof path, "%s", dir);
-    for (char *p = path + 1;; p++)
-        if (*p == '/' || !*p) {
-            char c = *p;
-            *p = 0;
-            if (mkdir(path, 0777) != 0 && errno != EEXIST)
-                die(EXIT_DATA, "--out %s: cannot make %s: %s", dir, path, strerror(errno));
-            if (!(*p = c))
-                break;
-        }
-    struct stat sb;
-    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-        die(EXIT_DATA, "--out %s: not a folder", dir);
 }
 
 /* What calibrate is told besides the search's options. */
@@ -169,104 +121,16 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
     if (co->model == BOND_MODEL_FRICTIONAL && co->confined_path == CAL_PATH_CONSTANT)
         die(EXIT_USAGE, "--confined-path constant: the frictional model runs under proportional "
             "loading only in the frozen geometry (docs/MODEL-frictional.md)");
-    if (a->out_dir)
-        make_folder(a->out_dir);
-}
-
-/* The tables of --out that follow the run: seeds, k-pressure, achieved. */
-static void write_tables(const char *out_dir, const rock_file *rock, const cal_result *res)
-{
-    char tmp[4200];
-    FILE *f = open_table(out_dir, "seeds.tsv", tmp, sizeof tmp);
-    cal_write_seeds(f, rock, res);
-    finish_table(f, tmp);
-    f = open_table(out_dir, "k-pressure.tsv", tmp, sizeof tmp);
-    cal_write_k_pressure(f, res);
-    finish_table(f, tmp);
-    f = open_table(out_dir, "confined.tsv", tmp, sizeof tmp);
-    cal_write_confined(f, res);
-    finish_table(f, tmp);
-    if (rock) {
-        f = open_table(out_dir, "achieved.tsv", tmp, sizeof tmp);
-        cal_write_achieved(f, rock, res);
-        finish_table(f, tmp);
-    }
-}
-
-/* --material and --rock-out: each written under a registered temporary
- * (removed on a signal), renamed when complete. */
-static void write_files(const cal_args *a, const cal_options *co, const rock_file *rock,
-                        const cal_result *res)
-{
-    if (a->material_out) {
-        char tmp[4200], comment[1024];
-        FILE *f = open_table(NULL, a->material_out, tmp, sizeof tmp);
-        snprintf(comment, sizeof comment,
-                 "calibrated by calibrate to %s (rock %s): misfit %.4g over %d targets, %d "
-                 "seeds of %ld grains, %ld specimen runs%s",
-                 a->rock_path, rock->name, res->misfit, res->ntarget, res->nseed, co->grains,
-                 res->runs,
-                 rock->model == BOND_MODEL_FRICTIONAL
-                     ? "\nmodel frictional: assemble --model frictional --material FILE"
-                     : "");
-        if (material_write(f, &res->mat, comment) != 0)
-            die(EXIT_DATA, "error writing %s: %s", tmp, strerror(errno ? errno : EIO));
-        finish_table(f, tmp);
-    }
-    if (a->rock_out) {
-        char tmp[4200];
-        FILE *f = open_table(NULL, a->rock_out, tmp, sizeof tmp);
-        cal_write_rock(f, res, "predicted");
-        finish_table(f, tmp);
-    }
 }
 
 int main(int argc, char **argv)
 {
-    cal_options co;
+    calibrate_request rq;
     cal_args a;
-    parse_options(argc, argv, &co, &a);
-    char err[2048], tmp_c[4200] = "", tmp_s[4200] = "";
-    FILE *curves = NULL, *search = NULL;
-    cal_result *res = xcalloc(1, sizeof *res);
-    rock_file *rock = NULL;
-    dem_status st;
-    if (a.predict) {
-        material_params mp;
-        if (material_read(a.predict, &mp, err, sizeof err) != DEM_OK)
-            die(EXIT_DATA, "%s", err);
-        if (a.out_dir)
-            curves = open_table(a.out_dir, "curves.tsv", tmp_c, sizeof tmp_c);
-        st = cal_predict(&mp, &co, res, curves, err, sizeof err);
-    } else {
-        rock = xcalloc(1, sizeof *rock);
-        if (rock_read(a.rock_path, rock, err, sizeof err) != DEM_OK)
-            die(EXIT_DATA, "%s", err);
-        if (a.out_dir) {
-            curves = open_table(a.out_dir, "curves.tsv", tmp_c, sizeof tmp_c);
-            search = open_table(a.out_dir, "search.tsv", tmp_s, sizeof tmp_s);
-        }
-        st = cal_calibrate(rock, &co, res, curves, search, err, sizeof err);
-    }
-    if (co.progress && !a.predict)
-        progress_to_stderr(NULL, "", 1);
-    if (st != DEM_OK) { /* the registered temporaries go at exit */
-        tool_exit_on(st, err);
-        return (int)st;
-    }
-    if (curves)
-        finish_table(curves, tmp_c);
-    if (search)
-        finish_table(search, tmp_s);
-    if (a.out_dir)
-        write_tables(a.out_dir, rock, res);
-    write_files(&a, &co, rock, res);
-    if (rock)
-        cal_range_warnings(stderr, dem_progname, rock, res);
-    cal_print_summary(stdout, rock, res);
-    close_stdout_or_die();
-    tool_exit_on(tmpfiles_commit(err, sizeof err), err); /* every file, or none */
-    free(res);
-    free(rock);
+    parse_options(argc, argv, &rq.co, &a);
+    rq.rock_path = a.rock_path, rq.predict = a.predict;
+    rq.out_dir = a.out_dir, rq.material_out = a.material_out, rq.rock_out = a.rock_out;
+    char err[2048];
+    tool_exit_on(calibrate_module(&rq, err, sizeof err), err);
     return 0;
 }

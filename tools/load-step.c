@@ -155,16 +155,16 @@ static void parse_args(int argc, char **argv, args *a)
     eo->progress_fn = progress_to_stderr;
     char err[1024];
     tool_exit_on(event_parse_frames_at(eo, a->frames_at, err, sizeof err), err);
-    a->rq.given.stability_given = opt_given(argc, argv, "stability-every");
-    a->rq.given.updated_given = opt_given(argc, argv, "control") ||
-                                opt_given(argc, argv, "geometry-tol") ||
-                                opt_given(argc, argv, "max-increment");
 }
 
 int main(int argc, char **argv)
 {
     args a;
     parse_args(argc, argv, &a);
+    a.rq.given.stability_given = opt_given(argc, argv, "stability-every");
+    a.rq.given.updated_given = opt_given(argc, argv, "control") ||
+                               opt_given(argc, argv, "geometry-tol") ||
+                               opt_given(argc, argv, "max-increment");
     const module_io io = {a.input, a.format, a.stats, argc, argv};
     char err[1024];
     tool_exit_on(load_step_module(&a.rq, &io, NULL, NULL, err, sizeof err), err);

@@ -1,0 +1,396 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Rock files and calibrate's options (calibrate.h): the properties a rock
+ * file can name and their tests, the reader of the file's targets, ranges,
+ * model, confined path and keys (docs/FORMAT.md, "Rock files"), the seeds
+ * list, and which shape parameters the targets set (calibrate_lab.h). */
+#include "calibrate_lab.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bond.h"
+#include "cement.h"
+#include "kvfile.h"
+
+static const char *const prop_names[CAL_NPROP] = {
+    "ucs", "e50", "poisson", "tensile", "k0", "friction_angle", "cohesion", "k_hydrostatic"};
+static const char *const prop_units[CAL_NPROP] = {"MPa", "GPa", "1", "MPa", "mD", "deg", "MPa",
+                                                  "mD"};
+static const char *const prop_tests[CAL_NPROP] = {"unconfined", "unconfined", "unconfined",
+                                                  "tension",    "flow",       "confined",
+                                                  "confined",   "hydrostatic"};
+static const char *const param_names[CALP_N] = {
+    "stiffness_scale (E, G)", "G/E", "strength_scale (Ct, Cs, Cg)", "Cs/Ct", "Cg/Ct",
+    "radius_factor c_r",       "length_factor c_l", "cement_ratio"};
+
+const char *cal_prop_name(int p) { return p >= 0 && p < CAL_NPROP ? prop_names[p] : "?"; }
+const char *cal_prop_unit(int p) { return p >= 0 && p < CAL_NPROP ? prop_units[p] : "?"; }
+const char *cal_prop_test(int p) { return p >= 0 && p < CAL_NPROP ? prop_tests[p] : "?"; }
+const char *cal_param_name(int k) { return k >= 0 && k < CALP_N ? param_names[k] : "?"; }
+
+int cal_test_available(const char *test)
+{
+    return strcmp(test, "unconfined") == 0 || strcmp(test, "tension") == 0 ||
+           strcmp(test, "flow") == 0 || strcmp(test, "confined") == 0 ||
+           strcmp(test, "hydrostatic") == 0;
+}
+
+
+/* ------------------------------------------------------------------ rock files */
+
+static int parse_pos(const char *s, double *v)
+{
+    return s && dem_parse_double(s, strlen(s), v) == 0 && isfinite(*v);
+}
+
+/* Fjaer et al., Petroleum Related Rock Mechanics, 2nd ed., App. A, Table
+ * A.1, sandstones (../shared/ROCK-DATA.md "sandstones in general"): the
+ * ranges a rock file gets without a range line.  Density 2.0-2.65 g/cm3 is
+ * in the table too, but the model predicts no density. */
+int cal_default_range(int p, double *lo, double *hi)
+{
+    switch (p) {
+    case CAL_UCS: *lo = 1, *hi = 250; return 1;
+    case CAL_E50: *lo = 0.1, *hi = 30; return 1;
+    case CAL_POISSON: *lo = 0, *hi = 0.45; return 1;
+    default: return 0;
+    }
+}
+#define CAL_DEFAULT_RANGE_SOURCE "sandstones, Fjaer et al. 2008, Table A.1 (default)"
+
+static int prop_index(const char *name)
+{
+    int p = 0;
+    while (name && p < CAL_NPROP && strcmp(name, prop_names[p]) != 0)
+        p++;
+    return name ? p : CAL_NPROP;
+}
+
+static int blank(const char *s) { return !s || strspn(s, " \t") == strlen(s); }
+
+/* A target line, target NAME VALUE UNCERTAINTY UNIT SOURCE, at k->where. */
+static dem_status rock_target(rock_file *r, kv_file *k, int *nt, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *name = kv_word(k), *val = kv_word(k), *sd = kv_word(k), *unit = kv_word(k);
+    char *src = kv_rest(k);
+    /* NAME@P: at a confining / hydrostatic pressure P (MPa); required by
+     * k_hydrostatic (k against pressure, one line per pressure) and
+     * k_ratio_hydrostatic (k / k0, one line per pressure), refused by the others */
+    char *at = name ? strchr(name, '@') : NULL;
+    double pressure = 0;
+    if (at)
+        *at = 0;
+    int ratio = name && strcmp(name, "k_ratio_hydrostatic") == 0;
+    int p = ratio ? -1 : prop_index(name);
+    double v, s;
+    if (!name || p == CAL_NPROP)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown target '%s' (known: ucs e50 poisson tensile k0 "
+                        "friction_angle cohesion k_hydrostatic@P k_ratio_hydrostatic@P)", w,
+                        name ? name : "");
+    if ((ratio || p == CAL_K_HYDRO) &&
+        (!at || !parse_pos(at + 1, &pressure) || !(pressure > 0)))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s needs its pressure: %s@P with P in MPa, > 0 (e.g. "
+                        "%s@10)", w, name, name, name);
+    if (!ratio && p != CAL_K_HYDRO && at)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s takes no @pressure", w, name);
+    cal_target *t = ratio ? NULL : &r->t[p];
+    if (ratio) {
+        for (int j = 0; j < r->nkr; j++)
+            if (r->kr[j].pressure_mpa == pressure)
+                return dem_fail(err, errlen, DEM_EDATA,
+                                "%s: target k_ratio_hydrostatic@%g given twice (first at line "
+                                "%ld)", w, pressure, r->kr[j].line);
+        if (r->nkr == CAL_NKR)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: more than %d k_ratio_hydrostatic lines", w, CAL_NKR);
+        t = &r->kr[r->nkr];
+    }
+    if (t->set && p == CAL_K_HYDRO)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target k_hydrostatic given twice (first at line %ld, @%g): one "
+                        "pressure per rock file (k against pressure: k_ratio_hydrostatic@P, "
+                        "one line per pressure)", w, t->line, t->pressure_mpa);
+    if (t->set)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s given twice (first at line %ld)",
+                        w, name, t->line);
+    if (!parse_pos(val, &v))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: value '%s' is not a number", w,
+                        name, val ? val : "");
+    if (!sd || !parse_pos(sd, &s))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s: uncertainty missing or not a number ('%s'; the line is "
+                        "target NAME VALUE UNCERTAINTY UNIT SOURCE)", w, name, sd ? sd : "");
+    if (!(s > 0))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: uncertainty %g must be positive",
+                        w, name, s);
+    const char *want = ratio ? "1" : prop_units[p];
+    if (!unit || strcmp(unit, want) != 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: unit '%s', expected %s", w, name,
+                        unit ? unit : "", want);
+    if (blank(src))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s: no source (cite where the value comes from)", w, name);
+    if (ratio ? !(v > 0 && v < 100)
+              : (p == CAL_POISSON && !(v > -1 && v < 0.5)) ||
+                    (p == CAL_FRICTION && !(v > 0 && v < 90)) ||
+                    (p != CAL_POISSON && p != CAL_FRICTION && !(v > 0)))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: impossible value %g %s", w, name,
+                        v, want);
+    t->set = 1, t->value = v, t->sd = s, t->line = k->line, t->pressure_mpa = pressure;
+    src += strspn(src, " \t");
+    snprintf(t->source, sizeof t->source, "%s", src);
+    if (ratio)
+        r->nkr++;
+    (*nt)++;
+    return DEM_OK;
+}
+
+/* A range line, range NAME LO HI UNIT SOURCE, at k->where. */
+static dem_status rock_range(rock_file *r, kv_file *k, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *name = kv_word(k), *lo = kv_word(k), *hi = kv_word(k), *unit = kv_word(k);
+    char *src = kv_rest(k);
+    int p = prop_index(name);
+    double a, b;
+    if (!name || p == CAL_NPROP)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range of an unknown property '%s' (known: ucs e50 poisson tensile "
+                        "k0 friction_angle cohesion k_hydrostatic; the line is range NAME LO HI "
+                        "UNIT SOURCE)", w, name ? name : "");
+    cal_range *g = &r->range[p];
+    if (g->set)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s given twice (first at line %ld)",
+                        w, name, g->line);
+    if (!parse_pos(lo, &a) || !parse_pos(hi, &b))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range %s: LO '%s' and HI '%s' must be numbers (range NAME LO HI "
+                        "UNIT SOURCE)", w, name, lo ? lo : "", hi ? hi : "");
+    if (!(a < b))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s: LO %g is not below HI %g", w,
+                        name, a, b);
+    if (!unit || strcmp(unit, prop_units[p]) != 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s: unit '%s', expected %s", w, name,
+                        unit ? unit : "", prop_units[p]);
+    if (blank(src))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range %s: no source (cite where the range comes from)", w, name);
+    g->set = 1, g->lo = a, g->hi = b, g->line = k->line;
+    src += strspn(src, " \t");
+    snprintf(g->source, sizeof g->source, "%s", src);
+    return DEM_OK;
+}
+
+/* model paper|frictional, confined_path constant|proportional, at k->where. */
+static dem_status rock_choice(rock_file *r, kv_file *k, const char *key, int *seen, char *err,
+                              size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    int is_model = strcmp(key, "model") == 0;
+    const char *a = is_model ? "paper" : "constant", *b = is_model ? "frictional" : "proportional";
+    if ((*seen)++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", w, key);
+    if (!val || (strcmp(val, a) != 0 && strcmp(val, b) != 0) || extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: %s: '%s%s%s' is not %s or %s", w, key,
+                        val ? val : "", extra ? " " : "", extra ? extra : "", a, b);
+    int v = strcmp(val, b) == 0;
+    if (is_model)
+        r->model = v ? BOND_MODEL_FRICTIONAL : BOND_MODEL_PAPER;
+    else
+        r->confined_path = v ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
+    return DEM_OK;
+}
+
+/* A key line of a rock file other than target and missing, at k->where. */
+static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_key,
+                           char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    static const char *const keys[] = {"name", "cement_ratio", "start_g_over_e",
+                                       "start_cs_over_ct", "cg_over_ct"};
+    int i = 0;
+    while (i < 5 && strcmp(key, keys[i]) != 0)
+        i++;
+    if (i < 5 && seen_key[i]++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", w, key);
+    if (i < 5 && extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: one value expected after %s, found '%s' too",
+                        w, key, extra);
+    double v;
+    dem_status st = DEM_OK;
+    if (i == 0) {
+        if (!val)
+            return dem_fail(err, errlen, DEM_EDATA, "%s: name needs a value", w);
+        snprintf(r->name, sizeof r->name, "%s", val);
+    } else if (i < 5) {
+        double *dest[] = {NULL, &r->cement_ratio, &r->start_g_over_e, &r->start_cs_over_ct,
+                          &r->cg_over_ct};
+        if (!parse_pos(val, &v) || !(v > 0) || (i == 1 && !(v < 1)))
+            return dem_fail(err, errlen, DEM_EDATA, "%s: %s: impossible value '%s'", w, key,
+                            val ? val : "");
+        *dest[i] = v;
+    } else if (units_parse_key(&r->units, key, val, w, &st, err, errlen)) {
+        if (st == DEM_OK && extra)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: one value expected after %s, found '%s' too", w, key, extra);
+    } else
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown key '%s' (known: name target missing range model "
+                        "confined_path cement_ratio start_g_over_e start_cs_over_ct cg_over_ct "
+                        "stiffness_unit_gpa length_unit_mm viscosity_mpa_s layer_thickness_mm)",
+                        w, key);
+    return st;
+}
+
+typedef struct {
+    rock_file *r;
+    int nt, seen_key[8], seen_model, seen_path;
+    long path_line;
+} rock_ctx;
+
+/* One line of a rock file: target, missing, range, model, confined_path or a key. */
+static dem_status rock_line(void *vctx, kv_file *k, const char *key, char *err, size_t errlen)
+{
+    rock_ctx *c = vctx;
+    if (strcmp(key, "target") == 0)
+        return rock_target(c->r, k, &c->nt, err, errlen);
+    if (strcmp(key, "range") == 0)
+        return rock_range(c->r, k, err, errlen);
+    if (strcmp(key, "model") == 0)
+        return rock_choice(c->r, k, key, &c->seen_model, err, errlen);
+    if (strcmp(key, "confined_path") == 0) {
+        c->path_line = k->line;
+        return rock_choice(c->r, k, key, &c->seen_path, err, errlen);
+    }
+    if (strcmp(key, "missing") == 0) {
+        char *rest = kv_rest(k);
+        if (!rest)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: missing: name the value and why it is missing", k->where);
+        if (c->r->nmissing < CAL_MISSING_MAX)
+            snprintf(c->r->missing[c->r->nmissing++], sizeof c->r->missing[0], "%s", rest);
+        return DEM_OK;
+    }
+    return rock_key(c->r, k, key, c->seen_key, err, errlen);
+}
+
+dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
+{
+    memset(r, 0, sizeof *r);
+    snprintf(r->path, sizeof r->path, "%s", path);
+    units_defaults(&r->units);
+    cement_params cp;
+    cement_params_defaults(&cp);
+    r->cement_ratio = cp.ratio;
+    r->start_g_over_e = 2, r->start_cs_over_ct = 2, r->cg_over_ct = 8; /* Table 2's ratios */
+    r->model = BOND_MODEL_PAPER, r->confined_path = -1;
+    rock_ctx c = {.r = r};
+    long lines;
+    dem_status st = kv_read(path, "demrock-rock", "rock", rock_line, &c, &lines, err, errlen);
+    if (st == DEM_OK && c.nt == 0)
+        st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: no target: nothing to calibrate", path,
+                      lines);
+    if (st == DEM_OK && r->t[CAL_UCS].set && r->t[CAL_TENSILE].set &&
+        !(r->t[CAL_TENSILE].value < r->t[CAL_UCS].value))
+        st = dem_fail(err, errlen, DEM_EDATA,
+                      "%s:%ld: impossible: tensile strength %g MPa is not below the UCS %g MPa "
+                      "(line %ld)", path, r->t[CAL_TENSILE].line, r->t[CAL_TENSILE].value,
+                      r->t[CAL_UCS].value, r->t[CAL_UCS].line);
+    /* the frozen-geometry frictional model runs proportional loading only
+     * (event_options_check): its confined tests hold sigma1 / sigma3 */
+    if (r->confined_path < 0)
+        r->confined_path =
+            r->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
+    else if (st == DEM_OK && r->model == BOND_MODEL_FRICTIONAL &&
+             r->confined_path == CAL_PATH_CONSTANT)
+        st = dem_fail(err, errlen, DEM_EDATA,
+                      "%s:%ld: confined_path constant: the frictional model runs under "
+                      "proportional loading only in the frozen geometry (docs/MODEL-frictional.md; "
+                      "the updated loop is not used for calibration): confined_path proportional",
+                      path, c.path_line);
+    for (int p = 0; p < CAL_NPROP; p++)
+        if (!r->range[p].set && cal_default_range(p, &r->range[p].lo, &r->range[p].hi)) {
+            r->range[p].set = 1, r->range[p].line = 0;
+            snprintf(r->range[p].source, sizeof r->range[p].source, "%s",
+                     CAL_DEFAULT_RANGE_SOURCE);
+        }
+    if (!r->name[0])
+        snprintf(r->name, sizeof r->name, "rock");
+    return st;
+}
+
+/* ------------------------------------------------------------------ options */
+
+void cal_options_defaults(cal_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->nseed = 8;
+    for (int k = 0; k < 8; k++)
+        o->seed[k] = (unsigned long)k + 1;
+    o->grains = 650;
+    o->until_post_peak = 0.5;
+    o->max_evals = 60;
+    o->simplex_tol = 0.01;
+}
+
+int cal_parse_seeds(cal_options *o, const char *list, char *err, size_t errlen)
+{
+    int n = 0;
+    const char *p = list;
+    while (p && *p) {
+        char *end;
+        errno = 0;
+        long a = strtol(p, &end, 10), b = a;
+        if (end == p || a < 0 || errno) {
+            snprintf(err, errlen, "--seeds '%s': not a list like 1-8 or 1,3,5", list);
+            return -1;
+        }
+        if (*end == '-') {
+            const char *q = end + 1;
+            b = strtol(q, &end, 10);
+            if (end == q || b < a) {
+                snprintf(err, errlen, "--seeds '%s': bad range", list);
+                return -1;
+            }
+        }
+        for (long s = a; s <= b; s++) {
+            if (n >= 256) {
+                snprintf(err, errlen, "--seeds '%s': more than 256 seeds", list);
+                return -1;
+            }
+            for (int k = 0; k < n; k++)
+                if (o->seed[k] == (unsigned long)s) { /* one specimen counted twice */
+                    snprintf(err, errlen, "--seeds '%s': seed %ld given twice", list, s);
+                    return -1;
+                }
+            o->seed[n++] = (unsigned long)s;
+        }
+        if (*end == ',')
+            end++;
+        else if (*end) {
+            snprintf(err, errlen, "--seeds '%s': not a list like 1-8 or 1,3,5", list);
+            return -1;
+        }
+        p = end;
+    }
+    if (n == 0) {
+        snprintf(err, errlen, "--seeds '%s': no seed", list);
+        return -1;
+    }
+    o->nseed = n;
+    return 0;
+}
+
+int cal_searched_g(const rock_file *r) { return r->t[CAL_POISSON].set; }
+/* Cs/Ct: set by the ratio of two strengths, or by the friction angle (a shape target) */
+int cal_searched_s(const rock_file *r)
+{
+    return (r->t[CAL_UCS].set && r->t[CAL_TENSILE].set) || r->t[CAL_FRICTION].set;
+}
