@@ -42,6 +42,9 @@ dem_status cal_lab_make_specimens(cal_lab *L)
         pack_request_defaults(&pr);
         pr.p.grains = L->o->grains, pr.p.seed = (long)L->o->seed[i];
         dem_stream_init(&sp->cemented);
+        char name[64]; /* what the readers' messages call the specimen */
+        snprintf(name, sizeof name, "seed %lu's specimen", L->o->seed[i]);
+        sp->cemented.source = xstrdup(name);
         dem_status st = pack_module_stream(&pr, &sp->cemented, NULL, L->err, L->errlen);
         if (st != DEM_OK) {
             char why[1024], *advice;
@@ -94,6 +97,16 @@ static const char *test_name(int tension, int loading)
            : loading == LOADING_CONFINED    ? "confined"
            : loading == LOADING_BIAXIAL     ? "proportional confined"
                                             : "unconfined";
+}
+
+/* A rule of a module refused the test (a usage error of the tool): say
+ * which seed, test and tool, since calibrate has not the option named. */
+static void refused(cal_lab *L, unsigned long seed, int tension, int loading, const char *tool)
+{
+    char *msg = xstrdup(L->err);
+    snprintf(L->err, L->errlen, "seed %lu, %s test: %s refuses it: %s", seed,
+             test_name(tension, loading), tool, msg);
+    free(msg);
 }
 
 /* assemble's request for a test: the material as its options give it,
@@ -174,6 +187,8 @@ static dem_status run_gen(cal_lab *L, cal_lab_specimen *sp, const bond_material 
     dem_status st = assemble_module(&ar, NULL, &s, &tb, L->err, L->errlen);
     L->t_build += tb;
     if (st != DEM_OK) {
+        if (st == DEM_EUSAGE)
+            refused(L, seed, tension, loading, "assemble");
         dem_stream_free(&s);
         return st;
     }
@@ -189,6 +204,8 @@ static dem_status run_gen(cal_lab *L, cal_lab_specimen *sp, const bond_material 
     load_step_result res;
     st = load_step_module(&lr, NULL, &s, &res, L->err, L->errlen);
     L->t_build += res.t_build, L->t_events += res.t_events;
+    if (!res.ran && st == DEM_EUSAGE)
+        refused(L, seed, tension, loading, "load-step");
     if (res.ran) {
         L->runs++;
         if (st == DEM_ECOLLAPSE) /* the specimen broke after its peak: the events hold it */
