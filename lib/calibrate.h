@@ -6,11 +6,12 @@
  * Poisson's ratio; direct tension: tensile strength; the undeformed
  * specimen's k0), the closed-form scales (stiffness, strength, c_r) and the
  * search over the dimensionless shape parameters (G/E, Cs/Ct).  Specimens
- * are made and loaded through the library (pack, cement, mech, events,
- * permeability), not by running the tools: each seed's packing and cement
- * are made once and reused by every evaluation, and the tension test is the
- * uniaxial case with its unit load reversed, without a new loading case in
- * mech.c. */
+ * are made and loaded by the tools' modules (lib/modules.h), with every
+ * check of the tools, in memory: each seed's `pack | cement` stream is made
+ * once and reused by every evaluation, each test is `assemble | load-step
+ * [| flow]` on a copy of it (lib/calibrate_lab.c), and the tension test is
+ * the uniaxial case with its unit load reversed (load-step's
+ * reverse_load), without a new loading case in mech.c. */
 #ifndef DEM_CALIBRATE_H
 #define DEM_CALIBRATE_H
 
@@ -26,7 +27,8 @@
  * stronger than the rock: with the cement's own platen bonds 16 of the 31
  * failures up to the peak of seeds 1-8 (650 grains) were platen bonds; with
  * 8 (and 128) none is, and the mean strength is 1.824 (1.830) against 1.463
- * with the cement's own (docs/MODEL-units.md).  A power of two, so restoring the widths is exact. */
+ * with the cement's own (docs/MODEL-units.md).  A power of two, so the widened widths are
+ * exact (assemble_request.platen_bond_scale). */
 #define CAL_GLUE_FACTOR 8.0
 /* the confined test's confining stresses, as fractions of the specimen's UCS */
 #define CAL_NCONF 3
