@@ -1,357 +1,398 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* Calibration to a rock's laboratory properties (calibrate.h,
- * docs/MODEL-units.md "Calibration").  The scalings it relies on were
- * measured with the suite before use: E and G times 0.6 leave every event's
- * element and load factor unchanged (to 4e-12) and divide every strain by
- * 0.6 (to 3e-12); Ct, Cs, Cg times 2 double every load factor and strain
- * exactly; k of every frame is proportional to c_r^4 / c_l (exact to the
- * printed digits) and to 1 / layer thickness. */
-#include "calibrate_lab.h"
+/* Rock files and calibrate's options (calibrate.h): the properties a rock
+ * file can name and their tests, the reader of the file's targets, ranges,
+ * model, confined path and keys (docs/FORMAT.md, "Rock files"), the seeds
+ * list, and which shape parameters the targets set.  The search and the
+ * forward run are lib/calibrate_search.c, their tests lib/calibrate_lab.c,
+ * the report lib/calibrate_report.c. */
+#include "calibrate.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_multimin.h>
-
 #include "bond.h"
 #include "cement.h"
+#include "kvfile.h"
 
-/* The search state: shape -> closed-form scales -> predicted means. */
-typedef struct {
-    cal_lab *L;
-    const rock_file *r;
-    cal_specimen spec[256];
-    double E0, Ct0;
-    int need_c, need_t, need_k, need_conf;
-    /* result of the last evaluation */
-    double b, a, cr;     /* stiffness scale, strength scale, c_r */
-    double pred[CAL_NPROP], kr_pred[CAL_NKR];
-    long evals;
-    double best, best_g, best_s; /* the best shape evaluated (misfit, G/E, Cs/Ct) */
-    FILE *search;
-    double t_start;
-} search_ctx;
+static const char *const prop_names[CAL_NPROP] = {
+    "ucs", "e50", "poisson", "tensile", "k0", "friction_angle", "cohesion", "k_hydrostatic"};
+static const char *const prop_units[CAL_NPROP] = {"MPa", "GPa", "1", "MPa", "mD", "deg", "MPa",
+                                                  "mD"};
+static const char *const prop_tests[CAL_NPROP] = {"unconfined", "unconfined", "unconfined",
+                                                  "tension",    "flow",       "confined",
+                                                  "confined",   "hydrostatic"};
+static const char *const param_names[CALP_N] = {
+    "stiffness_scale (E, G)", "G/E", "strength_scale (Ct, Cs, Cg)", "Cs/Ct", "Cg/Ct",
+    "radius_factor c_r",       "length_factor c_l", "cement_ratio"};
 
-static double evaluate(search_ctx *x, double g_over_e, double cs_over_ct)
+const char *cal_prop_name(int p) { return p >= 0 && p < CAL_NPROP ? prop_names[p] : "?"; }
+const char *cal_prop_unit(int p) { return p >= 0 && p < CAL_NPROP ? prop_units[p] : "?"; }
+const char *cal_prop_test(int p) { return p >= 0 && p < CAL_NPROP ? prop_tests[p] : "?"; }
+const char *cal_param_name(int k) { return k >= 0 && k < CALP_N ? param_names[k] : "?"; }
+
+int cal_test_available(const char *test)
 {
-    const rock_file *r = x->r;
-    cal_lab *L = x->L;
-    if (L->st != DEM_OK)
-        return 1e300;
-    bond_material mat;
-    cal_lab_material(L, &mat);
-    mat.E = x->E0, mat.G = g_over_e * x->E0;
-    mat.Ct = x->Ct0, mat.Cs = cs_over_ct * x->Ct0, mat.Cg = r->cg_over_ct * x->Ct0;
-    L->st = cal_lab_ensemble(L, &mat, x->need_c, x->need_t, x->need_k, x->need_conf, 0, 0, x->spec,
-                       NULL, 1, 1);
-    x->evals++;
-    if (L->st != DEM_OK)
-        return 1e300;
-    int n = L->nsp;
-    double mu[CAL_NPROP], sd[CAL_NPROP];
-    for (int p = 0; p < CAL_NPROP; p++)
-        cal_physical_stats(&L->units, x->spec, n, p, &mu[p], &sd[p]);
-    /* stiffness scale b: E50 (the only target in GPa) */
-    x->b = r->t[CAL_E50].set ? r->t[CAL_E50].value / mu[CAL_E50] : 1;
-    /* strength scale a: weighted least squares over ucs and tensile */
-    double num = 0, den = 0;
-    if (r->t[CAL_UCS].set) {
-        double w = 1 / (r->t[CAL_UCS].sd * r->t[CAL_UCS].sd);
-        num += w * mu[CAL_UCS] * r->t[CAL_UCS].value, den += w * mu[CAL_UCS] * mu[CAL_UCS];
-    }
-    if (r->t[CAL_TENSILE].set) {
-        double w = 1 / (r->t[CAL_TENSILE].sd * r->t[CAL_TENSILE].sd);
-        num += w * mu[CAL_TENSILE] * r->t[CAL_TENSILE].value;
-        den += w * mu[CAL_TENSILE] * mu[CAL_TENSILE];
-    }
-    if (r->t[CAL_COHESION].set && isfinite(mu[CAL_COHESION])) { /* a stress: scales with a */
-        double w = 1 / (r->t[CAL_COHESION].sd * r->t[CAL_COHESION].sd);
-        num += w * mu[CAL_COHESION] * r->t[CAL_COHESION].value;
-        den += w * mu[CAL_COHESION] * mu[CAL_COHESION];
-    }
-    x->a = den > 0 ? num / den : 1;
-    /* k at the hydrostatic pressure: strains and damage at a physical
-     * pressure depend on both scales, so it is run with them (c_r = 1) */
-    if (r->t[CAL_K_HYDRO].set) {
-        bond_material real = mat;
-        real.E *= x->b, real.G *= x->b, real.Ct *= x->a, real.Cs *= x->a, real.Cg *= x->a;
-        double pm = units_stress_from_mpa(&L->units, r->t[CAL_K_HYDRO].pressure_mpa);
-        for (int i = 0; i < n && L->st == DEM_OK; i++)
-            L->st = cal_lab_hydrostatic(L, i, &real, pm, &x->spec[i], NULL,
-                                     r->t[CAL_K_HYDRO].pressure_mpa);
-        if (L->st != DEM_OK) { /* the rock file's line names the target */
-            char *m = xstrdup(L->err);
-            snprintf(L->err, L->errlen, "%s:%ld: %s", r->path, r->t[CAL_K_HYDRO].line, m);
-            free(m);
-            return 1e300;
-        }
-        cal_physical_stats(&L->units, x->spec, n, CAL_K_HYDRO, &mu[CAL_K_HYDRO], &sd[CAL_K_HYDRO]);
-    }
-    /* k / k0 at the k_ratio_hydrostatic pressures: run with the scales, as
-     * k_hydrostatic (independent of c_r) */
-    for (int j = 0; j < CAL_NKR; j++)
-        x->kr_pred[j] = NAN;
-    if (r->nkr > 0) {
-        bond_material real = mat;
-        real.E *= x->b, real.G *= x->b, real.Ct *= x->a, real.Cs *= x->a, real.Cg *= x->a;
-        if ((L->st = cal_lab_kr(L, r, &real, x->spec)) != DEM_OK)
-            return 1e300;
-        for (int j = 0; j < r->nkr; j++) {
-            double sdj;
-            cal_kr_stats(x->spec, n, j, &x->kr_pred[j], &sdj);
-        }
-    }
-    /* c_r: every k proportional to c_r^4 (c_l = 1): from k0, else from k_hydrostatic */
-    x->cr = r->t[CAL_K0].set       ? pow(r->t[CAL_K0].value / mu[CAL_K0], 0.25)
-            : r->t[CAL_K_HYDRO].set ? pow(r->t[CAL_K_HYDRO].value / mu[CAL_K_HYDRO], 0.25)
-                                    : 1;
-    for (int p = 0; p < CAL_NPROP; p++)
-        x->pred[p] = NAN;
-    x->pred[CAL_UCS] = x->a * mu[CAL_UCS];
-    x->pred[CAL_TENSILE] = x->a * mu[CAL_TENSILE];
-    x->pred[CAL_E50] = x->b * mu[CAL_E50];
-    x->pred[CAL_POISSON] = mu[CAL_POISSON];
-    x->pred[CAL_K0] = pow(x->cr, 4) * mu[CAL_K0];
-    /* friction angle: a shape target, the seeds' mean of asin((q-1)/(q+1))
-     * (negative where q < 1: continuous for the search; -90 deg when no seed
-     * has q > 0) */
-    x->pred[CAL_FRICTION] = isfinite(mu[CAL_FRICTION]) ? mu[CAL_FRICTION] : -90;
-    x->pred[CAL_COHESION] = x->a * (isfinite(mu[CAL_COHESION]) ? mu[CAL_COHESION] : 0);
-    x->pred[CAL_K_HYDRO] = pow(x->cr, 4) * mu[CAL_K_HYDRO];
-    double mf = cal_misfit(r, x->pred, x->kr_pred);
-    if (x->evals == 1 || mf < x->best)
-        x->best = mf, x->best_g = g_over_e, x->best_s = cs_over_ct;
-    if (x->search)
-        fprintf(x->search,
-                "%ld\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\n",
-                x->evals, g_over_e, cs_over_ct, mf, x->pred[CAL_UCS], x->pred[CAL_E50],
-                x->pred[CAL_POISSON], x->pred[CAL_TENSILE], x->pred[CAL_K0],
-                x->need_conf ? x->pred[CAL_FRICTION] : NAN);
-    if (L->o->progress && L->o->progress_fn) {
-        char line[256];
-        snprintf(line, sizeof line,
-                 "evaluation %ld: G/E %.4g Cs/Ct %.4g misfit %.4g, friction %.3g deg, %ld "
-                 "specimen runs, %.1f s", x->evals, g_over_e, cs_over_ct, mf,
-                 x->pred[CAL_FRICTION], L->runs, dem_seconds() - x->t_start);
-        L->o->progress_fn(L->o->progress_arg, line, 0);
-    }
-    return mf;
+    return strcmp(test, "unconfined") == 0 || strcmp(test, "tension") == 0 ||
+           strcmp(test, "flow") == 0 || strcmp(test, "confined") == 0 ||
+           strcmp(test, "hydrostatic") == 0;
 }
 
-typedef struct {
-    search_ctx *x;
-    double g0, s0;
-} nm_arg;
 
-static double nm_f(const gsl_vector *v, void *arg)
+/* ------------------------------------------------------------------ rock files */
+
+static int parse_pos(const char *s, double *v)
 {
-    nm_arg *a = arg;
-    const rock_file *r = a->x->r;
-    int k = 0;
-    double g = a->g0, s = a->s0;
-    if (cal_searched_g(r))
-        g = exp(gsl_vector_get(v, k++));
-    if (cal_searched_s(r))
-        s = exp(gsl_vector_get(v, k++));
-    /* the physical range of the ratios: outside, a wall */
-    if (g < 0.05 || g > 20 || s < 0.2 || s > 20)
-        return 1e30;
-    return evaluate(a->x, g, s);
+    return s && dem_parse_double(s, strlen(s), v) == 0 && isfinite(*v);
 }
 
-/* The envelope of the seeds' mean confined peaks (q_mean, C0 in MPa). */
-static void envelope_of_means(const cal_lab *L, cal_result *res)
+/* Fjaer et al., Petroleum Related Rock Mechanics, 2nd ed., App. A, Table
+ * A.1, sandstones (../shared/ROCK-DATA.md "sandstones in general"): the
+ * ranges a rock file gets without a range line.  Density 2.0-2.65 g/cm3 is
+ * in the table too, but the model predicts no density. */
+int cal_default_range(int p, double *lo, double *hi)
 {
-    double s3[CAL_NCONF], s1[CAL_NCONF], c0, phi, c;
-    res->q_mean = res->c0_mean_mpa = NAN;
-    for (int k = 0; k < CAL_NCONF; k++) {
-        double a = 0, b = 0;
-        int m = 0;
-        for (int i = 0; i < res->nseed; i++)
-            if (isfinite(res->spec[i].conf_s1[k]) && isfinite(res->spec[i].conf_s3[k]))
-                a += res->spec[i].conf_s3[k], b += res->spec[i].conf_s1[k], m++;
-        if (m == 0)
-            return;
-        s3[k] = a / m, s1[k] = b / m;
+    switch (p) {
+    case CAL_UCS: *lo = 1, *hi = 250; return 1;
+    case CAL_E50: *lo = 0.1, *hi = 30; return 1;
+    case CAL_POISSON: *lo = 0, *hi = 0.45; return 1;
+    default: return 0;
     }
-    cal_mohr_coulomb(CAL_NCONF, s3, s1, &res->q_mean, &c0, &phi, &c);
-    res->c0_mean_mpa = (double)units_stress_to_mpa(&L->units, c0);
+}
+#define CAL_DEFAULT_RANGE_SOURCE "sandstones, Fjaer et al. 2008, Table A.1 (default)"
+
+static int prop_index(const char *name)
+{
+    int p = 0;
+    while (name && p < CAL_NPROP && strcmp(name, prop_names[p]) != 0)
+        p++;
+    return name ? p : CAL_NPROP;
 }
 
-static void result_common(cal_lab *L, cal_result *res, double t0)
-{
-    res->model = L->model, res->confined_path = L->confined_path;
-    envelope_of_means(L, res);
-    res->runs = L->runs;
-    res->seconds = dem_seconds() - t0;
-    res->t_specimens = L->t_specimens, res->t_build = L->t_build, res->t_events = L->t_events;
-    res->t_flow = L->t_flow;
-}
+static int blank(const char *s) { return !s || strspn(s, " \t") == strlen(s); }
 
-dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *res, FILE *curves,
-                         FILE *search, char *err, size_t errlen)
+/* A target line, target NAME VALUE UNCERTAINTY UNIT SOURCE, at k->where. */
+static dem_status rock_target(rock_file *r, kv_file *k, int *nt, char *err, size_t errlen)
 {
-    double t0 = dem_seconds();
-    memset(res, 0, sizeof *res);
-    cal_lab L = {.o = o, .cement_ratio = r->cement_ratio, .units = r->units, .err = err,
-             .errlen = errlen, .model = r->model, .confined_path = r->confined_path};
-    dem_status st = cal_lab_make_specimens(&L);
-    if (st != DEM_OK) {
-        cal_lab_free(&L);
-        return st;
-    }
-    search_ctx *x = xcalloc(1, sizeof *x);
-    bond_material def;
-    bond_material_defaults(&def);
-    x->L = &L, x->r = r, x->E0 = def.E, x->Ct0 = def.Ct, x->search = search, x->t_start = t0;
-    x->need_conf = r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set;
-    x->need_c = r->t[CAL_UCS].set || r->t[CAL_E50].set || r->t[CAL_POISSON].set || x->need_conf;
-    x->need_t = r->t[CAL_TENSILE].set;
-    x->need_k = r->t[CAL_K0].set || r->nkr > 0;
-    if (search)
-        fprintf(search, "evaluation\tg_over_e\tcs_over_ct\tmisfit\tucs_MPa\te50_GPa\tpoisson\t"
-                        "tensile_MPa\tk0_mD\tfriction_angle_deg\n");
-    double g = r->start_g_over_e, s = r->start_cs_over_ct;
-    int dim = cal_searched_g(r) + cal_searched_s(r);
-    if (dim > 0) {
-        nm_arg a = {x, g, s};
-        gsl_vector *v = gsl_vector_alloc((size_t)dim), *step = gsl_vector_alloc((size_t)dim);
-        int k = 0;
-        if (cal_searched_g(r))
-            gsl_vector_set(v, k++, log(g));
-        if (cal_searched_s(r))
-            gsl_vector_set(v, k++, log(s));
-        gsl_vector_set_all(step, 0.4); /* a factor of 1.5 */
-        gsl_multimin_function fn = {nm_f, (size_t)dim, &a};
-        gsl_multimin_fminimizer *mm =
-            gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, (size_t)dim);
-        gsl_multimin_fminimizer_set(mm, &fn, v, step);
-        while (L.st == DEM_OK && x->evals < o->max_evals) {
-            if (gsl_multimin_fminimizer_iterate(mm))
-                break;
-            if (gsl_multimin_fminimizer_size(mm) < o->simplex_tol)
-                break;
-            if (mm->fval < 1e-6) /* targets met far inside their uncertainties */
-                break;
-        }
-        /* the best shape evaluated (the simplex's best vertex is one of them) */
-        if (x->evals > 0)
-            g = x->best_g, s = x->best_s;
-        gsl_multimin_fminimizer_free(mm);
-        gsl_vector_free(v);
-        gsl_vector_free(step);
-    }
-    if (L.st == DEM_OK)
-        evaluate(x, g, s); /* the scales of the best shape */
-    st = L.st;
-    if (st == DEM_OK) {
-        memcpy(res->predicted, x->pred, sizeof res->predicted);
-        memcpy(res->kr_predicted, x->kr_pred, sizeof res->kr_predicted);
-        res->evals = x->evals;
-        material_params *m = &res->mat;
-        material_defaults(m);
-        m->E = x->b * x->E0, m->G = x->b * g * x->E0;
-        m->Ct = x->a * x->Ct0, m->Cs = x->a * s * x->Ct0, m->Cg = x->a * r->cg_over_ct * x->Ct0;
-        m->cement_ratio = r->cement_ratio;
-        m->radius_factor = x->cr, m->length_factor = 1;
-        m->have_units = 1, m->units = r->units;
-        res->identified[CALP_STIFFNESS] = r->t[CAL_E50].set;
-        res->identified[CALP_G_OVER_E] = cal_searched_g(r);
-        res->identified[CALP_STRENGTH] = r->t[CAL_UCS].set || r->t[CAL_TENSILE].set;
-        res->identified[CALP_CS_OVER_CT] = cal_searched_s(r);
-        res->identified[CALP_CG_OVER_CT] = 0;
-        res->identified[CALP_RADIUS] = r->t[CAL_K0].set;
-        res->identified[CALP_LENGTH] = 0;
-        res->identified[CALP_CEMENT] = 0;
-        /* the check: the found parameters run for real (not the closed form) */
-        bond_material mat;
-        cal_lab_material(&L, &mat);
-        material_apply(m, &mat);
-        if (curves)
-            fprintf(curves, "seed\ttest\tevent\tstress\taxial_strain\tlateral_strain\t"
-                            "stress_MPa\n");
-        /* every test, also those without a target (predicted, in the tables) */
-        double ph = r->t[CAL_K_HYDRO].set ? r->t[CAL_K_HYDRO].pressure_mpa : 0;
-        st = cal_lab_ensemble(&L, &mat, 1, 1, 1, x->need_conf,
-                        ph > 0 ? units_stress_from_mpa(&L.units, ph) : 0, ph, res->spec,
-                        curves, 1, 1);
-        if (st != DEM_OK && strncmp(err, "k_hydrostatic@", 14) == 0) { /* name the line */
-            char *m = xstrdup(err);
-            snprintf(err, errlen, "%s:%ld: %s", r->path, r->t[CAL_K_HYDRO].line, m);
-            free(m);
-        }
-        if (st == DEM_OK)
-            st = cal_lab_kr(&L, r, &mat, res->spec);
-        res->nkr = r->nkr;
+    const char *w = k->where;
+    char *name = kv_word(k), *val = kv_word(k), *sd = kv_word(k), *unit = kv_word(k);
+    char *src = kv_rest(k);
+    /* NAME@P: at a confining / hydrostatic pressure P (MPa); required by
+     * k_hydrostatic (k against pressure, one line per pressure) and
+     * k_ratio_hydrostatic (k / k0, one line per pressure), refused by the others */
+    char *at = name ? strchr(name, '@') : NULL;
+    double pressure = 0;
+    if (at)
+        *at = 0;
+    int ratio = name && strcmp(name, "k_ratio_hydrostatic") == 0;
+    int p = ratio ? -1 : prop_index(name);
+    double v, s;
+    if (!name || p == CAL_NPROP)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown target '%s' (known: ucs e50 poisson tensile k0 "
+                        "friction_angle cohesion k_hydrostatic@P k_ratio_hydrostatic@P)", w,
+                        name ? name : "");
+    if ((ratio || p == CAL_K_HYDRO) &&
+        (!at || !parse_pos(at + 1, &pressure) || !(pressure > 0)))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s needs its pressure: %s@P with P in MPa, > 0 (e.g. "
+                        "%s@10)", w, name, name, name);
+    if (!ratio && p != CAL_K_HYDRO && at)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s takes no @pressure", w, name);
+    cal_target *t = ratio ? NULL : &r->t[p];
+    if (ratio) {
         for (int j = 0; j < r->nkr; j++)
-            cal_kr_stats(res->spec, L.nsp, j, &res->kr_mean[j], &res->kr_sd[j]);
-        for (int i = 0; i < L.nsp; i++) /* k with the found c_r: exact scaling (c_l = 1) */
-            res->spec[i].k0 = L.sp[i].k0 * pow(x->cr, 4), res->spec[i].khydro *= pow(x->cr, 4);
-        if (st == DEM_OK && o->k_pressure)
-            st = cal_lab_k_pressure(&L, &mat, pow(x->cr, 4), res);
-        res->nseed = L.nsp;
-        for (int p = 0; p < CAL_NPROP; p++)
-            res->mean[p] = res->sd[p] = NAN;
-        for (int p = 0; p < CAL_NPROP; p++)
-            cal_physical_stats(&L.units, res->spec, L.nsp, p, &res->mean[p], &res->sd[p]);
-        double pm[CAL_NPROP];
-        for (int p = 0; p < CAL_NPROP; p++)
-            pm[p] = res->mean[p];
-        res->misfit = cal_misfit(r, pm, res->kr_mean);
-        for (int p = 0; p < CAL_NPROP; p++)
-            res->ntarget += r->t[p].set;
-        res->ntarget += r->nkr;
+            if (r->kr[j].pressure_mpa == pressure)
+                return dem_fail(err, errlen, DEM_EDATA,
+                                "%s: target k_ratio_hydrostatic@%g given twice (first at line "
+                                "%ld)", w, pressure, r->kr[j].line);
+        if (r->nkr == CAL_NKR)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: more than %d k_ratio_hydrostatic lines", w, CAL_NKR);
+        t = &r->kr[r->nkr];
     }
-    result_common(&L, res, t0);
-    free(x);
-    cal_lab_free(&L);
+    if (t->set && p == CAL_K_HYDRO)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target k_hydrostatic given twice (first at line %ld, @%g): one "
+                        "pressure per rock file (k against pressure: k_ratio_hydrostatic@P, "
+                        "one line per pressure)", w, t->line, t->pressure_mpa);
+    if (t->set)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s given twice (first at line %ld)",
+                        w, name, t->line);
+    if (!parse_pos(val, &v))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: value '%s' is not a number", w,
+                        name, val ? val : "");
+    if (!sd || !parse_pos(sd, &s))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s: uncertainty missing or not a number ('%s'; the line is "
+                        "target NAME VALUE UNCERTAINTY UNIT SOURCE)", w, name, sd ? sd : "");
+    if (!(s > 0))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: uncertainty %g must be positive",
+                        w, name, s);
+    const char *want = ratio ? "1" : prop_units[p];
+    if (!unit || strcmp(unit, want) != 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: unit '%s', expected %s", w, name,
+                        unit ? unit : "", want);
+    if (blank(src))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: target %s: no source (cite where the value comes from)", w, name);
+    if (ratio ? !(v > 0 && v < 100)
+              : (p == CAL_POISSON && !(v > -1 && v < 0.5)) ||
+                    (p == CAL_FRICTION && !(v > 0 && v < 90)) ||
+                    (p != CAL_POISSON && p != CAL_FRICTION && !(v > 0)))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: target %s: impossible value %g %s", w, name,
+                        v, want);
+    t->set = 1, t->value = v, t->sd = s, t->line = k->line, t->pressure_mpa = pressure;
+    src += strspn(src, " \t");
+    snprintf(t->source, sizeof t->source, "%s", src);
+    if (ratio)
+        r->nkr++;
+    (*nt)++;
+    return DEM_OK;
+}
+
+/* A range line, range NAME LO HI UNIT SOURCE, at k->where. */
+static dem_status rock_range(rock_file *r, kv_file *k, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *name = kv_word(k), *lo = kv_word(k), *hi = kv_word(k), *unit = kv_word(k);
+    char *src = kv_rest(k);
+    int p = prop_index(name);
+    double a, b;
+    if (!name || p == CAL_NPROP)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range of an unknown property '%s' (known: ucs e50 poisson tensile "
+                        "k0 friction_angle cohesion k_hydrostatic; the line is range NAME LO HI "
+                        "UNIT SOURCE)", w, name ? name : "");
+    cal_range *g = &r->range[p];
+    if (g->set)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s given twice (first at line %ld)",
+                        w, name, g->line);
+    if (!parse_pos(lo, &a) || !parse_pos(hi, &b))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range %s: LO '%s' and HI '%s' must be numbers (range NAME LO HI "
+                        "UNIT SOURCE)", w, name, lo ? lo : "", hi ? hi : "");
+    if (!(a < b))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s: LO %g is not below HI %g", w,
+                        name, a, b);
+    if (!unit || strcmp(unit, prop_units[p]) != 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: range %s: unit '%s', expected %s", w, name,
+                        unit ? unit : "", prop_units[p]);
+    if (blank(src))
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: range %s: no source (cite where the range comes from)", w, name);
+    g->set = 1, g->lo = a, g->hi = b, g->line = k->line;
+    src += strspn(src, " \t");
+    snprintf(g->source, sizeof g->source, "%s", src);
+    return DEM_OK;
+}
+
+/* model paper|frictional, confined_path constant|proportional, at k->where. */
+static dem_status rock_choice(rock_file *r, kv_file *k, const char *key, int *seen, char *err,
+                              size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    int is_model = strcmp(key, "model") == 0;
+    const char *a = is_model ? "paper" : "constant", *b = is_model ? "frictional" : "proportional";
+    if ((*seen)++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", w, key);
+    if (!val || (strcmp(val, a) != 0 && strcmp(val, b) != 0) || extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: %s: '%s%s%s' is not %s or %s", w, key,
+                        val ? val : "", extra ? " " : "", extra ? extra : "", a, b);
+    int v = strcmp(val, b) == 0;
+    if (is_model)
+        r->model = v ? BOND_MODEL_FRICTIONAL : BOND_MODEL_PAPER;
+    else
+        r->confined_path = v ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
+    return DEM_OK;
+}
+
+/* A key line of a rock file other than target and missing, at k->where. */
+static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_key,
+                           char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    static const char *const keys[] = {"name", "cement_ratio", "start_g_over_e",
+                                       "start_cs_over_ct", "cg_over_ct"};
+    int i = 0;
+    while (i < 5 && strcmp(key, keys[i]) != 0)
+        i++;
+    if (i < 5 && seen_key[i]++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", w, key);
+    if (i < 5 && extra)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: one value expected after %s, found '%s' too",
+                        w, key, extra);
+    double v;
+    dem_status st = DEM_OK;
+    if (i == 0) {
+        if (!val)
+            return dem_fail(err, errlen, DEM_EDATA, "%s: name needs a value", w);
+        snprintf(r->name, sizeof r->name, "%s", val);
+    } else if (i < 5) {
+        double *dest[] = {NULL, &r->cement_ratio, &r->start_g_over_e, &r->start_cs_over_ct,
+                          &r->cg_over_ct};
+        if (!parse_pos(val, &v) || !(v > 0) || (i == 1 && !(v < 1)))
+            return dem_fail(err, errlen, DEM_EDATA, "%s: %s: impossible value '%s'", w, key,
+                            val ? val : "");
+        *dest[i] = v;
+    } else if (units_parse_key(&r->units, key, val, w, &st, err, errlen)) {
+        if (st == DEM_OK && extra)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: one value expected after %s, found '%s' too", w, key, extra);
+    } else
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: unknown key '%s' (known: name target missing range model "
+                        "confined_path cement_ratio start_g_over_e start_cs_over_ct cg_over_ct "
+                        "stiffness_unit_gpa length_unit_mm viscosity_mpa_s layer_thickness_mm)",
+                        w, key);
     return st;
 }
 
-dem_status cal_predict(const material_params *m, const cal_options *o, cal_result *res,
-                       FILE *curves, char *err, size_t errlen)
+typedef struct {
+    rock_file *r;
+    int nt, seen_key[8], seen_model, seen_path;
+    long path_line;
+} rock_ctx;
+
+/* One line of a rock file: target, missing, range, model, confined_path or a key. */
+static dem_status rock_line(void *vctx, kv_file *k, const char *key, char *err, size_t errlen)
 {
-    double t0 = dem_seconds();
-    memset(res, 0, sizeof *res);
-    res->mat = *m;
+    rock_ctx *c = vctx;
+    if (strcmp(key, "target") == 0)
+        return rock_target(c->r, k, &c->nt, err, errlen);
+    if (strcmp(key, "range") == 0)
+        return rock_range(c->r, k, err, errlen);
+    if (strcmp(key, "model") == 0)
+        return rock_choice(c->r, k, key, &c->seen_model, err, errlen);
+    if (strcmp(key, "confined_path") == 0) {
+        c->path_line = k->line;
+        return rock_choice(c->r, k, key, &c->seen_path, err, errlen);
+    }
+    if (strcmp(key, "missing") == 0) {
+        char *rest = kv_rest(k);
+        if (!rest)
+            return dem_fail(err, errlen, DEM_EDATA,
+                            "%s: missing: name the value and why it is missing", k->where);
+        if (c->r->nmissing < CAL_MISSING_MAX)
+            snprintf(c->r->missing[c->r->nmissing++], sizeof c->r->missing[0], "%s", rest);
+        return DEM_OK;
+    }
+    return rock_key(c->r, k, key, c->seen_key, err, errlen);
+}
+
+dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
+{
+    memset(r, 0, sizeof *r);
+    snprintf(r->path, sizeof r->path, "%s", path);
+    units_defaults(&r->units);
     cement_params cp;
     cement_params_defaults(&cp);
-    cal_lab L = {.o = o, .cement_ratio = m->cement_ratio > 0 ? m->cement_ratio : cp.ratio,
-             .err = err, .errlen = errlen, .model = o->model,
-             .confined_path = o->confined_path >= 0 ? o->confined_path
-                              : o->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL
-                                                                 : CAL_PATH_CONSTANT};
-    if (m->have_units)
-        L.units = m->units;
-    else
-        units_defaults(&L.units);
-    dem_status st = cal_lab_make_specimens(&L);
-    if (st == DEM_OK) {
-        bond_material mat;
-        cal_lab_material(&L, &mat);
-        material_apply(m, &mat);
-        if (curves)
-            fprintf(curves, "seed\ttest\tevent\tstress\taxial_strain\tlateral_strain\t"
-                            "stress_MPa\n");
-        double ph = o->hydro_mpa;
-        st = cal_lab_ensemble(&L, &mat, 1, 1, 1, o->confined,
-                        ph > 0 ? units_stress_from_mpa(&L.units, ph) : 0, ph, res->spec, curves,
-                        1, 1);
-        double kf = pow(m->radius_factor, 4) / m->length_factor;
-        if (st == DEM_OK && o->k_pressure)
-            st = cal_lab_k_pressure(&L, &mat, kf, res);
-        res->nseed = L.nsp;
-        for (int i = 0; i < L.nsp; i++)
-            res->spec[i].k0 *= kf, res->spec[i].khydro *= kf;
-        res->hydro_mpa = ph;
-        for (int p = 0; p < CAL_NPROP; p++)
-            res->mean[p] = res->sd[p] = NAN;
-        for (int p = 0; p < CAL_NPROP; p++)
-            cal_physical_stats(&L.units, res->spec, L.nsp, p, &res->mean[p], &res->sd[p]);
-    }
-    result_common(&L, res, t0);
-    cal_lab_free(&L);
+    r->cement_ratio = cp.ratio;
+    r->start_g_over_e = 2, r->start_cs_over_ct = 2, r->cg_over_ct = 8; /* Table 2's ratios */
+    r->model = BOND_MODEL_PAPER, r->confined_path = -1;
+    rock_ctx c = {.r = r};
+    long lines;
+    dem_status st = kv_read(path, "demrock-rock", "rock", rock_line, &c, &lines, err, errlen);
+    if (st == DEM_OK && c.nt == 0)
+        st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: no target: nothing to calibrate", path,
+                      lines);
+    if (st == DEM_OK && r->t[CAL_UCS].set && r->t[CAL_TENSILE].set &&
+        !(r->t[CAL_TENSILE].value < r->t[CAL_UCS].value))
+        st = dem_fail(err, errlen, DEM_EDATA,
+                      "%s:%ld: impossible: tensile strength %g MPa is not below the UCS %g MPa "
+                      "(line %ld)", path, r->t[CAL_TENSILE].line, r->t[CAL_TENSILE].value,
+                      r->t[CAL_UCS].value, r->t[CAL_UCS].line);
+    /* the frozen-geometry frictional model runs proportional loading only
+     * (event_options_check): its confined tests hold sigma1 / sigma3 */
+    if (r->confined_path < 0)
+        r->confined_path =
+            r->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
+    else if (st == DEM_OK && r->model == BOND_MODEL_FRICTIONAL &&
+             r->confined_path == CAL_PATH_CONSTANT)
+        st = dem_fail(err, errlen, DEM_EDATA,
+                      "%s:%ld: confined_path constant: the frictional model runs under "
+                      "proportional loading only in the frozen geometry (docs/MODEL-frictional.md; "
+                      "the updated loop is not used for calibration): confined_path proportional",
+                      path, c.path_line);
+    for (int p = 0; p < CAL_NPROP; p++)
+        if (!r->range[p].set && cal_default_range(p, &r->range[p].lo, &r->range[p].hi)) {
+            r->range[p].set = 1, r->range[p].line = 0;
+            snprintf(r->range[p].source, sizeof r->range[p].source, "%s",
+                     CAL_DEFAULT_RANGE_SOURCE);
+        }
+    if (!r->name[0])
+        snprintf(r->name, sizeof r->name, "rock");
     return st;
 }
 
+/* ------------------------------------------------------------------ options */
+
+void cal_options_defaults(cal_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->nseed = 8;
+    for (int k = 0; k < 8; k++)
+        o->seed[k] = (unsigned long)k + 1;
+    o->grains = 650;
+    o->until_post_peak = 0.5;
+    o->max_evals = 60;
+    o->simplex_tol = 0.01;
+}
+
+int cal_parse_seeds(cal_options *o, const char *list, char *err, size_t errlen)
+{
+    int n = 0;
+    const char *p = list;
+    while (p && *p) {
+        char *end;
+        errno = 0;
+        long a = strtol(p, &end, 10), b = a;
+        if (end == p || a < 0 || errno) {
+            snprintf(err, errlen, "--seeds '%s': not a list like 1-8 or 1,3,5", list);
+            return -1;
+        }
+        if (*end == '-') {
+            const char *q = end + 1;
+            b = strtol(q, &end, 10);
+            if (end == q || b < a) {
+                snprintf(err, errlen, "--seeds '%s': bad range", list);
+                return -1;
+            }
+        }
+        for (long s = a; s <= b; s++) {
+            if (n >= 256) {
+                snprintf(err, errlen, "--seeds '%s': more than 256 seeds", list);
+                return -1;
+            }
+            for (int k = 0; k < n; k++)
+                if (o->seed[k] == (unsigned long)s) { /* one specimen counted twice */
+                    snprintf(err, errlen, "--seeds '%s': seed %ld given twice", list, s);
+                    return -1;
+                }
+            o->seed[n++] = (unsigned long)s;
+        }
+        if (*end == ',')
+            end++;
+        else if (*end) {
+            snprintf(err, errlen, "--seeds '%s': not a list like 1-8 or 1,3,5", list);
+            return -1;
+        }
+        p = end;
+    }
+    if (n == 0) {
+        snprintf(err, errlen, "--seeds '%s': no seed", list);
+        return -1;
+    }
+    o->nseed = n;
+    return 0;
+}
+
+int cal_searched_g(const rock_file *r) { return r->t[CAL_POISSON].set; }
+/* Cs/Ct: set by the ratio of two strengths, or by the friction angle (a shape target) */
+int cal_searched_s(const rock_file *r)
+{
+    return (r->t[CAL_UCS].set && r->t[CAL_TENSILE].set) || r->t[CAL_FRICTION].set;
+}

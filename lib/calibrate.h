@@ -182,6 +182,11 @@ typedef struct {
 void cal_mohr_coulomb(int n, const double *s3, const double *s1, double *q, double *c0,
                       double *phi_deg, double *cohesion);
 
+/* The shape parameters a rock file's targets set, which the search varies:
+ * G/E (a poisson target), Cs/Ct (ucs with tensile, or a friction angle). */
+int cal_searched_g(const rock_file *r);
+int cal_searched_s(const rock_file *r);
+
 /* Parameters in cal_result.identified. */
 enum { CALP_STIFFNESS = 0, CALP_G_OVER_E, CALP_STRENGTH, CALP_CS_OVER_CT, CALP_CG_OVER_CT,
        CALP_RADIUS, CALP_LENGTH, CALP_CEMENT, CALP_N };

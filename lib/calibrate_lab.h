@@ -1,10 +1,8 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* calibrate's laboratory, shared by its files (not an API beyond them):
- * the specimens of the ensemble and the standard tests run on them
+/* calibrate's laboratory (not an API beyond calibrate's files): the
+ * specimens of the ensemble and the standard tests run on them
  * (lib/calibrate_lab.c), used by the search and the forward run
- * (lib/calibrate.c); the rules of a rock file's targets over what the
- * search varies (lib/calibrate_rock.c), used also by the report
- * (lib/calibrate_report.c).  Every test runs the modules of the tools
+ * (lib/calibrate_search.c).  Every test runs the modules of the tools
  * (lib/modules.h) on the specimen's stream: `pack | cement` once per
  * seed, then `assemble | load-step [| flow]` per test, with their checks. */
 #ifndef DEM_CALIBRATE_LAB_H
@@ -70,10 +68,5 @@ void cal_physical_stats(const dem_units *u, const cal_specimen *spec, int n, int
 void cal_kr_stats(const cal_specimen *spec, int n, int j, double *mean, double *sd);
 /* Sum over the rock file's targets of ((pred - target) / uncertainty)^2. */
 double cal_misfit(const rock_file *r, const double *pred, const double *kr);
-
-/* The shape parameters a rock file's targets set: G/E (a poisson target),
- * Cs/Ct (ucs with tensile, or a friction angle). */
-int cal_searched_g(const rock_file *r);
-int cal_searched_s(const rock_file *r);
 
 #endif

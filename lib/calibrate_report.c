@@ -4,10 +4,13 @@
  * table with its ranges, the range warnings, the tables of the confined
  * peaks, of k against pressure and of every seed, and the key<TAB>value
  * summary. */
-#include "calibrate_lab.h"
+#include "calibrate.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
+
+#include "bond.h"
 
 #ifndef M_PI /* not in C11 <math.h>: GSL brought it to the file this came from */
 #define M_PI 3.14159265358979323846

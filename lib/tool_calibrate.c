@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* The calibrate module (modules.h): the rock file or the material file,
- * the calibration or the standard tests (lib/calibrate.c, whose specimens
+ * the calibration or the standard tests (lib/calibrate_search.c, whose specimens
  * run the pack, cement, assemble, load-step and flow modules), the tables
  * of --out, the material file, the rock file of --rock-out, the range
  * warnings and the summary.  Every file is written under a registered

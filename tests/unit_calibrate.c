@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The friction-angle machinery of calibrate (lib/calibrate.c, issue 26
+/* The friction-angle machinery of calibrate (lib/calibrate_lab.c, issue 26
  * item 2): the Mohr-Coulomb fit recovers friction angles of 30 and 45 deg
  * and their cohesion from peaks on those envelopes, at the constant path's
  * confinements and at the proportional path's ratios (which reach 45 deg:
