@@ -51,9 +51,13 @@ dem_status cal_lab_make_specimens(cal_lab *L)
             snprintf(why, sizeof why, "%s", L->err);
             if ((advice = strstr(why, ": the density")) != NULL)
                 *advice = 0; /* pack's --density advice: not an option here */
-            snprintf(L->err, L->errlen, "seed %lu: no specimen of %ld grains at calibrate's "
-                     "areal density 0.64 (calibrate has no --density): give more --grains "
-                     "(pack: %s)", L->o->seed[i], L->o->grains, why);
+            if (st == DEM_EUSAGE || strstr(why, "GB of memory")) /* pack's checks refused */
+                snprintf(L->err, L->errlen, "seed %lu: no specimen of %ld grains (pack: %s)",
+                         L->o->seed[i], L->o->grains, why);
+            else /* the packing failed: too few grains for the box at that density */
+                snprintf(L->err, L->errlen, "seed %lu: no specimen of %ld grains at "
+                         "calibrate's areal density 0.64 (calibrate has no --density): give "
+                         "more --grains (pack: %s)", L->o->seed[i], L->o->grains, why);
             return st;
         }
         cement_params cp;
@@ -142,7 +146,7 @@ static dem_status test_flow(cal_lab *L, cal_lab_specimen *sp, dem_stream *s,
     fr.o.direction = FLOW_DIR_Y;
     fr.o.layer_thickness = L->units.layer_thickness_mm, fr.layer_given = 1;
     permeability_stats ps;
-    double t;
+    double t = 0;
     dem_status st = flow_module(&fr, NULL, s, &ps, &t, L->err, L->errlen);
     L->t_flow += t;
     if (!kframe) {
