@@ -6,11 +6,12 @@
  * Poisson's ratio; direct tension: tensile strength; the undeformed
  * specimen's k0), the closed-form scales (stiffness, strength, c_r) and the
  * search over the dimensionless shape parameters (G/E, Cs/Ct).  Specimens
- * are made and loaded through the library (pack, cement, mech, events,
- * permeability), not by running the tools: each seed's packing and cement
- * are made once and reused by every evaluation, and the tension test is the
- * uniaxial case with its unit load reversed, without a new loading case in
- * mech.c. */
+ * are made and loaded by the tools' modules (lib/modules.h), with every
+ * check of the tools, in memory: each seed's `pack | cement` stream is made
+ * once and reused by every evaluation, each test is `assemble | load-step
+ * [| flow]` on a copy of it (lib/calibrate_lab.c), and the tension test is
+ * the uniaxial case with its unit load reversed (load-step's
+ * reverse_load), without a new loading case in mech.c. */
 #ifndef DEM_CALIBRATE_H
 #define DEM_CALIBRATE_H
 
@@ -26,7 +27,8 @@
  * stronger than the rock: with the cement's own platen bonds 16 of the 31
  * failures up to the peak of seeds 1-8 (650 grains) were platen bonds; with
  * 8 (and 128) none is, and the mean strength is 1.824 (1.830) against 1.463
- * with the cement's own (docs/MODEL-units.md).  A power of two, so restoring the widths is exact. */
+ * with the cement's own (docs/MODEL-units.md).  A power of two, so the widened widths are
+ * exact (assemble_request.platen_bond_scale). */
 #define CAL_GLUE_FACTOR 8.0
 /* the confined test's confining stresses, as fractions of the specimen's UCS */
 #define CAL_NCONF 3
@@ -71,7 +73,7 @@ typedef struct {
  * have; a prediction outside is flagged (achieved.tsv, stderr).  Without a
  * line: the sandstone ranges of Fjaer et al., Petroleum Related Rock
  * Mechanics, 2nd ed., App. A, Table A.1 (ucs 1-250 MPa, e50 0.1-30 GPa,
- * poisson 0-0.45; ../shared/ROCK-DATA.md), line 0. */
+ * poisson 0-0.45; fixtures/rocks/SOURCES.md), line 0. */
 typedef struct {
     int set;
     double lo, hi;
@@ -179,6 +181,11 @@ typedef struct {
  * falls with confinement), NaN for q <= 0. */
 void cal_mohr_coulomb(int n, const double *s3, const double *s1, double *q, double *c0,
                       double *phi_deg, double *cohesion);
+
+/* The shape parameters a rock file's targets set, which the search varies:
+ * G/E (a poisson target), Cs/Ct (ucs with tensile, or a friction angle). */
+int cal_searched_g(const rock_file *r);
+int cal_searched_s(const rock_file *r);
 
 /* Parameters in cal_result.identified. */
 enum { CALP_STIFFNESS = 0, CALP_G_OVER_E, CALP_STRENGTH, CALP_CS_OVER_CT, CALP_CG_OVER_CT,
