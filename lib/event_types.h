@@ -163,7 +163,9 @@ enum {
     EVENT_STOP_POST_PEAK,     /* --until-post-peak */
     EVENT_STOP_STRAIN,        /* --until-strain */
     EVENT_STOP_ERROR,         /* another failure (status not 0 or 3) */
-    EVENT_STOP_PATH_END       /* the last stage of a stress path reached its target */
+    EVENT_STOP_PATH_END,      /* the last stage of a stress path reached its target */
+    EVENT_STOP_UNRESTORED,    /* the solver did not restore equilibrium (exit 5) */
+    EVENT_STOP_INTERRUPTED    /* SIGINT or SIGTERM (exit 128 + the signal) */
 };
 typedef struct {
     long events, peak_event, tensile, shear, grain;
@@ -221,6 +223,9 @@ typedef struct {
     double energy_released;      /* by the instability events */
     long cascade_events;         /* failures at a fixed control after a redistribution */
     long increments;             /* control increments without a failure (--max-increment) */
+    double last_axial_strain;    /* of the last event, from the axial stage's start */
+    double until_strain;         /* --until-strain of the run (0: none) */
+    double axial_stage_strain;   /* the axial strain where the axial stage began */
     long restore_reasons[SOLVER_NREASONS]; /* restorations by the reason they ended */
     int restore_last;            /* ... the last one's */
     /* laboratory boundaries (assemble --sides, --platen-friction) */

@@ -138,6 +138,10 @@ static int run_loop(loop_ctx *x, int stop)
             x->st->stop = EVENT_STOP_EVENTS;
             break;
         }
+        if (dem_interrupted) {
+            status = loop_interrupted(x);
+            break;
+        }
         stop = 0;
         if ((status = x->geo->equilibrium(x))) /* Step 3 */
             break;
@@ -169,12 +173,17 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
     }
     loop_record_init(&rr, m, o);
     st->stop = EVENT_STOP_RUNNING;
+    st->until_strain = o->until_strain;
     int stop = 0, status = g->init(&x, &stop);
     if (!status)
         status = c->begin(&x);
     if (!status)
         status = run_loop(&x, stop);
-    if (status && status != EXIT_COLLAPSE)
+    if (status == DEM_EINTERRUPTED)
+        st->stop = EVENT_STOP_INTERRUPTED;
+    else if (status == EXIT_UNRESTORED)
+        st->stop = EVENT_STOP_UNRESTORED;
+    else if (status && status != EXIT_COLLAPSE)
         st->stop = EVENT_STOP_ERROR;
     if (g->end)
         g->end(&x, status);
@@ -276,6 +285,12 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
     stat_fdouble(f, "seconds_analyze", m->t_analyze);
     stat_fdouble(f, "seconds_first_factor", m->t_first_factor);
     stat_fstr(f, "stop", event_stop_name(es->stop));
+    if (es->stop == EVENT_STOP_UNRESTORED || es->stop == EVENT_STOP_INTERRUPTED) {
+        /* a run that stopped short: where, and where it was to go (make, REPORT.md) */
+        stat_fdouble(f, "stopped_at_axial_strain", es->last_axial_strain);
+        if (es->until_strain > 0)
+            stat_fdouble(f, "until_strain", es->until_strain);
+    }
     stat_fdouble(f, "seconds_build", seconds_build);
     stat_fdouble(f, "seconds_update", m->t_update);
     stat_fdouble(f, "seconds_solve", m->t_solve);
@@ -295,6 +310,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "contacts_formed", es->contacts_formed);
         stat_fint(f, "cascade_events", es->cascade_events);
         stat_fint(f, "increments", es->increments);
+        stat_fdouble(f, "axial_stage_strain", es->axial_stage_strain);
         stat_fint(f, "instability_events", es->instability_events);
         stat_fdouble(f, "instability_max_grain_share", es->instability_max_grain_share);
         stat_fdouble(f, "energy_released", es->energy_released);

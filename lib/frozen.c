@@ -335,6 +335,12 @@ static int equilibrium_pair(loop_ctx *x)
         x->compliance0 = c0;
     }
     x->new_stage = 0;
+    if (x->ctl->kind == CONTROL_HELD_RAMP && !a->strain0_set) {
+        /* the axial stage starts from the held confinement: --until-strain counts from it */
+        event_rec r0;
+        loop_kinematics(m, a->uc, 1.0, &r0);
+        x->strain0 = x->st->axial_stage_strain = r0.eps_axial, a->strain0_set = 1;
+    }
     /* the shared checks without --check's side test (the sides here are
      * those at lambda = 0: frozen_side_mismatches_affine) */
     const event_options *o = x->o;

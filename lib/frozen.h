@@ -54,6 +54,7 @@ typedef struct {
     long crossings;        /* contact events in this trace (capped) */
     long cross_cap;
     int no_crossings;      /* the cap was hit: crossings ignored until the restart */
+    int strain0_set;       /* x->strain0 taken at the first restart */
     /* the bonds flipped by this trace's contact events and their sides at
      * its start (flip_back puts them back before the restart's solve) */
     size_t *flipped, nflipped;

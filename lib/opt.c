@@ -299,6 +299,7 @@ static const struct {
     {EXIT_USAGE, "bad usage (an unknown option, a bad value)"},
     {EXIT_COLLAPSE, "the specimen can no longer carry load"},
     {EXIT_SINGULAR, "a system is numerically singular"},
+    {EXIT_UNRESTORED, "the solver did not restore equilibrium: the run stopped short (what was computed is written)"},
 };
 
 void opt_man(const opt_table *t, FILE *f)
@@ -345,6 +346,8 @@ void opt_man(const opt_table *t, FILE *f)
     fputs("\n.SH EXIT STATUS\nEvery tool of the suite exits with:\n", f);
     for (size_t i = 0; i < sizeof exit_codes / sizeof exit_codes[0]; i++)
         fprintf(f, ".TP\n.B %d\n%s\n", exit_codes[i].code, exit_codes[i].meaning);
+    fputs(".TP\n.B 128+N\ninterrupted by signal N (SIGINT, SIGTERM): load\\-step writes the "
+          "events and frames computed so far\n", f);
     fputs(".SH SEE ALSO\n", f);
     size_t nt = sizeof suite_tools / sizeof suite_tools[0], shown = 0;
     for (size_t i = 0; i < nt; i++) {

@@ -276,8 +276,9 @@ static void frames_at_finish(frames_at *f, const event_options *o, double peak, 
 const char *event_stop_name(int stop)
 {
     static const char *const name[] = {"running", "events", "collapse", "no-failure-possible",
-                                       "post-peak", "strain", "error", "path-end"};
-    return stop >= EVENT_STOP_RUNNING && stop <= EVENT_STOP_PATH_END ? name[stop] : "unknown";
+                                       "post-peak", "strain", "error", "path-end",
+                                       "equilibrium-not-restored", "interrupted"};
+    return stop >= EVENT_STOP_RUNNING && stop <= EVENT_STOP_INTERRUPTED ? name[stop] : "unknown";
 }
 
 /* Step 1 of the loop's set-up: the active bonds of every grain (x->gstart,
@@ -387,6 +388,7 @@ long loop_record_event(loop_ctx *x, run_record *rr, const event_rec *r)
     memcpy(rr->slast, m->state, m->nbond * sizeof *rr->slast);
     keep_stiffness(m, rr->klast);
     rr->last_rec = *r;
+    st->last_axial_strain = r->eps_axial - x->strain0; /* from the axial stage's start */
     if (x->o->frames_every > 0 && e % x->o->frames_every == 0)
         push_frame(rr, make_frame(m, r, e, x->u, x->o->frame_stiffness));
     frames_at_event(&rr->fa, m, r, e, x->u, is_peak, st->peak_load_factor);
@@ -399,7 +401,7 @@ void loop_progress(loop_ctx *x, run_record *rr, long e, const event_rec *r)
 {
     const event_options *o = x->o;
     const event_stats *st = x->st;
-    char line[256];
+    char line[384];
     if (!o->progress_fn)
         return;
     if (o->progress == 1 && dem_seconds() - rr->t_last_progress > 0.5) {
@@ -408,11 +410,20 @@ void loop_progress(loop_ctx *x, run_record *rr, long e, const event_rec *r)
         o->progress_fn(o->progress_arg, line, EVENT_PROGRESS_REDRAW);
         rr->t_last_progress = dem_seconds();
     } else if (o->progress == 2 && dem_seconds() - rr->t_last_progress >= o->progress_seconds) {
+        double t = dem_seconds() - rr->t_start, s = r->eps_axial - x->strain0, rest = -1;
+        if (o->until_strain > 0 && s > 0) /* the rest at this pace: strain, else events */
+            rest = t * (o->until_strain - s) / s;
+        else if (o->max_events > 0)
+            rest = t * (double)(o->max_events - e) / (double)e;
+        char eta[48] = "unknown";
+        if (rest >= 0)
+            snprintf(eta, sizeof eta, "%.0f s", rest);
         snprintf(line, sizeof line,
                  "progress: event %ld load factor %.9g peak %.9g at event %ld axial "
-                 "strain %.6g seconds %.1f",
-                 e, r->lambda, st->peak_load_factor, st->peak_event, r->eps_axial,
-                 dem_seconds() - rr->t_start);
+                 "strain %.6g seconds %.1f axial stress %.6g lateral stress %.6g "
+                 "remaining %s",
+                 e, r->lambda, st->peak_load_factor, st->peak_event, r->eps_axial, t,
+                 r->sigma_axial, r->sigma_lateral, eta);
         o->progress_fn(o->progress_arg, line, EVENT_PROGRESS_LINE);
         rr->t_last_progress = dem_seconds();
     }
@@ -443,7 +454,7 @@ int loop_stop_rule(loop_ctx *x, run_record *rr, long e, const event_rec *r)
         st->stop = EVENT_STOP_POST_PEAK;
         return 1;
     }
-    if (o->until_strain > 0 && r->eps_axial >= o->until_strain) {
+    if (o->until_strain > 0 && !x->held_stage && r->eps_axial - x->strain0 >= o->until_strain) {
         st->stop = EVENT_STOP_STRAIN;
         return 1;
     }
@@ -471,6 +482,14 @@ void loop_final_frames(loop_ctx *x, run_record *rr)
                                                k ? k + m->nbond : NULL));
     }
     frames_at_finish(&rr->fa, x->o, st->peak_load_factor, &rr->fr, &rr->nfr, &rr->frcap);
+}
+
+int loop_interrupted(loop_ctx *x)
+{
+    return loop_say(x, DEM_EINTERRUPTED,
+                    "interrupted by signal %d after %zu events, at axial strain %.6g (from the "
+                    "start of the axial stage): the events and frames so far written",
+                    (int)dem_interrupted, x->rr->nev, x->st->last_axial_strain);
 }
 
 int loop_record(loop_ctx *x, event_rec *r)

@@ -108,6 +108,10 @@ typedef struct loop_ctx {
     int new_stage;
     long stage_failures;
     double lam_done;
+    /* the axial strain where the axial stage began (after a held
+     * confinement; --until-strain counts from it, as a laboratory does) */
+    double strain0;
+    int held_stage;     /* the held confinement is settling: --until-strain waits */
     char *msg;
     size_t msglen;
 } loop_ctx;
@@ -192,6 +196,9 @@ double event_angle(double dx, double dy);
 
 /* The message of a status (x->msg); returns status. */
 int loop_say(loop_ctx *x, int status, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* The status and message of a run that SIGINT or SIGTERM interrupted
+ * (dem_interrupted): the events and frames so far are written. */
+int loop_interrupted(loop_ctx *x);
 /* Record event r through the geometry's hooks: the event, its frames, the
  * progress report; the control's stop rule's verdict. */
 int loop_record(loop_ctx *x, event_rec *r);

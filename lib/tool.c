@@ -12,6 +12,8 @@ void tool_fail(const char *msg) { die(EXIT_DATA, "%s", msg); }
 
 void tool_exit_on(dem_status st, const char *msg)
 {
+    if (st == DEM_EINTERRUPTED)
+        die(128 + (int)dem_interrupted, "%s", msg);
     if (st != DEM_OK)
         die((int)st, "%s", msg);
 }

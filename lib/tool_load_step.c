@@ -152,7 +152,8 @@ dem_status load_step_module(const load_step_request *rq, const module_io *io, de
     /* new frames: a permeability computed from the old ones goes */
     char dropped_names[256];
     size_t dropped = dem_drop_downstream(s, "load-step", dropped_names, sizeof dropped_names);
-    if (io && (st == DEM_OK || st == DEM_ECOLLAPSE || st == DEM_ESINGULAR))
+    if (io && (st == DEM_OK || st == DEM_ECOLLAPSE || st == DEM_ESINGULAR ||
+               st == DEM_EUNRESTORED || st == DEM_EINTERRUPTED))
         tool_write(s, io->format, io->argc, io->argv);
     if (io && io->stats) {
         events_print_stats(dem_stats_stream(), &res->es, &m, eo.check, t_build,

@@ -457,9 +457,17 @@ static int updated_init(loop_ctx *x, int *stop)
     R->o_held = *o;
     R->o_held.control = EVENT_CONTROL_FORCE;
     L->o = &R->o_held;
+    x->held_stage = 1;
     if (!status)
         status = settle(L, &R->il, R->U0, stop);
+    x->held_stage = 0;
     L->o = o;
+    if (!status) { /* the axial stage starts here: --until-strain counts from it */
+        event_rec r0;
+        memset(&r0, 0, sizeof r0);
+        state_rec(L, &r0);
+        x->strain0 = st->axial_stage_strain = r0.eps_axial;
+    }
     return status;
 }
 

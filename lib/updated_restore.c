@@ -51,7 +51,7 @@ static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
     int disp = L->o->control == EVENT_CONTROL_DISPLACEMENT;
     int64_t top = m->dof_top;
     double res = large_eval(L, L->U, L->lambda);
-    for (long step = 0; step < L->o->solver.relax_steps; step++) {
+    for (long step = 0; step < L->o->solver.relax_steps && !dem_interrupted; step++) {
         if (disp) { /* the reaction: R[top] = 0 */
             double dl = -L->R[top] / m->F[top];
             L->lambda += dl;
@@ -365,6 +365,8 @@ int large_restore(large_ctx *L, restore_info *ri)
     L->lu_on = L->lu_tries = 0;
     memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
     for (int it = 0;; it++) {
+        if (dem_interrupted)
+            return loop_interrupted(L->x);
         if (res < b.res)
             b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
         if (L->lu_on && it - L->lu_best_it >= L->o->solver.lu_stall) /* LU stalled: symmetric */
@@ -413,11 +415,13 @@ int large_restore(large_ctx *L, restore_info *ri)
             }
             L->st->restore_reasons[SOLVER_FAILED]++;
             L->st->restore_last = SOLVER_FAILED;
-            return large_fail_at(L, EXIT_COLLAPSE,
-                           "equilibrium not restored after %d iterations (|R| / |F| = %.3g): the "
-                           "specimen can no longer carry load at this control (every event so "
-                           "far written)",
-                           it, res);
+            return large_fail_at(L, EXIT_UNRESTORED,
+                           "equilibrium not restored after %d iterations (|R| / |F| = %.3g) "
+                           "after %zu events, at axial strain %.6g (from the start of the axial "
+                           "stage): the solver failed, the run stopped short of its stop rule "
+                           "(every event so far written; the --solver-* options steer the "
+                           "restoration)",
+                           it, res, L->x->rr->nev, L->st->last_axial_strain);
         }
         lu_maybe_on(L, it, res); /* sliding contacts: Newton on the consistent tangent */
         if (L->lu_on) {

@@ -11,6 +11,32 @@
 
 const char *dem_progname = "dem";
 
+volatile sig_atomic_t dem_interrupted;
+
+static void on_interrupt(int sig)
+{
+    if (dem_interrupted) { /* a second one: stop now */
+        signal(sig, SIG_DFL);
+        raise(sig);
+    }
+    dem_interrupted = sig;
+}
+
+void dem_catch_interrupts(void)
+{
+    static const int sigs[] = {SIGINT, SIGTERM};
+    for (size_t k = 0; k < sizeof sigs / sizeof *sigs; k++) {
+        struct sigaction now, sa;
+        /* a signal the caller ignores (nohup, a background job) stays ignored */
+        if (sigaction(sigs[k], NULL, &now) == 0 && now.sa_handler == SIG_IGN)
+            continue;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_interrupt;
+        sigemptyset(&sa.sa_mask);
+        sigaction(sigs[k], &sa, NULL);
+    }
+}
+
 void dem_set_progname(const char *argv0)
 {
     const char *slash = strrchr(argv0, '/');

@@ -4,6 +4,7 @@
 #ifndef DEM_UTIL_H
 #define DEM_UTIL_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -16,8 +17,10 @@ enum {
     EXIT_DATA = 1,     /* bad input data or a runtime failure */
     EXIT_USAGE = 2,    /* bad command line */
     EXIT_COLLAPSE = 3, /* the specimen can no longer carry load */
-    EXIT_SINGULAR = 4  /* a system is numerically singular */
+    EXIT_SINGULAR = 4, /* a system is numerically singular */
+    EXIT_UNRESTORED = 5 /* the solver did not restore equilibrium: the run stopped short */
 };
+/* A run interrupted by signal N exits 128 + N (dem_interrupted). */
 
 /* The status library functions return, the message in the caller's
  * buffer: its values are the exit statuses above, so that a tool maps a
@@ -27,8 +30,16 @@ typedef enum {
     DEM_EDATA = EXIT_DATA,         /* bad input data or a runtime failure */
     DEM_EUSAGE = EXIT_USAGE,       /* a parameter that does not fit (an option of the tool) */
     DEM_ECOLLAPSE = EXIT_COLLAPSE, /* the specimen can no longer carry load */
-    DEM_ESINGULAR = EXIT_SINGULAR  /* a system is numerically singular */
+    DEM_ESINGULAR = EXIT_SINGULAR, /* a system is numerically singular */
+    DEM_EUNRESTORED = EXIT_UNRESTORED, /* equilibrium not restored: the run stopped short */
+    DEM_EINTERRUPTED = 128         /* SIGINT or SIGTERM arrived (dem_catch_interrupts) */
 } dem_status;
+
+/* SIGINT and SIGTERM set dem_interrupted to the signal's number instead of
+ * ending the process, so that a long run can stop at its next step, write
+ * what it has computed and exit 128 + the signal (tool_exit_on). */
+extern volatile sig_atomic_t dem_interrupted;
+void dem_catch_interrupts(void);
 
 /* A library function's failure: the message formatted into err (errlen
  * bytes, truncated if longer) and the status returned, so a caller writes

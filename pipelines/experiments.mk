@@ -90,8 +90,8 @@ $(1)/seed-%/cemented.dem: $(BIN)/pack $(BIN)/cement
 $(1)/seed-%/assembled.dem: $(1)/seed-%/cemented.dem $(BIN)/assemble
 	$(BIN)/assemble $(3) --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(1)/seed-%/loaded.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step
-	$(BIN)/load-step $(SCENE_LOADSTEP) $(4) $(call stats_to,$(4),$$(@D)/load-step.stats) $$< > $$@ $(call stderr_to,$(4),$$(@D)/load-step.stats) \
-	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }
+	rm -f $$(@D)/stopped.txt; $(BIN)/load-step $(SCENE_LOADSTEP) $(4) $(call stats_to,$(4),$$(@D)/load-step.stats) $$< > $$@ $(call stderr_to,$(4),$$(@D)/load-step.stats) \
+	  || { rc=$$$$?; bash pipelines/kept.sh $$$$rc $$@ $$(@D)/load-step.stats; }
 ifeq ($(5),yes)
 $(1)/seed-%/flowed.dem: $(1)/seed-%/loaded.dem $(BIN)/flow
 	$(BIN)/flow $(FLOW_OPTS) --stats $$< > $$@ 2> $$(@D)/flow.stats
@@ -100,7 +100,7 @@ $(1)/seed-%/curve.tsv: $(1)/seed-%/flowed.dem $(BIN)/crack-stats
 EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(1)/seed-$(s)/paraview.dem)
 $(1)/seed-%/paraview.dem: $(1)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow
 	{ $(BIN)/load-step $(SCENE_LOADSTEP) $(4) --frame-bonds stiffness $$< \
-	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  || { rc=$$$$?; bash pipelines/kept.sh $$$$rc $$@; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) > $$@
 else
 $(1)/seed-%/curve.tsv: $(1)/seed-%/loaded.dem $(BIN)/crack-stats
@@ -344,9 +344,9 @@ $(SE)/n$(1)/$(c)/seed-%/assembled.dem: $(SE)/n$(1)/specimens/seed-%/cemented.dem
 	@mkdir -p $$(@D)
 	$(BIN)/assemble $(SIZE_ASSEMBLE_$(c)) --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(SE)/n$(1)/$(c)/seed-%/curve.tsv: $(SE)/n$(1)/$(c)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(BIN)/crack-stats
-	{ $(BIN)/load-step --until-post-peak $(POST_PEAK) --frames-every $(call size_every,$(1)) \
+	rm -f $$(@D)/stopped.txt; { $(BIN)/load-step --until-post-peak $(POST_PEAK) --frames-every $(call size_every,$(1)) \
 	    --frames-at $(SIZE_FRAMES_AT) $(LONG_PROGRESS) --format binary --stats=$$(@D)/load-step.stats $$< \
-	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$(@D): specimen collapsed (exit 3), events kept" >&2; }; } \
+	  || { rc=$$$$?; bash pipelines/kept.sh $$$$rc $$(@D) $$(@D)/load-step.stats; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
 	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
 )
@@ -424,15 +424,15 @@ $(SP)/$(1)/seed-%/assembled.dem: $(SP)/specimens/$(2)/seed-%/cemented.dem $(BIN)
 	@mkdir -p $$(@D)
 	$(BIN)/assemble $(3) --format binary --stats $$< > $$@ 2> $$(@D)/assemble.stats
 $(SP)/$(1)/seed-%/curve.tsv: $(SP)/$(1)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(BIN)/crack-stats $(5)
-	{ $(BIN)/load-step --frames-every $(FRAMES) $(4) $(LONG_PROGRESS) --format binary --stats=$$(@D)/load-step.stats $$< \
-	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$(@D): specimen collapsed (exit 3), events kept" >&2; }; } \
+	rm -f $$(@D)/stopped.txt; { $(BIN)/load-step --frames-every $(FRAMES) $(4) $(LONG_PROGRESS) --format binary --stats=$$(@D)/load-step.stats $$< \
+	  || { rc=$$$$?; bash pipelines/kept.sh $$$$rc $$(@D) $$(@D)/load-step.stats; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) --format binary --stats=$$(@D)/flow.stats \
 	  | $(BIN)/crack-stats --out $$(@D) --specimen-at 0 --stats=$$(@D)/crack-stats.stats
 # the stream of make paraview CASE=stress-paths/SCENE: the same run with the
 # bonds' stiffness in its frames, flowed (made only for make paraview)
 $(SP)/$(1)/seed-%/paraview.dem: $(SP)/$(1)/seed-%/assembled.dem $(BIN)/load-step $(BIN)/flow $(5)
 	{ $(BIN)/load-step --frames-every $(FRAMES) $(4) --frame-bonds stiffness $$< \
-	  || { rc=$$$$?; [ $$$$rc -eq 3 ] || exit $$$$rc; echo "$$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  || { rc=$$$$?; bash pipelines/kept.sh $$$$rc $$@; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) > $$@
 SP_SCENES += stress-paths/$(1)
 EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/$(1)/seed-$(s)/assembled.dem $(SP)/$(1)/seed-$(s)/paraview.dem)
@@ -471,11 +471,11 @@ $(SP)/lab-path/seed-%/assembled.dem: $(SP)/specimens/medium/seed-%/cemented.dem 
 	@mkdir -p $(@D)
 	$(BIN)/assemble --loading biaxial $(TABLE2) --format binary --stats $< > $@ 2> $(@D)/assemble.stats
 $(SP)/lab-path/seed-%/loaded.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step
-	$(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) $(LONG_PROGRESS) --format binary --stats=$(@D)/load-step.stats $< > $@ \
-	  || { rc=$$?; [ $$rc -eq 3 ] || exit $$rc; echo "$(@D): specimen collapsed (exit 3), events kept" >&2; }
+	rm -f $(@D)/stopped.txt; $(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) $(LONG_PROGRESS) --format binary --stats=$(@D)/load-step.stats $< > $@ \
+	  || { rc=$$?; bash pipelines/kept.sh $$rc $(@D) $(@D)/load-step.stats; }
 $(SP)/lab-path/seed-%/paraview.dem: $(SP)/lab-path/seed-%/assembled.dem $(SP)/lab-path/seed-%/path.tsv $(BIN)/load-step $(BIN)/flow
 	{ $(BIN)/load-step --frames-every $(FRAMES) --path $(@D)/path.tsv $(SP_STOP) --frame-bonds stiffness $< \
-	  || { rc=$$?; [ $$rc -eq 3 ] || exit $$rc; echo "$@: specimen collapsed (exit 3), events kept" >&2; }; } \
+	  || { rc=$$?; bash pipelines/kept.sh $$rc $@; }; } \
 	  | $(BIN)/flow $(FLOW_OPTS) > $@
 SP_SCENES += stress-paths/lab-path
 EXPERIMENT_INTERMEDIATES += $(foreach s,$(SEED_LIST),$(SP)/lab-path/seed-$(s)/paraview.dem)

@@ -297,18 +297,22 @@ def options_table(results, w, earlier=()):
     fraction (biaxial), the paper's rules run on (biaxial-long) and broken
     bonds as compression-only contacts (biaxial-contact), both with the
     same longer stopping rule."""
-    cols = [("paper's rules, first fall", case(results, "biaxial")),
-            ("paper's rules, run on", case(results, "biaxial-long")),
-            ("--contact, run on", case(results, "biaxial-contact"))]
+    cols = [("paper's rules, first fall" + stopped_note(results, "biaxial"), case(results, "biaxial")),
+            ("paper's rules, run on" + stopped_note(results, "biaxial-long"),
+             case(results, "biaxial-long")),
+            ("--contact, run on" + stopped_note(results, "biaxial-contact"),
+             case(results, "biaxial-contact"))]
     if not cols[2][1]:
         return
     fric = case(results, "biaxial-frictional")
     if fric:
-        cols.append(("--model frictional, run on", fric))
+        cols.append(("--model frictional, run on" + stopped_note(results, "biaxial-frictional"),
+                     fric))
     lab = case(results, "biaxial-lab")
     if lab:  # issue 25: the laboratory's test (docs/MODEL-boundaries.md)
         cols.append(("laboratory test (frictional, confined, membrane, rough platens, updated "
-                     "geometry)" + earlier_note(results, "biaxial-lab", earlier), lab))
+                     "geometry)" + earlier_note(results, "biaxial-lab", earlier) +
+                     stopped_note(results, "biaxial-lab"), lab))
     w("")
     w("## The paper's rules against `--contact` and the frictional model (docs/MODEL-frictional.md)\n")
     w(f"The same specimens (seeds) under {NUMBER_WORDS.get(len(cols), len(cols))} settings, one "
@@ -394,6 +398,21 @@ def earlier_note(results, name, earlier):
         return ""
     d = case_date(results, name)
     return f" (an earlier run, {d}: not remade by this make)" if d else " (an earlier run: not remade by this make)"
+
+
+def stopped_note(results, name):
+    """' (seed 1 stopped at 1.12 % of 3 %: equilibrium not restored; ...)'
+    for the seeds of a case whose load-step stopped short of its stop rule
+    (pipelines/kept.sh writes seed-N/stopped.txt), else ''."""
+    notes = []
+    def seed_of(path):
+        s = os.path.basename(os.path.dirname(path))[len("seed-"):]
+        return int(s) if s.isdigit() else 0
+    for f in sorted(glob.glob(os.path.join(results, name, "seed-*", "stopped.txt")), key=seed_of):
+        with open(f) as fh:
+            what = fh.read().strip()
+        notes.append(f"{os.path.basename(os.path.dirname(f)).replace('-', ' ')} {what}")
+    return " (" + "; ".join(notes) + ": its numbers are of the run so far)" if notes else ""
 
 
 NUMBER_WORDS = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}

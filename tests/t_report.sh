@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-# REPORT.md says what it shows (issue 35 item 7), on results made here from
+# REPORT.md says what it shows, on results made here from
 # the crack-stats tables of the fixture streams (pipelines/report.py, no
 # make run): a column of a case this run did not make (report.py --earlier,
 # as make paper LAB=no passes for biaxial-lab) carries the date of its run;
@@ -68,3 +68,9 @@ M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$P
 "${M[@]}" -n "$PWD/mres/REPORT.md" > yes.n 2>&1
 check "make paper LAB=no: report.py --earlier biaxial-lab; LAB=yes: without" sh -c \
     "grep -q 'report.py --earlier biaxial-lab $PWD/mres$' no.n && grep -q 'report.py  *$PWD/mres$' yes.n && ! grep -q -- '--earlier' yes.n"
+# a run that stopped short of its stop rule (pipelines/kept.sh's stopped.txt)
+echo "stopped at 1.12 % of 3 %: equilibrium not restored" > res/biaxial-lab/seed-1/stopped.txt
+"$PYTHON" "$REP" res
+check "a seed that stopped short: its column says where it stopped, beside its numbers" \
+    grep -q 'updated geometry) (seed 1 stopped at 1.12 % of 3 %: equilibrium not restored: its numbers are of the run so far) |' res/REPORT.md
+check "... and only that column" test "$(grep -c 'stopped at' res/REPORT.md)" = 1

@@ -51,7 +51,9 @@ static void parse_args(int argc, char **argv, args *a)
          "--until-post-peak: ... for this many consecutive events (1: the first fall below)",
          1, 2000000000, NULL},
         {"until-strain", OPT_DOUBLE, &a->rq.eo.until_strain, OPT_DEST,
-         "stop after the first event whose axial strain is >= this (0: off)", 0, 1e300, NULL},
+         "stop after the first event whose axial strain, counted from the start of the axial "
+         "stage (after a held confinement, as a laboratory counts it), is >= this (0: off)",
+         0, 1e300, NULL},
         {"refactor-every", OPT_LONG, &a->rq.eo.refactor_every, OPT_DEST,
          "refactor the stiffness matrix after this many factor updates", 1, 2000000000, NULL},
         {"residual-tol", OPT_DOUBLE, &a->rq.eo.residual_tol, OPT_DEST,
@@ -170,6 +172,7 @@ int main(int argc, char **argv)
                                opt_given(argc, argv, "max-increment");
     const module_io io = {a.input, a.format, a.stats, argc, argv};
     char err[1024];
+    dem_catch_interrupts(); /* SIGINT, SIGTERM: the events so far written, exit 128 + N */
     tool_exit_on(load_step_module(&a.rq, &io, NULL, NULL, err, sizeof err), err);
     return 0;
 }
