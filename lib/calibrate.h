@@ -223,4 +223,17 @@ void cal_write_seeds(FILE *f, const rock_file *r, const cal_result *res);
 void cal_write_k_pressure(FILE *f, const cal_result *res);
 void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res);
 
+/* ---- the calibrate tool's body (lib/calibrate_tool.c; a module like those of
+ * modules.h): the micro-parameters of a rock, or the standard tests ---- */
+typedef struct {
+    cal_options co;
+    const char *rock_path;    /* the rock file (NULL with predict) */
+    const char *predict;      /* --predict MATERIAL */
+    const char *out_dir, *material_out, *rock_out; /* --out, --material, --rock-out */
+} calibrate_request;
+/* The run, its tables and files (each under a registered temporary,
+ * renamed together when everything succeeded), the range warnings on
+ * stderr and the summary on stdout. */
+dem_status calibrate_module(const calibrate_request *rq, char *err, size_t errlen);
+
 #endif

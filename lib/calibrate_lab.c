@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* calibrate's laboratory (calibrate_lab.h): the specimens of the ensemble
+/* calibrate's laboratory (calibrate_internal.h): the specimens of the ensemble
  * and the standard tests (unconfined compression, direct tension, the
  * undeformed k0, the confined tests and their Mohr-Coulomb fit, k against
  * hydrostatic pressure).  A test is the pipeline a user runs, `assemble |
@@ -7,7 +7,7 @@
  * the tools' modules (lib/modules.h) and so through their checks
  * (bond_material_finish, event_options_check, the build's check against
  * the stream, the lineage): no private copy of the pipeline. */
-#include "calibrate_lab.h"
+#include "calibrate_internal.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -6,7 +6,7 @@
  * 0.6 (to 3e-12); Ct, Cs, Cg times 2 double every load factor and strain
  * exactly; k of every frame is proportional to c_r^4 / c_l (exact to the
  * printed digits) and to 1 / layer thickness. */
-#include "calibrate_lab.h"
+#include "calibrate_internal.h"
 
 #include <math.h>
 #include <stdlib.h>

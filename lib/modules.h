@@ -18,7 +18,6 @@
 
 #include "assembly.h"
 #include "bond.h"
-#include "calibrate.h"
 #include "cement.h"
 #include "cracks.h"
 #include "event_options.h"
@@ -141,17 +140,5 @@ typedef struct {
 } dem_cat_request;
 dem_status dem_cat_module(const dem_cat_request *rq, const module_io *io, char *err,
                           size_t errlen);
-
-/* ---- calibrate: the micro-parameters of a rock, or the standard tests ---- */
-typedef struct {
-    cal_options co;
-    const char *rock_path;    /* the rock file (NULL with predict) */
-    const char *predict;      /* --predict MATERIAL */
-    const char *out_dir, *material_out, *rock_out; /* --out, --material, --rock-out */
-} calibrate_request;
-/* The run, its tables and files (each under a registered temporary,
- * renamed together when everything succeeded), the range warnings on
- * stderr and the summary on stdout. */
-dem_status calibrate_module(const calibrate_request *rq, char *err, size_t errlen);
 
 #endif

@@ -36,6 +36,21 @@ typedef struct {
     const char *frames_at, *input;
 } args;
 
+/* What --help and the manual page say load-step does. */
+static const char load_step_purpose[] =
+    "Read an assembled stream and run the event-driven loading (section 4.3.3): solve "
+    "under the unit load, find the element with the smallest load factor to failure, "
+    "record it, degrade it, repeat.  Adds sections events, frames, displacements and "
+    "bond_states.  "
+    "Exit 3 when the specimen can no longer carry load: no load-bearing path between the "
+    "platens, a pin carrying load, a compliance above --max-compliance, or K not "
+    "positive definite (a zero pivot at a factorization).  Exit 4 when the system is "
+    "numerically singular (rcond below --rcond-min, a non-finite solution, or a residual "
+    "above --residual-tol after refactorization and iterative refinement).  Exit 5 when the "
+    "solver of --geometry updated did not restore equilibrium (the run stopped short of its "
+    "stop rule).  SIGINT or SIGTERM stop the run at its next step, exit 128 + the signal.  "
+    "Every event so far is written in all these cases.";
+
 /* The option table (--help is generated from it), parsed into a. */
 static void parse_args(int argc, char **argv, args *a)
 {
@@ -138,19 +153,7 @@ static void parse_args(int argc, char **argv, args *a)
         TOOL_OPT_FORMAT(&a->format, "as the input"),
         TOOL_OPT_END,
     };
-    const opt_table table = {
-        "load-step", "[options] [FILE]",
-        "Read an assembled stream and run the event-driven loading (section 4.3.3): solve "
-        "under the unit load, find the element with the smallest load factor to failure, "
-        "record it, degrade it, repeat.  Adds sections events, frames, displacements and "
-        "bond_states.  "
-        "Exit 3 when the specimen can no longer carry load: no load-bearing path between the "
-        "platens, a pin carrying load, a compliance above --max-compliance, or K not "
-        "positive definite (a zero pivot at a factorization).  Exit 4 when the system is "
-        "numerically singular (rcond below --rcond-min, a non-finite solution, or a residual "
-        "above --residual-tol after refactorization and iterative refinement).  Every event "
-        "so far is written in both cases.",
-        opts, 1};
+    const opt_table table = {"load-step", "[options] [FILE]", load_step_purpose, opts, 1};
     char *pos[1] = {NULL};
     opt_parse(&table, argc, argv, pos);
     a->input = pos[0];

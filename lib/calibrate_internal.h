@@ -5,8 +5,8 @@
  * (lib/calibrate_search.c).  Every test runs the modules of the tools
  * (lib/modules.h) on the specimen's stream: `pack | cement` once per
  * seed, then `assemble | load-step [| flow]` per test, with their checks. */
-#ifndef DEM_CALIBRATE_LAB_H
-#define DEM_CALIBRATE_LAB_H
+#ifndef DEM_CALIBRATE_INTERNAL_H
+#define DEM_CALIBRATE_INTERNAL_H
 
 #include <stdio.h>
 

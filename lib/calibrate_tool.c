@@ -1,11 +1,12 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The calibrate module (modules.h): the rock file or the material file,
+/* The calibrate tool's body (calibrate.h; a module like those of modules.h): the rock file or the material file,
  * the calibration or the standard tests (lib/calibrate_search.c, whose specimens
  * run the pack, cement, assemble, load-step and flow modules), the tables
  * of --out, the material file, the rock file of --rock-out, the range
  * warnings and the summary.  Every file is written under a registered
  * temporary (tmpfiles.h) and renamed with the others once the whole run
  * (stdout's close included) succeeded.  calibrate's main() runs it. */
+#include "calibrate.h"
 #include "modules.h"
 
 #include <errno.h>
