@@ -13,7 +13,8 @@ SHELL := /bin/bash
 # BUILD and BIN can point elsewhere (the sanitizer build uses its own).
 BUILD     ?= build
 BIN       ?= bin
-LIB_SRC   := $(sort $(wildcard lib/*.c))
+LIB_SRC   := $(sort $(wildcard lib/*.c lib/*/*.c))
+LIB_HDR   := $(wildcard lib/*.h lib/*/*.h)
 LIB_OBJ   := $(LIB_SRC:lib/%.c=$(BUILD)/lib/%.o)
 TOOL_SRC  := $(sort $(wildcard tools/*.c))
 TOOLS     := $(TOOL_SRC:tools/%.c=$(BIN)/%)
@@ -44,7 +45,7 @@ deps:
 deps-dev: deps
 	@DEB_PACKAGES="$(DEV_PACKAGES)" bash pipelines/ensure-deps.sh
 
-$(BUILD)/lib/%.o: lib/%.c $(wildcard lib/*.h) config.mk | deps
+$(BUILD)/lib/%.o: lib/%.c $(LIB_HDR) config.mk | deps
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
 
@@ -52,11 +53,11 @@ $(BUILD)/libdem.a: $(LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BIN)/%: tools/%.c $(BUILD)/libdem.a $(wildcard lib/*.h)
+$(BIN)/%: tools/%.c $(BUILD)/libdem.a $(LIB_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< $(BUILD)/libdem.a $(LDLIBS)
 
-$(BUILD)/tests/%: tests/%.c tests/unit.h $(BUILD)/libdem.a $(wildcard lib/*.h)
+$(BUILD)/tests/%: tests/%.c tests/unit.h $(BUILD)/libdem.a $(LIB_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -Itests -o $@ $< $(BUILD)/libdem.a $(LDLIBS)
 
@@ -104,13 +105,13 @@ FUZZ_NAMES := $(sort $(patsubst tests/fuzz_%.c,%,$(filter-out tests/fuzz_main.c,
 FUZZ_REPLAY := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz_%)
 FUZZ_BIN := $(FUZZ_NAMES:%=build/fuzz/fuzz_%)
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
-FUZZ_CFLAGS := -g -O1 -std=c11 -D_POSIX_C_SOURCE=200809L -Ilib -I/usr/include/suitesparse $(FUZZ_SAN)
+FUZZ_CFLAGS := -g -O1 -std=c11 -D_POSIX_C_SOURCE=200809L -Ilib -Ilib/engine -Ilib/laws -Ilib/solver -I/usr/include/suitesparse $(FUZZ_SAN)
 .PHONY: fuzz-short
 unit: $(FUZZ_REPLAY)
-$(BUILD)/tests/fuzz_%: tests/fuzz_%.c tests/fuzz_main.c tests/fuzz.h $(BUILD)/libdem.a $(wildcard lib/*.h)
+$(BUILD)/tests/fuzz_%: tests/fuzz_%.c tests/fuzz_main.c tests/fuzz.h $(BUILD)/libdem.a $(LIB_HDR)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -Itests -o $@ $< tests/fuzz_main.c $(BUILD)/libdem.a $(LDLIBS)
-build/fuzz/lib/%.o: lib/%.c $(wildcard lib/*.h) | deps-dev
+build/fuzz/lib/%.o: lib/%.c $(LIB_HDR) | deps-dev
 	@mkdir -p $(@D)
 	clang $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
 build/fuzz/libdem.a: $(LIB_SRC:lib/%.c=build/fuzz/lib/%.o)

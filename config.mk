@@ -4,7 +4,7 @@ CC      ?= cc
 OPT     ?= -O2
 CFLAGS  ?= $(OPT) -g
 CFLAGS  += -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror
-CPPFLAGS += -Ilib -I/usr/include/suitesparse
+CPPFLAGS += -Ilib -Ilib/engine -Ilib/laws -Ilib/solver -I/usr/include/suitesparse
 LDLIBS  += -lumfpack -lcholmod -lsuitesparseconfig -lgsl -lgslcblas -lm
 # Debian's Python (meshio, numpy live there), not whatever python3 is first on PATH.
 PYTHON  ?= /usr/bin/python3

@@ -3,7 +3,7 @@
  * events (one row per failure), frames (the critical states kept), the
  * grain displacements of every frame and the bond states of every frame.
  * Each has one column layout, one typed writer and one typed reader with
- * one set of checks, used by load-step (lib/events.c), flow
+ * one set of checks, used by load-step (lib/engine/events.c), flow
  * (lib/permeability.c) and crack-stats (lib/cracks.c); the bond law's
  * vocabulary (modes, states) is bond.h's.  Readers return DEM_OK, or
  * DEM_EDATA with "file:line: what" in err (util.h's status). */

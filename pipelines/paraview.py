@@ -176,7 +176,7 @@ def need(sections, name, cols, source):
     return sections[name]
 
 
-# Bond states and failure modes: the values of lib/bond.h.
+# Bond states and failure modes: the values of lib/laws/bond.h.
 BOND_INTACT, BOND_TENSILE, BOND_SHEAR, BOND_BROKEN, BOND_SHEAR_BROKEN = 0, 1, 2, 3, 4
 BOND_CONTACT = 5  # the frictional model (assemble --model frictional)
 MODE_TENSILE, MODE_SHEAR, MODE_GRAIN = 1, 2, 3
@@ -184,7 +184,7 @@ MODE_STABILITY, MODE_CONTACT = 4, 5  # events that are not cracks
 MODE_NAME = {MODE_TENSILE: "tensile", MODE_SHEAR: "shear", MODE_CONTACT: "contact"}
 
 
-# The failure that brought a bond to each state (lib/bond.h; docs/FORMAT.md,
+# The failure that brought a bond to each state (lib/laws/bond.h; docs/FORMAT.md,
 # bond_states); a contact (BOND_CONTACT) may come from any: its latest
 # failure (EventCounts.upto).
 STATE_MODE = np.array([0, MODE_TENSILE, MODE_SHEAR, MODE_GRAIN, MODE_SHEAR, 0], dtype=np.int64)

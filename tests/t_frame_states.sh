@@ -42,7 +42,7 @@ done
 
 # load-step --frame-bonds stiffness: bond_states gains kn, ks, the stiffness
 # each bond has in K at the frame's solve.  Checked against the bond law
-# written out here (docs/MODEL-mechanics.md; lib/bond.c is not used):
+# written out here (docs/MODEL-mechanics.md; lib/laws/bond.c is not used):
 # intact Kn0, Ks0 (assemble's springs); tensile / grain-broken residual x
 # Kn0, Ks0; shear-failed Ks0 (1 - r)^n after n shear failures and Kn0 or
 # residual Kn0 (its side); not in the system 0.  Exact (tolerance 0): the

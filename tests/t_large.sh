@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # Large displacements (load-step --geometry updated; docs/MODEL-mechanics.md
-# "Large displacements", lib/updated.c): bad values of every new option exit 2
+# "Large displacements", lib/engine/updated.c): bad values of every new option exit 2
 # with a message and empty stdout; the frozen default is unchanged by the
 # new options' defaults; in the small-strain limit the updated loop gives
 # the frozen load factors (first event to 1e-12, every event that raises

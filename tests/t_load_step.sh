@@ -100,7 +100,7 @@ check "collapse: every event written" test "$(rows col.dem events)" -eq "$(stat_
 check "collapse: stream complete" test "$(tail -1 col.dem)" = "end_stream"
 check "no NaN anywhere" sh -c '! grep -qi "nan\|inf" col.dem'
 # the load-bearing path is searched again only when the last path found is cut
-# (lib/events.c, bearing_path_witness); --check verifies every path found is a
+# (lib/engine/events.c, bearing_path_witness); --check verifies every path found is a
 # chain of bonds between the platens, and the collapse comes at the same event
 "$BIN/load-step" --frames-every 0 --check --stats big.dem >colc.dem 2>colc.txt
 rc=$?

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* Bond rotational resistance (assemble --bending F; lib/bond.c, lib/mech.c,
- * the search of lib/events.c; docs/MODEL-bending.md "Bond rotational
+/* Bond rotational resistance (assemble --bending F; lib/laws/bond.c, lib/mech.c,
+ * the search of lib/engine/events.c; docs/MODEL-bending.md "Bond rotational
  * resistance") against hand cases:
  * - the law: Kr0 = F Kn0 W^2 / 12, residual after a failure, the
  *   parallel-bond tensile load factor Ct / (f_n / W + 6 |M| / W^2);

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The bond law (lib/bond.c) against values computed by hand: Eq. 2
+/* The bond law (lib/laws/bond.c) against values computed by hand: Eq. 2
  * stiffness, the Fig. 6 envelope along a load ray, failure classes, Eq. 3
  * grain fracture, and the degradation rules of section 4.3.1. */
 #include <math.h>

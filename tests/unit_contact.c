@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The options beyond the paper's rules (lib/bond.c, docs/MODEL-frictional.md)
+/* The options beyond the paper's rules (lib/laws/bond.c, docs/MODEL-frictional.md)
  * against hand-computed values: --contact (a broken bond is a frictionless
  * compression-only contact), --shear-softening N (a shear-failed bond is
  * checked again and broken at its N-th shear failure), and the status
- * iteration of lib/events.c on a two-grain column whose broken bonds close
+ * iteration of lib/engine/events.c on a two-grain column whose broken bonds close
  * under the load. */
 #include <math.h>
 #include <string.h>

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The frictional model (assemble --model frictional; lib/bond.c, the slip
- * loop of lib/events.c; docs/MODEL-frictional.md "The frictional model")
+/* The frictional model (assemble --model frictional; lib/laws/bond.c, the slip
+ * loop of lib/engine/events.c; docs/MODEL-frictional.md "The frictional model")
  * against hand cases:
  * - the law: contacts, shear teeth, crushed grains (values by hand);
  * - a grain B pressed down between two rigid blocks (2 x 2 grains with a

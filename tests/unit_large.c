@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The consistent tangent of the updated loop's restoration (lib/updated_restore.c,
+/* The consistent tangent of the updated loop's restoration (lib/engine/updated_restore.c,
  * docs/MODEL-large.md "Equilibrium on the deformed geometry"), on the
  * frictional blocks of unit_frictional.c: grain B between two blocks
  * through two Coulomb contacts with vertical tangents, on an intact bond to
@@ -11,7 +11,7 @@
  *   symmetric tangent of the CHOLMOD factor misses by more than 1e-3;
  * - large_restore() from that state converges to the tolerance 1e-10 on the LU
  *   tangent with no sticking tangents and no dynamic relaxation.
- * The file includes lib/updated.c to reach its static functions (large_init,
+ * The file includes lib/engine/updated.c to reach its static functions (large_init,
  * large_free). */
 #include "updated.c"
 

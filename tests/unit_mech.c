@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The mechanical system (lib/mech.c) and the event loop (lib/events.c) on
+/* The mechanical system (lib/mech.c) and the event loop (lib/engine/events.c) on
  * assemblies small enough to solve by hand, plus a regular triangular
  * lattice whose macroscopic modulus is known in closed form.  Each block
  * says how its expected numbers were computed. */

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* Paper mode (no --contact): the tension / compression status of
  * shear-failed bonds (Kn full in compression, residual in tension) after
- * the re-solve iteration of lib/events.c, on the small checked-in specimen
+ * the re-solve iteration of lib/engine/events.c, on the small checked-in specimen
  * fixtures/cement_small.dem (39 grains, biaxial, ratio 4), plus the
  * not-positive-definite exit (3) forced through the mech API.  For every
  * prefix of N events: (1) every shear-failed bond's Kn is on the side its

@@ -3,7 +3,7 @@
  * stream: one event per failure (bond tensile / shear, grain fracture),
  * frames of displacements at a cadence, the solver knobs of the CHOLMOD
  * update/downdate scheme.  The body is the load-step module (lib/tool_load_step.c), the loop
- * lib/events.c, the system lib/mech.c. */
+ * lib/engine/events.c, the system lib/mech.c. */
 #include <stdio.h>
 #include <string.h>
 

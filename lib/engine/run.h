@@ -1,11 +1,11 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* The state of one run of the event engine and the strategy tables it is
- * driven through (internal to the engine: lib/events.c, the driver; the
- * controls of lib/control.c; the geometries of lib/frozen*.c and
+ * driven through (internal to the engine: lib/engine/events.c, the driver; the
+ * controls of lib/engine/control.c; the geometries of lib/frozen*.c and
  * lib/updated*.c).  Below all of them: the critical state of an event, the
  * frames, what a run has recorded, and the steps every strategy takes the
  * same way (record an event with its frames and stop rules, write the
- * sections), in lib/run.c.
+ * sections), in lib/engine/run.c.
  *
  * The driver (events_run) is one loop: at the head of an event the
  * geometry restores equilibrium (equilibrium), gives the next step from
@@ -137,7 +137,7 @@ typedef struct {
     int pick_mode; /* --stability-next mode: the failure mode the buckling mode gives */
 } engine_step;
 
-/* The controls (lib/control.c): what the load is at a control value. */
+/* The controls (lib/engine/control.c): what the load is at a control value. */
 enum {
     CONTROL_PROPORTIONAL = 1, /* F lambda, u = lambda u1 */
     CONTROL_HELD_RAMP = 2,    /* F_c + lambda F: a held confinement and a ramp */
@@ -160,7 +160,7 @@ struct control_ops {
     void (*free)(loop_ctx *x);
 };
 
-/* The geometries (lib/frozen.c, lib/updated.c): equilibrium, the rates of
+/* The geometries (lib/engine/frozen.c, lib/engine/updated.c): equilibrium, the rates of
  * the next failure, degrade-and-settle.  `controls` declares the controls
  * it runs (CONTROL_* bits). */
 struct geometry_ops {

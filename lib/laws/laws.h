@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* The pieces of the contact laws that more than one spring kind uses
- * (lib/laws.c): the Coulomb return of a trial shear force and the lever
+ * (lib/laws/laws.c): the Coulomb return of a trial shear force and the lever
  * arm of a grain-grain spring's contact point.  A spring kind's law (the
- * cement bond of lib/bond.c, the grain and platen contacts of the updated
- * geometry, lib/updated_springs.c and lib/boundary.c) calls these, so each
+ * cement bond of lib/laws/bond.c, the grain and platen contacts of the updated
+ * geometry, lib/engine/updated_springs.c and lib/boundary.c) calls these, so each
  * is written once. */
 #ifndef DEM_LAWS_H
 #define DEM_LAWS_H

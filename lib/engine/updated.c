@@ -196,7 +196,7 @@ static void overlap(large_ctx *L)
 
 /* The state an event is recorded with: contact points and normals of
  * this state (K's values only), the total displacement, the stream's
- * springs only (the record keeping of lib/run.c). */
+ * springs only (the record keeping of lib/engine/run.c). */
 static void updated_before_record(loop_ctx *x, event_rec *r)
 {
     large_ctx *L = x->gs;

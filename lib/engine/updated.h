@@ -43,13 +43,13 @@
  * control to the next stable equilibrium.
  *
  * Internal to lib/updated*.c:
- *   lib/updated_springs.c  the springs on the deformed geometry (forces,
+ *   lib/engine/updated_springs.c  the springs on the deformed geometry (forces,
  *                          tangent, K_sigma, the consistent tangent's LU),
  *                          the contacts that form;
- *   lib/updated_restore.c  the restoration of equilibrium at a fixed
+ *   lib/engine/updated_restore.c  the restoration of equilibrium at a fixed
  *                          control (Newton, the consistent tangent, dynamic
  *                          relaxation);
- *   lib/updated.c          the strategy table: steps of the control, the
+ *   lib/engine/updated.c          the strategy table: steps of the control, the
  *                          elements' rates and failures, instabilities. */
 #ifndef DEM_UPDATED_H
 #define DEM_UPDATED_H

@@ -5,12 +5,12 @@
  * ramp and path controls; docs/MODEL-mechanics.md, "Non-proportional
  * loading"), the load factor of every element, and the degradation of the
  * one that fails.
- *   lib/frozen_solve.c   the solves: factor policy, residual acceptance,
+ *   lib/engine/frozen_solve.c   the solves: factor policy, residual acceptance,
  *                        the tension / compression sides of the bonds;
- *   lib/frozen_slip.c    the frictional model's slip statuses;
- *   lib/frozen_search.c  the load factors of the next failure, the
+ *   lib/engine/frozen_slip.c    the frictional model's slip statuses;
+ *   lib/engine/frozen_search.c  the load factors of the next failure, the
  *                        critical state of an element, the stability step;
- *   lib/frozen.c         the strategy table, the checks after a solve and
+ *   lib/engine/frozen.c         the strategy table, the checks after a solve and
  *                        the load-bearing paths. */
 #ifndef DEM_FROZEN_H
 #define DEM_FROZEN_H
@@ -61,7 +61,7 @@ typedef struct {
     unsigned char *side0, *in_flipped;
 } frozen_ctx;
 
-/* lib/frozen_solve.c */
+/* lib/engine/frozen_solve.c */
 int frozen_refactor(loop_ctx *x);
 int frozen_solve(loop_ctx *x, double *resid);
 int frozen_solve_pair(loop_ctx *x, frozen_ctx *a, double *resid);
@@ -73,11 +73,11 @@ size_t frozen_side_mismatches_affine(const loop_ctx *x, const frozen_ctx *a);
 int frozen_flip_back(loop_ctx *x, frozen_ctx *a);
 void frozen_note_flip(frozen_ctx *a, const mech_system *m, size_t k);
 
-/* lib/frozen_slip.c */
+/* lib/engine/frozen_slip.c */
 void frozen_slip_init(loop_ctx *x);
 int frozen_slip_status(loop_ctx *x, double *resid);
 
-/* lib/frozen_search.c */
+/* lib/engine/frozen_search.c */
 int frozen_search(loop_ctx *x, double *lambda_min, double *fmax, int64_t *fbond);
 size_t frozen_batch(loop_ctx *x, double best, candidate **list, size_t *cap);
 void frozen_element_rec(loop_ctx *x, int kind, size_t id, const int64_t *fbond, event_rec *r);

@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* The event engine of section 4.3.3 (events.h): one loop, the driver,
  * over a control (what the load is at a control value, the stop rule,
- * the stages: lib/control.c) and a geometry (equilibrium, the rates of
+ * the stages: lib/engine/control.c) and a geometry (equilibrium, the rates of
  * the next failure, degrade-and-settle: the frozen geometry of the paper,
- * lib/frozen.c, or the updated one, lib/updated.c), run.h.  Each event:
+ * lib/engine/frozen.c, or the updated one, lib/engine/updated.c), run.h.  Each event:
  * equilibrium, the next step from the rates, and for each element of the
  * step its critical state recorded as an event (load factor, stresses,
  * strains, element, mode and crack geometry; frames at a cadence) and the

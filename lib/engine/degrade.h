@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* Step 5 of section 4.3.3: degrade the failed element (lib/degrade.c). */
+/* Step 5 of section 4.3.3: degrade the failed element (lib/engine/degrade.c). */
 #ifndef DEM_DEGRADE_H
 #define DEM_DEGRADE_H
 

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The types of the event loops (events.h, the engine: lib/events.c, lib/run.h): the options of a
+/* The types of the event loops (events.h, the engine: lib/engine/events.c, lib/engine/run.h): the options of a
  * run, its stats, the stop reasons and their constants; events.h declares
  * the loops themselves. */
 #ifndef DEM_EVENT_TYPES_H
@@ -121,7 +121,7 @@ typedef struct {
     int frame_stiffness;
     int slip_loop;            /* EVENT_SLIP_LOOP_*: the frictional model's slip loop */
     int stability_test;       /* STABILITY_TEST_*: how a check decides positive definiteness */
-    /* Large displacements (lib/updated.c; docs/MODEL-mechanics.md, "Large
+    /* Large displacements (lib/engine/updated.c; docs/MODEL-mechanics.md, "Large
      * displacements"): the geometry the loop solves on (frozen: the
      * packed one, the paper's and the default; updated: the deformed one,
      * an incremental loop), the control (force: the load factor;
@@ -207,7 +207,7 @@ typedef struct {
     long stability_checks, stability_events, stability_factorizations;
     long stability_mode_triggers; /* checks between the every-N ones, by the last mode's bound */
     double stability_min_mu, stability_last_mu, t_stability;
-    /* --geometry updated (lib/updated.c) */
+    /* --geometry updated (lib/engine/updated.c) */
     int updated;                 /* the run was on the deformed geometry */
     long geometry_updates;       /* states whose geometry the springs were put on */
     long geometry_refactors;     /* fresh factorizations for a turned geometry */
