@@ -26,7 +26,6 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
         }
         mo->confinement = c->confinement;
     }
-    int nonproportional = path || mo->loading == LOADING_CONFINED;
     int updated = o->geometry == EVENT_GEOMETRY_UPDATED;
     if (!updated && !solver_is_default(&o->solver)) {
         snprintf(err, errlen, "the --solver-* options need --geometry updated (they steer its "
@@ -38,31 +37,21 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
                               "updated");
         return DEM_EUSAGE;
     }
+    /* what the run asks of the strategies against what they declare (events.h) */
+    int features = (c->stability_given && o->stability_every > 0 ? FEATURE_STABILITY : 0) |
+                   (mat->bending > 0 ? FEATURE_BENDING : 0) |
+                   (mat->model == BOND_MODEL_FRICTIONAL ? FEATURE_FRICTIONAL : 0) |
+                   (mo->platen_friction > 0 ? FEATURE_PLATEN_FRICTION : 0);
+    dem_status st = events_check_run(o, mo->loading == LOADING_CONFINED, features, err, errlen);
+    if (st != DEM_OK)
+        return st;
     if (updated) { /* the incremental loop (docs/MODEL-large.md) */
-        if (c->stability_given || path || mat->bending > 0) {
-            snprintf(err, errlen, "--geometry updated: an instability is a motion of the "
-                     "grains, not a check (no --stability-every); --path and --bending are not "
-                     "on the updated loop yet (docs/MODEL-large.md)");
-            return DEM_EUSAGE;
-        }
         if (o->control == EVENT_CONTROL_DISPLACEMENT && mo->loading == LOADING_UNIAXIAL_LATERAL) {
             snprintf(err, errlen, "--control displacement drives the top platen, which is held "
                      "under --loading uniaxial-lateral");
             return DEM_EUSAGE;
         }
         return DEM_OK;
-    }
-    if (mo->platen_friction > 0) {
-        snprintf(err, errlen, "a stream assembled with --platen-friction runs on --geometry "
-                 "updated only (a platen contact's slip is followed there, as a Coulomb "
-                 "contact; docs/MODEL-boundaries.md)");
-        return DEM_EUSAGE;
-    }
-    if (mat->model == BOND_MODEL_FRICTIONAL && nonproportional) {
-        snprintf(err, errlen, "--model frictional runs under proportional loading only (its "
-                 "slip statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
-                 "docs/MODEL-frictional.md; --geometry updated runs it there): not with --path or --loading confined");
-        return DEM_EUSAGE;
     }
     /* the frictional model runs with the stability check on unless
      * --stability-every is given (0: off; docs/MODEL-stability.md) */
@@ -75,12 +64,6 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
         snprintf(err, errlen, "--stability-terms, --stability-next, --stability-test and "
                  "--stability-multiplier need the stability check (--stability-every N, on by "
                  "default for a --model frictional stream)");
-        return DEM_EUSAGE;
-    }
-    if (o->stability_every && nonproportional) {
-        snprintf(err, errlen, "--stability-every works under proportional loading only (the "
-                 "initial-stress stiffness of u_c + lambda u_v is not built; "
-                 "docs/MODEL-stability.md): not with --path or --loading confined");
         return DEM_EUSAGE;
     }
     if (path && !mech_loading_both_platens(mo->loading)) {

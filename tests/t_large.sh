@@ -26,11 +26,11 @@ expect_fail 2 "max-increment" "$BIN/load-step" --geometry updated --max-incremen
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --control displacement a.dem
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --geometry-tol 0.1 a.dem
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --max-increment 0.01 a.dem
-expect_fail 2 "stability-every" "$BIN/load-step" --geometry updated --stability-every 1 a.dem
+expect_fail 2 "--stability-every runs on --geometry frozen only" "$BIN/load-step" --geometry updated --stability-every 1 a.dem
 printf 'kind\tuntil\ttarget\naxial\tnone\t-\n' >p.path
-expect_fail 2 "--path and --bending are not" "$BIN/load-step" --geometry updated --path p.path a.dem
+expect_fail 2 "--geometry updated does not run --path" "$BIN/load-step" --geometry updated --path p.path a.dem
 "$BIN/assemble" --bending 0.1 sp.dem >bend.dem
-expect_fail 2 "--path and --bending are not" "$BIN/load-step" --geometry updated bend.dem
+expect_fail 2 "a stream assembled with --bending runs on --geometry frozen only" "$BIN/load-step" --geometry updated bend.dem
 expect_fail 2 "held under" "$BIN/load-step" --geometry updated --control displacement ul.dem
 
 # 2. the frozen default: --geometry frozen is the default, byte for byte

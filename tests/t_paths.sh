@@ -119,9 +119,9 @@ expect_fail 1 "missing header key loading_confinement" "$BIN/load-step" noconf.d
 sed 's/^loading_confinement 3$/loading_confinement -3/' conf.dem >negconf.dem
 expect_fail 1 "loading_confinement is -3" "$BIN/load-step" negconf.dem
 # the stability check is built for proportional loading only: refused, not ignored
-expect_fail 2 "works under proportional loading only" "$BIN/load-step" --stability-every 1 conf.dem
+expect_fail 2 "--stability-every runs under proportional loading only" "$BIN/load-step" --stability-every 1 conf.dem
 printf 'kind\tuntil\ttarget\naxial\tnone\t-\n' >stab.tsv
-expect_fail 2 "works under proportional loading only" "$BIN/load-step" --stability-every 1 --path stab.tsv bi.dem
+expect_fail 2 "--stability-every runs under proportional loading only" "$BIN/load-step" --stability-every 1 --path stab.tsv bi.dem
 # the path file: each error names file:line
 bad() { printf "$2" >"$1.tsv"; expect_fail 1 "$1.tsv:$3" "$BIN/load-step" --path "$1.tsv" bi.dem; }
 bad header 'stage\tuntil\ttarget\naxial\tnone\t-\n' "1: expected the header line"

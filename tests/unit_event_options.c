@@ -57,7 +57,7 @@ int main(void)
         {"frictional under confinement refused", OPT_NONE, F, LOADING_CONFINED, 0, 0, -1,
          DEM_EUSAGE, "proportional loading only"},
         {"the stability check under confinement refused", OPT_EVERY_5, P, LOADING_CONFINED, 0,
-         1, -1, DEM_EUSAGE, "works under proportional loading only"},
+         1, -1, DEM_EUSAGE, "--stability-every runs under proportional loading only"},
         {"a path from 0 on a stream confined at 1 refused", OPT_NONE, P, LOADING_CONFINED, 1, 0,
          -1, DEM_EUSAGE, "hold 1 1"},
         {"a path from hold 1 1 on a stream confined at 1 accepted", OPT_NONE, P,

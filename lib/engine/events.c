@@ -72,15 +72,75 @@ dem_status event_parse_frames_at(event_options *o, const char *list, char *err, 
     return DEM_OK;
 }
 
-/* The control of a run: the geometry's control option, the stream's held
- * part and the stress path. */
-static const control_ops *run_control(const mech_system *m, const event_options *o)
+
+/* The control a run will have, from its options and the stream's loading
+ * (as run_control picks it from the built system). */
+static const control_ops *control_of(const event_options *o, int confined)
 {
     if (o->control == EVENT_CONTROL_DISPLACEMENT)
         return &displacement_control;
     if (o->path)
         return &path_control;
-    return m->Fc ? &held_ramp_control : &proportional_control;
+    return confined ? &held_ramp_control : &proportional_control;
+}
+
+/* The option that asks for a control, and what asks for a feature, with
+ * why the geometries that refuse it do. */
+static const char *control_asked(const control_ops *c)
+{
+    return c == &path_control           ? "--path"
+           : c == &displacement_control ? "--control displacement"
+           : c == &held_ramp_control    ? "--loading confined"
+                                        : "the proportional loading";
+}
+static const struct {
+    int bit;
+    const char *asked, *proportional_why;
+} feature_asked[] = {
+    {FEATURE_STABILITY, "--stability-every",
+     "the initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-stability.md"},
+    {FEATURE_BENDING, "a stream assembled with --bending", ""},
+    {FEATURE_FRICTIONAL, "--model frictional",
+     "its slip statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
+     "docs/MODEL-frictional.md; --geometry updated runs it there"},
+    {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", ""},
+};
+
+dem_status events_check_run(const event_options *o, int confined, int features, char *err,
+                            size_t errlen)
+{
+    const geometry_ops *g = o->geometry == EVENT_GEOMETRY_UPDATED ? &updated_geometry
+                                                                  : &frozen_geometry;
+    const geometry_ops *other = g == &updated_geometry ? &frozen_geometry : &updated_geometry;
+    const control_ops *c = control_of(o, confined);
+    if (!(g->controls & c->kind))
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--geometry %s does not run %s (the %s control): %s (docs/MODEL-large.md)",
+                        g->name, control_asked(c), c->name, g->why_not);
+    for (size_t i = 0; i < sizeof feature_asked / sizeof *feature_asked; i++) {
+        int bit = feature_asked[i].bit;
+        if (!(features & bit))
+            continue;
+        if (!(g->features & bit) && (other->features & bit))
+            return dem_fail(err, errlen, DEM_EUSAGE, "%s runs on --geometry %s only (%s)",
+                            feature_asked[i].asked, other->name, g->why_not);
+        if (!(g->features & bit))
+            return dem_fail(err, errlen, DEM_EUSAGE, "--geometry %s does not run %s (%s)",
+                            g->name, feature_asked[i].asked, g->why_not);
+        if ((g->proportional_only & bit) && c != &proportional_control)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "%s runs under proportional loading only on --geometry %s (%s): not "
+                            "with --path or --loading confined",
+                            feature_asked[i].asked, g->name, feature_asked[i].proportional_why);
+    }
+    return DEM_OK;
+}
+
+/* The control of a run: the geometry's control option, the stream's held
+ * part and the stress path. */
+static const control_ops *run_control(const mech_system *m, const event_options *o)
+{
+    return control_of(o, m->Fc != NULL);
 }
 
 /* The elements of a step, in turn: the critical state recorded, the stop

@@ -29,6 +29,12 @@ dem_status event_parse_frames_at(event_options *o, const char *list, char *err,
 dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, event_stats *st,
                       char *msg, size_t msglen);
 
+/* What a run asks (the control from o and a held confinement, the
+ * FEATURE_* bits of run.h) against what the strategies declare they run:
+ * DEM_OK, or DEM_EUSAGE with a message naming the option. */
+dem_status events_check_run(const event_options *o, int confined, int features, char *err,
+                            size_t errlen);
+
 /* The --stats lines of load-step (key<TAB>value) to f, without "seconds":
  * the loop's stats, the system's counters and timings (m), max_imbalance
  * only with check (--check); seconds_build and seconds_factor_loop are the

@@ -549,6 +549,12 @@ static void frozen_free(loop_ctx *x)
 const geometry_ops frozen_geometry = {
     .name = "frozen",
     .controls = CONTROL_PROPORTIONAL | CONTROL_HELD_RAMP | CONTROL_PATH,
+    .features = FEATURE_STABILITY | FEATURE_BENDING | FEATURE_FRICTIONAL,
+    /* the frictional model's slip statuses are settled for u = lambda u1, not
+     * for u_c + lambda u_v; the initial-stress stiffness of u_c + lambda u_v
+     * is not built (docs/MODEL-frictional.md, docs/MODEL-stability.md) */
+    .proportional_only = FEATURE_STABILITY | FEATURE_FRICTIONAL,
+    .why_not = "on the packed geometry a platen contact's slip is not followed",
     .init = frozen_init,
     .equilibrium = frozen_equilibrium,
     .next = frozen_next,

@@ -160,12 +160,24 @@ struct control_ops {
     void (*free)(loop_ctx *x);
 };
 
-/* The geometries (lib/engine/frozen.c, lib/engine/updated.c): equilibrium, the rates of
- * the next failure, degrade-and-settle.  `controls` declares the controls
- * it runs (CONTROL_* bits). */
+/* What a run asks of its geometry beyond the control (a geometry declares
+ * those it runs; events_check_run refuses the others). */
+enum {
+    FEATURE_STABILITY = 1,      /* the stability check (--stability-every) */
+    FEATURE_BENDING = 2,        /* bending springs (assemble --bending) */
+    FEATURE_FRICTIONAL = 4,     /* the frictional model (assemble --model frictional) */
+    FEATURE_PLATEN_FRICTION = 8 /* rough platens (assemble --platen-friction) */
+};
+
+/* The geometries (lib/engine/frozen.c, lib/engine/updated.c): equilibrium,
+ * the rates of the next failure, degrade-and-settle.  `controls` declares
+ * the controls it runs (CONTROL_* bits), `features` what else (FEATURE_*),
+ * of which `proportional_only` under the proportional control only;
+ * `why_not` says in a phrase why it runs no more (a refusal's message). */
 struct geometry_ops {
     const char *name;
-    int controls;
+    int controls, features, proportional_only;
+    const char *why_not;
     int (*init)(loop_ctx *x, int *stop);
     int (*equilibrium)(loop_ctx *x);
     int (*next)(loop_ctx *x, engine_step *s, int *stop);

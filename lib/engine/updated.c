@@ -610,6 +610,10 @@ static void updated_free(loop_ctx *x)
 const geometry_ops updated_geometry = {
     .name = "updated",
     .controls = CONTROL_PROPORTIONAL | CONTROL_HELD_RAMP | CONTROL_DISPLACEMENT,
+    .features = FEATURE_FRICTIONAL | FEATURE_PLATEN_FRICTION,
+    .proportional_only = 0,
+    .why_not = "an instability is a motion of the grains there, not a check; stress paths and "
+               "bending springs are not on it yet",
     .init = updated_init,
     .equilibrium = updated_equilibrium,
     .next = updated_next,
