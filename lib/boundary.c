@@ -3,7 +3,6 @@
  * (boundary.h; docs/MODEL-boundaries.md). */
 #include "boundary.h"
 
-#include "laws.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -92,20 +91,3 @@ size_t boundary_membrane(const double *x, const double *y, const double *r,
     return m;
 }
 
-int boundary_platen_force(double mu, double kn, double ks, double floor, double dn, double ds,
-                          double fs_c, double ds_c, double *fn, double *fs, double *kt)
-{
-    *fn = kn * dn;
-    double lim = mu * fmax(0, -*fn), ft = fs_c + ks * (ds - ds_c);
-    int sliding = law_coulomb_return(ft, lim, fs);
-    *kt = sliding ? floor : ks;
-    return sliding;
-}
-
-double boundary_platen_kn(int intact, double dn, double kn0, double contact_stiffness,
-                          double residual)
-{
-    if (intact)
-        return kn0;
-    return (dn < 0 ? contact_stiffness : residual) * kn0;
-}

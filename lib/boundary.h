@@ -33,19 +33,5 @@ size_t boundary_membrane(const double *x, const double *y, const double *r,
                          const unsigned char *use, size_t n, double ylo, double yhi, int right,
                          int64_t *grain, double *trib);
 
-/* The Coulomb platen contact of assemble --platen-friction: the trial
- * shear force fs_c + ks (ds - ds_c) (fs_c, ds_c at the last accepted
- * state) returned to |fs| <= mu max(0, -fn), fn = kn dn (compression
- * negative).  *kt: the tangent, ks sticking, else floor (the sliding
- * contact's floor stiffness).  Returns 1 when sliding (or open). */
-int boundary_platen_force(double mu, double kn, double ks, double floor, double dn, double ds,
-                          double fs_c, double ds_c, double *fn, double *fs, double *kt);
-
-/* The normal stiffness of a platen contact under --platen-friction: its
- * bond's Kn0 in tension and compression while intact; once the bond has
- * failed it lifts off, closed (dn < 0) at contact_stiffness x Kn0, open at
- * residual x Kn0. */
-double boundary_platen_kn(int intact, double dn, double kn0, double contact_stiffness,
-                          double residual);
 
 #endif

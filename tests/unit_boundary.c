@@ -22,6 +22,7 @@
 #include <stdlib.h>
 
 #include "boundary.h"
+#include "springs.h"
 #include "mech.h"
 #include "model.h"
 #include "stream.h"
@@ -133,28 +134,28 @@ static void platen_law(void)
 {
     double fn, fs, kt;
     /* kn 100, dn -0.1: fn -10, mu 0.5: limit 5 */
-    int sl = boundary_platen_force(0.5, 100, 40, 0.04, -0.1, 0.1, 0, 0, &fn, &fs, &kt);
+    int sl = law_platen_force(0.5, 100, 40, 0.04, -0.1, 0.1, 0, 0, &fn, &fs, &kt);
     CHECK(!sl && fs == 4 && kt == 40, "sticking: fs = ks ds = 4 below 5");
-    sl = boundary_platen_force(0.5, 100, 40, 0.04, -0.1, 0.3, 0, 0, &fn, &fs, &kt);
+    sl = law_platen_force(0.5, 100, 40, 0.04, -0.1, 0.3, 0, 0, &fn, &fs, &kt);
     CHECK(sl && fs == 5 && kt == 0.04, "sliding: fs = mu |fn| = 5 exactly, the floor tangent");
-    sl = boundary_platen_force(0.5, 100, 40, 0.04, -0.1, -0.3, 0, 0, &fn, &fs, &kt);
+    sl = law_platen_force(0.5, 100, 40, 0.04, -0.1, -0.3, 0, 0, &fn, &fs, &kt);
     CHECK(sl && fs == -5, "sliding back: -5");
-    sl = boundary_platen_force(0.5, 100, 40, 0.04, -0.1, 0.21, 4.5, 0.2, &fn, &fs, &kt);
+    sl = law_platen_force(0.5, 100, 40, 0.04, -0.1, 0.21, 4.5, 0.2, &fn, &fs, &kt);
     CHECK(!sl && fabs(fs - 4.5 - 40 * 0.01) < 1e-12 && fs < 5,
           "from an accepted state: fs_c + ks (ds - ds_c)");
-    sl = boundary_platen_force(0.5, 100, 40, 0.04, 0.1, 0.01, 0, 0, &fn, &fs, &kt);
+    sl = law_platen_force(0.5, 100, 40, 0.04, 0.1, 0.01, 0, 0, &fn, &fs, &kt);
     CHECK(sl && fs == 0 && fn == 10, "open: no friction");
 }
 
 static void lift_off(void)
 {
-    CHECK(boundary_platen_kn(1, 0.01, 50, 1, 1e-3) == 50 && boundary_platen_kn(1, -0.01, 50, 1, 1e-3) == 50,
+    CHECK(law_platen_kn(1, 0.01, 50, 1, 1e-3) == 50 && law_platen_kn(1, -0.01, 50, 1, 1e-3) == 50,
           "intact platen bond: Kn0 in tension and compression");
-    CHECK(boundary_platen_kn(0, -0.01, 50, 2, 1e-3) == 100, "failed, closed: contact stiffness x Kn0");
-    CHECK(boundary_platen_kn(0, 0.01, 50, 2, 1e-3) == 50 * 1e-3, "failed, open: lifted off (residual)");
+    CHECK(law_platen_kn(0, -0.01, 50, 2, 1e-3) == 100, "failed, closed: contact stiffness x Kn0");
+    CHECK(law_platen_kn(0, 0.01, 50, 2, 1e-3) == 50 * 1e-3, "failed, open: lifted off (residual)");
     double fn, fs, kt;
     /* a lifted-off contact carries no friction: open, fn > 0 */
-    int sl = boundary_platen_force(0.5, boundary_platen_kn(0, 0.02, 50, 1, 1e-3), 100, 0.1, 0.02, 0.3,
+    int sl = law_platen_force(0.5, law_platen_kn(0, 0.02, 50, 1, 1e-3), 100, 0.1, 0.02, 0.3,
                                    2, 0.1, &fn, &fs, &kt);
     CHECK(sl && fs == 0 && fn > 0 && fn < 1e-2, "lifted off: no shear force, the residual's tension");
 }

@@ -5,6 +5,8 @@
  * turns its bonds) as a low-rank change of the factor. */
 #include "degrade.h"
 
+#include "springs.h"
+
 #include <math.h>
 #include <stdlib.h>
 
@@ -43,15 +45,15 @@ static int frictional_degrade(loop_ctx *x, const event_rec *r)
     }
     for (size_t e = first; e < last; e++) {
         size_t k = list[e];
-        double dn, ds, kn, ks, floor;
+        double dn, ds, kn, ks;
         mech_spring_disp(m, k, x->u, &dn, &ds);
         m->tension_side[k] = dn > 0;
-        if (m->state[k] == BOND_CONTACT)
-            bond_contact_stiffness(&m->mat, m->tension_side[k], degrade_contact_crushes(m, k), m->kn0[k],
-                                   m->ks0[k], &kn, &ks, &floor);
-        else
-            bond_stiffness_n(&m->mat, m->state[k], m->tension_side[k], m->shear_failures[k],
-                             m->kn0[k], m->ks0[k], &kn, &ks);
+        /* the stiffness its law gives on its side (a contact or a bond's tooth) */
+        law_input in = {.kn0 = m->kn0[k], .ks0 = m->ks0[k], .state = m->state[k],
+                        .shear_failures = m->shear_failures[k],
+                        .crushes = degrade_contact_crushes(m, k)};
+        law_params lp = {.mat = &m->mat};
+        law_of_state(&m->mat, m->state[k])->stiffness(&lp, &in, m->tension_side[k], &kn, &ks);
         double kr = bond_bending_stiffness(&m->mat, m->state[k], m->kr0[k]);
         int st = mech_set_spring_kr(m, k, kn, ks, kr, upd, x->msg, x->msglen);
         if (st)

@@ -358,6 +358,8 @@ static int large_init(large_ctx *L)
      * paper's rules: frictionless */
     L->kn_contact = m->mat.contact_stiffness * median_kn0(m, L->nb);
     L->ks_contact = m->mat.model == BOND_MODEL_FRICTIONAL ? L->kn_contact * m->mat.G / m->mat.E : 0;
+    L->law = (law_params){.mat = &m->mat, .platen_friction = m->platen_friction,
+                          .kn_contact = L->kn_contact, .ks_contact = L->ks_contact};
     large_index_pairs(L);
     large_eval(L, L->U, 0);
     size_t added;

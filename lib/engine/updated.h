@@ -58,6 +58,7 @@
 
 #include "run.h"
 #include "solver.h"
+#include "springs.h"
 
 
 /* The knobs of the restoration: solver.h (o->solver). */
@@ -106,6 +107,7 @@ typedef struct {
     int lu_best_it;              /* ... the iteration its residual last halved */
     double lu_best;              /* ... that residual */
     double kn_contact, ks_contact; /* a new contact's stiffness */
+    law_params law;              /* the spring laws' parameters (springs.h) */
     int uv_ok;                   /* uv solves the current factor */
     double energy;               /* elastic energy of the trial state */
     double floor;                /* rounding floor of |R| at the trial state */

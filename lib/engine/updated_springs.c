@@ -14,6 +14,7 @@
 
 #include "cells.h"
 #include "laws.h"
+#include "springs.h"
 #include "util.h"
 
 int large_fail_at(large_ctx *L, int status, const char *fmt, ...)
@@ -70,86 +71,35 @@ static double wall_dn(const large_ctx *L, const double *U, size_t k)
     }
 }
 
-/* A platen contact under assemble --platen-friction (docs/MODEL-boundaries.md):
- * intact, its bond's normal spring (tension and compression) and a shear
- * spring Ks0 whose force fs_c + Ks0 (ds - ds_c) is returned to
- * |fs| <= mu max(0, -fn); once its bond has failed it lifts off: a
- * Coulomb contact with the platen, closed at contact stiffness x Kn0, open
- * at the residual, friction mu (coulomb[k] set: no longer checked). */
-static void platen_law(large_ctx *L, size_t k)
+/* The law of spring k (springs.h): a platen contact under assemble
+ * --platen-friction, a grain contact (one that formed in the run, or a
+ * broken bond of the frictional model), else the cement bond. */
+static const spring_law *law_of(const large_ctx *L, size_t k)
 {
-    mech_system *m = L->m;
-    const bond_material *mat = &m->mat;
-    double dn = L->dn[k], ks = m->ks0[k];
-    int intact = m->state[k] == BOND_INTACT;
-    double kn = boundary_platen_kn(intact, dn, m->kn0[k], mat->contact_stiffness, mat->residual);
-    L->coulomb[k] = (unsigned char)!intact;
-    L->slide[k] = 0; /* the elastic tangent in the LU too: no sliding coupling */
-    double fn, ft, kt;
-    /* the tangent is the elastic Ks0, sliding or not (the initial-stiffness
-     * method): a sliding platen contact's own tangent, zero, leaves the
-     * specimen's sideways translation free when most of them slide (a
-     * membrane holds none of it), and Newton then stalls at the first
-     * state (seen on a 5 x 10 mm specimen at mu 0.05-5) */
-    boundary_platen_force(m->platen_friction, kn, ks, ks, dn, L->ds[k], L->fs_c[k], L->ds_c[k],
-                          &fn, &ft, &kt);
-    L->fn[k] = fn, L->fs[k] = ft;
-    L->ks_e[k] = ks;
-    L->kn_t[k] = kn, L->ks_t[k] = kt;
+    const mech_system *m = L->m;
+    if (m->wall[k] && m->platen_friction > 0)
+        return &law_platen_contact;
+    return k >= L->nb0 ? &law_grain_contact : law_of_state(&m->mat, m->state[k]);
 }
 
-/* The tangent and forces of spring k at dn, ds (trial state). */
-static void spring_law(large_ctx *L, size_t k)
+/* The tangent and forces of spring k at dn, ds (trial state), by its law. */
+static void apply_law(large_ctx *L, size_t k)
 {
-    mech_system *m = L->m;
-    const bond_material *mat = &m->mat;
-    if (m->wall[k] && m->platen_friction > 0) {
-        platen_law(L, k);
-        return;
-    }
-    double dn = L->dn[k], ds = L->ds[k], kn, ks;
-    int contact = k >= L->nb0 || (m->state[k] == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL);
-    L->coulomb[k] = (unsigned char)contact;
-    L->slide[k] = 0;
-    if (contact) {
-        double ks_stick, ks_floor, mu = mat->model == BOND_MODEL_FRICTIONAL ? mat->friction : 0;
-        if (k >= L->nb0) {
-            kn = dn < 0 ? L->kn_contact : 0;
-            ks_stick = dn < 0 ? L->ks_contact : 0;
-            ks_floor = 0;
-        } else {
-            int crushes = m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
-            bond_contact_stiffness(mat, dn > 0, crushes, m->kn0[k], m->ks0[k], &kn, &ks_stick,
-                                   &ks_floor);
-        }
-        double fn = kn * dn;
-        double ft = L->fs_c[k] + ks_stick * (ds - L->ds_c[k]);
-        double lim = fn < 0 ? mu * -fn : 0;
-        ks = ks_stick;
-        double fs;
-        if (law_coulomb_return(ft, lim, &fs)) { /* sliding (or open): on the Coulomb limit,
-                                                 * the secant of the elastic trial (the
-                                                 * frictional model's secant, min(stick,
-                                                 * mu |fn| / |ds|), floored) as its tangent */
-            ks = L->stick && fn < 0 ? ks_stick : ks_floor;
-            L->slide[k] = lim > 0 ? (ft > 0 ? 1 : -1) : 2;
-        }
-        ft = fs;
-        if (!(lim > 0)) /* open or frictionless: fs = 0 whatever ds does */
-            L->slide[k] = 2;
-        L->fn[k] = fn, L->fs[k] = ft;
-        L->ks_e[k] = ks_stick;
-    } else {
-        kn = m->kn[k], ks = m->ks[k];
-        if (bond_side_dependent(mat, m->state[k])) {
-            int side = dn > 0 ? 1 : dn < 0 ? 0 : m->tension_side[k];
-            bond_stiffness_n(mat, m->state[k], side, m->shear_failures[k], m->kn0[k], m->ks0[k],
-                             &kn, &ks);
-        }
-        L->fn[k] = kn * dn, L->fs[k] = ks * ds;
-        L->ks_e[k] = 0; /* not a Coulomb contact: its tangent is its elastic stiffness */
-    }
-    L->kn_t[k] = kn, L->ks_t[k] = ks;
+    const mech_system *m = L->m;
+    law_input in = {.dn = L->dn[k], .ds = L->ds[k], .fs_c = L->fs_c[k], .ds_c = L->ds_c[k],
+                    .kn = m->kn[k], .ks = m->ks[k], .kn0 = m->kn0[k], .ks0 = m->ks0[k],
+                    .state = m->state[k], .tension_side = m->tension_side[k],
+                    .shear_failures = m->shear_failures[k], .formed = k >= L->nb0,
+                    .stick = L->stick};
+    if (!in.formed)
+        in.crushes = m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
+    law_output out;
+    law_of(L, k)->force(&L->law, &in, &out);
+    L->fn[k] = out.fn, L->fs[k] = out.fs;
+    L->kn_t[k] = out.kn, L->ks_t[k] = out.ks;
+    L->ks_e[k] = out.ks_e;
+    L->coulomb[k] = (unsigned char)out.coulomb;
+    L->slide[k] = (signed char)out.slide;
 }
 
 static void fext(large_ctx *L, double lambda, double *f)
@@ -220,7 +170,7 @@ double large_eval(large_ctx *L, const double *U, double lambda)
             L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = 0;
             L->gcx[k] = L->xc[a] + m->gr[a] * nx, L->gcy[k] = L->yc[a] + m->gr[a] * ny;
         }
-        spring_law(L, k);
+        apply_law(L, k);
         double fn = L->fn[k], fs = L->fs[k];
         for (int p = 0; p < 6; p++)
             if (d[p] >= 0)
