@@ -240,6 +240,15 @@ static int zero_pivot(loop_ctx *x)
                     x->rr->nev, minor, order);
 }
 
+/* The head of an equilibrium: a fresh factor every event with --exact;
+ * the unresolved-status count before it (--check's side test). */
+static long equilibrium_begin(loop_ctx *x)
+{
+    if (x->o->exact && x->rr->nev > 0)
+        mech_factor_invalidate(x->m);
+    return x->st->status_unresolved;
+}
+
 /* Step 3: unit load solve, with a consistent status, and the checks. */
 static int equilibrium_unit(loop_ctx *x)
 {
@@ -247,9 +256,7 @@ static int equilibrium_unit(loop_ctx *x)
     event_stats *st = x->st;
     double resid;
     int status;
-    long unresolved0 = st->status_unresolved;
-    if (x->o->exact && x->rr->nev > 0)
-        mech_factor_invalidate(m);
+    long unresolved0 = equilibrium_begin(x);
     if ((status = frozen_solve(x, &resid)) ||
         (status = m->mat.model == BOND_MODEL_FRICTIONAL ? frozen_slip_status(x, &resid)
                                                         : frozen_consistent_status(x, &resid))) {
@@ -314,9 +321,7 @@ static int equilibrium_pair(loop_ctx *x)
     event_stats *st = x->st;
     double resid;
     int status;
-    long unresolved0 = st->status_unresolved;
-    if (x->o->exact && x->rr->nev > 0)
-        mech_factor_invalidate(m);
+    long unresolved0 = equilibrium_begin(x);
     a->lo = 0;
     a->crossings = 0;
     a->no_crossings = 0;
