@@ -1,0 +1,127 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The mechanical system on the deformed geometry (mech.h; load-step
+ * --geometry updated, docs/MODEL-mechanics.md "Large displacements"): the
+ * springs' normals, contact points and lever arms from the current
+ * centres, the tangent solve, and springs added to the system (a new
+ * pattern of K, a new analysis and factorization). */
+#include "mech.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mech_internal.h"
+#include "util.h"
+
+/* Grain-grain springs: the normal, contact point and lever arms from the
+ * current centres m->gx, m->gy (the caller's arrays); wall springs: the
+ * contact point (a platen's normal does not turn).  K's values are
+ * mech_update_geometry's (the factor is left as it is: the caller decides
+ * when to refactor). */
+static void spring_geometry_current(mech_system *m)
+{
+    for (size_t k = 0; k < m->nbond; k++) {
+        int64_t a = m->ba[k], c = m->bb[k];
+        double xa = m->gx[a], ya = m->gy[a], ra = m->gr[a];
+        double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        if (c >= 0) {
+            double dx = m->gx[c] - xa, dy = m->gy[c] - ya, dist = hypot(dx, dy);
+            if (!(dist > 0))
+                continue; /* coincident centres: keep the last normal */
+            double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
+            double la = ra + 0.5 * (dist - ra - m->gr[c]), lb = dist - la;
+            m->nx[k] = nx, m->ny[k] = ny;
+            m->cx[k] = xa + la * nx, m->cy[k] = ya + la * ny;
+            bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
+            bs[0] = -tx, bs[1] = -ty, bs[2] = -la, bs[3] = tx, bs[4] = ty, bs[5] = -lb;
+        } else {
+            m->cx[k] = xa + ra * m->nx[k];
+            m->cy[k] = ya + ra * m->ny[k];
+        }
+    }
+}
+
+void mech_update_geometry(mech_system *m)
+{
+    spring_geometry_current(m);
+    mech_reassemble(m);
+}
+
+
+/* Solve K x = rhs with the current factor (refactoring first only when
+ * stale): the tangent solve of the incremental loop.  DEM_OK or a status. */
+dem_status mech_solve_rhs(mech_system *m, const double *rhs, double *x, char *err, size_t errlen)
+{
+    if (m->stale) {
+        int st = mech_refactor(m, err, errlen);
+        if (st)
+            return st;
+    }
+    double t0 = dem_seconds();
+    cholmod_dense *B = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
+    if (!B)
+        return mech_fail(err, errlen, EXIT_DATA, "out of memory (%zu dofs)", m->ndof);
+    memcpy(B->x, rhs, m->ndof * sizeof(double));
+    cholmod_dense *X = cholmod_l_solve(CHOLMOD_A, m->L, B, &m->c);
+    cholmod_l_free_dense(&B, &m->c);
+    if (!X)
+        return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD solve failed (status %d)",
+                         m->c.status);
+    const double *xv = X->x;
+    int bad = 0;
+    for (size_t j = 0; j < m->ndof; j++)
+        bad |= !isfinite(x[j] = xv[j]);
+    cholmod_l_free_dense(&X, &m->c);
+    m->t_solve += dem_seconds() - t0;
+    if (bad)
+        return mech_fail(err, errlen, EXIT_SINGULAR,
+                         "the solution is not finite: the stiffness matrix is singular");
+    return 0;
+}
+
+/* Append n springs between grains a[i] and b[i] (both load-bearing) with
+ * stiffness kn0[i], ks0[i], width w[i], in state `state`, current
+ * stiffness 0 (open); their geometry from the current centres.  K gets the
+ * new pattern, a new analysis and a factorization.  DEM_OK or a status. */
+dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const int64_t *b,
+                            const double *kn0, const double *ks0, const double *w, int state,
+                            char *err, size_t errlen)
+{
+    if (!n)
+        return 0;
+    size_t nb = m->nbond + n;
+#define GROW(p, per) (p) = xrealloc((p), (per) * nb * sizeof *(p))
+    GROW(m->ba, 1), GROW(m->bb, 1), GROW(m->active, 1), GROW(m->wall, 1), GROW(m->width, 1);
+    GROW(m->kn0, 1), GROW(m->ks0, 1), GROW(m->kn, 1), GROW(m->ks, 1), GROW(m->state, 1);
+    GROW(m->tension_side, 1), GROW(m->shear_failures, 1), GROW(m->nx, 1), GROW(m->ny, 1);
+    GROW(m->cx, 1), GROW(m->cy, 1), GROW(m->sdof, 6), GROW(m->bn, 6), GROW(m->bs, 6);
+    GROW(m->kr0, 1), GROW(m->kr, 1);
+#undef GROW
+    for (size_t i = 0; i < n; i++) {
+        size_t k = m->nbond + i;
+        m->ba[k] = a[i], m->bb[k] = b[i];
+        m->active[k] = 1, m->wall[k] = 0, m->width[k] = w[i];
+        m->kn0[k] = kn0[i], m->ks0[k] = ks0[i], m->kn[k] = m->ks[k] = 0;
+        m->state[k] = state, m->tension_side[k] = 1, m->shear_failures[k] = 0;
+        m->kr0[k] = m->kr[k] = 0;
+        int64_t *d = m->sdof + 6 * k;
+        for (int p = 0; p < 3; p++)
+            d[p] = m->gdof[a[i]] + p, d[3 + p] = m->gdof[b[i]] + p;
+        m->nx[k] = 1, m->ny[k] = 0;
+    }
+    m->nbond = nb;
+    /* the new springs' geometry; K's values come with the new pattern below
+     * (reassembling into the old pattern would miss the new springs' entries) */
+    spring_geometry_current(m);
+    cholmod_l_free_sparse(&m->K, &m->c);
+    cholmod_l_free_factor(&m->L, &m->c);
+    int st;
+    if ((st = mech_assemble_K(m, err, errlen)))
+        return st;
+    if ((st = mech_analyze_K(m, err, errlen)))
+        return st;
+    mech_inverse_perm(m);
+    m->have_u0 = m->have_u0c = 0;
+    m->npend = 0;
+    return mech_refactor(m, err, errlen);
+}

@@ -1,0 +1,478 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* The factor of K (mech.h, section 4.3.3): the CHOLMOD analysis and the
+ * simplicial LDL' factorization, the pins of the unloaded rigid modes
+ * found from its pivots, the rank-1/2/3 update and downdate of the factor
+ * when springs change (cholmod_updown), with the pending changes the
+ * correction solve (lib/mech_solve.c) needs, rcond and the inertia. */
+#include "mech.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mech_internal.h"
+#include "util.h"
+
+static double kdiag(const mech_system *m, int64_t j)
+{
+    return ((const double *)m->K->x)[mech_sparse_pos(m->K, j, j)];
+}
+
+static void set_ordering(mech_system *m)
+{
+    cholmod_common *c = &m->c;
+    c->supernodal = CHOLMOD_SIMPLICIAL; /* cholmod_updown needs simplicial LDL' */
+    c->final_ll = 0;
+    c->final_super = 0;
+    ordering_apply(c, m->ordering, m->ndof);
+}
+
+static int factor_status(mech_system *m, char *err, size_t errlen)
+{
+    if (m->c.status < 0)
+        return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
+                         m->c.status);
+    /* a zero (or NaN) pivot of LDL': the specimen can carry no load (issue 3: exit 3) */
+    if (m->c.status == CHOLMOD_NOT_POSDEF || (size_t)m->L->minor < m->L->n)
+        return mech_fail(err, errlen, EXIT_COLLAPSE,
+                         "the specimen can no longer carry load: K not positive definite "
+                         "(CHOLMOD minor %ld of %zu: a zero pivot)",
+                         (long)m->L->minor, m->L->n);
+    return 0;
+}
+
+void mech_factor_invalidate(mech_system *m) { m->stale = 1; }
+
+int mech_factor_stale(const mech_system *m) { return m->stale; }
+
+long mech_factor_minor(const mech_system *m, size_t *order)
+{
+    *order = m->L->n;
+    return (long)m->L->minor;
+}
+
+static dem_status refactor_values(mech_system *m, const double *extra, char *err, size_t errlen);
+
+dem_status mech_refactor(mech_system *m, char *err, size_t errlen)
+{
+    return refactor_values(m, NULL, err, errlen);
+}
+
+dem_status mech_refactor_extra(mech_system *m, const double *extra, char *err, size_t errlen)
+{
+    return refactor_values(m, extra, err, errlen);
+}
+
+/* The numeric factorization of K's values afresh, plus extra (K's pattern,
+ * NULL: none) while factoring; K keeps the springs' values. */
+static dem_status refactor_values(mech_system *m, const double *extra, char *err, size_t errlen)
+{
+    double t0 = dem_seconds();
+    mech_reassemble(m);
+    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+    double *Kx = m->K->x, *keep = NULL;
+    if (extra) {
+        keep = xmalloc((nnz ? nnz : 1) * sizeof *keep);
+        memcpy(keep, Kx, nnz * sizeof *keep);
+        for (size_t i = 0; i < nnz; i++)
+            Kx[i] += extra[i];
+    }
+    int ok = cholmod_l_factorize(m->K, m->L, &m->c);
+    if (keep) {
+        memcpy(Kx, keep, nnz * sizeof *keep);
+        free(keep);
+    }
+    if (!ok && m->c.status < 0)
+        return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
+                         m->c.status);
+    int st = factor_status(m, err, errlen);
+    m->refactorizations++;
+    m->stale = 0;
+    m->have_u0 = 0; /* a fresh factor: the next solve is a full one */
+    m->have_u0c = 0;
+    m->npend = 0;
+    m->rcond = m->rcond_fresh = cholmod_l_rcond(m->L, &m->c);
+    m->rcond_at_updown = m->updown_calls;
+    if (m->rcond < m->rcond_min)
+        m->rcond_min = m->rcond;
+    m->t_factor += dem_seconds() - t0;
+    if (st)
+        return st;
+    if (!(m->rcond > 0) || !isfinite(m->rcond))
+        return mech_fail(err, errlen, EXIT_SINGULAR, "stiffness matrix is singular (rcond %g)",
+                         m->rcond);
+    return 0;
+}
+
+/* Is pivot j of the current LDL' factor a rigid mode (MECH_MODE_TOL)?
+ * z = P' L^-T e_j satisfies z'Kz = D_j in exact arithmetic; evaluated from
+ * K's entries it is free of the factor's rounding. */
+int mech_pivot_is_rigid(mech_system *m, size_t j)
+{
+    cholmod_dense *E = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
+    if (!E)
+        return 0;
+    ((double *)E->x)[j] = 1;
+    cholmod_dense *Zp = cholmod_l_solve(CHOLMOD_Lt, m->L, E, &m->c);
+    cholmod_dense *Z = Zp ? cholmod_l_solve(CHOLMOD_Pt, m->L, Zp, &m->c) : NULL;
+    int rigid = 0;
+    if (Z) {
+        const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
+        const double *Kx = m->K->x, *z = Z->x;
+        double q = 0, qa = 0;
+        for (size_t col = 0; col < m->ndof; col++)
+            for (SuiteSparse_long p = Kp[col]; p < Kp[col + 1]; p++) {
+                size_t i = (size_t)Ki[p];
+                double v = Kx[p] * z[i] * z[col] * (i == col ? 1 : 2);
+                q += v, qa += fabs(v);
+            }
+        rigid = qa > 0 && isfinite(q) && fabs(q) < MECH_MODE_TOL * qa;
+    }
+    cholmod_l_free_dense(&E, &m->c);
+    cholmod_l_free_dense(&Zp, &m->c);
+    cholmod_l_free_dense(&Z, &m->c);
+    return rigid;
+}
+
+/* Pivots D_j of the simplicial LDL' factor that are tiny against the
+ * diagonal of K mark rigid modes of the skeleton (mechanisms, floating
+ * clusters, the free x-translation of the uniaxial case).  Pin each such
+ * dof with a spring of its own diagonal size.  A pin on an unloaded rigid
+ * mode carries exactly zero force (z^T F = 0); a loaded one would carry
+ * the load, which mech_pin_force detects. */
+static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
+{
+    double dscale = 0;
+    size_t npos = 0;
+    for (size_t j = 0; j < m->ndof; j++) {
+        double kd = kdiag(m, (int64_t)j);
+        if (kd > 0)
+            dscale += kd, npos++;
+    }
+    dscale = npos ? dscale / (double)npos : 1;
+    for (int round = 0; round < 8; round++) {
+        const SuiteSparse_long *Lp = m->L->p, *Perm = m->L->Perm;
+        const double *Lx = m->L->x;
+        /* an exactly zero pivot stops LDL' at L->minor: pin it, look no further */
+        size_t upto = (size_t)m->L->minor < m->ndof ? (size_t)m->L->minor + 1 : m->ndof;
+        size_t added = 0, tested = 0;
+        for (size_t j = 0; j < upto; j++) {
+            int64_t dof = Perm[j];
+            double kd = kdiag(m, dof), dj = Lx[Lp[j]];
+            if (j + 1 < upto || upto == m->ndof) {
+                double scale = kd > 0 ? kd : dscale;
+                if (dj > MECH_PIVOT_SUSPECT * scale)
+                    continue;
+                if (dj > MECH_PIVOT_TOL * scale) {
+                    if (tested++ >= MECH_SUSPECTS_MAX)
+                        continue;
+                    m->pin_suspects++;
+                    if (!mech_pivot_is_rigid(m, j))
+                        continue;
+                    m->pin_suspects_rigid++;
+                }
+            }
+            double kp = kd > 0 ? kd : dscale;
+            m->pin_dof = xrealloc(m->pin_dof, (m->npin + 1) * sizeof *m->pin_dof);
+            m->pin_k = xrealloc(m->pin_k, (m->npin + 1) * sizeof *m->pin_k);
+            m->pin_dof[m->npin] = dof;
+            m->pin_k[m->npin] = kp;
+            m->npin++;
+            added++;
+        }
+        if (!added)
+            return factor_status(m, err, errlen);
+        for (size_t p = m->npin - added; p < m->npin; p++)
+            ((double *)m->K->x)[mech_sparse_pos(m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+        double t0 = dem_seconds();
+        cholmod_l_factorize(m->K, m->L, &m->c);
+        m->t_factor += dem_seconds() - t0;
+        m->pin_rounds++;
+        if (m->c.status < 0)
+            return mech_fail(err, errlen, EXIT_SINGULAR,
+                             "CHOLMOD factorization failed (status %d)", m->c.status);
+    }
+    return mech_fail(err, errlen, EXIT_SINGULAR,
+                     "could not restrain the rigid modes of the skeleton");
+}
+
+void mech_inverse_perm(mech_system *m)
+{
+    const SuiteSparse_long *Perm = m->L->Perm;
+    for (size_t j = 0; j < m->ndof; j++)
+        m->pinv[Perm[j]] = (int64_t)j;
+}
+
+/* The CHOLMOD analysis (fill-reducing ordering, symbolic factor). */
+int mech_analyze_K(mech_system *m, char *err, size_t errlen)
+{
+    set_ordering(m);
+    double t0 = dem_seconds();
+    m->L = cholmod_l_analyze(m->K, &m->c);
+    if (!m->L)
+        return mech_fail(err, errlen,
+                         m->c.status == CHOLMOD_NOT_INSTALLED ? EXIT_USAGE : EXIT_DATA,
+                         "CHOLMOD analysis failed (status %d%s)", m->c.status,
+                         m->c.status == CHOLMOD_NOT_INSTALLED ? ": ordering not installed" : "");
+    m->t_analyze = dem_seconds() - t0;
+    m->t_factor += m->t_analyze;
+    m->analyze_lnz = m->c.lnz;
+    m->analyze_flops = m->c.fl;
+    m->analyze_ordering = m->L->ordering;
+    return 0;
+}
+
+/* The first factorization (LDL' even if some rigid mode makes a pivot ~0),
+ * the pins of the unloaded rigid modes, the factor's rcond, the solve's
+ * right-hand side. */
+int mech_first_factor(mech_system *m, char *err, size_t errlen)
+{
+    size_t nd = m->ndof;
+    m->pinv = xcalloc(nd ? nd : 1, sizeof *m->pinv);
+    double t0 = dem_seconds();
+    cholmod_l_factorize(m->K, m->L, &m->c);
+    m->t_first_factor = dem_seconds() - t0;
+    m->t_factor += m->t_first_factor;
+    if (m->c.status < 0)
+        return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
+                         m->c.status);
+    int st = pin_rigid_modes(m, err, errlen);
+    if (st)
+        return st;
+    m->rcond = m->rcond_fresh = m->rcond_min = cholmod_l_rcond(m->L, &m->c);
+    m->rcond_at_updown = m->updown_calls;
+    m->refactorizations = 0;
+    mech_inverse_perm(m);
+    m->B = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, &m->c);
+    memcpy(m->B->x, m->F, nd * sizeof(double));
+    return 0;
+}
+
+/* One cholmod_updown call: L L' +/- C C' with the columns of C given as
+ * scale^2 times the coefficient vectors (rows permuted into the factor's
+ * order with the inverse of L->Perm, as cholmod_submatrix(C, L->Perm)
+ * would; each column sorted). */
+
+/* Apply the update (update 1) or downdate (0) of the columns C to K's
+ * factor, and free C.  0, or EXIT_SINGULAR with a message. */
+static int updown_apply(mech_system *m, int update, cholmod_sparse *C, char *err, size_t errlen)
+{
+    int ok = cholmod_l_updown(update, C, m->L, &m->c);
+    cholmod_l_free_sparse(&C, &m->c);
+    m->updown_calls++;
+    if (!ok || m->c.status < 0)
+        return mech_fail(err, errlen, EXIT_SINGULAR,
+                         "CHOLMOD update/downdate failed (status %d)", m->c.status);
+    return 0;
+}
+
+/* Append the column sc vec of a spring's 6 local dofs d (rows in the
+ * factor's order, sorted) to C's arrays from entry nz, the column starting
+ * at start; the new nz. */
+static SuiteSparse_long column_append(const mech_system *m, const int64_t *d, double sc,
+                                      const double *vec, SuiteSparse_long start,
+                                      SuiteSparse_long nz, SuiteSparse_long *Ci, double *Cx)
+{
+    for (int p = 0; p < 6; p++) {
+        if (d[p] < 0)
+            continue;
+        SuiteSparse_long r = m->pinv[d[p]];
+        SuiteSparse_long q = nz++;
+        while (q > start && Ci[q - 1] > r) { /* insertion sort */
+            Ci[q] = Ci[q - 1];
+            Cx[q] = Cx[q - 1];
+            q--;
+        }
+        Ci[q] = r;
+        Cx[q] = sc * vec[p];
+    }
+    return nz;
+}
+
+static int updown(mech_system *m, size_t k, int update, const double *scale2,
+                  const double *const *vec, int ncol, char *err, size_t errlen)
+{
+    const int64_t *d = m->sdof + 6 * k;
+    cholmod_sparse *C = cholmod_l_allocate_sparse(m->ndof, (size_t)ncol, 6 * (size_t)ncol, 1, 1,
+                                                  0, CHOLMOD_REAL, &m->c);
+    if (!C)
+        return mech_fail(err, errlen, EXIT_DATA, "out of memory in the factor update");
+    SuiteSparse_long *Cp = C->p, *Ci = C->i;
+    double *Cx = C->x;
+    SuiteSparse_long nz = 0;
+    for (int col = 0; col < ncol; col++) {
+        Cp[col] = nz;
+        double sc = sqrt(scale2[col]);
+        nz = column_append(m, d, sc, vec[col], Cp[col], nz, Ci, Cx);
+    }
+    Cp[ncol] = nz;
+    return updown_apply(m, update, C, err, errlen);
+}
+
+dem_status mech_set_spring(mech_system *m, size_t k, double kn, double ks, int update, char *err,
+                           size_t errlen)
+{
+    return mech_set_spring_kr(m, k, kn, ks, m->kr[k], update, err, errlen);
+}
+
+/* Record a stiffness change of spring k as pending (the correction solve's
+ * low-rank term), when the system keeps a base solution u0. */
+static void pend_push(mech_system *m, size_t k, double dkn, double dks, double dkr)
+{
+    if (!m->have_u0)
+        return;
+    if (m->npend == m->pend_cap) {
+        m->pend_cap = m->pend_cap ? 2 * m->pend_cap : 16;
+        m->pend_k = xrealloc(m->pend_k, m->pend_cap * sizeof *m->pend_k);
+        m->pend_dkn = xrealloc(m->pend_dkn, m->pend_cap * sizeof *m->pend_dkn);
+        m->pend_dks = xrealloc(m->pend_dks, m->pend_cap * sizeof *m->pend_dks);
+        m->pend_dkr = xrealloc(m->pend_dkr, m->pend_cap * sizeof *m->pend_dkr);
+    }
+    m->pend_k[m->npend] = k, m->pend_dkn[m->npend] = dkn, m->pend_dks[m->npend] = dks;
+    m->pend_dkr[m->npend] = dkr;
+    m->npend++;
+}
+
+dem_status mech_set_spring_kr(mech_system *m, size_t k, double kn, double ks, double kr,
+                              int update, char *err, size_t errlen)
+{
+    double dkn = kn - m->kn[k], dks = ks - m->ks[k], dkr = kr - m->kr[k];
+    m->kn[k] = kn;
+    m->ks[k] = ks;
+    m->kr[k] = kr;
+    if (!m->active[k] || (dkn == 0 && dks == 0 && dkr == 0))
+        return 0;
+    double t0 = dem_seconds();
+    pend_push(m, k, dkn, dks, dkr);
+    mech_add_spring_values(m, k, dkn, dks);
+    mech_add_bending_values(m, k, dkr);
+    if (!update || m->stale) {
+        m->stale = 1;
+        m->t_update += dem_seconds() - t0;
+        return 0;
+    }
+    /* K_new = K + dkn bn bn' + dks bs bs': decreases as one downdate,
+     * increases as one update */
+    double s2[3];
+    const double *v[3];
+    int nc = 0, st = 0;
+    if (dkn < 0)
+        s2[nc] = -dkn, v[nc++] = m->bn + 6 * k;
+    if (dks < 0)
+        s2[nc] = -dks, v[nc++] = m->bs + 6 * k;
+    if (dkr < 0)
+        s2[nc] = -dkr, v[nc++] = mech_bend_br;
+    if (nc)
+        st = updown(m, k, 0, s2, v, nc, err, errlen);
+    nc = 0;
+    if (!st && dkn > 0)
+        s2[nc] = dkn, v[nc++] = m->bn + 6 * k;
+    if (!st && dks > 0)
+        s2[nc] = dks, v[nc++] = m->bs + 6 * k;
+    if (!st && dkr > 0)
+        s2[nc] = dkr, v[nc++] = mech_bend_br;
+    if (!st && nc)
+        st = updown(m, k, 1, s2, v, nc, err, errlen);
+    m->updates++;
+    m->t_update += dem_seconds() - t0;
+    return st;
+}
+
+/* One cholmod_updown call for many springs: L L' + C C' (update) or
+ * L L' - C C' with a column sqrt(|dk|) b for each entry of the list whose
+ * change dk has that sign (rows in the factor's order, each column sorted,
+ * as updown does for one spring).  CHOLMOD takes the columns up to 8 at a
+ * time along the union of their paths: one traversal for a pass of the
+ * slip loop instead of one per spring. */
+static int updown_many(mech_system *m, int update, size_t n, const size_t *bond,
+                       const double *dkn, const double *dks, char *err, size_t errlen)
+{
+    size_t ncol = 0;
+    for (size_t i = 0; i < n; i++)
+        ncol += (update ? dkn[i] > 0 : dkn[i] < 0) + (update ? dks[i] > 0 : dks[i] < 0);
+    if (!ncol)
+        return 0;
+    cholmod_sparse *C = cholmod_l_allocate_sparse(m->ndof, ncol, 6 * ncol, 1, 1, 0, CHOLMOD_REAL,
+                                                  &m->c);
+    if (!C)
+        return mech_fail(err, errlen, EXIT_DATA, "out of memory in the factor update");
+    SuiteSparse_long *Cp = C->p, *Ci = C->i;
+    double *Cx = C->x;
+    SuiteSparse_long nz = 0;
+    size_t col = 0;
+    for (size_t i = 0; i < n; i++) {
+        const int64_t *d = m->sdof + 6 * bond[i];
+        for (int w = 0; w < 2; w++) {
+            double dk = w ? dks[i] : dkn[i];
+            if (!(update ? dk > 0 : dk < 0))
+                continue;
+            const double *vec = (w ? m->bs : m->bn) + 6 * bond[i];
+            double sc = sqrt(fabs(dk));
+            Cp[col] = nz;
+            nz = column_append(m, d, sc, vec, Cp[col], nz, Ci, Cx);
+            col++;
+        }
+    }
+    Cp[ncol] = nz;
+    return updown_apply(m, update, C, err, errlen);
+}
+
+dem_status mech_set_springs(mech_system *m, size_t n, const size_t *bond, const double *kn,
+                            const double *ks, int update, char *err, size_t errlen)
+{
+    double t0 = dem_seconds();
+    double *dkn = xmalloc_array(n ? n : 1, sizeof *dkn);
+    double *dks = xmalloc_array(n ? n : 1, sizeof *dks);
+    size_t *kept = xmalloc_array(n ? n : 1, sizeof *kept), nk = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t k = bond[i];
+        double a = kn[i] - m->kn[k], b = ks[i] - m->ks[k];
+        m->kn[k] = kn[i];
+        m->ks[k] = ks[i];
+        if (!m->active[k] || (a == 0 && b == 0))
+            continue;
+        pend_push(m, k, a, b, 0);
+        mech_add_spring_values(m, k, a, b);
+        kept[nk] = k, dkn[nk] = a, dks[nk] = b, nk++;
+    }
+    int st = 0;
+    if (nk && (!update || m->stale)) {
+        m->stale = 1;
+    } else if (nk) {
+        /* increases first: K plus them is positive definite whenever the
+         * old K is, so only the last call can meet the new K's pivots */
+        st = updown_many(m, 1, nk, kept, dkn, dks, err, errlen);
+        if (!st)
+            st = updown_many(m, 0, nk, kept, dkn, dks, err, errlen);
+        m->updates += (long)nk;
+    }
+    free(dkn), free(dks), free(kept);
+    m->t_update += dem_seconds() - t0;
+    return st;
+}
+
+double mech_current_rcond(mech_system *m)
+{
+    if (!m->stale && m->updown_calls != m->rcond_at_updown) {
+        m->rcond = cholmod_l_rcond(m->L, &m->c);
+        m->rcond_at_updown = m->updown_calls;
+        if (m->rcond < m->rcond_min)
+            m->rcond_min = m->rcond;
+    }
+    return m->rcond;
+}
+
+/* Negative pivots D_jj of the current simplicial LDL' factor (its
+ * inertia: K + K_sigma is positive definite only with none). */
+size_t mech_factor_negative_pivots(const mech_system *m)
+{
+    const cholmod_factor *L = m->L;
+    if (!L || L->is_super || L->is_ll)
+        return 0;
+    const SuiteSparse_long *Lp = L->p;
+    const double *Lx = L->x;
+    size_t neg = 0;
+    for (size_t j = 0; j < L->n; j++)
+        neg += Lx[Lp[j]] < 0;
+    return neg;
+}
