@@ -1,8 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* Laboratory boundaries: the membrane's grains and tributary lengths
- * (boundary.h; docs/MODEL-boundaries.md). */
+/* Laboratory boundaries: the membrane's grains, tributary lengths and
+ * forces (boundary.h; docs/MODEL-boundaries.md). */
 #include "boundary.h"
-
 
 #include <math.h>
 #include <stdlib.h>
@@ -91,3 +90,58 @@ size_t boundary_membrane(const double *x, const double *y, const double *r,
     return m;
 }
 
+int boundary_membrane_find(boundary_membrane_state *s, const double *x, const double *y,
+                           const double *r, const unsigned char *use, size_t n, double yhi)
+{
+    size_t n1 = n ? n : 1;
+    for (int side = 0; side < 2; side++)
+        if (!s->grain[side] || s->cap < n1) {
+            s->grain[side] = xrealloc(s->grain[side], n1 * sizeof *s->grain[side]);
+            s->trib[side] = xrealloc(s->trib[side], n1 * sizeof *s->trib[side]);
+        }
+    if (s->cap < n1)
+        s->cap = n1;
+    for (int side = 0; side < 2; side++)
+        s->n[side] = boundary_membrane(x, y, r, use, n, 0, yhi, side, s->grain[side],
+                                       s->trib[side]);
+    return !s->n[0] ? 0 : !s->n[1] ? 1 : -1;
+}
+
+void boundary_membrane_load(const boundary_membrane_state *s, const int64_t *dof, double p,
+                            double *f)
+{
+    if (!f || p == 0)
+        return;
+    for (int side = 0; side < 2; side++) {
+        double sign = side ? -1 : 1;
+        for (size_t q = 0; q < s->n[side]; q++)
+            f[dof[s->grain[side][q]]] = sign * p * s->trib[side][q];
+    }
+}
+
+void boundary_membrane_clear(const boundary_membrane_state *s, const int64_t *dof, double *f)
+{
+    for (int side = 0; f && side < 2; side++)
+        for (size_t q = 0; q < s->n[side]; q++)
+            f[dof[s->grain[side][q]]] = 0;
+}
+
+size_t boundary_membrane_grains(const boundary_membrane_state *s) { return s->n[0] + s->n[1]; }
+
+double boundary_membrane_length(const boundary_membrane_state *s, const int64_t *dof,
+                                const double *f, double p)
+{
+    if (!f || p == 0)
+        return 0;
+    double sum = 0;
+    for (size_t q = 0; q < s->n[1]; q++)
+        sum -= f[dof[s->grain[1][q]]];
+    return sum / p;
+}
+
+void boundary_membrane_free(boundary_membrane_state *s)
+{
+    for (int side = 0; side < 2; side++)
+        free(s->grain[side]), free(s->trib[side]);
+    memset(s, 0, sizeof *s);
+}

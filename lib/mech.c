@@ -470,7 +470,7 @@ void mech_free(mech_system *m)
     free(m->tension_side), free(m->shear_failures), free(m->nx), free(m->ny);
     free(m->cx), free(m->cy);
     free(m->sdof), free(m->bn), free(m->bs), free(m->F), free(m->Fc), free(m->u0c);
-    free(m->mem_grain[0]), free(m->mem_grain[1]), free(m->mem_trib[0]), free(m->mem_trib[1]);
+    boundary_membrane_free(&m->membrane);
     free(m->gauge_left), free(m->gauge_right), free(m->pin_dof), free(m->pin_k), free(m->pinv);
     memset(m, 0, sizeof *m);
 }

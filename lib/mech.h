@@ -111,9 +111,7 @@ typedef struct {
      * docs/MODEL-boundaries.md) ---- */
     int sides;               /* SIDES_PLATEN or SIDES_MEMBRANE (boundary.h) */
     double platen_friction;  /* mu of the platen contacts (0: frictionless, no lift-off) */
-    size_t nmem[2];          /* membrane grains, left (0) and right (1) */
-    int64_t *mem_grain[2];   /* ... their grain ids, by y */
-    double *mem_trib[2];     /* ... their tributary lengths (mm) */
+    boundary_membrane_state membrane; /* its grains and tributary lengths (lib/boundary.c) */
     double mem_ramp, mem_held; /* membrane pressure per unit lambda, and held */
 
     /* ---- pins of unloaded rigid modes ---- */

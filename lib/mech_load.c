@@ -37,34 +37,14 @@ int mech_loading_index(const char *name)
 
 /* ---- the membrane (assemble --sides membrane; docs/MODEL-boundaries.md) ---- */
 
-/* F (and Fc) without the membrane's forces: zero them at its grains' ux. */
-static void membrane_clear(mech_system *m)
-{
-    for (int s = 0; s < 2; s++)
-        for (size_t q = 0; q < m->nmem[s]; q++) {
-            int64_t d = m->gdof[m->mem_grain[s][q]];
-            m->F[d] = 0;
-            if (m->Fc)
-                m->Fc[d] = 0;
-        }
-}
-
-/* The membrane's forces into F and Fc: the pressure times each grain's
- * tributary length, inward (+x on the left side, -x on the right), then
- * the norms and the solve buffer. */
+/* The membrane's forces into F and Fc (the pressures m->mem_ramp and
+ * m->mem_held on its grains' tributary lengths), then the norms and the
+ * solve buffer; the next solves are full ones. */
 static void membrane_forces(mech_system *m)
 {
     size_t nd = m->ndof;
-    for (int s = 0; s < 2; s++) {
-        double sign = s ? -1 : 1;
-        for (size_t q = 0; q < m->nmem[s]; q++) {
-            int64_t d = m->gdof[m->mem_grain[s][q]];
-            if (m->mem_ramp != 0)
-                m->F[d] = sign * m->mem_ramp * m->mem_trib[s][q];
-            if (m->Fc && m->mem_held != 0)
-                m->Fc[d] = sign * m->mem_held * m->mem_trib[s][q];
-        }
-    }
+    boundary_membrane_load(&m->membrane, m->gdof, m->mem_ramp, m->F);
+    boundary_membrane_load(&m->membrane, m->gdof, m->mem_held, m->Fc);
     double f2 = 0, c2 = 0;
     for (size_t j = 0; j < nd; j++)
         f2 += m->F[j] * m->F[j], c2 += m->Fc ? m->Fc[j] * m->Fc[j] : 0;
@@ -85,28 +65,24 @@ dem_status mech_membrane_update(mech_system *m, const double *x, const double *y
     unsigned char *use = xcalloc(ng1, 1);
     for (size_t g = 0; g < ng; g++)
         use[g] = m->gdof[g] >= 0;
-    membrane_clear(m);
-    for (int s = 0; s < 2; s++) {
-        if (!m->mem_grain[s]) {
-            m->mem_grain[s] = xcalloc(ng1, sizeof *m->mem_grain[s]);
-            m->mem_trib[s] = xcalloc(ng1, sizeof *m->mem_trib[s]);
-        }
-        m->nmem[s] = boundary_membrane(x, y, m->gr, use, ng, 0, yhi, s, m->mem_grain[s],
-                                       m->mem_trib[s]);
-    }
+    /* the old grains' forces out of F and Fc before the new grains' go in */
+    boundary_membrane_clear(&m->membrane, m->gdof, m->F);
+    boundary_membrane_clear(&m->membrane, m->gdof, m->Fc);
+    int empty = boundary_membrane_find(&m->membrane, x, y, m->gr, use, ng, yhi);
     free(use);
-    if (!m->nmem[0] || !m->nmem[1])
+    if (empty >= 0)
         return mech_fail(err, errlen, EXIT_COLLAPSE,
                          "the membrane touches no load-bearing grain on the %s side",
-                         m->nmem[0] ? "right" : "left");
+                         empty ? "right" : "left");
+    const boundary_membrane_state *mb = &m->membrane;
     if (!m->gauge_left) {
         m->gauge_left = xcalloc(ng1 + 1, sizeof *m->gauge_left);
         m->gauge_right = xcalloc(ng1 + 1, sizeof *m->gauge_right);
     }
     m->have_lateral_gauge = 1;
-    memcpy(m->gauge_left, m->mem_grain[0], m->nmem[0] * sizeof *m->gauge_left);
-    memcpy(m->gauge_right, m->mem_grain[1], m->nmem[1] * sizeof *m->gauge_right);
-    m->gauge_left[m->nmem[0]] = m->gauge_right[m->nmem[1]] = -1;
+    memcpy(m->gauge_left, mb->grain[0], mb->n[0] * sizeof *m->gauge_left);
+    memcpy(m->gauge_right, mb->grain[1], mb->n[1] * sizeof *m->gauge_right);
+    m->gauge_left[mb->n[0]] = m->gauge_right[mb->n[1]] = -1;
     membrane_forces(m);
     return DEM_OK;
 }
@@ -116,15 +92,11 @@ void mech_membrane_stats(const mech_system *m, long *grains, double *length)
     *grains = 0, *length = 0;
     if (m->sides != SIDES_MEMBRANE)
         return;
-    *grains = (long)(m->nmem[0] + m->nmem[1]);
-    const double *f = m->mem_ramp != 0 ? m->F : m->Fc;
-    double p = m->mem_ramp != 0 ? m->mem_ramp : m->mem_held;
-    if (!f || p == 0)
-        return;
-    double sum = 0;
-    for (size_t q = 0; q < m->nmem[1]; q++)
-        sum -= f[m->gdof[m->mem_grain[1][q]]];
-    *length = sum / p;
+    *grains = (long)boundary_membrane_grains(&m->membrane);
+    if (m->mem_ramp != 0)
+        *length = boundary_membrane_length(&m->membrane, m->gdof, m->F, m->mem_ramp);
+    else
+        *length = boundary_membrane_length(&m->membrane, m->gdof, m->Fc, m->mem_held);
 }
 
 /* The unit load with a membrane: the axial force on the top platen as

@@ -1,10 +1,12 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* Laboratory boundaries (lib/boundary.c, the membrane and platen parts of
- * lib/mech.c; docs/MODEL-boundaries.md).
+ * lib/mech_load.c and lib/mech.c; docs/MODEL-boundaries.md).
  * (1) The membrane's grains on hand-placed discs: a 3 x 3 grid of unit
  * discs, a small disc that sticks out of the right side between two of
  * them (on the membrane) and one hidden in a recess (not); the tributary
- * lengths split the side at the midpoints and sum to its length.
+ * lengths split the side at the midpoints and sum to its length; the
+ * membrane's state on them (both sides found, a pressure's forces inward
+ * at the grains' dofs, the right side's length back, cleared, freed).
  * (2) On fixtures/cement_small.dem, biaxial 4:1 with a membrane: the
  * right side's force is -H / (4 W) per unit axial force (the pressure
  * times the side's length) to 1e-12, the left side's the opposite, the
@@ -20,6 +22,7 @@
 #include <stdio.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "boundary.h"
 #include "springs.h"
@@ -72,12 +75,60 @@ static void hand_discs(void)
           "sides names");
 }
 
+/* The membrane's state on the hand-placed discs of hand_discs: both sides
+ * found, the pressure's forces inward at the grains' dofs, the right
+ * side's length back from its forces, and cleared again. */
+static void membrane_state(void)
+{
+    double x[11], y[11], r[11];
+    size_t n = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            x[n] = 1 + 2 * j, y[n] = 1 + 2 * i, r[n++] = 1;
+    x[n] = 5.5, y[n] = 2, r[n++] = 0.3;
+    x[n] = 4.2, y[n] = 4, r[n++] = 0.3;
+    int64_t dof[11];
+    for (size_t i = 0; i < n; i++)
+        dof[i] = 3 * (int64_t)i + 1; /* not the grain's own index */
+    double f[34] = {0};
+    boundary_membrane_state mb;
+    memset(&mb, 0, sizeof mb);
+    CHECK(boundary_membrane_find(&mb, x, y, r, NULL, n, 6) == -1 && mb.n[0] == 3 && mb.n[1] == 4,
+          "state: 3 grains left, 4 right (%zu, %zu)", mb.n[0], mb.n[1]);
+    CHECK(boundary_membrane_grains(&mb) == 7, "state: 7 grains");
+    boundary_membrane_load(&mb, dof, 2, f);
+    CHECK(f[dof[0]] == 2 * mb.trib[0][0] && f[dof[2]] == -2 * 1.5 && f[dof[9]] == -2 * 1.0,
+          "pressure 2: +2 t on the left, -2 t on the right (%g %g %g)", f[dof[0]], f[dof[2]],
+          f[dof[9]]);
+    double sum = 0;
+    for (size_t j = 0; j < 34; j++)
+        sum += f[j];
+    CHECK(fabs(sum) < 1e-14, "the two sides balance (%g)", sum);
+    CHECK_REL(boundary_membrane_length(&mb, dof, f, 2), 6, 1e-15, "the right side's length 6");
+    CHECK(boundary_membrane_length(&mb, dof, f, 0) == 0 &&
+              boundary_membrane_length(&mb, dof, NULL, 2) == 0,
+          "no pressure, no forces: length 0");
+    boundary_membrane_load(&mb, dof, 0, f);
+    CHECK(f[dof[2]] == -3, "pressure 0 leaves the forces alone");
+    boundary_membrane_clear(&mb, dof, f);
+    boundary_membrane_clear(&mb, dof, NULL);
+    int nonzero = 0;
+    for (size_t j = 0; j < 34; j++)
+        nonzero += f[j] != 0;
+    CHECK(nonzero == 0, "cleared: no force left (%d)", nonzero);
+    CHECK(boundary_membrane_find(&mb, x, y, r, NULL, n, 0) == 0 && mb.n[0] == 0,
+          "no height: the left side (0) touches nothing");
+    boundary_membrane_free(&mb);
+    CHECK(mb.n[0] == 0 && mb.n[1] == 0 && !mb.grain[0] && !mb.trib[1] && mb.cap == 0,
+          "freed: empty");
+}
+
 /* The membrane's force on side s (0 left, 1 right) in f. */
 static double side_force(const mech_system *m, const double *f, int s)
 {
     double sum = 0;
-    for (size_t q = 0; q < m->nmem[s]; q++)
-        sum += f[m->gdof[m->mem_grain[s][q]]];
+    for (size_t q = 0; q < m->membrane.n[s]; q++)
+        sum += f[m->gdof[m->membrane.grain[s][q]]];
     return sum;
 }
 
@@ -96,12 +147,12 @@ static void specimen(const grain_set *g, const bond_set *b)
         return;
     double W = g->box_width, H = g->box_height;
     CHECK(m.dof_right < 0 && m.dof_top >= 0, "no right platen, the top platen free");
-    CHECK(m.nmem[0] > 0 && m.nmem[1] > 0, "membrane grains: %zu left, %zu right", m.nmem[0],
-          m.nmem[1]);
+    CHECK(m.membrane.n[0] > 0 && m.membrane.n[1] > 0, "membrane grains: %zu left, %zu right",
+          m.membrane.n[0], m.membrane.n[1]);
     CHECK_REL(side_force(&m, m.F, 1), -H / (4 * W), 1e-12, "right side: -p H per unit load");
     CHECK_REL(side_force(&m, m.F, 0), H / (4 * W), 1e-12, "left side: +p H");
     CHECK(m.F[m.dof_top] == -1, "top platen: the axial force");
-    CHECK(m.have_lateral_gauge && m.gauge_right[0] == m.mem_grain[1][0],
+    CHECK(m.have_lateral_gauge && m.gauge_right[0] == m.membrane.grain[1][0],
           "the lateral gauge is the membrane");
     /* the deformed specimen */
     size_t n = g->n;
@@ -116,7 +167,7 @@ static void specimen(const grain_set *g, const bond_set *b)
     double len;
     mech_membrane_stats(&m, &ng, &len);
     CHECK_REL(len, 0.97 * H, 1e-10, "stat: the resultant's length");
-    CHECK(ng == (long)(m.nmem[0] + m.nmem[1]), "stat: membrane grains %ld", ng);
+    CHECK(ng == (long)(m.membrane.n[0] + m.membrane.n[1]), "stat: membrane grains %ld", ng);
     free(x), free(y);
     mech_free(&m);
     o.loading = LOADING_CONFINED, o.confinement = 3;
@@ -163,6 +214,7 @@ static void lift_off(void)
 int main(void)
 {
     hand_discs();
+    membrane_state();
     const char *fx = getenv("FIXTURES");
     char path[4096], err[512];
     snprintf(path, sizeof path, "%s/cement_small.dem", fx ? fx : "fixtures");
