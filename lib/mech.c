@@ -251,9 +251,7 @@ static int build_start(mech_system *m, const grain_set *g, const bond_set *b,
     m->kr0 = xcalloc(nb1, sizeof(double));
     m->kr = xcalloc(nb1, sizeof(double));
     m->dof_top = m->dof_right = -1;
-    cholmod_l_start(&m->c);
-    m->c.print = 0;
-    m->c.error_handler = NULL;
+    m->factor = mech_factor_new();
     return 0;
 }
 
@@ -310,45 +308,6 @@ static int number_dofs(mech_system *m, const grain_set *g, const bond_set *b, co
         m->dof_right = (int64_t)nd++;
     }
     m->ndof = nd;
-    return 0;
-}
-
-/* K = TM^T KM TM (Eq. 5) as triplets; every structural entry is kept,
- * even where it is zero now, so degraded bonds keep their place in the
- * pattern and the analysis stays valid. */
-int mech_assemble_K(mech_system *m, char *err, size_t errlen)
-{
-    size_t nd = m->ndof;
-    size_t nt = nd;
-    for (size_t k = 0; k < m->nbond; k++)
-        nt += 21;
-    cholmod_triplet *T = cholmod_l_allocate_triplet(nd, nd, nt, 1, CHOLMOD_REAL, &m->c);
-    if (!T)
-        return mech_fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
-    SuiteSparse_long *Ti = T->i, *Tj = T->j;
-    double *Tx = T->x;
-    size_t t = 0;
-    for (size_t j = 0; j < nd; j++)
-        Ti[t] = Tj[t] = (SuiteSparse_long)j, Tx[t++] = 0;
-    for (size_t k = 0; k < m->nbond; k++) {
-        const int64_t *d = m->sdof + 6 * k;
-        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        for (int p = 0; p < 6; p++) {
-            if (d[p] < 0)
-                continue;
-            for (int q = 0; q < 6; q++) {
-                if (d[q] < 0 || d[p] > d[q])
-                    continue;
-                Ti[t] = d[p], Tj[t] = d[q];
-                Tx[t++] = m->kn[k] * bn[p] * bn[q] + m->ks[k] * bs[p] * bs[q];
-            }
-        }
-    }
-    T->nnz = t;
-    m->K = cholmod_l_triplet_to_sparse(T, t, &m->c);
-    cholmod_l_free_triplet(&T, &m->c);
-    if (!m->K)
-        return mech_fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
     return 0;
 }
 
@@ -439,30 +398,8 @@ void mech_print_build_stats(FILE *f, const mech_system *m)
 
 void mech_free(mech_system *m)
 {
-    if (m->K)
-        cholmod_l_free_sparse(&m->K, &m->c);
-    if (m->L)
-        cholmod_l_free_factor(&m->L, &m->c);
-    if (m->X)
-        cholmod_l_free_dense(&m->X, &m->c);
-    if (m->B)
-        cholmod_l_free_dense(&m->B, &m->c);
-    if (m->Y)
-        cholmod_l_free_dense(&m->Y, &m->c);
-    if (m->E)
-        cholmod_l_free_dense(&m->E, &m->c);
-    cholmod_dense **cd[] = {&m->Rc, &m->Zc, &m->Xc, &m->Yc, &m->Ec, &m->Y2, &m->E2,
-                            &m->B2, &m->X2, &m->Y2s, &m->E2s, &m->Z2c, &m->X2c, &m->Y2c,
-                            &m->E2c, &m->Zc2};
-    for (size_t i = 0; i < sizeof cd / sizeof *cd; i++)
-        if (*cd[i])
-            cholmod_l_free_dense(cd[i], &m->c);
-    if (m->Bset)
-        cholmod_l_free_sparse(&m->Bset, &m->c);
-    if (m->Xset)
-        cholmod_l_free_sparse(&m->Xset, &m->c);
-    cholmod_l_finish(&m->c);
-    free(m->u0), free(m->pend_k), free(m->pend_dkn), free(m->pend_dks), free(m->cmark);
+    mech_factor_release(m);
+    free(m->u0), free(m->pend_k), free(m->pend_dkn), free(m->pend_dks);
     free(m->pend_dkr), free(m->kr0), free(m->kr);
     free(m->gstatus), free(m->gdof), free(m->fractured);
     free(m->ba), free(m->bb), free(m->active), free(m->wall), free(m->width);
@@ -471,7 +408,7 @@ void mech_free(mech_system *m)
     free(m->cx), free(m->cy);
     free(m->sdof), free(m->bn), free(m->bs), free(m->F), free(m->Fc), free(m->u0c);
     boundary_membrane_free(&m->membrane);
-    free(m->gauge_left), free(m->gauge_right), free(m->pin_dof), free(m->pin_k), free(m->pinv);
+    free(m->gauge_left), free(m->gauge_right), free(m->pin_dof), free(m->pin_k);
     memset(m, 0, sizeof *m);
 }
 

@@ -13,10 +13,14 @@
 #include <stdint.h>
 #include <stdio.h>
 
+/* K is still a CHOLMOD matrix (m->K, read in place by lib/stability.c and
+ * lib/updated_springs.c); the factor and the solver's state are not
+ * (m->factor, factor.h). */
 #include <cholmod.h>
 
 #include "bond.h"
 #include "boundary.h"
+#include "factor.h"
 #include "model.h"
 #include "ordering.h"
 #include "util.h" /* dem_status */
@@ -102,9 +106,6 @@ typedef struct {
                                       * per unit lambda, as the biaxial case */
     double *u0c;         /* the last solution of Fc (the correction solve's reference) */
     int have_u0c;
-    cholmod_dense *B2, *X2, *Y2s, *E2s; /* two-column solve buffers */
-    cholmod_dense *Z2c, *X2c, *Y2c, *E2c; /* the two-column correction solve */
-    cholmod_dense *Zc2;                  /* ... its one-vector case */
     int have_lateral_gauge; /* uniaxial-axial, membrane: grains used for the lateral strain */
     int64_t *gauge_left, *gauge_right; /* grain lists, -1 terminated */
     /* ---- laboratory boundaries (assemble --sides, --platen-friction;
@@ -122,12 +123,9 @@ typedef struct {
     /* ---- linear algebra ---- */
     bond_material mat;
     int ordering;
-    cholmod_common c;
-    cholmod_sparse *K;  /* upper triangle, values maintained */
-    cholmod_factor *L;  /* simplicial LDL' (updatable) */
-    int64_t *pinv;      /* inverse of L->Perm */
+    mech_factor *factor; /* K's simplicial LDL' factor (updatable), its solver and buffers */
+    cholmod_sparse *K;  /* upper triangle, values maintained (allocated by the factor's solver) */
     int stale;          /* factor does not match K (refactor before the next solve) */
-    cholmod_dense *X, *B, *Y, *E; /* solve buffers */
     long updates, refactorizations, updown_calls;
     double rcond;       /* cholmod_rcond of the current factor (updated or fresh) */
     double rcond_fresh; /* ... of the last numeric factorization */
@@ -145,9 +143,6 @@ typedef struct {
     size_t *pend_k;        /* the pending spring changes: bond, dkn, dks */
     double *pend_dkn, *pend_dks;
     double *pend_dkr;      /* ... and dkr (--bending) */
-    cholmod_dense *Rc, *Zc, *Xc, *Yc, *Ec, *Y2, *E2; /* correction buffers (permuted order) */
-    cholmod_sparse *Bset, *Xset;
-    char *cmark;           /* touched rows of Rc */
     long corrections, correction_fallbacks;
 #define MECH_CORRECTION_MAX 64 /* more pending changes than this: a full solve */
     double t_update, t_solve, t_factor; /* seconds spent */
@@ -188,8 +183,8 @@ void mech_options_defaults(mech_options *o);
  * DEM_ECOLLAPSE, DEM_ESINGULAR (util.h) with a message in err, or
  * DEM_EUSAGE for a material, ratio, tolerance or ordering that is not
  * allowed. */
-dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
-                      const mech_options *o, char *err, size_t errlen);
+dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b,
+                      const bond_material *mat, const mech_options *o, char *err, size_t errlen);
 void mech_free(mech_system *m);
 /* The --stats lines of assemble (key<TAB>value) to f: the built system's
  * sizes, pruning, pins, factor and timings, without dropped_sections and
@@ -303,8 +298,8 @@ dem_status mech_refine_rhs(mech_system *m, int which, double *u, double *resid, 
  * current factor, at most max_steps times, until the relative residual is
  * <= tol or stops decreasing.  u holds the best iterate, *resid its
  * residual.  0 or EXIT_SINGULAR. */
-dem_status mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
-                       size_t errlen);
+dem_status mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps,
+                       char *err, size_t errlen);
 
 /* The rounding floor of the relative residual: eps | |K| |u| + |F| |_2 / |F|_2.
  * A residual near it cannot be computed, nor reduced, in double precision. */

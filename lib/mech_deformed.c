@@ -58,20 +58,15 @@ dem_status mech_solve_rhs(mech_system *m, const double *rhs, double *x, char *er
             return st;
     }
     double t0 = dem_seconds();
-    cholmod_dense *B = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
-    if (!B)
+    int solved = mech_factor_solve_rhs(m, rhs, x);
+    if (solved == -1)
         return mech_fail(err, errlen, EXIT_DATA, "out of memory (%zu dofs)", m->ndof);
-    memcpy(B->x, rhs, m->ndof * sizeof(double));
-    cholmod_dense *X = cholmod_l_solve(CHOLMOD_A, m->L, B, &m->c);
-    cholmod_l_free_dense(&B, &m->c);
-    if (!X)
+    if (solved)
         return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD solve failed (status %d)",
-                         m->c.status);
-    const double *xv = X->x;
+                         mech_factor_status(m));
     int bad = 0;
     for (size_t j = 0; j < m->ndof; j++)
-        bad |= !isfinite(x[j] = xv[j]);
-    cholmod_l_free_dense(&X, &m->c);
+        bad |= !isfinite(x[j]);
     m->t_solve += dem_seconds() - t0;
     if (bad)
         return mech_fail(err, errlen, EXIT_SINGULAR,
@@ -113,8 +108,7 @@ dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const in
     /* the new springs' geometry; K's values come with the new pattern below
      * (reassembling into the old pattern would miss the new springs' entries) */
     spring_geometry_current(m);
-    cholmod_l_free_sparse(&m->K, &m->c);
-    cholmod_l_free_factor(&m->L, &m->c);
+    mech_factor_drop(m);
     int st;
     if ((st = mech_assemble_K(m, err, errlen)))
         return st;

@@ -1,17 +1,94 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The factor of K (mech.h, section 4.3.3): the CHOLMOD analysis and the
- * simplicial LDL' factorization, the pins of the unloaded rigid modes
- * found from its pivots, the rank-1/2/3 update and downdate of the factor
- * when springs change (cholmod_updown), with the pending changes the
- * correction solve (lib/mech_solve.c) needs, rcond and the inertia. */
+/* The factor of K (mech.h, factor.h; section 4.3.3), the one file that
+ * holds the solver's objects (struct mech_factor): K assembled as CHOLMOD
+ * triplets, the analysis and the simplicial LDL' factorization, the pins
+ * of the unloaded rigid modes found from its pivots, the rank-1/2/3 update
+ * and downdate of the factor when springs change (cholmod_updown), with
+ * the pending changes the correction solve needs, rcond and the inertia,
+ * and the solves' CHOLMOD side (the full solves with their buffers, the
+ * sparse forward and dense back solves of the correction, the refinement's
+ * and the tangent's solves); their logic is lib/mech_solve.c's. */
 #include "mech.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "factor.h"
 #include "mech_internal.h"
 #include "util.h"
+
+struct mech_factor {
+    cholmod_common c;   /* parameters, statistics, workspace (K is allocated with it) */
+    cholmod_factor *L;  /* simplicial LDL' of K (updatable) */
+    int64_t *pinv;      /* inverse of L->Perm */
+    cholmod_dense *X, *B, *Y, *E;         /* the full solve: B = F */
+    cholmod_dense *B2, *X2, *Y2s, *E2s;   /* the two-column solve: B2 = [F Fc] */
+    cholmod_dense *Z2c, *X2c, *Y2c, *E2c; /* the two-column correction solve */
+    cholmod_dense *Zc2;                   /* ... its one-vector case */
+    cholmod_dense *Rc, *Zc, *Xc, *Yc, *Ec, *Y2, *E2; /* correction buffers (factor's order) */
+    cholmod_sparse *Bset, *Xset;          /* ... the rows of the sparse forward solve */
+    char *cmark;                          /* touched rows of Rc */
+    cholmod_dense *Rr, *Dr, *Yr, *Er;     /* the refinement's solve */
+};
+
+mech_factor *mech_factor_new(void)
+{
+    mech_factor *f = xcalloc(1, sizeof *f);
+    cholmod_l_start(&f->c);
+    f->c.print = 0;
+    f->c.error_handler = NULL;
+    return f;
+}
+
+void mech_factor_free(mech_factor *f)
+{
+    if (!f)
+        return;
+    cholmod_l_free_factor(&f->L, &f->c);
+    cholmod_dense **cd[] = {&f->X,   &f->B,   &f->Y,   &f->E,   &f->Rc,  &f->Zc,  &f->Xc,
+                            &f->Yc,  &f->Ec,  &f->Y2,  &f->E2,  &f->B2,  &f->X2,  &f->Y2s,
+                            &f->E2s, &f->Z2c, &f->X2c, &f->Y2c, &f->E2c, &f->Zc2, &f->Rr,
+                            &f->Dr,  &f->Yr,  &f->Er};
+    for (size_t i = 0; i < sizeof cd / sizeof *cd; i++)
+        cholmod_l_free_dense(cd[i], &f->c);
+    cholmod_l_free_sparse(&f->Bset, &f->c);
+    cholmod_l_free_sparse(&f->Xset, &f->c);
+    cholmod_l_finish(&f->c);
+    free(f->cmark), free(f->pinv), free(f);
+}
+
+void mech_factor_release(mech_system *m)
+{
+    if (m->factor)
+        cholmod_l_free_sparse(&m->K, &m->factor->c);
+    mech_factor_free(m->factor);
+    m->factor = NULL, m->K = NULL;
+}
+
+void mech_factor_drop(mech_system *m)
+{
+    cholmod_l_free_sparse(&m->K, &m->factor->c);
+    cholmod_l_free_factor(&m->factor->L, &m->factor->c);
+}
+
+size_t mech_factor_order(const mech_factor *f) { return f->L ? f->L->n : 0; }
+
+const int64_t *mech_factor_perm(const mech_factor *f)
+{
+    return f->L ? (const int64_t *)f->L->Perm : NULL;
+}
+
+double mech_factor_pivot(const mech_factor *f, size_t j)
+{
+    return ((const double *)f->L->x)[((const SuiteSparse_long *)f->L->p)[j]];
+}
+
+struct cholmod_common_struct *mech_factor_common(mech_factor *f) { return &f->c; }
+
+struct cholmod_factor_struct *mech_factor_cholmod(mech_factor *f) { return f->L; }
+
+int mech_factor_status(const mech_system *m) { return m->factor->c.status; }
 
 static double kdiag(const mech_system *m, int64_t j)
 {
@@ -20,7 +97,8 @@ static double kdiag(const mech_system *m, int64_t j)
 
 static void set_ordering(mech_system *m)
 {
-    cholmod_common *c = &m->c;
+    mech_factor *f = m->factor;
+    cholmod_common *c = &f->c;
     c->supernodal = CHOLMOD_SIMPLICIAL; /* cholmod_updown needs simplicial LDL' */
     c->final_ll = 0;
     c->final_super = 0;
@@ -29,15 +107,16 @@ static void set_ordering(mech_system *m)
 
 static int factor_status(mech_system *m, char *err, size_t errlen)
 {
-    if (m->c.status < 0)
+    mech_factor *f = m->factor;
+    if (f->c.status < 0)
         return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
-                         m->c.status);
+                         f->c.status);
     /* a zero (or NaN) pivot of LDL': the specimen can carry no load (issue 3: exit 3) */
-    if (m->c.status == CHOLMOD_NOT_POSDEF || (size_t)m->L->minor < m->L->n)
+    if (f->c.status == CHOLMOD_NOT_POSDEF || (size_t)f->L->minor < f->L->n)
         return mech_fail(err, errlen, EXIT_COLLAPSE,
                          "the specimen can no longer carry load: K not positive definite "
                          "(CHOLMOD minor %ld of %zu: a zero pivot)",
-                         (long)m->L->minor, m->L->n);
+                         (long)f->L->minor, f->L->n);
     return 0;
 }
 
@@ -47,8 +126,9 @@ int mech_factor_stale(const mech_system *m) { return m->stale; }
 
 long mech_factor_minor(const mech_system *m, size_t *order)
 {
-    *order = m->L->n;
-    return (long)m->L->minor;
+    mech_factor *f = m->factor;
+    *order = f->L->n;
+    return (long)f->L->minor;
 }
 
 static dem_status refactor_values(mech_system *m, const double *extra, char *err, size_t errlen);
@@ -67,6 +147,7 @@ dem_status mech_refactor_extra(mech_system *m, const double *extra, char *err, s
  * NULL: none) while factoring; K keeps the springs' values. */
 static dem_status refactor_values(mech_system *m, const double *extra, char *err, size_t errlen)
 {
+    mech_factor *f = m->factor;
     double t0 = dem_seconds();
     mech_reassemble(m);
     size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
@@ -77,21 +158,21 @@ static dem_status refactor_values(mech_system *m, const double *extra, char *err
         for (size_t i = 0; i < nnz; i++)
             Kx[i] += extra[i];
     }
-    int ok = cholmod_l_factorize(m->K, m->L, &m->c);
+    int ok = cholmod_l_factorize(m->K, f->L, &f->c);
     if (keep) {
         memcpy(Kx, keep, nnz * sizeof *keep);
         free(keep);
     }
-    if (!ok && m->c.status < 0)
+    if (!ok && f->c.status < 0)
         return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
-                         m->c.status);
+                         f->c.status);
     int st = factor_status(m, err, errlen);
     m->refactorizations++;
     m->stale = 0;
     m->have_u0 = 0; /* a fresh factor: the next solve is a full one */
     m->have_u0c = 0;
     m->npend = 0;
-    m->rcond = m->rcond_fresh = cholmod_l_rcond(m->L, &m->c);
+    m->rcond = m->rcond_fresh = cholmod_l_rcond(f->L, &f->c);
     m->rcond_at_updown = m->updown_calls;
     if (m->rcond < m->rcond_min)
         m->rcond_min = m->rcond;
@@ -109,12 +190,13 @@ static dem_status refactor_values(mech_system *m, const double *extra, char *err
  * K's entries it is free of the factor's rounding. */
 int mech_pivot_is_rigid(mech_system *m, size_t j)
 {
-    cholmod_dense *E = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
+    mech_factor *f = m->factor;
+    cholmod_dense *E = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &f->c);
     if (!E)
         return 0;
     ((double *)E->x)[j] = 1;
-    cholmod_dense *Zp = cholmod_l_solve(CHOLMOD_Lt, m->L, E, &m->c);
-    cholmod_dense *Z = Zp ? cholmod_l_solve(CHOLMOD_Pt, m->L, Zp, &m->c) : NULL;
+    cholmod_dense *Zp = cholmod_l_solve(CHOLMOD_Lt, f->L, E, &f->c);
+    cholmod_dense *Z = Zp ? cholmod_l_solve(CHOLMOD_Pt, f->L, Zp, &f->c) : NULL;
     int rigid = 0;
     if (Z) {
         const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
@@ -128,9 +210,9 @@ int mech_pivot_is_rigid(mech_system *m, size_t j)
             }
         rigid = qa > 0 && isfinite(q) && fabs(q) < MECH_MODE_TOL * qa;
     }
-    cholmod_l_free_dense(&E, &m->c);
-    cholmod_l_free_dense(&Zp, &m->c);
-    cholmod_l_free_dense(&Z, &m->c);
+    cholmod_l_free_dense(&E, &f->c);
+    cholmod_l_free_dense(&Zp, &f->c);
+    cholmod_l_free_dense(&Z, &f->c);
     return rigid;
 }
 
@@ -142,6 +224,7 @@ int mech_pivot_is_rigid(mech_system *m, size_t j)
  * the load, which mech_pin_force detects. */
 static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
 {
+    mech_factor *f = m->factor;
     double dscale = 0;
     size_t npos = 0;
     for (size_t j = 0; j < m->ndof; j++) {
@@ -151,10 +234,10 @@ static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
     }
     dscale = npos ? dscale / (double)npos : 1;
     for (int round = 0; round < 8; round++) {
-        const SuiteSparse_long *Lp = m->L->p, *Perm = m->L->Perm;
-        const double *Lx = m->L->x;
+        const SuiteSparse_long *Lp = f->L->p, *Perm = f->L->Perm;
+        const double *Lx = f->L->x;
         /* an exactly zero pivot stops LDL' at L->minor: pin it, look no further */
-        size_t upto = (size_t)m->L->minor < m->ndof ? (size_t)m->L->minor + 1 : m->ndof;
+        size_t upto = (size_t)f->L->minor < m->ndof ? (size_t)f->L->minor + 1 : m->ndof;
         size_t added = 0, tested = 0;
         for (size_t j = 0; j < upto; j++) {
             int64_t dof = Perm[j];
@@ -185,12 +268,12 @@ static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
         for (size_t p = m->npin - added; p < m->npin; p++)
             ((double *)m->K->x)[mech_sparse_pos(m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
         double t0 = dem_seconds();
-        cholmod_l_factorize(m->K, m->L, &m->c);
+        cholmod_l_factorize(m->K, f->L, &f->c);
         m->t_factor += dem_seconds() - t0;
         m->pin_rounds++;
-        if (m->c.status < 0)
+        if (f->c.status < 0)
             return mech_fail(err, errlen, EXIT_SINGULAR,
-                             "CHOLMOD factorization failed (status %d)", m->c.status);
+                             "CHOLMOD factorization failed (status %d)", f->c.status);
     }
     return mech_fail(err, errlen, EXIT_SINGULAR,
                      "could not restrain the rigid modes of the skeleton");
@@ -198,27 +281,69 @@ static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
 
 void mech_inverse_perm(mech_system *m)
 {
-    const SuiteSparse_long *Perm = m->L->Perm;
+    mech_factor *f = m->factor;
+    const SuiteSparse_long *Perm = f->L->Perm;
     for (size_t j = 0; j < m->ndof; j++)
-        m->pinv[Perm[j]] = (int64_t)j;
+        f->pinv[Perm[j]] = (int64_t)j;
+}
+
+/* K = TM^T KM TM (Eq. 5) as triplets; every structural entry is kept,
+ * even where it is zero now, so degraded bonds keep their place in the
+ * pattern and the analysis stays valid. */
+int mech_assemble_K(mech_system *m, char *err, size_t errlen)
+{
+    cholmod_common *c = &m->factor->c;
+    size_t nd = m->ndof;
+    size_t nt = nd;
+    for (size_t k = 0; k < m->nbond; k++)
+        nt += 21;
+    cholmod_triplet *T = cholmod_l_allocate_triplet(nd, nd, nt, 1, CHOLMOD_REAL, c);
+    if (!T)
+        return mech_fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
+    SuiteSparse_long *Ti = T->i, *Tj = T->j;
+    double *Tx = T->x;
+    size_t t = 0;
+    for (size_t j = 0; j < nd; j++)
+        Ti[t] = Tj[t] = (SuiteSparse_long)j, Tx[t++] = 0;
+    for (size_t k = 0; k < m->nbond; k++) {
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            for (int q = 0; q < 6; q++) {
+                if (d[q] < 0 || d[p] > d[q])
+                    continue;
+                Ti[t] = d[p], Tj[t] = d[q];
+                Tx[t++] = m->kn[k] * bn[p] * bn[q] + m->ks[k] * bs[p] * bs[q];
+            }
+        }
+    }
+    T->nnz = t;
+    m->K = cholmod_l_triplet_to_sparse(T, t, c);
+    cholmod_l_free_triplet(&T, c);
+    if (!m->K)
+        return mech_fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
+    return 0;
 }
 
 /* The CHOLMOD analysis (fill-reducing ordering, symbolic factor). */
 int mech_analyze_K(mech_system *m, char *err, size_t errlen)
 {
+    mech_factor *f = m->factor;
     set_ordering(m);
     double t0 = dem_seconds();
-    m->L = cholmod_l_analyze(m->K, &m->c);
-    if (!m->L)
+    f->L = cholmod_l_analyze(m->K, &f->c);
+    if (!f->L)
         return mech_fail(err, errlen,
-                         m->c.status == CHOLMOD_NOT_INSTALLED ? EXIT_USAGE : EXIT_DATA,
-                         "CHOLMOD analysis failed (status %d%s)", m->c.status,
-                         m->c.status == CHOLMOD_NOT_INSTALLED ? ": ordering not installed" : "");
+                         f->c.status == CHOLMOD_NOT_INSTALLED ? EXIT_USAGE : EXIT_DATA,
+                         "CHOLMOD analysis failed (status %d%s)", f->c.status,
+                         f->c.status == CHOLMOD_NOT_INSTALLED ? ": ordering not installed" : "");
     m->t_analyze = dem_seconds() - t0;
     m->t_factor += m->t_analyze;
-    m->analyze_lnz = m->c.lnz;
-    m->analyze_flops = m->c.fl;
-    m->analyze_ordering = m->L->ordering;
+    m->analyze_lnz = f->c.lnz;
+    m->analyze_flops = f->c.fl;
+    m->analyze_ordering = f->L->ordering;
     return 0;
 }
 
@@ -227,24 +352,25 @@ int mech_analyze_K(mech_system *m, char *err, size_t errlen)
  * right-hand side. */
 int mech_first_factor(mech_system *m, char *err, size_t errlen)
 {
+    mech_factor *f = m->factor;
     size_t nd = m->ndof;
-    m->pinv = xcalloc(nd ? nd : 1, sizeof *m->pinv);
+    f->pinv = xcalloc(nd ? nd : 1, sizeof *f->pinv);
     double t0 = dem_seconds();
-    cholmod_l_factorize(m->K, m->L, &m->c);
+    cholmod_l_factorize(m->K, f->L, &f->c);
     m->t_first_factor = dem_seconds() - t0;
     m->t_factor += m->t_first_factor;
-    if (m->c.status < 0)
+    if (f->c.status < 0)
         return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
-                         m->c.status);
+                         f->c.status);
     int st = pin_rigid_modes(m, err, errlen);
     if (st)
         return st;
-    m->rcond = m->rcond_fresh = m->rcond_min = cholmod_l_rcond(m->L, &m->c);
+    m->rcond = m->rcond_fresh = m->rcond_min = cholmod_l_rcond(f->L, &f->c);
     m->rcond_at_updown = m->updown_calls;
     m->refactorizations = 0;
     mech_inverse_perm(m);
-    m->B = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, &m->c);
-    memcpy(m->B->x, m->F, nd * sizeof(double));
+    f->B = cholmod_l_zeros(nd, 1, CHOLMOD_REAL, &f->c);
+    memcpy(f->B->x, m->F, nd * sizeof(double));
     return 0;
 }
 
@@ -257,12 +383,13 @@ int mech_first_factor(mech_system *m, char *err, size_t errlen)
  * factor, and free C.  0, or EXIT_SINGULAR with a message. */
 static int updown_apply(mech_system *m, int update, cholmod_sparse *C, char *err, size_t errlen)
 {
-    int ok = cholmod_l_updown(update, C, m->L, &m->c);
-    cholmod_l_free_sparse(&C, &m->c);
+    mech_factor *f = m->factor;
+    int ok = cholmod_l_updown(update, C, f->L, &f->c);
+    cholmod_l_free_sparse(&C, &f->c);
     m->updown_calls++;
-    if (!ok || m->c.status < 0)
+    if (!ok || f->c.status < 0)
         return mech_fail(err, errlen, EXIT_SINGULAR,
-                         "CHOLMOD update/downdate failed (status %d)", m->c.status);
+                         "CHOLMOD update/downdate failed (status %d)", f->c.status);
     return 0;
 }
 
@@ -273,10 +400,11 @@ static SuiteSparse_long column_append(const mech_system *m, const int64_t *d, do
                                       const double *vec, SuiteSparse_long start,
                                       SuiteSparse_long nz, SuiteSparse_long *Ci, double *Cx)
 {
+    mech_factor *f = m->factor;
     for (int p = 0; p < 6; p++) {
         if (d[p] < 0)
             continue;
-        SuiteSparse_long r = m->pinv[d[p]];
+        SuiteSparse_long r = f->pinv[d[p]];
         SuiteSparse_long q = nz++;
         while (q > start && Ci[q - 1] > r) { /* insertion sort */
             Ci[q] = Ci[q - 1];
@@ -292,9 +420,10 @@ static SuiteSparse_long column_append(const mech_system *m, const int64_t *d, do
 static int updown(mech_system *m, size_t k, int update, const double *scale2,
                   const double *const *vec, int ncol, char *err, size_t errlen)
 {
+    mech_factor *f = m->factor;
     const int64_t *d = m->sdof + 6 * k;
     cholmod_sparse *C = cholmod_l_allocate_sparse(m->ndof, (size_t)ncol, 6 * (size_t)ncol, 1, 1,
-                                                  0, CHOLMOD_REAL, &m->c);
+                                                  0, CHOLMOD_REAL, &f->c);
     if (!C)
         return mech_fail(err, errlen, EXIT_DATA, "out of memory in the factor update");
     SuiteSparse_long *Cp = C->p, *Ci = C->i;
@@ -387,13 +516,14 @@ dem_status mech_set_spring_kr(mech_system *m, size_t k, double kn, double ks, do
 static int updown_many(mech_system *m, int update, size_t n, const size_t *bond,
                        const double *dkn, const double *dks, char *err, size_t errlen)
 {
+    mech_factor *f = m->factor;
     size_t ncol = 0;
     for (size_t i = 0; i < n; i++)
         ncol += (update ? dkn[i] > 0 : dkn[i] < 0) + (update ? dks[i] > 0 : dks[i] < 0);
     if (!ncol)
         return 0;
     cholmod_sparse *C = cholmod_l_allocate_sparse(m->ndof, ncol, 6 * ncol, 1, 1, 0, CHOLMOD_REAL,
-                                                  &m->c);
+                                                  &f->c);
     if (!C)
         return mech_fail(err, errlen, EXIT_DATA, "out of memory in the factor update");
     SuiteSparse_long *Cp = C->p, *Ci = C->i;
@@ -453,8 +583,9 @@ dem_status mech_set_springs(mech_system *m, size_t n, const size_t *bond, const 
 
 double mech_current_rcond(mech_system *m)
 {
+    mech_factor *f = m->factor;
     if (!m->stale && m->updown_calls != m->rcond_at_updown) {
-        m->rcond = cholmod_l_rcond(m->L, &m->c);
+        m->rcond = cholmod_l_rcond(f->L, &f->c);
         m->rcond_at_updown = m->updown_calls;
         if (m->rcond < m->rcond_min)
             m->rcond_min = m->rcond;
@@ -466,7 +597,8 @@ double mech_current_rcond(mech_system *m)
  * inertia: K + K_sigma is positive definite only with none). */
 size_t mech_factor_negative_pivots(const mech_system *m)
 {
-    const cholmod_factor *L = m->L;
+    mech_factor *f = m->factor;
+    const cholmod_factor *L = f->L;
     if (!L || L->is_super || L->is_ll)
         return 0;
     const SuiteSparse_long *Lp = L->p;
@@ -475,4 +607,211 @@ size_t mech_factor_negative_pivots(const mech_system *m)
     for (size_t j = 0; j < L->n; j++)
         neg += Lx[Lp[j]] < 0;
     return neg;
+}
+
+/* ---- the solves' CHOLMOD side (their logic: lib/mech_solve.c) ---- */
+
+const double *mech_factor_solve_F(mech_system *m)
+{
+    mech_factor *f = m->factor;
+    memcpy(f->B->x, m->F, m->ndof * sizeof(double));
+    if (!cholmod_l_solve2(CHOLMOD_A, f->L, f->B, NULL, &f->X, NULL, &f->Y, &f->E, &f->c))
+        return NULL;
+    return f->X->x;
+}
+
+const double *mech_factor_solve_pair(mech_system *m, int *oom)
+{
+    mech_factor *f = m->factor;
+    size_t n = m->ndof;
+    *oom = 0;
+    if (!f->B2) {
+        f->B2 = cholmod_l_zeros(n, 2, CHOLMOD_REAL, &f->c);
+        if (!f->B2) {
+            *oom = 1;
+            return NULL;
+        }
+    }
+    memcpy(f->B2->x, m->F, n * sizeof(double));
+    memcpy((double *)f->B2->x + n, m->Fc, n * sizeof(double));
+    if (!cholmod_l_solve2(CHOLMOD_A, f->L, f->B2, NULL, &f->X2, NULL, &f->Y2s, &f->E2s, &f->c))
+        return NULL;
+    return f->X2->x;
+}
+
+const double *mech_factor_solve_refine(mech_system *m, const double *r, int *oom)
+{
+    mech_factor *f = m->factor;
+    size_t n = m->ndof;
+    *oom = 0;
+    if (!f->Rr)
+        f->Rr = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &f->c);
+    if (!f->Rr) {
+        *oom = 1;
+        return NULL;
+    }
+    memcpy(f->Rr->x, r, n * sizeof *r);
+    if (!cholmod_l_solve2(CHOLMOD_A, f->L, f->Rr, NULL, &f->Dr, NULL, &f->Yr, &f->Er, &f->c))
+        return NULL;
+    return f->Dr->x;
+}
+
+int mech_factor_solve_rhs(mech_system *m, const double *rhs, double *x)
+{
+    mech_factor *f = m->factor;
+    cholmod_dense *B = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &f->c);
+    if (!B)
+        return -1;
+    memcpy(B->x, rhs, m->ndof * sizeof(double));
+    cholmod_dense *X = cholmod_l_solve(CHOLMOD_A, f->L, B, &f->c);
+    cholmod_l_free_dense(&B, &f->c);
+    if (!X)
+        return -2;
+    memcpy(x, X->x, m->ndof * sizeof(double));
+    cholmod_l_free_dense(&X, &f->c);
+    return 0;
+}
+
+/* The forward half of the correction solve for the reference solution
+ * u0: y = L^-1 P r, r = -sum over the pending changes of b (dk b'u0), on
+ * the elimination tree above the changed springs' rows (cholmod_solve2
+ * with Bset), written into the dense column zcol (zero elsewhere; NULL:
+ * the single right-hand side's Zc).  0, or 1: the caller solves in full. */
+static int correction_forward(mech_system *m, const double *u0, double *zcol)
+{
+    mech_factor *f = m->factor;
+    size_t n = m->ndof;
+    cholmod_common *c = &f->c;
+    if (!f->Rc) {
+        f->Rc = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
+        f->Zc = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
+        f->cmark = xcalloc(n ? n : 1, 1);
+        if (!f->Rc || !f->Zc)
+            return 1;
+    }
+    if (!zcol) /* the single right-hand side's buffer */
+        zcol = f->Zc->x;
+    size_t cap = 6 * m->npend;
+    if (!f->Bset || f->Bset->nzmax < cap) {
+        if (f->Bset)
+            cholmod_l_free_sparse(&f->Bset, c);
+        f->Bset =
+            cholmod_l_allocate_sparse(n, 1, cap < 64 ? 64 : 2 * cap, 1, 1, 0, CHOLMOD_PATTERN, c);
+        if (!f->Bset)
+            return 1;
+    }
+    double *R = f->Rc->x;
+    SuiteSparse_long *Bi = f->Bset->i, *Bp = f->Bset->p;
+    size_t nz = 0;
+    for (size_t q = 0; q < m->npend; q++) {
+        size_t k = m->pend_k[q];
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double dn, ds;
+        mech_spring_disp(m, k, u0, &dn, &ds);
+        double fn = m->pend_dkn[q] * dn, fs = m->pend_dks[q] * ds;
+        double mr = m->pend_dkr && m->pend_dkr[q] != 0 /* --bending */
+                        ? m->pend_dkr[q] * mech_spring_rot(m, k, u0)
+                        : 0;
+        for (int p = 0; p < 6; p++) {
+            if (d[p] < 0)
+                continue;
+            SuiteSparse_long i = f->pinv[d[p]];
+            R[i] -= bn[p] * fn + bs[p] * fs + mech_bend_br[p] * mr;
+            if (!f->cmark[i])
+                f->cmark[i] = 1, Bi[nz++] = i;
+        }
+    }
+    for (size_t a = 1; a < nz; a++) {
+        SuiteSparse_long v = Bi[a];
+        size_t b = a;
+        for (; b > 0 && Bi[b - 1] > v; b--)
+            Bi[b] = Bi[b - 1];
+        Bi[b] = v;
+    }
+    Bp[0] = 0, Bp[1] = (SuiteSparse_long)nz;
+    int ok = cholmod_l_solve2(CHOLMOD_L, f->L, f->Rc, f->Bset, &f->Xc, &f->Xset, &f->Y2, &f->E2, c);
+    for (size_t a = 0; a < nz; a++)
+        R[Bi[a]] = 0, f->cmark[Bi[a]] = 0;
+    if (!ok)
+        return 1;
+    const double *Xv = f->Xc->x;
+    const SuiteSparse_long *Xi = f->Xset->i, *Xp = f->Xset->p;
+    for (SuiteSparse_long a = Xp[0]; a < Xp[1]; a++)
+        zcol[Xi[a]] = Xv[Xi[a]];
+    return 0;
+}
+
+int mech_factor_correct(mech_system *m, const double *u0, double *u)
+{
+    mech_factor *f = m->factor;
+    /* y = L^-1 P r on the elimination tree of the changed rows, into Zc */
+    if (correction_forward(m, u0, NULL))
+        return 1;
+    double *Z = f->Zc->x;
+    const SuiteSparse_long *Xi = f->Xset->i, *Xp = f->Xset->p;
+    int ok = cholmod_l_solve2(CHOLMOD_DLt, f->L, f->Zc, NULL, &f->X, NULL, &f->Yc, &f->Ec, &f->c);
+    for (SuiteSparse_long a = Xp[0]; a < Xp[1]; a++)
+        Z[Xi[a]] = 0;
+    if (!ok)
+        return 1;
+    const double *z = f->X->x;
+    const SuiteSparse_long *Perm = f->L->Perm;
+    for (size_t i = 0; i < m->ndof; i++) {
+        size_t j = (size_t)Perm[i];
+        u[j] = u0[j] + z[i];
+    }
+    return 0;
+}
+
+int mech_factor_correct_one(mech_system *m, int by_c, double scale, double *u, double *uc)
+{
+    mech_factor *f = m->factor;
+    size_t n = m->ndof;
+    if (!f->Zc2) {
+        f->Zc2 = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &f->c);
+        if (!f->Zc2)
+            return 1;
+    }
+    double *Z = f->Zc2->x;
+    int bad = correction_forward(m, by_c ? m->u0c : m->u0, Z);
+    int ok = !bad && cholmod_l_solve2(CHOLMOD_DLt, f->L, f->Zc2, NULL, &f->X2c, NULL, &f->Y2c,
+                                      &f->E2c, &f->c);
+    memset(Z, 0, n * sizeof *Z);
+    if (!ok)
+        return 1;
+    const double *z = f->X2c->x;
+    const SuiteSparse_long *Perm = f->L->Perm;
+    for (size_t i = 0; i < n; i++) {
+        size_t j = (size_t)Perm[i];
+        u[j] = m->u0[j] + (by_c ? 0 : z[i]);
+        uc[j] = m->u0c[j] + scale * z[i];
+    }
+    return 0;
+}
+
+int mech_factor_correct_pair(mech_system *m, double *u, double *uc)
+{
+    mech_factor *f = m->factor;
+    size_t n = m->ndof;
+    if (!f->Z2c) {
+        f->Z2c = cholmod_l_zeros(n, 2, CHOLMOD_REAL, &f->c);
+        if (!f->Z2c)
+            return 1;
+    }
+    double *Z = f->Z2c->x;
+    int bad = correction_forward(m, m->u0, Z) || correction_forward(m, m->u0c, Z + n);
+    int ok = !bad && cholmod_l_solve2(CHOLMOD_DLt, f->L, f->Z2c, NULL, &f->X2c, NULL, &f->Y2c,
+                                      &f->E2c, &f->c);
+    memset(Z, 0, 2 * n * sizeof *Z);
+    if (!ok)
+        return 1;
+    const double *z = f->X2c->x;
+    const SuiteSparse_long *Perm = f->L->Perm;
+    for (size_t i = 0; i < n; i++) {
+        size_t j = (size_t)Perm[i];
+        u[j] = m->u0[j] + z[i];
+        uc[j] = m->u0c[j] + z[n + i];
+    }
+    return 0;
 }

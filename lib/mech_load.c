@@ -38,8 +38,8 @@ int mech_loading_index(const char *name)
 /* ---- the membrane (assemble --sides membrane; docs/MODEL-boundaries.md) ---- */
 
 /* The membrane's forces into F and Fc (the pressures m->mem_ramp and
- * m->mem_held on its grains' tributary lengths), then the norms and the
- * solve buffer; the next solves are full ones. */
+ * m->mem_held on its grains' tributary lengths), then the norms; the
+ * next solves are full ones. */
 static void membrane_forces(mech_system *m)
 {
     size_t nd = m->ndof;
@@ -50,8 +50,6 @@ static void membrane_forces(mech_system *m)
         f2 += m->F[j] * m->F[j], c2 += m->Fc ? m->Fc[j] * m->Fc[j] : 0;
     m->Fnorm = sqrt(f2);
     m->Fcnorm = sqrt(c2);
-    if (m->B)
-        memcpy(m->B->x, m->F, nd * sizeof(double));
     m->have_u0 = m->have_u0c = 0;
     m->npend = 0;
 }
@@ -229,8 +227,6 @@ dem_status mech_set_affine_load(mech_system *m, double sa, double sl, double da,
         f2 += m->F[j] * m->F[j], c2 += m->Fc[j] * m->Fc[j];
     m->Fnorm = sqrt(f2);
     m->Fcnorm = sqrt(c2);
-    if (m->B)
-        memcpy(m->B->x, m->F, nd * sizeof(double));
     m->have_u0 = m->have_u0c = 0; /* new right-hand sides: full solves next */
     m->npend = 0;
     return 0;

@@ -25,45 +25,24 @@ static void remember_solution(mech_system *m, const double *u)
     m->npend = 0;
 }
 
-static int correction_forward(mech_system *m, const double *u0, double *zcol);
-
 /* u = u0 + K^-1 r, r = F - K u0 = -sum over the pending changes of
  * b (dk b'u0) (normal and shear parts), nonzero only at their dofs.  In
  * the factor's order: P r is sparse, L y = P r visits only the elimination
- * tree above its rows (cholmod_solve2 with Bset), then D L' z = y (dense)
- * and u = u0 + P' z.  0 when accepted (finite, residual <= correction_tol),
- * else 1: the caller solves in full. */
+ * tree above its rows, then D L' z = y (dense) and u = u0 + P' z
+ * (mech_factor_correct).  0 when accepted (finite, residual <=
+ * correction_tol), else 1: the caller solves in full. */
 static int correction_solve_rhs(mech_system *m, const double *F, double Fnorm, const double *u0,
                                 double *u, double *resid)
 {
     size_t n = m->ndof;
     double t0 = dem_seconds();
-    cholmod_common *c = &m->c;
-    /* y = L^-1 P r on the elimination tree of the changed rows, into Zc */
-    if (correction_forward(m, u0, NULL)) {
-        m->t_solve += dem_seconds() - t0;
-        return 1;
-    }
-    double *Z = m->Zc->x;
-    const SuiteSparse_long *Xi = m->Xset->i, *Xp = m->Xset->p;
-    int ok = cholmod_l_solve2(CHOLMOD_DLt, m->L, m->Zc, NULL, &m->X, NULL, &m->Yc, &m->Ec, c);
-    for (SuiteSparse_long a = Xp[0]; a < Xp[1]; a++)
-        Z[Xi[a]] = 0;
-    if (!ok) {
-        m->t_solve += dem_seconds() - t0;
-        return 1;
-    }
-    const double *z = m->X->x;
-    const SuiteSparse_long *Perm = m->L->Perm;
-    int finite = 1;
-    for (size_t i = 0; i < n; i++) {
-        size_t j = (size_t)Perm[i];
-        u[j] = u0[j] + z[i];
-        finite &= isfinite(u[j]) != 0;
-    }
+    int bad = mech_factor_correct(m, u0, u);
     m->t_solve += dem_seconds() - t0;
-    if (!finite)
+    if (bad)
         return 1;
+    for (size_t j = 0; j < n; j++)
+        if (!isfinite(u[j]))
+            return 1;
     *resid = mech_residual_rhs(m, F, Fnorm, u);
     if (!(*resid <= m->correction_tol))
         return 1;
@@ -92,10 +71,10 @@ dem_status mech_solve(mech_system *m, double *u, double *resid, char *err, size_
         m->correction_fallbacks++;
     }
     double t0 = dem_seconds();
-    if (!cholmod_l_solve2(CHOLMOD_A, m->L, m->B, NULL, &m->X, NULL, &m->Y, &m->E, &m->c))
+    const double *x = mech_factor_solve_F(m);
+    if (!x)
         return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD solve failed (status %d)",
-                         m->c.status);
-    const double *x = m->X->x;
+                         mech_factor_status(m));
     for (size_t j = 0; j < m->ndof; j++) {
         if (!isfinite(x[j]))
             return mech_fail(err, errlen, EXIT_SINGULAR,
@@ -144,74 +123,6 @@ static void residual_pair(mech_system *m, const double *u, const double *uc, dou
     *resc = m->Fcnorm > 0 ? sc / m->Fcnorm : sc;
 }
 
-/* The forward half of the correction solve (correction_solve_rhs) for the
- * reference solution u0: y = L^-1 P r on the elimination tree above the
- * changed springs' rows, written into the dense column zcol (zero
- * elsewhere).  0, or 1: the caller solves in full. */
-static int correction_forward(mech_system *m, const double *u0, double *zcol)
-{
-    size_t n = m->ndof;
-    cholmod_common *c = &m->c;
-    if (!m->Rc) {
-        m->Rc = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
-        m->Zc = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
-        m->cmark = xcalloc(n ? n : 1, 1);
-        if (!m->Rc || !m->Zc)
-            return 1;
-    }
-    if (!zcol) /* the single right-hand side's buffer */
-        zcol = m->Zc->x;
-    size_t cap = 6 * m->npend;
-    if (!m->Bset || m->Bset->nzmax < cap) {
-        if (m->Bset)
-            cholmod_l_free_sparse(&m->Bset, c);
-        m->Bset =
-            cholmod_l_allocate_sparse(n, 1, cap < 64 ? 64 : 2 * cap, 1, 1, 0, CHOLMOD_PATTERN, c);
-        if (!m->Bset)
-            return 1;
-    }
-    double *R = m->Rc->x;
-    SuiteSparse_long *Bi = m->Bset->i, *Bp = m->Bset->p;
-    size_t nz = 0;
-    for (size_t q = 0; q < m->npend; q++) {
-        size_t k = m->pend_k[q];
-        const int64_t *d = m->sdof + 6 * k;
-        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        double dn, ds;
-        mech_spring_disp(m, k, u0, &dn, &ds);
-        double fn = m->pend_dkn[q] * dn, fs = m->pend_dks[q] * ds;
-        double mr = m->pend_dkr && m->pend_dkr[q] != 0 /* --bending */
-                        ? m->pend_dkr[q] * mech_spring_rot(m, k, u0)
-                        : 0;
-        for (int p = 0; p < 6; p++) {
-            if (d[p] < 0)
-                continue;
-            SuiteSparse_long i = m->pinv[d[p]];
-            R[i] -= bn[p] * fn + bs[p] * fs + mech_bend_br[p] * mr;
-            if (!m->cmark[i])
-                m->cmark[i] = 1, Bi[nz++] = i;
-        }
-    }
-    for (size_t a = 1; a < nz; a++) {
-        SuiteSparse_long v = Bi[a];
-        size_t b = a;
-        for (; b > 0 && Bi[b - 1] > v; b--)
-            Bi[b] = Bi[b - 1];
-        Bi[b] = v;
-    }
-    Bp[0] = 0, Bp[1] = (SuiteSparse_long)nz;
-    int ok = cholmod_l_solve2(CHOLMOD_L, m->L, m->Rc, m->Bset, &m->Xc, &m->Xset, &m->Y2, &m->E2, c);
-    for (size_t a = 0; a < nz; a++)
-        R[Bi[a]] = 0, m->cmark[Bi[a]] = 0;
-    if (!ok)
-        return 1;
-    const double *Xv = m->Xc->x;
-    const SuiteSparse_long *Xi = m->Xset->i, *Xp = m->Xset->p;
-    for (SuiteSparse_long a = Xp[0]; a < Xp[1]; a++)
-        zcol[Xi[a]] = Xv[Xi[a]];
-    return 0;
-}
-
 /* The end of a corrected pair solve: accept (0) when both are finite and
  * their residuals within the correction tolerance, else 1 (the caller
  * solves with the factor). */
@@ -236,7 +147,6 @@ static int correction_solve_pair(mech_system *m, double *u, double *uc, double *
 {
     size_t n = m->ndof;
     double t0 = dem_seconds();
-    cholmod_common *c = &m->c;
     /* One changed spring vector b (a contact flip, a shear failure in
      * compression: dkn or dks of one bond): both residuals are multiples
      * of b, r = alpha b and r_c = beta b, so one correction solve serves
@@ -251,61 +161,24 @@ static int correction_solve_pair(mech_system *m, double *u, double *uc, double *
             q1 = q, shear1 = m->pend_dkn[q] == 0;
         nvec += nv;
     }
+    int bad;
     if (nvec == 1) {
         double dn, ds, dnc, dsc;
         mech_spring_disp_pair(m, m->pend_k[q1], m->u0, m->u0c, &dn, &ds, &dnc, &dsc);
         double a = shear1 ? ds : dn, ac = shear1 ? dsc : dnc;
         int by_c = a == 0; /* b'u0 = 0: u does not change, u_c does */
-        if (!m->Zc2) {
-            m->Zc2 = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
-            if (!m->Zc2)
-                return 1;
-        }
-        double *Z = m->Zc2->x;
-        int bad = correction_forward(m, by_c ? m->u0c : m->u0, Z);
-        int ok = !bad &&
-                 cholmod_l_solve2(CHOLMOD_DLt, m->L, m->Zc2, NULL, &m->X2c, NULL, &m->Y2c,
-                                  &m->E2c, c);
-        memset(Z, 0, n * sizeof *Z);
-        if (!ok) {
-            m->t_solve += dem_seconds() - t0;
-            return 1;
-        }
-        const double *z = m->X2c->x;
-        const SuiteSparse_long *Perm = m->L->Perm;
         double f = by_c ? 1 : ac / a; /* u gets z (or nothing), u_c gets f z */
-        int finite = 1;
-        for (size_t i = 0; i < n; i++) {
-            size_t j = (size_t)Perm[i];
-            u[j] = m->u0[j] + (by_c ? 0 : z[i]);
-            uc[j] = m->u0c[j] + f * z[i];
-            finite &= isfinite(u[j]) && isfinite(uc[j]);
-        }
-        return pair_accept(m, t0, finite, u, uc, resid, residc);
+        bad = mech_factor_correct_one(m, by_c, f, u, uc);
+    } else {
+        bad = mech_factor_correct_pair(m, u, uc);
     }
-    if (!m->Z2c) {
-        m->Z2c = cholmod_l_zeros(n, 2, CHOLMOD_REAL, c);
-        if (!m->Z2c)
-            return 1;
-    }
-    double *Z = m->Z2c->x;
-    int bad = correction_forward(m, m->u0, Z) || correction_forward(m, m->u0c, Z + n);
-    int ok = !bad &&
-             cholmod_l_solve2(CHOLMOD_DLt, m->L, m->Z2c, NULL, &m->X2c, NULL, &m->Y2c, &m->E2c, c);
-    memset(Z, 0, 2 * n * sizeof *Z);
-    if (!ok) {
+    if (bad) {
         m->t_solve += dem_seconds() - t0;
         return 1;
     }
-    const double *z = m->X2c->x;
-    const SuiteSparse_long *Perm = m->L->Perm;
     int finite = 1;
-    for (size_t i = 0; i < n; i++) {
-        size_t j = (size_t)Perm[i];
-        u[j] = m->u0[j] + z[i];
-        uc[j] = m->u0c[j] + z[n + i];
+    for (size_t j = 0; j < n; j++)
         finite &= isfinite(u[j]) && isfinite(uc[j]);
-    }
     return pair_accept(m, t0, finite, u, uc, resid, residc);
 }
 
@@ -341,17 +214,13 @@ dem_status mech_solve_pair(mech_system *m, double *u, double *uc, double *resid,
         m->correction_fallbacks++;
     }
     double t0 = dem_seconds();
-    if (!m->B2) {
-        m->B2 = cholmod_l_zeros(n, 2, CHOLMOD_REAL, &m->c);
-        if (!m->B2)
-            return mech_fail(err, errlen, EXIT_DATA, "out of memory in the two-load solve");
-    }
-    memcpy(m->B2->x, m->F, n * sizeof(double));
-    memcpy((double *)m->B2->x + n, m->Fc, n * sizeof(double));
-    if (!cholmod_l_solve2(CHOLMOD_A, m->L, m->B2, NULL, &m->X2, NULL, &m->Y2s, &m->E2s, &m->c))
+    int oom;
+    const double *x = mech_factor_solve_pair(m, &oom);
+    if (oom)
+        return mech_fail(err, errlen, EXIT_DATA, "out of memory in the two-load solve");
+    if (!x)
         return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD solve failed (status %d)",
-                         m->c.status);
-    const double *x = m->X2->x;
+                         mech_factor_status(m));
     for (size_t j = 0; j < n; j++) {
         if (!isfinite(x[j]) || !isfinite(x[n + j]))
             return mech_fail(err, errlen, EXIT_SINGULAR,
@@ -389,23 +258,20 @@ static dem_status refine_rhs(mech_system *m, int which, double *u, double *resid
     memcpy(best, u, n * sizeof *best);
     double best_res = *resid;
     int st = 0;
-    cholmod_dense *D = NULL, *Y = NULL, *E = NULL, *R = NULL;
     for (int step = 0; step < max_steps && best_res > tol; step++) {
         double t0 = dem_seconds();
         mech_spring_residual_rhs(m, F, u, r, 0); /* r = F - K u */
-        if (!R)
-            R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &m->c);
-        if (!R) {
+        int oom;
+        const double *d = mech_factor_solve_refine(m, r, &oom);
+        if (oom) {
             st = mech_fail(err, errlen, EXIT_DATA, "out of memory in iterative refinement");
             break;
         }
-        memcpy(R->x, r, n * sizeof *r);
-        if (!cholmod_l_solve2(CHOLMOD_A, m->L, R, NULL, &D, NULL, &Y, &E, &m->c)) {
+        if (!d) {
             st = mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD solve failed (status %d)",
-                           m->c.status);
+                           mech_factor_status(m));
             break;
         }
-        const double *d = D->x;
         for (size_t j = 0; j < n; j++)
             u[j] += d[j];
         m->refinements++;
@@ -426,10 +292,6 @@ static dem_status refine_rhs(mech_system *m, int which, double *u, double *resid
         if (!isfinite(u[j]))
             st = mech_fail(err, errlen, EXIT_SINGULAR,
                            "the solution is not finite: the stiffness matrix is singular");
-    cholmod_l_free_dense(&D, &m->c);
-    cholmod_l_free_dense(&Y, &m->c);
-    cholmod_l_free_dense(&E, &m->c);
-    cholmod_l_free_dense(&R, &m->c);
     free(r);
     free(best);
     return st;

@@ -11,6 +11,13 @@
 
 #include <gsl/gsl_eigen.h>
 
+#include "factor.h"
+
+/* The solver of K's factor (factor.h): the matrices and factors of this
+ * file are allocated with it, and K + mu K_sigma is analysed with K's
+ * permutation. */
+static cholmod_common *common(const mech_system *m) { return mech_factor_common(m->factor); }
+
 void stability_spring_ksigma(const mech_system *m, size_t k, double fn, double fs, int terms,
                              double out[36])
 {
@@ -52,8 +59,8 @@ dem_status stability_init(stability_system *s, mech_system *m, int terms, char *
     if (terms < STABILITY_TERMS_FULL || terms > STABILITY_TERMS_TRANSVERSE)
         return dem_fail(err, errlen, DEM_EUSAGE, "unknown stability terms %d", terms);
     s->terms = terms;
-    s->Ksig = cholmod_l_copy_sparse(m->K, &m->c);
-    s->A = cholmod_l_copy_sparse(m->K, &m->c);
+    s->Ksig = cholmod_l_copy_sparse(m->K, common(m));
+    s->A = cholmod_l_copy_sparse(m->K, common(m));
     s->mode = xcalloc(m->ndof ? m->ndof : 1, sizeof *s->mode);
     if (!s->Ksig || !s->A) {
         stability_free(s, m);
@@ -64,10 +71,10 @@ dem_status stability_init(stability_system *s, mech_system *m, int terms, char *
 
 void stability_free(stability_system *s, mech_system *m)
 {
-    cholmod_l_free_sparse(&s->Ksig, &m->c);
-    cholmod_l_free_sparse(&s->A, &m->c);
-    cholmod_l_free_factor(&s->L, &m->c);
-    cholmod_l_free_factor(&s->LL, &m->c);
+    cholmod_l_free_sparse(&s->Ksig, common(m));
+    cholmod_l_free_sparse(&s->A, common(m));
+    cholmod_l_free_factor(&s->L, common(m));
+    cholmod_l_free_factor(&s->LL, common(m));
     free(s->mode);
     s->mode = NULL;
 }
@@ -106,17 +113,17 @@ static void form_A(stability_system *s, const mech_system *m, double mu)
 long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
                                size_t errlen)
 {
-    if (!s->L && !(s->L = cholmod_l_copy_factor(m->L, &m->c))) {
+    if (!s->L && !(s->L = cholmod_l_copy_factor(mech_factor_cholmod(m->factor), common(m)))) {
         dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
         return -1;
     }
     form_A(s, m, mu);
-    cholmod_l_factorize(s->A, s->L, &m->c);
+    cholmod_l_factorize(s->A, s->L, common(m));
     s->factorizations++;
-    if (m->c.status < 0) {
+    if (common(m)->status < 0) {
         dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
                                          "(status %d)",
-             m->c.status);
+             common(m)->status);
         return -1;
     }
     const SuiteSparse_long *Lp = s->L->p;
@@ -129,20 +136,20 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
 }
 
 /* The symbolic analysis of s->LL: simplicial, K's pattern, the permutation
- * of K's factor (given, postordered), with m->c's settings saved and
+ * of K's factor (given, postordered), with its solver's settings saved and
  * restored (mech.c's factor stays simplicial LDL').  Simplicial, not
  * supernodal: with this machine's reference BLAS the supernodal LL' took
  * 1.7 x as long on the 10 000-grain K (docs/PERFORMANCE.md). */
 static dem_status analyze_ll(stability_system *s, mech_system *m, char *err, size_t errlen)
 {
-    cholmod_common *c = &m->c;
+    cholmod_common *c = common(m);
     int supernodal = c->supernodal, nmethods = c->nmethods, ordering = c->method[0].ordering,
         postorder = c->postorder;
     c->supernodal = CHOLMOD_SIMPLICIAL;
     c->nmethods = 1;
     c->method[0].ordering = CHOLMOD_GIVEN;
     c->postorder = 1;
-    s->LL = cholmod_l_analyze_p(s->A, m->L->Perm, NULL, 0, c);
+    s->LL = cholmod_l_analyze_p(s->A, mech_factor_cholmod(m->factor)->Perm, NULL, 0, c);
     c->supernodal = supernodal, c->nmethods = nmethods, c->method[0].ordering = ordering;
     c->postorder = postorder;
     if (!s->LL)
@@ -156,7 +163,7 @@ int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, 
     if (!s->LL && analyze_ll(s, m, err, errlen))
         return -1;
     form_A(s, m, mu);
-    cholmod_common *c = &m->c;
+    cholmod_common *c = common(m);
     int final_ll = c->final_ll;
     c->final_ll = 1; /* LL': stops at the first non-positive pivot (LDL' does not) */
     cholmod_l_factorize(s->A, s->LL, c);
@@ -264,7 +271,7 @@ static int lobpcg_basis(double **V, double **KV, double **BV, int np, double the
 /* The buckling mode of the current state from the last one, without a
  * factorization of K + mu K_sigma: LOBPCG (one vector; Knyazev 2001) for
  * the largest theta of (-K_sigma) x = theta K x, preconditioned with K's
- * own factor (m->L, current), until theta changes by less than
+ * own factor (mech_factor_cholmod(m->factor), current), until theta changes by less than
  * STABILITY_LOBPCG_TOL relative or STABILITY_LOBPCG_ITERATIONS.  The
  * result in s->mode (the sign of the last mode, unit inf-norm; s->mode_grain)
  * and its Rayleigh quotient phi'K phi / (-phi'K_sigma phi), recomputed
@@ -274,10 +281,10 @@ static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, c
                        size_t errlen)
 {
     size_t n = m->ndof;
-    cholmod_dense *R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &m->c);
+    cholmod_dense *R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, common(m));
     gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc(3);
     if (!R || !ws) {
-        cholmod_l_free_dense(&R, &m->c);
+        cholmod_l_free_dense(&R, common(m));
         if (ws)
             gsl_eigen_symmv_free(ws);
         return dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
@@ -307,13 +314,13 @@ static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, c
         /* w = K^-1 (B x - theta K x), K-orthonormalized against x and p */
         for (size_t j = 0; j < n; j++)
             r[j] = BV[0][j] - theta * KV[0][j];
-        cholmod_dense *W = cholmod_l_solve(CHOLMOD_A, m->L, R, &m->c);
+        cholmod_dense *W = cholmod_l_solve(CHOLMOD_A, mech_factor_cholmod(m->factor), R, common(m));
         if (!W) {
             st = dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
             break;
         }
         memcpy(V[1], W->x, n * sizeof *V[1]);
-        cholmod_l_free_dense(&W, &m->c);
+        cholmod_l_free_dense(&W, common(m));
         sym_mult(m->K, V[1], KV[1], n);
         sym_mult(s->Ksig, V[1], BV[1], n);
         for (size_t j = 0; j < n; j++)
@@ -369,7 +376,7 @@ static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, c
         }
     }
     free(buf), free(x0), free(tmp);
-    cholmod_l_free_dense(&R, &m->c);
+    cholmod_l_free_dense(&R, common(m));
     gsl_eigen_symmv_free(ws);
     return st;
 }
@@ -381,7 +388,7 @@ static dem_status inverse_iteration(stability_system *s, mech_system *m, double 
                              size_t errlen)
 {
     size_t n = m->ndof;
-    cholmod_dense *B = cholmod_l_zeros(n, 1, CHOLMOD_REAL, &m->c);
+    cholmod_dense *B = cholmod_l_zeros(n, 1, CHOLMOD_REAL, common(m));
     if (!B)
         return dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
     double *phi = s->mode, *b = B->x;
@@ -393,9 +400,9 @@ static dem_status inverse_iteration(stability_system *s, mech_system *m, double 
         for (size_t j = 0; j < n; j++)
             b[j] = -b[j];
         cholmod_dense *X = cholmod_l_solve(
-            CHOLMOD_A, s->test == STABILITY_TEST_INERTIA ? s->L : s->LL, B, &m->c);
+            CHOLMOD_A, s->test == STABILITY_TEST_INERTIA ? s->L : s->LL, B, common(m));
         if (!X) {
-            cholmod_l_free_dense(&B, &m->c);
+            cholmod_l_free_dense(&B, common(m));
             return dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
         }
         const double *x = X->x;
@@ -404,10 +411,10 @@ static dem_status inverse_iteration(stability_system *s, mech_system *m, double 
             big = fmax(big, fabs(x[j]));
         for (size_t j = 0; j < n; j++)
             phi[j] = big > 0 ? x[j] / big : 0;
-        cholmod_l_free_dense(&X, &m->c);
+        cholmod_l_free_dense(&X, common(m));
     }
     *rq = rayleigh(s, m, phi, b);
-    cholmod_l_free_dense(&B, &m->c);
+    cholmod_l_free_dense(&B, common(m));
     set_mode_grain(s, m);
     return DEM_OK;
 }

@@ -106,7 +106,7 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
 
 /* Is K + mu K_sigma positive definite?  Its LL' factorization into s->LL
  * (simplicial; analysed at the first call: K's pattern, the permutation of
- * K's factor; m->c's own settings restored), which stops at the first
+ * K's factor; its solver's own settings restored), which stops at the first
  * non-positive (or NaN) pivot.  1 positive definite (s->LL then factors
  * it), 0 not, -1 if CHOLMOD failed (message in err). */
 int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, size_t errlen);

@@ -18,6 +18,7 @@
 
 #include "bond.h"
 #include "events.h"
+#include "factor.h"
 #include "mech.h"
 #include "unit.h"
 #include "util.h"
@@ -81,14 +82,15 @@ static int build_triangle(mech_system *m, grain_set *g, bond_set *b, double bend
 /* y = K x from the maintained values of K (upper triangle). */
 static void kmul(mech_system *m, const double *x, double *y)
 {
-    cholmod_dense *X = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
-    cholmod_dense *Y = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
+    cholmod_common *c = mech_factor_common(m->factor);
+    cholmod_dense *X = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, c);
+    cholmod_dense *Y = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, c);
     memcpy(X->x, x, m->ndof * sizeof *x);
     double one[2] = {1, 0}, zero[2] = {0, 0};
-    cholmod_l_sdmult(m->K, 0, one, zero, X, Y, &m->c);
+    cholmod_l_sdmult(m->K, 0, one, zero, X, Y, c);
     memcpy(y, Y->x, m->ndof * sizeof *y);
-    cholmod_l_free_dense(&X, &m->c);
-    cholmod_l_free_dense(&Y, &m->c);
+    cholmod_l_free_dense(&X, c);
+    cholmod_l_free_dense(&Y, c);
 }
 
 /* The first event of system m1 (u its unit solution) by hand: min over

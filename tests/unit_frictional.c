@@ -166,8 +166,8 @@ static double run1(blocks *s, double scale, double *u, event_stats *st, int *rc,
                    size_t msglen)
 {
     mech_system *m = &s->m;
-    for (size_t j = 0; j < m->ndof; j++) /* the load and its copy for CHOLMOD */
-        m->F[j] *= scale, ((double *)m->B->x)[j] *= scale;
+    for (size_t j = 0; j < m->ndof; j++) /* (the full solve copies F for CHOLMOD) */
+        m->F[j] *= scale;
     m->Fnorm *= scale;
     event_options eo;
     event_options_defaults(&eo);

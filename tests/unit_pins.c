@@ -19,6 +19,7 @@
 
 #include <cholmod.h>
 
+#include "factor.h"
 #include "mech.h"
 #include "model.h"
 #include "stream.h"
@@ -52,12 +53,11 @@ static double kjj(const mech_system *m, int64_t dof)
 /* The pivot with the smallest D_j / K_jj; its ratio in *ratio. */
 static size_t smallest_pivot(const mech_system *m, double *ratio)
 {
-    const SuiteSparse_long *Lp = m->L->p, *Perm = m->L->Perm;
-    const double *Lx = m->L->x;
+    const int64_t *Perm = mech_factor_perm(m->factor);
     size_t best = 0;
     double br = INFINITY;
     for (size_t j = 0; j < m->ndof; j++) {
-        double r = Lx[Lp[j]] / kjj(m, Perm[j]);
+        double r = mech_factor_pivot(m->factor, j) / kjj(m, Perm[j]);
         if (r < br)
             br = r, best = j;
     }
@@ -91,7 +91,8 @@ int main(void)
     size_t npin = m.npin;
     m.npin = 0; /* K and its factor without the pins */
     int st = mech_refactor(&m, err, sizeof err);
-    if ((size_t)m.L->minor < m.ndof) {
+    size_t order;
+    if ((size_t)mech_factor_minor(&m, &order) < m.ndof) {
         /* an exactly zero pivot stops LDL': then that pivot is the mode */
         printf("# unpinned factor stopped at an exactly zero pivot (%s)\n", err);
         CHECK(st != 0, "unpinned: a zero pivot is reported");
