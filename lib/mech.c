@@ -14,6 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cholmod.h>
+
 #include "mech_internal.h"
 #include "util.h"
 
@@ -394,6 +396,14 @@ void mech_print_build_stats(FILE *f, const mech_system *m)
     stat_fint(f, "pin_suspects", m->pin_suspects);
     stat_fint(f, "pin_suspects_rigid", m->pin_suspects_rigid);
     stat_fdouble(f, "seconds_factor", m->t_factor);
+}
+
+const char *mech_ordering_name(const mech_system *m)
+{
+    return m->analyze_ordering == CHOLMOD_AMD      ? "amd"
+           : m->analyze_ordering == CHOLMOD_METIS  ? "metis"
+           : m->analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
+                                                   : "other";
 }
 
 void mech_free(mech_system *m)

@@ -13,9 +13,10 @@
 #include <stdint.h>
 #include <stdio.h>
 
-/* K is still a CHOLMOD matrix (m->K, read in place by lib/stability.c and
- * lib/updated_springs.c); the factor and the solver's state are not
- * (m->factor, factor.h). */
+/* Only for lib/events.c, which compares m->analyze_ordering with CHOLMOD's
+ * ordering codes: nothing declared here needs it (K is a CHOLMOD matrix by
+ * its struct tag, below; the factor and the solver's state are opaque,
+ * factor.h).  To go when events.c prints mech_ordering_name(m). */
 #include <cholmod.h>
 
 #include "bond.h"
@@ -124,7 +125,9 @@ typedef struct {
     bond_material mat;
     int ordering;
     mech_factor *factor; /* K's simplicial LDL' factor (updatable), its solver and buffers */
-    cholmod_sparse *K;  /* upper triangle, values maintained (allocated by the factor's solver) */
+    /* K: upper triangle, values maintained; a CHOLMOD matrix (allocated by
+     * the factor's solver), whose readers include <cholmod.h> themselves */
+    struct cholmod_sparse_struct *K;
     int stale;          /* factor does not match K (refactor before the next solve) */
     long updates, refactorizations, updown_calls;
     double rcond;       /* cholmod_rcond of the current factor (updated or fresh) */
@@ -190,6 +193,9 @@ void mech_free(mech_system *m);
  * sizes, pruning, pins, factor and timings, without dropped_sections and
  * seconds (the tool's). */
 void mech_print_build_stats(FILE *f, const mech_system *m);
+/* The fill-reducing ordering the analysis chose: "amd", "metis",
+ * "nesdis" or "other" (load-step's --stats key ordering). */
+const char *mech_ordering_name(const mech_system *m);
 /* 1 if pivot j (in the factor's order) of the current LDL' factor belongs
  * to a rigid mode: z = P' L^-T e_j has z'Kz < MECH_MODE_TOL z'|K|z with
  * z'Kz evaluated from K's entries.  Used by the pin detection. */
@@ -197,7 +203,7 @@ int mech_pivot_is_rigid(mech_system *m, size_t j);
 
 /* Position of entry (i, j), i <= j, in an upper-triangular sparse matrix
  * with sorted row indices (K, or a matrix with K's pattern); -1 if absent. */
-int64_t mech_sparse_pos(const cholmod_sparse *K, int64_t i, int64_t j);
+int64_t mech_sparse_pos(const struct cholmod_sparse_struct *K, int64_t i, int64_t j);
 
 /* Normal and shear displacement of a spring for the displacement vector u. */
 void mech_spring_disp(const mech_system *m, size_t bond, const double *u, double *dn, double *ds);

@@ -14,6 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cholmod.h>
+
 #include "factor.h"
 #include "mech_internal.h"
 #include "util.h"

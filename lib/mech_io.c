@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cholmod.h>
+
 #include "util.h"
 
 int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)

@@ -16,6 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cholmod.h>
+
 #include "bond.h"
 #include "events.h"
 #include "factor.h"

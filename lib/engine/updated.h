@@ -54,6 +54,7 @@
 #ifndef DEM_UPDATED_H
 #define DEM_UPDATED_H
 
+#include <cholmod.h> /* lu_tangent.K: the CHOLMOD matrix m->K */
 #include <umfpack.h>
 
 #include "run.h"
