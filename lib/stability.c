@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cholmod.h>
 #include <gsl/gsl_eigen.h>
 
 #include "factor.h"

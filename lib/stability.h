@@ -15,7 +15,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include <cholmod.h>
+/* CHOLMOD's matrices and factors by their struct tags (lib/stability.c
+ * includes <cholmod.h>): this header does not bring the solver in. */
+struct cholmod_sparse_struct;
+struct cholmod_factor_struct;
 
 #include "mech.h"
 #include "util.h"
@@ -70,12 +73,14 @@ void stability_spring_ksigma(const mech_system *m, size_t k, double fn, double f
 typedef struct {
     int terms;            /* STABILITY_TERMS_* */
     int test;             /* STABILITY_TEST_*: how the multiplier's factorizations decide */
-    cholmod_sparse *Ksig; /* K_sigma, upper triangle, K's pattern */
-    cholmod_sparse *A;    /* K + mu K_sigma (K's pattern) */
-    cholmod_factor *L;    /* a copy of K's factor: its symbolic analysis, refactored
-                           * (stability_negative_pivots; made at its first call) */
-    cholmod_factor *LL;   /* LL' of A (stability_posdef; its own analysis
-                           * with K's permutation, made at its first call) */
+    struct cholmod_sparse_struct *Ksig; /* K_sigma, upper triangle, K's pattern */
+    struct cholmod_sparse_struct *A;    /* K + mu K_sigma (K's pattern) */
+    /* a copy of K's factor: its symbolic analysis, refactored
+     * (stability_negative_pivots; made at its first call) */
+    struct cholmod_factor_struct *L;
+    /* LL' of A (stability_posdef; its own analysis with K's permutation,
+     * made at its first call) */
+    struct cholmod_factor_struct *LL;
     double *mode;         /* the last buckling mode (ndof), unit inf-norm */
     int64_t mode_grain;   /* load-bearing grain of the mode's largest |(ux, uy)| (-1: none) */
     int have_mode;        /* mode holds a buckling mode (the warm start of the next check) */

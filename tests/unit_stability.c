@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cholmod.h>
+
 #include "mech.h"
 #include "stability.h"
 #include "unit.h"
