@@ -138,7 +138,7 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
 
 /* The symbolic analysis of s->LL: simplicial, K's pattern, the permutation
  * of K's factor (given, postordered), with its solver's settings saved and
- * restored (mech.c's factor stays simplicial LDL').  Simplicial, not
+ * restored (K's factor stays simplicial LDL').  Simplicial, not
  * supernodal: with this machine's reference BLAS the supernodal LL' took
  * 1.7 x as long on the 10 000-grain K (docs/PERFORMANCE.md). */
 static dem_status analyze_ll(stability_system *s, mech_system *m, char *err, size_t errlen)

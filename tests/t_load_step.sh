@@ -53,7 +53,7 @@ check "update vs exact: same elements and modes" test "$(cut -f1,8,9 u.tsv | md5
 worst=$(paste u.tsv x.tsv | awk -F'\t' '{d=($2-$14)/$14; if(d<0)d=-d; if(d>w)w=d} END{printf "%.3g", w}')
 check "update vs exact: load factors agree ($worst <= 1e-8)" awk -v w="$worst" 'BEGIN{exit !(w <= 1e-8)}'
 # the correction solve (default) against a full solve after every update
-# (lib/mech.c, correction_solve): the same events, load factors to 1e-9
+# (lib/mech_solve.c, correction_solve): the same events, load factors to 1e-9
 "$BIN/load-step" --events 1000 --frames-every 0 --solve full --stats big.dem >full.dem 2>full.txt
 events full.dem >f.tsv
 nc=$(stat_of correction_solves upd.txt)

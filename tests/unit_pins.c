@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The rigid-mode test of the pin detection (lib/mech.c,
+/* The rigid-mode test of the pin detection (lib/mech_factor.c,
  * mech_pivot_is_rigid) on fixtures/cement_small.dem (39 grains): a pivot of
  * the LDL' factor is a rigid mode when z = P' L^-T e_j, its mode, has
  * z'Kz at rounding level against z'|K|z, evaluated from K itself.
