@@ -4,9 +4,10 @@
  * lib/mech_prune.c (rattlers and mechanisms), lib/mech_load.c (the load
  * patterns and the membrane's forces), lib/mech_factor.c (everything that
  * touches the solver: K's triplets, analysis, factorization, pins, rank
- * updates, rcond, the solves' CHOLMOD side), lib/mech_solve.c (the solves'
- * logic: full, correction, pair, refinement), lib/mech_io.c (the stream)
- * and lib/mech_deformed.c (the deformed geometry). */
+ * updates, rcond, the solves' CHOLMOD side), lib/mech_springs.c (spring
+ * changes: K's values, the pending list, the rank updates), lib/mech_solve.c
+ * (the solves' logic: full, correction, pair, refinement), lib/mech_io.c
+ * (the stream) and lib/mech_deformed.c (the deformed geometry). */
 #ifndef DEM_MECH_INTERNAL_H
 #define DEM_MECH_INTERNAL_H
 
@@ -57,6 +58,14 @@ void mech_factor_release(mech_system *m);
 /* K freed and the factor's numeric and symbolic parts with it, the solver
  * kept (before a new pattern: mech_add_springs). */
 void mech_factor_drop(mech_system *m);
+/* One cholmod_updown of spring k: update (1) or downdate (0) of the ncol
+ * columns sqrt(scale2[c]) vec[c] on its 6 local dofs; and one for the
+ * springs bond[0..n) whose dkn or dks has the sign of the update, a column
+ * sqrt(|dk|) b each.  0, or EXIT_SINGULAR / EXIT_DATA with a message. */
+int mech_updown(mech_system *m, size_t k, int update, const double *scale2,
+                const double *const *vec, int ncol, char *err, size_t errlen);
+int mech_updown_many(mech_system *m, int update, size_t n, const size_t *bond,
+                     const double *dkn, const double *dks, char *err, size_t errlen);
 /* CHOLMOD's status of the last call (for the messages). */
 int mech_factor_status(const mech_system *m);
 /* K^-1 F (mech_factor_solve_F), K^-1 [F Fc] (n then n entries; *oom: out
