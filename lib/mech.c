@@ -53,6 +53,20 @@ int64_t mech_sparse_pos(const cholmod_sparse *K, int64_t i, int64_t j)
     return -1;
 }
 
+/* K's CHOLMOD integers are int64_t (mech_K_colptr, mech_K_rows). */
+_Static_assert(sizeof(SuiteSparse_long) == sizeof(int64_t), "SuiteSparse_long is not 64-bit");
+
+size_t mech_K_nnz(const mech_system *m)
+{
+    return (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+}
+
+const int64_t *mech_K_colptr(const mech_system *m) { return (const int64_t *)m->K->p; }
+
+const int64_t *mech_K_rows(const mech_system *m) { return (const int64_t *)m->K->i; }
+
+const double *mech_K_values(const mech_system *m) { return m->K->x; }
+
 /* K += dkn bn^T bn + dks bs^T bs for spring s (values only). */
 void mech_add_spring_values(mech_system *m, size_t s, double dkn, double dks)
 {

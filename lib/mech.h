@@ -204,6 +204,15 @@ int mech_pivot_is_rigid(mech_system *m, size_t j);
 /* Position of entry (i, j), i <= j, in an upper-triangular sparse matrix
  * with sorted row indices (K, or a matrix with K's pattern); -1 if absent. */
 int64_t mech_sparse_pos(const struct cholmod_sparse_struct *K, int64_t i, int64_t j);
+/* K's entries as plain arrays (compressed columns, upper triangle, rows
+ * sorted in each column): the ndof + 1 column starts, the row indices and
+ * the values of its mech_K_nnz(m) entries, in place (valid until K's
+ * pattern changes: mech_add_springs).  A matrix with K's pattern keeps its
+ * values in that order (mech_sparse_pos(m->K, i, j) is an entry's place). */
+size_t mech_K_nnz(const mech_system *m);
+const int64_t *mech_K_colptr(const mech_system *m);
+const int64_t *mech_K_rows(const mech_system *m);
+const double *mech_K_values(const mech_system *m);
 
 /* Normal and shear displacement of a spring for the displacement vector u. */
 void mech_spring_disp(const mech_system *m, size_t bond, const double *u, double *dn, double *ds);

@@ -32,7 +32,12 @@ struct mech_factor {
     cholmod_sparse *Bset, *Xset;          /* ... the rows of the sparse forward solve */
     char *cmark;                          /* touched rows of Rc */
     cholmod_dense *Rr, *Dr, *Yr, *Er;     /* the refinement's solve */
+    mech_factor *parent; /* a twin (mech_factor_twin): the factor whose solver it uses */
+    int ll;              /* a twin: LL' (1) or LDL' (0) */
 };
+
+/* The solver of f: its own, or its parent's for a twin. */
+static cholmod_common *solver(mech_factor *f) { return f->parent ? &f->parent->c : &f->c; }
 
 mech_factor *mech_factor_new(void)
 {
@@ -47,6 +52,11 @@ void mech_factor_free(mech_factor *f)
 {
     if (!f)
         return;
+    if (f->parent) {
+        cholmod_l_free_factor(&f->L, solver(f));
+        free(f);
+        return;
+    }
     cholmod_l_free_factor(&f->L, &f->c);
     cholmod_dense **cd[] = {&f->X,   &f->B,   &f->Y,   &f->E,   &f->Rc,  &f->Zc,  &f->Xc,
                             &f->Yc,  &f->Ec,  &f->Y2,  &f->E2,  &f->B2,  &f->X2,  &f->Y2s,
@@ -86,9 +96,86 @@ double mech_factor_pivot(const mech_factor *f, size_t j)
     return ((const double *)f->L->x)[((const SuiteSparse_long *)f->L->p)[j]];
 }
 
-struct cholmod_common_struct *mech_factor_common(mech_factor *f) { return &f->c; }
+int mech_factor_last_status(const mech_factor *f)
+{
+    return f->parent ? f->parent->c.status : f->c.status;
+}
 
-struct cholmod_factor_struct *mech_factor_cholmod(mech_factor *f) { return f->L; }
+int mech_factor_solve(mech_factor *f, const double *b, double *x)
+{
+    cholmod_common *c = solver(f);
+    size_t n = f->L->n;
+    cholmod_dense *B = cholmod_l_zeros(n, 1, CHOLMOD_REAL, c);
+    if (!B)
+        return -1;
+    memcpy(B->x, b, n * sizeof *b);
+    cholmod_dense *X = cholmod_l_solve(CHOLMOD_A, f->L, B, c);
+    cholmod_l_free_dense(&B, c);
+    if (!X)
+        return -1;
+    memcpy(x, X->x, n * sizeof *x);
+    cholmod_l_free_dense(&X, c);
+    return 0;
+}
+
+mech_factor *mech_factor_twin(mech_factor *f, int ll)
+{
+    mech_factor *t = xcalloc(1, sizeof *t);
+    t->parent = f, t->ll = ll;
+    return t;
+}
+
+/* The LL' twin's analysis: K's pattern, the parent's permutation given,
+ * simplicial and postordered, the solver's settings restored. */
+static cholmod_factor *analyze_ll(mech_factor *t, cholmod_sparse *A)
+{
+    cholmod_common *c = solver(t);
+    int supernodal = c->supernodal, nmethods = c->nmethods, ordering = c->method[0].ordering,
+        postorder = c->postorder;
+    c->supernodal = CHOLMOD_SIMPLICIAL;
+    c->nmethods = 1;
+    c->method[0].ordering = CHOLMOD_GIVEN;
+    c->postorder = 1;
+    cholmod_factor *L = cholmod_l_analyze_p(A, t->parent->L->Perm, NULL, 0, c);
+    c->supernodal = supernodal, c->nmethods = nmethods, c->method[0].ordering = ordering;
+    c->postorder = postorder;
+    return L;
+}
+
+int mech_factor_twin_factorize(mech_factor *t, const struct cholmod_sparse_struct *K,
+                               const double *x)
+{
+    cholmod_common *c = solver(t);
+    /* the matrix: K's pattern (its arrays, read only), the values x */
+    cholmod_sparse A = *K;
+    A.x = (double *)x;
+    if (!t->L && !t->ll && !(t->L = cholmod_l_copy_factor(t->parent->L, c)))
+        return -1;
+    if (!t->L && t->ll && !(t->L = analyze_ll(t, &A)))
+        return -2;
+    int final_ll = c->final_ll;
+    if (t->ll)
+        c->final_ll = 1; /* LL': stops at the first non-positive pivot (LDL' does not) */
+    cholmod_l_factorize(&A, t->L, c);
+    c->final_ll = final_ll;
+    return c->status < 0 ? -3 : 0;
+}
+
+long mech_factor_nonpositive_pivots(const mech_factor *f)
+{
+    const SuiteSparse_long *Lp = f->L->p;
+    const double *Lx = f->L->x;
+    size_t n = f->L->n, upto = (size_t)f->L->minor < n ? (size_t)f->L->minor : n;
+    long neg = upto < n; /* a zero pivot stops LDL': singular */
+    for (size_t j = 0; j < upto; j++)
+        neg += !(Lx[Lp[j]] > 0);
+    return neg;
+}
+
+int mech_factor_completed(const mech_factor *f)
+{
+    return mech_factor_last_status(f) != CHOLMOD_NOT_POSDEF && (size_t)f->L->minor >= f->L->n;
+}
 
 int mech_factor_status(const mech_system *m) { return m->factor->c.status; }
 

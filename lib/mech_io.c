@@ -10,21 +10,19 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <cholmod.h>
-
 #include "util.h"
 
 int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)
 {
-    const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
-    const double *Kx = m->K->x;
+    const int64_t *Kp = mech_K_colptr(m), *Ki = mech_K_rows(m);
+    const double *Kx = mech_K_values(m);
     size_t n = m->ndof;
     char buf[32];
     fprintf(fk, "%%%%MatrixMarket matrix coordinate real symmetric\n");
     fprintf(fk, "%% K = TM^T KM TM (Eq. 5) of the intact specimen, pins included\n");
     fprintf(fk, "%zu %zu %ld\n", n, n, (long)Kp[n]);
     for (size_t j = 0; j < n; j++) {
-        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++) {
+        for (int64_t p = Kp[j]; p < Kp[j + 1]; p++) {
             dem_fmt_double(buf, Kx[p]);
             /* upper entry (i, j) written as the lower entry (j, i) */
             fprintf(fk, "%zu %ld %s\n", j + 1, (long)Ki[p] + 1, buf);

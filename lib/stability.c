@@ -9,15 +9,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <cholmod.h>
 #include <gsl/gsl_eigen.h>
 
 #include "factor.h"
-
-/* The solver of K's factor (factor.h): the matrices and factors of this
- * file are allocated with it, and K + mu K_sigma is analysed with K's
- * permutation. */
-static cholmod_common *common(const mech_system *m) { return mech_factor_common(m->factor); }
 
 void stability_spring_ksigma(const mech_system *m, size_t k, double fn, double fs, int terms,
                              double out[36])
@@ -60,30 +54,29 @@ dem_status stability_init(stability_system *s, mech_system *m, int terms, char *
     if (terms < STABILITY_TERMS_FULL || terms > STABILITY_TERMS_TRANSVERSE)
         return dem_fail(err, errlen, DEM_EUSAGE, "unknown stability terms %d", terms);
     s->terms = terms;
-    s->Ksig = cholmod_l_copy_sparse(m->K, common(m));
-    s->A = cholmod_l_copy_sparse(m->K, common(m));
+    size_t nz = mech_K_nnz(m);
+    s->ksig = xmalloc_array(nz ? nz : 1, sizeof *s->ksig);
+    s->A = xmalloc_array(nz ? nz : 1, sizeof *s->A);
+    memcpy(s->ksig, mech_K_values(m), nz * sizeof *s->ksig);
+    memcpy(s->A, mech_K_values(m), nz * sizeof *s->A);
     s->mode = xcalloc(m->ndof ? m->ndof : 1, sizeof *s->mode);
-    if (!s->Ksig || !s->A) {
-        stability_free(s, m);
-        return dem_fail(err, errlen, DEM_EDATA, "out of memory setting up the stability check");
-    }
     return DEM_OK;
 }
 
 void stability_free(stability_system *s, mech_system *m)
 {
-    cholmod_l_free_sparse(&s->Ksig, common(m));
-    cholmod_l_free_sparse(&s->A, common(m));
-    cholmod_l_free_factor(&s->L, common(m));
-    cholmod_l_free_factor(&s->LL, common(m));
-    free(s->mode);
-    s->mode = NULL;
+    (void)m;
+    mech_factor_free(s->ldl);
+    mech_factor_free(s->llt);
+    free(s->ksig), free(s->A), free(s->mode);
+    s->ldl = s->llt = NULL;
+    s->ksig = s->A = s->mode = NULL;
 }
 
 void stability_assemble(stability_system *s, const mech_system *m, const double *u)
 {
-    double *Sx = s->Ksig->x, ks[36];
-    memset(Sx, 0, ((const SuiteSparse_long *)s->Ksig->p)[m->ndof] * sizeof *Sx);
+    double *Sx = s->ksig, ks[36];
+    memset(Sx, 0, mech_K_nnz(m) * sizeof *Sx);
     for (size_t k = 0; k < m->nbond; k++) {
         if (!m->active[k] || m->bb[k] < 0)
             continue;
@@ -96,7 +89,7 @@ void stability_assemble(stability_system *s, const mech_system *m, const double 
                 continue;
             for (int q = 0; q < 6; q++)
                 if (d[q] >= 0 && d[p] <= d[q])
-                    Sx[mech_sparse_pos(s->Ksig, d[p], d[q])] += ks[6 * p + q];
+                    Sx[mech_sparse_pos(m->K, d[p], d[q])] += ks[6 * p + q];
         }
     }
 }
@@ -104,9 +97,9 @@ void stability_assemble(stability_system *s, const mech_system *m, const double 
 /* A = K + mu K_sigma */
 static void form_A(stability_system *s, const mech_system *m, double mu)
 {
-    size_t nz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
-    const double *Kx = m->K->x, *Sx = s->Ksig->x;
-    double *Ax = s->A->x;
+    size_t nz = mech_K_nnz(m);
+    const double *Kx = mech_K_values(m), *Sx = s->ksig;
+    double *Ax = s->A;
     for (size_t i = 0; i < nz; i++)
         Ax[i] = Kx[i] + mu * Sx[i];
 }
@@ -114,79 +107,59 @@ static void form_A(stability_system *s, const mech_system *m, double mu)
 long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
                                size_t errlen)
 {
-    if (!s->L && !(s->L = cholmod_l_copy_factor(mech_factor_cholmod(m->factor), common(m)))) {
+    if (!s->ldl)
+        s->ldl = mech_factor_twin(m->factor, 0);
+    form_A(s, m, mu);
+    int st = mech_factor_twin_factorize(s->ldl, m->K, s->A);
+    if (st == -1) {
         dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
         return -1;
     }
-    form_A(s, m, mu);
-    cholmod_l_factorize(s->A, s->L, common(m));
     s->factorizations++;
-    if (common(m)->status < 0) {
-        dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
-                                         "(status %d)",
-             common(m)->status);
+    if (st) {
+        dem_fail(err, errlen, DEM_ESINGULAR,
+                 "CHOLMOD factorization failed in the stability check (status %d)",
+                 mech_factor_last_status(s->ldl));
         return -1;
     }
-    const SuiteSparse_long *Lp = s->L->p;
-    const double *Lx = s->L->x;
-    size_t n = s->L->n, upto = (size_t)s->L->minor < n ? (size_t)s->L->minor : n;
-    long neg = upto < n; /* a zero pivot stops LDL': singular at mu */
-    for (size_t j = 0; j < upto; j++)
-        neg += !(Lx[Lp[j]] > 0);
-    return neg;
-}
-
-/* The symbolic analysis of s->LL: simplicial, K's pattern, the permutation
- * of K's factor (given, postordered), with its solver's settings saved and
- * restored (K's factor stays simplicial LDL').  Simplicial, not
- * supernodal: with this machine's reference BLAS the supernodal LL' took
- * 1.7 x as long on the 10 000-grain K (docs/PERFORMANCE.md). */
-static dem_status analyze_ll(stability_system *s, mech_system *m, char *err, size_t errlen)
-{
-    cholmod_common *c = common(m);
-    int supernodal = c->supernodal, nmethods = c->nmethods, ordering = c->method[0].ordering,
-        postorder = c->postorder;
-    c->supernodal = CHOLMOD_SIMPLICIAL;
-    c->nmethods = 1;
-    c->method[0].ordering = CHOLMOD_GIVEN;
-    c->postorder = 1;
-    s->LL = cholmod_l_analyze_p(s->A, mech_factor_cholmod(m->factor)->Perm, NULL, 0, c);
-    c->supernodal = supernodal, c->nmethods = nmethods, c->method[0].ordering = ordering;
-    c->postorder = postorder;
-    if (!s->LL)
-        return dem_fail(err, errlen, DEM_EDATA,
-                    "CHOLMOD analysis failed in the stability check (status %d)", c->status);
-    return DEM_OK;
+    /* a zero pivot stops LDL': singular at mu, counted as one */
+    return mech_factor_nonpositive_pivots(s->ldl);
 }
 
 int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, size_t errlen)
 {
-    if (!s->LL && analyze_ll(s, m, err, errlen))
-        return -1;
+    /* its own analysis at the first call: K's pattern, the permutation of
+     * K's factor (mech_factor_twin) */
+    if (!s->llt)
+        s->llt = mech_factor_twin(m->factor, 1);
     form_A(s, m, mu);
-    cholmod_common *c = common(m);
-    int final_ll = c->final_ll;
-    c->final_ll = 1; /* LL': stops at the first non-positive pivot (LDL' does not) */
-    cholmod_l_factorize(s->A, s->LL, c);
-    c->final_ll = final_ll;
-    s->factorizations++;
-    if (c->status < 0) {
-        dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD factorization failed in the stability check "
-                                         "(status %d)",
-             c->status);
+    int st = mech_factor_twin_factorize(s->llt, m->K, s->A);
+    if (st == -2) {
+        mech_factor_free(s->llt);
+        s->llt = NULL;
+        dem_fail(err, errlen, DEM_EDATA,
+                 "CHOLMOD analysis failed in the stability check (status %d)",
+                 mech_factor_last_status(m->factor));
         return -1;
     }
-    return c->status != CHOLMOD_NOT_POSDEF && (size_t)s->LL->minor >= s->LL->n;
+    s->factorizations++;
+    if (st) {
+        dem_fail(err, errlen, DEM_ESINGULAR,
+                 "CHOLMOD factorization failed in the stability check (status %d)",
+                 mech_factor_last_status(s->llt));
+        return -1;
+    }
+    return mech_factor_completed(s->llt);
 }
 
-/* y = A x for an upper-triangular symmetric A. */
-static void sym_mult(const cholmod_sparse *A, const double *x, double *y, size_t n)
+/* y = A x for a symmetric A of K's pattern (upper triangle) and values Ax. */
+static void sym_mult(const mech_system *m, const double *Ax, const double *x, double *y)
 {
-    const SuiteSparse_long *Ap = A->p, *Ai = A->i;
-    const double *Ax = A->x;
+    const int64_t *Ap = mech_K_colptr(m), *Ai = mech_K_rows(m);
+    size_t n = m->ndof;
     memset(y, 0, n * sizeof *y);
     for (size_t j = 0; j < n; j++)
-        for (SuiteSparse_long p = Ap[j]; p < Ap[j + 1]; p++) {
+        for (int64_t p = Ap[j]; p < Ap[j + 1]; p++) {
             size_t i = (size_t)Ai[p];
             y[i] += Ax[p] * x[j];
             if (i != j)
@@ -202,10 +175,10 @@ static double rayleigh(const stability_system *s, const mech_system *m, const do
 {
     size_t n = m->ndof;
     double num = 0, den = 0;
-    sym_mult(m->K, phi, b, n);
+    sym_mult(m, mech_K_values(m), phi, b);
     for (size_t j = 0; j < n; j++)
         num += phi[j] * b[j];
-    sym_mult(s->Ksig, phi, b, n);
+    sym_mult(m, s->ksig, phi, b);
     for (size_t j = 0; j < n; j++)
         den -= phi[j] * b[j];
     return den > 0 && num > 0 ? num / den : INFINITY;
@@ -272,7 +245,7 @@ static int lobpcg_basis(double **V, double **KV, double **BV, int np, double the
 /* The buckling mode of the current state from the last one, without a
  * factorization of K + mu K_sigma: LOBPCG (one vector; Knyazev 2001) for
  * the largest theta of (-K_sigma) x = theta K x, preconditioned with K's
- * own factor (mech_factor_cholmod(m->factor), current), until theta changes by less than
+ * own factor (current), until theta changes by less than
  * STABILITY_LOBPCG_TOL relative or STABILITY_LOBPCG_ITERATIONS.  The
  * result in s->mode (the sign of the last mode, unit inf-norm; s->mode_grain)
  * and its Rayleigh quotient phi'K phi / (-phi'K_sigma phi), recomputed
@@ -282,16 +255,11 @@ static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, c
                        size_t errlen)
 {
     size_t n = m->ndof;
-    cholmod_dense *R = cholmod_l_zeros(n, 1, CHOLMOD_REAL, common(m));
     gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc(3);
-    if (!R || !ws) {
-        cholmod_l_free_dense(&R, common(m));
-        if (ws)
-            gsl_eigen_symmv_free(ws);
+    if (!ws)
         return dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
-    }
     /* the basis [x, w, p] and its images under K and B = -K_sigma */
-    double *buf = xcalloc(9 * n, sizeof *buf), *r = R->x;
+    double *buf = xcalloc(9 * n, sizeof *buf), *r = xcalloc(n ? n : 1, sizeof *r);
     double *V[3] = {buf, buf + n, buf + 2 * n}, *KV[3] = {buf + 3 * n, buf + 4 * n, buf + 5 * n},
            *BV[3] = {buf + 6 * n, buf + 7 * n, buf + 8 * n};
     double *x0 = xcalloc(n, sizeof *x0), *tmp = xcalloc(n, sizeof *tmp);
@@ -303,8 +271,8 @@ static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, c
     /* images of basis vector i, K-normalized; 0 if it vanished */
     for (int it = 0; it <= STABILITY_LOBPCG_ITERATIONS && !st; it++) {
         if (it == 0) {
-            sym_mult(m->K, V[0], KV[0], n);
-            sym_mult(s->Ksig, V[0], BV[0], n);
+            sym_mult(m, mech_K_values(m), V[0], KV[0]);
+            sym_mult(m, s->ksig, V[0], BV[0]);
             double nk = sqrt(dot(V[0], KV[0], n));
             if (!(nk > 0) || !isfinite(nk))
                 break; /* no start: *rq INFINITY below */
@@ -315,15 +283,12 @@ static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, c
         /* w = K^-1 (B x - theta K x), K-orthonormalized against x and p */
         for (size_t j = 0; j < n; j++)
             r[j] = BV[0][j] - theta * KV[0][j];
-        cholmod_dense *W = cholmod_l_solve(CHOLMOD_A, mech_factor_cholmod(m->factor), R, common(m));
-        if (!W) {
+        if (mech_factor_solve(m->factor, r, V[1])) {
             st = dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
             break;
         }
-        memcpy(V[1], W->x, n * sizeof *V[1]);
-        cholmod_l_free_dense(&W, common(m));
-        sym_mult(m->K, V[1], KV[1], n);
-        sym_mult(s->Ksig, V[1], BV[1], n);
+        sym_mult(m, mech_K_values(m), V[1], KV[1]);
+        sym_mult(m, s->ksig, V[1], BV[1]);
         for (size_t j = 0; j < n; j++)
             BV[1][j] = -BV[1][j];
         int nb = lobpcg_basis(V, KV, BV, np, theta, n);
@@ -376,46 +341,38 @@ static dem_status lobpcg_mode(stability_system *s, mech_system *m, double *rq, c
             set_mode_grain(s, m);
         }
     }
-    free(buf), free(x0), free(tmp);
-    cholmod_l_free_dense(&R, common(m));
+    free(buf), free(x0), free(tmp), free(r);
     gsl_eigen_symmv_free(ws);
     return st;
 }
 
 /* The buckling mode by inverse iteration with the factor of K + mu K_sigma
- * (current in s->LL or s->L, by s->test; started from the last mode when there is one), and its
- * Rayleigh quotient. */
+ * (current in s->llt or s->ldl, by s->test; started from the last mode
+ * when there is one), and its Rayleigh quotient. */
 static dem_status inverse_iteration(stability_system *s, mech_system *m, double *rq, char *err,
                              size_t errlen)
 {
     size_t n = m->ndof;
-    cholmod_dense *B = cholmod_l_zeros(n, 1, CHOLMOD_REAL, common(m));
-    if (!B)
-        return dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
-    double *phi = s->mode, *b = B->x;
+    double *phi = s->mode, *b = xcalloc(n ? n : 1, sizeof *b), *x = xcalloc(n ? n : 1, sizeof *x);
     if (!s->have_mode)
         for (size_t j = 0; j < n; j++)
             phi[j] = 1 + 0.1 * (double)(j % 7);
     for (int it = 0; it < STABILITY_MODE_ITERATIONS; it++) {
-        sym_mult(s->Ksig, phi, b, n);
+        sym_mult(m, s->ksig, phi, b);
         for (size_t j = 0; j < n; j++)
             b[j] = -b[j];
-        cholmod_dense *X = cholmod_l_solve(
-            CHOLMOD_A, s->test == STABILITY_TEST_INERTIA ? s->L : s->LL, B, common(m));
-        if (!X) {
-            cholmod_l_free_dense(&B, common(m));
+        if (mech_factor_solve(s->test == STABILITY_TEST_INERTIA ? s->ldl : s->llt, b, x)) {
+            free(b), free(x);
             return dem_fail(err, errlen, DEM_ESINGULAR, "CHOLMOD solve failed in the stability check");
         }
-        const double *x = X->x;
         double big = 0;
         for (size_t j = 0; j < n; j++)
             big = fmax(big, fabs(x[j]));
         for (size_t j = 0; j < n; j++)
             phi[j] = big > 0 ? x[j] / big : 0;
-        cholmod_l_free_dense(&X, common(m));
     }
     *rq = rayleigh(s, m, phi, b);
-    cholmod_l_free_dense(&B, common(m));
+    free(b), free(x);
     set_mode_grain(s, m);
     return DEM_OK;
 }

@@ -15,11 +15,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* CHOLMOD's matrices and factors by their struct tags (lib/stability.c
- * includes <cholmod.h>): this header does not bring the solver in. */
-struct cholmod_sparse_struct;
-struct cholmod_factor_struct;
 
+#include "factor.h"
 #include "mech.h"
 #include "util.h"
 
@@ -73,14 +70,14 @@ void stability_spring_ksigma(const mech_system *m, size_t k, double fn, double f
 typedef struct {
     int terms;            /* STABILITY_TERMS_* */
     int test;             /* STABILITY_TEST_*: how the multiplier's factorizations decide */
-    struct cholmod_sparse_struct *Ksig; /* K_sigma, upper triangle, K's pattern */
-    struct cholmod_sparse_struct *A;    /* K + mu K_sigma (K's pattern) */
-    /* a copy of K's factor: its symbolic analysis, refactored
+    double *ksig;         /* K_sigma's values, K's pattern (mech_K_colptr, mech_K_rows) */
+    double *A;            /* K + mu K_sigma's values (K's pattern; NULL before stability_init) */
+    /* LDL' of K + mu K_sigma on a copy of K's factor, refactored
      * (stability_negative_pivots; made at its first call) */
-    struct cholmod_factor_struct *L;
-    /* LL' of A (stability_posdef; its own analysis with K's permutation,
-     * made at its first call) */
-    struct cholmod_factor_struct *LL;
+    mech_factor *ldl;
+    /* LL' of K + mu K_sigma (stability_posdef; its own analysis with K's
+     * permutation, made at its first call) */
+    mech_factor *llt;
     double *mode;         /* the last buckling mode (ndof), unit inf-norm */
     int64_t mode_grain;   /* load-bearing grain of the mode's largest |(ux, uy)| (-1: none) */
     int have_mode;        /* mode holds a buckling mode (the warm start of the next check) */
@@ -99,7 +96,7 @@ dem_status stability_init(stability_system *s, mech_system *m, int terms, char *
                           size_t errlen);
 void stability_free(stability_system *s, mech_system *m);
 
-/* K_sigma of the spring forces of the displacements u (the unit load's) into s->Ksig. */
+/* K_sigma of the spring forces of the displacements u (the unit load's) into s->ksig. */
 void stability_assemble(stability_system *s, const mech_system *m, const double *u);
 
 /* Number of negative pivots of the LDL' factorization of K + mu K_sigma
@@ -109,16 +106,16 @@ void stability_assemble(stability_system *s, const mech_system *m, const double 
 long stability_negative_pivots(stability_system *s, mech_system *m, double mu, char *err,
                                size_t errlen);
 
-/* Is K + mu K_sigma positive definite?  Its LL' factorization into s->LL
+/* Is K + mu K_sigma positive definite?  Its LL' factorization into s->llt
  * (simplicial; analysed at the first call: K's pattern, the permutation of
  * K's factor; its solver's own settings restored), which stops at the first
- * non-positive (or NaN) pivot.  1 positive definite (s->LL then factors
+ * non-positive (or NaN) pivot.  1 positive definite (s->llt then factors
  * it), 0 not, -1 if CHOLMOD failed (message in err). */
 int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, size_t errlen);
 
 /* An upper bound of the multiplier of the state u without a factorization:
  * the Rayleigh quotient of the last buckling mode under K_sigma(u)
- * (assembled into s->Ksig; INFINITY before the first mode). */
+ * (assembled into s->ksig; INFINITY before the first mode). */
 double stability_mode_bound(stability_system *s, mech_system *m, const double *u);
 
 /* The stability multiplier of the state u (the unit load's solution; K_sigma

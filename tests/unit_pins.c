@@ -17,8 +17,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-#include <cholmod.h>
-
 #include "factor.h"
 #include "mech.h"
 #include "model.h"
@@ -42,9 +40,9 @@ static int build(mech_system *m, int loading, int ordering)
 
 static double kjj(const mech_system *m, int64_t dof)
 {
-    const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
-    const double *Kx = m->K->x;
-    for (SuiteSparse_long p = Kp[dof]; p < Kp[dof + 1]; p++)
+    const int64_t *Kp = mech_K_colptr(m), *Ki = mech_K_rows(m);
+    const double *Kx = mech_K_values(m);
+    for (int64_t p = Kp[dof]; p < Kp[dof + 1]; p++)
         if (Ki[p] == dof)
             return Kx[p];
     return 0;

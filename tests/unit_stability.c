@@ -8,8 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <cholmod.h>
-
 #include "mech.h"
 #include "stability.h"
 #include "unit.h"
@@ -167,11 +165,11 @@ static void ksigma_vs_finite_differences(void)
     double *x = xcalloc(m.ndof, sizeof *x), form = 0, local = 0;
     for (size_t j = 0; j < m.ndof; j++)
         x[j] = sin(1.0 + 3.7 * (double)j);
-    const SuiteSparse_long *Sp = s.Ksig->p, *Si = s.Ksig->i;
-    const double *Sx = s.Ksig->x;
+    const int64_t *Sp = mech_K_colptr(&m), *Si = mech_K_rows(&m); /* K_sigma: K's pattern */
+    const double *Sx = s.ksig;
     for (size_t j = 0; j < m.ndof; j++)
-        for (SuiteSparse_long p = Sp[j]; p < Sp[j + 1]; p++)
-            form += Sx[p] * x[Si[p]] * x[j] * (Si[p] == (SuiteSparse_long)j ? 1 : 2);
+        for (int64_t p = Sp[j]; p < Sp[j + 1]; p++)
+            form += Sx[p] * x[Si[p]] * x[j] * (Si[p] == (int64_t)j ? 1 : 2);
     for (size_t k = 0; k < m.nbond; k++) {
         double dn, ds, ks[36];
         mech_spring_disp(&m, k, u, &dn, &ds);
