@@ -13,10 +13,15 @@
 #include <stdint.h>
 #include <stdio.h>
 
+/* Only for lib/events.c, which compares m->analyze_ordering with CHOLMOD's
+ * ordering codes: nothing declared here needs it (K is a CHOLMOD matrix by
+ * its struct tag, below; the factor and the solver's state are opaque,
+ * factor.h).  To go when events.c prints mech_ordering_name(m). */
 #include <cholmod.h>
 
 #include "bond.h"
 #include "boundary.h"
+#include "factor.h"
 #include "model.h"
 #include "ordering.h"
 #include "util.h" /* dem_status */
@@ -102,18 +107,13 @@ typedef struct {
                                       * per unit lambda, as the biaxial case */
     double *u0c;         /* the last solution of Fc (the correction solve's reference) */
     int have_u0c;
-    cholmod_dense *B2, *X2, *Y2s, *E2s; /* two-column solve buffers */
-    cholmod_dense *Z2c, *X2c, *Y2c, *E2c; /* the two-column correction solve */
-    cholmod_dense *Zc2;                  /* ... its one-vector case */
     int have_lateral_gauge; /* uniaxial-axial, membrane: grains used for the lateral strain */
     int64_t *gauge_left, *gauge_right; /* grain lists, -1 terminated */
     /* ---- laboratory boundaries (assemble --sides, --platen-friction;
      * docs/MODEL-boundaries.md) ---- */
     int sides;               /* SIDES_PLATEN or SIDES_MEMBRANE (boundary.h) */
     double platen_friction;  /* mu of the platen contacts (0: frictionless, no lift-off) */
-    size_t nmem[2];          /* membrane grains, left (0) and right (1) */
-    int64_t *mem_grain[2];   /* ... their grain ids, by y */
-    double *mem_trib[2];     /* ... their tributary lengths (mm) */
+    boundary_membrane_state membrane; /* its grains and tributary lengths (lib/boundary.c) */
     double mem_ramp, mem_held; /* membrane pressure per unit lambda, and held */
 
     /* ---- pins of unloaded rigid modes ---- */
@@ -124,12 +124,11 @@ typedef struct {
     /* ---- linear algebra ---- */
     bond_material mat;
     int ordering;
-    cholmod_common c;
-    cholmod_sparse *K;  /* upper triangle, values maintained */
-    cholmod_factor *L;  /* simplicial LDL' (updatable) */
-    int64_t *pinv;      /* inverse of L->Perm */
+    mech_factor *factor; /* K's simplicial LDL' factor (updatable), its solver and buffers */
+    /* K: upper triangle, values maintained; a CHOLMOD matrix (allocated by
+     * the factor's solver), whose readers include <cholmod.h> themselves */
+    struct cholmod_sparse_struct *K;
     int stale;          /* factor does not match K (refactor before the next solve) */
-    cholmod_dense *X, *B, *Y, *E; /* solve buffers */
     long updates, refactorizations, updown_calls;
     double rcond;       /* cholmod_rcond of the current factor (updated or fresh) */
     double rcond_fresh; /* ... of the last numeric factorization */
@@ -147,9 +146,6 @@ typedef struct {
     size_t *pend_k;        /* the pending spring changes: bond, dkn, dks */
     double *pend_dkn, *pend_dks;
     double *pend_dkr;      /* ... and dkr (--bending) */
-    cholmod_dense *Rc, *Zc, *Xc, *Yc, *Ec, *Y2, *E2; /* correction buffers (permuted order) */
-    cholmod_sparse *Bset, *Xset;
-    char *cmark;           /* touched rows of Rc */
     long corrections, correction_fallbacks;
 #define MECH_CORRECTION_MAX 64 /* more pending changes than this: a full solve */
     double t_update, t_solve, t_factor; /* seconds spent */
@@ -190,13 +186,16 @@ void mech_options_defaults(mech_options *o);
  * DEM_ECOLLAPSE, DEM_ESINGULAR (util.h) with a message in err, or
  * DEM_EUSAGE for a material, ratio, tolerance or ordering that is not
  * allowed. */
-dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b, const bond_material *mat,
-                      const mech_options *o, char *err, size_t errlen);
+dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b,
+                      const bond_material *mat, const mech_options *o, char *err, size_t errlen);
 void mech_free(mech_system *m);
 /* The --stats lines of assemble (key<TAB>value) to f: the built system's
  * sizes, pruning, pins, factor and timings, without dropped_sections and
  * seconds (the tool's). */
 void mech_print_build_stats(FILE *f, const mech_system *m);
+/* The fill-reducing ordering the analysis chose: "amd", "metis",
+ * "nesdis" or "other" (load-step's --stats key ordering). */
+const char *mech_ordering_name(const mech_system *m);
 /* 1 if pivot j (in the factor's order) of the current LDL' factor belongs
  * to a rigid mode: z = P' L^-T e_j has z'Kz < MECH_MODE_TOL z'|K|z with
  * z'Kz evaluated from K's entries.  Used by the pin detection. */
@@ -204,7 +203,16 @@ int mech_pivot_is_rigid(mech_system *m, size_t j);
 
 /* Position of entry (i, j), i <= j, in an upper-triangular sparse matrix
  * with sorted row indices (K, or a matrix with K's pattern); -1 if absent. */
-int64_t mech_sparse_pos(const cholmod_sparse *K, int64_t i, int64_t j);
+int64_t mech_sparse_pos(const struct cholmod_sparse_struct *K, int64_t i, int64_t j);
+/* K's entries as plain arrays (compressed columns, upper triangle, rows
+ * sorted in each column): the ndof + 1 column starts, the row indices and
+ * the values of its mech_K_nnz(m) entries, in place (valid until K's
+ * pattern changes: mech_add_springs).  A matrix with K's pattern keeps its
+ * values in that order (mech_sparse_pos(m->K, i, j) is an entry's place). */
+size_t mech_K_nnz(const mech_system *m);
+const int64_t *mech_K_colptr(const mech_system *m);
+const int64_t *mech_K_rows(const mech_system *m);
+const double *mech_K_values(const mech_system *m);
 
 /* Normal and shear displacement of a spring for the displacement vector u. */
 void mech_spring_disp(const mech_system *m, size_t bond, const double *u, double *dn, double *ds);
@@ -305,8 +313,8 @@ dem_status mech_refine_rhs(mech_system *m, int which, double *u, double *resid, 
  * current factor, at most max_steps times, until the relative residual is
  * <= tol or stops decreasing.  u holds the best iterate, *resid its
  * residual.  0 or EXIT_SINGULAR. */
-dem_status mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps, char *err,
-                       size_t errlen);
+dem_status mech_refine(mech_system *m, double *u, double *resid, double tol, int max_steps,
+                       char *err, size_t errlen);
 
 /* The rounding floor of the relative residual: eps | |K| |u| + |F| |_2 / |F|_2.
  * A residual near it cannot be computed, nor reduced, in double precision. */

@@ -81,14 +81,16 @@ static int build_triangle(mech_system *m, grain_set *g, bond_set *b, double bend
 /* y = K x from the maintained values of K (upper triangle). */
 static void kmul(mech_system *m, const double *x, double *y)
 {
-    cholmod_dense *X = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
-    cholmod_dense *Y = cholmod_l_zeros(m->ndof, 1, CHOLMOD_REAL, &m->c);
-    memcpy(X->x, x, m->ndof * sizeof *x);
-    double one[2] = {1, 0}, zero[2] = {0, 0};
-    cholmod_l_sdmult(m->K, 0, one, zero, X, Y, &m->c);
-    memcpy(y, Y->x, m->ndof * sizeof *y);
-    cholmod_l_free_dense(&X, &m->c);
-    cholmod_l_free_dense(&Y, &m->c);
+    const int64_t *Kp = mech_K_colptr(m), *Ki = mech_K_rows(m);
+    const double *Kx = mech_K_values(m);
+    memset(y, 0, m->ndof * sizeof *y);
+    for (size_t j = 0; j < m->ndof; j++)
+        for (int64_t p = Kp[j]; p < Kp[j + 1]; p++) {
+            size_t i = (size_t)Ki[p];
+            y[i] += Kx[p] * x[j];
+            if (i != j)
+                y[j] += Kx[p] * x[i];
+        }
 }
 
 /* The first event of system m1 (u its unit solution) by hand: min over

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The rigid-mode test of the pin detection (lib/mech.c,
+/* The rigid-mode test of the pin detection (lib/mech_factor.c,
  * mech_pivot_is_rigid) on fixtures/cement_small.dem (39 grains): a pivot of
  * the LDL' factor is a rigid mode when z = P' L^-T e_j, its mode, has
  * z'Kz at rounding level against z'|K|z, evaluated from K itself.
@@ -17,8 +17,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-#include <cholmod.h>
-
+#include "factor.h"
 #include "mech.h"
 #include "model.h"
 #include "stream.h"
@@ -41,9 +40,9 @@ static int build(mech_system *m, int loading, int ordering)
 
 static double kjj(const mech_system *m, int64_t dof)
 {
-    const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
-    const double *Kx = m->K->x;
-    for (SuiteSparse_long p = Kp[dof]; p < Kp[dof + 1]; p++)
+    const int64_t *Kp = mech_K_colptr(m), *Ki = mech_K_rows(m);
+    const double *Kx = mech_K_values(m);
+    for (int64_t p = Kp[dof]; p < Kp[dof + 1]; p++)
         if (Ki[p] == dof)
             return Kx[p];
     return 0;
@@ -52,12 +51,11 @@ static double kjj(const mech_system *m, int64_t dof)
 /* The pivot with the smallest D_j / K_jj; its ratio in *ratio. */
 static size_t smallest_pivot(const mech_system *m, double *ratio)
 {
-    const SuiteSparse_long *Lp = m->L->p, *Perm = m->L->Perm;
-    const double *Lx = m->L->x;
+    const int64_t *Perm = mech_factor_perm(m->factor);
     size_t best = 0;
     double br = INFINITY;
     for (size_t j = 0; j < m->ndof; j++) {
-        double r = Lx[Lp[j]] / kjj(m, Perm[j]);
+        double r = mech_factor_pivot(m->factor, j) / kjj(m, Perm[j]);
         if (r < br)
             br = r, best = j;
     }
@@ -91,7 +89,8 @@ int main(void)
     size_t npin = m.npin;
     m.npin = 0; /* K and its factor without the pins */
     int st = mech_refactor(&m, err, sizeof err);
-    if ((size_t)m.L->minor < m.ndof) {
+    size_t order;
+    if ((size_t)mech_factor_minor(&m, &order) < m.ndof) {
         /* an exactly zero pivot stops LDL': then that pivot is the mode */
         printf("# unpinned factor stopped at an exactly zero pivot (%s)\n", err);
         CHECK(st != 0, "unpinned: a zero pivot is reported");
