@@ -87,6 +87,14 @@ static int read_records(const dem_stream *s, crack_data *d, char *err, size_t er
     memset(&fr, 0, sizeof fr);
     memset(&dp, 0, sizeof dp);
     int rc = -1;
+    /* a stream straight from assemble (or from cement on a loaded one,
+     * which drops the old events): say what to do, not only what is missing */
+    if (!dem_find(s, "events")) {
+        snprintf(err, errlen, "%s: missing section 'events': no loading run in this stream; "
+                 "run load-step on it first (crack-stats analyses the events of a run)",
+                 s->source);
+        return -1;
+    }
     if (records_read_events(s, d->g.n, d->b.n, 1, &ev, err, errlen) != 0 ||
         records_read_frames(s, &ev, &fr, err, errlen) != 0 ||
         records_read_displacements(s, &fr, d->g.n, 0, &dp, err, errlen) != 0)

@@ -142,6 +142,13 @@ ev 27 12 -5 | bad angle_neg "angle_neg.dem:27: crack angle -5 outside [0, 180)"
 ev 27 2 -1 | bad load "load.dem:27: negative load factor -1"
 sed 's/^event\tload_factor/event\tload/' small.dem | bad column "column.dem: section 'events' has no column 'load_factor'"
 sed 's/^section events/section evnts/' small.dem | bad no_events "no_events.dem: missing section 'events'"
+# issue 35 item 10: a stream straight from assemble says what to do
+"$BIN/pack" --grains 60 --seed 3 | "$BIN/cement" | "$BIN/assemble" >unloaded.dem
+expect_fail 1 "crack-stats: unloaded.dem: missing section 'events': no loading run in this stream; run load-step on it first" "$CS" --out u --pass unloaded.dem
+check "unloaded: no tables written" test ! -e u/curve.tsv
+(set -o pipefail; "$BIN/pack" --grains 60 --seed 3 | "$BIN/cement" | "$BIN/assemble" | "$CS" --stats >pipe.out 2>pipe.err); rc=$?
+check "pack | cement | assemble | crack-stats --stats: exit $rc (1), 'run load-step on it first', empty stdout" \
+    sh -c "[ $rc -eq 1 ] && grep -q 'crack-stats: stdin: missing section .events.: .*run load-step on it first' pipe.err && [ ! -s pipe.out ]"
 awk -F'\t' -v OFS='\t' '/^section frames/{s=NR} s && NR==s+4{$2=9} {print}' small.dem | bad frame_event "frame_event.dem:36: frame 1 names event 9, which is not in the events section"
 awk -F'\t' -v OFS='\t' '/^section frames/{s=NR} s && NR==s+5{$2=1} {print}' small.dem | bad frame_order "frame_order.dem:37: frame events must not decrease: 1 after 2"
 awk -F'\t' -v OFS='\t' '/^section permeability/{s=NR} s && NR==s+4{$1=7} {print}' small.dem | bad perm_frame "perm_frame.dem:62: permeability of frame 7, which is not in the frames section"

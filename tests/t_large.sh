@@ -26,11 +26,20 @@ expect_fail 2 "max-increment" "$BIN/load-step" --geometry updated --max-incremen
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --control displacement a.dem
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --geometry-tol 0.1 a.dem
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --max-increment 0.01 a.dem
+# issue 35 item 10: each refusal names the option that was given, and only it
 expect_fail 2 "--stability-every runs on --geometry frozen only" "$BIN/load-step" --geometry updated --stability-every 1 a.dem
 printf 'kind\tuntil\ttarget\naxial\tnone\t-\n' >p.path
 expect_fail 2 "--geometry updated does not run --path" "$BIN/load-step" --geometry updated --path p.path a.dem
 "$BIN/assemble" --bending 0.1 sp.dem >bend.dem
 expect_fail 2 "a stream assembled with --bending runs on --geometry frozen only" "$BIN/load-step" --geometry updated bend.dem
+"$BIN/load-step" --geometry updated --stability-every 1 a.dem 2>r1.err >/dev/null
+"$BIN/load-step" --geometry updated --path p.path a.dem 2>r2.err >/dev/null
+"$BIN/load-step" --geometry updated bend.dem 2>r3.err >/dev/null
+check "the three refusals name one option each (not --path/--bending, not --stability-every/--bending, not --stability-every/--path)" \
+    sh -c '! grep -qE -- "--path|--bending" r1.err && ! grep -qE -- "--stability-every|--bending" r2.err && ! grep -qE -- "--stability-every|--path" r3.err'
+"$BIN/load-step" --help >help.txt
+check "--residual-tol's help gives both roles: the frozen loop's refactor trigger, the updated loop's equilibrium tolerance" \
+    sh -c 'grep -- "--residual-tol" help.txt | grep -q "geometry frozen: refactor when" && grep -- "--residual-tol" help.txt | grep -q "geometry updated: the equilibrium tolerance of each restoration"'
 expect_fail 2 "held under" "$BIN/load-step" --geometry updated --control displacement ul.dem
 
 # 2. the frozen default: --geometry frozen is the default, byte for byte
