@@ -75,6 +75,36 @@ static int check_id(const dem_section *sec, size_t row, int64_t id, const char *
                     what, row, id);
 }
 
+dem_status grains_check_box_extent(const grain_set *g, const char *source,
+                                   const char *width_name, const char *height_name, char *err,
+                                   size_t errlen)
+{
+    if (g->n == 0)
+        return DEM_OK;
+    double lo[2] = {g->x[0] - g->r[0], g->y[0] - g->r[0]};
+    double hi[2] = {g->x[0] + g->r[0], g->y[0] + g->r[0]};
+    for (size_t k = 1; k < g->n; k++) {
+        const double c[2] = {g->x[k], g->y[k]};
+        for (int d = 0; d < 2; d++) {
+            lo[d] = fmin(lo[d], c[d] - g->r[k]);
+            hi[d] = fmax(hi[d], c[d] + g->r[k]);
+        }
+    }
+    const double side[2] = {g->box_width, g->box_height};
+    const char *name[2] = {width_name, height_name}, *axis[2] = {"x", "y"};
+    for (int d = 0; d < 2; d++) {
+        double extent = hi[d] - lo[d];
+        if (side[d] > MODEL_BOX_EXTENT_MAX * extent) {
+            snprintf(err, errlen, "%s: %s %.9g is inconsistent with the grains: more than %g x "
+                     "their extent in %s (%g to %g mm: %g mm; docs/FORMAT.md)",
+                     source, name[d], side[d], MODEL_BOX_EXTENT_MAX, axis[d], lo[d], hi[d],
+                     extent);
+            return DEM_EDATA;
+        }
+    }
+    return DEM_OK;
+}
+
 dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
                               size_t errlen)
 {
@@ -125,6 +155,9 @@ dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overl
         g->y[k] = y;
         g->r[k] = r;
     }
+    if (grains_check_box_extent(g, s->source ? s->source : "stream", "header key 'box_width'",
+                                "header key 'box_height'", err, errlen) != DEM_OK)
+        goto fail;
     if (check_overlap) {
         size_t i, j;
         if (cells_first_overlap(g->n, g->x, g->y, g->r, 0.0, OVERLAP_REL_TOL, &i, &j)) {

@@ -38,6 +38,20 @@ void bond_set_free(bond_set *b);
  * DEM_OK, or DEM_EDATA with "file:line: what" in err. */
 dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overlap, char *err,
                               size_t errlen);
+/* A box may be at most this many times the grains' extent (from the lowest
+ * x - r to the highest x + r, and likewise in y) on each side: a packing
+ * fills its box (pack: about 1), the hand-made streams of the tests come
+ * within 7; beyond 10 over 90 % of each side is empty, the platens sit far
+ * from every grain and the box only scales the loads and the stresses
+ * (1 / box_width) into nonsense.  docs/FORMAT.md. */
+#define MODEL_BOX_EXTENT_MAX 10.0
+/* The box of g against its grains (MODEL_BOX_EXTENT_MAX); width_name and
+ * height_name name the keys or options that set the box in the message
+ * ("source: header key 'box_width' ..." with "header key 'box_width'").
+ * No grains: nothing to compare, DEM_OK.  Else DEM_EDATA and err. */
+dem_status grains_check_box_extent(const grain_set *g, const char *source,
+                                   const char *width_name, const char *height_name, char *err,
+                                   size_t errlen);
 /* Write box_width/box_height header keys and the "grains" section. */
 void grains_to_stream(dem_stream *s, const grain_set *g);
 

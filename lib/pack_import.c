@@ -240,7 +240,10 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
     memcpy(g->r, r, n * sizeof *r);
     g->box_width = width;
     g->box_height = height;
-    rc = DEM_OK;
+    /* the readers' rule (model.h), so that pack writes no stream the next
+     * tool refuses */
+    if ((rc = grains_check_box_extent(g, path, "--width", "--height", err, errlen)) != DEM_OK)
+        grain_set_free(g);
 done:
     free(line);
     free(x);

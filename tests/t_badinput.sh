@@ -251,6 +251,32 @@ done
 printf '1e6\t0.5\t0.2\n' > far.tsv
 expect_bad "pack --from: grain at x = 1e6" far.tsv "box" "$BIN/pack" --from far.tsv
 
+# --- a box absurd for its grains (issue 35 item 11): at most 10 x the grains'
+# extent on each side (docs/FORMAT.md), refused at reading, naming the key ----
+for tp in $TOOLS; do
+    t=${tp%%:*}; s=${tp#*:}
+    edit_key $s.dem box_width 1e14 > boxwide.dem; both boxwide
+    expect_bad "$t: box width 1e14 for grains within 10 mm" boxwide.dem \
+        "=header key 'box_width' 1e+14 is inconsistent with the grains: more than 10 x their extent in x" run_tool "$t" boxwide.dem
+    expect_bad "$t: box width 1e14 (binary)" boxwide.bin "=header key 'box_width' 1e+14 is inconsistent" run_tool "$t" boxwide.bin
+    edit_key $s.dem box_height 1e14 > boxtall.dem
+    expect_bad "$t: box height 1e14" boxtall.dem \
+        "=header key 'box_height' 1e+14 is inconsistent with the grains: more than 10 x their extent in y" run_tool "$t" boxtall.dem
+done
+# the bound itself: one grain spanning [0, 1] x [0, 1]; a box 10 x 10 is read,
+# 10.000001 is not (either side)
+box_stream() { printf 'DEMSTREAM 1 text\nbox_width %s\nbox_height %s\nend_header\nsection grains 1\nid\tx\ty\tr\ni\tf\tf\tf\n0\t0.5\t0.5\t0.5\nend_stream\n' "$1" "$2"; }
+box_stream 10 10 > box10.dem
+"$BIN/cement" box10.dem > box10.out 2> box10.err; rc=$?
+check "a box of 10 x the grains' extent is read (cement exit $rc, $(head -c 100 box10.err))" test "$rc" -eq 0 -a -s box10.out
+box_stream 10.000001 10 > box10w.dem
+expect_bad "cement: box width 10.000001 for an extent of 1 mm" box10w.dem "=header key 'box_width' 10.000001 is inconsistent with the grains: more than 10 x their extent in x (0 to 1 mm: 1 mm" "$BIN/cement" box10w.dem
+box_stream 10 10.000001 > box10h.dem
+expect_bad "cement: box height 10.000001 for an extent of 1 mm" box10h.dem "=header key 'box_height' 10.000001 is inconsistent" "$BIN/cement" box10h.dem
+printf '1\t1\t0.5\n2\t1\t0.5\n' > boxwide.tsv
+expect_bad "pack --from: --width 40 for grains 2 mm across" boxwide.tsv "=--width 40 is inconsistent with the grains: more than 10 x their extent in x (0.5 to 2.5 mm: 2 mm" \
+    "$BIN/pack" --from boxwide.tsv --width 40 --height 10
+
 # --- a bond to itself, duplicate ids -------------------------------------------
 for tp in assemble:c load-step:a flow:l crack-stats:f; do
     t=${tp%%:*}; s=${tp#*:}
@@ -362,7 +388,9 @@ expect_bad "pack --from: hex float" hex.tsv "hex.tsv:1: field 2 '0x1' is not a f
 # a subnormal is a number everywhere: the stream reader and pack --from
 # accept it, and an option takes it to its range check (before: pack --from
 # and the options called 1e-320 "not a finite number")
-printf '1\t1\t1e-320\n' > sub.tsv
+# (a second, ordinary grain gives the packing an extent: a box is at most
+# 10 x its grains' extent, docs/FORMAT.md)
+printf '1\t1\t1e-320\n0.5\t0.5\t0.5\n' > sub.tsv
 "$BIN/pack" --from sub.tsv --width 2 --height 2 > sub.dem 2> sub.err; rc=$?
 check "pack --from: radius 1e-320 is read (exit $rc, $(head -c 100 sub.err))" test "$rc" -eq 0
 check "pack --from: radius 1e-320 is written and read back by the stream reader" \
