@@ -51,9 +51,7 @@ dem_status bond_material_finish(bond_material *mat, mech_options *mo,
                                 const assembly_given *given, assembly_files *files, char *err,
                                 size_t errlen)
 {
-    dem_status st = model_options(mat, given, err, errlen);
-    if (st != DEM_OK)
-        return st;
+    dem_status st;
     files->have_units = 0;
     if (given->material_path) {
         bond_material def;
@@ -65,10 +63,27 @@ dem_status bond_material_finish(bond_material *mat, mech_options *mo,
                             "or --stiffness-scale");
         if (material_read(given->material_path, &files->mp, err, errlen) != DEM_OK)
             return DEM_EDATA;
-        material_apply(&files->mp, mat);
-        if (files->mp.have_units)
-            files->units = files->mp.units, files->have_units = 1;
+        /* the model the material was calibrated for (its `model` line; a
+         * file without one leaves --model's): the file's parameters belong
+         * to it, so another --model is refused */
+        const material_params *mp = &files->mp;
+        if (mp->model >= 0 && given->model && mat->model != mp->model)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--model %s: the material file %s:%ld is calibrated for model %s "
+                            "(leave out --model, or give --model %s)",
+                            mat->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
+                            given->material_path, mp->model_line,
+                            mp->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
+                            mp->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
+        if (mp->model >= 0)
+            mat->model = mp->model;
+        material_apply(mp, mat);
+        if (mp->have_units)
+            files->units = mp->units, files->have_units = 1;
     }
+    /* after the material file, whose model decides which options belong */
+    if ((st = model_options(mat, given, err, errlen)) != DEM_OK)
+        return st;
     if (given->units_path) {
         if (units_read(given->units_path, &files->units, err, errlen) != DEM_OK)
             return DEM_EDATA;

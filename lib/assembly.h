@@ -20,6 +20,7 @@ typedef struct {
     const char *material_path, *units_path; /* --material, --units (NULL: none) */
     int friction, shear_teeth, friction_slope; /* --friction, --shear-teeth, --friction-slope */
     int ratio;                                 /* --ratio given */
+    int model;  /* --model given (else a material file's model line decides) */
     const char *confinement; /* --confinement as given (model units or "5MPa"; NULL: 0) */
 } assembly_given;
 
@@ -30,13 +31,14 @@ typedef struct {
     int have_units;
 } assembly_files;
 
-/* The model's rules on mat and mo (DEM_EUSAGE with the message: an option
- * of the other model, --confinement without --loading confined, --material
- * with explicit bond factors), the frictional model's friction slope, then
- * the material file's E G Ct Cs Cg into mat and the units (DEM_EDATA with
- * "file:line: ..." from the readers), then --confinement into mo (in MPa
- * with units: event_confinement_parse) and --ratio for biaxial loading
- * only. */
+/* The material file's E G Ct Cs Cg and model into mat and the units
+ * (DEM_EDATA with "file:line: ..." from the readers; DEM_EUSAGE for
+ * --material with explicit bond factors, or a --model other than the
+ * file's model line), then the model's rules on mat and mo (DEM_EUSAGE with
+ * the message: an option of the other model, --confinement without
+ * --loading confined), the frictional model's friction slope, then
+ * --confinement into mo (in MPa with units: event_confinement_parse) and
+ * --ratio for biaxial loading only. */
 dem_status bond_material_finish(bond_material *mat, mech_options *mo,
                                 const assembly_given *given, assembly_files *files, char *err,
                                 size_t errlen);

@@ -138,15 +138,20 @@ typedef struct {
     double ucs, e50, poisson, tensile, k0; /* stresses, modulus: model units; k0: mm^2 */
     /* confined: the Mohr-Coulomb fit sigma1 = q sigma3 + C0 of the peak axial
      * stresses at CAL_NCONF confinements (fractions CAL_CONF_FRACTIONS of the
-     * specimen's UCS); friction NaN when q <= 1 ("no friction angle") */
+     * specimen's UCS); friction and cohesion by the one rule of
+     * cal_mohr_coulomb: for q > 0 (phi < 0 when q < 1), NaN for q <= 0 */
     double q, c0, friction, cohesion;
-    double friction_signed, cohesion_signed; /* the same for any q > 0 (phi < 0 when q < 1) */
     double khydro;   /* k_yy at the hydrostatic pressure of the target, mm^2 (c_r = 1) */
     double kr[CAL_NKR]; /* k_yy / k0 at the k_ratio_hydrostatic pressures */
     double conf_s3[CAL_NCONF], conf_s1[CAL_NCONF]; /* the confined peaks (model units) */
     double crush_h;  /* the largest hydrostatic stress of the run (model units) */
     long events_c, events_t;
     long platen_failures_t; /* tension: platen-bond failures up to the peak (0 with glued caps) */
+    /* left out of the ensemble: a test of the seed found no load-bearing
+     * path (assemble or load-step exit 3 before any event); every property
+     * NaN, the reason in left_out_why */
+    int left_out;
+    char left_out_why[400];
 } cal_specimen;
 
 /* The result of a calibration or of the forward run (cal_predict). */
@@ -178,9 +183,18 @@ typedef struct {
 /* The Mohr-Coulomb line sigma1 = q sigma3 + C0 through n points (s3, s1)
  * by least squares; phi = asin((q - 1)/(q + 1)) in degrees and the cohesion
  * c = C0 (1 - sin phi) / (2 cos phi) for any q > 0 (phi < 0: the strength
- * falls with confinement), NaN for q <= 0. */
+ * falls with confinement), NaN for q <= 0.  This is the one rule of a
+ * friction angle (docs/MODEL-units.md, The standard tests): every table,
+ * the summary, the search and --rock-out count and average by it. */
 void cal_mohr_coulomb(int n, const double *s3, const double *s1, double *q, double *c0,
                       double *phi_deg, double *cohesion);
+/* The counts of that rule over the seeds of res that were not left out:
+ * with a friction angle (q > 0), of them with a negative one (0 < q < 1),
+ * and without one (q <= 0, or no fit).  with + without = the seeds used. */
+typedef struct {
+    int with, negative, without, used, left_out;
+} cal_friction_counts;
+cal_friction_counts cal_count_friction(const cal_result *res);
 
 /* The shape parameters a rock file's targets set, which the search varies:
  * G/E (a poisson target), Cs/Ct (ucs with tensile, or a friction angle). */
@@ -214,6 +228,9 @@ int cal_identified(const rock_file *r, const cal_result *res, int p, char *why, 
  * identified prediction outside its range (tool: path:line: ...); the count. */
 void cal_write_achieved(FILE *f, const rock_file *r, const cal_result *res);
 int cal_range_warnings(FILE *f, const char *tool, const rock_file *r, const cal_result *res);
+/* One stderr line per seed left out of the ensemble (tool: seed S left
+ * out: why), and how many the means are over; the count. */
+int cal_left_out_warnings(FILE *f, const char *tool, const cal_result *res);
 /* confined.tsv: every seed's confined peaks (sigma3, sigma1, MPa) and its fit. */
 void cal_write_confined(FILE *f, const cal_result *res);
 /* seeds.tsv: every specimen's properties; with a rock file (NULL: --predict),
@@ -230,6 +247,7 @@ typedef struct {
     const char *rock_path;    /* the rock file (NULL with predict) */
     const char *predict;      /* --predict MATERIAL */
     const char *out_dir, *material_out, *rock_out; /* --out, --material, --rock-out */
+    int model_given; /* --model given (else --predict's material file's model line decides) */
 } calibrate_request;
 /* The run, its tables and files (each under a registered temporary,
  * renamed together when everything succeeded), the range warnings on

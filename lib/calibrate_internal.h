@@ -21,6 +21,8 @@ typedef struct {
     grain_set g;
     bond_set b;
     double k0; /* frame 0 k_yy, mm^2, c_r = c_l = 1 */
+    int left_out; /* a test found no load-bearing path: out of the ensemble */
+    char left_out_why[400];
 } cal_lab_specimen;
 
 typedef struct {
@@ -51,7 +53,13 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
                             int need_k, int need_conf, double p_hydro, double p_hydro_mpa,
                             cal_specimen *spec, FILE *curves, double stress_scale,
                             double strain_scale);
-/* k_yy of seed i at the hydrostatic pressure p (model units) into c->khydro. */
+/* A seed whose test finds no load-bearing path is left out of the ensemble
+ * (cal_specimen.left_out, for the rest of the run; its properties NaN) and
+ * the others go on; DEM_ECOLLAPSE with the first reason when every seed is
+ * left out (cal_lab_any_left, which cal_lab_ensemble returns). */
+dem_status cal_lab_any_left(cal_lab *L);
+/* k_yy of seed i at the hydrostatic pressure p (model units) into c->khydro
+ * (a left-out seed: nothing, DEM_OK). */
 dem_status cal_lab_hydrostatic(cal_lab *L, int i, const bond_material *mat, double p,
                                cal_specimen *c, FILE *curves, double pressure_mpa);
 /* k_ratio_hydrostatic@P of every seed at the rock file's pressures into spec[i].kr. */

@@ -113,6 +113,15 @@ static void refused(cal_lab *L, unsigned long seed, int tension, int loading, co
     free(msg);
 }
 
+/* A test's message prefixed with its seed and test (a seed left out of the
+ * ensemble is reported with it). */
+static void on_seed(cal_lab *L, unsigned long seed, int tension, int loading)
+{
+    char *msg = xstrdup(L->err);
+    snprintf(L->err, L->errlen, "seed %lu, %s test: %s", seed, test_name(tension, loading), msg);
+    free(msg);
+}
+
 /* assemble's request for a test: the material as its options give it,
  * the loading (confined: the confinement as --confinement would give it,
  * in model units; biaxial: the ratio sigma1 / sigma3 given as
@@ -193,6 +202,8 @@ static dem_status run_gen(cal_lab *L, cal_lab_specimen *sp, const bond_material 
     if (st != DEM_OK) {
         if (st == DEM_EUSAGE)
             refused(L, seed, tension, loading, "assemble");
+        if (st == DEM_ECOLLAPSE) /* no load-bearing path: the seed is left out */
+            on_seed(L, seed, tension, loading);
         dem_stream_free(&s);
         return st;
     }
@@ -210,6 +221,8 @@ static dem_status run_gen(cal_lab *L, cal_lab_specimen *sp, const bond_material 
     L->t_build += res.t_build, L->t_events += res.t_events;
     if (!res.ran && st == DEM_EUSAGE)
         refused(L, seed, tension, loading, "load-step");
+    if (!res.ran && st == DEM_ECOLLAPSE) /* no load-bearing path before any event */
+        on_seed(L, seed, tension, loading);
     if (res.ran) {
         L->runs++;
         if (st == DEM_ECOLLAPSE) /* the specimen broke after its peak: the events hold it */
@@ -343,6 +356,8 @@ static dem_status hydrostatic_curve(cal_lab *L, int i, const bond_material *mat,
 dem_status cal_lab_hydrostatic(cal_lab *L, int i, const bond_material *mat, double p,
                                    cal_specimen *c, FILE *curves, double pressure_mpa)
 {
+    if (L->sp[i].left_out)
+        return DEM_OK;
     return hydrostatic_curve(L, i, mat, 1, &p, &c->khydro, &c->crush_h, curves, pressure_mpa);
 }
 
@@ -369,8 +384,8 @@ void cal_mohr_coulomb(int n, const double *s3, const double *s1, double *q, doub
  * the failures' (a contact event is not one).  Proportional path: sigma1 /
  * sigma3 held at CAL_CONF_RATIOS (biaxial loading), the peak the largest
  * axial stress of the run (a stability event is the skeleton's capacity)
- * and sigma3 its lateral stress.  friction, cohesion: NaN when q <= 1 ("no
- * friction angle"); friction_signed: the angle for any q > 0. */
+ * and sigma3 its lateral stress.  friction, cohesion: cal_mohr_coulomb's
+ * rule (q > 0; NaN for q <= 0). */
 static dem_status confined_props(cal_lab *L, int i, const bond_material *mat, cal_specimen *c,
                                  FILE *curves)
 {
@@ -401,11 +416,37 @@ static dem_status confined_props(cal_lab *L, int i, const bond_material *mat, ca
         event_records_free(&ev);
         c->conf_s3[k] = lat, c->conf_s1[k] = peak;
     }
-    cal_mohr_coulomb(CAL_NCONF, c->conf_s3, c->conf_s1, &c->q, &c->c0, &c->friction_signed,
-                 &c->cohesion_signed);
-    c->friction = c->q > 1 ? c->friction_signed : NAN;
-    c->cohesion = c->q > 1 ? c->cohesion_signed : NAN;
+    cal_mohr_coulomb(CAL_NCONF, c->conf_s3, c->conf_s1, &c->q, &c->c0, &c->friction,
+                     &c->cohesion);
     return DEM_OK;
+}
+
+/* A seed's properties before its tests: NaN (and the left-out mark of its
+ * specimen, which stays for the rest of the run). */
+static void specimen_blank(const cal_lab_specimen *sp, cal_specimen *c)
+{
+    c->ucs = c->e50 = c->poisson = c->tensile = c->k0 = NAN;
+    c->q = c->c0 = c->friction = c->cohesion = c->khydro = c->crush_h = NAN;
+    for (int k = 0; k < CAL_NCONF; k++)
+        c->conf_s3[k] = c->conf_s1[k] = NAN;
+    for (int k = 0; k < CAL_NKR; k++)
+        c->kr[k] = NAN;
+    c->events_c = c->events_t = c->platen_failures_t = 0;
+    c->left_out = sp->left_out;
+    snprintf(c->left_out_why, sizeof c->left_out_why, "%s", sp->left_out_why);
+}
+
+/* A test of seed i found no load-bearing path (exit 3 of assemble or of
+ * load-step before any event: the packing's geometry, not the material):
+ * the seed is left out of the ensemble for the rest of the run, with the
+ * message (L->err, which names seed and test) as its reason. */
+static void leave_out(cal_lab *L, int i, cal_specimen *c)
+{
+    cal_lab_specimen *sp = &L->sp[i];
+    sp->left_out = 1;
+    snprintf(sp->left_out_why, sizeof sp->left_out_why, "%s", L->err);
+    L->err[0] = 0;
+    specimen_blank(sp, c);
 }
 
 dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, int need_t,
@@ -415,24 +456,28 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
 {
     for (int i = 0; i < L->nsp; i++) {
         cal_specimen *c = &spec[i];
-        c->ucs = c->e50 = c->poisson = c->tensile = NAN;
-        c->q = c->c0 = c->friction = c->cohesion = c->khydro = c->crush_h = NAN;
-        c->friction_signed = c->cohesion_signed = NAN;
-        for (int k = 0; k < CAL_NCONF; k++)
-            c->conf_s3[k] = c->conf_s1[k] = NAN;
-        for (int k = 0; k < CAL_NKR; k++)
-            c->kr[k] = NAN;
+        specimen_blank(&L->sp[i], c);
+        if (L->sp[i].left_out)
+            continue;
         event_records ev = {0};
         dem_status st;
         if (need_k && !(L->sp[i].k0 > 0)) {
             st = run_test(L, &L->sp[i], mat, 0, 1, &ev, L->o->seed[i]);
             event_records_free(&ev);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
         }
         c->k0 = L->sp[i].k0;
         if (need_c) {
             st = run_test(L, &L->sp[i], mat, 0, 0, &ev, L->o->seed[i]);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
             compression_props(&ev, c);
@@ -442,6 +487,10 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
         }
         if (need_t) {
             st = run_test(L, &L->sp[i], mat, 1, 0, &ev, L->o->seed[i]);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
             double peak = 0;
@@ -461,6 +510,10 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
         }
         if (need_conf && need_c) {
             st = confined_props(L, i, mat, c, curves);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
         }
@@ -470,6 +523,22 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
                 return st;
         }
     }
+    return cal_lab_any_left(L);
+}
+
+dem_status cal_lab_any_left(cal_lab *L)
+{
+    int first = -1, n = 0;
+    for (int i = 0; i < L->nsp; i++)
+        if (L->sp[i].left_out)
+            n++, first = first < 0 ? i : first;
+        else
+            return DEM_OK;
+    if (n > 0)
+        return dem_fail(L->err, L->errlen, DEM_ECOLLAPSE,
+                        "every seed was left out of the ensemble (%s; docs/MODEL-calibration.md)",
+                        L->sp[first].left_out_why);
+    return DEM_OK;
     return DEM_OK;
 }
 
@@ -483,8 +552,8 @@ static void stats_of(const cal_specimen *spec, int n, int p, double *mean, doubl
                    : p == CAL_E50      ? spec[i].e50
                    : p == CAL_POISSON  ? spec[i].poisson
                    : p == CAL_TENSILE  ? spec[i].tensile
-                   : p == CAL_FRICTION ? spec[i].friction_signed
-                   : p == CAL_COHESION ? spec[i].cohesion_signed
+                   : p == CAL_FRICTION ? spec[i].friction
+                   : p == CAL_COHESION ? spec[i].cohesion
                    : p == CAL_K_HYDRO  ? spec[i].khydro
                                        : spec[i].k0;
         if (p == CAL_K0 || p == CAL_K_HYDRO)
@@ -553,6 +622,8 @@ dem_status cal_lab_kr(cal_lab *L, const rock_file *r, const bond_material *mat,
     for (int j = 0; j < r->nkr; j++)
         p[j] = units_stress_from_mpa(&L->units, r->kr[ord[j]].pressure_mpa);
     for (int i = 0; i < L->nsp; i++) {
+        if (L->sp[i].left_out)
+            continue;
         double crush;
         const cal_target *last = &r->kr[ord[r->nkr - 1]];
         dem_status st = hydrostatic_curve(L, i, mat, r->nkr, p, k, &crush, NULL,
@@ -593,7 +664,11 @@ dem_status cal_lab_k_pressure(cal_lab *L, const bond_material *mat, double kfac,
 {
     double crush = INFINITY;
     long runs0 = L->runs;
+    int n = 0; /* the seeds in the ensemble */
     for (int i = 0; i < L->nsp; i++) {
+        if (L->sp[i].left_out)
+            continue;
+        n++;
         event_records ev = {0};
         double c;
         dem_status st = hydrostatic_events(L, i, mat, &ev, NULL, &c);
@@ -608,6 +683,8 @@ dem_status cal_lab_k_pressure(cal_lab *L, const bond_material *mat, double kfac,
         p[q] = crush * (q + 1) / (CAL_NKP + 1.0);
     double lg[CAL_NKP] = {0}, lg2[CAL_NKP] = {0}, lr[CAL_NKP] = {0};
     for (int i = 0; i < L->nsp; i++) {
+        if (L->sp[i].left_out)
+            continue;
         double c;
         dem_status st = hydrostatic_curve(L, i, mat, CAL_NKP, p, k, &c, NULL,
                                           (double)units_stress_to_mpa(&L->units, p[CAL_NKP - 1]));
@@ -618,7 +695,6 @@ dem_status cal_lab_k_pressure(cal_lab *L, const bond_material *mat, double kfac,
             lg[q] += v, lg2[q] += v * v, lr[q] += log(k[q] / L->sp[i].k0);
         }
     }
-    int n = L->nsp;
     for (int q = 0; q < CAL_NKP; q++) {
         double mu = lg[q] / n, var = n > 1 ? (lg2[q] - n * mu * mu) / (n - 1) : 0;
         res->kp_stress[q] = p[q];

@@ -254,6 +254,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         m->E = x->b * x->E0, m->G = x->b * g * x->E0;
         m->Ct = x->a * x->Ct0, m->Cs = x->a * s * x->Ct0, m->Cg = x->a * r->cg_over_ct * x->Ct0;
         m->cement_ratio = r->cement_ratio;
+        m->model = r->model; /* recorded as the material file's model line */
         m->radius_factor = x->cr, m->length_factor = 1;
         m->have_units = 1, m->units = r->units;
         res->identified[CALP_STIFFNESS] = r->t[CAL_E50].set;
@@ -287,7 +288,9 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         for (int j = 0; j < r->nkr; j++)
             cal_kr_stats(res->spec, L.nsp, j, &res->kr_mean[j], &res->kr_sd[j]);
         for (int i = 0; i < L.nsp; i++) /* k with the found c_r: exact scaling (c_l = 1) */
-            res->spec[i].k0 = L.sp[i].k0 * pow(x->cr, 4), res->spec[i].khydro *= pow(x->cr, 4);
+            if (!res->spec[i].left_out)
+                res->spec[i].k0 = L.sp[i].k0 * pow(x->cr, 4),
+                res->spec[i].khydro *= pow(x->cr, 4);
         if (st == DEM_OK && o->k_pressure)
             st = cal_lab_k_pressure(&L, &mat, pow(x->cr, 4), res);
         res->nseed = L.nsp;

@@ -139,14 +139,15 @@ static dem_status write_files(const calibrate_request *rq, const rock_file *rock
         FILE *f = open_table(NULL, rq->material_out, tmp, sizeof tmp, err, errlen, &st);
         if (!f)
             return st;
+        cal_friction_counts n = cal_count_friction(res);
+        char left[80] = "";
+        if (n.left_out)
+            snprintf(left, sizeof left, " (%d more left out: no load-bearing path)", n.left_out);
         snprintf(comment, sizeof comment,
                  "calibrated by calibrate to %s (rock %s): misfit %.4g over %d targets, %d "
-                 "seeds of %ld grains, %ld specimen runs%s",
-                 rq->rock_path, rock->name, res->misfit, res->ntarget, res->nseed, rq->co.grains,
-                 res->runs,
-                 rock->model == BOND_MODEL_FRICTIONAL
-                     ? "\nmodel frictional: assemble --model frictional --material FILE"
-                     : "");
+                 "seeds%s of %ld grains, %ld specimen runs",
+                 rq->rock_path, rock->name, res->misfit, res->ntarget, n.used, left,
+                 rq->co.grains, res->runs);
         if (material_write(f, &res->mat, comment) != 0) {
             fclose(f);
             return dem_fail(err, errlen, DEM_EDATA, "error writing %s: %s", tmp,
@@ -172,11 +173,23 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
         material_params mp;
         if (material_read(rq->predict, &mp, err, errlen) != DEM_OK)
             return DEM_EDATA;
+        /* the model the material was calibrated for (its model line) */
+        cal_options co = rq->co;
+        if (mp.model >= 0 && rq->model_given && co.model != mp.model)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--model %s: the material file %s:%ld is calibrated for model %s "
+                            "(leave out --model, or give --model %s)",
+                            co.model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
+                            rq->predict, mp.model_line,
+                            mp.model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
+                            mp.model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
+        if (mp.model >= 0)
+            co.model = mp.model;
         if (rq->out_dir &&
             !(curves = open_table(rq->out_dir, "curves.tsv", tmp_c, sizeof tmp_c, err, errlen,
                                   &st)))
             return st;
-        st = cal_predict(&mp, &rq->co, res, curves, err, errlen);
+        st = cal_predict(&mp, &co, res, curves, err, errlen);
     } else {
         *rock = xcalloc(1, sizeof **rock);
         if (rock_read(rq->rock_path, *rock, err, errlen) != DEM_OK)
@@ -221,6 +234,7 @@ dem_status calibrate_module(const calibrate_request *rq, char *err, size_t errle
     if ((st = run(rq, &rock, res, err, errlen)) == DEM_OK &&
         (!rq->out_dir || (st = write_tables(rq->out_dir, rock, res, err, errlen)) == DEM_OK) &&
         (st = write_files(rq, rock, res, err, errlen)) == DEM_OK) {
+        cal_left_out_warnings(stderr, dem_progname, res);
         if (rock)
             cal_range_warnings(stderr, dem_progname, rock, res);
         cal_print_summary(stdout, rock, res);

@@ -17,6 +17,7 @@ void material_defaults(material_params *p)
     p->cement_ratio = 0;
     p->cement_ratio_line = 0;
     p->radius_factor = p->length_factor = 1;
+    p->model = -1, p->model_line = 0;
     p->have_units = 0;
     units_defaults(&p->units);
 }
@@ -30,8 +31,22 @@ static const char *const keys[K_N] = {"E",            "G",             "Ct",    
  * factors, the units keys) at k->where. */
 typedef struct {
     material_params *p;
-    int seen[K_N];
+    int seen[K_N], seen_model;
 } material_ctx;
+
+/* model paper|frictional (BOND_MODEL_CHOICES), at where. */
+static dem_status material_model_key(material_ctx *c, kv_file *k, const char *value,
+                                     char *err, size_t errlen)
+{
+    if (c->seen_model++)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key model given twice", k->where);
+    if (!value || (strcmp(value, "paper") != 0 && strcmp(value, "frictional") != 0))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: model must be paper or frictional, not '%s'",
+                        k->where, value ? value : "");
+    c->p->model = strcmp(value, "frictional") == 0 ? BOND_MODEL_FRICTIONAL : BOND_MODEL_PAPER;
+    c->p->model_line = k->line;
+    return DEM_OK;
+}
 
 static dem_status material_key(void *vctx, kv_file *k, const char *key, char *err,
                                size_t errlen)
@@ -47,6 +62,8 @@ static dem_status material_key(void *vctx, kv_file *k, const char *key, char *er
     if (extra)
         return dem_fail(err, errlen, DEM_EDATA, "%s: one value expected after %s, found '%s' too",
                         where, key, extra);
+    if (strcmp(key, "model") == 0)
+        return material_model_key(c, k, value, err, errlen);
     int i = 0;
     while (i < K_N && strcmp(key, keys[i]) != 0)
         i++;
@@ -58,7 +75,7 @@ static dem_status material_key(void *vctx, kv_file *k, const char *key, char *er
         }
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: unknown key '%s' (known: E G Ct Cs Cg cement_ratio radius_factor "
-                        "length_factor stiffness_unit_gpa length_unit_mm viscosity_mpa_s "
+                        "length_factor model stiffness_unit_gpa length_unit_mm viscosity_mpa_s "
                         "layer_thickness_mm)",
                         where, key);
     }
@@ -106,6 +123,8 @@ int material_write(FILE *f, const material_params *p, const char *comment)
             c += n + (nl != NULL);
         }
     }
+    if (p->model >= 0)
+        fprintf(f, "model %s\n", p->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
     const double v[K_N] = {p->E,  p->G,           p->Ct,           p->Cs,
                            p->Cg, p->cement_ratio, p->radius_factor, p->length_factor};
     for (int k = 0; k < K_N; k++) {

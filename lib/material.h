@@ -3,8 +3,10 @@
  * `calibrate` found, read by `assemble --material FILE`.  A text file of
  * `key value` lines, '#' comments, first line `demrock-material 1`.  The
  * bond factors E G Ct Cs Cg are required; cement_ratio (checked against
- * the stream's), radius_factor and length_factor (flow's c_r, c_l) and the
- * units keys (units.h) are optional.  Values are dimensionless model
+ * the stream's), radius_factor and length_factor (flow's c_r, c_l), the
+ * material model (`model paper|frictional`, which calibrate writes; a file
+ * without it, older ones, says nothing of the model) and the units keys
+ * (units.h) are optional.  Values are dimensionless model
  * values printed with %.17g, so a file written and read back is exact. */
 #ifndef DEM_MATERIAL_H
 #define DEM_MATERIAL_H
@@ -24,6 +26,8 @@ typedef struct {
     double cement_ratio;      /* 0: not given */
     long cement_ratio_line;   /* its line in the file (for messages) */
     double radius_factor, length_factor; /* flow's c_r, c_l (1: flow's defaults) */
+    int model;                /* BOND_MODEL_* of a `model` line; -1: none */
+    long model_line;          /* its line in the file (for messages) */
     int have_units;
     dem_units units;
 } material_params;
@@ -32,8 +36,8 @@ void material_defaults(material_params *p); /* Table 2, no cement ratio, c_r = c
 /* DEM_OK, or DEM_EDATA with "path:line: what" (unknown or repeated key, a
  * missing required key, a value not finite and positive, a bad first line). */
 dem_status material_read(const char *path, material_params *p, char *err, size_t errlen);
-/* Write the file (every key; comment lines in `comment`, each prefixed
- * "# ", may be NULL).  0, or -1 on a write error. */
+/* Write the file (every key, `model` when p->model >= 0; comment lines in
+ * `comment`, each prefixed "# ", may be NULL).  0, or -1 on a write error. */
 int material_write(FILE *f, const material_params *p, const char *comment);
 /* E G Ct Cs Cg into a bond_material (stiffness scale 1: E, G are already scaled). */
 void material_apply(const material_params *p, bond_material *mat);

@@ -62,8 +62,8 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
          "the L of Kn = E W / L, Ks = G W / L (Eq. 2): gap (the paper's) or centre distance "
          "(docs/MODEL.md)", 0, -1, BOND_LENGTH_CHOICES},
         {"material", OPT_STRING, &rq->given.material_path, NULL,
-         "material file (calibrate's, docs/FORMAT.md): its E G Ct Cs Cg and units instead of "
-         "the options; its cement_ratio must match the stream's", 0, -1, NULL},
+         "material file (calibrate's, docs/FORMAT.md): its E G Ct Cs Cg, model and units "
+         "instead of the options; its cement_ratio must match the stream's", 0, -1, NULL},
         {"units", OPT_STRING, &rq->given.units_path, NULL,
          "units file (docs/MODEL-units.md): write the header keys units_* that map the "
          "dimensionless values to GPa, MPa, mm and millidarcy (absent: dimensionless only)",
@@ -127,6 +127,7 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
     rq->given.shear_teeth = opt_given(argc, argv, "shear-teeth");
     rq->given.friction_slope = opt_given(argc, argv, "friction-slope");
     rq->given.ratio = opt_given(argc, argv, "ratio");
+    rq->given.model = opt_given(argc, argv, "model");
 }
 
 int main(int argc, char **argv)

@@ -65,7 +65,8 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
          1e-300, 1e300, NULL},
         {"model", OPT_CHOICE, &co->model, "paper",
          "--predict: the material model (assemble --model; a rock file names its own with a "
-         "model line)", 0, -1, BOND_MODEL_CHOICES},
+         "model line, and so does a calibrated material file, whose line is the default)", 0,
+         -1, BOND_MODEL_CHOICES},
         {"confined-path", OPT_CHOICE, &a->confined_path, "default",
          "--predict --confined: sigma3 held (constant) or sigma1/sigma3 held (proportional; "
          "default: proportional for the frictional model, constant for the paper's)", 0, -1,
@@ -130,6 +131,7 @@ int main(int argc, char **argv)
     parse_options(argc, argv, &rq.co, &a);
     rq.rock_path = a.rock_path, rq.predict = a.predict;
     rq.out_dir = a.out_dir, rq.material_out = a.material_out, rq.rock_out = a.rock_out;
+    rq.model_given = opt_given(argc, argv, "model");
     char err[2048];
     tool_exit_on(calibrate_module(&rq, err, sizeof err), err);
     return 0;
