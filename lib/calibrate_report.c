@@ -190,6 +190,14 @@ static void range_cols(FILE *f, const rock_file *r, int p)
         fprintf(f, "\tnan\tnan\t");
 }
 
+/* The seed sd of property p: none (NaN) for a friction angle or cohesion
+ * from fewer than two seeds, as the summary says. */
+static double seed_sd(const cal_result *res, int p)
+{
+    int conf = p == CAL_FRICTION || p == CAL_COHESION;
+    return conf && cal_count_friction(res).with < 2 ? NAN : res->sd[p];
+}
+
 void cal_write_achieved(FILE *f, const rock_file *r, const cal_result *res)
 {
     fprintf(f, "property\tunit\ttest\ttarget\tuncertainty\tachieved\tseed_sd\tz\tsource\t"
@@ -202,10 +210,11 @@ void cal_write_achieved(FILE *f, const rock_file *r, const cal_result *res)
         if (r->t[p].set)
             fprintf(f, "%s\t%s\t%s\t%.17g\t%.17g\t%.17g\t%.17g\t%.6g\t%s", cal_prop_name(p),
                     cal_prop_unit(p), cal_prop_test(p), r->t[p].value, r->t[p].sd, res->mean[p],
-                    res->sd[p], (res->mean[p] - r->t[p].value) / r->t[p].sd, r->t[p].source);
+                    seed_sd(res, p), (res->mean[p] - r->t[p].value) / r->t[p].sd, r->t[p].source);
         else if (id && isfinite(res->mean[p]))
             fprintf(f, "%s\t%s\t%s\tnan\tnan\t%.17g\t%.17g\tnan\t(no target: predicted)",
-                    cal_prop_name(p), cal_prop_unit(p), cal_prop_test(p), res->mean[p], res->sd[p]);
+                    cal_prop_name(p), cal_prop_unit(p), cal_prop_test(p), res->mean[p],
+                    seed_sd(res, p));
         else if (!id && shown_unidentified(p) && isfinite(res->mean[p]))
             fprintf(f, "%s\t%s\t%s\tnan\tnan\t%.17g\t%.17g\tnan\t(no target: predicted)",
                     cal_prop_name(p), cal_prop_unit(p), cal_prop_test(p), res->mean[p], res->sd[p]);
@@ -371,7 +380,7 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
         }
         stat_fdouble(f, k, res->mean[p]);
         snprintf(k, sizeof k, "%s_seed_sd", cal_prop_name(p));
-        stat_fdouble(f, k, conf && nf < 2 ? NAN : res->sd[p]);
+        stat_fdouble(f, k, seed_sd(res, p));
         if (!id) { /* shown, flagged */
             snprintf(k, sizeof k, "%s_flag", cal_prop_name(p));
             char flag[512];

@@ -43,3 +43,16 @@ num_cmp() {
               d = a - b; if (d < 0) d = -d; if (d > 1e-12 * s) { bad++ } } n++ }
         END { exit !(n > 0 && bad == 0) }'
 }
+# cal_agree_check SUMMARY DIR: calibrate's friction-angle counts and mean
+# (summary) against seeds.tsv and confined.tsv of DIR (issue 35 item 8: one
+# rule): friction_angle_seeds = the seeds.tsv rows with an angle,
+# friction_angle_seeds_none = those without, the mean over exactly them,
+# and confined.tsv's angle per seed the same as seeds.tsv's
+cal_agree_check() {
+    awk -F'\t' -v S="$1" 'BEGIN{ while ((getline l < S) > 0) { split(l, a, "\t"); v[a[1]]=a[2] } }
+        FNR==1{ for(i=1;i<=NF;i++) c[$i]=i; t++; next }
+        t==1{ if ($c["friction_deg"]=="nan") no++; else { w++; m+=$c["friction_deg"]; ang[$c["specimen"]]=$c["friction_deg"] } }
+        t==2{ f=$c["friction_deg"]; if ((f=="nan") != !($c["specimen"] in ang) || (f!="nan" && f!=ang[$c["specimen"]])) bad=1 }
+        END{ m = w ? m/w : "nan"; d=m-v["friction_angle_deg"]; if (d<0) d=-d
+             exit bad || w!=v["friction_angle_seeds"] || no!=v["friction_angle_seeds_none"] || (w && d > 1e-12*(m<0?-m:m)) }' "$2/seeds.tsv" "$2/confined.tsv"
+}

@@ -77,29 +77,36 @@ SM3="--grains 300 --seeds 1-3"
 "$C" --predict table2.txt $SM3 --confined --hydrostatic-pressure 2000 --rock-out known3.rock --out . > p3.tsv
 # Under the paper's rules no seed of these three has q > 1 (the confined peak
 # grows less than the confinement: issue 28 item 1, the envelope of make
-# confined): no friction angle nor cohesion, and the rock file says why
+# confined): two have a negative angle (0 < q < 1), one none (q <= 0), the
+# mean is negative: no friction angle nor cohesion target, and the rock file
+# says why (issue 35 item 8: one rule, q > 0, for every table and count)
 check "--predict --confined --hydrostatic-pressure 2000: exit 0, 6 targets with k_hydrostatic@2000" \
     test $? -eq 0 -a "$(grep -c '^target ' known3.rock)" -eq 6 -a "$(grep -c '^target k_hydrostatic@2000 ' known3.rock)" -eq 1
-check "--rock-out: no friction_angle, cohesion target from fewer than 2 seeds with q > 1, and says so" \
-    test "$(grep -c '^# friction_angle: only 0 of 3 seeds have one (q > 1): no target' known3.rock)" = 1 -a \
-    "$(grep -c '^# cohesion: only 0 of 3 seeds have one (q > 1): no target' known3.rock)" = 1
+check "--rock-out: no friction_angle, cohesion target from a negative mean angle, and says so" \
+    test "$(grep -c "^# friction_angle: the seeds' mean friction angle is -[0-9.]* deg (the strength falls with confinement on average): no target" known3.rock)" = 1 -a \
+    "$(grep -c "^# cohesion: the seeds' mean friction angle is -[0-9.]* deg" known3.rock)" = 1
 check "--predict: 3 specimens x (k0, unconfined, tension, 3 confined, 2 hydrostatic) = 24 runs" \
     test "$(stat_of specimen_runs p3.tsv)" = 24
-# Mohr-Coulomb: phi = asin((q - 1)/(q + 1)) from each seed's fitted slope q (seeds.tsv)
+# Mohr-Coulomb: phi = asin((q - 1)/(q + 1)) from each seed's fitted slope q
+# (seeds.tsv) wherever q > 0, negative for q < 1, nan for q <= 0: the one rule
 asin_check() {
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++){if($i=="q")cq=i; if($i=="friction_deg")cf=i}; next}
-        {q=$cq; f=$cf; if (q>1) { s=(q-1)/(q+1); p=atan2(s,sqrt(1-s*s))*45/atan2(1,1); d=p-f; if(d<0)d=-d; if(d>1e-12*p) bad=1; nq++ } else if (f!="nan" && f!="-nan") bad=1 }
+        {q=$cq; f=$cf; if (q>0) { s=(q-1)/(q+1); p=atan2(s,sqrt(1-s*s))*45/atan2(1,1); d=p-f; if(d<0)d=-d; if(d>1e-12*(p<0?-p:p)) bad=1; nq++ } else if (f!="nan" && f!="-nan") bad=1 }
         END{exit bad || !cq || NR!=n+1 || nq!=w}' n="$2" w="$3" "$1"
 }
-check "seeds.tsv: friction_deg nan where q <= 1 (all three seeds)" asin_check seeds.tsv 3 0
-# seeds 5 and 6: one with q > 1 (item 12: a friction angle from 1 of 2 seeds
-# has no scatter, and the summary says how many seeds had none)
+check "seeds.tsv: friction_deg = asin((q-1)/(q+1)) where q > 0 (2 seeds, both negative), nan where q <= 0 (1)" asin_check seeds.tsv 3 2
+# friction_angle_seeds of the summary, seeds.tsv's angles and confined.tsv's
+# agree, and the mean is over exactly those seeds (issue 35 item 8; lib.sh)
+check "seeds 1-3: friction_angle_seeds, _none, the mean, seeds.tsv and confined.tsv agree" cal_agree_check p3.tsv .
+# seeds 5 and 6: one angle above 0, one below (0 < q < 1): both count, the
+# mean is over both, and the summary says how many are negative
 mkdir -p s56
 "$C" --predict table2.txt --grains 300 --seeds 5,6 --confined --out s56 > p56.tsv
-check "seeds 5, 6: friction_deg = asin((q-1)/(q+1)) on the one seed with q > 1 (rel 1e-12)" asin_check s56/seeds.tsv 2 1
-check "seeds 5, 6: friction angle from 1 seed, 1 without, no seed sd (nan)" \
-    test "$(stat_of friction_angle_seeds p56.tsv) $(stat_of friction_angle_seeds_none p56.tsv) $(stat_of friction_angle_seed_sd p56.tsv)" = "1 1 nan" -a \
-    "$(stat_of cohesion_seeds p56.tsv) $(stat_of cohesion_seed_sd p56.tsv)" = "1 nan"
+check "seeds 5, 6: friction_deg = asin((q-1)/(q+1)) on both seeds (q > 0; rel 1e-12)" asin_check s56/seeds.tsv 2 2
+check "seeds 5, 6: friction angle from 2 seeds, 0 without, 1 negative, a seed sd" \
+    test "$(stat_of friction_angle_seeds p56.tsv) $(stat_of friction_angle_seeds_none p56.tsv) $(stat_of friction_angle_seeds_negative p56.tsv) $(stat_of cohesion_seeds p56.tsv)" = "2 0 1 2" -a \
+    "$(stat_of friction_angle_seed_sd p56.tsv)" != nan
+check "seeds 5, 6: the counts, the mean and the tables agree" cal_agree_check p56.tsv s56
 check "seeds.tsv: k at 2000 MPa below k0 on every seed (compression closes the conduits)" \
     awk -F'\t' 'NR==1{for(i=1;i<=NF;i++){if($i=="k0_mD")a=i; if($i=="k_hydrostatic_mD")b=i}; next} !($b>0 && $b<$a){bad=1} END{exit bad || !b}' seeds.tsv
 check "k-pressure.tsv: 6 pressures, increasing, 0 < k/k0 < 1, k falls from the first to the last" \

@@ -3,7 +3,9 @@
 # the sourced rocks has a file:line error for a bad value (one case each:
 # exit 1, the message, empty stdout), a target without a source is refused,
 # a prediction outside the rock's range is flagged in achieved.tsv and on
-# stderr, a property no target constrains is "not identified" (no number),
+# stderr, a property no target constrains is "not identified" (no number; the
+# modulus is shown, flagged: issue 35 item 8), a seed without a load-bearing
+# path is left out of the ensemble, a calibrated material records its model,
 # and the shipped rock files read.
 . "$TESTS/lib.sh"
 C="$BIN/calibrate"
@@ -92,11 +94,22 @@ check "range: stderr names the rock file's range line: 'rg.rock:4: achieved tens
     grep -q "^calibrate: rg.rock:4: achieved tensile .* MPa is outside the range 0.1-0.5 MPa (a test range)$" rg.err
 check "range: achieved.tsv flags the tensile row OUT OF RANGE, the ucs row (default 1-250 MPa) in range" \
     awk -F'\t' '$1=="tensile"{t=$13} $1=="ucs"{u=$13; lo=$10; hi=$11} END{exit !(t=="OUT OF RANGE" && u=="in range" && lo==1 && hi==250)}' rg/achieved.tsv
-# not identified: no e50 target, so no E50 number (and no range flag), with the parameter that fixes it
-check "not identified: achieved.tsv e50 row has no number and names the stiffness scale and an e50 target" \
-    awk -F'\t' '$1=="e50"{f=1; if ($6!="nan" || $13 !~ /^not identified: stiffness_scale .*an e50 target fixes it/) bad=1} END{exit bad || !f}' rg/achieved.tsv
-check "not identified: the summary prints no number for e50_GPa" \
-    sh -c "grep -q '^e50_GPa	not identified: stiffness_scale' rg.tsv && ! grep -q '^e50_seed_sd' rg.tsv"
+# not identified: no poisson target, so no number for it, with the parameter that fixes it
+check "not identified: achieved.tsv poisson row has no number and names G/E and a poisson target" \
+    awk -F'\t' '$1=="poisson"{f=1; if ($6!="nan" || $13 !~ /^not identified: G\/E held .*a poisson target fixes it/) bad=1} END{exit bad || !f}' rg/achieved.tsv
+check "not identified: the summary prints no number for poisson_1" \
+    sh -c "grep -q '^poisson_1	not identified: G/E held' rg.tsv && ! grep -q '^poisson_seed_sd' rg.tsv"
+# ... except the modulus (issue 35 item 8): without an e50 target E50 is the
+# held stiffness scale's, shown and flagged in achieved.tsv, seeds.tsv and the summary
+check "no e50 target: achieved.tsv's e50 row has the mean of seeds.tsv's e50_GPa, flagged 'not identified: stiffness_scale ... (the modulus shown is the held scale's)'" \
+    awk -F'\t' 'FNR==1{t++; for(i=1;i<=NF;i++) c[t,$i]=i; next}
+        t==1 && $1=="e50"{f=1; a=$6; if (!(a>0) || $13 !~ /^not identified: stiffness_scale .*an e50 target fixes it \(the modulus shown is the held scale.s\)$/) bad=1}
+        t==2{ s+=$c[2,"e50_GPa"]; n++ }
+        END{ m=s/n; d=m-a; if (d<0) d=-d; exit bad || !f || n!=2 || d > 1e-9*m }' rg/achieved.tsv rg/seeds.tsv
+check "no e50 target: the summary's e50_GPa is that number, e50_seed_sd one too, and e50_flag says it is not identified" \
+    test "$(stat_of e50_GPa rg.tsv)" = "$(awk -F'\t' '$1=="e50"{print $6}' rg/achieved.tsv)" -a \
+    "$(awk -F'\t' '$1=="e50_seed_sd" && $2>0 {print "sd"}' rg.tsv)" = sd -a \
+    "$(stat_of e50_flag rg.tsv)" = "not identified: stiffness_scale (E, G) held at Table 2: an e50 target fixes it (the modulus shown is the held scale's)"
 # the default ranges (Fjaer et al., Table A.1) flag the Table-2 strengths in the default 1 GPa unit
 printf 'demrock-material 1\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > t2.txt
 "$C" --predict t2.txt --grains 100 --seeds 1-2 --rock-out t2.rock > /dev/null
@@ -138,7 +151,14 @@ check "make calibrate ROCK=berea: exit 0 and prints where the report is" \
 D=$R/calibrate/berea
 check "REPORT.md: a row per target with measured, achieved, z; the parameters; the unidentified ones" \
     sh -c "grep -q '^| ucs | MPa | 78.4 | 16 |' '$D/REPORT.md' && grep -q '^| friction_angle | deg | 50 | 6 |' '$D/REPORT.md' &&
-           grep -q '^| e50 | GPa | (no number) | | not identified: stiffness_scale' '$D/REPORT.md' && grep -q '^Not identified (held' '$D/REPORT.md' && grep -q '^| Ct | ' '$D/REPORT.md'"
+           grep -q '^| e50 | GPa | [0-9.e+]* | [0-9.e+]* | not identified: stiffness_scale.*(the modulus shown is the held scale.s) |$' '$D/REPORT.md' && grep -q '^| poisson | 1 | (no number) | | not identified: G/E' '$D/REPORT.md' &&
+           grep -q '^Not identified (held' '$D/REPORT.md' && grep -q '^| Ct | ' '$D/REPORT.md' && grep -q '^| model | paper |$' '$D/REPORT.md'"
+# issue 35 item 8: a sentence on what the model cannot reproduce, from achieved.tsv
+check "REPORT.md: 'What the model cannot reproduce here (|z| > 2): friction_angle (achieved ... deg against 50 +- 6, z = ...: too low)', and why" \
+    sh -c "grep -q '^What the model cannot reproduce here (|z| > 2): .*friction_angle (achieved -*[0-9.e+-]* deg against 50 +- 6, z = -[0-9.e+]*: too low)' '$D/REPORT.md' &&
+           grep -q 'The friction angle is out of reach: the seeds. mean confined peak rises only' '$D/REPORT.md'"
+check "REPORT.md: the sentence names exactly the targets with |z| > 2 of achieved.tsv" \
+    sh -c "test \"\$(awk -F'\t' 'NR>1 && \$4!=\"nan\" && (\$8>2 || \$8<-2){print \$1}' '$D/achieved.tsv' | sort | tr '\n' ' ')\" = \"\$(grep '^What the model cannot reproduce' '$D/REPORT.md' | grep -o '[a-z_0-9@.]* (achieved' | sed 's/ (achieved//' | sort | tr '\n' ' ')\""
 check "make calibrate ROCK=berea: calibration.png, envelope.png (friction target) and k-pressure.png complete" \
     sh -c "for f in calibration envelope k-pressure; do '$PYTHON' '$TESTS/png_pixel.py' '$D/'\$f.png || exit 1; done"
 check "calibration.gp: a z beyond 2 in its own red series with its value, the band |z| <= 2 dashed (issue 35 item 6)" \
@@ -149,10 +169,65 @@ check "calibration.gp: the strain axis in per cent (100 x the strain, label '(%'
 check "REPORT.md says the red bars are the z beyond 2" grep -q 'z of every target (red, with its value, beyond 2)' "$D/REPORT.md"
 check "envelope.gp: the measured friction line of the target (UCS 78.4, phi 50 +- 6 deg)" \
     sh -c "grep -q '^ucs=78.4[0-9]*; phi=50; phisd=6' '$D/envelope.gp' && grep -q 'measured: UCS' '$D/envelope.gp'"
-check "castlegate seeds.tsv: no physical number for the unidentified ucs_MPa, e50_GPa, tensile_MPa; k0_mD a number" \
-    awk -F'\t' 'NR==1{for(i=1;i<=NF;i++) c[$i]=i; next} { if ($c["ucs_MPa"]!="nan" || $c["e50_GPa"]!="nan" || $c["tensile_MPa"]!="nan" || !($c["k0_mD"] > 0)) bad=1 } END{exit bad || NR<2}' cg/seeds.tsv
+check "castlegate seeds.tsv: no physical number for the unidentified ucs_MPa, tensile_MPa; k0_mD a number; e50_GPa the held stiffness scale's (issue 35 item 8)" \
+    awk -F'\t' 'NR==1{for(i=1;i<=NF;i++) c[$i]=i; next} { if ($c["ucs_MPa"]!="nan" || !($c["e50_GPa"] > 0) || $c["tensile_MPa"]!="nan" || !($c["k0_mD"] > 0)) bad=1 } END{exit bad || NR<2}' cg/seeds.tsv
 
 # ---- make bench's Berea calibration (pipelines/bench-calibrate.sh), at a tiny size ----
 SEEDS=1-2 GRAINS=200 OUT=$PWD/bench bash "$ROOT/pipelines/bench-calibrate.sh" > bench.out 2> bench.err
 check "bench-calibrate.sh: exit 0, the wall time and a z per Berea target" \
     sh -c "test $? -eq 0 && grep -q '^calibrate berea: seeds 1-2, 200 grains: wall [0-9.]* s, cpu' bench.out && test \$(grep -c ' z [-+]' bench.out) -eq 3"
+
+# ---- issue 35 item 8: a seed without a load-bearing path is left out, the run goes on ----
+BR=$FIXTURES/rocks/berea.rock
+mkdir -p lo # the summary where calibrate-report.sh reads it
+"$C" --grains 150 --seeds 1-4 --max-evals 4 --out lo --material lo/material.txt "$BR" > lo/summary.tsv 2> lo.err; rc=$?
+check "berea, 150 grains, seeds 1-4: exit $rc (0; before: 3, seed 1 has no load-bearing path)" test $rc -eq 0
+check "stderr: 'calibrate: left out of the ensemble: seed 1, unconfined test: no load-bearing path: ... (the results are over the other 3 of 4 seeds)'" \
+    grep -qx "calibrate: left out of the ensemble: seed 1, unconfined test: no load-bearing path: no load-bearing grain is bonded to the top platen (the results are over the other 3 of 4 seeds)" lo.err
+check "summary: seeds 4, seeds_left_out 1, seeds_used 3, one left_out line naming seed 1" \
+    test "$(stat_of seeds lo/summary.tsv) $(stat_of seeds_left_out lo/summary.tsv) $(stat_of seeds_used lo/summary.tsv) $(grep -c '^left_out	seed 1, unconfined test: no load-bearing path' lo/summary.tsv)" = "4 1 3 1"
+check "seeds.tsv: 3 rows, specimens 1 2 3 (none for seed 1, specimen 0)" \
+    test "$(awk -F'\t' 'NR>1{printf "%s ", $1}' lo/seeds.tsv)" = "1 2 3 "
+check "confined.tsv: 9 rows (3 seeds x 3 tests), none for specimen 0" \
+    awk -F'\t' 'NR>1{n++; if ($1==0) bad=1} END{exit bad || n!=9}' lo/confined.tsv
+check "the friction counts add up to the 3 seeds used, and seeds_no_friction_angle = seeds_q_not_positive = friction_angle_seeds_none" \
+    test "$(( $(stat_of friction_angle_seeds lo/summary.tsv) + $(stat_of friction_angle_seeds_none lo/summary.tsv) ))/$(stat_of seeds_no_friction_angle lo/summary.tsv)/$(stat_of seeds_q_not_positive lo/summary.tsv)" = "3/$(stat_of friction_angle_seeds_none lo/summary.tsv)/$(stat_of friction_angle_seeds_none lo/summary.tsv)"
+check "... and agree with seeds.tsv, confined.tsv and the mean (one rule)" cal_agree_check lo/summary.tsv lo
+check "material.txt: calibrated on '3 seeds (1 more left out: no load-bearing path) of 150 grains'" \
+    grep -q '^# calibrated by calibrate to .*: misfit .* 3 seeds (1 more left out: no load-bearing path) of 150 grains' lo/material.txt
+bash "$ROOT/pipelines/calibrate-report.sh" "$BR" lo 1-4 150 lo/material.txt > lo.md
+check "REPORT.md names the seed left out" \
+    grep -q '^Rock file .*; 4 specimens (seeds 1-4) (1 left out, the results over the other 3: seed 1, unconfined test: no load-bearing path' lo.md
+expect_fail 3 "calibrate: every seed was left out of the ensemble (seed 1, unconfined test: no load-bearing path: no load-bearing grain is bonded to the top platen" \
+    "$C" --grains 150 --seeds 1 --max-evals 2 "$BR"
+expect_fail 3 "calibrate: every seed was left out of the ensemble (seed 1, unconfined test: no load-bearing path" \
+    "$C" --predict t2.txt --grains 150 --seeds 1
+
+# ---- issue 35 item 8: a calibrated material records its model as a key ----
+printf 'demrock-rock 1\nmodel frictional\ntarget ucs 20 2 MPa lab\n' > frm.rock
+"$C" --grains 150 --seeds 2-3 --max-evals 2 --material frm.txt frm.rock > frm.tsv
+check "a frictional calibration's material file has the line 'model frictional' (line 3), no comment for it" \
+    sh -c "test \"\$(grep -n '^model ' frm.txt)\" = '3:model frictional' && ! grep -q '^#.*model' frm.txt"
+check "a paper calibration's has 'model paper'" grep -qx 'model paper' lo/material.txt
+"$BIN/pack" --grains 150 --seed 2 | "$BIN/cement" > c150.dem
+"$BIN/assemble" --material frm.txt c150.dem > a_fr.dem
+"$BIN/assemble" --model frictional --material frm.txt c150.dem > a_fr2.dem
+grep -v '^history' a_fr.dem > a_fr.nh; grep -v '^history' a_fr2.dem > a_fr2.nh
+check "assemble --material frm.txt: the frictional model (material_model frictional), the same stream as with --model frictional" \
+    sh -c "grep -qx 'material_model frictional' a_fr.dem && cmp -s a_fr.nh a_fr2.nh"
+expect_fail 2 "assemble: --model paper: the material file frm.txt:3 is calibrated for model frictional (leave out --model, or give --model frictional)" \
+    "$BIN/assemble" --model paper --material frm.txt c150.dem
+grep -v '^model ' frm.txt > old.txt
+"$BIN/assemble" --material old.txt c150.dem > a_old.dem
+"$BIN/assemble" --model frictional --material old.txt c150.dem > a_oldf.dem
+grep -v '^history' a_oldf.dem > a_oldf.nh
+check "a material file without the line (older ones) reads as before: the paper model, and --model frictional applies to it" \
+    sh -c "! grep -q '^material_model' a_old.dem && cmp -s a_oldf.nh a_fr.nh"
+printf 'demrock-material 1\nmodel plastic\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > badmodel.txt
+expect_fail 1 "assemble: badmodel.txt:2: model must be paper or frictional, not 'plastic'" "$BIN/assemble" --material badmodel.txt c150.dem
+printf 'demrock-material 1\nmodel paper\nmodel frictional\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > twomodel.txt
+expect_fail 1 "assemble: twomodel.txt:3: key model given twice" "$BIN/assemble" --material twomodel.txt c150.dem
+"$C" --predict frm.txt --grains 150 --seeds 2 > pfr.tsv
+check "calibrate --predict frm.txt: the file's model (summary: model frictional)" test "$(stat_of model pfr.tsv)" = frictional
+expect_fail 2 "calibrate: --model paper: the material file frm.txt:3 is calibrated for model frictional" \
+    "$C" --predict frm.txt --model paper --grains 150 --seeds 2
