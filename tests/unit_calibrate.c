@@ -5,7 +5,8 @@
  * confinements and at the proportional path's ratios (which reach 45 deg:
  * the smallest ratio, 6, is above q = 5.83), and within the scatter from an
  * ensemble of perturbed "seeds"; q < 1 gives a negative signed angle, q <= 0
- * none.  The model itself produces neither angle (docs/MODEL-calibration.md,
+ * none, and the counts of that one rule (cal_count_friction).  The model
+ * itself produces neither angle (docs/MODEL-calibration.md,
  * "Measured"): this tests the fit, the recovery of a real calibration is in
  * t_calibrate. */
 #include <math.h>
@@ -75,5 +76,24 @@ int main(void)
     double s1f[3] = {10, 9, 8};
     cal_mohr_coulomb(3, s3, s1f, &q, &c0, &phi, &c);
     CHECK(q < 0 && isnan(phi) && isnan(c), "q = %g <= 0: no angle, no cohesion", q);
+    /* the counts of the one rule (issue 35 item 8): seeds with q 3.85,
+     * 1.44, 0.70 (a negative angle), -0.08, -2.8 (none), one left out */
+    static cal_result res; /* large: not on the stack */
+    const double qs[6] = {3.85, 1.44, 0.70, -0.08, -2.8, NAN};
+    res.nseed = 6;
+    for (int i = 0; i < 6; i++) {
+        cal_specimen *sp = &res.spec[i];
+        double t3[3] = {1, 2, 3}, t1[3];
+        for (int k = 0; k < 3; k++)
+            t1[k] = 10 + qs[i] * t3[k];
+        cal_mohr_coulomb(3, t3, t1, &sp->q, &sp->c0, &sp->friction, &sp->cohesion);
+        sp->left_out = i == 5;
+    }
+    cal_friction_counts n = cal_count_friction(&res);
+    CHECK(n.with == 3 && n.negative == 1 && n.without == 2 && n.used == 5 && n.left_out == 1,
+          "counts: %d with an angle (%d negative), %d without, %d used, %d left out "
+          "(want 3, 1, 2, 5, 1)", n.with, n.negative, n.without, n.used, n.left_out);
+    CHECK(res.spec[2].friction < 0 && isnan(res.spec[3].friction),
+          "q = 0.70: an angle (%.4g deg < 0); q = -0.08: none", res.spec[2].friction);
     return unit_failures != 0;
 }
