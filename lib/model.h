@@ -45,9 +45,10 @@ dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overl
  * from every grain and the box only scales the loads and the stresses
  * (1 / box_width) into nonsense.  docs/FORMAT.md. */
 #define MODEL_BOX_EXTENT_MAX 10.0
-/* The box of g against its grains (MODEL_BOX_EXTENT_MAX); width_name and
- * height_name name the keys or options that set the box in the message
- * ("source: header key 'box_width' ..." with "header key 'box_width'").
+/* The box of g against its grains (MODEL_BOX_EXTENT_MAX), for every reader
+ * of the grains section (grains_from_stream); width_name and height_name
+ * name the keys that set the box in the message ("source: header key
+ * 'box_width' ..." with "header key 'box_width'").
  * No grains: nothing to compare, DEM_OK.  Else DEM_EDATA and err. */
 dem_status grains_check_box_extent(const grain_set *g, const char *source,
                                    const char *width_name, const char *height_name, char *err,

@@ -240,10 +240,7 @@ dem_status pack_read_tsv_tol(const char *path, double width, double height, doub
     memcpy(g->r, r, n * sizeof *r);
     g->box_width = width;
     g->box_height = height;
-    /* the readers' rule (model.h), so that pack writes no stream the next
-     * tool refuses */
-    if ((rc = grains_check_box_extent(g, path, "--width", "--height", err, errlen)) != DEM_OK)
-        grain_set_free(g);
+    rc = DEM_OK;
 done:
     free(line);
     free(x);

@@ -273,9 +273,12 @@ box_stream 10.000001 10 > box10w.dem
 expect_bad "cement: box width 10.000001 for an extent of 1 mm" box10w.dem "=header key 'box_width' 10.000001 is inconsistent with the grains: more than 10 x their extent in x (0 to 1 mm: 1 mm" "$BIN/cement" box10w.dem
 box_stream 10 10.000001 > box10h.dem
 expect_bad "cement: box height 10.000001 for an extent of 1 mm" box10h.dem "=header key 'box_height' 10.000001 is inconsistent" "$BIN/cement" box10h.dem
+# pack --from does not apply the rule (it writes what it is given; the next
+# reader refuses): a box 20 x the grains' extent is packed, cement refuses it
 printf '1\t1\t0.5\n2\t1\t0.5\n' > boxwide.tsv
-expect_bad "pack --from: --width 40 for grains 2 mm across" boxwide.tsv "=--width 40 is inconsistent with the grains: more than 10 x their extent in x (0.5 to 2.5 mm: 2 mm" \
-    "$BIN/pack" --from boxwide.tsv --width 40 --height 10
+"$BIN/pack" --from boxwide.tsv --width 40 --height 10 > boxwide.dem
+expect_bad "cement after pack --from --width 40 for grains 2 mm across" boxwide.dem "=header key 'box_width' 40 is inconsistent with the grains: more than 10 x their extent in x (0.5 to 2.5 mm: 2 mm" \
+    "$BIN/cement" boxwide.dem
 
 # --- a bond to itself, duplicate ids -------------------------------------------
 for tp in assemble:c load-step:a flow:l crack-stats:f; do
@@ -388,9 +391,7 @@ expect_bad "pack --from: hex float" hex.tsv "hex.tsv:1: field 2 '0x1' is not a f
 # a subnormal is a number everywhere: the stream reader and pack --from
 # accept it, and an option takes it to its range check (before: pack --from
 # and the options called 1e-320 "not a finite number")
-# (a second, ordinary grain gives the packing an extent: a box is at most
-# 10 x its grains' extent, docs/FORMAT.md)
-printf '1\t1\t1e-320\n0.5\t0.5\t0.5\n' > sub.tsv
+printf '1\t1\t1e-320\n' > sub.tsv
 "$BIN/pack" --from sub.tsv --width 2 --height 2 > sub.dem 2> sub.err; rc=$?
 check "pack --from: radius 1e-320 is read (exit $rc, $(head -c 100 sub.err))" test "$rc" -eq 0
 check "pack --from: radius 1e-320 is written and read back by the stream reader" \
