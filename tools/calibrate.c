@@ -87,9 +87,12 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         "once more as a check.  Writes the material file (--material), the tables (--out) and "
         "a key<TAB>value summary on stdout: achieved properties with their seed spread, the "
         "misfit, specimen runs, time, identified and unidentifiable parameters (a property no "
-        "target constrains is 'not identified', without a number; a value outside the rock "
-        "file's range is flagged on stderr and in achieved.tsv; docs/MODEL-calibration.md).  "
-        "Progress on a terminal.",
+        "target constrains is 'not identified', without a number, except the modulus, shown "
+        "flagged; a value outside the rock file's range is flagged on stderr and in "
+        "achieved.tsv; docs/MODEL-calibration.md).  A seed without a load-bearing path (a "
+        "test's exit 3 before any event) is left out, said on stderr and in the summary "
+        "(seeds_left_out); the run exits 3 only when every seed is.  The material file records "
+        "the model (model paper|frictional).  Progress on a terminal.",
         opts, 1};
     char *pos[1] = {NULL};
     int npos = opt_parse(&table, argc, argv, pos);
