@@ -37,9 +37,17 @@ typedef struct {
     char *err;
     size_t errlen;
     dem_status st;
+    /* the tests with side platens the run has, whose load-bearing paths
+     * cal_lab_make_specimens checks before any test: confined (of
+     * confined_path), hydrostatic (k_hydrostatic, k_ratio, k-pressure) */
+    int probe_confined, probe_hydrostatic;
 } cal_lab;
 
-/* The specimens of o's seeds (pack, cement modules); cal_lab_free frees them. */
+/* The specimens of o's seeds (pack, cement modules); cal_lab_free frees
+ * them.  A seed without a load-bearing path under a loading the run uses
+ * (assemble's exit 3: the unconfined and tension tests', and those of
+ * probe_confined, probe_hydrostatic) is left out of the ensemble before
+ * any test. */
 dem_status cal_lab_make_specimens(cal_lab *L);
 void cal_lab_free(cal_lab *L);
 /* Table 2's bond material under the lab's model, as assemble's options give it. */

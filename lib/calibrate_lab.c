@@ -27,6 +27,8 @@
 
 /* ------------------------------------------------------------------ specimens */
 
+static void probe_paths(cal_lab *L, int i);
+
 /* Each seed's specimen as `pack --grains N --seed S | cement --ratio R`
  * makes it, through the pack and cement modules (their checks included):
  * a pack error's advice names pack's options, so it is said in
@@ -69,6 +71,7 @@ dem_status cal_lab_make_specimens(cal_lab *L)
         if ((st = grains_from_stream(&sp->cemented, &sp->g, 1, L->err, L->errlen)) != DEM_OK ||
             (st = bonds_from_stream(&sp->cemented, &sp->g, &sp->b, L->err, L->errlen)) != DEM_OK)
             return st;
+        probe_paths(L, i);
     }
     L->t_specimens += dem_seconds() - t0;
     return DEM_OK;
@@ -143,6 +146,44 @@ static void test_assembly(const bond_material *mat, int tension, int loading,
     }
     if (tension)
         ar->platen_bond_scale = CAL_GLUE_FACTOR;
+}
+
+/* The load-bearing paths of seed i's specimen before any test: assemble
+ * (its skeleton, without load-step) under each loading class the run uses:
+ * the unconfined and tension tests' (the top and bottom platens), and the
+ * confined or hydrostatic tests' (all four; the confinement or ratio does
+ * not change the skeleton).  A seed without one (assemble's exit 3) is left
+ * out of the ensemble now, so that every test and every mean of the run is
+ * over the same seeds; any other refusal is the test's own to report. */
+static void probe_paths(cal_lab *L, int i)
+{
+    static const double ra[CAL_NCONF] = CAL_CONF_RATIOS;
+    int prop = L->confined_path == CAL_PATH_PROPORTIONAL;
+    int loading[2] = {LOADING_UNIAXIAL_AXIAL, -1};
+    double conf[2] = {0, 0};
+    if (L->probe_confined)
+        loading[1] = prop ? LOADING_BIAXIAL : LOADING_CONFINED, conf[1] = prop ? ra[0] : 0;
+    else if (L->probe_hydrostatic)
+        loading[1] = LOADING_HYDROSTATIC;
+    bond_material mat;
+    cal_lab_material(L, &mat);
+    for (int k = 0; k < 2 && loading[k] >= 0; k++) {
+        assemble_request ar;
+        char cbuf[64];
+        test_assembly(&mat, 0, loading[k], conf[k], &ar, cbuf, sizeof cbuf);
+        dem_stream s;
+        module_stream_copy(&s, &L->sp[i].cemented);
+        double tb = 0;
+        dem_status st = assemble_module(&ar, NULL, &s, &tb, L->err, L->errlen);
+        dem_stream_free(&s);
+        if (st == DEM_ECOLLAPSE) {
+            on_seed(L, L->o->seed[i], 0, loading[k]);
+            L->sp[i].left_out = 1;
+            snprintf(L->sp[i].left_out_why, sizeof L->sp[i].left_out_why, "%s", L->err);
+            break;
+        }
+    }
+    L->err[0] = 0;
 }
 
 /* with_flow: k_yy of frame 0 into sp->k0 or, with kframe, of every frame

@@ -195,7 +195,9 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
     double t0 = dem_seconds();
     memset(res, 0, sizeof *res);
     cal_lab L = {.o = o, .cement_ratio = r->cement_ratio, .units = r->units, .err = err,
-             .errlen = errlen, .model = r->model, .confined_path = r->confined_path};
+             .errlen = errlen, .model = r->model, .confined_path = r->confined_path,
+             .probe_confined = r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set,
+             .probe_hydrostatic = r->t[CAL_K_HYDRO].set || r->nkr > 0 || o->k_pressure};
     dem_status st = cal_lab_make_specimens(&L);
     if (st != DEM_OK) {
         cal_lab_free(&L);
@@ -324,7 +326,9 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
              .err = err, .errlen = errlen, .model = o->model,
              .confined_path = o->confined_path >= 0 ? o->confined_path
                               : o->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL
-                                                                 : CAL_PATH_CONSTANT};
+                                                                 : CAL_PATH_CONSTANT,
+             .probe_confined = o->confined,
+             .probe_hydrostatic = o->hydro_mpa > 0 || o->k_pressure};
     if (m->have_units)
         L.units = m->units;
     else
