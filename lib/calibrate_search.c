@@ -289,10 +289,8 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         res->nkr = r->nkr;
         for (int j = 0; j < r->nkr; j++)
             cal_kr_stats(res->spec, L.nsp, j, &res->kr_mean[j], &res->kr_sd[j]);
-        for (int i = 0; i < L.nsp; i++) /* k with the found c_r: exact scaling (c_l = 1) */
-            if (!res->spec[i].left_out)
-                res->spec[i].k0 = L.sp[i].k0 * pow(x->cr, 4),
-                res->spec[i].khydro *= pow(x->cr, 4);
+        for (int i = 0; i < L.nsp; i++) /* k with the found c_r (c_l = 1); left out: 0, nan */
+            res->spec[i].k0 = L.sp[i].k0 * pow(x->cr, 4), res->spec[i].khydro *= pow(x->cr, 4);
         if (st == DEM_OK && o->k_pressure)
             st = cal_lab_k_pressure(&L, &mat, pow(x->cr, 4), res);
         res->nseed = L.nsp;

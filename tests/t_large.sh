@@ -39,7 +39,7 @@ check "the three refusals name one option each (not --path/--bending, not --stab
     sh -c '! grep -qE -- "--path|--bending" r1.err && ! grep -qE -- "--stability-every|--bending" r2.err && ! grep -qE -- "--stability-every|--path" r3.err'
 "$BIN/load-step" --help >help.txt
 check "--residual-tol's help gives both roles: the frozen loop's refactor trigger, the updated loop's equilibrium tolerance" \
-    sh -c 'grep -- "--residual-tol" help.txt | grep -q -- "--geometry frozen: refactor when |K u - F| / |F| exceeds this; updated: the equilibrium tolerance |R| / |F_ext|"'
+    sh -c 'grep -- "--residual-tol" help.txt | grep -q -- "--geometry frozen: refactor when a solve.s |K u - F| / |F| exceeds this; --geometry updated: the equilibrium tolerance of each restoration, |R| / |F_ext| <= this"'
 expect_fail 2 "held under" "$BIN/load-step" --geometry updated --control displacement ul.dem
 
 # 2. the frozen default: --geometry frozen is the default, byte for byte

@@ -71,8 +71,10 @@ static void parse_args(int argc, char **argv, args *a)
          0, 1e300, NULL},
         {"refactor-every", OPT_LONG, &a->rq.eo.refactor_every, OPT_DEST,
          "refactor the stiffness matrix after this many factor updates", 1, 2000000000, NULL},
-        {"residual-tol", OPT_DOUBLE, &a->rq.eo.residual_tol, OPT_DEST, "--geometry frozen: refactor when "
-         "|K u - F| / |F| exceeds this; updated: the equilibrium tolerance |R| / |F_ext|", 1e-16, 1, NULL},
+        {"residual-tol", OPT_DOUBLE, &a->rq.eo.residual_tol, OPT_DEST,
+         "--geometry frozen: refactor when a solve's |K u - F| / |F| exceeds this; --geometry "
+         "updated: the equilibrium tolerance of each restoration, |R| / |F_ext| <= this "
+         "(docs/MODEL-large.md)", 1e-16, 1, NULL},
         {"exact", OPT_FLAG, &a->rq.eo.exact, NULL, "refactor at every event (no updates)", 0, -1,
          NULL},
         {"frames-every", OPT_LONG, &a->rq.eo.frames_every, OPT_DEST,
