@@ -21,6 +21,8 @@ typedef struct {
     grain_set g;
     bond_set b;
     double k0; /* frame 0 k_yy, mm^2, c_r = c_l = 1 */
+    int left_out; /* a test found no load-bearing path: out of the ensemble */
+    char left_out_why[400];
 } cal_lab_specimen;
 
 typedef struct {
@@ -35,9 +37,17 @@ typedef struct {
     char *err;
     size_t errlen;
     dem_status st;
+    /* the tests with side platens the run has, whose load-bearing paths
+     * cal_lab_make_specimens checks before any test: confined (of
+     * confined_path), hydrostatic (k_hydrostatic, k_ratio, k-pressure) */
+    int probe_confined, probe_hydrostatic;
 } cal_lab;
 
-/* The specimens of o's seeds (pack, cement modules); cal_lab_free frees them. */
+/* The specimens of o's seeds (pack, cement modules); cal_lab_free frees
+ * them.  A seed without a load-bearing path under a loading the run uses
+ * (assemble's exit 3: the unconfined and tension tests', and those of
+ * probe_confined, probe_hydrostatic) is left out of the ensemble before
+ * any test. */
 dem_status cal_lab_make_specimens(cal_lab *L);
 void cal_lab_free(cal_lab *L);
 /* Table 2's bond material under the lab's model, as assemble's options give it. */
@@ -51,7 +61,13 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
                             int need_k, int need_conf, double p_hydro, double p_hydro_mpa,
                             cal_specimen *spec, FILE *curves, double stress_scale,
                             double strain_scale);
-/* k_yy of seed i at the hydrostatic pressure p (model units) into c->khydro. */
+/* A seed whose test finds no load-bearing path is left out of the ensemble
+ * (cal_specimen.left_out, for the rest of the run; its properties NaN) and
+ * the others go on; DEM_ECOLLAPSE with the first reason when every seed is
+ * left out (cal_lab_any_left, which cal_lab_ensemble returns). */
+dem_status cal_lab_any_left(cal_lab *L);
+/* k_yy of seed i at the hydrostatic pressure p (model units) into c->khydro
+ * (a left-out seed: nothing, DEM_OK). */
 dem_status cal_lab_hydrostatic(cal_lab *L, int i, const bond_material *mat, double p,
                                cal_specimen *c, FILE *curves, double pressure_mpa);
 /* k_ratio_hydrostatic@P of every seed at the rock file's pressures into spec[i].kr. */

@@ -27,6 +27,8 @@
 
 /* ------------------------------------------------------------------ specimens */
 
+static void probe_paths(cal_lab *L, int i);
+
 /* Each seed's specimen as `pack --grains N --seed S | cement --ratio R`
  * makes it, through the pack and cement modules (their checks included):
  * a pack error's advice names pack's options, so it is said in
@@ -69,6 +71,7 @@ dem_status cal_lab_make_specimens(cal_lab *L)
         if ((st = grains_from_stream(&sp->cemented, &sp->g, 1, L->err, L->errlen)) != DEM_OK ||
             (st = bonds_from_stream(&sp->cemented, &sp->g, &sp->b, L->err, L->errlen)) != DEM_OK)
             return st;
+        probe_paths(L, i);
     }
     L->t_specimens += dem_seconds() - t0;
     return DEM_OK;
@@ -113,6 +116,15 @@ static void refused(cal_lab *L, unsigned long seed, int tension, int loading, co
     free(msg);
 }
 
+/* A test's message prefixed with its seed and test (a seed left out of the
+ * ensemble is reported with it). */
+static void on_seed(cal_lab *L, unsigned long seed, int tension, int loading)
+{
+    char *msg = xstrdup(L->err);
+    snprintf(L->err, L->errlen, "seed %lu, %s test: %s", seed, test_name(tension, loading), msg);
+    free(msg);
+}
+
 /* assemble's request for a test: the material as its options give it,
  * the loading (confined: the confinement as --confinement would give it,
  * in model units; biaxial: the ratio sigma1 / sigma3 given as
@@ -134,6 +146,44 @@ static void test_assembly(const bond_material *mat, int tension, int loading,
     }
     if (tension)
         ar->platen_bond_scale = CAL_GLUE_FACTOR;
+}
+
+/* The load-bearing paths of seed i's specimen before any test: assemble
+ * (its skeleton, without load-step) under each loading class the run uses:
+ * the unconfined and tension tests' (the top and bottom platens), and the
+ * confined or hydrostatic tests' (all four; the confinement or ratio does
+ * not change the skeleton).  A seed without one (assemble's exit 3) is left
+ * out of the ensemble now, so that every test and every mean of the run is
+ * over the same seeds; any other refusal is the test's own to report. */
+static void probe_paths(cal_lab *L, int i)
+{
+    static const double ra[CAL_NCONF] = CAL_CONF_RATIOS;
+    int prop = L->confined_path == CAL_PATH_PROPORTIONAL;
+    int loading[2] = {LOADING_UNIAXIAL_AXIAL, -1};
+    double conf[2] = {0, 0};
+    if (L->probe_confined)
+        loading[1] = prop ? LOADING_BIAXIAL : LOADING_CONFINED, conf[1] = prop ? ra[0] : 0;
+    else if (L->probe_hydrostatic)
+        loading[1] = LOADING_HYDROSTATIC;
+    bond_material mat;
+    cal_lab_material(L, &mat);
+    for (int k = 0; k < 2 && loading[k] >= 0; k++) {
+        assemble_request ar;
+        char cbuf[64];
+        test_assembly(&mat, 0, loading[k], conf[k], &ar, cbuf, sizeof cbuf);
+        dem_stream s;
+        module_stream_copy(&s, &L->sp[i].cemented);
+        double tb = 0;
+        dem_status st = assemble_module(&ar, NULL, &s, &tb, L->err, L->errlen);
+        dem_stream_free(&s);
+        if (st == DEM_ECOLLAPSE) {
+            on_seed(L, L->o->seed[i], 0, loading[k]);
+            L->sp[i].left_out = 1;
+            snprintf(L->sp[i].left_out_why, sizeof L->sp[i].left_out_why, "%s", L->err);
+            break;
+        }
+    }
+    L->err[0] = 0;
 }
 
 /* with_flow: k_yy of frame 0 into sp->k0 or, with kframe, of every frame
@@ -193,6 +243,8 @@ static dem_status run_gen(cal_lab *L, cal_lab_specimen *sp, const bond_material 
     if (st != DEM_OK) {
         if (st == DEM_EUSAGE)
             refused(L, seed, tension, loading, "assemble");
+        if (st == DEM_ECOLLAPSE) /* no load-bearing path: the seed is left out */
+            on_seed(L, seed, tension, loading);
         dem_stream_free(&s);
         return st;
     }
@@ -210,6 +262,8 @@ static dem_status run_gen(cal_lab *L, cal_lab_specimen *sp, const bond_material 
     L->t_build += res.t_build, L->t_events += res.t_events;
     if (!res.ran && st == DEM_EUSAGE)
         refused(L, seed, tension, loading, "load-step");
+    if (!res.ran && st == DEM_ECOLLAPSE) /* no load-bearing path before any event */
+        on_seed(L, seed, tension, loading);
     if (res.ran) {
         L->runs++;
         if (st == DEM_ECOLLAPSE) /* the specimen broke after its peak: the events hold it */
@@ -343,6 +397,8 @@ static dem_status hydrostatic_curve(cal_lab *L, int i, const bond_material *mat,
 dem_status cal_lab_hydrostatic(cal_lab *L, int i, const bond_material *mat, double p,
                                    cal_specimen *c, FILE *curves, double pressure_mpa)
 {
+    if (L->sp[i].left_out)
+        return DEM_OK;
     return hydrostatic_curve(L, i, mat, 1, &p, &c->khydro, &c->crush_h, curves, pressure_mpa);
 }
 
@@ -369,8 +425,8 @@ void cal_mohr_coulomb(int n, const double *s3, const double *s1, double *q, doub
  * the failures' (a contact event is not one).  Proportional path: sigma1 /
  * sigma3 held at CAL_CONF_RATIOS (biaxial loading), the peak the largest
  * axial stress of the run (a stability event is the skeleton's capacity)
- * and sigma3 its lateral stress.  friction, cohesion: NaN when q <= 1 ("no
- * friction angle"); friction_signed: the angle for any q > 0. */
+ * and sigma3 its lateral stress.  friction, cohesion: cal_mohr_coulomb's
+ * rule (q > 0; NaN for q <= 0). */
 static dem_status confined_props(cal_lab *L, int i, const bond_material *mat, cal_specimen *c,
                                  FILE *curves)
 {
@@ -401,11 +457,37 @@ static dem_status confined_props(cal_lab *L, int i, const bond_material *mat, ca
         event_records_free(&ev);
         c->conf_s3[k] = lat, c->conf_s1[k] = peak;
     }
-    cal_mohr_coulomb(CAL_NCONF, c->conf_s3, c->conf_s1, &c->q, &c->c0, &c->friction_signed,
-                 &c->cohesion_signed);
-    c->friction = c->q > 1 ? c->friction_signed : NAN;
-    c->cohesion = c->q > 1 ? c->cohesion_signed : NAN;
+    cal_mohr_coulomb(CAL_NCONF, c->conf_s3, c->conf_s1, &c->q, &c->c0, &c->friction,
+                     &c->cohesion);
     return DEM_OK;
+}
+
+/* A seed's properties before its tests: NaN (and the left-out mark of its
+ * specimen, which stays for the rest of the run). */
+static void specimen_blank(const cal_lab_specimen *sp, cal_specimen *c)
+{
+    c->ucs = c->e50 = c->poisson = c->tensile = c->k0 = NAN;
+    c->q = c->c0 = c->friction = c->cohesion = c->khydro = c->crush_h = NAN;
+    for (int k = 0; k < CAL_NCONF; k++)
+        c->conf_s3[k] = c->conf_s1[k] = NAN;
+    for (int k = 0; k < CAL_NKR; k++)
+        c->kr[k] = NAN;
+    c->events_c = c->events_t = c->platen_failures_t = 0;
+    c->left_out = sp->left_out;
+    snprintf(c->left_out_why, sizeof c->left_out_why, "%s", sp->left_out_why);
+}
+
+/* A test of seed i found no load-bearing path (exit 3 of assemble or of
+ * load-step before any event: the packing's geometry, not the material):
+ * the seed is left out of the ensemble for the rest of the run, with the
+ * message (L->err, which names seed and test) as its reason. */
+static void leave_out(cal_lab *L, int i, cal_specimen *c)
+{
+    cal_lab_specimen *sp = &L->sp[i];
+    sp->left_out = 1;
+    snprintf(sp->left_out_why, sizeof sp->left_out_why, "%s", L->err);
+    L->err[0] = 0;
+    specimen_blank(sp, c);
 }
 
 dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, int need_t,
@@ -415,24 +497,28 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
 {
     for (int i = 0; i < L->nsp; i++) {
         cal_specimen *c = &spec[i];
-        c->ucs = c->e50 = c->poisson = c->tensile = NAN;
-        c->q = c->c0 = c->friction = c->cohesion = c->khydro = c->crush_h = NAN;
-        c->friction_signed = c->cohesion_signed = NAN;
-        for (int k = 0; k < CAL_NCONF; k++)
-            c->conf_s3[k] = c->conf_s1[k] = NAN;
-        for (int k = 0; k < CAL_NKR; k++)
-            c->kr[k] = NAN;
+        specimen_blank(&L->sp[i], c);
+        if (L->sp[i].left_out)
+            continue;
         event_records ev = {0};
         dem_status st;
         if (need_k && !(L->sp[i].k0 > 0)) {
             st = run_test(L, &L->sp[i], mat, 0, 1, &ev, L->o->seed[i]);
             event_records_free(&ev);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
         }
         c->k0 = L->sp[i].k0;
         if (need_c) {
             st = run_test(L, &L->sp[i], mat, 0, 0, &ev, L->o->seed[i]);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
             compression_props(&ev, c);
@@ -442,6 +528,10 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
         }
         if (need_t) {
             st = run_test(L, &L->sp[i], mat, 1, 0, &ev, L->o->seed[i]);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
             double peak = 0;
@@ -461,6 +551,10 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
         }
         if (need_conf && need_c) {
             st = confined_props(L, i, mat, c, curves);
+            if (st == DEM_ECOLLAPSE) {
+                leave_out(L, i, c);
+                continue;
+            }
             if (st != DEM_OK)
                 return st;
         }
@@ -470,6 +564,22 @@ dem_status cal_lab_ensemble(cal_lab *L, const bond_material *mat, int need_c, in
                 return st;
         }
     }
+    return cal_lab_any_left(L);
+}
+
+dem_status cal_lab_any_left(cal_lab *L)
+{
+    int first = -1, n = 0;
+    for (int i = 0; i < L->nsp; i++)
+        if (L->sp[i].left_out)
+            n++, first = first < 0 ? i : first;
+        else
+            return DEM_OK;
+    if (n > 0)
+        return dem_fail(L->err, L->errlen, DEM_ECOLLAPSE,
+                        "every seed was left out of the ensemble (%s; docs/MODEL-calibration.md)",
+                        L->sp[first].left_out_why);
+    return DEM_OK;
     return DEM_OK;
 }
 
@@ -483,8 +593,8 @@ static void stats_of(const cal_specimen *spec, int n, int p, double *mean, doubl
                    : p == CAL_E50      ? spec[i].e50
                    : p == CAL_POISSON  ? spec[i].poisson
                    : p == CAL_TENSILE  ? spec[i].tensile
-                   : p == CAL_FRICTION ? spec[i].friction_signed
-                   : p == CAL_COHESION ? spec[i].cohesion_signed
+                   : p == CAL_FRICTION ? spec[i].friction
+                   : p == CAL_COHESION ? spec[i].cohesion
                    : p == CAL_K_HYDRO  ? spec[i].khydro
                                        : spec[i].k0;
         if (p == CAL_K0 || p == CAL_K_HYDRO)
@@ -553,6 +663,8 @@ dem_status cal_lab_kr(cal_lab *L, const rock_file *r, const bond_material *mat,
     for (int j = 0; j < r->nkr; j++)
         p[j] = units_stress_from_mpa(&L->units, r->kr[ord[j]].pressure_mpa);
     for (int i = 0; i < L->nsp; i++) {
+        if (L->sp[i].left_out)
+            continue;
         double crush;
         const cal_target *last = &r->kr[ord[r->nkr - 1]];
         dem_status st = hydrostatic_curve(L, i, mat, r->nkr, p, k, &crush, NULL,
@@ -593,7 +705,11 @@ dem_status cal_lab_k_pressure(cal_lab *L, const bond_material *mat, double kfac,
 {
     double crush = INFINITY;
     long runs0 = L->runs;
+    int n = 0; /* the seeds in the ensemble */
     for (int i = 0; i < L->nsp; i++) {
+        if (L->sp[i].left_out)
+            continue;
+        n++;
         event_records ev = {0};
         double c;
         dem_status st = hydrostatic_events(L, i, mat, &ev, NULL, &c);
@@ -608,6 +724,8 @@ dem_status cal_lab_k_pressure(cal_lab *L, const bond_material *mat, double kfac,
         p[q] = crush * (q + 1) / (CAL_NKP + 1.0);
     double lg[CAL_NKP] = {0}, lg2[CAL_NKP] = {0}, lr[CAL_NKP] = {0};
     for (int i = 0; i < L->nsp; i++) {
+        if (L->sp[i].left_out)
+            continue;
         double c;
         dem_status st = hydrostatic_curve(L, i, mat, CAL_NKP, p, k, &c, NULL,
                                           (double)units_stress_to_mpa(&L->units, p[CAL_NKP - 1]));
@@ -618,7 +736,6 @@ dem_status cal_lab_k_pressure(cal_lab *L, const bond_material *mat, double kfac,
             lg[q] += v, lg2[q] += v * v, lr[q] += log(k[q] / L->sp[i].k0);
         }
     }
-    int n = L->nsp;
     for (int q = 0; q < CAL_NKP; q++) {
         double mu = lg[q] / n, var = n > 1 ? (lg2[q] - n * mu * mu) / (n - 1) : 0;
         res->kp_stress[q] = p[q];

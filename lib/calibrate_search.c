@@ -195,7 +195,9 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
     double t0 = dem_seconds();
     memset(res, 0, sizeof *res);
     cal_lab L = {.o = o, .cement_ratio = r->cement_ratio, .units = r->units, .err = err,
-             .errlen = errlen, .model = r->model, .confined_path = r->confined_path};
+             .errlen = errlen, .model = r->model, .confined_path = r->confined_path,
+             .probe_confined = r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set,
+             .probe_hydrostatic = r->t[CAL_K_HYDRO].set || r->nkr > 0 || o->k_pressure};
     dem_status st = cal_lab_make_specimens(&L);
     if (st != DEM_OK) {
         cal_lab_free(&L);
@@ -254,6 +256,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         m->E = x->b * x->E0, m->G = x->b * g * x->E0;
         m->Ct = x->a * x->Ct0, m->Cs = x->a * s * x->Ct0, m->Cg = x->a * r->cg_over_ct * x->Ct0;
         m->cement_ratio = r->cement_ratio;
+        m->model = r->model; /* recorded as the material file's model line */
         m->radius_factor = x->cr, m->length_factor = 1;
         m->have_units = 1, m->units = r->units;
         res->identified[CALP_STIFFNESS] = r->t[CAL_E50].set;
@@ -286,7 +289,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         res->nkr = r->nkr;
         for (int j = 0; j < r->nkr; j++)
             cal_kr_stats(res->spec, L.nsp, j, &res->kr_mean[j], &res->kr_sd[j]);
-        for (int i = 0; i < L.nsp; i++) /* k with the found c_r: exact scaling (c_l = 1) */
+        for (int i = 0; i < L.nsp; i++) /* k with the found c_r (c_l = 1); left out: 0, nan */
             res->spec[i].k0 = L.sp[i].k0 * pow(x->cr, 4), res->spec[i].khydro *= pow(x->cr, 4);
         if (st == DEM_OK && o->k_pressure)
             st = cal_lab_k_pressure(&L, &mat, pow(x->cr, 4), res);
@@ -321,7 +324,9 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
              .err = err, .errlen = errlen, .model = o->model,
              .confined_path = o->confined_path >= 0 ? o->confined_path
                               : o->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL
-                                                                 : CAL_PATH_CONSTANT};
+                                                                 : CAL_PATH_CONSTANT,
+             .probe_confined = o->confined,
+             .probe_hydrostatic = o->hydro_mpa > 0 || o->k_pressure};
     if (m->have_units)
         L.units = m->units;
     else

@@ -251,6 +251,35 @@ done
 printf '1e6\t0.5\t0.2\n' > far.tsv
 expect_bad "pack --from: grain at x = 1e6" far.tsv "box" "$BIN/pack" --from far.tsv
 
+# --- a box absurd for its grains (issue 35 item 11): at most 10 x the grains'
+# extent on each side (docs/FORMAT.md), refused at reading, naming the key ----
+for tp in $TOOLS; do
+    t=${tp%%:*}; s=${tp#*:}
+    edit_key $s.dem box_width 1e14 > boxwide.dem; both boxwide
+    expect_bad "$t: box width 1e14 for grains within 10 mm" boxwide.dem \
+        "=header key 'box_width' 1e+14 is inconsistent with the grains: more than 10 x their extent in x" run_tool "$t" boxwide.dem
+    expect_bad "$t: box width 1e14 (binary)" boxwide.bin "=header key 'box_width' 1e+14 is inconsistent" run_tool "$t" boxwide.bin
+    edit_key $s.dem box_height 1e14 > boxtall.dem
+    expect_bad "$t: box height 1e14" boxtall.dem \
+        "=header key 'box_height' 1e+14 is inconsistent with the grains: more than 10 x their extent in y" run_tool "$t" boxtall.dem
+done
+# the bound itself: one grain spanning [0, 1] x [0, 1]; a box 10 x 10 is read,
+# 10.000001 is not (either side)
+box_stream() { printf 'DEMSTREAM 1 text\nbox_width %s\nbox_height %s\nend_header\nsection grains 1\nid\tx\ty\tr\ni\tf\tf\tf\n0\t0.5\t0.5\t0.5\nend_stream\n' "$1" "$2"; }
+box_stream 10 10 > box10.dem
+"$BIN/cement" box10.dem > box10.out 2> box10.err; rc=$?
+check "a box of 10 x the grains' extent is read (cement exit $rc, $(head -c 100 box10.err))" test "$rc" -eq 0 -a -s box10.out
+box_stream 10.000001 10 > box10w.dem
+expect_bad "cement: box width 10.000001 for an extent of 1 mm" box10w.dem "=header key 'box_width' 10.000001 is inconsistent with the grains: more than 10 x their extent in x (0 to 1 mm: 1 mm" "$BIN/cement" box10w.dem
+box_stream 10 10.000001 > box10h.dem
+expect_bad "cement: box height 10.000001 for an extent of 1 mm" box10h.dem "=header key 'box_height' 10.000001 is inconsistent" "$BIN/cement" box10h.dem
+# pack --from does not apply the rule (it writes what it is given; the next
+# reader refuses): a box 20 x the grains' extent is packed, cement refuses it
+printf '1\t1\t0.5\n2\t1\t0.5\n' > boxwide.tsv
+"$BIN/pack" --from boxwide.tsv --width 40 --height 10 > boxwide.dem
+expect_bad "cement after pack --from --width 40 for grains 2 mm across" boxwide.dem "=header key 'box_width' 40 is inconsistent with the grains: more than 10 x their extent in x (0.5 to 2.5 mm: 2 mm" \
+    "$BIN/cement" boxwide.dem
+
 # --- a bond to itself, duplicate ids -------------------------------------------
 for tp in assemble:c load-step:a flow:l crack-stats:f; do
     t=${tp%%:*}; s=${tp#*:}

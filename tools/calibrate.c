@@ -65,7 +65,8 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
          1e-300, 1e300, NULL},
         {"model", OPT_CHOICE, &co->model, "paper",
          "--predict: the material model (assemble --model; a rock file names its own with a "
-         "model line)", 0, -1, BOND_MODEL_CHOICES},
+         "model line, and so does a calibrated material file, whose line is the default)", 0,
+         -1, BOND_MODEL_CHOICES},
         {"confined-path", OPT_CHOICE, &a->confined_path, "default",
          "--predict --confined: sigma3 held (constant) or sigma1/sigma3 held (proportional; "
          "default: proportional for the frictional model, constant for the paper's)", 0, -1,
@@ -86,9 +87,12 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         "once more as a check.  Writes the material file (--material), the tables (--out) and "
         "a key<TAB>value summary on stdout: achieved properties with their seed spread, the "
         "misfit, specimen runs, time, identified and unidentifiable parameters (a property no "
-        "target constrains is 'not identified', without a number; a value outside the rock "
-        "file's range is flagged on stderr and in achieved.tsv; docs/MODEL-calibration.md).  "
-        "Progress on a terminal.",
+        "target constrains is 'not identified', without a number, except the modulus, shown "
+        "flagged; a value outside the rock file's range is flagged on stderr and in "
+        "achieved.tsv; docs/MODEL-calibration.md).  A seed without a load-bearing path (a "
+        "test's exit 3 before any event) is left out, said on stderr and in the summary "
+        "(seeds_left_out); the run exits 3 only when every seed is.  The material file records "
+        "the model (model paper|frictional).  Progress on a terminal.",
         opts, 1};
     char *pos[1] = {NULL};
     int npos = opt_parse(&table, argc, argv, pos);
@@ -130,6 +134,7 @@ int main(int argc, char **argv)
     parse_options(argc, argv, &rq.co, &a);
     rq.rock_path = a.rock_path, rq.predict = a.predict;
     rq.out_dir = a.out_dir, rq.material_out = a.material_out, rq.rock_out = a.rock_out;
+    rq.model_given = opt_given(argc, argv, "model");
     char err[2048];
     tool_exit_on(calibrate_module(&rq, err, sizeof err), err);
     return 0;
