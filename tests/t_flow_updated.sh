@@ -107,7 +107,7 @@ if "$BIN/pack" --seed 1 --grains 120 | "$BIN/cement" >cem.dem &&
     "$BIN/load-step" --geometry updated --control displacement --until-strain 0.006 \
         --until-post-peak 0.5 asm.dem >run.dem 2>run.err
     rc=$?
-    check "load-step --geometry updated ran (exit $rc: 0 or 3, events kept)" test $rc -eq 0 -o $rc -eq 3
+    check "load-step --geometry updated ran (exit $rc: 0, 3 or 5, events kept)" test $rc -eq 0 -o $rc -eq 3 -o $rc -eq 5
     "$BIN/flow" --pressures --stats run.dem 2>run.stats | "$BIN/dem-cat" --format text >runf.dem
     check "updated run: header flow_geometry updated" test "$(header_value flow_geometry runf.dem)" = updated
     nf=$(stat_of frames run.stats)

@@ -73,7 +73,7 @@ EOF
     others=$(echo $tools | tr ' ' '\n' | grep -vx "$t" | sort | tr '\n' ' ')
     check "$t: SEE ALSO names every other tool ($(val see_also))" \
         test "$(val see_also | tr ' ' '\n' | sort | tr '\n' ' ')" = "$others"
-    check "$t: EXIT STATUS 0-4 ($(val exit_codes))" test "$(val exit_codes)" = "0 1 2 3 4"
+    check "$t: EXIT STATUS 0-5 and 128+N ($(val exit_codes))" test "$(val exit_codes)" = "0 1 2 3 4 5 128+N"
     if command -v groff > /dev/null; then
         groff -ww -man -Tutf8 "$page" > rendered.txt 2> groff.err
         check "$t: groff -ww renders the page without a warning ($(head -c 200 groff.err))" \
