@@ -13,12 +13,6 @@
 #include <stdint.h>
 #include <stdio.h>
 
-/* Only for lib/events.c, which compares m->analyze_ordering with CHOLMOD's
- * ordering codes: nothing declared here needs it (K is a CHOLMOD matrix by
- * its struct tag, below; the factor and the solver's state are opaque,
- * factor.h).  To go when events.c prints mech_ordering_name(m). */
-#include <cholmod.h>
-
 #include "bond.h"
 #include "boundary.h"
 #include "factor.h"

@@ -336,10 +336,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
     stat_fint(f, "frames", es->frames);
     stat_fint(f, "dofs", (long long)m->ndof);
     stat_fint(f, "pin_rounds", m->pin_rounds);
-    stat_fstr(f, "ordering", m->analyze_ordering == CHOLMOD_AMD     ? "amd"
-                         : m->analyze_ordering == CHOLMOD_METIS ? "metis"
-                         : m->analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
-                                                               : "other");
+    stat_fstr(f, "ordering", mech_ordering_name(m));
     stat_fdouble(f, "factor_nnz", m->analyze_lnz);
     stat_fdouble(f, "factor_flops", m->analyze_flops);
     stat_fdouble(f, "seconds_analyze", m->t_analyze);

@@ -54,7 +54,6 @@
 #ifndef DEM_UPDATED_H
 #define DEM_UPDATED_H
 
-#include <cholmod.h> /* lu_tangent.K: the CHOLMOD matrix m->K */
 #include <umfpack.h>
 
 #include "run.h"
@@ -71,7 +70,7 @@
 typedef struct {
     SuiteSparse_long n, *Ap, *Ai;
     double *Ax;
-    const cholmod_sparse *K;     /* the K whose pattern this is */
+    const int64_t *K;            /* the K whose pattern this is (mech_K_colptr) */
     size_t nnz_K;
     void *symbolic, *numeric;
     double *uf;                  /* A^-1 F (displacement control) */

@@ -290,7 +290,7 @@ static int ksigma_block(const large_ctx *L, size_t k, double ks[36])
 static void ksigma_values(large_ctx *L, double *x)
 {
     mech_system *m = L->m;
-    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+    size_t nnz = mech_K_nnz(m);
     memset(x, 0, nnz * sizeof *x);
     double ks[36];
     for (size_t k = 0; k < L->nb; k++) {
@@ -350,9 +350,8 @@ void large_lu_drop(lu_tangent *T)
 void large_lu_pattern(large_ctx *L)
 {
     lu_tangent *T = &L->lu;
-    const cholmod_sparse *K = L->m->K;
-    const SuiteSparse_long *Kp = K->p, *Ki = K->i;
-    SuiteSparse_long n = (SuiteSparse_long)K->ncol, nz = Kp[n];
+    const int64_t *K = mech_K_colptr(L->m), *Kp = K, *Ki = mech_K_rows(L->m);
+    SuiteSparse_long n = (SuiteSparse_long)L->m->ndof, nz = Kp[n];
     if (T->Ap && T->K == K && T->nnz_K == (size_t)nz && T->n == n)
         return;
     large_lu_drop(T);
@@ -494,7 +493,7 @@ int large_refresh_tangent(large_ctx *L)
         L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
     L->uv_ok = 0;
     L->st->geometry_refactors++;
-    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
+    size_t nnz = mech_K_nnz(m);
     L->ksig = xrealloc(L->ksig, (nnz ? nnz : 1) * sizeof *L->ksig);
     ksigma_values(L, L->ksig);
     int st = L->no_ksig ? EXIT_COLLAPSE : mech_refactor_extra(m, L->ksig, L->x->msg, L->x->msglen);
