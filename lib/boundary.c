@@ -145,3 +145,8 @@ void boundary_membrane_free(boundary_membrane_state *s)
         free(s->grain[side]), free(s->trib[side]);
     memset(s, 0, sizeof *s);
 }
+
+int boundary_platen_friction_ok(double mu)
+{
+    return mu >= 0 && mu <= BOUNDARY_PLATEN_FRICTION_MAX;
+}

@@ -67,4 +67,9 @@ double boundary_membrane_length(const boundary_membrane_state *s, const int64_t 
                                 const double *f, double p);
 void boundary_membrane_free(boundary_membrane_state *s);
 
+/* The platen friction mu of assemble --platen-friction: in [0, this]
+ * (the one range check, for the option, the library and the stream). */
+#define BOUNDARY_PLATEN_FRICTION_MAX 10.0
+int boundary_platen_friction_ok(double mu);
+
 #endif

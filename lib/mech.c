@@ -18,6 +18,7 @@
 
 #include "mech_internal.h"
 #include "util.h"
+#include "laws.h"
 
 int mech_fail(char *err, size_t errlen, int status, const char *fmt, ...)
 {
@@ -132,7 +133,7 @@ static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *er
             return mech_fail(err, errlen, EXIT_DATA, "bond %zu: grains %lld and %lld coincide", k,
                              (long long)a, (long long)c);
         double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
-        double la = ra + 0.5 * (dist - ra - m->gr[c]), lb = dist - la;
+        double la = law_lever_arm(ra, m->gr[c], dist), lb = dist - la;
         double L = bond_stiffness_length(&m->mat, b->length[k], dist); /* Eq. 2 */
         m->kn0[k] = bond_kn(&m->mat, b->width[k], L);
         m->ks0[k] = bond_ks(&m->mat, b->width[k], L);
@@ -227,8 +228,9 @@ static int build_start(mech_system *m, const grain_set *g, const bond_set *b,
         return mech_fail(err, errlen, EXIT_USAGE, "the confinement must be >= 0 and finite");
     if (o->sides != SIDES_PLATEN && o->sides != SIDES_MEMBRANE)
         return mech_fail(err, errlen, EXIT_USAGE, "unknown sides %d", o->sides);
-    if (!(o->platen_friction >= 0 && o->platen_friction <= 10))
-        return mech_fail(err, errlen, EXIT_USAGE, "the platen friction must be in [0, 10]");
+    if (!boundary_platen_friction_ok(o->platen_friction))
+        return mech_fail(err, errlen, EXIT_USAGE, "the platen friction must be in [0, %g]",
+                         BOUNDARY_PLATEN_FRICTION_MAX);
     m->mat = *mat;
     m->sides = o->sides;
     m->platen_friction = o->platen_friction;

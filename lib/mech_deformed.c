@@ -12,6 +12,7 @@
 
 #include "mech_internal.h"
 #include "util.h"
+#include "laws.h"
 
 /* Grain-grain springs: the normal, contact point and lever arms from the
  * current centres m->gx, m->gy (the caller's arrays); wall springs: the
@@ -29,7 +30,7 @@ static void spring_geometry_current(mech_system *m)
             if (!(dist > 0))
                 continue; /* coincident centres: keep the last normal */
             double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
-            double la = ra + 0.5 * (dist - ra - m->gr[c]), lb = dist - la;
+            double la = law_lever_arm(ra, m->gr[c], dist), lb = dist - la;
             m->nx[k] = nx, m->ny[k] = ny;
             m->cx[k] = xa + la * nx, m->cy[k] = ya + la * ny;
             bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "util.h"
+#include "boundary.h"
 
 int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)
 {
@@ -184,9 +185,9 @@ static dem_status boundary_from_stream(const dem_stream *s, mech_options *o, cha
     if (dem_get(s, "loading_platen_friction")) {
         if (dem_get_double(s, "loading_platen_friction", &o->platen_friction, err, errlen) != 0)
             return DEM_EDATA;
-        if (!(o->platen_friction >= 0 && o->platen_friction <= 10)) {
-            snprintf(err, errlen, "%s: header key loading_platen_friction is %g, not in [0, 10]",
-                     s->source, o->platen_friction);
+        if (!boundary_platen_friction_ok(o->platen_friction)) {
+            snprintf(err, errlen, "%s: header key loading_platen_friction is %g, not in [0, %g]",
+                     s->source, o->platen_friction, BOUNDARY_PLATEN_FRICTION_MAX);
             return DEM_EDATA;
         }
     }

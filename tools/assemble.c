@@ -14,6 +14,7 @@
 #include "opt.h"
 #include "tool.h"
 #include "util.h"
+#include "boundary.h"
 
 /* What assemble is told besides the request. */
 typedef struct {
@@ -93,7 +94,8 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
          "pressure on the boundary grains (docs/MODEL-boundaries.md)", 0, -1, SIDES_CHOICES},
         {"platen-friction", OPT_DOUBLE, &mo->platen_friction, OPT_DEST,
          "Coulomb friction mu of every platen contact, whose failed bonds then lift off in "
-         "tension (0: frictionless; needs load-step --geometry updated)", 0, 10, NULL},
+         "tension (0: frictionless; needs load-step --geometry updated)", 0,
+         BOUNDARY_PLATEN_FRICTION_MAX, NULL},
         {"mechanism-tol", OPT_DOUBLE, &mo->mechanism_tol, OPT_DEST,
          "prune as mechanisms the grains whose springs' geometric conditioning is below this "
          "(0: only grains with fewer than two bonds; docs/MODEL-mechanics.md)", 0, 0.5, NULL},

@@ -154,8 +154,8 @@ double large_eval(large_ctx *L, const double *U, double lambda)
             bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
             bs[5] = -lb0;
             L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = dist;
-            L->gcx[k] = L->xc[a] + (ra + 0.5 * (dist - ra - rb)) * nx;
-            L->gcy[k] = L->yc[a] + (ra + 0.5 * (dist - ra - rb)) * ny;
+            L->gcx[k] = L->xc[a] + law_lever_arm(ra, rb, dist) * nx;
+            L->gcy[k] = L->yc[a] + law_lever_arm(ra, rb, dist) * ny;
         } else {
             L->dn[k] = wall_dn(L, U, k);
             L->ds[k] = 0;
