@@ -40,10 +40,10 @@ dem_status grains_from_stream(const dem_stream *s, grain_set *g, int check_overl
                               size_t errlen);
 /* A box may be at most this many times the grains' extent (from the lowest
  * x - r to the highest x + r, and likewise in y) on each side: a packing
- * fills its box (pack: about 1), the hand-made streams of the tests come
- * within 7; beyond 10 over 90 % of each side is empty, the platens sit far
- * from every grain and the box only scales the loads and the stresses
- * (1 / box_width) into nonsense.  docs/FORMAT.md. */
+ * fills its box (pack: about 1), the hand-made streams of the tests have up
+ * to 7.1; beyond 10 over 90 % of a side is empty, the platens sit far from
+ * every grain and the box only scales the loads and the stresses
+ * (1 / box_width) into nonsense.  docs/FORMAT.md, Box and grains. */
 #define MODEL_BOX_EXTENT_MAX 10.0
 /* The box of g against its grains (MODEL_BOX_EXTENT_MAX), for every reader
  * of the grains section (grains_from_stream); width_name and height_name
