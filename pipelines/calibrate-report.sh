@@ -38,7 +38,7 @@ notrep=$(awk -F'\t' 'NR>1 && $4!="nan" && ($8+0 > 2 || $8+0 < -2) {
 if [ -n "$notrep" ]; then
     why=""
     if echo "$notrep" | grep -q '^friction_angle \|; friction_angle ' && [ -n "$(sv q_of_mean_peaks)" ]; then
-        why=" The friction angle is out of reach: the seeds' mean confined peak rises only $(printf '%.3g' "$(sv q_of_mean_peaks)") times the confining stress (the envelope's angle $(printf '%.3g' "$(sv friction_angle_of_mean_peaks_deg)") deg), of the $(sv friction_angle_seeds) seeds with an angle $(sv friction_angle_seeds_negative) have a negative one, and $(sv friction_angle_seeds_none) of the $used seeds have none (Confined tests, below)."
+        why=" The friction angle is out of reach: the seeds' mean confined peak rises only $(printf '%.3g' "$(sv q_of_mean_peaks)") times the confining stress (the envelope's angle $(printf '%.3g' "$(sv friction_angle_of_mean_peaks_deg)") deg); seeds with an angle: $(sv friction_angle_seeds) of $used (negative: $(sv friction_angle_seeds_negative)), without: $(sv friction_angle_seeds_none) (Confined tests, below)."
     fi
     echo "What the model cannot reproduce here (|z| > 2): $notrep.$why"
 else
