@@ -159,6 +159,9 @@ check "REPORT.md: 'What the model cannot reproduce here (|z| > 2): friction_angl
            grep -q 'The friction angle is out of reach: the seeds. mean confined peak rises only' '$D/REPORT.md'"
 check "REPORT.md: the sentence names exactly the targets with |z| > 2 of achieved.tsv" \
     sh -c "test \"\$(awk -F'\t' 'NR>1 && \$4!=\"nan\" && (\$8>2 || \$8<-2){print \$1}' '$D/achieved.tsv' | sort | tr '\n' ' ')\" = \"\$(grep '^What the model cannot reproduce' '$D/REPORT.md' | grep -o '[a-z_0-9@.]* (achieved' | sed 's/ (achieved//' | sort | tr '\n' ' ')\""
+check "REPORT.md: the sentence's counts are the summary's (seeds with an angle: N of 2 (negative: M), without: K; N + K = 2)" \
+    sh -c "grep -q 'seeds with an angle: $(stat_of friction_angle_seeds "$D/summary.tsv") of 2 (negative: $(stat_of friction_angle_seeds_negative "$D/summary.tsv")), without: $(stat_of friction_angle_seeds_none "$D/summary.tsv") (Confined' '$D/REPORT.md' &&
+           test $(( $(stat_of friction_angle_seeds "$D/summary.tsv") + $(stat_of friction_angle_seeds_none "$D/summary.tsv") )) -eq 2"
 check "make calibrate ROCK=berea: calibration.png, envelope.png (friction target) and k-pressure.png complete" \
     sh -c "for f in calibration envelope k-pressure; do '$PYTHON' '$TESTS/png_pixel.py' '$D/'\$f.png || exit 1; done"
 check "calibration.gp: a z beyond 2 in its own red series with its value, the band |z| <= 2 dashed (issue 35 item 6)" \
