@@ -150,3 +150,17 @@ int boundary_platen_friction_ok(double mu)
 {
     return mu >= 0 && mu <= BOUNDARY_PLATEN_FRICTION_MAX;
 }
+
+void boundary_platen_stats(double mu, size_t n, const int *active, const int *wall,
+                           const double *fn, const double *fs, long *contacts, long *sliding,
+                           double *max_ratio)
+{
+    for (size_t k = 0; k < n; k++) {
+        if (!active[k] || !wall[k] || !(fn[k] < 0))
+            continue;
+        double r = fabs(fs[k]) / (mu * -fn[k]);
+        (*contacts)++;
+        *sliding += r >= 1 - 1e-12;
+        *max_ratio = fmax(*max_ratio, r);
+    }
+}

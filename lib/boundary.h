@@ -72,4 +72,12 @@ void boundary_membrane_free(boundary_membrane_state *s);
 #define BOUNDARY_PLATEN_FRICTION_MAX 10.0
 int boundary_platen_friction_ok(double mu);
 
+/* The platen contacts' stats at a state (load-step --stats): the platen
+ * springs of n in compression (fn < 0) into *contacts, those on their
+ * Coulomb limit |fs| = mu |fn| into *sliding, the largest |fs| / (mu |fn|)
+ * into *max_ratio (each added to, or raised from, what it holds). */
+void boundary_platen_stats(double mu, size_t n, const int *active, const int *wall,
+                           const double *fn, const double *fs, long *contacts, long *sliding,
+                           double *max_ratio);
+
 #endif

@@ -59,4 +59,16 @@ int mech_factor_last_status(const mech_factor *f);
 long mech_factor_nonpositive_pivots(const mech_factor *f);
 int mech_factor_completed(const mech_factor *f);
 
+/* The LU factor of a square sparse matrix that is not symmetric (the
+ * updated geometry's consistent tangent; UMFPACK behind it, lib/mech_lu.c):
+ * its symbolic analysis is kept while the object lives, so a new pattern
+ * wants a new object.  The matrix (compressed columns n, Ap, Ai, Ax) is
+ * borrowed until the next factorization.  0, or -1 when it is singular or
+ * the library fails. */
+typedef struct mech_lu mech_lu;
+mech_lu *mech_lu_new(void);
+void mech_lu_free(mech_lu *f);
+int mech_lu_factor(mech_lu *f, int64_t n, const int64_t *Ap, const int64_t *Ai, const double *Ax);
+int mech_lu_solve(const mech_lu *f, const double *b, double *x);
+
 #endif

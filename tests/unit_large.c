@@ -65,8 +65,8 @@ static double lu_fd_error(large_ctx *L, double h, int consistent)
     large_lu_pattern(L);
     large_lu_assemble(L, consistent);
     const lu_tangent *T = &L->lu;
-    for (SuiteSparse_long j = 0; j < T->n; j++)
-        for (SuiteSparse_long p = T->Ap[j]; p < T->Ap[j + 1]; p++)
+    for (int64_t j = 0; j < T->n; j++)
+        for (int64_t p = T->Ap[j]; p < T->Ap[j + 1]; p++)
             Av[T->Ai[p]] += T->Ax[p] * v[j];
     double step = h * L->rmin;
     for (size_t j = 0; j < nd; j++)

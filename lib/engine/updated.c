@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "boundary.h"
 #include "degrade.h"
 #include "util.h"
 
@@ -389,14 +390,9 @@ static void platen_stats(large_ctx *L)
     if (!st->platen_friction)
         return;
     large_eval(L, L->U, L->lambda);
-    for (size_t k = 0; k < L->nb0; k++) {
-        if (!m->active[k] || !m->wall[k] || !(L->fn[k] < 0))
-            continue;
-        double r = fabs(L->fs[k]) / (m->platen_friction * -L->fn[k]);
-        st->platen_contacts++;
-        st->platen_sliding += r >= 1 - 1e-12;
-        st->max_platen_friction_ratio = fmax(st->max_platen_friction_ratio, r);
-    }
+    boundary_platen_stats(m->platen_friction, L->nb0, m->active, m->wall, L->fn, L->fs,
+                          &st->platen_contacts, &st->platen_sliding,
+                          &st->max_platen_friction_ratio);
 }
 
 static void large_free(large_ctx *L)

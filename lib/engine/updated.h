@@ -25,7 +25,7 @@
  * Newton on K + K_sigma (CHOLMOD, updated with low rank as springs change,
  * refreshed when a step is slow or the normals turned by --geometry-tol)
  * and, while Coulomb contacts slide, on the consistent tangent that holds
- * their mu kn coupling (not symmetric: UMFPACK LU, afresh every step);
+ * their mu kn coupling (not symmetric: an LU, afresh every step; factor.h);
  * each step a descent step limited to --solver-step-fraction of the smallest
  * radius (docs/MODEL-large.md, "Equilibrium on the deformed geometry").
  *
@@ -54,7 +54,7 @@
 #ifndef DEM_UPDATED_H
 #define DEM_UPDATED_H
 
-#include <umfpack.h>
+#include "factor.h"
 
 #include "run.h"
 #include "solver.h"
@@ -66,13 +66,13 @@
 /* The consistent tangent of the restoration with sliding contacts:
  * d f_int / dU including the coupling of a sliding contact's shear force
  * to its normal motion (not symmetric), in the full (both triangles)
- * pattern of K, factored by UMFPACK. */
+ * pattern of K, factored by the LU of factor.h (UMFPACK behind it). */
 typedef struct {
-    SuiteSparse_long n, *Ap, *Ai;
+    int64_t n, *Ap, *Ai;
     double *Ax;
     const int64_t *K;            /* the K whose pattern this is (mech_K_colptr) */
     size_t nnz_K;
-    void *symbolic, *numeric;
+    mech_lu *lu;                 /* its LU factor (factor.h), NULL before the first */
     double *uf;                  /* A^-1 F (displacement control) */
 } lu_tangent;
 

@@ -3,7 +3,7 @@
  * deformation, force and tangent on the deformed geometry (objective and
  * total from the packed positions), the platen contacts, the tangent
  * K + K_sigma in the factor, the consistent tangent of sliding contacts
- * (UMFPACK LU), and the contacts between grains that meet (cell list). */
+ * (LU, factor.h), and the contacts between grains that meet (cell list). */
 #include "updated.h"
 
 #include <math.h>
@@ -304,7 +304,7 @@ static void ksigma_values(large_ctx *L, double *x)
     }
 }
 
-/* ---- the consistent tangent of sliding contacts (UMFPACK) ----
+/* ---- the consistent tangent of sliding contacts (LU: factor.h) ----
  * A sliding Coulomb contact carries fs = sign(fs) mu |fn| = -sign(fs) mu
  * kn dn: its shear force follows its normal motion, d fs = -sign(fs) mu kn
  * d dn, and d f_int holds bs (-sign(fs) mu kn) bn' beside the springs'
@@ -337,10 +337,7 @@ static void spring_grads(const large_ctx *L, size_t k, double bn[6], double bs[6
 
 void large_lu_drop(lu_tangent *T)
 {
-    if (T->numeric)
-        umfpack_dl_free_numeric(&T->numeric);
-    if (T->symbolic)
-        umfpack_dl_free_symbolic(&T->symbolic);
+    mech_lu_free(T->lu);
     free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf);
     memset(T, 0, sizeof *T);
 }
@@ -351,39 +348,39 @@ void large_lu_pattern(large_ctx *L)
 {
     lu_tangent *T = &L->lu;
     const int64_t *K = mech_K_colptr(L->m), *Kp = K, *Ki = mech_K_rows(L->m);
-    SuiteSparse_long n = (SuiteSparse_long)L->m->ndof, nz = Kp[n];
+    int64_t n = (int64_t)L->m->ndof, nz = Kp[n];
     if (T->Ap && T->K == K && T->nnz_K == (size_t)nz && T->n == n)
         return;
     large_lu_drop(T);
     T->n = n, T->K = K, T->nnz_K = (size_t)nz;
     T->Ap = xcalloc((size_t)n + 1, sizeof *T->Ap);
-    SuiteSparse_long *next = xcalloc((size_t)n + 1, sizeof *next);
-    for (SuiteSparse_long j = 0; j < n; j++)
-        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+    int64_t *next = xcalloc((size_t)n + 1, sizeof *next);
+    for (int64_t j = 0; j < n; j++)
+        for (int64_t p = Kp[j]; p < Kp[j + 1]; p++)
             T->Ap[j + 1]++, T->Ap[Ki[p] + 1] += Ki[p] != j;
-    for (SuiteSparse_long j = 0; j < n; j++)
+    for (int64_t j = 0; j < n; j++)
         T->Ap[j + 1] += T->Ap[j];
     size_t nfull = (size_t)T->Ap[n];
     T->Ai = xcalloc(nfull ? nfull : 1, sizeof *T->Ai);
     T->Ax = xcalloc(nfull ? nfull : 1, sizeof *T->Ax);
     T->uf = xcalloc(n ? (size_t)n : 1, sizeof *T->uf);
     memcpy(next, T->Ap, (size_t)n * sizeof *next);
-    for (SuiteSparse_long j = 0; j < n; j++) /* the upper part: rows <= j */
-        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+    for (int64_t j = 0; j < n; j++) /* the upper part: rows <= j */
+        for (int64_t p = Kp[j]; p < Kp[j + 1]; p++)
             T->Ai[next[j]++] = Ki[p];
-    for (SuiteSparse_long j = 0; j < n; j++) /* the lower part: rows > i, ascending */
-        for (SuiteSparse_long p = Kp[j]; p < Kp[j + 1]; p++)
+    for (int64_t j = 0; j < n; j++) /* the lower part: rows > i, ascending */
+        for (int64_t p = Kp[j]; p < Kp[j + 1]; p++)
             if (Ki[p] != j)
                 T->Ai[next[Ki[p]]++] = j;
     free(next);
 }
 
 /* Position of (row i, column j) in the full pattern; -1 if absent. */
-static SuiteSparse_long lu_pos(const lu_tangent *T, int64_t i, int64_t j)
+static int64_t lu_pos(const lu_tangent *T, int64_t i, int64_t j)
 {
-    SuiteSparse_long lo = T->Ap[j], hi = T->Ap[j + 1] - 1;
+    int64_t lo = T->Ap[j], hi = T->Ap[j + 1] - 1;
     while (lo <= hi) {
-        SuiteSparse_long mid = lo + (hi - lo) / 2;
+        int64_t mid = lo + (hi - lo) / 2;
         if (T->Ai[mid] == i)
             return mid;
         if (T->Ai[mid] < i)
@@ -424,7 +421,7 @@ void large_lu_assemble(large_ctx *L, int consistent)
                     v += kg[6 * p + q];
                 if (kr != 0 && (p == 2 || p == 5) && (q == 2 || q == 5))
                     v += p == q ? kr : -kr;
-                SuiteSparse_long at = v != 0 ? lu_pos(T, d[p], d[q]) : -1;
+                int64_t at = v != 0 ? lu_pos(T, d[p], d[q]) : -1;
                 if (at >= 0) /* every spring's block is in K's pattern */
                     T->Ax[at] += v;
             }
@@ -434,25 +431,19 @@ void large_lu_assemble(large_ctx *L, int consistent)
         T->Ax[lu_pos(T, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
 }
 
-/* Factor the consistent tangent of the last eval.  0, or -1 when UMFPACK
- * finds it singular (or fails). */
+/* Factor the consistent tangent of the last eval.  0, or -1 when it is
+ * singular (or the LU fails). */
 int large_lu_factor(large_ctx *L)
 {
     lu_tangent *T = &L->lu;
     large_lu_pattern(L);
     large_lu_assemble(L, 1);
     double t0 = dem_seconds();
-    SuiteSparse_long s = UMFPACK_OK;
-    if (!T->symbolic)
-        s = umfpack_dl_symbolic(T->n, T->n, T->Ap, T->Ai, T->Ax, &T->symbolic, NULL, NULL);
-    if (T->numeric)
-        umfpack_dl_free_numeric(&T->numeric);
-    if (s == UMFPACK_OK)
-        s = umfpack_dl_numeric(T->Ap, T->Ai, T->Ax, T->symbolic, &T->numeric, NULL, NULL);
+    if (!T->lu)
+        T->lu = mech_lu_new();
+    int s = mech_lu_factor(T->lu, T->n, T->Ap, T->Ai, T->Ax);
     L->m->t_factor += dem_seconds() - t0;
-    if (s != UMFPACK_OK && T->numeric)
-        umfpack_dl_free_numeric(&T->numeric);
-    return s == UMFPACK_OK ? 0 : -1;
+    return s;
 }
 
 /* x = A^-1 b with the LU factor; -1 when not finite. */
@@ -460,12 +451,11 @@ int large_lu_solve(large_ctx *L, const double *b, double *x)
 {
     lu_tangent *T = &L->lu;
     double t0 = dem_seconds();
-    SuiteSparse_long s =
-        umfpack_dl_solve(UMFPACK_A, T->Ap, T->Ai, T->Ax, x, b, T->numeric, NULL, NULL);
+    int s = mech_lu_solve(T->lu, b, x);
     L->m->t_solve += dem_seconds() - t0;
-    if (s != UMFPACK_OK)
+    if (s)
         return -1;
-    for (SuiteSparse_long j = 0; j < T->n; j++)
+    for (int64_t j = 0; j < T->n; j++)
         if (!isfinite(x[j]))
             return -1;
     return 0;
