@@ -8,6 +8,8 @@
 # - SIGTERM or SIGINT: the events and frames so far written as a valid
 #   stream, "interrupted by signal N ... at axial strain S" on stderr, exit
 #   128 + N, stop interrupted;
+# - a long run's progress line (--progress S) gives strain, stresses,
+#   events, elapsed seconds and an estimate of the rest;
 # - --until-strain counts from the start of the axial stage (after the held
 #   confinement): the run stops at the first event whose strain from there
 #   reaches it, not counting the confinement's own strain.
@@ -70,3 +72,11 @@ check "the last event's strain from the axial stage's start reaches 0.002" \
     awk -v s="$s0" 'END { exit !($1 - s >= 0.002) }' eps.txt
 check "... and the one before does not (the first to reach it)" \
     awk -v s="$s0" '{ p = q; q = $1 } END { exit !(NR < 2 || p - s < 0.002) }' eps.txt
+
+# 5. the progress line of a long run (--progress S, stderr not a terminal):
+# strain, stress, events, elapsed and an estimate of the rest
+"$BIN/load-step" --geometry updated --control displacement --until-strain 0.003 --progress 0.05 \
+    big.dem 2>p.err >/dev/null
+line=$(grep 'progress: event' p.err | tail -1)
+check "a progress line: event, strain, stresses, elapsed seconds and the rest ($line)" \
+    sh -c "echo '$line' | grep -qE '^load-step: progress: event [0-9]+ .* axial strain [-0-9.e]+ seconds [0-9.]+ axial stress [-0-9.e]+ lateral stress [-0-9.e]+ remaining ([0-9]+ s|unknown)$'"
