@@ -94,7 +94,15 @@ static void apply_law(large_ctx *L, size_t k)
     if (!in.formed)
         in.crushes = m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
     law_output out;
-    law_of(L, k)->force(&L->law, &in, &out);
+    /* the entry's force law; the two most springs have, inline (this is
+     * the residual's hot path), any other through its table */
+    const spring_law *law = law_of(L, k);
+    if (law == &law_cement_bond)
+        law_bond_force(&L->law, &in, &out);
+    else if (law == &law_grain_contact)
+        law_contact_force(&L->law, &in, &out);
+    else
+        law->force(&L->law, &in, &out);
     L->fn[k] = out.fn, L->fs[k] = out.fs;
     L->kn_t[k] = out.kn, L->ks_t[k] = out.ks;
     L->ks_e[k] = out.ks_e;
