@@ -359,8 +359,10 @@ static int add_known_pins(mech_system *m, const mech_options *o, char *err, size
     return 0;
 }
 
-dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b,
-                      const bond_material *mat, const mech_options *o, char *err, size_t errlen)
+/* mech_build's steps; on a failure m holds what was built so far. */
+static dem_status build(mech_system *m, const grain_set *g, const bond_set *b,
+                        const bond_material *mat, const mech_options *o, char *err,
+                        size_t errlen)
 {
     memset(m, 0, sizeof *m);
     int st = build_start(m, g, b, mat, o, err, errlen);
@@ -384,6 +386,15 @@ dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b,
         (st = mech_analyze_K(m, err, errlen)) || (st = mech_first_factor(m, err, errlen)))
         return st;
     return 0;
+}
+
+dem_status mech_build(mech_system *m, const grain_set *g, const bond_set *b,
+                      const bond_material *mat, const mech_options *o, char *err, size_t errlen)
+{
+    dem_status st = build(m, g, b, mat, o, err, errlen);
+    if (st != DEM_OK) /* nothing is left to the caller of a failed build */
+        mech_free(m);
+    return st;
 }
 
 void mech_print_build_stats(FILE *f, const mech_system *m)
