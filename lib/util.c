@@ -13,12 +13,22 @@ const char *dem_progname = "dem";
 
 volatile sig_atomic_t dem_interrupted;
 
+static volatile time_t interrupted_at;
+
+/* The first SIGINT or SIGTERM asks the run to stop at its next step; one
+ * that comes a second or more later (a user's second Ctrl-C) stops it now.
+ * One within the second is the same request delivered twice (timeout(1)
+ * signals both the command and its process group). */
 static void on_interrupt(int sig)
 {
-    if (dem_interrupted) { /* a second one: stop now */
+    time_t now = time(NULL); /* async-signal-safe */
+    if (dem_interrupted && now - interrupted_at >= 1) {
         signal(sig, SIG_DFL);
         raise(sig);
+        return;
     }
+    if (!dem_interrupted)
+        interrupted_at = now;
     dem_interrupted = sig;
 }
 

@@ -61,6 +61,18 @@ for sig in TERM INT; do
     check "SIG$sig: the events so far are in it ($((n - 1)) = stats $(stat_of events i.stats))" test $((n - 1)) -eq "$(stat_of events i.stats)"
 done
 
+# the same request delivered twice at once (timeout(1) signals the command
+# and its process group) is one request: the events are still written
+"$BIN/load-step" --geometry updated --control displacement --until-strain 0.05 big.dem >d.dem 2>d.err &
+pid=$!
+sleep 1.5
+kill -TERM $pid; kill -TERM $pid
+wait $pid
+rc=$?
+check "SIGTERM twice at once: exit 143 (got $rc)" test "$rc" -eq 143
+check "SIGTERM twice at once: the stream is valid" "$BIN/dem-cat" d.dem
+check "SIGTERM twice at once: one message" test "$(grep -c 'interrupted by signal 15' d.err)" -eq 1
+
 # 4. --until-strain from the start of the axial stage
 "$BIN/load-step" --geometry updated --control displacement --until-strain 0.002 --stats=u.stats a.dem >u.dem
 s0=$(stat_of axial_stage_strain u.stats)
