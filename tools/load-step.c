@@ -150,7 +150,7 @@ static void parse_args(int argc, char **argv, args *a)
         {"max-increment", OPT_DOUBLE, &a->rq.eo.max_increment, OPT_DEST,
          "--control displacement: the largest axial strain increment between geometry "
          "updates (0: up to the next failure)", 0, 1, NULL},
-        SOLVER_OPTS(&a->rq.eo.solver),
+        SOLVER_OPTS(&a->rq.eo.solver)
         TOOL_OPT_STATS(&a->stats),
         TOOL_OPT_FORMAT(&a->format, "as the input"),
         TOOL_OPT_END,

@@ -7,27 +7,12 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "opt.h"
+
+#define SOLVER_DEFAULT(p, type, field, kind, name, def, ...) (p)->field = def;
 void solver_defaults(solver_params *p)
 {
-    *p = (solver_params){.step_fraction = 0.05,
-                         .plain_iter = 30,
-                         .max_iter = 1000,
-                         .halvings = 3,
-                         .flips = 2,
-                         .relax_steps = 20000,
-                         .relax_damping = 0.7,
-                         .relax_rounds = 3,
-                         .stall = 60,
-                         .accept = 1e-5,
-                         .slow = 0.5,
-                         .refresh_iter = 8,
-                         .lu_halvings = 12,
-                         .lu_stall = 10,
-                         .lu_retry = 8,
-                         .lu_tries = 8,
-                         .contact_margin = 0.3,
-                         .moved = 0.1,
-                         .beyond = 1e-9};
+    SOLVER_KNOBS(SOLVER_DEFAULT, p)
 }
 
 const char *solver_reason_name(int reason)
@@ -36,20 +21,9 @@ const char *solver_reason_name(int reason)
     return reason >= 0 && reason < SOLVER_NREASONS ? name[reason] : "none";
 }
 
-#define K(field, kind, name) {name, kind, offsetof(solver_params, field)}
-const solver_knob solver_knobs[] = {
-    K(step_fraction, 0, "step_fraction"), K(plain_iter, 1, "plain_iter"),
-    K(max_iter, 1, "max_iter"),           K(halvings, 1, "halvings"),
-    K(flips, 1, "flips"),                 K(relax_steps, 2, "relax_steps"),
-    K(relax_damping, 0, "relax_damping"), K(relax_rounds, 1, "relax_rounds"),
-    K(stall, 1, "stall"),                 K(accept, 0, "accept"),
-    K(slow, 0, "slow"),                   K(refresh_iter, 1, "refresh_iter"),
-    K(lu_halvings, 1, "lu_halvings"),     K(lu_stall, 1, "lu_stall"),
-    K(lu_retry, 1, "lu_retry"),           K(lu_tries, 1, "lu_tries"),
-    K(contact_margin, 0, "contact_margin"), K(moved, 0, "moved"),
-    K(beyond, 0, "beyond"),
-};
-#undef K
+#define SOLVER_KNOB(a, type, field, kind, name, ...)                                           \
+    {#field, kind == OPT_DOUBLE ? 0 : kind == OPT_INT ? 1 : 2, offsetof(solver_params, field)},
+const solver_knob solver_knobs[] = {SOLVER_KNOBS(SOLVER_KNOB, 0)};
 const size_t solver_nknobs = sizeof solver_knobs / sizeof *solver_knobs;
 
 /* Does knob k of p differ from its default in d? */
