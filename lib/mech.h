@@ -384,12 +384,7 @@ dem_status mech_check_stream(const dem_stream *s, const mech_system *m, char *er
 int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs);
 
 
-/* ---- the deformed geometry (load-step --geometry updated, lib/large.c) ---- */
-/* The springs' normals, contact points and lever arms (bn, bs) from the
- * current centres m->gx, m->gy (which the caller points at its own arrays
- * of deformed positions), then K's values afresh; the factor is not
- * touched (the caller refactors when its tolerance says so). */
-void mech_update_geometry(mech_system *m);
+/* ---- the deformed geometry (load-step --geometry updated, lib/engine/updated*.c) ---- */
 /* K's values afresh from the springs' kn, ks, kr, bn, bs and the pins
  * (the factor is not touched). */
 void mech_reassemble(mech_system *m);
@@ -404,9 +399,12 @@ dem_status mech_refactor_extra(mech_system *m, const double *extra, char *err, s
  * matrix; the inertia of an indefinite one). */
 size_t mech_factor_negative_pivots(const mech_system *m);
 /* Append n springs (grains a[i], b[i], both with dofs) of initial
- * stiffness kn0, ks0 and width w, in `state`, with current stiffness 0;
- * K gets the new pattern, a new analysis and a fresh factorization. */
-dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const int64_t *b,
+ * stiffness kn0, ks0 and width w, in `state`, with current stiffness 0,
+ * their normals and lever arms from the centres x, y (the caller's
+ * deformed positions); K gets the new pattern, a new analysis and a fresh
+ * factorization. */
+dem_status mech_add_springs(mech_system *m, const double *x, const double *y, size_t n,
+                            const int64_t *a, const int64_t *b,
                             const double *kn0, const double *ks0, const double *w, int state,
                             char *err, size_t errlen);
 

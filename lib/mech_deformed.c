@@ -1,9 +1,11 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
 /* The mechanical system on the deformed geometry (mech.h; load-step
  * --geometry updated, docs/MODEL-mechanics.md "Large displacements"): the
- * springs' normals, contact points and lever arms from the current
- * centres, the tangent solve, and springs added to the system (a new
- * pattern of K, a new analysis and factorization). */
+ * tangent solve, and springs added to the system (a new pattern of K, a
+ * new analysis and factorization).  The geometry is passed in: the updated
+ * geometry writes the springs' normals, contact points and lever arms of
+ * its current centres into bn, bs (lib/engine/updated_springs.c); the
+ * system keeps the packed centres it was built on. */
 #include "mech.h"
 
 #include <math.h>
@@ -15,18 +17,16 @@
 #include "laws.h"
 
 /* Grain-grain springs: the normal, contact point and lever arms from the
- * current centres m->gx, m->gy (the caller's arrays); wall springs: the
- * contact point (a platen's normal does not turn).  K's values are
- * mech_update_geometry's (the factor is left as it is: the caller decides
- * when to refactor). */
-static void spring_geometry_current(mech_system *m)
+ * centres x, y (the caller's deformed positions); wall springs: the
+ * contact point (a platen's normal does not turn). */
+static void spring_geometry_current(mech_system *m, const double *x, const double *y)
 {
     for (size_t k = 0; k < m->nbond; k++) {
         int64_t a = m->ba[k], c = m->bb[k];
-        double xa = m->gx[a], ya = m->gy[a], ra = m->gr[a];
+        double xa = x[a], ya = y[a], ra = m->gr[a];
         double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
         if (c >= 0) {
-            double dx = m->gx[c] - xa, dy = m->gy[c] - ya, dist = hypot(dx, dy);
+            double dx = x[c] - xa, dy = y[c] - ya, dist = hypot(dx, dy);
             if (!(dist > 0))
                 continue; /* coincident centres: keep the last normal */
             double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
@@ -41,13 +41,6 @@ static void spring_geometry_current(mech_system *m)
         }
     }
 }
-
-void mech_update_geometry(mech_system *m)
-{
-    spring_geometry_current(m);
-    mech_reassemble(m);
-}
-
 
 /* Solve K x = rhs with the current factor (refactoring first only when
  * stale): the tangent solve of the incremental loop.  DEM_OK or a status. */
@@ -79,7 +72,8 @@ dem_status mech_solve_rhs(mech_system *m, const double *rhs, double *x, char *er
  * stiffness kn0[i], ks0[i], width w[i], in state `state`, current
  * stiffness 0 (open); their geometry from the current centres.  K gets the
  * new pattern, a new analysis and a factorization.  DEM_OK or a status. */
-dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const int64_t *b,
+dem_status mech_add_springs(mech_system *m, const double *x, const double *y, size_t n,
+                            const int64_t *a, const int64_t *b,
                             const double *kn0, const double *ks0, const double *w, int state,
                             char *err, size_t errlen)
 {
@@ -108,7 +102,7 @@ dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const in
     m->nbond = nb;
     /* the new springs' geometry; K's values come with the new pattern below
      * (reassembling into the old pattern would miss the new springs' entries) */
-    spring_geometry_current(m);
+    spring_geometry_current(m, x, y);
     mech_factor_drop(m);
     int st;
     if ((st = mech_assemble_K(m, err, errlen)))

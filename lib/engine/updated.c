@@ -331,7 +331,6 @@ static int large_init(large_ctx *L)
     L->xc = xcalloc(ng1, sizeof *L->xc), L->yc = xcalloc(ng1, sizeof *L->yc);
     memcpy(L->xc, L->gx0, L->ng * sizeof *L->xc);
     memcpy(L->yc, L->gy0, L->ng * sizeof *L->yc);
-    m->gx = L->xc, m->gy = L->yc;
     L->U = xcalloc(nd1, sizeof *L->U), L->Ut = xcalloc(nd1, sizeof *L->Ut);
     L->Ubest = xcalloc(nd1, sizeof *L->Ubest);
     L->R = xcalloc(nd1, sizeof *L->R), L->du = xcalloc(nd1, sizeof *L->du);
@@ -413,7 +412,6 @@ typedef struct {
     double *fmax, *U0;
     int64_t *fbond;
     instab_log il;
-    const double *gx0, *gy0; /* the stream's centres (m->gx, m->gy at the start) */
     int after_failure;       /* the last step degraded and settled a failure */
     candidate one;           /* the element of the step */
     event_options o_held;    /* the held part's settling: force control */
@@ -433,7 +431,6 @@ static int updated_init(loop_ctx *x, int *stop)
     st->restore_last = -1; /* none yet */
     L->m = m, L->o = o, L->st = st, L->x = x;
     m->correction_tol = 0; /* every solve a full one on the current factor */
-    R->gx0 = m->gx, R->gy0 = m->gy;
     int status = 0;
     if (o->control == EVENT_CONTROL_DISPLACEMENT && m->dof_top < 0)
         status = large_fail_at(L,
@@ -596,7 +593,6 @@ static void updated_finish(loop_ctx *x, dem_stream *out)
 static void updated_free(loop_ctx *x)
 {
     updated_run *R = x->gs;
-    x->m->gx = R->gx0, x->m->gy = R->gy0;
     instab_log *il = &R->il;
     free(il->event), free(il->grain), free(il->moved), free(il->energy), free(il->drop);
     free(R->fmax), free(R->fbond), free(R->U0);

@@ -83,7 +83,7 @@ typedef struct {
     event_stats *st;
     size_t nd, ng, nb0, nb;      /* dofs, grains, springs of the stream, all springs */
     const double *gx0, *gy0;     /* packed centres */
-    double *xc, *yc;             /* current centres (m->gx, m->gy point here) */
+    double *xc, *yc;             /* current centres (the spring model keeps the packed ones) */
     double *U, *Ut, *R, *du, *uv, *Fext, *Ubest;
     double lambda, lambda_t;     /* load factor: accepted, trial */
     double H, W, rmin;

@@ -645,7 +645,8 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
         w[i] = fmin(m->gr[c.a[i]], m->gr[c.b[i]]);
     }
     size_t nb_old = L->nb;
-    int st = mech_add_springs(m, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT, L->x->msg, L->x->msglen);
+    int st = mech_add_springs(m, L->xc, L->yc, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT,
+                              L->x->msg, L->x->msglen);
     free(kn0), free(ks0), free(w);
     if (!st) {
         L->nb = m->nbond;
