@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "springs.h"
 #include "util.h"
 
 static const char *const sides_names[] = {"platen", "membrane"};
@@ -112,11 +113,12 @@ void boundary_membrane_load(const boundary_membrane_state *s, const int64_t *dof
 {
     if (!f || p == 0)
         return;
-    for (int side = 0; side < 2; side++) {
-        double sign = side ? -1 : 1;
-        for (size_t q = 0; q < s->n[side]; q++)
-            f[dof[s->grain[side][q]]] = sign * p * s->trib[side][q];
-    }
+    for (int side = 0; side < 2; side++)
+        for (size_t q = 0; q < s->n[side]; q++) {
+            double fx, kxx;
+            law_membrane.force(p, s->trib[side][q], side, &fx, &kxx);
+            f[dof[s->grain[side][q]]] = fx;
+        }
 }
 
 void boundary_membrane_clear(const boundary_membrane_state *s, const int64_t *dof, double *f)

@@ -4,8 +4,8 @@
  * touches and the length of membrane each one carries (the membrane's
  * state, its forces and its stats, on plain arrays: the mechanical system
  * keeps one boundary_membrane_state and passes its dof numbering in; the
- * platen contact's law is lib/laws/springs.c's).  The membrane is
- * a uniform pressure p on the boundary grains; grain i of a side takes
+ * platen contact's and the membrane's laws are lib/laws/springs.c's).
+ * The membrane is a uniform pressure p on the boundary grains; grain i of a side takes
  * the horizontal force p t_i, its tributary length t_i the part of the
  * side's height [ylo, yhi] nearer to it than to the side's other grains
  * (in y), so the side's resultant is p (yhi - ylo) exactly: the pressure

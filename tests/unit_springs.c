@@ -90,6 +90,14 @@ int main(void)
     CHECK(o.kn == 50 * mat.contact_stiffness && kn == o.kn,
           "failed, closed: contact stiffness x Kn0, as its closed side's stiffness");
 
+    /* the membrane: a pressure on the tributary length, inward, no stiffness */
+    double fx, kxx;
+    law_membrane.force(2.5, 0.4, 0, &fx, &kxx);
+    CHECK(fx == 2.5 * 0.4 && kxx == 0, "membrane, left side: fx = p t = %g inward (+x), tangent 0",
+          fx);
+    law_membrane.force(2.5, 0.4, 1, &fx, &kxx);
+    CHECK(fx == -2.5 * 0.4 && kxx == 0, "membrane, right side: fx = -p t = %g (inward is -x)", fx);
+
     /* the law of a state */
     CHECK(law_of_state(&mat, BOND_CONTACT) == &law_grain_contact &&
               law_of_state(&mat, BOND_SHEAR) == &law_cement_bond,

@@ -76,6 +76,16 @@ static void platen_force(const law_params *p, const law_input *in, law_output *o
 
 const spring_law law_platen_contact = {"platen contact", platen_stiffness, platen_force};
 
+/* ---- the membrane (assemble --sides membrane) ---- */
+
+static void membrane_force(double p, double trib, int right, double *fx, double *kxx)
+{
+    *fx = (right ? -1.0 : 1.0) * p * trib;
+    *kxx = 0;
+}
+
+const membrane_law law_membrane = {"membrane", membrane_force};
+
 const spring_law *law_of_state(const bond_material *mat, int state)
 {
     return state == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL ? &law_grain_contact

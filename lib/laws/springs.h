@@ -5,7 +5,9 @@
  * grain contact (a broken bond of the frictional model, or two grains that
  * met: Coulomb friction on a no-tension contact) and the platen contact
  * (assemble --platen-friction: a platen bond with a shear spring, then a
- * Coulomb contact that lifts off).  Each gives
+ * Coulomb contact that lifts off), and the membrane (assemble --sides
+ * membrane: a pressure on the grains of a side, law_membrane).  Each
+ * spring gives
  *   stiffness  the secant stiffness on a side (the frozen geometry's K: a
  *              failed element's degradation, a side's flip), and
  *   force      force and tangent at a deformation (the updated geometry's
@@ -55,6 +57,21 @@ typedef struct {
 } spring_law;
 
 extern const spring_law law_cement_bond, law_grain_contact, law_platen_contact;
+
+/* The membrane (assemble --sides membrane; docs/MODEL-boundaries.md): a
+ * pressure p on a grain's tributary length t of a side (lib/boundary.c owns
+ * the grains and their lengths, found again on the deformed boundary at
+ * each event) pushes it inward with fx = p t (+x on the left side, -x on
+ * the right).  It has no stiffness of its own: a dead load on the current
+ * tributary lengths, its tangent d fx / d ux is 0 (between two searches
+ * the lengths do not move with the grains).  Both geometries take their
+ * membrane forces from here (boundary_membrane_load). */
+typedef struct {
+    const char *name;
+    void (*force)(double p, double trib, int right, double *fx, double *kxx);
+} membrane_law;
+
+extern const membrane_law law_membrane;
 
 /* The law of a spring of the stream in this state (a broken bond of the
  * frictional model is a grain contact; the paper's broken bonds keep the
