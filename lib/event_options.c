@@ -37,6 +37,22 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
                               "updated");
         return DEM_EUSAGE;
     }
+    int explicit_mode = o->solver_mode == EVENT_SOLVER_EXPLICIT;
+    if (!explicit_mode && c->explicit_given) {
+        snprintf(err, errlen, "--explicit-rate and --explicit-damping need --solver explicit");
+        return DEM_EUSAGE;
+    }
+    if (explicit_mode && !updated) {
+        snprintf(err, errlen, "--solver explicit needs --geometry updated (its steps move the "
+                              "grains on the springs of the deformed geometry; "
+                              "docs/MODEL-large.md)");
+        return DEM_EUSAGE;
+    }
+    if (explicit_mode && c->steps_given) {
+        snprintf(err, errlen, "--geometry-tol and --max-increment steer the event-driven loop's "
+                              "steps; --solver explicit steps at --explicit-rate");
+        return DEM_EUSAGE;
+    }
     /* what the run asks of the strategies against what they declare (events.h) */
     int features = (c->stability_given && o->stability_every > 0 ? FEATURE_STABILITY : 0) |
                    (mat->bending > 0 ? FEATURE_BENDING : 0) |
@@ -45,6 +61,11 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
     dem_status st = events_check_run(o, mo->loading == LOADING_CONFINED, features, err, errlen);
     if (st != DEM_OK)
         return st;
+    if (explicit_mode && !(o->until_strain > 0)) {
+        snprintf(err, errlen, "--solver explicit needs --until-strain (the platen's travel: "
+                              "the run ends there)");
+        return DEM_EUSAGE;
+    }
     if (updated) { /* the incremental loop (docs/MODEL-large.md) */
         if (o->control == EVENT_CONTROL_DISPLACEMENT && mo->loading == LOADING_UNIAXIAL_LATERAL) {
             snprintf(err, errlen, "--control displacement drives the top platen, which is held "

@@ -3,7 +3,8 @@
  * (load-step's and calibrate's runs), in one place: the frictional model's
  * stability check on by default, the --stability-* options only with the
  * check on, the frictional model and the check under proportional loading
- * only, a path on a stream with both platens free and starting from its
+ * only, the explicit mode's options with it only and it on the updated
+ * geometry to a strain, a path on a stream with both platens free and starting from its
  * confinement, and a confinement given in model or physical units. */
 #ifndef DEM_EVENT_OPTIONS_H
 #define DEM_EVENT_OPTIONS_H
@@ -27,6 +28,8 @@ typedef struct {
     int stability_given; /* --stability-every given (else: the material's default) */
     double confinement;  /* --confinement in model units (< 0: not given, the stream's) */
     int updated_given;   /* --control, --geometry-tol or --max-increment given */
+    int steps_given;     /* --geometry-tol or --max-increment given (the event loop's steps) */
+    int explicit_given;  /* --explicit-rate or --explicit-damping given */
 } event_run_choices;
 
 /* Check o against the material and loading (mo: mech_params_from_stream's,

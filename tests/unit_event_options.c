@@ -16,7 +16,7 @@ static dem_status run(event_options *o, int model, int loading, const stress_pat
     bond_material_defaults(&mat);
     mat.model = model;
     mech_options mo = {.loading = loading, .confinement = 1};
-    event_run_choices c = {given, conf, 0};
+    event_run_choices c = {.stability_given = given, .confinement = conf};
     o->path = p;
     err[0] = 0;
     return event_options_check(o, &mat, &mo, &c, err, 512);

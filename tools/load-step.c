@@ -151,6 +151,17 @@ static void parse_args(int argc, char **argv, args *a)
          "--control displacement: the largest axial strain increment between geometry "
          "updates (0: up to the next failure)", 0, 1, NULL},
         SOLVER_OPTS(&a->rq.eo.solver)
+        {"solver", OPT_CHOICE, &a->rq.eo.solver_mode, "event",
+         "--geometry updated: the loop, event-driven (event: from failure to failure, in "
+         "equilibrium at each) or by explicit damped steps at a platen rate (explicit: "
+         "needs --control displacement and --until-strain; docs/MODEL-large.md)", 0, -1,
+         EVENT_SOLVER_CHOICES},
+        {"explicit-rate", OPT_DOUBLE, &a->rq.eo.explicit_rate, OPT_DEST,
+         "--solver explicit: the top platen's axial strain per step (density-scaled masses: "
+         "the step is the unit of time)", 1e-12, 1e-2, NULL},
+        {"explicit-damping", OPT_DOUBLE, &a->rq.eo.explicit_damping, OPT_DEST,
+         "--solver explicit: Cundall's local damping (the share of each dof's unbalanced "
+         "force taken off against its velocity)", 0, 0.99, NULL},
         TOOL_OPT_STATS(&a->stats),
         TOOL_OPT_FORMAT(&a->format, "as the input"),
         TOOL_OPT_END,
@@ -172,6 +183,10 @@ int main(int argc, char **argv)
     args a;
     parse_args(argc, argv, &a);
     a.rq.given.stability_given = opt_given(argc, argv, "stability-every");
+    a.rq.given.steps_given = opt_given(argc, argv, "geometry-tol") ||
+                             opt_given(argc, argv, "max-increment");
+    a.rq.given.explicit_given = opt_given(argc, argv, "explicit-rate") ||
+                                opt_given(argc, argv, "explicit-damping");
     a.rq.given.updated_given = opt_given(argc, argv, "control") ||
                                opt_given(argc, argv, "geometry-tol") ||
                                opt_given(argc, argv, "max-increment");

@@ -134,7 +134,20 @@ typedef struct {
     double geometry_tol;
     double max_increment;
     solver_params solver;     /* the restoration of equilibrium (--solver-*; solver.h) */
+    /* The strategy of the run (load-step --solver): the event-driven loop
+     * (the default), or explicit damped steps at a platen rate on the
+     * updated geometry's springs (lib/engine/explicit.c; docs/MODEL-large.md,
+     * "The explicit mode"): the axial strain per step and Cundall's local
+     * damping. */
+    int solver_mode;          /* EVENT_SOLVER_* */
+    double explicit_rate, explicit_damping;
 } event_options;
+enum { EVENT_SOLVER_EVENT = 0, EVENT_SOLVER_EXPLICIT = 1 };
+#define EVENT_SOLVER_CHOICES "event|explicit"
+/* The defaults of --explicit-rate and --explicit-damping (docs/PERFORMANCE.md,
+ * "The explicit mode's trade"). */
+#define EVENT_EXPLICIT_RATE_DEFAULT 1e-6
+#define EVENT_EXPLICIT_DAMPING_DEFAULT 0.7
 enum { EVENT_GEOMETRY_FROZEN = 0, EVENT_GEOMETRY_UPDATED = 1 };
 #define EVENT_GEOMETRY_CHOICES "frozen|updated"
 enum { EVENT_CONTROL_FORCE = 0, EVENT_CONTROL_DISPLACEMENT = 1 };
@@ -233,6 +246,12 @@ typedef struct {
     long platen_contacts;        /* closed platen contacts at the last state */
     long platen_sliding;         /* ... of them sliding (|fs| = mu |fn|) */
     double max_platen_friction_ratio; /* largest |fs| / (mu |fn|) of a closed platen contact */
+    /* --solver explicit (lib/engine/explicit.c) */
+    int explicit_run;            /* the run was by explicit steps */
+    long explicit_steps;         /* steps taken */
+    long explicit_scans;         /* contact scans (a grain moved half the margin) */
+    double explicit_unbalanced_first; /* |R| / |F_ext| at the first failure's step */
+    double explicit_unbalanced_peak;  /* ... at the peak's */
 } event_stats;
 
 #endif

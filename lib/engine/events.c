@@ -34,6 +34,8 @@ void event_options_defaults(event_options *o)
     o->geometry_tol = EVENT_GEOMETRY_TOL_DEFAULT;
     o->max_increment = EVENT_MAX_INCREMENT_DEFAULT;
     solver_defaults(&o->solver);
+    o->explicit_rate = EVENT_EXPLICIT_RATE_DEFAULT;
+    o->explicit_damping = EVENT_EXPLICIT_DAMPING_DEFAULT;
 }
 
 dem_status event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen)
@@ -106,13 +108,39 @@ static const struct {
     {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", ""},
 };
 
+/* The strategy of a run: the geometry of --geometry, or the explicit
+ * steps of --solver explicit (on the updated geometry). */
+static const geometry_ops *geometry_of(const event_options *o)
+{
+    if (o->solver_mode == EVENT_SOLVER_EXPLICIT)
+        return &explicit_geometry;
+    return o->geometry == EVENT_GEOMETRY_UPDATED ? &updated_geometry : &frozen_geometry;
+}
+
+/* The refusals of the explicit strategy (its declarations in explicit.c). */
+static dem_status explicit_refusal(const geometry_ops *g, const control_ops *c, int features,
+                                   char *err, size_t errlen)
+{
+    if (!(g->controls & c->kind))
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--solver explicit does not run %s (the %s control): %s; give "
+                        "--control displacement (docs/MODEL-large.md)",
+                        control_asked(c), c->name, g->why_not);
+    for (size_t i = 0; i < sizeof feature_asked / sizeof *feature_asked; i++)
+        if ((features & feature_asked[i].bit) && !(g->features & feature_asked[i].bit))
+            return dem_fail(err, errlen, DEM_EUSAGE, "--solver explicit does not run %s (%s)",
+                            feature_asked[i].asked, g->why_not);
+    return DEM_OK;
+}
+
 dem_status events_check_run(const event_options *o, int confined, int features, char *err,
                             size_t errlen)
 {
-    const geometry_ops *g = o->geometry == EVENT_GEOMETRY_UPDATED ? &updated_geometry
-                                                                  : &frozen_geometry;
-    const geometry_ops *other = g == &updated_geometry ? &frozen_geometry : &updated_geometry;
+    const geometry_ops *g = geometry_of(o);
     const control_ops *c = control_of(o, confined);
+    if (g == &explicit_geometry)
+        return explicit_refusal(g, c, features, err, errlen);
+    const geometry_ops *other = g == &updated_geometry ? &frozen_geometry : &updated_geometry;
     if (!(g->controls & c->kind))
         return dem_fail(err, errlen, DEM_EUSAGE,
                         "--geometry %s does not run %s (the %s control): %s (docs/MODEL-large.md)",
@@ -221,8 +249,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
 {
     memset(st, 0, sizeof *st);
     st->stability_min_mu = st->stability_last_mu = INFINITY;
-    const geometry_ops *g = o->geometry == EVENT_GEOMETRY_UPDATED ? &updated_geometry
-                                                                  : &frozen_geometry;
+    const geometry_ops *g = geometry_of(o);
     const control_ops *c = run_control(m, o);
     run_record rr;
     loop_ctx x = {.m = m, .o = o, .st = st, .rr = &rr, .geo = g, .ctl = c, .msg = msg,
@@ -377,6 +404,13 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
             stat_fint(f, key, es->restore_reasons[r]);
         }
         stat_fstr(f, "restore_reason", solver_reason_name(es->restore_last));
+    }
+    if (es->explicit_run) { /* --solver explicit only: a default run's stats unchanged */
+        stat_fint(f, "explicit_steps", es->explicit_steps);
+        stat_fint(f, "explicit_contact_scans", es->explicit_scans);
+        stat_fint(f, "contacts_formed", es->contacts_formed);
+        stat_fdouble(f, "explicit_unbalanced_first_failure", es->explicit_unbalanced_first);
+        stat_fdouble(f, "explicit_unbalanced_peak", es->explicit_unbalanced_peak);
     }
     if (m->sides == SIDES_MEMBRANE) { /* assemble --sides membrane only: at the last state */
         long grains;

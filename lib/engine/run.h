@@ -89,6 +89,8 @@ typedef struct loop_ctx {
     const geometry_ops *geo;
     void *cs;                  /* the control's state */
     void *gs;                  /* the geometry's state */
+    void *ss;                  /* the explicit strategy's own (lib/engine/explicit.c; it runs
+                                * on the updated geometry's state, gs) */
     size_t *gstart, *ginc; /* grain -> active bond incidence */
     double *u, *lam_b, *lam_g;
     double *gap0; /* initial surface gap of each grain-grain bond (overlap stat) */
@@ -169,7 +171,8 @@ enum {
     FEATURE_PLATEN_FRICTION = 8 /* rough platens (assemble --platen-friction) */
 };
 
-/* The geometries (lib/engine/frozen.c, lib/engine/updated.c): equilibrium,
+/* The geometries (lib/engine/frozen.c, lib/engine/updated.c, and the
+ * explicit steps on the updated one, lib/engine/explicit.c): equilibrium,
  * the rates of the next failure, degrade-and-settle.  `controls` declares
  * the controls it runs (CONTROL_* bits), `features` what else (FEATURE_*),
  * of which `proportional_only` under the proportional control only;
@@ -198,6 +201,9 @@ struct geometry_ops {
 };
 
 extern const geometry_ops frozen_geometry, updated_geometry;
+/* load-step --solver explicit (lib/engine/explicit.c): the updated
+ * geometry's springs by explicit damped steps at a platen rate */
+extern const geometry_ops explicit_geometry;
 extern const control_ops proportional_control, held_ramp_control, path_control,
     displacement_control;
 

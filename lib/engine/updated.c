@@ -623,3 +623,11 @@ const geometry_ops updated_geometry = {
     .finish = updated_finish,
     .free = updated_free,
 };
+
+/* The check of the explicit steps (lib/engine/explicit.c) at each step:
+ * the most overloaded element at the state of the last eval, by the same
+ * envelope and threshold as the cascade here. */
+int large_beyond(large_ctx *L, double *fmax, int64_t *fbond, int *kind, size_t *id)
+{
+    return beyond(L, fmax, fbond, kind, id);
+}

@@ -148,6 +148,11 @@ int large_tangent_check(large_ctx *L);
 double large_turn_since_factor(const large_ctx *L);
 int large_unit_solve(large_ctx *L);
 int large_restore(large_ctx *L, restore_info *ri);
+/* The most overloaded element at the state of the last eval (its
+ * proportional factor below 1 - --solver-beyond): *kind 0 bond, 1 grain,
+ * *id; 0 when none.  fmax, fbond: per grain scratch (lib/engine/updated.c;
+ * the explicit steps' check, lib/engine/explicit.c). */
+int large_beyond(large_ctx *L, double *fmax, int64_t *fbond, int *kind, size_t *id);
 int large_fail_at(large_ctx *L, int status, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 #endif
