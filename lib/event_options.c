@@ -48,6 +48,11 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
                               "docs/MODEL-large.md)");
         return DEM_EUSAGE;
     }
+    if (explicit_mode && path) { /* the displacement control would leave it unread */
+        snprintf(err, errlen, "--solver explicit does not run --path (its steps drive the top "
+                              "platen at --explicit-rate)");
+        return DEM_EUSAGE;
+    }
     if (explicit_mode && c->steps_given) {
         snprintf(err, errlen, "--geometry-tol and --max-increment steer the event-driven loop's "
                               "steps; --solver explicit steps at --explicit-rate");

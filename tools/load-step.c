@@ -51,6 +51,21 @@ static const char load_step_purpose[] =
     "stop rule).  SIGINT or SIGTERM stop the run at its next step, exit 128 + the signal.  "
     "Every event so far is written in all these cases.";
 
+/* The explicit mode's options (--solver explicit: lib/engine/explicit.c), rows of the
+ * table below. */
+#define EXPLICIT_OPTS(eo)                                                                      \
+        {"solver", OPT_CHOICE, &(eo)->solver_mode, "event",                                    \
+         "--geometry updated: the loop, event-driven (event: from failure to failure, in "     \
+         "equilibrium at each) or by explicit damped steps at a platen rate (explicit: "       \
+         "needs --control displacement and --until-strain; docs/MODEL-large.md)", 0, -1,       \
+         EVENT_SOLVER_CHOICES},                                                                \
+        {"explicit-rate", OPT_DOUBLE, &(eo)->explicit_rate, OPT_DEST,                          \
+         "--solver explicit: the top platen's axial strain per step (density-scaled masses: "  \
+         "the step is the unit of time)", 1e-12, 1e-2, NULL},                                  \
+        {"explicit-damping", OPT_DOUBLE, &(eo)->explicit_damping, OPT_DEST,                    \
+         "--solver explicit: Cundall's local damping (the share of each dof's unbalanced "     \
+         "force taken off against its velocity)", 0, 0.99, NULL},
+
 /* The option table (--help is generated from it), parsed into a. */
 static void parse_args(int argc, char **argv, args *a)
 {
@@ -151,17 +166,7 @@ static void parse_args(int argc, char **argv, args *a)
          "--control displacement: the largest axial strain increment between geometry "
          "updates (0: up to the next failure)", 0, 1, NULL},
         SOLVER_OPTS(&a->rq.eo.solver)
-        {"solver", OPT_CHOICE, &a->rq.eo.solver_mode, "event",
-         "--geometry updated: the loop, event-driven (event: from failure to failure, in "
-         "equilibrium at each) or by explicit damped steps at a platen rate (explicit: "
-         "needs --control displacement and --until-strain; docs/MODEL-large.md)", 0, -1,
-         EVENT_SOLVER_CHOICES},
-        {"explicit-rate", OPT_DOUBLE, &a->rq.eo.explicit_rate, OPT_DEST,
-         "--solver explicit: the top platen's axial strain per step (density-scaled masses: "
-         "the step is the unit of time)", 1e-12, 1e-2, NULL},
-        {"explicit-damping", OPT_DOUBLE, &a->rq.eo.explicit_damping, OPT_DEST,
-         "--solver explicit: Cundall's local damping (the share of each dof's unbalanced "
-         "force taken off against its velocity)", 0, 0.99, NULL},
+        EXPLICIT_OPTS(&a->rq.eo)
         TOOL_OPT_STATS(&a->stats),
         TOOL_OPT_FORMAT(&a->format, "as the input"),
         TOOL_OPT_END,
