@@ -409,6 +409,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "explicit_steps", es->explicit_steps);
         stat_fint(f, "explicit_contact_scans", es->explicit_scans);
         stat_fint(f, "contacts_formed", es->contacts_formed);
+        stat_fdouble(f, "axial_stage_strain", es->axial_stage_strain);
         stat_fdouble(f, "explicit_unbalanced_first_failure", es->explicit_unbalanced_first);
         stat_fdouble(f, "explicit_unbalanced_peak", es->explicit_unbalanced_peak);
     }
