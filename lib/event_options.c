@@ -39,7 +39,7 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
     }
     int explicit_mode = o->solver_mode == EVENT_SOLVER_EXPLICIT;
     if (!explicit_mode && c->explicit_given) {
-        snprintf(err, errlen, "--explicit-rate and --explicit-damping need --solver explicit");
+        snprintf(err, errlen, "--explicit-rate, --explicit-damping and --explicit-settle need --solver explicit");
         return DEM_EUSAGE;
     }
     if (explicit_mode && !updated) {

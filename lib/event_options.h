@@ -29,7 +29,7 @@ typedef struct {
     double confinement;  /* --confinement in model units (< 0: not given, the stream's) */
     int updated_given;   /* --control, --geometry-tol or --max-increment given */
     int steps_given;     /* --geometry-tol or --max-increment given (the event loop's steps) */
-    int explicit_given;  /* --explicit-rate or --explicit-damping given */
+    int explicit_given;  /* --explicit-rate, --explicit-damping or --explicit-settle given */
 } event_run_choices;
 
 /* Check o against the material and loading (mo: mech_params_from_stream's,

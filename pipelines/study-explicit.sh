@@ -22,8 +22,10 @@
 #   (OUT_DIR/postpeak.tsv).
 # Environment: BIN (the tools, default ./bin), GRAINS (pack --grains, 0: the
 # default box), ASSEMBLE_OPTS (more assemble options, e.g. "--model frictional"),
-# DAMPING (--explicit-damping of the explicit runs, default its default), GNUPLOT
-# (default gnuplot).
+# DAMPING (--explicit-damping of the explicit runs, default its default), SETTLE
+# and SETTLE_RATES (the settled runs: --explicit-settle SETTLE at each of
+# SETTLE_RATES; defaults 1e-4 and "1e-6 3e-7 1e-7"; SETTLE_RATES="" for none),
+# GNUPLOT (default gnuplot).
 # Writes OUT_DIR/seed-S/{a.dem,RUN.dem,RUN.stats,RUN.cpu}, OUT_DIR/runs.tsv (one
 # row per run), OUT_DIR/summary.tsv (per method and rate: mean CPU, median and
 # largest errors over the seeds) and OUT_DIR/explicit-pareto.png.
@@ -98,6 +100,10 @@ for s in $seeds; do
     run "$d" ref "${upd[@]}" --max-increment 1e-5 "${stop[@]}"
     run "$d" event "${upd[@]}" "${stop[@]}"
     run "$d" frozen "${stop[@]}"
+    for r in ${SETTLE_RATES-1e-6 3e-7 1e-7}; do
+        run "$d" "settle-$r" "${upd[@]}" --solver explicit --explicit-rate "$r" \
+            --explicit-settle "${SETTLE:-1e-4}" "${stop[@]}" ${DAMPING:+--explicit-damping "$DAMPING"}
+    done
     for r in $rates; do
         run "$d" "explicit-$r" "${upd[@]}" --solver explicit --explicit-rate "$r" "${stop[@]}" \
             ${DAMPING:+--explicit-damping "$DAMPING"}
@@ -114,11 +120,12 @@ done
         nh=$("$bin/dem-cat" --section grains "$d/a.dem" | awk -F'\t' -v H="$("$bin/dem-cat" \
             --header box_height "$d/a.dem")" 'NR > 1 { s += $4; n++ } END { printf "%.9g", H * n / (2 * s) }')
         ef0=$("$bin/dem-cat" --section events "$d/ref.dem" | awk -F'\t' 'NR > 1 && $9 >= 1 && $9 <= 3 { print $5; exit }')
-        for name in ref event frozen $(for r in $rates; do echo "explicit-$r"; done); do
+        for name in ref event frozen $(for r in $rates; do echo "explicit-$r"; done) \
+            $(for r in ${SETTLE_RATES-1e-6 3e-7 1e-7}; do echo "settle-$r"; done); do
             read -r rc cpu <"$d/$name.cpu"
             IFS=$'\t' read -r f e p ps n < <(summary_of "$d/$name.dem")
             method=${name%%-*} rate=-
-            [ "$method" = explicit ] && rate=${name#explicit-}
+            [ "$method" = explicit ] || [ "$method" = settle ] && rate=${name#*-}
             awk -v s="$s" -v m="$method" -v r="$rate" -v rc="$rc" -v c="$cpu" -v n="$n" \
                 -v f="$f" -v p="$p" -v ps="$ps" -v f0="$f0" -v p0="$p0" -v e="$e" -v e0="$e0" \
                 -v nh="$nh" -v ef0="$ef0" '
@@ -140,7 +147,7 @@ col = {k: i for i, k in enumerate(head)}
 groups = {}
 for r in rows:
     groups.setdefault((r[col['method']], r[col['rate']]), []).append(r)
-order = lambda k: ({'ref': 0, 'event': 1, 'frozen': 2}.get(k[0], 3), -float(k[1]) if k[1] != '-' else 0)
+order = lambda k: ({'ref': 0, 'event': 1, 'frozen': 2, 'explicit': 3}.get(k[0], 4), -float(k[1]) if k[1] != '-' else 0)
 with open(sys.argv[2], 'w') as f:
     f.write('method\trate\tseeds\tcpu_mean\terr_first_median\terr_first_max\terr_peak_median\terr_peak_max\tsame_first\twithin_bound\n')
     for k in sorted(groups, key=order):

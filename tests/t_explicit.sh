@@ -24,13 +24,18 @@ done
 for v in -0.1 1 abc nan; do
     expect_fail 2 "explicit-damping" "$BIN/load-step" $X --until-strain 0.01 --explicit-damping "$v" a.dem
 done
+for v in -1e-5 2 abc nan; do
+    expect_fail 2 "explicit-settle" "$BIN/load-step" $X --until-strain 0.01 --explicit-settle "$v" a.dem
+done
 
 # 2. the combinations the explicit strategy does not run (its declarations
 # and the rules of event_options.c)
-expect_fail 2 "--explicit-rate and --explicit-damping need --solver explicit" \
+expect_fail 2 "--explicit-rate, --explicit-damping and --explicit-settle need --solver explicit" \
     "$BIN/load-step" --geometry updated --control displacement --explicit-rate 1e-6 a.dem
-expect_fail 2 "--explicit-rate and --explicit-damping need --solver explicit" \
+expect_fail 2 "--explicit-rate, --explicit-damping and --explicit-settle need --solver explicit" \
     "$BIN/load-step" --explicit-damping 0.5 a.dem
+expect_fail 2 "--explicit-rate, --explicit-damping and --explicit-settle need --solver explicit" \
+    "$BIN/load-step" --geometry updated --explicit-settle 1e-4 a.dem
 expect_fail 2 "--solver explicit needs --geometry updated" \
     "$BIN/load-step" --solver explicit --until-strain 0.01 a.dem
 expect_fail 2 "--solver explicit does not run the proportional loading" \
@@ -86,6 +91,32 @@ for r in 1e-6 1e-7; do
 done
 check "the first failure converges as the rate falls: error at 1e-7 ($(cat err1e-7.txt)) <= 1/5 of 1e-6's ($(cat err1e-6.txt))" \
     awk -v a="$(cat err1e-7.txt)" -v b="$(cat err1e-6.txt)" 'BEGIN{exit !(a <= b / 5)}'
+# ... and the failures after it, settled (--explicit-settle 1e-4: after each
+# failure the platen holds until |R| / |F_ext| <= 1e-4, the event-driven
+# loop's rule): the reference's first 12 failures, element and mode, each
+# stress within the rate's prediction at 1e-7, the worst error falling from
+# 1e-6 to 1e-7
+"$BIN/load-step" --geometry updated --control displacement --max-increment 1e-5 --events 12 \
+    --frames-every 0 a.dem >ref12.dem
+for r in 1e-6 1e-7; do
+    "$BIN/load-step" $X --explicit-rate $r --explicit-settle 1e-4 --until-strain 0.03 --events 12 \
+        --frames-every 0 --stats=s$r.stats a.dem >s$r.dem
+    paste <(section_rows events ref12.dem) <(section_rows events s$r.dem) |
+        awk -v r=$r -v H="$H" -v rm="$rmean" '
+            { e = ($15 - $3) / $3; e = e < 0 ? -e : e; b = r * H / (2 * rm) / $5
+              if (e > w) w = e; if (e > b) out++; if ($8 != $20 || $9 != $21) other++ }
+            END { printf "%d %d %d %.6g\n", NR, other + 0, out + 0, w }' >seq$r.txt
+done
+read -r n6 o6 b6 w6 <seq1e-6.txt
+read -r n7 o7 b7 w7 <seq1e-7.txt
+check "settled, 1e-6 and 1e-7: the reference's 12 failures, element and mode ($n6, $n7 events; $o6, $o7 other)" \
+    test "$n6" = 12 -a "$n7" = 12 -a "$o6" = 0 -a "$o7" = 0
+check "settled, 1e-7: every failure's stress within rate n_h / its strain ($b7 beyond; worst $w7)" \
+    test "$b7" = 0
+check "settled: the worst error falls with the rate ($w6 at 1e-6, $w7 at 1e-7: at least 5 x)" \
+    awk -v a="$w7" -v b="$w6" 'BEGIN{exit !(a <= b / 5)}'
+check "settled: steps at the held platen counted ($(stat_of explicit_settle_steps s1e-7.stats))" \
+    test "$(stat_of explicit_settle_steps s1e-7.stats)" -gt 0
 check "no linear solve for the steps: no equilibrium iterations, the explicit stats" \
     sh -c '! grep -q "^equilibrium_iterations" x1e-7.stats && grep -q "^explicit_steps	" x1e-7.stats'
 

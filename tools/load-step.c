@@ -64,7 +64,10 @@ static const char load_step_purpose[] =
          "the step is the unit of time)", 1e-12, 1e-2, NULL},                                  \
         {"explicit-damping", OPT_DOUBLE, &(eo)->explicit_damping, OPT_DEST,                    \
          "--solver explicit: Cundall's local damping (the share of each dof's unbalanced "     \
-         "force taken off against its velocity)", 0, 0.99, NULL},
+         "force taken off against its velocity)", 0, 0.99, NULL},                              \
+        {"explicit-settle", OPT_DOUBLE, &(eo)->explicit_settle, OPT_DEST,                      \
+         "--solver explicit: after a failure, hold the platen until |R| / |F_ext| <= this, "   \
+         "then check the elements again (0: off, the loading goes on)", 0, 1, NULL},
 
 /* The option table (--help is generated from it), parsed into a. */
 static void parse_args(int argc, char **argv, args *a)
@@ -191,7 +194,8 @@ int main(int argc, char **argv)
     a.rq.given.steps_given = opt_given(argc, argv, "geometry-tol") ||
                              opt_given(argc, argv, "max-increment");
     a.rq.given.explicit_given = opt_given(argc, argv, "explicit-rate") ||
-                                opt_given(argc, argv, "explicit-damping");
+                                opt_given(argc, argv, "explicit-damping") ||
+                                opt_given(argc, argv, "explicit-settle");
     a.rq.given.updated_given = opt_given(argc, argv, "control") ||
                                opt_given(argc, argv, "geometry-tol") ||
                                opt_given(argc, argv, "max-increment");

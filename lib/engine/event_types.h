@@ -141,6 +141,8 @@ typedef struct {
      * damping. */
     int solver_mode;          /* EVENT_SOLVER_* */
     double explicit_rate, explicit_damping;
+    double explicit_settle;   /* after a failure, hold the platen until |R| / |F_ext| <= it
+                               * (0: off, the loading goes on) */
 } event_options;
 enum { EVENT_SOLVER_EVENT = 0, EVENT_SOLVER_EXPLICIT = 1 };
 #define EVENT_SOLVER_CHOICES "event|explicit"
@@ -250,6 +252,7 @@ typedef struct {
     int explicit_run;            /* the run was by explicit steps */
     long explicit_steps;         /* steps taken */
     long explicit_scans;         /* contact scans (a grain moved half the margin) */
+    long explicit_settle_steps;  /* steps at a held platen (--explicit-settle) */
     double explicit_unbalanced_first; /* |R| / |F_ext| at the first failure's step */
     double explicit_unbalanced_peak;  /* ... at the peak's */
 } event_stats;

@@ -407,6 +407,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
     }
     if (es->explicit_run) { /* --solver explicit only: a default run's stats unchanged */
         stat_fint(f, "explicit_steps", es->explicit_steps);
+        stat_fint(f, "explicit_settle_steps", es->explicit_settle_steps);
         stat_fint(f, "explicit_contact_scans", es->explicit_scans);
         stat_fint(f, "contacts_formed", es->contacts_formed);
         stat_fdouble(f, "axial_stage_strain", es->axial_stage_strain);

@@ -39,6 +39,7 @@ typedef struct {
     event_options o_degrade; /* the run's options with exact: the factor marked stale */
     double dtop;             /* the top platen's displacement per step (rate x H) */
     double res;              /* |R| / |F_ext| at the last eval */
+    int settle;              /* --explicit-settle: the platen holds until res <= it */
     candidate one;
 } explicit_run;
 
@@ -94,23 +95,55 @@ static double explicit_eval(large_ctx *L)
     return large_norm2(L->R, L->nd) / (fn > 0 ? fn : 1);
 }
 
-/* One step from the forces of the last eval: central differences with
- * Cundall's local damping (the force less alpha |f| sign(v), v of the half
- * step before), unit step and density-scaled masses; the top platen moves
- * by the rate. */
-static void explicit_advance(explicit_run *E, large_ctx *L, double alpha)
+/* One dof's step: its velocity changed by the unbalanced force less the
+ * local damping against its velocity relative to vref (the homogeneous
+ * deformation's at its place), and its displacement by the new velocity. */
+static void damp_step(explicit_run *E, large_ctx *L, size_t j, double vref, double alpha)
 {
-    int64_t top = L->m->dof_top;
-    for (size_t j = 0; j < L->nd; j++) {
-        if ((int64_t)j == top || !(E->mass[j] > 0))
+    double f = L->R[j], v = E->V[j], w = v - vref;
+    f -= alpha * fabs(f) * (w > 0 ? 1 : w < 0 ? -1 : 0);
+    E->V[j] = v + f / E->mass[j];
+    L->U[j] += E->V[j];
+}
+
+/* One step from the forces of the last eval: central differences with
+ * unit step and density-scaled masses, and Cundall's local damping (the
+ * force less alpha |f| sign(v), v of the half step before) on each grain's
+ * velocity relative to the homogeneous deformation of the platens' motion
+ * (v_x = v_right x / W, v_y = v_top y / H): the steady motion of a
+ * quasi-static compression is not a velocity to damp (damped, it drags
+ * every grain moving with the platen, and the fluctuations' rectified
+ * damping lags the specimen behind it: docs/MODEL-large.md).  The top
+ * platen moves by the rate, or stays (hold: a settling after a failure). */
+static void explicit_advance(explicit_run *E, large_ctx *L, double alpha, int hold)
+{
+    const mech_system *m = L->m;
+    int64_t top = m->dof_top, right = m->dof_right;
+    double vt = hold ? 0 : -E->dtop, vr = right >= 0 ? E->V[right] : 0;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d < 0)
             continue;
-        double f = L->R[j], v = E->V[j];
-        f -= alpha * fabs(f) * (v > 0 ? 1 : v < 0 ? -1 : 0);
-        E->V[j] = v + f / E->mass[j];
-        L->U[j] += E->V[j];
+        double vx = vr * L->xc[g] / L->W, vy = vt * L->yc[g] / L->H;
+        for (int c = 0; c < 3; c++)
+            if (E->mass[d + c] > 0)
+                damp_step(E, L, (size_t)(d + c), c == 0 ? vx : c == 1 ? vy : 0, alpha);
     }
-    L->U[top] -= E->dtop;
-    E->V[top] = -E->dtop;
+    if (right >= 0 && E->mass[right] > 0)
+        damp_step(E, L, (size_t)right, 0, alpha);
+    L->U[top] += vt;
+    E->V[top] = vt;
+}
+
+/* The velocities of a start: the homogeneous field of the platen's
+ * motion, v_y = -rate y (the lateral and rotational ones 0). */
+static void affine_start(explicit_run *E, large_ctx *L, double rate)
+{
+    const mech_system *m = L->m;
+    memset(E->V, 0, L->nd * sizeof *E->V);
+    for (size_t g = 0; g < L->ng; g++)
+        if (m->gdof[g] >= 0)
+            E->V[m->gdof[g] + 1] = -rate * L->yc[g];
 }
 
 /* A contact scan is due once a grain moved half the candidate margin
@@ -171,7 +204,12 @@ static int explicit_scan(loop_ctx *x, explicit_run *E, large_ctx *L)
  * state is the event's) or the platen reaches --until-strain (the run
  * stops there, after its last event).  Each step: the forces and the
  * platen's reaction, a contact scan when due, the envelope check, the
- * Coulomb contacts' reference accepted, the step. */
+ * Coulomb contacts' reference accepted, the step.  With --explicit-settle
+ * TOL, after a failure the platen holds and the steps relax the specimen
+ * until |R| / |F_ext| <= TOL before any element is checked again (the
+ * event-driven loop's rule: the elements beyond their envelope at the new
+ * equilibrium fail next), then the loading resumes from the platen's
+ * homogeneous field. */
 static int explicit_next(loop_ctx *x, engine_step *s, int *stop)
 {
     explicit_run *E = x->ss;
@@ -196,6 +234,14 @@ static int explicit_next(loop_ctx *x, engine_step *s, int *stop)
                 return st;
             E->res = explicit_eval(L);
         }
+        if (E->settle && E->res > o->explicit_settle) { /* held: relax on, no checks */
+            large_accept_contacts(L);
+            explicit_advance(E, L, o->explicit_damping, 1);
+            x->st->explicit_steps++, x->st->explicit_settle_steps++;
+            continue;
+        }
+        if (E->settle) /* settled: the loading goes on from the platen's field */
+            E->settle = 0, affine_start(E, L, o->explicit_rate);
         int kind = 0;
         size_t id = 0;
         if (large_beyond(L, E->fmax, E->fbond, &kind, &id)) {
@@ -209,7 +255,7 @@ static int explicit_next(loop_ctx *x, engine_step *s, int *stop)
             return 0;
         }
         large_accept_contacts(L);
-        explicit_advance(E, L, o->explicit_damping);
+        explicit_advance(E, L, o->explicit_damping, 0);
         x->st->explicit_steps++;
     }
 }
@@ -229,6 +275,7 @@ static int explicit_degrade(loop_ctx *x, const engine_step *s, const event_rec *
     int st = loop_degrade(x, r);
     x->o = o;
     x->m->nbond = L->nb;
+    E->settle = o->explicit_settle > 0;
     return st;
 }
 
@@ -262,9 +309,7 @@ static int explicit_init(loop_ctx *x, int *stop)
     explicit_eval(L);
     large_put_geometry(L); /* the gradients of the masses: this state's */
     explicit_masses(E, L);
-    for (size_t g = 0; g < L->ng; g++)
-        if (m->gdof[g] >= 0)
-            E->V[m->gdof[g] + 1] = -x->o->explicit_rate * L->yc[g];
+    affine_start(E, L, x->o->explicit_rate);
     return 0;
 }
 

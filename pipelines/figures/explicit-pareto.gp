@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # Pareto figure of pipelines/study-explicit.sh: for the explicit mode at each
-# rate, the event-driven loop at its defaults and the frozen loop, the
+# rate (and settled after each failure, --explicit-settle), the event-driven loop at its defaults and the frozen loop, the
 # median over the seeds of the relative error against the reference (the
 # event-driven loop on the updated geometry at --max-increment 1e-5) of the
 # first failure's stress and of the peak stress, with bars to the largest,
@@ -31,6 +31,9 @@ set label 1 "reference" at refcpu, graph 0.95 right offset -0.5,0 font font_smal
 plot tab using ($4):(is("explicit") ? lo($5) : NaN):(lo($5)):(lo($6)) with yerrorlines pt 7 ps 1.4 lc rgb c_tensile title "explicit: first failure", \
      tab using ($4):(is("explicit") ? lo($7) : NaN):(lo($7)):(lo($8)) with yerrorlines pt 5 ps 1.4 lc rgb c_shear title "explicit: peak", \
      tab using ($4):(is("explicit") ? lo($5) : NaN):(strcol(2)) with labels left offset 0.6,-0.7 font font_small tc rgb c_tensile notitle, \
+     tab using ($4):(is("settle") ? lo($5) : NaN):(lo($5)):(lo($6)) with yerrorlines pt 9 ps 1.4 lc rgb "#ff7f0e" title "settled (--explicit-settle): first failure", \
+     tab using ($4):(is("settle") ? lo($7) : NaN):(lo($7)):(lo($8)) with yerrorlines pt 11 ps 1.4 lc rgb "#8c564b" title "settled: peak", \
+     tab using ($4):(is("settle") ? lo($7) : NaN):(strcol(2)) with labels left offset 0.6,0.7 font font_small tc rgb "#8c564b" notitle, \
      tab using ($4):(is("event") ? lo($5) : NaN):(lo($5)):(lo($6)) with yerrorbars pt 6 ps 1.8 lc rgb "#2ca02c" title "event-driven, defaults: first failure", \
      tab using ($4):(is("event") ? lo($7) : NaN):(lo($7)):(lo($8)) with yerrorbars pt 4 ps 1.8 lc rgb "#2ca02c" title "... peak", \
      tab using ($4):(is("frozen") ? lo($5) : NaN):(lo($5)):(lo($6)) with yerrorbars pt 8 ps 1.8 lc rgb "#9467bd" title "frozen: first failure", \
