@@ -70,5 +70,11 @@ mech_lu *mech_lu_new(void);
 void mech_lu_free(mech_lu *f);
 int mech_lu_factor(mech_lu *f, int64_t n, const int64_t *Ap, const int64_t *Ai, const double *Ax);
 int mech_lu_solve(const mech_lu *f, const double *b, double *x);
+/* x = A^-1 b without iterative refinement, the matrix not read (the factor
+ * as the preconditioner of another matrix; it may outlive its arrays and
+ * its pattern).  0, or -1 (no factor, or the library fails). */
+int mech_lu_psolve(const mech_lu *f, const double *b, double *x);
+/* 1 when f holds a numeric factor. */
+int mech_lu_has_factor(const mech_lu *f);
 
 #endif

@@ -2,7 +2,9 @@
 /* The LU factor of a square sparse matrix that is not symmetric (factor.h,
  * struct mech_lu): the updated geometry's consistent tangent of sliding
  * contacts.  UMFPACK behind it only; the symbolic analysis is kept while
- * the object lives (the caller makes a new one when the pattern changes). */
+ * the object lives (the caller makes a new one when the pattern changes).
+ * The solve without refinement serves an older factor as the
+ * preconditioner of a newer matrix (issue 33 item 3). */
 #include "factor.h"
 
 #include <stdlib.h>
@@ -57,3 +59,20 @@ int mech_lu_solve(const mech_lu *f, const double *b, double *x)
         umfpack_dl_solve(UMFPACK_A, f->Ap, f->Ai, f->Ax, x, b, f->numeric, NULL, NULL);
     return s == UMFPACK_OK ? 0 : -1;
 }
+
+int mech_lu_psolve(const mech_lu *f, const double *b, double *x)
+{
+    /* no iterative refinement: it would refine against the matrix of the
+     * factorization, which the preconditioned system no longer is (and
+     * whose arrays may be gone), so none is given */
+    double control[UMFPACK_CONTROL];
+    umfpack_dl_defaults(control);
+    control[UMFPACK_IRSTEP] = 0;
+    if (!f->numeric)
+        return -1;
+    SuiteSparse_long s =
+        umfpack_dl_solve(UMFPACK_A, NULL, NULL, NULL, x, b, f->numeric, control, NULL);
+    return s == UMFPACK_OK ? 0 : -1;
+}
+
+int mech_lu_has_factor(const mech_lu *f) { return f && f->numeric; }

@@ -158,7 +158,11 @@ dem_status load_step_module(const load_step_request *rq, const module_io *io, de
     if (io && io->stats) {
         events_print_stats(dem_stats_stream(), &res->es, &m, eo.check, t_build,
                            m.t_factor - t_factor_build);
-        stat_double("seconds", dem_seconds() - t0);
+        double seconds = dem_seconds() - t0;
+        stat_double("seconds", seconds);
+        if (res->es.updated) /* the factorizations' share of the run (issue 33) */
+            stat_double("seconds_factor_share",
+                        seconds > m.t_factor ? m.t_factor / seconds : seconds > 0 ? 1 : 0);
         stat_int("dropped_sections", (long long)dropped);
         if (dropped)
             stat_str("dropped", dropped_names);

@@ -226,6 +226,12 @@ typedef struct {
     double last_axial_strain;    /* of the last event, from the axial stage's start */
     double until_strain;         /* --until-strain of the run (0: none) */
     double axial_stage_strain;   /* the axial strain where the axial stage began */
+    /* the consistent tangent's solves (issue 33 item 3; --solver-lu-reuse) */
+    long lu_factorizations;      /* numeric LU factorizations */
+    long krylov_solves;          /* solves by GMRES with an earlier LU as preconditioner */
+    long krylov_iterations;      /* ... their iterations */
+    long krylov_fallbacks;       /* ... that did not converge: a fresh LU then */
+    double t_lu_factor;          /* seconds in the LU factorizations */
     long restore_reasons[SOLVER_NREASONS]; /* restorations by the reason they ended */
     int restore_last;            /* ... the last one's */
     /* laboratory boundaries (assemble --sides, --platen-friction) */

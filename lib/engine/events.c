@@ -364,6 +364,15 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "stick_restores", es->stick_restores);
         stat_fint(f, "relaxations", es->relaxations);
         stat_fint(f, "relaxation_steps", es->relaxation_steps);
+        /* the factorizations (Cholesky's numeric ones and the consistent
+         * tangent's LU) and the preconditioned solves that stand in for
+         * them (issue 33 item 3; the share of the run: seconds_factor_share) */
+        stat_fint(f, "factorizations", m->refactorizations + es->lu_factorizations);
+        stat_fint(f, "lu_factorizations", es->lu_factorizations);
+        stat_fint(f, "krylov_solves", es->krylov_solves);
+        stat_fint(f, "krylov_iterations", es->krylov_iterations);
+        stat_fint(f, "krylov_fallbacks", es->krylov_fallbacks);
+        stat_fdouble(f, "seconds_lu_factor", es->t_lu_factor);
         stat_fint(f, "contacts_formed", es->contacts_formed);
         stat_fint(f, "cascade_events", es->cascade_events);
         stat_fint(f, "increments", es->increments);

@@ -55,6 +55,7 @@
 #define DEM_UPDATED_H
 
 #include "factor.h"
+#include "krylov.h"
 
 #include "run.h"
 #include "solver.h"
@@ -74,6 +75,15 @@ typedef struct {
     size_t nnz_K;
     mech_lu *lu;                 /* its LU factor (factor.h), NULL before the first */
     double *uf;                  /* A^-1 F (displacement control) */
+    /* --solver-lu-reuse: the last LU (of this pattern or, after contacts
+     * changed it, pre of the last one) preconditions GMRES on A */
+    mech_lu *pre;
+    int64_t pre_n;               /* pre's order */
+    int krylov;                  /* this iteration solves by GMRES (no fresh factor) */
+    int want_fresh;              /* the last solve took too many iterations */
+    int uf_valid;                /* uf solves an earlier tangent: the next one's start */
+    double *r0, *x0;             /* ... its residual and start (GMRES's scratch) */
+    krylov_ws ws;
 } lu_tangent;
 
 typedef struct {

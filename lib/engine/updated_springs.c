@@ -346,7 +346,9 @@ static void spring_grads(const large_ctx *L, size_t k, double bn[6], double bs[6
 void large_lu_drop(lu_tangent *T)
 {
     mech_lu_free(T->lu);
-    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf);
+    mech_lu_free(T->pre);
+    krylov_ws_free(&T->ws);
+    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf), free(T->r0), free(T->x0);
     memset(T, 0, sizeof *T);
 }
 
@@ -359,7 +361,23 @@ void large_lu_pattern(large_ctx *L)
     int64_t n = (int64_t)L->m->ndof, nz = Kp[n];
     if (T->Ap && T->K == K && T->nnz_K == (size_t)nz && T->n == n)
         return;
+    /* a new pattern wants a new analysis; the last numeric factor stays,
+     * the preconditioner of the new pattern's tangent (the same dofs) */
+    mech_lu *pre = mech_lu_has_factor(T->lu) ? T->lu : T->pre;
+    int64_t pre_n = mech_lu_has_factor(T->lu) ? T->n : T->pre_n;
+    if (pre == T->lu)
+        T->lu = NULL;
+    else
+        T->pre = NULL;
+    krylov_ws ws = T->ws; /* kept: the same order */
+    int want_fresh = T->want_fresh;
+    memset(&T->ws, 0, sizeof T->ws);
     large_lu_drop(T);
+    T->ws = ws, T->want_fresh = want_fresh;
+    if (pre_n == n)
+        T->pre = pre, T->pre_n = pre_n;
+    else
+        mech_lu_free(pre);
     T->n = n, T->K = K, T->nnz_K = (size_t)nz;
     T->Ap = xcalloc((size_t)n + 1, sizeof *T->Ap);
     int64_t *next = xcalloc((size_t)n + 1, sizeof *next);
@@ -439,33 +457,116 @@ void large_lu_assemble(large_ctx *L, int consistent)
         T->Ax[lu_pos(T, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
 }
 
-/* Factor the consistent tangent of the last eval.  0, or -1 when it is
- * singular (or the LU fails). */
+/* A fresh LU factor of the assembled tangent (the older one goes). */
+static int lu_fresh(large_ctx *L)
+{
+    lu_tangent *T = &L->lu;
+    double t0 = dem_seconds();
+    if (!T->lu)
+        T->lu = mech_lu_new();
+    int s = mech_lu_factor(T->lu, T->n, T->Ap, T->Ai, T->Ax);
+    double dt = dem_seconds() - t0;
+    L->m->t_factor += dt;
+    L->st->t_lu_factor += dt;
+    L->st->lu_factorizations++;
+    mech_lu_free(T->pre);
+    T->pre = NULL, T->pre_n = 0;
+    T->krylov = 0, T->want_fresh = 0;
+    return s;
+}
+
+/* The consistent tangent of the last eval, assembled, and its factor:
+ * with --solver-lu-reuse 0 a fresh LU (then the solves are direct); else
+ * the last LU is kept as GMRES's preconditioner (large_lu_solve), and a
+ * fresh one is made only when there is none or the last solve said so
+ * (more than --solver-krylov-refactor iterations).  0, or -1 when a
+ * fresh factor is singular (or the LU fails). */
 int large_lu_factor(large_ctx *L)
 {
     lu_tangent *T = &L->lu;
     large_lu_pattern(L);
     large_lu_assemble(L, 1);
-    double t0 = dem_seconds();
-    if (!T->lu)
-        T->lu = mech_lu_new();
-    int s = mech_lu_factor(T->lu, T->n, T->Ap, T->Ai, T->Ax);
-    L->m->t_factor += dem_seconds() - t0;
-    return s;
+    const solver_params *sp = &L->o->solver;
+    if (sp->lu_reuse && !T->want_fresh && (mech_lu_has_factor(T->lu) || T->pre)) {
+        T->krylov = 1;
+        return 0;
+    }
+    return lu_fresh(L);
 }
 
-/* x = A^-1 b with the LU factor; -1 when not finite. */
+/* GMRES's operator: y = A x, A the assembled tangent (compressed columns). */
+static void lu_apply(void *ctx, const double *x, double *y)
+{
+    const lu_tangent *T = ctx;
+    memset(y, 0, (size_t)T->n * sizeof *y);
+    for (int64_t j = 0; j < T->n; j++)
+        for (int64_t p = T->Ap[j]; p < T->Ap[j + 1]; p++)
+            y[T->Ai[p]] += T->Ax[p] * x[j];
+}
+
+/* ... and its preconditioner: the last LU factor. */
+static int lu_precond(void *ctx, const double *x, double *y)
+{
+    const lu_tangent *T = ctx;
+    return mech_lu_psolve(mech_lu_has_factor(T->lu) ? T->lu : T->pre, x, y);
+}
+
+/* x = A^-1 b with the LU factor, or by GMRES preconditioned with the last
+ * one (a solve that does not converge in --solver-krylov-max iterations
+ * makes a fresh factor and solves with it); -1 when not finite or the
+ * fresh factor is singular. */
 int large_lu_solve(large_ctx *L, const double *b, double *x)
 {
     lu_tangent *T = &L->lu;
+    const solver_params *sp = &L->o->solver;
     double t0 = dem_seconds();
-    int s = mech_lu_solve(T->lu, b, x);
+    int s = 0;
+    if (T->krylov) {
+        /* A^-1 F of the last iteration starts its solve: the tangent moved
+         * little, and GMRES corrects from r = F - A uf (the tolerance
+         * still relative to |F|) */
+        int guess = x == T->uf && T->uf_valid;
+        const double *rhs = b;
+        size_t n = (size_t)T->n;
+        if (guess) {
+            T->r0 = T->r0 ? T->r0 : xmalloc(n * sizeof *T->r0);
+            T->x0 = T->x0 ? T->x0 : xmalloc(n * sizeof *T->x0);
+            lu_apply(T, x, T->r0);
+            for (size_t j = 0; j < n; j++)
+                T->r0[j] = b[j] - T->r0[j], T->x0[j] = x[j];
+            rhs = T->r0;
+        }
+        double bn = large_norm2(b, n), rn = large_norm2(rhs, n), relres;
+        double tol = guess && rn > 0 ? fmin(0.5, sp->krylov_tol * bn / rn) : sp->krylov_tol;
+        int it = krylov_gmres(n, lu_apply, lu_precond, T, rhs, x, tol, sp->krylov_max, &T->ws,
+                              &relres);
+        if (guess)
+            for (size_t j = 0; j < n; j++)
+                x[j] += T->x0[j];
+        L->st->krylov_solves++;
+        L->st->krylov_iterations += it > 0 ? it : sp->krylov_max;
+        if (it > sp->krylov_refactor)
+            T->want_fresh = 1; /* the factor is too far from the tangent: a new one next */
+        if (it < 0) {          /* not converged: a fresh factor now, a direct solve */
+            L->st->krylov_fallbacks++;
+            L->m->t_solve += dem_seconds() - t0;
+            if (lu_fresh(L))
+                return -1;
+            t0 = dem_seconds();
+            s = mech_lu_solve(T->lu, b, x);
+        }
+    } else
+        s = mech_lu_solve(T->lu, b, x);
     L->m->t_solve += dem_seconds() - t0;
+    if (x == T->uf)
+        T->uf_valid = 0;
     if (s)
         return -1;
     for (int64_t j = 0; j < T->n; j++)
         if (!isfinite(x[j]))
             return -1;
+    if (x == T->uf)
+        T->uf_valid = 1;
     return 0;
 }
 

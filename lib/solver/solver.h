@@ -55,7 +55,16 @@
     X(a, double, moved, OPT_DOUBLE, "moved", 0.1, 0, 1e6,                                      \
       "a grain that moves more than this (times its radius) in an instability moved")         \
     X(a, double, beyond, OPT_DOUBLE, "beyond", 1e-9, 0, 0.5,                                   \
-      "an element below 1 - this of its envelope fails in the cascade")
+      "an element below 1 - this of its envelope fails in the cascade")                       \
+    X(a, int, lu_reuse, OPT_INT, "lu-reuse", 1, 0, 1,                                          \
+      "1: the LU factor of the consistent tangent is kept across iterations and events, the "  \
+      "preconditioner of GMRES on the current tangent; 0: a fresh LU every iteration")        \
+    X(a, double, krylov_tol, OPT_DOUBLE, "krylov-tol", 1e-12, 1e-15, 0.1,                      \
+      "GMRES on the consistent tangent: the relative residual of a solve")                    \
+    X(a, int, krylov_max, OPT_INT, "krylov-max", 30, 1, 1000,                                  \
+      "GMRES iterations of one solve before a fresh LU factorization")                        \
+    X(a, int, krylov_refactor, OPT_INT, "krylov-refactor", 8, 1, 1000,                         \
+      "a solve that took more GMRES iterations than this asks for a fresh LU at the next one")
 
 #define SOLVER_FIELD(a, type, field, ...) type field;
 typedef struct {
