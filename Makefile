@@ -90,8 +90,19 @@ check-valgrind: deps-dev all unit
 	@BUILD=$(abspath $(BUILD)) BIN=$(abspath $(BUILD)/valgrind-bin) PYTHON=$(PYTHON) GNUPLOT=$(GNUPLOT) \
 	  DEM_WRAP="$(VALGRIND)" bash tests/run.sh -j $(TEST_JOBS) -t $(VALGRIND_TIMEOUT) $(T)
 
-bench: all
+# bench-factor.sh's program: CHOLMOD's simplicial against its supernodal
+# factorization on a K of assemble --matrix-market (tests/bench_cholmod.c).
+bench: all $(BUILD)/tests/bench_cholmod
 	@bash pipelines/bench.sh
+$(BUILD)/tests/bench_cholmod: tests/bench_cholmod.c config.mk
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< -lcholmod -lsuitesparseconfig
+# One benchmark alone: make bench-large, make bench-factor (pipelines/bench-NAME.sh).
+.PHONY: bench-large bench-factor
+bench-large: all
+	@bash pipelines/bench-large.sh
+bench-factor: all $(BUILD)/tests/bench_cholmod
+	@bash pipelines/bench-factor.sh
 
 # Fuzzing (libFuzzer + ASan + UBSan, clang): one harness per tests/fuzz_NAME.c,
 # seed corpus fixtures/fuzz-NAME/, kept crashing inputs fixtures/regress-NAME/.

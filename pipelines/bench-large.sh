@@ -6,7 +6,7 @@
 # commands of pipelines/study-large.sh), one run per seed and boundary
 # (rigid platens; the laboratory's --sides membrane --platen-friction 0.5),
 # and per run the user CPU seconds of load-step alone, its exit code, and
-# the factorization stats (seconds_factor, factor_share, factorizations,
+# the factorization stats (seconds_factor, seconds_factor_share, factorizations,
 # lu_factorizations, krylov_iterations; absent from a build without them:
 # "-").  Then per boundary the median, min and max of the user CPU over the
 # seeds and the median factor share.
@@ -45,7 +45,7 @@ one() { # SIDES SEED -> a row
         2>"$d/e" || rc=$?
     st() { awk -F'\t' -v k="$1" '$1==k{v=$2} END{print v == "" ? "-" : v}' "$d/s"; }
     printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$sides" "$s" "$rc" "$(cat "$d/t" | tail -1)" \
-        "$(st events)" "$(st axial_stage_strain)" "$(st seconds_factor)" "$(st factor_share)" \
+        "$(st events)" "$(st axial_stage_strain)" "$(st seconds_factor)" "$(st seconds_factor_share)" \
         "$(st factorizations)" "$(st lu_factorizations)" "$(st krylov_iterations)"
 }
 export -f one

@@ -12,6 +12,8 @@
 #   run's LU factorizations; the fresh run makes no GMRES solve;
 # - the stats keys are there, counts consistent, the factorizations' share
 #   of the run in [0, 1]; the frozen loop's stats have none of them;
+# - --solver-tangent-reuse 1 keeps the Cholesky factor of K + K_sigma as
+#   well (fewer refactorizations; off by default: it changes the path);
 # - a rerun is byte-identical; bad values of each new knob exit 2.
 . "$TESTS/lib.sh"
 
@@ -47,6 +49,15 @@ check "fewer LU factorizations than solves on the consistent tangent ($lu_on < $
 check "the fresh run: no GMRES ($(stat_of krylov_solves off.stats))" test "$(stat_of krylov_solves off.stats)" -eq 0
 check "krylov_iterations >= krylov_solves" test "$(stat_of krylov_iterations on.stats)" -ge "$ks"
 
+# --solver-tangent-reuse 1 (off by default): the symmetric tangent's Cholesky
+# factor kept too, GMRES on K + K_sigma in place of most refreshes
+run --solver-tangent-reuse 1 --stats=tr.stats >tr.dem
+check "--solver-tangent-reuse 1 runs the 40 events" test "$(stat_of events tr.stats)" = 40
+check "... with fewer Cholesky refactorizations ($(stat_of refactorizations tr.stats) vs $(stat_of refactorizations on.stats))" \
+    test $((2 * $(stat_of refactorizations tr.stats))) -lt "$(stat_of refactorizations on.stats)"
+check "... and its GMRES solves counted ($(stat_of krylov_solves tr.stats) > $ks)" \
+    test "$(stat_of krylov_solves tr.stats)" -gt "$ks"
+
 # 3. the stats
 for k in factorizations lu_factorizations krylov_solves krylov_iterations krylov_fallbacks \
     seconds_lu_factor seconds_factor seconds_factor_share; do
@@ -78,4 +89,5 @@ expect_fail 2 "solver-krylov-max" "$BIN/load-step" --geometry updated --solver-k
 expect_fail 2 "solver-krylov-max" "$BIN/load-step" --geometry updated --solver-krylov-max 1001 a.dem
 expect_fail 2 "solver-krylov-refactor" "$BIN/load-step" --geometry updated --solver-krylov-refactor 0 a.dem
 expect_fail 2 "solver-krylov-refactor" "$BIN/load-step" --geometry updated --solver-krylov-refactor x a.dem
+expect_fail 2 "solver-tangent-reuse" "$BIN/load-step" --geometry updated --solver-tangent-reuse 2 a.dem
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --solver-lu-reuse 0 a.dem

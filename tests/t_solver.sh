@@ -17,8 +17,8 @@ stat_of() { awk -F'\t' -v k="$1" '$1 == k { print $2 }' "$2"; }
 
 # 1. the options: in --help with their defaults, and their ranges
 "$BIN/load-step" --help >help.txt
-check "load-step --help lists the 23 knobs of the restoration" \
-    test "$(grep -c -- '--solver-' help.txt)" -eq 23
+check "load-step --help lists the 24 knobs of the restoration" \
+    test "$(grep -c -- '--solver-' help.txt)" -eq 24
 check "--solver-accept's default is in --help (1e-5)" grep -q -- '--solver-accept X.*\[default 1e-5\]' help.txt
 expect_fail 2 "solver-accept" "$BIN/load-step" --geometry updated --solver-accept 2 a.dem
 expect_fail 2 "solver-max-iter" "$BIN/load-step" --geometry updated --solver-max-iter 0 a.dem

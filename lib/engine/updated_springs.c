@@ -348,7 +348,7 @@ void large_lu_drop(lu_tangent *T)
     mech_lu_free(T->lu);
     mech_lu_free(T->pre);
     krylov_ws_free(&T->ws);
-    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf), free(T->r0), free(T->x0);
+    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf), free(T->r0), free(T->x0), free(T->pos);
     memset(T, 0, sizeof *T);
 }
 
@@ -420,12 +420,24 @@ static int64_t lu_pos(const lu_tangent *T, int64_t i, int64_t j)
 /* A = d f_int / dU at the last eval (the wanted tangents kn_t, ks_t, the
  * sliding coupling, K_sigma, bending, pins) into L->lu.Ax; consistent 0:
  * the symmetric tangent instead (each contact on the limit with its
- * floored secant ks_t and no coupling, as the CHOLMOD factor has it). */
+ * floored secant ks_t and no coupling, as the CHOLMOD factor has it); 2:
+ * the matrix a fresh tangent (large_refresh_tangent) would factor, the
+ * springs' current kn, ks of K on this geometry, K_sigma unless the
+ * restoration went to the material tangent (no_ksig). */
 void large_lu_assemble(large_ctx *L, int consistent)
 {
     const mech_system *m = L->m;
     lu_tangent *T = &L->lu;
     memset(T->Ax, 0, (size_t)T->Ap[T->n] * sizeof *T->Ax);
+    if (T->npos != L->nb) { /* each spring's 36 places in the pattern, found once */
+        T->pos = xrealloc(T->pos, (L->nb ? L->nb : 1) * 36 * sizeof *T->pos);
+        for (size_t k = T->npos; k < L->nb; k++) {
+            const int64_t *d = m->sdof + 6 * k;
+            for (int p = 0; p < 36; p++)
+                T->pos[36 * k + p] = d[p / 6] >= 0 && d[p % 6] >= 0 ? lu_pos(T, d[p / 6], d[p % 6]) : -1;
+        }
+        T->npos = L->nb;
+    }
     double bn[6], bs[6], kg[36];
     for (size_t k = 0; k < L->nb; k++) {
         if (!m->active[k])
@@ -433,9 +445,11 @@ void large_lu_assemble(large_ctx *L, int consistent)
         const int64_t *d = m->sdof + 6 * k;
         spring_grads(L, k, bn, bs);
         double kn = L->kn_t[k], ks = L->ks_t[k], kr = m->kr[k], c = 0;
-        if (consistent && L->slide[k] && !L->stick) /* on the limit: fs follows fn, not ds */
+        if (consistent == 2) /* the factor's springs (stiffened ones too) */
+            kn = m->kn[k], ks = m->ks[k];
+        if (consistent == 1 && L->slide[k] && !L->stick) /* on the limit: fs follows fn, not ds */
             ks = 0, c = L->slide[k] == 2 ? 0 : -L->slide[k] * m->mat.friction * kn;
-        int geo = ksigma_block(L, k, kg);
+        int geo = !(consistent == 2 && L->no_ksig) && ksigma_block(L, k, kg);
         for (int p = 0; p < 6; p++) {
             if (d[p] < 0)
                 continue;
@@ -447,7 +461,7 @@ void large_lu_assemble(large_ctx *L, int consistent)
                     v += kg[6 * p + q];
                 if (kr != 0 && (p == 2 || p == 5) && (q == 2 || q == 5))
                     v += p == q ? kr : -kr;
-                int64_t at = v != 0 ? lu_pos(T, d[p], d[q]) : -1;
+                int64_t at = v != 0 ? T->pos[36 * k + 6 * p + q] : -1;
                 if (at >= 0) /* every spring's block is in K's pattern */
                     T->Ax[at] += v;
             }
@@ -587,6 +601,16 @@ size_t large_sliding_contacts(const large_ctx *L)
 int large_refresh_tangent(large_ctx *L)
 {
     mech_system *m = L->m;
+    if (L->o->solver.tangent_reuse && L->sym_factored && !L->sym_want_fresh &&
+        !mech_factor_stale(m) && !mech_factor_negative_pivots(m)) {
+        /* the factor stays, the preconditioner of GMRES on the tangent
+         * of this geometry (large_sym_solve); K keeps the factor's
+         * geometry, so that its rank updates stay the factor's */
+        L->uv_ok = 0;
+        L->sym_krylov = 1;
+        return 0;
+    }
+    L->sym_krylov = 0, L->sym_want_fresh = 0;
     large_put_geometry(L);
     for (size_t k = 0; k < L->nb; k++)
         L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
@@ -600,7 +624,58 @@ int large_refresh_tangent(large_ctx *L)
         L->st->tangent_indefinite += !L->no_ksig;
         st = mech_refactor(m, L->x->msg, L->x->msglen);
     }
+    L->sym_factored = !st;
     return st;
+}
+
+/* The symmetric preconditioner: the Cholesky factor's solve. */
+static int sym_precond(void *ctx, const double *x, double *y)
+{
+    large_ctx *L = ctx;
+    return mech_solve_rhs(L->m, x, y, L->x->msg, L->x->msglen);
+}
+
+static void sym_apply(void *ctx, const double *x, double *y)
+{
+    large_ctx *L = ctx;
+    lu_apply(&L->lu, x, y);
+}
+
+/* x = T^-1 b, T the symmetric tangent: with the factor when it is T's
+ * (direct), else by GMRES on T of the last eval (assembled here, or by
+ * the caller's earlier call: assemble 0) preconditioned by the factor;
+ * a solve that does not converge in --solver-krylov-max iterations makes
+ * the fresh tangent and solves with it, one that takes more than
+ * --solver-krylov-refactor asks for a fresh one at the next refresh. */
+int large_sym_solve(large_ctx *L, const double *b, double *x, int assemble)
+{
+    mech_system *m = L->m;
+    const solver_params *sp = &L->o->solver;
+    if (L->sym_krylov && !mech_factor_stale(m)) {
+        double t0 = dem_seconds(), relres;
+        if (assemble) {
+            large_lu_pattern(L);
+            large_lu_assemble(L, 2);
+        }
+        int it = krylov_gmres(L->nd, sym_apply, sym_precond, L, b, x, sp->krylov_tol,
+                              sp->krylov_max, &L->lu.ws, &relres);
+        m->t_solve += dem_seconds() - t0;
+        L->st->krylov_solves++;
+        L->st->krylov_iterations += it > 0 ? it : sp->krylov_max;
+        if (it > sp->krylov_refactor)
+            L->sym_want_fresh = 1;
+        int ok = it >= 0;
+        for (size_t j = 0; ok && j < L->nd; j++)
+            ok = isfinite(x[j]);
+        if (ok)
+            return 0;
+        L->st->krylov_fallbacks++;
+        L->sym_want_fresh = 1;
+        int st = large_refresh_tangent(L);
+        if (st)
+            return st;
+    }
+    return mech_solve_rhs(m, b, x, L->x->msg, L->x->msglen);
 }
 
 /* Largest turn (radians) of a spring normal since the last factorization. */
@@ -633,9 +708,23 @@ int large_unit_solve(large_ctx *L)
 {
     if (L->uv_ok)
         return 0;
-    int st = large_tangent_check(L);
+    int st = large_tangent_check(L), by_krylov = L->sym_krylov;
     if (!st)
-        st = mech_solve_rhs(L->m, L->m->F, L->uv, L->x->msg, L->x->msglen);
+        st = large_sym_solve(L, L->m->F, L->uv, !L->sym_assembled);
+    if (!st && by_krylov && L->sym_krylov) {
+        /* K + K_sigma of this state may be indefinite along the load,
+         * where a fresh tangent is K alone: F'u_v <= 0 (or a platen that
+         * does not move) then asks for the fresh one */
+        double fu = 0;
+        for (size_t j = 0; j < L->nd; j++)
+            fu += L->m->F[j] * L->uv[j];
+        if (!(fu > 0) || (L->o->control == EVENT_CONTROL_DISPLACEMENT &&
+                          !(-L->uv[L->m->dof_top] > 0))) {
+            L->sym_want_fresh = 1;
+            if (!(st = large_refresh_tangent(L)))
+                st = large_sym_solve(L, L->m->F, L->uv, 1);
+        }
+    }
     if (st)
         return st;
     L->uv_ok = 1;

@@ -59,6 +59,10 @@
     X(a, int, lu_reuse, OPT_INT, "lu-reuse", 1, 0, 1,                                          \
       "1: the LU factor of the consistent tangent is kept across iterations and events, the "  \
       "preconditioner of GMRES on the current tangent; 0: a fresh LU every iteration")        \
+    X(a, int, tangent_reuse, OPT_INT, "tangent-reuse", 0, 0, 1,                                \
+      "1: a fresh tangent K + K_sigma is solved by GMRES with the last Cholesky factor as "    \
+      "preconditioner until a solve needs more than --solver-krylov-refactor iterations; 0: "  \
+      "factored afresh every time")                                                            \
     X(a, double, krylov_tol, OPT_DOUBLE, "krylov-tol", 1e-12, 1e-15, 0.1,                      \
       "GMRES on the consistent tangent: the relative residual of a solve")                    \
     X(a, int, krylov_max, OPT_INT, "krylov-max", 30, 1, 1000,                                  \
