@@ -13,7 +13,8 @@
 # - the stats keys are there, counts consistent, the factorizations' share
 #   of the run in [0, 1]; the frozen loop's stats have none of them;
 # - --solver-tangent-reuse 1 keeps the Cholesky factor of K + K_sigma as
-#   well (fewer refactorizations; off by default: it changes the path);
+#   well: fewer refactorizations, the same events here to 1e-6 (off by
+#   default: on the laboratory boundaries the events move by 3e-5);
 # - a rerun is byte-identical; bad values of each new knob exit 2.
 . "$TESTS/lib.sh"
 
@@ -57,6 +58,14 @@ check "... with fewer Cholesky refactorizations ($(stat_of refactorizations tr.s
     test $((2 * $(stat_of refactorizations tr.stats))) -lt "$(stat_of refactorizations on.stats)"
 check "... and its GMRES solves counted ($(stat_of krylov_solves tr.stats) > $ks)" \
     test "$(stat_of krylov_solves tr.stats)" -gt "$ks"
+paste <(section_rows events tr.dem) <(section_rows events off.dem) | awk '
+    { if ($8 != $20 || $9 != $21) bad++
+      for (i = 2; i <= 7; i++) { a = $i; b = $(i + 12); d = a - b; if (d < 0) d = -d
+          s = b < 0 ? -b : b; if (s < 1) s = 1; if (d / s > mx) mx = d / s } }
+    END { printf "%d %.3g\n", bad, mx }' >cmp2.txt
+read -r tbad trel <cmp2.txt
+check "... the same elements and modes, events within 1e-6 of the fresh run's (max $trel, $tbad differ)" \
+    awk -v m="$trel" -v b="$tbad" 'BEGIN { exit !(b == 0 && m <= 1e-6) }'
 
 # 3. the stats
 for k in factorizations lu_factorizations krylov_solves krylov_iterations krylov_fallbacks \

@@ -121,13 +121,12 @@ typedef struct {
     double kn_contact, ks_contact; /* a new contact's stiffness */
     law_params law;              /* the spring laws' parameters (springs.h) */
     int uv_ok;                   /* uv solves the current factor */
-    /* --solver-tangent-reuse: the symmetric tangent by GMRES on K + K_sigma
-     * of the last eval (the springs' current stiffness), the Cholesky
-     * factor its preconditioner, in place of a fresh factorization */
+    /* --solver-tangent-reuse: a fresh tangent's K + K_sigma (K and ksig)
+     * solved by GMRES, the Cholesky factor its preconditioner, in place of
+     * its factorization */
     int sym_krylov;              /* the factor is a preconditioner now */
     int sym_factored;            /* a fresh tangent was factored in this run */
     int sym_want_fresh;          /* the last such solve took too many iterations */
-    int sym_assembled;           /* L->lu holds that tangent of the current state */
     double energy;               /* elastic energy of the trial state */
     double floor;                /* rounding floor of |R| at the trial state */
     /* the pairs linked by a spring, sorted keys a * ng + b (a < b) */
@@ -158,7 +157,7 @@ void large_lu_pattern(large_ctx *L);
 void large_lu_assemble(large_ctx *L, int consistent);
 int large_lu_factor(large_ctx *L);
 int large_lu_solve(large_ctx *L, const double *b, double *x);
-int large_sym_solve(large_ctx *L, const double *b, double *x, int assemble);
+int large_sym_solve(large_ctx *L, const double *b, double *x);
 double large_norm2(const double *v, size_t n);
 void large_put_geometry(large_ctx *L);
 int large_refresh_tangent(large_ctx *L);

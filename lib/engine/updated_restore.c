@@ -127,16 +127,12 @@ static int newton_direction(large_ctx *L, restore_info *ri, double *dlam, double
 {
     mech_system *m = L->m;
     int st;
-    if ((st = large_tangent_check(L)) || (st = large_sym_solve(L, L->R, L->du, 1)))
+    if ((st = large_tangent_check(L)) || (st = large_sym_solve(L, L->R, L->du)))
         return st;
     L->st->equilibrium_iterations++;
     *dlam = 0;
     if (L->o->control == EVENT_CONTROL_DISPLACEMENT) { /* keep the platen: du - c u_v */
-        if (L->sym_krylov) /* u_v of this state's tangent, assembled for du */
-            L->uv_ok = 0, L->sym_assembled = 1;
-        st = large_unit_solve(L);
-        L->sym_assembled = 0;
-        if (st)
+        if ((st = large_unit_solve(L)))
             return st;
         double c = L->du[m->dof_top] / L->uv[m->dof_top];
         for (size_t j = 0; j < L->nd; j++)

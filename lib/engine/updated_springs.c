@@ -420,10 +420,7 @@ static int64_t lu_pos(const lu_tangent *T, int64_t i, int64_t j)
 /* A = d f_int / dU at the last eval (the wanted tangents kn_t, ks_t, the
  * sliding coupling, K_sigma, bending, pins) into L->lu.Ax; consistent 0:
  * the symmetric tangent instead (each contact on the limit with its
- * floored secant ks_t and no coupling, as the CHOLMOD factor has it); 2:
- * the matrix a fresh tangent (large_refresh_tangent) would factor, the
- * springs' current kn, ks of K on this geometry, K_sigma unless the
- * restoration went to the material tangent (no_ksig). */
+ * floored secant ks_t and no coupling, as the CHOLMOD factor has it). */
 void large_lu_assemble(large_ctx *L, int consistent)
 {
     const mech_system *m = L->m;
@@ -445,11 +442,9 @@ void large_lu_assemble(large_ctx *L, int consistent)
         const int64_t *d = m->sdof + 6 * k;
         spring_grads(L, k, bn, bs);
         double kn = L->kn_t[k], ks = L->ks_t[k], kr = m->kr[k], c = 0;
-        if (consistent == 2) /* the factor's springs (stiffened ones too) */
-            kn = m->kn[k], ks = m->ks[k];
-        if (consistent == 1 && L->slide[k] && !L->stick) /* on the limit: fs follows fn, not ds */
+        if (consistent && L->slide[k] && !L->stick) /* on the limit: fs follows fn, not ds */
             ks = 0, c = L->slide[k] == 2 ? 0 : -L->slide[k] * m->mat.friction * kn;
-        int geo = !(consistent == 2 && L->no_ksig) && ksigma_block(L, k, kg);
+        int geo = ksigma_block(L, k, kg);
         for (int p = 0; p < 6; p++) {
             if (d[p] < 0)
                 continue;
@@ -603,10 +598,20 @@ int large_refresh_tangent(large_ctx *L)
     mech_system *m = L->m;
     if (L->o->solver.tangent_reuse && L->sym_factored && !L->sym_want_fresh &&
         !mech_factor_stale(m) && !mech_factor_negative_pivots(m)) {
-        /* the factor stays, the preconditioner of GMRES on the tangent
-         * of this geometry (large_sym_solve); K keeps the factor's
-         * geometry, so that its rank updates stay the factor's */
+        /* what a fresh tangent would factor, K on this geometry plus
+         * K_sigma of these forces, becomes GMRES's operator (the springs'
+         * later changes reach it through K, as they reach the factor by
+         * rank updates); the factor stays, its preconditioner */
+        large_put_geometry(L);
+        for (size_t k = 0; k < L->nb; k++)
+            L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
         L->uv_ok = 0;
+        size_t nnz = mech_K_nnz(m);
+        L->ksig = xrealloc(L->ksig, (nnz ? nnz : 1) * sizeof *L->ksig);
+        if (L->no_ksig)
+            memset(L->ksig, 0, nnz * sizeof *L->ksig);
+        else
+            ksigma_values(L, L->ksig);
         L->sym_krylov = 1;
         return 0;
     }
@@ -635,28 +640,35 @@ static int sym_precond(void *ctx, const double *x, double *y)
     return mech_solve_rhs(L->m, x, y, L->x->msg, L->x->msglen);
 }
 
+/* ... and the operator: y = (K + K_sigma) x, both in K's upper triangle. */
 static void sym_apply(void *ctx, const double *x, double *y)
 {
-    large_ctx *L = ctx;
-    lu_apply(&L->lu, x, y);
+    const large_ctx *L = ctx;
+    const int64_t *Kp = mech_K_colptr(L->m), *Ki = mech_K_rows(L->m);
+    const double *Kx = mech_K_values(L->m), *Sx = L->ksig;
+    memset(y, 0, L->nd * sizeof *y);
+    for (size_t j = 0; j < L->nd; j++)
+        for (int64_t p = Kp[j]; p < Kp[j + 1]; p++) {
+            size_t i = (size_t)Ki[p];
+            double v = Kx[p] + Sx[p];
+            y[i] += v * x[j];
+            if (i != j)
+                y[j] += v * x[i];
+        }
 }
 
 /* x = T^-1 b, T the symmetric tangent: with the factor when it is T's
- * (direct), else by GMRES on T of the last eval (assembled here, or by
- * the caller's earlier call: assemble 0) preconditioned by the factor;
- * a solve that does not converge in --solver-krylov-max iterations makes
- * the fresh tangent and solves with it, one that takes more than
- * --solver-krylov-refactor asks for a fresh one at the next refresh. */
-int large_sym_solve(large_ctx *L, const double *b, double *x, int assemble)
+ * (direct), else by GMRES on T (K + K_sigma of the last skipped refresh,
+ * sym_apply) preconditioned by the factor; a solve that does not
+ * converge in --solver-krylov-max iterations makes the fresh tangent and
+ * solves with it, one that takes more than --solver-krylov-refactor asks
+ * for a fresh one at the next refresh. */
+int large_sym_solve(large_ctx *L, const double *b, double *x)
 {
     mech_system *m = L->m;
     const solver_params *sp = &L->o->solver;
     if (L->sym_krylov && !mech_factor_stale(m)) {
         double t0 = dem_seconds(), relres;
-        if (assemble) {
-            large_lu_pattern(L);
-            large_lu_assemble(L, 2);
-        }
         int it = krylov_gmres(L->nd, sym_apply, sym_precond, L, b, x, sp->krylov_tol,
                               sp->krylov_max, &L->lu.ws, &relres);
         m->t_solve += dem_seconds() - t0;
@@ -710,7 +722,7 @@ int large_unit_solve(large_ctx *L)
         return 0;
     int st = large_tangent_check(L), by_krylov = L->sym_krylov;
     if (!st)
-        st = large_sym_solve(L, L->m->F, L->uv, !L->sym_assembled);
+        st = large_sym_solve(L, L->m->F, L->uv);
     if (!st && by_krylov && L->sym_krylov) {
         /* K + K_sigma of this state may be indefinite along the load,
          * where a fresh tangent is K alone: F'u_v <= 0 (or a platen that
@@ -722,7 +734,7 @@ int large_unit_solve(large_ctx *L)
                           !(-L->uv[L->m->dof_top] > 0))) {
             L->sym_want_fresh = 1;
             if (!(st = large_refresh_tangent(L)))
-                st = large_sym_solve(L, L->m->F, L->uv, 1);
+                st = large_sym_solve(L, L->m->F, L->uv);
         }
     }
     if (st)
