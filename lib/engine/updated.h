@@ -55,6 +55,7 @@
 #define DEM_UPDATED_H
 
 #include "factor.h"
+#include "krylov.h"
 
 #include "run.h"
 #include "solver.h"
@@ -74,6 +75,17 @@ typedef struct {
     size_t nnz_K;
     mech_lu *lu;                 /* its LU factor (factor.h), NULL before the first */
     double *uf;                  /* A^-1 F (displacement control) */
+    /* --solver-lu-reuse: the last LU (of this pattern or, after contacts
+     * changed it, pre of the last one) preconditions GMRES on A */
+    mech_lu *pre;
+    int64_t pre_n;               /* pre's order */
+    int krylov;                  /* this iteration solves by GMRES (no fresh factor) */
+    int want_fresh;              /* the last solve took too many iterations */
+    int uf_valid;                /* uf solves an earlier tangent: the next one's start */
+    double *r0, *x0;             /* ... its residual and start (GMRES's scratch) */
+    int64_t *pos;                /* each spring's 6 x 6 block's places in Ax (-1: none) */
+    size_t npos;                 /* ... for springs 0 .. npos - 1 */
+    krylov_ws ws;
 } lu_tangent;
 
 typedef struct {
@@ -109,6 +121,12 @@ typedef struct {
     double kn_contact, ks_contact; /* a new contact's stiffness */
     law_params law;              /* the spring laws' parameters (springs.h) */
     int uv_ok;                   /* uv solves the current factor */
+    /* --solver-tangent-reuse: a fresh tangent's K + K_sigma (K and ksig)
+     * solved by GMRES, the Cholesky factor its preconditioner, in place of
+     * its factorization */
+    int sym_krylov;              /* the factor is a preconditioner now */
+    int sym_factored;            /* a fresh tangent was factored in this run */
+    int sym_want_fresh;          /* the last such solve took too many iterations */
     double energy;               /* elastic energy of the trial state */
     double floor;                /* rounding floor of |R| at the trial state */
     /* the pairs linked by a spring, sorted keys a * ng + b (a < b) */
@@ -139,6 +157,7 @@ void large_lu_pattern(large_ctx *L);
 void large_lu_assemble(large_ctx *L, int consistent);
 int large_lu_factor(large_ctx *L);
 int large_lu_solve(large_ctx *L, const double *b, double *x);
+int large_sym_solve(large_ctx *L, const double *b, double *x);
 double large_norm2(const double *v, size_t n);
 void large_put_geometry(large_ctx *L);
 int large_refresh_tangent(large_ctx *L);

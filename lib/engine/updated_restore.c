@@ -127,7 +127,7 @@ static int newton_direction(large_ctx *L, restore_info *ri, double *dlam, double
 {
     mech_system *m = L->m;
     int st;
-    if ((st = large_tangent_check(L)) || (st = mech_solve_rhs(m, L->R, L->du, L->x->msg, L->x->msglen)))
+    if ((st = large_tangent_check(L)) || (st = large_sym_solve(L, L->R, L->du)))
         return st;
     L->st->equilibrium_iterations++;
     *dlam = 0;
