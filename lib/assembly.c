@@ -4,6 +4,7 @@
 #include "assembly.h"
 
 #include "event_options.h"
+#include "joint.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -24,7 +25,24 @@ static dem_status model_options(bond_material *mat, const assembly_given *given,
 {
     bond_material def;
     bond_material_defaults(&def);
-    if (mat->model != BOND_MODEL_FRICTIONAL) {
+    int fj = mat->model == BOND_MODEL_FLAT_JOINT;
+    if (!fj) {
+        if (given->joint_elements)
+            return dem_fail(err, errlen, DEM_EUSAGE, "--joint-elements needs --model flat-joint");
+        mat->joint_elements = 0;
+    } else {
+        if (mat->joint_elements == 0) /* not from the option table (calibrate's requests) */
+            mat->joint_elements = JOINT_ELEMENTS_DEFAULT;
+        if (given->shear_teeth)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--shear-teeth is the frictional model's (a flat joint's element "
+                            "fails once)");
+        if (mat->bending > 0)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--bending is not for --model flat-joint (its elements resist the "
+                            "rotation: docs/MODEL-flat-joint.md)");
+    }
+    if (!bond_model_coulomb(mat)) {
         if (!mat->contact && mat->contact_stiffness != def.contact_stiffness)
             return dem_fail(err, errlen, DEM_EUSAGE,
                             "--contact-stiffness needs --contact or --model frictional");
@@ -71,10 +89,8 @@ dem_status bond_material_finish(bond_material *mat, mech_options *mo,
             return dem_fail(err, errlen, DEM_EUSAGE,
                             "--model %s: the material file %s:%ld is calibrated for model %s "
                             "(leave out --model, or give --model %s)",
-                            mat->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
-                            given->material_path, mp->model_line,
-                            mp->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
-                            mp->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
+                            bond_model_name(mat->model), given->material_path, mp->model_line,
+                            bond_model_name(mp->model), bond_model_name(mp->model));
         if (mp->model >= 0)
             mat->model = mp->model;
         material_apply(mp, mat);

@@ -21,6 +21,7 @@ typedef struct {
     int friction, shear_teeth, friction_slope; /* --friction, --shear-teeth, --friction-slope */
     int ratio;                                 /* --ratio given */
     int model;  /* --model given (else a material file's model line decides) */
+    int joint_elements; /* --joint-elements given */
     const char *confinement; /* --confinement as given (model units or "5MPa"; NULL: 0) */
 } assembly_given;
 

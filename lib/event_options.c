@@ -41,6 +41,7 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
     int features = (c->stability_given && o->stability_every > 0 ? FEATURE_STABILITY : 0) |
                    (mat->bending > 0 ? FEATURE_BENDING : 0) |
                    (mat->model == BOND_MODEL_FRICTIONAL ? FEATURE_FRICTIONAL : 0) |
+                   (mat->model == BOND_MODEL_FLAT_JOINT ? FEATURE_FLAT_JOINT : 0) |
                    (mo->platen_friction > 0 ? FEATURE_PLATEN_FRICTION : 0);
     dem_status st = events_check_run(o, mo->loading == LOADING_CONFINED, features, err, errlen);
     if (st != DEM_OK)
@@ -53,9 +54,10 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
         }
         return DEM_OK;
     }
-    /* the frictional model runs with the stability check on unless
+    /* the frictional model (and the flat-joint model, whose broken
+     * elements are its contacts) runs with the stability check on unless
      * --stability-every is given (0: off; docs/MODEL-stability.md) */
-    if (mat->model == BOND_MODEL_FRICTIONAL && !c->stability_given)
+    if (bond_model_coulomb(mat) && !c->stability_given)
         o->stability_every = EVENT_STABILITY_RECOMMENDED;
     if ((o->stability_multiplier || o->stability_terms != STABILITY_TERMS_FULL ||
          o->stability_next != EVENT_STABILITY_NEXT_NEAREST ||

@@ -34,16 +34,17 @@ typedef struct {
     int seen[K_N], seen_model;
 } material_ctx;
 
-/* model paper|frictional (BOND_MODEL_CHOICES), at where. */
+/* model paper|frictional|flat-joint (BOND_MODEL_CHOICES), at where. */
 static dem_status material_model_key(material_ctx *c, kv_file *k, const char *value,
                                      char *err, size_t errlen)
 {
     if (c->seen_model++)
         return dem_fail(err, errlen, DEM_EDATA, "%s: key model given twice", k->where);
-    if (!value || (strcmp(value, "paper") != 0 && strcmp(value, "frictional") != 0))
-        return dem_fail(err, errlen, DEM_EDATA, "%s: model must be paper or frictional, not '%s'",
-                        k->where, value ? value : "");
-    c->p->model = strcmp(value, "frictional") == 0 ? BOND_MODEL_FRICTIONAL : BOND_MODEL_PAPER;
+    if (bond_model_index(value) < 0)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: model must be paper, frictional or flat-joint, not '%s'", k->where,
+                        value ? value : "");
+    c->p->model = bond_model_index(value);
     c->p->model_line = k->line;
     return DEM_OK;
 }
@@ -124,7 +125,7 @@ int material_write(FILE *f, const material_params *p, const char *comment)
         }
     }
     if (p->model >= 0)
-        fprintf(f, "model %s\n", p->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
+        fprintf(f, "model %s\n", bond_model_name(p->model));
     const double v[K_N] = {p->E,  p->G,           p->Ct,           p->Cs,
                            p->Cg, p->cement_ratio, p->radius_factor, p->length_factor};
     for (int k = 0; k < K_N; k++) {

@@ -4,7 +4,7 @@
  * `key value` lines, '#' comments, first line `demrock-material 1`.  The
  * bond factors E G Ct Cs Cg are required; cement_ratio (checked against
  * the stream's), radius_factor and length_factor (flow's c_r, c_l), the
- * material model (`model paper|frictional`, which calibrate writes; a file
+ * material model (`model paper|frictional|flat-joint`, which calibrate writes; a file
  * without it, older ones, says nothing of the model) and the units keys
  * (units.h) are optional.  Values are dimensionless model
  * values printed with %.17g, so a file written and read back is exact. */

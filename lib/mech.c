@@ -149,6 +149,12 @@ static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *er
         }
         bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
         bs[0] = -tx, bs[1] = -ty, bs[2] = -la, bs[3] = tx, bs[4] = ty, bs[5] = -lb;
+        if (b->offset && b->offset[k] != 0) { /* a flat joint's element (lib/laws/joint.h) */
+            double s = b->offset[k];
+            bn[2] = s, bn[5] = -s; /* the normal displacement of the point c + s t */
+            m->cx[k] += s * tx;
+            m->cy[k] += s * ty;
+        }
     } else {
         double nx = 0, ny = 0, gap = 0;
         int64_t pd = -1;
@@ -268,6 +274,11 @@ static int build_start(mech_system *m, const grain_set *g, const bond_set *b,
     m->bs = xcalloc(6 * nb1, sizeof(double));
     m->kr0 = xcalloc(nb1, sizeof(double));
     m->kr = xcalloc(nb1, sizeof(double));
+    m->joint = NULL;
+    if (b->joint) {
+        m->joint = xcalloc(nb1, sizeof *m->joint);
+        memcpy(m->joint, b->joint, b->n * sizeof *m->joint);
+    }
     m->dof_top = m->dof_right = -1;
     m->factor = mech_factor_new();
     return 0;
@@ -437,7 +448,7 @@ void mech_free(mech_system *m)
 {
     mech_factor_release(m);
     free(m->u0), free(m->pend_k), free(m->pend_dkn), free(m->pend_dks);
-    free(m->pend_dkr), free(m->kr0), free(m->kr);
+    free(m->pend_dkr), free(m->kr0), free(m->kr), free(m->joint);
     free(m->gstatus), free(m->gdof), free(m->fractured);
     free(m->ba), free(m->bb), free(m->active), free(m->wall), free(m->width);
     free(m->kn0), free(m->ks0), free(m->kn), free(m->ks), free(m->state);

@@ -82,6 +82,11 @@ typedef struct {
      * dtheta = theta_b - theta_a (br = -1, +1 on the two rotation dofs);
      * K += kr br br'.  kr0 = kr = 0 when the option is off. */
     double *kr0, *kr;
+    /* assemble --model flat-joint: the cement bond (joint) of each spring,
+     * an element of it (bond_set.joint, copied; NULL for the other models).
+     * An element's normal spring acts at its offset s along t:
+     * dn = (ub - ua).n + s (theta_a - theta_b). */
+    int64_t *joint;
 
     /* ---- loading ---- */
     int loading;

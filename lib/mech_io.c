@@ -12,6 +12,7 @@
 
 #include "util.h"
 #include "boundary.h"
+#include "joint.h"
 
 int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)
 {
@@ -73,11 +74,19 @@ static void mech_model_params_to_stream(dem_stream *s, const bond_material *mat)
         dem_set(s, "material_model", "frictional");
         dem_set_double(s, "material_friction", mat->friction);
         dem_set_int(s, "material_shear_teeth", mat->shear_teeth);
+    } else if (mat->model == BOND_MODEL_FLAT_JOINT) { /* an element fails once: no teeth */
+        dem_set(s, "material_model", "flat-joint");
+        dem_set_double(s, "material_friction", mat->friction);
+        dem_unset(s, "material_shear_teeth");
     } else {
         dem_unset(s, "material_model");
         dem_unset(s, "material_friction");
         dem_unset(s, "material_shear_teeth");
     }
+    if (mat->model == BOND_MODEL_FLAT_JOINT)
+        dem_set_int(s, "material_joint_elements", mat->joint_elements);
+    else
+        dem_unset(s, "material_joint_elements");
 }
 
 static dem_status mech_model_params_from_stream(const dem_stream *s, bond_material *mat,
@@ -91,10 +100,8 @@ static dem_status mech_model_params_from_stream(const dem_stream *s, bond_materi
     const char *name = dem_get(s, "material_model");
     if (!name)
         return DEM_OK;
-    if (strcmp(name, "paper") == 0)
-        mat->model = BOND_MODEL_PAPER;
-    else if (strcmp(name, "frictional") == 0)
-        mat->model = BOND_MODEL_FRICTIONAL;
+    if (bond_model_index(name) >= 0)
+        mat->model = bond_model_index(name);
     else {
         snprintf(err, errlen, "%s: header key material_model is '%s', not one of %s", s->source,
                  name, BOND_MODEL_CHOICES);
@@ -113,6 +120,18 @@ static dem_status mech_model_params_from_stream(const dem_stream *s, bond_materi
             return DEM_EDATA;
         }
         mat->shear_teeth = (int)v;
+    }
+    mat->joint_elements = def.joint_elements;
+    if (mat->model == BOND_MODEL_FLAT_JOINT) {
+        long long v;
+        if (dem_get_int(s, "material_joint_elements", &v, err, errlen) != 0)
+            return DEM_EDATA;
+        if (v < JOINT_ELEMENTS_MIN || v > JOINT_ELEMENTS_MAX) {
+            snprintf(err, errlen, "%s: header key material_joint_elements is %lld, not in [%s]",
+                     s->source, v, JOINT_ELEMENTS_RANGE);
+            return DEM_EDATA;
+        }
+        mat->joint_elements = (int)v;
     }
     return DEM_OK;
 }
@@ -134,7 +153,7 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
     if (mat->contact) {
         dem_set_int(s, "material_contact", 1);
         dem_set_double(s, "material_contact_stiffness", mat->contact_stiffness);
-    } else if (mat->model == BOND_MODEL_FRICTIONAL) {
+    } else if (bond_model_coulomb(mat)) {
         dem_unset(s, "material_contact");
         dem_set_double(s, "material_contact_stiffness", mat->contact_stiffness);
     } else {

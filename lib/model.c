@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "cells.h"
+#include "joint.h"
 #include "util.h"
 
 /* Grains may touch the box walls within this tolerance (mm). */
@@ -45,6 +46,8 @@ void bond_set_alloc(bond_set *b, size_t n)
     b->width = xcalloc(m, sizeof *b->width);
     b->length = xcalloc(m, sizeof *b->length);
     b->gap = xcalloc(m, sizeof *b->gap);
+    b->joint = NULL;
+    b->offset = NULL;
 }
 
 void bond_set_free(bond_set *b)
@@ -54,6 +57,8 @@ void bond_set_free(bond_set *b)
     free(b->width);
     free(b->length);
     free(b->gap);
+    free(b->joint);
+    free(b->offset);
     memset(b, 0, sizeof *b);
 }
 
@@ -318,7 +323,8 @@ static dem_status check_bond_pairs(const dem_section *sec, const bond_set *b, ch
     qsort(key, b->n, sizeof *key, bond_key_cmp);
     size_t dup = SIZE_MAX, first = 0;
     for (size_t k = 1; k < b->n; k++)
-        if (key[k].a == key[k - 1].a && key[k].b == key[k - 1].b && key[k].row < dup) {
+        if (key[k].a == key[k - 1].a && key[k].b == key[k - 1].b && key[k].row < dup &&
+            !(b->joint && b->joint[key[k].row] == b->joint[key[k - 1].row])) {
             dup = key[k].row;
             first = key[k - 1].row;
         }
@@ -331,6 +337,47 @@ static dem_status check_bond_pairs(const dem_section *sec, const bond_set *b, ch
                          "duplicate bond %zu between %" PRId64 " and %" PRId64
                          " (same pair as bond %zu at %s)",
                          dup, b->a[dup], b->b[dup], first, where);
+}
+
+/* Step: the flat-joint model's columns joint and offset, both or neither;
+ * joints 0, 1, ... in row order, the rows of one joint consecutive and
+ * joining the same ends, every offset finite. */
+static dem_status read_joint_columns(const dem_section *sec, bond_set *b, char *err,
+                                     size_t errlen)
+{
+    int cj = dem_col(sec, "joint"), co = dem_col(sec, "offset");
+    if (cj < 0 && co < 0)
+        return DEM_OK;
+    if ((cj = dem_need_col(sec, "joint", 'i', err, errlen)) < 0 ||
+        (co = dem_need_col(sec, "offset", 'f', err, errlen)) < 0)
+        return DEM_EDATA;
+    size_t m = b->n ? b->n : 1;
+    b->joint = xcalloc(m, sizeof *b->joint);
+    b->offset = xcalloc(m, sizeof *b->offset);
+    int64_t next = 0;
+    size_t first = 0;
+    for (size_t k = 0; k < b->n; k++) {
+        int64_t j = DEM_I(sec, k, cj);
+        double o = DEM_F(sec, k, co);
+        if (k > 0 && j == b->joint[k - 1]) {
+            if (b->a[k] != b->a[first] || b->b[k] != b->b[first])
+                return dem_row_error(err, errlen, sec, k,
+                                     "bond %zu: an element of joint %" PRId64
+                                     " joins other ends than its first element", k, j);
+        } else if (j != next) {
+            return dem_row_error(err, errlen, sec, k,
+                                 "bond %zu: joint %" PRId64 " out of order (expected %" PRId64
+                                 ": the elements of a joint are consecutive, joints 0..n-1)",
+                                 k, j, next);
+        } else {
+            next++, first = k;
+        }
+        if (!isfinite(o))
+            return dem_row_error(err, errlen, sec, k, "bond %zu: non-finite offset", k);
+        b->joint[k] = j;
+        b->offset[k] = o;
+    }
+    return DEM_OK;
 }
 
 dem_status bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
@@ -361,7 +408,8 @@ dem_status bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *
         b->length[k] = DEM_F(sec, k, col[4]);
         b->gap[k] = DEM_F(sec, k, col[5]);
     }
-    if (check_bond_pairs(sec, b, err, errlen) != DEM_OK) {
+    if (read_joint_columns(sec, b, err, errlen) != DEM_OK ||
+        check_bond_pairs(sec, b, err, errlen) != DEM_OK) {
         bond_set_free(b);
         return DEM_EDATA;
     }
@@ -370,7 +418,11 @@ dem_status bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *
 
 void bonds_to_stream(dem_stream *s, const bond_set *b)
 {
-    dem_section *sec = dem_new_section(s, "bonds", "id:i a:i b:i width:f length:f gap:f", b->n);
+    dem_section *sec = dem_new_section(s, "bonds",
+                                       b->joint ? "id:i a:i b:i width:f length:f gap:f joint:i "
+                                                  "offset:f"
+                                                : "id:i a:i b:i width:f length:f gap:f",
+                                       b->n);
     for (size_t k = 0; k < b->n; k++) {
         DEM_I(sec, k, 0) = (int64_t)k;
         DEM_I(sec, k, 1) = b->a[k];
@@ -378,5 +430,57 @@ void bonds_to_stream(dem_stream *s, const bond_set *b)
         DEM_F(sec, k, 3) = b->width[k];
         DEM_F(sec, k, 4) = b->length[k];
         DEM_F(sec, k, 5) = b->gap[k];
+        if (b->joint) {
+            DEM_I(sec, k, 6) = b->joint[k];
+            DEM_F(sec, k, 7) = b->offset[k];
+        }
+    }
+}
+
+/* one row of out from row k of b (a, b, length, gap), width w */
+static void copy_row(const bond_set *b, size_t k, bond_set *out, size_t r, double w)
+{
+    out->a[r] = b->a[k];
+    out->b[r] = b->b[k];
+    out->width[r] = w;
+    out->length[r] = b->length[k];
+    out->gap[r] = b->gap[k];
+}
+
+void bonds_split_joints(const bond_set *b, int n, bond_set *out)
+{
+    size_t rows = 0;
+    for (size_t k = 0; k < b->n; k++)
+        rows += b->b[k] >= 0 ? (size_t)n : 1;
+    bond_set_alloc(out, rows);
+    out->joint = xcalloc(rows ? rows : 1, sizeof *out->joint);
+    out->offset = xcalloc(rows ? rows : 1, sizeof *out->offset);
+    size_t r = 0;
+    for (size_t k = 0; k < b->n; k++) {
+        int ne = b->b[k] >= 0 ? n : 1;
+        for (int i = 0; i < ne; i++, r++) {
+            copy_row(b, k, out, r, b->width[k] / ne);
+            out->joint[r] = (int64_t)k;
+            out->offset[r] = ne > 1 ? joint_element_offset(b->width[k], ne, i) : 0;
+        }
+    }
+}
+
+size_t bonds_joint_count(const bond_set *b)
+{
+    if (!b->joint)
+        return b->n;
+    return b->n ? (size_t)b->joint[b->n - 1] + 1 : 0;
+}
+
+void bonds_join_elements(const bond_set *b, bond_set *out)
+{
+    bond_set_alloc(out, bonds_joint_count(b));
+    for (size_t k = 0, e; k < b->n; k = e) {
+        for (e = k + 1; b->joint && e < b->n && b->joint[e] == b->joint[k]; e++)
+            ;
+        /* n equal elements of width W / n: n times one of them, which is
+         * W exactly for n a power of 2 (a sum of them is not) */
+        copy_row(b, k, out, b->joint ? (size_t)b->joint[k] : k, (double)(e - k) * b->width[k]);
     }
 }

@@ -26,6 +26,13 @@ typedef struct {
     double *width;      /* W: chord of the cement-layer overlap lens, mm */
     double *length;     /* L: max(gap, l_min), the length used in Kn = E W / L, mm */
     double *gap;        /* surface gap between the grains (or grain and wall), mm */
+    /* The flat-joint model's elements (lib/laws/joint.h; NULL otherwise,
+     * and the bonds section has no such columns): each row is one element
+     * of the cement bond joint[k] (rows of a joint consecutive, joints
+     * 0..n-1 in order), centred at offset[k] mm along the bond's tangent
+     * t = (-ny, nx) from its contact point. */
+    int64_t *joint;
+    double *offset;
 } bond_set;
 
 void grain_set_alloc(grain_set *g, size_t n);
@@ -66,5 +73,17 @@ void grains_to_stream(dem_stream *s, const grain_set *g);
 dem_status bonds_from_stream(const dem_stream *s, const grain_set *g, bond_set *b, char *err,
                              size_t errlen);
 void bonds_to_stream(dem_stream *s, const bond_set *b);
+
+/* The flat-joint model (lib/laws/joint.h): split every grain-grain bond of
+ * b into n elements of width W / n at joint_element_offset (a platen bond
+ * stays one element at offset 0: the platens carry no moment) into out,
+ * with joint and offset.  b must have no elements (b->joint NULL). */
+void bonds_split_joints(const bond_set *b, int n, bond_set *out);
+/* The cement bonds of an element set (b->joint set): one row per joint,
+ * its width n times its first element's (W exactly for n a power of 2),
+ * no joint columns.  b without elements: a copy. */
+void bonds_join_elements(const bond_set *b, bond_set *out);
+/* The number of joints of b (b->n without elements). */
+size_t bonds_joint_count(const bond_set *b);
 
 #endif

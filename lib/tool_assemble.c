@@ -53,6 +53,27 @@ static dem_status scale_platen_bonds(dem_stream *s, bond_set *b, double scale, c
     return DEM_OK;
 }
 
+/* The flat-joint model's elements (lib/laws/joint.h): n < 0 joins the
+ * elements of a stream assembled before as flat-joint into its cement
+ * bonds (in b and in the stream: assembling again starts from the cement
+ * bonds; nothing to do for a stream without elements), n 0 leaves b
+ * alone, n > 0 splits every grain-grain bond of b into n elements, in b
+ * and in the stream's bonds section. */
+static dem_status joint_bonds(dem_stream *s, bond_set *b, int n)
+{
+    bond_set out;
+    if (n == 0 || (n < 0 && !b->joint))
+        return DEM_OK;
+    if (n < 0)
+        bonds_join_elements(b, &out);
+    else
+        bonds_split_joints(b, n, &out);
+    bond_set_free(b);
+    *b = out;
+    bonds_to_stream(s, b);
+    return DEM_OK;
+}
+
 dem_status assemble_module(const assemble_request *rq, const module_io *io, dem_stream *mem,
                            double *t_build, char *err, size_t errlen)
 {
@@ -78,7 +99,10 @@ dem_status assemble_module(const assemble_request *rq, const module_io *io, dem_
         (st = assembly_check_cement_ratio(&files, rq->given.material_path, s, err, errlen)) !=
             DEM_OK)
         goto done;
-    if ((st = scale_platen_bonds(s, &b, rq->platen_bond_scale, err, errlen)) != DEM_OK)
+    if ((st = joint_bonds(s, &b, -1)) != DEM_OK ||
+        (st = scale_platen_bonds(s, &b, rq->platen_bond_scale, err, errlen)) != DEM_OK ||
+        (st = joint_bonds(s, &b, mat.model == BOND_MODEL_FLAT_JOINT ? mat.joint_elements : 0)) !=
+            DEM_OK)
         goto done;
     double tb = dem_seconds();
     st = mech_build(&m, &g, &b, &mat, &mo, err, errlen);

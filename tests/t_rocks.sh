@@ -227,7 +227,7 @@ grep -v '^history' a_oldf.dem > a_oldf.nh
 check "a material file without the line (older ones) reads as before: the paper model, and --model frictional applies to it" \
     sh -c "! grep -q '^material_model' a_old.dem && cmp -s a_oldf.nh a_fr.nh"
 printf 'demrock-material 1\nmodel plastic\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > badmodel.txt
-expect_fail 1 "assemble: badmodel.txt:2: model must be paper or frictional, not 'plastic'" "$BIN/assemble" --material badmodel.txt c150.dem
+expect_fail 1 "assemble: badmodel.txt:2: model must be paper, frictional or flat-joint, not 'plastic'" "$BIN/assemble" --material badmodel.txt c150.dem
 printf 'demrock-material 1\nmodel paper\nmodel frictional\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > twomodel.txt
 expect_fail 1 "assemble: twomodel.txt:3: key model given twice" "$BIN/assemble" --material twomodel.txt c150.dem
 "$C" --predict frm.txt --grains 150 --seeds 2 > pfr.tsv

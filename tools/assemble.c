@@ -9,6 +9,7 @@
 
 #include "assembly.h"
 #include "bond.h"
+#include "joint.h"
 #include "mech.h"
 #include "modules.h"
 #include "opt.h"
@@ -70,11 +71,16 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
          "dimensionless values to GPa, MPa, mm and millidarcy (absent: dimensionless only)",
          0, -1, NULL},
         {"model", OPT_CHOICE, &mat->model, "paper",
-         "material model: paper (section 4.3.1) or frictional (Coulomb contacts, shear teeth; "
-         "docs/MODEL-frictional.md)",
+         "material model: paper (section 4.3.1), frictional (Coulomb contacts, shear teeth; "
+         "docs/MODEL-frictional.md) or flat-joint (each bond a flat interface of elements that "
+         "fail one by one and resist the rotation; docs/MODEL-flat-joint.md)",
          0, -1, BOND_MODEL_CHOICES},
+        {"joint-elements", OPT_INT, &mat->joint_elements, JOINT_ELEMENTS_DEFAULT_STR,
+         "--model flat-joint: elements of each bond's interface, each a bond row of width W / n "
+         "with its own springs and strength", JOINT_ELEMENTS_MIN, JOINT_ELEMENTS_MAX, NULL},
         {"friction", OPT_DOUBLE, &mat->friction, OPT_DEST,
-         "--model frictional: friction coefficient mu of the contacts, |fs| <= mu |fn|", 0, 10,
+         "--model frictional or flat-joint: friction coefficient mu of the contacts (a flat "
+         "joint's broken elements), |fs| <= mu |fn|", 0, 10,
          NULL},
         {"shear-teeth", OPT_INT, &mat->shear_teeth, OPT_DEST,
          "--model frictional: shear failures that remove a bond's cohesion, the N-th leaving a "
@@ -130,6 +136,7 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
     rq->given.friction_slope = opt_given(argc, argv, "friction-slope");
     rq->given.ratio = opt_given(argc, argv, "ratio");
     rq->given.model = opt_given(argc, argv, "model");
+    rq->given.joint_elements = opt_given(argc, argv, "joint-elements");
 }
 
 int main(int argc, char **argv)

@@ -18,6 +18,26 @@ int degrade_contact_crushes(const mech_system *m, size_t k)
     return m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
 }
 
+/* The flat-joint model: an element of joint j has failed; count it as a
+ * partial failure while another element of the joint is still bonded
+ * (BOND_INTACT), else as the joint's failure. */
+static void joint_count(loop_ctx *x, size_t k)
+{
+    const mech_system *m = x->m;
+    size_t lo = k, hi = k + 1;
+    while (lo > 0 && m->joint[lo - 1] == m->joint[k])
+        lo--;
+    while (hi < m->nbond && m->joint[hi] == m->joint[k])
+        hi++;
+    int bonded = 0;
+    for (size_t e = lo; e < hi; e++)
+        bonded += m->state[e] == BOND_INTACT;
+    if (bonded)
+        x->st->partial_failures++;
+    else
+        x->st->joint_failures++;
+}
+
 /* Step 5 of the frictional model: a bond's failure (a shear tooth, or a
  * contact after a tension failure or the last tooth) and a grain's
  * crushing (its bonds become contacts, their stiffness and its strength
@@ -33,6 +53,8 @@ static int frictional_degrade(loop_ctx *x, const event_rec *r)
     if (r->kind == 0) {
         size_t k = (size_t)r->element;
         m->state[k] = bond_after_failure(&m->mat, m->state[k], r->mode, &m->shear_failures[k]);
+        if (m->joint)
+            joint_count(x, k);
         one[0] = k;
         last = 1;
     } else {
@@ -66,7 +88,7 @@ static int frictional_degrade(loop_ctx *x, const event_rec *r)
 int loop_degrade(loop_ctx *x, const event_rec *r)
 {
     mech_system *m = x->m;
-    if (m->mat.model == BOND_MODEL_FRICTIONAL)
+    if (bond_model_coulomb(&m->mat)) /* a flat joint's element: the same rules */
         return frictional_degrade(x, r);
     int upd = !x->o->exact;
     double kn, ks;

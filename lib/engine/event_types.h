@@ -199,6 +199,10 @@ typedef struct {
     double max_slip_violation;   /* largest ||fs|/|fn| - mu| off the law at an event (settled state) */
     long contacts;               /* contacts (BOND_CONTACT) at the end */
     long bending_failures;       /* --bending: failures reached by the bending criterion first */
+    long partial_failures;       /* flat-joint: element failures that leave their joint partly
+                                  * bonded (crack-stats: partial cracks) */
+    long joint_failures;         /* flat-joint: element failures that break a joint's last
+                                  * bonded element */
     /* largest overlap of two grains, -(gap0 + lambda dn) / min(r_a, r_b), at an event */
     double max_overlap_ratio;
     /* --stability-every: checks, stability events, factorizations, the

@@ -104,6 +104,9 @@ static const struct {
      "its slip statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
      "docs/MODEL-frictional.md; --geometry updated runs it there"},
     {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", ""},
+    {FEATURE_FLAT_JOINT, "a stream assembled with --model flat-joint",
+     "its slip statuses are settled for u = lambda u1, as the frictional model's; "
+     "docs/MODEL-flat-joint.md"},
 };
 
 dem_status events_check_run(const event_options *o, int confined, int features, char *err,
@@ -314,7 +317,7 @@ static void print_counts(FILE *f, const event_stats *es, const mech_system *m, i
     stat_fint(f, "pins", (long long)m->npin);
     stat_fint(f, "status_iterations", es->status_iterations);
     stat_fint(f, "status_unresolved", es->status_unresolved);
-    if (m->mat.model == BOND_MODEL_FRICTIONAL) { /* the paper's model: its stats unchanged */
+    if (bond_model_coulomb(&m->mat)) { /* the paper's model: its stats unchanged */
         stat_fint(f, "slip_iterations", es->slip_iterations);
         stat_fint(f, "slip_changes", es->slip_changes);
         stat_fint(f, "slip_refactorizations", es->slip_refactors);
@@ -327,6 +330,10 @@ static void print_counts(FILE *f, const event_stats *es, const mech_system *m, i
     stat_fdouble(f, "max_overlap_ratio", es->max_overlap_ratio);
     if (m->mat.bending > 0) /* --bending only: the default stats unchanged */
         stat_fint(f, "bending_failures", es->bending_failures);
+    if (m->joint) { /* --model flat-joint only */
+        stat_fint(f, "partial_failures", es->partial_failures);
+        stat_fint(f, "joint_failures", es->joint_failures);
+    }
 }
 
 void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, int check,

@@ -258,7 +258,7 @@ static int equilibrium_unit(loop_ctx *x)
     int status;
     long unresolved0 = equilibrium_begin(x);
     if ((status = frozen_solve(x, &resid)) ||
-        (status = m->mat.model == BOND_MODEL_FRICTIONAL ? frozen_slip_status(x, &resid)
+        (status = bond_model_coulomb(&m->mat) ? frozen_slip_status(x, &resid)
                                                         : frozen_consistent_status(x, &resid))) {
         if (status == EXIT_COLLAPSE && st->stop != EVENT_STOP_COLLAPSE) {
             st->stop = EVENT_STOP_COLLAPSE;
@@ -554,11 +554,11 @@ static void frozen_free(loop_ctx *x)
 const geometry_ops frozen_geometry = {
     .name = "frozen",
     .controls = CONTROL_PROPORTIONAL | CONTROL_HELD_RAMP | CONTROL_PATH,
-    .features = FEATURE_STABILITY | FEATURE_BENDING | FEATURE_FRICTIONAL,
+    .features = FEATURE_STABILITY | FEATURE_BENDING | FEATURE_FRICTIONAL | FEATURE_FLAT_JOINT,
     /* the frictional model's slip statuses are settled for u = lambda u1, not
      * for u_c + lambda u_v; the initial-stress stiffness of u_c + lambda u_v
      * is not built (docs/MODEL-frictional.md, docs/MODEL-stability.md) */
-    .proportional_only = FEATURE_STABILITY | FEATURE_FRICTIONAL,
+    .proportional_only = FEATURE_STABILITY | FEATURE_FRICTIONAL | FEATURE_FLAT_JOINT,
     .why_not = "on the packed geometry a platen contact's slip is not followed",
     .init = frozen_init,
     .equilibrium = frozen_equilibrium,

@@ -24,28 +24,56 @@ static double bending_load_factor(const mech_system *m, size_t k, const double *
                                     m->state[k] == BOND_SHEAR ? m->shear_failures[k] : 0);
 }
 
+/* Eq. 3's largest compressive normal force on the grains of spring k: fn
+ * (< 0: compression) of the bond k, or of the flat joint whose first
+ * element is k. */
+static void eq3_note(const mech_system *m, size_t k, double fn, double *fmax, int64_t *fbond)
+{
+    if (fn < 0) { /* compressive normal force on both grains (Eq. 3) */
+        int64_t ends[2] = {m->ba[k], m->bb[k]};
+        for (int e = 0; e < 2; e++)
+            if (ends[e] >= 0 && -fn > fmax[ends[e]])
+                fmax[ends[e]] = -fn, fbond[ends[e]] = (int64_t)k;
+    }
+}
+
+/* The flat-joint model: Eq. 3 takes a joint's net normal force, the sum
+ * over its elements (consecutive springs) that bear compression; flushed
+ * at the joint's last element. */
+static void eq3_joint(const mech_system *m, size_t k, double fn, double *jsum, size_t *jfirst,
+                      double *fmax, int64_t *fbond)
+{
+    if (k == 0 || m->joint[k] != m->joint[k - 1])
+        *jsum = 0, *jfirst = k;
+    *jsum += fn;
+    if (k + 1 == m->nbond || m->joint[k + 1] != m->joint[k])
+        eq3_note(m, *jfirst, *jsum, fmax, fbond);
+}
+
 /* Step 4: load factor of every intact element (x->lam_b, x->lam_g); the
  * smallest in *lambda_min.  0 when no element can fail. */
 int frozen_search(loop_ctx *x, double *lambda_min, double *fmax, int64_t *fbond)
 {
     mech_system *m = x->m;
     const bond_material *mat = &m->mat;
-    double best = INFINITY;
+    double best = INFINITY, jsum = 0;
+    size_t jfirst = 0;
     for (size_t g = 0; g < m->ngrain; g++)
         fmax[g] = 0, fbond[g] = -1;
     for (size_t k = 0; k < m->nbond; k++) {
         x->lam_b[k] = INFINITY;
-        if (!m->active[k] || !bond_bears_compression(mat, m->state[k]))
-            continue;
-        double dn, ds;
-        mech_spring_disp(m, k, x->u, &dn, &ds);
-        double fn = m->kn[k] * dn, fs = m->ks[k] * ds;
-        if (fn < 0) { /* compressive normal force on both grains (Eq. 3) */
-            int64_t ends[2] = {m->ba[k], m->bb[k]};
-            for (int e = 0; e < 2; e++)
-                if (ends[e] >= 0 && -fn > fmax[ends[e]])
-                    fmax[ends[e]] = -fn, fbond[ends[e]] = (int64_t)k;
+        int on = m->active[k] && bond_bears_compression(mat, m->state[k]);
+        double dn = 0, ds = 0, fn = 0, fs = 0;
+        if (on) {
+            mech_spring_disp(m, k, x->u, &dn, &ds);
+            fn = m->kn[k] * dn, fs = m->ks[k] * ds;
         }
+        if (m->joint)
+            eq3_joint(m, k, fn, &jsum, &jfirst, fmax, fbond);
+        else if (on)
+            eq3_note(m, k, fn, fmax, fbond);
+        if (!on)
+            continue;
         if (!bond_checked(mat, m->state[k])) /* the paper: a shear-failed bond is not */
             continue;                          /* checked again (--shear-softening: it is) */
         double W = m->width[k];

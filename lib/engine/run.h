@@ -166,7 +166,8 @@ enum {
     FEATURE_STABILITY = 1,      /* the stability check (--stability-every) */
     FEATURE_BENDING = 2,        /* bending springs (assemble --bending) */
     FEATURE_FRICTIONAL = 4,     /* the frictional model (assemble --model frictional) */
-    FEATURE_PLATEN_FRICTION = 8 /* rough platens (assemble --platen-friction) */
+    FEATURE_PLATEN_FRICTION = 8, /* rough platens (assemble --platen-friction) */
+    FEATURE_FLAT_JOINT = 16     /* the flat-joint model (assemble --model flat-joint) */
 };
 
 /* The geometries (lib/engine/frozen.c, lib/engine/updated.c): equilibrium,

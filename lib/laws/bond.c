@@ -7,6 +7,9 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
+
+#include "joint.h"
 
 void bond_material_defaults(bond_material *m)
 {
@@ -28,6 +31,28 @@ void bond_material_defaults(bond_material *m)
     m->friction = 0.5;        /* --model frictional only */
     m->shear_teeth = 3;       /* --model frictional only */
     m->bending = 0;           /* the paper: no rotational resistance of a bond */
+    m->joint_elements = 0;    /* --model flat-joint only */
+}
+
+const char *bond_model_name(int model)
+{
+    return model == BOND_MODEL_FRICTIONAL   ? "frictional"
+           : model == BOND_MODEL_FLAT_JOINT ? "flat-joint"
+                                            : "paper";
+}
+
+int bond_model_index(const char *name)
+{
+    static const char *const names[] = {"paper", "frictional", "flat-joint"};
+    for (int k = 0; k < 3; k++)
+        if (name && strcmp(name, names[k]) == 0)
+            return k;
+    return -1;
+}
+
+int bond_model_coulomb(const bond_material *m)
+{
+    return m->model == BOND_MODEL_FRICTIONAL || m->model == BOND_MODEL_FLAT_JOINT;
 }
 
 const char *bond_material_check(const bond_material *m)
@@ -58,16 +83,23 @@ const char *bond_material_check(const bond_material *m)
         return "shear softening must be in [0, 1000]";
     if (m->stiffness_length != BOND_LENGTH_GAP && m->stiffness_length != BOND_LENGTH_CENTRE)
         return "the stiffness length must be gap or centre";
-    if (m->model != BOND_MODEL_PAPER && m->model != BOND_MODEL_FRICTIONAL)
-        return "the model must be paper or frictional";
+    if (m->model != BOND_MODEL_PAPER && m->model != BOND_MODEL_FRICTIONAL &&
+        m->model != BOND_MODEL_FLAT_JOINT)
+        return "the model must be paper, frictional or flat-joint";
+    if (m->model == BOND_MODEL_FLAT_JOINT
+            ? !(m->joint_elements >= JOINT_ELEMENTS_MIN && m->joint_elements <= JOINT_ELEMENTS_MAX)
+            : m->joint_elements != 0)
+        return "the joint elements must be in [" JOINT_ELEMENTS_RANGE "] (flat-joint model only)";
+    if (m->model == BOND_MODEL_FLAT_JOINT && m->bending > 0)
+        return "the flat-joint model's elements resist the rotation (no --bending)";
     if (!(m->friction >= 0 && m->friction <= 10))
         return "the friction must be in [0, 10]";
     if (!(m->shear_teeth >= 1 && m->shear_teeth <= 1000))
         return "the shear teeth must be in [1, 1000]";
     if (!(m->bending >= 0 && m->bending <= 1e6))
         return "the bending factor must be in [0, 1e6]";
-    if (m->model == BOND_MODEL_FRICTIONAL && (m->contact || m->shear_softening))
-        return "the frictional model has its own contacts and shear teeth (no --contact, "
+    if (bond_model_coulomb(m) && (m->contact || m->shear_softening))
+        return "the frictional and flat-joint models have their own contacts (no --contact, "
                "--shear-softening)";
     return NULL;
 }
@@ -176,6 +208,7 @@ int bond_checked(const bond_material *m, int state)
 {
     return state == BOND_INTACT ||
            (state == BOND_SHEAR && (m->shear_softening > 0 || m->model == BOND_MODEL_FRICTIONAL));
+    /* flat-joint: an element fails once (BOND_CONTACT), BOND_SHEAR never occurs */
 }
 
 int bond_bears_compression(const bond_material *m, int state)
@@ -186,6 +219,10 @@ int bond_bears_compression(const bond_material *m, int state)
 int bond_after_failure(const bond_material *m, int state, int mode, int *nshear)
 {
     int fric = m->model == BOND_MODEL_FRICTIONAL;
+    /* flat-joint (Potyondy 2012): a bonded element that fails in tension or
+     * shear is unbonded at once, a Coulomb contact */
+    if (m->model == BOND_MODEL_FLAT_JOINT)
+        return BOND_CONTACT;
     if (mode != MODE_SHEAR)
         return fric ? BOND_CONTACT : BOND_TENSILE;
     if (state == BOND_INTACT)
@@ -319,19 +356,19 @@ double bond_load_factor_n(const bond_material *m, double sigma1, double tau1, in
 
 double bond_crush_factor(const bond_material *m, int crushes)
 {
-    if (m->model != BOND_MODEL_FRICTIONAL || crushes <= 0)
+    if (!bond_model_coulomb(m) || crushes <= 0)
         return 1;
     return pow(BOND_CRUSH_FACTOR, crushes);
 }
 
 double grain_strength_factor(const bond_material *m, int crushes)
 {
-    return m->model == BOND_MODEL_FRICTIONAL && crushes > 0 ? BOND_CRUSH_FACTOR : 1;
+    return bond_model_coulomb(m) && crushes > 0 ? BOND_CRUSH_FACTOR : 1;
 }
 
 int grain_checked(const bond_material *m, int crushes)
 {
-    if (m->model != BOND_MODEL_FRICTIONAL)
+    if (!bond_model_coulomb(m))
         return crushes == 0;
     return crushes < BOND_CRUSH_MAX;
 }
@@ -354,7 +391,7 @@ void bond_contact_stiffness(const bond_material *m, int tension_side, int crushe
 
 int bond_after_crush(const bond_material *m, int state)
 {
-    if (m->model != BOND_MODEL_FRICTIONAL)
+    if (!bond_model_coulomb(m))
         return bond_after_grain_fracture(state);
     return BOND_CONTACT;
 }

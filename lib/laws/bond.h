@@ -33,12 +33,25 @@ typedef struct {
      * Kr = F Kn0 W^2 / 12 (Potyondy & Cundall 2004's parallel bond); 0 (the
      * default): none. */
     double bending;
+    /* assemble --model flat-joint (docs/MODEL-flat-joint.md): each cement
+     * bond is a flat interface split into this many elements (the bonds
+     * section's rows; lib/laws/joint.h); 0 for the other models. */
+    int joint_elements;
 } bond_material;
 
-/* Material models (assemble --model): the paper's rules (the default) and
- * the frictional model. */
-enum { BOND_MODEL_PAPER = 0, BOND_MODEL_FRICTIONAL = 1 };
-#define BOND_MODEL_CHOICES "paper|frictional"
+/* Material models (assemble --model): the paper's rules (the default),
+ * the frictional model and the flat-joint model (Potyondy 2012: each
+ * element of a flat interface a bond of the frictional model's law, a
+ * broken element a Coulomb contact; docs/MODEL-flat-joint.md). */
+enum { BOND_MODEL_PAPER = 0, BOND_MODEL_FRICTIONAL = 1, BOND_MODEL_FLAT_JOINT = 2 };
+#define BOND_MODEL_CHOICES "paper|frictional|flat-joint"
+/* The model's name ("paper", "frictional", "flat-joint") and its index
+ * from a name (-1 if unknown). */
+const char *bond_model_name(int model);
+int bond_model_index(const char *name);
+/* Does the model make broken elements unilateral Coulomb contacts and
+ * crushed grains crush again (the frictional and the flat-joint models)? */
+int bond_model_coulomb(const bond_material *m);
 /* Frictional model: the default slope mu_b of the intact bonds' compressive
  * branch (the contacts' mu, so the frictional part of the strength is the
  * same before and after the cohesion is gone; docs/MODEL-frictional.md). */
@@ -70,7 +83,7 @@ double bond_stiffness_length(const bond_material *m, double length, double centr
 
 /* Table 2: E 200, G 400, Ct 10, Cs 20, Cg 80; scale 1, residual 1e-3,
  * shear reduction 0.7, friction slope 0; no contact (contact stiffness 1),
- * no shear softening. */
+ * no shear softening, no joint elements. */
 void bond_material_defaults(bond_material *m);
 /* NULL if valid, else a message naming the bad parameter. */
 const char *bond_material_check(const bond_material *m);

@@ -78,6 +78,6 @@ const spring_law law_platen_contact = {"platen contact", platen_stiffness, plate
 
 const spring_law *law_of_state(const bond_material *mat, int state)
 {
-    return state == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL ? &law_grain_contact
+    return state == BOND_CONTACT && bond_model_coulomb(mat) ? &law_grain_contact
                                                                          : &law_cement_bond;
 }

@@ -97,7 +97,7 @@ static inline void law_contact_force(const law_params *p, const law_input *in, l
 {
     const bond_material *mat = p->mat;
     double dn = in->dn, kn, ks_stick, ks_floor;
-    double mu = mat->model == BOND_MODEL_FRICTIONAL ? mat->friction : 0;
+    double mu = bond_model_coulomb(mat) ? mat->friction : 0;
     if (in->formed) {
         kn = dn < 0 ? p->kn_contact : 0;
         ks_stick = dn < 0 ? p->ks_contact : 0;
