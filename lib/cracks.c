@@ -487,6 +487,42 @@ void crack_onset_measures(const crack_data *d, double fraction, crack_summary *r
     r->onset_damage_event = (long)d->event[best];
 }
 
+/* The flat-joint model's partial and joint cracks, in event order: an
+ * element crack breaks its element, a grain's fracture every element of
+ * the grain's joints (the engine turns them into contacts, lib/laws/bond.c
+ * bond_after_crush); an element crack is partial while another element of
+ * its joint is unbroken. */
+static void joint_cracks(const crack_data *d, crack_summary *r)
+{
+    const bond_set *b = &d->b;
+    r->flat_joint = 1;
+    r->joints = bonds_joint_count(b);
+    unsigned char *broken = xcalloc(b->n ? b->n : 1, 1);
+    for (size_t i = 0; i < d->ne; i++) {
+        int64_t el = d->element[i];
+        if (d->mode[i] == MODE_GRAIN) {
+            for (size_t k = 0; k < b->n; k++)
+                if (b->a[k] == el || b->b[k] == el)
+                    broken[k] = 1;
+            continue;
+        }
+        size_t k = (size_t)el, lo = k, hi = k + 1;
+        broken[k] = 1;
+        while (lo > 0 && b->joint[lo - 1] == b->joint[k])
+            lo--;
+        while (hi < b->n && b->joint[hi] == b->joint[k])
+            hi++;
+        int bonded = 0;
+        for (size_t e = lo; e < hi; e++)
+            bonded += !broken[e];
+        if (bonded)
+            r->partial_cracks++;
+        else
+            r->joint_cracks++;
+    }
+    free(broken);
+}
+
 void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r)
 {
     memset(r, 0, sizeof *r);
@@ -579,5 +615,7 @@ void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r
         r->band_angle = crack_acute_angle(r->band.direction,
                                           r->load_axis == CRACK_AXIS_X ? 0.0 : 90.0);
     crack_band_kinematics(d, o, first, r);
+    if (d->b.joint)
+        joint_cracks(d, r);
 }
 

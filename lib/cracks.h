@@ -243,6 +243,13 @@ typedef struct {
     double density_gini;        /* < 0 undefined */
     double strain_bin;          /* resolved */
     double box_width, box_height; /* mm, for the figure scripts */
+    /* the flat-joint model (bonds with a joint column; docs/MODEL-flat-joint.md):
+     * its joints, the element cracks that leave their joint partly bonded
+     * (partial cracks: load-step's partial_failures) and those that break
+     * a joint's last bonded element (joint cracks); a crushed grain's
+     * elements are broken, not cracks of their own */
+    int flat_joint;
+    size_t joints, partial_cracks, joint_cracks;
 } crack_summary;
 
 void crack_analyze(const crack_data *d, const crack_options *o, crack_summary *r);

@@ -117,6 +117,9 @@ void crack_print_stats(FILE *f, const crack_summary *r)
     summary_emit(r, f);
     onset_emit(r, f);
     band_emit(r, f);
+    if (r->flat_joint) /* --model flat-joint only: the keys of the others unchanged */
+        fprintf(f, "joints\t%zu\npartial_cracks\t%zu\njoint_cracks\t%zu\n", r->joints,
+                r->partial_cracks, r->joint_cracks);
     if (f == dem_stats_stream())
         dem_stats_flush();
 }

@@ -317,8 +317,10 @@ static void first_failure(int n)
               "n %d: the edge element in tension (element %lld, mode %lld)", n,
               (long long)DEM_I(ev, 0, 7), (long long)DEM_I(ev, 0, 8));
         CHECK(m.state[lo] == BOND_CONTACT, "the failed element is a Coulomb contact");
-        CHECK(st.partial_failures >= 1 && st.partial_failures + st.joint_failures == 1,
-              "n %d: the failure is a partial failure of its joint", n);
+        CHECK(st.partial_failures >= 1 &&
+                  st.partial_failures + st.joint_failures == (long)ev->nrow,
+              "n %d: the first failure is a partial failure of its joint, every event counted "
+              "(%ld partial, %ld joint)", n, st.partial_failures, st.joint_failures);
     }
     dem_stream_free(&out);
     mech_free(&m);

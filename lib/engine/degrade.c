@@ -18,11 +18,11 @@ int degrade_contact_crushes(const mech_system *m, size_t k)
     return m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
 }
 
-/* The flat-joint model: an element of joint j has failed; count it as a
- * partial failure while another element of the joint is still bonded
- * (BOND_INTACT), else as the joint's failure. */
-static void joint_count(loop_ctx *x, size_t k)
+void degrade_count_joint(loop_ctx *x, const event_rec *r)
 {
+    if (!x->m->joint || r->kind != 0 || !bond_mode_is_crack(r->mode))
+        return;
+    size_t k = (size_t)r->element;
     const mech_system *m = x->m;
     size_t lo = k, hi = k + 1;
     while (lo > 0 && m->joint[lo - 1] == m->joint[k])
@@ -31,7 +31,7 @@ static void joint_count(loop_ctx *x, size_t k)
         hi++;
     int bonded = 0;
     for (size_t e = lo; e < hi; e++)
-        bonded += m->state[e] == BOND_INTACT;
+        bonded += e != k && m->state[e] == BOND_INTACT;
     if (bonded)
         x->st->partial_failures++;
     else
@@ -53,8 +53,6 @@ static int frictional_degrade(loop_ctx *x, const event_rec *r)
     if (r->kind == 0) {
         size_t k = (size_t)r->element;
         m->state[k] = bond_after_failure(&m->mat, m->state[k], r->mode, &m->shear_failures[k]);
-        if (m->joint)
-            joint_count(x, k);
         one[0] = k;
         last = 1;
     } else {

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "degrade.h"
 #include "records.h"
 #include "run.h"
 #include "util.h"
@@ -161,6 +162,7 @@ static int run_step(loop_ctx *x, const engine_step *s, int *stop)
         event_rec r;
         g->element(x, c, s, &r);
         *stop = loop_record(x, &r);
+        degrade_count_joint(x, &r); /* --model flat-joint */
         if (!*stop)
             status = g->degrade(x, s, &r, stop); /* Step 5 */
         if (s->what == STEP_FAILURES)
