@@ -288,6 +288,16 @@ static dem_status perm_read(const dem_stream *s, perm_run *r, permeability_stats
         return DEM_EDATA;
     if (read_frames(s, r->g.n, r->b.n, &r->fi, err, errlen) != DEM_OK)
         return DEM_EDATA;
+    if (r->b.joint) {
+        /* the flat-joint model: the pore network's edges are the cement
+         * bonds (joints), not their elements (one conduit across each
+         * interface, whose aperture the grains' displacements give, partly
+         * broken or not; docs/MODEL-flow.md) */
+        bond_set joints;
+        bonds_join_elements(&r->b, &joints);
+        bond_set_free(&r->b);
+        r->b = joints;
+    }
     if (r->g.n == 0) {
         snprintf(err, errlen, "%s: no grains", r->src);
         return DEM_EDATA;

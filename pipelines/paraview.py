@@ -24,7 +24,10 @@ strains of 1e-3).
                    fs = ks ds (N).  Without those columns the bonds are
                    exported without kn, ks, fn, fs, and a note on stderr
                    says so: the converter does not apply the bond law
-                   itself.
+                   itself.  A flat-joint stream (assemble --model
+                   flat-joint) has one line per element, with its joint
+                   and offset, and dn at the element's offset
+                   (dn + s (rot_a - rot_b), lib/mech.c).
   NAME_pores.pvd   pores (points: area, pressures p_y, p_x, coalesced) and conduits
                    (lines between pore centroids, or to the reservoir
                    wall): per frame radius r = c_r (L + dn), length
@@ -451,10 +454,21 @@ def convert(data, source, outdir, name):
     la = gr[ba] + 0.5 * (dist - gr[ba] - gr[bbg])
     lb = dist - la
 
-    def spring_disp(k):
-        """dn, ds of every bond at frame row k (lib/mech.c)."""
+    # the flat-joint model's elements: each a row with its joint and its
+    # offset s along t; the conduits of flow cross the joints (their first rows)
+    joint = bonds.get("joint")
+    offset = bonds["offset"] if joint is not None else np.zeros(nb)
+    if joint is not None:
+        first = np.flatnonzero(np.r_[True, joint[1:] != joint[:-1]]) if nb else np.zeros(0, dtype=np.int64)
+        count = np.diff(np.r_[first, nb])
+
+    def spring_disp(k, at_offset=True):
+        """dn, ds of every bond at frame row k (lib/mech.c); at_offset False:
+        dn at the contact point (a flat joint's centre, flow's opening)."""
         dux, duy = ux[k, bbg] - ux[k, ba], uy[k, bbg] - uy[k, ba]
         dn = dux * nx + duy * ny
+        if at_offset:
+            dn = dn + np.where(gb, offset * (rot[k, ba] - rot[k, bbg]), 0.0)
         ds = dux * (-ny) + duy * nx - (la * rot[k, ba] + lb * rot[k, bbg])
         # wall bonds: dn = (u_platen - u_grain).n
         for w, comp in ((WALL_BOTTOM, 1), (WALL_TOP, 1), (WALL_LEFT, 0), (WALL_RIGHT, 0)):
@@ -484,6 +498,12 @@ def convert(data, source, outdir, name):
         cond = need(sec, "conduits", ["id", "bond", "pore_a", "pore_b"], source)
         npore, nc = len(pores["id"]), len(cond["id"])
         ca, cb, cbond = cond["pore_a"], cond["pore_b"], cond["bond"]
+        cwidth = 1.0
+        if joint is not None:  # flow's conduits cross joints: their first elements
+            if nc and (cbond.min() < 0 or cbond.max() >= len(first)):
+                raise StreamError("%s: conduits cross joints outside 0..%d" % (source, len(first) - 1))
+            cwidth = count[cbond]
+            cbond = first[cbond]
         if nc and (ca.min() < 0 or ca.max() >= npore or cb.max() >= npore or cb.min() < -4):
             raise StreamError("%s: conduits name pores outside 0..%d or unknown walls" % (source, npore - 1))
         if nc and (cbond.min() < 0 or cbond.max() >= nb or np.any(bb[cbond] < 0)):
@@ -515,7 +535,7 @@ def convert(data, source, outdir, name):
                     raise StreamError("%s: pressure of frame %d pore %d: no such frame or pore" % (source, f, p))
                 press["p_y"][frame_row[int(f)], p] = py
                 press["p_x"][frame_row[int(f)], p] = px
-        pn = dict(npore=npore, nc=nc, ca=ca, cb=cb, cbond=cbond, c_r=c_r, c_l=c_l, pts=ppts,
+        pn = dict(npore=npore, nc=nc, ca=ca, cb=cb, cbond=cbond, cwidth=cwidth, cname=cond["bond"], c_r=c_r, c_l=c_l, pts=ppts,
                   updated=header.get("flow_geometry") == "updated",
                   lines=plines, around=around, boundary=boundary, press=press, area=pores["area"])
 
@@ -551,6 +571,9 @@ def convert(data, source, outdir, name):
                  "dn": [dn], "ds": [ds]}
         if springs is not None:
             cdata["active"] = [(springs["active"] != 0).astype(np.int64)]
+        if joint is not None:
+            cdata["joint"] = [joint]
+            cdata["offset"] = [offset]
         if stiff_n is not None:
             kn, ks = stiff_n[k], stiff_s[k]
             cdata.update({"kn": [kn.copy()], "ks": [ks.copy()], "fn": [kn * dn], "fs": [ks * ds]})
@@ -568,13 +591,13 @@ def convert(data, source, outdir, name):
         # deformed geometry (flow_geometry updated) the opening is the change
         # of the centre distance along the deformed line of centres, as flow
         # computed it
-        dnc = dn[cbond]
+        dnc = spring_disp(k, at_offset=False)[0][cbond] if joint is not None else dn[cbond]
         if pn["updated"]:
             ca_, cb_ = ba[cbond], bbg[cbond]
             dnc = np.hypot(dx[cbond] + ux[k, cb_] - ux[k, ca_], dy[cbond] + uy[k, cb_] - uy[k, ca_]) - dist[cbond]
         r = pn["c_r"] * (bonds["length"][cbond] + dnc)
         r = np.where(r > 0, r, 0.0)
-        ln = pn["c_l"] * bonds["width"][cbond]
+        ln = pn["c_l"] * bonds["width"][cbond] * pn["cwidth"]
         g = np.pi * r ** 4 / (8 * ln)
         pdu = np.zeros((len(pn["pts"]), 3))
         for p in range(npore):
@@ -605,7 +628,7 @@ def convert(data, source, outdir, name):
                  "coalesced": coalesced,
                  "reservoir": np.concatenate([np.zeros(npore, dtype=np.int64), np.ones(len(pn["boundary"]), dtype=np.int64)]),
                  "displacement": pdu}
-        ccdata = {"radius": [r], "length": [ln], "conductance": [g], "bond": [cbond],
+        ccdata = {"radius": [r], "length": [ln], "conductance": [g], "bond": [pn["cname"]],
                   "boundary": [(cb < 0).astype(np.int64)]}
         if pn["press"] is not None:
             for col, inlet, outlet in (("p_y", WALL_BOTTOM, WALL_TOP), ("p_x", WALL_LEFT, WALL_RIGHT)):
