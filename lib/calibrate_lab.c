@@ -275,8 +275,14 @@ static dem_status run_gen(cal_lab *L, cal_lab_specimen *sp, const bond_material 
             free(msg);
         }
     }
+    const dem_section *bs = dem_find(&s, "bonds");
+    int cj = bs ? dem_col(bs, "joint") : -1; /* --model flat-joint: element rows */
     if (st == DEM_OK)
-        st = records_read_events(&s, sp->g.n, sp->b.n, 1, ev, L->err, L->errlen);
+        st = records_read_events(&s, sp->g.n, cj >= 0 ? bs->nrow : sp->b.n, 1, ev, L->err,
+                                 L->errlen);
+    for (size_t k = 0; st == DEM_OK && cj >= 0 && k < ev->n; k++) /* an element names its joint */
+        if (ev->row[k].mode == MODE_TENSILE || ev->row[k].mode == MODE_SHEAR)
+            ev->row[k].element = DEM_I(bs, (size_t)ev->row[k].element, cj);
     if (st == DEM_OK && with_flow)
         st = test_flow(L, sp, &s, ev, max_events, kframe);
     dem_stream_free(&s);

@@ -63,8 +63,8 @@ void cal_write_rock(FILE *f, const cal_result *res, const char *name)
         dem_fmt_double(b, m->units.length_unit_mm);
         fprintf(f, "length_unit_mm %s\n", b);
     }
-    if (res->model == BOND_MODEL_FRICTIONAL)
-        fprintf(f, "model frictional\n");
+    if (res->model != BOND_MODEL_PAPER)
+        fprintf(f, "model %s\n", bond_model_name(res->model));
     if (res->confined_path == CAL_PATH_PROPORTIONAL && res->model != BOND_MODEL_FRICTIONAL)
         fprintf(f, "confined_path proportional\n");
     int confined_ran = 0; /* a fitted q on some seed: the confined tests ran */
@@ -413,7 +413,7 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
         snprintf(k, sizeof k, "k_ratio_hydrostatic@%g_target", r->kr[j].pressure_mpa);
         stat_fdouble(f, k, r->kr[j].value);
     }
-    stat_fstr(f, "model", res->model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
+    stat_fstr(f, "model", bond_model_name(res->model));
     if (isfinite(res->q_mean)) {
         stat_fstr(f, "confined_path",
                   res->confined_path == CAL_PATH_PROPORTIONAL ? "proportional" : "constant");

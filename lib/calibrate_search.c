@@ -323,7 +323,7 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
     cal_lab L = {.o = o, .cement_ratio = m->cement_ratio > 0 ? m->cement_ratio : cp.ratio,
              .err = err, .errlen = errlen, .model = o->model,
              .confined_path = o->confined_path >= 0 ? o->confined_path
-                              : o->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL
+                              : o->model != BOND_MODEL_PAPER ? CAL_PATH_PROPORTIONAL
                                                                  : CAL_PATH_CONSTANT,
              .probe_confined = o->confined,
              .probe_hydrostatic = o->hydro_mpa > 0 || o->k_pressure};

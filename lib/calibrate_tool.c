@@ -179,10 +179,8 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
             return dem_fail(err, errlen, DEM_EUSAGE,
                             "--model %s: the material file %s:%ld is calibrated for model %s "
                             "(leave out --model, or give --model %s)",
-                            co.model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
-                            rq->predict, mp.model_line,
-                            mp.model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper",
-                            mp.model == BOND_MODEL_FRICTIONAL ? "frictional" : "paper");
+                            bond_model_name(co.model), rq->predict, mp.model_line,
+                            bond_model_name(mp.model), bond_model_name(mp.model));
         if (mp.model >= 0)
             co.model = mp.model;
         if (rq->out_dir &&

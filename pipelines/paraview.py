@@ -467,7 +467,7 @@ def convert(data, source, outdir, name):
         dn at the contact point (a flat joint's centre, flow's opening)."""
         dux, duy = ux[k, bbg] - ux[k, ba], uy[k, bbg] - uy[k, ba]
         dn = dux * nx + duy * ny
-        if at_offset:
+        if at_offset and joint is not None:  # (else untouched: -0.0 stays -0.0)
             dn = dn + np.where(gb, offset * (rot[k, ba] - rot[k, bbg]), 0.0)
         ds = dux * (-ny) + duy * nx - (la * rot[k, ba] + lb * rot[k, bbg])
         # wall bonds: dn = (u_platen - u_grain).n

@@ -69,7 +69,8 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
          -1, BOND_MODEL_CHOICES},
         {"confined-path", OPT_CHOICE, &a->confined_path, "default",
          "--predict --confined: sigma3 held (constant) or sigma1/sigma3 held (proportional; "
-         "default: proportional for the frictional model, constant for the paper's)", 0, -1,
+         "default: proportional for the frictional and flat-joint models, constant for the "
+         "paper's)", 0, -1,
          "default|constant|proportional"},
         {"rock-out", OPT_STRING, &a->rock_out, NULL,
          "--predict: also write the achieved means as a rock file (uncertainty: the standard "
