@@ -93,6 +93,12 @@ dem_status bond_material_finish(bond_material *mat, mech_options *mo,
                             bond_model_name(mp->model), bond_model_name(mp->model));
         if (mp->model >= 0)
             mat->model = mp->model;
+        if ((mp->joint_elements > 0 && given->joint_elements) ||
+            (mp->bending > 0 && mat->bending > 0))
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--material %s sets %s: not with --%s", given->material_path,
+                            mp->bending > 0 ? "bending" : "joint_elements",
+                            mp->bending > 0 ? "bending" : "joint-elements");
         material_apply(mp, mat);
         if (mp->have_units)
             files->units = mp->units, files->have_units = 1;

@@ -28,6 +28,12 @@ typedef struct {
     double radius_factor, length_factor; /* flow's c_r, c_l (1: flow's defaults) */
     int model;                /* BOND_MODEL_* of a `model` line; -1: none */
     long model_line;          /* its line in the file (for messages) */
+    /* the model's own parameters, optional (0: not given, assemble's
+     * defaults): `joint_elements N` (model flat-joint only) and `bending F`
+     * (not with flat-joint); docs/MODEL-flat-joint.md, MODEL-bending.md */
+    int joint_elements;
+    double bending;
+    long joint_elements_line, bending_line;
     int have_units;
     dem_units units;
 } material_params;
@@ -39,7 +45,8 @@ dem_status material_read(const char *path, material_params *p, char *err, size_t
 /* Write the file (every key, `model` when p->model >= 0; comment lines in
  * `comment`, each prefixed "# ", may be NULL).  0, or -1 on a write error. */
 int material_write(FILE *f, const material_params *p, const char *comment);
-/* E G Ct Cs Cg into a bond_material (stiffness scale 1: E, G are already scaled). */
+/* E G Ct Cs Cg into a bond_material (stiffness scale 1: E, G are already
+ * scaled), and joint_elements, bending when the file gives them. */
 void material_apply(const material_params *p, bond_material *mat);
 /* The material's keys of a stream beyond the bond factors, in one place
  * (assemble writes them, flow and dem-cat --physical read them): flow's

@@ -6,7 +6,8 @@
 # geometry and non-proportional loading refuse it (exit 2); 300 events with
 # --check and update / downdate against --exact; load-step's partial failures
 # are crack-stats' partial cracks; assembling again joins and splits the
-# elements; flow runs on the joints; a material file names the model.
+# elements; flow runs on the joints; a material file names the model and its
+# joint_elements (or bending, for the other models), bad values exit 1.
 . "$TESTS/lib.sh"
 events() { awk '/^section /{f=($2=="events"); h=0; next} f&&h<2{h++; next} /^end_stream/{f=0} f' "$1"; }
 nohist() { grep -v '^history ' "$1"; }
@@ -120,3 +121,24 @@ printf 'demrock-material 1\nmodel flat-joint\nE 200\nG 400\nCt 10\nCs 20\nCg 80\
 check "--material with model flat-joint: a flat-joint stream of 4 elements" \
     sh -c 'grep -q "^material_model flat-joint$" fjm.dem && grep -q "^material_joint_elements 4$" fjm.dem'
 expect_fail 2 "calibrated for model flat-joint" "$BIN/assemble" --material fj.mat --model paper sp.dem
+printf 'demrock-material 1\nmodel flat-joint\njoint_elements 2\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' >fj2.mat
+"$BIN/assemble" --material fj2.mat sp.dem >fjm2.dem
+nohist fj2.dem >e.nh; nohist fjm2.dem >f.nh
+check "--material with joint_elements 2: the stream of --joint-elements 2 (history aside)" cmp -s e.nh f.nh
+expect_fail 2 "sets joint_elements: not with --joint-elements" \
+    "$BIN/assemble" --material fj2.mat --joint-elements 4 sp.dem
+printf 'demrock-material 1\nbending 1\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' >b1.mat
+"$BIN/assemble" --material b1.mat sp.dem >b1.dem
+"$BIN/assemble" --bending 1 sp.dem >b1o.dem
+nohist b1.dem >g.nh; nohist b1o.dem >h.nh
+check "--material with bending 1: the stream of --bending 1 (history aside)" cmp -s g.nh h.nh
+for bad in "joint_elements 1" "joint_elements 65" "joint_elements 2.5" "joint_elements x" "bending 0" \
+           "bending -1" "bending 2e6"; do
+    printf 'demrock-material 1\nmodel flat-joint\n%s\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' "$bad" >bad.mat
+    [ "${bad%% *}" = bending ] && sed -i 's/^model flat-joint$/model paper/' bad.mat
+    expect_fail 1 "${bad%% *} must be" "$BIN/assemble" --material bad.mat sp.dem
+done
+printf 'demrock-material 1\njoint_elements 4\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' >bad.mat
+expect_fail 1 "joint_elements needs the line model flat-joint" "$BIN/assemble" --material bad.mat sp.dem
+printf 'demrock-material 1\nmodel flat-joint\nbending 1\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' >bad.mat
+expect_fail 1 "bending is not for model flat-joint" "$BIN/assemble" --material bad.mat sp.dem
