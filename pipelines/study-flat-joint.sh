@@ -14,7 +14,7 @@
 # usage: pipelines/study-flat-joint.sh OUT SEEDS GRAINS CONFIG...
 #   SEEDS "11-14" (calibrate --seeds), GRAINS 650 (calibrate's default size);
 #   CONFIG name=material-lines, the lines separated by '@', added to Table 2's
-#   E 200 G 400 Ct 10 Cs 20 Cg 80, e.g.
+#   E 200 G 400 Ct 10 Cs 20 Cg 80 (a line with one of those keys replaces it), e.g.
 #     paper=  bending1=bending 1  frictional=model frictional
 #     fj4=model flat-joint@joint_elements 4
 # Writes OUT/<config>/{material.txt,summary.txt,stderr,tables} and
@@ -28,8 +28,13 @@ mkdir -p "$out"
 run() { # name lines
     local d=$out/$1
     mkdir -p "$d"
-    { printf 'demrock-material 1\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n'
-      [ -n "$2" ] && printf '%s\n' "$2" | tr '@' '\n'; } >"$d/material.txt"
+    # Table 2's factors, a config line with the same key replacing one
+    { printf 'demrock-material 1\n'
+      printf '%s\n' "$2" | tr '@' '\n' | awk 'NF' >"$d/lines"
+      for kv in "E 200" "G 400" "Ct 10" "Cs 20" "Cg 80"; do
+          grep -q "^${kv%% *} " "$d/lines" || echo "$kv"
+      done
+      cat "$d/lines"; } >"$d/material.txt"
     nice "$bin/calibrate" --predict "$d/material.txt" --confined --confined-path proportional \
         --seeds "$seeds" --grains "$grains" --out "$d/tables" >"$d/summary.txt" 2>"$d/stderr" ||
         echo "$1: calibrate exit $?" >&2
