@@ -259,7 +259,7 @@ static int equilibrium_unit(loop_ctx *x)
     long unresolved0 = equilibrium_begin(x);
     if ((status = frozen_solve(x, &resid)) ||
         (status = bond_model_coulomb(&m->mat) ? frozen_slip_status(x, &resid)
-                                                        : frozen_consistent_status(x, &resid))) {
+                                              : frozen_consistent_status(x, &resid))) {
         if (status == EXIT_COLLAPSE && st->stop != EVENT_STOP_COLLAPSE) {
             st->stop = EVENT_STOP_COLLAPSE;
             zero_pivot(x);
