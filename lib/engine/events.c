@@ -97,16 +97,20 @@ static const char *control_asked(const control_ops *c)
 static const struct {
     int bit;
     const char *asked, *proportional_why;
+    const char *geometry_why; /* why a geometry without it refuses it (NULL: its why_not) */
 } feature_asked[] = {
     {FEATURE_STABILITY, "--stability-every",
-     "the initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-stability.md"},
-    {FEATURE_BENDING, "a stream assembled with --bending", ""},
+     "the initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-stability.md",
+     NULL},
+    {FEATURE_BENDING, "a stream assembled with --bending", "", NULL},
     {FEATURE_FRICTIONAL, "--model frictional",
      "its slip statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
-     "docs/MODEL-frictional.md; --geometry updated runs it there"},
-    {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", ""},
+     "docs/MODEL-frictional.md; --geometry updated runs it there", NULL},
+    {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", "", NULL},
     {FEATURE_FLAT_JOINT, "a stream assembled with --model flat-joint",
      "its slip statuses are settled for u = lambda u1, as the frictional model's; "
+     "docs/MODEL-flat-joint.md",
+     "the deformed geometry's springs do not have its elements' offsets yet; "
      "docs/MODEL-flat-joint.md"},
 };
 
@@ -125,12 +129,14 @@ dem_status events_check_run(const event_options *o, int confined, int features, 
         int bit = feature_asked[i].bit;
         if (!(features & bit))
             continue;
+        const char *why = feature_asked[i].geometry_why ? feature_asked[i].geometry_why
+                                                        : g->why_not;
         if (!(g->features & bit) && (other->features & bit))
             return dem_fail(err, errlen, DEM_EUSAGE, "%s runs on --geometry %s only (%s)",
-                            feature_asked[i].asked, other->name, g->why_not);
+                            feature_asked[i].asked, other->name, why);
         if (!(g->features & bit))
             return dem_fail(err, errlen, DEM_EUSAGE, "--geometry %s does not run %s (%s)",
-                            g->name, feature_asked[i].asked, g->why_not);
+                            g->name, feature_asked[i].asked, why);
         if ((g->proportional_only & bit) && c != &proportional_control)
             return dem_fail(err, errlen, DEM_EUSAGE,
                             "%s runs under proportional loading only on --geometry %s (%s): not "
