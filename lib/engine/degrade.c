@@ -18,6 +18,26 @@ int degrade_contact_crushes(const mech_system *m, size_t k)
     return m->fractured[m->ba[k]] + (m->bb[k] >= 0 ? m->fractured[m->bb[k]] : 0);
 }
 
+void degrade_count_joint(loop_ctx *x, const event_rec *r)
+{
+    if (!x->m->joint || r->kind != 0 || !bond_mode_is_crack(r->mode))
+        return;
+    size_t k = (size_t)r->element;
+    const mech_system *m = x->m;
+    size_t lo = k, hi = k + 1;
+    while (lo > 0 && m->joint[lo - 1] == m->joint[k])
+        lo--;
+    while (hi < m->nbond && m->joint[hi] == m->joint[k])
+        hi++;
+    int bonded = 0;
+    for (size_t e = lo; e < hi; e++)
+        bonded += e != k && m->state[e] == BOND_INTACT;
+    if (bonded)
+        x->st->partial_failures++;
+    else
+        x->st->joint_failures++;
+}
+
 /* Step 5 of the frictional model: a bond's failure (a shear tooth, or a
  * contact after a tension failure or the last tooth) and a grain's
  * crushing (its bonds become contacts, their stiffness and its strength
@@ -66,7 +86,7 @@ static int frictional_degrade(loop_ctx *x, const event_rec *r)
 int loop_degrade(loop_ctx *x, const event_rec *r)
 {
     mech_system *m = x->m;
-    if (m->mat.model == BOND_MODEL_FRICTIONAL)
+    if (bond_model_coulomb(&m->mat)) /* a flat joint's element: the same rules */
         return frictional_degrade(x, r);
     int upd = !x->o->exact;
     double kn, ks;

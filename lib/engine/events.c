@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "degrade.h"
 #include "records.h"
 #include "run.h"
 #include "util.h"
@@ -98,14 +99,21 @@ static const char *control_asked(const control_ops *c)
 static const struct {
     int bit;
     const char *asked, *proportional_why;
+    const char *geometry_why; /* why a geometry without it refuses it (NULL: its why_not) */
 } feature_asked[] = {
     {FEATURE_STABILITY, "--stability-every",
-     "the initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-stability.md"},
-    {FEATURE_BENDING, "a stream assembled with --bending", ""},
+     "the initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-stability.md",
+     NULL},
+    {FEATURE_BENDING, "a stream assembled with --bending", "", NULL},
     {FEATURE_FRICTIONAL, "--model frictional",
      "its slip statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
-     "docs/MODEL-frictional.md; --geometry updated runs it there"},
-    {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", ""},
+     "docs/MODEL-frictional.md; --geometry updated runs it there", NULL},
+    {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", "", NULL},
+    {FEATURE_FLAT_JOINT, "a stream assembled with --model flat-joint",
+     "its slip statuses are settled for u = lambda u1, as the frictional model's; "
+     "docs/MODEL-flat-joint.md",
+     "the deformed geometry's springs do not have its elements' offsets yet; "
+     "docs/MODEL-flat-joint.md"},
 };
 
 /* The strategy of a run: the geometry of --geometry, or the explicit
@@ -149,12 +157,14 @@ dem_status events_check_run(const event_options *o, int confined, int features, 
         int bit = feature_asked[i].bit;
         if (!(features & bit))
             continue;
+        const char *why = feature_asked[i].geometry_why ? feature_asked[i].geometry_why
+                                                        : g->why_not;
         if (!(g->features & bit) && (other->features & bit))
             return dem_fail(err, errlen, DEM_EUSAGE, "%s runs on --geometry %s only (%s)",
-                            feature_asked[i].asked, other->name, g->why_not);
+                            feature_asked[i].asked, other->name, why);
         if (!(g->features & bit))
             return dem_fail(err, errlen, DEM_EUSAGE, "--geometry %s does not run %s (%s)",
-                            g->name, feature_asked[i].asked, g->why_not);
+                            g->name, feature_asked[i].asked, why);
         if ((g->proportional_only & bit) && c != &proportional_control)
             return dem_fail(err, errlen, DEM_EUSAGE,
                             "%s runs under proportional loading only on --geometry %s (%s): not "
@@ -186,6 +196,7 @@ static int run_step(loop_ctx *x, const engine_step *s, int *stop)
         event_rec r;
         g->element(x, c, s, &r);
         *stop = loop_record(x, &r);
+        degrade_count_joint(x, &r); /* --model flat-joint */
         if (!*stop)
             status = g->degrade(x, s, &r, stop); /* Step 5 */
         if (s->what == STEP_FAILURES)
@@ -341,7 +352,7 @@ static void print_counts(FILE *f, const event_stats *es, const mech_system *m, i
     stat_fint(f, "pins", (long long)m->npin);
     stat_fint(f, "status_iterations", es->status_iterations);
     stat_fint(f, "status_unresolved", es->status_unresolved);
-    if (m->mat.model == BOND_MODEL_FRICTIONAL) { /* the paper's model: its stats unchanged */
+    if (bond_model_coulomb(&m->mat)) { /* the paper's model: its stats unchanged */
         stat_fint(f, "slip_iterations", es->slip_iterations);
         stat_fint(f, "slip_changes", es->slip_changes);
         stat_fint(f, "slip_refactorizations", es->slip_refactors);
@@ -354,6 +365,10 @@ static void print_counts(FILE *f, const event_stats *es, const mech_system *m, i
     stat_fdouble(f, "max_overlap_ratio", es->max_overlap_ratio);
     if (m->mat.bending > 0) /* --bending only: the default stats unchanged */
         stat_fint(f, "bending_failures", es->bending_failures);
+    if (m->joint) { /* --model flat-joint only */
+        stat_fint(f, "partial_failures", es->partial_failures);
+        stat_fint(f, "joint_failures", es->joint_failures);
+    }
 }
 
 void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, int check,

@@ -88,6 +88,6 @@ const membrane_law law_membrane = {"membrane", membrane_force};
 
 const spring_law *law_of_state(const bond_material *mat, int state)
 {
-    return state == BOND_CONTACT && mat->model == BOND_MODEL_FRICTIONAL ? &law_grain_contact
+    return state == BOND_CONTACT && bond_model_coulomb(mat) ? &law_grain_contact
                                                                          : &law_cement_bond;
 }
