@@ -56,3 +56,30 @@ cal_agree_check() {
         END{ m = w ? m/w : "nan"; d=m-v["friction_angle_deg"]; if (d<0) d=-d
              exit bad || w!=v["friction_angle_seeds"] || no!=v["friction_angle_seeds_none"] || (w && d > 1e-12*(m<0?-m:m)) }' "$2/seeds.tsv" "$2/confined.tsv"
 }
+# py_serve MODULE...: this test's python scripts run in processes forked
+# from one python that has imported MODULE... once (tests/pyserve.py):
+# `py SCRIPT ARG...` then is `"$PYTHON" SCRIPT ARG...` (SCRIPT - : the
+# script from standard input) with standard input from /dev/null, and
+# `py_in FILE SCRIPT ARG...` with it from FILE; the script's standard
+# output and error follow when it ends, its exit status is py's.  A start
+# of python with numpy and meshio costs ~0.3 s of CPU, the fork ~0.01 s.
+# The server ends with the test (its CPU counted in the test's).
+py_serve() {
+    PY_DIR=$(mktemp -d "${TMPDIR:-/tmp}/pyserve.XXXXXX")
+    mkfifo "$PY_DIR/req" "$PY_DIR/rep"
+    "$PYTHON" "$TESTS/pyserve.py" "$PY_DIR/req" "$PY_DIR/rep" "$@" < /dev/null &
+    PY_PID=$!
+    exec {PY_REQ}> "$PY_DIR/req" {PY_REP}< "$PY_DIR/rep"
+    trap py_serve_end EXIT
+}
+py_serve_end() { exec {PY_REQ}>&-; wait "$PY_PID"; exec {PY_REP}<&-; rm -rf "$PY_DIR"; }
+py() { py_in /dev/null "$@"; }
+py_in() {
+    local in=$1 script=$2 path=$2 rc
+    shift 2
+    if [ "$script" = - ]; then path=$PY_DIR/stdin.py; cat > "$path"; fi
+    (IFS=$'\t'; set -- "$PWD" "$in" "$PY_DIR/out" "$PY_DIR/err" "$path" "$script" "$@"; printf '%s\n' "$*") >&"$PY_REQ"
+    read -r rc <&"$PY_REP" || rc=125
+    cat "$PY_DIR/out"; cat "$PY_DIR/err" >&2
+    return "$rc"
+}

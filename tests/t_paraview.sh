@@ -15,6 +15,10 @@
 #    (fixtures/flow_grid.awk): conservation at every solved pore 1e-8.
 . "$TESTS/lib.sh"
 PV="$ROOT/pipelines/paraview.py"
+# ~45 runs of the converter and of python checks: each in a process forked
+# from one python with numpy, meshio and xml.sax imported (lib.sh, py);
+# make paraview below starts its own
+py_serve numpy meshio xml.sax.saxutils
 # the fixture's conduit 1 is moved onto a grain-grain bond (4), the
 # header gets flow's conduit factors; the section bond_states holds the
 # states load-step writes at these frames (events 1..e-1 applied; its own
@@ -30,13 +34,13 @@ sed -e 's/^units mm$/units mm\nflow_radius_factor 1\nflow_length_factor 1/' \
     done
     echo end_stream
 } >> small.dem
-"$PYTHON" "$PV" --out pv small.dem
+py "$PV" --out pv small.dem
 check "converter exits 0" test $? -eq 0
-"$PYTHON" "$PV" --out pv small.dem 2> note.err
+py "$PV" --out pv small.dem 2> note.err
 check "no kn, ks columns: one note on stderr naming load-step --frame-bonds stiffness" \
     test "$(grep -c 'no kn, ks columns in bond_states (load-step --frame-bonds stiffness writes them)' note.err) $(wc -l < note.err)" = "1 1"
 check "three .pvd collections and 4 frames x 3 .vtu files" test "$(ls pv/*.pvd | wc -l) $(ls pv/*.vtu | wc -l)" = "3 12"
-"$PYTHON" - <<'PY'
+py - <<'PY'
 import re, meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
@@ -91,8 +95,8 @@ PY
 # opens by |d0 + D| - |d0| along the deformed line of centres, as flow
 # computed it; bond 4's grains move across it (D.d0 = 0), so the rules differ
 sed 's/^units mm$/units mm\nflow_geometry updated/' small.dem > small_upd.dem
-"$PYTHON" "$PV" --out pvu small_upd.dem 2>/dev/null
-"$PYTHON" - <<'PY'
+py "$PV" --out pvu small_upd.dem 2>/dev/null
+py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
@@ -105,27 +109,27 @@ q = meshio.read("pv/specimen_pores_0002.vtu")
 check(abs(q.cell_data["radius"][0][1] - 0.9) < 1e-15, "without the key: bond 4 moved across itself keeps L = 0.9")
 PY
 "$BIN/dem-cat" --format binary small.dem > small.bin
-"$PYTHON" "$PV" --out pvb --name specimen < small.bin
+py_in small.bin "$PV" --out pvb --name specimen
 same=1; for f in pv/*; do cmp -s "$f" "pvb/${f#pv/}" || same=0; done
 check "binary input from stdin gives the same files as text" test "$same" = 1
 # no frames: one time step
 awk '/^section frames/{skip=1} /^section permeability/{skip=1} /^section pores/{skip=0} /^section bond_states/{skip=1} /^end_stream/{skip=0} !skip' small.dem | sed '/^section displacements/,/^section pores/{/^section pores/!d}' > noframes.dem
-"$PYTHON" "$PV" --out pvn noframes.dem
+py "$PV" --out pvn noframes.dem
 check "no frames: one time step" test "$(grep -c DataSet pvn/specimen_grains.pvd)" = 1
 check "no frames: no bond_states section given" sh -c "! grep -q '^section bond_states' noframes.dem"
 # the states are load-step's, never replayed from the events: frames
 # without them, or with a state that is not one of bond.h's, are refused
 awk '/^section bond_states/{skip=1} /^end_stream/{skip=0} !skip' small.dem > nostates.dem
-expect_fail 1 "nostates.dem: missing section 'bond_states'" "$PYTHON" "$PV" --out x nostates.dem
+expect_fail 1 "nostates.dem: missing section 'bond_states'" py "$PV" --out x nostates.dem
 sed 's/^3\t6\t1$/3\t6\t9/' small.dem > badstate.dem
-expect_fail 1 "badstate.dem:$(grep -n "$(printf '^3\t6\t9$')" badstate.dem | cut -d: -f1): unknown bond state 9 (0..5)" "$PYTHON" "$PV" --out x badstate.dem
+expect_fail 1 "badstate.dem:$(grep -n "$(printf '^3\t6\t9$')" badstate.dem | cut -d: -f1): unknown bond state 9 (0..5)" py "$PV" --out x badstate.dem
 # kn, ks columns (load-step --frame-bonds stiffness) are exported as they
 # are; each bad case is refused at its row, as lib/records.c does
 awk -F'\t' -v OFS='\t' '/^section bond_states/{on=1; print; next} on==1{print $0, "kn", "ks"; on=2; next}
     on==2{print $0, "f", "f"; on=3; next} on==3 && NF==3{print $0, 1000 * $1 + $2 + 0.5, 0.25 * $2; next} {print}' small.dem > smallk.dem
-"$PYTHON" "$PV" --out pvk smallk.dem 2> note.err
+py "$PV" --out pvk smallk.dem 2> note.err
 check "kn, ks columns: converter exits 0, no note" test $? -eq 0 -a ! -s note.err
-"$PYTHON" - <<'PY'
+py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
@@ -137,50 +141,50 @@ check(np.array_equal(b.cell_data["fn"][0], kn * dn) and np.array_equal(b.cell_da
 PY
 row3_6=$(grep -n "$(printf '^3\t6\t1\t')" smallk.dem | cut -d: -f1)
 sed "$(printf 's/^3\t6\t1\t3006.5\t/3\t6\t1\t-3006.5\t/')" smallk.dem > kneg.dem
-expect_fail 1 "kneg.dem:$row3_6: bond 6 in frame 3: stiffness kn = -3006.5 (finite and >= 0 expected)" "$PYTHON" "$PV" --out x kneg.dem
+expect_fail 1 "kneg.dem:$row3_6: bond 6 in frame 3: stiffness kn = -3006.5 (finite and >= 0 expected)" py "$PV" --out x kneg.dem
 sed "$(printf 's/^3\t6\t1\t3006.5\t1.5$/3\t6\t1\t3006.5\tnan/')" smallk.dem > knan.dem
-expect_fail 1 "knan.dem:$row3_6: bond 6 in frame 3: stiffness ks = nan (finite and >= 0 expected)" "$PYTHON" "$PV" --out x knan.dem
+expect_fail 1 "knan.dem:$row3_6: bond 6 in frame 3: stiffness ks = nan (finite and >= 0 expected)" py "$PV" --out x knan.dem
 sed -e "$(printf '/^3\t6\t1\t3006.5\t1.5$/d')" -e 's/^section bond_states 28$/section bond_states 27/' smallk.dem > krows.dem
-expect_fail 1 "krows.dem:$(grep -n "$(printf '^0\t0\t0\t')" krows.dem | cut -d: -f1): section 'bond_states' has 27 rows, not one per frame and bond (4 x 7)" "$PYTHON" "$PV" --out x krows.dem
+expect_fail 1 "krows.dem:$(grep -n "$(printf '^0\t0\t0\t')" krows.dem | cut -d: -f1): section 'bond_states' has 27 rows, not one per frame and bond (4 x 7)" py "$PV" --out x krows.dem
 awk -F'\t' -v OFS='\t' '/^section bond_states/{on=1; print; next} on==1{print $1, $2, $3, $4; on=2; next}
     on==2{print $1, $2, $3, $4; on=3; next} on==3 && NF==5{print $1, $2, $3, $4; next} {print}' smallk.dem > knoks.dem
-expect_fail 1 "knoks.dem: section 'bond_states' has no column 'ks'" "$PYTHON" "$PV" --out x knoks.dem
+expect_fail 1 "knoks.dem: section 'bond_states' has no column 'ks'" py "$PV" --out x knoks.dem
 # binary: the row's byte offset (dem_where's "file: byte N")
 "$BIN/dem-cat" --format binary kneg.dem > kneg.bin 2>/dev/null
-expect_fail 1 "kneg.bin: byte" "$PYTHON" "$PV" --out x kneg.bin
+expect_fail 1 "kneg.bin: byte" py "$PV" --out x kneg.bin
 # the records' one rule (lib/records.c), each case refused with its message
 sed 's/^2\t4\t9\t0.0025\t/5\t4\t9\t0.0025\t/' small.dem > fr-order.dem
-expect_fail 1 "row 2: frame 5 out of order: frames are numbered 0..n-1" "$PYTHON" "$PV" --out x fr-order.dem
+expect_fail 1 "row 2: frame 5 out of order: frames are numbered 0..n-1" py "$PV" --out x fr-order.dem
 sed 's/^0\t0\t0\t0\t0\t0\t0\t0$/0\t1\t0\t0\t0\t0\t0\t0/' small.dem > fr-zero.dem
-expect_fail 1 "frame 0 (the undeformed state) has event 1, not 0" "$PYTHON" "$PV" --out x fr-zero.dem
+expect_fail 1 "frame 0 (the undeformed state) has event 1, not 0" py "$PV" --out x fr-zero.dem
 sed 's/^2\t4\t9\t0.0025\t/2\t1\t9\t0.0025\t/' small.dem > fr-decr.dem
-expect_fail 1 "frame events must not decrease: 1 after 2" "$PYTHON" "$PV" --out x fr-decr.dem
+expect_fail 1 "frame events must not decrease: 1 after 2" py "$PV" --out x fr-decr.dem
 sed 's/^3\t6\t5\t0.0035\t/3\t7\t5\t0.0035\t/' small.dem > fr-noev.dem
-expect_fail 1 "frame 3 names event 7, which is not in the events section" "$PYTHON" "$PV" --out x fr-noev.dem
+expect_fail 1 "frame 3 names event 7, which is not in the events section" py "$PV" --out x fr-noev.dem
 awk '/^section displacements/{skip=1} /^section permeability/{skip=0} !skip' small.dem > nodisp.dem
-expect_fail 1 "nodisp.dem: missing section 'displacements'" "$PYTHON" "$PV" --out x nodisp.dem
+expect_fail 1 "nodisp.dem: missing section 'displacements'" py "$PV" --out x nodisp.dem
 sed 's/^2\t3\t0.002\t-0.004\t0.0002$/2\t2\t0.002\t-0.004\t0.0002/' small.dem > disp-twice.dem
-expect_fail 1 "second displacement of grain 2 in frame 2" "$PYTHON" "$PV" --out x disp-twice.dem
+expect_fail 1 "second displacement of grain 2 in frame 2" py "$PV" --out x disp-twice.dem
 sed -e '/^2\t3\t0.002\t-0.004\t0.0002$/d' -e 's/^section displacements 16$/section displacements 15/' small.dem > disp-short.dem
-expect_fail 1 "frame 2 has displacements for 3 of 4 grains" "$PYTHON" "$PV" --out x disp-short.dem
+expect_fail 1 "frame 2 has displacements for 3 of 4 grains" py "$PV" --out x disp-short.dem
 sed 's/^3\t10\t10\t2.5\t/2\t10\t10\t2.5\t/' small.dem > ev-order.dem
-expect_fail 1 "ev-order.dem: event numbers must increase: 2 after 2" "$PYTHON" "$PV" --out x ev-order.dem
+expect_fail 1 "ev-order.dem: event numbers must increase: 2 after 2" py "$PV" --out x ev-order.dem
 printf 'DEMSTREAN 1 text\n' > bad.dem
-expect_fail 1 "bad.dem:1: not a DEM stream" "$PYTHON" "$PV" --out x bad.dem
-expect_fail 1 "nosuch.dem: cannot open" "$PYTHON" "$PV" --out x nosuch.dem
+expect_fail 1 "bad.dem:1: not a DEM stream" py "$PV" --out x bad.dem
+expect_fail 1 "nosuch.dem: cannot open" py "$PV" --out x nosuch.dem
 sed 's/^section grains 4/section grains 5/' small.dem > short.dem
-expect_fail 1 "short.dem:" "$PYTHON" "$PV" --out x short.dem
-expect_fail 2 "unknown option '--frames'" "$PYTHON" "$PV" --frames 3 small.dem
+expect_fail 1 "short.dem:" py "$PV" --out x short.dem
+expect_fail 2 "unknown option '--frames'" py "$PV" --frames 3 small.dem
 grep -v '^flow_radius_factor' small.dem > nokey.dem
-expect_fail 1 "header has no key 'flow_radius_factor'" "$PYTHON" "$PV" --out x nokey.dem
+expect_fail 1 "header has no key 'flow_radius_factor'" py "$PV" --out x nokey.dem
 
 # 2. A loaded specimen.
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" |
     "$BIN/load-step" --events 40 --frame-bonds stiffness | "$BIN/flow" --pressures >run.dem 2>/dev/null
 check "pack | cement | assemble | load-step --frame-bonds stiffness | flow --pressures" grep -q '^section pressures ' run.dem
-"$PYTHON" "$PV" --out pvr run.dem
+py "$PV" --out pvr run.dem
 check "converter on the loaded specimen exits 0" test $? -eq 0
-"$BIN/dem-cat" --format binary run.dem | "$PYTHON" "$PV" --out pvrb
+"$BIN/dem-cat" --format binary run.dem > run.bin; py_in run.bin "$PV" --out pvrb
 same=1; for f in pvr/*; do cmp -s "$f" "pvrb/${f#pvr/}" || same=0; done
 check "loaded specimen: binary input gives the same files" test "$same" = 1
 cat >checkrun.py <<'PY'
@@ -311,13 +315,13 @@ for f in range(nf):
 what = "relative to the flows through the pore" if tol_cons < 1e-7 else "relative to the network flow Q (this specimen's conductances span too many decades for a local 1e-8, docs/MODEL-flow.md)"
 check(nchk > 0 and worst <= tol_cons, "conduit flows g (p_a - p_b) balance at %d solved pores: worst %.2g <= %g, %s" % (nchk, worst, tol_cons, what))
 PY
-"$PYTHON" checkrun.py run.dem pvr 1e-6
+py checkrun.py run.dem pvr 1e-6
 # the same run without --frame-bonds stiffness: everything but kn, ks, fn, fs
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" |
     "$BIN/load-step" --events 40 | "$BIN/flow" --pressures >run0.dem 2>/dev/null
-"$PYTHON" "$PV" --out pvr0 run0.dem 2> note0.err
+py "$PV" --out pvr0 run0.dem 2> note0.err
 check "without --frame-bonds stiffness: converter exits 0 with one note" test $? -eq 0 -a "$(wc -l < note0.err)" = 1
-"$PYTHON" - <<'PY'
+py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
@@ -333,10 +337,10 @@ PY
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" |
     "$BIN/assemble" --contact --contact-stiffness 0.5 --shear-softening 2 |
     "$BIN/load-step" --events 40 --frame-bonds stiffness | "$BIN/flow" >opt.dem 2>/dev/null
-"$PYTHON" "$PV" --out pvo opt.dem
+py "$PV" --out pvo opt.dem
 check "--contact --shear-softening 2: converter exits 0" test $? -eq 0
-"$PYTHON" checkrun.py opt.dem pvo 1e-6
-"$PYTHON" - <<'PY'
+py checkrun.py opt.dem pvo 1e-6
+py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
@@ -356,10 +360,10 @@ PY
 # their mode is their latest failure; kn, ks the stream's, force balance
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" --model frictional |
     "$BIN/load-step" --events 60 --frame-bonds stiffness | "$BIN/flow" >fric.dem 2>/dev/null
-"$PYTHON" "$PV" --out pvf fric.dem
+py "$PV" --out pvf fric.dem
 check "--model frictional: converter exits 0" test $? -eq 0
-"$PYTHON" checkrun.py fric.dem pvf 1e-6 2,5
-"$PYTHON" - <<'PY'
+py checkrun.py fric.dem pvf 1e-6 2,5
+py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
@@ -373,9 +377,9 @@ PY
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" --loading confined --confinement 5 |
     "$BIN/load-step" --until-post-peak 0.5 --frame-bonds stiffness | "$BIN/flow" >conf.dem 2>/dev/null
 check "--loading confined: the run has a contact event (mode 5)" sh -c "'$BIN/dem-cat' --section events conf.dem | awk -F'\t' 'NR>1 && \$9==5{f=1} END{exit !f}'"
-"$PYTHON" "$PV" --out pvc conf.dem
+py "$PV" --out pvc conf.dem
 check "--loading confined: converter exits 0" test $? -eq 0
-"$PYTHON" checkrun.py conf.dem pvc 1e-6
+py checkrun.py conf.dem pvc 1e-6
 
 # 3. A well-conditioned grid with frames, a grain fracture and closure.
 awk -v nx=8 -v ny=10 -v seed=3 -f "$FIXTURES/flow_grid.awk" >grid.dem
@@ -413,10 +417,10 @@ awk -v n="$n" -v nb="$nb" -F'\t' '
             printf "%d\t%d\t%d\n", f, i, (f == 2 && (A[i] == 35 || B[i] == 35)) ? 3 : 0
     }
     {print}' grid.dem | "$BIN/flow" --pressures --radius-factor 1.2 --length-factor 0.8 >gridp.dem 2>/dev/null
-"$PYTHON" "$PV" --out pvg gridp.dem
+py "$PV" --out pvg gridp.dem
 check "grid specimen: converter exits 0" test $? -eq 0
-"$PYTHON" checkrun.py gridp.dem pvg 1e-8
-"$PYTHON" - <<'PY'
+py checkrun.py gridp.dem pvg 1e-8
+py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
@@ -446,7 +450,7 @@ check "make paraview: paraview.dem's bond_states has kn, ks (load-step --frame-b
 check "make paraview: paraview.dem has permeability (flowed)" sh -c "'$BIN/dem-cat' --section permeability '$R/biaxial/seed-1/paraview.dem' | head -1 | grep -q kyy"
 "${M[@]}" -n paraview CASE=biaxial > mpv2.out 2>&1
 check "make paraview: a second run converts nothing" sh -c "! grep -q paraview.py mpv2.out"
-"$PYTHON" - "$P" "$nev" <<'PY'
+py - "$P" "$nev" <<'PY'
 import os, re, sys, meshio
 def check(ok, what):
     print(("ok - " if ok else "not ok - ") + what)
