@@ -5,16 +5,17 @@ figure tests, where a data check cannot say what the picture shows), and
 whether the file is complete (its IEND chunk present, every chunk whole).
 
 usage: png_pixel.py FILE [X Y ...]   (X from the left, Y from the top, pixels)
+       png_pixel.py --whole FILE...
 Prints one 'R G B' line per point; exit 1 if the file is not a complete
 8-bit RGB or RGBA PNG (every chunk whole with its CRC, the image data
 inflating to its full size, the IEND chunk).  Without points only that
-check (fast: no unfiltering).  Only numpy and zlib: no imaging library needed.
+check (fast: no unfiltering, no numpy imported); --whole: that check of
+every FILE, exit 1 at the first that fails.  Only numpy and zlib: no
+imaging library needed.
 """
 import struct
 import sys
 import zlib
-
-import numpy as np
 
 
 def read_png(path, pixels=True, rows=None):
@@ -52,6 +53,7 @@ def read_png(path, pixels=True, rows=None):
         raise ValueError("image data %d bytes, want %d" % (len(raw), h * (st + 1)))
     if not pixels:
         return None
+    import numpy as np  # pylint: disable=import-outside-toplevel (the whole-file check needs none)
     img = np.zeros((h, st), dtype=np.int64)
     prev = np.zeros(st, dtype=np.int64)
     for y in range(h if rows is None else min(h, rows)):
@@ -83,6 +85,14 @@ def read_png(path, pixels=True, rows=None):
 
 
 def main(argv):
+    if len(argv) > 2 and argv[1] == "--whole":
+        for path in argv[2:]:
+            try:
+                read_png(path, False)
+            except (OSError, ValueError, zlib.error) as e:
+                sys.stderr.write("png_pixel.py: %s: %s\n" % (path, e))
+                return 1
+        return 0
     if len(argv) < 2 or len(argv) % 2:
         sys.stderr.write(__doc__)
         return 2

@@ -154,7 +154,8 @@ check "fig15: the rendered labels say pre-peak and a signed change (< 0: reducti
 # no truncated or empty figure, no temporary and no gnuplot behind.
 complete_figures() { # every figure in DIR is whole: PNG to its IEND, PDF to %%EOF, SVG to </svg>
     local f
-    for f in "$1"/*.png; do [ -e "$f" ] || continue; "$PYTHON" "$TESTS/png_pixel.py" "$f" || return 1; done
+    local png=("$1"/*.png)
+    [ ! -e "${png[0]}" ] || "$PYTHON" "$TESTS/png_pixel.py" --whole "${png[@]}" || return 1
     for f in "$1"/*.pdf; do [ -e "$f" ] || continue; head -c 5 "$f" | grep -q '%PDF-' && tail -c 8 "$f" | grep -q '%%EOF' || return 1; done
     for f in "$1"/*.svg; do [ -e "$f" ] || continue; tail -c 10 "$f" | grep -q '</svg>' || return 1; done
 }

@@ -57,7 +57,7 @@ for i in $(seq 400); do ls "$R"/biaxial/.fig0*tmp* > /dev/null 2>&1 && break; sl
 kill -INT -- -"$pid" 2> /dev/null; wait "$pid" 2> /dev/null; rc=$?
 set +m
 sleep 0.3
-whole() { for f in "$R"/biaxial/*.png; do "$PYTHON" "$TESTS/png_pixel.py" "$f" || return 1; done
+whole() { "$PYTHON" "$TESTS/png_pixel.py" --whole "$R"/biaxial/*.png || return 1
           for f in "$R"/biaxial/*.pdf; do tail -c 8 "$f" | grep -q '%%EOF' || return 1; done; }
 stopped_clean() { test "$rc" -ne 0 && ! ls "$R"/biaxial/.*tmp* > /dev/null 2>&1 && ! pgrep -f "gnuplot .*$R/biaxial/" > /dev/null; }
 check "Ctrl-C in make biaxial's figures: make stops (exit $rc), no temporaries, no gnuplot left" stopped_clean

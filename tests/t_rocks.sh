@@ -163,7 +163,7 @@ check "REPORT.md: the sentence's counts are the summary's (seeds with an angle: 
     sh -c "grep -q 'seeds with an angle: $(stat_of friction_angle_seeds "$D/summary.tsv") of 2 (negative: $(stat_of friction_angle_seeds_negative "$D/summary.tsv")), without: $(stat_of friction_angle_seeds_none "$D/summary.tsv") (Confined' '$D/REPORT.md' &&
            test $(( $(stat_of friction_angle_seeds "$D/summary.tsv") + $(stat_of friction_angle_seeds_none "$D/summary.tsv") )) -eq 2"
 check "make calibrate ROCK=berea: calibration.png, envelope.png (friction target) and k-pressure.png complete" \
-    sh -c "for f in calibration envelope k-pressure; do '$PYTHON' '$TESTS/png_pixel.py' '$D/'\$f.png || exit 1; done"
+    "$PYTHON" "$TESTS/png_pixel.py" --whole "$D/calibration.png" "$D/envelope.png" "$D/k-pressure.png"
 check "calibration.gp: a z beyond 2 in its own red series with its value, the band |z| <= 2 dashed (issue 35 item 6)" \
     sh -c "grep -q \"zbad(z) = abs(z) > 2\" '$D/calibration.gp' && grep -q \"(zbad(\\\$8) ? \\\$8 : NaN) with boxes lc rgb '#d62728' title 'beyond 2'\" '$D/calibration.gp' &&
            grep -q \"sprintf('z = %.1f'\" '$D/calibration.gp' && grep -q '2 with lines dt 2' '$D/calibration.gp'"
