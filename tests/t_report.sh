@@ -8,6 +8,8 @@
 # size-effect section say "not run (n/a)" when they were not run, and the
 # date of their run when they were.
 . "$TESTS/lib.sh"
+# its python runs forked from one python with numpy imported (lib.sh, py)
+py_serve numpy
 CS="$BIN/crack-stats"
 REP="$ROOT/pipelines/report.py"
 cp "$FIXTURES/cracks_biaxial.dem" s1.dem
@@ -20,17 +22,17 @@ for c in biaxial biaxial-long biaxial-contact biaxial-lab; do mk $c s1.dem; done
 awk -F'\t' -v OFS='\t' '$1=="onset_nonlinear"{$2=""} {print}' res/biaxial-lab/seed-1/crack-stats.stats > x.stats &&
     mv x.stats res/biaxial-lab/seed-1/crack-stats.stats
 touch -d '2026-01-02 03:04 UTC' res/biaxial-lab/seed-1/curve.tsv
-"$PYTHON" "$REP" --earlier biaxial-lab res 2> rep.err
+py "$REP" --earlier biaxial-lab res 2> rep.err
 check "report.py --earlier biaxial-lab: exit 0, no messages" test $? -eq 0 -a ! -s rep.err
 cp res/REPORT.md earlier.md
 check "the laboratory column not remade by this run says the date of its run" \
     grep -q '| laboratory test (frictional, confined, membrane, rough platens, updated geometry) (an earlier run, 2026-01-02 03:04 UTC: not remade by this make) |' earlier.md
 check "the columns of this run carry no date" test "$(grep -c 'an earlier run' earlier.md)" = 1
-"$PYTHON" "$REP" res
+py "$REP" res
 check "without --earlier: no column is marked earlier" sh -c "! grep -q 'earlier run' res/REPORT.md"
 check "four columns: 'under four settings'" grep -q 'The same specimens (seeds) under four settings, one column each' res/REPORT.md
 mk biaxial-frictional s1.dem
-"$PYTHON" "$REP" res
+py "$REP" res
 check "five columns: 'under five settings' (not 'up to four')" sh -c \
     "grep -q 'under five settings, one column each' res/REPORT.md && ! grep -q 'up to four' res/REPORT.md && grep -q '| --model frictional, run on | laboratory test' res/REPORT.md"
 check "no cell 'n/a — n/a': a quantity no seed has is 'not measured in the seed'" sh -c \
@@ -45,7 +47,7 @@ mk stress-paths/hydrostatic/medium s1.dem
 touch -d '2026-02-03 04:05 UTC' res/stress-paths/hydrostatic/medium/seed-1/curve.tsv
 mkdir -p res/size-effect
 # a size-effect table of one size with report.py's columns (no seed measured)
-"$PYTHON" - "$ROOT/pipelines" > res/size-effect/size-effect.tsv <<'PY'
+py - "$ROOT/pipelines" > res/size-effect/size-effect.tsv <<'PY'
 import sys
 sys.path.insert(0, sys.argv[1])
 import report
@@ -56,12 +58,12 @@ print("\t".join(cols))
 print("\t".join(["300", "301", "1", "nan", "nan"] + ["nan", "nan", "0"] * len(keys)))
 PY
 touch -d '2026-03-04 05:06 UTC' res/size-effect/size-effect.tsv
-"$PYTHON" "$REP" res 2> rep2.err
+py "$REP" res 2> rep2.err
 check "with a stress path and a size-effect table: exit 0" test $? -eq 0
 check "the stress paths say the date of their run" grep -q 'from their run of 2026-02-03 04:05 UTC, not remade by make paper' res/REPORT.md
 check "F11 from that run (not 'not run')" sh -c "grep -q '^| F11 near-hydrostatic loading' res/REPORT.md && ! grep -q '^| F11 | k decreases with pressure | not run' res/REPORT.md"
 check "the size-effect section says the date of its run" grep -q '^From the run of 2026-03-04 05:06 UTC (`make size-effect`' res/REPORT.md
-expect_fail 2 "usage: report.py" "$PYTHON" "$REP" --earlier
+expect_fail 2 "usage: report.py" py "$REP" --earlier
 # make paper passes --earlier biaxial-lab under LAB=no only
 M=(make -s --no-print-directory -C "$ROOT" BIN="$BIN" BUILD="$BUILD" RESULTS="$PWD/mres" SEEDS=1)
 "${M[@]}" -n "$PWD/mres/REPORT.md" LAB=no > no.n 2>&1
@@ -70,7 +72,7 @@ check "make paper LAB=no: report.py --earlier biaxial-lab; LAB=yes: without" sh 
     "grep -q 'report.py --earlier biaxial-lab $PWD/mres$' no.n && grep -q 'report.py  *$PWD/mres$' yes.n && ! grep -q -- '--earlier' yes.n"
 # a run that stopped short of its stop rule (pipelines/kept.sh's stopped.txt)
 echo "stopped at 1.12 % of 3 %: equilibrium not restored" > res/biaxial-lab/seed-1/stopped.txt
-"$PYTHON" "$REP" res
+py "$REP" res
 check "a seed that stopped short: its column says where it stopped, beside its numbers" \
     grep -q 'updated geometry) (seed 1 stopped at 1.12 % of 3 %: equilibrium not restored: its numbers are of the run so far) |' res/REPORT.md
 check "... and only that column" test "$(grep -o 'seed 1 stopped at 1.12' res/REPORT.md | wc -l)" = 1
