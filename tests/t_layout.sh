@@ -59,14 +59,18 @@ include_edges() {
 # the objects under OBJ (OBJ/NAME.o for LIB/NAME.c).  A source without an
 # up-to-date object is reported on stderr and makes this fail.
 call_edges() {
-    local lib=$1 obj=$2 mods=$3 f m o bad=0
+    local lib=$1 obj=$2 mods=$3 f m o bad=0 objs=()
     while read -r f m; do
         case $f in *.c) ;; *) continue ;; esac
         o=$obj/${f%.c}.o
         if [ ! -f "$o" ]; then echo "no object $o for lib/$f (build first: make)" >&2; bad=1; continue; fi
         if [ "$o" -ot "$lib/$f" ]; then echo "object $o is older than lib/$f (run make)" >&2; bad=1; continue; fi
-        nm -P "$o" | awk -v m="$m" '$2 ~ /^[BCDGRSTVW]$/ { print "D", m, $1 } $2 ~ /^[Uw]$/ { print "U", m, $1 }'
-    done < "$mods" > syms.txt
+        objs+=("$o"); echo "$o: $m"
+    done < "$mods" > objmods.txt
+    # one nm over all the objects (-A: each line begins with its object's name)
+    : > syms.txt
+    [ ${#objs[@]} -eq 0 ] || nm -P -A "${objs[@]}" | awk 'NR == FNR { mod[$1] = $2; next }
+        $3 ~ /^[BCDGRSTVW]$/ { print "D", mod[$1], $2 } $3 ~ /^[Uw]$/ { print "U", mod[$1], $2 }' objmods.txt - > syms.txt
     awk '$1 == "D" { def[$3] = $2; next } { use[++n] = $2 SUBSEP $3 }
          END { for (i = 1; i <= n; i++) { split(use[i], a, SUBSEP)
                    if ((a[2] in def) && def[a[2]] != a[1]) print a[1], def[a[2]], "use", a[2] } }' syms.txt
