@@ -5,19 +5,26 @@ set -u
 ok()    { echo "ok - $*"; }
 notok() { echo "not ok - $*"; }
 check() { local what=$1; shift; if "$@"; then ok "$what"; else notok "$what"; fi; }
+# The test's scratch folder (LIB_TMP, outside the test's own folder, gone
+# when the test ends) for expect_fail's captures; the EXIT trap also ends
+# the python server of py_serve.
+LIB_TMP=$(mktemp -d "${TMPDIR:-/tmp}/dem-lib.XXXXXX")
+lib_exit() { if [ -n "${PY_PID:-}" ]; then py_serve_end; fi; rm -rf "$LIB_TMP"; }
+trap lib_exit EXIT
 # expect_fail STATUS SUBSTRING CMD...: CMD exits with STATUS, its stderr
-# contains SUBSTRING, and its stdout is empty.
+# contains SUBSTRING, and its stdout is empty.  (The stderr read and
+# matched by bash itself: a few hundred calls in the suite, each grep,
+# mktemp and rm a process.)
 expect_fail() {
     local want=$1 msg=$2; shift 2
-    local out err rc
-    out=$(mktemp); err=$(mktemp)
+    local out=$LIB_TMP/ef.out err=$LIB_TMP/ef.err rc text=
     "$@" >"$out" 2>"$err"; rc=$?
-    if [ "$rc" -eq "$want" ] && grep -qF -- "$msg" "$err" && [ ! -s "$out" ]; then
+    IFS= read -r -d '' text <"$err"
+    if [ "$rc" -eq "$want" ] && [[ $text == *"$msg"* ]] && [ ! -s "$out" ]; then
         ok "fails ($want, '$msg'): $*"
     else
         notok "expected exit $want with '$msg' and empty stdout: $* -> exit $rc, stderr: $(head -c 300 "$err"), stdout bytes: $(wc -c <"$out")"
     fi
-    rm -f "$out" "$err"
 }
 # close_rel A B TOL: |A-B| <= TOL*|B|
 close_rel() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN{d=a-b; if(d<0)d=-d; s=b<0?-b:b; if(s<1e-300)s=1e-300; exit !(d<=t*s)}'; }
@@ -63,16 +70,16 @@ cal_agree_check() {
 # `py_in FILE SCRIPT ARG...` with it from FILE; the script's standard
 # output and error follow when it ends, its exit status is py's.  A start
 # of python with numpy and meshio costs ~0.3 s of CPU, the fork ~0.01 s.
-# The server ends with the test (its CPU counted in the test's).
+# The server ends with the test (lib_exit: its CPU counted in the test's).
 py_serve() {
-    PY_DIR=$(mktemp -d "${TMPDIR:-/tmp}/pyserve.XXXXXX")
+    PY_DIR=$LIB_TMP/py
+    mkdir "$PY_DIR"
     mkfifo "$PY_DIR/req" "$PY_DIR/rep"
     "$PYTHON" "$TESTS/pyserve.py" "$PY_DIR/req" "$PY_DIR/rep" "$@" < /dev/null &
     PY_PID=$!
     exec {PY_REQ}> "$PY_DIR/req" {PY_REP}< "$PY_DIR/rep"
-    trap py_serve_end EXIT
 }
-py_serve_end() { exec {PY_REQ}>&-; wait "$PY_PID"; exec {PY_REP}<&-; rm -rf "$PY_DIR"; }
+py_serve_end() { exec {PY_REQ}>&-; wait "$PY_PID"; exec {PY_REP}<&-; rm -rf "$PY_DIR"; PY_PID=; }
 py() { py_in /dev/null "$@"; }
 py_in() {
     local in=$1 script=$2 path=$2 rc

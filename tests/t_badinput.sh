@@ -41,9 +41,13 @@ expect_bad() {
     local what=$1 file=$2 msg=$3; shift 3
     local where="$file(:[0-9]+:|: byte [0-9]+:)"
     if [ "${msg#=}" != "$msg" ]; then msg=${msg#=}; where="$file(:[0-9]+:|: byte [0-9]+:|:)"; fi
-    "$@" > o.tmp 2> e.tmp; local rc=$?
-    if [ "$rc" -eq 1 ] && grep -qE -- "$where" e.tmp && grep -qF -- "$msg" e.tmp && [ ! -s o.tmp ]; then
-        ok "$what: exit 1, '$(head -c 160 e.tmp | tr '\n' ' ')'"
+    "$@" > o.tmp 2> e.tmp; local rc=$? err= head
+    # matched by bash itself (no grep, head, tr: ~300 cases); the name's
+    # dots are a regex's, as they were grep -E's; no line breaks in either
+    IFS= read -r -d '' err < e.tmp
+    if [ "$rc" -eq 1 ] && [[ $err =~ $where ]] && [[ $err == *"$msg"* ]] && [ ! -s o.tmp ]; then
+        head=${err:0:160}
+        ok "$what: exit 1, '${head//$'\n'/ }'"
     else
         notok "$what: expected exit 1, '$where' and '$msg', empty stdout -> exit $rc, stderr: $(head -c 300 e.tmp), stdout bytes: $(wc -c < o.tmp)"
     fi
