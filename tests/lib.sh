@@ -11,16 +11,26 @@ check() { local what=$1; shift; if "$@"; then ok "$what"; else notok "$what"; fi
 LIB_TMP=$(mktemp -d "${TMPDIR:-/tmp}/dem-lib.XXXXXX")
 lib_exit() { if [ -n "${PY_PID:-}" ]; then py_serve_end; fi; rm -rf "$LIB_TMP"; }
 trap lib_exit EXIT
+# has_fixed FILE STRING: grep -qF -- STRING FILE, by bash itself where it
+# is the same (one non-empty pattern, a file without NUL bytes: a line
+# holds it iff the file does); grep otherwise (a STRING of several lines
+# is several patterns, any of which may match)
+has_fixed() {
+    local text=
+    if [ -n "$2" ] && [[ $2 != *$'\n'* ]] && ! IFS= read -r -d '' text <"$1"; then
+        [[ $text == *"$2"* ]]
+    else
+        grep -qF -- "$2" "$1"
+    fi
+}
 # expect_fail STATUS SUBSTRING CMD...: CMD exits with STATUS, its stderr
-# contains SUBSTRING, and its stdout is empty.  (The stderr read and
-# matched by bash itself: a few hundred calls in the suite, each grep,
-# mktemp and rm a process.)
+# contains SUBSTRING, and its stdout is empty.  (Matched by has_fixed: a
+# few hundred calls in the suite, each mktemp, grep and rm a process.)
 expect_fail() {
     local want=$1 msg=$2; shift 2
-    local out=$LIB_TMP/ef.out err=$LIB_TMP/ef.err rc text=
+    local out=$LIB_TMP/ef.out err=$LIB_TMP/ef.err rc
     "$@" >"$out" 2>"$err"; rc=$?
-    IFS= read -r -d '' text <"$err"
-    if [ "$rc" -eq "$want" ] && [[ $text == *"$msg"* ]] && [ ! -s "$out" ]; then
+    if [ "$rc" -eq "$want" ] && has_fixed "$err" "$msg" && [ ! -s "$out" ]; then
         ok "fails ($want, '$msg'): $*"
     else
         notok "expected exit $want with '$msg' and empty stdout: $* -> exit $rc, stderr: $(head -c 300 "$err"), stdout bytes: $(wc -c <"$out")"

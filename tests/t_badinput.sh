@@ -41,16 +41,25 @@ expect_bad() {
     local what=$1 file=$2 msg=$3; shift 3
     local where="$file(:[0-9]+:|: byte [0-9]+:)"
     if [ "${msg#=}" != "$msg" ]; then msg=${msg#=}; where="$file(:[0-9]+:|: byte [0-9]+:|:)"; fi
-    "$@" > o.tmp 2> e.tmp; local rc=$? err= head
-    # matched by bash itself (no grep, head, tr: ~300 cases); the name's
-    # dots are a regex's, as they were grep -E's; no line breaks in either
-    IFS= read -r -d '' err < e.tmp
-    if [ "$rc" -eq 1 ] && [[ $err =~ $where ]] && [[ $err == *"$msg"* ]] && [ ! -s o.tmp ]; then
-        head=${err:0:160}
-        ok "$what: exit 1, '${head//$'\n'/ }'"
+    "$@" > o.tmp 2> e.tmp; local rc=$? head
+    if [ "$rc" -eq 1 ] && has_regex e.tmp "$where" && has_fixed e.tmp "$msg" && [ ! -s o.tmp ]; then
+        if IFS= read -r -d '' head < e.tmp; then head=$(head -c 160 e.tmp | tr '\n' ' '); else head=${head:0:160}; head=${head//$'\n'/ }; fi
+        ok "$what: exit 1, '$head'"
     else
         notok "$what: expected exit 1, '$where' and '$msg', empty stdout -> exit $rc, stderr: $(head -c 300 e.tmp), stdout bytes: $(wc -c < o.tmp)"
     fi
+}
+
+# has_regex FILE ERE: grep -qE -- ERE FILE, by bash itself line by line
+# (no grep process: ~300 cases) where that is the same (a file without NUL
+# bytes), grep otherwise
+has_regex() {
+    local text= line
+    if IFS= read -r -d '' text < "$1"; then grep -qE -- "$2" "$1"; return; fi
+    [ -n "$text" ] || return 1
+    text=${text%$'\n'}  # the here-string below ends the last line
+    while IFS= read -r line || [ -n "$line" ]; do [[ $line =~ $2 ]] && return 0; done <<< "$text"
+    return 1
 }
 
 # edit SRC SECTION ROW COLUMN VALUE > OUT: one cell of a text stream replaced.
