@@ -211,11 +211,13 @@ check(gm.points.shape[0] == ng and len(b[0].cells_dict["line"]) == nb and b[0].p
       "counts: %d grains, %d bond lines, %d pores + %d reservoir points, %d conduits" % (ng, nb, npore, nbound, nc))
 sp = s.get("springs")
 BS = s["bond_states"]
-same = all(np.array_equal(b[f].cell_data[c][0], np.array(BS[c][f * nb:(f + 1) * nb])) for f in range(nf) for c in ("kn", "ks"))
-check(same, "kn, ks of every bond at every frame: the stream's bond_states columns (tolerance 0)")
-same = all(np.array_equal(b[f].cell_data["fn"][0], b[f].cell_data["kn"][0] * b[f].cell_data["dn"][0]) and
-           np.array_equal(b[f].cell_data["fs"][0], b[f].cell_data["ks"][0] * b[f].cell_data["ds"][0]) for f in range(nf))
-check(same, "fn = kn dn, fs = ks ds at every frame (exact)")
+if "kn" in BS:  # --frame-bonds stiffness (a hand-made stream may carry the states alone)
+    same = all(np.array_equal(b[f].cell_data[c][0], np.array(BS[c][f * nb:(f + 1) * nb])) for f in range(nf) for c in ("kn", "ks"))
+    check(same, "kn, ks of every bond at every frame: the stream's bond_states columns (tolerance 0)")
+if "kn" in BS:
+    same = all(np.array_equal(b[f].cell_data["fn"][0], b[f].cell_data["kn"][0] * b[f].cell_data["dn"][0]) and
+               np.array_equal(b[f].cell_data["fs"][0], b[f].cell_data["ks"][0] * b[f].cell_data["ds"][0]) for f in range(nf))
+    check(same, "fn = kn dn, fs = ks ds at every frame (exact)")
 if sp:
     # intact grain-grain bonds: dn, ds (lib/mech.c geometry) and fn = kn dn, fs = ks ds
     worst, n, exact = 0.0, 0, 0
@@ -315,7 +317,14 @@ for f in range(nf):
 what = "relative to the flows through the pore" if tol_cons < 1e-7 else "relative to the network flow Q (this specimen's conductances span too many decades for a local 1e-8, docs/MODEL-flow.md)"
 check(nchk > 0 and worst <= tol_cons, "conduit flows g (p_a - p_b) balance at %d solved pores: worst %.2g <= %g, %s" % (nchk, worst, tol_cons, what))
 PY
-py checkrun.py run.dem pvr 1e-6
+# checkrun.py's checks, and a not-ok line when it stops before its end (a
+# traceback would otherwise leave the checks after it unrun and unseen)
+checkrun() {
+    py checkrun.py "$@"
+    local rc=$?
+    [ "$rc" -eq 0 ] || echo "not ok - checkrun.py $*: exited $rc before its last check"
+}
+checkrun run.dem pvr 1e-6
 # the same run without --frame-bonds stiffness: everything but kn, ks, fn, fs
 "$BIN/pack" --width 5 --height 10 --seed 2 | "$BIN/cement" | "$BIN/assemble" |
     "$BIN/load-step" --events 40 | "$BIN/flow" --pressures >run0.dem 2>/dev/null
@@ -339,7 +348,7 @@ PY
     "$BIN/load-step" --events 40 --frame-bonds stiffness | "$BIN/flow" >opt.dem 2>/dev/null
 py "$PV" --out pvo opt.dem
 check "--contact --shear-softening 2: converter exits 0" test $? -eq 0
-py checkrun.py opt.dem pvo 1e-6
+checkrun opt.dem pvo 1e-6
 py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
@@ -362,7 +371,7 @@ PY
     "$BIN/load-step" --events 60 --frame-bonds stiffness | "$BIN/flow" >fric.dem 2>/dev/null
 py "$PV" --out pvf fric.dem
 check "--model frictional: converter exits 0" test $? -eq 0
-py checkrun.py fric.dem pvf 1e-6 2,5
+checkrun fric.dem pvf 1e-6 2,5
 py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
@@ -379,7 +388,7 @@ PY
 check "--loading confined: the run has a contact event (mode 5)" sh -c "'$BIN/dem-cat' --section events conf.dem | awk -F'\t' 'NR>1 && \$9==5{f=1} END{exit !f}'"
 py "$PV" --out pvc conf.dem
 check "--loading confined: converter exits 0" test $? -eq 0
-py checkrun.py conf.dem pvc 1e-6
+checkrun conf.dem pvc 1e-6
 
 # 3. A well-conditioned grid with frames, a grain fracture and closure.
 awk -v nx=8 -v ny=10 -v seed=3 -f "$FIXTURES/flow_grid.awk" >grid.dem
@@ -419,7 +428,7 @@ awk -v n="$n" -v nb="$nb" -F'\t' '
     {print}' grid.dem | "$BIN/flow" --pressures --radius-factor 1.2 --length-factor 0.8 >gridp.dem 2>/dev/null
 py "$PV" --out pvg gridp.dem
 check "grid specimen: converter exits 0" test $? -eq 0
-py checkrun.py gridp.dem pvg 1e-8
+checkrun gridp.dem pvg 1e-8
 py - <<'PY'
 import meshio, numpy as np
 def check(ok, what):
