@@ -29,6 +29,8 @@ check "... says the solver failed and the run stopped short" grep -q 'equilibriu
 check "... stop equilibrium-not-restored" test "$(stat_of stop f.stats)" = equilibrium-not-restored
 check "... stats say where it stopped and where it was to go" \
     test -n "$(stat_of stopped_at_axial_strain f.stats)" -a "$(stat_of until_strain f.stats)" = 0.01
+check "... and the stage it stopped in (stopped_in_stage)" \
+    sh -c "stage=\$(awk -F'\t' '\$1 == \"stopped_in_stage\" { print \$2 }' f.stats); [ \"\$stage\" = axial ] || [ \"\$stage\" = confining ]"
 check "... the stream is valid and complete" "$BIN/dem-cat" f.dem
 check "... with its events section" "$BIN/dem-cat" --section events f.dem
 
@@ -41,6 +43,10 @@ check "kept.sh 5: 'stopped at 1.12 % of 3 %: equilibrium not restored'" \
     grep -q 'seed/loaded.dem: stopped at 1.12 % of 3 %: equilibrium not restored (exit 5), events kept' k5.err
 check "kept.sh 5: stopped.txt for REPORT.md" \
     test "$(cat seed/stopped.txt)" = "stopped at 1.12 % of 3 %: equilibrium not restored"
+printf 'stop\tequilibrium-not-restored\nstopped_at_axial_strain\t0\nstopped_in_stage\tconfining\nuntil_strain\t0.004\n' >seed/h.stats
+bash "$ROOT/pipelines/kept.sh" 5 seed/loaded.dem seed/h.stats 2>k5h.err
+check "kept.sh 5 in the held confinement's stage: 'stopped in the confining stage', not 'at 0 %'" \
+    grep -q 'seed/loaded.dem: stopped in the confining stage, before the axial stage (to 0.4 %): equilibrium not restored (exit 5), events kept' k5h.err
 bash "$ROOT/pipelines/kept.sh" 3 seed/loaded.dem 2>k3.err
 check "kept.sh 3: collapse, the step goes on" test $? -eq 0 -a "$(cat k3.err)" = "seed/loaded.dem: specimen collapsed (exit 3), events kept"
 bash "$ROOT/pipelines/kept.sh" 1 seed/loaded.dem 2>k1.err

@@ -243,6 +243,7 @@ typedef struct {
     long cascade_events;         /* failures at a fixed control after a redistribution */
     long increments;             /* control increments without a failure (--max-increment) */
     double last_axial_strain;    /* of the last event, from the axial stage's start */
+    int last_held;               /* the last event was in the held confinement's stage */
     double until_strain;         /* --until-strain of the run (0: none) */
     double axial_stage_strain;   /* the axial strain where the axial stage began */
     /* the consistent tangent's solves (issue 33 item 3; --solver-lu-reuse) */

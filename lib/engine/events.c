@@ -387,6 +387,8 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
     if (es->stop == EVENT_STOP_UNRESTORED || es->stop == EVENT_STOP_INTERRUPTED) {
         /* a run that stopped short: where, and where it was to go (make, REPORT.md) */
         stat_fdouble(f, "stopped_at_axial_strain", es->last_axial_strain);
+        /* confining: the held confinement was still settling (no axial stage yet) */
+        stat_fstr(f, "stopped_in_stage", es->last_held ? "confining" : "axial");
         if (es->until_strain > 0)
             stat_fdouble(f, "until_strain", es->until_strain);
     }

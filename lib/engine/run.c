@@ -389,6 +389,7 @@ long loop_record_event(loop_ctx *x, run_record *rr, const event_rec *r)
     keep_stiffness(m, rr->klast);
     rr->last_rec = *r;
     st->last_axial_strain = r->eps_axial - x->strain0; /* from the axial stage's start */
+    st->last_held = x->held_stage;
     if (x->o->frames_every > 0 && e % x->o->frames_every == 0)
         push_frame(rr, make_frame(m, r, e, x->u, x->o->frame_stiffness));
     frames_at_event(&rr->fa, m, r, e, x->u, is_peak, st->peak_load_factor);
