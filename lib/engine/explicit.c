@@ -52,27 +52,7 @@ static large_ctx *ctx_of(loop_ctx *x) { return x->gs; }
  * omega_max <= 1 < 2, the central-difference limit. */
 static void explicit_masses(explicit_run *E, large_ctx *L)
 {
-    const mech_system *m = L->m;
-    double cs = fmax(1, m->mat.contact_stiffness);
-    memset(E->mass, 0, L->nd * sizeof *E->mass);
-    for (size_t k = 0; k < L->nb; k++) {
-        if (!m->active[k])
-            continue;
-        const int64_t *d = m->sdof + 6 * k;
-        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        double kn = fmax(fmax(cs * m->kn0[k], m->kn[k]), L->kn_t[k]);
-        double ks = fmax(fmax(cs * m->ks0[k], m->ks[k]), fmax(L->ks_t[k], L->ks_e[k]));
-        double sn = 0, ss = 0;
-        for (int q = 0; q < 6; q++)
-            if (d[q] >= 0)
-                sn += fabs(bn[q]), ss += fabs(bs[q]);
-        for (int p = 0; p < 6; p++)
-            if (d[p] >= 0)
-                E->mass[d[p]] +=
-                    kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + 2 * fabs(m->kr[k]);
-    }
-    for (size_t p = 0; p < m->npin; p++)
-        E->mass[m->pin_dof[p]] += m->pin_k[p];
+    large_masses(L, fmax(1, L->m->mat.contact_stiffness), E->mass);
 }
 
 /* The forces at the current state (large_eval), the load factor set to

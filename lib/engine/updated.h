@@ -158,6 +158,7 @@ void large_lu_assemble(large_ctx *L, int consistent);
 int large_lu_factor(large_ctx *L);
 int large_lu_solve(large_ctx *L, const double *b, double *x);
 int large_sym_solve(large_ctx *L, const double *b, double *x);
+void large_masses(const large_ctx *L, double floor, double *mass);
 double large_norm2(const double *v, size_t n);
 void large_put_geometry(large_ctx *L);
 int large_refresh_tangent(large_ctx *L);

@@ -30,24 +30,8 @@ static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
     mech_system *m = L->m;
     size_t nd = L->nd;
     double *mass = L->Ut, *v = L->du; /* scratch */
-    memset(mass, 0, nd * sizeof *mass);
+    large_masses(L, 0, mass);
     memset(v, 0, nd * sizeof *v);
-    for (size_t k = 0; k < L->nb; k++) {
-        if (!m->active[k])
-            continue;
-        const int64_t *d = m->sdof + 6 * k;
-        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
-        double sn = 0, ss = 0;
-        for (int q = 0; q < 6; q++)
-            if (d[q] >= 0)
-                sn += fabs(bn[q]), ss += fabs(bs[q]);
-        for (int p = 0; p < 6; p++)
-            if (d[p] >= 0)
-                mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
-    }
-    for (size_t p = 0; p < m->npin; p++)
-        mass[m->pin_dof[p]] += m->pin_k[p];
     int disp = L->o->control == EVENT_CONTROL_DISPLACEMENT;
     int64_t top = m->dof_top;
     double res = large_eval(L, L->U, L->lambda);

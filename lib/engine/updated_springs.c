@@ -850,6 +850,11 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
     int st = mech_add_springs(m, L->xc, L->yc, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT,
                               L->x->msg, L->x->msglen);
     free(kn0), free(ks0), free(w);
+    /* K's pattern grew (and its factor is K's own now): K_sigma's values
+     * of the last skipped refresh (--solver-tangent-reuse) are in the old
+     * pattern, so GMRES on them would read past their end; the factor
+     * solves directly until the next refresh */
+    L->sym_krylov = 0;
     if (!st) {
         L->nb = m->nbond;
         large_grow_arrays(L, L->nb);
@@ -882,4 +887,35 @@ int large_look_for_contacts(large_ctx *L)
     if (!st && added)
         L->st->contacts_formed += (long)added;
     return st;
+}
+
+/* Each dof's Gershgorin row sum of sum k b b' over its springs (kn bn bn' +
+ * ks bs bs' on the gradients of the last geometry, 2 |kr| of a bending
+ * spring) and the pins: the masses of the damped dynamics (dynamic
+ * relaxation, the explicit mode) that keep a unit time step stable.  Each
+ * spring's kn, ks is the largest of its current stiffness and its law's
+ * tangent at the last eval, and with floor > 0 also floor x its intact
+ * stiffness (so the step stays stable as springs soften and close). */
+void large_masses(const large_ctx *L, double floor, double *mass)
+{
+    const mech_system *m = L->m;
+    memset(mass, 0, L->nd * sizeof *mass);
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
+        if (floor > 0)
+            kn = fmax(kn, floor * m->kn0[k]), ks = fmax(ks, floor * m->ks0[k]);
+        double sn = 0, ss = 0;
+        for (int q = 0; q < 6; q++)
+            if (d[q] >= 0)
+                sn += fabs(bn[q]), ss += fabs(bs[q]);
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
+    }
+    for (size_t p = 0; p < m->npin; p++)
+        mass[m->pin_dof[p]] += m->pin_k[p];
 }
