@@ -50,6 +50,10 @@ static dem_status model_options(bond_material *mat, const assembly_given *given,
             return dem_fail(err, errlen, DEM_EUSAGE, "--friction needs --model frictional");
         if (given->shear_teeth)
             return dem_fail(err, errlen, DEM_EUSAGE, "--shear-teeth needs --model frictional");
+        if (mat->rolling_friction > 0)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--rolling-friction needs --model frictional or flat-joint (their "
+                            "contacts' shear stiffness sets the rolling spring's)");
         return DEM_OK;
     }
     if (mat->contact)

@@ -63,7 +63,8 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
                    (mat->bending > 0 ? FEATURE_BENDING : 0) |
                    (mat->model == BOND_MODEL_FRICTIONAL ? FEATURE_FRICTIONAL : 0) |
                    (mat->model == BOND_MODEL_FLAT_JOINT ? FEATURE_FLAT_JOINT : 0) |
-                   (mo->platen_friction > 0 ? FEATURE_PLATEN_FRICTION : 0);
+                   (mo->platen_friction > 0 ? FEATURE_PLATEN_FRICTION : 0) |
+                   (mat->rolling_friction > 0 ? FEATURE_ROLLING : 0);
     dem_status st = events_check_run(o, mo->loading == LOADING_CONFINED, features, err, errlen);
     if (st != DEM_OK)
         return st;

@@ -275,9 +275,12 @@ static int build_start(mech_system *m, const grain_set *g, const bond_set *b,
     m->kr0 = xcalloc(nb1, sizeof(double));
     m->kr = xcalloc(nb1, sizeof(double));
     m->joint = NULL;
+    m->offset = NULL;
     if (b->joint) {
         m->joint = xcalloc(nb1, sizeof *m->joint);
         memcpy(m->joint, b->joint, b->n * sizeof *m->joint);
+        m->offset = xcalloc(nb1, sizeof *m->offset);
+        memcpy(m->offset, b->offset, b->n * sizeof *m->offset);
     }
     m->dof_top = m->dof_right = -1;
     m->factor = mech_factor_new();
@@ -448,7 +451,7 @@ void mech_free(mech_system *m)
 {
     mech_factor_release(m);
     free(m->u0), free(m->pend_k), free(m->pend_dkn), free(m->pend_dks);
-    free(m->pend_dkr), free(m->kr0), free(m->kr), free(m->joint);
+    free(m->pend_dkr), free(m->kr0), free(m->kr), free(m->joint), free(m->offset);
     free(m->gstatus), free(m->gdof), free(m->fractured);
     free(m->ba), free(m->bb), free(m->active), free(m->wall), free(m->width);
     free(m->kn0), free(m->ks0), free(m->kn), free(m->ks), free(m->state);

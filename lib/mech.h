@@ -85,8 +85,11 @@ typedef struct {
     /* assemble --model flat-joint: the cement bond (joint) of each spring,
      * an element of it (bond_set.joint, copied; NULL for the other models).
      * An element's normal spring acts at its offset s along t:
-     * dn = (ub - ua).n + s (theta_a - theta_b). */
+     * dn = (ub - ua).n + s (theta_a - theta_b).  offset: that s of each
+     * spring (0: a platen bond, or a spring added in the run), so the
+     * updated geometry rebuilds the elements on the deformed geometry. */
     int64_t *joint;
+    double *offset;
 
     /* ---- loading ---- */
     int loading;

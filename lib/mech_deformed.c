@@ -14,6 +14,7 @@
 
 #include "mech_internal.h"
 #include "util.h"
+#include "joint.h"
 #include "laws.h"
 
 /* Grain-grain springs: the normal, contact point and lever arms from the
@@ -35,6 +36,8 @@ static void spring_geometry_current(mech_system *m, const double *x, const doubl
             m->cx[k] = xa + la * nx, m->cy[k] = ya + la * ny;
             bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
             bs[0] = -tx, bs[1] = -ty, bs[2] = -la, bs[3] = tx, bs[4] = ty, bs[5] = -lb;
+            if (m->offset && m->offset[k] != 0) /* a flat joint's element (joint.h) */
+                joint_element_grads(m->offset[k], tx, ty, bn, &m->cx[k], &m->cy[k]);
         } else {
             m->cx[k] = xa + ra * m->nx[k];
             m->cy[k] = ya + ra * m->ny[k];
@@ -86,6 +89,8 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
     GROW(m->tension_side, 1), GROW(m->shear_failures, 1), GROW(m->nx, 1), GROW(m->ny, 1);
     GROW(m->cx, 1), GROW(m->cy, 1), GROW(m->sdof, 6), GROW(m->bn, 6), GROW(m->bs, 6);
     GROW(m->kr0, 1), GROW(m->kr, 1);
+    if (m->offset) /* the flat joint's offsets: a contact has none */
+        GROW(m->offset, 1);
 #undef GROW
     for (size_t i = 0; i < n; i++) {
         size_t k = m->nbond + i;
@@ -94,6 +99,8 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
         m->kn0[k] = kn0[i], m->ks0[k] = ks0[i], m->kn[k] = m->ks[k] = 0;
         m->state[k] = state, m->tension_side[k] = 1, m->shear_failures[k] = 0;
         m->kr0[k] = m->kr[k] = 0;
+        if (m->offset)
+            m->offset[k] = 0;
         int64_t *d = m->sdof + 6 * k;
         for (int p = 0; p < 3; p++)
             d[p] = m->gdof[a[i]] + p, d[3 + p] = m->gdof[b[i]] + p;

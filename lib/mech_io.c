@@ -172,6 +172,10 @@ void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_o
         dem_set_double(s, "material_bending", mat->bending);
     else
         dem_unset(s, "material_bending");
+    if (mat->rolling_friction > 0) /* --rolling-friction (docs/MODEL-flat-joint.md) */
+        dem_set_double(s, "material_rolling_friction", mat->rolling_friction);
+    else
+        dem_unset(s, "material_rolling_friction");
     /* written when on (absent: the fewer-than-two-bonds rule alone, as in
      * streams assembled before it existed) */
     if (o->mechanism_tol > 0)
@@ -270,6 +274,10 @@ dem_status mech_params_from_stream(const dem_stream *s, bond_material *mat, mech
     if (dem_get(s, "material_bending") &&
         dem_get_double(s, "material_bending", &mat->bending, err, errlen) != 0)
         return -1;
+    mat->rolling_friction = def.rolling_friction; /* checked with the rest, below */
+    if (dem_get(s, "material_rolling_friction") &&
+        dem_get_double(s, "material_rolling_friction", &mat->rolling_friction, err, errlen) != 0)
+        return DEM_EDATA;
     o->mechanism_tol = 0;
     if (dem_get(s, "mechanism_tol")) {
         if (dem_get_double(s, "mechanism_tol", &o->mechanism_tol, err, errlen) != 0)

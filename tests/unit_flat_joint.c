@@ -18,7 +18,17 @@
  *   (fn W / 2 as n grows);
  * - intact, under a force P and a moment M on B: the first event is the
  *   edge element in tension at the load factor the envelope gives,
- *   Ct w / (-P / n + M s_max / sum s^2), a partial failure of its joint. */
+ *   Ct w / (-P / n + M s_max / sum s^2), a partial failure of its joint;
+ * - the updated geometry (lib/engine/updated_springs.c, joint.h's element
+ *   on the deformed geometry): a rigid rotation of the grains by 0.5 rad
+ *   loads no grain-grain element; a small turn of B about the interface's
+ *   contact point gives each element the frozen geometry's dn = -s theta
+ *   (to second order), the moment sum kn s^2 theta, and the gradients
+ *   that K is built on match central differences of dn.
+ * The file includes lib/engine/updated.c to reach its static functions
+ * (large_init, large_free), as tests/unit_large.c. */
+#include "updated.c"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -328,6 +338,134 @@ static void first_failure(int n)
     grain_set_free(&g);
 }
 
+/* The updated loop's context on a built system (as tests/unit_large.c). */
+typedef struct {
+    event_options o;
+    event_stats st;
+    loop_ctx x;
+    large_ctx L;
+    char msg[512];
+} updated_case;
+
+static int updated_start(updated_case *c, mech_system *m)
+{
+    memset(c, 0, sizeof *c);
+    event_options_defaults(&c->o);
+    c->o.geometry = EVENT_GEOMETRY_UPDATED;
+    c->L = (large_ctx){.m = m, .o = &c->o, .st = &c->st};
+    c->x = (loop_ctx){.m = m, .o = &c->o, .st = &c->st, .msg = c->msg, .msglen = sizeof c->msg};
+    c->L.x = &c->x;
+    m->correction_tol = 0;
+    return large_init(&c->L);
+}
+
+static void updated_stop(updated_case *c, mech_system *m)
+{
+    m->gx = c->L.gx0, m->gy = c->L.gy0;
+    large_free(&c->L);
+}
+
+/* U of a rigid rotation phi of every grain about (x0, y0), exact at any
+ * angle (the platens stay). */
+static void rigid_rotation_large(const mech_system *m, double phi, double *U)
+{
+    memset(U, 0, m->ndof * sizeof *U);
+    double c = cos(phi), s = sin(phi);
+    for (size_t g = 0; g < m->ngrain; g++) {
+        int64_t d = m->gdof[g];
+        if (d < 0)
+            continue;
+        double rx = m->gx[g] - 0.9, ry = m->gy[g] - 0.8;
+        U[d] = c * rx - s * ry - rx, U[d + 1] = s * rx + c * ry - ry, U[d + 2] = phi;
+    }
+}
+
+static void updated_geometry_case(int n)
+{
+    printf("# the updated geometry, n %d\n", n);
+    bond_material mat;
+    material(&mat, n);
+    mech_system m;
+    grain_set g;
+    bond_set el;
+    size_t lo, hi;
+    updated_case c;
+    if (build(&m, &g, &el, &mat, n, &lo, &hi) || updated_start(&c, &m)) {
+        CHECK(0, "updated geometry: builds (%s)", c.msg);
+        return;
+    }
+    large_ctx *L = &c.L;
+    double *U = calloc(m.ndof, sizeof *U), worst = 0, rmin = 0.45;
+    rigid_rotation_large(&m, 0.5, U);
+    large_eval(L, U, 0);
+    size_t gg = 0;
+    for (size_t k = 0; k < L->nb0; k++) {
+        if (m.wall[k] || !m.active[k])
+            continue;
+        gg++;
+        worst = fmax(worst, fmax(fmax(fabs(L->dn[k]), fabs(L->ds[k])),
+                                 fmax(fabs(L->fn[k]), fabs(L->fs[k])) / m.kn0[k]));
+    }
+    CHECK(gg == 2 * (size_t)n && worst < 1e-14 * rmin,
+          "n %d: a rigid rotation of 0.5 rad loads none of the %zu grain-grain elements "
+          "(largest |dn|, |ds|, |f| / kn %.3g)", n, gg, worst);
+    /* the test can fail: B turned alone by 0.5 rad loads its elements */
+    int64_t d = m.gdof[2];
+    memset(U, 0, m.ndof * sizeof *U);
+    U[d + 2] = 0.5;
+    large_eval(L, U, 0);
+    CHECK(fabs(L->dn[lo]) > 0.1 * 0.5 * fabs(m.offset[lo]),
+          "... while B turned alone by 0.5 rad opens its edge element (dn %.3g)", L->dn[lo]);
+    /* a small turn th of B about the interface's contact point: the
+     * frozen geometry's dn = -s th (mech_spring_disp) to second order,
+     * and the moment about B's centre sum f_i s_i = sum kn s^2 th */
+    double th = 1e-6, lb = m.gy[2] - m.cy[lo];
+    memset(U, 0, m.ndof * sizeof *U);
+    U[d] = -th * lb, U[d + 2] = th;
+    large_eval(L, U, 0);
+    double e2 = 0, M = 0;
+    for (size_t k = lo; k < hi; k++) {
+        double dn, ds;
+        mech_spring_disp(&m, k, U, &dn, &ds);
+        e2 = fmax(e2, fabs(L->dn[k] - dn) / (fabs(m.offset[k]) * th));
+        M += L->fn[k] * m.offset[k];
+    }
+    CHECK(e2 < 1e-5, "n %d: a turn of 1e-6 about the contact point: each element's dn is the "
+          "frozen geometry's -s theta (rel %.3g)", n, e2);
+    CHECK_REL(-M / th, joint_rot_stiffness(m.kn0[lo], W_TEST, n), 1e-5,
+              "... and the interface's moment over the turn is sum kn s^2");
+    /* the gradient bn of K (large_put_geometry) against central
+     * differences of eval's dn, at a deformed state */
+    rigid_rotation_large(&m, 0.3, U);
+    U[d + 2] += 2e-3, U[d] += 1e-3, U[d + 1] -= 5e-4;
+    large_eval(L, U, 0);
+    large_put_geometry(L);
+    double *Up = calloc(m.ndof, sizeof *Up), gerr = 0, h = 1e-7;
+    for (size_t k = lo; k < hi; k++) {
+        const int64_t *sd = m.sdof + 6 * k;
+        for (int p = 0; p < 6; p++) {
+            if (sd[p] < 0)
+                continue;
+            memcpy(Up, U, m.ndof * sizeof *Up);
+            Up[sd[p]] += h;
+            large_eval(L, Up, 0);
+            double dp = L->dn[k];
+            Up[sd[p]] -= 2 * h;
+            large_eval(L, Up, 0);
+            double fd = (dp - L->dn[k]) / (2 * h);
+            gerr = fmax(gerr, fabs(fd - m.bn[6 * k + p]));
+        }
+    }
+    CHECK(gerr < 1e-6, "n %d: K's element gradients bn (with s, -s on the rotations) match "
+          "central differences of dn on the deformed geometry (%.3g)", n, gerr);
+    free(Up);
+    free(U);
+    updated_stop(&c, &m);
+    mech_free(&m);
+    bond_set_free(&el);
+    grain_set_free(&g);
+}
+
 int main(void)
 {
     elements();
@@ -338,5 +476,7 @@ int main(void)
     }
     first_failure(4);
     first_failure(2);
+    updated_geometry_case(2);
+    updated_geometry_case(4);
     UNIT_DONE();
 }

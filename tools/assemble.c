@@ -82,6 +82,11 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
          "--model frictional or flat-joint: friction coefficient mu of the contacts (a flat "
          "joint's broken elements), |fs| <= mu |fn|", 0, 10,
          NULL},
+        {"rolling-friction", OPT_DOUBLE, &mat->rolling_friction, OPT_DEST,
+         "--model frictional or flat-joint: the contacts that form in the run (load-step "
+         "--geometry updated) resist rolling, k_r = k_s rbar^2 up to mu_r rbar f_n (PFC's "
+         "rolling-resistance linear model; 0: they roll freely; docs/MODEL-flat-joint.md)", 0,
+         BOND_ROLLING_FRICTION_MAX, NULL},
         {"shear-teeth", OPT_INT, &mat->shear_teeth, OPT_DEST,
          "--model frictional: shear failures that remove a bond's cohesion, the N-th leaving a "
          "frictional contact", 1, 1000, NULL},

@@ -111,9 +111,10 @@ static const struct {
     {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", "", NULL},
     {FEATURE_FLAT_JOINT, "a stream assembled with --model flat-joint",
      "its slip statuses are settled for u = lambda u1, as the frictional model's; "
-     "docs/MODEL-flat-joint.md",
-     "the deformed geometry's springs do not have its elements' offsets yet; "
-     "docs/MODEL-flat-joint.md"},
+     "docs/MODEL-flat-joint.md", NULL},
+    {FEATURE_ROLLING, "a stream assembled with --rolling-friction", "",
+     "its rolling limit is on the contacts that form in the run, which the frozen geometry "
+     "does not find; docs/MODEL-flat-joint.md"},
 };
 
 /* The strategy of a run: the geometry of --geometry, or the explicit

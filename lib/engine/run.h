@@ -169,7 +169,9 @@ enum {
     FEATURE_BENDING = 2,        /* bending springs (assemble --bending) */
     FEATURE_FRICTIONAL = 4,     /* the frictional model (assemble --model frictional) */
     FEATURE_PLATEN_FRICTION = 8, /* rough platens (assemble --platen-friction) */
-    FEATURE_FLAT_JOINT = 16     /* the flat-joint model (assemble --model flat-joint) */
+    FEATURE_FLAT_JOINT = 16,    /* the flat-joint model (assemble --model flat-joint) */
+    FEATURE_ROLLING = 32        /* the rolling limit of contacts that form (assemble
+                                 * --rolling-friction) */
 };
 
 /* The geometries (lib/engine/frozen.c, lib/engine/updated.c, and the

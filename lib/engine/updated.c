@@ -15,6 +15,7 @@
 
 #include "boundary.h"
 #include "degrade.h"
+#include "joint.h"
 #include "util.h"
 
 /* ---- elements: state, proportional factor, rates ---- */
@@ -35,20 +36,38 @@ static int bears(const large_ctx *L, size_t k)
     return bond_bears_compression(&m->mat, m->state[k]);
 }
 
+/* Eq. 3: the compressive normal force fn < 0 of spring k on its grains. */
+static void grain_note(const mech_system *m, size_t k, double fn, double *fmax, int64_t *fbond)
+{
+    int64_t e[2] = {m->ba[k], m->bb[k]};
+    for (int i = 0; i < 2; i++)
+        if (e[i] >= 0 && -fn > fmax[e[i]])
+            fmax[e[i]] = -fn, fbond[e[i]] = (int64_t)k;
+}
+
 /* Each grain's largest compressive bond force at the trial state into
- * fmax (and its bond in fbond). */
+ * fmax (and its bond in fbond).  The flat joint (the stream's springs
+ * with a joint): the joint's net normal force, the sum over its elements
+ * that bear (as the frozen loop's eq3_joint), noted at its first element. */
 static void grain_forces(large_ctx *L, double *fmax, int64_t *fbond)
 {
     const mech_system *m = L->m;
+    double jsum = 0;
+    size_t jfirst = 0;
     for (size_t g = 0; g < L->ng; g++)
         fmax[g] = 0, fbond[g] = -1;
     for (size_t k = 0; k < L->nb; k++) {
+        if (m->joint && k < L->nb0) {
+            if (k == 0 || m->joint[k] != m->joint[k - 1])
+                jsum = 0, jfirst = k;
+            jsum += bears(L, k) ? L->fn[k] : 0;
+            if (joint_last_element(m->joint, L->nb0, k) && jsum < 0)
+                grain_note(m, jfirst, jsum, fmax, fbond);
+            continue;
+        }
         if (!bears(L, k) || !(L->fn[k] < 0))
             continue;
-        int64_t e[2] = {m->ba[k], m->bb[k]};
-        for (int i = 0; i < 2; i++)
-            if (e[i] >= 0 && -L->fn[k] > fmax[e[i]])
-                fmax[e[i]] = -L->fn[k], fbond[e[i]] = (int64_t)k;
+        grain_note(m, k, L->fn[k], fmax, fbond);
     }
 }
 
@@ -91,6 +110,24 @@ static int beyond(large_ctx *L, double *fmax, int64_t *fbond, int *kind, size_t 
     return found;
 }
 
+/* Eq. 3 along the increment: the load factor of the grains of spring k
+ * under its normal force fn + t fnv into lam_g. */
+static void grain_rate(large_ctx *L, size_t k, double fn, double fnv)
+{
+    const mech_system *m = L->m;
+    const bond_material *mat = &m->mat;
+    int64_t e[2] = {m->ba[k], m->bb[k]};
+    for (int i = 0; i < 2; i++) {
+        int64_t g = e[i];
+        if (g < 0 || m->gdof[g] < 0 || !grain_checked(mat, m->fractured[g]))
+            continue;
+        double sf = m->fractured[g] ? grain_strength_factor(mat, m->fractured[g]) : 1;
+        double lg = grain_load_factor_affine(mat, m->gr[g], -fn / sf, -fnv / sf, 0);
+        if (lg < L->lam_g[g])
+            L->lam_g[g] = lg;
+    }
+}
+
 /* The increment t >= 0 of the control that brings the next element to
  * its envelope along the unit rate (L->uv scaled to the control):
  * *kind, *id; INFINITY when none can fail. */
@@ -101,27 +138,29 @@ static double next_failure(large_ctx *L, double scale, int *kind, size_t *id)
     double best = INFINITY;
     for (size_t g = 0; g < L->ng; g++)
         L->lam_g[g] = INFINITY;
+    double jf = 0, jv = 0; /* the flat joint: its net normal force and rate */
     for (size_t k = 0; k < L->nb; k++) {
         if (k < L->nb0)
             L->lam_b[k] = INFINITY;
+        int joint = m->joint && k < L->nb0;
+        if (joint && (k == 0 || m->joint[k] != m->joint[k - 1]))
+            jf = jv = 0;
+        double dnv = 0, dsv = 0;
+        if (m->active[k]) {
+            mech_spring_disp(m, k, L->uv, &dnv, &dsv);
+            dnv *= scale, dsv *= scale;
+        }
+        double fnv = L->kn_t[k] * dnv, fsv = L->ks_t[k] * dsv;
+        if (joint) { /* Eq. 3 on the joint's net force, at its last element */
+            if (bears(L, k))
+                jf += L->fn[k], jv += fnv;
+            if (joint_last_element(m->joint, L->nb0, k))
+                grain_rate(L, k, jf, jv);
+        }
         if (!m->active[k])
             continue;
-        double dnv, dsv;
-        mech_spring_disp(m, k, L->uv, &dnv, &dsv);
-        dnv *= scale, dsv *= scale;
-        double fnv = L->kn_t[k] * dnv, fsv = L->ks_t[k] * dsv;
-        if (bears(L, k)) { /* Eq. 3 along the increment */
-            int64_t e[2] = {m->ba[k], m->bb[k]};
-            for (int i = 0; i < 2; i++) {
-                int64_t g = e[i];
-                if (g < 0 || m->gdof[g] < 0 || !grain_checked(mat, m->fractured[g]))
-                    continue;
-                double sf = m->fractured[g] ? grain_strength_factor(mat, m->fractured[g]) : 1;
-                double lg = grain_load_factor_affine(mat, m->gr[g], -L->fn[k] / sf, -fnv / sf, 0);
-                if (lg < L->lam_g[g])
-                    L->lam_g[g] = lg;
-            }
-        }
+        if (!joint && bears(L, k)) /* Eq. 3 along the increment */
+            grain_rate(L, k, L->fn[k], fnv);
         if (!bond_is_checked(L, k))
             continue;
         double W = m->width[k];
@@ -357,9 +396,12 @@ static int large_init(large_ctx *L)
      * times the contact stiffness; frictional: Ks = Kn G / E, mu; the
      * paper's rules: frictionless */
     L->kn_contact = m->mat.contact_stiffness * median_kn0(m, L->nb);
-    L->ks_contact = m->mat.model == BOND_MODEL_FRICTIONAL ? L->kn_contact * m->mat.G / m->mat.E : 0;
+    if (m->joint) /* the flat joint: the median cement bond's Kn0, not its elements' */
+        L->kn_contact *= m->mat.joint_elements;
+    L->ks_contact = bond_model_coulomb(&m->mat) ? L->kn_contact * m->mat.G / m->mat.E : 0;
     L->law = (law_params){.mat = &m->mat, .platen_friction = m->platen_friction,
-                          .kn_contact = L->kn_contact, .ks_contact = L->ks_contact};
+                          .kn_contact = L->kn_contact, .ks_contact = L->ks_contact,
+                          .rolling_friction = m->mat.rolling_friction};
     large_index_pairs(L);
     large_eval(L, L->U, 0);
     size_t added;
@@ -401,6 +443,7 @@ static void large_free(large_ctx *L)
     free(L->dn), free(L->ds), free(L->fn), free(L->fs), free(L->ds_c), free(L->fs_c);
     free(L->kn_t), free(L->ks_t), free(L->ks_e), free(L->nxf), free(L->nyf), free(L->coulomb), free(L->flips), free(L->slide), free(L->pairs), free(L->ksig);
     free(L->gnx), free(L->gny), free(L->gdist), free(L->gcx), free(L->gcy);
+    free(L->rot), free(L->rot_c), free(L->mr), free(L->mr_c), free(L->kr_t);
     large_lu_drop(&L->lu);
     free(L->x->chg), free(L->x->chg_kn), free(L->x->chg_ks), free(L->x->gstart), free(L->x->ginc);
 }
@@ -604,7 +647,7 @@ static void updated_free(loop_ctx *x)
 const geometry_ops updated_geometry = {
     .name = "updated",
     .controls = CONTROL_PROPORTIONAL | CONTROL_HELD_RAMP | CONTROL_DISPLACEMENT,
-    .features = FEATURE_FRICTIONAL | FEATURE_PLATEN_FRICTION,
+    .features = FEATURE_FRICTIONAL | FEATURE_PLATEN_FRICTION | FEATURE_FLAT_JOINT | FEATURE_ROLLING,
     .proportional_only = 0,
     .why_not = "an instability is a motion of the grains there, not a check; stress paths and "
                "bending springs are not on it yet",

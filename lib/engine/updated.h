@@ -139,6 +139,11 @@ typedef struct {
                                   * tangent (after a stall) */
     double *gnx, *gny, *gdist, *gcx, *gcy; /* per spring at the last eval: normal, centre
                                             * distance, contact point */
+    /* assemble --rolling-friction, the contacts that formed (k >= nb0):
+     * the relative rotation theta_b - theta_a and the rolling moment at
+     * the trial state and at the last accepted one, the rolling spring's
+     * wanted tangent (springs.h, law_rolling_moment) */
+    double *rot, *rot_c, *mr, *mr_c, *kr_t;
 } large_ctx;
 
 typedef struct {

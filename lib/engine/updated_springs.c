@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "cells.h"
+#include "joint.h"
 #include "laws.h"
 #include "springs.h"
 #include "util.h"
@@ -117,6 +118,27 @@ static void fext(large_ctx *L, double lambda, double *f)
         f[j] = lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
 }
 
+/* assemble --rolling-friction: the rolling moment of contact k (formed in
+ * the run) at the trial state U by its law (springs.h), on the residual
+ * R as a moment M = k_r (theta_b - theta_a) on b and -M on a (the sign of
+ * --bending's); its wanted tangent into kr_t.  Returns its elastic energy. */
+static double rolling_moment(large_ctx *L, size_t k, const double *U, double *R)
+{
+    const mech_system *m = L->m;
+    const int64_t *d = m->sdof + 6 * k;
+    double ra = m->gr[m->ba[k]], rb = m->gr[m->bb[k]];
+    double kr = law_rolling_stiffness(L->ks_contact, ra, rb), M;
+    L->rot[k] = (d[5] >= 0 ? U[d[5]] : 0) - (d[2] >= 0 ? U[d[2]] : 0);
+    law_rolling_moment(L->law.rolling_friction, kr, law_rolling_radius(ra, rb), L->fn[k], L->rot[k],
+                       L->rot_c[k], L->mr_c[k], &M, &L->kr_t[k]);
+    L->mr[k] = M;
+    if (d[2] >= 0)
+        R[d[2]] += M;
+    if (d[5] >= 0)
+        R[d[5]] -= M;
+    return kr > 0 ? 0.5 * M * M / kr : 0;
+}
+
 /* The trial state U, lambda: centres, every spring's deformation, forces
  * and wanted tangent, the residual R = F_ext - f_int, the elastic energy
  * and the residual's rounding floor.  Returns |R| / |F_ext|. */
@@ -164,6 +186,10 @@ double large_eval(large_ctx *L, const double *U, double lambda)
             L->gnx[k] = nx, L->gny[k] = ny, L->gdist[k] = dist;
             L->gcx[k] = L->xc[a] + law_lever_arm(ra, rb, dist) * nx;
             L->gcy[k] = L->yc[a] + law_lever_arm(ra, rb, dist) * ny;
+            if (m->offset && m->offset[k] != 0) { /* a flat joint's element (joint.h) */
+                joint_element_opening(m->offset[k], tha, thb, &L->dn[k]);
+                joint_element_grads(m->offset[k], tx, ty, bn, &L->gcx[k], &L->gcy[k]);
+            }
         } else {
             L->dn[k] = wall_dn(L, U, k);
             L->ds[k] = 0;
@@ -183,7 +209,9 @@ double large_eval(large_ctx *L, const double *U, double lambda)
         for (int p = 0; p < 6; p++)
             if (d[p] >= 0)
                 R[d[p]] -= fn * bn[p] + fs * bs[p];
-        if (m->kr[k] != 0 && d[2] >= 0 && d[5] >= 0) { /* --bending: M = kr dtheta */
+        if (k >= L->nb0 && L->law.rolling_friction > 0) /* assemble --rolling-friction */
+            energy += rolling_moment(L, k, U, R);
+        else if (m->kr[k] != 0 && d[2] >= 0 && d[5] >= 0) { /* --bending: M = kr dtheta */
             double M = m->kr[k] * (U[d[5]] - U[d[2]]);
             R[d[2]] += M, R[d[5]] -= M;
             energy += 0.5 * M * (U[d[5]] - U[d[2]]);
@@ -207,6 +235,22 @@ double large_eval(large_ctx *L, const double *U, double lambda)
     return large_norm2(R, L->nd) / fnorm;
 }
 
+/* assemble --rolling-friction: contact k's wanted tangents kn, ks and its
+ * rolling spring's into K, one spring's low-rank update (rank <= 3; with
+ * stiffen, a rolling spring whose tangent flipped --solver-flips times
+ * keeps the stiffer, as large_apply_tangent's springs). */
+static int rolling_tangent(large_ctx *L, size_t k, double kn, double ks, int stiffen)
+{
+    mech_system *m = L->m;
+    double kr = L->kr_t[k];
+    if (stiffen && L->flips[k] >= L->o->solver.flips)
+        kr = fmax(kr, m->kr[k]);
+    if (stiffen && L->flips[k] < 255)
+        L->flips[k]++;
+    L->uv_ok = 0;
+    return mech_set_spring_kr(m, k, kn, ks, kr, !L->o->exact, L->x->msg, L->x->msglen);
+}
+
 /* Put the wanted tangents into K (low-rank factor updates, or a fresh
  * factorization when many change).  stiffen: within a restoration, a
  * spring whose tangent changed --solver-flips times already only rises (a
@@ -227,6 +271,12 @@ int large_apply_tangent(large_ctx *L, int stiffen)
         double kn = L->kn_t[k], ks = L->ks_t[k];
         if (stiffen && L->flips[k] >= L->o->solver.flips)
             kn = fmax(kn, m->kn[k]), ks = fmax(ks, m->ks[k]);
+        if (k >= L->nb0 && L->law.rolling_friction > 0 && L->kr_t[k] != m->kr[k]) {
+            int st = rolling_tangent(L, k, kn, ks, stiffen);
+            if (st)
+                return st;
+            continue;
+        }
         if (kn != m->kn[k] || ks != m->ks[k]) {
             if (stiffen && L->flips[k] < 255)
                 L->flips[k]++;
@@ -264,6 +314,8 @@ void large_put_geometry(large_ctx *L)
         bn[0] = -nx, bn[1] = -ny, bn[2] = 0, bn[3] = nx, bn[4] = ny, bn[5] = 0;
         bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
         bs[5] = -lb0;
+        if (m->offset && m->offset[k] != 0) /* a flat joint's element (its point: eval's) */
+            joint_element_grads(m->offset[k], tx, ty, bn, NULL, NULL);
     }
     mech_reassemble(m);
 }
@@ -341,6 +393,8 @@ static void spring_grads(const large_ctx *L, size_t k, double bn[6], double bs[6
     bn[0] = -nx, bn[1] = -ny, bn[3] = nx, bn[4] = ny;
     bs[0] = -tx * sc, bs[1] = -ty * sc, bs[2] = -la0, bs[3] = tx * sc, bs[4] = ty * sc,
     bs[5] = -lb0;
+    if (m->offset && m->offset[k] != 0) /* a flat joint's element */
+        joint_element_grads(m->offset[k], tx, ty, bn, NULL, NULL);
 }
 
 void large_lu_drop(lu_tangent *T)
@@ -753,6 +807,9 @@ void large_accept_contacts(large_ctx *L)
 {
     for (size_t k = 0; k < L->nb; k++)
         L->ds_c[k] = L->ds[k], L->fs_c[k] = L->fs[k];
+    if (L->law.rolling_friction > 0) /* assemble --rolling-friction */
+        for (size_t k = L->nb0; k < L->nb; k++)
+            L->rot_c[k] = L->rot[k], L->mr_c[k] = L->mr[k];
 }
 
 /* ---- contacts between grains that meet ---- */
@@ -817,6 +874,7 @@ void large_grow_arrays(large_ctx *L, size_t nb)
     G(L->fs_c), G(L->kn_t), G(L->ks_t), G(L->ks_e), G(L->nxf), G(L->nyf), G(L->coulomb), G(L->flips);
     G(L->slide);
     G(L->gnx), G(L->gny), G(L->gdist), G(L->gcx), G(L->gcy);
+    G(L->rot), G(L->rot_c), G(L->mr), G(L->mr_c), G(L->kr_t);
     G(L->x->chg), G(L->x->chg_kn), G(L->x->chg_ks);
 #undef G
 }
@@ -864,12 +922,14 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
             L->c0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
             L->len0[k] = m->gr[a] + m->gr[b];
             L->ds_c[k] = L->fs_c[k] = 0;
+            L->rot[k] = L->rot_c[k] = L->mr[k] = L->mr_c[k] = L->kr_t[k] = 0;
             L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
         }
-        /* the contact's ds counts from the state where it was found */
+        /* the contact's ds (and its relative rotation) counts from the
+         * state where it was found */
         large_eval(L, L->U, L->lambda);
         for (size_t k = nb_old; k < L->nb; k++)
-            L->ds_c[k] = L->ds[k];
+            L->ds_c[k] = L->ds[k], L->rot_c[k] = L->rot[k];
         large_index_pairs(L);
         L->uv_ok = 0;
     }

@@ -32,6 +32,7 @@ void bond_material_defaults(bond_material *m)
     m->shear_teeth = 3;       /* --model frictional only */
     m->bending = 0;           /* the paper: no rotational resistance of a bond */
     m->joint_elements = 0;    /* --model flat-joint only */
+    m->rolling_friction = 0;  /* the paper: contacts that form roll freely */
 }
 
 const char *bond_model_name(int model)
@@ -98,6 +99,11 @@ const char *bond_material_check(const bond_material *m)
         return "the shear teeth must be in [1, 1000]";
     if (!(m->bending >= 0 && m->bending <= 1e6))
         return "the bending factor must be in [0, 1e6]";
+    if (!(m->rolling_friction >= 0 && m->rolling_friction <= BOND_ROLLING_FRICTION_MAX))
+        return "the rolling friction must be in [0, " BOND_ROLLING_FRICTION_MAX_STR "]";
+    if (m->rolling_friction > 0 && !bond_model_coulomb(m))
+        return "the rolling friction is the frictional and flat-joint models' (their contacts' "
+               "shear stiffness sets the rolling spring's)";
     if (bond_model_coulomb(m) && (m->contact || m->shear_softening))
         return "the frictional and flat-joint models have their own contacts (no --contact, "
                "--shear-softening)";

@@ -37,6 +37,12 @@ typedef struct {
      * bond is a flat interface split into this many elements (the bonds
      * section's rows; lib/laws/joint.h); 0 for the other models. */
     int joint_elements;
+    /* assemble --rolling-friction MU_R (docs/MODEL-flat-joint.md, "The
+     * rolling limit"): the contacts that form in the run (grains that
+     * meet, load-step --geometry updated) resist rolling up to mu_r rbar
+     * f_n (springs.h, law_rolling_moment); 0 (the default): they roll
+     * freely.  The frictional and flat-joint models only. */
+    double rolling_friction;
 } bond_material;
 
 /* Material models (assemble --model): the paper's rules (the default),
@@ -52,6 +58,10 @@ int bond_model_index(const char *name);
 /* Does the model make broken elements unilateral Coulomb contacts and
  * crushed grains crush again (the frictional and the flat-joint models)? */
 int bond_model_coulomb(const bond_material *m);
+/* assemble --rolling-friction: the largest mu_r (a moment arm of mu_r
+ * rbar; 1 would put it at the effective radius itself). */
+#define BOND_ROLLING_FRICTION_MAX 1
+#define BOND_ROLLING_FRICTION_MAX_STR "1"
 /* Frictional model: the default slope mu_b of the intact bonds' compressive
  * branch (the contacts' mu, so the frictional part of the strength is the
  * same before and after the cohesion is gone; docs/MODEL-frictional.md). */

@@ -43,4 +43,44 @@ double joint_rot_stiffness(double kn, double width, int n);
 double joint_liftoff_moment(double fn, double width, int n);
 double joint_moment_limit(double fn, double width, int n);
 
+/* ---- an element on the deformed geometry (load-step --geometry updated;
+ * docs/MODEL-flat-joint.md, "On the updated geometry") ----
+ * The element at offset s of a grain-grain spring whose current normal is
+ * n and tangent t = (tx, ty) = (-ny, nx): its normal opening is that of
+ * the point c + s t of the interface, carried by the two grains,
+ *   dn_i = dn + s (theta_a - theta_b),
+ * dn the bond's objective opening |d| - L0 on the current line of centres
+ * (lib/engine/updated_springs.c), theta the grains' total rotations; its
+ * shear ds_i is the bond's (a point of the flat interface moves along n,
+ * not t, as the grains turn about it).  A rigid motion of the pair turns
+ * both grains and the line of centres alike (theta_a = theta_b, dn = 0):
+ * no element is loaded, at any angle.  The offset term is linear in the
+ * rotations (the first order of the material point's motion in the
+ * relative rotation, which a bonded element keeps below its failure strain
+ * and a lifted edge carries no force at), so the gradient bn gains s, -s
+ * on the rotation dofs and nothing else, and the updated geometry's
+ * tangent kn bn bn' + K_sigma of |d| stays its exact Jacobian. */
+static inline void joint_element_opening(double s, double theta_a, double theta_b, double *dn)
+{
+    *dn += s * (theta_a - theta_b);
+}
+
+/* ... its gradient on the spring's 6 dofs (bn, the bond's on entry) and
+ * the element's point on the interface (cx, cy: the contact point on
+ * entry; NULL: left alone). */
+static inline void joint_element_grads(double s, double tx, double ty, double bn[6], double *cx,
+                                       double *cy)
+{
+    bn[2] = s, bn[5] = -s;
+    if (cx)
+        *cx += s * tx, *cy += s * ty;
+}
+
+/* The elements of a joint are consecutive rows (bonds_split_joints):
+ * is row k the last of its joint among the n rows with a joint? */
+static inline int joint_last_element(const int64_t *joint, size_t n, size_t k)
+{
+    return k + 1 >= n || joint[k + 1] != joint[k];
+}
+
 #endif

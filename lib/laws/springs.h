@@ -26,6 +26,7 @@ typedef struct {
     const bond_material *mat;
     double platen_friction;        /* mu of the platen contacts (0: frictionless) */
     double kn_contact, ks_contact; /* the stiffness of a contact that formed in the run */
+    double rolling_friction;       /* assemble --rolling-friction mu_r (0: none) */
 } law_params;
 
 /* One spring at a trial deformation. */
@@ -155,6 +156,43 @@ static inline void law_platen_contact_force(const law_params *p, const law_input
                      &ft, &kt);
     *out = (law_output){.fn = fn, .fs = ft, .kn = kn, .ks = kt, .ks_e = ks,
                         .coulomb = !intact, .slide = 0};
+}
+
+/* ---- the rolling resistance of a grain contact that formed in the run
+ * (assemble --rolling-friction MU_R; docs/MODEL-flat-joint.md, "The
+ * rolling limit"): the rolling-resistance linear model of PFC (Itasca's
+ * rrlinear, after Iwashita & Oda 1998), the elastic-plastic rolling
+ * spring of Ai, Chen, Rotter & Ooi 2011 (Powder Technol. 206:269, their
+ * model type C; Kratos DEM's ElasticPlasticResistance reads it so): a
+ * rotational spring of stiffness k_r = k_s rbar^2 on the relative rotation
+ * theta_b - theta_a, its moment capped at mu_r rbar f_n, rbar = ra rb /
+ * (ra + rb) the contact's effective radius, k_s the contact's shear
+ * stiffness ---- */
+
+static inline double law_rolling_radius(double ra, double rb)
+{
+    return ra * rb / (ra + rb);
+}
+
+static inline double law_rolling_stiffness(double ks, double ra, double rb)
+{
+    double rbar = law_rolling_radius(ra, rb);
+    return ks * rbar * rbar;
+}
+
+/* The trial moment M_c + kr (rot - rot_c) (M_c, rot_c: the moment and the
+ * relative rotation at the last accepted state) returned to |M| <= mu_r
+ * rbar max(0, -fn) (fn < 0 compression), so a contact that opens carries
+ * none and one that closes starts from zero.  The tangent *kt is kr in
+ * compression, sticking or rolling (the elastic one, as the platen
+ * contact's shear: the initial-stiffness method, no coupling to fn on the
+ * limit), 0 open.  Returns 1 on the limit (rolling, or open). */
+static inline int law_rolling_moment(double mu_r, double kr, double rbar, double fn, double rot,
+                                     double rot_c, double M_c, double *M, double *kt)
+{
+    double lim = fn < 0 ? mu_r * rbar * -fn : 0;
+    *kt = fn < 0 ? kr : 0;
+    return law_coulomb_return(M_c + kr * (rot - rot_c), lim, M);
 }
 
 #endif
