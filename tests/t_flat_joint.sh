@@ -2,11 +2,14 @@
 # The flat-joint model (assemble --model flat-joint; docs/MODEL-flat-joint.md):
 # the default stream is unchanged; the model's header keys and element rows
 # (joint, offset); bad values of every new option exit 2 with a message and
-# empty stdout, bad header keys and element rows exit 1; the updated
-# geometry and non-proportional loading refuse it (exit 2); 300 events with
+# empty stdout, bad header keys and element rows exit 1; the frozen
+# geometry's non-proportional loading refuses it (exit 2); 300 events with
 # --check and update / downdate against --exact; load-step's partial failures
 # are crack-stats' partial cracks; assembling again joins and splits the
-# elements; flow runs on the joints; a material file names the model and its
+# elements; the updated geometry under every control and the laboratory's
+# boundaries (equilibrium, partial failures = partial cracks, reruns
+# byte-identical); the rolling limit's option, key and refusals; flow runs
+# on the joints; a material file names the model and its
 # joint_elements (or bending, for the other models), bad values exit 1.
 . "$TESTS/lib.sh"
 events() { awk '/^section /{f=($2=="events"); h=0; next} f&&h<2{h++; next} /^end_stream/{f=0} f' "$1"; }
@@ -68,8 +71,7 @@ expect_fail 1 "material_joint_elements" "$BIN/load-step" bad2.dem
 awk 'BEGIN{OFS="\t"} /^section bonds/{s=1; h=0; print; next} s&&h<2{h++; print; next}
      s&&$1==1{$7=5} /^section /&&!/bonds/{s=0} {print}' fj.dem >bad3.dem
 expect_fail 1 "out of order" "$BIN/load-step" bad3.dem
-# the frozen geometry's proportional loop only (docs/MODEL-flat-joint.md)
-expect_fail 2 "runs on --geometry frozen only" "$BIN/load-step" --geometry updated fj.dem
+# the frozen geometry: its proportional loop only (docs/MODEL-flat-joint.md)
 "$BIN/assemble" --model flat-joint --loading confined --confinement 2 sp.dem >fjc.dem
 expect_fail 2 "runs under proportional loading only" "$BIN/load-step" fjc.dem
 printf 'kind\tuntil\ttarget\naxial\tnone\t-\n' >ax.tsv
@@ -107,6 +109,73 @@ check "crack-stats: joints = the cement bonds ($(stat_of joints cs.st))" \
     test "$(stat_of joints cs.st)" -eq $((ngg + nwall))
 "$BIN/crack-stats" --stats pp.run >/dev/null 2>csp.st
 check "crack-stats: no joint keys for the paper's model" test -z "$(stat_of partial_cracks csp.st)"
+
+# 5b. the updated geometry (docs/MODEL-flat-joint.md, "On the updated
+# geometry"): every control and boundary runs the model; every restoration
+# reaches the equilibrium tolerance (the recorded states), none unsettled;
+# partial failures are crack-stats' partial cracks; a rerun is byte-identical
+"$BIN/assemble" --model flat-joint --loading confined --confinement 2 --sides membrane \
+    --platen-friction 0.5 sp.dem >fjlab.dem
+upd() { # NAME STREAM load-step-options...
+    local n=$1 f=$2; shift 2
+    "$BIN/load-step" --geometry updated --frames-every 10 --stats="$n.st" "$@" "$f" >"$n.run" 2>"$n.err"
+    echo $? >"$n.rc"
+}
+upd up fj.dem --events 120
+upd upc fjc.dem --events 120
+upd upd fjc.dem --control displacement --until-strain 0.004
+upd upl fjlab.dem --control displacement --until-strain 0.004
+for n in up upc upd upl; do
+    r=$(stat_of max_equilibrium_residual $n.st); u=$(stat_of unsettled $n.st)
+    pf=$(stat_of partial_failures $n.st); jf=$(stat_of joint_failures $n.st)
+    nb=$(events $n.run | awk -F'\t' '$9==1||$9==2' | wc -l)
+    check "updated $n: exit 0 ($(cat $n.rc)), $(stat_of events $n.st) events, every restoration to 1e-10 ($r), none unsettled ($u)" \
+        awk -v rc="$(cat $n.rc)" -v r="$r" -v u="$u" 'BEGIN{exit !(rc == 0 && r <= 1e-10 && u == 0)}'
+    check "updated $n: partial $pf + joint $jf failures = the $nb element events, partial > 0" \
+        test "$pf" -gt 0 -a $((pf + jf)) -eq "$nb"
+    "$BIN/crack-stats" --band-trials 0 --stats $n.run >/dev/null 2>$n.cs
+    check "updated $n: crack-stats partial_cracks $(stat_of partial_cracks $n.cs) = partial_failures $pf, joint_cracks = joint_failures" \
+        test "$(stat_of partial_cracks $n.cs)" = "$pf" -a "$(stat_of joint_cracks $n.cs)" = "$jf"
+done
+check "updated, displacement control: to 0.4 % strain (stop $(stat_of stop upd.st), $(stat_of stop upl.st))" \
+    test "$(stat_of stop upd.st)" = strain -a "$(stat_of stop upl.st)" = strain
+check "updated, laboratory boundaries: the platen contacts are frictional ($(stat_of platen_contacts upl.st))" \
+    test "$(stat_of platen_contacts upl.st)" -gt 0
+mkdir rerun && (cd rerun && upd up ../fj.dem --events 120)
+nohist up.run >k.nh; nohist rerun/up.run >l.nh
+check "updated: a rerun is byte-identical (the history line names the input's path)" cmp -s k.nh l.nh
+check "updated: the frozen geometry's events differ (the comparison can fail)" \
+    test "$(events up.run | cut -f1,8,9 | md5sum)" != "$(events fj.run | head -120 | cut -f1,8,9 | md5sum)"
+fz=$(events fj.run | head -1 | cut -f2); uz=$(events up.run | head -1 | cut -f2)
+check "updated: the first event's load factor is the frozen geometry's to 1e-6 ($uz, $fz)" \
+    close_rel "$uz" "$fz" 1e-6
+
+# 5c. the rolling limit of the contacts that form (assemble --rolling-friction)
+"$BIN/assemble" --model flat-joint --rolling-friction 0.1 sp.dem >fjr.dem
+check "--rolling-friction 0.1: header key material_rolling_friction 0.1" \
+    grep -q "^material_rolling_friction 0.1$" fjr.dem
+check "no --rolling-friction: no key" sh -c '! grep -q "^material_rolling_friction" fj.dem'
+"$BIN/assemble" --model flat-joint --rolling-friction 0 sp.dem >fjr0.dem
+nohist fj.dem >i.nh; nohist fjr0.dem >j.nh
+check "--rolling-friction 0 (the default): the stream without it (history aside)" cmp -s i.nh j.nh
+expect_fail 2 "rolling-friction" "$BIN/assemble" --model flat-joint --rolling-friction -0.1 sp.dem
+expect_fail 2 "rolling-friction" "$BIN/assemble" --model flat-joint --rolling-friction 1.5 sp.dem
+expect_fail 2 "rolling-friction" "$BIN/assemble" --model flat-joint --rolling-friction abc sp.dem
+expect_fail 2 "rolling-friction" "$BIN/assemble" --model flat-joint --rolling-friction nan sp.dem
+expect_fail 2 "--rolling-friction needs --model frictional or flat-joint" \
+    "$BIN/assemble" --rolling-friction 0.1 sp.dem
+expect_fail 2 "a stream assembled with --rolling-friction runs on --geometry updated only" \
+    "$BIN/load-step" fjr.dem
+"$BIN/assemble" --model frictional --rolling-friction 0.1 sp.dem >frr.dem
+expect_fail 2 "--solver explicit does not run a stream assembled with --rolling-friction" \
+    "$BIN/load-step" --geometry updated --solver explicit --control displacement --until-strain 0.001 frr.dem
+sed 's/^material_rolling_friction 0.1$/material_rolling_friction 2/' fjr.dem >badr.dem
+expect_fail 1 "the rolling friction must be in [0, 1]" "$BIN/load-step" --geometry updated badr.dem
+sed 's/^material_rolling_friction 0.1$/material_rolling_friction x/' fjr.dem >badr2.dem
+expect_fail 1 "material_rolling_friction" "$BIN/load-step" --geometry updated badr2.dem
+"$BIN/load-step" --geometry updated --events 120 --frames-every 0 --stats=upr.st fjr.dem >upr.run 2>upr.err
+check "--rolling-friction on the updated geometry: exit 0 ($?), $(stat_of events upr.st) events" \
+    test "$(stat_of events upr.st)" -eq 120
 
 # 6. flow: the pore network of the joints, the paper's conduits
 "$BIN/load-step" --events 60 --frames-every 20 fj.dem 2>/dev/null | "$BIN/flow" --stats >fjf.dem 2>fjf.st
