@@ -173,6 +173,11 @@ int large_tangent_check(large_ctx *L);
 double large_turn_since_factor(const large_ctx *L);
 int large_unit_solve(large_ctx *L);
 int large_restore(large_ctx *L, restore_info *ri);
+/* assemble --rolling-friction (lib/engine/updated_rolling.c): contact k's
+ * rolling moment at U onto R (returns its elastic energy), and its
+ * tangents kn, ks and its rolling spring's into K (a status). */
+double large_rolling_moment(large_ctx *L, size_t k, const double *U, double *R);
+int large_rolling_tangent(large_ctx *L, size_t k, double kn, double ks, int stiffen);
 /* The most overloaded element at the state of the last eval (its
  * proportional factor below 1 - --solver-beyond): *kind 0 bond, 1 grain,
  * *id; 0 when none.  fmax, fbond: per grain scratch (lib/engine/updated.c;

@@ -118,27 +118,6 @@ static void fext(large_ctx *L, double lambda, double *f)
         f[j] = lambda * m->F[j] + (m->Fc ? m->Fc[j] : 0);
 }
 
-/* assemble --rolling-friction: the rolling moment of contact k (formed in
- * the run) at the trial state U by its law (springs.h), on the residual
- * R as a moment M = k_r (theta_b - theta_a) on b and -M on a (the sign of
- * --bending's); its wanted tangent into kr_t.  Returns its elastic energy. */
-static double rolling_moment(large_ctx *L, size_t k, const double *U, double *R)
-{
-    const mech_system *m = L->m;
-    const int64_t *d = m->sdof + 6 * k;
-    double ra = m->gr[m->ba[k]], rb = m->gr[m->bb[k]];
-    double kr = law_rolling_stiffness(L->ks_contact, ra, rb), M;
-    L->rot[k] = (d[5] >= 0 ? U[d[5]] : 0) - (d[2] >= 0 ? U[d[2]] : 0);
-    law_rolling_moment(L->law.rolling_friction, kr, law_rolling_radius(ra, rb), L->fn[k], L->rot[k],
-                       L->rot_c[k], L->mr_c[k], &M, &L->kr_t[k]);
-    L->mr[k] = M;
-    if (d[2] >= 0)
-        R[d[2]] += M;
-    if (d[5] >= 0)
-        R[d[5]] -= M;
-    return kr > 0 ? 0.5 * M * M / kr : 0;
-}
-
 /* The trial state U, lambda: centres, every spring's deformation, forces
  * and wanted tangent, the residual R = F_ext - f_int, the elastic energy
  * and the residual's rounding floor.  Returns |R| / |F_ext|. */
@@ -210,7 +189,7 @@ double large_eval(large_ctx *L, const double *U, double lambda)
             if (d[p] >= 0)
                 R[d[p]] -= fn * bn[p] + fs * bs[p];
         if (k >= L->nb0 && L->law.rolling_friction > 0) /* assemble --rolling-friction */
-            energy += rolling_moment(L, k, U, R);
+            energy += large_rolling_moment(L, k, U, R);
         else if (m->kr[k] != 0 && d[2] >= 0 && d[5] >= 0) { /* --bending: M = kr dtheta */
             double M = m->kr[k] * (U[d[5]] - U[d[2]]);
             R[d[2]] += M, R[d[5]] -= M;
@@ -235,22 +214,6 @@ double large_eval(large_ctx *L, const double *U, double lambda)
     return large_norm2(R, L->nd) / fnorm;
 }
 
-/* assemble --rolling-friction: contact k's wanted tangents kn, ks and its
- * rolling spring's into K, one spring's low-rank update (rank <= 3; with
- * stiffen, a rolling spring whose tangent flipped --solver-flips times
- * keeps the stiffer, as large_apply_tangent's springs). */
-static int rolling_tangent(large_ctx *L, size_t k, double kn, double ks, int stiffen)
-{
-    mech_system *m = L->m;
-    double kr = L->kr_t[k];
-    if (stiffen && L->flips[k] >= L->o->solver.flips)
-        kr = fmax(kr, m->kr[k]);
-    if (stiffen && L->flips[k] < 255)
-        L->flips[k]++;
-    L->uv_ok = 0;
-    return mech_set_spring_kr(m, k, kn, ks, kr, !L->o->exact, L->x->msg, L->x->msglen);
-}
-
 /* Put the wanted tangents into K (low-rank factor updates, or a fresh
  * factorization when many change).  stiffen: within a restoration, a
  * spring whose tangent changed --solver-flips times already only rises (a
@@ -272,7 +235,7 @@ int large_apply_tangent(large_ctx *L, int stiffen)
         if (stiffen && L->flips[k] >= L->o->solver.flips)
             kn = fmax(kn, m->kn[k]), ks = fmax(ks, m->ks[k]);
         if (k >= L->nb0 && L->law.rolling_friction > 0 && L->kr_t[k] != m->kr[k]) {
-            int st = rolling_tangent(L, k, kn, ks, stiffen);
+            int st = large_rolling_tangent(L, k, kn, ks, stiffen);
             if (st)
                 return st;
             continue;
