@@ -459,6 +459,37 @@ static void updated_geometry_case(int n)
     CHECK(gerr < 1e-6, "n %d: K's element gradients bn (with s, -s on the rotations) match "
           "central differences of dn on the deformed geometry (%.3g)", n, gerr);
     free(Up);
+    /* equilibrium on the deformed geometry under the biaxial load: the
+     * restoration's state, and its internal force rebuilt from the
+     * element forces on K's gradients (large_put_geometry's, not eval's)
+     * against the external load, dof by dof */
+    memset(L->U, 0, m.ndof * sizeof *L->U);
+    L->lambda = 0.05;
+    restore_info ri;
+    int st = large_restore(L, &ri);
+    double res = large_eval(L, L->U, L->lambda);
+    large_put_geometry(L);
+    double *fi = calloc(m.ndof, sizeof *fi), num = 0, den = 0;
+    for (size_t k = 0; k < L->nb; k++) {
+        const int64_t *sd = m.sdof + 6 * k;
+        for (int p = 0; m.active[k] && p < 6; p++)
+            if (sd[p] >= 0)
+                fi[sd[p]] += L->fn[k] * m.bn[6 * k + p] + L->fs[k] * m.bs[6 * k + p];
+    }
+    for (size_t p = 0; p < m.npin; p++)
+        fi[m.pin_dof[p]] += m.pin_k[p] * L->U[m.pin_dof[p]];
+    for (size_t j = 0; j < m.ndof; j++) {
+        double fe = L->lambda * m.F[j];
+        num += (fe - fi[j]) * (fe - fi[j]), den += fe * fe;
+    }
+    CHECK(st == 0 && res <= 1e-10 && sqrt(num / den) <= 1e-9,
+          "n %d: equilibrium restored under the load (exit %d, |R| / |F| %.3g; from the element "
+          "forces on K's gradients %.3g)", n, st, res, sqrt(num / den));
+    double turn = 0;
+    for (size_t k = lo; k < hi; k++)
+        turn = fmax(turn, fabs(L->dn[k] - L->dn[lo]));
+    CHECK(turn > 0, "... with the elements of the interface loaded unequally (%.3g)", turn);
+    free(fi);
     free(U);
     updated_stop(&c, &m);
     mech_free(&m);
