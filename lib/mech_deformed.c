@@ -89,8 +89,8 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
     GROW(m->tension_side, 1), GROW(m->shear_failures, 1), GROW(m->nx, 1), GROW(m->ny, 1);
     GROW(m->cx, 1), GROW(m->cy, 1), GROW(m->sdof, 6), GROW(m->bn, 6), GROW(m->bs, 6);
     GROW(m->kr0, 1), GROW(m->kr, 1);
-    if (m->offset) /* the flat joint's offsets: a contact has none */
-        GROW(m->offset, 1);
+    if (m->offset) /* the flat joint's offsets and joints: a contact has neither */
+        GROW(m->offset, 1), GROW(m->joint, 1);
 #undef GROW
     for (size_t i = 0; i < n; i++) {
         size_t k = m->nbond + i;
@@ -99,8 +99,8 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
         m->kn0[k] = kn0[i], m->ks0[k] = ks0[i], m->kn[k] = m->ks[k] = 0;
         m->state[k] = state, m->tension_side[k] = 1, m->shear_failures[k] = 0;
         m->kr0[k] = m->kr[k] = 0;
-        if (m->offset)
-            m->offset[k] = 0;
+        if (m->offset) /* no joint: degrade_count_joint's scan stops at it */
+            m->offset[k] = 0, m->joint[k] = -1;
         int64_t *d = m->sdof + 6 * k;
         for (int p = 0; p < 3; p++)
             d[p] = m->gdof[a[i]] + p, d[3 + p] = m->gdof[b[i]] + p;
