@@ -14,6 +14,7 @@
 
 #include "bond.h"
 #include "cement.h"
+#include "joint.h"
 #include "kvfile.h"
 
 static const char *const prop_names[CAL_NPROP] = {
@@ -188,24 +189,49 @@ static dem_status rock_range(rock_file *r, kv_file *k, char *err, size_t errlen)
     return DEM_OK;
 }
 
-/* model paper|frictional, confined_path constant|proportional, at k->where. */
+/* model paper|frictional|flat-joint (BOND_MODEL_CHOICES), confined_path
+ * constant|proportional, at k->where. */
 static dem_status rock_choice(rock_file *r, kv_file *k, const char *key, int *seen, char *err,
                               size_t errlen)
 {
     const char *w = k->where;
     char *val = kv_word(k), *extra = kv_word(k);
     int is_model = strcmp(key, "model") == 0;
-    const char *a = is_model ? "paper" : "constant", *b = is_model ? "frictional" : "proportional";
     if ((*seen)++)
         return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", w, key);
-    if (!val || (strcmp(val, a) != 0 && strcmp(val, b) != 0) || extra)
-        return dem_fail(err, errlen, DEM_EDATA, "%s: %s: '%s%s%s' is not %s or %s", w, key,
-                        val ? val : "", extra ? " " : "", extra ? extra : "", a, b);
-    int v = strcmp(val, b) == 0;
+    int v = !val || extra                        ? -1
+            : is_model                           ? bond_model_index(val)
+            : strcmp(val, "constant") == 0       ? CAL_PATH_CONSTANT
+            : strcmp(val, "proportional") == 0   ? CAL_PATH_PROPORTIONAL
+                                                 : -1;
+    if (v < 0)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: %s: '%s%s%s' is not %s", w, key,
+                        val ? val : "", extra ? " " : "", extra ? extra : "",
+                        is_model ? "paper, frictional or flat-joint" : "constant or proportional");
     if (is_model)
-        r->model = v ? BOND_MODEL_FRICTIONAL : BOND_MODEL_PAPER;
+        r->model = v, r->model_line = k->line;
     else
-        r->confined_path = v ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
+        r->confined_path = v, r->confined_path_line = k->line;
+    return DEM_OK;
+}
+
+/* joint_elements N (model flat-joint: an integer in [JOINT_ELEMENTS_MIN,
+ * MAX], assemble --joint-elements' range), at k->where. */
+static dem_status rock_joint_elements(rock_file *r, kv_file *k, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    double v;
+    if (r->joint_elements_line)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key joint_elements given twice (first at "
+                        "line %ld)", w, r->joint_elements_line);
+    if (!val || extra || dem_parse_double(val, strlen(val), &v) != 0 || v != floor(v) ||
+        v < JOINT_ELEMENTS_MIN || v > JOINT_ELEMENTS_MAX)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s: joint_elements must be an integer in [" JOINT_ELEMENTS_RANGE
+                        "], not '%s%s%s'", w, val ? val : "", extra ? " " : "",
+                        extra ? extra : "");
+    r->joint_elements = (int)v, r->joint_elements_line = k->line;
     return DEM_OK;
 }
 
@@ -245,7 +271,7 @@ static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_
     } else
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: unknown key '%s' (known: name target missing range model "
-                        "confined_path cement_ratio start_g_over_e start_cs_over_ct cg_over_ct "
+                        "joint_elements confined_path cement_ratio start_g_over_e start_cs_over_ct cg_over_ct "
                         "stiffness_unit_gpa length_unit_mm viscosity_mpa_s layer_thickness_mm)",
                         w, key);
     return st;
@@ -254,7 +280,6 @@ static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_
 typedef struct {
     rock_file *r;
     int nt, seen_key[8], seen_model, seen_path;
-    long path_line;
 } rock_ctx;
 
 /* One line of a rock file: target, missing, range, model, confined_path or a key. */
@@ -267,10 +292,10 @@ static dem_status rock_line(void *vctx, kv_file *k, const char *key, char *err, 
         return rock_range(c->r, k, err, errlen);
     if (strcmp(key, "model") == 0)
         return rock_choice(c->r, k, key, &c->seen_model, err, errlen);
-    if (strcmp(key, "confined_path") == 0) {
-        c->path_line = k->line;
+    if (strcmp(key, "confined_path") == 0)
         return rock_choice(c->r, k, key, &c->seen_path, err, errlen);
-    }
+    if (strcmp(key, "joint_elements") == 0)
+        return rock_joint_elements(c->r, k, err, errlen);
     if (strcmp(key, "missing") == 0) {
         char *rest = kv_rest(k);
         if (!rest)
@@ -283,6 +308,25 @@ static dem_status rock_line(void *vctx, kv_file *k, const char *key, char *err, 
     return rock_key(c->r, k, key, c->seen_key, err, errlen);
 }
 
+/* The confined path of r's model: the rock file's line, else the model's
+ * default.  The frozen-geometry frictional and flat-joint models run under
+ * proportional loading only (event_options_check): their confined tests
+ * hold sigma1 / sigma3, and a confined_path constant line is refused. */
+static dem_status rock_confined_path(rock_file *r, char *err, size_t errlen)
+{
+    int coulomb = r->model == BOND_MODEL_FRICTIONAL || r->model == BOND_MODEL_FLAT_JOINT;
+    if (!r->confined_path_line)
+        r->confined_path = coulomb ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
+    else if (coulomb && r->confined_path == CAL_PATH_CONSTANT)
+        return dem_fail(err, errlen, DEM_EDATA,
+                        "%s:%ld: confined_path constant: the %s model runs under proportional "
+                        "loading only in the frozen geometry (docs/MODEL-%s.md; the updated loop "
+                        "is not used for calibration): confined_path proportional",
+                        r->path, r->confined_path_line, bond_model_name(r->model),
+                        bond_model_name(r->model));
+    return DEM_OK;
+}
+
 dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
 {
     memset(r, 0, sizeof *r);
@@ -292,7 +336,7 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
     cement_params_defaults(&cp);
     r->cement_ratio = cp.ratio;
     r->start_g_over_e = 2, r->start_cs_over_ct = 2, r->cg_over_ct = 8; /* Table 2's ratios */
-    r->model = BOND_MODEL_PAPER, r->confined_path = -1;
+    r->model = BOND_MODEL_PAPER, r->confined_path = CAL_PATH_CONSTANT;
     rock_ctx c = {.r = r};
     long lines;
     dem_status st = kv_read(path, "demrock-rock", "rock", rock_line, &c, &lines, err, errlen);
@@ -305,18 +349,12 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
                       "%s:%ld: impossible: tensile strength %g MPa is not below the UCS %g MPa "
                       "(line %ld)", path, r->t[CAL_TENSILE].line, r->t[CAL_TENSILE].value,
                       r->t[CAL_UCS].value, r->t[CAL_UCS].line);
-    /* the frozen-geometry frictional model runs proportional loading only
-     * (event_options_check): its confined tests hold sigma1 / sigma3 */
-    if (r->confined_path < 0)
-        r->confined_path =
-            r->model == BOND_MODEL_FRICTIONAL ? CAL_PATH_PROPORTIONAL : CAL_PATH_CONSTANT;
-    else if (st == DEM_OK && r->model == BOND_MODEL_FRICTIONAL &&
-             r->confined_path == CAL_PATH_CONSTANT)
+    if (st == DEM_OK && r->joint_elements_line && r->model != BOND_MODEL_FLAT_JOINT)
         st = dem_fail(err, errlen, DEM_EDATA,
-                      "%s:%ld: confined_path constant: the frictional model runs under "
-                      "proportional loading only in the frozen geometry (docs/MODEL-frictional.md; "
-                      "the updated loop is not used for calibration): confined_path proportional",
-                      path, c.path_line);
+                      "%s:%ld: joint_elements needs the line model flat-joint", path,
+                      r->joint_elements_line);
+    if (st == DEM_OK)
+        st = rock_confined_path(r, err, errlen);
     for (int p = 0; p < CAL_NPROP; p++)
         if (!r->range[p].set && cal_default_range(p, &r->range[p].lo, &r->range[p].hi)) {
             r->range[p].set = 1, r->range[p].line = 0;
@@ -326,6 +364,30 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
     if (!r->name[0])
         snprintf(r->name, sizeof r->name, "rock");
     return st;
+}
+
+dem_status rock_apply_options(rock_file *r, int model_given, int model, int joint_elements,
+                              char *err, size_t errlen)
+{
+    if (model_given && r->model_line && model != r->model)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--model %s: the rock file %s:%ld names model %s (leave out --model, or "
+                        "give --model %s)", bond_model_name(model), r->path, r->model_line,
+                        bond_model_name(r->model), bond_model_name(r->model));
+    if (model_given)
+        r->model = model;
+    if (joint_elements > 0 && r->model != BOND_MODEL_FLAT_JOINT)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--joint-elements needs the model flat-joint "
+                        "(--model flat-joint, or the rock file's model line)");
+    if (joint_elements > 0 && r->joint_elements_line)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--joint-elements %d: the rock file %s:%ld sets joint_elements %d (leave "
+                        "out one of them)", joint_elements, r->path, r->joint_elements_line,
+                        r->joint_elements);
+    if (joint_elements > 0)
+        r->joint_elements = joint_elements;
+    dem_status st = rock_confined_path(r, err, errlen);
+    return st == DEM_EDATA ? DEM_EUSAGE : st; /* a --model the path line does not allow */
 }
 
 /* ------------------------------------------------------------------ options */

@@ -95,8 +95,14 @@ typedef struct {
     double start_g_over_e, start_cs_over_ct, cg_over_ct; /* start of the search; Cg/Ct held */
     int nmissing;
     char missing[CAL_MISSING_MAX][200]; /* "name: why" of the values the literature lacks */
-    int model;             /* BOND_MODEL_* (rock file "model paper|frictional") */
+    int model;             /* BOND_MODEL_* (rock file "model paper|frictional|flat-joint") */
+    long model_line;       /* its line (0: no model line, the paper's model) */
+    /* "joint_elements N" (model flat-joint only): the elements per interface
+     * of every specimen (0: assemble's default, JOINT_ELEMENTS_DEFAULT) */
+    int joint_elements;
+    long joint_elements_line;
     int confined_path;     /* CAL_PATH_* of the confined tests */
+    long confined_path_line; /* its line (0: the model's default) */
     cal_range range[CAL_NPROP];
     /* k_ratio_hydrostatic@P: k / k0 at hydrostatic pressure P (MPa), one line
      * per pressure, increasing order not required */
@@ -111,6 +117,14 @@ int cal_default_range(int p, double *lo, double *hi);
  * unit or source, a unit that is not the property's, an impossible value,
  * a target whose test this build cannot run, or no target at all. */
 dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen);
+/* calibrate --model M (model_given) and --joint-elements N (> 0) on a rock
+ * file read by rock_read: the rock file's model line, when it has one,
+ * must be M (DEM_EUSAGE otherwise: its targets and keys are that model's),
+ * and N is the flat-joint model's (DEM_EUSAGE with another model, or with
+ * a joint_elements line of the file); the confined path's default follows
+ * the model.  DEM_OK, or the status with a message. */
+dem_status rock_apply_options(rock_file *r, int model_given, int model, int joint_elements,
+                              char *err, size_t errlen);
 
 /* The specimens and how they are loaded. */
 typedef struct {
@@ -125,6 +139,10 @@ typedef struct {
     int confined;              /* cal_predict: also the confined test (friction, cohesion) */
     double hydro_mpa;          /* cal_predict: > 0, also k at this hydrostatic pressure, MPa */
     int model;                 /* cal_predict: BOND_MODEL_* (calibrate --model) */
+    /* cal_predict: elements per interface of the flat-joint model
+     * (calibrate --joint-elements; 0: the material file's joint_elements,
+     * else assemble's default).  cal_calibrate takes the rock file's. */
+    int joint_elements;
     int confined_path;         /* cal_predict: CAL_PATH_* (-1: the model's default) */
     void (*progress_fn)(void *arg, const char *line, int end);
     void *progress_arg;
@@ -178,6 +196,7 @@ typedef struct {
     int nkr;                         /* k_ratio_hydrostatic targets run */
     double kr_mean[CAL_NKR], kr_sd[CAL_NKR], kr_predicted[CAL_NKR];
     int model, confined_path;        /* what ran */
+    int joint_elements;              /* elements per interface that ran (flat-joint; else 0) */
     double q_mean, c0_mean_mpa;      /* the envelope fitted to the seeds' mean peaks */
 } cal_result;
 /* The Mohr-Coulomb line sigma1 = q sigma3 + C0 through n points (s3, s1)
@@ -247,7 +266,8 @@ typedef struct {
     const char *rock_path;    /* the rock file (NULL with predict) */
     const char *predict;      /* --predict MATERIAL */
     const char *out_dir, *material_out, *rock_out; /* --out, --material, --rock-out */
-    int model_given; /* --model given (else --predict's material file's model line decides) */
+    int model_given; /* --model given (else the rock file's or --predict's material file's
+                      * model line decides) */
 } calibrate_request;
 /* The run, its tables and files (each under a registered temporary,
  * renamed together when everything succeeded), the range warnings on

@@ -29,6 +29,7 @@ typedef struct {
     const cal_options *o;
     double cement_ratio;
     int model, confined_path; /* BOND_MODEL_*, CAL_PATH_* */
+    int joint_elements;       /* the flat-joint model's (0: assemble's default) */
     dem_units units;
     cal_lab_specimen *sp;
     int nsp;

@@ -78,11 +78,14 @@ dem_status cal_lab_make_specimens(cal_lab *L)
 }
 
 /* Table 2's bond material under the cal_lab's model, as assemble's options
- * give it (the frictional model's friction slope is assemble's rule). */
+ * give it (the frictional model's friction slope is assemble's rule; the
+ * flat joint's elements per interface, 0: assemble's default). */
 void cal_lab_material(const cal_lab *L, bond_material *mat)
 {
     bond_material_defaults(mat);
     mat->model = L->model;
+    if (L->model == BOND_MODEL_FLAT_JOINT)
+        mat->joint_elements = L->joint_elements;
 }
 
 void cal_lab_free(cal_lab *L)

@@ -16,6 +16,7 @@
 
 #include "bond.h"
 #include "cement.h"
+#include "joint.h"
 
 /* The search state: shape -> closed-form scales -> predicted means. */
 typedef struct {
@@ -160,6 +161,15 @@ static double nm_f(const gsl_vector *v, void *arg)
     return evaluate(a->x, g, s);
 }
 
+/* The elements per interface the lab's specimens have: the flat-joint
+ * model's (its default when none is given), 0 for the other models. */
+static int cal_joint_elements(const cal_lab *L)
+{
+    if (L->model != BOND_MODEL_FLAT_JOINT)
+        return 0;
+    return L->joint_elements > 0 ? L->joint_elements : JOINT_ELEMENTS_DEFAULT;
+}
+
 /* The envelope of the seeds' mean confined peaks (q_mean, C0 in MPa). */
 static void envelope_of_means(const cal_lab *L, cal_result *res)
 {
@@ -182,6 +192,7 @@ static void envelope_of_means(const cal_lab *L, cal_result *res)
 static void result_common(cal_lab *L, cal_result *res, double t0)
 {
     res->model = L->model, res->confined_path = L->confined_path;
+    res->joint_elements = cal_joint_elements(L);
     envelope_of_means(L, res);
     res->runs = L->runs;
     res->seconds = dem_seconds() - t0;
@@ -196,6 +207,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
     memset(res, 0, sizeof *res);
     cal_lab L = {.o = o, .cement_ratio = r->cement_ratio, .units = r->units, .err = err,
              .errlen = errlen, .model = r->model, .confined_path = r->confined_path,
+             .joint_elements = r->joint_elements,
              .probe_confined = r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set,
              .probe_hydrostatic = r->t[CAL_K_HYDRO].set || r->nkr > 0 || o->k_pressure};
     dem_status st = cal_lab_make_specimens(&L);
@@ -257,6 +269,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         m->Ct = x->a * x->Ct0, m->Cs = x->a * s * x->Ct0, m->Cg = x->a * r->cg_over_ct * x->Ct0;
         m->cement_ratio = r->cement_ratio;
         m->model = r->model; /* recorded as the material file's model line */
+        m->joint_elements = cal_joint_elements(&L); /* and the flat joint's elements */
         m->radius_factor = x->cr, m->length_factor = 1;
         m->have_units = 1, m->units = r->units;
         res->identified[CALP_STIFFNESS] = r->t[CAL_E50].set;
@@ -322,6 +335,7 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
     cement_params_defaults(&cp);
     cal_lab L = {.o = o, .cement_ratio = m->cement_ratio > 0 ? m->cement_ratio : cp.ratio,
              .err = err, .errlen = errlen, .model = o->model,
+             .joint_elements = m->joint_elements,
              .confined_path = o->confined_path >= 0 ? o->confined_path
                               : o->model != BOND_MODEL_PAPER ? CAL_PATH_PROPORTIONAL
                                                                  : CAL_PATH_CONSTANT,

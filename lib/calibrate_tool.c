@@ -183,6 +183,17 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
                             bond_model_name(mp.model), bond_model_name(mp.model));
         if (mp.model >= 0)
             co.model = mp.model;
+        /* --joint-elements: the flat joint's, and not beside the file's own line */
+        if (co.joint_elements > 0 && co.model != BOND_MODEL_FLAT_JOINT)
+            return dem_fail(err, errlen, DEM_EUSAGE, "--joint-elements needs the model "
+                            "flat-joint (--model flat-joint, or the material file's model line)");
+        if (co.joint_elements > 0 && mp.joint_elements > 0)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--joint-elements %d: the material file %s:%ld sets joint_elements "
+                            "%d (leave out one of them)", co.joint_elements, rq->predict,
+                            mp.joint_elements_line, mp.joint_elements);
+        if (co.joint_elements > 0)
+            mp.joint_elements = co.joint_elements;
         if (rq->out_dir &&
             !(curves = open_table(rq->out_dir, "curves.tsv", tmp_c, sizeof tmp_c, err, errlen,
                                   &st)))
@@ -192,6 +203,9 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
         *rock = xcalloc(1, sizeof **rock);
         if (rock_read(rq->rock_path, *rock, err, errlen) != DEM_OK)
             return DEM_EDATA;
+        if ((st = rock_apply_options(*rock, rq->model_given, rq->co.model, rq->co.joint_elements,
+                                     err, errlen)) != DEM_OK)
+            return st;
         if (rq->out_dir &&
             (!(curves = open_table(rq->out_dir, "curves.tsv", tmp_c, sizeof tmp_c, err, errlen,
                                    &st)) ||

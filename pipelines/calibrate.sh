@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # make calibrate ROCK=name: calibrate the micro-parameters to a rock file
 # (fixtures/rocks/ROCK.rock), then draw the calibrated curves against the
-# targets.  Usage: calibrate.sh BIN ROCKFILE OUTDIR SEEDS GRAINS
+# targets.  Usage: calibrate.sh BIN ROCKFILE OUTDIR SEEDS GRAINS [MODEL]
+#   MODEL (make calibrate MODEL=flat-joint): calibrate --model MODEL, the
+#     material model of every specimen (empty: the rock file's model line)
 #   OUTDIR/material.txt  the material file (assemble --material reads it)
 #   OUTDIR/summary.tsv   calibrate's key<TAB>value summary
 #   OUTDIR/achieved.tsv, seeds.tsv, curves.tsv, search.tsv, k-pressure.tsv  its tables
@@ -20,10 +22,12 @@
 #     seed sd, z and flag per target, the parameters, the unidentified ones
 # Files are written under temporary names and renamed when complete.
 set -euo pipefail
-BIN=$1 ROCK=$2 OUT=$3 SEEDS=$4 GRAINS=$5
+BIN=$1 ROCK=$2 OUT=$3 SEEDS=$4 GRAINS=$5 MODEL=${6:-}
 GNUPLOT=${GNUPLOT:-gnuplot}
 mkdir -p "$OUT"
-"$BIN/calibrate" --seeds "$SEEDS" --grains "$GRAINS" --out "$OUT" \
+model=() mtitle=""
+[ -n "$MODEL" ] && model=(--model "$MODEL") mtitle=", model $MODEL"
+"$BIN/calibrate" --seeds "$SEEDS" --grains "$GRAINS" --out "$OUT" "${model[@]}" \
     --material "$OUT/material.txt.part" "$ROCK" > "$OUT/summary.tsv.part" 2> "$OUT/warnings.txt" ||
     { cat "$OUT/warnings.txt" >&2; rm -f "$OUT/summary.tsv.part" "$OUT/material.txt.part"; exit 1; }
 cat "$OUT/warnings.txt" >&2  # the range flags (calibrate: ROCK:LINE: ... outside the range)
@@ -54,7 +58,7 @@ for term in "pngcairo size 1200,500" "pdfcairo size 12in,5in"; do
     t=$tmp; [[ $term == pdf* ]] && t=$tmpv
     cat > "$OUT/calibration.gp" <<GP
 set terminal $term; set output '$t'
-set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock), seeds $SEEDS, $GRAINS grains' noenhanced
+set multiplot layout 1,2 title 'calibrate: $(basename "$ROCK" .rock)$mtitle, seeds $SEEDS, $GRAINS grains' noenhanced
 set tmargin 4  # the panel titles below the figure's, not under it
 set datafile separator '\t'; set key top left
 set xlabel '$xlab'; set ylabel '$ylab'

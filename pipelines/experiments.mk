@@ -631,7 +631,8 @@ Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
   make calibrate ROCK=<name>   calibrate to fixtures/rocks/<name>.rock (CAL_SEEDS $(CAL_SEEDS),
                                CAL_GRAINS $(CAL_GRAINS)): material file, tables, figures and
                                REPORT.md in $(R)/calibrate/<name>/ (rocks: berea castlegate
-                               bentheimer excavation kernriver saltwash)
+                               bentheimer excavation kernriver saltwash); MODEL=paper|frictional|
+                               flat-joint: under that model, in $(R)/calibrate/<name>-<model>/
   make lab-tests [MATERIAL=f]  unconfined compression, direct tension, k0 with a material file
   make help                    this list
 Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the paper's
@@ -670,19 +671,23 @@ help:
 # curves.tsv, search.tsv, confined.tsv, calibration.png, envelope.png (with a
 # friction-angle target), k-pressure.tsv and k-pressure.png (the predicted k
 # against hydrostatic pressure over the measured k/k0), and REPORT.md.
+# make calibrate ROCK=berea MODEL=flat-joint: every specimen under that
+# material model (calibrate --model; docs/MODEL-calibration.md), in
+# $(R)/calibrate/$(ROCK)-$(MODEL)/; MODEL unset: the rock file's model line.
 # make lab-tests MATERIAL=FILE: the standard tests (unconfined compression,
 # direct tension, k0) with a material file (default: Table 2) in $(R)/lab-tests/.
 ROCK       ?= castlegate
 CAL_SEEDS  ?= 1-8
 CAL_GRAINS ?= 650
 MATERIAL   ?=
-CAL_DIR    := $(R)/calibrate/$(ROCK)
+MODEL      ?=
+CAL_DIR    := $(R)/calibrate/$(ROCK)$(if $(MODEL),-$(MODEL))
 .PHONY: calibrate lab-tests
 calibrate: $(CAL_DIR)/calibration.png
 	@echo "calibrate: the report is $(CAL_DIR)/REPORT.md"
 $(CAL_DIR)/calibration.png: fixtures/rocks/$(ROCK).rock $(BIN)/calibrate pipelines/calibrate.sh \
 		pipelines/calibrate-report.sh
-	bash pipelines/calibrate.sh $(BIN) $< $(CAL_DIR) '$(CAL_SEEDS)' $(CAL_GRAINS)
+	bash pipelines/calibrate.sh $(BIN) $< $(CAL_DIR) '$(CAL_SEEDS)' $(CAL_GRAINS) $(MODEL)
 lab-tests: $(BIN)/calibrate
 	@mkdir -p $(R)/lab-tests
 	$(if $(MATERIAL),,printf 'demrock-material 1\n# Table 2\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > $(R)/lab-tests/table2.txt)

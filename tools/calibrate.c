@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "calibrate.h"
+#include "joint.h"
 #include "modules.h"
 #include "opt.h"
 #include "tool.h"
@@ -64,9 +65,13 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
          "--predict: also k at this hydrostatic pressure, MPa (k_hydrostatic@P in --rock-out)",
          1e-300, 1e300, NULL},
         {"model", OPT_CHOICE, &co->model, "paper",
-         "--predict: the material model (assemble --model; a rock file names its own with a "
-         "model line, and so does a calibrated material file, whose line is the default)", 0,
-         -1, BOND_MODEL_CHOICES},
+         "the material model of every specimen (assemble --model; the default is the rock "
+         "file's model line, or --predict's material file's; a line naming another model is "
+         "an error)", 0, -1, BOND_MODEL_CHOICES},
+        {"joint-elements", OPT_INT, &co->joint_elements, NULL,
+         "the flat-joint model's elements per interface (assemble --joint-elements; default: "
+         "the rock file's or material file's joint_elements line, else "
+         JOINT_ELEMENTS_DEFAULT_STR ")", JOINT_ELEMENTS_MIN, JOINT_ELEMENTS_MAX, NULL},
         {"confined-path", OPT_CHOICE, &a->confined_path, "default",
          "--predict --confined: sigma3 held (constant) or sigma1/sigma3 held (proportional; "
          "default: proportional for the frictional and flat-joint models, constant for the "
@@ -93,7 +98,8 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         "achieved.tsv; docs/MODEL-calibration.md).  A seed without a load-bearing path (a "
         "test's exit 3 before any event) is left out, said on stderr and in the summary "
         "(seeds_left_out); the run exits 3 only when every seed is.  The material file records "
-        "the model (model paper|frictional).  Progress on a terminal.",
+        "the model (model paper|frictional|flat-joint, and the flat joint's joint_elements).  "
+        "Progress on a terminal.",
         opts, 1};
     char *pos[1] = {NULL};
     int npos = opt_parse(&table, argc, argv, pos);
@@ -118,14 +124,15 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
     co->confined_path = a->confined_path == 0 ? -1
                         : a->confined_path == 1 ? CAL_PATH_CONSTANT
                                                 : CAL_PATH_PROPORTIONAL;
-    if (!a->predict && (opt_given(argc, argv, "model") || opt_given(argc, argv, "confined-path")))
-        die(EXIT_USAGE, "--model and --confined-path need --predict (a rock file names its "
-            "own: model, confined_path lines)");
+    if (!a->predict && opt_given(argc, argv, "confined-path"))
+        die(EXIT_USAGE, "--confined-path needs --predict (a rock file names its own: a "
+            "confined_path line)");
     if (a->confined_path && !co->confined)
         die(EXIT_USAGE, "--confined-path needs --confined");
-    if (co->model == BOND_MODEL_FRICTIONAL && co->confined_path == CAL_PATH_CONSTANT)
-        die(EXIT_USAGE, "--confined-path constant: the frictional model runs under proportional "
-            "loading only in the frozen geometry (docs/MODEL-frictional.md)");
+    if (co->model != BOND_MODEL_PAPER && co->confined_path == CAL_PATH_CONSTANT)
+        die(EXIT_USAGE, "--confined-path constant: the %s model runs under proportional "
+            "loading only in the frozen geometry (docs/MODEL-%s.md)", bond_model_name(co->model),
+            bond_model_name(co->model));
 }
 
 int main(int argc, char **argv)
