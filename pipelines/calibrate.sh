@@ -5,6 +5,8 @@
 # targets.  Usage: calibrate.sh BIN ROCKFILE OUTDIR SEEDS GRAINS [MODEL]
 #   MODEL (make calibrate MODEL=flat-joint): calibrate --model MODEL, the
 #     material model of every specimen (empty: the rock file's model line)
+#   CAL_OPTS (environment; make calibrate CAL_OPTS=...): further calibrate
+#     options, split at blanks (--max-evals 5 --joint-elements 8)
 #   OUTDIR/material.txt  the material file (assemble --material reads it)
 #   OUTDIR/summary.tsv   calibrate's key<TAB>value summary
 #   OUTDIR/achieved.tsv, seeds.tsv, curves.tsv, search.tsv, k-pressure.tsv  its tables
@@ -25,9 +27,10 @@ set -euo pipefail
 BIN=$1 ROCK=$2 OUT=$3 SEEDS=$4 GRAINS=$5 MODEL=${6:-}
 GNUPLOT=${GNUPLOT:-gnuplot}
 mkdir -p "$OUT"
-model=() mtitle=""
+model=() mtitle="" opts=()
 [ -n "$MODEL" ] && model=(--model "$MODEL") mtitle=", model $MODEL"
-"$BIN/calibrate" --seeds "$SEEDS" --grains "$GRAINS" --out "$OUT" "${model[@]}" \
+read -r -a opts <<< "${CAL_OPTS:-}"
+"$BIN/calibrate" --seeds "$SEEDS" --grains "$GRAINS" --out "$OUT" "${model[@]}" "${opts[@]}" \
     --material "$OUT/material.txt.part" "$ROCK" > "$OUT/summary.tsv.part" 2> "$OUT/warnings.txt" ||
     { cat "$OUT/warnings.txt" >&2; rm -f "$OUT/summary.tsv.part" "$OUT/material.txt.part"; exit 1; }
 cat "$OUT/warnings.txt" >&2  # the range flags (calibrate: ROCK:LINE: ... outside the range)

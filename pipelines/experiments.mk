@@ -632,7 +632,8 @@ Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
                                CAL_GRAINS $(CAL_GRAINS)): material file, tables, figures and
                                REPORT.md in $(R)/calibrate/<name>/ (rocks: berea castlegate
                                bentheimer excavation kernriver saltwash); MODEL=paper|frictional|
-                               flat-joint: under that model, in $(R)/calibrate/<name>-<model>/
+                               flat-joint: under that model, in $(R)/calibrate/<name>-<model>/;
+                               CAL_OPTS: further calibrate options (--max-evals 5)
   make lab-tests [MATERIAL=f]  unconfined compression, direct tension, k0 with a material file
   make help                    this list
 Knobs: GRAINS (specimen size of every case: N grains at aspect 1:2; default the paper's
@@ -674,6 +675,8 @@ help:
 # make calibrate ROCK=berea MODEL=flat-joint: every specimen under that
 # material model (calibrate --model; docs/MODEL-calibration.md), in
 # $(R)/calibrate/$(ROCK)-$(MODEL)/; MODEL unset: the rock file's model line.
+# CAL_OPTS: further calibrate options (e.g. --max-evals 5, --joint-elements 8);
+# as with CAL_SEEDS, a changed value does not redo a finished calibration.
 # make lab-tests MATERIAL=FILE: the standard tests (unconfined compression,
 # direct tension, k0) with a material file (default: Table 2) in $(R)/lab-tests/.
 ROCK       ?= castlegate
@@ -681,13 +684,14 @@ CAL_SEEDS  ?= 1-8
 CAL_GRAINS ?= 650
 MATERIAL   ?=
 MODEL      ?=
+CAL_OPTS   ?=
 CAL_DIR    := $(R)/calibrate/$(ROCK)$(if $(MODEL),-$(MODEL))
 .PHONY: calibrate lab-tests
 calibrate: $(CAL_DIR)/calibration.png
 	@echo "calibrate: the report is $(CAL_DIR)/REPORT.md"
 $(CAL_DIR)/calibration.png: fixtures/rocks/$(ROCK).rock $(BIN)/calibrate pipelines/calibrate.sh \
 		pipelines/calibrate-report.sh
-	bash pipelines/calibrate.sh $(BIN) $< $(CAL_DIR) '$(CAL_SEEDS)' $(CAL_GRAINS) $(MODEL)
+	$(if $(CAL_OPTS),CAL_OPTS='$(CAL_OPTS)' )bash pipelines/calibrate.sh $(BIN) $< $(CAL_DIR) '$(CAL_SEEDS)' $(CAL_GRAINS)$(if $(MODEL), $(MODEL))
 lab-tests: $(BIN)/calibrate
 	@mkdir -p $(R)/lab-tests
 	$(if $(MATERIAL),,printf 'demrock-material 1\n# Table 2\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > $(R)/lab-tests/table2.txt)

@@ -22,9 +22,9 @@ bad rorder "2: range ucs: LO 250 is not below HI 1" 'demrock-rock 1' 'range ucs 
 bad runit "2: range e50: unit 'MPa', expected GPa" 'demrock-rock 1' 'range e50 0.1 30 MPa x' "$T"
 bad rsource "2: range ucs: no source (cite where the range comes from)" 'demrock-rock 1' 'range ucs 1 250 MPa' "$T"
 bad rtwice "3: range ucs given twice (first at line 2)" 'demrock-rock 1' 'range ucs 1 250 MPa x' 'range ucs 1 200 MPa y' "$T"
-# ---- model paper|frictional, confined_path constant|proportional ----
-bad model "2: model: 'plastic' is not paper or frictional" 'demrock-rock 1' 'model plastic' "$T"
-bad model2 "2: model: 'paper frictional' is not paper or frictional" 'demrock-rock 1' 'model paper frictional' "$T"
+# ---- model paper|frictional|flat-joint, confined_path constant|proportional ----
+bad model "2: model: 'plastic' is not paper, frictional or flat-joint" 'demrock-rock 1' 'model plastic' "$T"
+bad model2 "2: model: 'paper frictional' is not paper, frictional or flat-joint" 'demrock-rock 1' 'model paper frictional' "$T"
 bad modeltwice "3: key model given twice" 'demrock-rock 1' 'model paper' 'model frictional' "$T"
 bad path "2: confined_path: 'held' is not constant or proportional" 'demrock-rock 1' 'confined_path held' "$T"
 bad pathfric "3: confined_path constant: the frictional model runs under proportional loading only" \
@@ -134,7 +134,9 @@ check "confined.tsv: q = least-squares slope of the seed's peaks, friction_deg =
              exit bad || length(n)!=2 }' fr/confined.tsv
 expect_fail 2 "--confined-path constant: the frictional model runs under proportional loading only" \
     "$C" --predict t2.txt --model frictional --confined --confined-path constant --seeds 1
-expect_fail 2 "--model and --confined-path need --predict" "$C" --model frictional "$FIXTURES/rocks/berea.rock"
+expect_fail 2 "--confined-path needs --predict" "$C" --confined-path proportional "$FIXTURES/rocks/berea.rock"
+printf 'demrock-rock 1\nmodel frictional\ntarget ucs 20 2 MPa lab\n' > mfric.rock
+expect_fail 2 "--model paper: the rock file mfric.rock:2 names model frictional" "$C" --model paper mfric.rock
 expect_fail 2 "--confined-path needs --confined" "$C" --predict t2.txt --confined-path proportional --seeds 1
 # a friction-angle target the model cannot reach is reported with its z, not hidden
 printf 'demrock-rock 1\ntarget ucs 78.4 16 MPa lab\ntarget tensile 6.7 3.4 MPa lab\ntarget friction_angle 50 6 deg lab\n' > phi.rock
