@@ -200,6 +200,19 @@ static void result_common(cal_lab *L, cal_result *res, double t0)
     res->t_flow = L->t_flow;
 }
 
+/* The parameters r's targets identify (cal_result.identified). */
+static void set_identified(const rock_file *r, cal_result *res)
+{
+    res->identified[CALP_STIFFNESS] = r->t[CAL_E50].set;
+    res->identified[CALP_G_OVER_E] = cal_searched_g(r);
+    res->identified[CALP_STRENGTH] = r->t[CAL_UCS].set || r->t[CAL_TENSILE].set;
+    res->identified[CALP_CS_OVER_CT] = cal_searched_s(r);
+    res->identified[CALP_CG_OVER_CT] = 0;
+    res->identified[CALP_RADIUS] = r->t[CAL_K0].set;
+    res->identified[CALP_LENGTH] = 0;
+    res->identified[CALP_CEMENT] = 0;
+}
+
 dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *res, FILE *curves,
                          FILE *search, char *err, size_t errlen)
 {
@@ -272,14 +285,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         m->joint_elements = cal_joint_elements(&L); /* and the flat joint's elements */
         m->radius_factor = x->cr, m->length_factor = 1;
         m->have_units = 1, m->units = r->units;
-        res->identified[CALP_STIFFNESS] = r->t[CAL_E50].set;
-        res->identified[CALP_G_OVER_E] = cal_searched_g(r);
-        res->identified[CALP_STRENGTH] = r->t[CAL_UCS].set || r->t[CAL_TENSILE].set;
-        res->identified[CALP_CS_OVER_CT] = cal_searched_s(r);
-        res->identified[CALP_CG_OVER_CT] = 0;
-        res->identified[CALP_RADIUS] = r->t[CAL_K0].set;
-        res->identified[CALP_LENGTH] = 0;
-        res->identified[CALP_CEMENT] = 0;
+        set_identified(r, res);
         /* the check: the found parameters run for real (not the closed form) */
         bond_material mat;
         cal_lab_material(&L, &mat);
