@@ -183,6 +183,12 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
                             bond_model_name(mp.model), bond_model_name(mp.model));
         if (mp.model >= 0)
             co.model = mp.model;
+        if (co.model != BOND_MODEL_PAPER && co.confined_path == CAL_PATH_CONSTANT)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--confined-path constant: the material file %s:%ld is for the %s "
+                            "model, which runs under proportional loading only in the frozen "
+                            "geometry (docs/MODEL-%s.md)", rq->predict, mp.model_line,
+                            bond_model_name(co.model), bond_model_name(co.model));
         /* --joint-elements: the flat joint's, and not beside the file's own line */
         if (co.joint_elements > 0 && co.model != BOND_MODEL_FLAT_JOINT)
             return dem_fail(err, errlen, DEM_EUSAGE, "--joint-elements needs the model "

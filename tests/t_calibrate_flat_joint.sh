@@ -83,6 +83,8 @@ expect_fail 2 "--joint-elements 4: the material file fj2.txt:3 sets joint_elemen
     "$C" --predict fj2.txt --joint-elements 4 --seeds 1
 expect_fail 2 "--confined-path constant: the flat-joint model runs under proportional loading only" \
     "$C" --predict t2.txt --model flat-joint --confined --confined-path constant --seeds 1
+expect_fail 2 "--confined-path constant: the material file fj2.txt:2 is for the flat-joint model, which runs under proportional loading only" \
+    "$C" --predict fj2.txt --confined --confined-path constant --seeds 1
 expect_fail 2 "--confined-path needs --predict" "$C" --confined-path proportional plain.rock
 
 # ---- bad rock-file keys: exit 1, file:line, empty stdout ----
