@@ -99,6 +99,10 @@ dem_status bond_material_finish(bond_material *mat, mech_options *mo,
                             "--material %s sets %s: not with --%s", given->material_path,
                             mp->bending > 0 ? "bending" : "joint_elements",
                             mp->bending > 0 ? "bending" : "joint-elements");
+        if (mp->have_friction && given->friction)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--material %s sets friction: not with --friction",
+                            given->material_path);
         material_apply(mp, mat);
         if (mp->have_units)
             files->units = mp->units, files->have_units = 1;

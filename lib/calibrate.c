@@ -215,6 +215,23 @@ static dem_status rock_choice(rock_file *r, kv_file *k, const char *key, int *se
     return DEM_OK;
 }
 
+/* friction MU (models frictional and flat-joint: in [0, 10], assemble
+ * --friction's range), at k->where. */
+static dem_status rock_friction(rock_file *r, kv_file *k, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    double v;
+    if (r->friction_line)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key friction given twice (first at line "
+                        "%ld)", w, r->friction_line);
+    if (!val || extra || !parse_pos(val, &v) || !(v >= 0 && v <= 10))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: friction must be a number in [0, 10], not "
+                        "'%s%s%s'", w, val ? val : "", extra ? " " : "", extra ? extra : "");
+    r->have_friction = 1, r->friction = v, r->friction_line = k->line;
+    return DEM_OK;
+}
+
 /* joint_elements N (model flat-joint: an integer in [JOINT_ELEMENTS_MIN,
  * MAX], assemble --joint-elements' range), at k->where. */
 static dem_status rock_joint_elements(rock_file *r, kv_file *k, char *err, size_t errlen)
@@ -271,7 +288,7 @@ static dem_status rock_key(rock_file *r, kv_file *k, const char *key, int *seen_
     } else
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: unknown key '%s' (known: name target missing range model "
-                        "joint_elements confined_path cement_ratio start_g_over_e start_cs_over_ct cg_over_ct "
+                        "joint_elements friction confined_path cement_ratio start_g_over_e start_cs_over_ct cg_over_ct "
                         "stiffness_unit_gpa length_unit_mm viscosity_mpa_s layer_thickness_mm)",
                         w, key);
     return st;
@@ -296,6 +313,8 @@ static dem_status rock_line(void *vctx, kv_file *k, const char *key, char *err, 
         return rock_choice(c->r, k, key, &c->seen_path, err, errlen);
     if (strcmp(key, "joint_elements") == 0)
         return rock_joint_elements(c->r, k, err, errlen);
+    if (strcmp(key, "friction") == 0)
+        return rock_friction(c->r, k, err, errlen);
     if (strcmp(key, "missing") == 0) {
         char *rest = kv_rest(k);
         if (!rest)
@@ -353,6 +372,11 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
         st = dem_fail(err, errlen, DEM_EDATA,
                       "%s:%ld: joint_elements needs the line model flat-joint", path,
                       r->joint_elements_line);
+    if (st == DEM_OK && r->friction_line && r->model != BOND_MODEL_FRICTIONAL &&
+        r->model != BOND_MODEL_FLAT_JOINT)
+        st = dem_fail(err, errlen, DEM_EDATA,
+                      "%s:%ld: friction needs the line model frictional or flat-joint (the "
+                      "paper model has no contact friction)", path, r->friction_line);
     if (st == DEM_OK)
         st = rock_confined_path(r, err, errlen);
     for (int p = 0; p < CAL_NPROP; p++)
@@ -367,7 +391,7 @@ dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen)
 }
 
 dem_status rock_apply_options(rock_file *r, int model_given, int model, int joint_elements,
-                              char *err, size_t errlen)
+                              double friction, char *err, size_t errlen)
 {
     if (model_given && r->model_line && model != r->model)
         return dem_fail(err, errlen, DEM_EUSAGE,
@@ -386,6 +410,15 @@ dem_status rock_apply_options(rock_file *r, int model_given, int model, int join
                         r->joint_elements);
     if (joint_elements > 0)
         r->joint_elements = joint_elements;
+    if (friction >= 0 && r->model != BOND_MODEL_FRICTIONAL && r->model != BOND_MODEL_FLAT_JOINT)
+        return dem_fail(err, errlen, DEM_EUSAGE, "--friction needs the model frictional or "
+                        "flat-joint (--model, or the rock file's model line)");
+    if (friction >= 0 && r->friction_line)
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--friction %g: the rock file %s:%ld sets friction %g (leave out one of "
+                        "them)", friction, r->path, r->friction_line, r->friction);
+    if (friction >= 0)
+        r->have_friction = 1, r->friction = friction;
     dem_status st = rock_confined_path(r, err, errlen);
     return st == DEM_EDATA ? DEM_EUSAGE : st; /* a --model the path line does not allow */
 }
@@ -402,6 +435,7 @@ void cal_options_defaults(cal_options *o)
     o->until_post_peak = 0.5;
     o->max_evals = 60;
     o->simplex_tol = 0.01;
+    o->friction = -1; /* not given: assemble's */
 }
 
 int cal_parse_seeds(cal_options *o, const char *list, char *err, size_t errlen)

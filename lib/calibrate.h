@@ -101,6 +101,12 @@ typedef struct {
      * of every specimen (0: assemble's default, JOINT_ELEMENTS_DEFAULT) */
     int joint_elements;
     long joint_elements_line;
+    /* "friction MU" (models frictional and flat-joint only, in [0, 10]): the
+     * contacts' friction coefficient of every specimen, held (assemble
+     * --friction; the flat joint's broken elements) */
+    int have_friction;
+    double friction;
+    long friction_line;
     int confined_path;     /* CAL_PATH_* of the confined tests */
     long confined_path_line; /* its line (0: the model's default) */
     cal_range range[CAL_NPROP];
@@ -117,14 +123,15 @@ int cal_default_range(int p, double *lo, double *hi);
  * unit or source, a unit that is not the property's, an impossible value,
  * a target whose test this build cannot run, or no target at all. */
 dem_status rock_read(const char *path, rock_file *r, char *err, size_t errlen);
-/* calibrate --model M (model_given) and --joint-elements N (> 0) on a rock
- * file read by rock_read: the rock file's model line, when it has one,
- * must be M (DEM_EUSAGE otherwise: its targets and keys are that model's),
- * and N is the flat-joint model's (DEM_EUSAGE with another model, or with
- * a joint_elements line of the file); the confined path's default follows
- * the model.  DEM_OK, or the status with a message. */
+/* calibrate --model M (model_given), --joint-elements N (> 0) and
+ * --friction MU (>= 0) on a rock file read by rock_read: the rock file's
+ * model line, when it has one, must be M (DEM_EUSAGE otherwise: its targets
+ * and keys are that model's), N is the flat-joint model's and MU a
+ * Coulomb model's (frictional, flat-joint), each DEM_EUSAGE with another
+ * model or beside the file's own line; the confined path's default
+ * follows the model.  DEM_OK, or the status with a message. */
 dem_status rock_apply_options(rock_file *r, int model_given, int model, int joint_elements,
-                              char *err, size_t errlen);
+                              double friction, char *err, size_t errlen);
 
 /* The specimens and how they are loaded. */
 typedef struct {
@@ -143,6 +150,7 @@ typedef struct {
      * (calibrate --joint-elements; 0: the material file's joint_elements,
      * else assemble's default).  cal_calibrate takes the rock file's. */
     int joint_elements;
+    double friction;           /* calibrate --friction (< 0: not given) */
     int confined_path;         /* cal_predict: CAL_PATH_* (-1: the model's default) */
     void (*progress_fn)(void *arg, const char *line, int end);
     void *progress_arg;
@@ -197,6 +205,7 @@ typedef struct {
     double kr_mean[CAL_NKR], kr_sd[CAL_NKR], kr_predicted[CAL_NKR];
     int model, confined_path;        /* what ran */
     int joint_elements;              /* elements per interface that ran (flat-joint; else 0) */
+    double friction;                 /* the contacts' mu that ran (frictional, flat-joint) */
     double q_mean, c0_mean_mpa;      /* the envelope fitted to the seeds' mean peaks */
 } cal_result;
 /* The Mohr-Coulomb line sigma1 = q sigma3 + C0 through n points (s3, s1)

@@ -30,6 +30,8 @@ typedef struct {
     double cement_ratio;
     int model, confined_path; /* BOND_MODEL_*, CAL_PATH_* */
     int joint_elements;       /* the flat-joint model's (0: assemble's default) */
+    int have_friction;        /* the Coulomb models' contact friction given (else assemble's) */
+    double friction;
     dem_units units;
     cal_lab_specimen *sp;
     int nsp;

@@ -86,6 +86,8 @@ void cal_lab_material(const cal_lab *L, bond_material *mat)
     mat->model = L->model;
     if (L->model == BOND_MODEL_FLAT_JOINT)
         mat->joint_elements = L->joint_elements;
+    if (L->have_friction)
+        mat->friction = L->friction;
 }
 
 void cal_lab_free(cal_lab *L)

@@ -67,6 +67,10 @@ void cal_write_rock(FILE *f, const cal_result *res, const char *name)
         fprintf(f, "model %s\n", bond_model_name(res->model));
     if (res->joint_elements > 0) /* the flat joint's, so the file runs the same specimens */
         fprintf(f, "joint_elements %d\n", res->joint_elements);
+    if (m->have_friction) {
+        dem_fmt_double(b, m->friction);
+        fprintf(f, "friction %s\n", b);
+    }
     if (res->confined_path == CAL_PATH_PROPORTIONAL && res->model != BOND_MODEL_FRICTIONAL)
         fprintf(f, "confined_path proportional\n");
     int confined_ran = 0; /* a fitted q on some seed: the confined tests ran */
@@ -418,6 +422,8 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
     stat_fstr(f, "model", bond_model_name(res->model));
     if (res->joint_elements > 0)
         stat_fint(f, "joint_elements", res->joint_elements);
+    if (res->mat.have_friction)
+        stat_fdouble(f, "friction", res->mat.friction);
     if (isfinite(res->q_mean)) {
         stat_fstr(f, "confined_path",
                   res->confined_path == CAL_PATH_PROPORTIONAL ? "proportional" : "constant");
@@ -448,8 +454,9 @@ void cal_print_summary(FILE *f, const rock_file *r, const cal_result *res)
         }
         if (res->joint_elements > 0) { /* the flat joint's parameters: held, not searched */
             size_t n = strlen(un);
-            snprintf(un + n, 512 - n, "%sjoint_elements (held at %d); element friction and "
-                     "friction slope (held at assemble's)", n ? "; " : "", res->joint_elements);
+            snprintf(un + n, 512 - n, "%sjoint_elements (held at %d); element friction (held "
+                     "at %g); friction slope (held at assemble's)", n ? "; " : "",
+                     res->joint_elements, res->friction);
         }
         stat_fstr(f, "identified", ids[0] ? ids : "(none)");
         stat_fstr(f, "unidentifiable", un[0] ? un : "(none)");

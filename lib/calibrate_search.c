@@ -193,6 +193,9 @@ static void result_common(cal_lab *L, cal_result *res, double t0)
 {
     res->model = L->model, res->confined_path = L->confined_path;
     res->joint_elements = cal_joint_elements(L);
+    bond_material mat;
+    cal_lab_material(L, &mat);
+    res->friction = mat.friction;
     envelope_of_means(L, res);
     res->runs = L->runs;
     res->seconds = dem_seconds() - t0;
@@ -220,7 +223,8 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
     memset(res, 0, sizeof *res);
     cal_lab L = {.o = o, .cement_ratio = r->cement_ratio, .units = r->units, .err = err,
              .errlen = errlen, .model = r->model, .confined_path = r->confined_path,
-             .joint_elements = r->joint_elements,
+             .joint_elements = r->joint_elements, .have_friction = r->have_friction,
+             .friction = r->friction,
              .probe_confined = r->t[CAL_FRICTION].set || r->t[CAL_COHESION].set,
              .probe_hydrostatic = r->t[CAL_K_HYDRO].set || r->nkr > 0 || o->k_pressure};
     dem_status st = cal_lab_make_specimens(&L);
@@ -283,6 +287,7 @@ dem_status cal_calibrate(const rock_file *r, const cal_options *o, cal_result *r
         m->cement_ratio = r->cement_ratio;
         m->model = r->model; /* recorded as the material file's model line */
         m->joint_elements = cal_joint_elements(&L); /* and the flat joint's elements */
+        m->have_friction = r->have_friction, m->friction = r->friction;
         m->radius_factor = x->cr, m->length_factor = 1;
         m->have_units = 1, m->units = r->units;
         set_identified(r, res);
@@ -341,7 +346,8 @@ dem_status cal_predict(const material_params *m, const cal_options *o, cal_resul
     cement_params_defaults(&cp);
     cal_lab L = {.o = o, .cement_ratio = m->cement_ratio > 0 ? m->cement_ratio : cp.ratio,
              .err = err, .errlen = errlen, .model = o->model,
-             .joint_elements = m->joint_elements,
+             .joint_elements = m->joint_elements, .have_friction = m->have_friction,
+             .friction = m->friction,
              .confined_path = o->confined_path >= 0 ? o->confined_path
                               : o->model != BOND_MODEL_PAPER ? CAL_PATH_PROPORTIONAL
                                                                  : CAL_PATH_CONSTANT,

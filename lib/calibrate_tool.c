@@ -200,6 +200,18 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
                             mp.joint_elements_line, mp.joint_elements);
         if (co.joint_elements > 0)
             mp.joint_elements = co.joint_elements;
+        /* --friction: a Coulomb model's, and not beside the file's own line */
+        if (co.friction >= 0 && co.model != BOND_MODEL_FRICTIONAL &&
+            co.model != BOND_MODEL_FLAT_JOINT)
+            return dem_fail(err, errlen, DEM_EUSAGE, "--friction needs the model frictional or "
+                            "flat-joint (--model, or the material file's model line)");
+        if (co.friction >= 0 && mp.have_friction)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--friction %g: the material file %s:%ld sets friction %g (leave out "
+                            "one of them)", co.friction, rq->predict, mp.friction_line,
+                            mp.friction);
+        if (co.friction >= 0)
+            mp.have_friction = 1, mp.friction = co.friction;
         if (rq->out_dir &&
             !(curves = open_table(rq->out_dir, "curves.tsv", tmp_c, sizeof tmp_c, err, errlen,
                                   &st)))
@@ -210,7 +222,7 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
         if (rock_read(rq->rock_path, *rock, err, errlen) != DEM_OK)
             return DEM_EDATA;
         if ((st = rock_apply_options(*rock, rq->model_given, rq->co.model, rq->co.joint_elements,
-                                     err, errlen)) != DEM_OK)
+                                     rq->co.friction, err, errlen)) != DEM_OK)
             return st;
         if (rq->out_dir &&
             (!(curves = open_table(rq->out_dir, "curves.tsv", tmp_c, sizeof tmp_c, err, errlen,

@@ -21,6 +21,7 @@ void material_defaults(material_params *p)
     p->model = -1, p->model_line = 0;
     p->joint_elements = 0, p->bending = 0;
     p->joint_elements_line = p->bending_line = 0;
+    p->have_friction = 0, p->friction = 0, p->friction_line = 0;
     p->have_units = 0;
     units_defaults(&p->units);
 }
@@ -34,29 +35,36 @@ static const char *const keys[K_N] = {"E",            "G",             "Ct",    
  * factors, the units keys) at k->where. */
 typedef struct {
     material_params *p;
-    int seen[K_N], seen_model, seen_joint, seen_bending;
+    int seen[K_N], seen_model, seen_joint, seen_bending, seen_friction;
 } material_ctx;
 
-/* joint_elements N (an integer in [JOINT_ELEMENTS_MIN, MAX]) or bending F
- * (in (0, 1e6], assemble --bending's range but 0), at where. */
+/* joint_elements N (an integer in [JOINT_ELEMENTS_MIN, MAX]), bending F
+ * (in (0, 1e6], assemble --bending's range but 0) or friction MU (in [0,
+ * 10], assemble --friction's), at where. */
 static dem_status material_model_param(material_ctx *c, kv_file *k, const char *key,
                                        const char *value, char *err, size_t errlen)
 {
-    int joint = strcmp(key, "joint_elements") == 0;
-    if ((*(joint ? &c->seen_joint : &c->seen_bending))++)
+    int joint = strcmp(key, "joint_elements") == 0, fric = strcmp(key, "friction") == 0;
+    if ((*(joint ? &c->seen_joint : fric ? &c->seen_friction : &c->seen_bending))++)
         return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", k->where, key);
     double v;
     int bad = !value || dem_parse_double(value, strlen(value), &v) != 0 || !isfinite(v);
     if (joint)
         bad = bad || v != floor(v) || v < JOINT_ELEMENTS_MIN || v > JOINT_ELEMENTS_MAX;
+    else if (fric)
+        bad = bad || !(v >= 0 && v <= 10);
     else
         bad = bad || !(v > 0 && v <= 1e6);
     if (bad)
         return dem_fail(err, errlen, DEM_EDATA, "%s: %s must be %s, not '%s'", k->where, key,
-                        joint ? "an integer in [" JOINT_ELEMENTS_RANGE "]" : "in (0, 1e6]",
+                        joint  ? "an integer in [" JOINT_ELEMENTS_RANGE "]"
+                        : fric ? "in [0, 10]"
+                               : "in (0, 1e6]",
                         value ? value : "");
     if (joint)
         c->p->joint_elements = (int)v, c->p->joint_elements_line = k->line;
+    else if (fric)
+        c->p->have_friction = 1, c->p->friction = v, c->p->friction_line = k->line;
     else
         c->p->bending = v, c->p->bending_line = k->line;
     return DEM_OK;
@@ -93,7 +101,8 @@ static dem_status material_key(void *vctx, kv_file *k, const char *key, char *er
                         where, key, extra);
     if (strcmp(key, "model") == 0)
         return material_model_key(c, k, value, err, errlen);
-    if (strcmp(key, "joint_elements") == 0 || strcmp(key, "bending") == 0)
+    if (strcmp(key, "joint_elements") == 0 || strcmp(key, "bending") == 0 ||
+        strcmp(key, "friction") == 0)
         return material_model_param(c, k, key, value, err, errlen);
     int i = 0;
     while (i < K_N && strcmp(key, keys[i]) != 0)
@@ -106,7 +115,7 @@ static dem_status material_key(void *vctx, kv_file *k, const char *key, char *er
         }
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: unknown key '%s' (known: E G Ct Cs Cg cement_ratio radius_factor "
-                        "length_factor model joint_elements bending stiffness_unit_gpa "
+                        "length_factor model joint_elements bending friction stiffness_unit_gpa "
                         "length_unit_mm viscosity_mpa_s layer_thickness_mm)",
                         where, key);
     }
@@ -141,6 +150,11 @@ dem_status material_read(const char *path, material_params *p, char *err, size_t
     if (st == DEM_OK && p->joint_elements && p->model != BOND_MODEL_FLAT_JOINT)
         st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: joint_elements needs the line model "
                       "flat-joint", path, p->joint_elements_line);
+    if (st == DEM_OK && p->have_friction && p->model != BOND_MODEL_FRICTIONAL &&
+        p->model != BOND_MODEL_FLAT_JOINT)
+        st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: friction needs the line model "
+                      "frictional or flat-joint (the paper model has no contact friction)", path,
+                      p->friction_line);
     if (st == DEM_OK && p->bending > 0 && p->model == BOND_MODEL_FLAT_JOINT)
         st = dem_fail(err, errlen, DEM_EDATA, "%s:%ld: bending is not for model flat-joint (its "
                       "elements resist the rotation)", path, p->bending_line);
@@ -167,6 +181,10 @@ int material_write(FILE *f, const material_params *p, const char *comment)
     if (p->bending > 0) {
         dem_fmt_double(buf, p->bending);
         fprintf(f, "bending %s\n", buf);
+    }
+    if (p->have_friction) {
+        dem_fmt_double(buf, p->friction);
+        fprintf(f, "friction %s\n", buf);
     }
     const double v[K_N] = {p->E,  p->G,           p->Ct,           p->Cs,
                            p->Cg, p->cement_ratio, p->radius_factor, p->length_factor};
@@ -199,6 +217,8 @@ void material_apply(const material_params *p, bond_material *mat)
         mat->joint_elements = p->joint_elements;
     if (p->bending > 0)
         mat->bending = p->bending;
+    if (p->have_friction)
+        mat->friction = p->friction;
 }
 
 void material_to_stream(dem_stream *s, const material_params *p, const dem_units *u)

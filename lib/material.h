@@ -5,7 +5,8 @@
  * bond factors E G Ct Cs Cg are required; cement_ratio (checked against
  * the stream's), radius_factor and length_factor (flow's c_r, c_l), the
  * material model (`model paper|frictional|flat-joint`, which calibrate writes; a file
- * without it, older ones, says nothing of the model) and the units keys
+ * without it, older ones, says nothing of the model), its parameters
+ * (joint_elements, bending, friction) and the units keys
  * (units.h) are optional.  Values are dimensionless model
  * values printed with %.17g, so a file written and read back is exact. */
 #ifndef DEM_MATERIAL_H
@@ -34,6 +35,11 @@ typedef struct {
     int joint_elements;
     double bending;
     long joint_elements_line, bending_line;
+    /* `friction MU` (models frictional and flat-joint only, in [0, 10]):
+     * the contacts' friction coefficient, assemble --friction's */
+    int have_friction;
+    double friction;
+    long friction_line;
     int have_units;
     dem_units units;
 } material_params;
@@ -46,7 +52,7 @@ dem_status material_read(const char *path, material_params *p, char *err, size_t
  * `comment`, each prefixed "# ", may be NULL).  0, or -1 on a write error. */
 int material_write(FILE *f, const material_params *p, const char *comment);
 /* E G Ct Cs Cg into a bond_material (stiffness scale 1: E, G are already
- * scaled), and joint_elements, bending when the file gives them. */
+ * scaled), and joint_elements, bending, friction when the file gives them. */
 void material_apply(const material_params *p, bond_material *mat);
 /* The material's keys of a stream beyond the bond factors, in one place
  * (assemble writes them, flow and dem-cat --physical read them): flow's

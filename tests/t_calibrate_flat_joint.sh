@@ -64,9 +64,21 @@ check "--model flat-joint plain.rock: exit 0, joint_elements 4 (the default) in 
 "$C" --model flat-joint --joint-elements 8 $SM --max-evals 1 --material m8.txt plain.rock > cal8.tsv
 check "--joint-elements 8: joint_elements 8 in the summary and the file" \
     sh -c "grep -qx 'joint_elements	8' cal8.tsv && grep -qx 'joint_elements 8' m8.txt"
+# --friction: the broken elements' mu, held, through the specimens and the files
+"$C" --model flat-joint --friction 0.8 $SM --max-evals 1 --material mf.txt plain.rock > calf.tsv
+check "--friction 0.8: the summary's friction, the held list and the material file's line" \
+    sh -c "grep -qx 'friction	0.8' calf.tsv && grep -q 'element friction (held at 0.8)' calf.tsv && grep -qx 'friction 0.8' mf.txt"
+check "... and the specimens: another UCS than with the default friction (can fail)" \
+    test "$(stat_of ucs_MPa calf.tsv)" != "$(stat_of ucs_MPa cal4.tsv)"
+"$C" --predict mf.txt $SM --rock-out mf.rock > pf.tsv
+check "--predict mf.txt: the calibration's UCS bit for bit, and --rock-out's friction 0.8 line" \
+    sh -c "test '$(stat_of ucs_MPa pf.tsv)' = '$(stat_of ucs_MPa calf.tsv)' && grep -qx 'friction 0.8' mf.rock"
+"$BIN/assemble" --material mf.txt sp.dem > asf.dem
+check "assemble --material mf.txt: material_friction 0.8" test "$(header_value material_friction asf.dem)" = 0.8
+expect_fail 2 "--material mf.txt sets friction: not with --friction" "$BIN/assemble" --material mf.txt --friction 0.3 sp.dem
 "$C" $SM --max-evals 1 --material mp.txt plain.rock > calp.tsv
-check "without --model: the paper's model, no joint_elements key or line" \
-    sh -c "grep -qx 'model	paper' calp.tsv && ! grep -q 'joint_elements' calp.tsv mp.txt"
+check "without --model: the paper's model, no joint_elements or friction key or line" \
+    sh -c "grep -qx 'model	paper' calp.tsv && ! grep -q 'joint_elements\|^friction' calp.tsv mp.txt"
 
 # ---- bad options: exit 2, the message, empty stdout ----
 expect_fail 2 "joint-elements" "$C" --model flat-joint --joint-elements 1 plain.rock
@@ -83,6 +95,15 @@ expect_fail 2 "--joint-elements 4: the material file fj2.txt:3 sets joint_elemen
     "$C" --predict fj2.txt --joint-elements 4 --seeds 1
 expect_fail 2 "--confined-path constant: the flat-joint model runs under proportional loading only" \
     "$C" --predict t2.txt --model flat-joint --confined --confined-path constant --seeds 1
+expect_fail 2 "friction" "$C" --model flat-joint --friction -0.1 plain.rock
+expect_fail 2 "friction" "$C" --model flat-joint --friction 11 plain.rock
+expect_fail 2 "--friction needs the model frictional or flat-joint (--model, or the rock file's model line)" \
+    "$C" --friction 0.5 plain.rock
+printf 'demrock-rock 1\nmodel flat-joint\nfriction 0.7\n%s\n' "$TG" > fjf.rock
+expect_fail 2 "--friction 0.5: the rock file fjf.rock:3 sets friction 0.7" "$C" --friction 0.5 fjf.rock
+expect_fail 2 "--friction needs the model frictional or flat-joint (--model, or the material file's model line)" \
+    "$C" --predict t2.txt --friction 0.5 --seeds 1
+expect_fail 2 "--friction 0.5: the material file mf.txt:5 sets friction 0.8" "$C" --predict mf.txt --friction 0.5 --seeds 1
 expect_fail 2 "--confined-path constant: the material file fj2.txt:2 is for the flat-joint model, which runs under proportional loading only" \
     "$C" --predict fj2.txt --confined --confined-path constant --seeds 1
 expect_fail 2 "--confined-path needs --predict" "$C" --confined-path proportional plain.rock
@@ -104,6 +125,18 @@ bad jepaper "2: joint_elements needs the line model flat-joint" 'demrock-rock 1'
 bad jefric "2: joint_elements needs the line model flat-joint" 'demrock-rock 1' 'joint_elements 4' 'model frictional' "$T"
 bad fjpath "3: confined_path constant: the flat-joint model runs under proportional loading only" \
     'demrock-rock 1' 'model flat-joint' 'confined_path constant' "$T"
+bad frneg "3: friction must be a number in [0, 10], not '-1'" 'demrock-rock 1' 'model flat-joint' 'friction -1' "$T"
+bad frbig "3: friction must be a number in [0, 10], not '12'" 'demrock-rock 1' 'model frictional' 'friction 12' "$T"
+bad frword "3: friction must be a number in [0, 10], not 'high'" 'demrock-rock 1' 'model flat-joint' 'friction high' "$T"
+bad frtwo "3: friction must be a number in [0, 10], not '0.5 0.6'" 'demrock-rock 1' 'model flat-joint' 'friction 0.5 0.6' "$T"
+bad frtwice "4: key friction given twice (first at line 3)" 'demrock-rock 1' 'model flat-joint' 'friction 0.5' 'friction 0.5' "$T"
+bad frpaper "2: friction needs the line model frictional or flat-joint" 'demrock-rock 1' 'friction 0.5' "$T"
+# material files: friction's range and its model (exit 1, file:line)
+badmat() { local n=$1 m=$2; shift 2; printf '%s\n' "$@" > $n.txt
+    expect_fail 1 "$n.txt:$m" "$BIN/assemble" --material $n.txt sp.dem; }
+badmat mfneg "2: friction must be in [0, 10], not '-2'" 'demrock-material 1' 'friction -2' 'model flat-joint'
+badmat mftwice "3: key friction given twice" 'demrock-material 1' 'friction 1' 'friction 1'
+badmat mfpaper "2: friction needs the line model frictional or flat-joint" 'demrock-material 1' 'friction 0.5' 'E 1' 'G 1' 'Ct 1' 'Cs 1' 'Cg 1'
 bad fjmodel "2: model: 'flat_joint' is not paper, frictional or flat-joint" 'demrock-rock 1' 'model flat_joint' "$T"
 
 # ---- make calibrate ROCK=berea MODEL=flat-joint (2 seeds of 150 grains, 3 evaluations) ----

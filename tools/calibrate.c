@@ -72,6 +72,10 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
          "the flat-joint model's elements per interface (assemble --joint-elements; default: "
          "the rock file's or material file's joint_elements line, else "
          JOINT_ELEMENTS_DEFAULT_STR ")", JOINT_ELEMENTS_MIN, JOINT_ELEMENTS_MAX, NULL},
+        {"friction", OPT_DOUBLE, &co->friction, NULL,
+         "the contacts' friction coefficient of the frictional and flat-joint models "
+         "(assemble --friction; default: the rock file's or material file's friction line, "
+         "else assemble's 0.5)", 0, 10, NULL},
         {"confined-path", OPT_CHOICE, &a->confined_path, "default",
          "--predict --confined: sigma3 held (constant) or sigma1/sigma3 held (proportional; "
          "default: proportional for the frictional and flat-joint models, constant for the "
@@ -98,7 +102,8 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         "achieved.tsv; docs/MODEL-calibration.md).  A seed without a load-bearing path (a "
         "test's exit 3 before any event) is left out, said on stderr and in the summary "
         "(seeds_left_out); the run exits 3 only when every seed is.  The material file records "
-        "the model (model paper|frictional|flat-joint, and the flat joint's joint_elements).  "
+        "the model (model paper|frictional|flat-joint, the flat joint's joint_elements, and a "
+        "given friction).  "
         "Progress on a terminal.",
         opts, 1};
     char *pos[1] = {NULL};
