@@ -13,7 +13,16 @@
 #include <stdint.h>
 
 typedef struct mech_factor mech_factor;
-struct cholmod_sparse_struct; /* cholmod_sparse, <cholmod.h> */
+
+/* A square sparse matrix as plain compressed columns: order n, the n + 1
+ * column starts p, the row indices i (sorted in each column) and values x
+ * of its p[n] entries.  K (mech.h) is one, upper triangle, its arrays
+ * owned by its factor object, which alone wraps them for the solver. */
+typedef struct {
+    size_t n;
+    int64_t *p, *i;
+    double *x;
+} mech_csc;
 
 /* A factor object with the solver started (CHOLMOD quiet: errors come back
  * as statuses, never printed) and no factor yet.  Never NULL (xmalloc). */
@@ -43,13 +52,12 @@ int mech_factor_solve(mech_factor *f, const double *b, double *x);
  * the 10 000-grain K, docs/PERFORMANCE.md; postordered; f's solver's
  * settings restored, so f stays simplicial LDL'). */
 mech_factor *mech_factor_twin(mech_factor *f, int ll);
-/* Factor the matrix of K's pattern (the CHOLMOD matrix m->K) with the
+/* Factor the matrix of K's pattern (the K of the twin's parent) with the
  * values x (K's order of entries) into the twin t; an LL' factorization
  * stops at the first non-positive pivot.  0; -1 out of memory (the copy of
  * f's factor); -2 the analysis failed; -3 the factorization failed
  * (mech_factor_last_status). */
-int mech_factor_twin_factorize(mech_factor *t, const struct cholmod_sparse_struct *K,
-                               const double *x);
+int mech_factor_twin_factorize(mech_factor *t, const double *x);
 /* CHOLMOD's status of the last call on f's solver. */
 int mech_factor_last_status(const mech_factor *f);
 /* Of the last factorization: the pivots D_j <= 0 (or NaN) of an LDL'

@@ -14,7 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <cholmod.h>
 
 #include "mech_internal.h"
 #include "util.h"
@@ -38,12 +37,12 @@ static int wall_active(int loading, int sides, int64_t wall)
     return 1;
 }
 
-int64_t mech_sparse_pos(const cholmod_sparse *K, int64_t i, int64_t j)
+int64_t mech_sparse_pos(const mech_csc *K, int64_t i, int64_t j)
 {
-    const SuiteSparse_long *Kp = K->p, *Ki = K->i;
-    SuiteSparse_long lo = Kp[j], hi = Kp[j + 1] - 1;
+    const int64_t *Kp = K->p, *Ki = K->i;
+    int64_t lo = Kp[j], hi = Kp[j + 1] - 1;
     while (lo <= hi) {
-        SuiteSparse_long mid = lo + (hi - lo) / 2;
+        int64_t mid = lo + (hi - lo) / 2;
         if (Ki[mid] == i)
             return mid;
         if (Ki[mid] < i)
@@ -54,24 +53,18 @@ int64_t mech_sparse_pos(const cholmod_sparse *K, int64_t i, int64_t j)
     return -1;
 }
 
-/* K's CHOLMOD integers are int64_t (mech_K_colptr, mech_K_rows). */
-_Static_assert(sizeof(SuiteSparse_long) == sizeof(int64_t), "SuiteSparse_long is not 64-bit");
+size_t mech_K_nnz(const mech_system *m) { return (size_t)m->K.p[m->ndof]; }
 
-size_t mech_K_nnz(const mech_system *m)
-{
-    return (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
-}
+const int64_t *mech_K_colptr(const mech_system *m) { return m->K.p; }
 
-const int64_t *mech_K_colptr(const mech_system *m) { return (const int64_t *)m->K->p; }
+const int64_t *mech_K_rows(const mech_system *m) { return m->K.i; }
 
-const int64_t *mech_K_rows(const mech_system *m) { return (const int64_t *)m->K->i; }
-
-const double *mech_K_values(const mech_system *m) { return m->K->x; }
+const double *mech_K_values(const mech_system *m) { return m->K.x; }
 
 /* K += dkn bn^T bn + dks bs^T bs for spring s (values only). */
 void mech_add_spring_values(mech_system *m, size_t s, double dkn, double dks)
 {
-    double *Kx = m->K->x;
+    double *Kx = m->K.x;
     const int64_t *d = m->sdof + 6 * s;
     const double *bn = m->bn + 6 * s, *bs = m->bs + 6 * s;
     for (int p = 0; p < 6; p++) {
@@ -80,7 +73,7 @@ void mech_add_spring_values(mech_system *m, size_t s, double dkn, double dks)
         for (int q = 0; q < 6; q++) {
             if (d[q] < 0 || d[p] > d[q])
                 continue;
-            int64_t k = mech_sparse_pos(m->K, d[p], d[q]);
+            int64_t k = mech_sparse_pos(&m->K, d[p], d[q]);
             Kx[k] += dkn * bn[p] * bn[q] + dks * bs[p] * bs[q];
         }
     }
@@ -93,13 +86,13 @@ const double mech_bend_br[6] = {0, 0, -1, 0, 0, 1};
 /* K += dkr br^T br for spring s (values only; --bending). */
 void mech_add_bending_values(mech_system *m, size_t s, double dkr)
 {
-    double *Kx = m->K->x;
+    double *Kx = m->K.x;
     const int64_t *d = m->sdof + 6 * s;
     if (dkr == 0 || d[2] < 0 || d[5] < 0)
         return;
-    Kx[mech_sparse_pos(m->K, d[2], d[2])] += dkr;
-    Kx[mech_sparse_pos(m->K, d[5], d[5])] += dkr;
-    Kx[mech_sparse_pos(m->K, d[2] < d[5] ? d[2] : d[5], d[2] < d[5] ? d[5] : d[2])] -= dkr;
+    Kx[mech_sparse_pos(&m->K, d[2], d[2])] += dkr;
+    Kx[mech_sparse_pos(&m->K, d[5], d[5])] += dkr;
+    Kx[mech_sparse_pos(&m->K, d[2] < d[5] ? d[2] : d[5], d[2] < d[5] ? d[5] : d[2])] -= dkr;
 }
 
 double mech_spring_rot(const mech_system *m, size_t k, const double *u)
@@ -207,13 +200,13 @@ static int spring_geometry(mech_system *m, size_t k, const bond_set *b, char *er
  * numbers 1e12 times larger, wrong in its leading digits. */
 void mech_reassemble(mech_system *m)
 {
-    memset(m->K->x, 0, ((const SuiteSparse_long *)m->K->p)[m->ndof] * sizeof(double));
+    memset(m->K.x, 0, (size_t)m->K.p[m->ndof] * sizeof(double));
     for (size_t k = 0; k < m->nbond; k++)
         if (m->active[k])
             mech_add_spring_values(m, k, m->kn[k], m->ks[k]),
                 mech_add_bending_values(m, k, m->kr[k]);
     for (size_t p = 0; p < m->npin; p++)
-        ((double *)m->K->x)[mech_sparse_pos(m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+        m->K.x[mech_sparse_pos(&m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
 }
 
 /* mech_build's steps, in order. */
@@ -365,7 +358,7 @@ static int add_known_pins(mech_system *m, const mech_options *o, char *err, size
         m->pin_dof[m->npin] = o->pin_dof[p];
         m->pin_k[m->npin] = o->pin_k[p];
         m->npin++;
-        ((double *)m->K->x)[mech_sparse_pos(m->K, o->pin_dof[p], o->pin_dof[p])] += o->pin_k[p];
+        m->K.x[mech_sparse_pos(&m->K, o->pin_dof[p], o->pin_dof[p])] += o->pin_k[p];
     }
     return 0;
 }
@@ -422,10 +415,11 @@ void mech_print_build_stats(FILE *f, const mech_system *m)
     stat_fint(f, "mechanisms_conditioning", (long long)m->nmechanism_conditioning);
     stat_fint(f, "mechanisms_linkage", (long long)m->nmechanism_linkage);
     stat_fint(f, "pins", (long long)m->npin);
-    stat_fint(f, "nnz_K", (long long)((const SuiteSparse_long *)m->K->p)[m->ndof]);
+    stat_fint(f, "nnz_K", (long long)m->K.p[m->ndof]);
     stat_fdouble(f, "rcond", m->rcond);
-    stat_fstr(f, "ordering", m->analyze_ordering == CHOLMOD_METIS ? "metis"
-                             : m->analyze_ordering == CHOLMOD_AMD ? "amd" : "other");
+    /* assemble's key names nesdis "other" (it predates load-step's) */
+    const char *ordering = mech_ordering_name(m);
+    stat_fstr(f, "ordering", strcmp(ordering, "nesdis") ? ordering : "other");
     stat_fdouble(f, "factor_nnz", m->analyze_lnz);
     stat_fdouble(f, "factor_flops", m->analyze_flops);
     stat_fdouble(f, "seconds_analyze", m->t_analyze);
@@ -434,14 +428,6 @@ void mech_print_build_stats(FILE *f, const mech_system *m)
     stat_fint(f, "pin_suspects", m->pin_suspects);
     stat_fint(f, "pin_suspects_rigid", m->pin_suspects_rigid);
     stat_fdouble(f, "seconds_factor", m->t_factor);
-}
-
-const char *mech_ordering_name(const mech_system *m)
-{
-    return m->analyze_ordering == CHOLMOD_AMD      ? "amd"
-           : m->analyze_ordering == CHOLMOD_METIS  ? "metis"
-           : m->analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
-                                                   : "other";
 }
 
 void mech_free(mech_system *m)

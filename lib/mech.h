@@ -124,9 +124,10 @@ typedef struct {
     bond_material mat;
     int ordering;
     mech_factor *factor; /* K's simplicial LDL' factor (updatable), its solver and buffers */
-    /* K: upper triangle, values maintained; a CHOLMOD matrix (allocated by
-     * the factor's solver), whose readers include <cholmod.h> themselves */
-    struct cholmod_sparse_struct *K;
+    /* K: upper triangle, values maintained, as plain compressed columns
+     * whose arrays the factor object owns (lib/mech_factor.c: the sparse
+     * solver's matrix wraps them; nothing else sees it) */
+    mech_csc K;
     int stale;          /* factor does not match K (refactor before the next solve) */
     long updates, refactorizations, updown_calls;
     double rcond;       /* cholmod_rcond of the current factor (updated or fresh) */
@@ -202,12 +203,12 @@ int mech_pivot_is_rigid(mech_system *m, size_t j);
 
 /* Position of entry (i, j), i <= j, in an upper-triangular sparse matrix
  * with sorted row indices (K, or a matrix with K's pattern); -1 if absent. */
-int64_t mech_sparse_pos(const struct cholmod_sparse_struct *K, int64_t i, int64_t j);
+int64_t mech_sparse_pos(const mech_csc *K, int64_t i, int64_t j);
 /* K's entries as plain arrays (compressed columns, upper triangle, rows
  * sorted in each column): the ndof + 1 column starts, the row indices and
  * the values of its mech_K_nnz(m) entries, in place (valid until K's
  * pattern changes: mech_add_springs).  A matrix with K's pattern keeps its
- * values in that order (mech_sparse_pos(m->K, i, j) is an entry's place). */
+ * values in that order (mech_sparse_pos(&m->K, i, j) is an entry's place). */
 size_t mech_K_nnz(const mech_system *m);
 const int64_t *mech_K_colptr(const mech_system *m);
 const int64_t *mech_K_rows(const mech_system *m);

@@ -20,8 +20,12 @@
 #include "mech_internal.h"
 #include "util.h"
 
+/* K's CHOLMOD integers are mech_csc's int64_t (K's arrays are shared). */
+_Static_assert(sizeof(SuiteSparse_long) == sizeof(int64_t), "SuiteSparse_long is not 64-bit");
+
 struct mech_factor {
     cholmod_common c;   /* parameters, statistics, workspace (K is allocated with it) */
+    cholmod_sparse *K;  /* K (upper triangle; its arrays are mech_system's K) */
     cholmod_factor *L;  /* simplicial LDL' of K (updatable) */
     int64_t *pinv;      /* inverse of L->Perm */
     cholmod_dense *X, *B, *Y, *E;         /* the full solve: B = F */
@@ -73,15 +77,25 @@ void mech_factor_free(mech_factor *f)
 void mech_factor_release(mech_system *m)
 {
     if (m->factor)
-        cholmod_l_free_sparse(&m->K, &m->factor->c);
+        cholmod_l_free_sparse(&m->factor->K, &m->factor->c);
     mech_factor_free(m->factor);
-    m->factor = NULL, m->K = NULL;
+    m->factor = NULL;
+    m->K = (mech_csc){0};
 }
 
 void mech_factor_drop(mech_system *m)
 {
-    cholmod_l_free_sparse(&m->K, &m->factor->c);
+    cholmod_l_free_sparse(&m->factor->K, &m->factor->c);
     cholmod_l_free_factor(&m->factor->L, &m->factor->c);
+    m->K = (mech_csc){0};
+}
+
+const char *mech_ordering_name(const mech_system *m)
+{
+    return m->analyze_ordering == CHOLMOD_AMD      ? "amd"
+           : m->analyze_ordering == CHOLMOD_METIS  ? "metis"
+           : m->analyze_ordering == CHOLMOD_NESDIS ? "nesdis"
+                                                   : "other";
 }
 
 size_t mech_factor_order(const mech_factor *f) { return f->L ? f->L->n : 0; }
@@ -142,12 +156,11 @@ static cholmod_factor *analyze_ll(mech_factor *t, cholmod_sparse *A)
     return L;
 }
 
-int mech_factor_twin_factorize(mech_factor *t, const struct cholmod_sparse_struct *K,
-                               const double *x)
+int mech_factor_twin_factorize(mech_factor *t, const double *x)
 {
     cholmod_common *c = solver(t);
     /* the matrix: K's pattern (its arrays, read only), the values x */
-    cholmod_sparse A = *K;
+    cholmod_sparse A = *t->parent->K;
     A.x = (double *)x;
     if (!t->L && !t->ll && !(t->L = cholmod_l_copy_factor(t->parent->L, c)))
         return -1;
@@ -181,7 +194,7 @@ int mech_factor_status(const mech_system *m) { return m->factor->c.status; }
 
 static double kdiag(const mech_system *m, int64_t j)
 {
-    return ((const double *)m->K->x)[mech_sparse_pos(m->K, j, j)];
+    return m->K.x[mech_sparse_pos(&m->K, j, j)];
 }
 
 static void set_ordering(mech_system *m)
@@ -239,15 +252,15 @@ static dem_status refactor_values(mech_system *m, const double *extra, char *err
     mech_factor *f = m->factor;
     double t0 = dem_seconds();
     mech_reassemble(m);
-    size_t nnz = (size_t)((const SuiteSparse_long *)m->K->p)[m->ndof];
-    double *Kx = m->K->x, *keep = NULL;
+    size_t nnz = (size_t)m->K.p[m->ndof];
+    double *Kx = m->K.x, *keep = NULL;
     if (extra) {
         keep = xmalloc((nnz ? nnz : 1) * sizeof *keep);
         memcpy(keep, Kx, nnz * sizeof *keep);
         for (size_t i = 0; i < nnz; i++)
             Kx[i] += extra[i];
     }
-    int ok = cholmod_l_factorize(m->K, f->L, &f->c);
+    int ok = cholmod_l_factorize(f->K, f->L, &f->c);
     if (keep) {
         memcpy(Kx, keep, nnz * sizeof *keep);
         free(keep);
@@ -288,8 +301,8 @@ int mech_pivot_is_rigid(mech_system *m, size_t j)
     cholmod_dense *Z = Zp ? cholmod_l_solve(CHOLMOD_Pt, f->L, Zp, &f->c) : NULL;
     int rigid = 0;
     if (Z) {
-        const SuiteSparse_long *Kp = m->K->p, *Ki = m->K->i;
-        const double *Kx = m->K->x, *z = Z->x;
+        const int64_t *Kp = m->K.p, *Ki = m->K.i;
+        const double *Kx = m->K.x, *z = Z->x;
         double q = 0, qa = 0;
         for (size_t col = 0; col < m->ndof; col++)
             for (SuiteSparse_long p = Kp[col]; p < Kp[col + 1]; p++) {
@@ -355,9 +368,9 @@ static int pin_rigid_modes(mech_system *m, char *err, size_t errlen)
         if (!added)
             return factor_status(m, err, errlen);
         for (size_t p = m->npin - added; p < m->npin; p++)
-            ((double *)m->K->x)[mech_sparse_pos(m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
+            m->K.x[mech_sparse_pos(&m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
         double t0 = dem_seconds();
-        cholmod_l_factorize(m->K, f->L, &f->c);
+        cholmod_l_factorize(f->K, f->L, &f->c);
         m->t_factor += dem_seconds() - t0;
         m->pin_rounds++;
         if (f->c.status < 0)
@@ -409,10 +422,12 @@ int mech_assemble_K(mech_system *m, char *err, size_t errlen)
         }
     }
     T->nnz = t;
-    m->K = cholmod_l_triplet_to_sparse(T, t, c);
+    cholmod_sparse *K = cholmod_l_triplet_to_sparse(T, t, c);
     cholmod_l_free_triplet(&T, c);
-    if (!m->K)
+    if (!K)
         return mech_fail(err, errlen, EXIT_DATA, "out of memory assembling K (%zu dofs)", nd);
+    m->factor->K = K;
+    m->K = (mech_csc){nd, K->p, K->i, K->x};
     return 0;
 }
 
@@ -422,7 +437,7 @@ int mech_analyze_K(mech_system *m, char *err, size_t errlen)
     mech_factor *f = m->factor;
     set_ordering(m);
     double t0 = dem_seconds();
-    f->L = cholmod_l_analyze(m->K, &f->c);
+    f->L = cholmod_l_analyze(f->K, &f->c);
     if (!f->L)
         return mech_fail(err, errlen,
                          f->c.status == CHOLMOD_NOT_INSTALLED ? EXIT_USAGE : EXIT_DATA,
@@ -445,7 +460,7 @@ int mech_first_factor(mech_system *m, char *err, size_t errlen)
     size_t nd = m->ndof;
     f->pinv = xcalloc(nd ? nd : 1, sizeof *f->pinv);
     double t0 = dem_seconds();
-    cholmod_l_factorize(m->K, f->L, &f->c);
+    cholmod_l_factorize(f->K, f->L, &f->c);
     m->t_first_factor = dem_seconds() - t0;
     m->t_factor += m->t_first_factor;
     if (f->c.status < 0)

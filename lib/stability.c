@@ -89,7 +89,7 @@ void stability_assemble(stability_system *s, const mech_system *m, const double 
                 continue;
             for (int q = 0; q < 6; q++)
                 if (d[q] >= 0 && d[p] <= d[q])
-                    Sx[mech_sparse_pos(m->K, d[p], d[q])] += ks[6 * p + q];
+                    Sx[mech_sparse_pos(&m->K, d[p], d[q])] += ks[6 * p + q];
         }
     }
 }
@@ -110,7 +110,7 @@ long stability_negative_pivots(stability_system *s, mech_system *m, double mu, c
     if (!s->ldl)
         s->ldl = mech_factor_twin(m->factor, 0);
     form_A(s, m, mu);
-    int st = mech_factor_twin_factorize(s->ldl, m->K, s->A);
+    int st = mech_factor_twin_factorize(s->ldl, s->A);
     if (st == -1) {
         dem_fail(err, errlen, DEM_EDATA, "out of memory in the stability check");
         return -1;
@@ -133,7 +133,7 @@ int stability_posdef(stability_system *s, mech_system *m, double mu, char *err, 
     if (!s->llt)
         s->llt = mech_factor_twin(m->factor, 1);
     form_A(s, m, mu);
-    int st = mech_factor_twin_factorize(s->llt, m->K, s->A);
+    int st = mech_factor_twin_factorize(s->llt, s->A);
     if (st == -2) {
         mech_factor_free(s->llt);
         s->llt = NULL;

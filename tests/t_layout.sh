@@ -190,6 +190,11 @@ check "lib/, tools/: functions found ($(cd "$ROOT" && grep -c '^{' $(find lib to
 
 check "failure modes and wall codes are defined in bond.h only" \
     test "$(grep -lE 'enum \{ *(MODE|CRACK)_TENSILE|enum \{ *WALL_BOTTOM' $(find "$ROOT/lib" -type f -name '*.h') | xargs -n1 basename | tr '\n' ' ')" = "bond.h "
+# The sparse solvers behind their objects only: the mechanical system's
+# factor (mech_factor.c: CHOLMOD; mech_lu.c: UMFPACK), the pore network's
+# solver (flow.c) and the ordering choice they share (ordering.c).
+check "cholmod.h and umfpack.h are included by mech_factor.c, mech_lu.c, flow.c, ordering.c only ($(cd "$ROOT" && grep -lE '#include <(cholmod|umfpack)\.h>' $(find lib tools -type f -name '*.[ch]') | tr '\n' ' '))" \
+    test "$(cd "$ROOT" && grep -lE '#include <(cholmod|umfpack)\.h>' $(find lib tools -type f -name '*.[ch]') | LC_ALL=C sort | tr '\n' ' ')" = "lib/flow.c lib/mech_factor.c lib/mech_lu.c lib/ordering.c "
 # (60 grains of seed 2 have no load-bearing path: assemble failed and the
 # check saw one error line; 80 grains load)
 "$BIN/pack" --grains 80 --seed 2 | "$BIN/cement" | "$BIN/assemble" | "$BIN/load-step" --events 3 --stats > /dev/null 2> ls.stats

@@ -308,7 +308,7 @@ static void ksigma_values(large_ctx *L, double *x)
         for (int p = 0; p < 6; p++)
             for (int q = 0; q < 6; q++)
                 if (d[p] >= 0 && d[q] >= 0 && d[p] <= d[q])
-                    x[mech_sparse_pos(m->K, d[p], d[q])] += ks[6 * p + q];
+                    x[mech_sparse_pos(&m->K, d[p], d[q])] += ks[6 * p + q];
     }
 }
 
