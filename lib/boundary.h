@@ -70,6 +70,7 @@ void boundary_membrane_free(boundary_membrane_state *s);
 /* The platen friction mu of assemble --platen-friction: in [0, this]
  * (the one range check, for the option, the library and the stream). */
 #define BOUNDARY_PLATEN_FRICTION_MAX 10.0
+#define BOUNDARY_PLATEN_FRICTION_MAX_STR "10"
 int boundary_platen_friction_ok(double mu);
 
 /* The platen contacts' stats at a state (load-step --stats): the platen

@@ -38,7 +38,7 @@ typedef struct {
 } material_ctx;
 
 /* joint_elements N (an integer in [JOINT_ELEMENTS_MIN, MAX]) or bending F
- * (in (0, 1e6], assemble --bending's range but 0), at where. */
+ * (in (0, BOND_BENDING_MAX], assemble --bending's range but 0), at where. */
 static dem_status material_model_param(material_ctx *c, kv_file *k, const char *key,
                                        const char *value, char *err, size_t errlen)
 {
@@ -47,13 +47,12 @@ static dem_status material_model_param(material_ctx *c, kv_file *k, const char *
         return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", k->where, key);
     double v;
     int bad = !value || dem_parse_double(value, strlen(value), &v) != 0 || !isfinite(v);
-    if (joint)
-        bad = bad || v != floor(v) || v < JOINT_ELEMENTS_MIN || v > JOINT_ELEMENTS_MAX;
-    else
-        bad = bad || !(v > 0 && v <= 1e6);
+    /* the ranges are the model's (lib/laws/bond.c); a file's bending is not 0 */
+    bad = bad || !(joint ? bond_joint_elements_ok(v) : v > 0 && bond_bending_ok(v));
     if (bad)
         return dem_fail(err, errlen, DEM_EDATA, "%s: %s must be %s, not '%s'", k->where, key,
-                        joint ? "an integer in [" JOINT_ELEMENTS_RANGE "]" : "in (0, 1e6]",
+                        joint ? "an integer in [" JOINT_ELEMENTS_RANGE "]"
+                              : "in (0, " BOND_BENDING_MAX_STR "]",
                         value ? value : "");
     if (joint)
         c->p->joint_elements = (int)v, c->p->joint_elements_line = k->line;

@@ -209,6 +209,21 @@ void mech_reassemble(mech_system *m)
         m->K.x[mech_sparse_pos(&m->K, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
 }
 
+const char *mech_options_check(const mech_options *o)
+{
+    if (!(o->ratio > 0) || !isfinite(o->ratio))
+        return "the load ratio must be positive (loading_ratio)";
+    if (!(o->mechanism_tol >= 0 && o->mechanism_tol < 1))
+        return "the mechanism tolerance must be in [0, 1) (mechanism_tol)";
+    if (!(o->confinement >= 0 && o->confinement < 1e300))
+        return "the confinement must be >= 0 and finite (loading_confinement)";
+    if (o->sides != SIDES_PLATEN && o->sides != SIDES_MEMBRANE)
+        return "the sides must be " SIDES_CHOICES " (loading_sides)";
+    if (!boundary_platen_friction_ok(o->platen_friction))
+        return "the platen friction must be in [0, " BOUNDARY_PLATEN_FRICTION_MAX_STR "] (loading_platen_friction)";
+    return NULL;
+}
+
 /* mech_build's steps, in order. */
 
 /* Copy the material and options, allocate the per-grain and per-spring
@@ -217,19 +232,10 @@ static int build_start(mech_system *m, const grain_set *g, const bond_set *b,
                        const bond_material *mat, const mech_options *o, char *err, size_t errlen)
 {
     const char *bad = bond_material_check(mat);
+    if (!bad)
+        bad = mech_options_check(o);
     if (bad)
         return mech_fail(err, errlen, EXIT_USAGE, "%s", bad);
-    if (!(o->ratio > 0) || !isfinite(o->ratio))
-        return mech_fail(err, errlen, EXIT_USAGE, "the load ratio must be positive");
-    if (!(o->mechanism_tol >= 0 && o->mechanism_tol < 1))
-        return mech_fail(err, errlen, EXIT_USAGE, "the mechanism tolerance must be in [0, 1)");
-    if (!(o->confinement >= 0 && o->confinement < 1e300))
-        return mech_fail(err, errlen, EXIT_USAGE, "the confinement must be >= 0 and finite");
-    if (o->sides != SIDES_PLATEN && o->sides != SIDES_MEMBRANE)
-        return mech_fail(err, errlen, EXIT_USAGE, "unknown sides %d", o->sides);
-    if (!boundary_platen_friction_ok(o->platen_friction))
-        return mech_fail(err, errlen, EXIT_USAGE, "the platen friction must be in [0, %g]",
-                         BOUNDARY_PLATEN_FRICTION_MAX);
     m->mat = *mat;
     m->sides = o->sides;
     m->platen_friction = o->platen_friction;

@@ -179,6 +179,11 @@ typedef struct {
  * ratio 4, no confinement, ordering auto, the mechanism tolerance of
  * docs/MODEL-mechanics.md, no pins. */
 void mech_options_defaults(mech_options *o);
+/* The one check of the options' ranges (load ratio, mechanism tolerance,
+ * confinement, sides, platen friction), of assemble's options and of a
+ * stream's header alike: NULL, or what is wrong, with its header key in
+ * parentheses. */
+const char *mech_options_check(const mech_options *o);
 
 /* Build the system for a specimen: prune, number dofs, springs (Eq. 2),
  * K (Eq. 5), unit load, analysis, first factorization and pins.  The

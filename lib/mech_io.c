@@ -6,13 +6,13 @@
 #include "mech.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "util.h"
 #include "boundary.h"
-#include "joint.h"
 
 int mech_write_matrix_market(mech_system *m, FILE *fk, FILE *frhs)
 {
@@ -89,6 +89,17 @@ static void mech_model_params_to_stream(dem_stream *s, const bond_material *mat)
         dem_unset(s, "material_joint_elements");
 }
 
+/* An integer header key into an int, saturated (its range is the reader's
+ * final check, bond_material_check). */
+static int header_int(const dem_stream *s, const char *key, int *dst, char *err, size_t errlen)
+{
+    long long v;
+    if (dem_get_int(s, key, &v, err, errlen) != 0)
+        return -1;
+    *dst = v < INT_MIN ? INT_MIN : v > INT_MAX ? INT_MAX : (int)v;
+    return 0;
+}
+
 static dem_status mech_model_params_from_stream(const dem_stream *s, bond_material *mat,
                                                 char *err, size_t errlen)
 {
@@ -110,30 +121,14 @@ static dem_status mech_model_params_from_stream(const dem_stream *s, bond_materi
     if (dem_get(s, "material_friction") &&
         dem_get_double(s, "material_friction", &mat->friction, err, errlen) != 0)
         return DEM_EDATA;
-    if (dem_get(s, "material_shear_teeth")) {
-        long long v;
-        if (dem_get_int(s, "material_shear_teeth", &v, err, errlen) != 0)
-            return DEM_EDATA;
-        if (v < 1 || v > 1000) {
-            snprintf(err, errlen, "%s: header key material_shear_teeth is %lld, not in [1, 1000]",
-                     s->source, v);
-            return DEM_EDATA;
-        }
-        mat->shear_teeth = (int)v;
-    }
+    if (dem_get(s, "material_shear_teeth") &&
+        header_int(s, "material_shear_teeth", &mat->shear_teeth, err, errlen) != 0)
+        return DEM_EDATA;
     mat->joint_elements = def.joint_elements;
-    if (mat->model == BOND_MODEL_FLAT_JOINT) {
-        long long v;
-        if (dem_get_int(s, "material_joint_elements", &v, err, errlen) != 0)
-            return DEM_EDATA;
-        if (v < JOINT_ELEMENTS_MIN || v > JOINT_ELEMENTS_MAX) {
-            snprintf(err, errlen, "%s: header key material_joint_elements is %lld, not in [%s]",
-                     s->source, v, JOINT_ELEMENTS_RANGE);
-            return DEM_EDATA;
-        }
-        mat->joint_elements = (int)v;
-    }
-    return DEM_OK;
+    if (mat->model == BOND_MODEL_FLAT_JOINT &&
+        header_int(s, "material_joint_elements", &mat->joint_elements, err, errlen) != 0)
+        return DEM_EDATA;
+    return DEM_OK; /* the ranges: bond_material_check, once all keys are read */
 }
 
 void mech_params_to_stream(dem_stream *s, const bond_material *mat, const mech_options *o)
@@ -201,16 +196,10 @@ static dem_status boundary_from_stream(const dem_stream *s, mech_options *o, cha
                  sd, SIDES_CHOICES);
         return DEM_EDATA;
     }
-    if (dem_get(s, "loading_platen_friction")) {
-        if (dem_get_double(s, "loading_platen_friction", &o->platen_friction, err, errlen) != 0)
-            return DEM_EDATA;
-        if (!boundary_platen_friction_ok(o->platen_friction)) {
-            snprintf(err, errlen, "%s: header key loading_platen_friction is %g, not in [0, %g]",
-                     s->source, o->platen_friction, BOUNDARY_PLATEN_FRICTION_MAX);
-            return DEM_EDATA;
-        }
-    }
-    return DEM_OK;
+    if (dem_get(s, "loading_platen_friction") &&
+        dem_get_double(s, "loading_platen_friction", &o->platen_friction, err, errlen) != 0)
+        return DEM_EDATA;
+    return DEM_OK; /* its range: mech_options_check */
 }
 
 dem_status mech_params_from_stream(const dem_stream *s, bond_material *mat, mech_options *o,
@@ -234,19 +223,9 @@ dem_status mech_params_from_stream(const dem_stream *s, bond_material *mat, mech
     mat->shear_softening = def.shear_softening;
     const char *const opt_int[2] = {"material_contact", "material_shear_softening"};
     int *opt_dst[2] = {&mat->contact, &mat->shear_softening};
-    for (int k = 0; k < 2; k++) {
-        long long v;
-        if (!dem_get(s, opt_int[k]))
-            continue;
-        if (dem_get_int(s, opt_int[k], &v, err, errlen) != 0)
+    for (int k = 0; k < 2; k++)
+        if (dem_get(s, opt_int[k]) && header_int(s, opt_int[k], opt_dst[k], err, errlen) != 0)
             return DEM_EDATA;
-        if (v < 0 || v > 1000) {
-            snprintf(err, errlen, "%s: header key %s is %lld, not in [0, 1000]", s->source,
-                     opt_int[k], v);
-            return DEM_EDATA;
-        }
-        *opt_dst[k] = (int)v;
-    }
     if (dem_get(s, "material_contact_stiffness") &&
         dem_get_double(s, "material_contact_stiffness", &mat->contact_stiffness, err, errlen) !=
             0)
@@ -274,11 +253,6 @@ dem_status mech_params_from_stream(const dem_stream *s, bond_material *mat, mech
     if (dem_get(s, "mechanism_tol")) {
         if (dem_get_double(s, "mechanism_tol", &o->mechanism_tol, err, errlen) != 0)
             return DEM_EDATA;
-        if (!(o->mechanism_tol >= 0 && o->mechanism_tol < 1)) {
-            snprintf(err, errlen, "%s: header key mechanism_tol is %g, not in [0, 1)", s->source,
-                     o->mechanism_tol);
-            return DEM_EDATA;
-        }
     }
     const char *ld = dem_get(s, "loading");
     o->loading = mech_loading_index(ld);
@@ -296,18 +270,17 @@ dem_status mech_params_from_stream(const dem_stream *s, bond_material *mat, mech
         }
         if (dem_get_double(s, "loading_confinement", &o->confinement, err, errlen) != 0)
             return DEM_EDATA;
-        if (!(o->confinement >= 0 && o->confinement < 1e300)) {
-            snprintf(err, errlen, "%s: header key loading_confinement is %g, not >= 0",
-                     s->source, o->confinement);
-            return DEM_EDATA;
-        }
     }
     if ((bad_status = boundary_from_stream(s, o, err, errlen)) != DEM_OK)
         return bad_status;
+    /* the ranges, checked once for the options and the header alike */
     const char *bad = bond_material_check(mat);
-    if (bad || !(o->ratio > 0)) {
-        snprintf(err, errlen, "%s: bad material header: %s", s->source,
-                 bad ? bad : "loading_ratio must be positive");
+    if (bad) {
+        snprintf(err, errlen, "%s: bad material header: %s", s->source, bad);
+        return DEM_EDATA;
+    }
+    if ((bad = mech_options_check(o))) {
+        snprintf(err, errlen, "%s: bad loading header: %s", s->source, bad);
         return DEM_EDATA;
     }
     return DEM_OK;

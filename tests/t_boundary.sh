@@ -37,7 +37,7 @@ check "platen friction: the header key" test "$(header_value loading_platen_fric
 sed 's/^loading_sides membrane/loading_sides rubber/' m.dem >bad1.dem
 expect_fail 1 "loading_sides" "$BIN/load-step" bad1.dem
 sed 's/^loading_platen_friction .*/loading_platen_friction 20/' pf.dem >bad2.dem
-expect_fail 1 "loading_platen_friction" "$BIN/load-step" --geometry updated bad2.dem
+expect_fail 1 "bad loading header: the platen friction must be in [0, 10]" "$BIN/load-step" --geometry updated bad2.dem
 sed 's/^loading_platen_friction .*/loading_platen_friction x/' pf.dem >bad3.dem
 expect_fail 1 "loading_platen_friction" "$BIN/load-step" --geometry updated bad3.dem
 

@@ -62,7 +62,7 @@ expect_fail 2 "--bending is not for --model flat-joint" "$BIN/assemble" --model 
 expect_fail 2 "--contact is the paper model's option" "$BIN/assemble" --model flat-joint --contact sp.dem
 expect_fail 2 "friction" "$BIN/assemble" --model flat-joint --friction -1 sp.dem
 sed 's/^material_joint_elements 4$/material_joint_elements 1/' fj.dem >bad1.dem
-expect_fail 1 "material_joint_elements is 1" "$BIN/load-step" bad1.dem
+expect_fail 1 "bad material header: the joint elements must be in [2, 64]" "$BIN/load-step" bad1.dem
 grep -v '^material_joint_elements' fj.dem >bad2.dem
 expect_fail 1 "material_joint_elements" "$BIN/load-step" bad2.dem
 awk 'BEGIN{OFS="\t"} /^section bonds/{s=1; h=0; print; next} s&&h<2{h++; print; next}

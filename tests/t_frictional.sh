@@ -57,7 +57,7 @@ expect_fail 2 "--shear-softening is the paper model's option" \
 sed 's/^material_model frictional$/material_model granular/' fr.dem >bad1.dem
 expect_fail 1 "material_model is 'granular'" "$BIN/load-step" bad1.dem
 sed 's/^material_shear_teeth 3$/material_shear_teeth 0/' fr.dem >bad2.dem
-expect_fail 1 "material_shear_teeth is 0" "$BIN/load-step" bad2.dem
+expect_fail 1 "bad material header: the shear teeth must be in [1, 1000]" "$BIN/load-step" bad2.dem
 sed 's/^material_friction 0.5$/material_friction -1/' fr.dem >bad3.dem
 expect_fail 1 "friction must be in [0, 10]" "$BIN/load-step" bad3.dem
 

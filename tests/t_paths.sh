@@ -117,7 +117,7 @@ expect_fail 1 "cannot open path file nope.tsv" "$BIN/load-step" --path nope.tsv 
 sed '/^loading_confinement/d' conf.dem >noconf.dem
 expect_fail 1 "missing header key loading_confinement" "$BIN/load-step" noconf.dem
 sed 's/^loading_confinement 3$/loading_confinement -3/' conf.dem >negconf.dem
-expect_fail 1 "loading_confinement is -3" "$BIN/load-step" negconf.dem
+expect_fail 1 "bad loading header: the confinement must be >= 0 and finite" "$BIN/load-step" negconf.dem
 # the stability check is built for proportional loading only: refused, not ignored
 expect_fail 2 "--stability-every runs under proportional loading only" "$BIN/load-step" --stability-every 1 conf.dem
 printf 'kind\tuntil\ttarget\naxial\tnone\t-\n' >stab.tsv

@@ -93,6 +93,17 @@ expect_fail 1 "spring of bond 0 does not match the bonds and material header" "$
 sed 's/^material_stiffness_length centre/material_stiffness_length middle/' centre.asm >badkey.asm
 expect_fail 1 "header key material_stiffness_length is 'middle', not one of gap|centre" "$BIN/load-step" --events 1 badkey.asm
 expect_fail 2 "bad value for --stiffness-length: 'middle' is not one of gap|centre" "$BIN/assemble" --stiffness-length middle two.dem
+# A header value out of its range is bad data (exit 1), named by its key: the
+# ranges are checked once, by the material's and the options' checks that
+# assemble's own values pass too (an integer past int saturates, still out).
+"$BIN/assemble" --contact --shear-softening 3 --bending 1 two.dem >opts.asm
+for kv in "material_contact 2" "material_shear_softening 1001" "material_shear_softening 99999999999" \
+        "material_bending -1" "material_contact_stiffness 0" "loading_ratio 0" "mechanism_tol 1"; do
+    sed "s/^${kv%% *} .*/$kv/" opts.asm >range.asm
+    check "header $kv: the edit is in the stream" grep -qx "$kv" range.asm
+    expect_fail 1 "bad $(case $kv in material*) echo material ;; *) echo loading ;; esac) header: " "$BIN/load-step" --events 1 range.asm
+    expect_fail 1 "(${kv%% *})" "$BIN/load-step" --events 1 range.asm
+done
 # a relaxed packing: every grain bond's Kn = E W / (centre distance), all finite
 "$P" --seed 2 --width 4 --height 8 | "$BIN/cement" >spec.dem
 "$BIN/assemble" --stiffness-length centre spec.dem >spec.asm

@@ -87,7 +87,8 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
          "frictional contact", 1, 1000, NULL},
         {"bending", OPT_DOUBLE, &mat->bending, OPT_DEST,
          "rotational stiffness Kr = F Kn W^2 / 12 of the intact grain-grain bonds and their "
-         "bending stress in the tensile check (0: none; docs/MODEL-bending.md)", 0, 1e6, NULL},
+         "bending stress in the tensile check (0: none; docs/MODEL-bending.md)", 0,
+         BOND_BENDING_MAX, NULL},
         {"loading", OPT_CHOICE, &mo->loading, OPT_DEST, "loading case", 0, -1,
          MECH_LOADING_CHOICES},
         {"ratio", OPT_DOUBLE, &mo->ratio, OPT_DEST, "biaxial: axial over lateral stress", 1e-6, 1e6,

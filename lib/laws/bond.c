@@ -55,49 +55,55 @@ int bond_model_coulomb(const bond_material *m)
     return m->model == BOND_MODEL_FRICTIONAL || m->model == BOND_MODEL_FLAT_JOINT;
 }
 
+int bond_joint_elements_ok(double n)
+{
+    return n == floor(n) && n >= JOINT_ELEMENTS_MIN && n <= JOINT_ELEMENTS_MAX;
+}
+
+int bond_bending_ok(double f) { return f >= 0 && f <= BOND_BENDING_MAX; }
+
 const char *bond_material_check(const bond_material *m)
 {
     if (!(m->E > 0 && isfinite(m->E)))
-        return "E must be positive";
+        return "E must be positive (material_e)";
     if (!(m->G > 0 && isfinite(m->G)))
-        return "G must be positive";
+        return "G must be positive (material_g)";
     if (!(m->Ct > 0 && isfinite(m->Ct)))
-        return "Ct must be positive";
+        return "Ct must be positive (material_ct)";
     if (!(m->Cs > 0 && isfinite(m->Cs)))
-        return "Cs must be positive";
+        return "Cs must be positive (material_cs)";
     if (!(m->Cg > 0 && isfinite(m->Cg)))
-        return "Cg must be positive";
+        return "Cg must be positive (material_cg)";
     if (!(m->stiffness_scale > 0 && isfinite(m->stiffness_scale)))
-        return "the stiffness scale must be positive";
+        return "the stiffness scale must be positive (material_stiffness_scale)";
     if (!(m->residual >= 1e-12 && m->residual < 1))
-        return "the residual stiffness fraction must be in [1e-12, 1)";
+        return "the residual stiffness fraction must be in [1e-12, 1) (material_residual)";
     if (!(m->shear_reduction >= 0 && m->shear_reduction < 1))
-        return "the shear reduction must be in [0, 1)";
+        return "the shear reduction must be in [0, 1) (material_shear_reduction)";
     if (!(m->friction_slope >= 0 && isfinite(m->friction_slope)))
-        return "the friction slope must be >= 0";
+        return "the friction slope must be >= 0 (material_friction_slope)";
     if (m->contact != 0 && m->contact != 1)
-        return "contact must be 0 or 1";
+        return "contact must be 0 or 1 (material_contact)";
     if (!(m->contact_stiffness > 0 && m->contact_stiffness <= 1e6))
-        return "the contact stiffness must be in (0, 1e6]";
+        return "the contact stiffness must be in (0, 1e6] (material_contact_stiffness)";
     if (!(m->shear_softening >= 0 && m->shear_softening <= 1000))
-        return "shear softening must be in [0, 1000]";
+        return "shear softening must be in [0, 1000] (material_shear_softening)";
     if (m->stiffness_length != BOND_LENGTH_GAP && m->stiffness_length != BOND_LENGTH_CENTRE)
-        return "the stiffness length must be gap or centre";
+        return "the stiffness length must be gap or centre (material_stiffness_length)";
     if (m->model != BOND_MODEL_PAPER && m->model != BOND_MODEL_FRICTIONAL &&
         m->model != BOND_MODEL_FLAT_JOINT)
-        return "the model must be paper, frictional or flat-joint";
-    if (m->model == BOND_MODEL_FLAT_JOINT
-            ? !(m->joint_elements >= JOINT_ELEMENTS_MIN && m->joint_elements <= JOINT_ELEMENTS_MAX)
-            : m->joint_elements != 0)
-        return "the joint elements must be in [" JOINT_ELEMENTS_RANGE "] (flat-joint model only)";
+        return "the model must be paper, frictional or flat-joint (material_model)";
+    if (m->model == BOND_MODEL_FLAT_JOINT ? !bond_joint_elements_ok(m->joint_elements)
+                                          : m->joint_elements != 0)
+        return "the joint elements must be in [" JOINT_ELEMENTS_RANGE "] (flat-joint model only) (material_joint_elements)";
     if (m->model == BOND_MODEL_FLAT_JOINT && m->bending > 0)
         return "the flat-joint model's elements resist the rotation (no --bending)";
     if (!(m->friction >= 0 && m->friction <= 10))
-        return "the friction must be in [0, 10]";
+        return "the friction must be in [0, 10] (material_friction)";
     if (!(m->shear_teeth >= 1 && m->shear_teeth <= 1000))
-        return "the shear teeth must be in [1, 1000]";
-    if (!(m->bending >= 0 && m->bending <= 1e6))
-        return "the bending factor must be in [0, 1e6]";
+        return "the shear teeth must be in [1, 1000] (material_shear_teeth)";
+    if (!bond_bending_ok(m->bending))
+        return "the bending factor must be in [0, " BOND_BENDING_MAX_STR "] (material_bending)";
     if (bond_model_coulomb(m) && (m->contact || m->shear_softening))
         return "the frictional and flat-joint models have their own contacts (no --contact, "
                "--shear-softening)";

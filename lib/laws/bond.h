@@ -85,8 +85,17 @@ double bond_stiffness_length(const bond_material *m, double length, double centr
  * shear reduction 0.7, friction slope 0; no contact (contact stiffness 1),
  * no shear softening, no joint elements. */
 void bond_material_defaults(bond_material *m);
-/* NULL if valid, else a message naming the bad parameter. */
+/* NULL if valid, else a message naming the bad parameter and, in
+ * parentheses, its header key. */
 const char *bond_material_check(const bond_material *m);
+/* The ranges of the model parameters that a material file also gives
+ * (lib/material.c), checked here once: a flat joint's elements, an
+ * integer in [JOINT_ELEMENTS_MIN, JOINT_ELEMENTS_MAX]; the bending factor,
+ * in [0, BOND_BENDING_MAX]. */
+#define BOND_BENDING_MAX 1e6
+#define BOND_BENDING_MAX_STR "1e6"
+int bond_joint_elements_ok(double n);
+int bond_bending_ok(double f);
 
 /* State of a bond (values are stable: they are written to streams). */
 enum {
