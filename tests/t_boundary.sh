@@ -79,10 +79,11 @@ check "membrane confined, updated: accepted residuals at most --solver-accept's 
     awk -v r="$(stat_of max_equilibrium_residual cm.stats)" -v a="$acc" 'BEGIN { exit !(a > 0 && r <= a) }'
 
 # 7. platen friction on the updated loop: contacts slide at exactly mu,
-#    none above it (mu 0.05: a lubricated platen)
+#    none above it (mu 0.05: a lubricated platen; to 0.2 % strain, 8 events,
+#    where 6 of the 7 closed contacts slide: to 0.4 % took 4x the CPU for 5)
 "$BIN/assemble" --model frictional --loading confined --confinement 3 --sides membrane \
     --platen-friction 0.05 sp.dem >pl.dem
-"$BIN/load-step" --geometry updated --control displacement --until-strain 0.004 --check \
+"$BIN/load-step" --geometry updated --control displacement --until-strain 0.002 --check \
     --stats=pl.stats pl.dem >pl.out
 check "platen friction 0.05: exit 0 with --check" test $? -eq 0
 check "platen friction 0.05: some closed platen contacts slide ($(stat_of platen_sliding pl.stats) of $(stat_of platen_contacts pl.stats))" \
