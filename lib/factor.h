@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The factor of the mechanical system's K (issue 32 item 4): an opaque
+/* The factor of the mechanical system's K: an opaque
  * object that holds the sparse solver's state, the simplicial LDL' factor
  * (CHOLMOD) with its workspace and solve buffers, so that nothing outside
  * lib/mech_factor.c sees them.  The mechanical system (mech.h) keeps one

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* A Krylov solver for the systems of the updated geometry's restoration
- * (issue 33 item 3): GMRES on A x = b, right-preconditioned by an earlier
+/* A Krylov solver for the systems of the updated geometry's restoration:
+ * GMRES on A x = b, right-preconditioned by an earlier
  * factor M of a nearby matrix (the last LU of the consistent tangent), so
  * that the factor is kept across Newton iterations and events and rebuilt
  * only when the iteration count says it is too far from A.  The operator

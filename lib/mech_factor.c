@@ -213,7 +213,7 @@ static int factor_status(mech_system *m, char *err, size_t errlen)
     if (f->c.status < 0)
         return mech_fail(err, errlen, EXIT_SINGULAR, "CHOLMOD factorization failed (status %d)",
                          f->c.status);
-    /* a zero (or NaN) pivot of LDL': the specimen can carry no load (issue 3: exit 3) */
+    /* a zero (or NaN) pivot of LDL': the specimen can carry no load (exit 3) */
     if (f->c.status == CHOLMOD_NOT_POSDEF || (size_t)f->L->minor < f->L->n)
         return mech_fail(err, errlen, EXIT_COLLAPSE,
                          "the specimen can no longer carry load: K not positive definite "

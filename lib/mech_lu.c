@@ -4,7 +4,7 @@
  * contacts.  UMFPACK behind it only; the symbolic analysis is kept while
  * the object lives (the caller makes a new one when the pattern changes).
  * The solve without refinement serves an older factor as the
- * preconditioner of a newer matrix (issue 33 item 3). */
+ * preconditioner of a newer matrix. */
 #include "factor.h"
 
 #include <stdlib.h>

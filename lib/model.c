@@ -210,7 +210,7 @@ static int bond_key_cmp(const void *pa, const void *pb)
     return p->row < q->row ? -1 : p->row > q->row;
 }
 
-/* Range of W and L (issue 18, item 9): what cement can make.  The layer
+/* Range of W and L: what cement can make.  The layer
  * radius is R = r (1 + 2 ratio), and a lens or wall chord is at most 2R of
  * the smaller layer; L = max(gap, l_min) with a gap below the layers' reach
  * 2 ratio (r_a + r_b).  Without the cement_ratio / l_min keys (a stream

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later */
-/* The tools as library modules (issue 32, item 5; GMT's model): the body
+/* The tools as library modules (GMT's model): the body
  * of every tool (after its option parsing: reading the input stream, the
  * checks, the work, writing the output and the stats) is one call here,
  * with a request struct its main() fills from the option table.  A module

@@ -27,8 +27,8 @@
  *       branch rotation), the consistent extension of mech.c's kinematics;
  * BRANCH: the normal force's branch-rotation term and the shear term (a
  *       contact whose force line passes through the centres);
- * TRANSVERSE: only (N/D) t t' on the relative translation (the prototype
- *       of issue 14). */
+ * TRANSVERSE: only (N/D) t t' on the relative translation (the first
+ *       prototype). */
 enum { STABILITY_TERMS_FULL = 0, STABILITY_TERMS_BRANCH = 1, STABILITY_TERMS_TRANSVERSE = 2 };
 #define STABILITY_TERMS_CHOICES "full|branch|transverse"
 

@@ -212,7 +212,7 @@ uint64_t stream_swap64(uint64_t v)
 }
 
 /* Room for element n of an array of n: capacity doubles at each power of
- * two, so n appends cost O(n) copies, not O(n^2) (issue 18, item 3). */
+ * two, so n appends cost O(n) copies, not O(n^2). */
 static void *grow_for(void *p, size_t n, size_t elt)
 {
     if (n == 0)

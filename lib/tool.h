@@ -31,7 +31,7 @@ void tool_read(dem_stream *s, const char *path);
  * file size limit).  SIGPIPE is ignored from here on; a reader that has
  * gone (EPIPE: `tool | head`) is not an error, as for coreutils and
  * netpbm consumers: the write stops quietly and the tool goes on to its
- * --stats and its own exit status (issue 18, item 4). */
+ * --stats and its own exit status. */
 void tool_write(dem_stream *s, int format_choice, int argc, char **argv);
 /* The end a tool shares that replaces part of a stream: drop the sections
  * computed from the parts it replaced (dem_drop_downstream, by the tool's

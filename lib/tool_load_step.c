@@ -160,7 +160,7 @@ dem_status load_step_module(const load_step_request *rq, const module_io *io, de
                            m.t_factor - t_factor_build);
         double seconds = dem_seconds() - t0;
         stat_double("seconds", seconds);
-        if (res->es.updated) /* the factorizations' share of the run (issue 33) */
+        if (res->es.updated) /* the factorizations' share of the run */
             stat_double("seconds_factor_share",
                         seconds > m.t_factor ? m.t_factor / seconds : seconds > 0 ? 1 : 0);
         stat_int("dropped_sections", (long long)dropped);

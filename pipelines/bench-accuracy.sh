@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# Speed against accuracy (issue 7, docs/PERFORMANCE.md): every knob that
+# Speed against accuracy (docs/PERFORMANCE.md): every knob that
 # trades accuracy for time, measured against the exact reference
 # (load-step --exact: a refactorization at every event, a frame at every
 # event) on the same specimens, several seeds.  For each setting and seed:

@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# Benchmark of `calibrate` (issue 26; docs/MODEL-calibration.md): the Berea
+# Benchmark of `calibrate` (docs/MODEL-calibration.md): the Berea
 # calibration (fixtures/rocks/berea.rock: UCS, tensile strength and the
 # friction angle, whose confined tests make it the slow one) on 8 seeds of
 # 650 grains, as `make calibrate ROCK=berea` runs it.  Prints the wall and

@@ -1,7 +1,7 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# CHOLMOD's supernodal factorization against the simplicial one (issue 33
-# item 5; docs/studies/2026-12-25-factor.md): K of the frictional confined
+# CHOLMOD's supernodal factorization against the simplicial one
+# (docs/studies/2026-12-25-factor.md): K of the frictional confined
 # specimen (assemble --matrix-market) at each size, factored by
 # build/tests/bench_cholmod (simplicial LDL', the updatable factor K has
 # today, and supernodal LL'), once with the BLAS the system resolves

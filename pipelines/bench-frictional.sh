@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# Benchmark of the frictional model's cost (issue 14, "Performance"): the
+# Benchmark of the frictional model's cost: the
 # mean event of load-step on one specimen (seed 1, frames off, binary)
 # under the paper's rules and under --model frictional, the stability check
 # off, every 10 events and every event, and the frictional model's slip

@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# The updated geometry's cost (issue 33 item 5; docs/PERFORMANCE.md "The
+# The updated geometry's cost (docs/PERFORMANCE.md "The
 # updated loop's cost"): the frictional model at constant confinement S,
 # --geometry updated --control displacement --until-strain 0.03 (the
 # commands of pipelines/study-large.sh), one run per seed and boundary

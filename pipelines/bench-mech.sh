@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# Benchmark of the mechanics (issue 3): the paper-size biaxial runs to 50 %
+# Benchmark of the mechanics: the paper-size biaxial runs to 50 %
 # of the peak after the peak, and the per-event cost (update, solve,
 # search, refactorization) against one solve and against --exact, from
 # 1 000 to 100 000 grains.  Usage: pipelines/bench-mech.sh [MAX_GRAINS]
@@ -70,7 +70,7 @@ for n in 10000 100000; do
 done
 
 echo
-echo "# non-proportional loading (issue 17): an event of a confined run at S = 0.5 (two"
+echo "# non-proportional loading: an event of a confined run at S = 0.5 (two"
 echo "# right-hand sides, u_c + lambda u, on one factor) against an event of the proportional"
 echo "# biaxial run of the same specimen, ms (150 events, frames off, binary; contact events"
 echo "# included: each a solve and a search of its own), with the confined run's solves and"

@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# Scaling benchmark (issue 7, docs/PERFORMANCE.md): pack, cement, assemble,
+# Scaling benchmark (docs/PERFORMANCE.md): pack, cement, assemble,
 # load-step and flow per frame from 1 000 to 1 000 000 grains (binary
 # streams, --frames-every 0): wall time and peak memory of each tool
 # (/usr/bin/time -v), the per-event breakdown of load-step --stats

@@ -1,7 +1,7 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# The stability interval's effect on the frictional peak (issue 28 item 7;
-# docs/PERFORMANCE.md "Stability check: cost against interval"): per
+# The stability interval's effect on the frictional peak (docs/PERFORMANCE.md
+# "Stability check: cost against interval"): per
 # specimen size and seed, the biaxial frictional scene (assemble --model
 # frictional, Table 2, ratio 4; the stop rule of make biaxial-frictional)
 # run with the check at every event (--stability-every 1, the reference)

@@ -39,7 +39,7 @@ targets=""
 [ "$ten" != NaN ] && targets+=", -ten with lines lw 2 lc rgb '#d62728' title 'tensile target'"
 
 # the curves in MPa only when a target fixes the strength scale; else in
-# model units, so the figure prints no impossible stress (issue 26 item 4)
+# model units, so the figure prints no impossible stress
 scol=7 ylab='axial stress (MPa)'
 if awk -F'\t' '$1=="ucs" && $13 ~ /^not identified/ {f=1} END{exit !f}' "$OUT/achieved.tsv"; then
     scol=4 ylab='axial stress (model units: the strength scale is not identified)'

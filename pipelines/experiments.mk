@@ -235,7 +235,7 @@ $(R)/biaxial-frictional/figures.done: $(R)/biaxial-frictional/ensemble.tsv \
 	@touch $@
 $(R)/REPORT.md: $(R)/biaxial-frictional/figures.done
 
-# --- the laboratory's test (issue 25; docs/MODEL-boundaries.md, docs/MODEL-large.md):
+# --- the laboratory's test (docs/MODEL-boundaries.md, docs/MODEL-large.md):
 # the frictional model at a constant confinement LAB_CONFINEMENT, its lateral
 # stress a membrane's pressure, the platens rough (LAB_PLATEN_FRICTION), on the
 # deformed geometry under displacement control to LAB_STRAIN: the shear band's
@@ -276,7 +276,7 @@ ifeq ($(LAB),yes)
 $(R)/REPORT.md: $(R)/biaxial-lab/figures.done
 endif
 
-# --- size effect (issue 15): the claims against the specimen size.  Four
+# --- size effect: the claims against the specimen size.  Four
 # scenes of the same specimens (seeds) at each size in SIZES (grains, box
 # of aspect 1:2): biaxial (Table 2; F1, F2, F5, F7), biaxial with K/K0 = 0.6
 # (F7), uniaxial-parallel and uniaxial-perpendicular (Table 3; F8).  Per size
@@ -296,7 +296,7 @@ endif
 # cheap where the loaded runs are not).
 # SIZES_UNDEFORMED follows SIZES: its default (100000 200000) goes with the
 # default SIZES only, so SIZES=650 packs no 100 000-grain specimen (give
-# SIZES_UNDEFORMED as well to have both; issue 28)
+# SIZES_UNDEFORMED as well to have both)
 SIZES_DEFAULT := 650 2600 10000 40000
 SIZES ?= $(SIZES_DEFAULT)
 ifeq ($(strip $(SIZES)),$(SIZES_DEFAULT))
@@ -369,7 +369,7 @@ size-effect: deps $(SE)/size-effect.tsv $(SE)/size-effect.png
 # the size-effect section of results/REPORT.md, when it was run
 $(R)/REPORT.md: $(wildcard $(SE)/size-effect.tsv)
 
-# --- stress paths of the laboratory (issue 17; docs/MODEL-mechanics.md,
+# --- stress paths of the laboratory (docs/MODEL-mechanics.md,
 # "Non-proportional loading"), on the paper-size specimens (GRAINS, PACK_OPTS
 # as for every case):
 #   make hydrostatic   k_yy, k_xx and volumetric strain against the mean stress
@@ -442,8 +442,8 @@ $(foreach c,$(CEMENTS),$(eval $(call sp_scene,hydrostatic/$(c),$(c),--loading hy
 # (and at LAB_S1, the confined run make lab-path takes its axial target from)
 $(foreach k,$(sort $(CONFINEMENTS) $(LAB_S1)),$(eval $(call sp_scene,confined/s$(k),medium,--loading confined --confinement $(k) $(TABLE2) $(CONFINED_OPTS),$(SP_STOP),)))
 $(foreach r,$(RATIOS),$(eval $(call sp_scene,ratio-sweep/r$(r),medium,--loading biaxial --ratio $(r) $(TABLE2),$(SP_STOP),)))
-# the frictional model's variant of the proportional scenes (issue 17 item 4;
-# docs/MODEL-frictional.md "The frictional model"): the same specimens, seeds and
+# the frictional model's variant of the proportional scenes (docs/MODEL-frictional.md
+# "The frictional model"): the same specimens, seeds and
 # stop rule, assembled with --model frictional (load-step turns the stability
 # check on for its streams), under $(SP)/frictional/; the medium preset only
 # (F11, F12). SP_FRICTIONAL=no leaves them out of make hydrostatic / ratio-sweep.
@@ -452,7 +452,7 @@ $(foreach r,$(RATIOS),$(eval $(call sp_scene,ratio-sweep/r$(r),medium,--loading 
 SP_FRICTIONAL ?= yes
 # F11's frictional scene runs on past the first fall like biaxial-frictional
 # (LONG_STOP): stopped at the first fall it ended after a few shear teeth of
-# one bond, before any grain crushed (issue 28 item 6)
+# one bond, before any grain crushed
 $(eval $(call sp_scene,frictional/hydrostatic/medium,medium,--loading hydrostatic $(ASSEMBLE_medium) --model frictional,$(SP_STOP) $(LONG_STOP),))
 $(foreach r,$(RATIOS),$(eval $(call sp_scene,frictional/ratio-sweep/r$(r),medium,--loading biaxial --ratio $(r) $(TABLE2) --model frictional,$(SP_STOP),)))
 # the lab path of each seed: the axial target from that seed's confined run at LAB_S1
@@ -621,7 +621,7 @@ Experiments (results in $(R)/; SEEDS="1 2 3" or SEEDS=1-8, default $(SEEDS)):
                                both uniaxial cases at SIZES grains ($(SIZES)), table, figure and
                                recommended size in $(R)/size-effect/ (REPORT.md)
   make hydrostatic | confined | ratio-sweep | lab-path
-                               stress paths (issue 17): $(R)/stress-paths/ (REPORT.md: F11, F12,
+                               stress paths: $(R)/stress-paths/ (REPORT.md: F11, F12,
                                F10 at equal stress); CONFINEMENTS ($(CONFINEMENTS)), RATIOS
                                ($(RATIOS)), CONFINED_OPTS, LAB_S1, LAB_S2, LAB_FRACTION;
                                hydrostatic, ratio-sweep also under the frictional model

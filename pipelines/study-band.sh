@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# The shear band of study-large.sh runs (issue 25 item 3; docs/MODEL-boundaries.md):
+# The shear band of study-large.sh runs (docs/MODEL-boundaries.md):
 # for every seed folder of every DIR (one configuration each), the permeability
 # of its frames (flow) and its crack statistics (crack-stats: the band's angle,
 # width, fraction, slip ratio, significance and class), then one row per seed

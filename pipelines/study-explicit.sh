@@ -14,8 +14,8 @@
 # Usage: study-explicit.sh OUT_DIR SEEDS [RATES]   (SEEDS: "21 22 ..." or 21-28;
 #   RATES: the --explicit-rate values, default "1e-5 3e-6 1e-6 3e-7 1e-7 3e-8")
 #        study-explicit.sh --post-peak OUT_DIR SEEDS RATE
-#   the other use, past the peak: the explicit mode alone at RATE in issue 33's
-#   setting (the frictional model, confined at S = 3, to 3 % strain; with
+#   the other use, past the peak: the explicit mode alone at RATE in the
+#   acceptance setting (the frictional model, confined at S = 3, to 3 % strain; with
 #   ASSEMBLE_OPTS, e.g. the laboratory's "--sides membrane --platen-friction 0.5"),
 #   per seed its exit, the strain reached, the fall below 0.7 x the peak and the
 #   stay at or below 0.85 x it from 2 x to 3 x the peak strain, its user CPU

@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# k against the flow length at a fixed width (issue 15 item 6): random
+# k against the flow length at a fixed width: random
 # packings (pack defaults: 0.4-0.6 mm discs, density 0.64), width W fixed,
 # heights H; undeformed k_yy (flow along H) and k_xx (across, along W) per
 # seed.  Usage: pipelines/study-flow-length.sh [SEEDS] [W] [H...]

@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # The frictional model against the paper's rules on the biaxial 4:1 case
 # (Table 2; the pack / cement / assemble arguments of `make paper`'s
-# biaxial scene, pipelines/experiments.mk), per seed, with the points of
-# issue 14 "It holds when" (docs/MODEL-frictional.md, "The frictional model"):
+# biaxial scene, pipelines/experiments.mk), per seed, with the acceptance
+# points (docs/MODEL-frictional.md, "The frictional model"):
 #   soft   the load falls below 0.5 x peak before 2 x the strain at the
 #          peak, and no later event exceeds 0.8 x peak up to 5 x that
 #          strain (or the end: collapse, or the post-peak stop); the fall

@@ -1,7 +1,7 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# The acceptance check of the large-displacement loop (issue 24;
-# docs/MODEL-large.md): the frictional model at constant confinement S,
+# The acceptance check of the large-displacement loop (docs/MODEL-large.md):
+# the frictional model at constant confinement S,
 # --geometry updated --control displacement --until-strain 0.03, one run
 # per seed, and per seed the verdicts judged from the exported events and
 # stats:

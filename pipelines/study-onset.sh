@@ -1,6 +1,6 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
-# What sets the onset of damage (issue 15): the onset measures, peak,
+# What sets the onset of damage: the onset measures, peak,
 # modulus, coordination and the bond-length (gap) distribution of default
 # 645-grain specimens (10 x 20 mm, density 0.64, biaxial 4:1) under each
 # packing method, minimum gap, l_min and stiffness length, 8 seeds each

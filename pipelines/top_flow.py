@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: GPL-2.0-or-later
 """The share of the flow carried by the widest-flowing conduits of the
-undeformed specimen (issue 15): reads a `flow --pressures` stream (text or
+undeformed specimen: reads a `flow --pressures` stream (text or
 binary; frame 0) and writes key TAB value lines to OUT (atomically):
 grains, pores, conduits, kyy, kxx (from the permeability section) and, per
 direction d in y, x, top1_d and top10_d, the shares of the largest 1 % and

@@ -246,7 +246,7 @@ typedef struct {
     int last_held;               /* the last event was in the held confinement's stage */
     double until_strain;         /* --until-strain of the run (0: none) */
     double axial_stage_strain;   /* the axial strain where the axial stage began */
-    /* the consistent tangent's solves (issue 33 item 3; --solver-lu-reuse) */
+    /* the consistent tangent's solves (--solver-lu-reuse) */
     long lu_factorizations;      /* numeric LU factorizations */
     long krylov_solves;          /* solves by GMRES with an earlier LU as preconditioner */
     long krylov_iterations;      /* ... their iterations */

@@ -410,7 +410,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "relaxation_steps", es->relaxation_steps);
         /* the factorizations (Cholesky's numeric ones and the consistent
          * tangent's LU) and the preconditioned solves that stand in for
-         * them (issue 33 item 3; the share of the run: seconds_factor_share) */
+         * them (the share of the run: seconds_factor_share) */
         stat_fint(f, "factorizations", m->refactorizations + es->lu_factorizations);
         stat_fint(f, "lu_factorizations", es->lu_factorizations);
         stat_fint(f, "krylov_solves", es->krylov_solves);

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-# The size effect (issue 15): the claims against the number of grains N
+# The size effect: the claims against the number of grains N
 # (log axis), each point the mean over the seeds with a +- s.d. error bar,
 # from size-effect.tsv of `report.py --size-effect` (one row per size;
 # columns QUANTITY_mean, QUANTITY_sd, QUANTITY_n).  Panels: (a) the
