@@ -48,6 +48,13 @@ dem_status event_options_check(event_options *o, const bond_material *mat, mech_
                               "docs/MODEL-large.md)");
         return DEM_EUSAGE;
     }
+    if (!explicit_mode && path && o->control == EVENT_CONTROL_DISPLACEMENT) {
+        /* the displacement control would leave the path unread */
+        snprintf(err, errlen, "--path and --control displacement are two controls of one load "
+                              "(the path sets the stresses, the displacement control moves the "
+                              "top platen): give one");
+        return DEM_EUSAGE;
+    }
     if (explicit_mode && path) { /* the displacement control would leave it unread */
         snprintf(err, errlen, "--solver explicit does not run --path (its steps drive the top "
                               "platen at --explicit-rate)");

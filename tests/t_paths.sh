@@ -111,6 +111,8 @@ expect_fail 2 "--confinement needs --loading confined" "$BIN/assemble" --confine
 expect_fail 2 "confinement" "$BIN/assemble" --loading confined --confinement -1 "$FIXTURES/cement_small.dem"
 expect_fail 2 "--confinement needs a stream assembled with --loading confined" "$BIN/load-step" --confinement 2 bi.dem
 expect_fail 2 "--confinement and --path exclude each other" "$BIN/load-step" --confinement 2 --path c3.tsv conf.dem
+expect_fail 2 "--path and --control displacement are two controls of one load" \
+    "$BIN/load-step" --geometry updated --control displacement --until-strain 0.001 --path c3.tsv bi.dem
 "$BIN/assemble" --loading uniaxial-axial "$FIXTURES/cement_small.dem" >ua.dem
 expect_fail 2 "--path needs a stream assembled with --loading biaxial, hydrostatic or confined" "$BIN/load-step" --path c3.tsv ua.dem
 expect_fail 1 "cannot open path file nope.tsv" "$BIN/load-step" --path nope.tsv bi.dem
