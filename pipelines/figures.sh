@@ -40,6 +40,29 @@
 # and 11, OUT_layout.tsv (the PNG's plot box in pixels and its axis ranges)
 # for the tests' pixel checks.
 set -euo pipefail
+# Ctrl-C sends SIGINT to the whole process group: a command substitution's
+# child caught by it between its fork and the reset of its traps runs this
+# script's trap itself, and the script's own SIGINT can be lost (bash 5.2:
+# the figures were then all drawn, or bash reported a parse error in the
+# trap).  So the work runs in a worker of its own session, which no
+# terminal signal reaches, and this process only waits for it: on SIGINT,
+# SIGTERM or SIGHUP it stops the worker with SIGTERM (whose trap below
+# stops gnuplot and removes the temporaries), waits for it, and dies of
+# the signal it got.
+if [ -z "${DEM_FIGURES_WORKER:-}" ]; then
+    # (a child of a shell without job control is no group leader: setsid
+    # makes it a session's leader and execs, without a fork of its own)
+    DEM_FIGURES_WORKER=1 setsid -w bash "$0" "$@" &
+    worker=$!
+    for sig in INT TERM HUP; do
+        # (set -e: the worker's status would end this trap at the wait)
+        trap "kill -TERM $worker 2>/dev/null || true; wait $worker 2>/dev/null || true
+              trap - $sig EXIT; kill -$sig \$\$" $sig
+    done
+    rc=0
+    wait "$worker" || rc=$?
+    exit "$rc"
+fi
 HERE=$(cd "$(dirname "$0")" && pwd)
 G="$HERE/figures"
 GNUPLOT=${GNUPLOT:-gnuplot}
