@@ -242,8 +242,8 @@ static dem_status rock_joint_elements(rock_file *r, kv_file *k, char *err, size_
     if (r->joint_elements_line)
         return dem_fail(err, errlen, DEM_EDATA, "%s: key joint_elements given twice (first at "
                         "line %ld)", w, r->joint_elements_line);
-    if (!val || extra || dem_parse_double(val, strlen(val), &v) != 0 || v != floor(v) ||
-        v < JOINT_ELEMENTS_MIN || v > JOINT_ELEMENTS_MAX)
+    if (!val || extra || dem_parse_double(val, strlen(val), &v) != 0 ||
+        !bond_joint_elements_ok(v)) /* the model's range (lib/laws/bond.c) */
         return dem_fail(err, errlen, DEM_EDATA,
                         "%s: joint_elements must be an integer in [" JOINT_ELEMENTS_RANGE
                         "], not '%s%s%s'", w, val ? val : "", extra ? " " : "",

@@ -39,8 +39,8 @@ typedef struct {
 } material_ctx;
 
 /* joint_elements N (an integer in [JOINT_ELEMENTS_MIN, MAX]), bending F
- * (in (0, 1e6], assemble --bending's range but 0) or friction MU (in [0,
- * 10], assemble --friction's), at where. */
+ * (in (0, BOND_BENDING_MAX], assemble --bending's range but 0) or friction
+ * MU (in [0, 10], assemble --friction's), at where. */
 static dem_status material_model_param(material_ctx *c, kv_file *k, const char *key,
                                        const char *value, char *err, size_t errlen)
 {
@@ -49,17 +49,17 @@ static dem_status material_model_param(material_ctx *c, kv_file *k, const char *
         return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", k->where, key);
     double v;
     int bad = !value || dem_parse_double(value, strlen(value), &v) != 0 || !isfinite(v);
-    if (joint)
-        bad = bad || v != floor(v) || v < JOINT_ELEMENTS_MIN || v > JOINT_ELEMENTS_MAX;
-    else if (fric)
+    /* the ranges are the model's (lib/laws/bond.c; the friction's is
+     * bond_material_check's [0, 10]); a file's bending is not 0 */
+    if (fric)
         bad = bad || !(v >= 0 && v <= 10);
     else
-        bad = bad || !(v > 0 && v <= 1e6);
+        bad = bad || !(joint ? bond_joint_elements_ok(v) : v > 0 && bond_bending_ok(v));
     if (bad)
         return dem_fail(err, errlen, DEM_EDATA, "%s: %s must be %s, not '%s'", k->where, key,
                         joint  ? "an integer in [" JOINT_ELEMENTS_RANGE "]"
                         : fric ? "in [0, 10]"
-                               : "in (0, 1e6]",
+                               : "in (0, " BOND_BENDING_MAX_STR "]",
                         value ? value : "");
     if (joint)
         c->p->joint_elements = (int)v, c->p->joint_elements_line = k->line;
