@@ -183,6 +183,35 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
                             bond_model_name(mp.model), bond_model_name(mp.model));
         if (mp.model >= 0)
             co.model = mp.model;
+        if (co.model != BOND_MODEL_PAPER && co.confined_path == CAL_PATH_CONSTANT)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--confined-path constant: the material file %s:%ld is for the %s "
+                            "model, which runs under proportional loading only in the frozen "
+                            "geometry (docs/MODEL-%s.md)", rq->predict, mp.model_line,
+                            bond_model_name(co.model), bond_model_name(co.model));
+        /* --joint-elements: the flat joint's, and not beside the file's own line */
+        if (co.joint_elements > 0 && co.model != BOND_MODEL_FLAT_JOINT)
+            return dem_fail(err, errlen, DEM_EUSAGE, "--joint-elements needs the model "
+                            "flat-joint (--model flat-joint, or the material file's model line)");
+        if (co.joint_elements > 0 && mp.joint_elements > 0)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--joint-elements %d: the material file %s:%ld sets joint_elements "
+                            "%d (leave out one of them)", co.joint_elements, rq->predict,
+                            mp.joint_elements_line, mp.joint_elements);
+        if (co.joint_elements > 0)
+            mp.joint_elements = co.joint_elements;
+        /* --friction: a Coulomb model's, and not beside the file's own line */
+        if (co.friction >= 0 && co.model != BOND_MODEL_FRICTIONAL &&
+            co.model != BOND_MODEL_FLAT_JOINT)
+            return dem_fail(err, errlen, DEM_EUSAGE, "--friction needs the model frictional or "
+                            "flat-joint (--model, or the material file's model line)");
+        if (co.friction >= 0 && mp.have_friction)
+            return dem_fail(err, errlen, DEM_EUSAGE,
+                            "--friction %g: the material file %s:%ld sets friction %g (leave out "
+                            "one of them)", co.friction, rq->predict, mp.friction_line,
+                            mp.friction);
+        if (co.friction >= 0)
+            mp.have_friction = 1, mp.friction = co.friction;
         if (rq->out_dir &&
             !(curves = open_table(rq->out_dir, "curves.tsv", tmp_c, sizeof tmp_c, err, errlen,
                                   &st)))
@@ -192,6 +221,9 @@ static dem_status run(const calibrate_request *rq, rock_file **rock, cal_result 
         *rock = xcalloc(1, sizeof **rock);
         if (rock_read(rq->rock_path, *rock, err, errlen) != DEM_OK)
             return DEM_EDATA;
+        if ((st = rock_apply_options(*rock, rq->model_given, rq->co.model, rq->co.joint_elements,
+                                     rq->co.friction, err, errlen)) != DEM_OK)
+            return st;
         if (rq->out_dir &&
             (!(curves = open_table(rq->out_dir, "curves.tsv", tmp_c, sizeof tmp_c, err, errlen,
                                    &st)) ||

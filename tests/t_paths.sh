@@ -111,13 +111,15 @@ expect_fail 2 "--confinement needs --loading confined" "$BIN/assemble" --confine
 expect_fail 2 "confinement" "$BIN/assemble" --loading confined --confinement -1 "$FIXTURES/cement_small.dem"
 expect_fail 2 "--confinement needs a stream assembled with --loading confined" "$BIN/load-step" --confinement 2 bi.dem
 expect_fail 2 "--confinement and --path exclude each other" "$BIN/load-step" --confinement 2 --path c3.tsv conf.dem
+expect_fail 2 "--path and --control displacement are two controls of one load" \
+    "$BIN/load-step" --geometry updated --control displacement --until-strain 0.001 --path c3.tsv bi.dem
 "$BIN/assemble" --loading uniaxial-axial "$FIXTURES/cement_small.dem" >ua.dem
 expect_fail 2 "--path needs a stream assembled with --loading biaxial, hydrostatic or confined" "$BIN/load-step" --path c3.tsv ua.dem
 expect_fail 1 "cannot open path file nope.tsv" "$BIN/load-step" --path nope.tsv bi.dem
 sed '/^loading_confinement/d' conf.dem >noconf.dem
 expect_fail 1 "missing header key loading_confinement" "$BIN/load-step" noconf.dem
 sed 's/^loading_confinement 3$/loading_confinement -3/' conf.dem >negconf.dem
-expect_fail 1 "loading_confinement is -3" "$BIN/load-step" negconf.dem
+expect_fail 1 "bad loading header: the confinement must be >= 0 and finite" "$BIN/load-step" negconf.dem
 # the stability check is built for proportional loading only: refused, not ignored
 expect_fail 2 "--stability-every runs under proportional loading only" "$BIN/load-step" --stability-every 1 conf.dem
 printf 'kind\tuntil\ttarget\naxial\tnone\t-\n' >stab.tsv
