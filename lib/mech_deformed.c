@@ -120,3 +120,45 @@ dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const in
     m->npend = 0;
     return mech_refactor(m, err, errlen);
 }
+
+dem_status mech_all_grain_dofs(mech_system *m, double reg, size_t *nfree, char *err,
+                               size_t errlen)
+{
+    size_t n = 0, nd0 = m->ndof;
+    for (size_t g = 0; g < m->ngrain; g++)
+        n += m->gdof[g] < 0;
+    *nfree = n;
+    size_t nd = nd0 + 3 * n;
+    m->F = xrealloc(m->F, (nd ? nd : 1) * sizeof *m->F);
+    memset(m->F + nd0, 0, (nd - nd0) * sizeof *m->F);
+    if (m->Fc) {
+        m->Fc = xrealloc(m->Fc, (nd ? nd : 1) * sizeof *m->Fc);
+        memset(m->Fc + nd0, 0, (nd - nd0) * sizeof *m->Fc);
+    }
+    free(m->u0), free(m->u0c);
+    m->u0 = m->u0c = NULL;
+    m->have_u0 = m->have_u0c = 0;
+    m->npend = 0;
+    size_t next = nd0;
+    for (size_t g = 0; g < m->ngrain; g++)
+        if (m->gdof[g] < 0)
+            m->gdof[g] = (int64_t)next, next += 3;
+    m->ndof = nd;
+    size_t np = m->npin + 3 * m->ngrain;
+    m->pin_dof = xrealloc(m->pin_dof, (np ? np : 1) * sizeof *m->pin_dof);
+    m->pin_k = xrealloc(m->pin_k, (np ? np : 1) * sizeof *m->pin_k);
+    for (size_t g = 0; g < m->ngrain; g++)
+        for (int c = 0; c < 3; c++, m->npin++) {
+            m->pin_dof[m->npin] = m->gdof[g] + c;
+            m->pin_k[m->npin] = c == 2 ? reg * m->gr[g] * m->gr[g] : reg;
+        }
+    mech_factor_release(m);
+    m->factor = mech_factor_new();
+    int st;
+    if ((st = mech_assemble_K(m, err, errlen)))
+        return st;
+    mech_reassemble(m); /* the springs' values and the pins */
+    if ((st = mech_analyze_K(m, err, errlen)))
+        return st;
+    return mech_first_factor(m, err, errlen);
+}

@@ -215,6 +215,13 @@ typedef struct {
     long equilibrium_iterations; /* tangent solves restoring equilibrium */
     long unsettled;              /* restorations ended at their best state (a status cycle) */
     long relaxations, relaxation_steps; /* dynamic relaxations and their steps */
+    double t_relax;              /* ... their seconds */
+    long relax_stalled;          /* ... that ended without converging (lib/solver/dynamics.h) */
+    double max_unbalanced_ratio; /* largest mean unbalanced-force ratio at a restoration's end */
+    long compare_steps;          /* --solver-compare: the other scheme's steps on the same motions */
+    double t_compare;            /* ... its seconds */
+    long compare_stalled;        /* ... its motions that did not converge */
+    long free_grains;            /* grains given dofs of their own (rattlers, mechanisms) */
     long stick_restores;         /* restorations that stalled and went on with sticking tangents */
     double max_equilibrium_residual; /* largest |R| / |F_ext| accepted */
     long contacts_formed;        /* grain pairs not bonded that came into contact */

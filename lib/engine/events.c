@@ -364,6 +364,15 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "stick_restores", es->stick_restores);
         stat_fint(f, "relaxations", es->relaxations);
         stat_fint(f, "relaxation_steps", es->relaxation_steps);
+        stat_fdouble(f, "seconds_relax", es->t_relax);
+        stat_fint(f, "relax_stalled", es->relax_stalled);
+        stat_fdouble(f, "max_unbalanced_ratio", es->max_unbalanced_ratio);
+        stat_fint(f, "free_grains", es->free_grains);
+        if (es->compare_steps > 0) { /* --solver-compare only */
+            stat_fint(f, "compare_steps", es->compare_steps);
+            stat_fdouble(f, "seconds_compare", es->t_compare);
+            stat_fint(f, "compare_stalled", es->compare_stalled);
+        }
         stat_fint(f, "contacts_formed", es->contacts_formed);
         stat_fint(f, "cascade_events", es->cascade_events);
         stat_fint(f, "increments", es->increments);

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "boundary.h"
+#include "cells.h"
 #include "degrade.h"
 #include "util.h"
 
@@ -179,20 +180,35 @@ static void element_state(large_ctx *L, int kind, size_t id, const int64_t *fbon
     }
 }
 
+typedef struct {
+    const large_ctx *L;
+    double worst;
+} overlap_scan;
+
+static int overlap_pair(size_t i, size_t j, double d2, void *vc)
+{
+    overlap_scan *c = vc;
+    const double *r = c->L->m->gr;
+    double ov = (r[i] + r[j] - sqrt(d2)) / fmin(r[i], r[j]);
+    if (ov > c->worst)
+        c->worst = ov;
+    return 0;
+}
+
+/* The largest overlap of two grains at this state, over every pair (the
+ * cell list at the current centres), linked by a spring or not. */
 static void overlap(large_ctx *L)
 {
     const mech_system *m = L->m;
-    double worst = L->st->max_overlap_ratio;
-    for (size_t k = 0; k < L->nb; k++) {
-        if (!m->active[k] || m->bb[k] < 0)
-            continue;
-        int64_t a = m->ba[k], b = m->bb[k];
-        double dist = hypot(L->xc[b] - L->xc[a], L->yc[b] - L->yc[a]);
-        double ov = (m->gr[a] + m->gr[b] - dist) / fmin(m->gr[a], m->gr[b]);
-        if (ov > worst)
-            worst = ov;
-    }
-    L->st->max_overlap_ratio = worst;
+    double rmax = 0;
+    for (size_t g = 0; g < L->ng; g++)
+        rmax = fmax(rmax, m->gr[g]);
+    cell_grid cg;
+    cells_build(&cg, L->ng, L->xc, L->yc, 2 * rmax);
+    overlap_scan c = {L, L->st->max_overlap_ratio};
+    cells_for_each_pair(&cg, 2 * rmax, overlap_pair, &c);
+    cells_free(&cg);
+    L->st->max_overlap_ratio = c.worst;
 }
 
 /* The state an event is recorded with: contact points and normals of
@@ -321,10 +337,30 @@ static double median_kn0(const mech_system *m, size_t nb)
     return med;
 }
 
+/* Every grain a body: the rattlers and mechanisms get dofs of their own
+ * and every grain dof a regularisation of the tangent (mech_all_grain_dofs:
+ * 1e-8 of a contact's normal stiffness, times r^2 on a rotation) that is in
+ * K only, never in the residual, so that it changes no equilibrium
+ * (docs/MODEL-large.md, "Every grain is a body"). */
+#define LARGE_TANGENT_REG 1e-8
+
 static int large_init(large_ctx *L)
 {
     mech_system *m = L->m;
-    L->nd = m->ndof, L->ng = m->ngrain, L->nb0 = L->nb = m->nbond;
+    L->ng = m->ngrain, L->nb0 = L->nb = m->nbond;
+    L->npin0 = m->npin;
+    /* a contact between grains that meet: the median grain bond's Kn0
+     * times the contact stiffness; frictional: Ks = Kn G / E, mu; the
+     * paper's rules: frictionless */
+    L->kn_contact = m->mat.contact_stiffness * median_kn0(m, L->nb);
+    L->ks_contact = m->mat.model == BOND_MODEL_FRICTIONAL ? L->kn_contact * m->mat.G / m->mat.E : 0;
+    size_t nfree = 0;
+    int st = mech_all_grain_dofs(m, LARGE_TANGENT_REG * L->kn_contact, &nfree, L->x->msg,
+                                 L->x->msglen);
+    if (st)
+        return st;
+    L->st->free_grains = (long)nfree;
+    L->nd = m->ndof;
     L->H = m->box_height, L->W = m->box_width;
     L->gx0 = m->gx, L->gy0 = m->gy;
     size_t ng1 = L->ng ? L->ng : 1, nd1 = L->nd ? L->nd : 1;
@@ -333,7 +369,7 @@ static int large_init(large_ctx *L)
     memcpy(L->yc, L->gy0, L->ng * sizeof *L->yc);
     m->gx = L->xc, m->gy = L->yc;
     L->U = xcalloc(nd1, sizeof *L->U), L->Ut = xcalloc(nd1, sizeof *L->Ut);
-    L->Ubest = xcalloc(nd1, sizeof *L->Ubest);
+    L->Ubest = xcalloc(nd1, sizeof *L->Ubest), L->Urest = xcalloc(nd1, sizeof *L->Urest);
     L->R = xcalloc(nd1, sizeof *L->R), L->du = xcalloc(nd1, sizeof *L->du);
     L->uv = xcalloc(nd1, sizeof *L->uv), L->Fext = xcalloc(nd1, sizeof *L->Fext);
     L->lam_b = xcalloc(L->nb0 ? L->nb0 : 1, sizeof *L->lam_b);
@@ -354,17 +390,12 @@ static int large_init(large_ctx *L)
         L->c0[k] = L->len0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
         L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
     }
-    /* a contact between grains that meet: the median grain bond's Kn0
-     * times the contact stiffness; frictional: Ks = Kn G / E, mu; the
-     * paper's rules: frictionless */
-    L->kn_contact = m->mat.contact_stiffness * median_kn0(m, L->nb);
-    L->ks_contact = m->mat.model == BOND_MODEL_FRICTIONAL ? L->kn_contact * m->mat.G / m->mat.E : 0;
     L->law = (law_params){.mat = &m->mat, .platen_friction = m->platen_friction,
                           .kn_contact = L->kn_contact, .ks_contact = L->ks_contact};
     large_index_pairs(L);
     large_eval(L, L->U, 0);
     size_t added;
-    int st = large_scan_contacts(L, L->o->solver.contact_margin, &added);
+    st = large_scan_contacts(L, L->o->solver.contact_margin, &added);
     L->st->contacts_formed = 0; /* the candidates of the packed state are not contacts formed */
     return st;
 }
@@ -397,7 +428,7 @@ static void platen_stats(large_ctx *L)
 
 static void large_free(large_ctx *L)
 {
-    free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Ut), free(L->R), free(L->du), free(L->uv);
+    free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Urest), free(L->Ut), free(L->R), free(L->du), free(L->uv);
     free(L->Fext), free(L->lam_b), free(L->lam_g), free(L->d0x), free(L->d0y), free(L->c0), free(L->len0);
     free(L->dn), free(L->ds), free(L->fn), free(L->fs), free(L->ds_c), free(L->fs_c);
     free(L->kn_t), free(L->ks_t), free(L->ks_e), free(L->nxf), free(L->nyf), free(L->coulomb), free(L->flips), free(L->slide), free(L->pairs), free(L->ksig);
@@ -443,6 +474,12 @@ static int updated_init(loop_ctx *x, int *stop)
                                mech_loading_name(m->loading));
     if (!status)
         status = large_init(L);
+    if (!status) { /* the records' copies of U: every grain's dofs now */
+        size_t nd1 = L->nd ? L->nd : 1;
+        free(x->rr->upeak), free(x->rr->ulast);
+        x->rr->upeak = xcalloc(nd1, sizeof *x->rr->upeak);
+        x->rr->ulast = xcalloc(nd1, sizeof *x->rr->ulast);
+    }
     stream_bonds(L);
     loop_incidence(x); /* the stream's springs: grain fractures */
     all_bonds(L);

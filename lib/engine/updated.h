@@ -84,7 +84,9 @@ typedef struct {
     size_t nd, ng, nb0, nb;      /* dofs, grains, springs of the stream, all springs */
     const double *gx0, *gy0;     /* packed centres */
     double *xc, *yc;             /* current centres (m->gx, m->gy point here) */
-    double *U, *Ut, *R, *du, *uv, *Fext, *Ubest;
+    double *U, *Ut, *R, *du, *uv, *Fext, *Ubest, *Urest;
+    size_t npin0;                /* the stream's pins (m->pin_*: then the free grains' tangent
+                                  * regularisation, in K only, not in the residual) */
     double lambda, lambda_t;     /* load factor: accepted, trial */
     double H, W, rmin;
     double ytop;                 /* the top platen's position at the last eval */
@@ -140,6 +142,7 @@ void large_lu_assemble(large_ctx *L, int consistent);
 int large_lu_factor(large_ctx *L);
 int large_lu_solve(large_ctx *L, const double *b, double *x);
 double large_norm2(const double *v, size_t n);
+double large_unbalanced_ratio(const large_ctx *L);
 void large_put_geometry(large_ctx *L);
 int large_refresh_tangent(large_ctx *L);
 int large_scan_contacts(large_ctx *L, double margin, size_t *added);

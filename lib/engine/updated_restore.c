@@ -12,32 +12,34 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dynamics.h"
 #include "util.h"
 
 /* ---- equilibrium at a fixed control ---- */
 
 
-/* Dynamic relaxation (the explicit scheme of PFC and YADE: central
- * differences with density scaling, unit time step, Cundall's local
- * damping 0.7), the last resort of a restoration whose Newton iteration
- * stalls among the kinks of sliding contacts: from L->U, at most
- * --solver-relax-steps steps, until |R| / |F| <= tol.  Masses: each dof's
- * Gershgorin row sum of the springs' stiffness (stable at unit step).
- * Under displacement control the top platen stays and lambda is its
- * reaction.  Returns the residual reached. */
-static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
+/* ---- instabilities crossed by motion (lib/solver/dynamics.h) ---- */
+
+/* The masses of the dynamics: each dof's Gershgorin row sum of the
+ * springs' stiffness, so that a unit time step is stable (the scheme of
+ * PFC's density scaling); a spring's stiffness is bounded by the largest
+ * it can take in the motion (a bond's intact Kn0, Ks0; a contact's, open
+ * or not, the contact stiffness), so that a contact that closes within the
+ * motion is stable too.  Stream pins add theirs; the dofs of a grain no
+ * spring touches get none (held: no force moves them). */
+static void motion_masses(large_ctx *L, double *mass)
 {
     mech_system *m = L->m;
-    size_t nd = L->nd;
-    double *mass = L->Ut, *v = L->du; /* scratch */
-    memset(mass, 0, nd * sizeof *mass);
-    memset(v, 0, nd * sizeof *v);
+    memset(mass, 0, L->nd * sizeof *mass);
     for (size_t k = 0; k < L->nb; k++) {
         if (!m->active[k])
             continue;
         const int64_t *d = m->sdof + 6 * k;
         const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
+        double kn = fmax(L->kn_t[k], fmax(m->kn[k], m->kn0[k]));
+        double ks = fmax(fmax(L->ks_e[k], L->ks_t[k]), fmax(m->ks[k], m->ks0[k]));
+        if (k >= L->nb0)
+            kn = fmax(kn, L->kn_contact), ks = fmax(ks, L->ks_contact);
         double sn = 0, ss = 0;
         for (int q = 0; q < 6; q++)
             if (d[q] >= 0)
@@ -46,36 +48,159 @@ static double relax_dynamic(large_ctx *L, double tol, restore_info *ri)
             if (d[p] >= 0)
                 mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
     }
-    for (size_t p = 0; p < m->npin; p++)
+    for (size_t p = 0; p < L->npin0; p++)
         mass[m->pin_dof[p]] += m->pin_k[p];
-    int disp = L->o->control == EVENT_CONTROL_DISPLACEMENT;
-    int64_t top = m->dof_top;
-    double res = large_eval(L, L->U, L->lambda);
-    for (long step = 0; step < L->o->solver.relax_steps && !dem_interrupted; step++) {
-        if (disp) { /* the reaction: R[top] = 0 */
-            double dl = -L->R[top] / m->F[top];
-            L->lambda += dl;
-            for (size_t j = 0; j < nd; j++)
-                L->R[j] += dl * m->F[j];
-            res = large_norm2(L->R, nd) / fmax(large_norm2(L->Fext, nd), 1e-300);
-        }
-        if (res <= tol)
-            break;
-        double w = 0;
-        for (size_t j = 0; j < nd; j++) {
-            if ((disp && (int64_t)j == top) || !(mass[j] > 0))
-                continue;
-            double f = L->R[j];
-            f -= L->o->solver.relax_damping * fabs(f) * (v[j] > 0 ? 1 : v[j] < 0 ? -1 : 0);
-            v[j] += f / mass[j];
-            L->U[j] += v[j];
-            w += L->Fext[j] * v[j];
-        }
-        ri->work += w;
-        res = large_eval(L, L->U, L->lambda);
-        L->st->relaxation_steps++;
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT)
+        mass[m->dof_top] = 0; /* the driven platen is held */
+}
+
+/* PFC's mean unbalanced-force ratio of the last eval: the mean over the
+ * grains of |unbalanced force| (the residual's force and its moment over
+ * the radius, sqrt(Rx^2 + Ry^2 + (Rt / r)^2)) over the mean over the
+ * springs that carry a force of |contact force| = sqrt(fn^2 + fs^2). */
+double large_unbalanced_ratio(const large_ctx *L)
+{
+    const mech_system *m = L->m;
+    double su = 0, sc = 0;
+    size_t nu = 0, nc = 0;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d < 0)
+            continue;
+        double mt = L->R[d + 2] / m->gr[g];
+        su += sqrt(L->R[d] * L->R[d] + L->R[d + 1] * L->R[d + 1] + mt * mt), nu++;
     }
-    return res;
+    for (size_t k = 0; k < L->nb; k++)
+        if (m->active[k] && (L->fn[k] != 0 || L->fs[k] != 0))
+            sc += hypot(L->fn[k], L->fs[k]), nc++;
+    if (!nu)
+        return 0;
+    if (!(sc > 0)) /* nothing carries a force: the ratio to the external load */
+        return su > 0 ? su / fmax(large_norm2(L->Fext, L->nd), 1e-300) : 0;
+    return (su / (double)nu) / (sc / (double)nc);
+}
+
+#define MOTION_INTERRUPTED (-1) /* the force's code for SIGINT, SIGTERM */
+
+/* The state of a motion: the restoration's context, the masses, the
+ * positions at the last look for contacts, the work of the loads. */
+typedef struct {
+    large_ctx *L;
+    restore_info *ri;
+    double *mass, *uscan, *uprev;
+    int status;          /* a failure of the contact search (its exit code) */
+} motion;
+
+/* The residual of the state U = L->U (the dynamics moves it in place);
+ * under displacement control the top platen stays and lambda is its
+ * reaction.  Contacts are looked for once a grain moved half the
+ * candidates' margin since the last look (two grains then cannot cross
+ * the margin between looks), and the masses follow the new springs. */
+static int motion_force(void *vc, const double *x, double *f)
+{
+    motion *c = vc;
+    large_ctx *L = c->L;
+    mech_system *m = L->m;
+    if (dem_interrupted)
+        return MOTION_INTERRUPTED;
+    large_eval(L, x, L->lambda);
+    double far = 0, w = 0;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d >= 0)
+            far = fmax(far, hypot(x[d] - c->uscan[d], x[d + 1] - c->uscan[d + 1]));
+    }
+    if (far > 0.5 * L->o->solver.contact_margin * L->rmin) {
+        size_t nb = L->nb;
+        if ((c->status = large_look_for_contacts(L)))
+            return c->status;
+        memcpy(c->uscan, x, L->nd * sizeof *x);
+        if (L->nb != nb) {
+            motion_masses(L, c->mass);
+            large_eval(L, x, L->lambda);
+        }
+    }
+    if (L->o->control == EVENT_CONTROL_DISPLACEMENT) { /* the reaction: R[top] = 0 */
+        double dl = -L->R[m->dof_top] / m->F[m->dof_top];
+        L->lambda += dl;
+        for (size_t j = 0; j < L->nd; j++)
+            L->R[j] += dl * m->F[j];
+    }
+    for (size_t j = 0; j < L->nd; j++)
+        w += L->Fext[j] * (x[j] - c->uprev[j]);
+    c->ri->work += w;
+    memcpy(c->uprev, x, L->nd * sizeof *x);
+    memcpy(f, L->R, L->nd * sizeof *f);
+    L->st->relaxation_steps++;
+    return 0;
+}
+
+static double motion_measure(void *vc, const double *x, const double *f)
+{
+    (void)x, (void)f;
+    return large_unbalanced_ratio(((motion *)vc)->L);
+}
+
+/* One motion from L->U by the scheme; the reason (dynamics.h), *st a
+ * failure's exit code. */
+static int motion_run(large_ctx *L, restore_info *ri, int scheme, long *steps, int *st)
+{
+    size_t nd1 = L->nd ? L->nd : 1;
+    motion c = {.L = L, .ri = ri};
+    c.mass = xcalloc(nd1, sizeof *c.mass);
+    c.uscan = xcalloc(nd1, sizeof *c.uscan), c.uprev = xcalloc(nd1, sizeof *c.uprev);
+    memcpy(c.uscan, L->U, L->nd * sizeof *L->U);
+    memcpy(c.uprev, L->U, L->nd * sizeof *L->U);
+    large_eval(L, L->U, L->lambda);
+    motion_masses(L, c.mass);
+    dyn_params q;
+    dyn_defaults(&q, scheme);
+    q.tol = L->o->solver.unbalanced;
+    q.damping = L->o->solver.relax_damping;
+    q.stall = L->o->solver.relax_stall;
+    dyn_problem p = {.n = L->nd, .x = L->U, .mass = c.mass, .force = motion_force,
+                     .measure = motion_measure, .ctx = &c};
+    dyn_result r;
+    int why = dyn_run(&p, &q, &r);
+    *steps = r.steps;
+    *st = why == DYN_CALLBACK ? r.code : 0;
+    free(c.mass), free(c.uscan), free(c.uprev);
+    return why;
+}
+
+/* The dynamics across an instability (--solver-dynamics), from L->U to
+ * rest at an equilibrium within --solver-unbalanced; with --solver-compare
+ * the other scheme first runs the same motion from the same state (its
+ * steps and seconds counted apart, its end discarded; the candidate
+ * contacts it added are open springs, which change no force).  Returns
+ * the reason; *st a failure's exit code; the residual |R| / |F| in *res. */
+static int relax_motion(large_ctx *L, restore_info *ri, double *res, int *st)
+{
+    const solver_params *sp = &L->o->solver;
+    long steps;
+    if (sp->compare) {
+        double *U0 = xcalloc(L->nd ? L->nd : 1, sizeof *U0), lam0 = L->lambda;
+        memcpy(U0, L->U, L->nd * sizeof *U0);
+        restore_info ri0 = *ri;
+        long rs0 = L->st->relaxation_steps;
+        double t0 = dem_seconds();
+        int why = motion_run(L, &ri0, !sp->dynamics, &steps, st);
+        L->st->t_compare += dem_seconds() - t0;
+        L->st->compare_steps += steps;
+        L->st->compare_stalled += why != DYN_CONVERGED;
+        L->st->relaxation_steps = rs0;
+        memcpy(L->U, U0, L->nd * sizeof *U0);
+        L->lambda = lam0;
+        free(U0);
+        if (*st)
+            return why;
+    }
+    double t0 = dem_seconds();
+    int why = motion_run(L, ri, sp->dynamics, &steps, st);
+    L->st->t_relax += dem_seconds() - t0;
+    L->st->relax_stalled += why != DYN_CONVERGED && !*st;
+    *res = large_eval(L, L->U, L->lambda);
+    return why;
 }
 
 /* The end of a restoration at the state L->U (its residual res): the
@@ -86,6 +211,9 @@ static int restored(large_ctx *L, restore_info *ri, int it, double res, int reas
     L->st->restore_last = reason;
     if (res > L->st->max_equilibrium_residual)
         L->st->max_equilibrium_residual = res;
+    double ub = large_unbalanced_ratio(L); /* of the last eval: the state L->U */
+    if (ub > L->st->max_unbalanced_ratio)
+        L->st->max_unbalanced_ratio = ub;
     ri->iterations = it;
     large_accept_contacts(L);
     return large_apply_tangent(L, 0);
@@ -358,7 +486,8 @@ int large_restore(large_ctx *L, restore_info *ri)
     double res = large_eval(L, L->U, L->lambda), e_cur = L->energy;
     memset(ri, 0, sizeof *ri);
     memset(L->flips, 0, L->nb);
-    int slow = 0, last_refresh = 0, relaxed = 0, st;
+    int slow = 0, last_refresh = 0, relaxed = 0, st, round_it = 0, have_rest = 0;
+    double lam_rest = 0, *Urest = L->Urest;
     restore_best b = {res, L->lambda, 0};
     L->no_ksig = 0;
     L->stick = 0;
@@ -388,27 +517,37 @@ int large_restore(large_ctx *L, restore_info *ri)
         }
         if (res <= fmax(tol, L->floor))
             return restored(L, ri, it, res, SOLVER_CONVERGED);
-        if ((L->stick && it - b.it >= L->o->solver.stall) || it >= L->o->solver.max_iter) {
-            /* Newton stalled with sticking tangents too: dynamic relaxation */
+        if ((L->stick && it - b.it >= L->o->solver.stall) || it - round_it >= L->o->solver.max_iter) {
+            /* Newton stalled with sticking tangents too: an instability,
+             * crossed by the damped dynamics to rest at an equilibrium */
             if (res > b.res)
                 back_to_best(L, &b);
-            res = relax_dynamic(L, fmax(tol, L->floor), ri);
+            int why = relax_motion(L, ri, &res, &st);
             L->st->relaxations++;
-            int better = res < b.res;
-            if (better)
+            if (st)
+                return st == MOTION_INTERRUPTED ? loop_interrupted(L->x) : st;
+            ri->limited++; /* a motion: an instability event */
+            if (res < b.res)
                 b = (restore_best){res, L->lambda, it}, memcpy(L->Ubest, L->U, L->nd * sizeof *L->U);
             if (res <= fmax(tol, L->floor))
-                return ri->limited++, restored(L, ri, L->o->solver.max_iter, res, SOLVER_RELAXED);
-            if (++relaxed < L->o->solver.relax_rounds && it < L->o->solver.max_iter) {
-                /* the relaxation carried the state along a long motion
-                 * (lower residual or not): Newton again from there (it
-                 * ends quadratically where the relaxation creeps); the
-                 * best state is kept for the acceptance */
-                L->stick = 0, L->lu_tries = 0, b.it = it, slow = 1;
+                return restored(L, ri, it, res, SOLVER_RELAXED);
+            if (why == DYN_CONVERGED) { /* at rest within --solver-unbalanced: kept */
+                have_rest = 1, lam_rest = L->lambda;
+                memcpy(Urest, L->U, L->nd * sizeof *L->U);
+            }
+            if (++relaxed < L->o->solver.relax_rounds) {
+                /* Newton again from the state at rest: it ends the motion
+                 * quadratically where the smooth stage is reached */
+                L->stick = 0, L->lu_tries = 0, b.it = it, slow = 1, round_it = it;
                 res = large_eval(L, L->U, L->lambda), e_cur = L->energy;
                 continue;
             }
-            it = L->o->solver.max_iter;
+            if (have_rest) { /* the equilibrium of the dynamics, to its tolerance */
+                memcpy(L->U, Urest, L->nd * sizeof *L->U);
+                L->lambda = lam_rest;
+                res = large_eval(L, L->U, L->lambda);
+                return restored(L, ri, it, res, SOLVER_RELAXED);
+            }
             if (b.res <= L->o->solver.accept) { /* slow to the end: the best */
                 L->st->unsettled++;
                 return restored(L, ri, it, back_to_best(L, &b), SOLVER_ACCEPTED);
@@ -416,12 +555,13 @@ int large_restore(large_ctx *L, restore_info *ri)
             L->st->restore_reasons[SOLVER_FAILED]++;
             L->st->restore_last = SOLVER_FAILED;
             return large_fail_at(L, EXIT_UNRESTORED,
-                           "equilibrium not restored after %d iterations (|R| / |F| = %.3g) "
-                           "after %zu events, at axial strain %.6g (from the start of the axial "
-                           "stage): the solver failed, the run stopped short of its stop rule "
-                           "(every event so far written; the --solver-* options steer the "
-                           "restoration)",
-                           it, res, L->x->rr->nev, L->st->last_axial_strain);
+                           "equilibrium not restored after %d iterations (|R| / |F| = %.3g; "
+                           "the dynamics %s) after %zu events, at axial strain %.6g (from the "
+                           "start of the axial stage): the solver failed, the run stopped short "
+                           "of its stop rule (every event so far written; the --solver-* "
+                           "options steer the restoration)",
+                           it, res, dyn_reason_name(why), L->x->rr->nev,
+                           L->st->last_axial_strain);
         }
         lu_maybe_on(L, it, res); /* sliding contacts: Newton on the consistent tangent */
         if (L->lu_on) {

@@ -195,7 +195,7 @@ double large_eval(large_ctx *L, const double *U, double lambda)
         else
             energy += 0.5 * fs * L->ds[k];
     }
-    for (size_t p = 0; p < m->npin; p++) {
+    for (size_t p = 0; p < L->npin0; p++) { /* the stream's pins (not the regularisation) */
         R[m->pin_dof[p]] -= m->pin_k[p] * U[m->pin_dof[p]];
         energy += 0.5 * m->pin_k[p] * U[m->pin_dof[p]] * U[m->pin_dof[p]];
     }
@@ -572,7 +572,7 @@ void large_index_pairs(large_ctx *L)
     free(L->pairs);
     L->pairs = xcalloc(L->nb + 1, sizeof *L->pairs);
     L->npairs = 0;
-    for (size_t k = 0; k < L->nb; k++)
+    for (size_t k = L->nb0; k < L->nb; k++) /* the contacts formed (a bond is no contact) */
         if (m->bb[k] >= 0)
             L->pairs[L->npairs++] = pair_key(L, m->ba[k], m->bb[k]);
     qsort(L->pairs, L->npairs, sizeof *L->pairs, key_cmp);

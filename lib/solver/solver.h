@@ -27,10 +27,19 @@
     X(a, int, halvings, OPT_INT, "halvings", 3, 0, 60, "halvings of a step whose residual grew") \
     X(a, int, flips, OPT_INT, "flips", 2, 0, 1000000,                                          \
       "tangent changes of a spring in one restoration after which it only stiffens")          \
-    X(a, long, relax_steps, OPT_LONG, "relax-steps", 20000, 1, 2000000000,                     \
-      "dynamic relaxation: steps at most")                                                    \
+    X(a, double, unbalanced, OPT_DOUBLE, "unbalanced", 1e-5, 1e-15, 1,                         \
+      "the dynamics across an instability ends when the mean unbalanced-force ratio (PFC's) " \
+      "is below this and its kinetic energy is spent")                                        \
+    X(a, int, dynamics, OPT_INT, "dynamics", 0, 0, 1,                                          \
+      "the dynamics across an instability: 0 FIRE 2.0, 1 Cundall's local damping")            \
+    X(a, long, relax_stall, OPT_LONG, "relax-stall", 1000000, 1, 2000000000,                   \
+      "the dynamics provably does not converge: its best ratio did not fall by 1 % in this "  \
+      "many steps")                                                                           \
+    X(a, int, compare, OPT_INT, "compare", 0, 0, 1,                                            \
+      "1: each motion is also run by the other scheme from the same state, its steps and "    \
+      "seconds in the stats (measurement)")                                                   \
     X(a, double, relax_damping, OPT_DOUBLE, "relax-damping", 0.7, 0, 0.999999,                 \
-      "dynamic relaxation: Cundall's local damping")                                          \
+      "the dynamics: Cundall's local damping coefficient")                                    \
     X(a, int, relax_rounds, OPT_INT, "relax-rounds", 3, 1, 1000000,                            \
       "relaxations of one restoration at most (Newton again after each)")                     \
     X(a, int, stall, OPT_INT, "stall", 60, 1, 100000000,                                       \
