@@ -412,10 +412,12 @@ dem_status mech_add_springs(mech_system *m, size_t n, const int64_t *a, const in
 /* Every grain a body (load-step --geometry updated): the grains without
  * dofs (rattlers and mechanisms, mech_prune) get dofs of their own after
  * the platens' (*nfree: how many grains), F and Fc grow with zeros, and
- * every grain dof gets a pin of stiffness reg (times r^2 on a rotation)
- * appended after the stream's: the regularisation of a tangent whose free
- * grains touch nothing (the caller keeps it out of its residual).  A new
- * solver object, pattern, analysis and factorization.  DEM_OK or a status. */
+ * every grain gets three pins appended after the stream's, in grain order
+ * (ux, uy, rot): stiffness reg (times r^2 on the rotation) on a free
+ * grain's, 0 on the others (the regularisation of a tangent where a grain
+ * touches nothing, set by the caller when a grain comes free; the caller
+ * keeps it out of its residual).  With free grains, a new solver object,
+ * pattern, analysis and factorization.  DEM_OK or a status. */
 dem_status mech_all_grain_dofs(mech_system *m, double reg, size_t *nfree, char *err,
                                size_t errlen);
 

@@ -128,7 +128,20 @@ dem_status mech_all_grain_dofs(mech_system *m, double reg, size_t *nfree, char *
     for (size_t g = 0; g < m->ngrain; g++)
         n += m->gdof[g] < 0;
     *nfree = n;
-    size_t nd = nd0 + 3 * n;
+    size_t nd = nd0 + 3 * n, next = nd0, np = m->npin + 3 * m->ngrain;
+    m->pin_dof = xrealloc(m->pin_dof, (np ? np : 1) * sizeof *m->pin_dof);
+    m->pin_k = xrealloc(m->pin_k, (np ? np : 1) * sizeof *m->pin_k);
+    for (size_t g = 0; g < m->ngrain; g++) {
+        int free_grain = m->gdof[g] < 0;
+        if (free_grain)
+            m->gdof[g] = (int64_t)next, next += 3;
+        for (int c = 0; c < 3; c++, m->npin++) {
+            m->pin_dof[m->npin] = m->gdof[g] + c;
+            m->pin_k[m->npin] = !free_grain ? 0 : c == 2 ? reg * m->gr[g] * m->gr[g] : reg;
+        }
+    }
+    if (!n) /* zero pins: K and its factor as they were */
+        return 0;
     m->F = xrealloc(m->F, (nd ? nd : 1) * sizeof *m->F);
     memset(m->F + nd0, 0, (nd - nd0) * sizeof *m->F);
     if (m->Fc) {
@@ -139,19 +152,7 @@ dem_status mech_all_grain_dofs(mech_system *m, double reg, size_t *nfree, char *
     m->u0 = m->u0c = NULL;
     m->have_u0 = m->have_u0c = 0;
     m->npend = 0;
-    size_t next = nd0;
-    for (size_t g = 0; g < m->ngrain; g++)
-        if (m->gdof[g] < 0)
-            m->gdof[g] = (int64_t)next, next += 3;
     m->ndof = nd;
-    size_t np = m->npin + 3 * m->ngrain;
-    m->pin_dof = xrealloc(m->pin_dof, (np ? np : 1) * sizeof *m->pin_dof);
-    m->pin_k = xrealloc(m->pin_k, (np ? np : 1) * sizeof *m->pin_k);
-    for (size_t g = 0; g < m->ngrain; g++)
-        for (int c = 0; c < 3; c++, m->npin++) {
-            m->pin_dof[m->npin] = m->gdof[g] + c;
-            m->pin_k[m->npin] = c == 2 ? reg * m->gr[g] * m->gr[g] : reg;
-        }
     mech_factor_release(m);
     m->factor = mech_factor_new();
     int st;

@@ -337,11 +337,12 @@ static double median_kn0(const mech_system *m, size_t nb)
     return med;
 }
 
-/* Every grain a body: the rattlers and mechanisms get dofs of their own
- * and every grain dof a regularisation of the tangent (mech_all_grain_dofs:
- * 1e-8 of a contact's normal stiffness, times r^2 on a rotation) that is in
- * K only, never in the residual, so that it changes no equilibrium
- * (docs/MODEL-large.md, "Every grain is a body"). */
+/* Every grain a body: the rattlers and mechanisms get dofs of their own,
+ * each with a regularisation of the tangent (mech_all_grain_dofs: 1e-8 of
+ * a contact's normal stiffness, times r^2 on a rotation) that is in K only,
+ * never in the residual, so that it changes no equilibrium; the skeleton's
+ * dofs have none, so its tangent stays exact (docs/MODEL-large.md, "Every
+ * grain is a body"). */
 #define LARGE_TANGENT_REG 1e-8
 
 static int large_init(large_ctx *L)
@@ -355,12 +356,18 @@ static int large_init(large_ctx *L)
     L->kn_contact = m->mat.contact_stiffness * median_kn0(m, L->nb);
     L->ks_contact = m->mat.model == BOND_MODEL_FRICTIONAL ? L->kn_contact * m->mat.G / m->mat.E : 0;
     size_t nfree = 0;
-    int st = mech_all_grain_dofs(m, LARGE_TANGENT_REG * L->kn_contact, &nfree, L->x->msg,
-                                 L->x->msglen);
+    L->reg = LARGE_TANGENT_REG * L->kn_contact;
+    int st = mech_all_grain_dofs(m, L->reg, &nfree, L->x->msg, L->x->msglen);
     if (st)
         return st;
     L->st->free_grains = (long)nfree;
     L->nd = m->ndof;
+    L->dof_grain = xcalloc(L->nd ? L->nd : 1, sizeof *L->dof_grain);
+    for (size_t j = 0; j < L->nd; j++)
+        L->dof_grain[j] = -1;
+    for (size_t g = 0; g < L->ng; g++)
+        for (int c = 0; c < 3; c++)
+            L->dof_grain[m->gdof[g] + c] = (int64_t)g;
     L->H = m->box_height, L->W = m->box_width;
     L->gx0 = m->gx, L->gy0 = m->gy;
     size_t ng1 = L->ng ? L->ng : 1, nd1 = L->nd ? L->nd : 1;
@@ -428,7 +435,7 @@ static void platen_stats(large_ctx *L)
 
 static void large_free(large_ctx *L)
 {
-    free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Urest), free(L->Ut), free(L->R), free(L->du), free(L->uv);
+    free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Urest), free(L->dof_grain), free(L->Ut), free(L->R), free(L->du), free(L->uv);
     free(L->Fext), free(L->lam_b), free(L->lam_g), free(L->d0x), free(L->d0y), free(L->c0), free(L->len0);
     free(L->dn), free(L->ds), free(L->fn), free(L->fs), free(L->ds_c), free(L->fs_c);
     free(L->kn_t), free(L->ks_t), free(L->ks_e), free(L->nxf), free(L->nyf), free(L->coulomb), free(L->flips), free(L->slide), free(L->pairs), free(L->ksig);

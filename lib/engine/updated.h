@@ -85,6 +85,8 @@ typedef struct {
     const double *gx0, *gy0;     /* packed centres */
     double *xc, *yc;             /* current centres (m->gx, m->gy point here) */
     double *U, *Ut, *R, *du, *uv, *Fext, *Ubest, *Urest;
+    int64_t *dof_grain;          /* the grain of each dof (-1: a platen's) */
+    double reg;                  /* the tangent's regularisation of a free grain (mech_all_grain_dofs) */
     size_t npin0;                /* the stream's pins (m->pin_*: then the free grains' tangent
                                   * regularisation, in K only, not in the residual) */
     double lambda, lambda_t;     /* load factor: accepted, trial */
@@ -145,6 +147,7 @@ double large_norm2(const double *v, size_t n);
 double large_unbalanced_ratio(const large_ctx *L);
 void large_put_geometry(large_ctx *L);
 int large_refresh_tangent(large_ctx *L);
+int large_regularise(large_ctx *L, int st);
 int large_scan_contacts(large_ctx *L, double margin, size_t *added);
 size_t large_sliding_contacts(const large_ctx *L);
 int large_tangent_check(large_ctx *L);

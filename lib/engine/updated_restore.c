@@ -158,6 +158,12 @@ static int motion_run(large_ctx *L, restore_info *ri, int scheme, long *steps, i
     q.tol = L->o->solver.unbalanced;
     q.damping = L->o->solver.relax_damping;
     q.stall = L->o->solver.relax_stall;
+    /* the masses bound the stiffness: the unit step is at the stability
+     * limit of the explicit step, so FIRE's step does not grow past it
+     * (FIRE 2.0's dt_max = 10 dt_MD: its dt_MD is well below the limit);
+     * measured on a 300-grain specimen's first instability: 3.4 -> 1e-5
+     * within 20 000 steps at dt_max 1, 1e-4 after 300 000 at dt_max 2 */
+    q.dt_max = 1;
     dyn_problem p = {.n = L->nd, .x = L->U, .mass = c.mass, .force = motion_force,
                      .measure = motion_measure, .ctx = &c};
     dyn_result r;

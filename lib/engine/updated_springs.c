@@ -207,6 +207,33 @@ double large_eval(large_ctx *L, const double *U, double lambda)
     return large_norm2(R, L->nd) / fnorm;
 }
 
+/* A zero pivot of K (EXIT_COLLAPSE from a factorization): a grain its
+ * springs no longer hold (every one open or broken, or one frictionless
+ * contact) is a body with no stiffness of its own; its dofs get the
+ * tangent's regularisation (its pins of mech_all_grain_dofs, never in the
+ * residual) and K is factored again.  A zero pivot on a platen's dof, or
+ * on a grain regularised already, stays a collapse: no load-bearing path. */
+int large_regularise(large_ctx *L, int st)
+{
+    mech_system *m = L->m;
+    for (size_t tries = 0; st == EXIT_COLLAPSE && tries <= L->ng; tries++) {
+        size_t order;
+        long minor = mech_factor_minor(m, &order);
+        const int64_t *perm = mech_factor_perm(m->factor);
+        if (minor < 0 || (size_t)minor >= order || !perm)
+            return st;
+        int64_t g = L->dof_grain[perm[minor]];
+        double *pk = m->pin_k + L->npin0 + 3 * g;
+        if (g < 0 || pk[0] > 0)
+            return st;
+        pk[0] = pk[1] = L->reg, pk[2] = L->reg * m->gr[g] * m->gr[g];
+        L->st->regularised++;
+        L->uv_ok = 0;
+        st = mech_refactor(m, L->x->msg, L->x->msglen);
+    }
+    return st;
+}
+
 /* Put the wanted tangents into K (low-rank factor updates, or a fresh
  * factorization when many change).  stiffen: within a restoration, a
  * spring whose tangent changed --solver-flips times already only rises (a
@@ -242,7 +269,8 @@ int large_apply_tangent(large_ctx *L, int stiffen)
         return 0;
     L->uv_ok = 0;
     int upd = n <= EVENT_SLIP_REFACTOR_MIN + L->nd / EVENT_SLIP_REFACTOR_DOFS && !L->o->exact;
-    return mech_set_springs(m, n, idx, L->x->chg_kn, L->x->chg_ks, upd, L->x->msg, L->x->msglen);
+    return large_regularise(
+        L, mech_set_springs(m, n, idx, L->x->chg_kn, L->x->chg_ks, upd, L->x->msg, L->x->msglen));
 }
 
 /* The springs of K on the geometry of the last eval: normals, contact
@@ -497,7 +525,7 @@ int large_refresh_tangent(large_ctx *L)
     int st = L->no_ksig ? EXIT_COLLAPSE : mech_refactor_extra(m, L->ksig, L->x->msg, L->x->msglen);
     if (st == EXIT_COLLAPSE || st == EXIT_SINGULAR || (!st && mech_factor_negative_pivots(m))) {
         L->st->tangent_indefinite += !L->no_ksig;
-        st = mech_refactor(m, L->x->msg, L->x->msglen);
+        st = large_regularise(L, mech_refactor(m, L->x->msg, L->x->msglen));
     }
     return st;
 }
@@ -645,7 +673,8 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
         w[i] = fmin(m->gr[c.a[i]], m->gr[c.b[i]]);
     }
     size_t nb_old = L->nb;
-    int st = mech_add_springs(m, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT, L->x->msg, L->x->msglen);
+    int st = large_regularise(L, mech_add_springs(m, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT,
+                                                  L->x->msg, L->x->msglen));
     free(kn0), free(ks0), free(w);
     if (!st) {
         L->nb = m->nbond;
