@@ -17,14 +17,15 @@ stat_of() { awk -F'\t' -v k="$1" '$1 == k { print $2 }' "$2"; }
 
 # 1. the options: in --help with their defaults, and their ranges
 "$BIN/load-step" --help >help.txt
-check "load-step --help lists the 19 knobs of the restoration" \
-    test "$(grep -c -- '--solver-' help.txt)" -eq 19
+check "load-step --help lists the 22 knobs of the restoration" \
+    test "$(grep -c -- '--solver-' help.txt)" -eq 22
 check "--solver-accept's default is in --help (1e-5)" grep -q -- '--solver-accept X.*\[default 1e-5\]' help.txt
 expect_fail 2 "solver-accept" "$BIN/load-step" --geometry updated --solver-accept 2 a.dem
 expect_fail 2 "solver-max-iter" "$BIN/load-step" --geometry updated --solver-max-iter 0 a.dem
 expect_fail 2 "solver-relax-damping" "$BIN/load-step" --geometry updated --solver-relax-damping 1 a.dem
 expect_fail 2 "solver-step-fraction" "$BIN/load-step" --geometry updated --solver-step-fraction -1 a.dem
-expect_fail 2 "solver-relax-steps" "$BIN/load-step" --geometry updated --solver-relax-steps x a.dem
+expect_fail 2 "solver-relax-stall" "$BIN/load-step" --geometry updated --solver-relax-stall x a.dem
+check "--solver-unbalanced's default is in --help (1e-5)" grep -q -- '--solver-unbalanced X.*\[default 1e-5\]' help.txt
 expect_fail 2 "need --geometry updated" "$BIN/load-step" --solver-accept 1e-6 a.dem
 
 # 2. header keys only where a knob is not its default

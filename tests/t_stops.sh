@@ -21,7 +21,7 @@ stat_of() { awk -F'\t' -v k="$1" '$1 == k { print $2 }' "$2"; }
 
 # 1. a solver that fails: exit 5, the stream kept
 "$BIN/load-step" --geometry updated --control displacement --until-strain 0.01 \
-    --solver-max-iter 2 --solver-relax-rounds 1 --solver-relax-steps 5 --solver-accept 0 \
+    --solver-max-iter 2 --solver-relax-rounds 1 --solver-relax-stall 2 --solver-accept 0 \
     --stats=f.stats a.dem >f.dem 2>f.err
 rc=$?
 check "a failed restoration exits 5 (got $rc)" test "$rc" -eq 5

@@ -1,0 +1,76 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+# Every grain is a body on the updated geometry (docs/MODEL-large.md, "Every
+# grain is a body"; issue 33 item 2): a ring of eight bonded grains between
+# the platens holds a rattler (skeleton status 1) in its middle, 0.065 mm
+# from its four neighbours; driven to 8 % strain the ring closes on it:
+# - the rattler has dofs of its own (free_grains 1) and moves;
+# - it joins the skeleton and carries load: at some frame it is pressed by
+#   the grain above and the grain below at once (both overlaps > 1e-3 r);
+# - no pair of grains, from the frames' positions (pipelines/check-overlaps.py,
+#   independent of the run), ever overlaps by 0.05 of the smaller radius;
+# - equilibrium at every recorded state: the largest mean unbalanced-force
+#   ratio at a restoration's end is within --solver-unbalanced (1e-5);
+# - the rerun gives the same bytes.
+# And the new knobs' bad values exit 2 with a message and empty stdout.
+. "$TESTS/lib.sh"
+
+cat >g.tsv <<'EOF'
+# x y radius: a ring of eight grains (bonded by cement --ratio 0.01), a rattler in the middle
+0.5 0.5 0.495
+1.5 0.5 0.495
+2.5 0.5 0.495
+0.5 1.5 0.495
+1.5 1.5 0.44
+2.5 1.5 0.495
+0.5 2.5 0.495
+1.5 2.5 0.495
+2.5 2.5 0.495
+EOF
+"$BIN/pack" --from g.tsv --width 3 --height 3 | "$BIN/cement" --ratio 0.01 |
+    "$BIN/assemble" --loading uniaxial-axial >a.dem
+check "the middle grain is a rattler of the assembled stream" \
+    test "$(section_rows skeleton a.dem | awk '$1 == 4 { print $3 }')" = 1
+
+run() { "$BIN/load-step" --geometry updated --control displacement --until-strain 0.08 \
+    --frames-every 1 "$@" a.dem; }
+run --stats=r.stats >r.dem 2>r.err
+rc=$?
+check "the run reaches 8 % strain (exit $rc, stop $(stat_of stop r.stats))" \
+    test "$rc" = 0 -a "$(stat_of stop r.stats)" = strain
+check "the rattler is a body: free_grains 1" test "$(stat_of free_grains r.stats)" = 1
+# overlaps of the rattler (grain 4) with the grain below (1) and above (7), per frame
+"$PYTHON" - "$BIN/dem-cat" a.dem r.dem >rat.txt <<'EOF'
+import subprocess, sys
+dc, a, r = sys.argv[1:4]
+def rows(p, s):
+    out = subprocess.run([dc, "--section", s, p], capture_output=True, text=True, check=True)
+    return [l.split("\t") for l in out.stdout.splitlines()[1:] if l]
+g = {int(x[0]): tuple(map(float, x[1:4])) for x in rows(a, "grains")}
+pos = {}
+for f, i, ux, uy, _ in rows(r, "displacements"):
+    pos.setdefault(int(f), {})[int(i)] = (g[int(i)][0] + float(ux), g[int(i)][1] + float(uy))
+for f in sorted(pos):
+    p = pos[f]
+    ov = lambda j: (g[4][2] + g[j][2] - ((p[4][0] - p[j][0]) ** 2 + (p[4][1] - p[j][1]) ** 2) ** 0.5) / g[4][2]
+    print(f, "%.17g %.17g %.17g" % (ov(1), ov(7), ((p[4][0] - g[4][0]) ** 2 + (p[4][1] - g[4][1]) ** 2) ** 0.5))
+EOF
+check "the rattler moves ($(tail -1 rat.txt | cut -d' ' -f4) mm)" \
+    awk '{ if ($4 > m) m = $4 } END { exit !(m > 0.01) }' rat.txt
+check "the rattler joins the skeleton and carries load: pressed from below and above at once" \
+    awk '{ if ($2 > 1e-3 && $3 > 1e-3) n++ } END { exit !(n > 0) }' rat.txt
+"$PYTHON" "$ROOT/pipelines/check-overlaps.py" "$BIN/dem-cat" a.dem r.dem 0.05 >ovl.txt
+check "no pair overlaps by 0.05 of the smaller radius at any frame ($(tail -1 ovl.txt | cut -f2))" \
+    test $? = 0
+check "the run's own max_overlap_ratio covers every pair (>= the frames' largest)" \
+    awk -v s="$(stat_of max_overlap_ratio r.stats)" -v f="$(tail -1 ovl.txt | cut -f2)" \
+        'BEGIN { exit !(s >= f - 1e-12) }'
+check "equilibrium at every restoration: mean unbalanced-force ratio <= 1e-5 ($(stat_of max_unbalanced_ratio r.stats))" \
+    awk -v u="$(stat_of max_unbalanced_ratio r.stats)" 'BEGIN { exit !(u <= 1e-5) }'
+cp r.stats r1.stats; run --stats=r.stats >r2.dem 2>/dev/null
+check "the rerun gives the same bytes" cmp -s r.dem r2.dem
+
+# the knobs of the dynamics
+expect_fail 2 "solver-unbalanced" "$BIN/load-step" --geometry updated --solver-unbalanced 0 a.dem
+expect_fail 2 "solver-dynamics" "$BIN/load-step" --geometry updated --solver-dynamics 2 a.dem
+expect_fail 2 "solver-relax-stall" "$BIN/load-step" --geometry updated --solver-relax-stall 0 a.dem
+expect_fail 2 "need --geometry updated" "$BIN/load-step" --solver-dynamics 1 a.dem
