@@ -674,7 +674,8 @@ void mech_grain_motion(const mech_system *m, const double *u, double scale, mech
         platen = fmax(platen, fabs(u[m->dof_right]));
     for (size_t g = 0; g < m->ngrain; g++) {
         int64_t d = m->gdof[g];
-        if (d < 0)
+        if (d < 0 || m->gstatus[g] != GRAIN_LOADBEARING) /* the skeleton's grains (the
+                                                            * updated loop's free ones aside) */
             continue;
         double disp = hypot(u[d], u[d + 1]), rot = fabs(scale * u[d + 2]);
         if (disp > dmax) {
