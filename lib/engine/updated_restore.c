@@ -25,8 +25,8 @@
  * PFC's density scaling); a spring's stiffness is bounded by the largest
  * it can take in the motion (a bond's intact Kn0, Ks0; a contact's, open
  * or not, the contact stiffness), so that a contact that closes within the
- * motion is stable too.  Stream pins add theirs; the dofs of a grain no
- * spring touches get none (held: no force moves them). */
+ * motion is stable too.  Stream pins add theirs; every grain's mass is
+ * at least four contacts' (a grain no spring holds yet). */
 static void motion_masses(large_ctx *L, double *mass)
 {
     mech_system *m = L->m;
@@ -50,6 +50,14 @@ static void motion_masses(large_ctx *L, double *mass)
     }
     for (size_t p = 0; p < L->npin0; p++)
         mass[m->pin_dof[p]] += m->pin_k[p];
+    /* a floor: a grain no spring holds yet (a free grain under the
+     * membrane's pressure) moves as if it had four contacts' stiffness */
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        double r = m->gr[g], floor = 8 * 1.4142135623730951 * L->kn_contact;
+        mass[d] = fmax(mass[d], floor), mass[d + 1] = fmax(mass[d + 1], floor);
+        mass[d + 2] = fmax(mass[d + 2], floor * r * r);
+    }
     if (L->o->control == EVENT_CONTROL_DISPLACEMENT)
         mass[m->dof_top] = 0; /* the driven platen is held */
 }
