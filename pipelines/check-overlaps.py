@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Overlaps of every pair of grains at every frame of a load-step run,
 computed afresh from the frames' positions, independently of the run's own
-max_overlap_ratio (issue 33): the packed centres and radii from the
+max_overlap_ratio: the packed centres and radii from the
 assembled stream's grains section, the total displacement of each frame
 from the run's displacements section (both read through dem-cat), and for
 every pair (i, j) the overlap (r_i + r_j - |x_i - x_j|) / min(r_i, r_j).

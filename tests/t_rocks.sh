@@ -163,7 +163,7 @@ check "REPORT.md: the sentence's counts are the summary's (seeds with an angle: 
     sh -c "grep -q 'seeds with an angle: $(stat_of friction_angle_seeds "$D/summary.tsv") of 2 (negative: $(stat_of friction_angle_seeds_negative "$D/summary.tsv")), without: $(stat_of friction_angle_seeds_none "$D/summary.tsv") (Confined' '$D/REPORT.md' &&
            test $(( $(stat_of friction_angle_seeds "$D/summary.tsv") + $(stat_of friction_angle_seeds_none "$D/summary.tsv") )) -eq 2"
 check "make calibrate ROCK=berea: calibration.png, envelope.png (friction target) and k-pressure.png complete" \
-    sh -c "for f in calibration envelope k-pressure; do '$PYTHON' '$TESTS/png_pixel.py' '$D/'\$f.png || exit 1; done"
+    "$PYTHON" "$TESTS/png_pixel.py" --whole "$D/calibration.png" "$D/envelope.png" "$D/k-pressure.png"
 check "calibration.gp: a z beyond 2 in its own red series with its value, the band |z| <= 2 dashed (issue 35 item 6)" \
     sh -c "grep -q \"zbad(z) = abs(z) > 2\" '$D/calibration.gp' && grep -q \"(zbad(\\\$8) ? \\\$8 : NaN) with boxes lc rgb '#d62728' title 'beyond 2'\" '$D/calibration.gp' &&
            grep -q \"sprintf('z = %.1f'\" '$D/calibration.gp' && grep -q '2 with lines dt 2' '$D/calibration.gp'"
@@ -227,7 +227,7 @@ grep -v '^history' a_oldf.dem > a_oldf.nh
 check "a material file without the line (older ones) reads as before: the paper model, and --model frictional applies to it" \
     sh -c "! grep -q '^material_model' a_old.dem && cmp -s a_oldf.nh a_fr.nh"
 printf 'demrock-material 1\nmodel plastic\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > badmodel.txt
-expect_fail 1 "assemble: badmodel.txt:2: model must be paper or frictional, not 'plastic'" "$BIN/assemble" --material badmodel.txt c150.dem
+expect_fail 1 "assemble: badmodel.txt:2: model must be paper, frictional or flat-joint, not 'plastic'" "$BIN/assemble" --material badmodel.txt c150.dem
 printf 'demrock-material 1\nmodel paper\nmodel frictional\nE 200\nG 400\nCt 10\nCs 20\nCg 80\n' > twomodel.txt
 expect_fail 1 "assemble: twomodel.txt:3: key model given twice" "$BIN/assemble" --material twomodel.txt c150.dem
 "$C" --predict frm.txt --grains 150 --seeds 2 > pfr.tsv

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "degrade.h"
 #include "records.h"
 #include "run.h"
 #include "util.h"
@@ -34,6 +35,8 @@ void event_options_defaults(event_options *o)
     o->geometry_tol = EVENT_GEOMETRY_TOL_DEFAULT;
     o->max_increment = EVENT_MAX_INCREMENT_DEFAULT;
     solver_defaults(&o->solver);
+    o->explicit_rate = EVENT_EXPLICIT_RATE_DEFAULT;
+    o->explicit_damping = EVENT_EXPLICIT_DAMPING_DEFAULT;
 }
 
 dem_status event_parse_frames_at(event_options *o, const char *list, char *err, size_t errlen)
@@ -96,23 +99,56 @@ static const char *control_asked(const control_ops *c)
 static const struct {
     int bit;
     const char *asked, *proportional_why;
+    const char *geometry_why; /* why a geometry without it refuses it (NULL: its why_not) */
 } feature_asked[] = {
     {FEATURE_STABILITY, "--stability-every",
-     "the initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-stability.md"},
-    {FEATURE_BENDING, "a stream assembled with --bending", ""},
+     "the initial-stress stiffness of u_c + lambda u_v is not built; docs/MODEL-stability.md",
+     NULL},
+    {FEATURE_BENDING, "a stream assembled with --bending", "", NULL},
     {FEATURE_FRICTIONAL, "--model frictional",
      "its slip statuses are settled for u = lambda u1, not for u_c + lambda u_v; "
-     "docs/MODEL-frictional.md; --geometry updated runs it there"},
-    {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", ""},
+     "docs/MODEL-frictional.md; --geometry updated runs it there", NULL},
+    {FEATURE_PLATEN_FRICTION, "a stream assembled with --platen-friction", "", NULL},
+    {FEATURE_FLAT_JOINT, "a stream assembled with --model flat-joint",
+     "its slip statuses are settled for u = lambda u1, as the frictional model's; "
+     "docs/MODEL-flat-joint.md",
+     "the deformed geometry's springs do not have its elements' offsets yet; "
+     "docs/MODEL-flat-joint.md"},
 };
+
+/* The strategy of a run: the geometry of --geometry, or the explicit
+ * steps of --solver explicit (on the updated geometry). */
+static const geometry_ops *geometry_of(const event_options *o)
+{
+    if (o->solver_mode == EVENT_SOLVER_EXPLICIT)
+        return &explicit_geometry;
+    return o->geometry == EVENT_GEOMETRY_UPDATED ? &updated_geometry : &frozen_geometry;
+}
+
+/* The refusals of the explicit strategy (its declarations in explicit.c). */
+static dem_status explicit_refusal(const geometry_ops *g, const control_ops *c, int features,
+                                   char *err, size_t errlen)
+{
+    if (!(g->controls & c->kind))
+        return dem_fail(err, errlen, DEM_EUSAGE,
+                        "--solver explicit does not run %s (the %s control): %s; give "
+                        "--control displacement (docs/MODEL-large.md)",
+                        control_asked(c), c->name, g->why_not);
+    for (size_t i = 0; i < sizeof feature_asked / sizeof *feature_asked; i++)
+        if ((features & feature_asked[i].bit) && !(g->features & feature_asked[i].bit))
+            return dem_fail(err, errlen, DEM_EUSAGE, "--solver explicit does not run %s (%s)",
+                            feature_asked[i].asked, g->why_not);
+    return DEM_OK;
+}
 
 dem_status events_check_run(const event_options *o, int confined, int features, char *err,
                             size_t errlen)
 {
-    const geometry_ops *g = o->geometry == EVENT_GEOMETRY_UPDATED ? &updated_geometry
-                                                                  : &frozen_geometry;
-    const geometry_ops *other = g == &updated_geometry ? &frozen_geometry : &updated_geometry;
+    const geometry_ops *g = geometry_of(o);
     const control_ops *c = control_of(o, confined);
+    if (g == &explicit_geometry)
+        return explicit_refusal(g, c, features, err, errlen);
+    const geometry_ops *other = g == &updated_geometry ? &frozen_geometry : &updated_geometry;
     if (!(g->controls & c->kind))
         return dem_fail(err, errlen, DEM_EUSAGE,
                         "--geometry %s does not run %s (the %s control): %s (docs/MODEL-large.md)",
@@ -121,12 +157,14 @@ dem_status events_check_run(const event_options *o, int confined, int features, 
         int bit = feature_asked[i].bit;
         if (!(features & bit))
             continue;
+        const char *why = feature_asked[i].geometry_why ? feature_asked[i].geometry_why
+                                                        : g->why_not;
         if (!(g->features & bit) && (other->features & bit))
             return dem_fail(err, errlen, DEM_EUSAGE, "%s runs on --geometry %s only (%s)",
-                            feature_asked[i].asked, other->name, g->why_not);
+                            feature_asked[i].asked, other->name, why);
         if (!(g->features & bit))
             return dem_fail(err, errlen, DEM_EUSAGE, "--geometry %s does not run %s (%s)",
-                            g->name, feature_asked[i].asked, g->why_not);
+                            g->name, feature_asked[i].asked, why);
         if ((g->proportional_only & bit) && c != &proportional_control)
             return dem_fail(err, errlen, DEM_EUSAGE,
                             "%s runs under proportional loading only on --geometry %s (%s): not "
@@ -158,6 +196,7 @@ static int run_step(loop_ctx *x, const engine_step *s, int *stop)
         event_rec r;
         g->element(x, c, s, &r);
         *stop = loop_record(x, &r);
+        degrade_count_joint(x, &r); /* --model flat-joint */
         if (!*stop)
             status = g->degrade(x, s, &r, stop); /* Step 5 */
         if (s->what == STEP_FAILURES)
@@ -221,8 +260,7 @@ dem_status events_run(mech_system *m, const event_options *o, dem_stream *out, e
 {
     memset(st, 0, sizeof *st);
     st->stability_min_mu = st->stability_last_mu = INFINITY;
-    const geometry_ops *g = o->geometry == EVENT_GEOMETRY_UPDATED ? &updated_geometry
-                                                                  : &frozen_geometry;
+    const geometry_ops *g = geometry_of(o);
     const control_ops *c = run_control(m, o);
     run_record rr;
     loop_ctx x = {.m = m, .o = o, .st = st, .rr = &rr, .geo = g, .ctl = c, .msg = msg,
@@ -314,7 +352,7 @@ static void print_counts(FILE *f, const event_stats *es, const mech_system *m, i
     stat_fint(f, "pins", (long long)m->npin);
     stat_fint(f, "status_iterations", es->status_iterations);
     stat_fint(f, "status_unresolved", es->status_unresolved);
-    if (m->mat.model == BOND_MODEL_FRICTIONAL) { /* the paper's model: its stats unchanged */
+    if (bond_model_coulomb(&m->mat)) { /* the paper's model: its stats unchanged */
         stat_fint(f, "slip_iterations", es->slip_iterations);
         stat_fint(f, "slip_changes", es->slip_changes);
         stat_fint(f, "slip_refactorizations", es->slip_refactors);
@@ -327,6 +365,10 @@ static void print_counts(FILE *f, const event_stats *es, const mech_system *m, i
     stat_fdouble(f, "max_overlap_ratio", es->max_overlap_ratio);
     if (m->mat.bending > 0) /* --bending only: the default stats unchanged */
         stat_fint(f, "bending_failures", es->bending_failures);
+    if (m->joint) { /* --model flat-joint only */
+        stat_fint(f, "partial_failures", es->partial_failures);
+        stat_fint(f, "joint_failures", es->joint_failures);
+    }
 }
 
 void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, int check,
@@ -345,6 +387,8 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
     if (es->stop == EVENT_STOP_UNRESTORED || es->stop == EVENT_STOP_INTERRUPTED) {
         /* a run that stopped short: where, and where it was to go (make, REPORT.md) */
         stat_fdouble(f, "stopped_at_axial_strain", es->last_axial_strain);
+        /* confining: the held confinement was still settling (no axial stage yet) */
+        stat_fstr(f, "stopped_in_stage", es->last_held ? "confining" : "axial");
         if (es->until_strain > 0)
             stat_fdouble(f, "until_strain", es->until_strain);
     }
@@ -374,6 +418,15 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
             stat_fdouble(f, "seconds_compare", es->t_compare);
             stat_fint(f, "compare_stalled", es->compare_stalled);
         }
+        /* the factorizations (Cholesky's numeric ones and the consistent
+         * tangent's LU) and the preconditioned solves that stand in for
+         * them (issue 33 item 3; the share of the run: seconds_factor_share) */
+        stat_fint(f, "factorizations", m->refactorizations + es->lu_factorizations);
+        stat_fint(f, "lu_factorizations", es->lu_factorizations);
+        stat_fint(f, "krylov_solves", es->krylov_solves);
+        stat_fint(f, "krylov_iterations", es->krylov_iterations);
+        stat_fint(f, "krylov_fallbacks", es->krylov_fallbacks);
+        stat_fdouble(f, "seconds_lu_factor", es->t_lu_factor);
         stat_fint(f, "contacts_formed", es->contacts_formed);
         stat_fint(f, "cascade_events", es->cascade_events);
         stat_fint(f, "increments", es->increments);
@@ -387,6 +440,15 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
             stat_fint(f, key, es->restore_reasons[r]);
         }
         stat_fstr(f, "restore_reason", solver_reason_name(es->restore_last));
+    }
+    if (es->explicit_run) { /* --solver explicit only: a default run's stats unchanged */
+        stat_fint(f, "explicit_steps", es->explicit_steps);
+        stat_fint(f, "explicit_settle_steps", es->explicit_settle_steps);
+        stat_fint(f, "explicit_contact_scans", es->explicit_scans);
+        stat_fint(f, "contacts_formed", es->contacts_formed);
+        stat_fdouble(f, "axial_stage_strain", es->axial_stage_strain);
+        stat_fdouble(f, "explicit_unbalanced_first_failure", es->explicit_unbalanced_first);
+        stat_fdouble(f, "explicit_unbalanced_peak", es->explicit_unbalanced_peak);
     }
     if (m->sides == SIDES_MEMBRANE) { /* assemble --sides membrane only: at the last state */
         long grains;

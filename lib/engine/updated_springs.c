@@ -392,7 +392,9 @@ static void spring_grads(const large_ctx *L, size_t k, double bn[6], double bs[6
 void large_lu_drop(lu_tangent *T)
 {
     mech_lu_free(T->lu);
-    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf);
+    mech_lu_free(T->pre);
+    krylov_ws_free(&T->ws);
+    free(T->Ap), free(T->Ai), free(T->Ax), free(T->uf), free(T->r0), free(T->x0), free(T->pos);
     memset(T, 0, sizeof *T);
 }
 
@@ -405,7 +407,23 @@ void large_lu_pattern(large_ctx *L)
     int64_t n = (int64_t)L->m->ndof, nz = Kp[n];
     if (T->Ap && T->K == K && T->nnz_K == (size_t)nz && T->n == n)
         return;
+    /* a new pattern wants a new analysis; the last numeric factor stays,
+     * the preconditioner of the new pattern's tangent (the same dofs) */
+    mech_lu *pre = mech_lu_has_factor(T->lu) ? T->lu : T->pre;
+    int64_t pre_n = mech_lu_has_factor(T->lu) ? T->n : T->pre_n;
+    if (pre == T->lu)
+        T->lu = NULL;
+    else
+        T->pre = NULL;
+    krylov_ws ws = T->ws; /* kept: the same order */
+    int want_fresh = T->want_fresh;
+    memset(&T->ws, 0, sizeof T->ws);
     large_lu_drop(T);
+    T->ws = ws, T->want_fresh = want_fresh;
+    if (pre_n == n)
+        T->pre = pre, T->pre_n = pre_n;
+    else
+        mech_lu_free(pre);
     T->n = n, T->K = K, T->nnz_K = (size_t)nz;
     T->Ap = xcalloc((size_t)n + 1, sizeof *T->Ap);
     int64_t *next = xcalloc((size_t)n + 1, sizeof *next);
@@ -454,6 +472,15 @@ void large_lu_assemble(large_ctx *L, int consistent)
     const mech_system *m = L->m;
     lu_tangent *T = &L->lu;
     memset(T->Ax, 0, (size_t)T->Ap[T->n] * sizeof *T->Ax);
+    if (T->npos != L->nb) { /* each spring's 36 places in the pattern, found once */
+        T->pos = xrealloc(T->pos, (L->nb ? L->nb : 1) * 36 * sizeof *T->pos);
+        for (size_t k = T->npos; k < L->nb; k++) {
+            const int64_t *d = m->sdof + 6 * k;
+            for (int p = 0; p < 36; p++)
+                T->pos[36 * k + p] = d[p / 6] >= 0 && d[p % 6] >= 0 ? lu_pos(T, d[p / 6], d[p % 6]) : -1;
+        }
+        T->npos = L->nb;
+    }
     double bn[6], bs[6], kg[36];
     for (size_t k = 0; k < L->nb; k++) {
         if (!m->active[k])
@@ -475,7 +502,7 @@ void large_lu_assemble(large_ctx *L, int consistent)
                     v += kg[6 * p + q];
                 if (kr != 0 && (p == 2 || p == 5) && (q == 2 || q == 5))
                     v += p == q ? kr : -kr;
-                int64_t at = v != 0 ? lu_pos(T, d[p], d[q]) : -1;
+                int64_t at = v != 0 ? T->pos[36 * k + 6 * p + q] : -1;
                 if (at >= 0) /* every spring's block is in K's pattern */
                     T->Ax[at] += v;
             }
@@ -485,33 +512,116 @@ void large_lu_assemble(large_ctx *L, int consistent)
         T->Ax[lu_pos(T, m->pin_dof[p], m->pin_dof[p])] += m->pin_k[p];
 }
 
-/* Factor the consistent tangent of the last eval.  0, or -1 when it is
- * singular (or the LU fails). */
+/* A fresh LU factor of the assembled tangent (the older one goes). */
+static int lu_fresh(large_ctx *L)
+{
+    lu_tangent *T = &L->lu;
+    double t0 = dem_seconds();
+    if (!T->lu)
+        T->lu = mech_lu_new();
+    int s = mech_lu_factor(T->lu, T->n, T->Ap, T->Ai, T->Ax);
+    double dt = dem_seconds() - t0;
+    L->m->t_factor += dt;
+    L->st->t_lu_factor += dt;
+    L->st->lu_factorizations++;
+    mech_lu_free(T->pre);
+    T->pre = NULL, T->pre_n = 0;
+    T->krylov = 0, T->want_fresh = 0;
+    return s;
+}
+
+/* The consistent tangent of the last eval, assembled, and its factor:
+ * with --solver-lu-reuse 0 a fresh LU (then the solves are direct); else
+ * the last LU is kept as GMRES's preconditioner (large_lu_solve), and a
+ * fresh one is made only when there is none or the last solve said so
+ * (more than --solver-krylov-refactor iterations).  0, or -1 when a
+ * fresh factor is singular (or the LU fails). */
 int large_lu_factor(large_ctx *L)
 {
     lu_tangent *T = &L->lu;
     large_lu_pattern(L);
     large_lu_assemble(L, 1);
-    double t0 = dem_seconds();
-    if (!T->lu)
-        T->lu = mech_lu_new();
-    int s = mech_lu_factor(T->lu, T->n, T->Ap, T->Ai, T->Ax);
-    L->m->t_factor += dem_seconds() - t0;
-    return s;
+    const solver_params *sp = &L->o->solver;
+    if (sp->lu_reuse && !T->want_fresh && (mech_lu_has_factor(T->lu) || T->pre)) {
+        T->krylov = 1;
+        return 0;
+    }
+    return lu_fresh(L);
 }
 
-/* x = A^-1 b with the LU factor; -1 when not finite. */
+/* GMRES's operator: y = A x, A the assembled tangent (compressed columns). */
+static void lu_apply(void *ctx, const double *x, double *y)
+{
+    const lu_tangent *T = ctx;
+    memset(y, 0, (size_t)T->n * sizeof *y);
+    for (int64_t j = 0; j < T->n; j++)
+        for (int64_t p = T->Ap[j]; p < T->Ap[j + 1]; p++)
+            y[T->Ai[p]] += T->Ax[p] * x[j];
+}
+
+/* ... and its preconditioner: the last LU factor. */
+static int lu_precond(void *ctx, const double *x, double *y)
+{
+    const lu_tangent *T = ctx;
+    return mech_lu_psolve(mech_lu_has_factor(T->lu) ? T->lu : T->pre, x, y);
+}
+
+/* x = A^-1 b with the LU factor, or by GMRES preconditioned with the last
+ * one (a solve that does not converge in --solver-krylov-max iterations
+ * makes a fresh factor and solves with it); -1 when not finite or the
+ * fresh factor is singular. */
 int large_lu_solve(large_ctx *L, const double *b, double *x)
 {
     lu_tangent *T = &L->lu;
+    const solver_params *sp = &L->o->solver;
     double t0 = dem_seconds();
-    int s = mech_lu_solve(T->lu, b, x);
+    int s = 0;
+    if (T->krylov) {
+        /* A^-1 F of the last iteration starts its solve: the tangent moved
+         * little, and GMRES corrects from r = F - A uf (the tolerance
+         * still relative to |F|) */
+        int guess = x == T->uf && T->uf_valid;
+        const double *rhs = b;
+        size_t n = (size_t)T->n;
+        if (guess) {
+            T->r0 = T->r0 ? T->r0 : xmalloc(n * sizeof *T->r0);
+            T->x0 = T->x0 ? T->x0 : xmalloc(n * sizeof *T->x0);
+            lu_apply(T, x, T->r0);
+            for (size_t j = 0; j < n; j++)
+                T->r0[j] = b[j] - T->r0[j], T->x0[j] = x[j];
+            rhs = T->r0;
+        }
+        double bn = large_norm2(b, n), rn = large_norm2(rhs, n), relres;
+        double tol = guess && rn > 0 ? fmin(0.5, sp->krylov_tol * bn / rn) : sp->krylov_tol;
+        int it = krylov_gmres(n, lu_apply, lu_precond, T, rhs, x, tol, sp->krylov_max, &T->ws,
+                              &relres);
+        if (guess)
+            for (size_t j = 0; j < n; j++)
+                x[j] += T->x0[j];
+        L->st->krylov_solves++;
+        L->st->krylov_iterations += it > 0 ? it : sp->krylov_max;
+        if (it > sp->krylov_refactor)
+            T->want_fresh = 1; /* the factor is too far from the tangent: a new one next */
+        if (it < 0) {          /* not converged: a fresh factor now, a direct solve */
+            L->st->krylov_fallbacks++;
+            L->m->t_solve += dem_seconds() - t0;
+            if (lu_fresh(L))
+                return -1;
+            t0 = dem_seconds();
+            s = mech_lu_solve(T->lu, b, x);
+        }
+    } else
+        s = mech_lu_solve(T->lu, b, x);
     L->m->t_solve += dem_seconds() - t0;
+    if (x == T->uf)
+        T->uf_valid = 0;
     if (s)
         return -1;
     for (int64_t j = 0; j < T->n; j++)
         if (!isfinite(x[j]))
             return -1;
+    if (x == T->uf)
+        T->uf_valid = 1;
     return 0;
 }
 
@@ -532,6 +642,26 @@ size_t large_sliding_contacts(const large_ctx *L)
 int large_refresh_tangent(large_ctx *L)
 {
     mech_system *m = L->m;
+    if (L->o->solver.tangent_reuse && L->sym_factored && !L->sym_want_fresh &&
+        !mech_factor_stale(m) && !mech_factor_negative_pivots(m)) {
+        /* what a fresh tangent would factor, K on this geometry plus
+         * K_sigma of these forces, becomes GMRES's operator (the springs'
+         * later changes reach it through K, as they reach the factor by
+         * rank updates); the factor stays, its preconditioner */
+        large_put_geometry(L);
+        for (size_t k = 0; k < L->nb; k++)
+            L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
+        L->uv_ok = 0;
+        size_t nnz = mech_K_nnz(m);
+        L->ksig = xrealloc(L->ksig, (nnz ? nnz : 1) * sizeof *L->ksig);
+        if (L->no_ksig)
+            memset(L->ksig, 0, nnz * sizeof *L->ksig);
+        else
+            ksigma_values(L, L->ksig);
+        L->sym_krylov = 1;
+        return 0;
+    }
+    L->sym_krylov = 0, L->sym_want_fresh = 0;
     large_put_geometry(L);
     for (size_t k = 0; k < L->nb; k++)
         L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
@@ -545,7 +675,65 @@ int large_refresh_tangent(large_ctx *L)
         L->st->tangent_indefinite += !L->no_ksig;
         st = large_regularise(L, mech_refactor(m, L->x->msg, L->x->msglen));
     }
+    L->sym_factored = !st;
     return st;
+}
+
+/* The symmetric preconditioner: the Cholesky factor's solve. */
+static int sym_precond(void *ctx, const double *x, double *y)
+{
+    large_ctx *L = ctx;
+    return mech_solve_rhs(L->m, x, y, L->x->msg, L->x->msglen);
+}
+
+/* ... and the operator: y = (K + K_sigma) x, both in K's upper triangle. */
+static void sym_apply(void *ctx, const double *x, double *y)
+{
+    const large_ctx *L = ctx;
+    const int64_t *Kp = mech_K_colptr(L->m), *Ki = mech_K_rows(L->m);
+    const double *Kx = mech_K_values(L->m), *Sx = L->ksig;
+    memset(y, 0, L->nd * sizeof *y);
+    for (size_t j = 0; j < L->nd; j++)
+        for (int64_t p = Kp[j]; p < Kp[j + 1]; p++) {
+            size_t i = (size_t)Ki[p];
+            double v = Kx[p] + Sx[p];
+            y[i] += v * x[j];
+            if (i != j)
+                y[j] += v * x[i];
+        }
+}
+
+/* x = T^-1 b, T the symmetric tangent: with the factor when it is T's
+ * (direct), else by GMRES on T (K + K_sigma of the last skipped refresh,
+ * sym_apply) preconditioned by the factor; a solve that does not
+ * converge in --solver-krylov-max iterations makes the fresh tangent and
+ * solves with it, one that takes more than --solver-krylov-refactor asks
+ * for a fresh one at the next refresh. */
+int large_sym_solve(large_ctx *L, const double *b, double *x)
+{
+    mech_system *m = L->m;
+    const solver_params *sp = &L->o->solver;
+    if (L->sym_krylov && !mech_factor_stale(m)) {
+        double t0 = dem_seconds(), relres;
+        int it = krylov_gmres(L->nd, sym_apply, sym_precond, L, b, x, sp->krylov_tol,
+                              sp->krylov_max, &L->lu.ws, &relres);
+        m->t_solve += dem_seconds() - t0;
+        L->st->krylov_solves++;
+        L->st->krylov_iterations += it > 0 ? it : sp->krylov_max;
+        if (it > sp->krylov_refactor)
+            L->sym_want_fresh = 1;
+        int ok = it >= 0;
+        for (size_t j = 0; ok && j < L->nd; j++)
+            ok = isfinite(x[j]);
+        if (ok)
+            return 0;
+        L->st->krylov_fallbacks++;
+        L->sym_want_fresh = 1;
+        int st = large_refresh_tangent(L);
+        if (st)
+            return st;
+    }
+    return mech_solve_rhs(m, b, x, L->x->msg, L->x->msglen);
 }
 
 /* Largest turn (radians) of a spring normal since the last factorization. */
@@ -578,9 +766,23 @@ int large_unit_solve(large_ctx *L)
 {
     if (L->uv_ok)
         return 0;
-    int st = large_tangent_check(L);
+    int st = large_tangent_check(L), by_krylov = L->sym_krylov;
     if (!st)
-        st = mech_solve_rhs(L->m, L->m->F, L->uv, L->x->msg, L->x->msglen);
+        st = large_sym_solve(L, L->m->F, L->uv);
+    if (!st && by_krylov && L->sym_krylov) {
+        /* K + K_sigma of this state may be indefinite along the load,
+         * where a fresh tangent is K alone: F'u_v <= 0 (or a platen that
+         * does not move) then asks for the fresh one */
+        double fu = 0;
+        for (size_t j = 0; j < L->nd; j++)
+            fu += L->m->F[j] * L->uv[j];
+        if (!(fu > 0) || (L->o->control == EVENT_CONTROL_DISPLACEMENT &&
+                          !(-L->uv[L->m->dof_top] > 0))) {
+            L->sym_want_fresh = 1;
+            if (!(st = large_refresh_tangent(L)))
+                st = large_sym_solve(L, L->m->F, L->uv);
+        }
+    }
     if (st)
         return st;
     L->uv_ok = 1;
@@ -691,9 +893,14 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
         w[i] = fmin(m->gr[c.a[i]], m->gr[c.b[i]]);
     }
     size_t nb_old = L->nb;
-    int st = large_regularise(L, mech_add_springs(m, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT,
-                                                  L->x->msg, L->x->msglen));
+    int st = large_regularise(L, mech_add_springs(m, L->xc, L->yc, c.n, c.a, c.b, kn0, ks0, w,
+                                                  BOND_CONTACT, L->x->msg, L->x->msglen));
     free(kn0), free(ks0), free(w);
+    /* K's pattern grew (and its factor is K's own now): K_sigma's values
+     * of the last skipped refresh (--solver-tangent-reuse) are in the old
+     * pattern, so GMRES on them would read past their end; the factor
+     * solves directly until the next refresh */
+    L->sym_krylov = 0;
     if (!st) {
         L->nb = m->nbond;
         large_grow_arrays(L, L->nb);
@@ -726,4 +933,35 @@ int large_look_for_contacts(large_ctx *L)
     if (!st && added)
         L->st->contacts_formed += (long)added;
     return st;
+}
+
+/* Each dof's Gershgorin row sum of sum k b b' over its springs (kn bn bn' +
+ * ks bs bs' on the gradients of the last geometry, 2 |kr| of a bending
+ * spring) and the pins: the masses of the damped dynamics (dynamic
+ * relaxation, the explicit mode) that keep a unit time step stable.  Each
+ * spring's kn, ks is the largest of its current stiffness and its law's
+ * tangent at the last eval, and with floor > 0 also floor x its intact
+ * stiffness (so the step stays stable as springs soften and close). */
+void large_masses(const large_ctx *L, double floor, double *mass)
+{
+    const mech_system *m = L->m;
+    memset(mass, 0, L->nd * sizeof *mass);
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        const int64_t *d = m->sdof + 6 * k;
+        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
+        if (floor > 0)
+            kn = fmax(kn, floor * m->kn0[k]), ks = fmax(ks, floor * m->ks0[k]);
+        double sn = 0, ss = 0;
+        for (int q = 0; q < 6; q++)
+            if (d[q] >= 0)
+                sn += fabs(bn[q]), ss += fabs(bs[q]);
+        for (int p = 0; p < 6; p++)
+            if (d[p] >= 0)
+                mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
+    }
+    for (size_t p = 0; p < m->npin; p++)
+        mass[m->pin_dof[p]] += m->pin_k[p];
 }
