@@ -254,8 +254,8 @@ static double step_cap(large_ctx *L, restore_info *ri)
     double big = 0, cap = L->o->solver.step_fraction * L->rmin;
     for (size_t g = 0; g < L->ng; g++) {
         int64_t d = m->gdof[g];
-        if (d >= 0)
-            big = fmax(big, hypot(L->du[d], L->du[d + 1]));
+        if (d >= 0) /* a translation, or a rotation's arc at the grain's surface */
+            big = fmax(big, fmax(hypot(L->du[d], L->du[d + 1]), m->gr[g] * fabs(L->du[d + 2])));
     }
     if (big > cap)
         return ri->limited++, cap / big;
