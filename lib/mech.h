@@ -403,7 +403,8 @@ dem_status mech_refactor_extra(mech_system *m, const double *extra, char *err, s
 /* Negative pivots of the current LDL' factor (0 for a positive definite
  * matrix; the inertia of an indefinite one). */
 size_t mech_factor_negative_pivots(const mech_system *m);
-/* Append n springs (grains a[i], b[i], both with dofs) of initial
+/* Append n springs (grains a[i], b[i], both with dofs; b[i] < 0: a
+ * platen's wall code, a grain meeting that platen) of initial
  * stiffness kn0, ks0 and width w, in `state`, with current stiffness 0,
  * their normals and lever arms from the centres x, y (the caller's
  * deformed positions); K gets the new pattern, a new analysis and a fresh

@@ -68,7 +68,33 @@ dem_status mech_solve_rhs(mech_system *m, const double *rhs, double *x, char *er
     return 0;
 }
 
-/* Append n springs between grains a[i] and b[i] (both load-bearing) with
+/* Spring k between grain g and the platen of wall code c (WALL_*): the
+ * platen's normal (it does not turn), dofs and gradients as the stream's
+ * platen springs have them (mech.c, spring_geometry): dn = (u_platen -
+ * u_grain).n, and under --platen-friction the shear spring ds = -u.t - r
+ * theta (the contact at the grain's surface); wall[k] set. */
+static void add_wall_spring(mech_system *m, size_t k, int64_t g, int64_t c)
+{
+    int64_t *d = m->sdof + 6 * k;
+    double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+    double nx = c == WALL_LEFT ? -1 : c == WALL_RIGHT ? 1 : 0;
+    double ny = c == WALL_BOTTOM ? -1 : c == WALL_TOP ? 1 : 0;
+    for (int p = 0; p < 6; p++)
+        d[p] = -1, bn[p] = bs[p] = 0;
+    m->wall[k] = 1;
+    m->nx[k] = nx, m->ny[k] = ny;
+    d[0] = m->gdof[g], d[1] = m->gdof[g] + 1;
+    d[2] = c == WALL_TOP ? m->dof_top : c == WALL_RIGHT ? m->dof_right : -1;
+    bn[0] = -nx, bn[1] = -ny;
+    bn[2] = (c == WALL_BOTTOM || c == WALL_TOP) ? ny : nx;
+    if (m->platen_friction > 0) {
+        d[3] = m->gdof[g] + 2;
+        bs[0] = ny, bs[1] = -nx, bs[3] = -m->gr[g]; /* -t with t = (-ny, nx) */
+    }
+}
+
+/* Append n springs between grains a[i] and b[i] (both load-bearing; b[i]
+ * < 0: grain a[i] and that platen) with
  * stiffness kn0[i], ks0[i], width w[i], in state `state`, current
  * stiffness 0 (open); their geometry from the current centres.  K gets the
  * new pattern, a new analysis and a factorization.  DEM_OK or a status. */
@@ -95,6 +121,10 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
         m->state[k] = state, m->tension_side[k] = 1, m->shear_failures[k] = 0;
         m->kr0[k] = m->kr[k] = 0;
         int64_t *d = m->sdof + 6 * k;
+        if (b[i] < 0) { /* a grain meets a platen (wall code b[i]) */
+            add_wall_spring(m, k, a[i], b[i]);
+            continue;
+        }
         for (int p = 0; p < 3; p++)
             d[p] = m->gdof[a[i]] + p, d[3 + p] = m->gdof[b[i]] + p;
         m->nx[k] = 1, m->ny[k] = 0;

@@ -4,11 +4,14 @@ computed afresh from the frames' positions, independently of the run's own
 max_overlap_ratio: the packed centres and radii from the
 assembled stream's grains section, the total displacement of each frame
 from the run's displacements section (both read through dem-cat), and for
-every pair (i, j) the overlap (r_i + r_j - |x_i - x_j|) / min(r_i, r_j).
+every pair (i, j) the overlap (r_i + r_j - |x_i - x_j|) / min(r_i, r_j);
+and every grain's penetration into the bottom and top platens (their
+positions u_bottom, box_height + u_top from the frame), (r - gap) / r.
 
 Usage: check-overlaps.py DEM_CAT ASSEMBLED.dem RUN.dem [TOL]
 Prints one line per frame (frame, event, axial strain, largest overlap, its
-pair) and a last line `max_overlap R pair I J frame F`; exits 1 when R >= TOL
+pair, largest platen penetration, its grain) and a last line `max_overlap R
+pair I J frame F platen P grain G frame H`; exits 1 when R or P >= TOL
 (default 0.05), 2 on bad usage or data."""
 import subprocess
 import sys
@@ -56,13 +59,16 @@ def main(argv):
     if not np.array_equal(ids, np.arange(len(ids))):
         sys.stderr.write("check-overlaps: grain ids are not 0..n-1\n")
         return 2
+    H = float(subprocess.run([dem_cat, "--header", "box_height", assembled], check=True,
+                             capture_output=True, text=True).stdout.strip())
     fh, frows = section(dem_cat, run, "frames")
     dh, drows = section(dem_cat, run, "displacements")
-    fcol = {k: fh.index(k) for k in ("frame", "event", "axial_strain")}
+    fcol = {k: fh.index(k) for k in ("frame", "event", "axial_strain", "u_bottom", "u_top")}
     dcol = {k: dh.index(k) for k in ("frame", "grain", "ux", "uy")}
     disp = np.array([[float(d[dcol[k]]) for k in ("frame", "grain", "ux", "uy")] for d in drows])
     n = len(r)
     overall = (-np.inf, -1, -1, -1)
+    platen = (-np.inf, -1, -1)
     for f in frows:
         fr = int(f[fcol["frame"]])
         sel = disp[disp[:, 0] == fr]
@@ -74,12 +80,19 @@ def main(argv):
         uy = np.zeros(n)
         ux[g], uy[g] = sel[:, 2], sel[:, 3]
         ov, i, j = worst_pair(x0 + ux, y0 + uy, r)
-        print("frame\t%d\tevent\t%s\tstrain\t%s\tmax_overlap\t%.6g\tpair\t%d\t%d"
-              % (fr, f[fcol["event"]], f[fcol["axial_strain"]], ov, i, j))
+        y = y0 + uy
+        pen = np.maximum((r - (y - float(f[fcol["u_bottom"]]))) / r,
+                         (y + r - (H + float(f[fcol["u_top"]]))) / r)
+        pg = int(np.argmax(pen))
+        print("frame\t%d\tevent\t%s\tstrain\t%s\tmax_overlap\t%.6g\tpair\t%d\t%d\tplaten\t%.6g\tgrain\t%d"
+              % (fr, f[fcol["event"]], f[fcol["axial_strain"]], ov, i, j, pen[pg], pg))
         if ov > overall[0]:
             overall = (ov, i, j, fr)
-    print("max_overlap\t%.6g\tpair\t%d\t%d\tframe\t%d" % overall)
-    return 1 if overall[0] >= tol else 0
+        if pen[pg] > platen[0]:
+            platen = (pen[pg], pg, fr)
+    print("max_overlap\t%.6g\tpair\t%d\t%d\tframe\t%d\tplaten\t%.6g\tgrain\t%d\tframe\t%d"
+          % (overall + platen))
+    return 1 if overall[0] >= tol or platen[0] >= tol else 0
 
 
 if __name__ == "__main__":

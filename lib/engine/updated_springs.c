@@ -71,13 +71,14 @@ static double wall_dn(const large_ctx *L, const double *U, size_t k)
     }
 }
 
-/* The law of spring k (springs.h): a platen contact under assemble
- * --platen-friction, a grain contact (one that formed in the run, or a
- * broken bond of the frictional model), else the cement bond. */
+/* The law of spring k (springs.h): a platen contact of the stream under
+ * assemble --platen-friction, a grain contact (one that formed in the run,
+ * with a grain or a platen, or a broken bond of the frictional model), else
+ * the cement bond. */
 static const spring_law *law_of(const large_ctx *L, size_t k)
 {
     const mech_system *m = L->m;
-    if (m->wall[k] && m->platen_friction > 0)
+    if (m->wall[k] && m->platen_friction > 0 && k < L->nb0)
         return &law_platen_contact;
     return k >= L->nb0 ? &law_grain_contact : law_of_state(&m->mat, m->state[k]);
 }
@@ -166,6 +167,8 @@ double large_eval(large_ctx *L, const double *U, double lambda)
             L->gcy[k] = L->yc[a] + law_lever_arm(ra, rb, dist) * ny;
         } else {
             L->dn[k] = wall_dn(L, U, k);
+            if (k >= L->nb0) /* a platen contact formed in the run: from its packed gap */
+                L->dn[k] += L->c0[k];
             L->ds[k] = 0;
             double nx = m->nx[k], ny = m->ny[k];
             bn[0] = -nx, bn[1] = -ny;
@@ -867,10 +870,63 @@ void large_grow_arrays(large_ctx *L, size_t nb)
 #undef G
 }
 
+/* The gap of grain g to the platen of wall code c at the last eval. */
+static double platen_gap(const large_ctx *L, size_t g, int64_t c)
+{
+    const mech_system *m = L->m;
+    double r = m->gr[g], ur = m->dof_right >= 0 ? L->U[m->dof_right] : 0;
+    switch (c) {
+    case WALL_BOTTOM: return L->yc[g] - r;
+    case WALL_TOP: return L->ytop - L->yc[g] - r;
+    case WALL_LEFT: return L->xc[g] - r;
+    default: return L->W + ur - L->xc[g] - r;
+    }
+}
+
+/* Every grain a body, at the platens too: a grain closer than `margin`
+ * times its radius to a platen of the specimen (one that the stream's
+ * springs have: a membrane side has none) that no contact links it to yet
+ * becomes a candidate contact with it (c->a the grain, c->b the wall
+ * code), so that a free grain the skeleton pushes does not pass through,
+ * nor a bonded one pressed through its soft bond. */
+static void scan_platens(scan_ctx *c)
+{
+    const large_ctx *L = c->L;
+    const mech_system *m = L->m;
+    unsigned walls = 0, *linked = xcalloc(L->ng ? L->ng : 1, sizeof *linked);
+    for (size_t k = 0; k < L->nb; k++)
+        if (m->bb[k] < 0) { /* a bond to a platen is no contact (a bonded grain pressed
+                             * through its soft bond meets the platen too) */
+            if (k >= L->nb0)
+                linked[m->ba[k]] |= 1u << (-1 - m->bb[k]);
+            else if (m->active[k])
+                walls |= 1u << (-1 - m->bb[k]);
+        }
+    for (size_t g = 0; g < L->ng; g++) {
+        if (m->gdof[g] < 0)
+            continue;
+        for (int64_t w = WALL_BOTTOM; w >= WALL_RIGHT; w--) {
+            unsigned bit = 1u << (-1 - w);
+            if (!(walls & bit) || (linked[g] & bit) ||
+                platen_gap(L, g, w) > c->margin * m->gr[g])
+                continue;
+            if (c->n == c->cap) {
+                c->cap = 2 * c->cap + 64;
+                c->a = xrealloc(c->a, c->cap * sizeof *c->a);
+                c->b = xrealloc(c->b, c->cap * sizeof *c->b);
+            }
+            c->a[c->n] = (int64_t)g, c->b[c->n] = w;
+            c->n++;
+        }
+    }
+    free(linked);
+}
+
 /* Candidate contacts: the pairs of load-bearing grains closer than
  * `margin` times the smaller radius that no spring links yet become
- * contact springs (open: no stiffness until they touch).  Their rest
- * length is ra + rb.  *added: how many. */
+ * contact springs (open: no stiffness until they touch), and the grains
+ * as close to a platen (scan_platens).  Their rest length is ra + rb (a
+ * platen's: the gap 0, counted from the packed gap).  *added: how many. */
 int large_scan_contacts(large_ctx *L, double margin, size_t *added)
 {
     mech_system *m = L->m;
@@ -883,6 +939,7 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
     scan_ctx c = {.L = L, .margin = margin};
     cells_for_each_pair(&cg, cut, scan_pair, &c);
     cells_free(&cg);
+    scan_platens(&c);
     *added = c.n;
     if (!c.n)
         return 0;
@@ -890,7 +947,7 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
     double *w = xcalloc(c.n, sizeof *w);
     for (size_t i = 0; i < c.n; i++) {
         kn0[i] = L->kn_contact, ks0[i] = L->ks_contact;
-        w[i] = fmin(m->gr[c.a[i]], m->gr[c.b[i]]);
+        w[i] = c.b[i] >= 0 ? fmin(m->gr[c.a[i]], m->gr[c.b[i]]) : m->gr[c.a[i]];
     }
     size_t nb_old = L->nb;
     int st = large_regularise(L, mech_add_springs(m, L->xc, L->yc, c.n, c.a, c.b, kn0, ks0, w,
@@ -906,9 +963,14 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
         large_grow_arrays(L, L->nb);
         for (size_t k = nb_old; k < L->nb; k++) {
             int64_t a = m->ba[k], b = m->bb[k];
-            L->d0x[k] = L->gx0[b] - L->gx0[a], L->d0y[k] = L->gy0[b] - L->gy0[a];
-            L->c0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
-            L->len0[k] = m->gr[a] + m->gr[b];
+            if (b < 0) { /* a platen: dn = the packed gap + its change (large_eval) */
+                L->d0x[k] = L->d0y[k] = L->len0[k] = 0;
+                L->c0[k] = -wall_dn(L, L->U, k) + platen_gap(L, (size_t)a, b);
+            } else {
+                L->d0x[k] = L->gx0[b] - L->gx0[a], L->d0y[k] = L->gy0[b] - L->gy0[a];
+                L->c0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
+                L->len0[k] = m->gr[a] + m->gr[b];
+            }
             L->ds_c[k] = L->fs_c[k] = 0;
             L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
         }
