@@ -242,6 +242,8 @@ typedef struct {
     long compare_stalled;        /* ... its motions that did not converge */
     long free_grains;            /* grains given dofs of their own (rattlers, mechanisms) */
     long regularised;            /* grains that came free in the run (their tangent regularised) */
+    long slow_accepted;          /* restorations ended at rest within --solver-unbalanced where
+                                  * Newton converged only linearly */
     long stick_restores;         /* restorations that stalled and went on with sticking tangents */
     double max_equilibrium_residual; /* largest |R| / |F_ext| accepted */
     long contacts_formed;        /* grain pairs not bonded that came into contact */

@@ -413,6 +413,7 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fdouble(f, "max_unbalanced_ratio", es->max_unbalanced_ratio);
         stat_fint(f, "free_grains", es->free_grains);
         stat_fint(f, "regularised", es->regularised);
+        stat_fint(f, "slow_accepted", es->slow_accepted);
         if (es->compare_steps > 0) { /* --solver-compare only */
             stat_fint(f, "compare_steps", es->compare_steps);
             stat_fdouble(f, "seconds_compare", es->t_compare);
