@@ -61,8 +61,12 @@ dem_status mech_membrane_update(mech_system *m, const double *x, const double *y
         return DEM_OK;
     size_t ng = m->ngrain, ng1 = ng ? ng : 1;
     unsigned char *use = xcalloc(ng1, 1);
+    /* the skeleton's grains as assembled: the free grains of the updated
+     * geometry (mech_all_grain_dofs) are bodies inside the membrane, not
+     * under it (a dead load on a free grain at the boundary, with nothing
+     * in its way, carried it out of the specimen and on without end) */
     for (size_t g = 0; g < ng; g++)
-        use[g] = m->gdof[g] >= 0;
+        use[g] = m->gdof[g] >= 0 && m->gstatus[g] == GRAIN_LOADBEARING;
     /* the old grains' forces out of F and Fc before the new grains' go in */
     boundary_membrane_clear(&m->membrane, m->gdof, m->F);
     boundary_membrane_clear(&m->membrane, m->gdof, m->Fc);
