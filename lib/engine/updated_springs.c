@@ -885,21 +885,29 @@ static double platen_gap(const large_ctx *L, size_t g, int64_t c)
 
 /* Every grain a body, at the platens too: a grain closer than `margin`
  * times its radius to a platen of the specimen (one that the stream's
- * springs have: a membrane side has none) that no contact links it to yet
- * becomes a candidate contact with it (c->a the grain, c->b the wall
- * code), so that a free grain the skeleton pushes does not pass through,
- * nor a bonded one pressed through its soft bond. */
+ * springs have: a membrane side has none) that nothing holding in
+ * compression links it to yet becomes a candidate contact with it (c->a
+ * the grain, c->b the wall code), so that a free grain the skeleton pushes
+ * does not pass through, nor a bonded one pressed through its soft bond
+ * (an intact platen bond's gap is 1e-7-1e-4 mm: a contact beside it would
+ * close at once and make the bond's stiffness a kink; measured: 122 s of
+ * CPU to 1.2 % strain on seed 4101 with such contacts, 56 s without). */
 static void scan_platens(scan_ctx *c)
 {
     const large_ctx *L = c->L;
     const mech_system *m = L->m;
     unsigned walls = 0, *linked = xcalloc(L->ng ? L->ng : 1, sizeof *linked);
     for (size_t k = 0; k < L->nb; k++)
-        if (m->bb[k] < 0) { /* a bond to a platen is no contact (a bonded grain pressed
-                             * through its soft bond meets the platen too) */
-            if (k >= L->nb0)
+        if (m->bb[k] < 0) {
+            /* a contact formed, or a spring of the stream that holds in
+             * compression (intact, shear-failed: Kn in compression; a
+             * frictional contact); a soft one (a failed bond's residual
+             * springs) leaves its grain to meet the platen by a contact */
+            int st = m->state[k];
+            if (k >= L->nb0 || (m->active[k] && (st == BOND_INTACT || st == BOND_SHEAR ||
+                                                 st == BOND_CONTACT)))
                 linked[m->ba[k]] |= 1u << (-1 - m->bb[k]);
-            else if (m->active[k])
+            if (k < L->nb0 && m->active[k])
                 walls |= 1u << (-1 - m->bb[k]);
         }
     for (size_t g = 0; g < L->ng; g++) {

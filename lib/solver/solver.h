@@ -22,7 +22,7 @@
       "the largest grain translation of a step, times the smallest radius")                   \
     X(a, int, plain_iter, OPT_INT, "plain-iter", 30, 1, 1000000,                               \
       "iterations of a plain restoration; more (or a limited step) is an instability")        \
-    X(a, int, max_iter, OPT_INT, "max-iter", 1000, 1, 100000000,                               \
+    X(a, int, max_iter, OPT_INT, "max-iter", 200, 1, 100000000,                                \
       "iterations of one restoration before dynamic relaxation")                              \
     X(a, int, halvings, OPT_INT, "halvings", 3, 0, 60, "halvings of a step whose residual grew") \
     X(a, int, flips, OPT_INT, "flips", 2, 0, 1000000,                                          \
