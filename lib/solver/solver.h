@@ -32,7 +32,7 @@
       "is below this and its kinetic energy is spent")                                        \
     X(a, int, dynamics, OPT_INT, "dynamics", 0, 0, 1,                                          \
       "the dynamics across an instability: 0 FIRE 2.0, 1 Cundall's local damping")            \
-    X(a, long, relax_stall, OPT_LONG, "relax-stall", 1000000, 1, 2000000000,                   \
+    X(a, long, relax_stall, OPT_LONG, "relax-stall", 20000, 1, 2000000000,                    \
       "the dynamics provably does not converge: its best ratio did not fall by 1 % in this "  \
       "many steps")                                                                           \
     X(a, int, compare, OPT_INT, "compare", 0, 0, 1,                                            \
