@@ -483,6 +483,35 @@ static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, dou
     return 0;
 }
 
+/* The residual at its last tenfold fall, and the iteration. */
+typedef struct {
+    double res;
+    int it;
+} tenfold;
+
+/* Newton converges only linearly (no tenfold fall of the residual in
+ * --solver-stall iterations: sliding contacts whose statuses it keeps
+ * changing) at a state with |R| / |F| <= --solver-accept: 1 when that
+ * state is at rest within the dynamics' own criterion, PFC's ratio <=
+ * --solver-unbalanced, an equilibrium to the stated tolerance as a
+ * motion's end would be (stat slow_accepted; measured: the laboratory
+ * boundaries' runs spent 80 % of their iterations in such tails, 1000,
+ * then a motion that ended at once, then 500 more). */
+static int linear_tail(large_ctx *L, int it, double *res, double *e_cur, tenfold *dec)
+{
+    if (*res <= 0.1 * dec->res)
+        dec->res = *res, dec->it = it;
+    if (it - dec->it < L->o->solver.stall || *res > L->o->solver.accept)
+        return 0;
+    *res = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
+    if (large_unbalanced_ratio(L) <= L->o->solver.unbalanced) {
+        L->st->slow_accepted++;
+        return 1;
+    }
+    dec->res = *res, dec->it = it;
+    return 0;
+}
+
 /* Restore equilibrium at the current control (force: lambda fixed;
  * displacement: the top platen fixed, lambda its reaction) from L->U,
  * L->lambda: while contacts slide, Newton on the consistent tangent
@@ -503,8 +532,7 @@ int large_restore(large_ctx *L, restore_info *ri)
     int slow = 0, last_refresh = 0, relaxed = 0, st, round_it = 0, have_rest = 0;
     double lam_rest = 0, *Urest = L->Urest;
     restore_best b = {res, L->lambda, 0};
-    double dec_res = res; /* the residual at the last tenfold fall, at iteration dec_it */
-    int dec_it = 0;
+    tenfold dec = {res, 0};
     L->no_ksig = 0;
     L->stick = 0;
     L->lu_on = L->lu_tries = 0;
@@ -533,23 +561,8 @@ int large_restore(large_ctx *L, restore_info *ri)
         }
         if (res <= fmax(tol, L->floor))
             return restored(L, ri, it, res, SOLVER_CONVERGED);
-        if (res <= 0.1 * dec_res)
-            dec_res = res, dec_it = it;
-        if (it - dec_it >= L->o->solver.stall && res <= L->o->solver.accept) {
-            /* Newton converges only linearly (no tenfold fall in --solver-stall
-             * iterations: sliding contacts whose statuses it keeps changing)
-             * at a state at rest within the dynamics' own criterion, PFC's
-             * ratio <= --solver-unbalanced: an equilibrium to the stated
-             * tolerance, as a motion's end would be (measured: the laboratory
-             * boundaries' runs spent 80 % of their iterations here, 1000 and
-             * then a motion that ended at once and 500 more) */
-            res = large_eval(L, L->U, L->lambda), e_cur = L->energy;
-            if (large_unbalanced_ratio(L) <= L->o->solver.unbalanced) {
-                L->st->slow_accepted++;
-                return restored(L, ri, it, res, SOLVER_ACCEPTED);
-            }
-            dec_res = res, dec_it = it;
-        }
+        if (linear_tail(L, it, &res, &e_cur, &dec))
+            return restored(L, ri, it, res, SOLVER_ACCEPTED);
         if ((L->stick && it - b.it >= L->o->solver.stall) || it - round_it >= L->o->solver.max_iter) {
             /* Newton stalled with sticking tangents too: an instability,
              * crossed by the damped dynamics to rest at an equilibrium */
