@@ -412,7 +412,8 @@ dem_status mech_refactor_extra(mech_system *m, const double *extra, char *err, s
 /* Negative pivots of the current LDL' factor (0 for a positive definite
  * matrix; the inertia of an indefinite one). */
 size_t mech_factor_negative_pivots(const mech_system *m);
-/* Append n springs (grains a[i], b[i], both with dofs) of initial
+/* Append n springs (grains a[i], b[i], both with dofs; b[i] < 0: a
+ * platen's wall code, a grain meeting that platen) of initial
  * stiffness kn0, ks0 and width w, in `state`, with current stiffness 0,
  * their normals and lever arms from the centres x, y (the caller's
  * deformed positions); K gets the new pattern, a new analysis and a fresh
@@ -421,5 +422,16 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
                             const int64_t *a, const int64_t *b,
                             const double *kn0, const double *ks0, const double *w, int state,
                             char *err, size_t errlen);
+/* Every grain a body (load-step --geometry updated): the grains without
+ * dofs (rattlers and mechanisms, mech_prune) get dofs of their own after
+ * the platens' (*nfree: how many grains), F and Fc grow with zeros, and
+ * every grain gets three pins appended after the stream's, in grain order
+ * (ux, uy, rot): stiffness reg (times r^2 on the rotation) on a free
+ * grain's, 0 on the others (the regularisation of a tangent where a grain
+ * touches nothing, set by the caller when a grain comes free; the caller
+ * keeps it out of its residual).  With free grains, a new solver object,
+ * pattern, analysis and factorization.  DEM_OK or a status. */
+dem_status mech_all_grain_dofs(mech_system *m, double reg, size_t *nfree, char *err,
+                               size_t errlen);
 
 #endif

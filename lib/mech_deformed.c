@@ -71,7 +71,33 @@ dem_status mech_solve_rhs(mech_system *m, const double *rhs, double *x, char *er
     return 0;
 }
 
-/* Append n springs between grains a[i] and b[i] (both load-bearing) with
+/* Spring k between grain g and the platen of wall code c (WALL_*): the
+ * platen's normal (it does not turn), dofs and gradients as the stream's
+ * platen springs have them (mech.c, spring_geometry): dn = (u_platen -
+ * u_grain).n, and under --platen-friction the shear spring ds = -u.t - r
+ * theta (the contact at the grain's surface); wall[k] set. */
+static void add_wall_spring(mech_system *m, size_t k, int64_t g, int64_t c)
+{
+    int64_t *d = m->sdof + 6 * k;
+    double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
+    double nx = c == WALL_LEFT ? -1 : c == WALL_RIGHT ? 1 : 0;
+    double ny = c == WALL_BOTTOM ? -1 : c == WALL_TOP ? 1 : 0;
+    for (int p = 0; p < 6; p++)
+        d[p] = -1, bn[p] = bs[p] = 0;
+    m->wall[k] = 1;
+    m->nx[k] = nx, m->ny[k] = ny;
+    d[0] = m->gdof[g], d[1] = m->gdof[g] + 1;
+    d[2] = c == WALL_TOP ? m->dof_top : c == WALL_RIGHT ? m->dof_right : -1;
+    bn[0] = -nx, bn[1] = -ny;
+    bn[2] = (c == WALL_BOTTOM || c == WALL_TOP) ? ny : nx;
+    if (m->platen_friction > 0) {
+        d[3] = m->gdof[g] + 2;
+        bs[0] = ny, bs[1] = -nx, bs[3] = -m->gr[g]; /* -t with t = (-ny, nx) */
+    }
+}
+
+/* Append n springs between grains a[i] and b[i] (both load-bearing; b[i]
+ * < 0: grain a[i] and that platen) with
  * stiffness kn0[i], ks0[i], width w[i], in state `state`, current
  * stiffness 0 (open); their geometry from the current centres.  K gets the
  * new pattern, a new analysis and a factorization.  DEM_OK or a status. */
@@ -102,6 +128,10 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
         if (m->offset) /* no joint: degrade_count_joint's scan stops at it */
             m->offset[k] = 0, m->joint[k] = -1;
         int64_t *d = m->sdof + 6 * k;
+        if (b[i] < 0) { /* a grain meets a platen (wall code b[i]) */
+            add_wall_spring(m, k, a[i], b[i]);
+            continue;
+        }
         for (int p = 0; p < 3; p++)
             d[p] = m->gdof[a[i]] + p, d[3 + p] = m->gdof[b[i]] + p;
         m->nx[k] = 1, m->ny[k] = 0;
@@ -120,4 +150,47 @@ dem_status mech_add_springs(mech_system *m, const double *x, const double *y, si
     m->have_u0 = m->have_u0c = 0;
     m->npend = 0;
     return mech_refactor(m, err, errlen);
+}
+
+dem_status mech_all_grain_dofs(mech_system *m, double reg, size_t *nfree, char *err,
+                               size_t errlen)
+{
+    size_t n = 0, nd0 = m->ndof;
+    for (size_t g = 0; g < m->ngrain; g++)
+        n += m->gdof[g] < 0;
+    *nfree = n;
+    size_t nd = nd0 + 3 * n, next = nd0, np = m->npin + 3 * m->ngrain;
+    m->pin_dof = xrealloc(m->pin_dof, (np ? np : 1) * sizeof *m->pin_dof);
+    m->pin_k = xrealloc(m->pin_k, (np ? np : 1) * sizeof *m->pin_k);
+    for (size_t g = 0; g < m->ngrain; g++) {
+        int free_grain = m->gdof[g] < 0;
+        if (free_grain)
+            m->gdof[g] = (int64_t)next, next += 3;
+        for (int c = 0; c < 3; c++, m->npin++) {
+            m->pin_dof[m->npin] = m->gdof[g] + c;
+            m->pin_k[m->npin] = !free_grain ? 0 : c == 2 ? reg * m->gr[g] * m->gr[g] : reg;
+        }
+    }
+    if (!n) /* zero pins: K and its factor as they were */
+        return 0;
+    m->F = xrealloc(m->F, (nd ? nd : 1) * sizeof *m->F);
+    memset(m->F + nd0, 0, (nd - nd0) * sizeof *m->F);
+    if (m->Fc) {
+        m->Fc = xrealloc(m->Fc, (nd ? nd : 1) * sizeof *m->Fc);
+        memset(m->Fc + nd0, 0, (nd - nd0) * sizeof *m->Fc);
+    }
+    free(m->u0), free(m->u0c);
+    m->u0 = m->u0c = NULL;
+    m->have_u0 = m->have_u0c = 0;
+    m->npend = 0;
+    m->ndof = nd;
+    mech_factor_release(m);
+    m->factor = mech_factor_new();
+    int st;
+    if ((st = mech_assemble_K(m, err, errlen)))
+        return st;
+    mech_reassemble(m); /* the springs' values and the pins */
+    if ((st = mech_analyze_K(m, err, errlen)))
+        return st;
+    return mech_first_factor(m, err, errlen);
 }

@@ -409,6 +409,17 @@ void events_print_stats(FILE *f, const event_stats *es, const mech_system *m, in
         stat_fint(f, "stick_restores", es->stick_restores);
         stat_fint(f, "relaxations", es->relaxations);
         stat_fint(f, "relaxation_steps", es->relaxation_steps);
+        stat_fdouble(f, "seconds_relax", es->t_relax);
+        stat_fint(f, "relax_stalled", es->relax_stalled);
+        stat_fdouble(f, "max_unbalanced_ratio", es->max_unbalanced_ratio);
+        stat_fint(f, "free_grains", es->free_grains);
+        stat_fint(f, "regularised", es->regularised);
+        stat_fint(f, "slow_accepted", es->slow_accepted);
+        if (es->compare_steps > 0) { /* --solver-compare only */
+            stat_fint(f, "compare_steps", es->compare_steps);
+            stat_fdouble(f, "seconds_compare", es->t_compare);
+            stat_fint(f, "compare_stalled", es->compare_stalled);
+        }
         /* the factorizations (Cholesky's numeric ones and the consistent
          * tangent's LU) and the preconditioned solves that stand in for
          * them (the share of the run: seconds_factor_share) */

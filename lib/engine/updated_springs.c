@@ -72,13 +72,14 @@ static double wall_dn(const large_ctx *L, const double *U, size_t k)
     }
 }
 
-/* The law of spring k (springs.h): a platen contact under assemble
- * --platen-friction, a grain contact (one that formed in the run, or a
- * broken bond of the frictional model), else the cement bond. */
+/* The law of spring k (springs.h): a platen contact of the stream under
+ * assemble --platen-friction, a grain contact (one that formed in the run,
+ * with a grain or a platen, or a broken bond of the frictional model), else
+ * the cement bond. */
 static const spring_law *law_of(const large_ctx *L, size_t k)
 {
     const mech_system *m = L->m;
-    if (m->wall[k] && m->platen_friction > 0)
+    if (m->wall[k] && m->platen_friction > 0 && k < L->nb0)
         return &law_platen_contact;
     return k >= L->nb0 ? &law_grain_contact : law_of_state(&m->mat, m->state[k]);
 }
@@ -171,6 +172,8 @@ double large_eval(large_ctx *L, const double *U, double lambda)
             }
         } else {
             L->dn[k] = wall_dn(L, U, k);
+            if (k >= L->nb0) /* a platen contact formed in the run: from its packed gap */
+                L->dn[k] += L->c0[k];
             L->ds[k] = 0;
             double nx = m->nx[k], ny = m->ny[k];
             bn[0] = -nx, bn[1] = -ny;
@@ -202,7 +205,7 @@ double large_eval(large_ctx *L, const double *U, double lambda)
         else
             energy += 0.5 * fs * L->ds[k];
     }
-    for (size_t p = 0; p < m->npin; p++) {
+    for (size_t p = 0; p < L->npin0; p++) { /* the stream's pins (not the regularisation) */
         R[m->pin_dof[p]] -= m->pin_k[p] * U[m->pin_dof[p]];
         energy += 0.5 * m->pin_k[p] * U[m->pin_dof[p]] * U[m->pin_dof[p]];
     }
@@ -255,7 +258,8 @@ int large_apply_tangent(large_ctx *L, int stiffen)
         return 0;
     L->uv_ok = 0;
     int upd = n <= EVENT_SLIP_REFACTOR_MIN + L->nd / EVENT_SLIP_REFACTOR_DOFS && !L->o->exact;
-    return mech_set_springs(m, n, idx, L->x->chg_kn, L->x->chg_ks, upd, L->x->msg, L->x->msglen);
+    return large_regularise(
+        L, mech_set_springs(m, n, idx, L->x->chg_kn, L->x->chg_ks, upd, L->x->msg, L->x->msglen));
 }
 
 /* The springs of K on the geometry of the last eval: normals, contact
@@ -644,7 +648,7 @@ int large_refresh_tangent(large_ctx *L)
     int st = L->no_ksig ? EXIT_COLLAPSE : mech_refactor_extra(m, L->ksig, L->x->msg, L->x->msglen);
     if (st == EXIT_COLLAPSE || st == EXIT_SINGULAR || (!st && mech_factor_negative_pivots(m))) {
         L->st->tangent_indefinite += !L->no_ksig;
-        st = mech_refactor(m, L->x->msg, L->x->msglen);
+        st = large_regularise(L, mech_refactor(m, L->x->msg, L->x->msglen));
     }
     L->sym_factored = !st;
     return st;
@@ -794,7 +798,7 @@ void large_index_pairs(large_ctx *L)
     free(L->pairs);
     L->pairs = xcalloc(L->nb + 1, sizeof *L->pairs);
     L->npairs = 0;
-    for (size_t k = 0; k < L->nb; k++)
+    for (size_t k = L->nb0; k < L->nb; k++) /* the contacts formed (a bond is no contact) */
         if (m->bb[k] >= 0)
             L->pairs[L->npairs++] = pair_key(L, m->ba[k], m->bb[k]);
     qsort(L->pairs, L->npairs, sizeof *L->pairs, key_cmp);
@@ -842,10 +846,71 @@ void large_grow_arrays(large_ctx *L, size_t nb)
 #undef G
 }
 
+/* The gap of grain g to the platen of wall code c at the last eval. */
+static double platen_gap(const large_ctx *L, size_t g, int64_t c)
+{
+    const mech_system *m = L->m;
+    double r = m->gr[g], ur = m->dof_right >= 0 ? L->U[m->dof_right] : 0;
+    switch (c) {
+    case WALL_BOTTOM: return L->yc[g] - r;
+    case WALL_TOP: return L->ytop - L->yc[g] - r;
+    case WALL_LEFT: return L->xc[g] - r;
+    default: return L->W + ur - L->xc[g] - r;
+    }
+}
+
+/* Every grain a body, at the platens too: a grain closer than `margin`
+ * times its radius to a platen of the specimen (one that the stream's
+ * springs have: a membrane side has none) that nothing holding in
+ * compression links it to yet becomes a candidate contact with it (c->a
+ * the grain, c->b the wall code), so that a free grain the skeleton pushes
+ * does not pass through, nor a bonded one pressed through its soft bond
+ * (an intact platen bond's gap is 1e-7-1e-4 mm: a contact beside it would
+ * close at once and make the bond's stiffness a kink; measured: 122 s of
+ * CPU to 1.2 % strain on seed 4101 with such contacts, 56 s without). */
+static void scan_platens(scan_ctx *c)
+{
+    const large_ctx *L = c->L;
+    const mech_system *m = L->m;
+    unsigned walls = 0, *linked = xcalloc(L->ng ? L->ng : 1, sizeof *linked);
+    for (size_t k = 0; k < L->nb; k++)
+        if (m->bb[k] < 0) {
+            /* a contact formed, or a spring of the stream that holds in
+             * compression (intact, shear-failed: Kn in compression; a
+             * frictional contact); a soft one (a failed bond's residual
+             * springs) leaves its grain to meet the platen by a contact */
+            int st = m->state[k];
+            if (k >= L->nb0 || (m->active[k] && (st == BOND_INTACT || st == BOND_SHEAR ||
+                                                 st == BOND_CONTACT)))
+                linked[m->ba[k]] |= 1u << (-1 - m->bb[k]);
+            if (k < L->nb0 && m->active[k])
+                walls |= 1u << (-1 - m->bb[k]);
+        }
+    for (size_t g = 0; g < L->ng; g++) {
+        if (m->gdof[g] < 0)
+            continue;
+        for (int64_t w = WALL_BOTTOM; w >= WALL_RIGHT; w--) {
+            unsigned bit = 1u << (-1 - w);
+            if (!(walls & bit) || (linked[g] & bit) ||
+                platen_gap(L, g, w) > c->margin * m->gr[g])
+                continue;
+            if (c->n == c->cap) {
+                c->cap = 2 * c->cap + 64;
+                c->a = xrealloc(c->a, c->cap * sizeof *c->a);
+                c->b = xrealloc(c->b, c->cap * sizeof *c->b);
+            }
+            c->a[c->n] = (int64_t)g, c->b[c->n] = w;
+            c->n++;
+        }
+    }
+    free(linked);
+}
+
 /* Candidate contacts: the pairs of load-bearing grains closer than
  * `margin` times the smaller radius that no spring links yet become
- * contact springs (open: no stiffness until they touch).  Their rest
- * length is ra + rb.  *added: how many. */
+ * contact springs (open: no stiffness until they touch), and the grains
+ * as close to a platen (scan_platens).  Their rest length is ra + rb (a
+ * platen's: the gap 0, counted from the packed gap).  *added: how many. */
 int large_scan_contacts(large_ctx *L, double margin, size_t *added)
 {
     mech_system *m = L->m;
@@ -858,6 +923,7 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
     scan_ctx c = {.L = L, .margin = margin};
     cells_for_each_pair(&cg, cut, scan_pair, &c);
     cells_free(&cg);
+    scan_platens(&c);
     *added = c.n;
     if (!c.n)
         return 0;
@@ -865,11 +931,11 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
     double *w = xcalloc(c.n, sizeof *w);
     for (size_t i = 0; i < c.n; i++) {
         kn0[i] = L->kn_contact, ks0[i] = L->ks_contact;
-        w[i] = fmin(m->gr[c.a[i]], m->gr[c.b[i]]);
+        w[i] = c.b[i] >= 0 ? fmin(m->gr[c.a[i]], m->gr[c.b[i]]) : m->gr[c.a[i]];
     }
     size_t nb_old = L->nb;
-    int st = mech_add_springs(m, L->xc, L->yc, c.n, c.a, c.b, kn0, ks0, w, BOND_CONTACT,
-                              L->x->msg, L->x->msglen);
+    int st = large_regularise(L, mech_add_springs(m, L->xc, L->yc, c.n, c.a, c.b, kn0, ks0, w,
+                                                  BOND_CONTACT, L->x->msg, L->x->msglen));
     free(kn0), free(ks0), free(w);
     /* K's pattern grew (and its factor is K's own now): K_sigma's values
      * of the last skipped refresh (--solver-tangent-reuse) are in the old
@@ -881,9 +947,14 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
         large_grow_arrays(L, L->nb);
         for (size_t k = nb_old; k < L->nb; k++) {
             int64_t a = m->ba[k], b = m->bb[k];
-            L->d0x[k] = L->gx0[b] - L->gx0[a], L->d0y[k] = L->gy0[b] - L->gy0[a];
-            L->c0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
-            L->len0[k] = m->gr[a] + m->gr[b];
+            if (b < 0) { /* a platen: dn = the packed gap + its change (large_eval) */
+                L->d0x[k] = L->d0y[k] = L->len0[k] = 0;
+                L->c0[k] = -wall_dn(L, L->U, k) + platen_gap(L, (size_t)a, b);
+            } else {
+                L->d0x[k] = L->gx0[b] - L->gx0[a], L->d0y[k] = L->gy0[b] - L->gy0[a];
+                L->c0[k] = sqrt(L->d0x[k] * L->d0x[k] + L->d0y[k] * L->d0y[k]);
+                L->len0[k] = m->gr[a] + m->gr[b];
+            }
             L->ds_c[k] = L->fs_c[k] = 0;
             L->rot[k] = L->rot_c[k] = L->mr[k] = L->mr_c[k] = L->kr_t[k] = 0;
             L->nxf[k] = m->nx[k], L->nyf[k] = m->ny[k];
@@ -910,35 +981,4 @@ int large_look_for_contacts(large_ctx *L)
     if (!st && added)
         L->st->contacts_formed += (long)added;
     return st;
-}
-
-/* Each dof's Gershgorin row sum of sum k b b' over its springs (kn bn bn' +
- * ks bs bs' on the gradients of the last geometry, 2 |kr| of a bending
- * spring) and the pins: the masses of the damped dynamics (dynamic
- * relaxation, the explicit mode) that keep a unit time step stable.  Each
- * spring's kn, ks is the largest of its current stiffness and its law's
- * tangent at the last eval, and with floor > 0 also floor x its intact
- * stiffness (so the step stays stable as springs soften and close). */
-void large_masses(const large_ctx *L, double floor, double *mass)
-{
-    const mech_system *m = L->m;
-    memset(mass, 0, L->nd * sizeof *mass);
-    for (size_t k = 0; k < L->nb; k++) {
-        if (!m->active[k])
-            continue;
-        const int64_t *d = m->sdof + 6 * k;
-        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
-        if (floor > 0)
-            kn = fmax(kn, floor * m->kn0[k]), ks = fmax(ks, floor * m->ks0[k]);
-        double sn = 0, ss = 0;
-        for (int q = 0; q < 6; q++)
-            if (d[q] >= 0)
-                sn += fabs(bn[q]), ss += fabs(bs[q]);
-        for (int p = 0; p < 6; p++)
-            if (d[p] >= 0)
-                mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
-    }
-    for (size_t p = 0; p < m->npin; p++)
-        mass[m->pin_dof[p]] += m->pin_k[p];
 }
