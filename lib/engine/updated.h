@@ -168,6 +168,10 @@ int large_lu_factor(large_ctx *L);
 int large_lu_solve(large_ctx *L, const double *b, double *x);
 int large_sym_solve(large_ctx *L, const double *b, double *x);
 void large_masses(const large_ctx *L, double floor, double *mass);
+/* mass[d] += spring k's share of its dofs' Gershgorin row sums with the
+ * stiffness kn, ks (and its bending spring's 2 |kr|): the one row-sum rule
+ * of large_masses and the restoration's motion masses. */
+void large_mass_add(const mech_system *m, size_t k, double kn, double ks, double *mass);
 double large_norm2(const double *v, size_t n);
 double large_unbalanced_ratio(const large_ctx *L);
 void large_put_geometry(large_ctx *L);

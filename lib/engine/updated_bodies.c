@@ -63,18 +63,10 @@ int large_regularise(large_ctx *L, int st)
  * spring's kn, ks is the largest of its current stiffness and its law's
  * tangent at the last eval, and with floor > 0 also floor x its intact
  * stiffness (so the step stays stable as springs soften and close). */
-void large_masses(const large_ctx *L, double floor, double *mass)
+void large_mass_add(const mech_system *m, size_t k, double kn, double ks, double *mass)
 {
-    const mech_system *m = L->m;
-    memset(mass, 0, L->nd * sizeof *mass);
-    for (size_t k = 0; k < L->nb; k++) {
-        if (!m->active[k])
-            continue;
-        const int64_t *d = m->sdof + 6 * k;
-        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
-        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
-        if (floor > 0)
-            kn = fmax(kn, floor * m->kn0[k]), ks = fmax(ks, floor * m->ks0[k]);
+    const int64_t *d = m->sdof + 6 * k;
+    const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
         double sn = 0, ss = 0;
         for (int q = 0; q < 6; q++)
             if (d[q] >= 0)
@@ -82,6 +74,19 @@ void large_masses(const large_ctx *L, double floor, double *mass)
         for (int p = 0; p < 6; p++)
             if (d[p] >= 0)
                 mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
+}
+
+void large_masses(const large_ctx *L, double floor, double *mass)
+{
+    const mech_system *m = L->m;
+    memset(mass, 0, L->nd * sizeof *mass);
+    for (size_t k = 0; k < L->nb; k++) {
+        if (!m->active[k])
+            continue;
+        double kn = fmax(L->kn_t[k], m->kn[k]), ks = fmax(L->ks_e[k], fmax(L->ks_t[k], m->ks[k]));
+        if (floor > 0)
+            kn = fmax(kn, floor * m->kn0[k]), ks = fmax(ks, floor * m->ks0[k]);
+        large_mass_add(m, k, kn, ks, mass);
     }
     for (size_t p = 0; p < m->npin; p++)
         mass[m->pin_dof[p]] += m->pin_k[p];

@@ -34,19 +34,11 @@ static void motion_masses(large_ctx *L, double *mass)
     for (size_t k = 0; k < L->nb; k++) {
         if (!m->active[k])
             continue;
-        const int64_t *d = m->sdof + 6 * k;
-        const double *bn = m->bn + 6 * k, *bs = m->bs + 6 * k;
         double kn = fmax(L->kn_t[k], fmax(m->kn[k], m->kn0[k]));
         double ks = fmax(fmax(L->ks_e[k], L->ks_t[k]), fmax(m->ks[k], m->ks0[k]));
         if (k >= L->nb0)
             kn = fmax(kn, L->kn_contact), ks = fmax(ks, L->ks_contact);
-        double sn = 0, ss = 0;
-        for (int q = 0; q < 6; q++)
-            if (d[q] >= 0)
-                sn += fabs(bn[q]), ss += fabs(bs[q]);
-        for (int p = 0; p < 6; p++)
-            if (d[p] >= 0)
-                mass[d[p]] += kn * fabs(bn[p]) * sn + ks * fabs(bs[p]) * ss + fabs(m->kr[k]) * 2;
+        large_mass_add(m, k, kn, ks, mass);
     }
     for (size_t p = 0; p < L->npin0; p++)
         mass[m->pin_dof[p]] += m->pin_k[p];
