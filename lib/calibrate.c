@@ -215,8 +215,8 @@ static dem_status rock_choice(rock_file *r, kv_file *k, const char *key, int *se
     return DEM_OK;
 }
 
-/* friction MU (models frictional and flat-joint: in [0, 10], assemble
- * --friction's range), at k->where. */
+/* friction MU (models frictional and flat-joint: in [0, BOND_FRICTION_MAX],
+ * assemble --friction's range), at k->where. */
 static dem_status rock_friction(rock_file *r, kv_file *k, char *err, size_t errlen)
 {
     const char *w = k->where;
@@ -225,8 +225,9 @@ static dem_status rock_friction(rock_file *r, kv_file *k, char *err, size_t errl
     if (r->friction_line)
         return dem_fail(err, errlen, DEM_EDATA, "%s: key friction given twice (first at line "
                         "%ld)", w, r->friction_line);
-    if (!val || extra || !parse_pos(val, &v) || !(v >= 0 && v <= 10))
-        return dem_fail(err, errlen, DEM_EDATA, "%s: friction must be a number in [0, 10], not "
+    if (!val || extra || !parse_pos(val, &v) || !bond_friction_ok(v))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: friction must be a number in [0, "
+                        BOND_FRICTION_MAX_STR "], not "
                         "'%s%s%s'", w, val ? val : "", extra ? " " : "", extra ? extra : "");
     r->have_friction = 1, r->friction = v, r->friction_line = k->line;
     return DEM_OK;

@@ -40,7 +40,7 @@ typedef struct {
 
 /* joint_elements N (an integer in [JOINT_ELEMENTS_MIN, MAX]), bending F
  * (in (0, BOND_BENDING_MAX], assemble --bending's range but 0) or friction
- * MU (in [0, 10], assemble --friction's), at where. */
+ * MU (in [0, BOND_FRICTION_MAX], assemble --friction's), at where. */
 static dem_status material_model_param(material_ctx *c, kv_file *k, const char *key,
                                        const char *value, char *err, size_t errlen)
 {
@@ -49,16 +49,15 @@ static dem_status material_model_param(material_ctx *c, kv_file *k, const char *
         return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice", k->where, key);
     double v;
     int bad = !value || dem_parse_double(value, strlen(value), &v) != 0 || !isfinite(v);
-    /* the ranges are the model's (lib/laws/bond.c; the friction's is
-     * bond_material_check's [0, 10]); a file's bending is not 0 */
+    /* the ranges are the model's (lib/laws/bond.c); a file's bending is not 0 */
     if (fric)
-        bad = bad || !(v >= 0 && v <= 10);
+        bad = bad || !bond_friction_ok(v);
     else
         bad = bad || !(joint ? bond_joint_elements_ok(v) : v > 0 && bond_bending_ok(v));
     if (bad)
         return dem_fail(err, errlen, DEM_EDATA, "%s: %s must be %s, not '%s'", k->where, key,
                         joint  ? "an integer in [" JOINT_ELEMENTS_RANGE "]"
-                        : fric ? "in [0, 10]"
+                        : fric ? "in [0, " BOND_FRICTION_MAX_STR "]"
                                : "in (0, " BOND_BENDING_MAX_STR "]",
                         value ? value : "");
     if (joint)

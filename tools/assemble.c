@@ -80,7 +80,7 @@ static void parse_options(int argc, char **argv, assemble_request *rq, assemble_
          "with its own springs and strength", JOINT_ELEMENTS_MIN, JOINT_ELEMENTS_MAX, NULL},
         {"friction", OPT_DOUBLE, &mat->friction, OPT_DEST,
          "--model frictional or flat-joint: friction coefficient mu of the contacts (a flat "
-         "joint's broken elements), |fs| <= mu |fn|", 0, 10,
+         "joint's broken elements), |fs| <= mu |fn|", 0, BOND_FRICTION_MAX,
          NULL},
         {"rolling-friction", OPT_DOUBLE, &mat->rolling_friction, OPT_DEST,
          "--model frictional or flat-joint: the contacts that form in the run (load-step "

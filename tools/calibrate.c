@@ -75,7 +75,7 @@ static void parse_options(int argc, char **argv, cal_options *co, cal_args *a)
         {"friction", OPT_DOUBLE, &co->friction, NULL,
          "the contacts' friction coefficient of the frictional and flat-joint models "
          "(assemble --friction; default: the rock file's or material file's friction line, "
-         "else assemble's 0.5)", 0, 10, NULL},
+         "else assemble's 0.5)", 0, BOND_FRICTION_MAX, NULL},
         {"confined-path", OPT_CHOICE, &a->confined_path, "default",
          "--predict --confined: sigma3 held (constant) or sigma1/sigma3 held (proportional; "
          "default: proportional for the frictional and flat-joint models, constant for the "

@@ -63,6 +63,8 @@ int bond_joint_elements_ok(double n)
 
 int bond_bending_ok(double f) { return f >= 0 && f <= BOND_BENDING_MAX; }
 
+int bond_friction_ok(double mu) { return mu >= 0 && mu <= BOND_FRICTION_MAX; }
+
 const char *bond_material_check(const bond_material *m)
 {
     if (!(m->E > 0 && isfinite(m->E)))
@@ -99,8 +101,8 @@ const char *bond_material_check(const bond_material *m)
         return "the joint elements must be in [" JOINT_ELEMENTS_RANGE "] (flat-joint model only) (material_joint_elements)";
     if (m->model == BOND_MODEL_FLAT_JOINT && m->bending > 0)
         return "the flat-joint model's elements resist the rotation (no --bending)";
-    if (!(m->friction >= 0 && m->friction <= 10))
-        return "the friction must be in [0, 10] (material_friction)";
+    if (!bond_friction_ok(m->friction))
+        return "the friction must be in [0, " BOND_FRICTION_MAX_STR "] (material_friction)";
     if (!(m->shear_teeth >= 1 && m->shear_teeth <= 1000))
         return "the shear teeth must be in [1, 1000] (material_shear_teeth)";
     if (!bond_bending_ok(m->bending))

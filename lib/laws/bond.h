@@ -106,6 +106,12 @@ const char *bond_material_check(const bond_material *m);
 #define BOND_BENDING_MAX_STR "1e6"
 int bond_joint_elements_ok(double n);
 int bond_bending_ok(double f);
+/* The contacts' (and a flat joint's broken elements') friction mu, in
+ * [0, BOND_FRICTION_MAX]: assemble's, calibrate's, a material file's and
+ * a rock file's. */
+#define BOND_FRICTION_MAX 10
+#define BOND_FRICTION_MAX_STR "10"
+int bond_friction_ok(double mu);
 
 /* State of a bond (values are stable: they are written to streams). */
 enum {
