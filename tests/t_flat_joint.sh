@@ -169,6 +169,8 @@ expect_fail 2 "a stream assembled with --rolling-friction runs on --geometry upd
 "$BIN/assemble" --model frictional --rolling-friction 0.1 sp.dem >frr.dem
 expect_fail 2 "--solver explicit does not run a stream assembled with --rolling-friction" \
     "$BIN/load-step" --geometry updated --solver explicit --control displacement --until-strain 0.001 frr.dem
+expect_fail 2 "--solver explicit does not run a stream assembled with --model flat-joint (its steps drive the top platen at --explicit-rate on the updated geometry's springs; no force-controlled ramp, stress path, stability check, bending springs, flat-joint elements" \
+    "$BIN/load-step" --geometry updated --solver explicit --control displacement --until-strain 0.001 fj.dem
 sed 's/^material_rolling_friction 0.1$/material_rolling_friction 2/' fjr.dem >badr.dem
 expect_fail 1 "the rolling friction must be in [0, 1]" "$BIN/load-step" --geometry updated badr.dem
 sed 's/^material_rolling_friction 0.1$/material_rolling_friction x/' fjr.dem >badr2.dem

@@ -346,8 +346,8 @@ const geometry_ops explicit_geometry = {
     .features = FEATURE_FRICTIONAL | FEATURE_PLATEN_FRICTION,
     .proportional_only = 0,
     .why_not = "its steps drive the top platen at --explicit-rate on the updated geometry's "
-               "springs; no force-controlled ramp, stress path, stability check or bending "
-               "springs",
+               "springs; no force-controlled ramp, stress path, stability check, bending "
+               "springs, flat-joint elements or rolling limit (not measured in this mode)",
     .init = explicit_init,
     .equilibrium = explicit_equilibrium,
     .next = explicit_next,
