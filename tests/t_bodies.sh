@@ -138,6 +138,18 @@ orc=$?
 check "platen run: no pair by 0.05 r, no grain into a platen by 0.05 r ($(tail -1 povl.txt | cut -f2,9))" \
     test "$orc" = 0
 
+# The platen stats count the platen contacts formed in the run: with
+# platen friction the same run ends with 9 of the stream's platen springs
+# closed (measured) and the rattler's formed contact pressed by the platen,
+# so platen_contacts is more than 9 (it read 9 when the stats looked at the
+# stream's springs only; 11 with the formed contacts).
+"$BIN/pack" --from g2.tsv --width 5 --height 3 | "$BIN/cement" --ratio 0.01 |
+    "$BIN/assemble" --loading uniaxial-axial --platen-friction 0.5 >pf.dem
+"$BIN/load-step" --geometry updated --control displacement --until-strain 0.12 \
+    --stats=pf.stats pf.dem >/dev/null 2>pf.err
+check "platen friction: the formed platen contacts are in platen_contacts ($(stat_of platen_contacts pf.stats) > 9, formed $(stat_of contacts_formed pf.stats))" \
+    test "$(stat_of platen_contacts pf.stats)" -gt 9 -a "$(stat_of contacts_formed pf.stats)" -ge 1
+
 # the knobs of the dynamics
 expect_fail 2 "solver-unbalanced" "$BIN/load-step" --geometry updated --solver-unbalanced 0 a.dem
 expect_fail 2 "solver-dynamics" "$BIN/load-step" --geometry updated --solver-dynamics 2 a.dem

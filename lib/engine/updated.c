@@ -460,7 +460,8 @@ static int membrane_on_boundary(large_ctx *L)
     return mech_membrane_update(m, L->xc, L->yc, L->ytop, L->x->msg, L->x->msglen);
 }
 
-/* The platen contacts' stats at the last state (event_stats). */
+/* The platen contacts' stats at the last state (event_stats): the
+ * stream's platen springs and the platen contacts formed in the run. */
 static void platen_stats(large_ctx *L)
 {
     mech_system *m = L->m;
@@ -469,7 +470,7 @@ static void platen_stats(large_ctx *L)
     if (!st->platen_friction)
         return;
     large_eval(L, L->U, L->lambda);
-    boundary_platen_stats(m->platen_friction, L->nb0, m->active, m->wall, L->fn, L->fs,
+    boundary_platen_stats(m->platen_friction, L->nb, m->active, m->wall, L->fn, L->fs,
                           &st->platen_contacts, &st->platen_sliding,
                           &st->max_platen_friction_ratio);
 }
