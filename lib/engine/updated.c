@@ -421,7 +421,7 @@ static int large_init(large_ctx *L)
     L->uv = xcalloc(nd1, sizeof *L->uv), L->Fext = xcalloc(nd1, sizeof *L->Fext);
     L->lam_b = xcalloc(L->nb0 ? L->nb0 : 1, sizeof *L->lam_b);
     L->lam_g = xcalloc(ng1, sizeof *L->lam_g);
-    large_grow_arrays(L, L->nb);
+    large_grow_arrays(L, 0, L->nb);
     /* the Coulomb contacts' reference: none yet (a stream whose springs
      * are contacts already starts from fs = 0 at the packed state) */
     memset(L->ds_c, 0, L->nb * sizeof *L->ds_c);

@@ -158,7 +158,7 @@ typedef struct {
 void large_accept_contacts(large_ctx *L);
 int large_apply_tangent(large_ctx *L, int stiffen);
 double large_eval(large_ctx *L, const double *U, double lambda);
-void large_grow_arrays(large_ctx *L, size_t nb);
+void large_grow_arrays(large_ctx *L, size_t old, size_t nb);
 void large_index_pairs(large_ctx *L);
 int large_look_for_contacts(large_ctx *L);
 void large_lu_drop(lu_tangent *T);

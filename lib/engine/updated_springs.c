@@ -834,9 +834,16 @@ static int scan_pair(size_t i, size_t j, double d2, void *vc)
     return 0;
 }
 
-void large_grow_arrays(large_ctx *L, size_t nb)
+void large_grow_arrays(large_ctx *L, size_t old, size_t nb)
 {
-#define G(p) (p) = xrealloc((p), (nb ? nb : 1) * sizeof *(p))
+    /* the new springs' entries start at zero: a contact's flip count (and
+     * every state its first restoration reads before it writes) must not
+     * be what the heap held (valgrind: the flips of the contacts found
+     * within a restoration were read uninitialised by
+     * large_apply_tangent: its stiffening rule followed the heap) */
+#define G(p)                                                                                   \
+    ((p) = xrealloc((p), (nb ? nb : 1) * sizeof *(p)),                                         \
+     nb > old ? (void)memset((p) + old, 0, (nb - old) * sizeof *(p)) : (void)0)
     G(L->d0x), G(L->d0y), G(L->c0), G(L->len0), G(L->dn), G(L->ds), G(L->fn), G(L->fs), G(L->ds_c);
     G(L->fs_c), G(L->kn_t), G(L->ks_t), G(L->ks_e), G(L->nxf), G(L->nyf), G(L->coulomb), G(L->flips);
     G(L->slide);
@@ -944,7 +951,7 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
     L->sym_krylov = 0;
     if (!st) {
         L->nb = m->nbond;
-        large_grow_arrays(L, L->nb);
+        large_grow_arrays(L, nb_old, L->nb);
         for (size_t k = nb_old; k < L->nb; k++) {
             int64_t a = m->ba[k], b = m->bb[k];
             if (b < 0) { /* a platen: dn = the packed gap + its change (large_eval) */
