@@ -17,8 +17,8 @@ stat_of() { awk -F'\t' -v k="$1" '$1 == k { print $2 }' "$2"; }
 
 # 1. the options: in --help with their defaults, and their ranges
 "$BIN/load-step" --help >help.txt
-check "load-step --help lists the 27 knobs of the restoration" \
-    test "$(grep -c -- '--solver-' help.txt)" -eq 27
+check "load-step --help lists the 28 knobs of the restoration" \
+    test "$(grep -c -- '--solver-' help.txt)" -eq 28
 check "--solver-accept's default is in --help (1e-5)" grep -q -- '--solver-accept X.*\[default 1e-5\]' help.txt
 expect_fail 2 "solver-accept" "$BIN/load-step" --geometry updated --solver-accept 2 a.dem
 expect_fail 2 "solver-max-iter" "$BIN/load-step" --geometry updated --solver-max-iter 0 a.dem
@@ -56,3 +56,27 @@ run --solver-plain-iter 1 --stats=p.stats >p.dem
 check "--solver-plain-iter 1: more instability events ($(stat_of instability_events p.stats) > $(stat_of instability_events d.stats))" \
     test "$(stat_of instability_events p.stats)" -gt "$(stat_of instability_events d.stats)"
 check "--solver-plain-iter 1: the header says so" grep -qx 'solver_plain_iter 1' p.dem
+
+# 5. --solver-capped-refresh 0: a step the cap limited asks no fresh tangent
+# and contacts are looked for by distance.  On compare-engine's 150-grain
+# specimen to 2 % (capped steps past the peak) it factors far less (measured
+# 123 Cholesky factorizations against 755), and every restoration still ends
+# at the tolerance, with the contacts found (no pair by 0.05 r).
+"$BIN/pack" --grains 150 --seed 7 | "$BIN/cement" |
+    "$BIN/assemble" --model frictional --loading confined --confinement 3 >b.dem
+for c in 1 0; do
+    "$BIN/load-step" --geometry updated --control displacement --until-strain 0.02 \
+        --solver-capped-refresh $c --stats=cr$c.stats b.dem >cr$c.dem 2>cr$c.err
+    echo $? >cr$c.rc
+done
+check "--solver-capped-refresh 0 and 1 both reach 2 % (exit $(cat cr1.rc), $(cat cr0.rc))" \
+    test "$(cat cr1.rc)" = 0 -a "$(cat cr0.rc)" = 0
+check "--solver-capped-refresh 0: fewer than half the factorizations ($(stat_of refactorizations cr0.stats) against $(stat_of refactorizations cr1.stats))" \
+    test "$((2 * $(stat_of refactorizations cr0.stats)))" -lt "$(stat_of refactorizations cr1.stats)"
+check "--solver-capped-refresh 0: every restoration at --residual-tol ($(stat_of max_equilibrium_residual cr0.stats))" \
+    awk -v r="$(stat_of max_equilibrium_residual cr0.stats)" 'BEGIN { exit !(r <= 1e-10) }'
+check "--solver-capped-refresh 0: no pair overlaps by 0.05 r ($(stat_of max_overlap_ratio cr0.stats))" \
+    awk -v r="$(stat_of max_overlap_ratio cr0.stats)" 'BEGIN { exit !(r < 0.05) }'
+check "--solver-capped-refresh 0: the header says so, the default writes no key" \
+    test "$(grep -c '^solver_capped_refresh 0$' cr0.dem)" = 1 -a "$(grep -c '^solver_capped_refresh' cr1.dem)" = 0
+expect_fail 2 "solver-capped-refresh" "$BIN/load-step" --geometry updated --solver-capped-refresh 2 a.dem

@@ -417,6 +417,7 @@ static int large_init(large_ctx *L)
     memcpy(L->yc, L->gy0, L->ng * sizeof *L->yc);
     L->U = xcalloc(nd1, sizeof *L->U), L->Ut = xcalloc(nd1, sizeof *L->Ut);
     L->Ubest = xcalloc(nd1, sizeof *L->Ubest), L->Urest = xcalloc(nd1, sizeof *L->Urest);
+    L->Ulook = xcalloc(nd1, sizeof *L->Ulook);
     L->R = xcalloc(nd1, sizeof *L->R), L->du = xcalloc(nd1, sizeof *L->du);
     L->uv = xcalloc(nd1, sizeof *L->uv), L->Fext = xcalloc(nd1, sizeof *L->Fext);
     L->lam_b = xcalloc(L->nb0 ? L->nb0 : 1, sizeof *L->lam_b);
@@ -477,7 +478,7 @@ static void platen_stats(large_ctx *L)
 
 static void large_free(large_ctx *L)
 {
-    free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Urest), free(L->dof_grain), free(L->Ut), free(L->R), free(L->du), free(L->uv);
+    free(L->xc), free(L->yc), free(L->U), free(L->Ubest), free(L->Urest), free(L->Ulook), free(L->dof_grain), free(L->Ut), free(L->R), free(L->du), free(L->uv);
     free(L->Fext), free(L->lam_b), free(L->lam_g), free(L->d0x), free(L->d0y), free(L->c0), free(L->len0);
     free(L->dn), free(L->ds), free(L->fn), free(L->fs), free(L->ds_c), free(L->fs_c);
     free(L->kn_t), free(L->ks_t), free(L->ks_e), free(L->nxf), free(L->nyf), free(L->coulomb), free(L->flips), free(L->slide), free(L->pairs), free(L->ksig);

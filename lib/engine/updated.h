@@ -97,6 +97,7 @@ typedef struct {
     const double *gx0, *gy0;     /* packed centres */
     double *xc, *yc;             /* current centres (the spring model keeps the packed ones) */
     double *U, *Ut, *R, *du, *uv, *Fext, *Ubest, *Urest;
+    double *Ulook;            /* the state at the last look for contacts (large_look_for_contacts) */
     int64_t *dof_grain;          /* the grain of each dof (-1: a platen's) */
     double reg;                  /* the tangent's regularisation of a free grain (mech_all_grain_dofs) */
     size_t npin0;                /* the stream's pins (m->pin_*: then the free grains' tangent
@@ -161,6 +162,8 @@ double large_eval(large_ctx *L, const double *U, double lambda);
 void large_grow_arrays(large_ctx *L, size_t old, size_t nb);
 void large_index_pairs(large_ctx *L);
 int large_look_for_contacts(large_ctx *L);
+/* The largest grain translation since the last look for contacts. */
+double large_moved_since_look(const large_ctx *L, const double *U);
 void large_lu_drop(lu_tangent *T);
 void large_lu_pattern(large_ctx *L);
 void large_lu_assemble(large_ctx *L, int consistent);

@@ -3,8 +3,10 @@
  * grain is a body"): a grain that its springs no longer hold shows as a
  * zero pivot of K, and gets the tangent's regularisation (its pins of
  * mech_all_grain_dofs, in K only) so that it moves as a body instead of
- * ending the run; and the bodies' masses of the damped dynamics
- * (large_masses). */
+ * ending the run; the bodies' masses of the damped dynamics
+ * (large_masses); and the look for the contacts that form between any
+ * two grains, or a grain and a platen (large_look_for_contacts), with the
+ * distance the grains moved since it (large_moved_since_look). */
 #include "updated.h"
 
 #include <math.h>
@@ -90,4 +92,29 @@ void large_masses(const large_ctx *L, double floor, double *mass)
     }
     for (size_t p = 0; p < m->npin; p++)
         mass[m->pin_dof[p]] += m->pin_k[p];
+}
+
+/* Contacts formed since the last look: touching pairs that are not yet
+ * springs trigger a scan of the candidate margin around the deformed
+ * positions (a new pattern, analysis and factorization). */
+int large_look_for_contacts(large_ctx *L)
+{
+    size_t added = 0;
+    int st = large_scan_contacts(L, L->o->solver.contact_margin, &added);
+    if (!st && added)
+        L->st->contacts_formed += (long)added;
+    memcpy(L->Ulook, L->U, L->nd * sizeof *L->U);
+    return st;
+}
+
+double large_moved_since_look(const large_ctx *L, const double *U)
+{
+    const mech_system *m = L->m;
+    double far = 0;
+    for (size_t g = 0; g < L->ng; g++) {
+        int64_t d = m->gdof[g];
+        if (d >= 0)
+            far = fmax(far, hypot(U[d] - L->Ulook[d], U[d + 1] - L->Ulook[d + 1]));
+    }
+    return far;
 }

@@ -382,9 +382,15 @@ static int platen_shift(large_ctx *L)
     return 1;
 }
 
-/* The trial state of descent_step becomes the state. */
-static void take_step(large_ctx *L, restore_info *ri, double w, double rt, double *res,
-                      double *e_cur, int *slow)
+/* The trial state of descent_step becomes the state.  A step that left
+ * more than --solver-slow of the residual asks for a fresh tangent (whose
+ * refresh also looks for contacts); with --solver-capped-refresh 0 a step
+ * the cap limited does not (its length was the cap's, not the tangent's),
+ * and contacts are looked for once a grain moved half the candidates'
+ * margin since the last look, as in the motions, so that two grains cannot
+ * cross the margin between looks however rare the refreshes. */
+static int take_step(large_ctx *L, restore_info *ri, double w, double rt, double *res,
+                     double *e_cur, int *slow, int capped)
 {
     ri->work += w;
     *e_cur = L->energy;
@@ -392,8 +398,19 @@ static void take_step(large_ctx *L, restore_info *ri, double w, double rt, doubl
     L->lambda = L->lambda_t;
     if (platen_shift(L)) /* the membrane specimen's sideways translation */
         rt = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
-    *slow = !(rt < L->o->solver.slow * *res);
+    const solver_params *sp = &L->o->solver;
+    *slow = !(rt < sp->slow * *res) && (!capped || sp->capped_refresh);
     *res = rt;
+    if (!sp->capped_refresh &&
+        large_moved_since_look(L, L->U) > 0.5 * sp->contact_margin * L->rmin) {
+        size_t nb = L->nb;
+        int st = large_look_for_contacts(L);
+        if (st)
+            return st;
+        if (L->nb != nb)
+            *res = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
+    }
+    return 0;
 }
 
 /* A step along the Newton direction L->du of the consistent tangent:
@@ -469,7 +486,8 @@ static int lu_iteration(large_ctx *L, restore_info *ri, int it, double *res, dou
         *res = large_eval(L, L->U, L->lambda), *e_cur = L->energy;
         return 0;
     }
-    take_step(L, ri, w, rt, res, e_cur, slow);
+    if ((st = take_step(L, ri, w, rt, res, e_cur, slow, alpha < 1)))
+        return st;
     if (rt < 0.5 * L->lu_best)
         L->lu_best = rt, L->lu_best_it = it;
     return 0;
@@ -633,6 +651,7 @@ int large_restore(large_ctx *L, restore_info *ri)
             res = large_eval(L, L->U, L->lambda);
             continue;
         }
-        take_step(L, ri, w, rt, &res, &e_cur, &slow);
+        if ((st = take_step(L, ri, w, rt, &res, &e_cur, &slow, alpha < 1)))
+            return st;
     }
 }

@@ -977,15 +977,3 @@ int large_scan_contacts(large_ctx *L, double margin, size_t *added)
     free(c.a), free(c.b);
     return st;
 }
-
-/* Contacts formed since the last look: touching pairs that are not yet
- * springs trigger a scan of the candidate margin around the deformed
- * positions (a new pattern, analysis and factorization). */
-int large_look_for_contacts(large_ctx *L)
-{
-    size_t added = 0;
-    int st = large_scan_contacts(L, L->o->solver.contact_margin, &added);
-    if (!st && added)
-        L->st->contacts_formed += (long)added;
-    return st;
-}

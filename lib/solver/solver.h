@@ -51,6 +51,11 @@
       "a step that leaves more than this of the residual asks for a fresh tangent")           \
     X(a, int, refresh_iter, OPT_INT, "refresh-iter", 8, 1, 100000000,                          \
       "a fresh tangent after this many iterations of one restoration")                        \
+    X(a, int, capped_refresh, OPT_INT, "capped-refresh", 1, 0, 1,                              \
+      "1: a step capped by --solver-step-fraction that leaves more than --solver-slow of the " \
+      "residual asks for a fresh tangent, and contacts are looked for at the refreshes; 0: "   \
+      "it does not, and contacts are looked for once a grain moved half the margin (fewer "    \
+      "factorizations, measured: docs/studies/2026-12-25-cost.md)")                           \
     X(a, int, lu_halvings, OPT_INT, "lu-halvings", 12, 0, 60,                                  \
       "halvings of a step on the consistent (LU) tangent")                                    \
     X(a, int, lu_stall, OPT_INT, "lu-stall", 10, 1, 100000000,                                 \
