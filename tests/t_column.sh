@@ -237,6 +237,10 @@ for i in range(N):
                 -v x="$(stat_of relaxations $s.stats)" 'BEGIN { exit !(r <= 1e-10 && u == 0 && x == 0) }'
         check "N=$N: (3) $s: no element failed" \
             test "$(stat_of tensile $s.stats)$(stat_of shear $s.stats)$(stat_of grain $s.stats)$(stat_of partial_failures $s.stats)" = 0000
+        check "N=$N: $s: the reference's boundaries hold: no contact formed, both ends on their platens and never sliding, their lateral force 0 to the compliance left out (friction ratio $(stat_of max_platen_friction_ratio $s.stats) <= 1e-3)" \
+            awk -v c="$(stat_of contacts_formed $s.stats)" -v p="$(stat_of platen_contacts $s.stats)" \
+                -v l="$(stat_of platen_sliding $s.stats)" -v q="$(stat_of max_platen_friction_ratio $s.stats)" \
+                'BEGIN { exit !(c == 0 && p == 2 && l == 0 && q != "" && q <= 1e-3) }'
     done
     # the default classification (N = 15: its first two events are
     # restorations of the bifurcation, at 0.01 % strain; N = 10 has its
