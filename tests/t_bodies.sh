@@ -147,6 +147,17 @@ check "platen run: no pair by 0.05 r, no grain into a platen by 0.05 r ($(tail -
     "$BIN/assemble" --loading uniaxial-axial --platen-friction 0.5 >pf.dem
 "$BIN/load-step" --geometry updated --control displacement --until-strain 0.12 \
     --stats=pf.stats pf.dem >/dev/null 2>pf.err
+# The rolling limit is a law of two grains that meet: the rattler's platen
+# contact, formed in the run, rolls freely (its law once read the radius of
+# a grain at the wall's code, before the grain array: AddressSanitizer's
+# heap underflow in check-asan, valgrind's invalid read).
+"$BIN/pack" --from g2.tsv --width 5 --height 3 | "$BIN/cement" --ratio 0.01 |
+    "$BIN/assemble" --model frictional --loading uniaxial-axial --rolling-friction 0.1 >pr2.dem
+"$BIN/load-step" --geometry updated --control displacement --until-strain 0.12 \
+    --stats=pr2.stats pr2.dem >pr2r.dem 2>pr2.err
+rc=$?
+check "--rolling-friction: the rattler's platen contact forms and the run reaches 12 % (exit $rc, formed $(stat_of contacts_formed pr2.stats))" \
+    test "$rc" = 0 -a "$(stat_of contacts_formed pr2.stats)" -ge 1
 check "platen friction: the formed platen contacts are in platen_contacts ($(stat_of platen_contacts pf.stats) > 9, formed $(stat_of contacts_formed pf.stats))" \
     test "$(stat_of platen_contacts pf.stats)" -gt 9 -a "$(stat_of contacts_formed pf.stats)" -ge 1
 

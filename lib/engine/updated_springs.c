@@ -191,8 +191,8 @@ double large_eval(large_ctx *L, const double *U, double lambda)
         for (int p = 0; p < 6; p++)
             if (d[p] >= 0)
                 R[d[p]] -= fn * bn[p] + fs * bs[p];
-        if (k >= L->nb0 && L->law.rolling_friction > 0) /* assemble --rolling-friction */
-            energy += large_rolling_moment(L, k, U, R);
+        if (k >= L->nb0 && b >= 0 && L->law.rolling_friction > 0) /* --rolling-friction: */
+            energy += large_rolling_moment(L, k, U, R); /* grains that meet, not a platen */
         else if (m->kr[k] != 0 && d[2] >= 0 && d[5] >= 0) { /* --bending: M = kr dtheta */
             double M = m->kr[k] * (U[d[5]] - U[d[2]]);
             R[d[2]] += M, R[d[5]] -= M;
@@ -237,7 +237,8 @@ int large_apply_tangent(large_ctx *L, int stiffen)
         double kn = L->kn_t[k], ks = L->ks_t[k];
         if (stiffen && L->flips[k] >= L->o->solver.flips)
             kn = fmax(kn, m->kn[k]), ks = fmax(ks, m->ks[k]);
-        if (k >= L->nb0 && L->law.rolling_friction > 0 && L->kr_t[k] != m->kr[k]) {
+        if (k >= L->nb0 && m->bb[k] >= 0 && L->law.rolling_friction > 0 &&
+            L->kr_t[k] != m->kr[k]) {
             int st = large_rolling_tangent(L, k, kn, ks, stiffen);
             if (st)
                 return st;
