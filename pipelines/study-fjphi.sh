@@ -8,7 +8,9 @@
 # options, then load-step --geometry updated --control displacement
 # --until-strain STRAIN --until-post-peak FRAC --post-peak-window WIN: the run
 # ends once FRAC x the peak has held for WIN failures (the peak clearly
-# passed), or at STRAIN.  Per run (runs.tsv): the exit code, the stop rule,
+# passed), or over an axial strain SPAN (a watcher of load-step's progress
+# lines sends SIGTERM: load-step writes the events so far, exit 143), or at
+# STRAIN.  Per run (runs.tsv): the exit code, the stop rule,
 # the events, the first peak (below: its axial stress and strain, the strain
 # where it had clearly passed), the run's largest axial stress and its strain
 # (the events section's axial_strain, the held stage included), the last
@@ -54,13 +56,29 @@ run_one() { # NAME OPTS SEED S
         "$bin/assemble" "${ld[@]}" $opts >"$d/a.dem" || { echo "assemble $?" >"$d/rc"; return; }
     /usr/bin/time -f '%U' -o "$d/cpu" timeout "${TIMEOUT:-0}" "$bin/load-step" --geometry updated \
         --control displacement --until-strain "$strain" --until-post-peak "$frac" \
-        --post-peak-window "$win" --frames-every 0 --stats="$d/ls.stats" \
-        "$d/a.dem" >"$d/r.dem" 2>"$d/ls.err"
+        --post-peak-window "$win" --frames-every 0 --progress 0.05 --stats="$d/ls.stats" \
+        "$d/a.dem" >"$d/r.dem" 2>"$d/ls.err" &
+    local tp=$! lp=
+    # The collapse by instabilities (few failures, load-step's window not
+    # reached): the progress lines' load factor (the ramp's: the deviator)
+    # at or below FRAC x its peak over an axial strain SPAN stops the run
+    # (SIGTERM: load-step writes every event so far, exit 143).
+    while [ -z "$lp" ] && kill -0 "$tp" 2>/dev/null; do
+        sleep 0.2; lp=$(pgrep -P "$(pgrep -P "$tp" | head -1)" 2>/dev/null | head -1)
+    done
+    [ -n "$lp" ] && tail -n +1 -f --pid="$tp" "$d/ls.err" 2>/dev/null |
+        awk -v f="$frac" -v span="$span" -v lp="$lp" -v RS='[\r\n]' '
+            / progress: event / { for (i = 1; i < NF; i++) { if ($i == "factor") l = $(i + 1)
+                                      if ($i == "peak") p = $(i + 1); if ($i == "strain") e = $(i + 1) }
+                if (p > 0 && l <= f * p) { if (b0 == "") b0 = e
+                                           if (e - b0 >= span) { system("kill -TERM " lp " 2>/dev/null"); exit } }
+                else b0 = "" }'
+    wait "$tp"
     echo $? >"$d/rc"
     rm -f "$d/a.dem"
 }
 export -f run_one
-export out grains strain frac win bin TIMEOUT
+export out grains strain frac win span bin TIMEOUT
 for cf in "$@"; do for s in $seeds; do for c in $confs; do
     [ -s "$out/${cf%%=*}-$s-$c/rc" ] || printf '%s %s %s %s\n' "${cf%%=*}" "${cf#*=}" "$s" "$c"
 done; done; done | xargs -r -P "$jobs" -L 1 bash -c 'run_one "$0" "$1" "$2" "$3"'
