@@ -17,7 +17,10 @@
 # event's deviator over the peak's, a verdict (peak: the first peak clearly
 # passed; softened: no clear pass by STRAIN, but below 0.95 x the peak's
 # deviator at the end; no-peak: still at 0.95 or more, hardening; timeout:
-# TIMEOUT reached, the events so far) and the user CPU of load-step.  Then
+# TIMEOUT reached, the events so far), the failures (modes 1-3) to the
+# point where the peak had passed (or the end) and the share of them within
+# 0.15 of the box height of the top or bottom platen (an end failure), and
+# the user CPU of load-step.  Then
 # envelope.tsv: per configuration and seed, the least-squares line sigma1 =
 # UCS_fit + q sigma3 over the confinements' first peaks, and the same over the
 # seeds' mean peaks (seed "mean"), phi = asin((q-1)/(q+1)); the tensile strength
@@ -83,7 +86,7 @@ for cf in "$@"; do for s in $seeds; do for c in $confs; do
     [ -s "$out/${cf%%=*}-$s-$c/rc" ] || printf '%s %s %s %s\n' "${cf%%=*}" "${cf#*=}" "$s" "$c"
 done; done; done | xargs -r -P "$jobs" -L 1 bash -c 'run_one "$0" "$1" "$2" "$3"'
 {
-    printf 'config\tseed\tS\trc\tstop\tevents\tpeak_stress\tpeak_strain\tpassed_at_strain\trun_max_stress\trun_max_strain\tlast_over_peak\tlast_strain\tverdict\tcpu_s\n'
+    printf 'config\tseed\tS\trc\tstop\tevents\tpeak_stress\tpeak_strain\tpassed_at_strain\trun_max_stress\trun_max_strain\tlast_over_peak\tlast_strain\tverdict\tfailures_to_pass\tend_share\tcpu_s\n'
     for cf in "$@"; do for s in $seeds; do for c in $confs; do
         name=${cf%%=*} d="$out/${cf%%=*}-$s-$c"
         [ -s "$d/rc" ] || continue
@@ -95,11 +98,13 @@ done; done; done | xargs -r -P "$jobs" -L 1 bash -c 'run_one "$0" "$1" "$2" "$3"
         # for WIN failures (load-step's rule) or over an axial strain SPAN
         # (a collapse by instabilities, mode 6, has few failures); then the
         # peak has clearly passed.  A run that never passes it: its maximum.
+        H=$("$bin/dem-cat" --header box_height "$d/r.dem" 2>/dev/null || echo 0)
         pk=$("$bin/dem-cat" --section events "$d/r.dem" 2>/dev/null |
-            awk -F'\t' -v S="$c" -v f="$frac" -v w="$win" -v span="$span" -v rc="$rc" '
+            awk -F'\t' -v H="$H" -v S="$c" -v f="$frac" -v w="$win" -v span="$span" -v rc="$rc" '
                 NR == 1 { next }
                 { n++; sig = $3; eps = $5; dv = sig - S; crack = $9 >= 1 && $9 <= 3
                   if (sig > rm) { rm = sig; rme = eps }
+                  if (!passed && crack) { nf++; ends += $11 < 0.15 * H || $11 > 0.85 * H }
                   if (!passed) {
                       if (dv > m) { m = dv; ps = sig; pe = eps; below = 0; b0 = -1 }
                       else if (m > 0 && dv <= f * m) {
@@ -108,12 +113,12 @@ done; done; done | xargs -r -P "$jobs" -L 1 bash -c 'run_one "$0" "$1" "$2" "$3"
                           if (below >= w || eps - b0 >= span) { passed = 1; pat = sprintf("%.6g", eps) }
                       } else { below = 0; b0 = -1 } }
                   l = sig; le = eps }
-                END { if (!n) { print "-\t-\t-\t-\t-\t-\t-\tnone\t-"; exit }
+                END { if (!n) { print "-\t-\t-\t-\t-\t-\t-\tnone\t-\t-\t-"; exit }
                       to = rc == 124 || rc == 137 || rc == 143
                       v = passed ? "peak" : to ? "timeout" : l - S >= 0.95 * m ? "no-peak" : "softened"
                       if (!passed) { ps = rm; pe = rme; pat = "-" }
-                      printf "%.6g\t%.6g\t%s\t%.6g\t%.6g\t%.4f\t%.6g\t%s\t%d", ps, pe, pat, rm, rme,
-                             (l - S) / m, le, v, n }')
+                      printf "%.6g\t%.6g\t%s\t%.6g\t%.6g\t%.4f\t%.6g\t%s\t%d\t%.3f\t%d", ps, pe,
+                             pat, rm, rme, (l - S) / m, le, v, nf, nf ? ends / nf : 0, n }')
         ev=${pk##*	} pk=${pk%	*}
         printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$s" "$c" "$rc" "$stop" "$ev" "$pk" \
             "$(tail -1 "$d/cpu" 2>/dev/null || echo -)"
