@@ -1,7 +1,7 @@
 #!/bin/bash
 # SPDX-License-Identifier: GPL-2.0-or-later
 # The strength ratio and the friction angle on the updated geometry past the
-# peak (issue 34 item 5; the report docs/studies/2026-12-25-fjphi.md): per
+# peak (the report docs/studies/2026-12-25-fjphi.md): per
 # configuration, seed and confinement S, pack | cement | assemble (S = 0:
 # --loading uniaxial-axial, the side platens dropped, as calibrate's UCS
 # test; S > 0: --loading confined --confinement S) with the configuration's
