@@ -215,42 +215,47 @@ static dem_status rock_choice(rock_file *r, kv_file *k, const char *key, int *se
     return DEM_OK;
 }
 
+/* KEY X: one number that ok accepts (want names its range in the
+ * message), given at most once (*line: the line it was given at, 0
+ * before), at k->where. */
+static dem_status rock_number(kv_file *k, const char *key, long *line, int (*ok)(double),
+                              const char *want, double *v, char *err, size_t errlen)
+{
+    const char *w = k->where;
+    char *val = kv_word(k), *extra = kv_word(k);
+    if (*line)
+        return dem_fail(err, errlen, DEM_EDATA, "%s: key %s given twice (first at line %ld)", w,
+                        key, *line);
+    if (!val || extra || !parse_pos(val, v) || !ok(*v))
+        return dem_fail(err, errlen, DEM_EDATA, "%s: %s must be %s, not '%s%s%s'", w, key, want,
+                        val ? val : "", extra ? " " : "", extra ? extra : "");
+    *line = k->line;
+    return DEM_OK;
+}
+
 /* friction MU (models frictional and flat-joint: in [0, BOND_FRICTION_MAX],
  * assemble --friction's range), at k->where. */
 static dem_status rock_friction(rock_file *r, kv_file *k, char *err, size_t errlen)
 {
-    const char *w = k->where;
-    char *val = kv_word(k), *extra = kv_word(k);
     double v;
-    if (r->friction_line)
-        return dem_fail(err, errlen, DEM_EDATA, "%s: key friction given twice (first at line "
-                        "%ld)", w, r->friction_line);
-    if (!val || extra || !parse_pos(val, &v) || !bond_friction_ok(v))
-        return dem_fail(err, errlen, DEM_EDATA, "%s: friction must be a number in [0, "
-                        BOND_FRICTION_MAX_STR "], not "
-                        "'%s%s%s'", w, val ? val : "", extra ? " " : "", extra ? extra : "");
-    r->have_friction = 1, r->friction = v, r->friction_line = k->line;
-    return DEM_OK;
+    dem_status st = rock_number(k, "friction", &r->friction_line, bond_friction_ok,
+                                "a number in [0, " BOND_FRICTION_MAX_STR "]", &v, err, errlen);
+    if (!st)
+        r->have_friction = 1, r->friction = v;
+    return st;
 }
 
 /* joint_elements N (model flat-joint: an integer in [JOINT_ELEMENTS_MIN,
- * MAX], assemble --joint-elements' range), at k->where. */
+ * MAX], assemble --joint-elements' range: lib/laws/bond.c), at k->where. */
 static dem_status rock_joint_elements(rock_file *r, kv_file *k, char *err, size_t errlen)
 {
-    const char *w = k->where;
-    char *val = kv_word(k), *extra = kv_word(k);
     double v;
-    if (r->joint_elements_line)
-        return dem_fail(err, errlen, DEM_EDATA, "%s: key joint_elements given twice (first at "
-                        "line %ld)", w, r->joint_elements_line);
-    if (!val || extra || dem_parse_double(val, strlen(val), &v) != 0 ||
-        !bond_joint_elements_ok(v)) /* the model's range (lib/laws/bond.c) */
-        return dem_fail(err, errlen, DEM_EDATA,
-                        "%s: joint_elements must be an integer in [" JOINT_ELEMENTS_RANGE
-                        "], not '%s%s%s'", w, val ? val : "", extra ? " " : "",
-                        extra ? extra : "");
-    r->joint_elements = (int)v, r->joint_elements_line = k->line;
-    return DEM_OK;
+    dem_status st = rock_number(k, "joint_elements", &r->joint_elements_line,
+                                bond_joint_elements_ok, "an integer in [" JOINT_ELEMENTS_RANGE "]",
+                                &v, err, errlen);
+    if (!st)
+        r->joint_elements = (int)v;
+    return st;
 }
 
 /* A key line of a rock file other than target and missing, at k->where. */
